@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.25)
+project(NeedleSteer VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(NEEDLESTEER_WERROR "Treat warnings as errors" OFF)
+option(NEEDLESTEER_BUILD_UI "Build the Qt/VTK console" ON)
+option(NEEDLESTEER_BUILD_BENCH "Build Google Benchmark programs" ON)
+set(NEEDLESTEER_SANITIZE "" CACHE STRING "Sanitizers: empty, 'address,undefined' or 'thread'")
+
+add_library(needlesteer_warnings INTERFACE)
+target_compile_options(needlesteer_warnings INTERFACE -Wall -Wextra -Wpedantic
+  $<$<BOOL:${NEEDLESTEER_WERROR}>:-Werror>)
+
+if(NEEDLESTEER_SANITIZE)
+  add_compile_options(-fsanitize=${NEEDLESTEER_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${NEEDLESTEER_SANITIZE})
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(Qt6 6.4 REQUIRED COMPONENTS Core Test)
+
+enable_testing()
+
+add_subdirectory(core)
+add_subdirectory(hardware)
+if(NEEDLESTEER_BUILD_UI)
+  add_subdirectory(ui)
+endif()
+add_subdirectory(app)
+add_subdirectory(tests)
+add_subdirectory(packaging)

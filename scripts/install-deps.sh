@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages NeedleSteer needs to build, run and test.
+# Idempotent: does nothing (and needs no network) when everything is present.
+set -euo pipefail
+
+BUILD_PKGS=(cmake g++ ninja-build pkg-config
+  qt6-base-dev libqt6opengl6-dev qt6-charts-dev libqt6sql6-sqlite qt6-base-dev-tools
+  libvtk9-dev libeigen3-dev libsqlite3-dev nlohmann-json3-dev
+  libbenchmark-dev
+  xvfb xauth libgl1-mesa-dri)
+TEST_PKGS=(imagemagick poppler-utils can-utils
+  qemu-system-x86 busybox-static cpio)
+
+want=("${BUILD_PKGS[@]}")
+if [[ "${1:-}" == "--test" ]]; then want+=("${TEST_PKGS[@]}"); fi
+
+missing=()
+for p in "${want[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [[ ${#missing[@]} -eq 0 ]]; then
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}" >&2
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

@@ -1,0 +1,43 @@
+# One Qt Test executable per area: tests/tst_<area>.cpp -> test_<area>, run by CTest.
+set(CMAKE_AUTOMOC ON)
+# tst_ui_*.cpp link the UI; labels come from the name (ui, vm, slow) and default to "unit".
+file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tst_*.cpp)
+foreach(src IN LISTS TEST_SOURCES)
+  get_filename_component(name ${src} NAME_WE)
+  string(REPLACE "tst_" "" area ${name})
+  if(area MATCHES "^ui_" AND NOT NEEDLESTEER_BUILD_UI)
+    continue()
+  endif()
+  add_executable(test_${area} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+  target_include_directories(test_${area} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(test_${area} PRIVATE needlesteer_hardware Qt6::Test needlesteer_warnings)
+  target_compile_definitions(test_${area} PRIVATE
+    NEEDLESTEER_CLI="$<TARGET_FILE:needlesteer>"
+    NEEDLESTEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  set(label unit)
+  if(area MATCHES "^ui_")
+    target_link_libraries(test_${area} PRIVATE needlesteer_ui)
+    set(label ui)
+  elseif(area MATCHES "^cli")
+    add_dependencies(test_${area} needlesteer)
+    set(label cli)
+  endif()
+  add_test(NAME ${area} COMMAND test_${area})
+  set_tests_properties(${area} PROPERTIES LABELS ${label} TIMEOUT 300
+    ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+endforeach()
+
+# Real SocketCAN tests inside a QEMU VM with vcan (label: vm). See tests/vm/README.md.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vm/CMakeLists.txt)
+  add_subdirectory(vm)
+endif()
+
+if(NEEDLESTEER_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_*.cpp)
+  foreach(src IN LISTS BENCH_SOURCES)
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE needlesteer_hardware benchmark::benchmark needlesteer_warnings)
+  endforeach()
+endif()
