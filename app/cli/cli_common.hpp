@@ -1,0 +1,53 @@
+#pragma once
+// Shared plumbing of the batch subcommands: options, the rig configuration, numeric input lines.
+#include "app/cli/command.hpp"
+#include "core/config/json_reader.hpp"
+
+#include <functional>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace ns::cli {
+
+/// Parsed `--name value` / `--flag` options. Unknown options throw UsageError naming them.
+struct Options {
+    std::map<std::string, std::vector<std::string>> values; ///< repeatable options keep every value
+    std::set<std::string> flags;
+    std::vector<std::string> positional;
+
+    bool has(const std::string& name) const { return values.count(name) || flags.count(name); }
+    std::optional<std::string> value(const std::string& name) const;
+    std::vector<std::string> all(const std::string& name) const;
+};
+
+class UsageError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+/// valueOptions take one argument ("--config FILE"); flagOptions take none ("--json").
+Options parseOptions(const std::vector<std::string>& args, const std::set<std::string>& valueOptions,
+                     const std::set<std::string>& flagOptions);
+
+/// The shipped default configuration (installed share dir, else the source tree's resources/).
+std::string defaultConfigPath();
+/// Reads and parses the configuration file (`--config` or the default); ConfigError on failure.
+Json loadConfigJson(const Options& options);
+
+/// A numeric input line: whitespace- and/or comma-separated. Empty lines and lines starting
+/// with '#' yield std::nullopt. A malformed token throws UsageError naming the field (1-based).
+std::optional<std::vector<double>> parseNumberLine(const std::string& line, const std::vector<std::string>& fieldNames);
+
+/// Runs handler on every numeric line of `in`. Input errors are reported as
+/// "needlesteer CMD: line N: ..." on err and end the run with kExitUsage; the handler returns
+/// one JSON object per line. minFields/maxFields bound the count of numbers on a line.
+int forEachNumberLine(CommandContext& ctx, const std::string& command, const std::vector<std::string>& fieldNames,
+                      std::size_t minFields, const std::function<Json(const std::vector<double>&, std::size_t lineNo)>& handler);
+
+/// Value rounded for output (keeps 12 significant digits so outputs stay readable and stable).
+double tidy(double v);
+
+} // namespace ns::cli
