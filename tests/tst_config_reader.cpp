@@ -37,7 +37,8 @@ private slots:
         Json j = Json::parse(R"({"alpha_rad": 1.0})");
         JsonReader r(j, "m");
         const auto msg = errorOf([&] { r.angleDeg("alpha_deg", 0, 180); });
-        QVERIFY2(msg.find("alpha_rad") != std::string::npos && msg.find("wrong unit") != std::string::npos, msg.c_str());
+        QVERIFY2(msg.find("alpha_rad") != std::string::npos && msg.find("wrong unit") != std::string::npos,
+                 msg.c_str());
     }
     void nanAndRangeRefused()
     {

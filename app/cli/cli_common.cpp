@@ -95,7 +95,8 @@ std::optional<std::vector<double>> parseNumberLine(const std::string& line, cons
         errno = 0;
         const double v = std::strtod(token.c_str(), &end);
         if (end == token.c_str() || *end != '\0' || errno == ERANGE) {
-            throw UsageError("field " + std::to_string(index + 1) + " (" + field + "): '" + token + "' is not a number");
+            throw UsageError("field " + std::to_string(index + 1) + " (" + field + "): '" + token +
+                             "' is not a number");
         }
         if (!std::isfinite(v)) {
             throw UsageError("field " + std::to_string(index + 1) + " (" + field + "): '" + token + "' is not finite");
@@ -107,7 +108,8 @@ std::optional<std::vector<double>> parseNumberLine(const std::string& line, cons
 }
 
 int forEachNumberLine(CommandContext& ctx, const std::string& command, const std::vector<std::string>& fieldNames,
-                      std::size_t minFields, const std::function<Json(const std::vector<double>&, std::size_t)>& handler)
+                      std::size_t minFields,
+                      const std::function<Json(const std::vector<double>&, std::size_t)>& handler)
 {
     std::string line;
     std::size_t lineNo = 0;
@@ -121,7 +123,8 @@ int forEachNumberLine(CommandContext& ctx, const std::string& command, const std
                 std::string expect = std::to_string(minFields);
                 if (fieldNames.size() != minFields) expect += " or " + std::to_string(fieldNames.size());
                 std::string names;
-                for (const auto& n : fieldNames) names += (names.empty() ? "" : " ") + n;
+                for (const auto& n : fieldNames)
+                    names += (names.empty() ? "" : " ") + n;
                 throw UsageError("expected " + expect + " numbers (" + names + "), found " +
                                  std::to_string(values->size()));
             }

@@ -45,7 +45,8 @@ std::optional<std::vector<double>> parseNumberLine(const std::string& line, cons
 /// "needlesteer CMD: line N: ..." on err and end the run with kExitUsage; the handler returns
 /// one JSON object per line. minFields/maxFields bound the count of numbers on a line.
 int forEachNumberLine(CommandContext& ctx, const std::string& command, const std::vector<std::string>& fieldNames,
-                      std::size_t minFields, const std::function<Json(const std::vector<double>&, std::size_t lineNo)>& handler);
+                      std::size_t minFields,
+                      const std::function<Json(const std::vector<double>&, std::size_t lineNo)>& handler);
 
 /// Value rounded for output (keeps 12 significant digits so outputs stay readable and stable).
 double tidy(double v);

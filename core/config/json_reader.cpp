@@ -8,8 +8,8 @@ namespace ns {
 namespace {
 
 constexpr std::array<std::string_view, 16> kUnitSuffixes = {
-    "_deg", "_rad", "_mm", "_m", "_um", "_n", "_mn", "_us", "_ms", "_s", "_hz", "_bps",
-    "_n_per_mm", "_n_per_mm2", "_n_s_per_mm", "_percent"};
+    "_deg", "_rad", "_mm", "_m",   "_um",       "_n",         "_mn",         "_us",
+    "_ms",  "_s",   "_hz", "_bps", "_n_per_mm", "_n_per_mm2", "_n_s_per_mm", "_percent"};
 
 std::string_view stripUnit(std::string_view key)
 {
@@ -47,7 +47,10 @@ void JsonReader::fail(std::string_view key, const std::string& reason) const
     throw ConfigError(fieldPath(key), reason);
 }
 
-bool JsonReader::has(std::string_view key) const { return object_.contains(std::string(key)); }
+bool JsonReader::has(std::string_view key) const
+{
+    return object_.contains(std::string(key));
+}
 
 const Json& JsonReader::require(std::string_view key) const
 {
@@ -98,7 +101,8 @@ double JsonReader::number(std::string_view key, double min, double max) const
     const Json& j = require(key);
     if (j.is_string()) {
         const auto s = j.get<std::string>();
-        if (s == "NaN" || s == "nan" || s == "inf" || s == "-inf" || s == "Infinity") fail(key, "is " + s + ", expected a finite number");
+        if (s == "NaN" || s == "nan" || s == "inf" || s == "-inf" || s == "Infinity")
+            fail(key, "is " + s + ", expected a finite number");
         fail(key, "is the string \"" + s + "\", expected a number");
     }
     if (j.is_null()) fail(key, "is null (NaN?), expected a finite number");
@@ -143,13 +147,15 @@ long long JsonReader::integer(std::string_view key, long long min, long long max
             fail(key, "is the string \"" + s + "\", expected an integer");
         }
         if (pos != s.size()) fail(key, "is the string \"" + s + "\", expected an integer");
-        if (v < min || v > max) fail(key, "value " + s + " out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+        if (v < min || v > max)
+            fail(key, "value " + s + " out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
         return v;
     }
     if (!j.is_number_integer()) fail(key, "expected an integer");
     const long long v = j.get<long long>();
     if (v < min || v > max) {
-        fail(key, "value " + std::to_string(v) + " out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+        fail(key,
+             "value " + std::to_string(v) + " out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
     }
     return v;
 }
@@ -161,7 +167,10 @@ bool JsonReader::boolean(std::string_view key) const
     return j.get<bool>();
 }
 
-bool JsonReader::booleanOr(std::string_view key, bool fallback) const { return has(key) ? boolean(key) : fallback; }
+bool JsonReader::booleanOr(std::string_view key, bool fallback) const
+{
+    return has(key) ? boolean(key) : fallback;
+}
 
 std::string JsonReader::string(std::string_view key) const
 {

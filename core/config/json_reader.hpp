@@ -5,7 +5,6 @@
 #include "core/config/config_error.hpp"
 
 #include <nlohmann/json.hpp>
-
 #include <string>
 #include <string_view>
 

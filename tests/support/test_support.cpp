@@ -26,7 +26,8 @@ ProcessResult runCli(const std::vector<std::string>& args, const std::string& st
 {
     QProcess p;
     QStringList qargs;
-    for (const auto& a : args) qargs << QString::fromStdString(a);
+    for (const auto& a : args)
+        qargs << QString::fromStdString(a);
     p.start(QString::fromUtf8(NEEDLESTEER_CLI), qargs);
     ProcessResult r;
     if (!p.waitForStarted(10000)) {
