@@ -9,15 +9,15 @@
 namespace ns {
 
 struct MasterChainGeometry {
-    double alpha01 = 0;       ///< twist between S_0 and S_1
-    double alpha12 = 0;       ///< twist between S_1 and S_2
-    double alpha23 = 0;       ///< twist between S_2 and S_3
-    double alpha34 = 0;       ///< twist between S_3 and S_4 (platform axis)
-    double gamma01 = 0;       ///< base-side edge displacement angle
-    double gamma34 = 0;       ///< platform-side edge displacement angle
-    int elbow = 1;            ///< assembly branch: sign(sin psi2), +1 or -1
-    double encoderOffset = 0; ///< phi1 = encoderDirection * encoderAngle + encoderOffset
-    int encoderDirection = 1; ///< +1 or -1
+    double alpha01 = 0; ///< twist between S_0 and S_1
+    double alpha12 = 0; ///< twist between S_1 and S_2
+    double alpha23 = 0; ///< twist between S_2 and S_3
+    double alpha34 = 0; ///< twist between S_3 and S_4 (platform axis)
+    double gamma01 = 0; ///< base-side edge displacement angle
+    double gamma34 = 0; ///< platform-side edge displacement angle
+    int elbow = 1;      ///< assembly branch: sign(sin psi2), +1 or -1
+    double encoderOffset = 0;  ///< phi1 = encoderDirection * encoderAngle + encoderOffset
+    int encoderDirection = 1;  ///< +1 or -1
 };
 
 struct MasterGeometry {

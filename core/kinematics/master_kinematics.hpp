@@ -21,9 +21,9 @@ const char* toString(MasterIkStatus s);
 const char* toString(MasterFkStatus s);
 
 struct MasterInverseResult {
-    Vec4 phi = Vec4::Zero(); ///< actuated base joint angles phi1 of chains 1..4, wrapped to [-pi, pi)
+    Vec4 phi = Vec4::Zero();      ///< actuated base joint angles phi1 of chains 1..4, wrapped to [-pi, pi)
     MasterIkStatus status = MasterIkStatus::InvalidInput;
-    int failedChain = -1; ///< first unreachable chain (0..3), -1 if none
+    int failedChain = -1;         ///< first unreachable chain (0..3), -1 if none
 };
 
 /// Orientation (x-y-z Euler mu) -> the four actuated angles, on each chain's configured branch.
@@ -34,22 +34,22 @@ enum class MasterFkChains : std::uint8_t { Three, Four }; ///< square Newton on 
 struct MasterFkOptions {
     MasterFkChains chains = MasterFkChains::Four;
     int maxIterations = 20;
-    double tolerance = 1e-12; ///< on the Euler-angle step, rad
+    double tolerance = 1e-12;          ///< on the Euler-angle step, rad
     double singularConditionLimit = 1e3;
     double residualFaultThreshold = deg2rad(0.5); ///< redundant-chain consistency, see residual
 };
 
 /// Warm-start memory and scratch for the tracker; one per device, owned by the caller.
 struct MasterFkState {
-    Vec3 previous = Vec3::Zero();  ///< last accepted pose
-    Vec3 previous2 = Vec3::Zero(); ///< the one before (linear prediction)
-    int history = 0;               ///< number of valid entries (0, 1, 2)
+    Vec3 previous = Vec3::Zero();   ///< last accepted pose
+    Vec3 previous2 = Vec3::Zero();  ///< the one before (linear prediction)
+    int history = 0;                ///< number of valid entries (0, 1, 2)
     void reset() { history = 0; }
 };
 
 struct MasterForwardResult {
-    Vec3 mu = Vec3::Zero(); ///< platform orientation, x-y-z Euler angles
-    double residual = 0;    ///< redundant-chain inconsistency: RMS of g over all four chains at mu, rad-equivalent
+    Vec3 mu = Vec3::Zero();   ///< platform orientation, x-y-z Euler angles
+    double residual = 0;      ///< redundant-chain inconsistency: RMS of g over all four chains at mu, rad-equivalent
     int iterations = 0;
     double conditionNumber = 0; ///< of the Jacobian used in the solve
     MasterFkStatus status = MasterFkStatus::InvalidInput;

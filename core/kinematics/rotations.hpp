@@ -13,14 +13,8 @@ using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 
 constexpr double kPi = std::numbers::pi;
-constexpr double deg2rad(double deg)
-{
-    return deg * kPi / 180.0;
-}
-constexpr double rad2deg(double rad)
-{
-    return rad * 180.0 / kPi;
-}
+constexpr double deg2rad(double deg) { return deg * kPi / 180.0; }
+constexpr double rad2deg(double rad) { return rad * 180.0 / kPi; }
 
 inline Mat3 rotX(double a)
 {
@@ -45,10 +39,7 @@ inline Mat3 rotZ(double a)
 }
 
 /// R = Rot(X, mu1) Rot(Y, mu2) Rot(Z, mu3) (moving axes), the paper's eq. (1).
-inline Mat3 eulerXyz(const Vec3& mu)
-{
-    return rotX(mu[0]) * rotY(mu[1]) * rotZ(mu[2]);
-}
+inline Mat3 eulerXyz(const Vec3& mu) { return rotX(mu[0]) * rotY(mu[1]) * rotZ(mu[2]); }
 
 /// Inverse of eulerXyz with mu2 in [-pi/2, pi/2]; near gimbal lock (|cos mu2| < 1e-12) mu3 = 0.
 inline Vec3 eulerXyzFromMatrix(const Mat3& r)
@@ -74,10 +65,7 @@ inline Mat3 eulerXyzRateMatrix(const Vec3& mu)
 }
 
 /// Tilt of the axis R z from z: acos(cos mu1 cos mu2).
-inline double tiltOf(const Vec3& mu)
-{
-    return std::acos(std::clamp(std::cos(mu[0]) * std::cos(mu[1]), -1.0, 1.0));
-}
+inline double tiltOf(const Vec3& mu) { return std::acos(std::clamp(std::cos(mu[0]) * std::cos(mu[1]), -1.0, 1.0)); }
 
 /// Wrap to [-pi, pi).
 inline double wrapAngle(double a)

@@ -20,20 +20,20 @@ struct SlavePose {
 
 enum class SlaveStatus : std::uint8_t {
     Ok,
-    TiltLimit,     ///< tilt beyond tiltLimit
-    RollLimit,     ///< |mu3| beyond rollLimit
-    DistanceLimit, ///< d outside [plateDistanceMin, plateDistanceMax]
-    LegStroke,     ///< a leg outside [legMin, legMax]
-    NotConverged,  ///< forward Newton failed
+    TiltLimit,      ///< tilt beyond tiltLimit
+    RollLimit,      ///< |mu3| beyond rollLimit
+    DistanceLimit,  ///< d outside [plateDistanceMin, plateDistanceMax]
+    LegStroke,      ///< a leg outside [legMin, legMax]
+    NotConverged,   ///< forward Newton failed
     NearSingular,
-    InvalidInput ///< NaN or the like
+    InvalidInput    ///< NaN or the like
 };
 const char* toString(SlaveStatus s);
 
 struct SlaveInverseResult {
     Vec4 legs = Vec4::Zero(); ///< m
     SlaveStatus status = SlaveStatus::InvalidInput;
-    int failedLeg = -1; ///< with LegStroke: which leg (0..3)
+    int failedLeg = -1;       ///< with LegStroke: which leg (0..3)
 };
 /// Pose -> leg lengths (closed form) with workspace and stroke checks. Legs are always filled
 /// when the input is finite, so a caller can show how far outside the limits a pose is.

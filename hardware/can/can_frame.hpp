@@ -8,13 +8,13 @@
 namespace ns::can {
 
 struct CanFrame {
-    std::uint32_t id = 0;         ///< 11- or 29-bit identifier (no flag bits), or the error class mask with error
-    std::uint8_t len = 0;         ///< payload bytes: 0..8 classic, 0..64 FD (valid FD sizes only)
-    bool extended = false;        ///< 29-bit identifier
-    bool rtr = false;             ///< remote request (classic only)
-    bool fd = false;              ///< CAN FD frame
-    bool brs = false;             ///< FD bit-rate switch
-    bool error = false;           ///< error frame (SocketCAN CAN_ERR_FLAG): id holds the CAN_ERR_* class bits
+    std::uint32_t id = 0;        ///< 11- or 29-bit identifier (no flag bits), or the error class mask with error
+    std::uint8_t len = 0;        ///< payload bytes: 0..8 classic, 0..64 FD (valid FD sizes only)
+    bool extended = false;       ///< 29-bit identifier
+    bool rtr = false;            ///< remote request (classic only)
+    bool fd = false;             ///< CAN FD frame
+    bool brs = false;            ///< FD bit-rate switch
+    bool error = false;          ///< error frame (SocketCAN CAN_ERR_FLAG): id holds the CAN_ERR_* class bits
     std::int64_t timestampNs = 0; ///< receive (or send) time, CLOCK_MONOTONIC or the log's wall time
     std::array<std::uint8_t, 64> data{};
 

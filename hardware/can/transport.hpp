@@ -25,11 +25,11 @@ const char* toString(BusState s);
 struct TransportStats {
     std::uint64_t txFrames = 0;
     std::uint64_t rxFrames = 0;
-    std::uint64_t txDropped = 0; ///< send refused (queue full, bus-off, would block)
-    std::uint64_t rxDropped = 0; ///< receive queue overflow / kernel drops
+    std::uint64_t txDropped = 0;     ///< send refused (queue full, bus-off, would block)
+    std::uint64_t rxDropped = 0;     ///< receive queue overflow / kernel drops
     std::uint64_t errorFrames = 0;
     std::uint64_t busOffEvents = 0;
-    std::uint64_t filteredOut = 0; ///< frames that did not pass the filters (where counted)
+    std::uint64_t filteredOut = 0;   ///< frames that did not pass the filters (where counted)
     BusState state = BusState::ErrorActive;
 };
 
