@@ -1,0 +1,62 @@
+#pragma once
+// What the control loop hands to the recorder (one ControlSample per cycle) and to everyone
+// who shows or stores what happened (SessionEvent). Plain, trivially copyable, SI units.
+#include <array>
+#include <cstdint>
+#include <cstring>
+#include <type_traits>
+
+namespace ns {
+
+enum class SupervisorState : std::uint8_t { Off, Booting, Ready, Align, Insert, Steer, Clutch, Retract, Fault, EmergencyStop };
+enum class ProcedureStep : std::uint8_t { SetTarget, Align, Insert, Check, Steer, Retract, Done };
+const char* toString(SupervisorState s);
+const char* toString(ProcedureStep s);
+
+struct ControlSample {
+    double time = 0;                          ///< s since the session started
+    std::array<double, 4> masterJoint{};      ///< rad
+    std::array<double, 3> masterMu{};         ///< rad, FK result
+    double masterResidual = 0;                ///< redundant-chain residual
+    std::uint8_t fkIterations = 0;
+    std::uint8_t fkStatus = 0;                ///< MasterFkStatus
+    double handlePosition = 0;                ///< m
+    std::array<double, 3> slaveMu{};          ///< rad, measured (slave FK)
+    double slavePlateDistance = 0;            ///< m
+    std::array<double, 4> legLength{};        ///< m, measured
+    std::array<double, 4> legTarget{};        ///< m, commanded
+    double needleDepth = 0;                   ///< m, measured
+    double needleDepthTarget = 0;             ///< m, commanded
+    double forceRaw = 0;                      ///< N, sensor
+    double forceFiltered = 0;                 ///< N, after tare and low-pass
+    double handleForceCommand = 0;            ///< N
+    std::array<double, 4> masterTorqueCommand{}; ///< N m
+    std::array<double, 3> tipPosition{};      ///< m, base frame (RCM at the origin)
+    SupervisorState mode = SupervisorState::Off;
+    ProcedureStep step = ProcedureStep::SetTarget;
+    std::uint16_t clampFlags = 0;             ///< teleoperation clamps active this cycle
+    double periodError = 0;                   ///< s, wake-up lateness of this cycle
+    double computeTime = 0;                   ///< s, read -> write
+};
+static_assert(std::is_trivially_copyable_v<ControlSample>);
+
+enum class SessionEventKind : std::uint8_t { StateTransition, Fault, FaultCleared, Puncture, ProcedureStep, OperatorAction, Note };
+const char* toString(SessionEventKind k);
+
+struct SessionEvent {
+    double time = 0;              ///< s since the session started
+    SessionEventKind kind = SessionEventKind::Note;
+    std::uint8_t from = 0;        ///< previous state/step (enum value), where it applies
+    std::uint8_t to = 0;          ///< new state/step
+    std::array<double, 2> value{}; ///< e.g. puncture: peak force N, depth m
+    char reason[120] = {};        ///< plain words, NUL-terminated
+
+    void setReason(const char* text)
+    {
+        std::strncpy(reason, text, sizeof(reason) - 1);
+        reason[sizeof(reason) - 1] = '\0';
+    }
+};
+static_assert(std::is_trivially_copyable_v<SessionEvent>);
+
+} // namespace ns
