@@ -21,24 +21,24 @@ struct SlavePose {
 
 enum class SlaveStatus : std::uint8_t {
     Ok,
-    TiltLimit,     ///< tilt beyond tiltLimit
-    RollLimit,     ///< |mu3| beyond rollLimit
-    DistanceLimit, ///< d outside [plateDistanceMin, plateDistanceMax]
-    LegStroke,     ///< a leg outside [legMin, legMax]
-    NotConverged,  ///< forward Newton failed
+    TiltLimit,      ///< tilt beyond tiltLimit
+    RollLimit,      ///< |mu3| beyond rollLimit
+    DistanceLimit,  ///< d outside [plateDistanceMin, plateDistanceMax]
+    LegStroke,      ///< a leg outside [legMin, legMax]
+    NotConverged,   ///< forward Newton failed
     NearSingular,
-    InvalidInput ///< NaN or the like
+    InvalidInput    ///< NaN or the like
 };
 const char* toString(SlaveStatus s);
 
 struct SlaveInverseResult {
     Vec4 legs = Vec4::Zero(); ///< m
     SlaveStatus status = SlaveStatus::InvalidInput;
-    int failedLeg = -1; ///< with LegStroke: which leg (0..3)
+    int failedLeg = -1;       ///< with LegStroke: which leg (0..3)
 };
 /// Pose -> leg lengths (closed form) with workspace and stroke checks, in the order tilt, roll
-/// (|mu3| of the canonical angles), distance, leg stroke (first failing leg). Legs are always filled
-/// when the input is finite, so a caller can show how far outside the limits a pose is.
+/// (|mu3| of the canonical angles, mu2 in [-90, 90]), distance, leg stroke (first failing leg).
+/// Legs are always filled when the input is finite, so a caller can show how far outside the limits a pose is.
 SlaveInverseResult solveSlaveInverse(const SlaveGeometry& g, const SlavePose& pose);
 
 struct SlaveFkState {
@@ -57,11 +57,11 @@ struct SlaveForwardResult {
 /// reported NearSingular (the default geometry stays below about 5.3 in its workspace).
 constexpr double kSlaveNearSingularCondition = 1e3;
 /// Leg lengths -> pose by Newton, warm-started from state (or the nominal home pose); when a
-/// warm start fails (or lands on the mirror branch d <= 0) it retries once from home (iterations counts both). The pose
-/// comes back with canonical angles (mu2 in [-90, 90] deg). On convergence state.previous is updated (also for
-/// workspace statuses, which describe the solved pose); on failure state is left unchanged.
-/// Status order: InvalidInput, NotConverged / NearSingular, TiltLimit, RollLimit, DistanceLimit,
-/// LegStroke (of the input legs, failedLeg set).
+/// warm start fails (or lands on the mirror branch d <= 0) it retries once from home
+/// (iterations counts both). The pose comes back with canonical angles (mu2 in [-90, 90] deg).
+/// On convergence state.previous is updated (also for workspace statuses, which describe the
+/// solved pose); on failure state is left unchanged. Status order: InvalidInput, NotConverged /
+/// NearSingular, TiltLimit, RollLimit, DistanceLimit, LegStroke (of the input legs, failedLeg set).
 SlaveForwardResult solveSlaveForward(const SlaveGeometry& g, const Vec4& legs, SlaveFkState& state,
                                      int maxIterations = 20, double tolerance = 1e-13);
 
