@@ -35,8 +35,10 @@ namespace {
 
 #ifdef NDEBUG
 constexpr int kSamples = 5000;
+constexpr int kGridFkStride = 1; // FK round trip on every boundary grid point
 #else
 constexpr int kSamples = 1000; // sanitizer / debug builds: still thousands of FK iterations
+constexpr int kGridFkStride = 9;
 #endif
 
 // Deterministic uniform numbers (independent of the standard library's distributions).
@@ -192,7 +194,7 @@ private slots:
         // 46.90 mm (azimuth -150, roll -28, d 70) and 124.63 mm (azimuth -147.5, roll 30, d 90).
         const SlaveGeometry g = SlaveGeometry::defaults();
         double worstCondition = 0, shortest = 1, longest = 0;
-        int worstIterations = 0;
+        int worstIterations = 0, count = 0;
         for (double az = -180; az < 180; az += 2.5) {
             for (double roll = -30; roll <= 30; roll += 2) {
                 // A hair inside the limits, so that the FK round trip's 1e-12 does not cross them.
@@ -204,6 +206,7 @@ private slots:
                     worstCondition = std::max(worstCondition, slaveConditionNumber(g, slaveJacobian(g, p)));
                     shortest = std::min(shortest, ik.legs.minCoeff());
                     longest = std::max(longest, ik.legs.maxCoeff());
+                    if (count++ % kGridFkStride != 0) continue;
                     SlaveFkState cold;
                     const SlaveForwardResult fk = solveSlaveForward(g, ik.legs, cold);
                     QVERIFY2(fk.status == SlaveStatus::Ok, toString(fk.status));
