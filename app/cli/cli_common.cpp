@@ -1,6 +1,7 @@
 #include "app/cli/cli_common.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <istream>
@@ -142,9 +143,11 @@ int forEachNumberLine(CommandContext& ctx, const std::string& command, const std
 double tidy(double v)
 {
     if (!std::isfinite(v) || v == 0.0) return v;
-    const double scale = std::pow(10.0, 12 - static_cast<int>(std::ceil(std::log10(std::abs(v)))));
-    const double r = std::round(v * scale) / scale;
-    return r == 0.0 ? 0.0 : r;
+    // Round to 12 significant digits through the decimal form, so the JSON shows short numbers.
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%.12g", v);
+    const double r = std::strtod(buf, nullptr);
+    return std::abs(r) < 1e-15 ? 0.0 : r;
 }
 
 } // namespace ns::cli
