@@ -147,7 +147,7 @@ double tidy(double v)
     char buf[32];
     std::snprintf(buf, sizeof(buf), "%.12g", v);
     const double r = std::strtod(buf, nullptr);
-    return std::abs(r) < 1e-15 ? 0.0 : r;
+    return r;
 }
 
 } // namespace ns::cli
