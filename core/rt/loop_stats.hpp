@@ -1,0 +1,103 @@
+#pragma once
+// What the control loop measures about itself every cycle: period error (how late it woke
+// after its absolute deadline), period jitter (|actual period - nominal|), compute time (wake ->
+// end of the cycle's work), deadline misses (work ended after the next deadline), overrun
+// streaks, skipped periods and FK iterations. Fixed-size histograms: recording is O(1) and
+// allocation-free; summary() is allocation-free too (scans the bins, a few microseconds).
+#include "core/rt/latency_histogram.hpp"
+
+#include <array>
+#include <cstdint>
+
+namespace ns {
+
+/// One cycle's timestamps (CLOCK_MONOTONIC, ns) as the runner saw them.
+struct CycleTiming {
+    std::int64_t deadlineNs = 0; ///< the absolute time the cycle was scheduled to start
+    std::int64_t wakeNs = 0;     ///< when it actually started
+    std::int64_t endNs = 0;      ///< when its work ended
+    std::int64_t periodNs = 0;   ///< nominal period
+    int fkIterations = -1;       ///< Newton iterations of the master FK this cycle; < 0: not reported
+};
+
+struct IterationStats {
+    std::uint64_t count = 0;
+    int p50 = 0;
+    int p99 = 0;
+    int max = 0;
+    double mean = 0;
+};
+
+/// A copyable snapshot of the statistics (trivially copyable: it can go through a SnapshotBuffer).
+struct LoopStatsSummary {
+    std::uint64_t cycles = 0;
+    std::uint64_t deadlineMisses = 0;
+    std::uint64_t skippedPeriods = 0; ///< whole periods skipped after a wake-up later than one period
+    std::uint32_t overrunStreak = 0;  ///< consecutive deadline misses up to the last cycle
+    std::uint32_t maxOverrunStreak = 0;
+    Percentiles periodError;  ///< wake - deadline, s (the "wakes late by" figure)
+    Percentiles periodJitter; ///< |wake - previous wake - period|, s
+    Percentiles computeTime;  ///< end - wake, s
+    IterationStats fkIterations;
+};
+
+class LoopStats {
+public:
+    static constexpr int kMaxIterationBin = 63; ///< iterations >= this share the last bin
+
+    void recordCycle(const CycleTiming& t)
+    {
+        periodError_.record(t.wakeNs - t.deadlineNs);
+        if (havePreviousWake_) {
+            const std::int64_t dev = (t.wakeNs - previousWakeNs_) - t.periodNs;
+            periodJitter_.record(dev < 0 ? -dev : dev);
+        }
+        previousWakeNs_ = t.wakeNs;
+        havePreviousWake_ = true;
+        computeTime_.record(t.endNs - t.wakeNs);
+        if (t.endNs > t.deadlineNs + t.periodNs) {
+            ++deadlineMisses_;
+            ++overrunStreak_;
+            if (overrunStreak_ > maxOverrunStreak_) maxOverrunStreak_ = overrunStreak_;
+        } else {
+            overrunStreak_ = 0;
+        }
+        if (t.fkIterations >= 0) {
+            ++iterationBins_[t.fkIterations < kMaxIterationBin ? t.fkIterations : kMaxIterationBin];
+            ++iterationCount_;
+            iterationSum_ += t.fkIterations;
+            if (t.fkIterations > iterationMax_) iterationMax_ = t.fkIterations;
+        }
+        ++cycles_;
+    }
+    /// The runner skipped n whole periods (it woke more than a period late and kept its phase).
+    void recordSkipped(std::uint64_t n) { skippedPeriods_ += n; }
+
+    std::uint64_t cycles() const { return cycles_; }
+    std::uint64_t deadlineMisses() const { return deadlineMisses_; }
+    std::uint32_t overrunStreak() const { return overrunStreak_; }
+    const LatencyHistogram& periodError() const { return periodError_; }
+    const LatencyHistogram& periodJitter() const { return periodJitter_; }
+    const LatencyHistogram& computeTime() const { return computeTime_; }
+
+    LoopStatsSummary summary() const;
+    void reset() { *this = LoopStats{}; }
+
+private:
+    LatencyHistogram periodError_;
+    LatencyHistogram periodJitter_;
+    LatencyHistogram computeTime_;
+    std::array<std::uint64_t, kMaxIterationBin + 1> iterationBins_{};
+    std::uint64_t iterationCount_ = 0;
+    std::uint64_t iterationSum_ = 0;
+    int iterationMax_ = 0;
+    std::uint64_t cycles_ = 0;
+    std::uint64_t deadlineMisses_ = 0;
+    std::uint64_t skippedPeriods_ = 0;
+    std::uint32_t overrunStreak_ = 0;
+    std::uint32_t maxOverrunStreak_ = 0;
+    std::int64_t previousWakeNs_ = 0;
+    bool havePreviousWake_ = false;
+};
+
+} // namespace ns
