@@ -1,0 +1,628 @@
+#include "core/safety/supervisor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace ns {
+namespace {
+
+using S = SafetyState;
+using T = SafetyTrigger;
+
+enum class Guard : std::uint8_t { None, NeedleRetracted, NeedleInserted, Homed, BootedNotHomed, NotBooted };
+
+struct Transition {
+    S from;
+    T trigger;
+    S to;
+    Guard guard;
+};
+
+// The state machine, all of it. The first row whose state, trigger and guard match is taken.
+constexpr std::array kTable = {
+    Transition{S::Off, T::PowerOn, S::Booting, Guard::None},
+    Transition{S::Booting, T::BootComplete, S::Homing, Guard::None},
+    Transition{S::Booting, T::BootCompleteHomed, S::Ready, Guard::None},
+    Transition{S::Booting, T::BootFailed, S::Fault, Guard::None},
+    Transition{S::Homing, T::HomingComplete, S::Ready, Guard::None},
+    // Engaging with the needle already in the body goes to Insert (orientation locked), never Align.
+    Transition{S::Ready, T::Engage, S::Align, Guard::NeedleRetracted},
+    Transition{S::Ready, T::Engage, S::Insert, Guard::NeedleInserted},
+    Transition{S::Align, T::SelectInsert, S::Insert, Guard::None},
+    Transition{S::Align, T::SelectRetract, S::Retract, Guard::None},
+    Transition{S::Insert, T::SelectSteer, S::Steer, Guard::None},
+    Transition{S::Insert, T::SelectRetract, S::Retract, Guard::None},
+    Transition{S::Insert, T::SelectAlign, S::Align, Guard::NeedleRetracted},
+    Transition{S::Steer, T::SelectInsert, S::Insert, Guard::None},
+    Transition{S::Steer, T::SelectRetract, S::Retract, Guard::None},
+    Transition{S::Retract, T::SelectInsert, S::Insert, Guard::None},
+    Transition{S::Retract, T::RetractComplete, S::Align, Guard::NeedleRetracted},
+    Transition{S::Align, T::Disengage, S::Ready, Guard::None},
+    Transition{S::Insert, T::Disengage, S::Ready, Guard::None},
+    Transition{S::Steer, T::Disengage, S::Ready, Guard::None},
+    Transition{S::Retract, T::Disengage, S::Ready, Guard::None},
+    Transition{S::Booting, T::FaultDetected, S::Fault, Guard::None},
+    Transition{S::Homing, T::FaultDetected, S::Fault, Guard::None},
+    Transition{S::Ready, T::FaultDetected, S::Fault, Guard::None},
+    Transition{S::Align, T::FaultDetected, S::Fault, Guard::None},
+    Transition{S::Insert, T::FaultDetected, S::Fault, Guard::None},
+    Transition{S::Steer, T::FaultDetected, S::Fault, Guard::None},
+    Transition{S::Retract, T::FaultDetected, S::Fault, Guard::None},
+    Transition{S::Booting, T::EmergencyStop, S::EmergencyStop, Guard::None},
+    Transition{S::Homing, T::EmergencyStop, S::EmergencyStop, Guard::None},
+    Transition{S::Ready, T::EmergencyStop, S::EmergencyStop, Guard::None},
+    Transition{S::Align, T::EmergencyStop, S::EmergencyStop, Guard::None},
+    Transition{S::Insert, T::EmergencyStop, S::EmergencyStop, Guard::None},
+    Transition{S::Steer, T::EmergencyStop, S::EmergencyStop, Guard::None},
+    Transition{S::Retract, T::EmergencyStop, S::EmergencyStop, Guard::None},
+    Transition{S::Fault, T::EmergencyStop, S::EmergencyStop, Guard::None},
+    Transition{S::Fault, T::Rearm, S::Ready, Guard::Homed},
+    Transition{S::Fault, T::Rearm, S::Homing, Guard::BootedNotHomed},
+    Transition{S::Fault, T::Rearm, S::Off, Guard::NotBooted},
+    Transition{S::EmergencyStop, T::Rearm, S::Ready, Guard::Homed},
+    Transition{S::EmergencyStop, T::Rearm, S::Homing, Guard::BootedNotHomed},
+    Transition{S::EmergencyStop, T::Rearm, S::Off, Guard::NotBooted},
+    Transition{S::Booting, T::PowerOff, S::Off, Guard::None},
+    Transition{S::Homing, T::PowerOff, S::Off, Guard::None},
+    Transition{S::Ready, T::PowerOff, S::Off, Guard::None},
+    Transition{S::Fault, T::PowerOff, S::Off, Guard::None},
+    Transition{S::EmergencyStop, T::PowerOff, S::Off, Guard::None},
+};
+
+bool isSlaveLeg(RigNode n)
+{
+    return n >= RigNode::SlaveLeg1 && n <= RigNode::SlaveLeg4;
+}
+bool isMasterNode(RigNode n)
+{
+    return n >= RigNode::MasterJoint1 && n <= RigNode::MasterHandle;
+}
+
+constexpr std::uint16_t kBaseReaction = kReactNeedleHold | kReactSlaveHold | kReactHandleRampToZero | kReactMasterHold;
+constexpr std::uint16_t kEverythingStops = kReactNeedleHold | kReactNeedleQuickStop | kReactSlaveHold |
+                                           kReactSlaveQuickStop | kReactHandleRampToZero | kReactMasterTorqueOff;
+
+std::uint16_t reactionFor(FaultKind kind, RigNode node)
+{
+    std::uint16_t r = kBaseReaction;
+    switch (kind) {
+    case FaultKind::HeartbeatLost:
+    case FaultKind::PdoStale:
+    case FaultKind::DriveFault:
+    case FaultKind::Emcy:
+    case FaultKind::SlaveTrackingError:
+        if (isSlaveLeg(node)) r |= kReactSlaveQuickStop;
+        if (node == RigNode::NeedleDrive) r |= kReactNeedleQuickStop;
+        if (isMasterNode(node)) r |= kReactMasterTorqueOff;
+        break;
+    case FaultKind::FkNotConverged:
+    case FaultKind::FkBranchMismatch:
+    case FaultKind::EncoderInconsistency: r |= kReactMasterTorqueOff; break;
+    case FaultKind::BusOff:
+    case FaultKind::NonFinite:
+    case FaultKind::EmergencyStop: r |= kEverythingStops; break;
+    default: break;
+    }
+    if (r & kReactMasterTorqueOff) r &= static_cast<std::uint16_t>(~kReactMasterHold);
+    return r;
+}
+
+bool finite4(const std::array<double, 4>& a)
+{
+    return std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]) && std::isfinite(a[3]);
+}
+
+const char* unitOf(FaultKind k)
+{
+    switch (k) {
+    case FaultKind::HeartbeatLost:
+    case FaultKind::PdoStale: return "s";
+    case FaultKind::EncoderInconsistency: return "rad";
+    case FaultKind::SlaveTrackingError: return "m";
+    case FaultKind::ForceLimit: return "N";
+    case FaultKind::ForceSensorStale:
+    case FaultKind::LoopOverrun: return "cycles";
+    default: return "";
+    }
+}
+
+} // namespace
+
+const char* toString(SafetyState s)
+{
+    switch (s) {
+    case S::Off: return "off";
+    case S::Booting: return "booting";
+    case S::Homing: return "homing";
+    case S::Ready: return "ready";
+    case S::Align: return "align";
+    case S::Insert: return "insert";
+    case S::Steer: return "steer";
+    case S::Retract: return "retract";
+    case S::Fault: return "fault";
+    case S::EmergencyStop: return "emergency-stop";
+    case S::Count: break;
+    }
+    return "unknown";
+}
+
+const char* toString(SafetyTrigger t)
+{
+    switch (t) {
+    case T::PowerOn: return "power-on";
+    case T::BootComplete: return "boot-complete";
+    case T::BootCompleteHomed: return "boot-complete-homed";
+    case T::BootFailed: return "boot-failed";
+    case T::HomingComplete: return "homing-complete";
+    case T::Engage: return "engage";
+    case T::SelectAlign: return "select-align";
+    case T::SelectInsert: return "select-insert";
+    case T::SelectSteer: return "select-steer";
+    case T::SelectRetract: return "select-retract";
+    case T::RetractComplete: return "retract-complete";
+    case T::Disengage: return "disengage";
+    case T::FaultDetected: return "fault-detected";
+    case T::EmergencyStop: return "emergency-stop";
+    case T::Rearm: return "re-arm";
+    case T::PowerOff: return "power-off";
+    case T::ResetDriveFaults: return "reset-drive-faults";
+    case T::Count: break;
+    }
+    return "unknown";
+}
+
+const char* toString(FaultKind k)
+{
+    switch (k) {
+    case FaultKind::None: return "none";
+    case FaultKind::HeartbeatLost: return "heartbeat-lost";
+    case FaultKind::PdoStale: return "pdo-stale";
+    case FaultKind::DriveFault: return "drive-fault";
+    case FaultKind::Emcy: return "emcy";
+    case FaultKind::BusOff: return "bus-off";
+    case FaultKind::FkNotConverged: return "fk-not-converged";
+    case FaultKind::FkBranchMismatch: return "fk-branch-mismatch";
+    case FaultKind::EncoderInconsistency: return "encoder-inconsistency";
+    case FaultKind::SlaveTrackingError: return "slave-tracking-error";
+    case FaultKind::ForceLimit: return "force-limit";
+    case FaultKind::ForceSensorOverload: return "force-sensor-overload";
+    case FaultKind::ForceSensorFault: return "force-sensor-fault";
+    case FaultKind::ForceSensorStale: return "force-sensor-stale";
+    case FaultKind::NonFinite: return "non-finite-value";
+    case FaultKind::LoopOverrun: return "loop-overrun-streak";
+    case FaultKind::EmergencyStop: return "emergency-stop";
+    case FaultKind::Count: break;
+    }
+    return "unknown";
+}
+
+const char* toString(Refusal r)
+{
+    switch (r) {
+    case Refusal::None: return "none";
+    case Refusal::NotAllowedInState: return "not allowed in this state";
+    case Refusal::CauseStillPresent: return "the cause is still present";
+    case Refusal::EmergencyStopPressed: return "the emergency stop is still pressed";
+    }
+    return "unknown";
+}
+
+std::string describe(const SupervisorEvent& e)
+{
+    char buf[256];
+    int n = std::snprintf(buf, sizeof buf, "%.3f s: %s -> %s (%s", e.time, toString(e.from), toString(e.to),
+                          toString(e.trigger));
+    auto append = [&](const char* fmt, auto... args) {
+        if (n >= 0 && static_cast<std::size_t>(n) < sizeof buf)
+            n += std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), fmt, args...);
+    };
+    if (e.refusal != Refusal::None) append(": refused, %s", toString(e.refusal));
+    if (e.fault != FaultKind::None) {
+        append(e.refusal != Refusal::None ? " [%s" : ": %s", toString(e.fault));
+        if (e.node != RigNode::Count) append(" at %s", toString(e.node));
+        if (e.fault == FaultKind::Emcy || e.fault == FaultKind::DriveFault) {
+            append(", code 0x%04X", static_cast<unsigned>(e.value));
+        } else if (e.fault == FaultKind::EncoderInconsistency) {
+            append(", residual %.3f deg > %.3f deg", e.value * 180 / 3.14159265358979323846,
+                   e.threshold * 180 / 3.14159265358979323846);
+        } else if (e.fault == FaultKind::SlaveTrackingError) {
+            append(", %.2f mm > %.2f mm", e.value * 1e3, e.threshold * 1e3);
+        } else if (e.threshold != 0) {
+            append(", %.4g %s > %.4g %s", e.value, unitOf(e.fault), e.threshold, unitOf(e.fault));
+        }
+        if (e.refusal != Refusal::None) append("]");
+    }
+    append(")");
+    return std::string(buf);
+}
+
+bool SafetyOutputs::hasFault(FaultKind k) const
+{
+    for (std::size_t i = 0; i < faultCount; ++i)
+        if (faults[i].kind == k) return true;
+    return false;
+}
+
+Supervisor::Supervisor(const SafetyConfig& config) : config_(config)
+{
+    out_.driveRequests.fill(DriveRequest::Disable);
+}
+
+void Supervisor::emit(const SupervisorEvent& e)
+{
+    if (pendingCount_ < pending_.size()) {
+        pending_[pendingCount_++] = e;
+    } else {
+        ++pendingDropped_;
+    }
+}
+
+bool Supervisor::transition(SafetyTrigger trigger, double time, FaultKind fault, RigNode node, double value,
+                            double threshold)
+{
+    for (const Transition& t : kTable) {
+        if (t.from != state_ || t.trigger != trigger) continue;
+        bool ok = true;
+        switch (t.guard) {
+        case Guard::None: break;
+        case Guard::NeedleRetracted: ok = needleDepth_ <= config_.retractedDepth; break;
+        case Guard::NeedleInserted: ok = needleDepth_ > config_.retractedDepth; break;
+        case Guard::Homed: ok = homed_; break;
+        case Guard::BootedNotHomed: ok = booted_ && !homed_; break;
+        case Guard::NotBooted: ok = !booted_; break;
+        }
+        if (!ok) continue;
+        SupervisorEvent e;
+        e.time = time;
+        e.from = state_;
+        e.to = t.to;
+        e.trigger = trigger;
+        e.fault = fault;
+        e.node = node;
+        e.value = value;
+        e.threshold = threshold;
+        emit(e);
+        state_ = t.to;
+        return true;
+    }
+    return false;
+}
+
+RequestResult Supervisor::request(SafetyTrigger trigger, double time)
+{
+    RequestResult r;
+    auto refuse = [&](Refusal why, FaultKind fault, RigNode node) {
+        r.accepted = false;
+        r.refusal = why;
+        r.blockingFault = fault;
+        r.state = state_;
+        SupervisorEvent e;
+        e.time = time;
+        e.from = e.to = state_;
+        e.trigger = trigger;
+        e.refusal = why;
+        e.fault = fault;
+        e.node = node;
+        emit(e);
+        return r;
+    };
+    auto accept = [&] {
+        r.accepted = true;
+        r.state = state_;
+        return r;
+    };
+
+    if (trigger == T::ResetDriveFaults) {
+        if (state_ != S::Fault && state_ != S::EmergencyStop)
+            return refuse(Refusal::NotAllowedInState, FaultKind::None, RigNode::Count);
+        faultResetRemaining_ = config_.faultResetCycles;
+        return accept();
+    }
+    if (trigger == T::FaultDetected) return refuse(Refusal::NotAllowedInState, FaultKind::None, RigNode::Count);
+    if (trigger == T::Rearm && (state_ == S::Fault || state_ == S::EmergencyStop)) {
+        if (emergencyPressed_) return refuse(Refusal::EmergencyStopPressed, FaultKind::EmergencyStop, RigNode::Count);
+        for (std::size_t i = 0; i < out_.faultCount; ++i) {
+            const ActiveFault& f = out_.faults[i];
+            if (f.causePresent) return refuse(Refusal::CauseStillPresent, f.kind, f.node);
+        }
+    }
+    if (trigger == T::EmergencyStop) {
+        // A soft stop (the GUI's button): latched like the hardware one; its cause ends with the click.
+        const bool first = out_.faultCount == 0;
+        if (!transition(trigger, time, FaultKind::EmergencyStop, RigNode::Count, 0, 0))
+            return refuse(Refusal::NotAllowedInState, FaultKind::None, RigNode::Count);
+        if (first) {
+            captureHolds(lastRig_, lastHandleForce_, period_);
+            out_.detectedAt = time;
+        }
+        addLatched(FaultKind::EmergencyStop, RigNode::Count, time, 0, 0, emergencyPressed_);
+        return accept(); // the reactions go out with this cycle's update()
+    }
+    if (!transition(trigger, time, FaultKind::None, RigNode::Count, 0, 0))
+        return refuse(Refusal::NotAllowedInState, FaultKind::None, RigNode::Count);
+
+    switch (trigger) {
+    case T::BootComplete: booted_ = true; break;
+    case T::BootCompleteHomed:
+    case T::HomingComplete:
+        booted_ = true;
+        homed_ = true;
+        break;
+    case T::PowerOff:
+        booted_ = homed_ = false;
+        clearFaults();
+        break;
+    case T::Rearm: clearFaults(); break;
+    default: break;
+    }
+    return accept();
+}
+
+void Supervisor::clearFaults()
+{
+    out_.faultCount = 0;
+    out_.faultsDropped = 0;
+    out_.detectedAt = 0;
+    out_.cyclesSinceDetection = 0;
+    out_.reactionLatencyCycles = 0;
+    out_.cyclesToSafeState = 0;
+    out_.reactions = 0;
+    out_.handleForceCeiling = 0;
+    faultResetRemaining_ = 0;
+}
+
+void Supervisor::addDetection(FaultKind kind, RigNode node, double value, double threshold)
+{
+    if (detectionCount_ < detections_.size()) detections_[detectionCount_++] = {kind, node, value, threshold};
+}
+
+bool Supervisor::latched(FaultKind kind, RigNode node) const
+{
+    for (std::size_t i = 0; i < out_.faultCount; ++i)
+        if (out_.faults[i].kind == kind && out_.faults[i].node == node) return true;
+    return false;
+}
+
+bool Supervisor::addLatched(FaultKind kind, RigNode node, double time, double value, double threshold,
+                            bool causePresent)
+{
+    for (std::size_t i = 0; i < out_.faultCount; ++i) {
+        ActiveFault& f = out_.faults[i];
+        if (f.kind == kind && f.node == node) {
+            f.causePresent = f.causePresent || causePresent;
+            if (causePresent) ++f.occurrences;
+            return false;
+        }
+    }
+    if (out_.faultCount >= SafetyOutputs::kMaxFaults) {
+        ++out_.faultsDropped;
+        return true;
+    }
+    ActiveFault& f = out_.faults[out_.faultCount++];
+    f.kind = kind;
+    f.node = node;
+    f.detectedAt = time;
+    f.value = value;
+    f.threshold = threshold;
+    f.causePresent = causePresent;
+    f.occurrences = causePresent ? 1 : 0;
+    return true;
+}
+
+void Supervisor::captureHolds(const RigState& rig, double lastHandleForce, double period)
+{
+    // Hold where the rig is; a non-finite channel holds its last finite measurement instead.
+    rememberFinite(rig);
+    out_.holdLegs = finiteLegs_;
+    out_.holdNeedleDepth = finiteNeedleDepth_;
+    out_.holdMasterJoints = finiteMasterJoints_;
+    rampStartForce_ = std::abs(std::isfinite(lastHandleForce) ? lastHandleForce : 0.0);
+    out_.cyclesSinceDetection = 0;
+    out_.reactionLatencyCycles = 1; // the reaction is in this cycle's outputs, written this cycle
+    const double step = config_.handleRampRate * period;
+    const auto rampCycles = step > 0 ? static_cast<std::uint32_t>(std::ceil(rampStartForce_ / step)) : 0u;
+    out_.cyclesToSafeState = std::max<std::uint32_t>(1, rampCycles);
+}
+
+void Supervisor::rememberFinite(const RigState& rig)
+{
+    for (int i = 0; i < 4; ++i) {
+        if (std::isfinite(rig.legLength[i])) finiteLegs_[i] = rig.legLength[i];
+        if (std::isfinite(rig.masterJoint[i])) finiteMasterJoints_[i] = rig.masterJoint[i];
+    }
+    if (std::isfinite(rig.needleDepth)) finiteNeedleDepth_ = rig.needleDepth;
+}
+
+void Supervisor::detect(const SafetyInputs& in)
+{
+    detectionCount_ = 0;
+    const RigState& rig = in.rig;
+    const bool powered = state_ != S::Off;
+    const bool monitoring = powered && state_ != S::Booting; // nodes are configured from Homing on
+    const bool kinematic = state_ == S::Ready || isEngaged(state_) || state_ == S::Fault || state_ == S::EmergencyStop;
+
+    if (powered && in.emergencyStopPressed) addDetection(FaultKind::EmergencyStop, RigNode::Count, 1, 0);
+    if (!monitoring) return;
+
+    if (!emcyInitialised_) {
+        for (std::size_t i = 0; i < kRigNodeCount; ++i)
+            lastEmcyCount_[i] = rig.nodes[i].emcyCount;
+        emcyInitialised_ = true;
+    }
+    for (std::size_t i = 0; i < kRigNodeCount; ++i) {
+        const NodeHealth& h = rig.nodes[i];
+        const auto node = static_cast<RigNode>(i);
+        const bool newEmcy = h.emcyCount != lastEmcyCount_[i] && h.lastEmcyCode != 0;
+        lastEmcyCount_[i] = h.emcyCount;
+        if (!config_.monitored[i]) continue;
+        if (!h.heartbeatOk) addDetection(FaultKind::HeartbeatLost, node, h.heartbeatAge, 0);
+        if (h.pdoStale) addDetection(FaultKind::PdoStale, node, h.pdoAge, 0);
+        const bool faulted = h.drive == DriveState::Fault || h.drive == DriveState::FaultReactionActive;
+        if (faulted) addDetection(FaultKind::DriveFault, node, h.lastEmcyCode, 0);
+        // An EMCY is an event; its cause persists while the drive stays in Fault.
+        if (newEmcy || (faulted && latched(FaultKind::Emcy, node)))
+            addDetection(FaultKind::Emcy, node, h.lastEmcyCode, 0);
+    }
+    if (rig.busOff) addDetection(FaultKind::BusOff, RigNode::Count, 1, 0);
+
+    // Non-finite values anywhere the cycle uses.
+    const bool finite = std::isfinite(rig.time) && finite4(rig.masterJoint) && std::isfinite(rig.handlePosition) &&
+                        finite4(rig.legLength) && std::isfinite(rig.needleDepth) && std::isfinite(rig.needleForce) &&
+                        std::isfinite(in.needleForce) && finite4(in.legTrackingError) &&
+                        std::isfinite(in.needleTrackingError) && (!in.fkEvaluated || std::isfinite(in.fkResidual));
+    if (!finite) addDetection(FaultKind::NonFinite, RigNode::Count, 0, 0);
+
+    if (kinematic && in.fkEvaluated) {
+        switch (in.fkStatus) {
+        case MasterFkStatus::Converged: break;
+        case MasterFkStatus::BranchMismatch: addDetection(FaultKind::FkBranchMismatch, RigNode::Count, 0, 0); break;
+        default: addDetection(FaultKind::FkNotConverged, RigNode::Count, static_cast<double>(in.fkStatus), 0); break;
+        }
+        if (std::isfinite(in.fkResidual) && in.fkResidual > config_.residualLimit)
+            addDetection(FaultKind::EncoderInconsistency, RigNode::Count, in.fkResidual, config_.residualLimit);
+    }
+    if (in.slaveCommanded) {
+        for (int i = 0; i < 4; ++i) {
+            if (in.legTrackingError[i] > config_.trackingErrorLimit)
+                addDetection(FaultKind::SlaveTrackingError,
+                             static_cast<RigNode>(static_cast<int>(RigNode::SlaveLeg1) + i), in.legTrackingError[i],
+                             config_.trackingErrorLimit);
+        }
+        if (in.needleTrackingError > config_.trackingErrorLimit)
+            addDetection(FaultKind::SlaveTrackingError, RigNode::NeedleDrive, in.needleTrackingError,
+                         config_.trackingErrorLimit);
+    }
+
+    if (config_.monitored[static_cast<std::size_t>(RigNode::ForceSensor)]) {
+        if (std::abs(in.needleForce) > config_.forceLimit)
+            addDetection(FaultKind::ForceLimit, RigNode::ForceSensor, std::abs(in.needleForce), config_.forceLimit);
+        if (rig.forceOverload) addDetection(FaultKind::ForceSensorOverload, RigNode::ForceSensor, 0, 0);
+        if (rig.forceSensorFault) addDetection(FaultKind::ForceSensorFault, RigNode::ForceSensor, 0, 0);
+        if (forceCounterSeen_ && rig.forceCounter == lastForceCounter_) {
+            ++forceCounterSame_;
+        } else {
+            forceCounterSame_ = 0;
+        }
+        lastForceCounter_ = rig.forceCounter;
+        forceCounterSeen_ = true;
+        if (forceCounterSame_ >= config_.forceStaleCycles)
+            addDetection(FaultKind::ForceSensorStale, RigNode::ForceSensor, forceCounterSame_,
+                         config_.forceStaleCycles);
+    }
+    if (in.overrunStreak >= config_.overrunStreak)
+        addDetection(FaultKind::LoopOverrun, RigNode::Count, in.overrunStreak, config_.overrunStreak);
+}
+
+void Supervisor::computeReactions(const SafetyInputs& in)
+{
+    const RigState& rig = in.rig;
+    std::uint16_t r = 0;
+    if (state_ == S::Fault || state_ == S::EmergencyStop) {
+        for (std::size_t i = 0; i < out_.faultCount; ++i)
+            r |= reactionFor(out_.faults[i].kind, out_.faults[i].node);
+        if (state_ == S::EmergencyStop) r |= kEverythingStops;
+        if (out_.faultCount == 0) r |= kBaseReaction; // e.g. boot failed: hold whatever there is
+        if (r & kReactMasterTorqueOff) r &= static_cast<std::uint16_t>(~kReactMasterHold);
+        const double step = config_.handleRampRate * period_;
+        out_.handleForceCeiling =
+            std::max(0.0, rampStartForce_ - step * static_cast<double>(out_.cyclesSinceDetection + 1));
+    } else {
+        out_.handleForceCeiling = 0;
+    }
+    out_.reactions = r;
+
+    // Drive requests.
+    for (std::size_t i = 0; i < kRigNodeCount; ++i) {
+        DriveRequest q = DriveRequest::Hold;
+        const auto node = static_cast<RigNode>(i);
+        switch (state_) {
+        case S::Off: q = DriveRequest::Disable; break;
+        case S::Booting: q = DriveRequest::Hold; break;
+        default: q = DriveRequest::Enable; break;
+        }
+        if (r & kReactSlaveQuickStop && isSlaveLeg(node)) q = DriveRequest::QuickStop;
+        if (r & kReactNeedleQuickStop && node == RigNode::NeedleDrive) q = DriveRequest::QuickStop;
+        if (r & kReactMasterTorqueOff && isMasterNode(node) && node != RigNode::MasterHandle)
+            q = DriveRequest::QuickStop;
+        if (state_ == S::EmergencyStop) q = DriveRequest::QuickStop;
+        if (node == RigNode::ForceSensor) q = DriveRequest::Hold; // a sensor has no drive state machine
+        if (faultResetRemaining_ > 0 && node != RigNode::ForceSensor) {
+            const DriveState d = rig.nodes[i].drive;
+            if (d == DriveState::Fault || d == DriveState::FaultReactionActive) q = DriveRequest::FaultReset;
+        }
+        out_.driveRequests[i] = q;
+    }
+    if (faultResetRemaining_ > 0) --faultResetRemaining_;
+}
+
+const SafetyOutputs& Supervisor::update(const SafetyInputs& in)
+{
+    const double now = in.rig.time;
+    period_ = in.period > 0 ? in.period : period_;
+    if (std::isfinite(in.rig.needleDepth)) needleDepth_ = in.rig.needleDepth;
+    emergencyPressed_ = in.emergencyStopPressed;
+
+    detect(in);
+
+    // Latch: refresh the causes of the listed faults, add new ones, transition on the first.
+    for (std::size_t i = 0; i < out_.faultCount; ++i) {
+        // Detected again below if still there (the hardware stop button is a level; a soft stop's
+        // cause ended with its click).
+        out_.faults[i].causePresent = false;
+    }
+    bool detectedNow = false;
+    for (std::size_t k = 0; k < detectionCount_; ++k) {
+        const Detection& d = detections_[k];
+        const bool firstOfEpisode = out_.faultCount == 0 && state_ != S::Fault && state_ != S::EmergencyStop;
+        if (firstOfEpisode) {
+            captureHolds(in.rig, in.lastHandleForce, period_);
+            out_.detectedAt = now;
+            detectedNow = true;
+        }
+        if (!addLatched(d.kind, d.node, now, d.value, d.threshold, true)) continue;
+        const SafetyTrigger trig = d.kind == FaultKind::EmergencyStop ? T::EmergencyStop : T::FaultDetected;
+        if (!transition(trig, now, d.kind, d.node, d.value, d.threshold)) {
+            // Already latched in Fault / EmergencyStop: still tell the operator about the new fault.
+            SupervisorEvent e;
+            e.time = now;
+            e.from = e.to = state_;
+            e.trigger = T::FaultDetected;
+            e.fault = d.kind;
+            e.node = d.node;
+            e.value = d.value;
+            e.threshold = d.threshold;
+            emit(e);
+        }
+    }
+    if (!detectedNow && out_.faultCount > 0 && (state_ == S::Fault || state_ == S::EmergencyStop))
+        ++out_.cyclesSinceDetection;
+
+    computeReactions(in);
+    out_.state = state_;
+    lastRig_ = in.rig;
+    lastHandleForce_ = in.lastHandleForce;
+    rememberFinite(in.rig);
+
+    out_.eventCount = pendingCount_;
+    for (std::size_t i = 0; i < pendingCount_; ++i)
+        out_.events[i] = pending_[i];
+    out_.eventsDropped = pendingDropped_;
+    pendingCount_ = 0;
+    pendingDropped_ = 0;
+    return out_;
+}
+
+void applySafetyReactions(const SafetyOutputs& out, RigCommand& command)
+{
+    command.driveRequest = out.driveRequests;
+    const std::uint16_t r = out.reactions;
+    if (r & kReactNeedleHold) command.needleDepthTarget = out.holdNeedleDepth;
+    if (r & kReactSlaveHold) command.legTarget = out.holdLegs;
+    if (r & kReactHandleRampToZero)
+        command.handleForce = std::clamp(command.handleForce, -out.handleForceCeiling, out.handleForceCeiling);
+    if (r & kReactMasterTorqueOff) command.masterJointTorque = {0, 0, 0, 0};
+    if (!std::isfinite(command.handleForce)) command.handleForce = 0;
+}
+
+} // namespace ns

@@ -1,0 +1,272 @@
+#pragma once
+// The safety supervisor: an explicit state machine (a transition table over enums) plus the
+// per-cycle detections and their safe reactions. One update() per control cycle: fixed-size
+// SafetyInputs in, fixed-size SafetyOutputs out, no allocation, no exceptions.
+//
+//   Off -> Booting -> Homing -> Ready -> Engaged{Align, Insert, Steer, Retract}
+//   (Booting -> Ready directly when the rig is already homed); any powered state -> Fault on a
+//   detection, -> EmergencyStop on the operator's stop. Faults LATCH: the state stays Fault and
+//   the fault stays listed until the operator re-arms, and a re-arm is refused while any
+//   listed cause is still present (or the emergency stop is still pressed).
+//
+// Every transition (and every refused request, and every new fault while already in Fault)
+// produces a SupervisorEvent {time, from, to, trigger, fault kind, node, value, threshold} for
+// the GUI, the session and the report; describe() turns one into a sentence (edge code).
+//
+// Reactions are set in the very cycle the detection is made, so they reach the rig with that
+// cycle's write (1 cycle; the requirement is 2). The base reaction to any fault: needle drive
+// holds its measured depth, slave legs hold their measured lengths, handle force ramps to zero,
+// master joints hold (joint-space PD, see master_haptics). Escalations: a fault on a slave
+// node quick-stops that drive group; a fault that makes the master's measurement or drives
+// untrustworthy (its nodes, FK, encoder inconsistency) turns the master torque off instead of
+// holding; non-finite data, bus-off and the emergency stop quick-stop everything.
+#include "core/kinematics/master_kinematics.hpp"
+#include "core/rig/rig_types.hpp"
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+namespace ns {
+
+enum class SafetyState : std::uint8_t {
+    Off,
+    Booting,
+    Homing,
+    Ready,
+    Align,   ///< engaged: slave orientation follows, needle retracted
+    Insert,  ///< engaged: orientation locked, needle depth follows the handle
+    Steer,   ///< engaged: needle inserted, orientation follows about the RCM
+    Retract, ///< engaged: needle coming out
+    Fault,
+    EmergencyStop,
+    Count
+};
+constexpr std::size_t kSafetyStateCount = static_cast<std::size_t>(SafetyState::Count);
+const char* toString(SafetyState s);
+constexpr bool isEngaged(SafetyState s)
+{
+    return s == SafetyState::Align || s == SafetyState::Insert || s == SafetyState::Steer || s == SafetyState::Retract;
+}
+
+enum class SafetyTrigger : std::uint8_t {
+    PowerOn,
+    BootComplete,      ///< nodes configured; homing needed
+    BootCompleteHomed, ///< nodes configured and the rig already homed (absolute encoders)
+    BootFailed,
+    HomingComplete,
+    Engage, ///< to Align with the needle retracted, to Insert with it inserted
+    SelectAlign,
+    SelectInsert,
+    SelectSteer,
+    SelectRetract,
+    RetractComplete,
+    Disengage,
+    FaultDetected,
+    EmergencyStop,
+    Rearm,
+    PowerOff,
+    ResetDriveFaults, ///< not a transition: pulses CiA 402 fault reset on faulted drives (in Fault only)
+    Count
+};
+const char* toString(SafetyTrigger t);
+
+enum class FaultKind : std::uint8_t {
+    None,
+    HeartbeatLost,
+    PdoStale,
+    DriveFault,
+    Emcy,
+    BusOff,
+    FkNotConverged,
+    FkBranchMismatch,
+    EncoderInconsistency, ///< the redundant chain disagrees; which chain is wrong cannot be known
+    SlaveTrackingError,   ///< node: the leg or the needle drive
+    ForceLimit,
+    ForceSensorOverload,
+    ForceSensorFault,
+    ForceSensorStale, ///< the sensor's rolling counter stopped advancing
+    NonFinite,
+    LoopOverrun,
+    EmergencyStop,
+    Count
+};
+const char* toString(FaultKind k);
+
+/// Why a request was refused (None when accepted).
+enum class Refusal : std::uint8_t {
+    None,
+    NotAllowedInState,
+    CauseStillPresent,   ///< re-arm while a latched fault's cause persists
+    EmergencyStopPressed ///< re-arm while the stop button is still pressed
+};
+const char* toString(Refusal r);
+
+enum ReactionFlag : std::uint16_t {
+    kReactNeedleHold = 1u << 0,       ///< needle depth target = depth measured at detection
+    kReactNeedleQuickStop = 1u << 1,  ///< CiA 402 quick stop on the needle drive
+    kReactSlaveHold = 1u << 2,        ///< leg targets = lengths measured at detection
+    kReactSlaveQuickStop = 1u << 3,   ///< quick stop on the four leg drives
+    kReactHandleRampToZero = 1u << 4, ///< |handle force| <= a ceiling ramping to zero
+    kReactMasterHold = 1u << 5,       ///< master joints hold (PD) at the angles measured at detection
+    kReactMasterTorqueOff = 1u << 6,  ///< master joint torques zero (measurement untrustworthy)
+};
+
+/// Fixed-size, allocation-free record of one transition or notable refusal.
+struct SupervisorEvent {
+    double time = 0;
+    SafetyState from = SafetyState::Off;
+    SafetyState to = SafetyState::Off;
+    SafetyTrigger trigger = SafetyTrigger::PowerOn;
+    FaultKind fault = FaultKind::None; ///< the detection behind FaultDetected / a refusal
+    RigNode node = RigNode::Count;     ///< Count = not node-specific
+    Refusal refusal = Refusal::None;   ///< != None: a refused request (from == to)
+    double value = 0;                  ///< measured value (SI) where it applies
+    double threshold = 0;              ///< its limit (SI)
+};
+/// One sentence for the GUI/report, e.g. "12.345 s: Insert -> Fault (force-limit: 8.6 > 8 N)".
+std::string describe(const SupervisorEvent& e);
+
+struct ActiveFault {
+    FaultKind kind = FaultKind::None;
+    RigNode node = RigNode::Count;
+    double detectedAt = 0; ///< s
+    double value = 0;      ///< at detection (SI)
+    double threshold = 0;
+    bool causePresent = false;     ///< the condition is still detected in the latest cycle
+    std::uint32_t occurrences = 0; ///< cycles in which it was detected since the latch
+};
+
+struct SafetyConfig {
+    double forceLimit = 8;                                     ///< N, |needle force|
+    double residualLimit = 0.5 * 3.14159265358979323846 / 180; ///< rad, redundant-chain residual
+    double trackingErrorLimit = 0.002;                         ///< m, |command - measured| of legs and needle
+    std::uint32_t overrunStreak = 5;                           ///< consecutive deadline misses
+    std::uint32_t forceStaleCycles = 5;                        ///< cycles without a new sensor counter value
+    double handleRampRate = 100;                               ///< N/s, ramp of the handle force to zero
+    double retractedDepth = 0.0005;                            ///< m, needle counts as retracted at or below
+    std::uint32_t faultResetCycles = 3;                        ///< cycles of CiA 402 fault reset per request
+    std::array<bool, kRigNodeCount> monitored = {true, true, true, true, true, true,
+                                                 true, true, true, true, true}; ///< per RigNode
+};
+
+/// Everything the supervisor looks at in one cycle (assembled by the control cycle).
+struct SafetyInputs {
+    double period = 1e-3;     ///< s, the loop period
+    RigState rig{};           ///< as read this cycle (time, health, sensor flags, positions)
+    double needleForce = 0;   ///< N, tared force used for the limit (the force path's tared value)
+    bool fkEvaluated = false; ///< the master FK ran this cycle
+    MasterFkStatus fkStatus = MasterFkStatus::Converged;
+    double fkResidual = 0;                    ///< rad-equivalent redundant-chain residual
+    std::array<double, 4> legTrackingError{}; ///< m, |command - measured| (valid while commanded)
+    double needleTrackingError = 0;           ///< m
+    bool slaveCommanded = false;              ///< the slave follows commands this cycle (tracking checked)
+    std::uint32_t overrunStreak = 0;          ///< from LoopStats
+    bool emergencyStopPressed = false;        ///< the operator's stop (level, not edge)
+    double lastHandleForce = 0;               ///< N, the previous cycle's handle command
+};
+
+struct SafetyOutputs {
+    static constexpr std::size_t kMaxFaults = 16;
+    static constexpr std::size_t kMaxEvents = 8;
+
+    SafetyState state = SafetyState::Off;
+    std::uint16_t reactions = 0; ///< ReactionFlag bits to apply this cycle
+    std::array<ActiveFault, kMaxFaults> faults{};
+    std::uint8_t faultCount = 0;
+    std::uint32_t faultsDropped = 0; ///< latched faults beyond kMaxFaults (counted, never silent)
+    double detectedAt = 0;           ///< s, first detection of the current fault episode (0: none)
+    std::uint32_t cyclesSinceDetection = 0;
+    std::uint32_t reactionLatencyCycles =
+        0; ///< cycles from detection to the reaction reaching the rig (1: this cycle's write)
+    std::uint32_t cyclesToSafeState =
+        0;                            ///< at detection: cycles until every reaction is complete (handle ramp included)
+    double handleForceCeiling = 0;    ///< N, |handle force| allowed while ramping
+    std::array<double, 4> holdLegs{}; ///< m, captured at detection
+    double holdNeedleDepth = 0;       ///< m
+    std::array<double, 4> holdMasterJoints{}; ///< rad
+    std::array<DriveRequest, kRigNodeCount> driveRequests{};
+    std::array<SupervisorEvent, kMaxEvents> events{}; ///< produced since the previous update
+    std::uint8_t eventCount = 0;
+    std::uint32_t eventsDropped = 0; ///< beyond kMaxEvents in one cycle (counted)
+
+    bool hasFault(FaultKind k) const;
+};
+
+struct RequestResult {
+    bool accepted = false;
+    Refusal refusal = Refusal::None;
+    FaultKind blockingFault = FaultKind::None; ///< with CauseStillPresent: one that persists
+    SafetyState state = SafetyState::Off;      ///< state after the request
+};
+
+class Supervisor {
+public:
+    explicit Supervisor(const SafetyConfig& config = {});
+
+    /// An operator or system request (a table transition). Real-time safe. The event it produces
+    /// is delivered in the next update()'s outputs.
+    RequestResult request(SafetyTrigger trigger, double time);
+    /// One cycle: detections, latching, reactions, drive requests. Real-time safe.
+    const SafetyOutputs& update(const SafetyInputs& in);
+
+    SafetyState state() const { return state_; }
+    const SafetyOutputs& outputs() const { return out_; }
+    const SafetyConfig& config() const { return config_; }
+    bool homed() const { return homed_; }
+
+private:
+    struct Detection {
+        FaultKind kind;
+        RigNode node;
+        double value;
+        double threshold;
+    };
+    void detect(const SafetyInputs& in);
+    void addDetection(FaultKind kind, RigNode node, double value, double threshold);
+    bool latched(FaultKind kind, RigNode node) const;
+    /// Adds (or refreshes) a latched fault; true when it is new.
+    bool addLatched(FaultKind kind, RigNode node, double time, double value, double threshold, bool causePresent);
+    void clearFaults();
+    void computeReactions(const SafetyInputs& in);
+    void emit(const SupervisorEvent& e);
+    bool transition(SafetyTrigger trigger, double time, FaultKind fault, RigNode node, double value, double threshold);
+    void captureHolds(const RigState& rig, double lastHandleForce, double period);
+    void rememberFinite(const RigState& rig);
+
+    SafetyConfig config_;
+    SafetyState state_ = SafetyState::Off;
+    bool booted_ = false;
+    bool homed_ = false;
+    bool emergencyPressed_ = false;
+    double needleDepth_ = 0;
+    RigState lastRig_{};
+    std::array<double, 4> finiteLegs_{};
+    std::array<double, 4> finiteMasterJoints_{};
+    double finiteNeedleDepth_ = 0;
+    double lastHandleForce_ = 0;
+    double period_ = 1e-3;
+
+    std::array<Detection, 48> detections_{};
+    std::size_t detectionCount_ = 0;
+    std::array<std::uint32_t, kRigNodeCount> lastEmcyCount_{};
+    bool emcyInitialised_ = false;
+    std::uint8_t lastForceCounter_ = 0;
+    std::uint32_t forceCounterSame_ = 0;
+    bool forceCounterSeen_ = false;
+    std::uint32_t faultResetRemaining_ = 0;
+    double rampStartForce_ = 0;
+
+    std::array<SupervisorEvent, SafetyOutputs::kMaxEvents> pending_{};
+    std::uint8_t pendingCount_ = 0;
+    std::uint32_t pendingDropped_ = 0;
+
+    SafetyOutputs out_;
+};
+
+/// Applies the supervisor's reactions to a command (after teleoperation and the force path):
+/// holds, quick stops, the handle-force ceiling, master torque off; the drive requests always.
+/// MasterHold is NOT rendered here (it needs the PD of MasterHaptics with holdMasterJoints).
+void applySafetyReactions(const SafetyOutputs& out, RigCommand& command);
+
+} // namespace ns
