@@ -7,6 +7,10 @@
 
 using namespace ns;
 
+// ns::toString() returns a static name, which QTest would delete[] when printing a failed
+// QCOMPARE of such an enum: compare the names instead (readable and safe).
+#define QCOMPARE_E(actual, expected) QCOMPARE(QByteArray(toString(actual)), QByteArray(toString(expected)))
+
 Q_DECLARE_METATYPE(std::function<void(SafetyInputs&)>)
 Q_DECLARE_METATYPE(ns::FaultKind)
 Q_DECLARE_METATYPE(ns::RigNode)
@@ -62,7 +66,7 @@ struct Bench {
         in.rig.needleDepth = 0.020;
         for (int i = 0; i < 10; ++i)
             QVERIFY(step().faultCount == 0);
-        QCOMPARE(sup.state(), SafetyState::Insert);
+        QCOMPARE_E(sup.state(), SafetyState::Insert);
         events.clear();
     }
 };
@@ -88,14 +92,14 @@ private slots:
         for (const auto& [trigger, expected] : path) {
             const RequestResult r = b.req(trigger);
             QVERIFY2(r.accepted, toString(trigger));
-            QCOMPARE(r.state, expected);
+            QCOMPARE_E(r.state, expected);
             const SafetyOutputs& o = b.step();
-            QCOMPARE(o.state, expected);
+            QCOMPARE_E(o.state, expected);
             QCOMPARE(o.faultCount, std::uint8_t{0});
             QCOMPARE(o.eventCount, std::uint8_t{1});
-            QCOMPARE(o.events[0].from, prev);
-            QCOMPARE(o.events[0].to, expected);
-            QCOMPARE(o.events[0].trigger, trigger);
+            QCOMPARE_E(o.events[0].from, prev);
+            QCOMPARE_E(o.events[0].to, expected);
+            QCOMPARE_E(o.events[0].trigger, trigger);
             prev = expected;
         }
         QVERIFY(!b.sup.homed());
@@ -104,7 +108,7 @@ private slots:
         b.req(T::PowerOn);
         b.step();
         b.req(T::BootCompleteHomed); // already homed: straight to Ready
-        QCOMPARE(b.step().state, SafetyState::Ready);
+        QCOMPARE_E(b.step().state, SafetyState::Ready);
         QCOMPARE(b.sup.outputs().driveRequests[static_cast<std::size_t>(RigNode::SlaveLeg2)], DriveRequest::Enable);
     }
     void undefinedTransitionsAreRefusedWithAnEvent()
@@ -113,12 +117,12 @@ private slots:
         b.step();
         RequestResult r = b.req(SafetyTrigger::Engage);
         QVERIFY(!r.accepted);
-        QCOMPARE(r.refusal, Refusal::NotAllowedInState);
+        QCOMPARE_E(r.refusal, Refusal::NotAllowedInState);
         const SafetyOutputs& o = b.step();
         QCOMPARE(o.eventCount, std::uint8_t{1});
-        QCOMPARE(o.events[0].refusal, Refusal::NotAllowedInState);
-        QCOMPARE(o.events[0].from, SafetyState::Off);
-        QCOMPARE(o.events[0].to, SafetyState::Off);
+        QCOMPARE_E(o.events[0].refusal, Refusal::NotAllowedInState);
+        QCOMPARE_E(o.events[0].from, SafetyState::Off);
+        QCOMPARE_E(o.events[0].to, SafetyState::Off);
         QVERIFY(describe(o.events[0]).find("refused") != std::string::npos);
 
         b.req(SafetyTrigger::PowerOn);
@@ -130,7 +134,7 @@ private slots:
         QVERIFY(!b.req(SafetyTrigger::SelectSteer).accepted);   // Align -> Steer skips Insert
         QVERIFY(!b.req(SafetyTrigger::FaultDetected).accepted); // faults come from detections only
         QVERIFY(!b.req(SafetyTrigger::Rearm).accepted);
-        QCOMPARE(b.sup.state(), SafetyState::Align);
+        QCOMPARE_E(b.sup.state(), SafetyState::Align);
     }
     void engagingWithTheNeedleInsertedGoesToInsert()
     {
@@ -141,7 +145,7 @@ private slots:
         b.req(SafetyTrigger::BootCompleteHomed);
         b.in.rig.needleDepth = 0.015;
         b.step();
-        QCOMPARE(b.req(SafetyTrigger::Engage).state, SafetyState::Insert);
+        QCOMPARE_E(b.req(SafetyTrigger::Engage).state, SafetyState::Insert);
         b.step();
         QVERIFY(!b.req(SafetyTrigger::SelectAlign).accepted); // needle in the body: no Align
         b.req(SafetyTrigger::SelectRetract);
@@ -149,7 +153,7 @@ private slots:
         QVERIFY(!b.req(SafetyTrigger::RetractComplete).accepted); // not yet out
         b.in.rig.needleDepth = 0.0002;
         b.step();
-        QCOMPARE(b.req(SafetyTrigger::RetractComplete).state, SafetyState::Align);
+        QCOMPARE_E(b.req(SafetyTrigger::RetractComplete).state, SafetyState::Align);
     }
     void eachDetectionAndItsReaction_data()
     {
@@ -250,10 +254,10 @@ private slots:
         inject(b.in);
         const SafetyOutputs& o = b.step(); // the detection cycle
         const bool estop = kind == FaultKind::EmergencyStop;
-        QCOMPARE(o.state, estop ? SafetyState::EmergencyStop : SafetyState::Fault);
+        QCOMPARE_E(o.state, estop ? SafetyState::EmergencyStop : SafetyState::Fault);
         QVERIFY(o.hasFault(kind));
-        QCOMPARE(o.faults[0].kind, kind);
-        QCOMPARE(o.faults[0].node, node);
+        QCOMPARE_E(o.faults[0].kind, kind);
+        QCOMPARE_E(o.faults[0].node, node);
         QVERIFY(o.faults[0].causePresent);
         QCOMPARE(o.detectedAt, b.in.rig.time);
         QVERIFY2((o.reactions & mustHave) == mustHave, qPrintable(QString::number(o.reactions, 16)));
@@ -283,7 +287,7 @@ private slots:
 
         // One event: Insert -> Fault with the fault named.
         QCOMPARE(b.events.size(), std::size_t{1});
-        QCOMPARE(b.events[0].from, SafetyState::Insert);
+        QCOMPARE_E(b.events[0].from, SafetyState::Insert);
         QCOMPARE(b.events[0].fault, kind);
         QVERIFY(describe(b.events[0]).find(toString(kind)) != std::string::npos);
     }
@@ -314,32 +318,32 @@ private slots:
         b.toInsert();
         b.in.needleForce = 8.6;
         b.step();
-        QCOMPARE(b.sup.state(), SafetyState::Fault);
+        QCOMPARE_E(b.sup.state(), SafetyState::Fault);
         // Still too high: re-arm refused, naming the fault.
         RequestResult r = b.req(SafetyTrigger::Rearm);
         QVERIFY(!r.accepted);
-        QCOMPARE(r.refusal, Refusal::CauseStillPresent);
-        QCOMPARE(r.blockingFault, FaultKind::ForceLimit);
+        QCOMPARE_E(r.refusal, Refusal::CauseStillPresent);
+        QCOMPARE_E(r.blockingFault, FaultKind::ForceLimit);
         b.step();
-        QCOMPARE(b.events.back().refusal, Refusal::CauseStillPresent);
+        QCOMPARE_E(b.events.back().refusal, Refusal::CauseStillPresent);
         QVERIFY(describe(b.events.back()).find("force-limit") != std::string::npos);
         // Cause gone: the fault stays latched (state and list) until the operator re-arms.
         b.in.needleForce = 1.0;
         for (int i = 0; i < 50; ++i)
             b.step();
-        QCOMPARE(b.sup.state(), SafetyState::Fault);
+        QCOMPARE_E(b.sup.state(), SafetyState::Fault);
         QCOMPARE(b.sup.outputs().faultCount, std::uint8_t{1});
         QVERIFY(!b.sup.outputs().faults[0].causePresent);
         QVERIFY(b.sup.outputs().reactions & kReactSlaveHold);
         r = b.req(SafetyTrigger::Rearm);
         QVERIFY(r.accepted);
-        QCOMPARE(r.state, SafetyState::Ready); // homed: back to Ready, not straight to Insert
+        QCOMPARE_E(r.state, SafetyState::Ready); // homed: back to Ready, not straight to Insert
         const SafetyOutputs& o = b.step();
         QCOMPARE(o.faultCount, std::uint8_t{0});
         QCOMPARE(o.reactions, std::uint16_t{0});
-        QCOMPARE(b.events.back().from, SafetyState::Fault);
-        QCOMPARE(b.events.back().to, SafetyState::Ready);
-        QCOMPARE(b.events.back().trigger, SafetyTrigger::Rearm);
+        QCOMPARE_E(b.events.back().from, SafetyState::Fault);
+        QCOMPARE_E(b.events.back().to, SafetyState::Ready);
+        QCOMPARE_E(b.events.back().trigger, SafetyTrigger::Rearm);
     }
     void driveFaultNeedsAnExplicitResetBeforeRearm()
     {
@@ -366,36 +370,36 @@ private slots:
         leg.drive = DriveState::SwitchOnDisabled; // the drive cleared its fault
         b.step();
         QVERIFY(b.req(SafetyTrigger::Rearm).accepted);
-        QCOMPARE(b.step().state, SafetyState::Ready);
+        QCOMPARE_E(b.step().state, SafetyState::Ready);
     }
     void emergencyStopLatchesUntilReleasedAndRearmed()
     {
         Bench b;
         b.toInsert();
         b.in.emergencyStopPressed = true;
-        QCOMPARE(b.step().state, SafetyState::EmergencyStop);
+        QCOMPARE_E(b.step().state, SafetyState::EmergencyStop);
         for (std::size_t i = 0; i < kRigNodeCount - 1; ++i) // every drive quick-stopped (not the sensor)
             QCOMPARE(b.sup.outputs().driveRequests[i], DriveRequest::QuickStop);
         RequestResult r = b.req(SafetyTrigger::Rearm);
-        QCOMPARE(r.refusal, Refusal::EmergencyStopPressed);
+        QCOMPARE_E(r.refusal, Refusal::EmergencyStopPressed);
         // A fault on top while stopped is reported but does not leave EmergencyStop.
         b.in.needleForce = 9;
         b.step();
-        QCOMPARE(b.sup.state(), SafetyState::EmergencyStop);
-        QCOMPARE(b.events.back().fault, FaultKind::ForceLimit);
-        QCOMPARE(b.events.back().from, SafetyState::EmergencyStop);
+        QCOMPARE_E(b.sup.state(), SafetyState::EmergencyStop);
+        QCOMPARE_E(b.events.back().fault, FaultKind::ForceLimit);
+        QCOMPARE_E(b.events.back().from, SafetyState::EmergencyStop);
         b.in.needleForce = 0;
         b.in.emergencyStopPressed = false;
         b.step();
         QVERIFY(b.req(SafetyTrigger::Rearm).accepted);
-        QCOMPARE(b.step().state, SafetyState::Ready);
+        QCOMPARE_E(b.step().state, SafetyState::Ready);
 
         // The GUI's soft stop: latched, its cause ends with the click.
         b.req(SafetyTrigger::Engage);
         b.step();
         QVERIFY(b.req(SafetyTrigger::EmergencyStop).accepted);
         const SafetyOutputs& o = b.step();
-        QCOMPARE(o.state, SafetyState::EmergencyStop);
+        QCOMPARE_E(o.state, SafetyState::EmergencyStop);
         QVERIFY(o.hasFault(FaultKind::EmergencyStop));
         QVERIFY(o.reactions & kReactMasterTorqueOff);
         QVERIFY(b.req(SafetyTrigger::Rearm).accepted);
@@ -427,7 +431,7 @@ private slots:
         for (int i = 0; i < 5000; ++i)
             QCOMPARE(b.step().faultCount, std::uint8_t{0});
         QVERIFY(b.events.empty());
-        QCOMPARE(b.sup.state(), SafetyState::Insert);
+        QCOMPARE_E(b.sup.state(), SafetyState::Insert);
     }
     void encoderInconsistencyDoesNotBlameAChain()
     {
@@ -439,7 +443,7 @@ private slots:
         QVERIFY2(text.find("encoder-inconsistency") != std::string::npos, text.c_str());
         QVERIFY2(text.find("0.800 deg > 0.500 deg") != std::string::npos, text.c_str());
         QVERIFY(text.find("chain") == std::string::npos);
-        QCOMPARE(b.events.at(0).node, RigNode::Count);
+        QCOMPARE_E(b.events.at(0).node, RigNode::Count);
     }
     void unmonitoredNodesAndUnpoweredStatesAreIgnored()
     {
