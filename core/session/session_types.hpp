@@ -1,6 +1,9 @@
 #pragma once
 // What the control loop hands to the recorder (one ControlSample per cycle) and to everyone
 // who shows or stores what happened (SessionEvent). Plain, trivially copyable, SI units.
+#include "core/procedure/procedure.hpp"
+#include "core/safety/supervisor.hpp"
+
 #include <array>
 #include <cstdint>
 #include <cstring>
@@ -8,10 +11,6 @@
 
 namespace ns {
 
-enum class SupervisorState : std::uint8_t { Off, Booting, Ready, Align, Insert, Steer, Clutch, Retract, Fault, EmergencyStop };
-enum class ProcedureStep : std::uint8_t { SetTarget, Align, Insert, Check, Steer, Retract, Done };
-const char* toString(SupervisorState s);
-const char* toString(ProcedureStep s);
 
 struct ControlSample {
     double time = 0;                          ///< s since the session started
@@ -32,8 +31,9 @@ struct ControlSample {
     double handleForceCommand = 0;            ///< N
     std::array<double, 4> masterTorqueCommand{}; ///< N m
     std::array<double, 3> tipPosition{};      ///< m, base frame (RCM at the origin)
-    SupervisorState mode = SupervisorState::Off;
-    ProcedureStep step = ProcedureStep::SetTarget;
+    SafetyState mode = SafetyState::Off;         ///< supervisor state
+    std::uint8_t teleopMode = 0;              ///< TeleopMode (Clutch shows here)
+    ProcedureStep step = ProcedureStep::SetTargetAndEntry;
     std::uint16_t clampFlags = 0;             ///< teleoperation clamps active this cycle
     double periodError = 0;                   ///< s, wake-up lateness of this cycle
     double computeTime = 0;                   ///< s, read -> write
