@@ -1,0 +1,144 @@
+#include "hardware/can/tracing_transport.hpp"
+
+#include "hardware/can/can_clock.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+namespace ns::can {
+
+TracingTransport::TracingTransport(CanTransport& inner, const std::string& logPath, TracingOptions options)
+    : inner_(inner), path_(logPath), options_(std::move(options))
+{
+    interface_ = options_.interface.empty() ? inner_.name() : options_.interface;
+    std::size_t cap = 2;
+    while (cap < options_.ringCapacity)
+        cap <<= 1;
+    ring_.resize(cap);
+    mask_ = cap - 1;
+    lineBuffer_.resize(64 * 1024);
+    file_ = std::fopen(logPath.c_str(), "wb");
+    if (!file_) throw std::runtime_error("cannot create the CAN trace " + logPath + ": " + std::strerror(errno));
+    writer_ = std::thread([this] { writerLoop(); });
+}
+
+TracingTransport::~TracingTransport()
+{
+    close();
+}
+
+void TracingTransport::push(const CanFrame& frame, TraceDirection direction)
+{
+    const std::uint64_t h = head_.load(std::memory_order_relaxed);
+    if (h - tail_.load(std::memory_order_acquire) > mask_) {
+        overflow_.fetch_add(1, std::memory_order_relaxed);
+        return;
+    }
+    Entry& e = ring_[h & mask_];
+    e.frame = frame;
+    e.direction = direction;
+    head_.store(h + 1, std::memory_order_release);
+}
+
+SendResult TracingTransport::send(const CanFrame& frame)
+{
+    const SendResult r = inner_.send(frame);
+    if (r == SendResult::Ok && options_.traceTx) {
+        CanFrame stamped = frame;
+        stamped.timestampNs = monotonicNs();
+        push(stamped, TraceDirection::Tx);
+    }
+    return r;
+}
+
+bool TracingTransport::receive(CanFrame& frame)
+{
+    if (!inner_.receive(frame)) return false;
+    if (options_.traceRx) {
+        if (frame.timestampNs == 0) frame.timestampNs = monotonicNs();
+        push(frame, TraceDirection::Rx);
+    }
+    return true;
+}
+
+void TracingTransport::drain()
+{
+    const std::int64_t wallOffset = wallMinusMonotonicNs();
+    std::uint64_t t = tail_.load(std::memory_order_relaxed);
+    const std::uint64_t h = head_.load(std::memory_order_acquire);
+    std::size_t used = 0;
+    auto writeOut = [&] {
+        if (used && std::fwrite(lineBuffer_.data(), 1, used, file_) != used) writeErrors_.fetch_add(1);
+        used = 0;
+    };
+    for (; t != h; ++t) {
+        const Entry& e = ring_[t & mask_];
+        if (lineBuffer_.size() - used < kMaxCandumpLine + interface_.size()) writeOut();
+        const TraceDirection dir = options_.markDirection ? e.direction : TraceDirection::Unknown;
+        const std::size_t n = formatCandumpLine(e.frame, interface_, e.frame.timestampNs + wallOffset, dir,
+                                                lineBuffer_.data() + used, lineBuffer_.size() - used);
+        if (n == 0) {
+            writeErrors_.fetch_add(1, std::memory_order_relaxed);
+        } else {
+            used += n;
+            written_.fetch_add(1, std::memory_order_relaxed);
+        }
+        tail_.store(t + 1, std::memory_order_release);
+    }
+    writeOut();
+    if (std::fflush(file_) != 0) writeErrors_.fetch_add(1, std::memory_order_relaxed);
+    flushedTo_.store(h, std::memory_order_release);
+}
+
+void TracingTransport::writerLoop()
+{
+    std::unique_lock lock(mutex_);
+    for (;;) {
+        lock.unlock();
+        drain();
+        lock.lock();
+        flushed_.notify_all();
+        if (stop_) break;
+        wake_.wait_for(lock, options_.flushInterval, [this] { return stop_ || flushRequested_; });
+        flushRequested_ = false;
+    }
+}
+
+void TracingTransport::flush()
+{
+    if (!writer_.joinable()) return;
+    const std::uint64_t target = head_.load(std::memory_order_acquire);
+    std::unique_lock lock(mutex_);
+    flushRequested_ = true;
+    wake_.notify_all();
+    flushed_.wait(lock, [&] { return flushedTo_.load(std::memory_order_acquire) >= target || stop_; });
+}
+
+void TracingTransport::close()
+{
+    if (writer_.joinable()) {
+        {
+            std::lock_guard lock(mutex_);
+            stop_ = true;
+        }
+        wake_.notify_all();
+        writer_.join(); // the loop drains once more before it sees stop_
+    }
+    if (file_) {
+        std::fclose(file_);
+        file_ = nullptr;
+    }
+}
+
+TraceStats TracingTransport::traceStats() const
+{
+    TraceStats s;
+    s.overflow = overflow_.load(std::memory_order_relaxed);
+    s.written = written_.load(std::memory_order_relaxed);
+    s.writeErrors = writeErrors_.load(std::memory_order_relaxed);
+    s.traced = head_.load(std::memory_order_acquire);
+    return s;
+}
+
+} // namespace ns::can

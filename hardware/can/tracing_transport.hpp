@@ -1,0 +1,98 @@
+#pragma once
+// A decorator that traces every frame a transport sends and receives to a candump log,
+// without blocking the real-time path: frames go into a preallocated single-producer /
+// single-consumer ring, and a writer thread formats and writes them. A full ring drops the
+// trace entry (never the frame) and counts it in traceStats().overflow.
+#include "hardware/can/candump_log.hpp"
+#include "hardware/can/transport.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <cstdio>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace ns::can {
+
+struct TracingOptions {
+    std::size_t ringCapacity = 16384; ///< trace entries buffered (rounded up to a power of two)
+    std::string interface;            ///< name written in the log; empty: inner.name()
+    bool markDirection = true;        ///< append " T" / " R" (ignored by can-utils' readers)
+    bool traceTx = true;
+    bool traceRx = true;
+    std::chrono::milliseconds flushInterval{20}; ///< the writer wakes up this often
+};
+
+struct TraceStats {
+    std::uint64_t traced = 0;      ///< entries queued by send/receive
+    std::uint64_t written = 0;     ///< lines written to the file
+    std::uint64_t overflow = 0;    ///< entries lost because the ring was full
+    std::uint64_t writeErrors = 0; ///< lines the file refused (disk full, ...)
+};
+
+/// send() / receive() run on the one real-time thread (they are the ring's only producer);
+/// flush(), close() and the constructor are not real-time, and close() must not run while that
+/// thread is still sending or receiving through this object.
+class TracingTransport final : public CanTransport {
+public:
+    /// Opens (truncates) logPath and starts the writer thread; throws std::runtime_error naming
+    /// the path when the file cannot be created.
+    TracingTransport(CanTransport& inner, const std::string& logPath, TracingOptions options = {});
+    ~TracingTransport() override;
+    TracingTransport(const TracingTransport&) = delete;
+    TracingTransport& operator=(const TracingTransport&) = delete;
+
+    /// Traces the frame (stamped now, CLOCK_MONOTONIC) when the inner send accepted it.
+    SendResult send(const CanFrame& frame) override;
+    /// Traces every frame the inner transport delivers, with its receive timestamp.
+    bool receive(CanFrame& frame) override;
+    void setFilters(std::span<const CanFilter> filters) override { inner_.setFilters(filters); }
+    void setErrorMask(std::uint32_t mask) override { inner_.setErrorMask(mask); }
+    TransportStats stats() const override { return inner_.stats(); }
+    std::string name() const override { return inner_.name(); }
+    int pollFd() const override { return inner_.pollFd(); }
+
+    /// Blocks until every entry queued so far is in the file (fflush'ed).
+    void flush();
+    /// Stops the writer after draining the ring and closes the file. Idempotent.
+    void close();
+    TraceStats traceStats() const;
+    const std::string& path() const { return path_; }
+    CanTransport& inner() { return inner_; }
+
+private:
+    struct Entry {
+        CanFrame frame;
+        TraceDirection direction = TraceDirection::Unknown;
+    };
+    void push(const CanFrame& frame, TraceDirection direction);
+    void writerLoop();
+    void drain();
+
+    CanTransport& inner_;
+    std::string path_;
+    std::string interface_;
+    TracingOptions options_;
+    std::FILE* file_ = nullptr;
+    std::vector<Entry> ring_;
+    std::size_t mask_ = 0;
+    alignas(64) std::atomic<std::uint64_t> head_{0}; ///< written by the producer
+    alignas(64) std::atomic<std::uint64_t> tail_{0}; ///< written by the writer thread
+    alignas(64) std::atomic<std::uint64_t> overflow_{0};
+    std::atomic<std::uint64_t> written_{0};
+    std::atomic<std::uint64_t> writeErrors_{0};
+    std::atomic<std::uint64_t> flushedTo_{0}; ///< ring position whose entries are all in the file
+    std::vector<char> lineBuffer_;
+    std::mutex mutex_; ///< writer wake-up and flush hand-shake only; never taken by send/receive
+    std::condition_variable wake_;
+    std::condition_variable flushed_;
+    bool stop_ = false;
+    bool flushRequested_ = false;
+    std::thread writer_;
+};
+
+} // namespace ns::can
