@@ -8,8 +8,11 @@ BUILD_PKGS=(cmake g++ ninja-build pkg-config
   libvtk9-dev libeigen3-dev libsqlite3-dev nlohmann-json3-dev
   libbenchmark-dev
   xvfb xauth libgl1-mesa-dri)
+# can-utils: log2long/log2asc read our traces in the tests. qemu-system-x86, busybox-static,
+# cpio (+ binutils' readelf/strip): the SocketCAN VM test (tests/vm/), which also downloads the
+# kernel package linux-image-amd64 points at with `apt-get download` (needs the package lists).
 TEST_PKGS=(imagemagick poppler-utils can-utils
-  qemu-system-x86 busybox-static cpio)
+  qemu-system-x86 busybox-static cpio binutils)
 
 want=("${BUILD_PKGS[@]}")
 if [[ "${1:-}" == "--test" ]]; then want+=("${TEST_PKGS[@]}"); fi
@@ -20,12 +23,18 @@ for p in "${want[@]}"; do
     missing+=("$p")
   fi
 done
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+# The VM test fetches the kernel with apt-get download: make sure the lists know it.
+kernel_deps=$(apt-cache depends linux-image-amd64 2>/dev/null || true)
+if [[ "${1:-}" == "--test" && "$kernel_deps" != *"Depends: linux-image-"* ]]; then
+  echo "install-deps: updating the package lists (the SocketCAN VM test downloads linux-image-amd64's kernel)" >&2
+  $SUDO apt-get update -qq
+fi
 if [[ ${#missing[@]} -eq 0 ]]; then
   exit 0
 fi
 echo "install-deps: installing ${missing[*]}" >&2
-SUDO=""
-if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

@@ -1,0 +1,39 @@
+# Real SocketCAN tests: statically linked programs run inside QEMU (Debian's kernel, vcan).
+# See README.md. Every program declared with needlesteer_vm_program() is copied into the
+# initramfs' /tests folder, whose executables the VM's init runs one after the other.
+
+# The CAN transport sources the VM programs need (no Qt, no SQLite: they link statically).
+set(VM_CAN_SOURCES
+  ${PROJECT_SOURCE_DIR}/hardware/can/transport.cpp
+  ${PROJECT_SOURCE_DIR}/hardware/can/can_error.cpp
+  ${PROJECT_SOURCE_DIR}/hardware/can/socketcan_transport.cpp
+  ${PROJECT_SOURCE_DIR}/hardware/can/loopback_transport.cpp
+  ${PROJECT_SOURCE_DIR}/hardware/can/candump_log.cpp
+  ${PROJECT_SOURCE_DIR}/hardware/can/tracing_transport.cpp
+  ${PROJECT_SOURCE_DIR}/hardware/can/trace_replay.cpp)
+
+set(NEEDLESTEER_VM_PROGRAMS)
+# needlesteer_vm_program(NAME SOURCES...): a static executable that runs inside the VM.
+# It must exit 0 on success; it finds vcan0 (FD), vcan1 (classic), vcan2 (down), /tmp, lo.
+function(needlesteer_vm_program name)
+  add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE needlesteer_warnings Threads::Threads)
+  # Sanitizer runtimes do not link statically; the vm label is excluded in those presets.
+  if(NOT NEEDLESTEER_SANITIZE)
+    target_link_options(${name} PRIVATE -static)
+  endif()
+  set(NEEDLESTEER_VM_PROGRAMS ${NEEDLESTEER_VM_PROGRAMS} ${name} PARENT_SCOPE)
+endfunction()
+
+needlesteer_vm_program(vcan_test vcan_test.cpp ${VM_CAN_SOURCES})
+# Later: the console's CANopen boot against the simulated rig in a second process on vcan0,
+# e.g. needlesteer_vm_program(canopen_boot_test canopen_boot_test.cpp ${VM_CAN_SOURCES} ...)
+
+set(vm_test_args)
+foreach(p IN LISTS NEEDLESTEER_VM_PROGRAMS)
+  list(APPEND vm_test_args --test $<TARGET_FILE:${p}>)
+endforeach()
+add_test(NAME socketcan_vm
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_vm_test.sh --work-dir ${CMAKE_BINARY_DIR}/vm ${vm_test_args})
+set_tests_properties(socketcan_vm PROPERTIES LABELS vm TIMEOUT 600)
