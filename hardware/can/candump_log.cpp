@@ -58,7 +58,13 @@ int hexValue(char c)
 
 std::string quoted(std::string_view s)
 {
-    return "'" + std::string(s) + "'";
+    // Appended piece by piece: GCC 12 at -O3 warns (-Wrestrict, a false positive) on "'" + s + "'".
+    std::string q;
+    q.reserve(s.size() + 2);
+    q.push_back('\'');
+    q.append(s);
+    q.push_back('\'');
+    return q;
 }
 
 bool isSpace(char c)

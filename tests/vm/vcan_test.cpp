@@ -63,7 +63,8 @@ CanFrame fdFrame(std::uint32_t id, unsigned len, bool brs)
     f.fd = true;
     f.brs = brs;
     f.len = static_cast<std::uint8_t>(len);
-    for (unsigned i = 0; i < len; ++i) f.data[i] = static_cast<std::uint8_t>(0xA0 + i);
+    for (unsigned i = 0; i < len; ++i)
+        f.data[i] = static_cast<std::uint8_t>(0xA0 + i);
     return f;
 }
 
@@ -103,7 +104,8 @@ void testClassic()
     rtr.len = 1;
     const std::vector<CanFrame> frames = {CanFrame::make(0x181, {0x37, 0x02, 0x10, 0x27, 0x00, 0x00}), ext, rtr,
                                           CanFrame::make(0x000, {0x01, 0x00}), CanFrame::make(0x080, {})};
-    for (const auto& f : frames) CHECK(a.send(f) == SendResult::Ok);
+    for (const auto& f : frames)
+        CHECK(a.send(f) == SendResult::Ok);
     for (const auto& expected : frames) {
         CanFrame got;
         CHECK(receiveWithin(b, got));
@@ -140,7 +142,8 @@ void testFd()
     CHECK_EQ_STR(classic.open("vcan0"), "");
     const std::vector<CanFrame> frames = {fdFrame(0x215, 64, true), fdFrame(0x216, 12, false), fdFrame(0x217, 5, true),
                                           CanFrame::make(0x181, {1, 2, 3, 4, 5, 6})};
-    for (const auto& f : frames) CHECK(a.send(f) == SendResult::Ok);
+    for (const auto& f : frames)
+        CHECK(a.send(f) == SendResult::Ok);
     for (const auto& expected : frames) {
         CanFrame got;
         CHECK(receiveWithin(b, got));
@@ -162,10 +165,12 @@ void testFilters()
     const std::array<CanFilter, 2> some{{{0x181, 0x7FF, false}, {0x700, 0x780, false}}};
     b.setFilters(some);
     CHECK(b.lastError().empty());
-    for (std::uint32_t id : {0x181u, 0x182u, 0x201u, 0x705u, 0x77Fu, 0x081u}) CHECK(a.send(CanFrame::make(id, {1})) == SendResult::Ok);
+    for (std::uint32_t id : {0x181u, 0x182u, 0x201u, 0x705u, 0x77Fu, 0x081u})
+        CHECK(a.send(CanFrame::make(id, {1})) == SendResult::Ok);
     std::vector<std::uint32_t> ids;
     CanFrame f;
-    while (receiveWithin(b, f, 100)) ids.push_back(f.id);
+    while (receiveWithin(b, f, 100))
+        ids.push_back(f.id);
     CHECK((ids == std::vector<std::uint32_t>{0x181, 0x705, 0x77F}));
 
     const std::array<CanFilter, 1> inverted{{{0x080, 0x7FF, true}}};
@@ -198,7 +203,7 @@ void testErrorFrames()
     // vcan cannot produce bus errors, but a raw socket may send an error frame (CAN_ERR_FLAG),
     // and vcan loops it back to the other sockets through their error filter.
     CHECK(a.send(makeErrorFrame(err::kController, {0, 0x20, 0, 0, 0, 0, 0, 0})) == SendResult::Ok); // TX passive
-    CHECK(a.send(makeErrorFrame(err::kTxTimeout)) == SendResult::Ok);                                 // not subscribed
+    CHECK(a.send(makeErrorFrame(err::kTxTimeout)) == SendResult::Ok);                               // not subscribed
     CHECK(a.send(makeErrorFrame(err::kProtocol, {0, 0, 0x04, 0x0A, 0, 0, 0, 0})) == SendResult::Ok);
     CHECK(a.send(makeErrorFrame(err::kBusOff)) == SendResult::Ok);
     CHECK(a.send(CanFrame::make(0x123, {7})) == SendResult::Ok);
@@ -236,7 +241,8 @@ void testNonBlockingAndTimestamps()
 
     currentTest = "receive timestamps";
     const std::int64_t before = monotonicNs();
-    for (int i = 0; i < 50; ++i) CHECK(a.send(CanFrame::make(0x181, {std::uint8_t(i)})) == SendResult::Ok);
+    for (int i = 0; i < 50; ++i)
+        CHECK(a.send(CanFrame::make(0x181, {std::uint8_t(i)})) == SendResult::Ok);
     std::int64_t last = 0;
     for (int i = 0; i < 50; ++i) {
         CHECK(receiveWithin(b, f));
@@ -258,10 +264,12 @@ void testKernelDrops()
     CHECK_EQ_STR(a.open("vcan0"), "");
     CHECK_EQ_STR(b.open("vcan0", small), "");
     int sent = 0;
-    for (int i = 0; i < 400; ++i) sent += a.send(CanFrame::make(0x181, {std::uint8_t(i)})) == SendResult::Ok;
+    for (int i = 0; i < 400; ++i)
+        sent += a.send(CanFrame::make(0x181, {std::uint8_t(i)})) == SendResult::Ok;
     CanFrame f;
     int got = 0;
-    while (b.receive(f)) ++got;
+    while (b.receive(f))
+        ++got;
     CHECK(a.send(CanFrame::make(0x182, {})) == SendResult::Ok); // the count rides on the next frame
     CHECK(receiveWithin(b, f));
     CHECK_MSG(b.stats().rxDropped > 0, "received " + std::to_string(got) + " of " + std::to_string(sent));
@@ -338,11 +346,14 @@ void testLoopbackAndTracing()
     SocketCanTransport a, b;
     openPair(a, b, "vcan0", o);
     std::vector<CanFrame> frames;
-    for (int i = 0; i < 20; ++i) frames.push_back(i % 2 ? fdFrame(0x400 + i, 16, true) : CanFrame::make(0x400 + i, {std::uint8_t(i)}));
+    for (int i = 0; i < 20; ++i)
+        frames.push_back(i % 2 ? fdFrame(0x400 + i, 16, true) : CanFrame::make(0x400 + i, {std::uint8_t(i)}));
     {
         TracingTransport ta(a, "/tmp/a.log"), tb(b, "/tmp/b.log");
-        for (const auto& fr : frames) CHECK(ta.send(fr) == SendResult::Ok);
-        for (std::size_t i = 0; i < frames.size(); ++i) CHECK(receiveWithin(tb, f));
+        for (const auto& fr : frames)
+            CHECK(ta.send(fr) == SendResult::Ok);
+        for (std::size_t i = 0; i < frames.size(); ++i)
+            CHECK(receiveWithin(tb, f));
     }
     try {
         const auto sent = readCandumpFile("/tmp/a.log");
