@@ -1,14 +1,14 @@
 // candump log traces: the writer's exact text, writer -> reader round trips (classic, extended,
-// RTR, FD, error frames), reader errors naming the line, can-utils' own readers (log2long,
-// log2asc) accepting our traces, the tracing decorator and replay.
+// RTR, FD, error frames), reader errors naming the line, the tracing decorator and replay.
+// (can-utils reading our traces: tst_can_canutils.cpp.)
 #include "hardware/can/can_clock.hpp"
 #include "hardware/can/can_error.hpp"
 #include "hardware/can/candump_log.hpp"
 #include "hardware/can/loopback_transport.hpp"
 #include "hardware/can/trace_replay.hpp"
 #include "hardware/can/tracing_transport.hpp"
+#include "support/can_frames.hpp"
 
-#include <QProcess>
 #include <QTemporaryDir>
 #include <QtTest>
 #include <fstream>
@@ -17,78 +17,9 @@
 #include <sstream>
 
 using namespace ns::can;
+using namespace ns::can::test;
 
 namespace {
-
-constexpr std::int64_t kT = 1699999999123456000LL; // (1699999999.123456)
-
-CanFrame fd(std::uint32_t id, std::vector<std::uint8_t> bytes, bool brs)
-{
-    CanFrame f;
-    f.id = id;
-    f.fd = true;
-    f.brs = brs;
-    f.len = static_cast<std::uint8_t>(bytes.size());
-    std::copy(bytes.begin(), bytes.end(), f.data.begin());
-    return f;
-}
-
-std::vector<CanFrame> sampleFrames(unsigned seed, int count)
-{
-    std::mt19937 rng(seed);
-    std::vector<CanFrame> out;
-    const unsigned fdLengths[] = {0, 1, 5, 8, 12, 16, 20, 24, 32, 48, 64};
-    for (int i = 0; i < count; ++i) {
-        CanFrame f;
-        const int kind = i % 6;
-        f.extended = kind == 1 || kind == 4;
-        f.id = rng() & (f.extended ? 0x1FFFFFFFu : 0x7FFu);
-        if (kind == 2) {
-            f.rtr = true;
-            f.len = static_cast<std::uint8_t>(rng() % 9);
-        } else if (kind == 3 || kind == 4) {
-            f.fd = true;
-            f.brs = rng() & 1;
-            f.len = static_cast<std::uint8_t>(fdLengths[rng() % 11]);
-        } else if (kind == 5) {
-            f = makeErrorFrame(rng() % err::kAllClasses + 1); // at least one class bit
-        } else {
-            f.len = static_cast<std::uint8_t>(rng() % 9);
-        }
-        if (!f.rtr)
-            for (unsigned k = 0; k < f.len; ++k)
-                f.data[k] = static_cast<std::uint8_t>(rng());
-        f.timestampNs = kT + i * 1000LL * 250; // 250 µs apart: microsecond-exact
-        out.push_back(f);
-    }
-    return out;
-}
-
-std::string writeTrace(const std::string& path, const std::vector<CanFrame>& frames, const std::string& iface)
-{
-    std::ofstream out(path);
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-        out << toCandumpLine(frames[i], iface, frames[i].timestampNs, i % 2 ? TraceDirection::Rx : TraceDirection::Tx);
-    }
-    return path;
-}
-
-struct Run {
-    int exitCode = -1;
-    QString out;
-};
-
-Run runTool(const QString& program, const QStringList& args, const QString& stdinFile = {})
-{
-    QProcess p;
-    if (!stdinFile.isEmpty()) p.setStandardInputFile(stdinFile);
-    p.start(program, args);
-    Run r;
-    if (!p.waitForStarted(10000) || !p.waitForFinished(30000)) return r;
-    r.exitCode = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
-    r.out = QString::fromUtf8(p.readAllStandardOutput());
-    return r;
-}
 
 bool receiveWithin(CanTransport& t, CanFrame& f, int timeoutMs = 5000)
 {
@@ -233,66 +164,6 @@ private slots:
         } catch (const CandumpError& e) {
             QCOMPARE(std::string(e.what()), file + ": line 2: odd number of hex digits in the data '0'");
         }
-    }
-
-    void canUtilsReadOurTraces()
-    {
-        if (!QFile::exists("/usr/bin/log2long") || !QFile::exists("/usr/bin/log2asc")) {
-            QFAIL("can-utils is not installed (scripts/install-deps.sh --test installs it)");
-        }
-        const auto frames = sampleFrames(11, 120);
-        const std::string file = writeTrace(path("ours.log"), frames, "can0");
-
-        // log2long: one line per frame, with our identifier and length in the long format.
-        const Run l = runTool("/usr/bin/log2long", {}, QString::fromStdString(file));
-        QCOMPARE(l.exitCode, 0);
-        const QStringList lines = l.out.split('\n', Qt::SkipEmptyParts);
-        QCOMPARE(lines.size(), int(frames.size()));
-        for (std::size_t i = 0; i < frames.size(); ++i) {
-            const CanFrame& f = frames[i];
-            char id[16];
-            if (f.error)
-                std::snprintf(id, sizeof id, "%08X", f.id | err::kErrorFlag);
-            else if (f.extended)
-                std::snprintf(id, sizeof id, "%08X", f.id);
-            else
-                std::snprintf(id, sizeof id, "%03X", f.id);
-            const QStringList fields = lines[int(i)].split(' ', Qt::SkipEmptyParts);
-            QVERIFY2(fields.size() >= 4, qPrintable(lines[int(i)]));
-            QCOMPARE(fields[2], QString(id));
-            // Length: "[6]" for classic, "[06]" for FD.
-            const QString len = fields[3].mid(1, fields[3].size() - 2);
-            QCOMPARE(len.toInt(), int(f.len));
-            if (f.rtr) QVERIFY(lines[int(i)].contains("remote request"));
-            if (f.error) QVERIFY(lines[int(i)].contains("ERRORFRAME"));
-        }
-
-        // log2asc: one event line per frame, FD frames as CANFD events, direction kept.
-        const std::string asc = path("ours.asc");
-        const Run a = runTool("/usr/bin/log2asc",
-                              {"-I", QString::fromStdString(file), "-O", QString::fromStdString(asc), "can0"});
-        QCOMPARE(a.exitCode, 0);
-        std::ifstream in(asc);
-        std::string line;
-        int events = 0, fdEvents = 0, errorEvents = 0, tx = 0, rx = 0;
-        while (std::getline(in, line)) {
-            if (line.empty() || line[0] != ' ') continue; // header lines
-            ++events;
-            if (line.find("CANFD") != std::string::npos) ++fdEvents;
-            if (line.find("ErrorFrame") != std::string::npos) ++errorEvents;
-            if (line.find(" Tx ") != std::string::npos) ++tx;
-            if (line.find(" Rx ") != std::string::npos) ++rx;
-        }
-        int expectFd = 0, expectError = 0;
-        for (const auto& f : frames) {
-            expectFd += f.fd;
-            expectError += f.error;
-        }
-        QCOMPARE(events, int(frames.size()));
-        QCOMPARE(fdEvents, expectFd);
-        QCOMPARE(errorEvents, expectError);
-        QCOMPARE(tx + rx + errorEvents, int(frames.size()));
-        QVERIFY(tx > 0 && rx > 0);
     }
 
     void tracingTransportWritesBothDirections()

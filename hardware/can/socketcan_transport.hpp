@@ -45,7 +45,10 @@ public:
     bool isOpen() const { return fd_ >= 0; }
     bool fdEnabled() const { return options_.fd; }
 
+    /// Real-time safe. A frame with `error` set goes out with CAN_ERR_FLAG (the kernel accepts it
+    /// from a raw socket and vcan loops it back: fault injection in tests). FD frames need fd.
     SendResult send(const CanFrame& frame) override;
+    /// Real-time safe (no allocation); see the class comment for timestamps and error frames.
     bool receive(CanFrame& frame) override;
     /// More than CAN_RAW_FILTER_MAX (512) filters, or a kernel refusal, is reported by lastError().
     void setFilters(std::span<const CanFilter> filters) override;
