@@ -1,5 +1,7 @@
 #include "hardware/can/virtual_bus.hpp"
 
+#include "hardware/can/bus_load.hpp"
+
 #include <algorithm>
 #include <ctime>
 #include <linux/can/error.h>
@@ -16,25 +18,11 @@ std::int64_t MonotonicClock::nowNs() const
 std::int64_t frameWireTimeNs(const CanFrame& frame, const BitTiming& timing)
 {
     if (!timing.model) return 0;
-    const double n = frame.len;
-    if (!frame.fd) {
-        // ISO 11898-1 classic frame incl. 3-bit intermission; worst-case stuffing over the stuffed span.
-        const double base = frame.extended ? 67.0 : 47.0;
-        const double stuffSpan = frame.extended ? 54.0 : 34.0;
-        const double bits = base + 8.0 * n + std::floor((stuffSpan + 8.0 * n - 1.0) / 4.0);
-        return static_cast<std::int64_t>(bits / timing.nominalBitrate * 1e9 + 0.5);
-    }
-    // CAN FD: arbitration (SOF..BRS) and tail (CRC delimiter, ACK, EOF, IFS) at the nominal rate;
-    // ESI, DLC, data, stuff count, CRC and its fixed stuff bits at the data rate when BRS is set.
-    const double arbitration = (frame.extended ? 36.0 : 17.0);
-    const double arbitrationStuffed = arbitration + std::floor((arbitration - 1.0) / 4.0);
-    const double tail = 13.0;
-    const double crc = frame.len <= 16 ? 17.0 : 21.0;
-    const double dataBits = 1.0 + 4.0 + 8.0 * n;
-    const double dataStuffed =
-        dataBits + std::floor((dataBits + 4.0 - 1.0) / 4.0) + 4.0 + crc + std::ceil((crc + 4.0) / 4.0);
-    const double dataRate = frame.brs ? timing.dataBitrate : timing.nominalBitrate;
-    const double seconds = (arbitrationStuffed + tail) / timing.nominalBitrate + dataStuffed / dataRate;
+    // The same worst-case frame lengths as the bus-load figures (bus_load.hpp), so the
+    // simulated wire and check-config agree.
+    const double seconds = frame.fd ? fdFrameTimeS(frame.len, timing.nominalBitrate, timing.dataBitrate, frame.brs,
+                                                   frame.extended)
+                                    : classicFrameTimeS(frame.len, timing.nominalBitrate, frame.extended);
     return static_cast<std::int64_t>(seconds * 1e9 + 0.5);
 }
 
