@@ -1,10 +1,10 @@
 # needlesteer_core: kinematics, control, safety, the real-time loop, procedure, sessions.
-# No Qt, no VTK: Eigen, nlohmann_json (config edge only), SQLite, the standard library.
+# No Qt, no VTK: Eigen, nlohmann_json (config edge only), SQLite and zlib (sessions), the standard library.
 file(GLOB_RECURSE CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(needlesteer_core STATIC ${CORE_SOURCES})
 target_include_directories(needlesteer_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(needlesteer_core
-  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads SQLite::SQLite3
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads SQLite::SQLite3 ZLIB::ZLIB
   PRIVATE needlesteer_warnings)
 target_compile_definitions(needlesteer_core PUBLIC
   NEEDLESTEER_VERSION="${PROJECT_VERSION}"

@@ -5,10 +5,10 @@ set -euo pipefail
 
 BUILD_PKGS=(cmake g++ ninja-build pkg-config
   qt6-base-dev libqt6opengl6-dev qt6-charts-dev libqt6sql6-sqlite qt6-base-dev-tools
-  libvtk9-dev libeigen3-dev libsqlite3-dev nlohmann-json3-dev
+  libvtk9-dev libeigen3-dev libsqlite3-dev zlib1g-dev nlohmann-json3-dev
   libbenchmark-dev
   xvfb xauth libgl1-mesa-dri)
-TEST_PKGS=(imagemagick poppler-utils can-utils
+TEST_PKGS=(imagemagick poppler-utils can-utils dpkg-dev appstream desktop-file-utils
   qemu-system-x86 busybox-static cpio)
 
 want=("${BUILD_PKGS[@]}")

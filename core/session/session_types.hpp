@@ -8,48 +8,67 @@
 
 namespace ns {
 
-enum class SupervisorState : std::uint8_t { Off, Booting, Ready, Align, Insert, Steer, Clutch, Retract, Fault, EmergencyStop };
+enum class SupervisorState : std::uint8_t {
+    Off,
+    Booting,
+    Ready,
+    Align,
+    Insert,
+    Steer,
+    Clutch,
+    Retract,
+    Fault,
+    EmergencyStop
+};
 enum class ProcedureStep : std::uint8_t { SetTarget, Align, Insert, Check, Steer, Retract, Done };
 const char* toString(SupervisorState s);
 const char* toString(ProcedureStep s);
 
 struct ControlSample {
-    double time = 0;                          ///< s since the session started
-    std::array<double, 4> masterJoint{};      ///< rad
-    std::array<double, 3> masterMu{};         ///< rad, FK result
-    double masterResidual = 0;                ///< redundant-chain residual
+    double time = 0;                     ///< s since the session started
+    std::array<double, 4> masterJoint{}; ///< rad
+    std::array<double, 3> masterMu{};    ///< rad, FK result
+    double masterResidual = 0;           ///< redundant-chain residual
     std::uint8_t fkIterations = 0;
-    std::uint8_t fkStatus = 0;                ///< MasterFkStatus
-    double handlePosition = 0;                ///< m
-    std::array<double, 3> slaveMu{};          ///< rad, measured (slave FK)
-    double slavePlateDistance = 0;            ///< m
-    std::array<double, 4> legLength{};        ///< m, measured
-    std::array<double, 4> legTarget{};        ///< m, commanded
-    double needleDepth = 0;                   ///< m, measured
-    double needleDepthTarget = 0;             ///< m, commanded
-    double forceRaw = 0;                      ///< N, sensor
-    double forceFiltered = 0;                 ///< N, after tare and low-pass
-    double handleForceCommand = 0;            ///< N
+    std::uint8_t fkStatus = 0;                   ///< MasterFkStatus
+    double handlePosition = 0;                   ///< m
+    std::array<double, 3> slaveMu{};             ///< rad, measured (slave FK)
+    double slavePlateDistance = 0;               ///< m
+    std::array<double, 4> legLength{};           ///< m, measured
+    std::array<double, 4> legTarget{};           ///< m, commanded
+    double needleDepth = 0;                      ///< m, measured
+    double needleDepthTarget = 0;                ///< m, commanded
+    double forceRaw = 0;                         ///< N, sensor
+    double forceFiltered = 0;                    ///< N, after tare and low-pass
+    double handleForceCommand = 0;               ///< N
     std::array<double, 4> masterTorqueCommand{}; ///< N m
-    std::array<double, 3> tipPosition{};      ///< m, base frame (RCM at the origin)
+    std::array<double, 3> tipPosition{};         ///< m, base frame (RCM at the origin)
     SupervisorState mode = SupervisorState::Off;
     ProcedureStep step = ProcedureStep::SetTarget;
-    std::uint16_t clampFlags = 0;             ///< teleoperation clamps active this cycle
-    double periodError = 0;                   ///< s, wake-up lateness of this cycle
-    double computeTime = 0;                   ///< s, read -> write
+    std::uint16_t clampFlags = 0; ///< teleoperation clamps active this cycle
+    double periodError = 0;       ///< s, wake-up lateness of this cycle
+    double computeTime = 0;       ///< s, read -> write
 };
 static_assert(std::is_trivially_copyable_v<ControlSample>);
 
-enum class SessionEventKind : std::uint8_t { StateTransition, Fault, FaultCleared, Puncture, ProcedureStep, OperatorAction, Note };
+enum class SessionEventKind : std::uint8_t {
+    StateTransition,
+    Fault,
+    FaultCleared,
+    Puncture,
+    ProcedureStep,
+    OperatorAction,
+    Note
+};
 const char* toString(SessionEventKind k);
 
 struct SessionEvent {
-    double time = 0;              ///< s since the session started
+    double time = 0; ///< s since the session started
     SessionEventKind kind = SessionEventKind::Note;
-    std::uint8_t from = 0;        ///< previous state/step (enum value), where it applies
-    std::uint8_t to = 0;          ///< new state/step
+    std::uint8_t from = 0;         ///< previous state/step (enum value), where it applies
+    std::uint8_t to = 0;           ///< new state/step
     std::array<double, 2> value{}; ///< e.g. puncture: peak force N, depth m
-    char reason[120] = {};        ///< plain words, NUL-terminated
+    char reason[120] = {};         ///< plain words, NUL-terminated
 
     void setReason(const char* text)
     {
@@ -58,5 +77,24 @@ struct SessionEvent {
     }
 };
 static_assert(std::is_trivially_copyable_v<SessionEvent>);
+
+/// The plan of a procedure, for the report: the needle enters at `entry` (the RCM, base frame)
+/// and should reach `target` along the straight line between them. Metres.
+struct SessionPlan {
+    bool valid = false;
+    std::array<double, 3> entry{};  ///< m, base frame
+    std::array<double, 3> target{}; ///< m, base frame
+    double targetRadius = 0;        ///< m, acceptance radius around the target centre
+};
+static_assert(std::is_trivially_copyable_v<SessionPlan>);
+
+/// How the procedure ended, as the procedure logic judged it.
+struct SessionResult {
+    bool valid = false;
+    bool targetReached = false;
+    double tipToTargetDistance = 0; ///< m, final needle tip to target centre
+    double finalDepth = 0;          ///< m
+};
+static_assert(std::is_trivially_copyable_v<SessionResult>);
 
 } // namespace ns

@@ -1,0 +1,457 @@
+#include "core/session/recorder.hpp"
+
+#include "core/session/sample_codec.hpp"
+#include "core/session/session_error.hpp"
+#include "core/session/session_schema.hpp"
+#include "core/session/sqlite_db.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <sqlite3.h>
+
+namespace ns {
+
+const char* toString(RecorderState s)
+{
+    switch (s) {
+    case RecorderState::Idle: return "idle";
+    case RecorderState::Recording: return "recording";
+    case RecorderState::Stopped: return "stopped";
+    case RecorderState::Fault: return "fault";
+    }
+    return "unknown";
+}
+
+namespace {
+
+double threadCpuSeconds()
+{
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+std::string fixed3(double v)
+{
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%.3f", v);
+    return buf;
+}
+
+} // namespace
+
+struct Recorder::Impl {
+    sql::Db db;
+    sql::Stmt insertBlock, updateBlock, insertEvent, upsertMeta;
+    std::vector<ControlSample> block;   // the block being filled (already partly in the file if blockRow)
+    std::int64_t blockRow = 0;          // rowid of the current block's row, 0 = not written yet
+    std::size_t blockCommitted = 0;     // samples of `block` already committed
+    std::uint64_t committedSamples = 0; // in completed blocks
+    std::chrono::steady_clock::time_point oldestPending{};
+    bool hasPending = false;
+    double lastWrittenTime = 0;    // newest sample written in the open transaction
+    std::uint64_t uncommitted = 0; // samples popped and not yet committed
+    bool inTransaction = false;
+    std::vector<std::uint8_t> blob;
+    std::vector<ControlSample> popBuffer;
+    std::vector<SessionEvent> eventBuffer;
+    std::vector<SessionEvent> localEvents;
+    std::vector<std::pair<std::string, std::string>> localMeta;
+    int failedCode = SQLITE_OK;
+    std::string failedWhat;
+
+    bool check(int rc, const char* what, int expect = SQLITE_OK)
+    {
+        if (rc == expect || (expect == SQLITE_DONE && rc == SQLITE_OK)) return true;
+        failedCode = rc;
+        failedWhat = what;
+        return false;
+    }
+
+    bool begin()
+    {
+        if (inTransaction) return true;
+        if (!check(db.exec("BEGIN"), "starting a transaction")) return false;
+        inTransaction = true;
+        return true;
+    }
+
+    bool commit()
+    {
+        if (!inTransaction) return true;
+        const int rc = db.exec("COMMIT");
+        if (rc != SQLITE_OK) {
+            db.exec("ROLLBACK");
+            inTransaction = false;
+            return check(rc, "committing");
+        }
+        inTransaction = false;
+        return true;
+    }
+
+    bool putMeta(const std::string& key, const std::string& value)
+    {
+        upsertMeta.reset();
+        upsertMeta.bind(1, key);
+        upsertMeta.bind(2, value);
+        return check(upsertMeta.step(), "writing session metadata", SQLITE_DONE);
+    }
+
+    // Writes the current block (complete or partial) as its row: inserted the first time, replaced after.
+    bool writeBlock(int zlibLevel)
+    {
+        if (block.empty()) return true;
+        encodeSampleBlock(block, blob, zlibLevel);
+        sql::Stmt& st = blockRow == 0 ? insertBlock : updateBlock;
+        st.reset();
+        st.bind(1, block.front().time);
+        st.bind(2, block.back().time);
+        st.bind(3, static_cast<std::int64_t>(block.size()));
+        st.bind(4, static_cast<std::int64_t>(kSampleCodecVersion));
+        st.bindBlob(5, blob);
+        if (blockRow != 0) st.bind(6, blockRow);
+        if (!check(st.step(), "writing a sample block", SQLITE_DONE)) return false;
+        if (blockRow == 0) blockRow = sqlite3_last_insert_rowid(db.handle());
+        lastWrittenTime = block.back().time;
+        return true;
+    }
+
+    bool writeEvent(const SessionEvent& e)
+    {
+        insertEvent.reset();
+        insertEvent.bind(1, e.time);
+        insertEvent.bind(2, static_cast<std::int64_t>(e.kind));
+        insertEvent.bind(3, std::string_view(toString(e.kind)));
+        insertEvent.bind(4, static_cast<std::int64_t>(e.from));
+        insertEvent.bind(5, static_cast<std::int64_t>(e.to));
+        insertEvent.bind(6, e.value[0]);
+        insertEvent.bind(7, e.value[1]);
+        const std::size_t len = strnlen(e.reason, sizeof(e.reason));
+        insertEvent.bind(8, std::string_view(e.reason, len));
+        return check(insertEvent.step(), "writing an event", SQLITE_DONE);
+    }
+};
+
+Recorder::Recorder(RecorderOptions options, SampleSource& samples, EventSource* events)
+    : options_(std::move(options)), samples_(samples), events_(events), impl_(std::make_unique<Impl>())
+{
+    options_.blockSamples = std::clamp<std::size_t>(options_.blockSamples, 1, 65535);
+}
+
+Recorder::~Recorder()
+{
+    stop();
+}
+
+void Recorder::start()
+{
+    if (thread_.joinable() || state() != RecorderState::Idle) throw SessionError("recorder already started");
+    namespace fs = std::filesystem;
+    const std::string& path = options_.path;
+    std::error_code ec;
+    if (fs::exists(path, ec)) {
+        if (!options_.overwrite) throw SessionError(path + ": a file of that name exists (refusing to overwrite)");
+        fs::remove(path, ec);
+        fs::remove(path + "-wal", ec);
+        fs::remove(path + "-shm", ec);
+    }
+    Impl& m = *impl_;
+    const auto fail = [&](const std::string& what) {
+        const std::string msg = path + ": cannot create the session file (" + what + ": " + m.db.errorMessage() + ")";
+        m.db.close();
+        throw SessionError(msg);
+    };
+    if (m.db.open(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX) != SQLITE_OK) fail("open");
+    {
+        sql::Stmt st;
+        if (st.prepare(m.db, "PRAGMA journal_mode=WAL") != SQLITE_OK || st.step() != SQLITE_ROW ||
+            st.columnText(0) != "wal") {
+            fail("WAL journal mode");
+        }
+    }
+    // NORMAL in WAL mode: a commit is durable against a killed process (not against power loss)
+    // without an fsync per commit.
+    if (m.db.exec("PRAGMA synchronous=NORMAL") != SQLITE_OK) fail("synchronous");
+    if (m.db.exec("PRAGMA application_id=" + std::to_string(kSessionApplicationId)) != SQLITE_OK) fail("header");
+    if (options_.maxPageCount > 0 &&
+        m.db.exec("PRAGMA max_page_count=" + std::to_string(options_.maxPageCount)) != SQLITE_OK) {
+        fail("max_page_count");
+    }
+    if (m.db.exec("BEGIN") != SQLITE_OK) fail("transaction");
+    if (m.db.exec(sessionSchemaSql()) != SQLITE_OK) fail("schema");
+    if (m.db.exec("PRAGMA user_version=" + std::to_string(kSessionSchemaVersion)) != SQLITE_OK) fail("header");
+    if (m.upsertMeta.prepare(m.db, "INSERT INTO meta(key, value) VALUES(?1, ?2) ON CONFLICT(key) DO UPDATE SET "
+                                   "value=excluded.value") != SQLITE_OK ||
+        m.insertBlock.prepare(m.db, "INSERT INTO sample_blocks(t_start, t_end, sample_count, codec, data) "
+                                    "VALUES(?1, ?2, ?3, ?4, ?5)") != SQLITE_OK ||
+        m.updateBlock.prepare(m.db, "UPDATE sample_blocks SET t_start=?1, t_end=?2, sample_count=?3, codec=?4, "
+                                    "data=?5 WHERE id=?6") != SQLITE_OK ||
+        m.insertEvent.prepare(m.db, "INSERT INTO events(time_s, kind, kind_name, from_value, to_value, value0, "
+                                    "value1, reason) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)") != SQLITE_OK) {
+        fail("statements");
+    }
+    const std::vector<std::pair<std::string, std::string>> meta = {
+        {"schema_version", std::to_string(kSessionSchemaVersion)},
+        {"application", "NeedleSteer session"},
+        {"software_version", options_.softwareVersion},
+        {"rig_name", options_.rigName},
+        {"start_time_utc", utcNowIso()},
+        {"start_time_unix_s", metaNumber(unixNow())},
+        {"operator_notes", options_.operatorNotes},
+        {"nominal_rate_hz", metaNumber(options_.nominalRateHz)},
+        {"block_samples", std::to_string(options_.blockSamples)},
+        {"sample_codec", std::to_string(kSampleCodecVersion)},
+        {"end_state", "recording"},
+    };
+    for (const auto& [k, v] : meta)
+        if (!m.putMeta(k, v)) fail("metadata");
+    if (options_.plan.valid) {
+        if (!m.putMeta("plan_entry_m", metaVector(options_.plan.entry)) ||
+            !m.putMeta("plan_target_m", metaVector(options_.plan.target)) ||
+            !m.putMeta("plan_target_radius_m", metaNumber(options_.plan.targetRadius))) {
+            fail("metadata");
+        }
+    }
+    {
+        sql::Stmt st;
+        if (st.prepare(m.db, "INSERT INTO config(name, json) VALUES('rig', ?1)") != SQLITE_OK ||
+            st.bind(1, std::string_view(options_.configJson)) != SQLITE_OK || st.step() != SQLITE_DONE) {
+            fail("configuration");
+        }
+    }
+    if (m.db.exec("COMMIT") != SQLITE_OK) fail("commit");
+    m.block.reserve(options_.blockSamples);
+    m.popBuffer.resize(std::max<std::size_t>(512, options_.blockSamples));
+    m.eventBuffer.resize(64);
+    {
+        std::lock_guard lock(mutex_);
+        message_ = "recording to " + path;
+    }
+    state_.store(RecorderState::Recording, std::memory_order_release);
+    stopRequested_.store(false);
+    thread_ = std::thread([this] { run(); });
+}
+
+void Recorder::stop()
+{
+    if (!thread_.joinable()) return;
+    {
+        std::lock_guard lock(mutex_);
+        stopRequested_.store(true, std::memory_order_release);
+    }
+    wake_.notify_all();
+    thread_.join();
+}
+
+RecorderStatus Recorder::status() const
+{
+    RecorderStatus s;
+    s.state = state();
+    {
+        std::lock_guard lock(mutex_);
+        s.message = message_;
+    }
+    s.samplesWritten = samplesWritten_.load();
+    s.samplesDiscarded = samplesDiscarded_.load();
+    s.eventsWritten = eventsWritten_.load();
+    s.blocksWritten = blocksWritten_.load();
+    s.commits = commits_.load();
+    s.sourceOverflows = samples_.overflowCount() + (events_ != nullptr ? events_->overflowCount() : 0);
+    s.lastSampleTime = lastSampleTime_.load();
+    s.cpuTime = cpuTime_.load();
+    return s;
+}
+
+void Recorder::addEvent(const SessionEvent& event)
+{
+    {
+        std::lock_guard lock(mutex_);
+        queuedEvents_.push_back(event);
+    }
+    wake_.notify_all();
+}
+
+void Recorder::setOperatorNotes(std::string notes)
+{
+    std::lock_guard lock(mutex_);
+    queuedMeta_.emplace_back("operator_notes", std::move(notes));
+}
+
+void Recorder::setPlan(const SessionPlan& plan)
+{
+    if (!plan.valid) return;
+    std::lock_guard lock(mutex_);
+    queuedMeta_.emplace_back("plan_entry_m", metaVector(plan.entry));
+    queuedMeta_.emplace_back("plan_target_m", metaVector(plan.target));
+    queuedMeta_.emplace_back("plan_target_radius_m", metaNumber(plan.targetRadius));
+}
+
+void Recorder::setResult(const SessionResult& result)
+{
+    if (!result.valid) return;
+    std::lock_guard lock(mutex_);
+    queuedMeta_.emplace_back("result_target_reached", result.targetReached ? "true" : "false");
+    queuedMeta_.emplace_back("result_tip_to_target_m", metaNumber(result.tipToTargetDistance));
+    queuedMeta_.emplace_back("result_final_depth_m", metaNumber(result.finalDepth));
+}
+
+void Recorder::run()
+{
+    Impl& m = *impl_;
+    using Clock = std::chrono::steady_clock;
+    bool faulted = false;
+
+    const auto enterFault = [&] {
+        faulted = true;
+        if (m.inTransaction) {
+            m.db.exec("ROLLBACK");
+            m.inTransaction = false;
+        }
+        const std::string msg = "recording stopped at t=" + fixed3(lastSampleTime_.load()) +
+                                " s: " + sql::describe(m.failedCode) + " while " + m.failedWhat + " (" + options_.path +
+                                "); " + std::to_string(samplesWritten_.load()) +
+                                " samples are in the file, newer ones are discarded; control is not affected";
+        {
+            std::lock_guard lock(mutex_);
+            message_ = msg;
+        }
+        state_.store(RecorderState::Fault, std::memory_order_release);
+    };
+
+    // One pass: takes what the sources hold now; returns true if anything came.
+    const auto pass = [&](bool final) -> bool {
+        bool any = false;
+        {
+            std::lock_guard lock(mutex_);
+            m.localEvents.swap(queuedEvents_);
+            m.localMeta.swap(queuedMeta_);
+        }
+        bool mustCommit = !m.localEvents.empty() || !m.localMeta.empty();
+        if (faulted) {
+            std::size_t n = 0;
+            while ((n = samples_.pop(m.popBuffer)) > 0) {
+                samplesDiscarded_.fetch_add(n, std::memory_order_relaxed);
+                any = true;
+            }
+            if (events_ != nullptr)
+                while (events_->pop(m.eventBuffer) > 0)
+                    any = true;
+            m.localEvents.clear();
+            m.localMeta.clear();
+            return any;
+        }
+        bool ok = true;
+        if (mustCommit) ok = m.begin();
+        for (const auto& e : m.localEvents)
+            ok = ok && m.writeEvent(e);
+        for (const auto& [k, v] : m.localMeta)
+            ok = ok && m.putMeta(k, v);
+        std::uint64_t newEvents = m.localEvents.size();
+        m.localEvents.clear();
+        m.localMeta.clear();
+        if (events_ != nullptr) {
+            std::size_t n = 0;
+            while (ok && (n = events_->pop(m.eventBuffer)) > 0) {
+                any = true;
+                ok = m.begin();
+                for (std::size_t i = 0; ok && i < n; ++i)
+                    ok = m.writeEvent(m.eventBuffer[i]);
+                newEvents += n;
+                mustCommit = true;
+            }
+        }
+        std::uint64_t completedBlocks = 0;
+        // Bounded per pass so that events and commits keep their pace while catching up.
+        for (int round = 0; ok && round < 8; ++round) {
+            const std::size_t n = samples_.pop(m.popBuffer);
+            if (n == 0) break;
+            any = true;
+            m.uncommitted += n;
+            if (!m.hasPending) {
+                m.hasPending = true;
+                m.oldestPending = Clock::now();
+            }
+            for (std::size_t i = 0; ok && i < n; ++i) {
+                m.block.push_back(m.popBuffer[i]);
+                if (m.block.size() == options_.blockSamples) {
+                    ok = m.begin() && m.writeBlock(options_.zlibLevel);
+                    ++completedBlocks;
+                    m.block.clear();
+                    m.blockRow = 0;
+                    m.blockCommitted = 0;
+                    mustCommit = true;
+                }
+            }
+        }
+        const bool partialDue = m.block.size() > m.blockCommitted &&
+                                (final || (m.hasPending && Clock::now() - m.oldestPending >= options_.commitInterval));
+        if (ok && (partialDue || (mustCommit && m.block.size() > m.blockCommitted))) {
+            ok = m.begin() && m.writeBlock(options_.zlibLevel);
+            mustCommit = true;
+        }
+        if (ok && mustCommit) ok = m.commit();
+        if (!ok) {
+            // What was in the failed transaction is lost: count it with the discarded ones.
+            samplesDiscarded_.fetch_add(m.uncommitted, std::memory_order_relaxed);
+            m.uncommitted = 0;
+            m.block.clear();
+            m.blockRow = 0;
+            m.blockCommitted = 0;
+            enterFault();
+            return any;
+        }
+        if (mustCommit) {
+            m.blockCommitted = m.block.size();
+            samplesWritten_.fetch_add(m.uncommitted, std::memory_order_relaxed);
+            m.uncommitted = 0;
+            blocksWritten_.fetch_add(completedBlocks, std::memory_order_relaxed);
+            eventsWritten_.fetch_add(newEvents, std::memory_order_relaxed);
+            commits_.fetch_add(1, std::memory_order_relaxed);
+            m.hasPending = false;
+            lastSampleTime_.store(m.lastWrittenTime, std::memory_order_relaxed);
+        }
+        return any;
+    };
+
+    while (!stopRequested_.load(std::memory_order_acquire)) {
+        const bool any = pass(false);
+        cpuTime_.store(threadCpuSeconds(), std::memory_order_relaxed);
+        if (!any) {
+            std::unique_lock lock(mutex_);
+            wake_.wait_for(lock, options_.pollInterval,
+                           [this] { return stopRequested_.load(std::memory_order_acquire) || !queuedEvents_.empty(); });
+        }
+    }
+    // Final drain: the producer has stopped; take everything that is left.
+    while (pass(true)) {
+    }
+    pass(true);
+    if (!faulted) {
+        const RecorderStatus s = status();
+        bool ok = m.begin() && m.putMeta("end_state", "closed") && m.putMeta("end_time_utc", utcNowIso()) &&
+                  m.putMeta("sample_count", std::to_string(samplesWritten_.load())) &&
+                  m.putMeta("event_count", std::to_string(eventsWritten_.load())) &&
+                  m.putMeta("source_overflows", std::to_string(s.sourceOverflows)) && m.commit();
+        if (!ok) {
+            enterFault();
+        } else {
+            {
+                std::lock_guard lock(mutex_);
+                message_ = "recording closed: " + std::to_string(samplesWritten_.load()) + " samples, " +
+                           std::to_string(eventsWritten_.load()) + " events in " + options_.path;
+            }
+            state_.store(RecorderState::Stopped, std::memory_order_release);
+        }
+    }
+    cpuTime_.store(threadCpuSeconds(), std::memory_order_relaxed);
+    m.insertBlock = sql::Stmt();
+    m.updateBlock = sql::Stmt();
+    m.insertEvent = sql::Stmt();
+    m.upsertMeta = sql::Stmt();
+    m.db.close();
+}
+
+} // namespace ns

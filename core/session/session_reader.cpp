@@ -1,0 +1,244 @@
+#include "core/session/session_reader.hpp"
+
+#include "core/session/sample_codec.hpp"
+#include "core/session/session_error.hpp"
+#include "core/session/session_schema.hpp"
+#include "core/session/sqlite_db.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <sqlite3.h>
+
+namespace ns {
+
+struct SessionReader::Impl {
+    sql::Db db;
+    sql::Stmt blockData;
+};
+
+namespace {
+
+std::string hex32(std::int64_t v)
+{
+    char buf[16];
+    std::snprintf(buf, sizeof(buf), "0x%08X", static_cast<unsigned>(v & 0xffffffff));
+    return buf;
+}
+
+} // namespace
+
+SessionReader::SessionReader(const std::string& path) : path_(path), impl_(std::make_unique<Impl>())
+{
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (!fs::exists(path, ec)) throw SessionError(path + ": no such session file");
+    if (!fs::is_regular_file(path, ec)) throw SessionError(path + ": not a regular file");
+    const auto refuse = [&](const std::string& why) -> void { throw SessionError(path + ": " + why); };
+    sql::Db& db = impl_->db;
+    if (db.open(path, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX) != SQLITE_OK) {
+        refuse("cannot open (" + db.errorMessage() + ")");
+    }
+    bool ok = false;
+    const std::int64_t appId = db.queryInt("PRAGMA application_id", &ok);
+    if (!ok) {
+        const int code = db.extendedErrorCode();
+        if ((code & 0xff) == SQLITE_NOTADB) refuse("not a NeedleSteer session file (not an SQLite database)");
+        refuse("damaged session file: " + sql::describe(code) + ", " + db.errorMessage());
+    }
+    const std::int64_t version = db.queryInt("PRAGMA user_version", &ok);
+    if (!ok) refuse("damaged session file: cannot read the schema version (" + db.errorMessage() + ")");
+    if (appId != kSessionApplicationId) {
+        refuse("not a NeedleSteer session file (SQLite application id " + hex32(appId) + ", expected " +
+               hex32(kSessionApplicationId) + ")");
+    }
+    if (version > kSessionSchemaVersion) {
+        refuse("written with session schema version " + std::to_string(version) +
+               ", newer than this software reads (version " + std::to_string(kSessionSchemaVersion) +
+               "); open it with a newer NeedleSteer");
+    }
+    if (version < 1) refuse("damaged session file: schema version " + std::to_string(version) + " is not valid");
+
+    sql::Stmt st;
+    if (st.prepare(db, "SELECT key, value FROM meta") != SQLITE_OK) {
+        refuse("damaged session file: no meta table (" + db.errorMessage() + ")");
+    }
+    int rc = 0;
+    while ((rc = st.step()) == SQLITE_ROW)
+        info_.meta[st.columnText(0)] = st.columnText(1);
+    if (rc != SQLITE_DONE) refuse("damaged session file: meta table unreadable (" + db.errorMessage() + ")");
+    const auto meta = [&](const char* key) {
+        auto it = info_.meta.find(key);
+        return it == info_.meta.end() ? std::string() : it->second;
+    };
+    if (meta("schema_version") != std::to_string(version)) {
+        refuse("damaged session file: header says schema version " + std::to_string(version) +
+               " but the meta table says '" + meta("schema_version") + "'");
+    }
+    info_.schemaVersion = static_cast<int>(version);
+    info_.softwareVersion = meta("software_version");
+    info_.rigName = meta("rig_name");
+    info_.startTimeUtc = meta("start_time_utc");
+    info_.startTimeUnix = parseMetaNumber(meta("start_time_unix_s")).value_or(0);
+    info_.operatorNotes = meta("operator_notes");
+    info_.endState = meta("end_state");
+    info_.nominalRateHz = parseMetaNumber(meta("nominal_rate_hz")).value_or(0);
+    if (auto e = parseMetaVector(meta("plan_entry_m")), t = parseMetaVector(meta("plan_target_m")); e && t) {
+        info_.plan.valid = true;
+        info_.plan.entry = *e;
+        info_.plan.target = *t;
+        info_.plan.targetRadius = parseMetaNumber(meta("plan_target_radius_m")).value_or(0);
+    }
+    if (const std::string r = meta("result_target_reached"); r == "true" || r == "false") {
+        info_.result.valid = true;
+        info_.result.targetReached = r == "true";
+        info_.result.tipToTargetDistance = parseMetaNumber(meta("result_tip_to_target_m")).value_or(0);
+        info_.result.finalDepth = parseMetaNumber(meta("result_final_depth_m")).value_or(0);
+    }
+
+    if (st.prepare(db, "SELECT json FROM config WHERE name='rig'") != SQLITE_OK) {
+        refuse("damaged session file: no config table (" + db.errorMessage() + ")");
+    }
+    rc = st.step();
+    if (rc == SQLITE_ROW) {
+        configJson_ = st.columnText(0);
+    } else if (rc != SQLITE_DONE) {
+        refuse("damaged session file: config table unreadable (" + db.errorMessage() + ")");
+    }
+
+    if (st.prepare(db, "SELECT id, t_start, t_end, sample_count FROM sample_blocks ORDER BY id") != SQLITE_OK) {
+        refuse("damaged session file: no sample_blocks table (" + db.errorMessage() + ")");
+    }
+    while ((rc = st.step()) == SQLITE_ROW) {
+        SampleBlockIndex b;
+        b.id = st.columnInt(0);
+        b.tStart = st.columnDouble(1);
+        b.tEnd = st.columnDouble(2);
+        const std::int64_t n = st.columnInt(3);
+        if (n < 1 || n > 65535 || b.tEnd < b.tStart || (!blocks_.empty() && b.tStart < blocks_.back().tEnd)) {
+            refuse("damaged session file: sample block " + std::to_string(b.id) +
+                   " has an invalid time range or count");
+        }
+        b.count = static_cast<std::uint32_t>(n);
+        info_.sampleCount += b.count;
+        blocks_.push_back(b);
+    }
+    if (rc != SQLITE_DONE) refuse("damaged session file: sample_blocks unreadable (" + db.errorMessage() + ")");
+    info_.blockCount = blocks_.size();
+    if (!blocks_.empty()) {
+        info_.firstSampleTime = blocks_.front().tStart;
+        info_.lastSampleTime = blocks_.back().tEnd;
+    }
+
+    if (st.prepare(db, "SELECT time_s, kind, from_value, to_value, value0, value1, reason FROM events "
+                       "ORDER BY time_s, id") != SQLITE_OK) {
+        refuse("damaged session file: no events table (" + db.errorMessage() + ")");
+    }
+    while ((rc = st.step()) == SQLITE_ROW) {
+        SessionEvent e;
+        e.time = st.columnDouble(0);
+        const std::int64_t kind = st.columnInt(1);
+        if (kind < 0 || kind > static_cast<std::int64_t>(SessionEventKind::Note)) {
+            refuse("damaged session file: event of unknown kind " + std::to_string(kind));
+        }
+        e.kind = static_cast<SessionEventKind>(kind);
+        e.from = static_cast<std::uint8_t>(st.columnInt(2));
+        e.to = static_cast<std::uint8_t>(st.columnInt(3));
+        e.value = {st.columnDouble(4), st.columnDouble(5)};
+        e.setReason(st.columnText(6).c_str());
+        events_.push_back(e);
+    }
+    if (rc != SQLITE_DONE) refuse("damaged session file: events unreadable (" + db.errorMessage() + ")");
+    info_.eventCount = events_.size();
+
+    if (impl_->blockData.prepare(db, "SELECT codec, sample_count, data FROM sample_blocks WHERE id=?1") != SQLITE_OK) {
+        refuse("damaged session file: " + db.errorMessage());
+    }
+}
+
+SessionReader::~SessionReader() = default;
+
+void SessionReader::readBlock(std::size_t i, std::vector<ControlSample>& out) const
+{
+    if (i >= blocks_.size()) throw SessionError(path_ + ": sample block index " + std::to_string(i) + " out of range");
+    sql::Stmt& st = impl_->blockData;
+    st.reset();
+    st.bind(1, blocks_[i].id);
+    const int rc = st.step();
+    if (rc != SQLITE_ROW) {
+        throw SessionError(path_ + ": damaged session file: sample block " + std::to_string(blocks_[i].id) +
+                           " unreadable (" + impl_->db.errorMessage() + ")");
+    }
+    const std::size_t before = out.size();
+    std::string error;
+    if (st.columnInt(0) != kSampleCodecVersion || !decodeSampleBlock(st.columnBlob(2), out, error)) {
+        if (error.empty()) error = "codec " + std::to_string(st.columnInt(0)) + " is not supported";
+        st.reset();
+        throw SessionError(path_ + ": damaged session file: sample block " + std::to_string(blocks_[i].id) + ": " +
+                           error);
+    }
+    st.reset();
+    if (out.size() - before != blocks_[i].count) {
+        out.resize(before);
+        throw SessionError(path_ + ": damaged session file: sample block " + std::to_string(blocks_[i].id) +
+                           " holds a different number of samples than its row says");
+    }
+}
+
+std::size_t SessionReader::blockAt(double t) const
+{
+    auto it = std::upper_bound(blocks_.begin(), blocks_.end(), t,
+                               [](double v, const SampleBlockIndex& b) { return v < b.tStart; });
+    return it == blocks_.begin() ? 0 : static_cast<std::size_t>(it - blocks_.begin()) - 1;
+}
+
+std::vector<ControlSample> SessionReader::samples(double t0, double t1) const
+{
+    std::vector<ControlSample> out;
+    if (blocks_.empty() || t1 < t0) return out;
+    std::vector<ControlSample> block;
+    for (std::size_t i = blockAt(t0); i < blocks_.size() && blocks_[i].tStart <= t1; ++i) {
+        if (blocks_[i].tEnd < t0) continue;
+        block.clear();
+        readBlock(i, block);
+        for (const ControlSample& s : block)
+            if (s.time >= t0 && s.time <= t1) out.push_back(s);
+    }
+    return out;
+}
+
+void SessionReader::forEachBlock(const std::function<void(std::span<const ControlSample>)>& fn) const
+{
+    std::vector<ControlSample> block;
+    for (std::size_t i = 0; i < blocks_.size(); ++i) {
+        block.clear();
+        readBlock(i, block);
+        fn(block);
+    }
+}
+
+std::string SessionReader::verify() const
+{
+    std::string problems;
+    sql::Stmt st;
+    if (st.prepare(impl_->db, "PRAGMA quick_check") != SQLITE_OK)
+        return "quick_check failed: " + impl_->db.errorMessage();
+    int rc = 0;
+    while ((rc = st.step()) == SQLITE_ROW) {
+        const std::string line = st.columnText(0);
+        if (line != "ok") problems += line + "\n";
+    }
+    if (rc != SQLITE_DONE) problems += "quick_check: " + impl_->db.errorMessage() + "\n";
+    std::vector<ControlSample> block;
+    for (std::size_t i = 0; i < blocks_.size(); ++i) {
+        block.clear();
+        try {
+            readBlock(i, block);
+        } catch (const SessionError& e) {
+            problems += std::string(e.what()) + "\n";
+        }
+    }
+    return problems;
+}
+
+} // namespace ns
