@@ -107,15 +107,15 @@ struct Recorder::Impl {
         encodeSampleBlock(block, blob, zlibLevel);
         sql::Stmt& st = blockRow == 0 ? insertBlock : updateBlock;
         st.reset();
-        st.bind(1, block.front().time);
-        st.bind(2, block.back().time);
+        st.bind(1, storedTime(block.front().time));
+        st.bind(2, storedTime(block.back().time));
         st.bind(3, static_cast<std::int64_t>(block.size()));
         st.bind(4, static_cast<std::int64_t>(kSampleCodecVersion));
         st.bindBlob(5, blob);
         if (blockRow != 0) st.bind(6, blockRow);
         if (!check(st.step(), "writing a sample block", SQLITE_DONE)) return false;
         if (blockRow == 0) blockRow = sqlite3_last_insert_rowid(db.handle());
-        lastWrittenTime = block.back().time;
+        lastWrittenTime = storedTime(block.back().time);
         return true;
     }
 

@@ -154,6 +154,17 @@ std::span<const SampleChannel> sampleChannels()
     return kChannels;
 }
 
+double storedValue(const SampleChannel& channel, double value)
+{
+    const std::int64_t q = quantise(value, 1.0 / channel.quantum);
+    return q == kNonFinite ? std::numeric_limits<double>::quiet_NaN() : static_cast<double>(q) * channel.quantum;
+}
+
+double storedTime(double time)
+{
+    return storedValue(kChannels[0], time);
+}
+
 const char* siUnit(ChannelKind kind)
 {
     switch (kind) {

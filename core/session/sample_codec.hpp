@@ -43,6 +43,11 @@ std::span<const SampleChannel> sampleChannels();
 /// SI unit symbol of a kind ("s", "rad", "m", "N", "N m", "", ...).
 const char* siUnit(ChannelKind kind);
 
+/// The value a channel gives back after the round trip (quantised; NaN for non-finite).
+double storedValue(const SampleChannel& channel, double value);
+/// A sample time as stored (the time channel's quantum): block time ranges use it too.
+double storedTime(double time);
+
 /// Encodes samples (1..65535) into blob (replaced). Not for the real-time thread (allocates).
 void encodeSampleBlock(std::span<const ControlSample> samples, std::vector<std::uint8_t>& blob, int zlibLevel = 6);
 

@@ -1,0 +1,140 @@
+// Crash safety: a child records synthetic samples at 1 kHz real time, is killed with SIGKILL
+// mid-run, and the file must open with its samples continuous, at most the last 100 ms missing,
+// and every event up to the last stored sample present.
+#include "core/session/recorder.hpp"
+#include "core/session/session_reader.hpp"
+#include "core/session/synthetic_session.hpp"
+#include "support/spsc_test_ring.hpp"
+
+#include <QTemporaryDir>
+#include <QtTest>
+#include <atomic>
+#include <csignal>
+#include <ctime>
+#include <sys/mman.h>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+using namespace ns;
+
+namespace {
+
+struct Shared {
+    std::atomic<std::uint64_t> produced{0}; // samples pushed by the child's producer
+    std::atomic<std::int64_t> startNs{0};   // CLOCK_MONOTONIC of sample 0
+    std::atomic<int> recording{0};
+};
+
+std::int64_t monoNs()
+{
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+constexpr double kPeriod = 1e-3;
+constexpr int kEventEvery = 50; // samples
+
+[[noreturn]] void childRecords(const std::string& path, Shared* shared)
+{
+    auto rings = std::make_unique<test::TestRings<4096, 256>>();
+    RecorderOptions o;
+    o.path = path;
+    o.configJson = "{}";
+    Recorder rec(o, *rings, rings.get());
+    rec.start();
+    shared->recording.store(1);
+    SyntheticProcedure proc(SyntheticOptions{30, 1000, 9});
+    const std::int64_t start = monoNs();
+    shared->startNs.store(start);
+    for (std::uint64_t i = 0; i < 30000; ++i) {
+        const std::int64_t due = start + static_cast<std::int64_t>(i) * 1000000;
+        timespec ts{static_cast<time_t>(due / 1000000000), static_cast<long>(due % 1000000000)};
+        clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+        ControlSample s = proc.next();
+        s.time = static_cast<double>(i) * kPeriod;
+        rings->samples.push(s);
+        if (i % kEventEvery == 0) {
+            SessionEvent e;
+            e.time = s.time;
+            e.kind = SessionEventKind::OperatorAction;
+            e.to = static_cast<std::uint8_t>((i / kEventEvery) % 256);
+            e.value = {static_cast<double>(i / kEventEvery), 0};
+            e.setReason("periodic marker");
+            rings->events.push(e);
+        }
+        shared->produced.store(i + 1, std::memory_order_release);
+    }
+    _exit(3); // not reached in the test: the parent kills us first
+}
+
+} // namespace
+
+class TestSessionCrash : public QObject {
+    Q_OBJECT
+private slots:
+    void sigkillLosesAtMostTheLast100ms()
+    {
+        QTemporaryDir dir;
+        const std::string path = dir.filePath("killed.nss").toStdString();
+        void* mem = mmap(nullptr, sizeof(Shared), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+        QVERIFY(mem != MAP_FAILED);
+        auto* shared = new (mem) Shared;
+        const pid_t pid = fork();
+        QVERIFY(pid >= 0);
+        if (pid == 0) childRecords(path, shared);
+
+        // Let it run about a second of real time, then kill it without warning.
+        const std::int64_t deadline = monoNs() + 20'000'000'000;
+        while (shared->produced.load(std::memory_order_acquire) < 1100 && monoNs() < deadline)
+            std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        const std::uint64_t produced = shared->produced.load(std::memory_order_acquire);
+        const std::int64_t killNs = monoNs();
+        QCOMPARE(kill(pid, SIGKILL), 0);
+        int status = 0;
+        QCOMPARE(waitpid(pid, &status, 0), pid);
+        QVERIFY(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+        QVERIFY2(produced >= 1100, "child did not produce samples in time");
+        const double killTime = 1e-9 * static_cast<double>(killNs - shared->startNs.load());
+        munmap(mem, sizeof(Shared));
+
+        SessionReader r(path);
+        QCOMPARE(r.info().endState, std::string("recording")); // the writer never closed it
+        const auto samples = r.samples(-1, 1e9);
+        QVERIFY(!samples.empty());
+        QCOMPARE(samples.front().time, 0.0);
+        for (std::size_t i = 1; i < samples.size(); ++i) {
+            if (std::fabs(samples[i].time - samples[i - 1].time - kPeriod) > 1e-8) {
+                QFAIL(qPrintable(QString("gap after sample %1 (t=%2 s)").arg(i - 1).arg(samples[i - 1].time)));
+            }
+        }
+        const double last = samples.back().time;
+        const double lastProduced = static_cast<double>(produced - 1) * kPeriod;
+        qInfo("produced %llu samples (last t=%.3f s), stored %zu (last t=%.3f s), kill at t=%.3f s",
+              static_cast<unsigned long long>(produced), lastProduced, samples.size(), last, killTime);
+        QVERIFY(last <= lastProduced + 0.01);
+        // At most the last 100 ms of what the loop had produced are missing.
+        QVERIFY2(lastProduced - last <= 0.100, qPrintable(QString("%1 s missing").arg(lastProduced - last)));
+        // And against the wall clock at the kill (the producer may itself lag on a loaded machine;
+        // sanitizer builds get extra room for it).
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+        constexpr double kWallSlack = 0.4;
+#else
+        constexpr double kWallSlack = 0.1;
+#endif
+        QVERIFY2(killTime - last <= kWallSlack, qPrintable(QString("%1 s before the kill").arg(killTime - last)));
+
+        // Every event up to the last stored sample is there, in order, none twice.
+        std::size_t expected = static_cast<std::size_t>(std::floor(last / (kEventEvery * kPeriod) + 1e-9)) + 1;
+        QVERIFY(r.events().size() >= expected);
+        for (std::size_t k = 0; k < r.events().size(); ++k) {
+            QCOMPARE(r.events()[k].value[0], static_cast<double>(k));
+            QCOMPARE(r.events()[k].time, static_cast<double>(k * kEventEvery) * kPeriod);
+        }
+        QVERIFY(r.verify().empty());
+    }
+};
+
+QTEST_GUILESS_MAIN(TestSessionCrash)
+#include "tst_session_crash.moc"
