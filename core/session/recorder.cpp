@@ -389,7 +389,8 @@ void Recorder::run()
         const bool partialDue = m.block.size() > m.blockCommitted &&
                                 (final || (m.hasPending && Clock::now() - m.oldestPending >= options_.commitInterval));
         if (ok && (partialDue || (mustCommit && m.block.size() > m.blockCommitted))) {
-            ok = m.begin() && m.writeBlock(options_.zlibLevel);
+            // A partial row is rewritten when the block fills: compress it quickly.
+            ok = m.begin() && m.writeBlock(std::min(options_.zlibLevel, 1));
             mustCommit = true;
         }
         if (ok && mustCommit) ok = m.commit();

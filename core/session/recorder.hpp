@@ -30,7 +30,7 @@ struct RecorderOptions {
     double nominalRateHz = 1000;                  ///< loop rate, for readers (Hz)
     std::size_t blockSamples = 100;               ///< samples per stored block (1..65535)
     std::chrono::milliseconds commitInterval{50}; ///< longest a popped sample waits uncommitted
-    std::chrono::milliseconds pollInterval{5};    ///< sleep when the source is empty
+    std::chrono::milliseconds pollInterval{20};   ///< sleep when the source is empty (wake-ups cost)
     SessionPlan plan;                             ///< entry and target, if known at start
     bool overwrite = false;                       ///< replace an existing file (else refuse)
     std::int64_t maxPageCount = 0;                ///< > 0: PRAGMA max_page_count (tests: a "full disk")

@@ -115,9 +115,10 @@ SessionReader::SessionReader(const std::string& path) : path_(path), impl_(std::
         b.tStart = st.columnDouble(1);
         b.tEnd = st.columnDouble(2);
         const std::int64_t n = st.columnInt(3);
-        if (n < 1 || n > 65535 || b.tEnd < b.tStart || (!blocks_.empty() && b.tStart < blocks_.back().tEnd)) {
-            refuse("damaged session file: sample block " + std::to_string(b.id) +
-                   " has an invalid time range or count");
+        // Time ranges are only used for seeking: a clock glitch in the loop must not make the file unreadable.
+        if (n < 1 || n > 65535) {
+            refuse("damaged session file: sample block " + std::to_string(b.id) + " claims " + std::to_string(n) +
+                   " samples");
         }
         b.count = static_cast<std::uint32_t>(n);
         info_.sampleCount += b.count;

@@ -136,8 +136,10 @@ ControlSample SyntheticProcedure::next()
     ControlSample s;
 
     // Loop timing: wake-up lateness ~0.1 ms median with rare hypervisor spikes of 1-4 ms.
+    // A late cycle makes the next ones late too until the loop has caught up with its schedule.
     double lateness = 1e-4 * std::exp(0.5 * gaussian());
     if (index_ % 1777 == 0) lateness += 1e-3 * (1 + 3 * std::fabs(std::sin(0.37 * static_cast<double>(index_))));
+    lateness = std::max(lateness, last_.periodError - dt + last_.computeTime);
     s.periodError = lateness;
     s.computeTime = 6e-5 + 8e-6 * std::fabs(gaussian());
     s.time = tNominal + lateness;

@@ -1,0 +1,320 @@
+// `needlesteer session info|export|synth`: summaries, CSV export and synthetic recordings of
+// session files. Degrees, millimetres and microseconds at this edge; SI inside the files.
+#include "app/cli/cli_common.hpp"
+#include "core/session/recorder.hpp"
+#include "core/session/sample_codec.hpp"
+#include "core/session/session_error.hpp"
+#include "core/session/session_reader.hpp"
+#include "core/session/session_summary.hpp"
+#include "core/session/synthetic_session.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <ostream>
+#include <sstream>
+#include <thread>
+
+namespace ns::cli {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+struct EdgeUnit {
+    const char* suffix;
+    double scale;
+};
+
+EdgeUnit edgeUnit(ChannelKind kind)
+{
+    switch (kind) {
+    case ChannelKind::Time: return {"_s", 1};
+    case ChannelKind::Angle: return {"_deg", kRadToDeg};
+    case ChannelKind::Length: return {"_mm", 1e3};
+    case ChannelKind::Force: return {"_n", 1};
+    case ChannelKind::Torque: return {"_nm", 1};
+    case ChannelKind::Duration: return {"_us", 1e6};
+    case ChannelKind::Residual: return {"_rad", 1};
+    case ChannelKind::Integer: return {"", 1};
+    }
+    return {"", 1};
+}
+
+std::string csvQuote(const std::string& s)
+{
+    std::string out = "\"";
+    for (char c : s) {
+        if (c == '"') out += '"';
+        out += c;
+    }
+    return out + "\"";
+}
+
+void putNumber(std::ostream& os, double v)
+{
+    if (std::isnan(v)) {
+        os << "nan";
+        return;
+    }
+    char buf[40];
+    std::snprintf(buf, sizeof(buf), "%.10g", v);
+    os << buf;
+}
+
+std::string eventValueName(SessionEventKind kind, std::uint8_t v)
+{
+    if (kind == SessionEventKind::StateTransition) return toString(static_cast<SupervisorState>(v));
+    if (kind == SessionEventKind::ProcedureStep) return toString(static_cast<ProcedureStep>(v));
+    return std::to_string(v);
+}
+
+Json sessionInfoJson(const SessionReader& reader, bool verify)
+{
+    const SessionInfo& info = reader.info();
+    const SessionSummary sum = summarizeSession(reader);
+    Json j;
+    j["file"] = reader.path();
+    j["schema_version"] = info.schemaVersion;
+    j["software_version"] = info.softwareVersion;
+    j["rig_name"] = info.rigName;
+    j["start_time_utc"] = info.startTimeUtc;
+    j["end_state"] = info.endState;
+    j["duration_s"] = tidy(info.duration());
+    j["samples"] = info.sampleCount;
+    j["blocks"] = info.blockCount;
+    j["events"] = info.eventCount;
+    j["faults"] = sum.faults;
+    j["punctures"] = sum.punctures;
+    j["nominal_rate_hz"] = tidy(info.nominalRateHz);
+    j["operator_notes"] = info.operatorNotes;
+    std::error_code ec;
+    j["file_bytes"] = std::filesystem::file_size(reader.path(), ec);
+    Json result = nullptr;
+    if (info.result.valid) {
+        result = Json::object();
+        result["target_reached"] = info.result.targetReached;
+        result["tip_to_target_mm"] = tidy(1e3 * info.result.tipToTargetDistance);
+        result["final_depth_mm"] = tidy(1e3 * info.result.finalDepth);
+    }
+    j["result"] = result;
+    if (info.plan.valid) {
+        j["plan"] = {
+            {"entry_mm",
+             {tidy(1e3 * info.plan.entry[0]), tidy(1e3 * info.plan.entry[1]), tidy(1e3 * info.plan.entry[2])}},
+            {"target_mm",
+             {tidy(1e3 * info.plan.target[0]), tidy(1e3 * info.plan.target[1]), tidy(1e3 * info.plan.target[2])}},
+            {"target_radius_mm", tidy(1e3 * info.plan.targetRadius)}};
+    }
+    Json steps = Json::array();
+    for (const StepInterval& s : sum.steps)
+        steps.push_back({{"step", toString(s.step)}, {"start_s", tidy(s.start)}, {"duration_s", tidy(s.duration())}});
+    j["steps"] = steps;
+    j["loop"] = {{"period_error_p50_us", tidy(1e6 * sum.loop.periodErrorP50)},
+                 {"period_error_p99_us", tidy(1e6 * sum.loop.periodErrorP99)},
+                 {"period_error_p999_us", tidy(1e6 * sum.loop.periodErrorP999)},
+                 {"period_error_max_us", tidy(1e6 * sum.loop.periodErrorMax)},
+                 {"compute_p99_us", tidy(1e6 * sum.loop.computeP99)},
+                 {"late_cycles", sum.loop.lateCycles},
+                 {"gaps", sum.loop.gaps}};
+    j["max_force_n"] = tidy(sum.maxForce);
+    j["max_depth_mm"] = tidy(1e3 * sum.maxDepth);
+    if (verify) {
+        const std::string problems = reader.verify();
+        j["verified"] = problems.empty();
+        if (!problems.empty()) j["problems"] = problems;
+    }
+    return j;
+}
+
+int runInfo(CommandContext& ctx, const std::vector<std::string>& args)
+{
+    const Options o = parseOptions(args, {}, {"--verify"});
+    if (o.positional.size() != 1) throw UsageError("session info needs one FILE");
+    try {
+        SessionReader reader(o.positional[0]);
+        const Json j = sessionInfoJson(reader, o.has("--verify"));
+        ctx.out << j.dump() << "\n";
+        return o.has("--verify") && !j["verified"].get<bool>() ? kExitRefused : kExitOk;
+    } catch (const SessionError& e) {
+        ctx.err << "needlesteer session info: " << e.what() << "\n";
+        return kExitRefused;
+    }
+}
+
+int runExport(CommandContext& ctx, const std::vector<std::string>& args)
+{
+    const Options o = parseOptions(args, {"--csv"}, {});
+    if (o.positional.size() != 1 || !o.value("--csv")) throw UsageError("usage: session export FILE --csv DIR");
+    namespace fs = std::filesystem;
+    try {
+        SessionReader reader(o.positional[0]);
+        const fs::path dir = *o.value("--csv");
+        std::error_code ec;
+        fs::create_directories(dir, ec);
+        if (!fs::is_directory(dir)) throw SessionError(dir.string() + ": cannot create the export directory");
+        const auto openOut = [&](const char* name) {
+            std::ofstream f(dir / name, std::ios::binary);
+            if (!f) throw SessionError((dir / name).string() + ": cannot write");
+            return f;
+        };
+        {
+            std::ofstream f = openOut("samples.csv");
+            const auto channels = sampleChannels();
+            for (std::size_t i = 0; i < channels.size(); ++i)
+                f << (i ? "," : "") << channels[i].name << edgeUnit(channels[i].kind).suffix;
+            f << ",mode_name,step_name\n";
+            reader.forEachBlock([&](std::span<const ControlSample> block) {
+                for (const ControlSample& s : block) {
+                    for (std::size_t i = 0; i < channels.size(); ++i) {
+                        if (i) f << ',';
+                        putNumber(f, channels[i].get(s) * edgeUnit(channels[i].kind).scale);
+                    }
+                    f << ',' << toString(s.mode) << ',' << toString(s.step) << '\n';
+                }
+            });
+            if (!f) throw SessionError("samples.csv: write error");
+        }
+        {
+            std::ofstream f = openOut("events.csv");
+            f << "time_s,kind,from,to,peak_force_n,depth_mm,value0_si,value1_si,reason\n";
+            for (const SessionEvent& e : reader.events()) {
+                putNumber(f, e.time);
+                f << ',' << toString(e.kind) << ',' << eventValueName(e.kind, e.from) << ','
+                  << eventValueName(e.kind, e.to) << ',';
+                if (e.kind == SessionEventKind::Puncture) {
+                    putNumber(f, e.value[0]);
+                    f << ',';
+                    putNumber(f, 1e3 * e.value[1]);
+                } else {
+                    f << ',';
+                }
+                f << ',';
+                putNumber(f, e.value[0]);
+                f << ',';
+                putNumber(f, e.value[1]);
+                f << ',' << csvQuote(e.reason) << '\n';
+            }
+        }
+        {
+            std::ofstream f = openOut("config.json");
+            f << reader.configJson();
+            if (!reader.configJson().empty() && reader.configJson().back() != '\n') f << '\n';
+        }
+        {
+            std::ofstream f = openOut("meta.csv");
+            f << "key,value\n";
+            for (const auto& [k, v] : reader.info().meta)
+                f << k << ',' << csvQuote(v) << '\n';
+        }
+        Json j = {{"exported", reader.path()},
+                  {"dir", dir.string()},
+                  {"samples", reader.info().sampleCount},
+                  {"events", reader.info().eventCount},
+                  {"files", {"samples.csv", "events.csv", "config.json", "meta.csv"}}};
+        ctx.out << j.dump() << "\n";
+        return kExitOk;
+    } catch (const SessionError& e) {
+        ctx.err << "needlesteer session export: " << e.what() << "\n";
+        return kExitRefused;
+    }
+}
+
+std::string readText(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw ConfigError(path, "cannot open the configuration file");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+int runSynth(CommandContext& ctx, const std::vector<std::string>& args)
+{
+    const Options o = parseOptions(args, {"--seconds", "--seed", "--rate", "--notes", "--config"}, {"--overwrite"});
+    if (o.positional.size() != 1) throw UsageError("usage: session synth FILE --seconds N");
+    const auto number = [&](const char* name, double fallback, double lo, double hi) {
+        const auto v = o.value(name);
+        if (!v) return fallback;
+        const auto parsed = parseNumberLine(*v, {name});
+        if (!parsed || parsed->size() != 1 || (*parsed)[0] < lo || (*parsed)[0] > hi) {
+            throw UsageError(std::string(name) + ": '" + *v + "' is not a number in [" + std::to_string(lo) + ", " +
+                             std::to_string(hi) + "]");
+        }
+        return (*parsed)[0];
+    };
+    SyntheticOptions so;
+    so.seconds = number("--seconds", 60, 1, 24 * 3600);
+    so.rateHz = number("--rate", 1000, 10, 10000);
+    so.seed = static_cast<std::uint64_t>(number("--seed", 1, 0, 1e15));
+    const std::string configPath = o.value("--config").value_or(defaultConfigPath());
+    const std::string configText = readText(configPath);
+    const Json config = parseJsonText(configText, configPath);
+
+    SyntheticProcedure proc(so);
+    SyntheticSource source(proc, 2000);
+    RecorderOptions ro;
+    ro.path = o.positional[0];
+    ro.rigName = config.value("rig_name", std::string("unnamed rig"));
+    ro.configJson = configText;
+    ro.operatorNotes = o.value("--notes").value_or("synthetic session (needlesteer session synth)");
+    ro.nominalRateHz = so.rateHz;
+    ro.plan = proc.plan();
+    ro.overwrite = o.has("--overwrite");
+    Recorder rec(ro, source, &source);
+    try {
+        rec.start();
+    } catch (const SessionError& e) {
+        ctx.err << "needlesteer session synth: " << e.what() << "\n";
+        return kExitRefused;
+    }
+    while (!proc.done() && rec.state() == RecorderState::Recording)
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    rec.setResult(proc.result());
+    rec.stop();
+    const RecorderStatus st = rec.status();
+    if (st.state != RecorderState::Stopped) {
+        ctx.err << "needlesteer session synth: " << st.message << "\n";
+        return kExitRefused;
+    }
+    const SessionResult r = proc.result();
+    Json j = {{"file", ro.path},
+              {"samples", st.samplesWritten},
+              {"events", st.eventsWritten},
+              {"duration_s", tidy(so.seconds)},
+              {"target_reached", r.targetReached},
+              {"tip_to_target_mm", tidy(1e3 * r.tipToTargetDistance)}};
+    ctx.out << j.dump() << "\n";
+    return kExitOk;
+}
+
+int runSession(CommandContext& ctx)
+{
+    if (ctx.args.empty()) throw UsageError("session needs a subcommand: info, export or synth (see --help)");
+    const std::string sub = ctx.args[0];
+    const std::vector<std::string> rest(ctx.args.begin() + 1, ctx.args.end());
+    if (sub == "info") return runInfo(ctx, rest);
+    if (sub == "export") return runExport(ctx, rest);
+    if (sub == "synth") return runSynth(ctx, rest);
+    throw UsageError("unknown session subcommand '" + sub + "' (info, export, synth)");
+}
+
+const CommandRegistration kRegistration(Command{
+    "session", "session files: info, export to CSV, synthetic recording",
+    "usage: needlesteer session info FILE [--verify]\n"
+    "       needlesteer session export FILE --csv DIR\n"
+    "       needlesteer session synth FILE [--seconds N] [--seed S] [--rate HZ] [--notes TEXT]\n"
+    "                                     [--config FILE] [--overwrite]\n\n"
+    "info    prints one JSON object: duration, samples, events, software version, rig, notes,\n"
+    "        result (target reached, tip-to-target distance), steps, loop timing. --verify also\n"
+    "        runs SQLite's integrity check and decodes every block (exit 1 if damaged).\n"
+    "export  writes samples.csv, events.csv, config.json and meta.csv into DIR; column names carry\n"
+    "        their units (time_s, master_joint1_deg, needle_depth_mm, force_raw_n, period_error_us).\n"
+    "synth   records a made-up procedure (align, insert with punctures, steer, target reached)\n"
+    "        through the real recorder, as fast as it drains; for tests and demonstrations.\n"
+    "Exit: 0 ok, 1 the file was refused (not a session, newer schema, damaged), 2 usage.\n",
+    runSession});
+
+} // namespace
+} // namespace ns::cli
