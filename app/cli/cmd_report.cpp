@@ -1,0 +1,66 @@
+// `needlesteer report FILE --pdf OUT.pdf`: the PDF report of a session (needs the UI library).
+#include "app/cli/cli_common.hpp"
+#include "core/session/session_error.hpp"
+#include "core/session/session_reader.hpp"
+
+#include <ostream>
+
+#ifdef NEEDLESTEER_HAS_UI
+#include "ui/report_writer.hpp"
+
+#include <QGuiApplication>
+#include <QImage>
+#include <cstdlib>
+#endif
+
+namespace ns::cli {
+namespace {
+
+int runReport(CommandContext& ctx)
+{
+    const Options o = parseOptions(ctx.args, {"--pdf", "--snapshot", "--title"}, {});
+    if (o.positional.size() != 1 || !o.value("--pdf")) throw UsageError("usage: report FILE --pdf OUT.pdf");
+#ifdef NEEDLESTEER_HAS_UI
+    // A batch tool: no display needed for a PDF.
+    if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) qputenv("QT_QPA_PLATFORM", "offscreen");
+    static int argc = 1;
+    static char name[] = "needlesteer";
+    static char* argv[] = {name, nullptr};
+    QGuiApplication app(argc, argv);
+    try {
+        SessionReader reader(o.positional[0]);
+        ui::ReportOptions ro;
+        ro.pdfPath = QString::fromStdString(*o.value("--pdf"));
+        if (auto t = o.value("--title")) ro.title = QString::fromStdString(*t);
+        if (auto snap = o.value("--snapshot")) {
+            ro.snapshot = QImage(QString::fromStdString(*snap));
+            if (ro.snapshot.isNull()) throw UsageError("--snapshot: cannot read the image '" + *snap + "'");
+        }
+        const int pages = ui::writeSessionReport(reader, ro);
+        Json j = {{"report", *o.value("--pdf")}, {"session", reader.path()}, {"pages", pages}};
+        ctx.out << j.dump() << "\n";
+        return kExitOk;
+    } catch (const SessionError& e) {
+        ctx.err << "needlesteer report: " << e.what() << "\n";
+        return kExitRefused;
+    }
+#else
+    ctx.err << "needlesteer report: this build has no UI library (NEEDLESTEER_BUILD_UI=OFF); "
+               "PDF reports are not available\n";
+    return kExitRefused;
+#endif
+}
+
+const CommandRegistration kRegistration(Command{
+    "report", "PDF report of a session file",
+    "usage: needlesteer report FILE --pdf OUT.pdf [--snapshot IMAGE] [--title TEXT]\n\n"
+    "Writes an A4 PDF: cover (date, duration, notes, rig, software version, result and final\n"
+    "tip-to-target distance), procedure timeline, force against time and depth with punctures,\n"
+    "tip trajectory against the planned line (two projections), an optional 3D snapshot (IMAGE,\n"
+    "rendered elsewhere: VTK needs an X display), events and faults, loop statistics and the\n"
+    "configuration used. Prints {\"report\", \"session\", \"pages\"}.\n"
+    "Exit: 0 written, 1 the session was refused, 2 usage.\n",
+    runReport});
+
+} // namespace
+} // namespace ns::cli
