@@ -1,0 +1,138 @@
+// `needlesteer session synth|info|export` and `needlesteer report` end to end through the CLI.
+#include "support/test_support.hpp"
+
+#include <QTemporaryDir>
+#include <QtTest>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+using namespace ns;
+using Json = nlohmann::json;
+
+namespace {
+
+std::vector<std::string> lines(const std::string& text)
+{
+    std::vector<std::string> out;
+    std::istringstream in(text);
+    for (std::string l; std::getline(in, l);)
+        out.push_back(l);
+    return out;
+}
+
+} // namespace
+
+class TestCliSession : public QObject {
+    Q_OBJECT
+private:
+    QTemporaryDir dir_;
+    std::string session_;
+
+private slots:
+    void initTestCase()
+    {
+        session_ = dir_.filePath("synth.nss").toStdString();
+        const auto r = test::runCli({"session", "synth", session_, "--seconds", "12", "--notes", "cli test"});
+        QVERIFY2(r.exitCode == 0, r.err.c_str());
+        const Json j = Json::parse(r.out);
+        QCOMPARE(j["samples"].get<int>(), 12000);
+        QVERIFY(j["target_reached"].get<bool>());
+    }
+
+    void infoSummarises()
+    {
+        const auto r = test::runCli({"session", "info", session_, "--verify"});
+        QVERIFY2(r.exitCode == 0, r.err.c_str());
+        const Json j = Json::parse(r.out);
+        QCOMPARE(j["samples"].get<int>(), 12000);
+        QVERIFY(std::fabs(j["duration_s"].get<double>() - 12.0) < 0.01);
+        QCOMPARE(j["software_version"].get<std::string>(), std::string(NEEDLESTEER_VERSION));
+        QCOMPARE(j["operator_notes"].get<std::string>(), std::string("cli test"));
+        QVERIFY(j["rig_name"].get<std::string>().find("NeedleSteer bench rig") != std::string::npos);
+        QVERIFY(j["result"]["target_reached"].get<bool>());
+        QVERIFY(j["result"]["tip_to_target_mm"].get<double>() < 2.0);
+        QCOMPARE(j["punctures"].get<int>(), 2);
+        QCOMPARE(j["faults"].get<int>(), 1);
+        QCOMPARE(j["steps"].size(), std::size_t(6));
+        QCOMPARE(j["steps"][2]["step"].get<std::string>(), std::string("insert"));
+        QVERIFY(std::fabs(j["steps"][2]["duration_s"].get<double>() - 0.35 * 12) < 0.01);
+        QVERIFY(j["verified"].get<bool>());
+        QVERIFY(j["events"].get<int>() >= 15);
+    }
+
+    void exportWritesCsvWithUnits()
+    {
+        const std::string out = dir_.filePath("csv").toStdString();
+        const auto r = test::runCli({"session", "export", session_, "--csv", out});
+        QVERIFY2(r.exitCode == 0, r.err.c_str());
+        const auto samples = lines(test::readFile(out + "/samples.csv"));
+        QCOMPARE(samples.size(), std::size_t(12001));
+        const std::string& header = samples[0];
+        for (const char* col : {"time_s,", "master_joint1_deg,", "force_raw_n,", "needle_depth_mm,", "tip_z_mm,",
+                                "period_error_us,", "master_torque_command1_nm,", "leg_length4_mm,", "mode_name,"}) {
+            QVERIFY2(header.find(col) != std::string::npos, col);
+        }
+        // Columns line up, and depths come out in millimetres (the run ends ~40 mm deep).
+        const auto count = [](const std::string& l) { return std::count(l.begin(), l.end(), ','); };
+        QCOMPARE(count(samples[1]), count(header));
+        QCOMPARE(count(samples.back()), count(header));
+        std::vector<std::string> names, last;
+        std::string cell;
+        for (std::istringstream h(header); std::getline(h, cell, ',');)
+            names.push_back(cell);
+        for (std::istringstream v(samples.back()); std::getline(v, cell, ',');)
+            last.push_back(cell);
+        const auto at = [&](const char* n) {
+            return std::stod(last[static_cast<std::size_t>(std::find(names.begin(), names.end(), n) - names.begin())]);
+        };
+        QVERIFY(at("needle_depth_mm") > 35 && at("needle_depth_mm") < 45);
+        QVERIFY(std::fabs(at("time_s") - 12) < 0.01);
+        QCOMPARE(last.back(), std::string("done"));
+
+        const auto events = lines(test::readFile(out + "/events.csv"));
+        QCOMPARE(events[0], std::string("time_s,kind,from,to,peak_force_n,depth_mm,value0_si,value1_si,reason"));
+        QVERIFY(events.size() >= 16);
+        QVERIFY(test::readFile(out + "/events.csv").find("puncture,0,1,1.") != std::string::npos);
+        QVERIFY(test::readFile(out + "/events.csv").find("state,ready,align") != std::string::npos);
+        const Json config = Json::parse(test::readFile(out + "/config.json"));
+        QCOMPARE(config["slave"]["tilt_limit_deg"].get<double>(), 25.0);
+        const std::string meta = test::readFile(out + "/meta.csv");
+        QVERIFY(meta.rfind("key,value\n", 0) == 0);
+        QVERIFY(meta.find("software_version,\"" NEEDLESTEER_VERSION "\"") != std::string::npos);
+        QVERIFY(meta.find("operator_notes,\"cli test\"") != std::string::npos);
+    }
+
+    void reportCommandWritesAPdf()
+    {
+        const std::string pdf = dir_.filePath("r.pdf").toStdString();
+        const auto r = test::runCli({"report", session_, "--pdf", pdf});
+        QVERIFY2(r.exitCode == 0, r.err.c_str());
+        const Json j = Json::parse(r.out);
+        QVERIFY(j["pages"].get<int>() >= 3);
+        QVERIFY(test::readFile(pdf).rfind("%PDF-", 0) == 0);
+    }
+
+    void refusalsAndUsage()
+    {
+        const std::string garbage = dir_.filePath("garbage.nss").toStdString();
+        std::ofstream(garbage) << std::string(3000, 'x');
+        auto r = test::runCli({"session", "info", garbage});
+        QCOMPARE(r.exitCode, 1);
+        QVERIFY2(r.err.find("not a NeedleSteer session file") != std::string::npos, r.err.c_str());
+        r = test::runCli({"report", garbage, "--pdf", dir_.filePath("g.pdf").toStdString()});
+        QCOMPARE(r.exitCode, 1);
+        r = test::runCli({"session", "synth", session_, "--seconds", "2"});
+        QCOMPARE(r.exitCode, 1);
+        QVERIFY2(r.err.find("refusing to overwrite") != std::string::npos, r.err.c_str());
+        r = test::runCli({"session", "synth", dir_.filePath("x.nss").toStdString(), "--seconds", "abc"});
+        QCOMPARE(r.exitCode, 2);
+        r = test::runCli({"session", "frobnicate"});
+        QCOMPARE(r.exitCode, 2);
+        r = test::runCli({"session", "export", session_});
+        QCOMPARE(r.exitCode, 2);
+    }
+};
+
+QTEST_GUILESS_MAIN(TestCliSession)
+#include "tst_cli_session.moc"
