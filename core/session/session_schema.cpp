@@ -30,7 +30,10 @@ std::string metaNumber(double v)
 
 std::string metaVector(const std::array<double, 3>& v)
 {
-    return "[" + metaNumber(v[0]) + ", " + metaNumber(v[1]) + ", " + metaNumber(v[2]) + "]";
+    std::string out("[");
+    out.append(metaNumber(v[0])).append(", ").append(metaNumber(v[1])).append(", ").append(metaNumber(v[2]));
+    out.push_back(']');
+    return out;
 }
 
 std::optional<double> parseMetaNumber(const std::string& text)
