@@ -107,6 +107,9 @@ private slots:
     {
         const std::string pdf = dir_.filePath("r.pdf").toStdString();
         const auto r = test::runCli({"report", session_, "--pdf", pdf});
+        if (r.exitCode == 1 && r.err.find("has no UI library") != std::string::npos) {
+            QSKIP("built with NEEDLESTEER_BUILD_UI=OFF: the report command says so and refuses");
+        }
         QVERIFY2(r.exitCode == 0, r.err.c_str());
         const Json j = Json::parse(r.out);
         QVERIFY(j["pages"].get<int>() >= 3);
@@ -121,7 +124,8 @@ private slots:
         QCOMPARE(r.exitCode, 1);
         QVERIFY2(r.err.find("not a NeedleSteer session file") != std::string::npos, r.err.c_str());
         r = test::runCli({"report", garbage, "--pdf", dir_.filePath("g.pdf").toStdString()});
-        QCOMPARE(r.exitCode, 1);
+        QCOMPARE(r.exitCode, 1); // refused session, or no UI library: both exit 1 with a message
+        QVERIFY(!r.err.empty());
         r = test::runCli({"session", "synth", session_, "--seconds", "2"});
         QCOMPARE(r.exitCode, 1);
         QVERIFY2(r.err.find("refusing to overwrite") != std::string::npos, r.err.c_str());

@@ -2,6 +2,7 @@
 // mid-run, and the file must open with its samples continuous, at most the last 100 ms missing,
 // and every event up to the last stored sample present.
 #include "core/session/recorder.hpp"
+#include "core/session/ring_source.hpp"
 #include "core/session/session_reader.hpp"
 #include "core/session/synthetic_session.hpp"
 #include "support/spsc_test_ring.hpp"
@@ -38,11 +39,17 @@ constexpr int kEventEvery = 50; // samples
 
 [[noreturn]] void childRecords(const std::string& path, Shared* shared)
 {
-    auto rings = std::make_unique<test::TestRings<4096, 256>>();
+    // Rings with the control loop's ring interface, seen by the recorder through the adapters.
+    using SampleRing = test::SpscTestRing<ControlSample, 4096>;
+    using EventRing = test::SpscTestRing<SessionEvent, 256>;
+    auto samples = std::make_unique<SampleRing>();
+    auto events = std::make_unique<EventRing>();
+    RingSampleSource<SampleRing> sampleSource(*samples);
+    RingEventSource<EventRing> eventSource(*events);
     RecorderOptions o;
     o.path = path;
     o.configJson = "{}";
-    Recorder rec(o, *rings, rings.get());
+    Recorder rec(o, sampleSource, &eventSource);
     rec.start();
     shared->recording.store(1);
     SyntheticProcedure proc(SyntheticOptions{30, 1000, 9});
@@ -54,7 +61,7 @@ constexpr int kEventEvery = 50; // samples
         clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
         ControlSample s = proc.next();
         s.time = static_cast<double>(i) * kPeriod;
-        rings->samples.push(s);
+        samples->push(s);
         if (i % kEventEvery == 0) {
             SessionEvent e;
             e.time = s.time;
@@ -62,7 +69,7 @@ constexpr int kEventEvery = 50; // samples
             e.to = static_cast<std::uint8_t>((i / kEventEvery) % 256);
             e.value = {static_cast<double>(i / kEventEvery), 0};
             e.setReason("periodic marker");
-            rings->events.push(e);
+            events->push(e);
         }
         shared->produced.store(i + 1, std::memory_order_release);
     }

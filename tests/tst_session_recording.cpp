@@ -66,7 +66,8 @@ private:
         o.plan = proc.plan();
         Recorder rec(o, source, &source);
         rec.start();
-        while (!proc.done())
+        // The generator belongs to the recorder thread now: watch the recorder's atomic count.
+        while (rec.samplesWritten() < proc.totalSamples() && rec.state() == RecorderState::Recording)
             std::this_thread::sleep_for(std::chrono::milliseconds(2));
         rec.setResult(proc.result());
         rec.stop();

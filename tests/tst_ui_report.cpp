@@ -55,7 +55,8 @@ private slots:
         o.plan = proc.plan();
         Recorder rec(o, source, &source);
         rec.start();
-        while (!proc.done())
+        // The generator belongs to the recorder thread now: watch the recorder's atomic count.
+        while (rec.samplesWritten() < proc.totalSamples() && rec.state() == RecorderState::Recording)
             std::this_thread::sleep_for(std::chrono::milliseconds(2));
         result_ = proc.result();
         rec.setResult(result_);

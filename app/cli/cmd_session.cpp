@@ -269,7 +269,8 @@ int runSynth(CommandContext& ctx, const std::vector<std::string>& args)
         ctx.err << "needlesteer session synth: " << e.what() << "\n";
         return kExitRefused;
     }
-    while (!proc.done() && rec.state() == RecorderState::Recording)
+    // The generator belongs to the recorder thread now: watch the recorder's atomic count.
+    while (rec.samplesWritten() < proc.totalSamples() && rec.state() == RecorderState::Recording)
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
     rec.setResult(proc.result());
     rec.stop();

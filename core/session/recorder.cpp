@@ -406,7 +406,7 @@ void Recorder::run()
         }
         if (mustCommit) {
             m.blockCommitted = m.block.size();
-            samplesWritten_.fetch_add(m.uncommitted, std::memory_order_relaxed);
+            samplesWritten_.fetch_add(m.uncommitted, std::memory_order_release);
             m.uncommitted = 0;
             blocksWritten_.fetch_add(completedBlocks, std::memory_order_relaxed);
             eventsWritten_.fetch_add(newEvents, std::memory_order_relaxed);

@@ -68,7 +68,8 @@ public:
 
     /// Lock-free: for the control loop and GUI timers.
     RecorderState state() const noexcept { return state_.load(std::memory_order_acquire); }
-    std::uint64_t samplesWritten() const noexcept { return samplesWritten_.load(std::memory_order_relaxed); }
+    /// Samples committed so far; what the sources gave before them happened-before this read.
+    std::uint64_t samplesWritten() const noexcept { return samplesWritten_.load(std::memory_order_acquire); }
     RecorderStatus status() const;
 
     /// From any non-real-time thread (GUI, procedure logic): stored within one commit interval.

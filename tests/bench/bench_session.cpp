@@ -131,7 +131,8 @@ void BM_ReadBack(benchmark::State& state)
         o.path = path;
         Recorder rec(o, src, &src);
         rec.start();
-        while (!proc.done())
+        // The generator belongs to the recorder thread now: watch the recorder's atomic count.
+        while (rec.samplesWritten() < proc.totalSamples() && rec.state() == RecorderState::Recording)
             std::this_thread::sleep_for(std::chrono::milliseconds(5));
         rec.stop();
     }

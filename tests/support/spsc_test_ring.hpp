@@ -1,6 +1,8 @@
 #pragma once
 // A minimal lock-free single-producer/single-consumer ring for the session tests and benchmark,
-// standing in for the control loop's sample ring (core/rt) behind the SampleSource interface.
+// standing in for the control loop's sample ring (core/rt/spsc_ring.hpp, branch feat-rt) behind
+// the SampleSource interface. Its consumer side mirrors SpscRing's (popBatch, overflowCount), so
+// the ring adapters of core/session/ring_source.hpp are exercised with it.
 #include "core/session/sample_source.hpp"
 
 #include <array>
@@ -43,7 +45,9 @@ public:
         tail_.store(tail + n, std::memory_order_release);
         return n;
     }
+    std::size_t popBatch(T* out, std::size_t maxCount) noexcept { return pop(std::span<T>(out, maxCount)); }
     std::uint64_t overflows() const noexcept { return overflows_.load(std::memory_order_relaxed); }
+    std::uint64_t overflowCount() const noexcept { return overflows(); }
 
 private:
     std::array<T, Capacity> slots_{};
