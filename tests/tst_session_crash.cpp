@@ -12,15 +12,21 @@
 #include <atomic>
 #include <csignal>
 #include <ctime>
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/mman.h>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
 
+extern char** environ;
+
 using namespace ns;
 
 namespace {
 
+// Progress of the child, in a small file both processes map (the child is a fresh exec of this
+// program: forking a multi-threaded test process and starting threads in the child is unsafe).
 struct Shared {
     std::atomic<std::uint64_t> produced{0}; // samples pushed by the child's producer
     std::atomic<std::int64_t> startNs{0};   // CLOCK_MONOTONIC of sample 0
@@ -36,6 +42,23 @@ std::int64_t monoNs()
 
 constexpr double kPeriod = 1e-3;
 constexpr int kEventEvery = 50; // samples
+
+Shared* mapShared(const std::string& file, bool create)
+{
+    const int fd = open(file.c_str(), create ? O_RDWR | O_CREAT | O_TRUNC : O_RDWR, 0600);
+    if (fd < 0) return nullptr;
+    if (create && ftruncate(fd, sizeof(Shared)) != 0) {
+        close(fd);
+        return nullptr;
+    }
+    void* mem = mmap(nullptr, sizeof(Shared), PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+    close(fd);
+    if (mem == MAP_FAILED) return nullptr;
+    return create ? new (mem) Shared : static_cast<Shared*>(mem);
+}
+
+constexpr const char* kChildEnv = "NS_SESSION_CRASH_CHILD";   // the session file to record
+constexpr const char* kSharedEnv = "NS_SESSION_CRASH_SHARED"; // the progress file
 
 [[noreturn]] void childRecords(const std::string& path, Shared* shared)
 {
@@ -85,12 +108,22 @@ private slots:
     {
         QTemporaryDir dir;
         const std::string path = dir.filePath("killed.nss").toStdString();
-        void* mem = mmap(nullptr, sizeof(Shared), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
-        QVERIFY(mem != MAP_FAILED);
-        auto* shared = new (mem) Shared;
-        const pid_t pid = fork();
-        QVERIFY(pid >= 0);
-        if (pid == 0) childRecords(path, shared);
+        const std::string sharedFile = dir.filePath("progress.bin").toStdString();
+        Shared* shared = mapShared(sharedFile, true);
+        QVERIFY(shared != nullptr);
+        std::vector<std::string> env;
+        for (char** e = environ; *e != nullptr; ++e)
+            env.emplace_back(*e);
+        env.push_back(std::string(kChildEnv) + "=" + path);
+        env.push_back(std::string(kSharedEnv) + "=" + sharedFile);
+        std::vector<char*> envp;
+        for (auto& e : env)
+            envp.push_back(e.data());
+        envp.push_back(nullptr);
+        std::string self = QCoreApplication::applicationFilePath().toStdString();
+        char* argv[] = {self.data(), nullptr};
+        pid_t pid = -1;
+        QCOMPARE(posix_spawn(&pid, self.c_str(), nullptr, nullptr, argv, envp.data()), 0);
 
         // Let it run about a second of real time, then kill it without warning.
         const std::int64_t deadline = monoNs() + 20'000'000'000;
@@ -104,7 +137,7 @@ private slots:
         QVERIFY(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
         QVERIFY2(produced >= 1100, "child did not produce samples in time");
         const double killTime = 1e-9 * static_cast<double>(killNs - shared->startNs.load());
-        munmap(mem, sizeof(Shared));
+        munmap(shared, sizeof(Shared));
 
         SessionReader r(path);
         QCOMPARE(r.info().endState, std::string("recording")); // the writer never closed it
@@ -143,5 +176,18 @@ private slots:
     }
 };
 
-QTEST_GUILESS_MAIN(TestSessionCrash)
+// QTEST_GUILESS_MAIN, plus the child's entry when this program is re-run as the recording child.
+int main(int argc, char** argv)
+{
+    if (const char* session = std::getenv(kChildEnv)) {
+        const char* progress = std::getenv(kSharedEnv);
+        Shared* shared = progress != nullptr ? mapShared(progress, false) : nullptr;
+        if (shared == nullptr) return 4;
+        childRecords(session, shared);
+    }
+    QCoreApplication app(argc, argv);
+    TestSessionCrash test;
+    QTEST_SET_MAIN_SOURCE_PATH
+    return QTest::qExec(&test, argc, argv);
+}
 #include "tst_session_crash.moc"
