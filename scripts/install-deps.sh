@@ -5,13 +5,13 @@ set -euo pipefail
 
 BUILD_PKGS=(cmake g++ ninja-build pkg-config
   qt6-base-dev libqt6opengl6-dev qt6-charts-dev libqt6sql6-sqlite qt6-base-dev-tools
-  libvtk9-dev libeigen3-dev libsqlite3-dev nlohmann-json3-dev
+  libvtk9-dev libeigen3-dev libsqlite3-dev zlib1g-dev nlohmann-json3-dev
   libbenchmark-dev
   xvfb xauth libgl1-mesa-dri)
 # can-utils: log2long/log2asc read our traces in the tests. qemu-system-x86, busybox-static,
 # cpio (+ binutils' readelf/strip): the SocketCAN VM test (tests/vm/), which also downloads the
 # kernel package linux-image-amd64 points at with `apt-get download` (needs the package lists).
-TEST_PKGS=(imagemagick poppler-utils can-utils
+TEST_PKGS=(imagemagick poppler-utils can-utils dpkg-dev appstream desktop-file-utils librsvg2-bin
   qemu-system-x86 busybox-static cpio binutils)
 
 want=("${BUILD_PKGS[@]}")

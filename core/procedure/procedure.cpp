@@ -174,7 +174,7 @@ bool Procedure::setTarget(const Vec3& target)
     return true;
 }
 
-void Procedure::emit(const ProcedureEvent& e)
+void Procedure::pushEvent(const ProcedureEvent& e)
 {
     if (eventCount_ < events_.size()) {
         events_[eventCount_++] = e;
@@ -242,7 +242,7 @@ bool Procedure::fire(ProcedureTrigger trigger, double time, ProcedureRefusal& wh
             e.measurement = EndingMeasurement::AlignmentError;
             e.value = m_.alignmentError;
         }
-        emit(e);
+        pushEvent(e);
         if (row.to == P::Steer) ++corrections_;
         if (row.to == P::SetTargetAndEntry) {
             plan_ = ProcedurePlan{};
@@ -270,7 +270,7 @@ ProcedureRequestResult Procedure::request(ProcedureTrigger trigger, double time)
         e.refusal = r.refusal;
         e.measurement = stepInfo(step_).measurement;
         e.value = endingValue();
-        emit(e);
+        pushEvent(e);
     }
     r.step = step_;
     return r;

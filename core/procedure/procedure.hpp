@@ -132,7 +132,7 @@ public:
 
 private:
     bool fire(ProcedureTrigger trigger, double time, ProcedureRefusal& why);
-    void emit(const ProcedureEvent& e);
+    void pushEvent(const ProcedureEvent& e);
     bool targetReachable(const Vec3& target) const;
 
     ProcedureConfig config_;

@@ -249,7 +249,7 @@ Supervisor::Supervisor(const SafetyConfig& config) : config_(config)
     out_.driveRequests.fill(DriveRequest::Disable);
 }
 
-void Supervisor::emit(const SupervisorEvent& e)
+void Supervisor::pushEvent(const SupervisorEvent& e)
 {
     if (pendingCount_ < pending_.size()) {
         pending_[pendingCount_++] = e;
@@ -282,7 +282,7 @@ bool Supervisor::transition(SafetyTrigger trigger, double time, FaultKind fault,
         e.node = node;
         e.value = value;
         e.threshold = threshold;
-        emit(e);
+        pushEvent(e);
         state_ = t.to;
         return true;
     }
@@ -304,7 +304,7 @@ RequestResult Supervisor::request(SafetyTrigger trigger, double time)
         e.refusal = why;
         e.fault = fault;
         e.node = node;
-        emit(e);
+        pushEvent(e);
         return r;
     };
     auto accept = [&] {
@@ -592,7 +592,7 @@ const SafetyOutputs& Supervisor::update(const SafetyInputs& in)
             e.node = d.node;
             e.value = d.value;
             e.threshold = d.threshold;
-            emit(e);
+            pushEvent(e);
         }
     }
     if (!detectedNow && out_.faultCount > 0 && (state_ == S::Fault || state_ == S::EmergencyStop))

@@ -229,7 +229,7 @@ private:
     bool addLatched(FaultKind kind, RigNode node, double time, double value, double threshold, bool causePresent);
     void clearFaults();
     void computeReactions(const SafetyInputs& in);
-    void emit(const SupervisorEvent& e);
+    void pushEvent(const SupervisorEvent& e);
     bool transition(SafetyTrigger trigger, double time, FaultKind fault, RigNode node, double value, double threshold);
     void captureHolds(const RigState& rig, double lastHandleForce, double period);
     void rememberFinite(const RigState& rig);
