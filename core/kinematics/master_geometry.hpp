@@ -9,15 +9,17 @@
 namespace ns {
 
 struct MasterChainGeometry {
-    double alpha01 = 0; ///< twist between S_0 and S_1
-    double alpha12 = 0; ///< twist between S_1 and S_2
-    double alpha23 = 0; ///< twist between S_2 and S_3
-    double alpha34 = 0; ///< twist between S_3 and S_4 (platform axis)
-    double gamma01 = 0; ///< base-side edge displacement angle
-    double gamma34 = 0; ///< platform-side edge displacement angle
-    int elbow = 1;      ///< assembly branch: sign(sin psi2), +1 or -1
-    double encoderOffset = 0;  ///< phi1 = encoderDirection * encoderAngle + encoderOffset
-    int encoderDirection = 1;  ///< +1 or -1
+    double alpha01 = 0;       ///< twist between S_0 and S_1
+    double alpha12 = 0;       ///< twist between S_1 and S_2
+    double alpha23 = 0;       ///< twist between S_2 and S_3
+    double alpha34 = 0;       ///< twist between S_3 and S_4 (platform axis)
+    double gamma01 = 0;       ///< base-side edge displacement angle
+    double gamma34 = 0;       ///< platform-side edge displacement angle
+    int elbow = 1;            ///< assembly branch: sign(sin psi2), +1 or -1
+    double encoderOffset = 0; ///< phi1 = encoderDirection * encoderAngle + encoderOffset
+    int encoderDirection = 1; ///< +1 or -1
+
+    bool operator==(const MasterChainGeometry&) const = default;
 };
 
 struct MasterGeometry {
@@ -37,6 +39,8 @@ struct MasterGeometry {
     /// Joint angle phi1 of chain m from its encoder angle, and back.
     double jointFromEncoder(int chain, double encoderAngle) const;
     double encoderFromJoint(int chain, double jointAngle) const;
+
+    bool operator==(const MasterGeometry&) const = default;
 };
 
 } // namespace ns
