@@ -19,6 +19,8 @@ constexpr int kSamples = 3000;
 #else
 constexpr int kSamples = 400; // sanitizer / debug builds: still thousands of solves in total
 #endif
+// Poses for the tests whose solves mostly run the full cold-start fallback (faults, wrong branches).
+constexpr int kFallbackSamples = kSamples >= 3000 ? 600 : 30;
 
 /// Deterministic uniform numbers (splitmix64), identical on every platform.
 class Rng {
@@ -426,7 +428,7 @@ private slots:
         Rng rng(37);
         const MasterFkOptions options;
         double smallestFault = 1e9, largestConsistent = 0;
-        for (int n = 0; n < kSamples / 5; ++n) {
+        for (int n = 0; n < kFallbackSamples; ++n) {
             const Vec3 mu = samplePose(rng);
             const Vec4 phi = solveMasterInverse(geometry_, mu).phi;
             Mat43 j;
@@ -566,7 +568,7 @@ private slots:
     {
         Rng rng(47);
         int mismatches = 0;
-        for (int n = 0; n < kSamples / 5; ++n) {
+        for (int n = 0; n < kFallbackSamples; ++n) {
             const Vec3 mu = samplePose(rng);
             const int m = n % 4;
             const Vec4 phi = otherBranchPhi(geometry_, mu, m); // closes at mu, chain m on the wrong branch
