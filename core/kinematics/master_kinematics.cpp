@@ -7,9 +7,9 @@
 namespace ns {
 namespace {
 
-// |det[S1, S2, S3]| = s12 s23 |sin psi2| below this (absolute) is treated as a chain singularity:
+// |sin psi2| below this (det[S1, S2, S3] = s12 s23 sin psi2) is treated as a chain singularity:
 // the row weight 1/det is clamped in the iteration and the final pose is reported NearSingular.
-constexpr double kMinChainDet = 0.02;
+constexpr double kMinSinPsi2 = 0.02;
 // Largest rotation (rad) of one Newton / Gauss-Newton step: keeps cold starts from jumping branches.
 constexpr double kMaxStep = 0.5;
 // Continuation (cold-start fallback): step in the joint-path parameter and its limits.
@@ -103,9 +103,9 @@ inline Setup makeSetup(const MasterConstants& k, const Vec4& phi)
 struct Evaluation {
     Vec4 e = Vec4::Zero();      ///< joint-equivalent constraint error g_m / det_m (rad)
     Vec4 det = Vec4::Zero();    ///< det[S1, S2, S3] = s12 s23 sin psi2 (unclamped)
-    Vec4 weight = Vec4::Ones(); ///< 1 / det, with |det| clamped to kMinChainDet
+    Vec4 weight = Vec4::Ones(); ///< 1 / det, with |sin psi2| clamped to kMinSinPsi2
     Mat43 jac = Mat43::Zero();  ///< rows (S2 x S3)^T / det: the mechanism Jacobian (omega -> phiDot)
-    bool regular = true;        ///< every |det| >= kMinChainDet
+    bool regular = true;        ///< every |sin psi2| >= kMinSinPsi2
 };
 
 inline void evaluate(const MasterConstants& k, const Setup& setup, const Mat3& r, Evaluation& ev)
@@ -119,9 +119,9 @@ inline void evaluate(const MasterConstants& k, const Setup& setup, const Mat3& r
         const double det = s.s1xs2.dot(s3);
         ev.det[m] = det;
         double w = det;
-        if (std::abs(det) < kMinChainDet) {
+        if (const double minDet = kMinSinPsi2 * c.s12 * c.s23; std::abs(det) < minDet) {
             ev.regular = false;
-            w = det < 0 ? -kMinChainDet : kMinChainDet;
+            w = det < 0 ? -minDet : minDet;
         }
         const double inv = 1.0 / w;
         ev.weight[m] = inv;
