@@ -3,6 +3,7 @@
 // read by any number of readers (GUI, diagnostics) without locks: a seqlock. The writer never
 // waits; a reader retries when it overlapped a write. The payload is stored as relaxed atomic
 // words, so concurrent access is race-free in the C++ memory model (and under ThreadSanitizer).
+// Eigen matrices are not trivially copyable: a snapshot carries poses as std::array<double, N>.
 #include <array>
 #include <atomic>
 #include <cstdint>

@@ -1,0 +1,309 @@
+// Zero allocation on the loop thread: this executable replaces the global operator new/delete
+// with versions that count per thread, then runs the real-time building blocks (the runner
+// itself, SnapshotBuffer, SpscRing, LoopStats, teleoperation with the slave IK, slave FK, force
+// path, safety supervisor with faults and re-arm, procedure, puncture detector, force-controlled
+// insertion) for thousands of cycles and checks that the loop thread allocated nothing.
+#include "core/control/force_path.hpp"
+#include "core/control/teleoperation.hpp"
+#include "core/kinematics/slave_kinematics.hpp"
+#include "core/procedure/force_controlled_insertion.hpp"
+#include "core/procedure/procedure.hpp"
+#include "core/procedure/puncture_detector.hpp"
+#include "core/rt/periodic_thread.hpp"
+#include "core/rt/snapshot_buffer.hpp"
+#include "core/rt/spsc_ring.hpp"
+#include "core/safety/supervisor.hpp"
+
+#include <QtTest>
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <thread>
+
+namespace {
+thread_local std::uint64_t tAllocations = 0;
+
+void* countedAlloc(std::size_t n)
+{
+    ++tAllocations;
+    if (void* p = std::malloc(n ? n : 1)) return p;
+    throw std::bad_alloc();
+}
+void* countedAlignedAlloc(std::size_t n, std::size_t align)
+{
+    ++tAllocations;
+    const std::size_t size = ((n ? n : 1) + align - 1) / align * align;
+    if (void* p = std::aligned_alloc(align, size)) return p;
+    throw std::bad_alloc();
+}
+} // namespace
+
+void* operator new(std::size_t n)
+{
+    return countedAlloc(n);
+}
+void* operator new[](std::size_t n)
+{
+    return countedAlloc(n);
+}
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept
+{
+    ++tAllocations;
+    return std::malloc(n ? n : 1);
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept
+{
+    ++tAllocations;
+    return std::malloc(n ? n : 1);
+}
+void* operator new(std::size_t n, std::align_val_t a)
+{
+    return countedAlignedAlloc(n, static_cast<std::size_t>(a));
+}
+void* operator new[](std::size_t n, std::align_val_t a)
+{
+    return countedAlignedAlloc(n, static_cast<std::size_t>(a));
+}
+void operator delete(void* p) noexcept
+{
+    std::free(p);
+}
+void operator delete[](void* p) noexcept
+{
+    std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept
+{
+    std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept
+{
+    std::free(p);
+}
+void operator delete(void* p, std::align_val_t) noexcept
+{
+    std::free(p);
+}
+void operator delete[](void* p, std::align_val_t) noexcept
+{
+    std::free(p);
+}
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept
+{
+    std::free(p);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept
+{
+    std::free(p);
+}
+
+using namespace ns;
+
+namespace {
+
+constexpr double kT = 1e-3;
+
+struct Sample {
+    double time;
+    double force;
+    double depth;
+    std::array<double, 4> legs;
+    std::uint16_t clamps;
+    std::uint8_t state;
+};
+
+/// What a GUI would read: plain data (Eigen types are not trivially copyable, so poses travel as arrays).
+struct Snapshot {
+    RigState rig;
+    SafetyOutputs safety;
+    std::array<double, 3> slaveMu{};
+    std::array<double, 4> legTargets{};
+    double needleDepthTarget = 0;
+    std::uint16_t clamps = 0;
+    LoopStatsSummary stats;
+};
+
+/// Everything one cycle touches, built before the loop starts.
+struct Workbench {
+    SlaveGeometry slave = SlaveGeometry::defaults();
+    Teleoperation teleop{TeleopConfig{}, slave, kT};
+    ForcePath force{ForcePathConfig{}, kT};
+    Supervisor supervisor{SafetyConfig{}};
+    Procedure procedure{};
+    PunctureDetector puncture{PunctureDetectorConfig{}, kT, PhantomLayout::defaults()};
+    ForceControlledInsertion insertion{ForceControlledInsertionConfig{}, kT};
+    SlaveFkState slaveFk{};
+    SnapshotBuffer<Snapshot> snapshot;
+    SpscRing<Sample, 1024> samples;
+    SafetyInputs safety{};
+    Snapshot scratch{};
+    RigCommand command{};
+    std::uint64_t firstCount = 0, lastCount = 0;
+    std::uint64_t cycles = 0;
+    bool allocateOnPurpose = false;
+    bool sawFault = false;
+
+    Workbench()
+    {
+        for (auto& n : safety.rig.nodes) {
+            n.drive = DriveState::OperationEnabled;
+            n.nmt = NmtState::Operational;
+            n.heartbeatOk = true;
+        }
+        safety.period = kT;
+        supervisor.request(SafetyTrigger::PowerOn, 0);
+        supervisor.request(SafetyTrigger::BootCompleteHomed, 0);
+        SlavePose home;
+        home.d = slave.plateDistanceNominal;
+        TeleopInput in;
+        teleop.engage(TeleopMode::Align, in, home, 0);
+        supervisor.request(SafetyTrigger::Engage, 0);
+        procedure.setTarget(Vec3(0, 0.005, -0.04));
+        procedure.request(ProcedureTrigger::PlanConfirmed, 0);
+        insertion.start(0);
+    }
+
+    void cycle(const CycleInfo& info, CycleResult& result)
+    {
+        if (info.index == 0) firstCount = tAllocations;
+        const double t = info.time;
+        const std::uint64_t k = info.index;
+        // Master and handle: a slow figure-eight and an insertion stroke; the slave follows.
+        TeleopInput in;
+        in.masterMu = Vec3(0.3 * std::sin(0.7 * t), 0.25 * std::sin(1.4 * t), 0.2 * std::sin(0.3 * t));
+        in.handlePosition = 0.02 * (1 - std::cos(0.5 * t));
+        in.clutch = (k / 700) % 5 == 4;
+        if (k % 1500 == 0) teleop.setMode(k % 3000 == 0 ? TeleopMode::Align : TeleopMode::Insert, in);
+        const TeleopOutput out = teleop.update(in);
+
+        // The rig "reads back" what was commanded, plus a force.
+        RigState& rig = safety.rig;
+        rig.time = t;
+        for (int i = 0; i < 4; ++i)
+            rig.legLength[i] = out.legTargets[i];
+        rig.needleDepth = out.needleDepthTarget;
+        rig.handlePosition = in.handlePosition;
+        rig.needleForce = 0.15e3 * std::max(0.0, rig.needleDepth - 0.001) + 0.02 * std::sin(90 * t);
+        rig.forceCounter = static_cast<std::uint8_t>(k);
+        const SlaveForwardResult fk = solveSlaveForward(slave, out.legTargets, slaveFk);
+
+        const ForcePathOutput f = force.update({rig.needleForce, rig.handlePosition, true, false});
+        if (k == 100) force.requestTare();
+        puncture.update(f.needleForceFiltered, rig.needleDepth, t);
+        insertion.update(f.needleForceFiltered);
+        procedure.update(measureProcedure(fk.pose, rig.needleDepth, procedure.plan().target), t);
+        procedure.clearEvents();
+
+        // Safety, with a force fault and its re-arm in the middle of the run.
+        safety.needleForce = (k >= 2000 && k < 2010) ? 9.0 : f.needleForceTared;
+        safety.slaveCommanded = true;
+        safety.lastHandleForce = command.handleForce;
+        const SafetyOutputs& s = supervisor.update(safety);
+        sawFault |= s.state == SafetyState::Fault;
+        if (k == 2500) {
+            supervisor.request(SafetyTrigger::Rearm, t);
+            supervisor.request(SafetyTrigger::Engage, t);
+        }
+        command.handleForce = f.handleForce;
+        for (int i = 0; i < 4; ++i)
+            command.legTarget[i] = out.legTargets[i];
+        command.needleDepthTarget = out.needleDepthTarget;
+        applySafetyReactions(s, command);
+
+        // Hand-offs: the latest snapshot for the GUI, a sample for the recorder.
+        scratch.rig = rig;
+        scratch.safety = s;
+        for (int i = 0; i < 3; ++i)
+            scratch.slaveMu[i] = out.slaveTarget.mu[i];
+        for (int i = 0; i < 4; ++i)
+            scratch.legTargets[i] = out.legTargets[i];
+        scratch.needleDepthTarget = out.needleDepthTarget;
+        scratch.clamps = out.clamps;
+        snapshot.write(scratch);
+        samples.push(
+            {t, rig.needleForce, rig.needleDepth, command.legTarget, out.clamps, static_cast<std::uint8_t>(s.state)});
+        result.fkIterations = fk.iterations;
+        if (allocateOnPurpose && k == 10) delete new int(1); // the positive control
+        ++cycles;
+        lastCount = tAllocations;
+    }
+};
+
+std::uint64_t runOnLoopThread(Workbench& w, LoopTimeMode mode, double rateHz, std::uint64_t cycles)
+{
+    PeriodicThreadOptions o;
+    o.timeMode = mode;
+    o.rateHz = rateHz;
+    o.maxCycles = cycles;
+    o.realTime.schedFifo = false;
+    o.realTime.lockMemory = false;
+    o.statsPublishEvery = 50; // the summary snapshot is part of what must not allocate
+    std::atomic<bool> done{false};
+    std::thread recorder([&] {
+        Sample s;
+        while (!done.load())
+            while (w.samples.pop(s)) {
+            }
+    });
+    PeriodicThread loop([&](const CycleInfo& i, CycleResult& r) { w.cycle(i, r); }, o);
+    loop.start();
+    loop.join();
+    done = true;
+    recorder.join();
+    return loop.stats().cycles();
+}
+
+} // namespace
+
+class TestRtAlloc : public QObject {
+    Q_OBJECT
+private slots:
+    void theCounterCounts()
+    {
+        const std::uint64_t before = tAllocations;
+        auto* p = new std::array<double, 8>();
+        delete p;
+        std::vector<int> v(10);
+        QVERIFY(tAllocations >= before + 2);
+        Workbench w;
+        w.allocateOnPurpose = true;
+        runOnLoopThread(w, LoopTimeMode::Simulated, 1000, 50);
+        QCOMPARE(w.lastCount - w.firstCount, std::uint64_t{1}); // exactly the one on purpose
+    }
+    void simulatedTimeCyclesAllocateNothing()
+    {
+        Workbench w;
+        const std::uint64_t n = runOnLoopThread(w, LoopTimeMode::Simulated, 1000, 6000);
+        QCOMPARE(n, std::uint64_t{6000});
+        QCOMPARE(w.cycles, std::uint64_t{6000});
+        QCOMPARE(w.lastCount - w.firstCount, std::uint64_t{0});
+        // The run did what it says: a fault was latched and re-armed, samples were handed over.
+        QCOMPARE(w.samples.pushedCount() + w.samples.overflowCount(), std::uint64_t{6000});
+        QVERIFY(w.sawFault);
+        QVERIFY2(isEngaged(w.supervisor.state()), toString(w.supervisor.state())); // re-armed and engaged again
+        QVERIFY(w.snapshot.version() > 6000);
+    }
+    void realTimeCyclesAllocateNothing()
+    {
+        Workbench w;
+        const std::uint64_t n = runOnLoopThread(w, LoopTimeMode::RealTime, 4000, 2000); // 0.5 s
+        QCOMPARE(n, std::uint64_t{2000});
+        QCOMPARE(w.lastCount - w.firstCount, std::uint64_t{0});
+    }
+    void loopStatsAndHistogramsAllocateNothing()
+    {
+        LoopStats s;
+        const std::uint64_t before = tAllocations;
+        std::int64_t t = 0;
+        for (int i = 0; i < 20000; ++i) {
+            s.recordCycle({t, t + 1000 * (i % 97), t + 50000, 1000000, i % 4});
+            t += 1000000;
+            if (i % 1000 == 0) (void)s.summary();
+        }
+        QCOMPARE(tAllocations - before, std::uint64_t{0});
+        QCOMPARE(s.cycles(), std::uint64_t{20000});
+    }
+};
+
+QTEST_GUILESS_MAIN(TestRtAlloc)
+#include "tst_rt_alloc.moc"
