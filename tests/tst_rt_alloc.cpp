@@ -102,6 +102,13 @@ using namespace ns;
 namespace {
 
 constexpr double kT = 1e-3;
+#ifdef NDEBUG
+constexpr std::uint64_t kSimCycles = 6000;
+constexpr std::uint64_t kRtCycles = 2000;
+#else
+constexpr std::uint64_t kRtCycles = 500;
+constexpr std::uint64_t kSimCycles = 3000; // unoptimised sanitizer builds: still thousands, still the fault episode
+#endif
 
 struct Sample {
     double time;
@@ -241,9 +248,11 @@ std::uint64_t runOnLoopThread(Workbench& w, LoopTimeMode mode, double rateHz, st
     std::atomic<bool> done{false};
     std::thread recorder([&] {
         Sample s;
-        while (!done.load())
+        while (!done.load()) {
             while (w.samples.pop(s)) {
             }
+            std::this_thread::sleep_for(std::chrono::microseconds(200)); // a recorder drains in batches
+        }
     });
     PeriodicThread loop([&](const CycleInfo& i, CycleResult& r) { w.cycle(i, r); }, o);
     loop.start();
@@ -273,21 +282,21 @@ private slots:
     void simulatedTimeCyclesAllocateNothing()
     {
         Workbench w;
-        const std::uint64_t n = runOnLoopThread(w, LoopTimeMode::Simulated, 1000, 6000);
-        QCOMPARE(n, std::uint64_t{6000});
-        QCOMPARE(w.cycles, std::uint64_t{6000});
+        const std::uint64_t n = runOnLoopThread(w, LoopTimeMode::Simulated, 1000, kSimCycles);
+        QCOMPARE(n, kSimCycles);
+        QCOMPARE(w.cycles, kSimCycles);
         QCOMPARE(w.lastCount - w.firstCount, std::uint64_t{0});
         // The run did what it says: a fault was latched and re-armed, samples were handed over.
-        QCOMPARE(w.samples.pushedCount() + w.samples.overflowCount(), std::uint64_t{6000});
+        QCOMPARE(w.samples.pushedCount() + w.samples.overflowCount(), kSimCycles);
         QVERIFY(w.sawFault);
         QVERIFY2(isEngaged(w.supervisor.state()), toString(w.supervisor.state())); // re-armed and engaged again
-        QVERIFY(w.snapshot.version() > 6000);
+        QVERIFY(w.snapshot.version() > kSimCycles);
     }
     void realTimeCyclesAllocateNothing()
     {
         Workbench w;
-        const std::uint64_t n = runOnLoopThread(w, LoopTimeMode::RealTime, 4000, 2000); // 0.5 s
-        QCOMPARE(n, std::uint64_t{2000});
+        const std::uint64_t n = runOnLoopThread(w, LoopTimeMode::RealTime, 4000, kRtCycles); // 0.5 s optimised
+        QCOMPARE(n, kRtCycles);
         QCOMPARE(w.lastCount - w.firstCount, std::uint64_t{0});
     }
     void loopStatsAndHistogramsAllocateNothing()
