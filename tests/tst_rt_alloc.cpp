@@ -230,7 +230,7 @@ struct Workbench {
         samples.push(
             {t, rig.needleForce, rig.needleDepth, command.legTarget, out.clamps, static_cast<std::uint8_t>(s.state)});
         result.fkIterations = fk.iterations;
-        if (allocateOnPurpose && k == 10) delete new int(1); // the positive control
+        if (allocateOnPurpose && k == 10) ::operator delete(::operator new(8)); // the positive control
         ++cycles;
         lastCount = tAllocations;
     }
@@ -269,11 +269,13 @@ class TestRtAlloc : public QObject {
 private slots:
     void theCounterCounts()
     {
+        // Direct calls of the allocation functions: unlike new-expressions they cannot be elided.
         const std::uint64_t before = tAllocations;
-        auto* p = new std::array<double, 8>();
-        delete p;
-        std::vector<int> v(10);
-        QVERIFY(tAllocations >= before + 2);
+        void* p = ::operator new(64);
+        ::operator delete(p);
+        void* q = ::operator new[](64, std::align_val_t{64});
+        ::operator delete[](q, std::align_val_t{64});
+        QCOMPARE(tAllocations - before, std::uint64_t{2});
         Workbench w;
         w.allocateOnPurpose = true;
         runOnLoopThread(w, LoopTimeMode::Simulated, 1000, 50);

@@ -26,11 +26,11 @@ public:
     {
         std::array<std::uint64_t, kWords> words{};
         std::memcpy(words.data(), &value, sizeof(T));
-        const std::uint64_t s = sequence_.load(std::memory_order_relaxed);
-        sequence_.store(s + 1, std::memory_order_relaxed); // odd: write in progress
-        std::atomic_thread_fence(std::memory_order_release);
+        // Odd = write in progress. The acquire RMW keeps the data stores after it; release data
+        // stores let a reader that sees new data also see the odd sequence (no fences: TSan-clean).
+        const std::uint64_t s = sequence_.fetch_add(1, std::memory_order_acq_rel);
         for (std::size_t i = 0; i < kWords; ++i)
-            data_[i].store(words[i], std::memory_order_relaxed);
+            data_[i].store(words[i], std::memory_order_release);
         sequence_.store(s + 2, std::memory_order_release);
     }
 
@@ -41,8 +41,7 @@ public:
         if (s1 & 1u) return false;
         std::array<std::uint64_t, kWords> words;
         for (std::size_t i = 0; i < kWords; ++i)
-            words[i] = data_[i].load(std::memory_order_relaxed);
-        std::atomic_thread_fence(std::memory_order_acquire);
+            words[i] = data_[i].load(std::memory_order_acquire); // keeps the re-check below after them
         if (sequence_.load(std::memory_order_relaxed) != s1) return false;
         std::memcpy(static_cast<void*>(&out), words.data(), sizeof(T));
         return true;
