@@ -1,10 +1,13 @@
 // Zero allocation on the loop thread: this executable replaces the global operator new/delete
 // with versions that count per thread, then runs the real-time building blocks (the runner
-// itself, SnapshotBuffer, SpscRing, LoopStats, teleoperation with the slave IK, slave FK, force
+// itself, SnapshotBuffer, SpscRing, LoopStats, master IK and FK, teleoperation with the slave IK,
+// slave FK, master haptics (hold and wall), force
 // path, safety supervisor with faults and re-arm, procedure, puncture detector, force-controlled
-// insertion) for thousands of cycles and checks that the loop thread allocated nothing.
+// insertion, master IK/FK and haptics) for thousands of cycles and checks that the loop thread allocated nothing.
 #include "core/control/force_path.hpp"
+#include "core/control/master_haptics.hpp"
 #include "core/control/teleoperation.hpp"
+#include "core/kinematics/master_kinematics.hpp"
 #include "core/kinematics/slave_kinematics.hpp"
 #include "core/procedure/force_controlled_insertion.hpp"
 #include "core/procedure/procedure.hpp"
@@ -130,9 +133,19 @@ struct Snapshot {
     LoopStatsSummary stats;
 };
 
+SlaveGeometry narrowCone()
+{
+    SlaveGeometry g = SlaveGeometry::defaults();
+    g.tiltLimit = deg2rad(18);
+    return g;
+}
+
 /// Everything one cycle touches, built before the loop starts.
 struct Workbench {
-    SlaveGeometry slave = SlaveGeometry::defaults();
+    MasterGeometry master = MasterGeometry::defaults();
+    MasterFkState masterFk{};
+    MasterHaptics haptics{MasterHapticsConfig{}, master, kT};
+    SlaveGeometry slave = narrowCone(); // so that the figure-eight reaches the wall
     Teleoperation teleop{TeleopConfig{}, slave, kT};
     ForcePath force{ForcePathConfig{}, kT};
     Supervisor supervisor{SafetyConfig{}};
@@ -149,6 +162,8 @@ struct Workbench {
     std::uint64_t cycles = 0;
     bool allocateOnPurpose = false;
     bool sawFault = false;
+    bool wallSeen = false;
+    bool masterFkOk = true;
 
     Workbench()
     {
@@ -175,9 +190,14 @@ struct Workbench {
         if (info.index == 0) firstCount = tAllocations;
         const double t = info.time;
         const std::uint64_t k = info.index;
-        // Master and handle: a slow figure-eight and an insertion stroke; the slave follows.
+        // Master and handle: a slow figure-eight (its encoders from the IK, its pose from the FK,
+        // as the loop sees it) and an insertion stroke; the slave follows.
+        const Vec3 hand(0.7 * std::sin(0.7 * t), 0.25 * std::sin(1.4 * t), 0.2 * std::sin(0.3 * t));
+        const MasterInverseResult encoders = solveMasterInverse(master, hand);
+        const MasterForwardResult mfk = solveMasterForward(master, encoders.phi, masterFk);
         TeleopInput in;
-        in.masterMu = Vec3(0.3 * std::sin(0.7 * t), 0.25 * std::sin(1.4 * t), 0.2 * std::sin(0.3 * t));
+        in.masterMu = mfk.mu;
+        in.masterValid = mfk.status == MasterFkStatus::Converged;
         in.handlePosition = 0.02 * (1 - std::cos(0.5 * t));
         in.clutch = (k / 700) % 5 == 4;
         if (k % 1500 == 0) teleop.setMode(k % 3000 == 0 ? TeleopMode::Align : TeleopMode::Insert, in);
@@ -192,6 +212,26 @@ struct Workbench {
         rig.handlePosition = in.handlePosition;
         rig.needleForce = 0.15e3 * std::max(0.0, rig.needleDepth - 0.001) + 0.02 * std::sin(90 * t);
         rig.forceCounter = static_cast<std::uint8_t>(k);
+        for (int i = 0; i < 4; ++i)
+            rig.masterJoint[i] = encoders.phi[i];
+        safety.fkEvaluated = true;
+        safety.fkStatus = mfk.status;
+        safety.fkResidual = mfk.residual;
+
+        // The master's haptics: hold while inserting, the workspace wall while orienting.
+        MasterHapticsInput hin;
+        hin.mode = out.mode == TeleopMode::Insert || out.mode == TeleopMode::Retract ? HapticsMode::Hold
+                   : out.mode == TeleopMode::Clutch                                  ? HapticsMode::Free
+                                                                                     : HapticsMode::Wall;
+        hin.phi = encoders.phi;
+        hin.mu = mfk.mu;
+        hin.fkValid = in.masterValid;
+        hin.tiltExcess = out.tiltExcess;
+        hin.tiltRestoreAxis = out.tiltRestoreAxis;
+        hin.rollExcess = out.rollExcess;
+        hin.rollAxis = out.rollAxis;
+        const MasterHapticsOutput torque = haptics.update(hin);
+        wallSeen |= torque.wallActive;
         const SlaveForwardResult fk = solveSlaveForward(slave, out.legTargets, slaveFk);
 
         const ForcePathOutput f = force.update({rig.needleForce, rig.handlePosition, true, false});
@@ -213,6 +253,8 @@ struct Workbench {
         }
         command.handleForce = f.handleForce;
         for (int i = 0; i < 4; ++i)
+            command.masterJointTorque[i] = torque.torque[i];
+        for (int i = 0; i < 4; ++i)
             command.legTarget[i] = out.legTargets[i];
         command.needleDepthTarget = out.needleDepthTarget;
         applySafetyReactions(s, command);
@@ -229,7 +271,8 @@ struct Workbench {
         snapshot.write(scratch);
         samples.push(
             {t, rig.needleForce, rig.needleDepth, command.legTarget, out.clamps, static_cast<std::uint8_t>(s.state)});
-        result.fkIterations = fk.iterations;
+        result.fkIterations = mfk.iterations;
+        masterFkOk &= mfk.status == MasterFkStatus::Converged;
         if (allocateOnPurpose && k == 10) ::operator delete(::operator new(8)); // the positive control
         ++cycles;
         lastCount = tAllocations;
@@ -291,6 +334,8 @@ private slots:
         // The run did what it says: a fault was latched and re-armed, samples were handed over.
         QCOMPARE(w.samples.pushedCount() + w.samples.overflowCount(), kSimCycles);
         QVERIFY(w.sawFault);
+        QVERIFY(w.masterFkOk); // the master FK tracked the whole figure-eight
+        QVERIFY(w.wallSeen);   // and the haptic wall was rendered
         QVERIFY2(isEngaged(w.supervisor.state()), toString(w.supervisor.state())); // re-armed and engaged again
         QVERIFY(w.snapshot.version() > kSimCycles);
     }
