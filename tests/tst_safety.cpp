@@ -445,6 +445,35 @@ private slots:
         QVERIFY(text.find("chain") == std::string::npos);
         QCOMPARE_E(b.events.at(0).node, RigNode::Count);
     }
+    void encoderFaultOnAnyChainIsCaughtThroughTheRealFk()
+    {
+        // With one redundant chain a fault shows in the residual scaled by that chain's share of
+        // the left null vector: a 6 deg offset gives 0.7-1.9 deg RMS here, above the 0.5 deg limit.
+        const MasterGeometry g = MasterGeometry::defaults();
+        for (double tilt : {0.0, 20.0, 40.0}) {
+            for (int chain = 0; chain < 4; ++chain) {
+                Bench b;
+                b.toInsert();
+                const Vec3 mu(deg2rad(tilt), 0, 0);
+                Vec4 phi = solveMasterInverse(g, mu).phi;
+                MasterFkState st;
+                MasterForwardResult fk = solveMasterForward(g, phi, st);
+                b.in.fkStatus = fk.status;
+                b.in.fkResidual = fk.residual;
+                QCOMPARE(b.step().faultCount, std::uint8_t{0});
+                phi[chain] += deg2rad(6);
+                fk = solveMasterForward(g, phi, st);
+                b.in.fkStatus = fk.status;
+                b.in.fkResidual = fk.residual;
+                const SafetyOutputs& o = b.step();
+                QVERIFY2(
+                    o.hasFault(FaultKind::EncoderInconsistency) || o.hasFault(FaultKind::FkNotConverged),
+                    qPrintable(
+                        QString("tilt %1 chain %2 residual %3 deg").arg(tilt).arg(chain).arg(rad2deg(fk.residual))));
+                QVERIFY(o.reactions & kReactMasterTorqueOff);
+            }
+        }
+    }
     void unmonitoredNodesAndUnpoweredStatesAreIgnored()
     {
         SafetyConfig c;
