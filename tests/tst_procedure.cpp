@@ -160,8 +160,14 @@ private slots:
     void pauseContinueAndAbort()
     {
         Procedure p;
-        p.setTarget(Vec3(0, 0, -0.04));
-        p.request(ProcedureTrigger::PlanConfirmed, 0);
+        // Entry and target in the phantom's frame: the slave sits at the entry point.
+        QVERIFY(p.setPlan(Vec3(0.010, 0.020, 0.0), Vec3(0.010, 0.020, -0.090)));
+        QCOMPARE_E(p.request(ProcedureTrigger::PlanConfirmed, 0).refusal,
+                   ProcedureRefusal::TargetUnreachable); // 90 mm > stroke
+        QVERIFY(p.setPlan(Vec3(0.010, 0.020, 0.0), Vec3(0.010, 0.020, -0.040)));
+        QVERIFY((p.plan().targetFromRcm() - Vec3(0, 0, -0.04)).norm() < 1e-15);
+        QVERIFY(p.request(ProcedureTrigger::PlanConfirmed, 0).accepted);
+        QVERIFY(!p.setPlan(Vec3::Zero(), Vec3(0, 0, -0.03)));     // the plan is fixed once confirmed
         QVERIFY(!p.request(ProcedureTrigger::Pause, 0).accepted); // not while aligning
         p.update(meas(0.2, 40, 0, 40), 0);
         QCOMPARE_E(p.step(), ProcedureStep::Insert);

@@ -238,7 +238,7 @@ struct Workbench {
         if (k == 100) force.requestTare();
         puncture.update(f.needleForceFiltered, rig.needleDepth, t);
         insertion.update(f.needleForceFiltered);
-        procedure.update(measureProcedure(fk.pose, rig.needleDepth, procedure.plan().target), t);
+        procedure.update(measureProcedure(fk.pose, rig.needleDepth, procedure.plan().targetFromRcm()), t);
         procedure.clearEvents();
 
         // Safety, with a force fault and its re-arm in the middle of the run.

@@ -166,9 +166,10 @@ bool Procedure::targetReachable(const Vec3& target) const
     return tilt <= config_.tiltLimit;
 }
 
-bool Procedure::setTarget(const Vec3& target)
+bool Procedure::setPlan(const Vec3& entry, const Vec3& target)
 {
-    if (step_ != P::SetTargetAndEntry || !target.allFinite()) return false;
+    if (step_ != P::SetTargetAndEntry || !target.allFinite() || !entry.allFinite()) return false;
+    plan_.entry = entry;
     plan_.target = target;
     plan_.set = true;
     return true;
@@ -205,7 +206,7 @@ bool Procedure::fire(ProcedureTrigger trigger, double time, ProcedureRefusal& wh
         case Guard::PlanValid:
             if (!plan_.set)
                 fail = ProcedureRefusal::PlanNotSet;
-            else if (!targetReachable(plan_.target))
+            else if (!targetReachable(plan_.targetFromRcm()))
                 fail = ProcedureRefusal::TargetUnreachable;
             break;
         case Guard::Aligned:

@@ -66,10 +66,14 @@ struct ProcedureConfig {
     double tiltLimit = 25.0 * 3.14159265358979323846 / 180; ///< rad, the slave's tilt cone
 };
 
-/// The plan: target in the RCM frame (m). The entry point is the RCM (where the slave sits).
+/// The plan: the entry point (where the slave's RCM sits on the skin) and the target, both in
+/// one frame whose axes are the slave base frame's (e.g. the phantom's), m.
 struct ProcedurePlan {
+    Vec3 entry = Vec3::Zero();
     Vec3 target = Vec3::Zero();
     bool set = false;
+    /// The target as the slave sees it: relative to the RCM.
+    Vec3 targetFromRcm() const { return target - entry; }
 };
 
 struct ProcedureMeasurements {
@@ -106,7 +110,9 @@ public:
     explicit Procedure(const ProcedureConfig& config = {});
 
     /// Sets the plan (SetTargetAndEntry only). Not a transition: confirm it with PlanConfirmed.
-    bool setTarget(const Vec3& target);
+    bool setPlan(const Vec3& entry, const Vec3& target);
+    /// The same with the entry point at the origin (target given relative to the RCM).
+    bool setTarget(const Vec3& target) { return setPlan(Vec3::Zero(), target); }
     /// Operator requests; entry conditions checked against the latest measurements.
     ProcedureRequestResult request(ProcedureTrigger trigger, double time);
     /// One cycle: takes the measurements and fires the measured transitions. Returns the step.
