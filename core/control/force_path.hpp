@@ -19,7 +19,7 @@
 // and, without relying on the operator's own damping B_hand, b > K tau. requiredHandleDamping()
 // computes that bound; the configuration default (4 N s/m) exceeds it for the default skin
 // (k up to 0.39 N/mm just before puncture, m = 2, s = 1, T = 1 ms, fc = 30 Hz, tau_s = 5 ms:
-// K = 194 N/m, tau = 14 ms, bound 2.7 N s/m) while costing the operator only 0.04 N at 10 mm/s.
+// K = 195 N/m, tau = 14 ms, bound 2.7 N s/m) while costing the operator only 0.04 N at 10 mm/s.
 // The damping acts on the handle velocity measured at the master (no filter delay), so it is
 // not itself subject to the delay; it is bounded by the sampled-damper limit b < 2 m_h / T.
 #include "core/control/butterworth.hpp"

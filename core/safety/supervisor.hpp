@@ -138,14 +138,17 @@ struct ActiveFault {
 };
 
 struct SafetyConfig {
-    double forceLimit = 8;                                     ///< N, |needle force|
-    double residualLimit = 0.5 * 3.14159265358979323846 / 180; ///< rad, redundant-chain residual
-    double trackingErrorLimit = 0.002;                         ///< m, |command - measured| of legs and needle
-    std::uint32_t overrunStreak = 5;                           ///< consecutive deadline misses
-    std::uint32_t forceStaleCycles = 5;                        ///< cycles without a new sensor counter value
-    double handleRampRate = 100;                               ///< N/s, ramp of the handle force to zero
-    double retractedDepth = 0.0005;                            ///< m, needle counts as retracted at or below
-    std::uint32_t faultResetCycles = 3;                        ///< cycles of CiA 402 fault reset per request
+    double forceLimit = 8; ///< N, |needle force|
+    /// rad, redundant-chain residual. With the master FK's normalisation a 3 deg encoder fault gives
+    /// 0.34-0.95 deg RMS depending on chain and pose, so 0.5 deg catches every fault of 4.4 deg or more.
+    double residualLimit = 0.5 * 3.14159265358979323846 / 180;
+    double trackingErrorLimit = 0.002; ///< m, |command - measured| of legs and needle
+    std::uint32_t overrunStreak = 5;   ///< consecutive deadline misses
+    /// Cycles without a new sensor counter value; keep it above loop rate / sensor rate.
+    std::uint32_t forceStaleCycles = 5;
+    double handleRampRate = 100;        ///< N/s, ramp of the handle force to zero
+    double retractedDepth = 0.0005;     ///< m, needle counts as retracted at or below
+    std::uint32_t faultResetCycles = 3; ///< cycles of CiA 402 fault reset per request
     std::array<bool, kRigNodeCount> monitored = {true, true, true, true, true, true,
                                                  true, true, true, true, true}; ///< per RigNode
 };
