@@ -1,6 +1,7 @@
 #include "hardware/can/virtual_bus.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <ctime>
 #include <linux/can/error.h>
 
@@ -16,7 +17,8 @@ std::int64_t MonotonicClock::nowNs() const
 std::int64_t frameWireTimeNs(const CanFrame& frame, const BitTiming& timing)
 {
     if (!timing.model) return 0;
-    const double n = frame.len;
+    // A remote frame carries a DLC but no data field.
+    const double n = frame.rtr ? 0.0 : frame.len;
     if (!frame.fd) {
         // ISO 11898-1 classic frame incl. 3-bit intermission; worst-case stuffing over the stuffed span.
         const double base = frame.extended ? 67.0 : 47.0;
@@ -42,6 +44,7 @@ std::shared_ptr<VirtualBus> VirtualBus::create(std::string name, BitTiming timin
                                                std::size_t queueCapacity)
 {
     if (!clock) clock = std::make_shared<MonotonicClock>();
+    if (queueCapacity == 0) queueCapacity = 1; // the rings index modulo their size
     return std::shared_ptr<VirtualBus>(new VirtualBus(std::move(name), timing, std::move(clock), queueCapacity));
 }
 
@@ -150,7 +153,11 @@ void VirtualBus::broadcastErrorLocked(std::uint32_t errClass, std::int64_t now)
 
 SendResult VirtualBus::send(const VirtualEndpoint* from, const CanFrame& frame)
 {
-    if (frame.len > 64 || (!frame.fd && frame.len > 8) || (frame.fd && !isValidFdLength(frame.len)) || frame.error) {
+    // Error frames are made by controllers, not sent; FD has no remote frames; BRS exists only in FD;
+    // a classic-only bus (timing.fd false) refuses FD frames as a classic controller would.
+    if (frame.len > 64 || (!frame.fd && frame.len > 8) || (frame.fd && !isValidFdLength(frame.len)) || frame.error ||
+        (frame.fd && frame.rtr) || (frame.brs && !frame.fd) || (frame.fd && !timing_.fd) ||
+        frame.id > (frame.extended ? 0x1FFFFFFFu : 0x7FFu)) {
         return SendResult::Invalid;
     }
     std::lock_guard lock(mutex_);

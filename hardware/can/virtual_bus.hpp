@@ -46,6 +46,7 @@ struct BitTiming {
     bool model = false;          ///< false: frames arrive at once and take no wire time
     double nominalBitrate = 1e6; ///< bit/s, arbitration phase (and classic frames)
     double dataBitrate = 5e6;    ///< bit/s, FD data phase when BRS is set
+    bool fd = true;              ///< false: a classic-only bus, FD frames are refused (SendResult::Invalid)
 };
 
 /// Wire time of one frame (ns) at the given timing, with worst-case bit stuffing.
@@ -77,7 +78,8 @@ public:
     // Fault hooks, for tests and fault injection.
     void setDropProbability(double p, std::uint32_t seed = 1);
     void setExtraDelay(std::int64_t ns);
-    void setFaultHook(FaultHook hook); ///< evaluated for every frame (after drop/delay)
+    /// Evaluated for every frame (after drop/delay), with the bus lock held: it must not call the bus.
+    void setFaultHook(FaultHook hook);
     void setCorruptor(std::function<void(CanFrame&)> corruptor);
     void setBusOff(bool off); ///< bus-off: sends fail; error frames to listeners
     bool busOff() const;

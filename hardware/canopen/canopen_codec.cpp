@@ -188,13 +188,18 @@ bool decodeSdo(const CanFrame& f, Sdo& s)
     out.size = 4;
     const bool expedited = (f.data[0] & 0x2) != 0;
     const bool sized = (f.data[0] & 0x1) != 0;
+    // Bits 0-4 of an abort, an upload request and a download response are reserved (always 0):
+    // a frame with them set is not one of ours, whatever else it looks like.
+    const bool reservedClear = (f.data[0] & 0x1F) == 0;
     if (cs == kAbort) {
+        if (!reservedClear) return false;
         out.kind = SdoKind::Abort;
     } else if (request && cs == kCcsDownload) {
         if (!expedited) return false; // segmented transfers are not part of this subset
         out.kind = SdoKind::InitiateDownload;
         if (sized) out.size = static_cast<std::uint8_t>(4 - ((f.data[0] >> 2) & 0x3));
     } else if (request && cs == kCcsUpload) {
+        if (!reservedClear) return false;
         out.kind = SdoKind::InitiateUpload;
         out.data = 0;
     } else if (response && cs == kScsUpload) {
@@ -202,6 +207,7 @@ bool decodeSdo(const CanFrame& f, Sdo& s)
         out.kind = SdoKind::UploadResponse;
         if (sized) out.size = static_cast<std::uint8_t>(4 - ((f.data[0] >> 2) & 0x3));
     } else if (response && cs == kScsDownload) {
+        if (!reservedClear) return false;
         out.kind = SdoKind::DownloadResponse;
         out.data = 0;
     } else {
