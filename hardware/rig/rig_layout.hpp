@@ -1,10 +1,12 @@
 #pragma once
 // The rig's CAN layout as CanopenRig and SimRig need it: buses, the eleven nodes with their ids,
 // kinds and conversion factors, the control period and the heartbeat / SDO / boot settings.
-// Read from the "can" section of the rig configuration (plus the stroke limits of "slave" and
-// "master"). SI units: s, m, rad, N m, N. Until feat-can's CanConfig lands this is the console's
-// own small parse of that section (see hardware/rig/README.md).
+// Built from the "can" section as hardware/can/can_config parses and validates it (CanConfig),
+// plus what the rig needs beyond it: each node's role (RigNode, by its name), the stroke limits
+// of "slave" and "master" for 0x607D, and the conversion factors per SI unit. SI units: s, m,
+// rad, N m, N.
 #include "core/config/json_reader.hpp"
+#include "hardware/can/can_config.hpp"
 #include "core/rig/rig_types.hpp"
 
 #include <array>
@@ -14,8 +16,7 @@
 
 namespace ns::rig {
 
-enum class NodeKind : std::uint8_t { JointCst, HandleCst, LegCsp, NeedleCsp, ForceSensor };
-const char* toString(NodeKind k);
+using NodeKind = can::NodeKind;
 
 struct BusLayout {
     std::string name;      ///< "master", "slave"
@@ -66,9 +67,12 @@ struct RigLayout {
     /// Role of the node with that id on that bus, RigNode::Count if none.
     RigNode roleOf(int bus, std::uint8_t id) const;
 
-    /// Reads the rig configuration's "can" section and the limits in "slave" and "master".
-    /// Throws ConfigError naming the field (e.g. "can.nodes[3].id") and the reason.
+    /// Reads the rig configuration's "can" section (CanConfig) and the limits in "slave" and
+    /// "master"; every RigNode must be configured once, with the kind its role needs. Throws
+    /// ConfigError naming the field (e.g. "can.nodes[3].name") and the reason.
     static RigLayout fromJson(const Json& root);
+    /// The same from an already parsed CanConfig (`can` names the section in messages).
+    static RigLayout fromCanConfig(const can::CanConfig& config, const JsonReader& root);
 };
 
 /// Device type (object 0x1000) a node of that kind must report: CiA 402 servo drive

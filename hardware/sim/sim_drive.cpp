@@ -181,8 +181,9 @@ void SimCspDrive::moveTowards(double ref, double h)
     const double a = params_.maxAcceleration;
     // First-order lag, capped by the maximum velocity and by the speed from which the drive can
     // still stop at the reference with its acceleration limit.
-    const double speed = std::min({std::abs(e) / params_.lagTimeConstant, std::sqrt(2.0 * a * std::abs(e)),
-                                   params_.maxVelocity});
+    // A drive without lag (time constant 0) reaches the reference within one substep.
+    const double lag = params_.lagTimeConstant > 0 ? params_.lagTimeConstant : h;
+    const double speed = std::min({std::abs(e) / lag, std::sqrt(2.0 * a * std::abs(e)), params_.maxVelocity});
     const double vWanted = std::copysign(speed, e);
     const double dv = std::clamp(vWanted - v_, -a * h, a * h);
     v_ += dv;
