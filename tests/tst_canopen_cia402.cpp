@@ -5,6 +5,8 @@
 #include "hardware/canopen/cia402_drive.hpp"
 #include "hardware/sim/cia402_device.hpp"
 
+#include "support/state_compare.hpp"
+
 #include <QtTest>
 
 using namespace ns;
@@ -94,20 +96,20 @@ private slots:
         Cia402Device d = deviceIn(S::OperationEnabled);
         d.applyControlword(0x8F); // bit 7 already high while enabled: no fault to reset
         d.raiseFault();
-        QCOMPARE(d.state(), S::FaultReactionActive);
+        NS_COMPARE_STATE(d.state(), S::FaultReactionActive);
         d.completeFaultReaction();
         d.applyControlword(0x80); // bit 7 still high: no edge, still Fault
-        QCOMPARE(d.state(), S::Fault);
+        NS_COMPARE_STATE(d.state(), S::Fault);
         d.applyControlword(0x00);
         d.applyControlword(0x80); // the edge
-        QCOMPARE(d.state(), S::SwitchOnDisabled);
+        NS_COMPARE_STATE(d.state(), S::SwitchOnDisabled);
         // External reactions: quick stop only from Operation enabled.
         Cia402Device e = deviceIn(S::SwitchedOn);
         QVERIFY(!e.externalQuickStop());
-        QCOMPARE(e.state(), S::SwitchedOn);
+        NS_COMPARE_STATE(e.state(), S::SwitchedOn);
         Cia402Device f = deviceIn(S::OperationEnabled);
         QVERIFY(f.externalQuickStop());
-        QCOMPARE(f.state(), S::QuickStopActive);
+        NS_COMPARE_STATE(f.state(), S::QuickStopActive);
     }
 
     void consoleBringsUpWith06_07_0F()
@@ -120,13 +122,13 @@ private slots:
             sent.push_back(cycle(console, device, DriveRequest::Enable));
         const std::vector<std::uint16_t> expected = {0x06, 0x07, 0x0F, 0x0F, 0x0F};
         QCOMPARE(sent, expected);
-        QCOMPARE(device.state(), S::OperationEnabled);
+        NS_COMPARE_STATE(device.state(), S::OperationEnabled);
         console.onStatusword(device.statusword());
-        QCOMPARE(console.state(), S::OperationEnabled);
-        QCOMPARE(toDriveState(console.state()), DriveState::OperationEnabled);
+        NS_COMPARE_STATE(console.state(), S::OperationEnabled);
+        NS_COMPARE_STATE(toDriveState(console.state()), DriveState::OperationEnabled);
         // Hold keeps it there.
         QCOMPARE(cycle(console, device, DriveRequest::Hold), 0x0F);
-        QCOMPARE(device.state(), S::OperationEnabled);
+        NS_COMPARE_STATE(device.state(), S::OperationEnabled);
     }
 
     void quickStopHoldAndReEnable()
@@ -136,20 +138,20 @@ private slots:
         for (int i = 0; i < 4; ++i)
             cycle(console, device, DriveRequest::Enable);
         QCOMPARE(cycle(console, device, DriveRequest::QuickStop), cw::kQuickStop);
-        QCOMPARE(device.state(), S::QuickStopActive);
+        NS_COMPARE_STATE(device.state(), S::QuickStopActive);
         for (int i = 0; i < 3; ++i)
             QCOMPARE(cycle(console, device, DriveRequest::Hold), cw::kQuickStop); // stays stopped
-        QCOMPARE(device.state(), S::QuickStopActive);
+        NS_COMPARE_STATE(device.state(), S::QuickStopActive);
         // Enable from quick stop goes through Switch-on-disabled, then up again.
         QCOMPARE(cycle(console, device, DriveRequest::Enable), cw::kDisableVoltage);
-        QCOMPARE(device.state(), S::SwitchOnDisabled);
+        NS_COMPARE_STATE(device.state(), S::SwitchOnDisabled);
         for (int i = 0; i < 3; ++i)
             cycle(console, device, DriveRequest::Enable);
-        QCOMPARE(device.state(), S::OperationEnabled);
+        NS_COMPARE_STATE(device.state(), S::OperationEnabled);
         QCOMPARE(cycle(console, device, DriveRequest::Disable), cw::kDisableVoltage);
-        QCOMPARE(device.state(), S::SwitchOnDisabled);
+        NS_COMPARE_STATE(device.state(), S::SwitchOnDisabled);
         QCOMPARE(cycle(console, device, DriveRequest::Hold), cw::kDisableVoltage);
-        QCOMPARE(device.state(), S::SwitchOnDisabled);
+        NS_COMPARE_STATE(device.state(), S::SwitchOnDisabled);
     }
 
     void faultIsLatchedAndResetOnlyOnRequest()
@@ -170,17 +172,17 @@ private slots:
                 QVERIFY((c & cw::kFaultResetBit) == 0);
             }
         }
-        QCOMPARE(device.state(), S::Fault);
+        NS_COMPARE_STATE(device.state(), S::Fault);
         QVERIFY(console.faultLatched());
         QCOMPARE(console.faultCount(), 1u);
         // The explicit request: one rising edge, the drive leaves Fault, the latch clears.
         QCOMPARE(cycle(console, device, DriveRequest::FaultReset), cw::kFaultResetBit);
-        QCOMPARE(device.state(), S::SwitchOnDisabled);
+        NS_COMPARE_STATE(device.state(), S::SwitchOnDisabled);
         console.onStatusword(device.statusword());
         QVERIFY(!console.faultLatched());
         for (int i = 0; i < 4; ++i)
             cycle(console, device, DriveRequest::Enable);
-        QCOMPARE(device.state(), S::OperationEnabled);
+        NS_COMPARE_STATE(device.state(), S::OperationEnabled);
     }
 
     void oneEdgePerRequestEvenIfTheFaultReturns()
@@ -201,13 +203,13 @@ private slots:
             }
         }
         QCOMPARE(edges, 1);
-        QCOMPARE(device.state(), S::Fault);
+        NS_COMPARE_STATE(device.state(), S::Fault);
         QVERIFY(console.faultLatched());
         QCOMPARE(console.faultCount(), 2u);
         // A new request is a new edge.
         cycle(console, device, DriveRequest::Hold);
         QCOMPARE(cycle(console, device, DriveRequest::FaultReset), cw::kFaultResetBit);
-        QCOMPARE(device.state(), S::SwitchOnDisabled);
+        NS_COMPARE_STATE(device.state(), S::SwitchOnDisabled);
     }
 
     void aFaultReportedThenGoneStaysLatched()

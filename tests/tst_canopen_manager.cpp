@@ -4,6 +4,8 @@
 #include "hardware/can/virtual_bus.hpp"
 #include "hardware/canopen/canopen_manager.hpp"
 
+#include "support/state_compare.hpp"
+
 #include <QtTest>
 #include <linux/can/error.h>
 
@@ -74,7 +76,7 @@ private slots:
         fx.process();
         QVERIFY(fx.m->node(1).pdoSeen);
         QCOMPARE(fx.m->node(1).feedback.positionActual, 80000);
-        QCOMPARE(fx.m->node(1).drive.state(), Cia402State::OperationEnabled);
+        NS_COMPARE_STATE(fx.m->node(1).drive.state(), Cia402State::OperationEnabled);
         QCOMPARE(fx.m->node(2).force.forceMilliNewton, 1500);
         QCOMPARE(fx.m->statistics().pdosIn, 2u);
         QCOMPARE(fx.m->statistics().malformedTotal(), 1u);
@@ -131,8 +133,8 @@ private slots:
         QCOMPARE(fx.m->node(1).feedback.statusword, before.statusword);
         QCOMPARE(fx.m->node(2).force.forceMilliNewton, 0);
         QCOMPARE(fx.m->emcyHistory().size(), std::size_t{0});
-        QCOMPARE(fx.m->node(1).nmt, NmtState::Operational); // the invalid heartbeat changed nothing
-        QCOMPARE(fx.m->node(2).nmt, NmtState::PreOperational);
+        NS_COMPARE_STATE(fx.m->node(1).nmt, NmtState::Operational); // the invalid heartbeat changed nothing
+        NS_COMPARE_STATE(fx.m->node(2).nmt, NmtState::PreOperational);
     }
 
     void heartbeatTimeoutsPerNode()
@@ -166,10 +168,10 @@ private slots:
     void nmtStateFollowsCommandsAndHeartbeats()
     {
         Fixture fx;
-        QCOMPARE(fx.m->node(1).nmt, NmtState::Unknown);
+        NS_COMPARE_STATE(fx.m->node(1).nmt, NmtState::Unknown);
         fx.nodesB->send(encodeHeartbeat(0x11, NmtWireState::BootUp));
         fx.process();
-        QCOMPARE(fx.m->node(1).nmt, NmtState::PreOperational);
+        NS_COMPARE_STATE(fx.m->node(1).nmt, NmtState::PreOperational);
         QVERIFY(fx.m->node(1).bootUpSeen);
         QCOMPARE(fx.m->node(1).heartbeat.bootUps(), 1u);
         fx.m->sendNmt(NmtCommand::Start, -1, fx.clock->nowNs());
@@ -177,24 +179,24 @@ private slots:
         QCOMPARE(fx.drain(*fx.nodesA, &a), 1);
         QCOMPARE(fx.drain(*fx.nodesB, &b), 1);
         QVERIFY(a[0] == encodeNmt(NmtCommand::Start, 0));
-        QCOMPARE(fx.m->node(1).nmt, NmtState::Operational);
+        NS_COMPARE_STATE(fx.m->node(1).nmt, NmtState::Operational);
         // A heartbeat the node sent before it saw the start does not undo it...
         fx.clock->advance(5 * kMs);
         fx.nodesB->send(encodeHeartbeat(0x11, NmtWireState::PreOperational));
         fx.process();
-        QCOMPARE(fx.m->node(1).nmt, NmtState::Operational);
+        NS_COMPARE_STATE(fx.m->node(1).nmt, NmtState::Operational);
         // ...but one sent well after it is the node's word.
         fx.clock->advance(40 * kMs);
         fx.nodesB->send(encodeHeartbeat(0x11, NmtWireState::PreOperational));
         fx.process();
-        QCOMPARE(fx.m->node(1).nmt, NmtState::PreOperational);
+        NS_COMPARE_STATE(fx.m->node(1).nmt, NmtState::PreOperational);
         // One node: on its own bus only.
         fx.m->sendNmt(NmtCommand::ResetNode, 1, fx.clock->nowNs());
         QCOMPARE(fx.drain(*fx.nodesA), 0);
         b.clear();
         QCOMPARE(fx.drain(*fx.nodesB, &b), 1);
         QVERIFY(b[0] == encodeNmt(NmtCommand::ResetNode, 0x11));
-        QCOMPARE(fx.m->node(1).nmt, NmtState::Initialising);
+        NS_COMPARE_STATE(fx.m->node(1).nmt, NmtState::Initialising);
         QVERIFY(!fx.m->node(1).heartbeat.seen());
     }
 

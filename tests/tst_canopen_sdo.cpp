@@ -6,6 +6,8 @@
 #include "hardware/canopen/sdo_client.hpp"
 #include "hardware/sim/sim_drive.hpp"
 
+#include "support/state_compare.hpp"
+
 #include <QtTest>
 
 using namespace ns;
@@ -64,10 +66,10 @@ private slots:
     {
         Fixture fx;
         QVERIFY(fx.client.startUpload(*fx.console, 0x1000, 0, fx.clock->nowNs(), 50 * kMs));
-        QCOMPARE(fx.client.status(), SdoStatus::Pending);
+        NS_COMPARE_STATE(fx.client.status(), SdoStatus::Pending);
         QVERIFY(!fx.client.startUpload(*fx.console, 0x1001, 0, fx.clock->nowNs(), 50 * kMs)); // one at a time
         fx.exchange();
-        QCOMPARE(fx.client.status(), SdoStatus::Done);
+        NS_COMPARE_STATE(fx.client.status(), SdoStatus::Done);
         QCOMPARE(fx.client.value(), 0x00020192u);
         QCOMPARE(fx.client.valueSize(), 4);
         // What went over the wire: the request and the expedited response, byte for byte.
@@ -84,14 +86,14 @@ private slots:
         Fixture fx;
         QVERIFY(fx.client.startDownload(*fx.console, 0x6060, 0, kModeCsp, 1, fx.clock->nowNs(), 50 * kMs));
         fx.exchange();
-        QCOMPARE(fx.client.status(), SdoStatus::Done);
+        NS_COMPARE_STATE(fx.client.status(), SdoStatus::Done);
         QCOMPARE(fx.drive.od().getSigned(0x6060), 8);
         QCOMPARE(fx.drive.od().getSigned(0x6061), 8); // modes of operation display
         fx.client.reset();
         QVERIFY(fx.client.startDownload(*fx.console, 0x607D, 2, static_cast<std::uint32_t>(-5), 4, fx.clock->nowNs(),
                                         50 * kMs));
         fx.exchange();
-        QCOMPARE(fx.client.status(), SdoStatus::Done);
+        NS_COMPARE_STATE(fx.client.status(), SdoStatus::Done);
         QCOMPARE(fx.drive.od().getSigned(0x607D, 2), -5);
         // Read it back: a signed 32-bit value.
         fx.client.reset();
@@ -128,7 +130,7 @@ private slots:
                                                    50 * kMs);
             QVERIFY(started);
             fx.exchange();
-            QCOMPARE(fx.client.status(), SdoStatus::Aborted);
+            NS_COMPARE_STATE(fx.client.status(), SdoStatus::Aborted);
             QVERIFY(fx.client.abortedByServer());
             QCOMPARE(fx.client.abortCode(), c.code);
             QCOMPARE(std::string(describeSdoAbort(fx.client.abortCode())), std::string(c.words));
@@ -145,9 +147,9 @@ private slots:
         QVERIFY(fx.client.startUpload(*fx.console, 0x1000, 0, fx.clock->nowNs(), 50 * kMs));
         fx.exchange();
         fx.clock->advance(49 * kMs);
-        QCOMPARE(fx.client.poll(*fx.console, fx.clock->nowNs()), SdoStatus::Pending);
+        NS_COMPARE_STATE(fx.client.poll(*fx.console, fx.clock->nowNs()), SdoStatus::Pending);
         fx.clock->advance(1 * kMs);
-        QCOMPARE(fx.client.poll(*fx.console, fx.clock->nowNs()), SdoStatus::TimedOut);
+        NS_COMPARE_STATE(fx.client.poll(*fx.console, fx.clock->nowNs()), SdoStatus::TimedOut);
         QCOMPARE(fx.client.abortCode(), kSdoAbortTimeout);
         QVERIFY(!fx.client.abortedByServer());
         const auto frames = fx.drainSniffer();
@@ -167,19 +169,19 @@ private slots:
         late.index = 0x1000;
         late.data = 1;
         QCOMPARE(fx.client.handleResponse(*fx.console, 0x593, late), SdoClient::Accept::Unexpected);
-        QCOMPARE(fx.client.status(), SdoStatus::TimedOut);
+        NS_COMPARE_STATE(fx.client.status(), SdoStatus::TimedOut);
         // One ignored object only: the node answers everything else.
         fx.drive.faults().sdoIgnoreIndex = 0x6060;
         fx.client.reset();
         QVERIFY(fx.client.startUpload(*fx.console, 0x6060, 0, fx.clock->nowNs(), 50 * kMs));
         fx.exchange();
-        QCOMPARE(fx.client.status(), SdoStatus::Pending);
+        NS_COMPARE_STATE(fx.client.status(), SdoStatus::Pending);
         fx.clock->advance(60 * kMs);
-        QCOMPARE(fx.client.poll(*fx.console, fx.clock->nowNs()), SdoStatus::TimedOut);
+        NS_COMPARE_STATE(fx.client.poll(*fx.console, fx.clock->nowNs()), SdoStatus::TimedOut);
         fx.client.reset();
         QVERIFY(fx.client.startUpload(*fx.console, 0x1000, 0, fx.clock->nowNs(), 50 * kMs));
         fx.exchange();
-        QCOMPARE(fx.client.status(), SdoStatus::Done);
+        NS_COMPARE_STATE(fx.client.status(), SdoStatus::Done);
     }
 
     void answersThatDoNotMatchAreNotResults()
@@ -191,14 +193,14 @@ private slots:
         other.index = 0x1001; // another object
         QCOMPARE(fx.client.handleResponse(*fx.console, 0x593, other), SdoClient::Accept::Unexpected);
         QCOMPARE(fx.client.handleResponse(*fx.console, 0x594, other), SdoClient::Accept::NotMine); // another node
-        QCOMPARE(fx.client.status(), SdoStatus::Pending);
+        NS_COMPARE_STATE(fx.client.status(), SdoStatus::Pending);
         // The right object but a download response to an upload: a protocol error, aborted both ways.
         Sdo wrongKind;
         wrongKind.kind = SdoKind::DownloadResponse;
         wrongKind.index = 0x1000;
         fx.drainSniffer();
         QCOMPARE(fx.client.handleResponse(*fx.console, 0x593, wrongKind), SdoClient::Accept::Consumed);
-        QCOMPARE(fx.client.status(), SdoStatus::Aborted);
+        NS_COMPARE_STATE(fx.client.status(), SdoStatus::Aborted);
         QCOMPARE(fx.client.abortCode(), kSdoAbortCommandSpecifier);
         QVERIFY(!fx.client.abortedByServer());
         const auto frames = fx.drainSniffer();
@@ -211,11 +213,11 @@ private slots:
         Fixture fx;
         fx.bus->setBusOff(true);
         QVERIFY(!fx.client.startUpload(*fx.console, 0x1000, 0, fx.clock->nowNs(), 50 * kMs));
-        QCOMPARE(fx.client.status(), SdoStatus::SendFailed);
+        NS_COMPARE_STATE(fx.client.status(), SdoStatus::SendFailed);
         fx.bus->setBusOff(false);
         QVERIFY(fx.client.startUpload(*fx.console, 0x1000, 0, fx.clock->nowNs(), 50 * kMs));
         fx.exchange();
-        QCOMPARE(fx.client.status(), SdoStatus::Done);
+        NS_COMPARE_STATE(fx.client.status(), SdoStatus::Done);
     }
 
     void managerRoutesAndCountsThroughTheClients()
@@ -236,7 +238,7 @@ private slots:
         };
         QVERIFY(c.startDownload(m.bus(0), 0x6060, 0, 3, 1, fx.clock->nowNs(), 50 * kMs));
         pumpNode();
-        QCOMPARE(c.status(), SdoStatus::Aborted);
+        NS_COMPARE_STATE(c.status(), SdoStatus::Aborted);
         QCOMPARE(m.statistics().sdoAborts, 1u);
         c.reset();
         fx.drive.faults().sdoSilent = true;
@@ -244,7 +246,7 @@ private slots:
         pumpNode();
         fx.clock->advance(51 * kMs);
         pumpNode();
-        QCOMPARE(c.status(), SdoStatus::TimedOut);
+        NS_COMPARE_STATE(c.status(), SdoStatus::TimedOut);
         QCOMPARE(m.statistics().sdoTimeouts, 1u);
         // The node answers a request the console never made (another client's, or a stale one).
         fx.nodeSide->send(encodeSdoResponse(0x13, Sdo{SdoKind::UploadResponse, 0x1000, 0, 5, 4}));

@@ -9,6 +9,10 @@
 namespace ns {
 
 enum class RigResult : std::uint8_t { Ok, Error };
+inline const char* toString(RigResult r)
+{
+    return r == RigResult::Ok ? "ok" : "error";
+}
 
 class RigInterface {
 public:

@@ -147,9 +147,11 @@ constexpr std::uint16_t kTargetPosition = 0x607A;
 constexpr std::uint16_t kSoftwarePositionLimit = 0x607D; ///< sub 1 min, sub 2 max (counts)
 constexpr std::uint16_t kMaxProfileVelocity = 0x607F;
 constexpr std::uint16_t kFollowingErrorWindow = 0x6065;
+constexpr std::uint16_t kQuickStopOption = 0x605A;
 } // namespace od
 constexpr std::int8_t kModeCsp = 8;
 constexpr std::int8_t kModeCst = 10;
 constexpr std::uint16_t kAbortConnectionQuickStop = 3; ///< 0x6007 value: quick stop on heartbeat loss
+constexpr std::uint16_t kQuickStopOptionDisable = 2;   ///< 0x605A value: quick stop ramp, then switch-on-disabled
 
 } // namespace ns::canopen

@@ -91,6 +91,10 @@ std::vector<SdoStep> bootPlan(const RigLayout& l, const NodeLayout& n)
                      "consumer heartbeat time of the console"});
         p.push_back({Op::Write, od::kAbortConnection, 0, canopen::kAbortConnectionQuickStop, 2,
                      "abort connection option code (quick stop)"});
+        // After a quick stop the drive must end in Switch-on-disabled, so that no controlword but
+        // an explicit bring-up (0x06, 0x07, 0x0F) moves it again (0x0F alone would resume it).
+        p.push_back({Op::Write, od::kQuickStopOption, 0, canopen::kQuickStopOptionDisable, 2,
+                     "quick stop option code (stop, then switch-on-disabled)"});
     }
     p.push_back({Op::Write, od::kCommCyclePeriod, 0, static_cast<std::uint32_t>(std::lround(l.period * 1e6)), 4,
                  "communication cycle period"});

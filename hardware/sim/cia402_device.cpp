@@ -93,6 +93,11 @@ bool Cia402Device::externalQuickStop()
     return true;
 }
 
+void Cia402Device::completeQuickStop()
+{
+    if (state_ == Cia402State::QuickStopActive) go(Cia402State::SwitchOnDisabled);
+}
+
 void Cia402Device::externalDisable()
 {
     if (state_ == Cia402State::Fault || state_ == Cia402State::FaultReactionActive) return;

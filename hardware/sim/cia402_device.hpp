@@ -23,6 +23,9 @@ public:
     /// A quick stop from outside the controlword (e.g. the console heartbeat is lost):
     /// Operation-enabled -> Quick-stop-active (11). Returns true if it changed the state.
     bool externalQuickStop();
+    /// The quick stop ramp is over: Quick-stop-active -> Switch-on-disabled (quick stop option
+    /// codes 1..3 of 0x605A; with 5..8 the drive stays in Quick-stop-active).
+    void completeQuickStop();
     /// An external "disable voltage" reaction (abort connection option 2).
     void externalDisable();
     /// Power-on/reset-node: back to Switch-on-disabled with the fault cleared.

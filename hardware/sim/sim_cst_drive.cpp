@@ -41,6 +41,7 @@ void SimCstDrive::step(double dt)
     }
     // Quick stop and fault reaction of a torque drive: torque off at once.
     if (device_.state() == Cia402State::FaultReactionActive) faultReactionDone();
+    if (device_.state() == Cia402State::QuickStopActive) quickStopDone();
     applied_ = torque;
     if (params_.channel == SimMaster::kHandleChannel) {
         master_.setHandleForce(params_.pinionRadius > 0 ? torque / params_.pinionRadius : 0.0);

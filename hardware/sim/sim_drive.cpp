@@ -25,6 +25,8 @@ SimDrive::SimDrive(std::string name, std::uint8_t id, std::int8_t supportedMode)
     od_.add(od::kAbortConnection, 0, 2, OdAccess::ReadWrite, kOptionFault, true);
     od_.setRange(od::kAbortConnection, 0, 0, 3);
     od_.add(0x603F, 0, 2, OdAccess::ReadOnly, 0); // error code
+    od_.add(od::kQuickStopOption, 0, 2, OdAccess::ReadWrite, 6, true); // quick stop option code
+    od_.setRange(od::kQuickStopOption, 0, 0, 8);
     od_.add(od::kControlword, 0, 2, OdAccess::ReadWrite, 0);
     od_.add(od::kStatusword, 0, 2, OdAccess::ReadOnly, 0);
     od_.add(od::kModesOfOperation, 0, 1, OdAccess::ReadWrite, 0, true);
@@ -139,6 +141,12 @@ void SimDrive::faultReactionDone()
     device_.completeFaultReaction();
 }
 
+void SimDrive::quickStopDone()
+{
+    const auto option = od_.getSigned(od::kQuickStopOption);
+    if (option < 5) device_.completeQuickStop();
+}
+
 // --- CSP ------------------------------------------------------------------------------------
 
 SimCspDrive::SimCspDrive(std::string name, std::uint8_t id, const CspDriveParams& p)
@@ -223,6 +231,7 @@ void SimCspDrive::step(double dt)
         }
     }
     if (device_.state() == Cia402State::FaultReactionActive && v_ == 0.0) faultReactionDone();
+    if (device_.state() == Cia402State::QuickStopActive && v_ == 0.0) quickStopDone();
     device_.setTargetReached(std::abs(reference_ - x_) < 1.0 / params_.countsPerUnit && std::abs(v_) < 1e-6);
 }
 

@@ -8,7 +8,10 @@
 // Both: RPDO (controlword + target) applied on SYNC, TPDO (statusword + position actual) sent on
 // SYNC, modes of operation 0x6060 (enabling refused until the drive's mode is set), the abort
 // connection option 0x6007 on loss of the console heartbeat (1 fault, 2 disable voltage,
-// 3 quick stop), EMCY on faults and 0x0000 after a fault reset.
+// 3 quick stop), the quick stop option 0x605A (1..3: after the stop ramp the drive goes to
+// Switch-on-disabled, so only an explicit re-enable moves it again; 5..8: it stays in Quick-
+// stop-active, where 0x0F resumes it; the factory default here is 6, the console's boot writes
+// 2), EMCY on faults and 0x0000 after a fault reset.
 #include "hardware/sim/cia402_device.hpp"
 #include "hardware/sim/sim_node.hpp"
 
@@ -48,6 +51,8 @@ protected:
     void fault(std::uint16_t emcyCode, std::uint8_t errorRegister);
     /// Call from step(): leaves Fault-reaction-active once the device has stopped.
     void faultReactionDone();
+    /// Call from step() once the quick stop ramp is over: Switch-on-disabled unless 0x605A says stay.
+    void quickStopDone();
 
     Cia402Device device_;
     std::int8_t supportedMode_;
