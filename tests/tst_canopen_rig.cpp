@@ -100,12 +100,13 @@ private slots:
             return c;
         });
         const auto& leg = h.sim->cspDrive(RigNode::SlaveLeg1);
-        lagDrive = leg.reference() - leg.position();
-        // The drive's own lag: v * tau = 10 mm/s * 5 ms = 50 um, plus up to one period because the
-        // target advances in steps at SYNC.
-        QVERIFY2(lagDrive > v * 0.005 && lagDrive < v * (0.005 + h.period), std::to_string(lagDrive).c_str());
-        // Read over CAN: two more periods (the TPDO is sampled at SYNC, read the next cycle).
-        QVERIFY2(std::abs(lagRead - (lagDrive + 2 * v * h.period)) < 2e-6,
+        lagDrive = x0 + v * 199 * h.period - leg.position();
+        // The drive's own lag behind its last target at the end of a cycle: v tau = 10 mm/s x 5 ms
+        // = 50 um (the first-order lag; integration substeps of 0.25 ms take up to 2.5 um off).
+        QVERIFY2(std::abs(lagDrive - v * 0.005) < 3e-6, std::to_string(lagDrive).c_str());
+        // Read over CAN against the target sent in the same cycle: two cycles more (the TPDO is
+        // sampled at SYNC, before this cycle's target moves the drive, and read the next cycle).
+        QVERIFY2(std::abs(lagRead - (lagDrive + 2 * v * h.period)) < 1e-6,
                  (std::to_string(lagRead) + " vs " + std::to_string(lagDrive)).c_str());
     }
 

@@ -67,6 +67,17 @@ bool decodeNmt(const CanFrame& f, NmtCommand& cmd, std::uint8_t& nodeId)
     return true;
 }
 
+const char* toString(NmtWireState s)
+{
+    switch (s) {
+    case NmtWireState::BootUp: return "boot-up";
+    case NmtWireState::Stopped: return "stopped";
+    case NmtWireState::Operational: return "operational";
+    case NmtWireState::PreOperational: return "pre-operational";
+    }
+    return "unknown";
+}
+
 CanFrame encodeSync()
 {
     return frame(kSyncCobId, 0);

@@ -30,6 +30,7 @@ enum class NmtCommand : std::uint8_t {
 };
 /// Heartbeat / boot-up state byte.
 enum class NmtWireState : std::uint8_t { BootUp = 0x00, Stopped = 0x04, Operational = 0x05, PreOperational = 0x7F };
+const char* toString(NmtWireState s);
 
 CanFrame encodeNmt(NmtCommand cmd, std::uint8_t nodeId); ///< nodeId 0 = all nodes
 bool decodeNmt(const CanFrame& f, NmtCommand& cmd, std::uint8_t& nodeId);

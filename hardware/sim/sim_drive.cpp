@@ -172,6 +172,12 @@ std::int32_t SimCspDrive::positionCounts() const
 
 void SimCspDrive::applyTarget(std::int32_t target)
 {
+    // As CSP drives do, the new target is reached by linear interpolation over one
+    // communication cycle (0x1006) from where the reference is now.
+    cycle_ = od_.get(od::kCommCyclePeriod) > 0 ? od_.get(od::kCommCyclePeriod) * 1e-6 : 1e-3;
+    from_ = haveTarget_ ? reference_ : x_;
+    haveTarget_ = true;
+    sinceTarget_ = 0;
     targetCounts_ = target;
     od_.set(od::kTargetPosition, 0, static_cast<std::uint32_t>(target));
 }
@@ -187,15 +193,24 @@ void SimCspDrive::moveTowards(double ref, double h)
 {
     const double e = ref - x_;
     const double a = params_.maxAcceleration;
-    // First-order lag, capped by the maximum velocity and by the speed from which the drive can
-    // still stop at the reference with its acceleration limit.
-    // A drive without lag (time constant 0) reaches the reference within one substep.
+    // First-order lag (v = e / tau), with the speed towards the reference capped (relative to the
+    // reference's own motion) so that the drive can still stop at it with its acceleration limit (looking one
+    // substep ahead, so that the discrete ramp does not overshoot a reference that stops), then
+    // the velocity and acceleration limits. A drive without lag (tau 0) reaches the reference
+    // within one substep.
     const double lag = params_.lagTimeConstant > 0 ? params_.lagTimeConstant : h;
-    const double speed = std::min({std::abs(e) / lag, std::sqrt(2.0 * a * std::abs(e)), params_.maxVelocity});
-    const double vWanted = std::copysign(speed, e);
-    const double dv = std::clamp(vWanted - v_, -a * h, a * h);
-    v_ += dv;
-    x_ += v_ * h;
+    const double ahead = std::max(0.0, std::abs(e) - std::abs(v_ - referenceVelocity_) * h);
+    const double cap = std::sqrt(2.0 * a * ahead);
+    double vWanted = e >= 0 ? std::min(e / lag, referenceVelocity_ + cap) : std::max(e / lag, referenceVelocity_ - cap);
+    vWanted = std::clamp(vWanted, -params_.maxVelocity, params_.maxVelocity);
+    v_ += std::clamp(vWanted - v_, -a * h, a * h);
+    const double next = x_ + v_ * h;
+    if (referenceVelocity_ == 0.0 && (ref - next) * e < 0) { // would pass a still reference: arrive, stop
+        x_ = ref;
+        v_ = 0;
+        return;
+    }
+    x_ = next;
 }
 
 void SimCspDrive::step(double dt)
@@ -208,18 +223,27 @@ void SimCspDrive::step(double dt)
     const double window = od_.get(od::kFollowingErrorWindow) / params_.countsPerUnit;
     if (device_.takeEnteredOperation()) {
         v_ = 0;
-        reference_ = x_;
+        reference_ = from_ = x_;
+        sinceTarget_ = cycle_;
     }
+    const double lower = std::min(lo, hi), upper = std::max(lo, hi);
     for (int k = 0; k < n; ++k) {
         switch (device_.state()) {
         case Cia402State::OperationEnabled: {
-            reference_ = std::clamp(targetCounts_ / params_.countsPerUnit, std::min(lo, hi), std::max(lo, hi));
+            const double target = std::clamp(targetCounts_ / params_.countsPerUnit, lower, upper);
+            sinceTarget_ += h;
+            const double w = std::min(1.0, sinceTarget_ / cycle_);
+            reference_ = from_ + w * (target - from_);
+            referenceVelocity_ = w < 1.0 ? (target - from_) / cycle_ : 0.0;
             moveTowards(reference_, h);
             break;
         }
         case Cia402State::QuickStopActive:
         case Cia402State::FaultReactionActive: brake(h); break;
-        default: v_ = 0; break; // brake engaged
+        default:
+            v_ = 0; // brake engaged
+            reference_ = x_;
+            break;
         }
     }
     if (device_.state() == Cia402State::OperationEnabled) {

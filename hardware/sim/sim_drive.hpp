@@ -1,7 +1,8 @@
 #pragma once
 // Simulated CiA 402 drives on the CAN bus.
-//  - SimCspDrive (slave legs, needle drive): cyclic synchronous position with a first-order lag,
-//    velocity and acceleration limits, software position limits (0x607D) and a following-error
+//  - SimCspDrive (slave legs, needle drive): cyclic synchronous position (each target reached by
+//    linear interpolation over one communication cycle) with a first-order lag, velocity and
+//    acceleration limits, software position limits (0x607D) and a following-error
 //    fault (window 0x6065, EMCY 0x8611).
 //  - SimCstDrive (master joints, handle): cyclic synchronous torque onto the simulated master;
 //    position actual = the master's encoder.
@@ -103,6 +104,11 @@ private:
     CspDriveParams params_;
     double x_ = 0, v_ = 0;
     double reference_ = 0;
+    double referenceVelocity_ = 0; ///< m/s, of the interpolated reference
+    double from_ = 0;              ///< m, reference when the last target arrived
+    double sinceTarget_ = 0;       ///< s since the last target
+    double cycle_ = 1e-3;          ///< s, interpolation period (0x1006)
+    bool haveTarget_ = false;
     std::int32_t targetCounts_ = 0;
 };
 
