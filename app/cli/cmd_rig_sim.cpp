@@ -8,6 +8,7 @@
 #include "hardware/sim/operator_script.hpp"
 #include "hardware/sim/sim_rig.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
@@ -252,16 +253,21 @@ int runRigSim(CommandContext& ctx)
     timespec next{};
     clock_gettime(CLOCK_MONOTONIC, &next);
     const std::int64_t startNs = can::monotonicNs();
+    std::int64_t lastNs = startNs;
     std::uint64_t steps = 0, late = 0;
     while (!gStop.load()) {
-        const double t = static_cast<double>(can::monotonicNs() - startNs) * 1e-9;
+        const std::int64_t nowNs = can::monotonicNs();
+        const double t = static_cast<double>(nowNs - startNs) * 1e-9;
         if (duration > 0 && t >= duration) break;
         applyFaults(simRig, faults, t, ctx.out);
         if (!script.empty()) {
             const auto p = script.sample(t);
             simRig.virtualOperator().setTargetPose(p.mu, p.handle);
         }
-        simRig.step(layout.period);
+        // Physics follows the wall clock (a late wake-up integrates the time it missed, up to 20 ms).
+        const double dt = std::clamp(static_cast<double>(nowNs - lastNs) * 1e-9, layout.period * 0.1, 0.020);
+        lastNs = nowNs;
+        simRig.step(dt);
         ++steps;
         next.tv_nsec += periodNs;
         while (next.tv_nsec >= 1'000'000'000) {
@@ -278,16 +284,18 @@ int runRigSim(CommandContext& ctx)
         while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR && !gStop.load()) {
         }
     }
+    simRig.step(0.0); // take what arrived before the stop (e.g. the console's last NMT command)
     Json states = Json::array();
     for (std::size_t i = 0; i < kRigNodeCount; ++i) {
         const auto& n = simRig.node(static_cast<RigNode>(i));
-        Json j{{"node", n.name()}, {"nmt", static_cast<int>(n.nmtState())}, {"sdo_requests", n.sdoRequests()},
+        Json j{{"node", n.name()}, {"nmt", canopen::toString(n.nmtState())}, {"sdo_requests", n.sdoRequests()},
                {"heartbeats", n.heartbeatsSent()}};
         if (auto* d = dynamic_cast<const sim::SimDrive*>(&n)) j["drive"] = canopen::toString(d->device().state());
         states.push_back(j);
     }
     ctx.out << Json{{"event", "stopped"},
                     {"mode", "loopback"},
+                    {"sim_time_s", tidy(simRig.simTime())},
                     {"steps", steps},
                     {"late_steps", late},
                     {"nodes", states}}
