@@ -11,6 +11,28 @@
 #include "support/state_compare.hpp"
 
 #include <QtTest>
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+// Counts heap allocations, to check that read() and write() allocate nothing.
+namespace {
+std::atomic<long> gAllocations{0};
+}
+void* operator new(std::size_t n)
+{
+    gAllocations.fetch_add(1, std::memory_order_relaxed);
+    if (void* p = std::malloc(n ? n : 1)) return p;
+    throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept
+{
+    std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept
+{
+    std::free(p);
+}
 
 using namespace ns;
 using namespace ns::canopen;
@@ -406,6 +428,25 @@ private slots:
         NS_COMPARE_STATE(h.health(RigNode::SlaveLeg4).drive, DriveState::OperationEnabled);
         QCOMPARE(h.rig->statistics().invalidCommands, 40u);
         QCOMPARE(h.sim->cstDrive(RigNode::MasterHandle).appliedTorque(), 0.0);
+    }
+
+    void readAndWriteDoNotAllocate()
+    {
+        const long atStart = gAllocations.load();
+        RigHarness h;
+        QVERIFY(gAllocations.load() > atStart); // the counter sees allocations (building the rig makes many)
+        QCOMPARE(h.bootAndActivate(), std::string());
+        const RigCommand c = h.hold();
+        long inRig = 0;
+        for (int i = 0; i < 500; ++i) {
+            const long before = gAllocations.load();
+            h.rig->read(h.state);
+            h.rig->write(c);
+            inRig += gAllocations.load() - before;
+            h.advance(); // the simulation may allocate; it is not the real-time path
+        }
+        QCOMPARE(inRig, 0L);
+        QVERIFY(h.rig->statistics().framesIn > 500 * 11);
     }
 
     void deactivateSwitchesTheDrivesOff()
