@@ -3,7 +3,6 @@
 // that does not answer is named with the object and the timeout; retries are bounded; aborts
 // and wrong device types are explained; a node that misses one attempt is taken by the next.
 #include "support/rig_harness.hpp"
-
 #include "support/state_compare.hpp"
 
 #include <QtTest>
@@ -165,8 +164,8 @@ private slots:
     {
         RigHarness fast(ns::test::defaultRigConfig(), false);
         QCOMPARE(fast.bootAndActivate(), std::string());
-        const Json classic = ns::parseJsonText(ns::test::readFile(ns::test::resourcePath("config/classic-can-rig.json")),
-                                                     "classic-can-rig.json");
+        const Json classic = ns::parseJsonText(
+            ns::test::readFile(ns::test::resourcePath("config/classic-can-rig.json")), "classic-can-rig.json");
         RigHarness slow(classic, true);
         QCOMPARE(slow.bootAndActivate(), std::string());
         QCOMPARE(slow.sim->layout().period, 0.002);

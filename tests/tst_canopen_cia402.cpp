@@ -4,7 +4,6 @@
 // bit 7).
 #include "hardware/canopen/cia402_drive.hpp"
 #include "hardware/sim/cia402_device.hpp"
-
 #include "support/state_compare.hpp"
 
 #include <QtTest>

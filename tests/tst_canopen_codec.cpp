@@ -25,7 +25,8 @@ std::string dump(const CanFrame& f)
     char buf[256];
     int n = std::snprintf(buf, sizeof buf, "%03X#", f.id);
     for (int i = 0; i < f.len; ++i)
-        n += std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), "%02X", f.data[static_cast<std::size_t>(i)]);
+        n += std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), "%02X",
+                           f.data[static_cast<std::size_t>(i)]);
     return buf;
 }
 } // namespace
@@ -48,10 +49,10 @@ private slots:
         QVERIFY(decodeNmt(CanFrame::make(0x000, {0x81, 0x13}), c, id));
         QCOMPARE(c, NmtCommand::ResetNode);
         QCOMPARE(id, 0x13);
-        QVERIFY(!decodeNmt(CanFrame::make(0x000, {0x03, 0x13}), c, id));       // no such command
-        QVERIFY(!decodeNmt(CanFrame::make(0x000, {0x01}), c, id));             // DLC 1
-        QVERIFY(!decodeNmt(CanFrame::make(0x000, {0x01, 0x80}), c, id));       // node id 128
-        QVERIFY(!decodeNmt(CanFrame::make(0x001, {0x01, 0x11}), c, id));       // not the NMT COB-ID
+        QVERIFY(!decodeNmt(CanFrame::make(0x000, {0x03, 0x13}), c, id)); // no such command
+        QVERIFY(!decodeNmt(CanFrame::make(0x000, {0x01}), c, id));       // DLC 1
+        QVERIFY(!decodeNmt(CanFrame::make(0x000, {0x01, 0x80}), c, id)); // node id 128
+        QVERIFY(!decodeNmt(CanFrame::make(0x001, {0x01, 0x11}), c, id)); // not the NMT COB-ID
     }
 
     void syncAndHeartbeat()
@@ -91,8 +92,8 @@ private slots:
         QCOMPARE(d.errorRegister, 0x81);
         QCOMPARE(std::string(describeEmcy(0xFF01)), std::string("force sensor overload"));
         QCOMPARE(std::string(describeEmcy(0x8611)), std::string("following error"));
-        QCOMPARE(std::string(describeEmcy(0x3456)), std::string("voltage error")); // by class
-        QVERIFY(!decodeEmcy(CanFrame::make(0x092, {0x11, 0x86, 0x21}), id, d)); // DLC 3
+        QCOMPARE(std::string(describeEmcy(0x3456)), std::string("voltage error"));    // by class
+        QVERIFY(!decodeEmcy(CanFrame::make(0x092, {0x11, 0x86, 0x21}), id, d));       // DLC 3
         QVERIFY(!decodeEmcy(CanFrame::make(0x080, {0, 0, 0, 0, 0, 0, 0, 0}), id, d)); // that is SYNC
     }
 
@@ -229,13 +230,13 @@ private slots:
     {
         // CiA 402 statusword table (bits 6, 5, 3, 2, 1, 0), with other bits set as drives do.
         QCOMPARE(decodeStatusword(0x0000), Cia402State::NotReadyToSwitchOn);
-        QCOMPARE(decodeStatusword(0x0250), Cia402State::SwitchOnDisabled);   // 0x40 + voltage + remote
-        QCOMPARE(decodeStatusword(0x0231), Cia402State::ReadyToSwitchOn);    // 0x21
-        QCOMPARE(decodeStatusword(0x0233), Cia402State::SwitchedOn);         // 0x23
-        QCOMPARE(decodeStatusword(0x1637), Cia402State::OperationEnabled);   // 0x27
-        QCOMPARE(decodeStatusword(0x0217), Cia402State::QuickStopActive);    // 0x07
+        QCOMPARE(decodeStatusword(0x0250), Cia402State::SwitchOnDisabled);    // 0x40 + voltage + remote
+        QCOMPARE(decodeStatusword(0x0231), Cia402State::ReadyToSwitchOn);     // 0x21
+        QCOMPARE(decodeStatusword(0x0233), Cia402State::SwitchedOn);          // 0x23
+        QCOMPARE(decodeStatusword(0x1637), Cia402State::OperationEnabled);    // 0x27
+        QCOMPARE(decodeStatusword(0x0217), Cia402State::QuickStopActive);     // 0x07
         QCOMPARE(decodeStatusword(0x021F), Cia402State::FaultReactionActive); // 0x0F
-        QCOMPARE(decodeStatusword(0x2208), Cia402State::Fault);              // 0x08 + following error
+        QCOMPARE(decodeStatusword(0x2208), Cia402State::Fault);               // 0x08 + following error
         QCOMPARE(decodeStatusword(0x0068), Cia402State::Unknown);
         for (auto s : {Cia402State::NotReadyToSwitchOn, Cia402State::SwitchOnDisabled, Cia402State::ReadyToSwitchOn,
                        Cia402State::SwitchedOn, Cia402State::OperationEnabled, Cia402State::QuickStopActive,

@@ -3,7 +3,6 @@
 // SYNC on every bus, NMT state tracking, EMCY history, bus-off from error frames and recovery.
 #include "hardware/can/virtual_bus.hpp"
 #include "hardware/canopen/canopen_manager.hpp"
-
 #include "support/state_compare.hpp"
 
 #include <QtTest>

@@ -7,7 +7,6 @@
 // frames are counted per kind and never taken as data.
 #include "core/kinematics/slave_kinematics.hpp"
 #include "support/rig_harness.hpp"
-
 #include "support/state_compare.hpp"
 
 #include <QtTest>
@@ -210,8 +209,8 @@ private slots:
         bool sawQuickStop = false;
         for (int i = 0; i < 85; ++i) {
             h.advance();
-            sawQuickStop = sawQuickStop ||
-                           simDrive(h, RigNode::SlaveLeg3).device().state() == Cia402State::QuickStopActive;
+            sawQuickStop =
+                sawQuickStop || simDrive(h, RigNode::SlaveLeg3).device().state() == Cia402State::QuickStopActive;
         }
         QVERIFY(sawQuickStop); // the moving leg ramped down in Quick-stop-active...
         for (auto n : kDrives) {

@@ -5,7 +5,6 @@
 #include "hardware/canopen/canopen_manager.hpp"
 #include "hardware/canopen/sdo_client.hpp"
 #include "hardware/sim/sim_drive.hpp"
-
 #include "support/state_compare.hpp"
 
 #include <QtTest>
@@ -124,10 +123,10 @@ private slots:
         };
         for (const Case& c : cases) {
             Fixture fx;
-            const bool started =
-                c.upload ? fx.client.startUpload(*fx.console, c.index, c.sub, fx.clock->nowNs(), 50 * kMs)
-                         : fx.client.startDownload(*fx.console, c.index, c.sub, c.value, c.size, fx.clock->nowNs(),
-                                                   50 * kMs);
+            const bool started = c.upload
+                                     ? fx.client.startUpload(*fx.console, c.index, c.sub, fx.clock->nowNs(), 50 * kMs)
+                                     : fx.client.startDownload(*fx.console, c.index, c.sub, c.value, c.size,
+                                                               fx.clock->nowNs(), 50 * kMs);
             QVERIFY(started);
             fx.exchange();
             NS_COMPARE_STATE(fx.client.status(), SdoStatus::Aborted);

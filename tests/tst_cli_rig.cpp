@@ -157,8 +157,8 @@ private slots:
 
     void inProcessRigSim()
     {
-        const auto r = runCli({"rig-sim", "--in-process", "--duration", "0.3", "--fault", "drive-fault:needle-drive@0.1"},
-                              {}, 20000);
+        const auto r = runCli(
+            {"rig-sim", "--in-process", "--duration", "0.3", "--fault", "drive-fault:needle-drive@0.1"}, {}, 20000);
         QCOMPARE(r.exitCode, 1); // a drive ended in fault
         const auto j = lastJsonLine(r.out);
         QCOMPARE(j["mode"].get<std::string>(), std::string("in-process"));

@@ -135,7 +135,8 @@ private slots:
         // interpolation has reached it by then); 0.25 ms integration substeps take v h off that.
         const double v = 0.01;
         for (int k = 1; k <= 100; ++k)
-            b.cycle(d, encodeCspRpdo(0x11, {cw::kEnableOperation, 80100 + static_cast<std::int32_t>(v * k * 1e3 * 1e3 * period)}));
+            b.cycle(d, encodeCspRpdo(0x11, {cw::kEnableOperation,
+                                            80100 + static_cast<std::int32_t>(v * k * 1e3 * 1e3 * period)}));
         const double lag = (0.0801 + v * 100 * period) - d.position();
         QVERIFY2(std::abs(lag - v * tau) < 3e-6, std::to_string(lag).c_str());
     }
@@ -234,7 +235,7 @@ private slots:
             b.step(d);
         auto hb = b.take(0x711, 0x711);
         QCOMPARE(hb.size(), std::size_t{5}); // every 20 ms over 100 ms
-        QCOMPARE(hb[0].data[0], 0x7F);      // pre-operational
+        QCOMPARE(hb[0].data[0], 0x7F);       // pre-operational
         QCOMPARE(hb[1].timestampNs - hb[0].timestampNs, 20 * kMs);
         // Stopped: heartbeat says 0x04, no SDO answers, no PDOs on SYNC.
         b.console->send(encodeNmt(NmtCommand::Stop, 0x11));
@@ -306,7 +307,8 @@ private slots:
         Mat43 j;
         QVERIFY(masterJacobian(g, m.mu(), m.jointAngles(), j));
         Vec4 tau(0.05, 0, 0, 0);
-        const Vec3 expected = eulerXyzRateMatrix(m.mu()).transpose() * (j.transpose() * tau) / sim::HandModel{}.rotStiffness;
+        const Vec3 expected =
+            eulerXyzRateMatrix(m.mu()).transpose() * (j.transpose() * tau) / sim::HandModel{}.rotStiffness;
         const Vec3 offset = m.mu() - target;
         QVERIFY2((offset - expected).norm() < 1e-3 * expected.norm() + 1e-7,
                  (std::to_string(offset.norm()) + " vs " + std::to_string(expected.norm())).c_str());
@@ -344,8 +346,8 @@ private slots:
         m.setEncoderJump(3, deg2rad(5));
         const std::int32_t stuck = m.encoderCounts(2);
         const std::int32_t before3 = m.encoderCounts(3);
-        QCOMPARE(before3 - static_cast<std::int32_t>(std::lround(wrapAngle(g.encoderFromJoint(3, ik.phi[3])) *
-                                                                  p.countsPerRad[3])),
+        QCOMPARE(before3 - static_cast<std::int32_t>(
+                               std::lround(wrapAngle(g.encoderFromJoint(3, ik.phi[3])) * p.countsPerRad[3])),
                  static_cast<std::int32_t>(std::lround(deg2rad(5) * p.countsPerRad[3])));
         m.setPose(Vec3(deg2rad(5), 0, 0), 0.02);
         QCOMPARE(m.encoderCounts(2), stuck);
@@ -509,8 +511,8 @@ private slots:
 
     void operatorScriptsInterpolate()
     {
-        const auto s = sim::OperatorScript::parse("# t mu1 mu2 mu3 handle\n0 0 0 0 0\n1, 10, -10, 20, 50\n\n2 10 -10 20 50\n",
-                                                  "script.txt");
+        const auto s = sim::OperatorScript::parse(
+            "# t mu1 mu2 mu3 handle\n0 0 0 0 0\n1, 10, -10, 20, 50\n\n2 10 -10 20 50\n", "script.txt");
         QCOMPARE(s.size(), std::size_t{3});
         const auto p = s.sample(0.5);
         QVERIFY(std::abs(p.mu[0] - deg2rad(5)) < 1e-12);

@@ -337,7 +337,8 @@ private slots:
         });
         auto sender = [&](VirtualEndpoint* ep, std::uint32_t id) {
             for (int i = 0; i < kPerSender; ++i)
-                while (ep->send(frameWith(id, 2)) != SendResult::Ok) std::this_thread::yield();
+                while (ep->send(frameWith(id, 2)) != SendResult::Ok)
+                    std::this_thread::yield();
         };
         std::thread s1(sender, a.get(), 0x101), s2(sender, b.get(), 0x102);
         s1.join();

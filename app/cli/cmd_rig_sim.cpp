@@ -43,7 +43,8 @@ double parseSeconds(const Options& o, const std::string& name, double fallback)
     if (!v) return fallback;
     char* end = nullptr;
     const double d = std::strtod(v->c_str(), &end);
-    if (!end || *end != '\0' || !std::isfinite(d) || d < 0) throw UsageError(name + " expects seconds >= 0, got '" + *v + "'");
+    if (!end || *end != '\0' || !std::isfinite(d) || d < 0)
+        throw UsageError(name + " expects seconds >= 0, got '" + *v + "'");
     return d;
 }
 
@@ -133,9 +134,10 @@ Json statisticsJson(const rig::RigStatistics& st)
     Json malformed = Json::object();
     for (std::size_t k = 0; k < canopen::kMalformedKindCount; ++k)
         malformed[canopen::toString(static_cast<canopen::MalformedKind>(k))] = st.malformed[k];
-    return {{"frames_in", st.framesIn},         {"frames_out", st.framesOut},   {"send_failures", st.sendFailures},
-            {"malformed", malformed},           {"sdo_aborts", st.sdoAborts},   {"sdo_timeouts", st.sdoTimeouts},
-            {"boot_attempts", st.bootAttempts}, {"emcy_frames", st.emcyFrames}, {"heartbeat_losses", st.heartbeatLosses}};
+    return {
+        {"frames_in", st.framesIn},         {"frames_out", st.framesOut},   {"send_failures", st.sendFailures},
+        {"malformed", malformed},           {"sdo_aborts", st.sdoAborts},   {"sdo_timeouts", st.sdoTimeouts},
+        {"boot_attempts", st.bootAttempts}, {"emcy_frames", st.emcyFrames}, {"heartbeat_losses", st.heartbeatLosses}};
 }
 
 /// A command that holds the rig where it is (CSP targets = positions read, no torque).
@@ -199,7 +201,8 @@ int runInProcess(CommandContext& ctx, const Json& config, double duration, std::
                     {"nodes", nodeTable(s, simRig.layout())},
                     {"needle_force_n", tidy(s.needleForce)},
                     {"master_mu_deg",
-                     {tidy(rad2deg(truth.masterMu[0])), tidy(rad2deg(truth.masterMu[1])), tidy(rad2deg(truth.masterMu[2]))}},
+                     {tidy(rad2deg(truth.masterMu[0])), tidy(rad2deg(truth.masterMu[1])),
+                      tidy(rad2deg(truth.masterMu[2]))}},
                     {"statistics", statisticsJson(rig.statistics())}}
                    .dump()
             << "\n";
@@ -244,7 +247,10 @@ int runRigSim(CommandContext& ctx)
     so.seed = seed;
     so.clock = std::make_shared<can::MonotonicClock>();
     sim::SimRig simRig(config, transports, so);
-    ctx.out << Json{{"event", "ready"}, {"buses", busNames}, {"nodes", kRigNodeCount}, {"period_ms", tidy(layout.period * 1e3)}}
+    ctx.out << Json{{"event", "ready"},
+                    {"buses", busNames},
+                    {"nodes", kRigNodeCount},
+                    {"period_ms", tidy(layout.period * 1e3)}}
                    .dump()
             << "\n"
             << std::flush;
@@ -288,17 +294,15 @@ int runRigSim(CommandContext& ctx)
     Json states = Json::array();
     for (std::size_t i = 0; i < kRigNodeCount; ++i) {
         const auto& n = simRig.node(static_cast<RigNode>(i));
-        Json j{{"node", n.name()}, {"nmt", canopen::toString(n.nmtState())}, {"sdo_requests", n.sdoRequests()},
+        Json j{{"node", n.name()},
+               {"nmt", canopen::toString(n.nmtState())},
+               {"sdo_requests", n.sdoRequests()},
                {"heartbeats", n.heartbeatsSent()}};
         if (auto* d = dynamic_cast<const sim::SimDrive*>(&n)) j["drive"] = canopen::toString(d->device().state());
         states.push_back(j);
     }
-    ctx.out << Json{{"event", "stopped"},
-                    {"mode", "loopback"},
-                    {"sim_time_s", tidy(simRig.simTime())},
-                    {"steps", steps},
-                    {"late_steps", late},
-                    {"nodes", states}}
+    ctx.out << Json{{"event", "stopped"}, {"mode", "loopback"}, {"sim_time_s", tidy(simRig.simTime())},
+                    {"steps", steps},     {"late_steps", late}, {"nodes", states}}
                    .dump()
             << "\n";
     return kExitOk;
@@ -328,7 +332,9 @@ int runRigCheck(CommandContext& ctx)
     rig::CanopenRig rig(layout, transports, clock);
     if (rig.configure() != RigResult::Ok) {
         ctx.err << "needlesteer rig-check: " << rig.lastError() << "\n";
-        ctx.out << Json{{"event", "boot-failed"}, {"error", rig.lastError()}, {"statistics", statisticsJson(rig.statistics())}}
+        ctx.out << Json{{"event", "boot-failed"},
+                        {"error", rig.lastError()},
+                        {"statistics", statisticsJson(rig.statistics())}}
                        .dump()
                 << "\n";
         return kExitRefused;
@@ -338,8 +344,9 @@ int runRigCheck(CommandContext& ctx)
         ctx.err << "needlesteer rig-check: " << rig.lastError() << "\n";
         RigState s{};
         rig.read(s);
-        ctx.out << Json{{"event", "activate-failed"}, {"error", rig.lastError()}, {"nodes", nodeTable(s, layout)}}.dump()
-                << "\n";
+        ctx.out
+            << Json{{"event", "activate-failed"}, {"error", rig.lastError()}, {"nodes", nodeTable(s, layout)}}.dump()
+            << "\n";
         return kExitRefused;
     }
     // Run the cycle for a while holding the positions, as the control loop would.
@@ -380,39 +387,37 @@ int runRigCheck(CommandContext& ctx)
     return ok ? kExitOk : kExitRefused;
 }
 
-const CommandRegistration kRigSim{{
-    "rig-sim",
-    "run the simulated rig (loopback buses for another process, or in-process)",
-    "usage: needlesteer rig-sim [--config FILE] [--duration S] [--bus-dir DIR] [--fault SPEC[@S]]...\n"
-    "                           [--operator FILE] [--seed N] [--in-process]\n\n"
-    "Runs the eleven simulated CANopen nodes of the configuration (master joint and handle drives\n"
-    "on a simulated master held by a virtual operator, slave leg and needle drives, the force\n"
-    "sensor on a gelatin phantom) in real time on loopback buses named after the configured\n"
-    "interfaces, so that another process (needlesteer rig-check, the console) can boot and drive\n"
-    "them. Prints {\"event\":\"ready\"} when the buses are open, one line per injected fault, and a\n"
-    "summary when it stops (after --duration S, or on SIGINT/SIGTERM; 0 = until signalled).\n\n"
-    "  --bus-dir DIR    parent directory of the loopback bus directories (default $NEEDLESTEER_BUS_DIR or /tmp)\n"
-    "  --fault SPEC@S   inject a fault at S seconds (default 0): heartbeat-loss:NODE, drive-fault:NODE,\n"
-    "                   sdo-silent:NODE, sdo-ignore:NODE:INDEX, power-off:NODE, pdo-silent:NODE,\n"
-    "                   encoder-stuck:CHAIN, encoder-jump:CHAIN:DEG, force-overload, force-nan,\n"
-    "                   force-stale, force-silent; in-process also bus-off:BUS, bus-recover:BUS,\n"
-    "                   frame-loss:PERCENT, frame-delay:MS\n"
-    "  --operator FILE  virtual operator trajectory: lines 'time_s mu1_deg mu2_deg mu3_deg handle_mm'\n"
-    "  --in-process     run the console's CANopen rig and the simulation in this process on virtual\n"
-    "                   buses, faster than real time (ManualClock), for --duration S (default 1) of\n"
-    "                   simulated time; exit 0 when every node ends operational and enabled\n",
-    runRigSim}};
+const CommandRegistration kRigSim{
+    {"rig-sim", "run the simulated rig (loopback buses for another process, or in-process)",
+     "usage: needlesteer rig-sim [--config FILE] [--duration S] [--bus-dir DIR] [--fault SPEC[@S]]...\n"
+     "                           [--operator FILE] [--seed N] [--in-process]\n\n"
+     "Runs the eleven simulated CANopen nodes of the configuration (master joint and handle drives\n"
+     "on a simulated master held by a virtual operator, slave leg and needle drives, the force\n"
+     "sensor on a gelatin phantom) in real time on loopback buses named after the configured\n"
+     "interfaces, so that another process (needlesteer rig-check, the console) can boot and drive\n"
+     "them. Prints {\"event\":\"ready\"} when the buses are open, one line per injected fault, and a\n"
+     "summary when it stops (after --duration S, or on SIGINT/SIGTERM; 0 = until signalled).\n\n"
+     "  --bus-dir DIR    parent directory of the loopback bus directories (default $NEEDLESTEER_BUS_DIR or /tmp)\n"
+     "  --fault SPEC@S   inject a fault at S seconds (default 0): heartbeat-loss:NODE, drive-fault:NODE,\n"
+     "                   sdo-silent:NODE, sdo-ignore:NODE:INDEX, power-off:NODE, pdo-silent:NODE,\n"
+     "                   encoder-stuck:CHAIN, encoder-jump:CHAIN:DEG, force-overload, force-nan,\n"
+     "                   force-stale, force-silent; in-process also bus-off:BUS, bus-recover:BUS,\n"
+     "                   frame-loss:PERCENT, frame-delay:MS\n"
+     "  --operator FILE  virtual operator trajectory: lines 'time_s mu1_deg mu2_deg mu3_deg handle_mm'\n"
+     "  --in-process     run the console's CANopen rig and the simulation in this process on virtual\n"
+     "                   buses, faster than real time (ManualClock), for --duration S (default 1) of\n"
+     "                   simulated time; exit 0 when every node ends operational and enabled\n",
+     runRigSim}};
 
-const CommandRegistration kRigCheck{{
-    "rig-check",
-    "boot the rig over the loopback buses, print node states",
-    "usage: needlesteer rig-check [--config FILE] [--bus-dir DIR] [--hold S]\n\n"
-    "Boots the CANopen network on the loopback buses of the configured interfaces as the console\n"
-    "does (reset communication, boot-ups, SDO configuration, start), enables the drives, runs the\n"
-    "cycle for --hold S (default 0.2) holding the positions, prints the node table as JSON and\n"
-    "switches the drives off again. Exit 0 when every node is operational with a live heartbeat\n"
-    "and every drive operation-enabled; 1 with the reason otherwise (e.g. a node that did not answer).\n",
-    runRigCheck}};
+const CommandRegistration kRigCheck{
+    {"rig-check", "boot the rig over the loopback buses, print node states",
+     "usage: needlesteer rig-check [--config FILE] [--bus-dir DIR] [--hold S]\n\n"
+     "Boots the CANopen network on the loopback buses of the configured interfaces as the console\n"
+     "does (reset communication, boot-ups, SDO configuration, start), enables the drives, runs the\n"
+     "cycle for --hold S (default 0.2) holding the positions, prints the node table as JSON and\n"
+     "switches the drives off again. Exit 0 when every node is operational with a live heartbeat\n"
+     "and every drive operation-enabled; 1 with the reason otherwise (e.g. a node that did not answer).\n",
+     runRigCheck}};
 
 } // namespace
 } // namespace ns::cli

@@ -53,12 +53,14 @@ struct NodeHealth {
 };
 
 struct RigState {
-    double time = 0;                     ///< s, monotonic, at the read
-    std::array<double, 4> masterJoint{}; ///< phi1 of chains 1..4, rad (offsets and directions applied)
-    double handlePosition = 0;           ///< m along the handle stroke
-    std::array<double, 4> legLength{};   ///< m
-    double needleDepth = 0;              ///< m past the RCM, positive into the body
-    double needleForce = 0;              ///< N, axial, positive resisting insertion (sensor raw, SI)
+    double time = 0; ///< s, monotonic, at the read
+    /// Encoder angle of chains 1..4, rad (counts / counts_per_rev x 2 pi). The hardware does NOT
+    /// apply encoder offsets and directions: MasterGeometry::jointFromEncoder gives phi1.
+    std::array<double, 4> masterJoint{};
+    double handlePosition = 0;         ///< m along the handle stroke
+    std::array<double, 4> legLength{}; ///< m
+    double needleDepth = 0;            ///< m past the RCM, positive into the body
+    double needleForce = 0;            ///< N, axial, positive resisting insertion (sensor raw, SI)
     bool forceOverload = false;
     bool forceSensorFault = false;
     std::uint8_t forceCounter = 0; ///< rolling counter from the sensor
@@ -76,8 +78,9 @@ enum class DriveRequest : std::uint8_t {
 };
 
 struct RigCommand {
-    std::array<double, 4> masterJointTorque{};              ///< N m, CST on the four master joints
-    double handleForce = 0;                                 ///< N on the operator's hand (CST on the handle drive)
+    std::array<double, 4> masterJointTorque{}; ///< N m at the motor (encoder frame), CST on the four master joints
+    /// N on the operator's hand, positive towards increasing handle position (CST on the handle drive).
+    double handleForce = 0;
     std::array<double, 4> legTarget{};                      ///< m, CSP targets
     double needleDepthTarget = 0;                           ///< m, CSP target of the needle drive
     std::array<DriveRequest, kRigNodeCount> driveRequest{}; ///< per node

@@ -85,7 +85,8 @@ bool BootSequence::startStep(std::size_t i, std::int64_t nowNs)
     const SdoStep& s = plans_[i][nextStep_[i]];
     auto& bus = manager_.busOf(i);
     auto& sdo = manager_.node(i).sdo;
-    if (s.op == SdoStep::Op::Write) return sdo.startDownload(bus, s.index, s.subIndex, s.value, s.size, nowNs, options_.sdoTimeoutNs);
+    if (s.op == SdoStep::Op::Write)
+        return sdo.startDownload(bus, s.index, s.subIndex, s.value, s.size, nowNs, options_.sdoTimeoutNs);
     return sdo.startUpload(bus, s.index, s.subIndex, nowNs, options_.sdoTimeoutNs);
 }
 
@@ -114,7 +115,8 @@ bool BootSequence::stepConfigure(std::int64_t nowNs)
             }
             if (st == SdoStatus::Aborted) {
                 const std::uint32_t code = sdo.abortCode();
-                failAttempt(nowNs, manager_.describeNode(i) + (sdo.abortedByServer() ? " refused " : " answered wrongly to ") +
+                failAttempt(nowNs, manager_.describeNode(i) +
+                                       (sdo.abortedByServer() ? " refused " : " answered wrongly to ") +
                                        (s.op == SdoStep::Op::Write ? "SDO write " : "SDO read ") + describeStep(i, s) +
                                        (s.op == SdoStep::Op::Write ? " = " + std::to_string(s.value) : std::string()) +
                                        ": abort " + hex(code, 8) + " (" + describeSdoAbort(code) + ")");
@@ -190,9 +192,9 @@ BootPhase BootSequence::poll(std::int64_t nowNs)
         }
         if (nowNs >= deadlineNs_) {
             const auto& n = manager_.node(missing);
-            std::string why = n.heartbeat.alive(nowNs)
-                                  ? std::string("its heartbeat reports ") + toString(toNmtState(n.heartbeat.lastState()))
-                                  : std::string("no heartbeat");
+            std::string why = n.heartbeat.alive(nowNs) ? std::string("its heartbeat reports ") +
+                                                             toString(toNmtState(n.heartbeat.lastState()))
+                                                       : std::string("no heartbeat");
             failAttempt(nowNs, manager_.describeNode(missing) + " did not become operational within " +
                                    ms(options_.bootTimeoutNs) + " (" + why + ")");
         }

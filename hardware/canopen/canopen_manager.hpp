@@ -53,7 +53,7 @@ struct ManagerStatistics {
     std::uint64_t errorFrames = 0;
     std::uint64_t busOffEvents = 0;
     std::array<std::uint64_t, kMalformedKindCount> malformed{};
-    std::uint64_t sdoAborts = 0;   ///< transfers aborted by a server (or by us on a protocol error)
+    std::uint64_t sdoAborts = 0; ///< transfers aborted by a server (or by us on a protocol error)
     std::uint64_t sdoTimeouts = 0;
     std::uint64_t emcyFrames = 0;
     std::uint64_t syncsSent = 0;

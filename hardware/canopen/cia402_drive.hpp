@@ -38,8 +38,8 @@ private:
     std::uint16_t lastControlword_ = 0;
     bool known_ = false;
     bool faultLatched_ = false;
-    bool resetIssued_ = false;          ///< a reset edge was sent since the fault was latched
-    bool edgeSentThisRequest_ = false;  ///< the present FaultReset request has had its edge
+    bool resetIssued_ = false;         ///< a reset edge was sent since the fault was latched
+    bool edgeSentThisRequest_ = false; ///< the present FaultReset request has had its edge
     std::uint32_t faults_ = 0;
 };
 

@@ -27,10 +27,7 @@ public:
     const EmcyRecord* latest() const { return count_ ? &at(count_ - 1) : nullptr; }
     std::uint64_t total() const { return total_; }
     std::uint64_t overwritten() const { return total_ - count_; }
-    void clear()
-    {
-        head_ = count_ = 0;
-    }
+    void clear() { head_ = count_ = 0; }
 
 private:
     std::array<EmcyRecord, kCapacity> ring_{};

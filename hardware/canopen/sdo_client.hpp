@@ -50,7 +50,7 @@ public:
     /// Back to Idle; the result of the last transfer is kept until the next start.
     void reset() { status_ = SdoStatus::Idle; }
 
-    std::uint32_t value() const { return value_; }  ///< uploaded value (Done after an upload)
+    std::uint32_t value() const { return value_; }   ///< uploaded value (Done after an upload)
     std::uint8_t valueSize() const { return size_; } ///< bytes the server indicated
     std::uint32_t abortCode() const { return abortCode_; }
     bool abortedByServer() const { return abortedByServer_; }

@@ -19,8 +19,10 @@ std::int64_t toNs(double s)
 std::int32_t toCounts(double value, double countsPerUnit)
 {
     const double c = std::round(value * countsPerUnit);
-    if (c >= static_cast<double>(std::numeric_limits<std::int32_t>::max())) return std::numeric_limits<std::int32_t>::max();
-    if (c <= static_cast<double>(std::numeric_limits<std::int32_t>::min())) return std::numeric_limits<std::int32_t>::min();
+    if (c >= static_cast<double>(std::numeric_limits<std::int32_t>::max()))
+        return std::numeric_limits<std::int32_t>::max();
+    if (c <= static_cast<double>(std::numeric_limits<std::int32_t>::min()))
+        return std::numeric_limits<std::int32_t>::min();
     return static_cast<std::int32_t>(c);
 }
 
@@ -164,8 +166,8 @@ void CanopenRig::sendCommands(const RigCommand& c, bool holdTargets)
         const std::uint16_t cw = rt.drive.controlword(request);
         can::CanFrame f;
         if (n.isCsp()) {
-            double target = n.kind == NodeKind::NeedleCsp ? c.needleDepthTarget
-                                                          : c.legTarget[i - index(RigNode::SlaveLeg1)];
+            double target =
+                n.kind == NodeKind::NeedleCsp ? c.needleDepthTarget : c.legTarget[i - index(RigNode::SlaveLeg1)];
             std::int32_t counts = 0;
             if (holdTargets || !std::isfinite(target)) {
                 if (!holdTargets) ++invalidCommands_;

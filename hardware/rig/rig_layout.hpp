@@ -6,8 +6,8 @@
 // of "slave" and "master" for 0x607D, and the conversion factors per SI unit. SI units: s, m,
 // rad, N m, N.
 #include "core/config/json_reader.hpp"
-#include "hardware/can/can_config.hpp"
 #include "core/rig/rig_types.hpp"
+#include "hardware/can/can_config.hpp"
 
 #include <array>
 #include <cstdint>
@@ -34,21 +34,21 @@ struct NodeLayout {
     NodeKind kind = NodeKind::JointCst;
     /// Encoder counts per SI unit: per rad (joints), per m (handle, legs, needle).
     double countsPerUnit = 1;
-    double ratedTorque = 0;   ///< N m (CST drives)
-    double pinionRadius = 0;  ///< m (handle)
-    double maxVelocity = 0;   ///< m/s (CSP drives)
-    double maxAcceleration = 0; ///< m/s^2 (CSP drives)
-    double lagTimeConstant = 0; ///< s (CSP drives)
-    double followingError = 0;  ///< m (CSP drives)
+    double ratedTorque = 0;                  ///< N m (CST drives)
+    double pinionRadius = 0;                 ///< m (handle)
+    double maxVelocity = 0;                  ///< m/s (CSP drives)
+    double maxAcceleration = 0;              ///< m/s^2 (CSP drives)
+    double lagTimeConstant = 0;              ///< s (CSP drives)
+    double followingError = 0;               ///< m (CSP drives)
     double positionMin = 0, positionMax = 0; ///< m, software position limits written to 0x607D (CSP drives, handle)
-    double rangeN = 0;        ///< force sensor range, N
+    double rangeN = 0;                       ///< force sensor range, N
     bool isDrive() const { return kind != NodeKind::ForceSensor; }
     bool isCsp() const { return kind == NodeKind::LegCsp || kind == NodeKind::NeedleCsp; }
     std::int8_t modeOfOperation() const;
 };
 
 struct RigLayout {
-    double period = 1e-3;                ///< s, control period = SYNC period = 0x1006
+    double period = 1e-3; ///< s, control period = SYNC period = 0x1006
     std::uint16_t syncCobId = 0x080;
     std::uint8_t consoleNodeId = 0x7F;
     double consoleHeartbeatPeriod = 0.010; ///< s

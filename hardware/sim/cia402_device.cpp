@@ -6,11 +6,26 @@ using canopen::Cia402State;
 
 namespace {
 // Controlword commands (CiA 402 table "command coding"): bits 7, 3, 2, 1, 0.
-bool isShutdown(std::uint16_t c) { return (c & 0x0087) == 0x0006; }
-bool isSwitchOn(std::uint16_t c) { return (c & 0x008F) == 0x0007; }
-bool isEnableOperation(std::uint16_t c) { return (c & 0x008F) == 0x000F; }
-bool isDisableVoltage(std::uint16_t c) { return (c & 0x0082) == 0x0000; }
-bool isQuickStop(std::uint16_t c) { return (c & 0x0086) == 0x0002; }
+bool isShutdown(std::uint16_t c)
+{
+    return (c & 0x0087) == 0x0006;
+}
+bool isSwitchOn(std::uint16_t c)
+{
+    return (c & 0x008F) == 0x0007;
+}
+bool isEnableOperation(std::uint16_t c)
+{
+    return (c & 0x008F) == 0x000F;
+}
+bool isDisableVoltage(std::uint16_t c)
+{
+    return (c & 0x0082) == 0x0000;
+}
+bool isQuickStop(std::uint16_t c)
+{
+    return (c & 0x0086) == 0x0002;
+}
 } // namespace
 
 void Cia402Device::go(Cia402State s)

@@ -16,7 +16,7 @@ struct OdEntry {
     std::uint8_t size = 4; ///< bytes: 1, 2 or 4
     OdAccess access = OdAccess::ReadWrite;
     bool isSigned = false;
-    bool communication = false; ///< restored to its default by reset communication
+    bool communication = false;               ///< restored to its default by reset communication
     std::int64_t min = 0, max = 0xFFFFFFFFLL; ///< valid range of the value (signed or unsigned as the type)
     std::uint32_t defaultValue = 0;
     std::uint32_t value = 0;

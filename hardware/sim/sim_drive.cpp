@@ -24,7 +24,7 @@ SimDrive::SimDrive(std::string name, std::uint8_t id, std::int8_t supportedMode)
 {
     od_.add(od::kAbortConnection, 0, 2, OdAccess::ReadWrite, kOptionFault, true);
     od_.setRange(od::kAbortConnection, 0, 0, 3);
-    od_.add(0x603F, 0, 2, OdAccess::ReadOnly, 0); // error code
+    od_.add(0x603F, 0, 2, OdAccess::ReadOnly, 0);                      // error code
     od_.add(od::kQuickStopOption, 0, 2, OdAccess::ReadWrite, 6, true); // quick stop option code
     od_.setRange(od::kQuickStopOption, 0, 0, 8);
     od_.add(od::kControlword, 0, 2, OdAccess::ReadWrite, 0);
@@ -247,8 +247,8 @@ void SimCspDrive::step(double dt)
         }
     }
     if (device_.state() == Cia402State::OperationEnabled) {
-        const bool following = window > 0 && od_.get(od::kFollowingErrorWindow) != 0xFFFFFFFFu &&
-                               std::abs(reference_ - x_) > window;
+        const bool following =
+            window > 0 && od_.get(od::kFollowingErrorWindow) != 0xFFFFFFFFu && std::abs(reference_ - x_) > window;
         if (following) {
             device_.setFollowingError(true);
             fault(0x8611, 0x21); // following error; error register: generic + device profile

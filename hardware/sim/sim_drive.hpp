@@ -68,13 +68,13 @@ private:
 };
 
 struct CspDriveParams {
-    double countsPerUnit = 1e6;     ///< counts per m
-    double maxVelocity = 0.04;      ///< m/s
-    double maxAcceleration = 0.8;   ///< m/s^2 (also the quick-stop deceleration)
-    double lagTimeConstant = 0.005; ///< s
-    double followingError = 0.002;  ///< m, default of 0x6065
+    double countsPerUnit = 1e6;                ///< counts per m
+    double maxVelocity = 0.04;                 ///< m/s
+    double maxAcceleration = 0.8;              ///< m/s^2 (also the quick-stop deceleration)
+    double lagTimeConstant = 0.005;            ///< s
+    double followingError = 0.002;             ///< m, default of 0x6065
     double positionMin = 0, positionMax = 0.1; ///< m, defaults of 0x607D
-    double initialPosition = 0;     ///< m
+    double initialPosition = 0;                ///< m
 };
 
 class SimCspDrive final : public SimDrive {
@@ -113,10 +113,10 @@ private:
 };
 
 struct CstDriveParams {
-    double countsPerUnit = 1;    ///< counts per rad (joints) or per m (handle)
-    double ratedTorque = 1;      ///< N m
-    double pinionRadius = 0;     ///< m; > 0: the handle (torque -> force on the rack)
-    int channel = 0;             ///< master chain 0..3, or 4 for the handle
+    double countsPerUnit = 1;               ///< counts per rad (joints) or per m (handle)
+    double ratedTorque = 1;                 ///< N m
+    double pinionRadius = 0;                ///< m; > 0: the handle (torque -> force on the rack)
+    int channel = 0;                        ///< master chain 0..3, or 4 for the handle
     std::uint16_t maxTorquePerMille = 3000; ///< default of 0x6072
 };
 

@@ -13,9 +13,9 @@
 namespace ns::sim {
 
 struct ForceSensorParams {
-    double range = 20;      ///< N
+    double range = 20;       ///< N
     double noiseRms = 0.005; ///< N
-    double bias = 0.02;     ///< N
+    double bias = 0.02;      ///< N
     std::uint64_t seed = 0x5eed;
 };
 

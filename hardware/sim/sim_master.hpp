@@ -20,11 +20,11 @@
 namespace ns::sim {
 
 struct HandModel {
-    double stiffness = 300;      ///< N/m, handle
-    double damping = 4;          ///< N s/m, handle
-    double rotStiffness = 2.0;   ///< N m/rad, orientation
-    double rotDamping = 0.08;    ///< N m s/rad, orientation
-    bool holding = true;         ///< false: hand off the device (no spring, no damping)
+    double stiffness = 300;    ///< N/m, handle
+    double damping = 4;        ///< N s/m, handle
+    double rotStiffness = 2.0; ///< N m/rad, orientation
+    double rotDamping = 0.08;  ///< N m s/rad, orientation
+    bool holding = true;       ///< false: hand off the device (no spring, no damping)
 };
 
 /// The operator: a target pose and a hand. Thread-safe (set from the GUI thread, read by the sim).
@@ -33,11 +33,31 @@ public:
     /// Where the operator wants the device: orientation (rad, x-y-z Euler) and handle position (m).
     void setTargetPose(const Vec3& mu, double handlePosition);
     void setHand(const HandModel& hand);
-    void release() { std::lock_guard l(mutex_); hand_.holding = false; }
-    void grasp() { std::lock_guard l(mutex_); hand_.holding = true; }
-    Vec3 targetMu() const { std::lock_guard l(mutex_); return mu_; }
-    double targetHandle() const { std::lock_guard l(mutex_); return handle_; }
-    HandModel hand() const { std::lock_guard l(mutex_); return hand_; }
+    void release()
+    {
+        std::lock_guard l(mutex_);
+        hand_.holding = false;
+    }
+    void grasp()
+    {
+        std::lock_guard l(mutex_);
+        hand_.holding = true;
+    }
+    Vec3 targetMu() const
+    {
+        std::lock_guard l(mutex_);
+        return mu_;
+    }
+    double targetHandle() const
+    {
+        std::lock_guard l(mutex_);
+        return handle_;
+    }
+    HandModel hand() const
+    {
+        std::lock_guard l(mutex_);
+        return hand_;
+    }
 
 private:
     mutable std::mutex mutex_;

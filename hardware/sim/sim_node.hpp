@@ -16,11 +16,11 @@ namespace ns::sim {
 
 /// Fault hooks of one node (tests and fault injection).
 struct SimNodeFaults {
-    bool heartbeatSilent = false;   ///< stops producing heartbeats (the rest still works)
-    bool sdoSilent = false;         ///< never answers SDO requests
+    bool heartbeatSilent = false;     ///< stops producing heartbeats (the rest still works)
+    bool sdoSilent = false;           ///< never answers SDO requests
     std::int32_t sdoIgnoreIndex = -1; ///< never answers SDO requests for this index
-    bool powerOff = false;          ///< sends and answers nothing at all (not even boot-up)
-    bool pdoSilent = false;         ///< sends no TPDO on SYNC
+    bool powerOff = false;            ///< sends and answers nothing at all (not even boot-up)
+    bool pdoSilent = false;           ///< sends no TPDO on SYNC
 };
 
 class SimNode {

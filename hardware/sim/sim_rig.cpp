@@ -55,8 +55,8 @@ SimRig::SimRig(const Json& config, std::vector<can::CanTransport*> buses, SimRig
     clock_ = options_.clock ? options_.clock : std::make_shared<can::MonotonicClock>();
     layout_ = rig::RigLayout::fromJson(config);
     if (buses.size() != layout_.buses.size()) {
-        throw ConfigError("can.buses", "the simulated rig got " + std::to_string(buses.size()) +
-                                           " transports for " + std::to_string(layout_.buses.size()) + " buses");
+        throw ConfigError("can.buses", "the simulated rig got " + std::to_string(buses.size()) + " transports for " +
+                                           std::to_string(layout_.buses.size()) + " buses");
     }
     transports_ = std::move(buses);
     build(config);
@@ -106,9 +106,9 @@ void SimRig::build(const Json& config)
             p.followingError = n.followingError;
             p.positionMin = n.positionMin;
             p.positionMax = n.positionMax;
-            p.initialPosition =
-                n.kind == rig::NodeKind::LegCsp ? ik.legs[static_cast<int>(i - static_cast<std::size_t>(RigNode::SlaveLeg1))]
-                                                : 0.0;
+            p.initialPosition = n.kind == rig::NodeKind::LegCsp
+                                    ? ik.legs[static_cast<int>(i - static_cast<std::size_t>(RigNode::SlaveLeg1))]
+                                    : 0.0;
             node = std::make_unique<SimCspDrive>(n.name, n.id, p);
             break;
         }

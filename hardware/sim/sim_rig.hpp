@@ -37,16 +37,16 @@ struct SimRigOptions {
 
 /// What really happened in the simulation, for tests and the GUI's "truth" overlay.
 struct SimGroundTruth {
-    SlavePose slavePose{};   ///< from slave FK of the true leg lengths
+    SlavePose slavePose{}; ///< from slave FK of the true leg lengths
     SlaveStatus slaveFkStatus = SlaveStatus::InvalidInput;
-    Vec4 legLengths = Vec4::Zero(); ///< m
-    double needleDepth = 0;         ///< m past the RCM
-    double needleVelocity = 0;      ///< m/s
-    Vec3 tip = Vec3::Zero();        ///< m, base frame
-    TissueLayerInfo tissue{};       ///< region, layer, forces of the phantom model
-    double needleForce = 0;         ///< N, true axial force (no noise, no bias)
-    Vec3 masterMu = Vec3::Zero();   ///< rad
-    double handlePosition = 0;      ///< m
+    Vec4 legLengths = Vec4::Zero();   ///< m
+    double needleDepth = 0;           ///< m past the RCM
+    double needleVelocity = 0;        ///< m/s
+    Vec3 tip = Vec3::Zero();          ///< m, base frame
+    TissueLayerInfo tissue{};         ///< region, layer, forces of the phantom model
+    double needleForce = 0;           ///< N, true axial force (no noise, no bias)
+    Vec3 masterMu = Vec3::Zero();     ///< rad
+    double handlePosition = 0;        ///< m
     Vec4 masterJoints = Vec4::Zero(); ///< rad, true phi1 (core convention)
 };
 

@@ -125,9 +125,10 @@ struct Bench {
         eps = sim->connectConsole();
         rig::CanopenRigOptions ro;
         ro.idle = [this] { advance(); };
-        rig = std::make_unique<rig::CanopenRig>(sim->layout(),
-                                                std::vector<can::CanTransport*>{eps[0].get(), eps[1].get()}, *clock, ro);
-        if (rig->configure() != RigResult::Ok || rig->activate() != RigResult::Ok) throw std::runtime_error(rig->lastError());
+        rig = std::make_unique<rig::CanopenRig>(
+            sim->layout(), std::vector<can::CanTransport*>{eps[0].get(), eps[1].get()}, *clock, ro);
+        if (rig->configure() != RigResult::Ok || rig->activate() != RigResult::Ok)
+            throw std::runtime_error(rig->lastError());
     }
     void advance()
     {

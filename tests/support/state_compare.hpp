@@ -6,11 +6,10 @@
 #include <QtTest>
 #include <string>
 
-#define NS_COMPARE_STATE(actual, expected)                                                                          \
-    do {                                                                                                           \
-        const auto nsActual_ = (actual);                                                                           \
-        const auto nsExpected_ = (expected);                                                                       \
-        QVERIFY2(nsActual_ == nsExpected_, (std::string(#actual " is ") + toString(nsActual_) + ", expected " +   \
-                                            toString(nsExpected_))                                                 \
-                                               .c_str());                                                          \
+#define NS_COMPARE_STATE(actual, expected)                                                                             \
+    do {                                                                                                               \
+        const auto nsActual_ = (actual);                                                                               \
+        const auto nsExpected_ = (expected);                                                                           \
+        QVERIFY2(nsActual_ == nsExpected_,                                                                             \
+                 (std::string(#actual " is ") + toString(nsActual_) + ", expected " + toString(nsExpected_)).c_str()); \
     } while (false)
