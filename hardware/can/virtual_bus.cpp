@@ -3,6 +3,7 @@
 #include "hardware/can/bus_load.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <ctime>
 #include <linux/can/error.h>
 
@@ -18,11 +19,13 @@ std::int64_t MonotonicClock::nowNs() const
 std::int64_t frameWireTimeNs(const CanFrame& frame, const BitTiming& timing)
 {
     if (!timing.model) return 0;
+    // A remote frame carries a DLC but no data field.
+    const unsigned payload = frame.rtr ? 0u : frame.len;
     // The same worst-case frame lengths as the bus-load figures (bus_load.hpp), so the
     // simulated wire and check-config agree.
-    const double seconds = frame.fd ? fdFrameTimeS(frame.len, timing.nominalBitrate, timing.dataBitrate, frame.brs,
+    const double seconds = frame.fd ? fdFrameTimeS(payload, timing.nominalBitrate, timing.dataBitrate, frame.brs,
                                                    frame.extended)
-                                    : classicFrameTimeS(frame.len, timing.nominalBitrate, frame.extended);
+                                    : classicFrameTimeS(payload, timing.nominalBitrate, frame.extended);
     return static_cast<std::int64_t>(seconds * 1e9 + 0.5);
 }
 
@@ -30,6 +33,7 @@ std::shared_ptr<VirtualBus> VirtualBus::create(std::string name, BitTiming timin
                                                std::size_t queueCapacity)
 {
     if (!clock) clock = std::make_shared<MonotonicClock>();
+    if (queueCapacity == 0) queueCapacity = 1; // the rings index modulo their size
     return std::shared_ptr<VirtualBus>(new VirtualBus(std::move(name), timing, std::move(clock), queueCapacity));
 }
 
@@ -138,7 +142,11 @@ void VirtualBus::broadcastErrorLocked(std::uint32_t errClass, std::int64_t now)
 
 SendResult VirtualBus::send(const VirtualEndpoint* from, const CanFrame& frame)
 {
-    if (frame.len > 64 || (!frame.fd && frame.len > 8) || (frame.fd && !isValidFdLength(frame.len)) || frame.error) {
+    // Error frames are made by controllers, not sent; FD has no remote frames; BRS exists only in FD;
+    // a classic-only bus (timing.fd false) refuses FD frames as a classic controller would.
+    if (frame.len > 64 || (!frame.fd && frame.len > 8) || (frame.fd && !isValidFdLength(frame.len)) || frame.error ||
+        (frame.fd && frame.rtr) || (frame.brs && !frame.fd) || (frame.fd && !timing_.fd) ||
+        frame.id > (frame.extended ? 0x1FFFFFFFu : 0x7FFu)) {
         return SendResult::Invalid;
     }
     std::lock_guard lock(mutex_);

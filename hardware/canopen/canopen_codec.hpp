@@ -30,6 +30,7 @@ enum class NmtCommand : std::uint8_t {
 };
 /// Heartbeat / boot-up state byte.
 enum class NmtWireState : std::uint8_t { BootUp = 0x00, Stopped = 0x04, Operational = 0x05, PreOperational = 0x7F };
+const char* toString(NmtWireState s);
 
 CanFrame encodeNmt(NmtCommand cmd, std::uint8_t nodeId); ///< nodeId 0 = all nodes
 bool decodeNmt(const CanFrame& f, NmtCommand& cmd, std::uint8_t& nodeId);
@@ -147,9 +148,11 @@ constexpr std::uint16_t kTargetPosition = 0x607A;
 constexpr std::uint16_t kSoftwarePositionLimit = 0x607D; ///< sub 1 min, sub 2 max (counts)
 constexpr std::uint16_t kMaxProfileVelocity = 0x607F;
 constexpr std::uint16_t kFollowingErrorWindow = 0x6065;
+constexpr std::uint16_t kQuickStopOption = 0x605A;
 } // namespace od
 constexpr std::int8_t kModeCsp = 8;
 constexpr std::int8_t kModeCst = 10;
 constexpr std::uint16_t kAbortConnectionQuickStop = 3; ///< 0x6007 value: quick stop on heartbeat loss
+constexpr std::uint16_t kQuickStopOptionDisable = 2;   ///< 0x605A value: quick stop ramp, then switch-on-disabled
 
 } // namespace ns::canopen
