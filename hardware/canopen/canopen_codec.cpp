@@ -131,6 +131,7 @@ const char* describeEmcy(std::uint16_t code)
     case 0x5441: return "quick stop on heartbeat loss of the console";
     case 0x7305: return "incremental encoder fault";
     case 0x8130: return "life guard or heartbeat error";
+    case 0x8140: return "recovered from bus-off, or PDO communication stopped";
     case 0x8611: return "following error";
     case 0x8612: return "reference limit (position limit)";
     case 0xFF01: return "force sensor overload";
