@@ -48,7 +48,7 @@ private slots:
         QCOMPARE(c.force.path.damping, 4.0);
         QVERIFY(std::abs(c.force.designSkinStiffness - 390) < 1e-9);
         QCOMPARE(c.safety.forceLimit, 8.0);
-        QVERIFY(std::abs(c.safety.residualLimit - deg2rad(0.5)) < 1e-15);
+        QVERIFY(std::abs(c.safety.residualLimit - deg2rad(0.1)) < 1e-15);
         QVERIFY(std::abs(c.safety.trackingErrorLimit - 0.002) < 1e-15);
         QCOMPARE(c.safety.overrunStreak, 5u);
         for (bool m : c.safety.monitored)
