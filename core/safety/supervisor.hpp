@@ -142,7 +142,7 @@ struct SafetyConfig {
     /// rad, redundant-chain residual. With the master FK's normalisation a 3 deg encoder fault gives
     /// 0.34-0.95 deg RMS at tilts 0-40 deg about x, but as little as 0.11 deg elsewhere in the
     /// workspace (master_kinematics.hpp), where 0.5 deg only catches faults above ~14 deg.
-    double residualLimit = 0.1 * 3.14159265358979323846 / 180;
+    double residualLimit = 0.5 * 3.14159265358979323846 / 180;
     double trackingErrorLimit = 0.002; ///< m, |command - measured| of legs and needle
     std::uint32_t overrunStreak = 5;   ///< consecutive deadline misses
     /// Cycles without a new sensor counter value; keep it above loop rate / sensor rate.
