@@ -1,13 +1,236 @@
 // needlesteer-console: the GUI entry point.
+//   --config FILE         rig configuration (default: the shipped default-rig.json)
+//   --demo                animate the views with a synthetic procedure (no rig)
+//   --demo-time SECONDS   start the demo at this point of its script
+//   --screenshot FILE     save a picture of the whole window (GL views included) ...
+//   --quit-after SECONDS  ... and quit after this long
+//   --measure-fps SECONDS render as fast as possible for this long and print frames per second
+#include "core/config/json_reader.hpp"
+#include "ui/demo_scenario.hpp"
+#include "ui/force_plot.hpp"
 #include "ui/main_window.hpp"
+#include "ui/surface_format.hpp"
+#include "ui/vtk_view.hpp"
 
 #include <QApplication>
+#include <QCommandLineParser>
+#include <QElapsedTimer>
+#include <QImage>
+#include <QPainter>
+#include <QTimer>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace {
+
+/// Same lookup as the CLI: $NEEDLESTEER_CONFIG, the installed share dir, the source tree.
+std::string defaultConfigPath()
+{
+    namespace fs = std::filesystem;
+    if (const char* env = std::getenv("NEEDLESTEER_CONFIG"); env && *env) return env;
+    std::error_code ec;
+    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+        const fs::path installed = exe.parent_path().parent_path() / "share/needlesteer/config/default-rig.json";
+        if (fs::exists(installed, ec)) return installed.string();
+    }
+    return std::string(NEEDLESTEER_RESOURCE_DIR) + "/config/default-rig.json";
+}
+
+ns::ui::ConsoleGeometry loadGeometry(const std::string& path)
+{
+    std::ifstream in(path);
+    if (!in) throw ns::ConfigError(path, "cannot open the configuration file");
+    std::stringstream text;
+    text << in.rdbuf();
+    const ns::Json json = ns::parseJsonText(text.str(), path);
+    const ns::JsonReader root(json, "");
+    ns::ui::ConsoleGeometry g;
+    g.master = ns::MasterGeometry::fromJson(root.object("master"));
+    g.slave = ns::SlaveGeometry::fromJson(root.object("slave"));
+    g.phantom = ns::sim::PhantomParams::fromJson(root.object("phantom"));
+    return g;
+}
+
+/// The window with its GL views: grab() composes the QOpenGLWidgets' framebuffers as well.
+QImage grabWindow(ns::ui::MainWindow& w)
+{
+    return w.grab().toImage();
+}
+
+} // namespace
 
 int main(int argc, char** argv)
 {
+    ns::ui::setDefaultSurfaceFormat();
     QApplication app(argc, argv);
-    ns::ui::MainWindow w;
-    w.resize(1280, 800);
-    w.show();
+    QApplication::setApplicationName(QStringLiteral("needlesteer-console"));
+    QApplication::setOrganizationName(QStringLiteral("NeedleSteer"));
+
+    QCommandLineParser parser;
+    parser.setApplicationDescription(QApplication::translate("main", "NeedleSteer operator console"));
+    parser.addHelpOption();
+    const QCommandLineOption config(QStringLiteral("config"),
+                                    QApplication::translate("main", "Rig configuration file."), QStringLiteral("FILE"));
+    const QCommandLineOption demo(QStringLiteral("demo"),
+                                  QApplication::translate("main", "Animate the views with a synthetic procedure."));
+    const QCommandLineOption demoTime(QStringLiteral("demo-time"),
+                                      QApplication::translate("main", "Start the demo at this time (s)."),
+                                      QStringLiteral("SECONDS"), QStringLiteral("0"));
+    const QCommandLineOption screenshot(QStringLiteral("screenshot"),
+                                        QApplication::translate("main", "Save a picture of the window on quitting."),
+                                        QStringLiteral("FILE"));
+    const QCommandLineOption quitAfter(QStringLiteral("quit-after"),
+                                       QApplication::translate("main", "Quit after this many seconds."),
+                                       QStringLiteral("SECONDS"));
+    const QCommandLineOption measureFps(
+        QStringLiteral("measure-fps"),
+        QApplication::translate("main", "Render both views and the plot as fast as possible and print the rate."),
+        QStringLiteral("SECONDS"));
+    const QCommandLineOption noLayout(QStringLiteral("default-layout"),
+                                      QApplication::translate("main", "Ignore the saved window layout."));
+    parser.addOptions({config, demo, demoTime, screenshot, quitAfter, measureFps, noLayout});
+    parser.process(app);
+
+    const auto seconds = [&](const QCommandLineOption& o) {
+        bool ok = false;
+        const double v = parser.value(o).toDouble(&ok);
+        if (!ok || v < 0) {
+            std::fprintf(stderr, "needlesteer-console: --%s needs a non-negative number of seconds\n",
+                         qPrintable(o.names().first()));
+            std::exit(2);
+        }
+        return v;
+    };
+
+    ns::ui::ConsoleGeometry geometry;
+    const std::string configPath = parser.isSet(config) ? parser.value(config).toStdString() : defaultConfigPath();
+    try {
+        geometry = loadGeometry(configPath);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "needlesteer-console: %s\n", e.what());
+        return 2;
+    }
+
+    const bool measuring = parser.isSet(measureFps);
+    const bool restoreLayout = !parser.isSet(noLayout) && !parser.isSet(screenshot) && !measuring;
+    ns::ui::MainWindow window(geometry, nullptr, restoreLayout);
+    if (!restoreLayout) window.resize(1280, 800);
+    window.show();
+
+    // The demo (also drives --measure-fps, so the views change every frame).
+    std::unique_ptr<ns::ui::DemoScenario> scenario;
+    std::vector<ns::ControlSample> samples;
+    std::vector<ns::SessionEvent> events;
+    const double startAt = parser.isSet(demoTime) ? seconds(demoTime) : 0.0;
+    QElapsedTimer clock;
+    clock.start();
+    const auto advanceDemo = [&] {
+        samples.clear();
+        events.clear();
+        scenario->advanceTo(startAt + clock.nsecsElapsed() * 1e-9, &samples, &events);
+        window.appendSamples(samples.data(), samples.size());
+        for (const auto& e : events)
+            window.addEvent(e);
+        window.setViewState(scenario->state());
+    };
+    if (parser.isSet(demo) || measuring) {
+        scenario = std::make_unique<ns::ui::DemoScenario>(geometry.master, geometry.slave, geometry.phantom);
+        // Fill the plot's window with the script's past so a late start still shows history.
+        if (startAt > 0) {
+            scenario->advanceTo(std::max(0.0, startAt - 15.0));
+        }
+        clock.restart();
+        advanceDemo();
+    } else {
+        ns::ui::ConsoleViewState idle;
+        idle.status.backend =
+            QApplication::translate("main", "not connected (the control loop is not wired yet)").toStdString();
+        window.setViewState(idle);
+    }
+
+    QTimer frameTimer;
+    if (scenario && !measuring) {
+        QObject::connect(&frameTimer, &QTimer::timeout, &window, advanceDemo);
+        frameTimer.start(16); // display rate
+    }
+
+    if (measuring) {
+        // Every pass of the event loop: advance the demo, ask both views and the plot to repaint;
+        // Qt composes the window once per pass. Frames are counted by the views themselves.
+        const double duration = seconds(measureFps);
+        struct Counts {
+            bool started = false;
+            QElapsedTimer clock;
+            std::uint64_t slave = 0, master = 0, plot = 0, updates = 0;
+            double slaveSeconds = 0, masterSeconds = 0, plotSeconds = 0;
+        };
+        auto counts = std::make_shared<Counts>();
+        auto* driver = new QTimer(&window);
+        driver->setInterval(0);
+        QObject::connect(driver, &QTimer::timeout, &window, [&, counts, driver, duration] {
+            ns::ui::VtkView* slaveView = window.slaveView();
+            ns::ui::VtkView* masterView = window.masterView();
+            ns::ui::ForcePlot* plot = window.forcePlot();
+            if (!counts->started) {
+                // Start counting once both views have rendered a first frame (context, shaders).
+                if (slaveView->frameCount() < 2 || masterView->frameCount() < 2) {
+                    advanceDemo();
+                    return;
+                }
+                counts->started = true;
+                counts->clock.start();
+                counts->slave = slaveView->frameCount();
+                counts->master = masterView->frameCount();
+                counts->plot = plot->paintCount();
+                counts->slaveSeconds = slaveView->paintSeconds();
+                counts->masterSeconds = masterView->paintSeconds();
+                counts->plotSeconds = plot->paintSeconds();
+            }
+            advanceDemo();
+            plot->update();
+            ++counts->updates;
+            const double elapsed = counts->clock.nsecsElapsed() * 1e-9;
+            if (elapsed < duration) return;
+            driver->stop();
+            const auto n = [](std::uint64_t a, std::uint64_t b) { return static_cast<double>(a - b); };
+            const double slaveFrames = n(slaveView->frameCount(), counts->slave);
+            const double masterFrames = n(masterView->frameCount(), counts->master);
+            const double plotFrames = n(plot->paintCount(), counts->plot);
+            const auto perFrame = [](double total, double frames) { return frames > 0 ? total / frames * 1e3 : 0.0; };
+            std::printf("measure-fps: %.1f s at %dx%d (demo running): slave view %.1f fps, master view %.1f fps, "
+                        "force plot %.1f fps; per frame: slave %.1f ms, master %.1f ms, plot %.1f ms in paint; "
+                        "%llu state updates\n",
+                        elapsed, window.width(), window.height(), slaveFrames / elapsed, masterFrames / elapsed,
+                        plotFrames / elapsed, perFrame(slaveView->paintSeconds() - counts->slaveSeconds, slaveFrames),
+                        perFrame(masterView->paintSeconds() - counts->masterSeconds, masterFrames),
+                        perFrame(plot->paintSeconds() - counts->plotSeconds, plotFrames),
+                        static_cast<unsigned long long>(counts->updates));
+            std::fflush(stdout);
+            QApplication::quit();
+        });
+        driver->start();
+    }
+
+    if (parser.isSet(quitAfter) || parser.isSet(screenshot)) {
+        const double after = parser.isSet(quitAfter) ? seconds(quitAfter) : 2.0;
+        const QString file = parser.value(screenshot);
+        QTimer::singleShot(static_cast<int>(after * 1000), &window, [&window, file] {
+            int status = 0;
+            if (!file.isEmpty()) {
+                const QImage image = grabWindow(window);
+                if (image.save(file)) {
+                    std::printf("screenshot: %s (%dx%d)\n", qPrintable(file), image.width(), image.height());
+                } else {
+                    std::fprintf(stderr, "needlesteer-console: cannot write %s\n", qPrintable(file));
+                    status = 1;
+                }
+            }
+            QApplication::exit(status);
+        });
+    }
     return app.exec();
 }

@@ -22,9 +22,18 @@ foreach(src IN LISTS TEST_SOURCES)
     add_dependencies(test_${area} needlesteer)
     set(label cli)
   endif()
-  add_test(NAME ${area} COMMAND test_${area})
-  set_tests_properties(${area} PROPERTIES LABELS ${label} TIMEOUT 300
-    ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+  if(area MATCHES "^ui_gl_")
+    # QOpenGLWidget and Debian's GLX-only VTK need a real X display: run under Xvfb with xcb
+    # (design/QT_VTK.md).
+    add_test(NAME ${area}
+      COMMAND xvfb-run -a -s "-screen 0 1280x800x24" $<TARGET_FILE:test_${area}>)
+    set_tests_properties(${area} PROPERTIES LABELS "ui;gl" TIMEOUT 300
+      ENVIRONMENT "QT_QPA_PLATFORM=xcb")
+  else()
+    add_test(NAME ${area} COMMAND test_${area})
+    set_tests_properties(${area} PROPERTIES LABELS ${label} TIMEOUT 300
+      ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+  endif()
 endforeach()
 
 # Real SocketCAN tests inside a QEMU VM with vcan (label: vm). See tests/vm/README.md.

@@ -1,13 +1,249 @@
 #include "ui/main_window.hpp"
 
+#include "ui/force_plot.hpp"
+#include "ui/master_scene.hpp"
+#include "ui/procedure_panel.hpp"
+#include "ui/slave_scene.hpp"
+#include "ui/status_panel.hpp"
+#include "ui/vtk_view.hpp"
+
+#include <QCloseEvent>
+#include <QDockWidget>
 #include <QLabel>
+#include <QMenuBar>
+#include <QPushButton>
+#include <QScrollArea>
+#include <QSettings>
+#include <QShortcut>
+#include <QStatusBar>
 
 namespace ns::ui {
 
-MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent)
+namespace {
+
+QSettings layoutSettings()
+{
+    return QSettings(QStringLiteral("NeedleSteer"), QStringLiteral("console"));
+}
+
+QScrollArea* scrolled(QWidget* w)
+{
+    auto* area = new QScrollArea;
+    area->setWidget(w);
+    area->setWidgetResizable(true);
+    area->setFrameShape(QFrame::NoFrame);
+    return area;
+}
+
+} // namespace
+
+MainWindow::MainWindow(QWidget* parent) : MainWindow(ConsoleGeometry{}, parent, true) {}
+
+MainWindow::MainWindow(const ConsoleGeometry& geometry, QWidget* parent, bool restoreSavedLayout) : QMainWindow(parent)
 {
     setWindowTitle(tr("NeedleSteer console"));
-    setCentralWidget(new QLabel(tr("NeedleSteer"), this));
+    setObjectName(QStringLiteral("mainWindow"));
+    build(geometry);
+    createShortcuts();
+    resize(1280, 800);
+    placeDocksByDefault();
+    defaultState_ = saveState(kLayoutVersion);
+    if (restoreSavedLayout) restoreLayout();
+}
+
+MainWindow::~MainWindow()
+{
+    // The GL views must go (releasing VTK's GL objects) before the scenes' renderers.
+    delete slaveView_;
+    delete masterDock_;
+}
+
+void MainWindow::build(const ConsoleGeometry& geometry)
+{
+    slaveScene_ = std::make_unique<SlaveScene>(geometry.slave, PhantomGeometry::fromParams(geometry.phantom));
+    masterScene_ = std::make_unique<MasterScene>(geometry.master);
+
+    slaveView_ = new VtkView(this);
+    slaveView_->setObjectName(QStringLiteral("slaveView"));
+    slaveView_->setAccessibleName(tr("Slave robot and phantom"));
+    slaveView_->addRenderer(slaveScene_->renderer());
+    slaveView_->addRenderer(slaveScene_->closeUpRenderer());
+    setCentralWidget(slaveView_);
+
+    const auto makeDock = [this](const QString& title, const QString& name, QWidget* content) {
+        auto* dock = new QDockWidget(title, this);
+        dock->setObjectName(name);
+        dock->setWidget(content);
+        return dock;
+    };
+
+    masterView_ = new VtkView;
+    masterView_->setObjectName(QStringLiteral("masterView"));
+    masterView_->setAccessibleName(tr("Master device"));
+    masterView_->addRenderer(masterScene_->renderer());
+    masterView_->setMinimumSize(280, 220);
+    masterDock_ = makeDock(tr("Master"), QStringLiteral("masterDock"), masterView_);
+
+    forcePlot_ = new ForcePlot;
+    forcePlot_->setObjectName(QStringLiteral("forcePlot"));
+    forcePlot_->setMinimumHeight(170);
+    forceDock_ = makeDock(tr("Needle force"), QStringLiteral("forceDock"), forcePlot_);
+
+    procedure_ = new ProcedurePanel;
+    procedure_->setObjectName(QStringLiteral("procedurePanel"));
+    procedureDock_ = makeDock(tr("Procedure"), QStringLiteral("procedureDock"), scrolled(procedure_));
+
+    status_ = new StatusPanel;
+    status_->setObjectName(QStringLiteral("statusPanel"));
+    statusDock_ = makeDock(tr("Status"), QStringLiteral("statusDock"), scrolled(status_));
+    // The status panel carries the emergency stop: it can move and float but never close.
+    statusDock_->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable);
+
+    connect(procedure_, &ProcedurePanel::engageRequested, this, &MainWindow::engageRequested);
+    connect(procedure_, &ProcedurePanel::clutchRequested, this, &MainWindow::clutchRequested);
+    connect(procedure_, &ProcedurePanel::lockOrientationRequested, this, &MainWindow::lockOrientationRequested);
+    connect(procedure_, &ProcedurePanel::nextStepRequested, this, &MainWindow::nextStepRequested);
+    connect(procedure_, &ProcedurePanel::retractRequested, this, &MainWindow::retractRequested);
+    connect(procedure_, &ProcedurePanel::setTargetRequested, this, &MainWindow::setTargetRequested);
+    connect(status_, &StatusPanel::emergencyStopRequested, this, &MainWindow::emergencyStopRequested);
+    connect(status_, &StatusPanel::rearmRequested, this, &MainWindow::rearmRequested);
+
+    // A second emergency stop that no layout can hide.
+    estop_ = new QPushButton(tr("EMERGENCY STOP (Esc)"), this);
+    estop_->setObjectName(QStringLiteral("statusBarEmergencyStop"));
+    estop_->setStyleSheet(QStringLiteral("QPushButton { background-color: #c81e1e; color: white; font-weight: bold;"
+                                         " padding: 4px 18px; border: 2px solid #ffd400; border-radius: 4px; }"));
+    estop_->setAccessibleName(tr("Emergency stop"));
+    connect(estop_, &QPushButton::clicked, this, &MainWindow::emergencyStopRequested);
+    summary_ = new QLabel(this);
+    statusBar()->addWidget(summary_, 1);
+    statusBar()->addPermanentWidget(estop_);
+
+    QMenu* file = menuBar()->addMenu(tr("&File"));
+    QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
+    quit->setShortcut(QKeySequence::Quit);
+    QMenu* view = menuBar()->addMenu(tr("&View"));
+    for (QDockWidget* d : {masterDock_, forceDock_, procedureDock_, statusDock_})
+        view->addAction(d->toggleViewAction());
+    view->addSeparator();
+    view->addAction(tr("Reset &layout"), this, &MainWindow::resetLayout);
+    view->addAction(tr("Reset &cameras"), this, [this] {
+        slaveScene_->resetCamera();
+        masterScene_->resetCamera();
+        slaveView_->update();
+        masterView_->update();
+    });
+}
+
+void MainWindow::placeDocksByDefault()
+{
+    for (QDockWidget* d : {masterDock_, forceDock_, procedureDock_, statusDock_}) {
+        d->setFloating(false);
+        d->show();
+        removeDockWidget(d);
+    }
+    addDockWidget(Qt::LeftDockWidgetArea, procedureDock_);
+    addDockWidget(Qt::RightDockWidgetArea, masterDock_);
+    addDockWidget(Qt::RightDockWidgetArea, statusDock_);
+    addDockWidget(Qt::BottomDockWidgetArea, forceDock_);
+    masterDock_->show();
+    forceDock_->show();
+    procedureDock_->show();
+    statusDock_->show();
+    setCorner(Qt::BottomLeftCorner, Qt::LeftDockWidgetArea);
+    setCorner(Qt::BottomRightCorner, Qt::RightDockWidgetArea);
+    resizeDocks({procedureDock_, masterDock_}, {300, 380}, Qt::Horizontal);
+    resizeDocks({masterDock_, statusDock_}, {330, 420}, Qt::Vertical);
+    resizeDocks({forceDock_}, {230}, Qt::Vertical);
+}
+
+void MainWindow::createShortcuts()
+{
+    const auto shortcut = [this](const QKeySequence& key, Qt::ShortcutContext context, auto&& slot) {
+        auto* s = new QShortcut(key, this);
+        s->setContext(context);
+        connect(s, &QShortcut::activated, this, slot);
+        return s;
+    };
+    // Escape stops from any window of the application (floating docks included).
+    shortcut(QKeySequence(Qt::Key_Escape), Qt::ApplicationShortcut, [this] { emit emergencyStopRequested(); });
+    shortcut(QKeySequence(Qt::Key_Space), Qt::WindowShortcut, [this] { procedure_->triggerEngage(); });
+    shortcut(QKeySequence(Qt::Key_C), Qt::WindowShortcut, [this] { procedure_->triggerClutch(); });
+    shortcut(QKeySequence(Qt::Key_L), Qt::WindowShortcut, [this] { procedure_->triggerLockOrientation(); });
+    shortcut(QKeySequence(Qt::Key_N), Qt::WindowShortcut, [this] { procedure_->triggerNextStep(); });
+    shortcut(QKeySequence(Qt::Key_R), Qt::WindowShortcut, [this] { procedure_->triggerRetract(); });
+}
+
+void MainWindow::saveLayout() const
+{
+    QSettings s = layoutSettings();
+    s.beginGroup(QStringLiteral("mainWindow"));
+    s.setValue(QStringLiteral("geometry"), saveGeometry());
+    s.setValue(QStringLiteral("state"), saveState(kLayoutVersion));
+    s.endGroup();
+}
+
+bool MainWindow::restoreLayout()
+{
+    QSettings s = layoutSettings();
+    s.beginGroup(QStringLiteral("mainWindow"));
+    const QByteArray geometry = s.value(QStringLiteral("geometry")).toByteArray();
+    const QByteArray state = s.value(QStringLiteral("state")).toByteArray();
+    s.endGroup();
+    if (state.isEmpty()) return false;
+    if (!geometry.isEmpty()) restoreGeometry(geometry);
+    const bool ok = restoreState(state, kLayoutVersion);
+    statusDock_->show(); // whatever was saved, the emergency stop stays on screen
+    return ok;
+}
+
+void MainWindow::resetLayout()
+{
+    placeDocksByDefault();
+    restoreState(defaultState_, kLayoutVersion);
+}
+
+void MainWindow::closeEvent(QCloseEvent* event)
+{
+    saveLayout();
+    QMainWindow::closeEvent(event);
+}
+
+void MainWindow::appendSamples(const ControlSample* samples, std::size_t count)
+{
+    forcePlot_->appendSamples(samples, count);
+    for (std::size_t i = 0; i < count; ++i) {
+        const auto& tip = samples[i].tipPosition;
+        if (samples[i].needleDepth > 0) slaveScene_->appendTrajectory(Vec3(tip[0], tip[1], tip[2]));
+    }
+}
+
+void MainWindow::addEvent(const SessionEvent& event)
+{
+    forcePlot_->addEvent(event);
+}
+
+void MainWindow::setViewState(const ConsoleViewState& state)
+{
+    // Software GL renders a 3D view in tens of ms: skip views whose state did not change.
+    if (!shownOnce_ || !(state.slave == shownSlave_) || slaveScene_->trajectoryPending()) {
+        slaveScene_->update(state.slave);
+        slaveView_->update();
+        shownSlave_ = state.slave;
+    }
+    if (!shownOnce_ || !(state.master == shownMaster_)) {
+        masterScene_->update(state.master);
+        masterView_->update();
+        shownMaster_ = state.master;
+    }
+    shownOnce_ = true;
+    procedure_->setState(state.procedure);
+    status_->setState(state.status);
+    forcePlot_->setForceLimit(state.forceLimit);
+    summary_->setText(
+        tr("%1  |  step: %2  |  depth %3 mm")
+            .arg(StatusPanel::stateName(state.status.state), ProcedurePanel::stepName(state.procedure.current))
+            .arg(state.slave.needleDepth * 1e3, 0, 'f', 1));
 }
 
 } // namespace ns::ui

@@ -1,13 +1,110 @@
 #pragma once
-// The console's main window.
+// The console's main window: the slave view in the centre; the master view, the force plot,
+// the procedure panel and the status panel as docks (layout kept in QSettings); keyboard
+// shortcuts (Space engage, C clutch, L lock orientation, N next step, R retract, Esc emergency
+// stop) and a permanent emergency-stop button in the status bar. It presents a
+// ConsoleViewState and re-emits the panels' requests; it decides nothing.
+#include "core/kinematics/master_geometry.hpp"
+#include "core/kinematics/slave_geometry.hpp"
+#include "ui/phantom_geometry.hpp"
+#include "ui/view_state.hpp"
+
 #include <QMainWindow>
+#include <memory>
+
+class QDockWidget;
+class QLabel;
+class QPushButton;
 
 namespace ns::ui {
+
+class ForcePlot;
+class MasterScene;
+class ProcedurePanel;
+class SlaveScene;
+class StatusPanel;
+class VtkView;
+
+/// What the 3D views are built from.
+struct ConsoleGeometry {
+    MasterGeometry master = MasterGeometry::defaults();
+    SlaveGeometry slave = SlaveGeometry::defaults();
+    sim::PhantomParams phantom = sim::PhantomParams::defaults();
+};
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
 public:
+    static constexpr int kLayoutVersion = 1;
+
     explicit MainWindow(QWidget* parent = nullptr);
+    /// restoreSavedLayout: read the layout saved by the last session (tests pass false).
+    explicit MainWindow(const ConsoleGeometry& geometry, QWidget* parent = nullptr, bool restoreSavedLayout = true);
+    ~MainWindow() override;
+
+    VtkView* slaveView() const { return slaveView_; }
+    VtkView* masterView() const { return masterView_; }
+    SlaveScene& slaveScene() const { return *slaveScene_; }
+    MasterScene& masterScene() const { return *masterScene_; }
+    ForcePlot* forcePlot() const { return forcePlot_; }
+    ProcedurePanel* procedurePanel() const { return procedure_; }
+    StatusPanel* statusPanel() const { return status_; }
+    QDockWidget* masterDock() const { return masterDock_; }
+    QDockWidget* forceDock() const { return forceDock_; }
+    QDockWidget* procedureDock() const { return procedureDock_; }
+    QDockWidget* statusDock() const { return statusDock_; }
+    QPushButton* statusBarEmergencyStop() const { return estop_; }
+
+    /// Layout persistence (QSettings "NeedleSteer"/"console", group "mainWindow").
+    void saveLayout() const;
+    bool restoreLayout();
+    void resetLayout();
+
+    /// 1 kHz samples for the force plot (the loop's sample stream, drained on the GUI thread).
+    void appendSamples(const ControlSample* samples, std::size_t count);
+
+public slots:
+    /// Updates every view and panel (call at display rate).
+    void setViewState(const ns::ui::ConsoleViewState& state);
+    /// Puncture and fault events are marked on the force plot.
+    void addEvent(const ns::SessionEvent& event);
+
+signals:
+    void engageRequested(bool engage);
+    void clutchRequested(bool clutch);
+    void lockOrientationRequested(bool lock);
+    void nextStepRequested();
+    void retractRequested();
+    void setTargetRequested(double x, double y, double z);
+    void emergencyStopRequested();
+    void rearmRequested();
+
+protected:
+    void closeEvent(QCloseEvent* event) override;
+
+private:
+    void build(const ConsoleGeometry& geometry);
+    void placeDocksByDefault();
+    void createShortcuts();
+
+    std::unique_ptr<SlaveScene> slaveScene_;
+    std::unique_ptr<MasterScene> masterScene_;
+    VtkView* slaveView_ = nullptr;
+    VtkView* masterView_ = nullptr;
+    ForcePlot* forcePlot_ = nullptr;
+    ProcedurePanel* procedure_ = nullptr;
+    StatusPanel* status_ = nullptr;
+    QDockWidget* masterDock_ = nullptr;
+    QDockWidget* forceDock_ = nullptr;
+    QDockWidget* procedureDock_ = nullptr;
+    QDockWidget* statusDock_ = nullptr;
+    QPushButton* estop_ = nullptr;
+    QLabel* summary_ = nullptr;
+    QByteArray defaultState_;
+    // Last states drawn: a 3D view renders again only when its state changed.
+    SlaveViewState shownSlave_;
+    MasterViewState shownMaster_;
+    bool shownOnce_ = false;
 };
 
 } // namespace ns::ui

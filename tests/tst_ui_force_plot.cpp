@@ -1,0 +1,257 @@
+// Force plot (offscreen): min/max decimation is exact and bounded by the width, the ring drops
+// the oldest samples, and the drawing shows the curve, the limit line and puncture markers.
+#include "ui/force_plot.hpp"
+#include "ui/min_max_series.hpp"
+
+#include <QBuffer>
+#include <QImage>
+#include <QPainter>
+#include <QPdfWriter>
+#include <QSignalSpy>
+#include <QTemporaryDir>
+#include <QtTest>
+#include <random>
+
+using namespace ns;
+using namespace ns::ui;
+
+namespace {
+
+#ifdef NDEBUG
+constexpr int kMany = 400000;
+#else
+constexpr int kMany = 60000; // sanitizer / debug builds
+#endif
+
+/// Column-by-column reference: every sample folded individually.
+std::vector<MinMaxSeries::Column> bruteForce(const std::vector<double>& t, const std::vector<MinMaxSeries::Values>& v,
+                                             double t0, double t1, std::size_t columns)
+{
+    std::vector<MinMaxSeries::Column> out(columns);
+    for (std::size_t i = 0; i < t.size(); ++i) {
+        if (t[i] < t0 || t[i] >= t1) continue;
+        auto& c = out[MinMaxSeries::columnOf(t[i], t0, t1, columns)];
+        for (int k = 0; k < MinMaxSeries::kChannels; ++k) {
+            c.min[k] = c.count == 0 ? v[i][k] : std::min(c.min[k], v[i][k]);
+            c.max[k] = c.count == 0 ? v[i][k] : std::max(c.max[k], v[i][k]);
+        }
+        ++c.count;
+    }
+    return out;
+}
+
+int countPixels(const QImage& img, const QRect& area, const std::function<bool(QColor)>& match)
+{
+    int n = 0;
+    for (int y = std::max(0, area.top()); y <= std::min(img.height() - 1, area.bottom()); ++y) {
+        for (int x = std::max(0, area.left()); x <= std::min(img.width() - 1, area.right()); ++x) {
+            if (match(img.pixelColor(x, y))) ++n;
+        }
+    }
+    return n;
+}
+
+bool isForceBlue(QColor c)
+{
+    return c.blue() > 150 && c.red() < 120 && c.green() < 160;
+}
+bool isLimitRed(QColor c)
+{
+    return c.red() > 170 && c.green() < 110 && c.blue() < 110;
+}
+bool isPunctureMagenta(QColor c)
+{
+    return c.red() > 120 && c.blue() > 110 && c.green() < 110;
+}
+
+} // namespace
+
+class TestUiForcePlot : public QObject {
+    Q_OBJECT
+private slots:
+    void decimationEqualsSampleBySample()
+    {
+        std::mt19937 rng(7);
+        std::normal_distribution<double> jitter(0.0, 0.0002);
+        std::normal_distribution<double> step(0.0, 0.02);
+        MinMaxSeries series(kMany + 10);
+        std::vector<double> t;
+        std::vector<MinMaxSeries::Values> v;
+        double time = 0, f = 0, d = 0;
+        for (int i = 0; i < kMany; ++i) {
+            time += 0.001 + std::abs(jitter(rng)); // 1 kHz with wake-up jitter
+            f += step(rng);
+            d += 0.00001;
+            t.push_back(time);
+            v.push_back({static_cast<float>(f), static_cast<float>(d)});
+            series.append(time, v.back());
+        }
+        QCOMPARE(series.size(), static_cast<std::size_t>(kMany));
+        const double span = time;
+        for (const auto& [a, b, columns] : std::vector<std::tuple<double, double, std::size_t>>{
+                 {0.0, span, 800}, {span * 0.25, span * 0.6, 317}, {span - 10.0, span + 1.0, 1200}, {1.0, 1.05, 50}}) {
+            std::vector<MinMaxSeries::Column> out(columns);
+            const std::size_t valid = series.decimate(a, b, out);
+            const auto ref = bruteForce(t, v, a, b, columns);
+            std::size_t refValid = 0;
+            for (std::size_t c = 0; c < columns; ++c) {
+                QCOMPARE(out[c].count, ref[c].count);
+                if (ref[c].count == 0) continue;
+                ++refValid;
+                for (int k = 0; k < MinMaxSeries::kChannels; ++k) {
+                    QCOMPARE(out[c].min[k], ref[c].min[k]);
+                    QCOMPARE(out[c].max[k], ref[c].max[k]);
+                }
+            }
+            QCOMPARE(valid, refValid);
+            QVERIFY(valid <= columns);
+        }
+    }
+
+    void spikeSurvivesDecimation()
+    {
+        MinMaxSeries series(kMany);
+        const int spikeAt = kMany / 3 + 17;
+        for (int i = 0; i < kMany; ++i) {
+            const float f = i == spikeAt ? 7.25f : (i == spikeAt + 1000 ? -1.5f : 0.5f);
+            series.append(i * 0.001, {f, 0.01f});
+        }
+        std::vector<MinMaxSeries::Column> out(200);
+        series.decimate(0.0, kMany * 0.001, out);
+        float hi = -1e9f, lo = 1e9f;
+        for (const auto& c : out) {
+            if (c.count == 0) continue;
+            hi = std::max(hi, c.max[0]);
+            lo = std::min(lo, c.min[0]);
+        }
+        QCOMPARE(hi, 7.25f);
+        QCOMPARE(lo, -1.5f);
+        const std::size_t column = MinMaxSeries::columnOf(spikeAt * 0.001, 0.0, kMany * 0.001, 200);
+        QCOMPARE(out[column].max[0], 7.25f);
+    }
+
+    void ringDropsTheOldestAndRefusesTimeGoingBack()
+    {
+        MinMaxSeries series(1000);
+        for (int i = 0; i < 2500; ++i)
+            series.append(i * 0.001, {float(i), 0.f});
+        QCOMPARE(series.size(), std::size_t(1000));
+        QCOMPARE(series.firstTime(), 1.5);
+        QCOMPARE(series.lastTime(), 2.499);
+        std::vector<MinMaxSeries::Column> out(10);
+        QCOMPARE(series.decimate(0.0, 1.4, out), std::size_t(0)); // overwritten samples are gone
+        QCOMPARE(series.decimate(0.0, 3.0, out), std::size_t(4)); // 1.5-1.8, -2.1, -2.4, -2.499
+        float lo = 1e9f;
+        for (const auto& c : out) {
+            if (c.count) lo = std::min(lo, c.min[0]);
+        }
+        QCOMPARE(lo, 1500.f); // block summaries never leak evicted values
+        series.append(1.0, {0.f, 0.f});
+        QCOMPARE(series.droppedOutOfOrder(), std::uint64_t(1));
+        QCOMPARE(series.size(), std::size_t(1000));
+    }
+
+    void drawnPointsAreBoundedByTheWidth()
+    {
+        ForcePlot plot(nullptr, kMany + 10);
+        plot.setWindowSeconds(600);
+        QImage image(700, 260, QImage::Format_ARGB32);
+        const auto renderCount = [&] {
+            image.fill(Qt::black);
+            QPainter p(&image);
+            plot.render(p, QRectF(0, 0, image.width(), image.height()));
+            return plot.lastForcePointCount();
+        };
+        for (int i = 0; i < 1000; ++i)
+            plot.appendSample(i * 0.001, std::sin(i * 0.01), 0.01);
+        const std::size_t few = renderCount();
+        const double width = plot.lastPlotArea().width();
+        QVERIFY(few > 0);
+        QVERIFY2(few <= 2 * static_cast<std::size_t>(std::floor(width)), qPrintable(QString::number(few)));
+        for (int i = 1000; i < kMany; ++i)
+            plot.appendSample(i * 0.001, std::sin(i * 0.01), 0.01);
+        const std::size_t many = renderCount();
+        QVERIFY2(many <= 2 * static_cast<std::size_t>(std::floor(width)), qPrintable(QString::number(many)));
+        QVERIFY(many >= static_cast<std::size_t>(width)); // every column holds data
+        QCOMPARE(plot.lastDepthPointCount(), many);
+        QVERIFY(countPixels(image, plot.lastPlotArea().toRect(), isForceBlue) > 200);
+    }
+
+    void limitLineAndPunctureMarkerAreDrawn()
+    {
+        ForcePlot plot;
+        plot.setForceLimit(3.0);
+        for (int i = 0; i <= 5000; ++i)
+            plot.appendSample(i * 0.001, i < 2500 ? 0.4 * i * 0.001 : 0.5, i * 1e-5);
+        SessionEvent e;
+        e.kind = SessionEventKind::Puncture;
+        e.time = 2.5;
+        e.value = {1.6, 0.006};
+        plot.addEvent(e);
+        SessionEvent ignored;
+        ignored.kind = SessionEventKind::OperatorAction;
+        plot.addEvent(ignored);
+        QCOMPARE(plot.markerCount(), std::size_t(1));
+
+        QImage image(800, 300, QImage::Format_ARGB32);
+        image.fill(Qt::black);
+        {
+            QPainter p(&image);
+            plot.render(p, QRectF(0, 0, 800, 300));
+        }
+        const QRectF area = plot.lastPlotArea();
+        QVERIFY(plot.lastForceAxisMax() > 3.0);
+        const double yLimit = area.bottom() - (3.0 - plot.lastForceAxisMin()) /
+                                                  (plot.lastForceAxisMax() - plot.lastForceAxisMin()) * area.height();
+        const QRect limitRow(int(area.left()), int(std::round(yLimit)) - 1, int(area.width() * 0.5), 3);
+        QVERIFY2(countPixels(image, limitRow, isLimitRed) > 60, "no dashed limit line at the limit's height");
+        const double xEvent = area.left() + (2.5 - 0.0) / plot.windowSeconds() * area.width();
+        const QRect markerColumn(int(std::round(xEvent)) - 1, int(area.top() + area.height() * 0.3), 3,
+                                 int(area.height() * 0.6));
+        QVERIFY2(countPixels(image, markerColumn, isPunctureMagenta) > 20, "no puncture marker at its time");
+        // and none elsewhere
+        const QRect elsewhere(int(area.left() + area.width() * 0.8), int(area.top() + area.height() * 0.3), 3,
+                              int(area.height() * 0.6));
+        QCOMPARE(countPixels(image, elsewhere, isPunctureMagenta), 0);
+    }
+
+    void windowIsAdjustable()
+    {
+        ForcePlot plot;
+        QCOMPARE(plot.windowSeconds(), 10.0);
+        QSignalSpy changed(&plot, &ForcePlot::windowSecondsChanged);
+        plot.setWindowSeconds(30);
+        QCOMPARE(plot.windowSeconds(), 30.0);
+        plot.setWindowSeconds(0.01);
+        QCOMPARE(plot.windowSeconds(), 1.0);
+        QCOMPARE(changed.count(), 2);
+        plot.resize(400, 200);
+        QWheelEvent wheel(QPointF(100, 100), QPointF(100, 100), QPoint(), QPoint(0, -120), Qt::NoButton, Qt::NoModifier,
+                          Qt::NoScrollPhase, false);
+        QApplication::sendEvent(&plot, &wheel);
+        QCOMPARE(plot.windowSeconds(), 1.25);
+    }
+
+    void rendersIntoAPdf()
+    {
+        ForcePlot plot;
+        for (int i = 0; i < 3000; ++i)
+            plot.appendSample(i * 0.001, 0.3 + 0.1 * std::sin(i * 0.02), i * 1e-5);
+        QTemporaryDir dir;
+        const QString file = dir.filePath(QStringLiteral("force.pdf"));
+        {
+            QPdfWriter pdf(file);
+            pdf.setPageSize(QPageSize(QPageSize::A4));
+            QPainter p(&pdf);
+            plot.render(p, QRectF(0, 0, pdf.width(), pdf.height() / 3.0));
+        }
+        QFile f(file);
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        QVERIFY(f.read(4) == "%PDF");
+        QVERIFY(f.size() > 2000);
+        QVERIFY(plot.lastForcePointCount() > 0);
+    }
+};
+
+QTEST_MAIN(TestUiForcePlot)
+#include "tst_ui_force_plot.moc"

@@ -1,0 +1,189 @@
+// The main window under Xvfb (label gl): all views render inside the one window, the shortcuts
+// and the emergency stop emit, the layout survives a restart, a floated 3D view keeps drawing.
+#include "ui/demo_scenario.hpp"
+#include "ui/force_plot.hpp"
+#include "ui/main_window.hpp"
+#include "ui/procedure_panel.hpp"
+#include "ui/status_panel.hpp"
+#include "ui/surface_format.hpp"
+#include "ui/vtk_view.hpp"
+
+#include <QApplication>
+#include <QDockWidget>
+#include <QLabel>
+#include <QPushButton>
+#include <QSettings>
+#include <QSignalSpy>
+#include <QStandardPaths>
+#include <QtTest>
+#include <set>
+
+using namespace ns;
+using namespace ns::ui;
+
+namespace {
+
+int distinctColours(const QImage& img)
+{
+    std::set<QRgb> colours;
+    for (int y = 0; y < img.height(); y += 2) {
+        for (int x = 0; x < img.width(); x += 2)
+            colours.insert(img.pixel(x, y));
+    }
+    return static_cast<int>(colours.size());
+}
+
+/// The part of a window grab covered by a child widget.
+QImage regionOf(const QImage& windowGrab, const QWidget* window, const QWidget* child)
+{
+    const qreal dpr = windowGrab.devicePixelRatio();
+    const QRect r(child->mapTo(window, QPoint(0, 0)) * dpr, child->size() * dpr);
+    return windowGrab.copy(r);
+}
+
+ConsoleViewState demoStateAt(double t, MainWindow& w)
+{
+    ConsoleGeometry g;
+    DemoScenario demo(g.master, g.slave, g.phantom);
+    std::vector<ControlSample> samples;
+    std::vector<SessionEvent> events;
+    demo.advanceTo(t, &samples, &events);
+    w.appendSamples(samples.data(), samples.size());
+    for (const auto& e : events)
+        w.addEvent(e);
+    return demo.state();
+}
+
+} // namespace
+
+class TestUiGlMainWindow : public QObject {
+    Q_OBJECT
+private slots:
+    void initTestCase()
+    {
+        QStandardPaths::setTestModeEnabled(true); // layouts go to a test location
+        QSettings(QStringLiteral("NeedleSteer"), QStringLiteral("console")).clear();
+    }
+
+    void windowShowsEveryView()
+    {
+        MainWindow w(ConsoleGeometry{}, nullptr, false);
+        w.resize(1280, 800);
+        w.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w));
+        w.setViewState(demoStateAt(12.0, w));
+        QTRY_VERIFY_WITH_TIMEOUT(w.slaveView()->frameCount() > 0 && w.masterView()->frameCount() > 0, 10000);
+        const QImage grab = w.grab().toImage();
+        QVERIFY(distinctColours(grab) > 300);
+        const QImage slave = regionOf(grab, &w, w.slaveView());
+        const QImage master = regionOf(grab, &w, w.masterView());
+        const QImage plot = regionOf(grab, &w, w.forcePlot());
+        QVERIFY2(distinctColours(slave) > 150, "slave view blank in the window grab");
+        QVERIFY2(distinctColours(master) > 100, "master view blank in the window grab");
+        QVERIFY2(distinctColours(plot) > 20, "force plot blank");
+        // The GL content in the grab is what the view renders (not the background of the dock).
+        const QImage direct = w.slaveView()->grabImage();
+        QCOMPARE(slave.size(), direct.size());
+        QVERIFY(w.forcePlot()->lastForcePointCount() > 0);
+        QVERIFY(w.forcePlot()->markerCount() >= 1); // the skin puncture
+        QVERIFY(w.statusPanel()->stateLabel()->text().contains(StatusPanel::stateName(SupervisorState::Insert)));
+    }
+
+    void shortcutsAndEmergencyStops()
+    {
+        MainWindow w(ConsoleGeometry{}, nullptr, false);
+        w.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w));
+        w.activateWindow();
+        QVERIFY(QTest::qWaitForWindowActive(&w));
+        QSignalSpy estop(&w, &MainWindow::emergencyStopRequested);
+        QSignalSpy engage(&w, &MainWindow::engageRequested);
+        QSignalSpy clutch(&w, &MainWindow::clutchRequested);
+        QSignalSpy next(&w, &MainWindow::nextStepRequested);
+
+        ConsoleViewState s;
+        s.procedure.enabledActions = 0; // nothing allowed: the keys must not ask
+        w.setViewState(s);
+        QTest::keyClick(&w, Qt::Key_Space);
+        QTest::keyClick(&w, Qt::Key_C);
+        QCOMPARE(engage.count(), 0);
+        QCOMPARE(clutch.count(), 0);
+
+        s.procedure.enabledActions = kActionEngage | kActionClutch | kActionNextStep;
+        w.setViewState(s);
+        QTest::keyClick(&w, Qt::Key_Space);
+        QTest::keyClick(&w, Qt::Key_C);
+        QTest::keyClick(&w, Qt::Key_N);
+        QCOMPARE(engage.count(), 1);
+        QCOMPARE(engage.at(0).at(0).toBool(), true);
+        QCOMPARE(clutch.count(), 1);
+        QCOMPARE(next.count(), 1);
+
+        // Escape always, whatever is allowed; both buttons too.
+        s.procedure.enabledActions = 0;
+        w.setViewState(s);
+        QTest::keyClick(&w, Qt::Key_Escape);
+        QCOMPARE(estop.count(), 1);
+        QTest::mouseClick(w.statusBarEmergencyStop(), Qt::LeftButton);
+        QTest::mouseClick(w.statusPanel()->emergencyStopButton(), Qt::LeftButton);
+        QCOMPARE(estop.count(), 3);
+        QVERIFY(w.statusBarEmergencyStop()->isVisible());
+        QVERIFY(!(w.statusDock()->features() & QDockWidget::DockWidgetClosable));
+    }
+
+    void layoutIsSavedAndRestored()
+    {
+        {
+            MainWindow w(ConsoleGeometry{}, nullptr, false);
+            w.resize(1200, 760);
+            w.show();
+            QVERIFY(QTest::qWaitForWindowExposed(&w));
+            w.masterDock()->hide();
+            w.statusDock()->hide(); // a saved layout must not hide the emergency stop
+            w.removeDockWidget(w.forceDock());
+            w.addDockWidget(Qt::TopDockWidgetArea, w.forceDock());
+            w.forceDock()->show();
+            w.saveLayout();
+        }
+        MainWindow restored(ConsoleGeometry{}, nullptr, true);
+        restored.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&restored));
+        QVERIFY(restored.masterDock()->isHidden());
+        QCOMPARE(restored.dockWidgetArea(restored.forceDock()), Qt::TopDockWidgetArea);
+        QVERIFY(!restored.statusDock()->isHidden());
+        restored.resetLayout();
+        QVERIFY(!restored.masterDock()->isHidden());
+        QCOMPARE(restored.dockWidgetArea(restored.forceDock()), Qt::BottomDockWidgetArea);
+    }
+
+    void floatedViewKeepsRendering()
+    {
+        MainWindow w(ConsoleGeometry{}, nullptr, false);
+        w.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w));
+        w.setViewState(demoStateAt(5.0, w));
+        QTRY_VERIFY_WITH_TIMEOUT(w.masterView()->frameCount() > 0, 10000);
+        const int before = distinctColours(w.masterView()->grabImage());
+        w.masterDock()->setFloating(true);
+        w.masterDock()->resize(420, 360);
+        QVERIFY(QTest::qWaitForWindowExposed(w.masterDock()));
+        const std::uint64_t frames = w.masterView()->frameCount();
+        w.masterView()->update();
+        QTRY_VERIFY_WITH_TIMEOUT(w.masterView()->frameCount() > frames, 10000);
+        const int after = distinctColours(w.masterView()->grabImage());
+        QVERIFY2(before > 100 && after > 100, qPrintable(QStringLiteral("%1 -> %2").arg(before).arg(after)));
+        w.masterDock()->setFloating(false);
+        w.masterView()->update();
+        QVERIFY(distinctColours(w.masterView()->grabImage()) > 100);
+    }
+};
+
+int main(int argc, char** argv)
+{
+    setDefaultSurfaceFormat();
+    QApplication app(argc, argv);
+    TestUiGlMainWindow test;
+    QTEST_SET_MAIN_SOURCE_PATH
+    return QTest::qExec(&test, argc, argv);
+}
+#include "tst_ui_gl_main_window.moc"

@@ -1,0 +1,267 @@
+// The 3D views under Xvfb (label gl): VTK renders inside the Qt 6 QOpenGLWidget, the pictures
+// show the scene, the needle and the master move with the state, the almond target is visible.
+#include "core/kinematics/master_kinematics.hpp"
+#include "core/kinematics/slave_kinematics.hpp"
+#include "ui/master_scene.hpp"
+#include "ui/slave_scene.hpp"
+#include "ui/surface_format.hpp"
+#include "ui/vtk_view.hpp"
+
+#include <QApplication>
+#include <QtTest>
+#include <set>
+#include <vtkRenderer.h>
+
+using namespace ns;
+using namespace ns::ui;
+
+namespace {
+
+int countPixels(const QImage& img, const std::function<bool(QColor)>& match, QRect area = {})
+{
+    if (area.isNull()) area = img.rect();
+    int n = 0;
+    for (int y = std::max(0, area.top()); y <= std::min(img.height() - 1, area.bottom()); ++y) {
+        for (int x = std::max(0, area.left()); x <= std::min(img.width() - 1, area.right()); ++x) {
+            if (match(img.pixelColor(x, y))) ++n;
+        }
+    }
+    return n;
+}
+
+int distinctColours(const QImage& img)
+{
+    std::set<QRgb> colours;
+    for (int y = 0; y < img.height(); y += 2) {
+        for (int x = 0; x < img.width(); x += 2)
+            colours.insert(img.pixel(x, y));
+    }
+    return static_cast<int>(colours.size());
+}
+
+int differingPixels(const QImage& a, const QImage& b)
+{
+    if (a.size() != b.size()) return a.width() * a.height();
+    int n = 0;
+    for (int y = 0; y < a.height(); ++y) {
+        for (int x = 0; x < a.width(); ++x) {
+            const QColor p = a.pixelColor(x, y), q = b.pixelColor(x, y);
+            if (std::abs(p.red() - q.red()) + std::abs(p.green() - q.green()) + std::abs(p.blue() - q.blue()) > 30) ++n;
+        }
+    }
+    return n;
+}
+
+/// Brown like the almond: red dominant, blue well below (the skin is pinker, the gel bluer).
+bool almondLike(QColor c)
+{
+    return c.red() > 50 && c.green() < 0.78 * c.red() && c.blue() < 0.5 * c.red() && c.green() > c.blue();
+}
+
+/// The scene point's pixel in a grab of the view (device pixels, y down).
+QPoint project(vtkRenderer* renderer, const Vec3& mm, const QImage& grab)
+{
+    renderer->SetWorldPoint(mm.x(), mm.y(), mm.z(), 1.0);
+    renderer->WorldToDisplay();
+    double d[3];
+    renderer->GetDisplayPoint(d);
+    return {static_cast<int>(std::lround(d[0])), grab.height() - 1 - static_cast<int>(std::lround(d[1]))};
+}
+
+struct SlaveFixture {
+    SlaveGeometry geometry = SlaveGeometry::defaults();
+    SlaveScene scene;
+    VtkView view;
+    explicit SlaveFixture(const PhantomGeometry& phantom = PhantomGeometry::defaults()) : scene(geometry, phantom)
+    {
+        view.addRenderer(scene.renderer());
+        view.addRenderer(scene.closeUpRenderer());
+        view.resize(640, 480);
+        view.show();
+    }
+};
+
+} // namespace
+
+class TestUiGlViews : public QObject {
+    Q_OBJECT
+private slots:
+    void slaveViewShowsTheScene()
+    {
+        SlaveFixture f;
+        QVERIFY(QTest::qWaitForWindowExposed(&f.view));
+        QTRY_VERIFY_WITH_TIMEOUT(f.view.frameCount() > 0, 10000);
+        QVERIFY(f.view.isReady());
+        const QImage img = f.view.grabImage();
+        QVERIFY(!img.isNull());
+        QVERIFY2(distinctColours(img) > 200, qPrintable(QString::number(distinctColours(img))));
+        // Not just the background gradient: the scene covers a good part of the picture.
+        const QColor corner = img.pixelColor(2, img.height() / 2);
+        const int different = countPixels(img, [&](QColor c) {
+            return std::abs(c.red() - corner.red()) + std::abs(c.green() - corner.green()) +
+                       std::abs(c.blue() - corner.blue()) >
+                   60;
+        });
+        QVERIFY2(different > img.width() * img.height() / 10, qPrintable(QString::number(different)));
+    }
+
+    void needleMovesBetweenTwoPoses()
+    {
+        SlaveFixture f;
+        QVERIFY(QTest::qWaitForWindowExposed(&f.view));
+        SlaveViewState a;
+        f.scene.update(a);
+        const QImage first = f.view.grabImage();
+
+        SlaveViewState b;
+        b.mu = Vec3(deg2rad(12.0), deg2rad(-8.0), deg2rad(10.0));
+        b.needleDepth = 0.035;
+        f.scene.update(b);
+        const QImage second = f.view.grabImage();
+        const int changed = differingPixels(first, second);
+        QVERIFY2(changed > 2000, qPrintable(QString::number(changed)));
+
+        // The tip (yellow marker) is drawn where the kinematics put it.
+        const Vec3 tip = needleTip(SlavePose{b.mu, b.plateDistance}, b.needleDepth) * 1e3;
+        const QPoint p = project(f.scene.renderer(), tip, second);
+        const auto yellow = [](QColor c) { return c.red() > 170 && c.green() > 140 && c.blue() < 120; };
+        QVERIFY2(countPixels(second, yellow, QRect(p - QPoint(4, 4), QSize(9, 9))) > 0,
+                 qPrintable(QStringLiteral("no tip colour near (%1, %2)").arg(p.x()).arg(p.y())));
+        QCOMPARE(countPixels(first, yellow, QRect(p - QPoint(2, 2), QSize(5, 5))), 0);
+    }
+
+    void targetIsVisible()
+    {
+        int withTarget = 0, withoutTarget = 0;
+        {
+            SlaveFixture f;
+            QVERIFY(QTest::qWaitForWindowExposed(&f.view));
+            const QImage img = f.view.grabImage();
+            withTarget = countPixels(img, almondLike);
+            // and where the target is
+            const QPoint c = project(f.scene.renderer(), PhantomGeometry::defaults().targetCentre * 1e3, img);
+            QVERIFY(countPixels(img, almondLike, QRect(c - QPoint(6, 6), QSize(13, 13))) > 40);
+        }
+        {
+            PhantomGeometry bare = PhantomGeometry::defaults();
+            bare.hasTarget = false;
+            SlaveFixture f(bare);
+            QVERIFY(QTest::qWaitForWindowExposed(&f.view));
+            withoutTarget = countPixels(f.view.grabImage(), almondLike);
+        }
+        QVERIFY2(withTarget > 150 && withoutTarget < 10,
+                 qPrintable(QStringLiteral("%1 vs %2").arg(withTarget).arg(withoutTarget)));
+    }
+
+    void trajectoryAndDistance()
+    {
+        SlaveFixture f;
+        SlaveViewState s;
+        for (int i = 0; i <= 40; ++i) {
+            s.needleDepth = i * 0.0005; // 0.5 mm steps
+            f.scene.update(s);
+        }
+        QCOMPARE(f.scene.trajectorySize(), 40); // depth 0 is not part of the trajectory
+        s.needleDepth = 0.020;
+        f.scene.update(s); // no movement, no new point
+        QCOMPARE(f.scene.trajectorySize(), 40);
+        const std::string text = f.scene.overlayText();
+        QVERIFY2(text.find("Tip to target 20.0 mm") != std::string::npos, text.c_str());
+        QVERIFY2(text.find("off-axis 0.0 mm") != std::string::npos, text.c_str());
+        QVERIFY2(text.find("Depth 20.0 mm") != std::string::npos, text.c_str());
+        // a long session keeps only the newest points
+        for (int i = 0; i < SlaveScene::kTrailCapacity + 100; ++i) {
+            s.mu = Vec3(deg2rad(10.0) * std::sin(i * 0.1), deg2rad(10.0) * std::cos(i * 0.1), 0); // ~0.35 mm steps
+            f.scene.update(s);
+        }
+        QCOMPARE(f.scene.trajectorySize(), SlaveScene::kTrailCapacity);
+        s.trajectoryEpoch = 1;
+        f.scene.update(s);
+        QCOMPARE(f.scene.trajectorySize(), 1);
+        s.targetSet = false;
+        f.scene.update(s);
+        QVERIFY(f.scene.overlayText().find("No target set") != std::string::npos);
+    }
+
+    void trajectoryIsDrawnBesideTheNeedle()
+    {
+        // The tip went in along a tilted line (fed sample by sample), then the needle was steered
+        // upright: the old path shows as the trajectory next to the needle, in the close-up too.
+        SlaveFixture f;
+        QVERIFY(QTest::qWaitForWindowExposed(&f.view));
+        const Vec3 tiltedMu(deg2rad(-14.0), 0.0, 0.0);
+        for (int i = 1; i <= 300; ++i) {
+            f.scene.appendTrajectory(needleTip(SlavePose{tiltedMu, 0.080}, i * 0.0001));
+        }
+        SlaveViewState s;
+        s.needleDepth = 0.030;
+        f.scene.update(s);
+        QVERIFY(f.scene.trajectorySize() > 100);
+        const QImage img = f.view.grabImage();
+        const Vec3 mid = needleTip(SlavePose{tiltedMu, 0.080}, 0.022) * 1e3;
+        const auto orange = [](QColor c) {
+            return c.red() > 170 && c.green() > 80 && c.green() < 190 && c.blue() < 110;
+        };
+        const QPoint p = project(f.scene.closeUpRenderer(), mid, img);
+        QVERIFY2(countPixels(img, orange, QRect(p - QPoint(3, 3), QSize(7, 7))) > 0,
+                 qPrintable(QStringLiteral("no trajectory near (%1, %2) in the close-up").arg(p.x()).arg(p.y())));
+        s.trajectoryEpoch = 5; // a new session: the old path goes
+        f.scene.update(s);
+        QCOMPARE(countPixels(f.view.grabImage(), orange, QRect(p - QPoint(3, 3), QSize(7, 7))), 0);
+    }
+
+    void masterViewMovesAndShowsItsState()
+    {
+        const MasterGeometry g = MasterGeometry::defaults();
+        MasterScene scene(g);
+        VtkView view;
+        view.addRenderer(scene.renderer());
+        view.resize(480, 400);
+        view.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&view));
+
+        MasterViewState home;
+        const auto homeIk = solveMasterInverse(g, home.mu);
+        QCOMPARE(homeIk.status, MasterIkStatus::Ok);
+        for (int i = 0; i < 4; ++i)
+            home.phi[i] = homeIk.phi[i];
+        scene.update(home);
+        const QImage free = view.grabImage();
+        QVERIFY(distinctColours(free) > 150);
+
+        MasterViewState tilted = home;
+        tilted.mu = Vec3(deg2rad(25), deg2rad(-20), deg2rad(35));
+        const auto ik = solveMasterInverse(g, tilted.mu);
+        QCOMPARE(ik.status, MasterIkStatus::Ok);
+        for (int i = 0; i < 4; ++i)
+            tilted.phi[i] = ik.phi[i];
+        tilted.handlePosition = 0.090;
+        scene.update(tilted);
+        const QImage moved = view.grabImage();
+        QVERIFY2(differingPixels(free, moved) > 2000, qPrintable(QString::number(differingPixels(free, moved))));
+
+        const auto heldGreen = [&](QColor c) {
+            return c.green() > 110 && c.green() > 1.6 * c.red() && c.green() > 1.5 * c.blue();
+        };
+        const int greenWhenFree = countPixels(moved, heldGreen);
+        tilted.state = MasterHandleState::Held;
+        scene.update(tilted);
+        const int greenWhenHeld = countPixels(view.grabImage(), heldGreen);
+        QVERIFY2(greenWhenHeld > greenWhenFree + 300,
+                 qPrintable(QStringLiteral("%1 -> %2").arg(greenWhenFree).arg(greenWhenHeld)));
+        QVERIFY(scene.overlayText().find("held") != std::string::npos);
+        tilted.state = MasterHandleState::AtLimit;
+        scene.update(tilted);
+        QVERIFY(scene.overlayText().find("at a limit") != std::string::npos);
+    }
+};
+
+int main(int argc, char** argv)
+{
+    setDefaultSurfaceFormat(); // before QApplication (design/QT_VTK.md)
+    QApplication app(argc, argv);
+    TestUiGlViews test;
+    QTEST_SET_MAIN_SOURCE_PATH
+    return QTest::qExec(&test, argc, argv);
+}
+#include "tst_ui_gl_views.moc"

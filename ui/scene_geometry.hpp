@@ -1,0 +1,54 @@
+#pragma once
+// Small building blocks of the 3D scenes: rigid parts are built once as polydata in their own
+// frame, and each frame only their actor's 4x4 matrix changes (no pipeline re-execution, no
+// allocation per frame). Scene units are millimetres.
+#include "core/kinematics/rotations.hpp"
+
+#include <vector>
+#include <vtkSmartPointer.h>
+
+class vtkActor;
+class vtkMatrix4x4;
+class vtkPolyData;
+
+namespace ns::ui::scene {
+
+/// A closed flat ring (annulus) of the given radii and thickness, centred on the origin in the
+/// x-y plane, spanning z in [-thickness/2, thickness/2].
+vtkSmartPointer<vtkPolyData> annulus(double innerRadius, double outerRadius, double thickness, int segments = 72);
+/// Unit cylinder along +z from z = 0 to z = 1, radius 1, capped (scale it with a matrix).
+vtkSmartPointer<vtkPolyData> unitCylinderZ(int segments = 24);
+/// Cylinder along +z from z0 to z1 of the given radius, capped.
+vtkSmartPointer<vtkPolyData> cylinderZ(double radius, double z0, double z1, int segments = 24);
+/// Sphere of the given radius at centre.
+vtkSmartPointer<vtkPolyData> sphere(const Vec3& centre, double radius, int resolution = 18);
+/// Cylinder of the given radius between two points, capped.
+vtkSmartPointer<vtkPolyData> cylinderBetween(const Vec3& a, const Vec3& b, double radius, int segments = 20);
+/// A tube of radius tubeRadius along the arc on the sphere |p| = sphereRadius from the unit
+/// direction `from` towards `to` (great circle), `angle` rad long (need not reach `to`).
+vtkSmartPointer<vtkPolyData> arcTube(const Vec3& from, const Vec3& to, double angle, double sphereRadius,
+                                     double tubeRadius, int segments = 16);
+/// A closed tube along a polyline.
+vtkSmartPointer<vtkPolyData> tube(const std::vector<Vec3>& line, double radius, int segments = 16);
+/// A ring-shaped tube: circle of the given radius about `centre` in the plane normal to `normal`.
+vtkSmartPointer<vtkPolyData> circleTube(const Vec3& centre, const Vec3& normal, double radius, double tubeRadius,
+                                        int segments = 72);
+/// A box with the given bounds (mm).
+vtkSmartPointer<vtkPolyData> box(const Vec3& lo, const Vec3& hi);
+/// Appends several polydata into one.
+vtkSmartPointer<vtkPolyData> merge(std::initializer_list<vtkSmartPointer<vtkPolyData>> parts);
+
+/// An actor drawing `data` with a colour; it owns a user matrix (identity) for its pose.
+vtkSmartPointer<vtkActor> makeActor(vtkPolyData* data, const Vec3& rgb, double opacity = 1.0);
+
+/// Writes a rigid pose (rotation r, translation t) into m and marks it modified.
+void setPose(vtkMatrix4x4* m, const Mat3& r, const Vec3& t);
+/// Maps the unit cylinder (z in [0, 1], radius 1) onto the segment a -> b with the given radius.
+void setSegment(vtkMatrix4x4* m, const Vec3& a, const Vec3& b, double radius);
+/// Scales a unit sphere to an axis-aligned ellipsoid with semi-axes s centred at c.
+void setEllipsoid(vtkMatrix4x4* m, const Vec3& c, const Vec3& s);
+
+/// Some rotation whose z axis is the unit vector z (x, y completed arbitrarily but stably).
+Mat3 frameWithZ(const Vec3& z);
+
+} // namespace ns::ui::scene

@@ -1,0 +1,437 @@
+#include "ui/slave_scene.hpp"
+
+#include "core/kinematics/slave_kinematics.hpp"
+#include "ui/scene_geometry.hpp"
+
+#include <QCoreApplication>
+#include <cstdio>
+#include <cstring>
+#include <vtkActor.h>
+#include <vtkActorCollection.h>
+#include <vtkBillboardTextActor3D.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkLightKit.h>
+#include <vtkMatrix4x4.h>
+#include <vtkOutlineSource.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderer.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
+
+namespace ns::ui {
+
+namespace {
+
+constexpr double kMm = 1e3; // scene units per metre
+
+const Vec3 kBaseColour{0.58, 0.60, 0.65};
+const Vec3 kTopColour{0.42, 0.58, 0.80};
+const Vec3 kBarrelColour{0.30, 0.32, 0.37};
+const Vec3 kRodColour{0.82, 0.84, 0.88};
+const Vec3 kWarnColour{0.98, 0.45, 0.10};
+const Vec3 kNeedleColour{0.93, 0.93, 0.96};
+const Vec3 kTipColour{1.00, 0.85, 0.20};
+const Vec3 kSkinColour{0.93, 0.74, 0.62};
+const Vec3 kGelColour{0.62, 0.80, 0.94};
+const Vec3 kPlanColour{0.20, 0.90, 0.35};
+const Vec3 kTrailColour{1.00, 0.55, 0.10};
+const Vec3 kAlmondColour{0.62, 0.34, 0.10};
+
+std::string translated(const char* text)
+{
+    return QCoreApplication::translate("ns::ui::SlaveScene", text).toStdString();
+}
+
+SlavePose poseOf(const SlaveViewState& s)
+{
+    return SlavePose{s.mu, s.plateDistance};
+}
+
+Mat3 rotationOf(const SlaveViewState& s)
+{
+    return eulerXyz(s.mu);
+}
+
+} // namespace
+
+Vec3 SlaveScene::targetColour()
+{
+    return kAlmondColour;
+}
+
+SlaveScene::SlaveScene(const SlaveGeometry& geometry, const PhantomGeometry& phantom)
+    : geometry_(geometry), phantom_(phantom)
+{
+    geometry_.finalize();
+    renderer_ = vtkSmartPointer<vtkRenderer>::New();
+    renderer_->GradientBackgroundOn();
+    renderer_->SetBackground(0.10, 0.11, 0.14);
+    renderer_->SetBackground2(0.30, 0.33, 0.39);
+    renderer_->UseFXAAOn();
+    auto lights = vtkSmartPointer<vtkLightKit>::New();
+    lights->AddLightsToRenderer(renderer_);
+
+    fmtDistance_ = translated("Tip to target %.1f mm  (off-axis %.1f mm, %.1f mm to go)");
+    fmtNoTarget_ = translated("No target set");
+    fmtDepth_ = translated("Depth %.1f mm");
+    fmtTilt_ = translated("Tilt %.1f\xc2\xb0  roll %.1f\xc2\xb0  plate %.1f mm");
+    fmtLeg_ = translated("L%d %.1f mm");
+
+    closeUp_ = vtkSmartPointer<vtkRenderer>::New();
+    closeUp_->SetViewport(0.64, 0.0, 1.0, 0.42);
+    closeUp_->SetBackground(0.06, 0.07, 0.09);
+    auto closeUpLights = vtkSmartPointer<vtkLightKit>::New();
+    closeUpLights->AddLightsToRenderer(closeUp_);
+
+    trailRing_.assign(kTrailCapacity, Vec3::Zero());
+    buildStatic();
+    resetCamera();
+    update(SlaveViewState{});
+}
+
+SlaveScene::~SlaveScene() = default;
+
+vtkRenderer* SlaveScene::renderer() const
+{
+    return renderer_.Get();
+}
+vtkRenderer* SlaveScene::closeUpRenderer() const
+{
+    return closeUp_.Get();
+}
+
+void SlaveScene::buildStatic()
+{
+    using namespace scene;
+    const double rb = geometry_.baseRadius * kMm;
+    const double rt = geometry_.topRadius * kMm;
+
+    // Base plate on the skin (z from 0 up), the ball joint at the RCM, U joints at b_i.
+    {
+        auto plate = annulus(9.0, rb + 10.0, 4.0);
+        auto placed = vtkSmartPointer<vtkPolyData>::New();
+        placed->DeepCopy(plate);
+        for (vtkIdType i = 0; i < placed->GetNumberOfPoints(); ++i) {
+            double p[3];
+            placed->GetPoint(i, p);
+            p[2] += 2.0;
+            placed->GetPoints()->SetPoint(i, p);
+        }
+        auto assembly = merge({placed, sphere(Vec3::Zero(), 5.5)});
+        for (const Vec3& b : geometry_.baseJoints)
+            assembly = merge({assembly, sphere(b * kMm, 4.5)});
+        renderer_->AddActor(makeActor(assembly, kBaseColour));
+    }
+    // Top plate (its own frame: centre at the origin, normal z) with S joints at t_i and the
+    // upper sleeve of the central PS leg (the needle guide).
+    {
+        auto assembly = merge({annulus(3.5, rt + 8.0, 4.0), cylinderZ(3.4, -34.0, 14.0)});
+        for (const Vec3& t : geometry_.topJoints)
+            assembly = merge({assembly, sphere(t * kMm, 3.6)});
+        topPlate_ = makeActor(assembly, kTopColour);
+        renderer_->AddActor(topPlate_);
+    }
+    lowerGuide_ = makeActor(cylinderZ(2.5, 4.0, 42.0), kBarrelColour); // needle frame, from the ball up
+    renderer_->AddActor(lowerGuide_);
+    auto unit = unitCylinderZ(20);
+    for (int i = 0; i < 4; ++i) {
+        barrels_[i] = makeActor(unit, kBarrelColour);
+        rods_[i] = makeActor(unit, kRodColour);
+        renderer_->AddActor(barrels_[i]);
+        renderer_->AddActor(rods_[i]);
+    }
+    needle_ = makeActor(unit, kNeedleColour);
+    needle_->GetProperty()->SetSpecular(0.8);
+    renderer_->AddActor(needle_);
+    tip_ = makeActor(sphere(Vec3::Zero(), 1.4), kTipColour);
+    renderer_->AddActor(tip_);
+    carriage_ = makeActor(box(Vec3(-7, -7, 0), Vec3(7, 7, 12)), Vec3(0.25, 0.27, 0.31));
+    renderer_->AddActor(carriage_);
+
+    // Phantom: layers stacked below the entry point; only front faces so one layer of tint.
+    {
+        const double hw = phantom_.halfWidth * kMm;
+        const Vec3 e = phantom_.entryPoint * kMm;
+        double top = e.z();
+        for (std::size_t i = 0; i < phantom_.layers.size(); ++i) {
+            const double bottom = top - phantom_.layers[i].thickness * kMm;
+            const bool skin = i == 0 && phantom_.layers.size() > 1;
+            auto layer = makeActor(box(Vec3(e.x() - hw, e.y() - hw, bottom), Vec3(e.x() + hw, e.y() + hw, top)),
+                                   skin ? kSkinColour : kGelColour, skin ? 0.30 : 0.12);
+            layer->GetProperty()->BackfaceCullingOn();
+            layer->GetProperty()->SetSpecular(0.05);
+            renderer_->AddActor(layer);
+            top = bottom;
+        }
+        auto outline = vtkSmartPointer<vtkOutlineSource>::New();
+        outline->SetBounds(e.x() - hw, e.x() + hw, e.y() - hw, e.y() + hw, phantom_.bottom() * kMm, e.z());
+        outline->Update();
+        auto outlineActor = makeActor(outline->GetOutput(), Vec3(0.70, 0.80, 0.90), 0.6);
+        outlineActor->GetProperty()->LightingOff();
+        renderer_->AddActor(outlineActor);
+
+        target_ = makeActor(sphere(Vec3::Zero(), 1.0, 24), kAlmondColour);
+        target_->GetProperty()->SetSpecular(0.05);
+        scene::setEllipsoid(target_->GetUserMatrix(), phantom_.targetCentre * kMm, phantom_.targetSemiAxes * kMm);
+        target_->SetVisibility(phantom_.hasTarget);
+        renderer_->AddActor(target_);
+
+        // Entry point: a ring on the skin around the RCM.
+        auto ring = makeActor(annulus(5.8, 7.6, 0.4), kPlanColour);
+        scene::setPose(ring->GetUserMatrix(), Mat3::Identity(), e + Vec3(0, 0, 0.25));
+        ring->GetProperty()->LightingOff();
+        renderer_->AddActor(ring);
+    }
+
+    // Planned line (dashed, rebuilt only when the target changes) and the planned target.
+    plannedLineData_ = vtkSmartPointer<vtkPolyData>::New();
+    plannedLine_ = makeActor(plannedLineData_, kPlanColour);
+    plannedLine_->GetProperty()->SetLineWidth(2.5);
+    plannedLine_->GetProperty()->LightingOff();
+    renderer_->AddActor(plannedLine_);
+    plannedTarget_ = makeActor(sphere(Vec3::Zero(), 1.6), kPlanColour);
+    renderer_->AddActor(plannedTarget_);
+
+    // Tip trajectory: a fixed polyline over kTrailCapacity points; unused points repeat the newest.
+    trailPoints_ = vtkSmartPointer<vtkPoints>::New();
+    trailPoints_->SetDataTypeToDouble();
+    trailPoints_->SetNumberOfPoints(kTrailCapacity);
+    for (int i = 0; i < kTrailCapacity; ++i)
+        trailPoints_->SetPoint(i, 0, 0, 0);
+    auto lines = vtkSmartPointer<vtkCellArray>::New();
+    lines->InsertNextCell(kTrailCapacity);
+    for (int i = 0; i < kTrailCapacity; ++i)
+        lines->InsertCellPoint(i);
+    trailData_ = vtkSmartPointer<vtkPolyData>::New();
+    trailData_->SetPoints(trailPoints_);
+    trailData_->SetLines(lines);
+    trail_ = makeActor(trailData_, kTrailColour);
+    trail_->GetProperty()->SetLineWidth(3.0);
+    trail_->GetProperty()->LightingOff();
+    trail_->SetVisibility(false);
+    renderer_->AddActor(trail_);
+
+    info_ = vtkSmartPointer<vtkTextActor>::New();
+    info_->GetTextProperty()->SetFontSize(15);
+    info_->GetTextProperty()->SetColor(0.95, 0.96, 0.98);
+    info_->GetTextProperty()->ShadowOn();
+    info_->GetTextProperty()->SetVerticalJustificationToTop();
+    info_->GetTextProperty()->SetLineSpacing(1.25);
+    info_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+    info_->SetPosition(0.015, 0.975);
+    renderer_->AddActor2D(info_);
+
+    // The close-up shows the same 3D actors (not the texts) through its own camera.
+    vtkActorCollection* actors = renderer_->GetActors();
+    actors->InitTraversal();
+    while (vtkActor* a = actors->GetNextActor())
+        closeUp_->AddActor(a);
+    auto caption = vtkSmartPointer<vtkTextActor>::New();
+    caption->SetInput(translated("Close-up along the plan").c_str());
+    caption->GetTextProperty()->SetFontSize(12);
+    caption->GetTextProperty()->SetColor(0.80, 0.83, 0.88);
+    caption->GetTextProperty()->SetVerticalJustificationToTop();
+    caption->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+    caption->SetPosition(0.03, 0.96);
+    closeUp_->AddActor2D(caption);
+
+    for (int i = 0; i < 4; ++i) {
+        legLabels_[i] = vtkSmartPointer<vtkBillboardTextActor3D>::New();
+        legLabels_[i]->GetTextProperty()->SetFontSize(12);
+        legLabels_[i]->GetTextProperty()->SetColor(0.92, 0.93, 0.96);
+        legLabels_[i]->GetTextProperty()->ShadowOn();
+        legLabels_[i]->GetTextProperty()->SetJustificationToCentered();
+        renderer_->AddActor(legLabels_[i]);
+    }
+}
+
+void SlaveScene::resetCamera()
+{
+    vtkCamera* camera = renderer_->GetActiveCamera();
+    camera->SetFocalPoint(0.0, 0.0, 10.0);
+    camera->SetPosition(250.0, -310.0, 66.0);
+    camera->SetViewUp(0.0, 0.0, 1.0);
+    camera->SetViewAngle(30.0);
+    renderer_->ResetCameraClippingRange(-150, 150, -150, 150, -120, 260);
+    aimCloseUp();
+}
+
+void SlaveScene::aimCloseUp()
+{
+    // From the side, level with the middle of the plan, far enough to see entry and target.
+    const Vec3 entry = phantom_.entryPoint * kMm;
+    const Vec3 goal = plannedVisible_ ? plannedTargetMm_ : entry + Vec3(0, 0, -40.0);
+    const Vec3 centre = 0.5 * (entry + goal);
+    const double span = std::max(30.0, (goal - entry).norm() + 22.0);
+    const Vec3 direction = Vec3(0.62, -0.78, 0.10).normalized();
+    const Vec3 eye = centre + direction * (span / (2.0 * std::tan(deg2rad(15.0))));
+    vtkCamera* camera = closeUp_->GetActiveCamera();
+    camera->SetFocalPoint(centre.x(), centre.y(), centre.z());
+    camera->SetPosition(eye.x(), eye.y(), eye.z());
+    camera->SetViewUp(0.0, 0.0, 1.0);
+    camera->SetViewAngle(30.0);
+    closeUp_->ResetCameraClippingRange(-150, 150, -150, 150, -120, 260);
+}
+
+void SlaveScene::setPlannedLine(const Vec3& entryMm, const Vec3& targetMm, bool visible)
+{
+    plannedVisible_ = visible;
+    plannedTargetMm_ = targetMm;
+    plannedLine_->SetVisibility(visible);
+    plannedTarget_->SetVisibility(visible);
+    if (!visible) {
+        aimCloseUp();
+        return;
+    }
+    scene::setPose(plannedTarget_->GetUserMatrix(), Mat3::Identity(), targetMm);
+    // Dashes of 3 mm with 2 mm gaps (core profile GL has no line stipple).
+    auto points = vtkSmartPointer<vtkPoints>::New();
+    auto lines = vtkSmartPointer<vtkCellArray>::New();
+    const Vec3 d = targetMm - entryMm;
+    const double length = d.norm();
+    const Vec3 u = length > 1e-9 ? Vec3(d / length) : Vec3::UnitZ();
+    for (double s = 0; s < length; s += 5.0) {
+        const Vec3 a = entryMm + s * u;
+        const Vec3 b = entryMm + std::min(s + 3.0, length) * u;
+        const vtkIdType ids[2] = {points->InsertNextPoint(a.data()), points->InsertNextPoint(b.data())};
+        lines->InsertNextCell(2, ids);
+    }
+    plannedLineData_->SetPoints(points);
+    plannedLineData_->SetLines(lines);
+    plannedLineData_->Modified();
+    aimCloseUp();
+}
+
+void SlaveScene::clearTrajectory()
+{
+    trailHead_ = 0;
+    trailCount_ = 0;
+    trailDirty_ = false;
+    trail_->SetVisibility(false);
+}
+
+void SlaveScene::appendTrajectory(const Vec3& tip)
+{
+    appendTrail(tip * kMm);
+}
+
+void SlaveScene::appendTrail(const Vec3& tipMm)
+{
+    if (trailCount_ > 0) {
+        const Vec3& newest = trailRing_[(trailHead_ + trailCount_ - 1) % kTrailCapacity];
+        if ((tipMm - newest).norm() < kTrailSpacing * kMm) return;
+    }
+    if (trailCount_ < kTrailCapacity) {
+        trailRing_[(trailHead_ + trailCount_) % kTrailCapacity] = tipMm;
+        ++trailCount_;
+    } else {
+        trailRing_[trailHead_] = tipMm; // overwrite the oldest
+        trailHead_ = (trailHead_ + 1) % kTrailCapacity;
+    }
+    trailDirty_ = true;
+}
+
+void SlaveScene::flushTrail()
+{
+    if (!trailDirty_) return;
+    trailDirty_ = false;
+    // Oldest to newest, then the newest repeated (zero-length segments draw nothing).
+    for (int i = 0; i < kTrailCapacity && trailCount_ > 0; ++i) {
+        const Vec3& p = trailRing_[(trailHead_ + std::min(i, trailCount_ - 1)) % kTrailCapacity];
+        trailPoints_->SetPoint(i, p.x(), p.y(), p.z());
+    }
+    trailPoints_->Modified();
+    trail_->SetVisibility(trailCount_ > 1);
+}
+
+void SlaveScene::update(const SlaveViewState& state)
+{
+    using namespace scene;
+    const SlavePose pose = poseOf(state);
+    const Mat3 r = rotationOf(state);
+    const Vec3 axis = r.col(2);
+
+    // Top plate and guide.
+    setPose(topPlate_->GetUserMatrix(), r, pose.d * kMm * axis);
+    setPose(lowerGuide_->GetUserMatrix(), r, Vec3::Zero());
+
+    // Legs: barrel from the base joint, rod to the top joint.
+    for (int i = 0; i < 4; ++i) {
+        const Vec3 b = geometry_.baseJoints[i] * kMm;
+        const Vec3 t = topJointWorld(geometry_, pose, i) * kMm;
+        const Vec3 d = t - b;
+        const double length = d.norm();
+        const Vec3 u = length > 1e-9 ? Vec3(d / length) : Vec3::UnitZ();
+        setSegment(barrels_[i]->GetUserMatrix(), b, b + std::min(38.0, 0.6 * length) * u, 4.6);
+        setSegment(rods_[i]->GetUserMatrix(), b, t, 2.4);
+        const bool warn = (state.legLimitMask >> i) & 1u;
+        const Vec3& c = warn ? kWarnColour : kRodColour;
+        rods_[i]->GetProperty()->SetColor(c.x(), c.y(), c.z());
+
+        const double shown = state.legLength[i] > 0 ? state.legLength[i] * kMm : length;
+        std::snprintf(legBuffers_[i].data(), legBuffers_[i].size(), fmtLeg_.c_str(), i + 1, shown);
+        if (std::strcmp(legLabels_[i]->GetInput() ? legLabels_[i]->GetInput() : "", legBuffers_[i].data()) != 0) {
+            legLabels_[i]->SetInput(legBuffers_[i].data());
+        }
+        // Label beside the leg's middle, pushed outwards from the axis.
+        Vec3 mid = 0.5 * (b + t);
+        Vec3 out(mid.x(), mid.y(), 0.0);
+        out = out.norm() > 1e-9 ? Vec3(out.normalized()) : Vec3::UnitX();
+        mid += 24.0 * out;
+        legLabels_[i]->SetPosition(mid.x(), mid.y(), mid.z());
+    }
+
+    // Needle: tip at -depth R z, a fixed length behind it; the carriage holds its end.
+    const double totalLength = (geometry_.plateDistanceNominal + geometry_.needleStroke) * kMm + 10.0;
+    const Vec3 tip = needleTip(pose, state.needleDepth) * kMm;
+    const Vec3 tail = tip + totalLength * axis;
+    setSegment(needle_->GetUserMatrix(), tip, tail, 0.65);
+    setPose(tip_->GetUserMatrix(), Mat3::Identity(), tip);
+    setPose(carriage_->GetUserMatrix(), r, tail);
+
+    // Plan and trajectory.
+    const Vec3 entry = phantom_.entryPoint * kMm;
+    const Vec3 targetMm = state.target * kMm;
+    if (state.targetSet != plannedVisible_ || (state.targetSet && (targetMm - plannedTargetMm_).norm() > 1e-6)) {
+        setPlannedLine(entry, targetMm, state.targetSet);
+    }
+    if (!haveEpoch_ || state.trajectoryEpoch != trailEpoch_) {
+        clearTrajectory();
+        trailEpoch_ = state.trajectoryEpoch;
+        haveEpoch_ = true;
+    }
+    if (state.needleDepth > 0) appendTrail(tip);
+    flushTrail();
+
+    // Overlay text.
+    char line1[192], line2[96], line3[128];
+    if (state.targetSet) {
+        const Vec3 toTarget = state.target - tip / kMm;
+        const Vec3 down = -axis;
+        const double offAxis = (state.target.cross(down)).norm();
+        const double ahead = state.target.dot(down) - state.needleDepth;
+        std::snprintf(line1, sizeof line1, fmtDistance_.c_str(), toTarget.norm() * kMm, offAxis * kMm, ahead * kMm);
+    } else {
+        std::snprintf(line1, sizeof line1, "%s", fmtNoTarget_.c_str());
+    }
+    std::snprintf(line2, sizeof line2, fmtDepth_.c_str(), state.needleDepth * kMm);
+    std::snprintf(line3, sizeof line3, fmtTilt_.c_str(), rad2deg(tiltOf(state.mu)), rad2deg(state.mu.z()),
+                  state.plateDistance * kMm);
+    char text[sizeof infoBuffer_];
+    std::snprintf(text, sizeof text, "%s\n%s\n%s", line1, line2, line3);
+    if (std::strcmp(text, infoBuffer_) != 0) {
+        std::memcpy(infoBuffer_, text, sizeof infoBuffer_);
+        info_->SetInput(infoBuffer_);
+    }
+}
+
+std::string SlaveScene::overlayText() const
+{
+    return infoBuffer_;
+}
+
+} // namespace ns::ui

@@ -1,0 +1,302 @@
+#include "ui/status_panel.hpp"
+
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QHeaderView>
+#include <QLabel>
+#include <QProgressBar>
+#include <QPushButton>
+#include <QTableWidget>
+#include <QTreeWidget>
+#include <QVBoxLayout>
+#include <algorithm>
+
+namespace ns::ui {
+
+namespace {
+
+QString nmtName(NmtState s)
+{
+    switch (s) {
+    case NmtState::Unknown: return StatusPanel::tr("unknown");
+    case NmtState::Initialising: return StatusPanel::tr("initialising");
+    case NmtState::PreOperational: return StatusPanel::tr("pre-operational");
+    case NmtState::Operational: return StatusPanel::tr("operational");
+    case NmtState::Stopped: return StatusPanel::tr("stopped");
+    }
+    return StatusPanel::tr("unknown");
+}
+
+QString driveName(DriveState s)
+{
+    switch (s) {
+    case DriveState::Unknown: return StatusPanel::tr("unknown");
+    case DriveState::NotReadyToSwitchOn: return StatusPanel::tr("not ready");
+    case DriveState::SwitchOnDisabled: return StatusPanel::tr("switch-on disabled");
+    case DriveState::ReadyToSwitchOn: return StatusPanel::tr("ready to switch on");
+    case DriveState::SwitchedOn: return StatusPanel::tr("switched on");
+    case DriveState::OperationEnabled: return StatusPanel::tr("operation enabled");
+    case DriveState::QuickStopActive: return StatusPanel::tr("quick stop");
+    case DriveState::FaultReactionActive: return StatusPanel::tr("fault reaction");
+    case DriveState::Fault: return StatusPanel::tr("FAULT");
+    }
+    return StatusPanel::tr("unknown");
+}
+
+QColor stateColour(SupervisorState s)
+{
+    switch (s) {
+    case SupervisorState::Off:
+    case SupervisorState::Booting: return {150, 154, 162};
+    case SupervisorState::Ready: return {70, 130, 210};
+    case SupervisorState::Align:
+    case SupervisorState::Insert:
+    case SupervisorState::Steer:
+    case SupervisorState::Retract: return {46, 160, 80};
+    case SupervisorState::Clutch: return {200, 160, 40};
+    case SupervisorState::Fault: return {230, 110, 20};
+    case SupervisorState::EmergencyStop: return {210, 30, 30};
+    }
+    return {150, 150, 150};
+}
+
+QString ms(double seconds)
+{
+    return QString::number(seconds * 1e3, 'f', seconds < 1e-3 ? 3 : 2);
+}
+
+} // namespace
+
+QString StatusPanel::stateName(SupervisorState s)
+{
+    switch (s) {
+    case SupervisorState::Off: return tr("Off");
+    case SupervisorState::Booting: return tr("Booting");
+    case SupervisorState::Ready: return tr("Ready");
+    case SupervisorState::Align: return tr("Engaged: align");
+    case SupervisorState::Insert: return tr("Engaged: insert");
+    case SupervisorState::Steer: return tr("Engaged: steer");
+    case SupervisorState::Clutch: return tr("Clutch");
+    case SupervisorState::Retract: return tr("Retracting");
+    case SupervisorState::Fault: return tr("FAULT");
+    case SupervisorState::EmergencyStop: return tr("EMERGENCY STOP");
+    }
+    return tr("Unknown");
+}
+
+QString StatusPanel::modeName(SupervisorState s)
+{
+    switch (s) {
+    case SupervisorState::Align: return tr("align (orientation follows the master)");
+    case SupervisorState::Insert: return tr("insert (orientation held, depth follows the handle)");
+    case SupervisorState::Steer: return tr("steer (pivot about the entry point)");
+    case SupervisorState::Clutch: return tr("clutch (slave holds, master free)");
+    case SupervisorState::Retract: return tr("retract");
+    default: return tr("none");
+    }
+}
+
+StatusPanel::StatusPanel(QWidget* parent) : QWidget(parent)
+{
+    auto* layout = new QVBoxLayout(this);
+
+    estop_ = new QPushButton(tr("EMERGENCY STOP (Esc)"), this);
+    estop_->setObjectName(QStringLiteral("emergencyStop"));
+    estop_->setMinimumHeight(56);
+    estop_->setStyleSheet(QStringLiteral(
+        "QPushButton#emergencyStop { background-color: #c81e1e; color: white; font-weight: bold; font-size: 15pt;"
+        " border: 3px solid #ffd400; border-radius: 6px; }"
+        "QPushButton#emergencyStop:pressed { background-color: #8a1010; }"));
+    estop_->setAccessibleName(tr("Emergency stop"));
+    connect(estop_, &QPushButton::clicked, this, &StatusPanel::emergencyStopRequested);
+    layout->addWidget(estop_);
+
+    auto* rigBox = new QGroupBox(tr("Rig"), this);
+    auto* rigLayout = new QVBoxLayout(rigBox);
+    backendLabel_ = new QLabel(rigBox);
+    stateLabel_ = new QLabel(rigBox);
+    stateLabel_->setAlignment(Qt::AlignCenter);
+    stateLabel_->setMinimumHeight(28);
+    QFont bold = stateLabel_->font();
+    bold.setBold(true);
+    bold.setPointSizeF(bold.pointSizeF() * 1.15);
+    stateLabel_->setFont(bold);
+    modeLabel_ = new QLabel(rigBox);
+    reasonLabel_ = new QLabel(rigBox);
+    reasonLabel_->setWordWrap(true);
+    rigLayout->addWidget(backendLabel_);
+    rigLayout->addWidget(stateLabel_);
+    rigLayout->addWidget(modeLabel_);
+    rigLayout->addWidget(reasonLabel_);
+    layout->addWidget(rigBox);
+
+    auto* faultBox = new QGroupBox(tr("Faults"), this);
+    auto* faultLayout = new QVBoxLayout(faultBox);
+    faults_ = new QTreeWidget(faultBox);
+    faults_->setColumnCount(4);
+    faults_->setHeaderLabels({tr("Time (s)"), tr("Fault"), tr("Reason"), tr("To re-arm")});
+    faults_->setRootIsDecorated(false);
+    faults_->setWordWrap(true);
+    faults_->setMinimumHeight(90);
+    faults_->header()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
+    faults_->header()->setSectionResizeMode(1, QHeaderView::ResizeToContents);
+    faultLayout->addWidget(faults_);
+    auto* rearmRow = new QHBoxLayout;
+    rearmHint_ = new QLabel(faultBox);
+    rearmHint_->setWordWrap(true);
+    rearm_ = new QPushButton(tr("Re-arm"), faultBox);
+    connect(rearm_, &QPushButton::clicked, this, &StatusPanel::rearmRequested);
+    rearmRow->addWidget(rearmHint_, 1);
+    rearmRow->addWidget(rearm_);
+    faultLayout->addLayout(rearmRow);
+    layout->addWidget(faultBox, 1);
+
+    auto* loopBox = new QGroupBox(tr("Real-time loop and buses"), this);
+    auto* loopLayout = new QVBoxLayout(loopBox);
+    loopLabel_ = new QLabel(loopBox);
+    loopLabel_->setWordWrap(true);
+    loopLayout->addWidget(loopLabel_);
+    busLayout_ = new QVBoxLayout;
+    loopLayout->addLayout(busLayout_);
+    layout->addWidget(loopBox);
+
+    auto* nodeBox = new QGroupBox(tr("Nodes"), this);
+    auto* nodeLayout = new QVBoxLayout(nodeBox);
+    nodes_ = new QTableWidget(static_cast<int>(kRigNodeCount), 6, nodeBox);
+    nodes_->setHorizontalHeaderLabels(
+        {tr("Node"), tr("NMT"), tr("Drive"), tr("Heartbeat"), tr("PDO age (ms)"), tr("EMCY")});
+    nodes_->verticalHeader()->setVisible(false);
+    nodes_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    nodes_->setSelectionMode(QAbstractItemView::NoSelection);
+    nodes_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+    nodes_->horizontalHeader()->setStretchLastSection(true);
+    for (int r = 0; r < static_cast<int>(kRigNodeCount); ++r) {
+        for (int c = 0; c < 6; ++c)
+            nodes_->setItem(r, c, new QTableWidgetItem);
+        nodes_->item(r, 0)->setText(QString::fromLatin1(toString(static_cast<RigNode>(r))));
+    }
+    nodeLayout->addWidget(nodes_);
+    layout->addWidget(nodeBox, 2);
+
+    setState(StatusViewState{});
+}
+
+void StatusPanel::setBuses(const std::vector<BusView>& buses)
+{
+    while (busRows_.size() < buses.size()) {
+        auto* row = new QHBoxLayout;
+        auto* label = new QLabel(this);
+        auto* bar = new QProgressBar(this);
+        bar->setRange(0, 1000);
+        bar->setTextVisible(true);
+        row->addWidget(label);
+        row->addWidget(bar, 1);
+        busLayout_->addLayout(row);
+        busRows_.emplace_back(label, bar);
+    }
+    for (std::size_t i = 0; i < busRows_.size(); ++i) {
+        auto [label, bar] = busRows_[i];
+        const bool used = i < buses.size();
+        label->setVisible(used);
+        bar->setVisible(used);
+        if (!used) continue;
+        const BusView& b = buses[i];
+        label->setText(b.busOff ? tr("%1: BUS OFF").arg(QString::fromStdString(b.name))
+                                : tr("%1 bus").arg(QString::fromStdString(b.name)));
+        label->setStyleSheet(b.busOff ? QStringLiteral("color: #c81e1e; font-weight: bold;") : QString());
+        bar->setValue(static_cast<int>(std::clamp(b.load, 0.0, 1.0) * 1000));
+        bar->setFormat(b.errorFrames > 0
+                           ? tr("%1 % load, %2 error frames").arg(b.load * 100, 0, 'f', 1).arg(b.errorFrames)
+                           : tr("%1 % load").arg(b.load * 100, 0, 'f', 1));
+    }
+}
+
+void StatusPanel::setState(const StatusViewState& state)
+{
+    state_ = state;
+    backendLabel_->setText(state.backend.empty() ? tr("Backend: none")
+                                                 : tr("Backend: %1").arg(QString::fromStdString(state.backend)));
+    stateLabel_->setText(tr("Rig state: %1").arg(stateName(state.state)));
+    const QColor c = stateColour(state.state);
+    stateLabel_->setStyleSheet(
+        QStringLiteral("background-color: %1; color: white; border-radius: 4px; padding: 3px;").arg(c.name()));
+    modeLabel_->setText(tr("Mode: %1").arg(modeName(state.state)));
+    reasonLabel_->setText(state.stateReason.empty() ? QString()
+                                                    : tr("Reason: %1").arg(QString::fromStdString(state.stateReason)));
+    reasonLabel_->setVisible(!state.stateReason.empty());
+
+    faults_->clear();
+    if (state.faults.empty()) {
+        auto* item = new QTreeWidgetItem(faults_, {QString(), tr("No faults"), QString(), QString()});
+        item->setForeground(1, QBrush(QColor(110, 115, 125)));
+    }
+    for (const FaultView& f : state.faults) {
+        auto* item = new QTreeWidgetItem(faults_, {QString::number(f.time, 'f', 3), QString::fromStdString(f.name),
+                                                   QString::fromStdString(f.reason), QString::fromStdString(f.remedy)});
+        const QColor colour = f.active ? QColor(200, 30, 30) : f.latched ? QColor(200, 110, 20) : QColor(110, 115, 125);
+        for (int col = 0; col < 4; ++col) {
+            item->setForeground(col, QBrush(colour));
+            item->setToolTip(col, QString::fromStdString(f.reason + "\n" + f.remedy));
+        }
+        QFont font = faults_->font();
+        font.setBold(f.active);
+        item->setFont(1, font);
+    }
+    rearmHint_->setText(QString::fromStdString(state.rearmHint));
+    rearmHint_->setVisible(!state.rearmHint.empty());
+    rearm_->setEnabled(state.rearmAllowed);
+
+    const LoopView& l = state.loop;
+    QString loop = tr("Loop %1 Hz; period error median %2 ms, p99 %3 ms, max %4 ms")
+                       .arg(l.rateHz, 0, 'f', 1)
+                       .arg(ms(l.periodErrorMedian), ms(l.periodErrorP99), ms(l.periodErrorMax));
+    if (l.timerBaselineP99 > 0) loop += tr(" (bare timer p99 %1 ms)").arg(ms(l.timerBaselineP99));
+    loop += tr("; compute p99 %1 ms; deadline misses %2; dropped samples %3")
+                .arg(ms(l.computeTimeP99))
+                .arg(l.deadlineMisses)
+                .arg(l.samplesDropped);
+    loopLabel_->setText(loop);
+    loopLabel_->setStyleSheet(l.samplesDropped > 0 || l.deadlineMisses > 0 ? QStringLiteral("color: #b05a00;")
+                                                                           : QString());
+    setBuses(state.buses);
+
+    for (int r = 0; r < static_cast<int>(kRigNodeCount); ++r) {
+        const NodeHealth& n = state.nodes[static_cast<std::size_t>(r)];
+        const bool isSensor = static_cast<RigNode>(r) == RigNode::ForceSensor;
+        nodes_->item(r, 1)->setText(nmtName(n.nmt));
+        nodes_->item(r, 2)->setText(isSensor && n.drive == DriveState::Unknown ? QStringLiteral("\u2014")
+                                                                               : driveName(n.drive));
+        nodes_->item(r, 3)->setText(n.heartbeatOk ? tr("ok (%1 ms)").arg(n.heartbeatAge * 1e3, 0, 'f', 0)
+                                                  : tr("LOST (%1 ms)").arg(n.heartbeatAge * 1e3, 0, 'f', 0));
+        nodes_->item(r, 4)->setText(n.pdoStale ? tr("%1 STALE").arg(n.pdoAge * 1e3, 0, 'f', 1)
+                                               : QString::number(n.pdoAge * 1e3, 'f', 1));
+        nodes_->item(r, 5)->setText(
+            n.emcyCount == 0 ? QStringLiteral("\u2014")
+                             : tr("0x%1 (%2)").arg(n.lastEmcyCode, 4, 16, QLatin1Char('0')).arg(n.emcyCount));
+        const bool bad =
+            !n.heartbeatOk || n.pdoStale || n.drive == DriveState::Fault || n.drive == DriveState::FaultReactionActive;
+        const QBrush background = bad ? QBrush(QColor(253, 222, 218)) : QBrush();
+        for (int c = 0; c < 6; ++c)
+            nodes_->item(r, c)->setBackground(background);
+    }
+}
+
+QString StatusPanel::visibleText() const
+{
+    QStringList parts{estop_->text(),       backendLabel_->text(), stateLabel_->text(), modeLabel_->text(),
+                      reasonLabel_->text(), rearmHint_->text(),    loopLabel_->text()};
+    for (int i = 0; i < faults_->topLevelItemCount(); ++i) {
+        for (int c = 0; c < faults_->columnCount(); ++c)
+            parts << faults_->topLevelItem(i)->text(c);
+    }
+    for (const auto& [label, bar] : busRows_) {
+        if (label->isVisibleTo(this)) parts << label->text() << bar->text();
+    }
+    for (int r = 0; r < nodes_->rowCount(); ++r) {
+        for (int c = 0; c < nodes_->columnCount(); ++c)
+            parts << nodes_->item(r, c)->text();
+    }
+    return parts.join(QLatin1Char('\n'));
+}
+
+} // namespace ns::ui

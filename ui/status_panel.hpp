@@ -1,0 +1,66 @@
+#pragma once
+// The status panel: the always-visible EMERGENCY STOP button, the rig state and mode with the
+// reason of the last transition, the faults with their reasons and what to do to re-arm, the
+// loop's rate and period error, the bus loads and a node health table. Presents a
+// StatusViewState; the buttons only emit requests.
+#include "ui/view_state.hpp"
+
+#include <QWidget>
+
+class QLabel;
+class QProgressBar;
+class QPushButton;
+class QTableWidget;
+class QTreeWidget;
+class QVBoxLayout;
+
+namespace ns::ui {
+
+class StatusPanel : public QWidget {
+    Q_OBJECT
+public:
+    explicit StatusPanel(QWidget* parent = nullptr);
+
+    void setState(const StatusViewState& state);
+    const StatusViewState& state() const { return state_; }
+
+    /// Translated names used in the panel.
+    static QString stateName(SupervisorState s);
+    /// The operating mode implied by a supervisor state ("align", "insert", ...; empty if none).
+    static QString modeName(SupervisorState s);
+
+    // For tests.
+    QPushButton* emergencyStopButton() const { return estop_; }
+    QPushButton* rearmButton() const { return rearm_; }
+    QLabel* stateLabel() const { return stateLabel_; }
+    QLabel* modeLabel() const { return modeLabel_; }
+    QLabel* reasonLabel() const { return reasonLabel_; }
+    QLabel* loopLabel() const { return loopLabel_; }
+    QTreeWidget* faultList() const { return faults_; }
+    QTableWidget* nodeTable() const { return nodes_; }
+    /// All visible text of the panel in one string (labels, fault rows, table cells).
+    QString visibleText() const;
+
+signals:
+    void emergencyStopRequested();
+    void rearmRequested();
+
+private:
+    void setBuses(const std::vector<BusView>& buses);
+
+    StatusViewState state_;
+    QPushButton* estop_ = nullptr;
+    QLabel* backendLabel_ = nullptr;
+    QLabel* stateLabel_ = nullptr;
+    QLabel* modeLabel_ = nullptr;
+    QLabel* reasonLabel_ = nullptr;
+    QTreeWidget* faults_ = nullptr;
+    QLabel* rearmHint_ = nullptr;
+    QPushButton* rearm_ = nullptr;
+    QLabel* loopLabel_ = nullptr;
+    QVBoxLayout* busLayout_ = nullptr;
+    std::vector<std::pair<QLabel*, QProgressBar*>> busRows_;
+    QTableWidget* nodes_ = nullptr;
+};
+
+} // namespace ns::ui

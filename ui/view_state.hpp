@@ -1,0 +1,130 @@
+#pragma once
+// What the console's widgets draw: plain data, filled by the lead from the control loop's
+// snapshot on the GUI thread (so std::string and std::vector are fine here). Widgets present
+// this state; they decide nothing from it. SI units (m, rad, N, s) like the rest of the core.
+#include "core/kinematics/rotations.hpp"
+#include "core/rig/rig_types.hpp"
+#include "core/session/session_types.hpp"
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace ns::ui {
+
+/// The slave robot, the needle and the plan, as shown in the slave view.
+struct SlaveViewState {
+    Vec3 mu = Vec3::Zero();            ///< rad, measured orientation (slave FK)
+    double plateDistance = 0.080;      ///< m, top-plate centre along the needle axis
+    std::array<double, 4> legLength{}; ///< m, measured (labels; the drawn legs follow the pose)
+    std::uint8_t legLimitMask = 0;     ///< bit i set: leg i at a stroke limit (warning colour)
+    double needleDepth = 0;            ///< m past the RCM, positive into the body
+    Vec3 target{0.0, 0.0, -0.040};     ///< m, planned target in the base (RCM) frame
+    bool targetSet = true;             ///< false: no plan yet (no planned line, no distance)
+    std::uint32_t trajectoryEpoch = 0; ///< a change clears the drawn tip trajectory
+
+    bool operator==(const SlaveViewState& o) const
+    {
+        return mu.cwiseEqual(o.mu).all() && plateDistance == o.plateDistance && legLength == o.legLength &&
+               legLimitMask == o.legLimitMask && needleDepth == o.needleDepth && target.cwiseEqual(o.target).all() &&
+               targetSet == o.targetSet && trajectoryEpoch == o.trajectoryEpoch;
+    }
+};
+
+enum class MasterHandleState : std::uint8_t {
+    Free,   ///< nobody holds the handle / teleoperation not engaged
+    Held,   ///< engaged, the operator drives the slave
+    AtLimit ///< a workspace or stroke limit is active (clamped)
+};
+
+/// The master device as shown in the master view.
+struct MasterViewState {
+    Vec3 mu = Vec3::Zero();      ///< rad, platform orientation (master FK)
+    std::array<double, 4> phi{}; ///< rad, actuated base joint angles phi1 of chains 1..4
+    double handlePosition = 0;   ///< m along the handle stroke
+    MasterHandleState state = MasterHandleState::Free;
+    bool encoderInconsistent = false; ///< redundant-chain check failed (shown as a warning)
+
+    bool operator==(const MasterViewState& o) const
+    {
+        return mu.cwiseEqual(o.mu).all() && phi == o.phi && handlePosition == o.handlePosition && state == o.state &&
+               encoderInconsistent == o.encoderInconsistent;
+    }
+};
+
+/// Operator actions the procedure panel offers; the core says which are accepted now.
+enum ProcedureAction : std::uint32_t {
+    kActionEngage = 1u << 0,
+    kActionClutch = 1u << 1,
+    kActionLockOrientation = 1u << 2,
+    kActionNextStep = 1u << 3,
+    kActionRetract = 1u << 4,
+    kActionSetTarget = 1u << 5,
+};
+
+constexpr int kProcedureStepCount = static_cast<int>(ProcedureStep::Done) + 1;
+
+struct ProcedureViewState {
+    ProcedureStep current = ProcedureStep::SetTarget;
+    std::uint32_t completedSteps = 0; ///< bit per ProcedureStep value: done at least once
+    int insertionPass = 0;            ///< rounds of insert/check/steer so far (the paper repeats them)
+    std::string instruction;          ///< what the operator should do now (from the procedure)
+    std::string measurement;          ///< e.g. the last check's tip-to-target numbers
+    std::uint32_t enabledActions = 0; ///< ProcedureAction bits accepted in this state
+    bool engaged = false;
+    bool clutchActive = false;
+    bool orientationLocked = false;
+    Vec3 target{0.0, 0.0, -0.040}; ///< m, the current target (pre-fills the editor)
+};
+
+struct FaultView {
+    std::string name;    ///< short name, e.g. "heartbeat lost"
+    std::string reason;  ///< what was detected, with numbers
+    std::string remedy;  ///< what to do to re-arm
+    double time = 0;     ///< s since the session started
+    bool active = true;  ///< condition still present
+    bool latched = true; ///< needs an explicit re-arm
+};
+
+struct BusView {
+    std::string name; ///< e.g. "master"
+    double load = 0;  ///< fraction of the bit rate in use, 0..1
+    bool busOff = false;
+    std::uint32_t errorFrames = 0;
+};
+
+struct LoopView {
+    double rateHz = 0;            ///< measured cycle rate
+    double periodErrorMedian = 0; ///< s, wake-up lateness
+    double periodErrorP99 = 0;    ///< s
+    double periodErrorMax = 0;    ///< s
+    double timerBaselineP99 = 0;  ///< s, a bare timer loop's p99 in the same run (0 = not measured)
+    double computeTimeP99 = 0;    ///< s, read -> write
+    std::uint64_t deadlineMisses = 0;
+    std::uint64_t samplesDropped = 0; ///< recorder ring overflow
+};
+
+struct StatusViewState {
+    std::string backend; ///< e.g. "simulated rig", "SocketCAN can0"
+    SupervisorState state = SupervisorState::Off;
+    std::string stateReason; ///< reason of the last transition
+    bool emergencyStopActive = false;
+    bool rearmAllowed = false; ///< the re-arm button is offered
+    std::string rearmHint;     ///< what to do before re-arming
+    std::vector<FaultView> faults;
+    LoopView loop;
+    std::vector<BusView> buses;
+    std::array<NodeHealth, kRigNodeCount> nodes{};
+};
+
+/// Everything the main window shows at display rate.
+struct ConsoleViewState {
+    SlaveViewState slave;
+    MasterViewState master;
+    ProcedureViewState procedure;
+    StatusViewState status;
+    double forceLimit = 4.0; ///< N, drawn as the limit line on the force plot
+};
+
+} // namespace ns::ui
