@@ -5,6 +5,8 @@
 //   --screenshot FILE     save a picture of the whole window (GL views included) ...
 //   --quit-after SECONDS  ... and quit after this long
 //   --measure-fps SECONDS render as fast as possible for this long and print frames per second
+//   --smooth              antialias the 3D views (FXAA; costly with software OpenGL)
+//   --default-layout      ignore the window layout saved by the last session
 #include "core/config/json_reader.hpp"
 #include "ui/demo_scenario.hpp"
 #include "ui/force_plot.hpp"
@@ -23,6 +25,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <sys/resource.h>
 
 namespace {
 
@@ -92,7 +95,9 @@ int main(int argc, char** argv)
         QStringLiteral("SECONDS"));
     const QCommandLineOption noLayout(QStringLiteral("default-layout"),
                                       QApplication::translate("main", "Ignore the saved window layout."));
-    parser.addOptions({config, demo, demoTime, screenshot, quitAfter, measureFps, noLayout});
+    const QCommandLineOption smooth(QStringLiteral("smooth"),
+                                    QApplication::translate("main", "Antialias the 3D views (FXAA)."));
+    parser.addOptions({config, demo, demoTime, screenshot, quitAfter, measureFps, noLayout, smooth});
     parser.process(app);
 
     const auto seconds = [&](const QCommandLineOption& o) {
@@ -119,6 +124,7 @@ int main(int argc, char** argv)
     const bool restoreLayout = !parser.isSet(noLayout) && !parser.isSet(screenshot) && !measuring;
     ns::ui::MainWindow window(geometry, nullptr, restoreLayout);
     if (!restoreLayout) window.resize(1280, 800);
+    if (parser.isSet(smooth)) window.setSmoothEdges(true);
     window.show();
 
     // The demo (also drives --measure-fps, so the views change every frame).
@@ -167,11 +173,20 @@ int main(int argc, char** argv)
             QElapsedTimer clock;
             std::uint64_t slave = 0, master = 0, plot = 0, updates = 0;
             double slaveSeconds = 0, masterSeconds = 0, plotSeconds = 0;
+            double cpu = 0;
+        };
+        // Process CPU time (all threads, Mesa's rasteriser threads included), s: on a shared
+        // machine a steadier measure of the cost than the wall clock.
+        const auto cpuSeconds = [] {
+            rusage u{};
+            getrusage(RUSAGE_SELF, &u);
+            return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+                   static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
         };
         auto counts = std::make_shared<Counts>();
         auto* driver = new QTimer(&window);
         driver->setInterval(0);
-        QObject::connect(driver, &QTimer::timeout, &window, [&, counts, driver, duration] {
+        QObject::connect(driver, &QTimer::timeout, &window, [&, counts, driver, duration, cpuSeconds] {
             ns::ui::VtkView* slaveView = window.slaveView();
             ns::ui::VtkView* masterView = window.masterView();
             ns::ui::ForcePlot* plot = window.forcePlot();
@@ -189,8 +204,11 @@ int main(int argc, char** argv)
                 counts->slaveSeconds = slaveView->paintSeconds();
                 counts->masterSeconds = masterView->paintSeconds();
                 counts->plotSeconds = plot->paintSeconds();
+                counts->cpu = cpuSeconds();
             }
             advanceDemo();
+            slaveView->update(); // both views and the plot render every pass, moving or not
+            masterView->update();
             plot->update();
             ++counts->updates;
             const double elapsed = counts->clock.nsecsElapsed() * 1e-9;
@@ -203,11 +221,12 @@ int main(int argc, char** argv)
             const auto perFrame = [](double total, double frames) { return frames > 0 ? total / frames * 1e3 : 0.0; };
             std::printf("measure-fps: %.1f s at %dx%d (demo running): slave view %.1f fps, master view %.1f fps, "
                         "force plot %.1f fps; per frame: slave %.1f ms, master %.1f ms, plot %.1f ms in paint; "
-                        "%llu state updates\n",
+                        "%.0f ms CPU per window frame (all threads); %llu state updates\n",
                         elapsed, window.width(), window.height(), slaveFrames / elapsed, masterFrames / elapsed,
                         plotFrames / elapsed, perFrame(slaveView->paintSeconds() - counts->slaveSeconds, slaveFrames),
                         perFrame(masterView->paintSeconds() - counts->masterSeconds, masterFrames),
                         perFrame(plot->paintSeconds() - counts->plotSeconds, plotFrames),
+                        perFrame(cpuSeconds() - counts->cpu, slaveFrames),
                         static_cast<unsigned long long>(counts->updates));
             std::fflush(stdout);
             QApplication::quit();

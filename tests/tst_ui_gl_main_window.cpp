@@ -82,8 +82,17 @@ private slots:
         QVERIFY2(distinctColours(master) > 100, "master view blank in the window grab");
         QVERIFY2(distinctColours(plot) > 20, "force plot blank");
         // The GL content in the grab is what the view renders (not the background of the dock).
-        const QImage direct = w.slaveView()->grabImage();
+        const QImage direct = w.slaveView()->grabImage().convertToFormat(QImage::Format_RGB32);
         QCOMPARE(slave.size(), direct.size());
+        int differing = 0;
+        const QImage inWindow = slave.convertToFormat(QImage::Format_RGB32);
+        for (int y = 0; y < direct.height(); y += 2) {
+            for (int x = 0; x < direct.width(); x += 2) {
+                if (qGray(direct.pixel(x, y)) / 8 != qGray(inWindow.pixel(x, y)) / 8) ++differing;
+            }
+        }
+        QVERIFY2(differing < direct.width() * direct.height() / 4 / 50,
+                 qPrintable(QStringLiteral("%1 pixels differ").arg(differing)));
         QVERIFY(w.forcePlot()->lastForcePointCount() > 0);
         QVERIFY(w.forcePlot()->markerCount() >= 1); // the skin puncture
         QVERIFY(w.statusPanel()->stateLabel()->text().contains(StatusPanel::stateName(SupervisorState::Insert)));
@@ -143,6 +152,7 @@ private slots:
             w.removeDockWidget(w.forceDock());
             w.addDockWidget(Qt::TopDockWidgetArea, w.forceDock());
             w.forceDock()->show();
+            w.setSmoothEdges(true);
             w.saveLayout();
         }
         MainWindow restored(ConsoleGeometry{}, nullptr, true);
@@ -151,6 +161,7 @@ private slots:
         QVERIFY(restored.masterDock()->isHidden());
         QCOMPARE(restored.dockWidgetArea(restored.forceDock()), Qt::TopDockWidgetArea);
         QVERIFY(!restored.statusDock()->isHidden());
+        QVERIFY(restored.smoothEdges());
         restored.resetLayout();
         QVERIFY(!restored.masterDock()->isHidden());
         QCOMPARE(restored.dockWidgetArea(restored.forceDock()), Qt::BottomDockWidgetArea);

@@ -126,6 +126,9 @@ void MainWindow::build(const ConsoleGeometry& geometry)
     for (QDockWidget* d : {masterDock_, forceDock_, procedureDock_, statusDock_})
         view->addAction(d->toggleViewAction());
     view->addSeparator();
+    smooth_ = view->addAction(tr("&Smooth edges (costs CPU with software OpenGL)"));
+    smooth_->setCheckable(true);
+    connect(smooth_, &QAction::toggled, this, &MainWindow::setSmoothEdges);
     view->addAction(tr("Reset &layout"), this, &MainWindow::resetLayout);
     view->addAction(tr("Reset &cameras"), this, [this] {
         slaveScene_->resetCamera();
@@ -174,12 +177,27 @@ void MainWindow::createShortcuts()
     shortcut(QKeySequence(Qt::Key_R), Qt::WindowShortcut, [this] { procedure_->triggerRetract(); });
 }
 
+void MainWindow::setSmoothEdges(bool on)
+{
+    if (smooth_->isChecked() != on) smooth_->setChecked(on); // comes back here through toggled
+    slaveScene_->setSmoothEdges(on);
+    masterScene_->setSmoothEdges(on);
+    slaveView_->update();
+    masterView_->update();
+}
+
+bool MainWindow::smoothEdges() const
+{
+    return smooth_->isChecked();
+}
+
 void MainWindow::saveLayout() const
 {
     QSettings s = layoutSettings();
     s.beginGroup(QStringLiteral("mainWindow"));
     s.setValue(QStringLiteral("geometry"), saveGeometry());
     s.setValue(QStringLiteral("state"), saveState(kLayoutVersion));
+    s.setValue(QStringLiteral("smoothEdges"), smooth_->isChecked());
     s.endGroup();
 }
 
@@ -189,6 +207,7 @@ bool MainWindow::restoreLayout()
     s.beginGroup(QStringLiteral("mainWindow"));
     const QByteArray geometry = s.value(QStringLiteral("geometry")).toByteArray();
     const QByteArray state = s.value(QStringLiteral("state")).toByteArray();
+    setSmoothEdges(s.value(QStringLiteral("smoothEdges"), false).toBool());
     s.endGroup();
     if (state.isEmpty()) return false;
     if (!geometry.isEmpty()) restoreGeometry(geometry);

@@ -12,6 +12,7 @@
 #include <QMainWindow>
 #include <memory>
 
+class QAction;
 class QDockWidget;
 class QLabel;
 class QPushButton;
@@ -59,6 +60,9 @@ public:
     void saveLayout() const;
     bool restoreLayout();
     void resetLayout();
+    /// Antialiasing of the 3D views (View menu; kept with the layout).
+    void setSmoothEdges(bool on);
+    bool smoothEdges() const;
 
     /// 1 kHz samples for the force plot (the loop's sample stream, drained on the GUI thread).
     void appendSamples(const ControlSample* samples, std::size_t count);
@@ -100,6 +104,7 @@ private:
     QDockWidget* statusDock_ = nullptr;
     QPushButton* estop_ = nullptr;
     QLabel* summary_ = nullptr;
+    QAction* smooth_ = nullptr;
     QByteArray defaultState_;
     // Last states drawn: a 3D view renders again only when its state changed.
     SlaveViewState shownSlave_;

@@ -7,7 +7,6 @@
 #include <cstring>
 #include <vtkActor.h>
 #include <vtkCamera.h>
-#include <vtkLightKit.h>
 #include <vtkMatrix4x4.h>
 #include <vtkPolyData.h>
 #include <vtkProperty.h>
@@ -68,9 +67,7 @@ MasterScene::MasterScene(const MasterGeometry& geometry) : geometry_(geometry)
     renderer_->GradientBackgroundOn();
     renderer_->SetBackground(0.10, 0.11, 0.14);
     renderer_->SetBackground2(0.30, 0.33, 0.39);
-    renderer_->UseFXAAOn();
-    auto lights = vtkSmartPointer<vtkLightKit>::New();
-    lights->AddLightsToRenderer(renderer_);
+    scene::addLights(renderer_);
 
     fmtInfo_ = translated("Tilt %.1f\xc2\xb0  roll %.1f\xc2\xb0  handle %.1f mm  \xe2\x80\x94  %s");
     nameFree_ = translated("free");
@@ -186,6 +183,11 @@ void MasterScene::buildStatic()
     warning_->SetInput(textEncoder_.c_str());
     warning_->SetVisibility(false);
     renderer_->AddActor2D(warning_);
+}
+
+void MasterScene::setSmoothEdges(bool on)
+{
+    renderer_->SetUseFXAA(on);
 }
 
 void MasterScene::resetCamera()

@@ -35,6 +35,8 @@ public:
     vtkRenderer* renderer() const;
     void update(const MasterViewState& state);
     void resetCamera();
+    /// Antialiasing (FXAA); off by default (see SlaveScene::setSmoothEdges).
+    void setSmoothEdges(bool on);
 
     std::string overlayText() const;
     /// Colour of the platform and handle for a state (RGB 0..1), for tests.

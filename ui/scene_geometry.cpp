@@ -4,12 +4,14 @@
 #include <vtkAppendPolyData.h>
 #include <vtkCellArray.h>
 #include <vtkCubeSource.h>
+#include <vtkLight.h>
 #include <vtkMatrix4x4.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkPolyDataNormals.h>
 #include <vtkProperty.h>
+#include <vtkRenderer.h>
 #include <vtkSphereSource.h>
 
 namespace ns::ui::scene {
@@ -211,6 +213,21 @@ vtkSmartPointer<vtkActor> makeActor(vtkPolyData* data, const Vec3& rgb, double o
     auto m = vtkSmartPointer<vtkMatrix4x4>::New();
     actor->SetUserMatrix(m);
     return actor;
+}
+
+void addLights(vtkRenderer* renderer)
+{
+    auto head = vtkSmartPointer<vtkLight>::New();
+    head->SetLightTypeToHeadlight();
+    head->SetIntensity(0.75);
+    renderer->AddLight(head);
+    auto top = vtkSmartPointer<vtkLight>::New();
+    top->SetLightTypeToSceneLight();
+    top->PositionalOff();
+    top->SetPosition(-150.0, -250.0, 500.0);
+    top->SetFocalPoint(0.0, 0.0, 0.0);
+    top->SetIntensity(0.45);
+    renderer->AddLight(top);
 }
 
 void setPose(vtkMatrix4x4* m, const Mat3& r, const Vec3& t)

@@ -10,6 +10,7 @@
 class vtkActor;
 class vtkMatrix4x4;
 class vtkPolyData;
+class vtkRenderer;
 
 namespace ns::ui::scene {
 
@@ -40,6 +41,10 @@ vtkSmartPointer<vtkPolyData> merge(std::initializer_list<vtkSmartPointer<vtkPoly
 
 /// An actor drawing `data` with a colour; it owns a user matrix (identity) for its pose.
 vtkSmartPointer<vtkActor> makeActor(vtkPolyData* data, const Vec3& rgb, double opacity = 1.0);
+
+/// Two lights (a headlight and a directional light from above): cheaper per pixel than a
+/// light kit's five with software OpenGL, and enough to read shapes.
+void addLights(vtkRenderer* renderer);
 
 /// Writes a rigid pose (rotation r, translation t) into m and marks it modified.
 void setPose(vtkMatrix4x4* m, const Mat3& r, const Vec3& t);

@@ -11,7 +11,6 @@
 #include <vtkBillboardTextActor3D.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
-#include <vtkLightKit.h>
 #include <vtkMatrix4x4.h>
 #include <vtkOutlineSource.h>
 #include <vtkPoints.h>
@@ -71,9 +70,7 @@ SlaveScene::SlaveScene(const SlaveGeometry& geometry, const PhantomGeometry& pha
     renderer_->GradientBackgroundOn();
     renderer_->SetBackground(0.10, 0.11, 0.14);
     renderer_->SetBackground2(0.30, 0.33, 0.39);
-    renderer_->UseFXAAOn();
-    auto lights = vtkSmartPointer<vtkLightKit>::New();
-    lights->AddLightsToRenderer(renderer_);
+    scene::addLights(renderer_);
 
     fmtDistance_ = translated("Tip to target %.1f mm  (off-axis %.1f mm, %.1f mm to go)");
     fmtNoTarget_ = translated("No target set");
@@ -84,8 +81,7 @@ SlaveScene::SlaveScene(const SlaveGeometry& geometry, const PhantomGeometry& pha
     closeUp_ = vtkSmartPointer<vtkRenderer>::New();
     closeUp_->SetViewport(0.64, 0.0, 1.0, 0.42);
     closeUp_->SetBackground(0.06, 0.07, 0.09);
-    auto closeUpLights = vtkSmartPointer<vtkLightKit>::New();
-    closeUpLights->AddLightsToRenderer(closeUp_);
+    scene::addLights(closeUp_);
 
     trailRing_.assign(kTrailCapacity, Vec3::Zero());
     buildStatic();
@@ -99,6 +95,12 @@ vtkRenderer* SlaveScene::renderer() const
 {
     return renderer_.Get();
 }
+void SlaveScene::setSmoothEdges(bool on)
+{
+    renderer_->SetUseFXAA(on);
+    closeUp_->SetUseFXAA(on);
+}
+
 vtkRenderer* SlaveScene::closeUpRenderer() const
 {
     return closeUp_.Get();

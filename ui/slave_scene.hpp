@@ -44,6 +44,9 @@ public:
     void appendTrajectory(const Vec3& tip);
     /// Forgets the drawn trajectory.
     void clearTrajectory();
+    /// Antialiasing (FXAA) of the main view and the close-up: off by default, as with software
+    /// OpenGL it costs about a third of the frame.
+    void setSmoothEdges(bool on);
     /// Puts the camera back to the default framing.
     void resetCamera();
 
