@@ -8,6 +8,7 @@
 //   --smooth              antialias the 3D views (FXAA; costly with software OpenGL)
 //   --default-layout      ignore the window layout saved by the last session
 #include "core/config/json_reader.hpp"
+#include "core/kinematics/master_kinematics.hpp"
 #include "ui/demo_scenario.hpp"
 #include "ui/force_plot.hpp"
 #include "ui/main_window.hpp"
@@ -153,8 +154,12 @@ int main(int argc, char** argv)
         advanceDemo();
     } else {
         ns::ui::ConsoleViewState idle;
-        idle.status.backend =
-            QApplication::translate("main", "not connected (the control loop is not wired yet)").toStdString();
+        idle.status.backend = QApplication::translate("main", "not connected").toStdString();
+        // The master at home, drawn consistently (its joint angles from the inverse kinematics).
+        const ns::MasterInverseResult home = ns::solveMasterInverse(geometry.master, idle.master.mu);
+        for (int i = 0; i < 4; ++i)
+            idle.master.phi[i] = home.phi[i];
+        idle.slave.plateDistance = geometry.slave.plateDistanceNominal;
         window.setViewState(idle);
     }
 

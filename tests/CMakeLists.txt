@@ -27,8 +27,21 @@ foreach(src IN LISTS TEST_SOURCES)
     # (design/QT_VTK.md).
     add_test(NAME ${area}
       COMMAND xvfb-run -a -s "-screen 0 1280x800x24" $<TARGET_FILE:test_${area}>)
-    set_tests_properties(${area} PROPERTIES LABELS "ui;gl" TIMEOUT 300
-      ENVIRONMENT "QT_QPA_PLATFORM=xcb")
+    set(gl_env "QT_QPA_PLATFORM=xcb")
+    if(NEEDLESTEER_SANITIZE MATCHES "address")
+      if(NOT TARGET needlesteer_test_no_dlclose)
+        add_library(needlesteer_test_no_dlclose SHARED ${CMAKE_CURRENT_SOURCE_DIR}/support/no_dlclose.c)
+        # Preloaded into xvfb-run's shell and Xvfb too: must not itself need the sanitizer runtime.
+        target_compile_options(needlesteer_test_no_dlclose PRIVATE -fno-sanitize=all)
+        target_link_options(needlesteer_test_no_dlclose PRIVATE -fno-sanitize=all)
+      endif()
+      add_dependencies(test_${area} needlesteer_test_no_dlclose)
+      list(APPEND gl_env
+        "LD_PRELOAD=$<TARGET_FILE:needlesteer_test_no_dlclose>"
+        "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:verify_asan_link_order=0"
+        "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan_gl.supp")
+    endif()
+    set_tests_properties(${area} PROPERTIES LABELS "ui;gl" TIMEOUT 300 ENVIRONMENT "${gl_env}")
   else()
     add_test(NAME ${area} COMMAND test_${area})
     set_tests_properties(${area} PROPERTIES LABELS ${label} TIMEOUT 300

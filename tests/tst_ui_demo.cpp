@@ -111,9 +111,10 @@ private slots:
         DemoScenario demo(MasterGeometry::defaults(), SlaveGeometry::defaults(), sim::PhantomParams::defaults());
         demo.advanceTo(10.0);
         const std::uint32_t first = demo.state().slave.trajectoryEpoch;
-        demo.advanceTo(DemoScenario::kCycle + 10.0);
+        demo.advanceTo(DemoScenario::kCycle + 1.0);
         QCOMPARE(demo.state().slave.trajectoryEpoch, first + 1);
-        QCOMPARE(demo.state().procedure.current, ProcedureStep::Insert);
+        QCOMPARE(demo.state().procedure.current, ProcedureStep::SetTarget);
+        QCOMPARE(demo.state().slave.needleDepth, 0.0);
     }
 };
 

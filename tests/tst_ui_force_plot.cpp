@@ -170,6 +170,7 @@ private slots:
         QVERIFY2(few <= 2 * static_cast<std::size_t>(std::floor(width)), qPrintable(QString::number(few)));
         for (int i = 1000; i < kMany; ++i)
             plot.appendSample(i * 0.001, std::sin(i * 0.01), 0.01);
+        plot.setWindowSeconds(kMany * 0.001); // the window holds every sample
         const std::size_t many = renderCount();
         QVERIFY2(many <= 2 * static_cast<std::size_t>(std::floor(width)), qPrintable(QString::number(many)));
         QVERIFY(many >= static_cast<std::size_t>(width)); // every column holds data

@@ -177,6 +177,14 @@ private slots:
         // active faults are bold, cleared ones are not
         QVERIFY(panel.faultList()->topLevelItem(0)->font(1).bold());
         QVERIFY(!panel.faultList()->topLevelItem(1)->font(1).bold());
+        // The same faults again (display rate): the rows are kept, not rebuilt.
+        QTreeWidgetItem* first = panel.faultList()->topLevelItem(0);
+        s.stateReason = "still waiting";
+        panel.setState(s);
+        QCOMPARE(panel.faultList()->topLevelItem(0), first);
+        s.faults[1].active = true;
+        panel.setState(s);
+        QVERIFY(panel.faultList()->topLevelItem(1)->font(1).bold());
 
         s.faults.clear();
         s.rearmAllowed = false;

@@ -60,6 +60,12 @@ QColor stateColour(SupervisorState s)
     return {150, 150, 150};
 }
 
+/// Style sheets re-polish the widget on every call: only set one that changed.
+void setSheet(QWidget* w, const QString& sheet)
+{
+    if (w->styleSheet() != sheet) w->setStyleSheet(sheet);
+}
+
 QString ms(double seconds)
 {
     return QString::number(seconds * 1e3, 'f', seconds < 1e-3 ? 3 : 2);
@@ -114,6 +120,7 @@ StatusPanel::StatusPanel(QWidget* parent) : QWidget(parent)
     auto* rigBox = new QGroupBox(tr("Rig"), this);
     auto* rigLayout = new QVBoxLayout(rigBox);
     backendLabel_ = new QLabel(rigBox);
+    backendLabel_->setWordWrap(true);
     stateLabel_ = new QLabel(rigBox);
     stateLabel_->setAlignment(Qt::AlignCenter);
     stateLabel_->setMinimumHeight(28);
@@ -203,7 +210,7 @@ void StatusPanel::setBuses(const std::vector<BusView>& buses)
         const BusView& b = buses[i];
         label->setText(b.busOff ? tr("%1: BUS OFF").arg(QString::fromStdString(b.name))
                                 : tr("%1 bus").arg(QString::fromStdString(b.name)));
-        label->setStyleSheet(b.busOff ? QStringLiteral("color: #c81e1e; font-weight: bold;") : QString());
+        setSheet(label, b.busOff ? QStringLiteral("color: #c81e1e; font-weight: bold;") : QString());
         bar->setValue(static_cast<int>(std::clamp(b.load, 0.0, 1.0) * 1000));
         bar->setFormat(b.errorFrames > 0
                            ? tr("%1 % load, %2 error frames").arg(b.load * 100, 0, 'f', 1).arg(b.errorFrames)
@@ -211,26 +218,14 @@ void StatusPanel::setBuses(const std::vector<BusView>& buses)
     }
 }
 
-void StatusPanel::setState(const StatusViewState& state)
+void StatusPanel::showFaults(const std::vector<FaultView>& faults)
 {
-    state_ = state;
-    backendLabel_->setText(state.backend.empty() ? tr("Backend: none")
-                                                 : tr("Backend: %1").arg(QString::fromStdString(state.backend)));
-    stateLabel_->setText(tr("Rig state: %1").arg(stateName(state.state)));
-    const QColor c = stateColour(state.state);
-    stateLabel_->setStyleSheet(
-        QStringLiteral("background-color: %1; color: white; border-radius: 4px; padding: 3px;").arg(c.name()));
-    modeLabel_->setText(tr("Mode: %1").arg(modeName(state.state)));
-    reasonLabel_->setText(state.stateReason.empty() ? QString()
-                                                    : tr("Reason: %1").arg(QString::fromStdString(state.stateReason)));
-    reasonLabel_->setVisible(!state.stateReason.empty());
-
     faults_->clear();
-    if (state.faults.empty()) {
+    if (faults.empty()) {
         auto* item = new QTreeWidgetItem(faults_, {QString(), tr("No faults"), QString(), QString()});
         item->setForeground(1, QBrush(QColor(110, 115, 125)));
     }
-    for (const FaultView& f : state.faults) {
+    for (const FaultView& f : faults) {
         auto* item = new QTreeWidgetItem(faults_, {QString::number(f.time, 'f', 3), QString::fromStdString(f.name),
                                                    QString::fromStdString(f.reason), QString::fromStdString(f.remedy)});
         const QColor colour = f.active ? QColor(200, 30, 30) : f.latched ? QColor(200, 110, 20) : QColor(110, 115, 125);
@@ -242,6 +237,26 @@ void StatusPanel::setState(const StatusViewState& state)
         font.setBold(f.active);
         item->setFont(1, font);
     }
+}
+
+void StatusPanel::setState(const StatusViewState& state)
+{
+    // The fault list is rebuilt only when it changed (this runs at display rate).
+    const bool faultsChanged = !faultsShown_ || state.faults != state_.faults;
+    faultsShown_ = true;
+    state_ = state;
+    backendLabel_->setText(state.backend.empty() ? tr("Backend: none")
+                                                 : tr("Backend: %1").arg(QString::fromStdString(state.backend)));
+    stateLabel_->setText(tr("Rig state: %1").arg(stateName(state.state)));
+    const QColor c = stateColour(state.state);
+    setSheet(stateLabel_,
+             QStringLiteral("background-color: %1; color: white; border-radius: 4px; padding: 3px;").arg(c.name()));
+    modeLabel_->setText(tr("Mode: %1").arg(modeName(state.state)));
+    reasonLabel_->setText(state.stateReason.empty() ? QString()
+                                                    : tr("Reason: %1").arg(QString::fromStdString(state.stateReason)));
+    reasonLabel_->setVisible(!state.stateReason.empty());
+
+    if (faultsChanged) showFaults(state.faults);
     rearmHint_->setText(QString::fromStdString(state.rearmHint));
     rearmHint_->setVisible(!state.rearmHint.empty());
     rearm_->setEnabled(state.rearmAllowed);
@@ -256,8 +271,7 @@ void StatusPanel::setState(const StatusViewState& state)
                 .arg(l.deadlineMisses)
                 .arg(l.samplesDropped);
     loopLabel_->setText(loop);
-    loopLabel_->setStyleSheet(l.samplesDropped > 0 || l.deadlineMisses > 0 ? QStringLiteral("color: #b05a00;")
-                                                                           : QString());
+    setSheet(loopLabel_, l.samplesDropped > 0 || l.deadlineMisses > 0 ? QStringLiteral("color: #b05a00;") : QString());
     setBuses(state.buses);
 
     for (int r = 0; r < static_cast<int>(kRigNodeCount); ++r) {

@@ -47,6 +47,7 @@ signals:
 
 private:
     void setBuses(const std::vector<BusView>& buses);
+    void showFaults(const std::vector<FaultView>& faults);
 
     StatusViewState state_;
     QPushButton* estop_ = nullptr;
@@ -61,6 +62,7 @@ private:
     QVBoxLayout* busLayout_ = nullptr;
     std::vector<std::pair<QLabel*, QProgressBar*>> busRows_;
     QTableWidget* nodes_ = nullptr;
+    bool faultsShown_ = false;
 };
 
 } // namespace ns::ui

@@ -85,6 +85,8 @@ struct FaultView {
     double time = 0;     ///< s since the session started
     bool active = true;  ///< condition still present
     bool latched = true; ///< needs an explicit re-arm
+
+    bool operator==(const FaultView&) const = default;
 };
 
 struct BusView {
