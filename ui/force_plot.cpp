@@ -1,6 +1,8 @@
 #include "ui/force_plot.hpp"
 
+#include <QContextMenuEvent>
 #include <QElapsedTimer>
+#include <QMenu>
 #include <QPaintEvent>
 #include <QPainter>
 #include <QWheelEvent>
@@ -40,6 +42,7 @@ ForcePlot::ForcePlot(QWidget* parent, std::size_t capacity) : QWidget(parent), s
 {
     setAttribute(Qt::WA_OpaquePaintEvent);
     setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
+    setToolTip(tr("Wheel: change the time window; right click: window presets"));
 }
 
 void ForcePlot::appendSample(double time, double force, double depth)
@@ -114,6 +117,20 @@ void ForcePlot::wheelEvent(QWheelEvent* event)
     const int delta = event->angleDelta().y();
     if (delta != 0) setWindowSeconds(delta > 0 ? window_ / 1.25 : window_ * 1.25);
     event->accept();
+}
+
+void ForcePlot::contextMenuEvent(QContextMenuEvent* event)
+{
+    QMenu menu(this);
+    for (const double seconds : {5.0, 10.0, 30.0, 60.0, 300.0}) {
+        QAction* a = menu.addAction(tr("Show the last %1 s").arg(seconds));
+        a->setCheckable(true);
+        a->setChecked(seconds == window_);
+        connect(a, &QAction::triggered, this, [this, seconds] { setWindowSeconds(seconds); });
+    }
+    menu.addSeparator();
+    menu.addAction(tr("Clear"), this, &ForcePlot::clear);
+    menu.exec(event->globalPos());
 }
 
 void ForcePlot::render(QPainter& p, const QRectF& rect)
