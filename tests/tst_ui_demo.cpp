@@ -43,7 +43,7 @@ private slots:
     void scriptFollowsTheProcedure()
     {
         using S = DemoScenario;
-        QCOMPARE(S::scriptAt(1.0).step, ProcedureStep::SetTarget);
+        QCOMPARE(S::scriptAt(1.0).step, ProcedureStep::SetTargetAndEntry);
         QCOMPARE(S::scriptAt(4.0).step, ProcedureStep::Align);
         QCOMPARE(S::scriptAt(10.0).step, ProcedureStep::Insert);
         QCOMPARE(S::scriptAt(15.0).step, ProcedureStep::Check);
@@ -113,7 +113,7 @@ private slots:
         const std::uint32_t first = demo.state().slave.trajectoryEpoch;
         demo.advanceTo(DemoScenario::kCycle + 1.0);
         QCOMPARE(demo.state().slave.trajectoryEpoch, first + 1);
-        QCOMPARE(demo.state().procedure.current, ProcedureStep::SetTarget);
+        QCOMPARE(demo.state().procedure.current, ProcedureStep::SetTargetAndEntry);
         QCOMPARE(demo.state().slave.needleDepth, 0.0);
     }
 };

@@ -43,7 +43,7 @@ DemoScenario::Script DemoScenario::scriptAt(double tau)
     Script s;
     if (tau < 2.0) {
         s.mu = kStartMu;
-        s.step = ProcedureStep::SetTarget;
+        s.step = ProcedureStep::SetTargetAndEntry;
         s.mode = SupervisorState::Ready;
     } else if (tau < 6.0) {
         s.mu = smooth(kStartMu, kAlignedMu, 2.0, 6.0, tau);
@@ -116,7 +116,7 @@ void DemoScenario::resetCycle()
     tissue_.reset();
     lastDepth_ = 0;
     completed_ = 0;
-    lastStep_ = ProcedureStep::SetTarget;
+    lastStep_ = ProcedureStep::SetTargetAndEntry;
     ++cycle_;
 }
 
@@ -198,7 +198,19 @@ void DemoScenario::step(double t, std::vector<ControlSample>* samples, std::vect
         c.forceFiltered = filtered_;
         const Vec3 tip = needleTip(SlavePose{s.mu, state_.slave.plateDistance}, s.depth);
         c.tipPosition = {tip.x(), tip.y(), tip.z()};
-        c.mode = s.mode;
+        switch (s.mode) {
+        case SupervisorState::Clutch: c.mode = SafetyState::Steer; c.teleopMode = 4; break;
+        case SupervisorState::Off: c.mode = SafetyState::Off; break;
+        case SupervisorState::Booting: c.mode = SafetyState::Booting; break;
+        case SupervisorState::Homing: c.mode = SafetyState::Homing; break;
+        case SupervisorState::Ready: c.mode = SafetyState::Ready; break;
+        case SupervisorState::Align: c.mode = SafetyState::Align; break;
+        case SupervisorState::Insert: c.mode = SafetyState::Insert; break;
+        case SupervisorState::Steer: c.mode = SafetyState::Steer; break;
+        case SupervisorState::Retract: c.mode = SafetyState::Retract; break;
+        case SupervisorState::Fault: c.mode = SafetyState::Fault; break;
+        case SupervisorState::EmergencyStop: c.mode = SafetyState::EmergencyStop; break;
+        }
         c.step = s.step;
         c.periodError = 60e-6;
         c.computeTime = 40e-6;
@@ -250,7 +262,7 @@ void DemoScenario::fillState(const Script& s, double t)
     const double offAxis = phantom_.targetCentre.cross(down).norm();
     char buffer[200];
     switch (s.step) {
-    case ProcedureStep::SetTarget:
+    case ProcedureStep::SetTargetAndEntry:
         p.instruction = tr("Target set at the almond's centre. Engage to align the needle.");
         p.enabledActions = kActionEngage | kActionSetTarget;
         break;
@@ -278,6 +290,7 @@ void DemoScenario::fillState(const Script& s, double t)
         p.instruction = tr("Procedure complete; the needle is out.");
         p.enabledActions = kActionSetTarget;
         break;
+    case ProcedureStep::Count: break;
     }
     std::snprintf(buffer, sizeof buffer, tr("Tip %.1f mm from the target, %.1f mm off the needle axis.").c_str(),
                   (phantom_.targetCentre - tip).norm() * 1e3, offAxis * 1e3);

@@ -34,7 +34,7 @@ public:
     struct Script {
         Vec3 mu = Vec3::Zero(); ///< rad
         double depth = 0;       ///< m
-        ProcedureStep step = ProcedureStep::SetTarget;
+        ProcedureStep step = ProcedureStep::SetTargetAndEntry;
         SupervisorState mode = SupervisorState::Ready;
         int pass = 0;
     };
@@ -52,7 +52,7 @@ private:
     double time_ = 0;
     long long tick_ = 0;
     int cycle_ = -1;
-    ProcedureStep lastStep_ = ProcedureStep::SetTarget;
+    ProcedureStep lastStep_ = ProcedureStep::SetTargetAndEntry;
     std::uint32_t completed_ = 0;
     sim::PhantomParams phantomParams_;
     sim::TissueModel tissue_;

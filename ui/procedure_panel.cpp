@@ -24,13 +24,14 @@ const QColor kDoneText(70, 130, 80);
 QString ProcedurePanel::stepName(ProcedureStep step)
 {
     switch (step) {
-    case ProcedureStep::SetTarget: return tr("Set the target");
+    case ProcedureStep::SetTargetAndEntry: return tr("Set the target");
     case ProcedureStep::Align: return tr("Align the needle with the target");
     case ProcedureStep::Insert: return tr("Insert");
     case ProcedureStep::Check: return tr("Check the position error");
     case ProcedureStep::Steer: return tr("Steer towards the target");
     case ProcedureStep::Retract: return tr("Retract");
     case ProcedureStep::Done: return tr("Done");
+    case ProcedureStep::Count: break;
     }
     return tr("Unknown step");
 }

@@ -34,6 +34,7 @@ QColor stepColor(ProcedureStep s)
     case ProcedureStep::Steer: return QColor(0x82, 0xc9, 0x8f);
     case ProcedureStep::Retract: return QColor(0xe5, 0x98, 0x66);
     case ProcedureStep::Done: return QColor(0x5d, 0x6d, 0x7e);
+    case ProcedureStep::Count: break;
     }
     return Qt::gray;
 }

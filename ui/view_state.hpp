@@ -13,6 +13,15 @@
 
 namespace ns::ui {
 
+/// What the status panel shows as the rig's mode: the supervisor's state, with Clutch shown
+/// while the operator holds the clutch in an engaged state (the core keeps those apart:
+/// SafetyState and TeleopMode).
+enum class SupervisorState : std::uint8_t {
+    Off, Booting, Homing, Ready, Align, Insert, Steer, Clutch, Retract, Fault, EmergencyStop
+};
+/// The display mode from the supervisor's state and whether the clutch is held.
+SupervisorState displayStateOf(SafetyState state, bool clutchHeld);
+
 /// The slave robot, the needle and the plan, as shown in the slave view.
 struct SlaveViewState {
     Vec3 mu = Vec3::Zero();            ///< rad, measured orientation (slave FK)
@@ -66,7 +75,7 @@ enum ProcedureAction : std::uint32_t {
 constexpr int kProcedureStepCount = static_cast<int>(ProcedureStep::Done) + 1;
 
 struct ProcedureViewState {
-    ProcedureStep current = ProcedureStep::SetTarget;
+    ProcedureStep current = ProcedureStep::SetTargetAndEntry;
     std::uint32_t completedSteps = 0; ///< bit per ProcedureStep value: done at least once
     int insertionPass = 0;            ///< rounds of insert/check/steer so far (the paper repeats them)
     std::string instruction;          ///< what the operator should do now (from the procedure)
