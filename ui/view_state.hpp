@@ -17,7 +17,17 @@ namespace ns::ui {
 /// while the operator holds the clutch in an engaged state (the core keeps those apart:
 /// SafetyState and TeleopMode).
 enum class SupervisorState : std::uint8_t {
-    Off, Booting, Homing, Ready, Align, Insert, Steer, Clutch, Retract, Fault, EmergencyStop
+    Off,
+    Booting,
+    Homing,
+    Ready,
+    Align,
+    Insert,
+    Steer,
+    Clutch,
+    Retract,
+    Fault,
+    EmergencyStop
 };
 /// The display mode from the supervisor's state and whether the clutch is held.
 SupervisorState displayStateOf(SafetyState state, bool clutchHeld);

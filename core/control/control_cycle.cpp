@@ -58,10 +58,10 @@ TeleopMode teleopModeFor(SafetyState s)
 } // namespace
 
 ControlCycle::ControlCycle(const ControlCycleConfig& config)
-    : config_(config), period_(config.control.loop.period()),
-      teleop_(config.control.teleop, config.slave, period_), forcePath_(config.control.force.path, period_),
-      haptics_(config.control.haptics, config.master, period_), supervisor_(config.control.safety),
-      procedure_(config.control.procedure.steps), puncture_(config.control.procedure.puncture, period_, config.phantom),
+    : config_(config), period_(config.control.loop.period()), teleop_(config.control.teleop, config.slave, period_),
+      forcePath_(config.control.force.path, period_), haptics_(config.control.haptics, config.master, period_),
+      supervisor_(config.control.safety), procedure_(config.control.procedure.steps),
+      puncture_(config.control.procedure.puncture, period_, config.phantom),
       forceControl_(config.control.procedure.insertion, period_)
 {
     fkOptions_.residualFaultThreshold = config.control.safety.residualLimit;
@@ -118,7 +118,8 @@ void ControlCycle::handle(const OperatorCommand& command, double time)
     switch (command.action) {
     case OperatorAction::Engage: {
         if (supervisor_.state() != SafetyState::Ready) {
-            std::snprintf(text, sizeof(text), "engage refused: the rig is %s, not ready", toString(supervisor_.state()));
+            std::snprintf(text, sizeof(text), "engage refused: the rig is %s, not ready",
+                          toString(supervisor_.state()));
             pushEvent(time, SessionEventKind::OperatorAction, 0, 0, text);
             break;
         }
@@ -241,7 +242,8 @@ void ControlCycle::syncTeleopWithSupervisor(double time)
 void ControlCycle::step(double time, const RigState& state, RigCommand& command)
 {
     // Measurements in SI and in the kinematic conventions.
-    for (int m = 0; m < 4; ++m) phi_[m] = config_.master.jointFromEncoder(m, state.masterJoint[m]);
+    for (int m = 0; m < 4; ++m)
+        phi_[m] = config_.master.jointFromEncoder(m, state.masterJoint[m]);
     handle_ = state.handlePosition;
     needleDepth_ = state.needleDepth;
 
@@ -265,7 +267,8 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     teleopOut_ = TeleopOutput{};
     if (engaged) {
         teleopOut_ = teleop_.update(teleopInput());
-        for (int i = 0; i < 4; ++i) legTargets[i] = teleopOut_.legTargets[i];
+        for (int i = 0; i < 4; ++i)
+            legTargets[i] = teleopOut_.legTargets[i];
         depthTarget = teleopOut_.needleDepthTarget;
     }
     teleopOut_.alignmentError = teleop_.alignmentError(fk_.mu, slavePose_);
@@ -278,8 +281,8 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     forceOut_ = forcePath_.update(fin);
 
     if (forceControl_.active()) {
-        depthTarget = std::min(forceControl_.update(forceOut_.needleForceFiltered).depthTarget,
-                               config_.slave.needleStroke);
+        depthTarget =
+            std::min(forceControl_.update(forceOut_.needleForceFiltered).depthTarget, config_.slave.needleStroke);
     }
 
     // Safety supervisor.
@@ -290,7 +293,8 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     sin.fkEvaluated = true;
     sin.fkStatus = fk_.status;
     sin.fkResidual = fk_.residual;
-    for (int i = 0; i < 4; ++i) sin.legTrackingError[i] = std::abs(lastLegTargets_[i] - state.legLength[i]);
+    for (int i = 0; i < 4; ++i)
+        sin.legTrackingError[i] = std::abs(lastLegTargets_[i] - state.legLength[i]);
     sin.needleTrackingError = std::abs(lastDepthTarget_ - state.needleDepth);
     sin.slaveCommanded = slaveCommanded_;
     sin.overrunStreak = overrunStreak_;
@@ -355,13 +359,16 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     // The sample of this cycle.
     ControlSample& s = sample_;
     s.time = time;
-    for (int m = 0; m < 4; ++m) s.masterJoint[m] = phi_[m];
-    for (int k = 0; k < 3; ++k) s.masterMu[k] = fk_.mu[k];
+    for (int m = 0; m < 4; ++m)
+        s.masterJoint[m] = phi_[m];
+    for (int k = 0; k < 3; ++k)
+        s.masterMu[k] = fk_.mu[k];
     s.masterResidual = fk_.residual;
     s.fkIterations = static_cast<std::uint8_t>(std::clamp(fk_.iterations, 0, 255));
     s.fkStatus = static_cast<std::uint8_t>(fk_.status);
     s.handlePosition = handle_;
-    for (int k = 0; k < 3; ++k) s.slaveMu[k] = slavePose_.mu[k];
+    for (int k = 0; k < 3; ++k)
+        s.slaveMu[k] = slavePose_.mu[k];
     s.slavePlateDistance = slavePose_.d;
     s.legLength = state.legLength;
     s.legTarget = command.legTarget;
@@ -372,7 +379,8 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     s.handleForceCommand = command.handleForce;
     s.masterTorqueCommand = command.masterJointTorque;
     const Vec3 tip = needleTip(slavePose_, needleDepth_);
-    for (int k = 0; k < 3; ++k) s.tipPosition[k] = tip[k];
+    for (int k = 0; k < 3; ++k)
+        s.tipPosition[k] = tip[k];
     s.mode = supervisor_.state();
     s.teleopMode = static_cast<std::uint8_t>(teleop_.mode());
     s.step = procedure_.step();
@@ -443,12 +451,14 @@ void ControlCycle::fillSnapshot(ControlSnapshot& snap) const
     snap.fkStatus = fk_.status;
     snap.masterCondition = fk_.conditionNumber;
     snap.faultCount = static_cast<std::uint8_t>(std::min<std::size_t>(safetyOut_.faultCount, snap.faults.size()));
-    for (std::size_t i = 0; i < snap.faultCount; ++i) snap.faults[i] = safetyOut_.faults[i];
+    for (std::size_t i = 0; i < snap.faultCount; ++i)
+        snap.faults[i] = safetyOut_.faults[i];
     snap.reactions = safetyOut_.reactions;
     snap.step = procedure_.step();
     snap.measurements = procedure_.measurements();
     snap.targetSet = procedure_.plan().set;
-    for (int k = 0; k < 3; ++k) snap.target[k] = procedure_.plan().target[k];
+    for (int k = 0; k < 3; ++k)
+        snap.target[k] = procedure_.plan().target[k];
     snap.corrections = procedure_.corrections();
     snap.punctures = puncture_.count();
     snap.lastPuncture = puncture_.lastEvent();

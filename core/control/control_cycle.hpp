@@ -27,22 +27,22 @@
 namespace ns {
 
 enum class OperatorAction : std::uint8_t {
-    Engage,          ///< engage teleoperation (Align with the needle out, Insert with it in)
+    Engage, ///< engage teleoperation (Align with the needle out, Insert with it in)
     Disengage,
     SelectAlign,
-    SelectInsert,    ///< lock orientation, the needle follows the handle
+    SelectInsert, ///< lock orientation, the needle follows the handle
     SelectSteer,
     SelectRetract,
     ClutchPress,
     ClutchRelease,
-    EmergencyStop,   ///< the stop button: latched until EmergencyStopRelease and Rearm
+    EmergencyStop, ///< the stop button: latched until EmergencyStopRelease and Rearm
     EmergencyStopRelease,
-    Rearm,           ///< leave Fault / EmergencyStop once the causes are gone
+    Rearm, ///< leave Fault / EmergencyStop once the causes are gone
     ResetDriveFaults,
-    Tare,            ///< force sensor tare
-    SetTarget,       ///< value = target in the RCM frame, m
-    Procedure,       ///< arg = ProcedureTrigger
-    ForceControlOn,  ///< value[0] = insertion speed m/s (force-controlled insertion)
+    Tare,           ///< force sensor tare
+    SetTarget,      ///< value = target in the RCM frame, m
+    Procedure,      ///< arg = ProcedureTrigger
+    ForceControlOn, ///< value[0] = insertion speed m/s (force-controlled insertion)
     ForceControlOff,
     Count
 };
@@ -70,16 +70,16 @@ struct ControlSnapshot {
     ProcedureStep step = ProcedureStep::SetTargetAndEntry;
     ProcedureMeasurements measurements{};
     bool targetSet = false;
-    std::array<double, 3> target{};    ///< m, RCM frame
+    std::array<double, 3> target{}; ///< m, RCM frame
     int corrections = 0;
     int punctures = 0;
     PunctureEvent lastPuncture{};
     std::array<NodeHealth, kRigNodeCount> nodes{};
-    double forceLimit = 0;             ///< N
-    double handleSaturation = 0;       ///< N
+    double forceLimit = 0;       ///< N
+    double handleSaturation = 0; ///< N
     bool forceControlActive = false;
-    LoopStatsSummary loop{};           ///< filled by the loop
-    std::uint64_t samplesDropped = 0;  ///< recorder ring overflow (filled by the loop)
+    LoopStatsSummary loop{};          ///< filled by the loop
+    std::uint64_t samplesDropped = 0; ///< recorder ring overflow (filled by the loop)
     std::uint64_t eventsDropped = 0;
 };
 

@@ -1,0 +1,449 @@
+// needlesteer scenario NAME: the whole stack (loop, CANopen, simulated rig and phantom) with a
+// scripted operator, reproducing the paper's experiments; prints a JSON summary.
+#include "app/cli/cli_common.hpp"
+#include "hardware/sim/sim_stack.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+namespace ns::cli {
+namespace {
+
+struct Injection {
+    std::string spec; ///< as given to SimRig::inject, or loop-stall:MS
+    double at = 0;
+    bool done = false;
+};
+
+struct FaultSeen {
+    FaultKind kind;
+    RigNode node;
+    double detectedAt;
+    std::uint16_t reactions;
+    std::uint32_t cyclesToSafe;
+    std::uint32_t reactionCycles;
+};
+
+std::string describeReactions(std::uint16_t r)
+{
+    std::string s;
+    const auto add = [&](std::uint16_t bit, const char* name) {
+        if (r & bit) s += (s.empty() ? "" : ", ") + std::string(name);
+    };
+    add(kReactNeedleHold, "needle hold");
+    add(kReactNeedleQuickStop, "needle quick stop");
+    add(kReactSlaveHold, "slave hold");
+    add(kReactSlaveQuickStop, "slave quick stop");
+    add(kReactHandleRampToZero, "handle force ramped to zero");
+    add(kReactMasterHold, "master joints hold");
+    add(kReactMasterTorqueOff, "master torque off");
+    return s.empty() ? "none" : s;
+}
+
+/// The operator at the master, scripted: moves the device through the virtual operator and
+/// presses the console's buttons (the loop's command queue), looking at what the console shows.
+class Operator {
+public:
+    Operator(sim::SimStack& stack) : stack_(stack) {}
+
+    void press(OperatorAction a, std::uint8_t arg = 0, std::array<double, 3> v = {})
+    {
+        stack_.loop().sendCommand(OperatorCommand{a, arg, v});
+    }
+    void procedure(ProcedureTrigger t) { press(OperatorAction::Procedure, static_cast<std::uint8_t>(t)); }
+    /// Points the needle (slave) along `intoBody` by moving the master to that pose's image.
+    void aim(const Vec3& intoBody)
+    {
+        const Vec3 d = intoBody.normalized();
+        const Vec3 axis = -d; // the needle axis R z points out of the body
+        Mat3 r = Mat3::Identity();
+        const Vec3 k = Vec3::UnitZ().cross(axis);
+        if (k.norm() > 1e-12)
+            r = Eigen::AngleAxisd(std::asin(std::min(1.0, k.norm())), k.normalized()).toRotationMatrix();
+        master_ = eulerXyzFromMatrix(stack_.cycle().teleoperation().masterImageOf(r));
+        apply();
+    }
+    void tiltSlave(double aboutY)
+    {
+        master_ = eulerXyzFromMatrix(stack_.cycle().teleoperation().masterImageOf(rotY(aboutY)));
+        apply();
+    }
+    void setHandle(double h)
+    {
+        handle_ = h;
+        apply();
+    }
+    double handle() const { return handle_; }
+    void startAt(double h) { handle_ = h; }
+
+private:
+    void apply() { stack_.simRig().virtualOperator().setTargetPose(master_, handle_); }
+    sim::SimStack& stack_;
+    Vec3 master_ = Vec3::Zero();
+    double handle_ = 0;
+};
+
+struct Metrics {
+    double maxForce = 0;
+    std::vector<double> forces, depths, times; // decimated 100 Hz for post-analysis
+};
+
+int runScenario(CommandContext& ctx)
+{
+    const Options o =
+        parseOptions(ctx.args, {"--config", "--speed", "--inject", "--session", "--trace", "--seed"}, {"--json"});
+    if (o.positional.size() != 1)
+        throw UsageError("expected one scenario name: insertion, rcm-steering, target-tracking");
+    const std::string name = o.positional[0];
+    if (name != "insertion" && name != "rcm-steering" && name != "target-tracking") {
+        throw UsageError("unknown scenario '" + name + "' (insertion, rcm-steering, target-tracking)");
+    }
+    Json config = loadConfigJson(o);
+    if (name == "target-tracking") {
+        // The almond sits off the home axis: the operator must aim (paper Fig. 17).
+        config["phantom"]["target"]["centre_mm"] = {6.0, -4.0, -40.0};
+    }
+    sim::SimStackOptions so;
+    if (auto v = o.value("--speed")) {
+        so.timeMode = LoopTimeMode::RealTime;
+        try {
+            so.speed = std::stod(*v);
+        } catch (...) {
+            throw UsageError("--speed: '" + *v + "' is not a number");
+        }
+        if (!(so.speed > 0 && so.speed <= 4)) throw UsageError("--speed: " + *v + " out of range (0, 4]");
+    }
+    if (auto v = o.value("--seed")) so.seed = std::stoull(*v);
+    if (auto v = o.value("--trace")) so.tracePath = *v;
+    std::vector<Injection> injections;
+    for (const auto& spec : o.all("--inject")) {
+        const auto at = spec.rfind('@');
+        if (at == std::string::npos) throw UsageError("--inject " + spec + ": expected KIND[:ARG]@SECONDS");
+        Injection inj;
+        inj.spec = spec.substr(0, at);
+        try {
+            inj.at = std::stod(spec.substr(at + 1));
+        } catch (...) {
+            throw UsageError("--inject " + spec + ": '" + spec.substr(at + 1) + "' is not a time in seconds");
+        }
+        injections.push_back(inj);
+    }
+
+    sim::SimStack stack(config, so);
+    for (auto& inj : injections) {
+        if (inj.spec.rfind("loop-stall:", 0) == 0) continue;
+        // Validate the spec now (SimRig::inject is applied at its time).
+        std::string err;
+        sim::SimStack probe(config, so);
+        if (!probe.simRig().inject(inj.spec, err)) throw UsageError("--inject " + inj.spec + ": " + err);
+    }
+    if (!stack.boot()) {
+        ctx.err << "needlesteer scenario: boot failed: " << stack.error() << "\n";
+        return kExitRefused;
+    }
+    const double period = stack.period();
+    Operator op(stack);
+    op.startAt(stack.simRig().groundTruth().handlePosition);
+
+    const Vec3 target(config["phantom"]["target"]["centre_mm"][0].get<double>() * 1e-3,
+                      config["phantom"]["target"]["centre_mm"][1].get<double>() * 1e-3,
+                      config["phantom"]["target"]["centre_mm"][2].get<double>() * 1e-3);
+    std::vector<FaultSeen> faults;
+    Metrics m;
+    double phaseStart = 0;
+    int phase = 0;
+    bool finished = false;
+    double finalTipError = -1;
+    bool targetReached = false;
+    int stepsTaken = 0;
+    ProcedureStep lastStep = ProcedureStep::SetTargetAndEntry;
+    double rcmDrift = 0, tipArcMin = 1e9, tipArcMax = -1e9;
+    const double insertSpeed = 0.005; // m/s of needle (the handle moves twice as fast)
+    double scenarioEnd = 0;
+
+    stack.setWorldHook([&](double t) {
+        ControlCycle& cy = stack.cycle();
+        // Injected faults at their time.
+        for (auto& inj : injections) {
+            if (inj.done || t < inj.at) continue;
+            inj.done = true;
+            if (inj.spec.rfind("loop-stall:", 0) == 0) {
+                // The controller does not run for MS: the world goes on without it.
+                const double ms = std::stod(inj.spec.substr(11));
+                const auto periods = static_cast<std::uint32_t>(std::ceil(ms * 1e-3 / period));
+                for (std::uint32_t i = 0; i < periods; ++i)
+                    stack.simRig().step(period);
+                stack.loop().reportStall(periods);
+            } else {
+                std::string err;
+                stack.simRig().inject(inj.spec, err);
+            }
+        }
+        // New latched faults.
+        const SafetyOutputs& so2 = cy.supervisor().outputs();
+        for (std::size_t i = 0; i < so2.faultCount; ++i) {
+            const ActiveFault& f = so2.faults[i];
+            const bool known = std::any_of(faults.begin(), faults.end(),
+                                           [&](const FaultSeen& s) { return s.kind == f.kind && s.node == f.node; });
+            if (!known)
+                faults.push_back(
+                    {f.kind, f.node, f.detectedAt, so2.reactions, so2.cyclesToSafeState, so2.reactionLatencyCycles});
+        }
+        const ControlSample& s = cy.sample();
+        if (std::lround(t / period) % 10 == 0) {
+            m.times.push_back(s.time);
+            m.forces.push_back(s.forceFiltered);
+            m.depths.push_back(s.needleDepth);
+        }
+        if (cy.procedure().step() != lastStep) {
+            lastStep = cy.procedure().step();
+            ++stepsTaken;
+        }
+        const double depth = s.needleDepth;
+        const bool faulted =
+            cy.supervisor().state() == SafetyState::Fault || cy.supervisor().state() == SafetyState::EmergencyStop;
+        const auto next = [&] {
+            ++phase;
+            phaseStart = t;
+        };
+        // Scripts. Phase 0..2 are common: tare, engage in Align, then the scenario's own.
+        if (phase == 0 && t > 0.05) {
+            op.press(OperatorAction::Tare);
+            if (name == "target-tracking") {
+                op.press(OperatorAction::SetTarget, 0, {target.x(), target.y(), target.z()});
+                op.procedure(ProcedureTrigger::PlanConfirmed);
+            }
+            next();
+        } else if (phase == 1 && t - phaseStart > 0.3) {
+            op.press(OperatorAction::Engage);
+            next();
+        } else if (phase == 2 && t - phaseStart > 0.1) {
+            if (cy.supervisor().state() != SafetyState::Align) {
+                if (t - phaseStart > 2.0 || faulted) {
+                    finished = true;
+                }
+                return;
+            }
+            next();
+        } else if (name == "insertion") {
+            if (phase == 3) {
+                op.press(OperatorAction::SelectInsert);
+                next();
+            } else if (phase == 4) {
+                // Constant-speed insertion through the skin into the gelatin, to 30 mm.
+                op.setHandle(op.handle() + 2 * insertSpeed * period);
+                if (depth >= 0.030 || t - phaseStart > 12 || faulted) next();
+            } else if (phase == 5 && t - phaseStart > 0.3) {
+                finished = true;
+            }
+        } else if (name == "rcm-steering") {
+            if (phase == 3) {
+                op.press(OperatorAction::SelectInsert);
+                next();
+            } else if (phase == 4) {
+                op.setHandle(op.handle() + 2 * insertSpeed * period);
+                if (depth >= 0.025 || t - phaseStart > 10 || faulted) next();
+            } else if (phase == 5 && t - phaseStart > 0.2) {
+                op.press(OperatorAction::SelectSteer);
+                next();
+            } else if (phase >= 6) {
+                // Steer left, straight, right (paper Fig. 15): 8 deg of slave tilt each way.
+                const double u = t - phaseStart;
+                const double angle = u < 2   ? -deg2rad(8) * u / 2
+                                     : u < 4 ? -deg2rad(8) * (4 - u) / 2
+                                     : u < 6 ? deg2rad(8) * (u - 4) / 2
+                                             : deg2rad(8);
+                op.tiltSlave(angle);
+                const Vec3 tip(s.tipPosition[0], s.tipPosition[1], s.tipPosition[2]);
+                tipArcMin = std::min(tipArcMin, tip.x());
+                tipArcMax = std::max(tipArcMax, tip.x());
+                // The entry point: where the needle line (top-plate guide to tip) crosses the skin plane.
+                const auto truth = stack.simRig().groundTruth();
+                const Mat3 r = eulerXyz(truth.slavePose.mu);
+                const Vec3 guide = truth.slavePose.d * r.col(2);
+                const Vec3 dir = (truth.tip - guide).normalized();
+                if (std::abs(dir.z()) > 1e-9) {
+                    const Vec3 entry = guide - (guide.z() / dir.z()) * dir;
+                    rcmDrift = std::max(rcmDrift, entry.norm());
+                }
+                if (u > 7.5 || faulted) finished = true;
+            }
+        } else if (name == "target-tracking") {
+            const ProcedureMeasurements pm = cy.procedure().measurements();
+            if (phase == 3) {
+                // (1) Align: the operator's first aim is off by about 4 degrees.
+                op.aim(target + Vec3(0.003, 0.0, 0.0));
+                next();
+            } else if (phase == 4 && t - phaseStart > 2.0) {
+                // ...reads the alignment error on the screen and corrects it.
+                op.aim(target);
+                next();
+            } else if (phase == 5) {
+                if (cy.procedure().step() == ProcedureStep::Insert) {
+                    op.press(OperatorAction::SelectInsert);
+                    next();
+                } else if (t - phaseStart > 6) {
+                    finished = true;
+                }
+            } else if (phase == 6) {
+                // (2) Insert half way, then check.
+                op.setHandle(op.handle() + 2 * insertSpeed * period);
+                if (pm.depthToTarget < 0.5 * target.norm()) {
+                    op.procedure(ProcedureTrigger::Pause);
+                    next();
+                }
+            } else if (phase == 7 && t - phaseStart > 0.3) {
+                // (3) Steer to correct what the check shows, about the RCM.
+                op.procedure(ProcedureTrigger::Correct);
+                op.press(OperatorAction::SelectSteer);
+                const Vec3 tip(s.tipPosition[0], s.tipPosition[1], s.tipPosition[2]);
+                (void)tip;
+                op.aim(target); // pivot about the RCM so the axis runs through the target
+                next();
+            } else if (phase == 8 && t - phaseStart > 1.0) {
+                if (cy.procedure().step() == ProcedureStep::Insert) {
+                    op.press(OperatorAction::SelectInsert);
+                    next();
+                } else if (t - phaseStart > 5) {
+                    finished = true;
+                }
+            } else if (phase == 9) {
+                // (4) Insert until the console says the target is reached.
+                op.setHandle(op.handle() + 2 * insertSpeed * period);
+                if (cy.procedure().step() == ProcedureStep::Check) op.procedure(ProcedureTrigger::Continue);
+                if (cy.procedure().step() == ProcedureStep::Retract) targetReached = true;
+                // The console says "target reached" within its tolerance; the operator stops with
+                // the tip level with the target centre.
+                if ((targetReached && pm.depthToTarget <= 0) || pm.depthToTarget < -0.003 || faulted ||
+                    t - phaseStart > 12) {
+                    finalTipError = pm.tipToTarget;
+                    next();
+                }
+            } else if (phase == 10 && t - phaseStart > 0.3) {
+                finished = true;
+            }
+        }
+        if (faulted && injections.size() > 0 && t - phaseStart > 0.5) finished = true;
+        if (finished && scenarioEnd == 0) {
+            scenarioEnd = t;
+            stack.loop().requestStop();
+        }
+        if (t > 60) stack.loop().requestStop();
+    });
+
+    const RtSetupStatus rt = stack.start();
+    if (rt.warning[0] != '\0') ctx.err << "needlesteer scenario: " << rt.warning.data() << "\n";
+    stack.loop().join();
+
+    // Summary.
+    const LoopStatsSummary ls = stack.loop().stats().summary();
+    Json summary;
+    summary["scenario"] = name;
+    summary["sim_time_s"] = tidy(stack.simRig().simTime());
+    summary["time_mode"] = so.timeMode == LoopTimeMode::RealTime ? "real-time" : "simulated";
+    const auto us = [](double s) { return tidy(s * 1e6); };
+    summary["loop"] = {
+        {"rate_hz", tidy(1.0 / period * (so.timeMode == LoopTimeMode::RealTime ? so.speed : 1.0))},
+        {"cycles", ls.cycles},
+        {"deadline_misses", ls.deadlineMisses},
+        {"period_error_us",
+         {{"p50", us(ls.periodError.p50)},
+          {"p99", us(ls.periodError.p99)},
+          {"p999", us(ls.periodError.p999)},
+          {"max", us(ls.periodError.max)}}},
+        {"compute_us",
+         {{"p50", us(ls.computeTime.p50)}, {"p99", us(ls.computeTime.p99)}, {"max", us(ls.computeTime.max)}}},
+        {"fk_iterations_max", ls.fkIterations.max},
+        {"samples_dropped", stack.loop().samples().overflowCount()}};
+    Json fj = Json::array();
+    for (const auto& f : faults) {
+        fj.push_back({{"kind", toString(f.kind)},
+                      {"node", f.node == RigNode::Count ? "" : toString(f.node)},
+                      {"detected_at_s", tidy(f.detectedAt)},
+                      {"reaction", describeReactions(f.reactions)},
+                      {"reaction_cycles", f.reactionCycles},
+                      {"cycles_to_safe_state", f.cyclesToSafe}});
+    }
+    summary["faults"] = fj;
+    summary["final_state"] = toString(stack.cycle().supervisor().state());
+    // Punctures from the force record (the detector's events).
+    ControlSnapshot snap;
+    stack.cycle().fillSnapshot(snap);
+    summary["punctures"] = snap.punctures;
+    double peak = 0;
+    for (double f : m.forces)
+        peak = std::max(peak, f);
+    summary["max_force_n"] = tidy(peak);
+    if (name == "insertion") {
+        // The first puncture: the skin. Peak before it, mean force over the 3 mm after it.
+        std::size_t iPeak = 0;
+        for (std::size_t i = 0; i < m.forces.size() && m.depths[i] < 0.012; ++i)
+            if (m.forces[i] > m.forces[iPeak]) iPeak = i;
+        double sum = 0;
+        int n = 0;
+        std::size_t iDrop = iPeak;
+        while (iDrop < m.forces.size() && m.forces[iDrop] > 0.6 * m.forces[iPeak])
+            ++iDrop;
+        const double dropDepth = iDrop < m.depths.size() ? m.depths[iDrop] : 0;
+        for (std::size_t i = iDrop; i < m.forces.size(); ++i) {
+            if (m.depths[i] > dropDepth + 0.0005 && m.depths[i] < dropDepth + 0.0035) {
+                sum += m.forces[i];
+                ++n;
+            }
+        }
+        summary["peak_force_n"] = tidy(m.forces.empty() ? 0 : m.forces[iPeak]);
+        summary["post_puncture_force_n"] = tidy(n ? sum / n : 0);
+        summary["puncture_depth_mm"] = tidy((m.depths.empty() ? 0 : m.depths[iPeak]) * 1e3);
+        summary["final_depth_mm"] = tidy(stack.simRig().groundTruth().needleDepth * 1e3);
+    } else if (name == "rcm-steering") {
+        summary["rcm_drift_mm"] = tidy(rcmDrift * 1e3);
+        summary["tip_arc_mm"] = tidy(std::max(0.0, tipArcMax - tipArcMin) * 1e3);
+        summary["depth_mm"] = tidy(stack.simRig().groundTruth().needleDepth * 1e3);
+    } else {
+        summary["final_tip_error_mm"] = tidy(finalTipError < 0 ? -1 : finalTipError * 1e3);
+        summary["target_reached"] = targetReached;
+        summary["steps_taken"] = stepsTaken;
+        summary["corrections"] = stack.cycle().procedure().corrections();
+        summary["time_s"] = tidy(scenarioEnd);
+        summary["target_mm"] = {tidy(target.x() * 1e3), tidy(target.y() * 1e3), tidy(target.z() * 1e3)};
+    }
+    if (auto path = o.value("--session")) {
+        // Until the recorder is wired to the loop: a plain CSV of the decimated samples.
+        std::ofstream csv(*path);
+        csv << "time_s,force_filtered_n,needle_depth_mm\n";
+        for (std::size_t i = 0; i < m.times.size(); ++i)
+            csv << m.times[i] << "," << m.forces[i] << "," << m.depths[i] * 1e3 << "\n";
+    }
+    ctx.out << (o.has("--json") ? summary.dump() : summary.dump(2)) << "\n";
+    return kExitOk;
+}
+
+const CommandRegistration kScenario{Command{
+    "scenario", "run a headless scenario on the simulated rig (insertion, rcm-steering, target-tracking)",
+    "usage: needlesteer scenario NAME [--json] [--speed N] [--inject KIND[:ARG]@SECONDS]... [--session FILE]\n"
+    "                            [--trace FILE] [--config FILE] [--seed N]\n\n"
+    "Runs the whole stack - the control loop, CANopen, the simulated rig and the phantom - with a\n"
+    "scripted operator, and prints a JSON summary (one line with --json).\n\n"
+    "Scenarios (the paper's experiments):\n"
+    "  insertion        constant-speed insertion through the skin into the gelatin (Fig. 14):\n"
+    "                   peak_force_n, post_puncture_force_n, puncture_depth_mm\n"
+    "  rcm-steering     with the needle inserted, steer left, straight, right (Fig. 15): rcm_drift_mm, tip_arc_mm\n"
+    "  target-tracking  aim, insert, check, steer, insert to the almond (Fig. 17): final_tip_error_mm,\n"
+    "                   target_reached, steps_taken\n"
+    "Every summary has loop.period_error_us.{p50,p99,p999,max}, loop.deadline_misses, loop.compute_us.p99\n"
+    "and faults: [{kind, detected_at_s, reaction, cycles_to_safe_state}].\n\n"
+    "Options:\n"
+    "  --speed N       pace the loop in real time at N x the configured rate (0 < N <= 4); without it the\n"
+    "                  loop runs in simulated time as fast as the machine allows\n"
+    "  --inject K@S    inject a fault at S seconds: heartbeat-loss:NODE, frame-loss:PERCENT, bus-off:BUS,\n"
+    "                  encoder-stuck:CHAIN, encoder-jump:CHAIN:DEG, force-overload, force-nan,\n"
+    "                  drive-fault:NODE, loop-stall:MS (and the rig-sim fault names)\n"
+    "  --trace FILE    candump log of every console frame (further buses: FILE.<bus>.log)\n"
+    "  --session FILE  write the scenario's samples (CSV of time, force, depth)\n",
+    runScenario}};
+
+} // namespace
+} // namespace ns::cli

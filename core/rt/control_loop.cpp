@@ -1,0 +1,81 @@
+#include "core/rt/control_loop.hpp"
+
+#include <algorithm>
+
+namespace ns {
+
+ControlLoop::ControlLoop(RigInterface& rig, ControlCycle& cycle, PeriodicThreadOptions options)
+    : rig_(rig), cycle_(cycle), samples_(std::make_unique<SampleRing>()), events_(std::make_unique<EventRing>())
+{
+    thread_ = std::make_unique<PeriodicThread>(
+        [this](const CycleInfo& info, CycleResult& result) {
+            runCycle(info);
+            result.fkIterations = cycle_.masterFk().iterations;
+        },
+        options);
+}
+
+ControlLoop::~ControlLoop()
+{
+    requestStop();
+    join();
+}
+
+RtSetupStatus ControlLoop::start()
+{
+    return thread_->start();
+}
+void ControlLoop::requestStop()
+{
+    thread_->requestStop();
+}
+void ControlLoop::join()
+{
+    thread_->join();
+}
+bool ControlLoop::running() const
+{
+    return thread_->running();
+}
+bool ControlLoop::sendCommand(const OperatorCommand& command)
+{
+    return commands_.push(command);
+}
+const LoopStats& ControlLoop::stats() const
+{
+    return thread_->stats();
+}
+LoopStatsSummary ControlLoop::statsSummary() const
+{
+    return thread_->statsSnapshot();
+}
+
+void ControlLoop::runCycle(const CycleInfo& info)
+{
+    if (before_) before_(info);
+    if (startTime_ < 0) startTime_ = info.time;
+    const double t = info.time - startTime_;
+    if (rig_.read(state_) != RigResult::Ok) rigErrors_.fetch_add(1, std::memory_order_relaxed);
+    OperatorCommand c;
+    while (commands_.pop(c))
+        cycle_.handle(c, t);
+    snap_.loop = thread_->statsSnapshot();
+    cycle_.setOverrunStreak(std::max(snap_.loop.overrunStreak, stallPeriods_));
+    stallPeriods_ = 0;
+    cycle_.step(t, state_, command_);
+    if (rig_.write(command_) != RigResult::Ok) rigErrors_.fetch_add(1, std::memory_order_relaxed);
+
+    ControlSample s = cycle_.sample();
+    s.periodError = static_cast<double>(info.wakeNs - info.deadlineNs) * 1e-9;
+    samples_->push(s);
+    for (std::size_t i = 0; i < cycle_.eventCount(); ++i)
+        events_->push(cycle_.event(i));
+    cycle_.clearEvents();
+    cycle_.fillSnapshot(snap_);
+    snap_.samplesDropped = samples_->overflowCount();
+    snap_.eventsDropped = events_->overflowCount() + cycle_.eventsDropped();
+    snapshot_.write(snap_);
+    if (after_) after_(info);
+}
+
+} // namespace ns

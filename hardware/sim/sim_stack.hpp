@@ -1,0 +1,69 @@
+#pragma once
+// The whole console stack on the simulated rig, in one process: simulated nodes on virtual
+// buses (ManualClock: the simulated world advances one control period per cycle), the console's
+// CanopenRig on its own endpoints, the ControlCycle and the ControlLoop. Used by the headless
+// scenarios, the GUI console's default backend and the integration tests.
+#include "core/control/control_cycle.hpp"
+#include "core/rt/control_loop.hpp"
+#include "hardware/can/tracing_transport.hpp"
+#include "hardware/can/virtual_bus.hpp"
+#include "hardware/rig/canopen_rig.hpp"
+#include "hardware/sim/sim_rig.hpp"
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace ns::sim {
+
+struct SimStackOptions {
+    LoopTimeMode timeMode = LoopTimeMode::Simulated; ///< Simulated: as fast as possible
+    double speed = 1.0; ///< RealTime: loop rate = configured rate x speed (sim time per cycle unchanged)
+    std::uint64_t seed = 1;
+    std::string tracePath; ///< candump log of every console frame in and out ("" = none)
+    bool realTimeScheduling = true;
+};
+
+class SimStack {
+public:
+    /// Builds everything from the configuration; throws ConfigError for a bad one.
+    SimStack(const Json& config, SimStackOptions options = {});
+    ~SimStack();
+
+    /// Boots the rig over CANopen (NMT, SDO, start, SYNC) and enables the drives; false with
+    /// the reason in error().
+    bool boot();
+    const std::string& error() const { return error_; }
+
+    /// The world's hook, called on the loop thread before each cycle after the sim has stepped.
+    void setWorldHook(std::function<void(double simTime)> hook) { world_ = std::move(hook); }
+    RtSetupStatus start();
+    void stop();
+
+    SimRig& simRig() { return *sim_; }
+    rig::CanopenRig& rig() { return *rig_; }
+    ControlCycle& cycle() { return *cycle_; }
+    ControlLoop& loop() { return *loop_; }
+    double period() const { return period_; }
+    const Json& config() const { return config_; }
+    std::vector<can::TracingTransport*> traces() const;
+
+private:
+    void advanceWorld();
+
+    Json config_;
+    SimStackOptions options_;
+    double period_ = 1e-3;
+    std::shared_ptr<can::ManualClock> clock_;
+    std::unique_ptr<SimRig> sim_;
+    std::vector<std::unique_ptr<can::VirtualEndpoint>> endpoints_;
+    std::vector<std::unique_ptr<can::TracingTransport>> tracing_;
+    std::unique_ptr<rig::CanopenRig> rig_;
+    std::unique_ptr<ControlCycle> cycle_;
+    std::unique_ptr<ControlLoop> loop_;
+    std::function<void(double)> world_;
+    std::string error_;
+};
+
+} // namespace ns::sim
