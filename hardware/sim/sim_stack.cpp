@@ -46,6 +46,7 @@ SimStack::SimStack(const Json& config, SimStackOptions options) : config_(config
     po.timeMode = options_.timeMode;
     if (options_.timeMode == LoopTimeMode::RealTime)
         po.rateHz = std::min(PeriodicThreadOptions::kMaxRateHz, po.rateHz * options_.speed);
+    if (options_.spinMargin >= 0) po.spinMargin = options_.spinMargin;
     if (!options_.realTimeScheduling) {
         po.realTime.schedFifo = false;
         po.realTime.lockMemory = false;

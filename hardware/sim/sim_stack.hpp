@@ -23,6 +23,7 @@ struct SimStackOptions {
     std::uint64_t seed = 1;
     std::string tracePath; ///< candump log of every console frame in and out ("" = none)
     bool realTimeScheduling = true;
+    double spinMargin = -1; ///< s; < 0: the configured loop.spin_margin_us
 };
 
 class SimStack {
