@@ -9,6 +9,7 @@
 //   --default-layout      ignore the window layout saved by the last session
 #include "core/config/json_reader.hpp"
 #include "core/kinematics/master_kinematics.hpp"
+#include "core/config/config_paths.hpp"
 #include "ui/demo_scenario.hpp"
 #include "ui/force_plot.hpp"
 #include "ui/main_window.hpp"
@@ -30,19 +31,7 @@
 
 namespace {
 
-/// Same lookup as the CLI: $NEEDLESTEER_CONFIG, the installed share dir, the source tree.
-std::string defaultConfigPath()
-{
-    namespace fs = std::filesystem;
-    if (const char* env = std::getenv("NEEDLESTEER_CONFIG"); env && *env) return env;
-    std::error_code ec;
-    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-    if (!ec) {
-        const fs::path installed = exe.parent_path().parent_path() / "share/needlesteer/config/default-rig.json";
-        if (fs::exists(installed, ec)) return installed.string();
-    }
-    return std::string(NEEDLESTEER_RESOURCE_DIR) + "/config/default-rig.json";
-}
+std::string defaultConfigPath() { return ns::defaultRigConfigPath(); }
 
 ns::ui::ConsoleGeometry loadGeometry(const std::string& path)
 {

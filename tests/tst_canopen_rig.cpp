@@ -15,23 +15,7 @@
 #include <new>
 
 // Counts heap allocations, to check that read() and write() allocate nothing.
-namespace {
-std::atomic<long> gAllocations{0};
-}
-void* operator new(std::size_t n)
-{
-    gAllocations.fetch_add(1, std::memory_order_relaxed);
-    if (void* p = std::malloc(n ? n : 1)) return p;
-    throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept
-{
-    std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept
-{
-    std::free(p);
-}
+#include "support/counting_new.hpp"
 
 using namespace ns;
 using namespace ns::canopen;
@@ -431,17 +415,17 @@ private slots:
 
     void readAndWriteDoNotAllocate()
     {
-        const long atStart = gAllocations.load();
+        const long atStart = static_cast<long>(tAllocations);
         RigHarness h;
-        QVERIFY(gAllocations.load() > atStart); // the counter sees allocations (building the rig makes many)
+        QVERIFY(static_cast<long>(tAllocations) > atStart); // the counter sees allocations (building the rig makes many)
         QCOMPARE(h.bootAndActivate(), std::string());
         const RigCommand c = h.hold();
         long inRig = 0;
         for (int i = 0; i < 500; ++i) {
-            const long before = gAllocations.load();
+            const long before = static_cast<long>(tAllocations);
             h.rig->read(h.state);
             h.rig->write(c);
-            inRig += gAllocations.load() - before;
+            inRig += static_cast<long>(tAllocations) - before;
             h.advance(); // the simulation may allocate; it is not the real-time path
         }
         QCOMPARE(inRig, 0L);

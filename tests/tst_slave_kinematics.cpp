@@ -11,23 +11,7 @@
 #include <new>
 
 // Counts heap allocations so the real-time functions can be checked for none.
-namespace {
-std::atomic<long> gAllocations{0};
-}
-void* operator new(std::size_t n)
-{
-    gAllocations.fetch_add(1, std::memory_order_relaxed);
-    if (void* p = std::malloc(n ? n : 1)) return p;
-    throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept
-{
-    std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept
-{
-    std::free(p);
-}
+#include "support/counting_new.hpp"
 
 using namespace ns;
 
@@ -463,7 +447,7 @@ private slots:
         SlaveFkState state;
         const SlavePose p = poseFromAxis(0.3, 0.4, 0.2, 0.08);
         volatile double sink = 0;
-        const long before = gAllocations.load();
+        const long before = static_cast<long>(tAllocations);
         for (int k = 0; k < 100; ++k) {
             SlavePose q = p;
             q.mu[0] += 1e-4 * k;
@@ -472,7 +456,7 @@ private slots:
             const Mat4 j = slaveJacobian(g, q);
             sink = sink + fk.pose.d + slaveConditionNumber(g, j) + needleTip(q, 0.01)[0] + topJointWorld(g, q, 1)[2];
         }
-        QCOMPARE(gAllocations.load() - before, 0L);
+        QCOMPARE(static_cast<long>(tAllocations) - before, 0L);
         QVERIFY(sink != 0);
     }
 

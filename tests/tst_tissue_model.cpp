@@ -11,23 +11,7 @@
 #include <new>
 #include <vector>
 
-namespace {
-std::atomic<long> gAllocations{0};
-}
-void* operator new(std::size_t n)
-{
-    gAllocations.fetch_add(1, std::memory_order_relaxed);
-    if (void* p = std::malloc(n ? n : 1)) return p;
-    throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept
-{
-    std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept
-{
-    std::free(p);
-}
+#include "support/counting_new.hpp"
 
 using namespace ns;
 using namespace ns::sim;
@@ -371,13 +355,13 @@ private slots:
     {
         TissueModel model;
         double sum = 0;
-        const long before = gAllocations.load();
+        const long before = static_cast<long>(tAllocations);
         for (int k = 0; k < 12000; ++k) {
             const double depth = -0.001 + kSpeed * kDt * k;
             sum += model.step(kEntry, Vec3(0.1, 0.05, -1), depth, kSpeed, kDt);
             sum += model.current().contactLength;
         }
-        QCOMPARE(gAllocations.load() - before, 0L);
+        QCOMPARE(static_cast<long>(tAllocations) - before, 0L);
         QVERIFY(sum > 0);
         QCOMPARE(model.punctureCount(), 2);
     }

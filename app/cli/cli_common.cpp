@@ -1,5 +1,7 @@
 #include "app/cli/cli_common.hpp"
 
+#include "core/config/config_paths.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -57,18 +59,7 @@ Options parseOptions(const std::vector<std::string>& args, const std::set<std::s
     return o;
 }
 
-std::string defaultConfigPath()
-{
-    namespace fs = std::filesystem;
-    if (const char* env = std::getenv("NEEDLESTEER_CONFIG"); env && *env) return env;
-    std::error_code ec;
-    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-    if (!ec) {
-        const fs::path installed = exe.parent_path().parent_path() / "share/needlesteer/config/default-rig.json";
-        if (fs::exists(installed, ec)) return installed.string();
-    }
-    return std::string(NEEDLESTEER_RESOURCE_DIR) + "/config/default-rig.json";
-}
+std::string defaultConfigPath() { return defaultRigConfigPath(); }
 
 Json loadConfigJson(const Options& options)
 {
