@@ -2,15 +2,21 @@
 set(CMAKE_AUTOMOC ON)
 # tst_ui_*.cpp link the UI; labels come from the name (ui, vm, slow) and default to "unit".
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tst_*.cpp)
+# Shared helpers, compiled once for every test executable.
+add_library(needlesteer_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+target_include_directories(needlesteer_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(needlesteer_test_support PUBLIC needlesteer_hardware Qt6::Test PRIVATE needlesteer_warnings)
+target_compile_definitions(needlesteer_test_support PRIVATE
+  NEEDLESTEER_CLI="$<TARGET_FILE:needlesteer>"
+  NEEDLESTEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 foreach(src IN LISTS TEST_SOURCES)
   get_filename_component(name ${src} NAME_WE)
   string(REPLACE "tst_" "" area ${name})
   if(area MATCHES "^ui_" AND NOT NEEDLESTEER_BUILD_UI)
     continue()
   endif()
-  add_executable(test_${area} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
-  target_include_directories(test_${area} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(test_${area} PRIVATE needlesteer_hardware Qt6::Test needlesteer_warnings)
+  add_executable(test_${area} ${src})
+  target_link_libraries(test_${area} PRIVATE needlesteer_test_support needlesteer_warnings)
   target_compile_definitions(test_${area} PRIVATE
     NEEDLESTEER_CLI="$<TARGET_FILE:needlesteer>"
     NEEDLESTEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
