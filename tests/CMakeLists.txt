@@ -6,7 +6,7 @@ file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tst_*.cpp)
 add_library(needlesteer_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
 target_include_directories(needlesteer_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(needlesteer_test_support PUBLIC needlesteer_hardware Qt6::Test PRIVATE needlesteer_warnings)
-target_compile_definitions(needlesteer_test_support PRIVATE
+target_compile_definitions(needlesteer_test_support PUBLIC
   NEEDLESTEER_CLI="$<TARGET_FILE:needlesteer>"
   NEEDLESTEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 foreach(src IN LISTS TEST_SOURCES)
