@@ -27,8 +27,23 @@ function(needlesteer_vm_program name)
 endfunction()
 
 needlesteer_vm_program(vcan_test vcan_test.cpp ${VM_CAN_SOURCES})
-# Later: the console's CANopen boot against the simulated rig in a second process on vcan0,
-# e.g. needlesteer_vm_program(canopen_boot_test canopen_boot_test.cpp ${VM_CAN_SOURCES} ...)
+# The console's CANopen boot against the simulated rig in a second process (fork) on vcan0/vcan3.
+# The whole hardware and core libraries link statically (SQLite and zlib have static archives).
+file(READ ${PROJECT_SOURCE_DIR}/resources/config/default-rig.json NEEDLESTEER_VM_CONFIG_TEXT)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/vm_default_config.hpp
+  "#pragma once\n// Generated from resources/config/default-rig.json.\nstatic const char* const kDefaultRigConfig = R\"NSCFG(${NEEDLESTEER_VM_CONFIG_TEXT})NSCFG\";\n")
+needlesteer_vm_program(canopen_boot_test canopen_boot_test.cpp)
+target_include_directories(canopen_boot_test PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+# Link the project's archives by file with the static SQLite and zlib archives (the imported
+# targets name the shared objects, which -static refuses).
+find_library(NEEDLESTEER_SQLITE_STATIC NAMES libsqlite3.a REQUIRED)
+find_library(NEEDLESTEER_Z_STATIC NAMES libz.a REQUIRED)
+add_dependencies(canopen_boot_test needlesteer_hardware needlesteer_core)
+target_link_libraries(canopen_boot_test PRIVATE
+  $<TARGET_FILE:needlesteer_hardware> $<TARGET_FILE:needlesteer_core>
+  ${NEEDLESTEER_SQLITE_STATIC} ${NEEDLESTEER_Z_STATIC} Eigen3::Eigen nlohmann_json::nlohmann_json dl)
+target_compile_definitions(canopen_boot_test PRIVATE NEEDLESTEER_VERSION="${PROJECT_VERSION}"
+  NEEDLESTEER_RESOURCE_DIR="/")
 
 set(vm_test_args)
 foreach(p IN LISTS NEEDLESTEER_VM_PROGRAMS)

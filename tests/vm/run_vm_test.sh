@@ -129,6 +129,7 @@ ip link set lo up
 ip link add dev vcan0 type vcan && ip link set vcan0 up || { echo "cannot create vcan0"; report FAIL '\001'; }
 ip link add dev vcan1 type vcan && ip link set vcan1 mtu 16 && ip link set vcan1 up || report FAIL '\001'
 ip link add dev vcan2 type vcan || report FAIL '\001'
+ip link add dev vcan3 type vcan && ip link set vcan3 up || report FAIL '\001'
 echo "guest kernel $(uname -r); CAN interfaces: $(ls /sys/class/net | tr '\n' ' ')"
 rc=0
 for t in /tests/*; do
