@@ -1,6 +1,8 @@
 // needlesteer scenario NAME: the whole stack (loop, CANopen, simulated rig and phantom) with a
 // scripted operator, reproducing the paper's experiments; prints a JSON summary.
 #include "app/cli/cli_common.hpp"
+#include "core/session/recorder.hpp"
+#include "core/session/ring_source.hpp"
 #include "hardware/sim/sim_stack.hpp"
 
 #include <algorithm>
@@ -334,6 +336,28 @@ int runScenario(CommandContext& ctx)
         if (t > 60) stack.loop().requestStop();
     });
 
+    // The session: the recorder thread drains the loop's sample and event rings into SQLite.
+    std::unique_ptr<RingSampleSource<ControlLoop::SampleRing>> sampleSource;
+    std::unique_ptr<RingEventSource<ControlLoop::EventRing>> eventSource;
+    std::unique_ptr<Recorder> recorder;
+    if (auto path = o.value("--session")) {
+        RecorderOptions ro;
+        ro.path = *path;
+        ro.overwrite = true;
+        ro.rigName = config.value("rig_name", std::string("simulated rig"));
+        ro.configJson = config.dump(2);
+        ro.operatorNotes = "needlesteer scenario " + name;
+        ro.nominalRateHz = 1.0 / period;
+        if (name == "target-tracking") {
+            ro.plan.valid = true;
+            ro.plan.target = {target.x(), target.y(), target.z()};
+            ro.plan.targetRadius = 0.001;
+        }
+        sampleSource = std::make_unique<RingSampleSource<ControlLoop::SampleRing>>(stack.loop().samples());
+        eventSource = std::make_unique<RingEventSource<ControlLoop::EventRing>>(stack.loop().events());
+        recorder = std::make_unique<Recorder>(ro, *sampleSource, eventSource.get());
+        recorder->start();
+    }
     const RtSetupStatus rt = stack.start();
     if (rt.warning[0] != '\0') ctx.err << "needlesteer scenario: " << rt.warning.data() << "\n";
     stack.loop().join();
@@ -410,12 +434,26 @@ int runScenario(CommandContext& ctx)
         summary["time_s"] = tidy(scenarioEnd);
         summary["target_mm"] = {tidy(target.x() * 1e3), tidy(target.y() * 1e3), tidy(target.z() * 1e3)};
     }
-    if (auto path = o.value("--session")) {
-        // Until the recorder is wired to the loop: a plain CSV of the decimated samples.
-        std::ofstream csv(*path);
-        csv << "time_s,force_filtered_n,needle_depth_mm\n";
-        for (std::size_t i = 0; i < m.times.size(); ++i)
-            csv << m.times[i] << "," << m.forces[i] << "," << m.depths[i] * 1e3 << "\n";
+    if (recorder) {
+        if (name == "target-tracking") {
+            SessionResult res;
+            res.valid = true;
+            res.targetReached = targetReached;
+            res.tipToTargetDistance = std::max(0.0, finalTipError);
+            res.finalDepth = stack.simRig().groundTruth().needleDepth;
+            recorder->setResult(res);
+        }
+        recorder->stop();
+        const RecorderStatus rs = recorder->status();
+        summary["session"] = {{"path", recorder->path()},
+                              {"state", toString(rs.state)},
+                              {"samples_written", rs.samplesWritten},
+                              {"message", rs.message}};
+        if (rs.state == RecorderState::Fault) {
+            ctx.out << (o.has("--json") ? summary.dump() : summary.dump(2)) << "\n";
+            ctx.err << "needlesteer scenario: session recording failed: " << rs.message << "\n";
+            return kExitRefused;
+        }
     }
     ctx.out << (o.has("--json") ? summary.dump() : summary.dump(2)) << "\n";
     return kExitOk;
@@ -442,7 +480,7 @@ const CommandRegistration kScenario{Command{
     "                  encoder-stuck:CHAIN, encoder-jump:CHAIN:DEG, force-overload, force-nan,\n"
     "                  drive-fault:NODE, loop-stall:MS (and the rig-sim fault names)\n"
     "  --trace FILE    candump log of every console frame (further buses: FILE.<bus>.log)\n"
-    "  --session FILE  write the scenario's samples (CSV of time, force, depth)\n",
+    "  --session FILE  record the session (SQLite: every sample, event and the configuration)\n",
     runScenario}};
 
 } // namespace

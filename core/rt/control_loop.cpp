@@ -1,6 +1,7 @@
 #include "core/rt/control_loop.hpp"
 
 #include <algorithm>
+#include <ctime>
 
 namespace ns {
 
@@ -67,6 +68,10 @@ void ControlLoop::runCycle(const CycleInfo& info)
 
     ControlSample s = cycle_.sample();
     s.periodError = static_cast<double>(info.wakeNs - info.deadlineNs) * 1e-9;
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    const std::int64_t nowNs = static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000LL + now.tv_nsec;
+    if (info.wakeNs > 0) s.computeTime = static_cast<double>(nowNs - info.wakeNs) * 1e-9;
     samples_->push(s);
     for (std::size_t i = 0; i < cycle_.eventCount(); ++i)
         events_->push(cycle_.event(i));
