@@ -1,5 +1,9 @@
 // needlesteer-console: the GUI entry point.
 //   --config FILE         rig configuration (default: the shipped default-rig.json)
+//   (default)             the real control loop (1 kHz, real time) on the simulated rig, with a
+//                         virtual-master dock (sliders, arrow keys, PgUp/PgDn) as the operator's hand
+//   --script NAME         drive the simulated operator and the buttons by script: align-insert
+//                         (set an off-axis target, engage, aim, lock orientation, insert to it)
 //   --demo                animate the views with a synthetic procedure (no rig)
 //   --demo-time SECONDS   start the demo at this point of its script
 //   --screenshot FILE     save a picture of the whole window (GL views included) ...
@@ -9,10 +13,13 @@
 //   --default-layout      ignore the window layout saved by the last session
 #include "core/config/json_reader.hpp"
 #include "core/kinematics/master_kinematics.hpp"
+#include "hardware/sim/sim_stack.hpp"
+#include "ui/console_controller.hpp"
 #include "ui/demo_scenario.hpp"
 #include "ui/force_plot.hpp"
 #include "ui/main_window.hpp"
 #include "ui/surface_format.hpp"
+#include "ui/virtual_master_dock.hpp"
 #include "ui/vtk_view.hpp"
 
 #include <QApplication>
@@ -44,13 +51,17 @@ std::string defaultConfigPath()
     return std::string(NEEDLESTEER_RESOURCE_DIR) + "/config/default-rig.json";
 }
 
-ns::ui::ConsoleGeometry loadGeometry(const std::string& path)
+ns::Json loadConfig(const std::string& path)
 {
     std::ifstream in(path);
     if (!in) throw ns::ConfigError(path, "cannot open the configuration file");
     std::stringstream text;
     text << in.rdbuf();
-    const ns::Json json = ns::parseJsonText(text.str(), path);
+    return ns::parseJsonText(text.str(), path);
+}
+
+ns::ui::ConsoleGeometry loadGeometry(const ns::Json& json)
+{
     const ns::JsonReader root(json, "");
     ns::ui::ConsoleGeometry g;
     g.master = ns::MasterGeometry::fromJson(root.object("master"));
@@ -98,7 +109,11 @@ int main(int argc, char** argv)
                                       QApplication::translate("main", "Ignore the saved window layout."));
     const QCommandLineOption smooth(QStringLiteral("smooth"),
                                     QApplication::translate("main", "Antialias the 3D views (FXAA)."));
-    parser.addOptions({config, demo, demoTime, screenshot, quitAfter, measureFps, noLayout, smooth});
+    const QCommandLineOption script(
+        QStringLiteral("script"),
+        QApplication::translate("main", "Scripted operator on the simulated rig: align-insert."),
+        QStringLiteral("NAME"));
+    parser.addOptions({config, script, demo, demoTime, screenshot, quitAfter, measureFps, noLayout, smooth});
     parser.process(app);
 
     const auto seconds = [&](const QCommandLineOption& o) {
@@ -113,9 +128,19 @@ int main(int argc, char** argv)
     };
 
     ns::ui::ConsoleGeometry geometry;
+    ns::Json configJson;
     const std::string configPath = parser.isSet(config) ? parser.value(config).toStdString() : defaultConfigPath();
+    const std::string scriptName = parser.value(script).toStdString();
+    if (!scriptName.empty() && scriptName != "align-insert") {
+        std::fprintf(stderr, "needlesteer-console: unknown --script '%s' (align-insert)\n", scriptName.c_str());
+        return 2;
+    }
     try {
-        geometry = loadGeometry(configPath);
+        configJson = loadConfig(configPath);
+        // The script's almond sits off the home axis so the operator must aim (as in `needlesteer
+        // scenario target-tracking`, paper Fig. 17).
+        if (!scriptName.empty()) configJson["phantom"]["target"]["centre_mm"] = {6.0, -4.0, -40.0};
+        geometry = loadGeometry(configJson);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "needlesteer-console: %s\n", e.what());
         return 2;
@@ -152,15 +177,109 @@ int main(int argc, char** argv)
         }
         clock.restart();
         advanceDemo();
-    } else {
-        ns::ui::ConsoleViewState idle;
-        idle.status.backend = QApplication::translate("main", "not connected").toStdString();
-        // The master at home, drawn consistently (its joint angles from the inverse kinematics).
-        const ns::MasterInverseResult home = ns::solveMasterInverse(geometry.master, idle.master.mu);
-        for (int i = 0; i < 4; ++i)
-            idle.master.phi[i] = home.phi[i];
-        idle.slave.plateDistance = geometry.slave.plateDistanceNominal;
-        window.setViewState(idle);
+    }
+
+    // The real stack on the simulated rig (default): the loop at 1 kHz in real time.
+    std::unique_ptr<ns::sim::SimStack> stack;
+    std::unique_ptr<ns::ui::ConsoleController> controller;
+    ns::ui::VirtualMasterDock* hand = nullptr;
+    QTimer scriptTimer;
+    if (!scenario) {
+        try {
+            ns::sim::SimStackOptions so;
+            so.timeMode = ns::LoopTimeMode::RealTime;
+            stack = std::make_unique<ns::sim::SimStack>(configJson, so);
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "needlesteer-console: %s\n", e.what());
+            return 2;
+        }
+        if (!stack->boot()) {
+            std::fprintf(stderr, "needlesteer-console: boot failed: %s\n", stack->error().c_str());
+            return 3;
+        }
+        const double handle0 = stack->simRig().groundTruth().handlePosition; // before the loop runs
+        const ns::RtSetupStatus rt = stack->start();
+        if (rt.warning[0] != '\0') std::fprintf(stderr, "needlesteer-console: %s\n", rt.warning.data());
+        controller = std::make_unique<ns::ui::ConsoleController>(stack->loop());
+        controller->setBackendName("simulated rig (real-time loop, 1 kHz)");
+        controller->attach(&window);
+        hand = new ns::ui::VirtualMasterDock(geometry.master.handleStroke > 0 ? geometry.master.handleStroke : 0.130,
+                                             &window, &window);
+        window.addDockWidget(Qt::LeftDockWidgetArea, hand);
+        hand->setPose(ns::Vec3::Zero(), handle0);
+        ns::sim::VirtualOperator* op = &stack->simRig().virtualOperator(); // locked: any thread
+        QObject::connect(hand, &ns::ui::VirtualMasterDock::poseRequested, &window,
+                         [op](const ns::Vec3& mu, double h) { op->setTargetPose(mu, h); });
+        controller->poll();
+        controller->start();
+    }
+
+    // --script align-insert: the operator's hand and buttons on a GUI timer, looking at the snapshot.
+    QElapsedTimer scriptClock;
+    if (controller && !scriptName.empty()) {
+        const ns::Json& c = configJson["phantom"]["target"]["centre_mm"];
+        const ns::Vec3 target(c[0].get<double>() * 1e-3, c[1].get<double>() * 1e-3, c[2].get<double>() * 1e-3);
+        // The master pose whose image points the needle at the target (cmd_scenario's Operator::aim).
+        const ns::Vec3 axis = -target.normalized();
+        ns::Mat3 r = ns::Mat3::Identity();
+        const ns::Vec3 k = ns::Vec3::UnitZ().cross(axis);
+        if (k.norm() > 1e-12)
+            r = Eigen::AngleAxisd(std::asin(std::min(1.0, k.norm())), k.normalized()).toRotationMatrix();
+        const ns::Vec3 aim = ns::eulerXyzFromMatrix(stack->cycle().teleoperation().masterImageOf(r));
+        struct State {
+            int phase = 0;
+            double phaseStart = 0;
+            double last = 0;
+        };
+        auto st = std::make_shared<State>();
+        scriptClock.start();
+        QObject::connect(&scriptTimer, &QTimer::timeout, &window, [&, st, target, aim] {
+            const double t = scriptClock.nsecsElapsed() * 1e-9;
+            const double dt = t - st->last;
+            st->last = t;
+            const ns::ControlSnapshot& s = controller->snapshot();
+            const auto next = [&] {
+                ++st->phase;
+                st->phaseStart = t;
+            };
+            const double u = t - st->phaseStart;
+            switch (st->phase) {
+            case 0:
+                if (t > 0.5 && s.state == ns::SafetyState::Ready) {
+                    controller->send(ns::OperatorCommand{ns::OperatorAction::Tare, 0, {}});
+                    controller->setTarget(target.x(), target.y(), target.z());
+                    next();
+                }
+                break;
+            case 1:
+                if (u > 0.4) {
+                    controller->engage(true);
+                    next();
+                }
+                break;
+            case 2: // aim: move the hand towards the target's image over 3 s
+                if (s.state != ns::SafetyState::Align) break;
+                hand->setPose(aim * std::min(1.0, u / 3.0), hand->handle());
+                if (u > 3.0 && s.step == ns::ProcedureStep::Insert) {
+                    controller->lockOrientation(true);
+                    next();
+                }
+                break;
+            case 3: // insert: push the handle at 10 mm/s (the needle follows at 5 mm/s)
+                if (s.state != ns::SafetyState::Insert) break;
+                if (s.step == ns::ProcedureStep::Check) // at the target's depth, still aligned: go on
+                    controller->send(ns::OperatorCommand{
+                        ns::OperatorAction::Procedure, static_cast<std::uint8_t>(ns::ProcedureTrigger::Continue), {}});
+                if (s.step == ns::ProcedureStep::Retract || s.step == ns::ProcedureStep::Done) {
+                    next();
+                    break;
+                }
+                hand->setPose(hand->mu(), hand->handle() + 0.010 * dt);
+                break;
+            default: break;
+            }
+        });
+        scriptTimer.start(ns::ui::ConsoleController::kDisplayIntervalMs);
     }
 
     QTimer frameTimer;
@@ -256,5 +375,9 @@ int main(int argc, char** argv)
             QApplication::exit(status);
         });
     }
-    return app.exec();
+    const int rc = app.exec();
+    scriptTimer.stop();
+    if (controller) controller->stop();
+    if (stack) stack->stop();
+    return rc;
 }

@@ -1,0 +1,87 @@
+#pragma once
+// Connects the console's window to the control loop: the window's requests become
+// OperatorCommands on the loop's command queue, and at display rate (a QTimer on the GUI
+// thread) the loop's snapshot becomes the ConsoleViewState the widgets draw, with the 1 kHz
+// samples and the events drained from the loop's rings (the GUI thread is their single
+// consumer). It translates; the control cycle decides (no control logic here).
+#include "core/control/control_cycle.hpp"
+#include "core/rt/control_loop.hpp"
+#include "ui/view_state.hpp"
+
+#include <QElapsedTimer>
+#include <QObject>
+#include <QTimer>
+#include <array>
+#include <string>
+
+namespace ns::ui {
+
+class MainWindow;
+
+/// The procedure trigger the "next step" button sends in a step (Count: none for that step).
+ProcedureTrigger nextStepTrigger(ProcedureStep step);
+
+/// Presentation of one snapshot (edge code, GUI thread). Fills everything the snapshot carries;
+/// leaves what it does not (backend name, buses, completed steps, the state's reason) alone.
+void fillViewState(const ControlSnapshot& snapshot, ConsoleViewState& state);
+
+class ConsoleController : public QObject {
+    Q_OBJECT
+public:
+    static constexpr int kDisplayIntervalMs = 33; ///< ~30 Hz
+
+    explicit ConsoleController(ControlLoop& loop, QObject* parent = nullptr);
+
+    /// Connects the window's requests to the slots below and draws into it on every poll().
+    void attach(MainWindow* window);
+    void setBackendName(const std::string& name) { view_.status.backend = name; }
+    /// Polls at display rate (kDisplayIntervalMs by default).
+    void start(int intervalMs = kDisplayIntervalMs);
+    void stop();
+
+    const ControlSnapshot& snapshot() const { return snapshot_; }
+    const ConsoleViewState& viewState() const { return view_; }
+    std::uint64_t commandsRefused() const { return refused_; } ///< queue full
+    std::uint64_t samplesDrained() const { return samplesDrained_; }
+    std::uint64_t eventsDrained() const { return eventsDrained_; }
+
+public slots:
+    /// Reads the snapshot, drains the rings, updates the window (if attached); emits polled().
+    void poll();
+
+    void engage(bool on);
+    void clutch(bool held);
+    void lockOrientation(bool lock);
+    void nextStep();
+    void retract();
+    void setTarget(double x, double y, double z); ///< m, RCM frame
+    void emergencyStop();
+    void rearm();
+    void send(const ns::OperatorCommand& command);
+
+signals:
+    void polled();
+
+private:
+    void send(OperatorAction action, std::uint8_t arg = 0, std::array<double, 3> value = {});
+    void takeEvent(const SessionEvent& e);
+
+    ControlLoop& loop_;
+    MainWindow* window_ = nullptr;
+    QTimer timer_;
+    ControlSnapshot snapshot_{};
+    ConsoleViewState view_;
+    std::array<ControlSample, 256> sampleBuffer_{};
+    std::uint64_t refused_ = 0;
+    std::uint64_t samplesDrained_ = 0;
+    std::uint64_t eventsDrained_ = 0;
+    std::uint32_t completed_ = 0;
+    std::uint32_t epoch_ = 0;
+    ProcedureStep lastStep_ = ProcedureStep::SetTargetAndEntry;
+    std::string lastReason_;
+    QElapsedTimer rateClock_;
+    std::uint64_t rateCycles_ = 0;
+    double rateHz_ = 0;
+};
+
+} // namespace ns::ui
