@@ -189,6 +189,7 @@ void ConsoleController::takeEvent(const SessionEvent& e)
 {
     ++eventsDrained_;
     if (e.kind == SessionEventKind::StateTransition) lastReason_ = e.reason;
+    if (e.kind == SessionEventKind::OperatorAction) lastOperatorMessage_ = e.reason;
     if (window_) window_->addEvent(e);
 }
 
@@ -205,6 +206,10 @@ void ConsoleController::poll()
     SessionEvent e;
     while (loop_.events().pop(e))
         takeEvent(e);
+    if (rearmPending_ && snapshot_.loop.cycles > releaseCycle_ + 2) {
+        rearmPending_ = false;
+        send(OperatorAction::Rearm);
+    }
 
     // The measured loop rate over about a second.
     if (rateClock_.isValid() && rateClock_.elapsed() >= 1000) {
@@ -281,8 +286,11 @@ void ConsoleController::emergencyStop()
 
 void ConsoleController::rearm()
 {
+    // The supervisor sees the release at its next step: a Rearm in the same cycle would be refused
+    // ("the emergency stop is still pressed"), so it goes out once the loop has stepped past it.
     send(OperatorAction::EmergencyStopRelease);
-    send(OperatorAction::Rearm);
+    rearmPending_ = true;
+    releaseCycle_ = loop_.snapshot().loop.cycles;
 }
 
 } // namespace ns::ui

@@ -44,6 +44,8 @@ public:
     std::uint64_t commandsRefused() const { return refused_; } ///< queue full
     std::uint64_t samplesDrained() const { return samplesDrained_; }
     std::uint64_t eventsDrained() const { return eventsDrained_; }
+    /// The latest operator-action event (e.g. why a request was refused), plain words.
+    const std::string& lastOperatorMessage() const { return lastOperatorMessage_; }
 
 public slots:
     /// Reads the snapshot, drains the rings, updates the window (if attached); emits polled().
@@ -79,6 +81,9 @@ private:
     std::uint32_t epoch_ = 0;
     ProcedureStep lastStep_ = ProcedureStep::SetTargetAndEntry;
     std::string lastReason_;
+    std::string lastOperatorMessage_;
+    bool rearmPending_ = false; ///< Rearm follows the release once the loop has run a cycle on
+    std::uint64_t releaseCycle_ = 0;
     QElapsedTimer rateClock_;
     std::uint64_t rateCycles_ = 0;
     double rateHz_ = 0;
