@@ -271,10 +271,13 @@ int main(int argc, char** argv)
                     controller->send(ns::OperatorCommand{
                         ns::OperatorAction::Procedure, static_cast<std::uint8_t>(ns::ProcedureTrigger::Continue), {}});
                 if (s.step == ns::ProcedureStep::Retract || s.step == ns::ProcedureStep::Done) {
+                    // "Target reached": the hand stops where the handle is.
+                    hand->setPose(hand->mu(), s.sample.handlePosition);
                     next();
                     break;
                 }
-                hand->setPose(hand->mu(), hand->handle() + 0.010 * dt);
+                // Slower over the last 5 mm, as an operator would.
+                hand->setPose(hand->mu(), hand->handle() + (s.measurements.depthToTarget < 0.005 ? 0.003 : 0.010) * dt);
                 break;
             default: break;
             }

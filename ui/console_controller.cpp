@@ -24,6 +24,9 @@ ProcedureTrigger nextStepTrigger(ProcedureStep step)
 
 namespace {
 
+/// Clamps that mean a workspace or stroke limit (the rate limits only slow the slave down).
+constexpr std::uint16_t kLimitClamps = kClampTilt | kClampRoll | kClampStroke | kClampLegStroke | kClampIkFailed;
+
 bool engagedState(SafetyState s)
 {
     return s == SafetyState::Align || s == SafetyState::Insert || s == SafetyState::Steer || s == SafetyState::Retract;
@@ -69,9 +72,9 @@ void fillViewState(const ControlSnapshot& snap, ConsoleViewState& st)
     m.mu = Vec3(s.masterMu[0], s.masterMu[1], s.masterMu[2]);
     m.phi = s.masterJoint;
     m.handlePosition = s.handlePosition;
-    m.state = !engaged || clutchHeld ? MasterHandleState::Free
-              : snap.clamps != 0     ? MasterHandleState::AtLimit
-                                     : MasterHandleState::Held;
+    m.state = !engaged || clutchHeld              ? MasterHandleState::Free
+              : (snap.clamps & kLimitClamps) != 0 ? MasterHandleState::AtLimit
+                                                  : MasterHandleState::Held;
     m.encoderInconsistent = false;
     for (std::size_t i = 0; i < snap.faultCount && i < snap.faults.size(); ++i)
         if (snap.faults[i].kind == FaultKind::EncoderInconsistency) m.encoderInconsistent = true;

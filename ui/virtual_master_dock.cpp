@@ -39,7 +39,7 @@ VirtualMasterDock::VirtualMasterDock(double handleStroke, QWidget* shortcutWindo
         row(angle_[i], angleLabel_[i], -a, a, tr(names[i]));
     row(handle_, handleLabel_, 0, static_cast<int>(std::lround(handleStroke * 1e3 * kHandleTicksPerMm)),
         tr("Handle (mm)"));
-    auto* hint = new QLabel(tr("Keys: arrows tilt, Shift+arrows roll, PgUp/PgDn move the handle."), body);
+    auto* hint = new QLabel(tr("Arrows tilt, Shift+arrows roll, PgUp/PgDn handle"), body);
     hint->setWordWrap(true);
     form->addRow(hint);
     setWidget(body);
