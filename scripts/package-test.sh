@@ -4,6 +4,8 @@
 # --version, --help, the shipped configuration, the desktop entry and metainfo, and a session
 # recorded, summarised and reported by the installed /usr/bin/needlesteer.
 # Usage: scripts/package-test.sh [--keep]   (--keep leaves the package installed)
+# NEEDLESTEER_PACKAGE_PRESET=ci packages an existing build of that preset instead (CI: the
+# build the tests just ran on) rather than configuring a release build.
 # Prints the time of each phase. Needs root or sudo for apt-get.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,16 +18,20 @@ SUDO=""
 t0=$(date +%s.%N)
 phase() { awk -v a="$2" -v b="$(date +%s.%N)" -v n="$1" 'BEGIN { printf "package-test: %-28s %6.1f s\n", n, b - a }'; }
 
+preset="${NEEDLESTEER_PACKAGE_PRESET:-release}"
+bdir="build/$preset"
 t=$(date +%s.%N)
-# Only the installed programs are built: cpack must not wait for every test and benchmark.
-cmake --preset release -DCMAKE_SKIP_INSTALL_ALL_DEPENDENCY=ON -DNEEDLESTEER_BUILD_BENCH=OFF >/dev/null
-cmake --build --preset release -j2 --target needlesteer needlesteer-console
-phase "release build" "$t"
+if [[ "$preset" == "release" ]]; then
+  # Only the installed programs are built: cpack must not wait for every test and benchmark.
+  cmake --preset release -DCMAKE_SKIP_INSTALL_ALL_DEPENDENCY=ON -DNEEDLESTEER_BUILD_BENCH=OFF >/dev/null
+fi
+cmake --build --preset "$preset" -j2 --target needlesteer needlesteer-console
+phase "$preset build" "$t"
 
 t=$(date +%s.%N)
-rm -f build/release/needlesteer_*.deb
-(cd build/release && cpack -G DEB >/dev/null)
-deb=$(ls build/release/needlesteer_*.deb)
+rm -f "$bdir"/needlesteer_*.deb
+(cd "$bdir" && cpack -G DEB >/dev/null)
+deb=$(ls "$bdir"/needlesteer_*.deb)
 phase "cpack -G DEB" "$t"
 echo "package-test: built $deb ($(du -h "$deb" | cut -f1))"
 dpkg-deb --field "$deb" Package Version Architecture Depends
