@@ -90,6 +90,36 @@ std::string writeConfig(const QTemporaryDir& dir, const std::string& name,
 class TestCliRig : public QObject {
     Q_OBJECT
 private slots:
+    void rigSimTracesEveryFrameInCandumpFormat()
+    {
+        QTemporaryDir dir;
+        QVERIFY(dir.isValid());
+        const std::string config =
+            writeConfig(dir, "rig.json", [](nlohmann::json& j) { j["can"]["heartbeat_timeout_factor"] = 10; });
+        const QString trace = dir.filePath("rig.log");
+        {
+            RigSimProcess sim(dir.path(), {"--config", QString::fromStdString(config), "--trace", trace});
+            QVERIFY(sim.ready());
+            const auto r = runCli(
+                {"rig-check", "--bus-dir", dir.path().toStdString(), "--hold", "0.2", "--config", config}, {}, 20000);
+            QVERIFY2(r.exitCode == 0, (r.err + r.out).c_str());
+            sim.stop();
+        }
+        // Bus 0 (master) in rig.log, bus 1 (slave) in rig.slave.log: the NMT commands the console
+        // sent were received ("R"), the boot-up heartbeats of the nodes sent ("T").
+        for (const QString& f : {trace, dir.filePath("rig.slave.log")}) {
+            QFile file(f);
+            QVERIFY2(file.open(QIODevice::ReadOnly), qPrintable(f));
+            const QByteArray text = file.readAll();
+            QVERIFY2(text.contains(" 000#"), qPrintable(f + ": no NMT frame"));
+            QVERIFY2(text.contains("#00 T"), qPrintable(f + ": no boot-up heartbeat sent"));
+            QVERIFY(text.count('\n') > 100);
+        }
+        const auto refused = runCli({"rig-sim", "--in-process", "--trace", "x.log"});
+        QCOMPARE(refused.exitCode, 2);
+        QVERIFY(refused.err.find("scenario NAME --trace") != std::string::npos);
+    }
+
     void rigCheckBootsTheSimulatedRigInAnotherProcess()
     {
         QTemporaryDir dir;

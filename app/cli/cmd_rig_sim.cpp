@@ -4,9 +4,11 @@
 // every node is operational and every drive enabled.
 #include "app/cli/cli_common.hpp"
 #include "hardware/can/loopback_transport.hpp"
+#include "hardware/can/tracing_transport.hpp"
 #include "hardware/rig/canopen_rig.hpp"
 #include "hardware/sim/operator_script.hpp"
 #include "hardware/sim/sim_rig.hpp"
+#include "hardware/sim/sim_stack.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -212,8 +214,9 @@ int runInProcess(CommandContext& ctx, const Json& config, double duration, std::
 
 int runRigSim(CommandContext& ctx)
 {
-    const Options o = parseOptions(ctx.args, {"--config", "--duration", "--bus-dir", "--fault", "--operator", "--seed"},
-                                   {"--in-process"});
+    const Options o =
+        parseOptions(ctx.args, {"--config", "--duration", "--bus-dir", "--fault", "--operator", "--seed", "--trace"},
+                     {"--in-process"});
     if (!o.positional.empty()) throw UsageError("unexpected argument '" + o.positional.front() + "'");
     const Json config = loadConfigJson(o);
     const double duration = parseSeconds(o, "--duration", 0.0);
@@ -222,6 +225,10 @@ int runRigSim(CommandContext& ctx)
     std::uint64_t seed = 1;
     if (const auto v = o.value("--seed")) seed = std::stoull(*v);
     installSignals();
+    if (o.has("--in-process") && o.has("--trace")) {
+        throw UsageError("--trace applies to the rig as its own process; for an in-process run use "
+                         "'needlesteer scenario NAME --trace FILE'");
+    }
     if (o.has("--in-process")) {
         return runInProcess(ctx, config, duration > 0 ? duration : 1.0, faults, script, seed);
     }
@@ -242,6 +249,17 @@ int runRigSim(CommandContext& ctx)
         busNames.push_back({{"bus", b.name}, {"interface", t->name()}, {"directory", t->directory()}});
         transports.push_back(t.get());
         buses.push_back(std::move(t));
+    }
+    // --trace: every frame the rig process sends and receives, in candump's log format.
+    std::vector<std::unique_ptr<can::TracingTransport>> traces;
+    if (const auto path = o.value("--trace")) {
+        for (std::size_t i = 0; i < transports.size(); ++i) {
+            can::TracingOptions to;
+            to.interface = layout.buses[i].interface;
+            traces.push_back(std::make_unique<can::TracingTransport>(
+                *transports[i], sim::tracePathFor(*path, layout.buses[i].name, i), to));
+            transports[i] = traces.back().get();
+        }
     }
     sim::SimRigOptions so;
     so.seed = seed;
@@ -390,7 +408,7 @@ int runRigCheck(CommandContext& ctx)
 const CommandRegistration kRigSim{
     {"rig-sim", "run the simulated rig (loopback buses for another process, or in-process)",
      "usage: needlesteer rig-sim [--config FILE] [--duration S] [--bus-dir DIR] [--fault SPEC[@S]]...\n"
-     "                           [--operator FILE] [--seed N] [--in-process]\n\n"
+     "                           [--operator FILE] [--seed N] [--trace FILE] [--in-process]\n\n"
      "Runs the eleven simulated CANopen nodes of the configuration (master joint and handle drives\n"
      "on a simulated master held by a virtual operator, slave leg and needle drives, the force\n"
      "sensor on a gelatin phantom) in real time on loopback buses named after the configured\n"
@@ -403,6 +421,9 @@ const CommandRegistration kRigSim{
      "                   encoder-stuck:CHAIN, encoder-jump:CHAIN:DEG, force-overload, force-nan,\n"
      "                   force-stale, force-silent; in-process also bus-off:BUS, bus-recover:BUS,\n"
      "                   frame-loss:PERCENT, frame-delay:MS\n"
+     "  --trace FILE     candump log of every frame the rig sends and receives (bus 0 in FILE, the\n"
+     "                   others in FILE with the bus name before the extension); not with --in-process\n"
+     "                   (use needlesteer scenario --trace there)\n"
      "  --operator FILE  virtual operator trajectory: lines 'time_s mu1_deg mu2_deg mu3_deg handle_mm'\n"
      "  --in-process     run the console's CANopen rig and the simulation in this process on virtual\n"
      "                   buses, faster than real time (ManualClock), for --duration S (default 1) of\n"

@@ -4,7 +4,6 @@
 
 namespace ns::sim {
 
-namespace {
 std::string tracePathFor(const std::string& path, const std::string& bus, std::size_t index)
 {
     if (index == 0) return path;
@@ -14,7 +13,6 @@ std::string tracePathFor(const std::string& path, const std::string& bus, std::s
     if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return path + "." + bus;
     return path.substr(0, dot) + "." + bus + path.substr(dot);
 }
-} // namespace
 
 SimStack::SimStack(const Json& config, SimStackOptions options) : config_(config), options_(std::move(options))
 {

@@ -26,6 +26,10 @@ struct SimStackOptions {
     double spinMargin = -1; ///< s; < 0: the configured loop.spin_margin_us
 };
 
+/// The trace file of bus `index` for `--trace path`: bus 0 writes `path`, the others `path` with
+/// the bus name before the extension (trace.log -> trace.slave.log).
+std::string tracePathFor(const std::string& path, const std::string& bus, std::size_t index);
+
 class SimStack {
 public:
     /// Builds everything from the configuration; throws ConfigError for a bad one.
