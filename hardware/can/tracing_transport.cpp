@@ -99,7 +99,15 @@ void TracingTransport::writerLoop()
         drain();
         lock.lock();
         flushed_.notify_all();
-        if (stop_) break;
+        if (stop_) {
+            // close() may have set stop_ while drain() was writing: what was pushed meanwhile
+            // must still reach the file.
+            lock.unlock();
+            drain();
+            lock.lock();
+            flushed_.notify_all();
+            break;
+        }
         wake_.wait_for(lock, options_.flushInterval, [this] { return stop_ || flushRequested_; });
         flushRequested_ = false;
     }
@@ -123,7 +131,7 @@ void TracingTransport::close()
             stop_ = true;
         }
         wake_.notify_all();
-        writer_.join(); // the loop drains once more before it sees stop_
+        writer_.join(); // the loop drains once more after it sees stop_
     }
     if (file_) {
         std::fclose(file_);
