@@ -7,9 +7,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <iostream>
-#include <thread>
 
 namespace ns::cli {
 namespace {
@@ -89,7 +86,6 @@ private:
 };
 
 struct Metrics {
-    double maxForce = 0;
     std::vector<double> forces, depths, times; // decimated 100 Hz for post-analysis
 };
 
@@ -134,14 +130,17 @@ int runScenario(CommandContext& ctx)
         injections.push_back(inj);
     }
 
-    sim::SimStack stack(config, so);
+    // Validate every fault spec before the run on a bare simulated rig (no console, no trace
+    // files): SimRig::inject applies them to the real one at their time.
+    std::unique_ptr<sim::SimRig> probe;
     for (auto& inj : injections) {
         if (inj.spec.rfind("loop-stall:", 0) == 0) continue;
-        // Validate the spec now (SimRig::inject is applied at its time).
+        if (!probe) probe = std::make_unique<sim::SimRig>(config);
         std::string err;
-        sim::SimStack probe(config, so);
-        if (!probe.simRig().inject(inj.spec, err)) throw UsageError("--inject " + inj.spec + ": " + err);
+        if (!probe->inject(inj.spec, err)) throw UsageError("--inject " + inj.spec + ": " + err);
     }
+    probe.reset();
+    sim::SimStack stack(config, so);
     if (!stack.boot()) {
         ctx.err << "needlesteer scenario: boot failed: " << stack.error() << "\n";
         return kExitRefused;
@@ -301,8 +300,6 @@ int runScenario(CommandContext& ctx)
                 // (3) Steer to correct what the check shows, about the RCM.
                 op.procedure(ProcedureTrigger::Correct);
                 op.press(OperatorAction::SelectSteer);
-                const Vec3 tip(s.tipPosition[0], s.tipPosition[1], s.tipPosition[2]);
-                (void)tip;
                 op.aim(target); // pivot about the RCM so the axis runs through the target
                 next();
             } else if (phase == 8 && t - phaseStart > 1.0) {

@@ -354,7 +354,6 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
                       p.peakDepth * 1e3, p.layer.name.data());
         pushEvent(time, SessionEventKind::Puncture, 0, 0, text, p.peakForce, p.depth);
     }
-    if (supervisor_.state() != lastState_) lastState_ = supervisor_.state();
 
     // The sample of this cycle.
     ControlSample& s = sample_;

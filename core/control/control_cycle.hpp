@@ -108,7 +108,7 @@ public:
 
     const ControlSample& sample() const { return sample_; }
     void fillSnapshot(ControlSnapshot& snapshot) const;
-    /// Events produced by the last handle()/step() calls since takeEvents was last called.
+    /// Events produced by handle()/step() since clearEvents() was last called.
     std::size_t eventCount() const { return eventCount_; }
     const SessionEvent& event(std::size_t i) const { return events_[i]; }
     void clearEvents() { eventCount_ = 0; }
@@ -153,7 +153,6 @@ private:
     bool clutch_ = false;
     bool emergencyPressed_ = false;
     bool haveState_ = false;
-    SafetyState lastState_ = SafetyState::Off;
     TeleopOutput teleopOut_{};
     ForcePathOutput forceOut_{};
     SafetyOutputs safetyOut_{};
