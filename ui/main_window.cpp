@@ -10,6 +10,7 @@
 #include <QCloseEvent>
 #include <QDockWidget>
 #include <QLabel>
+#include <QMenu>
 #include <QMenuBar>
 #include <QPushButton>
 #include <QScrollArea>
@@ -130,6 +131,7 @@ void MainWindow::build(const ConsoleGeometry& geometry)
     smooth_->setCheckable(true);
     connect(smooth_, &QAction::toggled, this, &MainWindow::setSmoothEdges);
     view->addAction(tr("Reset &layout"), this, &MainWindow::resetLayout);
+    engineerMenu_ = menuBar()->addMenu(tr("&Engineer"));
     view->addAction(tr("Reset &cameras"), this, [this] {
         slaveScene_->resetCamera();
         masterScene_->resetCamera();
@@ -158,6 +160,32 @@ void MainWindow::placeDocksByDefault()
     resizeDocks({procedureDock_, masterDock_}, {300, 380}, Qt::Horizontal);
     resizeDocks({masterDock_, statusDock_}, {330, 420}, Qt::Vertical);
     resizeDocks({forceDock_}, {230}, Qt::Vertical);
+    for (auto& [dock, area] : engineerDocks_) {
+        dock->setFloating(false);
+        removeDockWidget(dock);
+        addDockWidget(area, dock);
+        dock->setVisible(role_ == ConsoleRole::Engineer);
+    }
+}
+
+void MainWindow::addEngineerDock(QDockWidget* dock, Qt::DockWidgetArea area)
+{
+    dock->setParent(this);
+    engineerDocks_.emplace_back(dock, area);
+    addDockWidget(area, dock);
+    engineerMenu_->addAction(dock->toggleViewAction());
+    setRole(role_); // applies the current role to the new dock
+}
+
+void MainWindow::setRole(ConsoleRole role)
+{
+    role_ = role;
+    const bool engineer = role == ConsoleRole::Engineer;
+    engineerMenu_->setEnabled(engineer);
+    for (auto& [dock, area] : engineerDocks_) {
+        dock->toggleViewAction()->setEnabled(engineer);
+        if (!engineer) dock->hide();
+    }
 }
 
 void MainWindow::createShortcuts()
@@ -213,6 +241,7 @@ bool MainWindow::restoreLayout()
     if (!geometry.isEmpty()) restoreGeometry(geometry);
     const bool ok = restoreState(state, kLayoutVersion);
     statusDock_->show(); // whatever was saved, the emergency stop stays on screen
+    setRole(role_);      // a saved layout cannot show an engineer panel to a clinician
     return ok;
 }
 

@@ -11,10 +11,13 @@
 
 #include <QMainWindow>
 #include <memory>
+#include <utility>
+#include <vector>
 
 class QAction;
 class QDockWidget;
 class QLabel;
+class QMenu;
 class QPushButton;
 
 namespace ns::ui {
@@ -25,6 +28,10 @@ class ProcedurePanel;
 class SlaveScene;
 class StatusPanel;
 class VtkView;
+
+/// Who is at the console: the clinician runs procedures; the engineer (PIN-checked before the
+/// window is given this role) also gets the engineer panels (calibration, diagnostics).
+enum class ConsoleRole { Clinician, Engineer };
 
 /// What the 3D views are built from.
 struct ConsoleGeometry {
@@ -63,6 +70,15 @@ public:
     /// Antialiasing of the 3D views (View menu; kept with the layout).
     void setSmoothEdges(bool on);
     bool smoothEdges() const;
+
+    /// Engineer panels: docks shown only in the engineer role. For a clinician they are hidden,
+    /// absent from the View menu's effect (their toggle actions disabled) and cannot be opened.
+    /// The window takes ownership; area is where the dock goes by default (and on Reset layout).
+    void addEngineerDock(QDockWidget* dock, Qt::DockWidgetArea area = Qt::RightDockWidgetArea);
+    void setRole(ConsoleRole role);
+    ConsoleRole role() const { return role_; }
+    /// The "Engineer" menu the engineer docks are listed in (disabled for a clinician).
+    QMenu* engineerMenu() const { return engineerMenu_; }
 
     /// 1 kHz samples for the force plot (the loop's sample stream, drained on the GUI thread).
     void appendSamples(const ControlSample* samples, std::size_t count);
@@ -105,6 +121,9 @@ private:
     QPushButton* estop_ = nullptr;
     QLabel* summary_ = nullptr;
     QAction* smooth_ = nullptr;
+    QMenu* engineerMenu_ = nullptr;
+    std::vector<std::pair<QDockWidget*, Qt::DockWidgetArea>> engineerDocks_;
+    ConsoleRole role_ = ConsoleRole::Clinician;
     QByteArray defaultState_;
     // Last states drawn: a 3D view renders again only when its state changed.
     SlaveViewState shownSlave_;
