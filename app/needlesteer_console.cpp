@@ -11,11 +11,12 @@
 //   --measure-fps SECONDS render as fast as possible for this long and print frames per second
 //   --smooth              antialias the 3D views (FXAA; costly with software OpenGL)
 //   --default-layout      ignore the window layout saved by the last session
+#include "core/config/config_paths.hpp"
 #include "core/config/json_reader.hpp"
 #include "core/kinematics/master_kinematics.hpp"
-#include "core/config/config_paths.hpp"
 #include "hardware/sim/sim_stack.hpp"
 #include "ui/console_controller.hpp"
+#include "ui/console_runtime.hpp"
 #include "ui/demo_scenario.hpp"
 #include "ui/force_plot.hpp"
 #include "ui/main_window.hpp"
@@ -38,7 +39,10 @@
 
 namespace {
 
-std::string defaultConfigPath() { return ns::defaultRigConfigPath(); }
+std::string defaultConfigPath()
+{
+    return ns::defaultRigConfigPath();
+}
 
 ns::Json loadConfig(const std::string& path)
 {
@@ -169,43 +173,18 @@ int main(int argc, char** argv)
     }
 
     // The real stack on the simulated rig (default): the loop at 1 kHz in real time.
-    std::unique_ptr<ns::sim::SimStack> stack;
-    std::unique_ptr<ns::ui::ConsoleController> controller;
-    ns::ui::VirtualMasterDock* hand = nullptr;
+    ns::ui::ConsoleRuntime runtime(window);
     QTimer scriptTimer;
     if (!scenario) {
-        try {
-            ns::sim::SimStackOptions so;
-            so.timeMode = ns::LoopTimeMode::RealTime;
-            stack = std::make_unique<ns::sim::SimStack>(configJson, so);
-        } catch (const std::exception& e) {
-            std::fprintf(stderr, "needlesteer-console: %s\n", e.what());
-            return 2;
+        if (!runtime.start(configJson)) {
+            std::fprintf(stderr, "needlesteer-console: %s\n", runtime.error().c_str());
+            return runtime.error().rfind("boot failed", 0) == 0 ? 3 : 2;
         }
-        if (!stack->boot()) {
-            std::fprintf(stderr, "needlesteer-console: boot failed: %s\n", stack->error().c_str());
-            return 3;
-        }
-        const double handle0 = stack->simRig().groundTruth().handlePosition; // before the loop runs
-        const ns::RtSetupStatus rt = stack->start();
-        if (rt.warning[0] != '\0') std::fprintf(stderr, "needlesteer-console: %s\n", rt.warning.data());
-        controller = std::make_unique<ns::ui::ConsoleController>(stack->loop());
-        controller->setBackendName("simulated rig (real-time loop, 1 kHz)");
-        controller->attach(&window);
-        hand = new ns::ui::VirtualMasterDock(geometry.master.handleStroke > 0 ? geometry.master.handleStroke : 0.130,
-                                             &window, &window);
-        window.addDockWidget(Qt::LeftDockWidgetArea, hand);
-        hand->setPose(ns::Vec3::Zero(), handle0);
-        ns::sim::VirtualOperator* op = &stack->simRig().virtualOperator(); // locked: any thread
-        QObject::connect(hand, &ns::ui::VirtualMasterDock::poseRequested, &window,
-                         [op](const ns::Vec3& mu, double h) { op->setTargetPose(mu, h); });
-        controller->poll();
-        controller->start();
     }
 
     // --script align-insert: the operator's hand and buttons on a GUI timer, looking at the snapshot.
     QElapsedTimer scriptClock;
-    if (controller && !scriptName.empty()) {
+    if (runtime.running() && !scriptName.empty()) {
         const ns::Json& c = configJson["phantom"]["target"]["centre_mm"];
         const ns::Vec3 target(c[0].get<double>() * 1e-3, c[1].get<double>() * 1e-3, c[2].get<double>() * 1e-3);
         // The master pose whose image points the needle at the target (cmd_scenario's Operator::aim).
@@ -214,7 +193,7 @@ int main(int argc, char** argv)
         const ns::Vec3 k = ns::Vec3::UnitZ().cross(axis);
         if (k.norm() > 1e-12)
             r = Eigen::AngleAxisd(std::asin(std::min(1.0, k.norm())), k.normalized()).toRotationMatrix();
-        const ns::Vec3 aim = ns::eulerXyzFromMatrix(stack->cycle().teleoperation().masterImageOf(r));
+        const ns::Vec3 aim = ns::eulerXyzFromMatrix(runtime.simStack()->cycle().teleoperation().masterImageOf(r));
         struct State {
             int phase = 0;
             double phaseStart = 0;
@@ -223,6 +202,9 @@ int main(int argc, char** argv)
         auto st = std::make_shared<State>();
         scriptClock.start();
         QObject::connect(&scriptTimer, &QTimer::timeout, &window, [&, st, target, aim] {
+            ns::ui::ConsoleController* controller = runtime.controller();
+            ns::ui::VirtualMasterDock* hand = runtime.virtualMaster();
+            if (!controller || !hand) return;
             const double t = scriptClock.nsecsElapsed() * 1e-9;
             const double dt = t - st->last;
             st->last = t;
@@ -369,7 +351,6 @@ int main(int argc, char** argv)
     }
     const int rc = app.exec();
     scriptTimer.stop();
-    if (controller) controller->stop();
-    if (stack) stack->stop();
+    runtime.stop();
     return rc;
 }

@@ -1,0 +1,74 @@
+#pragma once
+// The console's backend at run time: the control stack the window is connected to (the
+// simulated rig in-process by default), the ConsoleController between them, and on the
+// simulated rig the virtual-master dock (the operator's hand). One place owns the stack's
+// lifecycle so it can be restarted with a new configuration (the calibration panel's "apply")
+// while the robot is not engaged. It presents and wires; the control cycle decides.
+#include "core/config/json_reader.hpp"
+#include "core/rt/control_loop.hpp"
+
+#include <QObject>
+#include <memory>
+#include <string>
+
+namespace ns::sim {
+class SimStack;
+}
+
+namespace ns::ui {
+
+class ConsoleController;
+class MainWindow;
+class VirtualMasterDock;
+
+struct ConsoleRuntimeOptions {
+    LoopTimeMode timeMode = LoopTimeMode::RealTime;
+    bool realTimeScheduling = true;
+    std::string tracePath; ///< candump log of every console frame ("" = none)
+};
+
+class ConsoleRuntime : public QObject {
+    Q_OBJECT
+public:
+    ConsoleRuntime(MainWindow& window, ConsoleRuntimeOptions options = {}, QObject* parent = nullptr);
+    ~ConsoleRuntime() override;
+
+    /// Builds the stack for `config`, boots the rig, starts the loop and connects the window.
+    /// False with the reason in error() (a bad configuration names its field).
+    bool start(const Json& config);
+    /// Stops the loop (the rig's drives go to their safe state when the console's heartbeat
+    /// stops) and disconnects the window. Idempotent.
+    void stop();
+    /// stop() then start(config). Refused, with the reason in error() and the running stack
+    /// untouched, while the robot is engaged (Align, Insert, Steer, Retract).
+    bool restart(const Json& config);
+
+    bool running() const { return controller_ != nullptr; }
+    const std::string& error() const { return error_; }
+    const Json& config() const { return config_; }
+    const ConsoleRuntimeOptions& options() const { return options_; }
+    ConsoleController* controller() const { return controller_.get(); }
+    ControlLoop* loop() const;
+    sim::SimStack* simStack() const { return sim_.get(); } ///< null unless on the simulated rig
+    VirtualMasterDock* virtualMaster() const { return hand_; }
+
+signals:
+    /// After every successful (re)start: controller() and loop() are the new ones.
+    void started();
+    /// Before the stack is torn down (controller() still valid).
+    void stopping();
+
+private:
+    bool startSimulated(const Json& config);
+
+    MainWindow& window_;
+    ConsoleRuntimeOptions options_;
+    Json config_;
+    std::unique_ptr<sim::SimStack> sim_;
+    std::unique_ptr<ConsoleController> controller_;
+    VirtualMasterDock* hand_ = nullptr; ///< owned by the window
+    QMetaObject::Connection handConnection_;
+    std::string error_;
+};
+
+} // namespace ns::ui
