@@ -431,6 +431,18 @@ int runScenario(CommandContext& ctx)
         summary["time_s"] = tidy(scenarioEnd);
         summary["target_mm"] = {tidy(target.x() * 1e3), tidy(target.y() * 1e3), tidy(target.z() * 1e3)};
     }
+    if (!so.tracePath.empty()) {
+        Json tj = Json::array();
+        for (can::TracingTransport* t : stack.traces()) {
+            t->close();
+            const can::TraceStats ts = t->traceStats();
+            tj.push_back({{"path", t->path()},
+                          {"lines", ts.written},
+                          {"lost", ts.overflow},
+                          {"write_errors", ts.writeErrors}});
+        }
+        summary["trace"] = tj;
+    }
     if (recorder) {
         if (name == "target-tracking") {
             SessionResult res;

@@ -18,6 +18,7 @@ TracingTransport::TracingTransport(CanTransport& inner, const std::string& logPa
     ring_.resize(cap);
     mask_ = cap - 1;
     lineBuffer_.resize(64 * 1024);
+    fixedWallOffsetNs_ = wallMinusMonotonicNs();
     file_ = std::fopen(logPath.c_str(), "wb");
     if (!file_) throw std::runtime_error("cannot create the CAN trace " + logPath + ": " + std::strerror(errno));
     writer_ = std::thread([this] { writerLoop(); });
@@ -32,8 +33,18 @@ void TracingTransport::push(const CanFrame& frame, TraceDirection direction)
 {
     const std::uint64_t h = head_.load(std::memory_order_relaxed);
     if (h - tail_.load(std::memory_order_acquire) > mask_) {
-        overflow_.fetch_add(1, std::memory_order_relaxed);
-        return;
+        if (!options_.blockWhenFull) {
+            overflow_.fetch_add(1, std::memory_order_relaxed);
+            return;
+        }
+        while (h - tail_.load(std::memory_order_acquire) > mask_) {
+            {
+                std::lock_guard lock(mutex_);
+                flushRequested_ = true;
+            }
+            wake_.notify_all();
+            std::this_thread::yield();
+        }
     }
     Entry& e = ring_[h & mask_];
     e.frame = frame;
@@ -46,7 +57,7 @@ SendResult TracingTransport::send(const CanFrame& frame)
     const SendResult r = inner_.send(frame);
     if (r == SendResult::Ok && options_.traceTx) {
         CanFrame stamped = frame;
-        stamped.timestampNs = monotonicNs();
+        stamped.timestampNs = options_.clock ? options_.clock->nowNs() : monotonicNs();
         push(stamped, TraceDirection::Tx);
     }
     return r;
@@ -56,7 +67,7 @@ bool TracingTransport::receive(CanFrame& frame)
 {
     if (!inner_.receive(frame)) return false;
     if (options_.traceRx) {
-        if (frame.timestampNs == 0) frame.timestampNs = monotonicNs();
+        if (frame.timestampNs == 0) frame.timestampNs = options_.clock ? options_.clock->nowNs() : monotonicNs();
         push(frame, TraceDirection::Rx);
     }
     return true;
@@ -64,7 +75,7 @@ bool TracingTransport::receive(CanFrame& frame)
 
 void TracingTransport::drain()
 {
-    const std::int64_t wallOffset = wallMinusMonotonicNs();
+    const std::int64_t wallOffset = options_.clock ? fixedWallOffsetNs_ : wallMinusMonotonicNs();
     std::uint64_t t = tail_.load(std::memory_order_relaxed);
     const std::uint64_t h = head_.load(std::memory_order_acquire);
     std::size_t used = 0;

@@ -5,6 +5,7 @@
 // trace entry (never the frame) and counts it in traceStats().overflow.
 #include "hardware/can/candump_log.hpp"
 #include "hardware/can/transport.hpp"
+#include "hardware/can/virtual_bus.hpp"
 
 #include <atomic>
 #include <chrono>
@@ -25,6 +26,15 @@ struct TracingOptions {
     bool traceTx = true;
     bool traceRx = true;
     std::chrono::milliseconds flushInterval{20}; ///< the writer wakes up this often
+    /// The time base of the inner transport's receive stamps, used to stamp sent frames too
+    /// (not owned; must outlive the transport). Null: CLOCK_MONOTONIC, as SocketCAN and the
+    /// loopback stamp. A simulated clock (the ManualClock of SimStack) keeps a trace's sent and
+    /// received frames on one time line; its wall offset is then sampled once, at construction.
+    const BusClock* clock = nullptr;
+    /// A full ring makes the producer wait for the writer instead of dropping the entry. Only
+    /// for simulated time (SimStack as fast as possible), where a complete trace matters more
+    /// than the producer's latency; never on a real-time thread.
+    bool blockWhenFull = false;
 };
 
 struct TraceStats {
@@ -46,7 +56,8 @@ public:
     TracingTransport(const TracingTransport&) = delete;
     TracingTransport& operator=(const TracingTransport&) = delete;
 
-    /// Traces the frame (stamped now, CLOCK_MONOTONIC) when the inner send accepted it.
+    /// Traces the frame (stamped now: options.clock, else CLOCK_MONOTONIC) when the inner send
+    /// accepted it.
     SendResult send(const CanFrame& frame) override;
     /// Traces every frame the inner transport delivers, with its receive timestamp.
     bool receive(CanFrame& frame) override;
@@ -78,6 +89,7 @@ private:
     std::string interface_;
     TracingOptions options_;
     std::FILE* file_ = nullptr;
+    std::int64_t fixedWallOffsetNs_ = 0; ///< with options.clock: wall minus monotonic at construction
     std::vector<Entry> ring_;
     std::size_t mask_ = 0;
     alignas(64) std::atomic<std::uint64_t> head_{0}; ///< written by the producer
@@ -87,7 +99,7 @@ private:
     std::atomic<std::uint64_t> writeErrors_{0};
     std::atomic<std::uint64_t> flushedTo_{0}; ///< ring position whose entries are all in the file
     std::vector<char> lineBuffer_;
-    std::mutex mutex_; ///< writer wake-up and flush hand-shake only; never taken by send/receive
+    std::mutex mutex_; ///< writer wake-up and flush hand-shake; send/receive take it only with blockWhenFull
     std::condition_variable wake_;
     std::condition_variable flushed_;
     bool stop_ = false;

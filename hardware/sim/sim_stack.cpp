@@ -29,6 +29,9 @@ SimStack::SimStack(const Json& config, SimStackOptions options) : config_(config
         if (!options_.tracePath.empty()) {
             can::TracingOptions to;
             to.interface = sim_->layout().buses[i].interface;
+            to.clock = clock_.get(); // sent and received frames on the simulated time line
+            // As fast as possible, the loop outruns the writer: wait for it rather than lose lines.
+            to.blockWhenFull = options_.timeMode == LoopTimeMode::Simulated;
             tracing_.push_back(std::make_unique<can::TracingTransport>(
                 *t, tracePathFor(options_.tracePath, sim_->layout().buses[i].name, i), to));
             t = tracing_.back().get();
