@@ -1,6 +1,7 @@
-// `needlesteer session info|export|synth`: summaries, CSV export and synthetic recordings of
+// `needlesteer session info|export|synth|from-trace`: summaries, CSV export and synthetic recordings of
 // session files. Degrees, millimetres and microseconds at this edge; SI inside the files.
 #include "app/cli/cli_common.hpp"
+#include "app/cli/cmd_session_trace.hpp"
 #include "core/session/recorder.hpp"
 #include "core/session/sample_codec.hpp"
 #include "core/session/session_error.hpp"
@@ -292,21 +293,25 @@ int runSynth(CommandContext& ctx, const std::vector<std::string>& args)
 
 int runSession(CommandContext& ctx)
 {
-    if (ctx.args.empty()) throw UsageError("session needs a subcommand: info, export or synth (see --help)");
+    if (ctx.args.empty())
+        throw UsageError("session needs a subcommand: info, export, synth or from-trace (see --help)");
     const std::string sub = ctx.args[0];
     const std::vector<std::string> rest(ctx.args.begin() + 1, ctx.args.end());
     if (sub == "info") return runInfo(ctx, rest);
     if (sub == "export") return runExport(ctx, rest);
     if (sub == "synth") return runSynth(ctx, rest);
-    throw UsageError("unknown session subcommand '" + sub + "' (info, export, synth)");
+    if (sub == "from-trace") return runSessionFromTrace(ctx, rest);
+    throw UsageError("unknown session subcommand '" + sub + "' (info, export, synth, from-trace)");
 }
 
 const CommandRegistration kRegistration(Command{
-    "session", "session files: info, export to CSV, synthetic recording",
+    "session", "session files: info, export to CSV, synthetic recording, rebuild from a CAN trace",
     "usage: needlesteer session info FILE [--verify]\n"
     "       needlesteer session export FILE --csv DIR\n"
     "       needlesteer session synth FILE [--seconds N] [--seed S] [--rate HZ] [--notes TEXT]\n"
-    "                                     [--config FILE] [--overwrite]\n\n"
+    "                                     [--config FILE] [--overwrite]\n"
+    "       needlesteer session from-trace TRACE [TRACE2 ...] --config FILE --out FILE [--overwrite]\n"
+    "                                     [--notes TEXT]\n\n"
     "info    prints one JSON object: duration, samples, events, software version, rig, notes,\n"
     "        result (target reached, tip-to-target distance), steps, loop timing. --verify also\n"
     "        runs SQLite's integrity check and decodes every block (exit 1 if damaged).\n"
@@ -314,6 +319,14 @@ const CommandRegistration kRegistration(Command{
     "        their units (time_s, master_joint1_deg, needle_depth_mm, force_raw_n, period_error_us).\n"
     "synth   records a made-up procedure (align, insert with punctures, steer, target reached)\n"
     "        through the real recorder, as fast as it drains; for tests and demonstrations.\n"
+    "from-trace  rebuilds a session from candump traces of the console's buses (one file per bus,\n"
+    "        e.g. T.log and T.slave.log of `scenario --trace T.log`) through the console's decoders:\n"
+    "        one sample per SYNC period from the drive activation on (measurements, commanded\n"
+    "        targets and torques, master/slave kinematics, tip); events for NMT changes, boot-ups,\n"
+    "        heartbeat losses, EMCY (decoded), CiA 402 state changes, SDO aborts, bus-off. Not on\n"
+    "        the bus: safety state, procedure step, clamps, filtered force, compute time (stored\n"
+    "        as off / set-target-and-entry / 0 / NaN / NaN). Prints a JSON report (frames, malformed\n"
+    "        per kind, samples, events). Exit 2 for an unreadable trace line (file and line named).\n"
     "Exit: 0 ok, 1 the file was refused (not a session, newer schema, damaged), 2 usage.\n",
     runSession});
 

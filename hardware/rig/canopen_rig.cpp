@@ -34,7 +34,9 @@ std::int16_t toPerMille(double torque, double rated)
     return static_cast<std::int16_t>(p);
 }
 
-std::vector<canopen::NodeSpec> nodeSpecs(const RigLayout& l)
+} // namespace
+
+std::vector<canopen::NodeSpec> managerNodeSpecs(const RigLayout& l)
 {
     std::vector<canopen::NodeSpec> specs;
     const auto timeout = toNs(l.heartbeatTimeoutFactor * l.nodeHeartbeatPeriod);
@@ -49,6 +51,8 @@ std::vector<canopen::NodeSpec> nodeSpecs(const RigLayout& l)
     }
     return specs;
 }
+
+namespace {
 
 std::vector<std::vector<SdoStep>> bootPlans(const RigLayout& l)
 {
@@ -106,7 +110,7 @@ std::vector<SdoStep> bootPlan(const RigLayout& l, const NodeLayout& n)
 CanopenRig::CanopenRig(RigLayout layout, std::vector<can::CanTransport*> buses, const can::BusClock& clock,
                        CanopenRigOptions options)
     : layout_(std::move(layout)), clock_(clock), options_(std::move(options)),
-      manager_(nodeSpecs(layout_), std::move(buses), layout_.consoleNodeId, toNs(layout_.consoleHeartbeatPeriod),
+      manager_(managerNodeSpecs(layout_), std::move(buses), layout_.consoleNodeId, toNs(layout_.consoleHeartbeatPeriod),
                layout_.syncCobId)
 {
     canopen::BootOptions bo;
@@ -251,16 +255,24 @@ RigResult CanopenRig::read(RigState& s)
 {
     const std::int64_t now = clock_.nowNs();
     manager_.processInput(now);
+    fillRigState(layout_, manager_, now, active_ ? activatedNs_ : now, malformedBaseline_, s);
+    return configured_ ? RigResult::Ok : RigResult::Error;
+}
+
+void fillRigState(const RigLayout& layout, const canopen::CanopenManager& manager, std::int64_t now,
+                  std::int64_t noPdoSinceNs, std::uint64_t malformedBaseline, RigState& s)
+{
+    const auto index = [](RigNode n) { return static_cast<std::size_t>(n); };
     s.time = static_cast<double>(now) * 1e-9;
-    const std::int64_t staleNs = toNs(layout_.period * layout_.pdoStaleCycles);
+    const std::int64_t staleNs = toNs(layout.period * layout.pdoStaleCycles);
     for (std::size_t i = 0; i < kRigNodeCount; ++i) {
-        const NodeLayout& n = layout_.nodes[i];
-        const auto& rt = manager_.node(i);
+        const NodeLayout& n = layout.nodes[i];
+        const auto& rt = manager.node(i);
         NodeHealth& h = s.nodes[i];
         h.nmt = rt.nmt;
         h.heartbeatOk = rt.heartbeat.alive(now);
         h.heartbeatAge = rt.heartbeat.ageSeconds(now);
-        const std::int64_t since = rt.pdoSeen ? rt.lastPdoNs : (active_ ? activatedNs_ : now);
+        const std::int64_t since = rt.pdoSeen ? rt.lastPdoNs : noPdoSinceNs;
         h.pdoAge = static_cast<double>(now - since) * 1e-9;
         h.pdoStale = !rt.pdoSeen || now - rt.lastPdoNs > staleNs;
         h.lastEmcyCode = rt.lastEmcyCode;
@@ -285,9 +297,39 @@ RigResult CanopenRig::read(RigState& s)
         case NodeKind::ForceSensor: break;
         }
     }
-    s.busOff = manager_.anyBusOff();
-    s.malformedFrames = static_cast<std::uint32_t>(manager_.statistics().malformedTotal() - malformedBaseline_);
-    return configured_ ? RigResult::Ok : RigResult::Error;
+    s.busOff = manager.anyBusOff();
+    s.malformedFrames = static_cast<std::uint32_t>(manager.statistics().malformedTotal() - malformedBaseline);
+}
+
+bool decodeRigCommand(const RigLayout& layout, std::size_t i, const can::CanFrame& f, RigCommand& c,
+                      std::uint16_t& controlword)
+{
+    if (i >= kRigNodeCount) return false;
+    const NodeLayout& n = layout.nodes[i];
+    if (!n.isDrive() || f.error || f.rtr || f.extended || f.id != canopen::kRpdo1Base + n.id) return false;
+    const auto index = [](RigNode r) { return static_cast<std::size_t>(r); };
+    if (n.isCsp()) {
+        canopen::CspCommand csp;
+        if (!canopen::decodeCspRpdo(f, csp)) return false;
+        const double target = csp.targetPosition / n.countsPerUnit;
+        if (n.kind == NodeKind::NeedleCsp) {
+            c.needleDepthTarget = target;
+        } else {
+            c.legTarget[i - index(RigNode::SlaveLeg1)] = target;
+        }
+        controlword = csp.controlword;
+        return true;
+    }
+    canopen::CstCommand cst;
+    if (!canopen::decodeCstRpdo(f, cst)) return false;
+    const double torque = cst.targetTorquePerMille * n.ratedTorque / 1000.0;
+    if (n.kind == NodeKind::HandleCst) {
+        c.handleForce = n.pinionRadius > 0 ? torque / n.pinionRadius : 0.0;
+    } else {
+        c.masterJointTorque[i - index(RigNode::MasterJoint1)] = torque;
+    }
+    controlword = cst.controlword;
+    return true;
 }
 
 RigResult CanopenRig::write(const RigCommand& command)

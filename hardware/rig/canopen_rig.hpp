@@ -106,4 +106,22 @@ private:
 /// The SDO configuration the boot writes to a node (exposed for tests and the diagnostics view).
 std::vector<canopen::SdoStep> bootPlan(const RigLayout& layout, const NodeLayout& node);
 
+/// The manager's node table of a layout (what CanopenRig builds its CanopenManager with; the
+/// offline trace rebuild uses the same, hardware/rig/trace_session.hpp).
+std::vector<canopen::NodeSpec> managerNodeSpecs(const RigLayout& layout);
+
+/// What CanopenRig::read() reports, from a manager's view of the nodes at nowNs: counts -> SI,
+/// per-node health. A node without a PDO yet has its PDO age counted from noPdoSinceNs; the
+/// malformed count is relative to malformedBaseline. Real-time safe (no allocation).
+void fillRigState(const RigLayout& layout, const canopen::CanopenManager& manager, std::int64_t nowNs,
+                  std::int64_t noPdoSinceNs, std::uint64_t malformedBaseline, RigState& state);
+
+/// The inverse of what write() sends to node `nodeIndex` (a RigNode index): a CSP RPDO's target
+/// (counts -> m) into legTarget / needleDepthTarget, a CST RPDO's torque (per-mille of the rated
+/// torque -> N m) into masterJointTorque, or for the handle the force (torque / pinion radius, N)
+/// into handleForce; the controlword into `controlword`. False (command untouched) for a frame
+/// that is not that node's RPDO of the right length, or for the force sensor (it has no RPDO).
+bool decodeRigCommand(const RigLayout& layout, std::size_t nodeIndex, const can::CanFrame& frame,
+                      RigCommand& command, std::uint16_t& controlword);
+
 } // namespace ns::rig

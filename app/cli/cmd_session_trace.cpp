@@ -1,0 +1,92 @@
+// `needlesteer session from-trace`: a session file rebuilt offline from candump traces of the
+// console's buses, through the console's own decoders (hardware/rig/trace_session.hpp).
+#include "app/cli/cmd_session_trace.hpp"
+
+#include "app/cli/cli_common.hpp"
+#include "core/session/session_error.hpp"
+#include "hardware/can/candump_log.hpp"
+#include "hardware/rig/trace_session.hpp"
+
+#include <chrono>
+#include <fstream>
+#include <sstream>
+
+namespace ns::cli {
+
+int runSessionFromTrace(CommandContext& ctx, const std::vector<std::string>& args)
+{
+    const Options o = parseOptions(args, {"--config", "--out", "--notes"}, {"--overwrite"});
+    if (o.positional.empty()) throw UsageError("usage: session from-trace TRACE [TRACE2 ...] --config FILE --out FILE");
+    const auto out = o.value("--out");
+    if (!out) throw UsageError("session from-trace: --out SESSION.db is required");
+    const std::string configPath = o.value("--config").value_or(defaultConfigPath());
+    std::string configText;
+    {
+        std::ifstream in(configPath, std::ios::binary);
+        if (!in) throw ConfigError(configPath, "cannot open the configuration file");
+        std::ostringstream ss;
+        ss << in.rdbuf();
+        configText = ss.str();
+    }
+    const Json config = parseJsonText(configText, configPath);
+    rig::TraceSessionOptions so;
+    so.outPath = *out;
+    so.overwrite = o.has("--overwrite");
+    so.configText = configText;
+    so.rigName = config.value("rig_name", std::string("unnamed rig"));
+    so.operatorNotes = o.value("--notes").value_or("");
+    const auto t0 = std::chrono::steady_clock::now();
+    rig::TraceRebuildReport r;
+    try {
+        r = rig::rebuildSessionFromTraces(o.positional, config, so);
+    } catch (const can::CandumpError& e) {
+        ctx.err << "needlesteer session from-trace: unreadable trace: " << e.what() << "\n";
+        return kExitUsage;
+    } catch (const SessionError& e) {
+        ctx.err << "needlesteer session from-trace: " << e.what() << "\n";
+        return kExitRefused;
+    } catch (const ConfigError&) {
+        throw;
+    } catch (const std::runtime_error& e) {
+        ctx.err << "needlesteer session from-trace: " << e.what() << "\n";
+        return kExitRefused;
+    }
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    Json malformed = Json::object();
+    for (std::size_t k = 0; k < canopen::kMalformedKindCount; ++k)
+        malformed[canopen::toString(static_cast<canopen::MalformedKind>(k))] = r.malformed[k];
+    Json buses = Json::array();
+    for (const auto& b : r.buses)
+        buses.push_back({{"bus", b.name}, {"interface", b.interface}, {"frames", b.frames}, {"syncs", b.syncs}});
+    Json j = {{"file", *out},
+              {"traces", o.positional},
+              {"records", r.records},
+              {"frames_in", r.framesIn},
+              {"frames_out", r.framesOut},
+              {"error_frames", r.errorFrames},
+              {"foreign_interface", r.foreignInterface},
+              {"buses", buses},
+              {"malformed_total", r.malformedTotal},
+              {"malformed", malformed},
+              {"undecodable_console_frames", r.badOutputs},
+              {"sync_mismatches", r.syncMismatch},
+              {"missing_commands", r.missingCommands},
+              {"non_monotonic_times", r.nonMonotonic},
+              {"activation_cycles", r.activationCycles},
+              {"started", r.started},
+              {"samples", r.samples},
+              {"events", r.events},
+              {"emcy_frames", r.emcyFrames},
+              {"sdo_aborts", r.sdoAborts},
+              {"heartbeat_losses", r.heartbeatLosses},
+              {"boot_ups", r.bootUps},
+              {"nmt_changes", r.nmtChanges},
+              {"duration_s", tidy(r.duration)},
+              {"max_sync_period_error_us", tidy(r.maxPeriodError * 1e6)},
+              {"not_rebuilt", rig::channelsNotRebuilt()},
+              {"elapsed_s", tidy(elapsed)}};
+    ctx.out << j.dump(2) << "\n";
+    return r.started ? kExitOk : kExitRefused;
+}
+
+} // namespace ns::cli

@@ -1,0 +1,711 @@
+#include "hardware/rig/trace_session.hpp"
+
+#include "core/kinematics/master_kinematics.hpp"
+#include "core/kinematics/slave_kinematics.hpp"
+#include "core/session/recorder.hpp"
+#include "core/session/session_error.hpp"
+#include "hardware/rig/canopen_rig.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <fstream>
+#include <limits>
+#include <linux/can/error.h>
+#include <mutex>
+#include <stdexcept>
+
+namespace ns::rig {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// One bus of the offline manager: a frame handed in by the rebuild is received once; what the
+/// manager sends (sendNmt while replaying the console's NMT commands) goes nowhere.
+class FeedTransport final : public can::CanTransport {
+public:
+    explicit FeedTransport(std::string name) : name_(std::move(name)) {}
+    void put(const can::CanFrame& f)
+    {
+        frame_ = f;
+        has_ = true;
+    }
+    can::SendResult send(const can::CanFrame&) override { return can::SendResult::Ok; }
+    bool receive(can::CanFrame& f) override
+    {
+        if (!has_) return false;
+        f = frame_;
+        has_ = false;
+        return true;
+    }
+    void setFilters(std::span<const can::CanFilter>) override {}
+    void setErrorMask(std::uint32_t) override {}
+    can::TransportStats stats() const override { return {}; }
+    std::string name() const override { return name_; }
+
+private:
+    std::string name_;
+    can::CanFrame frame_{};
+    bool has_ = false;
+};
+
+std::string hex(unsigned v, int width)
+{
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "0x%0*X", width, v);
+    return buf;
+}
+
+} // namespace
+
+std::vector<std::string> channelsNotRebuilt()
+{
+    return {"mode (supervisor state): off",
+            "teleop_mode: 0 (disengaged)",
+            "step (procedure step): set-target-and-entry",
+            "clamp_flags: 0",
+            "force_filtered: NaN (the tare is an operator action, not on the bus)",
+            "compute_time: NaN",
+            "period_error: SYNC interval minus the nominal period (not the loop's wake-up lateness)"};
+}
+
+struct TraceRebuilder::Impl {
+    RigLayout layout;
+    ControlCycleConfig cc;
+    SampleSink sampleSink;
+    EventSink eventSink;
+    std::vector<std::unique_ptr<FeedTransport>> feeds;
+    std::unique_ptr<canopen::CanopenManager> manager;
+    TraceRebuildReport report;
+    std::array<std::uint64_t, canopen::kMalformedKindCount> ownMalformed{}; ///< SDO answers decoded here
+
+    std::vector<std::uint8_t> busSeen, syncPending;
+    std::int64_t cycleNs = 0; ///< earliest SYNC of the open cycle
+    RigCommand command{};
+    std::array<bool, kRigNodeCount> commandSeen{};
+
+    // What the events compare against.
+    std::array<NmtState, kRigNodeCount> lastNmt{};
+    std::array<canopen::Cia402State, kRigNodeCount> lastDrive{};
+    std::array<std::uint32_t, kRigNodeCount> lastLosses{}, lastBootUps{};
+    std::uint64_t lastEmcyTotal = 0;
+    std::vector<std::uint8_t> lastBusOff;
+
+    // Kinematics, as ControlCycle keeps them.
+    MasterFkState fkState{};
+    MasterFkOptions fkOptions{};
+    SlaveFkState slaveState{};
+    SlavePose slavePose{};
+
+    bool started = false;
+    std::int64_t t0Ns = 0;
+    std::int64_t firstRecordNs = 0;
+    std::int64_t lastRecordNs = 0;
+    std::int64_t lastCycleNs = 0;
+    double lastSampleTime = 0;
+    std::vector<std::pair<std::int64_t, SessionEvent>> held; ///< events before the session start
+
+    Impl(const Json& config, SampleSink s, EventSink e)
+        : layout(RigLayout::fromJson(config)), cc(controlCycleConfigFromJson(config)), sampleSink(std::move(s)),
+          eventSink(std::move(e))
+    {
+        std::vector<can::CanTransport*> buses;
+        for (const auto& b : layout.buses) {
+            feeds.push_back(std::make_unique<FeedTransport>(b.interface));
+            buses.push_back(feeds.back().get());
+            report.buses.push_back({b.name, b.interface, 0, 0});
+        }
+        manager = std::make_unique<canopen::CanopenManager>(
+            managerNodeSpecs(layout), buses, layout.consoleNodeId,
+            static_cast<std::int64_t>(std::llround(layout.consoleHeartbeatPeriod * 1e9)), layout.syncCobId);
+        busSeen.assign(layout.buses.size(), 0);
+        syncPending.assign(layout.buses.size(), 0);
+        lastBusOff.assign(layout.buses.size(), 0);
+        lastNmt.fill(NmtState::Unknown);
+        lastDrive.fill(canopen::Cia402State::Unknown);
+        fkOptions.residualFaultThreshold = cc.control.safety.residualLimit;
+        resetCommand();
+    }
+
+    void resetCommand()
+    {
+        command = RigCommand{};
+        command.masterJointTorque.fill(kNaN);
+        command.legTarget.fill(kNaN);
+        command.handleForce = kNaN;
+        command.needleDepthTarget = kNaN;
+        commandSeen.fill(false);
+    }
+
+    int busOf(const std::string& interface) const
+    {
+        for (std::size_t i = 0; i < layout.buses.size(); ++i)
+            if (layout.buses[i].interface == interface) return static_cast<int>(i);
+        return -1;
+    }
+
+    void event(std::int64_t tNs, SessionEventKind kind, const std::string& text, std::uint8_t from = 0,
+               std::uint8_t to = 0, double v0 = 0, double v1 = 0)
+    {
+        SessionEvent e;
+        e.kind = kind;
+        e.from = from;
+        e.to = to;
+        e.value = {v0, v1};
+        e.setReason(text.c_str());
+        ++report.events;
+        if (!started) {
+            held.emplace_back(tNs, e);
+            return;
+        }
+        e.time = static_cast<double>(tNs - t0Ns) * 1e-9;
+        eventSink(e);
+    }
+
+    void flushHeld(std::int64_t originNs)
+    {
+        for (auto& [t, e] : held) {
+            const double dt = static_cast<double>(t - originNs) * 1e-9;
+            if (dt < 0) {
+                // Before the session start (the boot): at time 0, the offset in the text.
+                char prefix[48];
+                std::snprintf(prefix, sizeof prefix, "[t = %.1f ms] ", dt * 1e3);
+                const std::string text = prefix + std::string(e.reason);
+                e.setReason(text.c_str());
+                e.time = 0;
+            } else {
+                e.time = dt;
+            }
+            eventSink(e);
+        }
+        held.clear();
+    }
+
+    bool isConsoleFrame(const can::TraceRecord& r, int bus) const
+    {
+        if (r.direction == can::TraceDirection::Tx) return true;
+        if (r.direction == can::TraceDirection::Rx) return false;
+        const can::CanFrame& f = r.frame;
+        if (f.extended || f.rtr) return false;
+        const std::uint32_t id = f.id;
+        if (id == canopen::kNmtCobId || id == layout.syncCobId) return true;
+        if (id == canopen::kHeartbeatBase + layout.consoleNodeId) return true;
+        const std::uint32_t function = id & 0x780;
+        const int idx = manager->indexOf(bus, static_cast<std::uint8_t>(id & 0x7F));
+        return idx >= 0 && (function == canopen::kRpdo1Base || function == canopen::kSdoRxBase);
+    }
+
+    void feed(const can::TraceRecord& r)
+    {
+        ++report.records;
+        const std::int64_t t = r.frame.timestampNs;
+        if (report.records == 1) firstRecordNs = t;
+        lastRecordNs = std::max(lastRecordNs, t);
+        const int bus = busOf(r.interface);
+        if (bus < 0) {
+            ++report.foreignInterface;
+            return;
+        }
+        busSeen[static_cast<std::size_t>(bus)] = 1;
+        ++report.buses[static_cast<std::size_t>(bus)].frames;
+        if (r.frame.error) {
+            ++report.errorFrames;
+            input(bus, r.frame, t);
+            return;
+        }
+        if (isConsoleFrame(r, bus)) {
+            ++report.framesOut;
+            output(bus, r.frame, t);
+        } else {
+            ++report.framesIn;
+            input(bus, r.frame, t);
+        }
+    }
+
+    void output(int bus, const can::CanFrame& f, std::int64_t t)
+    {
+        const std::uint32_t id = f.id;
+        const auto bad = [&] { ++report.badOutputs; };
+        if (f.extended || f.rtr) return bad();
+        if (id == canopen::kNmtCobId) {
+            canopen::NmtCommand cmd{};
+            std::uint8_t nodeId = 0;
+            if (!canopen::decodeNmt(f, cmd, nodeId)) return bad();
+            if (nodeId == 0) {
+                for (std::size_t i = 0; i < manager->nodeCount(); ++i)
+                    if (manager->node(i).spec.bus == bus) manager->sendNmt(cmd, static_cast<int>(i), t);
+            } else {
+                const int idx = manager->indexOf(bus, nodeId);
+                if (idx < 0) return bad();
+                manager->sendNmt(cmd, idx, t);
+            }
+            changes(t, "console NMT command " + nmtCommandName(cmd));
+            return;
+        }
+        if (id == layout.syncCobId) {
+            if (f.len > 1) return bad();
+            sync(bus, t);
+            return;
+        }
+        if (id == canopen::kHeartbeatBase + layout.consoleNodeId) return;
+        const std::uint32_t function = id & 0x780;
+        const int idx = manager->indexOf(bus, static_cast<std::uint8_t>(id & 0x7F));
+        if (idx < 0) return bad();
+        if (function == canopen::kRpdo1Base) {
+            std::uint16_t cw = 0;
+            if (!decodeRigCommand(layout, static_cast<std::size_t>(idx), f, command, cw)) return bad();
+            commandSeen[static_cast<std::size_t>(idx)] = true;
+            return;
+        }
+        if (function == canopen::kSdoRxBase) {
+            canopen::Sdo s;
+            if (f.len != 8 || !canopen::decodeSdo(f, s)) return bad();
+            return;
+        }
+        bad();
+    }
+
+    static std::string nmtCommandName(canopen::NmtCommand c)
+    {
+        switch (c) {
+        case canopen::NmtCommand::Start: return "start";
+        case canopen::NmtCommand::Stop: return "stop";
+        case canopen::NmtCommand::EnterPreOperational: return "enter pre-operational";
+        case canopen::NmtCommand::ResetNode: return "reset node";
+        case canopen::NmtCommand::ResetCommunication: return "reset communication";
+        }
+        return "unknown";
+    }
+
+    void input(int bus, const can::CanFrame& f, std::int64_t t)
+    {
+        const std::uint32_t function = f.id & 0x780;
+        const int idx = manager->indexOf(bus, static_cast<std::uint8_t>(f.id & 0x7F));
+        if (!f.error && !f.extended && !f.rtr && function == canopen::kSdoTxBase && idx >= 0) {
+            // An SDO answer: offline no transfer is pending, so the manager would call it "not
+            // for us". Decoded here; an abort is worth an event.
+            canopen::Sdo s;
+            if (f.len != 8) {
+                ++ownMalformed[static_cast<std::size_t>(canopen::MalformedKind::WrongDlc)];
+            } else if (!canopen::decodeSdo(f, s)) {
+                ++ownMalformed[static_cast<std::size_t>(canopen::MalformedKind::InvalidContent)];
+            } else if (s.kind == canopen::SdoKind::Abort) {
+                ++report.sdoAborts;
+                event(t, SessionEventKind::Note,
+                      "SDO abort from " + manager->describeNode(static_cast<std::size_t>(idx)) + " on " +
+                          hex(s.index, 4) + ":" + std::to_string(s.subIndex) + ": " + hex(s.data, 8) + " " +
+                          canopen::describeSdoAbort(s.data));
+            }
+            manager->processInput(t); // heartbeat timeouts up to now
+            changes(t, {});
+            return;
+        }
+        feeds[static_cast<std::size_t>(bus)]->put(f);
+        manager->processInput(t);
+        changes(t, {});
+    }
+
+    void changes(std::int64_t t, const std::string& cause)
+    {
+        for (std::size_t i = 0; i < manager->nodeCount(); ++i) {
+            const canopen::NodeRuntime& n = manager->node(i);
+            const std::string who = manager->describeNode(i);
+            if (n.heartbeat.bootUps() != lastBootUps[i]) {
+                lastBootUps[i] = n.heartbeat.bootUps();
+                ++report.bootUps;
+                event(t, SessionEventKind::Note, "boot-up of " + who);
+            }
+            if (n.heartbeat.losses() != lastLosses[i]) {
+                lastLosses[i] = n.heartbeat.losses();
+                ++report.heartbeatLosses;
+                char text[120];
+                std::snprintf(text, sizeof text, "heartbeat lost: %s (nothing for %.0f ms)", who.c_str(),
+                              static_cast<double>(n.heartbeat.timeoutNs()) * 1e-6);
+                event(t, SessionEventKind::Fault, text, 0, 0, static_cast<double>(n.heartbeat.timeoutNs()) * 1e-9);
+            }
+            if (n.nmt != lastNmt[i]) {
+                ++report.nmtChanges;
+                event(t, SessionEventKind::Note,
+                      who + ": NMT " + toString(lastNmt[i]) + " -> " + toString(n.nmt) +
+                          (cause.empty() ? std::string(" (heartbeat)") : " (" + cause + ")"),
+                      static_cast<std::uint8_t>(lastNmt[i]), static_cast<std::uint8_t>(n.nmt));
+                lastNmt[i] = n.nmt;
+            }
+            if (layout.nodes[i].isDrive() && n.drive.known() && n.drive.state() != lastDrive[i]) {
+                event(t, SessionEventKind::Note,
+                      who + ": CiA 402 " + canopen::toString(lastDrive[i]) + " -> " +
+                          canopen::toString(n.drive.state()),
+                      static_cast<std::uint8_t>(lastDrive[i]), static_cast<std::uint8_t>(n.drive.state()));
+                lastDrive[i] = n.drive.state();
+            }
+        }
+        const canopen::EmcyHistory& h = manager->emcyHistory();
+        if (h.total() != lastEmcyTotal) {
+            const std::uint64_t fresh = std::min<std::uint64_t>(h.total() - lastEmcyTotal, h.size());
+            for (std::size_t k = h.size() - fresh; k < h.size(); ++k) {
+                const canopen::EmcyRecord& r = h.at(k);
+                const int idx = manager->indexOf(r.bus, r.nodeId);
+                const std::string who =
+                    idx >= 0 ? manager->describeNode(static_cast<std::size_t>(idx)) : "node " + hex(r.nodeId, 2);
+                ++report.emcyFrames;
+                if (r.emcy.errorCode == 0) {
+                    event(t, SessionEventKind::FaultCleared, "EMCY from " + who + ": error reset", 0, 0, 0,
+                          r.emcy.errorRegister);
+                } else {
+                    event(t, SessionEventKind::Fault,
+                          "EMCY from " + who + ": " + hex(r.emcy.errorCode, 4) + " " +
+                              canopen::describeEmcy(r.emcy.errorCode) + " (error register " +
+                              hex(r.emcy.errorRegister, 2) + ")",
+                          0, 0, r.emcy.errorCode, r.emcy.errorRegister);
+                }
+            }
+            lastEmcyTotal = h.total();
+        }
+        for (std::size_t b = 0; b < lastBusOff.size(); ++b) {
+            const std::uint8_t off = manager->busOff(static_cast<int>(b)) ? 1 : 0;
+            if (off == lastBusOff[b]) continue;
+            lastBusOff[b] = off;
+            event(t, off ? SessionEventKind::Fault : SessionEventKind::FaultCleared,
+                  "bus '" + layout.buses[b].name + "' (" + layout.buses[b].interface + ") " +
+                      (off ? "bus-off" : "recovered from bus-off"));
+        }
+    }
+
+    void sync(int bus, std::int64_t t)
+    {
+        ++report.buses[static_cast<std::size_t>(bus)].syncs;
+        auto& pending = syncPending[static_cast<std::size_t>(bus)];
+        if (pending) {
+            // A second SYNC on this bus before the others sent theirs: a gap in some trace.
+            ++report.syncMismatch;
+            closeCycle();
+        }
+        bool any = false;
+        for (auto p : syncPending)
+            any = any || p;
+        cycleNs = any ? std::min(cycleNs, t) : t;
+        pending = 1;
+        for (std::size_t b = 0; b < syncPending.size(); ++b)
+            if (busSeen[b] && !syncPending[b]) return;
+        closeCycle();
+    }
+
+    bool drivesEnabled() const
+    {
+        bool any = false;
+        for (std::size_t i = 0; i < kRigNodeCount; ++i) {
+            const NodeLayout& n = layout.nodes[i];
+            if (!busSeen[static_cast<std::size_t>(n.bus)]) continue;
+            const auto& rt = manager->node(i);
+            const bool ok =
+                n.isDrive() ? rt.pdoSeen && rt.drive.state() == canopen::Cia402State::OperationEnabled : rt.pdoSeen;
+            if (!ok) return false;
+            any = true;
+        }
+        return any;
+    }
+
+    void closeCycle()
+    {
+        std::fill(syncPending.begin(), syncPending.end(), 0);
+        const std::int64_t t = cycleNs;
+        if (!started) {
+            if (!drivesEnabled()) {
+                ++report.activationCycles;
+                resetCommand();
+                return;
+            }
+            started = true;
+            report.started = true;
+            t0Ns = t;
+            report.startWallTime = static_cast<double>(t) * 1e-9;
+            flushHeld(t0Ns);
+        }
+        RigState st{};
+        fillRigState(layout, *manager, t, t0Ns, 0, st);
+        const auto seen = [&](RigNode n) { return busSeen[static_cast<std::size_t>(layout.node(n).bus)] != 0; };
+        const auto idx = [](RigNode n) { return static_cast<std::size_t>(n); };
+        for (std::size_t i = 0; i < kRigNodeCount; ++i) {
+            if (layout.nodes[i].isDrive() && busSeen[static_cast<std::size_t>(layout.nodes[i].bus)] &&
+                !commandSeen[i]) {
+                ++report.missingCommands;
+            }
+        }
+        ControlSample s{};
+        s.time = static_cast<double>(t - t0Ns) * 1e-9;
+        Vec4 phi;
+        for (int m = 0; m < 4; ++m) {
+            const bool ok = seen(static_cast<RigNode>(idx(RigNode::MasterJoint1) + static_cast<std::size_t>(m)));
+            phi[m] = ok ? cc.master.jointFromEncoder(m, st.masterJoint[static_cast<std::size_t>(m)]) : kNaN;
+            s.masterJoint[static_cast<std::size_t>(m)] = phi[m];
+        }
+        const MasterForwardResult fk = solveMasterForward(cc.master, phi, fkState, fkOptions);
+        for (int k = 0; k < 3; ++k)
+            s.masterMu[static_cast<std::size_t>(k)] = fk.mu[k];
+        s.masterResidual = fk.residual;
+        s.fkIterations = static_cast<std::uint8_t>(std::clamp(fk.iterations, 0, 255));
+        s.fkStatus = static_cast<std::uint8_t>(fk.status);
+        s.handlePosition = seen(RigNode::MasterHandle) ? st.handlePosition : kNaN;
+
+        const bool slaveSeen = seen(RigNode::SlaveLeg1);
+        if (slaveSeen) {
+            const Vec4 legs(st.legLength[0], st.legLength[1], st.legLength[2], st.legLength[3]);
+            const SlaveForwardResult sfk = solveSlaveForward(cc.slave, legs, slaveState);
+            if (sfk.status != SlaveStatus::NotConverged && sfk.status != SlaveStatus::InvalidInput)
+                slavePose = sfk.pose;
+            for (int k = 0; k < 3; ++k)
+                s.slaveMu[static_cast<std::size_t>(k)] = slavePose.mu[k];
+            s.slavePlateDistance = slavePose.d;
+            s.legLength = st.legLength;
+        } else {
+            s.slaveMu.fill(kNaN);
+            s.slavePlateDistance = kNaN;
+            s.legLength.fill(kNaN);
+        }
+        s.needleDepth = seen(RigNode::NeedleDrive) ? st.needleDepth : kNaN;
+        s.forceRaw = seen(RigNode::ForceSensor) ? st.needleForce : kNaN;
+        if (slaveSeen && seen(RigNode::NeedleDrive)) {
+            const Vec3 tip = needleTip(slavePose, st.needleDepth);
+            for (int k = 0; k < 3; ++k)
+                s.tipPosition[static_cast<std::size_t>(k)] = tip[k];
+        } else {
+            s.tipPosition.fill(kNaN);
+        }
+        s.legTarget = command.legTarget;
+        s.needleDepthTarget = command.needleDepthTarget;
+        s.handleForceCommand = command.handleForce;
+        s.masterTorqueCommand = command.masterJointTorque;
+        s.forceFiltered = kNaN;
+        s.mode = SafetyState::Off;
+        s.teleopMode = 0;
+        s.step = ProcedureStep::SetTargetAndEntry;
+        s.clampFlags = 0;
+        s.periodError = 0;
+        if (report.samples > 0) {
+            s.periodError = static_cast<double>(t - lastCycleNs) * 1e-9 - layout.period;
+            report.maxPeriodError = std::max(report.maxPeriodError, std::abs(s.periodError));
+        }
+        s.computeTime = kNaN;
+        lastCycleNs = t;
+        lastSampleTime = s.time;
+        ++report.samples;
+        report.duration = s.time;
+        resetCommand();
+        sampleSink(s);
+    }
+
+    void finish()
+    {
+        if (!started) flushHeld(firstRecordNs);
+        const auto& m = manager->statistics().malformed;
+        report.malformedTotal = 0;
+        for (std::size_t k = 0; k < canopen::kMalformedKindCount; ++k) {
+            report.malformed[k] = m[k] + ownMalformed[k];
+            report.malformedTotal += report.malformed[k];
+        }
+        std::string text = "rebuilt from the CAN trace: " + std::to_string(report.records) + " records, " +
+                           std::to_string(report.malformedTotal) + " malformed frames";
+        std::string kinds;
+        for (std::size_t k = 0; k < canopen::kMalformedKindCount; ++k) {
+            if (report.malformed[k] == 0) continue;
+            kinds += (kinds.empty() ? "" : ", ") +
+                     std::string(canopen::toString(static_cast<canopen::MalformedKind>(k))) + " " +
+                     std::to_string(report.malformed[k]);
+        }
+        if (!kinds.empty()) text += " (" + kinds + ")";
+        if (report.badOutputs) text += ", " + std::to_string(report.badOutputs) + " undecodable console frames";
+        SessionEvent e;
+        e.kind = SessionEventKind::Note;
+        e.time = started ? lastSampleTime : 0;
+        e.value = {static_cast<double>(report.malformedTotal), static_cast<double>(report.records)};
+        e.setReason(text.c_str());
+        ++report.events;
+        eventSink(e);
+    }
+};
+
+TraceRebuilder::TraceRebuilder(const Json& config, SampleSink samples, EventSink events)
+    : impl_(std::make_unique<Impl>(config, std::move(samples), std::move(events)))
+{
+}
+TraceRebuilder::~TraceRebuilder() = default;
+void TraceRebuilder::feed(const can::TraceRecord& record)
+{
+    impl_->feed(record);
+}
+void TraceRebuilder::finish()
+{
+    impl_->finish();
+}
+const TraceRebuildReport& TraceRebuilder::report() const
+{
+    return impl_->report;
+}
+const RigLayout& TraceRebuilder::layout() const
+{
+    return impl_->layout;
+}
+
+void mergeCandumpFiles(const std::vector<std::string>& paths, const std::function<void(const can::TraceRecord&)>& sink,
+                       std::uint64_t* nonMonotonic)
+{
+    struct Input {
+        std::string path;
+        std::unique_ptr<std::ifstream> stream;
+        std::unique_ptr<can::CandumpReader> reader;
+        can::TraceRecord record;
+        bool has = false;
+        std::int64_t lastNs = std::numeric_limits<std::int64_t>::min();
+    };
+    std::vector<Input> in(paths.size());
+    const auto advance = [&](Input& f) {
+        try {
+            f.has = f.reader->next(f.record);
+        } catch (const can::CandumpError& e) {
+            // Re-thrown naming the file: "T.log: line 12: identifier '12G' is not hexadecimal".
+            std::string what = e.what();
+            const std::string prefix = "line " + std::to_string(e.line()) + ": ";
+            if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
+            throw can::CandumpError(e.line(), what, f.path);
+        }
+        if (f.has) {
+            if (f.record.frame.timestampNs < f.lastNs && nonMonotonic) ++*nonMonotonic;
+            f.lastNs = f.record.frame.timestampNs;
+        }
+    };
+    for (std::size_t i = 0; i < paths.size(); ++i) {
+        in[i].path = paths[i];
+        in[i].stream = std::make_unique<std::ifstream>(paths[i], std::ios::binary);
+        if (!*in[i].stream) throw std::runtime_error(paths[i] + ": cannot open the trace");
+        in[i].reader = std::make_unique<can::CandumpReader>(*in[i].stream);
+        advance(in[i]);
+    }
+    for (;;) {
+        Input* best = nullptr;
+        for (auto& f : in) {
+            if (!f.has) continue;
+            if (!best) {
+                best = &f;
+                continue;
+            }
+            const std::int64_t a = f.record.frame.timestampNs, b = best->record.frame.timestampNs;
+            const bool fTx = f.record.direction == can::TraceDirection::Tx;
+            const bool bTx = best->record.direction == can::TraceDirection::Tx;
+            if (a < b || (a == b && !fTx && bTx)) best = &f;
+        }
+        if (!best) return;
+        sink(best->record);
+        advance(*best);
+    }
+}
+
+namespace {
+
+/// Samples and events handed from the rebuild to the recorder thread, bounded: the rebuild waits
+/// while the recorder catches up (offline, nothing is real-time here).
+class HandOver final : public SampleSource, public EventSource {
+public:
+    explicit HandOver(std::size_t capacity) : capacity_(capacity) {}
+    void push(const ControlSample& s)
+    {
+        std::unique_lock lock(mutex_);
+        space_.wait(lock, [&] { return samples_.size() < capacity_ || closed_; });
+        samples_.push_back(s);
+    }
+    void push(const SessionEvent& e)
+    {
+        std::lock_guard lock(mutex_);
+        events_.push_back(e);
+    }
+    void close()
+    {
+        std::lock_guard lock(mutex_);
+        closed_ = true;
+        space_.notify_all();
+    }
+    std::size_t pop(std::span<ControlSample> out) override
+    {
+        std::lock_guard lock(mutex_);
+        const std::size_t n = std::min(out.size(), samples_.size());
+        std::copy_n(samples_.begin(), n, out.begin());
+        samples_.erase(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(n));
+        space_.notify_all();
+        return n;
+    }
+    std::size_t pop(std::span<SessionEvent> out) override
+    {
+        std::lock_guard lock(mutex_);
+        const std::size_t n = std::min(out.size(), events_.size());
+        std::copy_n(events_.begin(), n, out.begin());
+        events_.erase(events_.begin(), events_.begin() + static_cast<std::ptrdiff_t>(n));
+        return n;
+    }
+
+private:
+    std::size_t capacity_;
+    std::mutex mutex_;
+    std::condition_variable space_;
+    std::deque<ControlSample> samples_;
+    std::deque<SessionEvent> events_;
+    bool closed_ = false;
+};
+
+std::string joined(const std::vector<std::string>& v, const char* sep)
+{
+    std::string s;
+    for (const auto& x : v)
+        s += (s.empty() ? "" : sep) + x;
+    return s;
+}
+
+} // namespace
+
+TraceRebuildReport rebuildSessionFromTraces(const std::vector<std::string>& tracePaths, const Json& config,
+                                            const TraceSessionOptions& options)
+{
+    if (tracePaths.empty()) throw std::runtime_error("no trace file given");
+    // Open every trace before creating the output, so a missing file leaves nothing behind.
+    for (const auto& p : tracePaths) {
+        std::ifstream probe(p, std::ios::binary);
+        if (!probe) throw std::runtime_error(p + ": cannot open the trace");
+    }
+    HandOver hand(8192);
+    TraceRebuilder rebuilder(
+        config, [&](const ControlSample& s) { hand.push(s); }, [&](const SessionEvent& e) { hand.push(e); });
+
+    RecorderOptions ro;
+    ro.path = options.outPath;
+    ro.overwrite = options.overwrite;
+    ro.rigName = options.rigName;
+    ro.configJson = options.configText;
+    ro.nominalRateHz = 1.0 / rebuilder.layout().period;
+    ro.operatorNotes = "rebuilt from the CAN trace " + joined(tracePaths, ", ") +
+                       " (needlesteer session from-trace); not on the bus: " + joined(channelsNotRebuilt(), "; ");
+    if (!options.operatorNotes.empty()) ro.operatorNotes += ". " + options.operatorNotes;
+    ro.pollInterval = std::chrono::milliseconds(2);
+    ro.commitInterval = std::chrono::milliseconds(500);
+    Recorder recorder(ro, hand, &hand);
+    recorder.start();
+    std::uint64_t nonMonotonic = 0;
+    try {
+        mergeCandumpFiles(
+            tracePaths, [&](const can::TraceRecord& r) { rebuilder.feed(r); }, &nonMonotonic);
+    } catch (...) {
+        hand.close();
+        recorder.stop();
+        for (const char* suffix : {"", "-wal", "-shm"})
+            std::remove((options.outPath + suffix).c_str());
+        throw;
+    }
+    rebuilder.finish();
+    recorder.stop();
+    const RecorderStatus st = recorder.status();
+    if (st.state != RecorderState::Stopped) throw SessionError(options.outPath + ": " + st.message);
+    TraceRebuildReport report = rebuilder.report();
+    report.nonMonotonic = nonMonotonic;
+    return report;
+}
+
+} // namespace ns::rig
