@@ -7,11 +7,13 @@ find_package(VTK REQUIRED COMPONENTS
   FiltersSources FiltersCore
   RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation RenderingUI
   InteractionStyle InteractionWidgets IOGeometry IOImage)
+# The report's offscreen snapshot checks the X display (and its GLX) before VTK would abort.
+find_package(X11 REQUIRED)
 set(CMAKE_AUTOMOC ON)
 file(GLOB_RECURSE UI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
 add_library(needlesteer_ui STATIC ${UI_SOURCES})
 target_link_libraries(needlesteer_ui
   PUBLIC needlesteer_hardware Qt6::Widgets Qt6::OpenGLWidgets Qt6::OpenGL Qt6::Charts ${VTK_LIBRARIES}
-  PRIVATE needlesteer_warnings)
+  PRIVATE needlesteer_warnings X11::X11)
 # Without this the object factories (render window, text renderer) come back null.
 vtk_module_autoinit(TARGETS needlesteer_ui MODULES ${VTK_LIBRARIES})

@@ -626,13 +626,18 @@ void trajectoryPage(Doc& doc, const SessionReader& reader, const Series& s, cons
                   7.5);
     doc.heading("3D view of the final pose", 11);
     if (options.snapshot.isNull()) {
-        doc.paragraph("No 3D snapshot in this report: the 3D view is rendered with VTK, which needs an X display "
-                      "(for example Xvfb) on this system. Pass a rendered image (needlesteer report --snapshot PNG) "
-                      "to include it.",
-                      8.5);
+        if (!options.snapshotUnavailable.isEmpty()) {
+            doc.paragraph("The 3D snapshot is not available: " + options.snapshotUnavailable + ".", 8.5);
+        } else {
+            doc.paragraph(
+                "No 3D snapshot in this report: the 3D view is rendered with VTK, which needs an X display "
+                "(for example Xvfb) on this system. Pass a rendered image (needlesteer report --snapshot PNG) "
+                "to include it.",
+                8.5);
+        }
     } else {
         if (kPageH - kBottom - doc.y < 70) doc.newPage();
-        const double maxW = kContentW, maxH = kPageH - kBottom - doc.y - 2;
+        const double maxW = kContentW, maxH = kPageH - kBottom - doc.y - 14;
         const double aspect = static_cast<double>(options.snapshot.height()) / std::max(1, options.snapshot.width());
         double w = maxW, h = w * aspect;
         if (h > maxH) {
@@ -641,6 +646,10 @@ void trajectoryPage(Doc& doc, const SessionReader& reader, const Series& s, cons
         }
         doc.painter().drawImage(doc.rect(kLeft + (kContentW - w) / 2, doc.y, w, h), options.snapshot);
         doc.y += h + 2;
+        doc.paragraph("3D snapshot: " + (options.snapshotCaption.isEmpty()
+                                             ? QStringLiteral("the 3D view given with --snapshot.")
+                                             : options.snapshotCaption),
+                      7.5);
     }
 }
 

@@ -17,6 +17,10 @@ struct ReportOptions {
     /// The 3D view of the final pose, rendered elsewhere (VTK offscreen needs an X display, e.g.
     /// Xvfb); when null the report says so instead.
     QImage snapshot;
+    /// With a snapshot: the line under it (what it shows). Without: why there is none (the
+    /// report says "The 3D snapshot is not available: <this>"); empty: a generic sentence.
+    QString snapshotCaption;
+    QString snapshotUnavailable;
     QString title = QStringLiteral("NeedleSteer procedure report");
 };
 

@@ -6,6 +6,7 @@
 #include <ostream>
 
 #ifdef NEEDLESTEER_HAS_UI
+#include "ui/report_snapshot.hpp"
 #include "ui/report_writer.hpp"
 
 #include <QGuiApplication>
@@ -18,7 +19,7 @@ namespace {
 
 int runReport(CommandContext& ctx)
 {
-    const Options o = parseOptions(ctx.args, {"--pdf", "--snapshot", "--title"}, {});
+    const Options o = parseOptions(ctx.args, {"--pdf", "--snapshot", "--title"}, {"--no-snapshot"});
     if (o.positional.size() != 1 || !o.value("--pdf")) throw UsageError("usage: report FILE --pdf OUT.pdf");
 #ifdef NEEDLESTEER_HAS_UI
     // A batch tool: no display needed for a PDF.
@@ -32,12 +33,28 @@ int runReport(CommandContext& ctx)
         ui::ReportOptions ro;
         ro.pdfPath = QString::fromStdString(*o.value("--pdf"));
         if (auto t = o.value("--title")) ro.title = QString::fromStdString(*t);
+        Json snapshot;
         if (auto snap = o.value("--snapshot")) {
             ro.snapshot = QImage(QString::fromStdString(*snap));
             if (ro.snapshot.isNull()) throw UsageError("--snapshot: cannot read the image '" + *snap + "'");
+            snapshot = {{"source", *snap}};
+        } else if (o.has("--no-snapshot")) {
+            ro.snapshotUnavailable = QStringLiteral("left out (--no-snapshot)");
+            snapshot = {{"source", nullptr}, {"unavailable", ro.snapshotUnavailable.toStdString()}};
+        } else {
+            // The slave scene at the final pose, rendered offscreen (needs an X display with GLX).
+            const ui::SnapshotResult shot = ui::renderFinalPoseSnapshot(reader);
+            ro.snapshot = shot.image;
+            ro.snapshotCaption = shot.caption;
+            ro.snapshotUnavailable = shot.unavailable;
+            if (shot.image.isNull()) {
+                snapshot = {{"source", nullptr}, {"unavailable", shot.unavailable.toStdString()}};
+            } else {
+                snapshot = {{"source", "rendered"}, {"width", shot.image.width()}, {"height", shot.image.height()}};
+            }
         }
         const int pages = ui::writeSessionReport(reader, ro);
-        Json j = {{"report", *o.value("--pdf")}, {"session", reader.path()}, {"pages", pages}};
+        Json j = {{"report", *o.value("--pdf")}, {"session", reader.path()}, {"pages", pages}, {"snapshot", snapshot}};
         ctx.out << j.dump() << "\n";
         return kExitOk;
     } catch (const SessionError& e) {
@@ -53,12 +70,15 @@ int runReport(CommandContext& ctx)
 
 const CommandRegistration kRegistration(Command{
     "report", "PDF report of a session file",
-    "usage: needlesteer report FILE --pdf OUT.pdf [--snapshot IMAGE] [--title TEXT]\n\n"
+    "usage: needlesteer report FILE --pdf OUT.pdf [--snapshot IMAGE | --no-snapshot] [--title TEXT]\n\n"
     "Writes an A4 PDF: cover (date, duration, notes, rig, software version, result and final\n"
     "tip-to-target distance), procedure timeline, force against time and depth with punctures,\n"
-    "tip trajectory against the planned line (two projections), an optional 3D snapshot (IMAGE,\n"
-    "rendered elsewhere: VTK needs an X display), events and faults, loop statistics and the\n"
-    "configuration used. Prints {\"report\", \"session\", \"pages\"}.\n"
+    "tip trajectory against the planned line (two projections), a 3D snapshot of the final pose\n"
+    "(the slave scene rendered offscreen with VTK: plates, legs, needle, phantom, planned line,\n"
+    "trajectory; VTK needs an X display with GLX, e.g. xvfb-run; without one the report says why\n"
+    "there is no snapshot; --snapshot IMAGE puts a given image there instead), events and faults,\n"
+    "loop statistics and the configuration used. Prints {\"report\", \"session\", \"pages\",\n"
+    "\"snapshot\": {\"source\": \"rendered\" | IMAGE | null, \"unavailable\": why}}.\n"
     "Exit: 0 written, 1 the session was refused, 2 usage.\n",
     runReport});
 

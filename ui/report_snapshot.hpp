@@ -1,0 +1,32 @@
+#pragma once
+// The report's 3D snapshot: the slave scene (ui/slave_scene: plates, legs, needle, phantom,
+// planned line, tip trajectory) at a session's final pose, rendered offscreen by VTK
+// (vtkRenderWindow with offscreen rendering, vtkWindowToImageFilter) into a QImage.
+// Debian's VTK renders through GLX only: without an X display with GLX (e.g. Xvfb) it would
+// abort, so the display is checked first and the result then says why there is no image.
+#include <QImage>
+#include <QString>
+
+namespace ns {
+class SessionReader;
+}
+
+namespace ns::ui {
+
+struct SnapshotResult {
+    QImage image;        ///< null when not rendered
+    QString unavailable; ///< why not (empty when rendered)
+    QString caption;     ///< what the image shows (time, depth, tip to target), for the report
+};
+
+/// Why an offscreen VTK render cannot run in this process (empty when it can): DISPLAY not set,
+/// the X display cannot be opened, or it has no GLX extension.
+QString offscreenGlUnavailableReason();
+
+/// Renders the final pose of the session (the last sample's slave pose and needle depth, the
+/// plan's target and line, the tip trajectory of the whole session) at width x height pixels.
+/// Never throws for a missing GL context: the result says so. Throws SessionError for a damaged
+/// session and ConfigError for a session whose configuration cannot be read.
+SnapshotResult renderFinalPoseSnapshot(const SessionReader& reader, int width = 1200, int height = 800);
+
+} // namespace ns::ui
