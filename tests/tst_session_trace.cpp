@@ -103,9 +103,10 @@ std::vector<ControlSample> allSamples(const std::string& path)
     return reader.samples(-1e9, 1e9);
 }
 
-rig::TraceRebuildReport rebuild(const std::vector<std::string>& traces, const std::string& out)
+rig::TraceRebuildReport rebuild(const std::vector<std::string>& traces, const std::string& out, bool marks = true)
 {
     rig::TraceSessionOptions o;
+    o.useDirectionMarks = marks;
     o.outPath = out;
     o.overwrite = true;
     o.configText = defaultConfig().dump(2);
@@ -325,6 +326,44 @@ private slots:
         SessionReader reader(out);
         QVERIFY(hasEvent(reader.events(), SessionEventKind::Note,
                          std::to_string(inserted) + " malformed frames (wrong-dlc"));
+    }
+
+    void withoutDirectionMarksTheCobIdTellsTheConsolesFrames()
+    {
+        // A plain candump (no T/R marks), and the nodes' side of the bus (marks inverted) read
+        // with --ignore-direction: the same session.
+        const std::string d = dir_.path().toStdString();
+        std::size_t lines = 0;
+        const auto strip = [&](std::size_t, std::string& line, std::ofstream&) {
+            if (line.size() > 2 && line[line.size() - 2] == ' ') line.resize(line.size() - 2);
+            ++lines;
+        };
+        const auto invert = [](std::size_t, std::string& line, std::ofstream&) {
+            char& c = line.back();
+            c = c == 'T' ? 'R' : 'T';
+        };
+        copyWithEdit(clean_.trace, d + "/P.log", strip);
+        copyWithEdit(clean_.slaveTrace, d + "/P.slave.log", strip);
+        copyWithEdit(clean_.trace, d + "/N.log", invert);
+        copyWithEdit(clean_.slaveTrace, d + "/N.slave.log", invert);
+        const auto plain = rebuild({d + "/P.log", d + "/P.slave.log"}, d + "/R.plain.db");
+        const auto nodes = rebuild({d + "/N.log", d + "/N.slave.log"}, d + "/R.nodes.db", false);
+        QCOMPARE(plain.records, static_cast<std::uint64_t>(lines));
+        const auto a = allSamples(rebuilt_), b = allSamples(d + "/R.plain.db"), c = allSamples(d + "/R.nodes.db");
+        QCOMPARE(b.size(), a.size());
+        QCOMPARE(c.size(), a.size());
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            QVERIFY(a[i].time == b[i].time && a[i].legLength == b[i].legLength && a[i].legTarget == b[i].legTarget);
+            QVERIFY(a[i].masterJoint == c[i].masterJoint && a[i].masterTorqueCommand == c[i].masterTorqueCommand);
+        }
+        QCOMPARE(plain.framesOut, report_.framesOut);
+        QCOMPARE(nodes.framesOut, report_.framesOut);
+        QCOMPARE(plain.malformedTotal + nodes.malformedTotal + plain.badOutputs + nodes.badOutputs, std::uint64_t{0});
+        // Read by their (inverted) marks, the nodes' traces make no session: their "outputs"
+        // are TPDOs, which do not decode as the console's commands.
+        const auto wrong = rebuild({d + "/N.log", d + "/N.slave.log"}, d + "/R.wrong.db");
+        QVERIFY(!wrong.started);
+        QVERIFY(wrong.badOutputs > 0);
     }
 
     void oneBusAloneRebuildsItsChannels()

@@ -311,7 +311,7 @@ const CommandRegistration kRegistration(Command{
     "       needlesteer session synth FILE [--seconds N] [--seed S] [--rate HZ] [--notes TEXT]\n"
     "                                     [--config FILE] [--overwrite]\n"
     "       needlesteer session from-trace TRACE [TRACE2 ...] --config FILE --out FILE [--overwrite]\n"
-    "                                     [--notes TEXT]\n\n"
+    "                                     [--notes TEXT] [--ignore-direction]\n\n"
     "info    prints one JSON object: duration, samples, events, software version, rig, notes,\n"
     "        result (target reached, tip-to-target distance), steps, loop timing. --verify also\n"
     "        runs SQLite's integrity check and decodes every block (exit 1 if damaged).\n"
@@ -327,6 +327,8 @@ const CommandRegistration kRegistration(Command{
     "        the bus: safety state, procedure step, clamps, filtered force, compute time (stored\n"
     "        as off / set-target-and-entry / 0 / NaN / NaN). Prints a JSON report (frames, malformed\n"
     "        per kind, samples, events). Exit 2 for an unreadable trace line (file and line named).\n"
+    "        The console's frames are told by the traces' T/R marks, else by COB-ID;\n"
+    "        --ignore-direction always uses the COB-ID (traces taken on the nodes' side).\n"
     "Exit: 0 ok, 1 the file was refused (not a session, newer schema, damaged), 2 usage.\n",
     runSession});
 

@@ -15,7 +15,7 @@ namespace ns::cli {
 
 int runSessionFromTrace(CommandContext& ctx, const std::vector<std::string>& args)
 {
-    const Options o = parseOptions(args, {"--config", "--out", "--notes"}, {"--overwrite"});
+    const Options o = parseOptions(args, {"--config", "--out", "--notes"}, {"--overwrite", "--ignore-direction"});
     if (o.positional.empty()) throw UsageError("usage: session from-trace TRACE [TRACE2 ...] --config FILE --out FILE");
     const auto out = o.value("--out");
     if (!out) throw UsageError("session from-trace: --out SESSION.db is required");
@@ -32,6 +32,7 @@ int runSessionFromTrace(CommandContext& ctx, const std::vector<std::string>& arg
     rig::TraceSessionOptions so;
     so.outPath = *out;
     so.overwrite = o.has("--overwrite");
+    so.useDirectionMarks = !o.has("--ignore-direction");
     so.configText = configText;
     so.rigName = config.value("rig_name", std::string("unnamed rig"));
     so.operatorNotes = o.value("--notes").value_or("");

@@ -99,6 +99,7 @@ struct TraceRebuilder::Impl {
     SlaveFkState slaveState{};
     SlavePose slavePose{};
 
+    bool useMarks = true;
     bool started = false;
     std::int64_t t0Ns = 0;
     std::int64_t firstRecordNs = 0;
@@ -185,8 +186,8 @@ struct TraceRebuilder::Impl {
 
     bool isConsoleFrame(const can::TraceRecord& r, int bus) const
     {
-        if (r.direction == can::TraceDirection::Tx) return true;
-        if (r.direction == can::TraceDirection::Rx) return false;
+        if (useMarks && r.direction == can::TraceDirection::Tx) return true;
+        if (useMarks && r.direction == can::TraceDirection::Rx) return false;
         const can::CanFrame& f = r.frame;
         if (f.extended || f.rtr) return false;
         const std::uint32_t id = f.id;
@@ -531,6 +532,10 @@ TraceRebuilder::TraceRebuilder(const Json& config, SampleSink samples, EventSink
 {
 }
 TraceRebuilder::~TraceRebuilder() = default;
+void TraceRebuilder::setUseDirectionMarks(bool use)
+{
+    impl_->useMarks = use;
+}
 void TraceRebuilder::feed(const can::TraceRecord& record)
 {
     impl_->feed(record);
@@ -675,6 +680,7 @@ TraceRebuildReport rebuildSessionFromTraces(const std::vector<std::string>& trac
     TraceRebuilder rebuilder(
         config, [&](const ControlSample& s) { hand.push(s); }, [&](const SessionEvent& e) { hand.push(e); });
 
+    rebuilder.setUseDirectionMarks(options.useDirectionMarks);
     RecorderOptions ro;
     ro.path = options.outPath;
     ro.overwrite = options.overwrite;

@@ -88,6 +88,9 @@ public:
     TraceRebuilder(const TraceRebuilder&) = delete;
     TraceRebuilder& operator=(const TraceRebuilder&) = delete;
 
+    /// false: ignore the traces' T/R marks and tell the console's frames by COB-ID alone (for a
+    /// trace taken on the nodes' side, e.g. `rig-sim --trace`, whose marks are the other way round).
+    void setUseDirectionMarks(bool use);
     void feed(const can::TraceRecord& record);
     /// Flushes held events and the malformed-frame summary event; call once after the last feed.
     void finish();
@@ -110,7 +113,8 @@ struct TraceSessionOptions {
     bool overwrite = false;
     std::string configText; ///< stored in the session's config table
     std::string rigName;
-    std::string operatorNotes; ///< appended to the note saying what the session was rebuilt from
+    std::string operatorNotes;     ///< appended to the note saying what the session was rebuilt from
+    bool useDirectionMarks = true; ///< see TraceRebuilder::setUseDirectionMarks
 };
 
 /// Reads the traces, rebuilds and writes the session with the Recorder. Throws CandumpError /
