@@ -312,31 +312,31 @@ struct TraceRebuilder::Impl {
     {
         for (std::size_t i = 0; i < manager->nodeCount(); ++i) {
             const canopen::NodeRuntime& n = manager->node(i);
-            const std::string who = manager->describeNode(i);
+            const auto who = [&] { return manager->describeNode(i); }; // only when there is news
             if (n.heartbeat.bootUps() != lastBootUps[i]) {
                 lastBootUps[i] = n.heartbeat.bootUps();
                 ++report.bootUps;
-                event(t, SessionEventKind::Note, "boot-up of " + who);
+                event(t, SessionEventKind::Note, "boot-up of " + who());
             }
             if (n.heartbeat.losses() != lastLosses[i]) {
                 lastLosses[i] = n.heartbeat.losses();
                 ++report.heartbeatLosses;
                 char text[120];
-                std::snprintf(text, sizeof text, "heartbeat lost: %s (nothing for %.0f ms)", who.c_str(),
+                std::snprintf(text, sizeof text, "heartbeat lost: %s (nothing for %.0f ms)", who().c_str(),
                               static_cast<double>(n.heartbeat.timeoutNs()) * 1e-6);
                 event(t, SessionEventKind::Fault, text, 0, 0, static_cast<double>(n.heartbeat.timeoutNs()) * 1e-9);
             }
             if (n.nmt != lastNmt[i]) {
                 ++report.nmtChanges;
                 event(t, SessionEventKind::Note,
-                      who + ": NMT " + toString(lastNmt[i]) + " -> " + toString(n.nmt) +
+                      who() + ": NMT " + toString(lastNmt[i]) + " -> " + toString(n.nmt) +
                           (cause.empty() ? std::string(" (heartbeat)") : " (" + cause + ")"),
                       static_cast<std::uint8_t>(lastNmt[i]), static_cast<std::uint8_t>(n.nmt));
                 lastNmt[i] = n.nmt;
             }
             if (layout.nodes[i].isDrive() && n.drive.known() && n.drive.state() != lastDrive[i]) {
                 event(t, SessionEventKind::Note,
-                      who + ": CiA 402 " + canopen::toString(lastDrive[i]) + " -> " +
+                      who() + ": CiA 402 " + canopen::toString(lastDrive[i]) + " -> " +
                           canopen::toString(n.drive.state()),
                       static_cast<std::uint8_t>(lastDrive[i]), static_cast<std::uint8_t>(n.drive.state()));
                 lastDrive[i] = n.drive.state();
