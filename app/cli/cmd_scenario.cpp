@@ -436,10 +436,8 @@ int runScenario(CommandContext& ctx)
         for (can::TracingTransport* t : stack.traces()) {
             t->close();
             const can::TraceStats ts = t->traceStats();
-            tj.push_back({{"path", t->path()},
-                          {"lines", ts.written},
-                          {"lost", ts.overflow},
-                          {"write_errors", ts.writeErrors}});
+            tj.push_back(
+                {{"path", t->path()}, {"lines", ts.written}, {"lost", ts.overflow}, {"write_errors", ts.writeErrors}});
         }
         summary["trace"] = tj;
     }

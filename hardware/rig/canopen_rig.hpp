@@ -121,7 +121,7 @@ void fillRigState(const RigLayout& layout, const canopen::CanopenManager& manage
 /// torque -> N m) into masterJointTorque, or for the handle the force (torque / pinion radius, N)
 /// into handleForce; the controlword into `controlword`. False (command untouched) for a frame
 /// that is not that node's RPDO of the right length, or for the force sensor (it has no RPDO).
-bool decodeRigCommand(const RigLayout& layout, std::size_t nodeIndex, const can::CanFrame& frame,
-                      RigCommand& command, std::uint16_t& controlword);
+bool decodeRigCommand(const RigLayout& layout, std::size_t nodeIndex, const can::CanFrame& frame, RigCommand& command,
+                      std::uint16_t& controlword);
 
 } // namespace ns::rig
