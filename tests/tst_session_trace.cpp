@@ -272,7 +272,7 @@ private slots:
         QVERIFY2(tHb >= tSilent + timeout - layout.nodeHeartbeatPeriod - 0.002 && tHb <= tSilent + timeout + 0.002,
                  std::to_string(tHb).c_str());
         // The recorded session saw the same: its samples enter Fault with the EMCY, and its
-        // supervisor's heartbeat fault (stamped on the rig clock, i.e. simulated time) agrees.
+        // supervisor's heartbeat fault (stamped on the session clock, like the samples) agrees.
         const auto rec = allSamples(r.session);
         double tRecFault = -1;
         for (const auto& s : rec) {
@@ -289,7 +289,7 @@ private slots:
             const std::string s = e.reason;
             if (e.kind == SessionEventKind::Fault && s.find("heartbeat") != std::string::npos &&
                 s.find("needle-drive") != std::string::npos && tRecHb < 0)
-                tRecHb = e.time - r.simAtStart;
+                tRecHb = e.time;
         }
         QVERIFY2(tRecHb > 0, "the recorded session has no heartbeat fault of the needle drive");
         QVERIFY2(std::abs(tRecHb - tHb) <= 0.003, (std::to_string(tRecHb) + " vs " + std::to_string(tHb)).c_str());

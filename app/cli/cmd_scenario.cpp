@@ -165,11 +165,13 @@ int runScenario(CommandContext& ctx)
     const double insertSpeed = 0.005; // m/s of needle (the handle moves twice as fast)
     double scenarioEnd = 0;
 
+    double sessionOrigin = -1; // simulated time of the loop's first cycle: session time 0
     stack.setWorldHook([&](double t) {
         ControlCycle& cy = stack.cycle();
-        // Injected faults at their time.
+        if (sessionOrigin < 0) sessionOrigin = t;
+        // Injected faults at their time, on the session clock the faults and samples are reported on.
         for (auto& inj : injections) {
-            if (inj.done || t < inj.at) continue;
+            if (inj.done || t - sessionOrigin < inj.at) continue;
             inj.done = true;
             if (inj.spec.rfind("loop-stall:", 0) == 0) {
                 // The controller does not run for MS: the world goes on without it.
@@ -483,7 +485,7 @@ const CommandRegistration kScenario{Command{
     "Options:\n"
     "  --speed N       pace the loop in real time at N x the configured rate (0 < N <= 4); without it the\n"
     "                  loop runs in simulated time as fast as the machine allows\n"
-    "  --inject K@S    inject a fault at S seconds: heartbeat-loss:NODE, frame-loss:PERCENT, bus-off:BUS,\n"
+    "  --inject K@S    inject a fault at S s of session time: heartbeat-loss:NODE, frame-loss:PERCENT, bus-off:BUS,\n"
     "                  encoder-stuck:CHAIN, encoder-jump:CHAIN:DEG, force-overload, force-nan,\n"
     "                  drive-fault:NODE, loop-stall:MS (and the rig-sim fault names)\n"
     "  --trace FILE    candump log of every console frame (further buses: FILE.<bus>.log)\n"

@@ -289,6 +289,7 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     SafetyInputs sin;
     sin.period = period_;
     sin.rig = state;
+    sin.time = time; // fault events on the session clock, like the operator's requests and the samples
     sin.needleForce = forceOut_.needleForceTared;
     sin.fkEvaluated = true;
     sin.fkStatus = fk_.status;

@@ -558,7 +558,7 @@ void Supervisor::computeReactions(const SafetyInputs& in)
 
 const SafetyOutputs& Supervisor::update(const SafetyInputs& in)
 {
-    const double now = in.rig.time;
+    const double now = std::isfinite(in.time) ? in.time : in.rig.time;
     period_ = in.period > 0 ? in.period : period_;
     if (std::isfinite(in.rig.needleDepth)) needleDepth_ = in.rig.needleDepth;
     emergencyPressed_ = in.emergencyStopPressed;

@@ -25,6 +25,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <string>
 
 namespace ns {
@@ -156,8 +157,11 @@ struct SafetyConfig {
 
 /// Everything the supervisor looks at in one cycle (assembled by the control cycle).
 struct SafetyInputs {
-    double period = 1e-3;     ///< s, the loop period
-    RigState rig{};           ///< as read this cycle (time, health, sensor flags, positions)
+    double period = 1e-3; ///< s, the loop period
+    RigState rig{};       ///< as read this cycle (time, health, sensor flags, positions)
+    /// s, the session clock the operator's requests and the recorded samples use: fault events are
+    /// stamped with it (NaN: the rig's clock, rig.time, as stand-alone tests drive it).
+    double time = std::numeric_limits<double>::quiet_NaN();
     double needleForce = 0;   ///< N, tared force used for the limit (the force path's tared value)
     bool fkEvaluated = false; ///< the master FK ran this cycle
     MasterFkStatus fkStatus = MasterFkStatus::Converged;
