@@ -2,27 +2,13 @@
 #include "app/cli/cli_common.hpp"
 #include "hardware/can/bus_load.hpp"
 #include "hardware/can/can_config.hpp"
+#include "hardware/rig/rig_config.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <ostream>
 
 namespace ns::cli {
-
-/// Everything validated out of a rig configuration file.
-struct RigConfigCheck {
-    can::CanConfig can;
-};
-
-/// Validates the whole rig configuration; throws ns::ConfigError naming the field.
-/// For now the "can" section; the other sections' validation joins here.
-RigConfigCheck validateRigConfigJson(const Json& root)
-{
-    const JsonReader rig(root, "");
-    RigConfigCheck check;
-    check.can = can::CanConfig::fromJson(rig.object("can"));
-    return check;
-}
 
 namespace {
 
@@ -79,11 +65,11 @@ int run(CommandContext& ctx)
     if (auto p = o.value("--period-us")) period = static_cast<double>(parsePeriodUs(*p)) * 1e-6;
     const std::string path = o.value("--config").value_or(defaultConfigPath());
 
-    RigConfigCheck check;
+    rig::RigConfigCheck check;
     std::string rigName;
     try {
         const Json root = loadConfigJson(o);
-        check = validateRigConfigJson(root);
+        check = rig::validateRigConfig(root); // the same checks the stack runs
         if (root.contains("rig_name") && root["rig_name"].is_string()) rigName = root["rig_name"].get<std::string>();
     } catch (const ConfigError& e) {
         if (json) {

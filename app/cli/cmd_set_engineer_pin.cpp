@@ -1,0 +1,88 @@
+// needlesteer set-engineer-pin: stores a new engineer PIN (hashed) in a rig configuration file.
+#include "app/cli/cli_common.hpp"
+#include "core/config/config_file.hpp"
+#include "core/config/engineer_config.hpp"
+#include "hardware/rig/rig_config.hpp"
+
+#include <cstdlib>
+#include <istream>
+#include <ostream>
+
+namespace ns::cli {
+namespace {
+
+std::string whoAmI(const Options& o)
+{
+    if (auto v = o.value("--operator")) return *v;
+    const char* user = std::getenv("USER");
+    return user && *user ? user : "unknown";
+}
+
+int run(CommandContext& ctx)
+{
+    const Options o = parseOptions(ctx.args, {"--config", "--operator", "--iterations"}, {});
+    if (!o.positional.empty()) throw UsageError("unexpected argument '" + o.positional.front() + "'");
+    const auto path = o.value("--config");
+    if (!path) throw UsageError("--config FILE is required (the configuration file to write the PIN into)");
+    std::uint32_t iterations = EngineerConfig::kDefaultIterations;
+    if (auto it = o.value("--iterations")) {
+        char* end = nullptr;
+        const long long v = std::strtoll(it->c_str(), &end, 10);
+        if (it->empty() || *end != '\0' || v < EngineerConfig::kMinIterations || v > EngineerConfig::kMaxIterations)
+            throw UsageError("--iterations: '" + *it + "' is not an integer in [1000, 10000000]");
+        iterations = static_cast<std::uint32_t>(v);
+    }
+
+    std::string pin;
+    if (!std::getline(ctx.in, pin)) {
+        ctx.err << "needlesteer set-engineer-pin: no PIN on standard input\n";
+        return kExitUsage;
+    }
+    while (!pin.empty() && (pin.back() == '\r' || pin.back() == ' '))
+        pin.pop_back();
+    if (const std::string problem = pinProblem(pin); !problem.empty()) {
+        ctx.err << "needlesteer set-engineer-pin: refused: " << problem << "\n";
+        return kExitRefused;
+    }
+
+    try {
+        const std::string text = readConfigText(*path);
+        const Json before = parseJsonText(text, *path);
+        (void)JsonReader(before, "");
+        const EngineerConfig entry = EngineerConfig::forPin(pin, randomSalt(), iterations);
+        const Json oldEntry = before.contains("engineer") ? before["engineer"] : Json();
+        const std::vector<ConfigChange> changes{{"engineer", oldEntry, entry.toJson()}};
+        const std::string updated = applyChangesToText(text, changes, *path);
+        // The file written is one the loaders accept.
+        const rig::RigConfigCheck check = rig::validateRigConfig(parseJsonText(updated, *path));
+        if (!check.engineer || !check.engineer->verifyPin(pin))
+            throw ConfigError("engineer", "the stored PIN does not verify");
+        writeFileAtomically(*path, updated);
+        // The audit log names the change, never the PIN: old and new hash entries.
+        appendAuditLines(auditLogPathFor(*path),
+                         auditLines(whoAmI(o), isoUtc(std::chrono::system_clock::now()), *path, changes));
+        ctx.out << "engineer PIN set in " << *path << " (PBKDF2-HMAC-SHA256, " << iterations
+                << " iterations; previous file kept as " << *path << ".bak)\n";
+    } catch (const ConfigError& e) {
+        ctx.err << "needlesteer set-engineer-pin: " << e.what() << "\n";
+        return kExitRefused;
+    }
+    return kExitOk;
+}
+
+const CommandRegistration registration{
+    Command{"set-engineer-pin", "store a new engineer PIN (hashed) in a rig configuration",
+            "usage: needlesteer set-engineer-pin --config FILE [--operator NAME] [--iterations N] < pin.txt\n\n"
+            "Reads the new PIN from the first line of standard input (4..12 digits), stores its\n"
+            "PBKDF2-HMAC-SHA256 hash with a fresh random salt as the configuration's \"engineer\"\n"
+            "section, and writes the file atomically (the previous file kept as FILE.bak). The change\n"
+            "is appended to FILE.audit.jsonl (who: --operator or $USER; the PIN itself is never stored).\n\n"
+            "  --config FILE     configuration file to update (required)\n"
+            "  --operator NAME   who is changing the PIN, for the audit log (default $USER)\n"
+            "  --iterations N    PBKDF2 iterations (default 50000, 1000..10000000)\n\n"
+            "Exit status: 0 stored; 1 refused (PIN too short or not digits, invalid configuration);\n"
+            "2 usage error.\n",
+            run}};
+
+} // namespace
+} // namespace ns::cli

@@ -1,0 +1,19 @@
+#include "hardware/rig/rig_config.hpp"
+
+#include "hardware/sim/tissue_model.hpp"
+
+namespace ns::rig {
+
+RigConfigCheck validateRigConfig(const Json& root)
+{
+    const JsonReader top(root, "");
+    RigConfigCheck check;
+    check.can = can::CanConfig::fromJson(top.object("can"));
+    check.layout = RigLayout::fromCanConfig(check.can, top);
+    check.cycle = controlCycleConfigFromJson(root);
+    if (top.has("phantom")) (void)sim::PhantomParams::fromJson(top.object("phantom"));
+    check.engineer = EngineerConfig::fromRoot(root);
+    return check;
+}
+
+} // namespace ns::rig
