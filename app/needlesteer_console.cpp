@@ -11,6 +11,10 @@
 //   --measure-fps SECONDS render as fast as possible for this long and print frames per second
 //   --smooth              antialias the 3D views (FXAA; costly with software OpenGL)
 //   --default-layout      ignore the window layout saved by the last session
+//   --role ROLE           clinician (default) or engineer (asks the engineer PIN; 3 wrong PINs: clinician)
+//   --pin-file FILE       the engineer PIN from the file's first line instead of the dialog (tests,
+//                         screenshots; also $NEEDLESTEER_ENGINEER_PIN)
+//   --operator NAME       who is at the console, for the calibration audit log (default $USER)
 #include "core/config/config_paths.hpp"
 #include "core/config/json_reader.hpp"
 #include "core/kinematics/master_kinematics.hpp"
@@ -18,6 +22,7 @@
 #include "ui/console_controller.hpp"
 #include "ui/console_runtime.hpp"
 #include "ui/demo_scenario.hpp"
+#include "ui/engineer_access.hpp"
 #include "ui/force_plot.hpp"
 #include "ui/main_window.hpp"
 #include "ui/surface_format.hpp"
@@ -34,6 +39,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <sys/resource.h>
 
@@ -107,6 +113,18 @@ int main(int argc, char** argv)
         QApplication::translate("main", "Scripted operator on the simulated rig: align-insert."),
         QStringLiteral("NAME"));
     parser.addOptions({config, script, demo, demoTime, screenshot, quitAfter, measureFps, noLayout, smooth});
+    // Roles (the engineer PIN is checked against the configuration's "engineer" entry).
+    const QCommandLineOption roleOption(QStringLiteral("role"),
+                                        QApplication::translate("main", "Console role: clinician or engineer."),
+                                        QStringLiteral("ROLE"), QStringLiteral("clinician"));
+    const QCommandLineOption pinFile(
+        QStringLiteral("pin-file"),
+        QApplication::translate("main", "Engineer PIN from this file instead of the dialog (tests, screenshots)."),
+        QStringLiteral("FILE"));
+    const QCommandLineOption operatorName(
+        QStringLiteral("operator"), QApplication::translate("main", "Who is at the console (calibration audit log)."),
+        QStringLiteral("NAME"));
+    parser.addOptions({roleOption, pinFile, operatorName});
     parser.process(app);
 
     const auto seconds = [&](const QCommandLineOption& o) {
@@ -122,6 +140,12 @@ int main(int argc, char** argv)
 
     ns::ui::ConsoleGeometry geometry;
     ns::Json configJson;
+    ns::Json fileConfigJson; // as read from the file: what the calibration panel edits and saves
+    const std::string roleName = parser.value(roleOption).toStdString();
+    if (roleName != "clinician" && roleName != "engineer") {
+        std::fprintf(stderr, "needlesteer-console: unknown --role '%s' (clinician, engineer)\n", roleName.c_str());
+        return 2;
+    }
     const std::string configPath = parser.isSet(config) ? parser.value(config).toStdString() : defaultConfigPath();
     const std::string scriptName = parser.value(script).toStdString();
     if (!scriptName.empty() && scriptName != "align-insert") {
@@ -130,6 +154,8 @@ int main(int argc, char** argv)
     }
     try {
         configJson = loadConfig(configPath);
+        fileConfigJson = configJson;
+        (void)ns::EngineerConfig::fromRoot(configJson); // an invalid engineer entry is refused at start
         // The script's almond sits off the home axis so the operator must aim (as in `needlesteer
         // scenario target-tracking`, paper Fig. 17).
         if (!scriptName.empty()) configJson["phantom"]["target"]["centre_mm"] = {6.0, -4.0, -40.0};
@@ -180,6 +206,30 @@ int main(int argc, char** argv)
             std::fprintf(stderr, "needlesteer-console: %s\n", runtime.error().c_str());
             return runtime.error().rfind("boot failed", 0) == 0 ? 3 : 2;
         }
+    }
+
+    // Roles: the Engineer menu's login / back to clinician, the calibration dock (engineer only).
+    std::string who = parser.value(operatorName).toStdString();
+    if (who.empty()) who = std::getenv("USER") ? std::getenv("USER") : "unknown";
+    ns::ui::EngineerAccess engineer(window, fileConfigJson, configPath, who);
+    engineer.setRuntime(&runtime);
+    if (roleName == "engineer") {
+        std::optional<std::string> presetPin;
+        if (parser.isSet(pinFile)) {
+            std::ifstream in(parser.value(pinFile).toStdString());
+            std::string line;
+            if (!in || !std::getline(in, line)) {
+                std::fprintf(stderr, "needlesteer-console: cannot read the PIN from %s\n",
+                             qPrintable(parser.value(pinFile)));
+                return 2;
+            }
+            while (!line.empty() && (line.back() == '\r' || line.back() == ' '))
+                line.pop_back();
+            presetPin = line;
+        } else if (const char* env = std::getenv("NEEDLESTEER_ENGINEER_PIN")) {
+            presetPin = std::string(env);
+        }
+        if (!engineer.logIn(presetPin)) std::fprintf(stderr, "needlesteer-console: %s\n", engineer.note().c_str());
     }
 
     // --script align-insert: the operator's hand and buttons on a GUI timer, looking at the snapshot.

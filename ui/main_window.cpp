@@ -181,7 +181,7 @@ void MainWindow::setRole(ConsoleRole role)
 {
     role_ = role;
     const bool engineer = role == ConsoleRole::Engineer;
-    engineerMenu_->setEnabled(engineer);
+    // The menu stays open to a clinician (it carries "Log in as engineer"); its panels do not.
     for (auto& [dock, area] : engineerDocks_) {
         dock->toggleViewAction()->setEnabled(engineer);
         if (!engineer) dock->hide();

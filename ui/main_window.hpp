@@ -77,7 +77,8 @@ public:
     void addEngineerDock(QDockWidget* dock, Qt::DockWidgetArea area = Qt::RightDockWidgetArea);
     void setRole(ConsoleRole role);
     ConsoleRole role() const { return role_; }
-    /// The "Engineer" menu the engineer docks are listed in (disabled for a clinician).
+    /// The "Engineer" menu the engineer docks are listed in (their entries disabled for a
+    /// clinician; the menu itself stays enabled for the role's login action).
     QMenu* engineerMenu() const { return engineerMenu_; }
 
     /// 1 kHz samples for the force plot (the loop's sample stream, drained on the GUI thread).

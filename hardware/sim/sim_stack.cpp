@@ -20,7 +20,7 @@ SimStack::SimStack(const Json& config, SimStackOptions options) : config_(config
     SimRigOptions so;
     so.clock = clock_;
     so.seed = options_.seed;
-    sim_ = std::make_unique<SimRig>(config_, so);
+    sim_ = std::make_unique<SimRig>(options_.rigConfig.is_null() ? config_ : options_.rigConfig, so);
     period_ = sim_->layout().period;
     endpoints_ = sim_->connectConsole();
     std::vector<can::CanTransport*> transports;

@@ -24,6 +24,10 @@ struct SimStackOptions {
     std::string tracePath; ///< candump log of every console frame in and out ("" = none)
     bool realTimeScheduling = true;
     double spinMargin = -1; ///< s; < 0: the configured loop.spin_margin_us
+    /// The simulated rig's own (physical) configuration when it differs from the console's, e.g.
+    /// true encoder offsets against a mis-calibrated console configuration (calibration tests).
+    /// Null: the console's. Must have the console configuration's CAN layout.
+    Json rigConfig;
 };
 
 /// The trace file of bus `index` for `--trace path`: bus 0 writes `path`, the others `path` with

@@ -1,0 +1,473 @@
+#include "ui/calibration_panel.hpp"
+
+#include "core/kinematics/rotations.hpp"
+#include "ui/console_controller.hpp"
+#include "ui/console_runtime.hpp"
+
+#include <QDialogButtonBox>
+#include <QGridLayout>
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QHeaderView>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPushButton>
+#include <QScrollArea>
+#include <QTabWidget>
+#include <QTableWidget>
+#include <QVBoxLayout>
+
+namespace ns::ui {
+namespace {
+
+QString q(const std::string& s)
+{
+    return QString::fromStdString(s);
+}
+
+/// Which tab a group goes in.
+int tabOf(const std::string& group)
+{
+    if (group.starts_with("Master")) return 0;
+    if (group == "Slave geometry" || group == "Limits") return 1;
+    if (group.starts_with("CAN")) return 3;
+    return 2; // Scaling, Force sensor, Filters
+}
+
+QWidget* scrolled(QWidget* w)
+{
+    auto* area = new QScrollArea;
+    area->setWidget(w);
+    area->setWidgetResizable(true);
+    area->setFrameShape(QFrame::NoFrame);
+    return area;
+}
+
+/// "master.chains[1].encoder_offset_deg" -> "encoder_offset_deg".
+std::string lastKey(const std::string& field)
+{
+    const auto dot = field.find_last_of('.');
+    return dot == std::string::npos ? field : field.substr(dot + 1);
+}
+
+} // namespace
+
+CalibrationReviewDialog::CalibrationReviewDialog(const std::vector<ConfigChange>& changes, const QString& configPath,
+                                                 QWidget* parent)
+    : QDialog(parent)
+{
+    setWindowTitle(tr("Review calibration changes"));
+    setObjectName(QStringLiteral("calibrationReview"));
+    auto* layout = new QVBoxLayout(this);
+    auto* intro = new QLabel(tr("Save these %n change(s) to %1, log them in the audit log and restart the rig "
+                                "with them?",
+                                nullptr, static_cast<int>(changes.size()))
+                                 .arg(configPath),
+                             this);
+    intro->setWordWrap(true);
+    layout->addWidget(intro);
+    table_ = new QTableWidget(static_cast<int>(changes.size()), 3, this);
+    table_->setHorizontalHeaderLabels({tr("Field"), tr("Old"), tr("New")});
+    table_->verticalHeader()->hide();
+    table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    for (int r = 0; r < static_cast<int>(changes.size()); ++r) {
+        const ConfigChange& c = changes[static_cast<std::size_t>(r)];
+        table_->setItem(r, 0, new QTableWidgetItem(q(c.field)));
+        table_->setItem(r, 1, new QTableWidgetItem(q(CalibrationModel::valueText(c.oldValue))));
+        table_->setItem(r, 2, new QTableWidgetItem(q(CalibrationModel::valueText(c.newValue))));
+    }
+    table_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::Stretch);
+    table_->resizeColumnsToContents();
+    layout->addWidget(table_);
+    auto* buttons = new QDialogButtonBox(this);
+    buttons->addButton(tr("Save and apply"), QDialogButtonBox::AcceptRole);
+    buttons->addButton(QDialogButtonBox::Cancel);
+    connect(buttons, &QDialogButtonBox::accepted, this, &QDialog::accept);
+    connect(buttons, &QDialogButtonBox::rejected, this, &QDialog::reject);
+    layout->addWidget(buttons);
+    resize(620, 320);
+}
+
+CalibrationPanel::CalibrationPanel(std::unique_ptr<CalibrationModel> model, std::string who, QWidget* parent)
+    : QWidget(parent), model_(std::move(model)), who_(std::move(who))
+{
+    setObjectName(QStringLiteral("calibrationPanel"));
+    confirm_ = [this](const std::vector<ConfigChange>& changes) {
+        CalibrationReviewDialog dialog(changes, q(model_->configPath()), this);
+        return dialog.exec() == QDialog::Accepted;
+    };
+    build();
+    refresh();
+}
+
+CalibrationPanel::~CalibrationPanel()
+{
+    QObject::disconnect(polledConnection_);
+}
+
+void CalibrationPanel::setConfirmer(std::function<bool(const std::vector<ConfigChange>&)> confirm)
+{
+    confirm_ = std::move(confirm);
+}
+
+QLineEdit* CalibrationPanel::editor(const std::string& field) const
+{
+    const auto it = editors_.find(field);
+    return it == editors_.end() ? nullptr : it->second;
+}
+
+void CalibrationPanel::build()
+{
+    auto* layout = new QVBoxLayout(this);
+    layout->setContentsMargins(6, 6, 6, 6);
+    path_ = new QLabel(tr("Configuration: %1").arg(q(model_->configPath())), this);
+    path_->setObjectName(QStringLiteral("calibrationPath"));
+    path_->setWordWrap(true);
+    path_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+    layout->addWidget(path_);
+
+    tabs_ = new QTabWidget(this);
+    tabs_->setObjectName(QStringLiteral("calibrationTabs"));
+    QWidget* pages[4];
+    QVBoxLayout* pageLayouts[4];
+    const char* names[4] = {"Master", "Slave && limits", "Control", "CAN"};
+    for (int i = 0; i < 4; ++i) {
+        pages[i] = new QWidget;
+        pageLayouts[i] = new QVBoxLayout(pages[i]);
+        pageLayouts[i]->setContentsMargins(4, 4, 4, 4);
+        tabs_->addTab(scrolled(pages[i]), tr(names[i]));
+    }
+
+    const auto makeEditor = [this](const CalibrationField& f) {
+        auto* e = new QLineEdit;
+        e->setObjectName(q(f.field));
+        e->setAccessibleName(q(f.label));
+        e->setMinimumWidth(56);
+        e->setMaximumWidth(f.group.starts_with("Master chain") ? 80 : 140);
+        e->setText(q(CalibrationModel::valueText(model_->currentValue(f.field))));
+        const QString field = q(f.field);
+        connect(e, &QLineEdit::textEdited, this, [this, field] { stageFromEditor(field); });
+        editors_[f.field] = e;
+        return e;
+    };
+
+    // Master chains: one column per chain, one row per key.
+    std::vector<std::string> chainKeys;
+    std::map<std::string, std::pair<std::string, std::string>> chainKeyText; // key -> label, unit
+    for (const auto& f : model_->fields()) {
+        if (!f.group.starts_with("Master chain")) continue;
+        const std::string key = lastKey(f.field);
+        if (!chainKeyText.count(key)) {
+            chainKeys.push_back(key);
+            chainKeyText[key] = {f.label, f.unit};
+        }
+    }
+
+    std::map<std::string, QGridLayout*> groups;
+    std::vector<std::string> groupOrder;
+    const auto groupGrid = [&](const std::string& name) {
+        auto it = groups.find(name);
+        if (it != groups.end()) return it->second;
+        auto* box = new QGroupBox(q(name));
+        box->setObjectName(q("group " + name));
+        auto* grid = new QGridLayout(box);
+        grid->setHorizontalSpacing(8);
+        grid->setVerticalSpacing(3);
+        pageLayouts[tabOf(name)]->addWidget(box);
+        groups[name] = grid;
+        groupOrder.push_back(name);
+        return grid;
+    };
+
+    for (const auto& f : model_->fields()) {
+        if (f.group.starts_with("Master chain")) {
+            QGridLayout* grid = groupGrid("Master chains");
+            if (grid->count() == 0) {
+                for (int c = 0; c < 4; ++c) {
+                    auto* h = new QLabel(tr("Chain %1").arg(c + 1));
+                    h->setAlignment(Qt::AlignCenter);
+                    grid->addWidget(h, 0, c + 1);
+                }
+                for (std::size_t r = 0; r < chainKeys.size(); ++r) {
+                    const auto& [label, unit] = chainKeyText[chainKeys[r]];
+                    grid->addWidget(new QLabel(q(label)), static_cast<int>(r) + 1, 0);
+                    grid->addWidget(new QLabel(q(unit)), static_cast<int>(r) + 1, 5);
+                }
+            }
+            const int chain = std::stoi(f.group.substr(std::string("Master chain ").size()));
+            const int row =
+                static_cast<int>(std::find(chainKeys.begin(), chainKeys.end(), lastKey(f.field)) - chainKeys.begin());
+            grid->addWidget(makeEditor(f), row + 1, chain);
+            continue;
+        }
+        QGridLayout* grid = groupGrid(f.group);
+        const int row = grid->rowCount();
+        auto* label = new QLabel(q(f.label));
+        label->setToolTip(q(f.field));
+        grid->addWidget(label, row, 0);
+        grid->addWidget(makeEditor(f), row, 1);
+        grid->addWidget(new QLabel(q(f.unit)), row, 2);
+        grid->setColumnStretch(0, 1);
+    }
+
+    // Master: zeroing at the mechanical home.
+    zero_ = new QPushButton(tr("Zero encoders at home"));
+    zero_->setObjectName(QStringLiteral("zeroEncoders"));
+    zero_->setToolTip(tr("Hold the master at its mechanical home (R = I), then press: each chain's encoder offset is "
+                         "computed from the measured angle and staged for review."));
+    connect(zero_, &QPushButton::clicked, this, &CalibrationPanel::zeroEncodersAtHome);
+    pageLayouts[0]->insertWidget(0, zero_);
+
+    // Control: force sensor tare and its readout.
+    tare_ = new QPushButton(tr("Tare force sensor"));
+    tare_->setObjectName(QStringLiteral("tareForce"));
+    connect(tare_, &QPushButton::clicked, this, &CalibrationPanel::tareForceSensor);
+    force_ = new QLabel(tr("force: no rig running"));
+    force_->setObjectName(QStringLiteral("forceReadout"));
+    auto* tareRow = new QHBoxLayout;
+    tareRow->addWidget(tare_);
+    tareRow->addWidget(force_, 1);
+    pageLayouts[2]->insertLayout(0, tareRow);
+    for (auto* l : pageLayouts)
+        l->addStretch(1);
+    layout->addWidget(tabs_, 1);
+
+    problem_ = new QLabel(this);
+    problem_->setObjectName(QStringLiteral("calibrationProblem"));
+    problem_->setWordWrap(true);
+    layout->addWidget(problem_);
+    auto* buttons = new QHBoxLayout;
+    review_ = new QPushButton(tr("Review changes…"), this);
+    review_->setObjectName(QStringLiteral("reviewChanges"));
+    discard_ = new QPushButton(tr("Discard"), this);
+    discard_->setObjectName(QStringLiteral("discardChanges"));
+    apply_ = new QPushButton(tr("Apply saved"), this);
+    apply_->setObjectName(QStringLiteral("applySaved"));
+    apply_->setToolTip(tr("Restart the rig with the saved configuration (refused while engaged)."));
+    connect(review_, &QPushButton::clicked, this, &CalibrationPanel::reviewAndSave);
+    connect(discard_, &QPushButton::clicked, this, &CalibrationPanel::discardChanges);
+    connect(apply_, &QPushButton::clicked, this, &CalibrationPanel::applySaved);
+    buttons->addWidget(review_);
+    buttons->addWidget(discard_);
+    buttons->addStretch(1);
+    buttons->addWidget(apply_);
+    layout->addLayout(buttons);
+    status_ = new QLabel(this);
+    status_->setObjectName(QStringLiteral("calibrationStatus"));
+    status_->setWordWrap(true);
+    layout->addWidget(status_);
+}
+
+void CalibrationPanel::refresh()
+{
+    const std::optional<CalibrationProblem> problem = model_->problem();
+    for (auto& [field, e] : editors_) {
+        const bool staged = model_->stagedValue(field).has_value();
+        const bool bad = model_->inputProblem(field).has_value() || (problem && problem->field == field);
+        if (bad) {
+            e->setStyleSheet(QStringLiteral("QLineEdit { background: #ffd6d6; border: 1px solid #c81e1e; }"));
+            e->setToolTip(
+                q(problem && problem->field == field ? problem->reason : model_->inputProblem(field)->reason));
+        } else if (staged) {
+            e->setStyleSheet(QStringLiteral("QLineEdit { background: #fff3b0; }"));
+            e->setToolTip(
+                tr("staged; saved value %1").arg(q(CalibrationModel::valueText(model_->currentValue(field)))));
+        } else {
+            e->setStyleSheet(QString());
+            e->setToolTip(q(field));
+        }
+    }
+    const auto n = model_->changes().size();
+    if (problem) {
+        problem_->setStyleSheet(QStringLiteral("color: #b00020; font-weight: bold;"));
+        problem_->setText(tr("Refused: %1").arg(q(problem->text())));
+    } else if (n > 0) {
+        problem_->setStyleSheet(QStringLiteral("color: #7a5c00;"));
+        problem_->setText(tr("%n staged change(s), valid, not saved", nullptr, static_cast<int>(n)));
+    } else {
+        problem_->setStyleSheet(QString());
+        problem_->setText(tr("No staged changes."));
+    }
+    review_->setEnabled(n > 0 && !problem);
+    discard_->setEnabled(n > 0 || problem);
+    apply_->setVisible(applyPending_);
+    const bool running = runtime_ && runtime_->controller();
+    const bool engaged = running && isEngaged(runtime_->controller()->snapshot().state);
+    zero_->setEnabled(running && !engaged);
+    tare_->setEnabled(running && !engaged);
+    apply_->setEnabled(applyPending_ && running && !engaged);
+}
+
+void CalibrationPanel::setStatus(const QString& text, bool error)
+{
+    status_->setStyleSheet(error ? QStringLiteral("color: #b00020;") : QString());
+    status_->setText(text);
+}
+
+void CalibrationPanel::setRuntime(ConsoleRuntime* runtime)
+{
+    runtime_ = runtime;
+    if (runtime_) connect(runtime_, &ConsoleRuntime::started, this, &CalibrationPanel::connectController);
+    connectController();
+}
+
+void CalibrationPanel::connectController()
+{
+    QObject::disconnect(polledConnection_);
+    if (runtime_ && runtime_->controller())
+        polledConnection_ =
+            connect(runtime_->controller(), &ConsoleController::polled, this, &CalibrationPanel::onPolled);
+    refresh();
+}
+
+void CalibrationPanel::onPolled()
+{
+    ConsoleController* c = runtime_ ? runtime_->controller() : nullptr;
+    if (!c) return;
+    const ControlSnapshot& s = c->snapshot();
+    force_->setText(
+        tr("force: raw %1 N, tared %2 N%3")
+            .arg(s.sample.forceRaw, 0, 'f', 3)
+            .arg(s.sample.forceFiltered, 0, 'f', 3)
+            .arg(c->lastOperatorMessage().empty() ? QString() : tr("  (last: %1)").arg(q(c->lastOperatorMessage()))));
+    // A save refused while engaged applies once the robot is Ready again.
+    if (applyPending_ && s.state == SafetyState::Ready) {
+        applySaved();
+        return;
+    }
+    refresh();
+}
+
+void CalibrationPanel::stageFromEditor(const QString& field)
+{
+    QLineEdit* e = editor(field.toStdString());
+    if (!e) return;
+    model_->stage(field.toStdString(), e->text().toStdString());
+    refresh();
+}
+
+void CalibrationPanel::discardChanges()
+{
+    model_->discard();
+    for (auto& [field, e] : editors_)
+        e->setText(q(CalibrationModel::valueText(model_->currentValue(field))));
+    setStatus(tr("Staged changes discarded."));
+    refresh();
+}
+
+bool CalibrationPanel::reviewAndSave()
+{
+    if (const auto p = model_->problem()) {
+        setStatus(tr("Not saved: %1").arg(q(p->text())), true);
+        refresh();
+        return false;
+    }
+    const std::vector<ConfigChange> changes = model_->changes();
+    if (changes.empty()) return false;
+    if (!confirm_ || !confirm_(changes)) {
+        setStatus(tr("Review cancelled: nothing saved (the edits stay staged)."));
+        return false;
+    }
+    try {
+        model_->save(who_);
+    } catch (const ConfigError& e) {
+        setStatus(tr("Not saved: %1").arg(QString::fromUtf8(e.what())), true);
+        refresh();
+        return false;
+    }
+    for (auto& [field, e] : editors_)
+        e->setText(q(CalibrationModel::valueText(model_->currentValue(field))));
+    pendingChanges_.insert(pendingChanges_.end(), changes.begin(), changes.end());
+    applyPending_ = true;
+    emit saved(changes);
+    setStatus(tr("Saved %n change(s) to %1 (previous file kept as .bak; audit log %2).", nullptr,
+                 static_cast<int>(changes.size()))
+                  .arg(q(model_->configPath()), q(auditLogPathFor(model_->configPath()))));
+    if (runtime_ && runtime_->running())
+        applySaved();
+    else
+        setStatus(status_->text() + tr(" The new configuration applies at the next start of the console."));
+    refresh();
+    return true;
+}
+
+bool CalibrationPanel::applySaved()
+{
+    if (!applyPending_) return true;
+    if (!runtime_ || !runtime_->running()) {
+        setStatus(tr("Saved; the new configuration applies at the next start of the console."));
+        refresh();
+        return false;
+    }
+    // The running configuration with the saved changes (keeps what the console set at start).
+    Json next = runtime_->config();
+    for (const ConfigChange& c : pendingChanges_)
+        next[Json::json_pointer(jsonPointerOf(c.field))] = c.newValue;
+    if (!runtime_->restart(next)) {
+        setStatus(tr("Saved to %1 but not applied: %2. It applies when the robot is Ready again (or at the next "
+                     "start).")
+                      .arg(q(model_->configPath()), q(runtime_->error())),
+                  true);
+        refresh();
+        return false;
+    }
+    applyPending_ = false;
+    pendingChanges_.clear();
+    setStatus(tr("Saved and applied: the rig restarted with the new configuration."));
+    emit applied();
+    refresh();
+    return true;
+}
+
+bool CalibrationPanel::zeroEncodersAtHome()
+{
+    ConsoleController* c = runtime_ ? runtime_->controller() : nullptr;
+    if (!c) {
+        setStatus(tr("Zeroing needs the running rig."), true);
+        return false;
+    }
+    if (isEngaged(c->snapshot().state)) {
+        setStatus(tr("Zeroing refused: the robot is engaged."), true);
+        return false;
+    }
+    try {
+        const MasterGeometry running = MasterGeometry::fromJson(JsonReader(runtime_->config(), "").object("master"));
+        const ControlSample& s = c->snapshot().sample;
+        const EncoderZeroing z = ns::ui::zeroEncodersAtHome(running, s.masterJoint);
+        model_->stageZeroing(z);
+        QStringList parts;
+        for (std::size_t m = 0; m < 4; ++m) {
+            const std::string field = "master.chains[" + std::to_string(m) + "].encoder_offset_deg";
+            if (QLineEdit* e = editor(field))
+                e->setText(
+                    q(CalibrationModel::valueText(model_->stagedValue(field).value_or(model_->currentValue(field)))));
+            parts << tr("chain %1 %2%3 deg")
+                         .arg(m + 1)
+                         .arg(rad2deg(z.correction[m]) >= 0 ? "+" : "")
+                         .arg(rad2deg(z.correction[m]), 0, 'f', 3);
+        }
+        QString text = tr("Encoder offsets staged from the home pose: %1. Review to save.").arg(parts.join(", "));
+        if (z.largestCorrection > deg2rad(10))
+            text += tr(" Large correction: is the master really at its mechanical home?");
+        setStatus(text, z.largestCorrection > deg2rad(10));
+    } catch (const ConfigError& e) {
+        setStatus(tr("Zeroing refused: %1").arg(QString::fromUtf8(e.what())), true);
+        return false;
+    }
+    refresh();
+    return true;
+}
+
+void CalibrationPanel::tareForceSensor()
+{
+    ConsoleController* c = runtime_ ? runtime_->controller() : nullptr;
+    if (!c) {
+        setStatus(tr("Tare needs the running rig."), true);
+        return;
+    }
+    c->send(OperatorCommand{OperatorAction::Tare, 0, {}});
+    setStatus(tr("Tare requested: the force path averages the next %1 samples as the sensor's zero.")
+                  .arg(q(CalibrationModel::valueText(model_->currentValue("force.tare_samples")))));
+}
+
+} // namespace ns::ui
