@@ -15,6 +15,7 @@
 #include <QScrollArea>
 #include <QTabWidget>
 #include <QTableWidget>
+#include <QTimer>
 #include <QVBoxLayout>
 
 namespace ns::ui {
@@ -331,8 +332,13 @@ void CalibrationPanel::onPolled()
             .arg(s.sample.forceFiltered, 0, 'f', 3)
             .arg(c->lastOperatorMessage().empty() ? QString() : tr("  (last: %1)").arg(q(c->lastOperatorMessage()))));
     // A save refused while engaged applies once the robot is Ready again.
-    if (applyPending_ && s.state == SafetyState::Ready) {
-        applySaved();
+    if (applyPending_ && !applyQueued_ && s.state == SafetyState::Ready) {
+        // Not from inside the controller's poll: the restart replaces that controller.
+        applyQueued_ = true;
+        QTimer::singleShot(0, this, [this] {
+            applyQueued_ = false;
+            applySaved();
+        });
         return;
     }
     refresh();

@@ -105,6 +105,7 @@ private:
     QPushButton* tare_ = nullptr;
     QPushButton* apply_ = nullptr;
     bool applyPending_ = false;
+    bool applyQueued_ = false;
     std::vector<ConfigChange> pendingChanges_; ///< saved, not yet running
     QMetaObject::Connection polledConnection_;
 };
