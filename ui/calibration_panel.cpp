@@ -332,7 +332,7 @@ void CalibrationPanel::onPolled()
             .arg(s.sample.forceFiltered, 0, 'f', 3)
             .arg(c->lastOperatorMessage().empty() ? QString() : tr("  (last: %1)").arg(q(c->lastOperatorMessage()))));
     // A save refused while engaged applies once the robot is Ready again.
-    if (applyPending_ && !applyQueued_ && s.state == SafetyState::Ready) {
+    if (applyPending_ && autoApply_ && !applyQueued_ && s.state == SafetyState::Ready) {
         // Not from inside the controller's poll: the restart replaces that controller.
         applyQueued_ = true;
         QTimer::singleShot(0, this, [this] {
@@ -409,14 +409,22 @@ bool CalibrationPanel::applySaved()
     Json next = runtime_->config();
     for (const ConfigChange& c : pendingChanges_)
         next[Json::json_pointer(jsonPointerOf(c.field))] = c.newValue;
+    const bool engaged = runtime_->controller() && isEngaged(runtime_->controller()->snapshot().state);
     if (!runtime_->restart(next)) {
-        setStatus(tr("Saved to %1 but not applied: %2. It applies when the robot is Ready again (or at the next "
-                     "start).")
-                      .arg(q(model_->configPath()), q(runtime_->error())),
+        // Refused while engaged: applied once the robot is Ready again. Any other failure (the
+        // previous configuration runs again) waits for the engineer's "Apply saved".
+        autoApply_ = engaged;
+        setStatus(engaged ? tr("Saved to %1 but not applied: %2. It applies when the robot is Ready again (or at "
+                               "the next start).")
+                                .arg(q(model_->configPath()), q(runtime_->error()))
+                          : tr("Saved to %1 but not applied: %2. Press Apply saved to try again; the next start "
+                               "uses the saved file.")
+                                .arg(q(model_->configPath()), q(runtime_->error())),
                   true);
         refresh();
         return false;
     }
+    autoApply_ = false;
     applyPending_ = false;
     pendingChanges_.clear();
     setStatus(tr("Saved and applied: the rig restarted with the new configuration."));

@@ -106,6 +106,7 @@ private:
     QPushButton* apply_ = nullptr;
     bool applyPending_ = false;
     bool applyQueued_ = false;
+    bool autoApply_ = false;                   ///< the last apply was refused because the robot was engaged
     std::vector<ConfigChange> pendingChanges_; ///< saved, not yet running
     QMetaObject::Connection polledConnection_;
 };
