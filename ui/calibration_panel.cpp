@@ -201,6 +201,50 @@ void CalibrationPanel::build()
             grid->addWidget(makeEditor(f), row + 1, chain);
             continue;
         }
+        if (f.group == "CAN buses" || f.group == "CAN nodes") {
+            // One row per bus / node: name, then a column per kind of value.
+            const bool buses = f.group == "CAN buses";
+            QGridLayout* grid = groupGrid(f.group);
+            if (grid->count() == 0) {
+                const QStringList heads =
+                    buses
+                        ? QStringList{tr("bus"), tr("interface"), tr("FD"), tr("nominal"), tr("data"), QString()}
+                        : QStringList{tr("node"), tr("id"), tr("bus"), tr("counts"), QString(), tr("rated"), QString()};
+                for (int c = 0; c < heads.size(); ++c)
+                    grid->addWidget(new QLabel(heads[c]), 0, c);
+            }
+            const std::string prefix = f.field.substr(0, f.field.find(']') + 1); // can.nodes[3]
+            const int index = std::stoi(prefix.substr(prefix.find('[') + 1));
+            const int row = index + 1;
+            if (!grid->itemAtPosition(row, 0)) {
+                const std::string name = f.label.substr(0, f.label.find(':'));
+                grid->addWidget(new QLabel(q(name)), row, 0);
+            }
+            const std::string key = lastKey(f.field);
+            int col = 1;
+            if (buses)
+                col = key == "interface" ? 1 : key == "fd" ? 2 : key == "nominal_bitrate_bps" ? 3 : 4;
+            else
+                col = key == "id" ? 1 : key == "bus" ? 2 : key.starts_with("counts_per") ? 3 : 5;
+            QLineEdit* e = makeEditor(f);
+            const int width = buses ? (col == 1   ? 96
+                                       : col == 2 ? 48
+                                                  : 80)
+                                    : (col == 1   ? 48
+                                       : col == 2 ? 60
+                                       : col == 3 ? 72
+                                                  : 52);
+            e->setMinimumWidth(width);
+            e->setMaximumWidth(width);
+            grid->addWidget(e, row, col);
+            if (buses && col == 4) grid->addWidget(new QLabel(tr("bit/s")), row, 5);
+            if (!buses && (col == 3 || col == 5)) {
+                std::string unit = f.unit;
+                if (unit.starts_with("counts")) unit = unit.substr(6); // "/rev", "/mm" under "counts"
+                grid->addWidget(new QLabel(q(unit)), row, col + 1);
+            }
+            continue;
+        }
         QGridLayout* grid = groupGrid(f.group);
         const int row = grid->rowCount();
         auto* label = new QLabel(q(f.label));
