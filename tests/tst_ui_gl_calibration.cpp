@@ -14,10 +14,13 @@
 
 #include <QAction>
 #include <QApplication>
+#include <QDir>
 #include <QDockWidget>
+#include <QFileInfo>
 #include <QLabel>
 #include <QLineEdit>
 #include <QMenu>
+#include <QProcess>
 #include <QPushButton>
 #include <QSettings>
 #include <QSignalSpy>
@@ -129,6 +132,41 @@ private slots:
         QVERIFY(!access2.logIn(std::string("2468")));
         QVERIFY(access2.note().find("no engineer entry") != std::string::npos);
         QCOMPARE(int(window2.role()), int(ConsoleRole::Clinician));
+    }
+
+    void consoleRoleOptions()
+    {
+        // needlesteer-console sits next to the CLI in the build tree.
+        const QString console =
+            QFileInfo(QStringLiteral(NEEDLESTEER_CLI)).dir().filePath(QStringLiteral("needlesteer-console"));
+        if (!QFileInfo::exists(console)) QSKIP("needlesteer-console is not built");
+        QTemporaryDir dir;
+        const auto run = [&](const QStringList& args, const QByteArray& envPin = {}) {
+            QProcess p;
+            QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+            env.remove(QStringLiteral("NEEDLESTEER_ENGINEER_PIN"));
+            if (!envPin.isEmpty()) env.insert(QStringLiteral("NEEDLESTEER_ENGINEER_PIN"), QString::fromLatin1(envPin));
+            p.setProcessEnvironment(env);
+            p.start(console, args + QStringList{QStringLiteral("--quit-after"), QStringLiteral("0.5"),
+                                                QStringLiteral("--default-layout")});
+            p.waitForFinished(60000);
+            return std::make_pair(p.exitCode(), QString::fromLocal8Bit(p.readAllStandardError()));
+        };
+        const QString pinFile = dir.filePath(QStringLiteral("pin.txt"));
+        QFile f(pinFile);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        f.write("1111\n");
+        f.close();
+        auto [code, err] =
+            run({QStringLiteral("--role"), QStringLiteral("engineer"), QStringLiteral("--pin-file"), pinFile});
+        QCOMPARE(code, 0);
+        QVERIFY2(err.contains(QStringLiteral("engineer PIN given to the console was refused")), qPrintable(err));
+        std::tie(code, err) = run({QStringLiteral("--role"), QStringLiteral("engineer")}, "2468");
+        QCOMPARE(code, 0);
+        QVERIFY2(!err.contains(QStringLiteral("refused")), qPrintable(err));
+        std::tie(code, err) = run({QStringLiteral("--role"), QStringLiteral("nurse")});
+        QCOMPARE(code, 2);
+        QVERIFY(err.contains(QStringLiteral("unknown --role")));
     }
 
     void applyThroughRestart()
