@@ -2,6 +2,11 @@
 //   --config FILE         rig configuration (default: the shipped default-rig.json)
 //   (default)             the real control loop (1 kHz, real time) on the simulated rig, with a
 //                         virtual-master dock (sliders, arrow keys, PgUp/PgDn) as the operator's hand
+//   --can IFACE[,IFACE2]  the real rig over SocketCAN, one interface per configured bus in order;
+//                         --can loopback: loopback buses to a `needlesteer rig-sim` process
+//   --bus-dir DIR         where the loopback buses live (default $NEEDLESTEER_BUS_DIR or /tmp)
+//   --trace FILE          candump log of every console frame (bus 0: FILE, others FILE.BUS.ext);
+//                         the diagnostics dock starts and stops traces at run time too
 //   --script NAME         drive the simulated operator and the buttons by script: align-insert
 //                         (set an off-axis target, engage, aim, lock orientation, insert to it)
 //   --demo                animate the views with a synthetic procedure (no rig)
@@ -106,7 +111,19 @@ int main(int argc, char** argv)
         QStringLiteral("script"),
         QApplication::translate("main", "Scripted operator on the simulated rig: align-insert."),
         QStringLiteral("NAME"));
-    parser.addOptions({config, script, demo, demoTime, screenshot, quitAfter, measureFps, noLayout, smooth});
+    const QCommandLineOption can(
+        QStringLiteral("can"),
+        QApplication::translate("main", "Real buses: SocketCAN interfaces, one per configured bus (comma-separated), "
+                                        "or 'loopback' for a needlesteer rig-sim process."),
+        QStringLiteral("IFACE[,IFACE2]"));
+    const QCommandLineOption busDir(QStringLiteral("bus-dir"),
+                                    QApplication::translate("main", "Directory of the loopback buses."),
+                                    QStringLiteral("DIR"));
+    const QCommandLineOption trace(QStringLiteral("trace"),
+                                   QApplication::translate("main", "candump log of every console frame."),
+                                   QStringLiteral("FILE"));
+    parser.addOptions(
+        {config, script, demo, demoTime, screenshot, quitAfter, measureFps, noLayout, smooth, can, busDir, trace});
     parser.process(app);
 
     const auto seconds = [&](const QCommandLineOption& o) {
@@ -127,6 +144,20 @@ int main(int argc, char** argv)
     if (!scriptName.empty() && scriptName != "align-insert") {
         std::fprintf(stderr, "needlesteer-console: unknown --script '%s' (align-insert)\n", scriptName.c_str());
         return 2;
+    }
+    ns::ui::ConsoleRuntimeOptions runtimeOptions;
+    runtimeOptions.tracePath = parser.value(trace).toStdString();
+    runtimeOptions.busDirectory = parser.value(busDir).toStdString();
+    if (parser.isSet(can)) {
+        runtimeOptions.canInterfaces = ns::ui::splitInterfaces(parser.value(can).toStdString());
+        if (runtimeOptions.canInterfaces.empty()) {
+            std::fprintf(stderr, "needlesteer-console: --can needs an interface name (e.g. can0,can1 or loopback)\n");
+            return 2;
+        }
+        if (!scriptName.empty() || parser.isSet(demo)) {
+            std::fprintf(stderr, "needlesteer-console: --script and --demo run on the simulated rig, not with --can\n");
+            return 2;
+        }
     }
     try {
         configJson = loadConfig(configPath);
@@ -173,7 +204,7 @@ int main(int argc, char** argv)
     }
 
     // The real stack on the simulated rig (default): the loop at 1 kHz in real time.
-    ns::ui::ConsoleRuntime runtime(window);
+    ns::ui::ConsoleRuntime runtime(window, runtimeOptions);
     QTimer scriptTimer;
     if (!scenario) {
         if (!runtime.start(configJson)) {

@@ -6,7 +6,10 @@
 #include "support/counting_new.hpp"
 #include "support/test_support.hpp"
 
+#include <QTemporaryDir>
 #include <QtTest>
+#include <atomic>
+#include <thread>
 
 using namespace ns;
 
@@ -71,6 +74,83 @@ private slots:
         }
         QVERIFY(transitions >= 3);
         QVERIFY(punctures >= 1);
+    }
+
+    void monitorTraceAndBusStatsAllocateNothing()
+    {
+        // The diagnostics path on the loop thread: every frame through the monitor (counters, wire
+        // time, a record into the frame monitor ring) and the armable trace, the bus counters
+        // copied into the snapshot each cycle; meanwhile the "GUI" (this thread) drains the ring
+        // and arms, then disarms, a trace. Nothing of that may allocate on the loop thread.
+        sim::SimStack stack(config());
+        QVERIFY(stack.boot());
+        QTemporaryDir dir;
+        const std::string tracePath = dir.filePath("run.log").toStdString();
+        std::uint64_t counted = 0, mark = 0;
+        std::atomic<std::uint64_t> cycles{0};
+        std::atomic<int> phase{0}; // 0 before the trace, 1 armed, 2 disarmed
+        stack.setWorldHook([&](double) { mark = tAllocations; });
+        stack.loop().setAfterCycle([&](const CycleInfo&) {
+            counted += tAllocations - mark;
+            const std::uint64_t n = cycles.fetch_add(1) + 1;
+            if (n >= 3000 && phase.load() == 2) stack.loop().requestStop();
+        });
+        rig::RigStack& console = stack.consoleStack();
+        can::FrameMonitorRing& ring = console.frameMonitor();
+        std::vector<can::MonitorRecord> buffer(4096);
+        std::uint64_t drained = 0, syncs = 0, tpdosIn = 0;
+        const auto drain = [&] {
+            while (const std::size_t n = ring.popBatch(buffer.data(), buffer.size())) {
+                drained += n;
+                for (std::size_t i = 0; i < n; ++i) {
+                    syncs += buffer[i].tx() && buffer[i].id == 0x080;
+                    tpdosIn += !buffer[i].tx() && (buffer[i].id & 0x780) == 0x180;
+                }
+            }
+        };
+        drain(); // the boot's frames
+        stack.start();
+        while (stack.loop().running()) {
+            drain();
+            if (phase == 0 && cycles > 500) {
+                QCOMPARE(console.startTrace(tracePath), std::string());
+                phase = 1;
+            } else if (phase == 1 && cycles > 1500) {
+                console.stopTrace();
+                phase = 2;
+            }
+            std::this_thread::sleep_for(std::chrono::microseconds(200));
+        }
+        stack.loop().join();
+        drain();
+        QCOMPARE(counted, std::uint64_t{0});
+        QVERIFY(cycles >= 3000);
+
+        // Every frame the monitors counted reached the ring's consumer or was counted as lost.
+        const ControlSnapshot snap = stack.loop().snapshot();
+        QCOMPARE(int(snap.rig.busCount), 2);
+        std::uint64_t frames = 0;
+        for (std::size_t i = 0; i < snap.rig.busCount; ++i) {
+            const BusDiagnostics& b = snap.rig.buses[i];
+            QVERIFY(b.framesIn > 3000 && b.framesOut > 3000);
+            QVERIFY2(b.load > 0.05 && b.load < 1.0, std::to_string(b.load).c_str());
+            QCOMPARE(b.sendFailures, std::uint64_t{0});
+            frames += b.framesIn + b.framesOut + b.errorFrames;
+        }
+        QCOMPARE(drained + ring.overflowCount(), frames);
+        QVERIFY(syncs >= 2 * 3000 - 2 * ring.overflowCount()); // one SYNC per bus and cycle
+        QVERIFY(tpdosIn > 0);
+        QCOMPARE(std::string(snap.rig.buses[0].name), std::string("master"));
+
+        // The trace holds the armed stretch only (~1000 cycles of both buses) and reads back.
+        const auto master = can::readCandumpFile(tracePath);
+        const auto slave = can::readCandumpFile(sim::tracePathFor(tracePath, "slave", 1));
+        QVERIFY2(master.size() > 500 * 10, std::to_string(master.size()).c_str());
+        QVERIFY(slave.size() > 500 * 10);
+        QVERIFY(master.size() < 3000 * 12); // not the whole run
+        const rig::TraceStatus ts = console.traceStatus();
+        QVERIFY(!ts.armed);
+        QCOMPARE(ts.written, std::uint64_t(master.size() + slave.size()));
     }
 
     void positiveControlCountsAnAllocation()

@@ -3,6 +3,7 @@
 #include "core/kinematics/rotations.hpp"
 #include "ui/main_window.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 namespace ns::ui {
@@ -155,6 +156,17 @@ void fillViewState(const ControlSnapshot& snap, ConsoleViewState& st)
     l.deadlineMisses = snap.loop.deadlineMisses;
     l.samplesDropped = snap.samplesDropped;
     ss.nodes = snap.nodes;
+    if (snap.rig.busCount > 0) { // a backend without bus counters leaves the buses to the caller
+        ss.buses.resize(std::min<std::size_t>(snap.rig.busCount, snap.rig.buses.size()));
+        for (std::size_t i = 0; i < ss.buses.size(); ++i) {
+            const BusDiagnostics& b = snap.rig.buses[i];
+            BusView& v = ss.buses[i];
+            v.name = b.name;
+            v.load = b.load;
+            v.busOff = b.state == 3; // can::BusState::BusOff
+            v.errorFrames = static_cast<std::uint32_t>(b.errorFrames);
+        }
+    }
     st.forceLimit = snap.forceLimit > 0 ? snap.forceLimit : st.forceLimit;
 }
 

@@ -22,7 +22,8 @@ class MainWindow;
 ProcedureTrigger nextStepTrigger(ProcedureStep step);
 
 /// Presentation of one snapshot (edge code, GUI thread). Fills everything the snapshot carries;
-/// leaves what it does not (backend name, buses, completed steps, the state's reason) alone.
+/// leaves what it does not (backend name, completed steps, the state's reason) alone; the buses
+/// come from the snapshot's rig diagnostics when the rig reports any.
 void fillViewState(const ControlSnapshot& snapshot, ConsoleViewState& state);
 
 class ConsoleController : public QObject {

@@ -1,13 +1,37 @@
 #include "ui/console_runtime.hpp"
 
+#include "hardware/can/loopback_transport.hpp"
+#include "hardware/can/socketcan_transport.hpp"
+#include "hardware/rig/rig_stack.hpp"
 #include "hardware/sim/sim_stack.hpp"
 #include "ui/console_controller.hpp"
+#include "ui/diagnostics_panel.hpp"
 #include "ui/main_window.hpp"
 #include "ui/virtual_master_dock.hpp"
 
+#include <QDockWidget>
 #include <cstdio>
 
 namespace ns::ui {
+
+/// The hardware backend: the buses' transports and the console's stack over them.
+struct ConsoleRuntime::Hardware {
+    can::MonotonicClock clock;
+    std::vector<std::unique_ptr<can::CanTransport>> transports;
+    std::unique_ptr<rig::RigStack> stack;
+};
+
+std::vector<std::string> splitInterfaces(const std::string& text)
+{
+    std::vector<std::string> out;
+    std::size_t start = 0;
+    while (start <= text.size()) {
+        const std::size_t comma = std::min(text.find(',', start), text.size());
+        if (comma > start) out.push_back(text.substr(start, comma - start));
+        start = comma + 1;
+    }
+    return out;
+}
 
 ConsoleRuntime::ConsoleRuntime(MainWindow& window, ConsoleRuntimeOptions options, QObject* parent)
     : QObject(parent), window_(window), options_(std::move(options))
@@ -21,14 +45,22 @@ ConsoleRuntime::~ConsoleRuntime()
 
 ControlLoop* ConsoleRuntime::loop() const
 {
-    return sim_ ? &sim_->loop() : nullptr;
+    rig::RigStack* s = rigStack();
+    return s ? &s->loop() : nullptr;
+}
+
+rig::RigStack* ConsoleRuntime::rigStack() const
+{
+    if (sim_) return &sim_->consoleStack();
+    if (hw_) return hw_->stack.get();
+    return nullptr;
 }
 
 bool ConsoleRuntime::start(const Json& config)
 {
     stop();
     error_.clear();
-    if (!startSimulated(config)) return false;
+    if (!(options_.canInterfaces.empty() ? startSimulated(config) : startHardware(config))) return false;
     config_ = config;
     emit started();
     return true;
@@ -70,20 +102,115 @@ bool ConsoleRuntime::startSimulated(const Json& config)
     QObject::disconnect(handConnection_);
     handConnection_ = connect(hand_, &VirtualMasterDock::poseRequested, this,
                               [op](const Vec3& mu, double h) { op->setTargetPose(mu, h); });
+    connectDiagnostics();
     controller_->poll();
     controller_->start();
     return true;
 }
 
+bool ConsoleRuntime::startHardware(const Json& config)
+{
+    auto hw = std::make_unique<Hardware>();
+    rig::RigLayout layout;
+    try {
+        layout = rig::RigLayout::fromJson(config);
+    } catch (const std::exception& e) {
+        error_ = e.what();
+        return false;
+    }
+    const bool loopback = options_.canInterfaces.size() == 1 && options_.canInterfaces.front() == "loopback";
+    if (!loopback && options_.canInterfaces.size() != layout.buses.size()) {
+        std::string names;
+        for (const auto& b : layout.buses)
+            names += (names.empty() ? "" : ", ") + b.name;
+        error_ = "--can names " + std::to_string(options_.canInterfaces.size()) +
+                 " interface(s) but the configuration has " + std::to_string(layout.buses.size()) + " bus(es) (" +
+                 names + "): give one per bus, in that order";
+        return false;
+    }
+    std::vector<can::CanTransport*> transports;
+    std::string backend = loopback ? "loopback buses to needlesteer rig-sim (" : "SocketCAN (";
+    for (std::size_t i = 0; i < layout.buses.size(); ++i) {
+        const rig::BusLayout& b = layout.buses[i];
+        std::string e;
+        if (loopback) {
+            auto t = std::make_unique<can::LoopbackTransport>();
+            can::LoopbackOptions lo;
+            lo.directory = options_.busDirectory;
+            e = t->open(b.interface, lo);
+            hw->transports.push_back(std::move(t));
+        } else {
+            auto t = std::make_unique<can::SocketCanTransport>();
+            can::SocketCanOptions so;
+            so.fd = b.fd;
+            e = t->open(options_.canInterfaces[i], so);
+            hw->transports.push_back(std::move(t));
+        }
+        if (!e.empty()) {
+            error_ = "bus " + b.name + ": " + e;
+            return false;
+        }
+        transports.push_back(hw->transports.back().get());
+        backend += (i ? ", " : "") + b.name + " on " + hw->transports.back()->name();
+    }
+    try {
+        rig::RigStackOptions ro;
+        ro.timeMode = options_.timeMode;
+        ro.realTimeScheduling = options_.realTimeScheduling;
+        ro.tracePath = options_.tracePath;
+        hw->stack = std::make_unique<rig::RigStack>(config, layout, transports, hw->clock, ro);
+    } catch (const std::exception& e) {
+        error_ = e.what();
+        return false;
+    }
+    if (!hw->stack->boot()) {
+        error_ = "boot failed: " + hw->stack->error();
+        return false;
+    }
+    const RtSetupStatus rt = hw->stack->start();
+    if (rt.warning[0] != '\0') std::fprintf(stderr, "needlesteer-console: %s\n", rt.warning.data());
+    hw_ = std::move(hw);
+    controller_ = std::make_unique<ConsoleController>(hw_->stack->loop());
+    controller_->setBackendName(backend + ")");
+    controller_->attach(&window_);
+    if (hand_) hand_->hide(); // the operator's hand is the real master here
+    connectDiagnostics();
+    controller_->poll();
+    controller_->start();
+    return true;
+}
+
+void ConsoleRuntime::connectDiagnostics()
+{
+    if (!diagnostics_) {
+        auto* dock = new QDockWidget(tr("Diagnostics"), &window_);
+        dock->setObjectName(QStringLiteral("diagnosticsDock"));
+        diagnostics_ = new DiagnosticsPanel(dock);
+        dock->setWidget(diagnostics_);
+        window_.addEngineerDock(dock, Qt::BottomDockWidgetArea);
+    }
+    diagnostics_->attach(rigStack());
+    DiagnosticsPanel* panel = diagnostics_;
+    ConsoleController* controller = controller_.get();
+    connect(controller, &ConsoleController::polled, panel,
+            [panel, controller] { panel->update(controller->snapshot()); });
+}
+
 void ConsoleRuntime::stop()
 {
-    if (!controller_ && !sim_) return;
+    if (!controller_ && !sim_ && !hw_) return;
     emit stopping();
     if (controller_) controller_->stop();
+    if (diagnostics_) diagnostics_->attach(nullptr);
     QObject::disconnect(handConnection_);
     if (sim_) sim_->stop();
+    if (hw_) {
+        hw_->stack->stop();
+        hw_->stack->rig().deactivate(); // the drives disabled rather than left to the heartbeat timeout
+    }
     controller_.reset();
     sim_.reset();
+    hw_.reset();
 }
 
 bool ConsoleRuntime::restart(const Json& config)

@@ -1,7 +1,9 @@
 #pragma once
 // The console's backend at run time: the control stack the window is connected to (the
-// simulated rig in-process by default), the ConsoleController between them, and on the
-// simulated rig the virtual-master dock (the operator's hand). One place owns the stack's
+// simulated rig in-process by default; real buses over SocketCAN, or loopback buses to a
+// `needlesteer rig-sim` process, with ConsoleRuntimeOptions::canInterfaces), the
+// ConsoleController between them, the engineer's diagnostics dock, and on the simulated rig the
+// virtual-master dock (the operator's hand). One place owns the stack's
 // lifecycle so it can be restarted with a new configuration (the calibration panel's "apply")
 // while the robot is not engaged. It presents and wires; the control cycle decides.
 #include "core/config/json_reader.hpp"
@@ -10,14 +12,19 @@
 #include <QObject>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace ns::sim {
 class SimStack;
+}
+namespace ns::rig {
+class RigStack;
 }
 
 namespace ns::ui {
 
 class ConsoleController;
+class DiagnosticsPanel;
 class MainWindow;
 class VirtualMasterDock;
 
@@ -25,7 +32,15 @@ struct ConsoleRuntimeOptions {
     LoopTimeMode timeMode = LoopTimeMode::RealTime;
     bool realTimeScheduling = true;
     std::string tracePath; ///< candump log of every console frame ("" = none)
+    /// Empty: the simulated rig in-process. {"loopback"}: loopback buses named after the
+    /// configured interfaces (a `needlesteer rig-sim` process on the other side). Otherwise one
+    /// SocketCAN interface per configured bus, in the configuration's bus order.
+    std::vector<std::string> canInterfaces;
+    std::string busDirectory; ///< loopback buses' parent directory ("" = $NEEDLESTEER_BUS_DIR or /tmp)
 };
+
+/// "can0,can1" -> {"can0", "can1"} (empty items dropped).
+std::vector<std::string> splitInterfaces(const std::string& text);
 
 class ConsoleRuntime : public QObject {
     Q_OBJECT
@@ -50,7 +65,11 @@ public:
     ConsoleController* controller() const { return controller_.get(); }
     ControlLoop* loop() const;
     sim::SimStack* simStack() const { return sim_.get(); } ///< null unless on the simulated rig
+    /// The console's side of either backend (monitors, traces, loop); null when stopped.
+    rig::RigStack* rigStack() const;
     VirtualMasterDock* virtualMaster() const { return hand_; }
+    /// The engineer dock's panel (created at the first start; owned by the window).
+    DiagnosticsPanel* diagnostics() const { return diagnostics_; }
 
 signals:
     /// After every successful (re)start: controller() and loop() are the new ones.
@@ -60,13 +79,18 @@ signals:
 
 private:
     bool startSimulated(const Json& config);
+    bool startHardware(const Json& config);
+    void connectDiagnostics();
 
     MainWindow& window_;
     ConsoleRuntimeOptions options_;
     Json config_;
     std::unique_ptr<sim::SimStack> sim_;
+    struct Hardware;
+    std::unique_ptr<Hardware> hw_;
     std::unique_ptr<ConsoleController> controller_;
-    VirtualMasterDock* hand_ = nullptr; ///< owned by the window
+    VirtualMasterDock* hand_ = nullptr;       ///< owned by the window
+    DiagnosticsPanel* diagnostics_ = nullptr; ///< owned by the window (in an engineer dock)
     QMetaObject::Connection handConnection_;
     std::string error_;
 };

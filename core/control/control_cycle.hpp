@@ -16,6 +16,7 @@
 #include "core/procedure/force_controlled_insertion.hpp"
 #include "core/procedure/procedure.hpp"
 #include "core/procedure/puncture_detector.hpp"
+#include "core/rig/rig_diagnostics.hpp"
 #include "core/rig/rig_types.hpp"
 #include "core/rt/loop_stats.hpp"
 #include "core/safety/supervisor.hpp"
@@ -81,6 +82,7 @@ struct ControlSnapshot {
     LoopStatsSummary loop{};          ///< filled by the loop
     std::uint64_t samplesDropped = 0; ///< recorder ring overflow (filled by the loop)
     std::uint64_t eventsDropped = 0;
+    RigDiagnostics rig{}; ///< bus counters and the latest EMCYs (filled by the loop from the rig)
 };
 
 struct ControlCycleConfig {

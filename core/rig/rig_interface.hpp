@@ -2,6 +2,7 @@
 // The hardware boundary the control loop drives (in the spirit of ros2_control):
 // configure -> activate -> { read, write }* -> deactivate. Implemented once, over CANopen
 // (hardware/rig/canopen_rig), whatever the transport. read/write are real-time safe.
+#include "core/rig/rig_diagnostics.hpp"
 #include "core/rig/rig_types.hpp"
 
 #include <string>
@@ -26,6 +27,9 @@ public:
     virtual RigResult write(const RigCommand& command) = 0;
     virtual RigResult deactivate() = 0;
     virtual std::string lastError() const = 0;
+    /// Real-time: the loop calls this after write() each cycle to publish bus counters with the
+    /// snapshot. Must not allocate or block. Default: nothing to report.
+    virtual void fillDiagnostics(RigDiagnostics& out) { (void)out; }
 };
 
 } // namespace ns

@@ -65,6 +65,7 @@ void ControlLoop::runCycle(const CycleInfo& info)
     stallPeriods_ = 0;
     cycle_.step(t, state_, command_);
     if (rig_.write(command_) != RigResult::Ok) rigErrors_.fetch_add(1, std::memory_order_relaxed);
+    rig_.fillDiagnostics(snap_.rig);
 
     ControlSample s = cycle_.sample();
     s.periodError = static_cast<double>(info.wakeNs - info.deadlineNs) * 1e-9;

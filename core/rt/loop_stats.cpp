@@ -38,6 +38,8 @@ LoopStatsSummary LoopStats::summary() const
     s.fkIterations.max = iterationMax_;
     s.fkIterations.mean =
         iterationCount_ ? static_cast<double>(iterationSum_) / static_cast<double>(iterationCount_) : 0.0;
+    s.periodErrorBins = periodErrorBins_;
+    s.computeTimeBins = computeTimeBins_;
     return s;
 }
 

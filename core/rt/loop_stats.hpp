@@ -20,6 +20,31 @@ struct CycleTiming {
     int fkIterations = -1;       ///< Newton iterations of the master FK this cycle; < 0: not reported
 };
 
+/// A coarse fixed-bin histogram of one timing (period error or compute time) for the diagnostics
+/// display: bin i counts values below kTimingBinEdgesNs[i] (and not below the previous edge);
+/// the last bin counts everything from the last edge up. Recording is O(1) (a short scan).
+constexpr std::size_t kTimingBins = 12;
+inline constexpr std::array<std::int64_t, kTimingBins - 1> kTimingBinEdgesNs = {
+    5'000, 10'000, 20'000, 50'000, 100'000, 200'000, 500'000, 1'000'000, 2'000'000, 5'000'000, 10'000'000};
+struct TimingBins {
+    std::array<std::uint64_t, kTimingBins> count{};
+    static constexpr std::size_t binOf(std::int64_t ns)
+    {
+        std::size_t i = 0;
+        while (i < kTimingBinEdgesNs.size() && ns >= kTimingBinEdgesNs[i])
+            ++i;
+        return i;
+    }
+    void record(std::int64_t ns) { ++count[binOf(ns)]; }
+    std::uint64_t total() const
+    {
+        std::uint64_t t = 0;
+        for (auto c : count)
+            t += c;
+        return t;
+    }
+};
+
 struct IterationStats {
     std::uint64_t count = 0;
     int p50 = 0;
@@ -39,6 +64,8 @@ struct LoopStatsSummary {
     Percentiles periodJitter; ///< |wake - previous wake - period|, s
     Percentiles computeTime;  ///< end - wake, s
     IterationStats fkIterations;
+    TimingBins periodErrorBins; ///< wake - deadline (negative counts as 0)
+    TimingBins computeTimeBins; ///< end - wake
 };
 
 class LoopStats {
@@ -48,6 +75,8 @@ public:
     void recordCycle(const CycleTiming& t)
     {
         periodError_.record(t.wakeNs - t.deadlineNs);
+        periodErrorBins_.record(t.wakeNs - t.deadlineNs);
+        computeTimeBins_.record(t.endNs - t.wakeNs);
         if (havePreviousWake_) {
             const std::int64_t dev = (t.wakeNs - previousWakeNs_) - t.periodNs;
             periodJitter_.record(dev < 0 ? -dev : dev);
@@ -79,6 +108,8 @@ public:
     const LatencyHistogram& periodError() const { return periodError_; }
     const LatencyHistogram& periodJitter() const { return periodJitter_; }
     const LatencyHistogram& computeTime() const { return computeTime_; }
+    const TimingBins& periodErrorBins() const { return periodErrorBins_; }
+    const TimingBins& computeTimeBins() const { return computeTimeBins_; }
 
     LoopStatsSummary summary() const;
     void reset() { *this = LoopStats{}; }
@@ -87,6 +118,8 @@ private:
     LatencyHistogram periodError_;
     LatencyHistogram periodJitter_;
     LatencyHistogram computeTime_;
+    TimingBins periodErrorBins_;
+    TimingBins computeTimeBins_;
     std::array<std::uint64_t, kMaxIterationBin + 1> iterationBins_{};
     std::uint64_t iterationCount_ = 0;
     std::uint64_t iterationSum_ = 0;

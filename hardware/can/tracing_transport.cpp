@@ -8,8 +8,8 @@
 
 namespace ns::can {
 
-TracingTransport::TracingTransport(CanTransport& inner, const std::string& logPath, TracingOptions options)
-    : inner_(inner), path_(logPath), options_(std::move(options))
+TracingTransport::TracingTransport(CanTransport& inner, TracingOptions options)
+    : inner_(inner), options_(std::move(options))
 {
     interface_ = options_.interface.empty() ? inner_.name() : options_.interface;
     std::size_t cap = 2;
@@ -18,9 +18,50 @@ TracingTransport::TracingTransport(CanTransport& inner, const std::string& logPa
     ring_.resize(cap);
     mask_ = cap - 1;
     lineBuffer_.resize(64 * 1024);
-    file_ = std::fopen(logPath.c_str(), "wb");
-    if (!file_) throw std::runtime_error("cannot create the CAN trace " + logPath + ": " + std::strerror(errno));
+}
+
+TracingTransport::TracingTransport(CanTransport& inner, const std::string& logPath, TracingOptions options)
+    : TracingTransport(inner, std::move(options))
+{
+    if (const std::string e = arm(logPath); !e.empty()) throw std::runtime_error(e);
+}
+
+void TracingTransport::startWriter()
+{
+    if (writer_.joinable()) return;
+    {
+        std::lock_guard lock(mutex_);
+        stop_ = false;
+    }
     writer_ = std::thread([this] { writerLoop(); });
+}
+
+std::string TracingTransport::arm(const std::string& logPath)
+{
+    disarm();
+    std::FILE* f = std::fopen(logPath.c_str(), "wb");
+    if (!f) return "cannot create the CAN trace " + logPath + ": " + std::strerror(errno);
+    {
+        std::lock_guard lock(fileMutex_);
+        drain(); // no file: discards what a late producer queued after the last disarm
+        file_ = f;
+        path_ = logPath;
+        written_.store(0, std::memory_order_relaxed);
+    }
+    startWriter();
+    armed_.store(true, std::memory_order_release);
+    return {};
+}
+
+void TracingTransport::disarm()
+{
+    if (!armed_.exchange(false, std::memory_order_acq_rel) && !file_) return;
+    std::lock_guard lock(fileMutex_);
+    drain();
+    if (file_) {
+        std::fclose(file_);
+        file_ = nullptr;
+    }
 }
 
 TracingTransport::~TracingTransport()
@@ -30,6 +71,7 @@ TracingTransport::~TracingTransport()
 
 void TracingTransport::push(const CanFrame& frame, TraceDirection direction)
 {
+    if (!armed_.load(std::memory_order_acquire)) return;
     const std::uint64_t h = head_.load(std::memory_order_relaxed);
     if (h - tail_.load(std::memory_order_acquire) > mask_) {
         overflow_.fetch_add(1, std::memory_order_relaxed);
@@ -44,7 +86,7 @@ void TracingTransport::push(const CanFrame& frame, TraceDirection direction)
 SendResult TracingTransport::send(const CanFrame& frame)
 {
     const SendResult r = inner_.send(frame);
-    if (r == SendResult::Ok && options_.traceTx) {
+    if (r == SendResult::Ok && options_.traceTx && armed_.load(std::memory_order_relaxed)) {
         CanFrame stamped = frame;
         stamped.timestampNs = monotonicNs();
         push(stamped, TraceDirection::Tx);
@@ -55,7 +97,7 @@ SendResult TracingTransport::send(const CanFrame& frame)
 bool TracingTransport::receive(CanFrame& frame)
 {
     if (!inner_.receive(frame)) return false;
-    if (options_.traceRx) {
+    if (options_.traceRx && armed_.load(std::memory_order_relaxed)) {
         if (frame.timestampNs == 0) frame.timestampNs = monotonicNs();
         push(frame, TraceDirection::Rx);
     }
@@ -67,6 +109,11 @@ void TracingTransport::drain()
     const std::int64_t wallOffset = wallMinusMonotonicNs();
     std::uint64_t t = tail_.load(std::memory_order_relaxed);
     const std::uint64_t h = head_.load(std::memory_order_acquire);
+    if (!file_) { // unarmed: entries a producer queued as the trace was disarmed are dropped
+        tail_.store(h, std::memory_order_release);
+        flushedTo_.store(h, std::memory_order_release);
+        return;
+    }
     std::size_t used = 0;
     auto writeOut = [&] {
         if (used && std::fwrite(lineBuffer_.data(), 1, used, file_) != used) writeErrors_.fetch_add(1);
@@ -96,14 +143,20 @@ void TracingTransport::writerLoop()
     std::unique_lock lock(mutex_);
     for (;;) {
         lock.unlock();
-        drain();
+        {
+            std::lock_guard fileLock(fileMutex_);
+            drain();
+        }
         lock.lock();
         flushed_.notify_all();
         if (stop_) {
             // close() may have set stop_ while drain() was writing: what was pushed meanwhile
             // must still reach the file.
             lock.unlock();
-            drain();
+            {
+                std::lock_guard fileLock(fileMutex_);
+                drain();
+            }
             lock.lock();
             flushed_.notify_all();
             break;
@@ -125,6 +178,7 @@ void TracingTransport::flush()
 
 void TracingTransport::close()
 {
+    armed_.store(false, std::memory_order_release);
     if (writer_.joinable()) {
         {
             std::lock_guard lock(mutex_);
@@ -133,7 +187,9 @@ void TracingTransport::close()
         wake_.notify_all();
         writer_.join(); // the loop drains once more after it sees stop_
     }
+    std::lock_guard lock(fileMutex_);
     if (file_) {
+        drain();
         std::fclose(file_);
         file_ = nullptr;
     }
@@ -142,6 +198,7 @@ void TracingTransport::close()
 TraceStats TracingTransport::traceStats() const
 {
     TraceStats s;
+    s.armed = armed_.load(std::memory_order_acquire);
     s.overflow = overflow_.load(std::memory_order_relaxed);
     s.written = written_.load(std::memory_order_relaxed);
     s.writeErrors = writeErrors_.load(std::memory_order_relaxed);

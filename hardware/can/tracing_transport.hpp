@@ -3,6 +3,9 @@
 // without blocking the real-time path: frames go into a preallocated single-producer /
 // single-consumer ring, and a writer thread formats and writes them. A full ring drops the
 // trace entry (never the frame) and counts it in traceStats().overflow.
+// Armable: it can sit in the chain unarmed (send/receive then only test an atomic flag) and be
+// armed with a file and disarmed at run time from another thread (the GUI): the file is opened
+// and closed there, never on the real-time thread.
 #include "hardware/can/candump_log.hpp"
 #include "hardware/can/transport.hpp"
 
@@ -28,8 +31,9 @@ struct TracingOptions {
 };
 
 struct TraceStats {
-    std::uint64_t traced = 0;      ///< entries queued by send/receive
-    std::uint64_t written = 0;     ///< lines written to the file
+    bool armed = false;
+    std::uint64_t traced = 0;      ///< entries queued by send/receive (all files)
+    std::uint64_t written = 0;     ///< lines written to the current (or last) file
     std::uint64_t overflow = 0;    ///< entries lost because the ring was full
     std::uint64_t writeErrors = 0; ///< lines the file refused (disk full, ...)
 };
@@ -42,6 +46,8 @@ public:
     /// Opens (truncates) logPath and starts the writer thread; throws std::runtime_error naming
     /// the path when the file cannot be created.
     TracingTransport(CanTransport& inner, const std::string& logPath, TracingOptions options = {});
+    /// Unarmed: in the chain, tracing nothing until arm().
+    explicit TracingTransport(CanTransport& inner, TracingOptions options = {});
     ~TracingTransport() override;
     TracingTransport(const TracingTransport&) = delete;
     TracingTransport& operator=(const TracingTransport&) = delete;
@@ -56,11 +62,20 @@ public:
     std::string name() const override { return inner_.name(); }
     int pollFd() const override { return inner_.pollFd(); }
 
+    /// Not real-time (any one control thread, e.g. the GUI): opens (truncates) logPath and starts
+    /// tracing; a trace already armed is finished first. Returns an empty string, else why the
+    /// file cannot be created (naming it).
+    [[nodiscard]] std::string arm(const std::string& logPath);
+    /// Stops tracing, writes what was queued and closes the file. Idempotent.
+    void disarm();
+    bool armed() const { return armed_.load(std::memory_order_acquire); }
+
     /// Blocks until every entry queued so far is in the file (fflush'ed).
     void flush();
     /// Stops the writer after draining the ring and closes the file. Idempotent.
     void close();
     TraceStats traceStats() const;
+    /// The current (or last) file; empty before the first arm(). Same thread as arm().
     const std::string& path() const { return path_; }
     CanTransport& inner() { return inner_; }
 
@@ -71,7 +86,8 @@ private:
     };
     void push(const CanFrame& frame, TraceDirection direction);
     void writerLoop();
-    void drain();
+    void drain(); ///< with fileMutex_ held
+    void startWriter();
 
     CanTransport& inner_;
     std::string path_;
@@ -87,7 +103,9 @@ private:
     std::atomic<std::uint64_t> writeErrors_{0};
     std::atomic<std::uint64_t> flushedTo_{0}; ///< ring position whose entries are all in the file
     std::vector<char> lineBuffer_;
-    std::mutex mutex_; ///< writer wake-up and flush hand-shake only; never taken by send/receive
+    std::atomic<bool> armed_{false};
+    std::mutex fileMutex_; ///< file_ and the draining (writer, arm, disarm); never taken by send/receive
+    std::mutex mutex_;     ///< writer wake-up and flush hand-shake only; never taken by send/receive
     std::condition_variable wake_;
     std::condition_variable flushed_;
     bool stop_ = false;

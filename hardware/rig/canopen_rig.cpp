@@ -1,8 +1,10 @@
 #include "hardware/rig/canopen_rig.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <thread>
 
@@ -288,6 +290,51 @@ RigResult CanopenRig::read(RigState& s)
     s.busOff = manager_.anyBusOff();
     s.malformedFrames = static_cast<std::uint32_t>(manager_.statistics().malformedTotal() - malformedBaseline_);
     return configured_ ? RigResult::Ok : RigResult::Error;
+}
+
+void CanopenRig::fillDiagnostics(RigDiagnostics& out)
+{
+    const std::int64_t now = clock_.nowNs();
+    const std::size_t buses = std::min(layout_.buses.size(), out.buses.size());
+    out.busCount = static_cast<std::uint8_t>(buses);
+    for (std::size_t i = 0; i < buses; ++i) {
+        BusDiagnostics& b = out.buses[i];
+        if (i < monitors_.size() && monitors_[i]) {
+            monitors_[i]->fillDiagnostics(b, now);
+            continue;
+        }
+        const std::string& name = layout_.buses[i].name;
+        const std::size_t n = std::min(name.size(), sizeof(b.name) - 1);
+        std::memcpy(b.name, name.data(), n);
+        b.name[n] = '\0';
+        const can::TransportStats st = manager_.bus(static_cast<int>(i)).stats();
+        b.framesIn = st.rxFrames;
+        b.framesOut = st.txFrames;
+        b.sendFailures = st.txDropped;
+        b.errorFrames = st.errorFrames;
+        b.busOffEvents = st.busOffEvents;
+        b.kernelDrops = st.rxDropped;
+        b.state = static_cast<std::uint8_t>(st.state);
+        b.bitrate = layout_.buses[i].nominalBitrate;
+    }
+    const canopen::ManagerStatistics& ms = manager_.statistics();
+    out.malformedFrames = ms.malformedTotal();
+    out.sdoAborts = ms.sdoAborts;
+    out.sdoTimeouts = ms.sdoTimeouts;
+    const canopen::EmcyHistory& h = manager_.emcyHistory();
+    out.emcyTotal = h.total();
+    const std::size_t kept = std::min(h.size(), out.emcy.size());
+    out.emcyCount = static_cast<std::uint8_t>(kept);
+    for (std::size_t i = 0; i < kept; ++i) {
+        const canopen::EmcyRecord& r = h.at(h.size() - kept + i);
+        EmcyDiagnostics& e = out.emcy[i];
+        e.time = static_cast<double>(r.timeNs) * 1e-9;
+        e.bus = static_cast<std::uint8_t>(r.bus);
+        e.nodeId = r.nodeId;
+        e.errorCode = r.emcy.errorCode;
+        e.errorRegister = r.emcy.errorRegister;
+        std::copy(std::begin(r.emcy.vendor), std::end(r.emcy.vendor), e.vendor.begin());
+    }
 }
 
 RigResult CanopenRig::write(const RigCommand& command)

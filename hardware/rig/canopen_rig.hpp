@@ -19,6 +19,7 @@
 // After activate() the first write() must hold the positions read (legTarget = legLength ...):
 // a CSP drive faults on a following error if the target jumps.
 #include "core/rig/rig_interface.hpp"
+#include "hardware/can/monitor_transport.hpp"
 #include "hardware/can/transport.hpp"
 #include "hardware/can/virtual_bus.hpp"
 #include "hardware/canopen/boot_sequence.hpp"
@@ -78,6 +79,12 @@ public:
     canopen::BootPhase pollConfigure();
 
     RigStatistics statistics() const;
+    /// The monitors in the chain of each bus (monitors[i] watches layout.buses[i]; null: none),
+    /// whose counters fillDiagnostics() publishes. Not real-time; before the loop starts.
+    void setMonitors(std::vector<can::MonitorTransport*> monitors) { monitors_ = std::move(monitors); }
+    /// Real-time: bus counters (from the monitors, else from the transports), the decoder's
+    /// malformed count, SDO failures and the latest EMCY messages.
+    void fillDiagnostics(RigDiagnostics& out) override;
     const canopen::EmcyHistory& emcyHistory() const { return manager_.emcyHistory(); }
     const canopen::CanopenManager& manager() const { return manager_; }
     const RigLayout& layout() const { return layout_; }
@@ -101,6 +108,7 @@ private:
     std::uint64_t invalidCommands_ = 0;
     std::uint64_t cycles_ = 0;
     std::string lastError_;
+    std::vector<can::MonitorTransport*> monitors_;
 };
 
 /// The SDO configuration the boot writes to a node (exposed for tests and the diagnostics view).

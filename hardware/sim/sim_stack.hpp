@@ -1,13 +1,15 @@
 #pragma once
 // The whole console stack on the simulated rig, in one process: simulated nodes on virtual
 // buses (ManualClock: the simulated world advances one control period per cycle), the console's
-// CanopenRig on its own endpoints, the ControlCycle and the ControlLoop. Used by the headless
-// scenarios, the GUI console's default backend and the integration tests.
+// CanopenRig on its own endpoints, the ControlCycle and the ControlLoop (the console side is a
+// rig::RigStack, shared with the hardware backend). Used by the headless scenarios, the GUI
+// console's default backend and the integration tests.
 #include "core/control/control_cycle.hpp"
 #include "core/rt/control_loop.hpp"
 #include "hardware/can/tracing_transport.hpp"
 #include "hardware/can/virtual_bus.hpp"
 #include "hardware/rig/canopen_rig.hpp"
+#include "hardware/rig/rig_stack.hpp"
 #include "hardware/sim/sim_rig.hpp"
 
 #include <functional>
@@ -26,9 +28,7 @@ struct SimStackOptions {
     double spinMargin = -1; ///< s; < 0: the configured loop.spin_margin_us
 };
 
-/// The trace file of bus `index` for `--trace path`: bus 0 writes `path`, the others `path` with
-/// the bus name before the extension (trace.log -> trace.slave.log).
-std::string tracePathFor(const std::string& path, const std::string& bus, std::size_t index);
+using rig::tracePathFor;
 
 class SimStack {
 public:
@@ -47,12 +47,15 @@ public:
     void stop();
 
     SimRig& simRig() { return *sim_; }
-    rig::CanopenRig& rig() { return *rig_; }
-    ControlCycle& cycle() { return *cycle_; }
-    ControlLoop& loop() { return *loop_; }
+    rig::CanopenRig& rig() { return stack_->rig(); }
+    ControlCycle& cycle() { return stack_->cycle(); }
+    ControlLoop& loop() { return stack_->loop(); }
+    /// The console's side: monitors, the armable traces, the frame monitor ring.
+    rig::RigStack& consoleStack() { return *stack_; }
     double period() const { return period_; }
     const Json& config() const { return config_; }
-    std::vector<can::TracingTransport*> traces() const;
+    /// Every bus's trace decorator (armed from the start when tracePath is set).
+    std::vector<can::TracingTransport*> traces() const { return stack_->traces(); }
 
 private:
     void advanceWorld();
@@ -63,10 +66,7 @@ private:
     std::shared_ptr<can::ManualClock> clock_;
     std::unique_ptr<SimRig> sim_;
     std::vector<std::unique_ptr<can::VirtualEndpoint>> endpoints_;
-    std::vector<std::unique_ptr<can::TracingTransport>> tracing_;
-    std::unique_ptr<rig::CanopenRig> rig_;
-    std::unique_ptr<ControlCycle> cycle_;
-    std::unique_ptr<ControlLoop> loop_;
+    std::unique_ptr<rig::RigStack> stack_;
     std::function<void(double)> world_;
     std::string error_;
 };

@@ -1,0 +1,136 @@
+#include "hardware/rig/rig_stack.hpp"
+
+#include <algorithm>
+
+namespace ns::rig {
+
+std::string tracePathFor(const std::string& path, const std::string& bus, std::size_t index)
+{
+    if (index == 0) return path;
+    // The first bus writes FILE, the others FILE with the bus name before the extension.
+    const auto dot = path.find_last_of('.');
+    const auto slash = path.find_last_of('/');
+    if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return path + "." + bus;
+    return path.substr(0, dot) + "." + bus + path.substr(dot);
+}
+
+RigStack::RigStack(const Json& config, RigLayout layout, std::vector<can::CanTransport*> transports,
+                   const can::BusClock& clock, RigStackOptions options)
+    : options_(std::move(options)), monitorRing_(std::make_unique<can::FrameMonitorRing>())
+{
+    std::vector<can::CanTransport*> chain;
+    std::vector<can::MonitorTransport*> monitors;
+    for (std::size_t i = 0; i < transports.size() && i < layout.buses.size(); ++i) {
+        const BusLayout& b = layout.buses[i];
+        can::MonitorBusInfo info;
+        info.index = static_cast<std::uint8_t>(i);
+        info.name = b.name;
+        info.fd = b.fd;
+        info.nominalBitrate = b.nominalBitrate;
+        info.dataBitrate = b.dataBitrate;
+        monitors_.push_back(std::make_unique<can::MonitorTransport>(*transports[i], clock, info, monitorRing_.get()));
+        monitors.push_back(monitors_.back().get());
+        can::TracingOptions to;
+        to.interface = b.interface;
+        tracing_.push_back(std::make_unique<can::TracingTransport>(*monitors_.back(), to));
+        chain.push_back(tracing_.back().get());
+    }
+    rig_ = std::make_unique<CanopenRig>(std::move(layout), chain, clock, options_.rig);
+    rig_->setMonitors(monitors);
+    if (!options_.tracePath.empty())
+        if (const std::string e = startTrace(options_.tracePath); !e.empty()) throw std::runtime_error(e);
+    cycle_ = std::make_unique<ControlCycle>(controlCycleConfigFromJson(config));
+
+    PeriodicThreadOptions po = cycle_->config().control.loop.threadOptions();
+    po.timeMode = options_.timeMode;
+    if (options_.timeMode == LoopTimeMode::RealTime)
+        po.rateHz = std::min(PeriodicThreadOptions::kMaxRateHz, po.rateHz * options_.speed);
+    if (options_.spinMargin >= 0) po.spinMargin = options_.spinMargin;
+    if (!options_.realTimeScheduling) {
+        po.realTime.schedFifo = false;
+        po.realTime.lockMemory = false;
+    }
+    loop_ = std::make_unique<ControlLoop>(*rig_, *cycle_, po);
+}
+
+RigStack::~RigStack()
+{
+    stop();
+    stopTrace();
+}
+
+bool RigStack::boot()
+{
+    cycle_->powerOn(0);
+    if (rig_->configure() != RigResult::Ok || rig_->activate() != RigResult::Ok) {
+        error_ = rig_->lastError();
+        cycle_->bootComplete(0, false);
+        return false;
+    }
+    cycle_->bootComplete(0, true);
+    return true;
+}
+
+RtSetupStatus RigStack::start()
+{
+    return loop_->start();
+}
+
+void RigStack::stop()
+{
+    if (loop_) {
+        loop_->requestStop();
+        loop_->join();
+    }
+}
+
+std::string RigStack::startTrace(const std::string& path)
+{
+    stopTrace();
+    for (std::size_t i = 0; i < tracing_.size(); ++i) {
+        const std::string& bus = rig_->layout().buses[i].name;
+        if (std::string e = tracing_[i]->arm(tracePathFor(path, bus, i)); !e.empty()) {
+            stopTrace();
+            return e;
+        }
+    }
+    return {};
+}
+
+void RigStack::stopTrace()
+{
+    for (auto& t : tracing_)
+        t->disarm();
+}
+
+TraceStatus RigStack::traceStatus() const
+{
+    TraceStatus s;
+    for (const auto& t : tracing_) {
+        const can::TraceStats ts = t->traceStats();
+        s.armed = s.armed || ts.armed;
+        s.written += ts.written;
+        s.overflow += ts.overflow;
+        s.writeErrors += ts.writeErrors;
+        if (!t->path().empty()) s.files.push_back(t->path());
+    }
+    return s;
+}
+
+std::vector<can::TracingTransport*> RigStack::traces() const
+{
+    std::vector<can::TracingTransport*> out;
+    for (const auto& t : tracing_)
+        out.push_back(t.get());
+    return out;
+}
+
+std::vector<can::MonitorTransport*> RigStack::monitors() const
+{
+    std::vector<can::MonitorTransport*> out;
+    for (const auto& m : monitors_)
+        out.push_back(m.get());
+    return out;
+}
+
+} // namespace ns::rig

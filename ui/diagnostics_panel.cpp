@@ -1,0 +1,422 @@
+#include "ui/diagnostics_panel.hpp"
+
+#include "hardware/can/bus_load.hpp"
+#include "hardware/can/can_error.hpp"
+#include "hardware/canopen/canopen_codec.hpp"
+#include "hardware/rig/rig_stack.hpp"
+
+#include <QFileInfo>
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QHeaderView>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPainter>
+#include <QPushButton>
+#include <QSplitter>
+#include <QTabWidget>
+#include <QTableView>
+#include <QTableWidget>
+#include <QTreeWidget>
+#include <QVBoxLayout>
+#include <algorithm>
+#include <cmath>
+
+namespace ns::ui {
+namespace {
+
+QString durationText(std::int64_t ns)
+{
+    if (ns >= 1'000'000) return QStringLiteral("%1 ms").arg(static_cast<double>(ns) * 1e-6, 0, 'g', 3);
+    return QStringLiteral("%1 us").arg(static_cast<double>(ns) * 1e-3, 0, 'g', 3);
+}
+
+QTableWidget* makeTable(int rows, const QStringList& headers, QWidget* parent)
+{
+    auto* t = new QTableWidget(rows, static_cast<int>(headers.size()), parent);
+    t->setHorizontalHeaderLabels(headers);
+    t->verticalHeader()->setVisible(false);
+    t->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    t->setSelectionMode(QAbstractItemView::NoSelection);
+    t->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+    t->horizontalHeader()->setStretchLastSection(true);
+    return t;
+}
+
+void setCell(QTableWidget* t, int row, int col, const QString& text, const QColor& colour = QColor())
+{
+    QTableWidgetItem* item = t->item(row, col);
+    if (!item) {
+        item = new QTableWidgetItem;
+        t->setItem(row, col, item);
+    }
+    if (item->text() != text) item->setText(text);
+    item->setForeground(colour.isValid() ? QBrush(colour) : QBrush());
+}
+
+const QColor kBad(200, 30, 30);
+const QColor kWarn(200, 110, 20);
+
+} // namespace
+
+QString timingBinLabel(std::size_t i)
+{
+    const auto& e = kTimingBinEdgesNs;
+    if (i == 0) return QStringLiteral("< ") + durationText(e[0]);
+    if (i >= e.size()) return QStringLiteral(">= ") + durationText(e.back());
+    return durationText(e[i - 1]) + QStringLiteral(" - ") + durationText(e[i]);
+}
+
+QString errorClassNames(std::uint32_t c)
+{
+    namespace err = can::err;
+    QStringList n;
+    if (c & err::kTxTimeout) n << QStringLiteral("TX timeout");
+    if (c & err::kLostArbitration) n << QStringLiteral("lost arbitration");
+    if (c & err::kController) n << QStringLiteral("controller");
+    if (c & err::kProtocol) n << QStringLiteral("protocol");
+    if (c & err::kTransceiver) n << QStringLiteral("transceiver");
+    if (c & err::kNoAck) n << QStringLiteral("no ACK");
+    if (c & err::kBusOff) n << QStringLiteral("bus-off");
+    if (c & err::kBusError) n << QStringLiteral("bus error");
+    if (c & err::kRestarted) n << QStringLiteral("restarted");
+    if (c & err::kCounters) n << QStringLiteral("counters");
+    return n.isEmpty() ? QStringLiteral("none") : n.join(QStringLiteral(", "));
+}
+
+TimingHistogramView::TimingHistogramView(QWidget* parent) : QWidget(parent)
+{
+    setMinimumHeight(120);
+}
+
+void TimingHistogramView::setBins(const TimingBins& periodError, const TimingBins& computeTime)
+{
+    if (periodError.count == period_.count && computeTime.count == compute_.count) return;
+    period_ = periodError;
+    compute_ = computeTime;
+    QWidget::update();
+}
+
+void TimingHistogramView::paintEvent(QPaintEvent*)
+{
+    QPainter p(this);
+    p.fillRect(rect(), palette().base());
+    const QFontMetrics fm = fontMetrics();
+    const int labelH = fm.height() * 2 + 4;
+    const int legendH = fm.height() + 4;
+    const QRectF area(4, legendH, width() - 8, height() - labelH - legendH - 2);
+    const std::size_t n = kTimingBins;
+    const double slot = area.width() / static_cast<double>(n);
+    std::uint64_t most = 1;
+    for (std::size_t i = 0; i < n; ++i)
+        most = std::max({most, period_.count[i], compute_.count[i]});
+    const double top = std::log10(static_cast<double>(most) + 1);
+    const auto barHeight = [&](std::uint64_t c) { return c ? area.height() * std::log10(c + 1.0) / top : 0.0; };
+    const QColor periodColour(40, 110, 200), computeColour(230, 140, 30);
+    for (std::size_t i = 0; i < n; ++i) {
+        const double x = area.left() + slot * static_cast<double>(i);
+        const double w = slot * 0.4;
+        const double hp = barHeight(period_.count[i]);
+        const double hc = barHeight(compute_.count[i]);
+        p.fillRect(QRectF(x + slot * 0.1, area.bottom() - hp, w, hp), periodColour);
+        p.fillRect(QRectF(x + slot * 0.5, area.bottom() - hc, w, hc), computeColour);
+        p.setPen(palette().text().color());
+        const QString label = timingBinLabel(i);
+        p.save();
+        QFont f = p.font();
+        f.setPointSizeF(f.pointSizeF() * 0.8);
+        p.setFont(f);
+        p.drawText(QRectF(x, area.bottom() + 2, slot, labelH), Qt::AlignHCenter | Qt::AlignTop | Qt::TextWordWrap,
+                   label);
+        p.restore();
+    }
+    p.setPen(palette().mid().color());
+    p.drawLine(area.bottomLeft(), area.bottomRight());
+    p.fillRect(QRectF(6, 4, 10, 10), periodColour);
+    p.setPen(palette().text().color());
+    p.drawText(QPointF(20, 4 + fm.ascent()), tr("period error (wake - deadline)"));
+    const int x2 = 30 + fm.horizontalAdvance(tr("period error (wake - deadline)"));
+    p.fillRect(QRectF(x2, 4, 10, 10), computeColour);
+    p.drawText(QPointF(x2 + 14, 4 + fm.ascent()), tr("compute time; cycles, log scale"));
+}
+
+DiagnosticsPanel::DiagnosticsPanel(QWidget* parent) : QWidget(parent)
+{
+    setObjectName(QStringLiteral("diagnosticsPanel"));
+    drainBuffer_.resize(4096);
+    auto* layout = new QVBoxLayout(this);
+    auto* tabs = new QTabWidget(this);
+    layout->addWidget(tabs, 1);
+
+    // Frames.
+    auto* framePage = new QWidget(tabs);
+    auto* frameLayout = new QVBoxLayout(framePage);
+    model_ = new FrameMonitorModel(rig::RigLayout{}, this);
+    frames_ = new QTableView(framePage);
+    frames_->setModel(model_);
+    frames_->verticalHeader()->setVisible(false);
+    frames_->verticalHeader()->setDefaultSectionSize(fontMetrics().height() + 4);
+    frames_->setSelectionMode(QAbstractItemView::NoSelection);
+    frames_->horizontalHeader()->setStretchLastSection(true);
+    frames_->setColumnWidth(FrameMonitorModel::Bus, 60);
+    frames_->setColumnWidth(FrameMonitorModel::Direction, 36);
+    frames_->setColumnWidth(FrameMonitorModel::Id, 56);
+    frames_->setColumnWidth(FrameMonitorModel::Count, 70);
+    frames_->setColumnWidth(FrameMonitorModel::Rate, 70);
+    frames_->setColumnWidth(FrameMonitorModel::Data, 150);
+    frames_->setColumnWidth(FrameMonitorModel::Age, 70);
+    frames_->setColumnWidth(FrameMonitorModel::Kind, 80);
+    frameLayout->addWidget(frames_, 1);
+    auto* frameRow = new QHBoxLayout;
+    monitorLabel_ = new QLabel(framePage);
+    auto* clear = new QPushButton(tr("Clear"), framePage);
+    connect(clear, &QPushButton::clicked, this, [this] { model_->clear(); });
+    frameRow->addWidget(monitorLabel_, 1);
+    frameRow->addWidget(clear);
+    frameLayout->addLayout(frameRow);
+    tabs->addTab(framePage, tr("Frames"));
+
+    // Buses and nodes.
+    auto* busPage = new QWidget(tabs);
+    auto* busLayout = new QVBoxLayout(busPage);
+    buses_ = makeTable(0,
+                       {tr("Bus"), tr("Load"), tr("In"), tr("Out"), tr("Send failures"), tr("Error frames"),
+                        tr("Error classes"), tr("Kernel drops"), tr("State")},
+                       busPage);
+    busLayout->addWidget(buses_, 1);
+    decoderLabel_ = new QLabel(busPage);
+    decoderLabel_->setWordWrap(true);
+    busLayout->addWidget(decoderLabel_);
+    nodes_ = makeTable(static_cast<int>(kRigNodeCount),
+                       {tr("Node"), tr("NMT"), tr("Drive"), tr("Heartbeat age (ms)"), tr("PDO age (ms)"), tr("EMCYs"),
+                        tr("Last EMCY")},
+                       busPage);
+    for (int r = 0; r < static_cast<int>(kRigNodeCount); ++r)
+        setCell(nodes_, r, 0, QString::fromLatin1(toString(static_cast<RigNode>(r))));
+    busLayout->addWidget(nodes_, 2);
+    tabs->addTab(busPage, tr("Buses and nodes"));
+
+    // EMCY history.
+    emcy_ = new QTreeWidget(tabs);
+    emcy_->setRootIsDecorated(false);
+    emcy_->setHeaderLabels({tr("Time (s)"), tr("Node"), tr("Code"), tr("Meaning"), tr("Register"), tr("Vendor")});
+    emcy_->header()->setSectionResizeMode(QHeaderView::ResizeToContents);
+    tabs->addTab(emcy_, tr("EMCY history"));
+
+    // Loop timing.
+    auto* loopPage = new QWidget(tabs);
+    auto* loopLayout = new QVBoxLayout(loopPage);
+    histogram_ = new TimingHistogramView(loopPage);
+    loopLayout->addWidget(histogram_, 1);
+    loopLabel_ = new QLabel(loopPage);
+    loopLabel_->setWordWrap(true);
+    loopLayout->addWidget(loopLabel_);
+    tabs->addTab(loopPage, tr("Loop timing"));
+
+    // Trace.
+    auto* traceBox = new QGroupBox(tr("candump trace of every console frame"), this);
+    auto* traceLayout = new QVBoxLayout(traceBox);
+    auto* traceRow = new QHBoxLayout;
+    tracePath_ = new QLineEdit(QStringLiteral("needlesteer-trace.log"), traceBox);
+    traceButton_ = new QPushButton(tr("Start trace"), traceBox);
+    connect(traceButton_, &QPushButton::clicked, this, &DiagnosticsPanel::toggleTrace);
+    traceRow->addWidget(tracePath_, 1);
+    traceRow->addWidget(traceButton_);
+    traceLayout->addLayout(traceRow);
+    traceLabel_ = new QLabel(traceBox);
+    traceLabel_->setWordWrap(true);
+    traceLayout->addWidget(traceLabel_);
+    layout->addWidget(traceBox);
+    updateTraceControls();
+}
+
+void DiagnosticsPanel::attach(rig::RigStack* stack)
+{
+    stack_ = stack;
+    model_->setLayout(stack ? stack->layout() : rig::RigLayout{});
+    emcy_->clear();
+    emcySeen_ = 0;
+    traceError_.clear();
+    if (stack) {
+        nodeNames_.clear();
+        for (const auto& n : stack->layout().nodes)
+            nodeNames_.push_back(n.name);
+    }
+    updateTraceControls();
+}
+
+void DiagnosticsPanel::update(const ControlSnapshot& s)
+{
+    if (stack_) {
+        can::FrameMonitorRing& ring = stack_->frameMonitor();
+        // Bounded: at most a few ring-fulls per display frame, so a flood cannot stall the GUI.
+        for (int pass = 0; pass < 16; ++pass) {
+            const std::size_t n = ring.popBatch(drainBuffer_.data(), drainBuffer_.size());
+            model_->addRecords(drainBuffer_.data(), n);
+            if (n < drainBuffer_.size()) break;
+        }
+        model_->refresh();
+        monitorLabel_->setText(tr("%1 identifiers, %2 frames seen; %3 monitor records lost (ring full)")
+                                   .arg(model_->rowCount())
+                                   .arg(model_->recordsSeen())
+                                   .arg(ring.overflowCount()));
+    } else {
+        monitorLabel_->setText(tr("no frame monitor on this backend"));
+    }
+    updateBuses(s);
+    updateNodes(s);
+    updateEmcy(s);
+    histogram_->setBins(s.loop.periodErrorBins, s.loop.computeTimeBins);
+    const LoopStatsSummary& l = s.loop;
+    loopLabel_->setText(tr("%1 cycles; period error p50 %2 us, p99 %3 us, max %4 us; compute time p99 %5 us; "
+                           "%6 deadline misses, %7 skipped periods")
+                            .arg(l.cycles)
+                            .arg(l.periodError.p50 * 1e6, 0, 'f', 1)
+                            .arg(l.periodError.p99 * 1e6, 0, 'f', 1)
+                            .arg(l.periodError.max * 1e6, 0, 'f', 1)
+                            .arg(l.computeTime.p99 * 1e6, 0, 'f', 1)
+                            .arg(l.deadlineMisses)
+                            .arg(l.skippedPeriods));
+    updateTraceControls();
+}
+
+void DiagnosticsPanel::updateBuses(const ControlSnapshot& s)
+{
+    const RigDiagnostics& d = s.rig;
+    const int n = std::min<int>(d.busCount, static_cast<int>(d.buses.size()));
+    if (buses_->rowCount() != n) buses_->setRowCount(n);
+    for (int i = 0; i < n; ++i) {
+        const BusDiagnostics& b = d.buses[static_cast<std::size_t>(i)];
+        const auto state = static_cast<can::BusState>(b.state);
+        setCell(buses_, i, 0, QString::fromLatin1(b.name));
+        setCell(buses_, i, 1, QStringLiteral("%1 %").arg(b.load * 100, 0, 'f', 1),
+                b.load > can::kMaxBusLoad ? kBad : QColor());
+        setCell(buses_, i, 2, QString::number(b.framesIn));
+        setCell(buses_, i, 3, QString::number(b.framesOut));
+        setCell(buses_, i, 4, QString::number(b.sendFailures), b.sendFailures ? kWarn : QColor());
+        setCell(buses_, i, 5, QString::number(b.errorFrames), b.errorFrames ? kWarn : QColor());
+        setCell(buses_, i, 6, errorClassNames(b.errorClasses));
+        setCell(buses_, i, 7, QString::number(b.kernelDrops), b.kernelDrops ? kWarn : QColor());
+        setCell(buses_, i, 8, QString::fromLatin1(can::toString(state)),
+                state == can::BusState::BusOff        ? kBad
+                : state != can::BusState::ErrorActive ? kWarn
+                                                      : QColor());
+    }
+    decoderLabel_->setText(tr("CANopen decoder: %1 malformed frames discarded; SDO: %2 aborts, %3 timeouts; "
+                              "%4 EMCY frames")
+                               .arg(d.malformedFrames)
+                               .arg(d.sdoAborts)
+                               .arg(d.sdoTimeouts)
+                               .arg(d.emcyTotal));
+}
+
+void DiagnosticsPanel::updateNodes(const ControlSnapshot& s)
+{
+    for (std::size_t i = 0; i < kRigNodeCount; ++i) {
+        const NodeHealth& h = s.nodes[i];
+        const int r = static_cast<int>(i);
+        setCell(nodes_, r, 1, QString::fromLatin1(toString(h.nmt)), h.nmt == NmtState::Operational ? QColor() : kWarn);
+        setCell(nodes_, r, 2, QString::fromLatin1(toString(h.drive)), h.drive == DriveState::Fault ? kBad : QColor());
+        setCell(nodes_, r, 3, QString::number(h.heartbeatAge * 1e3, 'f', 1), h.heartbeatOk ? QColor() : kBad);
+        setCell(nodes_, r, 4, QString::number(h.pdoAge * 1e3, 'f', 1), h.pdoStale ? kBad : QColor());
+        setCell(nodes_, r, 5, QString::number(h.emcyCount));
+        setCell(nodes_, r, 6,
+                h.lastEmcyCode ? QStringLiteral("0x%1 %2")
+                                     .arg(h.lastEmcyCode, 4, 16, QLatin1Char('0'))
+                                     .arg(QString::fromLatin1(canopen::describeEmcy(h.lastEmcyCode)))
+                               : QString(),
+                h.lastEmcyCode ? kWarn : QColor());
+    }
+}
+
+void DiagnosticsPanel::updateEmcy(const ControlSnapshot& s)
+{
+    const RigDiagnostics& d = s.rig;
+    if (d.emcyTotal <= emcySeen_) return;
+    const std::uint64_t fresh = d.emcyTotal - emcySeen_;
+    const std::size_t shown = static_cast<std::size_t>(std::min<std::uint64_t>(fresh, d.emcyCount));
+    if (fresh > shown) {
+        auto* gap = new QTreeWidgetItem(emcy_, {QString(), QString(), QString(),
+                                                tr("%1 EMCY messages arrived between two displays and are not "
+                                                   "shown (see the trace)")
+                                                    .arg(fresh - shown)});
+        gap->setForeground(3, QBrush(kWarn));
+    }
+    for (std::size_t k = d.emcyCount - shown; k < d.emcyCount; ++k) {
+        const EmcyDiagnostics& e = d.emcy[k];
+        QString node = QStringLiteral("0x%1").arg(e.nodeId, 2, 16, QLatin1Char('0'));
+        if (stack_)
+            for (const auto& n : stack_->layout().nodes)
+                if (n.id == e.nodeId && n.bus == e.bus) node = QString::fromStdString(n.name);
+        QString vendor;
+        for (auto v : e.vendor)
+            vendor += QStringLiteral("%1 ").arg(v, 2, 16, QLatin1Char('0')).toUpper();
+        auto* item = new QTreeWidgetItem(
+            emcy_, {QString::number(e.time, 'f', 3), node,
+                    QStringLiteral("0x%1").arg(e.errorCode, 4, 16, QLatin1Char('0')).toUpper(),
+                    e.errorCode ? QString::fromLatin1(canopen::describeEmcy(e.errorCode)) : tr("error reset"),
+                    QStringLiteral("0x%1").arg(e.errorRegister, 2, 16, QLatin1Char('0')).toUpper(), vendor.trimmed()});
+        if (e.errorCode) item->setForeground(3, QBrush(kWarn));
+    }
+    while (static_cast<std::size_t>(emcy_->topLevelItemCount()) > kMaxEmcyRows)
+        delete emcy_->takeTopLevelItem(0);
+    emcy_->scrollToBottom();
+    emcySeen_ = d.emcyTotal;
+}
+
+bool DiagnosticsPanel::startTrace(const QString& path)
+{
+    traceError_.clear();
+    if (!stack_) {
+        traceError_ = tr("no rig stack to trace");
+    } else if (path.trimmed().isEmpty()) {
+        traceError_ = tr("give the trace a file name");
+    } else if (const std::string e = stack_->startTrace(path.trimmed().toStdString()); !e.empty()) {
+        traceError_ = QString::fromStdString(e);
+    }
+    updateTraceControls();
+    return traceError_.isEmpty();
+}
+
+void DiagnosticsPanel::stopTrace()
+{
+    if (stack_) stack_->stopTrace();
+    updateTraceControls();
+}
+
+void DiagnosticsPanel::toggleTrace()
+{
+    if (stack_ && stack_->traceStatus().armed)
+        stopTrace();
+    else
+        startTrace(tracePath_->text());
+}
+
+QString DiagnosticsPanel::traceStatusText() const
+{
+    if (!traceError_.isEmpty()) return tr("Cannot trace: %1").arg(traceError_);
+    if (!stack_) return tr("No rig stack: nothing to trace.");
+    const rig::TraceStatus t = stack_->traceStatus();
+    if (t.files.empty()) return tr("Not tracing.");
+    QStringList files;
+    for (const auto& f : t.files)
+        files << QString::fromStdString(f);
+    QString text = (t.armed ? tr("Tracing to %1: %2 frames written") : tr("Trace stopped; %1: %2 frames written"))
+                       .arg(files.join(QStringLiteral(", ")))
+                       .arg(t.written);
+    if (t.overflow) text += tr("; %1 entries lost (trace ring full)").arg(t.overflow);
+    if (t.writeErrors) text += tr("; %1 write errors").arg(t.writeErrors);
+    return text;
+}
+
+void DiagnosticsPanel::updateTraceControls()
+{
+    const bool armed = stack_ && stack_->traceStatus().armed;
+    traceButton_->setEnabled(stack_ != nullptr);
+    traceButton_->setText(armed ? tr("Stop trace") : tr("Start trace"));
+    tracePath_->setEnabled(stack_ && !armed);
+    traceLabel_->setText(traceStatusText());
+    traceLabel_->setStyleSheet(traceError_.isEmpty() ? QString() : QStringLiteral("color: #c81e1e;"));
+}
+
+} // namespace ns::ui
