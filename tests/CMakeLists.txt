@@ -28,6 +28,9 @@ foreach(src IN LISTS TEST_SOURCES)
     add_dependencies(test_${area} needlesteer)
     set(label cli)
   endif()
+  if(area STREQUAL "ui_gl_diagnostics")
+    add_dependencies(test_${area} needlesteer) # starts `needlesteer rig-sim` as the rig
+  endif()
   if(area MATCHES "^ui_gl_")
     # QOpenGLWidget and Debian's GLX-only VTK need a real X display: run under Xvfb with xcb
     # (design/QT_VTK.md).

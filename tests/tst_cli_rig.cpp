@@ -1,6 +1,7 @@
 // needlesteer rig-sim and rig-check: the simulated rig as its own process on the loopback
 // transport, booted from another process as the console would; the in-process variant on
 // virtual buses; a node that does not answer named by rig-check; usage errors.
+#include "support/rig_sim_process.hpp"
 #include "support/test_support.hpp"
 
 #include <QProcess>
@@ -10,55 +11,10 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 
+using ns::test::RigSimProcess;
 using ns::test::runCli;
 
 namespace {
-
-/// rig-sim in the background, until the test ends.
-class RigSimProcess {
-public:
-    RigSimProcess(const QString& busDir, const QStringList& extra = {})
-    {
-        QStringList args{"rig-sim", "--duration", "30", "--bus-dir", busDir};
-        args << extra;
-        p_.start(NEEDLESTEER_CLI, args);
-        p_.waitForStarted(5000);
-    }
-    ~RigSimProcess()
-    {
-        if (p_.state() != QProcess::NotRunning) {
-            p_.terminate();
-            if (!p_.waitForFinished(5000)) {
-                p_.kill();
-                p_.waitForFinished(5000);
-            }
-        }
-    }
-    /// Waits for the {"event":"ready"} line.
-    bool ready()
-    {
-        while (p_.state() == QProcess::Running || p_.bytesAvailable()) {
-            if (p_.canReadLine()) {
-                const QByteArray line = p_.readLine();
-                if (line.contains("\"event\":\"ready\"")) return true;
-                continue;
-            }
-            if (!p_.waitForReadyRead(10000)) return false;
-        }
-        return false;
-    }
-    /// Stops it (SIGTERM) and returns the rest of its output.
-    std::string stop()
-    {
-        p_.terminate();
-        p_.waitForFinished(10000);
-        return p_.readAllStandardOutput().toStdString();
-    }
-    int exitCode() const { return p_.exitCode(); }
-
-private:
-    QProcess p_;
-};
 
 nlohmann::json lastJsonLine(const std::string& out)
 {

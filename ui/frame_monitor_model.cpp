@@ -47,7 +47,8 @@ void FrameMonitorModel::addRecords(const can::MonitorRecord* records, std::size_
             row.id = r.id;
             row.tx = r.tx();
             row.error = error;
-            row.windowStartNs = r.timestampNs;
+            row.windowStartNs = r.timestampNs; // the rate counts the frames after this first one
+            row.windowCount = 1;
             rows_.insert(rows_.begin() + pos, row);
             endInsertRows();
         }

@@ -78,6 +78,7 @@ void ControlLoop::runCycle(const CycleInfo& info)
         events_->push(cycle_.event(i));
     cycle_.clearEvents();
     cycle_.fillSnapshot(snap_);
+    snap_.nodes = state_.nodes; // per-node health as the rig read it this cycle
     snap_.samplesDropped = samples_->overflowCount();
     snap_.eventsDropped = events_->overflowCount() + cycle_.eventsDropped();
     snapshot_.write(snap_);

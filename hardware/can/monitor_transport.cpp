@@ -24,7 +24,7 @@ MonitorRecord makeMonitorRecord(const CanFrame& frame, std::uint8_t bus, bool tx
 
 MonitorTransport::MonitorTransport(CanTransport& inner, const BusClock& clock, MonitorBusInfo info,
                                    FrameMonitorRing* ring)
-    : inner_(inner), clock_(clock), info_(std::move(info)), ring_(ring)
+    : ForwardingTransport(inner), clock_(clock), info_(std::move(info)), ring_(ring)
 {
     for (unsigned n = 0; n < classicTime_.size(); ++n)
         classicTime_[n] = classicFrameTimeS(n, info_.nominalBitrate);

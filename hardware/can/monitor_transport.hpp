@@ -40,8 +40,8 @@ struct MonitorRecord {
 };
 static_assert(sizeof(MonitorRecord) == 24);
 
-/// ~1.4 s of both default buses' traffic (about 23 000 frames/s) between two GUI drains.
-using FrameMonitorRing = SpscRing<MonitorRecord, 1u << 15>;
+/// ~2.8 s of both default buses' traffic (about 24 000 frames/s) between two GUI drains (1.5 MiB).
+using FrameMonitorRing = SpscRing<MonitorRecord, 1u << 16>;
 
 struct MonitorBusInfo {
     std::uint8_t index = 0;
@@ -53,18 +53,13 @@ struct MonitorBusInfo {
 };
 
 /// send() / receive() / fillDiagnostics() run on the one real-time thread (the ring's producer).
-class MonitorTransport final : public CanTransport {
+class MonitorTransport final : public ForwardingTransport {
 public:
     /// ring may be null (counters only). clock stamps sent frames and times the load window.
     MonitorTransport(CanTransport& inner, const BusClock& clock, MonitorBusInfo info, FrameMonitorRing* ring = nullptr);
 
     SendResult send(const CanFrame& frame) override;
     bool receive(CanFrame& frame) override;
-    void setFilters(std::span<const CanFilter> filters) override { inner_.setFilters(filters); }
-    void setErrorMask(std::uint32_t mask) override { inner_.setErrorMask(mask); }
-    TransportStats stats() const override { return inner_.stats(); }
-    std::string name() const override { return inner_.name(); }
-    int pollFd() const override { return inner_.pollFd(); }
 
     /// Copies the counters into out and updates the load measurement (at nowNs, bus clock).
     /// Real-time safe.
@@ -72,13 +67,11 @@ public:
     /// Worst-case time a frame occupies the wire at these bit rates, s (error frames: 0).
     double wireTime(const CanFrame& frame) const;
 
-    CanTransport& inner() { return inner_; }
     const MonitorBusInfo& info() const { return info_; }
 
 private:
     void record(const CanFrame& frame, std::uint8_t flags);
 
-    CanTransport& inner_;
     const BusClock& clock_;
     MonitorBusInfo info_;
     FrameMonitorRing* ring_;

@@ -9,7 +9,7 @@
 namespace ns::can {
 
 TracingTransport::TracingTransport(CanTransport& inner, TracingOptions options)
-    : inner_(inner), options_(std::move(options))
+    : ForwardingTransport(inner), options_(std::move(options))
 {
     interface_ = options_.interface.empty() ? inner_.name() : options_.interface;
     std::size_t cap = 2;

@@ -41,7 +41,7 @@ struct TraceStats {
 /// send() / receive() run on the one real-time thread (they are the ring's only producer);
 /// flush(), close() and the constructor are not real-time, and close() must not run while that
 /// thread is still sending or receiving through this object.
-class TracingTransport final : public CanTransport {
+class TracingTransport final : public ForwardingTransport {
 public:
     /// Opens (truncates) logPath and starts the writer thread; throws std::runtime_error naming
     /// the path when the file cannot be created.
@@ -56,11 +56,6 @@ public:
     SendResult send(const CanFrame& frame) override;
     /// Traces every frame the inner transport delivers, with its receive timestamp.
     bool receive(CanFrame& frame) override;
-    void setFilters(std::span<const CanFilter> filters) override { inner_.setFilters(filters); }
-    void setErrorMask(std::uint32_t mask) override { inner_.setErrorMask(mask); }
-    TransportStats stats() const override { return inner_.stats(); }
-    std::string name() const override { return inner_.name(); }
-    int pollFd() const override { return inner_.pollFd(); }
 
     /// Not real-time (any one control thread, e.g. the GUI): opens (truncates) logPath and starts
     /// tracing; a trace already armed is finished first. Returns an empty string, else why the
@@ -77,7 +72,6 @@ public:
     TraceStats traceStats() const;
     /// The current (or last) file; empty before the first arm(). Same thread as arm().
     const std::string& path() const { return path_; }
-    CanTransport& inner() { return inner_; }
 
 private:
     struct Entry {
@@ -89,7 +83,6 @@ private:
     void drain(); ///< with fileMutex_ held
     void startWriter();
 
-    CanTransport& inner_;
     std::string path_;
     std::string interface_;
     TracingOptions options_;

@@ -25,11 +25,11 @@ const char* toString(BusState s);
 struct TransportStats {
     std::uint64_t txFrames = 0;
     std::uint64_t rxFrames = 0;
-    std::uint64_t txDropped = 0;     ///< send refused (queue full, bus-off, would block)
-    std::uint64_t rxDropped = 0;     ///< receive queue overflow / kernel drops
+    std::uint64_t txDropped = 0; ///< send refused (queue full, bus-off, would block)
+    std::uint64_t rxDropped = 0; ///< receive queue overflow / kernel drops
     std::uint64_t errorFrames = 0;
     std::uint64_t busOffEvents = 0;
-    std::uint64_t filteredOut = 0;   ///< frames that did not pass the filters (where counted)
+    std::uint64_t filteredOut = 0; ///< frames that did not pass the filters (where counted)
     BusState state = BusState::ErrorActive;
 };
 
@@ -51,6 +51,24 @@ public:
     virtual std::string name() const = 0;
     /// A file descriptor to poll for readability, or -1 when the transport has none.
     virtual int pollFd() const { return -1; }
+};
+
+/// A transport that forwards everything to another one: the base of the decorators (tracing,
+/// monitoring), which override what they watch.
+class ForwardingTransport : public CanTransport {
+public:
+    explicit ForwardingTransport(CanTransport& inner) : inner_(inner) {}
+    SendResult send(const CanFrame& frame) override { return inner_.send(frame); }
+    bool receive(CanFrame& frame) override { return inner_.receive(frame); }
+    void setFilters(std::span<const CanFilter> filters) override { inner_.setFilters(filters); }
+    void setErrorMask(std::uint32_t mask) override { inner_.setErrorMask(mask); }
+    TransportStats stats() const override { return inner_.stats(); }
+    std::string name() const override { return inner_.name(); }
+    int pollFd() const override { return inner_.pollFd(); }
+    CanTransport& inner() { return inner_; }
+
+protected:
+    CanTransport& inner_;
 };
 
 /// True when the frame passes the filter list (empty list passes everything).

@@ -1,0 +1,362 @@
+// The diagnostics dock offscreen: the frame decoder's words for every frame type of the rig's
+// protocol (malformed ones included), the frame monitor table's counts, rates, order, data and
+// ages, the loop timing bins and their labels, and the panel and status panel on the simulated
+// rig: frame rows at their real rates, the buses' counters and measured load (against the
+// configured traffic's prediction), node states, the EMCY history after a drive fault, and a
+// trace started and stopped at run time that reads back as candump.
+#include "hardware/can/bus_load.hpp"
+#include "hardware/can/can_error.hpp"
+#include "hardware/can/candump_log.hpp"
+#include "hardware/canopen/canopen_codec.hpp"
+#include "hardware/rig/frame_decoder.hpp"
+#include "hardware/sim/sim_stack.hpp"
+#include "support/test_support.hpp"
+#include "ui/console_controller.hpp"
+#include "ui/diagnostics_panel.hpp"
+#include "ui/status_panel.hpp"
+
+#include <QLabel>
+#include <QProgressBar>
+#include <QTableView>
+#include <QTableWidget>
+#include <QTemporaryDir>
+#include <QTreeWidget>
+#include <QtTest>
+
+using namespace ns;
+using namespace ns::ui;
+namespace co = ns::canopen;
+
+namespace {
+
+Json config()
+{
+    return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default");
+}
+
+can::MonitorRecord record(std::uint8_t bus, const can::CanFrame& f, bool tx, std::int64_t t)
+{
+    can::CanFrame g = f;
+    g.timestampNs = t;
+    return can::makeMonitorRecord(g, bus, tx);
+}
+
+bool contains(const std::string& text, const std::string& part)
+{
+    return text.find(part) != std::string::npos;
+}
+
+} // namespace
+
+class TestUiDiagnostics : public QObject {
+    Q_OBJECT
+private slots:
+    void decodesEveryFrameOfTheProtocol()
+    {
+        const rig::RigLayout l = rig::RigLayout::fromJson(config());
+        auto d = rig::decodeFrame(l, 0, co::encodeSync());
+        QCOMPARE(d.what, std::string("SYNC"));
+        QVERIFY(!d.malformed);
+
+        d = rig::decodeFrame(l, 1, co::encodeNmt(co::NmtCommand::Start, 0x11));
+        QCOMPARE(d.meaning, std::string("start slave-leg-1"));
+        d = rig::decodeFrame(l, 1, co::encodeNmt(co::NmtCommand::ResetCommunication, 0));
+        QCOMPARE(d.meaning, std::string("reset communication all nodes"));
+
+        d = rig::decodeFrame(l, 1, co::encodeHeartbeat(0x13, co::NmtWireState::Operational));
+        QCOMPARE(d.what, std::string("heartbeat slave-leg-3"));
+        QCOMPARE(d.meaning, std::string(co::toString(co::NmtWireState::Operational)));
+        QCOMPARE(int(d.node), int(RigNode::SlaveLeg3));
+        d = rig::decodeFrame(l, 0, co::encodeHeartbeat(0x7F, co::NmtWireState::Operational));
+        QCOMPARE(d.what, std::string("heartbeat console"));
+
+        co::Emcy e;
+        e.errorCode = 0x8611;
+        e.errorRegister = 0x81;
+        d = rig::decodeFrame(l, 1, co::encodeEmcy(0x15, e));
+        QCOMPARE(d.what, std::string("EMCY needle-drive"));
+        QVERIFY2(contains(d.meaning, "0x8611") && contains(d.meaning, co::describeEmcy(0x8611)) &&
+                     contains(d.meaning, "0x81"),
+                 d.meaning.c_str());
+
+        d = rig::decodeFrame(l, 1,
+                             co::encodeDriveTpdo(0x11, {co::statuswordFor(co::Cia402State::OperationEnabled), 12345}));
+        QCOMPARE(d.what, std::string("TPDO1 slave-leg-1"));
+        QVERIFY2(contains(d.meaning, "12.345 mm") &&
+                     contains(d.meaning, co::toString(co::Cia402State::OperationEnabled)),
+                 d.meaning.c_str());
+        d = rig::decodeFrame(l, 0, co::encodeDriveTpdo(0x02, {0, 131072 / 4})); // a quarter turn
+        QVERIFY2(contains(d.meaning, "90.000 deg"), d.meaning.c_str());
+        d = rig::decodeFrame(l, 1, co::encodeForceTpdo(0x16, {1500, co::kForceOverloadBit | 0x0700}));
+        QVERIFY2(contains(d.meaning, "1.500 N") && contains(d.meaning, "OVERLOAD") && contains(d.meaning, "counter 7"),
+                 d.meaning.c_str());
+
+        d = rig::decodeFrame(l, 1, co::encodeCspRpdo(0x12, {0x000F, -2000}));
+        QCOMPARE(d.what, std::string("RPDO1 slave-leg-2"));
+        QVERIFY2(contains(d.meaning, "control 0x000F") && contains(d.meaning, "-2.000 mm"), d.meaning.c_str());
+        d = rig::decodeFrame(l, 0, co::encodeCstRpdo(0x05, {0x000F, 500})); // half of 0.1 N m, 10 mm pinion
+        QVERIFY2(contains(d.meaning, "0.0500 N m") && contains(d.meaning, "5.000 N on the handle"), d.meaning.c_str());
+
+        co::Sdo abort;
+        abort.kind = co::SdoKind::Abort;
+        abort.index = 0x6060;
+        abort.data = 0x06090011;
+        d = rig::decodeFrame(l, 1, co::encodeSdoResponse(0x11, abort));
+        QCOMPARE(int(d.kind), int(rig::FrameKind::SdoResponse));
+        QVERIFY2(contains(d.meaning, "0x6060") && contains(d.meaning, co::describeSdoAbort(0x06090011)),
+                 d.meaning.c_str());
+        co::Sdo write;
+        write.kind = co::SdoKind::InitiateDownload;
+        write.index = 0x1017;
+        write.data = 20;
+        write.size = 2;
+        d = rig::decodeFrame(l, 1, co::encodeSdoRequest(0x14, write));
+        QCOMPARE(d.what, std::string("SDO to slave-leg-4"));
+        QVERIFY2(contains(d.meaning, "write 0x1017:0 = 20"), d.meaning.c_str());
+
+        // Malformed: a TPDO of 3 bytes, an RPDO to the force sensor, a heartbeat with 2 bytes.
+        d = rig::decodeFrame(l, 1, can::CanFrame::make(0x191, {1, 2, 3}));
+        QVERIFY(d.malformed);
+        QVERIFY2(contains(d.meaning, "malformed drive TPDO (3 bytes"), d.meaning.c_str());
+        d = rig::decodeFrame(l, 1, co::encodeCspRpdo(0x16, {0, 0}));
+        QVERIFY(d.malformed);
+        d = rig::decodeFrame(l, 1, can::CanFrame::make(0x711, {5, 0}));
+        QVERIFY(d.malformed);
+
+        d = rig::decodeFrame(l, 0, can::makeErrorFrame(can::err::kBusOff));
+        QCOMPARE(int(d.kind), int(rig::FrameKind::ErrorFrame));
+        QVERIFY2(contains(d.meaning, "bus-off"), d.meaning.c_str());
+        d = rig::decodeFrame(l, 0, can::CanFrame::make(0x3F3, {1}));
+        QCOMPARE(int(d.kind), int(rig::FrameKind::Unknown));
+    }
+
+    void monitorTableCountsRatesAndOrders()
+    {
+        FrameMonitorModel m(rig::RigLayout::fromJson(config()));
+        std::vector<can::MonitorRecord> r;
+        const std::int64_t s = 1'000'000'000;
+        const auto tpdo = co::encodeDriveTpdo(0x11, {0x0637, 100000});
+        for (int i = 0; i <= 100; ++i) // 100 Hz for 1 s
+            r.push_back(record(1, tpdo, false, s + i * 10'000'000LL));
+        r.push_back(record(0, co::encodeSync(), true, s));
+        r.push_back(record(1, co::encodeSync(), true, s));
+        r.push_back(record(1, can::CanFrame::make(0x192, {1, 2, 3}), false, s + 500'000'000)); // malformed
+        m.addRecords(r.data(), r.size());
+        QCOMPARE(m.rowCount(), 4);
+        QCOMPARE(m.recordsSeen(), std::uint64_t(r.size()));
+        // Ordered by bus, then identifier, then direction.
+        QCOMPARE(m.find(0, 0x080, true), 0);
+        QCOMPARE(m.find(1, 0x080, true), 1);
+        QCOMPARE(m.find(1, 0x191, false), 2);
+        QCOMPARE(m.find(1, 0x192, false), 3);
+        const int row = m.find(1, 0x191, false);
+        QCOMPARE(m.find(1, 0x191, true), -1);
+        m.refresh(2 * s);
+        QCOMPARE(m.rows()[std::size_t(row)].count, std::uint64_t(101));
+        QCOMPARE(m.rows()[std::size_t(row)].rateHz, 100.0);
+        QCOMPARE(m.data(m.index(row, FrameMonitorModel::Data)).toString(), QStringLiteral("37 06 A0 86 01 00"));
+        QCOMPARE(m.data(m.index(row, FrameMonitorModel::Direction)).toString(), QStringLiteral("in"));
+        QCOMPARE(m.data(m.index(row, FrameMonitorModel::Bus)).toString(), QStringLiteral("slave"));
+        QCOMPARE(m.data(m.index(row, FrameMonitorModel::Id)).toString(), QStringLiteral("191"));
+        QCOMPARE(m.data(m.index(row, FrameMonitorModel::Age)).toString(), QStringLiteral("0.0"));
+        QVERIFY(m.data(m.index(row, FrameMonitorModel::Meaning)).toString().contains(QStringLiteral("100.000 mm")));
+        QVERIFY(!m.rows()[std::size_t(row)].decoded.malformed);
+        QVERIFY(!m.data(m.index(row, FrameMonitorModel::Meaning), Qt::ForegroundRole).isValid());
+        // A 3-byte TPDO is shown as malformed, in red.
+        const int bad = m.find(1, 0x192, false);
+        QVERIFY(m.rows()[std::size_t(bad)].decoded.malformed);
+        QCOMPARE(m.rows()[std::size_t(bad)].malformed, std::uint64_t(1));
+        QVERIFY(m.data(m.index(bad, FrameMonitorModel::Meaning))
+                    .toString()
+                    .startsWith(QStringLiteral("TPDO1 slave-leg-2: malformed drive TPDO (3 bytes")));
+        QCOMPARE(m.data(m.index(bad, FrameMonitorModel::Meaning), Qt::ForegroundRole).value<QBrush>().color(),
+                 QColor(200, 30, 30));
+
+        // Next second at 50 Hz; age grows while a row is silent.
+        r.clear();
+        for (int i = 1; i <= 50; ++i)
+            r.push_back(record(1, tpdo, false, 2 * s + i * 20'000'000LL));
+        m.addRecords(r.data(), r.size());
+        m.refresh(3 * s + 250'000'000);
+        QCOMPARE(m.rows()[std::size_t(row)].rateHz, 50.0 / 1.25);
+        QCOMPARE(m.data(m.index(row, FrameMonitorModel::Age)).toString(), QStringLiteral("250.0"));
+        QCOMPARE(m.rows()[0].rateHz, 0.0); // one SYNC only
+        m.clear();
+        QCOMPARE(m.rowCount(), 0);
+    }
+
+    void timingBinsAndHistogram()
+    {
+        QCOMPARE(TimingBins::binOf(-5), std::size_t(0));
+        QCOMPARE(TimingBins::binOf(4'999), std::size_t(0));
+        QCOMPARE(TimingBins::binOf(5'000), std::size_t(1));
+        QCOMPARE(TimingBins::binOf(99'999), std::size_t(4));
+        QCOMPARE(TimingBins::binOf(100'000), std::size_t(5));
+        QCOMPARE(TimingBins::binOf(10'000'000), kTimingBins - 1);
+        QCOMPARE(TimingBins::binOf(std::int64_t(1) << 40), kTimingBins - 1);
+        QCOMPARE(timingBinLabel(0), QStringLiteral("< 5 us"));
+        QCOMPARE(timingBinLabel(5), QStringLiteral("100 us - 200 us"));
+        QCOMPARE(timingBinLabel(kTimingBins - 1), QStringLiteral(">= 10 ms"));
+
+        LoopStats st;
+        const std::int64_t p = 1'000'000;
+        for (int i = 0; i < 1000; ++i) {
+            const std::int64_t deadline = i * p;
+            const std::int64_t late = i % 100 == 0 ? 3'000'000 : 30'000; // 10 late by 3 ms, 990 by 30 us
+            st.recordCycle({deadline, deadline + late, deadline + late + 150'000, p, 3});
+        }
+        const LoopStatsSummary sum = st.summary();
+        QCOMPARE(sum.periodErrorBins.total(), std::uint64_t(1000));
+        QCOMPARE(sum.periodErrorBins.count[TimingBins::binOf(30'000)], std::uint64_t(990));
+        QCOMPARE(sum.periodErrorBins.count[TimingBins::binOf(3'000'000)], std::uint64_t(10));
+        QCOMPARE(sum.computeTimeBins.count[TimingBins::binOf(150'000)], std::uint64_t(1000));
+
+        TimingHistogramView view;
+        view.resize(480, 160);
+        view.setBins(sum.periodErrorBins, sum.computeTimeBins);
+        QCOMPARE(view.periodError().count[TimingBins::binOf(3'000'000)], std::uint64_t(10));
+        const QImage image = view.grab().toImage();
+        // The tallest bar (990 cycles of period error in the 20-50 us slot) is drawn in its colour.
+        const int slot = (480 - 8) / int(kTimingBins);
+        const int x = 4 + slot * int(TimingBins::binOf(30'000)) + slot / 4;
+        bool blue = false;
+        for (int y = 0; y < image.height(); ++y)
+            blue = blue || image.pixelColor(x, y) == QColor(40, 110, 200);
+        QVERIFY(blue);
+
+        QCOMPARE(errorClassNames(0), QStringLiteral("none"));
+        QCOMPARE(errorClassNames(can::err::kNoAck | can::err::kBusOff), QStringLiteral("no ACK, bus-off"));
+    }
+
+    void panelOnTheSimulatedRig()
+    {
+        const Json cfg = config();
+        sim::SimStack stack(cfg); // simulated time: as fast as possible, deterministic
+        QVERIFY2(stack.boot(), stack.error().c_str());
+        QTemporaryDir dir;
+        const QString tracePath = dir.filePath(QStringLiteral("panel.log"));
+
+        DiagnosticsPanel panel;
+        panel.resize(900, 600);
+        panel.attach(&stack.consoleStack());
+        QVERIFY(panel.startTrace(tracePath));
+        QVERIFY2(panel.traceStatusText().contains(tracePath), qPrintable(panel.traceStatusText()));
+
+        constexpr std::uint64_t kCycles = 1500; // 1.5 s of bus time
+        std::uint64_t n = 0;
+        stack.setWorldHook([&](double) {
+            if (n == 700) {
+                std::string error;
+                stack.simRig().inject("drive-fault:needle-drive", error); // the drive sends an EMCY
+            }
+        });
+        stack.loop().setAfterCycle([&](const CycleInfo&) {
+            if (++n == kCycles) stack.loop().requestStop();
+        });
+        stack.start();
+        stack.loop().join();
+        const ControlSnapshot snap = stack.loop().snapshot();
+        panel.update(snap);
+        panel.stopTrace();
+
+        // The frame table: SYNC out on both buses at the control rate, heartbeats at 50 Hz.
+        FrameMonitorModel& m = panel.monitor();
+        QCOMPARE(stack.consoleStack().frameMonitor().overflowCount(), std::uint64_t(0));
+        const int sync = m.find(0, 0x080, true);
+        QVERIFY(sync >= 0);
+        const auto& syncRow = m.rows()[std::size_t(sync)];
+        QVERIFY(syncRow.count >= kCycles);
+        QVERIFY2(std::abs(syncRow.rateHz - 1000.0) < 20.0, std::to_string(syncRow.rateHz).c_str());
+        const int hb = m.find(1, 0x711, false);
+        QVERIFY(hb >= 0);
+        QVERIFY2(std::abs(m.rows()[std::size_t(hb)].rateHz - 50.0) < 3.0,
+                 std::to_string(m.rows()[std::size_t(hb)].rateHz).c_str());
+        QVERIFY(m.data(m.index(hb, FrameMonitorModel::Meaning))
+                    .toString()
+                    .contains(QStringLiteral("heartbeat slave-leg-1")));
+        const int tpdo = m.find(1, 0x191, false);
+        QVERIFY(tpdo >= 0);
+        QVERIFY(m.data(m.index(tpdo, FrameMonitorModel::Meaning)).toString().contains(QStringLiteral(" mm")));
+        QCOMPARE(m.rows()[std::size_t(tpdo)].malformed, std::uint64_t(0));
+
+        // Buses: counters and the measured load against the prediction from the configuration.
+        QCOMPARE(panel.busTable()->rowCount(), 2);
+        QCOMPARE(panel.busTable()->item(0, 0)->text(), QStringLiteral("master"));
+        QCOMPARE(panel.busTable()->item(1, 0)->text(), QStringLiteral("slave"));
+        const can::CanConfig canConfig = can::CanConfig::fromJson(JsonReader(cfg, "").object("can"));
+        const auto predicted = can::computeBusLoads(canConfig);
+        for (std::size_t i = 0; i < 2; ++i) {
+            const BusDiagnostics& b = snap.rig.buses[i];
+            QVERIFY(b.framesIn > kCycles && b.framesOut > kCycles);
+            QCOMPARE(panel.busTable()->item(int(i), 2)->text(), QString::number(b.framesIn));
+            const double ratio = b.load / predicted[i].load;
+            QVERIFY2(ratio > 0.85 && ratio < 1.1, (predicted[i].bus + ": measured " + std::to_string(b.load) +
+                                                   " predicted " + std::to_string(predicted[i].load))
+                                                      .c_str());
+        }
+
+        // Nodes and the EMCY history.
+        const int leg1 = int(RigNode::SlaveLeg1);
+        QCOMPARE(panel.nodeTable()->item(leg1, 1)->text(), QString::fromLatin1(toString(NmtState::Operational)));
+        QVERIFY(snap.rig.emcyTotal >= 1);
+        QVERIFY(panel.emcyList()->topLevelItemCount() >= 1);
+        QTreeWidgetItem* first = panel.emcyList()->topLevelItem(0);
+        QCOMPARE(first->text(1), QStringLiteral("needle-drive"));
+        QCOMPARE(first->text(2),
+                 QStringLiteral("0x%1").arg(snap.rig.emcy[0].errorCode, 4, 16, QLatin1Char('0')).toUpper());
+        QVERIFY(snap.rig.emcy[0].errorCode != 0);
+        panel.update(snap); // the same snapshot again adds nothing
+        QCOMPARE(std::uint64_t(panel.emcyList()->topLevelItemCount()), snap.rig.emcyTotal);
+
+        // Histogram: every cycle is in the bins.
+        QCOMPARE(panel.histogram()->periodError().total(), snap.loop.cycles);
+
+        // The trace: every line reads back, bus 0 under its interface name, and holds the run.
+        const auto lines = can::readCandumpFile(tracePath.toStdString());
+        const auto slaveLines = can::readCandumpFile(sim::tracePathFor(tracePath.toStdString(), "slave", 1));
+        QVERIFY(lines.size() > kCycles * 5);
+        QCOMPARE(lines.front().interface, std::string("vcan-master"));
+        QCOMPARE(slaveLines.front().interface, std::string("vcan-slave"));
+        std::size_t syncLines = 0;
+        for (const auto& r : lines)
+            syncLines += r.frame.id == 0x080 && r.direction == can::TraceDirection::Tx;
+        QCOMPARE(syncLines, std::size_t(kCycles)); // armed after the boot: one SYNC per cycle since
+        QVERIFY(syncRow.count > kCycles);          // the monitor saw the boot's too
+        QVERIFY(panel.traceStatusText().contains(QString::number(lines.size() + slaveLines.size())));
+        QVERIFY(panel.traceStatusText().startsWith(QStringLiteral("Trace stopped")));
+
+        // The status panel's bus section, from the same snapshot.
+        ConsoleViewState vs;
+        fillViewState(snap, vs);
+        QCOMPARE(vs.status.buses.size(), std::size_t(2));
+        QCOMPARE(vs.status.buses[1].name, std::string("slave"));
+        QCOMPARE(vs.status.buses[1].load, snap.rig.buses[1].load);
+        StatusPanel status;
+        status.setState(vs.status);
+        QStringList labels;
+        for (auto* l : status.findChildren<QLabel*>())
+            labels << l->text();
+        QVERIFY2(labels.contains(QStringLiteral("master bus")) && labels.contains(QStringLiteral("slave bus")),
+                 qPrintable(labels.join(QStringLiteral(" | "))));
+        int bars = 0;
+        for (auto* b : status.findChildren<QProgressBar*>())
+            if (b->value() > 0) ++bars;
+        QCOMPARE(bars, 2);
+    }
+
+    void traceRefusesAFileItCannotCreate()
+    {
+        sim::SimStack stack(config());
+        DiagnosticsPanel panel;
+        QVERIFY(!panel.startTrace(QStringLiteral("x.log"))); // no stack attached
+        panel.attach(&stack.consoleStack());
+        QVERIFY(!panel.startTrace(QStringLiteral("/nonexistent-dir/trace.log")));
+        QVERIFY2(panel.traceError().contains(QStringLiteral("/nonexistent-dir/trace.log")),
+                 qPrintable(panel.traceError()));
+        QVERIFY(!stack.consoleStack().traceStatus().armed);
+        QVERIFY(panel.traceStatusText().startsWith(QStringLiteral("Cannot trace")));
+    }
+};
+
+QTEST_MAIN(TestUiDiagnostics)
+#include "tst_ui_diagnostics.moc"
