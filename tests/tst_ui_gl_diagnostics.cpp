@@ -18,6 +18,7 @@
 
 #include <QApplication>
 #include <QDockWidget>
+#include <QTabWidget>
 #include <QTableView>
 #include <QTableWidget>
 #include <QTemporaryDir>
@@ -72,7 +73,6 @@ private slots:
         ConsoleRuntimeOptions o;
         o.canInterfaces = {"loopback"};
         o.busDirectory = dir.path().toStdString();
-        o.realTimeScheduling = false;
         ConsoleRuntime runtime(window, o);
         QVERIFY2(runtime.start(config), runtime.error().c_str());
         QVERIFY(runtime.simStack() == nullptr);
@@ -123,6 +123,15 @@ private slots:
         if (const QByteArray shot = qgetenv("NEEDLESTEER_SCREENSHOT"); !shot.isEmpty()) {
             QTest::qWait(1500);
             QVERIFY(window.grab().toImage().save(QString::fromLocal8Bit(shot)));
+            // Each tab of the panel alone, next to it: FILE.tab1.png ...
+            auto* tabs = panel->findChild<QTabWidget*>();
+            for (int i = 0; tabs && i < tabs->count(); ++i) {
+                tabs->setCurrentIndex(i);
+                QTest::qWait(100);
+                panel->resize(900, 520);
+                QVERIFY(
+                    panel->grab().toImage().save(QString::fromLocal8Bit(shot) + QStringLiteral(".tab%1.png").arg(i)));
+            }
         }
         runtime.stop();
         QVERIFY(!runtime.running());

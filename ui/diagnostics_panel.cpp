@@ -163,7 +163,7 @@ DiagnosticsPanel::DiagnosticsPanel(QWidget* parent) : QWidget(parent)
     frames_->setColumnWidth(FrameMonitorModel::Id, 56);
     frames_->setColumnWidth(FrameMonitorModel::Count, 70);
     frames_->setColumnWidth(FrameMonitorModel::Rate, 70);
-    frames_->setColumnWidth(FrameMonitorModel::Data, 150);
+    frames_->setColumnWidth(FrameMonitorModel::Data, 190);
     frames_->setColumnWidth(FrameMonitorModel::Age, 70);
     frames_->setColumnWidth(FrameMonitorModel::Kind, 80);
     frameLayout->addWidget(frames_, 1);

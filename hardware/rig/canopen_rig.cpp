@@ -131,6 +131,7 @@ void CanopenRig::startConfigure()
 {
     configured_ = false;
     active_ = false;
+    lastSyncNs_ = syncResumedNs_ = 0;
     manager_.restartHeartbeat();
     boot_->start(clock_.nowNs());
 }
@@ -197,7 +198,8 @@ void CanopenRig::sendCommands(const RigCommand& c, bool holdTargets)
         manager_.send(n.bus, f);
     }
     manager_.sendSync();
-    manager_.produceHeartbeat(clock_.nowNs());
+    lastSyncNs_ = clock_.nowNs();
+    manager_.produceHeartbeat(lastSyncNs_);
 }
 
 RigResult CanopenRig::activate()
@@ -255,6 +257,10 @@ RigResult CanopenRig::read(RigState& s)
     manager_.processInput(now);
     s.time = static_cast<double>(now) * 1e-9;
     const std::int64_t staleNs = toNs(layout_.period * layout_.pdoStaleCycles);
+    // SYNC-triggered PDOs can only be late relative to SYNCs: after a pause of the console's
+    // SYNCs (the hand-over from activate() to the loop's thread, a stalled loop) the nodes get
+    // the staleness window again from now, as they did at activate().
+    if (lastSyncNs_ != 0 && now - lastSyncNs_ > toNs(2 * layout_.period)) syncResumedNs_ = now;
     for (std::size_t i = 0; i < kRigNodeCount; ++i) {
         const NodeLayout& n = layout_.nodes[i];
         const auto& rt = manager_.node(i);
@@ -264,7 +270,7 @@ RigResult CanopenRig::read(RigState& s)
         h.heartbeatAge = rt.heartbeat.ageSeconds(now);
         const std::int64_t since = rt.pdoSeen ? rt.lastPdoNs : (active_ ? activatedNs_ : now);
         h.pdoAge = static_cast<double>(now - since) * 1e-9;
-        h.pdoStale = !rt.pdoSeen || now - rt.lastPdoNs > staleNs;
+        h.pdoStale = !rt.pdoSeen || now - std::max(rt.lastPdoNs, syncResumedNs_) > staleNs;
         h.lastEmcyCode = rt.lastEmcyCode;
         h.emcyCount = rt.emcyCount;
         if (n.kind == NodeKind::ForceSensor) {

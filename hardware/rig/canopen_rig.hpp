@@ -109,6 +109,8 @@ private:
     std::uint64_t cycles_ = 0;
     std::string lastError_;
     std::vector<can::MonitorTransport*> monitors_;
+    std::int64_t lastSyncNs_ = 0;    ///< the last SYNC write() sent
+    std::int64_t syncResumedNs_ = 0; ///< when the console's SYNCs last resumed after a pause
 };
 
 /// The SDO configuration the boot writes to a node (exposed for tests and the diagnostics view).

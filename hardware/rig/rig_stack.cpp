@@ -50,6 +50,16 @@ RigStack::RigStack(const Json& config, RigLayout layout, std::vector<can::CanTra
         po.realTime.schedFifo = false;
         po.realTime.lockMemory = false;
     }
+    // On real buses the drives quick-stop when the console's heartbeat pauses for 3 of its
+    // periods (30 ms by default); locking a GUI process's memory takes longer than that, so it is
+    // done here, before the boot, rather than by the loop's thread between the boot and its first
+    // cycle. MCL_FUTURE keeps later allocations locked; a refusal is left to the thread to report.
+    if (po.timeMode == LoopTimeMode::RealTime && po.realTime.lockMemory) {
+        RtRequest lockOnly = po.realTime;
+        lockOnly.schedFifo = false;
+        lockOnly.cpu = -1;
+        if (applyRealTimeSettings(lockOnly).memoryLocked) po.realTime.lockMemory = false;
+    }
     loop_ = std::make_unique<ControlLoop>(*rig_, *cycle_, po);
 }
 
