@@ -199,10 +199,7 @@ void DemoScenario::step(double t, std::vector<ControlSample>* samples, std::vect
         const Vec3 tip = needleTip(SlavePose{s.mu, state_.slave.plateDistance}, s.depth);
         c.tipPosition = {tip.x(), tip.y(), tip.z()};
         switch (s.mode) {
-        case SupervisorState::Clutch:
-            c.mode = SafetyState::Steer;
-            c.teleopMode = 4;
-            break;
+        case SupervisorState::Clutch: c.mode = SafetyState::Steer; c.teleopMode = 4; break;
         case SupervisorState::Off: c.mode = SafetyState::Off; break;
         case SupervisorState::Booting: c.mode = SafetyState::Booting; break;
         case SupervisorState::Homing: c.mode = SafetyState::Homing; break;
