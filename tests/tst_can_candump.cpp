@@ -233,6 +233,47 @@ private slots:
         QCOMPARE(readCandumpFile(file).size(), std::size_t(s.written));
     }
 
+    void tracingIsArmedAndDisarmedAtRunTime()
+    {
+        LoopbackTransport a;
+        QCOMPARE(a.open("armable", {.directory = tmp_.path().toStdString()}), std::string());
+        const std::string first = path("first.log"), second = path("second.log");
+        TracingTransport t(a); // in the chain, unarmed
+        QVERIFY(!t.armed());
+        for (int i = 0; i < 10; ++i)
+            QCOMPARE(t.send(CanFrame::make(0x100, {std::uint8_t(i)})), SendResult::Ok);
+        QCOMPARE(t.traceStats().traced, 0u); // nothing queued while unarmed
+        QCOMPARE(t.arm(first), std::string());
+        QVERIFY(t.armed() && t.traceStats().armed);
+        for (int i = 0; i < 20; ++i)
+            QCOMPARE(t.send(CanFrame::make(0x200, {std::uint8_t(i)})), SendResult::Ok);
+        t.disarm();
+        QVERIFY(!t.armed());
+        QCOMPARE(t.traceStats().written, 20u);
+        for (int i = 0; i < 5; ++i) // not traced: between the two traces
+            QCOMPARE(t.send(CanFrame::make(0x300, {std::uint8_t(i)})), SendResult::Ok);
+        QCOMPARE(t.arm(second), std::string());
+        for (int i = 0; i < 7; ++i)
+            QCOMPARE(t.send(CanFrame::make(0x400, {std::uint8_t(i)})), SendResult::Ok);
+        QCOMPARE(t.arm(second + ".again"), std::string()); // arming again finishes the trace first
+        t.close();
+        const auto one = readCandumpFile(first);
+        const auto two = readCandumpFile(second);
+        QCOMPARE(one.size(), std::size_t(20));
+        QCOMPARE(two.size(), std::size_t(7));
+        for (std::size_t i = 0; i < one.size(); ++i)
+            QVERIFY(one[i].frame == CanFrame::make(0x200, {std::uint8_t(i)}));
+        for (const auto& r : two)
+            QCOMPARE(r.frame.id, 0x400u);
+        QCOMPARE(readCandumpFile(second + ".again").size(), std::size_t(0));
+        QCOMPARE(t.traceStats().overflow, 0u);
+        // A file that cannot be created is refused with its name; the transport stays unarmed.
+        const std::string e = t.arm("/nonexistent-dir/x.log");
+        QVERIFY2(e.find("/nonexistent-dir/x.log") != std::string::npos, e.c_str());
+        QVERIFY(!t.armed());
+        QCOMPARE(t.send(CanFrame::make(0x500, {1})), SendResult::Ok);
+    }
+
     void replay()
     {
         LoopbackOptions lo{.directory = tmp_.path().toStdString()};

@@ -110,12 +110,14 @@ private slots:
         };
         drain(); // the boot's frames
         stack.start();
+        std::uint64_t armedAt = 0;
         while (stack.loop().running()) {
             drain();
             if (phase == 0 && cycles > 500) {
                 QCOMPARE(console.startTrace(tracePath), std::string());
+                armedAt = cycles;
                 phase = 1;
-            } else if (phase == 1 && cycles > 1500) {
+            } else if (phase == 1 && cycles > armedAt + 1000) { // this thread may be descheduled
                 console.stopTrace();
                 phase = 2;
             }
@@ -142,12 +144,13 @@ private slots:
         QVERIFY(tpdosIn > 0);
         QCOMPARE(std::string(snap.rig.buses[0].name), std::string("master"));
 
-        // The trace holds the armed stretch only (~1000 cycles of both buses) and reads back.
+        // The trace holds the armed stretch only (at least 1000 cycles of both buses, never the
+        // boot nor the first 500 cycles) and reads back.
         const auto master = can::readCandumpFile(tracePath);
         const auto slave = can::readCandumpFile(sim::tracePathFor(tracePath, "slave", 1));
-        QVERIFY2(master.size() > 500 * 10, std::to_string(master.size()).c_str());
-        QVERIFY(slave.size() > 500 * 10);
-        QVERIFY(master.size() < 3000 * 12); // not the whole run
+        QVERIFY2(master.size() > 1000 * 10, std::to_string(master.size()).c_str());
+        QVERIFY(slave.size() > 1000 * 11);
+        QVERIFY(master.size() < snap.rig.buses[0].framesIn + snap.rig.buses[0].framesOut - 500 * 11);
         const rig::TraceStatus ts = console.traceStatus();
         QVERIFY(!ts.armed);
         QCOMPARE(ts.written, std::uint64_t(master.size() + slave.size()));
