@@ -65,6 +65,7 @@ void ControlLoop::runCycle(const CycleInfo& info)
     stallPeriods_ = 0;
     cycle_.step(t, state_, command_);
     if (rig_.write(command_) != RigResult::Ok) rigErrors_.fetch_add(1, std::memory_order_relaxed);
+    rig_.fillDiagnostics(snap_.rig);
 
     ControlSample s = cycle_.sample();
     s.periodError = static_cast<double>(info.wakeNs - info.deadlineNs) * 1e-9;
@@ -77,6 +78,7 @@ void ControlLoop::runCycle(const CycleInfo& info)
         events_->push(cycle_.event(i));
     cycle_.clearEvents();
     cycle_.fillSnapshot(snap_);
+    snap_.nodes = state_.nodes; // per-node health as the rig read it this cycle
     snap_.samplesDropped = samples_->overflowCount();
     snap_.eventsDropped = events_->overflowCount() + cycle_.eventsDropped();
     snapshot_.write(snap_);

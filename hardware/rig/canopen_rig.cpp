@@ -1,8 +1,10 @@
 #include "hardware/rig/canopen_rig.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <thread>
 
@@ -133,6 +135,7 @@ void CanopenRig::startConfigure()
 {
     configured_ = false;
     active_ = false;
+    lastSyncNs_ = syncResumedNs_ = 0;
     manager_.restartHeartbeat();
     boot_->start(clock_.nowNs());
 }
@@ -199,7 +202,8 @@ void CanopenRig::sendCommands(const RigCommand& c, bool holdTargets)
         manager_.send(n.bus, f);
     }
     manager_.sendSync();
-    manager_.produceHeartbeat(clock_.nowNs());
+    lastSyncNs_ = clock_.nowNs();
+    manager_.produceHeartbeat(lastSyncNs_);
 }
 
 RigResult CanopenRig::activate()
@@ -255,12 +259,16 @@ RigResult CanopenRig::read(RigState& s)
 {
     const std::int64_t now = clock_.nowNs();
     manager_.processInput(now);
-    fillRigState(layout_, manager_, now, active_ ? activatedNs_ : now, malformedBaseline_, s);
+    // SYNC-triggered PDOs can only be late relative to SYNCs: after a pause of the console's
+    // SYNCs (the hand-over from activate() to the loop's thread, a stalled loop) the nodes get
+    // the staleness window again from now, as they did at activate().
+    if (lastSyncNs_ != 0 && now - lastSyncNs_ > toNs(2 * layout_.period)) syncResumedNs_ = now;
+    fillRigState(layout_, manager_, now, active_ ? activatedNs_ : now, malformedBaseline_, s, syncResumedNs_);
     return configured_ ? RigResult::Ok : RigResult::Error;
 }
 
 void fillRigState(const RigLayout& layout, const canopen::CanopenManager& manager, std::int64_t now,
-                  std::int64_t noPdoSinceNs, std::uint64_t malformedBaseline, RigState& s)
+                  std::int64_t noPdoSinceNs, std::uint64_t malformedBaseline, RigState& s, std::int64_t staleSinceNs)
 {
     const auto index = [](RigNode n) { return static_cast<std::size_t>(n); };
     s.time = static_cast<double>(now) * 1e-9;
@@ -274,7 +282,7 @@ void fillRigState(const RigLayout& layout, const canopen::CanopenManager& manage
         h.heartbeatAge = rt.heartbeat.ageSeconds(now);
         const std::int64_t since = rt.pdoSeen ? rt.lastPdoNs : noPdoSinceNs;
         h.pdoAge = static_cast<double>(now - since) * 1e-9;
-        h.pdoStale = !rt.pdoSeen || now - rt.lastPdoNs > staleNs;
+        h.pdoStale = !rt.pdoSeen || now - std::max(rt.lastPdoNs, staleSinceNs) > staleNs;
         h.lastEmcyCode = rt.lastEmcyCode;
         h.emcyCount = rt.emcyCount;
         if (n.kind == NodeKind::ForceSensor) {
@@ -330,6 +338,51 @@ bool decodeRigCommand(const RigLayout& layout, std::size_t i, const can::CanFram
     }
     controlword = cst.controlword;
     return true;
+}
+
+void CanopenRig::fillDiagnostics(RigDiagnostics& out)
+{
+    const std::int64_t now = clock_.nowNs();
+    const std::size_t buses = std::min(layout_.buses.size(), out.buses.size());
+    out.busCount = static_cast<std::uint8_t>(buses);
+    for (std::size_t i = 0; i < buses; ++i) {
+        BusDiagnostics& b = out.buses[i];
+        if (i < monitors_.size() && monitors_[i]) {
+            monitors_[i]->fillDiagnostics(b, now);
+            continue;
+        }
+        const std::string& name = layout_.buses[i].name;
+        const std::size_t n = std::min(name.size(), sizeof(b.name) - 1);
+        std::memcpy(b.name, name.data(), n);
+        b.name[n] = '\0';
+        const can::TransportStats st = manager_.bus(static_cast<int>(i)).stats();
+        b.framesIn = st.rxFrames;
+        b.framesOut = st.txFrames;
+        b.sendFailures = st.txDropped;
+        b.errorFrames = st.errorFrames;
+        b.busOffEvents = st.busOffEvents;
+        b.kernelDrops = st.rxDropped;
+        b.state = static_cast<std::uint8_t>(st.state);
+        b.bitrate = layout_.buses[i].nominalBitrate;
+    }
+    const canopen::ManagerStatistics& ms = manager_.statistics();
+    out.malformedFrames = ms.malformedTotal();
+    out.sdoAborts = ms.sdoAborts;
+    out.sdoTimeouts = ms.sdoTimeouts;
+    const canopen::EmcyHistory& h = manager_.emcyHistory();
+    out.emcyTotal = h.total();
+    const std::size_t kept = std::min(h.size(), out.emcy.size());
+    out.emcyCount = static_cast<std::uint8_t>(kept);
+    for (std::size_t i = 0; i < kept; ++i) {
+        const canopen::EmcyRecord& r = h.at(h.size() - kept + i);
+        EmcyDiagnostics& e = out.emcy[i];
+        e.time = static_cast<double>(r.timeNs) * 1e-9;
+        e.bus = static_cast<std::uint8_t>(r.bus);
+        e.nodeId = r.nodeId;
+        e.errorCode = r.emcy.errorCode;
+        e.errorRegister = r.emcy.errorRegister;
+        std::copy(std::begin(r.emcy.vendor), std::end(r.emcy.vendor), e.vendor.begin());
+    }
 }
 
 RigResult CanopenRig::write(const RigCommand& command)

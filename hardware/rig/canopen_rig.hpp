@@ -19,6 +19,7 @@
 // After activate() the first write() must hold the positions read (legTarget = legLength ...):
 // a CSP drive faults on a following error if the target jumps.
 #include "core/rig/rig_interface.hpp"
+#include "hardware/can/monitor_transport.hpp"
 #include "hardware/can/transport.hpp"
 #include "hardware/can/virtual_bus.hpp"
 #include "hardware/canopen/boot_sequence.hpp"
@@ -78,6 +79,12 @@ public:
     canopen::BootPhase pollConfigure();
 
     RigStatistics statistics() const;
+    /// The monitors in the chain of each bus (monitors[i] watches layout.buses[i]; null: none),
+    /// whose counters fillDiagnostics() publishes. Not real-time; before the loop starts.
+    void setMonitors(std::vector<can::MonitorTransport*> monitors) { monitors_ = std::move(monitors); }
+    /// Real-time: bus counters (from the monitors, else from the transports), the decoder's
+    /// malformed count, SDO failures and the latest EMCY messages.
+    void fillDiagnostics(RigDiagnostics& out) override;
     const canopen::EmcyHistory& emcyHistory() const { return manager_.emcyHistory(); }
     const canopen::CanopenManager& manager() const { return manager_; }
     const RigLayout& layout() const { return layout_; }
@@ -101,6 +108,9 @@ private:
     std::uint64_t invalidCommands_ = 0;
     std::uint64_t cycles_ = 0;
     std::string lastError_;
+    std::vector<can::MonitorTransport*> monitors_;
+    std::int64_t lastSyncNs_ = 0;    ///< the last SYNC write() sent
+    std::int64_t syncResumedNs_ = 0; ///< when the console's SYNCs last resumed after a pause
 };
 
 /// The SDO configuration the boot writes to a node (exposed for tests and the diagnostics view).
@@ -112,9 +122,12 @@ std::vector<canopen::NodeSpec> managerNodeSpecs(const RigLayout& layout);
 
 /// What CanopenRig::read() reports, from a manager's view of the nodes at nowNs: counts -> SI,
 /// per-node health. A node without a PDO yet has its PDO age counted from noPdoSinceNs; the
-/// malformed count is relative to malformedBaseline. Real-time safe (no allocation).
+/// malformed count is relative to malformedBaseline; a PDO counts as stale only once the
+/// staleness window has passed since both its last frame and staleSinceNs (the console's SYNCs
+/// resuming after a pause). Real-time safe (no allocation).
 void fillRigState(const RigLayout& layout, const canopen::CanopenManager& manager, std::int64_t nowNs,
-                  std::int64_t noPdoSinceNs, std::uint64_t malformedBaseline, RigState& state);
+                  std::int64_t noPdoSinceNs, std::uint64_t malformedBaseline, RigState& state,
+                  std::int64_t staleSinceNs = 0);
 
 /// The inverse of what write() sends to node `nodeIndex` (a RigNode index): a CSP RPDO's target
 /// (counts -> m) into legTarget / needleDepthTarget, a CST RPDO's torque (per-mille of the rated
