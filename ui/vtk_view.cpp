@@ -2,9 +2,12 @@
 
 #include <QElapsedTimer>
 #include <QMouseEvent>
+#include <QOffscreenSurface>
 #include <QOpenGLContext>
-#include <QOpenGLExtraFunctions>
+#include <QOpenGLFunctions>
+#include <QPainter>
 #include <QWheelEvent>
+#include <cstring>
 #include <vtkCommand.h>
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkGenericRenderWindowInteractor.h>
@@ -12,16 +15,19 @@
 #include <vtkOpenGLFramebufferObject.h>
 #include <vtkOpenGLState.h>
 #include <vtkRenderer.h>
-#include <vtkRendererCollection.h>
 
 namespace ns::ui {
 
-VtkView::VtkView(QWidget* parent) : QOpenGLWidget(parent)
+namespace {
+constexpr QRgb kBlank = 0xff1a1a1f; // painted where no GL context is available
+}
+
+VtkView::VtkView(QWidget* parent) : QWidget(parent)
 {
     window_ = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
-    // Nothing may render before initializeGL hands VTK a context.
+    // Nothing may render before a context is made for VTK.
     window_->SetReadyForRendering(false);
-    // We blit ourselves into the widget's framebuffer at the end of paintGL.
+    // VTK stops at its display framebuffer; we read the picture back from there.
     window_->SetFrameBlitModeToNoBlit();
     window_->SetForceMaximumHardwareLineWidth(1);
     window_->SetMultiSamples(0);
@@ -34,11 +40,14 @@ VtkView::VtkView(QWidget* parent) : QOpenGLWidget(parent)
     auto style = vtkSmartPointer<vtkInteractorStyleTrackballCamera>::New();
     interactor_->SetInteractorStyle(style);
     // The interactor asks for renders (camera moves); we turn them into Qt repaints so that VTK
-    // only ever renders inside paintGL, with Qt's context current.
+    // only ever renders inside paintEvent (or grabImage), with our context current.
     interactor_->EnableRenderOff();
     interactor_->AddObserver(vtkCommand::RenderEvent, this, &VtkView::onInteractorRender);
     interactor_->Initialize();
 
+    // Every pixel is painted from the image: no background erase.
+    setAttribute(Qt::WA_OpaquePaintEvent);
+    setAttribute(Qt::WA_NoSystemBackground);
     setMouseTracking(true);
     setFocusPolicy(Qt::StrongFocus);
     setMinimumSize(160, 120);
@@ -47,12 +56,11 @@ VtkView::VtkView(QWidget* parent) : QOpenGLWidget(parent)
 VtkView::~VtkView()
 {
     // Release VTK's GL objects with our context current, while it still exists.
-    if (context() && ready_) {
-        makeCurrent();
-        releaseContext();
-        doneCurrent();
+    if (ready_ && makeCurrent()) {
+        window_->Finalize(); // releases the graphics resources of every renderer and actor
+        context_->doneCurrent();
     }
-    if (context()) disconnect(context(), nullptr, this, nullptr);
+    window_->SetReadyForRendering(false);
     window_->RemoveAllObservers();
     interactor_->RemoveAllObservers();
 }
@@ -72,111 +80,133 @@ void VtkView::addRenderer(vtkRenderer* renderer)
     update();
 }
 
-void VtkView::initializeGL()
+bool VtkView::ensureContext()
 {
-    // A new context (first show, or the widget moved to another top-level window).
-    connect(context(), &QOpenGLContext::aboutToBeDestroyed, this, &VtkView::onContextAboutToBeDestroyed,
-            Qt::UniqueConnection);
+    if (ready_) return true;
+    if (contextFailed_) return false;
+    // Our own context (the default surface format, sharing with Qt's global context) on an
+    // offscreen surface: VTK draws into framebuffer objects, never into the surface itself.
+    surface_ = std::make_unique<QOffscreenSurface>();
+    surface_->setFormat(QSurfaceFormat::defaultFormat());
+    surface_->create();
+    context_ = std::make_unique<QOpenGLContext>();
+    context_->setFormat(QSurfaceFormat::defaultFormat());
+    if (QOpenGLContext* share = QOpenGLContext::globalShareContext()) context_->setShareContext(share);
+    if (!surface_->isValid() || !context_->create() || !context_->makeCurrent(surface_.get())) {
+        qWarning("VtkView: no OpenGL context on this platform; the 3D view stays blank");
+        contextFailed_ = true;
+        context_.reset();
+        surface_.reset();
+        return false;
+    }
     window_->SetOwnContext(0);
     window_->SetReadyForRendering(true);
     window_->OpenGLInitContext();
     ready_ = true;
+    return true;
 }
 
-void VtkView::onContextAboutToBeDestroyed()
+bool VtkView::makeCurrent()
 {
-    makeCurrent();
-    releaseContext();
-    doneCurrent();
+    return context_ && surface_ && context_->makeCurrent(surface_.get());
 }
 
-void VtkView::releaseContext()
-{
-    if (!ready_) return;
-    window_->Finalize(); // releases the graphics resources of every renderer and actor
-    window_->SetReadyForRendering(false);
-    ready_ = false;
-}
-
-void VtkView::resizeGL(int, int)
+QSize VtkView::deviceSize() const
 {
     const qreal dpr = devicePixelRatioF();
-    const int w = qRound(width() * dpr);
-    const int h = qRound(height() * dpr);
-    window_->SetSize(w, h);
-    interactor_->UpdateSize(w, h);
-    window_->SetDPI(qRound(72 * dpr)); // text sizes in points follow the screen's scale
+    return {std::max(1, qRound(width() * dpr)), std::max(1, qRound(height() * dpr))};
 }
 
-void VtkView::paintGL()
+void VtkView::resizeEvent(QResizeEvent* event)
 {
-    QOpenGLExtraFunctions* f = context()->extraFunctions();
-    if (!ready_) {
-        f->glClearColor(0.1f, 0.1f, 0.12f, 1.0f);
-        f->glClear(GL_COLOR_BUFFER_BIT);
-        return;
-    }
+    const QSize s = deviceSize();
+    window_->SetSize(s.width(), s.height());
+    interactor_->UpdateSize(s.width(), s.height());
+    window_->SetDPI(qRound(72 * devicePixelRatioF())); // text sizes in points follow the screen's scale
+    QWidget::resizeEvent(event);
+}
+
+bool VtkView::renderFrame()
+{
+    if (!ensureContext() || !makeCurrent()) return false;
     QElapsedTimer timer;
     timer.start();
-    inPaint_ = true;
+    const QSize s = deviceSize();
+    int* size = window_->GetSize();
+    if (size[0] != s.width() || size[1] != s.height()) {
+        window_->SetSize(s.width(), s.height());
+        interactor_->UpdateSize(s.width(), s.height());
+    }
+    inRender_ = true;
     window_->Render(); // into VTK's own framebuffers (context made current by our observer)
+    inRender_ = false;
 
-    // Blit VTK's display framebuffer into the framebuffer Qt composes the widget from.
-    f->glBindFramebuffer(GL_DRAW_FRAMEBUFFER, defaultFramebufferObject());
-    const GLenum drawBuffer = GL_COLOR_ATTACHMENT0;
-    f->glDrawBuffers(1, &drawBuffer);
-    const bool scissor = f->glIsEnabled(GL_SCISSOR_TEST) == GL_TRUE;
-    if (scissor) {
-        window_->GetState()->vtkglDisable(GL_SCISSOR_TEST);
-        f->glDisable(GL_SCISSOR_TEST);
+    // Read VTK's display framebuffer back (bottom row first), through VTK's state cache.
+    vtkOpenGLFramebufferObject* display = window_->GetDisplayFramebuffer();
+    int* last = window_->GetRenderFramebuffer()->GetLastSize();
+    const int w = std::min(last[0], s.width());
+    const int h = std::min(last[1], s.height());
+    if (image_.size() != s || image_.format() != QImage::Format_RGB32) {
+        image_ = QImage(s, QImage::Format_RGB32);
+        image_.fill(kBlank);
     }
-    const qreal dpr = devicePixelRatioF();
-    const int w = qRound(width() * dpr);
-    const int h = qRound(height() * dpr);
-    int* source = window_->GetRenderFramebuffer()->GetLastSize();
-    window_->BlitDisplayFramebuffer(0, 0, 0, source[0], source[1], 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_LINEAR);
-
-    // Opaque alpha: otherwise Mesa composes the view blended with what lies below it.
-    GLboolean mask[4];
-    f->glGetBooleanv(GL_COLOR_WRITEMASK, mask);
-    f->glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_TRUE);
-    GLfloat clear[4];
-    f->glGetFloatv(GL_COLOR_CLEAR_VALUE, clear);
-    f->glClearColor(0, 0, 0, 1);
-    f->glViewport(0, 0, w, h);
-    f->glClear(GL_COLOR_BUFFER_BIT);
-    f->glColorMask(mask[0], mask[1], mask[2], mask[3]);
-    f->glClearColor(clear[0], clear[1], clear[2], clear[3]);
-    if (scissor) {
-        window_->GetState()->vtkglEnable(GL_SCISSOR_TEST);
-        f->glEnable(GL_SCISSOR_TEST);
+    image_.setDevicePixelRatio(devicePixelRatioF());
+    if (display && w > 0 && h > 0) {
+        vtkOpenGLState* state = window_->GetState();
+        state->PushReadFramebufferBinding();
+        display->Bind(GL_READ_FRAMEBUFFER);
+        display->ActivateReadBuffer(0);
+        state->vtkglPixelStorei(GL_PACK_ALIGNMENT, 4);
+        // BGRA bytes are QImage's 32-bit pixels on a little-endian machine (and llvmpipe's own layout).
+        rows_.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+        context_->functions()->glReadPixels(0, 0, w, h, GL_BGRA, GL_UNSIGNED_BYTE, rows_.data());
+        state->PopReadFramebufferBinding();
+        for (int y = 0; y < h; ++y) {
+            const std::uint32_t* src = rows_.data() + static_cast<std::size_t>(h - 1 - y) * w;
+            auto* dst = reinterpret_cast<std::uint32_t*>(image_.scanLine(y));
+            for (int x = 0; x < w; ++x)
+                dst[x] = src[x] | 0xff000000u; // opaque, whatever VTK left in alpha
+        }
     }
-    inPaint_ = false;
     ++frames_;
     paintSeconds_ += static_cast<double>(timer.nsecsElapsed()) * 1e-9;
+    return true;
+}
+
+void VtkView::paintEvent(QPaintEvent* event)
+{
+    QPainter painter(this);
+    if (!renderFrame()) {
+        painter.fillRect(event->rect(), QColor::fromRgb(kBlank));
+        return;
+    }
+    painter.setCompositionMode(QPainter::CompositionMode_Source);
+    painter.drawImage(QPointF(0, 0), image_);
 }
 
 QImage VtkView::grabImage()
 {
-    return grabFramebuffer();
+    if (!renderFrame()) {
+        QImage blank(deviceSize(), QImage::Format_RGB32);
+        blank.fill(kBlank);
+        return blank;
+    }
+    update(); // the widget shows the same frame
+    return image_.copy();
 }
 
 void VtkView::onWindowEvent(vtkObject*, unsigned long eventId, void* callData)
 {
     switch (eventId) {
-    case vtkCommand::WindowMakeCurrentEvent:
-        // Not QOpenGLWidget::makeCurrent(): that rebinds Qt's framebuffer in the middle of VTK's
-        // render ("FBO incomplete", a blank view). Only the context, on its own surface.
-        if (context()) context()->makeCurrent(context()->surface());
-        break;
+    case vtkCommand::WindowMakeCurrentEvent: makeCurrent(); break;
     case vtkCommand::WindowIsCurrentEvent: {
         bool& current = *static_cast<bool*>(callData);
         const QOpenGLContext* c = QOpenGLContext::currentContext();
-        current = c != nullptr && c == context() && c->surface() == context()->surface();
+        current = c != nullptr && c == context_.get() && c->surface() == surface_.get();
         break;
     }
     case vtkCommand::WindowFrameEvent:
-        if (!inPaint_) update();
+        if (!inRender_) update();
         break;
     default: break;
     }
@@ -203,7 +233,7 @@ void VtkView::mousePressEvent(QMouseEvent* event)
     case Qt::LeftButton: interactor_->InvokeEvent(vtkCommand::LeftButtonPressEvent); break;
     case Qt::MiddleButton: interactor_->InvokeEvent(vtkCommand::MiddleButtonPressEvent); break;
     case Qt::RightButton: interactor_->InvokeEvent(vtkCommand::RightButtonPressEvent); break;
-    default: QOpenGLWidget::mousePressEvent(event); return;
+    default: QWidget::mousePressEvent(event); return;
     }
     event->accept();
 }
@@ -215,7 +245,7 @@ void VtkView::mouseReleaseEvent(QMouseEvent* event)
     case Qt::LeftButton: interactor_->InvokeEvent(vtkCommand::LeftButtonReleaseEvent); break;
     case Qt::MiddleButton: interactor_->InvokeEvent(vtkCommand::MiddleButtonReleaseEvent); break;
     case Qt::RightButton: interactor_->InvokeEvent(vtkCommand::RightButtonReleaseEvent); break;
-    default: QOpenGLWidget::mouseReleaseEvent(event); return;
+    default: QWidget::mouseReleaseEvent(event); return;
     }
     event->accept();
 }
@@ -251,13 +281,13 @@ void VtkView::wheelEvent(QWheelEvent* event)
 void VtkView::enterEvent(QEnterEvent* event)
 {
     interactor_->InvokeEvent(vtkCommand::EnterEvent);
-    QOpenGLWidget::enterEvent(event);
+    QWidget::enterEvent(event);
 }
 
 void VtkView::leaveEvent(QEvent* event)
 {
     interactor_->InvokeEvent(vtkCommand::LeaveEvent);
-    QOpenGLWidget::leaveEvent(event);
+    QWidget::leaveEvent(event);
 }
 
 } // namespace ns::ui

@@ -1,13 +1,23 @@
 #pragma once
-// A QOpenGLWidget that hosts a vtkGenericOpenGLRenderWindow (design/QT_VTK.md): Debian's VTK Qt
-// module is built against Qt 5, so this is the Qt 6 equivalent of QVTKOpenGLNativeWidget.
-// VTK renders into its own framebuffer inside paintGL; the result is blitted into the widget's
-// framebuffer. Mouse and wheel events drive a trackball camera. Needs a real GL context
-// (xcb, or Xvfb in tests), not the offscreen platform.
+// A widget that hosts a vtkGenericOpenGLRenderWindow (design/QT_VTK.md): Debian's VTK Qt module is
+// built against Qt 5, so this is the Qt 6 stand-in for QVTKOpenGLNativeWidget.
+//
+// VTK renders with the view's own QOpenGLContext on a QOffscreenSurface (into VTK's framebuffers);
+// paintEvent reads the picture back and draws it as an image. The widget itself is a plain raster
+// widget: the window is then not composed by OpenGL every frame (with QOpenGLWidget, Qt 6 redraws
+// the whole 1280x800 window as textured quads on each repaint, which with software OpenGL cost
+// as much as a 3D view), repainting the force plot does not touch the views, and docking or
+// floating a view never destroys its context. Mouse and wheel events drive a trackball camera.
+// Needs a platform with OpenGL contexts (xcb, or Xvfb in tests); elsewhere it paints a blank area.
 #include <QImage>
-#include <QOpenGLWidget>
+#include <QWidget>
+#include <cstdint>
+#include <memory>
+#include <vector>
 #include <vtkSmartPointer.h>
 
+class QOffscreenSurface;
+class QOpenGLContext;
 class vtkGenericOpenGLRenderWindow;
 class vtkGenericRenderWindowInteractor;
 class vtkRenderer;
@@ -15,7 +25,7 @@ class vtkObject;
 
 namespace ns::ui {
 
-class VtkView : public QOpenGLWidget {
+class VtkView : public QWidget {
     Q_OBJECT
 public:
     explicit VtkView(QWidget* parent = nullptr);
@@ -26,19 +36,20 @@ public:
     /// Adds a renderer (a scene) to the window; the view keeps a reference.
     void addRenderer(vtkRenderer* renderer);
 
-    /// Renders now and returns the widget's pixels (device pixels), e.g. for tests and screenshots.
+    /// Renders now and returns the view's pixels (device pixels), e.g. for tests and screenshots.
     QImage grabImage();
-    /// Frames painted so far (each paintGL that rendered and blitted).
+    /// Frames rendered so far (each VTK render read back into the view's image).
     std::uint64_t frameCount() const { return frames_; }
-    /// Total time spent in paintGL (VTK render and blit), s.
+    /// Total time spent rendering (VTK render and read-back), s.
     double paintSeconds() const { return paintSeconds_; }
     /// True once a GL context was initialised and VTK accepted it.
     bool isReady() const { return ready_; }
 
+    QSize sizeHint() const override { return {640, 480}; }
+
 protected:
-    void initializeGL() override;
-    void resizeGL(int w, int h) override;
-    void paintGL() override;
+    void paintEvent(QPaintEvent* event) override;
+    void resizeEvent(QResizeEvent* event) override;
 
     void mousePressEvent(QMouseEvent* event) override;
     void mouseReleaseEvent(QMouseEvent* event) override;
@@ -48,19 +59,25 @@ protected:
     void enterEvent(QEnterEvent* event) override;
     void leaveEvent(QEvent* event) override;
 
-private slots:
-    void onContextAboutToBeDestroyed();
-
 private:
+    bool ensureContext();
+    bool makeCurrent();
+    /// VTK renders into its framebuffer; the result lands in image_. False without a context.
+    bool renderFrame();
+    QSize deviceSize() const;
     void onWindowEvent(vtkObject* caller, unsigned long eventId, void* callData);
     void onInteractorRender(vtkObject* caller, unsigned long eventId, void* callData);
-    void releaseContext();
     void setEventPosition(const QPointF& pos, Qt::KeyboardModifiers modifiers);
 
     vtkSmartPointer<vtkGenericOpenGLRenderWindow> window_;
     vtkSmartPointer<vtkGenericRenderWindowInteractor> interactor_;
+    std::unique_ptr<QOpenGLContext> context_;
+    std::unique_ptr<QOffscreenSurface> surface_;
+    QImage image_;                    ///< the last rendered frame, device pixels, top row first
+    std::vector<std::uint32_t> rows_; ///< glReadPixels' bottom-up rows (kept between frames)
+    bool contextFailed_ = false;
     bool ready_ = false;
-    bool inPaint_ = false;
+    bool inRender_ = false;
     std::uint64_t frames_ = 0;
     double paintSeconds_ = 0;
 };
