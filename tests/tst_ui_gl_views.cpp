@@ -183,6 +183,36 @@ private slots:
         QVERIFY(f.scene.overlayText().find("No target set") != std::string::npos);
     }
 
+    void overlayTextIsRateLimitedButNeverLeftStale()
+    {
+        // VTK re-rasterises a changed text: the scene shows a new text at most every
+        // TextRefresh::kInterval, keeps it pending meanwhile, and a later update shows the newest.
+        SlaveFixture f;
+        SlaveViewState s;
+        s.needleDepth = 0.010;
+        f.scene.update(s);
+        QTest::qWait(static_cast<int>(scene::TextRefresh::kInterval.count()) + 30);
+        s.needleDepth = 0.011;
+        f.scene.update(s);
+        const std::string first = f.scene.overlayText();
+        QVERIFY2(first.find("Depth 11.0 mm") != std::string::npos, first.c_str());
+        QCOMPARE(f.scene.shownOverlayText(), first); // the interval had passed: shown at once
+        QVERIFY(!f.scene.textPending());
+        s.needleDepth = 0.012;
+        f.scene.update(s); // right after the last refresh (unless this machine stalled that long)
+        const std::string second = f.scene.overlayText();
+        QVERIFY2(second.find("Depth 12.0 mm") != std::string::npos, second.c_str());
+        if (f.scene.textPending()) {
+            QCOMPARE(f.scene.shownOverlayText(), first);
+        } else {
+            QCOMPARE(f.scene.shownOverlayText(), second);
+        }
+        QTest::qWait(static_cast<int>(scene::TextRefresh::kInterval.count()) + 30);
+        f.scene.update(s); // same state again (what MainWindow does while textPending())
+        QVERIFY(!f.scene.textPending());
+        QCOMPARE(f.scene.shownOverlayText(), second);
+    }
+
     void trajectoryIsDrawnBesideTheNeedle()
     {
         // The tip went in along a tilted line (fed sample by sample), then the needle was steered

@@ -274,12 +274,13 @@ void MainWindow::addEvent(const SessionEvent& event)
 void MainWindow::setViewState(const ConsoleViewState& state)
 {
     // Software GL renders a 3D view in tens of ms: skip views whose state did not change.
-    if (!shownOnce_ || !(state.slave == shownSlave_) || slaveScene_->trajectoryPending()) {
+    if (!shownOnce_ || !(state.slave == shownSlave_) || slaveScene_->trajectoryPending() ||
+        slaveScene_->textPending()) {
         slaveScene_->update(state.slave);
         slaveView_->update();
         shownSlave_ = state.slave;
     }
-    if (!shownOnce_ || !(state.master == shownMaster_)) {
+    if (!shownOnce_ || !(state.master == shownMaster_) || masterScene_->textPending()) {
         masterScene_->update(state.master);
         masterView_->update();
         shownMaster_ = state.master;

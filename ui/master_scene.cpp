@@ -242,8 +242,10 @@ void MasterScene::update(const MasterViewState& state)
     char text[sizeof infoBuffer_];
     std::snprintf(text, sizeof text, fmtInfo_.c_str(), rad2deg(tiltOf(state.mu)), rad2deg(state.mu.z()), handleMm,
                   name.c_str());
-    if (std::strcmp(text, infoBuffer_) != 0) {
-        std::memcpy(infoBuffer_, text, sizeof infoBuffer_);
+    if (std::strcmp(text, infoBuffer_) != 0) std::memcpy(infoBuffer_, text, sizeof infoBuffer_);
+    if (std::strcmp(info_->GetInput() ? info_->GetInput() : "", infoBuffer_) == 0) {
+        textRefresh_.settle();
+    } else if (textRefresh_.allow()) {
         info_->SetInput(infoBuffer_);
     }
 }

@@ -7,6 +7,7 @@
 // Links are rigid: each is built once and only its actor's matrix changes per frame. Colours
 // show the handle state (free, held, at a limit). Scene units: mm.
 #include "core/kinematics/master_geometry.hpp"
+#include "ui/scene_geometry.hpp"
 #include "ui/view_state.hpp"
 
 #include <array>
@@ -39,6 +40,8 @@ public:
     void setSmoothEdges(bool on);
 
     std::string overlayText() const;
+    /// A changed overlay text waits for the text refresh interval: update() again.
+    bool textPending() const { return textRefresh_.pending(); }
     /// Colour of the platform and handle for a state (RGB 0..1), for tests.
     static Vec3 stateColour(MasterHandleState state);
 
@@ -63,7 +66,8 @@ private:
     bool stateShown_ = false;
 
     std::string fmtInfo_, nameFree_, nameHeld_, nameLimit_, textEncoder_;
-    char infoBuffer_[256] = {};
+    char infoBuffer_[256] = {}; ///< the newest overlay text (the actor may show it up to 100 ms late)
+    scene::TextRefresh textRefresh_;
 };
 
 } // namespace ns::ui

@@ -209,6 +209,10 @@ vtkSmartPointer<vtkActor> makeActor(vtkPolyData* data, const Vec3& rgb, double o
     actor->GetProperty()->SetColor(rgb.x(), rgb.y(), rgb.z());
     actor->GetProperty()->SetOpacity(opacity);
     actor->GetProperty()->SetSpecular(0.25);
+    // With a single headlight, faces seen at a grazing angle (the plates' and the phantom's tops
+    // from the default camera) would be nearly black: some ambient light keeps them readable.
+    actor->GetProperty()->SetAmbient(0.22);
+    actor->GetProperty()->SetDiffuse(0.85);
     actor->GetProperty()->SetSpecularPower(30);
     auto m = vtkSmartPointer<vtkMatrix4x4>::New();
     actor->SetUserMatrix(m);
@@ -217,17 +221,12 @@ vtkSmartPointer<vtkActor> makeActor(vtkPolyData* data, const Vec3& rgb, double o
 
 void addLights(vtkRenderer* renderer)
 {
+    // One headlight: VTK then uses its simplest lighting shader (light complexity 1), which with
+    // software OpenGL costs about a fifth less per frame than a headlight plus a scene light.
     auto head = vtkSmartPointer<vtkLight>::New();
     head->SetLightTypeToHeadlight();
-    head->SetIntensity(0.75);
+    head->SetIntensity(1.0);
     renderer->AddLight(head);
-    auto top = vtkSmartPointer<vtkLight>::New();
-    top->SetLightTypeToSceneLight();
-    top->PositionalOff();
-    top->SetPosition(-150.0, -250.0, 500.0);
-    top->SetFocalPoint(0.0, 0.0, 0.0);
-    top->SetIntensity(0.45);
-    renderer->AddLight(top);
 }
 
 void setPose(vtkMatrix4x4* m, const Mat3& r, const Vec3& t)

@@ -4,6 +4,7 @@
 // allocation per frame). Scene units are millimetres.
 #include "core/kinematics/rotations.hpp"
 
+#include <chrono>
 #include <vector>
 #include <vtkSmartPointer.h>
 
@@ -13,6 +14,36 @@ class vtkPolyData;
 class vtkRenderer;
 
 namespace ns::ui::scene {
+
+/// Rate limit for the scenes' overlay texts: VTK rasterises a text with FreeType and uploads it as
+/// a texture on every change, which at display rate cost about a tenth of the frame. A changed
+/// text is shown at once if the last refresh is kInterval old, else it is left pending (the
+/// window updates the scene again while textPending()).
+class TextRefresh {
+public:
+    static constexpr std::chrono::milliseconds kInterval{100};
+    /// A text changed: true if it may be shown now (then it counts as shown).
+    bool allow()
+    {
+        const auto now = std::chrono::steady_clock::now();
+        if (shownOnce_ && now - shownAt_ < kInterval) {
+            pending_ = true;
+            return false;
+        }
+        shownOnce_ = true;
+        shownAt_ = now;
+        pending_ = false;
+        return true;
+    }
+    /// Nothing waits to be shown any more.
+    void settle() { pending_ = false; }
+    bool pending() const { return pending_; }
+
+private:
+    std::chrono::steady_clock::time_point shownAt_{};
+    bool shownOnce_ = false;
+    bool pending_ = false;
+};
 
 /// A closed flat ring (annulus) of the given radii and thickness, centred on the origin in the
 /// x-y plane, spanning z in [-thickness/2, thickness/2].
@@ -42,8 +73,8 @@ vtkSmartPointer<vtkPolyData> merge(std::initializer_list<vtkSmartPointer<vtkPoly
 /// An actor drawing `data` with a colour; it owns a user matrix (identity) for its pose.
 vtkSmartPointer<vtkActor> makeActor(vtkPolyData* data, const Vec3& rgb, double opacity = 1.0);
 
-/// Two lights (a headlight and a directional light from above): cheaper per pixel than a
-/// light kit's five with software OpenGL, and enough to read shapes.
+/// One headlight: VTK's cheapest lighting shader (a second, directional light from above cost
+/// about a fifth of the frame with software OpenGL), and enough to read shapes.
 void addLights(vtkRenderer* renderer);
 
 /// Writes a rigid pose (rotation r, translation t) into m and marks it modified.

@@ -154,7 +154,12 @@ void SlaveScene::buildStatic()
     carriage_ = makeActor(box(Vec3(-7, -7, 0), Vec3(7, 7, 12)), Vec3(0.25, 0.27, 0.31));
     renderer_->AddActor(carriage_);
 
-    // Phantom: layers stacked below the entry point; only front faces so one layer of tint.
+    // Phantom: layers stacked below the entry point; only front faces so one layer of tint. The
+    // layers are tinted glass, but drawn in the opaque pass with blending (ForceOpaque) after
+    // everything inside them, the deepest layer first: one sorted pass instead of VTK's
+    // order-independent translucency (float buffers and a full-view composite per renderer,
+    // about a fifth of the frame with software OpenGL). Added to the renderer last, below.
+    std::vector<vtkSmartPointer<vtkActor>> glass;
     {
         const double hw = phantom_.halfWidth * kMm;
         const Vec3 e = phantom_.entryPoint * kMm;
@@ -166,7 +171,8 @@ void SlaveScene::buildStatic()
                                    skin ? kSkinColour : kGelColour, skin ? 0.30 : 0.12);
             layer->GetProperty()->BackfaceCullingOn();
             layer->GetProperty()->SetSpecular(0.05);
-            renderer_->AddActor(layer);
+            layer->ForceOpaqueOn();
+            glass.insert(glass.begin(), layer); // deepest first
             top = bottom;
         }
         auto outline = vtkSmartPointer<vtkOutlineSource>::New();
@@ -174,7 +180,8 @@ void SlaveScene::buildStatic()
         outline->Update();
         auto outlineActor = makeActor(outline->GetOutput(), Vec3(0.70, 0.80, 0.90), 0.6);
         outlineActor->GetProperty()->LightingOff();
-        renderer_->AddActor(outlineActor);
+        outlineActor->ForceOpaqueOn();
+        glass.push_back(outlineActor);
 
         target_ = makeActor(sphere(Vec3::Zero(), 1.0, 24), kAlmondColour);
         target_->GetProperty()->SetSpecular(0.05);
@@ -216,6 +223,8 @@ void SlaveScene::buildStatic()
     trail_->GetProperty()->LightingOff();
     trail_->SetVisibility(false);
     renderer_->AddActor(trail_);
+    for (const auto& a : glass)
+        renderer_->AddActor(a); // after everything they may cover
 
     info_ = vtkSmartPointer<vtkTextActor>::New();
     info_->GetTextProperty()->SetFontSize(15);
@@ -362,6 +371,7 @@ void SlaveScene::update(const SlaveViewState& state)
     setPose(lowerGuide_->GetUserMatrix(), r, Vec3::Zero());
 
     // Legs: barrel from the base joint, rod to the top joint.
+    bool labelChanged = false;
     for (int i = 0; i < 4; ++i) {
         const Vec3 b = geometry_.baseJoints[i] * kMm;
         const Vec3 t = topJointWorld(geometry_, pose, i) * kMm;
@@ -376,9 +386,8 @@ void SlaveScene::update(const SlaveViewState& state)
 
         const double shown = state.legLength[i] > 0 ? state.legLength[i] * kMm : length;
         std::snprintf(legBuffers_[i].data(), legBuffers_[i].size(), fmtLeg_.c_str(), i + 1, shown);
-        if (std::strcmp(legLabels_[i]->GetInput() ? legLabels_[i]->GetInput() : "", legBuffers_[i].data()) != 0) {
-            legLabels_[i]->SetInput(legBuffers_[i].data());
-        }
+        labelChanged = labelChanged || std::strcmp(legLabels_[i]->GetInput() ? legLabels_[i]->GetInput() : "",
+                                                   legBuffers_[i].data()) != 0;
         // Label beside the leg's middle, pushed outwards from the axis.
         Vec3 mid = 0.5 * (b + t);
         Vec3 out(mid.x(), mid.y(), 0.0);
@@ -425,15 +434,26 @@ void SlaveScene::update(const SlaveViewState& state)
                   state.plateDistance * kMm);
     char text[sizeof infoBuffer_];
     std::snprintf(text, sizeof text, "%s\n%s\n%s", line1, line2, line3);
-    if (std::strcmp(text, infoBuffer_) != 0) {
-        std::memcpy(infoBuffer_, text, sizeof infoBuffer_);
-        info_->SetInput(infoBuffer_);
+    if (std::strcmp(text, infoBuffer_) != 0) std::memcpy(infoBuffer_, text, sizeof infoBuffer_);
+    const bool infoChanged = std::strcmp(info_->GetInput() ? info_->GetInput() : "", infoBuffer_) != 0;
+    if (!infoChanged && !labelChanged) {
+        textRefresh_.settle();
+    } else if (textRefresh_.allow()) {
+        if (infoChanged) info_->SetInput(infoBuffer_);
+        for (int i = 0; i < 4; ++i)
+            if (std::strcmp(legLabels_[i]->GetInput() ? legLabels_[i]->GetInput() : "", legBuffers_[i].data()) != 0)
+                legLabels_[i]->SetInput(legBuffers_[i].data());
     }
 }
 
 std::string SlaveScene::overlayText() const
 {
     return infoBuffer_;
+}
+
+std::string SlaveScene::shownOverlayText() const
+{
+    return info_->GetInput() ? info_->GetInput() : "";
 }
 
 } // namespace ns::ui

@@ -6,6 +6,7 @@
 // vtkPoints ring and changes texts (no allocation of ours per frame). Scene units: mm.
 #include "core/kinematics/slave_geometry.hpp"
 #include "ui/phantom_geometry.hpp"
+#include "ui/scene_geometry.hpp"
 #include "ui/view_state.hpp"
 
 #include <array>
@@ -54,7 +55,11 @@ public:
     int trajectorySize() const { return trailCount_; }
     /// Trajectory points were appended since the last update().
     bool trajectoryPending() const { return trailDirty_; }
+    /// A changed text (overlay, leg lengths) waits for the text refresh interval: update() again.
+    bool textPending() const { return textRefresh_.pending(); }
     std::string overlayText() const;
+    /// The overlay text the view shows now (overlayText() up to TextRefresh::kInterval late).
+    std::string shownOverlayText() const;
     /// Colour of the target ellipsoid (RGB 0..1), so a test can look for it in a picture.
     static Vec3 targetColour();
 
@@ -98,7 +103,8 @@ private:
 
     // Translated formats, fetched once (no string building per frame).
     std::string fmtDistance_, fmtNoTarget_, fmtDepth_, fmtTilt_, fmtLeg_;
-    char infoBuffer_[512] = {};
+    char infoBuffer_[512] = {}; ///< the newest overlay text (the actor may show it up to 100 ms late)
+    scene::TextRefresh textRefresh_;
     std::array<std::array<char, 48>, 4> legBuffers_{};
 };
 
