@@ -7,6 +7,7 @@
 #include <QOpenGLFunctions>
 #include <QPainter>
 #include <QWheelEvent>
+#include <bit>
 #include <cstring>
 #include <vtkCommand.h>
 #include <vtkGenericOpenGLRenderWindow.h>
@@ -20,7 +21,8 @@ namespace ns::ui {
 
 namespace {
 constexpr QRgb kBlank = 0xff1a1a1f; // painted where no GL context is available
-}
+static_assert(std::endian::native == std::endian::little, "the read-back swizzle assumes little-endian words");
+} // namespace
 
 VtkView::VtkView(QWidget* parent) : QWidget(parent)
 {
@@ -157,15 +159,20 @@ bool VtkView::renderFrame()
         display->Bind(GL_READ_FRAMEBUFFER);
         display->ActivateReadBuffer(0);
         state->vtkglPixelStorei(GL_PACK_ALIGNMENT, 4);
-        // BGRA bytes are QImage's 32-bit pixels on a little-endian machine (and llvmpipe's own layout).
+        // RGBA bytes, the framebuffer's own layout: Mesa copies them as they are (asking for BGRA
+        // made it convert through a staging texture allocated on every read).
         rows_.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
-        context_->functions()->glReadPixels(0, 0, w, h, GL_BGRA, GL_UNSIGNED_BYTE, rows_.data());
+        context_->functions()->glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rows_.data());
         state->PopReadFramebufferBinding();
         for (int y = 0; y < h; ++y) {
             const std::uint32_t* src = rows_.data() + static_cast<std::size_t>(h - 1 - y) * w;
             auto* dst = reinterpret_cast<std::uint32_t*>(image_.scanLine(y));
-            for (int x = 0; x < w; ++x)
-                dst[x] = src[x] | 0xff000000u; // opaque, whatever VTK left in alpha
+            for (int x = 0; x < w; ++x) {
+                // bytes R G B A (a little-endian word 0xAABBGGRR) -> QImage's 0xffRRGGBB, opaque
+                // whatever VTK left in alpha
+                const std::uint32_t p = src[x];
+                dst[x] = 0xff000000u | ((p & 0xffu) << 16) | (p & 0xff00u) | ((p >> 16) & 0xffu);
+            }
         }
     }
     ++frames_;
