@@ -202,6 +202,7 @@ private slots:
         inside.in.masterMu = muOf(rot(30, Vec3(1, -1, 0)));
         inside.run(2.0);
         QCOMPARE(inside.out.clamps, std::uint16_t{0});
+        QCOMPARE(int(inside.out.legLimitMask), 0);
         QCOMPARE(inside.out.tiltExcess, 0.0);
     }
     void legStrokeFromTheSlaveIkHoldsBack()
@@ -215,6 +216,15 @@ private slots:
         QVERIFY(rig.out.clamps & kClampLegStroke);
         QCOMPARE_E(rig.out.ikStatus, SlaveStatus::LegStroke);
         QVERIFY(rig.out.failedLeg >= 0);
+        // Which legs: the ones held at their stroke limit, not all four.
+        const std::uint8_t mask = rig.out.legLimitMask;
+        QVERIFY2(mask != 0 && mask != 0x0f, qPrintable(QString::number(mask)));
+        QVERIFY(mask & (1u << rig.out.failedLeg));
+        for (int i = 0; i < 4; ++i) {
+            const double leg = rig.out.legTargets[i];
+            const bool atLimit = leg > g.legMax - 0.0005 || leg < g.legMin + 0.0005;
+            if (mask & (1u << i)) QVERIFY2(atLimit, qPrintable(QStringLiteral("leg %1 %2 m").arg(i).arg(leg)));
+        }
         for (int i = 0; i < 4; ++i)
             QVERIFY(rig.out.legTargets[i] <= g.legMax && rig.out.legTargets[i] >= g.legMin);
         const double reached = rad2deg(tiltOf(rig.out.slaveTarget.mu));

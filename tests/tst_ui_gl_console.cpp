@@ -51,8 +51,29 @@ class TestUiGlConsole : public QObject {
     Q_OBJECT
 private slots:
     void nextStepTriggers();
+    void legLimitMarksOnlyTheLegsAtTheirLimit();
     void procedureThroughTheController();
 };
+
+void TestUiGlConsole::legLimitMarksOnlyTheLegsAtTheirLimit()
+{
+    // The core says which legs the slave IK found outside their stroke; the view marks those.
+    ControlSnapshot snap;
+    snap.clamps = kClampLegStroke | kClampAngularRate;
+    snap.sample.clampFlags = snap.clamps;
+    snap.legLimitMask = 0b0100;
+    ConsoleViewState st;
+    fillViewState(snap, st);
+    QCOMPARE(int(st.slave.legLimitMask), 0b0100);
+    snap.legLimitMask = 0b1001;
+    fillViewState(snap, st);
+    QCOMPARE(int(st.slave.legLimitMask), 0b1001);
+    // No leg clamp this cycle: nothing marked, whatever the mask held.
+    snap.clamps = kClampAngularRate;
+    snap.sample.clampFlags = snap.clamps;
+    fillViewState(snap, st);
+    QCOMPARE(int(st.slave.legLimitMask), 0);
+}
 
 void TestUiGlConsole::nextStepTriggers()
 {

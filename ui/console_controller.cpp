@@ -63,7 +63,8 @@ void fillViewState(const ControlSnapshot& snap, ConsoleViewState& st)
     sl.mu = Vec3(s.slaveMu[0], s.slaveMu[1], s.slaveMu[2]);
     if (s.slavePlateDistance > 0) sl.plateDistance = s.slavePlateDistance;
     sl.legLength = s.legLength;
-    sl.legLimitMask = (s.clampFlags & kClampLegStroke) ? 0x0f : 0;
+    // The legs the slave IK found outside their stroke (not all four: the core says which).
+    sl.legLimitMask = (snap.clamps & kClampLegStroke) ? snap.legLimitMask : 0;
     sl.needleDepth = s.needleDepth;
     sl.targetSet = snap.targetSet;
     if (snap.targetSet) sl.target = Vec3(snap.target[0], snap.target[1], snap.target[2]);

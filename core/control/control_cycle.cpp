@@ -447,6 +447,7 @@ void ControlCycle::fillSnapshot(ControlSnapshot& snap) const
     snap.alignmentError = teleopOut_.alignmentError;
     snap.engageTolerance = config_.control.teleop.engageTolerance;
     snap.clamps = teleopOut_.clamps;
+    snap.legLimitMask = teleopOut_.legLimitMask;
     snap.fkStatus = fk_.status;
     snap.masterCondition = fk_.conditionNumber;
     snap.faultCount = static_cast<std::uint8_t>(std::min<std::size_t>(safetyOut_.faultCount, snap.faults.size()));

@@ -62,6 +62,7 @@ struct ControlSnapshot {
     double alignmentError = 0; ///< rad, master vs the image of the slave (engage check)
     double engageTolerance = 0;
     std::uint16_t clamps = 0;
+    std::uint8_t legLimitMask = 0; ///< with kClampLegStroke: the legs at a stroke limit (TeleopOutput)
     MasterFkStatus fkStatus = MasterFkStatus::InvalidInput;
     double masterCondition = 0;
     std::array<ActiveFault, 8> faults{};

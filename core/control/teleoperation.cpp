@@ -234,6 +234,11 @@ TeleopOutput Teleoperation::update(const TeleopInput& in)
     out.failedLeg = ik.failedLeg;
     if (ik.status != SlaveStatus::Ok) {
         out.clamps |= kClampLegStroke;
+        for (int i = 0; i < 4; ++i) {
+            if (ik.legs[i] < slave_.legMin || ik.legs[i] > slave_.legMax)
+                out.legLimitMask = static_cast<std::uint8_t>(out.legLimitMask | (1u << i));
+        }
+        if (out.legLimitMask == 0) out.legLimitMask = 0x0f;
         double lo = 0, hi = 1;
         Mat3 best = targetRotation_;
         SlaveInverseResult bestIk = solveSlaveInverse(slave_, target_);

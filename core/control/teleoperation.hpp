@@ -71,6 +71,10 @@ struct TeleopOutput {
     std::uint16_t clamps = 0;               ///< TeleopClamp bits
     SlaveStatus ikStatus = SlaveStatus::Ok; ///< of the desired (unclamped by legs) pose
     int failedLeg = -1;
+    /// With kClampLegStroke: bit i set if leg i of the desired pose is outside [legMin, legMax]
+    /// (failedLeg is only the first of them); all four bits when no single leg is out (the pose
+    /// was out of the workspace, e.g. the plate distance). 0 without the clamp.
+    std::uint8_t legLimitMask = 0;
     double alignmentError = 0; ///< rad, master vs image of the slave (what engage checks)
     // What the limits cut off (slave space), for the master's virtual wall.
     double tiltExcess = 0;               ///< rad beyond the tilt limit (0 inside)
