@@ -6,11 +6,14 @@
 #include "ui/procedure_panel.hpp"
 #include "ui/status_panel.hpp"
 #include "ui/surface_format.hpp"
+#include "ui/virtual_master_dock.hpp"
 #include "ui/vtk_view.hpp"
 
 #include <QApplication>
 #include <QDockWidget>
+#include <QFontMetrics>
 #include <QLabel>
+#include <QMenuBar>
 #include <QPushButton>
 #include <QSettings>
 #include <QSignalSpy>
@@ -165,6 +168,48 @@ private slots:
         restored.resetLayout();
         QVERIFY(!restored.masterDock()->isHidden());
         QCOMPARE(restored.dockWidgetArea(restored.forceDock()), Qt::BottomDockWidgetArea);
+    }
+
+    void simulatorDockShowsItsHintAndComesBackOnReset()
+    {
+        MainWindow w(ConsoleGeometry{}, nullptr, false);
+        w.resize(1280, 800);
+        auto* hand = new VirtualMasterDock(0.130, &w, &w);
+        w.addSimulatorDock(hand, Qt::LeftDockWidgetArea);
+        w.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w));
+        QCOMPARE(w.height(), 800);
+        // Every line of the key hint inside the dock (it used to be cut at this height).
+        const auto hintShownWhole = [&] {
+            QLabel* hint = hand->keyHint();
+            // The text's height laid out at the label's width (wrapped or not).
+            const QRect need =
+                QFontMetrics(hint->font())
+                    .boundingRect(QRect(0, 0, hint->contentsRect().width(), 100000), Qt::TextWordWrap, hint->text());
+            const QRect inDock(hint->mapTo(hand, QPoint(0, 0)), hint->size());
+            return hint->isVisible() && hint->height() >= need.height() && hand->rect().contains(inDock) &&
+                   w.rect().contains(QRect(hand->mapTo(&w, QPoint(0, 0)), hand->size()));
+        };
+        QTRY_VERIFY(hintShownWhole());
+        QCOMPARE(int(w.dockWidgetArea(hand)), int(Qt::LeftDockWidgetArea));
+        // Listed in the View menu.
+        bool listed = false;
+        for (QAction* a : w.menuBar()->actions())
+            if (a->menu() && a->menu()->actions().contains(hand->toggleViewAction())) listed = true;
+        QVERIFY(listed);
+
+        // Moved, floated and closed: View > Reset layout puts it back where it belongs.
+        w.addDockWidget(Qt::RightDockWidgetArea, hand);
+        hand->setFloating(true);
+        hand->hide();
+        w.resetLayout();
+        QTRY_VERIFY(hand->isVisible());
+        QVERIFY(!hand->isFloating());
+        QCOMPARE(int(w.dockWidgetArea(hand)), int(Qt::LeftDockWidgetArea));
+        QTRY_VERIFY(hintShownWhole());
+        // The clinician role does not hide it (it is the simulated rig's hand, not an engineer panel).
+        w.setRole(ConsoleRole::Clinician);
+        QVERIFY(hand->isVisible());
     }
 
     void floatedViewKeepsRendering()

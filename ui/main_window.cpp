@@ -126,7 +126,8 @@ void MainWindow::build(const ConsoleGeometry& geometry)
     QMenu* view = menuBar()->addMenu(tr("&View"));
     for (QDockWidget* d : {masterDock_, forceDock_, procedureDock_, statusDock_})
         view->addAction(d->toggleViewAction());
-    view->addSeparator();
+    viewMenu_ = view;
+    viewDockSeparator_ = view->addSeparator();
     smooth_ = view->addAction(tr("&Smooth edges (costs CPU with software OpenGL)"));
     smooth_->setCheckable(true);
     connect(smooth_, &QAction::toggled, this, &MainWindow::setSmoothEdges);
@@ -166,6 +167,25 @@ void MainWindow::placeDocksByDefault()
         addDockWidget(area, dock);
         dock->setVisible(role_ == ConsoleRole::Engineer);
     }
+}
+
+void MainWindow::placeSimulatorDocks()
+{
+    for (auto& [dock, area] : simulatorDocks_) {
+        dock->setFloating(false);
+        removeDockWidget(dock);
+        addDockWidget(area, dock);
+        dock->show();
+    }
+}
+
+void MainWindow::addSimulatorDock(QDockWidget* dock, Qt::DockWidgetArea area)
+{
+    dock->setParent(this);
+    simulatorDocks_.emplace_back(dock, area);
+    addDockWidget(area, dock);
+    dock->show();
+    viewMenu_->insertAction(viewDockSeparator_, dock->toggleViewAction());
 }
 
 void MainWindow::addEngineerDock(QDockWidget* dock, Qt::DockWidgetArea area)
@@ -249,6 +269,8 @@ void MainWindow::resetLayout()
 {
     placeDocksByDefault();
     restoreState(defaultState_, kLayoutVersion);
+    // Not part of the default state (added after the window was built): placed explicitly.
+    placeSimulatorDocks();
 }
 
 void MainWindow::closeEvent(QCloseEvent* event)

@@ -75,6 +75,9 @@ public:
     /// absent from the View menu's effect (their toggle actions disabled) and cannot be opened.
     /// The window takes ownership; area is where the dock goes by default (and on Reset layout).
     void addEngineerDock(QDockWidget* dock, Qt::DockWidgetArea area = Qt::RightDockWidgetArea);
+    /// Simulator docks (e.g. the virtual master on the simulated rig): shown in every role, listed
+    /// in the View menu and put back at `area` by Reset layout. The window takes ownership.
+    void addSimulatorDock(QDockWidget* dock, Qt::DockWidgetArea area = Qt::LeftDockWidgetArea);
     void setRole(ConsoleRole role);
     ConsoleRole role() const { return role_; }
     /// The "Engineer" menu the engineer docks are listed in (disabled for a clinician).
@@ -123,6 +126,10 @@ private:
     QAction* smooth_ = nullptr;
     QMenu* engineerMenu_ = nullptr;
     std::vector<std::pair<QDockWidget*, Qt::DockWidgetArea>> engineerDocks_;
+    std::vector<std::pair<QDockWidget*, Qt::DockWidgetArea>> simulatorDocks_;
+    QMenu* viewMenu_ = nullptr;
+    QAction* viewDockSeparator_ = nullptr; ///< simulator docks' toggles go before it
+    void placeSimulatorDocks();
     ConsoleRole role_ = ConsoleRole::Clinician;
     QByteArray defaultState_;
     // Last states drawn: a 3D view renders again only when its state changed.

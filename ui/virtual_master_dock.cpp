@@ -39,9 +39,14 @@ VirtualMasterDock::VirtualMasterDock(double handleStroke, QWidget* shortcutWindo
         row(angle_[i], angleLabel_[i], -a, a, tr(names[i]));
     row(handle_, handleLabel_, 0, static_cast<int>(std::lround(handleStroke * 1e3 * kHandleTicksPerMm)),
         tr("Handle (mm)"));
-    auto* hint = new QLabel(tr("Arrows tilt, Shift+arrows roll, PgUp/PgDn handle"), body);
-    hint->setWordWrap(true);
-    form->addRow(hint);
+    // Explicit lines, no word wrap: a wrapped label's minimum height is one line, so a short
+    // window (800 px) squeezed the dock and clipped the hint. Unwrapped, the layout's minimum
+    // covers every line and the dock keeps room for them.
+    hint_ = new QLabel(tr("Arrows: tilt    Shift+arrows: roll\nPgUp/PgDn: handle"), body);
+    hint_->setObjectName(QStringLiteral("keyHint"));
+    hint_->setWordWrap(false);
+    hint_->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Fixed);
+    form->addRow(hint_);
     setWidget(body);
 
     if (shortcutWindow) {

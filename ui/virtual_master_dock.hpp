@@ -28,6 +28,8 @@ public:
     void setPose(const Vec3& mu, double handle);
     QSlider* angleSlider(int axis) const { return angle_[axis]; }
     QSlider* handleSlider() const { return handle_; }
+    /// The keyboard hint under the sliders.
+    QLabel* keyHint() const { return hint_; }
 
 public slots:
     void nudgeAngle(int axis, double deg);
@@ -43,6 +45,7 @@ private:
     QLabel* angleLabel_[3] = {};
     QSlider* handle_ = nullptr;
     QLabel* handleLabel_ = nullptr;
+    QLabel* hint_ = nullptr;
     bool quiet_ = false;
 };
 
