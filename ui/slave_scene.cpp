@@ -8,7 +8,6 @@
 #include <cstring>
 #include <vtkActor.h>
 #include <vtkActorCollection.h>
-#include <vtkBillboardTextActor3D.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkMatrix4x4.h>
@@ -251,12 +250,16 @@ void SlaveScene::buildStatic()
     closeUp_->AddActor2D(caption);
 
     for (int i = 0; i < 4; ++i) {
-        legLabels_[i] = vtkSmartPointer<vtkBillboardTextActor3D>::New();
+        // A 2D text anchored at a world point (not a 3D billboard): no translucent pass at all,
+        // so VTK skips its order-independent translucency buffers and full-view composite.
+        legLabels_[i] = vtkSmartPointer<vtkTextActor>::New();
+        legLabels_[i]->GetPositionCoordinate()->SetCoordinateSystemToWorld();
         legLabels_[i]->GetTextProperty()->SetFontSize(12);
         legLabels_[i]->GetTextProperty()->SetColor(0.92, 0.93, 0.96);
         legLabels_[i]->GetTextProperty()->ShadowOn();
         legLabels_[i]->GetTextProperty()->SetJustificationToCentered();
-        renderer_->AddActor(legLabels_[i]);
+        legLabels_[i]->GetTextProperty()->SetVerticalJustificationToCentered();
+        renderer_->AddActor2D(legLabels_[i]);
     }
 }
 
@@ -393,7 +396,7 @@ void SlaveScene::update(const SlaveViewState& state)
         Vec3 out(mid.x(), mid.y(), 0.0);
         out = out.norm() > 1e-9 ? Vec3(out.normalized()) : Vec3::UnitX();
         mid += 24.0 * out;
-        legLabels_[i]->SetPosition(mid.x(), mid.y(), mid.z());
+        legLabels_[i]->GetPositionCoordinate()->SetValue(mid.x(), mid.y(), mid.z());
     }
 
     // Needle: tip at -depth R z, a fixed length behind it; the carriage holds its end.

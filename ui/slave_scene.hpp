@@ -15,7 +15,6 @@
 #include <vtkSmartPointer.h>
 
 class vtkActor;
-class vtkBillboardTextActor3D;
 class vtkPoints;
 class vtkPolyData;
 class vtkRenderer;
@@ -90,7 +89,7 @@ private:
     vtkSmartPointer<vtkPoints> trailPoints_;
     vtkSmartPointer<vtkPolyData> trailData_;
     vtkSmartPointer<vtkTextActor> info_;
-    std::array<vtkSmartPointer<vtkBillboardTextActor3D>, 4> legLabels_{};
+    std::array<vtkSmartPointer<vtkTextActor>, 4> legLabels_{}; ///< at world points (2D overlay)
 
     std::vector<Vec3> trailRing_; ///< mm, capacity kTrailCapacity
     int trailHead_ = 0;           ///< index of the oldest point
