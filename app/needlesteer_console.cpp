@@ -8,7 +8,9 @@
 //   --demo-time SECONDS   start the demo at this point of its script
 //   --screenshot FILE     save a picture of the whole window (GL views included) ...
 //   --quit-after SECONDS  ... and quit after this long
-//   --measure-fps SECONDS render as fast as possible for this long and print frames per second
+//   --measure-fps SECONDS render as fast as possible for this long and print frames per second: on the
+//                         real loop and simulated rig by default (with --script the operator moves),
+//                         on the synthetic procedure with --demo; prints the loop's timing as well
 //   --smooth              antialias the 3D views (FXAA; costly with software OpenGL)
 //   --default-layout      ignore the window layout saved by the last session
 #include "core/config/json_reader.hpp"
@@ -142,7 +144,7 @@ int main(int argc, char** argv)
     if (parser.isSet(smooth)) window.setSmoothEdges(true);
     window.show();
 
-    // The demo (also drives --measure-fps, so the views change every frame).
+    // The demo (with --measure-fps too when --demo is given).
     std::unique_ptr<ns::ui::DemoScenario> scenario;
     std::vector<ns::ControlSample> samples;
     std::vector<ns::SessionEvent> events;
@@ -158,7 +160,7 @@ int main(int argc, char** argv)
             window.addEvent(e);
         window.setViewState(scenario->state());
     };
-    if (parser.isSet(demo) || measuring) {
+    if (parser.isSet(demo)) {
         scenario = std::make_unique<ns::ui::DemoScenario>(geometry.master, geometry.slave, geometry.phantom);
         // Fill the plot's window with the script's past so a late start still shows history.
         if (startAt > 0) {
@@ -194,7 +196,7 @@ int main(int argc, char** argv)
         controller->attach(&window);
         hand = new ns::ui::VirtualMasterDock(geometry.master.handleStroke > 0 ? geometry.master.handleStroke : 0.130,
                                              &window, &window);
-        window.addDockWidget(Qt::LeftDockWidgetArea, hand);
+        window.addSimulatorDock(hand, Qt::LeftDockWidgetArea); // put back by View > Reset layout
         hand->setPose(ns::Vec3::Zero(), handle0);
         ns::sim::VirtualOperator* op = &stack->simRig().virtualOperator(); // locked: any thread
         QObject::connect(hand, &ns::ui::VirtualMasterDock::poseRequested, &window,
@@ -290,6 +292,7 @@ int main(int argc, char** argv)
             std::uint64_t slave = 0, master = 0, plot = 0, updates = 0;
             double slaveSeconds = 0, masterSeconds = 0, plotSeconds = 0;
             double cpu = 0;
+            ns::LoopStatsSummary loopBefore{};
         };
         // Process CPU time (all threads, Mesa's rasteriser threads included), s: on a shared
         // machine a steadier measure of the cost than the wall clock.
@@ -309,7 +312,7 @@ int main(int argc, char** argv)
             if (!counts->started) {
                 // Start counting once both views have rendered a first frame (context, shaders).
                 if (slaveView->frameCount() < 2 || masterView->frameCount() < 2) {
-                    advanceDemo();
+                    if (scenario) advanceDemo();
                     return;
                 }
                 counts->started = true;
@@ -321,9 +324,10 @@ int main(int argc, char** argv)
                 counts->masterSeconds = masterView->paintSeconds();
                 counts->plotSeconds = plot->paintSeconds();
                 counts->cpu = cpuSeconds();
+                if (controller) counts->loopBefore = controller->snapshot().loop;
             }
-            advanceDemo();
-            slaveView->update(); // both views and the plot render every pass, moving or not
+            if (scenario) advanceDemo(); // else the controller's timer feeds the real loop's state
+            slaveView->update();         // both views and the plot render every pass, moving or not
             masterView->update();
             plot->update();
             ++counts->updates;
@@ -335,15 +339,28 @@ int main(int argc, char** argv)
             const double masterFrames = n(masterView->frameCount(), counts->master);
             const double plotFrames = n(plot->paintCount(), counts->plot);
             const auto perFrame = [](double total, double frames) { return frames > 0 ? total / frames * 1e3 : 0.0; };
-            std::printf("measure-fps: %.1f s at %dx%d (demo running): slave view %.1f fps, master view %.1f fps, "
-                        "force plot %.1f fps; per frame: slave %.1f ms, master %.1f ms, plot %.1f ms in paint; "
-                        "%.0f ms CPU per window frame (all threads); %llu state updates\n",
-                        elapsed, window.width(), window.height(), slaveFrames / elapsed, masterFrames / elapsed,
-                        plotFrames / elapsed, perFrame(slaveView->paintSeconds() - counts->slaveSeconds, slaveFrames),
-                        perFrame(masterView->paintSeconds() - counts->masterSeconds, masterFrames),
-                        perFrame(plot->paintSeconds() - counts->plotSeconds, plotFrames),
-                        perFrame(cpuSeconds() - counts->cpu, slaveFrames),
-                        static_cast<unsigned long long>(counts->updates));
+            std::printf(
+                "measure-fps: %.1f s at %dx%d (%s): slave view %.1f fps, master view %.1f fps, "
+                "force plot %.1f fps; per frame: slave %.1f ms, master %.1f ms, plot %.1f ms in paint; "
+                "%.0f ms CPU per window frame (all threads); %llu state updates\n",
+                elapsed, window.width(), window.height(), scenario ? "demo running" : "real loop on the simulated rig",
+                slaveFrames / elapsed, masterFrames / elapsed, plotFrames / elapsed,
+                perFrame(slaveView->paintSeconds() - counts->slaveSeconds, slaveFrames),
+                perFrame(masterView->paintSeconds() - counts->masterSeconds, masterFrames),
+                perFrame(plot->paintSeconds() - counts->plotSeconds, plotFrames),
+                perFrame(cpuSeconds() - counts->cpu, slaveFrames), static_cast<unsigned long long>(counts->updates));
+            if (controller) {
+                // The loop's timing while the GUI drew flat out (summaries since the loop started;
+                // the misses are counted over the measurement only).
+                controller->poll();
+                const ns::LoopStatsSummary& l = controller->snapshot().loop;
+                std::printf("measure-fps: loop %llu cycles, %llu deadline misses during the measurement; period "
+                            "error p50 %.1f us, p99 %.1f us, p99.9 %.1f us, max %.1f us; compute p99 %.1f us\n",
+                            static_cast<unsigned long long>(l.cycles),
+                            static_cast<unsigned long long>(l.deadlineMisses - counts->loopBefore.deadlineMisses),
+                            l.periodError.p50 * 1e6, l.periodError.p99 * 1e6, l.periodError.p999 * 1e6,
+                            l.periodError.max * 1e6, l.computeTime.p99 * 1e6);
+            }
             std::fflush(stdout);
             QApplication::quit();
         });
