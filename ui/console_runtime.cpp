@@ -95,7 +95,7 @@ bool ConsoleRuntime::startSimulated(const Json& config)
         const JsonReader root(config, "");
         const double stroke = MasterGeometry::fromJson(root.object("master")).handleStroke;
         hand_ = new VirtualMasterDock(stroke > 0 ? stroke : 0.130, &window_, &window_);
-        window_.addDockWidget(Qt::LeftDockWidgetArea, hand_);
+        window_.addSimulatorDock(hand_, Qt::LeftDockWidgetArea); // put back by View > Reset layout
     }
     hand_->setPose(Vec3::Zero(), handle0);
     sim::VirtualOperator* op = &sim_->simRig().virtualOperator(); // locked: any thread
