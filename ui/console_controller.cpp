@@ -2,6 +2,7 @@
 
 #include "core/kinematics/rotations.hpp"
 #include "ui/main_window.hpp"
+#include "ui/session_recording.hpp"
 
 #include <cstdio>
 
@@ -191,6 +192,7 @@ void ConsoleController::stop()
 void ConsoleController::takeEvent(const SessionEvent& e)
 {
     ++eventsDrained_;
+    if (recording_) recording_->observeEvent(e);
     if (e.kind == SessionEventKind::StateTransition) lastReason_ = e.reason;
     if (e.kind == SessionEventKind::OperatorAction) lastOperatorMessage_ = e.reason;
     if (window_) window_->addEvent(e);
@@ -199,16 +201,15 @@ void ConsoleController::takeEvent(const SessionEvent& e)
 void ConsoleController::poll()
 {
     snapshot_ = loop_.snapshot();
+    if (recording_) recording_->observe(snapshot_);
     // Samples first (the plot), then events (marks on it).
     for (;;) {
-        const std::size_t n = loop_.samples().popBatch(sampleBuffer_.data(), sampleBuffer_.size());
+        const std::size_t n = popSamples();
         if (n == 0) break;
         samplesDrained_ += n;
         if (window_) window_->appendSamples(sampleBuffer_.data(), n);
     }
-    SessionEvent e;
-    while (loop_.events().pop(e))
-        takeEvent(e);
+    drainEvents();
     if (rearmPending_ && snapshot_.loop.cycles > releaseCycle_ + 2) {
         rearmPending_ = false;
         send(OperatorAction::Rearm);
@@ -234,8 +235,29 @@ void ConsoleController::poll()
     view_.slave.trajectoryEpoch = epoch_;
     view_.status.stateReason = lastReason_;
     view_.status.loop.rateHz = rateHz_;
+    if (recording_) recording_->fillStatus(view_.status);
     if (window_) window_->setViewState(view_);
     emit polled();
+}
+
+std::size_t ConsoleController::popSamples()
+{
+    if (recording_) return recording_->displaySamples().pop(sampleBuffer_);
+    return loop_.samples().popBatch(sampleBuffer_.data(), sampleBuffer_.size());
+}
+
+void ConsoleController::drainEvents()
+{
+    if (recording_) {
+        std::array<SessionEvent, 16> events;
+        for (std::size_t n = 0; (n = recording_->displayEvents().pop(events)) > 0;)
+            for (std::size_t i = 0; i < n; ++i)
+                takeEvent(events[i]);
+        return;
+    }
+    SessionEvent e;
+    while (loop_.events().pop(e))
+        takeEvent(e);
 }
 
 void ConsoleController::send(const OperatorCommand& command)

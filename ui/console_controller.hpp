@@ -3,7 +3,9 @@
 // OperatorCommands on the loop's command queue, and at display rate (a QTimer on the GUI
 // thread) the loop's snapshot becomes the ConsoleViewState the widgets draw, with the 1 kHz
 // samples and the events drained from the loop's rings (the GUI thread is their single
-// consumer). It translates; the control cycle decides (no control logic here).
+// consumer), or, while a session is recorded, from the recorder's copies of them
+// (setRecording(): the recorder thread is then the rings' single consumer). It translates; the
+// control cycle decides (no control logic here).
 #include "core/control/control_cycle.hpp"
 #include "core/rt/control_loop.hpp"
 #include "ui/view_state.hpp"
@@ -17,6 +19,7 @@
 namespace ns::ui {
 
 class MainWindow;
+class SessionRecording;
 
 /// The procedure trigger the "next step" button sends in a step (Count: none for that step).
 ProcedureTrigger nextStepTrigger(ProcedureStep step);
@@ -35,6 +38,10 @@ public:
     /// Connects the window's requests to the slots below and draws into it on every poll().
     void attach(MainWindow* window);
     void setBackendName(const std::string& name) { view_.status.backend = name; }
+    /// Drain the recording's display copies instead of the loop's rings, feed it the snapshots
+    /// and events (plan, result) and show its state (session line, recording fault). Null: the
+    /// loop's rings. Set before start(); the recording must outlive the controller's polling.
+    void setRecording(SessionRecording* recording) { recording_ = recording; }
     /// Polls at display rate (kDisplayIntervalMs by default).
     void start(int intervalMs = kDisplayIntervalMs);
     void stop();
@@ -67,9 +74,12 @@ signals:
 private:
     void send(OperatorAction action, std::uint8_t arg = 0, std::array<double, 3> value = {});
     void takeEvent(const SessionEvent& e);
+    std::size_t popSamples();
+    void drainEvents();
 
     ControlLoop& loop_;
     MainWindow* window_ = nullptr;
+    SessionRecording* recording_ = nullptr;
     QTimer timer_;
     ControlSnapshot snapshot_{};
     ConsoleViewState view_;

@@ -52,11 +52,13 @@ bool ConsoleRuntime::startSimulated(const Json& config)
         return false;
     }
     const double handle0 = stack->simRig().groundTruth().handlePosition; // before the loop runs
+    startRecording(stack->loop(), config);
     const RtSetupStatus rt = stack->start();
     if (rt.warning[0] != '\0') std::fprintf(stderr, "needlesteer-console: %s\n", rt.warning.data());
     sim_ = std::move(stack);
     controller_ = std::make_unique<ConsoleController>(sim_->loop());
     controller_->setBackendName("simulated rig (real-time loop, 1 kHz)");
+    controller_->setRecording(recording_.get());
     controller_->attach(&window_);
 
     if (!hand_) {
@@ -82,8 +84,25 @@ void ConsoleRuntime::stop()
     if (controller_) controller_->stop();
     QObject::disconnect(handConnection_);
     if (sim_) sim_->stop();
+    if (recording_) recording_->finish(); // the loop has stopped: drains the rest, writes the result
     controller_.reset();
+    recording_.reset();
     sim_.reset();
+}
+
+void ConsoleRuntime::startRecording(ControlLoop& loop, const Json& config)
+{
+    recording_.reset();
+    if (!options_.record) return;
+    recording_ = std::make_unique<SessionRecording>(loop, config, options_.session);
+    if (!recording_->start())
+        std::fprintf(stderr, "needlesteer-console: not recording: %s\n", recording_->error().c_str());
+}
+
+void ConsoleRuntime::setOperatorNotes(const std::string& notes)
+{
+    options_.session.operatorNotes = notes;
+    if (recording_) recording_->setOperatorNotes(notes);
 }
 
 bool ConsoleRuntime::restart(const Json& config)

@@ -4,8 +4,15 @@
 // simulated rig the virtual-master dock (the operator's hand). One place owns the stack's
 // lifecycle so it can be restarted with a new configuration (the calibration panel's "apply")
 // while the robot is not engaged. It presents and wires; the control cycle decides.
+//
+// Recording (options.record): every start() records a new session file (SessionRecording: the
+// recorder thread drains the loop's rings, the window gets its copies). restart() ends the
+// running session (result and notes written, file closed) and starts a new file with the new
+// configuration: one session holds one configuration. With an explicit session path the
+// files of later starts are "stem-2.nss", "stem-3.nss", ... (a session file is never replaced).
 #include "core/config/json_reader.hpp"
 #include "core/rt/control_loop.hpp"
+#include "ui/session_recording.hpp"
 
 #include <QObject>
 #include <memory>
@@ -25,6 +32,9 @@ struct ConsoleRuntimeOptions {
     LoopTimeMode timeMode = LoopTimeMode::RealTime;
     bool realTimeScheduling = true;
     std::string tracePath; ///< candump log of every console frame ("" = none)
+
+    bool record = false;             ///< record every run into a session file (needlesteer-console does by default)
+    SessionRecordingOptions session; ///< where (default: SessionRecording::defaultDirectory())
 };
 
 class ConsoleRuntime : public QObject {
@@ -51,6 +61,12 @@ public:
     ControlLoop* loop() const;
     sim::SimStack* simStack() const { return sim_.get(); } ///< null unless on the simulated rig
     VirtualMasterDock* virtualMaster() const { return hand_; }
+    /// The running session's recording (null when not recording or stopped).
+    SessionRecording* recording() const { return recording_.get(); }
+    /// Operator notes (File > Session notes...): stored in the running session and carried to the
+    /// session of a restart.
+    void setOperatorNotes(const std::string& notes);
+    const std::string& operatorNotes() const { return options_.session.operatorNotes; }
 
 signals:
     /// After every successful (re)start: controller() and loop() are the new ones.
@@ -60,11 +76,14 @@ signals:
 
 private:
     bool startSimulated(const Json& config);
+    /// Before the loop starts: the recorder becomes the consumer of the loop's rings.
+    void startRecording(ControlLoop& loop, const Json& config);
 
     MainWindow& window_;
     ConsoleRuntimeOptions options_;
     Json config_;
     std::unique_ptr<sim::SimStack> sim_;
+    std::unique_ptr<SessionRecording> recording_;
     std::unique_ptr<ConsoleController> controller_;
     VirtualMasterDock* hand_ = nullptr; ///< owned by the window
     QMetaObject::Connection handConnection_;

@@ -118,9 +118,16 @@ void MainWindow::build(const ConsoleGeometry& geometry)
     connect(estop_, &QPushButton::clicked, this, &MainWindow::emergencyStopRequested);
     summary_ = new QLabel(this);
     statusBar()->addWidget(summary_, 1);
+    session_ = new QLabel(this);
+    session_->setObjectName(QStringLiteral("sessionStatus"));
+    statusBar()->addWidget(session_);
     statusBar()->addPermanentWidget(estop_);
 
     QMenu* file = menuBar()->addMenu(tr("&File"));
+    openSession_ = file->addAction(tr("&Open session..."), this, &MainWindow::openSessionRequested);
+    openSession_->setShortcut(QKeySequence::Open);
+    sessionNotes_ = file->addAction(tr("Session &notes..."), this, &MainWindow::sessionNotesRequested);
+    file->addSeparator();
     QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
     quit->setShortcut(QKeySequence::Quit);
     QMenu* view = menuBar()->addMenu(tr("&View"));
@@ -266,6 +273,22 @@ void MainWindow::appendSamples(const ControlSample* samples, std::size_t count)
     }
 }
 
+void MainWindow::clearTraces()
+{
+    forcePlot_->clear();
+    slaveScene_->clearTrajectory();
+    slaveView_->update();
+}
+
+void MainWindow::setReplayMode(const QString& file)
+{
+    replay_ = true;
+    setWindowTitle(tr("NeedleSteer console - Replay of %1").arg(file));
+    estop_->setEnabled(false);
+    status_->emergencyStopButton()->setEnabled(false);
+    sessionNotes_->setEnabled(false);
+}
+
 void MainWindow::addEvent(const SessionEvent& event)
 {
     forcePlot_->addEvent(event);
@@ -288,6 +311,8 @@ void MainWindow::setViewState(const ConsoleViewState& state)
     procedure_->setState(state.procedure);
     status_->setState(state.status);
     forcePlot_->setForceLimit(state.forceLimit);
+    const QString session = QString::fromStdString(state.status.session);
+    if (session_->text() != session) session_->setText(session);
     summary_->setText(
         tr("%1  |  step: %2  |  depth %3 mm")
             .arg(StatusPanel::stateName(state.status.state), ProcedurePanel::stepName(state.procedure.current))

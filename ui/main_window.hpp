@@ -82,6 +82,19 @@ public:
 
     /// 1 kHz samples for the force plot (the loop's sample stream, drained on the GUI thread).
     void appendSamples(const ControlSample* samples, std::size_t count);
+    /// Forgets the force plot's data and markers and the drawn tip trajectory (replay seeks).
+    void clearTraces();
+
+    /// Replay of a recorded session: the title says "Replay of FILE", the emergency-stop buttons
+    /// are disabled (nothing to stop; the procedure panel's buttons follow the replayed state's
+    /// enabled actions, which a replay leaves empty) and Session notes is unavailable.
+    void setReplayMode(const QString& file);
+    bool replayMode() const { return replay_; }
+    /// File menu: Open session... (emits openSessionRequested) and Session notes...
+    /// (emits sessionNotesRequested).
+    QAction* openSessionAction() const { return openSession_; }
+    QAction* sessionNotesAction() const { return sessionNotes_; }
+    QLabel* sessionStatusLabel() const { return session_; }
 
 public slots:
     /// Updates every view and panel (call at display rate).
@@ -98,6 +111,8 @@ signals:
     void setTargetRequested(double x, double y, double z);
     void emergencyStopRequested();
     void rearmRequested();
+    void openSessionRequested();
+    void sessionNotesRequested();
 
 protected:
     void closeEvent(QCloseEvent* event) override;
@@ -120,6 +135,10 @@ private:
     QDockWidget* statusDock_ = nullptr;
     QPushButton* estop_ = nullptr;
     QLabel* summary_ = nullptr;
+    QLabel* session_ = nullptr;
+    QAction* openSession_ = nullptr;
+    QAction* sessionNotes_ = nullptr;
+    bool replay_ = false;
     QAction* smooth_ = nullptr;
     QMenu* engineerMenu_ = nullptr;
     std::vector<std::pair<QDockWidget*, Qt::DockWidgetArea>> engineerDocks_;

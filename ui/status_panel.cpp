@@ -133,7 +133,12 @@ StatusPanel::StatusPanel(QWidget* parent) : QWidget(parent)
     modeLabel_ = new QLabel(rigBox);
     reasonLabel_ = new QLabel(rigBox);
     reasonLabel_->setWordWrap(true);
+    sessionLabel_ = new QLabel(rigBox);
+    sessionLabel_->setObjectName(QStringLiteral("sessionLabel"));
+    sessionLabel_->setWordWrap(true);
+    sessionLabel_->setTextInteractionFlags(Qt::TextSelectableByMouse);
     rigLayout->addWidget(backendLabel_);
+    rigLayout->addWidget(sessionLabel_);
     rigLayout->addWidget(stateLabel_);
     rigLayout->addWidget(modeLabel_);
     rigLayout->addWidget(reasonLabel_);
@@ -249,6 +254,8 @@ void StatusPanel::setState(const StatusViewState& state)
     state_ = state;
     backendLabel_->setText(state.backend.empty() ? tr("Backend: none")
                                                  : tr("Backend: %1").arg(QString::fromStdString(state.backend)));
+    sessionLabel_->setText(QString::fromStdString(state.session));
+    sessionLabel_->setVisible(!state.session.empty());
     stateLabel_->setText(tr("Rig state: %1").arg(stateName(state.state)));
     const QColor c = stateColour(state.state);
     setSheet(stateLabel_,
@@ -299,8 +306,8 @@ void StatusPanel::setState(const StatusViewState& state)
 
 QString StatusPanel::visibleText() const
 {
-    QStringList parts{estop_->text(),       backendLabel_->text(), stateLabel_->text(), modeLabel_->text(),
-                      reasonLabel_->text(), rearmHint_->text(),    loopLabel_->text()};
+    QStringList parts{estop_->text(),     backendLabel_->text(), sessionLabel_->text(), stateLabel_->text(),
+                      modeLabel_->text(), reasonLabel_->text(),  rearmHint_->text(),    loopLabel_->text()};
     for (int i = 0; i < faults_->topLevelItemCount(); ++i) {
         for (int c = 0; c < faults_->columnCount(); ++c)
             parts << faults_->topLevelItem(i)->text(c);

@@ -36,6 +36,7 @@ public:
     QLabel* modeLabel() const { return modeLabel_; }
     QLabel* reasonLabel() const { return reasonLabel_; }
     QLabel* loopLabel() const { return loopLabel_; }
+    QLabel* sessionLabel() const { return sessionLabel_; }
     QTreeWidget* faultList() const { return faults_; }
     QTableWidget* nodeTable() const { return nodes_; }
     /// All visible text of the panel in one string (labels, fault rows, table cells).
@@ -52,6 +53,7 @@ private:
     StatusViewState state_;
     QPushButton* estop_ = nullptr;
     QLabel* backendLabel_ = nullptr;
+    QLabel* sessionLabel_ = nullptr;
     QLabel* stateLabel_ = nullptr;
     QLabel* modeLabel_ = nullptr;
     QLabel* reasonLabel_ = nullptr;

@@ -128,6 +128,7 @@ struct LoopView {
 
 struct StatusViewState {
     std::string backend; ///< e.g. "simulated rig", "SocketCAN can0"
+    std::string session; ///< the session file: "Recording to FILE (...)", "Replay of FILE" ("" = none)
     SupervisorState state = SupervisorState::Off;
     std::string stateReason; ///< reason of the last transition
     bool emergencyStopActive = false;

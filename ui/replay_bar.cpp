@@ -1,0 +1,89 @@
+#include "ui/replay_bar.hpp"
+
+#include "ui/replay_controller.hpp"
+
+#include <QComboBox>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QSlider>
+#include <QStyle>
+#include <QToolButton>
+#include <cmath>
+
+namespace ns::ui {
+
+namespace {
+
+QString clockText(double seconds)
+{
+    const double s = std::max(0.0, seconds);
+    const int minutes = static_cast<int>(s / 60);
+    return QStringLiteral("%1:%2").arg(minutes).arg(s - 60.0 * minutes, 6, 'f', 3, QLatin1Char('0'));
+}
+
+} // namespace
+
+ReplayBar::ReplayBar(ReplayController& controller, QWidget* parent) : QWidget(parent), controller_(controller)
+{
+    setObjectName(QStringLiteral("replayBar"));
+    auto* layout = new QHBoxLayout(this);
+    layout->setContentsMargins(6, 2, 6, 2);
+    const auto button = [this, layout](QStyle::StandardPixmap icon, const QString& tip) {
+        auto* b = new QToolButton(this);
+        b->setIcon(style()->standardIcon(icon));
+        b->setToolTip(tip);
+        b->setAccessibleName(tip);
+        layout->addWidget(b);
+        return b;
+    };
+    previous_ = button(QStyle::SP_MediaSkipBackward, tr("Previous event"));
+    play_ = button(QStyle::SP_MediaPlay, tr("Play"));
+    next_ = button(QStyle::SP_MediaSkipForward, tr("Next event"));
+    slider_ = new QSlider(Qt::Horizontal, this);
+    slider_->setAccessibleName(tr("Replay time"));
+    const double span = std::max(0.0, controller_.endTime() - controller_.startTime());
+    slider_->setRange(0, static_cast<int>(std::lround(span * kSliderStepsPerSecond)));
+    slider_->setPageStep(kSliderStepsPerSecond * 5);
+    slider_->setSingleStep(kSliderStepsPerSecond / 10);
+    layout->addWidget(slider_, 1);
+    time_ = new QLabel(this);
+    time_->setObjectName(QStringLiteral("replayTime"));
+    time_->setMinimumWidth(fontMetrics().horizontalAdvance(QStringLiteral("00:00.000 / 00:00.000")) + 8);
+    layout->addWidget(time_);
+    speed_ = new QComboBox(this);
+    speed_->setToolTip(tr("Replay speed"));
+    for (const double v : {0.25, 0.5, 1.0, 2.0, 4.0, 8.0})
+        speed_->addItem(QStringLiteral("%1x").arg(v), v);
+    speed_->setCurrentIndex(speed_->findData(controller_.speed()) >= 0 ? speed_->findData(controller_.speed()) : 2);
+    layout->addWidget(speed_);
+
+    connect(play_, &QToolButton::clicked, &controller_, &ReplayController::togglePlay);
+    connect(previous_, &QToolButton::clicked, &controller_, &ReplayController::stepToPreviousEvent);
+    connect(next_, &QToolButton::clicked, &controller_, &ReplayController::stepToNextEvent);
+    connect(slider_, &QSlider::valueChanged, this, [this](int v) {
+        if (!following_) controller_.seek(controller_.startTime() + static_cast<double>(v) / kSliderStepsPerSecond);
+    });
+    connect(speed_, &QComboBox::currentIndexChanged, this,
+            [this](int i) { controller_.setSpeed(speed_->itemData(i).toDouble()); });
+    connect(&controller_, &ReplayController::timeChanged, this, &ReplayBar::showTime);
+    connect(&controller_, &ReplayController::playingChanged, this, &ReplayBar::showPlaying);
+    showTime(controller_.time());
+    showPlaying(controller_.playing());
+}
+
+void ReplayBar::showTime(double t)
+{
+    const double rel = t - controller_.startTime();
+    following_ = true;
+    if (!slider_->isSliderDown()) slider_->setValue(static_cast<int>(std::lround(rel * kSliderStepsPerSecond)));
+    following_ = false;
+    time_->setText(clockText(rel) + QStringLiteral(" / ") + clockText(controller_.endTime() - controller_.startTime()));
+}
+
+void ReplayBar::showPlaying(bool playing)
+{
+    play_->setIcon(style()->standardIcon(playing ? QStyle::SP_MediaPause : QStyle::SP_MediaPlay));
+    play_->setToolTip(playing ? tr("Pause") : tr("Play"));
+}
+
+} // namespace ns::ui
