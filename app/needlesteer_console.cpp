@@ -11,15 +11,25 @@
 //   --measure-fps SECONDS render as fast as possible for this long and print frames per second
 //   --smooth              antialias the 3D views (FXAA; costly with software OpenGL)
 //   --default-layout      ignore the window layout saved by the last session
+//   --session FILE        record the run into FILE (default: a new file named by the UTC start time
+//                         in $XDG_DATA_HOME/needlesteer/sessions, ~/.local/share/... without it)
+//   --no-record           do not record the run
+//   --replay FILE         replay a recorded session (no rig): play, pause, seek, speed, events
+//   --replay-at SECONDS   start the replay at this time of the session ...
+//   --replay-speed X      ... at this speed (0.25 to 8; default 1)
 #include "core/config/config_paths.hpp"
 #include "core/config/json_reader.hpp"
 #include "core/kinematics/master_kinematics.hpp"
+#include "core/session/session_error.hpp"
 #include "hardware/sim/sim_stack.hpp"
 #include "ui/console_controller.hpp"
 #include "ui/console_runtime.hpp"
 #include "ui/demo_scenario.hpp"
 #include "ui/force_plot.hpp"
 #include "ui/main_window.hpp"
+#include "ui/replay_bar.hpp"
+#include "ui/replay_controller.hpp"
+#include "ui/session_recording.hpp"
 #include "ui/surface_format.hpp"
 #include "ui/virtual_master_dock.hpp"
 #include "ui/vtk_view.hpp"
@@ -27,9 +37,13 @@
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QElapsedTimer>
+#include <QFileDialog>
 #include <QImage>
+#include <QInputDialog>
+#include <QMessageBox>
 #include <QPainter>
 #include <QTimer>
+#include <QToolBar>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -106,7 +120,22 @@ int main(int argc, char** argv)
         QStringLiteral("script"),
         QApplication::translate("main", "Scripted operator on the simulated rig: align-insert."),
         QStringLiteral("NAME"));
-    parser.addOptions({config, script, demo, demoTime, screenshot, quitAfter, measureFps, noLayout, smooth});
+    const QCommandLineOption session(QStringLiteral("session"),
+                                     QApplication::translate("main", "Record the run into this session file."),
+                                     QStringLiteral("FILE"));
+    const QCommandLineOption noRecord(QStringLiteral("no-record"),
+                                      QApplication::translate("main", "Do not record the run."));
+    const QCommandLineOption replayFile(QStringLiteral("replay"),
+                                        QApplication::translate("main", "Replay a recorded session (no rig)."),
+                                        QStringLiteral("FILE"));
+    const QCommandLineOption replayAt(QStringLiteral("replay-at"),
+                                      QApplication::translate("main", "Start the replay at this session time (s)."),
+                                      QStringLiteral("SECONDS"));
+    const QCommandLineOption replaySpeed(QStringLiteral("replay-speed"),
+                                         QApplication::translate("main", "Replay speed (0.25 to 8)."),
+                                         QStringLiteral("X"), QStringLiteral("1"));
+    parser.addOptions({config, script, demo, demoTime, screenshot, quitAfter, measureFps, noLayout, smooth, session,
+                       noRecord, replayFile, replayAt, replaySpeed});
     parser.process(app);
 
     const auto seconds = [&](const QCommandLineOption& o) {
@@ -137,6 +166,24 @@ int main(int argc, char** argv)
     } catch (const std::exception& e) {
         std::fprintf(stderr, "needlesteer-console: %s\n", e.what());
         return 2;
+    }
+
+    // --replay FILE: the recorded session (its own configuration draws the rig), no stack.
+    std::unique_ptr<ns::ui::ReplayController> replay;
+    if (parser.isSet(replayFile)) {
+        const std::string file = parser.value(replayFile).toStdString();
+        try {
+            replay = std::make_unique<ns::ui::ReplayController>(file);
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "needlesteer-console: %s\n", e.what());
+            return 2;
+        }
+        try {
+            geometry = loadGeometry(ns::parseJsonText(replay->reader().configJson(), file));
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "needlesteer-console: %s: the stored configuration is not usable (%s); drawing %s\n",
+                         file.c_str(), e.what(), configPath.c_str());
+        }
     }
 
     const bool measuring = parser.isSet(measureFps);
@@ -172,15 +219,99 @@ int main(int argc, char** argv)
         advanceDemo();
     }
 
-    // The real stack on the simulated rig (default): the loop at 1 kHz in real time.
-    ns::ui::ConsoleRuntime runtime(window);
+    QTimer frameTimer;
+    // Replay: the transport bar under the views; the controller draws at display rate.
+    QToolBar* replayBar = nullptr;
+    const auto enterReplay = [&](std::unique_ptr<ns::ui::ReplayController> next) {
+        if (replayBar) {
+            window.removeToolBar(replayBar);
+            delete replayBar;
+        }
+        replay = std::move(next);
+        window.clearTraces();
+        replay->attach(&window);
+        replayBar = new QToolBar(QApplication::translate("main", "Replay"), &window);
+        replayBar->setObjectName(QStringLiteral("replayToolBar"));
+        replayBar->setMovable(false);
+        replayBar->addWidget(new ns::ui::ReplayBar(*replay, replayBar));
+        window.addToolBar(Qt::BottomToolBarArea, replayBar);
+        replayBar->show();
+        replay->start();
+    };
+    if (replay) {
+        bool ok = false;
+        const double speed = parser.value(replaySpeed).toDouble(&ok);
+        if (!ok || speed <= 0) {
+            std::fprintf(stderr, "needlesteer-console: --replay-speed needs a positive number\n");
+            return 2;
+        }
+        enterReplay(std::move(replay));
+        replay->setSpeed(speed);
+        if (parser.isSet(replayAt)) replay->seek(replay->startTime() + seconds(replayAt));
+        replay->play();
+    }
+
+    // The real stack on the simulated rig (default): the loop at 1 kHz in real time, recorded
+    // into a session file unless --no-record.
+    ns::ui::ConsoleRuntimeOptions runtimeOptions;
+    runtimeOptions.record = !parser.isSet(noRecord);
+    runtimeOptions.session.path = parser.value(session).toStdString();
+    ns::ui::ConsoleRuntime runtime(window, runtimeOptions);
     QTimer scriptTimer;
-    if (!scenario) {
+    if (!scenario && !replay) {
         if (!runtime.start(configJson)) {
             std::fprintf(stderr, "needlesteer-console: %s\n", runtime.error().c_str());
             return runtime.error().rfind("boot failed", 0) == 0 ? 3 : 2;
         }
+        if (const ns::ui::SessionRecording* r = runtime.recording(); r && r->recording())
+            std::printf("needlesteer-console: recording to %s\n", r->path().c_str());
     }
+    window.sessionNotesAction()->setEnabled(runtime.recording() != nullptr && runtime.recording()->recording());
+
+    // File > Session notes...: the operator's notes, stored in the running session.
+    QObject::connect(&window, &ns::ui::MainWindow::sessionNotesRequested, &window, [&] {
+        if (!runtime.recording()) return;
+        bool ok = false;
+        const QString text =
+            QInputDialog::getMultiLineText(&window, QApplication::translate("main", "Session notes"),
+                                           QApplication::translate("main", "Notes for this session (stored in %1):")
+                                               .arg(QString::fromStdString(runtime.recording()->path())),
+                                           QString::fromStdString(runtime.operatorNotes()), &ok);
+        if (ok) runtime.setOperatorNotes(text.toStdString());
+    });
+    // File > Open session...: replay a recorded session in this window (the rig stops first).
+    QObject::connect(&window, &ns::ui::MainWindow::openSessionRequested, &window, [&] {
+        if (runtime.running()) {
+            if (runtime.controller() && ns::isEngaged(runtime.controller()->snapshot().state)) {
+                QMessageBox::warning(&window, QApplication::translate("main", "Open session"),
+                                     QApplication::translate("main", "The robot is engaged: disengage first."));
+                return;
+            }
+            if (QMessageBox::question(&window, QApplication::translate("main", "Open session"),
+                                      QApplication::translate("main", "Replaying a session stops the rig and closes "
+                                                                      "the running session. Go on?")) !=
+                QMessageBox::Yes)
+                return;
+        }
+        const QString file = QFileDialog::getOpenFileName(
+            &window, QApplication::translate("main", "Open session"),
+            QString::fromStdString(ns::ui::SessionRecording::defaultDirectory()),
+            QApplication::translate("main", "NeedleSteer sessions (*.nss);;All files (*)"));
+        if (file.isEmpty()) return;
+        std::unique_ptr<ns::ui::ReplayController> next;
+        try {
+            next = std::make_unique<ns::ui::ReplayController>(file.toStdString());
+        } catch (const std::exception& e) {
+            QMessageBox::critical(&window, QApplication::translate("main", "Open session"),
+                                  QString::fromStdString(e.what()));
+            return;
+        }
+        scriptTimer.stop();
+        frameTimer.stop();
+        runtime.stop();
+        if (runtime.virtualMaster()) runtime.virtualMaster()->hide();
+        enterReplay(std::move(next));
+    });
 
     // --script align-insert: the operator's hand and buttons on a GUI timer, looking at the snapshot.
     QElapsedTimer scriptClock;
@@ -256,7 +387,6 @@ int main(int argc, char** argv)
         scriptTimer.start(ns::ui::ConsoleController::kDisplayIntervalMs);
     }
 
-    QTimer frameTimer;
     if (scenario && !measuring) {
         QObject::connect(&frameTimer, &QTimer::timeout, &window, advanceDemo);
         frameTimer.start(16); // display rate

@@ -284,8 +284,15 @@ void MainWindow::setReplayMode(const QString& file)
 {
     replay_ = true;
     setWindowTitle(tr("NeedleSteer console - Replay of %1").arg(file));
-    estop_->setEnabled(false);
-    status_->emergencyStopButton()->setEnabled(false);
+    // Nothing to stop: greyed out (their red style sheets would keep them looking armed).
+    const QString inactive =
+        QStringLiteral("QPushButton { background-color: #9a9ea6; color: #eceef1; font-weight: bold;"
+                       " padding: 4px 18px; border-radius: 4px; }");
+    for (QPushButton* b : {estop_, status_->emergencyStopButton()}) {
+        b->setEnabled(false);
+        b->setText(tr("No rig: replay"));
+        b->setStyleSheet(inactive);
+    }
     sessionNotes_->setEnabled(false);
 }
 

@@ -67,6 +67,10 @@ ReplayBar::ReplayBar(ReplayController& controller, QWidget* parent) : QWidget(pa
             [this](int i) { controller_.setSpeed(speed_->itemData(i).toDouble()); });
     connect(&controller_, &ReplayController::timeChanged, this, &ReplayBar::showTime);
     connect(&controller_, &ReplayController::playingChanged, this, &ReplayBar::showPlaying);
+    connect(&controller_, &ReplayController::speedChanged, this, [this](double v) {
+        const int i = speed_->findData(v);
+        if (i >= 0 && i != speed_->currentIndex()) speed_->setCurrentIndex(i);
+    });
     showTime(controller_.time());
     showPlaying(controller_.playing());
 }

@@ -141,7 +141,9 @@ void ReplayController::seek(double t)
 
 void ReplayController::setSpeed(double speed)
 {
+    const double before = cursor_->speed();
     cursor_->setSpeed(std::clamp(speed, kMinSpeed, kMaxSpeed));
+    if (cursor_->speed() != before) emit speedChanged(cursor_->speed());
 }
 
 void ReplayController::stepToNextEvent()

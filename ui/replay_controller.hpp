@@ -87,6 +87,7 @@ public slots:
 signals:
     void timeChanged(double t);
     void playingChanged(bool playing);
+    void speedChanged(double speed);
     /// Playing reached the end of the recording.
     void finished();
 
