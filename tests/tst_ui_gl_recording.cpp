@@ -1,0 +1,194 @@
+// The console records its runs (label gl: ConsoleRuntime needs a MainWindow): the real stack on
+// the simulated rig with the recorder thread as the single consumer of the loop's rings and the
+// window fed from its copies. The session file opens with the samples, the events, the whole
+// configuration, the plan, the result, the operator's notes and no sample lost; a restart
+// starts a new file; a recording fault (a full disk) shows in the status panel while control
+// goes on.
+#include "core/config/config_paths.hpp"
+#include "core/config/json_reader.hpp"
+#include "core/session/session_reader.hpp"
+#include "support/test_support.hpp"
+#include "ui/console_controller.hpp"
+#include "ui/console_runtime.hpp"
+#include "ui/force_plot.hpp"
+#include "ui/main_window.hpp"
+#include "ui/session_recording.hpp"
+#include "ui/status_panel.hpp"
+#include "ui/surface_format.hpp"
+
+#include <QApplication>
+#include <QLabel>
+#include <QTemporaryDir>
+#include <QtTest>
+#include <filesystem>
+#include <fstream>
+
+using namespace ns;
+using namespace ns::ui;
+
+class TestUiGlRecording : public QObject {
+    Q_OBJECT
+private:
+    QTemporaryDir dir_;
+    Json config_;
+
+    static ConsoleGeometry geometryOf(const Json& json)
+    {
+        const JsonReader root(json, "");
+        ConsoleGeometry g;
+        g.master = MasterGeometry::fromJson(root.object("master"));
+        g.slave = SlaveGeometry::fromJson(root.object("slave"));
+        g.phantom = sim::PhantomParams::fromJson(root.object("phantom"));
+        return g;
+    }
+
+private slots:
+    void initTestCase() { config_ = parseJsonText(test::readFile(defaultRigConfigPath()), "default"); }
+
+    void namesAndFolders()
+    {
+        QCOMPARE(SessionRecording::fileNameFor(1797120000), std::string("session-20261213-000000Z.nss"));
+        qputenv("XDG_DATA_HOME", "/data/x");
+        QCOMPARE(SessionRecording::defaultDirectory(), std::string("/data/x/needlesteer/sessions"));
+        qunsetenv("XDG_DATA_HOME");
+        QVERIFY(SessionRecording::defaultDirectory().find("/.local/share/needlesteer/sessions") != std::string::npos);
+        const std::string p = dir_.filePath("taken.nss").toStdString();
+        QCOMPARE(SessionRecording::unusedPath(p), p);
+        {
+            std::ofstream(p) << "x";
+        }
+        QCOMPARE(SessionRecording::unusedPath(p), dir_.filePath("taken-2.nss").toStdString());
+    }
+
+    void theConsoleRecordsItsRun()
+    {
+        MainWindow window(geometryOf(config_), nullptr, false);
+        ConsoleRuntimeOptions o;
+        o.record = true;
+        o.session.path = dir_.filePath("run.nss").toStdString();
+        o.session.operatorNotes = "phantom 3, almond left";
+        ConsoleRuntime runtime(window, o);
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        QVERIFY2(runtime.start(config_), runtime.error().c_str());
+        QVERIFY(runtime.recording() && runtime.recording()->recording());
+        QCOMPARE(runtime.recording()->path(), o.session.path);
+        ConsoleController* c = runtime.controller();
+        QTRY_VERIFY_WITH_TIMEOUT(c->snapshot().state == SafetyState::Ready, 5000);
+        const Vec3 target(0.006, -0.004, -0.040);
+        c->send(OperatorCommand{OperatorAction::Tare, 0, {}});
+        c->setTarget(target.x(), target.y(), target.z());
+        QTRY_VERIFY2_WITH_TIMEOUT(c->snapshot().step == ProcedureStep::Align, c->lastOperatorMessage().c_str(), 3000);
+        QTest::qWait(1200);
+        // The window gets its copy of the stream, the path is on screen.
+        QVERIFY(c->samplesDrained() > 500);
+        QVERIFY(c->eventsDrained() > 0);
+        QVERIFY(window.forcePlot()->series().size() > 500);
+        QVERIFY2(window.statusPanel()->visibleText().contains(QString::fromStdString(o.session.path)),
+                 qPrintable(window.statusPanel()->visibleText()));
+        QVERIFY(window.sessionStatusLabel()->text().contains("Recording to"));
+        QVERIFY(c->viewState().status.faults.empty());
+        runtime.setOperatorNotes("phantom 3, almond left; aligned at the second try");
+        const std::uint64_t drained = c->samplesDrained();
+        runtime.stop();
+        QVERIFY(!runtime.recording());
+
+        SessionReader r(o.session.path);
+        const SessionInfo& info = r.info();
+        QCOMPARE(info.endState, std::string("closed"));
+        QVERIFY(info.sampleCount >= drained);
+        QVERIFY(info.sampleCount > 1000);
+        QCOMPARE(info.meta.at("source_overflows"), std::string("0")); // 0 samples dropped for the recorder
+        QCOMPARE(info.softwareVersion, std::string(NEEDLESTEER_VERSION));
+        QCOMPARE(info.operatorNotes, std::string("phantom 3, almond left; aligned at the second try"));
+        QVERIFY(parseJsonText(r.configJson(), "stored") == config_); // the whole configuration
+        QVERIFY(info.plan.valid);
+        QVERIFY(std::abs(info.plan.target[2] - target.z()) < 1e-12);
+        QVERIFY(info.result.valid);
+        QVERIFY(!info.result.targetReached);
+        QVERIFY(std::abs(info.result.tipToTargetDistance - target.norm()) < 0.002); // the needle never went in
+        // Every cycle is there once, in order: consecutive times one period apart.
+        const auto samples = r.samples(info.firstSampleTime, info.lastSampleTime);
+        QCOMPARE(samples.size(), static_cast<std::size_t>(info.sampleCount));
+        for (std::size_t i = 1; i < samples.size(); ++i)
+            QVERIFY(samples[i].time > samples[i - 1].time);
+        const double period = (info.lastSampleTime - info.firstSampleTime) / static_cast<double>(samples.size() - 1);
+        QVERIFY2(std::abs(period - 1e-3) < 1e-6, qPrintable(QString::number(period)));
+        const auto& ev = r.events();
+        QVERIFY(std::any_of(ev.begin(), ev.end(), [](const SessionEvent& e) {
+            return e.kind == SessionEventKind::ProcedureStep &&
+                   static_cast<ProcedureStep>(e.to) == ProcedureStep::Align;
+        }));
+        QVERIFY(std::any_of(ev.begin(), ev.end(), [](const SessionEvent& e) {
+            return e.kind == SessionEventKind::StateTransition && static_cast<SafetyState>(e.to) == SafetyState::Ready;
+        }));
+    }
+
+    void aRestartStartsANewSession()
+    {
+        MainWindow window(geometryOf(config_), nullptr, false);
+        ConsoleRuntimeOptions o;
+        o.record = true;
+        o.session.path = dir_.filePath("restart.nss").toStdString();
+        ConsoleRuntime runtime(window, o);
+        QVERIFY2(runtime.start(config_), runtime.error().c_str());
+        QTRY_VERIFY_WITH_TIMEOUT(runtime.controller()->snapshot().state == SafetyState::Ready, 5000);
+        QTest::qWait(200);
+        QVERIFY2(runtime.restart(config_), runtime.error().c_str());
+        const std::string second = dir_.filePath("restart-2.nss").toStdString();
+        QCOMPARE(runtime.recording()->path(), second);
+        QTRY_VERIFY_WITH_TIMEOUT(runtime.controller()->snapshot().state == SafetyState::Ready, 5000);
+        QTest::qWait(200);
+        runtime.stop();
+        for (const std::string& p : {o.session.path, second}) {
+            SessionReader r(p);
+            QCOMPARE(r.info().endState, std::string("closed"));
+            QVERIFY(r.info().sampleCount > 100);
+        }
+    }
+
+    void aRecordingFaultShowsAndControlGoesOn()
+    {
+        MainWindow window(geometryOf(config_), nullptr, false);
+        ConsoleRuntimeOptions o;
+        o.record = true;
+        o.session.path = dir_.filePath("full.nss").toStdString();
+        o.session.maxPageCount = 16; // 64 kB: the schema and the configuration, then about two seconds
+        ConsoleRuntime runtime(window, o);
+        QVERIFY2(runtime.start(config_), runtime.error().c_str());
+        QVERIFY(runtime.recording()->recording());
+        ConsoleController* c = runtime.controller();
+        QTRY_VERIFY_WITH_TIMEOUT(runtime.recording()->status().state == RecorderState::Fault, 30000);
+        QTest::qWait(2 * ConsoleController::kDisplayIntervalMs + 20);
+        // A visible fault in the status panel, the session line says it failed.
+        const auto& faults = c->viewState().status.faults;
+        QVERIFY(std::any_of(faults.begin(), faults.end(), [](const FaultView& f) {
+            return f.name == "session recording" && f.active && f.reason.find("SQLITE_FULL") != std::string::npos;
+        }));
+        const QString text = window.statusPanel()->visibleText();
+        QVERIFY2(text.contains("session recording") && text.contains("Recording FAILED"), qPrintable(text));
+        // Control goes on: the loop runs, the supervisor is not faulted, the display still gets samples.
+        const std::uint64_t cycles = c->snapshot().loop.cycles;
+        const std::uint64_t drained = c->samplesDrained();
+        QTest::qWait(300);
+        QVERIFY(c->snapshot().loop.cycles > cycles + 100);
+        QVERIFY(c->samplesDrained() > drained + 100);
+        QCOMPARE(int(c->snapshot().state), int(SafetyState::Ready));
+        QCOMPARE(c->snapshot().samplesDropped, std::uint64_t(0));
+        runtime.stop();
+        // What was committed before the fault is readable.
+        SessionReader r(o.session.path);
+        QVERIFY(r.info().sampleCount > 0);
+        QVERIFY(!r.configJson().empty());
+    }
+};
+
+int main(int argc, char** argv)
+{
+    setDefaultSurfaceFormat();
+    QApplication app(argc, argv);
+    TestUiGlRecording test;
+    QTEST_SET_MAIN_SOURCE_PATH
+    return QTest::qExec(&test, argc, argv);
+}
+#include "tst_ui_gl_recording.moc"
