@@ -49,7 +49,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
 #include <sys/resource.h>
+#include <vector>
 
 namespace {
 
@@ -88,7 +90,23 @@ QImage grabWindow(ns::ui::MainWindow& w)
 int main(int argc, char** argv)
 {
     ns::ui::setDefaultSurfaceFormat();
-    QApplication app(argc, argv);
+    // Qt's X11 session management takes "-session ID" (and "--session") from the arguments:
+    // ours is read here, before QApplication sees it.
+    std::string sessionFile;
+    std::vector<char*> qtArgs;
+    for (int i = 0; i < argc; ++i) {
+        const std::string a = argv[i];
+        if ((a == "--session" || a == "-session") && i + 1 < argc) {
+            sessionFile = argv[++i];
+        } else if (a.rfind("--session=", 0) == 0) {
+            sessionFile = a.substr(10);
+        } else {
+            qtArgs.push_back(argv[i]);
+        }
+    }
+    int qtArgc = static_cast<int>(qtArgs.size());
+    qtArgs.push_back(nullptr);
+    QApplication app(qtArgc, qtArgs.data());
     QApplication::setApplicationName(QStringLiteral("needlesteer-console"));
     QApplication::setOrganizationName(QStringLiteral("NeedleSteer"));
 
@@ -255,7 +273,7 @@ int main(int argc, char** argv)
     // into a session file unless --no-record.
     ns::ui::ConsoleRuntimeOptions runtimeOptions;
     runtimeOptions.record = !parser.isSet(noRecord);
-    runtimeOptions.session.path = parser.value(session).toStdString();
+    runtimeOptions.session.path = sessionFile;
     ns::ui::ConsoleRuntime runtime(window, runtimeOptions);
     QTimer scriptTimer;
     if (!scenario && !replay) {

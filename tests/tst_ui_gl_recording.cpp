@@ -90,6 +90,8 @@ private slots:
         QVERIFY(c->viewState().status.faults.empty());
         runtime.setOperatorNotes("phantom 3, almond left; aligned at the second try");
         const std::uint64_t drained = c->samplesDrained();
+        const ControlSnapshot last = c->snapshot();
+        QCOMPARE(last.samplesDropped, std::uint64_t(0));
         runtime.stop();
         QVERIFY(!runtime.recording());
 
@@ -97,6 +99,9 @@ private slots:
         const SessionInfo& info = r.info();
         QCOMPARE(info.endState, std::string("closed"));
         QVERIFY(info.sampleCount >= drained);
+        // One sample per cycle the loop ran (the snapshot's count, taken a little before the stop).
+        QVERIFY2(info.sampleCount >= last.loop.cycles && info.sampleCount < last.loop.cycles + 500,
+                 qPrintable(QString("%1 samples, %2 cycles").arg(info.sampleCount).arg(last.loop.cycles)));
         QVERIFY(info.sampleCount > 1000);
         QCOMPARE(info.meta.at("source_overflows"), std::string("0")); // 0 samples dropped for the recorder
         QCOMPARE(info.softwareVersion, std::string(NEEDLESTEER_VERSION));
@@ -112,8 +117,6 @@ private slots:
         QCOMPARE(samples.size(), static_cast<std::size_t>(info.sampleCount));
         for (std::size_t i = 1; i < samples.size(); ++i)
             QVERIFY(samples[i].time > samples[i - 1].time);
-        const double period = (info.lastSampleTime - info.firstSampleTime) / static_cast<double>(samples.size() - 1);
-        QVERIFY2(std::abs(period - 1e-3) < 1e-6, qPrintable(QString::number(period)));
         const auto& ev = r.events();
         QVERIFY(std::any_of(ev.begin(), ev.end(), [](const SessionEvent& e) {
             return e.kind == SessionEventKind::ProcedureStep &&

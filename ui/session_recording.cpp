@@ -117,6 +117,7 @@ void SessionRecording::observe(const ControlSnapshot& s)
         plannedTarget_ = s.target;
         targetReached_ = false;
         inserted_ = false;
+        deepest_ = 0;
         if (recorder_) {
             SessionPlan plan;
             plan.valid = true;
@@ -127,11 +128,14 @@ void SessionRecording::observe(const ControlSnapshot& s)
         }
     }
     finalDepth_ = s.sample.needleDepth;
-    const bool inserting =
-        s.step == ProcedureStep::Insert || s.step == ProcedureStep::Check || s.step == ProcedureStep::Steer;
-    // The distance where the insertion ended: frozen once the needle comes out (Retract, Done).
-    if (inserting || !inserted_) tipToTarget_ = s.measurements.tipToTarget;
-    if (inserting && s.sample.needleDepth > 0) inserted_ = true;
+    // Where the insertion ended: the tip at the deepest point reached under this plan (the needle
+    // stops there; retracting only makes it shallower). Before any insertion: the distance now.
+    const double depth = s.sample.needleDepth;
+    if (!inserted_ || depth >= deepest_) tipToTarget_ = s.measurements.tipToTarget;
+    if (depth > 0 && (!inserted_ || depth >= deepest_)) {
+        inserted_ = true;
+        deepest_ = depth;
+    }
 }
 
 void SessionRecording::observeEvent(const SessionEvent& e)
@@ -143,6 +147,7 @@ void SessionRecording::observeEvent(const SessionEvent& e)
     if (to == ProcedureStep::SetTargetAndEntry) {
         targetReached_ = false;
         inserted_ = false;
+        deepest_ = 0;
     }
 }
 

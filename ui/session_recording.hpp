@@ -99,7 +99,8 @@ private:
     std::array<double, 3> plannedTarget_{};
     bool targetReached_ = false;
     bool inserted_ = false;  ///< the needle went in under this plan
-    double tipToTarget_ = 0; ///< m, at the end of the last insertion (or now)
+    double deepest_ = 0;     ///< m, deepest needle depth under this plan
+    double tipToTarget_ = 0; ///< m, at the deepest point (or now, before any insertion)
     double finalDepth_ = 0;  ///< m
     bool finished_ = false;
 };
