@@ -1,5 +1,6 @@
 // Session files: the block codec, a recording's round trip, time-range reads, a full disk
 // turning into a visible fault, and the refusal of newer schemas, foreign and damaged files.
+#include "core/rt/spsc_ring.hpp"
 #include "core/session/recorder.hpp"
 #include "core/session/sample_codec.hpp"
 #include "core/session/session_error.hpp"
@@ -7,6 +8,7 @@
 #include "core/session/session_schema.hpp"
 #include "core/session/sqlite_db.hpp"
 #include "core/session/synthetic_session.hpp"
+#include "core/session/tee_source.hpp"
 #include "support/spsc_test_ring.hpp"
 
 #include <QTemporaryDir>
@@ -235,6 +237,49 @@ private slots:
         QVERIFY(!r.events().empty());
         QCOMPARE(std::string(r.events().back().reason), std::string("operator note: bleeding checked"));
         QCOMPARE(r.info().sampleCount, std::uint64_t(300));
+    }
+
+    void teeGivesADisplayCopyThatMayDropWhileTheRecorderKeepsAll()
+    {
+        // The console's arrangement: the recorder drains the loop's rings through tees that leave
+        // a copy in display rings; nobody drains the display here (a stalled GUI).
+        const std::string path = file("tee.nss");
+        auto rings = std::make_unique<test::TestRings<16384>>();
+        auto display = std::make_unique<SpscRing<ControlSample, 256>>();
+        auto displayEvents = std::make_unique<SpscRing<SessionEvent, 4>>();
+        test::TestRings<16384>& loop = *rings;
+        TeeSampleSource<SpscRing<ControlSample, 256>> tee(static_cast<SampleSource&>(loop), *display);
+        TeeEventSource<SpscRing<SessionEvent, 4>> teeEvents(static_cast<EventSource&>(loop), *displayEvents);
+        RecorderOptions o;
+        o.path = path;
+        o.configJson = "{}";
+        Recorder rec(o, tee, &teeEvents);
+        rec.start();
+        SyntheticProcedure proc(SyntheticOptions{6, 1000, 2});
+        std::vector<ControlSample> pushed;
+        std::array<SessionEvent, 16> ev;
+        std::size_t events = 0;
+        while (!proc.done()) {
+            pushed.push_back(proc.next());
+            QVERIFY(rings->samples.push(pushed.back()));
+            for (std::size_t n = proc.popEvents(ev), i = 0; i < n; ++i, ++events)
+                QVERIFY(rings->events.push(ev[i]));
+        }
+        rec.stop();
+        const RecorderStatus st = rec.status();
+        QCOMPARE(st.samplesWritten, std::uint64_t(pushed.size()));
+        QCOMPARE(st.eventsWritten, std::uint64_t(events));
+        QCOMPARE(st.sourceOverflows, std::uint64_t(0));
+        QVERIFY(events > 4);
+        // The display kept the oldest copies it had room for and counted the rest.
+        QCOMPARE(tee.copyDropped(), std::uint64_t(pushed.size() - 256));
+        QCOMPARE(teeEvents.copyDropped(), std::uint64_t(events - 4));
+        std::array<ControlSample, 300> copies;
+        QCOMPARE(display->popBatch(copies.data(), copies.size()), std::size_t(256));
+        for (std::size_t i = 0; i < 256; ++i)
+            QCOMPARE(copies[i].time, pushed[i].time);
+        SessionReader r(path);
+        QCOMPARE(r.info().sampleCount, std::uint64_t(pushed.size()));
     }
 
     void fullDiskIsAVisibleFaultAndProducerGoesOn()
