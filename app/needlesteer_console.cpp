@@ -189,6 +189,10 @@ int main(int argc, char** argv)
     // --replay FILE: the recorded session (its own configuration draws the rig), no stack.
     std::unique_ptr<ns::ui::ReplayController> replay;
     if (parser.isSet(replayFile)) {
+        if (parser.isSet(measureFps) || parser.isSet(demo) || parser.isSet(script)) {
+            std::fprintf(stderr, "needlesteer-console: --replay does not go with --demo, --script or --measure-fps\n");
+            return 2;
+        }
         const std::string file = parser.value(replayFile).toStdString();
         try {
             replay = std::make_unique<ns::ui::ReplayController>(file);
