@@ -12,6 +12,7 @@
 #include "ui/console_runtime.hpp"
 #include "ui/force_plot.hpp"
 #include "ui/main_window.hpp"
+#include "ui/replay_controller.hpp"
 #include "ui/session_recording.hpp"
 #include "ui/status_panel.hpp"
 #include "ui/surface_format.hpp"
@@ -125,6 +126,15 @@ private slots:
         QVERIFY(std::any_of(ev.begin(), ev.end(), [](const SessionEvent& e) {
             return e.kind == SessionEventKind::StateTransition && static_cast<SafetyState>(e.to) == SafetyState::Ready;
         }));
+        // And the console replays it: the end of the recording is the state the run ended in.
+        ReplayController replay(o.session.path);
+        replay.seek(replay.endTime());
+        QCOMPARE(int(replay.viewState().procedure.current), int(last.step));
+        QCOMPARE(int(replay.viewState().status.state), int(SupervisorState::Ready));
+        QVERIFY(replay.viewState().slave.targetSet);
+        QVERIFY((replay.viewState().slave.target - target).norm() < 1e-9);
+        QVERIFY(replay.viewState().procedure.completedSteps & 1u); // set target: done
+        QCOMPARE(replay.forceLimit(), last.forceLimit);
     }
 
     void aRestartStartsANewSession()
