@@ -6,8 +6,15 @@
 // virtual-master dock (the operator's hand). One place owns the stack's
 // lifecycle so it can be restarted with a new configuration (the calibration panel's "apply")
 // while the robot is not engaged. It presents and wires; the control cycle decides.
+//
+// Recording (options.record): every start() records a new session file (SessionRecording: the
+// recorder thread drains the loop's rings, the window gets its copies). restart() ends the
+// running session (result and notes written, file closed) and starts a new file with the new
+// configuration: one session holds one configuration. With an explicit session path the
+// files of later starts are "stem-2.nss", "stem-3.nss", ... (a session file is never replaced).
 #include "core/config/json_reader.hpp"
 #include "core/rt/control_loop.hpp"
+#include "ui/session_recording.hpp"
 
 #include <QObject>
 #include <memory>
@@ -37,6 +44,9 @@ struct ConsoleRuntimeOptions {
     /// SocketCAN interface per configured bus, in the configuration's bus order.
     std::vector<std::string> canInterfaces;
     std::string busDirectory; ///< loopback buses' parent directory ("" = $NEEDLESTEER_BUS_DIR or /tmp)
+
+    bool record = false;             ///< record every run into a session file (needlesteer-console does by default)
+    SessionRecordingOptions session; ///< where (default: SessionRecording::defaultDirectory())
 };
 
 /// "can0,can1" -> {"can0", "can1"} (empty items dropped).
@@ -70,6 +80,12 @@ public:
     VirtualMasterDock* virtualMaster() const { return hand_; }
     /// The engineer dock's panel (created at the first start; owned by the window).
     DiagnosticsPanel* diagnostics() const { return diagnostics_; }
+    /// The running session's recording (null when not recording or stopped).
+    SessionRecording* recording() const { return recording_.get(); }
+    /// Operator notes (File > Session notes...): stored in the running session and carried to the
+    /// session of a restart.
+    void setOperatorNotes(const std::string& notes);
+    const std::string& operatorNotes() const { return options_.session.operatorNotes; }
 
 signals:
     /// After every successful (re)start: controller() and loop() are the new ones.
@@ -81,6 +97,8 @@ private:
     bool startSimulated(const Json& config);
     bool startHardware(const Json& config);
     void connectDiagnostics();
+    /// Before the loop starts: the recorder becomes the consumer of the loop's rings.
+    void startRecording(ControlLoop& loop, const Json& config);
 
     MainWindow& window_;
     ConsoleRuntimeOptions options_;
@@ -88,6 +106,7 @@ private:
     std::unique_ptr<sim::SimStack> sim_;
     struct Hardware;
     std::unique_ptr<Hardware> hw_;
+    std::unique_ptr<SessionRecording> recording_;
     std::unique_ptr<ConsoleController> controller_;
     VirtualMasterDock* hand_ = nullptr;       ///< owned by the window
     DiagnosticsPanel* diagnostics_ = nullptr; ///< owned by the window (in an engineer dock)
