@@ -22,6 +22,7 @@
 #include <QLabel>
 #include <QPushButton>
 #include <QSlider>
+#include <QTableWidget>
 #include <QTemporaryDir>
 #include <QToolBar>
 #include <QToolButton>
@@ -179,6 +180,12 @@ private slots:
         transport->slider()->setValue(3 * ReplayBar::kSliderStepsPerSecond);
         QVERIFY(std::abs(replay.time() - (start + 3.0)) < 1e-9);
         QVERIFY(window.statusPanel()->visibleText().contains("Replay of"));
+        // Node health is not in a session: the table says so instead of showing the nodes as fine.
+        QTableWidget* nodes = window.statusPanel()->nodeTable();
+        for (int r = 0; r < nodes->rowCount(); ++r) {
+            QCOMPARE(nodes->item(r, 1)->text(), QString("not recorded"));
+            QVERIFY(!nodes->item(r, 3)->text().contains("ok"));
+        }
     }
 };
 

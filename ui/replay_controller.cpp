@@ -36,9 +36,9 @@ ControlSnapshot snapshotFromSample(const ControlSample& s, const SessionPlan& pl
         snap.measurements = measureProcedure(pose, s.needleDepth, target);
     }
     snap.measurements.depth = s.needleDepth;
-    // Node health is not recorded: show the nodes as healthy rather than as lost.
+    // Node health is not recorded: the controller marks the status nodesKnown = false.
     for (NodeHealth& n : snap.nodes)
-        n.heartbeatOk = true;
+        n.heartbeatOk = true; // (and the snapshot does not claim a lost heartbeat)
     return snap;
 }
 
@@ -226,6 +226,7 @@ void ReplayController::updateViewState()
     st.faults = std::move(faults);
     st.rearmAllowed = false;
     st.rearmHint.clear();
+    st.nodesKnown = false;
     st.loop.rateHz = info.nominalRateHz;
     const auto overflows = info.meta.find("source_overflows");
     if (overflows != info.meta.end()) st.loop.samplesDropped = std::strtoull(overflows->second.c_str(), nullptr, 10);

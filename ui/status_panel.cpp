@@ -284,6 +284,13 @@ void StatusPanel::setState(const StatusViewState& state)
     setBuses(state.buses);
 
     for (int r = 0; r < static_cast<int>(kRigNodeCount); ++r) {
+        if (!state.nodesKnown) { // a replay: sessions do not record node health
+            for (int c = 1; c < 6; ++c) {
+                nodes_->item(r, c)->setText(c == 1 ? tr("not recorded") : QStringLiteral("\u2014"));
+                nodes_->item(r, c)->setBackground(QBrush());
+            }
+            continue;
+        }
         const NodeHealth& n = state.nodes[static_cast<std::size_t>(r)];
         const bool isSensor = static_cast<RigNode>(r) == RigNode::ForceSensor;
         nodes_->item(r, 1)->setText(nmtName(n.nmt));

@@ -138,6 +138,7 @@ struct StatusViewState {
     LoopView loop;
     std::vector<BusView> buses;
     std::array<NodeHealth, kRigNodeCount> nodes{};
+    bool nodesKnown = true; ///< false in a replay: node health is not recorded, the table says so
 };
 
 /// Everything the main window shows at display rate.

@@ -10,10 +10,10 @@ namespace ns {
 
 /// `Ring` has a producer-side `bool push(const T&)` and `std::uint64_t overflowCount() const`
 /// (core/rt's SpscRing).
-template <class Ring> class TeeSampleSource : public SampleSource {
+template <class Source, class Item, class Ring> class TeeSource : public Source {
 public:
-    TeeSampleSource(SampleSource& upstream, Ring& copy) : upstream_(upstream), copy_(copy) {}
-    std::size_t pop(std::span<ControlSample> out) override
+    TeeSource(Source& upstream, Ring& copy) : upstream_(upstream), copy_(copy) {}
+    std::size_t pop(std::span<Item> out) override
     {
         const std::size_t n = upstream_.pop(out);
         for (std::size_t i = 0; i < n; ++i)
@@ -25,26 +25,11 @@ public:
     std::uint64_t copyDropped() const { return copy_.overflowCount(); }
 
 private:
-    SampleSource& upstream_;
+    Source& upstream_;
     Ring& copy_;
 };
 
-template <class Ring> class TeeEventSource : public EventSource {
-public:
-    TeeEventSource(EventSource& upstream, Ring& copy) : upstream_(upstream), copy_(copy) {}
-    std::size_t pop(std::span<SessionEvent> out) override
-    {
-        const std::size_t n = upstream_.pop(out);
-        for (std::size_t i = 0; i < n; ++i)
-            copy_.push(out[i]);
-        return n;
-    }
-    std::uint64_t overflowCount() const override { return upstream_.overflowCount(); }
-    std::uint64_t copyDropped() const { return copy_.overflowCount(); }
-
-private:
-    EventSource& upstream_;
-    Ring& copy_;
-};
+template <class Ring> using TeeSampleSource = TeeSource<SampleSource, ControlSample, Ring>;
+template <class Ring> using TeeEventSource = TeeSource<EventSource, SessionEvent, Ring>;
 
 } // namespace ns
