@@ -2,6 +2,7 @@
 // friction, the almond's second peak), retraction, static friction, steering about the entry
 // point, configuration parsing and refusals, the noise generator.
 #include "hardware/sim/tissue_model.hpp"
+#include "support/counting_new.hpp"
 #include "support/test_support.hpp"
 
 #include <QtTest>
@@ -10,8 +11,6 @@
 #include <functional>
 #include <new>
 #include <vector>
-
-#include "support/counting_new.hpp"
 
 using namespace ns;
 using namespace ns::sim;
@@ -231,29 +230,63 @@ private slots:
         const double limit = p.staticFrictionFactor * coulomb;
         QVERIFY(model.current().totalForce > limit); // it was cutting, and sliding
 
-        // Stopped: the drive holds what it pushed with, static friction balances it up to its limit.
-        double first = 0;
+        // Stopped: the drive holds what it pushed with. The tip stays loaded against the end of its
+        // cut and the tissue stays sheared along the shaft: the force does not drop.
+        const double sliding = model.current().totalForce;
+        const double cutting = p.layers[1].material.cuttingForce;
         for (int k = 0; k < 1000; ++k) {
             const double f = model.step(kEntry, kDown, 0.020, 0.0, kDt);
-            if (k == 0) first = f;
-            QCOMPARE(f, first);
+            QCOMPARE(f, sliding);
             QVERIFY(model.current().staticFriction);
-            QCOMPARE(model.current().cuttingForce, 0.0);
+            QCOMPARE(model.current().cuttingForce, cutting);
         }
-        QVERIFY(near(first, limit, 1e-12));
+
+        // Backing off by a micrometre (a position-controlled drive's jitter, at 1 mm/s) changes the
+        // force by the tissue's pre-sliding stiffness only, not by 2 x friction + cutting in a step.
+        const double micro = model.step(kEntry, kDown, 0.020 - 1e-6, -0.001, kDt);
+        const double preStiffness = coulomb / p.presliding + cutting / p.presliding; // N/m
+        QVERIFY2(near(sliding - micro, preStiffness * 1e-6, 1e-6), qPrintable(QString::number(sliding - micro)));
+        QVERIFY(sliding - micro < 0.01);
+        // Backing off further: the cutting load unloads over the pre-sliding travel, the friction
+        // reverses over twice it, then it is the dynamic level of the opposite sign.
+        double d = 0.020 - 1e-6;
+        for (int k = 0; k < 300; ++k) {
+            d -= 0.001 * kDt;
+            model.step(kEntry, kDown, d, -0.001, kDt);
+            const TissueLayerInfo info = model.current();
+            const double back = 0.020 - d;
+            QVERIFY(near(info.cuttingForce, cutting * std::max(0.0, 1.0 - back / p.presliding), 1e-12));
+            const double coulombHere =
+                p.layers[0].material.friction * 0.0015 + p.layers[1].material.friction * (d - 0.0015);
+            if (back > 2.5 * p.presliding) QVERIFY(near(info.frictionForce, -coulombHere - p.viscous * 0.001, 1e-9));
+        }
+        QCOMPARE(model.current().cuttingForce, 0.0);
 
         // With an applied load: balanced exactly inside the limit, capped outside it.
+        const double limitHere = p.staticFrictionFactor * (p.layers[0].material.friction * 0.0015 +
+                                                           p.layers[1].material.friction * (d - 0.0015));
         for (double applied : {0.0, 0.05, -0.05, 0.12, -0.12}) {
-            QVERIFY(std::abs(applied) < limit);
-            QVERIFY(near(model.stepWithAppliedForce(kEntry, kDown, 0.020, 0.0, kDt, applied), applied, 1e-15));
+            QVERIFY(std::abs(applied) < limitHere);
+            QVERIFY(near(model.stepWithAppliedForce(kEntry, kDown, d, 0.0, kDt, applied), applied, 1e-15));
         }
-        QVERIFY(near(model.stepWithAppliedForce(kEntry, kDown, 0.020, 0.0, kDt, 1.0), limit, 1e-12));
-        QVERIFY(near(model.stepWithAppliedForce(kEntry, kDown, 0.020, 0.0, kDt, -1.0), -limit, 1e-12));
-        // Still static a hair inside the band (dv/2 = 0.25 mm/s), dynamic just outside it.
-        QVERIFY(near(model.stepWithAppliedForce(kEntry, kDown, 0.020, 0.00024, kDt, 0.03), 0.03, 1e-15));
-        const double dyn = model.step(kEntry, kDown, 0.020, -0.00026, kDt);
-        QVERIFY(near(dyn, -coulomb - p.viscous * 0.00026, 1e-12));
+        QVERIFY(near(model.stepWithAppliedForce(kEntry, kDown, d, 0.0, kDt, 1.0), limitHere, 1e-12));
+        QVERIFY(near(model.stepWithAppliedForce(kEntry, kDown, d, 0.0, kDt, -1.0), -limitHere, 1e-12));
+        // Still static a hair inside the band (dv/2 = 0.25 mm/s).
+        QVERIFY(near(model.stepWithAppliedForce(kEntry, kDown, d, 0.00024, kDt, 0.03), 0.03, 1e-15));
+        QVERIFY(model.current().staticFriction);
+        // Just outside it the needle slides, but the friction reverses with the travel, not with the
+        // sign of the velocity: at no displacement it keeps its value...
+        QVERIFY(near(model.step(kEntry, kDown, d, -0.00026, kDt), 0.03, 1e-15));
         QVERIFY(!model.current().staticFriction);
+        // ... and reaches the dynamic level after the pre-sliding travel.
+        double dyn = 0;
+        for (int k = 0; k < 2000; ++k) {
+            d -= 0.00026 * kDt;
+            dyn = model.step(kEntry, kDown, d, -0.00026, kDt);
+        }
+        const double coulombHere =
+            p.layers[0].material.friction * 0.0015 + p.layers[1].material.friction * (d - 0.0015);
+        QVERIFY(near(dyn, -coulombHere - p.viscous * 0.00026, 1e-9));
 
         // Outside the tissue there is nothing to hold.
         TissueModel fresh(p);
@@ -399,7 +432,9 @@ private slots:
         TissueModel a(p), b(d);
         for (int k = 0; k < 9000; ++k) {
             const double depth = -0.001 + kSpeed * kDt * k;
-            QCOMPARE(a.step(kEntry, kDown, depth, kSpeed, kDt), b.step(kEntry, kDown, depth, kSpeed, kDt));
+            // (1e-9: the file's 35.5 mm and the defaults' 40 - 4.5 mm differ in the last bit.)
+            const double fa = a.step(kEntry, kDown, depth, kSpeed, kDt), fb = b.step(kEntry, kDown, depth, kSpeed, kDt);
+            QVERIFY2(near(fa, fb, 1e-9), qPrintable(QString("%1 vs %2 at %3 m").arg(fa).arg(fb).arg(depth)));
         }
     }
 

@@ -102,6 +102,7 @@ PhantomParams PhantomParams::defaults()
     p.karnoppDv = 0.5e-3;
     p.viscous = 0.002e3;
     p.staticFrictionFactor = 1.2;
+    p.presliding = 0.1e-3;
     return p;
 }
 
@@ -135,6 +136,7 @@ PhantomParams PhantomParams::fromJson(const JsonReader& phantom)
     p.karnoppDv = phantom.number("karnopp_dv_mm_per_s", 0, 1000) * 1e-3;
     p.viscous = phantom.number("viscous_n_s_per_mm", 0, 10) * 1e3;
     p.staticFrictionFactor = phantom.number("static_friction_factor", 0, 100);
+    p.presliding = phantom.numberOr("presliding_mm", p.presliding * 1e3, 0, 10) * 1e-3;
     p.validate(phantom.path());
     return p;
 }
@@ -192,6 +194,10 @@ void PhantomParams::validate(const std::string& path) const
     if (!std::isfinite(viscous) || viscous < 0) {
         throw ConfigError(field("viscous_n_s_per_mm"), "value " + show(viscous * 1e-3) + " must be >= 0");
     }
+    if (!std::isfinite(presliding) || presliding <= 0) {
+        throw ConfigError(field("presliding_mm"),
+                          "value " + show(presliding * 1e3) + " must be positive (the tissue's pre-sliding travel)");
+    }
     if (!std::isfinite(staticFrictionFactor) || staticFrictionFactor < 1) {
         throw ConfigError(field("static_friction_factor"),
                           "value " + show(staticFrictionFactor) +
@@ -234,6 +240,9 @@ void TissueModel::reset()
     targetPunctured_ = false;
     entered_.fill(false);
     lastForce_ = 0;
+    friction_ = 0;
+    lastDepth_ = 0;
+    haveDepth_ = false;
     punctures_.fill(PunctureEvent{});
     punctureCount_ = 0;
 }
@@ -364,12 +373,18 @@ double TissueModel::advance(const Vec3& entryPoint, const Vec3& axisIntoBody, do
     }
 
     // 3. Cutting: only while the tip advances into material not cut before.
+    //    The tip is loaded against the end of its cut: backing off by less than the pre-sliding
+    //    travel only unloads it partly (linearly), coming back reloads it.
     double cutting = 0;
-    if (m > cutDepth_ + kEps) {
+    //    A tip that starts deflecting a boundary hands its cutting load over to the stiffness
+    //    force over the same travel.
+    double tipLoad = m > cutDepth_ + kEps ? 1.0 : std::max(0.0, 1.0 - (cutDepth_ - m) / params_.presliding);
+    if (indenting >= 0) tipLoad *= std::max(0.0, 1.0 - x / params_.presliding);
+    if (tipLoad > 0) {
         if (region == TissueRegion::Target)
-            cutting = params_.target.material.cuttingForce;
+            cutting = tipLoad * params_.target.material.cuttingForce;
         else if (region == TissueRegion::Layer)
-            cutting = params_.layers[static_cast<std::size_t>(layer)].material.cuttingForce;
+            cutting = tipLoad * params_.layers[static_cast<std::size_t>(layer)].material.cuttingForce;
     }
     if (region != TissueRegion::Outside) cutDepth_ = std::max(cutDepth_, m);
 
@@ -395,19 +410,27 @@ double TissueModel::advance(const Vec3& entryPoint, const Vec3& axisIntoBody, do
     const double halfBand = 0.5 * params_.karnoppDv;
     const bool band = std::abs(velocity) <= halfBand;
     double friction = 0;
+    const double moved = haveDepth_ ? depth - lastDepth_ : 0.0;
     if (contact > 0) {
+        // The tissue sticks to the shaft and shears elastically (coulomb / presliding N/m) until the
+        // friction reaches its cap: the dynamic level (+ viscous) in the direction of sliding, the
+        // static limit otherwise. Inside the Karnopp band with a given load, static friction
+        // balances the rest of it up to its limit.
+        const double limit = params_.staticFrictionFactor * coulomb;
+        const double elastic = friction_ + coulomb / params_.presliding * moved;
         if (velocity > halfBand) {
-            friction = coulomb + params_.viscous * velocity;
+            friction = std::clamp(elastic, -limit, coulomb + params_.viscous * velocity);
         } else if (velocity < -halfBand) {
-            friction = -coulomb + params_.viscous * velocity;
+            friction = std::clamp(elastic, -coulomb + params_.viscous * velocity, limit);
+        } else if (hasApplied) {
+            friction = std::clamp(appliedForce - stiffness - cutting, -limit, limit);
         } else {
-            // Stuck: friction balances the rest of the applied load, up to the static limit. Without
-            // a given load the drive holds what it last pushed with.
-            const double limit = params_.staticFrictionFactor * coulomb;
-            const double applied = hasApplied ? appliedForce : lastForce_;
-            friction = std::clamp(applied - stiffness - cutting, -limit, limit);
+            friction = std::clamp(elastic, -limit, limit); // at rest: holds what it was loaded with
         }
     }
+    friction_ = friction;
+    lastDepth_ = depth;
+    haveDepth_ = true;
 
     const double total = stiffness + cutting + friction;
     materialDepth_ = m;

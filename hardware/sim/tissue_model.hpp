@@ -59,6 +59,12 @@ struct PhantomParams {
     double karnoppDv = 0;            ///< m/s, width of the Karnopp zero-velocity band
     double viscous = 0;              ///< N s/m, viscous friction while in contact and sliding
     double staticFrictionFactor = 1; ///< static limit = factor * dynamic Coulomb level (>= 1)
+    /// m, pre-sliding displacement: the tissue sticks to the shaft and to the tip and shears
+    /// elastically over this travel before it slips, so the friction reverses and the cutting
+    /// load at the tip unloads over a displacement, not in one step (TISSUE_MODEL.md's Karnopp
+    /// band alone switches them on the sign of the velocity: a 1 um reversal of a position-
+    /// controlled drive flipped the force by 2 x friction + cutting within 1 ms).
+    double presliding = 0.1e-3;
 
     /// The defaults of TISSUE_MODEL.md (the values resources/config/default-rig.json ships).
     static PhantomParams defaults();
@@ -129,8 +135,12 @@ public:
     /// axisIntoBody: needle direction into the body (normalised here; the slave's -R z);
     /// depth: tip past the entry point along the axis (m); velocity: d(depth)/dt (m/s);
     /// dt: s. Returns the axial force on the needle (N, positive resisting insertion).
-    /// At rest (|v| <= dv/2) static friction holds the force the needle was last loaded with,
-    /// up to its limit. Non-finite input leaves the state unchanged and returns the last force.
+    /// Friction is elastic over the pre-sliding displacement (it changes by coulomb / presliding
+    /// per metre of travel) and capped by the dynamic level (+ viscous) while sliding, by the
+    /// static limit inside the Karnopp band: at rest it holds what the needle was last loaded with.
+    /// The cutting load at the tip unloads linearly over the pre-sliding displacement when the
+    /// tip backs off the end of its cut, and reloads when it returns. Non-finite input leaves the state unchanged and
+    /// returns the last force.
     double step(const Vec3& entryPoint, const Vec3& axisIntoBody, double depth, double velocity, double dt);
     /// As step(), with the axial force the drive applies (N, positive pushing into the body):
     /// inside the zero-velocity band static friction balances it up to its limit.
@@ -157,6 +167,9 @@ private:
     bool targetPunctured_ = false;
     std::array<bool, kMaxTissueLayers> entered_{};
     double lastForce_ = 0;
+    double friction_ = 0;  ///< N, friction state (elastic pre-sliding, capped by Coulomb / static limit)
+    double lastDepth_ = 0; ///< m, depth at the last step (for the pre-sliding displacement)
+    bool haveDepth_ = false;
     std::array<PunctureEvent, kMaxTissueLayers + 1> punctures_{};
     int punctureCount_ = 0;
 };
