@@ -67,7 +67,46 @@ private slots:
         QVERIFY2(s["final_tip_error_mm"].get<double>() <= 1.0, s.dump().c_str());
         QVERIFY(s["steps_taken"].get<int>() >= 5); // align, insert, check, steer, insert, retract
         QVERIFY(s["corrections"].get<int>() >= 1);
-        QVERIFY(s["punctures"].get<int>() >= 2); // skin and almond
+        // The phantom has two boundaries to rupture on this path: the skin, then the almond. The
+        // console's detector reports exactly those (it reported 5 while the needle stick-slipped).
+        QCOMPARE(s["phantom_punctures"].get<int>(), 2);
+        QVERIFY2(s["punctures"].get<int>() == 2, s.dump().c_str());
+    }
+
+    void slowInsertionIntoTheAlmondHasNoSpuriousPunctures_data()
+    {
+        QTest::addColumn<QString>("handleSpeed");
+        QTest::addColumn<QString>("handRate");
+        QTest::addColumn<QString>("depth");
+        QTest::addColumn<int>("punctures");
+        // The GUI script's last 5 mm: the hand at 3 mm/s, stepped at its ~30 Hz timer (13 events
+        // were logged there); the needle stops in the almond and is held.
+        QTest::newRow("3 mm/s, 30 Hz hand, into the almond") << "3"
+                                                             << "30"
+                                                             << "42" << 2;
+        QTest::newRow("3 mm/s, every cycle, into the almond") << "3"
+                                                              << "0"
+                                                              << "42" << 2;
+        QTest::newRow("3 mm/s, 30 Hz hand, pressing the almond") << "3"
+                                                                 << "30"
+                                                                 << "37" << 1;
+        QTest::newRow("10 mm/s, into the almond") << "10"
+                                                  << "0"
+                                                  << "42" << 2;
+    }
+    void slowInsertionIntoTheAlmondHasNoSpuriousPunctures()
+    {
+        QFETCH(QString, handleSpeed);
+        QFETCH(QString, handRate);
+        QFETCH(QString, depth);
+        QFETCH(int, punctures);
+        const Json s = run({"insertion", "--handle-speed", handleSpeed.toStdString(), "--hand-rate",
+                            handRate.toStdString(), "--depth", depth.toStdString()});
+        QVERIFY(!s.is_null());
+        QVERIFY(s["faults"].empty());
+        QCOMPARE(s["phantom_punctures"].get<int>(), punctures);
+        QVERIFY2(s["punctures"].get<int>() == punctures, s.dump().c_str());
+        QVERIFY(s["final_depth_mm"].get<double>() >= depth.toDouble() - 0.5);
     }
 
     void everyInjectedFaultReachesTheSafeState_data()

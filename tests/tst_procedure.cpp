@@ -264,6 +264,38 @@ private slots:
         QCOMPARE(std::string(events[1].layer.name.data()), std::string("almond"));
         QCOMPARE(det.count(), 2);
     }
+    void unloadingByARetreatIsNotAPuncture()
+    {
+        // A needle pressing the almond (1.5 N) that is pulled back 0.3 mm in 20 ms (a haptic loop
+        // bouncing it off the target): the force falls by 1.1 N as the tissue unloads. The same
+        // fall with the needle still advancing is a rupture. Measured in the scenario at 3 mm/s of
+        // handle (before the fix): 0.6-0.9 N drops within 20 ms with the needle 0.1-0.3 mm back.
+        for (bool retreat : {true, false}) {
+            PunctureDetector det(PunctureDetectorConfig{}, kT, PhantomLayout::defaults());
+            Signal sig(7);
+            int n = 0;
+            for (int i = 0; i < 1000; ++i) {
+                const double t = i * kT;
+                const double u = std::clamp((t - 0.5) / 0.02, 0.0, 1.0); // the fall, 0.5 .. 0.52 s
+                const double clean = 1.5 - 1.1 * u;
+                const double depth = retreat ? 0.0366 - 0.0003 * u : 0.0366 + 0.0015 * (t - 0.5) * (t > 0.5);
+                if (det.update(sig(clean), depth, t)) ++n;
+            }
+            QVERIFY2(n == (retreat ? 0 : 1), qPrintable(QString("retreat %1: %2 events").arg(retreat).arg(n)));
+        }
+        // The tolerance: a few micrometres of drive jitter during a real rupture do not hide it.
+        PunctureDetectorConfig c;
+        QVERIFY(c.maxRetreat > 5e-6 && c.maxRetreat < 0.1e-3);
+        PunctureDetector det(c, kT, PhantomLayout::defaults());
+        int n = 0;
+        for (int i = 0; i < 1000; ++i) {
+            const double t = i * kT;
+            const double clean = t < 0.5 ? 2.0 : 0.5;
+            const double jitter = (i % 2) ? 3e-6 : 0.0;
+            if (det.update(clean, 0.02 - jitter, t)) ++n;
+        }
+        QCOMPARE(n, 1);
+    }
     void noFalsePositivesOnNoisyFlatAndRampingSignals()
     {
         struct Case {

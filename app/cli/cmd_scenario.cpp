@@ -91,8 +91,10 @@ struct Metrics {
 
 int runScenario(CommandContext& ctx)
 {
-    const Options o =
-        parseOptions(ctx.args, {"--config", "--speed", "--inject", "--session", "--trace", "--seed"}, {"--json"});
+    const Options o = parseOptions(ctx.args,
+                                   {"--config", "--speed", "--inject", "--session", "--trace", "--seed",
+                                    "--handle-speed", "--hand-rate", "--depth"},
+                                   {"--json"});
     if (o.positional.size() != 1)
         throw UsageError("expected one scenario name: insertion, rcm-steering, target-tracking");
     const std::string name = o.positional[0];
@@ -115,6 +117,23 @@ int runScenario(CommandContext& ctx)
         if (!(so.speed > 0 && so.speed <= 4)) throw UsageError("--speed: " + *v + " out of range (0, 4]");
     }
     if (auto v = o.value("--seed")) so.seed = std::stoull(*v);
+    // The scripted hand: handle speed (mm/s, the needle follows at half of it) and how often the
+    // hand's target is updated (Hz; 0: every cycle; the GUI's script steps it at its ~30 Hz timer).
+    const auto positiveNumber = [&](const char* opt, double lo, double hi, double fallback) {
+        const auto v = o.value(opt);
+        if (!v) return fallback;
+        double x = 0;
+        try {
+            x = std::stod(*v);
+        } catch (...) {
+            throw UsageError(std::string(opt) + ": '" + *v + "' is not a number");
+        }
+        if (!(x >= lo && x <= hi)) throw UsageError(std::string(opt) + ": " + *v + " out of range");
+        return x;
+    };
+    const double handleSpeed = positiveNumber("--handle-speed", 0.5, 40, 10) * 1e-3; // m/s
+    const double handRate = positiveNumber("--hand-rate", 0, 1000, 0);               // Hz
+    const double insertDepth = positiveNumber("--depth", 5, 75, 30) * 1e-3;          // m, insertion's stop
     if (auto v = o.value("--trace")) so.tracePath = *v;
     std::vector<Injection> injections;
     for (const auto& spec : o.all("--inject")) {
@@ -162,7 +181,17 @@ int runScenario(CommandContext& ctx)
     int stepsTaken = 0;
     ProcedureStep lastStep = ProcedureStep::SetTargetAndEntry;
     double rcmDrift = 0, tipArcMin = 1e9, tipArcMax = -1e9;
-    const double insertSpeed = 0.005; // m/s of needle (the handle moves twice as fast)
+    const double insertSpeed = 0.5 * handleSpeed; // m/s of needle (the handle moves twice as fast)
+    double handleWanted = 0;                      // where the hand wants the handle (continuous)
+    double lastHandUpdate = -1;
+    // The hand's target follows handleWanted, every cycle or stepwise at --hand-rate.
+    const auto pushHandle = [&](Operator& who, double t) {
+        handleWanted += 2 * insertSpeed * period;
+        if (handRate <= 0 || lastHandUpdate < 0 || t - lastHandUpdate >= 1.0 / handRate - 1e-9) {
+            who.setHandle(handleWanted);
+            lastHandUpdate = t;
+        }
+    };
     double scenarioEnd = 0;
 
     double sessionOrigin = -1; // simulated time of the loop's first cycle: session time 0
@@ -237,10 +266,13 @@ int runScenario(CommandContext& ctx)
                 next();
             } else if (phase == 4) {
                 // Constant-speed insertion through the skin into the gelatin, to 30 mm.
-                op.setHandle(op.handle() + 2 * insertSpeed * period);
-                if (depth >= 0.030 || t - phaseStart > 12 || faulted) next();
-            } else if (phase == 5 && t - phaseStart > 0.3) {
-                finished = true;
+                if (handleWanted == 0) handleWanted = op.handle();
+                pushHandle(op, t);
+                if (depth >= insertDepth || t - phaseStart > std::max(12.0, (insertDepth + 0.005) / insertSpeed) ||
+                    faulted)
+                    next();
+            } else if (phase == 5 && t - phaseStart > 0.5) {
+                finished = true; // held still for 0.5 s
             }
         } else if (name == "rcm-steering") {
             if (phase == 3) {
@@ -396,6 +428,8 @@ int runScenario(CommandContext& ctx)
     ControlSnapshot snap;
     stack.cycle().fillSnapshot(snap);
     summary["punctures"] = snap.punctures;
+    // What the phantom really did (ground truth: ruptures of the skin and the target).
+    summary["phantom_punctures"] = stack.simRig().groundTruth().tissue.punctureCount;
     double peak = 0;
     for (double f : m.forces)
         peak = std::max(peak, f);
@@ -471,7 +505,8 @@ int runScenario(CommandContext& ctx)
 const CommandRegistration kScenario{Command{
     "scenario", "run a headless scenario on the simulated rig (insertion, rcm-steering, target-tracking)",
     "usage: needlesteer scenario NAME [--json] [--speed N] [--inject KIND[:ARG]@SECONDS]... [--session FILE]\n"
-    "                            [--trace FILE] [--config FILE] [--seed N]\n\n"
+    "                            [--trace FILE] [--config FILE] [--seed N] [--handle-speed MM_PER_S]\n"
+    "                            [--hand-rate HZ] [--depth MM]\n\n"
     "Runs the whole stack - the control loop, CANopen, the simulated rig and the phantom - with a\n"
     "scripted operator, and prints a JSON summary (one line with --json).\n\n"
     "Scenarios (the paper's experiments):\n"
@@ -489,7 +524,12 @@ const CommandRegistration kScenario{Command{
     "                  encoder-stuck:CHAIN, encoder-jump:CHAIN:DEG, force-overload, force-nan,\n"
     "                  drive-fault:NODE, loop-stall:MS (and the rig-sim fault names)\n"
     "  --trace FILE    candump log of every console frame (further buses: FILE.<bus>.log)\n"
-    "  --session FILE  record the session (SQLite: every sample, event and the configuration)\n",
+    "  --session FILE  record the session (SQLite: every sample, event and the configuration)\n"
+    "  --handle-speed V  insertion: the hand pushes the handle at V mm/s (default 10; the needle follows at V/2)\n"
+    "  --depth MM      insertion: stop at this needle depth and hold (default 30; the almond is 35.5-44.5)\n"
+    "  --hand-rate HZ  insertion: the hand's target is moved in steps HZ times a second (the GUI script's\n"
+    "                  ~30 Hz timer), not every cycle\n"
+    "punctures is what the console's detector reported, phantom_punctures what the phantom really did.\n",
     runScenario}};
 
 } // namespace

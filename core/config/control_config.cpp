@@ -191,13 +191,15 @@ ProcedureSettings parseProcedureConfig(const JsonReader& r, const SlaveGeometry&
 
     const Json empty = Json::object();
     const JsonReader pr = sub(r, "puncture", empty);
-    rejectUnknownKeys(pr, {"min_peak_n", "min_drop_n", "drop_fraction", "window_ms", "refractory_ms"});
+    rejectUnknownKeys(pr,
+                      {"min_peak_n", "min_drop_n", "drop_fraction", "window_ms", "refractory_ms", "max_retreat_mm"});
     PunctureDetectorConfig& d = s.puncture;
     d.minPeak = num(pr, "min_peak_n", d.minPeak, 0.01, 100);
     d.minDrop = num(pr, "min_drop_n", d.minDrop, 0.01, 100);
     d.dropFraction = num(pr, "drop_fraction", d.dropFraction, 0, 1);
     d.window = num(pr, "window_ms", d.window * 1e3, 1, 500) * 1e-3;
     d.refractory = num(pr, "refractory_ms", d.refractory * 1e3, 0, 10000) * 1e-3;
+    d.maxRetreat = num(pr, "max_retreat_mm", d.maxRetreat * 1e3, 0, 100) * 1e-3;
 
     const JsonReader ir = sub(r, "force_controlled_insertion", empty);
     rejectUnknownKeys(ir, {"speed_mm_per_s", "force_limit_n", "band_n", "hold_margin_n", "backoff_speed_mm_per_s",

@@ -71,6 +71,7 @@ PunctureDetector::PunctureDetector(const PunctureDetectorConfig& config, double 
 {
     const double n = std::round(config_.window / period);
     windowSamples_ = static_cast<std::size_t>(std::clamp(n, 2.0, static_cast<double>(kMaxWindow)));
+    historySamples_ = std::min(kMaxWindow, 2 * windowSamples_);
     refractorySamples_ = static_cast<std::size_t>(std::max(0.0, std::round(config_.refractory / period)));
 }
 
@@ -86,25 +87,37 @@ bool PunctureDetector::update(double force, double depth, double time)
     if (!std::isfinite(force) || !std::isfinite(depth)) return false;
     force_[head_] = force;
     depth_[head_] = depth;
-    head_ = (head_ + 1) % windowSamples_;
-    if (filled_ < windowSamples_) ++filled_;
+    head_ = (head_ + 1) % historySamples_;
+    if (filled_ < historySamples_) ++filled_;
     if (quiet_ > 0) {
         --quiet_;
         if (quiet_ == 0) filled_ = 1; // look again from here: forget the drop already reported
         return false;
     }
+    const auto back = [&](std::size_t k) { return (head_ + historySamples_ - 1 - k) % historySamples_; };
     // Peak within the window (a fixed, small scan: 20 samples at 1 kHz by default).
     double peak = -1e300, peakDepth = depth;
-    for (std::size_t k = 0; k < filled_; ++k) {
-        const std::size_t i = (head_ + windowSamples_ - 1 - k) % windowSamples_;
+    const std::size_t inWindow = std::min(filled_, windowSamples_);
+    for (std::size_t k = 0; k < inWindow; ++k) {
+        const std::size_t i = back(k);
         if (force_[i] > peak) {
             peak = force_[i];
             peakDepth = depth_[i];
         }
     }
+    // How far the needle backed off over the last two windows (the filtered force lags its cause,
+    // so the look-back is longer than the drop's window): the largest fall of the depth from an
+    // earlier sample to a later one.
+    double deepest = -1e300, retreat = 0;
+    for (std::size_t k = filled_; k-- > 0;) {
+        const double d = depth_[back(k)];
+        deepest = std::max(deepest, d);
+        retreat = std::max(retreat, deepest - d);
+    }
     if (peak < config_.minPeak) return false;
     const double drop = peak - force;
     if (drop < std::max(config_.minDrop, config_.dropFraction * peak)) return false;
+    if (retreat > config_.maxRetreat) return false; // unloading by a retreat, not a rupture
 
     last_.time = time;
     last_.peakForce = peak;

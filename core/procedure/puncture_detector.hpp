@@ -5,7 +5,10 @@
 // fallen from a peak of at least minPeak by at least max(minDrop, dropFraction * peak). Slow
 // changes (friction growing with depth, relaxation, retraction) never fall that far inside the
 // window, and sensor noise (5 mN RMS) is two orders of magnitude below minDrop. After an event
-// the detector waits `refractory` before it looks again, so one rupture is one event.
+// the detector waits `refractory` before it looks again, so one rupture is one event. A drop
+// while the needle has backed off since the peak (by more than maxRetreat) is not a rupture: the
+// tissue is unloading because the needle retreats (measured: a haptic loop bouncing the needle
+// off the almond at 3 mm/s of handle gave drops of 0.6-0.9 N in 20 ms with the needle 0.3 mm back).
 //
 // The event names the layer the tip is now in, from the depth at detection and the phantom's
 // layout given as plain numbers (no hardware include): after a rupture the tip has jumped
@@ -53,6 +56,11 @@ struct PunctureDetectorConfig {
     double dropFraction = 0.4; ///< of the peak
     double window = 0.020;     ///< s, the drop must happen within this
     double refractory = 0.100; ///< s after an event before detecting again
+    /// m: a drop while the needle backed off by more than this (over the last two windows) is the
+    /// tissue
+    /// unloading (a retraction, the needle bouncing off a stiff target in an oscillating haptic
+    /// loop), not a rupture: at a rupture the needle is still advancing (or held) when the force falls.
+    double maxRetreat = 0.02e-3; ///< (the phantom's 0.1 mm pre-sliding: 20 um unload < 0.3 N)
 };
 
 struct PunctureEvent {
@@ -82,6 +90,7 @@ private:
     PunctureDetectorConfig config_;
     PhantomLayout layout_;
     std::size_t windowSamples_ = 1;
+    std::size_t historySamples_ = 2; ///< depth look-back: two windows (the filtered force lags)
     std::size_t refractorySamples_ = 0;
     std::array<double, kMaxWindow> force_{};
     std::array<double, kMaxWindow> depth_{};
