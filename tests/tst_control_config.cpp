@@ -45,8 +45,8 @@ private slots:
         QCOMPARE(c.force.path.scale, 1.0);
         QCOMPARE(c.force.path.handleSaturation, 5.0);
         QCOMPARE(c.force.path.rateLimit, 200.0);
-        QCOMPARE(c.force.path.damping, 4.0);
-        QVERIFY(std::abs(c.force.designSkinStiffness - 390) < 1e-9);
+        QCOMPARE(c.force.path.damping, 12.0);
+        QVERIFY(std::abs(c.force.designSkinStiffness - 1420) < 1e-9);
         QCOMPARE(c.safety.forceLimit, 8.0);
         QVERIFY(std::abs(c.safety.residualLimit - deg2rad(0.1)) < 1e-15);
         QVERIFY(std::abs(c.safety.trackingErrorLimit - 0.002) < 1e-15);

@@ -150,13 +150,13 @@ private slots:
     }
     void dampingOpposesHandleMotion()
     {
-        ForcePathConfig c; // damping 4 N s/m
+        ForcePathConfig c; // damping 12 N s/m
         ForcePath fp(c, kT);
         ForcePathOutput o;
         for (int i = 0; i < 500; ++i)
             o = fp.update({0.0, 0.010 * i * kT, true, false}); // inserting at 10 mm/s
         QVERIFY(std::abs(o.handleVelocity - 0.010) < 1e-6);
-        QVERIFY(std::abs(o.handleForce - 4.0 * 0.010) < 1e-6); // pushes back against insertion
+        QVERIFY(std::abs(o.handleForce - c.damping * 0.010) < 1e-6); // pushes back against insertion
         for (int i = 0; i < 500; ++i)
             o = fp.update({0.0, 0.005 - 0.010 * i * kT, true, false}); // retracting
         QVERIFY(o.handleForce < 0);
@@ -215,6 +215,8 @@ private slots:
         QVERIFY(std::abs(b - 195 * tau) < 1e-12);
         QVERIFY(b > 2.6 && b < 2.8);
         QVERIFY(ForcePathConfig{}.damping > b); // the default satisfies it
+        // ... and for the stiffest contact of the default phantom, the almond (1.42 N/mm).
+        QVERIFY(ForcePathConfig{}.damping > requiredHandleDamping(1420, 2, 1, 1e-3, 30, 5e-3));
     }
     void stiffSkinContactChattersWithoutDampingNotWith()
     {

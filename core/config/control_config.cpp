@@ -242,7 +242,7 @@ ControlConfig ControlConfig::fromJson(const Json& root)
     if (c.force.path.damping < bound)
         throw ConfigError("force.damping_n_s_per_m",
                           "value " + fmt(c.force.path.damping) + " is below the stability bound " + fmt(bound) +
-                              " N s/m for a skin of " + fmt(c.force.designSkinStiffness * 1e-3) +
+                              " N s/m for a contact stiffness of " + fmt(c.force.designSkinStiffness * 1e-3) +
                               " N/mm at this loop rate, filter cut-off, scaling and slave lag (see force_path.hpp)");
     if (c.procedure.insertion.forceLimit >= c.safety.forceLimit)
         throw ConfigError("procedure.force_controlled_insertion.force_limit_n",

@@ -30,8 +30,8 @@ struct LoopConfig {
 /// The force path plus the numbers its stability bound is checked against.
 struct ForceSettings {
     ForcePathConfig path{};
-    double designSkinStiffness = 390; ///< N/m at the needle (key design_skin_stiffness_n_per_mm): the stiffest contact
-    double slaveLag = 0.005;          ///< s, the needle drive's position lag (key slave_lag_ms)
+    double designSkinStiffness = 1420; ///< N/m at the needle (key design_skin_stiffness_n_per_mm): the stiffest contact
+    double slaveLag = 0.005;           ///< s, the needle drive's position lag (key slave_lag_ms)
 };
 
 struct ProcedureSettings {

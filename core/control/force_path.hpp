@@ -17,9 +17,11 @@
 // stable when the damping at the handle exceeds it:
 //     b + B_hand > K (1.5 T + sqrt(2) / (2 pi fc) + tau_s)        (Colgate: b > K T / 2 + B)
 // and, without relying on the operator's own damping B_hand, b > K tau. requiredHandleDamping()
-// computes that bound; the configuration default (4 N s/m) exceeds it for the default skin
-// (k up to 0.39 N/mm just before puncture, m = 2, s = 1, T = 1 ms, fc = 30 Hz, tau_s = 5 ms:
-// K = 195 N/m, tau = 14 ms, bound 2.7 N s/m) while costing the operator only 0.04 N at 10 mm/s.
+// computes that bound; the configuration default (12 N s/m) exceeds it for the stiffest contact
+// of the default phantom, the almond (k up to 1.42 N/mm at the needle, m = 2, s = 1, T = 1 ms,
+// fc = 30 Hz, tau_s = 5 ms: K = 710 N/m, tau = 14 ms, bound 9.9 N s/m; the skin alone, 0.39 N/mm,
+// needs 2.7) while costing the operator only 0.12 N at 10 mm/s. With the earlier 4 N s/m the
+// handle chattered on the almond at 7 Hz (0-3 N).
 // The damping acts on the handle velocity measured at the master (no filter delay), so it is
 // not itself subject to the delay; it is bounded by the sampled-damper limit b < 2 m_h / T.
 #include "core/control/butterworth.hpp"
@@ -34,7 +36,7 @@ struct ForcePathConfig {
     double scale = 1.0;            ///< handle force per needle force
     double handleSaturation = 5;   ///< N, |handle force| limit
     double rateLimit = 200;        ///< N/s, on the reflected force (also the ramp-to-zero rate)
-    double damping = 4;            ///< N s/m on the handle
+    double damping = 12;           ///< N s/m on the handle
     double velocityCutoffHz = 100; ///< first-order filter on the differentiated handle position
 };
 
