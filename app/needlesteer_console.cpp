@@ -28,6 +28,7 @@
 //   --replay FILE         replay a recorded session (no rig): play, pause, seek, speed, events
 //   --replay-at SECONDS   start the replay at this time of the session ...
 //   --replay-speed X      ... at this speed (0.25 to 8; default 1)
+#include "core/config/config_file.hpp"
 #include "core/config/config_paths.hpp"
 #include "core/config/json_reader.hpp"
 #include "core/kinematics/master_kinematics.hpp"
@@ -75,11 +76,7 @@ std::string defaultConfigPath()
 
 ns::Json loadConfig(const std::string& path)
 {
-    std::ifstream in(path);
-    if (!in) throw ns::ConfigError(path, "cannot open the configuration file");
-    std::stringstream text;
-    text << in.rdbuf();
-    return ns::parseJsonText(text.str(), path);
+    return ns::parseJsonText(ns::readConfigText(path), path);
 }
 
 ns::ui::ConsoleGeometry loadGeometry(const ns::Json& json)

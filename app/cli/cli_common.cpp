@@ -1,5 +1,6 @@
 #include "app/cli/cli_common.hpp"
 
+#include "core/config/config_file.hpp"
 #include "core/config/config_paths.hpp"
 
 #include <cmath>
@@ -59,16 +60,15 @@ Options parseOptions(const std::vector<std::string>& args, const std::set<std::s
     return o;
 }
 
-std::string defaultConfigPath() { return defaultRigConfigPath(); }
+std::string defaultConfigPath()
+{
+    return defaultRigConfigPath();
+}
 
 Json loadConfigJson(const Options& options)
 {
     const std::string path = options.value("--config").value_or(defaultConfigPath());
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw ConfigError(path, "cannot open the configuration file");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    return parseJsonText(ss.str(), path);
+    return parseJsonText(readConfigText(path), path);
 }
 
 std::optional<std::vector<double>> parseNumberLine(const std::string& line, const std::vector<std::string>& fieldNames)
