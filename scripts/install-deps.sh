@@ -12,7 +12,7 @@ BUILD_PKGS=(cmake g++ ninja-build pkg-config
 # cpio (+ binutils' readelf/strip): the SocketCAN VM test (tests/vm/), which also downloads the
 # kernel package linux-image-amd64 points at with `apt-get download` (needs the package lists).
 TEST_PKGS=(imagemagick poppler-utils can-utils dpkg-dev appstream desktop-file-utils librsvg2-bin
-  qemu-system-x86 busybox-static cpio binutils)
+  qemu-system-x86 busybox-static cpio binutils locales stress-ng)
 
 want=("${BUILD_PKGS[@]}")
 if [[ "${1:-}" == "--test" ]]; then want+=("${TEST_PKGS[@]}"); fi
@@ -31,10 +31,14 @@ if [[ "${1:-}" == "--test" && "$kernel_deps" != *"Depends: linux-image-"* ]]; th
   echo "install-deps: updating the package lists (the SocketCAN VM test downloads linux-image-amd64's kernel)" >&2
   $SUDO apt-get update -qq
 fi
-if [[ ${#missing[@]} -eq 0 ]]; then
-  exit 0
+if [[ ${#missing[@]} -gt 0 ]]; then
+  echo "install-deps: installing ${missing[*]}" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
-echo "install-deps: installing ${missing[*]}" >&2
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+# tests/tst_session_hostile reads session files under a decimal-comma locale (de_DE.UTF-8).
+if [[ "${1:-}" == "--test" ]] && ! locale -a 2>/dev/null | grep -qix 'de_DE.utf8'; then
+  echo "install-deps: generating the de_DE.UTF-8 locale" >&2
+  $SUDO localedef -i de_DE -f UTF-8 de_DE.UTF-8
+fi

@@ -186,6 +186,95 @@ private slots:
         QVERIFY(r.err.find("--speed") != std::string::npos);
     }
 
+    void faultBeforeEngageEndsTheRun_data()
+    {
+        QTest::addColumn<QString>("inject");
+        QTest::addColumn<QString>("kind");
+        QTest::newRow("heartbeat") << "heartbeat-loss:slave-leg-1@0.1"
+                                   << "heartbeat-lost";
+        QTest::newRow("at-zero") << "drive-fault:needle-drive@0"
+                                 << "drive-fault";
+    }
+    void faultBeforeEngageEndsTheRun()
+    {
+        // Issue 14.2: the operator never gets to engage; the run used to go on forever (the
+        // script's "not aligned" branch returned before the end checks).
+        QFETCH(QString, inject);
+        QFETCH(QString, kind);
+        const auto r =
+            ns::test::runCli({"scenario", "insertion", "--json", "--inject", inject.toStdString()}, {}, 30000);
+        QVERIFY2(r.exitCode == 0, r.err.c_str());
+        const Json s = Json::parse(r.out);
+        QCOMPARE(s["final_state"].get<std::string>(), std::string("fault"));
+        QVERIFY2(s["sim_time_s"].get<double>() < 5.0, s.dump().c_str());
+        bool found = false;
+        for (const auto& f : s["faults"])
+            found = found || f["kind"].get<std::string>() == kind.toStdString();
+        QVERIFY2(found, s["faults"].dump().c_str());
+    }
+
+    void encoderStuckAtRestIsFoundWhenTheMasterMoves()
+    {
+        // Issue 14.13: stuck at 0.2 s, before the operator engages (the master at rest), it was
+        // never found in a whole target-tracking run. The frozen-reading check names the chain.
+        const Json s = run({"target-tracking", "--inject", "encoder-stuck:2@0.2"});
+        QVERIFY(!s.is_null());
+        bool found = false;
+        for (const auto& f : s["faults"]) {
+            if (f["kind"].get<std::string>() != "encoder-inconsistency") continue;
+            found = true;
+            QCOMPARE(f["node"].get<std::string>(), std::string("master-joint-2"));
+            QVERIFY2(f["reaction"].get<std::string>().find("master torque off") != std::string::npos, f.dump().c_str());
+            qInfo("stuck at 0.2 s, found at %.3f s", f["detected_at_s"].get<double>());
+        }
+        QVERIFY2(found, s["faults"].dump().c_str());
+        QCOMPARE(s["final_state"].get<std::string>(), std::string("fault"));
+    }
+
+    void malformedOptionsAreRefusedByName_data()
+    {
+        // Issues 14.3 and 16: each must exit 2 before the run with the option, the token and why.
+        QTest::addColumn<QStringList>("args");
+        QTest::addColumn<QString>("message");
+        const auto row = [](const char* name, QStringList a, const char* m) { QTest::newRow(name) << a << m; };
+        row("stall-abc", {"--inject", "loop-stall:abc@1"},
+            "--inject 'loop-stall:abc@1': the stall (ms) 'abc' is not a number");
+        row("stall-negative", {"--inject", "loop-stall:-5@1"}, "the stall (ms) '-5' is out of range [0, 5000]");
+        row("stall-huge", {"--inject", "loop-stall:1e9@1"}, "the stall (ms) '1e9' is out of range [0, 5000]");
+        row("stall-nan", {"--inject", "loop-stall:nan@1"}, "the stall (ms) 'nan' is not finite");
+        row("stall-inf", {"--inject", "loop-stall:inf@1"}, "the stall (ms) 'inf' is not finite");
+        row("stall-zero", {"--inject", "loop-stall:0@1"}, "the stall must be longer than 0 ms");
+        row("at-inf", {"--inject", "force-nan@inf"}, "the time (seconds) 'inf' is not finite");
+        row("at-huge", {"--inject", "force-nan@1e9"}, "the time (seconds) '1e9' is out of range [0, 60]");
+        row("at-suffix", {"--inject", "force-nan@1.5xyz"}, "'1.5xyz' is not a number (stray characters after it)");
+        row("at-hex", {"--inject", "force-nan@0x2"}, "'0x2' is hexadecimal (decimal only)");
+        row("at-comma", {"--inject", "force-nan@1,5"}, "'1,5' has a decimal comma");
+        row("no-at", {"--inject", "force-nan"}, "expected KIND[:ARG]@SECONDS");
+        row("jump-huge", {"--inject", "encoder-jump:1:5898239.7@1"},
+            "angle (degrees) '5898239.7' is out of range [-360, 360]");
+        row("chain", {"--inject", "encoder-stuck:5@1"}, "chain '5' is out of range [1, 4]");
+        row("node", {"--inject", "heartbeat-loss:010@1"}, "node '010' is not a node of the configuration");
+        row("loss", {"--inject", "frame-loss:101@1"}, "loss (percent) '101' is out of range [0, 100]");
+        row("seed-negative", {"--seed", "-1"}, "--seed: '-1' is negative");
+        row("seed-abc", {"--seed", "abc"}, "--seed: 'abc' is not a whole number");
+        row("speed-suffix", {"--speed", "1abc"}, "--speed: '1abc' is not a number (stray characters after it)");
+        row("speed-zero", {"--speed", "0"}, "--speed: 0 is out of range (0, 4]");
+        row("depth-letter-o", {"--depth", "3O"}, "--depth: '3O' is not a number (stray characters after it)");
+        row("escaped", {"--depth", "3\x1b[31m"}, "--depth: '3\\x1b[31m'");
+    }
+    void malformedOptionsAreRefusedByName()
+    {
+        QFETCH(QStringList, args);
+        QFETCH(QString, message);
+        std::vector<std::string> a{"scenario", "insertion"};
+        for (const QString& x : args)
+            a.push_back(x.toStdString());
+        const auto r = ns::test::runCli(a, {}, 20000);
+        QVERIFY2(r.exitCode == 2, (std::to_string(r.exitCode) + " " + r.err).c_str());
+        QVERIFY2(r.err.find(message.toStdString()) != std::string::npos, r.err.c_str());
+        QVERIFY(r.err.find('\x1b') == std::string::npos); // nothing reaches the terminal raw
+    }
+
     void realTimePacedRunReportsPeriodError()
     {
         // --speed 4: 4 kHz real-time pacing of the 1 kHz simulated rig; the period error is measured.

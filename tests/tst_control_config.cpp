@@ -114,6 +114,34 @@ private slots:
         j["procedure"]["force_controlled_insertion"]["force_limit_n"] = 9;
         expectError(j, "procedure.force_controlled_insertion.force_limit_n", "safety.force_limit_n");
     }
+    void watchdogAgainstThePeriodAndTheDrivesTimeout()
+    {
+        // Issue 14.12: the watchdog limit (safety.loop_watchdog_ms, default 30) and the drives'
+        // own timeout on the console's heartbeat (factor x console_heartbeat_ms), which must not
+        // be longer than what the console tolerates.
+        const ControlConfig c = ControlConfig::fromJson(shipped());
+        QCOMPARE(c.safety.watchdogLimit, 0.030);
+        QCOMPARE(ControlConfig::fromJson(Json::object()).safety.watchdogLimit, 0.030);
+        QVERIFY(std::abs(c.safety.frozenEncoderLimit - deg2rad(0.1)) < 1e-15);
+        Json j = shipped();
+        j["safety"]["loop_watchdog_ms"] = 25; // the drives wait 3 x 10 ms = 30 ms
+        expectError(j, "can.console_heartbeat_ms",
+                    "3 x 10 = 30 ms, longer than the console's watchdog "
+                    "safety.loop_watchdog_ms (25 ms)");
+        j["can"]["console_heartbeat_ms"] = 8; // 24 ms: fine
+        QVERIFY2(errorOf(j).empty(), errorOf(j).c_str());
+        j = shipped();
+        j["safety"]["loop_watchdog_ms"] = 1.5;
+        expectError(j, "safety.loop_watchdog_ms", "shorter than two control periods (2 ms)");
+        j["safety"]["loop_watchdog_ms"] = 5000;
+        expectError(j, "safety.loop_watchdog_ms", "5000");
+        j = shipped();
+        j["safety"]["loop_watchdog_s"] = 0.03;
+        QVERIFY2(errorOf(j).find("loop_watchdog_s") != std::string::npos, errorOf(j).c_str());
+        j = shipped();
+        j["safety"]["frozen_encoder_deg"] = 0;
+        expectError(j, "safety.frozen_encoder_deg", "0");
+    }
     void unmonitoredNodesByName()
     {
         Json j = shipped();

@@ -233,6 +233,16 @@ private slots:
         QTest::newRow("overrun streak") << std::function<void(SafetyInputs&)>(
                                                [](SafetyInputs& in) { in.overrunStreak = 5; })
                                         << FaultKind::LoopOverrun << RigNode::Count << (base | kReactMasterHold) << 0;
+        // Issue 14.12: one cycle 31 ms late (the watchdog: 30 ms) is a fault in that cycle.
+        QTest::newRow("watchdog") << std::function<void(SafetyInputs&)>(
+                                         [](SafetyInputs& in) { in.cycleLateness = 0.031; })
+                                  << FaultKind::LoopWatchdog << RigNode::Count << (base | kReactMasterHold) << 0;
+        // Issue 14.13: a frozen reading names its chain; the master's measurement is untrustworthy.
+        QTest::newRow("frozen encoder") << std::function<void(SafetyInputs&)>([](SafetyInputs& in) {
+            in.frozenEncoder = {1, deg2rad(0.2)};
+        }) << FaultKind::EncoderInconsistency
+                                        << RigNode::MasterJoint2 << (base | kReactMasterTorqueOff)
+                                        << int(kReactMasterHold);
         QTest::newRow("emergency stop") << std::function<void(SafetyInputs&)>([](SafetyInputs& in) {
             in.emergencyStopPressed = true;
         }) << FaultKind::EmergencyStop << RigNode::Count
@@ -428,6 +438,7 @@ private slots:
         b.in.legTrackingError = {0.0019, 0.0019, 0.0019, 0.0019};
         b.in.needleTrackingError = 0.0019;
         b.in.overrunStreak = 4;
+        b.in.cycleLateness = 0.0299; // just below the 30 ms watchdog
         for (int i = 0; i < 5000; ++i)
             QCOMPARE(b.step().faultCount, std::uint8_t{0});
         QVERIFY(b.events.empty());

@@ -2,6 +2,7 @@
 
 #include "core/kinematics/master_kinematics.hpp"
 #include "core/kinematics/rotations.hpp"
+#include "core/text/number_text.hpp"
 #include "hardware/rig/rig_config.hpp"
 
 #include <algorithm>
@@ -242,9 +243,11 @@ std::optional<CalibrationProblem> CalibrationModel::stage(const std::string& fie
     Json value;
     switch (f->kind) {
     case Kind::Number: {
-        char* end = nullptr;
-        const double v = std::strtod(text.c_str(), &end);
-        if (text.empty() || *end != '\0' || !std::isfinite(v)) return refuse("\"" + text + "\" is not a number");
+        // Locale-independent: the console runs with the user's LC_NUMERIC (Qt sets it).
+        std::string why;
+        const auto parsed = parseDecimal(text, -HUGE_VAL, HUGE_VAL, &why);
+        if (!parsed) return refuse(quoteToken(text) + " " + why);
+        const double v = *parsed;
         // Whole numbers stay integers in the file (200, not 200.0).
         if (v == std::floor(v) && std::abs(v) < 1e15)
             value = static_cast<long long>(v);
@@ -254,10 +257,10 @@ std::optional<CalibrationProblem> CalibrationModel::stage(const std::string& fie
     }
     case Kind::Integer:
     case Kind::Sign: {
-        char* end = nullptr;
-        const long long v = std::strtoll(text.c_str(), &end, 10);
-        if (text.empty() || *end != '\0') return refuse("\"" + text + "\" is not an integer");
-        value = v;
+        std::string why;
+        const auto v = parseInteger(text, INT64_MIN, INT64_MAX, &why);
+        if (!v) return refuse(quoteToken(text) + " " + why);
+        value = *v;
         break;
     }
     case Kind::Boolean:

@@ -49,6 +49,9 @@ std::string faultRemedy(FaultKind k)
     case FaultKind::ForceSensorOverload:
     case FaultKind::ForceSensorFault:
     case FaultKind::ForceSensorStale: return "check the force sensor and its cable, tare, then re-arm";
+    case FaultKind::LoopOverrun:
+    case FaultKind::LoopWatchdog:
+        return "the control loop ran late (machine overloaded?): close other programs, then re-arm";
     default: return "remove the cause, then re-arm";
     }
 }

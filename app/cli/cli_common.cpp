@@ -2,6 +2,7 @@
 
 #include "core/config/config_file.hpp"
 #include "core/config/config_paths.hpp"
+#include "core/text/number_text.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -134,11 +135,9 @@ int forEachNumberLine(CommandContext& ctx, const std::string& command, const std
 double tidy(double v)
 {
     if (!std::isfinite(v) || v == 0.0) return v;
-    // Round to 12 significant digits through the decimal form, so the JSON shows short numbers.
-    char buf[32];
-    std::snprintf(buf, sizeof(buf), "%.12g", v);
-    const double r = std::strtod(buf, nullptr);
-    return r;
+    // Round to 12 significant digits through the decimal form, so the JSON shows short numbers
+    // (locale-independently both ways).
+    return parseDecimal(formatDecimal(v, 12), -HUGE_VAL, HUGE_VAL).value_or(v);
 }
 
 } // namespace ns::cli

@@ -1,6 +1,7 @@
 // needlesteer bench-loop: the control loop's own timing on the simulated rig, in real time, next
 // to a bare clock_nanosleep loop measured in the same run (ARCHITECTURE.md, "Know the floor").
 #include "app/cli/cli_common.hpp"
+#include "app/cli/cli_options.hpp"
 #include "core/rt/bare_timer_loop.hpp"
 #include "hardware/sim/sim_stack.hpp"
 
@@ -22,15 +23,7 @@ Json percentilesUs(const Percentiles& p)
 
 double number(const Options& o, const std::string& name, double fallback, double min, double max)
 {
-    const auto v = o.value(name);
-    if (!v) return fallback;
-    char* end = nullptr;
-    const double x = std::strtod(v->c_str(), &end);
-    if (end == v->c_str() || *end != '\0' || !(x >= min && x <= max)) {
-        throw UsageError(name + ": '" + *v + "' is not a number in [" + std::to_string(min) + ", " +
-                         std::to_string(max) + "]");
-    }
-    return x;
+    return numberOption(o, name, min, max).value_or(fallback);
 }
 
 int runBenchLoop(CommandContext& ctx)

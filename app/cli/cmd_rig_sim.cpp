@@ -3,6 +3,7 @@
 // rig over the loopback transport as the console would, prints the node states, exits 0 when
 // every node is operational and every drive enabled.
 #include "app/cli/cli_common.hpp"
+#include "app/cli/cli_options.hpp"
 #include "hardware/can/loopback_transport.hpp"
 #include "hardware/can/tracing_transport.hpp"
 #include "hardware/rig/canopen_rig.hpp"
@@ -41,13 +42,7 @@ void installSignals()
 
 double parseSeconds(const Options& o, const std::string& name, double fallback)
 {
-    const auto v = o.value(name);
-    if (!v) return fallback;
-    char* end = nullptr;
-    const double d = std::strtod(v->c_str(), &end);
-    if (!end || *end != '\0' || !std::isfinite(d) || d < 0)
-        throw UsageError(name + " expects seconds >= 0, got '" + *v + "'");
-    return d;
+    return numberOption(o, name, 0, 1e9).value_or(fallback);
 }
 
 struct TimedFault {
@@ -60,17 +55,10 @@ std::vector<TimedFault> parseFaults(const Options& o)
 {
     std::vector<TimedFault> out;
     for (const auto& f : o.all("--fault")) {
+        const TimedSpec ts = parseTimedSpec("--fault", f, 1e9, false);
         TimedFault t;
-        t.spec = f;
-        if (const auto at = f.rfind('@'); at != std::string::npos) {
-            char* end = nullptr;
-            const std::string when = f.substr(at + 1);
-            t.at = std::strtod(when.c_str(), &end);
-            if (when.empty() || *end != '\0' || !std::isfinite(t.at) || t.at < 0) {
-                throw UsageError("--fault " + f + ": the time after '@' must be seconds >= 0");
-            }
-            t.spec = f.substr(0, at);
-        }
+        t.spec = ts.spec;
+        t.at = ts.at;
         out.push_back(t);
     }
     return out;
@@ -223,7 +211,7 @@ int runRigSim(CommandContext& ctx)
     auto faults = parseFaults(o);
     const auto script = loadScript(o);
     std::uint64_t seed = 1;
-    if (const auto v = o.value("--seed")) seed = std::stoull(*v);
+    seed = unsignedOption(o, "--seed", 0, UINT64_MAX).value_or(seed);
     installSignals();
     if (o.has("--in-process") && o.has("--trace")) {
         throw UsageError("--trace applies to the rig as its own process; for an in-process run use "

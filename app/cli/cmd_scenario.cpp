@@ -1,6 +1,7 @@
 // needlesteer scenario NAME: the whole stack (loop, CANopen, simulated rig and phantom) with a
 // scripted operator, reproducing the paper's experiments; prints a JSON summary.
 #include "app/cli/cli_common.hpp"
+#include "app/cli/cli_options.hpp"
 #include "core/session/recorder.hpp"
 #include "core/session/ring_source.hpp"
 #include "hardware/sim/sim_stack.hpp"
@@ -11,11 +12,44 @@
 namespace ns::cli {
 namespace {
 
+/// The scenario's time limit (s of session time): a run ends there whatever happened.
+constexpr double kScenarioLimitS = 60;
+
+/// One --inject, parsed once: a rig fault (SimRig::parseFault) or a loop stall, and its time.
 struct Injection {
-    std::string spec; ///< as given to SimRig::inject, or loop-stall:MS
-    double at = 0;
+    std::string text;      ///< as given, for messages
+    double at = 0;         ///< s of session time
+    double stallMs = 0;    ///< loop-stall:MS (> 0), else a rig fault
+    sim::SimFault fault{}; ///< the rig fault, checked against the configuration
     bool done = false;
 };
+
+/// Every --inject, strictly: "KIND[:ARG]@SECONDS" with the time in [0, 60] s, loop-stall's MS in
+/// (0, 5000], the rig faults checked by the simulated rig of this configuration (a bare probe:
+/// no console, no trace files). UsageError names the option, the token and the reason.
+std::vector<Injection> parseInjections(const Options& o, const Json& config)
+{
+    std::vector<Injection> out;
+    std::unique_ptr<sim::SimRig> probe;
+    for (const auto& value : o.all("--inject")) {
+        const TimedSpec ts = parseTimedSpec("--inject", value, kScenarioLimitS, true);
+        Injection inj;
+        inj.text = value;
+        inj.at = ts.at;
+        if (ts.spec.rfind("loop-stall:", 0) == 0) {
+            inj.stallMs = numberIn("--inject", value, "the stall (ms)", ts.spec.substr(11), 0, 5000);
+            if (inj.stallMs <= 0) throw UsageError("--inject " + value + ": the stall must be longer than 0 ms");
+        } else {
+            if (!probe) probe = std::make_unique<sim::SimRig>(config);
+            std::string err;
+            const auto f = probe->parseFault(ts.spec, err);
+            if (!f) throw UsageError("--inject: " + err);
+            inj.fault = *f;
+        }
+        out.push_back(std::move(inj));
+    }
+    return out;
+}
 
 struct FaultSeen {
     FaultKind kind;
@@ -107,58 +141,20 @@ int runScenario(CommandContext& ctx)
         config["phantom"]["target"]["centre_mm"] = {6.0, -4.0, -40.0};
     }
     sim::SimStackOptions so;
-    if (auto v = o.value("--speed")) {
+    if (const auto v = numberOption(o, "--speed", 0, 4)) {
+        if (*v <= 0) throw UsageError("--speed: " + *o.value("--speed") + " is out of range (0, 4]");
         so.timeMode = LoopTimeMode::RealTime;
-        try {
-            so.speed = std::stod(*v);
-        } catch (...) {
-            throw UsageError("--speed: '" + *v + "' is not a number");
-        }
-        if (!(so.speed > 0 && so.speed <= 4)) throw UsageError("--speed: " + *v + " out of range (0, 4]");
+        so.speed = *v;
     }
-    if (auto v = o.value("--seed")) so.seed = std::stoull(*v);
+    so.seed = unsignedOption(o, "--seed", 0, UINT64_MAX).value_or(so.seed);
     // The scripted hand: handle speed (mm/s, the needle follows at half of it) and how often the
     // hand's target is updated (Hz; 0: every cycle; the GUI's script steps it at its ~30 Hz timer).
-    const auto positiveNumber = [&](const char* opt, double lo, double hi, double fallback) {
-        const auto v = o.value(opt);
-        if (!v) return fallback;
-        double x = 0;
-        try {
-            x = std::stod(*v);
-        } catch (...) {
-            throw UsageError(std::string(opt) + ": '" + *v + "' is not a number");
-        }
-        if (!(x >= lo && x <= hi)) throw UsageError(std::string(opt) + ": " + *v + " out of range");
-        return x;
-    };
-    const double handleSpeed = positiveNumber("--handle-speed", 0.5, 40, 10) * 1e-3; // m/s
-    const double handRate = positiveNumber("--hand-rate", 0, 1000, 0);               // Hz
-    const double insertDepth = positiveNumber("--depth", 5, 75, 30) * 1e-3;          // m, insertion's stop
+    const double handleSpeed = numberOption(o, "--handle-speed", 0.5, 40).value_or(10) * 1e-3; // m/s
+    const double handRate = numberOption(o, "--hand-rate", 0, 1000).value_or(0);               // Hz
+    const double insertDepth = numberOption(o, "--depth", 5, 75).value_or(30) * 1e-3;          // m
     if (auto v = o.value("--trace")) so.tracePath = *v;
-    std::vector<Injection> injections;
-    for (const auto& spec : o.all("--inject")) {
-        const auto at = spec.rfind('@');
-        if (at == std::string::npos) throw UsageError("--inject " + spec + ": expected KIND[:ARG]@SECONDS");
-        Injection inj;
-        inj.spec = spec.substr(0, at);
-        try {
-            inj.at = std::stod(spec.substr(at + 1));
-        } catch (...) {
-            throw UsageError("--inject " + spec + ": '" + spec.substr(at + 1) + "' is not a time in seconds");
-        }
-        injections.push_back(inj);
-    }
-
-    // Validate every fault spec before the run on a bare simulated rig (no console, no trace
-    // files): SimRig::inject applies them to the real one at their time.
-    std::unique_ptr<sim::SimRig> probe;
-    for (auto& inj : injections) {
-        if (inj.spec.rfind("loop-stall:", 0) == 0) continue;
-        if (!probe) probe = std::make_unique<sim::SimRig>(config);
-        std::string err;
-        if (!probe->inject(inj.spec, err)) throw UsageError("--inject " + inj.spec + ": " + err);
-    }
-    probe.reset();
+    // Parsed once, before the run: the world hook applies the values at their time.
+    std::vector<Injection> injections = parseInjections(o, config);
     sim::SimStack stack(config, so);
     if (!stack.boot()) {
         ctx.err << "needlesteer scenario: boot failed: " << stack.error() << "\n";
@@ -195,6 +191,16 @@ int runScenario(CommandContext& ctx)
     double scenarioEnd = 0;
 
     double sessionOrigin = -1; // simulated time of the loop's first cycle: session time 0
+    // A run ends when its script finished, at the limit, or half a second after a fault that an
+    // injection caused (whatever the phase: a fault before the operator engaged ends it too).
+    const auto endWhenDone = [&](double t, bool faulted) {
+        if (faulted && !injections.empty() && t - phaseStart > 0.5) finished = true;
+        if (finished && scenarioEnd == 0) {
+            scenarioEnd = t;
+            stack.loop().requestStop();
+        }
+        if (t - sessionOrigin > kScenarioLimitS) stack.loop().requestStop();
+    };
     stack.setWorldHook([&](double t) {
         ControlCycle& cy = stack.cycle();
         if (sessionOrigin < 0) sessionOrigin = t;
@@ -202,16 +208,14 @@ int runScenario(CommandContext& ctx)
         for (auto& inj : injections) {
             if (inj.done || t - sessionOrigin < inj.at) continue;
             inj.done = true;
-            if (inj.spec.rfind("loop-stall:", 0) == 0) {
+            if (inj.stallMs > 0) {
                 // The controller does not run for MS: the world goes on without it.
-                const double ms = std::stod(inj.spec.substr(11));
-                const auto periods = static_cast<std::uint32_t>(std::ceil(ms * 1e-3 / period));
+                const auto periods = static_cast<std::uint32_t>(std::ceil(inj.stallMs * 1e-3 / period));
                 for (std::uint32_t i = 0; i < periods; ++i)
                     stack.simRig().step(period);
                 stack.loop().reportStall(periods);
             } else {
-                std::string err;
-                stack.simRig().inject(inj.spec, err);
+                stack.simRig().apply(inj.fault);
             }
         }
         // New latched faults.
@@ -254,10 +258,8 @@ int runScenario(CommandContext& ctx)
             next();
         } else if (phase == 2 && t - phaseStart > 0.1) {
             if (cy.supervisor().state() != SafetyState::Align) {
-                if (t - phaseStart > 2.0 || faulted) {
-                    finished = true;
-                }
-                return;
+                if (t - phaseStart > 2.0 || faulted) finished = true;
+                return endWhenDone(t, faulted);
             }
             next();
         } else if (name == "insertion") {
@@ -359,12 +361,7 @@ int runScenario(CommandContext& ctx)
                 finished = true;
             }
         }
-        if (faulted && injections.size() > 0 && t - phaseStart > 0.5) finished = true;
-        if (finished && scenarioEnd == 0) {
-            scenarioEnd = t;
-            stack.loop().requestStop();
-        }
-        if (t > 60) stack.loop().requestStop();
+        endWhenDone(t, faulted);
     });
 
     // The session: the recorder thread drains the loop's sample and event rings into SQLite.
@@ -520,9 +517,11 @@ const CommandRegistration kScenario{Command{
     "Options:\n"
     "  --speed N       pace the loop in real time at N x the configured rate (0 < N <= 4); without it the\n"
     "                  loop runs in simulated time as fast as the machine allows\n"
-    "  --inject K@S    inject a fault at S s of session time: heartbeat-loss:NODE, frame-loss:PERCENT, bus-off:BUS,\n"
+    "  --inject K@S    inject a fault at S s of session time (0..60): heartbeat-loss:NODE, frame-loss:PERCENT, "
+    "bus-off:BUS,\n"
     "                  encoder-stuck:CHAIN, encoder-jump:CHAIN:DEG, force-overload, force-nan,\n"
-    "                  drive-fault:NODE, loop-stall:MS (and the rig-sim fault names)\n"
+    "                  drive-fault:NODE, loop-stall:MS (0 < MS <= 5000; and the rig-sim fault names)\n"
+    "                  a fault before the operator engaged ends the run half a second after it is latched\n"
     "  --trace FILE    candump log of every console frame (further buses: FILE.<bus>.log)\n"
     "  --session FILE  record the session (SQLite: every sample, event and the configuration)\n"
     "  --handle-speed V  insertion: the hand pushes the handle at V mm/s (default 10; the needle follows at V/2)\n"

@@ -1,6 +1,7 @@
 // `needlesteer session info|export|synth|from-trace`: summaries, CSV export and synthetic recordings of
 // session files. Degrees, millimetres and microseconds at this edge; SI inside the files.
 #include "app/cli/cli_common.hpp"
+#include "app/cli/cli_options.hpp"
 #include "app/cli/cmd_session_trace.hpp"
 #include "core/session/recorder.hpp"
 #include "core/session/sample_codec.hpp"
@@ -8,6 +9,7 @@
 #include "core/session/session_reader.hpp"
 #include "core/session/session_summary.hpp"
 #include "core/session/synthetic_session.hpp"
+#include "core/text/number_text.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -59,9 +61,7 @@ void putNumber(std::ostream& os, double v)
         os << "nan";
         return;
     }
-    char buf[40];
-    std::snprintf(buf, sizeof(buf), "%.10g", v);
-    os << buf;
+    os << formatDecimal(v, 10);
 }
 
 std::string eventValueName(SessionEventKind kind, std::uint8_t v)
@@ -82,6 +82,11 @@ Json sessionInfoJson(const SessionReader& reader, bool verify)
     j["rig_name"] = info.rigName;
     j["start_time_utc"] = info.startTimeUtc;
     j["end_state"] = info.endState;
+    if (info.endState == "recording") {
+        j["note"] = "the recorder has not closed this file: it is being recorded, or its recorder was killed "
+                    "(the figures are those of the last commit)";
+    }
+    if (!reader.configProblem().empty()) j["config_problem"] = reader.configProblem();
     j["duration_s"] = tidy(info.duration());
     j["samples"] = info.sampleCount;
     j["blocks"] = info.blockCount;
@@ -136,7 +141,8 @@ int runInfo(CommandContext& ctx, const std::vector<std::string>& args)
     try {
         SessionReader reader(o.positional[0]);
         const Json j = sessionInfoJson(reader, o.has("--verify"));
-        ctx.out << j.dump() << "\n";
+        // Text from the file that is not UTF-8 (written by an older recorder) is shown with U+FFFD.
+        ctx.out << j.dump(-1, ' ', false, Json::error_handler_t::replace) << "\n";
         return o.has("--verify") && !j["verified"].get<bool>() ? kExitRefused : kExitOk;
     } catch (const SessionError& e) {
         ctx.err << "needlesteer session info: " << e.what() << "\n";
@@ -235,20 +241,10 @@ int runSynth(CommandContext& ctx, const std::vector<std::string>& args)
 {
     const Options o = parseOptions(args, {"--seconds", "--seed", "--rate", "--notes", "--config"}, {"--overwrite"});
     if (o.positional.size() != 1) throw UsageError("usage: session synth FILE --seconds N");
-    const auto number = [&](const char* name, double fallback, double lo, double hi) {
-        const auto v = o.value(name);
-        if (!v) return fallback;
-        const auto parsed = parseNumberLine(*v, {name});
-        if (!parsed || parsed->size() != 1 || (*parsed)[0] < lo || (*parsed)[0] > hi) {
-            throw UsageError(std::string(name) + ": '" + *v + "' is not a number in [" + std::to_string(lo) + ", " +
-                             std::to_string(hi) + "]");
-        }
-        return (*parsed)[0];
-    };
     SyntheticOptions so;
-    so.seconds = number("--seconds", 60, 1, 24 * 3600);
-    so.rateHz = number("--rate", 1000, 10, 10000);
-    so.seed = static_cast<std::uint64_t>(number("--seed", 1, 0, 1e15));
+    so.seconds = numberOption(o, "--seconds", 1, 24 * 3600).value_or(60);
+    so.rateHz = numberOption(o, "--rate", 10, 10000).value_or(1000);
+    so.seed = unsignedOption(o, "--seed", 0, 1'000'000'000'000'000).value_or(1);
     const std::string configPath = o.value("--config").value_or(defaultConfigPath());
     const std::string configText = readText(configPath);
     const Json config = parseJsonText(configText, configPath);

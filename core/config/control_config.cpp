@@ -138,11 +138,36 @@ ForceSettings parseForceConfig(const JsonReader& r)
     return s;
 }
 
+/// The watchdog against the loop period and the drives' own timeout on the console: the drives
+/// stop on their own when the console's heartbeat is missing for heartbeat_timeout_factor x
+/// console_heartbeat_ms (their consumer heartbeat time, hardware/rig/canopen_rig); a console
+/// that hangs for good never sees its own late cycle, so that timeout must not be longer than
+/// what the console tolerates of a late cycle.
+static void checkWatchdog(const JsonReader& top, const ControlConfig& c)
+{
+    const double period = 1.0 / c.loop.rateHz;
+    if (c.safety.watchdogLimit < 2 * period)
+        throw ConfigError("safety.loop_watchdog_ms", "value " + fmt(c.safety.watchdogLimit * 1e3) +
+                                                         " is shorter than two control periods (" +
+                                                         fmt(2 * period * 1e3) + " ms)");
+    if (!top.has("can")) return;
+    const JsonReader can = top.object("can");
+    if (!can.has("console_heartbeat_ms") || !can.has("heartbeat_timeout_factor")) return;
+    const double hb = can.number("console_heartbeat_ms", 1, 65535);
+    const double factor = can.number("heartbeat_timeout_factor", 1.5, 20);
+    if (factor * hb > c.safety.watchdogLimit * 1e3 + 1e-9)
+        throw ConfigError("can.console_heartbeat_ms",
+                          "value " + fmt(hb) + ": the drives stop on a missing console heartbeat after " + fmt(factor) +
+                              " x " + fmt(hb) + " = " + fmt(factor * hb) +
+                              " ms, longer than the console's watchdog safety.loop_watchdog_ms (" +
+                              fmt(c.safety.watchdogLimit * 1e3) + " ms)");
+}
+
 SafetyConfig parseSafetyConfig(const JsonReader& r)
 {
     rejectUnknownKeys(r, {"force_limit_n", "residual_limit_deg", "tracking_error_mm", "overrun_streak",
                           "force_stale_cycles", "handle_ramp_n_per_s", "retracted_depth_mm", "fault_reset_cycles",
-                          "unmonitored_nodes"});
+                          "unmonitored_nodes", "loop_watchdog_ms", "frozen_encoder_deg"});
     SafetyConfig c;
     c.forceLimit = num(r, "force_limit_n", c.forceLimit, 0.1, 100);
     c.residualLimit = num(r, "residual_limit_deg", c.residualLimit / kDeg, 0.001, 10) * kDeg;
@@ -152,6 +177,8 @@ SafetyConfig parseSafetyConfig(const JsonReader& r)
     c.forceStaleCycles = static_cast<std::uint32_t>(
         r.has("force_stale_cycles") ? r.integer("force_stale_cycles", 1, 100000) : c.forceStaleCycles);
     c.handleRampRate = num(r, "handle_ramp_n_per_s", c.handleRampRate, 0.1, 1e5);
+    c.watchdogLimit = num(r, "loop_watchdog_ms", c.watchdogLimit * 1e3, 1, 1000) * 1e-3;
+    c.frozenEncoderLimit = num(r, "frozen_encoder_deg", c.frozenEncoderLimit / kDeg, 0.01, 10) * kDeg;
     c.retractedDepth = num(r, "retracted_depth_mm", c.retractedDepth * 1e3, 0, 10) * 1e-3;
     c.faultResetCycles = static_cast<std::uint32_t>(
         r.has("fault_reset_cycles") ? r.integer("fault_reset_cycles", 1, 1000) : c.faultResetCycles);
@@ -248,6 +275,7 @@ ControlConfig ControlConfig::fromJson(const Json& root)
         throw ConfigError("procedure.force_controlled_insertion.force_limit_n",
                           "value " + fmt(c.procedure.insertion.forceLimit) + " must be below safety.force_limit_n (" +
                               fmt(c.safety.forceLimit) + ")");
+    checkWatchdog(top, c);
     if (top.has("can")) {
         const JsonReader can = top.object("can");
         if (can.has("period_us")) {

@@ -62,7 +62,8 @@ ControlCycle::ControlCycle(const ControlCycleConfig& config)
       forcePath_(config.control.force.path, period_), haptics_(config.control.haptics, config.master, period_),
       supervisor_(config.control.safety), procedure_(config.control.procedure.steps),
       puncture_(config.control.procedure.puncture, period_, config.phantom),
-      forceControl_(config.control.procedure.insertion, period_)
+      forceControl_(config.control.procedure.insertion, period_),
+      masterConstants_(MasterConstants::from(config.master)), frozenEncoder_(config.control.safety.frozenEncoderLimit)
 {
     fkOptions_.residualFaultThreshold = config.control.safety.residualLimit;
     sample_.mode = SafetyState::Off;
@@ -239,6 +240,21 @@ void ControlCycle::syncTeleopWithSupervisor(double time)
     }
 }
 
+void ControlCycle::checkFrozenEncoders(const RigState& state)
+{
+    frozen_ = {};
+    if (fk_.status != MasterFkStatus::Converged) {
+        frozenEncoder_.reset();
+        return;
+    }
+    const MasterInverseResult ik = solveMasterInverse(masterConstants_, fk_.mu);
+    if (ik.status != MasterIkStatus::Ok) {
+        frozenEncoder_.reset();
+        return;
+    }
+    frozen_ = frozenEncoder_.update(state.masterJoint, phi_, ik.phi);
+}
+
 void ControlCycle::step(double time, const RigState& state, RigCommand& command)
 {
     // Measurements in SI and in the kinematic conventions.
@@ -248,6 +264,7 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     needleDepth_ = state.needleDepth;
 
     fk_ = solveMasterForward(config_.master, phi_, fkState_, fkOptions_);
+    checkFrozenEncoders(state);
     const Vec4 legs(state.legLength[0], state.legLength[1], state.legLength[2], state.legLength[3]);
     const SlaveForwardResult sfk = solveSlaveForward(config_.slave, legs, slaveFkState_);
     if (sfk.status != SlaveStatus::NotConverged && sfk.status != SlaveStatus::InvalidInput) slavePose_ = sfk.pose;
@@ -299,6 +316,8 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     sin.needleTrackingError = std::abs(lastDepthTarget_ - state.needleDepth);
     sin.slaveCommanded = slaveCommanded_;
     sin.overrunStreak = overrunStreak_;
+    sin.cycleLateness = cycleLateness_;
+    sin.frozenEncoder = frozen_;
     sin.emergencyStopPressed = emergencyPressed_;
     sin.lastHandleForce = lastHandleForce_;
     safetyOut_ = supervisor_.update(sin);

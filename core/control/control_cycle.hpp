@@ -126,11 +126,14 @@ public:
     double period() const { return period_; }
     /// The loop reports its deadline-miss streak before each step.
     void setOverrunStreak(std::uint32_t streak) { overrunStreak_ = streak; }
+    /// ...and how much later than one period after the previous cycle this one started (s).
+    void setCycleLateness(double lateness) { cycleLateness_ = lateness; }
 
 private:
     void pushEvent(double time, SessionEventKind kind, std::uint8_t from, std::uint8_t to, const char* reason,
                    double v0 = 0, double v1 = 0);
     void takeSupervisorEvents(const SafetyOutputs& out);
+    void checkFrozenEncoders(const RigState& state);
     void takeProcedureEvents();
     void syncTeleopWithSupervisor(double time);
     TeleopInput teleopInput() const;
@@ -164,6 +167,10 @@ private:
     double lastDepthTarget_ = 0;
     bool slaveCommanded_ = false;
     std::uint32_t overrunStreak_ = 0;
+    double cycleLateness_ = 0;
+    MasterConstants masterConstants_;
+    FrozenEncoderCheck frozenEncoder_;
+    FrozenEncoderResult frozen_{};
 
     ControlSample sample_{};
     std::array<SessionEvent, kMaxEvents> events_{};

@@ -6,7 +6,8 @@
 namespace ns {
 
 ControlLoop::ControlLoop(RigInterface& rig, ControlCycle& cycle, PeriodicThreadOptions options)
-    : rig_(rig), cycle_(cycle), samples_(std::make_unique<SampleRing>()), events_(std::make_unique<EventRing>())
+    : rig_(rig), cycle_(cycle), samples_(std::make_unique<SampleRing>()), events_(std::make_unique<EventRing>()),
+      simulated_(options.timeMode == LoopTimeMode::Simulated)
 {
     thread_ = std::make_unique<PeriodicThread>(
         [this](const CycleInfo& info, CycleResult& result) {
@@ -62,6 +63,13 @@ void ControlLoop::runCycle(const CycleInfo& info)
         cycle_.handle(c, t);
     snap_.loop = thread_->statsSnapshot();
     cycle_.setOverrunStreak(std::max(snap_.loop.overrunStreak, stallPeriods_));
+    // The watchdog's measure: how much later than one period after the previous cycle this one
+    // woke (a whole stall shows here even when the thread then skips the lost periods).
+    double late = stallPeriods_ * info.period;
+    if (!simulated_ && info.wakeNs > 0 && lastWakeNs_ > 0)
+        late = std::max(late, static_cast<double>(info.wakeNs - lastWakeNs_) * 1e-9 - info.period);
+    lastWakeNs_ = info.wakeNs;
+    cycle_.setCycleLateness(late);
     stallPeriods_ = 0;
     cycle_.step(t, state_, command_);
     if (rig_.write(command_) != RigResult::Ok) rigErrors_.fetch_add(1, std::memory_order_relaxed);

@@ -51,7 +51,8 @@ public:
     std::uint64_t rigErrors() const { return rigErrors_.load(std::memory_order_relaxed); }
 
     /// The loop thread missed `periods` control periods (a stall the caller caused or simulated):
-    /// the next cycle sees an overrun streak of at least that many. Loop thread only.
+    /// the next cycle sees an overrun streak of at least that many, and comes that many periods
+    /// late for the watchdog. Loop thread only.
     void reportStall(std::uint32_t periods) { stallPeriods_ = periods; }
 
     /// One cycle without the thread (for tests and tools that drive the loop themselves).
@@ -72,6 +73,8 @@ private:
     std::atomic<std::uint64_t> rigErrors_{0};
     double startTime_ = -1;
     std::uint32_t stallPeriods_ = 0;
+    bool simulated_ = false; ///< Simulated time: wall-clock gaps between cycles mean nothing
+    std::int64_t lastWakeNs_ = 0;
 };
 
 } // namespace ns

@@ -123,6 +123,7 @@ const char* unitOf(FaultKind k)
     case FaultKind::ForceLimit: return "N";
     case FaultKind::ForceSensorStale:
     case FaultKind::LoopOverrun: return "cycles";
+    case FaultKind::LoopWatchdog: return "s";
     default: return "";
     }
 }
@@ -192,6 +193,7 @@ const char* toString(FaultKind k)
     case FaultKind::NonFinite: return "non-finite-value";
     case FaultKind::LoopOverrun: return "loop-overrun-streak";
     case FaultKind::EmergencyStop: return "emergency-stop";
+    case FaultKind::LoopWatchdog: return "loop-watchdog";
     case FaultKind::Count: break;
     }
     return "unknown";
@@ -481,6 +483,11 @@ void Supervisor::detect(const SafetyInputs& in)
         }
         if (std::isfinite(in.fkResidual) && in.fkResidual > config_.residualLimit)
             addDetection(FaultKind::EncoderInconsistency, RigNode::Count, in.fkResidual, config_.residualLimit);
+        // A frozen reading: here the chain is known.
+        if (in.frozenEncoder.chain >= 0 && in.frozenEncoder.chain < 4)
+            addDetection(FaultKind::EncoderInconsistency,
+                         static_cast<RigNode>(static_cast<int>(RigNode::MasterJoint1) + in.frozenEncoder.chain),
+                         in.frozenEncoder.mismatchChange, config_.frozenEncoderLimit);
     }
     if (in.slaveCommanded) {
         for (int i = 0; i < 4; ++i) {
@@ -512,6 +519,10 @@ void Supervisor::detect(const SafetyInputs& in)
     }
     if (in.overrunStreak >= config_.overrunStreak)
         addDetection(FaultKind::LoopOverrun, RigNode::Count, in.overrunStreak, config_.overrunStreak);
+    // The watchdog: the commands and the force feedback were stale for that long. Detected in the
+    // late cycle itself, so the reaction goes out with its write.
+    if (in.cycleLateness > config_.watchdogLimit)
+        addDetection(FaultKind::LoopWatchdog, RigNode::Count, in.cycleLateness, config_.watchdogLimit);
 }
 
 void Supervisor::computeReactions(const SafetyInputs& in)

@@ -22,6 +22,7 @@
 // holding; non-finite data, bus-off and the emergency stop quick-stop everything.
 #include "core/kinematics/master_kinematics.hpp"
 #include "core/rig/rig_types.hpp"
+#include "core/safety/frozen_encoder.hpp"
 
 #include <array>
 #include <cstdint>
@@ -90,6 +91,8 @@ enum class FaultKind : std::uint8_t {
     NonFinite,
     LoopOverrun,
     EmergencyStop,
+    LoopWatchdog, ///< one cycle came later than the watchdog limit after the previous one (appended: kinds are stored
+                  ///< by number)
     Count
 };
 const char* toString(FaultKind k);
@@ -146,6 +149,12 @@ struct SafetyConfig {
     double residualLimit = 0.5 * 3.14159265358979323846 / 180;
     double trackingErrorLimit = 0.002; ///< m, |command - measured| of legs and needle
     std::uint32_t overrunStreak = 5;   ///< consecutive deadline misses
+    /// s: a cycle that starts more than this after its period since the previous cycle is a
+    /// LoopWatchdog fault, in that very cycle (dVRK's watchdog: 30 ms). Config safety.loop_watchdog_ms.
+    double watchdogLimit = 0.030;
+    /// rad: a master reading frozen bit-for-bit while the pose moves its joint by more than this is
+    /// an EncoderInconsistency of that chain's node (frozen_encoder.hpp). Config safety.frozen_encoder_deg.
+    double frozenEncoderLimit = 0.1 * 3.14159265358979323846 / 180;
     /// Cycles without a new sensor counter value; keep it above loop rate / sensor rate.
     std::uint32_t forceStaleCycles = 5;
     double handleRampRate = 100;        ///< N/s, ramp of the handle force to zero
@@ -170,8 +179,11 @@ struct SafetyInputs {
     double needleTrackingError = 0;           ///< m
     bool slaveCommanded = false;              ///< the slave follows commands this cycle (tracking checked)
     std::uint32_t overrunStreak = 0;          ///< from LoopStats
-    bool emergencyStopPressed = false;        ///< the operator's stop (level, not edge)
-    double lastHandleForce = 0;               ///< N, the previous cycle's handle command
+    double cycleLateness =
+        0; ///< s this cycle started later than one period after the previous one (the loop measures it)
+    FrozenEncoderResult frozenEncoder{}; ///< the frozen-reading check of the master encoders (chain -1: none)
+    bool emergencyStopPressed = false;   ///< the operator's stop (level, not edge)
+    double lastHandleForce = 0;          ///< N, the previous cycle's handle command
 };
 
 struct SafetyOutputs {

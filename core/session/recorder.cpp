@@ -1,9 +1,11 @@
 #include "core/session/recorder.hpp"
 
+#include "core/config/config_secrets.hpp"
 #include "core/session/sample_codec.hpp"
 #include "core/session/session_error.hpp"
 #include "core/session/session_schema.hpp"
 #include "core/session/sqlite_db.hpp"
+#include "core/text/number_text.hpp"
 
 #include <algorithm>
 #include <array>
@@ -36,9 +38,7 @@ double threadCpuSeconds()
 
 std::string fixed3(double v)
 {
-    char buf[32];
-    std::snprintf(buf, sizeof(buf), "%.3f", v);
-    return buf;
+    return formatFixed(v, 3);
 }
 
 } // namespace
@@ -151,6 +151,16 @@ void Recorder::start()
     if (thread_.joinable() || state() != RecorderState::Idle) throw SessionError("recorder already started");
     namespace fs = std::filesystem;
     const std::string& path = options_.path;
+    // What the reader cannot read is not written: text metadata must be UTF-8 (the reader's
+    // JSON output refuses anything else).
+    for (const auto& [what, text] :
+         {std::pair<const char*, const std::string&>{"operator notes", options_.operatorNotes},
+          {"rig name", options_.rigName},
+          {"software version", options_.softwareVersion}}) {
+        if (const std::size_t at = invalidUtf8At(text); at != std::string::npos)
+            throw SessionError(path + ": not valid UTF-8 in the " + what + " (byte " + std::to_string(at) + ": " +
+                               quoteToken(text.substr(at, 1)) + "); nothing was written");
+    }
     std::error_code ec;
     if (fs::exists(path, ec)) {
         if (!options_.overwrite) throw SessionError(path + ": a file of that name exists (refusing to overwrite)");
@@ -216,9 +226,18 @@ void Recorder::start()
         }
     }
     {
+        // The configuration as it may be recorded: without the engineer PIN's hash and salt.
+        std::string config;
+        try {
+            config =
+                options_.configJson.empty() ? std::string() : redactedConfigText(options_.configJson, "configuration");
+        } catch (const ConfigError& e) {
+            m.db.close();
+            throw SessionError(path + ": cannot create the session file (" + e.what() + ")");
+        }
         sql::Stmt st;
         if (st.prepare(m.db, "INSERT INTO config(name, json) VALUES('rig', ?1)") != SQLITE_OK ||
-            st.bind(1, std::string_view(options_.configJson)) != SQLITE_OK || st.step() != SQLITE_DONE) {
+            st.bind(1, std::string_view(config)) != SQLITE_OK || st.step() != SQLITE_DONE) {
             fail("configuration");
         }
     }

@@ -24,7 +24,8 @@ namespace ns {
 struct RecorderOptions {
     std::string path;          ///< the session file to create
     std::string rigName;       ///< e.g. the configuration's rig_name
-    std::string configJson;    ///< the whole configuration text used for this session
+    std::string configJson;    ///< the whole configuration text used for this session (a JSON object;
+                               ///< stored without its secrets, see core/config/config_secrets.hpp)
     std::string operatorNotes; ///< may be updated later with setOperatorNotes()
     std::string softwareVersion = NEEDLESTEER_VERSION;
     double nominalRateHz = 1000;                  ///< loop rate, for readers (Hz)

@@ -10,6 +10,21 @@ namespace ns {
 
 namespace {
 
+/// Why uncompress() did not give the payload the header announced; never empty.
+std::string inflateProblem(int zrc, unsigned long got, std::uint32_t expected)
+{
+    switch (zrc) {
+    case Z_OK: return "it inflates to " + std::to_string(got) + " bytes, the header says " + std::to_string(expected);
+    case Z_DATA_ERROR: return "data damaged";
+    case Z_BUF_ERROR: return "truncated, or larger than the " + std::to_string(expected) + " bytes the header says";
+    case Z_MEM_ERROR: return "out of memory";
+    default: {
+        const char* z = zError(zrc);
+        return "zlib error " + std::to_string(zrc) + (z && *z ? std::string(": ") + z : std::string());
+    }
+    }
+}
+
 // Quanta: angles 1e-7 rad (encoders resolve 4.8e-5 rad), lengths 0.1 um (encoders 1 um),
 // forces 10 uN (sensor ~0.3 mN), torques 1 uN m, time 1 ns, loop timings 10 ns.
 constexpr double kAngleQ = 1e-7;
@@ -242,8 +257,7 @@ bool decodeSampleBlock(std::span<const std::uint8_t> blob, std::vector<ControlSa
     const int zrc =
         uncompress(payload.data(), &got, blob.data() + kBlobHeader, static_cast<uLong>(blob.size() - kBlobHeader));
     if (zrc != Z_OK || got != payloadBytes) {
-        error =
-            std::string("sample block does not inflate (") + (zrc == Z_DATA_ERROR ? "data damaged" : zError(zrc)) + ")";
+        error = "sample block does not inflate (" + inflateProblem(zrc, got, payloadBytes) + ")";
         return false;
     }
     const std::size_t n = payload[0] | (static_cast<std::size_t>(payload[1]) << 8);

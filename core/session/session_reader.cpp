@@ -1,11 +1,14 @@
 #include "core/session/session_reader.hpp"
 
+#include "core/config/config_secrets.hpp"
 #include "core/session/sample_codec.hpp"
 #include "core/session/session_error.hpp"
 #include "core/session/session_schema.hpp"
 #include "core/session/sqlite_db.hpp"
+#include "core/text/number_text.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sqlite3.h>
@@ -26,7 +29,49 @@ std::string hex32(std::int64_t v)
     return buf;
 }
 
+std::string lockedMessage()
+{
+    return "the session file stays locked by its writer (waited " + std::to_string(sql::Db::kBusyTimeoutMs) +
+           " ms); try again";
+}
+
+/// Block times beyond this (about 116 days) or not finite are damage, not a clock glitch.
+constexpr double kMaxSessionTime = 1e7;
+
+bool plausibleTime(double t)
+{
+    return std::isfinite(t) && std::abs(t) <= kMaxSessionTime;
+}
+
+/// Blocks are read by id, one query each: without `id INTEGER PRIMARY KEY` (the rowid) every
+/// query scans the table and reading a file is quadratic in its blocks. "" when the key is right.
+std::string sampleBlocksKeyProblem(sql::Db& db)
+{
+    sql::Stmt st;
+    if (st.prepare(db, "SELECT name, upper(type), pk FROM pragma_table_info('sample_blocks')") != SQLITE_OK) return {};
+    int keys = 0;
+    bool idIsRowid = false;
+    while (st.step() == SQLITE_ROW) {
+        if (st.columnInt(2) > 0) ++keys;
+        if (st.columnText(0) == "id" && st.columnText(1) == "INTEGER" && st.columnInt(2) == 1) idIsRowid = true;
+    }
+    if (keys == 1 && idIsRowid) return {};
+    return "sample_blocks has no 'id INTEGER PRIMARY KEY' (reading it would scan the table once per block)";
+}
+
 } // namespace
+
+void SessionReader::readStoredConfig(const std::string& text)
+{
+    // What the file holds may come from an older recorder (secrets included) or be crafted (nested
+    // too deep to print): the reader hands on the redacted text or, with the reason, nothing.
+    try {
+        configJson_ = redactedConfigText(text, path_ + " (stored configuration)");
+    } catch (const ConfigError& e) {
+        configJson_.clear();
+        configProblem_ = e.what();
+    }
+}
 
 SessionReader::SessionReader(const std::string& path) : path_(path), impl_(std::make_unique<Impl>())
 {
@@ -44,10 +89,19 @@ SessionReader::SessionReader(const std::string& path) : path_(path), impl_(std::
     if (!ok) {
         const int code = db.extendedErrorCode();
         if ((code & 0xff) == SQLITE_NOTADB) refuse("not a NeedleSteer session file (not an SQLite database)");
+        if ((code & 0xff) == SQLITE_BUSY || (code & 0xff) == SQLITE_LOCKED) refuse(lockedMessage());
         refuse("damaged session file: " + sql::describe(code) + ", " + db.errorMessage());
     }
     const std::int64_t version = db.queryInt("PRAGMA user_version", &ok);
     if (!ok) refuse("damaged session file: cannot read the schema version (" + db.errorMessage() + ")");
+    if (version == 0 && (appId == kSessionApplicationId || db.queryInt("SELECT count(*) FROM sqlite_schema") == 0)) {
+        // The recorder creates the file, sets its application id, then commits the tables and
+        // the version in one transaction: between the two, or on a file of 0 bytes, there is
+        // nothing to read yet. That is not damage.
+        refuse(appId == kSessionApplicationId
+                   ? "the session file is being created (its tables are not committed yet); try again in a moment"
+                   : "an empty SQLite database: a session file being created, or not a session file");
+    }
     if (appId != kSessionApplicationId) {
         refuse("not a NeedleSteer session file (SQLite application id " + hex32(appId) + ", expected " +
                hex32(kSessionApplicationId) + ")");
@@ -101,11 +155,13 @@ SessionReader::SessionReader(const std::string& path) : path_(path), impl_(std::
     }
     rc = st.step();
     if (rc == SQLITE_ROW) {
-        configJson_ = st.columnText(0);
+        readStoredConfig(st.columnText(0));
     } else if (rc != SQLITE_DONE) {
         refuse("damaged session file: config table unreadable (" + db.errorMessage() + ")");
     }
 
+    if (const std::string problem = sampleBlocksKeyProblem(db); !problem.empty())
+        refuse("damaged session file: " + problem);
     if (st.prepare(db, "SELECT id, t_start, t_end, sample_count FROM sample_blocks ORDER BY id") != SQLITE_OK) {
         refuse("damaged session file: no sample_blocks table (" + db.errorMessage() + ")");
     }
@@ -119,6 +175,11 @@ SessionReader::SessionReader(const std::string& path) : path_(path), impl_(std::
         if (n < 1 || n > 65535) {
             refuse("damaged session file: sample block " + std::to_string(b.id) + " claims " + std::to_string(n) +
                    " samples");
+        }
+        if (!plausibleTime(b.tStart) || !plausibleTime(b.tEnd)) {
+            refuse("damaged session file: sample block " + std::to_string(b.id) + " has the time range [" +
+                   formatDecimal(b.tStart) + ", " + formatDecimal(b.tEnd) + "] s (not finite, or beyond " +
+                   formatDecimal(kMaxSessionTime) + " s)");
         }
         b.count = static_cast<std::uint32_t>(n);
         info_.sampleCount += b.count;

@@ -52,8 +52,11 @@ public:
 
     const std::string& path() const { return path_; }
     const SessionInfo& info() const { return info_; }
-    /// The configuration text stored at the start ("rig"), or empty.
+    /// The configuration stored at the start ("rig") without its secrets (config_secrets.hpp:
+    /// also for files of older recorders that stored them), or empty: none stored, or refused
+    /// (configProblem() says why: not JSON, nested too deep).
     const std::string& configJson() const { return configJson_; }
+    const std::string& configProblem() const { return configProblem_; }
     /// All events, ordered by time.
     const std::vector<SessionEvent>& events() const { return events_; }
     const std::vector<SampleBlockIndex>& blocks() const { return blocks_; }
@@ -71,11 +74,13 @@ public:
     std::string verify() const;
 
 private:
+    void readStoredConfig(const std::string& text);
     struct Impl;
     std::string path_;
     std::unique_ptr<Impl> impl_;
     SessionInfo info_;
     std::string configJson_;
+    std::string configProblem_;
     std::vector<SessionEvent> events_;
     std::vector<SampleBlockIndex> blocks_;
 };

@@ -1,5 +1,8 @@
 #include "core/session/session_schema.hpp"
 
+#include "core/text/number_text.hpp"
+
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -21,11 +24,11 @@ const char* sessionSchemaSql()
            "CREATE INDEX events_time ON events(time_s);";
 }
 
+// Locale-independent both ways (to_chars / from_chars): the console runs with Qt's LC_NUMERIC,
+// under which printf and strtod write and expect "0,5" in a decimal-comma locale.
 std::string metaNumber(double v)
 {
-    char buf[40];
-    std::snprintf(buf, sizeof(buf), "%.17g", v);
-    return buf;
+    return formatDecimal(v);
 }
 
 std::string metaVector(const std::array<double, 3>& v)
@@ -38,20 +41,31 @@ std::string metaVector(const std::array<double, 3>& v)
 
 std::optional<double> parseMetaNumber(const std::string& text)
 {
-    if (text.empty()) return std::nullopt;
-    char* end = nullptr;
-    const double v = std::strtod(text.c_str(), &end);
-    if (end == text.c_str() || *end != '\0' || !std::isfinite(v)) return std::nullopt;
-    return v;
+    return parseDecimal(text, -HUGE_VAL, HUGE_VAL);
 }
 
 std::optional<std::array<double, 3>> parseMetaVector(const std::string& text)
 {
+    // "[x, y, z]", white space allowed around the numbers and brackets.
+    const auto trim = [](std::string_view t) {
+        while (!t.empty() && std::isspace(static_cast<unsigned char>(t.front())))
+            t.remove_prefix(1);
+        while (!t.empty() && std::isspace(static_cast<unsigned char>(t.back())))
+            t.remove_suffix(1);
+        return t;
+    };
+    std::string_view body = trim(text);
+    if (body.size() < 2 || body.front() != '[' || body.back() != ']') return std::nullopt;
+    body = body.substr(1, body.size() - 2);
     std::array<double, 3> v{};
-    char tail = 0;
-    if (std::sscanf(text.c_str(), " [ %lf , %lf , %lf ] %c", &v[0], &v[1], &v[2], &tail) != 3) return std::nullopt;
-    for (double x : v)
-        if (!std::isfinite(x)) return std::nullopt;
+    for (std::size_t i = 0; i < 3; ++i) {
+        const std::size_t comma = body.find(',');
+        if ((i < 2) == (comma == std::string_view::npos)) return std::nullopt;
+        const auto x = parseMetaNumber(std::string(trim(body.substr(0, comma))));
+        if (!x) return std::nullopt;
+        v[i] = *x;
+        body = i < 2 ? body.substr(comma + 1) : std::string_view();
+    }
     return v;
 }
 

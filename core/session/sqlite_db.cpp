@@ -14,7 +14,13 @@ int Db::open(const std::string& path, int flags)
     close();
     const int rc = sqlite3_open_v2(path.c_str(), &db_, flags, nullptr);
     if (rc != SQLITE_OK && db_ == nullptr) return rc;
-    if (db_ != nullptr) sqlite3_extended_result_codes(db_, 1);
+    if (db_ != nullptr) {
+        sqlite3_extended_result_codes(db_, 1);
+        // Another connection (a reader opening the file while the recorder creates it, the
+        // recorder committing while a reader starts) holds a lock for milliseconds: wait and
+        // retry instead of failing with "database is locked".
+        sqlite3_busy_timeout(db_, kBusyTimeoutMs);
+    }
     return rc;
 }
 

@@ -21,7 +21,9 @@ public:
     Db(Db&& o) noexcept : db_(o.db_) { o.db_ = nullptr; }
 
     /// Opens with sqlite3_open_v2 flags; returns the SQLite result code (errorMessage() on failure).
+    /// Every connection waits up to kBusyTimeoutMs for another's lock (sqlite3_busy_timeout).
     int open(const std::string& path, int flags);
+    static constexpr int kBusyTimeoutMs = 5000;
     void close();
     bool isOpen() const { return db_ != nullptr; }
     sqlite3* handle() const { return db_; }

@@ -1,6 +1,7 @@
 #include "hardware/sim/operator_script.hpp"
 
 #include "core/config/config_error.hpp"
+#include "core/text/number_text.hpp"
 
 #include <cmath>
 #include <cstdlib>
@@ -34,10 +35,10 @@ OperatorScript OperatorScript::parse(const std::string& text, const std::string&
         std::string tok;
         const std::string where = source + ":" + std::to_string(lineNo);
         while (ls >> tok) {
-            char* end = nullptr;
-            const double d = std::strtod(tok.c_str(), &end);
-            if (!end || *end != '\0' || !std::isfinite(d)) throw ConfigError(where, "\"" + tok + "\" is not a number");
-            v.push_back(d);
+            std::string why;
+            const auto d = parseDecimal(tok, -HUGE_VAL, HUGE_VAL, &why);
+            if (!d) throw ConfigError(where, quoteToken(tok) + " " + why);
+            v.push_back(*d);
         }
         if (v.empty()) continue;
         if (v.size() != 5) {

@@ -93,7 +93,9 @@ std::int32_t SimMaster::encoderCounts(int channel) const
     if (channel == kHandleChannel) return static_cast<std::int32_t>(std::lround(x_ * params_.handleCountsPerM));
     const auto c = static_cast<std::size_t>(channel);
     if (stuck_[c]) return stuckCounts_[c];
-    return counts_[c] + static_cast<std::int32_t>(std::lround(jump_[c] * params_.countsPerRad[c]));
+    // The 32-bit position wraps as a real encoder's does (in unsigned arithmetic: no overflow).
+    const auto jump = static_cast<std::int64_t>(std::llround(jump_[c] * params_.countsPerRad[c]));
+    return static_cast<std::int32_t>(static_cast<std::uint32_t>(counts_[c]) + static_cast<std::uint32_t>(jump));
 }
 
 void SimMaster::setEncoderStuck(int chain, bool stuck)

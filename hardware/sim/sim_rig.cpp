@@ -1,5 +1,9 @@
 #include "hardware/sim/sim_rig.hpp"
 
+#include "core/text/number_text.hpp"
+
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <stdexcept>
@@ -19,14 +23,6 @@ std::vector<std::string> splitSpec(const std::string& s)
         start = colon + 1;
     }
     return parts;
-}
-
-bool parseNumber(const std::string& s, double& out)
-{
-    if (s.empty()) return false;
-    char* end = nullptr;
-    out = std::strtod(s.c_str(), &end);
-    return end && *end == '\0' && std::isfinite(out);
 }
 
 } // namespace
@@ -226,139 +222,158 @@ int SimRig::findNode(const std::string& token) const
 {
     for (std::size_t i = 0; i < kRigNodeCount; ++i)
         if (layout_.nodes[i].name == token) return static_cast<int>(i);
-    char* end = nullptr;
-    const long id = std::strtol(token.c_str(), &end, 0);
-    if (!token.empty() && end && *end == '\0') {
+    // An id: decimal (19) or hexadecimal with 0x (0x13); never octal ("010" is 10).
+    std::optional<std::uint64_t> id;
+    if (token.size() > 2 && token[0] == '0' && (token[1] == 'x' || token[1] == 'X')) {
+        std::uint64_t v = 0;
+        const char* end = token.data() + token.size();
+        const auto r = std::from_chars(token.data() + 2, end, v, 16);
+        if (r.ec == std::errc() && r.ptr == end) id = v;
+    } else {
+        id = parseUnsigned(token, 0, 127);
+    }
+    if (id) {
         for (std::size_t i = 0; i < kRigNodeCount; ++i)
-            if (layout_.nodes[i].id == id) return static_cast<int>(i);
+            if (static_cast<std::uint64_t>(layout_.nodes[i].id) == *id) return static_cast<int>(i);
     }
     return -1;
 }
 
-bool SimRig::inject(const std::string& spec, std::string& error)
+namespace {
+
+struct FaultName {
+    const char* name;
+    SimFaultType type;
+    const char* args; ///< "", "NODE", "BUS", "CHAIN", "PERCENT", "MS", "NODE:INDEX", "CHAIN:DEG"
+};
+
+constexpr FaultName kFaultNames[] = {
+    {"heartbeat-loss", SimFaultType::HeartbeatLoss, "NODE"},
+    {"drive-fault", SimFaultType::DriveFault, "NODE"},
+    {"sdo-silent", SimFaultType::SdoSilent, "NODE"},
+    {"sdo-ignore", SimFaultType::SdoIgnore, "NODE:INDEX"},
+    {"power-off", SimFaultType::PowerOff, "NODE"},
+    {"pdo-silent", SimFaultType::PdoSilent, "NODE"},
+    {"bus-off", SimFaultType::BusOff, "BUS"},
+    {"bus-recover", SimFaultType::BusRecover, "BUS"},
+    {"frame-loss", SimFaultType::FrameLoss, "PERCENT"},
+    {"frame-delay", SimFaultType::FrameDelay, "MS"},
+    {"encoder-stuck", SimFaultType::EncoderStuck, "CHAIN"},
+    {"encoder-jump", SimFaultType::EncoderJump, "CHAIN:DEG"},
+    {"force-overload", SimFaultType::ForceOverload, ""},
+    {"force-nan", SimFaultType::ForceNan, ""},
+    {"force-stale", SimFaultType::ForceStale, ""},
+    {"force-silent", SimFaultType::ForceSilent, ""},
+};
+
+std::string faultList()
+{
+    std::string s;
+    for (const auto& f : kFaultNames)
+        s += (s.empty() ? "" : ", ") + std::string(f.name) + (*f.args ? ":" + std::string(f.args) : "");
+    return s;
+}
+
+} // namespace
+
+std::optional<SimFault> SimRig::parseFault(const std::string& spec, std::string& error) const
 {
     const auto p = splitSpec(spec);
-    const std::string& kind = p[0];
-    auto needArgs = [&](std::size_t n) {
-        if (p.size() != n + 1) {
-            error = "fault \"" + spec + "\": " + kind + " takes " + std::to_string(n) + " argument(s)";
-            return false;
-        }
-        return true;
-    };
-    auto nodeArg = [&](int& idx) {
-        idx = findNode(p[1]);
-        if (idx < 0) error = "fault \"" + spec + "\": unknown node \"" + p[1] + "\"";
-        return idx >= 0;
-    };
-    auto busArg = [&](int& b) {
-        b = layout_.busIndex(p[1]);
-        if (b < 0) {
-            error = "fault \"" + spec + "\": unknown bus \"" + p[1] + "\"";
-            return false;
-        }
-        if (vbuses_.empty()) {
-            error = "fault \"" + spec + "\": bus faults need the in-process virtual bus";
-            return false;
-        }
-        return true;
-    };
-    auto chainArg = [&](int& c) {
-        double v = 0;
-        if (!parseNumber(p[1], v) || v != std::floor(v) || v < 1 || v > 4) {
-            error = "fault \"" + spec + "\": chain must be 1..4";
-            return false;
-        }
-        c = static_cast<int>(v) - 1;
-        return true;
-    };
-    int idx = -1;
-    if (kind == "heartbeat-loss" || kind == "drive-fault" || kind == "sdo-silent" || kind == "power-off" ||
-        kind == "pdo-silent") {
-        if (!needArgs(1) || !nodeArg(idx)) return false;
-        SimNode& n = *nodes_[static_cast<std::size_t>(idx)];
-        if (kind == "heartbeat-loss") n.faults().heartbeatSilent = true;
-        if (kind == "sdo-silent") n.faults().sdoSilent = true;
-        if (kind == "power-off") n.faults().powerOff = true;
-        if (kind == "pdo-silent") n.faults().pdoSilent = true;
-        if (kind == "drive-fault") {
-            auto* d = dynamic_cast<SimDrive*>(&n);
-            if (!d) {
-                error = "fault \"" + spec + "\": " + n.name() + " is not a drive";
-                return false;
-            }
-            d->injectFault();
-        }
-        return true;
+    const FaultName* fn = nullptr;
+    for (const auto& f : kFaultNames)
+        if (p[0] == f.name) fn = &f;
+    const std::string where = "fault " + quoteToken(spec) + ": ";
+    if (!fn) {
+        error = "unknown fault " + quoteToken(spec) + " (" + faultList() + ")";
+        return std::nullopt;
     }
-    if (kind == "sdo-ignore") {
-        if (!needArgs(2) || !nodeArg(idx)) return false;
+    const std::string args = fn->args;
+    const std::size_t want = args.empty() ? 0 : 1 + static_cast<std::size_t>(std::count(args.begin(), args.end(), ':'));
+    if (p.size() != want + 1) {
+        error = where + fn->name + " takes " + (want ? args : std::string("no argument"));
+        return std::nullopt;
+    }
+    SimFault f;
+    f.type = fn->type;
+    f.text = spec;
+    std::string why;
+    const auto fail = [&](const std::string& what, const std::string& token) {
+        error = where + what + " " + quoteToken(token) + " " + why;
+        return std::nullopt;
+    };
+    if (args.rfind("NODE", 0) == 0) {
+        f.target = findNode(p[1]);
+        if (f.target < 0) return why = "is not a node of the configuration", fail("node", p[1]);
+        if (f.type == SimFaultType::DriveFault &&
+            !dynamic_cast<SimDrive*>(nodes_[static_cast<std::size_t>(f.target)].get()))
+            return why = "is not a drive", fail("node", p[1]);
+    } else if (args == "BUS") {
+        f.target = layout_.busIndex(p[1]);
+        if (f.target < 0) return why = "is not a bus of the configuration", fail("bus", p[1]);
+    } else if (args.rfind("CHAIN", 0) == 0) {
+        const auto c = parseUnsigned(p[1], 1, 4, &why);
+        if (!c) return fail("chain", p[1]);
+        f.target = static_cast<int>(*c) - 1;
+    } else if (args == "PERCENT" || args == "MS") {
+        const auto v = parseDecimal(p[1], 0, args == "PERCENT" ? 100 : 1000, &why);
+        if (!v) return fail(args == "PERCENT" ? "loss (percent)" : "delay (ms)", p[1]);
+        f.value = *v;
+    }
+    if (args == "NODE:INDEX") {
         char* end = nullptr;
         const long index = std::strtol(p[2].c_str(), &end, 0);
-        if (p[2].empty() || *end != '\0' || index < 0 || index > 0xFFFF) {
-            error = "fault \"" + spec + "\": bad object index \"" + p[2] + "\"";
-            return false;
-        }
-        nodes_[static_cast<std::size_t>(idx)]->faults().sdoIgnoreIndex = static_cast<std::int32_t>(index);
-        return true;
+        if (p[2].empty() || *end != '\0' || index < 0 || index > 0xFFFF)
+            return why = "is not an object index 0..0xFFFF", fail("index", p[2]);
+        f.index = static_cast<std::int32_t>(index);
+    } else if (args == "CHAIN:DEG") {
+        // Within a turn: the encoder counts of a bigger jump would not fit the 32-bit position.
+        const auto v = parseDecimal(p[2], -360, 360, &why);
+        if (!v) return fail("angle (degrees)", p[2]);
+        f.value = *v;
     }
-    if (kind == "bus-off" || kind == "bus-recover") {
-        int b = -1;
-        if (!needArgs(1) || !busArg(b)) return false;
-        vbuses_[static_cast<std::size_t>(b)]->setBusOff(kind == "bus-off");
-        return true;
+    if ((args == "BUS" || args == "PERCENT" || args == "MS") && vbuses_.empty()) {
+        error = where + "bus faults need the in-process virtual bus";
+        return std::nullopt;
     }
-    if (kind == "frame-loss" || kind == "frame-delay") {
-        double v = 0;
-        if (!needArgs(1)) return false;
-        if (!parseNumber(p[1], v) || v < 0 || (kind == "frame-loss" && v > 100)) {
-            error = "fault \"" + spec + "\": expected " +
-                    (kind == "frame-loss" ? std::string("a percentage 0..100") : std::string("a delay in ms >= 0"));
-            return false;
-        }
-        if (vbuses_.empty()) {
-            error = "fault \"" + spec + "\": bus faults need the in-process virtual bus";
-            return false;
-        }
-        for (std::size_t b = 0; b < vbuses_.size(); ++b) {
-            if (kind == "frame-loss") {
-                vbuses_[b]->setDropProbability(v / 100.0, static_cast<std::uint32_t>(options_.seed + b));
-            } else {
-                vbuses_[b]->setExtraDelay(static_cast<std::int64_t>(std::llround(v * 1e6)));
-            }
-        }
-        return true;
+    return f;
+}
+
+void SimRig::apply(const SimFault& f)
+{
+    const auto t = static_cast<std::size_t>(std::max(0, f.target));
+    switch (f.type) {
+    case SimFaultType::HeartbeatLoss: nodes_[t]->faults().heartbeatSilent = true; break;
+    case SimFaultType::SdoSilent: nodes_[t]->faults().sdoSilent = true; break;
+    case SimFaultType::PowerOff: nodes_[t]->faults().powerOff = true; break;
+    case SimFaultType::PdoSilent: nodes_[t]->faults().pdoSilent = true; break;
+    case SimFaultType::DriveFault:
+        if (auto* d = dynamic_cast<SimDrive*>(nodes_[t].get())) d->injectFault();
+        break;
+    case SimFaultType::SdoIgnore: nodes_[t]->faults().sdoIgnoreIndex = f.index; break;
+    case SimFaultType::BusOff:
+    case SimFaultType::BusRecover: vbuses_[t]->setBusOff(f.type == SimFaultType::BusOff); break;
+    case SimFaultType::FrameLoss:
+        for (std::size_t b = 0; b < vbuses_.size(); ++b)
+            vbuses_[b]->setDropProbability(f.value / 100.0, static_cast<std::uint32_t>(options_.seed + b));
+        break;
+    case SimFaultType::FrameDelay:
+        for (auto& bus : vbuses_)
+            bus->setExtraDelay(static_cast<std::int64_t>(std::llround(f.value * 1e6)));
+        break;
+    case SimFaultType::EncoderStuck: master_->setEncoderStuck(f.target, true); break;
+    case SimFaultType::EncoderJump: master_->setEncoderJump(f.target, deg2rad(f.value)); break;
+    case SimFaultType::ForceOverload: sensor_->setForcedOverload(true); break;
+    case SimFaultType::ForceNan: sensor_->setSensorFault(true); break;
+    case SimFaultType::ForceStale: sensor_->setCounterFrozen(true); break;
+    case SimFaultType::ForceSilent: sensor_->faults().pdoSilent = true; break;
     }
-    if (kind == "encoder-stuck") {
-        int c = -1;
-        if (!needArgs(1) || !chainArg(c)) return false;
-        master_->setEncoderStuck(c, true);
-        return true;
-    }
-    if (kind == "encoder-jump") {
-        int c = -1;
-        double deg = 0;
-        if (!needArgs(2) || !chainArg(c)) return false;
-        if (!parseNumber(p[2], deg)) {
-            error = "fault \"" + spec + "\": bad angle \"" + p[2] + "\" (degrees)";
-            return false;
-        }
-        master_->setEncoderJump(c, deg2rad(deg));
-        return true;
-    }
-    if (kind == "force-overload" || kind == "force-nan" || kind == "force-stale" || kind == "force-silent") {
-        if (!needArgs(0)) return false;
-        if (kind == "force-overload") sensor_->setForcedOverload(true);
-        if (kind == "force-nan") sensor_->setSensorFault(true);
-        if (kind == "force-stale") sensor_->setCounterFrozen(true);
-        if (kind == "force-silent") sensor_->faults().pdoSilent = true;
-        return true;
-    }
-    error = "unknown fault \"" + spec +
-            "\" (heartbeat-loss:NODE, drive-fault:NODE, sdo-silent:NODE, sdo-ignore:NODE:INDEX, power-off:NODE, "
-            "pdo-silent:NODE, bus-off:BUS, bus-recover:BUS, frame-loss:PERCENT, frame-delay:MS, encoder-stuck:CHAIN, "
-            "encoder-jump:CHAIN:DEG, force-overload, force-nan, force-stale, force-silent)";
-    return false;
+}
+
+bool SimRig::inject(const std::string& spec, std::string& error)
+{
+    const auto f = parseFault(spec, error);
+    if (f) apply(*f);
+    return f.has_value();
 }
 
 void SimRig::clearFaults()

@@ -22,10 +22,38 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace ns::sim {
+
+/// An injectable fault, parsed (SimRig::parseFault) and checked against the configuration once.
+enum class SimFaultType {
+    HeartbeatLoss,
+    DriveFault,
+    SdoSilent,
+    SdoIgnore,
+    PowerOff,
+    PdoSilent,
+    BusOff,
+    BusRecover,
+    FrameLoss,
+    FrameDelay,
+    EncoderStuck,
+    EncoderJump,
+    ForceOverload,
+    ForceNan,
+    ForceStale,
+    ForceSilent
+};
+struct SimFault {
+    SimFaultType type = SimFaultType::ForceNan;
+    int target = -1;         ///< node index, bus index or chain 0..3
+    double value = 0;        ///< frame-loss %, frame-delay ms, encoder-jump degrees
+    std::int32_t index = -1; ///< sdo-ignore's object index
+    std::string text;        ///< the spec as given
+};
 
 struct SimRigOptions {
     /// Time base of the buses and nodes; default CLOCK_MONOTONIC. Use a ManualClock for tests.
@@ -88,6 +116,11 @@ public:
     ///   force-silent. NODE is a name (slave-leg-3) or an id (0x13), CHAIN 1..4.
     /// Returns false with the reason in `error` for an unknown or malformed spec.
     bool inject(const std::string& spec, std::string& error);
+    /// The spec as a value, strictly (whole decimal tokens, in range: frame-loss 0..100 %,
+    /// frame-delay 0..1000 ms, encoder-jump -360..360 deg, chain 1..4); nullopt with the reason
+    /// (naming the spec, the token and why) in `error`. apply() injects it.
+    std::optional<SimFault> parseFault(const std::string& spec, std::string& error) const;
+    void apply(const SimFault& fault);
     /// Clears every injected fault (buses back on, no loss, devices' hooks off; drive faults stay
     /// latched in the drives until the console resets them).
     void clearFaults();

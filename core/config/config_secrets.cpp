@@ -1,0 +1,42 @@
+#include "core/config/config_secrets.hpp"
+
+#include <utility>
+#include <vector>
+
+namespace ns {
+
+Json withoutSecrets(Json config)
+{
+    if (config.is_object())
+        for (const char* key : kSecretConfigSections)
+            config.erase(key);
+    return config;
+}
+
+int jsonDepth(const Json& value)
+{
+    int deepest = 0;
+    std::vector<std::pair<const Json*, int>> todo{{&value, 0}};
+    while (!todo.empty()) {
+        const auto [v, depth] = todo.back();
+        todo.pop_back();
+        if (!v->is_structured()) continue;
+        deepest = std::max(deepest, depth + 1);
+        for (const Json& child : *v)
+            todo.emplace_back(&child, depth + 1);
+    }
+    return deepest;
+}
+
+std::string redactedConfigText(const std::string& text, const std::string& sourceName)
+{
+    const Json config = parseJsonText(text, sourceName);
+    if (!config.is_object()) throw ConfigError(sourceName, "the configuration is not a JSON object");
+    if (const int d = jsonDepth(config); d > kMaxStoredConfigDepth) {
+        throw ConfigError(sourceName, "the configuration nests " + std::to_string(d) + " levels deep (at most " +
+                                          std::to_string(kMaxStoredConfigDepth) + ")");
+    }
+    return withoutSecrets(config).dump(2);
+}
+
+} // namespace ns

@@ -1,0 +1,167 @@
+#include "core/text/number_text.hpp"
+
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <system_error>
+
+namespace ns {
+
+namespace {
+
+void say(std::string* reason, std::string text)
+{
+    if (reason) *reason = std::move(text);
+}
+
+std::string rangeText(double lo, double hi)
+{
+    return "[" + formatDecimal(lo) + ", " + formatDecimal(hi) + "]";
+}
+
+/// Why a token is not a plain decimal number (empty: it may be one). Names the usual traps.
+std::string shapeProblem(std::string_view t)
+{
+    if (t.empty()) return "is empty";
+    const unsigned char c0 = static_cast<unsigned char>(t.front());
+    if (c0 == '+') return "has a '+' sign (write the number without it)";
+    if (c0 <= ' ' || static_cast<unsigned char>(t.back()) <= ' ') return "has white space around it";
+    const std::string_view body = t.front() == '-' ? t.substr(1) : t;
+    if (body.size() > 1 && body[0] == '0' && (body[1] == 'x' || body[1] == 'X')) return "is hexadecimal (decimal only)";
+    for (std::size_t i = 1; i + 1 < t.size(); ++i) {
+        if (t[i] == ',' && std::isdigit(static_cast<unsigned char>(t[i - 1])) &&
+            std::isdigit(static_cast<unsigned char>(t[i + 1])))
+            return "has a decimal comma (write '.')";
+    }
+    return {};
+}
+
+} // namespace
+
+std::optional<double> parseDecimal(std::string_view text, double lo, double hi, std::string* reason)
+{
+    if (std::string p = shapeProblem(text); !p.empty()) return say(reason, std::move(p)), std::nullopt;
+    double v = 0;
+    const char* end = text.data() + text.size();
+    const auto [ptr, ec] = std::from_chars(text.data(), end, v, std::chars_format::general);
+    if (ec == std::errc::result_out_of_range) return say(reason, "is out of the range of a double"), std::nullopt;
+    if (ec != std::errc() || ptr == text.data()) return say(reason, "is not a number"), std::nullopt;
+    if (ptr != end) return say(reason, "is not a number (stray characters after it)"), std::nullopt;
+    if (!std::isfinite(v)) return say(reason, "is not finite"), std::nullopt;
+    if (!(v >= lo && v <= hi)) return say(reason, "is out of range " + rangeText(lo, hi)), std::nullopt;
+    return v;
+}
+
+std::optional<std::uint64_t> parseUnsigned(std::string_view text, std::uint64_t lo, std::uint64_t hi,
+                                           std::string* reason)
+{
+    if (!text.empty() && text.front() == '-') return say(reason, "is negative"), std::nullopt;
+    if (std::string p = shapeProblem(text); !p.empty()) return say(reason, std::move(p)), std::nullopt;
+    std::uint64_t v = 0;
+    const char* end = text.data() + text.size();
+    const auto [ptr, ec] = std::from_chars(text.data(), end, v, 10);
+    if (ec == std::errc::result_out_of_range) return say(reason, "is too large"), std::nullopt;
+    if (ec != std::errc() || ptr != end) return say(reason, "is not a whole number"), std::nullopt;
+    if (v < lo || v > hi)
+        return say(reason, "is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]"), std::nullopt;
+    return v;
+}
+
+std::optional<std::int64_t> parseInteger(std::string_view text, std::int64_t lo, std::int64_t hi, std::string* reason)
+{
+    if (std::string p = shapeProblem(text); !p.empty()) return say(reason, std::move(p)), std::nullopt;
+    std::int64_t v = 0;
+    const char* end = text.data() + text.size();
+    const auto [ptr, ec] = std::from_chars(text.data(), end, v, 10);
+    if (ec == std::errc::result_out_of_range)
+        return say(reason, "is out of the range of a 64-bit integer"), std::nullopt;
+    if (ec != std::errc() || ptr != end) return say(reason, "is not a whole number"), std::nullopt;
+    if (v < lo || v > hi)
+        return say(reason, "is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]"), std::nullopt;
+    return v;
+}
+
+std::string formatDecimal(double v)
+{
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+    return std::string(buf, r.ptr);
+}
+
+std::string formatDecimal(double v, int significant)
+{
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, significant);
+    return std::string(buf, r.ptr);
+}
+
+std::string formatFixed(double v, int decimals)
+{
+    char buf[400];
+    const auto r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::fixed, decimals);
+    if (r.ec != std::errc()) return formatDecimal(v);
+    return std::string(buf, r.ptr);
+}
+
+std::string quoteToken(std::string_view token, std::size_t maxChars)
+{
+    static const char* hex = "0123456789abcdef";
+    std::string out("'");
+    std::size_t shown = 0;
+    for (const char ch : token) {
+        if (shown == maxChars) {
+            out += "...";
+            break;
+        }
+        const auto c = static_cast<unsigned char>(ch);
+        if (c < 0x20 || c >= 0x7f || c == '\\' || c == '\'') {
+            out += "\\x";
+            out += hex[c >> 4];
+            out += hex[c & 15];
+        } else {
+            out += ch;
+        }
+        ++shown;
+    }
+    out += "'";
+    return out;
+}
+
+} // namespace ns
+
+namespace ns {
+
+std::size_t invalidUtf8At(std::string_view text)
+{
+    const auto* s = reinterpret_cast<const unsigned char*>(text.data());
+    const std::size_t n = text.size();
+    std::size_t i = 0;
+    while (i < n) {
+        const unsigned c = s[i];
+        std::size_t len = 0;
+        std::uint32_t cp = 0;
+        if (c < 0x80) {
+            ++i;
+            continue;
+        }
+        if (c >= 0xC2 && c <= 0xDF)
+            len = 2, cp = c & 0x1F;
+        else if (c >= 0xE0 && c <= 0xEF)
+            len = 3, cp = c & 0x0F;
+        else if (c >= 0xF0 && c <= 0xF4)
+            len = 4, cp = c & 0x07;
+        else
+            return i;
+        if (i + len > n) return i;
+        for (std::size_t k = 1; k < len; ++k) {
+            if ((s[i + k] & 0xC0) != 0x80) return i;
+            cp = (cp << 6) | (s[i + k] & 0x3F);
+        }
+        if ((len == 3 && cp < 0x800) || (len == 4 && (cp < 0x10000 || cp > 0x10FFFF)) || (cp >= 0xD800 && cp <= 0xDFFF))
+            return i;
+        i += len;
+    }
+    return std::string_view::npos;
+}
+
+} // namespace ns

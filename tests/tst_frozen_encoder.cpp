@@ -1,0 +1,121 @@
+// The frozen-encoder check (issue 14.13) through the real master kinematics: a reading stuck
+// bit-for-bit while the hand moves the master is found after a small motion (far below what the
+// redundant chain's residual needs), and healthy quantised encoders - at rest, moving slowly
+// (readings constant for hundreds of cycles), or with a static calibration error - never trip it.
+#include "core/kinematics/master_kinematics.hpp"
+#include "core/safety/frozen_encoder.hpp"
+
+#include <QtTest>
+#include <cmath>
+
+using namespace ns;
+
+namespace {
+
+constexpr double kCountsPerRad = 131072 / (2 * 3.14159265358979323846);
+
+double quantise(double phi)
+{
+    return std::round(phi * kCountsPerRad) / kCountsPerRad;
+}
+
+struct Run {
+    int detectedAtCycle = -1;
+    int chain = -1;
+    double motionDeg = 0;   ///< how far the pose had moved at detection (deg)
+    double residualDeg = 0; ///< the redundant chain's RMS residual then (deg)
+};
+
+/// Moves the master from `start` along `direction` at `degPerCycle`, the encoder of `stuck` frozen
+/// (-1: none) from cycle 0, `offset` added to chain 0's reading (a static calibration error).
+Run move(const Vec3& start, const Vec3& direction, double degPerCycle, int cycles, int stuck, double offsetDeg = 0)
+{
+    const MasterGeometry g = MasterGeometry::defaults();
+    const MasterConstants k = MasterConstants::from(g);
+    FrozenEncoderCheck check;
+    MasterFkState fkState;
+    std::array<double, 4> frozen{};
+    Run r;
+    for (int i = 0; i < cycles; ++i) {
+        const Vec3 mu = start + direction.normalized() * deg2rad(degPerCycle * i);
+        const Vec4 truePhi = solveMasterInverse(k, mu).phi;
+        std::array<double, 4> raw{};
+        for (int m = 0; m < 4; ++m)
+            raw[static_cast<std::size_t>(m)] = quantise(truePhi[m] + (m == 0 ? deg2rad(offsetDeg) : 0.0));
+        if (i == 0) frozen = raw;
+        if (stuck >= 0) raw[static_cast<std::size_t>(stuck)] = frozen[static_cast<std::size_t>(stuck)];
+        const Vec4 phi(raw[0], raw[1], raw[2], raw[3]);
+        const MasterForwardResult fk = solveMasterForward(g, phi, fkState);
+        if (fk.status != MasterFkStatus::Converged) {
+            check.reset();
+            continue;
+        }
+        const MasterInverseResult ik = solveMasterInverse(k, fk.mu);
+        const FrozenEncoderResult f = check.update(raw, phi, ik.phi);
+        if (f.chain >= 0) {
+            r.detectedAtCycle = i;
+            r.chain = f.chain;
+            r.motionDeg = degPerCycle * i;
+            r.residualDeg = rad2deg(fk.residual);
+            return r;
+        }
+    }
+    return r;
+}
+
+} // namespace
+
+class TestFrozenEncoder : public QObject {
+    Q_OBJECT
+private slots:
+    void stuckAtRestIsFoundOnTheFirstSmallMotion_data()
+    {
+        QTest::addColumn<int>("chain");
+        QTest::addColumn<double>("tiltDeg");
+        QTest::addColumn<QString>("axis");
+        for (int c = 0; c < 4; ++c)
+            for (double tilt : {0.0, 20.0})
+                for (const char* axis : {"x", "y", "z"})
+                    QTest::addRow("chain %d tilt %g about %s", c + 1, tilt, axis) << c << tilt << QString(axis);
+    }
+    void stuckAtRestIsFoundOnTheFirstSmallMotion()
+    {
+        QFETCH(int, chain);
+        QFETCH(double, tiltDeg);
+        QFETCH(QString, axis);
+        const Vec3 dir = axis == "x" ? Vec3::UnitX() : axis == "y" ? Vec3::UnitY() : Vec3::UnitZ();
+        // The hand moves at 10 deg/s (0.01 deg per 1 kHz cycle) from rest, the encoder stuck before.
+        const Run r = move(Vec3(deg2rad(tiltDeg), 0, 0), dir, 0.01, 2000, chain);
+        QVERIFY2(r.detectedAtCycle >= 0, "never detected in 20 deg of motion");
+        QCOMPARE(r.chain, chain);
+        // Found within about a degree of motion, where the residual is still far below its 0.5 deg limit.
+        QVERIFY2(r.motionDeg <= 1.5, qPrintable(QString("after %1 deg").arg(r.motionDeg)));
+        QVERIFY2(r.residualDeg < 0.5, qPrintable(QString("residual %1 deg").arg(r.residualDeg)));
+        qInfo("chain %d tilt %g about %s: found after %.2f deg (%d ms at 10 deg/s), residual %.3f deg", chain + 1,
+              tiltDeg, qPrintable(axis), r.motionDeg, r.detectedAtCycle, r.residualDeg);
+    }
+    void healthyEncodersNeverTripIt_data()
+    {
+        QTest::addColumn<double>("degPerCycle");
+        QTest::addColumn<double>("offsetDeg");
+        QTest::newRow("at rest") << 0.0 << 0.0;
+        QTest::newRow("slow: a count every ~30 cycles") << 0.0001 << 0.0;
+        QTest::newRow("fast") << 0.02 << 0.0;
+        QTest::newRow("calibration error 0.5 deg, slow") << 0.0001 << 0.5;
+        QTest::newRow("calibration error 0.5 deg, fast") << 0.02 << 0.5;
+    }
+    void healthyEncodersNeverTripIt()
+    {
+        QFETCH(double, degPerCycle);
+        QFETCH(double, offsetDeg);
+        for (const Vec3& dir : {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), Vec3(1, 1, 0.5)}) {
+            const Run r = move(Vec3(deg2rad(10), 0, 0), dir, degPerCycle, 3000, -1, offsetDeg);
+            QVERIFY2(
+                r.detectedAtCycle < 0,
+                qPrintable(QString("false positive on chain %1 at cycle %2").arg(r.chain + 1).arg(r.detectedAtCycle)));
+        }
+    }
+};
+
+QTEST_GUILESS_MAIN(TestFrozenEncoder)
+#include "tst_frozen_encoder.moc"
