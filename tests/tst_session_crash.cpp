@@ -1,6 +1,7 @@
 // Crash safety: a child records synthetic samples at 1 kHz real time, is killed with SIGKILL
-// mid-run, and the file must open with its samples continuous, at most the last 100 ms missing,
-// and every event up to the last stored sample present.
+// mid-run (16 times, at spread moments; the loss figures are printed at the end), and the file
+// must open with its samples continuous, at most the last 100 ms missing, and every event up to
+// the last stored sample present.
 #include "core/session/recorder.hpp"
 #include "core/session/ring_source.hpp"
 #include "core/session/session_reader.hpp"
@@ -103,9 +104,19 @@ constexpr const char* kSharedEnv = "NS_SESSION_CRASH_SHARED"; // the progress fi
 
 class TestSessionCrash : public QObject {
     Q_OBJECT
+    std::vector<double> losses_; // s lost per kill (what the producer had made, not in the file)
 private slots:
+    void sigkillLosesAtMostTheLast100ms_data()
+    {
+        // 16 kills at spread moments (1.1 s + 0..450 ms of recording: every phase of the
+        // recorder's poll / commit cycle), for the bound in core/session/README.md.
+        QTest::addColumn<int>("extraSamples");
+        for (int k = 0; k < 16; ++k)
+            QTest::addRow("kill %d", k + 1) << (k * 31) % 457;
+    }
     void sigkillLosesAtMostTheLast100ms()
     {
+        QFETCH(int, extraSamples);
         QTemporaryDir dir;
         const std::string path = dir.filePath("killed.nss").toStdString();
         const std::string sharedFile = dir.filePath("progress.bin").toStdString();
@@ -127,7 +138,8 @@ private slots:
 
         // Let it run about a second of real time, then kill it without warning.
         const std::int64_t deadline = monoNs() + 20'000'000'000;
-        while (shared->produced.load(std::memory_order_acquire) < 1100 && monoNs() < deadline)
+        const std::uint64_t killAt = 1100 + static_cast<std::uint64_t>(extraSamples);
+        while (shared->produced.load(std::memory_order_acquire) < killAt && monoNs() < deadline)
             std::this_thread::sleep_for(std::chrono::milliseconds(2));
         const std::uint64_t produced = shared->produced.load(std::memory_order_acquire);
         const std::int64_t killNs = monoNs();
@@ -135,7 +147,7 @@ private slots:
         int status = 0;
         QCOMPARE(waitpid(pid, &status, 0), pid);
         QVERIFY(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
-        QVERIFY2(produced >= 1100, "child did not produce samples in time");
+        QVERIFY2(produced >= killAt, "child did not produce samples in time");
         const double killTime = 1e-9 * static_cast<double>(killNs - shared->startNs.load());
         munmap(shared, sizeof(Shared));
 
@@ -154,6 +166,7 @@ private slots:
         qInfo("produced %llu samples (last t=%.3f s), stored %zu (last t=%.3f s), kill at t=%.3f s",
               static_cast<unsigned long long>(produced), lastProduced, samples.size(), last, killTime);
         QVERIFY(last <= lastProduced + 0.01);
+        losses_.push_back(lastProduced - last);
         // At most the last 100 ms of what the loop had produced are missing.
         QVERIFY2(lastProduced - last <= 0.100, qPrintable(QString("%1 s missing").arg(lastProduced - last)));
         // And against the wall clock at the kill (the producer may itself lag on a loaded machine;
@@ -173,6 +186,18 @@ private slots:
             QCOMPARE(r.events()[k].time, static_cast<double>(k * kEventEvery) * kPeriod);
         }
         QVERIFY(r.verify().empty());
+    }
+    void cleanupTestCase()
+    {
+        if (losses_.empty()) return;
+        double sum = 0, lo = 1e9, hi = 0;
+        for (double l : losses_) {
+            sum += l;
+            lo = std::min(lo, l);
+            hi = std::max(hi, l);
+        }
+        qInfo("SIGKILL loss over %zu kills: min %.0f ms, mean %.0f ms, max %.0f ms", losses_.size(), lo * 1e3,
+              sum / static_cast<double>(losses_.size()) * 1e3, hi * 1e3);
     }
 };
 

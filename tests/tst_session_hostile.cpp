@@ -95,6 +95,7 @@ private:
         o.rigName = "test rig";
         o.configJson = config;
         o.operatorNotes = notes;
+        o.nominalRateHz = 1000;
         o.plan = proc.plan();
         Recorder rec(o, source, &source);
         rec.start();
@@ -175,14 +176,15 @@ private slots:
         SyntheticSource source(proc);
         Recorder rec(o, source, &source);
         const std::string msg = errorOf([&] { rec.start(); });
-        QVERIFY2(msg.find("nests 100001 levels deep (at most 64)") != std::string::npos, msg.c_str());
+        // (The words may come from the JSON reader's own depth limit, issue 14.1: "deep" either way.)
+        QVERIFY2(msg.find("deep") != std::string::npos && msg.find("cannot create") != std::string::npos, msg.c_str());
 
         const std::string path = file("deep.nss");
         QCOMPARE(record(path, 1, "{}").state, RecorderState::Stopped);
         sqlExec(path, "UPDATE config SET json='" + deep + "' WHERE name='rig'");
         SessionReader r(path);
         QVERIFY(r.configJson().empty());
-        QVERIFY2(r.configProblem().find("nests 100001 levels deep") != std::string::npos, r.configProblem().c_str());
+        QVERIFY2(r.configProblem().find("deep") != std::string::npos, r.configProblem().c_str());
         QCOMPARE(r.info().sampleCount, std::uint64_t(1000)); // the recording itself stays readable
     }
 
@@ -211,8 +213,7 @@ private slots:
         sqlExec(path, "CREATE TABLE b2(id INTEGER, t_start REAL NOT NULL, t_end REAL NOT NULL, sample_count INTEGER "
                       "NOT NULL, codec INTEGER NOT NULL, data BLOB NOT NULL);"
                       "WITH RECURSIVE n(i) AS (SELECT 1 UNION ALL SELECT i + 1 FROM n WHERE i < 100000) "
-                      "INSERT INTO b2 SELECT i, 0, 0.1, s.sample_count, s.codec, s.data FROM n, "
-                      "(SELECT * FROM sample_blocks LIMIT 1) s;"
+                      "INSERT INTO b2 SELECT i, 0, 0.1, 100, 1, x'00' FROM n;"
                       "DROP TABLE sample_blocks; ALTER TABLE b2 RENAME TO sample_blocks");
         QElapsedTimer t;
         t.start();
@@ -265,6 +266,11 @@ private slots:
         cut.resize(blob.size() - 8);
         QVERIFY(!decodeSampleBlock(cut, out, error));
         QVERIFY2(error.find("()") == std::string::npos && error.find("truncated") != std::string::npos, error.c_str());
+        auto shorter = blob; // the header announces less than the stream holds
+        for (int i = 0; i < 4; ++i)
+            shorter[4 + i] = static_cast<std::uint8_t>((size - 10) >> (8 * i));
+        QVERIFY(!decodeSampleBlock(shorter, out, error));
+        QVERIFY2(error.find("inflates to more than") != std::string::npos, error.c_str());
     }
 
     void readerWhileTheRecorderCreatesTheFile()

@@ -15,8 +15,8 @@ std::string inflateProblem(int zrc, unsigned long got, std::uint32_t expected)
 {
     switch (zrc) {
     case Z_OK: return "it inflates to " + std::to_string(got) + " bytes, the header says " + std::to_string(expected);
-    case Z_DATA_ERROR: return "data damaged";
-    case Z_BUF_ERROR: return "truncated, or larger than the " + std::to_string(expected) + " bytes the header says";
+    case Z_DATA_ERROR: return "data damaged or truncated";
+    case Z_BUF_ERROR: return "it inflates to more than the " + std::to_string(expected) + " bytes the header says";
     case Z_MEM_ERROR: return "out of memory";
     default: {
         const char* z = zError(zrc);

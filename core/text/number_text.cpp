@@ -67,6 +67,21 @@ std::optional<std::uint64_t> parseUnsigned(std::string_view text, std::uint64_t 
     return v;
 }
 
+std::optional<std::uint64_t> parseUnsignedDecOrHex(std::string_view text, std::uint64_t lo, std::uint64_t hi,
+                                                   std::string* reason)
+{
+    if (text.size() < 3 || text[0] != '0' || (text[1] != 'x' && text[1] != 'X'))
+        return parseUnsigned(text, lo, hi, reason);
+    std::uint64_t v = 0;
+    const char* end = text.data() + text.size();
+    const auto [ptr, ec] = std::from_chars(text.data() + 2, end, v, 16);
+    if (ec == std::errc::result_out_of_range) return say(reason, "is too large"), std::nullopt;
+    if (ec != std::errc() || ptr != end) return say(reason, "is not a hexadecimal number"), std::nullopt;
+    if (v < lo || v > hi)
+        return say(reason, "is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]"), std::nullopt;
+    return v;
+}
+
 std::optional<std::int64_t> parseInteger(std::string_view text, std::int64_t lo, std::int64_t hi, std::string* reason)
 {
     if (std::string p = shapeProblem(text); !p.empty()) return say(reason, std::move(p)), std::nullopt;

@@ -17,6 +17,10 @@ std::optional<double> parseDecimal(std::string_view text, double lo, double hi, 
 /// A non-negative decimal integer, the whole of `text`, within [lo, hi].
 std::optional<std::uint64_t> parseUnsigned(std::string_view text, std::uint64_t lo, std::uint64_t hi,
                                            std::string* reason = nullptr);
+/// An identifier-like whole number (CAN ids, object indexes): decimal ("19") or hexadecimal with
+/// 0x ("0x13"), never octal ("010" is ten), within [lo, hi].
+std::optional<std::uint64_t> parseUnsignedDecOrHex(std::string_view text, std::uint64_t lo, std::uint64_t hi,
+                                                   std::string* reason = nullptr);
 /// A decimal integer (optional leading '-'), the whole of `text`, within [lo, hi].
 std::optional<std::int64_t> parseInteger(std::string_view text, std::int64_t lo, std::int64_t hi,
                                          std::string* reason = nullptr);

@@ -3,7 +3,6 @@
 #include "core/text/number_text.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <stdexcept>
@@ -223,16 +222,7 @@ int SimRig::findNode(const std::string& token) const
     for (std::size_t i = 0; i < kRigNodeCount; ++i)
         if (layout_.nodes[i].name == token) return static_cast<int>(i);
     // An id: decimal (19) or hexadecimal with 0x (0x13); never octal ("010" is 10).
-    std::optional<std::uint64_t> id;
-    if (token.size() > 2 && token[0] == '0' && (token[1] == 'x' || token[1] == 'X')) {
-        std::uint64_t v = 0;
-        const char* end = token.data() + token.size();
-        const auto r = std::from_chars(token.data() + 2, end, v, 16);
-        if (r.ec == std::errc() && r.ptr == end) id = v;
-    } else {
-        id = parseUnsigned(token, 0, 127);
-    }
-    if (id) {
+    if (const auto id = parseUnsignedDecOrHex(token, 0, 127)) {
         for (std::size_t i = 0; i < kRigNodeCount; ++i)
             if (static_cast<std::uint64_t>(layout_.nodes[i].id) == *id) return static_cast<int>(i);
     }
@@ -320,11 +310,9 @@ std::optional<SimFault> SimRig::parseFault(const std::string& spec, std::string&
         f.value = *v;
     }
     if (args == "NODE:INDEX") {
-        char* end = nullptr;
-        const long index = std::strtol(p[2].c_str(), &end, 0);
-        if (p[2].empty() || *end != '\0' || index < 0 || index > 0xFFFF)
-            return why = "is not an object index 0..0xFFFF", fail("index", p[2]);
-        f.index = static_cast<std::int32_t>(index);
+        const auto index = parseUnsignedDecOrHex(p[2], 0, 0xFFFF, &why);
+        if (!index) return fail("object index", p[2]);
+        f.index = static_cast<std::int32_t>(*index);
     } else if (args == "CHAIN:DEG") {
         // Within a turn: the encoder counts of a bigger jump would not fit the 32-bit position.
         const auto v = parseDecimal(p[2], -360, 360, &why);
