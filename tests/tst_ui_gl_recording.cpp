@@ -5,6 +5,7 @@
 // starts a new file; a recording fault (a full disk) shows in the status panel while control
 // goes on.
 #include "core/config/config_paths.hpp"
+#include "core/config/config_secrets.hpp"
 #include "core/config/json_reader.hpp"
 #include "core/session/session_reader.hpp"
 #include "support/test_support.hpp"
@@ -111,7 +112,9 @@ private slots:
         QCOMPARE(info.meta.at("source_overflows"), std::string("0")); // 0 samples dropped for the recorder
         QCOMPARE(info.softwareVersion, std::string(NEEDLESTEER_VERSION));
         QCOMPARE(info.operatorNotes, std::string("phantom 3, almond left; aligned at the second try"));
-        QVERIFY(parseJsonText(r.configJson(), "stored") == config_); // the whole configuration
+        // The whole configuration but its secrets (the engineer PIN's hash and salt, issue 14.11).
+        QVERIFY(config_.contains("engineer"));
+        QVERIFY(parseJsonText(r.configJson(), "stored") == withoutSecrets(config_));
         QVERIFY(info.plan.valid);
         QVERIFY(std::abs(info.plan.target[2] - target.z()) < 1e-12);
         QVERIFY(info.result.valid);
