@@ -10,6 +10,7 @@ option(NEEDLESTEER_WERROR "Treat warnings as errors" OFF)
 option(NEEDLESTEER_BUILD_UI "Build the Qt/VTK console" ON)
 option(NEEDLESTEER_BUILD_BENCH "Build Google Benchmark programs" ON)
 set(NEEDLESTEER_SANITIZE "" CACHE STRING "Sanitizers: empty, 'address,undefined' or 'thread'")
+option(NEEDLESTEER_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; the fuzz preset)" OFF)
 
 add_library(needlesteer_warnings INTERFACE)
 target_compile_options(needlesteer_warnings INTERFACE -Wall -Wextra -Wpedantic
@@ -18,6 +19,10 @@ target_compile_options(needlesteer_warnings INTERFACE -Wall -Wextra -Wpedantic
 if(NEEDLESTEER_SANITIZE)
   add_compile_options(-fsanitize=${NEEDLESTEER_SANITIZE} -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${NEEDLESTEER_SANITIZE})
+endif()
+if(NEEDLESTEER_FUZZ)
+  # Coverage instrumentation for libFuzzer in every library; the targets link -fsanitize=fuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

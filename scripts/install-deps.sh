@@ -14,8 +14,12 @@ BUILD_PKGS=(cmake g++ ninja-build pkg-config
 TEST_PKGS=(imagemagick poppler-utils can-utils dpkg-dev appstream desktop-file-utils librsvg2-bin
   qemu-system-x86 busybox-static cpio binutils)
 
+# clang-14 and its runtime libraries (libFuzzer, ASan, UBSan): the fuzz targets (scripts/fuzz.sh).
+FUZZ_PKGS=(clang-14 libclang-rt-14-dev)
+
 want=("${BUILD_PKGS[@]}")
-if [[ "${1:-}" == "--test" ]]; then want+=("${TEST_PKGS[@]}"); fi
+if [[ "${1:-}" == "--test" ]]; then want+=("${TEST_PKGS[@]}" "${FUZZ_PKGS[@]}"); fi
+if [[ "${1:-}" == "--fuzz" ]]; then want+=("${FUZZ_PKGS[@]}"); fi
 
 missing=()
 for p in "${want[@]}"; do

@@ -58,6 +58,10 @@ foreach(src IN LISTS TEST_SOURCES)
   endif()
 endforeach()
 
+if(NEEDLESTEER_FUZZ)
+  add_subdirectory(fuzz)
+endif()
+
 # Real SocketCAN tests inside a QEMU VM with vcan (label: vm). See tests/vm/README.md.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vm/CMakeLists.txt)
   add_subdirectory(vm)

@@ -367,8 +367,7 @@ std::vector<ConfigChange> CalibrationModel::save(const std::string& who, std::ch
     if (parseJsonText(text, path_) != next) {
         throw ConfigError(path_, "the file changed on disk since it was loaded; nothing written (reload the panel)");
     }
-    writeFileAtomically(path_, text);
-    appendAuditLines(auditLogPathFor(path_), auditLines(who, isoUtc(when), path_, list));
+    saveConfigWithAudit(path_, text, auditLines(who, isoUtc(when), path_, list)); // audited first
     current_ = next;
     staged_.clear();
     problem_.reset();

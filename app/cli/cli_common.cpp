@@ -1,8 +1,11 @@
 #include "app/cli/cli_common.hpp"
 
+#include "app/cli/cli_numbers.hpp"
 #include "core/config/config_file.hpp"
 #include "core/config/config_paths.hpp"
+#include "core/config/short_text.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -71,29 +74,73 @@ Json loadConfigJson(const Options& options)
     return parseJsonText(readConfigText(path), path);
 }
 
+std::string numberText(double v)
+{
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v); // shortest round-trip form, locale-free
+    return std::string(buf, r.ptr);
+}
+
+double parseNumberToken(std::string_view token, const std::string& field)
+{
+    const std::string quoted = "'" + shortText(token, 32) + "'";
+    if (token.find('\0') != std::string_view::npos) throw UsageError(field + ": " + quoted + " contains a NUL byte");
+    const bool sign = !token.empty() && (token[0] == '-' || token[0] == '+');
+    const std::string_view body = token.substr(sign ? 1 : 0);
+    if (body.size() > 1 && body[0] == '0' && (body[1] == 'x' || body[1] == 'X'))
+        throw UsageError(field + ": " + quoted + " is hexadecimal; numbers are decimal (e.g. 16 or 1.5e3)");
+    double v = 0;
+    // from_chars does not take a leading '+'; it is accepted as the C parser did.
+    const char* first = token.data() + (token.starts_with('+') ? 1 : 0);
+    const char* last = token.data() + token.size();
+    const auto [end, ec] = std::from_chars(first, last, v, std::chars_format::general);
+    if (ec == std::errc::result_out_of_range) {
+        // The digits are a number, only not one a double holds: say which way it misses.
+        const bool tiny = body.find_first_of("eE") != std::string_view::npos &&
+                          body.substr(body.find_first_of("eE") + 1).starts_with('-');
+        throw UsageError(field + ": " + quoted +
+                         (tiny ? " is too small for a double (below 2.2e-308); write 0"
+                               : " is too large for a double (beyond 1.8e308)"));
+    }
+    if (ec != std::errc() || end != last || first == last) throw UsageError(field + ": " + quoted + " is not a number");
+    if (!std::isfinite(v)) throw UsageError(field + ": " + quoted + " is not finite");
+    return v;
+}
+
 std::optional<std::vector<double>> parseNumberLine(const std::string& line, const std::vector<std::string>& fieldNames)
 {
-    std::string s = line;
-    for (char& c : s)
-        if (c == ',' || c == '\t' || c == '\r') c = ' ';
-    std::istringstream is(s);
     std::vector<double> values;
-    std::string token;
-    while (is >> token) {
+    std::size_t i = 0;
+    const auto isBlank = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; };
+    const auto isDigit = [](char c) { return c >= '0' && c <= '9'; };
+    while (i < line.size()) {
+        if (isBlank(line[i]) || line[i] == ',') {
+            // A comma right between two digits is a decimal comma in half of Europe: "10,5" would
+            // silently become 10 and 5. Refused; "10, 5" or "10 5" separate two numbers.
+            if (line[i] == ',' && i > 0 && i + 1 < line.size() && isDigit(line[i - 1]) && isDigit(line[i + 1])) {
+                std::size_t s = i, e = i + 1;
+                while (s > 0 && !isBlank(line[s - 1]) && line[s - 1] != ',')
+                    --s;
+                while (e < line.size() && !isBlank(line[e]) && line[e] != ',')
+                    ++e;
+                throw UsageError("field " + std::to_string(values.size()) + ": '" +
+                                 shortText(std::string_view(line).substr(s, e - s), 32) +
+                                 "' has a comma between digits: a decimal point is written '.', and numbers are "
+                                 "separated by blanks or by a comma followed by a blank");
+            }
+            ++i;
+            continue;
+        }
+        std::size_t e = i;
+        while (e < line.size() && !isBlank(line[e]) && line[e] != ',')
+            ++e;
+        const std::string_view token = std::string_view(line).substr(i, e - i);
         if (values.empty() && token[0] == '#') return std::nullopt;
         const std::size_t index = values.size();
-        const std::string field = index < fieldNames.size() ? fieldNames[index] : "extra";
-        char* end = nullptr;
-        errno = 0;
-        const double v = std::strtod(token.c_str(), &end);
-        if (end == token.c_str() || *end != '\0' || errno == ERANGE) {
-            throw UsageError("field " + std::to_string(index + 1) + " (" + field + "): '" + token +
-                             "' is not a number");
-        }
-        if (!std::isfinite(v)) {
-            throw UsageError("field " + std::to_string(index + 1) + " (" + field + "): '" + token + "' is not finite");
-        }
-        values.push_back(v);
+        const std::string field = "field " + std::to_string(index + 1) + " (" +
+                                  (index < fieldNames.size() ? fieldNames[index] : std::string("extra")) + ")";
+        values.push_back(parseNumberToken(token, field));
+        i = e;
     }
     if (values.empty()) return std::nullopt;
     return values;
@@ -136,8 +183,9 @@ double tidy(double v)
     if (!std::isfinite(v) || v == 0.0) return v;
     // Round to 12 significant digits through the decimal form, so the JSON shows short numbers.
     char buf[32];
-    std::snprintf(buf, sizeof(buf), "%.12g", v);
-    const double r = std::strtod(buf, nullptr);
+    const auto end = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 12).ptr;
+    double r = v;
+    std::from_chars(buf, end, r);
     return r;
 }
 

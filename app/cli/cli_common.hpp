@@ -37,7 +37,7 @@ std::string defaultConfigPath();
 /// Reads and parses the configuration file (`--config` or the default); ConfigError on failure.
 Json loadConfigJson(const Options& options);
 
-/// A numeric input line: whitespace- and/or comma-separated. Empty lines and lines starting
+/// A numeric input line: blank/comma-separated, "10,5" (a comma between digits) refused. Empty lines and lines starting
 /// with '#' yield std::nullopt. A malformed token throws UsageError naming the field (1-based).
 std::optional<std::vector<double>> parseNumberLine(const std::string& line, const std::vector<std::string>& fieldNames);
 

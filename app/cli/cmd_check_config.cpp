@@ -77,7 +77,9 @@ int run(CommandContext& ctx)
                            .dump()
                     << "\n";
         }
-        ctx.err << "needlesteer check-config: invalid configuration: " << e.what() << "\n";
+        ctx.err << "needlesteer check-config: invalid configuration: " << e.what();
+        if (std::string(e.what()).find(path) == std::string::npos) ctx.err << " (in " << path << ")";
+        ctx.err << "\n";
         return kExitRefused;
     }
 

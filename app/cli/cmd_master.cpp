@@ -1,9 +1,9 @@
 // `needlesteer master-fk` and `master-ik`: the master's kinematics on numeric input lines (degrees).
 #include "app/cli/cli_common.hpp"
+#include "app/cli/cli_numbers.hpp"
 #include "core/kinematics/master_kinematics.hpp"
 
 #include <cmath>
-#include <sstream>
 
 namespace ns::cli {
 namespace {
@@ -15,9 +15,8 @@ void checkAngles(const std::vector<double>& values, const std::vector<std::strin
 {
     for (std::size_t i = 0; i < values.size(); ++i) {
         if (std::abs(values[i]) > kAngleInputLimitDeg) {
-            std::ostringstream os;
-            os << "field " << i + 1 << " (" << names[i] << "): value " << values[i] << " out of range [-360, 360] deg";
-            throw UsageError(os.str());
+            throw UsageError("field " + std::to_string(i + 1) + " (" + names[i] + "): value " + numberText(values[i]) +
+                             " out of range [-360, 360] deg");
         }
     }
 }

@@ -3,15 +3,41 @@
 #include "app/cli/cmd_session_trace.hpp"
 
 #include "app/cli/cli_common.hpp"
+#include "core/config/config_file.hpp"
 #include "core/session/session_error.hpp"
 #include "hardware/can/candump_log.hpp"
 #include "hardware/rig/trace_session.hpp"
 
 #include <chrono>
-#include <fstream>
-#include <sstream>
 
 namespace ns::cli {
+
+namespace {
+
+/// Time stamps out of order are counted in the session's summary note; say so here too.
+void warnAboutTimes(CommandContext& ctx, const rig::TraceRebuildReport& r)
+{
+    const char* p = "needlesteer session from-trace: warning: ";
+    if (r.nonMonotonic)
+        ctx.err << p << r.nonMonotonic
+                << " records go back in time within their trace file (the merge reorders them)\n";
+    if (r.timeReversals)
+        ctx.err << p << r.timeReversals << " records are earlier than the record before them on their bus\n";
+    if (r.equalTimes) ctx.err << p << r.equalTimes << " SYNC frames have exactly the time of the SYNC before them\n";
+}
+
+std::string notStartedReason(const rig::TraceRebuildReport& r)
+{
+    if (r.records == 0) return "the trace holds no frames";
+    std::uint64_t syncs = 0;
+    for (const auto& b : r.buses)
+        syncs += b.syncs;
+    return "no control cycle with every drive in operation enabled (" + std::to_string(r.records) + " records, " +
+           std::to_string(syncs) + " SYNC frames, " + std::to_string(r.foreignInterface) +
+           " on interfaces that are no configured bus)";
+}
+
+} // namespace
 
 int runSessionFromTrace(CommandContext& ctx, const std::vector<std::string>& args)
 {
@@ -20,14 +46,7 @@ int runSessionFromTrace(CommandContext& ctx, const std::vector<std::string>& arg
     const auto out = o.value("--out");
     if (!out) throw UsageError("session from-trace: --out SESSION.db is required");
     const std::string configPath = o.value("--config").value_or(defaultConfigPath());
-    std::string configText;
-    {
-        std::ifstream in(configPath, std::ios::binary);
-        if (!in) throw ConfigError(configPath, "cannot open the configuration file");
-        std::ostringstream ss;
-        ss << in.rdbuf();
-        configText = ss.str();
-    }
+    const std::string configText = readConfigText(configPath);
     const Json config = parseJsonText(configText, configPath);
     rig::TraceSessionOptions so;
     so.outPath = *out;
@@ -36,6 +55,7 @@ int runSessionFromTrace(CommandContext& ctx, const std::vector<std::string>& arg
     so.configText = configText;
     so.rigName = config.value("rig_name", std::string("unnamed rig"));
     so.operatorNotes = o.value("--notes").value_or("");
+    so.protectedInputs = {configPath};
     const auto t0 = std::chrono::steady_clock::now();
     rig::TraceRebuildReport r;
     try {
@@ -73,6 +93,9 @@ int runSessionFromTrace(CommandContext& ctx, const std::vector<std::string>& arg
               {"sync_mismatches", r.syncMismatch},
               {"missing_commands", r.missingCommands},
               {"non_monotonic_times", r.nonMonotonic},
+              {"time_reversals", r.timeReversals},
+              {"equal_times", r.equalTimes},
+              {"fast_sync_intervals", r.fastSyncs},
               {"activation_cycles", r.activationCycles},
               {"started", r.started},
               {"samples", r.samples},
@@ -87,7 +110,13 @@ int runSessionFromTrace(CommandContext& ctx, const std::vector<std::string>& arg
               {"not_rebuilt", rig::channelsNotRebuilt()},
               {"elapsed_s", tidy(elapsed)}};
     ctx.out << j.dump(2) << "\n";
-    return r.started ? kExitOk : kExitRefused;
+    ctx.out.flush();
+    warnAboutTimes(ctx, r);
+    if (!r.started) {
+        ctx.err << "needlesteer session from-trace: no session written: " << notStartedReason(r) << "\n";
+        return kExitRefused;
+    }
+    return kExitOk;
 }
 
 } // namespace ns::cli

@@ -57,10 +57,10 @@ int run(CommandContext& ctx)
         const rig::RigConfigCheck check = rig::validateRigConfig(parseJsonText(updated, *path));
         if (!check.engineer || !check.engineer->verifyPin(pin))
             throw ConfigError("engineer", "the stored PIN does not verify");
-        writeFileAtomically(*path, updated);
-        // The audit log names the change, never the PIN: old and new hash entries.
-        appendAuditLines(auditLogPathFor(*path),
-                         auditLines(whoAmI(o), isoUtc(std::chrono::system_clock::now()), *path, changes));
+        // The audit log names the change, never the PIN: old and new hash entries. It is written
+        // before the new file is put in force: a change that cannot be audited is not made.
+        saveConfigWithAudit(*path, updated,
+                            auditLines(whoAmI(o), isoUtc(std::chrono::system_clock::now()), *path, changes));
         ctx.out << "engineer PIN set in " << *path << " (PBKDF2-HMAC-SHA256, " << iterations
                 << " iterations; previous file kept as " << *path << ".bak)\n";
     } catch (const ConfigError& e) {
@@ -75,8 +75,10 @@ const CommandRegistration registration{
             "usage: needlesteer set-engineer-pin --config FILE [--operator NAME] [--iterations N] < pin.txt\n\n"
             "Reads the new PIN from the first line of standard input (4..12 digits), stores its\n"
             "PBKDF2-HMAC-SHA256 hash with a fresh random salt as the configuration's \"engineer\"\n"
-            "section, and writes the file atomically (the previous file kept as FILE.bak). The change\n"
-            "is appended to FILE.audit.jsonl (who: --operator or $USER; the PIN itself is never stored).\n\n"
+            "section, and writes the file atomically (the previous file kept as FILE.bak; permissions kept;\n"
+            "a symlink FILE stays a symlink, its target is rewritten). The change is appended to\n"
+            "FILE.audit.jsonl before the new file is put in force (who: --operator or $USER; the PIN\n"
+            "itself is never stored); when the audit cannot be written nothing changes.\n\n"
             "  --config FILE     configuration file to update (required)\n"
             "  --operator NAME   who is changing the PIN, for the audit log (default $USER)\n"
             "  --iterations N    PBKDF2 iterations (default 50000, 1000..10000000)\n\n"

@@ -1,9 +1,9 @@
 // slave-ik / slave-fk: the slave's kinematics on the command line (degrees and millimetres).
 #include "app/cli/cli_common.hpp"
+#include "app/cli/cli_numbers.hpp"
 #include "core/kinematics/slave_kinematics.hpp"
 
 #include <cmath>
-#include <sstream>
 
 namespace ns::cli {
 namespace {
@@ -21,18 +21,16 @@ SlaveGeometry loadSlaveGeometry(const Options& options)
 void checkAngle(const std::vector<double>& v, std::size_t i, const std::string& name)
 {
     if (std::abs(v[i]) > kMaxAngleDeg) {
-        std::ostringstream os;
-        os << "field " << i + 1 << " (" << name << "): " << v[i] << " out of range [-360, 360] deg";
-        throw UsageError(os.str());
+        throw UsageError("field " + std::to_string(i + 1) + " (" + name + "): value " + numberText(v[i]) +
+                         " out of range [-360, 360] deg");
     }
 }
 
 void checkLength(const std::vector<double>& v, std::size_t i, const std::string& name)
 {
     if (!(v[i] > 0) || v[i] > kMaxLengthMm) {
-        std::ostringstream os;
-        os << "field " << i + 1 << " (" << name << "): " << v[i] << " out of range (0, 1000] mm";
-        throw UsageError(os.str());
+        throw UsageError("field " + std::to_string(i + 1) + " (" + name + "): value " + numberText(v[i]) +
+                         " out of range (0, 1000] mm");
     }
 }
 

@@ -1,12 +1,14 @@
 #include "core/config/config_file.hpp"
 
+#include "core/config/json_checks.hpp"
+
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <fcntl.h>
-#include <fstream>
-#include <sstream>
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace ns {
@@ -26,9 +28,6 @@ void writeAll(const std::string& path, int fd, const std::string& text)
         const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
         if (n < 0) {
             if (errno == EINTR) continue;
-            const int saved = errno;
-            ::close(fd);
-            errno = saved;
             fileError(path, "cannot write");
         }
         done += static_cast<std::size_t>(n);
@@ -39,25 +38,68 @@ void writeAndSync(const std::string& path, const std::string& text, int flags)
 {
     const int fd = ::open(path.c_str(), flags, 0644);
     if (fd < 0) fileError(path, "cannot open for writing");
-    writeAll(path, fd, text);
-    if (::fsync(fd) != 0) {
-        const int saved = errno;
+    try {
+        writeAll(path, fd, text);
+        if (::fsync(fd) != 0) fileError(path, "cannot flush to disk");
+    } catch (...) {
         ::close(fd);
-        errno = saved;
-        fileError(path, "cannot flush to disk");
+        throw;
     }
     if (::close(fd) != 0) fileError(path, "cannot close");
+}
+
+const char* fileKind(mode_t mode)
+{
+    if (S_ISDIR(mode)) return "a directory";
+    if (S_ISFIFO(mode)) return "a named pipe (FIFO)";
+    if (S_ISCHR(mode)) return "a character device";
+    if (S_ISBLK(mode)) return "a block device";
+    if (S_ISSOCK(mode)) return "a socket";
+    return "not a regular file";
 }
 
 } // namespace
 
 std::string readConfigText(const std::string& path)
 {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw ConfigError(path, "cannot open the configuration file");
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
+    // O_NONBLOCK: opening a FIFO must not wait for a writer; it is refused below.
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);
+    if (fd < 0) fileError(path, "cannot open the configuration file");
+    struct stat st {};
+    if (::fstat(fd, &st) != 0) {
+        ::close(fd);
+        fileError(path, "cannot examine the configuration file");
+    }
+    if (!S_ISREG(st.st_mode)) {
+        ::close(fd);
+        throw ConfigError(path, std::string("is not a regular file but ") + fileKind(st.st_mode) +
+                                    " (a configuration is a JSON file)");
+    }
+    if (st.st_size > static_cast<off_t>(kMaxConfigBytes)) {
+        ::close(fd);
+        throw ConfigError(path, "is " + std::to_string(st.st_size) + " bytes, larger than the " +
+                                    std::to_string(kMaxConfigBytes) + " a configuration may have");
+    }
+    std::string text;
+    char buf[65536];
+    for (;;) {
+        const ssize_t n = ::read(fd, buf, sizeof buf);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) {
+            const int saved = errno;
+            ::close(fd);
+            errno = saved;
+            fileError(path, "cannot read the configuration file");
+        }
+        if (n == 0) break;
+        text.append(buf, static_cast<std::size_t>(n));
+        if (text.size() > kMaxConfigBytes) {
+            ::close(fd);
+            throw ConfigError(path, "grew beyond " + std::to_string(kMaxConfigBytes) + " bytes while being read");
+        }
+    }
+    ::close(fd);
+    return text;
 }
 
 std::string jsonPointerOf(const std::string& fieldPath)
@@ -90,12 +132,7 @@ std::string jsonPointerOf(const std::string& fieldPath)
 std::string applyChangesToText(const std::string& text, const std::vector<ConfigChange>& changes,
                                const std::string& sourceName)
 {
-    OrderedJson doc;
-    try {
-        doc = OrderedJson::parse(text);
-    } catch (const OrderedJson::parse_error& e) {
-        throw ConfigError(sourceName, std::string("invalid JSON: ") + e.what());
-    }
+    OrderedJson doc = parseOrderedJsonText(text, sourceName); // depth-limited: dump(2) below recurses
     for (const ConfigChange& c : changes) {
         const OrderedJson::json_pointer ptr(jsonPointerOf(c.field));
         if (!doc.contains(ptr) && !doc.contains(ptr.parent_pointer()))
@@ -105,26 +142,93 @@ std::string applyChangesToText(const std::string& text, const std::vector<Config
     return doc.dump(2) + "\n";
 }
 
-void writeFileAtomically(const std::string& path, const std::string& text)
+namespace {
+
+/// The file a path names: a symlink's target (so the link survives the save), else the path.
+std::string resolveTarget(const std::string& path)
 {
-    const std::string tmp = path + ".tmp";
-    writeAndSync(tmp, text, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC);
-    if (::access(path.c_str(), F_OK) == 0) {
-        std::string previous;
-        try {
-            previous = readConfigText(path);
-        } catch (...) {
-            ::unlink(tmp.c_str());
-            throw;
-        }
-        writeAndSync(path + ".bak", previous, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC);
+    char* real = ::realpath(path.c_str(), nullptr);
+    if (!real) return path;
+    std::string r(real);
+    std::free(real);
+    return r;
+}
+
+std::string directoryOf(const std::string& path)
+{
+    const auto slash = path.find_last_of('/');
+    if (slash == std::string::npos) return ".";
+    return slash == 0 ? "/" : path.substr(0, slash);
+}
+
+/// A new file in `dir` created with O_EXCL (mkstemp: never an existing file, never through a
+/// symlink), holding `text`, flushed, with `mode`; returns its path.
+std::string writeTemporary(const std::string& target, const std::string& text, mode_t mode)
+{
+    const auto slash = target.find_last_of('/');
+    const std::string base = slash == std::string::npos ? target : target.substr(slash + 1);
+    std::string tmpl = directoryOf(target) + "/." + base + ".tmp.XXXXXX";
+    const int fd = ::mkostemp(tmpl.data(), O_CLOEXEC);
+    if (fd < 0) fileError(target, "cannot create a temporary file beside it");
+    try {
+        if (::fchmod(fd, mode) != 0) fileError(tmpl, "cannot set the permissions of the temporary file");
+        writeAll(tmpl, fd, text);
+        if (::fsync(fd) != 0) fileError(tmpl, "cannot flush the temporary file to disk");
+    } catch (...) {
+        ::close(fd);
+        ::unlink(tmpl.c_str());
+        throw;
     }
-    if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    if (::close(fd) != 0) {
+        ::unlink(tmpl.c_str());
+        fileError(target, "cannot close the temporary file");
+    }
+    return tmpl;
+}
+
+void replaceWith(const std::string& tmp, const std::string& target)
+{
+    if (::rename(tmp.c_str(), target.c_str()) != 0) {
         const int saved = errno;
         ::unlink(tmp.c_str());
         errno = saved;
-        fileError(path, "cannot replace");
+        fileError(target, "cannot replace");
     }
+}
+
+void syncDirectory(const std::string& dir)
+{
+    const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd < 0) return; // the data is on disk; only the rename's durability is at stake
+    (void)::fsync(fd);
+    ::close(fd);
+}
+
+} // namespace
+
+void writeFileAtomically(const std::string& path, const std::string& text, const std::function<void()>& beforeReplace)
+{
+    const std::string target = resolveTarget(path);
+    struct stat st {};
+    const bool exists = ::stat(target.c_str(), &st) == 0;
+    if (exists && !S_ISREG(st.st_mode))
+        throw ConfigError(path, std::string("is not a regular file but ") + fileKind(st.st_mode) + "; nothing written");
+    const mode_t mode = exists ? (st.st_mode & 07777) : mode_t{0644};
+    const std::string tmp = writeTemporary(target, text, mode);
+    try {
+        if (exists) replaceWith(writeTemporary(target + ".bak", readConfigText(target), mode), target + ".bak");
+        if (beforeReplace) beforeReplace();
+    } catch (...) {
+        ::unlink(tmp.c_str());
+        throw;
+    }
+    replaceWith(tmp, target);
+    syncDirectory(directoryOf(target));
+}
+
+void saveConfigWithAudit(const std::string& path, const std::string& text, const std::vector<std::string>& auditLines)
+{
+    writeFileAtomically(path, text, [&] { appendAuditLines(auditLogPathFor(path), auditLines); });
 }
 
 std::string auditLogPathFor(const std::string& configPath)
@@ -164,7 +268,7 @@ void appendAuditLines(const std::string& auditPath, const std::vector<std::strin
     std::string text;
     for (const auto& l : lines)
         text += l + "\n";
-    writeAndSync(auditPath, text, O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC);
+    writeAndSync(auditPath, text, O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | O_NOFOLLOW);
 }
 
 } // namespace ns

@@ -7,13 +7,18 @@
 #include "core/config/json_reader.hpp"
 
 #include <chrono>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
 
 namespace ns {
 
-/// The whole file; ConfigError(path, reason) when it cannot be read.
+/// A configuration file larger than this is refused (the shipped ones are ~6 KB).
+inline constexpr std::size_t kMaxConfigBytes = 4u << 20;
+
+/// The whole file; ConfigError(path, reason) when it cannot be read, is not a regular file
+/// (a directory, a FIFO: refused without blocking) or is larger than kMaxConfigBytes.
 std::string readConfigText(const std::string& path);
 
 /// "master.chains[2].encoder_offset_deg" -> "/master/chains/2/encoder_offset_deg".
@@ -32,9 +37,19 @@ struct ConfigChange {
 std::string applyChangesToText(const std::string& text, const std::vector<ConfigChange>& changes,
                                const std::string& sourceName);
 
-/// Writes `text` to path.tmp, flushes it to disk, copies the current file (if any) to
-/// path.bak, then renames path.tmp over path.
-void writeFileAtomically(const std::string& path, const std::string& text);
+/// Replaces the file `path` names by `text`, atomically: `text` goes to a new temporary file
+/// beside it (created with O_EXCL under a random name: an existing file or a symlink there is
+/// never written through), with the permissions the file had (0600 stays 0600), flushed to
+/// disk; the current content is kept as path.bak the same way; then `beforeReplace` runs (the
+/// audit); only when it returns does the rename put the new text in force. A symlink at
+/// `path` is kept: its target is replaced. Anything but a regular file is refused. Throws
+/// ConfigError naming the file; on any failure the file is unchanged.
+void writeFileAtomically(const std::string& path, const std::string& text,
+                         const std::function<void()>& beforeReplace = {});
+
+/// writeFileAtomically with the audit lines appended to auditLogPathFor(path) first: a change
+/// that cannot be audited is not made.
+void saveConfigWithAudit(const std::string& path, const std::string& text, const std::vector<std::string>& auditLines);
 
 std::string auditLogPathFor(const std::string& configPath); ///< configPath + ".audit.jsonl"
 /// UTC, ISO 8601 with seconds: 2026-12-13T00:41:07Z.

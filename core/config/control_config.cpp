@@ -1,5 +1,7 @@
 #include "core/config/control_config.hpp"
 
+#include "core/config/json_checks.hpp"
+
 #include <cmath>
 #include <initializer_list>
 #include <sstream>
@@ -15,36 +17,6 @@ std::string fmt(double v)
     std::ostringstream os;
     os << v;
     return os.str();
-}
-
-/// Refuses any key not in `known`, suggesting the known key it most resembles (a typo or a
-/// wrong unit suffix: "cutoff_khz" -> "cutoff_hz").
-void rejectUnknownKeys(const JsonReader& r, std::initializer_list<const char*> known)
-{
-    for (auto it = r.json().begin(); it != r.json().end(); ++it) {
-        const std::string& key = it.key();
-        bool ok = false;
-        std::string best;
-        std::size_t bestPrefix = 0;
-        for (const char* k : known) {
-            const std::string kk(k);
-            if (kk == key) {
-                ok = true;
-                break;
-            }
-            std::size_t p = 0;
-            while (p < kk.size() && p < key.size() && kk[p] == key[p])
-                ++p;
-            if (p > bestPrefix) {
-                bestPrefix = p;
-                best = kk;
-            }
-        }
-        if (ok) continue;
-        std::string reason = "unknown key";
-        if (bestPrefix >= 4) reason += " (did you mean \"" + best + "\"? units are part of the key)";
-        r.fail(key, reason);
-    }
 }
 
 double num(const JsonReader& r, const char* key, double fallback, double min, double max)
@@ -71,7 +43,7 @@ PeriodicThreadOptions LoopConfig::threadOptions() const
 
 LoopConfig parseLoopConfig(const JsonReader& r)
 {
-    rejectUnknownKeys(
+    allowOnlyKeys(
         r, {"rate_hz", "spin_margin_us", "sched_fifo", "fifo_priority", "lock_memory", "cpu", "stats_publish_every"});
     LoopConfig c;
     c.rateHz = num(r, "rate_hz", c.rateHz, 1, PeriodicThreadOptions::kMaxRateHz);
@@ -91,8 +63,8 @@ LoopConfig parseLoopConfig(const JsonReader& r)
 
 void parseTeleopConfig(const JsonReader& r, TeleopConfig& t, MasterHapticsConfig& h)
 {
-    rejectUnknownKeys(r, {"orientation_scale", "insertion_scale", "engage_tolerance_deg", "align_rate_deg_per_s",
-                          "steer_rate_deg_per_s", "insertion_rate_mm_per_s", "retract_speed_mm_per_s", "haptics"});
+    allowOnlyKeys(r, {"orientation_scale", "insertion_scale", "engage_tolerance_deg", "align_rate_deg_per_s",
+                      "steer_rate_deg_per_s", "insertion_rate_mm_per_s", "retract_speed_mm_per_s", "haptics"});
     t.orientationScale = num(r, "orientation_scale", t.orientationScale, 0.1, 10);
     t.insertionScale = num(r, "insertion_scale", t.insertionScale, 0.1, 10);
     t.engageTolerance = num(r, "engage_tolerance_deg", t.engageTolerance / kDeg, 0.1, 45) * kDeg;
@@ -110,8 +82,8 @@ void parseTeleopConfig(const JsonReader& r, TeleopConfig& t, MasterHapticsConfig
                                              ")");
     const Json empty = Json::object();
     const JsonReader hr = sub(r, "haptics", empty);
-    rejectUnknownKeys(hr, {"hold_stiffness_nm_per_rad", "hold_damping_nm_s_per_rad", "wall_stiffness_nm_per_rad",
-                           "wall_damping_nm_s_per_rad", "max_joint_torque_nm", "velocity_cutoff_hz"});
+    allowOnlyKeys(hr, {"hold_stiffness_nm_per_rad", "hold_damping_nm_s_per_rad", "wall_stiffness_nm_per_rad",
+                       "wall_damping_nm_s_per_rad", "max_joint_torque_nm", "velocity_cutoff_hz"});
     h.holdStiffness = num(hr, "hold_stiffness_nm_per_rad", h.holdStiffness, 0, 100);
     h.holdDamping = num(hr, "hold_damping_nm_s_per_rad", h.holdDamping, 0, 10);
     h.wallStiffness = num(hr, "wall_stiffness_nm_per_rad", h.wallStiffness, 0, 100);
@@ -122,8 +94,8 @@ void parseTeleopConfig(const JsonReader& r, TeleopConfig& t, MasterHapticsConfig
 
 ForceSettings parseForceConfig(const JsonReader& r)
 {
-    rejectUnknownKeys(r, {"tare_samples", "cutoff_hz", "scale", "handle_saturation_n", "rate_limit_n_per_s",
-                          "damping_n_s_per_m", "velocity_cutoff_hz", "design_skin_stiffness_n_per_mm", "slave_lag_ms"});
+    allowOnlyKeys(r, {"tare_samples", "cutoff_hz", "scale", "handle_saturation_n", "rate_limit_n_per_s",
+                      "damping_n_s_per_m", "velocity_cutoff_hz", "design_skin_stiffness_n_per_mm", "slave_lag_ms"});
     ForceSettings s;
     ForcePathConfig& c = s.path;
     c.tareSamples = static_cast<int>(r.has("tare_samples") ? r.integer("tare_samples", 1, 100000) : c.tareSamples);
@@ -140,9 +112,9 @@ ForceSettings parseForceConfig(const JsonReader& r)
 
 SafetyConfig parseSafetyConfig(const JsonReader& r)
 {
-    rejectUnknownKeys(r, {"force_limit_n", "residual_limit_deg", "tracking_error_mm", "overrun_streak",
-                          "force_stale_cycles", "handle_ramp_n_per_s", "retracted_depth_mm", "fault_reset_cycles",
-                          "unmonitored_nodes"});
+    allowOnlyKeys(r,
+                  {"force_limit_n", "residual_limit_deg", "tracking_error_mm", "overrun_streak", "force_stale_cycles",
+                   "handle_ramp_n_per_s", "retracted_depth_mm", "fault_reset_cycles", "unmonitored_nodes"});
     SafetyConfig c;
     c.forceLimit = num(r, "force_limit_n", c.forceLimit, 0.1, 100);
     c.residualLimit = num(r, "residual_limit_deg", c.residualLimit / kDeg, 0.001, 10) * kDeg;
@@ -179,8 +151,8 @@ SafetyConfig parseSafetyConfig(const JsonReader& r)
 
 ProcedureSettings parseProcedureConfig(const JsonReader& r, const SlaveGeometry& slave)
 {
-    rejectUnknownKeys(r, {"alignment_tolerance_deg", "target_tolerance_mm", "retracted_depth_mm", "puncture",
-                          "force_controlled_insertion"});
+    allowOnlyKeys(r, {"alignment_tolerance_deg", "target_tolerance_mm", "retracted_depth_mm", "puncture",
+                      "force_controlled_insertion"});
     ProcedureSettings s;
     ProcedureConfig& p = s.steps;
     p.alignmentTolerance = num(r, "alignment_tolerance_deg", p.alignmentTolerance / kDeg, 0.01, 30) * kDeg;
@@ -191,8 +163,7 @@ ProcedureSettings parseProcedureConfig(const JsonReader& r, const SlaveGeometry&
 
     const Json empty = Json::object();
     const JsonReader pr = sub(r, "puncture", empty);
-    rejectUnknownKeys(pr,
-                      {"min_peak_n", "min_drop_n", "drop_fraction", "window_ms", "refractory_ms", "max_retreat_mm"});
+    allowOnlyKeys(pr, {"min_peak_n", "min_drop_n", "drop_fraction", "window_ms", "refractory_ms", "max_retreat_mm"});
     PunctureDetectorConfig& d = s.puncture;
     d.minPeak = num(pr, "min_peak_n", d.minPeak, 0.01, 100);
     d.minDrop = num(pr, "min_drop_n", d.minDrop, 0.01, 100);
@@ -202,8 +173,8 @@ ProcedureSettings parseProcedureConfig(const JsonReader& r, const SlaveGeometry&
     d.maxRetreat = num(pr, "max_retreat_mm", d.maxRetreat * 1e3, 0, 100) * 1e-3;
 
     const JsonReader ir = sub(r, "force_controlled_insertion", empty);
-    rejectUnknownKeys(ir, {"speed_mm_per_s", "force_limit_n", "band_n", "hold_margin_n", "backoff_speed_mm_per_s",
-                           "acceleration_mm_per_s2"});
+    allowOnlyKeys(ir, {"speed_mm_per_s", "force_limit_n", "band_n", "hold_margin_n", "backoff_speed_mm_per_s",
+                       "acceleration_mm_per_s2"});
     ForceControlledInsertionConfig& f = s.insertion;
     f.speed = num(ir, "speed_mm_per_s", f.speed * 1e3, 0.01, 50) * 1e-3;
     f.forceLimit = num(ir, "force_limit_n", f.forceLimit, 0.05, 100);

@@ -1,7 +1,16 @@
 #include "core/config/json_reader.hpp"
 
+#include "core/config/json_checks.hpp"
+
+#include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+#include <optional>
+#include <set>
 #include <sstream>
 
 namespace ns {
@@ -25,9 +34,9 @@ std::string_view stripUnit(std::string_view key)
 
 std::string formatNumber(double v)
 {
-    std::ostringstream os;
-    os << v;
-    return os.str();
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v); // shortest exact, locale-free
+    return std::string(buf, r.ptr);
 }
 
 } // namespace
@@ -103,7 +112,7 @@ double JsonReader::number(std::string_view key, double min, double max) const
         const auto s = j.get<std::string>();
         if (s == "NaN" || s == "nan" || s == "inf" || s == "-inf" || s == "Infinity")
             fail(key, "is " + s + ", expected a finite number");
-        fail(key, "is the string \"" + s + "\", expected a number");
+        fail(key, "is the string \"" + shortText(s) + "\", expected a number");
     }
     if (j.is_null()) fail(key, "is null (NaN?), expected a finite number");
     if (!j.is_number()) fail(key, "expected a number");
@@ -133,30 +142,56 @@ double JsonReader::lengthMm(std::string_view key, double minMm, double maxMm) co
     return number(key, minMm, maxMm) * 1e-3;
 }
 
+namespace {
+
+/// "17", "-3" or "0x11" (CAN ids); a leading zero ("010") is refused: C reads it as octal 8.
+std::optional<long long> integerFromText(const std::string& s, std::string& why)
+{
+    const bool hex = s.size() > 2 && s[0] == '0' && (s[1] == 'x' || s[1] == 'X');
+    const char* first = s.data() + (hex ? 2 : 0);
+    const char* last = s.data() + s.size();
+    if (!hex) {
+        const std::size_t digits = s.size() - (s.starts_with('-') ? 1 : 0);
+        if (digits > 1 && s[s.size() - digits] == '0') {
+            why = "has a leading zero (write it in decimal without the zero, or in hex as \"0x..\")";
+            return std::nullopt;
+        }
+    }
+    long long v = 0;
+    const auto [end, ec] = std::from_chars(first, last, v, hex ? 16 : 10);
+    if (ec == std::errc::result_out_of_range) {
+        why = "does not fit a 64-bit integer";
+        return std::nullopt;
+    }
+    if (ec != std::errc() || end != last || first == last) {
+        why = "expected an integer (decimal, or hex as \"0x..\")";
+        return std::nullopt;
+    }
+    return v;
+}
+
+} // namespace
+
 long long JsonReader::integer(std::string_view key, long long min, long long max) const
 {
     const Json& j = require(key);
+    const std::string range = " out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]";
     if (j.is_string()) {
-        // Allow hex strings for CAN ids: "0x11".
         const auto s = j.get<std::string>();
-        std::size_t pos = 0;
-        long long v = 0;
-        try {
-            v = std::stoll(s, &pos, 0);
-        } catch (...) {
-            fail(key, "is the string \"" + s + "\", expected an integer");
-        }
-        if (pos != s.size()) fail(key, "is the string \"" + s + "\", expected an integer");
-        if (v < min || v > max)
-            fail(key, "value " + s + " out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
-        return v;
+        std::string why;
+        const std::optional<long long> v = integerFromText(s, why);
+        if (!v) fail(key, "the string \"" + shortText(s) + "\" " + why);
+        if (*v < min || *v > max) fail(key, "value " + shortText(s) + range);
+        return *v;
+    }
+    if (j.is_number_unsigned()) {
+        const auto u = j.get<std::uint64_t>();
+        if (max < 0 || u > static_cast<std::uint64_t>(max)) fail(key, "value " + std::to_string(u) + range);
+        return static_cast<long long>(u);
     }
     if (!j.is_number_integer()) fail(key, "expected an integer");
     const long long v = j.get<long long>();
-    if (v < min || v > max) {
-        fail(key,
-             "value " + std::to_string(v) + " out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
-    }
+    if (v < min || v > max) fail(key, "value " + std::to_string(v) + range);
     return v;
 }
 
@@ -184,12 +219,178 @@ std::string JsonReader::stringOr(std::string_view key, std::string fallback) con
     return has(key) ? string(key) : fallback;
 }
 
+namespace {
+
+/// Where the parser is: one frame per open object or array.
+struct JsonFrame {
+    bool array = false;
+    std::size_t index = 0; ///< arrays: the element being read
+    std::string key;       ///< objects: the key being read
+    std::set<std::string, std::less<>> keys;
+};
+
+std::string pathOf(const std::vector<JsonFrame>& frames)
+{
+    std::string p;
+    for (const JsonFrame& f : frames) {
+        if (f.array)
+            p += "[" + std::to_string(f.index) + "]";
+        else if (!f.key.empty() || !f.keys.empty())
+            p += (p.empty() ? "" : ".") + f.key;
+    }
+    return p.empty() ? "(root)" : p;
+}
+
+std::string lineColumn(const std::string& text, std::size_t offset)
+{
+    offset = std::min(offset, text.size());
+    std::size_t line = 1, column = 1;
+    for (std::size_t i = 0; i + 1 < offset; ++i) {
+        if (text[i] == '\n') {
+            ++line;
+            column = 1;
+        } else {
+            ++column;
+        }
+    }
+    return "line " + std::to_string(line) + ", column " + std::to_string(column);
+}
+
+/// nlohmann's DOM builder plus the checks: depth, duplicate keys, and the path for errors.
+template <class J> class CheckedSax {
+public:
+    CheckedSax(J& result, const std::string& text, const std::string& source)
+        : dom_(result, true), text_(text), source_(source)
+    {
+    }
+
+    bool null() { return value(dom_.null()); }
+    bool boolean(bool v) { return value(dom_.boolean(v)); }
+    bool number_integer(typename J::number_integer_t v) { return value(dom_.number_integer(v)); }
+    bool number_unsigned(typename J::number_unsigned_t v) { return value(dom_.number_unsigned(v)); }
+    bool number_float(typename J::number_float_t v, const typename J::string_t& s)
+    {
+        return value(dom_.number_float(v, s));
+    }
+    bool string(typename J::string_t& v) { return value(dom_.string(v)); }
+    bool binary(typename J::binary_t& v) { return value(dom_.binary(v)); }
+    bool start_object(std::size_t n) { return open(false) && dom_.start_object(n); }
+    bool start_array(std::size_t n) { return open(true) && dom_.start_array(n); }
+    bool end_object() { return close(dom_.end_object()); }
+    bool end_array() { return close(dom_.end_array()); }
+    bool key(typename J::string_t& k)
+    {
+        JsonFrame& f = frames_.back();
+        f.key = k;
+        if (!f.keys.insert(k).second)
+            fail("duplicate key \"" + shortText(k) + "\" in " + source_ +
+                 " (a second value would silently replace the first)");
+        return dom_.key(k);
+    }
+    bool parse_error(std::size_t position, const std::string& token, const nlohmann::detail::exception& e)
+    {
+        std::string what = e.what();
+        if (e.id == 406) // out_of_range: number overflow
+            what = "the number " + shortText(token) + " does not fit a double (its magnitude exceeds 1.8e308)";
+        fail("not valid JSON in " + source_ + " (" + lineColumn(text_, position) + "): " + what);
+        return false; // not reached
+    }
+
+private:
+    bool value(bool ok)
+    {
+        if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
+        return ok;
+    }
+    bool open(bool array)
+    {
+        if (frames_.size() >= kMaxJsonDepth)
+            fail("nested more than " + std::to_string(kMaxJsonDepth) + " levels deep in " + source_ +
+                 " (refused: no configuration needs it)");
+        frames_.push_back(JsonFrame{array, 0, {}, {}});
+        return true;
+    }
+    bool close(bool ok)
+    {
+        frames_.pop_back();
+        return value(ok);
+    }
+    [[noreturn]] void fail(const std::string& reason) const { throw ConfigError(pathOf(frames_), reason); }
+
+    nlohmann::detail::json_sax_dom_parser<J> dom_;
+    std::vector<JsonFrame> frames_;
+    const std::string& text_;
+    const std::string& source_;
+};
+
+template <class J> J parseChecked(const std::string& text, const std::string& sourceName)
+{
+    J result;
+    CheckedSax<J> sax(result, text, sourceName);
+    J::sax_parse(text, &sax);
+    return result;
+}
+
+} // namespace
+
 Json parseJsonText(const std::string& text, const std::string& sourceName)
 {
-    try {
-        return Json::parse(text);
-    } catch (const Json::parse_error& e) {
-        throw ConfigError(sourceName, std::string("not valid JSON: ") + e.what());
+    return parseChecked<Json>(text, sourceName);
+}
+
+nlohmann::ordered_json parseOrderedJsonText(const std::string& text, const std::string& sourceName)
+{
+    return parseChecked<nlohmann::ordered_json>(text, sourceName);
+}
+
+std::size_t editDistance(std::string_view a, std::string_view b)
+{
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j)
+        row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        std::size_t diag = row[0];
+        row[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j) {
+            const std::size_t up = row[j];
+            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+            diag = up;
+        }
+    }
+    return row[b.size()];
+}
+
+std::string nearestKey(std::string_view key, const std::vector<std::string_view>& known)
+{
+    std::string best;
+    std::size_t bestScore = std::numeric_limits<std::size_t>::max();
+    const std::string_view base = stripUnit(key);
+    for (std::string_view k : known) {
+        // Same quantity under another unit suffix counts as a near miss.
+        const std::size_t d = stripUnit(k) == base ? 1 : editDistance(key, k);
+        if (d < bestScore) {
+            bestScore = d;
+            best = std::string(k);
+        }
+    }
+    // Close enough to be a typo: at most a third of the key's letters wrong.
+    if (bestScore > std::max<std::size_t>(2, key.size() / 3)) return {};
+    return best;
+}
+
+void allowOnlyKeys(const JsonReader& r, const std::vector<std::string_view>& known)
+{
+    for (auto it = r.json().begin(); it != r.json().end(); ++it) {
+        const std::string& key = it.key();
+        if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+        std::string reason = "unknown key";
+        if (const std::string near = nearestKey(key, known); !near.empty())
+            reason += " (did you mean \"" + near + "\"?)";
+        std::string list;
+        for (std::string_view k : known)
+            list += (list.empty() ? "" : ", ") + std::string(k);
+        reason += "; known here: " + list;
+        throw ConfigError(r.fieldPath(shortText(key)), reason);
     }
 }
 

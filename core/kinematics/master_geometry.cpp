@@ -1,5 +1,6 @@
 #include "core/kinematics/master_geometry.hpp"
 
+#include "core/config/json_checks.hpp"
 #include "core/kinematics/rotations.hpp"
 
 #include <cmath>
@@ -79,12 +80,15 @@ MasterGeometry MasterGeometry::defaults()
 MasterGeometry MasterGeometry::fromJson(const JsonReader& master)
 {
     MasterGeometry g;
+    allowOnlyKeys(master, {"workspace_tilt_deg", "workspace_roll_deg", "handle_stroke_mm", "chains"});
     g.workspaceTiltLimit = master.angleDeg("workspace_tilt_deg", 0, 90);
     g.workspaceRollLimit = master.angleDeg("workspace_roll_deg", 0, 180);
     g.handleStroke = master.lengthMm("handle_stroke_mm", 0, 1000);
     master.array("chains", 4);
     for (std::size_t i = 0; i < 4; ++i) {
         const JsonReader c = master.element("chains", i);
+        allowOnlyKeys(c, {"alpha01_deg", "alpha12_deg", "alpha23_deg", "alpha34_deg", "gamma01_deg", "gamma34_deg",
+                          "elbow", "encoder_offset_deg", "encoder_direction"});
         MasterChainGeometry& k = g.chains[i];
         k.alpha01 = c.angleDeg("alpha01_deg", kTwistMinDeg, kTwistMaxDeg);
         k.alpha12 = c.angleDeg("alpha12_deg", kTwistMinDeg, kTwistMaxDeg);

@@ -1,5 +1,6 @@
 #include "core/kinematics/slave_geometry.hpp"
 
+#include "core/config/json_checks.hpp"
 #include "core/kinematics/slave_kinematics.hpp"
 
 #include <cmath>
@@ -64,6 +65,10 @@ SlaveGeometry SlaveGeometry::defaults()
 SlaveGeometry SlaveGeometry::fromJson(const JsonReader& slave)
 {
     SlaveGeometry g;
+    allowOnlyKeys(slave,
+                  {"base_radius_mm", "top_radius_mm", "base_offset_deg", "top_offset_deg", "tilt_limit_deg",
+                   "roll_limit_deg", "plate_distance_min_mm", "plate_distance_max_mm", "plate_distance_nominal_mm",
+                   "leg_min_mm", "leg_max_mm", "needle_stroke_mm", "needle_length_mm"});
     g.baseRadius = slave.lengthMm("base_radius_mm", 1, 1000);
     g.topRadius = slave.lengthMm("top_radius_mm", 1, 1000);
     g.baseOffset = slave.angleDeg("base_offset_deg", 0, 90);

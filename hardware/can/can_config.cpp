@@ -1,5 +1,7 @@
 #include "hardware/can/can_config.hpp"
 
+#include "core/config/json_checks.hpp"
+
 #include <cstdio>
 #include <initializer_list>
 
@@ -137,6 +139,9 @@ bool hasTpdo(NodeKind)
 CanConfig CanConfig::fromJson(const JsonReader& can)
 {
     CanConfig c;
+    allowOnlyKeys(can, {"period_us", "sync_cob_id", "console_node_id", "console_heartbeat_ms", "node_heartbeat_ms",
+                        "heartbeat_timeout_factor", "sdo_timeout_ms", "boot_timeout_ms", "boot_retries",
+                        "pdo_stale_cycles", "buses", "nodes"});
     c.periodS = static_cast<double>(can.integer("period_us", 100, 100000)) * 1e-6;
     c.syncCobId = static_cast<std::uint16_t>(can.integer("sync_cob_id", 1, 0x7FF));
     c.consoleNodeId = static_cast<std::uint8_t>(can.integer("console_node_id", 1, 127));

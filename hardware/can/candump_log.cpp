@@ -1,5 +1,6 @@
 #include "hardware/can/candump_log.hpp"
 
+#include "core/config/short_text.hpp"
 #include "hardware/can/can_error.hpp"
 
 #include <fstream>
@@ -7,6 +8,9 @@
 
 namespace ns::can {
 namespace {
+
+/// Largest timestamp a trace line may carry, in seconds: its nanoseconds still fit an int64.
+constexpr std::int64_t kMaxTraceSeconds = 9'223'372'035;
 
 constexpr char kHex[] = "0123456789ABCDEF";
 
@@ -58,11 +62,11 @@ int hexValue(char c)
 
 std::string quoted(std::string_view s)
 {
+    // A short escaped excerpt: a trace line may be megabytes long or carry escape sequences.
     // Appended piece by piece: GCC 12 at -O3 warns (-Wrestrict, a false positive) on "'" + s + "'".
     std::string q;
-    q.reserve(s.size() + 2);
     q.push_back('\'');
-    q.append(s);
+    q.append(shortText(s, 60));
     q.push_back('\'');
     return q;
 }
@@ -246,6 +250,11 @@ std::string parseCandumpLine(std::string_view line, TraceRecord& r)
         frac = frac * 10 + (c - '0');
     for (std::size_t k = fracText.size(); k < 9; ++k)
         frac *= 10;
+    // Nanoseconds since the epoch in an int64 reach 9223372036 s (year 2262); 12 digits overflowed.
+    if (sec > kMaxTraceSeconds) {
+        return "timestamp " + quoted(stamp) + " is beyond " + std::to_string(kMaxTraceSeconds) +
+               " s (the year 2262: no 64-bit nanosecond clock reaches it)";
+    }
     i = close + 1;
     skipSpace();
     const std::string_view iface = token();

@@ -1,11 +1,13 @@
 #include "hardware/rig/rig_config.hpp"
 
+#include "core/config/config_schema.hpp"
 #include "hardware/sim/tissue_model.hpp"
 
 namespace ns::rig {
 
 RigConfigCheck validateRigConfig(const Json& root)
 {
+    checkConfigRoot(root);
     const JsonReader top(root, "");
     RigConfigCheck check;
     check.can = can::CanConfig::fromJson(top.object("can"));

@@ -1,5 +1,6 @@
 #include "hardware/rig/rig_layout.hpp"
 
+#include "core/config/config_schema.hpp"
 #include "hardware/canopen/canopen_codec.hpp"
 
 #include <cmath>
@@ -62,6 +63,7 @@ RigNode RigLayout::roleOf(int bus, std::uint8_t id) const
 
 RigLayout RigLayout::fromJson(const Json& root)
 {
+    checkConfigRoot(root); // a whole configuration: refuse unknown sections and other schemas
     const JsonReader top(root, "");
     return fromCanConfig(can::CanConfig::fromJson(top.object("can")), top);
 }

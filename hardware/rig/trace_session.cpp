@@ -10,12 +10,14 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <cstring>
 #include <deque>
 #include <fstream>
 #include <limits>
 #include <linux/can/error.h>
 #include <mutex>
 #include <stdexcept>
+#include <sys/stat.h>
 
 namespace ns::rig {
 namespace {
@@ -105,6 +107,8 @@ struct TraceRebuilder::Impl {
     std::int64_t firstRecordNs = 0;
     std::int64_t lastRecordNs = 0;
     std::int64_t lastCycleNs = 0;
+    std::vector<std::int64_t> lastBusNs;  ///< latest record time per bus (time-order checks)
+    std::vector<std::int64_t> lastSyncNs; ///< time of the previous SYNC per bus
     double lastSampleTime = 0;
     std::vector<std::pair<std::int64_t, SessionEvent>> held; ///< events before the session start
 
@@ -122,6 +126,8 @@ struct TraceRebuilder::Impl {
             managerNodeSpecs(layout), buses, layout.consoleNodeId,
             static_cast<std::int64_t>(std::llround(layout.consoleHeartbeatPeriod * 1e9)), layout.syncCobId);
         busSeen.assign(layout.buses.size(), 0);
+        lastBusNs.assign(layout.buses.size(), 0);
+        lastSyncNs.assign(layout.buses.size(), 0);
         syncPending.assign(layout.buses.size(), 0);
         lastBusOff.assign(layout.buses.size(), 0);
         lastNmt.fill(NmtState::Unknown);
@@ -209,6 +215,7 @@ struct TraceRebuilder::Impl {
             ++report.foreignInterface;
             return;
         }
+        checkAgainstConfiguration(r, bus);
         busSeen[static_cast<std::size_t>(bus)] = 1;
         ++report.buses[static_cast<std::size_t>(bus)].frames;
         if (r.frame.error) {
@@ -222,6 +229,27 @@ struct TraceRebuilder::Impl {
         } else {
             ++report.framesIn;
             input(bus, r.frame, t);
+        }
+    }
+
+    /// Time order per bus, and frames the configured bus cannot carry.
+    void checkAgainstConfiguration(const can::TraceRecord& r, int bus)
+    {
+        const auto b = static_cast<std::size_t>(bus);
+        const std::int64_t t = r.frame.timestampNs;
+        if (report.buses[b].frames > 0 && t < lastBusNs[b]) ++report.timeReversals;
+        lastBusNs[b] = std::max(lastBusNs[b], t);
+        // Frames a microsecond apart are normal in a trace (the clock is the host's); two SYNCs of
+        // one bus at the same time are not (they are a control period apart).
+        if (!r.frame.extended && !r.frame.error && r.frame.id == layout.syncCobId) {
+            if (report.buses[b].syncs > 0 && t == lastSyncNs[b]) ++report.equalTimes;
+            lastSyncNs[b] = t;
+        }
+        if (r.frame.fd && !layout.buses[b].fd) {
+            throw TraceContradiction("record " + std::to_string(report.records) + " (" + r.interface + ", t = " +
+                                     std::to_string(t / 1000000000) + "." + std::to_string(t % 1000000000 / 1000) +
+                                     " s): a CAN FD frame on bus '" + layout.buses[b].name +
+                                     "', which the configuration declares classic CAN (\"fd\": false)");
         }
     }
 
@@ -486,6 +514,7 @@ struct TraceRebuilder::Impl {
         s.periodError = 0;
         if (report.samples > 0) {
             s.periodError = static_cast<double>(t - lastCycleNs) * 1e-9 - layout.period;
+            if (s.periodError < -0.25 * layout.period) ++report.fastSyncs;
             report.maxPeriodError = std::max(report.maxPeriodError, std::abs(s.periodError));
         }
         s.computeTime = kNaN;
@@ -517,6 +546,10 @@ struct TraceRebuilder::Impl {
         }
         if (!kinds.empty()) text += " (" + kinds + ")";
         if (report.badOutputs) text += ", " + std::to_string(report.badOutputs) + " undecodable console frames";
+        if (report.timeReversals)
+            text += ", " + std::to_string(report.timeReversals) + " records earlier than the one before on their bus";
+        if (report.equalTimes)
+            text += ", " + std::to_string(report.equalTimes) + " SYNCs with the same time as the SYNC before";
         SessionEvent e;
         e.kind = SessionEventKind::Note;
         e.time = started ? lastSampleTime : 0;
@@ -657,6 +690,49 @@ private:
     bool closed_ = false;
 };
 
+/// Every trace a regular file (a FIFO would be opened twice: its writer killed by SIGPIPE, the
+/// second open blocking forever), and the output none of the inputs (with --overwrite it would
+/// be destroyed before it is read).
+void checkTraceInputs(const std::vector<std::string>& tracePaths, const TraceSessionOptions& options)
+{
+    struct stat out {};
+    const bool outExists = ::stat(options.outPath.c_str(), &out) == 0;
+    const auto sameFile = [&](const struct stat& st) {
+        return outExists && st.st_dev == out.st_dev && st.st_ino == out.st_ino;
+    };
+    for (const auto& p : tracePaths) {
+        struct stat st {};
+        if (::stat(p.c_str(), &st) != 0)
+            throw std::runtime_error(p + ": cannot open the trace: " + std::strerror(errno));
+        if (!S_ISREG(st.st_mode))
+            throw std::runtime_error(p +
+                                     ": not a regular file (a trace is read from a file: save a pipe to one first)");
+        if (sameFile(st))
+            throw std::runtime_error(options.outPath + ": --out names the trace " + p + "; nothing written");
+        std::ifstream probe(p, std::ios::binary);
+        if (!probe) throw std::runtime_error(p + ": cannot open the trace");
+    }
+    for (const auto& p : options.protectedInputs) {
+        struct stat st {};
+        if (::stat(p.c_str(), &st) == 0 && sameFile(st))
+            throw std::runtime_error(options.outPath + ": --out names the input " + p + "; nothing written");
+    }
+}
+
+/// A trace whose SYNC runs clearly faster than can.period_us was taken with another profile.
+void checkSyncPeriod(const TraceRebuildReport& r, const RigLayout& layout)
+{
+    if (r.samples < 10 || r.fastSyncs * 2 <= r.samples) return;
+    const double mean = r.duration / static_cast<double>(r.samples - 1);
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "the trace's SYNC comes every %.3g ms on average (%llu of %llu intervals shorter than 3/4 of the "
+                  "period), the configuration's can.period_us is %.0f: the trace was taken with another profile",
+                  mean * 1e3, static_cast<unsigned long long>(r.fastSyncs),
+                  static_cast<unsigned long long>(r.samples - 1), layout.period * 1e6);
+    throw TraceContradiction(text);
+}
+
 std::string joined(const std::vector<std::string>& v, const char* sep)
 {
     std::string s;
@@ -671,11 +747,7 @@ TraceRebuildReport rebuildSessionFromTraces(const std::vector<std::string>& trac
                                             const TraceSessionOptions& options)
 {
     if (tracePaths.empty()) throw std::runtime_error("no trace file given");
-    // Open every trace before creating the output, so a missing file leaves nothing behind.
-    for (const auto& p : tracePaths) {
-        std::ifstream probe(p, std::ios::binary);
-        if (!probe) throw std::runtime_error(p + ": cannot open the trace");
-    }
+    checkTraceInputs(tracePaths, options);
     HandOver hand(8192);
     TraceRebuilder rebuilder(
         config, [&](const ControlSample& s) { hand.push(s); }, [&](const SessionEvent& e) { hand.push(e); });
@@ -694,23 +766,29 @@ TraceRebuildReport rebuildSessionFromTraces(const std::vector<std::string>& trac
     ro.commitInterval = std::chrono::milliseconds(500);
     Recorder recorder(ro, hand, &hand);
     recorder.start();
+    const auto removeOutput = [&] {
+        for (const char* suffix : {"", "-wal", "-shm", "-journal"})
+            std::remove((options.outPath + suffix).c_str());
+    };
     std::uint64_t nonMonotonic = 0;
     try {
         mergeCandumpFiles(
             tracePaths, [&](const can::TraceRecord& r) { rebuilder.feed(r); }, &nonMonotonic);
+        rebuilder.finish();
+        checkSyncPeriod(rebuilder.report(), rebuilder.layout());
     } catch (...) {
         hand.close();
         recorder.stop();
-        for (const char* suffix : {"", "-wal", "-shm"})
-            std::remove((options.outPath + suffix).c_str());
+        removeOutput();
         throw;
     }
-    rebuilder.finish();
     recorder.stop();
     const RecorderStatus st = recorder.status();
     if (st.state != RecorderState::Stopped) throw SessionError(options.outPath + ": " + st.message);
     TraceRebuildReport report = rebuilder.report();
     report.nonMonotonic = nonMonotonic;
+    // No cycle with the drives enabled: no session (an empty file would only mislead).
+    if (!report.started) removeOutput();
     return report;
 }
 

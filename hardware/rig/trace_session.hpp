@@ -60,6 +60,9 @@ struct TraceRebuildReport {
     std::uint64_t syncMismatch = 0;    ///< cycles closed with a SYNC missing on a bus (trace gaps)
     std::uint64_t missingCommands = 0; ///< node commands absent from a cycle (stored as NaN)
     std::uint64_t nonMonotonic = 0;    ///< records whose time went backwards in their file
+    std::uint64_t timeReversals = 0;   ///< records earlier than the previous one of their bus (as fed)
+    std::uint64_t equalTimes = 0;      ///< SYNCs with exactly the time of the previous SYNC of their bus
+    std::uint64_t fastSyncs = 0;       ///< SYNC intervals shorter than 3/4 of can.period_us
     std::uint64_t emcyFrames = 0;
     std::uint64_t sdoAborts = 0;
     std::uint64_t heartbeatLosses = 0;
@@ -108,17 +111,27 @@ private:
 void mergeCandumpFiles(const std::vector<std::string>& paths, const std::function<void(const can::TraceRecord&)>& sink,
                        std::uint64_t* nonMonotonic = nullptr);
 
+/// A trace that contradicts the configuration (a CAN FD frame on a classic bus, SYNC at another
+/// period): refused, no session written.
+class TraceContradiction : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
 struct TraceSessionOptions {
     std::string outPath;
     bool overwrite = false;
     std::string configText; ///< stored in the session's config table
     std::string rigName;
-    std::string operatorNotes;     ///< appended to the note saying what the session was rebuilt from
-    bool useDirectionMarks = true; ///< see TraceRebuilder::setUseDirectionMarks
+    std::string operatorNotes;                ///< appended to the note saying what the session was rebuilt from
+    bool useDirectionMarks = true;            ///< see TraceRebuilder::setUseDirectionMarks
+    std::vector<std::string> protectedInputs; ///< other inputs (the configuration) --out must not name
 };
 
 /// Reads the traces, rebuilds and writes the session with the Recorder. Throws CandumpError /
-/// std::runtime_error (trace), ConfigError (configuration), SessionError (output file).
+/// std::runtime_error (trace: missing, not a regular file, the same file as --out),
+/// TraceContradiction, ConfigError (configuration), SessionError (output file). When no cycle
+/// had the drives enabled (report.started false) the output file is removed.
 TraceRebuildReport rebuildSessionFromTraces(const std::vector<std::string>& tracePaths, const Json& config,
                                             const TraceSessionOptions& options);
 

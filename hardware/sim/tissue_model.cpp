@@ -1,5 +1,7 @@
 #include "hardware/sim/tissue_model.hpp"
 
+#include "core/config/json_checks.hpp"
+
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -109,6 +111,8 @@ PhantomParams PhantomParams::defaults()
 PhantomParams PhantomParams::fromJson(const JsonReader& phantom)
 {
     PhantomParams p;
+    allowOnlyKeys(phantom, {"entry_point_mm", "noise_rms_n", "bias_n", "layers", "target", "karnopp_dv_mm_per_s",
+                            "viscous_n_s_per_mm", "static_friction_factor", "presliding_mm"});
     p.entryPoint = readVec3Mm(phantom, "entry_point_mm", 1000);
     p.noiseRms = phantom.number("noise_rms_n", 0, 10);
     p.bias = phantom.number("bias_n", -100, 100);
@@ -120,6 +124,8 @@ PhantomParams PhantomParams::fromJson(const JsonReader& phantom)
     p.layerCount = static_cast<int>(layers.size());
     for (std::size_t i = 0; i < layers.size(); ++i) {
         const JsonReader l = phantom.element("layers", i);
+        allowOnlyKeys(l, {"name", "thickness_mm", "k1_n_per_mm", "k2_n_per_mm2", "puncture_force_n", "cutting_force_n",
+                          "friction_n_per_mm"});
         TissueLayerParams& layer = p.layers[i];
         layer.name = l.string("name");
         layer.thickness = l.lengthMm("thickness_mm", 0, 1000);
@@ -128,6 +134,8 @@ PhantomParams PhantomParams::fromJson(const JsonReader& phantom)
     p.hasTarget = phantom.has("target") && !phantom.json().at("target").is_null();
     if (p.hasTarget) {
         const JsonReader t = phantom.object("target");
+        allowOnlyKeys(t, {"name", "centre_mm", "semi_axes_mm", "k1_n_per_mm", "k2_n_per_mm2", "puncture_force_n",
+                          "cutting_force_n", "friction_n_per_mm"});
         p.target.name = t.string("name");
         p.target.centre = readVec3Mm(t, "centre_mm", 1000);
         p.target.semiAxes = readVec3Mm(t, "semi_axes_mm", 1000);

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (the `fuzz` preset: clang-14, ASan + UBSan) and runs each one from
+# its seed corpus in tests/fuzz/corpus/<target>/ for a time budget. A crash, a leak, undefined
+# behaviour or a failed check stops with the reproducer kept in build/fuzz/findings/<target>/.
+# Usage: scripts/fuzz.sh [SECONDS_PER_TARGET (default 25)] [TARGET...]
+#   NS_FUZZ_RUNS=N instead runs each target for exactly N executions (for the 10^6 figures).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+budget="${1:-25}"
+shift || true
+targets=("$@")
+if [[ ${#targets[@]} -eq 0 ]]; then
+  targets=(fuzz_candump fuzz_canopen fuzz_config fuzz_sample_codec fuzz_session_file fuzz_trace_session)
+fi
+bash scripts/install-deps.sh --fuzz
+start=$(date +%s)
+cmake --preset fuzz >/dev/null
+cmake --build --preset fuzz -j"$(nproc)"
+echo "fuzz: built in $(( $(date +%s) - start )) s"
+status=0
+for t in "${targets[@]}"; do
+  corpus="tests/fuzz/corpus/$t"
+  work="build/fuzz/corpus/$t"        # new inputs found in CI stay out of the source tree
+  findings="build/fuzz/findings/$t"
+  mkdir -p "$work" "$findings"
+  limit=(-max_total_time="$budget")
+  if [[ -n "${NS_FUZZ_RUNS:-}" ]]; then limit=(-runs="$NS_FUZZ_RUNS"); fi
+  log="build/fuzz/$t.log"
+  if ! "build/fuzz/tests/fuzz/$t" "${limit[@]}" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
+      -artifact_prefix="$findings/" -print_final_stats=1 "$work" "$corpus" >"$log" 2>&1; then
+    echo "fuzz: $t FAILED (reproducer in $findings/):" >&2
+    grep -E "ERROR|SUMMARY|fuzz check failed|runtime error|Test unit written" "$log" | head -20 >&2 || true
+    status=1
+    continue
+  fi
+  runs=$(grep -Eo "stat::number_of_executed_units: *[0-9]+" "$log" | grep -Eo "[0-9]+$" || echo "?")
+  speed=$(grep -Eo "stat::average_exec_per_sec: *[0-9]+" "$log" | grep -Eo "[0-9]+$" || echo "?")
+  echo "fuzz: $t clean: $runs executions, $speed exec/s"
+done
+echo "fuzz: done in $(( $(date +%s) - start )) s"
+exit $status

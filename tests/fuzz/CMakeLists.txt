@@ -1,0 +1,10 @@
+# libFuzzer targets (the `fuzz` preset: clang-14, ASan + UBSan, -fsanitize=fuzzer-no-link on
+# every library). scripts/fuzz.sh builds and runs them from tests/fuzz/corpus/<target>/.
+set(FUZZ_TARGETS fuzz_candump fuzz_canopen fuzz_config fuzz_sample_codec fuzz_session_file fuzz_trace_session)
+foreach(name IN LISTS FUZZ_TARGETS)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE needlesteer_hardware)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_compile_definitions(${name} PRIVATE NEEDLESTEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()
+add_custom_target(fuzz_all DEPENDS ${FUZZ_TARGETS})

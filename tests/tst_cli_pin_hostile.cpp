@@ -1,0 +1,173 @@
+// `needlesteer set-engineer-pin` against a hostile file system and file (issues 14.1, 14.7,
+// 14.8, 16): deep nesting, an unwritable audit log, a symlink planted at the temporary name, a
+// 0600 file, a configuration that is a symlink, a FIFO; and the calibration panel's save path
+// (saveConfigWithAudit) keeping the same guarantees.
+#include "core/config/config_file.hpp"
+#include "core/config/engineer_config.hpp"
+#include "support/test_support.hpp"
+
+#include <QElapsedTimer>
+#include <QTemporaryDir>
+#include <QtTest>
+#include <fstream>
+#include <sys/stat.h>
+#include <unistd.h>
+
+using namespace ns;
+using test::runCli;
+
+namespace {
+
+bool contains(const std::string& s, const std::string& part)
+{
+    return s.find(part) != std::string::npos;
+}
+
+mode_t modeOf(const std::string& path)
+{
+    struct stat st {};
+    return ::stat(path.c_str(), &st) == 0 ? (st.st_mode & 07777) : 0;
+}
+
+bool isSymlink(const std::string& path)
+{
+    struct stat st {};
+    return ::lstat(path.c_str(), &st) == 0 && S_ISLNK(st.st_mode);
+}
+
+test::ProcessResult setPin(const std::string& config, const char* pin = "97531\n")
+{
+    return runCli({"set-engineer-pin", "--config", config, "--operator", "t", "--iterations", "1000"}, pin, 30000);
+}
+
+bool pinVerifies(const std::string& path, const char* pin)
+{
+    const auto e = EngineerConfig::fromRoot(parseJsonText(test::readFile(path), path));
+    return e && e->verifyPin(pin);
+}
+
+} // namespace
+
+class TestCliPinHostile : public QObject {
+    Q_OBJECT
+    QTemporaryDir tmp_;
+
+    std::string freshCopy(const char* name)
+    {
+        const std::string path = tmp_.filePath(QString::fromLatin1(name)).toStdString();
+        std::ofstream(path) << test::readFile(test::resourcePath("config/default-rig.json"));
+        return path;
+    }
+
+private slots:
+    void deepKeyRefusedAndNothingWritten()
+    {
+        // 14.1 / 16: a key nested 100,000 deep overflowed the stack; 20,000 deep made 800 MB.
+        const std::string path = tmp_.filePath("deep.json").toStdString();
+        std::string text = test::readFile(test::resourcePath("config/default-rig.json"));
+        std::string deep = "\"x\": ";
+        for (int i = 0; i < 20000; ++i)
+            deep += "{\"a\":";
+        deep += "1" + std::string(20000, '}') + ",";
+        text.insert(text.find('{') + 1, deep);
+        std::ofstream(path) << text;
+        const auto r = setPin(path);
+        QCOMPARE(r.exitCode, 1);
+        QVERIFY2(contains(r.err, "nested more than 64"), r.err.c_str());
+        QCOMPARE(test::readFile(path), text);
+        QVERIFY(::access((path + ".bak").c_str(), F_OK) != 0);
+    }
+
+    void unwritableAuditMeansNoChange()
+    {
+        // 14.7: the new PIN was in force, unaudited, while the command said "refused".
+        const std::string path = freshCopy("audit.json");
+        QVERIFY(setPin(path, "2468\n").exitCode == 0);
+        const std::string before = test::readFile(path);
+        // A directory where the audit log goes: opening it for appending fails even for root.
+        const std::string audit = auditLogPathFor(path);
+        QVERIFY(::unlink(audit.c_str()) == 0);
+        QVERIFY(::mkdir(audit.c_str(), 0700) == 0);
+        const auto r = setPin(path, "97531\n");
+        QCOMPARE(r.exitCode, 1);
+        QVERIFY2(contains(r.err, "audit.jsonl"), r.err.c_str());
+        QCOMPARE(test::readFile(path), before);
+        QVERIFY(pinVerifies(path, "2468"));
+        QVERIFY(!pinVerifies(path, "97531"));
+        ::rmdir(audit.c_str());
+    }
+
+    void symlinkAtTemporaryNameIsNotFollowed()
+    {
+        // 14.8: a symlink at FILE.tmp made the command overwrite its target.
+        const std::string path = freshCopy("tmp.json");
+        const std::string victim = tmp_.filePath("victim.txt").toStdString();
+        std::ofstream(victim) << "precious";
+        QVERIFY(::symlink(victim.c_str(), (path + ".tmp").c_str()) == 0);
+        QVERIFY(::symlink(victim.c_str(), (path + ".bak").c_str()) == 0);
+        const auto r = setPin(path);
+        QVERIFY2(r.exitCode == 0, r.err.c_str());
+        QCOMPARE(test::readFile(victim), std::string("precious"));
+        QVERIFY(!isSymlink(path));
+        QVERIFY(pinVerifies(path, "97531"));
+    }
+
+    void permissionsAreKept()
+    {
+        // 14.8: a 0600 configuration came back 0644.
+        const std::string path = freshCopy("private.json");
+        QVERIFY(::chmod(path.c_str(), 0600) == 0);
+        QVERIFY2(setPin(path).exitCode == 0, "set-engineer-pin failed");
+        QCOMPARE(modeOf(path), mode_t{0600});
+        QCOMPARE(modeOf(path + ".bak"), mode_t{0600});
+        QVERIFY(::chmod(path.c_str(), 0640) == 0);
+        QVERIFY(setPin(path, "2468\n").exitCode == 0);
+        QCOMPARE(modeOf(path), mode_t{0640});
+    }
+
+    void symlinkedConfigurationStaysALink()
+    {
+        // 16: a configuration that is a symlink was replaced by a regular file.
+        const std::string real = freshCopy("real.json");
+        const std::string link = tmp_.filePath("link.json").toStdString();
+        QVERIFY(::symlink(real.c_str(), link.c_str()) == 0);
+        const auto r = setPin(link);
+        QVERIFY2(r.exitCode == 0, r.err.c_str());
+        QVERIFY(isSymlink(link));
+        QVERIFY(pinVerifies(real, "97531"));
+    }
+
+    void fifoConfigurationRefusedWithoutHanging()
+    {
+        const std::string fifo = tmp_.filePath("fifo.json").toStdString();
+        QVERIFY(::mkfifo(fifo.c_str(), 0600) == 0);
+        QElapsedTimer t;
+        t.start();
+        const auto r = setPin(fifo);
+        QCOMPARE(r.exitCode, 1);
+        QVERIFY2(contains(r.err, "FIFO"), r.err.c_str());
+        QVERIFY(t.elapsed() < 20000);
+    }
+
+    void saveWithAuditLeavesNoTemporaryFiles()
+    {
+        const std::string path = freshCopy("clean.json");
+        saveConfigWithAudit(path, test::readFile(path), {"{\"who\":\"t\"}"});
+        const QStringList left = QDir(tmp_.path()).entryList({".clean.json.tmp*"}, QDir::Hidden | QDir::Files);
+        QVERIFY2(left.isEmpty(), qPrintable(left.join(",")));
+        // The callback failing leaves the file as it was and no temporary behind.
+        const std::string before = test::readFile(path);
+        bool threw = false;
+        try {
+            writeFileAtomically(path, "{}", [] { throw ConfigError("audit", "refused"); });
+        } catch (const ConfigError&) {
+            threw = true;
+        }
+        QVERIFY(threw);
+        QCOMPARE(test::readFile(path), before);
+        QVERIFY(QDir(tmp_.path()).entryList({".clean.json.tmp*"}, QDir::Hidden | QDir::Files).isEmpty());
+    }
+};
+
+QTEST_GUILESS_MAIN(TestCliPinHostile)
+#include "tst_cli_pin_hostile.moc"
