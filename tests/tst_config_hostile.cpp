@@ -7,6 +7,7 @@
 //  - a directory or a FIFO given as the configuration (was "unexpected end of input" / a hang).
 #include "core/config/config_file.hpp"
 #include "core/config/config_schema.hpp"
+#include "core/config/json_checks.hpp"
 #include "hardware/rig/rig_config.hpp"
 #include "support/test_support.hpp"
 

@@ -487,6 +487,8 @@ ControlCycleConfig controlCycleConfigFromJson(const Json& root)
             const JsonReader t = ph.object("target");
             const Json& centre = t.array("centre_mm", 3);
             const Json& axes = t.array("semi_axes_mm", 3);
+            if (!centre[2].is_number()) t.fail("centre_mm[2]", "expected a number");
+            if (!axes[2].is_number()) t.fail("semi_axes_mm[2]", "expected a number");
             // Depth along the home axis (-z): the needle's line meets the ellipsoid there.
             const double depth = -centre[2].get<double>() * 1e-3;
             const double half = axes[2].get<double>() * 1e-3;
