@@ -5,6 +5,7 @@
 #include "core/procedure/force_controlled_insertion.hpp"
 #include "core/procedure/procedure.hpp"
 #include "core/procedure/puncture_detector.hpp"
+#include "core/procedure/reach.hpp"
 
 #include <QtTest>
 #include <random>
@@ -157,6 +158,40 @@ private slots:
         QVERIFY(!p.plan().set);
         QCOMPARE(p.corrections(), 0);
     }
+    void reachCheckSaysWhichLimitAndByHowMuch()
+    {
+        const ProcedureConfig c;
+        QVERIFY(checkReach(Vec3(0, 0, -0.040), c).reachable());
+        // The target: 60, 0, -40 mm is 56.3 deg from -z (limit 25 deg).
+        const ReachCheck tilt = checkReach(Vec3(0.060, 0, -0.040), c);
+        QVERIFY(tilt.limit == ReachCheck::Limit::Tilt);
+        QVERIFY(std::abs(tilt.value * 180 / 3.14159265358979323846 - 56.31) < 0.01);
+        QCOMPARE(tilt.threshold, c.tiltLimit);
+        const ReachCheck far = checkReach(Vec3(0, 0, -0.095), c);
+        QVERIFY(far.limit == ReachCheck::Limit::Stroke);
+        QVERIFY(std::abs(far.value - 0.095) < 1e-12);
+        QCOMPARE(far.threshold, c.needleStroke);
+        QVERIFY(checkReach(Vec3::Zero(), c).limit == ReachCheck::Limit::AtEntryPoint);
+        QVERIFY(checkReach(Vec3(std::nan(""), 0, -0.04), c).limit == ReachCheck::Limit::NotFinite);
+        // The procedure refuses exactly what checkReach calls unreachable.
+        Procedure p(c);
+        QVERIFY(p.setTarget(Vec3(0.060, 0, -0.040)));
+        const ProcedureRequestResult r = p.request(ProcedureTrigger::PlanConfirmed, 0);
+        QVERIFY(!r.accepted);
+        QVERIFY(r.refusal == ProcedureRefusal::TargetUnreachable);
+    }
+
+    void namesRoundTrip()
+    {
+        for (int i = 0; i < static_cast<int>(ProcedureTrigger::Count); ++i)
+            QVERIFY(procedureTriggerNamed(toString(static_cast<ProcedureTrigger>(i))) ==
+                    static_cast<ProcedureTrigger>(i));
+        for (int i = 0; i <= static_cast<int>(ProcedureRefusal::NotRetracted); ++i)
+            QVERIFY(procedureRefusalNamed(toString(static_cast<ProcedureRefusal>(i))) ==
+                    static_cast<ProcedureRefusal>(i));
+        QVERIFY(procedureTriggerNamed("no-such-trigger") == ProcedureTrigger::Count);
+    }
+
     void pauseContinueAndAbort()
     {
         Procedure p;

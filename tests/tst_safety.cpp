@@ -1,6 +1,7 @@
 // The safety supervisor: the transition table, each detection and its reaction, latching,
 // re-arm refused while the cause persists, drive fault reset, emergency stop, the event stream.
 #include "core/safety/supervisor.hpp"
+#include "core/safety/transition_table.hpp"
 
 #include <QtTest>
 #include <functional>
@@ -71,6 +72,44 @@ struct Bench {
     }
 };
 
+/// Brings a bench's supervisor into `target` (false: not reachable this way, e.g. Off->Homing with
+/// absolute encoders is skipped). Re-arm's own refusals are avoided: no cause is left present.
+bool driveTo(Bench& b, SafetyState target, bool inserted)
+{
+    using S = SafetyState;
+    using T = SafetyTrigger;
+    b.in.rig.needleDepth = inserted ? 0.010 : 0.0;
+    b.step();
+    if (target == S::Off) return true;
+    b.req(T::PowerOn);
+    b.step();
+    if (target == S::Booting) return true;
+    b.req(target == S::Homing ? T::BootComplete : T::BootCompleteHomed);
+    b.step();
+    if (target == S::Homing || target == S::Ready) return b.sup.state() == target;
+    if (target == S::Fault || target == S::EmergencyStop) {
+        b.req(target == S::Fault ? T::BootFailed : T::EmergencyStop);
+        if (target == S::Fault) { // BootFailed only from Booting: use a short fault instead
+            b.in.rig.busOff = true;
+            b.step();
+            b.in.rig.busOff = false;
+        }
+        b.step();
+        b.step();
+        return b.sup.state() == target;
+    }
+    b.req(T::Engage);
+    b.step();
+    if (target == S::Align || target == S::Insert) return b.sup.state() == target;
+    b.req(inserted ? T::SelectSteer : T::SelectRetract);
+    b.step();
+    if (target == S::Retract && inserted) {
+        b.req(T::SelectRetract);
+        b.step();
+    }
+    return b.sup.state() == target;
+}
+
 } // namespace
 
 class TestSafety : public QObject {
@@ -111,6 +150,46 @@ private slots:
         QCOMPARE_E(b.step().state, SafetyState::Ready);
         QCOMPARE(b.sup.outputs().driveRequests[static_cast<std::size_t>(RigNode::SlaveLeg2)], DriveRequest::Enable);
     }
+    void isAllowedIsTheTableRequestUses()
+    {
+        // For every state, trigger and guard fact: the public isAllowed()/transitionTarget() (what
+        // the GUI's buttons follow) says exactly what request() does on a supervisor in that state.
+        using S = SafetyState;
+        using T = SafetyTrigger;
+        int allowedCount = 0;
+        for (int depthCase = 0; depthCase < 2; ++depthCase) {
+            for (int si = 0; si < static_cast<int>(S::Count); ++si) {
+                for (int ti = 0; ti < static_cast<int>(T::Count); ++ti) {
+                    const auto from = static_cast<S>(si);
+                    const auto trig = static_cast<T>(ti);
+                    if (trig == T::ResetDriveFaults || trig == T::FaultDetected || trig == T::EmergencyStop) continue;
+                    Bench b;
+                    if (!driveTo(b, from, depthCase == 1)) continue;
+                    TransitionFacts facts;
+                    facts.needleRetracted = depthCase == 0;
+                    facts.homed = b.sup.homed();
+                    facts.booted = b.sup.homed() || from == S::Homing;
+                    const S expected = transitionTarget(from, trig, facts);
+                    const RequestResult r = b.req(trig);
+                    QVERIFY2(r.accepted == isAllowed(from, trig, facts),
+                             qPrintable(QString("%1 on %2").arg(toString(from), toString(trig))));
+                    if (r.accepted) {
+                        QCOMPARE_E(r.state, expected);
+                        ++allowedCount;
+                    }
+                }
+            }
+        }
+        QVERIFY(allowedCount > 20);
+        // The guards: Engage goes to Align with the needle out and to Insert with it in.
+        QCOMPARE_E(transitionTarget(S::Ready, T::Engage, {true, true, true}), S::Align);
+        QCOMPARE_E(transitionTarget(S::Ready, T::Engage, {false, true, true}), S::Insert);
+        QCOMPARE_E(transitionTarget(S::Insert, T::SelectAlign, {false, true, true}), S::Count);
+        // Lock orientation from Align is a table row (the action the GUI once left disabled).
+        QVERIFY(isAllowed(S::Align, T::SelectInsert, {}));
+        QVERIFY(isAllowed(S::EmergencyStop, T::Rearm, {}));
+    }
+
     void undefinedTransitionsAreRefusedWithAnEvent()
     {
         Bench b;

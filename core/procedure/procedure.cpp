@@ -1,5 +1,7 @@
 #include "core/procedure/procedure.hpp"
 
+#include "core/procedure/reach.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -158,12 +160,44 @@ std::string describe(const ProcedureEvent& e)
 
 Procedure::Procedure(const ProcedureConfig& config) : config_(config) {}
 
+ReachCheck checkReach(const Vec3& target, const ProcedureConfig& config)
+{
+    ReachCheck r;
+    if (!target.allFinite()) {
+        r.limit = ReachCheck::Limit::NotFinite;
+        return r;
+    }
+    const double dist = target.norm();
+    if (!(dist > 0)) {
+        r.limit = ReachCheck::Limit::AtEntryPoint;
+        return r;
+    }
+    const double tilt = std::acos(std::clamp(-target.z() / dist, -1.0, 1.0));
+    if (tilt > config.tiltLimit) {
+        r = {ReachCheck::Limit::Tilt, tilt, config.tiltLimit};
+    } else if (dist > config.needleStroke) {
+        r = {ReachCheck::Limit::Stroke, dist, config.needleStroke};
+    }
+    return r;
+}
+
+ProcedureTrigger procedureTriggerNamed(const std::string& name)
+{
+    for (int i = 0; i < static_cast<int>(T::Count); ++i)
+        if (name == toString(static_cast<T>(i))) return static_cast<T>(i);
+    return T::Count;
+}
+
+ProcedureRefusal procedureRefusalNamed(const std::string& name)
+{
+    for (int i = 0; i <= static_cast<int>(ProcedureRefusal::NotRetracted); ++i)
+        if (name == toString(static_cast<ProcedureRefusal>(i))) return static_cast<ProcedureRefusal>(i);
+    return ProcedureRefusal::None;
+}
+
 bool Procedure::targetReachable(const Vec3& target) const
 {
-    const double dist = target.norm();
-    if (!(dist > 0) || dist > config_.needleStroke) return false;
-    const double tilt = std::acos(std::clamp(-target.z() / dist, -1.0, 1.0));
-    return tilt <= config_.tiltLimit;
+    return checkReach(target, config_).reachable();
 }
 
 bool Procedure::setPlan(const Vec3& entry, const Vec3& target)

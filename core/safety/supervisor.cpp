@@ -1,5 +1,7 @@
 #include "core/safety/supervisor.hpp"
 
+#include "core/safety/transition_table.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -70,6 +72,19 @@ constexpr std::array kTable = {
     Transition{S::EmergencyStop, T::PowerOff, S::Off, Guard::None},
 };
 
+bool guardHolds(Guard g, const TransitionFacts& f)
+{
+    switch (g) {
+    case Guard::None: return true;
+    case Guard::NeedleRetracted: return f.needleRetracted;
+    case Guard::NeedleInserted: return !f.needleRetracted;
+    case Guard::Homed: return f.homed;
+    case Guard::BootedNotHomed: return f.booted && !f.homed;
+    case Guard::NotBooted: return !f.booted;
+    }
+    return false;
+}
+
 bool isSlaveLeg(RigNode n)
 {
     return n >= RigNode::SlaveLeg1 && n <= RigNode::SlaveLeg4;
@@ -129,6 +144,13 @@ const char* unitOf(FaultKind k)
 }
 
 } // namespace
+
+SafetyState transitionTarget(SafetyState from, SafetyTrigger trigger, const TransitionFacts& facts)
+{
+    for (const Transition& t : kTable)
+        if (t.from == from && t.trigger == trigger && guardHolds(t.guard, facts)) return t.to;
+    return S::Count;
+}
 
 const char* toString(SafetyState s)
 {
@@ -263,32 +285,24 @@ void Supervisor::pushEvent(const SupervisorEvent& e)
 bool Supervisor::transition(SafetyTrigger trigger, double time, FaultKind fault, RigNode node, double value,
                             double threshold)
 {
-    for (const Transition& t : kTable) {
-        if (t.from != state_ || t.trigger != trigger) continue;
-        bool ok = true;
-        switch (t.guard) {
-        case Guard::None: break;
-        case Guard::NeedleRetracted: ok = needleDepth_ <= config_.retractedDepth; break;
-        case Guard::NeedleInserted: ok = needleDepth_ > config_.retractedDepth; break;
-        case Guard::Homed: ok = homed_; break;
-        case Guard::BootedNotHomed: ok = booted_ && !homed_; break;
-        case Guard::NotBooted: ok = !booted_; break;
-        }
-        if (!ok) continue;
-        SupervisorEvent e;
-        e.time = time;
-        e.from = state_;
-        e.to = t.to;
-        e.trigger = trigger;
-        e.fault = fault;
-        e.node = node;
-        e.value = value;
-        e.threshold = threshold;
-        pushEvent(e);
-        state_ = t.to;
-        return true;
-    }
-    return false;
+    TransitionFacts facts;
+    facts.needleRetracted = needleDepth_ <= config_.retractedDepth;
+    facts.booted = booted_;
+    facts.homed = homed_;
+    const SafetyState to = transitionTarget(state_, trigger, facts);
+    if (to == S::Count) return false;
+    SupervisorEvent e;
+    e.time = time;
+    e.from = state_;
+    e.to = to;
+    e.trigger = trigger;
+    e.fault = fault;
+    e.node = node;
+    e.value = value;
+    e.threshold = threshold;
+    pushEvent(e);
+    state_ = to;
+    return true;
 }
 
 RequestResult Supervisor::request(SafetyTrigger trigger, double time)
