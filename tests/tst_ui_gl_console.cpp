@@ -10,15 +10,21 @@
 #include "ui/console_controller.hpp"
 #include "ui/force_plot.hpp"
 #include "ui/main_window.hpp"
+#include "ui/procedure_panel.hpp"
+#include "ui/status_panel.hpp"
 #include "ui/surface_format.hpp"
 #include "ui/virtual_master_dock.hpp"
 #include "ui/vtk_view.hpp"
 
 #include <QApplication>
+#include <QDoubleSpinBox>
 #include <QElapsedTimer>
+#include <QLabel>
+#include <QPushButton>
 #include <QSignalSpy>
 #include <QtTest>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 using namespace ns;
@@ -53,6 +59,8 @@ private slots:
     void nextStepTriggers();
     void legLimitMarksOnlyTheLegsAtTheirLimit();
     void procedureThroughTheController();
+    void procedureByButtonsAndKeys();
+    void layoutShowsEveryControlAt1024x640And1280x800();
 };
 
 void TestUiGlConsole::legLimitMarksOnlyTheLegsAtTheirLimit()
@@ -193,6 +201,12 @@ void TestUiGlConsole::procedureThroughTheController()
     controller.emergencyStop();
     QTRY_VERIFY_WITH_TIMEOUT(controller.snapshot().state == SafetyState::EmergencyStop, 3000);
     QTRY_VERIFY(controller.viewState().status.emergencyStopActive);
+    // Latched: re-arm alone is refused while the stop is pressed; release it first.
+    controller.rearm();
+    QTest::qWait(200);
+    QVERIFY(controller.snapshot().state == SafetyState::EmergencyStop);
+    controller.releaseEmergencyStop();
+    QTRY_VERIFY_WITH_TIMEOUT(controller.viewState().status.rearmAllowed, 3000);
     controller.rearm();
     QTRY_VERIFY2_WITH_TIMEOUT(controller.snapshot().state == SafetyState::Ready,
                               qPrintable(QString::fromStdString(controller.lastOperatorMessage() + " / " +
@@ -231,6 +245,229 @@ void TestUiGlConsole::procedureThroughTheController()
     const double allowed = 3 * baselineMissRate * static_cast<double>(cycles) + static_cast<double>(cycles) / 100 + 5;
     QVERIFY2(static_cast<double>(misses) <= allowed,
              qPrintable(QString("%1 misses, %2 allowed").arg(misses).arg(allowed)));
+}
+
+namespace {
+
+/// The console as the binary runs it: the real loop on the simulated rig in real time, the
+/// window, the controller and the virtual master dock (the operator's hand).
+struct RealConsole {
+    Json config = loadDefaultConfig();
+    std::unique_ptr<sim::SimStack> stack;
+    std::unique_ptr<MainWindow> window;
+    std::unique_ptr<ConsoleController> controller;
+    VirtualMasterDock* hand = nullptr;
+    double handle0 = 0;
+
+    explicit RealConsole(const Vec3& phantomTarget)
+    {
+        config["phantom"]["target"]["centre_mm"] = {phantomTarget.x() * 1e3, phantomTarget.y() * 1e3,
+                                                    phantomTarget.z() * 1e3};
+        sim::SimStackOptions so;
+        so.timeMode = LoopTimeMode::RealTime;
+        stack = std::make_unique<sim::SimStack>(config, so);
+        if (!stack->boot()) qFatal("boot: %s", stack->error().c_str());
+        handle0 = stack->simRig().groundTruth().handlePosition;
+        stack->start();
+        window = std::make_unique<MainWindow>(geometryOf(config), nullptr, false);
+        window->resize(1280, 800);
+        controller = std::make_unique<ConsoleController>(stack->loop());
+        controller->setLimits(stack->cycle().config());
+        controller->attach(window.get());
+        hand = new VirtualMasterDock(0.130, window.get(), window.get());
+        window->addSimulatorDock(hand, Qt::LeftDockWidgetArea);
+        sim::VirtualOperator& op = stack->simRig().virtualOperator();
+        QObject::connect(hand, &VirtualMasterDock::poseRequested, window.get(),
+                         [&op](const Vec3& mu, double h) { op.setTargetPose(mu, h); });
+        hand->setPose(Vec3::Zero(), handle0);
+    }
+    ~RealConsole()
+    {
+        controller->stop();
+        stack->stop();
+    }
+    const ControlSnapshot& snap() const { return controller->snapshot(); }
+    const ConsoleViewState& view() const { return controller->viewState(); }
+    ProcedurePanel* panel() const { return window->procedurePanel(); }
+    QString notice() const { return panel()->noticeLabel()->text(); }
+    void typeTarget(double x, double y, double z) const
+    {
+        const double v[3] = {x, y, z};
+        for (int i = 0; i < 3; ++i) {
+            QDoubleSpinBox* box = panel()->targetEditors()[static_cast<std::size_t>(i)];
+            QTest::mouseClick(box, Qt::LeftButton);
+            box->selectAll(); // the value, without the "x " prefix
+            QTest::keyClicks(box, QString::number(v[i], 'f', 1));
+            QTest::keyClick(box, Qt::Key_Tab);
+        }
+    }
+    /// The master pose whose image points the needle through the RCM at `target`.
+    Vec3 aimAt(const Vec3& target) const
+    {
+        const Vec3 axis = -target.normalized();
+        const Vec3 k = Vec3::UnitZ().cross(axis);
+        const Mat3 r = Eigen::AngleAxisd(std::asin(k.norm()), k.normalized()).toRotationMatrix();
+        return eulerXyzFromMatrix(stack->cycle().teleoperation().masterImageOf(r));
+    }
+};
+
+bool fullyVisible(QWidget* w)
+{
+    return w->isVisible() && w->visibleRegion().boundingRect() == w->rect();
+}
+
+} // namespace
+
+void TestUiGlConsole::procedureByButtonsAndKeys()
+{
+    // The whole procedure the way a person does it: the real buttons clicked, the real keys
+    // pressed on the window (the shortcuts), the target typed into the boxes. An emergency stop at
+    // 10 mm depth, its release and re-arm, engaging again (to Insert: the needle is in) and the
+    // retraction to Done.
+    const Vec3 target(0.006, -0.004, -0.040);
+    RealConsole c(target);
+    MainWindow& w = *c.window;
+    ProcedurePanel* p = c.panel();
+    QStringList quitQuestions;
+    w.setQuitConfirmer([&](const QString& text) {
+        quitQuestions << text;
+        return false; // Cancel
+    });
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(QTest::qWaitForWindowActive(&w)); // the window takes the keyboard when shown, unclicked
+    c.controller->start();
+    QTRY_VERIFY_WITH_TIMEOUT(c.snap().state == SafetyState::Ready, 5000);
+
+    // Esc with a target box focused stops the robot (here in Ready): release, re-arm.
+    QDoubleSpinBox* x = p->targetEditors()[0];
+    x->setFocus();
+    QTRY_VERIFY(x->hasFocus());
+    QTest::keyClick(x, Qt::Key_Escape);
+    QTRY_VERIFY_WITH_TIMEOUT(c.snap().state == SafetyState::EmergencyStop, 3000);
+    QTRY_VERIFY(c.window->statusPanel()->releaseStopButton()->isEnabled());
+    QVERIFY(!c.window->statusPanel()->rearmButton()->isEnabled()); // the one-way door: not any more
+    QVERIFY(!p->rearmButton()->isEnabled());
+    QTest::mouseClick(c.window->statusPanel()->releaseStopButton(), Qt::LeftButton);
+    QTRY_VERIFY_WITH_TIMEOUT(p->rearmButton()->isEnabled(), 3000);
+    QTRY_VERIFY(p->noticeLabel()->text().startsWith(QStringLiteral("Stop released: re-arm")));
+    QTest::mouseClick(p->rearmButton(), Qt::LeftButton);
+    QTRY_VERIFY_WITH_TIMEOUT(c.snap().state == SafetyState::Ready, 3000);
+
+    // An unreachable target is refused with its reason, where the person is looking.
+    c.typeTarget(60, 0, -40);
+    QTest::mouseClick(p->setTargetButton(), Qt::LeftButton);
+    QTRY_VERIFY_WITH_TIMEOUT(c.notice().contains(QStringLiteral("out of reach: tilt 56.3 deg > limit 25 deg")), 3000);
+    QCOMPARE(w.statusMessageLabel()->text(), c.notice());
+    QVERIFY(c.snap().step == ProcedureStep::SetTargetAndEntry);
+    QTest::qWait(200);
+    QCOMPARE(x->value(), 60.0); // the typed value stays
+
+    c.typeTarget(target.x() * 1e3, target.y() * 1e3, target.z() * 1e3);
+    QTest::mouseClick(p->setTargetButton(), Qt::LeftButton);
+    QTRY_VERIFY_WITH_TIMEOUT(c.snap().step == ProcedureStep::Align, 3000);
+    QVERIFY(p->measurementLabel()->text().contains(QStringLiteral("tolerance 1.00 deg")));
+
+    // Next step while misaligned: refused, with the error and the tolerance.
+    QTest::mouseClick(p->nextButton(), Qt::LeftButton);
+    QTRY_VERIFY_WITH_TIMEOUT(c.notice().contains(QStringLiteral("deg > tolerance 1.00 deg")), 3000);
+
+    QTest::keyClick(&w, Qt::Key_Space); // engage
+    QTRY_VERIFY_WITH_TIMEOUT(c.snap().state == SafetyState::Align, 3000);
+    const Vec3 aim = c.aimAt(target);
+    c.hand->setPose(aim, c.handle0);
+    QTRY_VERIFY_WITH_TIMEOUT(c.snap().step == ProcedureStep::Insert, 10000);
+    QVERIFY(c.snap().state == SafetyState::Align);
+    // The other blocking defect: Lock orientation takes the robot from Align into Insert.
+    QTRY_VERIFY_WITH_TIMEOUT(p->lockButton()->isEnabled(), 3000);
+    QVERIFY(p->instructionLabel()->text().contains(QStringLiteral("Lock orientation (L)")));
+    QTest::mouseClick(p->lockButton(), Qt::LeftButton);
+    QTRY_VERIFY_WITH_TIMEOUT(c.snap().state == SafetyState::Insert, 3000);
+
+    // Insert to 10 mm, then hold the hand there.
+    QTimer push;
+    QElapsedTimer pushClock;
+    pushClock.start();
+    QObject::connect(&push, &QTimer::timeout, &w,
+                     [&] { c.hand->setPose(aim, c.handle0 + 0.016 * pushClock.nsecsElapsed() * 1e-9); });
+    push.start(20);
+    QTRY_VERIFY_WITH_TIMEOUT(c.snap().sample.needleDepth > 0.010, 10000);
+    push.stop();
+
+    // Quitting now asks (Ctrl+Q and File > Quit), says what the rig will do; Cancel keeps it running.
+    QTest::keyClick(&w, Qt::Key_Q, Qt::ControlModifier);
+    QCOMPARE(quitQuestions.size(), 1);
+    QVERIFY2(quitQuestions[0].contains(QStringLiteral(" mm in. Quitting stops the control loop")),
+             qPrintable(quitQuestions[0]));
+    QVERIFY(w.isVisible());
+
+    // The stop at 10 mm depth, pressed on the window.
+    QTest::keyClick(&w, Qt::Key_Escape);
+    QTRY_VERIFY_WITH_TIMEOUT(c.snap().state == SafetyState::EmergencyStop, 3000);
+    const double held = c.snap().sample.needleDepth;
+    QTRY_VERIFY(p->instructionLabel()->text().startsWith(QStringLiteral("Emergency stop: the needle is held at")));
+    QVERIFY(!p->instructionLabel()->text().contains(QStringLiteral("Push the handle")));
+    QVERIFY(!p->rearmButton()->isEnabled());
+    QTest::mouseClick(p->releaseStopButton(), Qt::LeftButton);
+    QTRY_VERIFY_WITH_TIMEOUT(c.window->statusPanel()->rearmButton()->isEnabled(), 3000);
+    QTest::mouseClick(c.window->statusPanel()->rearmButton(), Qt::LeftButton);
+    QTRY_VERIFY_WITH_TIMEOUT(c.snap().state == SafetyState::Ready, 3000);
+    QVERIFY(std::abs(c.snap().sample.needleDepth - held) < 0.001); // held where it stopped
+    QTRY_VERIFY(p->instructionLabel()->text().startsWith(QStringLiteral("Ready with the needle")));
+
+    // Engage again: the supervisor engages to Insert (the needle is in). Retract to Done.
+    QTest::keyClick(&w, Qt::Key_Space);
+    QTRY_VERIFY_WITH_TIMEOUT(c.snap().state == SafetyState::Insert, 3000);
+    QTRY_VERIFY(p->retractButton()->isEnabled());
+    QTest::mouseClick(p->retractButton(), Qt::LeftButton);
+    QTRY_VERIFY_WITH_TIMEOUT(c.snap().state == SafetyState::Retract, 3000);
+    QVERIFY(c.snap().step == ProcedureStep::Retract);
+    c.hand->setPose(aim, c.handle0 - 0.004);
+    QTRY_VERIFY_WITH_TIMEOUT(c.snap().step == ProcedureStep::Done, 15000);
+    QVERIFY(c.snap().sample.needleDepth <= 0.0005);
+    // Done: Set target again is refused with how to start a new plan; the values are kept.
+    const std::uint32_t done = c.view().procedure.completedSteps;
+    QVERIFY(done & (1u << int(ProcedureStep::SetTargetAndEntry)));
+    QVERIFY(done & (1u << int(ProcedureStep::Align)));
+    QVERIFY(!(done & (1u << int(ProcedureStep::Insert)))); // left by Retract, the target not reached
+    QVERIFY(done & (1u << int(ProcedureStep::Retract)));
+    c.typeTarget(2, 2, -30);
+    QTest::mouseClick(p->setTargetButton(), Qt::LeftButton);
+    QTRY_VERIFY_WITH_TIMEOUT(c.notice().contains(QStringLiteral("Next step (N) to start a new plan")), 3000);
+    QCOMPARE(x->value(), 2.0);
+    QTest::keyClick(&w, Qt::Key_N); // a new plan
+    QTRY_VERIFY_WITH_TIMEOUT(c.snap().step == ProcedureStep::SetTargetAndEntry, 3000);
+    QTest::mouseClick(p->setTargetButton(), Qt::LeftButton);
+    QTRY_VERIFY_WITH_TIMEOUT(c.snap().step == ProcedureStep::Align, 3000);
+    QVERIFY(std::abs(c.snap().target[2] + 0.030) < 1e-9);
+    QCOMPARE(c.controller->commandsRefused(), std::uint64_t{0});
+}
+
+void TestUiGlConsole::layoutShowsEveryControlAt1024x640And1280x800()
+{
+    RealConsole c(Vec3(0.0, 0.0, -0.040));
+    MainWindow& w = *c.window;
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    c.controller->start();
+    QTRY_VERIFY_WITH_TIMEOUT(c.snap().state == SafetyState::Ready, 5000);
+    ProcedurePanel* p = c.panel();
+    for (const QSize size : {QSize(1024, 640), QSize(1280, 800)}) {
+        w.resize(size);
+        QTest::qWait(300);
+        for (QWidget* b :
+             std::initializer_list<QWidget*>{p->engageButton(), p->clutchButton(), p->lockButton(), p->nextButton(),
+                                             p->retractButton(), p->setTargetButton(), p->instructionLabel(),
+                                             w.statusBarEmergencyStop(), w.statusPanel()->emergencyStopButton()})
+            QVERIFY2(fullyVisible(b), qPrintable(QString("%1 at %2x%3: visible %4")
+                                                     .arg(b->accessibleName())
+                                                     .arg(size.width())
+                                                     .arg(size.height())
+                                                     .arg(b->visibleRegion().boundingRect().height())));
+        // The stop buttons are never clipped ("EMERGENCY STOP (Esc").
+        for (QPushButton* e : {w.statusBarEmergencyStop(), w.statusPanel()->emergencyStopButton()})
+            QVERIFY(e->width() >= e->sizeHint().width());
+    }
 }
 
 int main(int argc, char** argv)

@@ -11,7 +11,9 @@
 
 #include <QApplication>
 #include <QDockWidget>
+#include <QDoubleSpinBox>
 #include <QFontMetrics>
+#include <QKeyEvent>
 #include <QLabel>
 #include <QMenuBar>
 #include <QPushButton>
@@ -139,6 +141,19 @@ private slots:
         QTest::mouseClick(w.statusBarEmergencyStop(), Qt::LeftButton);
         QTest::mouseClick(w.statusPanel()->emergencyStopButton(), Qt::LeftButton);
         QCOMPARE(estop.count(), 3);
+        // A focused target box, a focused button, a key held down (auto-repeat): one stop per press.
+        s.procedure.enabledActions = kActionSetTarget;
+        w.setViewState(s);
+        QDoubleSpinBox* box = w.procedurePanel()->targetEditors()[2];
+        box->setFocus();
+        QTRY_VERIFY(box->hasFocus());
+        QTest::keyClick(box, Qt::Key_Escape);
+        QCOMPARE(estop.count(), 4);
+        QTest::keyClick(w.procedurePanel()->setTargetButton(), Qt::Key_Escape);
+        QCOMPARE(estop.count(), 5);
+        QKeyEvent repeat(QEvent::KeyPress, Qt::Key_Escape, Qt::NoModifier, QString(), true);
+        QApplication::sendEvent(box, &repeat);
+        QCOMPARE(estop.count(), 5);
         QVERIFY(w.statusBarEmergencyStop()->isVisible());
         QVERIFY(!(w.statusDock()->features() & QDockWidget::DockWidgetClosable));
     }

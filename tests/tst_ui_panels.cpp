@@ -1,7 +1,9 @@
 // Procedure and status panels (offscreen): they show the state they are given and emit requests.
+#include "ui/console_controller.hpp"
 #include "ui/procedure_panel.hpp"
 #include "ui/status_panel.hpp"
 
+#include <QApplication>
 #include <QDoubleSpinBox>
 #include <QLabel>
 #include <QListWidget>
@@ -9,6 +11,7 @@
 #include <QSignalSpy>
 #include <QTableWidget>
 #include <QTreeWidget>
+#include <QWheelEvent>
 #include <QtTest>
 
 using namespace ns;
@@ -273,6 +276,303 @@ private slots:
         panel.setState(s);
         QVERIFY(panel.emergencyStopButton()->isEnabled());
         QVERIFY(panel.stateLabel()->text().contains(QStringLiteral("EMERGENCY STOP")));
+    }
+    void actionMaskComesFromTheSupervisorsTable()
+    {
+        // Every state x step x needle in/out: the buttons offered are the table's transitions.
+        using S = SafetyState;
+        for (int si = 0; si < static_cast<int>(S::Count); ++si) {
+            for (int step = 0; step < kProcedureStepCount; ++step) {
+                for (bool retracted : {true, false}) {
+                    OperatorState snap;
+                    snap.state = static_cast<S>(si);
+                    snap.step = static_cast<ProcedureStep>(step);
+                    snap.transitionFacts.needleRetracted = retracted;
+                    const std::uint32_t a = operatorActions(snap);
+                    const S s = snap.state;
+                    const TransitionFacts& f = snap.transitionFacts;
+                    const QString where = QString("%1 / %2 / %3").arg(toString(s), toString(snap.step)).arg(retracted);
+                    const bool stopped = s == S::Fault || s == S::EmergencyStop;
+                    if (stopped) {
+                        QVERIFY2((a & ~(kActionReleaseStop | kActionRearm)) == 0, qPrintable(where));
+                        continue;
+                    }
+                    QVERIFY2(bool(a & kActionEngage) ==
+                                 isAllowed(s, isEngaged(s) ? SafetyTrigger::Disengage : SafetyTrigger::Engage, f),
+                             qPrintable(where));
+                    QVERIFY2(bool(a & kActionClutch) == isEngaged(s), qPrintable(where));
+                    if (a & kActionLockOrientation)
+                        QVERIFY2(
+                            isAllowed(s, s == S::Insert ? SafetyTrigger::SelectSteer : SafetyTrigger::SelectInsert, f),
+                            qPrintable(where));
+                    if (a & kActionRetract) QVERIFY2(isAllowed(s, SafetyTrigger::SelectRetract, f), qPrintable(where));
+                    QVERIFY(!(a & (kActionReleaseStop | kActionRearm)));
+                }
+            }
+        }
+        // The blocking defect: aligned (step Insert) with the robot still in Align, Lock orientation
+        // is the way into Insert and must be offered.
+        OperatorState snap;
+        snap.state = S::Align;
+        snap.step = ProcedureStep::Insert;
+        QVERIFY(operatorActions(snap) & kActionLockOrientation);
+        snap.step = ProcedureStep::Align; // not aligned yet: not offered
+        QVERIFY(!(operatorActions(snap) & kActionLockOrientation));
+        snap.state = S::Insert;
+        snap.step = ProcedureStep::Check; // locked: unlock to steer
+        QVERIFY(operatorActions(snap) & kActionLockOrientation);
+    }
+
+    void emergencyStopIsReleasedThenRearmed()
+    {
+        OperatorState snap;
+        snap.state = SafetyState::EmergencyStop;
+        snap.sample.needleDepth = 0.0102;
+        snap.transitionFacts.needleRetracted = false;
+        snap.emergencyStopPressed = true;
+        snap.faultCount = 1;
+        snap.faults[0].kind = FaultKind::EmergencyStop;
+        snap.faults[0].causePresent = true;
+        // Pressed: release offered, re-arm not; the way back is told.
+        QCOMPARE(operatorActions(snap), std::uint32_t(kActionReleaseStop));
+        const std::string stopText = operatorInstruction(snap);
+        QVERIFY2(stopText == "Emergency stop: the needle is held at 10.2 mm. 1. Make the workspace safe. 2. Release "
+                             "emergency stop. 3. Re-arm.",
+                 stopText.c_str());
+        QVERIFY(stopText.find("Push the handle") == std::string::npos);
+        ConsoleViewState view;
+        fillViewState(snap, view);
+        QVERIFY(view.status.releaseAllowed);
+        QVERIFY(!view.status.rearmAllowed);
+        QVERIFY(view.procedure.stopped);
+        // Released: re-arm offered.
+        snap.emergencyStopPressed = false;
+        snap.faults[0].causePresent = false;
+        QCOMPARE(operatorActions(snap), std::uint32_t(kActionRearm));
+        QVERIFY(operatorInstruction(snap).find("Stop released: re-arm") == 0);
+        fillViewState(snap, view);
+        QVERIFY(!view.status.releaseAllowed);
+        QVERIFY(view.status.rearmAllowed);
+        // Another cause still present: no re-arm, and it says which.
+        snap.faultCount = 2;
+        snap.faults[1].kind = FaultKind::ForceLimit;
+        snap.faults[1].causePresent = true;
+        QCOMPARE(operatorActions(snap), std::uint32_t(0));
+        QVERIFY(operatorInstruction(snap).find("force-limit is still present") != std::string::npos);
+        // Re-armed with the needle in: engaging is the way on (the table engages to Insert).
+        snap = OperatorState{};
+        snap.state = SafetyState::Ready;
+        snap.step = ProcedureStep::Insert;
+        snap.sample.needleDepth = 0.0102;
+        snap.transitionFacts.needleRetracted = false;
+        QVERIFY(operatorActions(snap) & kActionEngage);
+        QVERIFY(operatorInstruction(snap).find("Ready with the needle 10.2 mm in") == 0);
+    }
+
+    void panelsOfferTheWayBackFromAStop()
+    {
+        // The real buttons: clicked, they emit; disabled, they do not.
+        ProcedurePanel panel;
+        panel.show();
+        QSignalSpy release(&panel, &ProcedurePanel::releaseStopRequested);
+        QSignalSpy rearm(&panel, &ProcedurePanel::rearmRequested);
+        ProcedureViewState s;
+        s.stopped = true;
+        s.enabledActions = kActionReleaseStop;
+        panel.setState(s);
+        QVERIFY(panel.releaseStopButton()->isVisible());
+        QCOMPARE(panel.releaseStopButton()->accessibleName(), QStringLiteral("Release emergency stop"));
+        QTest::mouseClick(panel.rearmButton(), Qt::LeftButton);
+        QTest::mouseClick(panel.releaseStopButton(), Qt::LeftButton);
+        QCOMPARE(release.count(), 1);
+        QCOMPARE(rearm.count(), 0);
+        s.enabledActions = kActionRearm;
+        panel.setState(s);
+        QTest::mouseClick(panel.rearmButton(), Qt::LeftButton);
+        QCOMPARE(rearm.count(), 1);
+        s.stopped = false;
+        panel.setState(s);
+        QVERIFY(!panel.releaseStopButton()->isVisible());
+
+        StatusPanel status;
+        QSignalSpy statusRelease(&status, &StatusPanel::releaseStopRequested);
+        StatusViewState st;
+        st.releaseAllowed = true;
+        status.setState(st);
+        QTest::mouseClick(status.releaseStopButton(), Qt::LeftButton);
+        QCOMPARE(statusRelease.count(), 1);
+        QCOMPARE(status.stateLabel()->accessibleName(), QStringLiteral("Robot state"));
+        QCOMPARE(status.rearmButton()->accessibleName(), QStringLiteral("Re-arm"));
+    }
+
+    void refusalsSayWhyAndWhatToDo()
+    {
+        OperatorState snap;
+        snap.step = ProcedureStep::SetTargetAndEntry;
+        snap.target = {0.060, 0.0, -0.040};
+        snap.targetSet = true;
+        const auto event = [](SessionEventKind kind, ProcedureStep from, ProcedureStep to, const char* text,
+                              double v = 0) {
+            SessionEvent e;
+            e.kind = kind;
+            e.from = static_cast<std::uint8_t>(from);
+            e.to = static_cast<std::uint8_t>(to);
+            e.value = {v, 0};
+            e.setReason(text);
+            return e;
+        };
+        using K = SessionEventKind;
+        using P = ProcedureStep;
+        // The texts as ControlCycle writes them ("<trigger> refused in step <step>: <refusal>").
+        std::string n = noticeFor(event(K::ProcedureStep, P::SetTargetAndEntry, P::SetTargetAndEntry,
+                                        "plan-confirmed refused in step set-target-and-entry: target unreachable "
+                                        "through the entry point"),
+                                  snap);
+        QVERIFY2(n.find("Refused: the target (60.0, 0.0, -40.0) mm is out of reach: tilt 56.3 deg > limit 25 deg") == 0,
+                 n.c_str());
+        QVERIFY2(n.find("Choose a target within 25 deg") != std::string::npos, n.c_str());
+        snap.step = P::Align;
+        snap.measurements.alignmentError = 1.41 * 3.14159265358979323846 / 180;
+        n = noticeFor(event(K::ProcedureStep, P::Align, P::Align,
+                            "alignment-reached refused in step align: the needle does not point at the target"),
+                      snap);
+        QVERIFY2(n.find("alignment error 1.41 deg > tolerance 1.00 deg") != std::string::npos, n.c_str());
+        snap.step = P::Done;
+        n = noticeFor(event(K::OperatorAction, P::SetTargetAndEntry, P::SetTargetAndEntry,
+                            "target refused at (1.0, 2.0, -40.0) mm"),
+                      snap);
+        QVERIFY2(n.find("Next step (N) to start a new plan") != std::string::npos, n.c_str());
+        QVERIFY(n == noticeFor(event(K::ProcedureStep, P::Done, P::Done,
+                                     "plan-confirmed refused in step done: not allowed in this step"),
+                               snap));
+        n = noticeFor(event(K::ProcedureStep, P::Insert, P::Retract, "step insert -> retract: target-reached", 0.0004),
+                      snap);
+        QCOMPARE(QString::fromStdString(n), QStringLiteral("Target reached: tip 0.4 mm from the target (acceptance "
+                                                           "radius 1.0 mm). Press Retract (R) and pull the handle "
+                                                           "back."));
+        // Every OperatorAction refusal the loop reports is shown with its reason.
+        n = noticeFor(event(K::OperatorAction, P::Align, P::Align,
+                            "select-insert refused in ready: not allowed in this "
+                            "state"),
+                      snap);
+        QVERIFY2(n == "Refused: select-insert refused in ready: not allowed in this state.", n.c_str());
+        QVERIFY(
+            noticeFor(event(K::OperatorAction, P::Align, P::Align, "clutch pressed: slave holds, master free"), snap)
+                .empty());
+        QVERIFY(toleranceText(ProcedureConfig{}) == "Alignment tolerance 1.0 deg; target acceptance radius 1.0 mm");
+    }
+
+    void faultReasonsSayWhatWasMeasured()
+    {
+        ActiveFault f;
+        f.kind = FaultKind::ForceLimit;
+        f.value = 8.6;
+        f.threshold = 8;
+        f.causePresent = true;
+        f.occurrences = 6367;
+        QCOMPARE(QString::fromStdString(faultReason(f)),
+                 QStringLiteral("needle force 8.60 N > limit 8.00 N (still present)"));
+        f.kind = FaultKind::EmergencyStop;
+        f.value = f.threshold = 0;
+        QCOMPARE(QString::fromStdString(faultReason(f)), QStringLiteral("the stop is latched: release it"));
+        for (int k = 1; k < static_cast<int>(FaultKind::Count); ++k) {
+            f.kind = static_cast<FaultKind>(k);
+            const std::string r = faultReason(f);
+            QVERIFY2(r.find("value 0") == std::string::npos && r.find("threshold") == std::string::npos, r.c_str());
+            QVERIFY2(r.find("seen in") == std::string::npos, r.c_str());
+        }
+    }
+
+    void stepsAreDoneOnlyWhenTheirEndingConditionWasMet()
+    {
+        const ProcedureConfig c;
+        QVERIFY(!stepCompletedBy(ProcedureStep::Insert, ProcedureTrigger::Pause, 0.0, c));
+        QVERIFY(stepCompletedBy(ProcedureStep::Insert, ProcedureTrigger::Pause, 0.012, c));
+        QVERIFY(!stepCompletedBy(ProcedureStep::Insert, ProcedureTrigger::StartRetract, 0.012, c));
+        QVERIFY(stepCompletedBy(ProcedureStep::Insert, ProcedureTrigger::TargetReached, 0.04, c));
+        QVERIFY(!stepCompletedBy(ProcedureStep::Align, ProcedureTrigger::StartRetract, 0.0, c));
+        QVERIFY(stepCompletedBy(ProcedureStep::Align, ProcedureTrigger::AlignmentReached, 0.0, c));
+        QVERIFY(stepCompletedBy(ProcedureStep::Retract, ProcedureTrigger::Retracted, 0.0, c));
+    }
+
+    void quittingAsksWithTheNeedleInOrEngaged()
+    {
+        OperatorState snap;
+        snap.state = SafetyState::Ready;
+        QVERIFY(quitWarning(snap).empty());
+        snap.state = SafetyState::Align;
+        QVERIFY(quitWarning(snap).find("engaged (align)") != std::string::npos);
+        snap.state = SafetyState::EmergencyStop;
+        snap.sample.needleDepth = 0.0195;
+        snap.transitionFacts.needleRetracted = false;
+        const std::string w = quitWarning(snap);
+        QVERIFY2(w.find("The needle is 19.5 mm in.") == 0, w.c_str());
+        QVERIFY(w.find("NOT retracted") != std::string::npos);
+    }
+
+    void targetBoxesIgnoreTheWheelUnlessFocused()
+    {
+        ProcedurePanel panel;
+        panel.resize(320, 700);
+        panel.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&panel));
+        ProcedureViewState s = allEnabled();
+        panel.setState(s);
+        QDoubleSpinBox* x = panel.targetEditors()[0];
+        const double before = x->value();
+        const auto wheel = [x] {
+            const QPoint at = x->rect().center();
+            QWheelEvent e(at, x->mapToGlobal(at), QPoint(), QPoint(0, 120), Qt::NoButton, Qt::NoModifier,
+                          Qt::NoScrollPhase, false);
+            QApplication::sendEvent(x, &e);
+        };
+        wheel();
+        QCOMPARE(x->value(), before); // unfocused: the plan does not change
+        QVERIFY(!x->hasFocus());
+        x->setFocus();
+        QTRY_VERIFY(x->hasFocus());
+        wheel();
+        QCOMPARE(x->value(), before + x->singleStep());
+    }
+
+    void typedTargetIsKeptUntilTheCoreChangesIt()
+    {
+        ProcedurePanel panel;
+        ProcedureViewState s = allEnabled();
+        s.target = Vec3(0.001, 0.002, -0.040);
+        panel.setState(s);
+        QCOMPARE(panel.targetEditors()[0]->value(), 1.0);
+        panel.targetEditors()[0]->setValue(60.0); // typed, focus gone, refused by the core
+        panel.setState(s);
+        panel.setState(s);
+        QCOMPARE(panel.targetEditors()[0]->value(), 60.0);
+        s.target = Vec3(0.005, 0.0, -0.040); // a new target set: shown
+        panel.setState(s);
+        QCOMPARE(panel.targetEditors()[0]->value(), 5.0);
+    }
+
+    void contractNamesOfThePanels()
+    {
+        ProcedurePanel panel;
+        ProcedureViewState s = allEnabled();
+        s.engaged = true;
+        s.orientationLocked = true;
+        s.clutchActive = true;
+        panel.setState(s);
+        QCOMPARE(panel.engageButton()->accessibleName(), QStringLiteral("Disengage"));
+        QCOMPARE(panel.clutchButton()->accessibleName(), QStringLiteral("Release clutch"));
+        QCOMPARE(panel.lockButton()->accessibleName(), QStringLiteral("Unlock orientation"));
+        QCOMPARE(panel.nextButton()->accessibleName(), QStringLiteral("Next step"));
+        QCOMPARE(panel.retractButton()->accessibleName(), QStringLiteral("Retract"));
+        QCOMPARE(panel.setTargetButton()->accessibleName(), QStringLiteral("Set target"));
+        QCOMPARE(panel.instructionLabel()->accessibleName(), QStringLiteral("Instruction"));
+        QCOMPARE(panel.measurementLabel()->accessibleName(), QStringLiteral("Measurement"));
+        QCOMPARE(panel.noticeLabel()->accessibleName(), QStringLiteral("Notice"));
+        QCOMPARE(panel.stepList()->accessibleName(), QStringLiteral("Procedure steps"));
+        s.engaged = s.orientationLocked = s.clutchActive = false;
+        panel.setState(s);
+        QCOMPARE(panel.engageButton()->accessibleName(), QStringLiteral("Engage"));
+        QCOMPARE(panel.lockButton()->accessibleName(), QStringLiteral("Lock orientation"));
     }
 };
 

@@ -1,6 +1,7 @@
 #include "ui/console_controller.hpp"
 
 #include "core/kinematics/rotations.hpp"
+#include "hardware/can/transport.hpp"
 #include "ui/main_window.hpp"
 #include "ui/session_recording.hpp"
 
@@ -9,59 +10,65 @@
 
 namespace ns::ui {
 
-ProcedureTrigger nextStepTrigger(ProcedureStep step)
-{
-    switch (step) {
-    case ProcedureStep::SetTargetAndEntry: return ProcedureTrigger::PlanConfirmed;
-    case ProcedureStep::Align: return ProcedureTrigger::AlignmentReached;
-    case ProcedureStep::Insert: return ProcedureTrigger::Pause;
-    case ProcedureStep::Check: return ProcedureTrigger::Correct;
-    case ProcedureStep::Steer: return ProcedureTrigger::AlignmentReached;
-    case ProcedureStep::Retract: return ProcedureTrigger::Retracted;
-    case ProcedureStep::Done: return ProcedureTrigger::Restart;
-    case ProcedureStep::Count: break;
-    }
-    return ProcedureTrigger::Count;
-}
-
 namespace {
 
 /// Clamps that mean a workspace or stroke limit (the rate limits only slow the slave down).
 constexpr std::uint16_t kLimitClamps = kClampTilt | kClampRoll | kClampStroke | kClampLegStroke | kClampIkFailed;
 
-bool engagedState(SafetyState s)
+void fillProcedure(const OperatorState& snap, ProcedureViewState& p)
 {
-    return s == SafetyState::Align || s == SafetyState::Insert || s == SafetyState::Steer || s == SafetyState::Retract;
+    p.current = snap.step;
+    p.insertionPass = snap.corrections;
+    p.instruction = operatorInstruction(snap);
+    p.measurement = operatorMeasurement(snap);
+    p.tolerances = toleranceText(snap.procedureLimits);
+    p.engaged = isEngaged(snap.state);
+    p.clutchActive = snap.teleopMode == TeleopMode::Clutch;
+    p.orientationLocked = snap.state == SafetyState::Insert;
+    p.stopped = snap.state == SafetyState::Fault || snap.state == SafetyState::EmergencyStop;
+    if (snap.targetSet) p.target = Vec3(snap.target[0], snap.target[1], snap.target[2]);
+    p.enabledActions = operatorActions(snap);
 }
 
-std::string faultRemedy(FaultKind k)
+void fillFaults(const OperatorState& snap, StatusViewState& ss)
 {
-    switch (k) {
-    case FaultKind::HeartbeatLost:
-    case FaultKind::PdoStale: return "check the node's power and CAN cable, then re-arm";
-    case FaultKind::DriveFault:
-    case FaultKind::Emcy: return "read the drive's error code, reset the drive faults, then re-arm";
-    case FaultKind::BusOff: return "check the bus termination and wiring, then re-arm";
-    case FaultKind::EncoderInconsistency:
-    case FaultKind::FkNotConverged:
-    case FaultKind::FkBranchMismatch: return "check the master's encoders; home the master, then re-arm";
-    case FaultKind::ForceLimit: return "reduce the needle force (retract a little), then re-arm";
-    case FaultKind::ForceSensorOverload:
-    case FaultKind::ForceSensorFault:
-    case FaultKind::ForceSensorStale: return "check the force sensor and its cable, tare, then re-arm";
-    case FaultKind::LoopOverrun:
-    case FaultKind::LoopWatchdog:
-        return "the control loop ran late (machine overloaded?): close other programs, then re-arm";
-    default: return "remove the cause, then re-arm";
+    const bool stopped = snap.state == SafetyState::Fault || snap.state == SafetyState::EmergencyStop;
+    ss.faults.clear();
+    const ActiveFault* cause = nullptr;
+    for (std::size_t i = 0; i < snap.faultCount && i < snap.faults.size(); ++i) {
+        const ActiveFault& f = snap.faults[i];
+        FaultView v;
+        v.name = toString(f.kind);
+        if (f.node != RigNode::Count) v.name += std::string(" (") + toString(f.node) + ")";
+        v.reason = faultReason(f);
+        v.remedy = faultRemedyText(f.kind);
+        v.time = f.detectedAt;
+        v.active = f.causePresent;
+        v.latched = true;
+        if (f.causePresent && !cause) cause = &f;
+        ss.faults.push_back(std::move(v));
     }
+    const std::uint32_t actions = operatorActions(snap);
+    ss.rearmAllowed = (actions & kActionRearm) != 0;
+    ss.releaseAllowed = (actions & kActionReleaseStop) != 0;
+    ss.rearmHint =
+        !stopped                    ? std::string()
+        : snap.emergencyStopPressed ? std::string("1. Make the workspace safe. 2. Release emergency stop. 3. Re-arm.")
+        : cause ? std::string("Still present: ") + toString(cause->kind) + ": " + faultRemedyText(cause->kind) + "."
+                : std::string("The causes are gone: re-arm to return to Ready.");
 }
 
 } // namespace
 
-void fillViewState(const ControlSnapshot& snap, ConsoleViewState& st)
+void fillViewState(const ControlSnapshot& snapshot, ConsoleViewState& state)
+{
+    fillViewState(operatorStateOf(snapshot, OperatorLimits{}), state);
+}
+
+void fillViewState(const OperatorState& snap, ConsoleViewState& st)
 {
     const ControlSample& s = snap.sample;
-    const bool engaged = engagedState(snap.state);
+    const bool engaged = isEngaged(snap.state);
     const bool clutchHeld = snap.teleopMode == TeleopMode::Clutch;
 
     SlaveViewState& sl = st.slave;
@@ -85,74 +92,12 @@ void fillViewState(const ControlSnapshot& snap, ConsoleViewState& st)
     for (std::size_t i = 0; i < snap.faultCount && i < snap.faults.size(); ++i)
         if (snap.faults[i].kind == FaultKind::EncoderInconsistency) m.encoderInconsistent = true;
 
-    ProcedureViewState& p = st.procedure;
-    p.current = snap.step;
-    p.insertionPass = snap.corrections;
-    const StepInfo info = stepInfo(snap.step);
-    p.instruction = info.instruction;
-    char text[200];
-    const ProcedureMeasurements& pm = snap.measurements;
-    switch (info.measurement) {
-    case EndingMeasurement::AlignmentError:
-        std::snprintf(text, sizeof text, "Alignment error %.2f deg; tip %.1f mm from the target",
-                      rad2deg(pm.alignmentError), pm.tipToTarget * 1e3);
-        break;
-    case EndingMeasurement::TipToTarget:
-    case EndingMeasurement::Depth:
-        std::snprintf(text, sizeof text, "Depth %.1f mm, %.1f mm to the target's depth; tip %.1f mm from the target",
-                      pm.depth * 1e3, pm.depthToTarget * 1e3, pm.tipToTarget * 1e3);
-        break;
-    default:
-        if (snap.targetSet)
-            std::snprintf(text, sizeof text, "Target at (%.1f, %.1f, %.1f) mm", snap.target[0] * 1e3,
-                          snap.target[1] * 1e3, snap.target[2] * 1e3);
-        else
-            std::snprintf(text, sizeof text, "No target set");
-        break;
-    }
-    p.measurement = text;
-    p.engaged = engaged;
-    p.clutchActive = clutchHeld;
-    p.orientationLocked = snap.state == SafetyState::Insert;
-    if (snap.targetSet) p.target = sl.target;
-    std::uint32_t a = 0;
-    const bool stopped = snap.state == SafetyState::Fault || snap.state == SafetyState::EmergencyStop;
-    if (!stopped) {
-        if (snap.state == SafetyState::Ready || engaged) a |= kActionEngage;
-        if (engaged) a |= kActionClutch;
-        if (snap.state == SafetyState::Insert || snap.state == SafetyState::Steer) a |= kActionLockOrientation;
-        if (snap.state == SafetyState::Insert || snap.state == SafetyState::Steer) a |= kActionRetract;
-        if (nextStepTrigger(snap.step) != ProcedureTrigger::Count) a |= kActionNextStep;
-        if (snap.step == ProcedureStep::SetTargetAndEntry || snap.step == ProcedureStep::Done) a |= kActionSetTarget;
-    }
-    p.enabledActions = a;
+    fillProcedure(snap, st.procedure);
 
     StatusViewState& ss = st.status;
     ss.state = displayStateOf(snap.state, clutchHeld);
     ss.emergencyStopActive = snap.state == SafetyState::EmergencyStop;
-    ss.faults.clear();
-    bool causePresent = false;
-    for (std::size_t i = 0; i < snap.faultCount && i < snap.faults.size(); ++i) {
-        const ActiveFault& f = snap.faults[i];
-        FaultView v;
-        v.name = toString(f.kind);
-        if (f.node != RigNode::Count) v.name += std::string(" (") + toString(f.node) + ")";
-        std::snprintf(text, sizeof text, "value %.4g, threshold %.4g, seen in %u cycles", f.value, f.threshold,
-                      static_cast<unsigned>(f.occurrences));
-        v.reason = text;
-        v.remedy = faultRemedy(f.kind);
-        v.time = f.detectedAt;
-        v.active = f.causePresent;
-        v.latched = true;
-        causePresent = causePresent || f.causePresent;
-        ss.faults.push_back(std::move(v));
-    }
-    ss.rearmAllowed = stopped && !causePresent;
-    ss.rearmHint = !stopped       ? std::string()
-                   : causePresent ? std::string("A fault's cause is still present: remove it before re-arming.")
-                   : ss.emergencyStopActive
-                       ? std::string("Release the emergency stop, make the workspace safe, then re-arm.")
-                       : std::string("The causes are gone: re-arm to return to Ready.");
+    fillFaults(snap, ss);
     LoopView& l = ss.loop;
     l.periodErrorMedian = snap.loop.periodError.p50;
     l.periodErrorP99 = snap.loop.periodError.p99;
@@ -168,7 +113,7 @@ void fillViewState(const ControlSnapshot& snap, ConsoleViewState& st)
             BusView& v = ss.buses[i];
             v.name = b.name;
             v.load = b.load;
-            v.busOff = b.state == 3; // can::BusState::BusOff
+            v.busOff = b.state == static_cast<std::uint8_t>(can::BusState::BusOff);
             v.errorFrames = static_cast<std::uint32_t>(b.errorFrames);
         }
     }
@@ -191,6 +136,7 @@ void ConsoleController::attach(MainWindow* window)
     connect(window, &MainWindow::setTargetRequested, this, &ConsoleController::setTarget);
     connect(window, &MainWindow::emergencyStopRequested, this, &ConsoleController::emergencyStop);
     connect(window, &MainWindow::rearmRequested, this, &ConsoleController::rearm);
+    connect(window, &MainWindow::releaseStopRequested, this, &ConsoleController::releaseEmergencyStop);
 }
 
 void ConsoleController::start(int intervalMs)
@@ -209,27 +155,57 @@ void ConsoleController::takeEvent(const SessionEvent& e)
 {
     ++eventsDrained_;
     if (recording_) recording_->observeEvent(e);
-    if (e.kind == SessionEventKind::StateTransition) lastReason_ = e.reason;
+    // The Reason line follows whatever changed the rig's state or mode last (clutch and stop included).
+    const std::string reason = e.reason;
+    if (e.kind == SessionEventKind::StateTransition || (e.kind == SessionEventKind::Fault && e.from != e.to) ||
+        (e.kind == SessionEventKind::OperatorAction &&
+         (reason.rfind("clutch", 0) == 0 || reason.rfind("emergency stop", 0) == 0)))
+        lastReason_ = reason;
     if (e.kind == SessionEventKind::OperatorAction) lastOperatorMessage_ = e.reason;
+    if (e.kind == SessionEventKind::ProcedureStep || e.kind == SessionEventKind::OperatorAction) toNotice_.push_back(e);
     if (window_) window_->addEvent(e);
+}
+
+void ConsoleController::readEvent(const SessionEvent& e)
+{
+    if (e.kind == SessionEventKind::ProcedureStep && e.from != e.to) {
+        const auto from = static_cast<ProcedureStep>(e.from);
+        const std::string text = e.reason;
+        const auto colon = text.rfind(": ");
+        const ProcedureTrigger t =
+            colon == std::string::npos ? ProcedureTrigger::Count : procedureTriggerNamed(text.substr(colon + 2));
+        if (stepCompletedBy(from, t, op_.sample.needleDepth, op_.procedureLimits))
+            completed_ |= 1u << static_cast<unsigned>(from);
+        if (static_cast<ProcedureStep>(e.to) == ProcedureStep::SetTargetAndEntry) {
+            completed_ = 0; // a new plan
+            ++epoch_;
+        }
+    }
+    std::string notice = noticeFor(e, op_);
+    if (!notice.empty())
+        setNotice(std::move(notice),
+                  e.kind == SessionEventKind::OperatorAction && std::string(e.reason).rfind("emergency stop", 0) == 0);
 }
 
 void ConsoleController::poll()
 {
-    snapshot_ = loop_.snapshot();
-    if (recording_) recording_->observe(snapshot_);
-    // Samples first (the plot), then events (marks on it).
+    // Samples first (the plot), then events (marks on it), then the snapshot: it is then at least
+    // as new as every event drained, so a notice reads the state its event left behind (the
+    // target just set, the step just entered).
     for (;;) {
         const std::size_t n = popSamples();
         if (n == 0) break;
         samplesDrained_ += n;
         if (window_) window_->appendSamples(sampleBuffer_.data(), n);
     }
+    toNotice_.clear();
     drainEvents();
-    if (rearmPending_ && snapshot_.loop.cycles > releaseCycle_ + 2) {
-        rearmPending_ = false;
-        send(OperatorAction::Rearm);
-    }
+    snapshot_ = loop_.snapshot();
+    if (recording_) recording_->observe(snapshot_);
+    op_ = operatorStateOf(snapshot_, limits_);
+    for (const SessionEvent& e : toNotice_)
+        readEvent(e);
+    ageNotice();
 
     // The measured loop rate over about a second.
     if (rateClock_.isValid() && rateClock_.elapsed() >= 1000) {
@@ -238,15 +214,10 @@ void ConsoleController::poll()
         rateCycles_ = snapshot_.loop.cycles;
         rateClock_.restart();
     }
-    if (snapshot_.step != lastStep_) {
-        completed_ |= 1u << static_cast<unsigned>(lastStep_);
-        if (snapshot_.step == ProcedureStep::SetTargetAndEntry) {
-            completed_ = 0; // a new plan
-            ++epoch_;
-        }
-        lastStep_ = snapshot_.step;
-    }
-    fillViewState(snapshot_, view_);
+    fillViewState(op_, view_);
+    view_.procedure.notice = notice_;
+    view_.status.notice = notice_;
+    view_.status.quitWarning = quitWarning(op_);
     view_.procedure.completedSteps = completed_;
     view_.slave.trajectoryEpoch = epoch_;
     view_.status.stateReason = lastReason_;
@@ -310,7 +281,9 @@ void ConsoleController::nextStep()
 
 void ConsoleController::retract()
 {
-    send(OperatorAction::Procedure, static_cast<std::uint8_t>(ProcedureTrigger::StartRetract));
+    // Already in the procedure's Retract step (the target reached): only the robot's mode changes.
+    if (loop_.snapshot().step != ProcedureStep::Retract)
+        send(OperatorAction::Procedure, static_cast<std::uint8_t>(ProcedureTrigger::StartRetract));
     send(OperatorAction::SelectRetract);
 }
 
@@ -325,13 +298,36 @@ void ConsoleController::emergencyStop()
     send(OperatorAction::EmergencyStop);
 }
 
+void ConsoleController::releaseEmergencyStop()
+{
+    send(OperatorAction::EmergencyStopRelease);
+}
+
 void ConsoleController::rearm()
 {
-    // The supervisor sees the release at its next step: a Rearm in the same cycle would be refused
-    // ("the emergency stop is still pressed"), so it goes out once the loop has stepped past it.
-    send(OperatorAction::EmergencyStopRelease);
-    rearmPending_ = true;
-    releaseCycle_ = loop_.snapshot().loop.cycles;
+    send(OperatorAction::Rearm);
+}
+
+void ConsoleController::setNotice(std::string text, bool followsState)
+{
+    notice_ = std::move(text);
+    noticeFollowsState_ = followsState;
+    noticeAge_ = 0;
+}
+
+void ConsoleController::ageNotice()
+{
+    // A notice belongs to the state and step the loop is in a few polls after it came (its event
+    // may be older than the snapshot); it goes when they change.
+    if (notice_.empty()) return;
+    if (noticeAge_ < 3) {
+        if (++noticeAge_ == 3) {
+            noticeState_ = snapshot_.state;
+            noticeStep_ = snapshot_.step;
+        }
+        return;
+    }
+    if (snapshot_.step != noticeStep_ || (noticeFollowsState_ && snapshot_.state != noticeState_)) notice_.clear();
 }
 
 } // namespace ns::ui

@@ -8,6 +8,7 @@
 // control cycle decides (no control logic here).
 #include "core/control/control_cycle.hpp"
 #include "core/rt/control_loop.hpp"
+#include "ui/operator_text.hpp"
 #include "ui/view_state.hpp"
 
 #include <QElapsedTimer>
@@ -15,19 +16,19 @@
 #include <QTimer>
 #include <array>
 #include <string>
+#include <vector>
 
 namespace ns::ui {
 
 class MainWindow;
 class SessionRecording;
 
-/// The procedure trigger the "next step" button sends in a step (Count: none for that step).
-ProcedureTrigger nextStepTrigger(ProcedureStep step);
-
 /// Presentation of one snapshot (edge code, GUI thread). Fills everything the snapshot carries;
 /// leaves what it does not (backend name, completed steps, the state's reason) alone; the buses
 /// come from the snapshot's rig diagnostics when the rig reports any.
 void fillViewState(const ControlSnapshot& snapshot, ConsoleViewState& state);
+/// The same with the configured limits and the guard facts (what the controller draws from).
+void fillViewState(const OperatorState& state, ConsoleViewState& view);
 
 class ConsoleController : public QObject {
     Q_OBJECT
@@ -39,6 +40,14 @@ public:
     /// Connects the window's requests to the slots below and draws into it on every poll().
     void attach(MainWindow* window);
     void setBackendName(const std::string& name) { view_.status.backend = name; }
+    /// The configured tolerances and guards the snapshot does not carry (defaults: the defaults).
+    void setLimits(const OperatorLimits& limits) { limits_ = limits; }
+    /// Reads the limits from the cycle's configuration.
+    void setLimits(const ControlCycleConfig& config)
+    {
+        limits_.procedure = config.control.procedure.steps;
+        limits_.retractedDepth = config.control.safety.retractedDepth;
+    }
     /// Drain the recording's display copies instead of the loop's rings, feed it the snapshots
     /// and events (plan, result) and show its state (session line, recording fault). Null: the
     /// loop's rings. Set before start(); the recording must outlive the controller's polling.
@@ -66,6 +75,8 @@ public slots:
     void retract();
     void setTarget(double x, double y, double z); ///< m, RCM frame
     void emergencyStop();
+    /// Releases the latched emergency stop (a deliberate action of its own; Re-arm follows).
+    void releaseEmergencyStop();
     void rearm();
     void send(const ns::OperatorCommand& command);
 
@@ -75,6 +86,8 @@ signals:
 private:
     void send(OperatorAction action, std::uint8_t arg = 0, std::array<double, 3> value = {});
     void takeEvent(const SessionEvent& e);
+    /// Step completion and the notice of one procedure / operator event (after the snapshot).
+    void readEvent(const SessionEvent& e);
     std::size_t popSamples();
     void drainEvents();
 
@@ -83,6 +96,8 @@ private:
     SessionRecording* recording_ = nullptr;
     QTimer timer_;
     ControlSnapshot snapshot_{};
+    OperatorLimits limits_{};
+    OperatorState op_{}; ///< snapshot_ with the limits and guard facts
     ConsoleViewState view_;
     std::array<ControlSample, 256> sampleBuffer_{};
     std::uint64_t refused_ = 0;
@@ -90,11 +105,16 @@ private:
     std::uint64_t eventsDrained_ = 0;
     std::uint32_t completed_ = 0;
     std::uint32_t epoch_ = 0;
-    ProcedureStep lastStep_ = ProcedureStep::SetTargetAndEntry;
     std::string lastReason_;
     std::string lastOperatorMessage_;
-    bool rearmPending_ = false; ///< Rearm follows the release once the loop has run a cycle on
-    std::uint64_t releaseCycle_ = 0;
+    std::vector<SessionEvent> toNotice_; ///< this poll's procedure and operator events
+    std::string notice_;                 ///< shown in the Now panel and the status bar
+    bool noticeFollowsState_ = false;    ///< cleared when the safety state changes (else: the step)
+    int noticeAge_ = 0;                  ///< polls since set; the state/step it belongs to is taken at 3
+    SafetyState noticeState_ = SafetyState::Off;
+    ProcedureStep noticeStep_ = ProcedureStep::SetTargetAndEntry;
+    void setNotice(std::string text, bool followsState);
+    void ageNotice();
     QElapsedTimer rateClock_;
     std::uint64_t rateCycles_ = 0;
     double rateHz_ = 0;

@@ -89,6 +89,7 @@ bool ConsoleRuntime::startSimulated(const Json& config)
     if (rt.warning[0] != '\0') std::fprintf(stderr, "needlesteer-console: %s\n", rt.warning.data());
     sim_ = std::move(stack);
     controller_ = std::make_unique<ConsoleController>(sim_->loop());
+    controller_->setLimits(sim_->cycle().config());
     controller_->setBackendName("simulated rig (real-time loop, 1 kHz)");
     controller_->setRecording(recording_.get());
     controller_->attach(&window_);
@@ -174,6 +175,7 @@ bool ConsoleRuntime::startHardware(const Json& config)
     if (rt.warning[0] != '\0') std::fprintf(stderr, "needlesteer-console: %s\n", rt.warning.data());
     hw_ = std::move(hw);
     controller_ = std::make_unique<ConsoleController>(hw_->stack->loop());
+    controller_->setLimits(hw_->stack->cycle().config());
     controller_->setRecording(recording_.get());
     controller_->setBackendName(backend + ")");
     controller_->attach(&window_);

@@ -7,16 +7,21 @@
 #include "ui/status_panel.hpp"
 #include "ui/vtk_view.hpp"
 
+#include <QApplication>
 #include <QCloseEvent>
 #include <QDockWidget>
+#include <QKeyEvent>
 #include <QLabel>
 #include <QMenu>
 #include <QMenuBar>
+#include <QMessageBox>
 #include <QPushButton>
 #include <QScrollArea>
+#include <QScrollBar>
 #include <QSettings>
 #include <QShortcut>
 #include <QStatusBar>
+#include <QTimer>
 
 namespace ns::ui {
 
@@ -33,6 +38,10 @@ QScrollArea* scrolled(QWidget* w)
     area->setWidget(w);
     area->setWidgetResizable(true);
     area->setFrameShape(QFrame::NoFrame);
+    area->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+    // Never narrower than the panel: a dock squeezed by another (the Diagnostics dock) must not
+    // clip its right edge ("EMERGENCY STOP (Esc"); the vertical scroll bar's room included.
+    area->setMinimumWidth(w->minimumSizeHint().width() + area->verticalScrollBar()->sizeHint().width() + 2);
     return area;
 }
 
@@ -108,6 +117,9 @@ void MainWindow::build(const ConsoleGeometry& geometry)
     connect(procedure_, &ProcedurePanel::setTargetRequested, this, &MainWindow::setTargetRequested);
     connect(status_, &StatusPanel::emergencyStopRequested, this, &MainWindow::emergencyStopRequested);
     connect(status_, &StatusPanel::rearmRequested, this, &MainWindow::rearmRequested);
+    connect(status_, &StatusPanel::releaseStopRequested, this, &MainWindow::releaseStopRequested);
+    connect(procedure_, &ProcedurePanel::rearmRequested, this, &MainWindow::rearmRequested);
+    connect(procedure_, &ProcedurePanel::releaseStopRequested, this, &MainWindow::releaseStopRequested);
 
     // A second emergency stop that no layout can hide.
     estop_ = new QPushButton(tr("EMERGENCY STOP (Esc)"), this);
@@ -116,11 +128,19 @@ void MainWindow::build(const ConsoleGeometry& geometry)
                                          " padding: 4px 18px; border: 2px solid #ffd400; border-radius: 4px; }"));
     estop_->setAccessibleName(tr("Emergency stop"));
     connect(estop_, &QPushButton::clicked, this, &MainWindow::emergencyStopRequested);
+    estop_->ensurePolished();
+    estop_->setMinimumWidth(estop_->sizeHint().width());
     summary_ = new QLabel(this);
-    statusBar()->addWidget(summary_, 1);
+    statusBar()->addWidget(summary_);
     session_ = new QLabel(this);
     session_->setObjectName(QStringLiteral("sessionStatus"));
     statusBar()->addWidget(session_);
+    message_ = new QLabel(this);
+    message_->setObjectName(QStringLiteral("statusMessage"));
+    message_->setAccessibleName(tr("Status message"));
+    message_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred); // long text never widens the window
+    message_->setStyleSheet(QStringLiteral("QLabel { color: #3a2c00; font-weight: bold; }"));
+    statusBar()->addPermanentWidget(message_, 1);
     statusBar()->addPermanentWidget(estop_);
 
     QMenu* file = menuBar()->addMenu(tr("&File"));
@@ -128,7 +148,7 @@ void MainWindow::build(const ConsoleGeometry& geometry)
     openSession_->setShortcut(QKeySequence::Open);
     sessionNotes_ = file->addAction(tr("Session &notes..."), this, &MainWindow::sessionNotesRequested);
     file->addSeparator();
-    QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
+    QAction* quit = file->addAction(tr("&Quit"), this, &MainWindow::requestQuit);
     quit->setShortcut(QKeySequence::Quit);
     QMenu* view = menuBar()->addMenu(tr("&View"));
     for (QDockWidget* d : {masterDock_, forceDock_, procedureDock_, statusDock_})
@@ -223,8 +243,8 @@ void MainWindow::createShortcuts()
         connect(s, &QShortcut::activated, this, slot);
         return s;
     };
-    // Escape stops from any window of the application (floating docks included).
-    shortcut(QKeySequence(Qt::Key_Escape), Qt::ApplicationShortcut, [this] { emit emergencyStopRequested(); });
+    // Escape is not a shortcut: the application-wide event filter takes it first (eventFilter).
+    qApp->installEventFilter(this);
     shortcut(QKeySequence(Qt::Key_Space), Qt::WindowShortcut, [this] { procedure_->triggerEngage(); });
     shortcut(QKeySequence(Qt::Key_C), Qt::WindowShortcut, [this] { procedure_->triggerClutch(); });
     shortcut(QKeySequence(Qt::Key_L), Qt::WindowShortcut, [this] { procedure_->triggerLockOrientation(); });
@@ -280,8 +300,58 @@ void MainWindow::resetLayout()
     placeSimulatorDocks();
 }
 
+bool MainWindow::eventFilter(QObject* watched, QEvent* event)
+{
+    // Before any widget, dialog or shortcut sees it: a focused spin box, an open menu or a dialog
+    // cannot swallow the stop. The override is taken too, so no shortcut or widget claims the key.
+    const QEvent::Type type = event->type();
+    if ((type == QEvent::KeyPress || type == QEvent::ShortcutOverride) && !replay_) {
+        const auto* key = static_cast<QKeyEvent*>(event);
+        if (key->key() == Qt::Key_Escape) {
+            if (type == QEvent::KeyPress && !key->isAutoRepeat()) emit emergencyStopRequested();
+            event->accept();
+            return true;
+        }
+    }
+    return QMainWindow::eventFilter(watched, event);
+}
+
+void MainWindow::showEvent(QShowEvent* event)
+{
+    QMainWindow::showEvent(event);
+    // Take the keyboard when shown (no click needed before Esc works), with or without a window manager.
+    QTimer::singleShot(0, this, [this] {
+        raise();
+        activateWindow();
+    });
+}
+
+bool MainWindow::confirmQuit()
+{
+    if (quitConfirmed_ || quitWarning_.isEmpty()) return true;
+    if (confirmQuit_) return confirmQuit_(quitWarning_);
+    QMessageBox box(QMessageBox::Warning, tr("Quit the console?"), quitWarning_, QMessageBox::Cancel, this);
+    QPushButton* quit = box.addButton(tr("Quit anyway"), QMessageBox::DestructiveRole);
+    box.setDefaultButton(QMessageBox::Cancel);
+    box.exec();
+    QTimer::singleShot(0, this, [this] { activateWindow(); }); // the keyboard back to the window (Esc)
+    return box.clickedButton() == quit;
+}
+
+void MainWindow::requestQuit()
+{
+    if (!confirmQuit()) return;
+    quitConfirmed_ = true;
+    close();
+}
+
 void MainWindow::closeEvent(QCloseEvent* event)
 {
+    // The window manager's close button asks too; a close by the program (tests, --quit-after) does not.
+    if (event->spontaneous() && !confirmQuit()) {
+        event->ignore();
+        return;
+    }
     saveLayout();
     QMainWindow::closeEvent(event);
 }
@@ -341,6 +411,12 @@ void MainWindow::setViewState(const ConsoleViewState& state)
     procedure_->setState(state.procedure);
     status_->setState(state.status);
     forcePlot_->setForceLimit(state.forceLimit);
+    const QString message = QString::fromStdString(state.status.notice);
+    if (message_->text() != message) {
+        message_->setText(message);
+        message_->setToolTip(message);
+    }
+    quitWarning_ = QString::fromStdString(state.status.quitWarning);
     const QString session = QString::fromStdString(state.status.session);
     if (session_->text() != session) session_->setText(session);
     summary_->setText(

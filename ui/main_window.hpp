@@ -1,8 +1,10 @@
 #pragma once
 // The console's main window: the slave view in the centre; the master view, the force plot,
 // the procedure panel and the status panel as docks (layout kept in QSettings); keyboard
-// shortcuts (Space engage, C clutch, L lock orientation, N next step, R retract, Esc emergency
-// stop) and a permanent emergency-stop button in the status bar. It presents a
+// shortcuts (Space engage, C clutch, L lock orientation, N next step, R retract; Esc emergency
+// stop, caught by an application-wide event filter whatever has the focus) and a permanent
+// emergency-stop button and status message in the status bar; quitting with the needle in or
+// the robot engaged asks first. It presents a
 // ConsoleViewState and re-emits the panels' requests; it decides nothing.
 #include "core/kinematics/master_geometry.hpp"
 #include "core/kinematics/slave_geometry.hpp"
@@ -10,6 +12,7 @@
 #include "ui/view_state.hpp"
 
 #include <QMainWindow>
+#include <functional>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -62,6 +65,12 @@ public:
     QDockWidget* procedureDock() const { return procedureDock_; }
     QDockWidget* statusDock() const { return statusDock_; }
     QPushButton* statusBarEmergencyStop() const { return estop_; }
+    /// The status bar's permanent message: the latest refusal or announcement (the Now panel's notice).
+    QLabel* statusMessageLabel() const { return message_; }
+    /// What quitting now would do to the rig (from the view state; empty: quit without asking).
+    const QString& quitWarning() const { return quitWarning_; }
+    /// Who answers the quit question (tests): true = quit. Default: a message box, Cancel default.
+    void setQuitConfirmer(std::function<bool(const QString&)> confirm) { confirmQuit_ = std::move(confirm); }
 
     /// Layout persistence (QSettings "NeedleSteer"/"console", group "mainWindow").
     void saveLayout() const;
@@ -101,6 +110,8 @@ public:
     QLabel* sessionStatusLabel() const { return session_; }
 
 public slots:
+    /// Ctrl+Q and File > Quit: asks first when the needle is in or the robot engaged, then closes.
+    void requestQuit();
     /// Updates every view and panel (call at display rate).
     void setViewState(const ns::ui::ConsoleViewState& state);
     /// Puncture and fault events are marked on the force plot.
@@ -115,11 +126,15 @@ signals:
     void setTargetRequested(double x, double y, double z);
     void emergencyStopRequested();
     void rearmRequested();
+    void releaseStopRequested();
     void openSessionRequested();
     void sessionNotesRequested();
 
 protected:
     void closeEvent(QCloseEvent* event) override;
+    void showEvent(QShowEvent* event) override;
+    /// Escape stops the robot whatever has the focus (installed on the application).
+    bool eventFilter(QObject* watched, QEvent* event) override;
 
 private:
     void build(const ConsoleGeometry& geometry);
@@ -139,6 +154,11 @@ private:
     QDockWidget* statusDock_ = nullptr;
     QPushButton* estop_ = nullptr;
     QLabel* summary_ = nullptr;
+    QLabel* message_ = nullptr;
+    QString quitWarning_;
+    std::function<bool(const QString&)> confirmQuit_;
+    bool quitConfirmed_ = false;
+    bool confirmQuit(); ///< true: go on quitting
     QLabel* session_ = nullptr;
     QAction* openSession_ = nullptr;
     QAction* sessionNotes_ = nullptr;

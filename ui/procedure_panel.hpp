@@ -33,6 +33,8 @@ public:
     bool triggerLockOrientation();
     bool triggerNextStep();
     bool triggerRetract();
+    bool triggerReleaseStop();
+    bool triggerRearm();
 
     // For tests: the widgets.
     QListWidget* stepList() const { return steps_; }
@@ -44,6 +46,10 @@ public:
     QPushButton* setTargetButton() const { return setTarget_; }
     QLabel* instructionLabel() const { return instruction_; }
     QLabel* measurementLabel() const { return measurement_; }
+    QLabel* toleranceLabel() const { return tolerances_; }
+    QLabel* noticeLabel() const { return notice_; }
+    QPushButton* releaseStopButton() const { return release_; }
+    QPushButton* rearmButton() const { return rearm_; }
     std::array<QDoubleSpinBox*, 3> targetEditors() const { return target_; }
 
 signals:
@@ -52,18 +58,31 @@ signals:
     void lockOrientationRequested(bool lock);
     void nextStepRequested();
     void retractRequested();
+    void releaseStopRequested();
+    void rearmRequested();
     /// The target (m, base frame) typed in the editor.
     void setTargetRequested(double x, double y, double z);
 
 private:
     bool enabled(ProcedureAction a) const { return (state_.enabledActions & a) != 0; }
     void requestTarget();
+    QWidget* buildNowBox();
+    QWidget* buildTargetBox();
+    QWidget* buildActionBox();
+    void showTarget(const Vec3& target);
 
     ProcedureViewState state_;
     QListWidget* steps_ = nullptr;
     QLabel* pass_ = nullptr;
     QLabel* instruction_ = nullptr;
     QLabel* measurement_ = nullptr;
+    QLabel* tolerances_ = nullptr;
+    QLabel* notice_ = nullptr;
+    QWidget* stopRow_ = nullptr;
+    QPushButton* release_ = nullptr;
+    QPushButton* rearm_ = nullptr;
+    Vec3 shownTarget_{0.0, 0.0, 0.0};
+    bool targetShown_ = false;
     std::array<QDoubleSpinBox*, 3> target_{};
     QPushButton* setTarget_ = nullptr;
     QPushButton* engage_ = nullptr;
@@ -71,7 +90,6 @@ private:
     QPushButton* lock_ = nullptr;
     QPushButton* next_ = nullptr;
     QPushButton* retract_ = nullptr;
-    bool targetEdited_ = false;
 };
 
 } // namespace ns::ui

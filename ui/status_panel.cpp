@@ -116,6 +116,8 @@ StatusPanel::StatusPanel(QWidget* parent) : QWidget(parent)
         " border: 3px solid #ffd400; border-radius: 6px; }"
         "QPushButton#emergencyStop:pressed { background-color: #8a1010; }"));
     estop_->setAccessibleName(tr("Emergency stop"));
+    estop_->ensurePolished();
+    estop_->setMinimumWidth(estop_->sizeHint().width()); // never clipped ("EMERGENCY STOP (Esc")
     connect(estop_, &QPushButton::clicked, this, &StatusPanel::emergencyStopRequested);
     layout->addWidget(estop_);
 
@@ -124,6 +126,7 @@ StatusPanel::StatusPanel(QWidget* parent) : QWidget(parent)
     backendLabel_ = new QLabel(rigBox);
     backendLabel_->setWordWrap(true);
     stateLabel_ = new QLabel(rigBox);
+    stateLabel_->setAccessibleName(tr("Robot state"));
     stateLabel_->setAlignment(Qt::AlignCenter);
     stateLabel_->setMinimumHeight(28);
     QFont bold = stateLabel_->font();
@@ -155,14 +158,20 @@ StatusPanel::StatusPanel(QWidget* parent) : QWidget(parent)
     faults_->header()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
     faults_->header()->setSectionResizeMode(1, QHeaderView::ResizeToContents);
     faultLayout->addWidget(faults_);
-    auto* rearmRow = new QHBoxLayout;
     rearmHint_ = new QLabel(faultBox);
     rearmHint_->setWordWrap(true);
     rearm_ = new QPushButton(tr("Re-arm"), faultBox);
+    rearm_->setAccessibleName(tr("Re-arm"));
     connect(rearm_, &QPushButton::clicked, this, &StatusPanel::rearmRequested);
-    rearmRow->addWidget(rearmHint_, 1);
-    rearmRow->addWidget(rearm_);
-    faultLayout->addLayout(rearmRow);
+    // The stop is latched: releasing it is a deliberate action of its own, before the re-arm.
+    release_ = new QPushButton(tr("Release emergency stop"), faultBox);
+    release_->setAccessibleName(tr("Release emergency stop"));
+    connect(release_, &QPushButton::clicked, this, &StatusPanel::releaseStopRequested);
+    auto* rearmButtons = new QHBoxLayout;
+    rearmButtons->addWidget(release_);
+    rearmButtons->addWidget(rearm_);
+    faultLayout->addWidget(rearmHint_);
+    faultLayout->addLayout(rearmButtons);
     layout->addWidget(faultBox, 1);
 
     auto* loopBox = new QGroupBox(tr("Real-time loop and buses"), this);
@@ -269,6 +278,7 @@ void StatusPanel::setState(const StatusViewState& state)
     rearmHint_->setText(QString::fromStdString(state.rearmHint));
     rearmHint_->setVisible(!state.rearmHint.empty());
     rearm_->setEnabled(state.rearmAllowed);
+    release_->setEnabled(state.releaseAllowed);
 
     const LoopView& l = state.loop;
     QString loop = tr("Loop %1 Hz; period error median %2 ms, p99 %3 ms, max %4 ms")

@@ -32,6 +32,7 @@ public:
     // For tests.
     QPushButton* emergencyStopButton() const { return estop_; }
     QPushButton* rearmButton() const { return rearm_; }
+    QPushButton* releaseStopButton() const { return release_; }
     QLabel* stateLabel() const { return stateLabel_; }
     QLabel* modeLabel() const { return modeLabel_; }
     QLabel* reasonLabel() const { return reasonLabel_; }
@@ -45,6 +46,7 @@ public:
 signals:
     void emergencyStopRequested();
     void rearmRequested();
+    void releaseStopRequested();
 
 private:
     void setBuses(const std::vector<BusView>& buses);
@@ -60,6 +62,7 @@ private:
     QTreeWidget* faults_ = nullptr;
     QLabel* rearmHint_ = nullptr;
     QPushButton* rearm_ = nullptr;
+    QPushButton* release_ = nullptr;
     QLabel* loopLabel_ = nullptr;
     QVBoxLayout* busLayout_ = nullptr;
     std::vector<std::pair<QLabel*, QProgressBar*>> busRows_;

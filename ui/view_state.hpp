@@ -80,6 +80,8 @@ enum ProcedureAction : std::uint32_t {
     kActionNextStep = 1u << 3,
     kActionRetract = 1u << 4,
     kActionSetTarget = 1u << 5,
+    kActionReleaseStop = 1u << 6, ///< release the latched emergency stop (shown while stopped)
+    kActionRearm = 1u << 7,       ///< leave Fault / EmergencyStop (no cause left)
 };
 
 constexpr int kProcedureStepCount = static_cast<int>(ProcedureStep::Done) + 1;
@@ -90,6 +92,9 @@ struct ProcedureViewState {
     int insertionPass = 0;            ///< rounds of insert/check/steer so far (the paper repeats them)
     std::string instruction;          ///< what the operator should do now (from the procedure)
     std::string measurement;          ///< e.g. the last check's tip-to-target numbers
+    std::string tolerances;           ///< the alignment tolerance and the target's acceptance radius
+    std::string notice;               ///< the latest refusal or announcement, with reason and remedy
+    bool stopped = false;             ///< Fault / EmergencyStop: the Now panel offers the way back
     std::uint32_t enabledActions = 0; ///< ProcedureAction bits accepted in this state
     bool engaged = false;
     bool clutchActive = false;
@@ -132,8 +137,11 @@ struct StatusViewState {
     SupervisorState state = SupervisorState::Off;
     std::string stateReason; ///< reason of the last transition
     bool emergencyStopActive = false;
-    bool rearmAllowed = false; ///< the re-arm button is offered
-    std::string rearmHint;     ///< what to do before re-arming
+    bool rearmAllowed = false;   ///< the re-arm button is offered
+    bool releaseAllowed = false; ///< the emergency stop is latched: "Release emergency stop" is offered
+    std::string notice;          ///< the status bar's message (same text as the Now panel's notice)
+    std::string quitWarning;     ///< what quitting now would do (needle in / engaged); "" = quit freely
+    std::string rearmHint;       ///< what to do before re-arming
     std::vector<FaultView> faults;
     LoopView loop;
     std::vector<BusView> buses;
