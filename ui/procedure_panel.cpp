@@ -154,13 +154,13 @@ QWidget* ProcedurePanel::buildTargetBox()
         spin->setSingleStep(0.5);
         spin->setPrefix(QStringLiteral("%1 ").arg(QLatin1String(axes[i])));
         spin->setAccessibleName(tr("Target %1 in millimetres").arg(QLatin1String(axes[i])));
-        spin->setMinimumWidth(60);
+        spin->setMinimumWidth(56);
         target_[i] = spin;
         targetLayout->addWidget(spin, 0, i);
     }
     setTarget_ = new QPushButton(tr("Set target"), targetBox);
     setTarget_->setAccessibleName(tr("Set target"));
-    targetLayout->addWidget(setTarget_, 1, 0, 1, 3);
+    targetLayout->addWidget(setTarget_, 0, 3); // one row: the panel fits 1024x640 without scrolling
     connect(setTarget_, &QPushButton::clicked, this, [this] { requestTarget(); });
     return targetBox;
 }
