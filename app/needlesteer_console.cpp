@@ -34,6 +34,7 @@
 #include "core/kinematics/master_kinematics.hpp"
 #include "core/session/session_error.hpp"
 #include "hardware/sim/sim_stack.hpp"
+#include "ui/accessible_label.hpp"
 #include "ui/console_controller.hpp"
 #include "ui/console_runtime.hpp"
 #include "ui/demo_scenario.hpp"
@@ -117,6 +118,7 @@ int main(int argc, char** argv)
     int qtArgc = static_cast<int>(qtArgs.size());
     qtArgs.push_back(nullptr);
     QApplication app(qtArgc, qtArgs.data());
+    ns::ui::installAccessibleLabels(); // labels read by screen readers (name and text)
     QApplication::setApplicationName(QStringLiteral("needlesteer-console"));
     QApplication::setOrganizationName(QStringLiteral("NeedleSteer"));
 

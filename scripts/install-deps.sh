@@ -11,8 +11,11 @@ BUILD_PKGS=(cmake g++ ninja-build pkg-config
 # can-utils: log2long/log2asc read our traces in the tests. qemu-system-x86, busybox-static,
 # cpio (+ binutils' readelf/strip): the SocketCAN VM test (tests/vm/), which also downloads the
 # kernel package linux-image-amd64 points at with `apt-get download` (needs the package lists).
+# at-spi2-core, python3-pyatspi, xdotool, dbus, dbus-x11, python3: the person-driven suite
+# (tests/person/): the console's accessibility tree over AT-SPI, driven with X input events.
 TEST_PKGS=(imagemagick poppler-utils can-utils dpkg-dev appstream desktop-file-utils librsvg2-bin
-  qemu-system-x86 busybox-static cpio binutils)
+  qemu-system-x86 busybox-static cpio binutils
+  at-spi2-core python3 python3-pyatspi gir1.2-atspi-2.0 xdotool dbus dbus-x11)
 
 want=("${BUILD_PKGS[@]}")
 if [[ "${1:-}" == "--test" ]]; then want+=("${TEST_PKGS[@]}"); fi

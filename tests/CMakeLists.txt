@@ -73,3 +73,17 @@ if(NEEDLESTEER_BUILD_BENCH)
     target_compile_definitions(${name} PRIVATE NEEDLESTEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
 endif()
+
+# The person-driven suite (label: person): the real console under Xvfb, found through the AT-SPI
+# accessibility tree and driven with X input events (xdotool). See tests/person/README.md.
+if(NEEDLESTEER_BUILD_UI AND EXISTS /usr/bin/python3)
+  foreach(case procedure estop clutch unreachable layout)
+    add_test(NAME person_${case}
+      COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/person/run.py
+              --console $<TARGET_FILE:needlesteer-console> --case ${case}
+              --artifacts ${CMAKE_CURRENT_BINARY_DIR}/person-failures/${case} --timeout 280)
+    # One at a time: each runs a console with two software-rendered 3D views; two at once on a
+    # 2-core machine make every AT-SPI round trip (answered between two frames) twice as slow.
+    set_tests_properties(person_${case} PROPERTIES LABELS "person;ui" TIMEOUT 300 RESOURCE_LOCK person_desktop)
+  endforeach()
+endif()

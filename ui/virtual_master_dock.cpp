@@ -22,11 +22,16 @@ VirtualMasterDock::VirtualMasterDock(double handleStroke, QWidget* shortcutWindo
     auto* body = new QWidget(this);
     auto* form = new QFormLayout(body);
     const char* names[3] = {"Tilt x (deg)", "Tilt y (deg)", "Roll z (deg)"};
-    const auto row = [&](QSlider*& slider, QLabel*& label, int lo, int hi, const QString& name) {
+    // Accessible names (screen readers, tests/person): the form's row label alone says "Tilt x".
+    const char* spoken[3] = {"Master tilt x (deg)", "Master tilt y (deg)", "Master roll z (deg)"};
+    const auto row = [&](QSlider*& slider, QLabel*& label, int lo, int hi, const QString& name,
+                         const QString& accessible) {
         slider = new QSlider(Qt::Horizontal, body);
+        slider->setAccessibleName(accessible);
         slider->setRange(lo, hi);
         slider->setFocusPolicy(Qt::ClickFocus); // the arrow keys stay the window's shortcuts
         label = new QLabel(body);
+        label->setAccessibleName(tr("%1 value").arg(accessible));
         label->setMinimumWidth(56);
         auto* line = new QHBoxLayout;
         line->addWidget(slider, 1);
@@ -36,9 +41,9 @@ VirtualMasterDock::VirtualMasterDock(double handleStroke, QWidget* shortcutWindo
     };
     const int a = static_cast<int>(kAngleRangeDeg * kAngleTicksPerDeg);
     for (int i = 0; i < 3; ++i)
-        row(angle_[i], angleLabel_[i], -a, a, tr(names[i]));
+        row(angle_[i], angleLabel_[i], -a, a, tr(names[i]), tr(spoken[i]));
     row(handle_, handleLabel_, 0, static_cast<int>(std::lround(handleStroke * 1e3 * kHandleTicksPerMm)),
-        tr("Handle (mm)"));
+        tr("Handle (mm)"), tr("Handle (mm)"));
     // Explicit lines, no word wrap: a wrapped label's minimum height is one line, so a short
     // window (800 px) squeezed the dock and clipped the hint. Unwrapped, the layout's minimum
     // covers every line and the dock keeps room for them.

@@ -1,0 +1,329 @@
+"""The scenarios: what a person does at the console, step by step (see README.md)."""
+
+import os
+import re
+import time
+
+from person import KEY_STEP_DEG, PersonError
+
+APP = "needlesteer-console"
+DIRECTION_KEYS = {"right": "Right", "left": "Left", "forward": "Up", "back": "Down"}
+GUIDANCE_RX = re.compile(r"(left|right|forward|back) ([0-9]+(\.[0-9]+)?)\u00b0")
+DEPTH_RX = re.compile(r"Depth (-?[0-9]+(\.[0-9]+)?) mm")
+TIP_RX = re.compile(r"tip (-?[0-9]+(\.[0-9]+)?) mm from the target")
+
+
+def start_console(p, desk, console, extra=()):
+    """The real console, simulated rig, default configuration, nothing recorded; its window
+    filling the screen (as a maximised window would: there is no window manager)."""
+    session = os.path.join(desk.root, "session.nsr")
+    proc = desk.spawn_app("console", [console, "--default-layout", "--session", session, *extra])
+    p.proc = proc
+    p.wait_app(timeout=60, proc=proc)
+    p.find("Set target", "push button", timeout=60, showing=False)
+    wid = p.wait_for("the console's X window",
+                     lambda: desk.xdotool("search", "--onlyvisible", "--name", "NeedleSteer console").split(),
+                     timeout=30)[0]
+    desk.xdotool("windowmove", "--sync", wid, "0", "0")
+    desk.xdotool("windowsize", "--sync", wid, str(desk.width), str(desk.height))
+    desk.xdotool("windowfocus", "--sync", wid)
+    time.sleep(1.0)  # the layout settles, the views paint
+    p.wid = wid
+    return proc
+
+
+def case_tree(p, desk, console):
+    """Not a test: starts the console and prints its accessibility tree (for writing tests)."""
+    start_console(p, desk, console)
+    path = os.path.join(desk.root, "tree.txt")
+    p.dump(path)
+    print(open(path, encoding="utf-8").read())
+    p.step("tree")
+
+
+# -- readings ------------------------------------------------------------------------------------
+def measurement(p):
+    text = p.read_or_empty("Measurement")
+    depth, tip = DEPTH_RX.search(text), TIP_RX.search(text)
+    return (float(depth.group(1)) if depth else None, float(tip.group(1)) if tip else None, text)
+
+
+def robot_state(p):
+    return p.read_or_empty("Robot state")
+
+
+def no_refusal(p, where):
+    for name in ("Notice", "Status message"):
+        t = p.read_or_empty(name)
+        if t.startswith("Refused"):
+            raise PersonError(f"{where}: '{name}' says '{t}'")
+
+
+def set_target(p, x, y, z):
+    for axis, v in zip("xyz", (x, y, z)):
+        p.type_into(f"Target {axis} in millimetres", f"{v:g}")
+    p.click("Set target")
+
+
+def engage(p):
+    p.click("Engage")
+    p.wait_for("the robot to engage (Robot state 'Engaged...')",
+               lambda: robot_state(p).lower().startswith("engaged"), timeout=20)
+
+
+def align(p, max_rounds=6):
+    """Follows the 'Alignment guidance' reading: N presses of the named arrow key per direction,
+    N = amount / key step; a handful of rounds must reach 'Aligned'."""
+    for round_no in range(1, max_rounds + 1):
+        text = p.read("Alignment guidance", timeout=10)
+        p.log(f"guidance (round {round_no}): {text}")
+        if text.startswith("Aligned"):
+            return round_no
+        moves = GUIDANCE_RX.findall(text)
+        if not moves:
+            raise PersonError(f"'Alignment guidance' says '{text}': neither 'Aligned' nor a direction and amount "
+                              "(left|right|forward|back N\u00b0)")
+        for word, amount, _ in moves:
+            presses = min(80, max(1, round(float(amount) / KEY_STEP_DEG)))
+            p.key(DIRECTION_KEYS[word], presses)
+        time.sleep(1.5)  # the slave follows the master (rate-limited)
+    text = p.read("Alignment guidance")
+    if text.startswith("Aligned"):
+        return max_rounds
+    raise PersonError(f"not aligned after {max_rounds} rounds of following the guidance: '{text}'")
+
+
+def insert_to(p, depth_mm, max_presses=200):
+    """PgUp until the needle is at `depth_mm` (or the step moves on by itself)."""
+    start_step = p.current_step()
+    presses = 0
+    last = measurement(p)[0] or 0.0
+    per_press = None
+    while presses < max_presses:
+        depth, tip, text = measurement(p)
+        if depth is None:
+            break  # the step moved on (its measurement is no longer the depth)
+        if depth >= depth_mm - 0.3:
+            return depth
+        n = 1 if per_press is None else max(1, min(10, int((depth_mm - depth) / per_press * 0.7)))
+        p.key("Prior", n)
+        presses += n
+        time.sleep(0.8)
+        new = measurement(p)[0]
+        if new is not None and per_press is None and new > last + 0.05:
+            per_press = new - last
+        last = new if new is not None else last
+        if p.current_step() != start_step:
+            break
+    return measurement(p)[0]
+
+
+def retract_out(p, max_presses=200):
+    presses = 0
+    while presses < max_presses:
+        depth, _, _ = measurement(p)
+        if depth is not None and depth <= 0.05:
+            return
+        if depth is None and p.current_step().startswith("Done"):
+            return
+        p.key("Next", 10)
+        presses += 10
+        time.sleep(0.8)
+    raise PersonError(f"the needle is not out after {presses} PgDn presses: {p.summary()}")
+
+
+def to_done(p):
+    """From wherever the insertion left the procedure, to Done through the person's controls."""
+    for _ in range(8):
+        step = p.current_step()
+        p.log(f"current step: {step}")
+        if step.startswith("Done"):
+            return
+        if step.startswith("Retract"):
+            retract_btn = p.find("Retract", "push button")
+            if p.is_enabled(retract_btn):
+                p.click("Retract")
+            retract_out(p)
+            p.wait_for("the step list to reach 'Done'", lambda: p.current_step().startswith("Done"), timeout=20)
+            return
+        if step.startswith(("Insert", "Check", "Steer", "Align")):
+            p.click("Next step")
+            time.sleep(1.0)
+            if p.current_step() == step:  # Next step refused: the person retracts
+                p.click("Retract")
+                time.sleep(1.0)
+            continue
+        raise PersonError(f"unexpected step '{step}'")
+    raise PersonError(f"the procedure did not reach Done: {p.summary()}")
+
+
+# -- scenarios -----------------------------------------------------------------------------------
+def case_procedure(p, desk, console):
+    """a. The whole procedure to Done with an off-axis target, aligned by following the guidance."""
+    start_console(p, desk, console)
+    p.step("console started")
+    if not p.read("Instruction"):
+        raise PersonError("the 'Instruction' label is empty at the start")
+    set_target(p, 10, -8, -60)
+    p.wait_text("Instruction", r"(?i)align|point", timeout=10)
+    no_refusal(p, "after Set target (10, -8, -60) mm")
+    p.step("target set")
+    engage(p)
+    p.step("engaged")
+    rounds = align(p)
+    p.log(f"aligned in {rounds} round(s)")
+    p.step("aligned")
+    p.click("Lock orientation")
+    p.wait_for("'Robot state' to say insert", lambda: "insert" in robot_state(p).lower(), timeout=10)
+    p.step("orientation locked")
+    target_depth = (10**2 + 8**2 + 60**2) ** 0.5
+    depth = insert_to(p, target_depth - 0.2)
+    p.log(f"inserted to {depth} mm")
+    _, tip, text = measurement(p)
+    p.step("at the target")
+    notice = p.read_or_empty("Notice")
+    reached = "Target reached" in notice or "Target reached" in p.read_or_empty("Status message")
+    if depth is not None and depth < 10:
+        raise PersonError(f"the needle did not go in with PgUp: {text}")
+    p.log(f"notice at the target: '{notice}' (announced: {reached})")
+    to_done(p)
+    p.step("done")
+    if "complete" not in p.read("Instruction").lower() and "out" not in p.read("Instruction").lower():
+        raise PersonError(f"Done but the instruction says '{p.read('Instruction')}'")
+    if not reached and not re.search(r"(?i)target reached", p.read_or_empty("Notice") + p.read_or_empty("Status message")):
+        raise PersonError("reaching the target was never announced in 'Notice' / 'Status message'")
+
+
+def case_estop(p, desk, console):
+    """b. An emergency stop at 10 mm (Esc, then again with the button) and the recovery to Done."""
+    start_console(p, desk, console)
+    set_target(p, 0, 0, -50)
+    engage(p)
+    align(p)
+    p.click("Lock orientation")
+    p.wait_for("'Robot state' to say insert", lambda: "insert" in robot_state(p).lower(), timeout=10)
+    insert_to(p, 10)
+    p.step("at 10 mm")
+    for how in ("Esc key", "button"):
+        if how == "Esc key":
+            p.key("Escape")
+        else:
+            p.click("Emergency stop")
+        p.wait_for("'Robot state' to say emergency stop", lambda: "emergency" in robot_state(p).lower(), timeout=10)
+        p.step(f"emergency stop ({how})")
+        depth_before = measurement(p)[0]
+        p.key("Prior", 5)
+        time.sleep(1.0)
+        depth_after = measurement(p)[0]
+        if depth_before is not None and depth_after is not None and depth_after > depth_before + 0.2:
+            raise PersonError(f"the needle moved during the stop: {depth_before} -> {depth_after} mm")
+        instruction = p.read_or_empty("Instruction")
+        if "Push the handle" in instruction:
+            raise PersonError(f"during the stop the instruction still says '{instruction}'")
+        p.click("Release emergency stop", timeout=10)
+        p.wait_for("'Re-arm' to become usable", lambda: p.is_enabled(p.find("Re-arm", "push button")), timeout=10)
+        p.step(f"stop released ({how})")
+        p.click("Re-arm")
+        p.wait_for("the robot to be ready after Re-arm", lambda: "emergency" not in robot_state(p).lower(),
+                   timeout=15)
+        engage(p)
+        p.step(f"re-armed and engaged ({how})")
+        if how == "Esc key":
+            if p.is_enabled(p.find("Lock orientation", "push button")):
+                p.click("Lock orientation")
+            time.sleep(0.5)
+    p.click("Retract")
+    retract_out(p)
+    to_done(p)
+    p.step("done after the stops")
+
+
+def case_clutch(p, desk, console):
+    """c. A clutch mid-insertion: handle moves do not move the needle while clutched."""
+    start_console(p, desk, console)
+    set_target(p, 0, 0, -50)
+    engage(p)
+    align(p)
+    p.click("Lock orientation")
+    p.wait_for("'Robot state' to say insert", lambda: "insert" in robot_state(p).lower(), timeout=10)
+    insert_to(p, 12)
+    before = measurement(p)[0]
+    p.key("c")
+    p.wait_for("the clutch ('Release clutch' button)", lambda: p.exists("Release clutch", "push button")
+               and p.is_showing(p.find("Release clutch", "push button")), timeout=10)
+    p.step("clutched by the C key")
+    p.key("Prior", 8)
+    time.sleep(1.5)
+    during = measurement(p)[0]
+    if before is None or during is None or abs(during - before) > 0.3:
+        raise PersonError(f"the needle moved while clutched: {before} -> {during} mm")
+    p.key("Left", 4)
+    time.sleep(1.0)
+    p.click("Release clutch")
+    p.wait_for("the clutch released ('Clutch' button)", lambda: p.exists("Clutch", "push button"), timeout=10)
+    p.step("clutch released by the button")
+    p.key("Prior", 4)
+    time.sleep(1.5)
+    after = measurement(p)[0]
+    if after is None or after < during + 0.5:
+        raise PersonError(f"after the clutch was released the handle no longer inserts: {during} -> {after} mm")
+    p.click("Retract")
+    retract_out(p)
+    to_done(p)
+
+
+def case_unreachable(p, desk, console):
+    """d. An unreachable target refused, with its reason where the person is looking."""
+    start_console(p, desk, console)
+    set_target(p, 60, 0, -40)
+    notice = p.wait_text("Notice", r"^Refused", timeout=10)
+    status = p.wait_text("Status message", r"^Refused", timeout=10)
+    p.step("unreachable target refused")
+    for where, text in (("Notice", notice), ("Status message", status)):
+        if not re.search(r"reach", text):
+            raise PersonError(f"'{where}' refuses without saying why: '{text}'")
+    if not p.current_step().startswith("Set the target"):
+        raise PersonError(f"the refused plan moved the procedure to '{p.current_step()}'")
+
+
+CONTRACT = [("Set target", "push button"), ("Engage", "push button"), ("Clutch", "push button"),
+            ("Lock orientation", "push button"), ("Next step", "push button"), ("Retract", "push button"),
+            ("Target x in millimetres", "spin button"), ("Target y in millimetres", "spin button"),
+            ("Target z in millimetres", "spin button"), ("Instruction", "label"), ("Measurement", "label"),
+            ("Procedure steps", "list"), ("Emergency stop", "push button"), ("Re-arm", "push button"),
+            ("Robot state", "label"), ("Status message", "label"), ("Targeting view", None),
+            ("Alignment guidance", "label"), ("Master tilt x (deg)", "slider"), ("Master tilt y (deg)", "slider"),
+            ("Master roll z (deg)", "slider"), ("Handle (mm)", "slider")]
+
+
+def case_layout(p, desk, console):
+    """e. Every control of the contract showing, inside the window and its parents, clickable."""
+    start_console(p, desk, console)
+    set_target(p, 5, 0, -50)  # measurements and guidance have text to lay out
+    engage(p)
+    p.step(f"layout {desk.width}x{desk.height}")
+    wx, wy, ww, wh = p.extents(p.window())
+    problems = []
+    if wx < 0 or wy < 0 or wx + ww > desk.width or wy + wh > desk.height:
+        problems.append(f"the window {wx},{wy} {ww}x{wh} is larger than the screen {desk.width}x{desk.height}")
+    for name, role in CONTRACT:
+        try:
+            n = p.find(name, role, timeout=3)
+        except PersonError as e:
+            problems.append(str(e))
+            continue
+        x, y, w, h = p.extents(n)
+        x1, y1, x2, y2 = p.visible_rect(n)
+        if w <= 0 or h <= 0:
+            problems.append(f"'{name}' has no size ({w}x{h})")
+        elif (x2 - x1, y2 - y1) != (w, h) or x < wx or y < wy or x + w > wx + ww or y + h > wy + wh:
+            problems.append(f"'{name}' at {x},{y} {w}x{h} is clipped: visible {x1},{y1}..{x2},{y2} "
+                            f"in the window {wx},{wy} {ww}x{wh}")
+    if problems:
+        raise PersonError(f"layout {desk.width}x{desk.height}: " + "; ".join(problems))
+    # Clickable at this size: real clicks on the operator buttons do what they say.
+    p.click("Clutch")
+    p.wait_for("the clutch ('Release clutch')", lambda: p.exists("Release clutch", "push button"), timeout=10)
+    p.click("Release clutch")
+    p.wait_for("the clutch released", lambda: p.exists("Clutch", "push button"), timeout=10)
+    p.step(f"layout {desk.width}x{desk.height} clicked")
