@@ -17,6 +17,7 @@ def start_console(p, desk, console, extra=()):
     """The real console, simulated rig, default configuration, nothing recorded; its window
     filling the screen (as a maximised window would: there is no window manager)."""
     session = os.path.join(desk.root, "session.nsr")
+    p.log(f"starting {console} on {desk.env['DISPLAY']} ({desk.width}x{desk.height})")
     proc = desk.spawn_app("console", [console, "--default-layout", "--session", session, *extra])
     p.proc = proc
     p.wait_app(timeout=60, proc=proc)
@@ -29,6 +30,7 @@ def start_console(p, desk, console, extra=()):
     desk.xdotool("windowfocus", "--sync", wid)
     time.sleep(1.0)  # the layout settles, the views paint
     p.wid = wid
+    p.log("the console's window fills the screen")
     return proc
 
 
@@ -132,29 +134,33 @@ def retract_out(p, max_presses=200):
     raise PersonError(f"the needle is not out after {presses} PgDn presses: {p.summary()}")
 
 
-def to_done(p):
-    """From wherever the insertion left the procedure, to Done through the person's controls."""
-    for _ in range(8):
+def advance_to_retract(p, max_clicks=4):
+    """Next step (click) from Insert through Check (and Steer if offered) until Retract."""
+    for _ in range(max_clicks):
         step = p.current_step()
         p.log(f"current step: {step}")
-        if step.startswith("Done"):
-            return
-        if step.startswith("Retract"):
-            retract_btn = p.find("Retract", "push button")
-            if p.is_enabled(retract_btn):
-                p.click("Retract")
-            retract_out(p)
-            p.wait_for("the step list to reach 'Done'", lambda: p.current_step().startswith("Done"), timeout=20)
-            return
-        if step.startswith(("Insert", "Check", "Steer", "Align")):
-            p.click("Next step")
-            time.sleep(1.0)
-            if p.current_step() == step:  # Next step refused: the person retracts
-                p.click("Retract")
-                time.sleep(1.0)
-            continue
-        raise PersonError(f"unexpected step '{step}'")
-    raise PersonError(f"the procedure did not reach Done: {p.summary()}")
+        if step.startswith(("Retract", "Done")):
+            return step
+        if not step.startswith(("Insert", "Check", "Steer")):
+            raise PersonError(f"unexpected step '{step}' after the insertion")
+        p.click("Next step")
+        p.wait_for(f"the step to move on from '{step}'", lambda: p.current_step() != step, timeout=10)
+    return p.current_step()
+
+
+def to_done(p):
+    """Retract (click, when offered), PgDn until the needle is out, and the step list at Done."""
+    if p.current_step().startswith("Done"):
+        return
+    retract_btn = p.find("Retract", "push button")
+    if p.is_enabled(retract_btn):
+        p.click("Retract")
+        p.wait_for("the step list at 'Retract'", lambda: p.current_step().startswith(("Retract", "Done")),
+                   timeout=10)
+    if not p.current_step().startswith(("Retract", "Done")):
+        raise PersonError(f"no way to retract from step '{p.current_step()}': the Retract button is disabled")
+    retract_out(p)
+    p.wait_for("the step list to reach 'Done'", lambda: p.current_step().startswith("Done"), timeout=20)
 
 
 # -- scenarios -----------------------------------------------------------------------------------
@@ -186,6 +192,8 @@ def case_procedure(p, desk, console):
     if depth is not None and depth < 10:
         raise PersonError(f"the needle did not go in with PgUp: {text}")
     p.log(f"notice at the target: '{notice}' (announced: {reached})")
+    advance_to_retract(p)
+    p.step("retract")
     to_done(p)
     p.step("done")
     if "complete" not in p.read("Instruction").lower() and "out" not in p.read("Instruction").lower():
@@ -199,7 +207,8 @@ def case_estop(p, desk, console):
     start_console(p, desk, console)
     set_target(p, 0, 0, -50)
     engage(p)
-    align(p)
+    if p.current_step().startswith("Align"):  # on the home axis the target needs no aiming
+        align(p)
     p.click("Lock orientation")
     p.wait_for("'Robot state' to say insert", lambda: "insert" in robot_state(p).lower(), timeout=10)
     insert_to(p, 10)
@@ -228,12 +237,9 @@ def case_estop(p, desk, console):
                    timeout=15)
         engage(p)
         p.step(f"re-armed and engaged ({how})")
-        if how == "Esc key":
-            if p.is_enabled(p.find("Lock orientation", "push button")):
-                p.click("Lock orientation")
-            time.sleep(0.5)
-    p.click("Retract")
-    retract_out(p)
+        if how == "Esc key" and p.is_enabled(p.find("Lock orientation", "push button")):
+            p.click("Lock orientation")  # back to inserting, for the second stop
+            p.wait_for("'Robot state' to say insert", lambda: "insert" in robot_state(p).lower(), timeout=10)
     to_done(p)
     p.step("done after the stops")
 
@@ -243,7 +249,8 @@ def case_clutch(p, desk, console):
     start_console(p, desk, console)
     set_target(p, 0, 0, -50)
     engage(p)
-    align(p)
+    if p.current_step().startswith("Align"):  # on the home axis the target needs no aiming
+        align(p)
     p.click("Lock orientation")
     p.wait_for("'Robot state' to say insert", lambda: "insert" in robot_state(p).lower(), timeout=10)
     insert_to(p, 12)
@@ -267,8 +274,6 @@ def case_clutch(p, desk, console):
     after = measurement(p)[0]
     if after is None or after < during + 0.5:
         raise PersonError(f"after the clutch was released the handle no longer inserts: {during} -> {after} mm")
-    p.click("Retract")
-    retract_out(p)
     to_done(p)
 
 

@@ -53,30 +53,35 @@ class Person:
     SKIP_NAMES = ("Diagnostics", "Calibration", "Nodes", "Faults", "Real-time loop and buses")
 
     def index(self):
-        self.named = []  # [name, node]
-        stack = [self.app]
+        """One walk: every node as an entry {name, node, parent entry, role, extents cache}."""
+        self.entries = []
+        stack = [(self.app, None)]
         while stack:
-            n = stack.pop()
+            n, parent = stack.pop()
             try:
                 name = n.name
                 count = n.childCount
             except Exception:
                 continue
-            if name:
-                self.named.append([name, n])
+            e = {"name": name, "node": n, "parent": parent, "role": None}
+            self.entries.append(e)
             if count > MAX_CHILDREN or name in self.SKIP_NAMES:
                 continue
-            role = n.getRoleName() if count else ""
-            if role in self.SKIP_ROLES:
+            if count and self.role(e) in self.SKIP_ROLES:
                 continue
-            if role == "list" and not name:
-                self.named.append(["<list>", n])
             for i in reversed(range(count)):
                 try:
-                    stack.append(n.getChildAtIndex(i))
+                    stack.append((n.getChildAtIndex(i), e))
                 except Exception:
                     pass
-        self.log(f"indexed {len(self.named)} named nodes")
+        self.by_node = {id(e["node"]): e for e in self.entries}
+        self.log(f"indexed {len(self.entries)} nodes")
+
+    @staticmethod
+    def role(e):
+        if e["role"] is None:
+            e["role"] = e["node"].getRoleName()
+        return e["role"]
 
     def nodes(self, root=None):
         stack = [root or self.app]
@@ -99,29 +104,29 @@ class Person:
 
     def _lookup(self, name, role):
         out = []
-        for entry in self.named:
-            if _matches(entry[0], name):
+        for e in self.entries:
+            if e["name"] and _matches(e["name"], name):
                 try:
-                    if role is None or entry[1].getRoleName() == role:
-                        out.append(entry[1])
+                    if role is None or self.role(e) == role:
+                        out.append(e["node"])
                 except Exception:
                     pass
         return out
 
     def _refresh_names(self, role):
         """Re-reads the names of the indexed nodes of `role` (buttons change their text)."""
-        for entry in self.named:
+        for e in self.entries:
             try:
-                if role is None or entry[1].getRoleName() == role:
-                    entry[0] = entry[1].name
+                if e["role"] == role:
+                    e["name"] = e["node"].name
             except Exception:
                 pass
 
     def find_all(self, name, role=None):
-        if not hasattr(self, "named"):
+        if not hasattr(self, "entries"):
             self.index()
         found = self._lookup(name, role)
-        if not found and role in ("push button", "label"):
+        if not found and role == "push button":
             self._refresh_names(role)
             found = self._lookup(name, role)
         return found
@@ -197,7 +202,8 @@ class Person:
     def current_step(self):
         """The step list's current item (marked with a triangle), without its mark."""
         if not hasattr(self, "step_items"):
-            lists = self.find_all("Procedure steps", "list") or self.find_all("<list>", "list")
+            lists = self.find_all("Procedure steps", "list") or [e["node"] for e in self.entries
+                                                                 if e["role"] == "list"]
             if not lists:
                 raise PersonError("no 'Procedure steps' list in the accessibility tree")
             self.step_items = [lists[0].getChildAtIndex(i) for i in range(lists[0].childCount)]
@@ -218,18 +224,24 @@ class Person:
             self._visible[key] = self._visible_rect(n)
         return self._visible[key]
 
+    def _extents_of(self, e):
+        if "ext" not in e:
+            e["ext"] = self.extents(e["node"])
+        return e["ext"]
+
     def _visible_rect(self, n):
         x, y, w, h = self.extents(n)
         x1, y1, x2, y2 = x, y, x + w, y + h
-        p = n.parent
-        while p is not None and p.getRoleName() not in ("application",):
+        e = self.by_node.get(id(n))
+        p = e["parent"] if e else None
+        while p is not None and p["parent"] is not None:  # up to the window, not the application
             try:
-                px, py, pw, ph = self.extents(p)
+                px, py, pw, ph = self._extents_of(p)
             except Exception:
                 break
             if pw > 0 and ph > 0:
                 x1, y1, x2, y2 = max(x1, px), max(y1, py), min(x2, px + pw), min(y2, py + ph)
-            p = p.parent
+            p = p["parent"]
         x1, y1 = max(x1, 0), max(y1, 0)
         x2, y2 = min(x2, self.desktop.width), min(y2, self.desktop.height)
         return x1, y1, x2, y2
@@ -245,7 +257,7 @@ class Person:
 
     def click(self, name, role="push button", timeout=10.0):
         n = self.find(name, role, timeout)
-        what = f"{role} '{n.name}'"
+        what = f"{role} '{name}'"
         if not self.is_enabled(n):
             raise PersonError(f"{what} is disabled: a person cannot use it here "
                               f"(robot state '{self.read_or_empty('Robot state')}', step '{self.current_step()}', "
@@ -317,7 +329,7 @@ class Person:
             self.desktop.screenshot(os.path.join(self.shots, f"{self.step_no:02d}-{slug}.png"))
 
     # -- diagnostics -------------------------------------------------------------------------
-    def dump(self, path, seconds=90):
+    def dump(self, path, seconds=45):
         self._dump_deadline = time.monotonic() + seconds
         with open(path, "w", encoding="utf-8") as f:
             self._dump(self.app, f, 0)
