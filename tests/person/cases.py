@@ -70,7 +70,7 @@ def set_target(p, x, y, z):
 def engage(p):
     p.click("Engage")
     p.wait_for("the robot to engage (Robot state 'Engaged...')",
-               lambda: robot_state(p).lower().startswith("engaged"), timeout=20)
+               lambda: re.search(r"(?i)\bengaged\b", robot_state(p)), timeout=20)
 
 
 def align(p, max_rounds=6):
