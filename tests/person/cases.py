@@ -62,9 +62,18 @@ def no_refusal(p, where):
 
 
 def set_target(p, x, y, z):
+    """Types the target into the three boxes and clicks Set target; the boxes must still show
+    what was typed afterwards (the plan taken is what the person typed, not overwritten)."""
     for axis, v in zip("xyz", (x, y, z)):
         p.type_into(f"Target {axis} in millimetres", f"{v:g}")
     p.click("Set target")
+    time.sleep(1.0)
+    for axis, v in zip("xyz", (x, y, z)):
+        shown = p.read(f"Target {axis} in millimetres", "spin button")
+        number = re.search(r"-?[0-9]+(\.[0-9]+)?", shown)
+        if not number or abs(float(number.group(0)) - v) > 0.05:
+            raise PersonError(f"after Set target the '{axis}' box shows '{shown}', not the {v:g} mm typed "
+                              f"(the typed target was overwritten); {p.summary()}")
 
 
 def engage(p):
@@ -304,9 +313,10 @@ CONTRACT = [("Set target", "push button"), ("Engage", "push button"), ("Clutch",
 def case_layout(p, desk, console):
     """e. Every control of the contract showing, inside the window and its parents, clickable."""
     start_console(p, desk, console)
+    p.step(f"layout {desk.width}x{desk.height} at the start")
     set_target(p, 5, 0, -50)  # measurements and guidance have text to lay out
     engage(p)
-    p.step(f"layout {desk.width}x{desk.height}")
+    p.step(f"layout {desk.width}x{desk.height} engaged")
     wx, wy, ww, wh = p.extents(p.window())
     problems = []
     if wx < 0 or wy < 0 or wx + ww > desk.width or wy + wh > desk.height:

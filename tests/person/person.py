@@ -117,7 +117,7 @@ class Person:
         """Re-reads the names of the indexed nodes of `role` (buttons change their text)."""
         for e in self.entries:
             try:
-                if e["role"] == role:
+                if e["name"] and self.role(e) == role:
                     e["name"] = e["node"].name
             except Exception:
                 pass
