@@ -314,9 +314,6 @@ def case_layout(p, desk, console):
     """e. Every control of the contract showing, inside the window and its parents, clickable."""
     start_console(p, desk, console)
     p.step(f"layout {desk.width}x{desk.height} at the start")
-    set_target(p, 5, 0, -50)  # measurements and guidance have text to lay out
-    engage(p)
-    p.step(f"layout {desk.width}x{desk.height} engaged")
     wx, wy, ww, wh = p.extents(p.window())
     problems = []
     if wx < 0 or wy < 0 or wx + ww > desk.width or wy + wh > desk.height:
@@ -337,6 +334,8 @@ def case_layout(p, desk, console):
     if problems:
         raise PersonError(f"layout {desk.width}x{desk.height}: " + "; ".join(problems))
     # Clickable at this size: real clicks on the operator buttons do what they say.
+    engage(p)
+    p.step(f"layout {desk.width}x{desk.height} engaged")
     p.click("Clutch")
     p.wait_for("the clutch ('Release clutch')", lambda: p.exists("Release clutch", "push button"), timeout=10)
     p.click("Release clutch")

@@ -50,7 +50,7 @@ class Person:
     # frames (0.02-0.15 s here), so the tree is walked once into an index of named nodes (the
     # objects stay valid while their widgets live) and only re-read where names change.
     SKIP_ROLES = ("table", "tree", "tree table", "menu bar", "scroll bar", "progress bar")
-    SKIP_NAMES = ("Diagnostics", "Calibration", "Nodes", "Faults", "Real-time loop and buses")
+    SKIP_NAMES = ("Diagnostics", "Calibration", "Nodes", "Real-time loop and buses")
 
     def index(self):
         """One walk: every node as an entry {name, node, parent entry, role, extents cache}."""
@@ -75,6 +75,7 @@ class Person:
                 except Exception:
                     pass
         self.by_node = {id(e["node"]): e for e in self.entries}
+        self.indexed_at = time.monotonic()
         self.log(f"indexed {len(self.entries)} nodes")
 
     @staticmethod
@@ -141,7 +142,8 @@ class Person:
             if shown or (found and not showing):
                 return (shown or found)[0]
             if time.monotonic() >= deadline:
-                if not found and not reindexed:  # a control created since the index was made
+                if not found and not reindexed and time.monotonic() - self.indexed_at > 30:
+                    # a control created since the index was made (at most one walk in 30 s)
                     self.index()
                     reindexed = True
                     continue
