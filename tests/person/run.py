@@ -45,6 +45,7 @@ def main():
     args = ap.parse_args()
     if not os.access(args.console, os.X_OK):
         ap.error(f"--console '{args.console}': not an executable file")
+    args.console = os.path.abspath(args.console)
     artifacts = os.path.abspath(args.artifacts or f"person-{args.case}-failure")
     shots = os.path.abspath(args.screenshots) if args.screenshots else None
 
