@@ -14,7 +14,7 @@ BUILD_PKGS=(cmake g++ ninja-build pkg-config
 # at-spi2-core, python3-pyatspi, xdotool, dbus, dbus-x11, python3: the person-driven suite
 # (tests/person/): the console's accessibility tree over AT-SPI, driven with X input events.
 TEST_PKGS=(imagemagick poppler-utils can-utils dpkg-dev appstream desktop-file-utils librsvg2-bin
-  qemu-system-x86 busybox-static cpio binutils
+  qemu-system-x86 busybox-static cpio binutils locales stress-ng
   at-spi2-core python3 python3-pyatspi gir1.2-atspi-2.0 xdotool dbus dbus-x11)
 
 want=("${BUILD_PKGS[@]}")
@@ -34,10 +34,14 @@ if [[ "${1:-}" == "--test" && "$kernel_deps" != *"Depends: linux-image-"* ]]; th
   echo "install-deps: updating the package lists (the SocketCAN VM test downloads linux-image-amd64's kernel)" >&2
   $SUDO apt-get update -qq
 fi
-if [[ ${#missing[@]} -eq 0 ]]; then
-  exit 0
+if [[ ${#missing[@]} -gt 0 ]]; then
+  echo "install-deps: installing ${missing[*]}" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
-echo "install-deps: installing ${missing[*]}" >&2
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+# tests/tst_session_hostile reads session files under a decimal-comma locale (de_DE.UTF-8).
+if [[ "${1:-}" == "--test" ]] && ! locale -a 2>/dev/null | grep -qix 'de_DE.utf8'; then
+  echo "install-deps: generating the de_DE.UTF-8 locale" >&2
+  $SUDO localedef -i de_DE -f UTF-8 de_DE.UTF-8
+fi
