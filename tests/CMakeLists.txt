@@ -28,6 +28,9 @@ foreach(src IN LISTS TEST_SOURCES)
     add_dependencies(test_${area} needlesteer)
     set(label cli)
   endif()
+  if(area STREQUAL "guidance")
+    target_link_libraries(test_${area} PRIVATE needlesteer_ui) # ui/guidance: plain maths, label unit
+  endif()
   if(area STREQUAL "ui_gl_diagnostics")
     add_dependencies(test_${area} needlesteer) # starts `needlesteer rig-sim` as the rig
   endif()

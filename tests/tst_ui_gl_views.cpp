@@ -11,6 +11,7 @@
 #include <QtTest>
 #include <set>
 #include <vtkRenderer.h>
+#include <vtkTextActor.h>
 
 using namespace ns;
 using namespace ns::ui;
@@ -66,6 +67,25 @@ QPoint project(vtkRenderer* renderer, const Vec3& mm, const QImage& grab)
     double d[3];
     renderer->GetDisplayPoint(d);
     return {static_cast<int>(std::lround(d[0])), grab.height() - 1 - static_cast<int>(std::lround(d[1]))};
+}
+
+/// A text actor's rectangle in a grab of the view (device pixels, y down); empty if hidden.
+QRect textRect(vtkTextActor* text, vtkRenderer* renderer, const QImage& grab)
+{
+    if (!text->GetVisibility() || !text->GetInput() || !*text->GetInput()) return {};
+    double bb[4];
+    text->GetBoundingBox(renderer, bb); // x0, x1, y0, y1 in the renderer's viewport, y up
+    const int* origin = renderer->GetOrigin();
+    const int x0 = origin[0] + static_cast<int>(std::floor(bb[0]));
+    const int x1 = origin[0] + static_cast<int>(std::ceil(bb[1]));
+    const int y0 = origin[1] + static_cast<int>(std::floor(bb[2]));
+    const int y1 = origin[1] + static_cast<int>(std::ceil(bb[3]));
+    return QRect(QPoint(x0, grab.height() - 1 - y1), QPoint(x1, grab.height() - 1 - y0));
+}
+
+QString rectText(const QRect& r)
+{
+    return QStringLiteral("(%1,%2 %3x%4)").arg(r.x()).arg(r.y()).arg(r.width()).arg(r.height());
 }
 
 struct SlaveFixture {
@@ -137,7 +157,11 @@ private slots:
             SlaveFixture f;
             QVERIFY(QTest::qWaitForWindowExposed(&f.view));
             const QImage img = f.view.grabImage();
-            withTarget = countPixels(img, almondLike);
+            // The legend's swatch has the target's colour: counted apart.
+            QRect legend;
+            for (vtkTextActor* a : f.scene.legendActors())
+                legend |= textRect(a, f.scene.renderer(), img);
+            withTarget = countPixels(img, almondLike) - countPixels(img, almondLike, legend);
             // and where the target is
             const QPoint c = project(f.scene.renderer(), PhantomGeometry::defaults().targetCentre * 1e3, img);
             QVERIFY(countPixels(img, almondLike, QRect(c - QPoint(6, 6), QSize(13, 13))) > 40);
@@ -147,7 +171,11 @@ private slots:
             bare.hasTarget = false;
             SlaveFixture f(bare);
             QVERIFY(QTest::qWaitForWindowExposed(&f.view));
-            withoutTarget = countPixels(f.view.grabImage(), almondLike);
+            const QImage img = f.view.grabImage();
+            QRect legend;
+            for (vtkTextActor* a : f.scene.legendActors())
+                legend |= textRect(a, f.scene.renderer(), img);
+            withoutTarget = countPixels(img, almondLike) - countPixels(img, almondLike, legend);
         }
         QVERIFY2(withTarget > 150 && withoutTarget < 10,
                  qPrintable(QStringLiteral("%1 vs %2").arg(withTarget).arg(withoutTarget)));
@@ -238,6 +266,189 @@ private slots:
         s.trajectoryEpoch = 5; // a new session: the old path goes
         f.scene.update(s);
         QCOMPARE(countPixels(f.view.grabImage(), orange, QRect(p - QPoint(3, 3), QSize(7, 7))), 0);
+    }
+
+    void needleLineIsExtendedToTheTargetDepth()
+    {
+        SlaveFixture f;
+        QVERIFY(QTest::qWaitForWindowExposed(&f.view));
+        SlaveViewState s;
+        s.mu = Vec3(deg2rad(4.0), deg2rad(-6.0), 0.0);
+        s.needleDepth = 0.012;
+        s.target = Vec3(0.010, -0.008, -0.060);
+        f.scene.update(s);
+        QVERIFY(f.scene.extensionVisible());
+        const Vec3 down = -(eulerXyz(s.mu) * Vec3::UnitZ());
+        const Vec3 tip = needleTip(SlavePose{s.mu, 0.080}, s.needleDepth) * 1e3;
+        QVERIFY((f.scene.extensionStart() - tip).norm() < 1e-9);
+        // It ends at the target's depth along the CURRENT axis (not at the target: off-axis).
+        QVERIFY(std::abs(f.scene.extensionEnd().dot(down) - s.target.dot(down) * 1e3) < 1e-9);
+        QVERIFY((f.scene.extensionEnd().cross(down)).norm() < 1e-9);
+        QVERIFY((f.scene.extensionEnd() - s.target * 1e3).norm() > 5.0);
+        // Drawn: the dashes' colour (through the gel's tint) at the middle of dashes, on screen.
+        const QImage img = f.view.grabImage();
+        const auto cyan = [](QColor c) { return c.blue() > 140 && c.green() > 120 && c.red() < 0.75 * c.green(); };
+        int dashesSeen = 0;
+        for (double mm = 1.5; mm < (f.scene.extensionEnd() - tip).norm() - 2; mm += 5.0) {
+            const QPoint p = project(f.scene.renderer(), tip + mm * down, img);
+            const bool inInset = p.x() > img.width() * SlaveScene::kCloseUpViewport[0] &&
+                                 p.y() > img.height() * (1 - SlaveScene::kCloseUpViewport[3]);
+            if (!inInset && countPixels(img, cyan, QRect(p - QPoint(2, 2), QSize(5, 5))) > 0) ++dashesSeen;
+        }
+        QVERIFY2(dashesSeen >= 5, qPrintable(QString::number(dashesSeen)));
+        // Gone without a target, and once the tip is past the target's depth.
+        s.targetSet = false;
+        f.scene.update(s);
+        QVERIFY(!f.scene.extensionVisible());
+        s.targetSet = true;
+        s.needleDepth = 0.065;
+        f.scene.update(s);
+        QVERIFY(!f.scene.extensionVisible());
+    }
+
+    void legendExplainsTheColours()
+    {
+        const auto legend = SlaveScene::legend();
+        QCOMPARE(legend.size(), std::size_t(6));
+        QStringList texts;
+        for (const auto& e : legend)
+            texts << QString::fromStdString(e.text);
+        const QString all = texts.join('|');
+        for (const char* word : {"target structure", "planned path", "needle tip", "tip trajectory",
+                                 "line to the target depth", "stroke limit"})
+            QVERIFY2(all.contains(QLatin1String(word)), qPrintable(all));
+        QCOMPARE(legend[0].colour, SlaveScene::targetColour());
+        QCOMPARE(legend[2].colour, SlaveScene::extensionColour());
+        for (const QSize size : {QSize(640, 480), QSize(340, 300)}) {
+            SlaveFixture f;
+            f.view.resize(size);
+            QVERIFY(QTest::qWaitForWindowExposed(&f.view));
+            f.scene.update(SlaveViewState{});
+            const QImage img = f.view.grabImage();
+            const auto actors = f.scene.legendActors();
+            QCOMPARE(actors.size(), 2 * legend.size());
+            for (std::size_t i = 0; i < legend.size(); ++i) {
+                const QRect swatch = textRect(actors[2 * i], f.scene.renderer(), img);
+                const QRect label = textRect(actors[2 * i + 1], f.scene.renderer(), img);
+                QVERIFY2(img.rect().contains(swatch) && img.rect().contains(label), qPrintable(rectText(label)));
+                QVERIFY(!swatch.intersects(label));
+                // The swatch is painted in its colour.
+                const Vec3 c = legend[i].colour * 255;
+                const int n = countPixels(
+                    img,
+                    [&](QColor p) {
+                        return std::abs(p.red() - c.x()) + std::abs(p.green() - c.y()) + std::abs(p.blue() - c.z()) <
+                               45;
+                    },
+                    swatch);
+                QVERIFY2(n > 8, qPrintable(QStringLiteral("%1: %2 pixels").arg(texts[int(i)]).arg(n)));
+                for (std::size_t j = 0; j < i; ++j) // rows apart
+                    QVERIFY(!label.intersects(textRect(actors[2 * j + 1], f.scene.renderer(), img)));
+            }
+        }
+    }
+
+    void labelsDoNotOverlap()
+    {
+        // The four leg labels and the overlay text, at the window's sizes (1280x800 and 1024x640
+        // give the central view about 590x510 and 340x330) and several poses.
+        for (const QSize size : {QSize(640, 480), QSize(590, 510), QSize(340, 330), QSize(300, 260)}) {
+            SlaveFixture f;
+            f.view.resize(size);
+            QVERIFY(QTest::qWaitForWindowExposed(&f.view));
+            for (const Vec3 mu :
+                 {Vec3(0, 0, 0), Vec3(deg2rad(6.3), deg2rad(-4), 0), Vec3(deg2rad(-15), deg2rad(10), deg2rad(20)),
+                  Vec3(deg2rad(20), 0, 0), Vec3(0, deg2rad(-20), deg2rad(-25))}) {
+                SlaveViewState s;
+                s.mu = mu;
+                s.target = Vec3(0.006, -0.004, -0.040);
+                for (int i = 0; i < 4; ++i)
+                    s.legLength[i] = 0.0805 + 0.001 * i;
+                f.scene.update(s);
+                QTest::qWait(static_cast<int>(scene::TextRefresh::kInterval.count()) + 10);
+                f.scene.update(s); // texts shown
+                const QImage img = f.view.grabImage();
+                std::vector<QRect> rects;
+                for (vtkTextActor* a : f.scene.legLabelActors())
+                    rects.push_back(textRect(a, f.scene.renderer(), img));
+                const QRect info = textRect(f.scene.infoActor(), f.scene.renderer(), img);
+                QVERIFY2(img.rect().contains(info), qPrintable(rectText(info) + " in " + rectText(img.rect())));
+                rects.push_back(info);
+                for (std::size_t i = 0; i < rects.size(); ++i) {
+                    QVERIFY(!rects[i].isEmpty());
+                    for (std::size_t j = i + 1; j < rects.size(); ++j)
+                        QVERIFY2(!rects[i].intersects(rects[j]),
+                                 qPrintable(QStringLiteral("size %1x%2: label %3 %4 overlaps %5 %6")
+                                                .arg(size.width())
+                                                .arg(size.height())
+                                                .arg(i + 1)
+                                                .arg(rectText(rects[i]))
+                                                .arg(j + 1)
+                                                .arg(rectText(rects[j]))));
+                }
+            }
+        }
+    }
+
+    void closeUpLeavesThePhantomInSight()
+    {
+        SlaveFixture f;
+        QVERIFY(QTest::qWaitForWindowExposed(&f.view));
+        const QImage img = f.view.grabImage();
+        const PhantomGeometry ph = PhantomGeometry::defaults();
+        QRect phantom;
+        const double hw = ph.halfWidth * 1e3;
+        for (double x : {-hw, hw})
+            for (double y : {-hw, hw})
+                for (double z : {ph.entryPoint.z() * 1e3, ph.bottom() * 1e3}) {
+                    const QPoint p = project(f.scene.renderer(), Vec3(x, y, z), img);
+                    phantom |= QRect(p, QSize(1, 1));
+                }
+        phantom &= img.rect();
+        const auto& v = SlaveScene::kCloseUpViewport;
+        const QRect inset(QPoint(int(v[0] * img.width()), int((1 - v[3]) * img.height())),
+                          QPoint(int(v[2] * img.width()) - 1, int((1 - v[1]) * img.height()) - 1));
+        const QRect covered = phantom & inset;
+        const double fraction =
+            double(covered.width()) * covered.height() / (double(phantom.width()) * phantom.height());
+        QVERIFY2(fraction < 0.15, qPrintable(QString::number(fraction)));
+        QVERIFY(double(inset.width()) * inset.height() < 0.1 * img.width() * img.height());
+    }
+
+    void masterOverlayIsClearOfTheHandle()
+    {
+        const MasterGeometry g = MasterGeometry::defaults();
+        for (const QSize size : {QSize(480, 400), QSize(380, 330), QSize(280, 220)}) {
+            MasterScene scene(g);
+            VtkView view;
+            view.addRenderer(scene.renderer());
+            view.resize(size);
+            view.show();
+            QVERIFY(QTest::qWaitForWindowExposed(&view));
+            for (const Vec3 mu : {Vec3(0, 0, 0), Vec3(deg2rad(-7.6), deg2rad(-11), 0),
+                                  Vec3(deg2rad(25), deg2rad(-20), deg2rad(35)), Vec3(deg2rad(-30), deg2rad(20), 0)}) {
+                MasterViewState st;
+                st.mu = mu;
+                const auto ik = solveMasterInverse(g, mu);
+                for (int i = 0; i < 4; ++i)
+                    st.phi[i] = ik.phi[i];
+                st.state = MasterHandleState::Held;
+                scene.update(st);
+                QTest::qWait(static_cast<int>(scene::TextRefresh::kInterval.count()) + 10);
+                scene.update(st);
+                const QImage img = view.grabImage();
+                const QRect info = textRect(scene.infoActor(), scene.renderer(), img);
+                QVERIFY2(img.rect().contains(info), qPrintable(rectText(info) + " in " + rectText(img.rect())));
+                const auto ends = scene.shaftEnds();
+                for (double f = 0; f <= 1.0; f += 0.02) {
+                    const QPoint p = project(scene.renderer(), ends[0] + f * (ends[1] - ends[0]), img);
+                    QVERIFY2(!info.contains(p), qPrintable(QStringLiteral("shaft at %1,%2 inside the text %3")
+                                                               .arg(p.x())
+                                                               .arg(p.y())
+                                                               .arg(rectText(info))));
+                }
+            }
+        }
     }
 
     void masterViewMovesAndShowsItsState()

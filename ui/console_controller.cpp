@@ -173,6 +173,7 @@ void fillViewState(const ControlSnapshot& snap, ConsoleViewState& st)
         }
     }
     st.forceLimit = snap.forceLimit > 0 ? snap.forceLimit : st.forceLimit;
+    fillGuidanceView(snap, st.guidance);
 }
 
 ConsoleController::ConsoleController(ControlLoop& loop, QObject* parent) : QObject(parent), loop_(loop)

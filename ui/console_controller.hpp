@@ -39,6 +39,8 @@ public:
     /// Connects the window's requests to the slots below and draws into it on every poll().
     void attach(MainWindow* window);
     void setBackendName(const std::string& name) { view_.status.backend = name; }
+    /// The targeting view's tolerance and scaling (ui/guidance), from the configuration.
+    void setGuidanceParams(const GuidanceParams& params) { view_.guidance.params = params; }
     /// Drain the recording's display copies instead of the loop's rings, feed it the snapshots
     /// and events (plan, result) and show its state (session line, recording fault). Null: the
     /// loop's rings. Set before start(); the recording must outlive the controller's polling.

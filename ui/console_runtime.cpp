@@ -90,6 +90,7 @@ bool ConsoleRuntime::startSimulated(const Json& config)
     sim_ = std::move(stack);
     controller_ = std::make_unique<ConsoleController>(sim_->loop());
     controller_->setBackendName("simulated rig (real-time loop, 1 kHz)");
+    controller_->setGuidanceParams(guidanceParamsFrom(sim_->cycle().config()));
     controller_->setRecording(recording_.get());
     controller_->attach(&window_);
 
@@ -176,6 +177,7 @@ bool ConsoleRuntime::startHardware(const Json& config)
     controller_ = std::make_unique<ConsoleController>(hw_->stack->loop());
     controller_->setRecording(recording_.get());
     controller_->setBackendName(backend + ")");
+    controller_->setGuidanceParams(guidanceParamsFrom(hw_->stack->cycle().config()));
     controller_->attach(&window_);
     if (hand_) hand_->hide(); // the operator's hand is the real master here
     connectDiagnostics();

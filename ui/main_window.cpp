@@ -5,6 +5,7 @@
 #include "ui/procedure_panel.hpp"
 #include "ui/slave_scene.hpp"
 #include "ui/status_panel.hpp"
+#include "ui/targeting_view.hpp"
 #include "ui/vtk_view.hpp"
 
 #include <QCloseEvent>
@@ -100,6 +101,9 @@ void MainWindow::build(const ConsoleGeometry& geometry)
     // The status panel carries the emergency stop: it can move and float but never close.
     statusDock_->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable);
 
+    targeting_ = new TargetingPanel;
+    targetingDock_ = makeDock(tr("Targeting"), QStringLiteral("targetingDock"), targeting_);
+
     connect(procedure_, &ProcedurePanel::engageRequested, this, &MainWindow::engageRequested);
     connect(procedure_, &ProcedurePanel::clutchRequested, this, &MainWindow::clutchRequested);
     connect(procedure_, &ProcedurePanel::lockOrientationRequested, this, &MainWindow::lockOrientationRequested);
@@ -131,7 +135,7 @@ void MainWindow::build(const ConsoleGeometry& geometry)
     QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
     quit->setShortcut(QKeySequence::Quit);
     QMenu* view = menuBar()->addMenu(tr("&View"));
-    for (QDockWidget* d : {masterDock_, forceDock_, procedureDock_, statusDock_})
+    for (QDockWidget* d : {masterDock_, forceDock_, procedureDock_, statusDock_, targetingDock_})
         view->addAction(d->toggleViewAction());
     viewMenu_ = view;
     viewDockSeparator_ = view->addSeparator();
@@ -150,7 +154,7 @@ void MainWindow::build(const ConsoleGeometry& geometry)
 
 void MainWindow::placeDocksByDefault()
 {
-    for (QDockWidget* d : {masterDock_, forceDock_, procedureDock_, statusDock_}) {
+    for (QDockWidget* d : {masterDock_, forceDock_, procedureDock_, statusDock_, targetingDock_}) {
         d->setFloating(false);
         d->show();
         removeDockWidget(d);
@@ -159,6 +163,8 @@ void MainWindow::placeDocksByDefault()
     addDockWidget(Qt::RightDockWidgetArea, masterDock_);
     addDockWidget(Qt::RightDockWidgetArea, statusDock_);
     addDockWidget(Qt::BottomDockWidgetArea, forceDock_);
+    splitDockWidget(forceDock_, targetingDock_, Qt::Horizontal); // guidance beside the plot, under the slave view
+    targetingDock_->show();
     masterDock_->show();
     forceDock_->show();
     procedureDock_->show();
@@ -168,6 +174,7 @@ void MainWindow::placeDocksByDefault()
     resizeDocks({procedureDock_, masterDock_}, {300, 380}, Qt::Horizontal);
     resizeDocks({masterDock_, statusDock_}, {330, 420}, Qt::Vertical);
     resizeDocks({forceDock_}, {230}, Qt::Vertical);
+    resizeDocks({forceDock_, targetingDock_}, {330, 270}, Qt::Horizontal);
     for (auto& [dock, area] : engineerDocks_) {
         dock->setFloating(false);
         removeDockWidget(dock);
@@ -340,6 +347,7 @@ void MainWindow::setViewState(const ConsoleViewState& state)
     shownOnce_ = true;
     procedure_->setState(state.procedure);
     status_->setState(state.status);
+    targeting_->setState(state.guidance);
     forcePlot_->setForceLimit(state.forceLimit);
     const QString session = QString::fromStdString(state.status.session);
     if (session_->text() != session) session_->setText(session);

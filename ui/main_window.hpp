@@ -27,6 +27,7 @@ class MasterScene;
 class ProcedurePanel;
 class SlaveScene;
 class StatusPanel;
+class TargetingPanel;
 class VtkView;
 
 /// Who is at the console: the clinician runs procedures; the engineer (PIN-checked before the
@@ -61,6 +62,8 @@ public:
     QDockWidget* forceDock() const { return forceDock_; }
     QDockWidget* procedureDock() const { return procedureDock_; }
     QDockWidget* statusDock() const { return statusDock_; }
+    QDockWidget* targetingDock() const { return targetingDock_; } ///< guidance (ui/targeting_view)
+    TargetingPanel* targetingPanel() const { return targeting_; }
     QPushButton* statusBarEmergencyStop() const { return estop_; }
 
     /// Layout persistence (QSettings "NeedleSteer"/"console", group "mainWindow").
@@ -137,6 +140,8 @@ private:
     QDockWidget* forceDock_ = nullptr;
     QDockWidget* procedureDock_ = nullptr;
     QDockWidget* statusDock_ = nullptr;
+    TargetingPanel* targeting_ = nullptr;
+    QDockWidget* targetingDock_ = nullptr;
     QPushButton* estop_ = nullptr;
     QLabel* summary_ = nullptr;
     QLabel* session_ = nullptr;

@@ -3,9 +3,11 @@
 #include "ui/scene_geometry.hpp"
 
 #include <QCoreApplication>
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <vtkActor.h>
+#include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
 #include <vtkMatrix4x4.h>
 #include <vtkPolyData.h>
@@ -69,7 +71,7 @@ MasterScene::MasterScene(const MasterGeometry& geometry) : geometry_(geometry)
     renderer_->SetBackground2(0.30, 0.33, 0.39);
     scene::addLights(renderer_);
 
-    fmtInfo_ = translated("Tilt %.1f\xc2\xb0  roll %.1f\xc2\xb0  handle %.1f mm  \xe2\x80\x94  %s");
+    fmtInfo_ = translated("Tilt %.1f\xc2\xb0  roll %.1f\xc2\xb0\nhandle %.1f mm  \xe2\x80\x94  %s");
     nameFree_ = translated("free");
     nameHeld_ = translated("held");
     nameLimit_ = translated("at a limit");
@@ -77,9 +79,13 @@ MasterScene::MasterScene(const MasterGeometry& geometry) : geometry_(geometry)
     buildStatic();
     resetCamera();
     update(MasterViewState{});
+    renderObserver_ = renderer_->AddObserver(vtkCommand::StartEvent, this, &MasterScene::onRenderStart);
 }
 
-MasterScene::~MasterScene() = default;
+MasterScene::~MasterScene()
+{
+    renderer_->RemoveObserver(renderObserver_); // the view may keep the renderer a while longer
+}
 
 vtkRenderer* MasterScene::renderer() const
 {
@@ -158,7 +164,8 @@ void MasterScene::buildStatic()
         renderer_->AddActor(platform_);
         rackBase_ = plateHeight + 8.0;
         const double stroke = geometry_.handleStroke * 1e3;
-        rack_ = makeActor(cylinderZ(3.5, plateHeight, rackBase_ + stroke + 40.0), kRackColour);
+        rackTop_ = rackBase_ + stroke + 40.0;
+        rack_ = makeActor(cylinderZ(3.5, plateHeight, rackTop_), kRackColour);
         renderer_->AddActor(rack_);
         handle_ = makeActor(merge({cylinderZ(10.0, 0.0, 34.0), sphere(Vec3(0, 0, 34.0), 10.0)}),
                             stateColour(MasterHandleState::Free));
@@ -172,6 +179,9 @@ void MasterScene::buildStatic()
     info_->GetTextProperty()->SetVerticalJustificationToTop();
     info_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
     info_->SetPosition(0.02, 0.97);
+    // On a box: the handle's shaft may pass behind the text at some poses, the text stays readable.
+    info_->GetTextProperty()->SetBackgroundColor(0.05, 0.06, 0.08);
+    info_->GetTextProperty()->SetBackgroundOpacity(0.6);
     renderer_->AddActor2D(info_);
     warning_ = vtkSmartPointer<vtkTextActor>::New();
     warning_->GetTextProperty()->SetFontSize(15);
@@ -188,6 +198,15 @@ void MasterScene::buildStatic()
 void MasterScene::setSmoothEdges(bool on)
 {
     renderer_->SetUseFXAA(on);
+}
+
+void MasterScene::onRenderStart(vtkObject*, unsigned long, void*)
+{
+    const int width = renderer_->GetSize()[0];
+    if (width == laidOutWidth_) return;
+    laidOutWidth_ = width;
+    info_->GetTextProperty()->SetFontSize(std::clamp(width / 26, 10, 14));
+    warning_->GetTextProperty()->SetFontSize(std::clamp(width / 26, 10, 15));
 }
 
 void MasterScene::resetCamera()
@@ -224,6 +243,7 @@ void MasterScene::update(const MasterViewState& state)
     }
     setPose(platform_->GetUserMatrix(), platform, Vec3::Zero());
     setPose(rack_->GetUserMatrix(), platform, Vec3::Zero());
+    shaftEnds_ = {Vec3::Zero(), platform.col(2) * rackTop_};
     const double handleMm = state.handlePosition * 1e3;
     setPose(handle_->GetUserMatrix(), platform, platform.col(2) * (rackBase_ + handleMm));
 
@@ -248,6 +268,11 @@ void MasterScene::update(const MasterViewState& state)
     } else if (textRefresh_.allow()) {
         info_->SetInput(infoBuffer_);
     }
+}
+
+vtkTextActor* MasterScene::infoActor() const
+{
+    return info_.Get();
 }
 
 std::string MasterScene::overlayText() const

@@ -15,6 +15,7 @@
 #include <vtkSmartPointer.h>
 
 class vtkActor;
+class vtkObject;
 class vtkRenderer;
 class vtkTextActor;
 
@@ -49,8 +50,14 @@ public:
     static constexpr double kDistalRadius = 104.0;   ///< mm, arcs of the links S2 -> S3
     static constexpr double kPlatformRadius = 122.0; ///< mm, where S3 meets the platform
 
+    /// The overlay text's actor (tests: its screen rectangle) and the rack's (handle shaft's) ends, mm.
+    vtkTextActor* infoActor() const;
+    std::array<Vec3, 2> shaftEnds() const { return shaftEnds_; }
+
 private:
     void buildStatic();
+    /// Before each render: the overlay's font size for the view's width.
+    void onRenderStart(vtkObject*, unsigned long, void*);
 
     MasterGeometry geometry_;
     vtkSmartPointer<vtkRenderer> renderer_;
@@ -62,6 +69,10 @@ private:
     vtkSmartPointer<vtkTextActor> info_;
     vtkSmartPointer<vtkTextActor> warning_;
     double rackBase_ = 0; ///< mm along S4 where the handle's travel starts
+    double rackTop_ = 0;  ///< mm along S4 where the rack ends
+    std::array<Vec3, 2> shaftEnds_{};
+    unsigned long renderObserver_ = 0;
+    int laidOutWidth_ = -1;
     MasterHandleState shownState_ = MasterHandleState::Free;
     bool stateShown_ = false;
 

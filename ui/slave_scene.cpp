@@ -4,10 +4,12 @@
 #include "ui/scene_geometry.hpp"
 
 #include <QCoreApplication>
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <vtkActor.h>
 #include <vtkActorCollection.h>
+#include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkMatrix4x4.h>
@@ -16,9 +18,11 @@
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
+#include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
+#include <vtkTextRenderer.h>
 
 namespace ns::ui {
 
@@ -38,6 +42,26 @@ const Vec3 kGelColour{0.62, 0.80, 0.94};
 const Vec3 kPlanColour{0.20, 0.90, 0.35};
 const Vec3 kTrailColour{1.00, 0.55, 0.10};
 const Vec3 kAlmondColour{0.62, 0.34, 0.10};
+const Vec3 kExtensionColour{0.35, 0.85, 1.00};
+constexpr int kExtensionDashes = 80; ///< 3 mm dashes every 5 mm: up to 400 mm
+constexpr double kLabelGap = 3.0;    ///< px between two leg labels on screen
+
+/// A light font size for a view width: 15 px text needs about 600 px for the overlay's longest line.
+int fontFor(int width, int largest, int smallest)
+{
+    return std::clamp(width / 42, smallest, largest);
+}
+
+/// A text's size on screen (px) with its property, before it is rendered.
+std::array<double, 2> textSize(vtkTextActor* text, int dpi)
+{
+    int bb[4] = {0, -1, 0, -1};
+    const char* input = text->GetInput();
+    if (!input || !*input) return {0, 0};
+    vtkTextRenderer* r = vtkTextRenderer::GetInstance();
+    if (!r || !r->GetBoundingBox(text->GetTextProperty(), vtkStdString(input), bb, dpi)) return {0, 0};
+    return {static_cast<double>(bb[1] - bb[0] + 1) + 2, static_cast<double>(bb[3] - bb[2] + 1) + 2}; // + shadow
+}
 
 std::string translated(const char* text)
 {
@@ -61,6 +85,23 @@ Vec3 SlaveScene::targetColour()
     return kAlmondColour;
 }
 
+Vec3 SlaveScene::extensionColour()
+{
+    return kExtensionColour;
+}
+
+std::vector<SlaveScene::LegendEntry> SlaveScene::legend()
+{
+    return {
+        {kAlmondColour, translated("target structure (lesion)")},
+        {kPlanColour, translated("plan: entry ring, planned path (dashed), planned target")},
+        {kExtensionColour, translated("needle's line to the target depth (dashed)")},
+        {kTipColour, translated("needle tip")},
+        {kTrailColour, translated("tip trajectory")},
+        {kWarnColour, translated("leg at its stroke limit")},
+    };
+}
+
 SlaveScene::SlaveScene(const SlaveGeometry& geometry, const PhantomGeometry& phantom)
     : geometry_(geometry), phantom_(phantom)
 {
@@ -71,14 +112,16 @@ SlaveScene::SlaveScene(const SlaveGeometry& geometry, const PhantomGeometry& pha
     renderer_->SetBackground2(0.30, 0.33, 0.39);
     scene::addLights(renderer_);
 
-    fmtDistance_ = translated("Tip to target %.1f mm  (off-axis %.1f mm, %.1f mm to go)");
+    fmtDistance_ = translated("Tip to target %.1f mm\noff-axis %.1f mm, %.1f mm to go");
     fmtNoTarget_ = translated("No target set");
     fmtDepth_ = translated("Depth %.1f mm");
     fmtTilt_ = translated("Tilt %.1f\xc2\xb0  roll %.1f\xc2\xb0  plate %.1f mm");
     fmtLeg_ = translated("L%d %.1f mm");
 
     closeUp_ = vtkSmartPointer<vtkRenderer>::New();
-    closeUp_->SetViewport(0.64, 0.0, 1.0, 0.42);
+    // A corner inset (a quarter of the width, under a third of the height): most of the phantom
+    // stays in sight in the main view.
+    closeUp_->SetViewport(kCloseUpViewport[0], kCloseUpViewport[1], kCloseUpViewport[2], kCloseUpViewport[3]);
     closeUp_->SetBackground(0.06, 0.07, 0.09);
     scene::addLights(closeUp_);
 
@@ -86,9 +129,13 @@ SlaveScene::SlaveScene(const SlaveGeometry& geometry, const PhantomGeometry& pha
     buildStatic();
     resetCamera();
     update(SlaveViewState{});
+    renderObserver_ = renderer_->AddObserver(vtkCommand::StartEvent, this, &SlaveScene::onRenderStart);
 }
 
-SlaveScene::~SlaveScene() = default;
+SlaveScene::~SlaveScene()
+{
+    renderer_->RemoveObserver(renderObserver_); // the view may keep the renderer a while longer
+}
 
 vtkRenderer* SlaveScene::renderer() const
 {
@@ -222,6 +269,7 @@ void SlaveScene::buildStatic()
     trail_->GetProperty()->LightingOff();
     trail_->SetVisibility(false);
     renderer_->AddActor(trail_);
+    buildExtension();
     for (const auto& a : glass)
         renderer_->AddActor(a); // after everything they may cover
 
@@ -253,7 +301,7 @@ void SlaveScene::buildStatic()
         // A 2D text anchored at a world point (not a 3D billboard): no translucent pass at all,
         // so VTK skips its order-independent translucency buffers and full-view composite.
         legLabels_[i] = vtkSmartPointer<vtkTextActor>::New();
-        legLabels_[i]->GetPositionCoordinate()->SetCoordinateSystemToWorld();
+        legLabels_[i]->GetPositionCoordinate()->SetCoordinateSystemToViewport(); // laid out per render
         legLabels_[i]->GetTextProperty()->SetFontSize(12);
         legLabels_[i]->GetTextProperty()->SetColor(0.92, 0.93, 0.96);
         legLabels_[i]->GetTextProperty()->ShadowOn();
@@ -261,6 +309,161 @@ void SlaveScene::buildStatic()
         legLabels_[i]->GetTextProperty()->SetVerticalJustificationToCentered();
         renderer_->AddActor2D(legLabels_[i]);
     }
+    buildOverlays();
+}
+
+void SlaveScene::buildExtension()
+{
+    // A fixed set of dashes (two points each) moved at every update; unused ones collapse.
+    extensionPoints_ = vtkSmartPointer<vtkPoints>::New();
+    extensionPoints_->SetDataTypeToDouble();
+    extensionPoints_->SetNumberOfPoints(2 * kExtensionDashes);
+    auto lines = vtkSmartPointer<vtkCellArray>::New();
+    for (int i = 0; i < kExtensionDashes; ++i) {
+        extensionPoints_->SetPoint(2 * i, 0, 0, 0);
+        extensionPoints_->SetPoint(2 * i + 1, 0, 0, 0);
+        const vtkIdType ids[2] = {2 * i, 2 * i + 1};
+        lines->InsertNextCell(2, ids);
+    }
+    extensionData_ = vtkSmartPointer<vtkPolyData>::New();
+    extensionData_->SetPoints(extensionPoints_);
+    extensionData_->SetLines(lines);
+    extension_ = scene::makeActor(extensionData_, kExtensionColour);
+    extension_->GetProperty()->SetLineWidth(2.0);
+    extension_->GetProperty()->LightingOff();
+    extension_->SetVisibility(false);
+    renderer_->AddActor(extension_);
+}
+
+void SlaveScene::setExtension(const Vec3& tipMm, const Vec3& endMm, bool visible)
+{
+    extensionStart_ = tipMm;
+    extensionEnd_ = endMm;
+    extension_->SetVisibility(visible);
+    if (!visible) return;
+    const Vec3 d = endMm - tipMm;
+    const double length = d.norm();
+    const Vec3 u = length > 1e-9 ? Vec3(d / length) : Vec3::UnitZ();
+    for (int i = 0; i < kExtensionDashes; ++i) {
+        const double s0 = std::min(5.0 * i, length), s1 = std::min(5.0 * i + 3.0, length);
+        const Vec3 a = tipMm + s0 * u, b = tipMm + s1 * u;
+        extensionPoints_->SetPoint(2 * i, a.x(), a.y(), a.z());
+        extensionPoints_->SetPoint(2 * i + 1, b.x(), b.y(), b.z());
+    }
+    extensionPoints_->Modified();
+}
+
+bool SlaveScene::extensionVisible() const
+{
+    return extension_->GetVisibility() != 0;
+}
+
+void SlaveScene::buildOverlays()
+{
+    // The legend: a coloured swatch and its meaning per row, bottom left (placed per render).
+    for (const LegendEntry& e : legend()) {
+        auto swatch = vtkSmartPointer<vtkTextActor>::New();
+        swatch->SetInput("\xe2\x80\x94\xe2\x80\x94"); // a short thick line in the colour
+        swatch->GetTextProperty()->SetColor(e.colour.x(), e.colour.y(), e.colour.z());
+        swatch->GetTextProperty()->BoldOn();
+        auto label = vtkSmartPointer<vtkTextActor>::New();
+        label->SetInput(e.text.c_str());
+        label->GetTextProperty()->SetColor(0.88, 0.90, 0.93);
+        for (vtkTextActor* a : {swatch.Get(), label.Get()}) {
+            a->GetPositionCoordinate()->SetCoordinateSystemToViewport();
+            a->GetTextProperty()->SetBackgroundColor(0.05, 0.06, 0.08);
+            a->GetTextProperty()->SetBackgroundOpacity(0.55);
+            renderer_->AddActor2D(a);
+        }
+        legendSwatches_.push_back(swatch);
+        legendTexts_.push_back(label);
+    }
+    info_->GetTextProperty()->SetBackgroundColor(0.05, 0.06, 0.08);
+    info_->GetTextProperty()->SetBackgroundOpacity(0.45);
+}
+
+std::array<vtkTextActor*, 4> SlaveScene::legLabelActors() const
+{
+    return {legLabels_[0].Get(), legLabels_[1].Get(), legLabels_[2].Get(), legLabels_[3].Get()};
+}
+
+std::vector<vtkTextActor*> SlaveScene::legendActors() const
+{
+    std::vector<vtkTextActor*> out;
+    for (std::size_t i = 0; i < legendTexts_.size(); ++i) {
+        out.push_back(legendSwatches_[i].Get());
+        out.push_back(legendTexts_[i].Get());
+    }
+    return out;
+}
+
+void SlaveScene::onRenderStart(vtkObject*, unsigned long, void*)
+{
+    const int* size = renderer_->GetSize();
+    const int width = size[0], height = size[1];
+    if (width != laidOutWidth_) {
+        laidOutWidth_ = width;
+        info_->GetTextProperty()->SetFontSize(fontFor(width, 15, 10));
+        const int legend = std::clamp(width / 56, 9, 12);
+        for (auto& l : legLabels_)
+            l->GetTextProperty()->SetFontSize(std::clamp(width / 52, 9, 12));
+        const double row = legend + 5.0;
+        const int n = static_cast<int>(legendTexts_.size());
+        for (int i = 0; i < n; ++i) {
+            const double y = 6 + (n - 1 - i) * row;
+            legendSwatches_[i]->GetTextProperty()->SetFontSize(legend);
+            legendTexts_[i]->GetTextProperty()->SetFontSize(legend);
+            legendSwatches_[i]->SetPosition(6, y);
+            legendTexts_[i]->SetPosition(6 + 2.6 * legend, y);
+        }
+    }
+    (void)height;
+    layoutLegLabels();
+}
+
+void SlaveScene::layoutLegLabels()
+{
+    // Each label at its anchor's screen point, then pushed apart vertically where two overlap
+    // (from the default camera L2 and L4 are one behind the other); the overlay text is a fixed
+    // obstacle.
+    vtkRenderWindow* window = renderer_->GetRenderWindow();
+    const int dpi = window ? window->GetDPI() : 72;
+    const int* size = renderer_->GetSize();
+    struct Box {
+        double x, y, w, h;
+        bool fixed;
+    };
+    std::array<Box, 5> boxes{};
+    for (int i = 0; i < 4; ++i) {
+        renderer_->SetWorldPoint(legAnchors_[i].x(), legAnchors_[i].y(), legAnchors_[i].z(), 1.0);
+        renderer_->WorldToDisplay();
+        double d[3];
+        renderer_->GetDisplayPoint(d);
+        const auto s = textSize(legLabels_[i], dpi);
+        boxes[i] = Box{d[0], d[1], s[0], s[1], false};
+    }
+    const auto info = textSize(info_, dpi);
+    boxes[4] = Box{0.015 * size[0] + info[0] / 2, 0.975 * size[1] - info[1] / 2, info[0], info[1], true};
+    for (int pass = 0; pass < 24; ++pass) {
+        bool moved = false;
+        for (std::size_t i = 0; i < boxes.size(); ++i) {
+            for (std::size_t j = i + 1; j < boxes.size(); ++j) {
+                Box &a = boxes[i], &b = boxes[j];
+                const double needX = (a.w + b.w) / 2 + kLabelGap - std::abs(a.x - b.x);
+                const double needY = (a.h + b.h) / 2 + kLabelGap - std::abs(a.y - b.y);
+                if (needX <= 0 || needY <= 0) continue;
+                const bool aUp = a.y > b.y || (a.y == b.y && i < j);
+                const double sa = b.fixed ? needY + 0.5 : a.fixed ? 0.0 : needY / 2 + 0.5;
+                const double sb = a.fixed ? needY + 0.5 : b.fixed ? 0.0 : needY / 2 + 0.5;
+                a.y += aUp ? sa : -sa;
+                b.y += aUp ? -sb : sb;
+                moved = true;
+            }
+        }
+        if (!moved) break;
+    }
+    for (int i = 0; i < 4; ++i)
+        legLabels_[i]->SetPosition(boxes[i].x, boxes[i].y);
 }
 
 void SlaveScene::resetCamera()
@@ -396,7 +599,7 @@ void SlaveScene::update(const SlaveViewState& state)
         Vec3 out(mid.x(), mid.y(), 0.0);
         out = out.norm() > 1e-9 ? Vec3(out.normalized()) : Vec3::UnitX();
         mid += 24.0 * out;
-        legLabels_[i]->GetPositionCoordinate()->SetValue(mid.x(), mid.y(), mid.z());
+        legAnchors_[i] = mid; // on screen before each render (layoutLegLabels)
     }
 
     // Needle: tip at -depth R z, a fixed length behind it; the carriage holds its end.
@@ -420,6 +623,9 @@ void SlaveScene::update(const SlaveViewState& state)
     }
     if (state.needleDepth > 0) appendTrail(tip);
     flushTrail();
+    // The needle's current line, from the tip to the target's depth (where the plan ends).
+    const double targetDepthMm = state.targetSet ? state.target.dot(-axis) * kMm : 0.0;
+    setExtension(tip, targetDepthMm * -axis, state.targetSet && targetDepthMm > state.needleDepth * kMm + 0.5);
 
     // Overlay text.
     char line1[192], line2[96], line3[128];
@@ -447,6 +653,11 @@ void SlaveScene::update(const SlaveViewState& state)
             if (std::strcmp(legLabels_[i]->GetInput() ? legLabels_[i]->GetInput() : "", legBuffers_[i].data()) != 0)
                 legLabels_[i]->SetInput(legBuffers_[i].data());
     }
+}
+
+vtkTextActor* SlaveScene::infoActor() const
+{
+    return info_.Get();
 }
 
 std::string SlaveScene::overlayText() const

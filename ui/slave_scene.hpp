@@ -1,7 +1,10 @@
 #pragma once
 // The slave view's scene: base and top plates, the four UPS legs, the needle guide and the needle,
 // the phantom (skin, gelatin, target ellipsoid), the entry point (RCM), the planned line from the
-// entry to the target, the tip's trajectory so far and the tip-to-target distance.
+// entry to the target, the tip's trajectory so far and the tip-to-target distance; the needle's
+// current line extended (dashed) to the target's depth, to compare with the plan; a legend of the
+// colours. Before every render the 2D overlays are laid out for the view's size (font sizes, the
+// leg labels pushed apart on screen so that none overlaps another).
 // Built once from the geometry; update() at display rate only moves actors, rewrites a fixed
 // vtkPoints ring and changes texts (no allocation of ours per frame). Scene units: mm.
 #include "core/kinematics/slave_geometry.hpp"
@@ -18,6 +21,7 @@ class vtkActor;
 class vtkPoints;
 class vtkPolyData;
 class vtkRenderer;
+class vtkObject;
 class vtkTextActor;
 
 namespace ns::ui {
@@ -61,6 +65,25 @@ public:
     std::string shownOverlayText() const;
     /// Colour of the target ellipsoid (RGB 0..1), so a test can look for it in a picture.
     static Vec3 targetColour();
+    /// Colour of the needle's extension line (RGB 0..1).
+    static Vec3 extensionColour();
+
+    /// One row of the legend: the colour and what it means.
+    struct LegendEntry {
+        Vec3 colour;
+        std::string text;
+    };
+    static std::vector<LegendEntry> legend();
+    /// The extension line: shown, and its ends (mm, base frame; from the tip to the target depth).
+    bool extensionVisible() const;
+    Vec3 extensionStart() const { return extensionStart_; }
+    Vec3 extensionEnd() const { return extensionEnd_; }
+    /// The 2D overlays, for the tests' screen-rectangle checks (vtkTextActor::GetBoundingBox).
+    vtkTextActor* infoActor() const;
+    std::array<vtkTextActor*, 4> legLabelActors() const;
+    std::vector<vtkTextActor*> legendActors() const;
+    /// The close-up's viewport (normalised x0, y0, x1, y1).
+    static constexpr std::array<double, 4> kCloseUpViewport{0.75, 0.0, 1.0, 0.30};
 
 private:
     void buildStatic();
@@ -68,6 +91,12 @@ private:
     void setPlannedLine(const Vec3& entryMm, const Vec3& targetMm, bool visible);
     void appendTrail(const Vec3& tipMm);
     void flushTrail();
+    void buildOverlays();
+    void buildExtension();
+    void setExtension(const Vec3& tipMm, const Vec3& endMm, bool visible);
+    /// Before each render of the main view: font sizes for its width, leg labels apart on screen.
+    void onRenderStart(vtkObject*, unsigned long, void*);
+    void layoutLegLabels();
 
     SlaveGeometry geometry_;
     PhantomGeometry phantom_;
@@ -89,7 +118,16 @@ private:
     vtkSmartPointer<vtkPoints> trailPoints_;
     vtkSmartPointer<vtkPolyData> trailData_;
     vtkSmartPointer<vtkTextActor> info_;
-    std::array<vtkSmartPointer<vtkTextActor>, 4> legLabels_{}; ///< at world points (2D overlay)
+    std::array<vtkSmartPointer<vtkTextActor>, 4> legLabels_{}; ///< at display points (2D overlay)
+    std::array<Vec3, 4> legAnchors_{};                         ///< mm, where each label belongs
+    vtkSmartPointer<vtkActor> extension_;
+    vtkSmartPointer<vtkPoints> extensionPoints_;
+    vtkSmartPointer<vtkPolyData> extensionData_;
+    Vec3 extensionStart_ = Vec3::Zero(), extensionEnd_ = Vec3::Zero();
+    std::vector<vtkSmartPointer<vtkTextActor>> legendTexts_;
+    std::vector<vtkSmartPointer<vtkTextActor>> legendSwatches_;
+    unsigned long renderObserver_ = 0;
+    int laidOutWidth_ = -1; ///< px width the font sizes were chosen for
 
     std::vector<Vec3> trailRing_; ///< mm, capacity kTrailCapacity
     int trailHead_ = 0;           ///< index of the oldest point

@@ -5,6 +5,7 @@
 #include "core/kinematics/rotations.hpp"
 #include "core/rig/rig_types.hpp"
 #include "core/session/session_types.hpp"
+#include "ui/guidance.hpp"
 
 #include <array>
 #include <cstdint>
@@ -147,7 +148,8 @@ struct ConsoleViewState {
     MasterViewState master;
     ProcedureViewState procedure;
     StatusViewState status;
-    double forceLimit = 4.0; ///< N, drawn as the limit line on the force plot
+    GuidanceViewState guidance; ///< the targeting view (ui/guidance: fillGuidanceView)
+    double forceLimit = 4.0;    ///< N, drawn as the limit line on the force plot
 };
 
 } // namespace ns::ui
