@@ -10,6 +10,7 @@
 #include <QApplication>
 #include <QtTest>
 #include <set>
+#include <vtkCoordinate.h>
 #include <vtkRenderer.h>
 #include <vtkTextActor.h>
 
@@ -74,12 +75,12 @@ QRect textRect(vtkTextActor* text, vtkRenderer* renderer, const QImage& grab)
 {
     if (!text->GetVisibility() || !text->GetInput() || !*text->GetInput()) return {};
     double bb[4];
-    text->GetBoundingBox(renderer, bb); // x0, x1, y0, y1 in the renderer's viewport, y up
-    const int* origin = renderer->GetOrigin();
-    const int x0 = origin[0] + static_cast<int>(std::floor(bb[0]));
-    const int x1 = origin[0] + static_cast<int>(std::ceil(bb[1]));
-    const int y0 = origin[1] + static_cast<int>(std::floor(bb[2]));
-    const int y1 = origin[1] + static_cast<int>(std::ceil(bb[3]));
+    text->GetBoundingBox(renderer, bb); // x0, x1, y0, y1 relative to the actor's position, y up
+    const int* at = text->GetActualPositionCoordinate()->GetComputedDisplayValue(renderer);
+    const int x0 = at[0] + static_cast<int>(std::floor(bb[0]));
+    const int x1 = at[0] + static_cast<int>(std::ceil(bb[1]));
+    const int y0 = at[1] + static_cast<int>(std::floor(bb[2]));
+    const int y1 = at[1] + static_cast<int>(std::ceil(bb[3]));
     return QRect(QPoint(x0, grab.height() - 1 - y1), QPoint(x1, grab.height() - 1 - y0));
 }
 
@@ -319,7 +320,7 @@ private slots:
             QVERIFY2(all.contains(QLatin1String(word)), qPrintable(all));
         QCOMPARE(legend[0].colour, SlaveScene::targetColour());
         QCOMPARE(legend[2].colour, SlaveScene::extensionColour());
-        for (const QSize size : {QSize(640, 480), QSize(340, 300)}) {
+        for (const QSize& size : {QSize(640, 480), QSize(340, 300)}) {
             SlaveFixture f;
             f.view.resize(size);
             QVERIFY(QTest::qWaitForWindowExposed(&f.view));
@@ -352,11 +353,11 @@ private slots:
     {
         // The four leg labels and the overlay text, at the window's sizes (1280x800 and 1024x640
         // give the central view about 590x510 and 340x330) and several poses.
-        for (const QSize size : {QSize(640, 480), QSize(590, 510), QSize(340, 330), QSize(300, 260)}) {
+        for (const QSize& size : {QSize(640, 480), QSize(590, 510), QSize(340, 330), QSize(300, 260)}) {
             SlaveFixture f;
             f.view.resize(size);
             QVERIFY(QTest::qWaitForWindowExposed(&f.view));
-            for (const Vec3 mu :
+            for (const Vec3& mu :
                  {Vec3(0, 0, 0), Vec3(deg2rad(6.3), deg2rad(-4), 0), Vec3(deg2rad(-15), deg2rad(10), deg2rad(20)),
                   Vec3(deg2rad(20), 0, 0), Vec3(0, deg2rad(-20), deg2rad(-25))}) {
                 SlaveViewState s;
@@ -418,15 +419,15 @@ private slots:
     void masterOverlayIsClearOfTheHandle()
     {
         const MasterGeometry g = MasterGeometry::defaults();
-        for (const QSize size : {QSize(480, 400), QSize(380, 330), QSize(280, 220)}) {
+        for (const QSize& size : {QSize(480, 400), QSize(380, 330), QSize(280, 220)}) {
             MasterScene scene(g);
             VtkView view;
             view.addRenderer(scene.renderer());
             view.resize(size);
             view.show();
             QVERIFY(QTest::qWaitForWindowExposed(&view));
-            for (const Vec3 mu : {Vec3(0, 0, 0), Vec3(deg2rad(-7.6), deg2rad(-11), 0),
-                                  Vec3(deg2rad(25), deg2rad(-20), deg2rad(35)), Vec3(deg2rad(-30), deg2rad(20), 0)}) {
+            for (const Vec3& mu : {Vec3(0, 0, 0), Vec3(deg2rad(-7.6), deg2rad(-11), 0),
+                                   Vec3(deg2rad(25), deg2rad(-20), deg2rad(35)), Vec3(deg2rad(-30), deg2rad(20), 0)}) {
                 MasterViewState st;
                 st.mu = mu;
                 const auto ik = solveMasterInverse(g, mu);

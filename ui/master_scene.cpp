@@ -176,9 +176,10 @@ void MasterScene::buildStatic()
     info_->GetTextProperty()->SetFontSize(14);
     info_->GetTextProperty()->SetColor(0.95, 0.96, 0.98);
     info_->GetTextProperty()->ShadowOn();
-    info_->GetTextProperty()->SetVerticalJustificationToTop();
+    // Bottom left, beside the base: the handle's shaft reaches the top of the view at most poses.
+    info_->GetTextProperty()->SetVerticalJustificationToBottom();
     info_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-    info_->SetPosition(0.02, 0.97);
+    info_->SetPosition(0.02, 0.03);
     // On a box: the handle's shaft may pass behind the text at some poses, the text stays readable.
     info_->GetTextProperty()->SetBackgroundColor(0.05, 0.06, 0.08);
     info_->GetTextProperty()->SetBackgroundOpacity(0.6);
@@ -189,7 +190,8 @@ void MasterScene::buildStatic()
     warning_->GetTextProperty()->SetColor(1.0, 0.35, 0.25);
     warning_->GetTextProperty()->ShadowOn();
     warning_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-    warning_->SetPosition(0.02, 0.03);
+    warning_->GetTextProperty()->SetVerticalJustificationToTop();
+    warning_->SetPosition(0.02, 0.97);
     warning_->SetInput(textEncoder_.c_str());
     warning_->SetVisibility(false);
     renderer_->AddActor2D(warning_);

@@ -82,18 +82,23 @@ void drawPlot(QPainter& p, const GuidanceViewState& s, const TargetingLayout& l)
     p.setPen(QPen(color(targeting_colors::kTolerance), 1.5, Qt::DashLine));
     p.setBrush(Qt::NoBrush);
     p.drawEllipse(l.centre, l.toleranceRadius, l.toleranceRadius);
-    if (l.showArrow) drawArrow(p, l.centre, l.dot);
+    const QPointF toDot = l.dot - l.centre;
+    const double toDotLength = std::hypot(toDot.x(), toDot.y());
+    if (l.showArrow && toDotLength > 10) drawArrow(p, l.centre, l.dot - toDot / toDotLength * 8); // to the dot's rim
     const bool aligned = s.guidance.aligned;
     p.setPen(QPen(Qt::white, 1.5));
     p.setBrush(color(aligned ? targeting_colors::kTargetAligned : targeting_colors::kTargetFar));
     p.drawEllipse(l.dot, 6, 6);
-    if (l.showArrow) { // the tilt's size beside the arrow
+    if (l.showArrow && toDotLength > 10) { // the tilt's size beside the arrow's middle, off its line
         const Guidance& g = s.guidance;
         const QString amount = deg(std::hypot(g.right, g.forward)) + QStringLiteral(" tilt");
-        const QPointF mid = (l.centre + l.dot) / 2;
-        const double side = g.dirRight >= 0 ? 8 : -8 - fm.horizontalAdvance(amount);
+        QPointF n(-toDot.y() / toDotLength, toDot.x() / toDotLength);
+        if (n.y() < 0) n = -n; // below the arrow
+        const QPointF at = (l.centre + l.dot) / 2 + n * (6 + fm.height() / 2);
+        const QRectF box(at.x() - fm.horizontalAdvance(amount) / 2, at.y() - fm.height() / 2,
+                         fm.horizontalAdvance(amount), fm.height());
         p.setPen(color(targeting_colors::kArrow));
-        p.drawText(QPointF(mid.x() + side, mid.y() - 6), amount);
+        p.drawText(box, Qt::AlignCenter, amount);
     }
 }
 
