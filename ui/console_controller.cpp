@@ -118,6 +118,7 @@ void fillViewState(const OperatorState& snap, ConsoleViewState& st)
         }
     }
     st.forceLimit = snap.forceLimit > 0 ? snap.forceLimit : st.forceLimit;
+    fillGuidanceView(snap, st.guidance);
 }
 
 ConsoleController::ConsoleController(ControlLoop& loop, QObject* parent) : QObject(parent), loop_(loop)

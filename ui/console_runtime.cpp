@@ -91,6 +91,7 @@ bool ConsoleRuntime::startSimulated(const Json& config)
     controller_ = std::make_unique<ConsoleController>(sim_->loop());
     controller_->setLimits(sim_->cycle().config());
     controller_->setBackendName("simulated rig (real-time loop, 1 kHz)");
+    controller_->setGuidanceParams(guidanceParamsFrom(sim_->cycle().config()));
     controller_->setRecording(recording_.get());
     controller_->attach(&window_);
 
@@ -178,6 +179,7 @@ bool ConsoleRuntime::startHardware(const Json& config)
     controller_->setLimits(hw_->stack->cycle().config());
     controller_->setRecording(recording_.get());
     controller_->setBackendName(backend + ")");
+    controller_->setGuidanceParams(guidanceParamsFrom(hw_->stack->cycle().config()));
     controller_->attach(&window_);
     if (hand_) hand_->hide(); // the operator's hand is the real master here
     connectDiagnostics();

@@ -30,6 +30,7 @@ class MasterScene;
 class ProcedurePanel;
 class SlaveScene;
 class StatusPanel;
+class TargetingPanel;
 class VtkView;
 
 /// Who is at the console: the clinician runs procedures; the engineer (PIN-checked before the
@@ -64,6 +65,8 @@ public:
     QDockWidget* forceDock() const { return forceDock_; }
     QDockWidget* procedureDock() const { return procedureDock_; }
     QDockWidget* statusDock() const { return statusDock_; }
+    QDockWidget* targetingDock() const { return targetingDock_; } ///< guidance (ui/targeting_view)
+    TargetingPanel* targetingPanel() const { return targeting_; }
     QPushButton* statusBarEmergencyStop() const { return estop_; }
     /// The status bar's permanent message: the latest refusal or announcement (the Now panel's notice).
     QLabel* statusMessageLabel() const { return message_; }
@@ -152,6 +155,8 @@ private:
     QDockWidget* forceDock_ = nullptr;
     QDockWidget* procedureDock_ = nullptr;
     QDockWidget* statusDock_ = nullptr;
+    TargetingPanel* targeting_ = nullptr;
+    QDockWidget* targetingDock_ = nullptr;
     QPushButton* estop_ = nullptr;
     QLabel* summary_ = nullptr;
     QLabel* message_ = nullptr;
