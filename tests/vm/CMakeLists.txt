@@ -10,7 +10,8 @@ set(VM_CAN_SOURCES
   ${PROJECT_SOURCE_DIR}/hardware/can/loopback_transport.cpp
   ${PROJECT_SOURCE_DIR}/hardware/can/candump_log.cpp
   ${PROJECT_SOURCE_DIR}/hardware/can/tracing_transport.cpp
-  ${PROJECT_SOURCE_DIR}/hardware/can/trace_replay.cpp)
+  ${PROJECT_SOURCE_DIR}/hardware/can/trace_replay.cpp
+  ${PROJECT_SOURCE_DIR}/core/config/short_text.cpp)
 
 set(NEEDLESTEER_VM_PROGRAMS)
 # needlesteer_vm_program(NAME SOURCES...): a static executable that runs inside the VM.
