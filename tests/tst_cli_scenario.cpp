@@ -73,6 +73,39 @@ private slots:
         QVERIFY2(s["punctures"].get<int>() == 2, s.dump().c_str());
     }
 
+    void handHeldStillAtTheTargetHoldsASteadyForce_data()
+    {
+        QTest::addColumn<QStringList>("args");
+        // The whole procedure to the almond's centre, then the hand still for 10 s (issue 10: the
+        // force oscillated 0-1.2 N there). And a plain insertion stopped in the almond.
+        QTest::newRow("target-tracking, 10 s at the target") << QStringList{"target-tracking", "--hold", "10"};
+        QTest::newRow("insertion to 40 mm (in the almond), GUI-like 30 Hz hand, 10 s")
+            << QStringList{"insertion", "--depth", "40", "--handle-speed", "3", "--hand-rate", "30", "--hold", "10"};
+        QTest::newRow("insertion to 20 mm (gelatin), 10 s")
+            << QStringList{"insertion", "--depth", "20", "--hold", "10"};
+    }
+    void handHeldStillAtTheTargetHoldsASteadyForce()
+    {
+        QFETCH(QStringList, args);
+        std::vector<std::string> a;
+        for (const QString& x : args)
+            a.push_back(x.toStdString());
+        const Json s = run(a);
+        QVERIFY(!s.is_null());
+        QVERIFY2(s["faults"].empty(), s.dump().c_str());
+        const Json& h = s["hold"];
+        QVERIFY2(h["seconds"].get<double>() >= 9.9, s.dump().c_str());
+        // Steady: the filtered needle force and the handle force within 0.05 N peak to peak, the
+        // needle still (the sensor's own noise, 5 mN rms, is what remains).
+        QVERIFY2(h["force_pp_n"].get<double>() < 0.05, h.dump().c_str());
+        QVERIFY2(h["handle_force_pp_n"].get<double>() < 0.05, h.dump().c_str());
+        QVERIFY2(h["depth_pp_mm"].get<double>() < 0.02, h.dump().c_str());
+        if (args[0] == QStringLiteral("target-tracking")) {
+            QVERIFY2(s["target_reached"].get<bool>(), s.dump().c_str());
+            QCOMPARE(s["punctures"].get<int>(), 2); // nothing more counted while held
+        }
+    }
+
     void slowInsertionIntoTheAlmondHasNoSpuriousPunctures_data()
     {
         QTest::addColumn<QString>("handleSpeed");

@@ -123,11 +123,49 @@ struct Metrics {
     std::vector<double> forces, depths, times; // decimated 100 Hz for post-analysis
 };
 
+/// The hand held still (--hold): every cycle's filtered needle force, handle force command and
+/// needle depth over the hold, after the first 0.5 s (the stop's own transient).
+struct HoldRecord {
+    std::vector<double> needleForce, handleForce, depth;
+};
+
+double peakToPeak(const std::vector<double>& v)
+{
+    if (v.empty()) return 0;
+    const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+    return *hi - *lo;
+}
+
+/// The strongest frequency (Hz) of a signal sampled every `dt` s, its mean removed: the peak of
+/// a discrete Fourier transform over 0.2-100 Hz in 0.05 Hz steps (0 for a constant signal).
+double dominantFrequency(const std::vector<double>& v, double dt)
+{
+    if (v.size() < 16) return 0;
+    double mean = 0;
+    for (double x : v)
+        mean += x;
+    mean /= static_cast<double>(v.size());
+    double best = 0, bestPower = 1e-18;
+    for (double f = 0.2; f <= 100.0 + 1e-9; f += 0.05) {
+        double re = 0, im = 0;
+        const double w = 2 * kPi * f * dt;
+        for (std::size_t i = 0; i < v.size(); i += 2) { // 500 Hz is plenty below 100 Hz
+            re += (v[i] - mean) * std::cos(w * static_cast<double>(i));
+            im += (v[i] - mean) * std::sin(w * static_cast<double>(i));
+        }
+        if (re * re + im * im > bestPower) {
+            bestPower = re * re + im * im;
+            best = f;
+        }
+    }
+    return best;
+}
+
 int runScenario(CommandContext& ctx)
 {
     const Options o = parseOptions(ctx.args,
                                    {"--config", "--speed", "--inject", "--session", "--trace", "--seed",
-                                    "--handle-speed", "--hand-rate", "--depth"},
+                                    "--handle-speed", "--hand-rate", "--depth", "--hold"},
                                    {"--json"});
     if (o.positional.size() != 1)
         throw UsageError("expected one scenario name: insertion, rcm-steering, target-tracking");
@@ -152,6 +190,9 @@ int runScenario(CommandContext& ctx)
     const double handleSpeed = numberOption(o, "--handle-speed", 0.5, 40).value_or(10) * 1e-3; // m/s
     const double handRate = numberOption(o, "--hand-rate", 0, 1000).value_or(0);               // Hz
     const double insertDepth = numberOption(o, "--depth", 5, 75).value_or(30) * 1e-3;          // m
+    // How long the hand is held still at the end (insertion: at --depth; target-tracking: at the
+    // target), s; with it the summary has "hold": the force's peak-to-peak and frequency.
+    const double holdTime = numberOption(o, "--hold", 0, 60).value_or(0);
     if (auto v = o.value("--trace")) so.tracePath = *v;
     // Parsed once, before the run: the world hook applies the values at their time.
     std::vector<Injection> injections = parseInjections(o, config);
@@ -169,6 +210,8 @@ int runScenario(CommandContext& ctx)
                       config["phantom"]["target"]["centre_mm"][2].get<double>() * 1e-3);
     std::vector<FaultSeen> faults;
     Metrics m;
+    HoldRecord hold;
+    double holdStart = -1; // sim time the hand stopped (the last phase began)
     double phaseStart = 0;
     int phase = 0;
     bool finished = false;
@@ -199,7 +242,7 @@ int runScenario(CommandContext& ctx)
             scenarioEnd = t;
             stack.loop().requestStop();
         }
-        if (t - sessionOrigin > kScenarioLimitS) stack.loop().requestStop();
+        if (t - sessionOrigin > kScenarioLimitS + holdTime) stack.loop().requestStop();
     };
     stack.setWorldHook([&](double t) {
         ControlCycle& cy = stack.cycle();
@@ -233,6 +276,11 @@ int runScenario(CommandContext& ctx)
             m.times.push_back(s.time);
             m.forces.push_back(s.forceFiltered);
             m.depths.push_back(s.needleDepth);
+        }
+        if (holdStart >= 0 && t - holdStart >= 0.5) {
+            hold.needleForce.push_back(s.forceFiltered);
+            hold.handleForce.push_back(s.handleForceCommand);
+            hold.depth.push_back(s.needleDepth);
         }
         if (cy.procedure().step() != lastStep) {
             lastStep = cy.procedure().step();
@@ -271,10 +319,12 @@ int runScenario(CommandContext& ctx)
                 if (handleWanted == 0) handleWanted = op.handle();
                 pushHandle(op, t);
                 if (depth >= insertDepth || t - phaseStart > std::max(12.0, (insertDepth + 0.005) / insertSpeed) ||
-                    faulted)
+                    faulted) {
                     next();
-            } else if (phase == 5 && t - phaseStart > 0.5) {
-                finished = true; // held still for 0.5 s
+                    holdStart = t;
+                }
+            } else if (phase == 5 && t - phaseStart > std::max(0.5, holdTime + 0.5)) {
+                finished = true; // held still for 0.5 s (or --hold)
             }
         } else if (name == "rcm-steering") {
             if (phase == 3) {
@@ -356,8 +406,9 @@ int runScenario(CommandContext& ctx)
                     t - phaseStart > 12) {
                     finalTipError = pm.tipToTarget;
                     next();
+                    holdStart = t;
                 }
-            } else if (phase == 10 && t - phaseStart > 0.3) {
+            } else if (phase == 10 && t - phaseStart > std::max(0.3, holdTime + 0.5)) {
                 finished = true;
             }
         }
@@ -464,6 +515,13 @@ int runScenario(CommandContext& ctx)
         summary["time_s"] = tidy(scenarioEnd);
         summary["target_mm"] = {tidy(target.x() * 1e3), tidy(target.y() * 1e3), tidy(target.z() * 1e3)};
     }
+    if (holdTime > 0) {
+        summary["hold"] = {{"seconds", tidy(static_cast<double>(hold.needleForce.size()) * period)},
+                           {"force_pp_n", tidy(peakToPeak(hold.needleForce))},
+                           {"force_hz", tidy(dominantFrequency(hold.needleForce, period))},
+                           {"handle_force_pp_n", tidy(peakToPeak(hold.handleForce))},
+                           {"depth_pp_mm", tidy(peakToPeak(hold.depth) * 1e3)}};
+    }
     if (!so.tracePath.empty()) {
         Json tj = Json::array();
         for (can::TracingTransport* t : stack.traces()) {
@@ -503,7 +561,7 @@ const CommandRegistration kScenario{Command{
     "scenario", "run a headless scenario on the simulated rig (insertion, rcm-steering, target-tracking)",
     "usage: needlesteer scenario NAME [--json] [--speed N] [--inject KIND[:ARG]@SECONDS]... [--session FILE]\n"
     "                            [--trace FILE] [--config FILE] [--seed N] [--handle-speed MM_PER_S]\n"
-    "                            [--hand-rate HZ] [--depth MM]\n\n"
+    "                            [--hand-rate HZ] [--depth MM] [--hold S]\n\n"
     "Runs the whole stack - the control loop, CANopen, the simulated rig and the phantom - with a\n"
     "scripted operator, and prints a JSON summary (one line with --json).\n\n"
     "Scenarios (the paper's experiments):\n"
@@ -528,6 +586,9 @@ const CommandRegistration kScenario{Command{
     "  --depth MM      insertion: stop at this needle depth and hold (default 30; the almond is 35.5-44.5)\n"
     "  --hand-rate HZ  insertion: the hand's target is moved in steps HZ times a second (the GUI script's\n"
     "                  ~30 Hz timer), not every cycle\n"
+    "  --hold S        insertion, target-tracking: hold the hand still for S s at the end (at --depth, at the\n"
+    "                  target) and report hold: {seconds, force_pp_n, force_hz, handle_force_pp_n, depth_pp_mm}\n"
+    "                  (measured from 0.5 s after the hand stopped)\n"
     "punctures is what the console's detector reported, phantom_punctures what the phantom really did.\n",
     runScenario}};
 
