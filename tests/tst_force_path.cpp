@@ -27,20 +27,23 @@ double sineGain(double fc, double f)
 }
 
 struct ContactRun {
-    double peakToPeak = 0;    ///< handle position oscillation over the last 2 s, m
-    int contactLosses = 0;    ///< times the needle left the skin after first contact settled
-    double minPortEnergy = 0; ///< J: min over time of the energy absorbed at the handle port
-    double finalForce = 0;    ///< N, handle force at the end
+    double peakToPeak = 0;      ///< handle position oscillation over the last 2 s, m
+    int contactLosses = 0;      ///< times the needle left the skin after first contact settled
+    double minPortEnergy = 0;   ///< J: min over time of the energy absorbed at the handle port
+    double finalForce = 0;      ///< N, handle force at the end
+    double forcePeakToPeak = 0; ///< N, the sensed needle force over the last 2 s
 };
 
 /// A lightly held handle pushing the needle onto a linear skin: hand = mass m on a spring kh
 /// (damper bh) to a reference that advances at 20 mm/s and stops 10 mm (handle) past contact;
 /// needle depth = handle / 2 through a first-order drive lag tauS; skin force k (depth - 10 mm)+
 /// sampled at 1 kHz; the force path's output held for the next period. Hand physics at 50 us.
-ContactRun runContact(double damping, double m, double kh, double bh, double kSkin, double tauS = 0.005)
+ContactRun runContact(double damping, double m, double kh, double bh, double kSkin, double tauS = 0.005,
+                      double reflectionCutoffHz = ForcePathConfig{}.reflectionCutoffHz)
 {
     ForcePathConfig c;
     c.damping = damping;
+    c.reflectionCutoffHz = reflectionCutoffHz;
     ForcePath fp(c, kT);
     const int sub = 20;
     const double h = kT / sub;
@@ -48,7 +51,7 @@ ContactRun runContact(double damping, double m, double kh, double bh, double kSk
     double x = 0, v = 0, depth = 0, sensed = 0, energy = 0;
     bool contact = false;
     ContactRun r;
-    double lo = 1e9, hi = -1e9;
+    double lo = 1e9, hi = -1e9, fLo = 1e9, fHi = -1e9;
     for (int n = 0; n < 6000; ++n) {
         const double t = n * kT;
         const double xRef = std::min(0.020 * t, 2 * surface + 0.010);
@@ -72,10 +75,13 @@ ContactRun runContact(double damping, double m, double kh, double bh, double kSk
         if (t > 4.0) {
             lo = std::min(lo, x);
             hi = std::max(hi, x);
+            fLo = std::min(fLo, sensed);
+            fHi = std::max(fHi, sensed);
         }
         r.finalForce = f;
     }
     r.peakToPeak = hi - lo;
+    r.forcePeakToPeak = fHi - fLo;
     return r;
 }
 
@@ -237,13 +243,34 @@ private slots:
     void dampingBoundSeparatesStableFromUnstable()
     {
         // Skin just before puncture (0.39 N/mm), lighter grip: bound 2.73 N s/m.
-        const double bound = requiredHandleDamping(390, 2, 1, kT, 30, 0.005);
+        const double bound = requiredHandleDamping(390, 2, 1, kT, ForcePathConfig{}.reflectionCutoffHz, 0.005);
         const ContactRun below = runContact(0.4 * bound, 0.3, 100, 0.3, 390);
         const ContactRun above = runContact(1.1 * bound, 0.3, 100, 0.3, 390);
         QVERIFY2(below.contactLosses >= 5, qPrintable(QString::number(below.contactLosses)));
         QVERIFY2(above.contactLosses == 0 && above.peakToPeak < 1e-4,
                  qPrintable(QString("%1 %2").arg(above.contactLosses).arg(above.peakToPeak)));
         QVERIFY(above.minPortEnergy > -1e-6);
+    }
+    void stuckNeedleAtTheTargetIsStableWithTheHandStill()
+    {
+        // Issue 10: the hand held still at the almond's centre, the force oscillated 0-1.2 N. The
+        // needle at rest is stuck: the tissue along the shaft shears elastically before it slips
+        // (0.3 N of friction over the phantom's 0.1 mm pre-sliding: 3 N/mm) in parallel with the
+        // compressed almond ahead of the tip (its tangent stiffness at the cutting load, 1.08
+        // N/mm): 4.1 N/mm at the needle, 2050 N/m at the handle. The GUI's hand: 0.15 kg of
+        // handle on 300 N/m, 4.5 N s/m (hand and device friction).
+        const double kStuck = 4100;
+        // Reflecting through the display's 30 Hz filter (7.5 ms of group delay in a 14 ms loop)
+        // the delayed spring's negative damping, 2050 x 0.0145 = 30 N s/m, beats 12 + 4.5.
+        const ContactRun slow = runContact(ForcePathConfig{}.damping, 0.15, 300, 4.5, kStuck, 0.005, 30);
+        QVERIFY2(slow.forcePeakToPeak > 0.3, qPrintable(QString::number(slow.forcePeakToPeak)));
+        // The reflected force's own 200 Hz filter (1.1 ms): 2050 x 0.0076 = 15.6 N s/m, within
+        // the handle's 12 N s/m with the hand's 4.5: held still, the force is steady.
+        const ContactRun fast = runContact(ForcePathConfig{}.damping, 0.15, 300, 4.5, kStuck);
+        QVERIFY2(fast.forcePeakToPeak < 0.005 && fast.contactLosses == 0,
+                 qPrintable(QString("%1 N, %2 losses").arg(fast.forcePeakToPeak).arg(fast.contactLosses)));
+        QVERIFY(fast.minPortEnergy > -1e-6);
+        QVERIFY(fast.finalForce > 1.0); // the operator feels the stuck needle
     }
 };
 

@@ -244,23 +244,37 @@ private slots:
         // Backing off by a micrometre (a position-controlled drive's jitter, at 1 mm/s) changes the
         // force by the tissue's pre-sliding stiffness only, not by 2 x friction + cutting in a step.
         const double micro = model.step(kEntry, kDown, 0.020 - 1e-6, -0.001, kDt);
-        const double preStiffness = coulomb / p.presliding + cutting / p.presliding; // N/m
+        // The tip's load relaxes along the gelatin's own stiffness curve: its tangent at the
+        // deflection that carries the cutting force.
+        const TissueMaterial& gel = p.layers[1].material;
+        const double compressed = gel.deflectionAt(cutting);
+        QVERIFY(near(gel.stiffness(compressed), cutting, 1e-12));
+        const double preStiffness = coulomb / p.presliding + gel.k1 + 2 * gel.k2 * compressed; // N/m
         QVERIFY2(near(sliding - micro, preStiffness * 1e-6, 1e-6), qPrintable(QString::number(sliding - micro)));
         QVERIFY(sliding - micro < 0.01);
-        // Backing off further: the cutting load unloads over the pre-sliding travel, the friction
-        // reverses over twice it, then it is the dynamic level of the opposite sign.
+        // Backing off further: the cutting load relaxes along the gelatin's curve (3.6 mm to
+        // nothing), the friction reverses over twice the pre-sliding travel, then it is the
+        // dynamic level of the opposite sign.
         double d = 0.020 - 1e-6;
         for (int k = 0; k < 300; ++k) {
             d -= 0.001 * kDt;
             model.step(kEntry, kDown, d, -0.001, kDt);
             const TissueLayerInfo info = model.current();
             const double back = 0.020 - d;
-            QVERIFY(near(info.cuttingForce, cutting * std::max(0.0, 1.0 - back / p.presliding), 1e-12));
+            QVERIFY(near(info.cuttingForce, gel.tipLoadBackedOff(back), 1e-12));
+            QVERIFY(info.cuttingForce <= cutting && info.cuttingForce > 0);
             const double coulombHere =
                 p.layers[0].material.friction * 0.0015 + p.layers[1].material.friction * (d - 0.0015);
             if (back > 2.5 * p.presliding) QVERIFY(near(info.frictionForce, -coulombHere - p.viscous * 0.001, 1e-9));
         }
-        QCOMPARE(model.current().cuttingForce, 0.0);
+        QCOMPARE(gel.tipLoadBackedOff(compressed), 0.0);
+        QCOMPARE(gel.tipLoadBackedOff(0.0), cutting);
+        QVERIFY(gel.tipLoadBackedOff(0.5 * compressed) < 0.5 * cutting); // the curve is convex
+        while (0.020 - d < compressed + 1e-4) {
+            d -= 0.001 * kDt;
+            model.step(kEntry, kDown, d, -0.001, kDt);
+        }
+        QCOMPARE(model.current().cuttingForce, 0.0); // backed off past the compressed tissue
 
         // With an applied load: balanced exactly inside the limit, capped outside it.
         const double limitHere = p.staticFrictionFactor * (p.layers[0].material.friction * 0.0015 +

@@ -122,12 +122,14 @@ void parseTeleopConfig(const JsonReader& r, TeleopConfig& t, MasterHapticsConfig
 
 ForceSettings parseForceConfig(const JsonReader& r)
 {
-    rejectUnknownKeys(r, {"tare_samples", "cutoff_hz", "scale", "handle_saturation_n", "rate_limit_n_per_s",
-                          "damping_n_s_per_m", "velocity_cutoff_hz", "design_skin_stiffness_n_per_mm", "slave_lag_ms"});
+    rejectUnknownKeys(r, {"tare_samples", "cutoff_hz", "reflection_cutoff_hz", "scale", "handle_saturation_n",
+                          "rate_limit_n_per_s", "damping_n_s_per_m", "velocity_cutoff_hz",
+                          "design_skin_stiffness_n_per_mm", "slave_lag_ms"});
     ForceSettings s;
     ForcePathConfig& c = s.path;
     c.tareSamples = static_cast<int>(r.has("tare_samples") ? r.integer("tare_samples", 1, 100000) : c.tareSamples);
     c.cutoffHz = num(r, "cutoff_hz", c.cutoffHz, 0.1, 2000);
+    c.reflectionCutoffHz = num(r, "reflection_cutoff_hz", c.reflectionCutoffHz, 0.1, 2000);
     c.scale = num(r, "scale", c.scale, 0, 10);
     c.handleSaturation = num(r, "handle_saturation_n", c.handleSaturation, 0, 50);
     c.rateLimit = num(r, "rate_limit_n_per_s", c.rateLimit, 0.1, 1e5);
@@ -264,13 +266,18 @@ ControlConfig ControlConfig::fromJson(const Json& root)
         throw ConfigError("force.cutoff_hz", "value " + fmt(c.force.path.cutoffHz) +
                                                  " must be below half the loop rate (" + fmt(nyquist) +
                                                  " Hz at loop.rate_hz " + fmt(c.loop.rateHz) + ")");
+    if (c.force.path.reflectionCutoffHz >= nyquist)
+        throw ConfigError("force.reflection_cutoff_hz", "value " + fmt(c.force.path.reflectionCutoffHz) +
+                                                            " must be below half the loop rate (" + fmt(nyquist) +
+                                                            " Hz at loop.rate_hz " + fmt(c.loop.rateHz) + ")");
     const double bound = requiredHandleDamping(c.force.designSkinStiffness, c.teleop.insertionScale, c.force.path.scale,
-                                               c.loop.period(), c.force.path.cutoffHz, c.force.slaveLag);
+                                               c.loop.period(), c.force.path.reflectionCutoffHz, c.force.slaveLag);
     if (c.force.path.damping < bound)
-        throw ConfigError("force.damping_n_s_per_m",
-                          "value " + fmt(c.force.path.damping) + " is below the stability bound " + fmt(bound) +
-                              " N s/m for a contact stiffness of " + fmt(c.force.designSkinStiffness * 1e-3) +
-                              " N/mm at this loop rate, filter cut-off, scaling and slave lag (see force_path.hpp)");
+        throw ConfigError(
+            "force.damping_n_s_per_m",
+            "value " + fmt(c.force.path.damping) + " is below the stability bound " + fmt(bound) +
+                " N s/m for a contact stiffness of " + fmt(c.force.designSkinStiffness * 1e-3) +
+                " N/mm at this loop rate, reflection filter cut-off, scaling and slave lag (see force_path.hpp)");
     if (c.procedure.insertion.forceLimit >= c.safety.forceLimit)
         throw ConfigError("procedure.force_controlled_insertion.force_limit_n",
                           "value " + fmt(c.procedure.insertion.forceLimit) + " must be below safety.force_limit_n (" +

@@ -32,10 +32,16 @@ double requiredHandleDamping(double skinStiffness, double motionScale, double fo
 ForcePath::ForcePath(const ForcePathConfig& config, double period) : config_(config), period_(period)
 {
     lowPass_.design(config_.cutoffHz, 1.0 / period_);
+    reflectLowPass_.design(reflectionCutoff(), 1.0 / period_);
     // First-order low-pass on the velocity: alpha = 1 - exp(-2 pi fc T).
     velocityAlpha_ = config_.velocityCutoffHz > 0
                          ? 1.0 - std::exp(-2.0 * 3.14159265358979323846 * config_.velocityCutoffHz * period_)
                          : 1.0;
+}
+
+double ForcePath::reflectionCutoff() const
+{
+    return config_.reflectionCutoffHz > 0 ? config_.reflectionCutoffHz : config_.cutoffHz;
 }
 
 void ForcePath::requestTare()
@@ -47,6 +53,7 @@ void ForcePath::requestTare()
 void ForcePath::reset()
 {
     lowPass_.clear();
+    reflectLowPass_.clear();
     havePosition_ = false;
     velocity_ = 0;
     reflected_ = 0;
@@ -85,6 +92,7 @@ ForcePathOutput ForcePath::update(const ForcePathInput& in)
         if (--tareRemaining_ == 0) {
             bias_ = tareSum_ / std::max(1, config_.tareSamples);
             lowPass_.reset(force - bias_);
+            reflectLowPass_.reset(force - bias_);
         }
     }
     const bool taringNow = tareRemaining_ > 0;
@@ -93,12 +101,13 @@ ForcePathOutput ForcePath::update(const ForcePathInput& in)
     out.bias = bias_;
     out.needleForceTared = force - bias_;
     out.needleForceFiltered = sensorOk ? lowPass_.step(out.needleForceTared) : lowPass_.output();
+    const double forReflection = sensorOk ? reflectLowPass_.step(out.needleForceTared) : reflectLowPass_.output();
 
     // Reflected force: scaled and saturated, then rate limited (toward 0 while taring or invalid).
     const double sat = config_.handleSaturation;
     double target = 0;
     if (sensorOk && !taringNow) {
-        target = config_.scale * out.needleForceFiltered;
+        target = config_.scale * forReflection;
         if (target > sat || target < -sat) {
             target = std::clamp(target, -sat, sat);
             out.flags |= kForceSaturated;

@@ -31,8 +31,11 @@
 namespace ns {
 
 struct ForcePathConfig {
-    int tareSamples = 200;         ///< samples averaged by a tare
-    double cutoffHz = 30;          ///< low-pass cut-off
+    int tareSamples = 200; ///< samples averaged by a tare
+    double cutoffHz = 30;  ///< low-pass cut-off of the measured force (display, puncture detection)
+    /// Low-pass cut-off of the reflected force (the haptic channel, inside the loop through the
+    /// operator's hand: its group delay counts in the stability bound; 0 = cutoffHz).
+    double reflectionCutoffHz = 200;
     double scale = 1.0;            ///< handle force per needle force
     double handleSaturation = 5;   ///< N, |handle force| limit
     double rateLimit = 200;        ///< N/s, on the reflected force (also the ramp-to-zero rate)
@@ -89,11 +92,14 @@ public:
     ForcePathOutput update(const ForcePathInput& in);
 
     const ForcePathConfig& config() const { return config_; }
+    /// The cut-off of the reflected force's low-pass (reflectionCutoffHz, or cutoffHz when 0).
+    double reflectionCutoff() const;
 
 private:
     ForcePathConfig config_;
     double period_;
-    Butterworth2 lowPass_;
+    Butterworth2 lowPass_;        ///< measured force, cutoffHz
+    Butterworth2 reflectLowPass_; ///< reflected force, reflectionCutoffHz
     double velocityAlpha_ = 1;
     int tareRemaining_ = 0;
     double tareSum_ = 0;

@@ -81,8 +81,21 @@ void validateMaterial(const TissueMaterial& m, const std::string& path, bool pun
 
 double TissueMaterial::punctureDeflection() const
 {
-    if (k2 > 0) return (-k1 + std::sqrt(k1 * k1 + 4 * k2 * punctureForce)) / (2 * k2);
-    return k1 > 0 ? punctureForce / k1 : kFar;
+    return deflectionAt(punctureForce);
+}
+
+double TissueMaterial::deflectionAt(double force) const
+{
+    if (k2 > 0) return (-k1 + std::sqrt(k1 * k1 + 4 * k2 * force)) / (2 * k2);
+    return k1 > 0 ? force / k1 : kFar;
+}
+
+double TissueMaterial::tipLoadBackedOff(double backed) const
+{
+    if (backed <= 0) return cuttingForce;
+    const double compressed = deflectionAt(cuttingForce);
+    if (!(compressed < kFar)) return 0; // no stiffness: nothing holds the load once the tip leaves
+    return backed >= compressed ? 0.0 : std::min(cuttingForce, stiffness(compressed - backed));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -373,18 +386,20 @@ double TissueModel::advance(const Vec3& entryPoint, const Vec3& axisIntoBody, do
     }
 
     // 3. Cutting: only while the tip advances into material not cut before.
-    //    The tip is loaded against the end of its cut: backing off by less than the pre-sliding
-    //    travel only unloads it partly (linearly), coming back reloads it.
+    //    The tip is loaded against the end of its cut by the tissue ahead of it, compressed as the
+    //    material's stiffness curve says for the cutting force. Backing off relaxes that tissue
+    //    along the same curve (the almond over 0.92 mm, the gelatin over 3.6 mm: its own
+    //    stiffness, not a stiffer one), coming back reloads it.
     double cutting = 0;
-    //    A tip that starts deflecting a boundary hands its cutting load over to the stiffness
-    //    force over the same travel.
-    double tipLoad = m > cutDepth_ + kEps ? 1.0 : std::max(0.0, 1.0 - (cutDepth_ - m) / params_.presliding);
-    if (indenting >= 0) tipLoad *= std::max(0.0, 1.0 - x / params_.presliding);
-    if (tipLoad > 0) {
-        if (region == TissueRegion::Target)
-            cutting = tipLoad * params_.target.material.cuttingForce;
-        else if (region == TissueRegion::Layer)
-            cutting = tipLoad * params_.layers[static_cast<std::size_t>(layer)].material.cuttingForce;
+    const TissueMaterial* cutMaterial = region == TissueRegion::Target ? &params_.target.material
+                                        : region == TissueRegion::Layer
+                                            ? &params_.layers[static_cast<std::size_t>(layer)].material
+                                            : nullptr;
+    if (cutMaterial) {
+        cutting = cutMaterial->tipLoadBackedOff(m > cutDepth_ + kEps ? 0.0 : cutDepth_ - m);
+        //    A tip that starts deflecting a boundary hands its cutting load over to the stiffness
+        //    force over the pre-sliding travel.
+        if (indenting >= 0) cutting *= std::max(0.0, 1.0 - x / params_.presliding);
     }
     if (region != TissueRegion::Outside) cutDepth_ = std::max(cutDepth_, m);
 

@@ -29,6 +29,12 @@ struct TissueMaterial {
     double stiffness(double x) const { return k1 * x + k2 * x * x; }
     /// Deflection (m) at which the stiffness force reaches the puncture force.
     double punctureDeflection() const;
+    /// Deflection (m) at which the stiffness force equals `force` (the inverse of stiffness()).
+    double deflectionAt(double force) const;
+    /// The cutting load at the tip after it backed off the end of its cut by `backed` (m): the
+    /// load rests on the tissue ahead of the tip, compressed by deflectionAt(cuttingForce); it
+    /// relaxes along the material's own stiffness curve, stiffness(deflectionAt(Fc) - backed).
+    double tipLoadBackedOff(double backed) const;
 };
 
 struct TissueLayerParams {
