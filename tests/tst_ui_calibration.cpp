@@ -13,10 +13,13 @@
 #include "ui/engineer_pin.hpp"
 
 #include <QApplication>
+#include <QCheckBox>
+#include <QComboBox>
 #include <QLabel>
 #include <QLineEdit>
 #include <QPushButton>
 #include <QSignalSpy>
+#include <QTableWidget>
 #include <QTemporaryDir>
 #include <QTimer>
 #include <QtTest>
@@ -240,12 +243,16 @@ private slots:
         CalibrationPanel panel(std::move(model), "tester");
         bool asked = false;
         panel.setConfirmer([&](const std::vector<ConfigChange>&) { return asked = true; });
-        QLineEdit* e = panel.editor("master.chains[2].encoder_direction");
+        QLineEdit* e = panel.editor("master.chains[2].encoder_offset_deg");
         QVERIFY(e);
-        e->setText(QStringLiteral("2"));
-        panel.stageFromEditor(QStringLiteral("master.chains[2].encoder_direction"));
-        QVERIFY2(panel.problemLabel()->text().contains(QStringLiteral("master.chains[2].encoder_direction")),
+        e->setText(QStringLiteral("2,5"));
+        panel.stageFromEditor(QStringLiteral("master.chains[2].encoder_offset_deg"));
+        // Named as the panel shows it (the column "Chain 3"), not by its JSON path.
+        QVERIFY2(panel.problemLabel()->text().contains(QStringLiteral("Master chain 3 › encoder offset (deg)")),
                  qPrintable(panel.problemLabel()->text()));
+        QVERIFY2(!panel.problemLabel()->text().contains(QStringLiteral("chains[")),
+                 qPrintable(panel.problemLabel()->text()));
+        QVERIFY(e->toolTip().contains(QStringLiteral("Master chain 3")));
         QVERIFY(!panel.reviewButton()->isEnabled());
         QVERIFY(!panel.reviewAndSave());
         QVERIFY(!asked);
@@ -253,6 +260,93 @@ private slots:
         QVERIFY(!exists(path + ".bak"));
         QVERIFY(!exists(auditLogPathFor(path)));
         QVERIFY(e->styleSheet().contains(QStringLiteral("#ffd6d6")));
+    }
+
+    void fieldsAreNamedAsThePanelShowsThem()
+    {
+        const Json c = defaultConfig();
+        QCOMPARE(displayFieldName(c, "master.chains[0].encoder_offset_deg"),
+                 std::string("Master chain 1 › encoder offset (deg)"));
+        QCOMPARE(displayFieldName(c, "can.buses[1].fd"), std::string("CAN buses › slave: CAN FD"));
+        // Paths the panel does not list, segment by segment, one-based, named from the configuration.
+        QCOMPARE(displayFieldName(c, "slave.legs[1]"), std::string("Slave › Leg 2"));
+        QCOMPARE(displayFieldName(c, "can.nodes[3].kind"), std::string("CAN › Node master-joint-4 › kind"));
+        QCOMPARE(displayFieldName(c, "master.chains[2]"), std::string("Master › Chain 3"));
+        QCOMPARE(displayFieldName(c, "master.chains[9].alpha01_deg"), std::string("Master › Chain 10 › alpha01 (deg)"));
+        QCOMPARE(displayFieldName(c, "phantom.layers[0].thickness_mm"),
+                 std::string("Phantom › Layer skin › thickness (mm)"));
+        // Paths inside a reason.
+        QCOMPARE(displayPathsIn(c, "differs from chains[0] by 3 deg; see master.chains[3].elbow."),
+                 std::string("differs from Chain 1 by 3 deg; see Master chain 4 › elbow."));
+        QCOMPARE(displayPathsIn(c, "no path here: 1.5 mm"), std::string("no path here: 1.5 mm"));
+
+        // The model refuses what the loaders do, the panel words it the person's way. A choice
+        // outside its list is refused by name.
+        QTemporaryDir dir;
+        CalibrationModel m(c, copyConfig(dir));
+        const auto p = m.stage("can.nodes[0].bus", "nowhere");
+        QVERIFY(p && p->reason.find("not one of: master, slave") != std::string::npos);
+        // The review lists the person's names; the saved file and the audit keep the JSON path.
+        QVERIFY(!m.stage("master.chains[1].encoder_offset_deg", "1.5").has_value());
+        m.unstage("can.nodes[0].bus");
+        CalibrationReviewDialog review(m.changes(), QStringLiteral("rig.json"), c);
+        QCOMPARE(review.table()->item(0, 0)->text(), QStringLiteral("Master chain 2 › encoder offset (deg)"));
+        QVERIFY(review.table()->item(0, 0)->toolTip().contains(QStringLiteral("master.chains[1].encoder_offset_deg")));
+        QCOMPARE(m.changes()[0].field, std::string("master.chains[1].encoder_offset_deg"));
+    }
+
+    void booleansAreCheckboxesAndEnumsComboBoxes()
+    {
+        QTemporaryDir dir;
+        const std::string path = copyConfig(dir);
+        CalibrationPanel panel(std::make_unique<CalibrationModel>(defaultConfig(), path), "eve");
+        std::vector<ConfigChange> reviewed;
+        panel.setConfirmer([&](const std::vector<ConfigChange>& c) {
+            reviewed = c;
+            return true;
+        });
+        // CAN FD: a checkbox showing the saved value, named for the person, the path in its description.
+        QCheckBox* fd = panel.checkBox("can.buses[1].fd");
+        QVERIFY(fd);
+        QVERIFY(!panel.editor("can.buses[1].fd"));
+        QVERIFY(fd->isChecked());
+        QCOMPARE(fd->accessibleName(), QStringLiteral("CAN buses › slave: CAN FD"));
+        QVERIFY(fd->accessibleDescription().contains(QStringLiteral("can.buses[1].fd")));
+        // Every boolean field is a checkbox, every +1/-1 and every choice a combo box.
+        for (const CalibrationField& f : panel.model().fields()) {
+            if (f.kind == CalibrationValueKind::Boolean) QVERIFY2(panel.checkBox(f.field), f.field.c_str());
+            if (f.kind == CalibrationValueKind::Sign || f.kind == CalibrationValueKind::Choice)
+                QVERIFY2(panel.comboBox(f.field), f.field.c_str());
+        }
+        QComboBox* dir2 = panel.comboBox("master.chains[2].encoder_direction");
+        QVERIFY(dir2);
+        QCOMPARE(dir2->count(), 2);
+        QCOMPARE(dir2->currentData().toString(), QStringLiteral("1"));
+        QComboBox* bus = panel.comboBox("can.nodes[0].bus");
+        QVERIFY(bus);
+        QCOMPARE(bus->count(), 2);
+        QCOMPARE(bus->currentText(), QStringLiteral("master"));
+        QCOMPARE(bus->focusPolicy(), Qt::StrongFocus);
+
+        // Unticking stages false; the combo stages -1 (an integer in the file).
+        fd->setChecked(false);
+        QCOMPARE(panel.model().stagedValue("can.buses[1].fd").value(), Json(false));
+        dir2->setCurrentIndex(dir2->findData(QStringLiteral("-1")));
+        emit dir2->activated(dir2->currentIndex());
+        QCOMPARE(panel.model().stagedValue("master.chains[2].encoder_direction").value(), Json(-1));
+        // Ticking back un-stages it.
+        fd->setChecked(true);
+        QVERIFY(!panel.model().stagedValue("can.buses[1].fd"));
+        fd->setChecked(false);
+        QVERIFY2(!panel.model().problem(), panel.model().problem() ? panel.model().problem()->text().c_str() : "");
+        QVERIFY(panel.reviewAndSave());
+        const Json written = parseJsonText(test::readFile(path), path);
+        QCOMPARE(written["can"]["buses"][1]["fd"], Json(false));
+        QCOMPARE(written["master"]["chains"][2]["encoder_direction"], Json(-1));
+        // Discard/saved values shown back in the widgets without staging anything.
+        QVERIFY(!fd->isChecked());
+        QCOMPARE(dir2->currentData().toString(), QStringLiteral("-1"));
+        QVERIFY(!panel.model().hasStaged());
     }
 
     void interdependentEditsValidateTogether()

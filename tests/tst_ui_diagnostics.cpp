@@ -15,11 +15,14 @@
 #include "ui/diagnostics_panel.hpp"
 #include "ui/status_panel.hpp"
 
+#include <QDir>
 #include <QLabel>
 #include <QProgressBar>
+#include <QPushButton>
 #include <QTableView>
 #include <QTableWidget>
 #include <QTemporaryDir>
+#include <QTimeZone>
 #include <QTreeWidget>
 #include <QtTest>
 
@@ -212,17 +215,53 @@ private slots:
         QCOMPARE(sum.computeTimeBins.count[TimingBins::binOf(150'000)], std::uint64_t(1000));
 
         TimingHistogramView view;
-        view.resize(480, 160);
+        view.resize(560, 220);
         view.setBins(sum.periodErrorBins, sum.computeTimeBins);
         QCOMPARE(view.periodError().count[TimingBins::binOf(3'000'000)], std::uint64_t(10));
         const QImage image = view.grab().toImage();
-        // The tallest bar (990 cycles of period error in the 20-50 us slot) is drawn in its colour.
-        const int slot = (480 - 8) / int(kTimingBins);
-        const int x = 4 + slot * int(TimingBins::binOf(30'000)) + slot / 4;
-        bool blue = false;
-        for (int y = 0; y < image.height(); ++y)
-            blue = blue || image.pixelColor(x, y) == QColor(40, 110, 200);
-        QVERIFY(blue);
+        // The tallest bar (990 cycles of period error in the 20-50 us slot) is drawn in its colour,
+        // as high as 990 is on the log axis whose top tick is 1000.
+        const QRectF area = view.plotArea();
+        const double slot = area.width() / double(kTimingBins);
+        const int x = int(area.left() + slot * double(TimingBins::binOf(30'000)) + slot * 0.3);
+        int blueTop = -1;
+        for (int y = 0; y < image.height() && blueTop < 0; ++y)
+            if (image.pixelColor(x, y) == QColor(40, 110, 200)) blueTop = y;
+        QVERIFY(blueTop >= 0);
+        const double expectedTop = area.bottom() - area.height() * histogramHeight(990, 1000);
+        QVERIFY2(std::abs(blueTop - expectedTop) <= 2, qPrintable(QString::number(blueTop)));
+
+        // The y axis has numbers: 0, 1, 10, 100, 1k cycles with their share of the 1000 cycles,
+        // drawn left and right of the plot (text pixels there), and titles on both axes.
+        const std::vector<HistogramTick> ticks = view.ticks();
+        QStringList labels, percents;
+        for (const auto& t : ticks) {
+            labels << t.label;
+            percents << t.percent;
+        }
+        QCOMPARE(labels, (QStringList{"0", "1", "10", "100", "1k"}));
+        QCOMPARE(percents, (QStringList{"0 %", "0.1 %", "1 %", "10 %", "100 %"}));
+        const auto inkIn = [&](const QRect& r) {
+            int ink = 0;
+            const QColor base = view.palette().base().color();
+            for (int yy = r.top(); yy <= r.bottom(); ++yy)
+                for (int xx = r.left(); xx <= r.right(); ++xx)
+                    ink += image.pixelColor(xx, yy) != base;
+            return ink;
+        };
+        const int tickY = int(area.bottom() - area.height() * histogramHeight(100, 1000));
+        const int fh = view.fontMetrics().height();
+        QVERIFY(inkIn(QRect(int(area.left()) - 30, tickY - fh / 2, 26, fh)) > 10); // "100"
+        QVERIFY(inkIn(QRect(int(area.right()) + 4, tickY - fh / 2, 30, fh)) > 10); // "10 %"
+        QVERIFY(inkIn(QRect(0, int(area.top()), fh, int(area.height()))) > 30);    // the y title
+        QVERIFY(!TimingHistogramView::yAxisTitle().isEmpty() && !TimingHistogramView::xAxisTitle().isEmpty());
+        QVERIFY(view.accessibleDescription().contains(TimingHistogramView::yAxisTitle()));
+        // Small and large counts.
+        QCOMPARE(histogramTicks(0, 0).back().label, QStringLiteral("10"));
+        QCOMPARE(histogramTicks(0, 0).back().percent, QString());
+        QCOMPARE(histogramTicks(2'500'000, 3'000'000).back().label, QStringLiteral("10M"));
+        QCOMPARE(histogramHeight(0, 1000), 0.0);
+        QCOMPARE(histogramHeight(1000, 1000), 1.0);
 
         QCOMPARE(errorClassNames(0), QStringLiteral("none"));
         QCOMPARE(errorClassNames(can::err::kNoAck | can::err::kBusOff), QStringLiteral("no ACK, bus-off"));
@@ -342,6 +381,82 @@ private slots:
         for (auto* b : status.findChildren<QProgressBar*>())
             if (b->value() > 0) ++bars;
         QCOMPARE(bars, 2);
+    }
+
+    void tracePathIsAbsoluteInTheSessionFolderAndShownWhole()
+    {
+        QTemporaryDir dir;
+        const QString folder = dir.filePath(QStringLiteral("sessions/with a rather long folder name/2026"));
+        QVERIFY(QDir().mkpath(folder));
+        // The plain functions: a default named by the UTC time in the folder; relative paths in the folder.
+        const QDateTime t(QDate(2026, 12, 16), QTime(14, 25, 1), QTimeZone::UTC);
+        QCOMPARE(defaultTracePath(QStringLiteral("/data/s"), t),
+                 QStringLiteral("/data/s/needlesteer-trace-20261216T142501Z.log"));
+        QCOMPARE(absoluteTracePath(QStringLiteral("a/../b.log"), QStringLiteral("/data/s")),
+                 QStringLiteral("/data/s/b.log"));
+        QCOMPARE(absoluteTracePath(QStringLiteral("/tmp/x.log"), QStringLiteral("/data/s")),
+                 QStringLiteral("/tmp/x.log"));
+        QCOMPARE(absoluteTracePath(QStringLiteral("  "), QStringLiteral("/data/s")), QString());
+
+        sim::SimStack stack(config());
+        QVERIFY2(stack.boot(), stack.error().c_str());
+        DiagnosticsPanel panel;
+        panel.resize(420, 500);
+        panel.attach(&stack.consoleStack());
+        panel.setTraceFolder(folder);
+        const QString shownDefault = panel.tracePath();
+        QVERIFY2(QFileInfo(shownDefault).isAbsolute(), qPrintable(shownDefault));
+        QCOMPARE(QFileInfo(shownDefault).absolutePath(), QDir::cleanPath(folder));
+        QVERIFY(QFileInfo(shownDefault).fileName().startsWith(QStringLiteral("needlesteer-trace-")));
+        // Shown whole: the full path in the tooltip and the accessible description; elided in
+        // the middle (start and file name kept) when the label is narrower than the path.
+        PathLabel* label = panel.tracePathLabel();
+        QCOMPARE(label->toolTip(), shownDefault);
+        QCOMPARE(label->accessibleDescription(), shownDefault);
+        QCOMPARE(label->path(), shownDefault);
+        {
+            PathLabel shown;
+            shown.setPath(shownDefault);
+            const int whole = shown.fontMetrics().horizontalAdvance(shownDefault);
+            shown.resize(whole / 2, 30);
+            shown.show();
+            QVERIFY(QTest::qWaitForWindowExposed(&shown));
+            QVERIFY2(shown.text().contains(QChar(0x2026)), qPrintable(shown.text()));
+            QVERIFY(shown.text().startsWith(shownDefault.left(3)));
+            QVERIFY(shown.text().endsWith(QStringLiteral(".log")));
+            shown.resize(whole + 40, 30);
+            QCOMPARE(shown.text(), shownDefault);
+            QCOMPARE(shown.toolTip(), shownDefault);
+        }
+
+        // "Choose…": a relative answer lands in the session folder, not the working directory;
+        // cancelling keeps the path.
+        QString offered;
+        panel.setFileChooser([&](const QString& current) {
+            offered = current;
+            return QStringLiteral("chosen.log");
+        });
+        panel.traceChooseButton()->click();
+        QCOMPARE(offered, shownDefault);
+        const QString chosen = QDir(folder).filePath(QStringLiteral("chosen.log"));
+        QCOMPARE(panel.tracePath(), QDir::cleanPath(chosen));
+        QCOMPARE(label->toolTip(), QDir::cleanPath(chosen));
+        panel.setFileChooser([](const QString&) { return QString(); });
+        panel.chooseTraceFile();
+        QCOMPARE(panel.tracePath(), QDir::cleanPath(chosen));
+        panel.setTraceFolder(dir.path()); // a chosen path is not reset by the folder
+        QCOMPARE(panel.tracePath(), QDir::cleanPath(chosen));
+
+        // The trace writes there, and the status names the absolute file.
+        QVERIFY2(panel.startTrace(), qPrintable(panel.traceError()));
+        QVERIFY2(panel.traceStatusText().contains(QDir::cleanPath(chosen)), qPrintable(panel.traceStatusText()));
+        panel.stopTrace();
+        QVERIFY(QFileInfo::exists(chosen));
+        QVERIFY(!QFileInfo::exists(QDir::current().filePath(QStringLiteral("chosen.log"))));
+        // A relative path given directly is taken in the folder too.
+        QVERIFY2(panel.startTrace(QStringLiteral("direct.log")), qPrintable(panel.traceError()));
+        panel.stopTrace();
+        QVERIFY(QFileInfo::exists(QDir(dir.path()).filePath(QStringLiteral("direct.log"))));
     }
 
     void traceRefusesAFileItCannotCreate()

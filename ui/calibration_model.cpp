@@ -6,8 +6,10 @@
 #include "hardware/rig/rig_config.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <regex>
 #include <utility>
 
 namespace ns::ui {
@@ -75,13 +77,26 @@ std::string unitOfKey(const std::string& key)
     return "";
 }
 
+namespace {
+
+std::vector<std::string> busNames(const Json& config)
+{
+    std::vector<std::string> names;
+    if (!config.contains("can") || !config["can"].contains("buses") || !config["can"]["buses"].is_array()) return names;
+    for (const Json& b : config["can"]["buses"])
+        if (b.is_object() && b.contains("name") && b["name"].is_string()) names.push_back(b["name"].get<std::string>());
+    return names;
+}
+
+} // namespace
+
 std::vector<CalibrationField> calibrationFields(const Json& config)
 {
     std::vector<CalibrationField> out;
     const auto add = [&](const std::string& group, const std::string& prefix, const KeySpec& k) {
         const std::string field = prefix + "." + k.key;
         if (!has(config, field)) return;
-        out.push_back({group, field, k.label[0] ? k.label : prettyKey(k.key), unitOfKey(k.key), k.kind});
+        out.push_back({group, field, k.label[0] ? k.label : prettyKey(k.key), unitOfKey(k.key), k.kind, {}});
     };
     const auto addAll = [&](const std::string& group, const std::string& prefix, std::initializer_list<KeySpec> keys) {
         for (const KeySpec& k : keys)
@@ -136,7 +151,9 @@ std::vector<CalibrationField> calibrationFields(const Json& config)
             {"scale", "force feedback gain"},
             {"damping_n_s_per_m", "handle damping"}});
     addAll("Filters", "force",
-           {{"cutoff_hz", "force low-pass cut-off"}, {"velocity_cutoff_hz", "handle velocity cut-off"}});
+           {{"cutoff_hz", "force low-pass cut-off"},
+            {"reflection_cutoff_hz", "reflected force low-pass cut-off"},
+            {"velocity_cutoff_hz", "handle velocity cut-off"}});
     addAll("Filters", "teleop.haptics", {{"velocity_cutoff_hz", "master velocity cut-off"}});
     addAll("CAN", "can", {{"period_us", "control period (SYNC)", Kind::Integer}});
     if (config.contains("can") && config["can"].contains("buses")) {
@@ -159,16 +176,103 @@ std::vector<CalibrationField> calibrationFields(const Json& config)
             const std::size_t first = out.size();
             addAll("CAN nodes", p,
                    {{"id", "node id", Kind::Text},
-                    {"bus", "bus", Kind::Text},
+                    {"bus", "bus", Kind::Choice},
                     {"counts_per_rev", "encoder counts", Kind::Integer},
                     {"counts_per_mm", "encoder counts"},
                     {"rated_torque_nm", "rated torque"},
                     {"range_n", "range"}});
             const std::string name = nodes[i].value("name", std::to_string(i + 1));
-            for (std::size_t k = first; k < out.size(); ++k)
+            for (std::size_t k = first; k < out.size(); ++k) {
                 out[k].label = name + ": " + out[k].label;
+                if (out[k].kind == Kind::Choice) out[k].choices = busNames(config);
+            }
         }
     }
+    return out;
+}
+
+namespace {
+
+/// "chains" -> "Chain", "legs" -> "Leg", "nodes" -> "Node", other plurals singular, capitalised.
+std::string elementName(std::string array)
+{
+    if (array.size() > 1 && array.back() == 's') array.pop_back();
+    std::replace(array.begin(), array.end(), '_', ' ');
+    if (!array.empty()) array[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(array[0])));
+    return array;
+}
+
+std::string sectionName(const std::string& key)
+{
+    static const std::pair<const char*, const char*> kNames[] = {
+        {"master", "Master"},     {"slave", "Slave"},        {"can", "CAN"},
+        {"safety", "Safety"},     {"force", "Force"},        {"teleop", "Teleoperation"},
+        {"haptics", "Haptics"},   {"phantom", "Phantom"},    {"loop", "Loop"},
+        {"engineer", "Engineer"}, {"procedure", "Procedure"}};
+    for (const auto& [k, name] : kNames)
+        if (key == k) return name;
+    return prettyKey(key);
+}
+
+/// One path segment "key" or "key[i]" under `node` (the configuration's object there, or null).
+std::string segmentName(const std::string& segment, const Json*& node, bool last)
+{
+    static const std::regex kIndexed(R"(([A-Za-z_0-9]+)\[(\d+)\])");
+    std::smatch m;
+    if (std::regex_match(segment, m, kIndexed)) {
+        const std::string key = m[1].str();
+        const std::size_t i = std::stoul(m[2].str());
+        const Json* element = nullptr;
+        if (node && node->is_object() && node->contains(key) && (*node)[key].is_array() && i < (*node)[key].size())
+            element = &(*node)[key][i];
+        node = element;
+        if (element && element->is_object() && element->contains("name") && (*element)["name"].is_string())
+            return elementName(key) + " " + (*element)["name"].get<std::string>();
+        return elementName(key) + " " + std::to_string(i + 1);
+    }
+    node = node && node->is_object() && node->contains(segment) ? &(*node)[segment] : nullptr;
+    if (!last) return sectionName(segment);
+    const std::string unit = unitOfKey(segment);
+    return prettyKey(segment) + (unit.empty() ? "" : " (" + unit + ")");
+}
+
+} // namespace
+
+std::string displayFieldName(const Json& config, const std::string& field)
+{
+    for (const CalibrationField& f : calibrationFields(config)) {
+        if (f.field == field) return f.group + " › " + f.label + (f.unit.empty() ? "" : " (" + f.unit + ")");
+    }
+    std::vector<std::string> segments;
+    std::size_t start = 0;
+    while (start <= field.size()) {
+        const std::size_t dot = field.find('.', start);
+        segments.push_back(field.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+        if (dot == std::string::npos) break;
+        start = dot + 1;
+    }
+    const Json* node = &config;
+    std::string out;
+    for (std::size_t i = 0; i < segments.size(); ++i) {
+        if (segments[i].empty()) continue;
+        out += (out.empty() ? "" : " › ") + segmentName(segments[i], node, i + 1 == segments.size());
+    }
+    return out.empty() ? field : out;
+}
+
+std::string displayPathsIn(const Json& config, const std::string& text)
+{
+    // A path: identifiers joined by dots with at least one [index] in it.
+    static const std::regex kPath(R"([A-Za-z_][A-Za-z_0-9]*(\[\d+\])?(\.[A-Za-z_][A-Za-z_0-9]*(\[\d+\])?)*)");
+    std::string out;
+    auto begin = text.cbegin();
+    for (std::sregex_iterator it(text.begin(), text.end(), kPath), end; it != end; ++it) {
+        const std::string path = it->str();
+        out.append(begin, text.cbegin() + it->position());
+        out += path.find('[') != std::string::npos ? displayFieldName(config, path) : path;
+        begin = text.cbegin() + it->position() + it->length();
+    }
+    out.append(begin, text.cend());
     return out;
 }
 
@@ -272,6 +376,16 @@ std::optional<CalibrationProblem> CalibrationModel::stage(const std::string& fie
             return refuse("\"" + text + "\" is not true or false");
         break;
     case Kind::Text: value = text; break;
+    case Kind::Choice: {
+        if (std::find(f->choices.begin(), f->choices.end(), text) == f->choices.end()) {
+            std::string list;
+            for (const auto& c : f->choices)
+                list += (list.empty() ? "" : ", ") + c;
+            return refuse("\"" + text + "\" is not one of: " + list);
+        }
+        value = text;
+        break;
+    }
     }
     stageValue(field, value);
     return problem();

@@ -16,7 +16,9 @@
 
 namespace ns::ui {
 
-enum class CalibrationValueKind { Number, Integer, Sign, Boolean, Text };
+/// How a value is edited: Number/Integer/Text in a line edit, Boolean as a checkbox, Sign (+1/-1)
+/// and Choice (one of `choices`, text values) as a combo box.
+enum class CalibrationValueKind { Number, Integer, Sign, Boolean, Text, Choice };
 
 /// One editable value of the configuration.
 struct CalibrationField {
@@ -25,6 +27,7 @@ struct CalibrationField {
     std::string label; ///< "encoder offset"
     std::string unit;  ///< "deg", "mm", "Hz", "bit/s", ... ("" for plain numbers)
     CalibrationValueKind kind = CalibrationValueKind::Number;
+    std::vector<std::string> choices; ///< Choice: the values allowed (e.g. the bus names)
 };
 
 /// What a staged edit or the candidate configuration failed on: the loader's field and reason.
@@ -63,7 +66,7 @@ public:
     static std::string valueText(const Json& v);
 
     /// Stages `text` for the field (parsed by its kind: a number, an integer, +1/-1, true/false,
-    /// text). A value that does not parse is not staged: the problem names the field. A value
+    /// text, one of the choices). A value that does not parse is not staged: the problem names the field. A value
     /// equal to the saved one un-stages the field. After every change the whole candidate is
     /// validated; problem() tells what the loaders refuse (usually the field just edited).
     std::optional<CalibrationProblem> stage(const std::string& field, const std::string& text);
@@ -104,6 +107,16 @@ private:
     std::optional<CalibrationProblem> problem_;
     std::vector<CalibrationProblem> inputProblems_;
 };
+
+/// A configuration path as the person sees it in the panel, one-based and named: a listed field
+/// by its group and label ("master.chains[0].encoder_offset_deg" -> "Master chain 1 › encoder
+/// offset (deg)", "can.buses[1].fd" -> "CAN buses › slave: CAN FD"), any other path segment by
+/// segment ("slave.legs[1]" -> "Slave › Leg 2", "can.nodes[3].id" -> "CAN › Node NAME › id",
+/// named from the configuration). The file and the audit log keep the JSON path.
+std::string displayFieldName(const Json& config, const std::string& field);
+/// `text` with every configuration path in it ("chains[0]", "master.chains[2].elbow") replaced by
+/// its displayFieldName.
+std::string displayPathsIn(const Json& config, const std::string& text);
 
 /// The fields the panel offers for a configuration (only keys the configuration has).
 std::vector<CalibrationField> calibrationFields(const Json& config);

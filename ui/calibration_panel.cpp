@@ -4,6 +4,8 @@
 #include "ui/console_controller.hpp"
 #include "ui/console_runtime.hpp"
 
+#include <QCheckBox>
+#include <QComboBox>
 #include <QDialogButtonBox>
 #include <QGridLayout>
 #include <QGroupBox>
@@ -54,7 +56,7 @@ std::string lastKey(const std::string& field)
 } // namespace
 
 CalibrationReviewDialog::CalibrationReviewDialog(const std::vector<ConfigChange>& changes, const QString& configPath,
-                                                 QWidget* parent)
+                                                 const Json& config, QWidget* parent)
     : QDialog(parent)
 {
     setWindowTitle(tr("Review calibration changes"));
@@ -73,7 +75,9 @@ CalibrationReviewDialog::CalibrationReviewDialog(const std::vector<ConfigChange>
     table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
     for (int r = 0; r < static_cast<int>(changes.size()); ++r) {
         const ConfigChange& c = changes[static_cast<std::size_t>(r)];
-        table_->setItem(r, 0, new QTableWidgetItem(q(c.field)));
+        auto* name = new QTableWidgetItem(q(displayFieldName(config, c.field)));
+        name->setToolTip(QObject::tr("%1 in the file and the audit log").arg(q(c.field)));
+        table_->setItem(r, 0, name);
         table_->setItem(r, 1, new QTableWidgetItem(q(CalibrationModel::valueText(c.oldValue))));
         table_->setItem(r, 2, new QTableWidgetItem(q(CalibrationModel::valueText(c.newValue))));
     }
@@ -94,7 +98,7 @@ CalibrationPanel::CalibrationPanel(std::unique_ptr<CalibrationModel> model, std:
 {
     setObjectName(QStringLiteral("calibrationPanel"));
     confirm_ = [this](const std::vector<ConfigChange>& changes) {
-        CalibrationReviewDialog dialog(changes, q(model_->configPath()), this);
+        CalibrationReviewDialog dialog(changes, q(model_->configPath()), model_->current(), this);
         return dialog.exec() == QDialog::Accepted;
     };
     build();
@@ -111,10 +115,93 @@ void CalibrationPanel::setConfirmer(std::function<bool(const std::vector<ConfigC
     confirm_ = std::move(confirm);
 }
 
-QLineEdit* CalibrationPanel::editor(const std::string& field) const
+QWidget* CalibrationPanel::editorWidget(const std::string& field) const
 {
     const auto it = editors_.find(field);
     return it == editors_.end() ? nullptr : it->second;
+}
+
+QLineEdit* CalibrationPanel::editor(const std::string& field) const
+{
+    return qobject_cast<QLineEdit*>(editorWidget(field));
+}
+
+QCheckBox* CalibrationPanel::checkBox(const std::string& field) const
+{
+    return qobject_cast<QCheckBox*>(editorWidget(field));
+}
+
+QComboBox* CalibrationPanel::comboBox(const std::string& field) const
+{
+    return qobject_cast<QComboBox*>(editorWidget(field));
+}
+
+QString CalibrationPanel::displayName(const std::string& field) const
+{
+    return q(displayFieldName(model_->current(), field));
+}
+
+QString CalibrationPanel::problemText(const CalibrationProblem& p) const
+{
+    return displayName(p.field) + QStringLiteral(": ") + q(displayPathsIn(model_->current(), p.reason));
+}
+
+QWidget* CalibrationPanel::makeEditor(const CalibrationField& f)
+{
+    const QString field = q(f.field);
+    QWidget* w = nullptr;
+    if (f.kind == CalibrationValueKind::Boolean) {
+        auto* c = new QCheckBox;
+        connect(c, &QCheckBox::toggled, this, [this, field] { stageFromEditor(field); });
+        w = c;
+    } else if (f.kind == CalibrationValueKind::Sign || f.kind == CalibrationValueKind::Choice) {
+        auto* c = new QComboBox;
+        if (f.kind == CalibrationValueKind::Sign) {
+            c->addItem(QStringLiteral("+1"), QStringLiteral("1"));
+            c->addItem(QStringLiteral("−1"), QStringLiteral("-1"));
+        } else {
+            for (const std::string& choice : f.choices)
+                c->addItem(q(choice), q(choice));
+        }
+        c->setFocusPolicy(Qt::StrongFocus); // the wheel changes it only when focused
+        connect(c, &QComboBox::activated, this, [this, field] { stageFromEditor(field); });
+        w = c;
+    } else {
+        auto* e = new QLineEdit;
+        e->setMaximumWidth(f.group.starts_with("Master chain") ? 80 : 140);
+        connect(e, &QLineEdit::textEdited, this, [this, field] { stageFromEditor(field); });
+        w = e;
+    }
+    w->setObjectName(field);
+    w->setAccessibleName(displayName(f.field));
+    w->setAccessibleDescription(tr("configuration field %1").arg(field));
+    w->setMinimumWidth(56);
+    editors_[f.field] = w;
+    showValue(f.field, model_->currentValue(f.field));
+    return w;
+}
+
+void CalibrationPanel::showValue(const std::string& field, const Json& value)
+{
+    QWidget* w = editorWidget(field);
+    if (!w) return;
+    const QSignalBlocker block(w);
+    if (auto* c = qobject_cast<QCheckBox*>(w)) {
+        c->setChecked(value.is_boolean() && value.get<bool>());
+    } else if (auto* c = qobject_cast<QComboBox*>(w)) {
+        const int i = c->findData(q(CalibrationModel::valueText(value)));
+        if (i < 0 && !value.is_null())
+            c->addItem(q(CalibrationModel::valueText(value)), q(CalibrationModel::valueText(value)));
+        c->setCurrentIndex(i >= 0 ? i : c->count() - 1);
+    } else if (auto* e = qobject_cast<QLineEdit*>(w)) {
+        e->setText(q(CalibrationModel::valueText(value)));
+    }
+}
+
+void CalibrationPanel::showSavedValues()
+{
+    for (const auto& [field, w] : editors_)
+        showValue(field, model_->currentValue(field));
 }
 
 void CalibrationPanel::build()
@@ -138,19 +225,6 @@ void CalibrationPanel::build()
         pageLayouts[i]->setContentsMargins(4, 4, 4, 4);
         tabs_->addTab(scrolled(pages[i]), tr(names[i]));
     }
-
-    const auto makeEditor = [this](const CalibrationField& f) {
-        auto* e = new QLineEdit;
-        e->setObjectName(q(f.field));
-        e->setAccessibleName(q(f.label));
-        e->setMinimumWidth(56);
-        e->setMaximumWidth(f.group.starts_with("Master chain") ? 80 : 140);
-        e->setText(q(CalibrationModel::valueText(model_->currentValue(f.field))));
-        const QString field = q(f.field);
-        connect(e, &QLineEdit::textEdited, this, [this, field] { stageFromEditor(field); });
-        editors_[f.field] = e;
-        return e;
-    };
 
     // Master chains: one column per chain, one row per key.
     std::vector<std::string> chainKeys;
@@ -226,7 +300,7 @@ void CalibrationPanel::build()
                 col = key == "interface" ? 1 : key == "fd" ? 2 : key == "nominal_bitrate_bps" ? 3 : 4;
             else
                 col = key == "id" ? 1 : key == "bus" ? 2 : key.starts_with("counts_per") ? 3 : 5;
-            QLineEdit* e = makeEditor(f);
+            QWidget* e = makeEditor(f);
             const int width = buses ? (col == 1   ? 96
                                        : col == 2 ? 48
                                                   : 80)
@@ -248,7 +322,7 @@ void CalibrationPanel::build()
         QGridLayout* grid = groupGrid(f.group);
         const int row = grid->rowCount();
         auto* label = new QLabel(q(f.label));
-        label->setToolTip(q(f.field));
+        label->setToolTip(displayName(f.field));
         grid->addWidget(label, row, 0);
         grid->addWidget(makeEditor(f), row, 1);
         grid->addWidget(new QLabel(q(f.unit)), row, 2);
@@ -309,23 +383,23 @@ void CalibrationPanel::refresh()
     for (auto& [field, e] : editors_) {
         const bool staged = model_->stagedValue(field).has_value();
         const bool bad = model_->inputProblem(field).has_value() || (problem && problem->field == field);
+        const QString type = QString::fromLatin1(e->metaObject()->className());
         if (bad) {
-            e->setStyleSheet(QStringLiteral("QLineEdit { background: #ffd6d6; border: 1px solid #c81e1e; }"));
-            e->setToolTip(
-                q(problem && problem->field == field ? problem->reason : model_->inputProblem(field)->reason));
+            e->setStyleSheet(type + QStringLiteral(" { background: #ffd6d6; border: 1px solid #c81e1e; }"));
+            e->setToolTip(problemText(problem && problem->field == field ? *problem : *model_->inputProblem(field)));
         } else if (staged) {
-            e->setStyleSheet(QStringLiteral("QLineEdit { background: #fff3b0; }"));
-            e->setToolTip(
-                tr("staged; saved value %1").arg(q(CalibrationModel::valueText(model_->currentValue(field)))));
+            e->setStyleSheet(type + QStringLiteral(" { background: #fff3b0; }"));
+            e->setToolTip(tr("%1: staged; saved value %2")
+                              .arg(displayName(field), q(CalibrationModel::valueText(model_->currentValue(field)))));
         } else {
             e->setStyleSheet(QString());
-            e->setToolTip(q(field));
+            e->setToolTip(displayName(field));
         }
     }
     const auto n = model_->changes().size();
     if (problem) {
         problem_->setStyleSheet(QStringLiteral("color: #b00020; font-weight: bold;"));
-        problem_->setText(tr("Refused: %1").arg(q(problem->text())));
+        problem_->setText(tr("Refused: %1").arg(problemText(*problem)));
     } else if (n > 0) {
         problem_->setStyleSheet(QStringLiteral("color: #7a5c00;"));
         problem_->setText(tr("%n staged change(s), valid, not saved", nullptr, static_cast<int>(n)));
@@ -390,17 +464,23 @@ void CalibrationPanel::onPolled()
 
 void CalibrationPanel::stageFromEditor(const QString& field)
 {
-    QLineEdit* e = editor(field.toStdString());
-    if (!e) return;
-    model_->stage(field.toStdString(), e->text().toStdString());
+    QWidget* w = editorWidget(field.toStdString());
+    if (!w) return;
+    QString text;
+    if (auto* c = qobject_cast<QCheckBox*>(w))
+        text = c->isChecked() ? QStringLiteral("true") : QStringLiteral("false");
+    else if (auto* c = qobject_cast<QComboBox*>(w))
+        text = c->currentData().toString();
+    else if (auto* e = qobject_cast<QLineEdit*>(w))
+        text = e->text();
+    model_->stage(field.toStdString(), text.toStdString());
     refresh();
 }
 
 void CalibrationPanel::discardChanges()
 {
     model_->discard();
-    for (auto& [field, e] : editors_)
-        e->setText(q(CalibrationModel::valueText(model_->currentValue(field))));
+    showSavedValues();
     setStatus(tr("Staged changes discarded."));
     refresh();
 }
@@ -408,7 +488,7 @@ void CalibrationPanel::discardChanges()
 bool CalibrationPanel::reviewAndSave()
 {
     if (const auto p = model_->problem()) {
-        setStatus(tr("Not saved: %1").arg(q(p->text())), true);
+        setStatus(tr("Not saved: %1").arg(problemText(*p)), true);
         refresh();
         return false;
     }
@@ -421,12 +501,11 @@ bool CalibrationPanel::reviewAndSave()
     try {
         model_->save(who_);
     } catch (const ConfigError& e) {
-        setStatus(tr("Not saved: %1").arg(QString::fromUtf8(e.what())), true);
+        setStatus(tr("Not saved: %1").arg(problemText({e.field(), e.reason()})), true);
         refresh();
         return false;
     }
-    for (auto& [field, e] : editors_)
-        e->setText(q(CalibrationModel::valueText(model_->currentValue(field))));
+    showSavedValues();
     pendingChanges_.insert(pendingChanges_.end(), changes.begin(), changes.end());
     applyPending_ = true;
     emit saved(changes);
@@ -496,9 +575,7 @@ bool CalibrationPanel::zeroEncodersAtHome()
         QStringList parts;
         for (std::size_t m = 0; m < 4; ++m) {
             const std::string field = "master.chains[" + std::to_string(m) + "].encoder_offset_deg";
-            if (QLineEdit* e = editor(field))
-                e->setText(
-                    q(CalibrationModel::valueText(model_->stagedValue(field).value_or(model_->currentValue(field)))));
+            if (editorWidget(field)) showValue(field, model_->stagedValue(field).value_or(model_->currentValue(field)));
             parts << tr("chain %1 %2%3 deg")
                          .arg(m + 1)
                          .arg(rad2deg(z.correction[m]) >= 0 ? "+" : "")

@@ -15,6 +15,8 @@
 #include <map>
 #include <memory>
 
+class QCheckBox;
+class QComboBox;
 class QLabel;
 class QLineEdit;
 class QPushButton;
@@ -29,7 +31,8 @@ class ConsoleRuntime;
 class CalibrationReviewDialog : public QDialog {
     Q_OBJECT
 public:
-    CalibrationReviewDialog(const std::vector<ConfigChange>& changes, const QString& configPath,
+    /// `config`: the saved configuration, for the fields' names as the panel shows them.
+    CalibrationReviewDialog(const std::vector<ConfigChange>& changes, const QString& configPath, const Json& config,
                             QWidget* parent = nullptr);
     QTableWidget* table() const { return table_; }
 
@@ -51,7 +54,13 @@ public:
     /// How the review is confirmed: by default a CalibrationReviewDialog; tests replace it.
     void setConfirmer(std::function<bool(const std::vector<ConfigChange>&)> confirm);
 
+    /// The field's editor: a line edit (numbers, text), a checkbox (booleans) or a combo box
+    /// (+1/-1, a choice); editor() is the line edit or null. Each is named for the person
+    /// (accessible name: displayFieldName), the JSON path in its description.
+    QWidget* editorWidget(const std::string& field) const;
     QLineEdit* editor(const std::string& field) const;
+    QCheckBox* checkBox(const std::string& field) const;
+    QComboBox* comboBox(const std::string& field) const;
     QLabel* problemLabel() const { return problem_; }
     QLabel* statusLabel() const { return status_; }
     QLabel* forceLabel() const { return force_; }
@@ -88,12 +97,19 @@ private:
     void onPolled();
     void connectController();
     void setStatus(const QString& text, bool error = false);
+    QWidget* makeEditor(const CalibrationField& f);
+    /// Shows a value in the field's editor without staging it.
+    void showValue(const std::string& field, const Json& value);
+    void showSavedValues();
+    /// The person's name of a field, and a problem in the person's words.
+    QString displayName(const std::string& field) const;
+    QString problemText(const CalibrationProblem& p) const;
 
     std::unique_ptr<CalibrationModel> model_;
     std::string who_;
     ConsoleRuntime* runtime_ = nullptr;
     std::function<bool(const std::vector<ConfigChange>&)> confirm_;
-    std::map<std::string, QLineEdit*> editors_;
+    std::map<std::string, QWidget*> editors_;
     QTabWidget* tabs_ = nullptr;
     QLabel* path_ = nullptr;
     QLabel* problem_ = nullptr;

@@ -11,6 +11,7 @@
 
 #include <QDockWidget>
 #include <cstdio>
+#include <filesystem>
 
 namespace ns::ui {
 
@@ -194,6 +195,12 @@ void ConsoleRuntime::connectDiagnostics()
         window_.addEngineerDock(dock, Qt::BottomDockWidgetArea);
     }
     diagnostics_->attach(rigStack());
+    // Traces go beside the session files (the running session's folder), never the working directory.
+    std::string traceFolder =
+        options_.session.directory.empty() ? SessionRecording::defaultDirectory() : options_.session.directory;
+    if (recording_ && !recording_->path().empty())
+        traceFolder = std::filesystem::absolute(recording_->path()).parent_path().string();
+    diagnostics_->setTraceFolder(QString::fromStdString(traceFolder));
     DiagnosticsPanel* panel = diagnostics_;
     ConsoleController* controller = controller_.get();
     connect(controller, &ConsoleController::polled, panel,

@@ -5,6 +5,8 @@
 #include "hardware/canopen/canopen_codec.hpp"
 #include "hardware/rig/rig_stack.hpp"
 
+#include <QDir>
+#include <QFileDialog>
 #include <QFileInfo>
 #include <QGroupBox>
 #include <QHBoxLayout>
@@ -13,6 +15,7 @@
 #include <QLineEdit>
 #include <QPainter>
 #include <QPushButton>
+#include <QResizeEvent>
 #include <QSplitter>
 #include <QTabWidget>
 #include <QTableView>
@@ -21,6 +24,7 @@
 #include <QVBoxLayout>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace ns::ui {
 namespace {
@@ -84,9 +88,83 @@ QString errorClassNames(std::uint32_t c)
     return n.isEmpty() ? QStringLiteral("none") : n.join(QStringLiteral(", "));
 }
 
+QString defaultTracePath(const QString& folder, const QDateTime& utc)
+{
+    return absoluteTracePath(
+        QStringLiteral("needlesteer-trace-%1.log").arg(utc.toUTC().toString(QStringLiteral("yyyyMMdd'T'HHmmss'Z'"))),
+        folder);
+}
+
+QString absoluteTracePath(const QString& path, const QString& folder)
+{
+    const QString p = path.trimmed();
+    if (p.isEmpty()) return {};
+    const QString base = folder.isEmpty() ? QDir::currentPath() : folder;
+    return QDir::cleanPath(QDir(base).absoluteFilePath(p));
+}
+
+PathLabel::PathLabel(QWidget* parent) : QLabel(parent)
+{
+    setTextInteractionFlags(Qt::TextSelectableByMouse);
+    setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
+}
+
+void PathLabel::setPath(const QString& path)
+{
+    path_ = path;
+    setToolTip(path);
+    setAccessibleDescription(path);
+    elide();
+}
+
+QSize PathLabel::minimumSizeHint() const
+{
+    return {fontMetrics().horizontalAdvance(QStringLiteral("/…/x.log")), QLabel::minimumSizeHint().height()};
+}
+
+void PathLabel::resizeEvent(QResizeEvent* event)
+{
+    QLabel::resizeEvent(event);
+    elide();
+}
+
+void PathLabel::elide()
+{
+    const QString shown = fontMetrics().elidedText(path_, Qt::ElideMiddle, std::max(20, contentsRect().width()));
+    if (shown != text()) setText(shown);
+}
+
+std::vector<HistogramTick> histogramTicks(std::uint64_t most, std::uint64_t total)
+{
+    const auto percentOf = [total](std::uint64_t c) {
+        if (total == 0) return QString();
+        const double pc = 100.0 * static_cast<double>(c) / static_cast<double>(total);
+        return QStringLiteral("%1 %").arg(pc >= 1 || pc == 0 ? QString::number(pc, 'f', 0)
+                                                             : QString::number(pc, 'g', 2));
+    };
+    std::vector<HistogramTick> ticks{{0, QStringLiteral("0"), percentOf(0)}};
+    static const char* kSuffix[] = {"", "k", "M", "G", "T"};
+    std::uint64_t v = 1;
+    for (int exp = 0;; ++exp) {
+        const int group = exp / 3;
+        const std::uint64_t mantissa = v / static_cast<std::uint64_t>(std::pow(1000.0, group));
+        ticks.push_back({v, QString::number(mantissa) + QLatin1String(kSuffix[std::min(group, 4)]), percentOf(v)});
+        if ((v >= most && exp >= 1) || v > std::numeric_limits<std::uint64_t>::max() / 10) break;
+        v *= 10;
+    }
+    return ticks;
+}
+
+double histogramHeight(std::uint64_t count, std::uint64_t topTick)
+{
+    if (count == 0 || topTick == 0) return 0;
+    return std::min(1.0, std::log10(static_cast<double>(count) + 1) / std::log10(static_cast<double>(topTick) + 1));
+}
+
 TimingHistogramView::TimingHistogramView(QWidget* parent) : QWidget(parent)
 {
-    setMinimumHeight(120);
+    setMinimumHeight(150);
+    setAccessibleName(tr("Loop timing histogram"));
 }
 
 void TimingHistogramView::setBins(const TimingBins& periodError, const TimingBins& computeTime)
@@ -94,7 +172,66 @@ void TimingHistogramView::setBins(const TimingBins& periodError, const TimingBin
     if (periodError.count == period_.count && computeTime.count == compute_.count) return;
     period_ = periodError;
     compute_ = computeTime;
+    setAccessibleDescription(
+        tr("%1 on the y axis (left; share of all cycles on the right), %2 on the x axis; %3 cycles")
+            .arg(yAxisTitle(), xAxisTitle())
+            .arg(static_cast<qulonglong>(period_.total())));
     QWidget::update();
+}
+
+std::vector<HistogramTick> TimingHistogramView::ticks() const
+{
+    std::uint64_t most = 1;
+    for (std::size_t i = 0; i < kTimingBins; ++i)
+        most = std::max({most, period_.count[i], compute_.count[i]});
+    return histogramTicks(most, period_.total());
+}
+
+QString TimingHistogramView::yAxisTitle()
+{
+    return tr("cycles (log)");
+}
+
+QString TimingHistogramView::xAxisTitle()
+{
+    return tr("time per cycle (bin)");
+}
+
+QRectF TimingHistogramView::plotArea() const
+{
+    const QFontMetrics fm = fontMetrics();
+    const int left = fm.height() + fm.horizontalAdvance(QStringLiteral("100k")) + 10; // title + tick labels
+    const int right = fm.horizontalAdvance(QStringLiteral("100 %")) + 8;
+    const int top = fm.height() + 6;        // legend
+    const int bottom = fm.height() * 3 + 6; // bin labels (two lines) + x title
+    return QRectF(left, top, std::max(10, width() - left - right), std::max(10, height() - top - bottom));
+}
+
+void TimingHistogramView::drawAxes(QPainter& p, const QRectF& area, const std::vector<HistogramTick>& ticks) const
+{
+    const QFontMetrics fm = fontMetrics();
+    const std::uint64_t topTick = ticks.back().count;
+    for (const HistogramTick& t : ticks) {
+        const double y = area.bottom() - area.height() * histogramHeight(t.count, topTick);
+        p.setPen(QPen(palette().mid().color(), 0, t.count == 0 ? Qt::SolidLine : Qt::DotLine));
+        p.drawLine(QPointF(area.left(), y), QPointF(area.right(), y));
+        p.setPen(palette().text().color());
+        p.drawText(QRectF(area.left() - 60 - 4, y - fm.height() / 2.0, 60, fm.height()),
+                   Qt::AlignRight | Qt::AlignVCenter, t.label);
+        p.drawText(QRectF(area.right() + 4, y - fm.height() / 2.0, 60, fm.height()), Qt::AlignLeft | Qt::AlignVCenter,
+                   t.percent);
+    }
+    p.setPen(palette().text().color());
+    p.drawLine(area.bottomLeft(), area.topLeft());
+    // Axis titles: y rotated along the left edge, x under the bin labels.
+    p.save();
+    p.translate(fm.ascent(), area.center().y());
+    p.rotate(-90);
+    p.drawText(QRectF(-area.height() / 2 - 40, -fm.ascent(), area.height() + 80, fm.height()), Qt::AlignCenter,
+               yAxisTitle());
+    p.restore();
+    p.drawText(QRectF(area.left(), height() - fm.height() - 2, area.width(), fm.height()), Qt::AlignCenter,
+               xAxisTitle());
 }
 
 void TimingHistogramView::paintEvent(QPaintEvent*)
@@ -102,42 +239,35 @@ void TimingHistogramView::paintEvent(QPaintEvent*)
     QPainter p(this);
     p.fillRect(rect(), palette().base());
     const QFontMetrics fm = fontMetrics();
-    const int labelH = fm.height() * 2 + 4;
-    const int legendH = fm.height() + 4;
-    const QRectF area(4, legendH, width() - 8, height() - labelH - legendH - 2);
+    const QRectF area = plotArea();
+    const std::vector<HistogramTick> axis = ticks();
+    const std::uint64_t topTick = axis.back().count;
+    drawAxes(p, area, axis);
     const std::size_t n = kTimingBins;
     const double slot = area.width() / static_cast<double>(n);
-    std::uint64_t most = 1;
-    for (std::size_t i = 0; i < n; ++i)
-        most = std::max({most, period_.count[i], compute_.count[i]});
-    const double top = std::log10(static_cast<double>(most) + 1);
-    const auto barHeight = [&](std::uint64_t c) { return c ? area.height() * std::log10(c + 1.0) / top : 0.0; };
     const QColor periodColour(40, 110, 200), computeColour(230, 140, 30);
+    QFont small = p.font();
+    small.setPointSizeF(small.pointSizeF() * 0.8);
     for (std::size_t i = 0; i < n; ++i) {
         const double x = area.left() + slot * static_cast<double>(i);
-        const double w = slot * 0.4;
-        const double hp = barHeight(period_.count[i]);
-        const double hc = barHeight(compute_.count[i]);
-        p.fillRect(QRectF(x + slot * 0.1, area.bottom() - hp, w, hp), periodColour);
-        p.fillRect(QRectF(x + slot * 0.5, area.bottom() - hc, w, hc), computeColour);
-        p.setPen(palette().text().color());
-        const QString label = timingBinLabel(i);
+        const double hp = area.height() * histogramHeight(period_.count[i], topTick);
+        const double hc = area.height() * histogramHeight(compute_.count[i], topTick);
+        p.fillRect(QRectF(x + slot * 0.1, area.bottom() - hp, slot * 0.4, hp), periodColour);
+        p.fillRect(QRectF(x + slot * 0.5, area.bottom() - hc, slot * 0.4, hc), computeColour);
         p.save();
-        QFont f = p.font();
-        f.setPointSizeF(f.pointSizeF() * 0.8);
-        p.setFont(f);
-        p.drawText(QRectF(x, area.bottom() + 2, slot, labelH), Qt::AlignHCenter | Qt::AlignTop | Qt::TextWordWrap,
-                   label);
+        p.setFont(small);
+        p.setPen(palette().text().color());
+        p.drawText(QRectF(x, area.bottom() + 2, slot, fm.height() * 2),
+                   Qt::AlignHCenter | Qt::AlignTop | Qt::TextWordWrap, timingBinLabel(i));
         p.restore();
     }
-    p.setPen(palette().mid().color());
-    p.drawLine(area.bottomLeft(), area.bottomRight());
-    p.fillRect(QRectF(6, 4, 10, 10), periodColour);
     p.setPen(palette().text().color());
-    p.drawText(QPointF(20, 4 + fm.ascent()), tr("period error (wake - deadline)"));
-    const int x2 = 30 + fm.horizontalAdvance(tr("period error (wake - deadline)"));
+    const double lx = area.left();
+    p.fillRect(QRectF(lx, 4, 10, 10), periodColour);
+    p.drawText(QPointF(lx + 14, 4 + fm.ascent()), tr("period error (wake - deadline)"));
+    const double x2 = lx + 30 + fm.horizontalAdvance(tr("period error (wake - deadline)"));
     p.fillRect(QRectF(x2, 4, 10, 10), computeColour);
-    p.drawText(QPointF(x2 + 14, 4 + fm.ascent()), tr("compute time; cycles, log scale"));
+    p.drawText(QPointF(x2 + 14, 4 + fm.ascent()), tr("compute time"));
 }
 
 DiagnosticsPanel::DiagnosticsPanel(QWidget* parent) : QWidget(parent)
@@ -217,16 +347,63 @@ DiagnosticsPanel::DiagnosticsPanel(QWidget* parent) : QWidget(parent)
     auto* traceBox = new QGroupBox(tr("candump trace of every console frame"), this);
     auto* traceLayout = new QVBoxLayout(traceBox);
     auto* traceRow = new QHBoxLayout;
-    tracePath_ = new QLineEdit(QStringLiteral("needlesteer-trace.log"), traceBox);
+    auto* fileCaption = new QLabel(tr("File:"), traceBox);
+    tracePathLabel_ = new PathLabel(traceBox);
+    tracePathLabel_->setObjectName(QStringLiteral("tracePath"));
+    tracePathLabel_->setAccessibleName(tr("Trace file"));
+    fileCaption->setBuddy(tracePathLabel_);
+    traceChoose_ = new QPushButton(tr("Choose…"), traceBox);
+    traceChoose_->setObjectName(QStringLiteral("traceChoose"));
+    traceChoose_->setAccessibleName(tr("Choose the trace file"));
+    connect(traceChoose_, &QPushButton::clicked, this, &DiagnosticsPanel::chooseTraceFile);
     traceButton_ = new QPushButton(tr("Start trace"), traceBox);
+    traceButton_->setObjectName(QStringLiteral("traceStart"));
     connect(traceButton_, &QPushButton::clicked, this, &DiagnosticsPanel::toggleTrace);
-    traceRow->addWidget(tracePath_, 1);
+    traceRow->addWidget(fileCaption);
+    traceRow->addWidget(tracePathLabel_, 1);
+    traceRow->addWidget(traceChoose_);
     traceRow->addWidget(traceButton_);
+    chooser_ = [this](const QString& current) {
+        return QFileDialog::getSaveFileName(this, tr("candump trace file"), current,
+                                            tr("candump logs (*.log);;All files (*)"));
+    };
     traceLayout->addLayout(traceRow);
     traceLabel_ = new QLabel(traceBox);
     traceLabel_->setWordWrap(true);
     traceLayout->addWidget(traceLabel_);
     layout->addWidget(traceBox);
+    setTraceFolder(QDir::currentPath());
+    updateTraceControls();
+}
+
+void DiagnosticsPanel::setTraceFolder(const QString& folder)
+{
+    traceFolder_ = QDir::cleanPath(QDir(folder).absolutePath());
+    if (!tracePathChosen_) {
+        tracePathValue_ = defaultTracePath(traceFolder_, QDateTime::currentDateTimeUtc());
+        tracePathLabel_->setPath(tracePathValue_);
+    }
+}
+
+void DiagnosticsPanel::setTracePath(const QString& path)
+{
+    const QString p = absoluteTracePath(path, traceFolder_);
+    if (p.isEmpty()) return;
+    tracePathValue_ = p;
+    tracePathChosen_ = true;
+    tracePathLabel_->setPath(p);
+}
+
+void DiagnosticsPanel::setFileChooser(std::function<QString(const QString&)> chooser)
+{
+    chooser_ = std::move(chooser);
+}
+
+void DiagnosticsPanel::chooseTraceFile()
+{
+    if (!chooser_) return;
+    const QString chosen = chooser_(tracePathValue_);
+    if (!chosen.trimmed().isEmpty()) setTracePath(chosen);
     updateTraceControls();
 }
 
@@ -371,7 +548,8 @@ bool DiagnosticsPanel::startTrace(const QString& path)
         traceError_ = tr("no rig stack to trace");
     } else if (path.trimmed().isEmpty()) {
         traceError_ = tr("give the trace a file name");
-    } else if (const std::string e = stack_->startTrace(path.trimmed().toStdString()); !e.empty()) {
+    } else if (const std::string e = stack_->startTrace(absoluteTracePath(path, traceFolder_).toStdString());
+               !e.empty()) {
         traceError_ = QString::fromStdString(e);
     }
     updateTraceControls();
@@ -389,7 +567,7 @@ void DiagnosticsPanel::toggleTrace()
     if (stack_ && stack_->traceStatus().armed)
         stopTrace();
     else
-        startTrace(tracePath_->text());
+        startTrace();
 }
 
 QString DiagnosticsPanel::traceStatusText() const
@@ -414,7 +592,7 @@ void DiagnosticsPanel::updateTraceControls()
     const bool armed = stack_ && stack_->traceStatus().armed;
     traceButton_->setEnabled(stack_ != nullptr);
     traceButton_->setText(armed ? tr("Stop trace") : tr("Start trace"));
-    tracePath_->setEnabled(stack_ && !armed);
+    traceChoose_->setEnabled(!armed);
     traceLabel_->setText(traceStatusText());
     traceLabel_->setStyleSheet(traceError_.isEmpty() ? QString() : QStringLiteral("color: #c81e1e;"));
 }

@@ -8,11 +8,13 @@
 #include "core/control/control_cycle.hpp"
 #include "ui/frame_monitor_model.hpp"
 
+#include <QDateTime>
+#include <QLabel>
 #include <QString>
 #include <QWidget>
+#include <functional>
 #include <vector>
 
-class QLabel;
 class QLineEdit;
 class QPushButton;
 class QTableView;
@@ -30,7 +32,46 @@ QString timingBinLabel(std::size_t i);
 /// Names of the CAN_ERR_* classes set in `classes` ("no ACK, bus error"), "none" for 0.
 QString errorClassNames(std::uint32_t classes);
 
-/// Bars of one or two TimingBins (period error and compute time), counts on a log scale.
+/// The trace file's default: an absolute path in `folder` (the session folder) named by the UTC
+/// time, "needlesteer-trace-20261216T142501Z.log".
+QString defaultTracePath(const QString& folder, const QDateTime& utc);
+/// A trace path as typed or chosen, absolute and clean: a relative one is taken in `folder` (the
+/// session folder), never in the console's working directory.
+QString absoluteTracePath(const QString& path, const QString& folder);
+
+/// A label showing a file path whole, elided in the middle when it does not fit; the full path in
+/// its tooltip and accessible description.
+class PathLabel : public QLabel {
+    Q_OBJECT
+public:
+    explicit PathLabel(QWidget* parent = nullptr);
+    void setPath(const QString& path);
+    const QString& path() const { return path_; }
+    QSize minimumSizeHint() const override;
+
+protected:
+    void resizeEvent(QResizeEvent* event) override;
+
+private:
+    void elide();
+    QString path_;
+};
+
+/// One tick of the histogram's y axis: a count (log scale), its label and its share of the cycles.
+struct HistogramTick {
+    std::uint64_t count = 0; ///< cycles
+    QString label;           ///< "0", "1", "10", "100", "1k", "10k", ..., "1M"
+    QString percent;         ///< of `total` cycles: "0.1 %", "10 %", "100 %" ("" when total is 0)
+};
+/// The y axis of a log-scale histogram whose tallest bar is `most` cycles out of `total`: 0, then
+/// every power of ten up to the first one >= most (at least 1, 10).
+std::vector<HistogramTick> histogramTicks(std::uint64_t most, std::uint64_t total);
+/// Height (0..1) of a bar of `count` cycles on that axis (top tick at 1).
+double histogramHeight(std::uint64_t count, std::uint64_t topTick);
+
+/// Bars of one or two TimingBins (period error and compute time): cycles on a log-scale y axis
+/// with numbered ticks (count on the left, share of all cycles on the right), axis titles, the
+/// bins' ranges on the x axis.
 class TimingHistogramView : public QWidget {
     Q_OBJECT
 public:
@@ -38,12 +79,20 @@ public:
     void setBins(const TimingBins& periodError, const TimingBins& computeTime);
     const TimingBins& periodError() const { return period_; }
     const TimingBins& computeTime() const { return compute_; }
-    QSize sizeHint() const override { return {420, 150}; }
+    /// The y axis as drawn (from the bins set).
+    std::vector<HistogramTick> ticks() const;
+    static QString yAxisTitle();
+    static QString xAxisTitle();
+    /// The plot area inside the axes (widget coordinates).
+    QRectF plotArea() const;
+    QSize sizeHint() const override { return {480, 200}; }
 
 protected:
     void paintEvent(QPaintEvent* event) override;
 
 private:
+    void drawAxes(QPainter& p, const QRectF& area, const std::vector<HistogramTick>& ticks) const;
+
     TimingBins period_{};
     TimingBins compute_{};
 };
@@ -64,8 +113,23 @@ public:
     void update(const ControlSnapshot& snapshot);
 
     /// Arms the trace on every bus (bus 0 writes path, the others path.BUS.ext); false with the
-    /// reason in traceError().
+    /// reason in traceError(). A relative path is taken in the trace folder.
     bool startTrace(const QString& path);
+    /// Starts the trace at tracePath() (the Start trace button).
+    bool startTrace() { return startTrace(tracePath()); }
+    /// Where traces go by default (the session folder); resets a path not chosen by the engineer
+    /// to defaultTracePath(folder, now).
+    void setTraceFolder(const QString& folder);
+    const QString& traceFolder() const { return traceFolder_; }
+    /// The absolute file the next trace writes, as shown in the panel.
+    const QString& tracePath() const { return tracePathValue_; }
+    void setTracePath(const QString& path);
+    /// "Choose…": asks for a file (by default a save-file dialog in the trace folder); tests
+    /// replace the chooser. An empty answer keeps the path.
+    void setFileChooser(std::function<QString(const QString& current)> chooser);
+    void chooseTraceFile();
+    PathLabel* tracePathLabel() const { return tracePathLabel_; }
+    QPushButton* traceChooseButton() const { return traceChoose_; }
     void stopTrace();
     const QString& traceError() const { return traceError_; }
     QString traceStatusText() const;
@@ -96,7 +160,12 @@ private:
     QTreeWidget* emcy_ = nullptr;
     TimingHistogramView* histogram_ = nullptr;
     QLabel* loopLabel_ = nullptr;
-    QLineEdit* tracePath_ = nullptr;
+    PathLabel* tracePathLabel_ = nullptr;
+    QPushButton* traceChoose_ = nullptr;
+    QString traceFolder_;
+    QString tracePathValue_;
+    bool tracePathChosen_ = false;
+    std::function<QString(const QString&)> chooser_;
     QPushButton* traceButton_ = nullptr;
     QLabel* traceLabel_ = nullptr;
     QString traceError_;
