@@ -243,9 +243,10 @@ private slots:
     void dampingBoundSeparatesStableFromUnstable()
     {
         // Skin just before puncture (0.39 N/mm), lighter grip: bound 2.73 N s/m.
-        const double bound = requiredHandleDamping(390, 2, 1, kT, ForcePathConfig{}.reflectionCutoffHz, 0.005);
-        const ContactRun below = runContact(0.4 * bound, 0.3, 100, 0.3, 390);
-        const ContactRun above = runContact(1.1 * bound, 0.3, 100, 0.3, 390);
+        // (At a 30 Hz reflection cut-off, where the bound is largest and the margin clearest.)
+        const double bound = requiredHandleDamping(390, 2, 1, kT, 30, 0.005);
+        const ContactRun below = runContact(0.4 * bound, 0.3, 100, 0.3, 390, 0.005, 30);
+        const ContactRun above = runContact(1.1 * bound, 0.3, 100, 0.3, 390, 0.005, 30);
         QVERIFY2(below.contactLosses >= 5, qPrintable(QString::number(below.contactLosses)));
         QVERIFY2(above.contactLosses == 0 && above.peakToPeak < 1e-4,
                  qPrintable(QString("%1 %2").arg(above.contactLosses).arg(above.peakToPeak)));

@@ -182,7 +182,9 @@ private slots:
         const auto back = sweep(model, 0.030, -0.002, kSpeed);
         const TissueMaterial& skin = p.layers[0].material;
         const TissueMaterial& gel = p.layers[1].material;
-        for (double d : {0.028, 0.020, 0.010, 0.003}) {
+        // 2 mm back the compressed gelatin ahead of the tip still pushes it (3.6 mm to nothing).
+        QVERIFY(near(at(back, 0.028).info.cuttingForce, gel.tipLoadBackedOff(0.030 - at(back, 0.028).depth), 1e-9));
+        for (double d : {0.026, 0.020, 0.010, 0.003}) {
             const Sample& x = at(back, d);
             const double expected = -(skin.friction * 0.0015 + gel.friction * (x.depth - 0.0015)) - p.viscous * kSpeed;
             QVERIFY2(near(x.force, expected, 1e-12), qPrintable(QString("%1 vs %2").arg(x.force).arg(expected)));
