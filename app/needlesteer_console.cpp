@@ -42,6 +42,7 @@
 #include "ui/main_window.hpp"
 #include "ui/replay_bar.hpp"
 #include "ui/replay_controller.hpp"
+#include "ui/replay_panel.hpp"
 #include "ui/session_recording.hpp"
 #include "ui/surface_format.hpp"
 #include "ui/virtual_master_dock.hpp"
@@ -49,6 +50,7 @@
 
 #include <QApplication>
 #include <QCommandLineParser>
+#include <QDockWidget>
 #include <QElapsedTimer>
 #include <QFileDialog>
 #include <QImage>
@@ -301,11 +303,13 @@ int main(int argc, char** argv)
     QTimer frameTimer;
     // Replay: the transport bar under the views; the controller draws at display rate.
     QToolBar* replayBar = nullptr;
+    QDockWidget* replayDock = nullptr; // the event list and the session notes
     const auto enterReplay = [&](std::unique_ptr<ns::ui::ReplayController> next) {
         if (replayBar) {
             window.removeToolBar(replayBar);
             delete replayBar;
         }
+        delete replayDock;
         replay = std::move(next);
         window.clearTraces();
         replay->attach(&window);
@@ -315,6 +319,11 @@ int main(int argc, char** argv)
         replayBar->addWidget(new ns::ui::ReplayBar(*replay, replayBar));
         window.addToolBar(Qt::BottomToolBarArea, replayBar);
         replayBar->show();
+        replayDock = new QDockWidget(QApplication::translate("main", "Replay events and notes"), &window);
+        replayDock->setObjectName(QStringLiteral("replayDock"));
+        replayDock->setWidget(new ns::ui::ReplayPanel(*replay, replayDock));
+        window.addDockWidget(Qt::LeftDockWidgetArea, replayDock); // under the procedure panel
+        replayDock->show();
         replay->start();
     };
     if (replay) {

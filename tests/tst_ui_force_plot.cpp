@@ -1,14 +1,20 @@
 // Force plot (offscreen): min/max decimation is exact and bounded by the width, the ring drops
-// the oldest samples, and the drawing shows the curve, the limit line and puncture markers.
+// the oldest samples, and the drawing shows the curve, the limit line and puncture markers. The
+// whole session stays scrollable (history summaries beyond the raw ring), the markers are kept
+// for the whole session, the cost of a frame does not grow with the session's length (30 min at
+// 1 kHz), the legend and the axis titles fit at a narrow width, the accessible names.
 #include "ui/force_plot.hpp"
 #include "ui/min_max_series.hpp"
 
 #include <QBuffer>
+#include <QElapsedTimer>
 #include <QImage>
 #include <QPainter>
 #include <QPdfWriter>
+#include <QScrollBar>
 #include <QSignalSpy>
 #include <QTemporaryDir>
+#include <QToolButton>
 #include <QtTest>
 #include <random>
 
@@ -251,6 +257,201 @@ private slots:
         QVERIFY(f.read(4) == "%PDF");
         QVERIFY(f.size() > 2000);
         QVERIFY(plot.lastForcePointCount() > 0);
+    }
+
+    // Past the raw ring the summaries keep the session drawable: the whole range has data, and the
+    // extremes of the evicted part are those of the samples.
+    void historyOutlivesTheRawRing()
+    {
+        MinMaxSeries series(1000, 100000);
+        float lo = 1e9f, hi = -1e9f;
+        for (int i = 0; i < 50000; ++i) {
+            const float v = static_cast<float>(std::sin(i * 0.003) * (1 + i * 1e-4));
+            series.append(i * 0.001, {v, 0});
+            if (i < 49152) { // the evicted part and the rest of its last 256-sample block
+                lo = std::min(lo, v);
+                hi = std::max(hi, v);
+            }
+        }
+        QCOMPARE(series.size(), std::size_t(1000));
+        QCOMPARE(series.firstRawTime(), 49.0);
+        QCOMPARE(series.firstTime(), 0.0);
+        std::vector<MinMaxSeries::Column> out(500);
+        // Over the history a column narrower than a 256-sample block may stay empty; over the raw
+        // samples every column has data.
+        QVERIFY(series.decimate(0.0, 50.0, out) >= 200);
+        for (std::size_t c = 490; c < 500; ++c)
+            QVERIFY2(out[c].count > 0, qPrintable(QString::number(c)));
+        float dlo = 1e9f, dhi = -1e9f;
+        for (std::size_t c = 0; c < 490; ++c) {
+            dlo = std::min(dlo, out[c].min[0]);
+            dhi = std::max(dhi, out[c].max[0]);
+        }
+        QCOMPARE(dlo, lo);
+        QCOMPARE(dhi, hi);
+        std::uint32_t total = 0;
+        for (const auto& c : out)
+            total += c.count;
+        QVERIFY2(total >= 50000u && total <= 50000u + 256u, qPrintable(QString::number(total)));
+        // A history shorter than the data forgets the oldest, like the raw ring.
+        MinMaxSeries short_(1000, 10000);
+        for (int i = 0; i < 50000; ++i)
+            short_.append(i * 0.001, {1, 0});
+        QVERIFY(short_.firstTime() >= 40.0 - 0.256 && short_.firstTime() <= 41.0);
+    }
+
+    // 30 min at 1 kHz: the decimation's work and the paint time of a frame do not grow with the
+    // session's length, for the live window and for the whole session.
+    void frameCostDoesNotGrowWithTheSession()
+    {
+        const auto fill = [](ForcePlot& plot, double minutes) {
+            std::vector<ControlSample> chunk(1000);
+            for (int s = 0; s < static_cast<int>(minutes * 60); ++s) {
+                for (int i = 0; i < 1000; ++i) {
+                    const double t = s + i * 0.001;
+                    chunk[static_cast<std::size_t>(i)].time = t;
+                    chunk[static_cast<std::size_t>(i)].forceFiltered = 1.5 + std::sin(t * 7) + 0.2 * std::sin(t * 130);
+                    chunk[static_cast<std::size_t>(i)].needleDepth = 0.02 + 0.01 * std::sin(t * 0.1);
+                }
+                plot.appendSamples(chunk.data(), chunk.size());
+            }
+        };
+        struct Cost {
+            std::uint64_t liveSteps, wholeSteps;
+            double liveMs, wholeMs;
+            std::size_t wholePoints;
+        };
+        const auto measure = [](ForcePlot& plot) {
+            QImage image(900, 300, QImage::Format_ARGB32);
+            const auto frame = [&](int repeats) {
+                QElapsedTimer t;
+                t.start();
+                for (int r = 0; r < repeats; ++r) {
+                    QPainter p(&image);
+                    plot.render(p, QRectF(0, 0, 900, 300));
+                }
+                return static_cast<double>(t.nsecsElapsed()) * 1e-6 / repeats;
+            };
+            Cost c{};
+            plot.setWindowSeconds(10);
+            c.liveMs = frame(20);
+            c.liveSteps = plot.series().lastDecimateSteps();
+            plot.setWindowSeconds(plot.series().lastTime() - plot.series().firstTime());
+            c.wholeMs = frame(20);
+            c.wholeSteps = plot.series().lastDecimateSteps();
+            c.wholePoints = plot.lastForcePointCount();
+            return c;
+        };
+        ForcePlot shortPlot, longPlot;
+        fill(shortPlot, 1);
+        fill(longPlot, 30);
+        QCOMPARE(longPlot.series().firstTime(), 0.0); // the whole 30 min stay drawable
+        const Cost a = measure(shortPlot), b = measure(longPlot);
+        QVERIFY(a.wholePoints > 800 && b.wholePoints > 800); // every column drawn
+        qInfo("1 min: live %.3f ms (%llu steps), whole %.3f ms (%llu steps); 30 min: live %.3f ms (%llu steps), "
+              "whole %.3f ms (%llu steps)",
+              a.liveMs, static_cast<unsigned long long>(a.liveSteps), a.wholeMs,
+              static_cast<unsigned long long>(a.wholeSteps), b.liveMs, static_cast<unsigned long long>(b.liveSteps),
+              b.wholeMs, static_cast<unsigned long long>(b.wholeSteps));
+        // The work per frame is bounded by the columns, not the samples (30x more samples).
+        const double columns = longPlot.lastPlotArea().width();
+        QVERIFY2(b.wholeSteps < 200 * columns, qPrintable(QString::number(b.wholeSteps)));
+        QVERIFY2(b.wholeSteps < 2 * a.wholeSteps + 1000,
+                 qPrintable(QString("%1 %2").arg(b.wholeSteps).arg(a.wholeSteps)));
+        QVERIFY2(b.liveSteps < 2 * a.liveSteps + 1000, qPrintable(QString("%1 %2").arg(b.liveSteps).arg(a.liveSteps)));
+        // Time (loose: the machine is shared): the long session is not slower by its length.
+        QVERIFY2(b.wholeMs < 4 * a.wholeMs + 5, qPrintable(QString("%1 %2").arg(b.wholeMs).arg(a.wholeMs)));
+    }
+
+    // Scrolled back, the plot shows the past with its markers; Live returns to the newest data.
+    void scrollsBackThroughTheSessionWithItsMarkers()
+    {
+        ForcePlot plot;
+        plot.resize(800, 260);
+        for (int i = 0; i <= 120000; ++i)
+            plot.appendSample(i * 0.001, 0.5, 0.01);
+        SessionEvent fault;
+        fault.kind = SessionEventKind::Fault;
+        fault.time = 5.0;
+        plot.addEvent(fault);
+        for (int k = 0; k < 300; ++k) { // more than the old ring of 128 markers: none is lost
+            SessionEvent step;
+            step.kind = SessionEventKind::ProcedureStep;
+            step.from = 1;
+            step.to = 2;
+            step.time = 10.0 + k * 0.3;
+            plot.addEvent(step);
+        }
+        SessionEvent stop;
+        stop.kind = SessionEventKind::OperatorAction;
+        stop.setReason("emergency stop pressed");
+        stop.time = 6.0;
+        plot.addEvent(stop);
+        QCOMPARE(plot.markerCount(), std::size_t(302));
+        QImage image(800, 240, QImage::Format_ARGB32);
+        const auto draw = [&] {
+            QPainter p(&image);
+            plot.render(p, QRectF(0, 0, 800, 240));
+        };
+        QVERIFY(plot.isLive());
+        draw();
+        QCOMPARE(plot.visibleRange().second, 120.0);
+        QCOMPARE(plot.lastMarkersDrawn(), std::size_t(0)); // the fault is far behind the live window
+        QScrollBar* bar = plot.timeScrollBar();
+        QCOMPARE(bar->accessibleName(), QString("Force plot time"));
+        QCOMPARE(bar->value(), bar->maximum());
+        bar->setValue(12000); // the window ends at 12 s
+        QVERIFY(!plot.isLive());
+        QCOMPARE(plot.visibleRange().first, 2.0);
+        image.fill(Qt::black);
+        draw();
+        QCOMPARE(plot.lastMarkersDrawn(), std::size_t(2 + 7)); // fault, E-stop, steps at 10.0 .. 11.8 s
+        const QRectF area = plot.lastPlotArea();
+        const double x = area.left() + (5.0 - 2.0) / 10.0 * area.width();
+        const QRect column(int(std::round(x)) - 1, int(area.top() + area.height() * 0.3), 3, int(area.height() * 0.6));
+        QVERIFY2(countPixels(image, column, isLimitRed) > 20, "no fault marker at 5 s");
+        // New samples do not move a scrolled-back view.
+        plot.appendSample(120.001, 0.5, 0.01);
+        QCOMPARE(plot.visibleRange().first, 2.0);
+        plot.liveButton()->click();
+        QVERIFY(plot.isLive());
+        QCOMPARE(bar->value(), bar->maximum());
+        QCOMPARE(plot.visibleRange().second, 120.001);
+        // Dragging the plot to the right goes back in time.
+        plot.show();
+        QTest::mousePress(&plot, Qt::LeftButton, {}, QPoint(400, 100));
+        QTest::mouseMove(&plot, QPoint(600, 100));
+        QTest::mouseRelease(&plot, Qt::LeftButton, {}, QPoint(600, 100));
+        QVERIFY(!plot.isLive());
+        QVERIFY(plot.visibleRange().second < 119.0);
+    }
+
+    // At a narrow width (the 1024x640 layout) the legend wraps instead of being cut, and the three
+    // axes have their titles.
+    void legendAndAxisTitlesFit()
+    {
+        ForcePlot plot;
+        QCOMPARE(plot.accessibleName(), QString("Needle force plot"));
+        for (int i = 0; i < 3000; ++i)
+            plot.appendSample(i * 0.001, 0.3, 0.01);
+        for (const int width : {420, 1200}) {
+            QImage image(width, 260, QImage::Format_ARGB32);
+            QPainter p(&image);
+            const QRectF rect(0, 0, width, 260);
+            plot.render(p, rect);
+            QCOMPARE(plot.lastLegendRects().size(), std::size_t(6));
+            for (const QRectF& r : plot.lastLegendRects()) {
+                QVERIFY2(rect.contains(r), qPrintable(QString("legend entry outside at width %1").arg(width)));
+                QVERIFY(!r.intersects(plot.lastPlotArea()));
+            }
+            for (const QRectF& r : plot.lastAxisTitleRects()) {
+                QVERIFY(r.isValid());
+                QVERIFY(rect.contains(r));
+                QVERIFY(!r.intersects(plot.lastPlotArea()));
+            }
+            const bool wrapped = plot.lastLegendRects().back().top() > plot.lastLegendRects().front().top();
+            QCOMPARE(wrapped, width < 800);
+        }
     }
 };
 

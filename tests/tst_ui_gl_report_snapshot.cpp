@@ -1,11 +1,12 @@
-// The report's 3D snapshot (ui/report_snapshot): the slave scene at a session's final pose,
-// rendered offscreen by VTK under Xvfb. The image is not uniform, shows the phantom's target
-// and the slave's top plate in their colours, the PDF carries it with its caption (pdftotext) and its page renders
-// (pdftoppm); without an X display the report is still written and says why there is no
-// snapshot.
+// The report's 3D snapshot (ui/report_snapshot): the slave scene at each insertion pass's
+// deepest point (not the pose after retraction), rendered offscreen by VTK under Xvfb. The image is not uniform, shows
+// the phantom's target and the slave's top plate in their colours, the PDF carries it with its caption (pdftotext) and
+// its page renders (pdftoppm); without an X display the report is still written and says why there is no snapshot.
 #include "core/session/recorder.hpp"
 #include "core/session/session_reader.hpp"
+#include "core/session/session_summary.hpp"
 #include "core/session/synthetic_session.hpp"
+#include "support/scripted_session.hpp"
 #include "support/test_support.hpp"
 #include "ui/report_snapshot.hpp"
 #include "ui/report_writer.hpp"
@@ -83,12 +84,14 @@ private slots:
         QCOMPARE(rec.status().samplesWritten, proc.totalSamples());
     }
 
-    void rendersTheFinalPose()
+    void rendersTheDeepestPose()
     {
         const QString why = ui::offscreenGlUnavailableReason();
         QVERIFY2(why.isEmpty(), qPrintable(why)); // this test runs under xvfb-run
         SessionReader reader(session_);
-        const ui::SnapshotResult shot = ui::renderFinalPoseSnapshot(reader, 900, 600);
+        const std::vector<ui::SnapshotResult> shots = ui::renderPassSnapshots(reader, 900, 600);
+        QCOMPARE(shots.size(), std::size_t(1));
+        const ui::SnapshotResult& shot = shots[0];
         QVERIFY2(shot.unavailable.isEmpty(), qPrintable(shot.unavailable));
         QCOMPARE(shot.image.size(), QSize(900, 600));
         shot.image.save(dir_.filePath("snapshot.png"));
@@ -108,7 +111,7 @@ private slots:
         QVERIFY2(almond > 200, std::to_string(almond).c_str());
         QVERIFY2(plate > 200, std::to_string(plate).c_str());
         // The caption says what it shows.
-        QVERIFY(shot.caption.contains("final pose"));
+        QVERIFY(shot.caption.contains("Pass 1: the slave at the deepest point"));
         QVERIFY(shot.caption.contains("needle depth"));
         QVERIFY(shot.caption.contains("tip to target"));
     }
@@ -116,18 +119,17 @@ private slots:
     void reportCarriesTheSnapshotAndItsCaption()
     {
         SessionReader reader(session_);
-        const ui::SnapshotResult shot = ui::renderFinalPoseSnapshot(reader);
+        const ui::SnapshotResult shot = ui::renderPassSnapshots(reader).at(0);
         QVERIFY2(!shot.image.isNull(), qPrintable(shot.unavailable));
         ui::ReportOptions ro;
         ro.pdfPath = dir_.filePath("with-snapshot.pdf");
-        ro.snapshot = shot.image;
-        ro.snapshotCaption = shot.caption;
+        ro.passSnapshots.push_back({shot.image, shot.caption, {}});
         QVERIFY(ui::writeSessionReport(reader, ro) >= 3);
         bool ok = false;
         const QString text = run("pdftotext", {ro.pdfPath, "-"}, &ok).simplified();
         QVERIFY2(ok, "pdftotext failed");
-        QVERIFY(text.contains("3D view of the final pose"));
-        QVERIFY2(text.contains("3D snapshot: The slave at the final pose"), qPrintable(text.right(2000)));
+        QVERIFY(text.contains("3D view at the deepest point of pass 1"));
+        QVERIFY2(text.contains("3D snapshot: Pass 1: the slave at the deepest point"), qPrintable(text.right(2000)));
         QVERIFY(!text.contains("not available"));
         // The page with the snapshot renders, and the picture is on it: find the page by its
         // caption, render it, and look for the almond colour.
@@ -154,7 +156,7 @@ private slots:
         qunsetenv("DISPLAY");
         const QString why = ui::offscreenGlUnavailableReason();
         SessionReader reader(session_);
-        const ui::SnapshotResult shot = ui::renderFinalPoseSnapshot(reader);
+        const ui::SnapshotResult shot = ui::renderPassSnapshots(reader).at(0);
         qputenv("DISPLAY", display);
         QVERIFY(why.contains("DISPLAY is not set"));
         QVERIFY(shot.image.isNull());
@@ -173,6 +175,48 @@ private slots:
         const QString bad = ui::offscreenGlUnavailableReason();
         qputenv("DISPLAY", display);
         QVERIFY2(bad.contains("cannot be opened"), qPrintable(bad));
+    }
+
+    // Two passes, each retracted after its deepest point: each snapshot shows its pass's deepest
+    // pose (time, depth and tip distance in the caption), and differs from a render of the pose
+    // after retraction.
+    void snapshotIsAtTheDeepestPointOfEachPass()
+    {
+        test::ScriptedSession s;
+        s.passes = {{{0.005, 0, -0.040}, {0, 0, 0}, 0.0403, true},
+                    {{-0.006, 0.004, -0.035}, {0.002, 0.002, 0}, 0.030, true}};
+        const std::string path = dir_.filePath("passes.nss").toStdString();
+        QVERIFY(test::writeScriptedSession(s, path, test::readFile(test::resourcePath("config/default-rig.json"))));
+        SessionReader reader(path);
+        const SessionSummary sum = summarizeSession(reader);
+        const std::vector<ui::SnapshotResult> shots = ui::renderPassSnapshots(reader, 600, 400);
+        QCOMPARE(shots.size(), std::size_t(2));
+        for (std::size_t i = 0; i < 2; ++i) {
+            QVERIFY2(!shots[i].image.isNull(), qPrintable(shots[i].unavailable));
+            const InsertionPass& p = sum.passes[i];
+            QVERIFY(std::abs(p.deepest.sample.time - s.deepestAt[i]) < 1e-6);
+            const QString want =
+                QString("Pass %1: the slave at the deepest point, t = %2 s: needle depth %3 mm, tip to "
+                        "target %4 mm")
+                    .arg(i + 1)
+                    .arg(s.deepestAt[i], 0, 'f', 2)
+                    .arg(1e3 * s.passes[i].stopAlongLine, 0, 'f', 1)
+                    .arg(1e3 * s.deepestTip[i], 0, 'f', 2);
+            QVERIFY2(shots[i].caption.startsWith(want), qPrintable(shots[i].caption + " | " + want));
+            if (const char* keep = std::getenv("NEEDLESTEER_KEEP_SNAPSHOT"))
+                shots[i].image.save(QString::fromLocal8Bit(keep) + QString(".pass%1.png").arg(i + 1));
+            // The same pass rendered at the pose after retraction (needle out) looks different.
+            InsertionPass after = p;
+            after.deepest.sample = s.samples.back();
+            after.deepest.sample.needleDepth = 1e-9;
+            const ui::SnapshotResult out = ui::renderPassSnapshot(reader, after, 600, 400);
+            QVERIFY2(!out.image.isNull(), qPrintable(out.unavailable));
+            int differing = 0;
+            for (int y = 0; y < 400; y += 2)
+                for (int x = 0; x < 600; x += 2)
+                    if (out.image.pixel(x, y) != shots[i].image.pixel(x, y)) ++differing;
+            QVERIFY2(differing > 300, std::to_string(differing).c_str());
+        }
     }
 };
 

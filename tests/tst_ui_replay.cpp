@@ -1,14 +1,24 @@
 // The console's replay logic offscreen (no window): a synthetic procedure recorded through the
 // Recorder, replayed by ReplayController with an injected wall clock. Play advances by speed x
 // wall time, pause holds, seeking gives the recorded state of that time (step, depth, force,
-// events so far, faults), seeking back refills the traces, the end of the session stops.
+// events so far, faults), seeking back refills the traces, the end of the session stops. A
+// two-plan scripted session (tests/support/scripted_session.hpp): each plan is drawn from the
+// time it was set; previous/next event says which event; the event list seeks; the seek bar
+// carries the markers; the operator's notes are shown.
 #include "core/config/config_paths.hpp"
 #include "core/session/recorder.hpp"
 #include "core/session/synthetic_session.hpp"
+#include "support/scripted_session.hpp"
 #include "ui/console_controller.hpp"
+#include "ui/replay_bar.hpp"
 #include "ui/replay_controller.hpp"
+#include "ui/replay_events.hpp"
+#include "ui/replay_panel.hpp"
 
+#include <QLabel>
+#include <QPlainTextEdit>
 #include <QSignalSpy>
+#include <QTableWidget>
 #include <QTemporaryDir>
 #include <QtTest>
 #include <fstream>
@@ -46,9 +56,16 @@ private:
         return c;
     }
 
+    std::string scripted_;
+    test::ScriptedSession script_;
+
 private slots:
     void initTestCase()
     {
+        scripted_ = dir_.filePath("two-plans.nss").toStdString();
+        script_.passes = {{{0.005, 0, -0.040}, {0, 0, 0}, 0.0403, true},
+                          {{-0.006, 0.004, -0.035}, {0, 0, 0}, 0.030, true}};
+        QVERIFY(test::writeScriptedSession(script_, scripted_));
         std::ifstream in(defaultRigConfigPath());
         std::stringstream text;
         text << in.rdbuf();
@@ -273,7 +290,101 @@ private slots:
         QCOMPARE(v.forceLimit, 3.5);
         QCOMPARE(v.procedure.insertionPass, 1);
     }
+
+    // The plan is drawn from the time it was set, and the second plan replaces the first then.
+    void planAppearsWhenItWasSet()
+    {
+        ReplayController c(scripted_);
+        c.setClock([this] { return wall_; });
+        const double set1 = script_.planTimes[0], set2 = script_.planTimes[1];
+        c.seek(set1 - 0.05);
+        QVERIFY(!c.viewState().slave.targetSet);
+        QVERIFY(!c.planAt(c.time()).valid);
+        c.seek(set1 + 0.05);
+        QVERIFY(c.viewState().slave.targetSet);
+        QVERIFY(std::abs(c.viewState().slave.target.x() - 0.005) < 1e-9);
+        c.seek(set2 - 0.05);
+        QVERIFY(std::abs(c.viewState().slave.target.x() - 0.005) < 1e-9);
+        c.seek(set2 + 0.05);
+        QVERIFY(std::abs(c.viewState().slave.target.x() + 0.006) < 1e-9);
+        QVERIFY(std::abs(c.viewState().slave.target.y() - 0.004) < 1e-9);
+    }
+
+    // Previous / next event say which event they went to, on the bar and in the list.
+    void stepsSayWhichEvent()
+    {
+        ReplayController c(scripted_);
+        c.setClock([this] { return wall_; });
+        ReplayBar bar(c);
+        ReplayPanel panel(c);
+        QSignalSpy reached(&c, &ReplayController::eventReached);
+        c.seek(c.startTime());
+        c.stepToNextEvent(); // the first plan
+        QCOMPARE(reached.count(), 1);
+        QVERIFY2(c.lastEventLine().contains("operator: target set at (5.0, 0.0, -40.0) mm"),
+                 qPrintable(c.lastEventLine()));
+        QVERIFY(bar.eventLabel()->text().contains("target set at (5.0, 0.0, -40.0) mm"));
+        QCOMPARE(panel.eventList()->currentRow(), 0);
+        c.stepToNextEvent(); // the procedure's target-reached step of pass 1
+        QVERIFY2(c.lastEventLine().contains("step: insert -> retract"), qPrintable(c.lastEventLine()));
+        QVERIFY(bar.eventLabel()->text().contains("insert -> retract (target-reached)"));
+        QCOMPARE(panel.eventList()->currentRow(), 1);
+        c.stepToPreviousEvent();
+        QVERIFY(c.lastEventLine().contains("target set at (5.0, 0.0, -40.0) mm"));
+        QCOMPARE(c.time(), script_.planTimes[0]);
+    }
+
+    // A click on a row of the event list seeks to that event; the notes are shown.
+    void eventListSeeksAndNotesAreShown()
+    {
+        ReplayController c(scripted_);
+        c.setClock([this] { return wall_; });
+        ReplayPanel panel(c);
+        panel.resize(500, 300);
+        panel.show();
+        QTableWidget* list = panel.eventList();
+        QCOMPARE(list->accessibleName(), QString("Replay events"));
+        QCOMPARE(list->rowCount(), static_cast<int>(script_.events.size()));
+        QCOMPARE(list->item(2, 1)->text(), QString("operator"));
+        QVERIFY(list->item(2, 2)->text().startsWith("target set at (-6.0, 4.0, -35.0) mm"));
+        QCOMPARE(list->item(2, 0)->text(), QString::number(script_.planTimes[1] - c.startTime(), 'f', 2));
+        const QRect cell = list->visualItemRect(list->item(2, 2));
+        QTest::mouseClick(list->viewport(), Qt::LeftButton, {}, cell.center());
+        QCOMPARE(c.time(), script_.planTimes[1]);
+        QVERIFY(std::abs(c.viewState().slave.target.x() + 0.006) < 1e-9);
+        QCOMPARE(panel.notes()->accessibleName(), QString("Session notes"));
+        QCOMPARE(panel.notes()->toPlainText(), QString("two targets, one session"));
+        QVERIFY(panel.notes()->isReadOnly());
+    }
+
+    // The seek bar marks faults, punctures and steps at their times, in their colours.
+    void seekBarCarriesTheMarkers()
+    {
+        ReplayController c(path_);
+        c.setClock([this] { return wall_; });
+        ReplayBar bar(c);
+        bar.resize(900, 60);
+        bar.show();
+        const auto& events = c.reader().events();
+        const auto markers = std::count_if(events.begin(), events.end(), isReplayMarker);
+        QVERIFY(markers >= 4);
+        QCOMPARE(static_cast<long>(bar.slider()->marks().size()), static_cast<long>(markers));
+        const auto fault = std::find_if(events.begin(), events.end(),
+                                        [](const SessionEvent& e) { return e.kind == SessionEventKind::Fault; });
+        QVERIFY(fault != events.end());
+        const double fraction = (fault->time - c.startTime()) / (c.endTime() - c.startTime());
+        const auto mark =
+            std::find_if(bar.slider()->marks().begin(), bar.slider()->marks().end(),
+                         [&](const ReplaySeekSlider::Mark& m) { return std::abs(m.fraction - fraction) < 1e-9; });
+        QVERIFY(mark != bar.slider()->marks().end());
+        QCOMPARE(mark->colour, replayMarkerColour(*fault));
+        const QImage img = bar.slider()->grab().toImage();
+        const int x = bar.slider()->markX(fraction);
+        const QColor top = img.pixelColor(x, 1);
+        QVERIFY2(top.red() > 180 && top.green() < 80, qPrintable(top.name()));
+        QVERIFY(bar.slider()->markX(0.0) < bar.slider()->markX(1.0));
+    }
 };
 
-QTEST_GUILESS_MAIN(TestUiReplay)
+QTEST_MAIN(TestUiReplay)
 #include "tst_ui_replay.moc"

@@ -1,7 +1,12 @@
 #pragma once
 // The replay transport bar: play/pause, step to the previous/next event, a seek slider with the
-// time, and the replay speed (0.25x to 8x). Drives a ReplayController and follows its time.
+// time and the session's events marked on it (faults, emergency stops, punctures, steps: ui/
+// replay_events), the replay speed (0.25x to 8x), and under it the event stepped to, in words.
+// Drives a ReplayController and follows its time.
+#include <QColor>
+#include <QSlider>
 #include <QWidget>
+#include <vector>
 
 class QComboBox;
 class QLabel;
@@ -11,6 +16,27 @@ class QToolButton;
 namespace ns::ui {
 
 class ReplayController;
+
+/// A seek slider with marks at fractions of its range, drawn as ticks above and below the groove.
+class ReplaySeekSlider : public QSlider {
+    Q_OBJECT
+public:
+    struct Mark {
+        double fraction = 0; ///< 0..1 of the range
+        QColor colour;
+    };
+    explicit ReplaySeekSlider(QWidget* parent = nullptr);
+    void setMarks(std::vector<Mark> marks);
+    const std::vector<Mark>& marks() const { return marks_; }
+    /// The x pixel where a fraction of the range lies (the handle's centre there).
+    int markX(double fraction) const;
+
+protected:
+    void paintEvent(QPaintEvent* event) override;
+
+private:
+    std::vector<Mark> marks_;
+};
 
 class ReplayBar : public QWidget {
     Q_OBJECT
@@ -23,7 +49,8 @@ public:
     QToolButton* playButton() const { return play_; }
     QToolButton* previousEventButton() const { return previous_; }
     QToolButton* nextEventButton() const { return next_; }
-    QSlider* slider() const { return slider_; }
+    ReplaySeekSlider* slider() const { return slider_; }
+    QLabel* eventLabel() const { return event_; }
     QLabel* timeLabel() const { return time_; }
     QComboBox* speedBox() const { return speed_; }
 
@@ -35,7 +62,8 @@ private:
     QToolButton* play_ = nullptr;
     QToolButton* previous_ = nullptr;
     QToolButton* next_ = nullptr;
-    QSlider* slider_ = nullptr;
+    ReplaySeekSlider* slider_ = nullptr;
+    QLabel* event_ = nullptr;
     QLabel* time_ = nullptr;
     QComboBox* speed_ = nullptr;
     bool following_ = false; ///< the slider is being moved to the controller's time

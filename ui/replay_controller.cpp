@@ -6,6 +6,7 @@
 #include "ui/console_controller.hpp"
 #include "ui/force_plot.hpp"
 #include "ui/main_window.hpp"
+#include "ui/replay_events.hpp"
 
 #include <QElapsedTimer>
 #include <QFileInfo>
@@ -59,8 +60,28 @@ ReplayController::ReplayController(const std::string& path, QObject* parent)
     const SessionInfo& info = reader_->info();
     view_.status.backend = "replay: " + (info.rigName.empty() ? std::string("unnamed rig") : info.rigName) +
                            ", recorded " + info.startTimeUtc + " with NeedleSteer " + info.softwareVersion;
+    plans_ = sessionPlans(info, reader_->events());
     connect(&timer_, &QTimer::timeout, this, &ReplayController::tick);
     present();
+}
+
+SessionPlan ReplayController::planAt(double t) const
+{
+    SessionPlan plan;
+    for (const TimedPlan& p : plans_)
+        if (p.time <= t + 1e-9) plan = p.plan;
+    return plan;
+}
+
+void ReplayController::seekToEvent(int index)
+{
+    const auto& events = reader_->events();
+    if (index < 0 || static_cast<std::size_t>(index) >= events.size()) return;
+    const SessionEvent& e = events[static_cast<std::size_t>(index)];
+    seek(e.time);
+    lastEventIndex_ = index;
+    lastEventLine_ = replayEventLine(e, startTime());
+    emit eventReached(index, lastEventLine_);
 }
 
 ReplayController::~ReplayController() = default;
@@ -146,22 +167,34 @@ void ReplayController::setSpeed(double speed)
     if (cursor_->speed() != before) emit speedChanged(cursor_->speed());
 }
 
+// Events at the same time are stepped through one by one: from the event last stepped to
+// while the replay is still at its time, else from the replay time.
 void ReplayController::stepToNextEvent()
 {
     const auto& events = reader_->events();
     const double t = time();
+    if (lastEventIndex_ >= 0 && static_cast<std::size_t>(lastEventIndex_) < events.size() &&
+        events[static_cast<std::size_t>(lastEventIndex_)].time == t) {
+        if (static_cast<std::size_t>(lastEventIndex_) + 1 < events.size()) seekToEvent(lastEventIndex_ + 1);
+        return;
+    }
     const auto it = std::upper_bound(events.begin(), events.end(), t + 1e-9,
                                      [](double v, const SessionEvent& e) { return v < e.time; });
-    if (it != events.end()) seek(it->time);
+    if (it != events.end()) seekToEvent(static_cast<int>(it - events.begin()));
 }
 
 void ReplayController::stepToPreviousEvent()
 {
     const auto& events = reader_->events();
     const double t = time();
+    if (lastEventIndex_ >= 0 && static_cast<std::size_t>(lastEventIndex_) < events.size() &&
+        events[static_cast<std::size_t>(lastEventIndex_)].time == t) {
+        if (lastEventIndex_ > 0) seekToEvent(lastEventIndex_ - 1);
+        return;
+    }
     const auto it = std::lower_bound(events.begin(), events.end(), t - 1e-9,
                                      [](const SessionEvent& e, double v) { return e.time < v; });
-    if (it != events.begin()) seek(std::prev(it)->time);
+    if (it != events.begin()) seekToEvent(static_cast<int>(std::prev(it) - events.begin()));
 }
 
 void ReplayController::updateViewState()
@@ -216,7 +249,7 @@ void ReplayController::updateViewState()
         }
     }
     const SessionInfo& info = reader_->info();
-    const ControlSnapshot snap = snapshotFromSample(cursor_->current(), info.plan, corrections, forceLimit_);
+    const ControlSnapshot snap = snapshotFromSample(cursor_->current(), planAt(time()), corrections, forceLimit_);
     fillViewState(snap, view_);
     view_.procedure.completedSteps = completed;
     view_.procedure.enabledActions = 0; // a replay sends nothing

@@ -6,10 +6,14 @@
 // window the samples and events since the previous frame (force plot, trajectory). Play advances
 // the replay time by speed x wall time (an injectable clock); seeking back, or far forward,
 // clears the force plot and the trajectory and refills them from the window before the new
-// time. Non-widget logic: runs offscreen without a window.
+// time. The plan drawn is the one in force at the replay time (core/session/session_summary's
+// sessionPlans: each "target set" event), none before the first was set. Stepping to the
+// previous/next event says which event it was (lastEventLine(), eventReached()). Non-widget
+// logic: runs offscreen without a window.
 #include "core/control/control_cycle.hpp"
 #include "core/session/replay_cursor.hpp"
 #include "core/session/session_reader.hpp"
+#include "core/session/session_summary.hpp"
 #include "ui/view_state.hpp"
 
 #include <QObject>
@@ -68,6 +72,12 @@ public:
     std::uint64_t samplesShown() const { return samplesShown_; }
     int refills() const { return refills_; }
     double forceLimit() const { return forceLimit_; }
+    /// The plan in force at session time t (invalid before the first plan was set).
+    SessionPlan planAt(double t) const;
+    /// The last event stepped to with previous/next, in words (empty before any step).
+    const QString& lastEventLine() const { return lastEventLine_; }
+    /// The operator's notes of the session ("" when none).
+    QString notes() const { return QString::fromStdString(reader_->info().operatorNotes); }
 
 public slots:
     /// Reads the clock; when playing advances by speed x the wall time since the last tick
@@ -83,6 +93,8 @@ public slots:
     /// Goes to the next (previous) event's time.
     void stepToNextEvent();
     void stepToPreviousEvent();
+    /// Seeks to event i of reader().events() and says which it was.
+    void seekToEvent(int index);
 
 signals:
     void timeChanged(double t);
@@ -90,6 +102,8 @@ signals:
     void speedChanged(double speed);
     /// Playing reached the end of the recording.
     void finished();
+    /// Previous/next event or seekToEvent() went to event `index`, described by `line`.
+    void eventReached(int index, const QString& line);
 
 private:
     void present();
@@ -110,6 +124,9 @@ private:
     std::uint64_t samplesShown_ = 0;
     int refills_ = 0;
     std::vector<ControlSample> buffer_;
+    std::vector<TimedPlan> plans_;
+    QString lastEventLine_;
+    int lastEventIndex_ = -1;
 };
 
 } // namespace ns::ui

@@ -43,50 +43,28 @@ QString offscreenGlUnavailableReason()
     return {};
 }
 
-SnapshotResult renderFinalPoseSnapshot(const SessionReader& reader, int width, int height)
-{
-    SnapshotResult r;
-    if (reader.info().sampleCount == 0) {
-        r.unavailable = QStringLiteral("the session has no samples");
-        return r;
-    }
-    // The geometry the session was recorded with; its defaults where a section is missing.
+namespace {
+
+struct SceneGeometry {
     SlaveGeometry slave{};
     sim::PhantomParams phantom = sim::PhantomParams::defaults();
-    if (!reader.configJson().empty()) {
-        const Json json = parseJsonText(reader.configJson(), reader.path() + " (configuration)");
-        const JsonReader root(json, "");
-        if (json.contains("slave")) slave = SlaveGeometry::fromJson(root.object("slave"));
-        if (json.contains("phantom")) phantom = sim::PhantomParams::fromJson(root.object("phantom"));
-    }
-    const SessionSummary sum = summarizeSession(reader);
-    const ControlSample& last = sum.finalSample;
-    if (!finite3(last.slaveMu) || !std::isfinite(last.slavePlateDistance) || !std::isfinite(last.needleDepth)) {
-        r.unavailable = QStringLiteral("the final sample has no slave pose (the slave bus was not recorded)");
-        return r;
-    }
-    if (const QString why = offscreenGlUnavailableReason(); !why.isEmpty()) {
-        r.unavailable = why;
-        return r;
-    }
+};
 
-    const SessionPlan& plan = reader.info().plan;
-    const PhantomGeometry pg = PhantomGeometry::fromParams(phantom);
-    SlaveScene scene(slave, pg);
-    SlaveViewState st;
-    st.mu = Vec3(last.slaveMu[0], last.slaveMu[1], last.slaveMu[2]);
-    st.plateDistance = last.slavePlateDistance;
-    st.legLength = last.legLength;
-    st.needleDepth = last.needleDepth;
-    st.targetSet = plan.valid;
-    st.target = plan.valid ? Vec3(plan.target[0], plan.target[1], plan.target[2]) : pg.targetCentre;
-    reader.forEachBlock([&](std::span<const ControlSample> block) {
-        for (const ControlSample& s : block)
-            if (finite3(s.tipPosition))
-                scene.appendTrajectory(Vec3(s.tipPosition[0], s.tipPosition[1], s.tipPosition[2]));
-    });
-    scene.update(st);
+// The geometry the session was recorded with; its defaults where a section is missing.
+SceneGeometry sessionGeometry(const SessionReader& reader)
+{
+    SceneGeometry g;
+    if (reader.configJson().empty()) return g;
+    const Json json = parseJsonText(reader.configJson(), reader.path() + " (configuration)");
+    const JsonReader root(json, "");
+    if (json.contains("slave")) g.slave = SlaveGeometry::fromJson(root.object("slave"));
+    if (json.contains("phantom")) g.phantom = sim::PhantomParams::fromJson(root.object("phantom"));
+    return g;
+}
 
+// Renders the scene's renderers offscreen into an image; empty image + reason on failure.
+QImage renderOffscreen(SlaveScene& scene, int width, int height, QString& unavailable)
+{
     vtkNew<vtkRenderWindow> window;
     window->SetOffScreenRendering(1);
     window->SetMultiSamples(0);
@@ -94,9 +72,9 @@ SnapshotResult renderFinalPoseSnapshot(const SessionReader& reader, int width, i
     window->AddRenderer(scene.renderer());
     window->AddRenderer(scene.closeUpRenderer());
     if (!window->SupportsOpenGL()) {
-        r.unavailable = QStringLiteral("no usable OpenGL context for VTK on display %1")
-                            .arg(QString::fromLocal8Bit(std::getenv("DISPLAY")));
-        return r;
+        unavailable = QStringLiteral("no usable OpenGL context for VTK on display %1")
+                          .arg(QString::fromLocal8Bit(std::getenv("DISPLAY")));
+        return {};
     }
     window->Render();
     vtkNew<vtkWindowToImageFilter> grab;
@@ -108,27 +86,79 @@ SnapshotResult renderFinalPoseSnapshot(const SessionReader& reader, int width, i
     int dims[3] = {0, 0, 0};
     img->GetDimensions(dims);
     if (dims[0] <= 0 || dims[1] <= 0 || img->GetNumberOfScalarComponents() != 3) {
-        r.unavailable = QStringLiteral("VTK returned no image");
-        return r;
+        unavailable = QStringLiteral("VTK returned no image");
+        return {};
     }
     QImage out(dims[0], dims[1], QImage::Format_RGB888);
     const auto* src = static_cast<const unsigned char*>(img->GetScalarPointer());
     for (int y = 0; y < dims[1]; ++y) // VTK's rows go bottom-up
         std::memcpy(out.scanLine(dims[1] - 1 - y), src + static_cast<std::size_t>(y) * dims[0] * 3,
                     static_cast<std::size_t>(dims[0]) * 3);
-    r.image = out;
     window->Finalize();
+    return out;
+}
 
-    QString caption = QStringLiteral("The slave at the final pose, t = %1 s: needle depth %2 mm")
-                          .arg(last.time, 0, 'f', 2)
-                          .arg(last.needleDepth * 1e3, 0, 'f', 1);
-    if (sum.finalTipToTarget)
-        caption += QStringLiteral(", tip to target %1 mm").arg(*sum.finalTipToTarget * 1e3, 0, 'f', 1);
-    caption += QStringLiteral("; orange: the tip trajectory (%1 points)").arg(scene.trajectorySize());
-    if (plan.valid) caption += QStringLiteral(", green: the planned line");
+QString passCaption(const InsertionPass& pass, std::size_t trajectoryPoints)
+{
+    const ControlSample& c = pass.deepest.sample;
+    QString caption = QStringLiteral("Pass %1: the slave at the deepest point, t = %2 s: needle depth %3 mm")
+                          .arg(pass.number)
+                          .arg(c.time, 0, 'f', 2)
+                          .arg(c.needleDepth * 1e3, 0, 'f', 1);
+    if (pass.plan.valid) caption += QStringLiteral(", tip to target %1 mm").arg(pass.deepest.toTarget * 1e3, 0, 'f', 2);
+    caption += QStringLiteral("; orange: the tip trajectory of the pass up to then (%1 points)").arg(trajectoryPoints);
+    if (pass.plan.valid) caption += QStringLiteral(", green: the planned line");
     caption += QStringLiteral(". Inset: close-up of the phantom along the plan.");
-    r.caption = caption;
+    return caption;
+}
+
+} // namespace
+
+SnapshotResult renderPassSnapshot(const SessionReader& reader, const InsertionPass& pass, int width, int height)
+{
+    SnapshotResult r;
+    if (reader.info().sampleCount == 0 || pass.samples == 0) {
+        r.unavailable = QStringLiteral("the session has no samples in this pass");
+        return r;
+    }
+    const SceneGeometry geo = sessionGeometry(reader);
+    const ControlSample& at = pass.deepest.sample;
+    if (!pass.inserted) {
+        r.unavailable = QStringLiteral("the needle did not enter the tissue in this pass");
+        return r;
+    }
+    if (!finite3(at.slaveMu) || !std::isfinite(at.slavePlateDistance) || !std::isfinite(at.needleDepth)) {
+        r.unavailable = QStringLiteral("the deepest sample has no slave pose (the slave bus was not recorded)");
+        return r;
+    }
+    if (const QString why = offscreenGlUnavailableReason(); !why.isEmpty()) {
+        r.unavailable = why;
+        return r;
+    }
+    const PhantomGeometry pg = PhantomGeometry::fromParams(geo.phantom);
+    SlaveScene scene(geo.slave, pg);
+    SlaveViewState st;
+    st.mu = Vec3(at.slaveMu[0], at.slaveMu[1], at.slaveMu[2]);
+    st.plateDistance = at.slavePlateDistance;
+    st.legLength = at.legLength;
+    st.needleDepth = at.needleDepth;
+    st.targetSet = pass.plan.valid;
+    st.target = pass.plan.valid ? Vec3(pass.plan.target[0], pass.plan.target[1], pass.plan.target[2]) : pg.targetCentre;
+    for (const ControlSample& s : reader.samples(pass.start, at.time))
+        if (finite3(s.tipPosition)) scene.appendTrajectory(Vec3(s.tipPosition[0], s.tipPosition[1], s.tipPosition[2]));
+    scene.update(st);
+    r.image = renderOffscreen(scene, width, height, r.unavailable);
+    if (!r.image.isNull()) r.caption = passCaption(pass, scene.trajectorySize());
     return r;
+}
+
+std::vector<SnapshotResult> renderPassSnapshots(const SessionReader& reader, int width, int height)
+{
+    const SessionSummary sum = summarizeSession(reader);
+    std::vector<SnapshotResult> out;
+    for (const InsertionPass& p : sum.passes)
+        out.push_back(renderPassSnapshot(reader, p, width, height));
+    return out;
 }
 
 } // namespace ns::ui

@@ -1,15 +1,18 @@
 #pragma once
-// The report's 3D snapshot: the slave scene (ui/slave_scene: plates, legs, needle, phantom,
-// planned line, tip trajectory) at a session's final pose, rendered offscreen by VTK
+// The report's 3D snapshots: the slave scene (ui/slave_scene: plates, legs, needle, phantom,
+// planned line, tip trajectory) at each insertion pass's deepest point (where the insertion
+// ended and the tip was judged, not the pose after retraction), rendered offscreen by VTK
 // (vtkRenderWindow with offscreen rendering, vtkWindowToImageFilter) into a QImage.
 // Debian's VTK renders through GLX only: without an X display with GLX (e.g. Xvfb) it would
 // abort, so the display is checked first and the result then says why there is no image.
 #include <QImage>
 #include <QString>
+#include <vector>
 
 namespace ns {
 class SessionReader;
-}
+struct InsertionPass;
+} // namespace ns
 
 namespace ns::ui {
 
@@ -23,10 +26,15 @@ struct SnapshotResult {
 /// the X display cannot be opened, or it has no GLX extension.
 QString offscreenGlUnavailableReason();
 
-/// Renders the final pose of the session (the last sample's slave pose and needle depth, the
-/// plan's target and line, the tip trajectory of the whole session) at width x height pixels.
-/// Never throws for a missing GL context: the result says so. Throws SessionError for a damaged
-/// session and ConfigError for a session whose configuration cannot be read.
-SnapshotResult renderFinalPoseSnapshot(const SessionReader& reader, int width = 1200, int height = 800);
+/// Renders the pose at a pass's deepest point (that sample's slave pose and needle depth, the
+/// pass's target and planned line, the tip trajectory of the pass up to that sample) at width x
+/// height pixels. Never throws for a missing GL context: the result says so. Throws SessionError
+/// for a damaged session and ConfigError for a session whose configuration cannot be read.
+SnapshotResult renderPassSnapshot(const SessionReader& reader, const InsertionPass& pass, int width = 1200,
+                                  int height = 800);
+
+/// One snapshot per insertion pass of the session (core/session/session_summary), in order; a
+/// session without a plan gets one snapshot of its deepest point.
+std::vector<SnapshotResult> renderPassSnapshots(const SessionReader& reader, int width = 1200, int height = 800);
 
 } // namespace ns::ui

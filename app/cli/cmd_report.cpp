@@ -42,15 +42,16 @@ int runReport(CommandContext& ctx)
             ro.snapshotUnavailable = QStringLiteral("left out (--no-snapshot)");
             snapshot = {{"source", nullptr}, {"unavailable", ro.snapshotUnavailable.toStdString()}};
         } else {
-            // The slave scene at the final pose, rendered offscreen (needs an X display with GLX).
-            const ui::SnapshotResult shot = ui::renderFinalPoseSnapshot(reader);
-            ro.snapshot = shot.image;
-            ro.snapshotCaption = shot.caption;
-            ro.snapshotUnavailable = shot.unavailable;
-            if (shot.image.isNull()) {
-                snapshot = {{"source", nullptr}, {"unavailable", shot.unavailable.toStdString()}};
-            } else {
-                snapshot = {{"source", "rendered"}, {"width", shot.image.width()}, {"height", shot.image.height()}};
+            // The slave scene at each pass's deepest point, rendered offscreen (needs X with GLX).
+            snapshot = Json::array();
+            for (const ui::SnapshotResult& shot : ui::renderPassSnapshots(reader)) {
+                ro.passSnapshots.push_back({shot.image, shot.caption, shot.unavailable});
+                if (shot.image.isNull()) {
+                    snapshot.push_back({{"source", nullptr}, {"unavailable", shot.unavailable.toStdString()}});
+                } else {
+                    snapshot.push_back(
+                        {{"source", "rendered"}, {"width", shot.image.width()}, {"height", shot.image.height()}});
+                }
             }
         }
         const int pages = ui::writeSessionReport(reader, ro);
@@ -71,14 +72,16 @@ int runReport(CommandContext& ctx)
 const CommandRegistration kRegistration(Command{
     "report", "PDF report of a session file",
     "usage: needlesteer report FILE --pdf OUT.pdf [--snapshot IMAGE | --no-snapshot] [--title TEXT]\n\n"
-    "Writes an A4 PDF: cover (date, duration, notes, rig, software version, result and final\n"
-    "tip-to-target distance), procedure timeline, force against time and depth with punctures,\n"
-    "tip trajectory against the planned line (two projections), a 3D snapshot of the final pose\n"
-    "(the slave scene rendered offscreen with VTK: plates, legs, needle, phantom, planned line,\n"
-    "trajectory; VTK needs an X display with GLX, e.g. xvfb-run; without one the report says why\n"
-    "there is no snapshot; --snapshot IMAGE puts a given image there instead), events and faults,\n"
-    "loop statistics and the configuration used. Prints {\"report\", \"session\", \"pages\",\n"
-    "\"snapshot\": {\"source\": \"rendered\" | IMAGE | null, \"unavailable\": why}}.\n"
+    "Writes an A4 PDF: cover (one verdict per insertion pass with its figures, loop-timing\n"
+    "warnings, date, duration, notes, rig, software version), procedure timeline, force against\n"
+    "time and depth with punctures, then one section per plan the operator set (the verdict, the\n"
+    "tip at the deepest point and closest to the target, the trajectory against that plan's line\n"
+    "in two projections, a 3D snapshot at the deepest point: the slave scene rendered offscreen\n"
+    "with VTK, which needs an X display with GLX, e.g. xvfb-run; without one the report says why;\n"
+    "--snapshot IMAGE puts a given image in the last pass instead), events and faults, loop\n"
+    "statistics against their limits and the configuration used. Prints {\"report\", \"session\",\n"
+    "\"pages\", \"snapshot\": [{\"source\": \"rendered\", ...} | {\"source\": null, \"unavailable\": why}\n"
+    "per pass] or {\"source\": IMAGE | null, ...} with --snapshot / --no-snapshot}.\n"
     "Exit: 0 written, 1 the session was refused, 2 usage.\n",
     runReport});
 

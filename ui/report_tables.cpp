@@ -1,0 +1,139 @@
+// The report's tables: events and faults, loop statistics and their warnings, the configuration.
+#include "core/config/json_reader.hpp"
+#include "core/session/session_reader.hpp"
+#include "ui/report_pages.hpp"
+
+#include <QFontMetricsF>
+
+namespace ns::ui::report {
+
+namespace {
+
+void loopWarningBlock(Doc& doc, const SessionSummary& sum)
+{
+    const LoopLimits lim = LoopLimits::forNominalPeriod(sum.nominalPeriod);
+    if (sum.loopWarnings.empty()) {
+        doc.paragraph(
+            QString("Loop timing within its limits (worst period error %1 ms, no gaps, late cycles at most "
+                    "%2 %, compute time at most %3 ms).")
+                .arg(num(1e3 * lim.maxPeriodError, 1), num(100 * lim.maxLateFraction, 2), num(1e3 * lim.maxCompute, 2)),
+            8.5);
+        return;
+    }
+    doc.heading("Warning: loop timing outside its limits", 11);
+    for (const LoopWarning& w : sum.loopWarnings)
+        doc.paragraph(QString::fromStdString("- " + w.what + ": " + w.meaning + "."), 8.5);
+    doc.paragraph("The figures above are those of the recorded samples; the control loop's own supervisor decides "
+                  "on faults during the run.",
+                  7.5);
+}
+
+} // namespace
+
+void eventsAndLoopPages(Doc& doc, const SessionReader& reader, const SessionSummary& sum)
+{
+    doc.newPage();
+    doc.heading("Events and faults");
+    QPainter& p = doc.painter();
+    const double cx[] = {kLeft, kLeft + 17, kLeft + 38, kLeft + 76};
+    const auto header = [&] {
+        doc.font(7.5, true);
+        p.setPen(Qt::black);
+        p.drawText(doc.rect(cx[0], doc.y, 16, 4.5), Qt::AlignRight, "time (s)");
+        p.drawText(doc.rect(cx[1] + 2, doc.y, 20, 4.5), Qt::AlignLeft, "kind");
+        p.drawText(doc.rect(cx[2], doc.y, 38, 4.5), Qt::AlignLeft, "transition / value");
+        p.drawText(doc.rect(cx[3], doc.y, kLeft + kContentW - cx[3], 4.5), Qt::AlignLeft, "reason");
+        doc.y += 5;
+    };
+    header();
+    int row = 0;
+    for (const SessionEvent& e : reader.events()) {
+        if (doc.y + 4.2 > kPageH - kBottom) {
+            doc.newPage();
+            header();
+        }
+        const bool fault = e.kind == SessionEventKind::Fault;
+        if (fault) {
+            p.fillRect(doc.rect(kLeft, doc.y - 0.2, kContentW, 4.2), QColor(0xf9, 0xd6, 0xd2));
+        } else if (row % 2 == 1) {
+            p.fillRect(doc.rect(kLeft, doc.y - 0.2, kContentW, 4.2), QColor(0xf2, 0xf4, 0xf6));
+        }
+        doc.font(7);
+        p.setPen(fault ? QColor(0xa0, 0x20, 0x10) : QColor(Qt::black));
+        p.drawText(doc.rect(cx[0], doc.y, 16, 4.2), Qt::AlignRight | Qt::AlignVCenter, num(e.time, 3));
+        p.drawText(doc.rect(cx[1] + 2, doc.y, 20, 4.2), Qt::AlignLeft | Qt::AlignVCenter, toString(e.kind));
+        p.drawText(doc.rect(cx[2], doc.y, 38, 4.2), Qt::AlignLeft | Qt::AlignVCenter, eventTransition(e));
+        const QFontMetricsF fm(p.font(), p.device());
+        const QString reason =
+            fm.elidedText(QString::fromUtf8(e.reason), Qt::ElideRight, doc.mm(kLeft + kContentW - cx[3]));
+        p.drawText(doc.rect(cx[3], doc.y, kLeft + kContentW - cx[3], 4.2), Qt::AlignLeft | Qt::AlignVCenter, reason);
+        doc.y += 4.2;
+        ++row;
+    }
+    if (reader.events().empty()) doc.paragraph("No events were recorded.", 8.5);
+    doc.y += 4;
+
+    doc.heading("Loop statistics");
+    const LoopStatistics& l = sum.loop;
+    const double nominal = reader.info().nominalRateHz > 0 ? 1e6 / reader.info().nominalRateHz : 0;
+    doc.keyValues(
+        {
+            {"Cycles recorded", QString("%1 (mean period %2 us, nominal %3 us)")
+                                    .arg(l.samples)
+                                    .arg(num(1e6 * l.meanPeriod, 1), num(nominal, 0))},
+            {"Period error (wake-up lateness)",
+             QString("p50 %1 us   p90 %2 us   p99 %3 us   p99.9 %4 us   max %5 us")
+                 .arg(num(1e6 * l.periodErrorP50, 1), num(1e6 * l.periodErrorP90, 1), num(1e6 * l.periodErrorP99, 1),
+                      num(1e6 * l.periodErrorP999, 1), num(1e6 * l.periodErrorMax, 1))},
+            {"Compute time (read to write)",
+             QString("p50 %1 us   p99 %2 us   max %3 us")
+                 .arg(num(1e6 * l.computeP50, 1), num(1e6 * l.computeP99, 1), num(1e6 * l.computeMax, 1))},
+            {"Late cycles", QString("%1 with a period error above half a period").arg(l.lateCycles)},
+            {"Gaps in the record", QString("%1 steps above 1.5 periods between samples").arg(l.gaps)},
+            {"Master FK failures", QString("%1 cycles").arg(l.fkFailures)},
+        },
+        62, 8.5);
+    loopWarningBlock(doc, sum);
+}
+
+void configPages(Doc& doc, const SessionReader& reader)
+{
+    doc.newPage();
+    doc.heading("Configuration used");
+    std::string text = reader.configJson();
+    // The text as stored keeps its author's order and layout; a one-line (minified) text is re-indented.
+    if (text.find('\n') == std::string::npos ||
+        text.size() / std::max<std::size_t>(1, std::count(text.begin(), text.end(), '\n')) > 400) {
+        try {
+            text = parseJsonText(text, "configuration").dump(2);
+        } catch (const std::exception&) {
+            // Shown as stored when it does not parse.
+        }
+    }
+    if (text.empty()) text = "(no configuration stored)";
+    QPainter& p = doc.painter();
+    const QStringList lines = QString::fromStdString(text).split('\n');
+    doc.font(6.3, false, true);
+    p.setPen(QColor(0x22, 0x22, 0x22));
+    const QFontMetricsF fm(p.font(), p.device());
+    const int perLine = std::max(20, static_cast<int>(doc.mm(kContentW) / fm.horizontalAdvance('M')));
+    const auto put = [&](const QString& piece) {
+        if (doc.y + 2.9 > kPageH - kBottom) {
+            doc.newPage();
+            doc.font(6.3, false, true);
+            p.setPen(QColor(0x22, 0x22, 0x22));
+        }
+        p.drawText(doc.rect(kLeft, doc.y, kContentW, 2.9), Qt::AlignLeft | Qt::AlignVCenter, piece);
+        doc.y += 2.9;
+    };
+    for (QString line : lines) {
+        line.replace('\t', "    ");
+        if (line.endsWith('\r')) line.chop(1);
+        // Long lines wrap with a continuation mark rather than being cut.
+        put(line.left(perLine));
+        for (int at = perLine; at < line.size(); at += perLine - 4)
+            put(QStringLiteral("  > ") + line.mid(at, perLine - 4));
+    }
+}
+
+} // namespace ns::ui::report
