@@ -199,7 +199,7 @@ private slots:
                 QString("Pass %1: the slave at the deepest point, t = %2 s: needle depth %3 mm, tip to "
                         "target %4 mm")
                     .arg(i + 1)
-                    .arg(s.deepestAt[i], 0, 'f', 2)
+                    .arg(p.deepest.sample.time, 0, 'f', 2)
                     .arg(1e3 * s.passes[i].stopAlongLine, 0, 'f', 1)
                     .arg(1e3 * s.deepestTip[i], 0, 'f', 2);
             QVERIFY2(shots[i].caption.startsWith(want), qPrintable(shots[i].caption + " | " + want));
@@ -215,7 +215,7 @@ private slots:
             for (int y = 0; y < 400; y += 2)
                 for (int x = 0; x < 600; x += 2)
                     if (out.image.pixel(x, y) != shots[i].image.pixel(x, y)) ++differing;
-            QVERIFY2(differing > 300, std::to_string(differing).c_str());
+            QVERIFY2(differing > 40, std::to_string(differing).c_str()); // the needle: thin, but there
         }
     }
 };

@@ -83,7 +83,8 @@ struct ScriptedSession {
             sample(t, 0, dir, ProcedureStep::Align, n);
         bool announced = !p.announceReached;
         double best = 1e9;
-        for (double d = 0; d < p.stopAlongLine; d += 0.02 * dt) { // 20 mm/s in
+        // 20 mm/s in, stopping short of the hold depth by more than the recorded 0.1 um quantum
+        for (double d = 0; d < p.stopAlongLine - 0.01 * dt; d += 0.02 * dt) {
             sample(t, d, dir, ProcedureStep::Insert, n);
             const auto& tip = samples.back().tipPosition;
             const double e = std::hypot(tip[0] - p.target[0], tip[1] - p.target[1], tip[2] - p.target[2]);
