@@ -22,11 +22,11 @@ void passVerdictLines(Doc& doc, const std::vector<InsertionPass>& passes)
 {
     QPainter& p = doc.painter();
     for (const InsertionPass& pass : passes) {
-        doc.ensure(16);
+        doc.ensure(19);
         const QColor c = pass.plan.valid ? verdictColor(pass.verdict) : QColor(0x88, 0x88, 0x88);
         p.setPen(QPen(c, doc.mm(0.5)));
         p.setBrush(QColor(c.red(), c.green(), c.blue(), 25));
-        p.drawRoundedRect(doc.rect(kLeft, doc.y, kContentW, 14), doc.mm(1.5), doc.mm(1.5));
+        p.drawRoundedRect(doc.rect(kLeft, doc.y, kContentW, 17), doc.mm(1.5), doc.mm(1.5));
         p.setBrush(Qt::NoBrush);
         doc.font(12, true);
         p.setPen(c);
@@ -34,11 +34,12 @@ void passVerdictLines(Doc& doc, const std::vector<InsertionPass>& passes)
                                                 : QString(toString(pass.verdict));
         p.drawText(doc.rect(kLeft + 4, doc.y + 1, kContentW - 8, 7), Qt::AlignLeft | Qt::AlignVCenter,
                    pass.plan.valid ? title : QString("No plan recorded: no verdict"));
-        doc.font(8.5);
+        doc.font(8);
         p.setPen(Qt::black);
-        p.drawText(doc.rect(kLeft + 4, doc.y + 7.5, kContentW - 8, 6), Qt::AlignLeft | Qt::AlignVCenter,
+        // Wrapped: the figures never run out of the box.
+        p.drawText(doc.rect(kLeft + 4, doc.y + 7.5, kContentW - 8, 9), Qt::AlignLeft | Qt::AlignTop | Qt::TextWordWrap,
                    verdictFigures(pass));
-        doc.y += 16;
+        doc.y += 19;
     }
 }
 
