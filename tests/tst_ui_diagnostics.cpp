@@ -389,7 +389,7 @@ private slots:
         const QString folder = dir.filePath(QStringLiteral("sessions/with a rather long folder name/2026"));
         QVERIFY(QDir().mkpath(folder));
         // The plain functions: a default named by the UTC time in the folder; relative paths in the folder.
-        const QDateTime t(QDate(2026, 12, 16), QTime(14, 25, 1), QTimeZone::UTC);
+        const QDateTime t(QDate(2026, 12, 16), QTime(14, 25, 1), Qt::UTC);
         QCOMPARE(defaultTracePath(QStringLiteral("/data/s"), t),
                  QStringLiteral("/data/s/needlesteer-trace-20261216T142501Z.log"));
         QCOMPARE(absoluteTracePath(QStringLiteral("a/../b.log"), QStringLiteral("/data/s")),
