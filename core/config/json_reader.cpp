@@ -34,8 +34,13 @@ std::string_view stripUnit(std::string_view key)
 
 std::string formatNumber(double v)
 {
+    // Six significant digits (as %g) when that is the exact value, else the shortest exact form:
+    // "500000", "1e+06", and "360.0000000001" (not "360"); locale-free both ways.
     char buf[32];
-    const auto r = std::to_chars(buf, buf + sizeof buf, v); // shortest exact, locale-free
+    auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 6);
+    double back = 0;
+    std::from_chars(buf, r.ptr, back);
+    if (back != v) r = std::to_chars(buf, buf + sizeof buf, v);
     return std::string(buf, r.ptr);
 }
 
@@ -186,7 +191,8 @@ long long JsonReader::integer(std::string_view key, long long min, long long max
     }
     if (j.is_number_unsigned()) {
         const auto u = j.get<std::uint64_t>();
-        if (max < 0 || u > static_cast<std::uint64_t>(max)) fail(key, "value " + std::to_string(u) + range);
+        if (max < 0 || u > static_cast<std::uint64_t>(max) || (min > 0 && u < static_cast<std::uint64_t>(min)))
+            fail(key, "value " + std::to_string(u) + range);
         return static_cast<long long>(u);
     }
     if (!j.is_number_integer()) fail(key, "expected an integer");
@@ -383,6 +389,14 @@ void allowOnlyKeys(const JsonReader& r, const std::vector<std::string_view>& kno
     for (auto it = r.json().begin(); it != r.json().end(); ++it) {
         const std::string& key = it.key();
         if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+        // The same quantity under another unit suffix: named against the expected key, as a
+        // missing field with this key beside it says it (JsonReader::require).
+        const std::string_view base = stripUnit(key);
+        for (std::string_view k : known)
+            if (base != key && k != key && stripUnit(k) == base && !r.has(k))
+                throw ConfigError(r.fieldPath(k), "missing; found \"" + shortText(key) +
+                                                      "\" instead: wrong unit, expected the key \"" + std::string(k) +
+                                                      "\"");
         std::string reason = "unknown key";
         if (const std::string near = nearestKey(key, known); !near.empty())
             reason += " (did you mean \"" + near + "\"?)";
