@@ -166,7 +166,7 @@ private slots:
     {
         auto r = runCli({"rig-sim", "--in-process", "--fault", "explode"});
         QCOMPARE(r.exitCode, 2);
-        QVERIFY2(r.err.find("unknown fault \"explode\"") != std::string::npos, r.err.c_str());
+        QVERIFY2(r.err.find("unknown fault 'explode'") != std::string::npos, r.err.c_str());
         r = runCli({"rig-sim", "--duration", "-1"});
         QCOMPARE(r.exitCode, 2);
         r = runCli({"rig-check", "--bogus"});

@@ -487,12 +487,13 @@ private slots:
             const char* spec;
             const char* why;
         };
-        for (Bad bad : {Bad{"heartbeat-loss:slave-leg-9", "unknown node \"slave-leg-9\""},
-                        Bad{"drive-fault:force-sensor", "force-sensor is not a drive"},
-                        Bad{"bus-off:can7", "unknown bus \"can7\""}, Bad{"frame-loss:150", "0..100"},
-                        Bad{"encoder-stuck:5", "chain must be 1..4"}, Bad{"encoder-jump:2:abc", "bad angle"},
-                        Bad{"encoder-jump:2", "takes 2 argument"}, Bad{"force-nan:1", "takes 0 argument"},
-                        Bad{"explode", "unknown fault \"explode\""}}) {
+        for (Bad bad : {Bad{"heartbeat-loss:slave-leg-9", "node 'slave-leg-9' is not a node of the configuration"},
+                        Bad{"drive-fault:force-sensor", "'force-sensor' is not a drive"},
+                        Bad{"bus-off:can7", "bus 'can7' is not a bus"}, Bad{"frame-loss:150", "out of range [0, 100]"},
+                        Bad{"encoder-stuck:5", "chain '5' is out of range [1, 4]"},
+                        Bad{"encoder-jump:2:abc", "'abc' is not a number"},
+                        Bad{"encoder-jump:2", "takes CHAIN:DEG"}, Bad{"force-nan:1", "takes no argument"},
+                        Bad{"explode", "unknown fault 'explode'"}}) {
             e.clear();
             QVERIFY(!rig.inject(bad.spec, e));
             QVERIFY2(e.find(bad.why) != std::string::npos, (std::string(bad.spec) + " -> " + e).c_str());

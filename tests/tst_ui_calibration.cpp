@@ -287,8 +287,8 @@ private slots:
         const auto p = m.stage("can.nodes[0].bus", "nowhere");
         QVERIFY(p && p->reason.find("not one of: master, slave") != std::string::npos);
         // The review lists the person's names; the saved file and the audit keep the JSON path.
-        QVERIFY(!m.stage("master.chains[1].encoder_offset_deg", "1.5").has_value());
         m.unstage("can.nodes[0].bus");
+        QVERIFY(!m.stage("master.chains[1].encoder_offset_deg", "1.5").has_value());
         CalibrationReviewDialog review(m.changes(), QStringLiteral("rig.json"), c);
         QCOMPARE(review.table()->item(0, 0)->text(), QStringLiteral("Master chain 2 › encoder offset (deg)"));
         QVERIFY(review.table()->item(0, 0)->toolTip().contains(QStringLiteral("master.chains[1].encoder_offset_deg")));
@@ -337,14 +337,20 @@ private slots:
         // Ticking back un-stages it.
         fd->setChecked(true);
         QVERIFY(!panel.model().stagedValue("can.buses[1].fd"));
+        // Unticked again: the FD bus keeps its data bit rate, which the loaders' check refuses on a
+        // classic bus, by name; nothing can be saved until that is resolved.
         fd->setChecked(false);
+        QVERIFY(panel.model().problem());
+        QVERIFY2(panel.model().problem()->text().find("data_bitrate_bps") != std::string::npos,
+                 panel.model().problem()->text().c_str());
+        fd->setChecked(true);
         QVERIFY2(!panel.model().problem(), panel.model().problem() ? panel.model().problem()->text().c_str() : "");
         QVERIFY(panel.reviewAndSave());
         const Json written = parseJsonText(test::readFile(path), path);
-        QCOMPARE(written["can"]["buses"][1]["fd"], Json(false));
+        QCOMPARE(written["can"]["buses"][1]["fd"], Json(true));
         QCOMPARE(written["master"]["chains"][2]["encoder_direction"], Json(-1));
         // Discard/saved values shown back in the widgets without staging anything.
-        QVERIFY(!fd->isChecked());
+        QVERIFY(fd->isChecked());
         QCOMPARE(dir2->currentData().toString(), QStringLiteral("-1"));
         QVERIFY(!panel.model().hasStaged());
     }

@@ -8,6 +8,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -105,6 +106,9 @@ double parseNumberToken(std::string_view token, const std::string& field)
     }
     if (ec != std::errc() || end != last || first == last) throw UsageError(field + ": " + quoted + " is not a number");
     if (!std::isfinite(v)) throw UsageError(field + ": " + quoted + " is not finite");
+    // A subnormal (4e-320) parses without a range error here, but carries almost no precision.
+    if (v != 0 && std::fabs(v) < std::numeric_limits<double>::min())
+        throw UsageError(field + ": " + quoted + " is too small for a double (below 2.2e-308); write 0");
     return v;
 }
 

@@ -546,14 +546,24 @@ struct TraceRebuilder::Impl {
         }
         if (!kinds.empty()) text += " (" + kinds + ")";
         if (report.badOutputs) text += ", " + std::to_string(report.badOutputs) + " undecodable console frames";
+        note(text, {static_cast<double>(report.malformedTotal), static_cast<double>(report.records)});
+        // The time stamps in a note of their own: an event's reason holds 119 characters.
+        std::string times;
         if (report.timeReversals)
-            text += ", " + std::to_string(report.timeReversals) + " records earlier than the one before on their bus";
+            times = std::to_string(report.timeReversals) + " trace records earlier than the one before on their bus";
         if (report.equalTimes)
-            text += ", " + std::to_string(report.equalTimes) + " SYNCs with the same time as the SYNC before";
+            times += (times.empty() ? "" : ", ") + std::to_string(report.equalTimes) +
+                     " SYNCs with the same time as the SYNC before";
+        if (!times.empty())
+            note(times, {static_cast<double>(report.timeReversals), static_cast<double>(report.equalTimes)});
+    }
+
+    void note(const std::string& text, std::array<double, 2> value)
+    {
         SessionEvent e;
         e.kind = SessionEventKind::Note;
         e.time = started ? lastSampleTime : 0;
-        e.value = {static_cast<double>(report.malformedTotal), static_cast<double>(report.records)};
+        e.value = {value[0], value[1]};
         e.setReason(text.c_str());
         ++report.events;
         eventSink(e);
