@@ -142,7 +142,11 @@ private slots:
             return e.kind == SessionEventKind::Puncture && e.time <= replay.time();
         });
         QVERIFY(punctures >= 1);
-        QCOMPARE(plot->markerCount(), static_cast<std::size_t>(punctures));
+        // (The plot marks steps and faults too: count its puncture marks.)
+        const auto& marks = plot->markers();
+        QCOMPARE(std::count_if(marks.begin(), marks.end(),
+                               [](const ForcePlot::Marker& m) { return m.kind == ForcePlot::MarkerKind::Puncture; }),
+                 punctures);
         plot->repaint();
         QVERIFY(plot->lastForcePointCount() > 50);
 
@@ -150,7 +154,9 @@ private slots:
         showAt(6.0);
         QVERIFY(plot->series().lastTime() <= replay.time() + 1e-9);
         QVERIFY(std::abs(plot->series().lastTime() - replay.time()) < 2e-3);
-        QCOMPARE(plot->markerCount(), std::size_t(0)); // the puncture is in the future now
+        QCOMPARE(std::count_if(plot->markers().begin(), plot->markers().end(),
+                               [](const ForcePlot::Marker& m) { return m.kind == ForcePlot::MarkerKind::Puncture; }),
+                 0L); // the puncture is in the future now
         QCOMPARE(int(panel->state().current), int(ProcedureStep::Insert));
 
         // Play through the check: the step changes in the panel, the bar follows the time.

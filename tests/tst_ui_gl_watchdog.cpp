@@ -95,11 +95,16 @@ void TestUiGlWatchdog::lateCycleBeyondTheLimitFaultsBelowItDoesNot()
     window.show();
     QVERIFY(QTest::qWaitForWindowExposed(&window));
     QTimer flatOut; // the console drawing as fast as it can, beside the controller's 30 Hz poll
-    connect(&flatOut, &QTimer::timeout, &window, [&] { window.repaint(); });
+    std::uint64_t repaints = 0; // the window's paints (a view renders its scene only when it changed)
+    connect(&flatOut, &QTimer::timeout, &window, [&] {
+        window.repaint();
+        ++repaints;
+    });
     flatOut.start(0);
     controller.start();
     QTRY_VERIFY_WITH_TIMEOUT(controller.snapshot().state == SafetyState::Ready, 10000);
     const std::uint64_t frames0 = window.slaveView()->frameCount();
+    const std::uint64_t repaints0 = repaints;
 
     // Below the limit: a 15 ms late cycle on a loaded machine is no fault.
     QTest::qWait(1000);
@@ -107,10 +112,10 @@ void TestUiGlWatchdog::lateCycleBeyondTheLimitFaultsBelowItDoesNot()
     QTRY_VERIFY_WITH_TIMEOUT(stage == 2, 10000);
     QTest::qWait(1000);
     const ControlSnapshot calm = controller.snapshot();
-    QVERIFY2(
-        findFault(calm, FaultKind::LoopWatchdog) == nullptr,
-        qPrintable(
-            QString("watchdog fault below the limit: %1 s late").arg(findFault(calm, FaultKind::LoopWatchdog)->value)));
+    // (QVERIFY2 evaluates its message always: no dereference of a fault that is not there.)
+    const ActiveFault* early = findFault(calm, FaultKind::LoopWatchdog);
+    QVERIFY2(early == nullptr,
+             qPrintable(QString("watchdog fault below the limit: %1 s late").arg(early ? early->value : 0.0)));
     QCOMPARE(calm.state, SafetyState::Ready);
     qInfo("below: worst period error %.1f ms with the window drawing and stress-ng", calm.loop.periodError.max * 1e3);
     stage = 3;
@@ -126,7 +131,7 @@ void TestUiGlWatchdog::lateCycleBeyondTheLimitFaultsBelowItDoesNot()
              qPrintable(QString("stall at %1 s, detected at %2 s").arg(beyondAt.load()).arg(f->detectedAt)));
     QVERIFY(s.reactions & kReactNeedleHold);
     QVERIFY(s.reactions & kReactHandleRampToZero);
-    QVERIFY(window.slaveView()->frameCount() > frames0 + 10); // the window kept drawing
+    QVERIFY(repaints > repaints0 + 10); // the window kept drawing
     qInfo("beyond: %.1f ms late, detected at %.4f s (stall at %.4f s); %llu frames drawn", f->value * 1e3,
           f->detectedAt, beyondAt.load(), static_cast<unsigned long long>(window.slaveView()->frameCount() - frames0));
     controller.stop();
