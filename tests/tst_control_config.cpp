@@ -120,7 +120,7 @@ private slots:
         // own timeout on the console's heartbeat (factor x console_heartbeat_ms), which must not
         // be longer than what the console tolerates.
         const ControlConfig c = ControlConfig::fromJson(shipped());
-        QCOMPARE(c.safety.watchdogLimit, 0.030);
+        QCOMPARE(c.safety.watchdogLimit, 0.100); // default-rig.json (the simulated rig on a VM); 30 ms without the key
         QCOMPARE(ControlConfig::fromJson(Json::object()).safety.watchdogLimit, 0.030);
         QVERIFY(std::abs(c.safety.frozenEncoderLimit - deg2rad(0.1)) < 1e-15);
         Json j = shipped();

@@ -65,7 +65,10 @@ void TestUiGlWatchdog::lateCycleBeyondTheLimitFaultsBelowItDoesNot()
     stress.start(stressNg, {"--cpu", "0", "--cpu-method", "matrixprod", "--timeout", "60s", "--quiet"});
     QVERIFY(stress.waitForStarted());
 
-    const Json config = loadDefaultConfig();
+    // The dVRK-like 30 ms limit the classic profile uses (the simulated rig's default is 100 ms:
+    // software OpenGL on a 2-core VM wakes a SCHED_FIFO loop 30+ ms late now and then).
+    Json config = loadDefaultConfig();
+    config["safety"]["loop_watchdog_ms"] = 30;
     sim::SimStackOptions so;
     so.timeMode = LoopTimeMode::RealTime;
     sim::SimStack stack(config, so);

@@ -218,7 +218,8 @@ class Person:
     # -- acting ------------------------------------------------------------------------------
     def visible_rect(self, n):
         """n's extents clipped by every ancestor's (a scroll area's viewport clips its content).
-        Remembered per control: the layout does not change while a scenario runs."""
+        Remembered per control (AT-SPI reads are slow); read afresh when a remembered clip says the
+        control cannot be clicked (forget_layout)."""
         if not hasattr(self, "_visible"):
             self._visible = {}
         key = id(n)
@@ -248,10 +249,23 @@ class Person:
         x2, y2 = min(x2, self.desktop.width), min(y2, self.desktop.height)
         return x1, y1, x2, y2
 
+    def forget_layout(self, n):
+        """Drops the remembered extents of n and its ancestors: the Now panel grows with a notice
+        and moves what is under it, so a remembered clip can be stale."""
+        getattr(self, "_visible", {}).pop(id(n), None)
+        e = self.by_node.get(id(n))
+        p = e["parent"] if e else None
+        while p is not None:
+            p.pop("ext", None)
+            p = p["parent"]
+
     def centre(self, n, what):
         x, y, w, h = self.extents(n)
         x1, y1, x2, y2 = self.visible_rect(n)
         cx, cy = x + w // 2, y + h // 2
+        if not (x1 <= cx < x2 and y1 <= cy < y2):
+            self.forget_layout(n)  # read the layout afresh before saying it is clipped
+            x1, y1, x2, y2 = self.visible_rect(n)
         if not (x1 <= cx < x2 and y1 <= cy < y2):
             raise PersonError(f"{what} at {x},{y} {w}x{h} is not on screen where a person could click it "
                               f"(visible part: {x1},{y1}..{x2},{y2}; screen {self.desktop.width}x{self.desktop.height})")
