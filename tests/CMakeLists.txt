@@ -84,13 +84,23 @@ endif()
 # The person-driven suite (label: person): the real console under Xvfb, found through the AT-SPI
 # accessibility tree and driven with X input events (xdotool). See tests/person/README.md.
 if(NEEDLESTEER_BUILD_UI AND EXISTS /usr/bin/python3)
-  foreach(case procedure estop clutch unreachable layout)
-    add_test(NAME person_${case}
+  # The layout case once per screen size, each with a desktop (and AT-SPI bus) of its own.
+  foreach(case procedure estop clutch unreachable layout:1024x640 layout:1920x1080)
+    string(REPLACE ":" ";" parts ${case})
+    list(GET parts 0 name)
+    set(size_args)
+    set(test_name person_${name})
+    if(case MATCHES ":")
+      list(GET parts 1 size)
+      set(size_args --size ${size})
+      set(test_name person_${name}_${size})
+    endif()
+    add_test(NAME ${test_name}
       COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/person/run.py
-              --console $<TARGET_FILE:needlesteer-console> --case ${case}
-              --artifacts ${CMAKE_CURRENT_BINARY_DIR}/person-failures/${case} --timeout 280)
+              --console $<TARGET_FILE:needlesteer-console> --case ${name} ${size_args}
+              --artifacts ${CMAKE_CURRENT_BINARY_DIR}/person-failures/${test_name} --timeout 280)
     # One at a time: each runs a console with two software-rendered 3D views; two at once on a
     # 2-core machine make every AT-SPI round trip (answered between two frames) twice as slow.
-    set_tests_properties(person_${case} PROPERTIES LABELS "person;ui" TIMEOUT 300 RESOURCE_LOCK person_desktop)
+    set_tests_properties(${test_name} PROPERTIES LABELS "person;ui" TIMEOUT 300 RESOURCE_LOCK person_desktop)
   endforeach()
 endif()

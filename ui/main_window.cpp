@@ -9,6 +9,7 @@
 #include "ui/vtk_view.hpp"
 
 #include <QApplication>
+#include <QGuiApplication>
 #include <QCloseEvent>
 #include <QDockWidget>
 #include <QKeyEvent>
@@ -17,6 +18,7 @@
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QPushButton>
+#include <QScreen>
 #include <QScrollArea>
 #include <QScrollBar>
 #include <QSettings>
@@ -208,17 +210,31 @@ void MainWindow::placeSimulatorDocks()
     for (auto& [dock, area] : simulatorDocks_) {
         dock->setFloating(false);
         removeDockWidget(dock);
-        addDockWidget(area, dock);
-        dock->show();
+        placeSimulatorDock(dock, area);
     }
+}
+
+void MainWindow::placeSimulatorDock(QDockWidget* dock, Qt::DockWidgetArea area)
+{
+    // A short screen (1024x640) has no room for the virtual master under the procedure panel
+    // without pushing the target boxes out of sight: it then shares the Master dock's place, on top.
+    const QScreen* screen = this->screen() ? this->screen() : QGuiApplication::primaryScreen();
+    const bool shortScreen = screen && screen->availableGeometry().height() < kShortScreenHeight;
+    if (shortScreen && area == Qt::LeftDockWidgetArea && !masterDock_->isFloating()) {
+        tabifyDockWidget(masterDock_, dock);
+        dock->show();
+        dock->raise();
+        return;
+    }
+    addDockWidget(area, dock);
+    dock->show();
 }
 
 void MainWindow::addSimulatorDock(QDockWidget* dock, Qt::DockWidgetArea area)
 {
     dock->setParent(this);
     simulatorDocks_.emplace_back(dock, area);
-    addDockWidget(area, dock);
-    dock->show();
+    placeSimulatorDock(dock, area);
     viewMenu_->insertAction(viewDockSeparator_, dock->toggleViewAction());
 }
 

@@ -47,6 +47,8 @@ struct ConsoleGeometry {
 class MainWindow : public QMainWindow {
     Q_OBJECT
 public:
+    /// Screens shorter than this (available px) put the simulator's dock beside the Master view.
+    static constexpr int kShortScreenHeight = 720;
     static constexpr int kLayoutVersion = 1;
 
     explicit MainWindow(QWidget* parent = nullptr);
@@ -175,6 +177,7 @@ private:
     QMenu* viewMenu_ = nullptr;
     QAction* viewDockSeparator_ = nullptr; ///< simulator docks' toggles go before it
     void placeSimulatorDocks();
+    void placeSimulatorDock(QDockWidget* dock, Qt::DockWidgetArea area);
     ConsoleRole role_ = ConsoleRole::Clinician;
     QByteArray defaultState_;
     // Last states drawn: a 3D view renders again only when its state changed.

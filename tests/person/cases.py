@@ -246,7 +246,8 @@ def case_estop(p, desk, console):
                    timeout=15)
         engage(p)
         p.step(f"re-armed and engaged ({how})")
-        if how == "Esc key" and p.is_enabled(p.find("Lock orientation", "push button")):
+        # Engaged with the needle in, the robot is back in Insert (or Steer): lock only from Steer.
+        if how == "Esc key" and "insert" not in robot_state(p).lower():
             p.click("Lock orientation")  # back to inserting, for the second stop
             p.wait_for("'Robot state' to say insert", lambda: "insert" in robot_state(p).lower(), timeout=10)
     to_done(p)
@@ -304,7 +305,7 @@ CONTRACT = [("Set target", "push button"), ("Engage", "push button"), ("Clutch",
             ("Lock orientation", "push button"), ("Next step", "push button"), ("Retract", "push button"),
             ("Target x in millimetres", "spin button"), ("Target y in millimetres", "spin button"),
             ("Target z in millimetres", "spin button"), ("Instruction", "label"), ("Measurement", "label"),
-            ("Procedure steps", "list"), ("Emergency stop", "push button"), ("Re-arm", "push button"),
+            ("Procedure steps", "list"), ("Emergency stop", "push button"),
             ("Robot state", "label"), ("Status message", "label"), ("Targeting view", None),
             ("Alignment guidance", "label"), ("Master tilt x (deg)", "slider"), ("Master tilt y (deg)", "slider"),
             ("Master roll z (deg)", "slider"), ("Handle (mm)", "slider")]
@@ -333,6 +334,15 @@ def case_layout(p, desk, console):
                             f"in the window {wx},{wy} {ww}x{wh}")
     if problems:
         raise PersonError(f"layout {desk.width}x{desk.height}: " + "; ".join(problems))
+    # Stopped at this size: the way back (Release emergency stop, Re-arm) is on screen and works
+    # (centre() refuses a control that is clipped; the Now panel shows both while stopped).
+    p.key("Escape")
+    p.wait_for("the emergency stop", lambda: "emergency" in robot_state(p).lower(), timeout=10)
+    p.step(f"layout {desk.width}x{desk.height} stopped")
+    p.click("Release emergency stop", timeout=10)
+    p.wait_for("'Re-arm' to become usable", lambda: p.is_enabled(p.find("Re-arm", "push button")), timeout=10)
+    p.click("Re-arm")
+    p.wait_for("the robot to be ready after Re-arm", lambda: "emergency" not in robot_state(p).lower(), timeout=15)
     # Clickable at this size: real clicks on the operator buttons do what they say.
     engage(p)
     p.step(f"layout {desk.width}x{desk.height} engaged")
