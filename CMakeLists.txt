@@ -36,9 +36,8 @@ enable_testing()
 
 add_subdirectory(core)
 add_subdirectory(hardware)
-if(NEEDLESTEER_BUILD_UI)
-  add_subdirectory(ui)
-endif()
+# ui/report (Qt Gui) always; the widgets and VTK scenes only with NEEDLESTEER_BUILD_UI.
+add_subdirectory(ui)
 add_subdirectory(app)
 add_subdirectory(tests)
 add_subdirectory(packaging)

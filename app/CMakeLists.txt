@@ -1,12 +1,9 @@
 # The headless command-line tool and the GUI entry point.
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(needlesteer ${CLI_SOURCES})
-target_link_libraries(needlesteer PRIVATE needlesteer_hardware needlesteer_warnings)
-if(NEEDLESTEER_BUILD_UI)
-  # `needlesteer report` draws the PDF with the UI library's report writer.
-  target_link_libraries(needlesteer PRIVATE needlesteer_ui)
-  target_compile_definitions(needlesteer PRIVATE NEEDLESTEER_HAS_UI=1)
-endif()
+# `needlesteer report` draws the PDF with ui/report (Qt Gui); the CLI links no widgets and no VTK
+# (test cli_links_no_vtk).
+target_link_libraries(needlesteer PRIVATE needlesteer_hardware needlesteer_report needlesteer_warnings)
 install(TARGETS needlesteer RUNTIME DESTINATION bin)
 
 if(NEEDLESTEER_BUILD_UI)

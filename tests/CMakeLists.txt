@@ -28,6 +28,9 @@ foreach(src IN LISTS TEST_SOURCES)
     add_dependencies(test_${area} needlesteer)
     set(label cli)
   endif()
+  if(area MATCHES "^report_")
+    target_link_libraries(test_${area} PRIVATE needlesteer_report) # ui/report alone: Qt Gui, no widgets
+  endif()
   if(area STREQUAL "guidance")
     target_link_libraries(test_${area} PRIVATE needlesteer_ui) # ui/guidance: plain maths, label unit
   endif()
@@ -60,6 +63,20 @@ foreach(src IN LISTS TEST_SOURCES)
       ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
   endif()
 endforeach()
+
+# The command-line tool links no VTK (and no widgets or X11 of its own); the check itself fails on
+# the console, which does.
+add_test(NAME cli_links_no_vtk
+  COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:needlesteer> -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_no_vtk.cmake)
+set_tests_properties(cli_links_no_vtk PROPERTIES LABELS cli)
+if(NEEDLESTEER_BUILD_UI)
+  add_test(NAME cli_links_no_vtk_detects
+    COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:needlesteer-console>
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_no_vtk.cmake)
+  # Passes only on the check's own finding (not on a missing file or a failed ldd).
+  set_tests_properties(cli_links_no_vtk_detects PROPERTIES LABELS cli
+    PASS_REGULAR_EXPRESSION "check_no_vtk: .* loads [0-9]+ VTK libraries")
+endif()
 
 if(NEEDLESTEER_FUZZ)
   add_subdirectory(fuzz)

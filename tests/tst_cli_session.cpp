@@ -1,6 +1,7 @@
 // `needlesteer session synth|info|export` and `needlesteer report` end to end through the CLI.
 #include "support/test_support.hpp"
 
+#include <QProcess>
 #include <QTemporaryDir>
 #include <QtTest>
 #include <fstream>
@@ -103,17 +104,52 @@ private slots:
         QVERIFY(meta.find("operator_notes,\"cli test\"") != std::string::npos);
     }
 
+    // The CLI links ui/report without VTK (test cli_links_no_vtk): the PDF has every page, and the
+    // pass says the 3D view is not drawn by the command-line tool (no display needed).
     void reportCommandWritesAPdf()
     {
         const std::string pdf = dir_.filePath("r.pdf").toStdString();
         const auto r = test::runCli({"report", session_, "--pdf", pdf});
-        if (r.exitCode == 1 && r.err.find("has no UI library") != std::string::npos) {
-            QSKIP("built with NEEDLESTEER_BUILD_UI=OFF: the report command says so and refuses");
-        }
         QVERIFY2(r.exitCode == 0, r.err.c_str());
         const Json j = Json::parse(r.out);
-        QVERIFY(j["pages"].get<int>() >= 3);
+        const int pages = j["pages"].get<int>();
+        QVERIFY(pages >= 5);
+        QVERIFY(j["snapshot"]["source"].is_null());
+        QVERIFY(j["snapshot"]["unavailable"].get<std::string>().find("not drawn by the command-line tool") !=
+                std::string::npos);
         QVERIFY(test::readFile(pdf).rfind("%PDF-", 0) == 0);
+        QProcess p;
+        p.start("pdftotext", {QString::fromStdString(pdf), "-"});
+        QVERIFY(p.waitForFinished(60000) && p.exitCode() == 0);
+        const QStringList text = QString::fromUtf8(p.readAllStandardOutput()).split(QChar('\f'));
+        QVERIFY(text.size() >= pages);
+        // Cover, timeline, force, the pass, events and loop, configuration: each on its page.
+        const auto pageOf = [&](const QString& heading) {
+            for (int i = 0; i < pages; ++i)
+                if (text[i].simplified().contains(heading)) return i + 1;
+            return 0;
+        };
+        QCOMPARE(pageOf("NeedleSteer procedure report"), 1);
+        QVERIFY(pageOf("Procedure timeline") >= 1);
+        const int force = pageOf("Needle force"), pass = pageOf("Insertion pass 1 of 1"),
+                  events = pageOf("Events and faults"), config = pageOf("Configuration used");
+        QVERIFY2(force >= 2 && pass > force && events > pass && config > events,
+                 qPrintable(QString("%1 %2 %3 %4").arg(force).arg(pass).arg(events).arg(config)));
+        const QString passText = text[pass - 1].simplified() + " " + text[std::min(pass, pages - 1)].simplified();
+        QVERIFY2(passText.contains("The 3D snapshot is not available: not drawn by the command-line tool"),
+                 qPrintable(passText));
+        QVERIFY(text[pages - 1].contains(QString("page %1").arg(pages)));
+
+        // A given image is the last pass's 3D view.
+        const QString png = QString::fromStdString(std::string(NEEDLESTEER_SOURCE_DIR) + "/packaging/needlesteer.png");
+        const auto withShot = test::runCli({"report", session_, "--pdf", pdf, "--snapshot", png.toStdString()});
+        QVERIFY2(withShot.exitCode == 0, withShot.err.c_str());
+        QCOMPARE(Json::parse(withShot.out)["snapshot"]["source"].get<std::string>(), png.toStdString());
+        p.start("pdftotext", {QString::fromStdString(pdf), "-"});
+        QVERIFY(p.waitForFinished(60000) && p.exitCode() == 0);
+        const QString shotText = QString::fromUtf8(p.readAllStandardOutput()).simplified();
+        QVERIFY(shotText.contains("3D snapshot: the 3D view given with --snapshot."));
+        QVERIFY(!shotText.contains("not drawn by the command-line tool"));
     }
 
     void refusalsAndUsage()
@@ -124,8 +160,8 @@ private slots:
         QCOMPARE(r.exitCode, 1);
         QVERIFY2(r.err.find("not a NeedleSteer session file") != std::string::npos, r.err.c_str());
         r = test::runCli({"report", garbage, "--pdf", dir_.filePath("g.pdf").toStdString()});
-        QCOMPARE(r.exitCode, 1); // refused session, or no UI library: both exit 1 with a message
-        QVERIFY(!r.err.empty());
+        QCOMPARE(r.exitCode, 1); // refused session, with its reason
+        QVERIFY2(r.err.find("not a NeedleSteer session file") != std::string::npos, r.err.c_str());
         r = test::runCli({"session", "synth", session_, "--seconds", "2"});
         QCOMPARE(r.exitCode, 1);
         QVERIFY2(r.err.find("refusing to overwrite") != std::string::npos, r.err.c_str());

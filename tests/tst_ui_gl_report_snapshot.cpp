@@ -8,8 +8,8 @@
 #include "core/session/synthetic_session.hpp"
 #include "support/scripted_session.hpp"
 #include "support/test_support.hpp"
+#include "ui/report/writer.hpp"
 #include "ui/report_snapshot.hpp"
-#include "ui/report_writer.hpp"
 #include "ui/slave_scene.hpp"
 
 #include <QImage>

@@ -7,7 +7,7 @@
 #include "core/session/session_summary.hpp"
 #include "core/session/synthetic_session.hpp"
 #include "support/scripted_session.hpp"
-#include "ui/report_writer.hpp"
+#include "ui/report/writer.hpp"
 
 #include <QImage>
 #include <QPainter>

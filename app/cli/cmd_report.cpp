@@ -1,27 +1,40 @@
-// `needlesteer report FILE --pdf OUT.pdf`: the PDF report of a session (needs the UI library).
+// `needlesteer report FILE --pdf OUT.pdf`: the PDF report of a session (ui/report, Qt Gui only).
+// The command-line tool links no VTK: the 3D view is an image given with --snapshot, or the pass
+// says that the command-line tool does not draw it.
 #include "app/cli/cli_common.hpp"
 #include "core/session/session_error.hpp"
 #include "core/session/session_reader.hpp"
-
-#include <ostream>
-
-#ifdef NEEDLESTEER_HAS_UI
-#include "ui/report_snapshot.hpp"
-#include "ui/report_writer.hpp"
+#include "ui/report/writer.hpp"
 
 #include <QGuiApplication>
 #include <QImage>
-#include <cstdlib>
-#endif
+#include <ostream>
 
 namespace ns::cli {
 namespace {
+
+/// What every pass without a given image says instead of the 3D view.
+constexpr const char* kNotDrawn = "not drawn by the command-line tool (it links no VTK); the console's "
+                                  "report has it, or give an image with --snapshot";
+
+/// The 3D view options: a given image for the last pass, none, or the "not drawn" note; the
+/// JSON that says which.
+Json snapshotOptions(const Options& o, ui::ReportOptions& ro)
+{
+    if (auto snap = o.value("--snapshot")) {
+        ro.snapshot = QImage(QString::fromStdString(*snap));
+        if (ro.snapshot.isNull()) throw UsageError("--snapshot: cannot read the image '" + *snap + "'");
+        ro.snapshotUnavailable = QString::fromUtf8(kNotDrawn);
+        return {{"source", *snap}};
+    }
+    ro.snapshotUnavailable = o.has("--no-snapshot") ? QStringLiteral("left out (--no-snapshot)") : QString(kNotDrawn);
+    return {{"source", nullptr}, {"unavailable", ro.snapshotUnavailable.toStdString()}};
+}
 
 int runReport(CommandContext& ctx)
 {
     const Options o = parseOptions(ctx.args, {"--pdf", "--snapshot", "--title"}, {"--no-snapshot"});
     if (o.positional.size() != 1 || !o.value("--pdf")) throw UsageError("usage: report FILE --pdf OUT.pdf");
-#ifdef NEEDLESTEER_HAS_UI
     // A batch tool: no display needed for a PDF.
     if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) qputenv("QT_QPA_PLATFORM", "offscreen");
     static int argc = 1;
@@ -33,27 +46,7 @@ int runReport(CommandContext& ctx)
         ui::ReportOptions ro;
         ro.pdfPath = QString::fromStdString(*o.value("--pdf"));
         if (auto t = o.value("--title")) ro.title = QString::fromStdString(*t);
-        Json snapshot;
-        if (auto snap = o.value("--snapshot")) {
-            ro.snapshot = QImage(QString::fromStdString(*snap));
-            if (ro.snapshot.isNull()) throw UsageError("--snapshot: cannot read the image '" + *snap + "'");
-            snapshot = {{"source", *snap}};
-        } else if (o.has("--no-snapshot")) {
-            ro.snapshotUnavailable = QStringLiteral("left out (--no-snapshot)");
-            snapshot = {{"source", nullptr}, {"unavailable", ro.snapshotUnavailable.toStdString()}};
-        } else {
-            // The slave scene at each pass's deepest point, rendered offscreen (needs X with GLX).
-            snapshot = Json::array();
-            for (const ui::SnapshotResult& shot : ui::renderPassSnapshots(reader)) {
-                ro.passSnapshots.push_back({shot.image, shot.caption, shot.unavailable});
-                if (shot.image.isNull()) {
-                    snapshot.push_back({{"source", nullptr}, {"unavailable", shot.unavailable.toStdString()}});
-                } else {
-                    snapshot.push_back(
-                        {{"source", "rendered"}, {"width", shot.image.width()}, {"height", shot.image.height()}});
-                }
-            }
-        }
+        const Json snapshot = snapshotOptions(o, ro);
         const int pages = ui::writeSessionReport(reader, ro);
         Json j = {{"report", *o.value("--pdf")}, {"session", reader.path()}, {"pages", pages}, {"snapshot", snapshot}};
         ctx.out << j.dump() << "\n";
@@ -62,11 +55,6 @@ int runReport(CommandContext& ctx)
         ctx.err << "needlesteer report: " << e.what() << "\n";
         return kExitRefused;
     }
-#else
-    ctx.err << "needlesteer report: this build has no UI library (NEEDLESTEER_BUILD_UI=OFF); "
-               "PDF reports are not available\n";
-    return kExitRefused;
-#endif
 }
 
 const CommandRegistration kRegistration(Command{
@@ -76,12 +64,10 @@ const CommandRegistration kRegistration(Command{
     "warnings, date, duration, notes, rig, software version), procedure timeline, force against\n"
     "time and depth with punctures, then one section per plan the operator set (the verdict, the\n"
     "tip at the deepest point and closest to the target, the trajectory against that plan's line\n"
-    "in two projections, a 3D snapshot at the deepest point: the slave scene rendered offscreen\n"
-    "with VTK, which needs an X display with GLX, e.g. xvfb-run; without one the report says why;\n"
-    "--snapshot IMAGE puts a given image in the last pass instead), events and faults, loop\n"
-    "statistics against their limits and the configuration used. Prints {\"report\", \"session\",\n"
-    "\"pages\", \"snapshot\": [{\"source\": \"rendered\", ...} | {\"source\": null, \"unavailable\": why}\n"
-    "per pass] or {\"source\": IMAGE | null, ...} with --snapshot / --no-snapshot}.\n"
+    "in two projections; the 3D view at the deepest point is not drawn by this tool, which links\n"
+    "no VTK: the pass says so, --snapshot IMAGE puts a given image in the last pass), events and\n"
+    "faults, loop statistics against their limits and the configuration used. Prints {\"report\",\n"
+    "\"session\", \"pages\", \"snapshot\": {\"source\": IMAGE | null, \"unavailable\": why}}.\n"
     "Exit: 0 written, 1 the session was refused, 2 usage.\n",
     runReport});
 

@@ -6,8 +6,11 @@
 // at the closest approach to the target, the trajectory against that pass's planned line in two
 // projections, the 3D view at the deepest point), events and faults, loop statistics with their
 // limits, and the configuration used. Needs a QGuiApplication (the offscreen platform is enough).
-// Units: layout ui/report_layout.hpp, data ui/report_data, pages report_writer.cpp (cover, force),
-// report_pass_pages.cpp (passes), report_tables.cpp (events, loop, configuration).
+// Target needlesteer_report (Qt Gui only: no widgets, no VTK). Units: layout (page flow, plot
+// frames), data (the session reduced to what is plotted), pages: cover_pages.cpp (cover, timeline,
+// force), pass_pages.cpp (one section per pass), tables.cpp (events, loop, configuration).
+// The 3D view is not drawn here: it is passed in as an image (ui/report_snapshot renders it with
+// VTK in the widget library); without one the pass says why.
 #include <QImage>
 #include <QString>
 #include <vector>
@@ -29,7 +32,7 @@ struct ReportOptions {
     QString pdfPath;
     /// One per insertion pass, in order (ui/report_snapshot renderPassSnapshots: the slave at the
     /// pass's deepest point). A pass without an entry gets `snapshot` (the last pass only) or the
-    /// `snapshotUnavailable` sentence.
+    /// `snapshotUnavailable` sentence (every other pass without an entry).
     std::vector<ReportSnapshot> passSnapshots;
     /// A 3D view given from elsewhere (needlesteer report --snapshot), shown in the last pass;
     /// when null the report says why there is none.
@@ -40,6 +43,10 @@ struct ReportOptions {
     QString snapshotUnavailable;
     QString title = QStringLiteral("NeedleSteer procedure report");
 };
+
+/// The 3D view that pass `index` (of `passCount`) shows: its entry in passSnapshots, else
+/// `snapshot` for the last pass, else none with `snapshotUnavailable` as the reason.
+ReportSnapshot snapshotForPass(const ReportOptions& options, std::size_t index, std::size_t passCount);
 
 /// Writes the report; returns the number of pages. Throws SessionError when the session is
 /// damaged and std::runtime_error when the PDF cannot be written.

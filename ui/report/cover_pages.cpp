@@ -1,20 +1,13 @@
-#include "ui/report_writer.hpp"
-
+// The report's first pages (see ui/report/writer.hpp): the cover with one verdict line per pass and
+// the loop-timing warnings, the procedure timeline, force against time and depth.
 #include "core/session/session_reader.hpp"
-#include "core/session/session_summary.hpp"
-#include "ui/report_data.hpp"
-#include "ui/report_layout.hpp"
-#include "ui/report_pages.hpp"
+#include "ui/report/pages.hpp"
 
 #include <QFileInfo>
-#include <QPageLayout>
-#include <QPageSize>
-#include <QPainter>
-#include <QPdfWriter>
-#include <stdexcept>
+#include <algorithm>
 
-namespace ns::ui {
-namespace report {
+namespace ns::ui::report {
+
 namespace {
 
 // One line per pass: its verdict in its colour, then the figures the verdict follows from.
@@ -91,6 +84,22 @@ std::vector<std::pair<QString, QString>> sessionRows(const SessionReader& reader
     return rows;
 }
 
+// Where each insertion pass's plan was set: a dashed line and "pass N".
+void passStarts(Doc& doc, Plot& plot, const SessionSummary& sum, double t0, const Range& yr)
+{
+    if (sum.passes.size() < 2) return;
+    for (const InsertionPass& pass : sum.passes) {
+        const QPointF top = plot.map(pass.start - t0, yr.hi), bottom = plot.map(pass.start - t0, yr.lo);
+        doc.painter().setPen(QPen(QColor(0x1e, 0x84, 0x49), doc.mm(0.25), Qt::DashLine));
+        doc.painter().drawLine(top, bottom);
+        doc.font(6.5);
+        doc.painter().drawText(QRectF(top.x() + doc.mm(0.8), top.y() + doc.mm(0.5), doc.mm(20), doc.mm(3.5)),
+                               Qt::AlignLeft, QString("pass %1").arg(pass.number));
+    }
+}
+
+} // namespace
+
 void coverPage(Doc& doc, const SessionReader& reader, const SessionSummary& sum,
                const std::vector<InsertionPass>& passes, const ReportOptions& options)
 {
@@ -161,20 +170,6 @@ void timeline(Doc& doc, const SessionReader& reader, const SessionSummary& sum)
         p.drawText(doc.rect(cx[2], doc.y, 30, 5), Qt::AlignRight, num(s.duration(), 2));
         p.drawText(doc.rect(cx[3], doc.y, 30, 5), Qt::AlignRight, num(100 * s.duration() / total, 1) + " %");
         doc.y += 5;
-    }
-}
-
-// Where each insertion pass's plan was set: a dashed line and "pass N".
-void passStarts(Doc& doc, Plot& plot, const SessionSummary& sum, double t0, const Range& yr)
-{
-    if (sum.passes.size() < 2) return;
-    for (const InsertionPass& pass : sum.passes) {
-        const QPointF top = plot.map(pass.start - t0, yr.hi), bottom = plot.map(pass.start - t0, yr.lo);
-        doc.painter().setPen(QPen(QColor(0x1e, 0x84, 0x49), doc.mm(0.25), Qt::DashLine));
-        doc.painter().drawLine(top, bottom);
-        doc.font(6.5);
-        doc.painter().drawText(QRectF(top.x() + doc.mm(0.8), top.y() + doc.mm(0.5), doc.mm(20), doc.mm(3.5)),
-                               Qt::AlignLeft, QString("pass %1").arg(pass.number));
     }
 }
 
@@ -255,44 +250,4 @@ void forcePage(Doc& doc, const SessionReader& reader, const SessionSummary& sum,
     }
 }
 
-} // namespace
-} // namespace report
-
-int writeSessionReport(const SessionReader& reader, const ReportOptions& options)
-{
-    using namespace report;
-    const SessionSummary sum = summarizeSession(reader);
-    const std::vector<InsertionPass>& passes = sum.passes;
-    const Series series = collect(reader, passes);
-    QPdfWriter writer(options.pdfPath);
-    writer.setPageSize(QPageSize(QPageSize::A4));
-    writer.setPageMargins(QMarginsF(0, 0, 0, 0), QPageLayout::Millimeter);
-    writer.setResolution(600);
-    writer.setTitle(options.title);
-    writer.setCreator(QString("NeedleSteer %1").arg(NEEDLESTEER_VERSION));
-    QPainter painter;
-    if (!painter.begin(&writer)) throw std::runtime_error(options.pdfPath.toStdString() + ": cannot write the PDF");
-    painter.setRenderHint(QPainter::Antialiasing);
-    Doc doc(
-        writer, painter,
-        QString("NeedleSteer session report  -  %1").arg(QFileInfo(QString::fromStdString(reader.path())).fileName()));
-    coverPage(doc, reader, sum, passes, options);
-    timeline(doc, reader, sum);
-    forcePage(doc, reader, sum, series);
-    for (std::size_t i = 0; i < passes.size(); ++i) {
-        ReportSnapshot shot;
-        if (i < options.passSnapshots.size()) {
-            shot = options.passSnapshots[i];
-        } else if (i + 1 == passes.size()) {
-            shot = {options.snapshot, options.snapshotCaption, options.snapshotUnavailable};
-        }
-        passSection(doc, passes[i], static_cast<int>(passes.size()), series.passes[i], shot);
-    }
-    eventsAndLoopPages(doc, reader, sum);
-    configPages(doc, reader);
-    const int pages = doc.pages();
-    if (!painter.end()) throw std::runtime_error(options.pdfPath.toStdString() + ": writing the PDF failed");
-    return pages;
-}
-
-} // namespace ns::ui
+} // namespace ns::ui::report

@@ -1,9 +1,10 @@
 #pragma once
-// The report's pages (internal to ui/report_*), each starting on a new page.
+// The report's pages (internal to ui/report/): each function draws one page or section into the
+// page flow (ui/report/layout.hpp) from the session and its reduction (ui/report/data.hpp).
 #include "core/session/session_summary.hpp"
-#include "ui/report_data.hpp"
-#include "ui/report_layout.hpp"
-#include "ui/report_writer.hpp"
+#include "ui/report/data.hpp"
+#include "ui/report/layout.hpp"
+#include "ui/report/writer.hpp"
 
 namespace ns::ui::report {
 
@@ -13,6 +14,13 @@ QColor verdictColor(PassVerdict v);
 /// the deepest point (21.4 mm, t = 31.20 s); acceptance radius 1.0 mm".
 QString verdictFigures(const InsertionPass& p);
 
+/// The cover: title, one verdict line per pass, the loop-timing warnings, the session's key figures.
+void coverPage(Doc& doc, const SessionReader& reader, const SessionSummary& sum,
+               const std::vector<InsertionPass>& passes, const ReportOptions& options);
+/// The procedure timeline (steps as a bar with faults and punctures marked, then as a table).
+void timeline(Doc& doc, const SessionReader& reader, const SessionSummary& sum);
+/// Force against time (raw envelope, filtered mean, steps, punctures) and against depth.
+void forcePage(Doc& doc, const SessionReader& reader, const SessionSummary& sum, const Series& s);
 /// A pass's section: verdict and figures, trajectory against its plan, the 3D view at the deepest point.
 void passSection(Doc& doc, const InsertionPass& pass, int passCount, const PassTrajectory& trajectory,
                  const ReportSnapshot& snapshot);

@@ -1,4 +1,4 @@
-#include "ui/report_data.hpp"
+#include "ui/report/data.hpp"
 
 #include "core/session/session_reader.hpp"
 

@@ -1,9 +1,10 @@
 // The report's tables: events and faults, loop statistics and their warnings, the configuration.
 #include "core/config/json_reader.hpp"
 #include "core/session/session_reader.hpp"
-#include "ui/report_pages.hpp"
+#include "ui/report/pages.hpp"
 
 #include <QFontMetricsF>
+#include <algorithm>
 
 namespace ns::ui::report {
 

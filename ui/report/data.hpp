@@ -1,5 +1,5 @@
 #pragma once
-// The report's data (internal to ui/report_*): one read of the samples into what the pages plot,
+// The report's data (internal to ui/report/): one read of the samples into what the pages plot,
 // the force per time column, force against depth, depth against time, and each insertion pass's
 // tip trajectory in the frame of its own planned line. Millimetres and seconds, as plotted.
 #include "core/session/session_summary.hpp"

@@ -1,6 +1,8 @@
-// The report's section for one insertion pass (see ui/report_writer.hpp).
+// The report's section for one insertion pass (see ui/report/writer.hpp).
 #include "core/session/session_reader.hpp"
-#include "ui/report_pages.hpp"
+#include "ui/report/pages.hpp"
+
+#include <algorithm>
 
 namespace ns::ui::report {
 
