@@ -75,7 +75,7 @@ if(NEEDLESTEER_BUILD_UI)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_no_vtk.cmake)
   # Passes only on the check's own finding (not on a missing file or a failed ldd).
   set_tests_properties(cli_links_no_vtk_detects PROPERTIES LABELS cli
-    PASS_REGULAR_EXPRESSION "check_no_vtk: .* loads [0-9]+ VTK libraries")
+    PASS_REGULAR_EXPRESSION "check_no_vtk: found [1-9][0-9]* VTK libraries")
 endif()
 
 if(NEEDLESTEER_FUZZ)
