@@ -13,26 +13,11 @@ namespace {
 // One line per pass: its verdict in its colour, then the figures the verdict follows from.
 void passVerdictLines(Doc& doc, const std::vector<InsertionPass>& passes)
 {
-    QPainter& p = doc.painter();
     for (const InsertionPass& pass : passes) {
         doc.ensure(19);
-        const QColor c = pass.plan.valid ? verdictColor(pass.verdict) : QColor(0x88, 0x88, 0x88);
-        p.setPen(QPen(c, doc.mm(0.5)));
-        p.setBrush(QColor(c.red(), c.green(), c.blue(), 25));
-        p.drawRoundedRect(doc.rect(kLeft, doc.y, kContentW, 17), doc.mm(1.5), doc.mm(1.5));
-        p.setBrush(Qt::NoBrush);
-        doc.font(12, true);
-        p.setPen(c);
         const QString title = passes.size() > 1 ? QString("Pass %1: %2").arg(pass.number).arg(toString(pass.verdict))
                                                 : QString(toString(pass.verdict));
-        p.drawText(doc.rect(kLeft + 4, doc.y + 1, kContentW - 8, 7), Qt::AlignLeft | Qt::AlignVCenter,
-                   pass.plan.valid ? title : QString("No plan recorded: no verdict"));
-        doc.font(8);
-        p.setPen(Qt::black);
-        // Wrapped: the figures never run out of the box.
-        p.drawText(doc.rect(kLeft + 4, doc.y + 7.5, kContentW - 8, 9), Qt::AlignLeft | Qt::AlignTop | Qt::TextWordWrap,
-                   verdictFigures(pass));
-        doc.y += 19;
+        verdictBox(doc, pass, title, verdictFigures(pass), {17, 0.5, 1.5, 12, 8, 4, 1, 7, 7.5, 9, 19});
     }
 }
 
@@ -96,6 +81,78 @@ void passStarts(Doc& doc, Plot& plot, const SessionSummary& sum, double t0, cons
         doc.painter().drawText(QRectF(top.x() + doc.mm(0.8), top.y() + doc.mm(0.5), doc.mm(20), doc.mm(3.5)),
                                Qt::AlignLeft, QString("pass %1").arg(pass.number));
     }
+}
+
+// Force against time: raw envelope, filtered mean, step bands, plan starts, punctures.
+void forceTimePlot(Doc& doc, const SessionReader& reader, const SessionSummary& sum, const Series& s)
+{
+    Range fr;
+    for (const Bucket& b : s.force) {
+        if (b.n == 0) continue;
+        fr.add(b.rawMin);
+        fr.add(b.rawMax);
+    }
+    fr.add(0);
+    const Range yr = fr.padded(0.5);
+    const Range xr{0, s.t1 - s.t0};
+    Plot plot(doc, kLeft, doc.y, kContentW, 92, xr, yr, "Force against time", "time (s)", "force (N)");
+    plot.clip(true);
+    for (const StepInterval& st : sum.steps)
+        plot.band(st.start - s.t0, st.end - s.t0, stepColor(st.step));
+    std::vector<QPointF> lo, hi, mean;
+    for (std::size_t i = 0; i < s.force.size(); ++i) {
+        const Bucket& b = s.force[i];
+        if (b.n == 0) continue;
+        const double t = (static_cast<double>(i) + 0.5) / static_cast<double>(s.force.size()) * (s.t1 - s.t0);
+        lo.emplace_back(t, b.rawMin);
+        hi.emplace_back(t, b.rawMax);
+        mean.emplace_back(t, b.filtSum / static_cast<double>(b.n));
+    }
+    QPainterPath env;
+    if (!lo.empty()) {
+        env.moveTo(plot.map(hi[0].x(), hi[0].y()));
+        for (const QPointF& q : hi)
+            env.lineTo(plot.map(q.x(), q.y()));
+        for (auto it = lo.rbegin(); it != lo.rend(); ++it)
+            env.lineTo(plot.map(it->x(), it->y()));
+        env.closeSubpath();
+        doc.painter().fillPath(env, QColor(0x9a, 0xa5, 0xb1, 150));
+    }
+    plot.line(mean, QPen(QColor(0x1f, 0x3a, 0x5f), doc.mm(0.35)));
+    passStarts(doc, plot, sum, s.t0, yr);
+    for (const SessionEvent& e : reader.events()) {
+        if (e.kind == SessionEventKind::Puncture) {
+            plot.marker(e.time - s.t0, e.value[0], QString("puncture %1 N").arg(num(e.value[0], 2)),
+                        QColor(0xc0, 0x39, 0x2b));
+        }
+    }
+    plot.clip(false);
+    doc.y += 94;
+}
+
+// Filtered force against needle depth, with the punctures.
+void forceDepthPlot(Doc& doc, const SessionReader& reader, const Series& s)
+{
+    Range dx, dy;
+    for (const QPointF& q : s.forceDepth) {
+        dx.add(q.x());
+        dy.add(q.y());
+    }
+    dx.add(0);
+    dy.add(0);
+    Plot plot(doc, kLeft, doc.y, kContentW, 92, dx.padded(1), dy.padded(0.5), "Force against needle depth",
+              "needle depth (mm)", "filtered force (N)");
+    plot.clip(true);
+    plot.line(s.forceDepth, QPen(QColor(0x1f, 0x3a, 0x5f), doc.mm(0.3)));
+    for (const SessionEvent& e : reader.events()) {
+        if (e.kind == SessionEventKind::Puncture) {
+            plot.marker(1e3 * e.value[1], e.value[0],
+                        QString("%1 N at %2 mm").arg(num(e.value[0], 2), num(1e3 * e.value[1], 1)),
+                        QColor(0xc0, 0x39, 0x2b));
+        }
+    }
+    plot.clip(false);
+    doc.y += 94;
 }
 
 } // namespace
@@ -177,77 +234,13 @@ void forcePage(Doc& doc, const SessionReader& reader, const SessionSummary& sum,
 {
     doc.newPage();
     doc.heading("Needle force");
-    Range fr;
-    for (const Bucket& b : s.force) {
-        if (b.n == 0) continue;
-        fr.add(b.rawMin);
-        fr.add(b.rawMax);
-    }
-    fr.add(0);
-    const Range yr = fr.padded(0.5);
-    const Range xr{0, s.t1 - s.t0};
-    {
-        Plot plot(doc, kLeft, doc.y, kContentW, 92, xr, yr, "Force against time", "time (s)", "force (N)");
-        plot.clip(true);
-        for (const StepInterval& st : sum.steps)
-            plot.band(st.start - s.t0, st.end - s.t0, stepColor(st.step));
-        std::vector<QPointF> lo, hi, mean;
-        for (std::size_t i = 0; i < s.force.size(); ++i) {
-            const Bucket& b = s.force[i];
-            if (b.n == 0) continue;
-            const double t = (static_cast<double>(i) + 0.5) / static_cast<double>(s.force.size()) * (s.t1 - s.t0);
-            lo.emplace_back(t, b.rawMin);
-            hi.emplace_back(t, b.rawMax);
-            mean.emplace_back(t, b.filtSum / static_cast<double>(b.n));
-        }
-        QPainterPath env;
-        if (!lo.empty()) {
-            env.moveTo(plot.map(hi[0].x(), hi[0].y()));
-            for (const QPointF& q : hi)
-                env.lineTo(plot.map(q.x(), q.y()));
-            for (auto it = lo.rbegin(); it != lo.rend(); ++it)
-                env.lineTo(plot.map(it->x(), it->y()));
-            env.closeSubpath();
-            doc.painter().fillPath(env, QColor(0x9a, 0xa5, 0xb1, 150));
-        }
-        plot.line(mean, QPen(QColor(0x1f, 0x3a, 0x5f), doc.mm(0.35)));
-        passStarts(doc, plot, sum, s.t0, yr);
-        for (const SessionEvent& e : reader.events()) {
-            if (e.kind == SessionEventKind::Puncture) {
-                plot.marker(e.time - s.t0, e.value[0], QString("puncture %1 N").arg(num(e.value[0], 2)),
-                            QColor(0xc0, 0x39, 0x2b));
-            }
-        }
-        plot.clip(false);
-        doc.y += 94;
-    }
+    forceTimePlot(doc, reader, sum, s);
     doc.paragraph("Grey: raw sensor force (minimum to maximum per plotted column); blue: filtered force (tare and "
                   "low-pass) as reflected to the handle. Background colours: procedure steps as on the timeline. "
                   "Triangles: punctures detected (peak force before the drop). Green dashed: a new plan set (the "
                   "start of an insertion pass).",
                   7.5);
-    {
-        Range dx, dy;
-        for (const QPointF& q : s.forceDepth) {
-            dx.add(q.x());
-            dy.add(q.y());
-        }
-        dx.add(0);
-        dy.add(0);
-        Plot plot(doc, kLeft, doc.y, kContentW, 92, dx.padded(1), dy.padded(0.5), "Force against needle depth",
-                  "needle depth (mm)", "filtered force (N)");
-        plot.clip(true);
-        plot.line(s.forceDepth, QPen(QColor(0x1f, 0x3a, 0x5f), doc.mm(0.3)));
-        for (const SessionEvent& e : reader.events()) {
-            if (e.kind == SessionEventKind::Puncture) {
-                plot.marker(1e3 * e.value[1], e.value[0],
-                            QString("%1 N at %2 mm").arg(num(e.value[0], 2), num(1e3 * e.value[1], 1)),
-                            QColor(0xc0, 0x39, 0x2b));
-            }
-        }
-        plot.clip(false);
-        doc.y += 94;
-    }
+    forceDepthPlot(doc, reader, s);
 }
 
 } // namespace ns::ui::report

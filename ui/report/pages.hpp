@@ -21,6 +21,14 @@ void coverPage(Doc& doc, const SessionReader& reader, const SessionSummary& sum,
 void timeline(Doc& doc, const SessionReader& reader, const SessionSummary& sum);
 /// Force against time (raw envelope, filtered mean, steps, punctures) and against depth.
 void forcePage(Doc& doc, const SessionReader& reader, const SessionSummary& sum, const Series& s);
+/// The geometry of a verdict box (mm, pt): the cover's line per pass and a pass section's box.
+struct VerdictBoxStyle {
+    double height, pen, corner, titlePt, bodyPt, inset, titleY, titleH, bodyY, bodyH, advance;
+};
+/// A rounded box in the verdict's colour: the title (the verdict; "No plan recorded: no verdict"
+/// without a plan) and the wrapped text under it; moves the cursor down by `advance`.
+void verdictBox(Doc& doc, const InsertionPass& p, const QString& title, const QString& body, const VerdictBoxStyle& st);
+
 /// A pass's section: verdict and figures, trajectory against its plan, the 3D view at the deepest point.
 void passSection(Doc& doc, const InsertionPass& pass, int passCount, const PassTrajectory& trajectory,
                  const ReportSnapshot& snapshot);

@@ -41,25 +41,6 @@ QString verdictExplanation(const InsertionPass& p)
     return {};
 }
 
-void verdictBox(Doc& doc, const InsertionPass& p)
-{
-    QPainter& painter = doc.painter();
-    const QColor c = p.plan.valid ? verdictColor(p.verdict) : QColor(0x88, 0x88, 0x88);
-    painter.setPen(QPen(c, doc.mm(0.6)));
-    painter.setBrush(QColor(c.red(), c.green(), c.blue(), 25));
-    painter.drawRoundedRect(doc.rect(kLeft, doc.y, kContentW, 22), doc.mm(2), doc.mm(2));
-    painter.setBrush(Qt::NoBrush);
-    doc.font(14, true);
-    painter.setPen(c);
-    painter.drawText(doc.rect(kLeft + 5, doc.y + 2, kContentW - 10, 9), Qt::AlignLeft | Qt::AlignVCenter,
-                     p.plan.valid ? QString(toString(p.verdict)) : QString("No plan recorded: no verdict"));
-    doc.font(9);
-    painter.setPen(Qt::black);
-    painter.drawText(doc.rect(kLeft + 5, doc.y + 11, kContentW - 10, 10), Qt::AlignLeft | Qt::TextWordWrap,
-                     p.plan.valid ? verdictExplanation(p) : QString("Positions are shown along the base z axis."));
-    doc.y += 26;
-}
-
 std::vector<std::pair<QString, QString>> passRows(const InsertionPass& p)
 {
     std::vector<std::pair<QString, QString>> rows;
@@ -174,6 +155,27 @@ QColor verdictColor(PassVerdict v)
     return QColor(0x88, 0x88, 0x88);
 }
 
+void verdictBox(Doc& doc, const InsertionPass& p, const QString& title, const QString& body, const VerdictBoxStyle& st)
+{
+    QPainter& painter = doc.painter();
+    const QColor c = p.plan.valid ? verdictColor(p.verdict) : QColor(0x88, 0x88, 0x88);
+    painter.setPen(QPen(c, doc.mm(st.pen)));
+    painter.setBrush(QColor(c.red(), c.green(), c.blue(), 25));
+    painter.drawRoundedRect(doc.rect(kLeft, doc.y, kContentW, st.height), doc.mm(st.corner), doc.mm(st.corner));
+    painter.setBrush(Qt::NoBrush);
+    doc.font(st.titlePt, true);
+    painter.setPen(c);
+    const double w = kContentW - 2 * st.inset;
+    painter.drawText(doc.rect(kLeft + st.inset, doc.y + st.titleY, w, st.titleH), Qt::AlignLeft | Qt::AlignVCenter,
+                     p.plan.valid ? title : QString("No plan recorded: no verdict"));
+    doc.font(st.bodyPt);
+    painter.setPen(Qt::black);
+    // Wrapped: the text never runs out of the box.
+    painter.drawText(doc.rect(kLeft + st.inset, doc.y + st.bodyY, w, st.bodyH),
+                     Qt::AlignLeft | Qt::AlignTop | Qt::TextWordWrap, body);
+    doc.y += st.advance;
+}
+
 QString verdictFigures(const InsertionPass& p)
 {
     if (!p.plan.valid) return QStringLiteral("no plan recorded");
@@ -192,7 +194,9 @@ void passSection(Doc& doc, const InsertionPass& pass, int passCount, const PassT
         pass.plan.valid
             ? QString("Insertion pass %1 of %2: target %3").arg(pass.number).arg(passCount).arg(mm3(pass.plan.target))
             : QString("Needle tip trajectory (no plan recorded)"));
-    verdictBox(doc, pass);
+    verdictBox(doc, pass, toString(pass.verdict),
+               pass.plan.valid ? verdictExplanation(pass) : QString("Positions are shown along the base z axis."),
+               {22, 0.6, 2, 14, 9, 5, 2, 9, 11, 10, 26});
     doc.keyValues(passRows(pass), 48, 8.5);
     trajectoryPlots(doc, pass, trajectory);
     snapshotBlock(doc, pass, snapshot);
