@@ -16,7 +16,6 @@ namespace {
 /// What every pass without a given image says instead of the 3D view.
 constexpr const char* kNotDrawn =
     "not drawn by the command-line tool (it links no VTK); give a rendered image with --snapshot";
-the console's " "report has it, or give an image with --snapshot";
 
 /// The 3D view options: a given image for the last pass, none, or the "not drawn" note; the
 /// JSON that says which.
