@@ -1,0 +1,136 @@
+#pragma once
+// One scripted operator at the master: the three paper scenarios of `needlesteer scenario` and
+// the console's --script, each a class with configure / step / summarize. A script sees what the
+// console shows (an Observation) and acts through a ScriptedHand: the master device held by the
+// hand and the console's buttons (an OperatorPort: the loop's command queue and the virtual
+// operator in the CLI, the controller and the virtual-master dock in the console). No Qt.
+#include "core/config/json_reader.hpp"
+#include "core/control/control_cycle.hpp"
+#include "core/session/session_types.hpp"
+#include "hardware/sim/sim_rig.hpp"
+
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace ns::scenario {
+
+/// A refused option: the message names the option, its value and the reason.
+class ScenarioError : public std::invalid_argument {
+public:
+    using std::invalid_argument::invalid_argument;
+};
+
+/// The scripted hand's options (SI). Names in errors are the CLI's: handle-speed (mm/s),
+/// hand-rate (Hz), depth (mm), hold (s).
+struct ScenarioOptions {
+    double handleSpeed = 0.010; ///< m/s, the hand pushes the handle (the needle follows at half of it)
+    double handRate = 0;        ///< Hz, how often the hand's target moves (0: every step)
+    double insertDepth = 0.030; ///< m, insertion: stop at this needle depth
+    double holdTime = 0;        ///< s, insertion / target-tracking: hold the hand still at the end
+};
+
+/// What the operator sees at one step (the CLI fills it from the cycle, the console from the snapshot).
+struct Observation {
+    double t = 0;  ///< s, the script's clock
+    double dt = 0; ///< s since the previous step (the loop period in the CLI)
+    SafetyState state = SafetyState::Off;
+    ProcedureStep step = ProcedureStep::SetTargetAndEntry;
+    ProcedureMeasurements measurements{};
+    ControlSample sample{};
+    const sim::SimGroundTruth* truth = nullptr; ///< the simulated rig's ground truth, when the script runs beside it
+    bool faulted() const { return state == SafetyState::Fault || state == SafetyState::EmergencyStop; }
+};
+
+/// Where the scripted operator's hand and buttons act.
+class OperatorPort {
+public:
+    virtual ~OperatorPort() = default;
+    virtual void send(const OperatorCommand& command) = 0;
+    virtual void moveHand(const Vec3& mu, double handle) = 0; ///< rad, m
+};
+
+/// The operator's hand on the master and fingers on the buttons.
+class ScriptedHand {
+public:
+    /// `teleop` maps a slave orientation to the master pose whose image it is; `handle` (m) is where
+    /// the hand holds the handle at the start.
+    ScriptedHand(OperatorPort& port, const Teleoperation& teleop, double handle = 0);
+    void press(OperatorAction a, std::uint8_t arg = 0, std::array<double, 3> v = {});
+    void procedure(ProcedureTrigger t) { press(OperatorAction::Procedure, static_cast<std::uint8_t>(t)); }
+    /// The master pose that points the needle (slave) along `intoBody` (into the body).
+    Vec3 aimPose(const Vec3& intoBody) const;
+    void aim(const Vec3& intoBody) { setPose(aimPose(intoBody), handle_); }
+    /// The master pose whose image tilts the slave by `aboutY` (rad) about y.
+    void tiltSlave(double aboutY);
+    void setHandle(double h) { setPose(mu_, h); }
+    void setPose(const Vec3& mu, double handle);
+    double handle() const { return handle_; }
+    const Vec3& mu() const { return mu_; }
+
+private:
+    OperatorPort& port_;
+    const Teleoperation& teleop_;
+    Vec3 mu_ = Vec3::Zero();
+    double handle_ = 0;
+};
+
+/// What the run recorded for the summaries (the runner fills it: scenario_run.hpp).
+struct RunRecord {
+    std::vector<double> forces, depths, times;                 ///< every 10th cycle: filtered force N, depth m, s
+    std::vector<double> holdForce, holdHandleForce, holdDepth; ///< every cycle of the hold after its first 0.5 s
+    int stepsTaken = 0;                                        ///< procedure step changes
+    double endTime = 0;                                        ///< s (sim time) the script finished (0: it did not)
+    double finalDepth = 0;                                     ///< m, the true needle depth at the end
+    int corrections = 0;                                       ///< the procedure's corrections
+};
+
+class Scenario {
+public:
+    virtual ~Scenario() = default;
+    virtual std::string_view name() const = 0;
+    /// Checks the options (ScenarioError naming the option) and adapts the rig configuration
+    /// (e.g. where the almond sits), reading the target from it.
+    virtual void configure(const ScenarioOptions& options, Json& config);
+    /// One step of the script: what the operator sees, the hand that acts.
+    virtual void step(const Observation& o, ScriptedHand& hand) = 0;
+    /// The scenario's own figures (the runner adds the loop, the faults and the hold).
+    virtual Json summarize(const RunRecord& record) const = 0;
+    /// The planned target to record in the session, if the scenario plans one.
+    virtual std::optional<Vec3> plannedTarget() const { return std::nullopt; }
+    /// The session result to record, if the scenario has one.
+    virtual std::optional<SessionResult> result(const RunRecord&) const { return std::nullopt; }
+
+    bool finished() const { return finished_; }
+    double stateSince() const { return since_; }    ///< s, when the script's current state began
+    double holdSince() const { return holdSince_; } ///< s, when the hand stopped for the hold (< 0: not yet)
+    const ScenarioOptions& options() const { return options_; }
+    const Vec3& target() const { return target_; } ///< m, RCM frame: the configured almond
+
+protected:
+    void enterAt(double t) { since_ = t; }
+    void finish() { finished_ = true; }
+    void startHold(double t) { holdSince_ = t; }
+    ScenarioOptions options_;
+    Vec3 target_ = Vec3::Zero();
+
+private:
+    bool finished_ = false;
+    double since_ = 0;
+    double holdSince_ = -1;
+};
+
+/// The names makeScenario knows, in the CLI's order.
+const std::vector<std::string>& paperScenarioNames();
+/// insertion, rcm-steering, target-tracking (ScenarioError for another name, listing them);
+/// align-insert is the console's script (console_script.hpp).
+std::unique_ptr<Scenario> makeScenario(std::string_view name);
+
+/// The value as the summaries print it: rounded to 12 significant digits (to_chars / from_chars),
+/// non-finite and zero unchanged.
+double tidy(double v);
+
+} // namespace ns::scenario

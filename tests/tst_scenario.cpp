@@ -1,0 +1,249 @@
+// The scenario library (app/scenario): each scripted operator's configure refuses bad options by
+// name, its script walks its states on a recorded console (a fake port), a whole run on the
+// simulated stack reaches the script's end state, and the summaries carry their figures.
+#include "app/scenario/console_script.hpp"
+#include "app/scenario/paper_scenarios.hpp"
+#include "app/scenario/scenario_run.hpp"
+#include "core/config/json_reader.hpp"
+#include "support/test_support.hpp"
+
+#include <QtTest>
+#include <cmath>
+
+using namespace ns;
+using namespace ns::scenario;
+
+namespace {
+
+Json defaultConfig()
+{
+    return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default");
+}
+
+/// Records what the script pressed and where it moved the hand.
+struct RecordingPort : OperatorPort {
+    std::vector<OperatorCommand> sent;
+    Vec3 mu = Vec3::Zero();
+    double handle = 0;
+    void send(const OperatorCommand& c) override { sent.push_back(c); }
+    void moveHand(const Vec3& m, double h) override
+    {
+        mu = m;
+        handle = h;
+    }
+    bool pressed(OperatorAction a) const
+    {
+        return std::any_of(sent.begin(), sent.end(), [&](const OperatorCommand& c) { return c.action == a; });
+    }
+};
+
+std::vector<std::unique_ptr<Scenario>> everyScenario()
+{
+    std::vector<std::unique_ptr<Scenario>> all;
+    for (const auto& n : paperScenarioNames())
+        all.push_back(makeScenario(n));
+    all.push_back(std::make_unique<AlignInsert>());
+    return all;
+}
+
+/// One whole run on the simulated stack in simulated time; the summary.
+Json runOnStack(Scenario& sc, const ScenarioOptions& options = {})
+{
+    Json config = defaultConfig();
+    sc.configure(options, config);
+    sim::SimStackOptions so;
+    so.realTimeScheduling = false;
+    sim::SimStack stack(config, so);
+    if (!stack.boot()) qFatal("boot failed: %s", stack.error().c_str());
+    ScenarioRun run(stack, sc);
+    stack.start();
+    stack.loop().join();
+    return run.summarize(false, 1.0);
+}
+
+} // namespace
+
+class TestScenario : public QObject {
+    Q_OBJECT
+private slots:
+    void configureRejectsBadOptionsByName()
+    {
+        struct Bad {
+            const char* name;
+            ScenarioOptions options;
+        };
+        ScenarioOptions speed, rate, depth, hold;
+        speed.handleSpeed = 0.1;   // 100 mm/s > 40
+        rate.handRate = -1;        // Hz < 0
+        depth.insertDepth = 0.002; // 2 mm < 5
+        hold.holdTime = 61;        // s > 60
+        for (const Bad& b :
+             {Bad{"handle-speed: 100 mm/s is out of range [0.5, 40]", speed},
+              Bad{"hand-rate: -1 Hz is out of range [0, 1000]", rate},
+              Bad{"depth: 2 mm is out of range [5, 75]", depth}, Bad{"hold: 61 s is out of range [0, 60]", hold}}) {
+            for (auto& sc : everyScenario()) {
+                Json config = defaultConfig();
+                try {
+                    sc->configure(b.options, config);
+                    QFAIL(qPrintable(QString::fromStdString(std::string(sc->name())) + " accepted " + b.name));
+                } catch (const ScenarioError& e) {
+                    QCOMPARE(std::string(e.what()), std::string(b.name));
+                }
+            }
+        }
+        try {
+            makeScenario("insertoin");
+            QFAIL("an unknown name was accepted");
+        } catch (const ScenarioError& e) {
+            QCOMPARE(std::string(e.what()),
+                     std::string("unknown scenario 'insertoin' (insertion, rcm-steering, target-tracking)"));
+        }
+    }
+
+    void configureReadsAndMovesTheTarget()
+    {
+        Json config = defaultConfig();
+        Insertion insertion;
+        insertion.configure({}, config);
+        const auto& c = config["phantom"]["target"]["centre_mm"];
+        QCOMPARE(insertion.target().z(), c[2].get<double>() * 1e-3);
+        QVERIFY(!insertion.plannedTarget());
+        TargetTracking tracking;
+        tracking.configure({}, config);
+        QCOMPARE(config["phantom"]["target"]["centre_mm"], Json({6.0, -4.0, -40.0}));
+        QVERIFY((tracking.target() - Vec3(0.006, -0.004, -0.040)).norm() < 1e-15);
+        QVERIFY(tracking.plannedTarget().has_value());
+    }
+
+    void startTaresEngagesAndEndsWhenNeverAligned()
+    {
+        Json config = defaultConfig();
+        TargetTracking sc;
+        sc.configure({}, config);
+        RecordingPort port;
+        const Teleoperation teleop(TeleopConfig{}, SlaveGeometry::defaults(), 1e-3);
+        ScriptedHand hand(port, teleop);
+        Observation o;
+        o.dt = 1e-3;
+        o.state = SafetyState::Ready;
+        const auto at = [&](double t) {
+            o.t = t;
+            sc.step(o, hand);
+        };
+        at(0.01);
+        QVERIFY(port.sent.empty());
+        at(0.06);
+        QCOMPARE(port.sent.size(), std::size_t(3)); // tare, the target, plan confirmed
+        QCOMPARE(port.sent[0].action, OperatorAction::Tare);
+        QCOMPARE(port.sent[1].action, OperatorAction::SetTarget);
+        QCOMPARE(port.sent[1].value[0], 0.006);
+        QCOMPARE(port.sent[2].arg, static_cast<std::uint8_t>(ProcedureTrigger::PlanConfirmed));
+        at(0.3);
+        QVERIFY(!port.pressed(OperatorAction::Engage));
+        at(0.37);
+        QVERIFY(port.pressed(OperatorAction::Engage));
+        QCOMPARE(sc.start(), PaperScenario::Start::CheckAlign);
+        at(1.0); // still Ready, not Align: waits up to 2 s
+        QVERIFY(!sc.finished());
+        at(2.5);
+        QVERIFY(sc.finished());
+        QCOMPARE(sc.state(), TargetTracking::State::FirstAim); // its own script never began
+    }
+
+    void faultWhileAligningEndsAtOnce()
+    {
+        Json config = defaultConfig();
+        Insertion sc;
+        sc.configure({}, config);
+        RecordingPort port;
+        const Teleoperation teleop(TeleopConfig{}, SlaveGeometry::defaults(), 1e-3);
+        ScriptedHand hand(port, teleop);
+        Observation o;
+        o.state = SafetyState::Ready;
+        for (double t : {0.06, 0.37}) {
+            o.t = t;
+            sc.step(o, hand);
+        }
+        o.state = SafetyState::Fault;
+        o.t = 0.5;
+        sc.step(o, hand);
+        QVERIFY(sc.finished());
+    }
+
+    void insertionRunReachesTheHold()
+    {
+        Insertion sc;
+        ScenarioOptions options;
+        options.holdTime = 1;
+        const Json s = runOnStack(sc, options);
+        QCOMPARE(sc.state(), Insertion::State::Hold);
+        QVERIFY(sc.finished());
+        QCOMPARE(s["scenario"].get<std::string>(), std::string("insertion"));
+        const double peak = s["peak_force_n"].get<double>();
+        QVERIFY2(peak > 1.3 && peak < 1.8, s.dump().c_str()); // the skin's puncture
+        QVERIFY2(s["post_puncture_force_n"].get<double>() < 0.6 * peak, s.dump().c_str());
+        QVERIFY2(s["final_depth_mm"].get<double>() >= 29.0, s.dump().c_str());
+        QVERIFY2(std::abs(s["hold"]["seconds"].get<double>() - 1.0) < 0.01, s.dump().c_str());
+        QCOMPARE(s["max_force_n"].get<double>(), peak);
+        QVERIFY(s["faults"].empty());
+    }
+
+    void rcmSteeringRunSteersAboutTheEntry()
+    {
+        RcmSteering sc;
+        const Json s = runOnStack(sc);
+        QCOMPARE(sc.state(), RcmSteering::State::Steer);
+        QVERIFY(sc.finished());
+        QVERIFY2(s["rcm_drift_mm"].get<double>() <= 0.1, s.dump().c_str());
+        const double arc = s["tip_arc_mm"].get<double>();
+        QVERIFY2(arc > 6.0 && arc < 7.5, s.dump().c_str());
+        QVERIFY2(s["depth_mm"].get<double>() >= 24.0, s.dump().c_str());
+        QVERIFY(!s.contains("hold"));
+    }
+
+    void targetTrackingRunReachesTheTarget()
+    {
+        TargetTracking sc;
+        const Json s = runOnStack(sc);
+        QCOMPARE(sc.state(), TargetTracking::State::Hold);
+        QVERIFY(sc.targetReached());
+        QVERIFY2(s["target_reached"].get<bool>(), s.dump().c_str());
+        QVERIFY2(s["final_tip_error_mm"].get<double>() >= 0 && s["final_tip_error_mm"].get<double>() < 1.5,
+                 s.dump().c_str());
+        QVERIFY2(s["corrections"].get<int>() >= 1, s.dump().c_str());
+        QVERIFY2(s["steps_taken"].get<int>() >= 5, s.dump().c_str());
+        QCOMPARE(s["target_mm"], Json({6.0, -4.0, -40.0}));
+        QVERIFY(s["time_s"].get<double>() > 0);
+        const auto res = sc.result(RunRecord{});
+        QVERIFY(res && res->valid && res->targetReached);
+    }
+
+    void consoleScriptAlignsAndInsertsToTheTarget()
+    {
+        AlignInsert sc;
+        const Json s = runOnStack(sc);
+        QCOMPARE(sc.state(), AlignInsert::State::Stopped);
+        QCOMPARE(s["script"].get<std::string>(), std::string("align-insert"));
+        QCOMPARE(s["state"].get<std::string>(), std::string("stopped"));
+        QVERIFY(s["target_reached"].get<bool>());
+    }
+
+    void signalFigures()
+    {
+        std::vector<double> v;
+        for (int i = 0; i < 2000; ++i)
+            v.push_back(0.5 + 0.2 * std::sin(2 * kPi * 17.45 * i * 1e-3));
+        QVERIFY(std::abs(dominantFrequency(v, 1e-3) - 17.45) < 0.051);
+        QVERIFY(std::abs(peakToPeak(v) - 0.4) < 1e-3);
+        QCOMPARE(dominantFrequency(std::vector<double>(100, 1.0), 1e-3), 0.0);
+        QCOMPARE(peakToPeak({}), 0.0);
+        QCOMPARE(describeReactions(0), std::string("none"));
+        QCOMPARE(describeReactions(kReactNeedleHold | kReactMasterTorqueOff),
+                 std::string("needle hold, master torque off"));
+        QCOMPARE(tidy(0.1 + 0.2), 0.3);
+        QCOMPARE(tidy(1.0 / 3.0), 0.333333333333);
+    }
+};
+
+QTEST_GUILESS_MAIN(TestScenario)
+#include "tst_scenario.moc"
