@@ -1,7 +1,25 @@
 # The headless command-line tool and the GUI entry point.
-file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
-add_executable(needlesteer ${CLI_SOURCES})
-target_link_libraries(needlesteer PRIVATE needlesteer_hardware needlesteer_warnings)
+add_subdirectory(scenario)
+# The CLI's shared option, number and I/O layer (and master-fk's per-line function), a library
+# so that tests and benchmarks call it directly.
+add_library(needlesteer_cli_io STATIC
+  cli/cli_common.cpp
+  cli/cli_options.cpp
+  cli/master_fk_line.cpp)
+target_link_libraries(needlesteer_cli_io PUBLIC needlesteer_scenario needlesteer_hardware PRIVATE needlesteer_warnings)
+add_executable(needlesteer
+  cli/main.cpp
+  cli/cmd_bench.cpp
+  cli/cmd_check_config.cpp
+  cli/cmd_master.cpp
+  cli/cmd_report.cpp
+  cli/cmd_rig_sim.cpp
+  cli/cmd_scenario.cpp
+  cli/cmd_session.cpp
+  cli/cmd_session_trace.cpp
+  cli/cmd_set_engineer_pin.cpp
+  cli/cmd_slave.cpp)
+target_link_libraries(needlesteer PRIVATE needlesteer_cli_io needlesteer_scenario needlesteer_hardware needlesteer_warnings)
 if(NEEDLESTEER_BUILD_UI)
   # `needlesteer report` draws the PDF with the UI library's report writer.
   target_link_libraries(needlesteer PRIVATE needlesteer_ui)

@@ -28,6 +28,11 @@ foreach(src IN LISTS TEST_SOURCES)
     add_dependencies(test_${area} needlesteer)
     set(label cli)
   endif()
+  if(area STREQUAL "scenario")
+    target_link_libraries(test_${area} PRIVATE needlesteer_scenario) # app/scenario: label unit
+  elseif(area STREQUAL "cli_io")
+    target_link_libraries(test_${area} PRIVATE needlesteer_cli_io) # app/cli's option and number layer
+  endif()
   if(area STREQUAL "guidance")
     target_link_libraries(test_${area} PRIVATE needlesteer_ui) # ui/guidance: plain maths, label unit
   endif()
@@ -77,6 +82,9 @@ if(NEEDLESTEER_BUILD_BENCH)
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
     target_link_libraries(${name} PRIVATE needlesteer_hardware benchmark::benchmark needlesteer_warnings)
+    if(name STREQUAL "bench_master_fk")
+      target_link_libraries(${name} PRIVATE needlesteer_cli_io) # the master-fk command's per-line function
+    endif()
     target_compile_definitions(${name} PRIVATE NEEDLESTEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
 endif()

@@ -1,18 +1,19 @@
 #include "app/cli/cli_common.hpp"
 
 #include "app/cli/cli_numbers.hpp"
+#include "app/scenario/scenario.hpp"
 #include "core/config/config_file.hpp"
 #include "core/config/config_paths.hpp"
-#include "core/text/number_text.hpp"
 #include "core/config/short_text.hpp"
+#include "core/text/number_text.hpp"
 
 #include <charconv>
 #include <cmath>
-#include <limits>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <istream>
+#include <limits>
 #include <ostream>
 #include <sstream>
 #include <unistd.h>
@@ -83,6 +84,27 @@ std::string numberText(double v)
     return std::string(buf, r.ptr);
 }
 
+namespace {
+
+/// The fast path of parseNumberToken: true with the value when the token is a plain decimal the
+/// strict parser accepts (it then gives the same value); false: parseNumberToken says why.
+bool plainNumber(std::string_view token, double& v)
+{
+    const char* first = token.data() + (token.starts_with('+') ? 1 : 0);
+    const char* last = token.data() + token.size();
+    const auto [end, ec] = std::from_chars(first, last, v, std::chars_format::general);
+    return ec == std::errc() && end == last && first != last && std::isfinite(v) &&
+           (v == 0 || std::fabs(v) >= std::numeric_limits<double>::min());
+}
+
+std::string fieldName(std::size_t index, const std::vector<std::string>& fieldNames)
+{
+    return "field " + std::to_string(index + 1) + " (" +
+           (index < fieldNames.size() ? fieldNames[index] : std::string("extra")) + ")";
+}
+
+} // namespace
+
 double parseNumberToken(std::string_view token, const std::string& field)
 {
     const std::string quoted = "'" + shortText(token, 32) + "'";
@@ -112,24 +134,23 @@ double parseNumberToken(std::string_view token, const std::string& field)
     return v;
 }
 
-std::optional<std::vector<double>> parseNumberLine(const std::string& line, const std::vector<std::string>& fieldNames)
+std::size_t scanNumberLine(std::string_view line, const std::vector<std::string>& fieldNames, std::span<double> out)
 {
-    std::vector<double> values;
-    std::size_t i = 0;
+    std::size_t count = 0, i = 0;
     const auto isBlank = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; };
     const auto isDigit = [](char c) { return c >= '0' && c <= '9'; };
+    const auto isSeparator = [&](char c) { return isBlank(c) || c == ','; };
     while (i < line.size()) {
-        if (isBlank(line[i]) || line[i] == ',') {
+        if (isSeparator(line[i])) {
             // A comma right between two digits is a decimal comma in half of Europe: "10,5" would
             // silently become 10 and 5. Refused; "10, 5" or "10 5" separate two numbers.
             if (line[i] == ',' && i > 0 && i + 1 < line.size() && isDigit(line[i - 1]) && isDigit(line[i + 1])) {
                 std::size_t s = i, e = i + 1;
-                while (s > 0 && !isBlank(line[s - 1]) && line[s - 1] != ',')
+                while (s > 0 && !isSeparator(line[s - 1]))
                     --s;
-                while (e < line.size() && !isBlank(line[e]) && line[e] != ',')
+                while (e < line.size() && !isSeparator(line[e]))
                     ++e;
-                throw UsageError("field " + std::to_string(values.size()) + ": '" +
-                                 shortText(std::string_view(line).substr(s, e - s), 32) +
+                throw UsageError("field " + std::to_string(count) + ": '" + shortText(line.substr(s, e - s), 32) +
                                  "' has a comma between digits: a decimal point is written '.', and numbers are "
                                  "separated by blanks or by a comma followed by a blank");
             }
@@ -137,58 +158,93 @@ std::optional<std::vector<double>> parseNumberLine(const std::string& line, cons
             continue;
         }
         std::size_t e = i;
-        while (e < line.size() && !isBlank(line[e]) && line[e] != ',')
+        while (e < line.size() && !isSeparator(line[e]))
             ++e;
-        const std::string_view token = std::string_view(line).substr(i, e - i);
-        if (values.empty() && token[0] == '#') return std::nullopt;
-        const std::size_t index = values.size();
-        const std::string field = "field " + std::to_string(index + 1) + " (" +
-                                  (index < fieldNames.size() ? fieldNames[index] : std::string("extra")) + ")";
-        values.push_back(parseNumberToken(token, field));
+        const std::string_view token = line.substr(i, e - i);
+        if (count == 0 && token[0] == '#') return kNoNumbers;
+        double v = 0;
+        if (!plainNumber(token, v)) v = parseNumberToken(token, fieldName(count, fieldNames));
+        if (count < out.size()) out[count] = v;
+        ++count;
         i = e;
     }
-    if (values.empty()) return std::nullopt;
+    return count == 0 ? kNoNumbers : count;
+}
+
+std::optional<std::vector<double>> parseNumberLine(const std::string& line, const std::vector<std::string>& fieldNames)
+{
+    // Two passes only for a line longer than the fields: the first counts, the second keeps all.
+    std::vector<double> values(fieldNames.size());
+    std::size_t n = scanNumberLine(line, fieldNames, values);
+    if (n == kNoNumbers) return std::nullopt;
+    if (n > values.size()) {
+        values.resize(n);
+        scanNumberLine(line, fieldNames, values);
+    }
+    values.resize(n);
     return values;
+}
+
+void checkFieldCount(std::size_t found, std::size_t minFields, const std::vector<std::string>& fieldNames)
+{
+    if (found >= minFields && found <= fieldNames.size()) return;
+    std::string expect = std::to_string(minFields);
+    if (fieldNames.size() != minFields) expect += " or " + std::to_string(fieldNames.size());
+    std::string names;
+    for (const auto& n : fieldNames)
+        names += (names.empty() ? "" : " ") + n;
+    throw UsageError("expected " + expect + " numbers (" + names + "), found " + std::to_string(found));
+}
+
+int forEachLine(CommandContext& ctx, const std::string& command,
+                const std::function<void(std::string_view, std::size_t, std::string&)>& handler)
+{
+    std::string line, out;
+    std::size_t lineNo = 0;
+    while (std::getline(ctx.in, line)) {
+        ++lineNo;
+        try {
+            handler(line, lineNo, out);
+        } catch (const UsageError& e) {
+            ctx.out.flush();
+            ctx.err << "needlesteer " << command << ": line " << lineNo << ": " << e.what() << "\n";
+            return kExitUsage;
+        }
+        // Each line's answer goes out as it is made (the stream buffers it as before).
+        ctx.out.write(out.data(), static_cast<std::streamsize>(out.size()));
+        out.clear();
+    }
+    ctx.out.flush();
+    return kExitOk;
 }
 
 int forEachNumberLine(CommandContext& ctx, const std::string& command, const std::vector<std::string>& fieldNames,
                       std::size_t minFields,
                       const std::function<Json(const std::vector<double>&, std::size_t)>& handler)
 {
-    std::string line;
-    std::size_t lineNo = 0;
-    while (std::getline(ctx.in, line)) {
-        ++lineNo;
-        std::optional<std::vector<double>> values;
-        try {
-            values = parseNumberLine(line, fieldNames);
-            if (!values) continue;
-            if (values->size() < minFields || values->size() > fieldNames.size()) {
-                std::string expect = std::to_string(minFields);
-                if (fieldNames.size() != minFields) expect += " or " + std::to_string(fieldNames.size());
-                std::string names;
-                for (const auto& n : fieldNames)
-                    names += (names.empty() ? "" : " ") + n;
-                throw UsageError("expected " + expect + " numbers (" + names + "), found " +
-                                 std::to_string(values->size()));
-            }
-            ctx.out << handler(*values, lineNo).dump() << "\n";
-        } catch (const UsageError& e) {
-            ctx.out.flush();
-            ctx.err << "needlesteer " << command << ": line " << lineNo << ": " << e.what() << "\n";
-            return kExitUsage;
-        }
-    }
-    ctx.out.flush();
-    return kExitOk;
+    return forEachLine(ctx, command, [&](std::string_view line, std::size_t lineNo, std::string& out) {
+        const auto values = parseNumberLine(std::string(line), fieldNames);
+        if (!values) return;
+        checkFieldCount(values->size(), minFields, fieldNames);
+        out += handler(*values, lineNo).dump();
+        out += '\n';
+    });
 }
 
 double tidy(double v)
 {
-    if (!std::isfinite(v) || v == 0.0) return v;
-    // Round to 12 significant digits through the decimal form, so the JSON shows short numbers
-    // (locale-independently both ways).
-    return parseDecimal(formatDecimal(v, 12), -HUGE_VAL, HUGE_VAL).value_or(v);
+    return scenario::tidy(v);
+}
+
+void appendJsonNumber(std::string& out, double v)
+{
+    if (!std::isfinite(v)) {
+        out += "null"; // as nlohmann's dump() writes a NaN or an infinity
+        return;
+    }
+    char buf[64];
+    char* end = nlohmann::detail::to_chars(buf, buf + sizeof buf, v);
+    out.append(buf, end);
 }
 
 } // namespace ns::cli

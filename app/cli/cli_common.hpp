@@ -7,7 +7,9 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace ns::cli {
@@ -40,6 +42,20 @@ Json loadConfigJson(const Options& options);
 /// A numeric input line: blank/comma-separated, "10,5" (a comma between digits) refused. Empty lines and lines starting
 /// with '#' yield std::nullopt. A malformed token throws UsageError naming the field (1-based).
 std::optional<std::vector<double>> parseNumberLine(const std::string& line, const std::vector<std::string>& fieldNames);
+
+/// scanNumberLine's answer for an empty or comment line.
+constexpr std::size_t kNoNumbers = static_cast<std::size_t>(-1);
+/// parseNumberLine without allocating: the numbers of the line into `out` (those beyond its size
+/// are parsed and counted, not kept); the count, or kNoNumbers. The same errors as parseNumberLine.
+std::size_t scanNumberLine(std::string_view line, const std::vector<std::string>& fieldNames, std::span<double> out);
+/// UsageError "expected MIN or MAX numbers (NAMES), found N" unless minFields <= found <= fieldNames.size().
+void checkFieldCount(std::size_t found, std::size_t minFields, const std::vector<std::string>& fieldNames);
+
+/// Runs handler on every line of `in` (its number from 1); the handler appends its answer to
+/// `out`, which goes to ctx.out after each line. A UsageError ends the run: "needlesteer CMD:
+/// line N: ..." on err, kExitUsage.
+int forEachLine(CommandContext& ctx, const std::string& command,
+                const std::function<void(std::string_view line, std::size_t lineNo, std::string& out)>& handler);
 
 /// Runs handler on every numeric line of `in`. Input errors are reported as
 /// "needlesteer CMD: line N: ..." on err and end the run with kExitUsage; the handler returns

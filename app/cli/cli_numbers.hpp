@@ -15,4 +15,9 @@ std::string numberText(double v);
 /// byte, hexadecimal, too large / too small for a double, not a number, not finite).
 double parseNumberToken(std::string_view token, const std::string& field);
 
+/// Appends v as nlohmann's dump() writes a double (its own shortest form: "1.0", "0.0001",
+/// "1e-05", "null" for a NaN or an infinity), so a line written piece by piece reads exactly as
+/// the Json object's dump().
+void appendJsonNumber(std::string& out, double v);
+
 } // namespace ns::cli

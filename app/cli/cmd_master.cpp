@@ -1,25 +1,13 @@
 // `needlesteer master-fk` and `master-ik`: the master's kinematics on numeric input lines (degrees).
 #include "app/cli/cli_common.hpp"
 #include "app/cli/cli_numbers.hpp"
+#include "app/cli/master_fk_line.hpp"
 #include "core/kinematics/master_kinematics.hpp"
 
 #include <cmath>
 
 namespace ns::cli {
 namespace {
-
-constexpr double kAngleInputLimitDeg = 360.0;
-
-/// Refuses |angle| > 360 deg on an input line, naming the field (1-based) as parseNumberLine does.
-void checkAngles(const std::vector<double>& values, const std::vector<std::string>& names)
-{
-    for (std::size_t i = 0; i < values.size(); ++i) {
-        if (std::abs(values[i]) > kAngleInputLimitDeg) {
-            throw UsageError("field " + std::to_string(i + 1) + " (" + names[i] + "): value " + numberText(values[i]) +
-                             " out of range [-360, 360] deg");
-        }
-    }
-}
 
 MasterGeometry loadMasterGeometry(const Options& options)
 {
@@ -55,41 +43,11 @@ int runMasterFk(CommandContext& ctx)
             throw UsageError("--chains must be 3 or 4, got '" + *chains + "'");
         }
     }
-    const MasterGeometry geometry = loadMasterGeometry(options);
-    const std::vector<std::string> names = {"phi1_deg", "phi2_deg", "phi3_deg", "phi4_deg",
-                                            "mu1_deg",  "mu2_deg",  "mu3_deg"};
-    MasterFkState state;
-    bool allConverged = true;
-    const int rc = forEachNumberLine(ctx, "master-fk", names, 4, [&](const std::vector<double>& v, std::size_t) {
-        if (v.size() != 4 && v.size() != 7) {
-            throw UsageError("expected 4 numbers (phi1..phi4) or 7 (phi1..phi4 mu1..mu3), found " +
-                             std::to_string(v.size()));
-        }
-        checkAngles(v, names);
-        const Vec4 phi(deg2rad(v[0]), deg2rad(v[1]), deg2rad(v[2]), deg2rad(v[3]));
-        MasterForwardResult r;
-        if (v.size() == 7) {
-            r = solveMasterForwardFrom(geometry, phi, Vec3(deg2rad(v[4]), deg2rad(v[5]), deg2rad(v[6])), fk);
-            if (r.status == MasterFkStatus::Converged) {
-                state.reset(); // a given guess may be a jump: predict from it alone
-                state.accept(r.mu);
-            }
-        } else {
-            r = solveMasterForward(geometry, phi, state, fk);
-        }
-        if (r.status != MasterFkStatus::Converged) allConverged = false;
-        Json out;
-        out["mu_deg"] = degrees(r.mu);
-        out["residual"] = tidy(r.residual);
-        out["iterations"] = r.iterations;
-        out["status"] = toString(r.status);
-        out["tilt_deg"] = tidy(rad2deg(tiltOf(r.mu)));
-        out["condition"] = std::isfinite(r.conditionNumber) ? Json(tidy(r.conditionNumber)) : Json(nullptr);
-        out["encoder_inconsistent"] = r.encoderInconsistent;
-        return out;
-    });
+    MasterFkLines lines(loadMasterGeometry(options), fk);
+    const int rc = forEachLine(ctx, "master-fk",
+                               [&](std::string_view line, std::size_t, std::string& out) { lines.run(line, out); });
     if (rc != kExitOk) return rc;
-    return allConverged ? kExitOk : kExitRefused;
+    return lines.allConverged() ? kExitOk : kExitRefused;
 }
 
 int runMasterIk(CommandContext& ctx)
