@@ -9,7 +9,9 @@
 
 #include <QtTest>
 #include <array>
+#include <charconv>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
 
@@ -117,10 +119,22 @@ private slots:
         std::mt19937_64 rng(11);
         std::uniform_real_distribution<double> mantissa(-10, 10);
         std::uniform_int_distribution<int> exponent(-300, 300);
-        for (int i = 0; i < 200000; ++i) {
+        for (int i = 0; i < 1000000; ++i) {
             const double v = mantissa(rng) * std::pow(10.0, exponent(rng));
             const double old = parseDecimal(formatDecimal(v, 12), -HUGE_VAL, HUGE_VAL).value_or(v);
             QCOMPARE(tidy(v), old);
+        }
+        // Values whose shortest form has exactly 12, 13 and 14 digits, and round-half cases.
+        for (const char* text : {"1.23456789012", "1.234567890125", "1.234567890135", "9.999999999995e10",
+                                 "9.9999999999949e-3", "-5.000000000005", "1.0000000000005e300", "0.1", "123.456"}) {
+            double v = 0;
+            std::from_chars(text, text + std::strlen(text), v);
+            const double old = parseDecimal(formatDecimal(v, 12), -HUGE_VAL, HUGE_VAL).value_or(v);
+            QCOMPARE(tidy(v), old);
+            QCOMPARE(tidy(std::nextafter(v, HUGE_VAL)),
+                     parseDecimal(formatDecimal(std::nextafter(v, HUGE_VAL), 12), -HUGE_VAL, HUGE_VAL).value_or(v));
+            QCOMPARE(tidy(std::nextafter(v, -HUGE_VAL)),
+                     parseDecimal(formatDecimal(std::nextafter(v, -HUGE_VAL), 12), -HUGE_VAL, HUGE_VAL).value_or(v));
         }
         QCOMPARE(tidy(0.0), 0.0);
         QVERIFY(std::isnan(tidy(std::nan(""))));

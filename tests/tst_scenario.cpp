@@ -46,6 +46,27 @@ std::vector<std::unique_ptr<Scenario>> everyScenario()
     return all;
 }
 
+/// A scenario configured on the default rig, its hand on a recording port, stepped by hand.
+template <typename S> struct OnPort {
+    Json config = defaultConfig();
+    S sc;
+    RecordingPort port;
+    Teleoperation teleop{TeleopConfig{}, SlaveGeometry::defaults(), 1e-3};
+    ScriptedHand hand{port, teleop};
+    Observation o;
+    OnPort()
+    {
+        sc.configure({}, config);
+        o.dt = 1e-3;
+        o.state = SafetyState::Ready;
+    }
+    void at(double t)
+    {
+        o.t = t;
+        sc.step(o, hand);
+    }
+};
+
 /// One whole run on the simulated stack in simulated time; the summary.
 Json runOnStack(Scenario& sc, const ScenarioOptions& options = {})
 {
@@ -117,57 +138,53 @@ private slots:
 
     void startTaresEngagesAndEndsWhenNeverAligned()
     {
-        Json config = defaultConfig();
-        TargetTracking sc;
-        sc.configure({}, config);
-        RecordingPort port;
-        const Teleoperation teleop(TeleopConfig{}, SlaveGeometry::defaults(), 1e-3);
-        ScriptedHand hand(port, teleop);
-        Observation o;
-        o.dt = 1e-3;
-        o.state = SafetyState::Ready;
-        const auto at = [&](double t) {
-            o.t = t;
-            sc.step(o, hand);
-        };
-        at(0.01);
-        QVERIFY(port.sent.empty());
-        at(0.06);
-        QCOMPARE(port.sent.size(), std::size_t(3)); // tare, the target, plan confirmed
-        QCOMPARE(port.sent[0].action, OperatorAction::Tare);
-        QCOMPARE(port.sent[1].action, OperatorAction::SetTarget);
-        QCOMPARE(port.sent[1].value[0], 0.006);
-        QCOMPARE(port.sent[2].arg, static_cast<std::uint8_t>(ProcedureTrigger::PlanConfirmed));
-        at(0.3);
-        QVERIFY(!port.pressed(OperatorAction::Engage));
-        at(0.37);
-        QVERIFY(port.pressed(OperatorAction::Engage));
-        QCOMPARE(sc.start(), PaperScenario::Start::CheckAlign);
-        at(1.0); // still Ready, not Align: waits up to 2 s
-        QVERIFY(!sc.finished());
-        at(2.5);
-        QVERIFY(sc.finished());
-        QCOMPARE(sc.state(), TargetTracking::State::FirstAim); // its own script never began
+        OnPort<TargetTracking> p;
+        const auto& sent = p.port.sent;
+        p.at(0.01);
+        QVERIFY(sent.empty());
+        p.at(0.06);
+        QCOMPARE(sent.size(), std::size_t(3)); // tare, the target, plan confirmed
+        QCOMPARE(sent[0].action, OperatorAction::Tare);
+        QCOMPARE(sent[1].action, OperatorAction::SetTarget);
+        QCOMPARE(sent[1].value[0], 0.006);
+        QCOMPARE(sent[2].arg, static_cast<std::uint8_t>(ProcedureTrigger::PlanConfirmed));
+        p.at(0.3);
+        QVERIFY(!p.port.pressed(OperatorAction::Engage));
+        p.at(0.37);
+        QVERIFY(p.port.pressed(OperatorAction::Engage));
+        QCOMPARE(p.sc.start(), PaperScenario::Start::CheckAlign);
+        p.at(1.0); // still Ready, not Align: waits up to 2 s
+        QVERIFY(!p.sc.finished());
+        p.at(2.5);
+        QVERIFY(p.sc.finished());
+        QCOMPARE(p.sc.state(), TargetTracking::State::FirstAim); // its own script never began
     }
 
     void faultWhileAligningEndsAtOnce()
     {
-        Json config = defaultConfig();
-        Insertion sc;
-        sc.configure({}, config);
-        RecordingPort port;
-        const Teleoperation teleop(TeleopConfig{}, SlaveGeometry::defaults(), 1e-3);
-        ScriptedHand hand(port, teleop);
-        Observation o;
-        o.state = SafetyState::Ready;
-        for (double t : {0.06, 0.37}) {
-            o.t = t;
-            sc.step(o, hand);
-        }
-        o.state = SafetyState::Fault;
-        o.t = 0.5;
-        sc.step(o, hand);
-        QVERIFY(sc.finished());
+        OnPort<Insertion> p;
+        p.at(0.06);
+        p.at(0.37);
+        p.o.state = SafetyState::Fault;
+        p.at(0.5);
+        QVERIFY(p.sc.finished());
+    }
+
+    void alignedStartHandsOverToTheScript()
+    {
+        OnPort<RcmSteering> p;
+        p.at(0.06);
+        p.at(0.37);
+        p.o.state = SafetyState::Align;
+        p.at(0.5);
+        QCOMPARE(p.sc.start(), PaperScenario::Start::Done);
+        QVERIFY(!p.port.pressed(OperatorAction::SelectInsert)); // the next step, not this one
+        p.at(0.501);
+        QVERIFY(p.port.pressed(OperatorAction::SelectInsert));
+        QCOMPARE(p.sc.state(), RcmSteering::State::Insert);
+        const double before = p.port.handle;
+        p.at(0.502);
+        QCOMPARE(p.port.handle - before, 2 * 0.005 * 1e-3); // the handle at 10 mm/s for one 1 ms step
     }
 
     void insertionRunReachesTheHold()

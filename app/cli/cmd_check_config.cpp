@@ -56,6 +56,59 @@ long long parsePeriodUs(const std::string& text)
     return v;
 }
 
+Json busesJson(const std::vector<can::BusLoad>& loads)
+{
+    Json buses = Json::array();
+    for (const auto& l : loads) {
+        Json items = Json::array();
+        for (const auto& it : l.items) {
+            items.push_back({{"what", it.what},
+                             {"frames_per_cycle", tidy(it.framesPerCycle)},
+                             {"payload_bytes", it.payloadBytes},
+                             {"fd", it.fd},
+                             {"frame_time_us", tidy(it.frameTimeS * 1e6)},
+                             {"time_per_cycle_us", tidy(it.timePerCycleS * 1e6)}});
+        }
+        buses.push_back({{"name", l.bus},
+                         {"fd", l.fd},
+                         {"nominal_bitrate_bps", l.nominalBitrateBps},
+                         {"data_bitrate_bps", l.dataBitrateBps},
+                         {"nodes", l.nodes},
+                         {"busy_us_per_cycle", tidy(l.busyTimePerCycleS * 1e6)},
+                         {"load_percent", tidy(l.load * 100)},
+                         {"min_period_us", std::isfinite(l.minPeriodS) ? Json(tidy(l.minPeriodS * 1e6)) : Json()},
+                         {"ok", l.withinLimit()},
+                         {"items", items}});
+    }
+    return buses;
+}
+
+/// The human-readable report (without --json).
+void printLoads(std::ostream& out, const std::vector<can::BusLoad>& loads, const std::string& path,
+                const std::string& rigName, std::optional<double> period, double configuredPeriod, bool ok)
+{
+    out << "configuration " << path;
+    if (!rigName.empty()) out << " (" << rigName << ")";
+    out << "\ncontrol period " << fmt("%.0f", (period ? *period : configuredPeriod) * 1e6) << " us";
+    if (period) out << " (configured " << fmt("%.0f", configuredPeriod * 1e6) << " us)";
+    out << ", bus load limit " << fmt("%.0f", can::kMaxBusLoad * 100) << " %\n";
+    for (const auto& l : loads) {
+        out << "bus '" << l.bus << "' (" << busDescription(l) << "), " << l.nodes << " nodes: load "
+            << fmt("%.1f", l.load * 100) << " % (" << fmt("%.1f", l.busyTimePerCycleS * 1e6) << " us per cycle) "
+            << (l.withinLimit() ? "ok" : "REFUSED") << "\n";
+        for (const auto& it : l.items) {
+            char line[160];
+            std::snprintf(line, sizeof line, "  %-18s %7.3f x %u B %-8s %6.1f us each  %7.1f us per cycle\n",
+                          it.what.c_str(), it.framesPerCycle, it.payloadBytes, it.fd ? "FD+BRS" : "classic",
+                          it.frameTimeS * 1e6, it.timePerCycleS * 1e6);
+            out << line;
+        }
+        if (std::isfinite(l.minPeriodS))
+            out << "  fits the limit from a period of " << fmt("%.0f", std::ceil(l.minPeriodS * 1e6)) << " us\n";
+    }
+    out << (ok ? "configuration accepted\n" : "configuration refused\n");
+}
+
 int run(CommandContext& ctx)
 {
     const Options o = parseOptions(ctx.args, {"--config", "--period-us"}, {"--json"});
@@ -87,62 +140,18 @@ int run(CommandContext& ctx)
     bool ok = true;
     for (const auto& l : loads)
         ok = ok && l.withinLimit();
-
     if (json) {
-        Json buses = Json::array();
-        for (const auto& l : loads) {
-            Json items = Json::array();
-            for (const auto& it : l.items) {
-                items.push_back({{"what", it.what},
-                                 {"frames_per_cycle", tidy(it.framesPerCycle)},
-                                 {"payload_bytes", it.payloadBytes},
-                                 {"fd", it.fd},
-                                 {"frame_time_us", tidy(it.frameTimeS * 1e6)},
-                                 {"time_per_cycle_us", tidy(it.timePerCycleS * 1e6)}});
-            }
-            buses.push_back({{"name", l.bus},
-                             {"fd", l.fd},
-                             {"nominal_bitrate_bps", l.nominalBitrateBps},
-                             {"data_bitrate_bps", l.dataBitrateBps},
-                             {"nodes", l.nodes},
-                             {"busy_us_per_cycle", tidy(l.busyTimePerCycleS * 1e6)},
-                             {"load_percent", tidy(l.load * 100)},
-                             {"min_period_us", std::isfinite(l.minPeriodS) ? Json(tidy(l.minPeriodS * 1e6)) : Json()},
-                             {"ok", l.withinLimit()},
-                             {"items", items}});
-        }
         ctx.out << Json{{"config", path},
                         {"rig_name", rigName},
                         {"period_us", tidy((period ? *period : check.can.periodS) * 1e6)},
                         {"configured_period_us", tidy(check.can.periodS * 1e6)},
                         {"limit_percent", tidy(can::kMaxBusLoad * 100)},
                         {"ok", ok},
-                        {"buses", buses}}
+                        {"buses", busesJson(loads)}}
                        .dump()
                 << "\n";
     } else {
-        ctx.out << "configuration " << path;
-        if (!rigName.empty()) ctx.out << " (" << rigName << ")";
-        ctx.out << "\ncontrol period " << fmt("%.0f", (period ? *period : check.can.periodS) * 1e6) << " us";
-        if (period) ctx.out << " (configured " << fmt("%.0f", check.can.periodS * 1e6) << " us)";
-        ctx.out << ", bus load limit " << fmt("%.0f", can::kMaxBusLoad * 100) << " %\n";
-        for (const auto& l : loads) {
-            ctx.out << "bus '" << l.bus << "' (" << busDescription(l) << "), " << l.nodes << " nodes: load "
-                    << fmt("%.1f", l.load * 100) << " % (" << fmt("%.1f", l.busyTimePerCycleS * 1e6)
-                    << " us per cycle) " << (l.withinLimit() ? "ok" : "REFUSED") << "\n";
-            for (const auto& it : l.items) {
-                char line[160];
-                std::snprintf(line, sizeof line, "  %-18s %7.3f x %u B %-8s %6.1f us each  %7.1f us per cycle\n",
-                              it.what.c_str(), it.framesPerCycle, it.payloadBytes, it.fd ? "FD+BRS" : "classic",
-                              it.frameTimeS * 1e6, it.timePerCycleS * 1e6);
-                ctx.out << line;
-            }
-            if (std::isfinite(l.minPeriodS)) {
-                ctx.out << "  fits the limit from a period of " << fmt("%.0f", std::ceil(l.minPeriodS * 1e6))
-                        << " us\n";
-            }
-        }
-        ctx.out << (ok ? "configuration accepted\n" : "configuration refused\n");
+        printLoads(ctx.out, loads, path, rigName, period, check.can.periodS, ok);
     }
     ctx.out.flush();
     for (const auto& l : loads) {

@@ -200,6 +200,102 @@ int runInProcess(CommandContext& ctx, const Json& config, double duration, std::
     return allHealthy(s, simRig.layout()) ? kExitOk : kExitRefused;
 }
 
+/// The rig process's buses: loopback buses named after the configured interfaces, each behind a
+/// candump trace with --trace.
+struct LoopbackBuses {
+    std::vector<std::unique_ptr<can::LoopbackTransport>> buses;
+    std::vector<std::unique_ptr<can::TracingTransport>> traces;
+    std::vector<can::CanTransport*> transports;
+    Json names = Json::array();
+
+    /// The error naming the bus, or "".
+    std::string open(const rig::RigLayout& layout, const Options& o)
+    {
+        can::LoopbackOptions lo;
+        if (const auto dir = o.value("--bus-dir")) lo.directory = *dir;
+        for (const auto& b : layout.buses) {
+            auto t = std::make_unique<can::LoopbackTransport>();
+            if (const std::string e = t->open(b.interface, lo); !e.empty()) return "bus " + b.name + ": " + e;
+            names.push_back({{"bus", b.name}, {"interface", t->name()}, {"directory", t->directory()}});
+            transports.push_back(t.get());
+            buses.push_back(std::move(t));
+        }
+        // --trace: every frame the rig process sends and receives, in candump's log format.
+        if (const auto path = o.value("--trace")) {
+            for (std::size_t i = 0; i < transports.size(); ++i) {
+                can::TracingOptions to;
+                to.interface = layout.buses[i].interface;
+                traces.push_back(std::make_unique<can::TracingTransport>(
+                    *transports[i], sim::tracePathFor(*path, layout.buses[i].name, i), to));
+                transports[i] = traces.back().get();
+            }
+        }
+        return {};
+    }
+};
+
+struct PacedRun {
+    std::uint64_t steps = 0, late = 0;
+};
+
+/// Steps the rig at the configured period on the wall clock until the duration (0: until a
+/// signal), applying the faults and the operator script at their time.
+PacedRun runPaced(sim::SimRig& simRig, double period, double duration, std::vector<TimedFault>& faults,
+                  const sim::OperatorScript& script, std::ostream& out)
+{
+    PacedRun run;
+    const auto periodNs = static_cast<std::int64_t>(std::llround(period * 1e9));
+    timespec next{};
+    clock_gettime(CLOCK_MONOTONIC, &next);
+    const std::int64_t startNs = can::monotonicNs();
+    std::int64_t lastNs = startNs;
+    while (!gStop.load()) {
+        const std::int64_t nowNs = can::monotonicNs();
+        const double t = static_cast<double>(nowNs - startNs) * 1e-9;
+        if (duration > 0 && t >= duration) break;
+        applyFaults(simRig, faults, t, out);
+        if (!script.empty()) {
+            const auto p = script.sample(t);
+            simRig.virtualOperator().setTargetPose(p.mu, p.handle);
+        }
+        // Physics follows the wall clock (a late wake-up integrates the time it missed, up to 20 ms).
+        const double dt = std::clamp(static_cast<double>(nowNs - lastNs) * 1e-9, period * 0.1, 0.020);
+        lastNs = nowNs;
+        simRig.step(dt);
+        ++run.steps;
+        next.tv_nsec += periodNs;
+        while (next.tv_nsec >= 1'000'000'000) {
+            next.tv_nsec -= 1'000'000'000;
+            ++next.tv_sec;
+        }
+        timespec now{};
+        clock_gettime(CLOCK_MONOTONIC, &now);
+        if (now.tv_sec > next.tv_sec || (now.tv_sec == next.tv_sec && now.tv_nsec > next.tv_nsec)) {
+            ++run.late;
+            next = now; // do not try to catch up a stall with a burst of steps
+            continue;
+        }
+        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR && !gStop.load()) {
+        }
+    }
+    return run;
+}
+
+Json nodeStates(sim::SimRig& simRig)
+{
+    Json states = Json::array();
+    for (std::size_t i = 0; i < kRigNodeCount; ++i) {
+        const auto& n = simRig.node(static_cast<RigNode>(i));
+        Json j{{"node", n.name()},
+               {"nmt", canopen::toString(n.nmtState())},
+               {"sdo_requests", n.sdoRequests()},
+               {"heartbeats", n.heartbeatsSent()}};
+        if (auto* d = dynamic_cast<const sim::SimDrive*>(&n)) j["drive"] = canopen::toString(d->device().state());
+        states.push_back(j);
+    }
+    return states;
+}
+
 int runRigSim(CommandContext& ctx)
 {
     const Options o =
@@ -223,92 +319,26 @@ int runRigSim(CommandContext& ctx)
 
     // Separate process: the nodes on loopback buses named after the configured interfaces.
     const rig::RigLayout layout = rig::RigLayout::fromJson(config);
-    can::LoopbackOptions lo;
-    if (const auto dir = o.value("--bus-dir")) lo.directory = *dir;
-    std::vector<std::unique_ptr<can::LoopbackTransport>> buses;
-    std::vector<can::CanTransport*> transports;
-    Json busNames = Json::array();
-    for (const auto& b : layout.buses) {
-        auto t = std::make_unique<can::LoopbackTransport>();
-        if (const std::string e = t->open(b.interface, lo); !e.empty()) {
-            ctx.err << "needlesteer rig-sim: bus " << b.name << ": " << e << "\n";
-            return kExitRefused;
-        }
-        busNames.push_back({{"bus", b.name}, {"interface", t->name()}, {"directory", t->directory()}});
-        transports.push_back(t.get());
-        buses.push_back(std::move(t));
-    }
-    // --trace: every frame the rig process sends and receives, in candump's log format.
-    std::vector<std::unique_ptr<can::TracingTransport>> traces;
-    if (const auto path = o.value("--trace")) {
-        for (std::size_t i = 0; i < transports.size(); ++i) {
-            can::TracingOptions to;
-            to.interface = layout.buses[i].interface;
-            traces.push_back(std::make_unique<can::TracingTransport>(
-                *transports[i], sim::tracePathFor(*path, layout.buses[i].name, i), to));
-            transports[i] = traces.back().get();
-        }
+    LoopbackBuses buses;
+    if (const std::string e = buses.open(layout, o); !e.empty()) {
+        ctx.err << "needlesteer rig-sim: " << e << "\n";
+        return kExitRefused;
     }
     sim::SimRigOptions so;
     so.seed = seed;
     so.clock = std::make_shared<can::MonotonicClock>();
-    sim::SimRig simRig(config, transports, so);
+    sim::SimRig simRig(config, buses.transports, so);
     ctx.out << Json{{"event", "ready"},
-                    {"buses", busNames},
+                    {"buses", buses.names},
                     {"nodes", kRigNodeCount},
                     {"period_ms", tidy(layout.period * 1e3)}}
                    .dump()
             << "\n"
             << std::flush;
-
-    const auto periodNs = static_cast<std::int64_t>(std::llround(layout.period * 1e9));
-    timespec next{};
-    clock_gettime(CLOCK_MONOTONIC, &next);
-    const std::int64_t startNs = can::monotonicNs();
-    std::int64_t lastNs = startNs;
-    std::uint64_t steps = 0, late = 0;
-    while (!gStop.load()) {
-        const std::int64_t nowNs = can::monotonicNs();
-        const double t = static_cast<double>(nowNs - startNs) * 1e-9;
-        if (duration > 0 && t >= duration) break;
-        applyFaults(simRig, faults, t, ctx.out);
-        if (!script.empty()) {
-            const auto p = script.sample(t);
-            simRig.virtualOperator().setTargetPose(p.mu, p.handle);
-        }
-        // Physics follows the wall clock (a late wake-up integrates the time it missed, up to 20 ms).
-        const double dt = std::clamp(static_cast<double>(nowNs - lastNs) * 1e-9, layout.period * 0.1, 0.020);
-        lastNs = nowNs;
-        simRig.step(dt);
-        ++steps;
-        next.tv_nsec += periodNs;
-        while (next.tv_nsec >= 1'000'000'000) {
-            next.tv_nsec -= 1'000'000'000;
-            ++next.tv_sec;
-        }
-        timespec now{};
-        clock_gettime(CLOCK_MONOTONIC, &now);
-        if (now.tv_sec > next.tv_sec || (now.tv_sec == next.tv_sec && now.tv_nsec > next.tv_nsec)) {
-            ++late;
-            next = now; // do not try to catch up a stall with a burst of steps
-            continue;
-        }
-        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR && !gStop.load()) {
-        }
-    }
+    const PacedRun run = runPaced(simRig, layout.period, duration, faults, script, ctx.out);
     simRig.step(0.0); // take what arrived before the stop (e.g. the console's last NMT command)
-    Json states = Json::array();
-    for (std::size_t i = 0; i < kRigNodeCount; ++i) {
-        const auto& n = simRig.node(static_cast<RigNode>(i));
-        Json j{{"node", n.name()},
-               {"nmt", canopen::toString(n.nmtState())},
-               {"sdo_requests", n.sdoRequests()},
-               {"heartbeats", n.heartbeatsSent()}};
-        if (auto* d = dynamic_cast<const sim::SimDrive*>(&n)) j["drive"] = canopen::toString(d->device().state());
-        states.push_back(j);
-    }
-    ctx.out << Json{{"event", "stopped"}, {"mode", "loopback"}, {"sim_time_s", tidy(simRig.simTime())},
-                    {"steps", steps},     {"late_steps", late}, {"nodes", states}}
+    ctx.out << Json{{"event", "stopped"}, {"mode", "loopback"},     {"sim_time_s", tidy(simRig.simTime())},
+                    {"steps", run.steps}, {"late_steps", run.late}, {"nodes", nodeStates(simRig)}}
                    .dump()
             << "\n";
     return kExitOk;

@@ -19,13 +19,13 @@ void AlignInsert::step(const Observation& o, ScriptedHand& hand)
             hand.press(OperatorAction::Tare);
             hand.press(OperatorAction::SetTarget, 0, {target_.x(), target_.y(), target_.z()});
             hand.procedure(ProcedureTrigger::PlanConfirmed);
-            enter(State::Engage, t);
+            enter(state_, State::Engage, t);
         }
         break;
     case State::Engage:
         if (u > 0.4) {
             hand.press(OperatorAction::Engage);
-            enter(State::Aim, t);
+            enter(state_, State::Aim, t);
         }
         break;
     case State::Aim: // move the hand towards the target's image over 3 s
@@ -34,7 +34,7 @@ void AlignInsert::step(const Observation& o, ScriptedHand& hand)
         hand.setPose(*aim_ * std::min(1.0, u / 3.0), hand.handle());
         if (u > 3.0 && o.step == ProcedureStep::Insert) {
             hand.press(OperatorAction::SelectInsert); // lock the orientation
-            enter(State::Insert, t);
+            enter(state_, State::Insert, t);
         }
         break;
     case State::Insert: insert(o, hand); break;
@@ -51,7 +51,7 @@ void AlignInsert::insert(const Observation& o, ScriptedHand& hand)
     if (o.step == ProcedureStep::Retract || o.step == ProcedureStep::Done) {
         // "Target reached": the hand stops where the handle is.
         hand.setPose(hand.mu(), o.sample.handlePosition);
-        enter(State::Stopped, o.t);
+        enter(state_, State::Stopped, o.t);
         finish();
         return;
     }

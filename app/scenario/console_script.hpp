@@ -20,11 +20,6 @@ public:
     State state() const { return state_; }
 
 private:
-    void enter(State s, double t)
-    {
-        state_ = s;
-        enterAt(t);
-    }
     void insert(const Observation& o, ScriptedHand& hand);
     State state_ = State::WaitReady;
     std::optional<Vec3> aim_; ///< the master pose pointing the needle at the target (rad)

@@ -8,22 +8,18 @@ namespace ns::scenario {
 void PaperScenario::step(const Observation& o, ScriptedHand& hand)
 {
     const double t = o.t;
-    const auto enter = [&](Start s) {
-        start_ = s;
-        enterAt(t);
-    };
     switch (start_) {
     case Start::Tare:
         if (t > 0.05) {
             hand.press(OperatorAction::Tare);
             onTare(hand);
-            enter(Start::Engage);
+            enter(start_, Start::Engage, t);
         }
         return;
     case Start::Engage:
         if (t - stateSince() > 0.3) {
             hand.press(OperatorAction::Engage);
-            enter(Start::CheckAlign);
+            enter(start_, Start::CheckAlign, t);
         }
         return;
     case Start::CheckAlign:
@@ -32,7 +28,7 @@ void PaperScenario::step(const Observation& o, ScriptedHand& hand)
                 if (t - stateSince() > 2.0 || o.faulted()) finish();
                 return;
             }
-            enter(Start::Done);
+            enter(start_, Start::Done, t);
         }
         return;
     case Start::Done: stepOwn(o, hand); return;
@@ -47,8 +43,7 @@ void Insertion::stepOwn(const Observation& o, ScriptedHand& hand)
     switch (state_) {
     case State::SelectInsert:
         hand.press(OperatorAction::SelectInsert);
-        state_ = State::Insert;
-        enterAt(t);
+        enter(state_, State::Insert, t);
         break;
     case State::Insert: {
         // Constant-speed insertion through the skin into the gelatin, to --depth.
@@ -56,8 +51,7 @@ void Insertion::stepOwn(const Observation& o, ScriptedHand& hand)
         pushHandle(o, hand);
         const double limit = std::max(12.0, (options_.insertDepth + 0.005) / insertSpeed());
         if (o.sample.needleDepth >= options_.insertDepth || t - stateSince() > limit || o.faulted()) {
-            state_ = State::Hold;
-            enterAt(t);
+            enter(state_, State::Hold, t);
             startHold(t);
         }
         break;
@@ -114,21 +108,18 @@ void RcmSteering::stepOwn(const Observation& o, ScriptedHand& hand)
     switch (state_) {
     case State::SelectInsert:
         hand.press(OperatorAction::SelectInsert);
-        state_ = State::Insert;
-        enterAt(t);
+        enter(state_, State::Insert, t);
         break;
     case State::Insert:
         hand.setHandle(hand.handle() + handleStep(o));
         if (o.sample.needleDepth >= 0.025 || t - stateSince() > 10 || o.faulted()) {
-            state_ = State::Settle;
-            enterAt(t);
+            enter(state_, State::Settle, t);
         }
         break;
     case State::Settle:
         if (t - stateSince() > 0.2) {
             hand.press(OperatorAction::SelectSteer);
-            state_ = State::Steer;
-            enterAt(t);
+            enter(state_, State::Steer, t);
         }
         break;
     case State::Steer: steer(o, hand); break;
@@ -190,12 +181,12 @@ void TargetTracking::stepOwn(const Observation& o, ScriptedHand& hand)
     switch (state_) {
     case State::FirstAim: // (1) Align: the operator's first aim is off by about 4 degrees...
         hand.aim(target_ + Vec3(0.003, 0.0, 0.0));
-        enter(State::CorrectAim, t);
+        enter(state_, State::CorrectAim, t);
         break;
     case State::CorrectAim: // ...reads the alignment error on the screen and corrects it.
         if (u > 2.0) {
             hand.aim(target_);
-            enter(State::WaitInsert, t);
+            enter(state_, State::WaitInsert, t);
         }
         break;
     case State::WaitInsert:
@@ -203,7 +194,7 @@ void TargetTracking::stepOwn(const Observation& o, ScriptedHand& hand)
         if (state_ == State::WaitReinsert && u <= 1.0) break;
         if (o.step == ProcedureStep::Insert) {
             hand.press(OperatorAction::SelectInsert);
-            enter(state_ == State::WaitInsert ? State::InsertHalf : State::InsertToTarget, t);
+            enter(state_, state_ == State::WaitInsert ? State::InsertHalf : State::InsertToTarget, t);
         } else if (u > (state_ == State::WaitInsert ? 6 : 5)) {
             finish();
         }
@@ -212,7 +203,7 @@ void TargetTracking::stepOwn(const Observation& o, ScriptedHand& hand)
         hand.setHandle(hand.handle() + handleStep(o));
         if (o.measurements.depthToTarget < 0.5 * target_.norm()) {
             hand.procedure(ProcedureTrigger::Pause);
-            enter(State::Check, t);
+            enter(state_, State::Check, t);
         }
         break;
     case State::Check: // (3) Steer to correct what the check shows, about the RCM.
@@ -220,7 +211,7 @@ void TargetTracking::stepOwn(const Observation& o, ScriptedHand& hand)
             hand.procedure(ProcedureTrigger::Correct);
             hand.press(OperatorAction::SelectSteer);
             hand.aim(target_); // pivot about the RCM so the axis runs through the target
-            enter(State::WaitReinsert, t);
+            enter(state_, State::WaitReinsert, t);
         }
         break;
     case State::InsertToTarget: insertToTarget(o, hand); break;
@@ -242,7 +233,7 @@ void TargetTracking::insertToTarget(const Observation& o, ScriptedHand& hand)
     if ((targetReached_ && pm.depthToTarget <= 0) || pm.depthToTarget < -0.003 || o.faulted() ||
         o.t - stateSince() > 12) {
         finalTipError_ = pm.tipToTarget;
-        enter(State::Hold, o.t);
+        enter(state_, State::Hold, o.t);
         startHold(o.t);
     }
 }

@@ -83,11 +83,6 @@ protected:
     void onTare(ScriptedHand& hand) override;
 
 private:
-    void enter(State s, double t)
-    {
-        state_ = s;
-        enterAt(t);
-    }
     void insertToTarget(const Observation& o, ScriptedHand& hand);
     State state_ = State::FirstAim;
     double finalTipError_ = -1; ///< m (< 0: the insertion did not end)

@@ -112,6 +112,12 @@ public:
 
 protected:
     void enterAt(double t) { since_ = t; }
+    /// Moves a script's state machine on: `state` becomes `next`, begun at t.
+    template <typename State> void enter(State& state, State next, double t)
+    {
+        state = next;
+        enterAt(t);
+    }
     void finish() { finished_ = true; }
     void startHold(double t) { holdSince_ = t; }
     ScenarioOptions options_;

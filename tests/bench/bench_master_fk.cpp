@@ -1,12 +1,16 @@
 // Master forward kinematics: per-solve time while tracking a 1 kHz, 30 deg/s trajectory (warm
-// start), a cold solve from home, the closed-form IK, and a generic baseline on the same inputs:
-// Eigen's (unsupported) Levenberg-Marquardt on the same residuals g with the same analytic
-// Jacobian, the same tolerance and the same warm start (linear prediction from the last two poses).
+// start), the same solve as one line of `needlesteer master-fk` (parse, solve, JSON), a cold solve from home, the
+// closed-form IK, and a generic baseline on the same inputs: Eigen's (unsupported) Levenberg-Marquardt on the same
+// residuals g with the same analytic Jacobian, the same tolerance and the same warm start (linear prediction from the
+// last two poses).
+#include "app/cli/master_fk_line.hpp"
 #include "core/kinematics/master_kinematics.hpp"
 
 #include <benchmark/benchmark.h>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <unsupported/Eigen/NonLinearOptimization>
 #include <unsupported/Eigen/NumericalDiff>
 #include <vector>
@@ -134,6 +138,41 @@ void BM_MasterFkColdFromHome(benchmark::State& st)
     st.counters["max_err_rad"] = worst;
 }
 
+/// `needlesteer master-fk` per input line, without the process's stdin/stdout: the command's own
+/// per-line function (parse with from_chars, the same warm-started solve as BM_MasterFkWarmFourChains,
+/// the JSON answer written into a buffer) on lines of the same trajectory in degrees, shortest text.
+void BM_MasterFkBatchLine(benchmark::State& st)
+{
+    const Trajectory& t = trajectory();
+    std::vector<std::string> lines;
+    for (const Vec4& phi : t.phi) {
+        std::string line;
+        for (int j = 0; j < 4; ++j) {
+            char buf[32];
+            const auto r = std::to_chars(buf, buf + sizeof buf, rad2deg(phi[j]));
+            line.append(buf, r.ptr).push_back(j < 3 ? ' ' : '\n');
+        }
+        lines.push_back(std::move(line));
+    }
+    ns::cli::MasterFkLines command(MasterGeometry::defaults(), MasterFkOptions{});
+    PingPong walk(lines.size());
+    std::string out;
+    out.reserve(1 << 16);
+    std::int64_t bytes = 0;
+    for (auto _ : st) {
+        const std::string& line = lines[walk.next()];
+        command.run(std::string_view(line).substr(0, line.size() - 1), out); // getline drops the '\n'
+        if (out.size() > (1 << 15)) {
+            bytes += static_cast<std::int64_t>(out.size());
+            out.clear();
+        }
+    }
+    benchmark::DoNotOptimize(out.data());
+    st.counters["out_bytes_per_line"] =
+        benchmark::Counter(static_cast<double>(bytes + static_cast<std::int64_t>(out.size())) / st.iterations());
+    st.counters["all_converged"] = command.allConverged() ? 1 : 0;
+}
+
 void BM_MasterIk(benchmark::State& st)
 {
     const MasterConstants k = MasterConstants::from(MasterGeometry::defaults());
@@ -236,6 +275,7 @@ void BM_LevenbergMarquardtNumericalDiff(benchmark::State& st)
 BENCHMARK(BM_MasterFkWarmFourChains);
 BENCHMARK(BM_MasterFkWarmThreeChains);
 BENCHMARK(BM_MasterFkColdFromHome);
+BENCHMARK(BM_MasterFkBatchLine);
 BENCHMARK(BM_MasterIk);
 BENCHMARK(BM_LevenbergMarquardtAnalyticJacobian);
 BENCHMARK(BM_LevenbergMarquardtNumericalDiff);
