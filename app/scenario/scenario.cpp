@@ -1,0 +1,118 @@
+#include "app/scenario/scenario.hpp"
+
+#include "app/scenario/paper_scenarios.hpp"
+#include "core/text/number_text.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+
+namespace ns::scenario {
+namespace {
+
+/// ScenarioError "NAME: VALUE UNIT is out of range [LO, HI]" unless lo <= value <= hi (shown in `scale` units).
+void checkRange(const char* name, double value, double lo, double hi, double scale, const char* unit)
+{
+    if (value >= lo && value <= hi) return;
+    throw ScenarioError(std::string(name) + ": " + formatDecimal(value * scale) + " " + unit + " is out of range [" +
+                        formatDecimal(lo * scale) + ", " + formatDecimal(hi * scale) + "]");
+}
+
+} // namespace
+
+ScriptedHand::ScriptedHand(OperatorPort& port, const Teleoperation& teleop, double handle)
+    : port_(port), teleop_(teleop), handle_(handle)
+{
+}
+
+void ScriptedHand::press(OperatorAction a, std::uint8_t arg, std::array<double, 3> v)
+{
+    port_.send(OperatorCommand{a, arg, v});
+}
+
+Vec3 ScriptedHand::aimPose(const Vec3& intoBody) const
+{
+    const Vec3 axis = -intoBody.normalized(); // the needle axis R z points out of the body
+    Mat3 r = Mat3::Identity();
+    const Vec3 k = Vec3::UnitZ().cross(axis);
+    if (k.norm() > 1e-12) r = Eigen::AngleAxisd(std::asin(std::min(1.0, k.norm())), k.normalized()).toRotationMatrix();
+    return eulerXyzFromMatrix(teleop_.masterImageOf(r));
+}
+
+void ScriptedHand::tiltSlave(double aboutY)
+{
+    setPose(eulerXyzFromMatrix(teleop_.masterImageOf(rotY(aboutY))), handle_);
+}
+
+void ScriptedHand::setPose(const Vec3& mu, double handle)
+{
+    mu_ = mu;
+    handle_ = handle;
+    port_.moveHand(mu_, handle_);
+}
+
+void Scenario::configure(const ScenarioOptions& options, Json& config)
+{
+    checkRange("handle-speed", options.handleSpeed, 0.5e-3, 40e-3, 1e3, "mm/s");
+    checkRange("hand-rate", options.handRate, 0, 1000, 1, "Hz");
+    checkRange("depth", options.insertDepth, 5e-3, 75e-3, 1e3, "mm");
+    checkRange("hold", options.holdTime, 0, 60, 1, "s");
+    options_ = options;
+    const Json& c = config.at("phantom").at("target").at("centre_mm");
+    target_ = Vec3(c.at(0).get<double>() * 1e-3, c.at(1).get<double>() * 1e-3, c.at(2).get<double>() * 1e-3);
+}
+
+const std::vector<std::string>& paperScenarioNames()
+{
+    static const std::vector<std::string> names{"insertion", "rcm-steering", "target-tracking"};
+    return names;
+}
+
+std::unique_ptr<Scenario> makeScenario(std::string_view name)
+{
+    if (name == "insertion") return std::make_unique<Insertion>();
+    if (name == "rcm-steering") return std::make_unique<RcmSteering>();
+    if (name == "target-tracking") return std::make_unique<TargetTracking>();
+    throw ScenarioError("unknown scenario '" + std::string(name) + "' (insertion, rcm-steering, target-tracking)");
+}
+
+double tidy(double v)
+{
+    if (!std::isfinite(v) || v == 0.0) return v;
+    // 12 significant digits of v, read back: what to_chars(v, general, 12) and from_chars give,
+    // without the slow fixed-precision conversion. The shortest digits S of v (n of them) decide:
+    // n <= 12: v itself; n >= 14: S rounded to 12 digits is v rounded (a 13-digit tie between S and
+    // v would be a shorter form of v); n == 13: the fixed-precision conversion.
+    char buf[40];
+    const auto shortest = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific);
+    const char* p = buf + (buf[0] == '-' ? 1 : 0);
+    const char* e = std::find(p, static_cast<const char*>(shortest.ptr), 'e');
+    char digits[20];
+    int n = 0;
+    for (const char* c = p; c < e; ++c)
+        if (*c != '.') digits[n++] = *c;
+    double out = v;
+    if (n <= 12) return v;
+    if (n == 13) {
+        const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 12);
+        const auto back = std::from_chars(buf, r.ptr, out, std::chars_format::general);
+        return back.ec == std::errc() ? out : v;
+    }
+    int exponent = 0;
+    std::from_chars(e + (e[1] == '+' ? 2 : 1), shortest.ptr, exponent);
+    // The 12-digit integer M with v ~ M x 10^(exponent - 11), rounded half up on digit 13.
+    long long m = 0;
+    for (int i = 0; i < 12; ++i)
+        m = m * 10 + (digits[i] - '0');
+    if (digits[12] >= '5') ++m;
+    char text[40];
+    char* t = text;
+    if (buf[0] == '-') *t++ = '-';
+    t = std::to_chars(t, text + 24, m).ptr; // 13 digits at most
+    *t++ = 'e';
+    t = std::to_chars(t, text + sizeof text, exponent - 11).ptr;
+    const auto back = std::from_chars(text, t, out, std::chars_format::general);
+    return back.ec == std::errc() ? out : v;
+}
+
+} // namespace ns::scenario
