@@ -6,6 +6,9 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+# The dependency rule: needlesteer_layer(<target> LAYER ...) per target, checked at the end.
+include(cmake/Layering.cmake)
+
 option(NEEDLESTEER_WERROR "Treat warnings as errors" OFF)
 option(NEEDLESTEER_BUILD_UI "Build the Qt/VTK console" ON)
 option(NEEDLESTEER_BUILD_BENCH "Build Google Benchmark programs" ON)
@@ -42,3 +45,6 @@ endif()
 add_subdirectory(app)
 add_subdirectory(tests)
 add_subdirectory(packaging)
+
+# Fails the configure when a target links a higher layer (cmake/Layering.cmake).
+needlesteer_check_layers()

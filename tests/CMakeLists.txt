@@ -1,7 +1,18 @@
 # One Qt Test executable per area: tests/tst_<area>.cpp -> test_<area>, run by CTest.
 set(CMAKE_AUTOMOC ON)
-# tst_ui_*.cpp link the UI; labels come from the name (ui, vm, slow) and default to "unit".
-file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tst_*.cpp)
+# The test areas: tests/tst_<area>.cpp each (a new test file is added to this list).
+# ui_* link the UI; labels come from the name (ui, gl, cli) and default to "unit".
+set(TEST_AREAS
+  can_bus_load can_candump can_canutils can_error can_loopback can_socketcan canopen_boot
+  canopen_cia402 canopen_codec canopen_manager canopen_rig canopen_sdo cli_check_config
+  cli_engineer_pin cli_master cli_numbers cli_pin_hostile cli_rig cli_scenario cli_session
+  cli_session_trace cli_slave cli_trace_hostile config_engineer config_hostile config_reader
+  control_config control_loop force_path frozen_encoder guidance master_haptics master_kinematics
+  procedure rt rt_alloc safety session_crash session_hostile session_recording session_replay
+  session_trace sim_rig slave_kinematics teleoperation tissue_model ui_accessible_label
+  ui_calibration ui_demo ui_diagnostics ui_force_plot ui_gl_calibration ui_gl_console
+  ui_gl_diagnostics ui_gl_main_window ui_gl_recording ui_gl_replay ui_gl_report_snapshot
+  ui_gl_views ui_gl_watchdog ui_panels ui_replay ui_report ui_targeting_view virtual_bus)
 # Shared helpers, compiled once for every test executable.
 add_library(needlesteer_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
 target_include_directories(needlesteer_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -9,9 +20,8 @@ target_link_libraries(needlesteer_test_support PUBLIC needlesteer_hardware Qt6::
 target_compile_definitions(needlesteer_test_support PUBLIC
   NEEDLESTEER_CLI="$<TARGET_FILE:needlesteer>"
   NEEDLESTEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-foreach(src IN LISTS TEST_SOURCES)
-  get_filename_component(name ${src} NAME_WE)
-  string(REPLACE "tst_" "" area ${name})
+foreach(area IN LISTS TEST_AREAS)
+  set(src ${CMAKE_CURRENT_SOURCE_DIR}/tst_${area}.cpp)
   if(area MATCHES "^ui_" AND NOT NEEDLESTEER_BUILD_UI)
     continue()
   endif()
@@ -61,6 +71,14 @@ foreach(src IN LISTS TEST_SOURCES)
   endif()
 endforeach()
 
+# The dependency rule (cmake/Layering.cmake) refuses a violating link at configure time: tiny
+# projects with and without a violation are configured (no compiler needed).
+add_test(NAME layering
+  COMMAND ${CMAKE_COMMAND} -DLAYERING=${PROJECT_SOURCE_DIR}/cmake/Layering.cmake
+          -DPROJECTS=${CMAKE_CURRENT_SOURCE_DIR}/layering -DWORK=${CMAKE_CURRENT_BINARY_DIR}/layering
+          -DGENERATOR=${CMAKE_GENERATOR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.cmake)
+set_tests_properties(layering PROPERTIES LABELS unit TIMEOUT 120)
+
 if(NEEDLESTEER_FUZZ)
   add_subdirectory(fuzz)
 endif()
@@ -72,10 +90,11 @@ endif()
 
 if(NEEDLESTEER_BUILD_BENCH)
   find_package(benchmark REQUIRED)
-  file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_*.cpp)
-  foreach(src IN LISTS BENCH_SOURCES)
-    get_filename_component(name ${src} NAME_WE)
-    add_executable(${name} ${src})
+  set(BENCHMARKS
+    bench_can bench_master_fk bench_replay bench_rt bench_session bench_slave_kinematics
+    bench_trace_session bench_virtual_bus)
+  foreach(name IN LISTS BENCHMARKS)
+    add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/bench/${name}.cpp)
     target_link_libraries(${name} PRIVATE needlesteer_hardware benchmark::benchmark needlesteer_warnings)
     target_compile_definitions(${name} PRIVATE NEEDLESTEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()

@@ -15,5 +15,6 @@ add_library(needlesteer_ui STATIC ${UI_SOURCES})
 target_link_libraries(needlesteer_ui
   PUBLIC needlesteer_hardware Qt6::Widgets Qt6::OpenGLWidgets Qt6::OpenGL Qt6::Charts ${VTK_LIBRARIES}
   PRIVATE needlesteer_warnings X11::X11)
+needlesteer_layer(needlesteer_ui LAYER ui)
 # Without this the object factories (render window, text renderer) come back null.
 vtk_module_autoinit(TARGETS needlesteer_ui MODULES ${VTK_LIBRARIES})

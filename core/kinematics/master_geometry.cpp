@@ -1,6 +1,6 @@
 #include "core/kinematics/master_geometry.hpp"
 
-#include "core/config/json_checks.hpp"
+#include "core/config/config_error.hpp"
 #include "core/kinematics/rotations.hpp"
 
 #include <cmath>
@@ -10,10 +10,8 @@
 namespace ns {
 namespace {
 
-// Bounds the reader applies (inclusive, in the file's units); validate() adds the exclusive ones.
-constexpr double kTwistMinDeg = 0.0, kTwistMaxDeg = 180.0;
-constexpr double kGammaLimitDeg = 360.0;
-constexpr double kOffsetLimitDeg = 360.0;
+using master_limits::kGammaLimitDeg;
+using master_limits::kOffsetLimitDeg;
 // Home must not only be reachable but regular: |sin psi2| at home at least this (about 1 deg away
 // from the chain's stretched/folded configuration), otherwise the FK starts at a singularity.
 constexpr double kHomeMinSinPsi2 = 0.0174524064372835; // sin(1 deg)
@@ -74,35 +72,6 @@ MasterGeometry MasterGeometry::defaults()
     g.workspaceTiltLimit = deg2rad(50);
     g.workspaceRollLimit = deg2rad(60);
     g.handleStroke = 0.130;
-    return g;
-}
-
-MasterGeometry MasterGeometry::fromJson(const JsonReader& master)
-{
-    MasterGeometry g;
-    allowOnlyKeys(master, {"workspace_tilt_deg", "workspace_roll_deg", "handle_stroke_mm", "chains"});
-    g.workspaceTiltLimit = master.angleDeg("workspace_tilt_deg", 0, 90);
-    g.workspaceRollLimit = master.angleDeg("workspace_roll_deg", 0, 180);
-    g.handleStroke = master.lengthMm("handle_stroke_mm", 0, 1000);
-    master.array("chains", 4);
-    for (std::size_t i = 0; i < 4; ++i) {
-        const JsonReader c = master.element("chains", i);
-        allowOnlyKeys(c, {"alpha01_deg", "alpha12_deg", "alpha23_deg", "alpha34_deg", "gamma01_deg", "gamma34_deg",
-                          "elbow", "encoder_offset_deg", "encoder_direction"});
-        MasterChainGeometry& k = g.chains[i];
-        k.alpha01 = c.angleDeg("alpha01_deg", kTwistMinDeg, kTwistMaxDeg);
-        k.alpha12 = c.angleDeg("alpha12_deg", kTwistMinDeg, kTwistMaxDeg);
-        k.alpha23 = c.angleDeg("alpha23_deg", kTwistMinDeg, kTwistMaxDeg);
-        k.alpha34 = c.angleDeg("alpha34_deg", kTwistMinDeg, kTwistMaxDeg);
-        k.gamma01 = c.angleDeg("gamma01_deg", -kGammaLimitDeg, kGammaLimitDeg);
-        k.gamma34 = c.angleDeg("gamma34_deg", -kGammaLimitDeg, kGammaLimitDeg);
-        k.elbow = static_cast<int>(c.integer("elbow", -1, 1));
-        if (k.elbow == 0) c.fail("elbow", "value 0 must be +1 or -1");
-        k.encoderOffset = c.angleDeg("encoder_offset_deg", -kOffsetLimitDeg, kOffsetLimitDeg);
-        k.encoderDirection = static_cast<int>(c.integer("encoder_direction", -1, 1));
-        if (k.encoderDirection == 0) c.fail("encoder_direction", "value 0 must be +1 or -1");
-    }
-    g.validate(master.path());
     return g;
 }
 

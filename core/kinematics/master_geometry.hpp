@@ -2,11 +2,21 @@
 // The master's constants: a 3-DOF spherical parallel mechanism with four redundantly actuated
 // sub-chains (the paper's Fig. 1-3, KINEMATICS.md). Validated once on load, then const.
 // All angles in radians, lengths in metres.
-#include "core/config/json_reader.hpp"
 
 #include <array>
+#include <string>
 
 namespace ns {
+
+class JsonReader; // fromJson() is defined in needlesteer_config (core/config/geometry_json.cpp)
+
+/// Bounds the "master" section's reader applies (inclusive, in the file's units); validate() adds
+/// the exclusive ones.
+namespace master_limits {
+inline constexpr double kTwistMinDeg = 0.0, kTwistMaxDeg = 180.0;
+inline constexpr double kGammaLimitDeg = 360.0;
+inline constexpr double kOffsetLimitDeg = 360.0;
+} // namespace master_limits
 
 struct MasterChainGeometry {
     double alpha01 = 0;       ///< twist between S_0 and S_1

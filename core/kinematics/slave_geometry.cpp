@@ -1,6 +1,6 @@
 #include "core/kinematics/slave_geometry.hpp"
 
-#include "core/config/json_checks.hpp"
+#include "core/config/config_error.hpp"
 #include "core/kinematics/slave_kinematics.hpp"
 
 #include <cmath>
@@ -59,31 +59,6 @@ SlaveGeometry SlaveGeometry::defaults()
     g.needleStroke = 0.080;
     g.needleLength = 0.080;
     g.finalize();
-    return g;
-}
-
-SlaveGeometry SlaveGeometry::fromJson(const JsonReader& slave)
-{
-    SlaveGeometry g;
-    allowOnlyKeys(slave,
-                  {"base_radius_mm", "top_radius_mm", "base_offset_deg", "top_offset_deg", "tilt_limit_deg",
-                   "roll_limit_deg", "plate_distance_min_mm", "plate_distance_max_mm", "plate_distance_nominal_mm",
-                   "leg_min_mm", "leg_max_mm", "needle_stroke_mm", "needle_length_mm"});
-    g.baseRadius = slave.lengthMm("base_radius_mm", 1, 1000);
-    g.topRadius = slave.lengthMm("top_radius_mm", 1, 1000);
-    g.baseOffset = slave.angleDeg("base_offset_deg", 0, 90);
-    g.topOffset = slave.angleDeg("top_offset_deg", 0, 90);
-    g.tiltLimit = slave.angleDeg("tilt_limit_deg", 0, 80);
-    g.rollLimit = slave.angleDeg("roll_limit_deg", 0, 90);
-    g.plateDistanceMin = slave.lengthMm("plate_distance_min_mm", 0, 1000);
-    g.plateDistanceMax = slave.lengthMm("plate_distance_max_mm", 0, 1000);
-    g.plateDistanceNominal = slave.lengthMm("plate_distance_nominal_mm", 0, 1000);
-    g.legMin = slave.lengthMm("leg_min_mm", 0, 1000);
-    g.legMax = slave.lengthMm("leg_max_mm", 0, 1000);
-    g.needleStroke = slave.lengthMm("needle_stroke_mm", 0, 1000);
-    g.needleLength = slave.lengthMm("needle_length_mm", 0, 1000);
-    g.finalize();
-    g.validate(slave.path());
     return g;
 }
 

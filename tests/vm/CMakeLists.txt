@@ -39,9 +39,13 @@ target_include_directories(canopen_boot_test PRIVATE ${CMAKE_CURRENT_BINARY_DIR}
 # targets name the shared objects, which -static refuses).
 find_library(NEEDLESTEER_SQLITE_STATIC NAMES libsqlite3.a REQUIRED)
 find_library(NEEDLESTEER_Z_STATIC NAMES libz.a REQUIRED)
-add_dependencies(canopen_boot_test needlesteer_hardware needlesteer_core)
+# The archives in link order, highest first (core/CMakeLists.txt).
+set(VM_ARCHIVES needlesteer_hardware needlesteer_session needlesteer_config needlesteer_control
+  needlesteer_kinematics needlesteer_text)
+add_dependencies(canopen_boot_test ${VM_ARCHIVES})
+list(TRANSFORM VM_ARCHIVES REPLACE "(.+)" "$<TARGET_FILE:\\1>" OUTPUT_VARIABLE VM_ARCHIVE_FILES)
 target_link_libraries(canopen_boot_test PRIVATE
-  $<TARGET_FILE:needlesteer_hardware> $<TARGET_FILE:needlesteer_core>
+  ${VM_ARCHIVE_FILES}
   ${NEEDLESTEER_SQLITE_STATIC} ${NEEDLESTEER_Z_STATIC} Eigen3::Eigen nlohmann_json::nlohmann_json dl)
 target_compile_definitions(canopen_boot_test PRIVATE NEEDLESTEER_VERSION="${PROJECT_VERSION}"
   NEEDLESTEER_RESOURCE_DIR="/")
