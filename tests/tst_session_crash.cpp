@@ -6,7 +6,7 @@
 #include "core/session/ring_source.hpp"
 #include "core/session/session_reader.hpp"
 #include "core/session/synthetic_session.hpp"
-#include "support/spsc_test_ring.hpp"
+#include "support/test_rings.hpp"
 
 #include <QTemporaryDir>
 #include <QtTest>
@@ -64,8 +64,8 @@ constexpr const char* kSharedEnv = "NS_SESSION_CRASH_SHARED"; // the progress fi
 [[noreturn]] void childRecords(const std::string& path, Shared* shared)
 {
     // Rings with the control loop's ring interface, seen by the recorder through the adapters.
-    using SampleRing = test::SpscTestRing<ControlSample, 4096>;
-    using EventRing = test::SpscTestRing<SessionEvent, 256>;
+    using SampleRing = SpscRing<ControlSample, 4096>;
+    using EventRing = SpscRing<SessionEvent, 256>;
     auto samples = std::make_unique<SampleRing>();
     auto events = std::make_unique<EventRing>();
     RingSampleSource<SampleRing> sampleSource(*samples);

@@ -9,7 +9,7 @@
 #include "core/session/sqlite_db.hpp"
 #include "core/session/synthetic_session.hpp"
 #include "core/session/tee_source.hpp"
-#include "support/spsc_test_ring.hpp"
+#include "support/test_rings.hpp"
 
 #include <QTemporaryDir>
 #include <QtTest>
@@ -89,7 +89,8 @@ private slots:
         QVERIFY(s.slavePlateDistance != 0 && s.legLength[3] != 0 && s.legTarget[3] != 0 && s.needleDepth != 0);
         QVERIFY(s.needleDepthTarget != 0 && s.forceRaw != 0 && s.forceFiltered != 0 && s.handleForceCommand != 0);
         QVERIFY(s.masterTorqueCommand[3] != 0 && s.tipPosition[2] != 0 && s.mode != SafetyState::Off);
-        QVERIFY(s.step != ProcedureStep::SetTargetAndEntry && s.clampFlags != 0 && s.periodError != 0 && s.computeTime != 0);
+        QVERIFY(s.step != ProcedureStep::SetTargetAndEntry && s.clampFlags != 0 && s.periodError != 0 &&
+                s.computeTime != 0);
         QVERIFY(s.teleopMode != 0);
         QCOMPARE(sampleChannels().size(), std::size_t(42));
     }
@@ -304,7 +305,7 @@ private slots:
         rec.stop();
         const RecorderStatus st = rec.status();
         QCOMPARE(pushed, kTotal);
-        QCOMPARE(rings->samples.overflows(), std::uint64_t(0));
+        QCOMPARE(rings->samples.overflowCount(), std::uint64_t(0));
         QCOMPARE(st.state, RecorderState::Fault);
         QVERIFY2(st.message.find("SQLITE_FULL") != std::string::npos, st.message.c_str());
         QVERIFY2(st.message.find("full") != std::string::npos &&

@@ -7,7 +7,7 @@
 #include "core/session/sample_codec.hpp"
 #include "core/session/session_reader.hpp"
 #include "core/session/synthetic_session.hpp"
-#include "tests/support/spsc_test_ring.hpp"
+#include "tests/support/test_rings.hpp"
 
 #include <benchmark/benchmark.h>
 #include <chrono>
@@ -56,9 +56,9 @@ void BM_RecordAcceleratedHour(benchmark::State& state)
         rec.start();
         std::vector<SessionEvent> ev(16);
         while (!proc.done()) {
-            rings->samples.pushWaiting(proc.next());
+            test::pushWaiting(rings->samples, proc.next());
             for (std::size_t n = proc.popEvents(ev), i = 0; i < n; ++i)
-                rings->events.pushWaiting(ev[i]);
+                test::pushWaiting(rings->events, ev[i]);
         }
         rec.stop();
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -71,7 +71,7 @@ void BM_RecordAcceleratedHour(benchmark::State& state)
         state.counters["cpu_pct_of_core_at_1kHz"] = 100.0 * st.cpuTime / seconds;
         state.counters["drain_x_realtime"] = static_cast<double>(st.samplesWritten) / wall / 1000.0;
         state.counters["samples"] = static_cast<double>(st.samplesWritten);
-        state.counters["dropped"] = static_cast<double>(st.samplesDiscarded + rings->samples.overflows());
+        state.counters["dropped"] = static_cast<double>(st.samplesDiscarded + rings->samples.overflowCount());
         if (st.state != RecorderState::Stopped || st.samplesWritten != proc.totalSamples()) {
             state.SkipWithError(("recording incomplete: " + st.message).c_str());
         }
