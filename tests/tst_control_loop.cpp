@@ -13,6 +13,55 @@
 
 using namespace ns;
 
+namespace {
+
+/// The console's rig with read/write failures injected on top (its CAN side stays healthy).
+class FailingRig final : public RigInterface {
+public:
+    explicit FailingRig(RigInterface& inner) : inner_(inner) {}
+    bool failRead = false, failWrite = false;
+
+    RigResult configure() override { return inner_.configure(); }
+    RigResult activate() override { return inner_.activate(); }
+    RigResult read(RigState& state) override
+    {
+        const RigResult r = inner_.read(state);
+        return failRead ? RigResult::Error : r;
+    }
+    RigResult write(const RigCommand& command) override
+    {
+        const RigResult r = inner_.write(command);
+        return failWrite ? RigResult::Error : r;
+    }
+    RigResult deactivate() override { return inner_.deactivate(); }
+    std::string lastError() const override
+    {
+        return failRead || failWrite ? "bus adapter unplugged (injected)" : inner_.lastError();
+    }
+
+private:
+    RigInterface& inner_;
+};
+
+bool hasFault(const ControlSnapshot& s, FaultKind k)
+{
+    for (std::size_t i = 0; i < s.faultCount; ++i)
+        if (s.faults[i].kind == k) return true;
+    return false;
+}
+
+/// The reason of the first Fault event in the ring ("" when none), emptying the ring.
+std::string firstFaultReason(ControlLoop& loop)
+{
+    std::string reason;
+    SessionEvent e;
+    while (loop.events().pop(e))
+        if (e.kind == SessionEventKind::Fault && reason.empty()) reason = e.reason;
+    return reason;
+}
+
+} // namespace
+
 class TestControlLoop : public QObject {
     Q_OBJECT
 private:
@@ -177,6 +226,63 @@ private slots:
         stack.start();
         stack.loop().join();
         QCOMPARE(counted, std::uint64_t{1});
+    }
+
+    void rigReadOrWriteErrorIsASupervisorFault()
+    {
+        sim::SimStack stack(config());
+        QVERIFY2(stack.boot(), stack.error().c_str());
+        FailingRig rig(stack.rig());
+        PeriodicThreadOptions options;
+        options.timeMode = LoopTimeMode::Simulated;
+        ControlLoop loop(rig, stack.cycle(), options); // cycles run by hand, no thread
+        CycleInfo info;
+        info.period = stack.period();
+        const auto cycle = [&] {
+            stack.advanceWorld(); // what the stack's own loop does before each cycle
+            loop.runCycle(info);
+            ++info.index;
+            info.time += info.period;
+        };
+        const auto state = [&] { return static_cast<int>(loop.snapshot().state); };
+        for (int i = 0; i < 3; ++i)
+            cycle();
+        QCOMPARE(state(), static_cast<int>(SafetyState::Ready));
+        QCOMPARE(firstFaultReason(loop), std::string());
+
+        // A failed read: a fault in that very cycle, everything stopped, the rig's words in the event.
+        rig.failRead = true;
+        cycle();
+        QCOMPARE(state(), static_cast<int>(SafetyState::Fault));
+        QVERIFY(hasFault(loop.snapshot(), FaultKind::RigIo));
+        QVERIFY(loop.snapshot().reactions & kReactSlaveQuickStop);
+        QVERIFY(loop.snapshot().reactions & kReactNeedleQuickStop);
+        std::string reason = firstFaultReason(loop);
+        QVERIFY2(reason.find("rig-io-error, read failed: bus adapter unplugged (injected)") != std::string::npos,
+                 reason.c_str());
+        QCOMPARE(loop.rigErrors(), std::uint64_t{1});
+
+        // Re-arm is refused while the reads fail, accepted once they succeed again.
+        loop.sendCommand({OperatorAction::Rearm});
+        cycle();
+        QCOMPARE(state(), static_cast<int>(SafetyState::Fault));
+        rig.failRead = false;
+        cycle();
+        loop.sendCommand({OperatorAction::Rearm});
+        cycle();
+        QCOMPARE(state(), static_cast<int>(SafetyState::Ready));
+        firstFaultReason(loop);
+
+        // A failed write: the fault comes with the next cycle (the command did not go out).
+        rig.failWrite = true;
+        cycle();
+        rig.failWrite = false;
+        QCOMPARE(state(), static_cast<int>(SafetyState::Ready));
+        cycle();
+        QCOMPARE(state(), static_cast<int>(SafetyState::Fault));
+        reason = firstFaultReason(loop);
+        QVERIFY2(reason.find("rig-io-error, write failed") != std::string::npos, reason.c_str());
+        QCOMPARE(loop.rigErrors(), std::uint64_t{3});
     }
 
     void refusesToEngageWhenMisaligned()

@@ -98,7 +98,7 @@ struct Workbench {
         }
         safety.period = kT;
         supervisor.request(SafetyTrigger::PowerOn, 0);
-        supervisor.request(SafetyTrigger::BootCompleteHomed, 0);
+        supervisor.request(SafetyTrigger::BootComplete, 0);
         SlavePose home;
         home.d = slave.plateDistanceNominal;
         TeleopInput in;

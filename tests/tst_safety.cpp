@@ -58,8 +58,6 @@ struct Bench {
         step();
         QVERIFY(req(SafetyTrigger::BootComplete).accepted);
         step();
-        QVERIFY(req(SafetyTrigger::HomingComplete).accepted);
-        step();
         QVERIFY(req(SafetyTrigger::Engage).accepted);
         step();
         QVERIFY(req(SafetyTrigger::SelectInsert).accepted);
@@ -72,8 +70,8 @@ struct Bench {
     }
 };
 
-/// Brings a bench's supervisor into `target` (false: not reachable this way, e.g. Off->Homing with
-/// absolute encoders is skipped). Re-arm's own refusals are avoided: no cause is left present.
+/// Brings a bench's supervisor into `target` (false: not reachable this way, e.g. the number 2,
+/// Homing's, which is no state). Re-arm's own refusals are avoided: no cause is left present.
 bool driveTo(Bench& b, SafetyState target, bool inserted)
 {
     using S = SafetyState;
@@ -84,9 +82,9 @@ bool driveTo(Bench& b, SafetyState target, bool inserted)
     b.req(T::PowerOn);
     b.step();
     if (target == S::Booting) return true;
-    b.req(target == S::Homing ? T::BootComplete : T::BootCompleteHomed);
+    b.req(T::BootComplete);
     b.step();
-    if (target == S::Homing || target == S::Ready) return b.sup.state() == target;
+    if (target == S::Ready) return b.sup.state() == target;
     if (target == S::Fault || target == S::EmergencyStop) {
         b.req(target == S::Fault ? T::BootFailed : T::EmergencyStop);
         if (target == S::Fault) { // BootFailed only from Booting: use a short fault instead
@@ -121,12 +119,11 @@ private slots:
         b.step();
         using T = SafetyTrigger;
         const std::vector<std::pair<T, SafetyState>> path = {
-            {T::PowerOn, SafetyState::Booting},       {T::BootComplete, SafetyState::Homing},
-            {T::HomingComplete, SafetyState::Ready},  {T::Engage, SafetyState::Align},
-            {T::SelectInsert, SafetyState::Insert},   {T::SelectSteer, SafetyState::Steer},
-            {T::SelectInsert, SafetyState::Insert},   {T::SelectRetract, SafetyState::Retract},
-            {T::RetractComplete, SafetyState::Align}, {T::Disengage, SafetyState::Ready},
-            {T::PowerOff, SafetyState::Off}};
+            {T::PowerOn, SafetyState::Booting},       {T::BootComplete, SafetyState::Ready},
+            {T::Engage, SafetyState::Align},          {T::SelectInsert, SafetyState::Insert},
+            {T::SelectSteer, SafetyState::Steer},     {T::SelectInsert, SafetyState::Insert},
+            {T::SelectRetract, SafetyState::Retract}, {T::RetractComplete, SafetyState::Align},
+            {T::Disengage, SafetyState::Ready},       {T::PowerOff, SafetyState::Off}};
         SafetyState prev = SafetyState::Off;
         for (const auto& [trigger, expected] : path) {
             const RequestResult r = b.req(trigger);
@@ -141,12 +138,11 @@ private slots:
             QCOMPARE_E(o.events[0].trigger, trigger);
             prev = expected;
         }
-        QVERIFY(!b.sup.homed());
         // Drives: disabled when off, enabled when ready.
         QCOMPARE(b.sup.outputs().driveRequests[0], DriveRequest::Disable);
         b.req(T::PowerOn);
         b.step();
-        b.req(T::BootCompleteHomed); // already homed: straight to Ready
+        b.req(T::BootComplete); // absolute encoders: straight to Ready
         QCOMPARE_E(b.step().state, SafetyState::Ready);
         QCOMPARE(b.sup.outputs().driveRequests[static_cast<std::size_t>(RigNode::SlaveLeg2)], DriveRequest::Enable);
     }
@@ -167,8 +163,7 @@ private slots:
                     if (!driveTo(b, from, depthCase == 1)) continue;
                     TransitionFacts facts;
                     facts.needleRetracted = depthCase == 0;
-                    facts.homed = b.sup.homed();
-                    facts.booted = b.sup.homed() || from == S::Homing;
+                    facts.booted = from != S::Off && from != S::Booting;
                     const S expected = transitionTarget(from, trig, facts);
                     const RequestResult r = b.req(trig);
                     QVERIFY2(r.accepted == isAllowed(from, trig, facts),
@@ -182,9 +177,9 @@ private slots:
         }
         QVERIFY(allowedCount > 20);
         // The guards: Engage goes to Align with the needle out and to Insert with it in.
-        QCOMPARE_E(transitionTarget(S::Ready, T::Engage, {true, true, true}), S::Align);
-        QCOMPARE_E(transitionTarget(S::Ready, T::Engage, {false, true, true}), S::Insert);
-        QCOMPARE_E(transitionTarget(S::Insert, T::SelectAlign, {false, true, true}), S::Count);
+        QCOMPARE_E(transitionTarget(S::Ready, T::Engage, {true, true}), S::Align);
+        QCOMPARE_E(transitionTarget(S::Ready, T::Engage, {false, true}), S::Insert);
+        QCOMPARE_E(transitionTarget(S::Insert, T::SelectAlign, {false, true}), S::Count);
         // Lock orientation from Align is a table row (the action the GUI once left disabled).
         QVERIFY(isAllowed(S::Align, T::SelectInsert, {}));
         QVERIFY(isAllowed(S::EmergencyStop, T::Rearm, {}));
@@ -206,7 +201,7 @@ private slots:
 
         b.req(SafetyTrigger::PowerOn);
         b.step();
-        b.req(SafetyTrigger::BootCompleteHomed);
+        b.req(SafetyTrigger::BootComplete);
         b.step();
         b.req(SafetyTrigger::Engage);
         b.step();
@@ -221,7 +216,7 @@ private slots:
         b.step();
         b.req(SafetyTrigger::PowerOn);
         b.step();
-        b.req(SafetyTrigger::BootCompleteHomed);
+        b.req(SafetyTrigger::BootComplete);
         b.in.rig.needleDepth = 0.015;
         b.step();
         QCOMPARE_E(b.req(SafetyTrigger::Engage).state, SafetyState::Insert);
@@ -426,7 +421,7 @@ private slots:
         QVERIFY(b.sup.outputs().reactions & kReactSlaveHold);
         r = b.req(SafetyTrigger::Rearm);
         QVERIFY(r.accepted);
-        QCOMPARE_E(r.state, SafetyState::Ready); // homed: back to Ready, not straight to Insert
+        QCOMPARE_E(r.state, SafetyState::Ready); // booted: back to Ready, not straight to Insert
         const SafetyOutputs& o = b.step();
         QCOMPARE(o.faultCount, std::uint8_t{0});
         QCOMPARE(o.reactions, std::uint16_t{0});

@@ -202,7 +202,6 @@ void DemoScenario::step(double t, std::vector<ControlSample>* samples, std::vect
         case SupervisorState::Clutch: c.mode = SafetyState::Steer; c.teleopMode = 4; break;
         case SupervisorState::Off: c.mode = SafetyState::Off; break;
         case SupervisorState::Booting: c.mode = SafetyState::Booting; break;
-        case SupervisorState::Homing: c.mode = SafetyState::Homing; break;
         case SupervisorState::Ready: c.mode = SafetyState::Ready; break;
         case SupervisorState::Align: c.mode = SafetyState::Align; break;
         case SupervisorState::Insert: c.mode = SafetyState::Insert; break;

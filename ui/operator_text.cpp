@@ -282,8 +282,7 @@ std::string operatorInstruction(const OperatorState& snap)
 {
     const S s = snap.state;
     if (stopped(s)) return stopInstruction(snap);
-    if (s == S::Off || s == S::Booting || s == S::Homing)
-        return format("The rig is starting (%s): wait until it is ready.", toString(s));
+    if (s == S::Off || s == S::Booting) return format("The rig is starting (%s): wait until it is ready.", toString(s));
     if (s == S::Ready) return readyInstruction(snap);
     if (snap.teleopMode == TeleopMode::Clutch)
         return "Clutch held: the slave holds where it is. Move the master to a comfortable pose, then Release "

@@ -23,12 +23,12 @@ struct OperatorLimits {
 
 /// A snapshot with what the words and buttons need besides it.
 struct OperatorState : ControlSnapshot {
-    TransitionFacts transitionFacts{}; ///< the table's guard facts (booted/homed: true from Ready on)
+    TransitionFacts transitionFacts{}; ///< the table's guard facts (booted: true from Ready on)
     bool emergencyStopPressed = false; ///< the stop is latched (its fault's cause present)
     ProcedureConfig procedureLimits{};
 };
-/// The guard facts from the needle depth (booted and homed: the console's rig has absolute
-/// encoders and is homed from Ready on; re-arm has a row for every case), the stop's latch from
+/// The guard facts from the needle depth (booted: the console's rig has absolute encoders, no
+/// homing; re-arm has a row for every case), the stop's latch from
 /// the emergency-stop fault's cause.
 OperatorState operatorStateOf(const ControlSnapshot& snapshot, const OperatorLimits& limits);
 

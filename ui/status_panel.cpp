@@ -48,7 +48,6 @@ QColor stateColour(SupervisorState s)
     switch (s) {
     case SupervisorState::Off:
     case SupervisorState::Booting:
-    case SupervisorState::Homing: return {150, 154, 162};
     case SupervisorState::Ready: return {70, 130, 210};
     case SupervisorState::Align:
     case SupervisorState::Insert:
@@ -79,7 +78,6 @@ QString StatusPanel::stateName(SupervisorState s)
     switch (s) {
     case SupervisorState::Off: return tr("Off");
     case SupervisorState::Booting: return tr("Booting");
-    case SupervisorState::Homing: return tr("Homing");
     case SupervisorState::Ready: return tr("Ready");
     case SupervisorState::Align: return tr("Engaged: align");
     case SupervisorState::Insert: return tr("Engaged: insert");

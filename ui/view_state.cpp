@@ -7,7 +7,6 @@ SupervisorState displayStateOf(SafetyState state, bool clutchHeld)
     switch (state) {
     case SafetyState::Off: return SupervisorState::Off;
     case SafetyState::Booting: return SupervisorState::Booting;
-    case SafetyState::Homing: return SupervisorState::Homing;
     case SafetyState::Ready: return SupervisorState::Ready;
     case SafetyState::Align: return clutchHeld ? SupervisorState::Clutch : SupervisorState::Align;
     case SafetyState::Insert: return clutchHeld ? SupervisorState::Clutch : SupervisorState::Insert;

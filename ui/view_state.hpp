@@ -20,7 +20,6 @@ namespace ns::ui {
 enum class SupervisorState : std::uint8_t {
     Off,
     Booting,
-    Homing,
     Ready,
     Align,
     Insert,

@@ -77,8 +77,8 @@ void ControlCycle::powerOn(double time)
 
 void ControlCycle::bootComplete(double time, bool ok)
 {
-    // Absolute encoders on every axis: a configured rig is homed.
-    supervisor_.request(ok ? SafetyTrigger::BootCompleteHomed : SafetyTrigger::BootFailed, time);
+    // Absolute encoders on every axis: a configured rig needs no homing (core/safety/README.md).
+    supervisor_.request(ok ? SafetyTrigger::BootComplete : SafetyTrigger::BootFailed, time);
 }
 
 void ControlCycle::pushEvent(double time, SessionEventKind kind, std::uint8_t from, std::uint8_t to, const char* reason,
@@ -317,6 +317,7 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     sin.slaveCommanded = slaveCommanded_;
     sin.overrunStreak = overrunStreak_;
     sin.cycleLateness = cycleLateness_;
+    sin.rigIoFailed = rigIoFailed_;
     sin.frozenEncoder = frozen_;
     sin.emergencyStopPressed = emergencyPressed_;
     sin.lastHandleForce = lastHandleForce_;
@@ -406,38 +407,27 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     s.clampFlags = teleopOut_.clamps;
 }
 
+void ControlCycle::setRigIo(std::uint8_t failedBits, const char* message)
+{
+    rigIoFailed_ = failedBits;
+    std::snprintf(rigIoMessage_.data(), rigIoMessage_.size(), "%s", failedBits != 0 && message ? message : "");
+}
+
 void ControlCycle::takeSupervisorEvents(const SafetyOutputs& out)
 {
     for (std::size_t i = 0; i < out.eventCount; ++i) {
         const SupervisorEvent& e = out.events[i];
-        char text[120];
-        if (e.fault != FaultKind::None && e.refusal == Refusal::None && e.from == e.to) {
-            std::snprintf(text, sizeof(text), "%s%s%s (%.4g, limit %.4g)", toString(e.fault),
-                          e.node != RigNode::Count ? " on " : "", e.node != RigNode::Count ? toString(e.node) : "",
-                          e.value, e.threshold);
-            pushEvent(e.time, SessionEventKind::Fault, static_cast<std::uint8_t>(e.from),
-                      static_cast<std::uint8_t>(e.to), text, e.value, e.threshold);
-            continue;
-        }
-        if (e.refusal != Refusal::None) {
-            std::snprintf(text, sizeof(text), "%s refused in %s: %s%s%s", toString(e.trigger), toString(e.from),
-                          toString(e.refusal), e.fault != FaultKind::None ? ", " : "",
-                          e.fault != FaultKind::None ? toString(e.fault) : "");
-            pushEvent(e.time, SessionEventKind::OperatorAction, static_cast<std::uint8_t>(e.from),
-                      static_cast<std::uint8_t>(e.to), text);
-            continue;
-        }
-        if (e.fault != FaultKind::None) {
-            std::snprintf(text, sizeof(text), "%s -> %s: %s%s%s (%.4g, limit %.4g)", toString(e.from), toString(e.to),
-                          toString(e.fault), e.node != RigNode::Count ? " on " : "",
-                          e.node != RigNode::Count ? toString(e.node) : "", e.value, e.threshold);
-            pushEvent(e.time, SessionEventKind::Fault, static_cast<std::uint8_t>(e.from),
-                      static_cast<std::uint8_t>(e.to), text, e.value, e.threshold);
-        } else {
-            std::snprintf(text, sizeof(text), "%s -> %s: %s", toString(e.from), toString(e.to), toString(e.trigger));
-            pushEvent(e.time, SessionEventKind::StateTransition, static_cast<std::uint8_t>(e.from),
-                      static_cast<std::uint8_t>(e.to), text);
-        }
+        char text[sizeof(SessionEvent::reason)];
+        const std::size_t n = formatEvent(e, text, sizeof text);
+        if (e.fault == FaultKind::RigIo && rigIoMessage_[0] != '\0')
+            std::snprintf(text + n, sizeof text - n, ": %s", rigIoMessage_.data());
+        const auto from = static_cast<std::uint8_t>(e.from), to = static_cast<std::uint8_t>(e.to);
+        if (e.refusal != Refusal::None)
+            pushEvent(e.time, SessionEventKind::OperatorAction, from, to, text);
+        else if (e.fault != FaultKind::None)
+            pushEvent(e.time, SessionEventKind::Fault, from, to, text, e.value, e.threshold);
+        else
+            pushEvent(e.time, SessionEventKind::StateTransition, from, to, text);
     }
 }
 

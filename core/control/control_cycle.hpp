@@ -128,6 +128,9 @@ public:
     void setOverrunStreak(std::uint32_t streak) { overrunStreak_ = streak; }
     /// ...and how much later than one period after the previous cycle this one started (s).
     void setCycleLateness(double lateness) { cycleLateness_ = lateness; }
+    /// The loop's rig read/write outcome for the next step() (RigIoFlag bits; 0: both fine) and,
+    /// when one failed, the rig's message (copied, truncated; appended to the fault's event).
+    void setRigIo(std::uint8_t failedBits, const char* message);
 
 private:
     void pushEvent(double time, SessionEventKind kind, std::uint8_t from, std::uint8_t to, const char* reason,
@@ -168,6 +171,8 @@ private:
     bool slaveCommanded_ = false;
     std::uint32_t overrunStreak_ = 0;
     double cycleLateness_ = 0;
+    std::uint8_t rigIoFailed_ = 0;
+    std::array<char, 96> rigIoMessage_{};
     MasterConstants masterConstants_;
     FrozenEncoderCheck frozenEncoder_;
     FrozenEncoderResult frozen_{};

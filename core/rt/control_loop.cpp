@@ -57,7 +57,11 @@ void ControlLoop::runCycle(const CycleInfo& info)
     if (before_) before_(info);
     if (startTime_ < 0) startTime_ = info.time;
     const double t = info.time - startTime_;
-    if (rig_.read(state_) != RigResult::Ok) rigErrors_.fetch_add(1, std::memory_order_relaxed);
+    std::uint8_t rigIo = writeFailed_ ? kRigWriteFailed : 0;
+    if (rig_.read(state_) != RigResult::Ok) rigIo |= kRigReadFailed;
+    if (rigIo & kRigReadFailed) rigErrors_.fetch_add(1, std::memory_order_relaxed);
+    if (rigIo != 0) rig_.lastErrorText(rigMessage_.data(), rigMessage_.size());
+    cycle_.setRigIo(rigIo, rigMessage_.data());
     OperatorCommand c;
     while (commands_.pop(c))
         cycle_.handle(c, t);
@@ -72,7 +76,8 @@ void ControlLoop::runCycle(const CycleInfo& info)
     cycle_.setCycleLateness(late);
     stallPeriods_ = 0;
     cycle_.step(t, state_, command_);
-    if (rig_.write(command_) != RigResult::Ok) rigErrors_.fetch_add(1, std::memory_order_relaxed);
+    writeFailed_ = rig_.write(command_) != RigResult::Ok;
+    if (writeFailed_) rigErrors_.fetch_add(1, std::memory_order_relaxed);
     rig_.fillDiagnostics(snap_.rig);
 
     ControlSample s = cycle_.sample();

@@ -48,6 +48,8 @@ public:
     std::uint64_t commandsDropped() const { return commands_.overflowCount(); }
     const LoopStats& stats() const; ///< after join()
     LoopStatsSummary statsSummary() const;
+    /// Rig reads and writes that returned Error; each is also a RigIo fault of the supervisor
+    /// (a read's in that cycle, a write's in the next) with the rig's message in its event.
     std::uint64_t rigErrors() const { return rigErrors_.load(std::memory_order_relaxed); }
 
     /// The loop thread missed `periods` control periods (a stall the caller caused or simulated):
@@ -71,6 +73,8 @@ private:
     RigCommand command_{};
     ControlSnapshot snap_{};
     std::atomic<std::uint64_t> rigErrors_{0};
+    bool writeFailed_ = false;          ///< the previous cycle's write returned Error
+    std::array<char, 96> rigMessage_{}; ///< the rig's lastErrorText() when read/write failed
     double startTime_ = -1;
     std::uint32_t stallPeriods_ = 0;
     bool simulated_ = false; ///< Simulated time: wall-clock gaps between cycles mean nothing

@@ -12,7 +12,7 @@ namespace {
 using S = SafetyState;
 using T = SafetyTrigger;
 
-enum class Guard : std::uint8_t { None, NeedleRetracted, NeedleInserted, Homed, BootedNotHomed, NotBooted };
+enum class Guard : std::uint8_t { None, NeedleRetracted, NeedleInserted, Booted, NotBooted };
 
 struct Transition {
     S from;
@@ -24,10 +24,8 @@ struct Transition {
 // The state machine, all of it. The first row whose state, trigger and guard match is taken.
 constexpr std::array kTable = {
     Transition{S::Off, T::PowerOn, S::Booting, Guard::None},
-    Transition{S::Booting, T::BootComplete, S::Homing, Guard::None},
-    Transition{S::Booting, T::BootCompleteHomed, S::Ready, Guard::None},
+    Transition{S::Booting, T::BootComplete, S::Ready, Guard::None},
     Transition{S::Booting, T::BootFailed, S::Fault, Guard::None},
-    Transition{S::Homing, T::HomingComplete, S::Ready, Guard::None},
     // Engaging with the needle already in the body goes to Insert (orientation locked), never Align.
     Transition{S::Ready, T::Engage, S::Align, Guard::NeedleRetracted},
     Transition{S::Ready, T::Engage, S::Insert, Guard::NeedleInserted},
@@ -45,28 +43,23 @@ constexpr std::array kTable = {
     Transition{S::Steer, T::Disengage, S::Ready, Guard::None},
     Transition{S::Retract, T::Disengage, S::Ready, Guard::None},
     Transition{S::Booting, T::FaultDetected, S::Fault, Guard::None},
-    Transition{S::Homing, T::FaultDetected, S::Fault, Guard::None},
     Transition{S::Ready, T::FaultDetected, S::Fault, Guard::None},
     Transition{S::Align, T::FaultDetected, S::Fault, Guard::None},
     Transition{S::Insert, T::FaultDetected, S::Fault, Guard::None},
     Transition{S::Steer, T::FaultDetected, S::Fault, Guard::None},
     Transition{S::Retract, T::FaultDetected, S::Fault, Guard::None},
     Transition{S::Booting, T::EmergencyStop, S::EmergencyStop, Guard::None},
-    Transition{S::Homing, T::EmergencyStop, S::EmergencyStop, Guard::None},
     Transition{S::Ready, T::EmergencyStop, S::EmergencyStop, Guard::None},
     Transition{S::Align, T::EmergencyStop, S::EmergencyStop, Guard::None},
     Transition{S::Insert, T::EmergencyStop, S::EmergencyStop, Guard::None},
     Transition{S::Steer, T::EmergencyStop, S::EmergencyStop, Guard::None},
     Transition{S::Retract, T::EmergencyStop, S::EmergencyStop, Guard::None},
     Transition{S::Fault, T::EmergencyStop, S::EmergencyStop, Guard::None},
-    Transition{S::Fault, T::Rearm, S::Ready, Guard::Homed},
-    Transition{S::Fault, T::Rearm, S::Homing, Guard::BootedNotHomed},
+    Transition{S::Fault, T::Rearm, S::Ready, Guard::Booted},
     Transition{S::Fault, T::Rearm, S::Off, Guard::NotBooted},
-    Transition{S::EmergencyStop, T::Rearm, S::Ready, Guard::Homed},
-    Transition{S::EmergencyStop, T::Rearm, S::Homing, Guard::BootedNotHomed},
+    Transition{S::EmergencyStop, T::Rearm, S::Ready, Guard::Booted},
     Transition{S::EmergencyStop, T::Rearm, S::Off, Guard::NotBooted},
     Transition{S::Booting, T::PowerOff, S::Off, Guard::None},
-    Transition{S::Homing, T::PowerOff, S::Off, Guard::None},
     Transition{S::Ready, T::PowerOff, S::Off, Guard::None},
     Transition{S::Fault, T::PowerOff, S::Off, Guard::None},
     Transition{S::EmergencyStop, T::PowerOff, S::Off, Guard::None},
@@ -78,8 +71,7 @@ bool guardHolds(Guard g, const TransitionFacts& f)
     case Guard::None: return true;
     case Guard::NeedleRetracted: return f.needleRetracted;
     case Guard::NeedleInserted: return !f.needleRetracted;
-    case Guard::Homed: return f.homed;
-    case Guard::BootedNotHomed: return f.booted && !f.homed;
+    case Guard::Booted: return f.booted;
     case Guard::NotBooted: return !f.booted;
     }
     return false;
@@ -115,6 +107,7 @@ std::uint16_t reactionFor(FaultKind kind, RigNode node)
     case FaultKind::FkBranchMismatch:
     case FaultKind::EncoderInconsistency: r |= kReactMasterTorqueOff; break;
     case FaultKind::BusOff:
+    case FaultKind::RigIo: // what the rig reads and sends can no longer be trusted
     case FaultKind::NonFinite:
     case FaultKind::EmergencyStop: r |= kEverythingStops; break;
     default: break;
@@ -157,7 +150,6 @@ const char* toString(SafetyState s)
     switch (s) {
     case S::Off: return "off";
     case S::Booting: return "booting";
-    case S::Homing: return "homing";
     case S::Ready: return "ready";
     case S::Align: return "align";
     case S::Insert: return "insert";
@@ -175,9 +167,7 @@ const char* toString(SafetyTrigger t)
     switch (t) {
     case T::PowerOn: return "power-on";
     case T::BootComplete: return "boot-complete";
-    case T::BootCompleteHomed: return "boot-complete-homed";
     case T::BootFailed: return "boot-failed";
-    case T::HomingComplete: return "homing-complete";
     case T::Engage: return "engage";
     case T::SelectAlign: return "select-align";
     case T::SelectInsert: return "select-insert";
@@ -216,6 +206,7 @@ const char* toString(FaultKind k)
     case FaultKind::LoopOverrun: return "loop-overrun-streak";
     case FaultKind::EmergencyStop: return "emergency-stop";
     case FaultKind::LoopWatchdog: return "loop-watchdog";
+    case FaultKind::RigIo: return "rig-io-error";
     case FaultKind::Count: break;
     }
     return "unknown";
@@ -232,33 +223,72 @@ const char* toString(Refusal r)
     return "unknown";
 }
 
+namespace {
+
+/// snprintf appended at `n` into buf (truncating, never overflowing).
+struct TextBuffer {
+    char* buf;
+    std::size_t size;
+    std::size_t n = 0;
+    template <class... Args> void append(const char* fmt, Args... args)
+    {
+        if (n + 1 >= size) return;
+        const int w = std::snprintf(buf + n, size - n, fmt, args...);
+        if (w > 0) n = std::min(size - 1, n + static_cast<std::size_t>(w));
+    }
+};
+
+/// The fault, where it was, and its value against its limit, in the units an operator reads.
+void appendFault(TextBuffer& t, const SupervisorEvent& e)
+{
+    t.append("%s", toString(e.fault));
+    if (e.node != RigNode::Count) t.append(" on %s", toString(e.node));
+    constexpr double kDegPerRad = 180 / 3.14159265358979323846;
+    if (e.fault == FaultKind::RigIo) {
+        const auto bits = static_cast<unsigned>(e.value);
+        t.append((bits & kRigReadFailed) && (bits & kRigWriteFailed) ? ", read and write failed"
+                 : (bits & kRigWriteFailed)                          ? ", write failed"
+                                                                     : ", read failed");
+    } else if (e.fault == FaultKind::Emcy || e.fault == FaultKind::DriveFault) {
+        t.append(", code 0x%04X", static_cast<unsigned>(e.value));
+    } else if (e.fault == FaultKind::EncoderInconsistency) {
+        t.append(", residual %.3f deg > %.3f deg", e.value * kDegPerRad, e.threshold * kDegPerRad);
+    } else if (e.fault == FaultKind::SlaveTrackingError) {
+        t.append(", %.2f mm > %.2f mm", e.value * 1e3, e.threshold * 1e3);
+    } else if (e.threshold != 0) {
+        t.append(", %.4g %s > %.4g %s", e.value, unitOf(e.fault), e.threshold, unitOf(e.fault));
+    }
+}
+
+} // namespace
+
+std::size_t formatEvent(const SupervisorEvent& e, char* out, std::size_t size)
+{
+    if (size == 0) return 0;
+    TextBuffer t{out, size};
+    out[0] = '\0';
+    if (e.refusal != Refusal::None) {
+        t.append("%s refused in %s: %s", toString(e.trigger), toString(e.from), toString(e.refusal));
+        if (e.fault != FaultKind::None) t.append(", %s", toString(e.fault));
+    } else if (e.fault != FaultKind::None && e.from == e.to) {
+        appendFault(t, e); // a new fault while already in Fault
+    } else {
+        t.append("%s -> %s: ", toString(e.from), toString(e.to));
+        if (e.fault != FaultKind::None)
+            appendFault(t, e);
+        else
+            t.append("%s", toString(e.trigger));
+    }
+    return t.n;
+}
+
 std::string describe(const SupervisorEvent& e)
 {
-    char buf[256];
-    int n = std::snprintf(buf, sizeof buf, "%.3f s: %s -> %s (%s", e.time, toString(e.from), toString(e.to),
-                          toString(e.trigger));
-    auto append = [&](const char* fmt, auto... args) {
-        if (n >= 0 && static_cast<std::size_t>(n) < sizeof buf)
-            n += std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), fmt, args...);
-    };
-    if (e.refusal != Refusal::None) append(": refused, %s", toString(e.refusal));
-    if (e.fault != FaultKind::None) {
-        append(e.refusal != Refusal::None ? " [%s" : ": %s", toString(e.fault));
-        if (e.node != RigNode::Count) append(" at %s", toString(e.node));
-        if (e.fault == FaultKind::Emcy || e.fault == FaultKind::DriveFault) {
-            append(", code 0x%04X", static_cast<unsigned>(e.value));
-        } else if (e.fault == FaultKind::EncoderInconsistency) {
-            append(", residual %.3f deg > %.3f deg", e.value * 180 / 3.14159265358979323846,
-                   e.threshold * 180 / 3.14159265358979323846);
-        } else if (e.fault == FaultKind::SlaveTrackingError) {
-            append(", %.2f mm > %.2f mm", e.value * 1e3, e.threshold * 1e3);
-        } else if (e.threshold != 0) {
-            append(", %.4g %s > %.4g %s", e.value, unitOf(e.fault), e.threshold, unitOf(e.fault));
-        }
-        if (e.refusal != Refusal::None) append("]");
-    }
-    append(")");
-    return std::string(buf);
+    char text[160];
+    formatEvent(e, text, sizeof text);
+    char stamp[32];
+    std::snprintf(stamp, sizeof stamp, "%.3f s: ", e.time);
+    return std::string(stamp) + text;
 }
 
 bool SafetyOutputs::hasFault(FaultKind k) const
@@ -288,7 +318,6 @@ bool Supervisor::transition(SafetyTrigger trigger, double time, FaultKind fault,
     TransitionFacts facts;
     facts.needleRetracted = needleDepth_ <= config_.retractedDepth;
     facts.booted = booted_;
-    facts.homed = homed_;
     const SafetyState to = transitionTarget(state_, trigger, facts);
     if (to == S::Count) return false;
     SupervisorEvent e;
@@ -360,13 +389,8 @@ RequestResult Supervisor::request(SafetyTrigger trigger, double time)
 
     switch (trigger) {
     case T::BootComplete: booted_ = true; break;
-    case T::BootCompleteHomed:
-    case T::HomingComplete:
-        booted_ = true;
-        homed_ = true;
-        break;
     case T::PowerOff:
-        booted_ = homed_ = false;
+        booted_ = false;
         clearFaults();
         break;
     case T::Rearm: clearFaults(); break;
@@ -455,7 +479,7 @@ void Supervisor::detect(const SafetyInputs& in)
     detectionCount_ = 0;
     const RigState& rig = in.rig;
     const bool powered = state_ != S::Off;
-    const bool monitoring = powered && state_ != S::Booting; // nodes are configured from Homing on
+    const bool monitoring = powered && state_ != S::Booting; // nodes are configured from Ready on
     const bool kinematic = state_ == S::Ready || isEngaged(state_) || state_ == S::Fault || state_ == S::EmergencyStop;
 
     if (powered && in.emergencyStopPressed) addDetection(FaultKind::EmergencyStop, RigNode::Count, 1, 0);
@@ -481,6 +505,7 @@ void Supervisor::detect(const SafetyInputs& in)
             addDetection(FaultKind::Emcy, node, h.lastEmcyCode, 0);
     }
     if (rig.busOff) addDetection(FaultKind::BusOff, RigNode::Count, 1, 0);
+    if (in.rigIoFailed != 0) addDetection(FaultKind::RigIo, RigNode::Count, in.rigIoFailed, 0);
 
     // Non-finite values anywhere the cycle uses.
     const bool finite = std::isfinite(rig.time) && finite4(rig.masterJoint) && std::isfinite(rig.handlePosition) &&

@@ -3,15 +3,15 @@
 // per-cycle detections and their safe reactions. One update() per control cycle: fixed-size
 // SafetyInputs in, fixed-size SafetyOutputs out, no allocation, no exceptions.
 //
-//   Off -> Booting -> Homing -> Ready -> Engaged{Align, Insert, Steer, Retract}
-//   (Booting -> Ready directly when the rig is already homed); any powered state -> Fault on a
+//   Off -> Booting -> Ready -> Engaged{Align, Insert, Steer, Retract} (no homing: the rig's
+//   encoders are absolute, core/safety/README.md); any powered state -> Fault on a
 //   detection, -> EmergencyStop on the operator's stop. Faults LATCH: the state stays Fault and
 //   the fault stays listed until the operator re-arms, and a re-arm is refused while any
 //   listed cause is still present (or the emergency stop is still pressed).
 //
 // Every transition (and every refused request, and every new fault while already in Fault)
 // produces a SupervisorEvent {time, from, to, trigger, fault kind, node, value, threshold} for
-// the GUI, the session and the report; describe() turns one into a sentence (edge code).
+// the GUI, the session and the report; formatEvent() turns one into words (no allocation).
 //
 // Reactions are set in the very cycle the detection is made, so they reach the rig with that
 // cycle's write (1 cycle; the requirement is 2). The base reaction to any fault: needle drive
@@ -34,12 +34,11 @@ namespace ns {
 enum class SafetyState : std::uint8_t {
     Off,
     Booting,
-    Homing,
-    Ready,
-    Align,   ///< engaged: slave orientation follows, needle retracted
-    Insert,  ///< engaged: orientation locked, needle depth follows the handle
-    Steer,   ///< engaged: needle inserted, orientation follows about the RCM
-    Retract, ///< engaged: needle coming out
+    Ready = 3, ///< 2 was Homing, never entered (absolute encoders); states are stored by number
+    Align,     ///< engaged: slave orientation follows, needle retracted
+    Insert,    ///< engaged: orientation locked, needle depth follows the handle
+    Steer,     ///< engaged: needle inserted, orientation follows about the RCM
+    Retract,   ///< engaged: needle coming out
     Fault,
     EmergencyStop,
     Count
@@ -53,10 +52,8 @@ constexpr bool isEngaged(SafetyState s)
 
 enum class SafetyTrigger : std::uint8_t {
     PowerOn,
-    BootComplete,      ///< nodes configured; homing needed
-    BootCompleteHomed, ///< nodes configured and the rig already homed (absolute encoders)
+    BootComplete, ///< nodes configured and enabled: the rig is ready (absolute encoders, no homing)
     BootFailed,
-    HomingComplete,
     Engage, ///< to Align with the needle retracted, to Insert with it inserted
     SelectAlign,
     SelectInsert,
@@ -93,6 +90,7 @@ enum class FaultKind : std::uint8_t {
     EmergencyStop,
     LoopWatchdog, ///< one cycle came later than the watchdog limit after the previous one (appended: kinds are stored
                   ///< by number)
+    RigIo,        ///< the rig's read or write failed (value: kRigReadFailed | kRigWriteFailed); appended
     Count
 };
 const char* toString(FaultKind k);
@@ -116,6 +114,12 @@ enum ReactionFlag : std::uint16_t {
     kReactMasterTorqueOff = 1u << 6,  ///< master joint torques zero (measurement untrustworthy)
 };
 
+/// SafetyInputs::rigIoFailed bits, and the value of a RigIo fault.
+enum RigIoFlag : std::uint8_t {
+    kRigReadFailed = 1u << 0,  ///< this cycle's RigInterface::read() returned Error
+    kRigWriteFailed = 1u << 1, ///< the previous cycle's RigInterface::write() returned Error
+};
+
 /// Fixed-size, allocation-free record of one transition or notable refusal.
 struct SupervisorEvent {
     double time = 0;
@@ -128,7 +132,12 @@ struct SupervisorEvent {
     double value = 0;                  ///< measured value (SI) where it applies
     double threshold = 0;              ///< its limit (SI)
 };
-/// One sentence for the GUI/report, e.g. "12.345 s: Insert -> Fault (force-limit: 8.6 > 8 N)".
+/// The event in plain words, the one text for the session, the GUI and the report: e.g.
+/// "insert -> fault: force-limit, 8.6 N > 8 N", "select-insert refused in ready: not allowed in
+/// this state", "ready -> align: engage". Real-time safe (no allocation): writes at most size-1
+/// characters and a NUL into out, returns how many it wrote.
+std::size_t formatEvent(const SupervisorEvent& e, char* out, std::size_t size);
+/// formatEvent() with the time in front, e.g. "12.345 s: insert -> fault: force-limit, ..." (edge code).
 std::string describe(const SupervisorEvent& e);
 
 struct ActiveFault {
@@ -183,6 +192,7 @@ struct SafetyInputs {
         0; ///< s this cycle started later than one period after the previous one (the loop measures it)
     FrozenEncoderResult frozenEncoder{}; ///< the frozen-reading check of the master encoders (chain -1: none)
     bool emergencyStopPressed = false;   ///< the operator's stop (level, not edge)
+    std::uint8_t rigIoFailed = 0;        ///< RigIoFlag bits: the rig's read/write failed (a RigIo fault)
     double lastHandleForce = 0;          ///< N, the previous cycle's handle command
 };
 
@@ -233,7 +243,6 @@ public:
     SafetyState state() const { return state_; }
     const SafetyOutputs& outputs() const { return out_; }
     const SafetyConfig& config() const { return config_; }
-    bool homed() const { return homed_; }
 
 private:
     struct Detection {
@@ -257,7 +266,6 @@ private:
     SafetyConfig config_;
     SafetyState state_ = SafetyState::Off;
     bool booted_ = false;
-    bool homed_ = false;
     bool emergencyPressed_ = false;
     double needleDepth_ = 0;
     RigState lastRig_{};

@@ -9,8 +9,7 @@ namespace ns {
 /// What the table's guards look at (besides the state and the trigger).
 struct TransitionFacts {
     bool needleRetracted = true; ///< needle depth <= SafetyConfig::retractedDepth
-    bool booted = true;
-    bool homed = true;
+    bool booted = true;          ///< the boot completed (re-arm then leads to Ready, else to Off)
 };
 
 /// The state the table leads to from `from` on `trigger` (its first row whose guard holds), or

@@ -154,6 +154,7 @@ canopen::BootPhase CanopenRig::pollConfigure()
 RigResult CanopenRig::configure()
 {
     lastError_.clear();
+    ioError_.store(nullptr, std::memory_order_relaxed);
     startConfigure();
     for (;;) {
         const auto phase = pollConfigure();
@@ -213,6 +214,7 @@ RigResult CanopenRig::activate()
         return RigResult::Error;
     }
     lastError_.clear();
+    ioError_.store(nullptr, std::memory_order_relaxed);
     const std::int64_t deadline = clock_.nowNs() + toNs(options_.activateTimeout);
     RigCommand hold{};
     for (;;) {
@@ -264,7 +266,23 @@ RigResult CanopenRig::read(RigState& s)
     // the staleness window again from now, as they did at activate().
     if (lastSyncNs_ != 0 && now - lastSyncNs_ > toNs(2 * layout_.period)) syncResumedNs_ = now;
     fillRigState(layout_, manager_, now, active_ ? activatedNs_ : now, malformedBaseline_, s, syncResumedNs_);
+    ioError_.store(configured_ ? nullptr : "read: the rig is not configured (configure() first)",
+                   std::memory_order_relaxed);
     return configured_ ? RigResult::Ok : RigResult::Error;
+}
+
+std::string CanopenRig::lastError() const
+{
+    const char* io = ioError_.load(std::memory_order_relaxed);
+    return io ? std::string(io) : lastError_;
+}
+
+std::size_t CanopenRig::lastErrorText(char* out, std::size_t size) const
+{
+    if (size == 0) return 0;
+    const char* io = ioError_.load(std::memory_order_relaxed);
+    const int n = std::snprintf(out, size, "%s", io ? io : lastError_.c_str());
+    return n < 0 ? 0 : std::min(size - 1, static_cast<std::size_t>(n));
 }
 
 void fillRigState(const RigLayout& layout, const canopen::CanopenManager& manager, std::int64_t now,
@@ -387,10 +405,16 @@ void CanopenRig::fillDiagnostics(RigDiagnostics& out)
 
 RigResult CanopenRig::write(const RigCommand& command)
 {
-    if (!active_) return RigResult::Error;
+    if (!active_) {
+        ioError_.store("write: the rig is not active (activate() first)", std::memory_order_relaxed);
+        return RigResult::Error;
+    }
     sendCommands(command, false);
     ++cycles_;
-    return manager_.anyBusOff() ? RigResult::Error : RigResult::Ok;
+    const bool busOff = manager_.anyBusOff();
+    // After the read's verdict: a write failure stands until the next read.
+    if (busOff) ioError_.store("write: a CAN bus is bus-off", std::memory_order_relaxed);
+    return busOff ? RigResult::Error : RigResult::Ok;
 }
 
 RigResult CanopenRig::deactivate()

@@ -27,6 +27,7 @@
 #include "hardware/rig/rig_layout.hpp"
 
 #include <array>
+#include <atomic>
 #include <functional>
 #include <memory>
 #include <string>
@@ -72,7 +73,10 @@ public:
     RigResult read(RigState& state) override;
     RigResult write(const RigCommand& command) override;
     RigResult deactivate() override;
-    std::string lastError() const override { return lastError_; }
+    /// The read()/write() failure of the latest cycle when there is one, else the last
+    /// configure/activate/deactivate error.
+    std::string lastError() const override;
+    std::size_t lastErrorText(char* out, std::size_t size) const override; ///< real-time: no allocation
 
     /// The boot as a non-blocking pair (configure() loops over these).
     void startConfigure();
@@ -108,6 +112,8 @@ private:
     std::uint64_t invalidCommands_ = 0;
     std::uint64_t cycles_ = 0;
     std::string lastError_;
+    /// Why the latest read()/write() returned Error (a literal; null: it did not), set on the loop thread.
+    std::atomic<const char*> ioError_{nullptr};
     std::vector<can::MonitorTransport*> monitors_;
     std::int64_t lastSyncNs_ = 0;    ///< the last SYNC write() sent
     std::int64_t syncResumedNs_ = 0; ///< when the console's SYNCs last resumed after a pause

@@ -61,9 +61,11 @@ public:
     /// Every bus's trace decorator (armed from the start when tracePath is set).
     std::vector<can::TracingTransport*> traces() const { return stack_->traces(); }
 
-private:
+    /// One control period of the simulated world (clock and nodes). The stack's loop does this
+    /// before each cycle; a test that runs cycles of its own loop over this rig calls it.
     void advanceWorld();
 
+private:
     Json config_;
     SimStackOptions options_;
     double period_ = 1e-3;
