@@ -1,5 +1,5 @@
 #pragma once
-// A stuck master encoder found without waiting for large motion (issue 14.13). The redundant
+// A stuck master encoder found without waiting for large motion. The redundant
 // chain's residual (supervisor: EncoderInconsistency, node Count) needs the master to move until
 // the four chains disagree by residual_limit_deg in RMS; a frozen encoder injected at rest went
 // unseen through a whole target-tracking run. This check looks at each chain on its own:

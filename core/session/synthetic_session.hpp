@@ -2,8 +2,9 @@
 // A plausible recorded procedure, made up from a simple model (not the simulator): set target,
 // align the needle on the planned line, insert with a puncture-shaped force (skin tenting, drop,
 // friction), check (with a clutch and a transient sensor fault), steer into the target capsule
-// (second puncture), done. For tests, benchmarks and `needlesteer session synth` until real
-// scenarios exist. Deterministic for a given seed. SI units like ControlSample.
+// (second puncture), done. Deterministic for a given seed and far faster than real time (no
+// simulated rig), so the session tests, the session benchmark and `needlesteer session synth`
+// record and replay long sessions with it. SI units like ControlSample.
 #include "core/session/sample_source.hpp"
 #include "core/session/session_types.hpp"
 
@@ -40,8 +41,8 @@ public:
     double capsulePunctureDepth() const { return capsulePunctureDepth_; }
 
 private:
-    void pushEvent(double t, SessionEventKind kind, std::uint8_t from, std::uint8_t to, const char* reason, double v0 = 0,
-              double v1 = 0);
+    void pushEvent(double t, SessionEventKind kind, std::uint8_t from, std::uint8_t to, const char* reason,
+                   double v0 = 0, double v1 = 0);
     double gaussian();
     double depthAt(double t) const;
     void anglesAt(double t, double& a, double& b) const;
