@@ -1,8 +1,9 @@
 # The core, split into targets by what they may depend on (core/README.md). No Qt, no VTK.
 #   needlesteer_text        locale-independent number text (standard library only)
-#   needlesteer_kinematics  master and slave kinematics and geometry (Eigen only)
+#   needlesteer_kinematics  master and slave kinematics and geometry (links Eigen only)
 #   needlesteer_control     control cycle, real-time loop, safety supervisor, procedure, rig
-#                           interface types, the loop's sample/event types (no SQLite, zlib, JSON)
+#                           interface types, the loop's sample/event types (links no SQLite,
+#                           zlib or JSON library; its objects contain no JSON code)
 #   needlesteer_config      the rig configuration read from JSON (nlohmann_json)
 #   needlesteer_session     recording, reading and replaying sessions (SQLite, zlib)
 #   needlesteer_core        INTERFACE: all of the above, for hardware/, app/, ui/ and tests/

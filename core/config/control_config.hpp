@@ -5,6 +5,7 @@
 // section or key takes the default documented here and in the module headers; an unknown key,
 // a value out of range or an inconsistent combination is refused with a ConfigError naming the
 // field, the value and the allowed range. Edge code (allocates, throws), never on the loop.
+#include "core/config/json_reader.hpp" // the fromJson() declarations; defined in needlesteer_config
 #include "core/control/force_path.hpp"
 #include "core/control/master_haptics.hpp"
 #include "core/control/teleoperation.hpp"
@@ -14,14 +15,7 @@
 #include "core/rt/periodic_thread.hpp"
 #include "core/safety/supervisor.hpp"
 
-#include <nlohmann/json_fwd.hpp>
-
 namespace ns {
-
-// Declarations only: the parsing is compiled into needlesteer_config (control_config.cpp), so
-// the control target that holds these structs compiles and links no JSON code.
-using Json = nlohmann::json;
-class JsonReader;
 
 struct LoopConfig {
     double rateHz = 1000;  ///< (0, 4000]

@@ -1,14 +1,14 @@
 #pragma once
 // The master's constants: a 3-DOF spherical parallel mechanism with four redundantly actuated
 // sub-chains (the paper's Fig. 1-3, KINEMATICS.md). Validated once on load, then const.
-// All angles in radians, lengths in metres.
+// All angles in radians, lengths in metres. fromJson() is defined in needlesteer_config
+// (core/config/geometry_json.cpp): this target compiles no JSON code.
+#include "core/config/json_reader.hpp"
 
 #include <array>
 #include <string>
 
 namespace ns {
-
-class JsonReader; // fromJson() is defined in needlesteer_config (core/config/geometry_json.cpp)
 
 /// Bounds the "master" section's reader applies (inclusive, in the file's units); validate() adds
 /// the exclusive ones.

@@ -2,13 +2,12 @@
 // The slave's constants: a 4-DOF parallel mechanism (four UPS legs and a central PS leg) that
 // tilts, rolls and advances a needle about a remote centre of motion (KINEMATICS.md, "Slave").
 // Metres and radians.
+#include "core/config/json_reader.hpp"
 #include "core/kinematics/rotations.hpp"
 
 #include <array>
 
 namespace ns {
-
-class JsonReader; // fromJson() is defined in needlesteer_config (core/config/geometry_json.cpp)
 
 struct SlaveGeometry {
     double baseRadius = 0;   ///< r_b, m (default 0.060)
