@@ -7,6 +7,7 @@ add_library(needlesteer_cli_io STATIC
   cli/cli_options.cpp
   cli/master_fk_line.cpp)
 target_link_libraries(needlesteer_cli_io PUBLIC needlesteer_scenario needlesteer_hardware PRIVATE needlesteer_warnings)
+needlesteer_layer(needlesteer_cli_io LAYER app)
 add_executable(needlesteer
   cli/main.cpp
   cli/cmd_bench.cpp
@@ -23,10 +24,12 @@ add_executable(needlesteer
 # (test cli_links_no_vtk).
 target_link_libraries(needlesteer PRIVATE needlesteer_cli_io needlesteer_scenario needlesteer_hardware
   needlesteer_report needlesteer_warnings)
+needlesteer_layer(needlesteer LAYER app)
 install(TARGETS needlesteer RUNTIME DESTINATION bin)
 
 if(NEEDLESTEER_BUILD_UI)
   add_executable(needlesteer-console needlesteer_console.cpp)
   target_link_libraries(needlesteer-console PRIVATE needlesteer_ui needlesteer_warnings)
+  needlesteer_layer(needlesteer-console LAYER app)
   install(TARGETS needlesteer-console RUNTIME DESTINATION bin)
 endif()

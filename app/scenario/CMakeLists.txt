@@ -6,3 +6,4 @@ add_library(needlesteer_scenario STATIC
   console_script.cpp
   scenario_run.cpp)
 target_link_libraries(needlesteer_scenario PUBLIC needlesteer_hardware PRIVATE needlesteer_warnings)
+needlesteer_layer(needlesteer_scenario LAYER app)

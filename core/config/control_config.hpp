@@ -5,7 +5,7 @@
 // section or key takes the default documented here and in the module headers; an unknown key,
 // a value out of range or an inconsistent combination is refused with a ConfigError naming the
 // field, the value and the allowed range. Edge code (allocates, throws), never on the loop.
-#include "core/config/json_reader.hpp"
+#include "core/config/json_reader.hpp" // the fromJson() declarations; defined in needlesteer_config
 #include "core/control/force_path.hpp"
 #include "core/control/master_haptics.hpp"
 #include "core/control/teleoperation.hpp"

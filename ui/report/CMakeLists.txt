@@ -10,3 +10,4 @@ add_library(needlesteer_report STATIC
 target_link_libraries(needlesteer_report
   PUBLIC needlesteer_core Qt6::Gui
   PRIVATE needlesteer_warnings)
+needlesteer_layer(needlesteer_report LAYER ui)
