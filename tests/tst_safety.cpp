@@ -190,6 +190,43 @@ private slots:
         QVERIFY(isAllowed(S::EmergencyStop, T::Rearm, {}));
     }
 
+    void allowedTriggersAreWhatRequestAccepts()
+    {
+        // The mask the operator's buttons are read from: for every reachable state and both
+        // needle cases, a trigger's bit is set exactly when request() on a supervisor in that
+        // state accepts it.
+        using S = SafetyState;
+        using T = SafetyTrigger;
+        int checked = 0;
+        for (int depthCase = 0; depthCase < 2; ++depthCase) {
+            for (int si = 0; si < static_cast<int>(S::Count); ++si) {
+                const auto from = static_cast<S>(si);
+                Bench probe;
+                if (!driveTo(probe, from, depthCase == 1)) continue;
+                const bool homed = probe.sup.homed();
+                const TransitionFacts facts{depthCase == 0, homed || from == S::Homing, homed};
+                const std::uint32_t mask = allowedTriggers(from, facts);
+                for (int ti = 0; ti < static_cast<int>(T::Count); ++ti) {
+                    const auto trig = static_cast<T>(ti);
+                    if (trig == T::ResetDriveFaults || trig == T::FaultDetected || trig == T::EmergencyStop) continue;
+                    Bench b;
+                    QVERIFY(driveTo(b, from, depthCase == 1));
+                    QVERIFY2(b.req(trig).accepted == ((mask & triggerBit(trig)) != 0),
+                             qPrintable(QString("%1 on %2").arg(toString(from), toString(trig))));
+                    ++checked;
+                }
+            }
+        }
+        QVERIFY(checked > 100);
+        const std::uint32_t ready = allowedTriggers(S::Ready);
+        QVERIFY(ready & triggerBit(T::Engage));
+        QVERIFY(!(ready & triggerBit(T::Rearm)));
+        QVERIFY(!(ready & triggerBit(T::SelectInsert)));
+        const std::uint32_t stopped = allowedTriggers(S::EmergencyStop);
+        QVERIFY(stopped & triggerBit(T::Rearm));
+        QVERIFY(!(stopped & triggerBit(T::Engage)));
+        QVERIFY(allowedTriggers(S::Align) & triggerBit(T::SelectInsert));
+    }
     void undefinedTransitionsAreRefusedWithAnEvent()
     {
         Bench b;

@@ -4,6 +4,8 @@
 // The table itself lives in supervisor.cpp; Supervisor::request() goes through the same function.
 #include "core/safety/supervisor.hpp"
 
+#include <cstdint>
+
 namespace ns {
 
 /// What the table's guards look at (besides the state and the trigger).
@@ -21,6 +23,23 @@ SafetyState transitionTarget(SafetyState from, SafetyTrigger trigger, const Tran
 inline bool isAllowed(SafetyState from, SafetyTrigger trigger, const TransitionFacts& facts)
 {
     return transitionTarget(from, trigger, facts) != SafetyState::Count;
+}
+
+/// One trigger's bit in an allowedTriggers() mask.
+constexpr std::uint32_t triggerBit(SafetyTrigger trigger)
+{
+    return std::uint32_t{1} << static_cast<unsigned>(trigger);
+}
+static_assert(static_cast<unsigned>(SafetyTrigger::Count) <= 32, "a trigger mask holds every trigger");
+
+/// Every trigger the table accepts from `from` with these guard facts (triggerBit() bits): the
+/// operator's allowed actions are read from here, not re-derived. Real-time safe.
+inline std::uint32_t allowedTriggers(SafetyState from, const TransitionFacts& facts = {})
+{
+    std::uint32_t mask = 0;
+    for (unsigned t = 0; t < static_cast<unsigned>(SafetyTrigger::Count); ++t)
+        if (isAllowed(from, static_cast<SafetyTrigger>(t), facts)) mask |= triggerBit(static_cast<SafetyTrigger>(t));
+    return mask;
 }
 
 } // namespace ns
