@@ -5,10 +5,11 @@
 #         exercised by the ui tests of the normal build).
 #   tsan  ThreadSanitizer: the threaded suites - the loop and its rings (rt, control_loop), the
 #         recorder (session_recording, session_crash, session_hostile, session_replay) and the whole
-#         stack on its threads (sim_rig, cli_scenario, cli_rig). The console runtime
-#         (ui/console_runtime) is not among them: Debian's Qt is not built with TSan, and every
-#         signal/slot or QThread hand-over is then reported as a race; the runtime's loop, recorder
-#         and rings are the core objects these suites run.
+#         stack on its threads (sim_rig, cli_scenario, cli_rig), and the console's stack without
+#         widgets (app_console_stack: app/console's ConsoleStack and ConsoleController polled on
+#         the test's thread). The window's runtime (app/window/console_runtime) is not among them:
+#         Debian's Qt is not built with TSan, and every cross-thread signal/slot or QThread
+#         hand-over is then reported as a race.
 # Only the targets the suites need are built (no UI, no benchmarks): the build-time budget of
 # .ci/run (45 min from a fresh clone on 2 cores). Prints the time of each step.
 set -euo pipefail
@@ -23,7 +24,7 @@ case "$kind" in
     ;;
   tsan)
     preset=tsan
-    select=(-R '^(rt|control_loop|session_recording|session_crash|session_hostile|session_replay|sim_rig|cli_scenario|cli_rig)$')
+    select=(-R '^(rt|control_loop|session_recording|session_crash|session_hostile|session_replay|sim_rig|cli_scenario|cli_rig|app_console_stack)$')
     ;;
   *)
     echo "scripts/sanitize.sh: unknown sanitizer '$kind' (asan or tsan)" >&2

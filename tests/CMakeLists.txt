@@ -1,6 +1,7 @@
 # One Qt Test executable per area: tests/tst_<area>.cpp -> test_<area>, run by CTest.
 set(CMAKE_AUTOMOC ON)
-# tst_ui_*.cpp link the UI; labels come from the name (ui, vm, slow) and default to "unit".
+# tst_ui_*.cpp link the UI (with the app layer composed into the window), tst_app_*.cpp the app
+# layer alone (built without the UI too); labels come from the name (ui, vm, slow) and default to "unit".
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tst_*.cpp)
 # Shared helpers, compiled once for every test executable.
 add_library(needlesteer_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
@@ -22,14 +23,16 @@ foreach(src IN LISTS TEST_SOURCES)
     NEEDLESTEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set(label unit)
   if(area MATCHES "^ui_")
-    target_link_libraries(test_${area} PRIVATE needlesteer_ui)
+    target_link_libraries(test_${area} PRIVATE needlesteer_console_window)
     set(label ui)
+  elseif(area MATCHES "^app_")
+    target_link_libraries(test_${area} PRIVATE needlesteer_app)
   elseif(area MATCHES "^cli")
     add_dependencies(test_${area} needlesteer)
     set(label cli)
   endif()
   if(area STREQUAL "guidance")
-    target_link_libraries(test_${area} PRIVATE needlesteer_ui) # ui/guidance: plain maths, label unit
+    target_link_libraries(test_${area} PRIVATE needlesteer_app) # app/console/guidance: plain maths, label unit
   endif()
   if(area STREQUAL "ui_gl_diagnostics")
     add_dependencies(test_${area} needlesteer) # starts `needlesteer rig-sim` as the rig

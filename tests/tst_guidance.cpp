@@ -3,10 +3,10 @@
 // line the way a person does (parse it, press the named arrow key N = amount / step times, through
 // the REAL teleoperation mapping, let the slave settle) for many random targets and counts the
 // reads needed to get under the procedure's tolerance.
+#include "app/console/guidance.hpp"
 #include "core/control/teleoperation.hpp"
 #include "core/kinematics/slave_kinematics.hpp"
 #include "core/procedure/procedure.hpp"
-#include "ui/guidance.hpp"
 
 #include <QRegularExpression>
 #include <QtTest>

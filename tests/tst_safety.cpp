@@ -152,8 +152,9 @@ private slots:
     }
     void isAllowedIsTheTableRequestUses()
     {
-        // For every state, trigger and guard fact: the public isAllowed()/transitionTarget() (what
-        // the GUI's buttons follow) says exactly what request() does on a supervisor in that state.
+        // For every state, trigger and guard fact: the public isAllowed()/transitionTarget() and the
+        // allowedTriggers() mask (what the GUI's buttons follow) say exactly what request() does on
+        // a supervisor in that state.
         using S = SafetyState;
         using T = SafetyTrigger;
         int allowedCount = 0;
@@ -173,6 +174,8 @@ private slots:
                     const RequestResult r = b.req(trig);
                     QVERIFY2(r.accepted == isAllowed(from, trig, facts),
                              qPrintable(QString("%1 on %2").arg(toString(from), toString(trig))));
+                    QVERIFY2(r.accepted == ((allowedTriggers(from, facts) & triggerBit(trig)) != 0),
+                             qPrintable(QString("mask: %1 on %2").arg(toString(from), toString(trig))));
                     if (r.accepted) {
                         QCOMPARE_E(r.state, expected);
                         ++allowedCount;
@@ -190,34 +193,12 @@ private slots:
         QVERIFY(isAllowed(S::EmergencyStop, T::Rearm, {}));
     }
 
-    void allowedTriggersAreWhatRequestAccepts()
+    void allowedTriggersIsTheTableAsAMask()
     {
-        // The mask the operator's buttons are read from: for every reachable state and both
-        // needle cases, a trigger's bit is set exactly when request() on a supervisor in that
-        // state accepts it.
+        // The mask the operator's buttons are read from (checked against request() in every
+        // reachable state by isAllowedIsTheTableRequestUses).
         using S = SafetyState;
         using T = SafetyTrigger;
-        int checked = 0;
-        for (int depthCase = 0; depthCase < 2; ++depthCase) {
-            for (int si = 0; si < static_cast<int>(S::Count); ++si) {
-                const auto from = static_cast<S>(si);
-                Bench probe;
-                if (!driveTo(probe, from, depthCase == 1)) continue;
-                const bool homed = probe.sup.homed();
-                const TransitionFacts facts{depthCase == 0, homed || from == S::Homing, homed};
-                const std::uint32_t mask = allowedTriggers(from, facts);
-                for (int ti = 0; ti < static_cast<int>(T::Count); ++ti) {
-                    const auto trig = static_cast<T>(ti);
-                    if (trig == T::ResetDriveFaults || trig == T::FaultDetected || trig == T::EmergencyStop) continue;
-                    Bench b;
-                    QVERIFY(driveTo(b, from, depthCase == 1));
-                    QVERIFY2(b.req(trig).accepted == ((mask & triggerBit(trig)) != 0),
-                             qPrintable(QString("%1 on %2").arg(toString(from), toString(trig))));
-                    ++checked;
-                }
-            }
-        }
-        QVERIFY(checked > 100);
         const std::uint32_t ready = allowedTriggers(S::Ready);
         QVERIFY(ready & triggerBit(T::Engage));
         QVERIFY(!(ready & triggerBit(T::Rearm)));

@@ -3,13 +3,13 @@
 // validated with the loaders' checks (field and reason, nothing saved or logged), review /
 // confirm / save (file, .bak, audit lines), cancel, the zeroing math, and the zeroing on the
 // simulated rig with a mis-calibrated encoder offset.
+#include "app/console/calibration_model.hpp"
+#include "app/window/calibration_panel.hpp"
 #include "core/config/config_file.hpp"
 #include "core/kinematics/master_kinematics.hpp"
 #include "core/kinematics/rotations.hpp"
 #include "hardware/sim/sim_stack.hpp"
 #include "support/test_support.hpp"
-#include "ui/calibration_model.hpp"
-#include "ui/calibration_panel.hpp"
 #include "ui/engineer_pin.hpp"
 
 #include <QApplication>

@@ -4,6 +4,7 @@
 // rig: frame rows at their real rates, the buses' counters and measured load (against the
 // configured traffic's prediction), node states, the EMCY history after a drive fault, and a
 // trace started and stopped at run time that reads back as candump.
+#include "app/console/console_controller.hpp"
 #include "hardware/can/bus_load.hpp"
 #include "hardware/can/can_error.hpp"
 #include "hardware/can/candump_log.hpp"
@@ -11,7 +12,6 @@
 #include "hardware/rig/frame_decoder.hpp"
 #include "hardware/sim/sim_stack.hpp"
 #include "support/test_support.hpp"
-#include "ui/console_controller.hpp"
 #include "ui/diagnostics_panel.hpp"
 #include "ui/status_panel.hpp"
 

@@ -3,12 +3,12 @@
 // applied through ConsoleRuntime::restart while Ready, and refused while engaged (the file
 // stays saved and the panel applies it once the robot is Ready again); zeroing and tare act on
 // the running stack.
+#include "app/console/console_controller.hpp"
+#include "app/window/calibration_panel.hpp"
+#include "app/window/console_runtime.hpp"
+#include "app/window/engineer_access.hpp"
 #include "core/config/config_file.hpp"
 #include "support/test_support.hpp"
-#include "ui/calibration_panel.hpp"
-#include "ui/console_controller.hpp"
-#include "ui/console_runtime.hpp"
-#include "ui/engineer_access.hpp"
 #include "ui/main_window.hpp"
 #include "ui/surface_format.hpp"
 

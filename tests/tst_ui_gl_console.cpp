@@ -5,9 +5,10 @@
 // to the target, emergency stop, re-arm. Checks the supervisor's states seen by the GUI, the
 // sample/event streams reaching the window, and that drawing the window did not make the loop
 // miss its deadlines.
+#include "app/console/console_controller.hpp"
+#include "app/window/console_window.hpp"
 #include "core/config/json_reader.hpp"
 #include "hardware/sim/sim_stack.hpp"
-#include "ui/console_controller.hpp"
 #include "ui/force_plot.hpp"
 #include "ui/main_window.hpp"
 #include "ui/procedure_panel.hpp"
@@ -113,7 +114,7 @@ void TestUiGlConsole::procedureThroughTheController()
     MainWindow window(geometryOf(config), nullptr, false);
     window.resize(1280, 800);
     ConsoleController controller(stack.loop());
-    controller.attach(&window);
+    connectWindow(controller, window);
     auto* hand = new VirtualMasterDock(0.130, &window, &window);
     window.addDockWidget(Qt::LeftDockWidgetArea, hand);
     sim::VirtualOperator& op = stack.simRig().virtualOperator();
@@ -273,7 +274,7 @@ struct RealConsole {
         window->resize(1280, 800);
         controller = std::make_unique<ConsoleController>(stack->loop());
         controller->setLimits(stack->cycle().config());
-        controller->attach(window.get());
+        connectWindow(*controller, *window);
         hand = new VirtualMasterDock(0.130, window.get(), window.get());
         window->addSimulatorDock(hand, Qt::LeftDockWidgetArea);
         sim::VirtualOperator& op = stack->simRig().virtualOperator();

@@ -5,12 +5,12 @@
 // panel's bus section, a trace started and stopped from the panel that reads back as candump.
 // No virtual-master dock on real buses; SocketCAN errors and a wrong interface count are
 // refused with their reason. NEEDLESTEER_SCREENSHOT=FILE saves a picture of the window.
+#include "app/console/console_controller.hpp"
+#include "app/window/console_runtime.hpp"
 #include "hardware/can/candump_log.hpp"
 #include "hardware/rig/rig_stack.hpp"
 #include "support/rig_sim_process.hpp"
 #include "support/test_support.hpp"
-#include "ui/console_controller.hpp"
-#include "ui/console_runtime.hpp"
 #include "ui/diagnostics_panel.hpp"
 #include "ui/main_window.hpp"
 #include "ui/surface_format.hpp"

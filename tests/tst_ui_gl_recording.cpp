@@ -4,17 +4,17 @@
 // configuration, the plan, the result, the operator's notes and no sample lost; a restart
 // starts a new file; a recording fault (a full disk) shows in the status panel while control
 // goes on.
+#include "app/console/console_controller.hpp"
+#include "app/console/session_recording.hpp"
+#include "app/window/console_runtime.hpp"
+#include "app/window/replay_controller.hpp"
 #include "core/config/config_paths.hpp"
 #include "core/config/config_secrets.hpp"
 #include "core/config/json_reader.hpp"
 #include "core/session/session_reader.hpp"
 #include "support/test_support.hpp"
-#include "ui/console_controller.hpp"
-#include "ui/console_runtime.hpp"
 #include "ui/force_plot.hpp"
 #include "ui/main_window.hpp"
-#include "ui/replay_controller.hpp"
-#include "ui/session_recording.hpp"
 #include "ui/status_panel.hpp"
 #include "ui/surface_format.hpp"
 

@@ -3,6 +3,8 @@
 // with the transport bar. The needle moves between two seek times, the force plot holds the
 // samples of its window and the punctures, the procedure panel's step follows the recording,
 // seeking back rebuilds the traces, and the command panels are disabled.
+#include "app/window/replay_bar.hpp"
+#include "app/window/replay_controller.hpp"
 #include "core/config/config_paths.hpp"
 #include "core/config/json_reader.hpp"
 #include "core/session/recorder.hpp"
@@ -11,8 +13,6 @@
 #include "ui/force_plot.hpp"
 #include "ui/main_window.hpp"
 #include "ui/procedure_panel.hpp"
-#include "ui/replay_bar.hpp"
-#include "ui/replay_controller.hpp"
 #include "ui/slave_scene.hpp"
 #include "ui/status_panel.hpp"
 #include "ui/surface_format.hpp"

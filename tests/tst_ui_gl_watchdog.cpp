@@ -3,9 +3,9 @@
 // flat out (a 0 ms timer repainting it) while stress-ng loads every CPU. The loop thread is made
 // late on purpose from its world hook, once below the watchdog's 30 ms (no fault) and once beyond
 // it (a LoopWatchdog fault, detected in the very cycle that came late, with the safe reaction).
+#include "app/console/console_controller.hpp"
 #include "core/config/json_reader.hpp"
 #include "hardware/sim/sim_stack.hpp"
-#include "ui/console_controller.hpp"
 #include "ui/main_window.hpp"
 #include "ui/vtk_view.hpp"
 
@@ -97,7 +97,7 @@ void TestUiGlWatchdog::lateCycleBeyondTheLimitFaultsBelowItDoesNot()
     controller.attach(&window);
     window.show();
     QVERIFY(QTest::qWaitForWindowExposed(&window));
-    QTimer flatOut; // the console drawing as fast as it can, beside the controller's 30 Hz poll
+    QTimer flatOut;             // the console drawing as fast as it can, beside the controller's 30 Hz poll
     std::uint64_t repaints = 0; // the window's paints (a view renders its scene only when it changed)
     connect(&flatOut, &QTimer::timeout, &window, [&] {
         window.repaint();

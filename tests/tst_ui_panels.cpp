@@ -1,5 +1,5 @@
 // Procedure and status panels (offscreen): they show the state they are given and emit requests.
-#include "ui/console_controller.hpp"
+#include "app/console/console_controller.hpp"
 #include "ui/procedure_panel.hpp"
 #include "ui/status_panel.hpp"
 

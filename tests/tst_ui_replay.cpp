@@ -5,15 +5,15 @@
 // two-plan scripted session (tests/support/scripted_session.hpp): each plan is drawn from the
 // time it was set; previous/next event says which event; the event list seeks; the seek bar
 // carries the markers; the operator's notes are shown.
+#include "app/console/console_controller.hpp"
+#include "app/window/replay_bar.hpp"
+#include "app/window/replay_controller.hpp"
+#include "app/window/replay_panel.hpp"
 #include "core/config/config_paths.hpp"
 #include "core/session/recorder.hpp"
 #include "core/session/synthetic_session.hpp"
 #include "support/scripted_session.hpp"
-#include "ui/console_controller.hpp"
-#include "ui/replay_bar.hpp"
-#include "ui/replay_controller.hpp"
 #include "ui/replay_events.hpp"
-#include "ui/replay_panel.hpp"
 
 #include <QLabel>
 #include <QPlainTextEdit>

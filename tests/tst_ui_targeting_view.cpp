@@ -2,7 +2,7 @@
 // arrow and the tolerance circle are at the pixels the guidance maths says (not just "something
 // was drawn"), the arrow points the way of the key to press, the depth bar fills to the depth,
 // the accessible names of the contract, the line under the view.
-#include "ui/guidance.hpp"
+#include "app/console/guidance.hpp"
 #include "ui/targeting_view.hpp"
 
 #include <QApplication>

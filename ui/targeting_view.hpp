@@ -5,7 +5,7 @@
 // the OPERATOR's frame (screen right = Right arrow key, screen up = Up arrow key, "forward"), the
 // bar on the right the depth against the target's depth. Colour and text both say the state.
 // Painted with QPainter from a GuidanceViewState (ui/guidance); decides nothing.
-#include "ui/guidance.hpp"
+#include "ui/guidance_view.hpp"
 
 #include <QPointF>
 #include <QRectF>

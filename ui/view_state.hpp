@@ -5,7 +5,7 @@
 #include "core/kinematics/rotations.hpp"
 #include "core/rig/rig_types.hpp"
 #include "core/session/session_types.hpp"
-#include "ui/guidance.hpp"
+#include "ui/guidance_view.hpp"
 
 #include <array>
 #include <cstdint>
@@ -30,8 +30,6 @@ enum class SupervisorState : std::uint8_t {
     Fault,
     EmergencyStop
 };
-/// The display mode from the supervisor's state and whether the clutch is held.
-SupervisorState displayStateOf(SafetyState state, bool clutchHeld);
 
 /// The slave robot, the needle and the plan, as shown in the slave view.
 struct SlaveViewState {

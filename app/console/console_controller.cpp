@@ -1,143 +1,12 @@
-#include "ui/console_controller.hpp"
+#include "app/console/console_controller.hpp"
 
-#include "core/kinematics/rotations.hpp"
-#include "hardware/can/transport.hpp"
-#include "ui/main_window.hpp"
-#include "ui/session_recording.hpp"
-
-#include <algorithm>
-#include <cstdio>
+#include "app/console/session_recording.hpp"
 
 namespace ns::ui {
-
-namespace {
-
-/// Clamps that mean a workspace or stroke limit (the rate limits only slow the slave down).
-constexpr std::uint16_t kLimitClamps = kClampTilt | kClampRoll | kClampStroke | kClampLegStroke | kClampIkFailed;
-
-void fillProcedure(const OperatorState& snap, ProcedureViewState& p)
-{
-    p.current = snap.step;
-    p.insertionPass = snap.corrections;
-    p.instruction = operatorInstruction(snap);
-    p.measurement = operatorMeasurement(snap);
-    p.tolerances = toleranceText(snap.procedureLimits);
-    p.engaged = isEngaged(snap.state);
-    p.clutchActive = snap.teleopMode == TeleopMode::Clutch;
-    p.orientationLocked = snap.state == SafetyState::Insert;
-    p.stopped = snap.state == SafetyState::Fault || snap.state == SafetyState::EmergencyStop;
-    if (snap.targetSet) p.target = Vec3(snap.target[0], snap.target[1], snap.target[2]);
-    p.enabledActions = operatorActions(snap);
-}
-
-void fillFaults(const OperatorState& snap, StatusViewState& ss)
-{
-    const bool stopped = snap.state == SafetyState::Fault || snap.state == SafetyState::EmergencyStop;
-    ss.faults.clear();
-    const ActiveFault* cause = nullptr;
-    for (std::size_t i = 0; i < snap.faultCount && i < snap.faults.size(); ++i) {
-        const ActiveFault& f = snap.faults[i];
-        FaultView v;
-        v.name = toString(f.kind);
-        if (f.node != RigNode::Count) v.name += std::string(" (") + toString(f.node) + ")";
-        v.reason = faultReason(f);
-        v.remedy = faultRemedyText(f.kind);
-        v.time = f.detectedAt;
-        v.active = f.causePresent;
-        v.latched = true;
-        if (f.causePresent && !cause) cause = &f;
-        ss.faults.push_back(std::move(v));
-    }
-    const std::uint32_t actions = operatorActions(snap);
-    ss.rearmAllowed = (actions & kActionRearm) != 0;
-    ss.releaseAllowed = (actions & kActionReleaseStop) != 0;
-    ss.rearmHint =
-        !stopped                    ? std::string()
-        : snap.emergencyStopPressed ? std::string("1. Make the workspace safe. 2. Release emergency stop. 3. Re-arm.")
-        : cause ? std::string("Still present: ") + toString(cause->kind) + ": " + faultRemedyText(cause->kind) + "."
-                : std::string("The causes are gone: re-arm to return to Ready.");
-}
-
-} // namespace
-
-void fillViewState(const ControlSnapshot& snapshot, ConsoleViewState& state)
-{
-    fillViewState(operatorStateOf(snapshot, OperatorLimits{}), state);
-}
-
-void fillViewState(const OperatorState& snap, ConsoleViewState& st)
-{
-    const ControlSample& s = snap.sample;
-    const bool engaged = isEngaged(snap.state);
-    const bool clutchHeld = snap.teleopMode == TeleopMode::Clutch;
-
-    SlaveViewState& sl = st.slave;
-    sl.mu = Vec3(s.slaveMu[0], s.slaveMu[1], s.slaveMu[2]);
-    if (s.slavePlateDistance > 0) sl.plateDistance = s.slavePlateDistance;
-    sl.legLength = s.legLength;
-    // The legs the slave IK found outside their stroke (not all four: the core says which).
-    sl.legLimitMask = (snap.clamps & kClampLegStroke) ? snap.legLimitMask : 0;
-    sl.needleDepth = s.needleDepth;
-    sl.targetSet = snap.targetSet;
-    if (snap.targetSet) sl.target = Vec3(snap.target[0], snap.target[1], snap.target[2]);
-
-    MasterViewState& m = st.master;
-    m.mu = Vec3(s.masterMu[0], s.masterMu[1], s.masterMu[2]);
-    m.phi = s.masterJoint;
-    m.handlePosition = s.handlePosition;
-    m.state = !engaged || clutchHeld              ? MasterHandleState::Free
-              : (snap.clamps & kLimitClamps) != 0 ? MasterHandleState::AtLimit
-                                                  : MasterHandleState::Held;
-    m.encoderInconsistent = false;
-    for (std::size_t i = 0; i < snap.faultCount && i < snap.faults.size(); ++i)
-        if (snap.faults[i].kind == FaultKind::EncoderInconsistency) m.encoderInconsistent = true;
-
-    fillProcedure(snap, st.procedure);
-
-    StatusViewState& ss = st.status;
-    ss.state = displayStateOf(snap.state, clutchHeld);
-    ss.emergencyStopActive = snap.state == SafetyState::EmergencyStop;
-    fillFaults(snap, ss);
-    LoopView& l = ss.loop;
-    l.periodErrorMedian = snap.loop.periodError.p50;
-    l.periodErrorP99 = snap.loop.periodError.p99;
-    l.periodErrorMax = snap.loop.periodError.max;
-    l.computeTimeP99 = snap.loop.computeTime.p99;
-    l.deadlineMisses = snap.loop.deadlineMisses;
-    l.samplesDropped = snap.samplesDropped;
-    ss.nodes = snap.nodes;
-    if (snap.rig.busCount > 0) { // a backend without bus counters leaves the buses to the caller
-        ss.buses.resize(std::min<std::size_t>(snap.rig.busCount, snap.rig.buses.size()));
-        for (std::size_t i = 0; i < ss.buses.size(); ++i) {
-            const BusDiagnostics& b = snap.rig.buses[i];
-            BusView& v = ss.buses[i];
-            v.name = b.name;
-            v.load = b.load;
-            v.busOff = b.state == static_cast<std::uint8_t>(can::BusState::BusOff);
-            v.errorFrames = static_cast<std::uint32_t>(b.errorFrames);
-        }
-    }
-    st.forceLimit = snap.forceLimit > 0 ? snap.forceLimit : st.forceLimit;
-    fillGuidanceView(snap, st.guidance);
-}
 
 ConsoleController::ConsoleController(ControlLoop& loop, QObject* parent) : QObject(parent), loop_(loop)
 {
     connect(&timer_, &QTimer::timeout, this, &ConsoleController::poll);
-}
-
-void ConsoleController::attach(MainWindow* window)
-{
-    window_ = window;
-    connect(window, &MainWindow::engageRequested, this, &ConsoleController::engage);
-    connect(window, &MainWindow::clutchRequested, this, &ConsoleController::clutch);
-    connect(window, &MainWindow::lockOrientationRequested, this, &ConsoleController::lockOrientation);
-    connect(window, &MainWindow::nextStepRequested, this, &ConsoleController::nextStep);
-    connect(window, &MainWindow::retractRequested, this, &ConsoleController::retract);
-    connect(window, &MainWindow::setTargetRequested, this, &ConsoleController::setTarget);
-    connect(window, &MainWindow::emergencyStopRequested, this, &ConsoleController::emergencyStop);
-    connect(window, &MainWindow::rearmRequested, this, &ConsoleController::rearm);
-    connect(window, &MainWindow::releaseStopRequested, this, &ConsoleController::releaseEmergencyStop);
 }
 
 void ConsoleController::start(int intervalMs)
@@ -164,7 +33,7 @@ void ConsoleController::takeEvent(const SessionEvent& e)
         lastReason_ = reason;
     if (e.kind == SessionEventKind::OperatorAction) lastOperatorMessage_ = e.reason;
     if (e.kind == SessionEventKind::ProcedureStep || e.kind == SessionEventKind::OperatorAction) toNotice_.push_back(e);
-    if (window_) window_->addEvent(e);
+    emit eventTaken(e);
 }
 
 void ConsoleController::readEvent(const SessionEvent& e)
@@ -197,7 +66,7 @@ void ConsoleController::poll()
         const std::size_t n = popSamples();
         if (n == 0) break;
         samplesDrained_ += n;
-        if (window_) window_->appendSamples(sampleBuffer_.data(), n);
+        emit samplesTaken(sampleBuffer_.data(), n);
     }
     toNotice_.clear();
     drainEvents();
@@ -224,7 +93,6 @@ void ConsoleController::poll()
     view_.status.stateReason = lastReason_;
     view_.status.loop.rateHz = rateHz_;
     if (recording_) recording_->fillStatus(view_.status);
-    if (window_) window_->setViewState(view_);
     emit polled();
 }
 

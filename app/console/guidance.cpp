@@ -1,4 +1,4 @@
-#include "ui/guidance.hpp"
+#include "app/console/guidance.hpp"
 
 #include "core/control/teleoperation.hpp"
 #include "core/procedure/procedure.hpp"

@@ -1,8 +1,8 @@
-#include "ui/calibration_panel.hpp"
+#include "app/window/calibration_panel.hpp"
 
+#include "app/console/console_controller.hpp"
+#include "app/window/console_runtime.hpp"
 #include "core/kinematics/rotations.hpp"
-#include "ui/console_controller.hpp"
-#include "ui/console_runtime.hpp"
 
 #include <QCheckBox>
 #include <QComboBox>

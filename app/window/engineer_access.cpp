@@ -1,6 +1,6 @@
-#include "ui/engineer_access.hpp"
+#include "app/window/engineer_access.hpp"
 
-#include "ui/calibration_panel.hpp"
+#include "app/window/calibration_panel.hpp"
 #include "ui/main_window.hpp"
 
 #include <QAction>

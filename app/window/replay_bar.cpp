@@ -1,6 +1,6 @@
-#include "ui/replay_bar.hpp"
+#include "app/window/replay_bar.hpp"
 
-#include "ui/replay_controller.hpp"
+#include "app/window/replay_controller.hpp"
 #include "ui/replay_events.hpp"
 
 #include <QComboBox>

@@ -1,4 +1,4 @@
-#include "ui/calibration_model.hpp"
+#include "app/console/calibration_model.hpp"
 
 #include "core/kinematics/master_kinematics.hpp"
 #include "core/kinematics/rotations.hpp"

@@ -8,7 +8,7 @@
 // and the panel applies it once the robot is Ready again, or the next start does).
 // "Zero encoders at home" and "Tare force sensor" act on the running stack. It presents; the
 // model and the control cycle decide.
-#include "ui/calibration_model.hpp"
+#include "app/console/calibration_model.hpp"
 
 #include <QDialog>
 #include <QWidget>

@@ -1,6 +1,6 @@
-#include "ui/replay_panel.hpp"
+#include "app/window/replay_panel.hpp"
 
-#include "ui/replay_controller.hpp"
+#include "app/window/replay_controller.hpp"
 #include "ui/replay_events.hpp"
 
 #include <QHeaderView>

@@ -1,4 +1,4 @@
-#include "ui/operator_text.hpp"
+#include "app/console/operator_text.hpp"
 
 #include "core/kinematics/rotations.hpp"
 
@@ -255,23 +255,25 @@ ProcedureTrigger nextStepTrigger(ProcedureStep step)
 std::uint32_t operatorActions(const OperatorState& snap)
 {
     const S s = snap.state;
-    const TransitionFacts& f = snap.transitionFacts;
     const Step step = snap.step;
+    // The supervisor's own table decides which safety transitions are open; the step narrows them.
+    const std::uint32_t open = allowedTriggers(s, snap.transitionFacts);
+    const auto allowed = [open](SafetyTrigger t) { return (open & triggerBit(t)) != 0; };
     std::uint32_t a = 0;
     if (stopped(s)) {
         if (snap.emergencyStopPressed) a |= kActionReleaseStop;
-        if (isAllowed(s, SafetyTrigger::Rearm, f) && !firstPresentCause(snap)) a |= kActionRearm;
+        if (allowed(SafetyTrigger::Rearm) && !firstPresentCause(snap)) a |= kActionRearm;
         return a;
     }
-    if (isAllowed(s, isEngaged(s) ? SafetyTrigger::Disengage : SafetyTrigger::Engage, f)) a |= kActionEngage;
+    if (allowed(isEngaged(s) ? SafetyTrigger::Disengage : SafetyTrigger::Engage)) a |= kActionEngage;
     if (isEngaged(s)) a |= kActionClutch;
     // Locked (Insert): unlock to steer. Otherwise lock to insert, once the step is past aligning.
-    const bool lock = s == S::Insert ? isAllowed(s, SafetyTrigger::SelectSteer, f)
-                                     : inserting(step) && isAllowed(s, SafetyTrigger::SelectInsert, f);
+    const bool lock =
+        s == S::Insert ? allowed(SafetyTrigger::SelectSteer) : inserting(step) && allowed(SafetyTrigger::SelectInsert);
     if (lock) a |= kActionLockOrientation;
     // Retract takes a needle out: offered while it is in, or in the steps that insert it.
-    if (isAllowed(s, SafetyTrigger::SelectRetract, f) &&
-        (!f.needleRetracted || inserting(step) || step == Step::Retract))
+    if (allowed(SafetyTrigger::SelectRetract) &&
+        (!snap.transitionFacts.needleRetracted || inserting(step) || step == Step::Retract))
         a |= kActionRetract;
     if (nextStepTrigger(step) != ProcedureTrigger::Count) a |= kActionNextStep;
     if (step == Step::SetTargetAndEntry || step == Step::Done) a |= kActionSetTarget;

@@ -1,9 +1,9 @@
-#include "ui/replay_controller.hpp"
+#include "app/window/replay_controller.hpp"
 
+#include "app/console/console_controller.hpp"
 #include "core/config/control_config.hpp"
 #include "core/config/json_reader.hpp"
 #include "core/kinematics/slave_kinematics.hpp"
-#include "ui/console_controller.hpp"
 #include "ui/force_plot.hpp"
 #include "ui/main_window.hpp"
 #include "ui/replay_events.hpp"

@@ -1,15 +1,17 @@
 #pragma once
-// Connects the console's window to the control loop: the window's requests become
-// OperatorCommands on the loop's command queue, and at display rate (a QTimer on the GUI
-// thread) the loop's snapshot becomes the ConsoleViewState the widgets draw, with the 1 kHz
+// The console's side of the control loop (Qt Core, no widgets): operator requests (its slots)
+// become OperatorCommands on the loop's command queue, and at display rate (a QTimer on the GUI
+// thread) the loop's snapshot becomes the ConsoleViewState the widgets draw (signals; the window
+// is connected by app/window/console_window.hpp's connectWindow), with the 1 kHz
 // samples and the events drained from the loop's rings (the GUI thread is their single
 // consumer), or, while a session is recorded, from the recorder's copies of them
 // (setRecording(): the recorder thread is then the rings' single consumer). It translates; the
-// control cycle decides (no control logic here).
+// control cycle decides; the notices, ticked steps and allowed actions are the app layer's
+// (operator_text, view_state_builder), read from the supervisor's table.
+#include "app/console/operator_text.hpp"
+#include "app/console/view_state_builder.hpp"
 #include "core/control/control_cycle.hpp"
 #include "core/rt/control_loop.hpp"
-#include "ui/operator_text.hpp"
-#include "ui/view_state.hpp"
 
 #include <QElapsedTimer>
 #include <QObject>
@@ -20,15 +22,7 @@
 
 namespace ns::ui {
 
-class MainWindow;
 class SessionRecording;
-
-/// Presentation of one snapshot (edge code, GUI thread). Fills everything the snapshot carries;
-/// leaves what it does not (backend name, completed steps, the state's reason) alone; the buses
-/// come from the snapshot's rig diagnostics when the rig reports any.
-void fillViewState(const ControlSnapshot& snapshot, ConsoleViewState& state);
-/// The same with the configured limits and the guard facts (what the controller draws from).
-void fillViewState(const OperatorState& state, ConsoleViewState& view);
 
 class ConsoleController : public QObject {
     Q_OBJECT
@@ -37,8 +31,6 @@ public:
 
     explicit ConsoleController(ControlLoop& loop, QObject* parent = nullptr);
 
-    /// Connects the window's requests to the slots below and draws into it on every poll().
-    void attach(MainWindow* window);
     void setBackendName(const std::string& name) { view_.status.backend = name; }
     /// The configured tolerances and guards the snapshot does not carry (defaults: the defaults).
     void setLimits(const OperatorLimits& limits) { limits_ = limits; }
@@ -67,7 +59,7 @@ public:
     const std::string& lastOperatorMessage() const { return lastOperatorMessage_; }
 
 public slots:
-    /// Reads the snapshot, drains the rings, updates the window (if attached); emits polled().
+    /// Reads the snapshot, drains the rings, builds the view state; emits samplesTaken, eventTaken, polled.
     void poll();
 
     void engage(bool on);
@@ -83,7 +75,12 @@ public slots:
     void send(const ns::OperatorCommand& command);
 
 signals:
+    /// Every poll, after the snapshot was read and the view state built (viewState()).
     void polled();
+    /// The 1 kHz samples drained in this poll (the force plot), before polled().
+    void samplesTaken(const ns::ControlSample* samples, std::size_t count);
+    /// Each event drained in this poll (marks, the event list), before polled().
+    void eventTaken(const ns::SessionEvent& event);
 
 private:
     void send(OperatorAction action, std::uint8_t arg = 0, std::array<double, 3> value = {});
@@ -94,7 +91,6 @@ private:
     void drainEvents();
 
     ControlLoop& loop_;
-    MainWindow* window_ = nullptr;
     SessionRecording* recording_ = nullptr;
     QTimer timer_;
     ControlSnapshot snapshot_{};

@@ -1,4 +1,4 @@
-#include "ui/session_recording.hpp"
+#include "app/console/session_recording.hpp"
 
 #include "core/config/control_config.hpp"
 #include "core/session/session_error.hpp"

@@ -1,0 +1,211 @@
+#include "app/console/console_stack.hpp"
+
+#include "app/console/console_controller.hpp"
+#include "app/console/guidance.hpp"
+#include "hardware/can/loopback_transport.hpp"
+#include "hardware/can/socketcan_transport.hpp"
+#include "hardware/rig/rig_stack.hpp"
+#include "hardware/sim/sim_stack.hpp"
+
+namespace ns::ui {
+
+/// The hardware backend: the buses' transports and the console's stack over them.
+struct ConsoleStack::Hardware {
+    can::MonotonicClock clock;
+    std::vector<std::unique_ptr<can::CanTransport>> transports;
+    std::unique_ptr<rig::RigStack> stack;
+};
+
+namespace {
+
+/// Opens bus `b`'s transport: its loopback bus, or else the SocketCAN interface `iface`. "" or why not.
+std::string openBus(const rig::BusLayout& b, const ConsoleStackOptions& options, bool loopback,
+                    const std::string& iface, std::unique_ptr<can::CanTransport>& out)
+{
+    if (loopback) {
+        auto t = std::make_unique<can::LoopbackTransport>();
+        can::LoopbackOptions lo;
+        lo.directory = options.busDirectory;
+        std::string e = t->open(b.interface, lo);
+        out = std::move(t);
+        return e;
+    }
+    auto t = std::make_unique<can::SocketCanTransport>();
+    can::SocketCanOptions so;
+    so.fd = b.fd;
+    std::string e = t->open(iface, so);
+    out = std::move(t);
+    return e;
+}
+
+std::string busCountMismatch(std::size_t given, const rig::RigLayout& layout)
+{
+    std::string names;
+    for (const auto& b : layout.buses)
+        names += (names.empty() ? "" : ", ") + b.name;
+    return "--can names " + std::to_string(given) + " interface(s) but the configuration has " +
+           std::to_string(layout.buses.size()) + " bus(es) (" + names + "): give one per bus, in that order";
+}
+
+} // namespace
+
+std::vector<std::string> splitInterfaces(const std::string& text)
+{
+    std::vector<std::string> out;
+    std::size_t start = 0;
+    while (start <= text.size()) {
+        const std::size_t comma = std::min(text.find(',', start), text.size());
+        if (comma > start) out.push_back(text.substr(start, comma - start));
+        start = comma + 1;
+    }
+    return out;
+}
+
+ConsoleStack::ConsoleStack(ConsoleStackOptions options) : options_(std::move(options)) {}
+
+ConsoleStack::~ConsoleStack()
+{
+    stop();
+}
+
+ControlLoop* ConsoleStack::loop() const
+{
+    rig::RigStack* s = rigStack();
+    return s ? &s->loop() : nullptr;
+}
+
+rig::RigStack* ConsoleStack::rigStack() const
+{
+    if (sim_) return &sim_->consoleStack();
+    if (hw_) return hw_->stack.get();
+    return nullptr;
+}
+
+bool ConsoleStack::start(const Json& config)
+{
+    stop();
+    error_.clear();
+    warnings_.clear();
+    handle0_ = 0;
+    return options_.canInterfaces.empty() ? startSimulated(config) : startHardware(config);
+}
+
+template <class Stack> bool ConsoleStack::boot(Stack& stack)
+{
+    if (stack.boot()) return true;
+    error_ = "boot failed: " + stack.error();
+    return false;
+}
+
+template <class Stack> void ConsoleStack::startLoop(Stack& stack, const Json& config, std::string backend)
+{
+    // Before the loop starts: the recorder becomes the consumer of the loop's rings.
+    if (options_.record) {
+        recording_ = std::make_unique<SessionRecording>(stack.loop(), config, options_.session);
+        if (!recording_->start()) warnings_.push_back("not recording: " + recording_->error());
+    }
+    const RtSetupStatus rt = stack.start();
+    if (rt.warning[0] != '\0') warnings_.emplace_back(rt.warning.data());
+    controller_ = std::make_unique<ConsoleController>(stack.loop());
+    controller_->setLimits(stack.cycle().config());
+    controller_->setBackendName(backend);
+    controller_->setGuidanceParams(guidanceParamsFrom(stack.cycle().config()));
+    controller_->setRecording(recording_.get());
+}
+
+bool ConsoleStack::startSimulated(const Json& config)
+{
+    try {
+        sim::SimStackOptions so;
+        so.timeMode = options_.timeMode;
+        so.realTimeScheduling = options_.realTimeScheduling;
+        so.tracePath = options_.tracePath;
+        sim_ = std::make_unique<sim::SimStack>(config, so);
+    } catch (const std::exception& e) {
+        error_ = e.what();
+        return false;
+    }
+    if (!boot(*sim_)) {
+        sim_.reset();
+        return false;
+    }
+    handle0_ = sim_->simRig().groundTruth().handlePosition; // before the loop runs
+    startLoop(*sim_, config, "simulated rig (real-time loop, 1 kHz)");
+    return true;
+}
+
+bool ConsoleStack::startHardware(const Json& config)
+{
+    auto hw = std::make_unique<Hardware>();
+    rig::RigLayout layout;
+    try {
+        layout = rig::RigLayout::fromJson(config);
+    } catch (const std::exception& e) {
+        error_ = e.what();
+        return false;
+    }
+    const bool loopback = options_.canInterfaces.size() == 1 && options_.canInterfaces.front() == "loopback";
+    if (!loopback && options_.canInterfaces.size() != layout.buses.size()) {
+        error_ = busCountMismatch(options_.canInterfaces.size(), layout);
+        return false;
+    }
+    std::vector<can::CanTransport*> transports;
+    std::string backend = loopback ? "loopback buses to needlesteer rig-sim (" : "SocketCAN (";
+    for (std::size_t i = 0; i < layout.buses.size(); ++i) {
+        const rig::BusLayout& b = layout.buses[i];
+        hw->transports.emplace_back();
+        const std::string e =
+            openBus(b, options_, loopback, loopback ? std::string() : options_.canInterfaces[i], hw->transports.back());
+        if (!e.empty()) {
+            error_ = "bus " + b.name + ": " + e;
+            return false;
+        }
+        transports.push_back(hw->transports.back().get());
+        backend += (i ? ", " : "") + b.name + " on " + hw->transports.back()->name();
+    }
+    try {
+        rig::RigStackOptions ro;
+        ro.timeMode = options_.timeMode;
+        ro.realTimeScheduling = options_.realTimeScheduling;
+        ro.tracePath = options_.tracePath;
+        hw->stack = std::make_unique<rig::RigStack>(config, layout, transports, hw->clock, ro);
+    } catch (const std::exception& e) {
+        error_ = e.what();
+        return false;
+    }
+    if (!boot(*hw->stack)) return false;
+    hw_ = std::move(hw);
+    startLoop(*hw_->stack, config, backend + ")");
+    return true;
+}
+
+void ConsoleStack::stop()
+{
+    if (!active()) return;
+    if (controller_) controller_->stop();
+    if (sim_) sim_->stop();
+    if (hw_) {
+        hw_->stack->stop();
+        hw_->stack->rig().deactivate(); // the drives disabled rather than left to the heartbeat timeout
+    }
+    if (recording_) recording_->finish(); // the loop has stopped: drains the rest, writes the result
+    controller_.reset();
+    recording_.reset();
+    sim_.reset();
+    hw_.reset();
+}
+
+std::string ConsoleStack::restartRefusal() const
+{
+    if (!controller_ || !isEngaged(controller_->snapshot().state)) return {};
+    return std::string("the robot is engaged (") + toString(controller_->snapshot().state) +
+           "): disengage before the rig restarts with a new configuration";
+}
+
+void ConsoleStack::setOperatorNotes(const std::string& notes)
+{
+    options_.session.operatorNotes = notes;
+    if (recording_) recording_->setOperatorNotes(notes);
+}
+
+} // namespace ns::ui

@@ -1,0 +1,325 @@
+#include "app/window/console_application.hpp"
+
+#include "app/console/console_controller.hpp"
+#include "app/window/console_runtime.hpp"
+#include "app/window/engineer_access.hpp"
+#include "app/window/fps_measurement.hpp"
+#include "app/window/replay_bar.hpp"
+#include "app/window/replay_controller.hpp"
+#include "app/window/replay_panel.hpp"
+#include "app/window/scripted_operator.hpp"
+#include "core/config/config_file.hpp"
+#include "core/config/config_paths.hpp"
+#include "core/config/engineer_config.hpp"
+#include "ui/demo_scenario.hpp"
+#include "ui/virtual_master_dock.hpp"
+
+#include <QApplication>
+#include <QDockWidget>
+#include <QFileDialog>
+#include <QImage>
+#include <QInputDialog>
+#include <QMessageBox>
+#include <QToolBar>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+
+namespace ns::ui {
+
+namespace {
+
+QString tr(const char* text)
+{
+    return QApplication::translate("main", text);
+}
+
+ConsoleGeometry loadGeometry(const Json& json)
+{
+    const JsonReader root(json, "");
+    ConsoleGeometry g;
+    g.master = MasterGeometry::fromJson(root.object("master"));
+    g.slave = SlaveGeometry::fromJson(root.object("slave"));
+    g.phantom = sim::PhantomParams::fromJson(root.object("phantom"));
+    return g;
+}
+
+/// The engineer PIN given to the console: the first line of --pin-file (trailing CR and blanks
+/// cut), else $NEEDLESTEER_ENGINEER_PIN, else none (the dialog asks). False: the file is unreadable.
+bool presetPin(const ConsoleOptions& o, std::optional<std::string>& pin)
+{
+    if (o.pinFile) {
+        std::ifstream in(*o.pinFile);
+        std::string line;
+        if (!in || !std::getline(in, line)) return false;
+        while (!line.empty() && (line.back() == '\r' || line.back() == ' '))
+            line.pop_back();
+        pin = line;
+    } else if (const char* env = std::getenv("NEEDLESTEER_ENGINEER_PIN")) {
+        pin = std::string(env);
+    }
+    return true;
+}
+
+} // namespace
+
+ConsoleApplication::ConsoleApplication(ConsoleOptions options) : options_(std::move(options)) {}
+
+ConsoleApplication::~ConsoleApplication() = default;
+
+int ConsoleApplication::start()
+{
+    if (const int rc = loadConfiguration()) return rc;
+    if (options_.mode == ConsoleMode::Replay)
+        if (const int rc = openReplay()) return rc;
+    showWindow();
+    ConsoleRuntimeOptions ro;
+    ro.tracePath = options_.tracePath;
+    ro.busDirectory = options_.busDirectory;
+    ro.canInterfaces = options_.canInterfaces;
+    ro.record = options_.record;
+    ro.session.path = options_.sessionFile;
+    runtime_ = std::make_unique<ConsoleRuntime>(*window_, ro);
+    QObject::connect(runtime_.get(), &ConsoleRuntime::warning, window_.get(),
+                     [](const QString& w) { std::fprintf(stderr, "needlesteer-console: %s\n", qPrintable(w)); });
+    if (options_.mode == ConsoleMode::Demo) startDemo();
+    if (options_.mode == ConsoleMode::Replay) {
+        enterReplay(std::move(replay_));
+        replay_->setSpeed(options_.replaySpeed);
+        if (options_.replayAt) replay_->seek(replay_->startTime() + *options_.replayAt);
+        replay_->play();
+    }
+    if (options_.mode == ConsoleMode::Live)
+        if (const int rc = startLive()) return rc;
+    connectSessionMenu();
+    if (const int rc = startRoles()) return rc;
+    if (options_.mode == ConsoleMode::Live && !options_.script.empty())
+        startScriptedOperator(*runtime_, config_, scriptTimer_, window_.get());
+    if (demo_ && !options_.measureFps) {
+        QObject::connect(&frameTimer_, &QTimer::timeout, window_.get(), [this] { advanceDemo(); });
+        frameTimer_.start(16); // display rate
+    }
+    if (options_.measureFps) startMeasuring();
+    if (options_.quitAfter || !options_.screenshot.empty()) scheduleQuit();
+    return 0;
+}
+
+int ConsoleApplication::exec()
+{
+    const int rc = QApplication::exec();
+    scriptTimer_.stop();
+    if (runtime_) runtime_->stop();
+    return rc;
+}
+
+int ConsoleApplication::loadConfiguration()
+{
+    configPath_ = options_.configPath.empty() ? defaultRigConfigPath() : options_.configPath;
+    try {
+        config_ = parseJsonText(readConfigText(configPath_), configPath_);
+        fileConfig_ = config_;
+        (void)EngineerConfig::fromRoot(config_); // an invalid engineer entry is refused at start
+        if (!options_.script.empty()) {
+            // The script aims at its own target: said, not done silently (the file is not changed).
+            const Json was = config_["phantom"]["target"]["centre_mm"];
+            config_["phantom"]["target"]["centre_mm"] = {kScriptTargetMm[0], kScriptTargetMm[1], kScriptTargetMm[2]};
+            std::fprintf(stderr,
+                         "needlesteer-console: --script %s: phantom.target.centre_mm is %s for this run "
+                         "(the configuration says %s)\n",
+                         options_.script.c_str(), config_["phantom"]["target"]["centre_mm"].dump().c_str(),
+                         was.dump().c_str());
+        }
+        geometry_ = loadGeometry(config_);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "needlesteer-console: %s\n", e.what());
+        return 2;
+    }
+    return 0;
+}
+
+int ConsoleApplication::openReplay()
+{
+    // The recorded session: its own configuration draws the rig, no stack.
+    const std::string& file = options_.replayFile;
+    try {
+        replay_ = std::make_unique<ReplayController>(file);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "needlesteer-console: %s\n", e.what());
+        return 2;
+    }
+    try {
+        geometry_ = loadGeometry(parseJsonText(replay_->reader().configJson(), file));
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "needlesteer-console: %s: the stored configuration is not usable (%s); drawing %s\n",
+                     file.c_str(), e.what(), configPath_.c_str());
+    }
+    return 0;
+}
+
+void ConsoleApplication::showWindow()
+{
+    const bool restoreLayout = !options_.defaultLayout && options_.screenshot.empty() && !options_.measureFps;
+    window_ = std::make_unique<MainWindow>(geometry_, nullptr, restoreLayout);
+    if (!restoreLayout) window_->resize(1280, 800);
+    if (options_.smooth) window_->setSmoothEdges(true);
+    window_->show();
+}
+
+void ConsoleApplication::startDemo()
+{
+    demo_ = std::make_unique<DemoScenario>(geometry_.master, geometry_.slave, geometry_.phantom);
+    // Fill the plot's window with the script's past so a late start still shows history.
+    if (options_.demoTime > 0) demo_->advanceTo(std::max(0.0, options_.demoTime - 15.0));
+    demoClock_.start();
+    advanceDemo();
+}
+
+void ConsoleApplication::advanceDemo()
+{
+    samples_.clear();
+    events_.clear();
+    demo_->advanceTo(options_.demoTime + demoClock_.nsecsElapsed() * 1e-9, &samples_, &events_);
+    window_->appendSamples(samples_.data(), samples_.size());
+    for (const auto& e : events_)
+        window_->addEvent(e);
+    window_->setViewState(demo_->state());
+}
+
+void ConsoleApplication::enterReplay(std::unique_ptr<ReplayController> next)
+{
+    // The transport bar under the views; the controller draws at display rate.
+    MainWindow& window = *window_;
+    if (replayBar_) {
+        window.removeToolBar(replayBar_);
+        delete replayBar_;
+    }
+    delete replayDock_;
+    replay_ = std::move(next);
+    window.clearTraces();
+    replay_->attach(&window);
+    replayBar_ = new QToolBar(tr("Replay"), &window);
+    replayBar_->setObjectName(QStringLiteral("replayToolBar"));
+    replayBar_->setMovable(false);
+    replayBar_->addWidget(new ReplayBar(*replay_, replayBar_));
+    window.addToolBar(Qt::BottomToolBarArea, replayBar_);
+    replayBar_->show();
+    replayDock_ = new QDockWidget(tr("Replay events and notes"), &window);
+    replayDock_->setObjectName(QStringLiteral("replayDock"));
+    replayDock_->setWidget(new ReplayPanel(*replay_, replayDock_));
+    window.addDockWidget(Qt::LeftDockWidgetArea, replayDock_); // under the procedure panel
+    replayDock_->show();
+    replay_->start();
+}
+
+int ConsoleApplication::startLive()
+{
+    // The real stack (the simulated rig by default): the loop at 1 kHz in real time, recorded
+    // into a session file unless --no-record.
+    if (!runtime_->start(config_)) {
+        std::fprintf(stderr, "needlesteer-console: %s\n", runtime_->error().c_str());
+        return runtime_->error().rfind("boot failed", 0) == 0 ? 3 : 2;
+    }
+    if (const SessionRecording* r = runtime_->recording(); r && r->recording())
+        std::printf("needlesteer-console: recording to %s\n", r->path().c_str());
+    return 0;
+}
+
+void ConsoleApplication::connectSessionMenu()
+{
+    MainWindow* w = window_.get();
+    ConsoleRuntime* runtime = runtime_.get();
+    w->sessionNotesAction()->setEnabled(runtime->recording() != nullptr && runtime->recording()->recording());
+    // File > Session notes...: the operator's notes, stored in the running session.
+    QObject::connect(w, &MainWindow::sessionNotesRequested, w, [w, runtime] {
+        if (!runtime->recording()) return;
+        bool ok = false;
+        const QString text = QInputDialog::getMultiLineText(
+            w, tr("Session notes"),
+            tr("Notes for this session (stored in %1):").arg(QString::fromStdString(runtime->recording()->path())),
+            QString::fromStdString(runtime->operatorNotes()), &ok);
+        if (ok) runtime->setOperatorNotes(text.toStdString());
+    });
+    QObject::connect(w, &MainWindow::openSessionRequested, w, [this] { openSession(); });
+}
+
+void ConsoleApplication::openSession()
+{
+    // File > Open session...: replay a recorded session in this window (the rig stops first).
+    MainWindow* w = window_.get();
+    if (runtime_->running()) {
+        if (runtime_->controller() && isEngaged(runtime_->controller()->snapshot().state)) {
+            QMessageBox::warning(w, tr("Open session"), tr("The robot is engaged: disengage first."));
+            return;
+        }
+        if (QMessageBox::question(w, tr("Open session"),
+                                  tr("Replaying a session stops the rig and closes the running session. Go on?")) !=
+            QMessageBox::Yes)
+            return;
+    }
+    const QString file = QFileDialog::getOpenFileName(w, tr("Open session"),
+                                                      QString::fromStdString(SessionRecording::defaultDirectory()),
+                                                      tr("NeedleSteer sessions (*.nss);;All files (*)"));
+    if (file.isEmpty()) return;
+    std::unique_ptr<ReplayController> next;
+    try {
+        next = std::make_unique<ReplayController>(file.toStdString());
+    } catch (const std::exception& e) {
+        QMessageBox::critical(w, tr("Open session"), QString::fromStdString(e.what()));
+        return;
+    }
+    scriptTimer_.stop();
+    frameTimer_.stop();
+    runtime_->stop();
+    if (runtime_->virtualMaster()) runtime_->virtualMaster()->hide();
+    enterReplay(std::move(next));
+}
+
+int ConsoleApplication::startRoles()
+{
+    // Roles: the Engineer menu's login / back to clinician, the calibration dock (engineer only).
+    std::string who = options_.operatorName;
+    if (who.empty()) who = std::getenv("USER") ? std::getenv("USER") : "unknown";
+    engineer_ = std::make_unique<EngineerAccess>(*window_, fileConfig_, configPath_, who);
+    engineer_->setRuntime(runtime_.get());
+    if (!options_.engineer) return 0;
+    std::optional<std::string> pin;
+    if (!presetPin(options_, pin)) {
+        std::fprintf(stderr, "needlesteer-console: cannot read the PIN from %s\n", options_.pinFile->c_str());
+        return 2;
+    }
+    if (!engineer_->logIn(pin)) std::fprintf(stderr, "needlesteer-console: %s\n", engineer_->note().c_str());
+    return 0;
+}
+
+void ConsoleApplication::startMeasuring()
+{
+    std::function<void()> advance;
+    if (demo_) advance = [this] { advanceDemo(); };
+    ConsoleRuntime* runtime = runtime_.get();
+    auto* m = new FpsMeasurement(*window_, *options_.measureFps, std::move(advance),
+                                 [runtime] { return runtime->controller(); });
+    m->start();
+}
+
+void ConsoleApplication::scheduleQuit()
+{
+    const double after = options_.quitAfter.value_or(2.0);
+    const QString file = QString::fromStdString(options_.screenshot);
+    MainWindow* w = window_.get();
+    QTimer::singleShot(static_cast<int>(after * 1000), w, [w, file] {
+        int status = 0;
+        if (!file.isEmpty()) {
+            // The window with its GL views: grab() composes the QOpenGLWidgets' framebuffers as well.
+            const QImage image = w->grab().toImage();
+            if (image.save(file)) {
+                std::printf("screenshot: %s (%dx%d)\n", qPrintable(file), image.width(), image.height());
+            } else {
+                std::fprintf(stderr, "needlesteer-console: cannot write %s\n", qPrintable(file));
+                status = 1;
+            }
+        }
+        QApplication::exit(status);
+    });
+}
+
+} // namespace ns::ui

@@ -1,0 +1,72 @@
+#pragma once
+// needlesteer-console as one application object: the window and, by ConsoleOptions::mode, Live
+// (the ConsoleRuntime on the simulated or the real rig, the engineer's access, --script), Replay
+// (a recorded session, no rig) or Demo (a synthetic procedure, no rig); the screenshot / quit
+// timer and the --measure-fps harness for any mode. File > Open session switches Live to Replay.
+#include "app/console/console_options.hpp"
+#include "core/config/json_reader.hpp"
+#include "core/rt/control_loop.hpp"
+#include "core/session/session_types.hpp"
+#include "ui/main_window.hpp"
+
+#include <QElapsedTimer>
+#include <QTimer>
+#include <memory>
+#include <string>
+#include <vector>
+
+class QDockWidget;
+class QToolBar;
+
+namespace ns::ui {
+
+class ConsoleRuntime;
+class DemoScenario;
+class EngineerAccess;
+class ReplayController;
+
+class ConsoleApplication {
+public:
+    explicit ConsoleApplication(ConsoleOptions options);
+    ~ConsoleApplication();
+
+    /// Loads the configuration (and the replayed session), shows the window and starts the mode.
+    /// 0, or the exit status with the reason printed on stderr (2: a bad input; 3: the rig did not boot).
+    int start();
+    /// Runs the event loop; stops the rig on the way out. The exit status.
+    int exec();
+
+private:
+    int loadConfiguration();
+    int openReplay();
+    void showWindow();
+    void startDemo();
+    void advanceDemo();
+    void enterReplay(std::unique_ptr<ReplayController> next);
+    int startLive();
+    void connectSessionMenu();
+    void openSession();
+    int startRoles();
+    void startMeasuring();
+    void scheduleQuit();
+
+    ConsoleOptions options_;
+    std::string configPath_;
+    Json config_;     ///< what runs (with the script's target)
+    Json fileConfig_; ///< as read from the file: what the calibration panel edits and saves
+    ConsoleGeometry geometry_;
+    std::unique_ptr<MainWindow> window_;
+    std::unique_ptr<ConsoleRuntime> runtime_;
+    std::unique_ptr<EngineerAccess> engineer_;
+    std::unique_ptr<DemoScenario> demo_;
+    std::vector<ControlSample> samples_;
+    std::vector<SessionEvent> events_;
+    QElapsedTimer demoClock_;
+    std::unique_ptr<ReplayController> replay_;
+    QToolBar* replayBar_ = nullptr;
+    QDockWidget* replayDock_ = nullptr; ///< the event list and the session notes
+    QTimer frameTimer_;
+    QTimer scriptTimer_;
+};
+
+} // namespace ns::ui

@@ -1,0 +1,115 @@
+#include "app/window/console_runtime.hpp"
+
+#include "app/console/console_controller.hpp"
+#include "app/window/console_window.hpp"
+#include "hardware/rig/rig_stack.hpp"
+#include "hardware/sim/sim_stack.hpp"
+#include "ui/diagnostics_panel.hpp"
+#include "ui/main_window.hpp"
+#include "ui/virtual_master_dock.hpp"
+
+#include <QDockWidget>
+#include <filesystem>
+
+namespace ns::ui {
+
+ConsoleRuntime::ConsoleRuntime(MainWindow& window, ConsoleRuntimeOptions options, QObject* parent)
+    : QObject(parent), window_(window), stack_(std::move(options))
+{
+}
+
+ConsoleRuntime::~ConsoleRuntime()
+{
+    stop();
+}
+
+bool ConsoleRuntime::start(const Json& config)
+{
+    stop();
+    error_.clear();
+    if (!stack_.start(config)) {
+        error_ = stack_.error();
+        return false;
+    }
+    for (const std::string& w : stack_.warnings())
+        emit warning(QString::fromStdString(w));
+    ConsoleController* controller = stack_.controller();
+    connectWindow(*controller, window_);
+    if (stack_.simStack())
+        connectHand();
+    else if (hand_)
+        hand_->hide(); // the operator's hand is the real master here
+    connectDiagnostics();
+    controller->poll();
+    controller->start();
+    config_ = config;
+    emit started();
+    return true;
+}
+
+void ConsoleRuntime::connectHand()
+{
+    sim::SimStack& sim = *stack_.simStack();
+    if (!hand_) {
+        const JsonReader root(sim.config(), "");
+        const double stroke = MasterGeometry::fromJson(root.object("master")).handleStroke;
+        hand_ = new VirtualMasterDock(stroke > 0 ? stroke : 0.130, &window_, &window_);
+        window_.addSimulatorDock(hand_, Qt::LeftDockWidgetArea); // put back by View > Reset layout
+    }
+    hand_->setPose(Vec3::Zero(), stack_.initialHandlePosition());
+    sim::VirtualOperator* op = &sim.simRig().virtualOperator(); // locked: any thread
+    QObject::disconnect(handConnection_);
+    handConnection_ = connect(hand_, &VirtualMasterDock::poseRequested, this,
+                              [op](const Vec3& mu, double h) { op->setTargetPose(mu, h); });
+}
+
+void ConsoleRuntime::connectDiagnostics()
+{
+    if (!diagnostics_) {
+        auto* dock = new QDockWidget(tr("Diagnostics"), &window_);
+        dock->setObjectName(QStringLiteral("diagnosticsDock"));
+        diagnostics_ = new DiagnosticsPanel(dock);
+        dock->setWidget(diagnostics_);
+        window_.addEngineerDock(dock, Qt::BottomDockWidgetArea);
+    }
+    diagnostics_->attach(rigStack());
+    // Traces go beside the session files (the running session's folder), never the working directory.
+    const SessionRecordingOptions& session = stack_.options().session;
+    std::string traceFolder = session.directory.empty() ? SessionRecording::defaultDirectory() : session.directory;
+    if (recording() && !recording()->path().empty())
+        traceFolder = std::filesystem::absolute(recording()->path()).parent_path().string();
+    diagnostics_->setTraceFolder(QString::fromStdString(traceFolder));
+    DiagnosticsPanel* panel = diagnostics_;
+    ConsoleController* controller = stack_.controller();
+    connect(controller, &ConsoleController::polled, panel,
+            [panel, controller] { panel->update(controller->snapshot()); });
+}
+
+void ConsoleRuntime::stop()
+{
+    if (!stack_.active()) return;
+    emit stopping();
+    if (stack_.controller()) stack_.controller()->stop();
+    if (diagnostics_) diagnostics_->attach(nullptr);
+    QObject::disconnect(handConnection_);
+    stack_.stop();
+}
+
+bool ConsoleRuntime::restart(const Json& config)
+{
+    if (std::string refusal = stack_.restartRefusal(); !refusal.empty()) {
+        error_ = std::move(refusal);
+        return false;
+    }
+    const Json previous = config_;
+    if (start(config)) return true;
+    // The new configuration did not come up: go back to the one that ran, keeping the reason.
+    const std::string reason = error_;
+    if (!previous.is_null() && start(previous))
+        error_ = reason + " (the previous configuration is running again)";
+    else
+        error_ = reason;
+    return false;
+}
+
+} // namespace ns::ui

@@ -1,0 +1,120 @@
+// The app layer's stack composition without widgets (app/console/console_stack): the simulated
+// rig's stack on its threads (loop, bus, world, recorder), drained by the controller on this
+// thread; a session file per start; the refusals named. Runs under the TSan preset (no UI, no
+// cross-thread signals: poll() is called here).
+#include "app/console/console_controller.hpp"
+#include "app/console/console_stack.hpp"
+#include "core/config/config_paths.hpp"
+#include "core/session/session_reader.hpp"
+#include "support/test_support.hpp"
+
+#include <QElapsedTimer>
+#include <QTemporaryDir>
+#include <QtTest>
+#include <chrono>
+#include <functional>
+#include <thread>
+
+using namespace ns;
+using namespace ns::ui;
+
+namespace {
+
+/// Polls the controller at display rate until `done` or the time is up.
+bool pollUntil(ConsoleController& c, const std::function<bool(const ControlSnapshot&)>& done, int ms)
+{
+    QElapsedTimer t;
+    t.start();
+    while (t.elapsed() < ms) {
+        c.poll();
+        if (done(c.snapshot())) return true;
+        std::this_thread::sleep_for(std::chrono::milliseconds(ConsoleController::kDisplayIntervalMs));
+    }
+    return false;
+}
+
+bool contains(const std::string& text, const char* part)
+{
+    return text.find(part) != std::string::npos;
+}
+
+} // namespace
+
+class TestConsoleStack : public QObject {
+    Q_OBJECT
+    Json config_;
+    QTemporaryDir dir_;
+
+private slots:
+    void initTestCase() { config_ = parseJsonText(test::readFile(defaultRigConfigPath()), "default"); }
+
+    void theSimulatedStackRunsRecordsAndRefusesARestartWhileEngaged()
+    {
+        ConsoleStackOptions o;
+        o.realTimeScheduling = false;
+        o.record = true;
+        o.session.path = dir_.filePath("stack.nss").toStdString();
+        ConsoleStack stack(o);
+        QVERIFY2(stack.start(config_), stack.error().c_str());
+        for (const std::string& w : stack.warnings())
+            QVERIFY2(!contains(w, "not recording"), w.c_str());
+        QVERIFY(stack.simStack() && stack.loop() && stack.rigStack());
+        QVERIFY(stack.recording() && stack.recording()->recording());
+        QVERIFY(stack.initialHandlePosition() >= 0);
+        ConsoleController& c = *stack.controller();
+        QCOMPARE(c.viewState().status.backend, std::string("simulated rig (real-time loop, 1 kHz)"));
+        QVERIFY(pollUntil(
+            c, [](const ControlSnapshot& s) { return s.state == SafetyState::Ready; }, 15000));
+        QVERIFY(stack.restartRefusal().empty());
+        c.setTarget(0.006, -0.004, -0.040);
+        QVERIFY2(pollUntil(
+                     c, [](const ControlSnapshot& s) { return s.step == ProcedureStep::Align; }, 10000),
+                 c.lastOperatorMessage().c_str());
+        c.engage(true);
+        QVERIFY(pollUntil(
+            c, [](const ControlSnapshot& s) { return s.state == SafetyState::Align; }, 10000));
+        QVERIFY2(contains(stack.restartRefusal(), "the robot is engaged (align)"), stack.restartRefusal().c_str());
+        c.engage(false);
+        QVERIFY(pollUntil(
+            c, [](const ControlSnapshot& s) { return s.state == SafetyState::Ready; }, 10000));
+        QVERIFY(c.samplesDrained() > 100);
+        QVERIFY(c.eventsDrained() > 0);
+        stack.stop();
+        QVERIFY(!stack.active());
+        QVERIFY(!stack.controller() && !stack.recording());
+        stack.stop(); // idempotent
+        SessionReader r(o.session.path);
+        QCOMPARE(r.info().endState, std::string("closed"));
+        QVERIFY(r.info().sampleCount >= c.samplesDrained() || r.info().sampleCount > 100);
+        // A second start records into a new file beside the first.
+        QVERIFY2(stack.start(config_), stack.error().c_str());
+        QCOMPARE(stack.recording()->path(), dir_.filePath("stack-2.nss").toStdString());
+        stack.stop();
+    }
+
+    void aWrongNumberOfInterfacesIsNamed()
+    {
+        ConsoleStackOptions o;
+        o.canInterfaces = {"x0", "x1", "x2"};
+        ConsoleStack stack(o);
+        QVERIFY(!stack.start(config_));
+        QVERIFY2(contains(stack.error(), "--can names 3 interface(s) but the configuration has"),
+                 stack.error().c_str());
+        QVERIFY2(contains(stack.error(), "give one per bus, in that order"), stack.error().c_str());
+        QVERIFY(!stack.active());
+    }
+
+    void aBusThatCannotBeOpenedIsNamed()
+    {
+        // The default rig has two buses (master, slave): two interfaces that do not exist.
+        ConsoleStackOptions o;
+        o.canInterfaces = {"nscan0absent", "nscan1absent"};
+        ConsoleStack stack(o);
+        QVERIFY(!stack.start(config_));
+        QVERIFY2(stack.error().rfind("bus master: ", 0) == 0, stack.error().c_str());
+        QVERIFY(!stack.active());
+    }
+};
+
+QTEST_GUILESS_MAIN(TestConsoleStack)
+#include "tst_app_console_stack.moc"
