@@ -1,4 +1,4 @@
-// Alignment guidance (ui/guidance): the target's offset against the needle axis, the master tilt
+// Alignment guidance (app/console/guidance): the target's offset against the needle axis, the master tilt
 // still needed in arrow-key terms, and the line a person reads. The decisive test follows the
 // line the way a person does (parse it, press the named arrow key N = amount / step times, through
 // the REAL teleoperation mapping, let the slave settle) for many random targets and counts the

@@ -71,7 +71,7 @@ private slots:
     void dotAndArrowWhereTheMathsSays()
     {
         for (const QSize& size : {QSize(300, 240), QSize(180, 150), QSize(420, 260)}) {
-            // Target 10 mm to +x and 8 mm to -y at 60 mm: tilt LEFT and FORWARD (ui/guidance).
+            // Target 10 mm to +x and 8 mm to -y at 60 mm: tilt LEFT and FORWARD (app/console/guidance).
             const GuidanceViewState s = aligning(Vec3(10, -8, -60));
             const Guidance& g = s.guidance;
             QVERIFY(g.right < 0 && g.forward > 0);

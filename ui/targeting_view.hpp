@@ -4,7 +4,7 @@
 // the procedure's alignment tolerance at that depth, the arrow the master tilt still needed in
 // the OPERATOR's frame (screen right = Right arrow key, screen up = Up arrow key, "forward"), the
 // bar on the right the depth against the target's depth. Colour and text both say the state.
-// Painted with QPainter from a GuidanceViewState (ui/guidance); decides nothing.
+// Painted with QPainter from a GuidanceViewState (app/console/guidance fills it); decides nothing.
 #include "ui/guidance_view.hpp"
 
 #include <QPointF>

@@ -154,7 +154,7 @@ struct ConsoleViewState {
     MasterViewState master;
     ProcedureViewState procedure;
     StatusViewState status;
-    GuidanceViewState guidance; ///< the targeting view (ui/guidance: fillGuidanceView)
+    GuidanceViewState guidance; ///< the targeting view (app/console/guidance: fillGuidanceView)
     double forceLimit = 4.0;    ///< N, drawn as the limit line on the force plot
 };
 

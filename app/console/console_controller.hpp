@@ -40,7 +40,7 @@ public:
         limits_.procedure = config.control.procedure.steps;
         limits_.retractedDepth = config.control.safety.retractedDepth;
     }
-    /// The targeting view's tolerance and scaling (ui/guidance), from the configuration.
+    /// The targeting view's tolerance and scaling (app/console/guidance), from the configuration.
     void setGuidanceParams(const GuidanceParams& params) { view_.guidance.params = params; }
     /// Drain the recording's display copies instead of the loop's rings, feed it the snapshots
     /// and events (plan, result) and show its state (session line, recording fault). Null: the
