@@ -4,6 +4,7 @@
 // late on purpose from its world hook, once below the watchdog's 30 ms (no fault) and once beyond
 // it (a LoopWatchdog fault, detected in the very cycle that came late, with the safe reaction).
 #include "app/console/console_controller.hpp"
+#include "app/window/console_window.hpp"
 #include "core/config/json_reader.hpp"
 #include "hardware/sim/sim_stack.hpp"
 #include "ui/main_window.hpp"
@@ -94,7 +95,7 @@ void TestUiGlWatchdog::lateCycleBeyondTheLimitFaultsBelowItDoesNot()
     MainWindow window(geometryOf(config), nullptr, false);
     window.resize(1280, 800);
     ConsoleController controller(stack.loop());
-    controller.attach(&window);
+    connectWindow(controller, window);
     window.show();
     QVERIFY(QTest::qWaitForWindowExposed(&window));
     QTimer flatOut;             // the console drawing as fast as it can, beside the controller's 30 Hz poll
