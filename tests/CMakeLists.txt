@@ -31,6 +31,13 @@ foreach(src IN LISTS TEST_SOURCES)
     add_dependencies(test_${area} needlesteer)
     set(label cli)
   endif()
+  if(area MATCHES "^report_")
+    target_link_libraries(test_${area} PRIVATE needlesteer_report) # ui/report alone: Qt Gui, no widgets
+  elseif(area STREQUAL "scenario")
+    target_link_libraries(test_${area} PRIVATE needlesteer_scenario) # app/scenario: label unit
+  elseif(area STREQUAL "cli_io")
+    target_link_libraries(test_${area} PRIVATE needlesteer_cli_io) # app/cli's option and number layer
+  endif()
   if(area STREQUAL "guidance")
     target_link_libraries(test_${area} PRIVATE needlesteer_app) # app/console/guidance: plain maths, label unit
   endif()
@@ -64,6 +71,20 @@ foreach(src IN LISTS TEST_SOURCES)
   endif()
 endforeach()
 
+# The command-line tool links no VTK (and no widgets or X11 of its own); the check itself fails on
+# the console, which does.
+add_test(NAME cli_links_no_vtk
+  COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:needlesteer> -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_no_vtk.cmake)
+set_tests_properties(cli_links_no_vtk PROPERTIES LABELS cli)
+if(NEEDLESTEER_BUILD_UI)
+  add_test(NAME cli_links_no_vtk_detects
+    COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:needlesteer-console>
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_no_vtk.cmake)
+  # Passes only on the check's own finding (not on a missing file or a failed ldd).
+  set_tests_properties(cli_links_no_vtk_detects PROPERTIES LABELS cli
+    PASS_REGULAR_EXPRESSION "check_no_vtk: found [1-9][0-9]* VTK libraries")
+endif()
+
 if(NEEDLESTEER_FUZZ)
   add_subdirectory(fuzz)
 endif()
@@ -80,6 +101,9 @@ if(NEEDLESTEER_BUILD_BENCH)
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
     target_link_libraries(${name} PRIVATE needlesteer_hardware benchmark::benchmark needlesteer_warnings)
+    if(name STREQUAL "bench_master_fk")
+      target_link_libraries(${name} PRIVATE needlesteer_cli_io) # the master-fk command's per-line function
+    endif()
     target_compile_definitions(${name} PRIVATE NEEDLESTEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
 endif()

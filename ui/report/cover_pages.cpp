@@ -1,45 +1,23 @@
-#include "ui/report_writer.hpp"
-
+// The report's first pages (see ui/report/writer.hpp): the cover with one verdict line per pass and
+// the loop-timing warnings, the procedure timeline, force against time and depth.
 #include "core/session/session_reader.hpp"
-#include "core/session/session_summary.hpp"
-#include "ui/report_data.hpp"
-#include "ui/report_layout.hpp"
-#include "ui/report_pages.hpp"
+#include "ui/report/pages.hpp"
 
 #include <QFileInfo>
-#include <QPageLayout>
-#include <QPageSize>
-#include <QPainter>
-#include <QPdfWriter>
-#include <stdexcept>
+#include <algorithm>
 
-namespace ns::ui {
-namespace report {
+namespace ns::ui::report {
+
 namespace {
 
 // One line per pass: its verdict in its colour, then the figures the verdict follows from.
 void passVerdictLines(Doc& doc, const std::vector<InsertionPass>& passes)
 {
-    QPainter& p = doc.painter();
     for (const InsertionPass& pass : passes) {
         doc.ensure(19);
-        const QColor c = pass.plan.valid ? verdictColor(pass.verdict) : QColor(0x88, 0x88, 0x88);
-        p.setPen(QPen(c, doc.mm(0.5)));
-        p.setBrush(QColor(c.red(), c.green(), c.blue(), 25));
-        p.drawRoundedRect(doc.rect(kLeft, doc.y, kContentW, 17), doc.mm(1.5), doc.mm(1.5));
-        p.setBrush(Qt::NoBrush);
-        doc.font(12, true);
-        p.setPen(c);
         const QString title = passes.size() > 1 ? QString("Pass %1: %2").arg(pass.number).arg(toString(pass.verdict))
                                                 : QString(toString(pass.verdict));
-        p.drawText(doc.rect(kLeft + 4, doc.y + 1, kContentW - 8, 7), Qt::AlignLeft | Qt::AlignVCenter,
-                   pass.plan.valid ? title : QString("No plan recorded: no verdict"));
-        doc.font(8);
-        p.setPen(Qt::black);
-        // Wrapped: the figures never run out of the box.
-        p.drawText(doc.rect(kLeft + 4, doc.y + 7.5, kContentW - 8, 9), Qt::AlignLeft | Qt::AlignTop | Qt::TextWordWrap,
-                   verdictFigures(pass));
-        doc.y += 19;
+        verdictBox(doc, pass, title, verdictFigures(pass), {17, 0.5, 1.5, 12, 8, 4, 1, 7, 7.5, 9, 19});
     }
 }
 
@@ -90,6 +68,94 @@ std::vector<std::pair<QString, QString>> sessionRows(const SessionReader& reader
     };
     return rows;
 }
+
+// Where each insertion pass's plan was set: a dashed line and "pass N".
+void passStarts(Doc& doc, Plot& plot, const SessionSummary& sum, double t0, const Range& yr)
+{
+    if (sum.passes.size() < 2) return;
+    for (const InsertionPass& pass : sum.passes) {
+        const QPointF top = plot.map(pass.start - t0, yr.hi), bottom = plot.map(pass.start - t0, yr.lo);
+        doc.painter().setPen(QPen(QColor(0x1e, 0x84, 0x49), doc.mm(0.25), Qt::DashLine));
+        doc.painter().drawLine(top, bottom);
+        doc.font(6.5);
+        doc.painter().drawText(QRectF(top.x() + doc.mm(0.8), top.y() + doc.mm(0.5), doc.mm(20), doc.mm(3.5)),
+                               Qt::AlignLeft, QString("pass %1").arg(pass.number));
+    }
+}
+
+// Force against time: raw envelope, filtered mean, step bands, plan starts, punctures.
+void forceTimePlot(Doc& doc, const SessionReader& reader, const SessionSummary& sum, const Series& s)
+{
+    Range fr;
+    for (const Bucket& b : s.force) {
+        if (b.n == 0) continue;
+        fr.add(b.rawMin);
+        fr.add(b.rawMax);
+    }
+    fr.add(0);
+    const Range yr = fr.padded(0.5);
+    const Range xr{0, s.t1 - s.t0};
+    Plot plot(doc, kLeft, doc.y, kContentW, 92, xr, yr, "Force against time", "time (s)", "force (N)");
+    plot.clip(true);
+    for (const StepInterval& st : sum.steps)
+        plot.band(st.start - s.t0, st.end - s.t0, stepColor(st.step));
+    std::vector<QPointF> lo, hi, mean;
+    for (std::size_t i = 0; i < s.force.size(); ++i) {
+        const Bucket& b = s.force[i];
+        if (b.n == 0) continue;
+        const double t = (static_cast<double>(i) + 0.5) / static_cast<double>(s.force.size()) * (s.t1 - s.t0);
+        lo.emplace_back(t, b.rawMin);
+        hi.emplace_back(t, b.rawMax);
+        mean.emplace_back(t, b.filtSum / static_cast<double>(b.n));
+    }
+    QPainterPath env;
+    if (!lo.empty()) {
+        env.moveTo(plot.map(hi[0].x(), hi[0].y()));
+        for (const QPointF& q : hi)
+            env.lineTo(plot.map(q.x(), q.y()));
+        for (auto it = lo.rbegin(); it != lo.rend(); ++it)
+            env.lineTo(plot.map(it->x(), it->y()));
+        env.closeSubpath();
+        doc.painter().fillPath(env, QColor(0x9a, 0xa5, 0xb1, 150));
+    }
+    plot.line(mean, QPen(QColor(0x1f, 0x3a, 0x5f), doc.mm(0.35)));
+    passStarts(doc, plot, sum, s.t0, yr);
+    for (const SessionEvent& e : reader.events()) {
+        if (e.kind == SessionEventKind::Puncture) {
+            plot.marker(e.time - s.t0, e.value[0], QString("puncture %1 N").arg(num(e.value[0], 2)),
+                        QColor(0xc0, 0x39, 0x2b));
+        }
+    }
+    plot.clip(false);
+    doc.y += 94;
+}
+
+// Filtered force against needle depth, with the punctures.
+void forceDepthPlot(Doc& doc, const SessionReader& reader, const Series& s)
+{
+    Range dx, dy;
+    for (const QPointF& q : s.forceDepth) {
+        dx.add(q.x());
+        dy.add(q.y());
+    }
+    dx.add(0);
+    dy.add(0);
+    Plot plot(doc, kLeft, doc.y, kContentW, 92, dx.padded(1), dy.padded(0.5), "Force against needle depth",
+              "needle depth (mm)", "filtered force (N)");
+    plot.clip(true);
+    plot.line(s.forceDepth, QPen(QColor(0x1f, 0x3a, 0x5f), doc.mm(0.3)));
+    for (const SessionEvent& e : reader.events()) {
+        if (e.kind == SessionEventKind::Puncture) {
+            plot.marker(1e3 * e.value[1], e.value[0],
+                        QString("%1 N at %2 mm").arg(num(e.value[0], 2), num(1e3 * e.value[1], 1)),
+                        QColor(0xc0, 0x39, 0x2b));
+        }
+    }
+    plot.clip(false);
+    doc.y += 94;
+}
+
+} // namespace
 
 void coverPage(Doc& doc, const SessionReader& reader, const SessionSummary& sum,
                const std::vector<InsertionPass>& passes, const ReportOptions& options)
@@ -164,135 +230,17 @@ void timeline(Doc& doc, const SessionReader& reader, const SessionSummary& sum)
     }
 }
 
-// Where each insertion pass's plan was set: a dashed line and "pass N".
-void passStarts(Doc& doc, Plot& plot, const SessionSummary& sum, double t0, const Range& yr)
-{
-    if (sum.passes.size() < 2) return;
-    for (const InsertionPass& pass : sum.passes) {
-        const QPointF top = plot.map(pass.start - t0, yr.hi), bottom = plot.map(pass.start - t0, yr.lo);
-        doc.painter().setPen(QPen(QColor(0x1e, 0x84, 0x49), doc.mm(0.25), Qt::DashLine));
-        doc.painter().drawLine(top, bottom);
-        doc.font(6.5);
-        doc.painter().drawText(QRectF(top.x() + doc.mm(0.8), top.y() + doc.mm(0.5), doc.mm(20), doc.mm(3.5)),
-                               Qt::AlignLeft, QString("pass %1").arg(pass.number));
-    }
-}
-
 void forcePage(Doc& doc, const SessionReader& reader, const SessionSummary& sum, const Series& s)
 {
     doc.newPage();
     doc.heading("Needle force");
-    Range fr;
-    for (const Bucket& b : s.force) {
-        if (b.n == 0) continue;
-        fr.add(b.rawMin);
-        fr.add(b.rawMax);
-    }
-    fr.add(0);
-    const Range yr = fr.padded(0.5);
-    const Range xr{0, s.t1 - s.t0};
-    {
-        Plot plot(doc, kLeft, doc.y, kContentW, 92, xr, yr, "Force against time", "time (s)", "force (N)");
-        plot.clip(true);
-        for (const StepInterval& st : sum.steps)
-            plot.band(st.start - s.t0, st.end - s.t0, stepColor(st.step));
-        std::vector<QPointF> lo, hi, mean;
-        for (std::size_t i = 0; i < s.force.size(); ++i) {
-            const Bucket& b = s.force[i];
-            if (b.n == 0) continue;
-            const double t = (static_cast<double>(i) + 0.5) / static_cast<double>(s.force.size()) * (s.t1 - s.t0);
-            lo.emplace_back(t, b.rawMin);
-            hi.emplace_back(t, b.rawMax);
-            mean.emplace_back(t, b.filtSum / static_cast<double>(b.n));
-        }
-        QPainterPath env;
-        if (!lo.empty()) {
-            env.moveTo(plot.map(hi[0].x(), hi[0].y()));
-            for (const QPointF& q : hi)
-                env.lineTo(plot.map(q.x(), q.y()));
-            for (auto it = lo.rbegin(); it != lo.rend(); ++it)
-                env.lineTo(plot.map(it->x(), it->y()));
-            env.closeSubpath();
-            doc.painter().fillPath(env, QColor(0x9a, 0xa5, 0xb1, 150));
-        }
-        plot.line(mean, QPen(QColor(0x1f, 0x3a, 0x5f), doc.mm(0.35)));
-        passStarts(doc, plot, sum, s.t0, yr);
-        for (const SessionEvent& e : reader.events()) {
-            if (e.kind == SessionEventKind::Puncture) {
-                plot.marker(e.time - s.t0, e.value[0], QString("puncture %1 N").arg(num(e.value[0], 2)),
-                            QColor(0xc0, 0x39, 0x2b));
-            }
-        }
-        plot.clip(false);
-        doc.y += 94;
-    }
+    forceTimePlot(doc, reader, sum, s);
     doc.paragraph("Grey: raw sensor force (minimum to maximum per plotted column); blue: filtered force (tare and "
                   "low-pass) as reflected to the handle. Background colours: procedure steps as on the timeline. "
                   "Triangles: punctures detected (peak force before the drop). Green dashed: a new plan set (the "
                   "start of an insertion pass).",
                   7.5);
-    {
-        Range dx, dy;
-        for (const QPointF& q : s.forceDepth) {
-            dx.add(q.x());
-            dy.add(q.y());
-        }
-        dx.add(0);
-        dy.add(0);
-        Plot plot(doc, kLeft, doc.y, kContentW, 92, dx.padded(1), dy.padded(0.5), "Force against needle depth",
-                  "needle depth (mm)", "filtered force (N)");
-        plot.clip(true);
-        plot.line(s.forceDepth, QPen(QColor(0x1f, 0x3a, 0x5f), doc.mm(0.3)));
-        for (const SessionEvent& e : reader.events()) {
-            if (e.kind == SessionEventKind::Puncture) {
-                plot.marker(1e3 * e.value[1], e.value[0],
-                            QString("%1 N at %2 mm").arg(num(e.value[0], 2), num(1e3 * e.value[1], 1)),
-                            QColor(0xc0, 0x39, 0x2b));
-            }
-        }
-        plot.clip(false);
-        doc.y += 94;
-    }
+    forceDepthPlot(doc, reader, s);
 }
 
-} // namespace
-} // namespace report
-
-int writeSessionReport(const SessionReader& reader, const ReportOptions& options)
-{
-    using namespace report;
-    const SessionSummary sum = summarizeSession(reader);
-    const std::vector<InsertionPass>& passes = sum.passes;
-    const Series series = collect(reader, passes);
-    QPdfWriter writer(options.pdfPath);
-    writer.setPageSize(QPageSize(QPageSize::A4));
-    writer.setPageMargins(QMarginsF(0, 0, 0, 0), QPageLayout::Millimeter);
-    writer.setResolution(600);
-    writer.setTitle(options.title);
-    writer.setCreator(QString("NeedleSteer %1").arg(NEEDLESTEER_VERSION));
-    QPainter painter;
-    if (!painter.begin(&writer)) throw std::runtime_error(options.pdfPath.toStdString() + ": cannot write the PDF");
-    painter.setRenderHint(QPainter::Antialiasing);
-    Doc doc(
-        writer, painter,
-        QString("NeedleSteer session report  -  %1").arg(QFileInfo(QString::fromStdString(reader.path())).fileName()));
-    coverPage(doc, reader, sum, passes, options);
-    timeline(doc, reader, sum);
-    forcePage(doc, reader, sum, series);
-    for (std::size_t i = 0; i < passes.size(); ++i) {
-        ReportSnapshot shot;
-        if (i < options.passSnapshots.size()) {
-            shot = options.passSnapshots[i];
-        } else if (i + 1 == passes.size()) {
-            shot = {options.snapshot, options.snapshotCaption, options.snapshotUnavailable};
-        }
-        passSection(doc, passes[i], static_cast<int>(passes.size()), series.passes[i], shot);
-    }
-    eventsAndLoopPages(doc, reader, sum);
-    configPages(doc, reader);
-    const int pages = doc.pages();
-    if (!painter.end()) throw std::runtime_error(options.pdfPath.toStdString() + ": writing the PDF failed");
-    return pages;
-}
-
-} // namespace ns::ui
+} // namespace ns::ui::report
