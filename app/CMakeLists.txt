@@ -1,4 +1,9 @@
-# The headless command-line tool and the GUI entry point.
+# The headless command-line tool, the GUI entry point, the application layer (console/) and the
+# window composed with it (window/).
+add_subdirectory(console)
+if(NEEDLESTEER_BUILD_UI)
+  add_subdirectory(window)
+endif()
 add_subdirectory(scenario)
 # The CLI's shared option, number and I/O layer (and master-fk's per-line function), a library
 # so that tests and benchmarks call it directly.
@@ -29,7 +34,7 @@ install(TARGETS needlesteer RUNTIME DESTINATION bin)
 
 if(NEEDLESTEER_BUILD_UI)
   add_executable(needlesteer-console needlesteer_console.cpp)
-  target_link_libraries(needlesteer-console PRIVATE needlesteer_ui needlesteer_warnings)
+  target_link_libraries(needlesteer-console PRIVATE needlesteer_console_window needlesteer_warnings)
   needlesteer_layer(needlesteer-console LAYER app)
   install(TARGETS needlesteer-console RUNTIME DESTINATION bin)
 endif()

@@ -1,8 +1,10 @@
 # One Qt Test executable per area: tests/tst_<area>.cpp -> test_<area>, run by CTest.
 set(CMAKE_AUTOMOC ON)
 # The test areas: tests/tst_<area>.cpp each (a new test file is added to this list).
-# ui_* link the UI; labels come from the name (ui, gl, cli) and default to "unit".
+# ui_* link the UI (with the app layer composed into the window), app_* the app layer alone (built
+# without the UI too); labels come from the name (ui, gl, cli) and default to "unit".
 set(TEST_AREAS
+  app_console_options app_console_stack
   can_bus_load can_candump can_canutils can_error can_loopback can_socketcan canopen_boot
   canopen_cia402 canopen_codec canopen_manager canopen_rig canopen_sdo cli_check_config
   cli_engineer_pin cli_io cli_master cli_numbers cli_pin_hostile cli_rig cli_scenario cli_session
@@ -32,8 +34,10 @@ foreach(area IN LISTS TEST_AREAS)
     NEEDLESTEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set(label unit)
   if(area MATCHES "^ui_")
-    target_link_libraries(test_${area} PRIVATE needlesteer_ui)
+    target_link_libraries(test_${area} PRIVATE needlesteer_console_window)
     set(label ui)
+  elseif(area MATCHES "^app_")
+    target_link_libraries(test_${area} PRIVATE needlesteer_app)
   elseif(area MATCHES "^cli")
     add_dependencies(test_${area} needlesteer)
     set(label cli)
@@ -46,7 +50,7 @@ foreach(area IN LISTS TEST_AREAS)
     target_link_libraries(test_${area} PRIVATE needlesteer_cli_io) # app/cli's option and number layer
   endif()
   if(area STREQUAL "guidance")
-    target_link_libraries(test_${area} PRIVATE needlesteer_ui) # ui/guidance: plain maths, label unit
+    target_link_libraries(test_${area} PRIVATE needlesteer_app) # app/console/guidance: plain maths, label unit
   endif()
   if(area STREQUAL "ui_gl_diagnostics")
     add_dependencies(test_${area} needlesteer) # starts `needlesteer rig-sim` as the rig

@@ -1,12 +1,12 @@
-// Alignment guidance (ui/guidance): the target's offset against the needle axis, the master tilt
+// Alignment guidance (app/console/guidance): the target's offset against the needle axis, the master tilt
 // still needed in arrow-key terms, and the line a person reads. The decisive test follows the
 // line the way a person does (parse it, press the named arrow key N = amount / step times, through
 // the REAL teleoperation mapping, let the slave settle) for many random targets and counts the
 // reads needed to get under the procedure's tolerance.
+#include "app/console/guidance.hpp"
 #include "core/control/teleoperation.hpp"
 #include "core/kinematics/slave_kinematics.hpp"
 #include "core/procedure/procedure.hpp"
-#include "ui/guidance.hpp"
 
 #include <QRegularExpression>
 #include <QtTest>

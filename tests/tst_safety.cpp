@@ -148,8 +148,9 @@ private slots:
     }
     void isAllowedIsTheTableRequestUses()
     {
-        // For every state, trigger and guard fact: the public isAllowed()/transitionTarget() (what
-        // the GUI's buttons follow) says exactly what request() does on a supervisor in that state.
+        // For every state, trigger and guard fact: the public isAllowed()/transitionTarget() and the
+        // allowedTriggers() mask (what the GUI's buttons follow) say exactly what request() does on
+        // a supervisor in that state.
         using S = SafetyState;
         using T = SafetyTrigger;
         int allowedCount = 0;
@@ -168,6 +169,8 @@ private slots:
                     const RequestResult r = b.req(trig);
                     QVERIFY2(r.accepted == isAllowed(from, trig, facts),
                              qPrintable(QString("%1 on %2").arg(toString(from), toString(trig))));
+                    QVERIFY2(r.accepted == ((allowedTriggers(from, facts) & triggerBit(trig)) != 0),
+                             qPrintable(QString("mask: %1 on %2").arg(toString(from), toString(trig))));
                     if (r.accepted) {
                         QCOMPARE_E(r.state, expected);
                         ++allowedCount;
@@ -185,6 +188,21 @@ private slots:
         QVERIFY(isAllowed(S::EmergencyStop, T::Rearm, {}));
     }
 
+    void allowedTriggersIsTheTableAsAMask()
+    {
+        // The mask the operator's buttons are read from (checked against request() in every
+        // reachable state by isAllowedIsTheTableRequestUses).
+        using S = SafetyState;
+        using T = SafetyTrigger;
+        const std::uint32_t ready = allowedTriggers(S::Ready);
+        QVERIFY(ready & triggerBit(T::Engage));
+        QVERIFY(!(ready & triggerBit(T::Rearm)));
+        QVERIFY(!(ready & triggerBit(T::SelectInsert)));
+        const std::uint32_t stopped = allowedTriggers(S::EmergencyStop);
+        QVERIFY(stopped & triggerBit(T::Rearm));
+        QVERIFY(!(stopped & triggerBit(T::Engage)));
+        QVERIFY(allowedTriggers(S::Align) & triggerBit(T::SelectInsert));
+    }
     void undefinedTransitionsAreRefusedWithAnEvent()
     {
         Bench b;

@@ -2,7 +2,7 @@
 // arrow and the tolerance circle are at the pixels the guidance maths says (not just "something
 // was drawn"), the arrow points the way of the key to press, the depth bar fills to the depth,
 // the accessible names of the contract, the line under the view.
-#include "ui/guidance.hpp"
+#include "app/console/guidance.hpp"
 #include "ui/targeting_view.hpp"
 
 #include <QApplication>
@@ -71,7 +71,7 @@ private slots:
     void dotAndArrowWhereTheMathsSays()
     {
         for (const QSize& size : {QSize(300, 240), QSize(180, 150), QSize(420, 260)}) {
-            // Target 10 mm to +x and 8 mm to -y at 60 mm: tilt LEFT and FORWARD (ui/guidance).
+            // Target 10 mm to +x and 8 mm to -y at 60 mm: tilt LEFT and FORWARD (app/console/guidance).
             const GuidanceViewState s = aligning(Vec3(10, -8, -60));
             const Guidance& g = s.guidance;
             QVERIFY(g.right < 0 && g.forward > 0);

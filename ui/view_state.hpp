@@ -5,7 +5,7 @@
 #include "core/kinematics/rotations.hpp"
 #include "core/rig/rig_types.hpp"
 #include "core/session/session_types.hpp"
-#include "ui/guidance.hpp"
+#include "ui/guidance_view.hpp"
 
 #include <array>
 #include <cstdint>
@@ -29,8 +29,6 @@ enum class SupervisorState : std::uint8_t {
     Fault,
     EmergencyStop
 };
-/// The display mode from the supervisor's state and whether the clutch is held.
-SupervisorState displayStateOf(SafetyState state, bool clutchHeld);
 
 /// The slave robot, the needle and the plan, as shown in the slave view.
 struct SlaveViewState {
@@ -155,7 +153,7 @@ struct ConsoleViewState {
     MasterViewState master;
     ProcedureViewState procedure;
     StatusViewState status;
-    GuidanceViewState guidance; ///< the targeting view (ui/guidance: fillGuidanceView)
+    GuidanceViewState guidance; ///< the targeting view (app/console/guidance: fillGuidanceView)
     double forceLimit = 4.0;    ///< N, drawn as the limit line on the force plot
 };
 
