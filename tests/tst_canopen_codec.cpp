@@ -3,11 +3,21 @@
 // fixed PDO mapping of CAN_PROTOCOL.md, not produced by the encoder. Decoders refuse frames of
 // the wrong length or kind.
 #include "hardware/canopen/canopen_codec.hpp"
+#include "hardware/canopen/cob_id.hpp"
 
 #include <QtTest>
 #include <initializer_list>
 
 using namespace ns::canopen;
+
+namespace ns::canopen {
+// QCOMPARE's words for a classification (found by argument-dependent lookup).
+char* toString(const CobId& c)
+{
+    return qstrdup(
+        QString::asprintf("{%s, node %u, base 0x%03X}", toString(c.function), c.node, c.base).toUtf8().constData());
+}
+} // namespace ns::canopen
 using ns::can::CanFrame;
 
 namespace {
@@ -248,6 +258,61 @@ private slots:
         QCOMPARE(cw::kEnableOperation, 0x000F);
         QCOMPARE(cw::kQuickStop, 0x0002);
         QCOMPARE(cw::kFaultResetBit, 0x0080);
+    }
+    // The COB-ID classifier: every function code of the rig's CANopen subset with node ids 1 and
+    // 127 (0 is not a node under a node function), NMT and SYNC, and the boundary ids.
+    void cobIdClassifier()
+    {
+        static_assert(classifyCobId(0x181).function == CobFunction::Tpdo1); // constexpr
+        const CobFunction nodeFunctions[] = {CobFunction::Emcy,  CobFunction::Tpdo1, CobFunction::Rpdo1,
+                                             CobFunction::SdoTx, CobFunction::SdoRx, CobFunction::Heartbeat};
+        const std::uint32_t bases[] = {kEmcyBase, kTpdo1Base, kRpdo1Base, kSdoTxBase, kSdoRxBase, kHeartbeatBase};
+        for (std::size_t i = 0; i < std::size(bases); ++i) {
+            for (std::uint8_t node : {std::uint8_t{1}, std::uint8_t{0x13}, std::uint8_t{127}}) {
+                const CobId c = classifyCobId(bases[i] + node);
+                QVERIFY2(c.function == nodeFunctions[i], toString(nodeFunctions[i]));
+                QCOMPARE(c.node, node);
+                QCOMPARE(c.base, bases[i]);
+                QCOMPARE(cobIdOf(c.function, c.node), bases[i] + node);
+            }
+            // Node id 0 under a node function is no node (0x080 is SYNC, below).
+            if (bases[i] != kSyncCobId) {
+                QCOMPARE(classifyCobId(bases[i]).function, CobFunction::Other);
+                QCOMPARE(classifyCobId(bases[i]).node, std::uint8_t{0});
+            }
+        }
+        QCOMPARE(classifyCobId(0x000), (CobId{CobFunction::Nmt, 0, 0x000}));
+        QCOMPARE(classifyCobId(0x080), (CobId{CobFunction::Sync, 0, 0x080}));
+        QCOMPARE(classifyCobId(0x081), (CobId{CobFunction::Emcy, 1, 0x080}));
+        // A configured SYNC COB-ID: 0x080 is then no SYNC, and the configured id is SYNC whatever its bits.
+        QCOMPARE(classifyCobId(0x080, 0x090).function, CobFunction::Other);
+        QCOMPARE(classifyCobId(0x090, 0x090), (CobId{CobFunction::Sync, 0, 0x080}));
+        QCOMPARE(classifyCobId(0x091, 0x090).function, CobFunction::Emcy);
+        QCOMPARE(cobIdOf(CobFunction::Sync, 5, 0x090), 0x090u);
+        // Boundaries: the last id of one function and the first of the next.
+        QCOMPARE(classifyCobId(0x07F), (CobId{CobFunction::Other, 0x7F, 0x000})); // NMT function, a node id
+        QCOMPARE(classifyCobId(0x0FF), (CobId{CobFunction::Emcy, 0x7F, 0x080}));
+        QCOMPARE(classifyCobId(0x100).function, CobFunction::Other); // TIME
+        QCOMPARE(classifyCobId(0x17F).function, CobFunction::Other);
+        QCOMPARE(classifyCobId(0x180).function, CobFunction::Other);
+        QCOMPARE(classifyCobId(0x1FF), (CobId{CobFunction::Tpdo1, 0x7F, 0x180}));
+        QCOMPARE(classifyCobId(0x27F), (CobId{CobFunction::Rpdo1, 0x7F, 0x200}));
+        QCOMPARE(classifyCobId(0x281), (CobId{CobFunction::Other, 1, 0x280})); // TPDO2: not the rig's
+        QCOMPARE(classifyCobId(0x57F), (CobId{CobFunction::Other, 0x7F, 0x500}));
+        QCOMPARE(classifyCobId(0x5FF), (CobId{CobFunction::SdoTx, 0x7F, 0x580}));
+        QCOMPARE(classifyCobId(0x67F), (CobId{CobFunction::SdoRx, 0x7F, 0x600}));
+        QCOMPARE(classifyCobId(0x680).function, CobFunction::Other);
+        QCOMPARE(classifyCobId(0x6FF).function, CobFunction::Other);
+        QCOMPARE(classifyCobId(0x700).function, CobFunction::Other);
+        QCOMPARE(classifyCobId(0x77F), (CobId{CobFunction::Heartbeat, 0x7F, 0x700}));
+        QCOMPARE(classifyCobId(0x780).function, CobFunction::Other);
+        QCOMPARE(classifyCobId(0x7E5).function, CobFunction::Other); // LSS
+        QCOMPARE(classifyCobId(0x7FF).function, CobFunction::Other);
+        // More than 11 bits is no CANopen COB-ID.
+        QCOMPARE(classifyCobId(0x800), CobId{});
+        QCOMPARE(classifyCobId(0x881), CobId{});
+        QCOMPARE(classifyCobId(0xFFFFFFFFu), CobId{});
+        QCOMPARE(cobIdOf(CobFunction::Other, 1), 0u);
     }
 };
 

@@ -65,7 +65,7 @@ ControlCycle::ControlCycle(const ControlCycleConfig& config)
       forceControl_(config.control.procedure.insertion, period_),
       masterConstants_(MasterConstants::from(config.master)), frozenEncoder_(config.control.safety.frozenEncoderLimit)
 {
-    fkOptions_.residualFaultThreshold = config.control.safety.residualLimit;
+    tracker_.masterOptions.residualFaultThreshold = config.control.safety.residualLimit;
     sample_.mode = SafetyState::Off;
 }
 
@@ -101,8 +101,8 @@ void ControlCycle::pushEvent(double time, SessionEventKind kind, std::uint8_t fr
 TeleopInput ControlCycle::teleopInput() const
 {
     TeleopInput in;
-    in.masterMu = fk_.mu;
-    in.masterValid = fk_.status == MasterFkStatus::Converged;
+    in.masterMu = pose_.master.mu;
+    in.masterValid = pose_.master.status == MasterFkStatus::Converged;
     in.handlePosition = handle_;
     in.clutch = clutch_;
     return in;
@@ -126,7 +126,7 @@ void ControlCycle::handle(const OperatorCommand& command, double time)
         }
         const bool inserted = needleDepth_ > config_.control.safety.retractedDepth;
         const EngageResult r =
-            teleop_.engage(inserted ? TeleopMode::Insert : TeleopMode::Align, teleopInput(), slavePose_, needleDepth_);
+            teleop_.engage(inserted ? TeleopMode::Insert : TeleopMode::Align, teleopInput(), pose_.slave, needleDepth_);
         if (!r.accepted) {
             std::snprintf(text, sizeof(text), "engage refused: %s (master %.1f deg from the slave, tolerance %.1f deg)",
                           toString(r.refusal), rad2deg(r.alignmentError),
@@ -140,7 +140,7 @@ void ControlCycle::handle(const OperatorCommand& command, double time)
             refusedBySupervisor(s);
             break;
         }
-        if (s.state == SafetyState::Insert) haptics_.captureHold(phi_);
+        if (s.state == SafetyState::Insert) haptics_.captureHold(pose_.phi);
         pushEvent(time, SessionEventKind::OperatorAction, 0, 0, "engaged", r.alignmentError);
         break;
     }
@@ -164,7 +164,7 @@ void ControlCycle::handle(const OperatorCommand& command, double time)
             break;
         }
         teleop_.setMode(teleopModeFor(s.state), teleopInput());
-        if (s.state == SafetyState::Insert) haptics_.captureHold(phi_);
+        if (s.state == SafetyState::Insert) haptics_.captureHold(pose_.phi);
         if (s.state != SafetyState::Insert) forceControl_.stop();
         break;
     }
@@ -243,31 +243,25 @@ void ControlCycle::syncTeleopWithSupervisor(double time)
 void ControlCycle::checkFrozenEncoders(const RigState& state)
 {
     frozen_ = {};
-    if (fk_.status != MasterFkStatus::Converged) {
+    if (pose_.master.status != MasterFkStatus::Converged) {
         frozenEncoder_.reset();
         return;
     }
-    const MasterInverseResult ik = solveMasterInverse(masterConstants_, fk_.mu);
+    const MasterInverseResult ik = solveMasterInverse(masterConstants_, pose_.master.mu);
     if (ik.status != MasterIkStatus::Ok) {
         frozenEncoder_.reset();
         return;
     }
-    frozen_ = frozenEncoder_.update(state.masterJoint, phi_, ik.phi);
+    frozen_ = frozenEncoder_.update(state.masterJoint, pose_.phi, ik.phi);
 }
 
 void ControlCycle::step(double time, const RigState& state, RigCommand& command)
 {
     // Measurements in SI and in the kinematic conventions.
-    for (int m = 0; m < 4; ++m)
-        phi_[m] = config_.master.jointFromEncoder(m, state.masterJoint[m]);
+    pose_ = measurePose(config_.master, config_.slave, state, tracker_);
     handle_ = state.handlePosition;
     needleDepth_ = state.needleDepth;
-
-    fk_ = solveMasterForward(config_.master, phi_, fkState_, fkOptions_);
     checkFrozenEncoders(state);
-    const Vec4 legs(state.legLength[0], state.legLength[1], state.legLength[2], state.legLength[3]);
-    const SlaveForwardResult sfk = solveSlaveForward(config_.slave, legs, slaveFkState_);
-    if (sfk.status != SlaveStatus::NotConverged && sfk.status != SlaveStatus::InvalidInput) slavePose_ = sfk.pose;
     if (!haveState_) {
         // Until the first engage the slave holds where it is.
         lastLegTargets_ = state.legLength;
@@ -288,7 +282,7 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
             legTargets[i] = teleopOut_.legTargets[i];
         depthTarget = teleopOut_.needleDepthTarget;
     }
-    teleopOut_.alignmentError = teleop_.alignmentError(fk_.mu, slavePose_);
+    teleopOut_.alignmentError = teleop_.alignmentError(pose_.master.mu, pose_.slave);
 
     // Force path: tare, filter, scaling, saturation, rate limit, damping.
     ForcePathInput fin;
@@ -309,8 +303,8 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     sin.time = time; // fault events on the session clock, like the operator's requests and the samples
     sin.needleForce = forceOut_.needleForceTared;
     sin.fkEvaluated = true;
-    sin.fkStatus = fk_.status;
-    sin.fkResidual = fk_.residual;
+    sin.fkStatus = pose_.master.status;
+    sin.fkResidual = pose_.master.residual;
     for (int i = 0; i < 4; ++i)
         sin.legTrackingError[i] = std::abs(lastLegTargets_[i] - state.legLength[i]);
     sin.needleTrackingError = std::abs(lastDepthTarget_ - state.needleDepth);
@@ -326,9 +320,9 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
 
     // Master haptics: hold in Insert (or as a safety reaction), a wall at the slave's limits.
     MasterHapticsInput hin;
-    hin.phi = phi_;
-    hin.mu = fk_.mu;
-    hin.fkValid = fk_.status == MasterFkStatus::Converged;
+    hin.phi = pose_.phi;
+    hin.mu = pose_.master.mu;
+    hin.fkValid = pose_.master.status == MasterFkStatus::Converged;
     hin.orientationScale = config_.control.teleop.orientationScale;
     if (safetyOut_.reactions & kReactMasterHold) {
         haptics_.captureHold(Vec4(safetyOut_.holdMasterJoints[0], safetyOut_.holdMasterJoints[1],
@@ -364,7 +358,7 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
 
     // Procedure and puncture detection.
     ProcedureMeasurements pm{};
-    if (procedure_.plan().set) pm = measureProcedure(slavePose_, needleDepth_, procedure_.plan().target);
+    if (procedure_.plan().set) pm = measureProcedure(pose_.slave, needleDepth_, procedure_.plan().target);
     pm.depth = needleDepth_;
     procedure_.update(pm, time);
     takeProcedureEvents();
@@ -379,17 +373,8 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     // The sample of this cycle.
     ControlSample& s = sample_;
     s.time = time;
-    for (int m = 0; m < 4; ++m)
-        s.masterJoint[m] = phi_[m];
-    for (int k = 0; k < 3; ++k)
-        s.masterMu[k] = fk_.mu[k];
-    s.masterResidual = fk_.residual;
-    s.fkIterations = static_cast<std::uint8_t>(std::clamp(fk_.iterations, 0, 255));
-    s.fkStatus = static_cast<std::uint8_t>(fk_.status);
+    writePose(pose_, s);
     s.handlePosition = handle_;
-    for (int k = 0; k < 3; ++k)
-        s.slaveMu[k] = slavePose_.mu[k];
-    s.slavePlateDistance = slavePose_.d;
     s.legLength = state.legLength;
     s.legTarget = command.legTarget;
     s.needleDepth = needleDepth_;
@@ -398,9 +383,6 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     s.forceFiltered = forceOut_.needleForceFiltered;
     s.handleForceCommand = command.handleForce;
     s.masterTorqueCommand = command.masterJointTorque;
-    const Vec3 tip = needleTip(slavePose_, needleDepth_);
-    for (int k = 0; k < 3; ++k)
-        s.tipPosition[k] = tip[k];
     s.mode = supervisor_.state();
     s.teleopMode = static_cast<std::uint8_t>(teleop_.mode());
     s.step = procedure_.step();
@@ -458,8 +440,8 @@ void ControlCycle::fillSnapshot(ControlSnapshot& snap) const
     snap.engageTolerance = config_.control.teleop.engageTolerance;
     snap.clamps = teleopOut_.clamps;
     snap.legLimitMask = teleopOut_.legLimitMask;
-    snap.fkStatus = fk_.status;
-    snap.masterCondition = fk_.conditionNumber;
+    snap.fkStatus = pose_.master.status;
+    snap.masterCondition = pose_.master.conditionNumber;
     snap.faultCount = static_cast<std::uint8_t>(std::min<std::size_t>(safetyOut_.faultCount, snap.faults.size()));
     for (std::size_t i = 0; i < snap.faultCount; ++i)
         snap.faults[i] = safetyOut_.faults[i];

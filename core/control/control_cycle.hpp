@@ -10,6 +10,7 @@
 #include "core/config/control_config.hpp"
 #include "core/control/force_path.hpp"
 #include "core/control/master_haptics.hpp"
+#include "core/control/pose_measurement.hpp"
 #include "core/control/teleoperation.hpp"
 #include "core/kinematics/master_kinematics.hpp"
 #include "core/kinematics/slave_kinematics.hpp"
@@ -121,8 +122,8 @@ public:
     const Procedure& procedure() const { return procedure_; }
     const Teleoperation& teleoperation() const { return teleop_; }
     const ControlCycleConfig& config() const { return config_; }
-    const MasterForwardResult& masterFk() const { return fk_; }
-    const SlavePose& slaveMeasured() const { return slavePose_; }
+    const MasterForwardResult& masterFk() const { return pose_.master; }
+    const SlavePose& slaveMeasured() const { return pose_.slave; }
     double period() const { return period_; }
     /// The loop reports its deadline-miss streak before each step.
     void setOverrunStreak(std::uint32_t streak) { overrunStreak_ = streak; }
@@ -143,11 +144,8 @@ private:
 
     ControlCycleConfig config_;
     double period_;
-    MasterFkState fkState_{};
-    MasterFkOptions fkOptions_{};
-    MasterForwardResult fk_{};
-    SlaveFkState slaveFkState_{};
-    SlavePose slavePose_{};
+    PoseTracker tracker_{};
+    MeasuredPose pose_{}; ///< this cycle's measured pose
     Teleoperation teleop_;
     ForcePath forcePath_;
     MasterHaptics haptics_;
@@ -156,7 +154,6 @@ private:
     PunctureDetector puncture_;
     ForceControlledInsertion forceControl_;
 
-    Vec4 phi_ = Vec4::Zero();
     double handle_ = 0;
     double needleDepth_ = 0;
     bool clutch_ = false;

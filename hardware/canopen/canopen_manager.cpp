@@ -194,22 +194,14 @@ void CanopenManager::dispatch(int bus, const CanFrame& f, std::int64_t nowNs)
         return;
     }
     const std::uint32_t id = f.id;
-    const std::uint32_t function = id & 0x780;
-    const auto nodeId = static_cast<std::uint8_t>(id & 0x7F);
-    const int idx = nodeId == 0 ? -1 : indexOf(bus, nodeId);
-    if (id == kNmtCobId || id == syncCobId_ || idx < 0) {
-        // NMT or SYNC from another master, or a COB-ID of no configured node on this bus; an SDO
-        // request of another client to a node of ours is "not for us" rather than unknown.
-        if (function == kSdoRxBase && idx >= 0) {
-            malformed(MalformedKind::SdoNotForUs);
-        } else {
-            malformed(MalformedKind::UnknownCobId);
-        }
-        return;
-    }
+    const CobId cob = classifyCobId(id, syncCobId_);
+    const int idx = cob.node == 0 ? -1 : indexOf(bus, cob.node);
+    // NMT or SYNC from another master, a COB-ID of no configured node on this bus, or a function
+    // the rig does not use.
+    if (idx < 0) return malformed(MalformedKind::UnknownCobId);
     NodeRuntime& n = nodes_[static_cast<std::size_t>(idx)];
-    switch (function) {
-    case kHeartbeatBase: {
+    switch (cob.function) {
+    case CobFunction::Heartbeat: {
         if (f.len != 1) return malformed(MalformedKind::WrongDlc);
         std::uint8_t nid = 0;
         NmtWireState s{};
@@ -217,7 +209,7 @@ void CanopenManager::dispatch(int bus, const CanFrame& f, std::int64_t nowNs)
         onHeartbeat(n, s, nowNs);
         return;
     }
-    case kEmcyBase: {
+    case CobFunction::Emcy: {
         if (f.len != 8) return malformed(MalformedKind::WrongDlc);
         EmcyRecord r;
         if (!decodeEmcy(f, r.nodeId, r.emcy)) return malformed(MalformedKind::InvalidContent);
@@ -229,7 +221,7 @@ void CanopenManager::dispatch(int bus, const CanFrame& f, std::int64_t nowNs)
         if (r.emcy.errorCode != 0) ++n.emcyCount;
         return;
     }
-    case kTpdo1Base: {
+    case CobFunction::Tpdo1: {
         if (n.spec.tpdo == TpdoLayout::None) return malformed(MalformedKind::UnknownCobId);
         if (f.len != 6) return malformed(MalformedKind::WrongDlc);
         if (n.nmt != NmtState::Operational) return malformed(MalformedKind::PdoNotOperational);
@@ -249,7 +241,7 @@ void CanopenManager::dispatch(int bus, const CanFrame& f, std::int64_t nowNs)
         ++stats_.pdosIn;
         return;
     }
-    case kSdoTxBase: {
+    case CobFunction::SdoTx: {
         if (f.len != 8) return malformed(MalformedKind::WrongDlc);
         Sdo s;
         if (!decodeSdo(f, s)) return malformed(MalformedKind::InvalidContent);
@@ -258,7 +250,8 @@ void CanopenManager::dispatch(int bus, const CanFrame& f, std::int64_t nowNs)
         if (n.sdo.status() == SdoStatus::Aborted) ++stats_.sdoAborts;
         return;
     }
-    case kSdoRxBase: malformed(MalformedKind::SdoNotForUs); return;
+    // An SDO request of another client to a node of ours is "not for us" rather than unknown.
+    case CobFunction::SdoRx: malformed(MalformedKind::SdoNotForUs); return;
     default: malformed(MalformedKind::UnknownCobId); return;
     }
 }

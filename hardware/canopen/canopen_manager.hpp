@@ -12,6 +12,7 @@
 #include "hardware/can/transport.hpp"
 #include "hardware/canopen/canopen_codec.hpp"
 #include "hardware/canopen/cia402_drive.hpp"
+#include "hardware/canopen/cob_id.hpp"
 #include "hardware/canopen/emcy.hpp"
 #include "hardware/canopen/heartbeat.hpp"
 #include "hardware/canopen/sdo_client.hpp"

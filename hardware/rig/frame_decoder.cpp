@@ -2,6 +2,7 @@
 
 #include "hardware/can/can_error.hpp"
 #include "hardware/canopen/canopen_codec.hpp"
+#include "hardware/canopen/cob_id.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -71,6 +72,117 @@ std::string sdoText(const co::Sdo& s)
     return "?";
 }
 
+void refuse(DecodedFrame& d, const can::CanFrame& f, const char* kindName)
+{
+    d.malformed = true;
+    d.meaning = format("malformed %s (%u bytes%s)", kindName, f.len, f.rtr ? ", remote request" : "");
+}
+
+void notOurs(DecodedFrame& d, const can::CanFrame& f)
+{
+    d.what = format("0x%03X", f.id);
+    d.meaning = "not part of the rig's protocol";
+}
+
+void decodeNmtFrame(DecodedFrame& d, const RigLayout& l, int bus, const can::CanFrame& f)
+{
+    d.kind = FrameKind::Nmt;
+    d.what = "NMT";
+    co::NmtCommand c{};
+    std::uint8_t target = 0;
+    if (!co::decodeNmt(f, c, target)) return refuse(d, f, "NMT command");
+    d.nodeId = target;
+    d.node = target ? findNode(l, bus, target) : RigNode::Count;
+    d.meaning = std::string(nmtCommandName(c)) + " " + (target ? nodeName(l, d.node, target) : "all nodes");
+}
+
+void decodeSyncFrame(DecodedFrame& d, const can::CanFrame& f)
+{
+    d.kind = FrameKind::Sync;
+    d.what = "SYNC";
+    if (f.len > 1) return refuse(d, f, "SYNC");
+    d.meaning = f.len == 1 ? format("counter %u", f.data[0]) : "";
+}
+
+void decodeEmcyFrame(DecodedFrame& d, const std::string& name, const can::CanFrame& f)
+{
+    d.kind = FrameKind::Emcy;
+    d.what = "EMCY " + name;
+    std::uint8_t n = 0;
+    co::Emcy e;
+    if (!co::decodeEmcy(f, n, e)) return refuse(d, f, "EMCY");
+    d.meaning = e.errorCode == 0
+                    ? format("error reset (register 0x%02X)", e.errorRegister)
+                    : format("0x%04X %s, register 0x%02X", e.errorCode, co::describeEmcy(e.errorCode), e.errorRegister);
+}
+
+void decodeHeartbeatFrame(DecodedFrame& d, const std::string& name, const can::CanFrame& f)
+{
+    d.kind = FrameKind::Heartbeat;
+    d.what = "heartbeat " + name;
+    std::uint8_t n = 0;
+    co::NmtWireState s{};
+    if (!co::decodeHeartbeat(f, n, s)) return refuse(d, f, "heartbeat");
+    d.meaning = co::toString(s);
+}
+
+void decodeSdoFrame(DecodedFrame& d, bool request, const std::string& name, const can::CanFrame& f)
+{
+    d.kind = request ? FrameKind::SdoRequest : FrameKind::SdoResponse;
+    d.what = std::string(request ? "SDO to " : "SDO from ") + name;
+    co::Sdo s;
+    if (!co::decodeSdo(f, s)) return refuse(d, f, "SDO");
+    d.meaning = sdoText(s);
+}
+
+void decodeTpdoFrame(DecodedFrame& d, const RigLayout& l, const std::string& name, const can::CanFrame& f)
+{
+    d.kind = FrameKind::Tpdo;
+    d.what = "TPDO1 " + name;
+    if (d.node == RigNode::Count) {
+        d.meaning = "no such node in the layout";
+        return;
+    }
+    const NodeLayout& n = l.node(d.node);
+    if (n.kind == NodeKind::ForceSensor) {
+        co::ForceSample s;
+        if (!co::decodeForceTpdo(f, s)) return refuse(d, f, "force TPDO");
+        d.meaning = format("%.3f N%s%s, counter %u", s.forceMilliNewton * 1e-3,
+                           (s.status & co::kForceOverloadBit) ? ", OVERLOAD" : "",
+                           (s.status & co::kForceFaultBit) ? ", SENSOR FAULT" : "", co::forceCounter(s.status));
+        return;
+    }
+    co::DriveFeedback fb;
+    if (!co::decodeDriveTpdo(f, fb)) return refuse(d, f, "drive TPDO");
+    d.meaning = format("status 0x%04X %s, ", fb.statusword, co::toString(co::decodeStatusword(fb.statusword))) +
+                position(n, fb.positionActual);
+}
+
+void decodeRpdoFrame(DecodedFrame& d, const RigLayout& l, const std::string& name, const can::CanFrame& f)
+{
+    d.kind = FrameKind::Rpdo;
+    d.what = "RPDO1 " + name;
+    if (d.node == RigNode::Count) {
+        d.meaning = "no such node in the layout";
+        return;
+    }
+    const NodeLayout& n = l.node(d.node);
+    if (n.isCsp()) {
+        co::CspCommand c;
+        if (!co::decodeCspRpdo(f, c)) return refuse(d, f, "CSP RPDO");
+        d.meaning = format("control 0x%04X, target ", c.controlword) + position(n, c.targetPosition);
+        return;
+    }
+    if (!n.isDrive()) return refuse(d, f, "RPDO (the force sensor takes none)");
+    co::CstCommand c;
+    if (!co::decodeCstRpdo(f, c)) return refuse(d, f, "CST RPDO");
+    const double torque = c.targetTorquePerMille * 1e-3 * n.ratedTorque;
+    d.meaning = format("control 0x%04X, torque %d per mille (%.4f N m", c.controlword, c.targetTorquePerMille, torque);
+    if (n.kind == NodeKind::HandleCst && n.pinionRadius > 0)
+        d.meaning += format(", %.3f N on the handle", torque / n.pinionRadius);
+    d.meaning += ")";
+}
+
 } // namespace
 
 const char* toString(FrameKind k)
@@ -104,147 +216,26 @@ DecodedFrame decodeFrame(const RigLayout& l, int bus, const can::CanFrame& f)
         d.meaning = "not part of the rig's protocol";
         return d;
     }
-    const std::uint32_t id = f.id;
-    const std::uint32_t base = id & 0x780;
-    const auto node = static_cast<std::uint8_t>(id & 0x7F);
-    auto refuse = [&](const char* kindName) {
-        d.malformed = true;
-        d.meaning = format("malformed %s (%u bytes%s)", kindName, f.len, f.rtr ? ", remote request" : "");
-    };
-    if (id == co::kNmtCobId) {
-        d.kind = FrameKind::Nmt;
-        d.what = "NMT";
-        co::NmtCommand c{};
-        std::uint8_t target = 0;
-        if (!co::decodeNmt(f, c, target)) {
-            refuse("NMT command");
-            return d;
-        }
-        d.nodeId = target;
-        d.node = target ? findNode(l, bus, target) : RigNode::Count;
-        d.meaning = std::string(nmtCommandName(c)) + " " + (target ? nodeName(l, d.node, target) : "all nodes");
+    const co::CobId c = co::classifyCobId(f.id, l.syncCobId);
+    if (c.function == co::CobFunction::Nmt) {
+        decodeNmtFrame(d, l, bus, f);
         return d;
     }
-    if (id == l.syncCobId) {
-        d.kind = FrameKind::Sync;
-        d.what = "SYNC";
-        if (f.len > 1)
-            refuse("SYNC");
-        else
-            d.meaning = f.len == 1 ? format("counter %u", f.data[0]) : "";
+    if (c.function == co::CobFunction::Sync) {
+        decodeSyncFrame(d, f);
         return d;
     }
-    if (node == 0) {
-        d.what = format("0x%03X", id);
-        d.meaning = "not part of the rig's protocol";
-        return d;
-    }
-    d.nodeId = node;
-    d.node = findNode(l, bus, node);
-    const std::string name = nodeName(l, d.node, node);
-    switch (base) {
-    case co::kEmcyBase: {
-        d.kind = FrameKind::Emcy;
-        d.what = "EMCY " + name;
-        std::uint8_t n = 0;
-        co::Emcy e;
-        if (!co::decodeEmcy(f, n, e)) {
-            refuse("EMCY");
-            break;
-        }
-        d.meaning = e.errorCode == 0 ? format("error reset (register 0x%02X)", e.errorRegister)
-                                     : format("0x%04X %s, register 0x%02X", e.errorCode, co::describeEmcy(e.errorCode),
-                                              e.errorRegister);
-        break;
-    }
-    case co::kHeartbeatBase: {
-        d.kind = FrameKind::Heartbeat;
-        d.what = "heartbeat " + name;
-        std::uint8_t n = 0;
-        co::NmtWireState s{};
-        if (!co::decodeHeartbeat(f, n, s)) {
-            refuse("heartbeat");
-            break;
-        }
-        d.meaning = co::toString(s);
-        break;
-    }
-    case co::kSdoTxBase:
-    case co::kSdoRxBase: {
-        d.kind = base == co::kSdoRxBase ? FrameKind::SdoRequest : FrameKind::SdoResponse;
-        d.what = std::string(base == co::kSdoRxBase ? "SDO to " : "SDO from ") + name;
-        co::Sdo s;
-        if (!co::decodeSdo(f, s)) {
-            refuse("SDO");
-            break;
-        }
-        d.meaning = sdoText(s);
-        break;
-    }
-    case co::kTpdo1Base: {
-        d.kind = FrameKind::Tpdo;
-        d.what = "TPDO1 " + name;
-        if (d.node == RigNode::Count) {
-            d.meaning = "no such node in the layout";
-            break;
-        }
-        const NodeLayout& n = l.node(d.node);
-        if (n.kind == NodeKind::ForceSensor) {
-            co::ForceSample s;
-            if (!co::decodeForceTpdo(f, s)) {
-                refuse("force TPDO");
-                break;
-            }
-            d.meaning = format("%.3f N%s%s, counter %u", s.forceMilliNewton * 1e-3,
-                               (s.status & co::kForceOverloadBit) ? ", OVERLOAD" : "",
-                               (s.status & co::kForceFaultBit) ? ", SENSOR FAULT" : "", co::forceCounter(s.status));
-        } else {
-            co::DriveFeedback fb;
-            if (!co::decodeDriveTpdo(f, fb)) {
-                refuse("drive TPDO");
-                break;
-            }
-            d.meaning = format("status 0x%04X %s, ", fb.statusword, co::toString(co::decodeStatusword(fb.statusword))) +
-                        position(n, fb.positionActual);
-        }
-        break;
-    }
-    case co::kRpdo1Base: {
-        d.kind = FrameKind::Rpdo;
-        d.what = "RPDO1 " + name;
-        if (d.node == RigNode::Count) {
-            d.meaning = "no such node in the layout";
-            break;
-        }
-        const NodeLayout& n = l.node(d.node);
-        if (n.isCsp()) {
-            co::CspCommand c;
-            if (!co::decodeCspRpdo(f, c)) {
-                refuse("CSP RPDO");
-                break;
-            }
-            d.meaning = format("control 0x%04X, target ", c.controlword) + position(n, c.targetPosition);
-        } else if (n.isDrive()) {
-            co::CstCommand c;
-            if (!co::decodeCstRpdo(f, c)) {
-                refuse("CST RPDO");
-                break;
-            }
-            const double torque = c.targetTorquePerMille * 1e-3 * n.ratedTorque;
-            d.meaning =
-                format("control 0x%04X, torque %d per mille (%.4f N m", c.controlword, c.targetTorquePerMille, torque);
-            if (n.kind == NodeKind::HandleCst && n.pinionRadius > 0)
-                d.meaning += format(", %.3f N on the handle", torque / n.pinionRadius);
-            d.meaning += ")";
-        } else {
-            refuse("RPDO (the force sensor takes none)");
-        }
-        break;
-    }
-    default:
-        d.what = format("0x%03X", id);
-        d.meaning = "not part of the rig's protocol";
-        break;
+    d.nodeId = c.node;
+    d.node = c.node ? findNode(l, bus, c.node) : RigNode::Count;
+    const std::string name = nodeName(l, d.node, c.node);
+    switch (c.function) {
+    case co::CobFunction::Emcy: decodeEmcyFrame(d, name, f); break;
+    case co::CobFunction::Heartbeat: decodeHeartbeatFrame(d, name, f); break;
+    case co::CobFunction::SdoRx: decodeSdoFrame(d, true, name, f); break;
+    case co::CobFunction::SdoTx: decodeSdoFrame(d, false, name, f); break;
+    case co::CobFunction::Tpdo1: decodeTpdoFrame(d, l, name, f); break;
+    case co::CobFunction::Rpdo1: decodeRpdoFrame(d, l, name, f); break;
+    default: notOurs(d, f); break;
     }
     return d;
 }

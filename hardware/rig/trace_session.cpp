@@ -1,7 +1,6 @@
 #include "hardware/rig/trace_session.hpp"
 
-#include "core/kinematics/master_kinematics.hpp"
-#include "core/kinematics/slave_kinematics.hpp"
+#include "core/control/pose_measurement.hpp"
 #include "core/session/recorder.hpp"
 #include "core/session/session_error.hpp"
 #include "hardware/rig/canopen_rig.hpp"
@@ -96,10 +95,7 @@ struct TraceRebuilder::Impl {
     std::vector<std::uint8_t> lastBusOff;
 
     // Kinematics, as ControlCycle keeps them.
-    MasterFkState fkState{};
-    MasterFkOptions fkOptions{};
-    SlaveFkState slaveState{};
-    SlavePose slavePose{};
+    PoseTracker tracker{};
 
     bool useMarks = true;
     bool started = false;
@@ -132,7 +128,7 @@ struct TraceRebuilder::Impl {
         lastBusOff.assign(layout.buses.size(), 0);
         lastNmt.fill(NmtState::Unknown);
         lastDrive.fill(canopen::Cia402State::Unknown);
-        fkOptions.residualFaultThreshold = cc.control.safety.residualLimit;
+        tracker.masterOptions.residualFaultThreshold = cc.control.safety.residualLimit;
         resetCommand();
     }
 
@@ -196,12 +192,16 @@ struct TraceRebuilder::Impl {
         if (useMarks && r.direction == can::TraceDirection::Rx) return false;
         const can::CanFrame& f = r.frame;
         if (f.extended || f.rtr) return false;
-        const std::uint32_t id = f.id;
-        if (id == canopen::kNmtCobId || id == layout.syncCobId) return true;
-        if (id == canopen::kHeartbeatBase + layout.consoleNodeId) return true;
-        const std::uint32_t function = id & 0x780;
-        const int idx = manager->indexOf(bus, static_cast<std::uint8_t>(id & 0x7F));
-        return idx >= 0 && (function == canopen::kRpdo1Base || function == canopen::kSdoRxBase);
+        using canopen::CobFunction;
+        const canopen::CobId c = canopen::classifyCobId(f.id, layout.syncCobId);
+        if (c.function == CobFunction::Nmt || c.function == CobFunction::Sync || isConsoleHeartbeat(c)) return true;
+        return (c.function == CobFunction::Rpdo1 || c.function == CobFunction::SdoRx) &&
+               manager->indexOf(bus, c.node) >= 0;
+    }
+
+    bool isConsoleHeartbeat(const canopen::CobId& c) const
+    {
+        return c.function == canopen::CobFunction::Heartbeat && c.node == layout.consoleNodeId;
     }
 
     void feed(const can::TraceRecord& r)
@@ -255,10 +255,11 @@ struct TraceRebuilder::Impl {
 
     void output(int bus, const can::CanFrame& f, std::int64_t t)
     {
-        const std::uint32_t id = f.id;
+        using canopen::CobFunction;
         const auto bad = [&] { ++report.badOutputs; };
         if (f.extended || f.rtr) return bad();
-        if (id == canopen::kNmtCobId) {
+        const canopen::CobId c = canopen::classifyCobId(f.id, layout.syncCobId);
+        if (c.function == CobFunction::Nmt) {
             canopen::NmtCommand cmd{};
             std::uint8_t nodeId = 0;
             if (!canopen::decodeNmt(f, cmd, nodeId)) return bad();
@@ -273,22 +274,21 @@ struct TraceRebuilder::Impl {
             changes(t, "console NMT command " + nmtCommandName(cmd));
             return;
         }
-        if (id == layout.syncCobId) {
+        if (c.function == CobFunction::Sync) {
             if (f.len > 1) return bad();
             sync(bus, t);
             return;
         }
-        if (id == canopen::kHeartbeatBase + layout.consoleNodeId) return;
-        const std::uint32_t function = id & 0x780;
-        const int idx = manager->indexOf(bus, static_cast<std::uint8_t>(id & 0x7F));
+        if (isConsoleHeartbeat(c)) return;
+        const int idx = manager->indexOf(bus, c.node);
         if (idx < 0) return bad();
-        if (function == canopen::kRpdo1Base) {
+        if (c.function == CobFunction::Rpdo1) {
             std::uint16_t cw = 0;
             if (!decodeRigCommand(layout, static_cast<std::size_t>(idx), f, command, cw)) return bad();
             commandSeen[static_cast<std::size_t>(idx)] = true;
             return;
         }
-        if (function == canopen::kSdoRxBase) {
+        if (c.function == CobFunction::SdoRx) {
             canopen::Sdo s;
             if (f.len != 8 || !canopen::decodeSdo(f, s)) return bad();
             return;
@@ -310,9 +310,9 @@ struct TraceRebuilder::Impl {
 
     void input(int bus, const can::CanFrame& f, std::int64_t t)
     {
-        const std::uint32_t function = f.id & 0x780;
-        const int idx = manager->indexOf(bus, static_cast<std::uint8_t>(f.id & 0x7F));
-        if (!f.error && !f.extended && !f.rtr && function == canopen::kSdoTxBase && idx >= 0) {
+        const canopen::CobId c = canopen::classifyCobId(f.id, layout.syncCobId);
+        const int idx = c.node == 0 ? -1 : manager->indexOf(bus, c.node);
+        if (!f.error && !f.extended && !f.rtr && c.function == canopen::CobFunction::SdoTx && idx >= 0) {
             // An SDO answer: offline no transfer is pending, so the manager would call it "not
             // for us". Decoded here; an abort is worth an event.
             canopen::Sdo s;
@@ -464,44 +464,19 @@ struct TraceRebuilder::Impl {
         }
         ControlSample s{};
         s.time = static_cast<double>(t - t0Ns) * 1e-9;
-        Vec4 phi;
-        for (int m = 0; m < 4; ++m) {
-            const bool ok = seen(static_cast<RigNode>(idx(RigNode::MasterJoint1) + static_cast<std::size_t>(m)));
-            phi[m] = ok ? cc.master.jointFromEncoder(m, st.masterJoint[static_cast<std::size_t>(m)]) : kNaN;
-            s.masterJoint[static_cast<std::size_t>(m)] = phi[m];
-        }
-        const MasterForwardResult fk = solveMasterForward(cc.master, phi, fkState, fkOptions);
-        for (int k = 0; k < 3; ++k)
-            s.masterMu[static_cast<std::size_t>(k)] = fk.mu[k];
-        s.masterResidual = fk.residual;
-        s.fkIterations = static_cast<std::uint8_t>(std::clamp(fk.iterations, 0, 255));
-        s.fkStatus = static_cast<std::uint8_t>(fk.status);
+        MeasuredParts parts;
+        for (std::size_t m = 0; m < 4; ++m)
+            parts.masterJoint[m] = seen(static_cast<RigNode>(idx(RigNode::MasterJoint1) + m));
+        parts.slaveLegs = seen(RigNode::SlaveLeg1);
+        parts.needleDepth = seen(RigNode::NeedleDrive);
+        writePose(measurePose(cc.master, cc.slave, st, tracker, parts), s);
         s.handlePosition = seen(RigNode::MasterHandle) ? st.handlePosition : kNaN;
-
-        const bool slaveSeen = seen(RigNode::SlaveLeg1);
-        if (slaveSeen) {
-            const Vec4 legs(st.legLength[0], st.legLength[1], st.legLength[2], st.legLength[3]);
-            const SlaveForwardResult sfk = solveSlaveForward(cc.slave, legs, slaveState);
-            if (sfk.status != SlaveStatus::NotConverged && sfk.status != SlaveStatus::InvalidInput)
-                slavePose = sfk.pose;
-            for (int k = 0; k < 3; ++k)
-                s.slaveMu[static_cast<std::size_t>(k)] = slavePose.mu[k];
-            s.slavePlateDistance = slavePose.d;
+        if (parts.slaveLegs)
             s.legLength = st.legLength;
-        } else {
-            s.slaveMu.fill(kNaN);
-            s.slavePlateDistance = kNaN;
+        else
             s.legLength.fill(kNaN);
-        }
-        s.needleDepth = seen(RigNode::NeedleDrive) ? st.needleDepth : kNaN;
+        s.needleDepth = parts.needleDepth ? st.needleDepth : kNaN;
         s.forceRaw = seen(RigNode::ForceSensor) ? st.needleForce : kNaN;
-        if (slaveSeen && seen(RigNode::NeedleDrive)) {
-            const Vec3 tip = needleTip(slavePose, st.needleDepth);
-            for (int k = 0; k < 3; ++k)
-                s.tipPosition[static_cast<std::size_t>(k)] = tip[k];
-        } else {
-            s.tipPosition.fill(kNaN);
-        }
         s.legTarget = command.legTarget;
         s.needleDepthTarget = command.needleDepthTarget;
         s.handleForceCommand = command.handleForce;
