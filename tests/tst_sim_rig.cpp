@@ -469,6 +469,72 @@ private slots:
         QVERIFY(truth.tissue.region != sim::TissueRegion::Outside);
     }
 
+    // Every kind parsed once into its value (kind, target, parameters), and the error's parts.
+    void faultSpecsParseIntoValues()
+    {
+        auto clock = std::make_shared<can::ManualClock>();
+        sim::SimRigOptions o;
+        o.clock = clock;
+        const sim::SimRig rig(ns::test::defaultRigConfig(), o);
+        using T = sim::SimFaultType;
+        struct Want {
+            const char* spec;
+            T type;
+            int target;
+            double value;
+            std::int32_t index;
+        };
+        const int leg3 = static_cast<int>(RigNode::SlaveLeg3), handle = static_cast<int>(RigNode::MasterHandle);
+        for (const Want w :
+             {Want{"heartbeat-loss:slave-leg-3", T::HeartbeatLoss, leg3, 0, -1},
+              Want{"heartbeat-loss:0x13", T::HeartbeatLoss, leg3, 0, -1},
+              Want{"heartbeat-loss:19", T::HeartbeatLoss, leg3, 0, -1},
+              Want{"drive-fault:master-handle", T::DriveFault, handle, 0, -1},
+              Want{"sdo-silent:0x05", T::SdoSilent, handle, 0, -1},
+              Want{"sdo-ignore:0x01:0x1017", T::SdoIgnore, 0, 0, 0x1017},
+              Want{"sdo-ignore:slave-leg-3:4119", T::SdoIgnore, leg3, 0, 4119},
+              Want{"power-off:needle-drive", T::PowerOff, static_cast<int>(RigNode::NeedleDrive), 0, -1},
+              Want{"pdo-silent:force-sensor", T::PdoSilent, static_cast<int>(RigNode::ForceSensor), 0, -1},
+              Want{"bus-off:slave", T::BusOff, 1, 0, -1},
+              Want{"bus-recover:master", T::BusRecover, 0, 0, -1},
+              Want{"frame-loss:12.5", T::FrameLoss, -1, 12.5, -1},
+              Want{"frame-loss:100", T::FrameLoss, -1, 100, -1},
+              Want{"frame-delay:0", T::FrameDelay, -1, 0, -1},
+              Want{"frame-delay:1000", T::FrameDelay, -1, 1000, -1},
+              Want{"encoder-stuck:1", T::EncoderStuck, 0, 0, -1},
+              Want{"encoder-stuck:4", T::EncoderStuck, 3, 0, -1},
+              Want{"encoder-jump:2:-360", T::EncoderJump, 1, -360, -1},
+              Want{"encoder-jump:3:5.5", T::EncoderJump, 2, 5.5, -1},
+              Want{"force-overload", T::ForceOverload, -1, 0, -1},
+              Want{"force-nan", T::ForceNan, -1, 0, -1},
+              Want{"force-stale", T::ForceStale, -1, 0, -1},
+              Want{"force-silent", T::ForceSilent, -1, 0, -1}}) {
+            const Result<sim::SimFault> f = rig.parseFault(w.spec);
+            QVERIFY2(f.ok(), (std::string(w.spec) + ": " + (f.ok() ? "" : f.error().message())).c_str());
+            QVERIFY2(f->type == w.type, w.spec);
+            QCOMPARE(f->target, w.target);
+            QCOMPARE(f->value, w.value);
+            QCOMPARE(f->index, w.index);
+            QCOMPARE(f->text, std::string(w.spec));
+        }
+        // The error names the spec (what) and the token and why (why); the string API says both.
+        const Result<sim::SimFault> bad = rig.parseFault("frame-delay:1000.5");
+        QVERIFY(!bad.ok());
+        QCOMPARE(bad.error().what, std::string("fault 'frame-delay:1000.5'"));
+        QVERIFY2(bad.error().why.rfind("delay (ms) '1000.5' ", 0) == 0, bad.error().why.c_str());
+        std::string e;
+        QVERIFY(!rig.parseFault("frame-delay:1000.5", e));
+        QCOMPARE(e, bad.error().message());
+        for (const char* hostile :
+             {"", ":", "frame-loss:", "frame-loss:1:2", "frame-loss: 5", "frame-loss:5 ", "frame-loss:0x10",
+              "frame-loss:-0.1", "frame-loss:nan", "encoder-stuck:0", "encoder-jump:1:360.1", "sdo-ignore:0x01:0x10000",
+              "heartbeat-loss:0x80", "heartbeat-loss:010", "bus-off:", "FORCE-NAN"}) {
+            const Result<sim::SimFault> r = rig.parseFault(hostile);
+            QVERIFY2(!r.ok(), hostile);
+            QVERIFY2(!r.error().message().empty(), hostile);
+        }
+    }
+
     void faultNamesAreCheckedAndExplained()
     {
         auto clock = std::make_shared<can::ManualClock>();
@@ -491,9 +557,8 @@ private slots:
                         Bad{"drive-fault:force-sensor", "'force-sensor' is not a drive"},
                         Bad{"bus-off:can7", "bus 'can7' is not a bus"}, Bad{"frame-loss:150", "out of range [0, 100]"},
                         Bad{"encoder-stuck:5", "chain '5' is out of range [1, 4]"},
-                        Bad{"encoder-jump:2:abc", "'abc' is not a number"},
-                        Bad{"encoder-jump:2", "takes CHAIN:DEG"}, Bad{"force-nan:1", "takes no argument"},
-                        Bad{"explode", "unknown fault 'explode'"}}) {
+                        Bad{"encoder-jump:2:abc", "'abc' is not a number"}, Bad{"encoder-jump:2", "takes CHAIN:DEG"},
+                        Bad{"force-nan:1", "takes no argument"}, Bad{"explode", "unknown fault 'explode'"}}) {
             e.clear();
             QVERIFY(!rig.inject(bad.spec, e));
             QVERIFY2(e.find(bad.why) != std::string::npos, (std::string(bad.spec) + " -> " + e).c_str());

@@ -135,15 +135,24 @@ void decodeSdoFrame(DecodedFrame& d, bool request, const std::string& name, cons
     d.meaning = sdoText(s);
 }
 
-void decodeTpdoFrame(DecodedFrame& d, const RigLayout& l, const std::string& name, const can::CanFrame& f)
+/// Kind and name of a PDO frame; its node in the layout, or nullptr (said in the meaning).
+const NodeLayout* pdoNode(DecodedFrame& d, const RigLayout& l, FrameKind kind, const char* label,
+                          const std::string& name)
 {
-    d.kind = FrameKind::Tpdo;
-    d.what = "TPDO1 " + name;
+    d.kind = kind;
+    d.what = label + name;
     if (d.node == RigNode::Count) {
         d.meaning = "no such node in the layout";
-        return;
+        return nullptr;
     }
-    const NodeLayout& n = l.node(d.node);
+    return &l.node(d.node);
+}
+
+void decodeTpdoFrame(DecodedFrame& d, const RigLayout& l, const std::string& name, const can::CanFrame& f)
+{
+    const NodeLayout* node = pdoNode(d, l, FrameKind::Tpdo, "TPDO1 ", name);
+    if (!node) return;
+    const NodeLayout& n = *node;
     if (n.kind == NodeKind::ForceSensor) {
         co::ForceSample s;
         if (!co::decodeForceTpdo(f, s)) return refuse(d, f, "force TPDO");
@@ -160,13 +169,9 @@ void decodeTpdoFrame(DecodedFrame& d, const RigLayout& l, const std::string& nam
 
 void decodeRpdoFrame(DecodedFrame& d, const RigLayout& l, const std::string& name, const can::CanFrame& f)
 {
-    d.kind = FrameKind::Rpdo;
-    d.what = "RPDO1 " + name;
-    if (d.node == RigNode::Count) {
-        d.meaning = "no such node in the layout";
-        return;
-    }
-    const NodeLayout& n = l.node(d.node);
+    const NodeLayout* node = pdoNode(d, l, FrameKind::Rpdo, "RPDO1 ", name);
+    if (!node) return;
+    const NodeLayout& n = *node;
     if (n.isCsp()) {
         co::CspCommand c;
         if (!co::decodeCspRpdo(f, c)) return refuse(d, f, "CSP RPDO");

@@ -59,6 +59,57 @@ SimRig::SimRig(const Json& config, std::vector<can::CanTransport*> buses, SimRig
 
 SimRig::~SimRig() = default;
 
+namespace {
+
+/// The simulated node of layout entry `n` (index i): CSP legs start at the home pose's lengths.
+std::unique_ptr<SimNode> makeNode(const rig::NodeLayout& n, std::size_t i, const SlaveInverseResult& ik,
+                                  SimMaster& master, const PhantomParams& phantom, std::uint64_t seed)
+{
+    std::unique_ptr<SimNode> node;
+    switch (n.kind) {
+    case rig::NodeKind::LegCsp:
+    case rig::NodeKind::NeedleCsp: {
+        CspDriveParams p;
+        p.countsPerUnit = n.countsPerUnit;
+        p.maxVelocity = n.maxVelocity;
+        p.maxAcceleration = n.maxAcceleration;
+        p.lagTimeConstant = n.lagTimeConstant;
+        p.followingError = n.followingError;
+        p.positionMin = n.positionMin;
+        p.positionMax = n.positionMax;
+        p.initialPosition = n.kind == rig::NodeKind::LegCsp
+                                ? ik.legs[static_cast<int>(i - static_cast<std::size_t>(RigNode::SlaveLeg1))]
+                                : 0.0;
+        node = std::make_unique<SimCspDrive>(n.name, n.id, p);
+        break;
+    }
+    case rig::NodeKind::JointCst:
+    case rig::NodeKind::HandleCst: {
+        CstDriveParams p;
+        p.countsPerUnit = n.countsPerUnit;
+        p.ratedTorque = n.ratedTorque;
+        p.pinionRadius = n.pinionRadius;
+        p.channel = n.kind == rig::NodeKind::HandleCst
+                        ? SimMaster::kHandleChannel
+                        : static_cast<int>(i - static_cast<std::size_t>(RigNode::MasterJoint1));
+        node = std::make_unique<SimCstDrive>(n.name, n.id, p, master);
+        break;
+    }
+    case rig::NodeKind::ForceSensor: {
+        ForceSensorParams p;
+        p.range = n.rangeN;
+        p.noiseRms = phantom.noiseRms;
+        p.bias = phantom.bias;
+        p.seed = seed;
+        node = std::make_unique<SimForceSensor>(n.name, n.id, p);
+        break;
+    }
+    }
+    return node;
+}
+
+} // namespace
+
 void SimRig::build(const Json& config)
 {
     const JsonReader root(config, "");
@@ -89,48 +140,8 @@ void SimRig::build(const Json& config)
     nodesOnBus_.assign(layout_.buses.size(), {});
     for (std::size_t i = 0; i < kRigNodeCount; ++i) {
         const rig::NodeLayout& n = layout_.nodes[i];
-        std::unique_ptr<SimNode> node;
-        switch (n.kind) {
-        case rig::NodeKind::LegCsp:
-        case rig::NodeKind::NeedleCsp: {
-            CspDriveParams p;
-            p.countsPerUnit = n.countsPerUnit;
-            p.maxVelocity = n.maxVelocity;
-            p.maxAcceleration = n.maxAcceleration;
-            p.lagTimeConstant = n.lagTimeConstant;
-            p.followingError = n.followingError;
-            p.positionMin = n.positionMin;
-            p.positionMax = n.positionMax;
-            p.initialPosition = n.kind == rig::NodeKind::LegCsp
-                                    ? ik.legs[static_cast<int>(i - static_cast<std::size_t>(RigNode::SlaveLeg1))]
-                                    : 0.0;
-            node = std::make_unique<SimCspDrive>(n.name, n.id, p);
-            break;
-        }
-        case rig::NodeKind::JointCst:
-        case rig::NodeKind::HandleCst: {
-            CstDriveParams p;
-            p.countsPerUnit = n.countsPerUnit;
-            p.ratedTorque = n.ratedTorque;
-            p.pinionRadius = n.pinionRadius;
-            p.channel = n.kind == rig::NodeKind::HandleCst
-                            ? SimMaster::kHandleChannel
-                            : static_cast<int>(i - static_cast<std::size_t>(RigNode::MasterJoint1));
-            node = std::make_unique<SimCstDrive>(n.name, n.id, p, *master_);
-            break;
-        }
-        case rig::NodeKind::ForceSensor: {
-            ForceSensorParams p;
-            p.range = n.rangeN;
-            p.noiseRms = phantom.noiseRms;
-            p.bias = phantom.bias;
-            p.seed = options_.seed;
-            auto s = std::make_unique<SimForceSensor>(n.name, n.id, p);
-            sensor_ = s.get();
-            node = std::move(s);
-            break;
-        }
-        }
+        std::unique_ptr<SimNode> node = makeNode(n, i, ik, *master_, phantom, options_.seed);
+        if (n.kind == rig::NodeKind::ForceSensor) sensor_ = static_cast<SimForceSensor*>(node.get());
         node->attach(transports_[static_cast<std::size_t>(n.bus)], layout_.buses[static_cast<std::size_t>(n.bus)].fd);
         node->setSyncCobId(layout_.syncCobId);
         nodesOnBus_[static_cast<std::size_t>(n.bus)].push_back(node.get());
@@ -266,64 +277,86 @@ std::string faultList()
 
 } // namespace
 
-std::optional<SimFault> SimRig::parseFault(const std::string& spec, std::string& error) const
+namespace {
+
+/// The NODE, BUS, CHAIN, PERCENT or MS argument of `f` (the first one), from `token`; `node` and
+/// `bus` are the configuration's node and bus of that name (-1: none).
+std::optional<Error> parseTarget(const std::string& args, const std::string& token, int node, int bus, SimFault& f)
+{
+    std::string why;
+    if (args.rfind("NODE", 0) == 0) {
+        f.target = node;
+        if (f.target < 0) return Error{"", "node " + quoteToken(token) + " is not a node of the configuration"};
+    } else if (args == "BUS") {
+        f.target = bus;
+        if (f.target < 0) return Error{"", "bus " + quoteToken(token) + " is not a bus of the configuration"};
+    } else if (args.rfind("CHAIN", 0) == 0) {
+        const auto c = parseUnsigned(token, 1, 4, &why);
+        if (!c) return Error{"", "chain " + quoteToken(token) + " " + why};
+        f.target = static_cast<int>(*c) - 1;
+    } else if (args == "PERCENT" || args == "MS") {
+        const auto v = parseDecimal(token, 0, args == "PERCENT" ? 100 : 1000, &why);
+        if (!v)
+            return Error{"", std::string(args == "PERCENT" ? "loss (percent) " : "delay (ms) ") + quoteToken(token) +
+                                 " " + why};
+        f.value = *v;
+    }
+    return std::nullopt;
+}
+
+/// The second argument (INDEX of NODE:INDEX, DEG of CHAIN:DEG), from `token`.
+std::optional<Error> parseSecond(const std::string& args, const std::string& token, SimFault& f)
+{
+    std::string why;
+    if (args == "NODE:INDEX") {
+        const auto index = parseUnsignedDecOrHex(token, 0, 0xFFFF, &why);
+        if (!index) return Error{"", "object index " + quoteToken(token) + " " + why};
+        f.index = static_cast<std::int32_t>(*index);
+    } else if (args == "CHAIN:DEG") {
+        // Within a turn: the encoder counts of a bigger jump would not fit the 32-bit position.
+        const auto v = parseDecimal(token, -360, 360, &why);
+        if (!v) return Error{"", "angle (degrees) " + quoteToken(token) + " " + why};
+        f.value = *v;
+    }
+    return std::nullopt;
+}
+
+} // namespace
+
+Result<SimFault> SimRig::parseFault(const std::string& spec) const
 {
     const auto p = splitSpec(spec);
     const FaultName* fn = nullptr;
     for (const auto& f : kFaultNames)
         if (p[0] == f.name) fn = &f;
-    const std::string where = "fault " + quoteToken(spec) + ": ";
-    if (!fn) {
-        error = "unknown fault " + quoteToken(spec) + " (" + faultList() + ")";
-        return std::nullopt;
-    }
+    const std::string what = "fault " + quoteToken(spec);
+    if (!fn) return Error{"", "unknown fault " + quoteToken(spec) + " (" + faultList() + ")"};
     const std::string args = fn->args;
     const std::size_t want = args.empty() ? 0 : 1 + static_cast<std::size_t>(std::count(args.begin(), args.end(), ':'));
-    if (p.size() != want + 1) {
-        error = where + fn->name + " takes " + (want ? args : std::string("no argument"));
-        return std::nullopt;
-    }
+    if (p.size() != want + 1) return Error{what, std::string(fn->name) + " takes " + (want ? args : "no argument")};
     SimFault f;
     f.type = fn->type;
     f.text = spec;
-    std::string why;
-    const auto fail = [&](const std::string& what, const std::string& token) {
-        error = where + what + " " + quoteToken(token) + " " + why;
-        return std::nullopt;
-    };
-    if (args.rfind("NODE", 0) == 0) {
-        f.target = findNode(p[1]);
-        if (f.target < 0) return why = "is not a node of the configuration", fail("node", p[1]);
-        if (f.type == SimFaultType::DriveFault &&
-            !dynamic_cast<SimDrive*>(nodes_[static_cast<std::size_t>(f.target)].get()))
-            return why = "is not a drive", fail("node", p[1]);
-    } else if (args == "BUS") {
-        f.target = layout_.busIndex(p[1]);
-        if (f.target < 0) return why = "is not a bus of the configuration", fail("bus", p[1]);
-    } else if (args.rfind("CHAIN", 0) == 0) {
-        const auto c = parseUnsigned(p[1], 1, 4, &why);
-        if (!c) return fail("chain", p[1]);
-        f.target = static_cast<int>(*c) - 1;
-    } else if (args == "PERCENT" || args == "MS") {
-        const auto v = parseDecimal(p[1], 0, args == "PERCENT" ? 100 : 1000, &why);
-        if (!v) return fail(args == "PERCENT" ? "loss (percent)" : "delay (ms)", p[1]);
-        f.value = *v;
-    }
-    if (args == "NODE:INDEX") {
-        const auto index = parseUnsignedDecOrHex(p[2], 0, 0xFFFF, &why);
-        if (!index) return fail("object index", p[2]);
-        f.index = static_cast<std::int32_t>(*index);
-    } else if (args == "CHAIN:DEG") {
-        // Within a turn: the encoder counts of a bigger jump would not fit the 32-bit position.
-        const auto v = parseDecimal(p[2], -360, 360, &why);
-        if (!v) return fail("angle (degrees)", p[2]);
-        f.value = *v;
-    }
-    if ((args == "BUS" || args == "PERCENT" || args == "MS") && vbuses_.empty()) {
-        error = where + "bus faults need the in-process virtual bus";
-        return std::nullopt;
-    }
+    if (want >= 1)
+        if (auto e = parseTarget(args, p[1], findNode(p[1]), layout_.busIndex(p[1]), f)) return Error{what, e->why};
+    if (f.type == SimFaultType::DriveFault &&
+        !dynamic_cast<SimDrive*>(nodes_[static_cast<std::size_t>(f.target)].get()))
+        return Error{what, "node " + quoteToken(p[1]) + " is not a drive"};
+    if (want == 2)
+        if (auto e = parseSecond(args, p[2], f)) return Error{what, e->why};
+    if ((args == "BUS" || args == "PERCENT" || args == "MS") && vbuses_.empty())
+        return Error{what, "bus faults need the in-process virtual bus"};
     return f;
+}
+
+std::optional<SimFault> SimRig::parseFault(const std::string& spec, std::string& error) const
+{
+    Result<SimFault> r = parseFault(spec);
+    if (!r) {
+        error = r.error().message();
+        return std::nullopt;
+    }
+    return std::move(r).value();
 }
 
 void SimRig::apply(const SimFault& f)
@@ -357,11 +390,19 @@ void SimRig::apply(const SimFault& f)
     }
 }
 
+Status SimRig::inject(const std::string& spec)
+{
+    const Result<SimFault> f = parseFault(spec);
+    if (!f) return f.error();
+    apply(*f);
+    return {};
+}
+
 bool SimRig::inject(const std::string& spec, std::string& error)
 {
-    const auto f = parseFault(spec, error);
-    if (f) apply(*f);
-    return f.has_value();
+    const Status s = inject(spec);
+    if (!s) error = s.error().message();
+    return s.ok();
 }
 
 void SimRig::clearFaults()

@@ -13,6 +13,7 @@
 #include "core/kinematics/master_geometry.hpp"
 #include "core/kinematics/slave_geometry.hpp"
 #include "core/kinematics/slave_kinematics.hpp"
+#include "core/text/result.hpp"
 #include "hardware/can/virtual_bus.hpp"
 #include "hardware/rig/rig_layout.hpp"
 #include "hardware/sim/sim_drive.hpp"
@@ -114,12 +115,17 @@ public:
     ///   pdo-silent:NODE, bus-off:BUS, bus-recover:BUS, frame-loss:PERCENT, frame-delay:MS,
     ///   encoder-stuck:CHAIN, encoder-jump:CHAIN:DEG, force-overload, force-nan, force-stale,
     ///   force-silent. NODE is a name (slave-leg-3) or an id (0x13), CHAIN 1..4.
-    /// Returns false with the reason in `error` for an unknown or malformed spec.
+    /// parseFault() then apply(); the parser's Error for an unknown or malformed spec.
+    Status inject(const std::string& spec);
+    /// The same, the error's message in `error` (for callers of the string API).
     bool inject(const std::string& spec, std::string& error);
-    /// The spec as a value, strictly (whole decimal tokens, in range: frame-loss 0..100 %,
-    /// frame-delay 0..1000 ms, encoder-jump -360..360 deg, chain 1..4); nullopt with the reason
-    /// (naming the spec, the token and why) in `error`. apply() injects it.
+    /// The spec as a value, parsed once and checked against the configuration (whole decimal
+    /// tokens, in range: frame-loss 0..100 %, frame-delay 0..1000 ms, encoder-jump -360..360 deg,
+    /// chain 1..4); else an Error naming the spec (what) and the token and why (why).
+    Result<SimFault> parseFault(const std::string& spec) const;
+    /// The same, nullopt with the error's message in `error` (for callers of the string API).
     std::optional<SimFault> parseFault(const std::string& spec, std::string& error) const;
+    /// Injects a parsed fault (never fails: parseFault checked it).
     void apply(const SimFault& fault);
     /// Clears every injected fault (buses back on, no loss, devices' hooks off; drive faults stay
     /// latched in the drives until the console resets them).
