@@ -4,8 +4,10 @@
 // slave FK, master haptics (hold and wall), force
 // path, safety supervisor with faults and re-arm, procedure, puncture detector, force-controlled
 // insertion, master IK/FK and haptics) for thousands of cycles and checks that the loop thread allocated nothing.
+#include "core/control/control_cycle.hpp"
 #include "core/control/force_path.hpp"
 #include "core/control/master_haptics.hpp"
+#include "core/control/pose_measurement.hpp"
 #include "core/control/teleoperation.hpp"
 #include "core/kinematics/master_kinematics.hpp"
 #include "core/kinematics/slave_kinematics.hpp"
@@ -17,9 +19,11 @@
 #include "core/rt/spsc_ring.hpp"
 #include "core/safety/supervisor.hpp"
 #include "support/counting_new.hpp"
+#include "support/test_support.hpp"
 
 #include <QtTest>
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
 #include <new>
 #include <thread>
@@ -269,6 +273,72 @@ private slots:
         const std::uint64_t n = runOnLoopThread(w, LoopTimeMode::RealTime, 4000, kRtCycles); // 0.5 s optimised
         QCOMPARE(n, kRtCycles);
         QCOMPARE(w.lastCount - w.firstCount, std::uint64_t{0});
+    }
+    // The one pose measurement of the control cycle and the trace decoder: the pose of a known
+    // rig state, without allocating, and what ControlCycle::step records is exactly that; parts
+    // not measured read NaN and the last valid slave pose is held.
+    void poseMeasurementIsTheCyclesAndAllocatesNothing()
+    {
+        const ControlCycleConfig cc = controlCycleConfigFromJson(
+            parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default"));
+        const Vec3 mu(0.05, -0.08, 0.1);
+        const MasterInverseResult mik = solveMasterInverse(cc.master, mu);
+        QCOMPARE(mik.status, MasterIkStatus::Ok);
+        SlavePose pose;
+        pose.mu = Vec3(0.04, 0.02, -0.03);
+        pose.d = cc.slave.plateDistanceNominal;
+        const SlaveInverseResult sik = solveSlaveInverse(cc.slave, pose);
+        QCOMPARE(sik.status, SlaveStatus::Ok);
+        RigState st{};
+        for (int m = 0; m < 4; ++m) {
+            st.masterJoint[static_cast<std::size_t>(m)] = cc.master.encoderFromJoint(m, mik.phi[m]);
+            st.legLength[static_cast<std::size_t>(m)] = sik.legs[m];
+        }
+        st.needleDepth = 0.012;
+
+        PoseTracker tracker;
+        tracker.masterOptions.residualFaultThreshold = cc.control.safety.residualLimit;
+        const PoseTracker fresh = tracker;
+        const std::uint64_t before = tAllocations;
+        const MeasuredPose p = measurePose(cc.master, cc.slave, st, tracker);
+        QCOMPARE(tAllocations - before, std::uint64_t{0});
+        QCOMPARE(p.master.status, MasterFkStatus::Converged);
+        QVERIFY((p.master.mu - mu).norm() < 1e-9);
+        QVERIFY((p.slave.mu - pose.mu).norm() < 1e-9);
+        QVERIFY(std::abs(p.slave.d - pose.d) < 1e-12);
+        QVERIFY(p.slaveMeasured && p.tipMeasured);
+        QVERIFY((p.tip - needleTip(pose, st.needleDepth)).norm() < 1e-9);
+
+        // The cycle's sample is the same function's output, to the bit.
+        ControlCycle cycle(cc);
+        RigCommand cmd{};
+        cycle.step(0.0, st, cmd);
+        PoseTracker again = fresh;
+        ControlSample s{};
+        writePose(measurePose(cc.master, cc.slave, st, again), s);
+        QCOMPARE(cycle.sample().masterJoint, s.masterJoint);
+        QCOMPARE(cycle.sample().masterMu, s.masterMu);
+        QCOMPARE(cycle.sample().masterResidual, s.masterResidual);
+        QCOMPARE(cycle.sample().fkStatus, s.fkStatus);
+        QCOMPARE(cycle.sample().slaveMu, s.slaveMu);
+        QCOMPARE(cycle.sample().slavePlateDistance, s.slavePlateDistance);
+        QCOMPARE(cycle.sample().tipPosition, s.tipPosition);
+
+        // Not measured: a master joint (its bus absent) and the slave legs.
+        MeasuredParts parts;
+        parts.masterJoint[1] = false;
+        parts.slaveLegs = false;
+        RigState moved = st;
+        moved.legLength.fill(0.5); // not measured: no effect
+        const MeasuredPose q = measurePose(cc.master, cc.slave, moved, tracker, parts);
+        QVERIFY(std::isnan(q.phi[1]) && !std::isnan(q.phi[0]));
+        QVERIFY(q.master.status != MasterFkStatus::Converged);
+        QVERIFY(!q.slaveMeasured && !q.tipMeasured);
+        QVERIFY((q.slave.mu - pose.mu).norm() < 1e-9); // the last valid pose, held
+        ControlSample n{};
+        writePose(q, n);
+        QVERIFY(std::isnan(n.masterJoint[1]) && std::isnan(n.slaveMu[0]) && std::isnan(n.slavePlateDistance));
+        QVERIFY(std::isnan(n.tipPosition[0]) && std::isnan(n.tipPosition[2]));
     }
     void loopStatsAndHistogramsAllocateNothing()
     {
