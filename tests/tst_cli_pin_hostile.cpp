@@ -10,6 +10,7 @@
 #include <QTemporaryDir>
 #include <QtTest>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -166,6 +167,38 @@ private slots:
         QVERIFY(threw);
         QCOMPARE(test::readFile(path), before);
         QVERIFY(QDir(tmp_.path()).entryList({".clean.json.tmp*"}, QDir::Hidden | QDir::Files).isEmpty());
+    }
+
+    // The audit was written, then the rename failed (here: the file was replaced by a non-empty
+    // directory in between): the failure is reported to the caller's callback with the reason,
+    // and the temporary is gone.
+    void replaceFailureAfterAuditIsReported()
+    {
+        const std::string path = freshCopy("renamed.json");
+        std::string why;
+        bool threw = false;
+        try {
+            writeFileAtomically(
+                path, "{}",
+                [&] {
+                    QVERIFY(::unlink(path.c_str()) == 0);
+                    QVERIFY(::mkdir(path.c_str(), 0700) == 0);
+                    std::ofstream(path + "/inside") << "x";
+                },
+                [&](const std::string& reason) { why = reason; });
+        } catch (const ConfigError& e) {
+            threw = true;
+            QVERIFY2(contains(e.what(), "cannot replace"), e.what());
+        }
+        QVERIFY(threw);
+        QVERIFY2(contains(why, "cannot replace") && contains(why, path), why.c_str());
+        QVERIFY(QDir(tmp_.path()).entryList({".renamed.json.tmp*"}, QDir::Hidden | QDir::Files).isEmpty());
+        // What saveConfigWithAudit appends then: names the file, how many audited lines it
+        // cancels, and why.
+        const auto line = nlohmann::json::parse(auditNotAppliedLine(path, 2, why));
+        QCOMPARE(line.at("config").get<std::string>(), path);
+        QCOMPARE(line.at("not_applied").get<int>(), 2);
+        QCOMPARE(line.at("reason").get<std::string>(), why);
     }
 };
 

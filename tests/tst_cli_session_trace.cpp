@@ -106,6 +106,31 @@ private slots:
         QVERIFY(!std::filesystem::exists(out));
     }
 
+    // --overwrite with a trace that fails half-way: the old session is still there, byte for
+    // byte, and nothing of the failed rebuild is left beside it.
+    void failedRebuildKeepsTheOldSession()
+    {
+        const std::string damaged = path("late-damage.log");
+        {
+            std::ifstream in(trace_);
+            std::ofstream out(damaged);
+            std::string line;
+            for (int n = 1; std::getline(in, line); ++n)
+                out << (n == 5000 ? std::string("(1797109296.6) vcan-master 181#00112233445566778899") : line) << '\n';
+        }
+        const std::string keep = path("keep.db");
+        const auto first = test::runCli({"session", "from-trace", trace_, "--config", config_, "--out", keep});
+        QVERIFY2(first.exitCode == 0, first.err.c_str());
+        const std::string before = test::readFile(keep);
+        const auto r = test::runCli({"session", "from-trace", damaged, "--config", config_, "--out", keep, "--overwrite"});
+        QCOMPARE(r.exitCode, 2);
+        QVERIFY2(r.err.find(damaged + ": line 5000: ") != std::string::npos, r.err.c_str());
+        QVERIFY(test::readFile(keep) == before);
+        QVERIFY2(test::runCli({"session", "info", keep, "--verify"}).exitCode == 0, keep.c_str());
+        for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(keep).parent_path()))
+            QVERIFY2(e.path().filename().string().find(".rebuilding-") == std::string::npos, e.path().c_str());
+    }
+
     void usageErrors()
     {
         QCOMPARE(test::runCli({"session", "from-trace", trace_, "--config", config_}).exitCode, 2); // no --out

@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 using namespace ns;
 
@@ -407,6 +408,44 @@ private slots:
         }
         QVERIFY(refused);
         QVERIFY(!std::filesystem::exists(out));
+    }
+
+    // Found by fuzz_trace_session: a trace whose SYNC times go back (fed in file order, as the
+    // fuzzer does) gave samples out of time order. Such a cycle is now dropped and counted.
+    void cyclesBackInTimeAreNotStored()
+    {
+        const std::string input = std::string(NEEDLESTEER_SOURCE_DIR) +
+                                  "/tests/fuzz/corpus/fuzz_trace_session/regression-sync-back-in-time";
+        const std::string bytes = test::readFile(input);
+        QVERIFY(bytes.size() > 1);
+        std::uint64_t samples = 0;
+        double last = -1;
+        bool ordered = true;
+        rig::TraceRebuilder rebuilder(
+            defaultConfig(),
+            [&](const ControlSample& s) {
+                ++samples;
+                ordered = ordered && s.time >= last;
+                last = s.time;
+            },
+            [](const SessionEvent&) {});
+        rebuilder.setUseDirectionMarks(bytes[0] & 1);
+        std::istringstream in(bytes.substr(1));
+        can::CandumpReader reader(in);
+        can::TraceRecord r;
+        for (;;) {
+            try {
+                if (!reader.next(r)) break;
+            } catch (const can::CandumpError&) {
+                continue;
+            }
+            rebuilder.feed(r);
+        }
+        rebuilder.finish();
+        QVERIFY(samples > 0);
+        QVERIFY(ordered);
+        QVERIFY(rebuilder.report().reversedCycles >= 1);
+        QCOMPARE(rebuilder.report().samples, samples);
     }
 };
 

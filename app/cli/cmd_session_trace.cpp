@@ -24,6 +24,9 @@ void warnAboutTimes(CommandContext& ctx, const rig::TraceRebuildReport& r)
     if (r.timeReversals)
         ctx.err << p << r.timeReversals << " records are earlier than the record before them on their bus\n";
     if (r.equalTimes) ctx.err << p << r.equalTimes << " SYNC frames have exactly the time of the SYNC before them\n";
+    if (r.reversedCycles)
+        ctx.err << p << r.reversedCycles
+                << " SYNC periods start before the sample stored last; they are not in the session\n";
 }
 
 std::string notStartedReason(const rig::TraceRebuildReport& r)
@@ -95,6 +98,7 @@ int runSessionFromTrace(CommandContext& ctx, const std::vector<std::string>& arg
               {"non_monotonic_times", r.nonMonotonic},
               {"time_reversals", r.timeReversals},
               {"equal_times", r.equalTimes},
+              {"reversed_cycles", r.reversedCycles},
               {"fast_sync_intervals", r.fastSyncs},
               {"activation_cycles", r.activationCycles},
               {"started", r.started},

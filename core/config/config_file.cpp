@@ -206,7 +206,8 @@ void syncDirectory(const std::string& dir)
 
 } // namespace
 
-void writeFileAtomically(const std::string& path, const std::string& text, const std::function<void()>& beforeReplace)
+void writeFileAtomically(const std::string& path, const std::string& text, const std::function<void()>& beforeReplace,
+                         const std::function<void(const std::string& why)>& replaceFailed)
 {
     const std::string target = resolveTarget(path);
     struct stat st {};
@@ -222,13 +223,37 @@ void writeFileAtomically(const std::string& path, const std::string& text, const
         ::unlink(tmp.c_str());
         throw;
     }
-    replaceWith(tmp, target);
+    try {
+        replaceWith(tmp, target);
+    } catch (const ConfigError& e) {
+        if (replaceFailed) replaceFailed(e.what());
+        throw;
+    }
     syncDirectory(directoryOf(target));
 }
 
 void saveConfigWithAudit(const std::string& path, const std::string& text, const std::vector<std::string>& auditLines)
 {
-    writeFileAtomically(path, text, [&] { appendAuditLines(auditLogPathFor(path), auditLines); });
+    const std::string audit = auditLogPathFor(path);
+    writeFileAtomically(
+        path, text, [&] { appendAuditLines(audit, auditLines); },
+        [&](const std::string& why) {
+            try {
+                appendAuditLines(audit, {auditNotAppliedLine(path, auditLines.size(), why)});
+            } catch (const ConfigError&) {
+                // The rename's error is what the caller is told; the audit log was writable a
+                // moment ago, so this is a second failure on top of the first.
+            }
+        });
+}
+
+std::string auditNotAppliedLine(const std::string& configPath, std::size_t auditedLines, const std::string& why)
+{
+    OrderedJson j;
+    j["config"] = configPath;
+    j["not_applied"] = auditedLines;
+    j["reason"] = why;
+    return j.dump();
 }
 
 std::string auditLogPathFor(const std::string& configPath)

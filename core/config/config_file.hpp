@@ -43,13 +43,21 @@ std::string applyChangesToText(const std::string& text, const std::vector<Config
 /// disk; the current content is kept as path.bak the same way; then `beforeReplace` runs (the
 /// audit); only when it returns does the rename put the new text in force. A symlink at
 /// `path` is kept: its target is replaced. Anything but a regular file is refused. Throws
-/// ConfigError naming the file; on any failure the file is unchanged.
+/// ConfigError naming the file; on any failure the file is unchanged. When the rename itself
+/// fails after `beforeReplace` has run, `replaceFailed` is called with the reason before the
+/// error is thrown (the audit then records that the change it announced was not made).
 void writeFileAtomically(const std::string& path, const std::string& text,
-                         const std::function<void()>& beforeReplace = {});
+                         const std::function<void()>& beforeReplace = {},
+                         const std::function<void(const std::string& why)>& replaceFailed = {});
 
 /// writeFileAtomically with the audit lines appended to auditLogPathFor(path) first: a change
-/// that cannot be audited is not made.
+/// that cannot be audited is not made; a change audited but then not put in force (the rename
+/// failed) is followed in the audit log by auditNotAppliedLine.
 void saveConfigWithAudit(const std::string& path, const std::string& text, const std::vector<std::string>& auditLines);
+
+/// {"config": PATH, "not_applied": N, "reason": WHY}: the N lines above it were audited, but the
+/// file was not replaced (reason: the rename's error).
+std::string auditNotAppliedLine(const std::string& configPath, std::size_t auditedLines, const std::string& why);
 
 std::string auditLogPathFor(const std::string& configPath); ///< configPath + ".audit.jsonl"
 /// UTC, ISO 8601 with seconds: 2026-12-13T00:41:07Z.

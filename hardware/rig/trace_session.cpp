@@ -11,12 +11,14 @@
 #include <cstdio>
 #include <cstring>
 #include <deque>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <linux/can/error.h>
 #include <mutex>
 #include <stdexcept>
 #include <sys/stat.h>
+#include <unistd.h>
 
 namespace ns::rig {
 namespace {
@@ -452,6 +454,13 @@ struct TraceRebuilder::Impl {
             report.startWallTime = static_cast<double>(t) * 1e-9;
             flushHeld(t0Ns);
         }
+        // A cycle whose SYNC is earlier than the last sample's (a trace whose time stamps go back)
+        // is not stored: the samples of a session are in time order, the replay relies on it.
+        if (report.samples > 0 && t < lastCycleNs) {
+            ++report.reversedCycles;
+            resetCommand();
+            return;
+        }
         RigState st{};
         fillRigState(layout, *manager, t, t0Ns, 0, st);
         const auto seen = [&](RigNode n) { return busSeen[static_cast<std::size_t>(layout.node(n).bus)] != 0; };
@@ -529,6 +538,9 @@ struct TraceRebuilder::Impl {
         if (report.equalTimes)
             times += (times.empty() ? "" : ", ") + std::to_string(report.equalTimes) +
                      " SYNCs with the same time as the SYNC before";
+        if (report.reversedCycles)
+            times += (times.empty() ? "" : ", ") + std::to_string(report.reversedCycles) +
+                     " cycles earlier than the sample before (not stored)";
         if (!times.empty())
             note(times, {static_cast<double>(report.timeReversals), static_cast<double>(report.equalTimes)});
     }
@@ -704,6 +716,36 @@ void checkTraceInputs(const std::vector<std::string>& tracePaths, const TraceSes
     }
 }
 
+/// The session file and what SQLite keeps beside it.
+void removeSessionFiles(const std::string& path)
+{
+    for (const char* suffix : {"", "-wal", "-shm", "-journal"})
+        std::remove((path + suffix).c_str());
+}
+
+/// Where the rebuild writes before the rename: beside `out` (same file system), hidden, named
+/// by the process (two rebuilds into the same --out do not share it).
+std::string buildingPathFor(const std::string& out)
+{
+    const auto slash = out.find_last_of('/');
+    const std::string dir = slash == std::string::npos ? std::string() : out.substr(0, slash + 1);
+    const std::string base = slash == std::string::npos ? out : out.substr(slash + 1);
+    return dir + "." + base + ".rebuilding-" + std::to_string(::getpid());
+}
+
+/// The complete session at `building` replaces `out`: the old file's WAL and shared-memory
+/// files go first (SQLite would otherwise read a stale -wal beside the new file).
+void putSessionInPlace(const std::string& building, const std::string& out)
+{
+    for (const char* suffix : {"-wal", "-shm", "-journal"})
+        std::remove((out + suffix).c_str());
+    if (::rename(building.c_str(), out.c_str()) != 0) {
+        const std::string why = std::strerror(errno);
+        removeSessionFiles(building);
+        throw SessionError(out + ": cannot put the rebuilt session in place (" + why + "); nothing changed there");
+    }
+}
+
 /// A trace whose SYNC runs clearly faster than can.period_us was taken with another profile.
 void checkSyncPeriod(const TraceRebuildReport& r, const RigLayout& layout)
 {
@@ -738,9 +780,14 @@ TraceRebuildReport rebuildSessionFromTraces(const std::vector<std::string>& trac
         config, [&](const ControlSample& s) { hand.push(s); }, [&](const SessionEvent& e) { hand.push(e); });
 
     rebuilder.setUseDirectionMarks(options.useDirectionMarks);
+    // The session is built beside --out under a name of its own and put in place by a rename
+    // only when it is complete: a failed rebuild with --overwrite leaves the old session intact.
+    if (!options.overwrite && std::filesystem::exists(options.outPath))
+        throw SessionError(options.outPath + ": a file of that name exists (refusing to overwrite)");
+    const std::string building = buildingPathFor(options.outPath);
     RecorderOptions ro;
-    ro.path = options.outPath;
-    ro.overwrite = options.overwrite;
+    ro.path = building;
+    ro.overwrite = false; // a name no other run uses: never replace anything there
     ro.rigName = options.rigName;
     ro.configJson = options.configText;
     ro.nominalRateHz = 1.0 / rebuilder.layout().period;
@@ -751,10 +798,7 @@ TraceRebuildReport rebuildSessionFromTraces(const std::vector<std::string>& trac
     ro.commitInterval = std::chrono::milliseconds(500);
     Recorder recorder(ro, hand, &hand);
     recorder.start();
-    const auto removeOutput = [&] {
-        for (const char* suffix : {"", "-wal", "-shm", "-journal"})
-            std::remove((options.outPath + suffix).c_str());
-    };
+    const auto removeOutput = [&] { removeSessionFiles(building); };
     std::uint64_t nonMonotonic = 0;
     try {
         mergeCandumpFiles(
@@ -772,8 +816,13 @@ TraceRebuildReport rebuildSessionFromTraces(const std::vector<std::string>& trac
     if (st.state != RecorderState::Stopped) throw SessionError(options.outPath + ": " + st.message);
     TraceRebuildReport report = rebuilder.report();
     report.nonMonotonic = nonMonotonic;
-    // No cycle with the drives enabled: no session (an empty file would only mislead).
-    if (!report.started) removeOutput();
+    // No cycle with the drives enabled: no session (an empty file would only mislead), and an
+    // old one at --out stays.
+    if (!report.started) {
+        removeOutput();
+        return report;
+    }
+    putSessionInPlace(building, options.outPath);
     return report;
 }
 

@@ -62,6 +62,7 @@ struct TraceRebuildReport {
     std::uint64_t nonMonotonic = 0;    ///< records whose time went backwards in their file
     std::uint64_t timeReversals = 0;   ///< records earlier than the previous one of their bus (as fed)
     std::uint64_t equalTimes = 0;      ///< SYNCs with exactly the time of the previous SYNC of their bus
+    std::uint64_t reversedCycles = 0;  ///< cycles whose SYNC came before the last sample's (not stored)
     std::uint64_t fastSyncs = 0;       ///< SYNC intervals shorter than 3/4 of can.period_us
     std::uint64_t emcyFrames = 0;
     std::uint64_t sdoAborts = 0;
