@@ -15,5 +15,5 @@ add_library(needlesteer_console_window STATIC
   replay_controller.cpp replay_controller.hpp
   replay_panel.cpp replay_panel.hpp
   scripted_operator.cpp scripted_operator.hpp)
-target_link_libraries(needlesteer_console_window PUBLIC needlesteer_app needlesteer_ui PRIVATE needlesteer_warnings)
+target_link_libraries(needlesteer_console_window PUBLIC needlesteer_app needlesteer_ui PRIVATE needlesteer_scenario needlesteer_warnings)
 needlesteer_layer(needlesteer_console_window LAYER app)

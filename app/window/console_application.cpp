@@ -94,7 +94,7 @@ int ConsoleApplication::start()
     connectSessionMenu();
     if (const int rc = startRoles()) return rc;
     if (options_.mode == ConsoleMode::Live && !options_.script.empty())
-        startScriptedOperator(*runtime_, config_, scriptTimer_, window_.get());
+        startScriptedOperator(*runtime_, script_, scriptTimer_, window_.get());
     if (demo_ && !options_.measureFps) {
         QObject::connect(&frameTimer_, &QTimer::timeout, window_.get(), [this] { advanceDemo(); });
         frameTimer_.start(16); // display rate
@@ -122,7 +122,7 @@ int ConsoleApplication::loadConfiguration()
         if (!options_.script.empty()) {
             // The script aims at its own target: said, not done silently (the file is not changed).
             const Json was = config_["phantom"]["target"]["centre_mm"];
-            config_["phantom"]["target"]["centre_mm"] = {kScriptTargetMm[0], kScriptTargetMm[1], kScriptTargetMm[2]};
+            script_ = configureScript(options_.script, config_);
             std::fprintf(stderr,
                          "needlesteer-console: --script %s: phantom.target.centre_mm is %s for this run "
                          "(the configuration says %s)\n",

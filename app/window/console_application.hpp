@@ -15,6 +15,10 @@
 #include <string>
 #include <vector>
 
+namespace ns::scenario {
+class Scenario;
+}
+
 class QDockWidget;
 class QToolBar;
 
@@ -67,6 +71,7 @@ private:
     QDockWidget* replayDock_ = nullptr; ///< the event list and the session notes
     QTimer frameTimer_;
     QTimer scriptTimer_;
+    std::shared_ptr<scenario::Scenario> script_; ///< --script's operator (app/scenario)
 };
 
 } // namespace ns::ui

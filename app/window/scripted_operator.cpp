@@ -1,88 +1,76 @@
 #include "app/window/scripted_operator.hpp"
 
 #include "app/console/console_controller.hpp"
+#include "app/scenario/console_script.hpp"
 #include "app/window/console_runtime.hpp"
 #include "hardware/sim/sim_stack.hpp"
 #include "ui/virtual_master_dock.hpp"
 
 #include <QElapsedTimer>
 #include <QTimer>
-#include <memory>
+#include <optional>
 
 namespace ns::ui {
 
-void startScriptedOperator(ConsoleRuntime& runtime, const Json& config, QTimer& scriptTimer, QObject* context)
+namespace {
+
+/// The script's hand is the virtual-master dock, its buttons the controller's commands.
+class ConsolePort : public scenario::OperatorPort {
+public:
+    ConsolePort(ConsoleController& controller, VirtualMasterDock& dock) : controller_(controller), dock_(dock) {}
+    void send(const OperatorCommand& command) override { controller_.send(command); }
+    void moveHand(const Vec3& mu, double handle) override { dock_.setPose(mu, handle); }
+
+private:
+    ConsoleController& controller_;
+    VirtualMasterDock& dock_;
+};
+
+struct ScriptState {
+    std::shared_ptr<scenario::Scenario> script;
+    std::optional<ConsolePort> port;
+    std::optional<scenario::ScriptedHand> hand;
+    QElapsedTimer clock;
+    double last = 0;
+};
+
+} // namespace
+
+std::shared_ptr<scenario::Scenario> configureScript(const std::string& name, Json& config)
 {
-    if (!runtime.running() || !runtime.simStack()) return;
-    const Json& c = config["phantom"]["target"]["centre_mm"];
-    const Vec3 target(c[0].get<double>() * 1e-3, c[1].get<double>() * 1e-3, c[2].get<double>() * 1e-3);
-    // The master pose whose image points the needle at the target (cmd_scenario's Operator::aim).
-    const Vec3 axis = -target.normalized();
-    Mat3 r = Mat3::Identity();
-    const Vec3 k = Vec3::UnitZ().cross(axis);
-    if (k.norm() > 1e-12) r = Eigen::AngleAxisd(std::asin(std::min(1.0, k.norm())), k.normalized()).toRotationMatrix();
-    const Vec3 aim = eulerXyzFromMatrix(runtime.simStack()->cycle().teleoperation().masterImageOf(r));
-    struct State {
-        int phase = 0;
-        double phaseStart = 0;
-        double last = 0;
-        QElapsedTimer scriptClock;
-    };
-    auto st = std::make_shared<State>();
-    st->scriptClock.start();
-    QObject::connect(&scriptTimer, &QTimer::timeout, context, [&runtime, st, target, aim] {
+    if (name != "align-insert") throw scenario::ScenarioError("unknown --script '" + name + "' (align-insert)");
+    auto script = std::make_shared<scenario::AlignInsert>();
+    script->configure({}, config);
+    return script;
+}
+
+void startScriptedOperator(ConsoleRuntime& runtime, std::shared_ptr<scenario::Scenario> script, QTimer& timer,
+                           QObject* context)
+{
+    if (!script || !runtime.running() || !runtime.simStack()) return;
+    auto st = std::make_shared<ScriptState>();
+    st->script = std::move(script);
+    st->clock.start();
+    QObject::connect(&timer, &QTimer::timeout, context, [&runtime, st] {
         ConsoleController* controller = runtime.controller();
-        VirtualMasterDock* hand = runtime.virtualMaster();
-        if (!controller || !hand) return;
-        const double t = st->scriptClock.nsecsElapsed() * 1e-9;
-        const double dt = t - st->last;
-        st->last = t;
-        const ControlSnapshot& s = controller->snapshot();
-        const auto next = [&] {
-            ++st->phase;
-            st->phaseStart = t;
-        };
-        const double u = t - st->phaseStart;
-        switch (st->phase) {
-        case 0:
-            if (t > 0.5 && s.state == SafetyState::Ready) {
-                controller->send(OperatorCommand{OperatorAction::Tare, 0, {}});
-                controller->setTarget(target.x(), target.y(), target.z());
-                next();
-            }
-            break;
-        case 1:
-            if (u > 0.4) {
-                controller->engage(true);
-                next();
-            }
-            break;
-        case 2: // aim: move the hand towards the target's image over 3 s
-            if (s.state != SafetyState::Align) break;
-            hand->setPose(aim * std::min(1.0, u / 3.0), hand->handle());
-            if (u > 3.0 && s.step == ProcedureStep::Insert) {
-                controller->lockOrientation(true);
-                next();
-            }
-            break;
-        case 3: // insert: push the handle at 10 mm/s (the needle follows at 5 mm/s)
-            if (s.state != SafetyState::Insert) break;
-            if (s.step == ProcedureStep::Check) // at the target's depth, still aligned: go on
-                controller->send(OperatorCommand{
-                    OperatorAction::Procedure, static_cast<std::uint8_t>(ProcedureTrigger::Continue), {}});
-            if (s.step == ProcedureStep::Retract || s.step == ProcedureStep::Done) {
-                // "Target reached": the hand stops where the handle is.
-                hand->setPose(hand->mu(), s.sample.handlePosition);
-                next();
-                break;
-            }
-            // Slower over the last 5 mm, as an operator would.
-            hand->setPose(hand->mu(), hand->handle() + (s.measurements.depthToTarget < 0.005 ? 0.003 : 0.010) * dt);
-            break;
-        default: break;
+        VirtualMasterDock* dock = runtime.virtualMaster();
+        if (!controller || !dock || !runtime.simStack()) return;
+        if (!st->hand) {
+            st->port.emplace(*controller, *dock);
+            st->hand.emplace(*st->port, runtime.simStack()->cycle().teleoperation(), dock->handle());
         }
+        const ControlSnapshot& s = controller->snapshot();
+        scenario::Observation o;
+        o.t = st->clock.nsecsElapsed() * 1e-9;
+        o.dt = o.t - st->last;
+        st->last = o.t;
+        o.state = s.state;
+        o.step = s.step;
+        o.measurements = s.measurements;
+        o.sample = s.sample;
+        st->script->step(o, *st->hand);
     });
-    scriptTimer.start(ConsoleController::kDisplayIntervalMs);
+    timer.start(ConsoleController::kDisplayIntervalMs);
 }
 
 } // namespace ns::ui
