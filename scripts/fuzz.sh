@@ -4,10 +4,19 @@
 # behaviour or a failed check stops with the reproducer kept in build/fuzz/findings/<target>/.
 # Usage: scripts/fuzz.sh [SECONDS_PER_TARGET (default 25)] [TARGET...]
 #   NS_FUZZ_RUNS=N instead runs each target for exactly N executions (for the 10^6 figures).
+#   scripts/fuzz.sh ci   CI's run (.ci/run): every seed input first (the regressions), then a
+#                        fixed number of new inputs per target from a fixed seed (-seed=1), so a
+#                        run is repeatable: what passes here passes in CI. 60 s cap per target.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 budget="${1:-25}"
 shift || true
+ci_mode=0
+if [[ "$budget" == "ci" ]]; then ci_mode=1; budget=60; fi
+# CI's executions per target: about 10-20 s each on 2 cores (the configuration and session-file
+# targets validate a whole rig configuration or open an SQLite file per input: slow ones).
+declare -A ci_runs=([fuzz_candump]=3000 [fuzz_canopen]=100000 [fuzz_config]=300 [fuzz_sample_codec]=10000
+  [fuzz_session_file]=300 [fuzz_trace_session]=1500)
 targets=("$@")
 if [[ ${#targets[@]} -eq 0 ]]; then
   targets=(fuzz_candump fuzz_canopen fuzz_config fuzz_sample_codec fuzz_session_file fuzz_trace_session)
@@ -25,6 +34,7 @@ for t in "${targets[@]}"; do
   mkdir -p "$work" "$findings"
   limit=(-max_total_time="$budget")
   if [[ -n "${NS_FUZZ_RUNS:-}" ]]; then limit=(-runs="$NS_FUZZ_RUNS"); fi
+  if [[ $ci_mode == 1 ]]; then limit=(-runs="${ci_runs[$t]:-1000}" -seed=1 -max_total_time="$budget"); fi
   log="build/fuzz/$t.log"
   if ! "build/fuzz/tests/fuzz/$t" "${limit[@]}" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
       -artifact_prefix="$findings/" -print_final_stats=1 "$work" "$corpus" >"$log" 2>&1; then
