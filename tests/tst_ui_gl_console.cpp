@@ -6,6 +6,7 @@
 // sample/event streams reaching the window, and that drawing the window did not make the loop
 // miss its deadlines.
 #include "app/console/console_controller.hpp"
+#include "app/window/console_geometry.hpp"
 #include "app/window/console_window.hpp"
 #include "core/config/json_reader.hpp"
 #include "hardware/sim/sim_stack.hpp"
@@ -40,16 +41,6 @@ Json loadDefaultConfig()
     std::stringstream text;
     text << in.rdbuf();
     return parseJsonText(text.str(), path);
-}
-
-ConsoleGeometry geometryOf(const Json& json)
-{
-    const JsonReader root(json, "");
-    ConsoleGeometry g;
-    g.master = MasterGeometry::fromJson(root.object("master"));
-    g.slave = SlaveGeometry::fromJson(root.object("slave"));
-    g.phantom = sim::PhantomParams::fromJson(root.object("phantom"));
-    return g;
 }
 
 } // namespace
@@ -111,7 +102,7 @@ void TestUiGlConsole::procedureThroughTheController()
     const double baselineMissRate = static_cast<double>(base1.deadlineMisses - base0.deadlineMisses) /
                                     static_cast<double>(std::max<std::uint64_t>(1, base1.cycles - base0.cycles));
 
-    MainWindow window(geometryOf(config), nullptr, false);
+    MainWindow window(consoleGeometryFromJson(config), nullptr, false);
     window.resize(1280, 800);
     ConsoleController controller(stack.loop());
     connectWindow(controller, window);
@@ -270,7 +261,7 @@ struct RealConsole {
         if (!stack->boot()) qFatal("boot: %s", stack->error().c_str());
         handle0 = stack->simRig().groundTruth().handlePosition;
         stack->start();
-        window = std::make_unique<MainWindow>(geometryOf(config), nullptr, false);
+        window = std::make_unique<MainWindow>(consoleGeometryFromJson(config), nullptr, false);
         window->resize(1280, 800);
         controller = std::make_unique<ConsoleController>(stack->loop());
         controller->setLimits(stack->cycle().config());

@@ -6,6 +6,7 @@
 // goes on.
 #include "app/console/console_controller.hpp"
 #include "app/console/session_recording.hpp"
+#include "app/window/console_geometry.hpp"
 #include "app/window/console_runtime.hpp"
 #include "app/window/replay_controller.hpp"
 #include "core/config/config_paths.hpp"
@@ -34,16 +35,6 @@ private:
     QTemporaryDir dir_;
     Json config_;
 
-    static ConsoleGeometry geometryOf(const Json& json)
-    {
-        const JsonReader root(json, "");
-        ConsoleGeometry g;
-        g.master = MasterGeometry::fromJson(root.object("master"));
-        g.slave = SlaveGeometry::fromJson(root.object("slave"));
-        g.phantom = sim::PhantomParams::fromJson(root.object("phantom"));
-        return g;
-    }
-
 private slots:
     void initTestCase() { config_ = parseJsonText(test::readFile(defaultRigConfigPath()), "default"); }
 
@@ -64,7 +55,7 @@ private slots:
 
     void theConsoleRecordsItsRun()
     {
-        MainWindow window(geometryOf(config_), nullptr, false);
+        MainWindow window(consoleGeometryFromJson(config_), nullptr, false);
         ConsoleRuntimeOptions o;
         o.record = true;
         o.session.path = dir_.filePath("run.nss").toStdString();
@@ -147,7 +138,7 @@ private slots:
 
     void aRestartStartsANewSession()
     {
-        MainWindow window(geometryOf(config_), nullptr, false);
+        MainWindow window(consoleGeometryFromJson(config_), nullptr, false);
         ConsoleRuntimeOptions o;
         o.record = true;
         o.session.path = dir_.filePath("restart.nss").toStdString();
@@ -168,7 +159,7 @@ private slots:
 
     void aRecordingFaultShowsAndControlGoesOn()
     {
-        MainWindow window(geometryOf(config_), nullptr, false);
+        MainWindow window(consoleGeometryFromJson(config_), nullptr, false);
         ConsoleRuntimeOptions o;
         o.record = true;
         o.session.path = dir_.filePath("full.nss").toStdString();

@@ -4,6 +4,7 @@
 // late on purpose from its world hook, once below the watchdog's 30 ms (no fault) and once beyond
 // it (a LoopWatchdog fault, detected in the very cycle that came late, with the safe reaction).
 #include "app/console/console_controller.hpp"
+#include "app/window/console_geometry.hpp"
 #include "app/window/console_window.hpp"
 #include "core/config/json_reader.hpp"
 #include "hardware/sim/sim_stack.hpp"
@@ -31,16 +32,6 @@ Json loadDefaultConfig()
     std::stringstream text;
     text << in.rdbuf();
     return parseJsonText(text.str(), path);
-}
-
-ConsoleGeometry geometryOf(const Json& json)
-{
-    const JsonReader root(json, "");
-    ConsoleGeometry g;
-    g.master = MasterGeometry::fromJson(root.object("master"));
-    g.slave = SlaveGeometry::fromJson(root.object("slave"));
-    g.phantom = sim::PhantomParams::fromJson(root.object("phantom"));
-    return g;
 }
 
 const ActiveFault* findFault(const ControlSnapshot& s, FaultKind k)
@@ -92,7 +83,7 @@ void TestUiGlWatchdog::lateCycleBeyondTheLimitFaultsBelowItDoesNot()
     });
     stack.start();
 
-    MainWindow window(geometryOf(config), nullptr, false);
+    MainWindow window(consoleGeometryFromJson(config), nullptr, false);
     window.resize(1280, 800);
     ConsoleController controller(stack.loop());
     connectWindow(controller, window);

@@ -7,6 +7,7 @@ set(CMAKE_AUTOMOC ON)
 add_library(needlesteer_console_window STATIC
   calibration_panel.cpp calibration_panel.hpp
   console_application.cpp console_application.hpp
+  console_geometry.cpp console_geometry.hpp
   console_runtime.cpp console_runtime.hpp
   console_window.cpp console_window.hpp
   engineer_access.cpp engineer_access.hpp

@@ -1,6 +1,7 @@
 #include "app/window/console_application.hpp"
 
 #include "app/console/console_controller.hpp"
+#include "app/window/console_geometry.hpp"
 #include "app/window/console_runtime.hpp"
 #include "app/window/engineer_access.hpp"
 #include "app/window/fps_measurement.hpp"
@@ -32,16 +33,6 @@ namespace {
 QString tr(const char* text)
 {
     return QApplication::translate("main", text);
-}
-
-ConsoleGeometry loadGeometry(const Json& json)
-{
-    const JsonReader root(json, "");
-    ConsoleGeometry g;
-    g.master = MasterGeometry::fromJson(root.object("master"));
-    g.slave = SlaveGeometry::fromJson(root.object("slave"));
-    g.phantom = sim::PhantomParams::fromJson(root.object("phantom"));
-    return g;
 }
 
 /// The engineer PIN given to the console: the first line of --pin-file (trailing CR and blanks
@@ -129,7 +120,7 @@ int ConsoleApplication::loadConfiguration()
                          options_.script.c_str(), config_["phantom"]["target"]["centre_mm"].dump().c_str(),
                          was.dump().c_str());
         }
-        geometry_ = loadGeometry(config_);
+        geometry_ = consoleGeometryFromJson(config_);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "needlesteer-console: %s\n", e.what());
         return 2;
@@ -148,7 +139,7 @@ int ConsoleApplication::openReplay()
         return 2;
     }
     try {
-        geometry_ = loadGeometry(parseJsonText(replay_->reader().configJson(), file));
+        geometry_ = consoleGeometryFromJson(parseJsonText(replay_->reader().configJson(), file));
     } catch (const std::exception& e) {
         std::fprintf(stderr, "needlesteer-console: %s: the stored configuration is not usable (%s); drawing %s\n",
                      file.c_str(), e.what(), configPath_.c_str());

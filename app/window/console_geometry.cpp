@@ -1,0 +1,17 @@
+#include "app/window/console_geometry.hpp"
+
+#include "hardware/sim/tissue_model.hpp"
+
+namespace ns::ui {
+
+ConsoleGeometry consoleGeometryFromJson(const Json& config)
+{
+    const JsonReader root(config, "");
+    ConsoleGeometry g;
+    g.master = MasterGeometry::fromJson(root.object("master"));
+    g.slave = SlaveGeometry::fromJson(root.object("slave"));
+    g.phantom = sim::PhantomParams::fromJson(root.object("phantom"));
+    return g;
+}
+
+} // namespace ns::ui

@@ -1,0 +1,12 @@
+#pragma once
+// The window's geometry (master, slave, phantom) read from a rig configuration: what the console
+// draws, the same for a live run, a replayed session's stored configuration and the tests.
+#include "core/config/json_reader.hpp"
+#include "ui/main_window.hpp"
+
+namespace ns::ui {
+
+/// Throws ConfigError naming the field when a section is invalid.
+ConsoleGeometry consoleGeometryFromJson(const Json& config);
+
+} // namespace ns::ui
