@@ -88,107 +88,140 @@ std::vector<std::string> busNames(const Json& config)
     return names;
 }
 
+/// The fields found in one configuration, in the order the panel shows them.
+struct FieldCollector {
+    const Json& config;
+    std::vector<CalibrationField> out;
+
+    /// The keys present under `prefix` (a JSON path), in group `group`.
+    void addAll(const std::string& group, const std::string& prefix, std::initializer_list<KeySpec> keys)
+    {
+        for (const KeySpec& k : keys) {
+            const std::string field = prefix + "." + k.key;
+            if (!has(config, field)) continue;
+            out.push_back({group, field, k.label[0] ? k.label : prettyKey(k.key), unitOfKey(k.key), k.kind, {}});
+        }
+    }
+    /// Puts "name: " before the labels of the fields from `first` on.
+    void prefixLabels(std::size_t first, const std::string& name)
+    {
+        for (std::size_t k = first; k < out.size(); ++k)
+            out[k].label = name + ": " + out[k].label;
+    }
+};
+
+void addMasterFields(FieldCollector& c)
+{
+    c.addAll("Master geometry", "master",
+             {{"workspace_tilt_deg", "workspace tilt"},
+              {"workspace_roll_deg", "workspace roll"},
+              {"handle_stroke_mm", "handle stroke"}});
+    const Json& config = c.config;
+    if (!config.contains("master") || !config["master"].contains("chains")) return;
+    for (std::size_t i = 0; i < config["master"]["chains"].size(); ++i) {
+        c.addAll("Master chain " + std::to_string(i + 1), "master.chains[" + std::to_string(i) + "]",
+                 {{"encoder_offset_deg", "encoder offset"},
+                  {"encoder_direction", "encoder direction", Kind::Sign},
+                  {"alpha01_deg", "alpha01"},
+                  {"alpha12_deg", "alpha12"},
+                  {"alpha23_deg", "alpha23"},
+                  {"alpha34_deg", "alpha34"},
+                  {"gamma01_deg", "gamma01"},
+                  {"gamma34_deg", "gamma34"},
+                  {"elbow", "elbow", Kind::Sign}});
+    }
+}
+
+/// The slave's geometry, then the limits (slave strokes, safety, haptics, handle force).
+void addSlaveAndLimitFields(FieldCollector& c)
+{
+    c.addAll("Slave geometry", "slave",
+             {{"base_radius_mm", "base radius"},
+              {"top_radius_mm", "top radius"},
+              {"base_offset_deg", "base offset"},
+              {"top_offset_deg", "top offset"},
+              {"plate_distance_nominal_mm", "plate distance, nominal"},
+              {"needle_length_mm", "needle length"}});
+    c.addAll("Limits", "slave",
+             {{"tilt_limit_deg", "slave tilt limit"},
+              {"roll_limit_deg", "slave roll limit"},
+              {"plate_distance_min_mm", "plate distance, min"},
+              {"plate_distance_max_mm", "plate distance, max"},
+              {"leg_min_mm", "leg length, min"},
+              {"leg_max_mm", "leg length, max"},
+              {"needle_stroke_mm", "needle stroke"}});
+    c.addAll("Limits", "safety",
+             {{"force_limit_n", "needle force limit"},
+              {"residual_limit_deg", "master FK residual limit"},
+              {"tracking_error_mm", "tracking error limit"}});
+    c.addAll("Limits", "teleop.haptics", {{"max_joint_torque_nm", "master joint torque, max"}});
+    c.addAll("Limits", "force",
+             {{"handle_saturation_n", "handle force, max"}, {"rate_limit_n_per_s", "handle force rate limit"}});
+}
+
+/// Scaling, the force sensor and the filters (the "Control" tab).
+void addControlFields(FieldCollector& c)
+{
+    c.addAll(
+        "Scaling", "teleop",
+        {{"orientation_scale", "orientation (master : slave)"}, {"insertion_scale", "insertion (handle : needle)"}});
+    c.addAll("Force sensor", "force",
+             {{"tare_samples", "tare samples", Kind::Integer},
+              {"scale", "force feedback gain"},
+              {"damping_n_s_per_m", "handle damping"}});
+    c.addAll("Filters", "force",
+             {{"cutoff_hz", "force low-pass cut-off"},
+              {"reflection_cutoff_hz", "reflected force low-pass cut-off"},
+              {"velocity_cutoff_hz", "handle velocity cut-off"}});
+    c.addAll("Filters", "teleop.haptics", {{"velocity_cutoff_hz", "master velocity cut-off"}});
+}
+
+/// The SYNC period, then a row of fields per bus and per node, labelled with its name.
+void addCanFields(FieldCollector& c)
+{
+    c.addAll("CAN", "can", {{"period_us", "control period (SYNC)", Kind::Integer}});
+    const Json& config = c.config;
+    if (!config.contains("can")) return;
+    if (config["can"].contains("buses")) {
+        const Json& buses = config["can"]["buses"];
+        for (std::size_t i = 0; i < buses.size(); ++i) {
+            const std::size_t first = c.out.size();
+            c.addAll("CAN buses", "can.buses[" + std::to_string(i) + "]",
+                     {{"interface", "", Kind::Text},
+                      {"fd", "CAN FD", Kind::Boolean},
+                      {"nominal_bitrate_bps", "nominal bit rate", Kind::Integer},
+                      {"data_bitrate_bps", "data bit rate", Kind::Integer}});
+            c.prefixLabels(first, buses[i].value("name", std::to_string(i + 1)));
+        }
+    }
+    if (config["can"].contains("nodes")) {
+        const Json& nodes = config["can"]["nodes"];
+        for (std::size_t i = 0; i < nodes.size(); ++i) {
+            const std::size_t first = c.out.size();
+            c.addAll("CAN nodes", "can.nodes[" + std::to_string(i) + "]",
+                     {{"id", "node id", Kind::Text},
+                      {"bus", "bus", Kind::Choice},
+                      {"counts_per_rev", "encoder counts", Kind::Integer},
+                      {"counts_per_mm", "encoder counts"},
+                      {"rated_torque_nm", "rated torque"},
+                      {"range_n", "range"}});
+            c.prefixLabels(first, nodes[i].value("name", std::to_string(i + 1)));
+            for (std::size_t k = first; k < c.out.size(); ++k)
+                if (c.out[k].kind == Kind::Choice) c.out[k].choices = busNames(config);
+        }
+    }
+}
+
 } // namespace
 
 std::vector<CalibrationField> calibrationFields(const Json& config)
 {
-    std::vector<CalibrationField> out;
-    const auto add = [&](const std::string& group, const std::string& prefix, const KeySpec& k) {
-        const std::string field = prefix + "." + k.key;
-        if (!has(config, field)) return;
-        out.push_back({group, field, k.label[0] ? k.label : prettyKey(k.key), unitOfKey(k.key), k.kind, {}});
-    };
-    const auto addAll = [&](const std::string& group, const std::string& prefix, std::initializer_list<KeySpec> keys) {
-        for (const KeySpec& k : keys)
-            add(group, prefix, k);
-    };
-
-    addAll("Master geometry", "master",
-           {{"workspace_tilt_deg", "workspace tilt"},
-            {"workspace_roll_deg", "workspace roll"},
-            {"handle_stroke_mm", "handle stroke"}});
-    if (config.contains("master") && config["master"].contains("chains")) {
-        for (std::size_t i = 0; i < config["master"]["chains"].size(); ++i) {
-            const std::string p = "master.chains[" + std::to_string(i) + "]";
-            addAll("Master chain " + std::to_string(i + 1), p,
-                   {{"encoder_offset_deg", "encoder offset"},
-                    {"encoder_direction", "encoder direction", Kind::Sign},
-                    {"alpha01_deg", "alpha01"},
-                    {"alpha12_deg", "alpha12"},
-                    {"alpha23_deg", "alpha23"},
-                    {"alpha34_deg", "alpha34"},
-                    {"gamma01_deg", "gamma01"},
-                    {"gamma34_deg", "gamma34"},
-                    {"elbow", "elbow", Kind::Sign}});
-        }
-    }
-    addAll("Slave geometry", "slave",
-           {{"base_radius_mm", "base radius"},
-            {"top_radius_mm", "top radius"},
-            {"base_offset_deg", "base offset"},
-            {"top_offset_deg", "top offset"},
-            {"plate_distance_nominal_mm", "plate distance, nominal"},
-            {"needle_length_mm", "needle length"}});
-    addAll("Limits", "slave",
-           {{"tilt_limit_deg", "slave tilt limit"},
-            {"roll_limit_deg", "slave roll limit"},
-            {"plate_distance_min_mm", "plate distance, min"},
-            {"plate_distance_max_mm", "plate distance, max"},
-            {"leg_min_mm", "leg length, min"},
-            {"leg_max_mm", "leg length, max"},
-            {"needle_stroke_mm", "needle stroke"}});
-    addAll("Limits", "safety",
-           {{"force_limit_n", "needle force limit"},
-            {"residual_limit_deg", "master FK residual limit"},
-            {"tracking_error_mm", "tracking error limit"}});
-    addAll("Limits", "teleop.haptics", {{"max_joint_torque_nm", "master joint torque, max"}});
-    addAll("Limits", "force",
-           {{"handle_saturation_n", "handle force, max"}, {"rate_limit_n_per_s", "handle force rate limit"}});
-    addAll("Scaling", "teleop",
-           {{"orientation_scale", "orientation (master : slave)"}, {"insertion_scale", "insertion (handle : needle)"}});
-    addAll("Force sensor", "force",
-           {{"tare_samples", "tare samples", Kind::Integer},
-            {"scale", "force feedback gain"},
-            {"damping_n_s_per_m", "handle damping"}});
-    addAll("Filters", "force",
-           {{"cutoff_hz", "force low-pass cut-off"},
-            {"reflection_cutoff_hz", "reflected force low-pass cut-off"},
-            {"velocity_cutoff_hz", "handle velocity cut-off"}});
-    addAll("Filters", "teleop.haptics", {{"velocity_cutoff_hz", "master velocity cut-off"}});
-    addAll("CAN", "can", {{"period_us", "control period (SYNC)", Kind::Integer}});
-    if (config.contains("can") && config["can"].contains("buses")) {
-        const Json& buses = config["can"]["buses"];
-        for (std::size_t i = 0; i < buses.size(); ++i) {
-            const std::string name = buses[i].value("name", std::to_string(i + 1));
-            addAll("CAN buses", "can.buses[" + std::to_string(i) + "]",
-                   {{"interface", "", Kind::Text},
-                    {"fd", "CAN FD", Kind::Boolean},
-                    {"nominal_bitrate_bps", "nominal bit rate", Kind::Integer},
-                    {"data_bitrate_bps", "data bit rate", Kind::Integer}});
-            for (std::size_t k = out.size(); k-- > 0 && out[k].field.starts_with("can.buses[" + std::to_string(i));)
-                out[k].label = name + ": " + out[k].label;
-        }
-    }
-    if (config.contains("can") && config["can"].contains("nodes")) {
-        const Json& nodes = config["can"]["nodes"];
-        for (std::size_t i = 0; i < nodes.size(); ++i) {
-            const std::string p = "can.nodes[" + std::to_string(i) + "]";
-            const std::size_t first = out.size();
-            addAll("CAN nodes", p,
-                   {{"id", "node id", Kind::Text},
-                    {"bus", "bus", Kind::Choice},
-                    {"counts_per_rev", "encoder counts", Kind::Integer},
-                    {"counts_per_mm", "encoder counts"},
-                    {"rated_torque_nm", "rated torque"},
-                    {"range_n", "range"}});
-            const std::string name = nodes[i].value("name", std::to_string(i + 1));
-            for (std::size_t k = first; k < out.size(); ++k) {
-                out[k].label = name + ": " + out[k].label;
-                if (out[k].kind == Kind::Choice) out[k].choices = busNames(config);
-            }
-        }
-    }
-    return out;
+    FieldCollector c{config, {}};
+    addMasterFields(c);
+    addSlaveAndLimitFields(c);
+    addControlFields(c);
+    addCanFields(c);
+    return std::move(c.out);
 }
 
 namespace {
