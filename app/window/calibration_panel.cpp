@@ -53,6 +53,126 @@ std::string lastKey(const std::string& field)
     return dot == std::string::npos ? field : field.substr(dot + 1);
 }
 
+using PageLayouts = std::array<QVBoxLayout*, 4>;
+
+/// The tabs' pages (Master, Slave & limits, Control, CAN), each scrolled, and their layouts.
+PageLayouts addPages(QTabWidget* tabs)
+{
+    PageLayouts layouts{};
+    const char* names[4] = {"Master", "Slave && limits", "Control", "CAN"};
+    for (int i = 0; i < 4; ++i) {
+        auto* page = new QWidget;
+        layouts[i] = new QVBoxLayout(page);
+        layouts[i]->setContentsMargins(4, 4, 4, 4);
+        tabs->addTab(scrolled(page), CalibrationPanel::tr(names[i]));
+    }
+    return layouts;
+}
+
+/// The master chains' grid: one column per chain, one row per key (in the fields' order).
+struct ChainRows {
+    std::vector<std::string> keys;
+    std::map<std::string, std::pair<std::string, std::string>> text; // key -> label, unit
+};
+
+ChainRows chainRowsOf(const std::vector<CalibrationField>& fields)
+{
+    ChainRows rows;
+    for (const auto& f : fields) {
+        if (!f.group.starts_with("Master chain")) continue;
+        const std::string key = lastKey(f.field);
+        if (!rows.text.count(key)) {
+            rows.keys.push_back(key);
+            rows.text[key] = {f.label, f.unit};
+        }
+    }
+    return rows;
+}
+
+/// A group box per group, made on first use in its tab's page; its grid.
+struct GroupGrids {
+    const PageLayouts& pages;
+    std::map<std::string, QGridLayout*> grids;
+
+    QGridLayout* grid(const std::string& name)
+    {
+        auto it = grids.find(name);
+        if (it != grids.end()) return it->second;
+        auto* box = new QGroupBox(q(name));
+        box->setObjectName(q("group " + name));
+        auto* grid = new QGridLayout(box);
+        grid->setHorizontalSpacing(8);
+        grid->setVerticalSpacing(3);
+        pages[tabOf(name)]->addWidget(box);
+        grids[name] = grid;
+        return grid;
+    }
+};
+
+void addChainHeads(QGridLayout* grid, const ChainRows& rows)
+{
+    for (int c = 0; c < 4; ++c) {
+        auto* h = new QLabel(CalibrationPanel::tr("Chain %1").arg(c + 1));
+        h->setAlignment(Qt::AlignCenter);
+        grid->addWidget(h, 0, c + 1);
+    }
+    for (std::size_t r = 0; r < rows.keys.size(); ++r) {
+        const auto& [label, unit] = rows.text.at(rows.keys[r]);
+        grid->addWidget(new QLabel(q(label)), static_cast<int>(r) + 1, 0);
+        grid->addWidget(new QLabel(q(unit)), static_cast<int>(r) + 1, 5);
+    }
+}
+
+void addChainEditor(QGridLayout* grid, const CalibrationField& f, const ChainRows& rows, QWidget* editor)
+{
+    const int chain = std::stoi(f.group.substr(std::string("Master chain ").size()));
+    const int row =
+        static_cast<int>(std::find(rows.keys.begin(), rows.keys.end(), lastKey(f.field)) - rows.keys.begin());
+    grid->addWidget(editor, row + 1, chain);
+}
+
+/// The CAN grids: one row per bus / node, its name, then a column per kind of value.
+void addCanHeads(QGridLayout* grid, bool buses)
+{
+    using P = CalibrationPanel;
+    const QStringList heads =
+        buses ? QStringList{P::tr("bus"), P::tr("interface"), P::tr("FD"), P::tr("nominal"), P::tr("data"), QString()}
+              : QStringList{P::tr("node"), P::tr("id"),    P::tr("bus"), P::tr("counts"),
+                            QString(),     P::tr("rated"), QString()};
+    for (int c = 0; c < heads.size(); ++c)
+        grid->addWidget(new QLabel(heads[c]), 0, c);
+}
+
+void addCanEditor(QGridLayout* grid, const CalibrationField& f, QWidget* editor)
+{
+    const bool buses = f.group == "CAN buses";
+    const std::string prefix = f.field.substr(0, f.field.find(']') + 1); // can.nodes[3]
+    const int row = std::stoi(prefix.substr(prefix.find('[') + 1)) + 1;
+    if (!grid->itemAtPosition(row, 0)) grid->addWidget(new QLabel(q(f.label.substr(0, f.label.find(':')))), row, 0);
+    const std::string key = lastKey(f.field);
+    int col = 1;
+    if (buses)
+        col = key == "interface" ? 1 : key == "fd" ? 2 : key == "nominal_bitrate_bps" ? 3 : 4;
+    else
+        col = key == "id" ? 1 : key == "bus" ? 2 : key.starts_with("counts_per") ? 3 : 5;
+    const int width = buses ? (col == 1   ? 96
+                               : col == 2 ? 48
+                                          : 80)
+                            : (col == 1   ? 48
+                               : col == 2 ? 60
+                               : col == 3 ? 72
+                                          : 52);
+    editor->setMinimumWidth(width);
+    editor->setMaximumWidth(width);
+    grid->addWidget(editor, row, col);
+    if (buses && col == 4) grid->addWidget(new QLabel(CalibrationPanel::tr("bit/s")), row, 5);
+    if (!buses && (col == 3 || col == 5)) {
+        std::string unit = f.unit;
+        if (unit.starts_with("counts")) unit = unit.substr(6); // "/rev", "/mm" under "counts"
+        grid->addWidget(new QLabel(q(unit)), row, col + 1);
+    }
+}
+
 } // namespace
 
 CalibrationReviewDialog::CalibrationReviewDialog(const std::vector<ConfigChange>& changes, const QString& configPath,
@@ -216,126 +336,50 @@ void CalibrationPanel::build()
 
     tabs_ = new QTabWidget(this);
     tabs_->setObjectName(QStringLiteral("calibrationTabs"));
-    QWidget* pages[4];
-    QVBoxLayout* pageLayouts[4];
-    const char* names[4] = {"Master", "Slave && limits", "Control", "CAN"};
-    for (int i = 0; i < 4; ++i) {
-        pages[i] = new QWidget;
-        pageLayouts[i] = new QVBoxLayout(pages[i]);
-        pageLayouts[i]->setContentsMargins(4, 4, 4, 4);
-        tabs_->addTab(scrolled(pages[i]), tr(names[i]));
-    }
+    const PageLayouts pages = addPages(tabs_);
+    addFieldEditors(pages);
+    addRigActions(pages);
+    for (auto* l : pages)
+        l->addStretch(1);
+    layout->addWidget(tabs_, 1);
+    addFooter(layout);
+}
 
-    // Master chains: one column per chain, one row per key.
-    std::vector<std::string> chainKeys;
-    std::map<std::string, std::pair<std::string, std::string>> chainKeyText; // key -> label, unit
-    for (const auto& f : model_->fields()) {
-        if (!f.group.starts_with("Master chain")) continue;
-        const std::string key = lastKey(f.field);
-        if (!chainKeyText.count(key)) {
-            chainKeys.push_back(key);
-            chainKeyText[key] = {f.label, f.unit};
-        }
-    }
-
-    std::map<std::string, QGridLayout*> groups;
-    std::vector<std::string> groupOrder;
-    const auto groupGrid = [&](const std::string& name) {
-        auto it = groups.find(name);
-        if (it != groups.end()) return it->second;
-        auto* box = new QGroupBox(q(name));
-        box->setObjectName(q("group " + name));
-        auto* grid = new QGridLayout(box);
-        grid->setHorizontalSpacing(8);
-        grid->setVerticalSpacing(3);
-        pageLayouts[tabOf(name)]->addWidget(box);
-        groups[name] = grid;
-        groupOrder.push_back(name);
-        return grid;
-    };
-
+void CalibrationPanel::addFieldEditors(const Pages& pages)
+{
+    const ChainRows chainRows = chainRowsOf(model_->fields());
+    GroupGrids groups{pages, {}};
     for (const auto& f : model_->fields()) {
         if (f.group.starts_with("Master chain")) {
-            QGridLayout* grid = groupGrid("Master chains");
-            if (grid->count() == 0) {
-                for (int c = 0; c < 4; ++c) {
-                    auto* h = new QLabel(tr("Chain %1").arg(c + 1));
-                    h->setAlignment(Qt::AlignCenter);
-                    grid->addWidget(h, 0, c + 1);
-                }
-                for (std::size_t r = 0; r < chainKeys.size(); ++r) {
-                    const auto& [label, unit] = chainKeyText[chainKeys[r]];
-                    grid->addWidget(new QLabel(q(label)), static_cast<int>(r) + 1, 0);
-                    grid->addWidget(new QLabel(q(unit)), static_cast<int>(r) + 1, 5);
-                }
-            }
-            const int chain = std::stoi(f.group.substr(std::string("Master chain ").size()));
-            const int row =
-                static_cast<int>(std::find(chainKeys.begin(), chainKeys.end(), lastKey(f.field)) - chainKeys.begin());
-            grid->addWidget(makeEditor(f), row + 1, chain);
-            continue;
+            QGridLayout* grid = groups.grid("Master chains");
+            if (grid->count() == 0) addChainHeads(grid, chainRows);
+            addChainEditor(grid, f, chainRows, makeEditor(f));
+        } else if (f.group == "CAN buses" || f.group == "CAN nodes") {
+            QGridLayout* grid = groups.grid(f.group);
+            if (grid->count() == 0) addCanHeads(grid, f.group == "CAN buses");
+            addCanEditor(grid, f, makeEditor(f));
+        } else {
+            QGridLayout* grid = groups.grid(f.group);
+            const int row = grid->rowCount();
+            auto* label = new QLabel(q(f.label));
+            label->setToolTip(displayName(f.field));
+            grid->addWidget(label, row, 0);
+            grid->addWidget(makeEditor(f), row, 1);
+            grid->addWidget(new QLabel(q(f.unit)), row, 2);
+            grid->setColumnStretch(0, 1);
         }
-        if (f.group == "CAN buses" || f.group == "CAN nodes") {
-            // One row per bus / node: name, then a column per kind of value.
-            const bool buses = f.group == "CAN buses";
-            QGridLayout* grid = groupGrid(f.group);
-            if (grid->count() == 0) {
-                const QStringList heads =
-                    buses
-                        ? QStringList{tr("bus"), tr("interface"), tr("FD"), tr("nominal"), tr("data"), QString()}
-                        : QStringList{tr("node"), tr("id"), tr("bus"), tr("counts"), QString(), tr("rated"), QString()};
-                for (int c = 0; c < heads.size(); ++c)
-                    grid->addWidget(new QLabel(heads[c]), 0, c);
-            }
-            const std::string prefix = f.field.substr(0, f.field.find(']') + 1); // can.nodes[3]
-            const int index = std::stoi(prefix.substr(prefix.find('[') + 1));
-            const int row = index + 1;
-            if (!grid->itemAtPosition(row, 0)) {
-                const std::string name = f.label.substr(0, f.label.find(':'));
-                grid->addWidget(new QLabel(q(name)), row, 0);
-            }
-            const std::string key = lastKey(f.field);
-            int col = 1;
-            if (buses)
-                col = key == "interface" ? 1 : key == "fd" ? 2 : key == "nominal_bitrate_bps" ? 3 : 4;
-            else
-                col = key == "id" ? 1 : key == "bus" ? 2 : key.starts_with("counts_per") ? 3 : 5;
-            QWidget* e = makeEditor(f);
-            const int width = buses ? (col == 1   ? 96
-                                       : col == 2 ? 48
-                                                  : 80)
-                                    : (col == 1   ? 48
-                                       : col == 2 ? 60
-                                       : col == 3 ? 72
-                                                  : 52);
-            e->setMinimumWidth(width);
-            e->setMaximumWidth(width);
-            grid->addWidget(e, row, col);
-            if (buses && col == 4) grid->addWidget(new QLabel(tr("bit/s")), row, 5);
-            if (!buses && (col == 3 || col == 5)) {
-                std::string unit = f.unit;
-                if (unit.starts_with("counts")) unit = unit.substr(6); // "/rev", "/mm" under "counts"
-                grid->addWidget(new QLabel(q(unit)), row, col + 1);
-            }
-            continue;
-        }
-        QGridLayout* grid = groupGrid(f.group);
-        const int row = grid->rowCount();
-        auto* label = new QLabel(q(f.label));
-        label->setToolTip(displayName(f.field));
-        grid->addWidget(label, row, 0);
-        grid->addWidget(makeEditor(f), row, 1);
-        grid->addWidget(new QLabel(q(f.unit)), row, 2);
-        grid->setColumnStretch(0, 1);
     }
+}
 
+void CalibrationPanel::addRigActions(const Pages& pages)
+{
     // Master: zeroing at the mechanical home.
     zero_ = new QPushButton(tr("Zero encoders at home"));
     zero_->setObjectName(QStringLiteral("zeroEncoders"));
     zero_->setToolTip(tr("Hold the master at its mechanical home (R = I), then press: each chain's encoder offset is "
                          "computed from the measured angle and staged for review."));
     connect(zero_, &QPushButton::clicked, this, &CalibrationPanel::zeroEncodersAtHome);
-    pageLayouts[0]->insertWidget(0, zero_);
+    pages[0]->insertWidget(0, zero_);
 
     // Control: force sensor tare and its readout.
     tare_ = new QPushButton(tr("Tare force sensor"));
@@ -346,11 +390,11 @@ void CalibrationPanel::build()
     auto* tareRow = new QHBoxLayout;
     tareRow->addWidget(tare_);
     tareRow->addWidget(force_, 1);
-    pageLayouts[2]->insertLayout(0, tareRow);
-    for (auto* l : pageLayouts)
-        l->addStretch(1);
-    layout->addWidget(tabs_, 1);
+    pages[2]->insertLayout(0, tareRow);
+}
 
+void CalibrationPanel::addFooter(QVBoxLayout* layout)
+{
     problem_ = new QLabel(this);
     problem_->setObjectName(QStringLiteral("calibrationProblem"));
     problem_->setWordWrap(true);

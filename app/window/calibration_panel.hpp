@@ -12,6 +12,7 @@
 
 #include <QDialog>
 #include <QWidget>
+#include <array>
 #include <map>
 #include <memory>
 
@@ -22,6 +23,7 @@ class QLineEdit;
 class QPushButton;
 class QTableWidget;
 class QTabWidget;
+class QVBoxLayout;
 
 namespace ns::ui {
 
@@ -92,7 +94,14 @@ signals:
     void applied();
 
 private:
+    using Pages = std::array<QVBoxLayout*, 4>; ///< the tabs' page layouts: Master, Slave, Control, CAN
     void build();
+    /// The fields' editors in their groups (a group box per group, a grid in it), page by page.
+    void addFieldEditors(const Pages& pages);
+    /// Zero encoders (Master page), tare and the force readout (Control page).
+    void addRigActions(const Pages& pages);
+    /// The problem line, review / discard / apply and the status line under the tabs.
+    void addFooter(QVBoxLayout* layout);
     void refresh();
     void onPolled();
     void connectController();
