@@ -78,6 +78,128 @@ Mat3 rotationOf(const SlaveViewState& s)
     return eulerXyz(s.mu);
 }
 
+/// Base plate on the skin (z from 0 up), the ball joint at the RCM, U joints at b_i.
+vtkSmartPointer<vtkActor> basePlateActor(const SlaveGeometry& geometry)
+{
+    using namespace scene;
+    auto placed = vtkSmartPointer<vtkPolyData>::New();
+    placed->DeepCopy(annulus(9.0, geometry.baseRadius * kMm + 10.0, 4.0));
+    for (vtkIdType i = 0; i < placed->GetNumberOfPoints(); ++i) {
+        double p[3];
+        placed->GetPoint(i, p);
+        p[2] += 2.0;
+        placed->GetPoints()->SetPoint(i, p);
+    }
+    auto assembly = merge({placed, sphere(Vec3::Zero(), 5.5)});
+    for (const Vec3& b : geometry.baseJoints)
+        assembly = merge({assembly, sphere(b * kMm, 4.5)});
+    return makeActor(assembly, kBaseColour);
+}
+
+/// Top plate (its own frame: centre at the origin, normal z) with S joints at t_i and the upper
+/// sleeve of the central PS leg (the needle guide).
+vtkSmartPointer<vtkActor> topPlateActor(const SlaveGeometry& geometry)
+{
+    using namespace scene;
+    auto assembly = merge({annulus(3.5, geometry.topRadius * kMm + 8.0, 4.0), cylinderZ(3.4, -34.0, 14.0)});
+    for (const Vec3& t : geometry.topJoints)
+        assembly = merge({assembly, sphere(t * kMm, 3.6)});
+    return makeActor(assembly, kTopColour);
+}
+
+/// The phantom's layers (deepest first) and its outline, tinted glass drawn in the opaque pass.
+std::vector<vtkSmartPointer<vtkActor>> phantomGlass(const PhantomGeometry& phantom)
+{
+    using namespace scene;
+    std::vector<vtkSmartPointer<vtkActor>> glass;
+    const double hw = phantom.halfWidth * kMm;
+    const Vec3 e = phantom.entryPoint * kMm;
+    double top = e.z();
+    for (std::size_t i = 0; i < phantom.layers.size(); ++i) {
+        const double bottom = top - phantom.layers[i].thickness * kMm;
+        const bool skin = i == 0 && phantom.layers.size() > 1;
+        auto layer = makeActor(box(Vec3(e.x() - hw, e.y() - hw, bottom), Vec3(e.x() + hw, e.y() + hw, top)),
+                               skin ? kSkinColour : kGelColour, skin ? 0.30 : 0.12);
+        layer->GetProperty()->BackfaceCullingOn();
+        layer->GetProperty()->SetSpecular(0.05);
+        layer->ForceOpaqueOn();
+        glass.insert(glass.begin(), layer); // deepest first
+        top = bottom;
+    }
+    auto outline = vtkSmartPointer<vtkOutlineSource>::New();
+    outline->SetBounds(e.x() - hw, e.x() + hw, e.y() - hw, e.y() + hw, phantom.bottom() * kMm, e.z());
+    outline->Update();
+    auto outlineActor = makeActor(outline->GetOutput(), Vec3(0.70, 0.80, 0.90), 0.6);
+    outlineActor->GetProperty()->LightingOff();
+    outlineActor->ForceOpaqueOn();
+    glass.push_back(outlineActor);
+    return glass;
+}
+
+/// The target structure: the phantom's ellipsoid (hidden when the phantom has none).
+vtkSmartPointer<vtkActor> targetActor(const PhantomGeometry& phantom)
+{
+    auto target = scene::makeActor(scene::sphere(Vec3::Zero(), 1.0, 24), kAlmondColour);
+    target->GetProperty()->SetSpecular(0.05);
+    scene::setEllipsoid(target->GetUserMatrix(), phantom.targetCentre * kMm, phantom.targetSemiAxes * kMm);
+    target->SetVisibility(phantom.hasTarget);
+    return target;
+}
+
+/// Entry point: a ring on the skin around the RCM.
+vtkSmartPointer<vtkActor> entryRingActor(const PhantomGeometry& phantom)
+{
+    auto ring = scene::makeActor(scene::annulus(5.8, 7.6, 0.4), kPlanColour);
+    scene::setPose(ring->GetUserMatrix(), Mat3::Identity(), phantom.entryPoint * kMm + Vec3(0, 0, 0.25));
+    ring->GetProperty()->LightingOff();
+    return ring;
+}
+
+/// The overlay text, top left.
+vtkSmartPointer<vtkTextActor> overlayTextActor()
+{
+    auto info = vtkSmartPointer<vtkTextActor>::New();
+    info->GetTextProperty()->SetFontSize(15);
+    info->GetTextProperty()->SetColor(0.95, 0.96, 0.98);
+    info->GetTextProperty()->ShadowOn();
+    info->GetTextProperty()->SetVerticalJustificationToTop();
+    info->GetTextProperty()->SetLineSpacing(1.25);
+    info->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+    info->SetPosition(0.015, 0.975);
+    return info;
+}
+
+/// The close-up shows the main view's 3D actors (not the texts) through its own camera.
+void showActorsInCloseUp(vtkRenderer* main, vtkRenderer* closeUp)
+{
+    vtkActorCollection* actors = main->GetActors();
+    actors->InitTraversal();
+    while (vtkActor* a = actors->GetNextActor())
+        closeUp->AddActor(a);
+    auto caption = vtkSmartPointer<vtkTextActor>::New();
+    caption->SetInput(translated("Close-up along the plan").c_str());
+    caption->GetTextProperty()->SetFontSize(12);
+    caption->GetTextProperty()->SetColor(0.80, 0.83, 0.88);
+    caption->GetTextProperty()->SetVerticalJustificationToTop();
+    caption->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+    caption->SetPosition(0.03, 0.96);
+    closeUp->AddActor2D(caption);
+}
+
+/// A leg's length label: a 2D text anchored at a world point (not a 3D billboard), so there is no
+/// translucent pass at all and VTK skips its order-independent translucency buffers and composite.
+vtkSmartPointer<vtkTextActor> legLabelActor()
+{
+    auto label = vtkSmartPointer<vtkTextActor>::New();
+    label->GetPositionCoordinate()->SetCoordinateSystemToViewport(); // laid out per render
+    label->GetTextProperty()->SetFontSize(12);
+    label->GetTextProperty()->SetColor(0.92, 0.93, 0.96);
+    label->GetTextProperty()->ShadowOn();
+    label->GetTextProperty()->SetJustificationToCentered();
+    label->GetTextProperty()->SetVerticalJustificationToCentered();
+    return label;
+}
+
 } // namespace
 
 Vec3 SlaveScene::targetColour()
@@ -154,35 +276,38 @@ vtkRenderer* SlaveScene::closeUpRenderer() const
 
 void SlaveScene::buildStatic()
 {
-    using namespace scene;
-    const double rb = geometry_.baseRadius * kMm;
-    const double rt = geometry_.topRadius * kMm;
+    addRobotActors();
+    // Phantom: layers stacked below the entry point; only front faces so one layer of tint. The
+    // layers are tinted glass, but drawn in the opaque pass with blending (ForceOpaque) after
+    // everything inside them, the deepest layer first: one sorted pass instead of VTK's
+    // order-independent translucency (float buffers and a full-view composite per renderer,
+    // about a fifth of the frame with software OpenGL). Added to the renderer last, below.
+    const std::vector<vtkSmartPointer<vtkActor>> glass = phantomGlass(phantom_);
+    target_ = targetActor(phantom_);
+    renderer_->AddActor(target_);
+    renderer_->AddActor(entryRingActor(phantom_));
+    addPlanActors();
+    addTrailActor();
+    buildExtension();
+    for (const auto& a : glass)
+        renderer_->AddActor(a); // after everything they may cover
 
-    // Base plate on the skin (z from 0 up), the ball joint at the RCM, U joints at b_i.
-    {
-        auto plate = annulus(9.0, rb + 10.0, 4.0);
-        auto placed = vtkSmartPointer<vtkPolyData>::New();
-        placed->DeepCopy(plate);
-        for (vtkIdType i = 0; i < placed->GetNumberOfPoints(); ++i) {
-            double p[3];
-            placed->GetPoint(i, p);
-            p[2] += 2.0;
-            placed->GetPoints()->SetPoint(i, p);
-        }
-        auto assembly = merge({placed, sphere(Vec3::Zero(), 5.5)});
-        for (const Vec3& b : geometry_.baseJoints)
-            assembly = merge({assembly, sphere(b * kMm, 4.5)});
-        renderer_->AddActor(makeActor(assembly, kBaseColour));
+    info_ = overlayTextActor();
+    renderer_->AddActor2D(info_);
+    showActorsInCloseUp(renderer_, closeUp_);
+    for (auto& label : legLabels_) {
+        label = legLabelActor();
+        renderer_->AddActor2D(label);
     }
-    // Top plate (its own frame: centre at the origin, normal z) with S joints at t_i and the
-    // upper sleeve of the central PS leg (the needle guide).
-    {
-        auto assembly = merge({annulus(3.5, rt + 8.0, 4.0), cylinderZ(3.4, -34.0, 14.0)});
-        for (const Vec3& t : geometry_.topJoints)
-            assembly = merge({assembly, sphere(t * kMm, 3.6)});
-        topPlate_ = makeActor(assembly, kTopColour);
-        renderer_->AddActor(topPlate_);
-    }
+    buildOverlays();
+}
+
+void SlaveScene::addRobotActors()
+{
+    using namespace scene;
+    renderer_->AddActor(basePlateActor(geometry_));
+    topPlate_ = topPlateActor(geometry_);
+    renderer_->AddActor(topPlate_);
     lowerGuide_ = makeActor(cylinderZ(2.5, 4.0, 42.0), kBarrelColour); // needle frame, from the ball up
     renderer_->AddActor(lowerGuide_);
     auto unit = unitCylinderZ(20);
@@ -199,58 +324,22 @@ void SlaveScene::buildStatic()
     renderer_->AddActor(tip_);
     carriage_ = makeActor(box(Vec3(-7, -7, 0), Vec3(7, 7, 12)), Vec3(0.25, 0.27, 0.31));
     renderer_->AddActor(carriage_);
+}
 
-    // Phantom: layers stacked below the entry point; only front faces so one layer of tint. The
-    // layers are tinted glass, but drawn in the opaque pass with blending (ForceOpaque) after
-    // everything inside them, the deepest layer first: one sorted pass instead of VTK's
-    // order-independent translucency (float buffers and a full-view composite per renderer,
-    // about a fifth of the frame with software OpenGL). Added to the renderer last, below.
-    std::vector<vtkSmartPointer<vtkActor>> glass;
-    {
-        const double hw = phantom_.halfWidth * kMm;
-        const Vec3 e = phantom_.entryPoint * kMm;
-        double top = e.z();
-        for (std::size_t i = 0; i < phantom_.layers.size(); ++i) {
-            const double bottom = top - phantom_.layers[i].thickness * kMm;
-            const bool skin = i == 0 && phantom_.layers.size() > 1;
-            auto layer = makeActor(box(Vec3(e.x() - hw, e.y() - hw, bottom), Vec3(e.x() + hw, e.y() + hw, top)),
-                                   skin ? kSkinColour : kGelColour, skin ? 0.30 : 0.12);
-            layer->GetProperty()->BackfaceCullingOn();
-            layer->GetProperty()->SetSpecular(0.05);
-            layer->ForceOpaqueOn();
-            glass.insert(glass.begin(), layer); // deepest first
-            top = bottom;
-        }
-        auto outline = vtkSmartPointer<vtkOutlineSource>::New();
-        outline->SetBounds(e.x() - hw, e.x() + hw, e.y() - hw, e.y() + hw, phantom_.bottom() * kMm, e.z());
-        outline->Update();
-        auto outlineActor = makeActor(outline->GetOutput(), Vec3(0.70, 0.80, 0.90), 0.6);
-        outlineActor->GetProperty()->LightingOff();
-        outlineActor->ForceOpaqueOn();
-        glass.push_back(outlineActor);
-
-        target_ = makeActor(sphere(Vec3::Zero(), 1.0, 24), kAlmondColour);
-        target_->GetProperty()->SetSpecular(0.05);
-        scene::setEllipsoid(target_->GetUserMatrix(), phantom_.targetCentre * kMm, phantom_.targetSemiAxes * kMm);
-        target_->SetVisibility(phantom_.hasTarget);
-        renderer_->AddActor(target_);
-
-        // Entry point: a ring on the skin around the RCM.
-        auto ring = makeActor(annulus(5.8, 7.6, 0.4), kPlanColour);
-        scene::setPose(ring->GetUserMatrix(), Mat3::Identity(), e + Vec3(0, 0, 0.25));
-        ring->GetProperty()->LightingOff();
-        renderer_->AddActor(ring);
-    }
-
+void SlaveScene::addPlanActors()
+{
     // Planned line (dashed, rebuilt only when the target changes) and the planned target.
     plannedLineData_ = vtkSmartPointer<vtkPolyData>::New();
-    plannedLine_ = makeActor(plannedLineData_, kPlanColour);
+    plannedLine_ = scene::makeActor(plannedLineData_, kPlanColour);
     plannedLine_->GetProperty()->SetLineWidth(2.5);
     plannedLine_->GetProperty()->LightingOff();
     renderer_->AddActor(plannedLine_);
-    plannedTarget_ = makeActor(sphere(Vec3::Zero(), 1.6), kPlanColour);
+    plannedTarget_ = scene::makeActor(scene::sphere(Vec3::Zero(), 1.6), kPlanColour);
     renderer_->AddActor(plannedTarget_);
+}
 
+void SlaveScene::addTrailActor()
+{
     // Tip trajectory: a fixed polyline over kTrailCapacity points; unused points repeat the newest.
     trailPoints_ = vtkSmartPointer<vtkPoints>::New();
     trailPoints_->SetDataTypeToDouble();
@@ -264,52 +353,11 @@ void SlaveScene::buildStatic()
     trailData_ = vtkSmartPointer<vtkPolyData>::New();
     trailData_->SetPoints(trailPoints_);
     trailData_->SetLines(lines);
-    trail_ = makeActor(trailData_, kTrailColour);
+    trail_ = scene::makeActor(trailData_, kTrailColour);
     trail_->GetProperty()->SetLineWidth(3.0);
     trail_->GetProperty()->LightingOff();
     trail_->SetVisibility(false);
     renderer_->AddActor(trail_);
-    buildExtension();
-    for (const auto& a : glass)
-        renderer_->AddActor(a); // after everything they may cover
-
-    info_ = vtkSmartPointer<vtkTextActor>::New();
-    info_->GetTextProperty()->SetFontSize(15);
-    info_->GetTextProperty()->SetColor(0.95, 0.96, 0.98);
-    info_->GetTextProperty()->ShadowOn();
-    info_->GetTextProperty()->SetVerticalJustificationToTop();
-    info_->GetTextProperty()->SetLineSpacing(1.25);
-    info_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-    info_->SetPosition(0.015, 0.975);
-    renderer_->AddActor2D(info_);
-
-    // The close-up shows the same 3D actors (not the texts) through its own camera.
-    vtkActorCollection* actors = renderer_->GetActors();
-    actors->InitTraversal();
-    while (vtkActor* a = actors->GetNextActor())
-        closeUp_->AddActor(a);
-    auto caption = vtkSmartPointer<vtkTextActor>::New();
-    caption->SetInput(translated("Close-up along the plan").c_str());
-    caption->GetTextProperty()->SetFontSize(12);
-    caption->GetTextProperty()->SetColor(0.80, 0.83, 0.88);
-    caption->GetTextProperty()->SetVerticalJustificationToTop();
-    caption->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-    caption->SetPosition(0.03, 0.96);
-    closeUp_->AddActor2D(caption);
-
-    for (int i = 0; i < 4; ++i) {
-        // A 2D text anchored at a world point (not a 3D billboard): no translucent pass at all,
-        // so VTK skips its order-independent translucency buffers and full-view composite.
-        legLabels_[i] = vtkSmartPointer<vtkTextActor>::New();
-        legLabels_[i]->GetPositionCoordinate()->SetCoordinateSystemToViewport(); // laid out per render
-        legLabels_[i]->GetTextProperty()->SetFontSize(12);
-        legLabels_[i]->GetTextProperty()->SetColor(0.92, 0.93, 0.96);
-        legLabels_[i]->GetTextProperty()->ShadowOn();
-        legLabels_[i]->GetTextProperty()->SetJustificationToCentered();
-        legLabels_[i]->GetTextProperty()->SetVerticalJustificationToCentered();
-        renderer_->AddActor2D(legLabels_[i]);
-    }
-    buildOverlays();
 }
 
 void SlaveScene::buildExtension()
@@ -567,15 +615,22 @@ void SlaveScene::flushTrail()
 
 void SlaveScene::update(const SlaveViewState& state)
 {
-    using namespace scene;
     const SlavePose pose = poseOf(state);
     const Mat3 r = rotationOf(state);
     const Vec3 axis = r.col(2);
 
     // Top plate and guide.
-    setPose(topPlate_->GetUserMatrix(), r, pose.d * kMm * axis);
-    setPose(lowerGuide_->GetUserMatrix(), r, Vec3::Zero());
+    scene::setPose(topPlate_->GetUserMatrix(), r, pose.d * kMm * axis);
+    scene::setPose(lowerGuide_->GetUserMatrix(), r, Vec3::Zero());
+    const bool labelChanged = moveLegs(state, pose);
+    const Vec3 tip = moveNeedle(state, pose, r);
+    updatePlanAndTrail(state, tip, axis);
+    writeOverlayText(state, tip, axis);
+    refreshTexts(labelChanged);
+}
 
+bool SlaveScene::moveLegs(const SlaveViewState& state, const SlavePose& pose)
+{
     // Legs: barrel from the base joint, rod to the top joint.
     bool labelChanged = false;
     for (int i = 0; i < 4; ++i) {
@@ -584,8 +639,8 @@ void SlaveScene::update(const SlaveViewState& state)
         const Vec3 d = t - b;
         const double length = d.norm();
         const Vec3 u = length > 1e-9 ? Vec3(d / length) : Vec3::UnitZ();
-        setSegment(barrels_[i]->GetUserMatrix(), b, b + std::min(38.0, 0.6 * length) * u, 4.6);
-        setSegment(rods_[i]->GetUserMatrix(), b, t, 2.4);
+        scene::setSegment(barrels_[i]->GetUserMatrix(), b, b + std::min(38.0, 0.6 * length) * u, 4.6);
+        scene::setSegment(rods_[i]->GetUserMatrix(), b, t, 2.4);
         const bool warn = (state.legLimitMask >> i) & 1u;
         const Vec3& c = warn ? kWarnColour : kRodColour;
         rods_[i]->GetProperty()->SetColor(c.x(), c.y(), c.z());
@@ -601,16 +656,23 @@ void SlaveScene::update(const SlaveViewState& state)
         mid += 24.0 * out;
         legAnchors_[i] = mid; // on screen before each render (layoutLegLabels)
     }
+    return labelChanged;
+}
 
+Vec3 SlaveScene::moveNeedle(const SlaveViewState& state, const SlavePose& pose, const Mat3& r)
+{
     // Needle: tip at -depth R z, a fixed length behind it; the carriage holds its end.
     const double totalLength = (geometry_.plateDistanceNominal + geometry_.needleStroke) * kMm + 10.0;
     const Vec3 tip = needleTip(pose, state.needleDepth) * kMm;
-    const Vec3 tail = tip + totalLength * axis;
-    setSegment(needle_->GetUserMatrix(), tip, tail, 0.65);
-    setPose(tip_->GetUserMatrix(), Mat3::Identity(), tip);
-    setPose(carriage_->GetUserMatrix(), r, tail);
+    const Vec3 tail = tip + totalLength * r.col(2);
+    scene::setSegment(needle_->GetUserMatrix(), tip, tail, 0.65);
+    scene::setPose(tip_->GetUserMatrix(), Mat3::Identity(), tip);
+    scene::setPose(carriage_->GetUserMatrix(), r, tail);
+    return tip;
+}
 
-    // Plan and trajectory.
+void SlaveScene::updatePlanAndTrail(const SlaveViewState& state, const Vec3& tipMm, const Vec3& axis)
+{
     const Vec3 entry = phantom_.entryPoint * kMm;
     const Vec3 targetMm = state.target * kMm;
     if (state.targetSet != plannedVisible_ || (state.targetSet && (targetMm - plannedTargetMm_).norm() > 1e-6)) {
@@ -621,16 +683,18 @@ void SlaveScene::update(const SlaveViewState& state)
         trailEpoch_ = state.trajectoryEpoch;
         haveEpoch_ = true;
     }
-    if (state.needleDepth > 0) appendTrail(tip);
+    if (state.needleDepth > 0) appendTrail(tipMm);
     flushTrail();
     // The needle's current line, from the tip to the target's depth (where the plan ends).
     const double targetDepthMm = state.targetSet ? state.target.dot(-axis) * kMm : 0.0;
-    setExtension(tip, targetDepthMm * -axis, state.targetSet && targetDepthMm > state.needleDepth * kMm + 0.5);
+    setExtension(tipMm, targetDepthMm * -axis, state.targetSet && targetDepthMm > state.needleDepth * kMm + 0.5);
+}
 
-    // Overlay text.
+void SlaveScene::writeOverlayText(const SlaveViewState& state, const Vec3& tipMm, const Vec3& axis)
+{
     char line1[192], line2[96], line3[128];
     if (state.targetSet) {
-        const Vec3 toTarget = state.target - tip / kMm;
+        const Vec3 toTarget = state.target - tipMm / kMm;
         const Vec3 down = -axis;
         const double offAxis = (state.target.cross(down)).norm();
         const double ahead = state.target.dot(down) - state.needleDepth;
@@ -644,6 +708,10 @@ void SlaveScene::update(const SlaveViewState& state)
     char text[sizeof infoBuffer_];
     std::snprintf(text, sizeof text, "%s\n%s\n%s", line1, line2, line3);
     if (std::strcmp(text, infoBuffer_) != 0) std::memcpy(infoBuffer_, text, sizeof infoBuffer_);
+}
+
+void SlaveScene::refreshTexts(bool labelChanged)
+{
     const bool infoChanged = std::strcmp(info_->GetInput() ? info_->GetInput() : "", infoBuffer_) != 0;
     if (!infoChanged && !labelChanged) {
         textRefresh_.settle();

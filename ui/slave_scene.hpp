@@ -24,6 +24,10 @@ class vtkRenderer;
 class vtkObject;
 class vtkTextActor;
 
+namespace ns {
+struct SlavePose;
+}
+
 namespace ns::ui {
 
 class SlaveScene {
@@ -87,6 +91,19 @@ public:
 
 private:
     void buildStatic();
+    /// The robot: base and top plates, the needle guide, the legs, the needle, its tip, the carriage.
+    void addRobotActors();
+    /// The planned line (rebuilt by setPlannedLine) and the planned target.
+    void addPlanActors();
+    void addTrailActor();
+    /// update()'s parts: the legs and their labels' texts (true when a label changed), the needle
+    /// (returns its tip, mm), the plan, trajectory and extension line, the overlay text, and the
+    /// texts handed to VTK at the refresh interval.
+    bool moveLegs(const SlaveViewState& state, const SlavePose& pose);
+    Vec3 moveNeedle(const SlaveViewState& state, const SlavePose& pose, const Mat3& r);
+    void updatePlanAndTrail(const SlaveViewState& state, const Vec3& tipMm, const Vec3& axis);
+    void writeOverlayText(const SlaveViewState& state, const Vec3& tipMm, const Vec3& axis);
+    void refreshTexts(bool labelChanged);
     void aimCloseUp();
     void setPlannedLine(const Vec3& entryMm, const Vec3& targetMm, bool visible);
     void appendTrail(const Vec3& tipMm);
