@@ -39,6 +39,91 @@ Vec3 s3Local(const MasterChainGeometry& c)
     return rotX(c.alpha23) * Vec3::UnitZ();
 }
 
+/// Base: the four motors along S1, a ring joining them, a pedestal below the centre.
+void addBaseActors(vtkRenderer* renderer, const MasterGeometry& geometry)
+{
+    using namespace scene;
+    const double motorIn = 50.0, motorOut = 80.0;
+    double ringHeight = 0, ringRadius = 0;
+    for (int m = 0; m < 4; ++m) {
+        const auto& c = geometry.chains[m];
+        const Vec3 s1 = (rotZ(c.gamma01) * rotX(c.alpha01)).col(2);
+        auto motor = merge({cylinderBetween(motorIn * s1, motorOut * s1, 10.0),
+                            cylinderBetween(motorOut * s1, (MasterScene::kProximalRadius - 4.0) * s1, 3.0)});
+        renderer->AddActor(makeActor(motor, kBaseColour));
+        ringHeight += motorIn * s1.z() / 4;
+        ringRadius += motorIn * std::hypot(s1.x(), s1.y()) / 4;
+    }
+    auto footActor = makeActor(annulus(0.0, 85.0, 6.0), kBaseColour);
+    setPose(footActor->GetUserMatrix(), Mat3::Identity(), Vec3(0, 0, -123.0));
+    renderer->AddActor(footActor);
+    renderer->AddActor(makeActor(merge({circleTube(Vec3(0, 0, ringHeight), Vec3::UnitZ(), ringRadius, 4.0),
+                                        cylinderZ(9.0, -120.0, ringHeight - 4.0), sphere(Vec3::Zero(), 3.5)}),
+                                 kBaseColour));
+    for (int m = 0; m < 4; ++m) {
+        const Vec3 s1 = (rotZ(geometry.chains[m].gamma01) * rotX(geometry.chains[m].alpha01)).col(2);
+        const Vec3 p = motorIn * s1;
+        renderer->AddActor(
+            makeActor(cylinderBetween(Vec3(0, 0, ringHeight), Vec3(p.x(), p.y(), ringHeight), 3.0), kBaseColour));
+    }
+}
+
+// Links in their own frames. Proximal: F1 = Rz(g01) Rx(a01) Rz(psi1), arc z -> Rx(a12) z, with
+// the S1 hub and the S2 joint housing. Distal: F2 with z = S2, arc z -> Rx(a23) z and the S3
+// joint housing.
+vtkSmartPointer<vtkActor> proximalLinkActor(const MasterChainGeometry& c, const Vec3& colour)
+{
+    using namespace scene;
+    const double rp = MasterScene::kProximalRadius, rd = MasterScene::kDistalRadius;
+    const Vec3 z = Vec3::UnitZ();
+    const Vec3 s2 = s2Local(c);
+    return makeActor(merge({arcTube(z, s2, c.alpha12, rp, 4.5), cylinderBetween((rp - 6.0) * z, (rp + 5.0) * z, 6.0),
+                            cylinderBetween((rp - 6.0) * s2, (rd + 6.0) * s2, 5.5)}),
+                     colour);
+}
+
+vtkSmartPointer<vtkActor> distalLinkActor(const MasterChainGeometry& c, const Vec3& colour)
+{
+    using namespace scene;
+    const double rd = MasterScene::kDistalRadius, rs = MasterScene::kPlatformRadius;
+    const Vec3 s3 = s3Local(c);
+    return makeActor(
+        merge({arcTube(Vec3::UnitZ(), s3, c.alpha23, rd, 4.5), cylinderBetween((rd - 5.0) * s3, (rs + 4.0) * s3, 5.5)}),
+        colour);
+}
+
+vtkSmartPointer<vtkTextActor> infoTextActor()
+{
+    auto info = vtkSmartPointer<vtkTextActor>::New();
+    info->GetTextProperty()->SetFontSize(14);
+    info->GetTextProperty()->SetColor(0.95, 0.96, 0.98);
+    info->GetTextProperty()->ShadowOn();
+    // Bottom left, beside the base: the handle's shaft reaches the top of the view at most poses.
+    info->GetTextProperty()->SetVerticalJustificationToBottom();
+    info->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+    info->SetPosition(0.02, 0.03);
+    // On a box: the handle's shaft may pass behind the text at some poses, the text stays readable.
+    info->GetTextProperty()->SetBackgroundColor(0.05, 0.06, 0.08);
+    info->GetTextProperty()->SetBackgroundOpacity(0.6);
+    return info;
+}
+
+/// The encoder inconsistency warning, top left, hidden until the chains disagree.
+vtkSmartPointer<vtkTextActor> warningTextActor(const std::string& text)
+{
+    auto warning = vtkSmartPointer<vtkTextActor>::New();
+    warning->GetTextProperty()->SetFontSize(15);
+    warning->GetTextProperty()->BoldOn();
+    warning->GetTextProperty()->SetColor(1.0, 0.35, 0.25);
+    warning->GetTextProperty()->ShadowOn();
+    warning->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+    warning->GetTextProperty()->SetVerticalJustificationToTop();
+    warning->SetPosition(0.02, 0.97);
+    warning->SetInput(text.c_str());
+    warning->SetVisibility(false);
+    return warning;
+}
+
 } // namespace
 
 MasterChainAxes masterChainAxes(const MasterChainGeometry& c, const Mat3& platform, double phi1)
@@ -94,107 +179,52 @@ vtkRenderer* MasterScene::renderer() const
 
 void MasterScene::buildStatic()
 {
-    using namespace scene;
-    // Base: the four motors along S1, a ring joining them, a pedestal below the centre.
-    const double motorIn = 50.0, motorOut = 80.0;
-    double ringHeight = 0, ringRadius = 0;
+    addBaseActors(renderer_, geometry_);
     for (int m = 0; m < 4; ++m) {
-        const auto& c = geometry_.chains[m];
-        const Vec3 s1 = (rotZ(c.gamma01) * rotX(c.alpha01)).col(2);
-        auto motor = merge({cylinderBetween(motorIn * s1, motorOut * s1, 10.0),
-                            cylinderBetween(motorOut * s1, (kProximalRadius - 4.0) * s1, 3.0)});
-        renderer_->AddActor(makeActor(motor, kBaseColour));
-        ringHeight += motorIn * s1.z() / 4;
-        ringRadius += motorIn * std::hypot(s1.x(), s1.y()) / 4;
-    }
-    auto foot = annulus(0.0, 85.0, 6.0);
-    auto footActor = makeActor(foot, kBaseColour);
-    setPose(footActor->GetUserMatrix(), Mat3::Identity(), Vec3(0, 0, -123.0));
-    renderer_->AddActor(footActor);
-    renderer_->AddActor(makeActor(merge({circleTube(Vec3(0, 0, ringHeight), Vec3::UnitZ(), ringRadius, 4.0),
-                                         cylinderZ(9.0, -120.0, ringHeight - 4.0), sphere(Vec3::Zero(), 3.5)}),
-                                  kBaseColour));
-    for (int m = 0; m < 4; ++m) {
-        const Vec3 s1 = (rotZ(geometry_.chains[m].gamma01) * rotX(geometry_.chains[m].alpha01)).col(2);
-        const Vec3 p = motorIn * s1;
-        renderer_->AddActor(
-            makeActor(cylinderBetween(Vec3(0, 0, ringHeight), Vec3(p.x(), p.y(), ringHeight), 3.0), kBaseColour));
-    }
-
-    // Links in their own frames. Proximal: F1 = Rz(g01) Rx(a01) Rz(psi1), arc z -> Rx(a12) z,
-    // with the S1 hub and the S2 joint housing. Distal: F2 with z = S2, arc z -> Rx(a23) z and
-    // the S3 joint housing.
-    for (int m = 0; m < 4; ++m) {
-        const auto& c = geometry_.chains[m];
-        const Vec3 z = Vec3::UnitZ();
-        const Vec3 s2 = s2Local(c), s3 = s3Local(c);
-        auto proximal = merge({arcTube(z, s2, c.alpha12, kProximalRadius, 4.5),
-                               cylinderBetween((kProximalRadius - 6.0) * z, (kProximalRadius + 5.0) * z, 6.0),
-                               cylinderBetween((kProximalRadius - 6.0) * s2, (kDistalRadius + 6.0) * s2, 5.5)});
-        proximal_[m] = makeActor(proximal, kChainColours[m]);
+        proximal_[m] = proximalLinkActor(geometry_.chains[m], kChainColours[m]);
         renderer_->AddActor(proximal_[m]);
-        auto distal = merge({arcTube(z, s3, c.alpha23, kDistalRadius, 4.5),
-                             cylinderBetween((kDistalRadius - 5.0) * s3, (kPlatformRadius + 4.0) * s3, 5.5)});
-        distal_[m] = makeActor(distal, kChainColours[m] * 0.8);
+        distal_[m] = distalLinkActor(geometry_.chains[m], kChainColours[m] * 0.8);
         renderer_->AddActor(distal_[m]);
     }
-
-    // Platform (frame R_o): a plate through the S3 joints with arms to each joint.
-    {
-        double plateHeight = 0, plateRadius = 0;
-        for (const auto& c : geometry_.chains) {
-            plateHeight += kPlatformRadius * std::cos(c.alpha34) / 4;
-            plateRadius += kPlatformRadius * std::sin(c.alpha34) / 4;
-        }
-        auto plate = annulus(6.0, plateRadius + 8.0, 6.0);
-        auto placed = vtkSmartPointer<vtkPolyData>::New();
-        placed->DeepCopy(plate);
-        for (vtkIdType i = 0; i < placed->GetNumberOfPoints(); ++i) {
-            double p[3];
-            placed->GetPoint(i, p);
-            p[2] += plateHeight;
-            placed->GetPoints()->SetPoint(i, p);
-        }
-        auto platform = merge({placed});
-        for (const auto& c : geometry_.chains) {
-            const Vec3 s3 = rotZ(c.gamma34) * rotX(c.alpha34) * Vec3::UnitZ();
-            platform = merge({platform, sphere(kPlatformRadius * s3, 7.0)});
-        }
-        platform_ = makeActor(platform, stateColour(MasterHandleState::Free));
-        renderer_->AddActor(platform_);
-        rackBase_ = plateHeight + 8.0;
-        const double stroke = geometry_.handleStroke * 1e3;
-        rackTop_ = rackBase_ + stroke + 40.0;
-        rack_ = makeActor(cylinderZ(3.5, plateHeight, rackTop_), kRackColour);
-        renderer_->AddActor(rack_);
-        handle_ = makeActor(merge({cylinderZ(10.0, 0.0, 34.0), sphere(Vec3(0, 0, 34.0), 10.0)}),
-                            stateColour(MasterHandleState::Free));
-        renderer_->AddActor(handle_);
-    }
-
-    info_ = vtkSmartPointer<vtkTextActor>::New();
-    info_->GetTextProperty()->SetFontSize(14);
-    info_->GetTextProperty()->SetColor(0.95, 0.96, 0.98);
-    info_->GetTextProperty()->ShadowOn();
-    // Bottom left, beside the base: the handle's shaft reaches the top of the view at most poses.
-    info_->GetTextProperty()->SetVerticalJustificationToBottom();
-    info_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-    info_->SetPosition(0.02, 0.03);
-    // On a box: the handle's shaft may pass behind the text at some poses, the text stays readable.
-    info_->GetTextProperty()->SetBackgroundColor(0.05, 0.06, 0.08);
-    info_->GetTextProperty()->SetBackgroundOpacity(0.6);
+    addPlatformActors();
+    info_ = infoTextActor();
     renderer_->AddActor2D(info_);
-    warning_ = vtkSmartPointer<vtkTextActor>::New();
-    warning_->GetTextProperty()->SetFontSize(15);
-    warning_->GetTextProperty()->BoldOn();
-    warning_->GetTextProperty()->SetColor(1.0, 0.35, 0.25);
-    warning_->GetTextProperty()->ShadowOn();
-    warning_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-    warning_->GetTextProperty()->SetVerticalJustificationToTop();
-    warning_->SetPosition(0.02, 0.97);
-    warning_->SetInput(textEncoder_.c_str());
-    warning_->SetVisibility(false);
+    warning_ = warningTextActor(textEncoder_);
     renderer_->AddActor2D(warning_);
+}
+
+void MasterScene::addPlatformActors()
+{
+    using namespace scene;
+    // Platform (frame R_o): a plate through the S3 joints with arms to each joint.
+    double plateHeight = 0, plateRadius = 0;
+    for (const auto& c : geometry_.chains) {
+        plateHeight += kPlatformRadius * std::cos(c.alpha34) / 4;
+        plateRadius += kPlatformRadius * std::sin(c.alpha34) / 4;
+    }
+    auto placed = vtkSmartPointer<vtkPolyData>::New();
+    placed->DeepCopy(annulus(6.0, plateRadius + 8.0, 6.0));
+    for (vtkIdType i = 0; i < placed->GetNumberOfPoints(); ++i) {
+        double p[3];
+        placed->GetPoint(i, p);
+        p[2] += plateHeight;
+        placed->GetPoints()->SetPoint(i, p);
+    }
+    auto platform = merge({placed});
+    for (const auto& c : geometry_.chains) {
+        const Vec3 s3 = rotZ(c.gamma34) * rotX(c.alpha34) * Vec3::UnitZ();
+        platform = merge({platform, sphere(kPlatformRadius * s3, 7.0)});
+    }
+    platform_ = makeActor(platform, stateColour(MasterHandleState::Free));
+    renderer_->AddActor(platform_);
+    rackBase_ = plateHeight + 8.0;
+    const double stroke = geometry_.handleStroke * 1e3;
+    rackTop_ = rackBase_ + stroke + 40.0;
+    rack_ = makeActor(cylinderZ(3.5, plateHeight, rackTop_), kRackColour);
+    renderer_->AddActor(rack_);
+    handle_ = makeActor(merge({cylinderZ(10.0, 0.0, 34.0), sphere(Vec3(0, 0, 34.0), 10.0)}),
+                        stateColour(MasterHandleState::Free));
+    renderer_->AddActor(handle_);
 }
 
 void MasterScene::setSmoothEdges(bool on)

@@ -56,6 +56,8 @@ public:
 
 private:
     void buildStatic();
+    /// The platform (plate and its joints), the handle's rack and the handle.
+    void addPlatformActors();
     /// Before each render: the overlay's font size for the view's width.
     void onRenderStart(vtkObject*, unsigned long, void*);
 
