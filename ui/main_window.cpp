@@ -9,9 +9,9 @@
 #include "ui/vtk_view.hpp"
 
 #include <QApplication>
-#include <QGuiApplication>
 #include <QCloseEvent>
 #include <QDockWidget>
+#include <QGuiApplication>
 #include <QKeyEvent>
 #include <QLabel>
 #include <QMenu>
@@ -48,6 +48,14 @@ QScrollArea* scrolled(QWidget* w)
     return area;
 }
 
+QDockWidget* makeDock(QMainWindow* window, const QString& title, const QString& name, QWidget* content)
+{
+    auto* dock = new QDockWidget(title, window);
+    dock->setObjectName(name);
+    dock->setWidget(content);
+    return dock;
+}
+
 } // namespace
 
 MainWindow::MainWindow(QWidget* parent) : MainWindow(ConsoleGeometry{}, parent, true) {}
@@ -73,6 +81,15 @@ MainWindow::~MainWindow()
 
 void MainWindow::build(const ConsoleGeometry& geometry)
 {
+    buildViews(geometry);
+    buildDocks();
+    connectPanels();
+    buildStatusBar();
+    buildMenus();
+}
+
+void MainWindow::buildViews(const ConsoleGeometry& geometry)
+{
     slaveScene_ = std::make_unique<SlaveScene>(geometry.slave, PhantomGeometry::fromParams(geometry.phantom));
     masterScene_ = std::make_unique<MasterScene>(geometry.master);
 
@@ -83,38 +100,38 @@ void MainWindow::build(const ConsoleGeometry& geometry)
     slaveView_->addRenderer(slaveScene_->closeUpRenderer());
     setCentralWidget(slaveView_);
 
-    const auto makeDock = [this](const QString& title, const QString& name, QWidget* content) {
-        auto* dock = new QDockWidget(title, this);
-        dock->setObjectName(name);
-        dock->setWidget(content);
-        return dock;
-    };
-
     masterView_ = new VtkView;
     masterView_->setObjectName(QStringLiteral("masterView"));
     masterView_->setAccessibleName(tr("Master device"));
     masterView_->addRenderer(masterScene_->renderer());
     masterView_->setMinimumSize(280, 220);
-    masterDock_ = makeDock(tr("Master"), QStringLiteral("masterDock"), masterView_);
+}
+
+void MainWindow::buildDocks()
+{
+    masterDock_ = makeDock(this, tr("Master"), QStringLiteral("masterDock"), masterView_);
 
     forcePlot_ = new ForcePlot;
     forcePlot_->setObjectName(QStringLiteral("forcePlot"));
     forcePlot_->setMinimumHeight(170);
-    forceDock_ = makeDock(tr("Needle force"), QStringLiteral("forceDock"), forcePlot_);
+    forceDock_ = makeDock(this, tr("Needle force"), QStringLiteral("forceDock"), forcePlot_);
 
     procedure_ = new ProcedurePanel;
     procedure_->setObjectName(QStringLiteral("procedurePanel"));
-    procedureDock_ = makeDock(tr("Procedure"), QStringLiteral("procedureDock"), scrolled(procedure_));
+    procedureDock_ = makeDock(this, tr("Procedure"), QStringLiteral("procedureDock"), scrolled(procedure_));
 
     status_ = new StatusPanel;
     status_->setObjectName(QStringLiteral("statusPanel"));
-    statusDock_ = makeDock(tr("Status"), QStringLiteral("statusDock"), scrolled(status_));
+    statusDock_ = makeDock(this, tr("Status"), QStringLiteral("statusDock"), scrolled(status_));
     // The status panel carries the emergency stop: it can move and float but never close.
     statusDock_->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable);
 
     targeting_ = new TargetingPanel;
-    targetingDock_ = makeDock(tr("Targeting"), QStringLiteral("targetingDock"), targeting_);
+    targetingDock_ = makeDock(this, tr("Targeting"), QStringLiteral("targetingDock"), targeting_);
+}
 
+void MainWindow::connectPanels()
+{
     connect(procedure_, &ProcedurePanel::engageRequested, this, &MainWindow::engageRequested);
     connect(procedure_, &ProcedurePanel::clutchRequested, this, &MainWindow::clutchRequested);
     connect(procedure_, &ProcedurePanel::lockOrientationRequested, this, &MainWindow::lockOrientationRequested);
@@ -126,7 +143,10 @@ void MainWindow::build(const ConsoleGeometry& geometry)
     connect(status_, &StatusPanel::releaseStopRequested, this, &MainWindow::releaseStopRequested);
     connect(procedure_, &ProcedurePanel::rearmRequested, this, &MainWindow::rearmRequested);
     connect(procedure_, &ProcedurePanel::releaseStopRequested, this, &MainWindow::releaseStopRequested);
+}
 
+void MainWindow::buildStatusBar()
+{
     // A second emergency stop that no layout can hide.
     estop_ = new QPushButton(tr("EMERGENCY STOP (Esc)"), this);
     estop_->setObjectName(QStringLiteral("statusBarEmergencyStop"));
@@ -148,7 +168,10 @@ void MainWindow::build(const ConsoleGeometry& geometry)
     message_->setStyleSheet(QStringLiteral("QLabel { color: #3a2c00; font-weight: bold; }"));
     statusBar()->addPermanentWidget(message_, 1);
     statusBar()->addPermanentWidget(estop_);
+}
 
+void MainWindow::buildMenus()
+{
     QMenu* file = menuBar()->addMenu(tr("&File"));
     openSession_ = file->addAction(tr("&Open session..."), this, &MainWindow::openSessionRequested);
     openSession_->setShortcut(QKeySequence::Open);

@@ -143,6 +143,14 @@ protected:
 
 private:
     void build(const ConsoleGeometry& geometry);
+    /// build()'s parts: the scenes and their views (the slave's central), the docks and their
+    /// panels, the panels' signals forwarded, the status bar (with the second emergency stop), the
+    /// menus.
+    void buildViews(const ConsoleGeometry& geometry);
+    void buildDocks();
+    void connectPanels();
+    void buildStatusBar();
+    void buildMenus();
     void placeDocksByDefault();
     void createShortcuts();
 
