@@ -71,6 +71,41 @@ QString ms(double seconds)
     return QString::number(seconds * 1e3, 'f', seconds < 1e-3 ? 3 : 2);
 }
 
+QPushButton* makeEmergencyStop(QWidget* parent)
+{
+    auto* estop = new QPushButton(StatusPanel::tr("EMERGENCY STOP (Esc)"), parent);
+    estop->setObjectName(QStringLiteral("emergencyStop"));
+    estop->setMinimumHeight(56);
+    estop->setStyleSheet(QStringLiteral(
+        "QPushButton#emergencyStop { background-color: #c81e1e; color: white; font-weight: bold; font-size: 15pt;"
+        " border: 3px solid #ffd400; border-radius: 6px; }"
+        "QPushButton#emergencyStop:pressed { background-color: #8a1010; }"));
+    estop->setAccessibleName(StatusPanel::tr("Emergency stop"));
+    estop->ensurePolished();
+    estop->setMinimumWidth(estop->sizeHint().width()); // never clipped ("EMERGENCY STOP (Esc")
+    return estop;
+}
+
+/// A row per node (its name in the first column), a column per value.
+QTableWidget* makeNodeTable(QWidget* parent)
+{
+    using P = StatusPanel;
+    auto* nodes = new QTableWidget(static_cast<int>(kRigNodeCount), 6, parent);
+    nodes->setHorizontalHeaderLabels(
+        {P::tr("Node"), P::tr("NMT"), P::tr("Drive"), P::tr("Heartbeat"), P::tr("PDO age (ms)"), P::tr("EMCY")});
+    nodes->verticalHeader()->setVisible(false);
+    nodes->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    nodes->setSelectionMode(QAbstractItemView::NoSelection);
+    nodes->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+    nodes->horizontalHeader()->setStretchLastSection(true);
+    for (int r = 0; r < static_cast<int>(kRigNodeCount); ++r) {
+        for (int c = 0; c < 6; ++c)
+            nodes->setItem(r, c, new QTableWidgetItem);
+        nodes->item(r, 0)->setText(QString::fromLatin1(toString(static_cast<RigNode>(r))));
+    }
+    return nodes;
+}
+
 } // namespace
 
 QString StatusPanel::stateName(SupervisorState s)
@@ -105,20 +140,19 @@ QString StatusPanel::modeName(SupervisorState s)
 StatusPanel::StatusPanel(QWidget* parent) : QWidget(parent)
 {
     auto* layout = new QVBoxLayout(this);
-
-    estop_ = new QPushButton(tr("EMERGENCY STOP (Esc)"), this);
-    estop_->setObjectName(QStringLiteral("emergencyStop"));
-    estop_->setMinimumHeight(56);
-    estop_->setStyleSheet(QStringLiteral(
-        "QPushButton#emergencyStop { background-color: #c81e1e; color: white; font-weight: bold; font-size: 15pt;"
-        " border: 3px solid #ffd400; border-radius: 6px; }"
-        "QPushButton#emergencyStop:pressed { background-color: #8a1010; }"));
-    estop_->setAccessibleName(tr("Emergency stop"));
-    estop_->ensurePolished();
-    estop_->setMinimumWidth(estop_->sizeHint().width()); // never clipped ("EMERGENCY STOP (Esc")
+    estop_ = makeEmergencyStop(this);
     connect(estop_, &QPushButton::clicked, this, &StatusPanel::emergencyStopRequested);
     layout->addWidget(estop_);
+    layout->addWidget(buildRigBox());
+    layout->addWidget(buildFaultBox(), 1);
+    layout->addWidget(buildLoopBox());
+    layout->addWidget(buildNodeBox(), 2);
 
+    setState(StatusViewState{});
+}
+
+QGroupBox* StatusPanel::buildRigBox()
+{
     auto* rigBox = new QGroupBox(tr("Rig"), this);
     auto* rigLayout = new QVBoxLayout(rigBox);
     backendLabel_ = new QLabel(rigBox);
@@ -143,8 +177,11 @@ StatusPanel::StatusPanel(QWidget* parent) : QWidget(parent)
     rigLayout->addWidget(stateLabel_);
     rigLayout->addWidget(modeLabel_);
     rigLayout->addWidget(reasonLabel_);
-    layout->addWidget(rigBox);
+    return rigBox;
+}
 
+QGroupBox* StatusPanel::buildFaultBox()
+{
     auto* faultBox = new QGroupBox(tr("Faults"), this);
     auto* faultLayout = new QVBoxLayout(faultBox);
     faults_ = new QTreeWidget(faultBox);
@@ -170,8 +207,11 @@ StatusPanel::StatusPanel(QWidget* parent) : QWidget(parent)
     rearmButtons->addWidget(rearm_);
     faultLayout->addWidget(rearmHint_);
     faultLayout->addLayout(rearmButtons);
-    layout->addWidget(faultBox, 1);
+    return faultBox;
+}
 
+QGroupBox* StatusPanel::buildLoopBox()
+{
     auto* loopBox = new QGroupBox(tr("Real-time loop and buses"), this);
     auto* loopLayout = new QVBoxLayout(loopBox);
     loopLabel_ = new QLabel(loopBox);
@@ -179,27 +219,16 @@ StatusPanel::StatusPanel(QWidget* parent) : QWidget(parent)
     loopLayout->addWidget(loopLabel_);
     busLayout_ = new QVBoxLayout;
     loopLayout->addLayout(busLayout_);
-    layout->addWidget(loopBox);
+    return loopBox;
+}
 
+QGroupBox* StatusPanel::buildNodeBox()
+{
     auto* nodeBox = new QGroupBox(tr("Nodes"), this);
     auto* nodeLayout = new QVBoxLayout(nodeBox);
-    nodes_ = new QTableWidget(static_cast<int>(kRigNodeCount), 6, nodeBox);
-    nodes_->setHorizontalHeaderLabels(
-        {tr("Node"), tr("NMT"), tr("Drive"), tr("Heartbeat"), tr("PDO age (ms)"), tr("EMCY")});
-    nodes_->verticalHeader()->setVisible(false);
-    nodes_->setEditTriggers(QAbstractItemView::NoEditTriggers);
-    nodes_->setSelectionMode(QAbstractItemView::NoSelection);
-    nodes_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
-    nodes_->horizontalHeader()->setStretchLastSection(true);
-    for (int r = 0; r < static_cast<int>(kRigNodeCount); ++r) {
-        for (int c = 0; c < 6; ++c)
-            nodes_->setItem(r, c, new QTableWidgetItem);
-        nodes_->item(r, 0)->setText(QString::fromLatin1(toString(static_cast<RigNode>(r))));
-    }
+    nodes_ = makeNodeTable(nodeBox);
     nodeLayout->addWidget(nodes_);
-    layout->addWidget(nodeBox, 2);
-
-    setState(StatusViewState{});
+    return nodeBox;
 }
 
 void StatusPanel::setBuses(const std::vector<BusView>& buses)

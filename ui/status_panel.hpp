@@ -7,6 +7,7 @@
 
 #include <QWidget>
 
+class QGroupBox;
 class QLabel;
 class QProgressBar;
 class QPushButton;
@@ -49,6 +50,12 @@ signals:
     void releaseStopRequested();
 
 private:
+    /// The group boxes under the emergency stop: the rig's state, the faults (with release and
+    /// re-arm), the loop and the buses, the nodes.
+    QGroupBox* buildRigBox();
+    QGroupBox* buildFaultBox();
+    QGroupBox* buildLoopBox();
+    QGroupBox* buildNodeBox();
     void setBuses(const std::vector<BusView>& buses);
     void showFaults(const std::vector<FaultView>& faults);
 
