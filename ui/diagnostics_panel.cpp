@@ -61,6 +61,38 @@ void setCell(QTableWidget* t, int row, int col, const QString& text, const QColo
 const QColor kBad(200, 30, 30);
 const QColor kWarn(200, 110, 20);
 
+/// The frame monitor's table: a row per bus / id / direction, rows `rowHeight` px high.
+QTableView* makeFrameTable(FrameMonitorModel* model, int rowHeight, QWidget* parent)
+{
+    auto* frames = new QTableView(parent);
+    frames->setModel(model);
+    frames->verticalHeader()->setVisible(false);
+    frames->verticalHeader()->setDefaultSectionSize(rowHeight);
+    frames->setSelectionMode(QAbstractItemView::NoSelection);
+    frames->horizontalHeader()->setStretchLastSection(true);
+    frames->setColumnWidth(FrameMonitorModel::Bus, 60);
+    frames->setColumnWidth(FrameMonitorModel::Direction, 36);
+    frames->setColumnWidth(FrameMonitorModel::Id, 56);
+    frames->setColumnWidth(FrameMonitorModel::Count, 70);
+    frames->setColumnWidth(FrameMonitorModel::Rate, 70);
+    frames->setColumnWidth(FrameMonitorModel::Data, 190);
+    frames->setColumnWidth(FrameMonitorModel::Age, 70);
+    frames->setColumnWidth(FrameMonitorModel::Kind, 80);
+    return frames;
+}
+
+/// The EMCY history: a row per emergency message received.
+QTreeWidget* makeEmcyList(QWidget* parent)
+{
+    using P = DiagnosticsPanel;
+    auto* emcy = new QTreeWidget(parent);
+    emcy->setRootIsDecorated(false);
+    emcy->setHeaderLabels(
+        {P::tr("Time (s)"), P::tr("Node"), P::tr("Code"), P::tr("Meaning"), P::tr("Register"), P::tr("Vendor")});
+    emcy->header()->setSectionResizeMode(QHeaderView::ResizeToContents);
+    return emcy;
+}
+
 } // namespace
 
 QString timingBinLabel(std::size_t i)
@@ -277,25 +309,26 @@ DiagnosticsPanel::DiagnosticsPanel(QWidget* parent) : QWidget(parent)
     auto* layout = new QVBoxLayout(this);
     auto* tabs = new QTabWidget(this);
     layout->addWidget(tabs, 1);
+    tabs->addTab(buildFramePage(tabs), tr("Frames"));
+    tabs->addTab(buildBusPage(tabs), tr("Buses and nodes"));
+    emcy_ = makeEmcyList(tabs);
+    tabs->addTab(emcy_, tr("EMCY history"));
+    tabs->addTab(buildLoopPage(tabs), tr("Loop timing"));
+    layout->addWidget(buildTraceBox());
+    chooser_ = [this](const QString& current) {
+        return QFileDialog::getSaveFileName(this, tr("candump trace file"), current,
+                                            tr("candump logs (*.log);;All files (*)"));
+    };
+    setTraceFolder(QDir::currentPath());
+    updateTraceControls();
+}
 
-    // Frames.
+QWidget* DiagnosticsPanel::buildFramePage(QWidget* tabs)
+{
     auto* framePage = new QWidget(tabs);
     auto* frameLayout = new QVBoxLayout(framePage);
     model_ = new FrameMonitorModel(rig::RigLayout{}, this);
-    frames_ = new QTableView(framePage);
-    frames_->setModel(model_);
-    frames_->verticalHeader()->setVisible(false);
-    frames_->verticalHeader()->setDefaultSectionSize(fontMetrics().height() + 4);
-    frames_->setSelectionMode(QAbstractItemView::NoSelection);
-    frames_->horizontalHeader()->setStretchLastSection(true);
-    frames_->setColumnWidth(FrameMonitorModel::Bus, 60);
-    frames_->setColumnWidth(FrameMonitorModel::Direction, 36);
-    frames_->setColumnWidth(FrameMonitorModel::Id, 56);
-    frames_->setColumnWidth(FrameMonitorModel::Count, 70);
-    frames_->setColumnWidth(FrameMonitorModel::Rate, 70);
-    frames_->setColumnWidth(FrameMonitorModel::Data, 190);
-    frames_->setColumnWidth(FrameMonitorModel::Age, 70);
-    frames_->setColumnWidth(FrameMonitorModel::Kind, 80);
+    frames_ = makeFrameTable(model_, fontMetrics().height() + 4, framePage);
     frameLayout->addWidget(frames_, 1);
     auto* frameRow = new QHBoxLayout;
     monitorLabel_ = new QLabel(framePage);
@@ -304,9 +337,11 @@ DiagnosticsPanel::DiagnosticsPanel(QWidget* parent) : QWidget(parent)
     frameRow->addWidget(monitorLabel_, 1);
     frameRow->addWidget(clear);
     frameLayout->addLayout(frameRow);
-    tabs->addTab(framePage, tr("Frames"));
+    return framePage;
+}
 
-    // Buses and nodes.
+QWidget* DiagnosticsPanel::buildBusPage(QWidget* tabs)
+{
     auto* busPage = new QWidget(tabs);
     auto* busLayout = new QVBoxLayout(busPage);
     buses_ = makeTable(0,
@@ -324,16 +359,11 @@ DiagnosticsPanel::DiagnosticsPanel(QWidget* parent) : QWidget(parent)
     for (int r = 0; r < static_cast<int>(kRigNodeCount); ++r)
         setCell(nodes_, r, 0, QString::fromLatin1(toString(static_cast<RigNode>(r))));
     busLayout->addWidget(nodes_, 2);
-    tabs->addTab(busPage, tr("Buses and nodes"));
+    return busPage;
+}
 
-    // EMCY history.
-    emcy_ = new QTreeWidget(tabs);
-    emcy_->setRootIsDecorated(false);
-    emcy_->setHeaderLabels({tr("Time (s)"), tr("Node"), tr("Code"), tr("Meaning"), tr("Register"), tr("Vendor")});
-    emcy_->header()->setSectionResizeMode(QHeaderView::ResizeToContents);
-    tabs->addTab(emcy_, tr("EMCY history"));
-
-    // Loop timing.
+QWidget* DiagnosticsPanel::buildLoopPage(QWidget* tabs)
+{
     auto* loopPage = new QWidget(tabs);
     auto* loopLayout = new QVBoxLayout(loopPage);
     histogram_ = new TimingHistogramView(loopPage);
@@ -341,9 +371,11 @@ DiagnosticsPanel::DiagnosticsPanel(QWidget* parent) : QWidget(parent)
     loopLabel_ = new QLabel(loopPage);
     loopLabel_->setWordWrap(true);
     loopLayout->addWidget(loopLabel_);
-    tabs->addTab(loopPage, tr("Loop timing"));
+    return loopPage;
+}
 
-    // Trace.
+QGroupBox* DiagnosticsPanel::buildTraceBox()
+{
     auto* traceBox = new QGroupBox(tr("candump trace of every console frame"), this);
     auto* traceLayout = new QVBoxLayout(traceBox);
     auto* traceRow = new QHBoxLayout;
@@ -363,17 +395,11 @@ DiagnosticsPanel::DiagnosticsPanel(QWidget* parent) : QWidget(parent)
     traceRow->addWidget(tracePathLabel_, 1);
     traceRow->addWidget(traceChoose_);
     traceRow->addWidget(traceButton_);
-    chooser_ = [this](const QString& current) {
-        return QFileDialog::getSaveFileName(this, tr("candump trace file"), current,
-                                            tr("candump logs (*.log);;All files (*)"));
-    };
     traceLayout->addLayout(traceRow);
     traceLabel_ = new QLabel(traceBox);
     traceLabel_->setWordWrap(true);
     traceLayout->addWidget(traceLabel_);
-    layout->addWidget(traceBox);
-    setTraceFolder(QDir::currentPath());
-    updateTraceControls();
+    return traceBox;
 }
 
 void DiagnosticsPanel::setTraceFolder(const QString& folder)

@@ -15,6 +15,7 @@
 #include <functional>
 #include <vector>
 
+class QGroupBox;
 class QLineEdit;
 class QPushButton;
 class QTableView;
@@ -143,6 +144,11 @@ public:
     std::uint64_t emcyShown() const { return emcySeen_; }
 
 private:
+    /// The tabs' pages (frames, buses and nodes, loop timing) and the trace box under them.
+    QWidget* buildFramePage(QWidget* tabs);
+    QWidget* buildBusPage(QWidget* tabs);
+    QWidget* buildLoopPage(QWidget* tabs);
+    QGroupBox* buildTraceBox();
     void updateBuses(const ControlSnapshot& s);
     void updateNodes(const ControlSnapshot& s);
     void updateEmcy(const ControlSnapshot& s);
