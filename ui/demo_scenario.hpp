@@ -1,10 +1,12 @@
 #pragma once
-// A synthetic session for `needlesteer-console --demo`: the paper's procedure (align, insert,
-// check, steer, insert to the target, retract) as a scripted slave trajectory, with the master
-// pose from the 2:1 motion scaling, both devices' joints from core's inverse kinematics and the
-// needle force from the simulator's tissue model (hardware/sim) with sensor noise, at 1 kHz.
-// It lets the window be looked at before the real-time loop is wired: no control loop, no CAN,
-// no drives; the status numbers (loop rate, bus load) are placeholders and say so.
+// The console's `--demo` mode: a scripted scene without a rig. The paper's procedure (align,
+// insert, check, steer, insert to the target, retract, repeated every kCycle) as a scripted slave
+// trajectory, the master pose from the 2:1 motion scaling, both devices' joints from core's
+// inverse kinematics and the needle force from the simulator's tissue model (hardware/sim) with
+// sensor noise, as 1 kHz samples, events and view states for the window (ConsoleApplication in
+// app/window; `--measure-fps` with `--demo` times the window on it). No control loop, no CAN, no
+// drives: the status panel's loop timing, bus loads and node states are fixed values, not
+// measurements, and its backend line says "demo: synthetic trajectory, no rig".
 #include "core/kinematics/master_geometry.hpp"
 #include "core/kinematics/slave_geometry.hpp"
 #include "hardware/sim/tissue_model.hpp"
@@ -41,9 +43,19 @@ public:
     static Script scriptAt(double tau);
 
 private:
+    /// One 1 kHz tick at time t: the force, the step's change, the view state, the sample.
     void step(double t, std::vector<ControlSample>* samples, std::vector<SessionEvent>* events);
     void resetCycle();
-    void fillState(const Script& s, double t);
+    /// The tissue model's axial force at the scripted depth, the raw (noisy) reading returned and
+    /// its filtered value kept; punctures appended to `events` (may be null).
+    double measureForce(const Script& s, double t, std::vector<SessionEvent>* events);
+    /// Marks the previous step done and records the change when the script enters a new step.
+    void noteStep(ProcedureStep step, double t, std::vector<SessionEvent>* events);
+    ControlSample sampleOf(const Script& s, double t, double raw) const;
+    void fillState(const Script& s);
+    void fillSlave(const Script& s);
+    void fillMaster(const Script& s, bool engaged);
+    void fillProcedure(const Script& s, bool engaged);
 
     MasterGeometry master_;
     SlaveGeometry slave_;
