@@ -91,7 +91,7 @@ public:
 
 private:
     void buildStatic();
-    /// The robot: base and top plates, the needle guide, the legs, the needle, its tip, the carriage.
+    /// The robot: base and top plates, needle guide, legs, needle, tip and carriage.
     void addRobotActors();
     /// The planned line (rebuilt by setPlannedLine) and the planned target.
     void addPlanActors();

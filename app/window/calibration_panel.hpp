@@ -94,7 +94,8 @@ signals:
     void applied();
 
 private:
-    using Pages = std::array<QVBoxLayout*, 4>; ///< the tabs' page layouts: Master, Slave, Control, CAN
+    /// The tabs' page layouts: Master, Slave & limits, Control, CAN.
+    using Pages = std::array<QVBoxLayout*, 4>;
     void build();
     /// The fields' editors in their groups (a group box per group, a grid in it), page by page.
     void addFieldEditors(const Pages& pages);
