@@ -104,6 +104,97 @@ CanNodeConfig parseNode(const JsonReader& n)
     return node;
 }
 
+/// The cycle, the heartbeats, the timeouts and the console's node id.
+void readTiming(const JsonReader& can, CanConfig& c)
+{
+    c.periodS = static_cast<double>(can.integer("period_us", 100, 100000)) * 1e-6;
+    c.syncCobId = static_cast<std::uint16_t>(can.integer("sync_cob_id", 1, 0x7FF));
+    c.consoleNodeId = static_cast<std::uint8_t>(can.integer("console_node_id", 1, 127));
+    c.consoleHeartbeatS = can.number("console_heartbeat_ms", 1, 65535) * 1e-3;
+    c.nodeHeartbeatS = can.number("node_heartbeat_ms", 1, 65535) * 1e-3;
+    c.heartbeatTimeoutFactor = can.number("heartbeat_timeout_factor", 1.5, 20);
+    c.sdoTimeoutS = can.number("sdo_timeout_ms", 1, 10000) * 1e-3;
+    c.bootTimeoutS = can.number("boot_timeout_ms", 10, 600000) * 1e-3;
+    c.bootRetries = static_cast<int>(can.integer("boot_retries", 0, 100));
+    c.pdoStaleCycles = static_cast<int>(can.integer("pdo_stale_cycles", 1, 10000));
+    if (c.consoleHeartbeatS < c.periodS - 1e-12) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf,
+                      "the console sends at most one heartbeat per control cycle: %g ms is shorter than period_us %g",
+                      c.consoleHeartbeatS * 1e3, c.periodS * 1e6);
+        can.fail("console_heartbeat_ms", buf);
+    }
+}
+
+/// The buses: at least one, names and interfaces unique.
+void readBuses(const JsonReader& can, CanConfig& c)
+{
+    const Json& buses = can.array("buses");
+    if (buses.empty()) can.fail("buses", "needs at least one bus");
+    for (std::size_t i = 0; i < buses.size(); ++i) {
+        const JsonReader b = can.element("buses", i);
+        CanBusConfig bus = parseBus(b);
+        for (const auto& other : c.buses) {
+            if (other.name == bus.name) b.fail("name", "bus name \"" + bus.name + "\" is used twice");
+            if (other.interface == bus.interface) {
+                b.fail("interface",
+                       "interface \"" + bus.interface + "\" is already used by bus \"" + other.name + "\"");
+            }
+        }
+        c.buses.push_back(std::move(bus));
+    }
+}
+
+/// The nodes (after the buses): at least one, each on a configured bus, names unique, ids unique
+/// per bus and not the console's.
+void readNodes(const JsonReader& can, CanConfig& c)
+{
+    const Json& nodes = can.array("nodes");
+    if (nodes.empty()) can.fail("nodes", "needs at least one node");
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+        const JsonReader n = can.element("nodes", i);
+        CanNodeConfig node = parseNode(n);
+        if (!c.findBus(node.bus)) {
+            std::string known;
+            for (const auto& b : c.buses)
+                known += (known.empty() ? "" : ", ") + b.name;
+            n.fail("bus", "no bus named \"" + node.bus + "\" (buses: " + known + ")");
+        }
+        if (node.id == c.consoleNodeId) {
+            n.fail("id", "node id " + hex(node.id, 2) + " is the console's own (console_node_id)");
+        }
+        for (const auto& other : c.nodes) {
+            if (other.name == node.name) n.fail("name", "node name \"" + node.name + "\" is used twice");
+            if (other.bus == node.bus && other.id == node.id) {
+                n.fail("id", "node id " + hex(node.id, 2) + " is already used by \"" + other.name + "\" on bus \"" +
+                                 node.bus + "\"");
+            }
+        }
+        c.nodes.push_back(std::move(node));
+    }
+}
+
+/// The SYNC COB-ID must not be one of the predefined connection set's identifiers in use.
+void checkSyncCobId(const JsonReader& can, const CanConfig& c)
+{
+    struct Obj {
+        unsigned base;
+        const char* what;
+    };
+    for (const auto& node : c.nodes) {
+        for (Obj o : {Obj{0x080, "EMCY"}, Obj{0x180, "TPDO1"}, Obj{0x200, "RPDO1"}, Obj{0x580, "SDO response"},
+                      Obj{0x600, "SDO request"}, Obj{0x700, "heartbeat"}}) {
+            if (c.syncCobId == o.base + node.id) {
+                can.fail("sync_cob_id", hex(c.syncCobId, 3) + " collides with the " + o.what + " of node \"" +
+                                            node.name + "\" (id " + hex(node.id, 2) + ")");
+            }
+        }
+    }
+    if (c.syncCobId == 0x700u + c.consoleNodeId) {
+        can.fail("sync_cob_id", hex(c.syncCobId, 3) + " collides with the console's heartbeat");
+    }
+}
+
 } // namespace
 
 const char* toString(NodeKind kind)
@@ -142,80 +233,10 @@ CanConfig CanConfig::fromJson(const JsonReader& can)
     allowOnlyKeys(can, {"period_us", "sync_cob_id", "console_node_id", "console_heartbeat_ms", "node_heartbeat_ms",
                         "heartbeat_timeout_factor", "sdo_timeout_ms", "boot_timeout_ms", "boot_retries",
                         "pdo_stale_cycles", "buses", "nodes"});
-    c.periodS = static_cast<double>(can.integer("period_us", 100, 100000)) * 1e-6;
-    c.syncCobId = static_cast<std::uint16_t>(can.integer("sync_cob_id", 1, 0x7FF));
-    c.consoleNodeId = static_cast<std::uint8_t>(can.integer("console_node_id", 1, 127));
-    c.consoleHeartbeatS = can.number("console_heartbeat_ms", 1, 65535) * 1e-3;
-    c.nodeHeartbeatS = can.number("node_heartbeat_ms", 1, 65535) * 1e-3;
-    c.heartbeatTimeoutFactor = can.number("heartbeat_timeout_factor", 1.5, 20);
-    c.sdoTimeoutS = can.number("sdo_timeout_ms", 1, 10000) * 1e-3;
-    c.bootTimeoutS = can.number("boot_timeout_ms", 10, 600000) * 1e-3;
-    c.bootRetries = static_cast<int>(can.integer("boot_retries", 0, 100));
-    c.pdoStaleCycles = static_cast<int>(can.integer("pdo_stale_cycles", 1, 10000));
-    if (c.consoleHeartbeatS < c.periodS - 1e-12) {
-        char buf[160];
-        std::snprintf(buf, sizeof buf,
-                      "the console sends at most one heartbeat per control cycle: %g ms is shorter than period_us %g",
-                      c.consoleHeartbeatS * 1e3, c.periodS * 1e6);
-        can.fail("console_heartbeat_ms", buf);
-    }
-
-    const Json& buses = can.array("buses");
-    if (buses.empty()) can.fail("buses", "needs at least one bus");
-    for (std::size_t i = 0; i < buses.size(); ++i) {
-        const JsonReader b = can.element("buses", i);
-        CanBusConfig bus = parseBus(b);
-        for (const auto& other : c.buses) {
-            if (other.name == bus.name) b.fail("name", "bus name \"" + bus.name + "\" is used twice");
-            if (other.interface == bus.interface) {
-                b.fail("interface",
-                       "interface \"" + bus.interface + "\" is already used by bus \"" + other.name + "\"");
-            }
-        }
-        c.buses.push_back(std::move(bus));
-    }
-
-    const Json& nodes = can.array("nodes");
-    if (nodes.empty()) can.fail("nodes", "needs at least one node");
-    for (std::size_t i = 0; i < nodes.size(); ++i) {
-        const JsonReader n = can.element("nodes", i);
-        CanNodeConfig node = parseNode(n);
-        if (!c.findBus(node.bus)) {
-            std::string known;
-            for (const auto& b : c.buses)
-                known += (known.empty() ? "" : ", ") + b.name;
-            n.fail("bus", "no bus named \"" + node.bus + "\" (buses: " + known + ")");
-        }
-        if (node.id == c.consoleNodeId) {
-            n.fail("id", "node id " + hex(node.id, 2) + " is the console's own (console_node_id)");
-        }
-        for (const auto& other : c.nodes) {
-            if (other.name == node.name) n.fail("name", "node name \"" + node.name + "\" is used twice");
-            if (other.bus == node.bus && other.id == node.id) {
-                n.fail("id", "node id " + hex(node.id, 2) + " is already used by \"" + other.name + "\" on bus \"" +
-                                 node.bus + "\"");
-            }
-        }
-        c.nodes.push_back(std::move(node));
-    }
-
-    // The SYNC COB-ID must not be one of the predefined connection set's identifiers in use.
-    struct Obj {
-        unsigned base;
-        const char* what;
-    };
-    for (const auto& node : c.nodes) {
-        for (Obj o : {Obj{0x080, "EMCY"}, Obj{0x180, "TPDO1"}, Obj{0x200, "RPDO1"}, Obj{0x580, "SDO response"},
-                      Obj{0x600, "SDO request"}, Obj{0x700, "heartbeat"}}) {
-            if (c.syncCobId == o.base + node.id) {
-                can.fail("sync_cob_id", hex(c.syncCobId, 3) + " collides with the " + o.what + " of node \"" +
-                                            node.name + "\" (id " + hex(node.id, 2) + ")");
-            }
-        }
-    }
-    if (c.syncCobId == 0x700u + c.consoleNodeId) {
-        can.fail("sync_cob_id", hex(c.syncCobId, 3) + " collides with the console's heartbeat");
-    }
+    readTiming(can, c);
+    readBuses(can, c);
+    readNodes(can, c);
+    checkSyncCobId(can, c);
     return c;
 }
 
