@@ -163,6 +163,90 @@ std::uint32_t getU32(const std::uint8_t* p)
 
 constexpr std::size_t kBlobHeader = 8;
 
+/// The payload of a blob: its NSB header checked, inflated to exactly the size the header says.
+bool inflateBlock(std::span<const std::uint8_t> blob, std::vector<std::uint8_t>& payload, std::string& error)
+{
+    if (blob.size() < kBlobHeader || blob[0] != 'N' || blob[1] != 'S' || blob[2] != 'B') {
+        error = "sample block has no NSB header";
+        return false;
+    }
+    if (blob[3] != kSampleCodecVersion) {
+        error = "sample block codec version " + std::to_string(blob[3]) + " is not supported (this software reads " +
+                std::to_string(kSampleCodecVersion) + ")";
+        return false;
+    }
+    const std::uint32_t payloadBytes = getU32(blob.data() + 4);
+    if (payloadBytes < 4 || payloadBytes > (64u << 20)) {
+        error = "sample block payload size " + std::to_string(payloadBytes) + " is implausible";
+        return false;
+    }
+    payload.resize(payloadBytes);
+    uLongf got = payloadBytes;
+    const int zrc =
+        uncompress(payload.data(), &got, blob.data() + kBlobHeader, static_cast<uLong>(blob.size() - kBlobHeader));
+    if (zrc != Z_OK || got != payloadBytes) {
+        error = "sample block does not inflate (" + inflateProblem(zrc, got, payloadBytes) + ")";
+        return false;
+    }
+    return true;
+}
+
+/// Reads one varint at `pos` (advanced past it); false when the payload ends inside it or it is
+/// longer than 64 bits.
+bool getVarint(std::span<const std::uint8_t> payload, std::size_t& pos, std::uint64_t& z)
+{
+    z = 0;
+    for (int shift = 0;; shift += 7) {
+        if (pos >= payload.size() || shift > 63) return false;
+        const std::uint8_t b = payload[pos++];
+        z |= static_cast<std::uint64_t>(b & 0x7f) << shift;
+        if ((b & 0x80) == 0) return true;
+    }
+}
+
+/// The inverse of residual(): value i from its zigzag-coded residual and the values before it.
+std::int64_t predicted(std::uint64_t z, const std::int64_t* q, std::size_t i, int order)
+{
+    const std::uint64_t r = (z >> 1) ^ (~(z & 1) + 1);
+    std::uint64_t v = r;
+    if (order >= 1 && i >= 1) {
+        if (order == 1 || i == 1) {
+            v = r + static_cast<std::uint64_t>(q[i - 1]);
+        } else {
+            v = r + 2 * static_cast<std::uint64_t>(q[i - 1]) - static_cast<std::uint64_t>(q[i - 2]);
+        }
+    }
+    return static_cast<std::int64_t>(v);
+}
+
+/// One channel at `pos`: its predictor order, then a residual per sample into `samples`
+/// (q: scratch of one value per sample).
+bool decodeChannel(const SampleChannel& ch, std::span<const std::uint8_t> payload, std::size_t& pos,
+                   std::vector<std::int64_t>& q, std::span<ControlSample> samples, std::string& error)
+{
+    if (pos >= payload.size()) {
+        error = std::string("sample block truncated at channel ") + ch.name;
+        return false;
+    }
+    const int order = payload[pos++];
+    if (order > 2) {
+        error = std::string("sample block channel ") + ch.name + " has unknown predictor " + std::to_string(order);
+        return false;
+    }
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+        std::uint64_t z = 0;
+        if (!getVarint(payload, pos, z)) {
+            error = std::string("sample block channel ") + ch.name + " has a truncated value";
+            return false;
+        }
+        q[i] = predicted(z, q.data(), i, order);
+        const double value =
+            q[i] == kNonFinite ? std::numeric_limits<double>::quiet_NaN() : static_cast<double>(q[i]) * ch.quantum;
+        ch.set(samples[i], value);
+    }
+    return true;
+}
+
 } // namespace
 
 std::span<const SampleChannel> sampleChannels()
@@ -238,28 +322,8 @@ void encodeSampleBlock(std::span<const ControlSample> samples, std::vector<std::
 
 bool decodeSampleBlock(std::span<const std::uint8_t> blob, std::vector<ControlSample>& out, std::string& error)
 {
-    if (blob.size() < kBlobHeader || blob[0] != 'N' || blob[1] != 'S' || blob[2] != 'B') {
-        error = "sample block has no NSB header";
-        return false;
-    }
-    if (blob[3] != kSampleCodecVersion) {
-        error = "sample block codec version " + std::to_string(blob[3]) + " is not supported (this software reads " +
-                std::to_string(kSampleCodecVersion) + ")";
-        return false;
-    }
-    const std::uint32_t payloadBytes = getU32(blob.data() + 4);
-    if (payloadBytes < 4 || payloadBytes > (64u << 20)) {
-        error = "sample block payload size " + std::to_string(payloadBytes) + " is implausible";
-        return false;
-    }
-    std::vector<std::uint8_t> payload(payloadBytes);
-    uLongf got = payloadBytes;
-    const int zrc =
-        uncompress(payload.data(), &got, blob.data() + kBlobHeader, static_cast<uLong>(blob.size() - kBlobHeader));
-    if (zrc != Z_OK || got != payloadBytes) {
-        error = "sample block does not inflate (" + inflateProblem(zrc, got, payloadBytes) + ")";
-        return false;
-    }
+    std::vector<std::uint8_t> payload;
+    if (!inflateBlock(blob, payload, error)) return false;
     const std::size_t n = payload[0] | (static_cast<std::size_t>(payload[1]) << 8);
     const std::size_t channels = payload[2];
     if (channels != kChannels.size()) {
@@ -272,44 +336,9 @@ bool decodeSampleBlock(std::span<const std::uint8_t> blob, std::vector<ControlSa
     std::vector<std::int64_t> q(n);
     std::size_t pos = 4;
     for (const SampleChannel& ch : kChannels) {
-        if (pos >= payload.size()) {
-            error = std::string("sample block truncated at channel ") + ch.name;
+        if (!decodeChannel(ch, payload, pos, q, std::span(out).subspan(base), error)) {
             out.resize(base);
             return false;
-        }
-        const int order = payload[pos++];
-        if (order > 2) {
-            error = std::string("sample block channel ") + ch.name + " has unknown predictor " + std::to_string(order);
-            out.resize(base);
-            return false;
-        }
-        for (std::size_t i = 0; i < n; ++i) {
-            std::uint64_t z = 0;
-            int shift = 0;
-            for (;;) {
-                if (pos >= payload.size() || shift > 63) {
-                    error = std::string("sample block channel ") + ch.name + " has a truncated value";
-                    out.resize(base);
-                    return false;
-                }
-                const std::uint8_t b = payload[pos++];
-                z |= static_cast<std::uint64_t>(b & 0x7f) << shift;
-                shift += 7;
-                if ((b & 0x80) == 0) break;
-            }
-            const std::uint64_t r = (z >> 1) ^ (~(z & 1) + 1);
-            std::uint64_t v = r;
-            if (order >= 1 && i >= 1) {
-                if (order == 1 || i == 1) {
-                    v = r + static_cast<std::uint64_t>(q[i - 1]);
-                } else {
-                    v = r + 2 * static_cast<std::uint64_t>(q[i - 1]) - static_cast<std::uint64_t>(q[i - 2]);
-                }
-            }
-            q[i] = static_cast<std::int64_t>(v);
-            const double value =
-                q[i] == kNonFinite ? std::numeric_limits<double>::quiet_NaN() : static_cast<double>(q[i]) * ch.quantum;
-            ch.set(out[base + i], value);
         }
     }
     if (pos != payload.size()) {

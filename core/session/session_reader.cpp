@@ -11,6 +11,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
+#include <optional>
 #include <sqlite3.h>
 
 namespace ns {
@@ -59,6 +61,169 @@ std::string sampleBlocksKeyProblem(sql::Db& db)
     return "sample_blocks has no 'id INTEGER PRIMARY KEY' (reading it would scan the table once per block)";
 }
 
+[[noreturn]] void refuse(const std::string& path, const std::string& why)
+{
+    throw SessionError(path + ": " + why);
+}
+
+/// The file's schema version, once its header says it is a session file this software reads
+/// (and not one still being created).
+std::int64_t checkedSchemaVersion(sql::Db& db, const std::string& path)
+{
+    bool ok = false;
+    const std::int64_t appId = db.queryInt("PRAGMA application_id", &ok);
+    if (!ok) {
+        const int code = db.extendedErrorCode();
+        if ((code & 0xff) == SQLITE_NOTADB) refuse(path, "not a NeedleSteer session file (not an SQLite database)");
+        if ((code & 0xff) == SQLITE_BUSY || (code & 0xff) == SQLITE_LOCKED) refuse(path, lockedMessage());
+        refuse(path, "damaged session file: " + sql::describe(code) + ", " + db.errorMessage());
+    }
+    const std::int64_t version = db.queryInt("PRAGMA user_version", &ok);
+    if (!ok) refuse(path, "damaged session file: cannot read the schema version (" + db.errorMessage() + ")");
+    if (version == 0 && (appId == kSessionApplicationId || db.queryInt("SELECT count(*) FROM sqlite_schema") == 0)) {
+        // The recorder creates the file, sets its application id, then commits the tables and
+        // the version in one transaction: between the two, or on a file of 0 bytes, there is
+        // nothing to read yet. That is not damage.
+        refuse(path, appId == kSessionApplicationId
+                         ? "the session file is being created (its tables are not committed yet); try again in a moment"
+                         : "an empty SQLite database: a session file being created, or not a session file");
+    }
+    if (appId != kSessionApplicationId) {
+        refuse(path, "not a NeedleSteer session file (SQLite application id " + hex32(appId) + ", expected " +
+                         hex32(kSessionApplicationId) + ")");
+    }
+    if (version > kSessionSchemaVersion) {
+        refuse(path, "written with session schema version " + std::to_string(version) +
+                         ", newer than this software reads (version " + std::to_string(kSessionSchemaVersion) +
+                         "); open it with a newer NeedleSteer");
+    }
+    if (version < 1) refuse(path, "damaged session file: schema version " + std::to_string(version) + " is not valid");
+    return version;
+}
+
+std::map<std::string, std::string> readMetaTable(sql::Db& db, const std::string& path)
+{
+    sql::Stmt st;
+    if (st.prepare(db, "SELECT key, value FROM meta") != SQLITE_OK) {
+        refuse(path, "damaged session file: no meta table (" + db.errorMessage() + ")");
+    }
+    std::map<std::string, std::string> meta;
+    int rc = 0;
+    while ((rc = st.step()) == SQLITE_ROW)
+        meta[st.columnText(0)] = st.columnText(1);
+    if (rc != SQLITE_DONE) refuse(path, "damaged session file: meta table unreadable (" + db.errorMessage() + ")");
+    return meta;
+}
+
+/// The session's description from its meta table (info.meta), which must agree with the header's
+/// schema version.
+void infoFromMeta(SessionInfo& info, std::int64_t version, const std::string& path)
+{
+    const auto meta = [&](const char* key) {
+        auto it = info.meta.find(key);
+        return it == info.meta.end() ? std::string() : it->second;
+    };
+    if (meta("schema_version") != std::to_string(version)) {
+        refuse(path, "damaged session file: header says schema version " + std::to_string(version) +
+                         " but the meta table says '" + meta("schema_version") + "'");
+    }
+    info.schemaVersion = static_cast<int>(version);
+    info.softwareVersion = meta("software_version");
+    info.rigName = meta("rig_name");
+    info.startTimeUtc = meta("start_time_utc");
+    info.startTimeUnix = parseMetaNumber(meta("start_time_unix_s")).value_or(0);
+    info.operatorNotes = meta("operator_notes");
+    info.endState = meta("end_state");
+    info.nominalRateHz = parseMetaNumber(meta("nominal_rate_hz")).value_or(0);
+    if (auto e = parseMetaVector(meta("plan_entry_m")), t = parseMetaVector(meta("plan_target_m")); e && t) {
+        info.plan.valid = true;
+        info.plan.entry = *e;
+        info.plan.target = *t;
+        info.plan.targetRadius = parseMetaNumber(meta("plan_target_radius_m")).value_or(0);
+    }
+    if (const std::string r = meta("result_target_reached"); r == "true" || r == "false") {
+        info.result.valid = true;
+        info.result.targetReached = r == "true";
+        info.result.tipToTargetDistance = parseMetaNumber(meta("result_tip_to_target_m")).value_or(0);
+        info.result.finalDepth = parseMetaNumber(meta("result_final_depth_m")).value_or(0);
+    }
+}
+
+/// The stored rig configuration's text as the file holds it; nullopt when there is none.
+std::optional<std::string> storedConfigText(sql::Db& db, const std::string& path)
+{
+    sql::Stmt st;
+    if (st.prepare(db, "SELECT json FROM config WHERE name='rig'") != SQLITE_OK) {
+        refuse(path, "damaged session file: no config table (" + db.errorMessage() + ")");
+    }
+    const int rc = st.step();
+    if (rc == SQLITE_ROW) return st.columnText(0);
+    if (rc != SQLITE_DONE) refuse(path, "damaged session file: config table unreadable (" + db.errorMessage() + ")");
+    return std::nullopt;
+}
+
+/// The sample blocks' index in id order, each with a plausible count and time range.
+std::vector<SampleBlockIndex> readBlockIndex(sql::Db& db, const std::string& path)
+{
+    if (const std::string problem = sampleBlocksKeyProblem(db); !problem.empty())
+        refuse(path, "damaged session file: " + problem);
+    sql::Stmt st;
+    if (st.prepare(db, "SELECT id, t_start, t_end, sample_count FROM sample_blocks ORDER BY id") != SQLITE_OK) {
+        refuse(path, "damaged session file: no sample_blocks table (" + db.errorMessage() + ")");
+    }
+    std::vector<SampleBlockIndex> blocks;
+    int rc = 0;
+    while ((rc = st.step()) == SQLITE_ROW) {
+        SampleBlockIndex b;
+        b.id = st.columnInt(0);
+        b.tStart = st.columnDouble(1);
+        b.tEnd = st.columnDouble(2);
+        const std::int64_t n = st.columnInt(3);
+        // Time ranges are only used for seeking: a clock glitch in the loop must not make the file unreadable.
+        if (n < 1 || n > 65535) {
+            refuse(path, "damaged session file: sample block " + std::to_string(b.id) + " claims " + std::to_string(n) +
+                             " samples");
+        }
+        if (!plausibleTime(b.tStart) || !plausibleTime(b.tEnd)) {
+            refuse(path, "damaged session file: sample block " + std::to_string(b.id) + " has the time range [" +
+                             formatDecimal(b.tStart) + ", " + formatDecimal(b.tEnd) + "] s (not finite, or beyond " +
+                             formatDecimal(kMaxSessionTime) + " s)");
+        }
+        b.count = static_cast<std::uint32_t>(n);
+        blocks.push_back(b);
+    }
+    if (rc != SQLITE_DONE) refuse(path, "damaged session file: sample_blocks unreadable (" + db.errorMessage() + ")");
+    return blocks;
+}
+
+/// The events in time order (ties in the order they were written).
+std::vector<SessionEvent> readEvents(sql::Db& db, const std::string& path)
+{
+    sql::Stmt st;
+    if (st.prepare(db, "SELECT time_s, kind, from_value, to_value, value0, value1, reason FROM events "
+                       "ORDER BY time_s, id") != SQLITE_OK) {
+        refuse(path, "damaged session file: no events table (" + db.errorMessage() + ")");
+    }
+    std::vector<SessionEvent> events;
+    int rc = 0;
+    while ((rc = st.step()) == SQLITE_ROW) {
+        SessionEvent e;
+        e.time = st.columnDouble(0);
+        const std::int64_t kind = st.columnInt(1);
+        if (kind < 0 || kind > static_cast<std::int64_t>(SessionEventKind::Note)) {
+            refuse(path, "damaged session file: event of unknown kind " + std::to_string(kind));
+        }
+        e.kind = static_cast<SessionEventKind>(kind);
+        e.from = static_cast<std::uint8_t>(st.columnInt(2));
+        e.to = static_cast<std::uint8_t>(st.columnInt(3));
+        e.value = {st.columnDouble(4), st.columnDouble(5)};
+        e.setReason(st.columnText(6).c_str());
+        events.push_back(e);
+    }
+    if (rc != SQLITE_DONE) refuse(path, "damaged session file: events unreadable (" + db.errorMessage() + ")");
+    return events;
+}
+
 } // namespace
 
 void SessionReader::readStoredConfig(const std::string& text)
@@ -79,142 +244,26 @@ SessionReader::SessionReader(const std::string& path) : path_(path), impl_(std::
     std::error_code ec;
     if (!fs::exists(path, ec)) throw SessionError(path + ": no such session file");
     if (!fs::is_regular_file(path, ec)) throw SessionError(path + ": not a regular file");
-    const auto refuse = [&](const std::string& why) -> void { throw SessionError(path + ": " + why); };
     sql::Db& db = impl_->db;
     if (db.open(path, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX) != SQLITE_OK) {
-        refuse("cannot open (" + db.errorMessage() + ")");
+        refuse(path, "cannot open (" + db.errorMessage() + ")");
     }
-    bool ok = false;
-    const std::int64_t appId = db.queryInt("PRAGMA application_id", &ok);
-    if (!ok) {
-        const int code = db.extendedErrorCode();
-        if ((code & 0xff) == SQLITE_NOTADB) refuse("not a NeedleSteer session file (not an SQLite database)");
-        if ((code & 0xff) == SQLITE_BUSY || (code & 0xff) == SQLITE_LOCKED) refuse(lockedMessage());
-        refuse("damaged session file: " + sql::describe(code) + ", " + db.errorMessage());
-    }
-    const std::int64_t version = db.queryInt("PRAGMA user_version", &ok);
-    if (!ok) refuse("damaged session file: cannot read the schema version (" + db.errorMessage() + ")");
-    if (version == 0 && (appId == kSessionApplicationId || db.queryInt("SELECT count(*) FROM sqlite_schema") == 0)) {
-        // The recorder creates the file, sets its application id, then commits the tables and
-        // the version in one transaction: between the two, or on a file of 0 bytes, there is
-        // nothing to read yet. That is not damage.
-        refuse(appId == kSessionApplicationId
-                   ? "the session file is being created (its tables are not committed yet); try again in a moment"
-                   : "an empty SQLite database: a session file being created, or not a session file");
-    }
-    if (appId != kSessionApplicationId) {
-        refuse("not a NeedleSteer session file (SQLite application id " + hex32(appId) + ", expected " +
-               hex32(kSessionApplicationId) + ")");
-    }
-    if (version > kSessionSchemaVersion) {
-        refuse("written with session schema version " + std::to_string(version) +
-               ", newer than this software reads (version " + std::to_string(kSessionSchemaVersion) +
-               "); open it with a newer NeedleSteer");
-    }
-    if (version < 1) refuse("damaged session file: schema version " + std::to_string(version) + " is not valid");
-
-    sql::Stmt st;
-    if (st.prepare(db, "SELECT key, value FROM meta") != SQLITE_OK) {
-        refuse("damaged session file: no meta table (" + db.errorMessage() + ")");
-    }
-    int rc = 0;
-    while ((rc = st.step()) == SQLITE_ROW)
-        info_.meta[st.columnText(0)] = st.columnText(1);
-    if (rc != SQLITE_DONE) refuse("damaged session file: meta table unreadable (" + db.errorMessage() + ")");
-    const auto meta = [&](const char* key) {
-        auto it = info_.meta.find(key);
-        return it == info_.meta.end() ? std::string() : it->second;
-    };
-    if (meta("schema_version") != std::to_string(version)) {
-        refuse("damaged session file: header says schema version " + std::to_string(version) +
-               " but the meta table says '" + meta("schema_version") + "'");
-    }
-    info_.schemaVersion = static_cast<int>(version);
-    info_.softwareVersion = meta("software_version");
-    info_.rigName = meta("rig_name");
-    info_.startTimeUtc = meta("start_time_utc");
-    info_.startTimeUnix = parseMetaNumber(meta("start_time_unix_s")).value_or(0);
-    info_.operatorNotes = meta("operator_notes");
-    info_.endState = meta("end_state");
-    info_.nominalRateHz = parseMetaNumber(meta("nominal_rate_hz")).value_or(0);
-    if (auto e = parseMetaVector(meta("plan_entry_m")), t = parseMetaVector(meta("plan_target_m")); e && t) {
-        info_.plan.valid = true;
-        info_.plan.entry = *e;
-        info_.plan.target = *t;
-        info_.plan.targetRadius = parseMetaNumber(meta("plan_target_radius_m")).value_or(0);
-    }
-    if (const std::string r = meta("result_target_reached"); r == "true" || r == "false") {
-        info_.result.valid = true;
-        info_.result.targetReached = r == "true";
-        info_.result.tipToTargetDistance = parseMetaNumber(meta("result_tip_to_target_m")).value_or(0);
-        info_.result.finalDepth = parseMetaNumber(meta("result_final_depth_m")).value_or(0);
-    }
-
-    if (st.prepare(db, "SELECT json FROM config WHERE name='rig'") != SQLITE_OK) {
-        refuse("damaged session file: no config table (" + db.errorMessage() + ")");
-    }
-    rc = st.step();
-    if (rc == SQLITE_ROW) {
-        readStoredConfig(st.columnText(0));
-    } else if (rc != SQLITE_DONE) {
-        refuse("damaged session file: config table unreadable (" + db.errorMessage() + ")");
-    }
-
-    if (const std::string problem = sampleBlocksKeyProblem(db); !problem.empty())
-        refuse("damaged session file: " + problem);
-    if (st.prepare(db, "SELECT id, t_start, t_end, sample_count FROM sample_blocks ORDER BY id") != SQLITE_OK) {
-        refuse("damaged session file: no sample_blocks table (" + db.errorMessage() + ")");
-    }
-    while ((rc = st.step()) == SQLITE_ROW) {
-        SampleBlockIndex b;
-        b.id = st.columnInt(0);
-        b.tStart = st.columnDouble(1);
-        b.tEnd = st.columnDouble(2);
-        const std::int64_t n = st.columnInt(3);
-        // Time ranges are only used for seeking: a clock glitch in the loop must not make the file unreadable.
-        if (n < 1 || n > 65535) {
-            refuse("damaged session file: sample block " + std::to_string(b.id) + " claims " + std::to_string(n) +
-                   " samples");
-        }
-        if (!plausibleTime(b.tStart) || !plausibleTime(b.tEnd)) {
-            refuse("damaged session file: sample block " + std::to_string(b.id) + " has the time range [" +
-                   formatDecimal(b.tStart) + ", " + formatDecimal(b.tEnd) + "] s (not finite, or beyond " +
-                   formatDecimal(kMaxSessionTime) + " s)");
-        }
-        b.count = static_cast<std::uint32_t>(n);
+    const std::int64_t version = checkedSchemaVersion(db, path);
+    info_.meta = readMetaTable(db, path);
+    infoFromMeta(info_, version, path);
+    if (const std::optional<std::string> config = storedConfigText(db, path)) readStoredConfig(*config);
+    blocks_ = readBlockIndex(db, path);
+    for (const SampleBlockIndex& b : blocks_)
         info_.sampleCount += b.count;
-        blocks_.push_back(b);
-    }
-    if (rc != SQLITE_DONE) refuse("damaged session file: sample_blocks unreadable (" + db.errorMessage() + ")");
     info_.blockCount = blocks_.size();
     if (!blocks_.empty()) {
         info_.firstSampleTime = blocks_.front().tStart;
         info_.lastSampleTime = blocks_.back().tEnd;
     }
-
-    if (st.prepare(db, "SELECT time_s, kind, from_value, to_value, value0, value1, reason FROM events "
-                       "ORDER BY time_s, id") != SQLITE_OK) {
-        refuse("damaged session file: no events table (" + db.errorMessage() + ")");
-    }
-    while ((rc = st.step()) == SQLITE_ROW) {
-        SessionEvent e;
-        e.time = st.columnDouble(0);
-        const std::int64_t kind = st.columnInt(1);
-        if (kind < 0 || kind > static_cast<std::int64_t>(SessionEventKind::Note)) {
-            refuse("damaged session file: event of unknown kind " + std::to_string(kind));
-        }
-        e.kind = static_cast<SessionEventKind>(kind);
-        e.from = static_cast<std::uint8_t>(st.columnInt(2));
-        e.to = static_cast<std::uint8_t>(st.columnInt(3));
-        e.value = {st.columnDouble(4), st.columnDouble(5)};
-        e.setReason(st.columnText(6).c_str());
-        events_.push_back(e);
-    }
-    if (rc != SQLITE_DONE) refuse("damaged session file: events unreadable (" + db.errorMessage() + ")");
+    events_ = readEvents(db, path);
     info_.eventCount = events_.size();
-
     if (impl_->blockData.prepare(db, "SELECT codec, sample_count, data FROM sample_blocks WHERE id=?1") != SQLITE_OK) {
-        refuse("damaged session file: " + db.errorMessage());
+        refuse(path, "damaged session file: " + db.errorMessage());
     }
 }
 
