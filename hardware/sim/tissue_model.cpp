@@ -79,6 +79,176 @@ void validateMaterial(const TissueMaterial& m, const std::string& path, bool pun
     }
 }
 
+/// The boundaries along the current needle line (path positions from the entry point).
+struct NeedleLine {
+    std::array<double, kMaxTissueLayers + 1> top{}; ///< path position of layer k's top; top[n] = bottom
+    bool targetOnPath = false;
+    double targetIn = kFar, targetOut = kFar;
+};
+
+/// The step's input is finite and the axis has a direction (axisNorm: its norm).
+bool validStep(const Vec3& entryPoint, const Vec3& axisIntoBody, double axisNorm, double depth, double velocity,
+               double dt, bool hasApplied, double appliedForce)
+{
+    return entryPoint.allFinite() && axisIntoBody.allFinite() && axisNorm > 1e-9 && std::isfinite(depth) &&
+           std::isfinite(velocity) && std::isfinite(dt) && dt >= 0 && (!hasApplied || std::isfinite(appliedForce));
+}
+
+/// The model's rupture state, by reference: which boundaries ruptured, and the record of it.
+struct Ruptures {
+    bool& surface;
+    bool& target;
+    std::array<PunctureEvent, kMaxTissueLayers + 1>& events;
+    int& count;
+};
+
+/// The tip against the tissue.
+struct TipContact {
+    double materialDepth = 0; ///< m, the tip in the undeformed tissue
+    double deflection = 0;    ///< m, of the boundary ahead of the tip
+    int indenting = -1;       ///< that boundary: 0 (surface), kTargetBoundary, -1 none
+    double stiffness = 0;     ///< N, the boundary's stiffness force
+};
+
+/// The first intact boundary at or beyond `from` (0: the surface, kTargetBoundary, -1: none) and
+/// its path position `at`.
+int nextIntactBoundary(const PhantomParams& params, const NeedleLine& path, double from, const Ruptures& r, double& at)
+{
+    const double surface = path.top[0];
+    at = kFar;
+    int id = -1;
+    if (!r.surface && surface >= from - kEps && surface < kFar) {
+        at = surface;
+        id = 0;
+    }
+    if (params.hasTarget && path.targetOnPath && !r.target && path.targetIn >= from - kEps &&
+        path.targetIn >= surface && path.targetIn < at) {
+        at = path.targetIn;
+        id = kTargetBoundary;
+    }
+    return id;
+}
+
+/// The tip moves with the needle unless it meets an intact boundary (the surface, the target),
+/// which it then deflects ahead of itself until the stiffness force reaches the puncture force;
+/// then the boundary ruptures and the tip jumps forward by the released deflection, possibly onto
+/// the next intact boundary. `from`: the tip in the undeformed tissue at the last step.
+TipContact pressOrRupture(const PhantomParams& params, const NeedleLine& path, double depth, double from, double time,
+                          Ruptures& r)
+{
+    const TipContact free{depth, 0, -1, 0};
+    for (int guard = 0; guard < kMaxTissueLayers + 2; ++guard) {
+        double b = kFar;
+        const int id = nextIntactBoundary(params, path, from, r, b);
+        if (id < 0 || depth <= b) return free;
+        const TissueMaterial& mat = id == kTargetBoundary ? params.target.material : params.layers[0].material;
+        const double x = depth - b;
+        const double stiffness = mat.stiffness(x);
+        if (stiffness < mat.punctureForce) return {b, x, id, stiffness};
+        // Rupture.
+        if (r.count < static_cast<int>(r.events.size())) {
+            r.events[static_cast<std::size_t>(r.count)] = {id, time, depth, x, stiffness};
+        }
+        ++r.count;
+        (id == kTargetBoundary ? r.target : r.surface) = true;
+        from = b + kEps;
+    }
+    return free;
+}
+
+struct TipRegion {
+    TissueRegion region = TissueRegion::Outside;
+    int layer = -1; ///< with TissueRegion::Layer
+};
+
+/// Which material the tip at `m` is in (a punctured target overrides the layer around it).
+TipRegion regionOf(const NeedleLine& path, int n, double m, bool surfacePunctured, bool targetPunctured)
+{
+    if (!(m > path.top[0] + kEps && surfacePunctured)) return {};
+    if (targetPunctured && path.targetOnPath && m > path.targetIn && m <= path.targetOut)
+        return {TissueRegion::Target, -1};
+    if (m > path.top[static_cast<std::size_t>(n)]) return {TissueRegion::BelowPhantom, -1};
+    for (int k = 0; k < n; ++k) {
+        if (m <= path.top[static_cast<std::size_t>(k + 1)]) return {TissueRegion::Layer, k};
+    }
+    return {TissueRegion::Layer, -1};
+}
+
+/// Every layer whose top the tip at `m` has passed has been entered.
+void markEntered(const NeedleLine& path, int n, double m, std::array<bool, kMaxTissueLayers>& entered)
+{
+    for (int k = 0; k < n; ++k) {
+        if (m > path.top[static_cast<std::size_t>(k)]) entered[static_cast<std::size_t>(k)] = true;
+    }
+}
+
+/// The tip is loaded against the end of its cut by the tissue ahead of it, compressed as the
+/// material's stiffness curve says for the cutting force. Backing off relaxes that tissue along
+/// the same curve (the almond over 0.92 mm, the gelatin over 3.6 mm: its own stiffness, not a
+/// stiffer one), coming back reloads it. `cutDepth`: the deepest material position cut so far.
+double cuttingForce(const PhantomParams& params, const TipRegion& where, const TipContact& tip, double cutDepth)
+{
+    const TissueMaterial* material = where.region == TissueRegion::Target ? &params.target.material
+                                     : where.region == TissueRegion::Layer
+                                         ? &params.layers[static_cast<std::size_t>(where.layer)].material
+                                         : nullptr;
+    if (!material) return 0;
+    const double m = tip.materialDepth;
+    double cutting = material->tipLoadBackedOff(m > cutDepth + kEps ? 0.0 : cutDepth - m);
+    // A tip that starts deflecting a boundary hands its cutting load over to the stiffness force
+    // over the pre-sliding travel.
+    if (tip.indenting >= 0) cutting *= std::max(0.0, 1.0 - tip.deflection / params.presliding);
+    return cutting;
+}
+
+struct ShaftContact {
+    double coulomb = 0; ///< N, the dynamic friction level of the length in contact
+    double length = 0;  ///< m of needle inside tissue
+};
+
+/// The needle inside tissue, [surface, min(m, bottom)], layer by layer (a punctured target's
+/// length with the target's friction).
+ShaftContact shaftContact(const PhantomParams& params, const NeedleLine& path, int n, double m, bool surfacePunctured,
+                          bool targetPunctured)
+{
+    ShaftContact c;
+    const double surface = path.top[0];
+    if (!surfacePunctured || !(m > surface)) return c;
+    const double end = std::min(m, path.top[static_cast<std::size_t>(n)]);
+    c.length = std::max(0.0, end - surface);
+    double targetLen = 0;
+    const bool targetInContact = targetPunctured && path.targetOnPath;
+    for (int k = 0; k < n; ++k) {
+        const double t0 = path.top[static_cast<std::size_t>(k)], t1 = path.top[static_cast<std::size_t>(k + 1)];
+        double len = overlap(surface, end, t0, t1);
+        if (targetInContact) {
+            const double inside = overlap(std::max(surface, t0), std::min(end, t1), path.targetIn, path.targetOut);
+            len -= inside;
+            targetLen += inside;
+        }
+        c.coulomb += params.layers[static_cast<std::size_t>(k)].material.friction * len;
+    }
+    c.coulomb += params.target.material.friction * targetLen;
+    return c;
+}
+
+/// The tissue sticks to the shaft and shears elastically (coulomb / presliding N/m) until the
+/// friction reaches its cap: the dynamic level (+ viscous) in the direction of sliding, the static
+/// limit otherwise. Inside the Karnopp band with a given load, static friction balances the rest
+/// of it (`unbalanced`) up to its limit. `moved`: m since the last step; `previous`: its friction.
+double shaftFriction(const PhantomParams& params, const ShaftContact& c, double velocity, double moved, double previous,
+                     bool hasApplied, double unbalanced)
+{
+    if (!(c.length > 0)) return 0;
+    const double halfBand = 0.5 * params.karnoppDv;
+    const double limit = params.staticFrictionFactor * c.coulomb;
+    const double elastic = previous + c.coulomb / params.presliding * moved;
+    if (velocity > halfBand) return std::clamp(elastic, -limit, c.coulomb + params.viscous * velocity);
+    if (velocity < -halfBand) return std::clamp(elastic, -c.coulomb + params.viscous * velocity, limit);
+    if (hasApplied) return std::clamp(unbalanced, -limit, limit);
+    return std::clamp(elastic, -limit, limit); // at rest: holds what it was loaded with
+}
+
 } // namespace
 
 double TissueMaterial::punctureDeflection() const
@@ -240,11 +410,7 @@ const char* toString(TissueRegion r)
     return "unknown";
 }
 
-struct TissueModel::Path {
-    std::array<double, kMaxTissueLayers + 1> top{}; ///< path position of layer k's top; top[n] = bottom
-    bool targetOnPath = false;
-    double targetIn = kFar, targetOut = kFar;
-};
+struct TissueModel::Path : NeedleLine {};
 
 TissueModel::TissueModel(const PhantomParams& params) : params_(params)
 {
@@ -312,8 +478,7 @@ double TissueModel::advance(const Vec3& entryPoint, const Vec3& axisIntoBody, do
                             bool hasApplied, double appliedForce)
 {
     const double axisNorm = axisIntoBody.norm();
-    if (!entryPoint.allFinite() || !axisIntoBody.allFinite() || !(axisNorm > 1e-9) || !std::isfinite(depth) ||
-        !std::isfinite(velocity) || !std::isfinite(dt) || dt < 0 || (hasApplied && !std::isfinite(appliedForce))) {
+    if (!validStep(entryPoint, axisIntoBody, axisNorm, depth, velocity, dt, hasApplied, appliedForce)) {
         info_.validInput = false;
         return lastForce_;
     }
@@ -321,156 +486,45 @@ double TissueModel::advance(const Vec3& entryPoint, const Vec3& axisIntoBody, do
     time_ += dt;
     const Path path = pathFor(entryPoint, axis);
     const int n = params_.layerCount;
-    const double surface = path.top[0];
-    const double bottom = path.top[static_cast<std::size_t>(n)];
 
-    // 1. Where is the tip in the undeformed tissue? It moves with the needle unless it meets an
-    //    intact boundary (the surface, the target), which it then deflects ahead of itself until
-    //    the stiffness force reaches the puncture force; then the boundary ruptures and the tip
-    //    jumps forward by the released deflection, possibly onto the next intact boundary.
-    double m = depth, x = 0;
-    int indenting = -1;
-    double stiffness = 0;
-    double from = materialDepth_;
-    for (int guard = 0; guard < kMaxTissueLayers + 2; ++guard) {
-        double b = kFar;
-        int id = -1;
-        if (!surfacePunctured_ && surface >= from - kEps && surface < kFar) {
-            b = surface;
-            id = 0;
-        }
-        if (params_.hasTarget && path.targetOnPath && !targetPunctured_ && path.targetIn >= from - kEps &&
-            path.targetIn >= surface && path.targetIn < b) {
-            b = path.targetIn;
-            id = kTargetBoundary;
-        }
-        if (id < 0 || depth <= b) {
-            m = depth;
-            x = 0;
-            indenting = -1;
-            stiffness = 0;
-            break;
-        }
-        const TissueMaterial& mat = id == kTargetBoundary ? params_.target.material : params_.layers[0].material;
-        m = b;
-        x = depth - b;
-        stiffness = mat.stiffness(x);
-        indenting = id;
-        if (stiffness < mat.punctureForce) break;
-        // Rupture.
-        if (punctureCount_ < static_cast<int>(punctures_.size())) {
-            punctures_[static_cast<std::size_t>(punctureCount_)] = {id, time_, depth, x, stiffness};
-        }
-        ++punctureCount_;
-        (id == kTargetBoundary ? targetPunctured_ : surfacePunctured_) = true;
-        from = b + kEps;
-        m = depth;
-        x = 0;
-        indenting = -1;
-        stiffness = 0;
-    }
+    // 1. Where is the tip in the undeformed tissue (boundaries deflected or ruptured)?
+    Ruptures ruptures{surfacePunctured_, targetPunctured_, punctures_, punctureCount_};
+    const TipContact tip = pressOrRupture(params_, path, depth, materialDepth_, time_, ruptures);
+    const double m = tip.materialDepth;
 
-    // 2. Which material is the tip in (a punctured target overrides the layer around it)?
-    const bool inTarget = targetPunctured_ && path.targetOnPath && m > path.targetIn && m <= path.targetOut;
-    TissueRegion region = TissueRegion::Outside;
-    int layer = -1;
-    if (m > surface + kEps && surfacePunctured_) {
-        if (inTarget) {
-            region = TissueRegion::Target;
-        } else if (m > bottom) {
-            region = TissueRegion::BelowPhantom;
-        } else {
-            region = TissueRegion::Layer;
-            for (int k = 0; k < n; ++k) {
-                if (m <= path.top[static_cast<std::size_t>(k + 1)]) {
-                    layer = k;
-                    break;
-                }
-            }
-        }
-        for (int k = 0; k < n; ++k) {
-            if (m > path.top[static_cast<std::size_t>(k)]) entered_[static_cast<std::size_t>(k)] = true;
-        }
-    }
+    // 2. Which material is the tip in?
+    const TipRegion where = regionOf(path, n, m, surfacePunctured_, targetPunctured_);
+    if (where.region != TissueRegion::Outside) markEntered(path, n, m, entered_);
 
     // 3. Cutting: only while the tip advances into material not cut before.
-    //    The tip is loaded against the end of its cut by the tissue ahead of it, compressed as the
-    //    material's stiffness curve says for the cutting force. Backing off relaxes that tissue
-    //    along the same curve (the almond over 0.92 mm, the gelatin over 3.6 mm: its own
-    //    stiffness, not a stiffer one), coming back reloads it.
-    double cutting = 0;
-    const TissueMaterial* cutMaterial = region == TissueRegion::Target ? &params_.target.material
-                                        : region == TissueRegion::Layer
-                                            ? &params_.layers[static_cast<std::size_t>(layer)].material
-                                            : nullptr;
-    if (cutMaterial) {
-        cutting = cutMaterial->tipLoadBackedOff(m > cutDepth_ + kEps ? 0.0 : cutDepth_ - m);
-        //    A tip that starts deflecting a boundary hands its cutting load over to the stiffness
-        //    force over the pre-sliding travel.
-        if (indenting >= 0) cutting *= std::max(0.0, 1.0 - x / params_.presliding);
-    }
-    if (region != TissueRegion::Outside) cutDepth_ = std::max(cutDepth_, m);
+    const double cutting = cuttingForce(params_, where, tip, cutDepth_);
+    if (where.region != TissueRegion::Outside) cutDepth_ = std::max(cutDepth_, m);
 
-    // 4. Friction along the needle inside tissue, [surface, min(m, bottom)], layer by layer.
-    double coulomb = 0, contact = 0;
-    if (surfacePunctured_ && m > surface) {
-        const double end = std::min(m, bottom);
-        contact = std::max(0.0, end - surface);
-        double targetLen = 0;
-        const bool targetInContact = targetPunctured_ && path.targetOnPath;
-        for (int k = 0; k < n; ++k) {
-            const double t0 = path.top[static_cast<std::size_t>(k)], t1 = path.top[static_cast<std::size_t>(k + 1)];
-            double len = overlap(surface, end, t0, t1);
-            if (targetInContact) {
-                const double inside = overlap(std::max(surface, t0), std::min(end, t1), path.targetIn, path.targetOut);
-                len -= inside;
-                targetLen += inside;
-            }
-            coulomb += params_.layers[static_cast<std::size_t>(k)].material.friction * len;
-        }
-        coulomb += params_.target.material.friction * targetLen;
-    }
-    const double halfBand = 0.5 * params_.karnoppDv;
-    const bool band = std::abs(velocity) <= halfBand;
-    double friction = 0;
+    // 4. Friction along the needle inside tissue.
+    const ShaftContact shaft = shaftContact(params_, path, n, m, surfacePunctured_, targetPunctured_);
     const double moved = haveDepth_ ? depth - lastDepth_ : 0.0;
-    if (contact > 0) {
-        // The tissue sticks to the shaft and shears elastically (coulomb / presliding N/m) until the
-        // friction reaches its cap: the dynamic level (+ viscous) in the direction of sliding, the
-        // static limit otherwise. Inside the Karnopp band with a given load, static friction
-        // balances the rest of it up to its limit.
-        const double limit = params_.staticFrictionFactor * coulomb;
-        const double elastic = friction_ + coulomb / params_.presliding * moved;
-        if (velocity > halfBand) {
-            friction = std::clamp(elastic, -limit, coulomb + params_.viscous * velocity);
-        } else if (velocity < -halfBand) {
-            friction = std::clamp(elastic, -coulomb + params_.viscous * velocity, limit);
-        } else if (hasApplied) {
-            friction = std::clamp(appliedForce - stiffness - cutting, -limit, limit);
-        } else {
-            friction = std::clamp(elastic, -limit, limit); // at rest: holds what it was loaded with
-        }
-    }
+    const double friction =
+        shaftFriction(params_, shaft, velocity, moved, friction_, hasApplied, appliedForce - tip.stiffness - cutting);
     friction_ = friction;
     lastDepth_ = depth;
     haveDepth_ = true;
 
-    const double total = stiffness + cutting + friction;
+    const double total = tip.stiffness + cutting + friction;
     materialDepth_ = m;
     lastForce_ = total;
 
-    info_.region = region;
-    info_.layer = layer;
-    info_.indenting = indenting;
-    info_.deflection = x;
+    info_.region = where.region;
+    info_.layer = where.layer;
+    info_.indenting = tip.indenting;
+    info_.deflection = tip.deflection;
     info_.depth = depth;
     info_.materialDepth = m;
-    info_.contactLength = contact;
-    info_.stiffnessForce = stiffness;
+    info_.contactLength = shaft.length;
+    info_.stiffnessForce = tip.stiffness;
     info_.cuttingForce = cutting;
     info_.frictionForce = friction;
     info_.totalForce = total;
-    info_.staticFriction = band && contact > 0;
+    info_.staticFriction = std::abs(velocity) <= 0.5 * params_.karnoppDv && shaft.length > 0;
     info_.layerPunctured = entered_;
     info_.targetPunctured = targetPunctured_;
     info_.targetOnPath = path.targetOnPath;
