@@ -121,6 +121,124 @@ bool finite4(const std::array<double, 4>& a)
     return std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]) && std::isfinite(a[3]);
 }
 
+bool hasLatched(const SafetyOutputs& out, FaultKind kind, RigNode node)
+{
+    for (std::size_t i = 0; i < out.faultCount; ++i)
+        if (out.faults[i].kind == kind && out.faults[i].node == node) return true;
+    return false;
+}
+
+RigNode nodeAfter(RigNode first, int i)
+{
+    return static_cast<RigNode>(static_cast<int>(first) + i);
+}
+
+// The detections below report through `add(kind, node, value, threshold)` (the supervisor's
+// addDetection, a lambda: inlined, nothing allocated).
+
+/// Heartbeats, stale PDOs, drive faults and EMCYs of the monitored nodes. `lastEmcy`: each node's
+/// EMCY count at the last cycle (taken as it is on the first cycle).
+template <class Add>
+void detectNodeHealth(const RigState& rig, const SafetyConfig& config, const SafetyOutputs& out,
+                      std::array<std::uint32_t, kRigNodeCount>& lastEmcy, bool& lastEmcyInitialised, const Add& add)
+{
+    if (!lastEmcyInitialised) {
+        for (std::size_t i = 0; i < kRigNodeCount; ++i)
+            lastEmcy[i] = rig.nodes[i].emcyCount;
+        lastEmcyInitialised = true;
+    }
+    for (std::size_t i = 0; i < kRigNodeCount; ++i) {
+        const NodeHealth& h = rig.nodes[i];
+        const auto node = static_cast<RigNode>(i);
+        const bool newEmcy = h.emcyCount != lastEmcy[i] && h.lastEmcyCode != 0;
+        lastEmcy[i] = h.emcyCount;
+        if (!config.monitored[i]) continue;
+        if (!h.heartbeatOk) add(FaultKind::HeartbeatLost, node, h.heartbeatAge, 0);
+        if (h.pdoStale) add(FaultKind::PdoStale, node, h.pdoAge, 0);
+        const bool faulted = h.drive == DriveState::Fault || h.drive == DriveState::FaultReactionActive;
+        if (faulted) add(FaultKind::DriveFault, node, h.lastEmcyCode, 0);
+        // An EMCY is an event; its cause persists while the drive stays in Fault.
+        if (newEmcy || (faulted && hasLatched(out, FaultKind::Emcy, node)))
+            add(FaultKind::Emcy, node, h.lastEmcyCode, 0);
+    }
+}
+
+/// No non-finite value anywhere the cycle uses.
+bool finiteInputs(const SafetyInputs& in)
+{
+    const RigState& rig = in.rig;
+    return std::isfinite(rig.time) && finite4(rig.masterJoint) && std::isfinite(rig.handlePosition) &&
+           finite4(rig.legLength) && std::isfinite(rig.needleDepth) && std::isfinite(rig.needleForce) &&
+           std::isfinite(in.needleForce) && finite4(in.legTrackingError) && std::isfinite(in.needleTrackingError) &&
+           (!in.fkEvaluated || std::isfinite(in.fkResidual));
+}
+
+/// The master's forward kinematics: not converged, on another branch, inconsistent chains, a
+/// frozen encoder.
+template <class Add> void detectKinematics(const SafetyInputs& in, const SafetyConfig& config, const Add& add)
+{
+    switch (in.fkStatus) {
+    case MasterFkStatus::Converged: break;
+    case MasterFkStatus::BranchMismatch: add(FaultKind::FkBranchMismatch, RigNode::Count, 0, 0); break;
+    default: add(FaultKind::FkNotConverged, RigNode::Count, static_cast<double>(in.fkStatus), 0); break;
+    }
+    if (std::isfinite(in.fkResidual) && in.fkResidual > config.residualLimit)
+        add(FaultKind::EncoderInconsistency, RigNode::Count, in.fkResidual, config.residualLimit);
+    // A frozen reading: here the chain is known.
+    if (in.frozenEncoder.chain >= 0 && in.frozenEncoder.chain < 4)
+        add(FaultKind::EncoderInconsistency, nodeAfter(RigNode::MasterJoint1, in.frozenEncoder.chain),
+            in.frozenEncoder.mismatchChange, config.frozenEncoderLimit);
+}
+
+/// The slave's legs and needle drive against their last targets.
+template <class Add> void detectSlaveTracking(const SafetyInputs& in, const SafetyConfig& config, const Add& add)
+{
+    for (int i = 0; i < 4; ++i) {
+        if (in.legTrackingError[i] > config.trackingErrorLimit)
+            add(FaultKind::SlaveTrackingError, nodeAfter(RigNode::SlaveLeg1, i), in.legTrackingError[i],
+                config.trackingErrorLimit);
+    }
+    if (in.needleTrackingError > config.trackingErrorLimit)
+        add(FaultKind::SlaveTrackingError, RigNode::NeedleDrive, in.needleTrackingError, config.trackingErrorLimit);
+}
+
+/// The supervisor's memory of the force sensor's sample counter, by reference.
+struct ForceCounterWatch {
+    std::uint8_t& last;
+    std::uint32_t& sameFor; ///< cycles the counter has not moved
+    bool& seen;
+};
+
+/// The force limit, the sensor's own flags, and a counter that stopped moving.
+template <class Add>
+void detectForceSensor(const SafetyInputs& in, const SafetyConfig& config, ForceCounterWatch& watch, const Add& add)
+{
+    const RigState& rig = in.rig;
+    if (std::abs(in.needleForce) > config.forceLimit)
+        add(FaultKind::ForceLimit, RigNode::ForceSensor, std::abs(in.needleForce), config.forceLimit);
+    if (rig.forceOverload) add(FaultKind::ForceSensorOverload, RigNode::ForceSensor, 0, 0);
+    if (rig.forceSensorFault) add(FaultKind::ForceSensorFault, RigNode::ForceSensor, 0, 0);
+    if (watch.seen && rig.forceCounter == watch.last) {
+        ++watch.sameFor;
+    } else {
+        watch.sameFor = 0;
+    }
+    watch.last = rig.forceCounter;
+    watch.seen = true;
+    if (watch.sameFor >= config.forceStaleCycles)
+        add(FaultKind::ForceSensorStale, RigNode::ForceSensor, watch.sameFor, config.forceStaleCycles);
+}
+
+/// Overrun streaks, and the watchdog: the commands and the force feedback were stale for that
+/// long. Detected in the late cycle itself, so the reaction goes out with its write.
+template <class Add> void detectLoopTiming(const SafetyInputs& in, const SafetyConfig& config, const Add& add)
+{
+    if (in.overrunStreak >= config.overrunStreak)
+        add(FaultKind::LoopOverrun, RigNode::Count, in.overrunStreak, config.overrunStreak);
+    if (in.cycleLateness > config.watchdogLimit)
+        add(FaultKind::LoopWatchdog, RigNode::Count, in.cycleLateness, config.watchdogLimit);
+}
+
 const char* unitOf(FaultKind k)
 {
     switch (k) {
@@ -419,9 +537,7 @@ void Supervisor::addDetection(FaultKind kind, RigNode node, double value, double
 
 bool Supervisor::latched(FaultKind kind, RigNode node) const
 {
-    for (std::size_t i = 0; i < out_.faultCount; ++i)
-        if (out_.faults[i].kind == kind && out_.faults[i].node == node) return true;
-    return false;
+    return hasLatched(out_, kind, node);
 }
 
 bool Supervisor::addLatched(FaultKind kind, RigNode node, double time, double value, double threshold,
@@ -481,87 +597,24 @@ void Supervisor::detect(const SafetyInputs& in)
     const bool powered = state_ != S::Off;
     const bool monitoring = powered && state_ != S::Booting; // nodes are configured from Ready on
     const bool kinematic = state_ == S::Ready || isEngaged(state_) || state_ == S::Fault || state_ == S::EmergencyStop;
+    const auto add = [this](FaultKind kind, RigNode node, double value, double threshold) {
+        addDetection(kind, node, value, threshold);
+    };
 
-    if (powered && in.emergencyStopPressed) addDetection(FaultKind::EmergencyStop, RigNode::Count, 1, 0);
+    if (powered && in.emergencyStopPressed) add(FaultKind::EmergencyStop, RigNode::Count, 1, 0);
     if (!monitoring) return;
 
-    if (!emcyInitialised_) {
-        for (std::size_t i = 0; i < kRigNodeCount; ++i)
-            lastEmcyCount_[i] = rig.nodes[i].emcyCount;
-        emcyInitialised_ = true;
-    }
-    for (std::size_t i = 0; i < kRigNodeCount; ++i) {
-        const NodeHealth& h = rig.nodes[i];
-        const auto node = static_cast<RigNode>(i);
-        const bool newEmcy = h.emcyCount != lastEmcyCount_[i] && h.lastEmcyCode != 0;
-        lastEmcyCount_[i] = h.emcyCount;
-        if (!config_.monitored[i]) continue;
-        if (!h.heartbeatOk) addDetection(FaultKind::HeartbeatLost, node, h.heartbeatAge, 0);
-        if (h.pdoStale) addDetection(FaultKind::PdoStale, node, h.pdoAge, 0);
-        const bool faulted = h.drive == DriveState::Fault || h.drive == DriveState::FaultReactionActive;
-        if (faulted) addDetection(FaultKind::DriveFault, node, h.lastEmcyCode, 0);
-        // An EMCY is an event; its cause persists while the drive stays in Fault.
-        if (newEmcy || (faulted && latched(FaultKind::Emcy, node)))
-            addDetection(FaultKind::Emcy, node, h.lastEmcyCode, 0);
-    }
-    if (rig.busOff) addDetection(FaultKind::BusOff, RigNode::Count, 1, 0);
-    if (in.rigIoFailed != 0) addDetection(FaultKind::RigIo, RigNode::Count, in.rigIoFailed, 0);
-
-    // Non-finite values anywhere the cycle uses.
-    const bool finite = std::isfinite(rig.time) && finite4(rig.masterJoint) && std::isfinite(rig.handlePosition) &&
-                        finite4(rig.legLength) && std::isfinite(rig.needleDepth) && std::isfinite(rig.needleForce) &&
-                        std::isfinite(in.needleForce) && finite4(in.legTrackingError) &&
-                        std::isfinite(in.needleTrackingError) && (!in.fkEvaluated || std::isfinite(in.fkResidual));
-    if (!finite) addDetection(FaultKind::NonFinite, RigNode::Count, 0, 0);
-
-    if (kinematic && in.fkEvaluated) {
-        switch (in.fkStatus) {
-        case MasterFkStatus::Converged: break;
-        case MasterFkStatus::BranchMismatch: addDetection(FaultKind::FkBranchMismatch, RigNode::Count, 0, 0); break;
-        default: addDetection(FaultKind::FkNotConverged, RigNode::Count, static_cast<double>(in.fkStatus), 0); break;
-        }
-        if (std::isfinite(in.fkResidual) && in.fkResidual > config_.residualLimit)
-            addDetection(FaultKind::EncoderInconsistency, RigNode::Count, in.fkResidual, config_.residualLimit);
-        // A frozen reading: here the chain is known.
-        if (in.frozenEncoder.chain >= 0 && in.frozenEncoder.chain < 4)
-            addDetection(FaultKind::EncoderInconsistency,
-                         static_cast<RigNode>(static_cast<int>(RigNode::MasterJoint1) + in.frozenEncoder.chain),
-                         in.frozenEncoder.mismatchChange, config_.frozenEncoderLimit);
-    }
-    if (in.slaveCommanded) {
-        for (int i = 0; i < 4; ++i) {
-            if (in.legTrackingError[i] > config_.trackingErrorLimit)
-                addDetection(FaultKind::SlaveTrackingError,
-                             static_cast<RigNode>(static_cast<int>(RigNode::SlaveLeg1) + i), in.legTrackingError[i],
-                             config_.trackingErrorLimit);
-        }
-        if (in.needleTrackingError > config_.trackingErrorLimit)
-            addDetection(FaultKind::SlaveTrackingError, RigNode::NeedleDrive, in.needleTrackingError,
-                         config_.trackingErrorLimit);
-    }
-
+    detectNodeHealth(rig, config_, out_, lastEmcyCount_, emcyInitialised_, add);
+    if (rig.busOff) add(FaultKind::BusOff, RigNode::Count, 1, 0);
+    if (in.rigIoFailed != 0) add(FaultKind::RigIo, RigNode::Count, in.rigIoFailed, 0);
+    if (!finiteInputs(in)) add(FaultKind::NonFinite, RigNode::Count, 0, 0);
+    if (kinematic && in.fkEvaluated) detectKinematics(in, config_, add);
+    if (in.slaveCommanded) detectSlaveTracking(in, config_, add);
     if (config_.monitored[static_cast<std::size_t>(RigNode::ForceSensor)]) {
-        if (std::abs(in.needleForce) > config_.forceLimit)
-            addDetection(FaultKind::ForceLimit, RigNode::ForceSensor, std::abs(in.needleForce), config_.forceLimit);
-        if (rig.forceOverload) addDetection(FaultKind::ForceSensorOverload, RigNode::ForceSensor, 0, 0);
-        if (rig.forceSensorFault) addDetection(FaultKind::ForceSensorFault, RigNode::ForceSensor, 0, 0);
-        if (forceCounterSeen_ && rig.forceCounter == lastForceCounter_) {
-            ++forceCounterSame_;
-        } else {
-            forceCounterSame_ = 0;
-        }
-        lastForceCounter_ = rig.forceCounter;
-        forceCounterSeen_ = true;
-        if (forceCounterSame_ >= config_.forceStaleCycles)
-            addDetection(FaultKind::ForceSensorStale, RigNode::ForceSensor, forceCounterSame_,
-                         config_.forceStaleCycles);
+        ForceCounterWatch watch{lastForceCounter_, forceCounterSame_, forceCounterSeen_};
+        detectForceSensor(in, config_, watch, add);
     }
-    if (in.overrunStreak >= config_.overrunStreak)
-        addDetection(FaultKind::LoopOverrun, RigNode::Count, in.overrunStreak, config_.overrunStreak);
-    // The watchdog: the commands and the force feedback were stale for that long. Detected in the
-    // late cycle itself, so the reaction goes out with its write.
-    if (in.cycleLateness > config_.watchdogLimit)
-        addDetection(FaultKind::LoopWatchdog, RigNode::Count, in.cycleLateness, config_.watchdogLimit);
+    detectLoopTiming(in, config_, add);
 }
 
 void Supervisor::computeReactions(const SafetyInputs& in)
