@@ -32,6 +32,94 @@ Mat3 interpolate(const Mat3& a, const Mat3& b, double f)
     return a * scaledRotation(a.transpose() * b, f);
 }
 
+bool masterUsable(const TeleopInput& in)
+{
+    return in.masterValid && in.masterMu.allFinite() && std::isfinite(in.handlePosition);
+}
+
+/// The needle depth asked for in `mode`: Insert follows the handle's travel since the index
+/// (scaled), Retract backs out at the retract speed, the others hold `depth` (m).
+double requestedDepth(TeleopMode mode, const TeleopConfig& config, double handleTravel, double depthIndex, double depth,
+                      double period)
+{
+    switch (mode) {
+    case TeleopMode::Insert: return depthIndex + handleTravel / config.insertionScale;
+    case TeleopMode::Retract: return std::max(0.0, depth - config.retractSpeed * period);
+    default: return depth;
+    }
+}
+
+/// The slave orientation the master asks for: the master's rotation since its index, scaled down
+/// by the motion scale, applied to the slave's index.
+Mat3 followedRotation(const Mat3& master, const Mat3& masterIndex, const Mat3& slaveIndex, double orientationScale)
+{
+    const Mat3 masterDelta = master * masterIndex.transpose();
+    return scaledRotation(masterDelta, 1.0 / orientationScale) * slaveIndex;
+}
+
+/// Limits the step from `from` to `to` to maxStep (rad) along the geodesic; true when it did.
+bool limitRotationStep(const Mat3& from, Mat3& to, double maxStep)
+{
+    const double step = rotationAngle(from.transpose() * to);
+    if (!(step > maxStep)) return false;
+    to = interpolate(from, to, maxStep / step);
+    return true;
+}
+
+/// The depth within the stroke, then within maxStep (m) of `current`; clamps flagged.
+double limitDepth(double depth, double current, double stroke, double maxStep, std::uint16_t& clamps)
+{
+    if (depth < 0 || depth > stroke) {
+        depth = std::clamp(depth, 0.0, stroke);
+        clamps |= kClampStroke;
+    }
+    if (std::abs(depth - current) > maxStep) {
+        depth = current + std::copysign(maxStep, depth - current);
+        clamps |= kClampInsertionRate;
+    }
+    return depth;
+}
+
+/// The legs the IK put beyond their stroke (bit i: leg i); all four when none is (the IK failed
+/// for another reason).
+std::uint8_t legsOutOfStroke(const SlaveGeometry& slave, const SlaveInverseResult& ik)
+{
+    std::uint8_t mask = 0;
+    for (int i = 0; i < 4; ++i) {
+        if (ik.legs[i] < slave.legMin || ik.legs[i] > slave.legMax) mask = static_cast<std::uint8_t>(mask | (1u << i));
+    }
+    return mask == 0 ? std::uint8_t{0x0f} : mask;
+}
+
+struct FeasibleRotation {
+    Mat3 rotation;
+    SlaveInverseResult ik;
+};
+
+/// The farthest orientation from `current` toward `wanted` that the slave IK accepts (bisection,
+/// 12 halvings); `current` itself (with its IK) when none is.
+FeasibleRotation feasiblePartOfTheWay(const SlaveGeometry& slave, const SlavePose& target, const Mat3& current,
+                                      const Mat3& wanted)
+{
+    double lo = 0, hi = 1;
+    FeasibleRotation best{current, solveSlaveInverse(slave, target)};
+    for (int k = 0; k < 12; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        const Mat3 trial = interpolate(current, wanted, mid);
+        SlavePose p;
+        p.mu = eulerXyzFromMatrix(trial);
+        p.d = target.d;
+        const SlaveInverseResult t = solveSlaveInverse(slave, p);
+        if (t.status == SlaveStatus::Ok) {
+            lo = mid;
+            best = {trial, t};
+        } else {
+            hi = mid;
+        }
+    }
+    return best;
+}
+
 } // namespace
 
 const char* toString(TeleopMode m)
@@ -176,54 +264,29 @@ TeleopOutput Teleoperation::update(const TeleopInput& in)
     out.mode = mode();
     out.alignmentError = in.masterMu.allFinite() ? alignmentError(in.masterMu, target_) : 0.0;
 
+    // What the operator asks for in this mode (clutched or disengaged: the slave holds).
     Mat3 desired = targetRotation_;
     double depth = depth_;
-    bool follow = false;
     double rate = config_.alignAngularRate;
     if (engaged && !clutched_) {
-        if (!in.masterValid || !in.masterMu.allFinite() || !std::isfinite(in.handlePosition)) {
+        if (!masterUsable(in)) {
             out.clamps |= kClampMasterInvalid;
         } else {
-            switch (mode_) {
-            case TeleopMode::Align: follow = true; break;
-            case TeleopMode::Steer:
-                follow = true;
-                rate = config_.steerAngularRate;
-                break;
-            case TeleopMode::Insert:
-                depth = depthIndex_ + (in.handlePosition - handleIndex_) / config_.insertionScale;
-                break;
-            case TeleopMode::Retract: depth = std::max(0.0, depth_ - config_.retractSpeed * period_); break;
-            default: break;
-            }
-            if (follow) {
-                const Mat3 masterDelta = eulerXyz(in.masterMu) * masterIndex_.transpose();
-                desired = scaledRotation(masterDelta, 1.0 / config_.orientationScale) * slaveIndex_;
-            }
+            depth = requestedDepth(mode_, config_, in.handlePosition - handleIndex_, depthIndex_, depth_, period_);
+            if (mode_ == TeleopMode::Align || mode_ == TeleopMode::Steer)
+                desired = followedRotation(eulerXyz(in.masterMu), masterIndex_, slaveIndex_, config_.orientationScale);
+            if (mode_ == TeleopMode::Steer) rate = config_.steerAngularRate;
         }
     }
 
     // Orientation: workspace clamp, rate limit, clamp again (the geodesic may graze the cone).
     Mat3 r = clampWorkspace(desired, out, true);
-    const double step = rotationAngle(targetRotation_.transpose() * r);
-    const double maxStep = rate * period_;
-    if (step > maxStep) {
-        r = interpolate(targetRotation_, r, maxStep / step);
+    if (limitRotationStep(targetRotation_, r, rate * period_)) {
         out.clamps |= kClampAngularRate;
         TeleopOutput scratch;
         r = clampWorkspace(r, scratch, false);
     }
-
-    // Depth: stroke, then rate.
-    if (depth < 0 || depth > slave_.needleStroke) {
-        depth = std::clamp(depth, 0.0, slave_.needleStroke);
-        out.clamps |= kClampStroke;
-    }
-    const double maxDepthStep = config_.insertionRate * period_;
-    if (std::abs(depth - depth_) > maxDepthStep) {
-        depth = depth_ + std::copysign(maxDepthStep, depth - depth_);
-        out.clamps |= kClampInsertionRate;
-    }
+    depth = limitDepth(depth, depth_, slave_.needleStroke, config_.insertionRate * period_, out.clamps);
 
     // Legs: the slave IK decides; an infeasible pose is held back to the feasible part of the way.
     SlavePose pose;
@@ -234,33 +297,12 @@ TeleopOutput Teleoperation::update(const TeleopInput& in)
     out.failedLeg = ik.failedLeg;
     if (ik.status != SlaveStatus::Ok) {
         out.clamps |= kClampLegStroke;
-        for (int i = 0; i < 4; ++i) {
-            if (ik.legs[i] < slave_.legMin || ik.legs[i] > slave_.legMax)
-                out.legLimitMask = static_cast<std::uint8_t>(out.legLimitMask | (1u << i));
-        }
-        if (out.legLimitMask == 0) out.legLimitMask = 0x0f;
-        double lo = 0, hi = 1;
-        Mat3 best = targetRotation_;
-        SlaveInverseResult bestIk = solveSlaveInverse(slave_, target_);
-        for (int k = 0; k < 12; ++k) {
-            const double mid = 0.5 * (lo + hi);
-            const Mat3 trial = interpolate(targetRotation_, r, mid);
-            SlavePose p;
-            p.mu = eulerXyzFromMatrix(trial);
-            p.d = target_.d;
-            const SlaveInverseResult t = solveSlaveInverse(slave_, p);
-            if (t.status == SlaveStatus::Ok) {
-                lo = mid;
-                best = trial;
-                bestIk = t;
-            } else {
-                hi = mid;
-            }
-        }
-        if (bestIk.status != SlaveStatus::Ok) out.clamps |= kClampIkFailed;
-        r = best;
+        out.legLimitMask = legsOutOfStroke(slave_, ik);
+        const FeasibleRotation feasible = feasiblePartOfTheWay(slave_, target_, targetRotation_, r);
+        if (feasible.ik.status != SlaveStatus::Ok) out.clamps |= kClampIkFailed;
+        r = feasible.rotation;
         pose.mu = eulerXyzFromMatrix(r);
-        ik = bestIk;
+        ik = feasible.ik;
     }
     if (ik.status == SlaveStatus::Ok || !haveTarget_) {
         targetRotation_ = r;
