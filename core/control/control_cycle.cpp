@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <span>
 
 namespace ns {
 
@@ -53,6 +54,231 @@ TeleopMode teleopModeFor(SafetyState s)
     case SafetyState::Retract: return TeleopMode::Retract;
     default: return TeleopMode::Disengaged;
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Operator actions (handle())
+
+/// The parts of the cycle an operator action acts on, by reference, and the text buffer of its
+/// event (handle() builds it on its stack).
+struct ActionTarget {
+    Supervisor& supervisor;
+    Teleoperation& teleop;
+    MasterHaptics& haptics;
+    ForceControlledInsertion& forceControl;
+    const MeasuredPose& pose;
+    TeleopInput input;
+    double needleDepth;
+    const ControlCycleConfig& config;
+    double time;
+    std::span<char> text;
+};
+
+/// What handle() records of an action: an OperatorAction event {from, to, reason, value} when
+/// text is set.
+struct ActionNote {
+    const char* text = nullptr;
+    std::uint8_t from = 0, to = 0;
+    double value = 0;
+};
+
+ActionNote refusedBySupervisor(ActionTarget& cx, OperatorAction action, const RequestResult& r)
+{
+    std::snprintf(cx.text.data(), cx.text.size(), "%s refused in %s: %s", toString(action),
+                  toString(cx.supervisor.state()), toString(r.refusal));
+    return {cx.text.data()};
+}
+
+/// Engage from Ready: into insert with the needle in (orientation locked), else into align; the
+/// master must be aligned with the slave.
+ActionNote engage(ActionTarget& cx)
+{
+    if (cx.supervisor.state() != SafetyState::Ready) {
+        std::snprintf(cx.text.data(), cx.text.size(), "engage refused: the rig is %s, not ready",
+                      toString(cx.supervisor.state()));
+        return {cx.text.data()};
+    }
+    const bool inserted = cx.needleDepth > cx.config.control.safety.retractedDepth;
+    const EngageResult r =
+        cx.teleop.engage(inserted ? TeleopMode::Insert : TeleopMode::Align, cx.input, cx.pose.slave, cx.needleDepth);
+    if (!r.accepted) {
+        std::snprintf(cx.text.data(), cx.text.size(),
+                      "engage refused: %s (master %.1f deg from the slave, tolerance %.1f deg)", toString(r.refusal),
+                      rad2deg(r.alignmentError), rad2deg(cx.config.control.teleop.engageTolerance));
+        return {cx.text.data(), 0, 0, r.alignmentError};
+    }
+    const RequestResult s = cx.supervisor.request(SafetyTrigger::Engage, cx.time);
+    if (!s.accepted) {
+        cx.teleop.disengage();
+        return refusedBySupervisor(cx, OperatorAction::Engage, s);
+    }
+    if (s.state == SafetyState::Insert) cx.haptics.captureHold(cx.pose.phi);
+    return {"engaged", 0, 0, r.alignmentError};
+}
+
+ActionNote disengage(ActionTarget& cx)
+{
+    const RequestResult s = cx.supervisor.request(SafetyTrigger::Disengage, cx.time);
+    if (!s.accepted) return refusedBySupervisor(cx, OperatorAction::Disengage, s);
+    cx.teleop.disengage();
+    cx.forceControl.stop();
+    return {};
+}
+
+/// Align, insert, steer or retract: the supervisor's transition, then teleoperation re-indexed in
+/// the new mode (the master held in insert; force control only there).
+ActionNote selectMode(ActionTarget& cx, OperatorAction action)
+{
+    const RequestResult s = cx.supervisor.request(triggerFor(action), cx.time);
+    if (!s.accepted) return refusedBySupervisor(cx, action, s);
+    cx.teleop.setMode(teleopModeFor(s.state), cx.input);
+    if (s.state == SafetyState::Insert) cx.haptics.captureHold(cx.pose.phi);
+    if (s.state != SafetyState::Insert) cx.forceControl.stop();
+    return {};
+}
+
+ActionNote emergencyStop(ActionTarget& cx)
+{
+    cx.supervisor.request(SafetyTrigger::EmergencyStop, cx.time);
+    cx.teleop.disengage();
+    cx.forceControl.stop();
+    return {"emergency stop pressed"};
+}
+
+ActionNote rearm(ActionTarget& cx)
+{
+    const RequestResult s = cx.supervisor.request(SafetyTrigger::Rearm, cx.time);
+    return s.accepted ? ActionNote{} : refusedBySupervisor(cx, OperatorAction::Rearm, s);
+}
+
+ActionNote setTarget(Procedure& procedure, const OperatorCommand& command, std::span<char> text)
+{
+    const Vec3 t(command.value[0], command.value[1], command.value[2]);
+    const bool ok = procedure.setTarget(t);
+    std::snprintf(text.data(), text.size(), "target %s at (%.1f, %.1f, %.1f) mm", ok ? "set" : "refused", t.x() * 1e3,
+                  t.y() * 1e3, t.z() * 1e3);
+    return {text.data(), 0, static_cast<std::uint8_t>(ok ? 1 : 0)};
+}
+
+ActionNote forceControlOn(ActionTarget& cx)
+{
+    if (cx.supervisor.state() != SafetyState::Insert) return {"force-controlled insertion needs insert mode"};
+    cx.forceControl.start(cx.needleDepth);
+    return {"force-controlled insertion on", 0, 1};
+}
+
+// ---------------------------------------------------------------------------------------------
+// The cycle (step())
+
+std::array<double, 4> legArray(const Vec4& legs)
+{
+    return {legs[0], legs[1], legs[2], legs[3]};
+}
+
+ForcePathInput forcePathInput(const RigState& state, double handlePosition)
+{
+    ForcePathInput fin;
+    fin.needleForce = state.needleForce;
+    fin.handlePosition = handlePosition;
+    fin.sensorValid = !state.forceOverload && !state.forceSensorFault && std::isfinite(state.needleForce);
+    return fin;
+}
+
+/// The supervisor's inputs measured this cycle: the rig, the tared force, the master's FK and the
+/// slave's tracking of the last command (the loop's and the operator's reports are the caller's).
+SafetyInputs measuredSafetyInputs(const RigState& state, double time, double period, const ForcePathOutput& force,
+                                  const MasterForwardResult& fk, const std::array<double, 4>& lastLegTargets,
+                                  double lastDepthTarget)
+{
+    SafetyInputs sin;
+    sin.period = period;
+    sin.rig = state;
+    sin.time = time; // fault events on the session clock, like the operator's requests and the samples
+    sin.needleForce = force.needleForceTared;
+    sin.fkEvaluated = true;
+    sin.fkStatus = fk.status;
+    sin.fkResidual = fk.residual;
+    for (int i = 0; i < 4; ++i)
+        sin.legTrackingError[i] = std::abs(lastLegTargets[i] - state.legLength[i]);
+    sin.needleTrackingError = std::abs(lastDepthTarget - state.needleDepth);
+    return sin;
+}
+
+/// The master's haptic mode: hold (a safety reaction, or engaged in insert), a wall where the
+/// slave's workspace clamped the motion, or free.
+MasterHapticsInput hapticsInput(const MeasuredPose& pose, double orientationScale, bool reactionHold, bool engaged,
+                                SafetyState state, const TeleopOutput& teleop)
+{
+    MasterHapticsInput hin;
+    hin.phi = pose.phi;
+    hin.mu = pose.master.mu;
+    hin.fkValid = pose.master.status == MasterFkStatus::Converged;
+    hin.orientationScale = orientationScale;
+    if (reactionHold) {
+        hin.mode = HapticsMode::Hold;
+    } else if (engaged && state == SafetyState::Insert) {
+        hin.mode = HapticsMode::Hold;
+    } else if (engaged && (teleop.tiltExcess > 0 || teleop.rollExcess != 0)) {
+        hin.mode = HapticsMode::Wall;
+        hin.tiltExcess = teleop.tiltExcess;
+        hin.tiltRestoreAxis = teleop.tiltRestoreAxis;
+        hin.rollExcess = teleop.rollExcess;
+        hin.rollAxis = teleop.rollAxis;
+    }
+    return hin;
+}
+
+/// The master joints the supervisor holds at (captured at detection).
+Vec4 heldMasterJoints(const SafetyOutputs& out)
+{
+    return Vec4(out.holdMasterJoints[0], out.holdMasterJoints[1], out.holdMasterJoints[2], out.holdMasterJoints[3]);
+}
+
+/// The command before the supervisor's reactions.
+void composeCommand(RigCommand& command, const ControlCycleConfig& config, const MasterHapticsOutput& hout,
+                    const ForcePathOutput& force, const std::array<double, 4>& legTargets, double depthTarget)
+{
+    command = RigCommand{};
+    for (int m = 0; m < 4; ++m) {
+        command.masterJointTorque[m] = config.master.chains[m].encoderDirection * hout.torque[m];
+    }
+    // The force path's command resists motion toward +handle (the insertion direction); the
+    // drive's convention is positive toward increasing handle position.
+    command.handleForce = -force.handleForce;
+    command.legTarget = legTargets;
+    command.needleDepthTarget = std::clamp(depthTarget, 0.0, config.slave.needleStroke);
+}
+
+/// The procedure's step conditions from the measured slave pose and needle depth (m).
+void updateProcedure(Procedure& procedure, const SlavePose& slave, double needleDepth, double time)
+{
+    ProcedureMeasurements pm{};
+    if (procedure.plan().set) pm = measureProcedure(slave, needleDepth, procedure.plan().target);
+    pm.depth = needleDepth;
+    procedure.update(pm, time);
+}
+
+void describePuncture(const PunctureEvent& p, std::span<char> text)
+{
+    std::snprintf(text.data(), text.size(), "puncture: peak %.2f N at %.1f mm, tip now in %s", p.peakForce,
+                  p.peakDepth * 1e3, p.layer.name.data());
+}
+
+/// The measured and commanded values of the sample (its modes and flags are the caller's).
+void writeSample(ControlSample& s, double time, const MeasuredPose& pose, const RigState& state,
+                 const RigCommand& command, const ForcePathOutput& force)
+{
+    s.time = time;
+    writePose(pose, s);
+    s.handlePosition = state.handlePosition;
+    s.legLength = state.legLength;
+    s.legTarget = command.legTarget;
+    s.needleDepth = state.needleDepth;
+    s.needleDepthTarget = command.needleDepthTarget;
+    s.forceRaw = state.needleForce;
+    s.forceFiltered = force.needleForceFiltered;
+    s.handleForceCommand = command.handleForce;
+    s.masterTorqueCommand = command.masterJointTorque;
 }
 
 } // namespace
@@ -111,119 +337,52 @@ TeleopInput ControlCycle::teleopInput() const
 void ControlCycle::handle(const OperatorCommand& command, double time)
 {
     char text[120];
-    const auto refusedBySupervisor = [&](const RequestResult& r) {
-        std::snprintf(text, sizeof(text), "%s refused in %s: %s", toString(command.action),
-                      toString(supervisor_.state()), toString(r.refusal));
-        pushEvent(time, SessionEventKind::OperatorAction, 0, 0, text);
-    };
+    ActionTarget cx{supervisor_,   teleop_,      haptics_, forceControl_, pose_,
+                    teleopInput(), needleDepth_, config_,  time,          text};
+    ActionNote note;
     switch (command.action) {
-    case OperatorAction::Engage: {
-        if (supervisor_.state() != SafetyState::Ready) {
-            std::snprintf(text, sizeof(text), "engage refused: the rig is %s, not ready",
-                          toString(supervisor_.state()));
-            pushEvent(time, SessionEventKind::OperatorAction, 0, 0, text);
-            break;
-        }
-        const bool inserted = needleDepth_ > config_.control.safety.retractedDepth;
-        const EngageResult r =
-            teleop_.engage(inserted ? TeleopMode::Insert : TeleopMode::Align, teleopInput(), pose_.slave, needleDepth_);
-        if (!r.accepted) {
-            std::snprintf(text, sizeof(text), "engage refused: %s (master %.1f deg from the slave, tolerance %.1f deg)",
-                          toString(r.refusal), rad2deg(r.alignmentError),
-                          rad2deg(config_.control.teleop.engageTolerance));
-            pushEvent(time, SessionEventKind::OperatorAction, 0, 0, text, r.alignmentError);
-            break;
-        }
-        const RequestResult s = supervisor_.request(SafetyTrigger::Engage, time);
-        if (!s.accepted) {
-            teleop_.disengage();
-            refusedBySupervisor(s);
-            break;
-        }
-        if (s.state == SafetyState::Insert) haptics_.captureHold(pose_.phi);
-        pushEvent(time, SessionEventKind::OperatorAction, 0, 0, "engaged", r.alignmentError);
-        break;
-    }
-    case OperatorAction::Disengage: {
-        const RequestResult s = supervisor_.request(SafetyTrigger::Disengage, time);
-        if (s.accepted) {
-            teleop_.disengage();
-            forceControl_.stop();
-        } else {
-            refusedBySupervisor(s);
-        }
-        break;
-    }
+    case OperatorAction::Engage: note = engage(cx); break;
+    case OperatorAction::Disengage: note = disengage(cx); break;
     case OperatorAction::SelectAlign:
     case OperatorAction::SelectInsert:
     case OperatorAction::SelectSteer:
-    case OperatorAction::SelectRetract: {
-        const RequestResult s = supervisor_.request(triggerFor(command.action), time);
-        if (!s.accepted) {
-            refusedBySupervisor(s);
-            break;
-        }
-        teleop_.setMode(teleopModeFor(s.state), teleopInput());
-        if (s.state == SafetyState::Insert) haptics_.captureHold(pose_.phi);
-        if (s.state != SafetyState::Insert) forceControl_.stop();
-        break;
-    }
+    case OperatorAction::SelectRetract: note = selectMode(cx, command.action); break;
     case OperatorAction::ClutchPress:
         clutch_ = true;
-        pushEvent(time, SessionEventKind::OperatorAction, 0, 1, "clutch pressed: slave holds, master free");
+        note = {"clutch pressed: slave holds, master free", 0, 1};
         break;
     case OperatorAction::ClutchRelease:
         clutch_ = false;
-        pushEvent(time, SessionEventKind::OperatorAction, 1, 0, "clutch released: re-indexed");
+        note = {"clutch released: re-indexed", 1, 0};
         break;
     case OperatorAction::EmergencyStop:
         emergencyPressed_ = true;
-        supervisor_.request(SafetyTrigger::EmergencyStop, time);
-        teleop_.disengage();
-        forceControl_.stop();
-        pushEvent(time, SessionEventKind::OperatorAction, 0, 0, "emergency stop pressed");
+        note = emergencyStop(cx);
         break;
     case OperatorAction::EmergencyStopRelease:
         emergencyPressed_ = false;
-        pushEvent(time, SessionEventKind::OperatorAction, 0, 0, "emergency stop released (re-arm to continue)");
+        note = {"emergency stop released (re-arm to continue)"};
         break;
-    case OperatorAction::Rearm: {
-        const RequestResult s = supervisor_.request(SafetyTrigger::Rearm, time);
-        if (!s.accepted) refusedBySupervisor(s);
-        break;
-    }
+    case OperatorAction::Rearm: note = rearm(cx); break;
     case OperatorAction::ResetDriveFaults: supervisor_.request(SafetyTrigger::ResetDriveFaults, time); break;
     case OperatorAction::Tare:
         forcePath_.requestTare();
-        pushEvent(time, SessionEventKind::OperatorAction, 0, 0, "force sensor tare");
+        note = {"force sensor tare"};
         break;
-    case OperatorAction::SetTarget: {
-        const Vec3 t(command.value[0], command.value[1], command.value[2]);
-        const bool ok = procedure_.setTarget(t);
-        std::snprintf(text, sizeof(text), "target %s at (%.1f, %.1f, %.1f) mm", ok ? "set" : "refused", t.x() * 1e3,
-                      t.y() * 1e3, t.z() * 1e3);
-        pushEvent(time, SessionEventKind::OperatorAction, 0, ok ? 1 : 0, text);
-        break;
-    }
+    case OperatorAction::SetTarget: note = setTarget(procedure_, command, text); break;
     case OperatorAction::Procedure:
         if (command.arg < static_cast<std::uint8_t>(ProcedureTrigger::Count)) {
             procedure_.request(static_cast<ProcedureTrigger>(command.arg), time);
         }
         break;
-    case OperatorAction::ForceControlOn:
-        if (supervisor_.state() == SafetyState::Insert) {
-            forceControl_.start(needleDepth_);
-            pushEvent(time, SessionEventKind::OperatorAction, 0, 1, "force-controlled insertion on");
-        } else {
-            pushEvent(time, SessionEventKind::OperatorAction, 0, 0, "force-controlled insertion needs insert mode");
-        }
-        break;
+    case OperatorAction::ForceControlOn: note = forceControlOn(cx); break;
     case OperatorAction::ForceControlOff:
         forceControl_.stop();
-        pushEvent(time, SessionEventKind::OperatorAction, 1, 0, "force-controlled insertion off");
+        note = {"force-controlled insertion off", 1, 0};
         break;
     case OperatorAction::Count: break;
     }
+    if (note.text) pushEvent(time, SessionEventKind::OperatorAction, note.from, note.to, note.text, note.value);
 }
 
 void ControlCycle::syncTeleopWithSupervisor(double time)
@@ -273,41 +432,21 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     const bool engaged = isEngaged(supervisor_.state()) && teleop_.mode() != TeleopMode::Disengaged;
 
     // Teleoperation: the slave target, clamped and flagged.
-    std::array<double, 4> legTargets = lastLegTargets_;
-    double depthTarget = lastDepthTarget_;
-    teleopOut_ = TeleopOutput{};
-    if (engaged) {
-        teleopOut_ = teleop_.update(teleopInput());
-        for (int i = 0; i < 4; ++i)
-            legTargets[i] = teleopOut_.legTargets[i];
-        depthTarget = teleopOut_.needleDepthTarget;
-    }
+    teleopOut_ = engaged ? teleop_.update(teleopInput()) : TeleopOutput{};
+    const std::array<double, 4> legTargets = engaged ? legArray(teleopOut_.legTargets) : lastLegTargets_;
+    double depthTarget = engaged ? teleopOut_.needleDepthTarget : lastDepthTarget_;
     teleopOut_.alignmentError = teleop_.alignmentError(pose_.master.mu, pose_.slave);
 
     // Force path: tare, filter, scaling, saturation, rate limit, damping.
-    ForcePathInput fin;
-    fin.needleForce = state.needleForce;
-    fin.handlePosition = handle_;
-    fin.sensorValid = !state.forceOverload && !state.forceSensorFault && std::isfinite(state.needleForce);
-    forceOut_ = forcePath_.update(fin);
-
+    forceOut_ = forcePath_.update(forcePathInput(state, handle_));
     if (forceControl_.active()) {
         depthTarget =
             std::min(forceControl_.update(forceOut_.needleForceFiltered).depthTarget, config_.slave.needleStroke);
     }
 
-    // Safety supervisor.
-    SafetyInputs sin;
-    sin.period = period_;
-    sin.rig = state;
-    sin.time = time; // fault events on the session clock, like the operator's requests and the samples
-    sin.needleForce = forceOut_.needleForceTared;
-    sin.fkEvaluated = true;
-    sin.fkStatus = pose_.master.status;
-    sin.fkResidual = pose_.master.residual;
-    for (int i = 0; i < 4; ++i)
-        sin.legTrackingError[i] = std::abs(lastLegTargets_[i] - state.legLength[i]);
-    sin.needleTrackingError = std::abs(lastDepthTarget_ - state.needleDepth);
+    // Safety supervisor: this cycle's measurements, and what the loop and the operator reported.
+    SafetyInputs sin =
+        measuredSafetyInputs(state, time, period_, forceOut_, pose_.master, lastLegTargets_, lastDepthTarget_);
     sin.slaveCommanded = slaveCommanded_;
     sin.overrunStreak = overrunStreak_;
     sin.cycleLateness = cycleLateness_;
@@ -319,36 +458,13 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     takeSupervisorEvents(safetyOut_);
 
     // Master haptics: hold in Insert (or as a safety reaction), a wall at the slave's limits.
-    MasterHapticsInput hin;
-    hin.phi = pose_.phi;
-    hin.mu = pose_.master.mu;
-    hin.fkValid = pose_.master.status == MasterFkStatus::Converged;
-    hin.orientationScale = config_.control.teleop.orientationScale;
-    if (safetyOut_.reactions & kReactMasterHold) {
-        haptics_.captureHold(Vec4(safetyOut_.holdMasterJoints[0], safetyOut_.holdMasterJoints[1],
-                                  safetyOut_.holdMasterJoints[2], safetyOut_.holdMasterJoints[3]));
-        hin.mode = HapticsMode::Hold;
-    } else if (engaged && supervisor_.state() == SafetyState::Insert) {
-        hin.mode = HapticsMode::Hold;
-    } else if (engaged && (teleopOut_.tiltExcess > 0 || teleopOut_.rollExcess != 0)) {
-        hin.mode = HapticsMode::Wall;
-        hin.tiltExcess = teleopOut_.tiltExcess;
-        hin.tiltRestoreAxis = teleopOut_.tiltRestoreAxis;
-        hin.rollExcess = teleopOut_.rollExcess;
-        hin.rollAxis = teleopOut_.rollAxis;
-    }
-    const MasterHapticsOutput hout = haptics_.update(hin);
+    const bool reactionHold = (safetyOut_.reactions & kReactMasterHold) != 0;
+    if (reactionHold) haptics_.captureHold(heldMasterJoints(safetyOut_));
+    const MasterHapticsOutput hout = haptics_.update(hapticsInput(
+        pose_, config_.control.teleop.orientationScale, reactionHold, engaged, supervisor_.state(), teleopOut_));
 
     // The command, then the supervisor's reactions on top.
-    command = RigCommand{};
-    for (int m = 0; m < 4; ++m) {
-        command.masterJointTorque[m] = config_.master.chains[m].encoderDirection * hout.torque[m];
-    }
-    // The force path's command resists motion toward +handle (the insertion direction); the
-    // drive's convention is positive toward increasing handle position.
-    command.handleForce = -forceOut_.handleForce;
-    command.legTarget = legTargets;
-    command.needleDepthTarget = std::clamp(depthTarget, 0.0, config_.slave.needleStroke);
+    composeCommand(command, config_, hout, forceOut_, legTargets, depthTarget);
     applySafetyReactions(safetyOut_, command);
 
     slaveCommanded_ = engaged;
@@ -357,36 +473,21 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     lastHandleForce_ = command.handleForce;
 
     // Procedure and puncture detection.
-    ProcedureMeasurements pm{};
-    if (procedure_.plan().set) pm = measureProcedure(pose_.slave, needleDepth_, procedure_.plan().target);
-    pm.depth = needleDepth_;
-    procedure_.update(pm, time);
+    updateProcedure(procedure_, pose_.slave, needleDepth_, time);
     takeProcedureEvents();
     if (puncture_.update(forceOut_.needleForceFiltered, needleDepth_, time)) {
         const PunctureEvent& p = puncture_.lastEvent();
         char text[120];
-        std::snprintf(text, sizeof(text), "puncture: peak %.2f N at %.1f mm, tip now in %s", p.peakForce,
-                      p.peakDepth * 1e3, p.layer.name.data());
+        describePuncture(p, text);
         pushEvent(time, SessionEventKind::Puncture, 0, 0, text, p.peakForce, p.depth);
     }
 
     // The sample of this cycle.
-    ControlSample& s = sample_;
-    s.time = time;
-    writePose(pose_, s);
-    s.handlePosition = handle_;
-    s.legLength = state.legLength;
-    s.legTarget = command.legTarget;
-    s.needleDepth = needleDepth_;
-    s.needleDepthTarget = command.needleDepthTarget;
-    s.forceRaw = state.needleForce;
-    s.forceFiltered = forceOut_.needleForceFiltered;
-    s.handleForceCommand = command.handleForce;
-    s.masterTorqueCommand = command.masterJointTorque;
-    s.mode = supervisor_.state();
-    s.teleopMode = static_cast<std::uint8_t>(teleop_.mode());
-    s.step = procedure_.step();
-    s.clampFlags = teleopOut_.clamps;
+    writeSample(sample_, time, pose_, state, command, forceOut_);
+    sample_.mode = supervisor_.state();
+    sample_.teleopMode = static_cast<std::uint8_t>(teleop_.mode());
+    sample_.step = procedure_.step();
+    sample_.clampFlags = teleopOut_.clamps;
 }
 
 void ControlCycle::setRigIo(std::uint8_t failedBits, const char* message)
