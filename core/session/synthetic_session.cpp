@@ -1,13 +1,13 @@
 #include "core/session/synthetic_session.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 
 namespace ns {
 
 namespace {
-
 
 // Fractions of the duration at which the steps begin.
 constexpr double kAlignAt = 0.05, kInsertAt = 0.25, kCheckAt = 0.60, kClutchAt = 0.615, kClutchEnd = 0.63,
@@ -42,6 +42,47 @@ std::array<double, 3> needleDirection(double a, double b)
     return {-std::cos(a) * std::sin(b), std::sin(a), -std::cos(a) * std::cos(b)};
 }
 
+// The milestones of SyntheticProcedure::reachMilestone, in order.
+constexpr std::array<double, 9> kMilestoneAt = {kAlignAt, kInsertAt, kCheckAt, kClutchAt, kClutchEnd,
+                                                kFaultAt, kFaultEnd, kSteerAt, kDoneAt};
+
+/// Leg length (m) of the leg at angle phi about the axis, for tilts a, b and a roll.
+double legLength(double a, double b, double roll, double phi)
+{
+    return 0.080 / (std::cos(a) * std::cos(b)) + 0.040 * (std::sin(a) * std::cos(phi) + std::sin(b) * std::sin(phi)) +
+           0.002 * roll * std::sin(2 * phi);
+}
+
+/// The slave: tilts a, b (measured, encoder-quantised) and aCmd, bCmd (commanded), the legs,
+/// the needle depth (m) and its target, and the tip.
+void writeSlave(ControlSample& s, double a, double b, double aCmd, double bCmd, double roll, double depth,
+                double depthTarget)
+{
+    s.slaveMu = {a, b, roll};
+    s.slavePlateDistance = 0.080;
+    s.needleDepth = depth;
+    s.needleDepthTarget = depthTarget;
+    for (int i = 0; i < 4; ++i) {
+        const double phi = kPi / 6 + i * kPi / 2;
+        s.legLength[static_cast<std::size_t>(i)] = quantiseTo(legLength(a, b, roll, phi), 1e-6);
+        s.legTarget[static_cast<std::size_t>(i)] = legLength(aCmd, bCmd, roll, phi);
+    }
+    const auto dir = needleDirection(a, b);
+    for (std::size_t k = 0; k < 3; ++k)
+        s.tipPosition[k] = dir[k] * depth;
+}
+
+/// The master at twice the slave's angles, its joints quantised to the encoders' steps.
+void writeMaster(ControlSample& s, double a, double b, double roll)
+{
+    s.masterMu = {2 * a, 2 * b, 2 * roll};
+    for (int i = 0; i < 4; ++i) {
+        const double phi = i * kPi / 2;
+        const double q = 0.9 + s.masterMu[0] * std::cos(phi) + s.masterMu[1] * std::sin(phi) + 0.5 * s.masterMu[2];
+        s.masterJoint[static_cast<std::size_t>(i)] = quantiseTo(q, kEncoderStep);
+    }
+}
+
 } // namespace
 
 SyntheticProcedure::SyntheticProcedure(SyntheticOptions options) : options_(options)
@@ -68,7 +109,7 @@ SyntheticProcedure::SyntheticProcedure(SyntheticOptions options) : options_(opti
     capsulePunctureDepth_ = capsuleSurfaceDepth_ + 1e-3 * depthForForce(kCapK1, kCapK2, kCapPuncture);
     last_.mode = SafetyState::Ready;
     pushEvent(0, SessionEventKind::StateTransition, static_cast<std::uint8_t>(SafetyState::Booting),
-         static_cast<std::uint8_t>(SafetyState::Ready), "rig operational: all 11 nodes in OPERATIONAL");
+              static_cast<std::uint8_t>(SafetyState::Ready), "rig operational: all 11 nodes in OPERATIONAL");
     char buf[120];
     std::snprintf(buf, sizeof(buf), "target set: almond centre (%.1f, %.1f, %.1f) mm", 1e3 * plan_.target[0],
                   1e3 * plan_.target[1], 1e3 * plan_.target[2]);
@@ -88,8 +129,8 @@ double SyntheticProcedure::gaussian()
     return std::sqrt(-2 * std::log(uniform())) * std::cos(2 * kPi * uniform());
 }
 
-void SyntheticProcedure::pushEvent(double t, SessionEventKind kind, std::uint8_t from, std::uint8_t to, const char* reason,
-                              double v0, double v1)
+void SyntheticProcedure::pushEvent(double t, SessionEventKind kind, std::uint8_t from, std::uint8_t to,
+                                   const char* reason, double v0, double v1)
 {
     SessionEvent e;
     e.time = t;
@@ -126,14 +167,8 @@ void SyntheticProcedure::anglesAt(double t, double& a, double& b) const
     }
 }
 
-ControlSample SyntheticProcedure::next()
+void SyntheticProcedure::timeCycle(ControlSample& s, double tNominal, double dt)
 {
-    const double T = options_.seconds;
-    const double dt = 1.0 / options_.rateHz;
-    const double tNominal = static_cast<double>(index_) * dt;
-    ++index_;
-    ControlSample s;
-
     // Loop timing: wake-up lateness ~0.1 ms median with rare hypervisor spikes of 1-4 ms.
     // A late cycle makes the next ones late too until the loop has caught up with its schedule.
     double lateness = 1e-4 * std::exp(0.5 * gaussian());
@@ -142,91 +177,121 @@ ControlSample SyntheticProcedure::next()
     s.periodError = lateness;
     s.computeTime = 6e-5 + 8e-6 * std::fabs(gaussian());
     s.time = tNominal + lateness;
-    const double t = tNominal;
+}
 
-    // Procedure milestones (step, supervisor mode, events) in order.
-    const auto pass = [&](double fraction) { return t >= fraction * T; };
-    const auto setMode = [&](SafetyState to, const char* reason) {
-        pushEvent(s.time, SessionEventKind::StateTransition, static_cast<std::uint8_t>(mode_), static_cast<std::uint8_t>(to),
-             reason);
-        mode_ = to;
-    };
-    const auto setStep = [&](ProcedureStep to, const char* reason) {
-        pushEvent(s.time, SessionEventKind::ProcedureStep, static_cast<std::uint8_t>(step_), static_cast<std::uint8_t>(to),
-             reason);
-        step_ = to;
-    };
-    switch (nextMilestone_) {
+void SyntheticProcedure::setMode(double time, SafetyState to, const char* reason)
+{
+    pushEvent(time, SessionEventKind::StateTransition, static_cast<std::uint8_t>(mode_), static_cast<std::uint8_t>(to),
+              reason);
+    mode_ = to;
+}
+
+void SyntheticProcedure::setStep(double time, ProcedureStep to, const char* reason)
+{
+    pushEvent(time, SessionEventKind::ProcedureStep, static_cast<std::uint8_t>(step_), static_cast<std::uint8_t>(to),
+              reason);
+    step_ = to;
+}
+
+void SyntheticProcedure::reachMilestone(int milestone, double time)
+{
+    switch (milestone) {
     case 0:
-        if (pass(kAlignAt)) {
-            setStep(ProcedureStep::Align, "target confirmed by the operator");
-            setMode(SafetyState::Align, "operator selected align mode");
-            ++nextMilestone_;
-        }
+        setStep(time, ProcedureStep::Align, "target confirmed by the operator");
+        setMode(time, SafetyState::Align, "operator selected align mode");
         break;
     case 1:
-        if (pass(kInsertAt)) {
-            setStep(ProcedureStep::Insert, "needle axis within 1.2 deg of the planned line");
-            setMode(SafetyState::Insert, "operator selected insert mode");
-            ++nextMilestone_;
-        }
+        setStep(time, ProcedureStep::Insert, "needle axis within 1.2 deg of the planned line");
+        setMode(time, SafetyState::Insert, "operator selected insert mode");
         break;
     case 2:
-        if (pass(kCheckAt)) {
-            setStep(ProcedureStep::Check, "planned insertion depth reached; imaging check");
-            setMode(SafetyState::Ready, "insertion paused for the check");
-            ++nextMilestone_;
-        }
+        setStep(time, ProcedureStep::Check, "planned insertion depth reached; imaging check");
+        setMode(time, SafetyState::Ready, "insertion paused for the check");
         break;
     case 3:
-        if (pass(kClutchAt)) {
-            pushEvent(s.time, SessionEventKind::OperatorAction, 0, 1, "clutch pressed: master repositioned");
-            teleopMode_ = 4; // TeleopMode::Clutch
-            ++nextMilestone_;
-        }
+        pushEvent(time, SessionEventKind::OperatorAction, 0, 1, "clutch pressed: master repositioned");
+        teleopMode_ = 4; // TeleopMode::Clutch
         break;
     case 4:
-        if (pass(kClutchEnd)) {
-            pushEvent(s.time, SessionEventKind::OperatorAction, 1, 0, "clutch released");
-            teleopMode_ = 0;
-            ++nextMilestone_;
-        }
+        pushEvent(time, SessionEventKind::OperatorAction, 1, 0, "clutch released");
+        teleopMode_ = 0;
         break;
     case 5:
-        if (pass(kFaultAt)) {
-            pushEvent(s.time, SessionEventKind::Fault, 0, 3, "force-sensor heartbeat late: 34 ms > 30 ms (node 0x16)", 0.034,
-                 0.030);
-            setMode(SafetyState::Fault, "fault: force-sensor heartbeat timeout");
-            ++nextMilestone_;
-        }
+        pushEvent(time, SessionEventKind::Fault, 0, 3, "force-sensor heartbeat late: 34 ms > 30 ms (node 0x16)", 0.034,
+                  0.030);
+        setMode(time, SafetyState::Fault, "fault: force-sensor heartbeat timeout");
         break;
     case 6:
-        if (pass(kFaultEnd)) {
-            pushEvent(s.time, SessionEventKind::FaultCleared, 3, 0, "heartbeats regular for 1 s; operator acknowledged");
-            setMode(SafetyState::Ready, "fault cleared by the operator");
-            ++nextMilestone_;
-        }
+        pushEvent(time, SessionEventKind::FaultCleared, 3, 0, "heartbeats regular for 1 s; operator acknowledged");
+        setMode(time, SafetyState::Ready, "fault cleared by the operator");
         break;
     case 7:
-        if (pass(kSteerAt)) {
-            setStep(ProcedureStep::Steer, "check done: steer towards the target");
-            setMode(SafetyState::Steer, "operator selected steer mode");
-            ++nextMilestone_;
-        }
+        setStep(time, ProcedureStep::Steer, "check done: steer towards the target");
+        setMode(time, SafetyState::Steer, "operator selected steer mode");
         break;
-    case 8:
-        if (pass(kDoneAt)) {
-            const double dx = last_.tipPosition[0] - plan_.target[0], dy = last_.tipPosition[1] - plan_.target[1],
-                         dz = last_.tipPosition[2] - plan_.target[2];
-            char buf[120];
-            std::snprintf(buf, sizeof(buf), "target reached: tip %.2f mm from the target centre",
-                          1e3 * std::sqrt(dx * dx + dy * dy + dz * dz));
-            setStep(ProcedureStep::Done, buf);
-            setMode(SafetyState::Ready, "procedure done");
-            ++nextMilestone_;
-        }
+    case 8: {
+        const double dx = last_.tipPosition[0] - plan_.target[0], dy = last_.tipPosition[1] - plan_.target[1],
+                     dz = last_.tipPosition[2] - plan_.target[2];
+        char buf[120];
+        std::snprintf(buf, sizeof(buf), "target reached: tip %.2f mm from the target centre",
+                      1e3 * std::sqrt(dx * dx + dy * dy + dz * dz));
+        setStep(time, ProcedureStep::Done, buf);
+        setMode(time, SafetyState::Ready, "procedure done");
         break;
+    }
     default: break;
+    }
+}
+
+double SyntheticProcedure::needleForce(double depth, double time)
+{
+    // Skin tenting then puncture, friction in gelatin, capsule puncture.
+    const double dmm = 1e3 * depth;
+    if (!skinPunctured_) {
+        const double f = kSkinK1 * dmm + kSkinK2 * dmm * dmm;
+        peakForce_ = std::max(peakForce_, f);
+        if (depth >= skinPunctureDepth_) {
+            skinPunctured_ = true;
+            char buf[120];
+            std::snprintf(buf, sizeof(buf), "skin punctured: force drop after a %.2f N peak at %.1f mm", peakForce_,
+                          dmm);
+            pushEvent(time, SessionEventKind::Puncture, 0, 1, buf, peakForce_, depth);
+            peakForce_ = 0;
+        }
+        return f;
+    }
+    const double inside = dmm - 1e3 * skinPunctureDepth_;
+    double f = kSkinCutting * std::exp(-inside / 2.0) + kGelCutting + kGelFriction * inside;
+    const double intoCapsule = dmm - 1e3 * capsuleSurfaceDepth_;
+    if (intoCapsule > 0 && !capsulePunctured_) {
+        f += kCapK1 * intoCapsule + kCapK2 * intoCapsule * intoCapsule;
+        peakForce_ = std::max(peakForce_, f);
+        if (depth >= capsulePunctureDepth_) {
+            capsulePunctured_ = true;
+            char buf[120];
+            std::snprintf(buf, sizeof(buf), "target capsule punctured: force drop after a %.2f N peak at %.1f mm",
+                          peakForce_, dmm);
+            pushEvent(time, SessionEventKind::Puncture, 1, 2, buf, peakForce_, depth);
+        }
+    } else if (capsulePunctured_) {
+        f += kCapCutting * std::exp(-(dmm - 1e3 * capsulePunctureDepth_) / 1.5);
+    }
+    return f;
+}
+
+ControlSample SyntheticProcedure::next()
+{
+    const double T = options_.seconds;
+    const double dt = 1.0 / options_.rateHz;
+    const double t = static_cast<double>(index_) * dt;
+    ++index_;
+    ControlSample s;
+    timeCycle(s, t, dt);
+
+    // Procedure milestones (step, supervisor mode, events) in order, at most one per cycle.
+    if (nextMilestone_ < static_cast<int>(kMilestoneAt.size()) &&
+        t >= kMilestoneAt[static_cast<std::size_t>(nextMilestone_)] * T) {
+        reachMilestone(nextMilestone_++, s.time);
     }
     s.mode = mode_;
     s.teleopMode = teleopMode_;
@@ -237,69 +302,17 @@ ControlSample SyntheticProcedure::next()
     anglesAt(t, a, b);
     anglesAt(t + 0.005, aCmd, bCmd);
     const double roll = 0.02 * std::sin(2 * kPi * t / T);
-    s.slaveMu = {a, b, roll};
-    s.slavePlateDistance = 0.080;
     const double depth = quantiseTo(depthAt(t), 1e-6);
-    s.needleDepth = depth;
-    s.needleDepthTarget = depthAt(t + 0.005);
-    for (int i = 0; i < 4; ++i) {
-        const double phi = kPi / 6 + i * kPi / 2;
-        const auto leg = [&](double aa, double bb) {
-            return 0.080 / (std::cos(aa) * std::cos(bb)) +
-                   0.040 * (std::sin(aa) * std::cos(phi) + std::sin(bb) * std::sin(phi)) +
-                   0.002 * roll * std::sin(2 * phi);
-        };
-        s.legLength[static_cast<std::size_t>(i)] = quantiseTo(leg(a, b), 1e-6);
-        s.legTarget[static_cast<std::size_t>(i)] = leg(aCmd, bCmd);
-    }
-    const auto dir = needleDirection(a, b);
-    for (std::size_t k = 0; k < 3; ++k)
-        s.tipPosition[k] = dir[k] * depth;
+    writeSlave(s, a, b, aCmd, bCmd, roll, depth, depthAt(t + 0.005));
 
     // Master: 2:1 motion scaling, encoder-quantised joints, a consistent redundant chain.
-    s.masterMu = {2 * a, 2 * b, 2 * roll};
-    for (int i = 0; i < 4; ++i) {
-        const double phi = i * kPi / 2;
-        const double q = 0.9 + s.masterMu[0] * std::cos(phi) + s.masterMu[1] * std::sin(phi) + 0.5 * s.masterMu[2];
-        s.masterJoint[static_cast<std::size_t>(i)] = quantiseTo(q, kEncoderStep);
-    }
+    writeMaster(s, a, b, roll);
     s.masterResidual = std::fabs(2e-9 * gaussian());
     s.fkIterations = static_cast<std::uint8_t>(2 + (std::fabs(a - last_.slaveMu[0]) > 2e-6 ? 1 : 0));
     s.fkStatus = 0;
     s.handlePosition = quantiseTo(1.5 * depth, 5e-6);
 
-    // Needle force: skin tenting then puncture, friction in gelatin, capsule puncture.
-    const double dmm = 1e3 * depth;
-    double f = 0;
-    if (!skinPunctured_) {
-        f = kSkinK1 * dmm + kSkinK2 * dmm * dmm;
-        peakForce_ = std::max(peakForce_, f);
-        if (depth >= skinPunctureDepth_) {
-            skinPunctured_ = true;
-            char buf[120];
-            std::snprintf(buf, sizeof(buf), "skin punctured: force drop after a %.2f N peak at %.1f mm", peakForce_,
-                          dmm);
-            pushEvent(s.time, SessionEventKind::Puncture, 0, 1, buf, peakForce_, depth);
-            peakForce_ = 0;
-        }
-    } else {
-        const double inside = dmm - 1e3 * skinPunctureDepth_;
-        f = kSkinCutting * std::exp(-inside / 2.0) + kGelCutting + kGelFriction * inside;
-        const double intoCapsule = dmm - 1e3 * capsuleSurfaceDepth_;
-        if (intoCapsule > 0 && !capsulePunctured_) {
-            f += kCapK1 * intoCapsule + kCapK2 * intoCapsule * intoCapsule;
-            peakForce_ = std::max(peakForce_, f);
-            if (depth >= capsulePunctureDepth_) {
-                capsulePunctured_ = true;
-                char buf[120];
-                std::snprintf(buf, sizeof(buf), "target capsule punctured: force drop after a %.2f N peak at %.1f mm",
-                              peakForce_, dmm);
-                pushEvent(s.time, SessionEventKind::Puncture, 1, 2, buf, peakForce_, depth);
-            }
-        } else if (capsulePunctured_) {
-            f += kCapCutting * std::exp(-(dmm - 1e3 * capsulePunctureDepth_) / 1.5);
-        }
-    }
+    const double f = needleForce(depth, s.time);
     s.forceRaw = f + kBiasN + kNoiseN * gaussian();
     const double alpha = 1 - std::exp(-2 * kPi * 30 * dt);
     filtered_ += alpha * ((s.forceRaw - kBiasN) - filtered_);

@@ -46,6 +46,14 @@ private:
     double gaussian();
     double depthAt(double t) const;
     void anglesAt(double t, double& a, double& b) const;
+    /// The cycle's timing (wake-up lateness, compute time) and its time stamp.
+    void timeCycle(ControlSample& s, double tNominal, double dt);
+    /// Milestone i of the procedure (step, supervisor mode, events) at `time`.
+    void reachMilestone(int milestone, double time);
+    void setMode(double time, SafetyState to, const char* reason);
+    void setStep(double time, ProcedureStep to, const char* reason);
+    /// The needle force (N) at `depth` (m): skin, gelatin, capsule; punctures become events.
+    double needleForce(double depth, double time);
 
     SyntheticOptions options_;
     std::uint64_t total_ = 0;
