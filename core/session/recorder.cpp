@@ -41,6 +41,39 @@ std::string fixed3(double v)
     return formatFixed(v, 3);
 }
 
+/// What one pass of the recorder thread did.
+struct PassTally {
+    bool any = false;        // the sources gave something
+    bool mustCommit = false; // something was written in the open transaction
+    std::uint64_t newEvents = 0;
+    std::uint64_t completedBlocks = 0;
+};
+
+/// What the reader cannot read is not written: text metadata must be UTF-8 (the reader's JSON
+/// output refuses anything else).
+void refuseInvalidUtf8(const RecorderOptions& o)
+{
+    for (const auto& [what, text] : {std::pair<const char*, const std::string&>{"operator notes", o.operatorNotes},
+                                     {"rig name", o.rigName},
+                                     {"software version", o.softwareVersion}}) {
+        if (const std::size_t at = invalidUtf8At(text); at != std::string::npos)
+            throw SessionError(o.path + ": not valid UTF-8 in the " + what + " (byte " + std::to_string(at) + ": " +
+                               quoteToken(text.substr(at, 1)) + "); nothing was written");
+    }
+}
+
+/// An existing file of that name (and its WAL) removed, when overwriting is allowed.
+void removeExisting(const std::string& path, bool overwrite)
+{
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (!fs::exists(path, ec)) return;
+    if (!overwrite) throw SessionError(path + ": a file of that name exists (refusing to overwrite)");
+    fs::remove(path, ec);
+    fs::remove(path + "-wal", ec);
+    fs::remove(path + "-shm", ec);
+}
+
 } // namespace
 
 struct Recorder::Impl {
@@ -62,6 +95,7 @@ struct Recorder::Impl {
     std::vector<std::pair<std::string, std::string>> localMeta;
     int failedCode = SQLITE_OK;
     std::string failedWhat;
+    bool faulted = false; // a write failed: the thread only drains the sources from then on
 
     bool check(int rc, const char* what, int expect = SQLITE_OK)
     {
@@ -133,6 +167,184 @@ struct Recorder::Impl {
         insertEvent.bind(8, std::string_view(e.reason, len));
         return check(insertEvent.step(), "writing an event", SQLITE_DONE);
     }
+
+    [[noreturn]] void failCreate(const std::string& path, const std::string& what)
+    {
+        const std::string msg = path + ": cannot create the session file (" + what + ": " + db.errorMessage() + ")";
+        db.close();
+        throw SessionError(msg);
+    }
+
+    // Opens a new file in WAL mode and, in the transaction it leaves open, creates the schema and
+    // prepares the statements.
+    void create(const std::string& path, std::int64_t maxPageCount)
+    {
+        if (db.open(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX) != SQLITE_OK)
+            failCreate(path, "open");
+        {
+            sql::Stmt st;
+            if (st.prepare(db, "PRAGMA journal_mode=WAL") != SQLITE_OK || st.step() != SQLITE_ROW ||
+                st.columnText(0) != "wal") {
+                failCreate(path, "WAL journal mode");
+            }
+        }
+        // NORMAL in WAL mode: a commit is durable against a killed process (not against power loss)
+        // without an fsync per commit.
+        if (db.exec("PRAGMA synchronous=NORMAL") != SQLITE_OK) failCreate(path, "synchronous");
+        if (db.exec("PRAGMA application_id=" + std::to_string(kSessionApplicationId)) != SQLITE_OK)
+            failCreate(path, "header");
+        if (maxPageCount > 0 && db.exec("PRAGMA max_page_count=" + std::to_string(maxPageCount)) != SQLITE_OK) {
+            failCreate(path, "max_page_count");
+        }
+        if (db.exec("BEGIN") != SQLITE_OK) failCreate(path, "transaction");
+        if (db.exec(sessionSchemaSql()) != SQLITE_OK) failCreate(path, "schema");
+        if (db.exec("PRAGMA user_version=" + std::to_string(kSessionSchemaVersion)) != SQLITE_OK)
+            failCreate(path, "header");
+        if (upsertMeta.prepare(db, "INSERT INTO meta(key, value) VALUES(?1, ?2) ON CONFLICT(key) DO UPDATE SET "
+                                   "value=excluded.value") != SQLITE_OK ||
+            insertBlock.prepare(db, "INSERT INTO sample_blocks(t_start, t_end, sample_count, codec, data) "
+                                    "VALUES(?1, ?2, ?3, ?4, ?5)") != SQLITE_OK ||
+            updateBlock.prepare(db, "UPDATE sample_blocks SET t_start=?1, t_end=?2, sample_count=?3, codec=?4, "
+                                    "data=?5 WHERE id=?6") != SQLITE_OK ||
+            insertEvent.prepare(db, "INSERT INTO events(time_s, kind, kind_name, from_value, to_value, value0, "
+                                    "value1, reason) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)") != SQLITE_OK) {
+            failCreate(path, "statements");
+        }
+    }
+
+    // The metadata known at the start (the plan too, when there is one).
+    void writeStartMeta(const RecorderOptions& o)
+    {
+        const std::vector<std::pair<std::string, std::string>> meta = {
+            {"schema_version", std::to_string(kSessionSchemaVersion)},
+            {"application", "NeedleSteer session"},
+            {"software_version", o.softwareVersion},
+            {"rig_name", o.rigName},
+            {"start_time_utc", utcNowIso()},
+            {"start_time_unix_s", metaNumber(unixNow())},
+            {"operator_notes", o.operatorNotes},
+            {"nominal_rate_hz", metaNumber(o.nominalRateHz)},
+            {"block_samples", std::to_string(o.blockSamples)},
+            {"sample_codec", std::to_string(kSampleCodecVersion)},
+            {"end_state", "recording"},
+        };
+        for (const auto& [k, v] : meta)
+            if (!putMeta(k, v)) failCreate(o.path, "metadata");
+        if (o.plan.valid) {
+            if (!putMeta("plan_entry_m", metaVector(o.plan.entry)) ||
+                !putMeta("plan_target_m", metaVector(o.plan.target)) ||
+                !putMeta("plan_target_radius_m", metaNumber(o.plan.targetRadius))) {
+                failCreate(o.path, "metadata");
+            }
+        }
+    }
+
+    // The configuration as it may be recorded: without the engineer PIN's hash and salt.
+    void writeConfig(const std::string& path, const std::string& configJson)
+    {
+        std::string config;
+        try {
+            config = configJson.empty() ? std::string() : redactedConfigText(configJson, "configuration");
+        } catch (const ConfigError& e) {
+            db.close();
+            throw SessionError(path + ": cannot create the session file (" + e.what() + ")");
+        }
+        sql::Stmt st;
+        if (st.prepare(db, "INSERT INTO config(name, json) VALUES('rig', ?1)") != SQLITE_OK ||
+            st.bind(1, std::string_view(config)) != SQLITE_OK || st.step() != SQLITE_DONE) {
+            failCreate(path, "configuration");
+        }
+    }
+
+    // The events and metadata queued by addEvent()/set*() (swapped into localEvents, localMeta).
+    bool writeQueued(PassTally& t)
+    {
+        bool ok = true;
+        if (t.mustCommit) ok = begin();
+        for (const auto& e : localEvents)
+            ok = ok && writeEvent(e);
+        for (const auto& [k, v] : localMeta)
+            ok = ok && putMeta(k, v);
+        t.newEvents = localEvents.size();
+        localEvents.clear();
+        localMeta.clear();
+        return ok;
+    }
+
+    bool writeSourceEvents(EventSource& events, PassTally& t)
+    {
+        bool ok = true;
+        std::size_t n = 0;
+        while (ok && (n = events.pop(eventBuffer)) > 0) {
+            t.any = true;
+            ok = begin();
+            for (std::size_t i = 0; ok && i < n; ++i)
+                ok = writeEvent(eventBuffer[i]);
+            t.newEvents += n;
+            t.mustCommit = true;
+        }
+        return ok;
+    }
+
+    // Samples into the block; each block that fills is written as its row. Bounded per pass so
+    // that events and commits keep their pace while catching up.
+    bool appendSamples(SampleSource& samples, std::size_t blockSamples, int zlibLevel, PassTally& t)
+    {
+        bool ok = true;
+        for (int round = 0; ok && round < 8; ++round) {
+            const std::size_t n = samples.pop(popBuffer);
+            if (n == 0) break;
+            t.any = true;
+            uncommitted += n;
+            if (!hasPending) {
+                hasPending = true;
+                oldestPending = std::chrono::steady_clock::now();
+            }
+            for (std::size_t i = 0; ok && i < n; ++i) {
+                block.push_back(popBuffer[i]);
+                if (block.size() == blockSamples) {
+                    ok = begin() && writeBlock(zlibLevel);
+                    ++t.completedBlocks;
+                    dropBlock();
+                    t.mustCommit = true;
+                }
+            }
+        }
+        return ok;
+    }
+
+    // The partly filled block when it is due (or goes with a commit anyway), then the commit.
+    bool commitPass(bool final, std::chrono::milliseconds commitInterval, int zlibLevel, PassTally& t)
+    {
+        bool ok = true;
+        const bool partialDue =
+            block.size() > blockCommitted &&
+            (final || (hasPending && std::chrono::steady_clock::now() - oldestPending >= commitInterval));
+        if (partialDue || (t.mustCommit && block.size() > blockCommitted)) {
+            // A partial row is rewritten when the block fills: compress it quickly.
+            ok = begin() && writeBlock(std::min(zlibLevel, 1));
+            t.mustCommit = true;
+        }
+        if (ok && t.mustCommit) ok = commit();
+        return ok;
+    }
+
+    // Forgets the block being filled (written, or lost with a failed transaction).
+    void dropBlock()
+    {
+        block.clear();
+        blockRow = 0;
+        blockCommitted = 0;
+    }
+
+    void close()
+    {
+        insertBlock = sql::Stmt();
+        updateBlock = sql::Stmt();
+        insertEvent = sql::Stmt();
+        upsertMeta = sql::Stmt();
+        db.close();
+    }
 };
 
 Recorder::Recorder(RecorderOptions options, SampleSource& samples, EventSource* events)
@@ -149,99 +361,14 @@ Recorder::~Recorder()
 void Recorder::start()
 {
     if (thread_.joinable() || state() != RecorderState::Idle) throw SessionError("recorder already started");
-    namespace fs = std::filesystem;
     const std::string& path = options_.path;
-    // What the reader cannot read is not written: text metadata must be UTF-8 (the reader's
-    // JSON output refuses anything else).
-    for (const auto& [what, text] :
-         {std::pair<const char*, const std::string&>{"operator notes", options_.operatorNotes},
-          {"rig name", options_.rigName},
-          {"software version", options_.softwareVersion}}) {
-        if (const std::size_t at = invalidUtf8At(text); at != std::string::npos)
-            throw SessionError(path + ": not valid UTF-8 in the " + what + " (byte " + std::to_string(at) + ": " +
-                               quoteToken(text.substr(at, 1)) + "); nothing was written");
-    }
-    std::error_code ec;
-    if (fs::exists(path, ec)) {
-        if (!options_.overwrite) throw SessionError(path + ": a file of that name exists (refusing to overwrite)");
-        fs::remove(path, ec);
-        fs::remove(path + "-wal", ec);
-        fs::remove(path + "-shm", ec);
-    }
+    refuseInvalidUtf8(options_);
+    removeExisting(path, options_.overwrite);
     Impl& m = *impl_;
-    const auto fail = [&](const std::string& what) {
-        const std::string msg = path + ": cannot create the session file (" + what + ": " + m.db.errorMessage() + ")";
-        m.db.close();
-        throw SessionError(msg);
-    };
-    if (m.db.open(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX) != SQLITE_OK) fail("open");
-    {
-        sql::Stmt st;
-        if (st.prepare(m.db, "PRAGMA journal_mode=WAL") != SQLITE_OK || st.step() != SQLITE_ROW ||
-            st.columnText(0) != "wal") {
-            fail("WAL journal mode");
-        }
-    }
-    // NORMAL in WAL mode: a commit is durable against a killed process (not against power loss)
-    // without an fsync per commit.
-    if (m.db.exec("PRAGMA synchronous=NORMAL") != SQLITE_OK) fail("synchronous");
-    if (m.db.exec("PRAGMA application_id=" + std::to_string(kSessionApplicationId)) != SQLITE_OK) fail("header");
-    if (options_.maxPageCount > 0 &&
-        m.db.exec("PRAGMA max_page_count=" + std::to_string(options_.maxPageCount)) != SQLITE_OK) {
-        fail("max_page_count");
-    }
-    if (m.db.exec("BEGIN") != SQLITE_OK) fail("transaction");
-    if (m.db.exec(sessionSchemaSql()) != SQLITE_OK) fail("schema");
-    if (m.db.exec("PRAGMA user_version=" + std::to_string(kSessionSchemaVersion)) != SQLITE_OK) fail("header");
-    if (m.upsertMeta.prepare(m.db, "INSERT INTO meta(key, value) VALUES(?1, ?2) ON CONFLICT(key) DO UPDATE SET "
-                                   "value=excluded.value") != SQLITE_OK ||
-        m.insertBlock.prepare(m.db, "INSERT INTO sample_blocks(t_start, t_end, sample_count, codec, data) "
-                                    "VALUES(?1, ?2, ?3, ?4, ?5)") != SQLITE_OK ||
-        m.updateBlock.prepare(m.db, "UPDATE sample_blocks SET t_start=?1, t_end=?2, sample_count=?3, codec=?4, "
-                                    "data=?5 WHERE id=?6") != SQLITE_OK ||
-        m.insertEvent.prepare(m.db, "INSERT INTO events(time_s, kind, kind_name, from_value, to_value, value0, "
-                                    "value1, reason) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)") != SQLITE_OK) {
-        fail("statements");
-    }
-    const std::vector<std::pair<std::string, std::string>> meta = {
-        {"schema_version", std::to_string(kSessionSchemaVersion)},
-        {"application", "NeedleSteer session"},
-        {"software_version", options_.softwareVersion},
-        {"rig_name", options_.rigName},
-        {"start_time_utc", utcNowIso()},
-        {"start_time_unix_s", metaNumber(unixNow())},
-        {"operator_notes", options_.operatorNotes},
-        {"nominal_rate_hz", metaNumber(options_.nominalRateHz)},
-        {"block_samples", std::to_string(options_.blockSamples)},
-        {"sample_codec", std::to_string(kSampleCodecVersion)},
-        {"end_state", "recording"},
-    };
-    for (const auto& [k, v] : meta)
-        if (!m.putMeta(k, v)) fail("metadata");
-    if (options_.plan.valid) {
-        if (!m.putMeta("plan_entry_m", metaVector(options_.plan.entry)) ||
-            !m.putMeta("plan_target_m", metaVector(options_.plan.target)) ||
-            !m.putMeta("plan_target_radius_m", metaNumber(options_.plan.targetRadius))) {
-            fail("metadata");
-        }
-    }
-    {
-        // The configuration as it may be recorded: without the engineer PIN's hash and salt.
-        std::string config;
-        try {
-            config =
-                options_.configJson.empty() ? std::string() : redactedConfigText(options_.configJson, "configuration");
-        } catch (const ConfigError& e) {
-            m.db.close();
-            throw SessionError(path + ": cannot create the session file (" + e.what() + ")");
-        }
-        sql::Stmt st;
-        if (st.prepare(m.db, "INSERT INTO config(name, json) VALUES('rig', ?1)") != SQLITE_OK ||
-            st.bind(1, std::string_view(config)) != SQLITE_OK || st.step() != SQLITE_DONE) {
-            fail("configuration");
-        }
-    }
-    if (m.db.exec("COMMIT") != SQLITE_OK) fail("commit");
+    m.create(path, options_.maxPageCount);
+    m.writeStartMeta(options_);
+    m.writeConfig(path, options_.configJson);
+    if (m.db.exec("COMMIT") != SQLITE_OK) m.failCreate(path, "commit");
     m.block.reserve(options_.blockSamples);
     m.popBuffer.resize(std::max<std::size_t>(512, options_.blockSamples));
     m.eventBuffer.resize(64);
@@ -317,125 +444,104 @@ void Recorder::setResult(const SessionResult& result)
     queuedMeta_.emplace_back("result_final_depth_m", metaNumber(result.finalDepth));
 }
 
-void Recorder::run()
+void Recorder::enterFault()
 {
     Impl& m = *impl_;
-    using Clock = std::chrono::steady_clock;
-    bool faulted = false;
+    m.faulted = true;
+    if (m.inTransaction) {
+        m.db.exec("ROLLBACK");
+        m.inTransaction = false;
+    }
+    const std::string msg = "recording stopped at t=" + fixed3(lastSampleTime_.load()) +
+                            " s: " + sql::describe(m.failedCode) + " while " + m.failedWhat + " (" + options_.path +
+                            "); " + std::to_string(samplesWritten_.load()) +
+                            " samples are in the file, newer ones are discarded; control is not affected";
+    {
+        std::lock_guard lock(mutex_);
+        message_ = msg;
+    }
+    state_.store(RecorderState::Fault, std::memory_order_release);
+}
 
-    const auto enterFault = [&] {
-        faulted = true;
-        if (m.inTransaction) {
-            m.db.exec("ROLLBACK");
-            m.inTransaction = false;
-        }
-        const std::string msg = "recording stopped at t=" + fixed3(lastSampleTime_.load()) +
-                                " s: " + sql::describe(m.failedCode) + " while " + m.failedWhat + " (" + options_.path +
-                                "); " + std::to_string(samplesWritten_.load()) +
-                                " samples are in the file, newer ones are discarded; control is not affected";
-        {
-            std::lock_guard lock(mutex_);
-            message_ = msg;
-        }
-        state_.store(RecorderState::Fault, std::memory_order_release);
-    };
-
-    // One pass: takes what the sources hold now; returns true if anything came.
-    const auto pass = [&](bool final) -> bool {
-        bool any = false;
-        {
-            std::lock_guard lock(mutex_);
-            m.localEvents.swap(queuedEvents_);
-            m.localMeta.swap(queuedMeta_);
-        }
-        bool mustCommit = !m.localEvents.empty() || !m.localMeta.empty();
-        if (faulted) {
-            std::size_t n = 0;
-            while ((n = samples_.pop(m.popBuffer)) > 0) {
-                samplesDiscarded_.fetch_add(n, std::memory_order_relaxed);
-                any = true;
-            }
-            if (events_ != nullptr)
-                while (events_->pop(m.eventBuffer) > 0)
-                    any = true;
-            m.localEvents.clear();
-            m.localMeta.clear();
-            return any;
-        }
-        bool ok = true;
-        if (mustCommit) ok = m.begin();
-        for (const auto& e : m.localEvents)
-            ok = ok && m.writeEvent(e);
-        for (const auto& [k, v] : m.localMeta)
-            ok = ok && m.putMeta(k, v);
-        std::uint64_t newEvents = m.localEvents.size();
-        m.localEvents.clear();
-        m.localMeta.clear();
-        if (events_ != nullptr) {
-            std::size_t n = 0;
-            while (ok && (n = events_->pop(m.eventBuffer)) > 0) {
-                any = true;
-                ok = m.begin();
-                for (std::size_t i = 0; ok && i < n; ++i)
-                    ok = m.writeEvent(m.eventBuffer[i]);
-                newEvents += n;
-                mustCommit = true;
-            }
-        }
-        std::uint64_t completedBlocks = 0;
-        // Bounded per pass so that events and commits keep their pace while catching up.
-        for (int round = 0; ok && round < 8; ++round) {
-            const std::size_t n = samples_.pop(m.popBuffer);
-            if (n == 0) break;
+bool Recorder::discardPass()
+{
+    Impl& m = *impl_;
+    bool any = false;
+    std::size_t n = 0;
+    while ((n = samples_.pop(m.popBuffer)) > 0) {
+        samplesDiscarded_.fetch_add(n, std::memory_order_relaxed);
+        any = true;
+    }
+    if (events_ != nullptr)
+        while (events_->pop(m.eventBuffer) > 0)
             any = true;
-            m.uncommitted += n;
-            if (!m.hasPending) {
-                m.hasPending = true;
-                m.oldestPending = Clock::now();
-            }
-            for (std::size_t i = 0; ok && i < n; ++i) {
-                m.block.push_back(m.popBuffer[i]);
-                if (m.block.size() == options_.blockSamples) {
-                    ok = m.begin() && m.writeBlock(options_.zlibLevel);
-                    ++completedBlocks;
-                    m.block.clear();
-                    m.blockRow = 0;
-                    m.blockCommitted = 0;
-                    mustCommit = true;
-                }
-            }
-        }
-        const bool partialDue = m.block.size() > m.blockCommitted &&
-                                (final || (m.hasPending && Clock::now() - m.oldestPending >= options_.commitInterval));
-        if (ok && (partialDue || (mustCommit && m.block.size() > m.blockCommitted))) {
-            // A partial row is rewritten when the block fills: compress it quickly.
-            ok = m.begin() && m.writeBlock(std::min(options_.zlibLevel, 1));
-            mustCommit = true;
-        }
-        if (ok && mustCommit) ok = m.commit();
-        if (!ok) {
-            // What was in the failed transaction is lost: count it with the discarded ones.
-            samplesDiscarded_.fetch_add(m.uncommitted, std::memory_order_relaxed);
-            m.uncommitted = 0;
-            m.block.clear();
-            m.blockRow = 0;
-            m.blockCommitted = 0;
-            enterFault();
-            return any;
-        }
-        if (mustCommit) {
-            m.blockCommitted = m.block.size();
-            samplesWritten_.fetch_add(m.uncommitted, std::memory_order_release);
-            m.uncommitted = 0;
-            blocksWritten_.fetch_add(completedBlocks, std::memory_order_relaxed);
-            eventsWritten_.fetch_add(newEvents, std::memory_order_relaxed);
-            commits_.fetch_add(1, std::memory_order_relaxed);
-            m.hasPending = false;
-            lastSampleTime_.store(m.lastWrittenTime, std::memory_order_relaxed);
-        }
-        return any;
-    };
+    m.localEvents.clear();
+    m.localMeta.clear();
+    return any;
+}
 
+void Recorder::countCommit(std::uint64_t completedBlocks, std::uint64_t newEvents)
+{
+    Impl& m = *impl_;
+    m.blockCommitted = m.block.size();
+    samplesWritten_.fetch_add(m.uncommitted, std::memory_order_release);
+    m.uncommitted = 0;
+    blocksWritten_.fetch_add(completedBlocks, std::memory_order_relaxed);
+    eventsWritten_.fetch_add(newEvents, std::memory_order_relaxed);
+    commits_.fetch_add(1, std::memory_order_relaxed);
+    m.hasPending = false;
+    lastSampleTime_.store(m.lastWrittenTime, std::memory_order_relaxed);
+}
+
+bool Recorder::pass(bool final)
+{
+    Impl& m = *impl_;
+    {
+        std::lock_guard lock(mutex_);
+        m.localEvents.swap(queuedEvents_);
+        m.localMeta.swap(queuedMeta_);
+    }
+    if (m.faulted) return discardPass();
+    PassTally t;
+    t.mustCommit = !m.localEvents.empty() || !m.localMeta.empty();
+    bool ok = m.writeQueued(t);
+    if (ok && events_ != nullptr) ok = m.writeSourceEvents(*events_, t);
+    ok = ok && m.appendSamples(samples_, options_.blockSamples, options_.zlibLevel, t);
+    ok = ok && m.commitPass(final, options_.commitInterval, options_.zlibLevel, t);
+    if (!ok) {
+        // What was in the failed transaction is lost: count it with the discarded ones.
+        samplesDiscarded_.fetch_add(m.uncommitted, std::memory_order_relaxed);
+        m.uncommitted = 0;
+        m.dropBlock();
+        enterFault();
+        return t.any;
+    }
+    if (t.mustCommit) countCommit(t.completedBlocks, t.newEvents);
+    return t.any;
+}
+
+void Recorder::closeSession()
+{
+    Impl& m = *impl_;
+    const RecorderStatus s = status();
+    const bool ok = m.begin() && m.putMeta("end_state", "closed") && m.putMeta("end_time_utc", utcNowIso()) &&
+                    m.putMeta("sample_count", std::to_string(samplesWritten_.load())) &&
+                    m.putMeta("event_count", std::to_string(eventsWritten_.load())) &&
+                    m.putMeta("source_overflows", std::to_string(s.sourceOverflows)) && m.commit();
+    if (!ok) {
+        enterFault();
+        return;
+    }
+    {
+        std::lock_guard lock(mutex_);
+        message_ = "recording closed: " + std::to_string(samplesWritten_.load()) + " samples, " +
+                   std::to_string(eventsWritten_.load()) + " events in " + options_.path;
+    }
+    state_.store(RecorderState::Stopped, std::memory_order_release);
+}
+
+void Recorder::run()
+{
     while (!stopRequested_.load(std::memory_order_acquire)) {
         const bool any = pass(false);
         cpuTime_.store(threadCpuSeconds(), std::memory_order_relaxed);
@@ -449,29 +555,9 @@ void Recorder::run()
     while (pass(true)) {
     }
     pass(true);
-    if (!faulted) {
-        const RecorderStatus s = status();
-        bool ok = m.begin() && m.putMeta("end_state", "closed") && m.putMeta("end_time_utc", utcNowIso()) &&
-                  m.putMeta("sample_count", std::to_string(samplesWritten_.load())) &&
-                  m.putMeta("event_count", std::to_string(eventsWritten_.load())) &&
-                  m.putMeta("source_overflows", std::to_string(s.sourceOverflows)) && m.commit();
-        if (!ok) {
-            enterFault();
-        } else {
-            {
-                std::lock_guard lock(mutex_);
-                message_ = "recording closed: " + std::to_string(samplesWritten_.load()) + " samples, " +
-                           std::to_string(eventsWritten_.load()) + " events in " + options_.path;
-            }
-            state_.store(RecorderState::Stopped, std::memory_order_release);
-        }
-    }
+    if (!impl_->faulted) closeSession();
     cpuTime_.store(threadCpuSeconds(), std::memory_order_relaxed);
-    m.insertBlock = sql::Stmt();
-    m.updateBlock = sql::Stmt();
-    m.insertEvent = sql::Stmt();
-    m.upsertMeta = sql::Stmt();
-    m.db.close();
+    impl_->close();
 }
 
 } // namespace ns

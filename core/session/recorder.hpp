@@ -84,6 +84,16 @@ public:
 private:
     struct Impl;
     void run();
+    /// One pass of the thread: takes what the sources and the queues hold now, writes and commits
+    /// it; true if anything came. Once faulted it only drains (discardPass()).
+    bool pass(bool final);
+    bool discardPass();
+    /// The counters after a successful commit.
+    void countCommit(std::uint64_t completedBlocks, std::uint64_t newEvents);
+    /// Stops writing (the open transaction rolled back) and says so in the status.
+    void enterFault();
+    /// The session's end metadata; the state Stopped (or Fault when that fails).
+    void closeSession();
 
     RecorderOptions options_;
     SampleSource& samples_;
