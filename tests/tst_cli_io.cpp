@@ -140,6 +140,54 @@ private slots:
         QVERIFY(std::isnan(tidy(std::nan(""))));
     }
 
+    void tidyJsonIsTheDumpOfTheTidyValue()
+    {
+        // writeTidyJson formats tidy's decimal digits itself: it must be what nlohmann's dump()
+        // writes for the double tidy returns, over every exponent form and the edges between them.
+        std::vector<double> values{0.0,
+                                   -0.0,
+                                   1.0,
+                                   -1.0,
+                                   0.1,
+                                   0.0001,
+                                   0.00012345,
+                                   1e-5,
+                                   1e15,
+                                   9.99e14,
+                                   1e16,
+                                   1.5e300,
+                                   5e-324,
+                                   1e21,
+                                   0.3,
+                                   -2.5e-7,
+                                   123.456,
+                                   999999999999.5,
+                                   9.999999999995e10,
+                                   1.234567890125,
+                                   99999999999950.0,
+                                   std::numeric_limits<double>::quiet_NaN(),
+                                   HUGE_VAL,
+                                   -HUGE_VAL,
+                                   std::numeric_limits<double>::max(),
+                                   std::numeric_limits<double>::min()};
+        std::mt19937_64 rng(13);
+        std::uniform_real_distribution<double> mantissa(-10, 10);
+        std::uniform_int_distribution<int> exponent(-310, 310);
+        std::uniform_int_distribution<int> near(-8, 18);
+        for (int i = 0; i < 500000; ++i) {
+            values.push_back(mantissa(rng) * std::pow(10.0, exponent(rng)));
+            values.push_back(mantissa(rng) * std::pow(10.0, near(rng)));
+            values.push_back(std::round(mantissa(rng) * 1e6) * std::pow(10.0, near(rng) - 6)); // short digits
+        }
+        for (double v : values) {
+            char buf[40];
+            const std::string s(buf, writeTidyJson(buf, v));
+            const std::string expected = Json(tidy(v)).dump();
+            if (s != expected)
+                QFAIL(qPrintable(QString::fromStdString(formatDecimal(v) + ": " + s + " != " + expected)));
+        }
+    }
+
     void masterFkLineWritesWhatTheJsonObjectWrote()
     {
         const MasterGeometry g = MasterGeometry::defaults();

@@ -231,11 +231,6 @@ int forEachNumberLine(CommandContext& ctx, const std::string& command, const std
     });
 }
 
-double tidy(double v)
-{
-    return scenario::tidy(v);
-}
-
 void appendJsonNumber(std::string& out, double v)
 {
     if (!std::isfinite(v)) {
@@ -245,6 +240,12 @@ void appendJsonNumber(std::string& out, double v)
     char buf[64];
     char* end = nlohmann::detail::to_chars(buf, buf + sizeof buf, v);
     out.append(buf, end);
+}
+
+void appendTidyJsonNumber(std::string& out, double v)
+{
+    char buf[40];
+    out.append(buf, writeTidyJson(buf, v));
 }
 
 } // namespace ns::cli

@@ -2,6 +2,7 @@
 // Shared plumbing of the batch subcommands: options, the rig configuration, numeric input lines.
 #include "app/cli/command.hpp"
 #include "core/config/json_reader.hpp"
+#include "core/text/number_text.hpp"
 
 #include <functional>
 #include <map>
@@ -64,7 +65,7 @@ int forEachNumberLine(CommandContext& ctx, const std::string& command, const std
                       std::size_t minFields,
                       const std::function<Json(const std::vector<double>&, std::size_t lineNo)>& handler);
 
-/// Value rounded for output (keeps 12 significant digits so outputs stay readable and stable).
-double tidy(double v);
+/// Values are rounded for output by ns::tidy (12 significant digits; core/text/number_text.hpp).
+using ns::tidy;
 
 } // namespace ns::cli

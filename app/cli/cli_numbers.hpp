@@ -19,5 +19,7 @@ double parseNumberToken(std::string_view token, const std::string& field);
 /// "1e-05", "null" for a NaN or an infinity), so a line written piece by piece reads exactly as
 /// the Json object's dump().
 void appendJsonNumber(std::string& out, double v);
+/// appendJsonNumber(out, tidy(v)), written straight from tidy's digits (ns::writeTidyJson).
+void appendTidyJsonNumber(std::string& out, double v);
 
 } // namespace ns::cli

@@ -12,7 +12,7 @@ namespace {
 
 void appendDegrees(std::string& out, double rad)
 {
-    appendJsonNumber(out, tidy(rad2deg(rad)));
+    appendTidyJsonNumber(out, rad2deg(rad));
 }
 
 void appendInteger(std::string& out, long long v)
@@ -27,7 +27,7 @@ void appendAnswer(std::string& out, const MasterForwardResult& r)
 {
     out += "{\"condition\":";
     if (std::isfinite(r.conditionNumber))
-        appendJsonNumber(out, tidy(r.conditionNumber));
+        appendTidyJsonNumber(out, r.conditionNumber);
     else
         out += "null";
     out += r.encoderInconsistent ? ",\"encoder_inconsistent\":true" : ",\"encoder_inconsistent\":false";
@@ -40,7 +40,7 @@ void appendAnswer(std::string& out, const MasterForwardResult& r)
     out += ',';
     appendDegrees(out, r.mu[2]);
     out += "],\"residual\":";
-    appendJsonNumber(out, tidy(r.residual));
+    appendTidyJsonNumber(out, r.residual);
     out += ",\"status\":\"";
     out += toString(r.status); // plain ASCII names, nothing to escape
     out += "\",\"tilt_deg\":";

@@ -76,43 +76,4 @@ std::unique_ptr<Scenario> makeScenario(std::string_view name)
     throw ScenarioError("unknown scenario '" + std::string(name) + "' (insertion, rcm-steering, target-tracking)");
 }
 
-double tidy(double v)
-{
-    if (!std::isfinite(v) || v == 0.0) return v;
-    // 12 significant digits of v, read back: what to_chars(v, general, 12) and from_chars give,
-    // without the slow fixed-precision conversion. The shortest digits S of v (n of them) decide:
-    // n <= 12: v itself; n >= 14: S rounded to 12 digits is v rounded (a 13-digit tie between S and
-    // v would be a shorter form of v); n == 13: the fixed-precision conversion.
-    char buf[40];
-    const auto shortest = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific);
-    const char* p = buf + (buf[0] == '-' ? 1 : 0);
-    const char* e = std::find(p, static_cast<const char*>(shortest.ptr), 'e');
-    char digits[20];
-    int n = 0;
-    for (const char* c = p; c < e; ++c)
-        if (*c != '.') digits[n++] = *c;
-    double out = v;
-    if (n <= 12) return v;
-    if (n == 13) {
-        const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 12);
-        const auto back = std::from_chars(buf, r.ptr, out, std::chars_format::general);
-        return back.ec == std::errc() ? out : v;
-    }
-    int exponent = 0;
-    std::from_chars(e + (e[1] == '+' ? 2 : 1), shortest.ptr, exponent);
-    // The 12-digit integer M with v ~ M x 10^(exponent - 11), rounded half up on digit 13.
-    long long m = 0;
-    for (int i = 0; i < 12; ++i)
-        m = m * 10 + (digits[i] - '0');
-    if (digits[12] >= '5') ++m;
-    char text[40];
-    char* t = text;
-    if (buf[0] == '-') *t++ = '-';
-    t = std::to_chars(t, text + 24, m).ptr; // 13 digits at most
-    *t++ = 'e';
-    t = std::to_chars(t, text + sizeof text, exponent - 11).ptr;
-    const auto back = std::from_chars(text, t, out, std::chars_format::general);
-    return back.ec == std::errc() ? out : v;
-}
-
 } // namespace ns::scenario

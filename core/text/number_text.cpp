@@ -1,5 +1,6 @@
 #include "core/text/number_text.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -177,6 +178,128 @@ std::size_t invalidUtf8At(std::string_view text)
         i += len;
     }
     return std::string_view::npos;
+}
+
+} // namespace ns
+
+namespace ns {
+namespace {
+
+/// v = (negative ? -1 : 1) x 0.d1 d2 ... dn x 10^point, n <= 12, no trailing zero digit.
+struct TidyDecimal {
+    bool negative = false;
+    int count = 0;
+    int point = 0;
+    char digits[24] = {};
+};
+
+/// The 12 significant digits of v (finite, non-zero), from its shortest digits S (n of them):
+/// n <= 12: S itself; n >= 14: S rounded half up on digit 13 is v rounded (a 13-digit tie
+/// between S and v would be a shorter form of v); n == 13: the fixed-precision conversion.
+TidyDecimal tidyDecimal(double v)
+{
+    TidyDecimal d;
+    char buf[48];
+    auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific);
+    const char* end = r.ptr;
+    const char* e = std::find(static_cast<const char*>(buf), end, 'e');
+    int n = 0;
+    for (const char* c = buf; c < e; ++c) {
+        if (*c == '-')
+            d.negative = true;
+        else if (*c != '.')
+            d.digits[n++] = *c;
+    }
+    if (n == 13) { // the rounding of the 13th digit depends on v's exact value beyond S
+        r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific, 11);
+        end = r.ptr;
+        e = std::find(static_cast<const char*>(buf), end, 'e');
+        n = 0;
+        for (const char* c = buf; c < e; ++c)
+            if (*c != '-' && *c != '.') d.digits[n++] = *c;
+    }
+    int exponent = 0;
+    std::from_chars(e + (e[1] == '+' ? 2 : 1), end, exponent);
+    d.point = exponent + 1;
+    if (n > 12) {
+        const bool up = d.digits[12] >= '5';
+        n = 12;
+        for (int i = 11; up && i >= 0; --i) {
+            if (d.digits[i] != '9') {
+                ++d.digits[i];
+                break;
+            }
+            d.digits[i] = '0';
+            if (i == 0) { // 999..9 rounded up: 1 followed by zeros, one decimal place more
+                d.digits[0] = '1';
+                ++d.point;
+            }
+        }
+    }
+    while (n > 1 && d.digits[n - 1] == '0')
+        --n;
+    d.count = n;
+    return d;
+}
+
+/// nlohmann's format_buffer (dtoa_impl, min_exp -4, max_exp 15) for the digits of d.
+char* formatLikeNlohmann(char* out, const TidyDecimal& d)
+{
+    if (d.negative) *out++ = '-';
+    const int n = d.count, k = d.point;
+    if (n <= k && k <= 15) { // digits, zeros, ".0"
+        out = std::copy(d.digits, d.digits + n, out);
+        out = std::fill_n(out, k - n, '0');
+        *out++ = '.';
+        *out++ = '0';
+        return out;
+    }
+    if (0 < k && k <= 15) { // dig.its
+        out = std::copy(d.digits, d.digits + k, out);
+        *out++ = '.';
+        return std::copy(d.digits + k, d.digits + n, out);
+    }
+    if (-4 < k && k <= 0) { // 0.000digits
+        *out++ = '0';
+        *out++ = '.';
+        out = std::fill_n(out, -k, '0');
+        return std::copy(d.digits, d.digits + n, out);
+    }
+    *out++ = d.digits[0]; // d[.igits]e+XX
+    if (n > 1) {
+        *out++ = '.';
+        out = std::copy(d.digits + 1, d.digits + n, out);
+    }
+    *out++ = 'e';
+    int x = k - 1;
+    *out++ = x < 0 ? '-' : '+';
+    x = x < 0 ? -x : x;
+    if (x < 10) *out++ = '0';
+    return std::to_chars(out, out + 4, x).ptr;
+}
+
+} // namespace
+
+double tidy(double v)
+{
+    if (!std::isfinite(v) || v == 0.0) return v;
+    const TidyDecimal d = tidyDecimal(v);
+    char text[48];
+    char* t = text;
+    if (d.negative) *t++ = '-';
+    t = std::copy(d.digits, d.digits + d.count, t);
+    *t++ = 'e';
+    t = std::to_chars(t, text + sizeof text, d.point - d.count).ptr;
+    double out = v;
+    const auto back = std::from_chars(text, t, out, std::chars_format::scientific);
+    return back.ec == std::errc() ? out : v;
+}
+
+char* writeTidyJson(char* buf, double v)
+{
+    if (!std::isfinite(v)) return std::copy_n("null", 4, buf); // as nlohmann's dump() writes them
+    if (v == 0.0) return std::signbit(v) ? std::copy_n("-0.0", 4, buf) : std::copy_n("0.0", 3, buf);
+    return formatLikeNlohmann(buf, tidyDecimal(v));
 }
 
 } // namespace ns

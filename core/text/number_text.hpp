@@ -32,6 +32,14 @@ std::string formatDecimal(double v, int significant);
 /// `v` with exactly `decimals` digits after the '.' (printf's %.Nf, but always with '.').
 std::string formatFixed(double v, int decimals);
 
+/// `v` rounded to 12 significant digits, as the summaries and the batch commands print values
+/// (readable, and stable across tiny floating-point differences); non-finite and zero unchanged.
+double tidy(double v);
+/// Writes tidy(v) as a JSON number exactly as nlohmann::json's dump() writes that double ("1.0",
+/// "0.0001", "1e-05", "1.5e+300"; "null" for a NaN or an infinity) into buf (at least 32 bytes),
+/// straight from tidy's decimal digits: no second conversion. Returns the end of the text.
+char* writeTidyJson(char* buf, double v);
+
 /// A short, printable excerpt of an outside token for an error message: at most `maxChars`
 /// characters, control and non-ASCII bytes escaped (\xNN), quoted, "..." when cut.
 std::string quoteToken(std::string_view token, std::size_t maxChars = 40);
