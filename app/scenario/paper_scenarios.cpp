@@ -16,12 +16,7 @@ void PaperScenario::step(const Observation& o, ScriptedHand& hand)
             enter(start_, Start::Engage, t);
         }
         return;
-    case Start::Engage:
-        if (t - stateSince() > 0.3) {
-            hand.press(OperatorAction::Engage);
-            enter(start_, Start::CheckAlign, t);
-        }
-        return;
+    case Start::Engage: pressAfter(0.3, OperatorAction::Engage, start_, Start::CheckAlign, t, hand); return;
     case Start::CheckAlign:
         if (t - stateSince() > 0.1) {
             if (o.state != SafetyState::Align) {
@@ -116,12 +111,7 @@ void RcmSteering::stepOwn(const Observation& o, ScriptedHand& hand)
             enter(state_, State::Settle, t);
         }
         break;
-    case State::Settle:
-        if (t - stateSince() > 0.2) {
-            hand.press(OperatorAction::SelectSteer);
-            enter(state_, State::Steer, t);
-        }
-        break;
+    case State::Settle: pressAfter(0.2, OperatorAction::SelectSteer, state_, State::Steer, t, hand); break;
     case State::Steer: steer(o, hand); break;
     }
 }

@@ -7,6 +7,7 @@
 #include "core/config/json_reader.hpp"
 #include "core/control/control_cycle.hpp"
 #include "core/session/session_types.hpp"
+#include "core/text/number_text.hpp"
 #include "hardware/sim/sim_rig.hpp"
 
 #include <memory>
@@ -118,6 +119,15 @@ protected:
         state = next;
         enterAt(t);
     }
+    /// The operator's "wait, press, move on": once `wait` s have passed in the current state,
+    /// presses `action` and enters `next`.
+    template <typename State>
+    void pressAfter(double wait, OperatorAction action, State& state, State next, double t, ScriptedHand& hand)
+    {
+        if (t - stateSince() <= wait) return;
+        hand.press(action);
+        enter(state, next, t);
+    }
     void finish() { finished_ = true; }
     void startHold(double t) { holdSince_ = t; }
     ScenarioOptions options_;
@@ -135,8 +145,7 @@ const std::vector<std::string>& paperScenarioNames();
 /// align-insert is the console's script (console_script.hpp).
 std::unique_ptr<Scenario> makeScenario(std::string_view name);
 
-/// The value as the summaries print it: rounded to 12 significant digits (to_chars / from_chars),
-/// non-finite and zero unchanged.
-double tidy(double v);
+/// The summaries print values as ns::tidy rounds them (core/text/number_text.hpp).
+using ns::tidy;
 
 } // namespace ns::scenario
