@@ -48,15 +48,16 @@ Run runStack(const std::string& dir, double seconds, std::vector<std::pair<std::
     so.realTimeScheduling = false;
     sim::SimStack stack(config, so);
     r.slaveTrace = sim::tracePathFor(r.trace, stack.simRig().layout().buses[1].name, 1);
-    if (!stack.boot()) qFatal("boot failed: %s", stack.error().c_str());
+    if (const ns::Status booted = stack.boot(); !booted.ok())
+        qFatal("boot failed: %s", booted.error().message().c_str());
     const double handle0 = stack.simRig().groundTruth().handlePosition;
     int phase = 0;
     stack.setWorldHook([&](double t) {
         if (r.simAtStart < 0) r.simAtStart = t;
         for (auto& [spec, at] : faults) {
             if (at >= 0 && t >= at) {
-                std::string err;
-                if (!stack.simRig().inject(spec, err)) qWarning("inject %s: %s", spec.c_str(), err.c_str());
+                if (const ns::Status injected = stack.simRig().inject(spec); !injected.ok())
+                    qWarning("inject %s: %s", spec.c_str(), injected.error().message().c_str());
                 at = -1;
             }
         }
@@ -414,8 +415,8 @@ private slots:
     // fuzzer does) gave samples out of time order. Such a cycle is now dropped and counted.
     void cyclesBackInTimeAreNotStored()
     {
-        const std::string input = std::string(NEEDLESTEER_SOURCE_DIR) +
-                                  "/tests/fuzz/corpus/fuzz_trace_session/regression-sync-back-in-time";
+        const std::string input =
+            std::string(NEEDLESTEER_SOURCE_DIR) + "/tests/fuzz/corpus/fuzz_trace_session/regression-sync-back-in-time";
         const std::string bytes = test::readFile(input);
         QVERIFY(bytes.size() > 1);
         std::uint64_t samples = 0;
@@ -431,16 +432,7 @@ private slots:
             [](const SessionEvent&) {});
         rebuilder.setUseDirectionMarks(bytes[0] & 1);
         std::istringstream in(bytes.substr(1));
-        can::CandumpReader reader(in);
-        can::TraceRecord r;
-        for (;;) {
-            try {
-                if (!reader.next(r)) break;
-            } catch (const can::CandumpError&) {
-                continue;
-            }
-            rebuilder.feed(r);
-        }
+        rebuilder.feedCandump(in);
         rebuilder.finish();
         QVERIFY(samples > 0);
         QVERIFY(ordered);

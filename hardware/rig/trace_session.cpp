@@ -570,6 +570,22 @@ void TraceRebuilder::feed(const can::TraceRecord& record)
 {
     impl_->feed(record);
 }
+std::uint64_t TraceRebuilder::feedCandump(std::istream& in)
+{
+    can::CandumpReader reader(in);
+    can::TraceRecord r;
+    std::uint64_t refused = 0;
+    for (;;) {
+        try {
+            if (!reader.next(r)) break;
+        } catch (const can::CandumpError&) {
+            ++refused; // a refused line: the reader goes on with the next one
+            continue;
+        }
+        feed(r);
+    }
+    return refused;
+}
 void TraceRebuilder::finish()
 {
     impl_->finish();

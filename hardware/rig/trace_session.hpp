@@ -33,6 +33,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <iosfwd>
 #include <memory>
 #include <string>
 #include <vector>
@@ -96,6 +97,10 @@ public:
     /// trace taken on the nodes' side, e.g. `rig-sim --trace`, whose marks are the other way round).
     void setUseDirectionMarks(bool use);
     void feed(const can::TraceRecord& record);
+    /// Feeds every readable line of one candump text in file order, skipping (and counting) the
+    /// lines the reader refuses; returns how many it refused. Tolerant: for untrusted bytes (the
+    /// fuzz target, the regression inputs it found); the CLI's strict path stops at a bad line.
+    std::uint64_t feedCandump(std::istream& in);
     /// Flushes held events and the malformed-frame summary event; call once after the last feed.
     void finish();
     const TraceRebuildReport& report() const;

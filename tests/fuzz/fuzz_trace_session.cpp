@@ -27,16 +27,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         [](const SessionEvent&) {});
     rebuilder.setUseDirectionMarks(data[0] & 1);
     std::istringstream in(std::string(reinterpret_cast<const char*>(data) + 1, size - 1));
-    can::CandumpReader reader(in);
-    can::TraceRecord r;
-    for (;;) {
-        try {
-            if (!reader.next(r)) break;
-        } catch (const can::CandumpError&) {
-            continue;
-        }
-        rebuilder.feed(r);
-    }
+    rebuilder.feedCandump(in);
     rebuilder.finish();
     const rig::TraceRebuildReport& rep = rebuilder.report();
     NS_FUZZ_CHECK(rep.samples == samples);
