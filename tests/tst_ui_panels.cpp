@@ -475,6 +475,13 @@ private slots:
         f.kind = FaultKind::EmergencyStop;
         f.value = f.threshold = 0;
         QCOMPARE(QString::fromStdString(faultReason(f)), QStringLiteral("the stop is latched: release it"));
+        f.kind = FaultKind::RigIo; // the rig's read or write failed: which, and what to check
+        f.value = kRigWriteFailed;
+        QCOMPARE(QString::fromStdString(faultReason(f)),
+                 QStringLiteral("the rig failed writing its CAN frames (still present)"));
+        f.value = kRigReadFailed | kRigWriteFailed;
+        QVERIFY(faultReason(f).find("reading and writing") != std::string::npos);
+        QVERIFY(faultRemedyText(FaultKind::RigIo).find("CAN interfaces") != std::string::npos);
         for (int k = 1; k < static_cast<int>(FaultKind::Count); ++k) {
             f.kind = static_cast<FaultKind>(k);
             const std::string r = faultReason(f);

@@ -64,6 +64,9 @@ std::string faultRemedy(FaultKind k)
     case FaultKind::LoopOverrun:
     case FaultKind::LoopWatchdog:
         return "the control loop ran late (machine overloaded?): close other programs, then re-arm";
+    case FaultKind::RigIo:
+        return "check the CAN interfaces (ip -details link show) and the rig's cables; the event log has the "
+               "rig's message; then re-arm";
     default: return "remove the cause, then re-arm";
     }
 }
@@ -352,6 +355,13 @@ std::string faultReason(const ActiveFault& f)
     case FaultKind::ForceSensorOverload: return std::string("the force sensor reports an overload") + now;
     case FaultKind::ForceSensorFault: return std::string("the force sensor reports a fault") + now;
     case FaultKind::NonFinite: return std::string("a measurement was not a number") + now;
+    case FaultKind::RigIo: {
+        const auto bits = static_cast<unsigned>(f.value);
+        const char* which = (bits & kRigReadFailed) && (bits & kRigWriteFailed) ? "reading and writing"
+                            : (bits & kRigWriteFailed)                          ? "writing"
+                                                                                : "reading";
+        return std::string("the rig failed ") + which + " its CAN frames" + now;
+    }
     case FaultKind::EmergencyStop: return f.causePresent ? "the stop is latched: release it" : "the stop is released";
     default: return {};
     }
