@@ -17,9 +17,29 @@ find_package(VTK REQUIRED COMPONENTS
 # The report's offscreen snapshot checks the X display (and its GLX) before VTK would abort.
 find_package(X11 REQUIRED)
 set(CMAKE_AUTOMOC ON)
-# Not recursive: ui/report/ is its own target.
-file(GLOB UI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
-add_library(needlesteer_ui STATIC ${UI_SOURCES})
+# Explicit source list (a new file is added here); ui/report/ is its own target. The headers
+# with no .cpp (guidance_view.hpp, view_state.hpp) are plain structs.
+add_library(needlesteer_ui STATIC
+  accessible_label.cpp
+  demo_scenario.cpp
+  diagnostics_panel.cpp
+  engineer_pin.cpp
+  force_plot.cpp
+  frame_monitor_model.cpp
+  main_window.cpp
+  master_scene.cpp
+  min_max_series.cpp
+  phantom_geometry.cpp
+  procedure_panel.cpp
+  replay_events.cpp
+  report_snapshot.cpp
+  scene_geometry.cpp
+  slave_scene.cpp
+  status_panel.cpp
+  surface_format.cpp
+  targeting_view.cpp
+  virtual_master_dock.cpp
+  vtk_view.cpp)
 target_link_libraries(needlesteer_ui
   PUBLIC needlesteer_hardware needlesteer_report Qt6::Widgets Qt6::Gui ${VTK_LIBRARIES}
   PRIVATE needlesteer_warnings X11::X11)
