@@ -13,9 +13,11 @@ BUILD_PKGS=(cmake g++ ninja-build pkg-config
 # kernel package linux-image-amd64 points at with `apt-get download` (needs the package lists).
 # at-spi2-core, python3-pyatspi, xdotool, dbus, dbus-x11, python3: the person-driven suite
 # (tests/person/): the console's accessibility tree over AT-SPI, driven with X input events.
+# universal-ctags: scripts/function-length.sh (CTest function_length: no function over 80 lines).
 TEST_PKGS=(imagemagick poppler-utils can-utils dpkg-dev appstream desktop-file-utils librsvg2-bin
   qemu-system-x86 busybox-static cpio binutils locales stress-ng
-  at-spi2-core python3 python3-pyatspi gir1.2-atspi-2.0 xdotool dbus dbus-x11)
+  at-spi2-core python3 python3-pyatspi gir1.2-atspi-2.0 xdotool dbus dbus-x11
+  universal-ctags)
 
 # clang-14 and its runtime libraries (libFuzzer, ASan, UBSan): the fuzz targets (scripts/fuzz.sh).
 FUZZ_PKGS=(clang-14 libclang-rt-14-dev)
