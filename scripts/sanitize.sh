@@ -17,6 +17,7 @@ cd "$(dirname "$0")/.."
 kind="${1:?usage: scripts/sanitize.sh asan|tsan [CTEST_ARGS...]}"
 shift
 jobs="$(nproc)"
+targets=()
 case "$kind" in
   asan)
     preset=asan
@@ -24,7 +25,12 @@ case "$kind" in
     ;;
   tsan)
     preset=tsan
-    select=(-R '^(rt|control_loop|session_recording|session_crash|session_hostile|session_replay|sim_rig|cli_scenario|cli_rig|app_console_stack)$')
+    suites=(rt control_loop session_recording session_crash session_hostile session_replay sim_rig
+            cli_scenario cli_rig app_console_stack)
+    select=(-R "^($(IFS='|'; echo "${suites[*]}"))\$")
+    # Only what these suites run: their executables and the CLI they start.
+    targets=(needlesteer)
+    for s in "${suites[@]}"; do targets+=("test_$s"); done
     ;;
   *)
     echo "scripts/sanitize.sh: unknown sanitizer '$kind' (asan or tsan)" >&2
@@ -34,7 +40,7 @@ esac
 bash scripts/install-deps.sh --test
 t0=$(date +%s)
 cmake --preset "$preset" -DNEEDLESTEER_BUILD_UI=OFF -DNEEDLESTEER_BUILD_BENCH=OFF >/dev/null
-cmake --build --preset "$preset" -j"$jobs"
+cmake --build --preset "$preset" -j"$jobs" ${targets:+--target "${targets[@]}"}
 t1=$(date +%s)
 echo "sanitize $kind: build ${preset} in $((t1 - t0)) s"
 ctest --preset "$preset" -j"$jobs" --timeout 900 --output-on-failure "${select[@]}" "$@"

@@ -29,6 +29,12 @@ foreach(area IN LISTS TEST_AREAS)
   endif()
   add_executable(test_${area} ${src})
   target_link_libraries(test_${area} PRIVATE needlesteer_test_support needlesteer_warnings)
+  # GCC 12's -Warray-bounds false positive in std::string's inlined copy (literal + string
+  # chains; googletest and google/benchmark hit it too: google/googletest#4108,
+  # google/benchmark#1398) came and went in the test files with unrelated header changes. Off for
+  # the tests only; the libraries keep it, and the ASan suite checks bounds at run time.
+  target_compile_options(test_${area} PRIVATE
+    $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-array-bounds>)
   target_compile_definitions(test_${area} PRIVATE
     NEEDLESTEER_CLI="$<TARGET_FILE:needlesteer>"
     NEEDLESTEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -95,6 +101,10 @@ if(NEEDLESTEER_BUILD_UI)
   set_tests_properties(cli_links_no_vtk_detects PROPERTIES LABELS cli
     PASS_REGULAR_EXPRESSION "check_no_vtk: found [1-9][0-9]* VTK libraries")
 endif()
+
+# No function outside tests/ longer than 80 lines (issue 11's rule; universal-ctags' end lines).
+add_test(NAME function_length COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/function-length.sh 80)
+set_tests_properties(function_length PROPERTIES LABELS unit TIMEOUT 60)
 
 # The dependency rule (cmake/Layering.cmake) refuses a violating link at configure time: tiny
 # projects with and without a violation are configured (no compiler needed).

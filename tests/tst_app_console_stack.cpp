@@ -7,6 +7,7 @@
 #include "core/config/config_paths.hpp"
 #include "core/session/session_reader.hpp"
 #include "support/test_support.hpp"
+#include "support/verify_ok.hpp"
 
 #include <QElapsedTimer>
 #include <QTemporaryDir>
@@ -55,7 +56,7 @@ private slots:
         o.record = true;
         o.session.path = dir_.filePath("stack.nss").toStdString();
         ConsoleStack stack(o);
-        QVERIFY2(stack.start(config_), stack.error().c_str());
+        NS_VERIFY_OK(stack.start(config_));
         for (const std::string& w : stack.warnings())
             QVERIFY2(!contains(w, "not recording"), w.c_str());
         QVERIFY(stack.simStack() && stack.loop() && stack.rigStack());
@@ -87,7 +88,7 @@ private slots:
         QCOMPARE(r.info().endState, std::string("closed"));
         QVERIFY(r.info().sampleCount >= c.samplesDrained() || r.info().sampleCount > 100);
         // A second start records into a new file beside the first.
-        QVERIFY2(stack.start(config_), stack.error().c_str());
+        NS_VERIFY_OK(stack.start(config_));
         QCOMPARE(stack.recording()->path(), dir_.filePath("stack-2.nss").toStdString());
         stack.stop();
     }
@@ -97,10 +98,11 @@ private slots:
         ConsoleStackOptions o;
         o.canInterfaces = {"x0", "x1", "x2"};
         ConsoleStack stack(o);
-        QVERIFY(!stack.start(config_));
-        QVERIFY2(contains(stack.error(), "--can names 3 interface(s) but the configuration has"),
-                 stack.error().c_str());
-        QVERIFY2(contains(stack.error(), "give one per bus, in that order"), stack.error().c_str());
+        const Status started = stack.start(config_);
+        QVERIFY(!started.ok());
+        const std::string e = started.error().message();
+        QVERIFY2(contains(e, "--can names 3 interface(s) but the configuration has"), e.c_str());
+        QVERIFY2(contains(e, "give one per bus, in that order"), e.c_str());
         QVERIFY(!stack.active());
     }
 
@@ -110,8 +112,10 @@ private slots:
         ConsoleStackOptions o;
         o.canInterfaces = {"nscan0absent", "nscan1absent"};
         ConsoleStack stack(o);
-        QVERIFY(!stack.start(config_));
-        QVERIFY2(stack.error().rfind("bus master: ", 0) == 0, stack.error().c_str());
+        const Status started = stack.start(config_);
+        QVERIFY(!started.ok());
+        const std::string e = started.error().message();
+        QVERIFY2(e.rfind("bus master: CAN interface 'nscan0absent': ", 0) == 0, e.c_str());
         QVERIFY(!stack.active());
     }
 };

@@ -8,6 +8,8 @@
 #include "hardware/can/trace_replay.hpp"
 #include "hardware/can/tracing_transport.hpp"
 #include "support/can_frames.hpp"
+#include "support/status_text.hpp"
+#include "support/verify_ok.hpp"
 
 #include <QTemporaryDir>
 #include <QtTest>
@@ -36,7 +38,7 @@ bool receiveWithin(CanTransport& t, CanFrame& f, int timeoutMs = 5000)
 std::string parseError(const std::string& line)
 {
     TraceRecord r;
-    return parseCandumpLine(line, r);
+    return ns::test::statusText(parseCandumpLine(line, r));
 }
 
 } // namespace
@@ -80,19 +82,19 @@ private slots:
     void readerAcceptsCandumpVariants()
     {
         CanFrame f;
-        QCOMPARE(parseCandumpFrame("123#11.22.33", f), std::string()); // long-format separators
+        NS_VERIFY_OK(parseCandumpFrame("123#11.22.33", f)); // long-format separators
         QCOMPARE(int(f.len), 3);
         QCOMPARE(int(f.data[2]), 0x33);
-        QCOMPARE(parseCandumpFrame("123#r", f), std::string());
+        NS_VERIFY_OK(parseCandumpFrame("123#r", f));
         QVERIFY(f.rtr);
-        QCOMPARE(parseCandumpFrame("215##5AABB", f), std::string()); // FDF (4) | BRS (1) as newer kernels set
+        NS_VERIFY_OK(parseCandumpFrame("215##5AABB", f)); // FDF (4) | BRS (1) as newer kernels set
         QVERIFY(f.fd && f.brs);
         QCOMPARE(int(f.len), 2);
-        QCOMPARE(parseCandumpFrame("2000000C#0000000000000000", f), std::string());
+        NS_VERIFY_OK(parseCandumpFrame("2000000C#0000000000000000", f));
         QVERIFY(f.error);
         QCOMPARE(f.id, 0x00Cu);
         TraceRecord r;
-        QCOMPARE(parseCandumpLine("(1699999999.1) can0 123#  \r", r), std::string());
+        NS_VERIFY_OK(parseCandumpLine("(1699999999.1) can0 123#  \r", r));
         QCOMPARE(r.frame.timestampNs, 1699999999100000000LL);
         QCOMPARE(r.interface, std::string("can0"));
         QCOMPARE(r.direction, TraceDirection::Unknown);
@@ -170,8 +172,8 @@ private slots:
     {
         LoopbackOptions lo{.directory = tmp_.path().toStdString()};
         LoopbackTransport a, b;
-        QCOMPARE(a.open("trace", lo), std::string());
-        QCOMPARE(b.open("trace", lo), std::string());
+        NS_VERIFY_OK(a.open("trace", lo));
+        NS_VERIFY_OK(b.open("trace", lo));
         const std::string fileA = path("a.log"), fileB = path("b.log");
         const std::int64_t wallBefore = realtimeNs();
         const auto frames = sampleFrames(3, 60);
@@ -211,7 +213,7 @@ private slots:
     void tracingOverflowIsCounted()
     {
         LoopbackTransport a;
-        QCOMPARE(a.open("overflow", {.directory = tmp_.path().toStdString()}), std::string());
+        NS_VERIFY_OK(a.open("overflow", {.directory = tmp_.path().toStdString()}));
         const std::string file = path("overflow.log");
         TraceStats s;
         {
@@ -236,14 +238,14 @@ private slots:
     void tracingIsArmedAndDisarmedAtRunTime()
     {
         LoopbackTransport a;
-        QCOMPARE(a.open("armable", {.directory = tmp_.path().toStdString()}), std::string());
+        NS_VERIFY_OK(a.open("armable", {.directory = tmp_.path().toStdString()}));
         const std::string first = path("first.log"), second = path("second.log");
         TracingTransport t(a); // in the chain, unarmed
         QVERIFY(!t.armed());
         for (int i = 0; i < 10; ++i)
             QCOMPARE(t.send(CanFrame::make(0x100, {std::uint8_t(i)})), SendResult::Ok);
         QCOMPARE(t.traceStats().traced, 0u); // nothing queued while unarmed
-        QCOMPARE(t.arm(first), std::string());
+        NS_VERIFY_OK(t.arm(first));
         QVERIFY(t.armed() && t.traceStats().armed);
         for (int i = 0; i < 20; ++i)
             QCOMPARE(t.send(CanFrame::make(0x200, {std::uint8_t(i)})), SendResult::Ok);
@@ -252,10 +254,10 @@ private slots:
         QCOMPARE(t.traceStats().written, 20u);
         for (int i = 0; i < 5; ++i) // not traced: between the two traces
             QCOMPARE(t.send(CanFrame::make(0x300, {std::uint8_t(i)})), SendResult::Ok);
-        QCOMPARE(t.arm(second), std::string());
+        NS_VERIFY_OK(t.arm(second));
         for (int i = 0; i < 7; ++i)
             QCOMPARE(t.send(CanFrame::make(0x400, {std::uint8_t(i)})), SendResult::Ok);
-        QCOMPARE(t.arm(second + ".again"), std::string()); // arming again finishes the trace first
+        NS_VERIFY_OK(t.arm(second + ".again")); // arming again finishes the trace first
         t.close();
         const auto one = readCandumpFile(first);
         const auto two = readCandumpFile(second);
@@ -268,7 +270,7 @@ private slots:
         QCOMPARE(readCandumpFile(second + ".again").size(), std::size_t(0));
         QCOMPARE(t.traceStats().overflow, 0u);
         // A file that cannot be created is refused with its name; the transport stays unarmed.
-        const std::string e = t.arm("/nonexistent-dir/x.log");
+        const std::string e = ns::test::statusText(t.arm("/nonexistent-dir/x.log"));
         QVERIFY2(e.find("/nonexistent-dir/x.log") != std::string::npos, e.c_str());
         QVERIFY(!t.armed());
         QCOMPARE(t.send(CanFrame::make(0x500, {1})), SendResult::Ok);
@@ -278,8 +280,8 @@ private slots:
     {
         LoopbackOptions lo{.directory = tmp_.path().toStdString()};
         LoopbackTransport player, listener;
-        QCOMPARE(player.open("replay", lo), std::string());
-        QCOMPARE(listener.open("replay", lo), std::string());
+        NS_VERIFY_OK(player.open("replay", lo));
+        NS_VERIFY_OK(listener.open("replay", lo));
         listener.setErrorMask(err::kAllClasses);
         const auto frames = sampleFrames(5, 90);
         const std::string file = writeTrace(path("replay.log"), frames, "can0"); // even: T, odd: R

@@ -3,6 +3,8 @@
 #include "hardware/can/can_clock.hpp"
 #include "hardware/can/can_error.hpp"
 #include "hardware/can/loopback_transport.hpp"
+#include "support/status_text.hpp"
+#include "support/verify_ok.hpp"
 
 #include <QTemporaryDir>
 #include <QtTest>
@@ -68,7 +70,7 @@ CanFrame fdFrame(std::uint32_t id, unsigned len, bool brs)
 int echoChild(const std::string& dir)
 {
     LoopbackTransport t;
-    if (!t.open("echo", {.directory = dir}).empty()) return 10;
+    if (!t.open("echo", {.directory = dir}).ok()) return 10;
     // Announce ourselves so that the parent knows we are on the bus.
     for (int i = 0; i < 500 && t.peerCount() == 0; ++i) {
         ::usleep(10000);
@@ -101,8 +103,8 @@ private slots:
     void framesOfEveryKindArrive()
     {
         LoopbackTransport a, b;
-        QCOMPARE(a.open("kinds", opts()), std::string());
-        QCOMPARE(b.open("kinds", opts()), std::string());
+        NS_VERIFY_OK(a.open("kinds", opts()));
+        NS_VERIFY_OK(b.open("kinds", opts()));
         QCOMPARE(b.peerCount(), std::size_t(1)); // b saw a when it joined
         b.setErrorMask(err::kAllClasses);
 
@@ -146,7 +148,7 @@ private slots:
     void invalidFramesRefused()
     {
         LoopbackTransport a;
-        QCOMPARE(a.open("invalid", opts()), std::string());
+        NS_VERIFY_OK(a.open("invalid", opts()));
         CanFrame f = CanFrame::make(0x800, {1});
         QCOMPARE(a.send(f), SendResult::Invalid); // 12-bit standard id
         f = CanFrame::make(0x100, {1, 2, 3, 4, 5, 6, 7, 8});
@@ -163,13 +165,13 @@ private slots:
     void badNamesAndDirectories()
     {
         LoopbackTransport a;
-        QVERIFY(a.open("../etc", opts()).find("invalid") != std::string::npos);
-        QVERIFY(a.open("", opts()).find("invalid") != std::string::npos);
+        QVERIFY(ns::test::statusText(a.open("../etc", opts())).find("invalid") != std::string::npos);
+        QVERIFY(ns::test::statusText(a.open("", opts())).find("invalid") != std::string::npos);
         const std::string dir = tmp_.path().toStdString() + "/needlesteer-bus-plainfile";
         std::FILE* file = std::fopen(dir.c_str(), "w");
         QVERIFY(file);
         std::fclose(file);
-        const std::string e = a.open("plainfile", opts());
+        const std::string e = ns::test::statusText(a.open("plainfile", opts()));
         QVERIFY2(e.find("is not a directory") != std::string::npos, e.c_str());
         QVERIFY(!a.isOpen());
     }
@@ -177,8 +179,8 @@ private slots:
     void filters()
     {
         LoopbackTransport a, b;
-        QCOMPARE(a.open("filters", opts()), std::string());
-        QCOMPARE(b.open("filters", opts()), std::string());
+        NS_VERIFY_OK(a.open("filters", opts()));
+        NS_VERIFY_OK(b.open("filters", opts()));
         const std::array<CanFilter, 2> only{{{0x181, 0x7FF, false}, {0x700, 0x780, false}}};
         b.setFilters(only);
         for (std::uint32_t id : {0x181u, 0x182u, 0x201u, 0x705u, 0x77Fu, 0x081u}) {
@@ -209,8 +211,8 @@ private slots:
     void errorMaskSelectsDeliveryStateAlwaysTracked()
     {
         LoopbackTransport a, b;
-        QCOMPARE(a.open("errors", opts()), std::string());
-        QCOMPARE(b.open("errors", opts()), std::string());
+        NS_VERIFY_OK(a.open("errors", opts()));
+        NS_VERIFY_OK(b.open("errors", opts()));
         // Default mask 0: error frames are not delivered, but the bus state follows them.
         QCOMPARE(a.send(makeErrorFrame(err::kController, {0, 0x20, 0, 0, 0, 0, 0, 0})), SendResult::Ok);
         QCOMPARE(a.send(CanFrame::make(0x123, {9})), SendResult::Ok);
@@ -236,9 +238,9 @@ private slots:
     void busesAreIsolated()
     {
         LoopbackTransport a, b, c;
-        QCOMPARE(a.open("iso-one", opts()), std::string());
-        QCOMPARE(b.open("iso-one", opts()), std::string());
-        QCOMPARE(c.open("iso-two", opts()), std::string());
+        NS_VERIFY_OK(a.open("iso-one", opts()));
+        NS_VERIFY_OK(b.open("iso-one", opts()));
+        NS_VERIFY_OK(c.open("iso-two", opts()));
         QCOMPARE(a.send(CanFrame::make(0x101, {1})), SendResult::Ok);
         CanFrame f;
         QVERIFY(receiveWithin(b, f));
@@ -249,9 +251,9 @@ private slots:
     void threeEndpointsAllHear()
     {
         LoopbackTransport a, b, c;
-        QCOMPARE(a.open("three", opts()), std::string());
-        QCOMPARE(b.open("three", opts()), std::string());
-        QCOMPARE(c.open("three", opts()), std::string());
+        NS_VERIFY_OK(a.open("three", opts()));
+        NS_VERIFY_OK(b.open("three", opts()));
+        NS_VERIFY_OK(c.open("three", opts()));
         QCOMPARE(a.send(CanFrame::make(0x080, {})), SendResult::Ok);
         QCOMPARE(a.peerCount(), std::size_t(2));
         CanFrame f;
@@ -267,8 +269,8 @@ private slots:
     void closedEndpointLeavesTheBus()
     {
         LoopbackTransport a, b;
-        QCOMPARE(a.open("leave", opts()), std::string());
-        QCOMPARE(b.open("leave", opts()), std::string());
+        NS_VERIFY_OK(a.open("leave", opts()));
+        NS_VERIFY_OK(b.open("leave", opts()));
         QCOMPARE(a.send(CanFrame::make(0x100, {})), SendResult::Ok);
         QCOMPARE(a.peerCount(), std::size_t(1));
         const std::string bPath = b.endpointPath();
@@ -283,7 +285,7 @@ private slots:
     void malformedDatagramsDropped()
     {
         LoopbackTransport a;
-        QCOMPARE(a.open("malformed", opts()), std::string());
+        NS_VERIFY_OK(a.open("malformed", opts()));
         const std::string name = a.endpointPath().substr(a.endpointPath().rfind('-') + 1);
         const int port = std::stoi(name);
         const int s = ::socket(AF_INET, SOCK_DGRAM, 0);
@@ -297,7 +299,7 @@ private slots:
         // A well-formed frame of another bus is dropped too: pretend an endpoint of bus
         // "malformed-elsewhere" lives at a's port (as after a crash and a reused port).
         LoopbackTransport other;
-        QCOMPARE(other.open("malformed-elsewhere", opts()), std::string());
+        NS_VERIFY_OK(other.open("malformed-elsewhere", opts()));
         const std::string forged = other.directory() + "/1-99-" + std::to_string(port);
         const int forgedFd = ::open(forged.c_str(), O_RDWR | O_CREAT, 0600);
         QVERIFY(forgedFd >= 0);
@@ -315,9 +317,8 @@ private slots:
     void overflowIsCountedAsDropped()
     {
         LoopbackTransport a, b;
-        QCOMPARE(a.open("overflow", opts()), std::string());
-        QCOMPARE(b.open("overflow", {.directory = tmp_.path().toStdString(), .receiveBufferBytes = 4096}),
-                 std::string());
+        NS_VERIFY_OK(a.open("overflow", opts()));
+        NS_VERIFY_OK(b.open("overflow", {.directory = tmp_.path().toStdString(), .receiveBufferBytes = 4096}));
         constexpr int kSent = 400; // far more than a 4 KiB receive buffer holds
         for (int i = 0; i < kSent; ++i)
             QCOMPARE(a.send(CanFrame::make(0x181, {std::uint8_t(i)})), SendResult::Ok);
@@ -335,7 +336,7 @@ private slots:
     void twoProcesses()
     {
         LoopbackTransport parent;
-        QCOMPARE(parent.open("echo", opts()), std::string());
+        NS_VERIFY_OK(parent.open("echo", opts()));
         const std::string dir = tmp_.path().toStdString();
         const pid_t pid = ::fork();
         QVERIFY(pid >= 0);
@@ -371,13 +372,13 @@ private slots:
     void killedProcessIsCleanedUp()
     {
         LoopbackTransport survivor;
-        QCOMPARE(survivor.open("crash", opts()), std::string());
+        NS_VERIFY_OK(survivor.open("crash", opts()));
         const std::string dir = tmp_.path().toStdString();
         const pid_t pid = ::fork();
         QVERIFY(pid >= 0);
         if (pid == 0) {
             LoopbackTransport t;
-            if (!t.open("crash", {.directory = dir}).empty()) ::_exit(10);
+            if (!t.open("crash", {.directory = dir}).ok()) ::_exit(10);
             t.send(CanFrame::make(0x701, {0x05}));
             for (;;)
                 ::pause(); // until SIGKILL: no close, the file stays behind
@@ -399,7 +400,7 @@ private slots:
 
         // The rig keeps running and a new console joins the same bus.
         LoopbackTransport newcomer;
-        QCOMPARE(newcomer.open("crash", opts()), std::string());
+        NS_VERIFY_OK(newcomer.open("crash", opts()));
         QCOMPARE(survivor.send(CanFrame::make(0x181, {1})), SendResult::Ok);
         QVERIFY(receiveWithin(newcomer, f));
         QCOMPARE(f.id, 0x181u);

@@ -1,6 +1,7 @@
 // The SocketCAN transport on this host. The development and CI kernels have no CAN, so the
 // transport must say so clearly; the real stack is exercised in the QEMU test (tests/vm/).
 #include "hardware/can/socketcan_transport.hpp"
+#include "support/status_text.hpp"
 
 #include <QtTest>
 #include <cerrno>
@@ -28,9 +29,10 @@ private slots:
     void clearErrorWithoutKernelSupport()
     {
         SocketCanTransport t;
-        const std::string e = t.open("can0", {.fd = true});
+        const std::string e = ns::test::statusText(t.open("can0", {.fd = true}));
         if (canSocketErrno() == EAFNOSUPPORT) {
-            QCOMPARE(e, std::string("this kernel has no SocketCAN support (socket(PF_CAN) failed: EAFNOSUPPORT)"));
+            QCOMPARE(e, std::string("CAN interface 'can0': this kernel has no SocketCAN support (socket(PF_CAN) "
+                                    "failed: EAFNOSUPPORT)"));
         } else {
             // A kernel with CAN: can0 may exist; the error path is covered by missingInterface.
             QVERIFY(e.empty() || e.find("can0") != std::string::npos);
@@ -40,21 +42,20 @@ private slots:
     void missingInterface()
     {
         SocketCanTransport t;
-        const std::string e = t.open("can7");
+        const std::string e = ns::test::statusText(t.open("can7"));
         if (canSocketErrno() == EAFNOSUPPORT) {
             QVERIFY2(e.find("EAFNOSUPPORT") != std::string::npos, e.c_str());
         } else {
-            QCOMPARE(e, std::string("CAN interface 'can7' not found"));
+            QCOMPARE(e, std::string("CAN interface 'can7': not found"));
         }
         QVERIFY(!t.isOpen());
     }
     void invalidInterfaceName()
     {
         SocketCanTransport t;
-        QCOMPARE(
-            t.open("an-interface-name-too-long"),
-            std::string("CAN interface name 'an-interface-name-too-long' is invalid (1 to 15 characters, no '/')"));
-        QVERIFY(t.open("").find("invalid") != std::string::npos);
+        QCOMPARE(ns::test::statusText(t.open("an-interface-name-too-long")),
+                 std::string("CAN interface 'an-interface-name-too-long': invalid name (1 to 15 characters, no '/')"));
+        QVERIFY(ns::test::statusText(t.open("")).find("invalid") != std::string::npos);
     }
     void closedTransportRefusesQuietly()
     {

@@ -167,6 +167,13 @@ private slots:
         auto r = runCli({"rig-sim", "--in-process", "--fault", "explode"});
         QCOMPARE(r.exitCode, 2);
         QVERIFY2(r.err.find("unknown fault 'explode'") != std::string::npos, r.err.c_str());
+        // Parsed when the run starts, not when its time comes: a fault due after the run ends is
+        // refused all the same, and nothing ran (no "ready", no "stopped").
+        r = runCli({"rig-sim", "--in-process", "--duration", "0.1", "--fault", "frame-loss:150@5"});
+        QCOMPARE(r.exitCode, 2);
+        QVERIFY2(r.err.find("frame-loss:150") != std::string::npos && r.err.find("[0, 100]") != std::string::npos,
+                 r.err.c_str());
+        QVERIFY2(r.out.find("stopped") == std::string::npos, r.out.c_str());
         r = runCli({"rig-sim", "--duration", "-1"});
         QCOMPARE(r.exitCode, 2);
         r = runCli({"rig-check", "--bogus"});

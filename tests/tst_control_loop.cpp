@@ -5,6 +5,7 @@
 #include "hardware/sim/sim_stack.hpp"
 #include "support/counting_new.hpp"
 #include "support/test_support.hpp"
+#include "support/verify_ok.hpp"
 
 #include <QTemporaryDir>
 #include <QtTest>
@@ -74,7 +75,7 @@ private slots:
     void bootsEngagesInsertsWithoutAllocating()
     {
         sim::SimStack stack(config());
-        QVERIFY2(stack.boot(), stack.error().c_str());
+        NS_VERIFY_OK(stack.boot());
         std::uint64_t counted = 0, mark = 0, cycles = 0;
         double handle0 = stack.simRig().groundTruth().handlePosition;
         double handle = handle0;
@@ -132,7 +133,7 @@ private slots:
         // copied into the snapshot each cycle; meanwhile the "GUI" (this thread) drains the ring
         // and arms, then disarms, a trace. Nothing of that may allocate on the loop thread.
         sim::SimStack stack(config());
-        QVERIFY(stack.boot());
+        NS_VERIFY_OK(stack.boot());
         QTemporaryDir dir;
         const std::string tracePath = dir.filePath("run.log").toStdString();
         std::uint64_t counted = 0, mark = 0;
@@ -163,7 +164,7 @@ private slots:
         while (stack.loop().running()) {
             drain();
             if (phase == 0 && cycles > 500) {
-                QCOMPARE(console.startTrace(tracePath), std::string());
+                NS_VERIFY_OK(console.startTrace(tracePath));
                 armedAt = cycles;
                 phase = 1;
             } else if (phase == 1 && cycles > armedAt + 1000) { // this thread may be descheduled
@@ -208,7 +209,7 @@ private slots:
     void positiveControlCountsAnAllocation()
     {
         sim::SimStack stack(config());
-        QVERIFY(stack.boot());
+        NS_VERIFY_OK(stack.boot());
         std::uint64_t counted = 0, mark = 0;
         int n = 0;
         stack.setWorldHook([&](double) { mark = tAllocations; });
@@ -231,7 +232,7 @@ private slots:
     void rigReadOrWriteErrorIsASupervisorFault()
     {
         sim::SimStack stack(config());
-        QVERIFY2(stack.boot(), stack.error().c_str());
+        NS_VERIFY_OK(stack.boot());
         FailingRig rig(stack.rig());
         PeriodicThreadOptions options;
         options.timeMode = LoopTimeMode::Simulated;
@@ -288,7 +289,7 @@ private slots:
     void refusesToEngageWhenMisaligned()
     {
         sim::SimStack stack(config());
-        QVERIFY(stack.boot());
+        NS_VERIFY_OK(stack.boot());
         bool sent = false;
         stack.simRig().virtualOperator().setTargetPose(Vec3(deg2rad(15), 0, 0),
                                                        stack.simRig().groundTruth().handlePosition);

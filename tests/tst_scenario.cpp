@@ -75,7 +75,8 @@ Json runOnStack(Scenario& sc, const ScenarioOptions& options = {})
     sim::SimStackOptions so;
     so.realTimeScheduling = false;
     sim::SimStack stack(config, so);
-    if (!stack.boot()) qFatal("boot failed: %s", stack.error().c_str());
+    if (const ns::Status booted = stack.boot(); !booted.ok())
+        qFatal("boot failed: %s", booted.error().message().c_str());
     ScenarioRun run(stack, sc);
     stack.start();
     stack.loop().join();

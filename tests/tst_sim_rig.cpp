@@ -517,14 +517,12 @@ private slots:
             QCOMPARE(f->index, w.index);
             QCOMPARE(f->text, std::string(w.spec));
         }
-        // The error names the spec (what) and the token and why (why); the string API says both.
+        // The error names the spec (what) and the token and why (why); its message says both.
         const Result<sim::SimFault> bad = rig.parseFault("frame-delay:1000.5");
         QVERIFY(!bad.ok());
         QCOMPARE(bad.error().what, std::string("fault 'frame-delay:1000.5'"));
         QVERIFY2(bad.error().why.rfind("delay (ms) '1000.5' ", 0) == 0, bad.error().why.c_str());
-        std::string e;
-        QVERIFY(!rig.parseFault("frame-delay:1000.5", e));
-        QCOMPARE(e, bad.error().message());
+        QCOMPARE(bad.error().message(), "fault 'frame-delay:1000.5': " + bad.error().why);
         for (const char* hostile :
              {"", ":", "frame-loss:", "frame-loss:1:2", "frame-loss: 5", "frame-loss:5 ", "frame-loss:0x10",
               "frame-loss:-0.1", "frame-loss:nan", "encoder-stuck:0", "encoder-jump:1:360.1", "sdo-ignore:0x01:0x10000",
@@ -541,12 +539,11 @@ private slots:
         sim::SimRigOptions o;
         o.clock = clock;
         sim::SimRig rig(ns::test::defaultRigConfig(), o);
-        std::string e;
         for (const char* good : {"heartbeat-loss:slave-leg-3", "heartbeat-loss:0x13", "drive-fault:master-handle",
                                  "bus-off:slave", "bus-recover:slave", "frame-loss:10", "frame-delay:2.5",
                                  "encoder-stuck:4", "encoder-jump:1:-5", "force-overload", "force-nan", "force-stale",
                                  "force-silent", "sdo-ignore:0x01:0x1017", "power-off:needle-drive", "pdo-silent:0x05"})
-            QVERIFY2(rig.inject(good, e), (std::string(good) + ": " + e).c_str());
+            QVERIFY2(rig.inject(good).ok(), good);
         QVERIFY(rig.node(RigNode::SlaveLeg3).faults().heartbeatSilent);
         QCOMPARE(rig.node(RigNode::MasterJoint1).faults().sdoIgnoreIndex, 0x1017);
         struct Bad {
@@ -559,8 +556,9 @@ private slots:
                         Bad{"encoder-stuck:5", "chain '5' is out of range [1, 4]"},
                         Bad{"encoder-jump:2:abc", "'abc' is not a number"}, Bad{"encoder-jump:2", "takes CHAIN:DEG"},
                         Bad{"force-nan:1", "takes no argument"}, Bad{"explode", "unknown fault 'explode'"}}) {
-            e.clear();
-            QVERIFY(!rig.inject(bad.spec, e));
+            const Status injected = rig.inject(bad.spec);
+            QVERIFY(!injected.ok());
+            const std::string e = injected.error().message();
             QVERIFY2(e.find(bad.why) != std::string::npos, (std::string(bad.spec) + " -> " + e).c_str());
         }
         rig.clearFaults();
@@ -570,8 +568,10 @@ private slots:
         auto bus = can::VirtualBus::create("x", {}, clock);
         auto m = bus->connect("m"), s = bus->connect("s");
         sim::SimRig external(ns::test::defaultRigConfig(), {m.get(), s.get()}, o);
-        QVERIFY(!external.inject("bus-off:master", e));
-        QVERIFY2(e.find("need the in-process virtual bus") != std::string::npos, e.c_str());
+        const Status offline = external.inject("bus-off:master");
+        QVERIFY(!offline.ok());
+        QVERIFY2(offline.error().message().find("need the in-process virtual bus") != std::string::npos,
+                 offline.error().message().c_str());
         QVERIFY(external.virtualBus(0) == nullptr);
     }
 

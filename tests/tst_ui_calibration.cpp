@@ -75,7 +75,7 @@ ControlSnapshot runAtHome(const Json& consoleConfig, const Json& rigConfig, doub
     so.rigConfig = rigConfig;
     so.realTimeScheduling = false;
     sim::SimStack stack(consoleConfig, so);
-    if (!stack.boot()) throw std::runtime_error("boot failed: " + stack.error());
+    if (const Status booted = stack.boot(); !booted.ok()) throw std::runtime_error(booted.error().message());
     stack.simRig().virtualOperator().setTargetPose(Vec3::Zero(), stack.simRig().groundTruth().handlePosition);
     stack.setWorldHook([&](double t) {
         if (t > seconds) stack.loop().requestStop();

@@ -12,6 +12,7 @@
 #include "hardware/rig/frame_decoder.hpp"
 #include "hardware/sim/sim_stack.hpp"
 #include "support/test_support.hpp"
+#include "support/verify_ok.hpp"
 #include "ui/diagnostics_panel.hpp"
 #include "ui/status_panel.hpp"
 
@@ -271,7 +272,7 @@ private slots:
     {
         const Json cfg = config();
         sim::SimStack stack(cfg); // simulated time: as fast as possible, deterministic
-        QVERIFY2(stack.boot(), stack.error().c_str());
+        NS_VERIFY_OK(stack.boot());
         QTemporaryDir dir;
         const QString tracePath = dir.filePath(QStringLiteral("panel.log"));
 
@@ -285,8 +286,8 @@ private slots:
         std::uint64_t n = 0;
         stack.setWorldHook([&](double) {
             if (n == 700) {
-                std::string error;
-                stack.simRig().inject("drive-fault:needle-drive", error); // the drive sends an EMCY
+                if (!stack.simRig().inject("drive-fault:needle-drive").ok()) // the drive sends an EMCY
+                    qFatal("drive-fault:needle-drive not injected");
             }
         });
         stack.loop().setAfterCycle([&](const CycleInfo&) {
@@ -399,7 +400,7 @@ private slots:
         QCOMPARE(absoluteTracePath(QStringLiteral("  "), QStringLiteral("/data/s")), QString());
 
         sim::SimStack stack(config());
-        QVERIFY2(stack.boot(), stack.error().c_str());
+        NS_VERIFY_OK(stack.boot());
         DiagnosticsPanel panel;
         panel.resize(420, 500);
         panel.attach(&stack.consoleStack());

@@ -10,6 +10,7 @@
 #include "app/window/console_window.hpp"
 #include "core/config/json_reader.hpp"
 #include "hardware/sim/sim_stack.hpp"
+#include "support/verify_ok.hpp"
 #include "ui/force_plot.hpp"
 #include "ui/main_window.hpp"
 #include "ui/procedure_panel.hpp"
@@ -91,7 +92,7 @@ void TestUiGlConsole::procedureThroughTheController()
     sim::SimStackOptions so;
     so.timeMode = LoopTimeMode::RealTime;
     sim::SimStack stack(config, so);
-    QVERIFY2(stack.boot(), stack.error().c_str());
+    NS_VERIFY_OK(stack.boot());
     const double handle0 = stack.simRig().groundTruth().handlePosition;
     stack.start();
     // Baseline: the loop alone (no window yet) for 1.5 s, on this machine, now.
@@ -258,7 +259,7 @@ struct RealConsole {
         sim::SimStackOptions so;
         so.timeMode = LoopTimeMode::RealTime;
         stack = std::make_unique<sim::SimStack>(config, so);
-        if (!stack->boot()) qFatal("boot: %s", stack->error().c_str());
+        if (const ns::Status booted = stack->boot(); !booted.ok()) qFatal("boot: %s", booted.error().message().c_str());
         handle0 = stack->simRig().groundTruth().handlePosition;
         stack->start();
         window = std::make_unique<MainWindow>(consoleGeometryFromJson(config), nullptr, false);

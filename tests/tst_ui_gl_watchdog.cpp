@@ -8,6 +8,7 @@
 #include "app/window/console_window.hpp"
 #include "core/config/json_reader.hpp"
 #include "hardware/sim/sim_stack.hpp"
+#include "support/verify_ok.hpp"
 #include "ui/main_window.hpp"
 #include "ui/vtk_view.hpp"
 
@@ -64,7 +65,7 @@ void TestUiGlWatchdog::lateCycleBeyondTheLimitFaultsBelowItDoesNot()
     sim::SimStackOptions so;
     so.timeMode = LoopTimeMode::RealTime;
     sim::SimStack stack(config, so);
-    QVERIFY2(stack.boot(), stack.error().c_str());
+    NS_VERIFY_OK(stack.boot());
     // The stalls, on the loop thread: sleep in the world hook (the cycle's work takes that long,
     // the next cycle comes that late). Session times of the stalled cycles are kept for the checks.
     constexpr double kBelow = 0.015, kBeyond = 0.060;

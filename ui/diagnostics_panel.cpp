@@ -548,9 +548,9 @@ bool DiagnosticsPanel::startTrace(const QString& path)
         traceError_ = tr("no rig stack to trace");
     } else if (path.trimmed().isEmpty()) {
         traceError_ = tr("give the trace a file name");
-    } else if (const std::string e = stack_->startTrace(absoluteTracePath(path, traceFolder_).toStdString());
-               !e.empty()) {
-        traceError_ = QString::fromStdString(e);
+    } else if (const Status started = stack_->startTrace(absoluteTracePath(path, traceFolder_).toStdString());
+               !started.ok()) {
+        traceError_ = QString::fromStdString(started.error().message());
     }
     updateTraceControls();
     return traceError_.isEmpty();

@@ -37,8 +37,8 @@ int runBenchLoop(CommandContext& ctx)
     so.speed = number(o, "--speed", 1, 0.1, 4);
     so.spinMargin = o.has("--spin-margin-us") ? number(o, "--spin-margin-us", 0, 0, 2000) * 1e-6 : -1;
     sim::SimStack stack(config, so);
-    if (!stack.boot()) {
-        ctx.err << "needlesteer bench-loop: boot failed: " << stack.error() << "\n";
+    if (const Status booted = stack.boot(); !booted.ok()) {
+        ctx.err << "needlesteer bench-loop: " << booted.error().message() << "\n";
         return kExitRefused;
     }
     // An operator engaged in Align, moving the master slowly (the FK and IK work every cycle).

@@ -48,6 +48,7 @@ double parseSeconds(const Options& o, const std::string& name, double fallback)
 struct TimedFault {
     double at = 0;
     std::string spec;
+    sim::SimFault fault; ///< parsed once the rig exists (resolveFaults), before the run starts
     bool done = false;
 };
 
@@ -75,13 +76,23 @@ sim::OperatorScript loadScript(const Options& o)
     return sim::OperatorScript::parse(ss.str(), *path);
 }
 
+/// Every --fault parsed against the rig's configuration before anything runs: a bad spec is a
+/// usage error at the start, not when its time comes.
+void resolveFaults(const sim::SimRig& rig, std::vector<TimedFault>& faults)
+{
+    for (auto& f : faults) {
+        Result<sim::SimFault> parsed = rig.parseFault(f.spec);
+        if (!parsed.ok()) throw UsageError("--fault " + parsed.error().message());
+        f.fault = std::move(*parsed);
+    }
+}
+
 void applyFaults(sim::SimRig& rig, std::vector<TimedFault>& faults, double t, std::ostream& out)
 {
     for (auto& f : faults) {
         if (f.done || t < f.at) continue;
         f.done = true;
-        std::string error;
-        if (!rig.inject(f.spec, error)) throw UsageError(error);
+        rig.apply(f.fault);
         out << Json{{"event", "fault"}, {"time_s", tidy(t)}, {"spec", f.spec}}.dump() << "\n" << std::flush;
     }
 }
@@ -147,6 +158,7 @@ int runInProcess(CommandContext& ctx, const Json& config, double duration, std::
     so.clock = clock;
     so.seed = seed;
     sim::SimRig simRig(config, so);
+    resolveFaults(simRig, faults);
     auto endpoints = simRig.connectConsole();
     std::vector<can::CanTransport*> transports;
     for (auto& e : endpoints)
@@ -208,14 +220,15 @@ struct LoopbackBuses {
     std::vector<can::CanTransport*> transports;
     Json names = Json::array();
 
-    /// The error naming the bus, or "".
-    std::string open(const rig::RigLayout& layout, const Options& o)
+    /// Every bus of the layout on its loopback bus, or an Error naming the bus.
+    Status open(const rig::RigLayout& layout, const Options& o)
     {
         can::LoopbackOptions lo;
         if (const auto dir = o.value("--bus-dir")) lo.directory = *dir;
         for (const auto& b : layout.buses) {
             auto t = std::make_unique<can::LoopbackTransport>();
-            if (const std::string e = t->open(b.interface, lo); !e.empty()) return "bus " + b.name + ": " + e;
+            if (const Status opened = t->open(b.interface, lo); !opened.ok())
+                return Error{"bus " + b.name, opened.error().message()};
             names.push_back({{"bus", b.name}, {"interface", t->name()}, {"directory", t->directory()}});
             transports.push_back(t.get());
             buses.push_back(std::move(t));
@@ -320,14 +333,15 @@ int runRigSim(CommandContext& ctx)
     // Separate process: the nodes on loopback buses named after the configured interfaces.
     const rig::RigLayout layout = rig::RigLayout::fromJson(config);
     LoopbackBuses buses;
-    if (const std::string e = buses.open(layout, o); !e.empty()) {
-        ctx.err << "needlesteer rig-sim: " << e << "\n";
+    if (const Status opened = buses.open(layout, o); !opened.ok()) {
+        ctx.err << "needlesteer rig-sim: " << opened.error().message() << "\n";
         return kExitRefused;
     }
     sim::SimRigOptions so;
     so.seed = seed;
     so.clock = std::make_shared<can::MonotonicClock>();
     sim::SimRig simRig(config, buses.transports, so);
+    resolveFaults(simRig, faults);
     ctx.out << Json{{"event", "ready"},
                     {"buses", buses.names},
                     {"nodes", kRigNodeCount},
@@ -357,8 +371,8 @@ int runRigCheck(CommandContext& ctx)
     std::vector<can::CanTransport*> transports;
     for (const auto& b : layout.buses) {
         auto t = std::make_unique<can::LoopbackTransport>();
-        if (const std::string e = t->open(b.interface, lo); !e.empty()) {
-            ctx.err << "needlesteer rig-check: bus " << b.name << ": " << e << "\n";
+        if (const Status opened = t->open(b.interface, lo); !opened.ok()) {
+            ctx.err << "needlesteer rig-check: bus " << b.name << ": " << opened.error().message() << "\n";
             return kExitRefused;
         }
         transports.push_back(t.get());

@@ -31,10 +31,9 @@ std::vector<Injection> parseInjections(const Options& o, const Json& config)
             if (inj.stallMs <= 0) throw UsageError("--inject " + value + ": the stall must be longer than 0 ms");
         } else {
             if (!probe) probe = std::make_unique<sim::SimRig>(config);
-            std::string err;
-            const auto f = probe->parseFault(ts.spec, err);
-            if (!f) throw UsageError("--inject: " + err);
-            inj.fault = *f;
+            Result<sim::SimFault> f = probe->parseFault(ts.spec);
+            if (!f.ok()) throw UsageError("--inject: " + f.error().message());
+            inj.fault = std::move(*f);
         }
         out.push_back(std::move(inj));
     }
@@ -144,8 +143,8 @@ int runScenario(CommandContext& ctx)
     // Parsed once, before the run: the world hook applies the values at their time.
     std::vector<Injection> injections = parseInjections(o, config);
     sim::SimStack stack(config, so);
-    if (!stack.boot()) {
-        ctx.err << "needlesteer scenario: boot failed: " << stack.error() << "\n";
+    if (const Status booted = stack.boot(); !booted.ok()) {
+        ctx.err << "needlesteer scenario: " << booted.error().message() << "\n";
         return kExitRefused;
     }
     scenario::ScenarioRun run(stack, *sc, std::move(injections));

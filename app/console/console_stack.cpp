@@ -18,24 +18,28 @@ struct ConsoleStack::Hardware {
 
 namespace {
 
-/// Opens bus `b`'s transport: its loopback bus, or else the SocketCAN interface `iface`. "" or why not.
-std::string openBus(const rig::BusLayout& b, const ConsoleStackOptions& options, bool loopback,
-                    const std::string& iface, std::unique_ptr<can::CanTransport>& out)
+/// Opens bus `b`'s transport: its loopback bus, or else the SocketCAN interface `iface`; an Error
+/// "bus NAME" with the transport's reason when it cannot.
+Result<std::unique_ptr<can::CanTransport>> openBus(const rig::BusLayout& b, const ConsoleStackOptions& options,
+                                                   bool loopback, const std::string& iface)
 {
+    Status opened;
+    std::unique_ptr<can::CanTransport> out;
     if (loopback) {
         auto t = std::make_unique<can::LoopbackTransport>();
         can::LoopbackOptions lo;
         lo.directory = options.busDirectory;
-        std::string e = t->open(b.interface, lo);
+        opened = t->open(b.interface, lo);
         out = std::move(t);
-        return e;
+    } else {
+        auto t = std::make_unique<can::SocketCanTransport>();
+        can::SocketCanOptions so;
+        so.fd = b.fd;
+        opened = t->open(iface, so);
+        out = std::move(t);
     }
-    auto t = std::make_unique<can::SocketCanTransport>();
-    can::SocketCanOptions so;
-    so.fd = b.fd;
-    std::string e = t->open(iface, so);
-    out = std::move(t);
-    return e;
+    if (!opened.ok()) return Error{"bus " + b.name, opened.error().message()};
+    return out;
 }
 
 std::string busCountMismatch(std::size_t given, const rig::RigLayout& layout)
@@ -81,20 +85,12 @@ rig::RigStack* ConsoleStack::rigStack() const
     return nullptr;
 }
 
-bool ConsoleStack::start(const Json& config)
+Status ConsoleStack::start(const Json& config)
 {
     stop();
-    error_.clear();
     warnings_.clear();
     handle0_ = 0;
     return options_.canInterfaces.empty() ? startSimulated(config) : startHardware(config);
-}
-
-template <class Stack> bool ConsoleStack::boot(Stack& stack)
-{
-    if (stack.boot()) return true;
-    error_ = "boot failed: " + stack.error();
-    return false;
 }
 
 template <class Stack> void ConsoleStack::startLoop(Stack& stack, const Json& config, std::string backend)
@@ -113,7 +109,7 @@ template <class Stack> void ConsoleStack::startLoop(Stack& stack, const Json& co
     controller_->setRecording(recording_.get());
 }
 
-bool ConsoleStack::startSimulated(const Json& config)
+Status ConsoleStack::startSimulated(const Json& config)
 {
     try {
         sim::SimStackOptions so;
@@ -122,44 +118,37 @@ bool ConsoleStack::startSimulated(const Json& config)
         so.tracePath = options_.tracePath;
         sim_ = std::make_unique<sim::SimStack>(config, so);
     } catch (const std::exception& e) {
-        error_ = e.what();
-        return false;
+        return Error{{}, e.what()};
     }
-    if (!boot(*sim_)) {
+    if (Status booted = sim_->boot(); !booted.ok()) {
         sim_.reset();
-        return false;
+        return booted;
     }
     handle0_ = sim_->simRig().groundTruth().handlePosition; // before the loop runs
     startLoop(*sim_, config, "simulated rig (real-time loop, 1 kHz)");
-    return true;
+    return {};
 }
 
-bool ConsoleStack::startHardware(const Json& config)
+Status ConsoleStack::startHardware(const Json& config)
 {
     auto hw = std::make_unique<Hardware>();
     rig::RigLayout layout;
     try {
         layout = rig::RigLayout::fromJson(config);
     } catch (const std::exception& e) {
-        error_ = e.what();
-        return false;
+        return Error{{}, e.what()};
     }
     const bool loopback = options_.canInterfaces.size() == 1 && options_.canInterfaces.front() == "loopback";
     if (!loopback && options_.canInterfaces.size() != layout.buses.size()) {
-        error_ = busCountMismatch(options_.canInterfaces.size(), layout);
-        return false;
+        return Error{{}, busCountMismatch(options_.canInterfaces.size(), layout)};
     }
     std::vector<can::CanTransport*> transports;
     std::string backend = loopback ? "loopback buses to needlesteer rig-sim (" : "SocketCAN (";
     for (std::size_t i = 0; i < layout.buses.size(); ++i) {
         const rig::BusLayout& b = layout.buses[i];
-        hw->transports.emplace_back();
-        const std::string e =
-            openBus(b, options_, loopback, loopback ? std::string() : options_.canInterfaces[i], hw->transports.back());
-        if (!e.empty()) {
-            error_ = "bus " + b.name + ": " + e;
-            return false;
-        }
+        auto bus = openBus(b, options_, loopback, loopback ? std::string() : options_.canInterfaces[i]);
+        if (!bus.ok()) return bus.error();
+        hw->transports.push_back(std::move(*bus));
         transports.push_back(hw->transports.back().get());
         backend += (i ? ", " : "") + b.name + " on " + hw->transports.back()->name();
     }
@@ -170,13 +159,12 @@ bool ConsoleStack::startHardware(const Json& config)
         ro.tracePath = options_.tracePath;
         hw->stack = std::make_unique<rig::RigStack>(config, layout, transports, hw->clock, ro);
     } catch (const std::exception& e) {
-        error_ = e.what();
-        return false;
+        return Error{{}, e.what()};
     }
-    if (!boot(*hw->stack)) return false;
+    if (Status booted = hw->stack->boot(); !booted.ok()) return booted;
     hw_ = std::move(hw);
     startLoop(*hw_->stack, config, backend + ")");
-    return true;
+    return {};
 }
 
 void ConsoleStack::stop()

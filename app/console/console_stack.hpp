@@ -12,6 +12,7 @@
 #include "app/console/session_recording.hpp"
 #include "core/config/json_reader.hpp"
 #include "core/rt/control_loop.hpp"
+#include "core/text/result.hpp"
 
 #include <memory>
 #include <string>
@@ -53,9 +54,10 @@ public:
     ConsoleStack& operator=(const ConsoleStack&) = delete;
 
     /// Stops what runs, then builds the stack for `config`, boots the rig, starts the recording
-    /// and the loop and makes the controller (not yet polling). False with the reason in error()
-    /// (a bad configuration names its field, a bus that cannot be opened is named with why).
-    bool start(const Json& config);
+    /// and the loop and makes the controller (not yet polling). An Error when it cannot: a bad
+    /// configuration names its field, a bus that cannot be opened is named with why ("bus
+    /// master: CAN interface 'can7': not found"), a failed boot is "boot failed: <the rig's reason>".
+    Status start(const Json& config);
     /// Stops the controller's polling and the loop (the drives of the real rig are switched
     /// off), finishes the recording (result written, file closed). Idempotent.
     void stop();
@@ -63,7 +65,6 @@ public:
     std::string restartRefusal() const;
 
     bool active() const { return controller_ || sim_ || hw_; }
-    const std::string& error() const { return error_; }
     /// What the last start() warned about (real-time scheduling refused, not recording): the
     /// caller shows them; each a sentence without a trailing newline.
     const std::vector<std::string>& warnings() const { return warnings_; }
@@ -81,9 +82,8 @@ public:
     const std::string& operatorNotes() const { return options_.session.operatorNotes; }
 
 private:
-    bool startSimulated(const Json& config);
-    bool startHardware(const Json& config);
-    template <class Stack> bool boot(Stack& stack);
+    Status startSimulated(const Json& config);
+    Status startHardware(const Json& config);
     /// The common tail: recording, loop, controller.
     template <class Stack> void startLoop(Stack& stack, const Json& config, std::string backend);
 
@@ -94,7 +94,6 @@ private:
     std::unique_ptr<SessionRecording> recording_;
     std::unique_ptr<ConsoleController> controller_;
     std::vector<std::string> warnings_;
-    std::string error_;
     double handle0_ = 0;
 };
 

@@ -27,8 +27,8 @@ bool ConsoleRuntime::start(const Json& config)
 {
     stop();
     error_.clear();
-    if (!stack_.start(config)) {
-        error_ = stack_.error();
+    if (const Status started = stack_.start(config); !started.ok()) {
+        error_ = started.error().message();
         return false;
     }
     for (const std::string& w : stack_.warnings())

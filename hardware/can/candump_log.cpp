@@ -135,56 +135,56 @@ std::string toCandumpLine(const CanFrame& frame, std::string_view interface, std
     return s;
 }
 
-std::string parseCandumpFrame(std::string_view t, CanFrame& f)
+namespace {
+
+/// The identifier before the '#': 3 hex digits (standard), 8 (extended or an error frame).
+Status parseIdentifier(std::string_view idText, CanFrame& f)
 {
-    f = CanFrame{};
-    const std::size_t hash = t.find('#');
-    if (hash == std::string_view::npos) return "frame " + quoted(t) + " has no '#' between identifier and data";
-    const std::string_view idText = t.substr(0, hash);
     if (idText.size() != 3 && idText.size() != 8) {
-        return "identifier " + quoted(idText) + " must have 3 hex digits (standard) or 8 (extended), found " +
-               std::to_string(idText.size());
+        return Error{{},
+                     "identifier " + quoted(idText) + " must have 3 hex digits (standard) or 8 (extended), found " +
+                         std::to_string(idText.size())};
     }
     std::uint32_t id = 0;
     for (char c : idText) {
         const int v = hexValue(c);
-        if (v < 0) return "identifier " + quoted(idText) + " is not hexadecimal";
+        if (v < 0) return Error{{}, "identifier " + quoted(idText) + " is not hexadecimal"};
         id = (id << 4) | static_cast<std::uint32_t>(v);
     }
     if (idText.size() == 3) {
-        if (id > 0x7FF) return "standard identifier " + quoted(idText) + " exceeds 7FF";
+        if (id > 0x7FF) return Error{{}, "standard identifier " + quoted(idText) + " exceeds 7FF"};
         f.id = id;
     } else if (id & err::kErrorFlag) {
-        if (id & 0xC0000000u) return "error frame identifier " + quoted(idText) + " has bits above the error flag";
+        if (id & 0xC0000000u)
+            return Error{{}, "error frame identifier " + quoted(idText) + " has bits above the error flag"};
         f.error = true;
         f.id = id & 0x1FFFFFFFu;
     } else {
-        if (id > 0x1FFFFFFFu) return "extended identifier " + quoted(idText) + " exceeds 29 bits (1FFFFFFF)";
+        if (id > 0x1FFFFFFFu) return Error{{}, "extended identifier " + quoted(idText) + " exceeds 29 bits (1FFFFFFF)"};
         f.extended = true;
         f.id = id;
     }
-    std::string_view rest = t.substr(hash + 1);
-    if (!rest.empty() && (rest[0] == 'R' || rest[0] == 'r')) {
-        if (f.error) return "an error frame cannot be a remote request";
-        f.rtr = true;
-        if (rest.size() > 2) return "remote request " + quoted(t) + ": at most one DLC digit after 'R'";
-        if (rest.size() == 2) {
-            const int v = hexValue(rest[1]);
-            if (v < 0 || v > 8)
-                return "remote request " + quoted(t) + ": DLC " + quoted(rest.substr(1)) + " is not 0..8";
-            f.len = static_cast<std::uint8_t>(v);
-        }
-        return {};
+    return {};
+}
+
+/// "R" or "R<dlc>" after the '#' of frame `t`.
+Status parseRemoteRequest(std::string_view t, std::string_view rest, CanFrame& f)
+{
+    if (f.error) return Error{{}, "an error frame cannot be a remote request"};
+    f.rtr = true;
+    if (rest.size() > 2) return Error{{}, "remote request " + quoted(t) + ": at most one DLC digit after 'R'"};
+    if (rest.size() == 2) {
+        const int v = hexValue(rest[1]);
+        if (v < 0 || v > 8)
+            return Error{{}, "remote request " + quoted(t) + ": DLC " + quoted(rest.substr(1)) + " is not 0..8"};
+        f.len = static_cast<std::uint8_t>(v);
     }
-    if (!rest.empty() && rest[0] == '#') {
-        if (f.error) return "an error frame cannot be a CAN FD frame";
-        f.fd = true;
-        if (rest.size() < 2 || hexValue(rest[1]) < 0)
-            return "CAN FD frame " + quoted(t) + ": expected one hex flags digit after '##'";
-        const int flags = hexValue(rest[1]);
-        f.brs = flags & 0x1;
-        rest = rest.substr(2);
-    }
+    return {};
+}
+
+/// The data bytes: pairs of hex digits, '.' separators allowed (candump's long format).
+Status parseData(std::string_view rest, CanFrame& f)
+{
     const std::size_t maxLen = f.fd ? 64 : 8;
     std::size_t len = 0;
     for (std::size_t i = 0; i < rest.size();) {
@@ -192,27 +192,53 @@ std::string parseCandumpFrame(std::string_view t, CanFrame& f)
             ++i;
             continue;
         }
-        if (i + 1 >= rest.size() || rest[i + 1] == '.') return "odd number of hex digits in the data " + quoted(rest);
+        if (i + 1 >= rest.size() || rest[i + 1] == '.')
+            return Error{{}, "odd number of hex digits in the data " + quoted(rest)};
         const int hi = hexValue(rest[i]), lo = hexValue(rest[i + 1]);
         if (hi < 0 || lo < 0) {
             const char bad = hi < 0 ? rest[i] : rest[i + 1];
-            return quoted(std::string_view(&bad, 1)) + " is not a hex digit in the data " + quoted(rest);
+            return Error{{}, quoted(std::string_view(&bad, 1)) + " is not a hex digit in the data " + quoted(rest)};
         }
         if (len == maxLen) {
-            return f.fd ? "more than 64 data bytes in a CAN FD frame"
-                        : "more than 8 data bytes in a classic frame (CAN FD frames are written ID##F...)";
+            return Error{{},
+                         f.fd ? "more than 64 data bytes in a CAN FD frame"
+                              : "more than 8 data bytes in a classic frame (CAN FD frames are written ID##F...)"};
         }
         f.data[len++] = static_cast<std::uint8_t>(hi << 4 | lo);
         i += 2;
     }
     if (f.fd && !isValidFdLength(static_cast<unsigned>(len))) {
-        return std::to_string(len) + " data bytes is not a valid CAN FD length (0..8, 12, 16, 20, 24, 32, 48, 64)";
+        return Error{
+            {}, std::to_string(len) + " data bytes is not a valid CAN FD length (0..8, 12, 16, 20, 24, 32, 48, 64)"};
     }
     f.len = static_cast<std::uint8_t>(len);
     return {};
 }
 
-std::string parseCandumpLine(std::string_view line, TraceRecord& r)
+} // namespace
+
+Status parseCandumpFrame(std::string_view t, CanFrame& f)
+{
+    f = CanFrame{};
+    const std::size_t hash = t.find('#');
+    if (hash == std::string_view::npos)
+        return Error{{}, "frame " + quoted(t) + " has no '#' between identifier and data"};
+    if (Status id = parseIdentifier(t.substr(0, hash), f); !id.ok()) return id;
+    std::string_view rest = t.substr(hash + 1);
+    if (!rest.empty() && (rest[0] == 'R' || rest[0] == 'r')) return parseRemoteRequest(t, rest, f);
+    if (!rest.empty() && rest[0] == '#') {
+        if (f.error) return Error{{}, "an error frame cannot be a CAN FD frame"};
+        f.fd = true;
+        if (rest.size() < 2 || hexValue(rest[1]) < 0)
+            return Error{{}, "CAN FD frame " + quoted(t) + ": expected one hex flags digit after '##'"};
+        const int flags = hexValue(rest[1]);
+        f.brs = flags & 0x1;
+        rest = rest.substr(2);
+    }
+    return parseData(rest, f);
+}
+
+Status parseCandumpLine(std::string_view line, TraceRecord& r)
 {
     r = TraceRecord{};
     std::size_t i = 0;
@@ -227,9 +253,9 @@ std::string parseCandumpLine(std::string_view line, TraceRecord& r)
         return line.substr(start, i - start);
     };
     skipSpace();
-    if (i >= line.size() || line[i] != '(') return "expected '(' and a timestamp at the start of the line";
+    if (i >= line.size() || line[i] != '(') return Error{{}, "expected '(' and a timestamp at the start of the line"};
     const std::size_t close = line.find(')', i);
-    if (close == std::string_view::npos) return "timestamp has no closing ')'";
+    if (close == std::string_view::npos) return Error{{}, "timestamp has no closing ')'"};
     const std::string_view stamp = line.substr(i + 1, close - i - 1);
     const std::size_t dot = stamp.find('.');
     const std::string_view secText = stamp.substr(0, dot);
@@ -241,7 +267,7 @@ std::string parseCandumpLine(std::string_view line, TraceRecord& r)
     };
     if (dot == std::string_view::npos || !allDigits(secText) || !allDigits(fracText) || secText.size() > 12 ||
         fracText.size() > 9) {
-        return "timestamp " + quoted(stamp) + " is not seconds.microseconds";
+        return Error{{}, "timestamp " + quoted(stamp) + " is not seconds.microseconds"};
     }
     std::int64_t sec = 0, frac = 0;
     for (char c : secText)
@@ -252,17 +278,18 @@ std::string parseCandumpLine(std::string_view line, TraceRecord& r)
         frac *= 10;
     // Nanoseconds since the epoch in an int64 reach 9223372036 s (year 2262); 12 digits overflowed.
     if (sec > kMaxTraceSeconds) {
-        return "timestamp " + quoted(stamp) + " is beyond " + std::to_string(kMaxTraceSeconds) +
-               " s (the year 2262: no 64-bit nanosecond clock reaches it)";
+        return Error{{},
+                     "timestamp " + quoted(stamp) + " is beyond " + std::to_string(kMaxTraceSeconds) +
+                         " s (the year 2262: no 64-bit nanosecond clock reaches it)"};
     }
     i = close + 1;
     skipSpace();
     const std::string_view iface = token();
-    if (iface.empty()) return "missing interface name after the timestamp";
+    if (iface.empty()) return Error{{}, "missing interface name after the timestamp"};
     skipSpace();
     const std::string_view frameText = token();
-    if (frameText.empty()) return "missing frame after the interface name " + quoted(iface);
-    if (std::string e = parseCandumpFrame(frameText, r.frame); !e.empty()) return e;
+    if (frameText.empty()) return Error{{}, "missing frame after the interface name " + quoted(iface)};
+    if (Status parsed = parseCandumpFrame(frameText, r.frame); !parsed.ok()) return parsed;
     skipSpace();
     const std::string_view dir = token();
     if (dir == "T")
@@ -270,9 +297,9 @@ std::string parseCandumpLine(std::string_view line, TraceRecord& r)
     else if (dir == "R")
         r.direction = TraceDirection::Rx;
     else if (!dir.empty())
-        return "unexpected text after the frame: " + quoted(dir) + " (only T or R may follow)";
+        return Error{{}, "unexpected text after the frame: " + quoted(dir) + " (only T or R may follow)"};
     skipSpace();
-    if (i < line.size()) return "unexpected text after the frame: " + quoted(line.substr(i));
+    if (i < line.size()) return Error{{}, "unexpected text after the frame: " + quoted(line.substr(i))};
     r.frame.timestampNs = sec * 1000000000LL + frac;
     r.interface = std::string(iface);
     return {};
@@ -286,7 +313,8 @@ bool CandumpReader::next(TraceRecord& record)
         while (k < buffer_.size() && isSpace(buffer_[k]))
             ++k;
         if (k == buffer_.size() || buffer_[k] == '#') continue;
-        if (std::string e = parseCandumpLine(buffer_, record); !e.empty()) throw CandumpError(line_, e);
+        if (const Status parsed = parseCandumpLine(buffer_, record); !parsed.ok())
+            throw CandumpError(line_, parsed.error().message());
         return true;
     }
     return false;

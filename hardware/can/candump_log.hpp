@@ -11,6 +11,7 @@
 // An optional last token " T" / " R" marks frames this node sent / received (newer candump
 // writes it with -x; canplayer, log2asc and log2long ignore it). Times are wall-clock seconds
 // with microseconds.
+#include "core/text/result.hpp"
 #include "hardware/can/can_frame.hpp"
 
 #include <cstddef>
@@ -46,11 +47,12 @@ std::size_t formatCandumpFrame(const CanFrame& frame, char* buf, std::size_t cap
 std::string toCandumpLine(const CanFrame& frame, std::string_view interface, std::int64_t wallTimeNs,
                           TraceDirection direction = TraceDirection::Unknown);
 
-/// Parses the frame token ("123#0011", "123##1AABB", "123#R", "20000004#..."). Returns an empty
-/// string on success, else what is wrong ("identifier '12G' is not hexadecimal", ...).
-std::string parseCandumpFrame(std::string_view text, CanFrame& frame);
-/// Parses one log line. Returns an empty string on success, else what is wrong.
-std::string parseCandumpLine(std::string_view line, TraceRecord& record);
+/// Parses the frame token ("123#0011", "123##1AABB", "123#R", "20000004#..."), or an Error saying
+/// what is wrong ("identifier '12G' is not hexadecimal", ...). The out-parameters let a reader
+/// reuse one record (its interface string) for every line.
+Status parseCandumpFrame(std::string_view text, CanFrame& frame);
+/// Parses one log line, or an Error saying what is wrong.
+Status parseCandumpLine(std::string_view line, TraceRecord& record);
 
 /// A reader error: "[source: ]line 12: <what>". line() is 1-based.
 class CandumpError : public std::runtime_error {

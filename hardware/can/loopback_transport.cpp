@@ -132,7 +132,27 @@ void LoopbackTransport::close()
     peerCount_ = 0;
 }
 
-std::string LoopbackTransport::open(const std::string& bus, const LoopbackOptions& options)
+namespace {
+
+/// Creates the bus directory if needed (0700) and checks that it is a directory of this user.
+Status prepareBusDirectory(const std::string& directory)
+{
+    if (::mkdir(directory.c_str(), 0700) < 0 && errno != EEXIST) {
+        return Error{{}, "cannot create the bus directory " + directory + ": " + errnoText(errno)};
+    }
+    struct stat st {};
+    if (::lstat(directory.c_str(), &st) < 0)
+        return Error{{}, "cannot stat the bus directory " + directory + ": " + errnoText(errno)};
+    if (!S_ISDIR(st.st_mode)) return Error{{}, "bus path " + directory + " exists and is not a directory"};
+    if (st.st_uid != ::geteuid())
+        return Error{{},
+                     "bus directory " + directory + " belongs to another user (uid " + std::to_string(st.st_uid) + ")"};
+    return {};
+}
+
+} // namespace
+
+Status LoopbackTransport::open(const std::string& bus, const LoopbackOptions& options)
 {
     close();
     stats_ = {};
@@ -140,26 +160,19 @@ std::string LoopbackTransport::open(const std::string& bus, const LoopbackOption
     counters_ = {};
     senders_ = {};
     seq_ = 0;
+    const std::string what = "loopback bus '" + bus + "'";
     if (!validBusName(bus)) {
-        return "loopback bus name '" + bus + "' is invalid (1 to 64 of A-Z a-z 0-9 . _ -, not starting with '.')";
+        return Error{what, "invalid name (1 to 64 of A-Z a-z 0-9 . _ -, not starting with '.')"};
     }
     bus_ = bus;
     busHash_ = fnv1a(bus);
     directory_ = busDirectory(bus, options);
 
-    if (::mkdir(directory_.c_str(), 0700) < 0 && errno != EEXIST) {
-        return "cannot create the bus directory " + directory_ + ": " + errnoText(errno);
-    }
-    struct stat st {};
-    if (::lstat(directory_.c_str(), &st) < 0)
-        return "cannot stat the bus directory " + directory_ + ": " + errnoText(errno);
-    if (!S_ISDIR(st.st_mode)) return "bus path " + directory_ + " exists and is not a directory";
-    if (st.st_uid != ::geteuid())
-        return "bus directory " + directory_ + " belongs to another user (uid " + std::to_string(st.st_uid) + ")";
+    if (Status dir = prepareBusDirectory(directory_); !dir.ok()) return Error{what, dir.error().why};
 
-    auto fail = [&](std::string message) {
+    const auto fail = [&](std::string why) -> Status {
         close();
-        return message;
+        return Error{what, std::move(why)};
     };
     dirFd_ = ::open(directory_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (dirFd_ < 0) return fail("cannot open the bus directory " + directory_ + ": " + errnoText(errno));

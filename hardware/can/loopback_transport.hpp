@@ -20,6 +20,7 @@
 // Why UDP and not AF_UNIX datagrams: an AF_UNIX datagram socket accepts at most
 // net.unix.max_dgram_qlen (10 by default) queued datagrams, i.e. one 1 ms cycle's worth of frames;
 // a UDP socket queues by bytes (SO_RCVBUF, 1 MiB requested here: about a thousand frames).
+#include "core/text/result.hpp"
 #include "hardware/can/can_clock.hpp"
 #include "hardware/can/transport.hpp"
 
@@ -59,9 +60,9 @@ public:
     LoopbackTransport(const LoopbackTransport&) = delete;
     LoopbackTransport& operator=(const LoopbackTransport&) = delete;
 
-    /// Joins bus `bus` ([A-Za-z0-9._-], 1..64 characters). Empty string on success, else the
+    /// Joins bus `bus` ([A-Za-z0-9._-], 1..64 characters), or an Error "loopback bus 'x'" with the
     /// reason (naming the directory or the failed call). Not real-time.
-    [[nodiscard]] std::string open(const std::string& bus, const LoopbackOptions& options = {});
+    Status open(const std::string& bus, const LoopbackOptions& options = {});
     /// Leaves the bus (removes this endpoint's file). Safe to call twice.
     void close();
     bool isOpen() const { return socket_ >= 0; }

@@ -44,7 +44,7 @@ void SocketCanTransport::close()
     fd_ = -1;
 }
 
-std::string SocketCanTransport::open(const std::string& interface, const SocketCanOptions& options)
+Status SocketCanTransport::open(const std::string& interface, const SocketCanOptions& options)
 {
     close();
     stats_ = {};
@@ -55,70 +55,87 @@ std::string SocketCanTransport::open(const std::string& interface, const SocketC
     interface_ = interface;
     options_ = options;
 
+    const std::string what = "CAN interface '" + interface + "'";
     if (interface.empty() || interface.size() >= IFNAMSIZ || interface.find('/') != std::string::npos) {
-        return "CAN interface name '" + interface + "' is invalid (1 to " + std::to_string(IFNAMSIZ - 1) +
-               " characters, no '/')";
+        return Error{what, "invalid name (1 to " + std::to_string(IFNAMSIZ - 1) + " characters, no '/')"};
     }
     const int s = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
     if (s < 0) {
         const int e = errno;
-        if (e == EAFNOSUPPORT) return "this kernel has no SocketCAN support (socket(PF_CAN) failed: EAFNOSUPPORT)";
-        return "socket(PF_CAN, SOCK_RAW, CAN_RAW) failed: " + errnoText(e);
+        if (e == EAFNOSUPPORT)
+            return Error{what, "this kernel has no SocketCAN support (socket(PF_CAN) failed: EAFNOSUPPORT)"};
+        return Error{what, "socket(PF_CAN, SOCK_RAW, CAN_RAW) failed: " + errnoText(e)};
     }
-    auto fail = [&](std::string message) {
+    const Result<int> ifindex = checkInterface(s, interface, options);
+    Status st = ifindex.ok() ? configureSocket(s, options) : Status(ifindex.error());
+    if (st.ok()) st = bindSocket(s, *ifindex);
+    if (!st.ok()) {
         ::close(s);
-        return message;
-    };
+        return Error{what, st.error().why};
+    }
+    fd_ = s;
+    return {};
+}
+
+Result<int> SocketCanTransport::checkInterface(int s, const std::string& interface, const SocketCanOptions& options)
+{
     ifreq ifr{};
     std::memcpy(ifr.ifr_name, interface.c_str(), interface.size());
     if (::ioctl(s, SIOCGIFINDEX, &ifr) < 0) {
         const int e = errno;
-        if (e == ENODEV) return fail("CAN interface '" + interface + "' not found");
-        return fail("CAN interface '" + interface + "': SIOCGIFINDEX failed: " + errnoText(e));
+        if (e == ENODEV) return Error{{}, "not found"};
+        return Error{{}, "SIOCGIFINDEX failed: " + errnoText(e)};
     }
     const int ifindex = ifr.ifr_ifindex;
     if (::ioctl(s, SIOCGIFHWADDR, &ifr) == 0 && ifr.ifr_hwaddr.sa_family != ARPHRD_CAN) {
-        return fail("interface '" + interface + "' is not a CAN interface");
+        return Error{{}, "not a CAN interface"};
     }
     if (::ioctl(s, SIOCGIFFLAGS, &ifr) == 0 && !(ifr.ifr_flags & IFF_UP)) {
-        return fail("CAN interface '" + interface + "' is down (bring it up: ip link set " + interface + " up)");
+        return Error{{}, "down (bring it up: ip link set " + interface + " up)"};
     }
     if (options.fd) {
-        if (::ioctl(s, SIOCGIFMTU, &ifr) < 0) {
-            return fail("CAN interface '" + interface + "': SIOCGIFMTU failed: " + errnoText(errno));
-        }
+        if (::ioctl(s, SIOCGIFMTU, &ifr) < 0) return Error{{}, "SIOCGIFMTU failed: " + errnoText(errno)};
         if (ifr.ifr_mtu < static_cast<int>(CANFD_MTU)) {
-            return fail("CAN interface '" + interface + "' is not CAN FD capable (MTU " + std::to_string(ifr.ifr_mtu) +
-                        "); open it without fd or set the interface to CAN FD (MTU 72)");
+            return Error{{},
+                         "not CAN FD capable (MTU " + std::to_string(ifr.ifr_mtu) +
+                             "); open it without fd or set the interface to CAN FD (MTU 72)"};
         }
     }
-    auto setOpt = [&](int level, int name, int value, const char* what) -> std::string {
+    return ifindex;
+}
+
+Status SocketCanTransport::configureSocket(int s, const SocketCanOptions& options)
+{
+    const auto setOpt = [s](int level, int name, int value, const char* option) -> Status {
         if (::setsockopt(s, level, name, &value, sizeof value) < 0) {
-            return std::string("setsockopt(") + what + ") failed: " + errnoText(errno);
+            return Error{{}, std::string("setsockopt(") + option + ") failed: " + errnoText(errno)};
         }
         return {};
     };
-    std::string e;
-    if (options.fd && !(e = setOpt(SOL_CAN_RAW, CAN_RAW_FD_FRAMES, 1, "CAN_RAW_FD_FRAMES")).empty()) return fail(e);
-    if (options.receiveOwn && !(e = setOpt(SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, 1, "CAN_RAW_RECV_OWN_MSGS")).empty())
-        return fail(e);
+    Status st;
+    if (options.fd) st = setOpt(SOL_CAN_RAW, CAN_RAW_FD_FRAMES, 1, "CAN_RAW_FD_FRAMES");
+    if (st.ok() && options.receiveOwn) st = setOpt(SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, 1, "CAN_RAW_RECV_OWN_MSGS");
     // SO_TIMESTAMP only: with it set, SIOCGSTAMP would answer ENOENT, so never mix the two.
-    if (!(e = setOpt(SOL_SOCKET, SO_TIMESTAMP, 1, "SO_TIMESTAMP")).empty()) return fail(e);
-    if (!(e = setOpt(SOL_SOCKET, SO_RXQ_OVFL, 1, "SO_RXQ_OVFL")).empty()) return fail(e);
-    if (options.receiveBufferBytes > 0 &&
-        !(e = setOpt(SOL_SOCKET, SO_RCVBUF, options.receiveBufferBytes, "SO_RCVBUF")).empty())
-        return fail(e);
+    if (st.ok()) st = setOpt(SOL_SOCKET, SO_TIMESTAMP, 1, "SO_TIMESTAMP");
+    if (st.ok()) st = setOpt(SOL_SOCKET, SO_RXQ_OVFL, 1, "SO_RXQ_OVFL");
+    if (st.ok() && options.receiveBufferBytes > 0)
+        st = setOpt(SOL_SOCKET, SO_RCVBUF, options.receiveBufferBytes, "SO_RCVBUF");
+    if (!st.ok()) return st;
     const can_err_mask_t errMask = err::kStateClasses;
     if (::setsockopt(s, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &errMask, sizeof errMask) < 0) {
-        return fail(std::string("setsockopt(CAN_RAW_ERR_FILTER) failed: ") + errnoText(errno));
+        return Error{{}, std::string("setsockopt(CAN_RAW_ERR_FILTER) failed: ") + errnoText(errno)};
     }
+    return {};
+}
+
+Status SocketCanTransport::bindSocket(int s, int ifindex)
+{
     sockaddr_can addr{};
     addr.can_family = AF_CAN;
     addr.can_ifindex = ifindex;
     if (::bind(s, reinterpret_cast<sockaddr*>(&addr), sizeof addr) < 0) {
-        return fail("cannot bind to CAN interface '" + interface + "': " + errnoText(errno));
+        return Error{{}, "cannot bind: " + errnoText(errno)};
     }
-    fd_ = s;
     return {};
 }
 

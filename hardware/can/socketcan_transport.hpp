@@ -1,6 +1,7 @@
 #pragma once
 // The real bus: a raw PF_CAN socket (SocketCAN) bound to one interface, non-blocking,
 // classic and CAN FD frames, kernel filters, error frames and kernel receive timestamps.
+#include "core/text/result.hpp"
 #include "hardware/can/can_clock.hpp"
 #include "hardware/can/transport.hpp"
 
@@ -34,13 +35,12 @@ public:
     SocketCanTransport(const SocketCanTransport&) = delete;
     SocketCanTransport& operator=(const SocketCanTransport&) = delete;
 
-    /// Opens and binds the socket. Returns an empty string on success, else what went wrong:
-    /// "this kernel has no SocketCAN support (socket(PF_CAN) failed: EAFNOSUPPORT)",
-    /// "CAN interface 'can7' not found", "interface 'eth0' is not a CAN interface",
-    /// "CAN interface 'can0' is down (bring it up: ip link set can0 up)",
-    /// "CAN interface 'can0' is not CAN FD capable (MTU 16); open it without fd or ...".
+    /// Opens and binds the socket, or an Error whose `what` is "CAN interface 'can7'" and whose
+    /// `why` says what went wrong: "this kernel has no SocketCAN support (socket(PF_CAN) failed:
+    /// EAFNOSUPPORT)", "not found", "not a CAN interface", "down (bring it up: ip link set can0
+    /// up)", "not CAN FD capable (MTU 16); open it without fd or ...".
     /// Not real-time (edge code). Re-opening closes the previous socket first.
-    [[nodiscard]] std::string open(const std::string& interface, const SocketCanOptions& options = {});
+    Status open(const std::string& interface, const SocketCanOptions& options = {});
     void close();
     bool isOpen() const { return fd_ >= 0; }
     bool fdEnabled() const { return options_.fd; }
@@ -65,6 +65,11 @@ public:
     int lastSendErrno() const { return lastSendErrno_; }
 
 private:
+    /// The interface's index, after checking it is an up CAN interface (FD capable if asked).
+    static Result<int> checkInterface(int s, const std::string& interface, const SocketCanOptions& options);
+    static Status configureSocket(int s, const SocketCanOptions& options);
+    static Status bindSocket(int s, int ifindex);
+
     int fd_ = -1;
     std::string interface_;
     SocketCanOptions options_;

@@ -24,7 +24,7 @@ TracingTransport::TracingTransport(CanTransport& inner, TracingOptions options)
 TracingTransport::TracingTransport(CanTransport& inner, const std::string& logPath, TracingOptions options)
     : TracingTransport(inner, std::move(options))
 {
-    if (const std::string e = arm(logPath); !e.empty()) throw std::runtime_error(e);
+    if (const Status armed = arm(logPath); !armed.ok()) throw std::runtime_error(armed.error().message());
 }
 
 void TracingTransport::startWriter()
@@ -37,11 +37,11 @@ void TracingTransport::startWriter()
     writer_ = std::thread([this] { writerLoop(); });
 }
 
-std::string TracingTransport::arm(const std::string& logPath)
+Status TracingTransport::arm(const std::string& logPath)
 {
     disarm();
     std::FILE* f = std::fopen(logPath.c_str(), "wb");
-    if (!f) return "cannot create the CAN trace " + logPath + ": " + std::strerror(errno);
+    if (!f) return Error{"CAN trace " + logPath, std::string("cannot create it: ") + std::strerror(errno)};
     {
         std::lock_guard lock(fileMutex_);
         drain(); // no file: discards what a late producer queued after the last disarm

@@ -6,6 +6,7 @@
 // Armable: it can sit in the chain unarmed (send/receive then only test an atomic flag) and be
 // armed with a file and disarmed at run time from another thread (the GUI): the file is opened
 // and closed there, never on the real-time thread.
+#include "core/text/result.hpp"
 #include "hardware/can/candump_log.hpp"
 #include "hardware/can/transport.hpp"
 #include "hardware/can/virtual_bus.hpp"
@@ -69,9 +70,9 @@ public:
     bool receive(CanFrame& frame) override;
 
     /// Not real-time (any one control thread, e.g. the GUI): opens (truncates) logPath and starts
-    /// tracing; a trace already armed is finished first. Returns an empty string, else why the
-    /// file cannot be created (naming it).
-    [[nodiscard]] std::string arm(const std::string& logPath);
+    /// tracing; a trace already armed is finished first. An Error naming the file and why it
+    /// cannot be created when it cannot.
+    Status arm(const std::string& logPath);
     /// Stops tracing, writes what was queued and closes the file. Idempotent.
     void disarm();
     bool armed() const { return armed_.load(std::memory_order_acquire); }

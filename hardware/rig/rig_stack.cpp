@@ -40,7 +40,8 @@ RigStack::RigStack(const Json& config, RigLayout layout, std::vector<can::CanTra
     rig_ = std::make_unique<CanopenRig>(std::move(layout), chain, clock, options_.rig);
     rig_->setMonitors(monitors);
     if (!options_.tracePath.empty())
-        if (const std::string e = startTrace(options_.tracePath); !e.empty()) throw std::runtime_error(e);
+        if (const Status armed = startTrace(options_.tracePath); !armed.ok())
+            throw std::runtime_error(armed.error().message());
     cycle_ = std::make_unique<ControlCycle>(controlCycleConfigFromJson(config));
 
     PeriodicThreadOptions po = cycle_->config().control.loop.threadOptions();
@@ -71,16 +72,15 @@ RigStack::~RigStack()
     stopTrace();
 }
 
-bool RigStack::boot()
+Status RigStack::boot()
 {
     cycle_->powerOn(0);
     if (rig_->configure() != RigResult::Ok || rig_->activate() != RigResult::Ok) {
-        error_ = rig_->lastError();
         cycle_->bootComplete(0, false);
-        return false;
+        return Error{"boot failed", rig_->lastError()};
     }
     cycle_->bootComplete(0, true);
-    return true;
+    return {};
 }
 
 RtSetupStatus RigStack::start()
@@ -96,14 +96,14 @@ void RigStack::stop()
     }
 }
 
-std::string RigStack::startTrace(const std::string& path)
+Status RigStack::startTrace(const std::string& path)
 {
     stopTrace();
     for (std::size_t i = 0; i < tracing_.size(); ++i) {
         const std::string& bus = rig_->layout().buses[i].name;
-        if (std::string e = tracing_[i]->arm(tracePathFor(path, bus, i)); !e.empty()) {
+        if (Status armed = tracing_[i]->arm(tracePathFor(path, bus, i)); !armed.ok()) {
             stopTrace();
-            return e;
+            return armed;
         }
     }
     return {};

@@ -54,15 +54,15 @@ public:
     RigStack(const RigStack&) = delete;
     RigStack& operator=(const RigStack&) = delete;
 
-    /// Boots the rig over CANopen and enables the drives; false with the reason in error().
-    bool boot();
-    const std::string& error() const { return error_; }
+    /// Boots the rig over CANopen and enables the drives, or an Error "boot failed" with the rig's
+    /// reason (the node, the step, the SDO abort or time-out).
+    Status boot();
     RtSetupStatus start();
     void stop();
 
     /// Not real-time (the GUI): arms every bus's trace (files from tracePathFor(path, ...)).
-    /// Empty string on success, else the reason (nothing is armed then).
-    [[nodiscard]] std::string startTrace(const std::string& path);
+    /// An Error naming the file when one cannot be created (nothing is armed then).
+    Status startTrace(const std::string& path);
     void stopTrace();
     TraceStatus traceStatus() const;
 
@@ -84,7 +84,6 @@ private:
     std::unique_ptr<CanopenRig> rig_;
     std::unique_ptr<ControlCycle> cycle_;
     std::unique_ptr<ControlLoop> loop_;
-    std::string error_;
 };
 
 } // namespace ns::rig

@@ -349,16 +349,6 @@ Result<SimFault> SimRig::parseFault(const std::string& spec) const
     return f;
 }
 
-std::optional<SimFault> SimRig::parseFault(const std::string& spec, std::string& error) const
-{
-    Result<SimFault> r = parseFault(spec);
-    if (!r) {
-        error = r.error().message();
-        return std::nullopt;
-    }
-    return std::move(r).value();
-}
-
 void SimRig::apply(const SimFault& f)
 {
     const auto t = static_cast<std::size_t>(std::max(0, f.target));
@@ -396,13 +386,6 @@ Status SimRig::inject(const std::string& spec)
     if (!f) return f.error();
     apply(*f);
     return {};
-}
-
-bool SimRig::inject(const std::string& spec, std::string& error)
-{
-    const Status s = inject(spec);
-    if (!s) error = s.error().message();
-    return s.ok();
 }
 
 void SimRig::clearFaults()

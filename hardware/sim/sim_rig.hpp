@@ -117,14 +117,10 @@ public:
     ///   force-silent. NODE is a name (slave-leg-3) or an id (0x13), CHAIN 1..4.
     /// parseFault() then apply(); the parser's Error for an unknown or malformed spec.
     Status inject(const std::string& spec);
-    /// The same, the error's message in `error` (for callers of the string API).
-    bool inject(const std::string& spec, std::string& error);
     /// The spec as a value, parsed once and checked against the configuration (whole decimal
     /// tokens, in range: frame-loss 0..100 %, frame-delay 0..1000 ms, encoder-jump -360..360 deg,
     /// chain 1..4); else an Error naming the spec (what) and the token and why (why).
     Result<SimFault> parseFault(const std::string& spec) const;
-    /// The same, nullopt with the error's message in `error` (for callers of the string API).
-    std::optional<SimFault> parseFault(const std::string& spec, std::string& error) const;
     /// Injects a parsed fault (never fails: parseFault checked it).
     void apply(const SimFault& fault);
     /// Clears every injected fault (buses back on, no loss, devices' hooks off; drive faults stay

@@ -45,11 +45,9 @@ void SimStack::advanceWorld()
     clock_->advance(periodNs - periodNs / 2);
 }
 
-bool SimStack::boot()
+Status SimStack::boot()
 {
-    if (stack_->boot()) return true;
-    error_ = stack_->error();
-    return false;
+    return stack_->boot();
 }
 
 RtSetupStatus SimStack::start()

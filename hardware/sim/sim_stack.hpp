@@ -40,10 +40,9 @@ public:
     SimStack(const Json& config, SimStackOptions options = {});
     ~SimStack();
 
-    /// Boots the rig over CANopen (NMT, SDO, start, SYNC) and enables the drives; false with
-    /// the reason in error().
-    bool boot();
-    const std::string& error() const { return error_; }
+    /// Boots the rig over CANopen (NMT, SDO, start, SYNC) and enables the drives, or an Error
+    /// "boot failed" with the reason.
+    Status boot();
 
     /// The world's hook, called on the loop thread before each cycle after the sim has stepped.
     void setWorldHook(std::function<void(double simTime)> hook) { world_ = std::move(hook); }
@@ -74,7 +73,6 @@ private:
     std::vector<std::unique_ptr<can::VirtualEndpoint>> endpoints_;
     std::unique_ptr<rig::RigStack> stack_;
     std::function<void(double)> world_;
-    std::string error_;
 };
 
 } // namespace ns::sim

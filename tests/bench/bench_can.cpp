@@ -45,7 +45,7 @@ void openBus(std::vector<std::unique_ptr<LoopbackTransport>>& eps, const char* b
 {
     for (int i = 0; i < n; ++i) {
         eps.push_back(std::make_unique<LoopbackTransport>());
-        if (!eps.back()->open(bus, {.directory = benchDir()}).empty()) std::abort();
+        if (!eps.back()->open(bus, {.directory = benchDir()}).ok()) std::abort();
     }
     eps[0]->refreshPeers();
 }

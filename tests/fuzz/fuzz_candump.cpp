@@ -23,8 +23,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const std::size_t n = can::formatCandumpFrame(r.frame, buf, sizeof buf);
         if (n == 0) continue;
         can::CanFrame back;
-        const std::string err = can::parseCandumpFrame(std::string_view(buf, n), back);
-        NS_FUZZ_CHECK(err.empty());
+        NS_FUZZ_CHECK(can::parseCandumpFrame(std::string_view(buf, n), back).ok());
         NS_FUZZ_CHECK(back.id == r.frame.id && back.len == r.frame.len && back.fd == r.frame.fd &&
                       back.extended == r.frame.extended && back.rtr == r.frame.rtr && back.error == r.frame.error);
         for (std::size_t i = 0; i < back.len && !back.rtr; ++i)

@@ -91,11 +91,7 @@ struct RigHarness {
         rig->read(state);
     }
     const NodeHealth& health(RigNode n) const { return state.nodes[static_cast<std::size_t>(n)]; }
-    bool inject(const std::string& spec)
-    {
-        std::string error;
-        return sim->inject(spec, error);
-    }
+    bool inject(const std::string& spec) { return sim->inject(spec).ok(); }
 };
 
 } // namespace ns::test

@@ -30,7 +30,7 @@ const char* kInterfaces[2] = {"vcan0", "vcan3"};
 [[noreturn]] void runRig(const Json& config)
 {
     can::SocketCanTransport master, slave;
-    if (!master.open(kInterfaces[0], {true}).empty() || !slave.open(kInterfaces[1], {true}).empty()) _exit(3);
+    if (!master.open(kInterfaces[0], {true}).ok() || !slave.open(kInterfaces[1], {true}).ok()) _exit(3);
     sim::SimRig rig(config, {&master, &slave});
     const auto period = std::chrono::duration<double>(rig.layout().period);
     auto next = std::chrono::steady_clock::now();
@@ -51,8 +51,8 @@ int main()
     check(child > 0, "rig process started");
 
     can::SocketCanTransport master, slave;
-    check(master.open(kInterfaces[0], {true}).empty(), "console opens vcan0 (FD)");
-    check(slave.open(kInterfaces[1], {true}).empty(), "console opens vcan3 (FD)");
+    check(master.open(kInterfaces[0], {true}).ok(), "console opens vcan0 (FD)");
+    check(slave.open(kInterfaces[1], {true}).ok(), "console opens vcan3 (FD)");
     can::MonotonicClock clock;
     // Generous waits: the guest runs under software emulation.
     rig::CanopenRigOptions options;

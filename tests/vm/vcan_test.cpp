@@ -7,6 +7,7 @@
 #include "hardware/can/loopback_transport.hpp"
 #include "hardware/can/socketcan_transport.hpp"
 #include "hardware/can/tracing_transport.hpp"
+#include "tests/support/status_text.hpp"
 
 #include <cstdio>
 #include <cstring>
@@ -70,25 +71,26 @@ CanFrame fdFrame(std::uint32_t id, unsigned len, bool brs)
 
 void openPair(SocketCanTransport& a, SocketCanTransport& b, const char* iface, SocketCanOptions o = {})
 {
-    CHECK_EQ_STR(a.open(iface, o), "");
-    CHECK_EQ_STR(b.open(iface, o), "");
+    CHECK_EQ_STR(ns::test::statusText(a.open(iface, o)), "");
+    CHECK_EQ_STR(ns::test::statusText(b.open(iface, o)), "");
 }
 
 void testOpenErrors()
 {
     currentTest = "open errors";
     SocketCanTransport t;
-    CHECK_EQ_STR(t.open("can7"), "CAN interface 'can7' not found");
+    CHECK_EQ_STR(ns::test::statusText(t.open("can7")), "CAN interface 'can7': not found");
     CHECK(!t.isOpen());
-    CHECK_EQ_STR(t.open("lo"), "interface 'lo' is not a CAN interface");
-    CHECK_EQ_STR(t.open("vcan2"), "CAN interface 'vcan2' is down (bring it up: ip link set vcan2 up)");
+    CHECK_EQ_STR(ns::test::statusText(t.open("lo")), "CAN interface 'lo': not a CAN interface");
+    CHECK_EQ_STR(ns::test::statusText(t.open("vcan2")),
+                 "CAN interface 'vcan2': down (bring it up: ip link set vcan2 up)");
     SocketCanOptions fd;
     fd.fd = true;
-    const std::string e = t.open("vcan1", fd);
+    const std::string e = ns::test::statusText(t.open("vcan1", fd));
     CHECK_MSG(e.find("CAN interface 'vcan1' is not CAN FD capable (MTU 16)") == 0, e);
-    CHECK_EQ_STR(t.open("vcan1"), "");
+    CHECK_EQ_STR(ns::test::statusText(t.open("vcan1")), "");
     CHECK(t.isOpen());
-    CHECK_EQ_STR(t.open("vcan0", fd), "");
+    CHECK_EQ_STR(ns::test::statusText(t.open("vcan0", fd)), "");
     CHECK(t.fdEnabled());
 }
 
@@ -126,7 +128,7 @@ void testClassic()
     SocketCanTransport own;
     SocketCanOptions o;
     o.receiveOwn = true;
-    CHECK_EQ_STR(own.open("vcan0", o), "");
+    CHECK_EQ_STR(ns::test::statusText(own.open("vcan0", o)), "");
     CHECK(own.send(CanFrame::make(0x321, {1})) == SendResult::Ok);
     CanFrame got;
     CHECK(receiveWithin(own, got) && got.id == 0x321);
@@ -139,7 +141,7 @@ void testFd()
     o.fd = true;
     SocketCanTransport a, b, classic;
     openPair(a, b, "vcan0", o);
-    CHECK_EQ_STR(classic.open("vcan0"), "");
+    CHECK_EQ_STR(ns::test::statusText(classic.open("vcan0")), "");
     const std::vector<CanFrame> frames = {fdFrame(0x215, 64, true), fdFrame(0x216, 12, false), fdFrame(0x217, 5, true),
                                           CanFrame::make(0x181, {1, 2, 3, 4, 5, 6})};
     for (const auto& f : frames)
@@ -223,7 +225,7 @@ void testErrorFrames()
     CHECK(b.stats().errorFrames == 4);
     // Without any mask set, a socket still tracks the state.
     SocketCanTransport c;
-    CHECK_EQ_STR(c.open("vcan0"), "");
+    CHECK_EQ_STR(ns::test::statusText(c.open("vcan0")), "");
     CHECK(a.send(makeErrorFrame(err::kBusOff)) == SendResult::Ok);
     CHECK(nothingPending(c));
     CHECK(c.stats().state == BusState::BusOff);
@@ -261,8 +263,8 @@ void testKernelDrops()
     SocketCanTransport a, b;
     SocketCanOptions small;
     small.receiveBufferBytes = 1; // the kernel's minimum: a handful of frames
-    CHECK_EQ_STR(a.open("vcan0"), "");
-    CHECK_EQ_STR(b.open("vcan0", small), "");
+    CHECK_EQ_STR(ns::test::statusText(a.open("vcan0")), "");
+    CHECK_EQ_STR(ns::test::statusText(b.open("vcan0", small)), "");
     int sent = 0;
     for (int i = 0; i < 400; ++i)
         sent += a.send(CanFrame::make(0x181, {std::uint8_t(i)})) == SendResult::Ok;
@@ -279,7 +281,7 @@ void testKernelDrops()
 int echoChild(const char* iface)
 {
     SocketCanTransport t;
-    if (!t.open(iface).empty()) return 10;
+    if (!t.open(iface).ok()) return 10;
     if (t.send(CanFrame::make(0x700, {0x05})) != SendResult::Ok) return 11; // "I am up"
     CanFrame f;
     while (receiveWithin(t, f, 10000)) {
@@ -295,7 +297,7 @@ void testTwoProcesses()
 {
     currentTest = "two processes on vcan0";
     SocketCanTransport parent;
-    CHECK_EQ_STR(parent.open("vcan0"), "");
+    CHECK_EQ_STR(ns::test::statusText(parent.open("vcan0")), "");
     std::fflush(stdout);
     const pid_t pid = ::fork();
     if (pid == 0) ::_exit(echoChild("vcan0"));
@@ -318,12 +320,12 @@ void testLoopbackAndTracing()
     LoopbackOptions lo;
     lo.directory = "/tmp";
     LoopbackTransport parent;
-    CHECK_EQ_STR(parent.open("vm", lo), "");
+    CHECK_EQ_STR(ns::test::statusText(parent.open("vm", lo)), "");
     std::fflush(stdout);
     const pid_t pid = ::fork();
     if (pid == 0) {
         LoopbackTransport t;
-        if (!t.open("vm", lo).empty()) ::_exit(10);
+        if (!t.open("vm", lo).ok()) ::_exit(10);
         CanFrame f;
         if (!receiveWithin(t, f, 10000)) ::_exit(11);
         f.id += 1;
