@@ -6,6 +6,8 @@
 #                           zlib or JSON library; its objects contain no JSON code)
 #   needlesteer_config      the rig configuration read from JSON (nlohmann_json)
 #   needlesteer_session     recording, reading and replaying sessions (SQLite, zlib)
+#   needlesteer_imaging     image volumes (NRRD, MetaImage, DICOM through GDCM), registration,
+#                           bead detection (Eigen, zlib, GDCM's C++ library; no Qt, no VTK)
 #   needlesteer_core        INTERFACE: all of the above, for hardware/, app/, ui/ and tests/
 # Each is tagged with its layer (cmake/Layering.cmake): a lower one cannot link a higher one.
 
@@ -71,8 +73,27 @@ add_library(needlesteer_session STATIC
 target_link_libraries(needlesteer_session PUBLIC needlesteer_config needlesteer_text SQLite::SQLite3 ZLIB::ZLIB)
 needlesteer_layer(needlesteer_session LAYER core.session)
 
+# GDCM's C++ libraries only: its VTK classes are another package (and the CLI links no VTK).
+set(GDCM_SKIP_USE_VTK ON)
+find_package(GDCM REQUIRED)
+add_library(needlesteer_imaging STATIC
+  imaging/bead_detector.cpp
+  imaging/dicom_series.cpp
+  imaging/header_text.cpp
+  imaging/metaimage_io.cpp
+  imaging/nrrd_io.cpp
+  imaging/point_file.cpp
+  imaging/registration.cpp
+  imaging/volume.cpp
+  imaging/volume_io.cpp
+  imaging/voxel_data.cpp)
+target_link_libraries(needlesteer_imaging PUBLIC needlesteer_text Eigen3::Eigen PRIVATE ZLIB::ZLIB gdcmMSFF)
+target_include_directories(needlesteer_imaging SYSTEM PRIVATE ${GDCM_INCLUDE_DIRS})
+needlesteer_layer(needlesteer_imaging LAYER core.imaging)
+
 set(NEEDLESTEER_CORE_TARGETS
-  needlesteer_text needlesteer_kinematics needlesteer_control needlesteer_config needlesteer_session)
+  needlesteer_text needlesteer_kinematics needlesteer_control needlesteer_config needlesteer_session
+  needlesteer_imaging)
 foreach(target IN LISTS NEEDLESTEER_CORE_TARGETS)
   target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(${target} PRIVATE needlesteer_warnings)

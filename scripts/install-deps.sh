@@ -7,15 +7,18 @@ BUILD_PKGS=(cmake g++ ninja-build pkg-config
   qt6-base-dev libqt6opengl6-dev qt6-charts-dev libqt6sql6-sqlite qt6-base-dev-tools
   libvtk9-dev libeigen3-dev libsqlite3-dev zlib1g-dev nlohmann-json3-dev
   libbenchmark-dev
+  libgdcm-dev
   xvfb xauth libgl1-mesa-dri)
 # can-utils: log2long/log2asc read our traces in the tests. qemu-system-x86, busybox-static,
 # cpio (+ binutils' readelf/strip): the SocketCAN VM test (tests/vm/), which also downloads the
 # kernel package linux-image-amd64 points at with `apt-get download` (needs the package lists).
+# libgdcm-tools: tests/tst_imaging_volume makes its DICOM series with GDCM's own tools (gdcmimg, gdcmanon).
 # at-spi2-core, python3-pyatspi, xdotool, dbus, dbus-x11, python3: the person-driven suite
 # (tests/person/): the console's accessibility tree over AT-SPI, driven with X input events.
 TEST_PKGS=(imagemagick poppler-utils can-utils dpkg-dev appstream desktop-file-utils librsvg2-bin
   qemu-system-x86 busybox-static cpio binutils locales stress-ng
-  at-spi2-core python3 python3-pyatspi gir1.2-atspi-2.0 xdotool dbus dbus-x11)
+  at-spi2-core python3 python3-pyatspi gir1.2-atspi-2.0 xdotool dbus dbus-x11
+  libgdcm-tools)
 
 # clang-14 and its runtime libraries (libFuzzer, ASan, UBSan): the fuzz targets (scripts/fuzz.sh).
 FUZZ_PKGS=(clang-14 libclang-rt-14-dev)

@@ -1,6 +1,7 @@
 # libFuzzer targets (the `fuzz` preset: clang-14, ASan + UBSan, -fsanitize=fuzzer-no-link on
 # every library). scripts/fuzz.sh builds and runs them from tests/fuzz/corpus/<target>/.
-set(FUZZ_TARGETS fuzz_candump fuzz_canopen fuzz_config fuzz_sample_codec fuzz_session_file fuzz_trace_session)
+set(FUZZ_TARGETS fuzz_candump fuzz_canopen fuzz_config fuzz_sample_codec fuzz_session_file fuzz_trace_session
+  fuzz_image_header)
 foreach(name IN LISTS FUZZ_TARGETS)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE needlesteer_hardware)
