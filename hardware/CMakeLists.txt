@@ -4,6 +4,8 @@ set(NEEDLESTEER_SIM_SOURCES
   sim/cia402_device.cpp
   sim/object_dictionary.cpp
   sim/operator_script.cpp
+  sim/phantom_features.cpp
+  sim/phantom_image.cpp
   sim/sim_cst_drive.cpp
   sim/sim_drive.cpp
   sim/sim_force_sensor.cpp

@@ -118,14 +118,16 @@ PhantomParams PhantomParams::defaults()
     p.viscous = 0.002e3;
     p.staticFrictionFactor = 1.2;
     p.presliding = 0.1e-3;
+    p.features = PhantomFeatures::defaults();
     return p;
 }
 
 PhantomParams PhantomParams::fromJson(const JsonReader& phantom)
 {
     PhantomParams p;
-    allowOnlyKeys(phantom, {"entry_point_mm", "noise_rms_n", "bias_n", "layers", "target", "karnopp_dv_mm_per_s",
-                            "viscous_n_s_per_mm", "static_friction_factor", "presliding_mm"});
+    allowOnlyKeys(phantom,
+                  {"entry_point_mm", "noise_rms_n", "bias_n", "layers", "target", "karnopp_dv_mm_per_s",
+                   "viscous_n_s_per_mm", "static_friction_factor", "presliding_mm", "size_mm", "beads", "vessel"});
     p.entryPoint = readVec3Mm(phantom, "entry_point_mm", 1000);
     p.noiseRms = phantom.number("noise_rms_n", 0, 10);
     p.bias = phantom.number("bias_n", -100, 100);
@@ -158,6 +160,7 @@ PhantomParams PhantomParams::fromJson(const JsonReader& phantom)
     p.viscous = phantom.number("viscous_n_s_per_mm", 0, 10) * 1e3;
     p.staticFrictionFactor = phantom.number("static_friction_factor", 0, 100);
     p.presliding = phantom.numberOr("presliding_mm", p.presliding * 1e3, 0, 10) * 1e-3;
+    p.features = PhantomFeatures::fromJson(phantom);
     p.validate(phantom.path());
     return p;
 }
@@ -224,6 +227,7 @@ void PhantomParams::validate(const std::string& path) const
                           "value " + show(staticFrictionFactor) +
                               " must be at least 1 (static friction is not below dynamic friction)");
     }
+    validatePhantomFeatures(*this, path);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -6,6 +6,7 @@
 // sensor simulation (GaussianNoise below is its deterministic generator).
 #include "core/config/json_reader.hpp"
 #include "core/kinematics/rotations.hpp"
+#include "hardware/sim/phantom_features.hpp"
 
 #include <array>
 #include <cstdint>
@@ -71,13 +72,17 @@ struct PhantomParams {
     /// band alone switches them on the sign of the velocity: a 1 um reversal of a position-
     /// controlled drive flipped the force by 2 x friction + cutting within 1 ms).
     double presliding = 0.1e-3;
+    /// For the phantom's images: lateral size, fiducial beads, the vessel beside the target path
+    /// (phantom_features.hpp; the force model does not use them).
+    PhantomFeatures features{};
 
     /// The defaults of TISSUE_MODEL.md (the values resources/config/default-rig.json ships).
     static PhantomParams defaults();
     /// Reads the "phantom" section (mm, N/mm, ... as the keys say); throws ConfigError naming the
     /// field. The "target" object is optional (absent: no target).
     static PhantomParams fromJson(const JsonReader& phantom);
-    /// Ranges and consistency (puncture reachable, static >= dynamic, target inside the phantom).
+    /// Ranges and consistency (puncture reachable, static >= dynamic, target inside the phantom,
+    /// beads and vessel inside the phantom and off the target path).
     void validate(const std::string& path = "phantom") const;
     /// m, sum of the layer thicknesses.
     double totalThickness() const;
