@@ -17,6 +17,7 @@ add_executable(needlesteer
   cli/main.cpp
   cli/cmd_bench.cpp
   cli/cmd_check_config.cpp
+  cli/cmd_image.cpp
   cli/cmd_master.cpp
   cli/cmd_report.cpp
   cli/cmd_rig_sim.cpp
