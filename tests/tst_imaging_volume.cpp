@@ -7,6 +7,7 @@
 #include "core/imaging/nrrd_io.hpp"
 #include "core/imaging/volume_io.hpp"
 #include "core/imaging/voxel_data.hpp"
+#include "support/test_support.hpp"
 
 #include <Eigen/Geometry>
 #include <QProcess>
@@ -95,6 +96,7 @@ struct DicomSlice {
     std::array<double, 6> iop{1, 0, 0, 0, 1, 0};
     int k = 0; // pattern slice index
     std::string series = "1.2.826.0.1.3680043.9.7777.1.2";
+    QString pixelSpacing = "0.8\\0.6"; // mm: between rows, between columns
 };
 
 // A slice made by GDCM's tools from raw int16 pixels: gdcmimg makes the CT image, gdcmanon's
@@ -127,7 +129,7 @@ bool makeSlice(const QString& dir, const QString& name, int cols, int rows, cons
                               "0020,0037=" +
                                   ds({s.iop[0], s.iop[1], s.iop[2], s.iop[3], s.iop[4], s.iop[5]}),
                               "--replace",
-                              "0028,0030=0.8\\0.6",
+                              "0028,0030=" + s.pixelSpacing,
                               "--replace",
                               "0028,1052=-1000",
                               "--replace",
@@ -381,6 +383,22 @@ private slots:
         other.series = "1.2.826.0.1.3680043.9.7777.1.3";
         QVERIFY(makeSlice(twoSeries, "b.dcm", 4, 3, other));
         REQUIRE_ERROR(readDicomSeries(twoSeries.toStdString()), "two series");
+
+        const QString spacing = folder("spacing");
+        QVERIFY(makeSlice(spacing, "a.dcm", 4, 3, obliqueSlice(0, 2)));
+        DicomSlice finer = obliqueSlice(1, 2);
+        finer.pixelSpacing = "0.4\\0.6";
+        QVERIFY(makeSlice(spacing, "b.dcm", 4, 3, finer));
+        REQUIRE_ERROR(readDicomSeries(spacing.toStdString()),
+                      "b.dcm: has another pixel spacing than a.dcm (inconsistent spacing)");
+
+        const QString truncated = folder("truncated");
+        for (int k = 0; k < 3; ++k)
+            QVERIFY(makeSlice(truncated, QString("s%1.dcm").arg(k), 4, 3, obliqueSlice(k, 2)));
+        const std::string cut = (truncated + "/s1.dcm").toStdString();
+        const std::string bytes = test::readFile(cut);
+        writeFile(cut, bytes.substr(0, bytes.size() - 10));
+        REQUIRE_ERROR(readDicomSeries(truncated.toStdString()), "s1.dcm: truncated data");
 
         const QString notDicom = folder("notdicom");
         QVERIFY(makeSlice(notDicom, "a.dcm", 4, 3, obliqueSlice(0, 2)));

@@ -9,8 +9,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <gdcmAttribute.h>
+#include <gdcmExplicitDataElement.h>
 #include <gdcmImageReader.h>
 #include <gdcmImageWriter.h>
+#include <gdcmImplicitDataElement.h>
 #include <gdcmReader.h>
 #include <gdcmUIDGenerator.h>
 #include <limits>
@@ -205,11 +207,29 @@ Result<double> sortAndStep(std::vector<SliceHeader>& s, const std::string& folde
     return median;
 }
 
+/// GDCM reads a file cut short inside the Pixel Data with a warning only, the missing bytes
+/// zero: the file must be as long as its elements say.
+Status checkComplete(const gdcm::File& file, const std::string& path)
+{
+    const bool explicitVr = file.GetHeader().GetDataSetTransferSyntax().IsExplicit();
+    const std::uint64_t expected =
+        std::uint64_t{file.GetHeader().GetFullLength()} +
+        (explicitVr ? std::uint64_t{file.GetDataSet().GetLength<gdcm::ExplicitDataElement>()}
+                    : std::uint64_t{file.GetDataSet().GetLength<gdcm::ImplicitDataElement>()});
+    std::error_code ec;
+    const std::uint64_t size = fs::file_size(path, ec);
+    if (ec || size < expected)
+        return Error{path, "truncated data: the file has " + std::to_string(size) +
+                               " bytes, its elements need " + std::to_string(expected)};
+    return {};
+}
+
 Status readSlicePixels(const SliceHeader& h, Volume& v, int k)
 {
     gdcm::ImageReader reader;
     reader.SetFileName(h.path.c_str());
     if (!reader.Read()) return Error{h.path, "GDCM cannot read its image"};
+    if (auto c = checkComplete(reader.GetFile(), h.path); !c) return c;
     const gdcm::Image& image = reader.GetImage();
     const gdcm::PixelFormat pf = image.GetPixelFormat();
     if (pf.GetSamplesPerPixel() != 1)

@@ -4,7 +4,8 @@
 // series (Series Instance UID) with one orientation (Image Orientation (Patient)), one size and
 // pixel spacing, single-frame, one sample per pixel; slices are sorted along the normal
 // (row x column) by Image Position (Patient), the slice spacing is taken from the positions and
-// must be uniform (a gap of a whole number of steps is reported as missing slices). Stored
+// must be uniform (a gap of a whole number of steps is reported as missing slices); a file
+// shorter than its elements say is refused as truncated (GDCM only warns). Stored
 // values are rescaled (Rescale Slope / Intercept) to int16 (Hounsfield units for CT).
 #include "core/imaging/volume.hpp"
 
