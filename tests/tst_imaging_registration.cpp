@@ -86,6 +86,8 @@ private slots:
         }
         const double fre = std::sqrt(sumFre2 / kTrials);
         const double predicted = expectedFre(kFiducials.size(), kFle);
+        qInfo("RMS FRE over %d trials: %.4f mm, predicted sqrt(1 - 2/N) FLE = %.4f mm", kTrials,
+              fre * 1e3, predicted * 1e3);
         QVERIFY2(
             std::abs(fre / predicted - 1) < 0.05,
             qPrintable(
@@ -118,6 +120,8 @@ private slots:
         for (std::size_t n = 0; n < targets.size(); ++n) {
             const double simulated = std::sqrt(sum2[n] / kTrials);
             const double formula = expectedTre(kFiducials, targets[n], kFle);
+            qInfo("TRE at target %zu: Monte Carlo %.4f mm, formula %.4f mm", n, simulated * 1e3,
+                  formula * 1e3);
             QVERIFY2(std::abs(simulated / formula - 1) < 0.10,
                      qPrintable(QString("target %1: simulated %2 mm, formula %3 mm")
                                     .arg(n)

@@ -172,6 +172,7 @@ private slots:
             double best = 1;
             for (const auto& b : beads)
                 best = std::min(best, (b.centroidLps - truth).norm());
+            qInfo("bead %d found %.4f mm from its true LPS position", n, best * 1e3);
             // Within 0.2 mm: under half the smallest voxel edge (0.5 mm; slices are 1 mm).
             QVERIFY2(best < 0.2e-3, qPrintable(QString("bead %1: %2 mm").arg(n).arg(best * 1e3)));
         }
