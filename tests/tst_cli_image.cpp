@@ -50,8 +50,7 @@ private slots:
         QFETCH(QString, format);
         QTemporaryDir dir;
         const std::string out = dir.path().toStdString();
-        auto r =
-            runCli({"phantom-image", "--out", out, "--format", format.toStdString()}, {}, 120000);
+        auto r = runCli({"phantom-image", "--out", out, "--format", format.toStdString()}, {}, 120000);
         QVERIFY2(r.exitCode == 0, r.err.c_str());
         const Json written = lastJson(r.out);
         const std::string image = written["image"];
@@ -65,8 +64,7 @@ private slots:
         const imaging::RigidTransform toImage = sim::phantomRobotToImage();
         for (int a = 0; a < 3; ++a) {
             const Json& axis = info["direction"][std::string(1, "ijk"[a])];
-            QVERIFY((Eigen::Vector3d(axis[0], axis[1], axis[2]) - toImage.rotation.col(a)).norm() <
-                    1e-6);
+            QVERIFY((Eigen::Vector3d(axis[0], axis[1], axis[2]) - toImage.rotation.col(a)).norm() < 1e-6);
         }
         QVERIFY(info["value_range"][0].get<int>() < -900);
         QVERIFY(info["value_range"][1].get<int>() > 2000);
@@ -78,8 +76,8 @@ private slots:
         QVERIFY2(r.exitCode == 0, r.err.c_str());
         const std::string beads = out + "/beads_image.txt";
         writeFile(beads, r.out);
-        r = runCli({"register", "--image-points", beads, "--robot-points", written["beads_robot"],
-                    "--match", "--json"});
+        r = runCli(
+            {"register", "--image-points", beads, "--robot-points", written["beads_robot"], "--match", "--json"});
         QVERIFY2(r.exitCode == 0, r.err.c_str());
         const Json reg = lastJson(r.out);
         QCOMPARE(reg["points"].size(), std::size_t{6});
@@ -101,8 +99,7 @@ private slots:
             const double e = (found.apply(p) - truth.apply(p)).norm() * 1e3;
             QVERIFY2(e < voxel, qPrintable(QString("%1 mm").arg(e)));
         }
-        QVERIFY((mmVec(truthFile["target"]["robot_mm"]) - Eigen::Vector3d(0, 0, -0.040)).norm() <
-                1e-9);
+        QVERIFY((mmVec(truthFile["target"]["robot_mm"]) - Eigen::Vector3d(0, 0, -0.040)).norm() < 1e-9);
     }
 
     void registerPairedTextAndRefusals()
@@ -129,13 +126,11 @@ private slots:
         writeFile(robot, "10 0 0\n10 20 0\n");
         r = runCli({"register", "--image-points", image, "--robot-points", robot});
         QCOMPARE(r.exitCode, 1);
-        QVERIFY2(r.err.find("4 image points but 2 robot points") != std::string::npos,
-                 r.err.c_str());
+        QVERIFY2(r.err.find("4 image points but 2 robot points") != std::string::npos, r.err.c_str());
         writeFile(robot, "10 0 0\n10 20,5 0\n");
         r = runCli({"register", "--image-points", image, "--robot-points", robot});
         QCOMPARE(r.exitCode, 2);
-        QVERIFY2(r.err.find("robot.txt: line 2: 4 numbers, expected [LABEL] X Y Z (mm)") !=
-                     std::string::npos,
+        QVERIFY2(r.err.find("robot.txt: line 2: 4 numbers, expected [LABEL] X Y Z (mm)") != std::string::npos,
                  r.err.c_str());
         writeFile(image, "0 0 0\n1 1 1\n2 2 2\n");
         writeFile(robot, "0 0 0\n1 1 1\n2 2 2\n");

@@ -14,17 +14,15 @@ using namespace ns::imaging;
 
 namespace {
 
-const RigidTransform kTruth{
-    (Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.3, -0.5, 0.8).normalized())).toRotationMatrix(),
-    Eigen::Vector3d(0.120, -0.045, 0.310)};
+const RigidTransform kTruth{(Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.3, -0.5, 0.8).normalized())).toRotationMatrix(),
+                            Eigen::Vector3d(0.120, -0.045, 0.310)};
 
 // Six fiducials around a 60 mm phantom (m, image frame).
 const std::vector<Eigen::Vector3d> kFiducials = {{0.030, 0.000, -0.010}, {-0.028, 0.010, -0.012},
                                                  {0.005, 0.032, -0.030}, {-0.004, -0.030, -0.035},
                                                  {0.020, 0.018, -0.055}, {-0.018, -0.015, -0.060}};
 
-std::vector<Eigen::Vector3d> mapped(const std::vector<Eigen::Vector3d>& points,
-                                    const RigidTransform& t)
+std::vector<Eigen::Vector3d> mapped(const std::vector<Eigen::Vector3d>& points, const RigidTransform& t)
 {
     std::vector<Eigen::Vector3d> out;
     for (const auto& p : points)
@@ -33,8 +31,7 @@ std::vector<Eigen::Vector3d> mapped(const std::vector<Eigen::Vector3d>& points,
 }
 
 // Isotropic noise whose 3-D RMS is fle (sigma fle / sqrt(3) per axis).
-std::vector<Eigen::Vector3d> noisy(const std::vector<Eigen::Vector3d>& points, double fle,
-                                   std::mt19937_64& rng)
+std::vector<Eigen::Vector3d> noisy(const std::vector<Eigen::Vector3d>& points, double fle, std::mt19937_64& rng)
 {
     std::normal_distribution<double> n(0, fle / std::sqrt(3.0));
     std::vector<Eigen::Vector3d> out;
@@ -78,24 +75,19 @@ private slots:
             double sum2 = 0;
             for (double e : r->pointErrors)
                 sum2 += e * e;
-            QVERIFY(std::abs(std::sqrt(sum2 / static_cast<double>(kFiducials.size())) - r->fre) <
-                    1e-15);
+            QVERIFY(std::abs(std::sqrt(sum2 / static_cast<double>(kFiducials.size())) - r->fre) < 1e-15);
             sumFre2 += r->fre * r->fre;
-            sumCentroid2 +=
-                (r->imageToRobot.apply(centroid) - kTruth.apply(centroid)).squaredNorm();
+            sumCentroid2 += (r->imageToRobot.apply(centroid) - kTruth.apply(centroid)).squaredNorm();
         }
         const double fre = std::sqrt(sumFre2 / kTrials);
         const double predicted = expectedFre(kFiducials.size(), kFle);
-        qInfo("RMS FRE over %d trials: %.4f mm, predicted sqrt(1 - 2/N) FLE = %.4f mm", kTrials,
-              fre * 1e3, predicted * 1e3);
-        QVERIFY2(
-            std::abs(fre / predicted - 1) < 0.05,
-            qPrintable(
-                QString("RMS FRE %1 mm, predicted %2 mm").arg(fre * 1e3).arg(predicted * 1e3)));
+        qInfo("RMS FRE over %d trials: %.4f mm, predicted sqrt(1 - 2/N) FLE = %.4f mm", kTrials, fre * 1e3,
+              predicted * 1e3);
+        QVERIFY2(std::abs(fre / predicted - 1) < 0.05,
+                 qPrintable(QString("RMS FRE %1 mm, predicted %2 mm").arg(fre * 1e3).arg(predicted * 1e3)));
         // At the centroid the TRE is FLE / sqrt(N).
         const double centroidTre = std::sqrt(sumCentroid2 / kTrials);
-        QVERIFY2(std::abs(centroidTre / (kFle / std::sqrt(6.0)) - 1) < 0.1,
-                 qPrintable(QString::number(centroidTre)));
+        QVERIFY2(std::abs(centroidTre / (kFle / std::sqrt(6.0)) - 1) < 0.1, qPrintable(QString::number(centroidTre)));
         QCOMPARE(expectedTre(kFiducials, centroid, kFle), kFle / std::sqrt(6.0));
     }
 
@@ -103,10 +95,8 @@ private slots:
     {
         constexpr double kFle = 0.4e-3;
         constexpr int kTrials = 2000;
-        const std::vector<Eigen::Vector3d> targets = {{0.0, 0.0, -0.040},
-                                                      {0.030, -0.020, -0.080},
-                                                      {-0.050, 0.060, 0.020},
-                                                      {0.0, 0.0, -0.150}};
+        const std::vector<Eigen::Vector3d> targets = {
+            {0.0, 0.0, -0.040}, {0.030, -0.020, -0.080}, {-0.050, 0.060, 0.020}, {0.0, 0.0, -0.150}};
         const auto robot = mapped(kFiducials, kTruth);
         std::mt19937_64 rng(2026);
         std::vector<double> sum2(targets.size(), 0);
@@ -114,14 +104,12 @@ private slots:
             auto r = registerPaired(noisy(kFiducials, kFle, rng), robot);
             QVERIFY(r.ok());
             for (std::size_t n = 0; n < targets.size(); ++n)
-                sum2[n] +=
-                    (r->imageToRobot.apply(targets[n]) - kTruth.apply(targets[n])).squaredNorm();
+                sum2[n] += (r->imageToRobot.apply(targets[n]) - kTruth.apply(targets[n])).squaredNorm();
         }
         for (std::size_t n = 0; n < targets.size(); ++n) {
             const double simulated = std::sqrt(sum2[n] / kTrials);
             const double formula = expectedTre(kFiducials, targets[n], kFle);
-            qInfo("TRE at target %zu: Monte Carlo %.4f mm, formula %.4f mm", n, simulated * 1e3,
-                  formula * 1e3);
+            qInfo("TRE at target %zu: Monte Carlo %.4f mm, formula %.4f mm", n, simulated * 1e3, formula * 1e3);
             QVERIFY2(std::abs(simulated / formula - 1) < 0.10,
                      qPrintable(QString("target %1: simulated %2 mm, formula %3 mm")
                                     .arg(n)
@@ -129,8 +117,7 @@ private slots:
                                     .arg(formula * 1e3)));
         }
         // Farther from the fiducials, larger TRE.
-        QVERIFY(expectedTre(kFiducials, targets[3], kFle) >
-                expectedTre(kFiducials, targets[0], kFle));
+        QVERIFY(expectedTre(kFiducials, targets[3], kFle) > expectedTre(kFiducials, targets[0], kFle));
     }
 
     void degenerateInputsRefused()
@@ -140,12 +127,10 @@ private slots:
         auto r = registerPaired(two, mapped(two, kTruth));
         QVERIFY(!r.ok());
         QVERIFY(r.error().message().find("at least 3") != std::string::npos);
-        r = registerPaired(kFiducials,
-                           std::vector<Eigen::Vector3d>(robot.begin(), robot.begin() + 5));
+        r = registerPaired(kFiducials, std::vector<Eigen::Vector3d>(robot.begin(), robot.begin() + 5));
         QVERIFY(!r.ok());
         QVERIFY(r.error().message().find("6 image points but 5 robot points") != std::string::npos);
-        const std::vector<Eigen::Vector3d> line = {
-            {0, 0, 0}, {0.01, 0.01, 0}, {0.02, 0.02, 0}, {0.05, 0.05, 0}};
+        const std::vector<Eigen::Vector3d> line = {{0, 0, 0}, {0.01, 0.01, 0}, {0.02, 0.02, 0}, {0.05, 0.05, 0}};
         r = registerPaired(line, mapped(line, kTruth));
         QVERIFY(!r.ok());
         QVERIFY(r.error().message().find("collinear") != std::string::npos);

@@ -52,8 +52,7 @@ void writeFile(const std::string& path, const std::string& bytes)
 
 std::string gzip(const std::string& bytes)
 {
-    const auto z = deflateBytes(
-        std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()), true);
+    const auto z = deflateBytes(std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()), true);
     return std::string(reinterpret_cast<const char*>(z.data()), z.size());
 }
 
@@ -63,8 +62,7 @@ void checkVoxelsAt(const Volume& v, const Eigen::Vector3d& originMm, const Eigen
     for (int k = 0; k < v.dims[2]; ++k)
         for (int j = 0; j < v.dims[1]; ++j)
             for (int i = 0; i < v.dims[0]; ++i) {
-                const Eigen::Vector3d expected =
-                    (originMm + axesMm * Eigen::Vector3d(i, j, k)) * 1e-3;
+                const Eigen::Vector3d expected = (originMm + axesMm * Eigen::Vector3d(i, j, k)) * 1e-3;
                 QVERIFY2((v.ijkToLps(Eigen::Vector3d(i, j, k)) - expected).norm() < 1e-9,
                          qPrintable(QString("voxel %1 %2 %3").arg(i).arg(j).arg(k)));
                 QCOMPARE(v.at(i, j, k), pattern(i, j, k));
@@ -111,10 +109,9 @@ bool makeSlice(const QString& dir, const QString& name, int cols, int rows, cons
         }
     const QString rawPath = dir + "/" + name + ".raw", tmp = dir + "/" + name + ".tmp";
     writeFile(rawPath.toStdString(), raw);
-    if (!run(tool("gdcmimg"),
-             {"--size", QString("%1,%2").arg(cols).arg(rows), "--depth", "16", "--sign", "1", "-C",
-              "1.2.840.10008.5.1.4.1.1.2", "-T", "1.2.826.0.1.3680043.9.7777.1", "-S",
-              QString::fromStdString(s.series), "-i", rawPath, "-o", tmp}))
+    if (!run(tool("gdcmimg"), {"--size", QString("%1,%2").arg(cols).arg(rows), "--depth", "16", "--sign", "1", "-C",
+                               "1.2.840.10008.5.1.4.1.1.2", "-T", "1.2.826.0.1.3680043.9.7777.1", "-S",
+                               QString::fromStdString(s.series), "-i", rawPath, "-o", tmp}))
         return false;
     const auto ds = [](std::initializer_list<double> v) {
         QStringList parts;
@@ -126,8 +123,7 @@ bool makeSlice(const QString& dir, const QString& name, int cols, int rows, cons
                               "--replace",
                               "0020,0032=" + ds({s.ippMm[0], s.ippMm[1], s.ippMm[2]}),
                               "--replace",
-                              "0020,0037=" +
-                                  ds({s.iop[0], s.iop[1], s.iop[2], s.iop[3], s.iop[4], s.iop[5]}),
+                              "0020,0037=" + ds({s.iop[0], s.iop[1], s.iop[2], s.iop[3], s.iop[4], s.iop[5]}),
                               "--replace",
                               "0028,0030=" + s.pixelSpacing,
                               "--replace",
@@ -147,9 +143,9 @@ bool makeSlice(const QString& dir, const QString& name, int cols, int rows, cons
 }
 
 // Oblique orientation: rows along a, columns along b, normal a x b.
-const Eigen::Matrix3d kOblique = (Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()) *
-                                  Eigen::AngleAxisd(-0.3, Eigen::Vector3d::UnitX()))
-                                     .toRotationMatrix();
+const Eigen::Matrix3d kOblique =
+    (Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-0.3, Eigen::Vector3d::UnitX()))
+        .toRotationMatrix();
 
 DicomSlice obliqueSlice(int k, double stepMm)
 {
@@ -168,12 +164,12 @@ bool needGdcmTools()
     return !tool("gdcmimg").isEmpty() && !tool("gdcmanon").isEmpty();
 }
 
-#define REQUIRE_ERROR(result, needle)                                                              \
-    do {                                                                                           \
-        const auto& r_ = (result);                                                                 \
-        QVERIFY2(!r_.ok(), "accepted a bad file");                                                 \
-        const std::string m_ = r_.error().message();                                               \
-        QVERIFY2(m_.find(needle) != std::string::npos, m_.c_str());                                \
+#define REQUIRE_ERROR(result, needle)                                                                                  \
+    do {                                                                                                               \
+        const auto& r_ = (result);                                                                                     \
+        QVERIFY2(!r_.ok(), "accepted a bad file");                                                                     \
+        const std::string m_ = r_.error().message();                                                                   \
+        QVERIFY2(m_.find(needle) != std::string::npos, m_.c_str());                                                    \
     } while (0)
 
 } // namespace
@@ -186,13 +182,11 @@ private slots:
     {
         QTemporaryDir dir;
         const std::string path = dir.filePath("oblique.nrrd").toStdString();
-        const Eigen::Matrix3d rot =
-            (Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, 2, 3).normalized())).toRotationMatrix();
+        const Eigen::Matrix3d rot = (Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, 2, 3).normalized())).toRotationMatrix();
         const Eigen::Vector3d spacing(0.7, 0.9, 2.5);
         Eigen::Matrix3d axes = rot * spacing.asDiagonal();
-        std::string h =
-            "NRRD0004\n# oblique\ntype: short\ndimension: 3\nspace: left-posterior-superior\n"
-            "sizes: 4 3 2\nspace directions:";
+        std::string h = "NRRD0004\n# oblique\ntype: short\ndimension: 3\nspace: left-posterior-superior\n"
+                        "sizes: 4 3 2\nspace directions:";
         for (int a = 0; a < 3; ++a)
             h += " (" + mm(axes(0, a)) + "," + mm(axes(1, a)) + "," + mm(axes(2, a)) + ")";
         h += "\nkinds: domain domain domain\nendian: big\nencoding: raw\nspace origin: "
@@ -212,10 +206,9 @@ private slots:
     {
         QTemporaryDir dir;
         const std::string path = dir.filePath("ras.nrrd").toStdString();
-        const std::string h =
-            "NRRD0005\ntype: int16\ndimension: 3\nspace: right-anterior-superior\nsizes: 4 3 2\n"
-            "space directions: (0.5,0,0) (0,0.5,0) (0,0,2)\nendian: little\nencoding: gzip\n"
-            "space origin: (10,20,30)\n\n";
+        const std::string h = "NRRD0005\ntype: int16\ndimension: 3\nspace: right-anterior-superior\nsizes: 4 3 2\n"
+                              "space directions: (0.5,0,0) (0,0.5,0) (0,0,2)\nendian: little\nencoding: gzip\n"
+                              "space origin: (10,20,30)\n\n";
         writeFile(path, h + gzip(patternBytes(4, 3, 2)));
         auto v = readVolume(path);
         QVERIFY2(v.ok(), v.ok() ? "" : v.error().message().c_str());
@@ -228,12 +221,10 @@ private slots:
     void nrrdDetachedHeader()
     {
         QTemporaryDir dir;
-        writeFile(dir.filePath("data.raw").toStdString(),
-                  std::string(16, 'x') + patternBytes(4, 3, 2));
-        const std::string h =
-            "NRRD0004\ntype: short\ndimension: 3\nspace: LPS\nsizes: 4 3 2\n"
-            "space directions: (1,0,0) (0,1,0) (0,0,1)\nendian: little\nencoding: raw\n"
-            "byte skip: 16\ndata file: data.raw\n";
+        writeFile(dir.filePath("data.raw").toStdString(), std::string(16, 'x') + patternBytes(4, 3, 2));
+        const std::string h = "NRRD0004\ntype: short\ndimension: 3\nspace: LPS\nsizes: 4 3 2\n"
+                              "space directions: (1,0,0) (0,1,0) (0,0,1)\nendian: little\nencoding: raw\n"
+                              "byte skip: 16\ndata file: data.raw\n";
         writeFile(dir.filePath("vol.nhdr").toStdString(), h);
         auto v = readVolume(dir.filePath("vol.nhdr").toStdString());
         QVERIFY2(v.ok(), v.ok() ? "" : v.error().message().c_str());
@@ -246,12 +237,11 @@ private slots:
         const std::string path = dir.filePath("oblique.mha").toStdString();
         // TransformMatrix row a = direction of axis a (ITK's layout): i along (0,1,0), j along
         // (-1,0,0), k along z.
-        const std::string h =
-            "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
-            "CompressedData = False\nTransformMatrix = 0 1 0 -1 0 0 0 0 1\n"
-            "Offset = 5 -6 7.5\nCenterOfRotation = 0 0 0\nAnatomicalOrientation = PRS\n"
-            "ElementSpacing = 0.5 0.25 3\nDimSize = 4 3 2\nElementType = MET_SHORT\n"
-            "ElementDataFile = LOCAL\n";
+        const std::string h = "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
+                              "CompressedData = False\nTransformMatrix = 0 1 0 -1 0 0 0 0 1\n"
+                              "Offset = 5 -6 7.5\nCenterOfRotation = 0 0 0\nAnatomicalOrientation = PRS\n"
+                              "ElementSpacing = 0.5 0.25 3\nDimSize = 4 3 2\nElementType = MET_SHORT\n"
+                              "ElementDataFile = LOCAL\n";
         writeFile(path, h + patternBytes(4, 3, 2));
         auto v = readVolume(path);
         QVERIFY2(v.ok(), v.ok() ? "" : v.error().message().c_str());
@@ -274,15 +264,14 @@ private slots:
         QVERIFY2(v.ok(), v.ok() ? "" : v.error().message().c_str());
         checkVoxelsAt(*v, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
 
-        const auto zlib = deflateBytes(
-            std::span(reinterpret_cast<const std::uint8_t*>(patternBytes(4, 3, 2).data()), 48),
-            false);
+        const auto zlib =
+            deflateBytes(std::span(reinterpret_cast<const std::uint8_t*>(patternBytes(4, 3, 2).data()), 48), false);
         const std::string z(reinterpret_cast<const char*>(zlib.data()), zlib.size());
-        writeFile(dir.filePath("z.mha").toStdString(),
-                  "ObjectType = Image\nNDims = 3\nDimSize = 4 3 2\nElementType = "
-                  "MET_SHORT\nCompressedData = True\n"
-                  "CompressedDataSize = " +
-                      std::to_string(z.size()) + "\nElementDataFile = LOCAL\n" + z);
+        writeFile(dir.filePath("z.mha").toStdString(), "ObjectType = Image\nNDims = 3\nDimSize = 4 3 2\nElementType = "
+                                                       "MET_SHORT\nCompressedData = True\n"
+                                                       "CompressedDataSize = " +
+                                                           std::to_string(z.size()) + "\nElementDataFile = LOCAL\n" +
+                                                           z);
         auto c = readVolume(dir.filePath("z.mha").toStdString());
         QVERIFY2(c.ok(), c.ok() ? "" : c.error().message().c_str());
         checkVoxelsAt(*c, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
@@ -294,10 +283,9 @@ private slots:
         std::string floats;
         for (float f : {-1000.4f, 0.6f, 32767.0f, 12.5f})
             floats.append(reinterpret_cast<const char*>(&f), 4);
-        writeFile(dir.filePath("f.mha").toStdString(),
-                  "NDims = 3\nDimSize = 2 2 1\nElementType = MET_FLOAT\n"
-                  "ElementDataFile = LOCAL\n" +
-                      floats);
+        writeFile(dir.filePath("f.mha").toStdString(), "NDims = 3\nDimSize = 2 2 1\nElementType = MET_FLOAT\n"
+                                                       "ElementDataFile = LOCAL\n" +
+                                                           floats);
         auto v = readVolume(dir.filePath("f.mha").toStdString());
         QVERIFY2(v.ok(), v.ok() ? "" : v.error().message().c_str());
         QCOMPARE(v->voxels, (std::vector<std::int16_t>{-1000, 1, 32767, 13}));
@@ -305,18 +293,15 @@ private slots:
         const float tooBig = 40000.0f;
         for (int n = 0; n < 4; ++n)
             big.append(reinterpret_cast<const char*>(&tooBig), 4);
-        writeFile(dir.filePath("big.mha").toStdString(),
-                  "NDims = 3\nDimSize = 2 2 1\nElementType = MET_FLOAT\n"
-                  "ElementDataFile = LOCAL\n" +
-                      big);
+        writeFile(dir.filePath("big.mha").toStdString(), "NDims = 3\nDimSize = 2 2 1\nElementType = MET_FLOAT\n"
+                                                         "ElementDataFile = LOCAL\n" +
+                                                             big);
         REQUIRE_ERROR(readVolume(dir.filePath("big.mha").toStdString()), "does not fit a 16-bit");
     }
 
     void dicomSeriesFromGdcmTools()
     {
-        if (!needGdcmTools())
-            QSKIP(
-                "gdcmimg / gdcmanon (libgdcm-tools) not installed: scripts/install-deps.sh --test");
+        if (!needGdcmTools()) QSKIP("gdcmimg / gdcmanon (libgdcm-tools) not installed: scripts/install-deps.sh --test");
         QTemporaryDir dir;
         const QString series = dir.filePath("series");
         QDir().mkpath(series);
@@ -347,9 +332,7 @@ private slots:
 
     void dicomBadSeries()
     {
-        if (!needGdcmTools())
-            QSKIP(
-                "gdcmimg / gdcmanon (libgdcm-tools) not installed: scripts/install-deps.sh --test");
+        if (!needGdcmTools()) QSKIP("gdcmimg / gdcmanon (libgdcm-tools) not installed: scripts/install-deps.sh --test");
         QTemporaryDir dir;
         const auto folder = [&](const char* name) {
             const QString f = dir.filePath(name);
@@ -446,34 +429,26 @@ private slots:
     {
         QTemporaryDir dir;
         const auto path = [&](const char* name) { return dir.filePath(name).toStdString(); };
-        const std::string header =
-            "NRRD0004\ntype: short\ndimension: 3\nsizes: 4 3 2\nendian: little\n";
-        writeFile(path("trunc.nrrd"),
-                  header + "encoding: raw\n\n" + patternBytes(4, 3, 2).substr(0, 40));
+        const std::string header = "NRRD0004\ntype: short\ndimension: 3\nsizes: 4 3 2\nendian: little\n";
+        writeFile(path("trunc.nrrd"), header + "encoding: raw\n\n" + patternBytes(4, 3, 2).substr(0, 40));
         REQUIRE_ERROR(readVolume(path("trunc.nrrd")), "trunc.nrrd: truncated data");
-        writeFile(path("truncz.nrrd"),
-                  header + "encoding: gzip\n\n" + gzip(patternBytes(4, 3, 2)).substr(0, 20));
+        writeFile(path("truncz.nrrd"), header + "encoding: gzip\n\n" + gzip(patternBytes(4, 3, 2)).substr(0, 20));
         REQUIRE_ERROR(readVolume(path("truncz.nrrd")), "truncz.nrrd: truncated data");
         writeFile(path("huge.nrrd"), "NRRD0004\ntype: short\ndimension: 3\nsizes: 2000 2000 "
                                      "1000\nendian: little\nencoding: raw\n\n");
-        REQUIRE_ERROR(readVolume(path("huge.nrrd")),
-                      "huge.nrrd: the volume is 7629 MiB, larger than 2 GiB");
+        REQUIRE_ERROR(readVolume(path("huge.nrrd")), "huge.nrrd: the volume is 7629 MiB, larger than 2 GiB");
         writeFile(path("overflow.mha"),
                   "NDims = 3\nDimSize = 4294967296 4294967296 4294967296\nElementType = MET_SHORT\n"
                   "ElementDataFile = LOCAL\n");
         REQUIRE_ERROR(readVolume(path("overflow.mha")), "larger than 2 GiB");
-        writeFile(path("type.nrrd"),
-                  "NRRD0004\ntype: block\ndimension: 3\nsizes: 1 1 1\nencoding: raw\n\n\n");
-        REQUIRE_ERROR(readVolume(path("type.nrrd")),
-                      "type.nrrd: field 'type': unknown type 'block'");
-        writeFile(
-            path("type.mha"),
-            "NDims = 3\nDimSize = 1 1 1\nElementType = MET_LONG_LONG\nElementDataFile = LOCAL\n");
+        writeFile(path("type.nrrd"), "NRRD0004\ntype: block\ndimension: 3\nsizes: 1 1 1\nencoding: raw\n\n\n");
+        REQUIRE_ERROR(readVolume(path("type.nrrd")), "type.nrrd: field 'type': unknown type 'block'");
+        writeFile(path("type.mha"),
+                  "NDims = 3\nDimSize = 1 1 1\nElementType = MET_LONG_LONG\nElementDataFile = LOCAL\n");
         REQUIRE_ERROR(readVolume(path("type.mha")), "unknown element type 'MET_LONG_LONG'");
-        writeFile(
-            path("shear.nrrd"),
-            "NRRD0004\ntype: short\ndimension: 3\nspace: LPS\nsizes: 1 1 1\n"
-            "space directions: (1,0,0) (1,1,0) (0,0,1)\nendian: little\nencoding: raw\n\n\n\n");
+        writeFile(path("shear.nrrd"),
+                  "NRRD0004\ntype: short\ndimension: 3\nspace: LPS\nsizes: 1 1 1\n"
+                  "space directions: (1,0,0) (1,1,0) (0,0,1)\nendian: little\nencoding: raw\n\n\n\n");
         REQUIRE_ERROR(readVolume(path("shear.nrrd")), "not orthogonal");
         writeFile(path("noend.mha"), "NDims = 3\nDimSize = 1 1 1\nElementType = MET_SHORT\n");
         REQUIRE_ERROR(readVolume(path("noend.mha")), "no ElementDataFile");

@@ -41,8 +41,7 @@ std::string refusal(const std::function<void(Json&)>& edit)
 int huAt(const imaging::Volume& v, const Vec3& robot)
 {
     const Eigen::Vector3d ijk = v.lpsToIjk(phantomRobotToImage().apply(robot));
-    const int i = static_cast<int>(std::lround(ijk.x())),
-              j = static_cast<int>(std::lround(ijk.y())),
+    const int i = static_cast<int>(std::lround(ijk.x())), j = static_cast<int>(std::lround(ijk.y())),
               k = static_cast<int>(std::lround(ijk.z()));
     return v.contains(i, j, k) ? v.at(i, j, k) : -9999;
 }
@@ -84,8 +83,7 @@ private slots:
     void featureRefusals()
     {
         const auto check = [](const std::string& message, const char* field, const char* why) {
-            QVERIFY2(message.find(field) != std::string::npos &&
-                         message.find(why) != std::string::npos,
+            QVERIFY2(message.find(field) != std::string::npos && message.find(why) != std::string::npos,
                      message.c_str());
         };
         check(refusal([](Json& ph) {
@@ -106,8 +104,7 @@ private slots:
                   ph["beads"][1]["centre_mm"] = {1, 1, -20};
               }),
               "phantom.beads[1].centre_mm", "from the target path");
-        check(refusal([](Json& ph) { ph["beads"][1]["radius_mm"] = 0; }),
-              "phantom.beads[1].radius_mm", "out of range");
+        check(refusal([](Json& ph) { ph["beads"][1]["radius_mm"] = 0; }), "phantom.beads[1].radius_mm", "out of range");
         check(refusal([](Json& ph) {
                   ph["vessel"]["from_mm"] = {2, -30, -30};
                   ph["vessel"]["to_mm"] = {2, 30, -30};
@@ -117,12 +114,8 @@ private slots:
                   ph["vessel"]["to_mm"] = {16, 60, -48};
               }),
               "phantom.vessel.to_mm", "not inside the phantom");
-        check(refusal([](Json& ph) { ph["vessel"]["colour"] = "red"; }), "phantom.vessel.colour",
-              "unknown key");
-        check(refusal([](Json& ph) {
-                  ph["size_mm"] = {5, 100};
-              }),
-              "phantom.size_mm[0]", "lateral size");
+        check(refusal([](Json& ph) { ph["vessel"]["colour"] = "red"; }), "phantom.vessel.colour", "unknown key");
+        check(refusal([](Json& ph) { ph["size_mm"] = {5, 100}; }), "phantom.size_mm[0]", "lateral size");
     }
 
     void ctValuesAndFrame()
@@ -167,8 +160,7 @@ private slots:
         QCOMPARE(static_cast<int>(beads.size()), p.features.beadCount);
         const imaging::RigidTransform toImage = phantomRobotToImage();
         for (int n = 0; n < p.features.beadCount; ++n) {
-            const Eigen::Vector3d truth =
-                toImage.apply(p.features.beads[static_cast<std::size_t>(n)].centre);
+            const Eigen::Vector3d truth = toImage.apply(p.features.beads[static_cast<std::size_t>(n)].centre);
             double best = 1;
             for (const auto& b : beads)
                 best = std::min(best, (b.centroidLps - truth).norm());

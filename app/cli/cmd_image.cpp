@@ -38,8 +38,7 @@ std::string fixed(double v, int decimals)
 }
 std::string text3(const Eigen::Vector3d& v, double scale, int decimals = 4)
 {
-    return fixed(v.x() * scale, decimals) + " " + fixed(v.y() * scale, decimals) + " " +
-           fixed(v.z() * scale, decimals);
+    return fixed(v.x() * scale, decimals) + " " + fixed(v.y() * scale, decimals) + " " + fixed(v.z() * scale, decimals);
 }
 
 Json rotationJson(const Eigen::Matrix3d& r)
@@ -53,17 +52,15 @@ Json rotationJson(const Eigen::Matrix3d& r)
 Json infoJson(const std::string& path, const Volume& v)
 {
     const auto range = v.valueRange();
-    return {{"path", path},
-            {"dimensions", {v.dims[0], v.dims[1], v.dims[2]}},
-            {"spacing_mm", vecMm(v.spacing)},
-            {"origin_mm", vecMm(v.origin)},
-            {"direction",
-             {{"i", vec(v.direction.col(0))},
-              {"j", vec(v.direction.col(1))},
-              {"k", vec(v.direction.col(2))}}},
-            {"value_range", {range.min, range.max}},
-            {"modality", v.modality},
-            {"patient_orientation", v.patientOrientation()}};
+    return {
+        {"path", path},
+        {"dimensions", {v.dims[0], v.dims[1], v.dims[2]}},
+        {"spacing_mm", vecMm(v.spacing)},
+        {"origin_mm", vecMm(v.origin)},
+        {"direction", {{"i", vec(v.direction.col(0))}, {"j", vec(v.direction.col(1))}, {"k", vec(v.direction.col(2))}}},
+        {"value_range", {range.min, range.max}},
+        {"modality", v.modality},
+        {"patient_orientation", v.patientOrientation()}};
 }
 
 void printInfo(std::ostream& out, const std::string& path, const Volume& v)
@@ -95,8 +92,7 @@ Volume loadOrThrow(const std::string& path, CommandContext& ctx, int& rc)
 int runBeads(CommandContext& ctx, const Options& o)
 {
     imaging::BeadDetectorOptions bo;
-    if (auto t = numberOption(o, "--threshold", -32768, 32767))
-        bo.threshold = static_cast<std::int16_t>(*t);
+    if (auto t = numberOption(o, "--threshold", -32768, 32767)) bo.threshold = static_cast<std::int16_t>(*t);
     if (auto m = unsignedOption(o, "--min-voxels", 1, 1000000)) bo.minVoxels = static_cast<int>(*m);
     int rc = kExitOk;
     const Volume v = loadOrThrow(o.positional[1], ctx, rc);
@@ -109,15 +105,12 @@ int runBeads(CommandContext& ctx, const Options& o)
                             {"ijk", vec(b.centroidIjk)},
                             {"voxels", b.voxels},
                             {"peak", b.peak}});
-        ctx.out
-            << Json{{"path", o.positional[1]}, {"threshold", bo.threshold}, {"beads", list}}.dump()
-            << "\n";
+        ctx.out << Json{{"path", o.positional[1]}, {"threshold", bo.threshold}, {"beads", list}}.dump() << "\n";
     } else {
         std::vector<imaging::LabelledPoint> points;
         for (std::size_t n = 0; n < beads.size(); ++n)
             points.push_back({"bead" + std::to_string(n + 1), beads[n].centroidLps});
-        ctx.out << imaging::formatPoints(points, "beads of " + o.positional[1] +
-                                                     " (LPS, threshold " +
+        ctx.out << imaging::formatPoints(points, "beads of " + o.positional[1] + " (LPS, threshold " +
                                                      std::to_string(bo.threshold) + ")");
     }
     return beads.empty() ? kExitRefused : kExitOk;
@@ -175,17 +168,14 @@ Json truthJson(const sim::PhantomParams& p, const imaging::RigidTransform& robot
                          {"radius_mm", tidy(b.radius * 1e3)}});
     }
     Json j = {{"image_to_robot",
-               {{"rotation", rotationJson(toRobot.rotation)},
-                {"translation_mm", vecMm(toRobot.translation)}}},
+               {{"rotation", rotationJson(toRobot.rotation)}, {"translation_mm", vecMm(toRobot.translation)}}},
               {"beads", beads}};
     if (p.hasTarget)
-        j["target"] = {{"robot_mm", vecMm(p.target.centre)},
-                       {"lps_mm", vecMm(robotToImage.apply(p.target.centre))}};
+        j["target"] = {{"robot_mm", vecMm(p.target.centre)}, {"lps_mm", vecMm(robotToImage.apply(p.target.centre))}};
     if (p.features.hasVessel) {
         const auto& v = p.features.vessel;
-        j["vessel"] = {{"from_robot_mm", vecMm(v.from)},
-                       {"to_robot_mm", vecMm(v.to)},
-                       {"radius_mm", tidy(v.radius * 1e3)}};
+        j["vessel"] = {
+            {"from_robot_mm", vecMm(v.from)}, {"to_robot_mm", vecMm(v.to)}, {"radius_mm", tidy(v.radius * 1e3)}};
     }
     return j;
 }
@@ -194,29 +184,24 @@ int runPhantomImage(CommandContext& ctx)
 {
     const Options o = parseOptions(ctx.args, {"--out", "--format", "--config", "--seed"}, {});
     if (!o.positional.empty() || !o.value("--out"))
-        throw UsageError(
-            "usage: phantom-image --out DIR [--format nrrd|dicom] [--config FILE] [--seed N]");
+        throw UsageError("usage: phantom-image --out DIR [--format nrrd|dicom] [--config FILE] [--seed N]");
     const std::string format = o.value("--format").value_or("nrrd");
-    if (format != "nrrd" && format != "dicom")
-        throw UsageError("--format: '" + format + "' is neither nrrd nor dicom");
+    if (format != "nrrd" && format != "dicom") throw UsageError("--format: '" + format + "' is neither nrrd nor dicom");
     const Json config = loadConfigJson(o);
-    const sim::PhantomParams phantom =
-        sim::PhantomParams::fromJson(JsonReader(config, "").object("phantom"));
+    const sim::PhantomParams phantom = sim::PhantomParams::fromJson(JsonReader(config, "").object("phantom"));
     if (phantom.features.beadCount == 0) {
         ctx.err << "needlesteer phantom-image: the configuration's phantom has no fiducial beads "
                    "(phantom.beads)\n";
         return kExitRefused;
     }
     sim::PhantomImageOptions io;
-    if (auto s = unsignedOption(o, "--seed", 0, std::numeric_limits<std::uint64_t>::max()))
-        io.seed = *s;
+    if (auto s = unsignedOption(o, "--seed", 0, std::numeric_limits<std::uint64_t>::max())) io.seed = *s;
     const Volume ct = sim::makePhantomCt(phantom, io);
     const std::filesystem::path dir(*o.value("--out"));
     std::filesystem::create_directories(dir);
-    const std::filesystem::path image =
-        format == "nrrd" ? dir / "phantom_ct.nrrd" : dir / "phantom_ct";
-    const Status written = format == "nrrd" ? imaging::writeNrrd(ct, image.string())
-                                            : imaging::writeDicomSeries(ct, image.string());
+    const std::filesystem::path image = format == "nrrd" ? dir / "phantom_ct.nrrd" : dir / "phantom_ct";
+    const Status written =
+        format == "nrrd" ? imaging::writeNrrd(ct, image.string()) : imaging::writeDicomSeries(ct, image.string());
     if (!written) {
         ctx.err << "needlesteer phantom-image: " << written.error().message() << "\n";
         return kExitRefused;
@@ -224,10 +209,8 @@ int runPhantomImage(CommandContext& ctx)
     const imaging::RigidTransform toImage = sim::phantomRobotToImage();
     std::vector<imaging::LabelledPoint> robot;
     for (int n = 0; n < phantom.features.beadCount; ++n)
-        robot.push_back({"bead" + std::to_string(n + 1),
-                         phantom.features.beads[static_cast<std::size_t>(n)].centre});
-    writeText(dir / "beads_robot.txt",
-              imaging::formatPoints(robot, "the phantom's beads in the robot frame"));
+        robot.push_back({"bead" + std::to_string(n + 1), phantom.features.beads[static_cast<std::size_t>(n)].centre});
+    writeText(dir / "beads_robot.txt", imaging::formatPoints(robot, "the phantom's beads in the robot frame"));
     writeText(dir / "phantom_truth.json", truthJson(phantom, toImage).dump(2) + "\n");
     ctx.out << Json{{"image", image.string()},
                     {"format", format},
@@ -267,8 +250,7 @@ std::vector<Eigen::Vector3d> pointsOrThrow(const std::string& option, const Opti
     return out;
 }
 
-void printRegistration(std::ostream& out, const imaging::Registration& r,
-                       const std::vector<std::string>& labels)
+void printRegistration(std::ostream& out, const imaging::Registration& r, const std::vector<std::string>& labels)
 {
     out << "rotation (image -> robot):\n";
     for (int i = 0; i < 3; ++i)
@@ -283,11 +265,9 @@ void printRegistration(std::ostream& out, const imaging::Registration& r,
 
 int runRegister(CommandContext& ctx)
 {
-    const Options o =
-        parseOptions(ctx.args, {"--image-points", "--robot-points"}, {"--json", "--match"});
+    const Options o = parseOptions(ctx.args, {"--image-points", "--robot-points"}, {"--json", "--match"});
     if (!o.positional.empty() || !o.value("--image-points") || !o.value("--robot-points"))
-        throw UsageError(
-            "usage: register --image-points FILE --robot-points FILE [--match] [--json]");
+        throw UsageError("usage: register --image-points FILE --robot-points FILE [--match] [--json]");
     std::vector<imaging::LabelledPoint> imageLabelled, robotLabelled;
     const auto image = pointsOrThrow("--image-points", o, imageLabelled);
     const auto robot = pointsOrThrow("--robot-points", o, robotLabelled);
@@ -298,8 +278,7 @@ int runRegister(CommandContext& ctx)
     if (o.has("--match")) {
         auto u = imaging::registerUnordered(image, robot);
         if (u) pairing = u->pairing;
-        r = u ? Result<imaging::Registration>(u->registration)
-              : Result<imaging::Registration>(u.error());
+        r = u ? Result<imaging::Registration>(u->registration) : Result<imaging::Registration>(u.error());
     } else {
         r = imaging::registerPaired(image, robot);
     }
@@ -310,8 +289,7 @@ int runRegister(CommandContext& ctx)
     std::vector<std::string> labels;
     Json points = Json::array();
     for (std::size_t n = 0; n < image.size(); ++n) {
-        const std::string a =
-            imageLabelled[n].label.empty() ? std::to_string(n + 1) : imageLabelled[n].label;
+        const std::string a = imageLabelled[n].label.empty() ? std::to_string(n + 1) : imageLabelled[n].label;
         const std::string& b = robotLabelled[pairing[n]].label;
         labels.push_back(b.empty() || b == a ? a : a + "/" + b);
         points.push_back({{"image", a},

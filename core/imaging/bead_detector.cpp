@@ -14,8 +14,7 @@ struct Component {
     std::int16_t peak = 0;
 };
 
-Component flood(const Volume& v, std::int16_t threshold, int i0, int j0, int k0,
-                std::vector<std::uint8_t>& seen)
+Component flood(const Volume& v, std::int16_t threshold, int i0, int j0, int k0, std::vector<std::uint8_t>& seen)
 {
     Component c;
     std::vector<std::array<int, 3>> stack{{i0, j0, k0}};

@@ -21,7 +21,6 @@ struct DetectedBead {
 };
 
 /// The beads of `volume`, ordered by their first voxel in memory order (k, then j, then i).
-std::vector<DetectedBead> detectBeads(const Volume& volume,
-                                      const BeadDetectorOptions& options = {});
+std::vector<DetectedBead> detectBeads(const Volume& volume, const BeadDetectorOptions& options = {});
 
 } // namespace ns::imaging

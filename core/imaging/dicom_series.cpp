@@ -55,9 +55,8 @@ std::string tagText(const gdcm::DataSet& ds, const gdcm::Tag& tag)
     return s;
 }
 
-Result<std::vector<double>> decimalStrings(const gdcm::DataSet& ds, const gdcm::Tag& tag,
-                                           std::size_t count, const std::string& what,
-                                           const std::string& name)
+Result<std::vector<double>> decimalStrings(const gdcm::DataSet& ds, const gdcm::Tag& tag, std::size_t count,
+                                           const std::string& what, const std::string& name)
 {
     std::string text = tagText(ds, tag);
     if (text.empty()) return Error{what, "no " + name};
@@ -76,8 +75,7 @@ Result<SliceHeader> readSliceHeader(const std::string& path)
     h.series = tagText(ds, kSeriesUid);
     h.modality = tagText(ds, kModality);
     if (const std::string frames = tagText(ds, kFrames); !frames.empty() && frames != "1")
-        return Error{path,
-                     "is a multi-frame image (" + frames + " frames); single-frame slices only"};
+        return Error{path, "is a multi-frame image (" + frames + " frames); single-frame slices only"};
     gdcm::Attribute<0x0028, 0x0010> rows{};
     gdcm::Attribute<0x0028, 0x0011> columns{};
     if (!ds.FindDataElement(rows.GetTag()) || !ds.FindDataElement(columns.GetTag()))
@@ -95,8 +93,7 @@ Result<SliceHeader> readSliceHeader(const std::string& path)
     h.position = Eigen::Vector3d((*position)[0], (*position)[1], (*position)[2]);
     std::copy(orientation->begin(), orientation->end(), h.orientation.begin());
     h.pixelSpacing = {(*spacing)[0], (*spacing)[1]};
-    if (!(h.pixelSpacing[0] > 0 && h.pixelSpacing[1] > 0))
-        return Error{path, "Pixel Spacing must be > 0"};
+    if (!(h.pixelSpacing[0] > 0 && h.pixelSpacing[1] > 0)) return Error{path, "Pixel Spacing must be > 0"};
     return h;
 }
 
@@ -107,8 +104,7 @@ Result<std::vector<SliceHeader>> readHeaders(const std::string& folder)
     std::vector<std::string> files;
     for (const auto& e : fs::directory_iterator(folder, ec)) {
         const std::string name = e.path().filename().string();
-        if (e.is_regular_file() && name.front() != '.' && name != "DICOMDIR")
-            files.push_back(e.path().string());
+        if (e.is_regular_file() && name.front() != '.' && name != "DICOMDIR") files.push_back(e.path().string());
     }
     if (ec) return Error{folder, "cannot be listed (" + ec.message() + ")"};
     if (files.empty()) return Error{folder, "holds no files"};
@@ -136,28 +132,22 @@ Status checkConsistent(const std::vector<SliceHeader>& s, const std::string& fol
     const SliceHeader& first = s.front();
     for (const auto& h : s) {
         if (h.series != first.series)
-            return Error{folder, "holds two series (Series Instance UID " +
-                                     quoteToken(first.series, 64) + " in " +
-                                     fs::path(first.path).filename().string() + ", " +
-                                     quoteToken(h.series, 64) + " in " +
-                                     fs::path(h.path).filename().string() + ")"};
+            return Error{folder, "holds two series (Series Instance UID " + quoteToken(first.series, 64) + " in " +
+                                     fs::path(first.path).filename().string() + ", " + quoteToken(h.series, 64) +
+                                     " in " + fs::path(h.path).filename().string() + ")"};
         for (std::size_t n = 0; n < 6; ++n)
             if (std::abs(h.orientation[n] - first.orientation[n]) > 1e-4)
-                return Error{h.path, "has another orientation than " +
-                                         fs::path(first.path).filename().string() +
+                return Error{h.path, "has another orientation than " + fs::path(first.path).filename().string() +
                                          " (a series with two orientations)"};
         if (h.rows != first.rows || h.columns != first.columns)
-            return Error{h.path,
-                         "has another size than " + fs::path(first.path).filename().string()};
+            return Error{h.path, "has another size than " + fs::path(first.path).filename().string()};
         if (std::abs(h.pixelSpacing[0] - first.pixelSpacing[0]) > 1e-4 ||
             std::abs(h.pixelSpacing[1] - first.pixelSpacing[1]) > 1e-4)
-            return Error{h.path, "has another pixel spacing than " +
-                                     fs::path(first.path).filename().string() +
+            return Error{h.path, "has another pixel spacing than " + fs::path(first.path).filename().string() +
                                      " (inconsistent spacing)"};
     }
     const Eigen::Matrix3d d = directionOf(first);
-    if (std::abs(d.col(0).dot(d.col(1))) > 1e-4)
-        return Error{first.path, "Image Orientation axes are not orthogonal"};
+    if (std::abs(d.col(0).dot(d.col(1))) > 1e-4) return Error{first.path, "Image Orientation axes are not orthogonal"};
     return {};
 }
 
@@ -167,42 +157,34 @@ Result<double> sortAndStep(std::vector<SliceHeader>& s, const std::string& folde
     const Eigen::Vector3d normal = directionOf(s.front()).col(2);
     for (auto& h : s)
         h.along = h.position.dot(normal);
-    std::sort(s.begin(), s.end(),
-              [](const SliceHeader& a, const SliceHeader& b) { return a.along < b.along; });
+    std::sort(s.begin(), s.end(), [](const SliceHeader& a, const SliceHeader& b) { return a.along < b.along; });
     if (s.size() == 1) return 1.0; // one slice: a nominal 1 mm thickness
     std::vector<double> steps;
     for (std::size_t n = 1; n < s.size(); ++n) {
         const double step = s[n].along - s[n - 1].along;
         if (step < 1e-3)
-            return Error{folder, "two slices at the same position (" +
-                                     fs::path(s[n - 1].path).filename().string() + ", " +
-                                     fs::path(s[n].path).filename().string() + ")"};
-        const Eigen::Vector3d offAxis =
-            (s[n].position - s[0].position) - (s[n].along - s[0].along) * normal;
+            return Error{folder, "two slices at the same position (" + fs::path(s[n - 1].path).filename().string() +
+                                     ", " + fs::path(s[n].path).filename().string() + ")"};
+        const Eigen::Vector3d offAxis = (s[n].position - s[0].position) - (s[n].along - s[0].along) * normal;
         if (offAxis.norm() > 0.01)
-            return Error{s[n].path,
-                         "is not stacked along the slice normal (tilted or shifted stack)"};
+            return Error{s[n].path, "is not stacked along the slice normal (tilted or shifted stack)"};
         steps.push_back(step);
     }
     std::vector<double> sorted = steps;
-    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2),
-                     sorted.end());
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
     const double median = sorted[sorted.size() / 2];
     for (std::size_t n = 0; n < steps.size(); ++n) {
         if (std::abs(steps[n] - median) <= 1e-3 + 1e-3 * median) continue;
         const double ratio = steps[n] / median;
-        const std::string between = fs::path(s[n].path).filename().string() + " (at " +
-                                    formatDecimal(s[n].along, 6) + " mm) and " +
-                                    fs::path(s[n + 1].path).filename().string() + " (at " +
+        const std::string between = fs::path(s[n].path).filename().string() + " (at " + formatDecimal(s[n].along, 6) +
+                                    " mm) and " + fs::path(s[n + 1].path).filename().string() + " (at " +
                                     formatDecimal(s[n + 1].along, 6) + " mm)";
         if (ratio > 1.5 && std::abs(ratio - std::round(ratio)) < 0.05)
-            return Error{folder, "missing slices: " +
-                                     std::to_string(static_cast<long>(std::round(ratio)) - 1) +
-                                     " between " + between + ", the step elsewhere is " +
-                                     formatDecimal(median, 6) + " mm"};
-        return Error{folder, "inconsistent slice spacing: " + formatDecimal(steps[n], 6) +
-                                 " mm between " + between + ", " + formatDecimal(median, 6) +
-                                 " mm elsewhere"};
+            return Error{folder, "missing slices: " + std::to_string(static_cast<long>(std::round(ratio)) - 1) +
+                                     " between " + between + ", the step elsewhere is " + formatDecimal(median, 6) +
+                                     " mm"};
+        return Error{folder, "inconsistent slice spacing: " + formatDecimal(steps[n], 6) + " mm between " + between +
+                                 ", " + formatDecimal(median, 6) + " mm elsewhere"};
     }
     return median;
 }
@@ -219,8 +201,8 @@ Status checkComplete(const gdcm::File& file, const std::string& path)
     std::error_code ec;
     const std::uint64_t size = fs::file_size(path, ec);
     if (ec || size < expected)
-        return Error{path, "truncated data: the file has " + std::to_string(size) +
-                               " bytes, its elements need " + std::to_string(expected)};
+        return Error{path, "truncated data: the file has " + std::to_string(size) + " bytes, its elements need " +
+                               std::to_string(expected)};
     return {};
 }
 
@@ -232,8 +214,7 @@ Status readSlicePixels(const SliceHeader& h, Volume& v, int k)
     if (auto c = checkComplete(reader.GetFile(), h.path); !c) return c;
     const gdcm::Image& image = reader.GetImage();
     const gdcm::PixelFormat pf = image.GetPixelFormat();
-    if (pf.GetSamplesPerPixel() != 1)
-        return Error{h.path, "has more than one sample per pixel (colour)"};
+    if (pf.GetSamplesPerPixel() != 1) return Error{h.path, "has more than one sample per pixel (colour)"};
     VoxelType type{};
     switch (pf.GetScalarType()) {
     case gdcm::PixelFormat::INT8: type = VoxelType::Int8; break;
@@ -242,9 +223,7 @@ Status readSlicePixels(const SliceHeader& h, Volume& v, int k)
     case gdcm::PixelFormat::UINT16: type = VoxelType::UInt16; break;
     case gdcm::PixelFormat::INT32: type = VoxelType::Int32; break;
     case gdcm::PixelFormat::UINT32: type = VoxelType::UInt32; break;
-    default:
-        return Error{h.path,
-                     std::string("pixel type ") + pf.GetScalarTypeAsString() + " is not supported"};
+    default: return Error{h.path, std::string("pixel type ") + pf.GetScalarTypeAsString() + " is not supported"};
     }
     const std::size_t count = std::size_t{h.rows} * h.columns;
     std::vector<char> buffer(image.GetBufferLength());
@@ -264,10 +243,8 @@ Status readSlicePixels(const SliceHeader& h, Volume& v, int k)
         default: stored = *reinterpret_cast<const std::uint32_t*>(p); break;
         }
         const double value = std::round(stored * slope + intercept);
-        if (!(value >= std::numeric_limits<std::int16_t>::min() &&
-              value <= std::numeric_limits<std::int16_t>::max()))
-            return Error{h.path,
-                         "rescaled value " + formatDecimal(value) + " does not fit a 16-bit voxel"};
+        if (!(value >= std::numeric_limits<std::int16_t>::min() && value <= std::numeric_limits<std::int16_t>::max()))
+            return Error{h.path, "rescaled value " + formatDecimal(value) + " does not fit a 16-bit voxel"};
         v.voxels[base + n] = static_cast<std::int16_t>(value);
     }
     return {};
@@ -284,14 +261,12 @@ Result<Volume> readDicomSeries(const std::string& folder)
     auto step = sortAndStep(s, folder);
     if (!step) return step.error();
     const SliceHeader& first = s.front();
-    if (auto c = checkVolumeSize({std::int64_t{first.columns}, std::int64_t{first.rows},
-                                  static_cast<std::int64_t>(s.size())},
-                                 2, folder);
+    if (auto c = checkVolumeSize(
+            {std::int64_t{first.columns}, std::int64_t{first.rows}, static_cast<std::int64_t>(s.size())}, 2, folder);
         !c)
         return c.error();
     Volume v;
-    v.dims = {static_cast<int>(first.columns), static_cast<int>(first.rows),
-              static_cast<int>(s.size())};
+    v.dims = {static_cast<int>(first.columns), static_cast<int>(first.rows), static_cast<int>(s.size())};
     v.spacing = Eigen::Vector3d(first.pixelSpacing[1], first.pixelSpacing[0], *step) * 1e-3;
     v.origin = first.position * 1e-3;
     v.direction = directionOf(first);
@@ -305,8 +280,7 @@ Result<Volume> readDicomSeries(const std::string& folder)
 
 namespace {
 
-void setText(gdcm::DataSet& ds, std::uint16_t group, std::uint16_t element, gdcm::VR vr,
-             std::string value)
+void setText(gdcm::DataSet& ds, std::uint16_t group, std::uint16_t element, gdcm::VR vr, std::string value)
 {
     if (value.size() % 2) value += vr == gdcm::VR::UI ? '\0' : ' ';
     gdcm::DataElement de(gdcm::Tag(group, element));
@@ -327,8 +301,7 @@ struct SeriesUids {
     std::string study, series, frame;
 };
 
-Status writeSlice(const Volume& v, int k, const std::string& path, const SeriesUids& uids,
-                  const DicomWriteOptions& o)
+Status writeSlice(const Volume& v, int k, const std::string& path, const SeriesUids& uids, const DicomWriteOptions& o)
 {
     constexpr double kIntercept = -1024;
     gdcm::ImageWriter writer;
@@ -351,8 +324,7 @@ Status writeSlice(const Volume& v, int k, const std::string& path, const SeriesU
     image.SetSpacing(2, v.spacing[2] * 1e3);
     image.SetIntercept(kIntercept);
     image.SetSlope(1);
-    const std::size_t count =
-        static_cast<std::size_t>(v.dims[0]) * static_cast<std::size_t>(v.dims[1]);
+    const std::size_t count = static_cast<std::size_t>(v.dims[0]) * static_cast<std::size_t>(v.dims[1]);
     std::vector<std::int16_t> stored(count);
     for (std::size_t n = 0; n < count; ++n) {
         const int value = v.voxels[v.index(0, 0, k) + n] - static_cast<int>(kIntercept);
@@ -361,8 +333,7 @@ Status writeSlice(const Volume& v, int k, const std::string& path, const SeriesU
         stored[n] = static_cast<std::int16_t>(value);
     }
     gdcm::DataElement pixels(kPixelData);
-    pixels.SetByteValue(reinterpret_cast<const char*>(stored.data()),
-                        static_cast<std::uint32_t>(count * 2));
+    pixels.SetByteValue(reinterpret_cast<const char*>(stored.data()), static_cast<std::uint32_t>(count * 2));
     image.SetDataElement(pixels);
     gdcm::DataSet& ds = writer.GetFile().GetDataSet();
     gdcm::UIDGenerator uid;
@@ -380,11 +351,9 @@ Status writeSlice(const Volume& v, int k, const std::string& path, const SeriesU
     setText(ds, 0x0020, 0x0011, gdcm::VR::IS, "1");
     setText(ds, 0x0020, 0x0013, gdcm::VR::IS, std::to_string(k + 1));
     setText(ds, 0x0020, 0x0032, gdcm::VR::DS, decimalList({ipp[0], ipp[1], ipp[2]}));
-    setText(ds, 0x0020, 0x0037, gdcm::VR::DS,
-            decimalList({iop[0], iop[1], iop[2], iop[3], iop[4], iop[5]}));
+    setText(ds, 0x0020, 0x0037, gdcm::VR::DS, decimalList({iop[0], iop[1], iop[2], iop[3], iop[4], iop[5]}));
     setText(ds, 0x0028, 0x0004, gdcm::VR::CS, "MONOCHROME2");
-    setText(ds, 0x0028, 0x0030, gdcm::VR::DS,
-            decimalList({v.spacing[1] * 1e3, v.spacing[0] * 1e3}));
+    setText(ds, 0x0028, 0x0030, gdcm::VR::DS, decimalList({v.spacing[1] * 1e3, v.spacing[0] * 1e3}));
     writer.SetFileName(path.c_str());
     if (!writer.Write()) return Error{path, "GDCM could not write the slice"};
     return {};
@@ -392,15 +361,12 @@ Status writeSlice(const Volume& v, int k, const std::string& path, const SeriesU
 
 } // namespace
 
-Status writeDicomSeries(const Volume& volume, const std::string& folder,
-                        const DicomWriteOptions& options)
+Status writeDicomSeries(const Volume& volume, const std::string& folder, const DicomWriteOptions& options)
 {
     if (auto s = checkVolume(volume, folder); !s) return s;
     const Eigen::Matrix3d& d = volume.direction;
     if ((d.col(0).cross(d.col(1)) - d.col(2)).norm() > 1e-4)
-        return Error{
-            folder,
-            "the volume's k axis is not i x j (a left-handed volume cannot be a DICOM stack)"};
+        return Error{folder, "the volume's k axis is not i x j (a left-handed volume cannot be a DICOM stack)"};
     std::error_code ec;
     fs::create_directories(folder, ec);
     if (ec) return Error{folder, "cannot be created (" + ec.message() + ")"};
@@ -412,8 +378,7 @@ Status writeDicomSeries(const Volume& volume, const std::string& folder,
     for (int k = 0; k < volume.dims[2]; ++k) {
         char name[32];
         std::snprintf(name, sizeof name, "slice_%04d.dcm", k);
-        if (auto s = writeSlice(volume, k, (fs::path(folder) / name).string(), uids, options); !s)
-            return s;
+        if (auto s = writeSlice(volume, k, (fs::path(folder) / name).string(), uids, options); !s) return s;
     }
     return {};
 }

@@ -26,7 +26,6 @@ struct DicomWriteOptions {
 /// `folder` (created): Image Position / Orientation (Patient), Pixel Spacing, Slice Thickness,
 /// Rescale Intercept -1024 / Slope 1, new Study, Series, Frame of Reference and SOP Instance UIDs.
 /// The volume's direction must be right-handed (k = i x j), as a DICOM stack is.
-Status writeDicomSeries(const Volume& volume, const std::string& folder,
-                        const DicomWriteOptions& options = {});
+Status writeDicomSeries(const Volume& volume, const std::string& folder, const DicomWriteOptions& options = {});
 
 } // namespace ns::imaging

@@ -44,16 +44,15 @@ Result<double> numberToken(std::string_view token, const std::string& field)
 {
     std::string reason;
     if (!token.empty() && token.front() == '+') token.remove_prefix(1);
-    const auto v = parseDecimal(token, -std::numeric_limits<double>::max(),
-                                std::numeric_limits<double>::max(), &reason);
+    const auto v =
+        parseDecimal(token, -std::numeric_limits<double>::max(), std::numeric_limits<double>::max(), &reason);
     if (!v) return Error{field, quoteToken(token) + " " + reason};
     return *v;
 }
 
 } // namespace
 
-Result<std::vector<double>> numbersIn(std::string_view text, std::size_t count,
-                                      const std::string& field)
+Result<std::vector<double>> numbersIn(std::string_view text, std::size_t count, const std::string& field)
 {
     std::vector<double> out;
     std::size_t pos = 0;
@@ -72,8 +71,7 @@ Result<std::vector<double>> numbersIn(std::string_view text, std::size_t count,
     }
     if (out.empty()) return Error{field, "has no numbers"};
     if (count != 0 && out.size() != count)
-        return Error{field, "has " + std::to_string(out.size()) + " numbers, expected " +
-                                std::to_string(count)};
+        return Error{field, "has " + std::to_string(out.size()) + " numbers, expected " + std::to_string(count)};
     return out;
 }
 
@@ -87,8 +85,7 @@ Result<std::vector<std::vector<double>>> vectorsIn(std::string_view text, const 
             text = trimBlanks(text.substr(4));
             continue;
         }
-        if (text.front() != '(')
-            return Error{field, "expected '(' or 'none' at " + quoteToken(text, 12)};
+        if (text.front() != '(') return Error{field, "expected '(' or 'none' at " + quoteToken(text, 12)};
         const std::size_t close = text.find(')');
         if (close == std::string_view::npos) return Error{field, "a vector has no ')'"};
         std::vector<double> group;

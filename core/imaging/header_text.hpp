@@ -14,8 +14,7 @@ std::string_view trimBlanks(std::string_view s);
 std::vector<std::string_view> splitLines(std::string_view text);
 /// Blank-separated decimal numbers, exactly `count` of them (0: any number >= 1); the error
 /// names the field and quotes the token.
-Result<std::vector<double>> numbersIn(std::string_view text, std::size_t count,
-                                      const std::string& field);
+Result<std::vector<double>> numbersIn(std::string_view text, std::size_t count, const std::string& field);
 /// NRRD vectors "(a,b,c) (d,e,f) none ...": each group's numbers; "none" gives an empty group.
 Result<std::vector<std::vector<double>>> vectorsIn(std::string_view text, const std::string& field);
 /// Lower-case ASCII copy.

@@ -4,14 +4,11 @@
 #include "core/text/number_text.hpp"
 
 #include <cmath>
-#include <filesystem>
 #include <optional>
 
 namespace ns::imaging {
 
 namespace {
-
-constexpr std::size_t kMaxHeaderBytes = 64 * 1024;
 
 struct MetaFields {
     std::optional<std::vector<double>> dimSize;
@@ -66,8 +63,7 @@ Status numbersField(std::string_view v, std::size_t count, const std::string& fi
     return {};
 }
 
-Status parseField(MetaFields& f, const std::string& key, std::string_view v,
-                  const std::string& what)
+Status parseField(MetaFields& f, const std::string& key, std::string_view v, const std::string& what)
 {
     const std::string field = what + ": " + key;
     if (key == "objecttype") {
@@ -117,8 +113,7 @@ Status fillGeometry(const MetaFields& f, Volume& v, const std::string& what)
     std::array<std::int64_t, 3> dims{};
     for (std::size_t a = 0; a < 3; ++a) {
         const double s = (*f.dimSize)[a];
-        if (s < 1 || s != std::floor(s) || s > 1e12)
-            return Error{what, "DimSize must be whole numbers >= 1"};
+        if (s < 1 || s != std::floor(s) || s > 1e12) return Error{what, "DimSize must be whole numbers >= 1"};
         dims[a] = static_cast<std::int64_t>(s);
     }
     if (auto s = checkVolumeSize(dims, voxelTypeSize(*f.type), what); !s) return s;
@@ -154,14 +149,12 @@ Result<VolumeHeader> parseMetaImageHeader(std::string_view text, const std::stri
         if (trimBlanks(line).empty()) continue;
         const std::size_t eq = line.find('=');
         if (eq == std::string_view::npos)
-            return Error{what, "header line " + std::to_string(lineNo) + " " + quoteToken(line) +
-                                   " is not 'Key = Value'"};
+            return Error{what,
+                         "header line " + std::to_string(lineNo) + " " + quoteToken(line) + " is not 'Key = Value'"};
         const std::string key = lowerAscii(trimBlanks(line.substr(0, eq)));
         if (lineNo == 1 && key != "objecttype" && key != "ndims")
-            return Error{what,
-                         "not a MetaImage file (it starts with neither ObjectType nor NDims)"};
-        if (auto s = parseField(f, key, trimBlanks(line.substr(eq + 1)), what); !s)
-            return s.error();
+            return Error{what, "not a MetaImage file (it starts with neither ObjectType nor NDims)"};
+        if (auto s = parseField(f, key, trimBlanks(line.substr(eq + 1)), what); !s) return s.error();
     }
     if (!f.dataFile) return Error{what, "no ElementDataFile (the header does not end)"};
     VolumeHeader h;
@@ -179,22 +172,7 @@ Result<VolumeHeader> parseMetaImageHeader(std::string_view text, const std::stri
 
 Result<Volume> readMetaImage(const std::string& path)
 {
-    auto text = readFilePrefix(path, kMaxHeaderBytes);
-    if (!text) return text.error();
-    auto header = parseMetaImageHeader(*text, path);
-    if (!header) return header.error();
-    std::string dataPath = path;
-    if (!header->layout.dataFile.empty()) {
-        std::filesystem::path p(header->layout.dataFile);
-        dataPath =
-            p.is_absolute() ? p.string() : (std::filesystem::path(path).parent_path() / p).string();
-    }
-    Volume v = std::move(header->volume);
-    auto voxels = loadVoxels(dataPath, header->layout, v.voxelCount());
-    if (!voxels) return voxels.error();
-    v.voxels = std::move(*voxels);
-    if (auto s = checkVolume(v, path); !s) return s.error();
-    return v;
+    return readHeaderedVolume(path, &parseMetaImageHeader);
 }
 
 } // namespace ns::imaging

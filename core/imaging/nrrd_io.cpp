@@ -5,15 +5,12 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
-#include <filesystem>
 #include <fstream>
 #include <optional>
 
 namespace ns::imaging {
 
 namespace {
-
-constexpr std::size_t kMaxHeaderBytes = 64 * 1024;
 
 struct NrrdFields {
     std::optional<int> dimension;
@@ -35,17 +32,14 @@ struct NrrdFields {
 std::optional<VoxelType> nrrdType(const std::string& t)
 {
     if (t == "signed char" || t == "int8" || t == "int8_t") return VoxelType::Int8;
-    if (t == "uchar" || t == "unsigned char" || t == "uint8" || t == "uint8_t")
-        return VoxelType::UInt8;
-    if (t == "short" || t == "short int" || t == "signed short" || t == "signed short int" ||
-        t == "int16" || t == "int16_t")
+    if (t == "uchar" || t == "unsigned char" || t == "uint8" || t == "uint8_t") return VoxelType::UInt8;
+    if (t == "short" || t == "short int" || t == "signed short" || t == "signed short int" || t == "int16" ||
+        t == "int16_t")
         return VoxelType::Int16;
-    if (t == "ushort" || t == "unsigned short" || t == "unsigned short int" || t == "uint16" ||
-        t == "uint16_t")
+    if (t == "ushort" || t == "unsigned short" || t == "unsigned short int" || t == "uint16" || t == "uint16_t")
         return VoxelType::UInt16;
     if (t == "int" || t == "signed int" || t == "int32" || t == "int32_t") return VoxelType::Int32;
-    if (t == "uint" || t == "unsigned int" || t == "uint32" || t == "uint32_t")
-        return VoxelType::UInt32;
+    if (t == "uint" || t == "unsigned int" || t == "uint32" || t == "uint32_t") return VoxelType::UInt32;
     if (t == "float") return VoxelType::Float32;
     if (t == "double") return VoxelType::Float64;
     return std::nullopt;
@@ -59,8 +53,7 @@ std::optional<std::string> nrrdSpace(const std::string& s)
     return std::nullopt;
 }
 
-Status unsignedField(std::string_view value, const std::string& field, std::uint64_t hi,
-                     std::uint64_t& out)
+Status unsignedField(std::string_view value, const std::string& field, std::uint64_t hi, std::uint64_t& out)
 {
     std::string reason;
     const auto v = parseUnsigned(value, 0, hi, &reason);
@@ -69,8 +62,7 @@ Status unsignedField(std::string_view value, const std::string& field, std::uint
     return {};
 }
 
-Status parseGeometryField(NrrdFields& f, const std::string& key, std::string_view value,
-                          const std::string& field)
+Status parseGeometryField(NrrdFields& f, const std::string& key, std::string_view value, const std::string& field)
 {
     if (key == "sizes") {
         auto v = numbersIn(value, 0, field);
@@ -87,13 +79,11 @@ Status parseGeometryField(NrrdFields& f, const std::string& key, std::string_vie
     } else if (key == "space origin") {
         auto v = vectorsIn(value, field);
         if (!v) return v.error();
-        if (v->size() != 1 || v->front().size() != 3)
-            return Error{field, "expected one vector of 3 numbers"};
+        if (v->size() != 1 || v->front().size() != 3) return Error{field, "expected one vector of 3 numbers"};
         f.origin = v->front();
     } else if (key == "space") {
         const auto s = nrrdSpace(lowerAscii(value));
-        if (!s)
-            return Error{field, quoteToken(value) + " is not a supported space (LPS, RAS or LAS)"};
+        if (!s) return Error{field, quoteToken(value) + " is not a supported space (LPS, RAS or LAS)"};
         f.space = *s;
     } else if (key == "space dimension") {
         if (trimBlanks(value) != "3") return Error{field, "only a 3-D space is supported"};
@@ -104,16 +94,14 @@ Status parseGeometryField(NrrdFields& f, const std::string& key, std::string_vie
             if (q == std::string_view::npos) break;
             const std::size_t e = u.find('"', q + 1);
             if (e == std::string_view::npos) return Error{field, "an unterminated unit"};
-            if (u.substr(q + 1, e - q - 1) != "mm")
-                return Error{field, "only millimetres (\"mm\") are supported"};
+            if (u.substr(q + 1, e - q - 1) != "mm") return Error{field, "only millimetres (\"mm\") are supported"};
             u.remove_prefix(e + 1);
         }
     }
     return {};
 }
 
-Status parseField(NrrdFields& f, const std::string& key, std::string_view value,
-                  const std::string& what)
+Status parseField(NrrdFields& f, const std::string& key, std::string_view value, const std::string& what)
 {
     const std::string field = what + ": field '" + key + "'";
     if (key == "dimension") {
@@ -125,8 +113,7 @@ Status parseField(NrrdFields& f, const std::string& key, std::string_view value,
         if (!f.type) return Error{field, "unknown type " + quoteToken(value)};
     } else if (key == "endian") {
         const std::string e = lowerAscii(value);
-        if (e != "little" && e != "big")
-            return Error{field, quoteToken(value) + " is neither little nor big"};
+        if (e != "little" && e != "big") return Error{field, quoteToken(value) + " is neither little nor big"};
         f.bigEndian = e == "big";
         f.endianGiven = true;
     } else if (key == "encoding") {
@@ -136,18 +123,14 @@ Status parseField(NrrdFields& f, const std::string& key, std::string_view value,
         else if (e == "gzip" || e == "gz")
             f.encoding = DataEncoding::Zlib;
         else
-            return Error{field,
-                         "encoding " + quoteToken(value) + " is not supported (raw or gzip)"};
+            return Error{field, "encoding " + quoteToken(value) + " is not supported (raw or gzip)"};
         f.encodingGiven = true;
     } else if (key == "data file" || key == "datafile") {
         if (value.substr(0, 5) == "LIST" || value.find('%') != std::string_view::npos)
             return Error{field, "lists of data files are not supported"};
         f.dataFile = std::string(value);
     } else if (key == "byte skip" || key == "byteskip") {
-        if (auto s =
-                unsignedField(value, field + " (only >= 0 is supported)", 1ull << 40, f.byteSkip);
-            !s)
-            return s;
+        if (auto s = unsignedField(value, field + " (only >= 0 is supported)", 1ull << 40, f.byteSkip); !s) return s;
     } else if (key == "line skip" || key == "lineskip") {
         if (trimBlanks(value) != "0") return Error{field, "only 0 is supported"};
     } else {
@@ -161,8 +144,7 @@ Status fillGeometry(const NrrdFields& f, Volume& v, const std::string& what)
     std::array<std::int64_t, 3> dims{};
     for (std::size_t a = 0; a < 3; ++a) {
         const double s = (*f.sizes)[a];
-        if (s < 1 || s != std::floor(s) || s > 1e12)
-            return Error{what, "sizes must be whole numbers >= 1"};
+        if (s < 1 || s != std::floor(s) || s > 1e12) return Error{what, "sizes must be whole numbers >= 1"};
         dims[a] = static_cast<std::int64_t>(s);
     }
     if (auto s = checkVolumeSize(dims, voxelTypeSize(*f.type), what); !s) return s;
@@ -172,8 +154,7 @@ Status fillGeometry(const NrrdFields& f, Volume& v, const std::string& what)
         if (f.directions->size() != 3) return Error{what, "'space directions' needs 3 vectors"};
         for (int a = 0; a < 3; ++a) {
             const auto& d = (*f.directions)[static_cast<std::size_t>(a)];
-            if (d.size() != 3)
-                return Error{what, "'space directions': each vector needs 3 numbers (no 'none')"};
+            if (d.size() != 3) return Error{what, "'space directions': each vector needs 3 numbers (no 'none')"};
             const Eigen::Vector3d col(d[0], d[1], d[2]);
             if (!(col.norm() > 0 && std::isfinite(col.norm())))
                 return Error{what, "'space directions': a zero or too long vector"};
@@ -195,24 +176,21 @@ Status fillGeometry(const NrrdFields& f, Volume& v, const std::string& what)
     v.direction = flip.asDiagonal() * v.direction;
     const Eigen::Matrix3d gram = v.direction.transpose() * v.direction;
     if (!((gram - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <= 1e-4))
-        return Error{what,
-                     "'space directions' are not orthogonal (sheared volumes are not supported)"};
+        return Error{what, "'space directions' are not orthogonal (sheared volumes are not supported)"};
     return {};
 }
 
 Status checkRequired(const NrrdFields& f, const std::string& what)
 {
     if (!f.dimension) return Error{what, "no 'dimension' field"};
-    if (*f.dimension != 3)
-        return Error{what, "dimension " + std::to_string(*f.dimension) + " (only 3 is supported)"};
+    if (*f.dimension != 3) return Error{what, "dimension " + std::to_string(*f.dimension) + " (only 3 is supported)"};
     if (!f.type) return Error{what, "no 'type' field"};
     if (!f.sizes) return Error{what, "no 'sizes' field"};
     if (f.sizes->size() != 3) return Error{what, "'sizes' needs 3 numbers"};
     if (!f.encodingGiven) return Error{what, "no 'encoding' field"};
     if (!f.endianGiven && voxelTypeSize(*f.type) > 1 && f.encoding == DataEncoding::Raw)
         return Error{what, "no 'endian' field for a multi-byte type"};
-    if ((f.directions || f.origin) && f.space.empty())
-        return Error{what, "space fields without a 'space'"};
+    if ((f.directions || f.origin) && f.space.empty()) return Error{what, "space fields without a 'space'"};
     return {};
 }
 
@@ -237,15 +215,14 @@ Result<VolumeHeader> parseNrrdHeader(std::string_view text, const std::string& w
         pos = nl;
         if (line.front() == '#') continue;
         if (const std::size_t kv = line.find(":="); kv != std::string_view::npos) {
-            if (trimBlanks(line.substr(0, kv)) == "modality")
-                f.modality = std::string(trimBlanks(line.substr(kv + 2)));
+            if (trimBlanks(line.substr(0, kv)) == "modality") f.modality = std::string(trimBlanks(line.substr(kv + 2)));
             continue;
         }
         const std::size_t colon = line.find(": ");
         if (colon == std::string_view::npos)
             return Error{what, "header line " + quoteToken(line) + " is not 'field: value'"};
-        if (auto s = parseField(f, lowerAscii(trimBlanks(line.substr(0, colon))),
-                                trimBlanks(line.substr(colon + 2)), what);
+        if (auto s =
+                parseField(f, lowerAscii(trimBlanks(line.substr(0, colon))), trimBlanks(line.substr(colon + 2)), what);
             !s)
             return s.error();
         if (nl == std::string_view::npos) headerEnd = text.size();
@@ -266,22 +243,7 @@ Result<VolumeHeader> parseNrrdHeader(std::string_view text, const std::string& w
 
 Result<Volume> readNrrd(const std::string& path)
 {
-    auto text = readFilePrefix(path, kMaxHeaderBytes);
-    if (!text) return text.error();
-    auto header = parseNrrdHeader(*text, path);
-    if (!header) return header.error();
-    std::string dataPath = path;
-    if (!header->layout.dataFile.empty()) {
-        std::filesystem::path p(header->layout.dataFile);
-        dataPath =
-            p.is_absolute() ? p.string() : (std::filesystem::path(path).parent_path() / p).string();
-    }
-    Volume v = std::move(header->volume);
-    auto voxels = loadVoxels(dataPath, header->layout, v.voxelCount());
-    if (!voxels) return voxels.error();
-    v.voxels = std::move(*voxels);
-    if (auto s = checkVolume(v, path); !s) return s.error();
-    return v;
+    return readHeaderedVolume(path, &parseNrrdHeader);
 }
 
 Status writeNrrd(const Volume& volume, const std::string& path, bool gzip)
@@ -296,11 +258,9 @@ Status writeNrrd(const Volume& volume, const std::string& path, bool gzip)
         const Eigen::Vector3d d = volume.direction.col(a) * volume.spacing[a];
         h += " (" + mm(d[0]) + "," + mm(d[1]) + "," + mm(d[2]) + ")";
     }
-    h += "\nkinds: domain domain domain\nendian: little\nencoding: " +
-         std::string(gzip ? "gzip" : "raw") +
-         "\nspace units: \"mm\" \"mm\" \"mm\"\nspace origin: (" + mm(volume.origin[0]) + "," +
-         mm(volume.origin[1]) + "," + mm(volume.origin[2]) + ")\nmodality:=" + volume.modality +
-         "\n\n";
+    h += "\nkinds: domain domain domain\nendian: little\nencoding: " + std::string(gzip ? "gzip" : "raw") +
+         "\nspace units: \"mm\" \"mm\" \"mm\"\nspace origin: (" + mm(volume.origin[0]) + "," + mm(volume.origin[1]) +
+         "," + mm(volume.origin[2]) + ")\nmodality:=" + volume.modality + "\n\n";
     std::vector<std::uint8_t> raw(volume.voxels.size() * 2);
     for (std::size_t n = 0; n < volume.voxels.size(); ++n) {
         const auto u = static_cast<std::uint16_t>(volume.voxels[n]);
@@ -311,8 +271,7 @@ Status writeNrrd(const Volume& volume, const std::string& path, bool gzip)
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
     if (!out) return Error{path, "cannot be written"};
     out.write(h.data(), static_cast<std::streamsize>(h.size()));
-    out.write(reinterpret_cast<const char*>(data.data()),
-              static_cast<std::streamsize>(data.size()));
+    out.write(reinterpret_cast<const char*>(data.data()), static_cast<std::streamsize>(data.size()));
     if (!out) return Error{path, "write error"};
     return {};
 }

@@ -30,8 +30,8 @@ std::vector<std::string_view> fields(std::string_view line)
 bool labelToken(std::string_view t)
 {
     for (char c : t)
-        if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-              c == '_' || c == '-' || c == '.'))
+        if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' ||
+              c == '.'))
             return false;
     return !t.empty() && t.size() <= 64;
 }
@@ -54,21 +54,19 @@ Result<std::vector<LabelledPoint>> parsePoints(std::string_view text, const std:
                 return Error{where, "4 numbers, expected [LABEL] X Y Z (mm) (a decimal comma? the "
                                     "separator is '.')"};
             if (!labelToken(f[0]))
-                return Error{where, "the label " + quoteToken(f[0]) +
-                                        " is not a name (letters, digits, _ - .)"};
+                return Error{where, "the label " + quoteToken(f[0]) + " is not a name (letters, digits, _ - .)"};
             p.label = std::string(f[0]);
             f.erase(f.begin());
         }
         if (f.size() != 3)
-            return Error{where, "expected [LABEL] X Y Z (mm), found " + std::to_string(f.size()) +
-                                    " fields"};
+            return Error{where, "expected [LABEL] X Y Z (mm), found " + std::to_string(f.size()) + " fields"};
         static const char* kAxes[] = {"X", "Y", "Z"};
         for (int a = 0; a < 3; ++a) {
             std::string reason;
             const auto v = parseDecimal(f[static_cast<std::size_t>(a)], -1e6, 1e6, &reason);
             if (!v)
-                return Error{where, std::string(kAxes[a]) + " " +
-                                        quoteToken(f[static_cast<std::size_t>(a)]) + " " + reason};
+                return Error{where,
+                             std::string(kAxes[a]) + " " + quoteToken(f[static_cast<std::size_t>(a)]) + " " + reason};
             p.position[a] = *v * 1e-3;
         }
         points.push_back(std::move(p));
@@ -90,8 +88,7 @@ std::string formatPoints(const std::vector<LabelledPoint>& points, const std::st
     std::string out = "# " + comment + "\n# [LABEL] X Y Z (mm)\n";
     for (const auto& p : points) {
         if (!p.label.empty()) out += p.label + " ";
-        out += formatDecimal(p.position.x() * 1e3, 10) + " " +
-               formatDecimal(p.position.y() * 1e3, 10) + " " +
+        out += formatDecimal(p.position.x() * 1e3, 10) + " " + formatDecimal(p.position.y() * 1e3, 10) + " " +
                formatDecimal(p.position.z() * 1e3, 10) + "\n";
     }
     return out;

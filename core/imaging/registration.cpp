@@ -37,8 +37,8 @@ Result<Registration> registerPaired(const std::vector<Eigen::Vector3d>& image,
         return Error{"registration", std::to_string(image.size()) + " image points but " +
                                          std::to_string(robot.size()) + " robot points"};
     if (image.size() < 3)
-        return Error{"registration", std::to_string(image.size()) +
-                                         " point pairs: at least 3 non-collinear pairs are needed"};
+        return Error{"registration",
+                     std::to_string(image.size()) + " point pairs: at least 3 non-collinear pairs are needed"};
     for (std::size_t n = 0; n < image.size(); ++n)
         if (!image[n].allFinite() || !robot[n].allFinite())
             return Error{"registration", "point " + std::to_string(n + 1) + " is not finite"};
@@ -47,16 +47,13 @@ Result<Registration> registerPaired(const std::vector<Eigen::Vector3d>& image,
     const Eigen::Vector3d s = spread(src);
     r.collinearity = s[0] > 0 ? s[1] / s[0] : 0;
     if (r.collinearity < kCollinearRefused)
-        return Error{"registration",
-                     "the image points are collinear (or coincide): the rotation about their line "
-                     "is undetermined"};
+        return Error{"registration", "the image points are collinear (or coincide): the rotation about their line "
+                                     "is undetermined"};
     if (r.collinearity < kCollinearWarn)
         r.warnings.push_back("the fiducials are nearly collinear (spread across their line " +
-                             formatDecimal(r.collinearity * 100, 3) +
-                             " % of the spread along it, under 5 %)");
+                             formatDecimal(r.collinearity * 100, 3) + " % of the spread along it, under 5 %)");
     if (image.size() == 3)
-        r.warnings.push_back(
-            "only 3 fiducials: the minimum; an error in one is not visible in the FRE");
+        r.warnings.push_back("only 3 fiducials: the minimum; an error in one is not visible in the FRE");
     const Eigen::Matrix4d t = Eigen::umeyama(src, dst, false);
     r.imageToRobot.rotation = t.topLeftCorner<3, 3>();
     r.imageToRobot.translation = t.topRightCorner<3, 1>();
@@ -77,9 +74,8 @@ Result<UnorderedRegistration> registerUnordered(const std::vector<Eigen::Vector3
         return Error{"registration", std::to_string(image.size()) + " image points but " +
                                          std::to_string(robot.size()) + " robot points"};
     if (image.size() > kMaxUnorderedPoints)
-        return Error{"registration",
-                     std::to_string(image.size()) + " points to pair by search: at most " +
-                         std::to_string(kMaxUnorderedPoints) + " (give them in order)"};
+        return Error{"registration", std::to_string(image.size()) + " points to pair by search: at most " +
+                                         std::to_string(kMaxUnorderedPoints) + " (give them in order)"};
     std::vector<std::size_t> order(robot.size());
     for (std::size_t n = 0; n < order.size(); ++n)
         order[n] = n;
@@ -90,14 +86,12 @@ Result<UnorderedRegistration> registerUnordered(const std::vector<Eigen::Vector3
             permuted[n] = robot[order[n]];
         auto r = registerPaired(image, permuted);
         if (!r) return r.error(); // every assignment fails alike (count, collinearity, finiteness)
-        if (!best || r->fre < best->registration.fre)
-            best = UnorderedRegistration{std::move(*r), order};
+        if (!best || r->fre < best->registration.fre) best = UnorderedRegistration{std::move(*r), order};
     } while (std::next_permutation(order.begin(), order.end()));
     return std::move(*best);
 }
 
-double expectedTre(const std::vector<Eigen::Vector3d>& fiducials, const Eigen::Vector3d& target,
-                   double fle)
+double expectedTre(const std::vector<Eigen::Vector3d>& fiducials, const Eigen::Vector3d& target, double fle)
 {
     if (fiducials.size() < 3) return std::numeric_limits<double>::infinity();
     const Eigen::Matrix3Xd m = columns(fiducials);
@@ -108,9 +102,7 @@ double expectedTre(const std::vector<Eigen::Vector3d>& fiducials, const Eigen::V
     double sum = 0;
     for (int k = 0; k < 3; ++k) {
         const Eigen::Vector3d axis = eig.eigenvectors().col(k);
-        const auto distance2 = [&](const Eigen::Vector3d& p) {
-            return (p - p.dot(axis) * axis).squaredNorm();
-        };
+        const auto distance2 = [&](const Eigen::Vector3d& p) { return (p - p.dot(axis) * axis).squaredNorm(); };
         double f2 = 0;
         for (Eigen::Index c = 0; c < centred.cols(); ++c)
             f2 += distance2(centred.col(c));

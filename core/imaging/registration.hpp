@@ -15,10 +15,7 @@ struct RigidTransform {
     Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
     Eigen::Vector3d translation = Eigen::Vector3d::Zero(); ///< m
     Eigen::Vector3d apply(const Eigen::Vector3d& p) const { return rotation * p + translation; }
-    RigidTransform inverse() const
-    {
-        return {rotation.transpose(), -(rotation.transpose() * translation)};
-    }
+    RigidTransform inverse() const { return {rotation.transpose(), -(rotation.transpose() * translation)}; }
 };
 
 /// Nearly collinear: the second singular value of the centred fiducials below this fraction of
@@ -56,8 +53,7 @@ Result<UnorderedRegistration> registerUnordered(const std::vector<Eigen::Vector3
 /// Expected RMS target registration error (m) at `target` for fiducials `fiducials` (same frame)
 /// localised with RMS error `fle` (m, 3-D): TRE^2 = FLE^2 / N (1 + 1/3 sum_k d_k^2 / f_k^2), d_k
 /// the target's distance from principal axis k of the fiducials, f_k their RMS distance from it.
-double expectedTre(const std::vector<Eigen::Vector3d>& fiducials, const Eigen::Vector3d& target,
-                   double fle);
+double expectedTre(const std::vector<Eigen::Vector3d>& fiducials, const Eigen::Vector3d& target, double fle);
 
 /// Expected FRE (m) for N fiducials with FLE `fle`: sqrt((1 - 2/N)) FLE.
 double expectedFre(std::size_t n, double fle);

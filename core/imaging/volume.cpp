@@ -56,8 +56,7 @@ std::string Volume::patientOrientation() const
 
 std::size_t Volume::voxelCount() const
 {
-    return static_cast<std::size_t>(std::max(dims[0], 0)) *
-           static_cast<std::size_t>(std::max(dims[1], 0)) *
+    return static_cast<std::size_t>(std::max(dims[0], 0)) * static_cast<std::size_t>(std::max(dims[1], 0)) *
            static_cast<std::size_t>(std::max(dims[2], 0));
 }
 
@@ -83,32 +82,29 @@ Status checkVolume(const Volume& v, const std::string& what)
 {
     for (int a = 0; a < 3; ++a) {
         if (v.dims[static_cast<std::size_t>(a)] < 1)
-            return Error{what, "dimension " + std::to_string(a) + " is " +
-                                   std::to_string(v.dims[a]) + " (must be >= 1)"};
+            return Error{what,
+                         "dimension " + std::to_string(a) + " is " + std::to_string(v.dims[a]) + " (must be >= 1)"};
         if (!std::isfinite(v.spacing[a]) || v.spacing[a] <= 0)
-            return Error{what, "spacing along axis " + std::to_string(a) +
-                                   " is not a positive finite number"};
+            return Error{what, "spacing along axis " + std::to_string(a) + " is not a positive finite number"};
     }
     if (!v.origin.allFinite()) return Error{what, "the origin is not finite"};
     const Eigen::Matrix3d gram = v.direction.transpose() * v.direction;
-    if (!v.direction.allFinite() ||
-        !((gram - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <= 1e-4))
+    if (!v.direction.allFinite() || !((gram - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <= 1e-4))
         return Error{what, "the direction cosines are not orthonormal"};
     if (v.voxels.size() != v.voxelCount())
-        return Error{what, "holds " + std::to_string(v.voxels.size()) +
-                               " voxels, its dimensions say " + std::to_string(v.voxelCount())};
+        return Error{what, "holds " + std::to_string(v.voxels.size()) + " voxels, its dimensions say " +
+                               std::to_string(v.voxelCount())};
     return {};
 }
 
-Status checkVolumeSize(const std::array<std::int64_t, 3>& dims, std::size_t elementBytes,
-                       const std::string& what)
+Status checkVolumeSize(const std::array<std::int64_t, 3>& dims, std::size_t elementBytes, const std::string& what)
 {
     std::uint64_t count = 1;
     constexpr std::uint64_t kGuard = std::uint64_t{1} << 40; // keeps the products below overflow
     for (std::size_t a = 0; a < 3; ++a) {
         if (dims[a] < 1)
-            return Error{what, "size along axis " + std::to_string(a) + " is " +
-                                   std::to_string(dims[a]) + " (must be >= 1)"};
+            return Error{what,
+                         "size along axis " + std::to_string(a) + " is " + std::to_string(dims[a]) + " (must be >= 1)"};
         const auto d = static_cast<std::uint64_t>(dims[a]);
         if (d > kGuard || count > kGuard / d)
             return Error{what, "the volume is larger than 2 GiB (refused before loading)"};

@@ -44,8 +44,7 @@ struct Volume {
     {
         return static_cast<std::size_t>(i) +
                static_cast<std::size_t>(dims[0]) *
-                   (static_cast<std::size_t>(j) +
-                    static_cast<std::size_t>(dims[1]) * static_cast<std::size_t>(k));
+                   (static_cast<std::size_t>(j) + static_cast<std::size_t>(dims[1]) * static_cast<std::size_t>(k));
     }
     std::int16_t at(int i, int j, int k) const { return voxels[index(i, j, k)]; }
     bool contains(int i, int j, int k) const
@@ -66,8 +65,7 @@ Status checkVolume(const Volume& v, const std::string& what);
 
 /// Refuses (naming `what`) dims that are not all >= 1, or whose element data (elementBytes each)
 /// or int16 voxels would exceed kMaxVolumeBytes. Call before allocating.
-Status checkVolumeSize(const std::array<std::int64_t, 3>& dims, std::size_t elementBytes,
-                       const std::string& what);
+Status checkVolumeSize(const std::array<std::int64_t, 3>& dims, std::size_t elementBytes, const std::string& what);
 
 /// The three-letter orientation code of a direction matrix (see Volume::patientOrientation).
 std::string orientationCode(const Eigen::Matrix3d& direction);

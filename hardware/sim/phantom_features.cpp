@@ -43,9 +43,8 @@ PhantomFeatures PhantomFeatures::defaults()
 {
     PhantomFeatures f;
     f.sizeX = f.sizeY = 0.100;
-    const Vec3 centres[] = {{0.025, 0.020, -0.010},  {-0.025, 0.018, -0.015},
-                            {0.022, -0.024, -0.025}, {-0.020, -0.022, -0.035},
-                            {0.030, 0.005, -0.050},  {-0.028, -0.005, -0.055}};
+    const Vec3 centres[] = {{0.025, 0.020, -0.010},   {-0.025, 0.018, -0.015}, {0.022, -0.024, -0.025},
+                            {-0.020, -0.022, -0.035}, {0.030, 0.005, -0.050},  {-0.028, -0.005, -0.055}};
     f.beadCount = 6;
     for (std::size_t n = 0; n < 6; ++n)
         f.beads[n] = {centres[n], 1.5e-3};
@@ -61,8 +60,7 @@ PhantomFeatures PhantomFeatures::fromJson(const JsonReader& phantom)
         const Json& size = phantom.array("size_mm", 2);
         for (std::size_t i = 0; i < 2; ++i) {
             const std::string field = phantom.fieldPath("size_mm") + "[" + std::to_string(i) + "]";
-            if (!size[i].is_number() ||
-                !(size[i].get<double>() >= 10 && size[i].get<double>() <= 1000))
+            if (!size[i].is_number() || !(size[i].get<double>() >= 10 && size[i].get<double>() <= 1000))
                 throw ConfigError(field, "expected a lateral size within [10, 1000] mm");
         }
         f.sizeX = size[0].get<double>() * 1e-3;
@@ -138,20 +136,17 @@ bool insidePhantom(const PhantomParams& p, const Vec3& point, double margin)
 {
     const Vec3 d = point - p.entryPoint;
     const PhantomFeatures& f = p.features;
-    return std::abs(d.x()) <= f.sizeX / 2 - margin && std::abs(d.y()) <= f.sizeY / 2 - margin &&
-           d.z() <= -margin && d.z() >= -p.totalThickness() + margin;
+    return std::abs(d.x()) <= f.sizeX / 2 - margin && std::abs(d.y()) <= f.sizeY / 2 - margin && d.z() <= -margin &&
+           d.z() >= -p.totalThickness() + margin;
 }
 
 void validatePhantomFeatures(const PhantomParams& p, const std::string& path)
 {
-    const auto field = [&](const std::string& key) {
-        return path.empty() ? key : path + "." + key;
-    };
+    const auto field = [&](const std::string& key) { return path.empty() ? key : path + "." + key; };
     const PhantomFeatures& f = p.features;
     if (!(f.sizeX > 0 && f.sizeY > 0)) throw ConfigError(field("size_mm"), "must be positive");
     if (f.beadCount != 0 && (f.beadCount < kMinPhantomBeads || f.beadCount > kMaxPhantomBeads))
-        throw ConfigError(field("beads"),
-                          "expected 4 to 6 fiducial beads, found " + std::to_string(f.beadCount));
+        throw ConfigError(field("beads"), "expected 4 to 6 fiducial beads, found " + std::to_string(f.beadCount));
     Vec3 from, to;
     targetPath(p, from, to);
     for (int n = 0; n < f.beadCount; ++n) {
@@ -159,30 +154,26 @@ void validatePhantomFeatures(const PhantomParams& p, const std::string& path)
         const std::string bp = field("beads[" + std::to_string(n) + "]");
         if (!(b.radius > 0)) throw ConfigError(bp + ".radius_mm", "must be positive");
         if (!insidePhantom(p, b.centre, b.radius))
-            throw ConfigError(bp + ".centre_mm",
-                              "the bead (radius " + mmText(b.radius) +
-                                  ") is not wholly inside the phantom (lateral size_mm, between "
-                                  "the surface and the bottom)");
+            throw ConfigError(bp + ".centre_mm", "the bead (radius " + mmText(b.radius) +
+                                                     ") is not wholly inside the phantom (lateral size_mm, between "
+                                                     "the surface and the bottom)");
         const double clearance = distanceToSegment(b.centre, from, to) - b.radius;
         if (clearance < kPathClearance)
-            throw ConfigError(bp + ".centre_mm",
-                              "the bead is " + mmText(clearance) +
-                                  " from the target path (entry point to target); at least " +
-                                  mmText(kPathClearance) + " needed");
+            throw ConfigError(bp + ".centre_mm", "the bead is " + mmText(clearance) +
+                                                     " from the target path (entry point to target); at least " +
+                                                     mmText(kPathClearance) + " needed");
     }
     if (!f.hasVessel) return;
     const PhantomVessel& v = f.vessel;
     const std::string vp = field("vessel");
     if (v.name.empty()) throw ConfigError(vp + ".name", "must not be empty");
     if (!(v.radius > 0)) throw ConfigError(vp + ".radius_mm", "must be positive");
-    if (!insidePhantom(p, v.from, 0))
-        throw ConfigError(vp + ".from_mm", "is not inside the phantom");
+    if (!insidePhantom(p, v.from, 0)) throw ConfigError(vp + ".from_mm", "is not inside the phantom");
     if (!insidePhantom(p, v.to, 0)) throw ConfigError(vp + ".to_mm", "is not inside the phantom");
     const double clearance = segmentDistance(v.from, v.to, from, to) - v.radius;
     if (clearance < kPathClearance)
         throw ConfigError(vp, "the vessel's wall is " + mmText(clearance) +
-                                  " from the target path (entry point to target); at least " +
-                                  mmText(kPathClearance) +
+                                  " from the target path (entry point to target); at least " + mmText(kPathClearance) +
                                   " needed (it must lie beside the path, not on it)");
 }
 

@@ -19,10 +19,8 @@ double huAt(const PhantomParams& p, const PhantomHu& hu, const Vec3& x)
         if ((x - b.centre).squaredNorm() <= b.radius * b.radius) return hu.bead;
     }
     if (!insidePhantom(p, x, 0)) return hu.air;
-    if (f.hasVessel && distanceToSegment(x, f.vessel.from, f.vessel.to) <= f.vessel.radius)
-        return hu.vessel;
-    if (p.hasTarget &&
-        ((x - p.target.centre).array() / p.target.semiAxes.array()).matrix().squaredNorm() <= 1)
+    if (f.hasVessel && distanceToSegment(x, f.vessel.from, f.vessel.to) <= f.vessel.radius) return hu.vessel;
+    if (p.hasTarget && ((x - p.target.centre).array() / p.target.semiAxes.array()).matrix().squaredNorm() <= 1)
         return hu.almond;
     const double depth = p.entryPoint.z() - x.z();
     const bool skin = p.layerCount > 1 && p.layers[0].name == "skin";
@@ -48,14 +46,12 @@ imaging::Volume makePhantomCt(const PhantomParams& p, const PhantomImageOptions&
     const PhantomFeatures& f = p.features;
     const double depth = p.totalThickness();
     // The block's extent in the robot frame, with the margin, and the voxel grid over it.
-    const Vec3 lo =
-        p.entryPoint + Vec3(-f.sizeX / 2 - o.margin, -f.sizeY / 2 - o.margin, -depth - o.margin);
+    const Vec3 lo = p.entryPoint + Vec3(-f.sizeX / 2 - o.margin, -f.sizeY / 2 - o.margin, -depth - o.margin);
     const Vec3 hi = p.entryPoint + Vec3(f.sizeX / 2 + o.margin, f.sizeY / 2 + o.margin, o.margin);
     const Vec3 step(o.pixelSize, o.pixelSize, o.sliceSpacing);
     imaging::Volume v;
     for (int a = 0; a < 3; ++a)
-        v.dims[static_cast<std::size_t>(a)] =
-            static_cast<int>(std::ceil((hi[a] - lo[a]) / step[a])) + 1;
+        v.dims[static_cast<std::size_t>(a)] = static_cast<int>(std::ceil((hi[a] - lo[a]) / step[a])) + 1;
     const imaging::RigidTransform toImage = phantomRobotToImage();
     v.spacing = step;
     v.direction = toImage.rotation;
@@ -73,8 +69,7 @@ imaging::Volume makePhantomCt(const PhantomParams& p, const PhantomImageOptions&
                 bool uniform = true;
                 for (int c = 0; c < 8 && uniform; ++c) {
                     const Vec3 corner =
-                        centre + 0.5 * step.cwiseProduct(
-                                           Vec3(c & 1 ? 1 : -1, c & 2 ? 1 : -1, c & 4 ? 1 : -1));
+                        centre + 0.5 * step.cwiseProduct(Vec3(c & 1 ? 1 : -1, c & 2 ? 1 : -1, c & 4 ? 1 : -1));
                     uniform = huAt(p, o.hu, corner) == c0;
                 }
                 double value = c0;
@@ -83,8 +78,7 @@ imaging::Volume makePhantomCt(const PhantomParams& p, const PhantomImageOptions&
                     for (int a = 0; a < ss; ++a)
                         for (int b = 0; b < ss; ++b)
                             for (int c = 0; c < ss; ++c) {
-                                const Vec3 sub = (Vec3(a, b, c) + Vec3::Constant(0.5)) / ss -
-                                                 Vec3::Constant(0.5);
+                                const Vec3 sub = (Vec3(a, b, c) + Vec3::Constant(0.5)) / ss - Vec3::Constant(0.5);
                                 sum += huAt(p, o.hu, centre + step.cwiseProduct(sub));
                             }
                     value = sum / (ss * ss * ss);

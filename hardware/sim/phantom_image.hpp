@@ -41,7 +41,6 @@ imaging::RigidTransform phantomRobotToImage();
 /// grid follows the phantom block (i along the robot's x, j along y, k along z, bottom slice
 /// first), so its direction cosines in LPS are the rotation of that transform and its origin the
 /// block's corner (less the margin) in LPS. Modality "CT".
-imaging::Volume makePhantomCt(const PhantomParams& phantom,
-                              const PhantomImageOptions& options = {});
+imaging::Volume makePhantomCt(const PhantomParams& phantom, const PhantomImageOptions& options = {});
 
 } // namespace ns::sim

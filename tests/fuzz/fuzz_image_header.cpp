@@ -19,8 +19,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (size < 1) return 0;
     const std::string_view text(reinterpret_cast<const char*>(data + 1), size - 1);
     const bool meta = (data[0] & 1) != 0;
-    auto header =
-        meta ? parseMetaImageHeader(text, "fuzz.mha") : parseNrrdHeader(text, "fuzz.nrrd");
+    auto header = meta ? parseMetaImageHeader(text, "fuzz.mha") : parseNrrdHeader(text, "fuzz.nrrd");
     if (!header) {
         NS_FUZZ_CHECK(!header.error().why.empty());
         NS_FUZZ_CHECK(header.error().message().find("fuzz.") == 0);
@@ -36,12 +35,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     NS_FUZZ_CHECK(count * voxelTypeSize(header->layout.type) <= kMaxVolumeBytes);
     NS_FUZZ_CHECK(count * 2 <= kMaxVolumeBytes);
     NS_FUZZ_CHECK(v.origin.allFinite());
-    NS_FUZZ_CHECK(((v.direction.transpose() * v.direction) - Eigen::Matrix3d::Identity())
-                      .cwiseAbs()
-                      .maxCoeff() < 1e-3);
+    NS_FUZZ_CHECK(((v.direction.transpose() * v.direction) - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-3);
     // A MetaImage's LOCAL data start right after its last header line (NRRD's may skip bytes).
-    if (header->layout.dataFile.empty() && meta)
-        NS_FUZZ_CHECK(header->layout.dataOffset <= text.size());
+    if (header->layout.dataFile.empty() && meta) NS_FUZZ_CHECK(header->layout.dataOffset <= text.size());
     NS_FUZZ_CHECK(!v.patientOrientation().empty());
     return 0;
 }
