@@ -1,7 +1,7 @@
 // The CLI's shared I/O layer (app/cli/cli_common, cli_numbers, master_fk_line), called directly:
 // numeric lines parsed with from_chars and their errors, numbers written as nlohmann's dump()
-// writes them, and master-fk's per-line function writing, byte for byte, what the Json object
-// it replaced wrote.
+// writes them, and master-fk's per-line function writing what the Json object it replaced wrote
+// (the same doubles; a number's text is shorter where nlohmann's Grisu2 is not the shortest).
 #include "app/cli/cli_common.hpp"
 #include "app/cli/cli_numbers.hpp"
 #include "app/cli/master_fk_line.hpp"
@@ -179,13 +179,22 @@ private slots:
             values.push_back(mantissa(rng) * std::pow(10.0, near(rng)));
             values.push_back(std::round(mantissa(rng) * 1e6) * std::pow(10.0, near(rng) - 6)); // short digits
         }
+        // nlohmann's Grisu2 is not always shortest (-8.68990562097e+17 comes out as
+        // -8.689905620969999e+17): where the texts differ, writeTidyJson's must be the shorter and
+        // read back as exactly the same double; everywhere else they are equal byte for byte.
+        std::size_t differ = 0;
         for (double v : values) {
             char buf[40];
             const std::string s(buf, writeTidyJson(buf, v));
             const std::string expected = Json(tidy(v)).dump();
-            if (s != expected)
-                QFAIL(qPrintable(QString::fromStdString(formatDecimal(v) + ": " + s + " != " + expected)));
+            if (s == expected) continue;
+            ++differ;
+            const Json back = Json::parse(s);
+            const bool same = back.is_number_float() && back.get<double>() == tidy(v) && s.size() < expected.size();
+            if (!same) QFAIL(qPrintable(QString::fromStdString(formatDecimal(v) + ": " + s + " vs " + expected)));
         }
+        qInfo("%zu of %zu texts shorter than nlohmann's Grisu2 text (same double)", differ, values.size());
+        QVERIFY(differ < values.size()); // most are equal: the formats (exponent, ".0") agree
     }
 
     void masterFkLineWritesWhatTheJsonObjectWrote()
@@ -222,7 +231,9 @@ private slots:
             notConverged += r.status != MasterFkStatus::Converged;
             out.clear();
             lines.run(line, out);
-            QVERIFY2(out == jsonAnswer(r), (line + "\n" + out + jsonAnswer(r)).c_str());
+            // The same object with the same doubles (the text may be shorter than the Json
+            // object's: see tidyJsonIsTheDumpOfTheTidyValue).
+            QVERIFY2(Json::parse(out) == Json::parse(jsonAnswer(r)), (line + "\n" + out + jsonAnswer(r)).c_str());
         }
         QCOMPARE(lines.allConverged(), notConverged == 0);
         // A far-off cold line (not converging or singular) too.
@@ -230,8 +241,8 @@ private slots:
         out.clear();
         MasterFkLines fresh(g, {});
         fresh.run("170 10 170 10", out);
-        QCOMPARE(out,
-                 jsonAnswer(solveMasterForward(g, Vec4(deg2rad(170), deg2rad(10), deg2rad(170), deg2rad(10)), cold)));
+        QCOMPARE(Json::parse(out), Json::parse(jsonAnswer(solveMasterForward(
+                                       g, Vec4(deg2rad(170), deg2rad(10), deg2rad(170), deg2rad(10)), cold))));
     }
 
     void masterFkLineRefusesWithoutWriting()

@@ -87,7 +87,7 @@ void testOpenErrors()
     SocketCanOptions fd;
     fd.fd = true;
     const std::string e = ns::test::statusText(t.open("vcan1", fd));
-    CHECK_MSG(e.find("CAN interface 'vcan1' is not CAN FD capable (MTU 16)") == 0, e);
+    CHECK_MSG(e.find("CAN interface 'vcan1': not CAN FD capable (MTU 16)") == 0, e);
     CHECK_EQ_STR(ns::test::statusText(t.open("vcan1")), "");
     CHECK(t.isOpen());
     CHECK_EQ_STR(ns::test::statusText(t.open("vcan0", fd)), "");
