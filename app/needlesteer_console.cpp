@@ -14,14 +14,14 @@ int main(int argc, char** argv)
     ns::ui::setDefaultSurfaceFormat();
     // Qt's X11 session management takes "-session ID": ours is read before QApplication sees it.
     std::string sessionFile;
-    std::vector<char*> qtArgs = ns::ui::takeSessionArgument(argc, argv, sessionFile);
+    std::vector<char*> qtArgs = ns::app::takeSessionArgument(argc, argv, sessionFile);
     int qtArgc = static_cast<int>(qtArgs.size()) - 1;
     QApplication app(qtArgc, qtArgs.data());
     ns::ui::installAccessibleLabels(); // labels read by screen readers (name and text)
     QApplication::setApplicationName(QStringLiteral("needlesteer-console"));
     QApplication::setOrganizationName(QStringLiteral("NeedleSteer"));
 
-    ns::ui::ConsoleOptionsResult parsed = ns::ui::parseConsoleOptions(QApplication::arguments());
+    ns::app::ConsoleOptionsResult parsed = ns::app::parseConsoleOptions(QApplication::arguments());
     if (!parsed.help.empty()) {
         std::printf("%s", parsed.help.c_str());
         return 0;
@@ -31,7 +31,7 @@ int main(int argc, char** argv)
         return parsed.exitCode;
     }
     parsed.options->sessionFile = sessionFile;
-    ns::ui::ConsoleApplication console(std::move(*parsed.options));
+    ns::app::ConsoleApplication console(std::move(*parsed.options));
     if (const int rc = console.start()) return rc;
     return console.exec();
 }

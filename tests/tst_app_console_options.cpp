@@ -4,7 +4,7 @@
 
 #include <QtTest>
 
-using namespace ns::ui;
+using namespace ns::app;
 
 namespace {
 

@@ -18,6 +18,7 @@
 
 using namespace ns;
 using namespace ns::ui;
+using namespace ns::app;
 
 namespace {
 
@@ -80,7 +81,8 @@ private slots:
             c, [](const ControlSnapshot& s) { return s.state == SafetyState::Ready; }, 10000));
         // The samples arrive at the loop's rate: wait for them rather than assume how long the
         // steps above took (under TSan they took 0.5 s with fewer than 100 drained).
-        QVERIFY(pollUntil(c, [&c](const ControlSnapshot&) { return c.samplesDrained() > 100; }, 10000));
+        QVERIFY(pollUntil(
+            c, [&c](const ControlSnapshot&) { return c.samplesDrained() > 100; }, 10000));
         QVERIFY(c.eventsDrained() > 0);
         stack.stop();
         QVERIFY(!stack.active());

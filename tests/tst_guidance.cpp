@@ -15,6 +15,7 @@
 
 using namespace ns;
 using namespace ns::ui;
+using namespace ns::app;
 
 namespace {
 

@@ -29,6 +29,7 @@
 
 using namespace ns;
 using namespace ns::ui;
+using namespace ns::app;
 
 namespace {
 

@@ -32,6 +32,7 @@
 
 using namespace ns;
 using namespace ns::ui;
+using namespace ns::app;
 
 namespace {
 

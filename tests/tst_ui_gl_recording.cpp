@@ -28,6 +28,7 @@
 
 using namespace ns;
 using namespace ns::ui;
+using namespace ns::app;
 
 class TestUiGlRecording : public QObject {
     Q_OBJECT

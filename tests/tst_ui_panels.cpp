@@ -16,6 +16,7 @@
 
 using namespace ns;
 using namespace ns::ui;
+using namespace ns::app;
 
 class TestUiPanels : public QObject {
     Q_OBJECT

@@ -27,6 +27,7 @@
 
 using namespace ns;
 using namespace ns::ui;
+using namespace ns::app;
 
 class TestUiReplay : public QObject {
     Q_OBJECT

@@ -12,7 +12,7 @@
 #include <regex>
 #include <utility>
 
-namespace ns::ui {
+namespace ns::app {
 namespace {
 
 using Kind = CalibrationValueKind;
@@ -533,4 +533,4 @@ void CalibrationModel::stageZeroing(const EncoderZeroing& zeroing)
     }
 }
 
-} // namespace ns::ui
+} // namespace ns::app

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace ns::ui {
+namespace ns::app {
 
 /// How a value is edited: Number/Integer/Text in a line edit, Boolean as a checkbox, Sign (+1/-1)
 /// and Choice (one of `choices`, text values) as a combo box.
@@ -123,4 +123,4 @@ std::vector<CalibrationField> calibrationFields(const Json& config);
 /// Display unit of a key from its suffix ("_deg" -> "deg", "_nominal_bitrate_bps" -> "bit/s").
 std::string unitOfKey(const std::string& key);
 
-} // namespace ns::ui
+} // namespace ns::app

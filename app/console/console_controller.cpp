@@ -2,7 +2,7 @@
 
 #include "app/console/session_recording.hpp"
 
-namespace ns::ui {
+namespace ns::app {
 
 ConsoleController::ConsoleController(ControlLoop& loop, QObject* parent) : QObject(parent), loop_(loop)
 {
@@ -199,4 +199,4 @@ void ConsoleController::ageNotice()
     if (snapshot_.step != noticeStep_ || (noticeFollowsState_ && snapshot_.state != noticeState_)) notice_.clear();
 }
 
-} // namespace ns::ui
+} // namespace ns::app

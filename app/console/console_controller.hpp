@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-namespace ns::ui {
+namespace ns::app {
 
 class SessionRecording;
 
@@ -41,7 +41,7 @@ public:
         limits_.retractedDepth = config.control.safety.retractedDepth;
     }
     /// The targeting view's tolerance and scaling (app/console/guidance), from the configuration.
-    void setGuidanceParams(const GuidanceParams& params) { view_.guidance.params = params; }
+    void setGuidanceParams(const ui::GuidanceParams& params) { view_.guidance.params = params; }
     /// Drain the recording's display copies instead of the loop's rings, feed it the snapshots
     /// and events (plan, result) and show its state (session line, recording fault). Null: the
     /// loop's rings. Set before start(); the recording must outlive the controller's polling.
@@ -51,7 +51,7 @@ public:
     void stop();
 
     const ControlSnapshot& snapshot() const { return snapshot_; }
-    const ConsoleViewState& viewState() const { return view_; }
+    const ui::ConsoleViewState& viewState() const { return view_; }
     std::uint64_t commandsRefused() const { return refused_; } ///< queue full
     std::uint64_t samplesDrained() const { return samplesDrained_; }
     std::uint64_t eventsDrained() const { return eventsDrained_; }
@@ -96,7 +96,7 @@ private:
     ControlSnapshot snapshot_{};
     OperatorLimits limits_{};
     OperatorState op_{}; ///< snapshot_ with the limits and guard facts
-    ConsoleViewState view_;
+    ui::ConsoleViewState view_;
     std::array<ControlSample, 256> sampleBuffer_{};
     std::uint64_t refused_ = 0;
     std::uint64_t samplesDrained_ = 0;
@@ -118,4 +118,4 @@ private:
     double rateHz_ = 0;
 };
 
-} // namespace ns::ui
+} // namespace ns::app

@@ -7,7 +7,7 @@
 #include <QCoreApplication>
 #include <stdexcept>
 
-namespace ns::ui {
+namespace ns::app {
 
 namespace {
 
@@ -164,4 +164,4 @@ std::vector<char*> takeSessionArgument(int argc, char** argv, std::string& sessi
     return rest;
 }
 
-} // namespace ns::ui
+} // namespace ns::app

@@ -29,7 +29,7 @@
 #include <string>
 #include <vector>
 
-namespace ns::ui {
+namespace ns::app {
 
 /// The three ways the console runs: one application object, one mode.
 enum class ConsoleMode { Live, Replay, Demo };
@@ -72,4 +72,4 @@ ConsoleOptionsResult parseConsoleOptions(const QStringList& arguments);
 /// remaining arguments (argv[0] first, a null pointer last).
 std::vector<char*> takeSessionArgument(int argc, char** argv, std::string& sessionFile);
 
-} // namespace ns::ui
+} // namespace ns::app

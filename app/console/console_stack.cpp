@@ -7,7 +7,7 @@
 #include "hardware/rig/rig_stack.hpp"
 #include "hardware/sim/sim_stack.hpp"
 
-namespace ns::ui {
+namespace ns::app {
 
 /// The hardware backend: the buses' transports and the console's stack over them.
 struct ConsoleStack::Hardware {
@@ -196,4 +196,4 @@ void ConsoleStack::setOperatorNotes(const std::string& notes)
     if (recording_) recording_->setOperatorNotes(notes);
 }
 
-} // namespace ns::ui
+} // namespace ns::app

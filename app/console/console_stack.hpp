@@ -25,7 +25,7 @@ namespace ns::rig {
 class RigStack;
 }
 
-namespace ns::ui {
+namespace ns::app {
 
 class ConsoleController;
 
@@ -97,4 +97,4 @@ private:
     double handle0_ = 0;
 };
 
-} // namespace ns::ui
+} // namespace ns::app

@@ -9,7 +9,7 @@
 #include <charconv>
 #include <cmath>
 
-namespace ns::ui {
+namespace ns::app {
 
 namespace {
 
@@ -79,18 +79,18 @@ std::string degrees(double rad)
 
 } // namespace
 
-GuidanceParams guidanceParamsFrom(const ControlCycleConfig& config)
+ui::GuidanceParams guidanceParamsFrom(const ControlCycleConfig& config)
 {
-    GuidanceParams p;
+    ui::GuidanceParams p;
     p.orientationScale = config.control.teleop.orientationScale;
     p.alignmentTolerance = config.control.procedure.steps.alignmentTolerance;
     p.tiltLimit = config.slave.tiltLimit;
     return p;
 }
 
-Guidance computeGuidance(const GuidanceInput& in, const GuidanceParams& params)
+ui::Guidance computeGuidance(const ui::GuidanceInput& in, const ui::GuidanceParams& params)
 {
-    Guidance g;
+    ui::Guidance g;
     g.tolerance = params.alignmentTolerance;
     const Mat3 rs = eulerXyz(in.slaveMu);
     SlavePose pose;
@@ -132,7 +132,7 @@ Guidance computeGuidance(const GuidanceInput& in, const GuidanceParams& params)
     return g;
 }
 
-std::string guidanceLine(const Guidance& g, const GuidanceParams& params)
+std::string guidanceLine(const ui::Guidance& g, const ui::GuidanceParams& params)
 {
     if (!g.valid) return "No direction: the target is at the entry point";
     const std::string tail = "error " + degrees(g.alignmentError) + ", tolerance " + degrees(g.tolerance);
@@ -154,16 +154,16 @@ std::string guidanceLine(const Guidance& g, const GuidanceParams& params)
     return line;
 }
 
-void fillGuidanceView(const ControlSnapshot& snap, GuidanceViewState& view)
+void fillGuidanceView(const ControlSnapshot& snap, ui::GuidanceViewState& view)
 {
     const ControlSample& s = snap.sample;
     view.depth = s.needleDepth;
-    GuidanceInput in;
+    ui::GuidanceInput in;
     in.slaveMu = Vec3(s.slaveMu[0], s.slaveMu[1], s.slaveMu[2]);
     in.masterMu = Vec3(s.masterMu[0], s.masterMu[1], s.masterMu[2]);
     in.depth = s.needleDepth;
     in.target = Vec3(snap.target[0], snap.target[1], snap.target[2]);
-    view.guidance = snap.targetSet ? computeGuidance(in, view.params) : Guidance{};
+    view.guidance = snap.targetSet ? computeGuidance(in, view.params) : ui::Guidance{};
 
     const bool stopped = snap.state == SafetyState::Fault || snap.state == SafetyState::EmergencyStop;
     const std::string error = snap.targetSet && view.guidance.valid
@@ -171,33 +171,33 @@ void fillGuidanceView(const ControlSnapshot& snap, GuidanceViewState& view)
                                         degrees(view.guidance.tolerance) + ")"
                                   : std::string();
     if (!snap.targetSet) {
-        view.mode = GuidanceMode::NoTarget;
+        view.mode = ui::GuidanceMode::NoTarget;
         view.line = "No target set: set a target to get alignment guidance";
     } else if (stopped) {
-        view.mode = GuidanceMode::Stopped;
+        view.mode = ui::GuidanceMode::Stopped;
         view.line = "Stopped: guidance resumes once re-armed and engaged" + error;
     } else {
         switch (snap.teleopMode) {
         case TeleopMode::Align:
         case TeleopMode::Steer:
-            view.mode = GuidanceMode::Aligning;
+            view.mode = ui::GuidanceMode::Aligning;
             view.line = guidanceLine(view.guidance, view.params);
             break;
         case TeleopMode::Clutch:
-            view.mode = GuidanceMode::Clutch;
+            view.mode = ui::GuidanceMode::Clutch;
             view.line = "Clutch held: release the clutch to align" + error;
             break;
         case TeleopMode::Insert:
         case TeleopMode::Retract:
-            view.mode = GuidanceMode::Locked;
+            view.mode = ui::GuidanceMode::Locked;
             view.line = "Orientation locked" + error;
             break;
         case TeleopMode::Disengaged:
-            view.mode = GuidanceMode::NotEngaged;
+            view.mode = ui::GuidanceMode::NotEngaged;
             view.line = "Engage to align" + error;
             break;
         }
     }
 }
 
-} // namespace ns::ui
+} // namespace ns::app

@@ -19,20 +19,20 @@
 
 #include <string>
 
-namespace ns::ui {
+namespace ns::app {
 
 /// The parameters from the cycle's configuration (teleop scale, procedure tolerance, slave tilt limit).
-GuidanceParams guidanceParamsFrom(const ControlCycleConfig& config);
+ui::GuidanceParams guidanceParamsFrom(const ControlCycleConfig& config);
 
 /// The guidance for one pose (plain maths, any thread).
-Guidance computeGuidance(const GuidanceInput& in, const GuidanceParams& params);
+ui::Guidance computeGuidance(const ui::GuidanceInput& in, const ui::GuidanceParams& params);
 
 /// The one line a person follows: "Tilt right 2.4° and forward 0.8° (error 2.5°, tolerance 1.0°)",
 /// "Aligned: error 0.4° (tolerance 1.0°)". Degrees of MASTER tilt, larger component first; a
 /// component under half a key step is left out.
-std::string guidanceLine(const Guidance& g, const GuidanceParams& params);
+std::string guidanceLine(const ui::Guidance& g, const ui::GuidanceParams& params);
 
 /// Fills the guidance from the loop's snapshot (GUI thread; leaves params alone).
-void fillGuidanceView(const ControlSnapshot& snapshot, GuidanceViewState& view);
+void fillGuidanceView(const ControlSnapshot& snapshot, ui::GuidanceViewState& view);
 
-} // namespace ns::ui
+} // namespace ns::app

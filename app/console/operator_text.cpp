@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <cstring>
 
-namespace ns::ui {
+namespace ns::app {
 
 namespace {
 
@@ -264,22 +264,22 @@ std::uint32_t operatorActions(const OperatorState& snap)
     const auto allowed = [open](SafetyTrigger t) { return (open & triggerBit(t)) != 0; };
     std::uint32_t a = 0;
     if (stopped(s)) {
-        if (snap.emergencyStopPressed) a |= kActionReleaseStop;
-        if (allowed(SafetyTrigger::Rearm) && !firstPresentCause(snap)) a |= kActionRearm;
+        if (snap.emergencyStopPressed) a |= ui::kActionReleaseStop;
+        if (allowed(SafetyTrigger::Rearm) && !firstPresentCause(snap)) a |= ui::kActionRearm;
         return a;
     }
-    if (allowed(isEngaged(s) ? SafetyTrigger::Disengage : SafetyTrigger::Engage)) a |= kActionEngage;
-    if (isEngaged(s)) a |= kActionClutch;
+    if (allowed(isEngaged(s) ? SafetyTrigger::Disengage : SafetyTrigger::Engage)) a |= ui::kActionEngage;
+    if (isEngaged(s)) a |= ui::kActionClutch;
     // Locked (Insert): unlock to steer. Otherwise lock to insert, once the step is past aligning.
     const bool lock =
         s == S::Insert ? allowed(SafetyTrigger::SelectSteer) : inserting(step) && allowed(SafetyTrigger::SelectInsert);
-    if (lock) a |= kActionLockOrientation;
+    if (lock) a |= ui::kActionLockOrientation;
     // Retract takes a needle out: offered while it is in, or in the steps that insert it.
     if (allowed(SafetyTrigger::SelectRetract) &&
         (!snap.transitionFacts.needleRetracted || inserting(step) || step == Step::Retract))
-        a |= kActionRetract;
-    if (nextStepTrigger(step) != ProcedureTrigger::Count) a |= kActionNextStep;
-    if (step == Step::SetTargetAndEntry || step == Step::Done) a |= kActionSetTarget;
+        a |= ui::kActionRetract;
+    if (nextStepTrigger(step) != ProcedureTrigger::Count) a |= ui::kActionNextStep;
+    if (step == Step::SetTargetAndEntry || step == Step::Done) a |= ui::kActionSetTarget;
     return a;
 }
 
@@ -401,4 +401,4 @@ std::string quitWarning(const OperatorState& snap)
     return text;
 }
 
-} // namespace ns::ui
+} // namespace ns::app

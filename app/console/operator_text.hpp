@@ -13,7 +13,7 @@
 #include <cstdint>
 #include <string>
 
-namespace ns::ui {
+namespace ns::app {
 
 /// The configured limits the snapshot does not carry (from the cycle's configuration).
 struct OperatorLimits {
@@ -60,4 +60,4 @@ bool stepCompletedBy(ProcedureStep from, ProcedureTrigger trigger, double depth,
 /// will do. Empty: quit without asking.
 std::string quitWarning(const OperatorState& snapshot);
 
-} // namespace ns::ui
+} // namespace ns::app

@@ -8,7 +8,7 @@
 #include <cstring>
 #include <filesystem>
 
-namespace ns::ui {
+namespace ns::app {
 
 namespace fs = std::filesystem;
 
@@ -189,12 +189,12 @@ SessionResult SessionRecording::result() const
     return r;
 }
 
-void SessionRecording::fillStatus(StatusViewState& st) const
+void SessionRecording::fillStatus(ui::StatusViewState& st) const
 {
     if (!recorder_) {
         if (error_.empty()) return;
         st.session = "Not recording: " + error_;
-        FaultView f;
+        ui::FaultView f;
         f.name = "session recording";
         f.reason = error_;
         f.remedy = "choose a writable session folder (--session FILE) and restart the console; control is not affected";
@@ -211,7 +211,7 @@ void SessionRecording::fillStatus(StatusViewState& st) const
     const std::uint64_t dropped = displayDropped();
     if (dropped > 0) st.session += "; display skipped " + std::to_string(dropped) + " samples";
     if (rs.state == RecorderState::Fault) {
-        FaultView f;
+        ui::FaultView f;
         f.name = "session recording";
         f.reason = rs.message;
         f.remedy = "free disk space, then restart the console to record a new session; control is not affected";
@@ -222,4 +222,4 @@ void SessionRecording::fillStatus(StatusViewState& st) const
     }
 }
 
-} // namespace ns::ui
+} // namespace ns::app

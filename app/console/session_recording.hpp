@@ -20,7 +20,7 @@
 #include <memory>
 #include <string>
 
-namespace ns::ui {
+namespace ns::app {
 
 struct SessionRecordingOptions {
     std::string path;              ///< the file ("" = a new file in `directory`, named by the UTC start time)
@@ -77,7 +77,7 @@ public:
     /// The result as it stands (written by finish()).
     SessionResult result() const;
     /// The session line and, after a recording fault, a fault row (control is not affected).
-    void fillStatus(StatusViewState& status) const;
+    void fillStatus(ui::StatusViewState& status) const;
 
 private:
     ControlLoop& loop_;
@@ -105,4 +105,4 @@ private:
     bool finished_ = false;
 };
 
-} // namespace ns::ui
+} // namespace ns::app

@@ -6,23 +6,23 @@
 
 #include <algorithm>
 
-namespace ns::ui {
+namespace ns::app {
 
-SupervisorState displayStateOf(SafetyState state, bool clutchHeld)
+ui::SupervisorState displayStateOf(SafetyState state, bool clutchHeld)
 {
     switch (state) {
-    case SafetyState::Off: return SupervisorState::Off;
-    case SafetyState::Booting: return SupervisorState::Booting;
-    case SafetyState::Ready: return SupervisorState::Ready;
-    case SafetyState::Align: return clutchHeld ? SupervisorState::Clutch : SupervisorState::Align;
-    case SafetyState::Insert: return clutchHeld ? SupervisorState::Clutch : SupervisorState::Insert;
-    case SafetyState::Steer: return clutchHeld ? SupervisorState::Clutch : SupervisorState::Steer;
-    case SafetyState::Retract: return clutchHeld ? SupervisorState::Clutch : SupervisorState::Retract;
-    case SafetyState::Fault: return SupervisorState::Fault;
-    case SafetyState::EmergencyStop: return SupervisorState::EmergencyStop;
+    case SafetyState::Off: return ui::SupervisorState::Off;
+    case SafetyState::Booting: return ui::SupervisorState::Booting;
+    case SafetyState::Ready: return ui::SupervisorState::Ready;
+    case SafetyState::Align: return clutchHeld ? ui::SupervisorState::Clutch : ui::SupervisorState::Align;
+    case SafetyState::Insert: return clutchHeld ? ui::SupervisorState::Clutch : ui::SupervisorState::Insert;
+    case SafetyState::Steer: return clutchHeld ? ui::SupervisorState::Clutch : ui::SupervisorState::Steer;
+    case SafetyState::Retract: return clutchHeld ? ui::SupervisorState::Clutch : ui::SupervisorState::Retract;
+    case SafetyState::Fault: return ui::SupervisorState::Fault;
+    case SafetyState::EmergencyStop: return ui::SupervisorState::EmergencyStop;
     case SafetyState::Count: break;
     }
-    return SupervisorState::Off;
+    return ui::SupervisorState::Off;
 }
 
 namespace {
@@ -30,7 +30,7 @@ namespace {
 /// Clamps that mean a workspace or stroke limit (the rate limits only slow the slave down).
 constexpr std::uint16_t kLimitClamps = kClampTilt | kClampRoll | kClampStroke | kClampLegStroke | kClampIkFailed;
 
-void fillProcedure(const OperatorState& snap, ProcedureViewState& p)
+void fillProcedure(const OperatorState& snap, ui::ProcedureViewState& p)
 {
     p.current = snap.step;
     p.insertionPass = snap.corrections;
@@ -45,14 +45,14 @@ void fillProcedure(const OperatorState& snap, ProcedureViewState& p)
     p.enabledActions = operatorActions(snap);
 }
 
-void fillFaults(const OperatorState& snap, StatusViewState& ss)
+void fillFaults(const OperatorState& snap, ui::StatusViewState& ss)
 {
     const bool stopped = snap.state == SafetyState::Fault || snap.state == SafetyState::EmergencyStop;
     ss.faults.clear();
     const ActiveFault* cause = nullptr;
     for (std::size_t i = 0; i < snap.faultCount && i < snap.faults.size(); ++i) {
         const ActiveFault& f = snap.faults[i];
-        FaultView v;
+        ui::FaultView v;
         v.name = toString(f.kind);
         if (f.node != RigNode::Count) v.name += std::string(" (") + toString(f.node) + ")";
         v.reason = faultReason(f);
@@ -64,8 +64,8 @@ void fillFaults(const OperatorState& snap, StatusViewState& ss)
         ss.faults.push_back(std::move(v));
     }
     const std::uint32_t actions = operatorActions(snap);
-    ss.rearmAllowed = (actions & kActionRearm) != 0;
-    ss.releaseAllowed = (actions & kActionReleaseStop) != 0;
+    ss.rearmAllowed = (actions & ui::kActionRearm) != 0;
+    ss.releaseAllowed = (actions & ui::kActionReleaseStop) != 0;
     ss.rearmHint =
         !stopped                    ? std::string()
         : snap.emergencyStopPressed ? std::string("1. Make the workspace safe. 2. Release emergency stop. 3. Re-arm.")
@@ -75,18 +75,18 @@ void fillFaults(const OperatorState& snap, StatusViewState& ss)
 
 } // namespace
 
-void fillViewState(const ControlSnapshot& snapshot, ConsoleViewState& state)
+void fillViewState(const ControlSnapshot& snapshot, ui::ConsoleViewState& state)
 {
     fillViewState(operatorStateOf(snapshot, OperatorLimits{}), state);
 }
 
-void fillViewState(const OperatorState& snap, ConsoleViewState& st)
+void fillViewState(const OperatorState& snap, ui::ConsoleViewState& st)
 {
     const ControlSample& s = snap.sample;
     const bool engaged = isEngaged(snap.state);
     const bool clutchHeld = snap.teleopMode == TeleopMode::Clutch;
 
-    SlaveViewState& sl = st.slave;
+    ui::SlaveViewState& sl = st.slave;
     sl.mu = Vec3(s.slaveMu[0], s.slaveMu[1], s.slaveMu[2]);
     if (s.slavePlateDistance > 0) sl.plateDistance = s.slavePlateDistance;
     sl.legLength = s.legLength;
@@ -96,24 +96,24 @@ void fillViewState(const OperatorState& snap, ConsoleViewState& st)
     sl.targetSet = snap.targetSet;
     if (snap.targetSet) sl.target = Vec3(snap.target[0], snap.target[1], snap.target[2]);
 
-    MasterViewState& m = st.master;
+    ui::MasterViewState& m = st.master;
     m.mu = Vec3(s.masterMu[0], s.masterMu[1], s.masterMu[2]);
     m.phi = s.masterJoint;
     m.handlePosition = s.handlePosition;
-    m.state = !engaged || clutchHeld              ? MasterHandleState::Free
-              : (snap.clamps & kLimitClamps) != 0 ? MasterHandleState::AtLimit
-                                                  : MasterHandleState::Held;
+    m.state = !engaged || clutchHeld              ? ui::MasterHandleState::Free
+              : (snap.clamps & kLimitClamps) != 0 ? ui::MasterHandleState::AtLimit
+                                                  : ui::MasterHandleState::Held;
     m.encoderInconsistent = false;
     for (std::size_t i = 0; i < snap.faultCount && i < snap.faults.size(); ++i)
         if (snap.faults[i].kind == FaultKind::EncoderInconsistency) m.encoderInconsistent = true;
 
     fillProcedure(snap, st.procedure);
 
-    StatusViewState& ss = st.status;
+    ui::StatusViewState& ss = st.status;
     ss.state = displayStateOf(snap.state, clutchHeld);
     ss.emergencyStopActive = snap.state == SafetyState::EmergencyStop;
     fillFaults(snap, ss);
-    LoopView& l = ss.loop;
+    ui::LoopView& l = ss.loop;
     l.periodErrorMedian = snap.loop.periodError.p50;
     l.periodErrorP99 = snap.loop.periodError.p99;
     l.periodErrorMax = snap.loop.periodError.max;
@@ -125,7 +125,7 @@ void fillViewState(const OperatorState& snap, ConsoleViewState& st)
         ss.buses.resize(std::min<std::size_t>(snap.rig.busCount, snap.rig.buses.size()));
         for (std::size_t i = 0; i < ss.buses.size(); ++i) {
             const BusDiagnostics& b = snap.rig.buses[i];
-            BusView& v = ss.buses[i];
+            ui::BusView& v = ss.buses[i];
             v.name = b.name;
             v.load = b.load;
             v.busOff = b.state == static_cast<std::uint8_t>(can::BusState::BusOff);
@@ -136,4 +136,4 @@ void fillViewState(const OperatorState& snap, ConsoleViewState& st)
     fillGuidanceView(snap, st.guidance);
 }
 
-} // namespace ns::ui
+} // namespace ns::app

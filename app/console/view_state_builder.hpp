@@ -5,16 +5,16 @@
 #include "core/rt/control_loop.hpp"
 #include "ui/view_state.hpp"
 
-namespace ns::ui {
+namespace ns::app {
 
 /// The display mode from the supervisor's state and whether the clutch is held.
-SupervisorState displayStateOf(SafetyState state, bool clutchHeld);
+ui::SupervisorState displayStateOf(SafetyState state, bool clutchHeld);
 
 /// Presentation of one snapshot (edge code, GUI thread). Fills everything the snapshot carries;
 /// leaves what it does not (backend name, completed steps, the state's reason) alone; the buses
 /// come from the snapshot's rig diagnostics when the rig reports any.
-void fillViewState(const ControlSnapshot& snapshot, ConsoleViewState& state);
+void fillViewState(const ControlSnapshot& snapshot, ui::ConsoleViewState& state);
 /// The same with the configured limits and the guard facts (what the controller draws from).
-void fillViewState(const OperatorState& state, ConsoleViewState& view);
+void fillViewState(const OperatorState& state, ui::ConsoleViewState& view);
 
-} // namespace ns::ui
+} // namespace ns::app

@@ -20,7 +20,7 @@
 #include <QTimer>
 #include <QVBoxLayout>
 
-namespace ns::ui {
+namespace ns::app {
 namespace {
 
 QString q(const std::string& s)
@@ -614,7 +614,7 @@ bool CalibrationPanel::zeroEncodersAtHome()
     try {
         const MasterGeometry running = MasterGeometry::fromJson(JsonReader(runtime_->config(), "").object("master"));
         const ControlSample& s = c->snapshot().sample;
-        const EncoderZeroing z = ns::ui::zeroEncodersAtHome(running, s.masterJoint);
+        const EncoderZeroing z = ns::app::zeroEncodersAtHome(running, s.masterJoint);
         model_->stageZeroing(z);
         QStringList parts;
         for (std::size_t m = 0; m < 4; ++m) {
@@ -649,4 +649,4 @@ void CalibrationPanel::tareForceSensor()
                   .arg(q(CalibrationModel::valueText(model_->currentValue("force.tare_samples")))));
 }
 
-} // namespace ns::ui
+} // namespace ns::app

@@ -25,7 +25,7 @@ class QTableWidget;
 class QTabWidget;
 class QVBoxLayout;
 
-namespace ns::ui {
+namespace ns::app {
 
 class ConsoleRuntime;
 
@@ -137,4 +137,4 @@ private:
     QMetaObject::Connection polledConnection_;
 };
 
-} // namespace ns::ui
+} // namespace ns::app

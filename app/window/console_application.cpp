@@ -26,7 +26,7 @@
 #include <cstdlib>
 #include <fstream>
 
-namespace ns::ui {
+namespace ns::app {
 
 namespace {
 
@@ -150,7 +150,7 @@ int ConsoleApplication::openReplay()
 void ConsoleApplication::showWindow()
 {
     const bool restoreLayout = !options_.defaultLayout && options_.screenshot.empty() && !options_.measureFps;
-    window_ = std::make_unique<MainWindow>(geometry_, nullptr, restoreLayout);
+    window_ = std::make_unique<ui::MainWindow>(geometry_, nullptr, restoreLayout);
     if (!restoreLayout) window_->resize(1280, 800);
     if (options_.smooth) window_->setSmoothEdges(true);
     window_->show();
@@ -158,7 +158,7 @@ void ConsoleApplication::showWindow()
 
 void ConsoleApplication::startDemo()
 {
-    demo_ = std::make_unique<DemoScenario>(geometry_.master, geometry_.slave, geometry_.phantom);
+    demo_ = std::make_unique<ui::DemoScenario>(geometry_.master, geometry_.slave, geometry_.phantom);
     // Fill the plot's window with the script's past so a late start still shows history.
     if (options_.demoTime > 0) demo_->advanceTo(std::max(0.0, options_.demoTime - 15.0));
     demoClock_.start();
@@ -179,7 +179,7 @@ void ConsoleApplication::advanceDemo()
 void ConsoleApplication::enterReplay(std::unique_ptr<ReplayController> next)
 {
     // The transport bar under the views; the controller draws at display rate.
-    MainWindow& window = *window_;
+    ui::MainWindow& window = *window_;
     if (replayBar_) {
         window.removeToolBar(replayBar_);
         delete replayBar_;
@@ -217,11 +217,11 @@ int ConsoleApplication::startLive()
 
 void ConsoleApplication::connectSessionMenu()
 {
-    MainWindow* w = window_.get();
+    ui::MainWindow* w = window_.get();
     ConsoleRuntime* runtime = runtime_.get();
     w->sessionNotesAction()->setEnabled(runtime->recording() != nullptr && runtime->recording()->recording());
     // File > Session notes...: the operator's notes, stored in the running session.
-    QObject::connect(w, &MainWindow::sessionNotesRequested, w, [w, runtime] {
+    QObject::connect(w, &ui::MainWindow::sessionNotesRequested, w, [w, runtime] {
         if (!runtime->recording()) return;
         bool ok = false;
         const QString text = QInputDialog::getMultiLineText(
@@ -230,13 +230,13 @@ void ConsoleApplication::connectSessionMenu()
             QString::fromStdString(runtime->operatorNotes()), &ok);
         if (ok) runtime->setOperatorNotes(text.toStdString());
     });
-    QObject::connect(w, &MainWindow::openSessionRequested, w, [this] { openSession(); });
+    QObject::connect(w, &ui::MainWindow::openSessionRequested, w, [this] { openSession(); });
 }
 
 void ConsoleApplication::openSession()
 {
     // File > Open session...: replay a recorded session in this window (the rig stops first).
-    MainWindow* w = window_.get();
+    ui::MainWindow* w = window_.get();
     if (runtime_->running()) {
         if (runtime_->controller() && isEngaged(runtime_->controller()->snapshot().state)) {
             QMessageBox::warning(w, tr("Open session"), tr("The robot is engaged: disengage first."));
@@ -296,7 +296,7 @@ void ConsoleApplication::scheduleQuit()
 {
     const double after = options_.quitAfter.value_or(2.0);
     const QString file = QString::fromStdString(options_.screenshot);
-    MainWindow* w = window_.get();
+    ui::MainWindow* w = window_.get();
     QTimer::singleShot(static_cast<int>(after * 1000), w, [w, file] {
         int status = 0;
         if (!file.isEmpty()) {
@@ -313,4 +313,4 @@ void ConsoleApplication::scheduleQuit()
     });
 }
 
-} // namespace ns::ui
+} // namespace ns::app

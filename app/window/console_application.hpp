@@ -23,9 +23,12 @@ class QDockWidget;
 class QToolBar;
 
 namespace ns::ui {
+class DemoScenario;
+}
+
+namespace ns::app {
 
 class ConsoleRuntime;
-class DemoScenario;
 class EngineerAccess;
 class ReplayController;
 
@@ -58,11 +61,11 @@ private:
     std::string configPath_;
     Json config_;     ///< what runs (with the script's target)
     Json fileConfig_; ///< as read from the file: what the calibration panel edits and saves
-    ConsoleGeometry geometry_;
-    std::unique_ptr<MainWindow> window_;
+    ui::ConsoleGeometry geometry_;
+    std::unique_ptr<ui::MainWindow> window_;
     std::unique_ptr<ConsoleRuntime> runtime_;
     std::unique_ptr<EngineerAccess> engineer_;
-    std::unique_ptr<DemoScenario> demo_;
+    std::unique_ptr<ui::DemoScenario> demo_;
     std::vector<ControlSample> samples_;
     std::vector<SessionEvent> events_;
     QElapsedTimer demoClock_;
@@ -74,4 +77,4 @@ private:
     std::shared_ptr<scenario::Scenario> script_; ///< --script's operator (app/scenario)
 };
 
-} // namespace ns::ui
+} // namespace ns::app

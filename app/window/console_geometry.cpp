@@ -2,16 +2,16 @@
 
 #include "hardware/sim/tissue_model.hpp"
 
-namespace ns::ui {
+namespace ns::app {
 
-ConsoleGeometry consoleGeometryFromJson(const Json& config)
+ui::ConsoleGeometry consoleGeometryFromJson(const Json& config)
 {
     const JsonReader root(config, "");
-    ConsoleGeometry g;
+    ui::ConsoleGeometry g;
     g.master = MasterGeometry::fromJson(root.object("master"));
     g.slave = SlaveGeometry::fromJson(root.object("slave"));
     g.phantom = sim::PhantomParams::fromJson(root.object("phantom"));
     return g;
 }
 
-} // namespace ns::ui
+} // namespace ns::app

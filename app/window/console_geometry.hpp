@@ -4,9 +4,9 @@
 #include "core/config/json_reader.hpp"
 #include "ui/main_window.hpp"
 
-namespace ns::ui {
+namespace ns::app {
 
 /// Throws ConfigError naming the field when a section is invalid.
-ConsoleGeometry consoleGeometryFromJson(const Json& config);
+ui::ConsoleGeometry consoleGeometryFromJson(const Json& config);
 
-} // namespace ns::ui
+} // namespace ns::app

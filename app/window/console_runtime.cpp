@@ -11,9 +11,9 @@
 #include <QDockWidget>
 #include <filesystem>
 
-namespace ns::ui {
+namespace ns::app {
 
-ConsoleRuntime::ConsoleRuntime(MainWindow& window, ConsoleRuntimeOptions options, QObject* parent)
+ConsoleRuntime::ConsoleRuntime(ui::MainWindow& window, ConsoleRuntimeOptions options, QObject* parent)
     : QObject(parent), window_(window), stack_(std::move(options))
 {
 }
@@ -53,13 +53,13 @@ void ConsoleRuntime::connectHand()
     if (!hand_) {
         const JsonReader root(sim.config(), "");
         const double stroke = MasterGeometry::fromJson(root.object("master")).handleStroke;
-        hand_ = new VirtualMasterDock(stroke > 0 ? stroke : 0.130, &window_, &window_);
+        hand_ = new ui::VirtualMasterDock(stroke > 0 ? stroke : 0.130, &window_, &window_);
         window_.addSimulatorDock(hand_, Qt::LeftDockWidgetArea); // put back by View > Reset layout
     }
     hand_->setPose(Vec3::Zero(), stack_.initialHandlePosition());
     sim::VirtualOperator* op = &sim.simRig().virtualOperator(); // locked: any thread
     QObject::disconnect(handConnection_);
-    handConnection_ = connect(hand_, &VirtualMasterDock::poseRequested, this,
+    handConnection_ = connect(hand_, &ui::VirtualMasterDock::poseRequested, this,
                               [op](const Vec3& mu, double h) { op->setTargetPose(mu, h); });
 }
 
@@ -68,7 +68,7 @@ void ConsoleRuntime::connectDiagnostics()
     if (!diagnostics_) {
         auto* dock = new QDockWidget(tr("Diagnostics"), &window_);
         dock->setObjectName(QStringLiteral("diagnosticsDock"));
-        diagnostics_ = new DiagnosticsPanel(dock);
+        diagnostics_ = new ui::DiagnosticsPanel(dock);
         dock->setWidget(diagnostics_);
         window_.addEngineerDock(dock, Qt::BottomDockWidgetArea);
     }
@@ -79,7 +79,7 @@ void ConsoleRuntime::connectDiagnostics()
     if (recording() && !recording()->path().empty())
         traceFolder = std::filesystem::absolute(recording()->path()).parent_path().string();
     diagnostics_->setTraceFolder(QString::fromStdString(traceFolder));
-    DiagnosticsPanel* panel = diagnostics_;
+    ui::DiagnosticsPanel* panel = diagnostics_;
     ConsoleController* controller = stack_.controller();
     connect(controller, &ConsoleController::polled, panel,
             [panel, controller] { panel->update(controller->snapshot()); });
@@ -112,4 +112,4 @@ bool ConsoleRuntime::restart(const Json& config)
     return false;
 }
 
-} // namespace ns::ui
+} // namespace ns::app

@@ -17,17 +17,19 @@
 #include <vector>
 
 namespace ns::ui {
-
 class DiagnosticsPanel;
 class MainWindow;
 class VirtualMasterDock;
+} // namespace ns::ui
+
+namespace ns::app {
 
 using ConsoleRuntimeOptions = ConsoleStackOptions;
 
 class ConsoleRuntime : public QObject {
     Q_OBJECT
 public:
-    ConsoleRuntime(MainWindow& window, ConsoleRuntimeOptions options = {}, QObject* parent = nullptr);
+    ConsoleRuntime(ui::MainWindow& window, ConsoleRuntimeOptions options = {}, QObject* parent = nullptr);
     ~ConsoleRuntime() override;
 
     /// Builds the stack for `config`, boots the rig, starts the loop and connects the window.
@@ -51,9 +53,9 @@ public:
     sim::SimStack* simStack() const { return stack_.simStack(); } ///< null unless on the simulated rig
     /// The console's side of either backend (monitors, traces, loop); null when stopped.
     rig::RigStack* rigStack() const { return stack_.rigStack(); }
-    VirtualMasterDock* virtualMaster() const { return hand_; }
+    ui::VirtualMasterDock* virtualMaster() const { return hand_; }
     /// The engineer dock's panel (created at the first start; owned by the window).
-    DiagnosticsPanel* diagnostics() const { return diagnostics_; }
+    ui::DiagnosticsPanel* diagnostics() const { return diagnostics_; }
     /// The running session's recording (null when not recording or stopped).
     SessionRecording* recording() const { return stack_.recording(); }
     /// Operator notes (File > Session notes...): stored in the running session and carried to the
@@ -73,13 +75,13 @@ private:
     void connectHand();
     void connectDiagnostics();
 
-    MainWindow& window_;
+    ui::MainWindow& window_;
     ConsoleStack stack_;
     Json config_;
-    VirtualMasterDock* hand_ = nullptr;       ///< owned by the window
-    DiagnosticsPanel* diagnostics_ = nullptr; ///< owned by the window (in an engineer dock)
+    ui::VirtualMasterDock* hand_ = nullptr;       ///< owned by the window
+    ui::DiagnosticsPanel* diagnostics_ = nullptr; ///< owned by the window (in an engineer dock)
     QMetaObject::Connection handConnection_;
     std::string error_;
 };
 
-} // namespace ns::ui
+} // namespace ns::app

@@ -3,25 +3,25 @@
 #include "app/console/console_controller.hpp"
 #include "ui/main_window.hpp"
 
-namespace ns::ui {
+namespace ns::app {
 
-void connectWindow(ConsoleController& controller, MainWindow& window)
+void connectWindow(ConsoleController& controller, ui::MainWindow& window)
 {
     ConsoleController* c = &controller;
-    MainWindow* w = &window;
-    QObject::connect(w, &MainWindow::engageRequested, c, &ConsoleController::engage);
-    QObject::connect(w, &MainWindow::clutchRequested, c, &ConsoleController::clutch);
-    QObject::connect(w, &MainWindow::lockOrientationRequested, c, &ConsoleController::lockOrientation);
-    QObject::connect(w, &MainWindow::nextStepRequested, c, &ConsoleController::nextStep);
-    QObject::connect(w, &MainWindow::retractRequested, c, &ConsoleController::retract);
-    QObject::connect(w, &MainWindow::setTargetRequested, c, &ConsoleController::setTarget);
-    QObject::connect(w, &MainWindow::emergencyStopRequested, c, &ConsoleController::emergencyStop);
-    QObject::connect(w, &MainWindow::rearmRequested, c, &ConsoleController::rearm);
-    QObject::connect(w, &MainWindow::releaseStopRequested, c, &ConsoleController::releaseEmergencyStop);
+    ui::MainWindow* w = &window;
+    QObject::connect(w, &ui::MainWindow::engageRequested, c, &ConsoleController::engage);
+    QObject::connect(w, &ui::MainWindow::clutchRequested, c, &ConsoleController::clutch);
+    QObject::connect(w, &ui::MainWindow::lockOrientationRequested, c, &ConsoleController::lockOrientation);
+    QObject::connect(w, &ui::MainWindow::nextStepRequested, c, &ConsoleController::nextStep);
+    QObject::connect(w, &ui::MainWindow::retractRequested, c, &ConsoleController::retract);
+    QObject::connect(w, &ui::MainWindow::setTargetRequested, c, &ConsoleController::setTarget);
+    QObject::connect(w, &ui::MainWindow::emergencyStopRequested, c, &ConsoleController::emergencyStop);
+    QObject::connect(w, &ui::MainWindow::rearmRequested, c, &ConsoleController::rearm);
+    QObject::connect(w, &ui::MainWindow::releaseStopRequested, c, &ConsoleController::releaseEmergencyStop);
     QObject::connect(c, &ConsoleController::samplesTaken, w,
                      [w](const ControlSample* samples, std::size_t n) { w->appendSamples(samples, n); });
     QObject::connect(c, &ConsoleController::eventTaken, w, [w](const SessionEvent& e) { w->addEvent(e); });
     QObject::connect(c, &ConsoleController::polled, w, [w, c] { w->setViewState(c->viewState()); });
 }
 
-} // namespace ns::ui
+} // namespace ns::app

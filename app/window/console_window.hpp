@@ -2,11 +2,14 @@
 // Wires the window to the app layer's ConsoleController: the window's requests to the
 // controller's slots, the controller's samples, events and view state into the window.
 namespace ns::ui {
+class MainWindow;
+} // namespace ns::ui
+
+namespace ns::app {
 
 class ConsoleController;
-class MainWindow;
 
 /// Connects `window`'s requests to `controller` and draws every poll into the window.
-void connectWindow(ConsoleController& controller, MainWindow& window);
+void connectWindow(ConsoleController& controller, ui::MainWindow& window);
 
-} // namespace ns::ui
+} // namespace ns::app

@@ -9,9 +9,9 @@
 #include <QMenu>
 #include <QStatusBar>
 
-namespace ns::ui {
+namespace ns::app {
 
-EngineerAccess::EngineerAccess(MainWindow& window, const Json& fileConfig, std::string configPath, std::string who,
+EngineerAccess::EngineerAccess(ui::MainWindow& window, const Json& fileConfig, std::string configPath, std::string who,
                                QObject* parent)
     : QObject(parent), window_(window), login_(fileConfig)
 {
@@ -49,26 +49,26 @@ void EngineerAccess::setRuntime(ConsoleRuntime* runtime)
 
 bool EngineerAccess::logIn(const std::optional<std::string>& presetPin)
 {
-    if (window_.role() == ConsoleRole::Engineer) return true;
+    if (window_.role() == ui::ConsoleRole::Engineer) return true;
     std::string reason;
     bool ok = false;
     if (presetPin) {
-        const EngineerLogin::Result r = login_.tryPin(*presetPin);
-        ok = r == EngineerLogin::Result::Accepted;
-        if (r == EngineerLogin::Result::Refused)
+        const ui::EngineerLogin::Result r = login_.tryPin(*presetPin);
+        ok = r == ui::EngineerLogin::Result::Accepted;
+        if (r == ui::EngineerLogin::Result::Refused)
             reason = "the engineer PIN given to the console was refused (" + std::to_string(login_.attemptsLeft()) +
                      " attempts left from Engineer > Log in as engineer)";
         else if (!ok)
             reason = login_.message(r);
     } else {
-        ok = askEngineerPin(&window_, login_, reason);
+        ok = ui::askEngineerPin(&window_, login_, reason);
     }
     if (!ok) {
         if (!reason.empty()) setNote("Clinician role: " + reason, true);
         updateActions();
         return false;
     }
-    window_.setRole(ConsoleRole::Engineer);
+    window_.setRole(ui::ConsoleRole::Engineer);
     setNote("Engineer role", false);
     // The panel needs room: first shown as a tab beside the procedure panel (the engineer does
     // not run a procedure), wide enough for the four chain columns.
@@ -86,7 +86,7 @@ bool EngineerAccess::logIn(const std::optional<std::string>& presetPin)
 
 void EngineerAccess::backToClinician()
 {
-    window_.setRole(ConsoleRole::Clinician);
+    window_.setRole(ui::ConsoleRole::Clinician);
     setNote("", false);
     updateActions();
     emit roleChanged(false);
@@ -103,11 +103,11 @@ void EngineerAccess::setNote(const std::string& text, bool warning)
 
 void EngineerAccess::updateActions()
 {
-    const bool engineer = window_.role() == ConsoleRole::Engineer;
+    const bool engineer = window_.role() == ui::ConsoleRole::Engineer;
     loginAction_->setEnabled(!engineer && login_.available() && !login_.locked());
     logoutAction_->setEnabled(engineer);
     if (!login_.available())
-        loginAction_->setToolTip(QString::fromStdString(login_.message(EngineerLogin::Result::NoEngineerEntry)));
+        loginAction_->setToolTip(QString::fromStdString(login_.message(ui::EngineerLogin::Result::NoEngineerEntry)));
 }
 
-} // namespace ns::ui
+} // namespace ns::app

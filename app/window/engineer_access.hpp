@@ -15,10 +15,13 @@ class QDockWidget;
 class QLabel;
 
 namespace ns::ui {
+class MainWindow;
+} // namespace ns::ui
+
+namespace ns::app {
 
 class CalibrationPanel;
 class ConsoleRuntime;
-class MainWindow;
 
 class EngineerAccess : public QObject {
     Q_OBJECT
@@ -26,7 +29,7 @@ public:
     /// `fileConfig`: the configuration as read from `configPath` (the file the calibration
     /// saves into); its "engineer" entry holds the PIN hash (ConfigError if invalid). `who`
     /// names the engineer in the audit log.
-    EngineerAccess(MainWindow& window, const Json& fileConfig, std::string configPath, std::string who,
+    EngineerAccess(ui::MainWindow& window, const Json& fileConfig, std::string configPath, std::string who,
                    QObject* parent = nullptr);
 
     /// Asks for the PIN (the dialog, or `presetPin` once when given) and on success gives the
@@ -35,7 +38,7 @@ public:
     void backToClinician();
 
     void setRuntime(ConsoleRuntime* runtime);
-    EngineerLogin& login() { return login_; }
+    ui::EngineerLogin& login() { return login_; }
     CalibrationPanel* calibrationPanel() const { return panel_; }
     QDockWidget* calibrationDock() const { return dock_; }
     QAction* loginAction() const { return loginAction_; }
@@ -50,8 +53,8 @@ private:
     void setNote(const std::string& text, bool warning);
     void updateActions();
 
-    MainWindow& window_;
-    EngineerLogin login_;
+    ui::MainWindow& window_;
+    ui::EngineerLogin login_;
     CalibrationPanel* panel_ = nullptr;
     QDockWidget* dock_ = nullptr;
     QAction* loginAction_ = nullptr;
@@ -61,4 +64,4 @@ private:
     bool placed_ = false;
 };
 
-} // namespace ns::ui
+} // namespace ns::app

@@ -9,7 +9,7 @@
 #include <cstdio>
 #include <sys/resource.h>
 
-namespace ns::ui {
+namespace ns::app {
 
 namespace {
 
@@ -35,7 +35,7 @@ double msPerFrame(double total, double frames)
 
 } // namespace
 
-FpsMeasurement::FpsMeasurement(MainWindow& window, double seconds, std::function<void()> advanceDemo,
+FpsMeasurement::FpsMeasurement(ui::MainWindow& window, double seconds, std::function<void()> advanceDemo,
                                std::function<ConsoleController*()> controller)
     : QObject(&window), window_(window), duration_(seconds), advanceDemo_(std::move(advanceDemo)),
       controller_(std::move(controller))
@@ -60,8 +60,8 @@ void FpsMeasurement::begin()
 
 void FpsMeasurement::pass()
 {
-    VtkView* slaveView = window_.slaveView();
-    VtkView* masterView = window_.masterView();
+    ui::VtkView* slaveView = window_.slaveView();
+    ui::VtkView* masterView = window_.masterView();
     if (!started_) {
         // Start counting once both views have rendered a first frame (context, shaders).
         if (slaveView->frameCount() < 2 || masterView->frameCount() < 2) {
@@ -86,9 +86,9 @@ void FpsMeasurement::pass()
 
 void FpsMeasurement::report(double elapsed)
 {
-    VtkView* slaveView = window_.slaveView();
-    VtkView* masterView = window_.masterView();
-    ForcePlot* plot = window_.forcePlot();
+    ui::VtkView* slaveView = window_.slaveView();
+    ui::VtkView* masterView = window_.masterView();
+    ui::ForcePlot* plot = window_.forcePlot();
     const double slaveFrames = framesSince(slaveView->frameCount(), slave_);
     const double masterFrames = framesSince(masterView->frameCount(), master_);
     const double plotFrames = framesSince(plot->paintCount(), plot_);
@@ -117,4 +117,4 @@ void FpsMeasurement::reportLoop(ConsoleController& controller)
                 l.periodError.p99 * 1e6, l.periodError.p999 * 1e6, l.periodError.max * 1e6, l.computeTime.p99 * 1e6);
 }
 
-} // namespace ns::ui
+} // namespace ns::app

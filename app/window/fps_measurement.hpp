@@ -12,16 +12,19 @@
 #include <functional>
 
 namespace ns::ui {
+class MainWindow;
+} // namespace ns::ui
+
+namespace ns::app {
 
 class ConsoleController;
-class MainWindow;
 
 class FpsMeasurement : public QObject {
     Q_OBJECT
 public:
     /// `advanceDemo`: called every pass (empty on the real loop: the controller's timer feeds the
     /// window); `controller`: the running loop's controller, or null.
-    FpsMeasurement(MainWindow& window, double seconds, std::function<void()> advanceDemo,
+    FpsMeasurement(ui::MainWindow& window, double seconds, std::function<void()> advanceDemo,
                    std::function<ConsoleController*()> controller);
     void start() { driver_.start(); }
 
@@ -31,7 +34,7 @@ private:
     void report(double elapsed);
     void reportLoop(ConsoleController& controller);
 
-    MainWindow& window_;
+    ui::MainWindow& window_;
     double duration_;
     std::function<void()> advanceDemo_;
     std::function<ConsoleController*()> controller_;
@@ -44,4 +47,4 @@ private:
     LoopStatsSummary loopBefore_{};
 };
 
-} // namespace ns::ui
+} // namespace ns::app

@@ -14,7 +14,7 @@
 #include <QVBoxLayout>
 #include <cmath>
 
-namespace ns::ui {
+namespace ns::app {
 
 namespace {
 
@@ -85,8 +85,8 @@ ReplayBar::ReplayBar(ReplayController& controller, QWidget* parent) : QWidget(pa
     const double span = std::max(0.0, controller_.endTime() - controller_.startTime());
     std::vector<ReplaySeekSlider::Mark> marks;
     for (const SessionEvent& e : controller_.reader().events())
-        if (isReplayMarker(e) && span > 0)
-            marks.push_back({(e.time - controller_.startTime()) / span, replayMarkerColour(e)});
+        if (ui::isReplayMarker(e) && span > 0)
+            marks.push_back({(e.time - controller_.startTime()) / span, ui::replayMarkerColour(e)});
     slider_->setMarks(std::move(marks));
     slider_->setToolTip(tr("Seek; marks: red faults, dark red emergency stops, magenta punctures, grey steps"));
     slider_->setRange(0, static_cast<int>(std::lround(span * kSliderStepsPerSecond)));
@@ -149,4 +149,4 @@ void ReplayBar::showPlaying(bool playing)
     play_->setToolTip(playing ? tr("Pause") : tr("Play"));
 }
 
-} // namespace ns::ui
+} // namespace ns::app

@@ -13,7 +13,7 @@ class QLabel;
 class QSlider;
 class QToolButton;
 
-namespace ns::ui {
+namespace ns::app {
 
 class ReplayController;
 
@@ -69,4 +69,4 @@ private:
     bool following_ = false; ///< the slider is being moved to the controller's time
 };
 
-} // namespace ns::ui
+} // namespace ns::app

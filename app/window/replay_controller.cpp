@@ -13,7 +13,7 @@
 #include <algorithm>
 #include <cstdio>
 
-namespace ns::ui {
+namespace ns::app {
 
 ControlSnapshot snapshotFromSample(const ControlSample& s, const SessionPlan& plan, int corrections, double forceLimit)
 {
@@ -80,7 +80,7 @@ void ReplayController::seekToEvent(int index)
     const SessionEvent& e = events[static_cast<std::size_t>(index)];
     seek(e.time);
     lastEventIndex_ = index;
-    lastEventLine_ = replayEventLine(e, startTime());
+    lastEventLine_ = ui::replayEventLine(e, startTime());
     emit eventReached(index, lastEventLine_);
 }
 
@@ -92,7 +92,7 @@ void ReplayController::setClock(Clock clock)
     lastWall_ = clock_();
 }
 
-void ReplayController::attach(MainWindow* window)
+void ReplayController::attach(ui::MainWindow* window)
 {
     window_ = window;
     if (window_) window_->setReplayMode(QFileInfo(QString::fromStdString(path())).fileName());
@@ -206,7 +206,7 @@ void ReplayController::updateViewState()
     std::uint32_t epoch = 0;
     int corrections = 0;
     std::string reason;
-    std::vector<FaultView> faults;
+    std::vector<ui::FaultView> faults;
     for (const SessionEvent& e : events) {
         switch (e.kind) {
         case SessionEventKind::ProcedureStep:
@@ -231,7 +231,7 @@ void ReplayController::updateViewState()
             break;
         }
         case SessionEventKind::Fault: {
-            FaultView f;
+            ui::FaultView f;
             f.name = "fault";
             f.reason = e.reason;
             f.time = e.time;
@@ -254,7 +254,7 @@ void ReplayController::updateViewState()
     view_.procedure.completedSteps = completed;
     view_.procedure.enabledActions = 0; // a replay sends nothing
     view_.slave.trajectoryEpoch = epoch;
-    StatusViewState& st = view_.status;
+    ui::StatusViewState& st = view_.status;
     st.stateReason = reason;
     st.faults = std::move(faults);
     st.rearmAllowed = false;
@@ -324,4 +324,4 @@ void ReplayController::present()
     emit timeChanged(t);
 }
 
-} // namespace ns::ui
+} // namespace ns::app

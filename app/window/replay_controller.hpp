@@ -25,8 +25,10 @@
 #include <vector>
 
 namespace ns::ui {
-
 class MainWindow;
+} // namespace ns::ui
+
+namespace ns::app {
 
 /// The loop's snapshot as far as a recorded sample tells it: state, clutch, clamps, step from
 /// the sample; the target and the procedure's measurements from the plan; faults not included.
@@ -50,7 +52,7 @@ public:
     /// Replaces the wall clock (tests drive time by hand).
     void setClock(Clock clock);
     /// Puts the window in replay mode and draws the current time into it on every tick().
-    void attach(MainWindow* window);
+    void attach(ui::MainWindow* window);
     /// Ticks at display rate on a QTimer.
     void start(int intervalMs = kDisplayIntervalMs);
     void stop();
@@ -59,7 +61,7 @@ public:
     const ReplayCursor& cursor() const { return *cursor_; }
     const std::string& path() const { return reader_->path(); }
     /// The state drawn by the last tick() (or the last seek when not ticking).
-    const ConsoleViewState& viewState() const { return view_; }
+    const ui::ConsoleViewState& viewState() const { return view_; }
     double time() const { return cursor_->time(); }
     double startTime() const { return cursor_->startTime(); }
     double endTime() const { return cursor_->endTime(); }
@@ -115,9 +117,9 @@ private:
     std::unique_ptr<ReplayCursor> cursor_;
     Clock clock_;
     double lastWall_ = 0;
-    MainWindow* window_ = nullptr;
+    ui::MainWindow* window_ = nullptr;
     QTimer timer_;
-    ConsoleViewState view_;
+    ui::ConsoleViewState view_;
     double forceLimit_ = 4.0;
     double shownUpTo_ = 0;   ///< samples with time <= this are in the window's traces
     bool needRefill_ = true; ///< the traces must be rebuilt for the current time
@@ -129,4 +131,4 @@ private:
     int lastEventIndex_ = -1;
 };
 
-} // namespace ns::ui
+} // namespace ns::app

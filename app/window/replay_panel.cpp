@@ -8,7 +8,7 @@
 #include <QTableWidget>
 #include <algorithm>
 
-namespace ns::ui {
+namespace ns::app {
 
 ReplayPanel::ReplayPanel(ReplayController& controller, QWidget* parent) : QTabWidget(parent), controller_(controller)
 {
@@ -26,11 +26,11 @@ ReplayPanel::ReplayPanel(ReplayController& controller, QWidget* parent) : QTabWi
     events_->setWordWrap(false);
     for (int i = 0; i < static_cast<int>(events.size()); ++i) {
         const SessionEvent& e = events[static_cast<std::size_t>(i)];
-        const QString text = replayEventText(e);
+        const QString text = ui::replayEventText(e);
         auto* time = new QTableWidgetItem(QString::number(e.time - controller_.startTime(), 'f', 2));
         time->setTextAlignment(Qt::AlignRight | Qt::AlignVCenter);
-        auto* kind = new QTableWidgetItem(replayEventKind(e));
-        if (isReplayMarker(e)) kind->setForeground(replayMarkerColour(e));
+        auto* kind = new QTableWidgetItem(ui::replayEventKind(e));
+        if (ui::isReplayMarker(e)) kind->setForeground(ui::replayMarkerColour(e));
         auto* what = new QTableWidgetItem(text);
         what->setToolTip(text);
         events_->setItem(i, 0, time);
@@ -80,4 +80,4 @@ void ReplayPanel::follow(double t)
     following_ = false;
 }
 
-} // namespace ns::ui
+} // namespace ns::app

@@ -7,7 +7,7 @@
 class QPlainTextEdit;
 class QTableWidget;
 
-namespace ns::ui {
+namespace ns::app {
 
 class ReplayController;
 
@@ -28,4 +28,4 @@ private:
     bool following_ = false;
 };
 
-} // namespace ns::ui
+} // namespace ns::app

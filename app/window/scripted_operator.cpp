@@ -10,20 +10,20 @@
 #include <QTimer>
 #include <optional>
 
-namespace ns::ui {
+namespace ns::app {
 
 namespace {
 
 /// The script's hand is the virtual-master dock, its buttons the controller's commands.
 class ConsolePort : public scenario::OperatorPort {
 public:
-    ConsolePort(ConsoleController& controller, VirtualMasterDock& dock) : controller_(controller), dock_(dock) {}
+    ConsolePort(ConsoleController& controller, ui::VirtualMasterDock& dock) : controller_(controller), dock_(dock) {}
     void send(const OperatorCommand& command) override { controller_.send(command); }
     void moveHand(const Vec3& mu, double handle) override { dock_.setPose(mu, handle); }
 
 private:
     ConsoleController& controller_;
-    VirtualMasterDock& dock_;
+    ui::VirtualMasterDock& dock_;
 };
 
 struct ScriptState {
@@ -53,7 +53,7 @@ void startScriptedOperator(ConsoleRuntime& runtime, std::shared_ptr<scenario::Sc
     st->clock.start();
     QObject::connect(&timer, &QTimer::timeout, context, [&runtime, st] {
         ConsoleController* controller = runtime.controller();
-        VirtualMasterDock* dock = runtime.virtualMaster();
+        ui::VirtualMasterDock* dock = runtime.virtualMaster();
         if (!controller || !dock || !runtime.simStack()) return;
         if (!st->hand) {
             st->port.emplace(*controller, *dock);
@@ -73,4 +73,4 @@ void startScriptedOperator(ConsoleRuntime& runtime, std::shared_ptr<scenario::Sc
     timer.start(ConsoleController::kDisplayIntervalMs);
 }
 
-} // namespace ns::ui
+} // namespace ns::app

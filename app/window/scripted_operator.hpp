@@ -15,7 +15,7 @@ namespace ns::scenario {
 class Scenario;
 }
 
-namespace ns::ui {
+namespace ns::app {
 
 class ConsoleRuntime;
 
@@ -28,4 +28,4 @@ std::shared_ptr<scenario::Scenario> configureScript(const std::string& name, Jso
 void startScriptedOperator(ConsoleRuntime& runtime, std::shared_ptr<scenario::Scenario> script, QTimer& timer,
                            QObject* context);
 
-} // namespace ns::ui
+} // namespace ns::app
