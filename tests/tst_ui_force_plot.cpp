@@ -359,8 +359,8 @@ private slots:
         QVERIFY2(b.wholeSteps < 2 * a.wholeSteps + 1000,
                  qPrintable(QString("%1 %2").arg(b.wholeSteps).arg(a.wholeSteps)));
         QVERIFY2(b.liveSteps < 2 * a.liveSteps + 1000, qPrintable(QString("%1 %2").arg(b.liveSteps).arg(a.liveSteps)));
-        // Time (loose: the machine is shared): the long session is not slower by its length.
-        QVERIFY2(b.wholeMs < 4 * a.wholeMs + 5, qPrintable(QString("%1 %2").arg(b.wholeMs).arg(a.wholeMs)));
+        // The times are printed, not asserted: on a shared machine a timed check flakes (it failed
+        // 1 in 6 at load 4: 190 vs 41 ms), and the step counts above bound the work exactly.
     }
 
     // Scrolled back, the plot shows the past with its markers; Live returns to the newest data.

@@ -43,6 +43,33 @@ const Vec3 kPlanColour{0.20, 0.90, 0.35};
 const Vec3 kTrailColour{1.00, 0.55, 0.10};
 const Vec3 kAlmondColour{0.62, 0.34, 0.10};
 const Vec3 kExtensionColour{0.35, 0.85, 1.00};
+
+/// `count` points (doubles) at the origin, moved at every update.
+vtkSmartPointer<vtkPoints> zeroPoints(int count)
+{
+    auto points = vtkSmartPointer<vtkPoints>::New();
+    points->SetDataTypeToDouble();
+    points->SetNumberOfPoints(count);
+    for (int i = 0; i < count; ++i)
+        points->SetPoint(i, 0, 0, 0);
+    return points;
+}
+
+/// A flat (unlit) line actor over `points` and `lines`, hidden until its first update; `data`
+/// receives its poly data.
+vtkSmartPointer<vtkActor> lineActor(vtkPoints* points, vtkCellArray* lines, vtkSmartPointer<vtkPolyData>& data,
+                                    const Vec3& rgb, double width)
+{
+    data = vtkSmartPointer<vtkPolyData>::New();
+    data->SetPoints(points);
+    data->SetLines(lines);
+    auto actor = scene::makeActor(data, rgb);
+    actor->GetProperty()->SetLineWidth(width);
+    actor->GetProperty()->LightingOff();
+    actor->SetVisibility(false);
+    return actor;
+}
+
 constexpr int kExtensionDashes = 80; ///< 3 mm dashes every 5 mm: up to 400 mm
 constexpr double kLabelGap = 3.0;    ///< px between two leg labels on screen
 
@@ -341,45 +368,25 @@ void SlaveScene::addPlanActors()
 void SlaveScene::addTrailActor()
 {
     // Tip trajectory: a fixed polyline over kTrailCapacity points; unused points repeat the newest.
-    trailPoints_ = vtkSmartPointer<vtkPoints>::New();
-    trailPoints_->SetDataTypeToDouble();
-    trailPoints_->SetNumberOfPoints(kTrailCapacity);
-    for (int i = 0; i < kTrailCapacity; ++i)
-        trailPoints_->SetPoint(i, 0, 0, 0);
+    trailPoints_ = zeroPoints(kTrailCapacity);
     auto lines = vtkSmartPointer<vtkCellArray>::New();
     lines->InsertNextCell(kTrailCapacity);
     for (int i = 0; i < kTrailCapacity; ++i)
         lines->InsertCellPoint(i);
-    trailData_ = vtkSmartPointer<vtkPolyData>::New();
-    trailData_->SetPoints(trailPoints_);
-    trailData_->SetLines(lines);
-    trail_ = scene::makeActor(trailData_, kTrailColour);
-    trail_->GetProperty()->SetLineWidth(3.0);
-    trail_->GetProperty()->LightingOff();
-    trail_->SetVisibility(false);
+    trail_ = lineActor(trailPoints_, lines, trailData_, kTrailColour, 3.0);
     renderer_->AddActor(trail_);
 }
 
 void SlaveScene::buildExtension()
 {
     // A fixed set of dashes (two points each) moved at every update; unused ones collapse.
-    extensionPoints_ = vtkSmartPointer<vtkPoints>::New();
-    extensionPoints_->SetDataTypeToDouble();
-    extensionPoints_->SetNumberOfPoints(2 * kExtensionDashes);
+    extensionPoints_ = zeroPoints(2 * kExtensionDashes);
     auto lines = vtkSmartPointer<vtkCellArray>::New();
     for (int i = 0; i < kExtensionDashes; ++i) {
-        extensionPoints_->SetPoint(2 * i, 0, 0, 0);
-        extensionPoints_->SetPoint(2 * i + 1, 0, 0, 0);
         const vtkIdType ids[2] = {2 * i, 2 * i + 1};
         lines->InsertNextCell(2, ids);
     }
-    extensionData_ = vtkSmartPointer<vtkPolyData>::New();
-    extensionData_->SetPoints(extensionPoints_);
-    extensionData_->SetLines(lines);
-    extension_ = scene::makeActor(extensionData_, kExtensionColour);
-    extension_->GetProperty()->SetLineWidth(2.0);
-    extension_->GetProperty()->LightingOff();
-    extension_->SetVisibility(false);
+    extension_ = lineActor(extensionPoints_, lines, extensionData_, kExtensionColour, 2.0);
     renderer_->AddActor(extension_);
 }
 

@@ -36,10 +36,7 @@ void Insertion::stepOwn(const Observation& o, ScriptedHand& hand)
 {
     const double t = o.t;
     switch (state_) {
-    case State::SelectInsert:
-        hand.press(OperatorAction::SelectInsert);
-        enter(state_, State::Insert, t);
-        break;
+    case State::SelectInsert: pressNow(OperatorAction::SelectInsert, state_, State::Insert, t, hand); break;
     case State::Insert: {
         // Constant-speed insertion through the skin into the gelatin, to --depth.
         if (handleWanted_ == 0) handleWanted_ = hand.handle();
@@ -101,10 +98,7 @@ void RcmSteering::stepOwn(const Observation& o, ScriptedHand& hand)
 {
     const double t = o.t;
     switch (state_) {
-    case State::SelectInsert:
-        hand.press(OperatorAction::SelectInsert);
-        enter(state_, State::Insert, t);
-        break;
+    case State::SelectInsert: pressNow(OperatorAction::SelectInsert, state_, State::Insert, t, hand); break;
     case State::Insert:
         hand.setHandle(hand.handle() + handleStep(o));
         if (o.sample.needleDepth >= 0.025 || t - stateSince() > 10 || o.faulted()) {

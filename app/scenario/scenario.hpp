@@ -125,6 +125,11 @@ protected:
     void pressAfter(double wait, OperatorAction action, State& state, State next, double t, ScriptedHand& hand)
     {
         if (t - stateSince() <= wait) return;
+        pressNow(action, state, next, t, hand);
+    }
+    /// Press `action` and enter `next`.
+    template <class State> void pressNow(OperatorAction action, State& state, State next, double t, ScriptedHand& hand)
+    {
         hand.press(action);
         enter(state, next, t);
     }

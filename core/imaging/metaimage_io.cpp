@@ -110,15 +110,7 @@ Status fillGeometry(const MetaFields& f, Volume& v, const std::string& what)
 {
     if (!f.dimSize) return Error{what, "no DimSize"};
     if (!f.type) return Error{what, "no ElementType"};
-    std::array<std::int64_t, 3> dims{};
-    for (std::size_t a = 0; a < 3; ++a) {
-        const double s = (*f.dimSize)[a];
-        if (s < 1 || s != std::floor(s) || s > 1e12) return Error{what, "DimSize must be whole numbers >= 1"};
-        dims[a] = static_cast<std::int64_t>(s);
-    }
-    if (auto s = checkVolumeSize(dims, voxelTypeSize(*f.type), what); !s) return s;
-    for (std::size_t a = 0; a < 3; ++a)
-        v.dims[a] = static_cast<int>(dims[a]);
+    if (auto s = setVolumeDimensions(*f.dimSize, "DimSize", voxelTypeSize(*f.type), what, v); !s) return s;
     for (int a = 0; a < 3; ++a) {
         if (f.spacing) v.spacing[a] = (*f.spacing)[static_cast<std::size_t>(a)] * 1e-3;
         if (f.offset) v.origin[a] = (*f.offset)[static_cast<std::size_t>(a)] * 1e-3;

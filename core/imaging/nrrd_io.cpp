@@ -141,15 +141,7 @@ Status parseField(NrrdFields& f, const std::string& key, std::string_view value,
 
 Status fillGeometry(const NrrdFields& f, Volume& v, const std::string& what)
 {
-    std::array<std::int64_t, 3> dims{};
-    for (std::size_t a = 0; a < 3; ++a) {
-        const double s = (*f.sizes)[a];
-        if (s < 1 || s != std::floor(s) || s > 1e12) return Error{what, "sizes must be whole numbers >= 1"};
-        dims[a] = static_cast<std::int64_t>(s);
-    }
-    if (auto s = checkVolumeSize(dims, voxelTypeSize(*f.type), what); !s) return s;
-    for (std::size_t a = 0; a < 3; ++a)
-        v.dims[a] = static_cast<int>(dims[a]);
+    if (auto s = setVolumeDimensions(*f.sizes, "sizes", voxelTypeSize(*f.type), what, v); !s) return s;
     if (f.directions) {
         if (f.directions->size() != 3) return Error{what, "'space directions' needs 3 vectors"};
         for (int a = 0; a < 3; ++a) {

@@ -117,4 +117,20 @@ Status checkVolumeSize(const std::array<std::int64_t, 3>& dims, std::size_t elem
     return {};
 }
 
+Status setVolumeDimensions(const std::vector<double>& sizes, std::string_view key, std::size_t elementBytes,
+                           const std::string& what, Volume& v)
+{
+    std::array<std::int64_t, 3> dims{};
+    for (std::size_t a = 0; a < 3; ++a) {
+        const double s = a < sizes.size() ? sizes[a] : 0;
+        if (s < 1 || s != std::floor(s) || s > 1e12)
+            return Error{what, std::string(key) + " must be whole numbers >= 1"};
+        dims[a] = static_cast<std::int64_t>(s);
+    }
+    if (auto s = checkVolumeSize(dims, elementBytes, what); !s) return s;
+    for (std::size_t a = 0; a < 3; ++a)
+        v.dims[a] = static_cast<int>(dims[a]);
+    return {};
+}
+
 } // namespace ns::imaging

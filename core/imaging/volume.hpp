@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace ns::imaging {
@@ -66,6 +67,10 @@ Status checkVolume(const Volume& v, const std::string& what);
 /// Refuses (naming `what`) dims that are not all >= 1, or whose element data (elementBytes each)
 /// or int16 voxels would exceed kMaxVolumeBytes. Call before allocating.
 Status checkVolumeSize(const std::array<std::int64_t, 3>& dims, std::size_t elementBytes, const std::string& what);
+/// The header's three sizes (`key`: its name in the file) as the volume's dims: whole numbers >= 1,
+/// checked with checkVolumeSize before anything is allocated.
+Status setVolumeDimensions(const std::vector<double>& sizes, std::string_view key, std::size_t elementBytes,
+                           const std::string& what, Volume& v);
 
 /// The three-letter orientation code of a direction matrix (see Volume::patientOrientation).
 std::string orientationCode(const Eigen::Matrix3d& direction);

@@ -351,7 +351,11 @@ struct TextBuffer {
     template <class... Args> void append(const char* fmt, Args... args)
     {
         if (n + 1 >= size) return;
-        const int w = std::snprintf(buf + n, size - n, fmt, args...);
+        int w = 0;
+        if constexpr (sizeof...(Args) == 0)
+            w = std::snprintf(buf + n, size - n, "%s", fmt); // a literal, never a format
+        else
+            w = std::snprintf(buf + n, size - n, fmt, args...);
         if (w > 0) n = std::min(size - 1, n + static_cast<std::size_t>(w));
     }
 };
