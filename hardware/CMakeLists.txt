@@ -48,3 +48,11 @@ needlesteer_layer(needlesteer_hardware LAYER hardware)
 if(NEEDLESTEER_SANITIZE)
   set_source_files_properties(${NEEDLESTEER_SIM_SOURCES} PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Debug>:-O1>")
 endif()
+
+# needlesteer_igtl: the OpenIGTLink codec and stream framer (hardware/igtl/README.md); the standard
+# library only (libopenigtlink is what its tests check it against, not what it is built on).
+add_library(needlesteer_igtl STATIC
+  igtl/igtl_codec.cpp
+  igtl/igtl_framer.cpp)
+target_link_libraries(needlesteer_igtl PUBLIC needlesteer_text PRIVATE needlesteer_warnings)
+needlesteer_layer(needlesteer_igtl LAYER hardware)

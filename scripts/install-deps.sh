@@ -8,6 +8,7 @@ BUILD_PKGS=(cmake g++ ninja-build pkg-config
   libvtk9-dev libeigen3-dev libsqlite3-dev zlib1g-dev nlohmann-json3-dev
   libbenchmark-dev
   libgdcm-dev
+  libopenigtlink-dev
   xvfb xauth libgl1-mesa-dri)
 # can-utils: log2long/log2asc read our traces in the tests. qemu-system-x86, busybox-static,
 # cpio (+ binutils' readelf/strip): the SocketCAN VM test (tests/vm/), which also downloads the

@@ -15,7 +15,15 @@ set(TEST_AREAS
   ui_calibration ui_demo ui_diagnostics ui_force_plot ui_gl_calibration ui_gl_console
   ui_gl_diagnostics ui_gl_main_window ui_gl_recording ui_gl_replay ui_gl_report_snapshot
   ui_gl_views ui_gl_watchdog ui_panels ui_replay ui_report ui_targeting_view virtual_bus
-  cli_image imaging_registration imaging_volume phantom_image)
+  cli_image imaging_registration imaging_volume phantom_image
+  igtl_codec)
+# libopenigtlink 1.11 (Debian's libopenigtlink-dev): the reference the igtl_* tests check the
+# project's own codec against. Its config file defines variables only; one interface target here.
+find_package(OpenIGTLink REQUIRED NO_MODULE)
+find_library(NEEDLESTEER_OPENIGTLINK_LIBRARY OpenIGTLink HINTS ${OpenIGTLink_LIBRARY_DIRS} REQUIRED)
+add_library(needlesteer_test_openigtlink INTERFACE)
+target_include_directories(needlesteer_test_openigtlink SYSTEM INTERFACE ${OpenIGTLink_INCLUDE_DIRS})
+target_link_libraries(needlesteer_test_openigtlink INTERFACE ${NEEDLESTEER_OPENIGTLINK_LIBRARY})
 # Shared helpers, compiled once for every test executable.
 add_library(needlesteer_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
 target_include_directories(needlesteer_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -55,6 +63,9 @@ foreach(area IN LISTS TEST_AREAS)
     target_link_libraries(test_${area} PRIVATE needlesteer_scenario) # app/scenario: label unit
   elseif(area STREQUAL "cli_io")
     target_link_libraries(test_${area} PRIVATE needlesteer_cli_io) # app/cli's option and number layer
+  endif()
+  if(area MATCHES "^igtl_")
+    target_link_libraries(test_${area} PRIVATE needlesteer_igtl needlesteer_test_openigtlink)
   endif()
   if(area STREQUAL "guidance")
     target_link_libraries(test_${area} PRIVATE needlesteer_app) # app/console/guidance: plain maths, label unit
