@@ -1,10 +1,14 @@
 # libFuzzer targets (the `fuzz` preset: clang-14, ASan + UBSan, -fsanitize=fuzzer-no-link on
 # every library). scripts/fuzz.sh builds and runs them from tests/fuzz/corpus/<target>/.
 set(FUZZ_TARGETS fuzz_candump fuzz_canopen fuzz_config fuzz_sample_codec fuzz_session_file fuzz_trace_session
-  fuzz_image_header)
+  fuzz_image_header fuzz_igtl)
 foreach(name IN LISTS FUZZ_TARGETS)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE needlesteer_hardware)
+  if(name STREQUAL "fuzz_igtl")
+    target_link_libraries(${name} PRIVATE needlesteer_igtl) # the codec alone (standard library only)
+  else()
+    target_link_libraries(${name} PRIVATE needlesteer_hardware)
+  endif()
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   target_compile_definitions(${name} PRIVATE NEEDLESTEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
