@@ -53,6 +53,7 @@ endif()
 # library only (libopenigtlink is what its tests check it against, not what it is built on).
 add_library(needlesteer_igtl STATIC
   igtl/igtl_codec.cpp
-  igtl/igtl_framer.cpp)
-target_link_libraries(needlesteer_igtl PUBLIC needlesteer_text PRIVATE needlesteer_warnings)
+  igtl/igtl_framer.cpp
+  igtl/igtl_server.cpp)
+target_link_libraries(needlesteer_igtl PUBLIC needlesteer_text Threads::Threads PRIVATE needlesteer_warnings)
 needlesteer_layer(needlesteer_igtl LAYER hardware)

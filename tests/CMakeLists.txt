@@ -16,7 +16,7 @@ set(TEST_AREAS
   ui_gl_diagnostics ui_gl_main_window ui_gl_recording ui_gl_replay ui_gl_report_snapshot
   ui_gl_views ui_gl_watchdog ui_panels ui_replay ui_report ui_targeting_view virtual_bus
   cli_image imaging_registration imaging_volume phantom_image
-  igtl_codec)
+  igtl_codec igtl_server)
 # libopenigtlink 1.11 (Debian's libopenigtlink-dev): the reference the igtl_* tests check the
 # project's own codec against. Its config file defines variables only; one interface target here.
 find_package(OpenIGTLink REQUIRED NO_MODULE)
