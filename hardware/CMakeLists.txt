@@ -57,3 +57,7 @@ add_library(needlesteer_igtl STATIC
   igtl/igtl_server.cpp)
 target_link_libraries(needlesteer_igtl PUBLIC needlesteer_text Threads::Threads PRIVATE needlesteer_warnings)
 needlesteer_layer(needlesteer_igtl LAYER hardware)
+# needlesteer_igtl_feed: the messages the console sends, made from the loop's snapshot.
+add_library(needlesteer_igtl_feed STATIC igtl/igtl_feed.cpp)
+target_link_libraries(needlesteer_igtl_feed PUBLIC needlesteer_igtl needlesteer_core PRIVATE needlesteer_warnings)
+needlesteer_layer(needlesteer_igtl_feed LAYER hardware)
