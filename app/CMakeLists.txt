@@ -17,6 +17,7 @@ add_executable(needlesteer
   cli/main.cpp
   cli/cmd_bench.cpp
   cli/cmd_check_config.cpp
+  cli/cmd_igtl_probe.cpp
   cli/cmd_image.cpp
   cli/cmd_master.cpp
   cli/cmd_report.cpp
@@ -29,7 +30,7 @@ add_executable(needlesteer
 # `needlesteer report` draws the PDF with ui/report (Qt Gui); the CLI links no widgets and no VTK
 # (test cli_links_no_vtk).
 target_link_libraries(needlesteer PRIVATE needlesteer_cli_io needlesteer_scenario needlesteer_hardware
-  needlesteer_report needlesteer_warnings)
+  needlesteer_igtl_feed needlesteer_report needlesteer_warnings)
 needlesteer_layer(needlesteer LAYER app)
 install(TARGETS needlesteer RUNTIME DESTINATION bin)
 

@@ -54,6 +54,7 @@ private slots:
     void everyTick();
     void targetAndRegistration();
     void changesOnce();
+    void receivedPlansAreReviewed();
 };
 
 void TstIgtlFeed::everyTick()
@@ -157,6 +158,44 @@ void TstIgtlFeed::changesOnce()
     feed.encode(s, out); // nothing changed: no STRING, no Fault STATUS again
     m = byDevice(frame(out));
     QVERIFY(!m.count("Event") && !m.count("ProcedureStep") && !m.count("Fault"));
+}
+
+void TstIgtlFeed::receivedPlansAreReviewed()
+{
+    const auto message = [](const char* device, const nig::Transform& t) {
+        std::vector<std::uint8_t> b;
+        nig::encodeTransform(b, device, 0, t);
+        return frame(b).at(0);
+    };
+    nig::Transform target;
+    target.translationM = {0.005, 0, -0.04};
+    ns::ControlSnapshot s = snapshot();
+    s.step = ns::ProcedureStep::SetTargetAndEntry;
+    auto r = nig::reviewPlan(message("TargetToRobot", target), s);
+    QVERIFY(r.acceptable);
+    QCOMPARE(r.reply.errorName, std::string("awaiting-confirmation"));
+    s.step = ns::ProcedureStep::Insert;
+    r = nig::reviewPlan(message("TargetToRobot", target), s);
+    QVERIFY(!r.acceptable);
+    QCOMPARE(r.reply.code, std::uint16_t{nig::kStatusAccessDenied});
+    QVERIFY2(r.reply.message.find("step") != std::string::npos, r.reply.message.c_str());
+    nig::Transform skew = target;
+    skew.rotation[1] = 0.3;
+    s.step = ns::ProcedureStep::SetTargetAndEntry;
+    r = nig::reviewPlan(message("ImageToRobot", skew), s);
+    QVERIFY(!r.acceptable);
+    QCOMPARE(r.reply.errorName, std::string("malformed"));
+    QVERIFY(r.reply.message.find("not rigid") != std::string::npos);
+    r = nig::reviewPlan(message("NeedleTipToRobot", target), s);
+    QVERIFY(!r.acceptable);
+    QCOMPARE(r.reply.errorName, std::string("not-a-plan"));
+    nig::Message badPoint;
+    badPoint.header.type = "POINT";
+    badPoint.header.device = "Target";
+    badPoint.content.assign(100, 0);
+    r = nig::reviewPlan(badPoint, s);
+    QVERIFY(!r.acceptable);
+    QCOMPARE(r.reply.errorName, std::string("malformed"));
 }
 
 QTEST_APPLESS_MAIN(TstIgtlFeed)

@@ -5,6 +5,8 @@
 #include "app/scenario/scenario_run.hpp"
 #include "core/session/recorder.hpp"
 #include "core/session/ring_source.hpp"
+#include "hardware/igtl/igtl_feed.hpp"
+#include "hardware/igtl/igtl_server.hpp"
 #include "hardware/sim/sim_stack.hpp"
 
 #include <memory>
@@ -118,6 +120,50 @@ struct SessionRecording {
     }
 };
 
+/// --igtl [HOST:]PORT: the OpenIGTLink server, fed from the loop's snapshot on the server's own
+/// thread (hardware/igtl). A plan received from the network is reviewed and always refused here:
+/// a headless scenario has no clinician to confirm it (nothing received moves the robot).
+struct IgtlLink {
+    igtl::SnapshotFeed feed;
+    std::unique_ptr<igtl::IgtlServer> server;
+    std::uint64_t plansRefused = 0;
+
+    void start(const Options& o, sim::SimStack& stack, std::ostream& err)
+    {
+        const auto value = o.value("--igtl");
+        if (!value) return;
+        igtl::ServerConfig config;
+        if (const Status s = igtl::parseHostPort(*value, config); !s.ok()) throw UsageError(s.error().message());
+        config.rateHz = numberOption(o, "--igtl-rate", 1, 1000).value_or(30);
+        server = std::make_unique<igtl::IgtlServer>(config, [this, &stack](std::vector<std::uint8_t>& out) {
+            const ControlSnapshot snap = stack.loop().snapshot();
+            feed.encode(snap, out);
+            for (const auto& r : server->takeReceived()) {
+                igtl::PlanReview review = igtl::reviewPlan(r.message, snap);
+                if (review.acceptable)
+                    review.reply = {igtl::kStatusAccessDenied, 0, "no-clinician",
+                                    "headless scenario: a plan needs the clinician's confirmation in the console"};
+                ++plansRefused;
+                std::vector<std::uint8_t> reply;
+                igtl::encodeStatus(reply, r.message.header.device, snap.sample.time, review.reply);
+                server->sendTo(r.clientId, std::move(reply));
+            }
+        });
+        if (const Status s = server->start(); !s.ok()) throw UsageError(s.error().message());
+        for (const auto& w : server->warnings())
+            err << "needlesteer scenario: warning: " << w << "\n";
+    }
+
+    Json finish()
+    {
+        server->stop();
+        const igtl::ServerStats s = server->stats();
+        return {{"port", server->port()},        {"clients_accepted", s.accepted},      {"messages_sent", s.sent},
+                {"messages_dropped", s.dropped}, {"protocol_closed", s.protocolClosed}, {"skipped", s.skipped},
+                {"received", s.received},        {"plans_refused", plansRefused}};
+    }
+};
+
 Json traceSummary(sim::SimStack& stack)
 {
     Json tj = Json::array();
@@ -134,7 +180,7 @@ int runScenario(CommandContext& ctx)
 {
     const Options o = parseOptions(ctx.args,
                                    {"--config", "--speed", "--inject", "--session", "--trace", "--seed",
-                                    "--handle-speed", "--hand-rate", "--depth", "--hold"},
+                                    "--handle-speed", "--hand-rate", "--depth", "--hold", "--igtl", "--igtl-rate"},
                                    {"--json"});
     const std::unique_ptr<scenario::Scenario> sc = scenarioNamed(o);
     Json config = loadConfigJson(o);
@@ -150,12 +196,15 @@ int runScenario(CommandContext& ctx)
     scenario::ScenarioRun run(stack, *sc, std::move(injections));
     SessionRecording session;
     if (auto path = o.value("--session")) session.start(*path, config, stack, *sc);
+    IgtlLink igtlLink;
+    igtlLink.start(o, stack, ctx.err);
     const RtSetupStatus rt = stack.start();
     if (rt.warning[0] != '\0') ctx.err << "needlesteer scenario: " << rt.warning.data() << "\n";
     stack.loop().join();
 
     Json summary = run.summarize(so.timeMode == LoopTimeMode::RealTime, so.speed);
     if (!so.tracePath.empty()) summary["trace"] = traceSummary(stack);
+    if (igtlLink.server) summary["igtl"] = igtlLink.finish();
     const bool recorded = session.finish(summary, *sc, run.finish());
     ctx.out << (o.has("--json") ? summary.dump() : summary.dump(2)) << "\n";
     if (!recorded) {
@@ -170,7 +219,7 @@ const CommandRegistration kScenario{Command{
     "scenario", "run a headless scenario on the simulated rig (insertion, rcm-steering, target-tracking)",
     "usage: needlesteer scenario NAME [--json] [--speed N] [--inject KIND[:ARG]@SECONDS]... [--session FILE]\n"
     "                            [--trace FILE] [--config FILE] [--seed N] [--handle-speed MM_PER_S]\n"
-    "                            [--hand-rate HZ] [--depth MM] [--hold S]\n\n"
+    "                            [--hand-rate HZ] [--depth MM] [--hold S] [--igtl [HOST:]PORT] [--igtl-rate HZ]\n\n"
     "Runs the whole stack - the control loop, CANopen, the simulated rig and the phantom - with a\n"
     "scripted operator, and prints a JSON summary (one line with --json).\n\n"
     "Scenarios (the paper's experiments):\n"
@@ -198,6 +247,11 @@ const CommandRegistration kScenario{Command{
     "  --hold S        insertion, target-tracking: hold the hand still for S s at the end (at --depth, at the\n"
     "                  target) and report hold: {seconds, force_pp_n, force_hz, handle_force_pp_n, depth_pp_mm}\n"
     "                  (measured from 0.5 s after the hand stopped)\n"
+    "  --igtl [HOST:]PORT  serve OpenIGTLink during the run (HOST default 127.0.0.1; another address is\n"
+    "                  warned about): the needle, target and plan, the rig state, force and depth (see\n"
+    "                  hardware/igtl/README.md); received plans are refused with a STATUS (no clinician);\n"
+    "                  the summary's igtl: {port, clients_accepted, messages_sent, messages_dropped, ...}\n"
+    "  --igtl-rate HZ  the OpenIGTLink send rate (1..1000, default 30)\n"
     "punctures is what the console's detector reported, phantom_punctures what the phantom really did.\n",
     runScenario}};
 

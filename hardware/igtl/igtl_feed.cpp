@@ -104,3 +104,41 @@ void SnapshotFeed::encodeChanges(const ControlSnapshot& s, std::vector<std::uint
 }
 
 } // namespace ns::igtl
+
+namespace ns::igtl {
+
+namespace {
+
+PlanReview refuse(std::uint16_t code, const char* name, std::string why)
+{
+    return {false, {code, 0, name, std::move(why)}};
+}
+
+} // namespace
+
+PlanReview reviewPlan(const Message& m, const ControlSnapshot& s)
+{
+    const std::string what = m.header.type + " '" + m.header.device + "'";
+    const bool transformPlan =
+        m.header.type == "TRANSFORM" &&
+        (m.header.device == "TargetToRobot" || m.header.device == "TargetToImage" || m.header.device == "ImageToRobot");
+    if (!transformPlan && m.header.type != "POINT")
+        return refuse(kStatusUnknownInstruction, "not-a-plan",
+                      what + " is not a plan (TRANSFORM TargetToRobot, TargetToImage, ImageToRobot or POINT)");
+    if (transformPlan) {
+        const auto t = decodeTransform(m);
+        if (!t.ok()) return refuse(kStatusInvalid, "malformed", t.error().message());
+        if (const double e = rotationError(*t); e > 1e-3)
+            return refuse(kStatusInvalid, "malformed",
+                          what + ": the rotation is not rigid (deviation " + formatDecimal(e, 3) + ")");
+    } else if (const auto p = decodePoints(m); !p.ok()) {
+        return refuse(kStatusInvalid, "malformed", p.error().message());
+    }
+    if (s.step != ProcedureStep::SetTargetAndEntry)
+        return refuse(kStatusAccessDenied, "wrong-step",
+                      what + " refused: the procedure is in step " + toString(s.step) +
+                          "; a plan is taken only in step " + toString(ProcedureStep::SetTargetAndEntry));
+    return {true, {kStatusOk, 0, "awaiting-confirmation", what + " received: shown for the clinician to confirm"}};
+}
+
+} // namespace ns::igtl

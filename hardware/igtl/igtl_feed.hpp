@@ -50,3 +50,18 @@ private:
 };
 
 } // namespace ns::igtl
+
+namespace ns::igtl {
+
+/// The answer to a plan received from the navigation side (TRANSFORM TargetToRobot /
+/// TargetToImage / ImageToRobot, or POINT): a received plan is never a command. Refused with the
+/// reason: malformed (does not decode, not rigid), not a plan (any other message), or the wrong
+/// step (only SetTargetAndEntry takes a plan). `acceptable` true means only that it may be shown to
+/// the clinician for confirmation; the reply then says so (code 1, "awaiting-confirmation").
+struct PlanReview {
+    bool acceptable = false;
+    StatusMessage reply;
+};
+PlanReview reviewPlan(const Message& m, const ControlSnapshot& s);
+
+} // namespace ns::igtl
