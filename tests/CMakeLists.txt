@@ -16,7 +16,7 @@ set(TEST_AREAS
   ui_gl_diagnostics ui_gl_main_window ui_gl_recording ui_gl_replay ui_gl_report_snapshot
   ui_gl_views ui_gl_watchdog ui_panels ui_replay ui_report ui_targeting_view virtual_bus
   cli_image imaging_registration imaging_volume phantom_image
-  igtl_codec igtl_feed igtl_server cli_igtl)
+  igtl_codec igtl_console igtl_feed igtl_server cli_igtl)
 # libopenigtlink 1.11 (Debian's libopenigtlink-dev): the reference the igtl_* tests check the
 # project's own codec against. Its config file defines variables only; one interface target here.
 find_package(OpenIGTLink REQUIRED NO_MODULE)
@@ -66,6 +66,9 @@ foreach(area IN LISTS TEST_AREAS)
   endif()
   if(area MATCHES "^igtl_" OR area STREQUAL "cli_igtl")
     target_link_libraries(test_${area} PRIVATE needlesteer_igtl_feed needlesteer_test_openigtlink)
+  endif()
+  if(area STREQUAL "igtl_console")
+    target_link_libraries(test_${area} PRIVATE needlesteer_app) # the console's options and stack, no widgets
   endif()
   if(area STREQUAL "guidance")
     target_link_libraries(test_${area} PRIVATE needlesteer_app) # app/console/guidance: plain maths, label unit

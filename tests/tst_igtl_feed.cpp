@@ -173,7 +173,7 @@ void TstIgtlFeed::receivedPlansAreReviewed()
     s.step = ns::ProcedureStep::SetTargetAndEntry;
     auto r = nig::reviewPlan(message("TargetToRobot", target), s);
     QVERIFY(r.acceptable);
-    QCOMPARE(r.reply.errorName, std::string("awaiting-confirmation"));
+    QCOMPARE(r.reply.errorName, std::string("awaiting-confirm"));
     s.step = ns::ProcedureStep::Insert;
     r = nig::reviewPlan(message("TargetToRobot", target), s);
     QVERIFY(!r.acceptable);

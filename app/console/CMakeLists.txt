@@ -9,8 +9,9 @@ add_library(needlesteer_app STATIC
   console_options.cpp console_options.hpp
   console_stack.cpp console_stack.hpp
   guidance.cpp guidance.hpp
+  igtl_link.cpp igtl_link.hpp
   operator_text.cpp operator_text.hpp
   session_recording.cpp session_recording.hpp
   view_state_builder.cpp view_state_builder.hpp)
-target_link_libraries(needlesteer_app PUBLIC needlesteer_hardware Qt6::Core PRIVATE needlesteer_warnings)
+target_link_libraries(needlesteer_app PUBLIC needlesteer_hardware needlesteer_igtl_feed Qt6::Core PRIVATE needlesteer_warnings)
 needlesteer_layer(needlesteer_app LAYER app)

@@ -2,6 +2,7 @@
 
 #include "app/console/console_stack.hpp"
 #include "core/text/number_text.hpp"
+#include "hardware/igtl/igtl_server.hpp"
 
 #include <QCommandLineParser>
 #include <QCoreApplication>
@@ -53,6 +54,10 @@ void addOptions(QCommandLineParser& p)
         {QStringLiteral("replay"), tr("Replay a recorded session (no rig)."), file},
         {QStringLiteral("replay-at"), tr("Start the replay at this session time (s)."), seconds},
         {QStringLiteral("replay-speed"), tr("Replay speed (0.25 to 8)."), QStringLiteral("X"), QStringLiteral("1")},
+        {QStringLiteral("igtl"), tr("Serve OpenIGTLink (3D Slicer) on [HOST:]PORT (host default 127.0.0.1)."),
+         QStringLiteral("[HOST:]PORT")},
+        {QStringLiteral("igtl-rate"), tr("OpenIGTLink send rate (1 to 1000 Hz)."), QStringLiteral("HZ"),
+         QStringLiteral("30")},
     });
 }
 
@@ -99,6 +104,16 @@ void readModes(const QCommandLineParser& p, ConsoleOptions& o)
     }
 }
 
+void readIgtl(const QCommandLineParser& p, ConsoleOptions& o)
+{
+    o.igtlRateHz = number(p, "igtl-rate", 1, 1000, "a send rate in Hz");
+    if (!p.isSet(QStringLiteral("igtl"))) return;
+    if (o.mode != ConsoleMode::Live) throw BadValue("--igtl serves the live rig: not with --demo or --replay");
+    o.igtl = text(p, "igtl");
+    igtl::ServerConfig checked;
+    if (const Status s = igtl::parseHostPort(o.igtl, checked); !s.ok()) throw BadValue(s.error().message());
+}
+
 ConsoleOptions read(const QCommandLineParser& p)
 {
     ConsoleOptions o;
@@ -120,6 +135,7 @@ ConsoleOptions read(const QCommandLineParser& p)
     o.smooth = p.isSet(QStringLiteral("smooth"));
     o.record = !p.isSet(QStringLiteral("no-record"));
     o.sessionFile = text(p, "session");
+    readIgtl(p, o);
     return o;
 }
 

@@ -24,6 +24,8 @@
 //   --replay FILE         Replay: a recorded session (no rig): play, pause, seek, speed, events
 //   --replay-at SECONDS   start the replay at this time of the session ...
 //   --replay-speed X      ... at this speed (0.25 to 8; default 1)
+//   --igtl [HOST:]PORT    serve OpenIGTLink (Live only; HOST default 127.0.0.1, another address warned about)
+//   --igtl-rate HZ        its send rate (1 to 1000; default 30)
 #include <QStringList>
 #include <optional>
 #include <string>
@@ -55,6 +57,8 @@ struct ConsoleOptions {
     std::string replayFile;
     std::optional<double> replayAt; ///< s from the session's start
     double replaySpeed = 1;
+    std::string igtl;       ///< "[HOST:]PORT" as checked by igtl::parseHostPort; "" = off
+    double igtlRateHz = 30; ///< --igtl-rate
 };
 
 struct ConsoleOptionsResult {

@@ -2,6 +2,7 @@
 
 #include "app/console/console_controller.hpp"
 #include "app/console/guidance.hpp"
+#include "app/console/igtl_link.hpp"
 #include "hardware/can/loopback_transport.hpp"
 #include "hardware/can/socketcan_transport.hpp"
 #include "hardware/rig/rig_stack.hpp"
@@ -107,6 +108,26 @@ template <class Stack> void ConsoleStack::startLoop(Stack& stack, const Json& co
     controller_->setBackendName(backend);
     controller_->setGuidanceParams(guidanceParamsFrom(stack.cycle().config()));
     controller_->setRecording(recording_.get());
+    startIgtl(stack.loop());
+}
+
+void ConsoleStack::startIgtl(const ControlLoop& loop)
+{
+    if (options_.igtl.empty()) return;
+    igtl::ServerConfig config;
+    config.rateHz = options_.igtlRateHz;
+    if (const Status s = igtl::parseHostPort(options_.igtl, config); !s.ok()) {
+        warnings_.push_back("OpenIGTLink off: " + s.error().message());
+        return;
+    }
+    auto link = std::make_unique<IgtlLink>(loop, config);
+    if (const Status s = link->start(); !s.ok()) {
+        warnings_.push_back("OpenIGTLink off: " + s.error().message());
+        return;
+    }
+    for (const std::string& w : link->warnings())
+        warnings_.push_back(w);
+    igtl_ = std::move(link);
 }
 
 Status ConsoleStack::startSimulated(const Json& config)
@@ -170,6 +191,7 @@ Status ConsoleStack::startHardware(const Json& config)
 void ConsoleStack::stop()
 {
     if (!active()) return;
+    igtl_.reset(); // its thread reads the loop's snapshot
     if (controller_) controller_->stop();
     if (sim_) sim_->stop();
     if (hw_) {

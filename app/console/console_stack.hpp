@@ -28,6 +28,7 @@ class RigStack;
 namespace ns::app {
 
 class ConsoleController;
+class IgtlLink;
 
 struct ConsoleStackOptions {
     LoopTimeMode timeMode = LoopTimeMode::RealTime;
@@ -41,6 +42,9 @@ struct ConsoleStackOptions {
 
     bool record = false;             ///< record every run into a session file (needlesteer-console does by default)
     SessionRecordingOptions session; ///< where (default: SessionRecording::defaultDirectory())
+
+    std::string igtl;       ///< "[HOST:]PORT": serve OpenIGTLink (app/console/igtl_link); "" = off
+    double igtlRateHz = 30; ///< its send rate
 };
 
 /// "can0,can1" -> {"can0", "can1"} (empty items dropped).
@@ -75,6 +79,8 @@ public:
     /// The console's side of either backend (monitors, traces, loop); null when stopped.
     rig::RigStack* rigStack() const;
     SessionRecording* recording() const { return recording_.get(); }
+    /// The OpenIGTLink link (options.igtl), null when off or when it could not listen (warnings()).
+    IgtlLink* igtl() const { return igtl_.get(); }
     /// The simulated hand's handle position before the loop ran (m; 0 on the real rig).
     double initialHandlePosition() const { return handle0_; }
     /// Operator notes: stored in the running session and carried to the session of the next start.
@@ -86,6 +92,7 @@ private:
     Status startHardware(const Json& config);
     /// The common tail: recording, loop, controller.
     template <class Stack> void startLoop(Stack& stack, const Json& config, std::string backend);
+    void startIgtl(const ControlLoop& loop);
 
     ConsoleStackOptions options_;
     std::unique_ptr<sim::SimStack> sim_;
@@ -93,6 +100,7 @@ private:
     std::unique_ptr<Hardware> hw_;
     std::unique_ptr<SessionRecording> recording_;
     std::unique_ptr<ConsoleController> controller_;
+    std::unique_ptr<IgtlLink> igtl_; // reads the loop's snapshot: reset before the stack
     std::vector<std::string> warnings_;
     double handle0_ = 0;
 };
