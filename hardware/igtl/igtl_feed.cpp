@@ -138,7 +138,7 @@ PlanReview reviewPlan(const Message& m, const ControlSnapshot& s)
         return refuse(kStatusAccessDenied, "wrong-step",
                       what + " refused: the procedure is in step " + toString(s.step) +
                           "; a plan is taken only in step " + toString(ProcedureStep::SetTargetAndEntry));
-    return {true, {kStatusOk, 0, "awaiting-confirmation", what + " received: shown for the clinician to confirm"}};
+    return {true, {kStatusOk, 0, "awaiting-confirm", what + " received: shown for the clinician to confirm"}};
 }
 
 } // namespace ns::igtl

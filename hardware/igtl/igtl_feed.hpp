@@ -57,7 +57,7 @@ namespace ns::igtl {
 /// TargetToImage / ImageToRobot, or POINT): a received plan is never a command. Refused with the
 /// reason: malformed (does not decode, not rigid), not a plan (any other message), or the wrong
 /// step (only SetTargetAndEntry takes a plan). `acceptable` true means only that it may be shown to
-/// the clinician for confirmation; the reply then says so (code 1, "awaiting-confirmation").
+/// the clinician for confirmation; the reply then says so (code 1, "awaiting-confirm").
 struct PlanReview {
     bool acceptable = false;
     StatusMessage reply;

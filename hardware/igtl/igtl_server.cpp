@@ -9,6 +9,7 @@
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <poll.h>
+#include <pthread.h>
 #include <sys/eventfd.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -202,6 +203,7 @@ ServerStats IgtlServer::stats() const
 
 void IgtlServer::run()
 {
+    pthread_setname_np(pthread_self(), "igtl-server"); // for top -H and the CPU figure in the README
     const auto period = static_cast<std::int64_t>(std::llround(1e9 / config_.rateHz));
     std::int64_t nextTick = nowNs();
     std::vector<pollfd> fds;
