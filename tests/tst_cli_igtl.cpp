@@ -1,17 +1,30 @@
 // `needlesteer scenario insertion --igtl PORT` with `needlesteer igtl-probe` against it: the
 // message names and types the console sends, their rate near the configured one, no drops; a plan
 // sent to the headless scenario is answered with a refusal STATUS and counted; the options'
-// refusals.
+// refusals; libopenigtlink's own ClientSocket and message classes receive the poses of a session
+// being recorded and each matches the recorded sample of the same time stamp within 0.01 mm and
+// 0.01 deg.
+#include "core/kinematics/rotations.hpp"
+#include "core/session/session_reader.hpp"
 #include "hardware/igtl/igtl_codec.hpp"
 #include "hardware/igtl/igtl_framer.hpp"
 #include "support/test_support.hpp"
 
+#include <QElapsedTimer>
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
 #include <QProcess>
+#include <QTemporaryDir>
 #include <QtTest>
+#include <algorithm>
 #include <arpa/inet.h>
+#include <cmath>
+#include <igtlClientSocket.h>
+#include <igtlMessageHeader.h>
+#include <igtlStatusMessage.h>
+#include <igtlTransformMessage.h>
+#include <map>
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
@@ -82,6 +95,63 @@ std::optional<nig::StatusMessage> sendPlan(int port)
     return std::nullopt;
 }
 
+/// A NeedleTipToRobot pose as libopenigtlink's own client received it.
+struct LibraryPose {
+    double time = 0; ///< s, from the header's time stamp
+    ::igtl::Matrix4x4 m;
+};
+
+/// libopenigtlink's ClientSocket and message classes only (not the project's code): connects
+/// (retrying while the scenario boots), reads for `seconds`, keeps every NeedleTipToRobot and
+/// counts the types it could unpack (CRC checked by the library).
+std::vector<LibraryPose> receiveWithLibrary(int port, double seconds, std::map<std::string, int>& types)
+{
+    auto socket = ::igtl::ClientSocket::New();
+    bool connected = false;
+    for (int attempt = 0; attempt < 100 && !connected; ++attempt) {
+        connected = socket->ConnectToServer("127.0.0.1", port) == 0;
+        if (!connected) QThread::msleep(50);
+    }
+    std::vector<LibraryPose> poses;
+    if (!connected) return poses;
+    socket->SetReceiveTimeout(1000);
+    QElapsedTimer timer;
+    timer.start();
+    while (timer.elapsed() < seconds * 1000) {
+        auto header = ::igtl::MessageHeader::New();
+        header->InitPack();
+        if (socket->Receive(header->GetPackPointer(), header->GetPackSize()) != header->GetPackSize()) {
+            qInfo("library client: stream ended after %lld ms", static_cast<long long>(timer.elapsed()));
+            break;
+        }
+        header->Unpack();
+        const std::string type = header->GetDeviceType(), device = header->GetDeviceName();
+        ::igtl::MessageBase::Pointer body;
+        auto transform = ::igtl::TransformMessage::New();
+        if (type == "TRANSFORM") body = transform;
+        if (type == "STATUS") body = ::igtl::StatusMessage::New();
+        if (!body) {
+            socket->Skip(header->GetBodySizeToRead(), 0);
+            continue;
+        }
+        body->SetMessageHeader(header);
+        body->AllocatePack();
+        socket->Receive(body->GetPackBodyPointer(), body->GetPackBodySize());
+        if (!(body->Unpack(1) & ::igtl::MessageHeader::UNPACK_BODY)) continue;
+        ++types[type];
+        if (device != "NeedleTipToRobot") continue;
+        LibraryPose p;
+        unsigned sec = 0, frac = 0;
+        transform->GetTimeStamp(&sec, &frac);
+        p.time = sec + frac / 4294967296.0;
+        transform->GetMatrix(p.m);
+        poses.push_back(p);
+    }
+    qInfo("library client: %zu poses, %lld ms", poses.size(), static_cast<long long>(timer.elapsed()));
+    socket->CloseSocket();
+    return poses;
+}
+
 } // namespace
 
 class TstCliIgtl : public QObject {
@@ -89,6 +159,7 @@ class TstCliIgtl : public QObject {
 private slots:
     void scenarioServesAndProbeSees();
     void optionsRefused();
+    void libraryClientPosesMatchTheSession();
 };
 
 void TstCliIgtl::scenarioServesAndProbeSees()
@@ -148,6 +219,50 @@ void TstCliIgtl::optionsRefused()
     r = ns::test::runCli({"igtl-probe", "127.0.0.1:" + std::to_string(freePort()), "--seconds", "0.5"});
     QCOMPARE(r.exitCode, 1);
     QVERIFY2(r.err.find("cannot connect to 127.0.0.1:") != std::string::npos, r.err.c_str());
+}
+
+void TstCliIgtl::libraryClientPosesMatchTheSession()
+{
+    QTemporaryDir dir;
+    const QString session = dir.filePath("igtl.nss");
+    const int port = freePort();
+    QProcess scenario;
+    // rcm-steering tilts the needle (left, straight, right): the rotations are not the identity.
+    // --speed 2 (the loop at twice its configured rate) keeps the run short; the sends stay at 30 Hz.
+    scenario.start(NEEDLESTEER_CLI, {"scenario", "rcm-steering", "--speed", "2", "--json", "--session", session,
+                                     "--igtl", QString::number(port)});
+    QVERIFY(scenario.waitForStarted());
+    std::map<std::string, int> types;
+    const std::vector<LibraryPose> poses = receiveWithLibrary(port, 20.0, types); // until the run ends
+    QVERIFY(scenario.waitForFinished(60000));
+    QCOMPARE(scenario.exitCode(), 0);
+    QVERIFY2(poses.size() >= 120, std::to_string(poses.size()).c_str()); // ~30 Hz for ~6.7 s
+    QVERIFY(types["STATUS"] >= 90);
+
+    const ns::SessionReader reader(session.toStdString());
+    double worstMm = 0, worstDeg = 0, largestTilt = 0;
+    int matched = 0;
+    for (const LibraryPose& p : poses) {
+        const auto samples = reader.samples(p.time - 0.002, p.time + 0.002);
+        const auto it = std::find_if(samples.begin(), samples.end(),
+                                     [&](const ns::ControlSample& x) { return std::abs(x.time - p.time) < 1e-6; });
+        if (it == samples.end()) continue;
+        ++matched;
+        const ns::Mat3 r = ns::eulerXyz(ns::Vec3(it->slaveMu[0], it->slaveMu[1], it->slaveMu[2]));
+        largestTilt = std::max(largestTilt, std::acos(std::min(1.0, double(p.m[2][2]))) * 180 / M_PI);
+        for (int i = 0; i < 3; ++i) {
+            worstMm = std::max(worstMm, std::abs(p.m[i][3] - it->tipPosition[static_cast<std::size_t>(i)] * 1000));
+            for (int j = 0; j < 3; ++j) // a matrix element's error bounds the angle's (small angles, radians)
+                worstDeg = std::max(worstDeg, std::abs(p.m[i][j] - r(i, j)) * 180 / M_PI);
+        }
+    }
+    qInfo("%d of %zu poses matched to a sample at the same time stamp: worst %.2g mm, %.2g deg", matched, poses.size(),
+          worstMm, worstDeg);
+    QCOMPARE(matched, static_cast<int>(poses.size()));
+    QVERIFY(worstMm < 0.01);
+    QVERIFY(worstDeg < 0.01);
+    if (!poses.empty()) qInfo("poses from %.3f to %.3f s", poses.front().time, poses.back().time);
+    QVERIFY(largestTilt > 2); // the comparison covered real rotations
 }
 
 QTEST_GUILESS_MAIN(TstCliIgtl)
