@@ -19,6 +19,7 @@
 #include <QtTest>
 #include <algorithm>
 #include <arpa/inet.h>
+#include <atomic>
 #include <cmath>
 #include <igtlClientSocket.h>
 #include <igtlMessageHeader.h>
@@ -28,6 +29,7 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <thread>
 #include <unistd.h>
 
 namespace nig = ns::igtl;
@@ -152,6 +154,44 @@ std::vector<LibraryPose> receiveWithLibrary(int port, double seconds, std::map<s
     return poses;
 }
 
+/// Connects, sends one kind of bad input (0 garbage, 1 a 2^63 body, 2 bad CRCs and unknown types),
+/// reads until the server closes or 200 ms pass, and does it again until `stop`.
+void flood(int port, int kind, const std::atomic<bool>& stop, std::atomic<int>& rounds)
+{
+    std::vector<std::uint8_t> bytes;
+    if (kind == 0) bytes.assign(600, 0xA5);
+    if (kind == 1) {
+        nig::encodeString(bytes, "Huge", 0, "x");
+        bytes.resize(nig::kHeaderSize);
+        bytes[42] = 0x80;
+    }
+    if (kind == 2)
+        for (int i = 0; i < 50; ++i) {
+            nig::encodeMessage(bytes, "IMAGE", "CT", 0, std::vector<std::uint8_t>(2000, 1));
+            nig::encodeString(bytes, "Bad", 0, "crc");
+            bytes.back() ^= 1;
+        }
+    while (!stop) {
+        const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+        sockaddr_in sa{};
+        sa.sin_family = AF_INET;
+        sa.sin_port = htons(static_cast<std::uint16_t>(port));
+        sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+        if (::connect(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa) == 0) {
+            ::send(fd, bytes.data(), bytes.size(), MSG_NOSIGNAL);
+            std::uint8_t buf[65536];
+            for (int i = 0; i < 20; ++i) {
+                pollfd p{fd, POLLIN, 0};
+                if (::poll(&p, 1, 10) > 0 && ::recv(fd, buf, sizeof buf, 0) <= 0) break;
+            }
+            ++rounds;
+        } else {
+            QThread::msleep(20);
+        }
+        ::close(fd);
+    }
+}
+
 } // namespace
 
 class TstCliIgtl : public QObject {
@@ -160,6 +200,7 @@ private slots:
     void scenarioServesAndProbeSees();
     void optionsRefused();
     void libraryClientPosesMatchTheSession();
+    void floodOfMalformedClients();
 };
 
 void TstCliIgtl::scenarioServesAndProbeSees()
@@ -263,6 +304,39 @@ void TstCliIgtl::libraryClientPosesMatchTheSession()
     QVERIFY(worstDeg < 0.01);
     if (!poses.empty()) qInfo("poses from %.3f to %.3f s", poses.front().time, poses.back().time);
     QVERIFY(largestTilt > 2); // the comparison covered real rotations
+}
+
+void TstCliIgtl::floodOfMalformedClients()
+{
+    const int port = freePort();
+    QProcess scenario;
+    scenario.start(NEEDLESTEER_CLI,
+                   {"scenario", "insertion", "--speed", "1", "--json", "--igtl", QString::number(port)});
+    QVERIFY(scenario.waitForStarted());
+    std::atomic<bool> stop{false};
+    std::atomic<int> rounds{0};
+    std::vector<std::thread> flooders;
+    for (int kind = 0; kind < 3; ++kind)
+        flooders.emplace_back(flood, port, kind, std::cref(stop), std::ref(rounds));
+    std::map<std::string, int> types;
+    const std::vector<LibraryPose> poses = receiveWithLibrary(port, 20.0, types); // a good client meanwhile
+    stop = true;
+    for (auto& t : flooders)
+        t.join();
+    QVERIFY(scenario.waitForFinished(60000));
+    QCOMPARE(scenario.exitCode(), 0);
+    const QJsonObject summary = json(scenario.readAllStandardOutput().toStdString());
+    const QJsonObject igtl = summary["igtl"].toObject();
+    const QJsonObject loop = summary["loop"].toObject();
+    qInfo("%d malformed connections; server: %d closed for protocol errors, %d skipped; good client %zu poses; "
+          "loop p99 %.0f us, %d deadline misses",
+          rounds.load(), igtl["protocol_closed"].toInt(), igtl["skipped"].toInt(), poses.size(),
+          loop["period_error_us"].toObject()["p99"].toDouble(), loop["deadline_misses"].toInt());
+    QVERIFY(rounds > 30);
+    QVERIFY(igtl["protocol_closed"].toInt() >= 10);
+    QVERIFY(igtl["skipped"].toInt() >= 100);
+    QVERIFY2(poses.size() >= 150, std::to_string(poses.size()).c_str()); // ~30 Hz over ~6 s: unaffected
+    QCOMPARE(summary["final_state"].toString(), QString("insert"));
 }
 
 QTEST_GUILESS_MAIN(TstCliIgtl)
