@@ -1,5 +1,6 @@
 # The dependency rule, written in CMake: app -> ui -> hardware -> core, and inside core
-# session -> config -> control -> kinematics (text below them all; imaging links only text). A target may link targets of
+# session -> config -> planning -> control -> kinematics (text below them all; imaging links only text;
+# planning links control and imaging). A target may link targets of
 # its own layer or of a lower one, never of a higher one.
 #
 #   needlesteer_layer(<target> LAYER <layer>)   one line after each add_library/add_executable
@@ -10,7 +11,8 @@
 # (tests, benchmarks, imported packages, needlesteer_warnings) are not checked.
 
 # Lowest first.
-set(NEEDLESTEER_LAYERS core.text core.imaging core.kinematics core.control core.config core.session core hardware ui app)
+set(NEEDLESTEER_LAYERS core.text core.imaging core.kinematics core.control core.planning core.config core.session core hardware
+  ui app)
 
 function(needlesteer_layer target)
   cmake_parse_arguments(PARSE_ARGV 1 arg "" "LAYER" "")

@@ -8,6 +8,7 @@
 #   needlesteer_session     recording, reading and replaying sessions (SQLite, zlib)
 #   needlesteer_imaging     image volumes (NRRD, MetaImage, DICOM through GDCM), registration,
 #                           bead detection (Eigen, zlib, GDCM's C++ library; no Qt, no VTK)
+#   needlesteer_planning    the plan check, the vessel and target found in the image (control, imaging)
 #   needlesteer_core        INTERFACE: all of the above, for hardware/, app/, ui/ and tests/
 # Each is tagged with its layer (cmake/Layering.cmake): a lower one cannot link a higher one.
 
@@ -91,9 +92,18 @@ target_link_libraries(needlesteer_imaging PUBLIC needlesteer_text Eigen3::Eigen 
 target_include_directories(needlesteer_imaging SYSTEM PRIVATE ${GDCM_INCLUDE_DIRS})
 needlesteer_layer(needlesteer_imaging LAYER core.imaging)
 
+# The plan on the image: the plan check against the slave's workspace and a critical structure,
+# the vessel and the target found in the image (kinematics, the procedure's reach, imaging).
+add_library(needlesteer_planning STATIC
+  planning/image_structures.cpp
+  planning/plan_check.cpp
+  planning/segment_geometry.cpp)
+target_link_libraries(needlesteer_planning PUBLIC needlesteer_control needlesteer_imaging needlesteer_text)
+needlesteer_layer(needlesteer_planning LAYER core.planning)
+
 set(NEEDLESTEER_CORE_TARGETS
   needlesteer_text needlesteer_kinematics needlesteer_control needlesteer_config needlesteer_session
-  needlesteer_imaging)
+  needlesteer_imaging needlesteer_planning)
 foreach(target IN LISTS NEEDLESTEER_CORE_TARGETS)
   target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(${target} PRIVATE needlesteer_warnings)

@@ -95,8 +95,8 @@ void parseTeleopConfig(const JsonReader& r, TeleopConfig& t, MasterHapticsConfig
 ForceSettings parseForceConfig(const JsonReader& r)
 {
     allowOnlyKeys(r, {"tare_samples", "cutoff_hz", "reflection_cutoff_hz", "scale", "handle_saturation_n",
-                      "rate_limit_n_per_s", "damping_n_s_per_m", "velocity_cutoff_hz",
-                      "design_skin_stiffness_n_per_mm", "slave_lag_ms"});
+                      "rate_limit_n_per_s", "damping_n_s_per_m", "velocity_cutoff_hz", "design_skin_stiffness_n_per_mm",
+                      "slave_lag_ms"});
     ForceSettings s;
     ForcePathConfig& c = s.path;
     c.tareSamples = static_cast<int>(r.has("tare_samples") ? r.integer("tare_samples", 1, 100000) : c.tareSamples);
@@ -180,13 +180,14 @@ SafetyConfig parseSafetyConfig(const JsonReader& r)
 
 ProcedureSettings parseProcedureConfig(const JsonReader& r, const SlaveGeometry& slave)
 {
-    allowOnlyKeys(r, {"alignment_tolerance_deg", "target_tolerance_mm", "retracted_depth_mm", "puncture",
-                      "force_controlled_insertion"});
+    allowOnlyKeys(r, {"alignment_tolerance_deg", "target_tolerance_mm", "retracted_depth_mm", "clearance_margin_mm",
+                      "puncture", "force_controlled_insertion"});
     ProcedureSettings s;
     ProcedureConfig& p = s.steps;
     p.alignmentTolerance = num(r, "alignment_tolerance_deg", p.alignmentTolerance / kDeg, 0.01, 30) * kDeg;
     p.targetTolerance = num(r, "target_tolerance_mm", p.targetTolerance * 1e3, 0.01, 50) * 1e-3;
     p.retractedDepth = num(r, "retracted_depth_mm", p.retractedDepth * 1e3, 0, 10) * 1e-3;
+    p.clearanceMargin = num(r, "clearance_margin_mm", p.clearanceMargin * 1e3, 0, 50) * 1e-3;
     p.needleStroke = slave.needleStroke;
     p.tiltLimit = slave.tiltLimit;
 

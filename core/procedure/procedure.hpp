@@ -64,6 +64,9 @@ struct ProcedureConfig {
     double retractedDepth = 0.0005;         ///< m
     double needleStroke = 0.080;            ///< m, reach along the needle
     double tiltLimit = 25.0 * 3.14159265358979323846 / 180; ///< rad, the slave's tilt cone
+    /// m, the least distance the planned path may pass a critical structure's wall (the plan check,
+    /// core/planning; key clearance_margin_mm)
+    double clearanceMargin = 0.003;
 };
 
 /// The plan: the entry point (where the slave's RCM sits on the skin) and the target, both in

@@ -89,43 +89,6 @@ PhantomFeatures PhantomFeatures::fromJson(const JsonReader& phantom)
     return f;
 }
 
-double distanceToSegment(const Vec3& p, const Vec3& a, const Vec3& b)
-{
-    const Vec3 ab = b - a;
-    const double len2 = ab.squaredNorm();
-    const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    return (p - (a + t * ab)).norm();
-}
-
-double segmentDistance(const Vec3& a0, const Vec3& a1, const Vec3& b0, const Vec3& b1)
-{
-    // Minimise over s, t in [0, 1] (Ericson, Real-Time Collision Detection, 5.1.9).
-    const Vec3 d1 = a1 - a0, d2 = b1 - b0, r = a0 - b0;
-    const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
-    double s = 0, t = 0;
-    if (a <= 1e-18 && e <= 1e-18) return r.norm();
-    if (a <= 1e-18) {
-        t = std::clamp(f / e, 0.0, 1.0);
-    } else {
-        const double c = d1.dot(r);
-        if (e <= 1e-18) {
-            s = std::clamp(-c / a, 0.0, 1.0);
-        } else {
-            const double b = d1.dot(d2), denom = a * e - b * b;
-            s = denom > 1e-18 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
-            t = (b * s + f) / e;
-            if (t < 0) {
-                t = 0;
-                s = std::clamp(-c / a, 0.0, 1.0);
-            } else if (t > 1) {
-                t = 1;
-                s = std::clamp((b - c) / a, 0.0, 1.0);
-            }
-        }
-    }
-    return ((a0 + s * d1) - (b0 + t * d2)).norm();
-}
-
 void targetPath(const PhantomParams& p, Vec3& from, Vec3& to)
 {
     from = p.entryPoint;

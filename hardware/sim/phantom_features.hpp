@@ -4,6 +4,7 @@
 // from the "phantom" section ("size_mm", "beads", "vessel"; all optional), SI inside.
 #include "core/config/json_reader.hpp"
 #include "core/kinematics/rotations.hpp"
+#include "core/planning/segment_geometry.hpp"
 
 #include <array>
 #include <string>
@@ -27,6 +28,7 @@ struct PhantomVessel {
     std::string name;
     Vec3 from = Vec3::Zero(), to = Vec3::Zero(); ///< m, base frame, the axis' end points
     double radius = 0;                           ///< m
+    planning::Capsule capsule() const { return {name, from, to, radius}; }
 };
 
 struct PhantomFeatures {
@@ -46,10 +48,9 @@ struct PhantomFeatures {
     static PhantomFeatures fromJson(const JsonReader& phantom);
 };
 
-/// Distance (m) from p to the segment a..b.
-double distanceToSegment(const Vec3& p, const Vec3& a, const Vec3& b);
-/// Least distance (m) between the segments a0..a1 and b0..b1.
-double segmentDistance(const Vec3& a0, const Vec3& a1, const Vec3& b0, const Vec3& b1);
+/// Point-to-segment and segment-to-segment distances (m): core/planning's, which the plan check uses too.
+using planning::distanceToSegment;
+using planning::segmentDistance;
 /// The target path: from the entry point to the target's centre (entry straight down without a
 /// target).
 void targetPath(const PhantomParams& p, Vec3& from, Vec3& to);
