@@ -19,13 +19,15 @@ add_executable(needlesteer
   cli/cmd_check_config.cpp
   cli/cmd_image.cpp
   cli/cmd_master.cpp
+  cli/cmd_plan.cpp
   cli/cmd_report.cpp
   cli/cmd_rig_sim.cpp
   cli/cmd_scenario.cpp
   cli/cmd_session.cpp
   cli/cmd_session_trace.cpp
   cli/cmd_set_engineer_pin.cpp
-  cli/cmd_slave.cpp)
+  cli/cmd_slave.cpp
+  cli/registration_file.cpp)
 # `needlesteer report` draws the PDF with ui/report (Qt Gui); the CLI links no widgets and no VTK
 # (test cli_links_no_vtk).
 target_link_libraries(needlesteer PRIVATE needlesteer_cli_io needlesteer_scenario needlesteer_hardware

@@ -2,6 +2,7 @@
 // `register`. Millimetres and LPS patient coordinates on this interface; metres inside.
 #include "app/cli/cli_common.hpp"
 #include "app/cli/cli_options.hpp"
+#include "app/cli/registration_file.hpp"
 #include "core/imaging/bead_detector.hpp"
 #include "core/imaging/dicom_series.hpp"
 #include "core/imaging/nrrd_io.hpp"
@@ -265,9 +266,9 @@ void printRegistration(std::ostream& out, const imaging::Registration& r, const 
 
 int runRegister(CommandContext& ctx)
 {
-    const Options o = parseOptions(ctx.args, {"--image-points", "--robot-points"}, {"--json", "--match"});
+    const Options o = parseOptions(ctx.args, {"--image-points", "--robot-points", "--out"}, {"--json", "--match"});
     if (!o.positional.empty() || !o.value("--image-points") || !o.value("--robot-points"))
-        throw UsageError("usage: register --image-points FILE --robot-points FILE [--match] [--json]");
+        throw UsageError("usage: register --image-points FILE --robot-points FILE [--match] [--out FILE] [--json]");
     std::vector<imaging::LabelledPoint> imageLabelled, robotLabelled;
     const auto image = pointsOrThrow("--image-points", o, imageLabelled);
     const auto robot = pointsOrThrow("--robot-points", o, robotLabelled);
@@ -288,6 +289,7 @@ int runRegister(CommandContext& ctx)
     }
     std::vector<std::string> labels;
     Json points = Json::array();
+    RegistrationFile file{r->imageToRobot, r->fre, {}, r->warnings};
     for (std::size_t n = 0; n < image.size(); ++n) {
         const std::string a = imageLabelled[n].label.empty() ? std::to_string(n + 1) : imageLabelled[n].label;
         const std::string& b = robotLabelled[pairing[n]].label;
@@ -295,7 +297,9 @@ int runRegister(CommandContext& ctx)
         points.push_back({{"image", a},
                           {"robot", b.empty() ? std::to_string(pairing[n] + 1) : b},
                           {"error_mm", tidy(r->pointErrors[n] * 1e3)}});
+        file.fiducials.push_back({labels.back(), image[n], robot[pairing[n]], r->pointErrors[n]});
     }
+    if (auto out = o.value("--out")) writeText(*out, registrationJson(file, r->collinearity).dump(2) + "\n");
     if (!o.has("--json")) {
         printRegistration(ctx.out, *r, labels);
         return kExitOk;
@@ -313,7 +317,7 @@ int runRegister(CommandContext& ctx)
 
 const CommandRegistration kRegister(Command{
     "register", "rigid image -> robot registration from paired points",
-    "usage: needlesteer register --image-points FILE --robot-points FILE [--match] [--json]\n\n"
+    "usage: needlesteer register --image-points FILE --robot-points FILE [--match] [--out FILE] [--json]\n\n"
     "Points files: one point a line, \"[LABEL] X Y Z\" in mm (blanks or commas between fields,\n"
     "'.' decimals, '#' comments); the image file in LPS, the robot file in the slave's base "
     "frame,\n"
@@ -325,8 +329,11 @@ const CommandRegistration kRegister(Command{
     "[{\"image\",\n"
     "\"robot\", \"error_mm\"}], \"rotation\" (rows), \"translation_mm\", \"fre_mm\", "
     "\"collinearity\",\n"
-    "\"warnings\"}. Exit: 0 registered, 1 refused (fewer than 3 pairs, counts differ, collinear),\n"
-    "2 usage or an unreadable points file.\n",
+    "\"warnings\"}. --out FILE also writes the registration file that `plan` reads (JSON, mm:\n"
+    "{\"format\": \"needlesteer-registration\", \"version\": 1, \"image_to_robot\": {\"rotation\",\n"
+    "\"translation_mm\"}, \"fre_mm\", \"collinearity\", \"warnings\", \"fiducials\": [{\"label\", \"image_mm\",\n"
+    "\"robot_mm\", \"error_mm\"}]}). Exit: 0 registered, 1 refused (fewer than 3 pairs, counts differ,\n"
+    "collinear), 2 usage or an unreadable points file.\n",
     runRegister});
 
 } // namespace
