@@ -2,7 +2,9 @@
 // keys and figures, and every injectable fault reaching its documented safe state.
 #include "support/test_support.hpp"
 
+#include <QTemporaryDir>
 #include <QtTest>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 using Json = nlohmann::json;
@@ -71,6 +73,43 @@ private slots:
         // console's detector reports exactly those (it reported 5 while the needle stick-slipped).
         QCOMPARE(s["phantom_punctures"].get<int>(), 2);
         QVERIFY2(s["punctures"].get<int>() == 2, s.dump().c_str());
+    }
+
+    void imageGuidedReachesTheTrueAlmondClearOfTheVessel()
+    {
+        // The whole chain from the phantom's CT: beads -> registration, the almond found in the
+        // image -> the plan (checked against the slave and the vessel) -> the run.
+        const Json s = run({"image-guided"});
+        QVERIFY(!s.is_null());
+        checkLoopKeys(s);
+        QCOMPARE(s["scenario"].get<std::string>(), std::string("image-guided"));
+        QVERIFY2(s["target_reached"].get<bool>(), s.dump().c_str());
+        // Against the phantom's true almond, not the planned target.
+        const double tip = s["final_tip_error_mm"].get<double>();
+        QVERIFY2(tip >= 0 && tip <= 1.5, s.dump().c_str());
+        QCOMPARE(s["true_target_mm"], Json::array({6.0, -4.0, -40.0}));
+        QVERIFY2(s["planned_target_error_mm"].get<double>() < 0.5, s.dump().c_str()); // within a pixel
+        // The tip never came closer to the true vessel's wall than the margin.
+        const double margin = s["margin_mm"].get<double>();
+        QCOMPARE(margin, 3.0);
+        QVERIFY2(s["min_clearance_mm"].get<double>() >= margin, s.dump().c_str());
+        QVERIFY2(s["path_clearance_mm"].get<double>() >= margin, s.dump().c_str());
+        QVERIFY2(s["fre_mm"].get<double>() < 0.5 && s["tre_estimate_mm"].get<double>() < 0.5, s.dump().c_str());
+        QCOMPARE(s["beads"].get<int>(), 6);
+        QVERIFY(s["faults"].empty());
+    }
+
+    void imageGuidedRefusesAPlanInsideTheMargin()
+    {
+        // A margin wider than the path's clearance from the vessel (about 8.9 mm): refused, exit 1.
+        Json config = Json::parse(ns::test::readFile(ns::test::resourcePath("config/default-rig.json")));
+        config["procedure"]["clearance_margin_mm"] = 12;
+        QTemporaryDir dir;
+        const std::string path = dir.path().toStdString() + "/rig.json";
+        std::ofstream(path) << config.dump();
+        const auto r = ns::test::runCli({"scenario", "image-guided", "--config", path, "--json"});
+        QCOMPARE(r.exitCode, 1);
+        QVERIFY2(r.err.find("the plan is refused: clearance") != std::string::npos, r.err.c_str());
     }
 
     void handHeldStillAtTheTargetHoldsASteadyForce_data()

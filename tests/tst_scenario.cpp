@@ -117,8 +117,9 @@ private slots:
             makeScenario("insertoin");
             QFAIL("an unknown name was accepted");
         } catch (const ScenarioError& e) {
-            QCOMPARE(std::string(e.what()),
-                     std::string("unknown scenario 'insertoin' (insertion, rcm-steering, target-tracking)"));
+            QCOMPARE(
+                std::string(e.what()),
+                std::string("unknown scenario 'insertoin' (insertion, rcm-steering, target-tracking, image-guided)"));
         }
     }
 

@@ -2,6 +2,7 @@
 // scripted operator, reproducing the paper's experiments; prints a JSON summary.
 #include "app/cli/cli_common.hpp"
 #include "app/cli/cli_options.hpp"
+#include "app/scenario/paper_scenarios.hpp"
 #include "app/scenario/scenario_run.hpp"
 #include "core/session/recorder.hpp"
 #include "core/session/ring_source.hpp"
@@ -44,7 +45,7 @@ std::vector<Injection> parseInjections(const Options& o, const Json& config)
 std::unique_ptr<scenario::Scenario> scenarioNamed(const Options& o)
 {
     if (o.positional.size() != 1)
-        throw UsageError("expected one scenario name: insertion, rcm-steering, target-tracking");
+        throw UsageError("expected one scenario name: insertion, rcm-steering, target-tracking, image-guided");
     try {
         return scenario::makeScenario(o.positional[0]);
     } catch (const scenario::ScenarioError& e) {
@@ -139,7 +140,12 @@ int runScenario(CommandContext& ctx)
     const std::unique_ptr<scenario::Scenario> sc = scenarioNamed(o);
     Json config = loadConfigJson(o);
     const sim::SimStackOptions so = stackOptions(o);
-    sc->configure(handOptions(o), config);
+    try {
+        sc->configure(handOptions(o), config);
+    } catch (const scenario::PlanRefused& e) {
+        ctx.err << "needlesteer scenario: " << e.what() << "\n";
+        return kExitRefused;
+    }
     // Parsed once, before the run: the world hook applies the values at their time.
     std::vector<Injection> injections = parseInjections(o, config);
     sim::SimStack stack(config, so);
@@ -167,7 +173,7 @@ int runScenario(CommandContext& ctx)
 }
 
 const CommandRegistration kScenario{Command{
-    "scenario", "run a headless scenario on the simulated rig (insertion, rcm-steering, target-tracking)",
+    "scenario", "run a headless scenario on the simulated rig (insertion, rcm-steering, target-tracking, image-guided)",
     "usage: needlesteer scenario NAME [--json] [--speed N] [--inject KIND[:ARG]@SECONDS]... [--session FILE]\n"
     "                            [--trace FILE] [--config FILE] [--seed N] [--handle-speed MM_PER_S]\n"
     "                            [--hand-rate HZ] [--depth MM] [--hold S]\n\n"
@@ -179,6 +185,12 @@ const CommandRegistration kScenario{Command{
     "  rcm-steering     with the needle inserted, steer left, straight, right (Fig. 15): rcm_drift_mm, tip_arc_mm\n"
     "  target-tracking  aim, insert, check, steer, insert to the almond (Fig. 17): final_tip_error_mm,\n"
     "                   target_reached, steps_taken\n"
+    "  image-guided     target-tracking with the target from the phantom's CT (in memory): the beads found in\n"
+    "                   it registered to their robot positions, the almond's centroid found in it, the plan\n"
+    "                   checked against the slave and the vessel segmented from it (exit 1 when refused):\n"
+    "                   fre_mm, tre_estimate_mm, final_tip_error_mm (against the phantom's true almond),\n"
+    "                   min_clearance_mm (the true tip to the true vessel's wall over the run), plan,\n"
+    "                   path_clearance_mm, margin_mm, planned_target_error_mm\n"
     "Every summary has loop.period_error_us.{p50,p99,p999,max}, loop.deadline_misses, loop.compute_us.p99\n"
     "and faults: [{kind, detected_at_s, reaction, cycles_to_safe_state}].\n\n"
     "Options:\n"

@@ -3,6 +3,7 @@
 add_library(needlesteer_scenario STATIC
   scenario.cpp
   paper_scenarios.cpp
+  image_guided.cpp
   console_script.cpp
   scenario_run.cpp)
 target_link_libraries(needlesteer_scenario PUBLIC needlesteer_hardware PRIVATE needlesteer_warnings)

@@ -2,6 +2,9 @@
 // The paper's three experiments as scripted operators (Figs. 14, 15, 17): each starts the same
 // way (tare, engage, the robot in Align), then runs its own script, a state machine.
 #include "app/scenario/scenario.hpp"
+#include "core/planning/segment_geometry.hpp"
+
+#include <stdexcept>
 
 namespace ns::scenario {
 
@@ -87,6 +90,42 @@ private:
     State state_ = State::FirstAim;
     double finalTipError_ = -1; ///< m (< 0: the insertion did not end)
     bool targetReached_ = false;
+};
+
+/// The image-guided scenario's plan was refused (the message: the limit and by how much); not a
+/// usage error.
+class PlanRefused : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+/// Target tracking with its target from the whole imaging chain, headless (issue 12): the
+/// phantom's CT in memory, the beads found in it registered to their robot positions (on the
+/// simulated rig they are where the configuration puts them), the target = the almond's centroid
+/// found in the image, mapped to the robot, the plan checked against the slave and the vessel
+/// segmented from the image (core/planning), then the run. The final tip error is against the
+/// phantom's true almond; min_clearance_mm is the true tip's least distance to the true vessel's
+/// wall over the run.
+class ImageGuided : public TargetTracking {
+public:
+    std::string_view name() const override { return "image-guided"; }
+    /// TargetTracking's almond, then the imaging chain; PlanRefused when the plan is refused,
+    /// ScenarioError when the image yields no beads, target or registration.
+    void configure(const ScenarioOptions& options, Json& config) override;
+    Json summarize(const RunRecord& record) const override;
+    double minClearance() const { return minClearance_; }
+
+protected:
+    void stepOwn(const Observation& o, ScriptedHand& hand) override;
+
+private:
+    Vec3 trueTarget_ = Vec3::Zero(); ///< m, the phantom's almond centre
+    planning::Capsule trueVessel_{}; ///< the phantom's vessel (robot frame)
+    bool hasVessel_ = false;
+    Json imaging_;                 ///< the chain's figures (registration, plan), for the summary
+    double minClearance_ = 1e9;    ///< m, the true tip to the true vessel's wall
+    Vec3 finalTip_ = Vec3::Zero(); ///< m, the true tip when the insertion ended
+    bool finalTipKnown_ = false;
 };
 
 } // namespace ns::scenario

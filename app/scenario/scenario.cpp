@@ -64,7 +64,7 @@ void Scenario::configure(const ScenarioOptions& options, Json& config)
 
 const std::vector<std::string>& paperScenarioNames()
 {
-    static const std::vector<std::string> names{"insertion", "rcm-steering", "target-tracking"};
+    static const std::vector<std::string> names{"insertion", "rcm-steering", "target-tracking", "image-guided"};
     return names;
 }
 
@@ -73,7 +73,9 @@ std::unique_ptr<Scenario> makeScenario(std::string_view name)
     if (name == "insertion") return std::make_unique<Insertion>();
     if (name == "rcm-steering") return std::make_unique<RcmSteering>();
     if (name == "target-tracking") return std::make_unique<TargetTracking>();
-    throw ScenarioError("unknown scenario '" + std::string(name) + "' (insertion, rcm-steering, target-tracking)");
+    if (name == "image-guided") return std::make_unique<ImageGuided>();
+    throw ScenarioError("unknown scenario '" + std::string(name) +
+                        "' (insertion, rcm-steering, target-tracking, image-guided)");
 }
 
 } // namespace ns::scenario

@@ -141,7 +141,7 @@ private:
 
 /// The names makeScenario knows, in the CLI's order.
 const std::vector<std::string>& paperScenarioNames();
-/// insertion, rcm-steering, target-tracking (ScenarioError for another name, listing them);
+/// insertion, rcm-steering, target-tracking, image-guided (ScenarioError for another name, listing them);
 /// align-insert is the console's script (console_script.hpp).
 std::unique_ptr<Scenario> makeScenario(std::string_view name);
 

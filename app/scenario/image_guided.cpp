@@ -1,0 +1,106 @@
+// The image-guided target-tracking scenario (paper_scenarios.hpp): the imaging chain headless.
+#include "app/scenario/paper_scenarios.hpp"
+#include "core/config/control_config.hpp"
+#include "core/imaging/bead_detector.hpp"
+#include "core/imaging/registration.hpp"
+#include "core/planning/image_structures.hpp"
+#include "core/planning/plan_check.hpp"
+#include "hardware/sim/phantom_image.hpp"
+
+#include <cmath>
+
+namespace ns::scenario {
+namespace {
+
+Json mm3(const Vec3& v)
+{
+    return Json::array({tidy(v.x() * 1e3), tidy(v.y() * 1e3), tidy(v.z() * 1e3)});
+}
+
+/// The beads found in the CT registered to the beads' robot positions (the detector's order is
+/// not the configuration's: the pairing with the least FRE).
+imaging::Registration registerBeads(const imaging::Volume& ct, const sim::PhantomFeatures& f,
+                                    std::vector<Vec3>& robotBeads)
+{
+    std::vector<Vec3> image;
+    for (const auto& b : imaging::detectBeads(ct))
+        image.push_back(b.centroidLps);
+    for (int n = 0; n < f.beadCount; ++n)
+        robotBeads.push_back(f.beads[static_cast<std::size_t>(n)].centre);
+    if (image.size() != robotBeads.size())
+        throw ScenarioError("image-guided: " + std::to_string(image.size()) + " beads found in the phantom's CT, " +
+                            std::to_string(robotBeads.size()) + " configured");
+    auto r = imaging::registerUnordered(image, robotBeads);
+    if (!r) throw ScenarioError("image-guided: registration refused: " + r.error().message());
+    return r->registration;
+}
+
+} // namespace
+
+void ImageGuided::configure(const ScenarioOptions& options, Json& config)
+{
+    TargetTracking::configure(options, config); // the almond off the home axis; target_ = its centre
+    trueTarget_ = target_;
+    const sim::PhantomParams phantom = sim::PhantomParams::fromJson(JsonReader(config, "").object("phantom"));
+    hasVessel_ = phantom.features.hasVessel;
+    if (hasVessel_) trueVessel_ = phantom.features.vessel.capsule();
+    const imaging::Volume ct = sim::makePhantomCt(phantom);
+
+    std::vector<Vec3> robotBeads;
+    const imaging::Registration reg = registerBeads(ct, phantom.features, robotBeads);
+    const auto found = planning::findTarget(ct);
+    if (!found) throw ScenarioError("image-guided: " + found.error().message());
+    const auto vessel = planning::segmentVessel(ct);
+    planning::Capsule structure;
+    if (vessel) {
+        structure = vessel->capsule;
+        structure.from = reg.imageToRobot.apply(structure.from);
+        structure.to = reg.imageToRobot.apply(structure.to);
+    }
+    const Vec3 entryLps = reg.imageToRobot.inverse().apply(phantom.entryPoint);
+    const planning::Plan plan = planning::planFromImage(reg.imageToRobot, entryLps, found->centroidLps);
+    const SlaveGeometry slave = config.contains("slave")
+                                    ? SlaveGeometry::fromJson(JsonReader(config, "").object("slave"))
+                                    : SlaveGeometry::defaults();
+    const ProcedureConfig procedure = ControlConfig::fromJson(config).procedure.steps;
+    const planning::PlanCheck check = planning::checkPlan(plan, slave, procedure, vessel ? &structure : nullptr);
+
+    const double n = static_cast<double>(robotBeads.size());
+    const double tre = imaging::expectedTre(robotBeads, plan.targetRobot, reg.fre / std::sqrt(1 - 2 / n));
+    imaging_ = {{"fre_mm", tidy(reg.fre * 1e3)},
+                {"tre_estimate_mm", tidy(tre * 1e3)},
+                {"beads", robotBeads.size()},
+                {"planned_target_mm", mm3(plan.targetRobot)},
+                {"planned_target_error_mm", tidy((plan.targetRobot - trueTarget_).norm() * 1e3)},
+                {"true_target_mm", mm3(trueTarget_)},
+                {"plan", planning::describe(check)},
+                {"path_clearance_mm", check.clearance.checked ? Json(tidy(check.clearance.distance * 1e3)) : Json()},
+                {"margin_mm", tidy(procedure.clearanceMargin * 1e3)}};
+    if (!check.ok()) throw PlanRefused("image-guided: the plan is refused: " + planning::describe(check));
+    target_ = plan.targetFromRcm(); // the procedure's plan: relative to the RCM on the entry point
+}
+
+void ImageGuided::stepOwn(const Observation& o, ScriptedHand& hand)
+{
+    if (o.truth && hasVessel_)
+        minClearance_ = std::min(minClearance_, planning::distanceToWall(o.truth->tip, trueVessel_));
+    TargetTracking::stepOwn(o, hand);
+    if (!finalTipKnown_ && state() == State::Hold && o.truth) {
+        finalTip_ = o.truth->tip;
+        finalTipKnown_ = true;
+    }
+}
+
+Json ImageGuided::summarize(const RunRecord& record) const
+{
+    Json s = TargetTracking::summarize(record);
+    // The procedure measured the tip against the planned target; the phantom's is the truth.
+    s["planned_target_tip_error_mm"] = s["final_tip_error_mm"];
+    s["final_tip_error_mm"] = finalTipKnown_ ? tidy((finalTip_ - trueTarget_).norm() * 1e3) : -1;
+    s["min_clearance_mm"] = hasVessel_ ? Json(tidy(minClearance_ * 1e3)) : Json();
+    for (auto it = imaging_.begin(); it != imaging_.end(); ++it)
+        s[it.key()] = it.value();
+    return s;
+}
+
+} // namespace ns::scenario
