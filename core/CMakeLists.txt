@@ -95,6 +95,7 @@ needlesteer_layer(needlesteer_imaging LAYER core.imaging)
 # The plan on the image: the plan check against the slave's workspace and a critical structure,
 # the vessel and the target found in the image (kinematics, the procedure's reach, imaging).
 add_library(needlesteer_planning STATIC
+  planning/breach_monitor.cpp
   planning/image_structures.cpp
   planning/plan_check.cpp
   planning/segment_geometry.cpp)

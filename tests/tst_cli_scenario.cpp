@@ -96,6 +96,10 @@ private slots:
         QVERIFY2(s["path_clearance_mm"].get<double>() >= margin, s.dump().c_str());
         QVERIFY2(s["fre_mm"].get<double>() < 0.5 && s["tre_estimate_mm"].get<double>() < 0.5, s.dump().c_str());
         QCOMPARE(s["beads"].get<int>(), 6);
+        // The breach warning on the true tip: never warned, never held.
+        QCOMPARE(s["breach"]["warnings"].get<int>(), 0);
+        QCOMPARE(s["breach"]["holds"].get<int>(), 0);
+        QCOMPARE(s["breach"]["level"].get<std::string>(), std::string("clear"));
         QVERIFY(s["faults"].empty());
     }
 

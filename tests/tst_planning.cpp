@@ -1,11 +1,14 @@
 // The plan check (core/planning): a refusal for each limit, constructed so that exactly that
 // limit fails (the reason names it, the excess is right), a reachable plan, the clearance from a
 // capsule against hand-computed geometry, the margin refusal and its configuration key; the vessel
-// and the target found in the phantom's CT against the phantom's truth.
+// and the target found in the phantom's CT against the phantom's truth; the breach monitor's levels
+// (warning, latched hold, hysteresis) without allocating.
 #include "core/config/control_config.hpp"
+#include "core/planning/breach_monitor.hpp"
 #include "core/planning/image_structures.hpp"
 #include "core/planning/plan_check.hpp"
 #include "hardware/sim/phantom_image.hpp"
+#include "support/counting_new.hpp"
 
 #include <QtTest>
 #include <cmath>
@@ -235,6 +238,62 @@ private slots:
             } catch (const ConfigError& e) {
                 QVERIFY2(std::string(e.what()).find("procedure.clearance_margin_mm") != std::string::npos, e.what());
             }
+        }
+    }
+
+    void breachMonitorWarnsThenHolds()
+    {
+        // A tube along x at the origin, radius 1 mm; the tip comes down the z axis onto it.
+        BreachMonitor m(breachConfigOf(ProcedureConfig{})); // warning 3 mm, hold 1.5 mm
+        const Vec3 above(0, 0, 1);
+        QVERIFY(m.update(above * 0.010) == BreachLevel::Clear); // no structure yet: clear
+        QVERIFY(!m.hasStructure());
+        m.setStructure(Capsule{"vessel", Vec3(-0.02, 0, 0), Vec3(0.02, 0, 0), 0.001});
+        const auto at = [&](double wallMm) { return m.update(above * (0.001 + wallMm * 1e-3)); };
+        QVERIFY(at(10) == BreachLevel::Clear);
+        QVERIFY(std::abs(m.distance() - 0.010) < 1e-12);
+        QVERIFY(at(3.0) == BreachLevel::Warning); // at the warning distance
+        QCOMPARE(m.warnings(), 1u);
+        QVERIFY(at(3.3) == BreachLevel::Warning); // within the 0.5 mm hysteresis
+        QVERIFY(at(3.6) == BreachLevel::Clear);
+        QVERIFY(at(2.0) == BreachLevel::Warning);
+        QCOMPARE(m.warnings(), 2u);
+        QVERIFY(at(1.5) == BreachLevel::Hold);
+        QCOMPARE(m.holds(), 1u);
+        QVERIFY(at(20) == BreachLevel::Hold); // latched
+        QVERIFY(std::abs(m.minDistance() - 0.0015) < 1e-12);
+        m.reset();
+        QVERIFY(m.level() == BreachLevel::Clear);
+        QVERIFY(at(20) == BreachLevel::Clear);
+        // A non-finite tip is taken as at the wall.
+        QVERIFY(m.update(Vec3(std::nan(""), 0, 0)) == BreachLevel::Hold);
+        QCOMPARE(std::string(toString(BreachLevel::Hold)), std::string("hold"));
+        // Real-time safe: thousands of cycles, no allocation.
+        m.reset();
+        const std::uint64_t before = tAllocations;
+        double sum = 0;
+        for (int i = 0; i < 10000; ++i)
+            sum += static_cast<double>(m.update(Vec3(0.001 * std::sin(i * 1e-3), 0, 0.002 + 0.01 * (i % 100) * 1e-2)));
+        QCOMPARE(tAllocations - before, std::uint64_t{0});
+        QVERIFY(sum > 0);
+    }
+
+    void breachKeysReadAndValidated()
+    {
+        const Json root = Json::parse(R"({"procedure": {"breach_warning_mm": 5, "breach_hold_mm": 2}})");
+        const ProcedureConfig p = ControlConfig::fromJson(root).procedure.steps;
+        QCOMPARE(p.breachWarning, 5e-3);
+        QCOMPARE(p.breachHold, 2e-3);
+        const ProcedureConfig d = ControlConfig::fromJson(Json::object()).procedure.steps;
+        QCOMPARE(d.breachWarning, 3e-3);
+        QCOMPARE(d.breachHold, 1.5e-3);
+        try {
+            (void)ControlConfig::fromJson(
+                Json::parse(R"({"procedure": {"breach_warning_mm": 2, "breach_hold_mm": 2}})"));
+            QFAIL("a hold distance not below the warning was accepted");
+        } catch (const ConfigError& e) {
+            QVERIFY2(std::string(e.what()).find("procedure.breach_hold_mm") != std::string::npos, e.what());
+            QVERIFY2(std::string(e.what()).find("breach_warning_mm") != std::string::npos, e.what());
         }
     }
 

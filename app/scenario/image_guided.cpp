@@ -42,8 +42,6 @@ void ImageGuided::configure(const ScenarioOptions& options, Json& config)
     TargetTracking::configure(options, config); // the almond off the home axis; target_ = its centre
     trueTarget_ = target_;
     const sim::PhantomParams phantom = sim::PhantomParams::fromJson(JsonReader(config, "").object("phantom"));
-    hasVessel_ = phantom.features.hasVessel;
-    if (hasVessel_) trueVessel_ = phantom.features.vessel.capsule();
     const imaging::Volume ct = sim::makePhantomCt(phantom);
 
     std::vector<Vec3> robotBeads;
@@ -63,6 +61,8 @@ void ImageGuided::configure(const ScenarioOptions& options, Json& config)
                                     ? SlaveGeometry::fromJson(JsonReader(config, "").object("slave"))
                                     : SlaveGeometry::defaults();
     const ProcedureConfig procedure = ControlConfig::fromJson(config).procedure.steps;
+    breach_ = planning::BreachMonitor(planning::breachConfigOf(procedure));
+    if (phantom.features.hasVessel) breach_.setStructure(phantom.features.vessel.capsule());
     const planning::PlanCheck check = planning::checkPlan(plan, slave, procedure, vessel ? &structure : nullptr);
 
     const double n = static_cast<double>(robotBeads.size());
@@ -75,15 +75,16 @@ void ImageGuided::configure(const ScenarioOptions& options, Json& config)
                 {"true_target_mm", mm3(trueTarget_)},
                 {"plan", planning::describe(check)},
                 {"path_clearance_mm", check.clearance.checked ? Json(tidy(check.clearance.distance * 1e3)) : Json()},
-                {"margin_mm", tidy(procedure.clearanceMargin * 1e3)}};
+                {"margin_mm", tidy(procedure.clearanceMargin * 1e3)},
+                {"breach_warning_mm", tidy(procedure.breachWarning * 1e3)},
+                {"breach_hold_mm", tidy(procedure.breachHold * 1e3)}};
     if (!check.ok()) throw PlanRefused("image-guided: the plan is refused: " + planning::describe(check));
     target_ = plan.targetFromRcm(); // the procedure's plan: relative to the RCM on the entry point
 }
 
 void ImageGuided::stepOwn(const Observation& o, ScriptedHand& hand)
 {
-    if (o.truth && hasVessel_)
-        minClearance_ = std::min(minClearance_, planning::distanceToWall(o.truth->tip, trueVessel_));
+    if (o.truth) breach_.update(o.truth->tip);
     TargetTracking::stepOwn(o, hand);
     if (!finalTipKnown_ && state() == State::Hold && o.truth) {
         finalTip_ = o.truth->tip;
@@ -97,7 +98,9 @@ Json ImageGuided::summarize(const RunRecord& record) const
     // The procedure measured the tip against the planned target; the phantom's is the truth.
     s["planned_target_tip_error_mm"] = s["final_tip_error_mm"];
     s["final_tip_error_mm"] = finalTipKnown_ ? tidy((finalTip_ - trueTarget_).norm() * 1e3) : -1;
-    s["min_clearance_mm"] = hasVessel_ ? Json(tidy(minClearance_ * 1e3)) : Json();
+    s["min_clearance_mm"] = breach_.hasStructure() ? Json(tidy(breach_.minDistance() * 1e3)) : Json();
+    s["breach"] = {
+        {"warnings", breach_.warnings()}, {"holds", breach_.holds()}, {"level", planning::toString(breach_.level())}};
     for (auto it = imaging_.begin(); it != imaging_.end(); ++it)
         s[it.key()] = it.value();
     return s;

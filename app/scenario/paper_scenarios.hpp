@@ -2,7 +2,7 @@
 // The paper's three experiments as scripted operators (Figs. 14, 15, 17): each starts the same
 // way (tare, engage, the robot in Align), then runs its own script, a state machine.
 #include "app/scenario/scenario.hpp"
-#include "core/planning/segment_geometry.hpp"
+#include "core/planning/breach_monitor.hpp"
 
 #include <stdexcept>
 
@@ -113,18 +113,17 @@ public:
     /// ScenarioError when the image yields no beads, target or registration.
     void configure(const ScenarioOptions& options, Json& config) override;
     Json summarize(const RunRecord& record) const override;
-    double minClearance() const { return minClearance_; }
+    /// The breach warning on the true tip against the true vessel (warnings, holds, least distance).
+    const planning::BreachMonitor& breach() const { return breach_; }
 
 protected:
     void stepOwn(const Observation& o, ScriptedHand& hand) override;
 
 private:
-    Vec3 trueTarget_ = Vec3::Zero(); ///< m, the phantom's almond centre
-    planning::Capsule trueVessel_{}; ///< the phantom's vessel (robot frame)
-    bool hasVessel_ = false;
-    Json imaging_;                 ///< the chain's figures (registration, plan), for the summary
-    double minClearance_ = 1e9;    ///< m, the true tip to the true vessel's wall
-    Vec3 finalTip_ = Vec3::Zero(); ///< m, the true tip when the insertion ended
+    Vec3 trueTarget_ = Vec3::Zero();   ///< m, the phantom's almond centre
+    planning::BreachMonitor breach_{}; ///< the true tip against the phantom's vessel (robot frame)
+    Json imaging_;                     ///< the chain's figures (registration, plan), for the summary
+    Vec3 finalTip_ = Vec3::Zero();     ///< m, the true tip when the insertion ended
     bool finalTipKnown_ = false;
 };
 

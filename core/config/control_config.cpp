@@ -181,13 +181,18 @@ SafetyConfig parseSafetyConfig(const JsonReader& r)
 ProcedureSettings parseProcedureConfig(const JsonReader& r, const SlaveGeometry& slave)
 {
     allowOnlyKeys(r, {"alignment_tolerance_deg", "target_tolerance_mm", "retracted_depth_mm", "clearance_margin_mm",
-                      "puncture", "force_controlled_insertion"});
+                      "breach_warning_mm", "breach_hold_mm", "puncture", "force_controlled_insertion"});
     ProcedureSettings s;
     ProcedureConfig& p = s.steps;
     p.alignmentTolerance = num(r, "alignment_tolerance_deg", p.alignmentTolerance / kDeg, 0.01, 30) * kDeg;
     p.targetTolerance = num(r, "target_tolerance_mm", p.targetTolerance * 1e3, 0.01, 50) * 1e-3;
     p.retractedDepth = num(r, "retracted_depth_mm", p.retractedDepth * 1e3, 0, 10) * 1e-3;
     p.clearanceMargin = num(r, "clearance_margin_mm", p.clearanceMargin * 1e3, 0, 50) * 1e-3;
+    p.breachWarning = num(r, "breach_warning_mm", p.breachWarning * 1e3, 0, 50) * 1e-3;
+    p.breachHold = num(r, "breach_hold_mm", p.breachHold * 1e3, 0, 50) * 1e-3;
+    if (!(p.breachHold < p.breachWarning))
+        r.fail("breach_hold_mm", "value " + fmt(p.breachHold * 1e3) + " must be below breach_warning_mm (" +
+                                     fmt(p.breachWarning * 1e3) + ")");
     p.needleStroke = slave.needleStroke;
     p.tiltLimit = slave.tiltLimit;
 

@@ -67,6 +67,11 @@ struct ProcedureConfig {
     /// m, the least distance the planned path may pass a critical structure's wall (the plan check,
     /// core/planning; key clearance_margin_mm)
     double clearanceMargin = 0.003;
+    /// m, the breach warning (core/planning/breach_monitor): warn when the tip is within
+    /// breachWarning of the structure's wall, hold the needle within breachHold (keys
+    /// breach_warning_mm, breach_hold_mm; hold < warning)
+    double breachWarning = 0.003;
+    double breachHold = 0.0015;
 };
 
 /// The plan: the entry point (where the slave's RCM sits on the skin) and the target, both in
