@@ -11,8 +11,8 @@
 # (tests, benchmarks, imported packages, needlesteer_warnings) are not checked.
 
 # Lowest first.
-set(NEEDLESTEER_LAYERS core.text core.imaging core.kinematics core.control core.planning core.config core.session core hardware
-  ui app)
+set(NEEDLESTEER_LAYERS core.text core.imaging core.kinematics core.control core.planning core.config core.session
+  core hardware ui app)
 
 function(needlesteer_layer target)
   cmake_parse_arguments(PARSE_ARGV 1 arg "" "LAYER" "")
