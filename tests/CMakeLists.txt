@@ -15,7 +15,7 @@ set(TEST_AREAS
   ui_calibration ui_demo ui_diagnostics ui_force_plot ui_gl_calibration ui_gl_console
   ui_gl_diagnostics ui_gl_main_window ui_gl_recording ui_gl_replay ui_gl_report_snapshot
   ui_gl_views ui_gl_watchdog ui_panels ui_replay ui_report ui_targeting_view virtual_bus
-  cli_image imaging_registration imaging_volume phantom_image
+  cli_image cli_plan imaging_registration imaging_volume phantom_image planning
   igtl_codec igtl_console igtl_feed igtl_server cli_igtl)
 # libopenigtlink 1.11 (Debian's libopenigtlink-dev): the reference the igtl_* tests check the
 # project's own codec against. Its config file defines variables only; one interface target here.
