@@ -15,7 +15,7 @@ set(TEST_AREAS
   ui_calibration ui_demo ui_diagnostics ui_force_plot ui_gl_calibration ui_gl_console
   ui_gl_diagnostics ui_gl_main_window ui_gl_recording ui_gl_replay ui_gl_report_snapshot
   ui_gl_views ui_gl_watchdog ui_panels ui_replay ui_report ui_targeting_view virtual_bus
-  cli_image imaging_registration imaging_volume phantom_image)
+  cli_image imaging_registration imaging_volume phantom_image ui_slice_view)
 # Shared helpers, compiled once for every test executable.
 add_library(needlesteer_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
 target_include_directories(needlesteer_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -62,9 +62,9 @@ foreach(area IN LISTS TEST_AREAS)
   if(area STREQUAL "ui_gl_diagnostics")
     add_dependencies(test_${area} needlesteer) # starts `needlesteer rig-sim` as the rig
   endif()
-  if(area MATCHES "^ui_gl_")
+  if(area MATCHES "^ui_gl_" OR area STREQUAL "ui_slice_view")
     # QOpenGLWidget and Debian's GLX-only VTK need a real X display: run under Xvfb with xcb
-    # (design/QT_VTK.md).
+    # (design/QT_VTK.md). ui_slice_view's image views are VTK views too.
     add_test(NAME ${area}
       COMMAND xvfb-run -a -s "-screen 0 1280x800x24" $<TARGET_FILE:test_${area}>)
     set(gl_env "QT_QPA_PLATFORM=xcb")

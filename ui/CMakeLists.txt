@@ -11,14 +11,14 @@ endif()
 find_package(Qt6 6.4 REQUIRED COMPONENTS Gui Widgets)
 find_package(VTK REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonExecutionModel CommonColor
-  FiltersSources FiltersCore
+  FiltersSources FiltersCore ImagingCore
   RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation RenderingUI
   InteractionStyle InteractionWidgets IOGeometry IOImage)
 # The report's offscreen snapshot checks the X display (and its GLX) before VTK would abort.
 find_package(X11 REQUIRED)
 set(CMAKE_AUTOMOC ON)
 # Explicit source list (a new file is added here); ui/report/ is its own target. The headers
-# with no .cpp (guidance_view.hpp, view_state.hpp) are plain structs.
+# with no .cpp (guidance_view.hpp, view_state.hpp, slice_view_state.hpp) are plain structs.
 add_library(needlesteer_ui STATIC
   accessible_label.cpp
   demo_scenario.cpp
@@ -35,6 +35,8 @@ add_library(needlesteer_ui STATIC
   report_snapshot.cpp
   scene_geometry.cpp
   slave_scene.cpp
+  slice_geometry.cpp
+  slice_view.cpp
   status_panel.cpp
   surface_format.cpp
   targeting_view.cpp

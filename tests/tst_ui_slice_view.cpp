@@ -1,0 +1,434 @@
+// The image views (ui/slice_view, issue 12) under Xvfb: the planes and the reslicing matrix, the
+// phantom's rotated CT resliced so that each bead shows its HU where it is in LPS on every patient
+// plane, the needle's planes containing a tilted needle (and the bead its tip sits in), window and
+// level mapping grey values as computed, a click giving the LPS point under it, scrolling by one
+// voxel. Expected values come from the volume itself (trilinear sampling here), not from VTK.
+#include "hardware/sim/phantom_image.hpp"
+#include "ui/slice_geometry.hpp"
+#include "ui/slice_view.hpp"
+#include "ui/surface_format.hpp"
+
+#include <QApplication>
+#include <QtTest>
+#include <cmath>
+#include <memory>
+#include <vtkActor.h>
+
+using namespace ns;
+using namespace ns::ui;
+
+namespace {
+
+const imaging::Volume& phantomCt()
+{
+    static const auto ct = std::make_shared<imaging::Volume>(sim::makePhantomCt(sim::PhantomParams::defaults()));
+    return *ct;
+}
+
+std::shared_ptr<const imaging::Volume> phantomCtPtr()
+{
+    static const std::shared_ptr<const imaging::Volume> p(&phantomCt(), [](const imaging::Volume*) {});
+    return p;
+}
+
+/// Trilinear value of the volume at an LPS point (voxels outside clamp to the edge).
+double sampleHu(const imaging::Volume& v, const Vec3& lps)
+{
+    const Vec3 ijk = v.lpsToIjk(lps);
+    int i0[3];
+    double f[3];
+    for (int a = 0; a < 3; ++a) {
+        const double c = std::clamp(ijk[a], 0.0, v.dims[static_cast<std::size_t>(a)] - 1.0);
+        i0[a] = std::min(static_cast<int>(std::floor(c)), v.dims[static_cast<std::size_t>(a)] - 2);
+        f[a] = c - i0[a];
+    }
+    double sum = 0;
+    for (int n = 0; n < 8; ++n) {
+        const int di = n & 1, dj = (n >> 1) & 1, dk = (n >> 2) & 1;
+        const double w = (di ? f[0] : 1 - f[0]) * (dj ? f[1] : 1 - f[1]) * (dk ? f[2] : 1 - f[2]);
+        sum += w * v.at(i0[0] + di, i0[1] + dj, i0[2] + dk);
+    }
+    return sum;
+}
+
+Vec3 beadLps(int n)
+{
+    return sim::phantomRobotToImage().apply(
+        sim::PhantomParams::defaults().features.beads[static_cast<std::size_t>(n)].centre);
+}
+
+ImageViewState phantomState()
+{
+    ImageViewState s;
+    s.volume = phantomCtPtr();
+    s.imageToRobot = sim::phantomRobotToImage().inverse();
+    s.registered = true;
+    return s;
+}
+
+int grey(const QImage& img, QPointF p)
+{
+    return qGray(img.pixel(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y()))));
+}
+
+struct Shown {
+    SliceView view;
+    explicit Shown(SliceOrientation o) : view(o)
+    {
+        view.resize(480, 420);
+        view.show();
+    }
+    bool ready()
+    {
+        if (!QTest::qWaitForWindowExposed(&view)) return false;
+        view.grabImage();
+        return view.isReady();
+    }
+};
+
+/// The LPS point of the resliced pixel a widget position shows (the image is drawn with nearest
+/// neighbour: the field's pixel centre nearest to the position's plane point).
+Vec3 shownLps(const SliceView& view, QPointF pos)
+{
+    pos = QPointF(std::lround(pos.x()), std::lround(pos.y())); // the pixel grey() reads
+    const SliceField& f = view.field();
+    const Vec3 abc = view.plane().toPlane(*view.lpsAt(pos));
+    const double a = f.a0 + std::round((abc.x() - f.a0) / f.spacing) * f.spacing;
+    const double b = f.b0 + std::round((abc.y() - f.b0) / f.spacing) * f.spacing;
+    return view.plane().toLps(a, b);
+}
+
+/// Mean grey of a (2r+1)^2 patch of the grab and the mean of the greys its pixels' volume values
+/// should map to with wl.
+std::pair<double, double> patchGreys(SliceView& view, const QImage& img, QPointF c, int r, const WindowLevel& wl)
+{
+    double shown = 0, expected = 0;
+    int n = 0;
+    for (int dy = -r; dy <= r; ++dy) {
+        for (int dx = -r; dx <= r; ++dx) {
+            const QPointF p(std::lround(c.x()) + dx, std::lround(c.y()) + dy);
+            shown += grey(img, p);
+            expected += greyOf(sampleHu(phantomCt(), shownLps(view, p)), wl);
+            ++n;
+        }
+    }
+    return {shown / n, expected / n};
+}
+
+} // namespace
+
+class TestUiSliceView : public QObject {
+    Q_OBJECT
+private slots:
+    void resliceAxesMapPlanePointsToVoxels()
+    {
+        const imaging::Volume& v = phantomCt();
+        const Vec3 p = volumeCentre(v) + Vec3(0.004, -0.007, 0.002);
+        for (SliceOrientation o : kSliceOrientations) {
+            if (!isOrthogonal(o)) continue;
+            const SlicePlane plane = orthogonalPlane(o, volumeCentre(v));
+            QCOMPARE(plane.u.dot(plane.v), 0.0);
+            QVERIFY(std::abs(plane.normal()[scrollAxis(o)]) == 1.0);
+            const Vec3 abc = plane.toPlane(p);
+            const Eigen::Vector4d in = resliceAxes(v, plane) * Eigen::Vector4d(abc.x(), abc.y(), abc.z(), 1);
+            const Vec3 expected = v.lpsToIjk(p).cwiseProduct(v.spacing) * 1e3; // mm in VTK's input
+            QVERIFY2((in.head<3>() - expected).norm() < 1e-9, sliceOrientationName(o));
+            QVERIFY((plane.toLps(abc.x(), abc.y(), abc.z()) - p).norm() < 1e-12);
+        }
+        // Radiological orientation: axial with the patient's left on the right and anterior up.
+        const SlicePlane axial = orthogonalPlane(SliceOrientation::Axial, Vec3::Zero());
+        QCOMPARE(axial.u, Vec3(1, 0, 0));
+        QCOMPARE(axial.v, Vec3(0, -1, 0));
+    }
+
+    void scrollStepIsOneVoxel()
+    {
+        // The phantom's CT: i along the robot's x (L), j along y (S), k along z (A); 0.5, 0.5, 1 mm.
+        const imaging::Volume& v = phantomCt();
+        QCOMPARE(scrollStep(v, SliceOrientation::Axial), v.spacing[1]);
+        QCOMPARE(scrollStep(v, SliceOrientation::Sagittal), v.spacing[0]);
+        QCOMPARE(scrollStep(v, SliceOrientation::Coronal), v.spacing[2]);
+        QCOMPARE(v.spacing[2], 1e-3);
+    }
+
+    void capsuleSectionLiesOnTheSurface()
+    {
+        const CapsuleOverlay c{Vec3(0.01, -0.02, 0.003), Vec3(0.012, 0.03, -0.004), 1.5e-3};
+        const SlicePlane plane = orthogonalPlane(SliceOrientation::Axial, Vec3(0, 0, 0.001));
+        const auto section = capsuleSection(c, plane);
+        QCOMPARE(section.size(), std::size_t{64});
+        for (const auto& q : section) {
+            const double d = sim::distanceToSegment(plane.toLps(q.x(), q.y()), c.from, c.to);
+            QVERIFY2(std::abs(d - c.radius) < 1e-8, qPrintable(QString::number(d)));
+        }
+        // A plane beyond the capsule's end cuts nothing.
+        QVERIFY(capsuleSection(c, orthogonalPlane(SliceOrientation::Coronal, Vec3(0, 0.04, 0))).empty());
+    }
+
+    void needlePlanesContainATiltedNeedle()
+    {
+        const Vec3 axis = eulerXyz(Vec3(0.20, -0.15, 0.10)).col(2);
+        const Vec3 rcm(0.001, -0.002, 0), tip = rcm - 0.03 * axis;
+        const imaging::RigidTransform reg = sim::phantomRobotToImage().inverse();
+        const imaging::RigidTransform toLps = sim::phantomRobotToImage();
+        const Vec3 centre = rcm - 0.04 * axis;
+        std::array<Vec3, 3> normals;
+        for (int n = 0; n < 3; ++n) {
+            const auto o = static_cast<SliceOrientation>(static_cast<int>(SliceOrientation::NeedleInPlane) + n);
+            const SlicePlane p = toImage(needlePlaneRobot(o, axis, centre, tip), reg);
+            normals[static_cast<std::size_t>(n)] = p.normal();
+            QVERIFY(std::abs(p.u.norm() - 1) < 1e-12 && std::abs(p.u.dot(p.v)) < 1e-12);
+            if (o == SliceOrientation::NeedleTransverse) {
+                QVERIFY(std::abs(std::abs(p.normal().dot(toLps.rotation * axis)) - 1) < 1e-12);
+                QVERIFY(p.toPlane(toLps.apply(tip)).norm() < 1e-9);
+            } else {
+                QVERIFY(std::abs(p.toPlane(toLps.apply(tip)).z()) < 1e-9);
+                QVERIFY(std::abs(p.toPlane(toLps.apply(rcm)).z()) < 1e-9);
+                // The needle is vertical on screen, out of the body upwards.
+                QVERIFY((p.v - toLps.rotation * axis).norm() < 1e-12);
+            }
+        }
+        QVERIFY(std::abs(normals[0].dot(normals[1])) < 1e-12);
+        QVERIFY(std::abs(normals[0].dot(normals[2])) < 1e-12);
+    }
+
+    void noImageNoSlice()
+    {
+        Shown s(SliceOrientation::Axial);
+        QVERIFY(s.ready());
+        QVERIFY(!s.view.showsImage());
+        QVERIFY(!s.view.lpsAt(QPointF(100, 100)));
+        Shown n(SliceOrientation::NeedleInPlane);
+        ImageViewState state = phantomState();
+        state.registered = false;
+        state.needleKnown = true;
+        n.view.setState(state);
+        QVERIFY(!n.view.showsImage()); // the needle's planes need the registration
+    }
+
+    void patientPlanesShowEachBeadWhereItIs()
+    {
+        // A window wide enough not to saturate the beads (2500 HU): grey 234 at their centres.
+        const WindowLevel wide{6000, 0};
+        for (SliceOrientation o : {SliceOrientation::Axial, SliceOrientation::Sagittal, SliceOrientation::Coronal}) {
+            Shown s(o);
+            s.view.setState(phantomState());
+            s.view.setOverlaysVisible(false);
+            s.view.setWindowLevel(wide);
+            QVERIFY(s.ready());
+            QVERIFY(s.view.showsImage());
+            for (int b = 0; b < sim::PhantomParams::defaults().features.beadCount; ++b) {
+                const Vec3 lps = beadLps(b);
+                s.view.showPoint(lps);
+                QCOMPARE(s.view.slicePosition(), lps[scrollAxis(o)]);
+                const QImage img = s.view.grabImage();
+                const QPointF at = s.view.positionOf(lps);
+                const double expected = greyOf(sampleHu(phantomCt(), shownLps(s.view, at)), wide);
+                QVERIFY2(expected > 225, qPrintable(QString::number(expected)));
+                QVERIFY2(std::abs(grey(img, at) - expected) <= 3,
+                         qPrintable(QStringLiteral("%1 bead %2 at (%3, %4): grey %5, expected %6")
+                                        .arg(sliceOrientationName(o))
+                                        .arg(b)
+                                        .arg(at.x())
+                                        .arg(at.y())
+                                        .arg(grey(img, at))
+                                        .arg(expected)));
+                // 4 mm beside it (the bead's radius is 1.5 mm) the picture shows what the volume holds there.
+                const QPointF beside = s.view.positionOf(lps + 0.004 * s.view.plane().u);
+                const auto [shown, want] = patchGreys(s.view, img, beside, 1, wide);
+                QVERIFY2(std::abs(shown - want) <= 1.5 && want < 160,
+                         qPrintable(QStringLiteral("beside bead %1: %2 vs %3").arg(b).arg(shown).arg(want)));
+            }
+        }
+    }
+
+    void windowLevelMapsGreysAsComputed()
+    {
+        Shown s(SliceOrientation::Axial);
+        s.view.setState(phantomState());
+        s.view.setOverlaysVisible(false);
+        QVERIFY(s.ready());
+        QCOMPARE(s.view.windowLevel(), (WindowLevel{400, 40})); // CT soft tissue by default
+        // Gelatin, away from the beads, the vessel and the almond.
+        const Vec3 gel = sim::phantomRobotToImage().apply(Vec3(-0.035, 0.035, -0.020));
+        s.view.showPoint(gel);
+        int changes = 0;
+        connect(&s.view, &SliceView::windowLevelChanged, this, [&](const WindowLevel&) { ++changes; });
+        for (const WindowLevel wl : {WindowLevel{400, 40}, WindowLevel{200, 50}, WindowLevel{80, 40}}) {
+            s.view.setWindowLevel(wl);
+            const QImage img = s.view.grabImage();
+            const auto [shown, want] = patchGreys(s.view, img, s.view.positionOf(gel), 3, wl);
+            QVERIFY2(
+                std::abs(shown - want) <= 1.5,
+                qPrintable(QStringLiteral("W %1 L %2: %3 vs %4").arg(wl.window).arg(wl.level).arg(shown).arg(want)));
+            QVERIFY(want > 60 && want < 200); // on the ramp, not clipped
+        }
+        QCOMPARE(changes, 2);
+        // Keys: 2 is the lung preset, Left narrows the window.
+        s.view.setFocus();
+        QTest::keyClick(&s.view, Qt::Key_2);
+        QCOMPARE(s.view.windowLevel(), kWindowLevelPresets[1].windowLevel);
+        QTest::keyClick(&s.view, Qt::Key_Left);
+        QCOMPARE(s.view.windowLevel().window, kWindowLevelPresets[1].windowLevel.window / 1.25);
+        QCOMPARE(s.view.windowLevelText(), QStringLiteral("W 1200  L -600"));
+    }
+
+    void clickGivesTheLpsPointUnderTheMouse()
+    {
+        Shown s(SliceOrientation::Axial);
+        s.view.setState(phantomState());
+        s.view.setOverlaysVisible(false);
+        QVERIFY(s.ready());
+        const Vec3 lps = beadLps(2);
+        s.view.showPoint(lps);
+        const QImage img = s.view.grabImage();
+        // Where the picture shows the bead: the centroid of its white pixels.
+        const QPointF guess = s.view.positionOf(lps);
+        double sx = 0, sy = 0;
+        int n = 0;
+        for (int y = int(guess.y()) - 20; y <= int(guess.y()) + 20; ++y) {
+            for (int x = int(guess.x()) - 20; x <= int(guess.x()) + 20; ++x) {
+                if (qGray(img.pixel(x, y)) >= 250) {
+                    sx += x;
+                    sy += y;
+                    ++n;
+                }
+            }
+        }
+        QVERIFY2(n > 20, qPrintable(QString::number(n)));
+        const QPoint click(static_cast<int>(std::lround(sx / n)), static_cast<int>(std::lround(sy / n)));
+        std::optional<ImagePick> target, entry;
+        connect(&s.view, &SliceView::targetPicked, this, [&](const ImagePick& p) { target = p; });
+        connect(&s.view, &SliceView::entryPicked, this, [&](const ImagePick& p) { entry = p; });
+        QTest::mouseClick(&s.view, Qt::LeftButton, {}, click);
+        QVERIFY(target && !entry);
+        QCOMPARE(target->lps.z(), lps.z()); // in the slice
+        const double inPlane = (target->lps - lps).head<2>().norm();
+        QVERIFY2(inPlane < 0.4e-3, qPrintable(QString::number(inPlane * 1e3) + " mm"));
+        QVERIFY((target->ijk - phantomCt().lpsToIjk(target->lps)).norm() < 1e-9);
+        QVERIFY(s.view.targetPick().has_value());
+        // Shift+click: the entry; the marker layers show both.
+        QTest::mouseClick(&s.view, Qt::LeftButton, Qt::ShiftModifier, click + QPoint(30, 0));
+        QVERIFY(entry);
+        QVERIFY(std::abs((entry->lps - target->lps).x()) > 1e-3);
+        s.view.setOverlaysVisible(true);
+        QVERIFY(s.view.layerActor(SliceView::kTargetPickLayer)->GetVisibility());
+        QVERIFY(s.view.layerActor(SliceView::kEntryPickLayer)->GetVisibility());
+        // A click outside the volume picks nothing.
+        target.reset();
+        s.view.setSlicePosition(s.view.slicePosition());
+        QTest::mouseClick(&s.view, Qt::LeftButton, {}, QPoint(2, 2));
+        QVERIFY(!target);
+    }
+
+    void scrollingMovesOneVoxel()
+    {
+        Shown s(SliceOrientation::Coronal);
+        s.view.setState(phantomState());
+        QVERIFY(s.ready());
+        const double step = phantomCt().spacing[2]; // coronal: LPS y, the robot's z: k, 1 mm
+        const double p0 = s.view.slicePosition();
+        QWheelEvent up(QPointF(100, 100), s.view.mapToGlobal(QPointF(100, 100)), QPoint(), QPoint(0, 120), Qt::NoButton,
+                       Qt::NoModifier, Qt::NoScrollPhase, false);
+        QApplication::sendEvent(&s.view, &up);
+        QVERIFY(std::abs(s.view.slicePosition() - (p0 + step)) < 1e-12);
+        s.view.setFocus();
+        QTest::keyClick(&s.view, Qt::Key_PageDown);
+        QTest::keyClick(&s.view, Qt::Key_PageDown);
+        QVERIFY(std::abs(s.view.slicePosition() - (p0 - step)) < 1e-12);
+        QVERIFY(std::abs(s.view.plane().origin.y() - (p0 - step)) < 1e-12);
+        const double p = s.view.slicePosition() * 1e3;
+        const QString expected =
+            QStringLiteral("Coronal  %1 %2 mm").arg(p >= 0 ? 'P' : 'A').arg(std::abs(p), 0, 'f', 1);
+        QCOMPARE(s.view.positionText(), expected);
+    }
+
+    void needleViewsFollowTheNeedleIntoABead()
+    {
+        // The needle from the RCM straight into bead 0: its tip is in every needle plane, on the bead.
+        const Vec3 bead = sim::PhantomParams::defaults().features.beads[0].centre;
+        ImageViewState state = phantomState();
+        state.needleKnown = true;
+        state.rcm = Vec3::Zero();
+        state.needleAxis = (state.rcm - bead).normalized();
+        state.needleDepth = bead.norm();
+        const Vec3 tipLps = sim::phantomRobotToImage().apply(state.needleTip());
+        const WindowLevel wide{6000, 0};
+        for (SliceOrientation o : {SliceOrientation::NeedleInPlane, SliceOrientation::NeedleOrthogonal,
+                                   SliceOrientation::NeedleTransverse}) {
+            Shown s(o);
+            s.view.setState(state);
+            s.view.setWindowLevel(wide);
+            s.view.setOverlaysVisible(false);
+            QVERIFY(s.ready());
+            QVERIFY(s.view.showsImage());
+            QVERIFY(std::abs(s.view.plane().toPlane(tipLps).z()) < 1e-9);
+            QImage img = s.view.grabImage();
+            const double expected = greyOf(sampleHu(phantomCt(), shownLps(s.view, s.view.positionOf(tipLps))), wide);
+            QVERIFY2(std::abs(grey(img, s.view.positionOf(tipLps)) - expected) <= 3 && expected > 225,
+                     sliceOrientationName(o));
+            // The overlays: the needle's shaft drawn along the axis, above the tip.
+            s.view.setOverlaysVisible(true);
+            img = s.view.grabImage();
+            if (o != SliceOrientation::NeedleTransverse) {
+                const Vec3 up = sim::phantomRobotToImage().rotation * state.needleAxis;
+                const QPointF onShaft = s.view.positionOf(tipLps + 0.006 * up);
+                const Vec3 c = SliceView::layerColour(SliceView::kNeedleLayer);
+                int hits = 0;
+                for (int dx = -2; dx <= 2; ++dx) {
+                    const QColor px = img.pixelColor(static_cast<int>(std::lround(onShaft.x())) + dx,
+                                                     static_cast<int>(std::lround(onShaft.y())));
+                    if (std::abs(px.redF() - c.x()) < 0.1 && std::abs(px.greenF() - c.y()) < 0.1 &&
+                        std::abs(px.blueF() - c.z()) < 0.1)
+                        ++hits;
+                }
+                QVERIFY2(hits > 0, sliceOrientationName(o));
+                // Vertical on screen: the shaft's point straight above the tip.
+                QVERIFY(std::abs(onShaft.x() - s.view.positionOf(tipLps).x()) < 0.5);
+            }
+            // The needle moves on: the planes follow (the tip 5 mm shallower).
+            state.needleDepth -= 0.005;
+            s.view.setState(state);
+            QVERIFY(std::abs(s.view.plane().toPlane(sim::phantomRobotToImage().apply(state.needleTip())).z()) < 1e-9);
+            state.needleDepth += 0.005;
+        }
+    }
+
+    void criticalStructureIsCutByThePlane()
+    {
+        const sim::PhantomVessel vessel = sim::PhantomParams::defaults().features.vessel;
+        ImageViewState state = phantomState();
+        state.hasCriticalStructure = true;
+        state.criticalStructure = {vessel.from, vessel.to, vessel.radius};
+        Shown s(SliceOrientation::Axial);
+        s.view.setState(state);
+        QVERIFY(s.ready());
+        const Vec3 mid = sim::phantomRobotToImage().apply(0.5 * (vessel.from + vessel.to));
+        s.view.showPoint(mid);
+        QVERIFY(s.view.layerActor(SliceView::kCriticalLayer)->GetVisibility());
+        const QImage img = s.view.grabImage();
+        const QPointF at = s.view.positionOf(mid);
+        const Vec3 c = SliceView::layerColour(SliceView::kCriticalLayer);
+        int red = 0;
+        for (int dy = -12; dy <= 12; ++dy) {
+            for (int dx = -12; dx <= 12; ++dx) {
+                const QColor px = img.pixelColor(int(at.x()) + dx, int(at.y()) + dy);
+                if (std::abs(px.redF() - c.x()) < 0.1 && std::abs(px.greenF() - c.y()) < 0.1) ++red;
+            }
+        }
+        QVERIFY2(red > 10, qPrintable(QString::number(red)));
+        // Far from the vessel's slices the cut is empty.
+        s.view.showPoint(sim::phantomRobotToImage().apply(Vec3(0, 0.049, -0.01)));
+        QVERIFY(!s.view.layerActor(SliceView::kCriticalLayer)->GetVisibility());
+    }
+};
+
+int main(int argc, char** argv)
+{
+    setDefaultSurfaceFormat(); // before QApplication (design/QT_VTK.md)
+    QApplication app(argc, argv);
+    TestUiSliceView test;
+    QTEST_SET_MAIN_SOURCE_PATH
+    return QTest::qExec(&test, argc, argv);
+}
+#include "tst_ui_slice_view.moc"
