@@ -4,11 +4,15 @@
 // level mapping grey values as computed, a click giving the LPS point under it, scrolling by one
 // voxel. Expected values come from the volume itself (trilinear sampling here), not from VTK.
 #include "hardware/sim/phantom_image.hpp"
+#include "ui/image_views_panel.hpp"
 #include "ui/slice_geometry.hpp"
 #include "ui/slice_view.hpp"
 #include "ui/surface_format.hpp"
 
 #include <QApplication>
+#include <QComboBox>
+#include <QLabel>
+#include <QPushButton>
 #include <QtTest>
 #include <cmath>
 #include <memory>
@@ -420,6 +424,43 @@ private slots:
         // Far from the vessel's slices the cut is empty.
         s.view.showPoint(sim::phantomRobotToImage().apply(Vec3(0, 0.049, -0.01)));
         QVERIFY(!s.view.layerActor(SliceView::kCriticalLayer)->GetVisibility());
+    }
+    void panelLinksTheViews()
+    {
+        ImageViewsPanel panel;
+        panel.resize(1000, 640);
+        panel.setState(phantomState());
+        panel.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&panel));
+        QVERIFY(!panel.phantomButton()->isVisibleTo(&panel));
+        panel.setPhantomAvailable(true);
+        QVERIFY(panel.phantomButton()->isVisibleTo(&panel));
+        int phantomRequests = 0;
+        connect(&panel, &ImageViewsPanel::phantomRequested, this, [&] { ++phantomRequests; });
+        QTest::mouseClick(panel.phantomButton(), Qt::LeftButton);
+        QCOMPARE(phantomRequests, 1);
+        // Every control and view has a name for the accessibility tree.
+        for (QWidget* w : panel.findChildren<QWidget*>()) {
+            if (qobject_cast<QPushButton*>(w) || qobject_cast<QComboBox*>(w) || qobject_cast<SliceView*>(w))
+                QVERIFY2(!w->accessibleName().isEmpty(), qPrintable(w->objectName()));
+        }
+        // Window/level of one view applies to all; the preset box follows.
+        panel.view(SliceOrientation::Coronal)->setWindowLevel(kWindowLevelPresets[2].windowLevel);
+        for (SliceOrientation o : kSliceOrientations)
+            QCOMPARE(panel.view(o)->windowLevel(), kWindowLevelPresets[2].windowLevel);
+        QCOMPARE(panel.presetBox()->currentIndex(), 2);
+        // A pick on the axial plane moves the sagittal and coronal planes through it.
+        SliceView* axial = panel.view(SliceOrientation::Axial);
+        const Vec3 lps = beadLps(4);
+        axial->showPoint(lps);
+        axial->grabImage();
+        std::optional<ImagePick> picked;
+        connect(&panel, &ImageViewsPanel::targetPicked, this, [&](const ImagePick& p) { picked = p; });
+        QTest::mouseClick(axial, Qt::LeftButton, {}, axial->positionOf(lps).toPoint());
+        QVERIFY(picked);
+        QCOMPARE(panel.view(SliceOrientation::Sagittal)->slicePosition(), picked->lps.x());
+        QCOMPARE(panel.view(SliceOrientation::Coronal)->slicePosition(), picked->lps.y());
+        QVERIFY(panel.pickLabel()->text().startsWith(QStringLiteral("Target: LPS (")));
     }
 };
 

@@ -26,6 +26,7 @@ add_library(needlesteer_ui STATIC
   engineer_pin.cpp
   force_plot.cpp
   frame_monitor_model.cpp
+  image_views_panel.cpp
   main_window.cpp
   master_scene.cpp
   min_max_series.cpp
