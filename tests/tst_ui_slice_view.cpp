@@ -3,16 +3,21 @@
 // plane, the needle's planes containing a tilted needle (and the bead its tip sits in), window and
 // level mapping grey values as computed, a click giving the LPS point under it, scrolling by one
 // voxel. Expected values come from the volume itself (trilinear sampling here), not from VTK.
+#include "app/window/image_guidance.hpp"
+#include "core/imaging/nrrd_io.hpp"
 #include "hardware/sim/phantom_image.hpp"
 #include "ui/image_views_panel.hpp"
+#include "ui/main_window.hpp"
 #include "ui/slice_geometry.hpp"
 #include "ui/slice_view.hpp"
 #include "ui/surface_format.hpp"
 
 #include <QApplication>
 #include <QComboBox>
+#include <QDockWidget>
 #include <QLabel>
 #include <QPushButton>
+#include <QTemporaryDir>
 #include <QtTest>
 #include <cmath>
 #include <memory>
@@ -461,6 +466,63 @@ private slots:
         QCOMPARE(panel.view(SliceOrientation::Sagittal)->slicePosition(), picked->lps.x());
         QCOMPARE(panel.view(SliceOrientation::Coronal)->slicePosition(), picked->lps.y());
         QVERIFY(panel.pickLabel()->text().startsWith(QStringLiteral("Target: LPS (")));
+    }
+    void consoleImagesFeedTheTarget()
+    {
+        const ConsoleGeometry geometry;
+        MainWindow window(geometry, nullptr, false);
+        window.resize(1280, 800);
+        window.show();
+        app::ImageGuidance guidance(window);
+        QVERIFY(!guidance.dock()->isVisible());
+        std::optional<Vec3> sent;
+        connect(&window, &MainWindow::setTargetRequested, this,
+                [&](double x, double y, double z) { sent = Vec3(x, y, z); });
+
+        // A truncated file: the error names the file and the reason; nothing is shown.
+        QTemporaryDir dir;
+        const QString good = dir.filePath(QStringLiteral("ct.nrrd")), bad = dir.filePath(QStringLiteral("cut.nrrd"));
+        QVERIFY(imaging::writeNrrd(phantomCt(), good.toStdString(), false).ok());
+        QVERIFY(QFile::copy(good, bad));
+        QVERIFY(QFile::resize(bad, QFileInfo(bad).size() / 2));
+        QVERIFY(!guidance.loadFile(bad));
+        QVERIFY2(guidance.lastError().contains(bad), qPrintable(guidance.lastError()));
+        QVERIFY(guidance.panel()->volumeLabel()->text().startsWith(QStringLiteral("Not loaded: ")));
+        QVERIFY(!guidance.state().volume);
+        QVERIFY(!guidance.panel()->view(SliceOrientation::Axial)->showsImage());
+
+        // A file: shown, not registered: no needle planes, and a pick cannot plan.
+        QVERIFY(guidance.loadFile(good));
+        QVERIFY(guidance.state().volume && !guidance.state().registered);
+        QVERIFY(guidance.dock()->isVisible());
+        QVERIFY(QTest::qWaitForWindowExposed(guidance.dock()));
+        guidance.setSlaveState(SlaveViewState{});
+        QVERIFY(!guidance.panel()->view(SliceOrientation::NeedleInPlane)->showsImage());
+        SliceView* axial = guidance.panel()->view(SliceOrientation::Axial);
+        const Vec3 lps = beadLps(2);
+        axial->showPoint(lps);
+        axial->grabImage();
+        QTest::mouseClick(axial, Qt::LeftButton, {}, axial->positionOf(lps).toPoint());
+        QVERIFY(axial->targetPick().has_value());
+        QVERIFY(!sent);
+        QVERIFY(guidance.panel()->volumeLabel()->text().startsWith(QStringLiteral("No registration")));
+
+        // The phantom's CT, registered by its placement: the pick goes out as the target (robot, m).
+        guidance.setPhantom(&geometry.phantom);
+        QVERIFY(guidance.loadPhantom());
+        QVERIFY(guidance.state().registered && guidance.state().hasCriticalStructure);
+        SlaveViewState slave;
+        slave.mu = Vec3(0.1, 0.05, 0);
+        slave.needleDepth = 0.02;
+        guidance.setSlaveState(slave);
+        QVERIFY(guidance.panel()->view(SliceOrientation::NeedleInPlane)->showsImage());
+        QVERIFY(guidance.state().needleKnown && guidance.state().needleDepth == 0.02);
+        axial->showPoint(lps);
+        axial->grabImage();
+        QTest::mouseClick(axial, Qt::LeftButton, {}, axial->positionOf(lps).toPoint());
+        QVERIFY(sent);
+        const Vec3 bead = geometry.phantom.features.beads[2].centre;
+        QVERIFY2((*sent - bead).norm() < 0.5e-3, qPrintable(QString::number((*sent - bead).norm() * 1e3) + " mm"));
     }
 };
 

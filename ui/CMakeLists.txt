@@ -42,6 +42,7 @@ add_library(needlesteer_ui STATIC
   surface_format.cpp
   targeting_view.cpp
   virtual_master_dock.cpp
+  volume_outline.cpp
   vtk_view.cpp)
 target_link_libraries(needlesteer_ui
   PUBLIC needlesteer_hardware needlesteer_report Qt6::Widgets Qt6::Gui ${VTK_LIBRARIES}

@@ -350,7 +350,8 @@ void SliceView::updateTexts()
         const QByteArray utf8 = s.toUtf8();
         if (!t->GetInput() || utf8 != t->GetInput()) t->SetInput(utf8.constData());
     };
-    set(title_, positionText().replace(QStringLiteral("  "), QStringLiteral("\n"))); // two lines: clear of the top letter
+    set(title_,
+        positionText().replace(QStringLiteral("  "), QStringLiteral("\n"))); // two lines: clear of the top letter
     set(wlText_, showing_ ? windowLevelText() : QString());
     QString message;
     if (!volume_) {

@@ -43,6 +43,10 @@ void addOptions(QCommandLineParser& p)
         {QStringLiteral("demo"), tr("Animate the views with a synthetic procedure.")},
         {QStringLiteral("demo-time"), tr("Start the demo at this time (s)."), seconds, QStringLiteral("0")},
         {QStringLiteral("screenshot"), tr("Save a picture of the window on quitting."), file},
+        {QStringLiteral("images"),
+         tr("Show these images at start: a NRRD or MetaImage file, a DICOM series folder, or 'phantom' (the "
+            "simulated phantom's CT)."),
+         QStringLiteral("PATH")},
         {QStringLiteral("quit-after"), tr("Quit after this many seconds."), seconds},
         {QStringLiteral("measure-fps"), tr("Render both views and the plot as fast as possible and print the rate."),
          seconds},
@@ -114,6 +118,7 @@ ConsoleOptions read(const QCommandLineParser& p)
     o.tracePath = text(p, "trace");
     o.demoTime = seconds(p, "demo-time").value_or(0);
     o.screenshot = text(p, "screenshot");
+    o.images = text(p, "images");
     o.quitAfter = seconds(p, "quit-after");
     o.measureFps = seconds(p, "measure-fps");
     o.defaultLayout = p.isSet(QStringLiteral("default-layout"));

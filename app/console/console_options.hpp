@@ -40,6 +40,7 @@ struct ConsoleOptions {
     std::string script;               ///< "" or "align-insert" (Live on the simulated rig)
     double demoTime = 0;              ///< s
     std::string screenshot;           ///< "" = none
+    std::string images;               ///< --images: a volume file, a DICOM folder or "phantom" ("" = none)
     std::optional<double> quitAfter;  ///< s
     std::optional<double> measureFps; ///< s
     bool defaultLayout = false;

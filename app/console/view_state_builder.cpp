@@ -136,4 +136,15 @@ void fillViewState(const OperatorState& snap, ui::ConsoleViewState& st)
     fillGuidanceView(snap, st.guidance);
 }
 
+void fillImageViewState(const ui::SlaveViewState& slave, ui::ImageViewState& images)
+{
+    images.needleKnown = true;
+    images.rcm = Vec3::Zero();
+    images.needleAxis = eulerXyz(slave.mu).col(2);
+    images.needleDepth = slave.needleDepth;
+    images.planSet = slave.targetSet;
+    images.entry = Vec3::Zero();
+    images.target = slave.target;
+}
+
 } // namespace ns::app

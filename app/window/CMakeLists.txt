@@ -12,6 +12,7 @@ add_library(needlesteer_console_window STATIC
   console_window.cpp console_window.hpp
   engineer_access.cpp engineer_access.hpp
   fps_measurement.cpp fps_measurement.hpp
+  image_guidance.cpp image_guidance.hpp
   replay_bar.cpp replay_bar.hpp
   replay_controller.cpp replay_controller.hpp
   replay_panel.cpp replay_panel.hpp

@@ -5,6 +5,7 @@
 #include "app/window/console_runtime.hpp"
 #include "app/window/engineer_access.hpp"
 #include "app/window/fps_measurement.hpp"
+#include "app/window/image_guidance.hpp"
 #include "app/window/replay_bar.hpp"
 #include "app/window/replay_controller.hpp"
 #include "app/window/replay_panel.hpp"
@@ -12,12 +13,17 @@
 #include "core/config/config_file.hpp"
 #include "core/config/config_paths.hpp"
 #include "core/config/engineer_config.hpp"
+#include "hardware/sim/sim_stack.hpp"
+#include "hardware/sim/tissue_model.hpp"
 #include "ui/demo_scenario.hpp"
+#include "ui/image_views_panel.hpp"
 #include "ui/virtual_master_dock.hpp"
 
 #include <QApplication>
+#include <QDir>
 #include <QDockWidget>
 #include <QFileDialog>
+#include <QFileInfo>
 #include <QImage>
 #include <QInputDialog>
 #include <QMessageBox>
@@ -73,6 +79,7 @@ int ConsoleApplication::start()
     runtime_ = std::make_unique<ConsoleRuntime>(*window_, ro);
     QObject::connect(runtime_.get(), &ConsoleRuntime::warning, window_.get(),
                      [](const QString& w) { std::fprintf(stderr, "needlesteer-console: %s\n", qPrintable(w)); });
+    QObject::connect(runtime_.get(), &ConsoleRuntime::started, window_.get(), [this] { attachImages(); });
     if (options_.mode == ConsoleMode::Demo) startDemo();
     if (options_.mode == ConsoleMode::Replay) {
         enterReplay(std::move(replay_));
@@ -90,6 +97,7 @@ int ConsoleApplication::start()
         QObject::connect(&frameTimer_, &QTimer::timeout, window_.get(), [this] { advanceDemo(); });
         frameTimer_.start(16); // display rate
     }
+    loadStartImages();
     if (options_.measureFps) startMeasuring();
     if (options_.quitAfter || !options_.screenshot.empty()) scheduleQuit();
     return 0;
@@ -154,6 +162,7 @@ void ConsoleApplication::showWindow()
     if (!restoreLayout) window_->resize(1280, 800);
     if (options_.smooth) window_->setSmoothEdges(true);
     window_->show();
+    images_ = std::make_unique<ImageGuidance>(*window_);
 }
 
 void ConsoleApplication::startDemo()
@@ -174,6 +183,7 @@ void ConsoleApplication::advanceDemo()
     for (const auto& e : events_)
         window_->addEvent(e);
     window_->setViewState(demo_->state());
+    images_->setSlaveState(demo_->state().slave);
 }
 
 void ConsoleApplication::enterReplay(std::unique_ptr<ReplayController> next)
@@ -289,7 +299,45 @@ void ConsoleApplication::startMeasuring()
     ConsoleRuntime* runtime = runtime_.get();
     auto* m = new FpsMeasurement(*window_, *options_.measureFps, std::move(advance),
                                  [runtime] { return runtime->controller(); });
+    if (images_->dock()->isVisible()) {
+        std::vector<ui::VtkView*> views;
+        for (ui::SliceOrientation o : ui::kSliceOrientations)
+            views.push_back(images_->panel()->view(o));
+        m->setImageViews(std::move(views));
+    }
     m->start();
+}
+
+void ConsoleApplication::attachImages()
+{
+    // A (re)started stack: its controller feeds the needle, and the simulated rig offers its phantom.
+    ConsoleController* controller = runtime_->controller();
+    ImageGuidance* images = images_.get();
+    QObject::connect(controller, &ConsoleController::polled, images,
+                     [images, controller] { images->setSlaveState(controller->viewState().slave); });
+    if (sim::SimStack* sim = runtime_->simStack()) {
+        const sim::PhantomParams phantom =
+            sim::PhantomParams::fromJson(JsonReader(sim->config(), "").object("phantom"));
+        images->setPhantom(&phantom);
+    } else {
+        images->setPhantom(nullptr);
+    }
+}
+
+void ConsoleApplication::loadStartImages()
+{
+    if (demo_) {
+        // The demo draws the configured phantom: its CT is offered too.
+        const sim::PhantomParams phantom = sim::PhantomParams::fromJson(JsonReader(config_, "").object("phantom"));
+        images_->setPhantom(&phantom);
+    }
+    if (options_.images.empty()) return;
+    if (options_.images == "phantom") {
+        if (!images_->loadPhantom())
+            std::fprintf(stderr, "needlesteer-console: --images phantom: no simulated phantom in this mode\n");
+    } else if (!images_->loadFile(QString::fromStdString(options_.images))) {
+        std::fprintf(stderr, "needlesteer-console: --images: %s\n", qPrintable(images_->lastError()));
+    }
 }
 
 void ConsoleApplication::scheduleQuit()
@@ -297,8 +345,22 @@ void ConsoleApplication::scheduleQuit()
     const double after = options_.quitAfter.value_or(2.0);
     const QString file = QString::fromStdString(options_.screenshot);
     ui::MainWindow* w = window_.get();
-    QTimer::singleShot(static_cast<int>(after * 1000), w, [w, file] {
+    QDockWidget* images = images_->dock();
+    QTimer::singleShot(static_cast<int>(after * 1000), w, [w, images, file] {
         int status = 0;
+        if (!file.isEmpty() && images->isVisible() && images->isFloating()) {
+            // The Images window beside it: FILE's name with "-images".
+            const QFileInfo info(file);
+            const QString other =
+                info.dir().filePath(info.completeBaseName() + QStringLiteral("-images.") + info.suffix());
+            const QImage image = images->grab().toImage();
+            if (image.save(other)) {
+                std::printf("screenshot: %s (%dx%d)\n", qPrintable(other), image.width(), image.height());
+            } else {
+                std::fprintf(stderr, "needlesteer-console: cannot write %s\n", qPrintable(other));
+                status = 1;
+            }
+        }
         if (!file.isEmpty()) {
             // The window with its GL views: grab() composes the QOpenGLWidgets' framebuffers as well.
             const QImage image = w->grab().toImage();

@@ -30,6 +30,7 @@ namespace ns::app {
 
 class ConsoleRuntime;
 class EngineerAccess;
+class ImageGuidance;
 class ReplayController;
 
 class ConsoleApplication {
@@ -56,6 +57,9 @@ private:
     int startRoles();
     void startMeasuring();
     void scheduleQuit();
+    /// The Images dock: the phantom on the simulated rig (and in the demo), the slave state fed.
+    void attachImages();
+    void loadStartImages();
 
     ConsoleOptions options_;
     std::string configPath_;
@@ -63,6 +67,7 @@ private:
     Json fileConfig_; ///< as read from the file: what the calibration panel edits and saves
     ui::ConsoleGeometry geometry_;
     std::unique_ptr<ui::MainWindow> window_;
+    std::unique_ptr<ImageGuidance> images_; ///< the Images dock (app/window/image_guidance)
     std::unique_ptr<ConsoleRuntime> runtime_;
     std::unique_ptr<EngineerAccess> engineer_;
     std::unique_ptr<ui::DemoScenario> demo_;

@@ -55,6 +55,12 @@ void FpsMeasurement::begin()
     masterSeconds_ = window_.masterView()->paintSeconds();
     plotSeconds_ = window_.forcePlot()->paintSeconds();
     cpu_ = cpuSeconds();
+    imageFrames_ = 0;
+    imageSeconds_ = 0;
+    for (const ui::VtkView* v : imageViews_) {
+        imageFrames_ += v->frameCount();
+        imageSeconds_ += v->paintSeconds();
+    }
     if (ConsoleController* c = controller_()) loopBefore_ = c->snapshot().loop;
 }
 
@@ -74,11 +80,14 @@ void FpsMeasurement::pass()
     slaveView->update();              // both views and the plot render every pass, moving or not
     masterView->update();
     window_.forcePlot()->update();
+    for (ui::VtkView* v : imageViews_)
+        v->update();
     ++updates_;
     const double elapsed = clock_.nsecsElapsed() * 1e-9;
     if (elapsed < duration_) return;
     driver_.stop();
     report(elapsed);
+    if (!imageViews_.empty()) reportImageViews(elapsed);
     if (ConsoleController* c = controller_()) reportLoop(*c);
     std::fflush(stdout);
     QApplication::quit();
@@ -102,6 +111,21 @@ void FpsMeasurement::report(double elapsed)
                 msPerFrame(masterView->paintSeconds() - masterSeconds_, masterFrames),
                 msPerFrame(plot->paintSeconds() - plotSeconds_, plotFrames),
                 msPerFrame(cpuSeconds() - cpu_, slaveFrames), static_cast<unsigned long long>(updates_));
+}
+
+void FpsMeasurement::reportImageViews(double elapsed)
+{
+    std::uint64_t frames = 0;
+    double seconds = 0;
+    for (const ui::VtkView* v : imageViews_) {
+        frames += v->frameCount();
+        seconds += v->paintSeconds();
+    }
+    const double shown = framesSince(frames, imageFrames_);
+    const double perView = shown / static_cast<double>(imageViews_.size());
+    std::printf("measure-fps: %zu image views %.1f fps each (%.0f frames in all), %.1f ms per image-view frame "
+                "in paint\n",
+                imageViews_.size(), perView / elapsed, shown, msPerFrame(seconds - imageSeconds_, shown));
 }
 
 void FpsMeasurement::reportLoop(ConsoleController& controller)

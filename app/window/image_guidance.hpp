@@ -1,0 +1,80 @@
+#pragma once
+// The console's image guidance (issue 12), composed with the window: the "Images" dock (the six
+// image views, ui/image_views_panel) fed at display rate with the needle and the plan of the
+// slave's view state, its "Load images…" (a file or a DICOM series folder through
+// core/imaging's readVolume: an error names the file and the reason, and the views keep what they
+// showed, nothing half-loaded) and, on the simulated rig, "Phantom CT" (the rig's own phantom
+// imaged by sim::makePhantomCt). The target picked on a patient's plane feeds the procedure's
+// target path (MainWindow::setTargetRequested, as the typed millimetres do), mapped into the robot
+// frame through the registration; a volume without a registration cannot plan. The slave's 3D view
+// shows the registered volume's box and the three patient's slices (ui/volume_outline).
+//
+// The registration: until image-to-robot registration lands in the console, only the phantom's
+// CT is registered, by the phantom's known placement (sim::phantomRobotToImage()); a loaded file
+// is shown unregistered. setImages() is the seam: any RigidTransform can be handed in.
+#include "ui/slice_view_state.hpp"
+#include "ui/view_state.hpp"
+
+#include <QObject>
+#include <QString>
+#include <memory>
+
+class QDockWidget;
+
+namespace ns::sim {
+struct PhantomParams;
+}
+
+namespace ns::ui {
+class ImageViewsPanel;
+class MainWindow;
+class VolumeOutline;
+struct ImagePick;
+} // namespace ns::ui
+
+namespace ns::app {
+
+class ImageGuidance : public QObject {
+    Q_OBJECT
+public:
+    /// Adds the "Images" dock (hidden until asked for in the View menu or images are loaded).
+    explicit ImageGuidance(ui::MainWindow& window, QObject* parent = nullptr);
+    ~ImageGuidance() override;
+
+    /// The simulated rig's phantom ("Phantom CT" offered), or none (nullptr: a real rig, a replay).
+    void setPhantom(const sim::PhantomParams* phantom);
+    /// Reads a volume (file or DICOM folder); false with the error shown in the panel (and returned
+    /// in lastError()), the shown images unchanged.
+    bool loadFile(const QString& path);
+    /// The phantom's CT, registered by its known placement; false without a phantom.
+    bool loadPhantom();
+    /// Shows a volume with its registration (registered false: none) and critical structure.
+    void setImages(std::shared_ptr<const imaging::Volume> volume, const imaging::RigidTransform& imageToRobot,
+                   bool registered, const QString& description);
+    /// The slave's state (needle, plan) drawn in the views; called at display rate.
+    void setSlaveState(const ui::SlaveViewState& slave);
+
+    QDockWidget* dock() const { return dock_; }
+    ui::ImageViewsPanel* panel() const { return panel_; }
+    const ui::ImageViewState& state() const { return state_; }
+    const QString& lastError() const { return lastError_; }
+
+private:
+    void chooseAndLoad(bool folder);
+    void connectPanel();
+    void targetPicked(const ui::ImagePick& pick);
+    void entryPicked(const ui::ImagePick& pick);
+    void showState();
+
+    ui::MainWindow& window_;
+    QDockWidget* dock_ = nullptr;
+    ui::ImageViewsPanel* panel_ = nullptr;
+    std::unique_ptr<ui::VolumeOutline> outline_;
+    std::unique_ptr<sim::PhantomParams> phantom_;
+    ui::ImageViewState state_;
+    ui::SlaveViewState slave_{};
+    bool haveSlave_ = false;
+    QString lastError_;
+};
+
+} // namespace ns::app
