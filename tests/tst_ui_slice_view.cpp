@@ -523,6 +523,13 @@ private slots:
         QVERIFY(sent);
         const Vec3 bead = geometry.phantom.features.beads[2].centre;
         QVERIFY2((*sent - bead).norm() < 0.5e-3, qPrintable(QString::number((*sent - bead).norm() * 1e3) + " mm"));
+        // A new plan's target: the patient's planes go through it.
+        slave.targetSet = true;
+        slave.target = geometry.phantom.features.beads[4].centre;
+        guidance.setSlaveState(slave);
+        const Vec3 target = sim::phantomRobotToImage().apply(slave.target);
+        for (SliceOrientation o : {SliceOrientation::Axial, SliceOrientation::Sagittal, SliceOrientation::Coronal})
+            QVERIFY(std::abs(guidance.panel()->view(o)->slicePosition() - target[scrollAxis(o)]) < 1e-12);
     }
 };
 

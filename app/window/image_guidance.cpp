@@ -131,6 +131,11 @@ void ImageGuidance::setImages(std::shared_ptr<const imaging::Volume> volume,
         state_.criticalStructure = {v.from, v.to, v.radius};
     }
     panel_->setVolumeText(description, false);
+    if (haveSlave_ && slave_.targetSet && state_.registered) {
+        state_.target = slave_.target;
+        panel_->setState(state_); // the new volume first, then its planes through the target
+        showTarget();
+    }
     outline_->setVolume(state_.volume.get(), state_.imageToRobot, state_.registered);
     dock_->show();
     dock_->raise();
@@ -140,10 +145,20 @@ void ImageGuidance::setImages(std::shared_ptr<const imaging::Volume> volume,
 void ImageGuidance::setSlaveState(const ui::SlaveViewState& slave)
 {
     if (haveSlave_ && slave == slave_) return;
+    const bool newTarget = slave.targetSet && (!haveSlave_ || !slave_.targetSet || slave.target != slave_.target);
     slave_ = slave;
     haveSlave_ = true;
     fillImageViewState(slave_, state_);
+    if (newTarget && state_.registered) showTarget();
     if (state_.volume && dock_->isVisible()) showState();
+}
+
+void ImageGuidance::showTarget()
+{
+    // A new plan: the patient's planes go through its target (scrolling moves them on from there).
+    const Vec3 lps = state_.imageToRobot.inverse().apply(state_.target);
+    for (std::size_t i = 0; i < 3; ++i)
+        panel_->view(ui::kSliceOrientations[i])->showPoint(lps);
 }
 
 void ImageGuidance::showState()

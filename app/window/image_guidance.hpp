@@ -65,6 +65,7 @@ private:
     void targetPicked(const ui::ImagePick& pick);
     void entryPicked(const ui::ImagePick& pick);
     void showState();
+    void showTarget();
 
     ui::MainWindow& window_;
     QDockWidget* dock_ = nullptr;
