@@ -11,6 +11,7 @@
 #include "ui/slice_geometry.hpp"
 #include "ui/slice_view.hpp"
 #include "ui/surface_format.hpp"
+#include "ui/volume_outline.hpp"
 
 #include <QApplication>
 #include <QComboBox>
@@ -530,6 +531,32 @@ private slots:
         const Vec3 target = sim::phantomRobotToImage().apply(slave.target);
         for (SliceOrientation o : {SliceOrientation::Axial, SliceOrientation::Sagittal, SliceOrientation::Coronal})
             QVERIFY(std::abs(guidance.panel()->view(o)->slicePosition() - target[scrollAxis(o)]) < 1e-12);
+    }
+    void volumeOutlineInTheRobotFrame()
+    {
+        // The phantom's CT box, mapped back through the registration: the block (100 x 100 mm,
+        // centred on the entry point, from the surface down) with 8 mm of air and half a voxel more.
+        const sim::PhantomParams phantom = sim::PhantomParams::defaults();
+        VolumeOutline outline;
+        outline.setVolume(&phantomCt(), sim::phantomRobotToImage().inverse(), true);
+        QVERIFY(outline.boxActor()->GetVisibility());
+        const Vec3 lo = outline.cornersMm()[0], hi = outline.cornersMm()[7];
+        const Vec3 half = 0.5 * phantomCt().spacing * 1e3;
+        QVERIFY2(std::abs(lo.x() - (-50 - 8 - half.x())) < 0.3, qPrintable(QString::number(lo.x())));
+        QVERIFY(std::abs(lo.y() - (-50 - 8 - half.y())) < 0.3);
+        QVERIFY(std::abs(hi.z() - (8 + half.z())) < 1.0);
+        QVERIFY(std::abs(lo.z() - (-phantom.totalThickness() * 1e3 - 8 - half.z())) < 1.0);
+        // The slices' outlines are shown with a registration, and nothing without one.
+        std::array<SlicePlane, 3> planes;
+        std::array<SliceField, 3> fields;
+        for (std::size_t i = 0; i < 3; ++i) {
+            planes[i] = orthogonalPlane(kSliceOrientations[i], volumeCentre(phantomCt()));
+            fields[i] = orthogonalField(phantomCt(), planes[i]);
+        }
+        outline.setSlices(planes, fields);
+        QVERIFY(outline.slicesActor()->GetVisibility());
+        outline.setVolume(&phantomCt(), {}, false);
+        QVERIFY(!outline.boxActor()->GetVisibility() && !outline.slicesActor()->GetVisibility());
     }
 };
 
