@@ -209,6 +209,18 @@ void ConsoleApplication::enterReplay(std::unique_ptr<ReplayController> next)
     replayDock_->setWidget(new ReplayPanel(*replay_, replayDock_));
     window.addDockWidget(Qt::LeftDockWidgetArea, replayDock_); // under the procedure panel
     replayDock_->show();
+    // The Images window follows the replayed needle; the session's phantom offers its CT.
+    ReplayController* replay = replay_.get();
+    ImageGuidance* images = images_.get();
+    QObject::connect(replay, &ReplayController::timeChanged, images,
+                     [images, replay] { images->setSlaveState(replay->viewState().slave); });
+    try {
+        const Json stored = parseJsonText(replay->reader().configJson(), options_.replayFile);
+        const sim::PhantomParams phantom = sim::PhantomParams::fromJson(JsonReader(stored, "").object("phantom"));
+        images->setPhantom(&phantom);
+    } catch (const std::exception&) {
+        images->setPhantom(nullptr); // a stored configuration without a usable phantom: no Phantom CT
+    }
     replay_->start();
 }
 
