@@ -59,7 +59,9 @@ void ImageViewsPanel::buildControls(QBoxLayout* layout)
     row->addWidget(load_);
     row->addWidget(phantom_);
     row->addSpacing(12);
-    row->addWidget(new QLabel(tr("Window/level:"), this));
+    auto* presetLabel = new QLabel(tr("&Window/level:"), this);
+    presetLabel->setBuddy(preset_);
+    row->addWidget(presetLabel);
     row->addWidget(preset_);
     row->addWidget(overlays_);
     row->addStretch(1);

@@ -74,6 +74,10 @@ void ImageGuidance::connectPanel()
     menu->addAction(tr("DICOM series folder…"), this, [this] { chooseAndLoad(true); });
     panel_->loadButton()->setMenu(menu);
     connect(panel_, &ui::ImageViewsPanel::phantomRequested, this, [this] { loadPhantom(); });
+    // Hidden, the views are not fed: shown again, they catch up.
+    connect(dock_, &QDockWidget::visibilityChanged, this, [this](bool visible) {
+        if (visible && state_.volume) showState();
+    });
     connect(panel_, &ui::ImageViewsPanel::targetPicked, this, &ImageGuidance::targetPicked);
     connect(panel_, &ui::ImageViewsPanel::entryPicked, this, &ImageGuidance::entryPicked);
 }
