@@ -84,13 +84,14 @@ private slots:
         QVERIFY(pollUntil(
             c, [&c](const ControlSnapshot&) { return c.samplesDrained() > 100; }, 10000));
         QVERIFY(c.eventsDrained() > 0);
+        const std::uint64_t drained = c.samplesDrained(); // c goes with the stack's stop
         stack.stop();
         QVERIFY(!stack.active());
         QVERIFY(!stack.controller() && !stack.recording());
         stack.stop(); // idempotent
         SessionReader r(o.session.path);
         QCOMPARE(r.info().endState, std::string("closed"));
-        QVERIFY(r.info().sampleCount >= c.samplesDrained() || r.info().sampleCount > 100);
+        QVERIFY(r.info().sampleCount >= drained || r.info().sampleCount > 100);
         // A second start records into a new file beside the first.
         NS_VERIFY_OK(stack.start(config_));
         QCOMPARE(stack.recording()->path(), dir_.filePath("stack-2.nss").toStdString());

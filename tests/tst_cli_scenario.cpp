@@ -7,6 +7,15 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+// Under ThreadSanitizer (scripts/sanitize.sh tsan-cli) the CLI runs 5-15x slower: the long slow
+// insertions outlast the test's time limit and the real-time-paced run misses its pace, so those
+// cases skip there (races are what that run checks; the normal and ASan builds run them).
+#if defined(__SANITIZE_THREAD__)
+constexpr bool kThreadSanitizer = true;
+#else
+constexpr bool kThreadSanitizer = false;
+#endif
+
 using Json = nlohmann::json;
 
 class TestCliScenario : public QObject {
@@ -173,6 +182,7 @@ private slots:
     }
     void slowInsertionIntoTheAlmondHasNoSpuriousPunctures()
     {
+        if (kThreadSanitizer) QSKIP("a long run: beyond the time limit under ThreadSanitizer's slowdown");
         QFETCH(QString, handleSpeed);
         QFETCH(QString, handRate);
         QFETCH(QString, depth);
@@ -354,6 +364,7 @@ private slots:
 
     void realTimePacedRunReportsPeriodError()
     {
+        if (kThreadSanitizer) QSKIP("real-time paced: not under ThreadSanitizer's slowdown");
         // --speed 4: 4 kHz real-time pacing of the 1 kHz simulated rig; the period error is measured.
         const Json s = run({"insertion", "--speed", "4"});
         QVERIFY(!s.is_null());

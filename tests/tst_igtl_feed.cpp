@@ -196,6 +196,27 @@ void TstIgtlFeed::receivedPlansAreReviewed()
     r = nig::reviewPlan(badPoint, s);
     QVERIFY(!r.acceptable);
     QCOMPARE(r.reply.errorName, std::string("malformed"));
+
+    // Against the slave's workspace: a robot-frame target beyond a limit is refused by name and
+    // by how much; inside it, it waits for the clinician.
+    nig::PlanWorkspace ws;
+    ws.slave = ns::SlaveGeometry::defaults();
+    ws.procedure.needleStroke = 0.080;
+    ws.procedure.tiltLimit = 25 * 3.14159265358979323846 / 180;
+    r = nig::reviewPlan(message("TargetToRobot", target), s, &ws);
+    QVERIFY2(r.acceptable, r.reply.message.c_str());
+    nig::Transform deep = target;
+    deep.translationM = {0, 0, -0.150}; // 150 mm deep: beyond the 80 mm stroke
+    r = nig::reviewPlan(message("TargetToRobot", deep), s, &ws);
+    QVERIFY(!r.acceptable);
+    QCOMPARE(r.reply.errorName, std::string("out-of-workspace"));
+    QCOMPARE(r.reply.code, std::uint16_t{nig::kStatusConfigError});
+    QVERIFY2(r.reply.message.find("stroke") != std::string::npos, r.reply.message.c_str());
+    nig::Transform wide = target;
+    wide.translationM = {0.040, 0, -0.020}; // 63 deg from the axis: beyond the 25 deg tilt cone
+    r = nig::reviewPlan(message("TargetToRobot", wide), s, &ws);
+    QVERIFY(!r.acceptable);
+    QVERIFY2(r.reply.message.find("tilt") != std::string::npos, r.reply.message.c_str());
 }
 
 QTEST_APPLESS_MAIN(TstIgtlFeed)

@@ -261,6 +261,16 @@ void MainWindow::addSimulatorDock(QDockWidget* dock, Qt::DockWidgetArea area)
     viewMenu_->insertAction(viewDockSeparator_, dock->toggleViewAction());
 }
 
+void MainWindow::addWindowDock(QDockWidget* dock, const QSize& size)
+{
+    dock->setParent(this);
+    addDockWidget(Qt::RightDockWidgetArea, dock);
+    dock->setFloating(true);
+    dock->resize(size);
+    dock->hide();
+    viewMenu_->insertAction(viewDockSeparator_, dock->toggleViewAction());
+}
+
 void MainWindow::addEngineerDock(QDockWidget* dock, Qt::DockWidgetArea area)
 {
     dock->setParent(this);

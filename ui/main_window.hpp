@@ -92,6 +92,10 @@ public:
     /// Simulator docks (e.g. the virtual master on the simulated rig): shown in every role, listed
     /// in the View menu and put back at `area` by Reset layout. The window takes ownership.
     void addSimulatorDock(QDockWidget* dock, Qt::DockWidgetArea area = Qt::LeftDockWidgetArea);
+    /// A dock in its own window (floating, `size`), hidden until chosen in the View menu; the
+    /// default layout and Reset layout leave it where the person put it (the image views: six
+    /// views want a screen of their own, and docked they would crowd a short screen's panels).
+    void addWindowDock(QDockWidget* dock, const QSize& size);
     void setRole(ConsoleRole role);
     ConsoleRole role() const { return role_; }
     /// The "Engineer" menu the engineer docks are listed in (their entries disabled for a

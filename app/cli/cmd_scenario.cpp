@@ -126,6 +126,7 @@ struct SessionRecording {
 /// a headless scenario has no clinician to confirm it (nothing received moves the robot).
 struct IgtlLink {
     igtl::SnapshotFeed feed;
+    igtl::PlanWorkspace workspace; // a robot-frame target out of it is refused with the limit
     std::unique_ptr<igtl::IgtlServer> server;
     std::uint64_t plansRefused = 0;
 
@@ -136,11 +137,12 @@ struct IgtlLink {
         igtl::ServerConfig config;
         if (const Status s = igtl::parseHostPort(*value, config); !s.ok()) throw UsageError(s.error().message());
         config.rateHz = numberOption(o, "--igtl-rate", 1, 1000).value_or(30);
+        workspace = {stack.cycle().config().slave, stack.cycle().config().control.procedure.steps};
         server = std::make_unique<igtl::IgtlServer>(config, [this, &stack](std::vector<std::uint8_t>& out) {
             const ControlSnapshot snap = stack.loop().snapshot();
             feed.encode(snap, out);
             for (const auto& r : server->takeReceived()) {
-                igtl::PlanReview review = igtl::reviewPlan(r.message, snap);
+                igtl::PlanReview review = igtl::reviewPlan(r.message, snap, &workspace);
                 if (review.acceptable)
                     review.reply = {igtl::kStatusAccessDenied, 0, "no-clinician",
                                     "headless scenario: a plan needs the clinician's confirmation in the console"};

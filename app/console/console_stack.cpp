@@ -108,10 +108,10 @@ template <class Stack> void ConsoleStack::startLoop(Stack& stack, const Json& co
     controller_->setBackendName(backend);
     controller_->setGuidanceParams(guidanceParamsFrom(stack.cycle().config()));
     controller_->setRecording(recording_.get());
-    startIgtl(stack.loop());
+    startIgtl(stack.loop(), stack.cycle().config());
 }
 
-void ConsoleStack::startIgtl(const ControlLoop& loop)
+void ConsoleStack::startIgtl(const ControlLoop& loop, const ControlCycleConfig& cycle)
 {
     if (options_.igtl.empty()) return;
     igtl::ServerConfig config;
@@ -120,7 +120,8 @@ void ConsoleStack::startIgtl(const ControlLoop& loop)
         warnings_.push_back("OpenIGTLink off: " + s.error().message());
         return;
     }
-    auto link = std::make_unique<IgtlLink>(loop, config);
+    auto link =
+        std::make_unique<IgtlLink>(loop, config, igtl::PlanWorkspace{cycle.slave, cycle.control.procedure.steps});
     if (const Status s = link->start(); !s.ok()) {
         warnings_.push_back("OpenIGTLink off: " + s.error().message());
         return;

@@ -92,7 +92,7 @@ private:
     Status startHardware(const Json& config);
     /// The common tail: recording, loop, controller.
     template <class Stack> void startLoop(Stack& stack, const Json& config, std::string backend);
-    void startIgtl(const ControlLoop& loop);
+    void startIgtl(const ControlLoop& loop, const ControlCycleConfig& cycle);
 
     ConsoleStackOptions options_;
     std::unique_ptr<sim::SimStack> sim_;

@@ -6,8 +6,9 @@ namespace {
 constexpr std::size_t kMaxPending = 16;
 }
 
-IgtlLink::IgtlLink(const ControlLoop& loop, igtl::ServerConfig config)
-    : loop_(loop), server_(std::move(config), [this](std::vector<std::uint8_t>& out) { produce(out); })
+IgtlLink::IgtlLink(const ControlLoop& loop, igtl::ServerConfig config, igtl::PlanWorkspace workspace)
+    : loop_(loop), workspace_(std::move(workspace)),
+      server_(std::move(config), [this](std::vector<std::uint8_t>& out) { produce(out); })
 {
 }
 
@@ -31,7 +32,7 @@ void IgtlLink::produce(std::vector<std::uint8_t>& out)
 void IgtlLink::review(const ControlSnapshot& snap)
 {
     for (auto& r : server_.takeReceived()) {
-        const igtl::PlanReview verdict = igtl::reviewPlan(r.message, snap);
+        const igtl::PlanReview verdict = igtl::reviewPlan(r.message, snap, &workspace_);
         std::vector<std::uint8_t> reply;
         igtl::encodeStatus(reply, r.message.header.device, snap.sample.time, verdict.reply);
         server_.sendTo(r.clientId, std::move(reply));

@@ -33,7 +33,8 @@ struct IgtlLinkStats {
 
 class IgtlLink {
 public:
-    IgtlLink(const ControlLoop& loop, igtl::ServerConfig config);
+    /// `workspace`: what a received robot-frame target is checked against (igtl::reviewPlan).
+    IgtlLink(const ControlLoop& loop, igtl::ServerConfig config, igtl::PlanWorkspace workspace = {});
     ~IgtlLink();
     IgtlLink(const IgtlLink&) = delete;
     IgtlLink& operator=(const IgtlLink&) = delete;
@@ -52,6 +53,7 @@ private:
 
     const ControlLoop& loop_;
     igtl::SnapshotFeed feed_;
+    igtl::PlanWorkspace workspace_;
     igtl::IgtlServer server_;
     mutable std::mutex mutex_; // guards pending_, plansRefused_
     std::deque<ReceivedPlan> pending_;

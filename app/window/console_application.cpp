@@ -76,6 +76,8 @@ int ConsoleApplication::start()
     ro.canInterfaces = options_.canInterfaces;
     ro.record = options_.record;
     ro.session.path = options_.sessionFile;
+    ro.igtl = options_.igtl; // OpenIGTLink (app/console/igtl_link), "" = off
+    ro.igtlRateHz = options_.igtlRateHz;
     runtime_ = std::make_unique<ConsoleRuntime>(*window_, ro);
     QObject::connect(runtime_.get(), &ConsoleRuntime::warning, window_.get(),
                      [](const QString& w) { std::fprintf(stderr, "needlesteer-console: %s\n", qPrintable(w)); });

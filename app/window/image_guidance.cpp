@@ -56,10 +56,7 @@ ImageGuidance::ImageGuidance(ui::MainWindow& window, QObject* parent)
     dock_->setWidget(panel_);
     // Listed in the View menu and put back on Reset layout; its own window by default (six views
     // want room: a second screen beside the console).
-    window.addSimulatorDock(dock_, Qt::RightDockWidgetArea);
-    dock_->setFloating(true);
-    dock_->resize(1040, 700);
-    dock_->hide();
+    window.addWindowDock(dock_, QSize(1040, 700));
     vtkRendererCollection* renderers = window.slaveView()->renderWindow()->GetRenderers();
     if (vtkRenderer* slave = renderers->GetFirstRenderer()) outline_->addTo(slave);
     connectPanel();

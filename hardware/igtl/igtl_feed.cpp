@@ -1,9 +1,11 @@
 #include "hardware/igtl/igtl_feed.hpp"
 
 #include "core/kinematics/rotations.hpp"
+#include "core/planning/plan_check.hpp"
 #include "core/text/number_text.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <string>
 
 namespace ns::igtl {
@@ -116,7 +118,7 @@ PlanReview refuse(std::uint16_t code, const char* name, std::string why)
 
 } // namespace
 
-PlanReview reviewPlan(const Message& m, const ControlSnapshot& s)
+PlanReview reviewPlan(const Message& m, const ControlSnapshot& s, const PlanWorkspace* workspace)
 {
     const std::string what = m.header.type + " '" + m.header.device + "'";
     const bool transformPlan =
@@ -125,12 +127,15 @@ PlanReview reviewPlan(const Message& m, const ControlSnapshot& s)
     if (!transformPlan && m.header.type != "POINT")
         return refuse(kStatusUnknownInstruction, "not-a-plan",
                       what + " is not a plan (TRANSFORM TargetToRobot, TargetToImage, ImageToRobot or POINT)");
+    std::optional<Vec3> robotTarget;
     if (transformPlan) {
         const auto t = decodeTransform(m);
         if (!t.ok()) return refuse(kStatusInvalid, "malformed", t.error().message());
         if (const double e = rotationError(*t); e > 1e-3)
             return refuse(kStatusInvalid, "malformed",
                           what + ": the rotation is not rigid (deviation " + formatDecimal(e, 3) + ")");
+        if (m.header.device == "TargetToRobot")
+            robotTarget = Vec3(t->translationM[0], t->translationM[1], t->translationM[2]);
     } else if (const auto p = decodePoints(m); !p.ok()) {
         return refuse(kStatusInvalid, "malformed", p.error().message());
     }
@@ -138,6 +143,13 @@ PlanReview reviewPlan(const Message& m, const ControlSnapshot& s)
         return refuse(kStatusAccessDenied, "wrong-step",
                       what + " refused: the procedure is in step " + toString(s.step) +
                           "; a plan is taken only in step " + toString(ProcedureStep::SetTargetAndEntry));
+    if (workspace && robotTarget) {
+        planning::Plan plan; // the entry point is where the slave's RCM sits: the robot's origin
+        plan.targetRobot = *robotTarget;
+        const planning::PlanCheck check = planning::checkPlan(plan, workspace->slave, workspace->procedure);
+        if (!check.ok())
+            return refuse(kStatusConfigError, "out-of-workspace", what + " refused: " + planning::describe(check));
+    }
     return {true, {kStatusOk, 0, "awaiting-confirm", what + " received: shown for the clinician to confirm"}};
 }
 

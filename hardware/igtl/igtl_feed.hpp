@@ -62,6 +62,14 @@ struct PlanReview {
     bool acceptable = false;
     StatusMessage reply;
 };
-PlanReview reviewPlan(const Message& m, const ControlSnapshot& s);
+/// What a received robot-frame target (TRANSFORM TargetToRobot, the entry at the RCM) is checked
+/// against: the slave's workspace and the procedure's limits (planning::checkPlan), refused
+/// "out-of-workspace" with the limit and by how much. TargetToImage and ImageToRobot need the
+/// image registration, which the clinician confirms in the console: they are not checked here.
+struct PlanWorkspace {
+    SlaveGeometry slave{};
+    ProcedureConfig procedure{};
+};
+PlanReview reviewPlan(const Message& m, const ControlSnapshot& s, const PlanWorkspace* workspace = nullptr);
 
 } // namespace ns::igtl

@@ -345,11 +345,14 @@ void IgtlServer::writeClient(Client& c)
 
 void IgtlServer::closeClient(Client& c, std::atomic<std::uint64_t>& counter, std::string why)
 {
-    ++counter; // counted and explained before the close the client sees
+    // Explained, and the client out of the count, before the reason's counter moves: whoever sees
+    // the counter sees the reason and the client gone. All of it before the close the client sees.
     if (!why.empty()) {
         std::lock_guard lock(mutex_);
         lastError_ = std::move(why);
     }
+    --clientCount_;
+    ++counter;
     ::close(c.fd);
     c.fd = -1;
     c.closed = true;

@@ -40,7 +40,7 @@ target_include_directories(canopen_boot_test PRIVATE ${CMAKE_CURRENT_BINARY_DIR}
 find_library(NEEDLESTEER_SQLITE_STATIC NAMES libsqlite3.a REQUIRED)
 find_library(NEEDLESTEER_Z_STATIC NAMES libz.a REQUIRED)
 # The archives in link order, highest first (core/CMakeLists.txt).
-set(VM_ARCHIVES needlesteer_hardware needlesteer_session needlesteer_config needlesteer_control
+set(VM_ARCHIVES needlesteer_hardware needlesteer_session needlesteer_config needlesteer_planning needlesteer_control
   needlesteer_kinematics needlesteer_text)
 add_dependencies(canopen_boot_test ${VM_ARCHIVES})
 list(TRANSFORM VM_ARCHIVES REPLACE "(.+)" "$<TARGET_FILE:\\1>" OUTPUT_VARIABLE VM_ARCHIVE_FILES)
