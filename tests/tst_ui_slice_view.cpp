@@ -3,6 +3,7 @@
 // plane, the needle's planes containing a tilted needle (and the bead its tip sits in), window and
 // level mapping grey values as computed, a click giving the LPS point under it, scrolling by one
 // voxel. Expected values come from the volume itself (trilinear sampling here), not from VTK.
+#include "app/window/fiducial_registration.hpp"
 #include "app/window/image_guidance.hpp"
 #include "core/imaging/nrrd_io.hpp"
 #include "hardware/sim/phantom_image.hpp"
@@ -18,6 +19,7 @@
 #include <QDockWidget>
 #include <QLabel>
 #include <QPushButton>
+#include <QTableWidget>
 #include <QTemporaryDir>
 #include <QtTest>
 #include <cmath>
@@ -531,6 +533,113 @@ private slots:
         const Vec3 target = sim::phantomRobotToImage().apply(slave.target);
         for (SliceOrientation o : {SliceOrientation::Axial, SliceOrientation::Sagittal, SliceOrientation::Coronal})
             QVERIFY(std::abs(guidance.panel()->view(o)->slicePosition() - target[scrollAxis(o)]) < 1e-12);
+    }
+    void registrationInTheImagesWindow()
+    {
+        // A loaded image (the phantom's CT as a file: not registered) registered in the window.
+        const ConsoleGeometry geometry;
+        MainWindow window(geometry, nullptr, false);
+        window.resize(1280, 800);
+        window.show();
+        app::ImageGuidance guidance(window);
+        std::optional<Vec3> sent;
+        connect(&window, &MainWindow::setTargetRequested, this,
+                [&](double x, double y, double z) { sent = Vec3(x, y, z); });
+        guidance.setPhantom(&geometry.phantom);
+        QTemporaryDir dir;
+        const QString file = dir.filePath(QStringLiteral("ct.nrrd"));
+        QVERIFY(imaging::writeNrrd(phantomCt(), file.toStdString(), false).ok());
+        QVERIFY(guidance.loadFile(file));
+        QVERIFY(!guidance.state().registered);
+        app::FiducialRegistration& reg = *guidance.registration();
+        const sim::PhantomFeatures& f = geometry.phantom.features;
+        QCOMPARE(reg.count(), f.beadCount);
+        QCOMPARE(reg.table()->rowCount(), f.beadCount);
+        QCOMPARE(reg.table()->accessibleName(), QStringLiteral("Fiducials"));
+        QVERIFY(reg.simulatedButton()->isVisibleTo(&window));
+
+        // Nothing touched: refused, with why.
+        QTest::mouseClick(reg.registerButton(), Qt::LeftButton);
+        QVERIFY(!reg.registration());
+        QVERIFY2(reg.resultLabel()->text().startsWith(QStringLiteral("Refused: 0 included")),
+                 qPrintable(reg.resultLabel()->text()));
+
+        // "Touch fiducial" takes the tip of the latest snapshot (disabled without one).
+        QVERIFY(!reg.touchButton()->isEnabled());
+        SlaveViewState slave;
+        slave.mu = Vec3(0.05, -0.03, 0);
+        slave.needleDepth = 0.03;
+        slave.targetSet = false;
+        guidance.setSlaveState(slave);
+        QVERIFY(reg.touchButton()->isEnabled());
+        reg.table()->selectRow(1);
+        QTest::mouseClick(reg.touchButton(), Qt::LeftButton);
+        QVERIFY(reg.robotPosition(1));
+        QCOMPARE(*reg.robotPosition(1), guidance.state().needleTip());
+        QVERIFY(reg.table()->item(1, app::FiducialRegistration::kRobotColumn)->text() != QStringLiteral("not touched"));
+
+        // The simulated rig's beads, paired with the image's: registered, the views follow.
+        QTest::mouseClick(reg.simulatedButton(), Qt::LeftButton);
+        for (int r = 0; r < reg.count(); ++r)
+            QVERIFY(reg.robotPosition(r));
+        QTest::mouseClick(reg.registerButton(), Qt::LeftButton);
+        QVERIFY2(reg.registration(), qPrintable(reg.resultLabel()->text()));
+        QVERIFY2(reg.registration()->fre < 0.3e-3, qPrintable(reg.resultLabel()->text()));
+        QVERIFY(reg.resultLabel()->text().startsWith(QStringLiteral("Registered: FRE ")));
+        QVERIFY(guidance.state().registered);
+        QVERIFY(guidance.panel()->volumeLabel()->text().contains(QStringLiteral("registered by 6 fiducials")));
+        for (int n = 0; n < f.beadCount; ++n) {
+            const Vec3 lps = beadLps(n);
+            const Vec3 robot = f.beads[static_cast<std::size_t>(n)].centre;
+            QVERIFY((guidance.state().imageToRobot.apply(lps) - robot).norm() < 0.3e-3);
+            QVERIFY(!reg.table()->item(n, app::FiducialRegistration::kErrorColumn)->text().isEmpty());
+        }
+        // A pick on the registered image: the target in robot coordinates, its predicted TRE.
+        SliceView* axial = guidance.panel()->view(SliceOrientation::Axial);
+        QVERIFY(QTest::qWaitForWindowExposed(guidance.dock()));
+        axial->showPoint(beadLps(3));
+        axial->grabImage();
+        QTest::mouseClick(axial, Qt::LeftButton, {}, axial->positionOf(beadLps(3)).toPoint());
+        QVERIFY(sent);
+        QVERIFY2((*sent - f.beads[3].centre).norm() < 0.5e-3,
+                 qPrintable(QString::number((*sent - f.beads[3].centre).norm() * 1e3)));
+        QVERIFY(reg.predictedTre() && *reg.predictedTre() > 0 && *reg.predictedTre() < 0.5e-3);
+        QVERIFY2(reg.resultLabel()->text().contains(QStringLiteral("predicted TRE at the target")),
+                 qPrintable(reg.resultLabel()->text()));
+
+        // One fiducial mistouched by 8 mm: refused on the FRE; the bad one has the largest error.
+        reg.setRobotPosition(0, *reg.robotPosition(0) + Vec3(0.008, 0, 0));
+        QVERIFY(!reg.registerFiducials());
+        QVERIFY2(reg.resultLabel()->text().startsWith(QStringLiteral("Refused: FRE ")),
+                 qPrintable(reg.resultLabel()->text()));
+        QVERIFY(reg.resultLabel()->text().contains(QStringLiteral("above the limit of 2.0 mm")));
+        const auto error = [&](int r) {
+            return reg.table()->item(r, app::FiducialRegistration::kErrorColumn)->text().split(' ')[0].toDouble();
+        };
+        for (int r = 1; r < reg.count(); ++r)
+            QVERIFY(error(0) > error(r));
+        // Excluded (its check box): registered without it; its error shown, marked not used.
+        reg.table()->item(0, app::FiducialRegistration::kUseColumn)->setCheckState(Qt::Unchecked);
+        QVERIFY(reg.registerFiducials());
+        QVERIFY(reg.resultLabel()->text().contains(QStringLiteral("over 5 fiducials")));
+        QVERIFY(reg.table()
+                    ->item(0, app::FiducialRegistration::kErrorColumn)
+                    ->text()
+                    .endsWith(QStringLiteral("(not used)")));
+        QVERIFY(error(0) > 7.5 && error(0) < 8.5);
+        // Too few included.
+        for (int r = 1; r < 4; ++r)
+            reg.setIncluded(r, false);
+        QVERIFY(!reg.registerFiducials());
+        QVERIFY(reg.resultLabel()->text().startsWith(QStringLiteral("Refused: 2 included")));
+        // Collinear fiducials: refused with the maths' reason.
+        reg.setImageFiducials({Vec3(0, 0, 0), Vec3(0.01, 0, 0), Vec3(0.02, 0, 0), Vec3(0.03, 0, 0)});
+        QVERIFY(!reg.registration());
+        for (int r = 0; r < 4; ++r)
+            reg.setRobotPosition(r, Vec3(0, 0.01 * r, 0));
+        QVERIFY(!reg.registerFiducials());
+        QVERIFY2(reg.resultLabel()->text().contains(QStringLiteral("collinear")),
+                 qPrintable(reg.resultLabel()->text()));
     }
     void volumeOutlineInTheRobotFrame()
     {

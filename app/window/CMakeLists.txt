@@ -11,6 +11,7 @@ add_library(needlesteer_console_window STATIC
   console_runtime.cpp console_runtime.hpp
   console_window.cpp console_window.hpp
   engineer_access.cpp engineer_access.hpp
+  fiducial_registration.cpp fiducial_registration.hpp
   fps_measurement.cpp fps_measurement.hpp
   image_guidance.cpp image_guidance.hpp
   replay_bar.cpp replay_bar.hpp

@@ -1,6 +1,8 @@
 #include "app/window/image_guidance.hpp"
 
 #include "app/console/view_state_builder.hpp"
+#include "app/window/fiducial_registration.hpp"
+#include "core/imaging/bead_detector.hpp"
 #include "core/imaging/volume_io.hpp"
 #include "hardware/sim/phantom_image.hpp"
 #include "ui/image_views_panel.hpp"
@@ -10,6 +12,7 @@
 
 #include <QDockWidget>
 #include <QFileDialog>
+#include <QHBoxLayout>
 #include <QLabel>
 #include <QMenu>
 #include <QPushButton>
@@ -52,11 +55,19 @@ ImageGuidance::ImageGuidance(ui::MainWindow& window, QObject* parent)
 {
     dock_ = new QDockWidget(tr("Images"), &window);
     dock_->setObjectName(QStringLiteral("imagesDock"));
-    panel_ = new ui::ImageViewsPanel(dock_);
-    dock_->setWidget(panel_);
+    // The six views, and beside them the registration (its fiducials table and buttons).
+    auto* content = new QWidget(dock_);
+    auto* row = new QHBoxLayout(content);
+    row->setContentsMargins(0, 0, 4, 0);
+    panel_ = new ui::ImageViewsPanel(content);
+    registration_ = new FiducialRegistration(content);
+    registration_->setFixedWidth(340);
+    row->addWidget(panel_, 1);
+    row->addWidget(registration_);
+    dock_->setWidget(content);
     // Listed in the View menu and put back on Reset layout; its own window by default (six views
     // want room: a second screen beside the console).
-    window.addWindowDock(dock_, QSize(1040, 700));
+    window.addWindowDock(dock_, QSize(1240, 700));
     vtkRendererCollection* renderers = window.slaveView()->renderWindow()->GetRenderers();
     if (vtkRenderer* slave = renderers->GetFirstRenderer()) outline_->addTo(slave);
     connectPanel();
@@ -77,12 +88,34 @@ void ImageGuidance::connectPanel()
     });
     connect(panel_, &ui::ImageViewsPanel::targetPicked, this, &ImageGuidance::targetPicked);
     connect(panel_, &ui::ImageViewsPanel::entryPicked, this, &ImageGuidance::entryPicked);
+    connect(registration_, &FiducialRegistration::registered, this,
+            [this](const imaging::RigidTransform& imageToRobot, const QString& summary) {
+                if (state_.volume)
+                    setImages(state_.volume, imageToRobot, true,
+                              describe(source_, *state_.volume, true) + QStringLiteral(" (") + summary +
+                                  QStringLiteral(")"));
+            });
+}
+
+void ImageGuidance::showFiducials()
+{
+    std::vector<Vec3> beads;
+    if (state_.volume) {
+        for (const imaging::DetectedBead& b : imaging::detectBeads(*state_.volume))
+            beads.push_back(b.centroidLps);
+    }
+    registration_->setImageFiducials(beads);
 }
 
 void ImageGuidance::setPhantom(const sim::PhantomParams* phantom)
 {
     phantom_ = phantom ? std::make_unique<sim::PhantomParams>(*phantom) : nullptr;
     panel_->setPhantomAvailable(phantom_ != nullptr);
+    // The simulated rig's beads are where its configuration puts them: offered, labelled as such.
+    std::vector<Vec3> beads;
+    for (int n = 0; phantom_ && n < phantom_->features.beadCount; ++n)
+        beads.push_back(phantom_->features.beads[static_cast<std::size_t>(n)].centre);
+    registration_->setSimulatedBeads(beads);
 }
 
 void ImageGuidance::chooseAndLoad(bool folder)
@@ -105,7 +138,9 @@ bool ImageGuidance::loadFile(const QString& path)
     }
     lastError_.clear();
     auto volume = std::make_shared<const imaging::Volume>(std::move(read).value());
+    source_ = path;
     setImages(volume, {}, false, describe(path, *volume, false));
+    showFiducials();
     return true;
 }
 
@@ -114,8 +149,10 @@ bool ImageGuidance::loadPhantom()
     if (!phantom_) return false;
     auto volume = std::make_shared<const imaging::Volume>(sim::makePhantomCt(*phantom_));
     // The phantom's placement on the "scanner" is known: its registration, until one is measured.
+    source_ = tr("Phantom CT");
     setImages(volume, sim::phantomRobotToImage().inverse(), true,
-              describe(tr("Phantom CT"), *volume, true) + tr(" (by the phantom's known placement)"));
+              describe(source_, *volume, true) + tr(" (by the phantom's known placement)"));
+    showFiducials(); // registering them replaces the known placement by a measured one
     return true;
 }
 
@@ -150,6 +187,7 @@ void ImageGuidance::setSlaveState(const ui::SlaveViewState& slave)
     slave_ = slave;
     haveSlave_ = true;
     fillImageViewState(slave_, state_);
+    registration_->setTip(state_.needleKnown ? std::optional<Vec3>(state_.needleTip()) : std::nullopt);
     if (newTarget && state_.registered) showTarget();
     if (state_.volume && dock_->isVisible()) showState();
 }
@@ -180,6 +218,7 @@ void ImageGuidance::showState()
 void ImageGuidance::targetPicked(const ui::ImagePick& pick)
 {
     showState(); // the other planes moved through the point: the 3D view's slices too
+    registration_->setTarget(pick.lps);
     if (!state_.registered) {
         panel_->setVolumeText(tr("No registration: a target picked on this image cannot be planned (type it in mm, "
                                  "or register the image first)"),

@@ -9,9 +9,11 @@
 // frame through the registration; a volume without a registration cannot plan. The slave's 3D view
 // shows the registered volume's box and the three patient's slices (ui/volume_outline).
 //
-// The registration: until image-to-robot registration lands in the console, only the phantom's
-// CT is registered, by the phantom's known placement (sim::phantomRobotToImage()); a loaded file
-// is shown unregistered. setImages() is the seam: any RigidTransform can be handed in.
+// The registration: beside the views, app/window/fiducial_registration lists the beads the
+// detector finds in the shown image; registered there (needle-tip touches, or on the simulated
+// rig the phantom's configured beads), its transform replaces the image's (setImages). A loaded
+// file is unregistered until then; the phantom's CT starts registered by the phantom's known
+// placement (sim::phantomRobotToImage()), and a measured registration replaces that.
 #include "ui/slice_view_state.hpp"
 #include "ui/view_state.hpp"
 
@@ -33,6 +35,8 @@ struct ImagePick;
 } // namespace ns::ui
 
 namespace ns::app {
+
+class FiducialRegistration;
 
 class ImageGuidance : public QObject {
     Q_OBJECT
@@ -56,6 +60,7 @@ public:
 
     QDockWidget* dock() const { return dock_; }
     ui::ImageViewsPanel* panel() const { return panel_; }
+    FiducialRegistration* registration() const { return registration_; }
     const ui::ImageViewState& state() const { return state_; }
     const QString& lastError() const { return lastError_; }
 
@@ -66,10 +71,13 @@ private:
     void entryPicked(const ui::ImagePick& pick);
     void showState();
     void showTarget();
+    void showFiducials();
 
     ui::MainWindow& window_;
     QDockWidget* dock_ = nullptr;
     ui::ImageViewsPanel* panel_ = nullptr;
+    FiducialRegistration* registration_ = nullptr;
+    QString source_; ///< where the shown volume came from (its file, or "Phantom CT")
     std::unique_ptr<ui::VolumeOutline> outline_;
     std::unique_ptr<sim::PhantomParams> phantom_;
     ui::ImageViewState state_;
