@@ -276,11 +276,13 @@ private slots:
             QVERIFY(want > 60 && want < 200); // on the ramp, not clipped
         }
         QCOMPARE(changes, 2);
-        // Keys: 2 is the lung preset, Left narrows the window.
+        // Keys: 2 is the lung preset, Shift+Left narrows the window (Left alone moves the crosshair).
         s.view.setFocus();
         QTest::keyClick(&s.view, Qt::Key_2);
         QCOMPARE(s.view.windowLevel(), kWindowLevelPresets[1].windowLevel);
         QTest::keyClick(&s.view, Qt::Key_Left);
+        QCOMPARE(s.view.windowLevel(), kWindowLevelPresets[1].windowLevel);
+        QTest::keyClick(&s.view, Qt::Key_Left, Qt::ShiftModifier);
         QCOMPARE(s.view.windowLevel().window, kWindowLevelPresets[1].windowLevel.window / 1.25);
         QCOMPARE(s.view.windowLevelText(), QStringLiteral("W 1200  L -600"));
     }
@@ -333,6 +335,82 @@ private slots:
         QVERIFY(!target);
     }
 
+    void keyboardPicksLikeTheMouse()
+    {
+        // Arrows move the crosshair one voxel; Enter picks there, as a click at that point does.
+        Shown s(SliceOrientation::Axial);
+        s.view.setState(phantomState());
+        QVERIFY(s.ready());
+        const Vec3 lps = beadLps(1);
+        s.view.showPoint(lps);
+        QVERIFY(!s.view.crosshair());
+        QStringList announced;
+        connect(&s.view, &SliceView::crosshairMoved, this, [&](const QString& t) { announced << t; });
+        QFocusEvent tabbedIn(QEvent::FocusIn, Qt::TabFocusReason); // no window manager to activate the window
+        QApplication::sendEvent(&s.view, &tabbedIn);
+        QVERIFY(s.view.crosshair()); // shown in the middle of the slice on focus
+        QCOMPARE(announced.size(), 1);
+        QVERIFY(announced.last().startsWith(QStringLiteral("Axial crosshair: LPS (")));
+        QVERIFY(announced.last().contains(QStringLiteral("robot (")));
+        const Vec3 start = *s.view.crosshair();
+        const double step = phantomCt().spacing.minCoeff();
+        QTest::keyClick(&s.view, Qt::Key_Right);
+        QTest::keyClick(&s.view, Qt::Key_Right);
+        QTest::keyClick(&s.view, Qt::Key_Up);
+        const Vec3 moved = *s.view.crosshair();
+        const Vec3 du = s.view.plane().u, dv = s.view.plane().v;
+        QVERIFY((moved - (start + 2 * step * du + step * dv)).norm() < 1e-12);
+        QCOMPARE(announced.size(), 4);
+        // Walk to the bead by keys (the presses a person counts from the readout), then Enter.
+        const Vec3 d = lps - moved;
+        const int right = static_cast<int>(std::lround(d.dot(du) / step)),
+                  up = static_cast<int>(std::lround(d.dot(dv) / step));
+        for (int i = 0; i < std::abs(right); ++i)
+            QTest::keyClick(&s.view, right > 0 ? Qt::Key_Right : Qt::Key_Left);
+        for (int i = 0; i < std::abs(up); ++i)
+            QTest::keyClick(&s.view, up > 0 ? Qt::Key_Up : Qt::Key_Down);
+        QVERIFY(((*s.view.crosshair() - lps).head<2>()).norm() < step);
+        // On the bead: the readout says so (2500 HU, noise and partial volume aside).
+        const QString readout = s.view.crosshairText();
+        const QRegularExpressionMatch m = QRegularExpression(QStringLiteral(", (-?[0-9]+) HU")).match(readout);
+        QVERIFY2(m.hasMatch(), qPrintable(readout));
+        const int hu = m.captured(1).toInt();
+        QVERIFY2(hu > 1500, qPrintable(readout));
+        std::optional<ImagePick> target, entry, clicked;
+        connect(&s.view, &SliceView::targetPicked, this, [&](const ImagePick& p) { target = p; });
+        connect(&s.view, &SliceView::entryPicked, this, [&](const ImagePick& p) { entry = p; });
+        QTest::keyClick(&s.view, Qt::Key_Return);
+        QVERIFY(target && !entry);
+        QCOMPARE(target->lps, *s.view.crosshair());
+        QVERIFY((target->lps - lps).norm() < step);
+        QVERIFY(s.view.targetPick() && s.view.targetPick()->lps == target->lps);
+        // The same point clicked gives the same pick (the same path).
+        const ImagePick byKey = *target;
+        target.reset();
+        s.view.grabImage();
+        QTest::mouseClick(&s.view, Qt::LeftButton, {}, s.view.positionOf(byKey.lps).toPoint());
+        QVERIFY(target);
+        QVERIFY2((target->lps - byKey.lps).norm() < 0.5e-3,
+                 qPrintable(QString::number((target->lps - byKey.lps).norm() * 1e3)));
+        // Shift+Enter: the entry. The crosshair is drawn, and kept inside the volume's field.
+        QTest::keyClick(&s.view, Qt::Key_Enter, Qt::ShiftModifier);
+        QVERIFY(entry);
+        QVERIFY(s.view.layerActor(SliceView::kCrosshairLayer)->GetVisibility());
+        for (int i = 0; i < 400; ++i)
+            QTest::keyClick(&s.view, Qt::Key_Left);
+        const Vec3 edge = s.view.plane().toPlane(*s.view.crosshair());
+        QVERIFY(std::abs(edge.x() - s.view.field().a0) < 1e-9);
+        // The needle's planes: no crosshair, Enter picks nothing.
+        Shown n(SliceOrientation::NeedleInPlane);
+        ImageViewState st = phantomState();
+        st.needleKnown = true;
+        st.needleAxis = Vec3(0, 0, 1);
+        n.view.setState(st);
+        QVERIFY(n.ready());
+        QApplication::sendEvent(&n.view, &tabbedIn);
+        QTest::keyClick(&n.view, Qt::Key_Return);
+        QVERIFY(!n.view.crosshair() && !n.view.targetPick());
+    }
     void scrollingMovesOneVoxel()
     {
         Shown s(SliceOrientation::Coronal);

@@ -34,8 +34,13 @@ ImageViewsPanel::ImageViewsPanel(QWidget* parent) : QWidget(parent)
     pickLabel_ = new QLabel(tr("Click a patient's plane to pick the target, Shift+click for the entry"), this);
     pickLabel_->setAccessibleName(tr("Picked point"));
     pickLabel_->setWordWrap(true);
+    crosshairLabel_ =
+        new QLabel(tr("Keyboard: focus a patient's plane (Tab), arrows move the crosshair, Enter picks"), this);
+    crosshairLabel_->setAccessibleName(tr("Crosshair"));
+    crosshairLabel_->setWordWrap(true);
     layout->addWidget(volumeLabel_);
     layout->addWidget(pickLabel_);
+    layout->addWidget(crosshairLabel_);
 }
 
 void ImageViewsPanel::buildControls(QBoxLayout* layout)
@@ -85,6 +90,7 @@ void ImageViewsPanel::connectView(SliceView* v)
     });
     connect(v, &SliceView::targetPicked, this, [this](const ImagePick& p) { showPick(p, false); });
     connect(v, &SliceView::entryPicked, this, [this](const ImagePick& p) { showPick(p, true); });
+    connect(v, &SliceView::crosshairMoved, this, [this](const QString& text) { crosshairLabel_->setText(text); });
 }
 
 void ImageViewsPanel::applyWindowLevel(const WindowLevel& wl)

@@ -2,7 +2,8 @@
 // The "Images" panel (issue 12): the six image views (ui/slice_view) in a 2 x 3 grid, the patient's
 // planes on top and the needle's below, with "Load images…" and, on the simulated rig, "Phantom CT"
 // (requests: the application layer loads), the window/level preset for all views, the overlays
-// switch, the loaded volume's line (or the reader's error) and the last pick. A pick on one
+// switch, the loaded volume's line (or the reader's error), the last pick and the keyboard's
+// crosshair ("Crosshair": where Enter would pick, read by a screen reader). A pick on one
 // patient's plane moves the other two through the point; window/level changed in one view applies
 // to all. It presents and forwards: what a pick does to the plan is the application's.
 #include "ui/slice_view.hpp"
@@ -38,6 +39,8 @@ public:
     QCheckBox* overlaysBox() const { return overlays_; }
     QLabel* volumeLabel() const { return volumeLabel_; }
     QLabel* pickLabel() const { return pickLabel_; }
+    /// The focused patient's plane's keyboard crosshair (SliceView::crosshairText()).
+    QLabel* crosshairLabel() const { return crosshairLabel_; }
 
 signals:
     void loadRequested();
@@ -58,6 +61,7 @@ private:
     QCheckBox* overlays_ = nullptr;
     QLabel* volumeLabel_ = nullptr;
     QLabel* pickLabel_ = nullptr;
+    QLabel* crosshairLabel_ = nullptr;
     bool syncing_ = false;
 };
 

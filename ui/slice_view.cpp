@@ -1,5 +1,6 @@
 #include "ui/slice_view.hpp"
 
+#include <QFocusEvent>
 #include <QKeyEvent>
 #include <QMouseEvent>
 #include <QWheelEvent>
@@ -41,6 +42,7 @@ const std::array<Vec3, SliceView::kLayerCount> kLayerColours{{
     {1.00, 0.25, 0.25}, // critical structure
     {1.00, 0.30, 1.00}, // target pick
     {1.00, 0.60, 0.10}, // entry pick
+    {0.95, 0.95, 0.95}, // keyboard crosshair
 }};
 
 /// The anatomical letter of a direction's dominant LPS component.
@@ -128,8 +130,10 @@ SliceView::SliceView(SliceOrientation orientation, QWidget* parent) : VtkView(pa
     buildPipeline();
     buildTexts();
     setAccessibleName(tr("%1 view").arg(tr(sliceOrientationName(orientation))));
-    setAccessibleDescription(tr("Image slice. Click: target, Shift+click: entry, wheel or PgUp/PgDn: scroll, "
-                                "right drag or arrows: window/level, 1-4: presets"));
+    setAccessibleDescription(tr("Image slice. Arrows: move the crosshair one voxel, Enter: pick the target there "
+                                "(Shift+Enter: entry); click: target, Shift+click: entry; wheel or PgUp/PgDn: "
+                                "scroll; right drag or Shift+arrows: window/level; 1-4: presets"));
+    setFocusPolicy(Qt::StrongFocus);
     refresh();
 }
 
@@ -227,6 +231,7 @@ void SliceView::setState(const ImageViewState& state)
     state_ = state;
     if (newVolume) {
         clearPicks();
+        crosshair_.reset();
         setVolume(state.volume);
     }
     refresh();
@@ -319,6 +324,14 @@ void SliceView::updateOverlays()
     }
     if (showing_ && targetPick_) layers_[kTargetPickLayer].cross(onPlane(targetPick_->lps), 3.0);
     if (showing_ && entryPick_) layers_[kEntryPickLayer].cross(onPlane(entryPick_->lps), 3.0);
+    if (showing_ && crosshair_ && isOrthogonal(orientation_)) {
+        LineLayer& c = layers_[kCrosshairLayer];
+        const Eigen::Vector2d& x = *crosshair_;
+        for (const Eigen::Vector2d& d : {Eigen::Vector2d(1, 0), Eigen::Vector2d(0, 1)}) {
+            c.segment(x + 1.5 * d, x + 6.0 * d); // open in the middle: the voxel under it stays visible
+            c.segment(x - 1.5 * d, x - 6.0 * d);
+        }
+    }
     for (auto& l : layers_)
         l.commit(overlaysVisible_);
 }
@@ -490,16 +503,100 @@ void SliceView::pick(const QPointF& pos, bool entry)
     if (!isOrthogonal(orientation_)) return;
     const std::optional<Vec3> lps = lpsAt(pos);
     if (!lps) return;
-    const ImagePick p{*lps, volume_->lpsToIjk(*lps)};
-    if (!insideVolume(*volume_, p.ijk)) return;
+    pickAt(*lps, entry);
+}
+
+bool SliceView::pickAt(const Vec3& lps, bool entry)
+{
+    // Mouse and keyboard alike: the picked point, its marker, the crosshair on it, the signal.
+    const ImagePick p{lps, volume_->lpsToIjk(lps)};
+    if (!insideVolume(*volume_, p.ijk)) return false;
     (entry ? entryPick_ : targetPick_) = p;
+    crosshair_ = onPlane(lps);
     updateOverlays();
     update();
+    emit crosshairMoved(crosshairText());
     if (entry) {
         emit entryPicked(p);
     } else {
         emit targetPicked(p);
     }
+    return true;
+}
+
+std::optional<Vec3> SliceView::crosshair() const
+{
+    if (!showing_ || !crosshair_ || !isOrthogonal(orientation_)) return std::nullopt;
+    return plane_.toLps(crosshair_->x(), crosshair_->y());
+}
+
+void SliceView::showCrosshair()
+{
+    if (crosshair_ || !showing_ || !isOrthogonal(orientation_)) return;
+    // First shown: on the target picked last, else in the middle of the slice.
+    crosshair_ = targetPick_ ? onPlane(targetPick_->lps)
+                             : Eigen::Vector2d(field_.a0 + 0.5 * (field_.nx - 1) * field_.spacing,
+                                               field_.b0 + 0.5 * (field_.ny - 1) * field_.spacing);
+    updateOverlays();
+    update();
+    emit crosshairMoved(crosshairText());
+}
+
+void SliceView::moveCrosshair(int right, int up)
+{
+    if (!showing_ || !isOrthogonal(orientation_)) return;
+    showCrosshair();
+    const double step = volume_->spacing.minCoeff() * kMm; // one voxel (the finest spacing)
+    const Eigen::Vector2d next = *crosshair_ + step * Eigen::Vector2d(right, up);
+    // Kept on the resliced field (the volume's box on this plane).
+    const double a1 = field_.a0 + (field_.nx - 1) * field_.spacing, b1 = field_.b0 + (field_.ny - 1) * field_.spacing;
+    crosshair_ = Eigen::Vector2d(std::clamp(next.x(), field_.a0, a1), std::clamp(next.y(), field_.b0, b1));
+    updateOverlays();
+    update();
+    emit crosshairMoved(crosshairText());
+}
+
+bool SliceView::pickAtCrosshair(bool entry)
+{
+    const std::optional<Vec3> lps = crosshair();
+    return lps && pickAt(*lps, entry);
+}
+
+QString SliceView::crosshairText() const
+{
+    const std::optional<Vec3> lps = crosshair();
+    if (!lps) return {};
+    const Vec3 ijk = volume_->lpsToIjk(*lps);
+    QString text = tr("%1 crosshair: LPS (%2, %3, %4) mm, voxel (%5, %6, %7)")
+                       .arg(tr(sliceOrientationName(orientation_)))
+                       .arg(lps->x() * kMm, 0, 'f', 1)
+                       .arg(lps->y() * kMm, 0, 'f', 1)
+                       .arg(lps->z() * kMm, 0, 'f', 1)
+                       .arg(ijk.x(), 0, 'f', 1)
+                       .arg(ijk.y(), 0, 'f', 1)
+                       .arg(ijk.z(), 0, 'f', 1);
+    if (insideVolume(*volume_, ijk)) {
+        const auto at = [&](int a) {
+            return std::clamp(static_cast<int>(std::lround(ijk[a])), 0, volume_->dims[static_cast<std::size_t>(a)] - 1);
+        };
+        text += tr(", %1 HU").arg(volume_->at(at(0), at(1), at(2)));
+    } else {
+        text += tr(", outside the volume");
+    }
+    if (state_.registered) {
+        const Vec3 robot = state_.imageToRobot.apply(*lps);
+        text += tr(", robot (%1, %2, %3) mm")
+                    .arg(robot.x() * kMm, 0, 'f', 1)
+                    .arg(robot.y() * kMm, 0, 'f', 1)
+                    .arg(robot.z() * kMm, 0, 'f', 1);
+    }
+    return text;
+}
+
+void SliceView::focusInEvent(QFocusEvent* event)
+{
+    VtkView::focusInEvent(event);
+    if (event->reason() != Qt::MouseFocusReason) showCrosshair(); // a click places it where it picks
 }
 
 void SliceView::mousePressEvent(QMouseEvent* event)
@@ -556,9 +653,11 @@ bool SliceView::handlesKey(const QKeyEvent* e) const
     const Qt::KeyboardModifiers mods = e->modifiers() & ~Qt::KeypadModifier;
     switch (e->key()) {
     case Qt::Key_PageUp:
-    case Qt::Key_PageDown:
+    case Qt::Key_PageDown: return mods == Qt::NoModifier;
+    case Qt::Key_Return:
+    case Qt::Key_Enter: return (mods == Qt::NoModifier || mods == Qt::ShiftModifier) && isOrthogonal(orientation_);
     case Qt::Key_Left:
-    case Qt::Key_Right: return mods == Qt::NoModifier;
+    case Qt::Key_Right:
     case Qt::Key_Up:
     case Qt::Key_Down: return mods == Qt::NoModifier || mods == Qt::ShiftModifier;
     case Qt::Key_1:
@@ -580,6 +679,24 @@ bool SliceView::event(QEvent* event)
     return VtkView::event(event);
 }
 
+void SliceView::handleArrow(int key, bool shift)
+{
+    const bool up = key == Qt::Key_Up, down = key == Qt::Key_Down, left = key == Qt::Key_Left;
+    if (shift) {
+        if (up || down) {
+            setWindowLevel({windowLevel_.window, windowLevel_.level + (up ? 10 : -10)});
+        } else {
+            setWindowLevel({left ? windowLevel_.window / 1.25 : windowLevel_.window * 1.25, windowLevel_.level});
+        }
+    } else if (isOrthogonal(orientation_)) {
+        moveCrosshair(up || down ? 0 : (left ? -1 : 1), up ? 1 : (down ? -1 : 0));
+    } else if (up || down) {
+        scrollSlices(up ? 1 : -1);
+    } else {
+        setWindowLevel({left ? windowLevel_.window / 1.25 : windowLevel_.window * 1.25, windowLevel_.level});
+    }
+}
+
 void SliceView::keyPressEvent(QKeyEvent* event)
 {
     if (!handlesKey(event)) {
@@ -590,10 +707,12 @@ void SliceView::keyPressEvent(QKeyEvent* event)
     switch (event->key()) {
     case Qt::Key_PageUp: scrollSlices(1); break;
     case Qt::Key_PageDown: scrollSlices(-1); break;
-    case Qt::Key_Up: shift ? setWindowLevel({windowLevel_.window, windowLevel_.level + 10}) : scrollSlices(1); break;
-    case Qt::Key_Down: shift ? setWindowLevel({windowLevel_.window, windowLevel_.level - 10}) : scrollSlices(-1); break;
-    case Qt::Key_Left: setWindowLevel({windowLevel_.window / 1.25, windowLevel_.level}); break;
-    case Qt::Key_Right: setWindowLevel({windowLevel_.window * 1.25, windowLevel_.level}); break;
+    case Qt::Key_Return:
+    case Qt::Key_Enter: pickAtCrosshair(shift); break;
+    case Qt::Key_Up:
+    case Qt::Key_Down:
+    case Qt::Key_Left:
+    case Qt::Key_Right: handleArrow(event->key(), shift); break;
     case Qt::Key_O: setOverlaysVisible(!overlaysVisible_); break;
     default: setWindowLevel(kWindowLevelPresets[static_cast<std::size_t>(event->key() - Qt::Key_1)].windowLevel);
     }

@@ -8,8 +8,13 @@
 // vtkImageActor, and the overlays are line polydata in the plane's own coordinates (mm).
 //
 // Mouse: left click picks, right drag changes window (left-right) and level (up-down), the wheel
-// scrolls. Keys (while focused): PgUp/PgDn and Up/Down scroll one voxel, Left/Right narrow/widen
-// the window, Shift+Up/Down raise/lower the level by 10 HU, 1-4 the presets (kWindowLevelPresets).
+// scrolls. Keys (while focused): on the patient's planes the arrows move a crosshair by one voxel
+// (the volume's finest spacing) and Enter picks at it (Shift+Enter: the entry), the same path as a
+// click, so that a pick needs no mouse; its position (LPS, voxel, value, and robot when registered)
+// is crosshairText(), announced by crosshairMoved(). PgUp/PgDn scroll one voxel (on the needle's
+// planes Up/Down too), Shift+Left/Right narrow/widen the window (on the needle's planes
+// Left/Right too), Shift+Up/Down raise/lower the level by 10 HU, 1-4 the presets
+// (kWindowLevelPresets).
 // What is shown comes from setState(); the slice position and window/level are the view's own
 // (like a camera), readable and settable.
 #include "ui/slice_geometry.hpp"
@@ -43,7 +48,16 @@ class SliceView : public VtkView {
     Q_OBJECT
 public:
     /// Overlay layers, each one colour.
-    enum Layer { kPlanLayer, kNeedleLayer, kTipLayer, kCriticalLayer, kTargetPickLayer, kEntryPickLayer, kLayerCount };
+    enum Layer {
+        kPlanLayer,
+        kNeedleLayer,
+        kTipLayer,
+        kCriticalLayer,
+        kTargetPickLayer,
+        kEntryPickLayer,
+        kCrosshairLayer,
+        kLayerCount
+    };
 
     explicit SliceView(SliceOrientation orientation, QWidget* parent = nullptr);
     ~SliceView() override;
@@ -81,6 +95,15 @@ public:
     std::optional<ImagePick> entryPick() const { return entryPick_; }
     /// Forgets the pick markers.
     void clearPicks();
+    /// The keyboard's crosshair (LPS, m, on the shown plane); none on the needle's planes or before
+    /// it is first shown (focus, an arrow key, a pick).
+    std::optional<Vec3> crosshair() const;
+    /// Moves it by whole voxels right (+) / up (+) on the screen.
+    void moveCrosshair(int right, int up);
+    /// Picks at the crosshair (Enter), as a click there does; false without one or outside the volume.
+    bool pickAtCrosshair(bool entry);
+    /// "Axial crosshair: LPS (x, y, z) mm, voxel (i, j, k), 70 HU[, robot (x, y, z) mm]"; empty without one.
+    QString crosshairText() const;
     /// The overlays drawn at all (on by default; "O" toggles).
     void setOverlaysVisible(bool on);
     /// For tests: the overlay layer's actor and colour.
@@ -92,6 +115,7 @@ signals:
     void entryPicked(const ns::ui::ImagePick& pick);
     void windowLevelChanged(const ns::ui::WindowLevel& wl);
     void slicePositionChanged(double position);
+    void crosshairMoved(const QString& text);
 
 protected:
     bool event(QEvent* event) override;
@@ -102,6 +126,7 @@ protected:
     void mouseDoubleClickEvent(QMouseEvent* event) override;
     void wheelEvent(QWheelEvent* event) override;
     void keyPressEvent(QKeyEvent* event) override;
+    void focusInEvent(QFocusEvent* event) override;
 
 private:
     struct LineLayer {
@@ -130,6 +155,9 @@ private:
     void refresh();
     bool handlesKey(const QKeyEvent* event) const;
     void pick(const QPointF& pos, bool entry);
+    bool pickAt(const Vec3& lps, bool entry);
+    void showCrosshair();
+    void handleArrow(int key, bool shift);
     Eigen::Vector2d onPlane(const Vec3& lps) const;
 
     SliceOrientation orientation_;
@@ -142,6 +170,7 @@ private:
     bool showing_ = false;
     bool overlaysVisible_ = true;
     std::optional<ImagePick> targetPick_, entryPick_;
+    std::optional<Eigen::Vector2d> crosshair_; ///< mm, in the plane's own coordinates
     Eigen::Matrix4d shownAxes_ = Eigen::Matrix4d::Zero();
 
     vtkSmartPointer<vtkRenderer> renderer_;
