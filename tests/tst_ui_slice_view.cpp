@@ -665,7 +665,8 @@ private slots:
         QVERIFY2(reg.registration()->fre < 0.3e-3, qPrintable(reg.resultLabel()->text()));
         QVERIFY(reg.resultLabel()->text().startsWith(QStringLiteral("Registered: FRE ")));
         QVERIFY(guidance.state().registered);
-        QVERIFY(guidance.panel()->volumeLabel()->text().contains(QStringLiteral("registered by 6 fiducials")));
+        QVERIFY(guidance.panel()->volumeLabel()->text().contains(
+            QStringLiteral("registered to the robot (by 6 fiducials, FRE ")));
         for (int n = 0; n < f.beadCount; ++n) {
             const Vec3 lps = beadLps(n);
             const Vec3 robot = f.beads[static_cast<std::size_t>(n)].centre;

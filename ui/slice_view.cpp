@@ -427,6 +427,7 @@ void SliceView::setSlicePosition(double position)
     position_ = position;
     refresh();
     emit slicePositionChanged(position_);
+    if (crosshair_ && isOrthogonal(orientation_)) emit crosshairMoved(crosshairText()); // on the new slice
 }
 
 double SliceView::sliceStep() const
@@ -596,7 +597,7 @@ QString SliceView::crosshairText() const
 void SliceView::focusInEvent(QFocusEvent* event)
 {
     VtkView::focusInEvent(event);
-    if (event->reason() != Qt::MouseFocusReason) showCrosshair(); // a click places it where it picks
+    showCrosshair(); // a left click then moves it where it picks
 }
 
 void SliceView::mousePressEvent(QMouseEvent* event)

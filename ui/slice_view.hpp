@@ -95,8 +95,8 @@ public:
     std::optional<ImagePick> entryPick() const { return entryPick_; }
     /// Forgets the pick markers.
     void clearPicks();
-    /// The keyboard's crosshair (LPS, m, on the shown plane); none on the needle's planes or before
-    /// it is first shown (focus, an arrow key, a pick).
+    /// The keyboard's crosshair (LPS, m, on the shown plane, following it when it scrolls); none on
+    /// the needle's planes or before it is first shown (focus, an arrow key, a pick).
     std::optional<Vec3> crosshair() const;
     /// Moves it by whole voxels right (+) / up (+) on the screen.
     void moveCrosshair(int right, int up);

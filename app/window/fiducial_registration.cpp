@@ -31,7 +31,7 @@ FiducialRegistration::FiducialRegistration(QWidget* parent) : QWidget(parent)
     setObjectName(QStringLiteral("fiducialRegistration"));
     auto* layout = new QVBoxLayout(this);
     layout->setContentsMargins(0, 0, 0, 0);
-    auto* title = new QLabel(tr("<b>Registration</b> (image to robot)"), this);
+    auto* title = new QLabel(tr("<b>Fiducial registration</b>: image to robot"), this);
     layout->addWidget(title);
     table_ = new QTableWidget(0, kColumnCount, this);
     table_->setObjectName(QStringLiteral("fiducialsTable"));
@@ -252,7 +252,7 @@ bool FiducialRegistration::registerFiducials()
     registeredImage_ = image;
     showRegistered();
     emit registered(registration_->imageToRobot,
-                    tr("registered by %1 fiducials, FRE %2 mm").arg(image.size()).arg(mm(registration_->fre)));
+                    tr("by %1 fiducials, FRE %2 mm").arg(image.size()).arg(mm(registration_->fre, 3)));
     return true;
 }
 
@@ -268,10 +268,10 @@ std::optional<double> FiducialRegistration::predictedTre() const
 void FiducialRegistration::showRegistered()
 {
     QString text =
-        tr("Registered: FRE %1 mm over %2 fiducials").arg(mm(registration_->fre)).arg(registeredImage_.size());
+        tr("Registered: FRE %1 mm over %2 fiducials").arg(mm(registration_->fre, 3)).arg(registeredImage_.size());
     const std::optional<double> tre = predictedTre();
-    text +=
-        tre ? tr("; predicted TRE at the target %1 mm").arg(mm(*tre)) : tr("; pick the target for its predicted TRE");
+    text += tre ? tr("; predicted TRE at the target %1 mm").arg(mm(*tre, 3))
+                : tr("; pick the target for its predicted TRE");
     for (const std::string& w : registration_->warnings)
         text += tr("; warning: %1").arg(QString::fromStdString(w));
     showResult(text, false);

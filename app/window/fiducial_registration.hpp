@@ -69,7 +69,8 @@ public:
     QLabel* resultLabel() const { return result_; }
 
 signals:
-    /// An accepted registration: the transform and a line for the image's description.
+    /// An accepted registration: the transform and a line for the image's description ("by 6
+    /// fiducials, FRE 0.002 mm").
     void registered(const ns::imaging::RigidTransform& imageToRobot, const QString& summary);
 
 private:

@@ -61,7 +61,7 @@ ImageGuidance::ImageGuidance(ui::MainWindow& window, QObject* parent)
     row->setContentsMargins(0, 0, 4, 0);
     panel_ = new ui::ImageViewsPanel(content);
     registration_ = new FiducialRegistration(content);
-    registration_->setFixedWidth(340);
+    registration_->setFixedWidth(400);
     row->addWidget(panel_, 1);
     row->addWidget(registration_);
     dock_->setWidget(content);
