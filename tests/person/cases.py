@@ -13,9 +13,10 @@ DEPTH_RX = re.compile(r"Depth (-?[0-9]+(\.[0-9]+)?) mm")
 TIP_RX = re.compile(r"tip (-?[0-9]+(\.[0-9]+)?) mm from the target")
 
 
-def start_console(p, desk, console, extra=()):
+def start_console(p, desk, console, extra=(), width=None):
     """The real console, simulated rig, default configuration, nothing recorded; its window
-    filling the screen (as a maximised window would: there is no window manager)."""
+    filling the screen (as a maximised window would: there is no window manager), or its left
+    `width` pixels (the rest a second screen)."""
     session = os.path.join(desk.root, "session.nsr")
     p.log(f"starting {console} on {desk.env['DISPLAY']} ({desk.width}x{desk.height})")
     proc = desk.spawn_app("console", [console, "--default-layout", "--session", session, *extra])
@@ -26,7 +27,7 @@ def start_console(p, desk, console, extra=()):
                      lambda: desk.xdotool("search", "--onlyvisible", "--name", "NeedleSteer console").split(),
                      timeout=30)[0]
     desk.xdotool("windowmove", "--sync", wid, "0", "0")
-    desk.xdotool("windowsize", "--sync", wid, str(desk.width), str(desk.height))
+    desk.xdotool("windowsize", "--sync", wid, str(width or desk.width), str(desk.height))
     desk.xdotool("windowfocus", "--sync", wid)
     time.sleep(1.0)  # the layout settles, the views paint
     p.wid = wid
@@ -351,3 +352,229 @@ def case_layout(p, desk, console):
     p.click("Release clutch")
     p.wait_for("the clutch released", lambda: p.exists("Clutch", "push button"), timeout=10)
     p.step(f"layout {desk.width}x{desk.height} clicked")
+
+
+# -- the Images window (issue 12) ----------------------------------------------------------------
+ROBOT_RX = re.compile(r"robot \((-?[0-9]+(?:\.[0-9]+)?), (-?[0-9]+(?:\.[0-9]+)?), (-?[0-9]+(?:\.[0-9]+)?)\) mm")
+SLICE_VIEWS = ("Axial view", "Sagittal view", "Coronal view", "Needle in plane view", "Needle at 90 deg view",
+               "Transverse at tip view")
+CONFIG = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "resources", "config",
+                      "default-rig.json")
+
+
+def almond_mm():
+    """Where the default rig's phantom has its almond (robot frame, mm): what the person looks for
+    on the CT (the brighter ellipsoid; the case aims at its configured centre)."""
+    import json
+    with open(CONFIG, encoding="utf-8") as f:
+        return tuple(float(v) for v in json.load(f)["phantom"]["target"]["centre_mm"])
+
+
+def choose_menu(p, menu, item):
+    """A click on the menu bar's `menu`, then on its `item` (the menus are not in the index)."""
+    win = p.window()
+    bar = next((c for c in (win.getChildAtIndex(i) for i in range(win.childCount))
+                if c is not None and c.getRoleName() == "menu bar"), None)
+    if bar is None:
+        raise PersonError("the console's window has no menu bar in the accessibility tree")
+    entry = next((c for c in (bar.getChildAtIndex(i) for i in range(bar.childCount))
+                  if c is not None and c.name.replace("&", "") == menu), None)
+    if entry is None:
+        names = [bar.getChildAtIndex(i).name for i in range(bar.childCount)]
+        raise PersonError(f"no '{menu}' in the menu bar: {names}")
+    cx, cy = p.centre(entry, f"menu '{menu}'")
+    p.log(f"click menu '{menu}' at ({cx}, {cy})")
+    p.desktop.xdotool("mousemove", "--sync", str(cx), str(cy), "click", "1")
+
+    def shown_item():
+        roots = [entry] + [p.app.getChildAtIndex(i) for i in range(p.app.childCount)]
+        for root in roots:
+            if root is None or (root is not entry and root.getRoleName() not in ("menu", "popup menu", "window")):
+                continue
+            for n in p.nodes(root):
+                try:
+                    if n.name == item and "menu item" in n.getRoleName() and p.is_showing(n):
+                        return n
+                except Exception:
+                    pass
+        return None
+    n = p.wait_for(f"'{item}' in the open '{menu}' menu", shown_item, timeout=10)
+    x, y, w, h = p.extents(n)
+    p.log(f"click menu item '{item}' at ({x + w // 2}, {y + h // 2})")
+    p.desktop.xdotool("mousemove", "--sync", str(x + w // 2), str(y + h // 2), "click", "1")
+
+
+def x_window(desk, name):
+    """The visible X windows titled `name` (a regular expression), or None."""
+    from desktop import DesktopError
+    try:
+        return desk.xdotool("search", "--onlyvisible", "--name", name).split() or None
+    except DesktopError:  # xdotool search fails when it finds nothing
+        return None
+
+
+def crosshair_robot(p):
+    text = p.read("Crosshair")
+    m = ROBOT_RX.search(text)
+    if not m:
+        raise PersonError(f"'Crosshair' says '{text}': no robot position (is the image registered?)")
+    return tuple(float(v) for v in m.groups()), text
+
+
+def solve3(cols, d):
+    """x with sum_k x_k cols[k] = d (Cramer's rule; cols are 3-vectors)."""
+    def det(a, b, c):
+        return (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+                + a[2] * (b[0] * c[1] - b[1] * c[0]))
+    D = det(*cols)
+    if abs(D) < 1e-9:
+        raise PersonError(f"the crosshair's keys do not move it in three directions: {cols}")
+    return [det(*(d if j == k else cols[j] for j in range(3))) / D for k in range(3)]
+
+
+def walk_crosshair_to(p, target, rounds=4):
+    """Arrows (in the slice) and PgUp/PgDn (slice to slice) until the crosshair's robot readout is
+    at `target` (mm): one press of each read first (what a key does), then the presses counted."""
+    KEYS = (("Right", "Left"), ("Up", "Down"), ("Prior", "Next"))
+    cur, _ = crosshair_robot(p)
+    cols = []
+    for plus, _minus in KEYS:
+        p.key(plus)
+        new = p.wait_for(f"the crosshair to move with {plus}",
+                         lambda: (lambda r: r if r != cur else None)(crosshair_robot(p)[0]), timeout=5)
+        cols.append(tuple(n - c for n, c in zip(new, cur)))
+        cur = new
+    p.log(f"one key press moves the crosshair by {cols} mm (Right, Up, PgUp)")
+    for round_no in range(rounds):
+        d = [t - c for t, c in zip(target, cur)]
+        presses = [round(x) for x in solve3(cols, d)]
+        if not any(presses):
+            break
+        for (plus, minus), n in zip(KEYS, presses):
+            p.key(plus if n > 0 else minus, min(abs(n), 120), delay_ms=30)
+        time.sleep(0.5)
+        cur, text = crosshair_robot(p)
+        p.log(f"crosshair (round {round_no + 1}): {text}")
+    err = sum((t - c) ** 2 for t, c in zip(target, cur)) ** 0.5
+    if err > 1.0:
+        raise PersonError(f"the crosshair is {err:.2f} mm from the target {target} mm after {rounds} rounds: {cur}")
+    return cur, err
+
+
+def shoot_views(p, desk, tag):
+    """With --screenshots: the screen, and each image view and the slave's 3D view cut out of it."""
+    if not p.shots:
+        return
+    os.makedirs(p.shots, exist_ok=True)
+    screen = os.path.join(p.shots, f"images-{tag}-screen.png")
+    desk.screenshot(screen)
+    import subprocess
+    for name in SLICE_VIEWS + ("Slave robot and phantom",):
+        try:
+            x, y, w, h = p.extents(p.find(name, timeout=3))
+        except PersonError:
+            continue
+        slug = re.sub(r"[^a-z0-9]+", "-", name.lower()).strip("-")
+        subprocess.run(["convert", screen, "-crop", f"{w}x{h}+{x}+{y}", "+repage",
+                        os.path.join(p.shots, f"images-{tag}-{slug}.png")], check=False, timeout=30)
+
+
+def rearm_after_fault(p):
+    """A fault whose causes are gone (on this loaded 2-core machine the loop's watchdog can trip
+    while the Images window first renders): read its reason, Re-arm as a person would."""
+    if "fault" not in robot_state(p).lower():
+        return False
+    p.faults = getattr(p, "faults", 0) + 1
+    p.log(f"the rig faulted ({p.faults}): '{robot_state(p)}', instruction '{p.read_or_empty('Instruction')}'; "
+          f"reason '{next((e['name'] for e in p.entries if e['name'].startswith('Reason: ')), '?')}': Re-arm")
+    p.click("Re-arm", timeout=10)
+    p.wait_for("the robot to be ready after Re-arm", lambda: "fault" not in robot_state(p).lower(), timeout=15)
+    return True
+
+
+def case_images(p, desk, console):
+    """f. Planned on the phantom's CT: View > Images, Phantom CT, registered by the rig's beads,
+    the almond picked on the axial slice (a right click gives the view the focus, the crosshair is
+    walked there by keys, Enter picks), then engage, align, lock, insert to it; reached, announced."""
+    half = desk.width // 2 if desk.width >= 2000 else desk.width
+    start_console(p, desk, console, width=half)
+    choose_menu(p, "View", "Images")
+    wid = p.wait_for("the Images window (View > Images)", lambda: x_window(desk, "^Images$"), timeout=20)[0]
+    if half < desk.width:  # the second screen
+        desk.xdotool("windowmove", "--sync", wid, str(half), "0")
+        desk.xdotool("windowsize", "--sync", wid, str(desk.width - half), str(desk.height))
+    time.sleep(1.0)
+    p.index()  # the Images window's controls
+    p.step("Images window open (View menu)")
+    p.click("Phantom CT")
+    p.wait_text("Loaded image", r"^Phantom CT: ", timeout=30)
+    p.wait_text("Registration", r"found", timeout=10)
+    p.click("Use simulated rig's bead positions")
+    p.wait_text("Registration", r"^Robot positions: ", timeout=10)
+    p.click("Register")
+    reg = p.wait_text("Registration", r"^(Registered|Refused)", timeout=10)
+    if not reg.startswith("Registered"):
+        raise PersonError(f"the registration was refused: '{reg}'")
+    fre = float(re.search(r"FRE ([0-9.]+) mm", reg).group(1))
+    loaded = p.read("Loaded image")
+    if not re.search(r"registered to the robot \(by [0-9]+ fiducials", loaded):
+        raise PersonError(f"after Register the image is not shown as registered by its fiducials: '{loaded}'")
+    p.log(f"registered: {reg}")
+    if fre > 0.5:
+        raise PersonError(f"FRE {fre} mm: the phantom's beads should register within 0.5 mm")
+    p.step("registered")
+
+    target = almond_mm()
+    desk.xdotool("windowfocus", "--sync", wid)
+    cx, cy = p.centre(p.find("Axial view"), "the Axial view")
+    p.log(f"right click on the Axial view at ({cx}, {cy}): the focus, no pick")
+    desk.xdotool("mousemove", "--sync", str(cx), str(cy), "click", "3")
+    p.wait_text("Crosshair", r"^Axial crosshair: ", timeout=10)
+    at, err = walk_crosshair_to(p, target)
+    p.log(f"crosshair {err:.2f} mm from the almond's centre {target} mm")
+    p.key("Return")
+    picked = p.wait_text("Picked point", r"sent as the target", timeout=10)
+    m = ROBOT_RX.search(picked)
+    if not m:
+        raise PersonError(f"'Picked point' says '{picked}': no robot position")
+    planned = tuple(float(v) for v in m.groups())
+    p.log(f"picked: {picked}")
+    p.wait_for("the procedure to leave 'Set the target'", lambda: not p.current_step().startswith("Set the target"),
+               timeout=10)
+    no_refusal(p, f"after the pick at {planned} mm")
+    tre = re.search(r"predicted TRE at the target ([0-9.]+) mm", p.read("Registration"))
+    if not tre:
+        raise PersonError(f"no predicted TRE at the picked target: '{p.read('Registration')}'")
+    p.log(f"predicted TRE at the target: {tre.group(1)} mm")
+    p.step("target picked on the axial slice")
+    shoot_views(p, desk, "planned")
+
+    desk.xdotool("windowfocus", "--sync", p.wid)  # the virtual master's keys are the console's
+    time.sleep(0.5)
+    rearm_after_fault(p)
+    engage(p)
+    if p.current_step().startswith("Align"):
+        align(p)
+    p.step("engaged and aligned")
+    p.click("Lock orientation")
+    p.wait_for("'Robot state' to say insert", lambda: "insert" in robot_state(p).lower(), timeout=10)
+    depth_wanted = sum(v * v for v in planned) ** 0.5
+    depth = insert_to(p, depth_wanted - 0.2)
+    p.log(f"inserted to {depth} mm (the picked target {depth_wanted:.1f} mm from the RCM)")
+    reached = re.search(r"(?i)target reached", p.read_or_empty("Notice") + p.read_or_empty("Status message"))
+    p.step("at the picked target")
+    shoot_views(p, desk, "at-target")
+    reached = reached or re.search(r"(?i)target reached", p.read_or_empty("Notice") + p.read_or_empty("Status message"))
+    for attempt in range(3):
+        try:
+            if rearm_after_fault(p):
+                engage(p)
+            advance_to_retract(p)
+            to_done(p)
+            break
+        except PersonError:
+            if attempt == 2 or "fault" not in robot_state(p).lower():
+                raise
+    p.step("done")
+    if not reached:
+        raise PersonError("reaching the picked target was never announced in 'Notice' / 'Status message'")

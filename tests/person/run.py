@@ -19,7 +19,12 @@ sys.path.insert(0, HERE)
 
 from desktop import Desktop, DesktopError  # noqa: E402
 
-CASES = ("procedure", "estop", "clutch", "unreachable", "layout", "tree")
+CASES = ("procedure", "estop", "clutch", "unreachable", "layout", "images", "tree")
+
+
+# The layout case at two sizes; the images case on two 1280x800 screens side by side (the console
+# on the left, the Images window on the right, as on a console with a second screen).
+DEFAULT_SIZES = {"layout": [(1024, 640), (1920, 1080)], "images": [(2560, 800)]}
 
 
 def parse_size(text):
@@ -37,7 +42,7 @@ def main():
     ap.add_argument("--console", required=True, help="the needlesteer-console binary")
     ap.add_argument("--case", required=True, choices=CASES)
     ap.add_argument("--size", type=parse_size, default=None,
-                    help="screen size (default 1280x800; the layout case runs 1024x640 and 1920x1080)")
+                    help="screen size (default 1280x800; the layout case runs 1024x640 and 1920x1080, images 2560x800)")
     ap.add_argument("--screenshots", help="save a screenshot of every step into this directory")
     ap.add_argument("--artifacts", help="where a failure leaves its tree dump, screenshot and logs "
                                         "(default: person-<case>-failure in the working directory)")
@@ -56,7 +61,7 @@ def main():
     signal.signal(signal.SIGTERM, lambda s, f: sys.exit("person: terminated"))
     signal.alarm(int(args.timeout))
     start = time.monotonic()
-    sizes = [args.size] if args.size else ([(1024, 640), (1920, 1080)] if args.case == "layout" else [(1280, 800)])
+    sizes = [args.size] if args.size else DEFAULT_SIZES.get(args.case, [(1280, 800)])
     try:
         for size in sizes:
             run_one(args, size, artifacts, shots)
