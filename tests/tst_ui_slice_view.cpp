@@ -3,6 +3,7 @@
 // plane, the needle's planes containing a tilted needle (and the bead its tip sits in), window and
 // level mapping grey values as computed, a click giving the LPS point under it, scrolling by one
 // voxel. Expected values come from the volume itself (trilinear sampling here), not from VTK.
+#include "app/window/fiducial_registration.hpp"
 #include "app/window/image_guidance.hpp"
 #include "core/imaging/nrrd_io.hpp"
 #include "hardware/sim/phantom_image.hpp"
@@ -18,6 +19,7 @@
 #include <QDockWidget>
 #include <QLabel>
 #include <QPushButton>
+#include <QTableWidget>
 #include <QTemporaryDir>
 #include <QtTest>
 #include <cmath>
@@ -274,11 +276,13 @@ private slots:
             QVERIFY(want > 60 && want < 200); // on the ramp, not clipped
         }
         QCOMPARE(changes, 2);
-        // Keys: 2 is the lung preset, Left narrows the window.
+        // Keys: 2 is the lung preset, Shift+Left narrows the window (Left alone moves the crosshair).
         s.view.setFocus();
         QTest::keyClick(&s.view, Qt::Key_2);
         QCOMPARE(s.view.windowLevel(), kWindowLevelPresets[1].windowLevel);
         QTest::keyClick(&s.view, Qt::Key_Left);
+        QCOMPARE(s.view.windowLevel(), kWindowLevelPresets[1].windowLevel);
+        QTest::keyClick(&s.view, Qt::Key_Left, Qt::ShiftModifier);
         QCOMPARE(s.view.windowLevel().window, kWindowLevelPresets[1].windowLevel.window / 1.25);
         QCOMPARE(s.view.windowLevelText(), QStringLiteral("W 1200  L -600"));
     }
@@ -331,6 +335,82 @@ private slots:
         QVERIFY(!target);
     }
 
+    void keyboardPicksLikeTheMouse()
+    {
+        // Arrows move the crosshair one voxel; Enter picks there, as a click at that point does.
+        Shown s(SliceOrientation::Axial);
+        s.view.setState(phantomState());
+        QVERIFY(s.ready());
+        const Vec3 lps = beadLps(1);
+        s.view.showPoint(lps);
+        QVERIFY(!s.view.crosshair());
+        QStringList announced;
+        connect(&s.view, &SliceView::crosshairMoved, this, [&](const QString& t) { announced << t; });
+        QFocusEvent tabbedIn(QEvent::FocusIn, Qt::TabFocusReason); // no window manager to activate the window
+        QApplication::sendEvent(&s.view, &tabbedIn);
+        QVERIFY(s.view.crosshair()); // shown in the middle of the slice on focus
+        QCOMPARE(announced.size(), 1);
+        QVERIFY(announced.last().startsWith(QStringLiteral("Axial crosshair: LPS (")));
+        QVERIFY(announced.last().contains(QStringLiteral("robot (")));
+        const Vec3 start = *s.view.crosshair();
+        const double step = phantomCt().spacing.minCoeff();
+        QTest::keyClick(&s.view, Qt::Key_Right);
+        QTest::keyClick(&s.view, Qt::Key_Right);
+        QTest::keyClick(&s.view, Qt::Key_Up);
+        const Vec3 moved = *s.view.crosshair();
+        const Vec3 du = s.view.plane().u, dv = s.view.plane().v;
+        QVERIFY((moved - (start + 2 * step * du + step * dv)).norm() < 1e-12);
+        QCOMPARE(announced.size(), 4);
+        // Walk to the bead by keys (the presses a person counts from the readout), then Enter.
+        const Vec3 d = lps - moved;
+        const int right = static_cast<int>(std::lround(d.dot(du) / step)),
+                  up = static_cast<int>(std::lround(d.dot(dv) / step));
+        for (int i = 0; i < std::abs(right); ++i)
+            QTest::keyClick(&s.view, right > 0 ? Qt::Key_Right : Qt::Key_Left);
+        for (int i = 0; i < std::abs(up); ++i)
+            QTest::keyClick(&s.view, up > 0 ? Qt::Key_Up : Qt::Key_Down);
+        QVERIFY(((*s.view.crosshair() - lps).head<2>()).norm() < step);
+        // On the bead: the readout says so (2500 HU, noise and partial volume aside).
+        const QString readout = s.view.crosshairText();
+        const QRegularExpressionMatch m = QRegularExpression(QStringLiteral(", (-?[0-9]+) HU")).match(readout);
+        QVERIFY2(m.hasMatch(), qPrintable(readout));
+        const int hu = m.captured(1).toInt();
+        QVERIFY2(hu > 1500, qPrintable(readout));
+        std::optional<ImagePick> target, entry, clicked;
+        connect(&s.view, &SliceView::targetPicked, this, [&](const ImagePick& p) { target = p; });
+        connect(&s.view, &SliceView::entryPicked, this, [&](const ImagePick& p) { entry = p; });
+        QTest::keyClick(&s.view, Qt::Key_Return);
+        QVERIFY(target && !entry);
+        QCOMPARE(target->lps, *s.view.crosshair());
+        QVERIFY((target->lps - lps).norm() < step);
+        QVERIFY(s.view.targetPick() && s.view.targetPick()->lps == target->lps);
+        // The same point clicked gives the same pick (the same path).
+        const ImagePick byKey = *target;
+        target.reset();
+        s.view.grabImage();
+        QTest::mouseClick(&s.view, Qt::LeftButton, {}, s.view.positionOf(byKey.lps).toPoint());
+        QVERIFY(target);
+        QVERIFY2((target->lps - byKey.lps).norm() < 0.5e-3,
+                 qPrintable(QString::number((target->lps - byKey.lps).norm() * 1e3)));
+        // Shift+Enter: the entry. The crosshair is drawn, and kept inside the volume's field.
+        QTest::keyClick(&s.view, Qt::Key_Enter, Qt::ShiftModifier);
+        QVERIFY(entry);
+        QVERIFY(s.view.layerActor(SliceView::kCrosshairLayer)->GetVisibility());
+        for (int i = 0; i < 400; ++i)
+            QTest::keyClick(&s.view, Qt::Key_Left);
+        const Vec3 edge = s.view.plane().toPlane(*s.view.crosshair());
+        QVERIFY(std::abs(edge.x() - s.view.field().a0) < 1e-9);
+        // The needle's planes: no crosshair, Enter picks nothing.
+        Shown n(SliceOrientation::NeedleInPlane);
+        ImageViewState st = phantomState();
+        st.needleKnown = true;
+        st.needleAxis = Vec3(0, 0, 1);
+        n.view.setState(st);
+        QVERIFY(n.ready());
+        QApplication::sendEvent(&n.view, &tabbedIn);
+        QTest::keyClick(&n.view, Qt::Key_Return);
+        QVERIFY(!n.view.crosshair() && !n.view.targetPick());
+    }
     void scrollingMovesOneVoxel()
     {
         Shown s(SliceOrientation::Coronal);
@@ -531,6 +611,114 @@ private slots:
         const Vec3 target = sim::phantomRobotToImage().apply(slave.target);
         for (SliceOrientation o : {SliceOrientation::Axial, SliceOrientation::Sagittal, SliceOrientation::Coronal})
             QVERIFY(std::abs(guidance.panel()->view(o)->slicePosition() - target[scrollAxis(o)]) < 1e-12);
+    }
+    void registrationInTheImagesWindow()
+    {
+        // A loaded image (the phantom's CT as a file: not registered) registered in the window.
+        const ConsoleGeometry geometry;
+        MainWindow window(geometry, nullptr, false);
+        window.resize(1280, 800);
+        window.show();
+        app::ImageGuidance guidance(window);
+        std::optional<Vec3> sent;
+        connect(&window, &MainWindow::setTargetRequested, this,
+                [&](double x, double y, double z) { sent = Vec3(x, y, z); });
+        guidance.setPhantom(&geometry.phantom);
+        QTemporaryDir dir;
+        const QString file = dir.filePath(QStringLiteral("ct.nrrd"));
+        QVERIFY(imaging::writeNrrd(phantomCt(), file.toStdString(), false).ok());
+        QVERIFY(guidance.loadFile(file));
+        QVERIFY(!guidance.state().registered);
+        app::FiducialRegistration& reg = *guidance.registration();
+        const sim::PhantomFeatures& f = geometry.phantom.features;
+        QCOMPARE(reg.count(), f.beadCount);
+        QCOMPARE(reg.table()->rowCount(), f.beadCount);
+        QCOMPARE(reg.table()->accessibleName(), QStringLiteral("Fiducials"));
+        QVERIFY(reg.simulatedButton()->isVisibleTo(&window));
+
+        // Nothing touched: refused, with why.
+        QTest::mouseClick(reg.registerButton(), Qt::LeftButton);
+        QVERIFY(!reg.registration());
+        QVERIFY2(reg.resultLabel()->text().startsWith(QStringLiteral("Refused: 0 included")),
+                 qPrintable(reg.resultLabel()->text()));
+
+        // "Touch fiducial" takes the tip of the latest snapshot (disabled without one).
+        QVERIFY(!reg.touchButton()->isEnabled());
+        SlaveViewState slave;
+        slave.mu = Vec3(0.05, -0.03, 0);
+        slave.needleDepth = 0.03;
+        slave.targetSet = false;
+        guidance.setSlaveState(slave);
+        QVERIFY(reg.touchButton()->isEnabled());
+        reg.table()->selectRow(1);
+        QTest::mouseClick(reg.touchButton(), Qt::LeftButton);
+        QVERIFY(reg.robotPosition(1));
+        QCOMPARE(*reg.robotPosition(1), guidance.state().needleTip());
+        QVERIFY(reg.table()->item(1, app::FiducialRegistration::kRobotColumn)->text() != QStringLiteral("not touched"));
+
+        // The simulated rig's beads, paired with the image's: registered, the views follow.
+        QTest::mouseClick(reg.simulatedButton(), Qt::LeftButton);
+        for (int r = 0; r < reg.count(); ++r)
+            QVERIFY(reg.robotPosition(r));
+        QTest::mouseClick(reg.registerButton(), Qt::LeftButton);
+        QVERIFY2(reg.registration(), qPrintable(reg.resultLabel()->text()));
+        QVERIFY2(reg.registration()->fre < 0.3e-3, qPrintable(reg.resultLabel()->text()));
+        QVERIFY(reg.resultLabel()->text().startsWith(QStringLiteral("Registered: FRE ")));
+        QVERIFY(guidance.state().registered);
+        QVERIFY(guidance.panel()->volumeLabel()->text().contains(
+            QStringLiteral("registered to the robot (by 6 fiducials, FRE ")));
+        for (int n = 0; n < f.beadCount; ++n) {
+            const Vec3 lps = beadLps(n);
+            const Vec3 robot = f.beads[static_cast<std::size_t>(n)].centre;
+            QVERIFY((guidance.state().imageToRobot.apply(lps) - robot).norm() < 0.3e-3);
+            QVERIFY(!reg.table()->item(n, app::FiducialRegistration::kErrorColumn)->text().isEmpty());
+        }
+        // A pick on the registered image: the target in robot coordinates, its predicted TRE.
+        SliceView* axial = guidance.panel()->view(SliceOrientation::Axial);
+        QVERIFY(QTest::qWaitForWindowExposed(guidance.dock()));
+        axial->showPoint(beadLps(3));
+        axial->grabImage();
+        QTest::mouseClick(axial, Qt::LeftButton, {}, axial->positionOf(beadLps(3)).toPoint());
+        QVERIFY(sent);
+        QVERIFY2((*sent - f.beads[3].centre).norm() < 0.5e-3,
+                 qPrintable(QString::number((*sent - f.beads[3].centre).norm() * 1e3)));
+        QVERIFY(reg.predictedTre() && *reg.predictedTre() > 0 && *reg.predictedTre() < 0.5e-3);
+        QVERIFY2(reg.resultLabel()->text().contains(QStringLiteral("predicted TRE at the target")),
+                 qPrintable(reg.resultLabel()->text()));
+
+        // One fiducial mistouched by 8 mm: refused on the FRE; the bad one has the largest error.
+        reg.setRobotPosition(0, *reg.robotPosition(0) + Vec3(0.008, 0, 0));
+        QVERIFY(!reg.registerFiducials());
+        QVERIFY2(reg.resultLabel()->text().startsWith(QStringLiteral("Refused: FRE ")),
+                 qPrintable(reg.resultLabel()->text()));
+        QVERIFY(reg.resultLabel()->text().contains(QStringLiteral("above the limit of 2.0 mm")));
+        const auto error = [&](int r) {
+            return reg.table()->item(r, app::FiducialRegistration::kErrorColumn)->text().split(' ')[0].toDouble();
+        };
+        for (int r = 1; r < reg.count(); ++r)
+            QVERIFY(error(0) > error(r));
+        // Excluded (its check box): registered without it; its error shown, marked not used.
+        reg.table()->item(0, app::FiducialRegistration::kUseColumn)->setCheckState(Qt::Unchecked);
+        QVERIFY(reg.registerFiducials());
+        QVERIFY(reg.resultLabel()->text().contains(QStringLiteral("over 5 fiducials")));
+        QVERIFY(reg.table()
+                    ->item(0, app::FiducialRegistration::kErrorColumn)
+                    ->text()
+                    .endsWith(QStringLiteral("(not used)")));
+        QVERIFY(error(0) > 7.5 && error(0) < 8.5);
+        // Too few included.
+        for (int r = 1; r < 4; ++r)
+            reg.setIncluded(r, false);
+        QVERIFY(!reg.registerFiducials());
+        QVERIFY(reg.resultLabel()->text().startsWith(QStringLiteral("Refused: 2 included")));
+        // Collinear fiducials: refused with the maths' reason.
+        reg.setImageFiducials({Vec3(0, 0, 0), Vec3(0.01, 0, 0), Vec3(0.02, 0, 0), Vec3(0.03, 0, 0)});
+        QVERIFY(!reg.registration());
+        for (int r = 0; r < 4; ++r)
+            reg.setRobotPosition(r, Vec3(0, 0.01 * r, 0));
+        QVERIFY(!reg.registerFiducials());
+        QVERIFY2(reg.resultLabel()->text().contains(QStringLiteral("collinear")),
+                 qPrintable(reg.resultLabel()->text()));
     }
     void volumeOutlineInTheRobotFrame()
     {
