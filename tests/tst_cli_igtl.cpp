@@ -37,19 +37,6 @@ namespace nig = ns::igtl;
 namespace {
 
 /// A port that was free a moment ago (bound to port 0, read back, closed).
-int freePort()
-{
-    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in sa{};
-    sa.sin_family = AF_INET;
-    sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ::bind(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa);
-    socklen_t len = sizeof sa;
-    ::getsockname(fd, reinterpret_cast<sockaddr*>(&sa), &len);
-    ::close(fd);
-    return ntohs(sa.sin_port);
-}
-
 QJsonObject json(const std::string& text)
 {
     return QJsonDocument::fromJson(QByteArray::fromStdString(text)).object();
@@ -205,7 +192,7 @@ private slots:
 
 void TstCliIgtl::scenarioServesAndProbeSees()
 {
-    const int port = freePort();
+    const int port = ns::test::freeTcpPort();
     QProcess scenario;
     scenario.start(NEEDLESTEER_CLI, {"scenario", "insertion", "--speed", "1", "--json", "--igtl", QString::number(port),
                                      "--igtl-rate", "30"});
@@ -257,7 +244,7 @@ void TstCliIgtl::optionsRefused()
     r = ns::test::runCli({"igtl-probe", "nohost:1"});
     QCOMPARE(r.exitCode, 2);
     QVERIFY2(r.err.find("not a numeric IPv4") != std::string::npos, r.err.c_str());
-    r = ns::test::runCli({"igtl-probe", "127.0.0.1:" + std::to_string(freePort()), "--seconds", "0.5"});
+    r = ns::test::runCli({"igtl-probe", "127.0.0.1:" + std::to_string(ns::test::freeTcpPort()), "--seconds", "0.5"});
     QCOMPARE(r.exitCode, 1);
     QVERIFY2(r.err.find("cannot connect to 127.0.0.1:") != std::string::npos, r.err.c_str());
 }
@@ -266,7 +253,7 @@ void TstCliIgtl::libraryClientPosesMatchTheSession()
 {
     QTemporaryDir dir;
     const QString session = dir.filePath("igtl.nss");
-    const int port = freePort();
+    const int port = ns::test::freeTcpPort();
     QProcess scenario;
     // rcm-steering tilts the needle (left, straight, right): the rotations are not the identity.
     // --speed 2 (the loop at twice its configured rate) keeps the run short; the sends stay at 30 Hz.
@@ -308,7 +295,7 @@ void TstCliIgtl::libraryClientPosesMatchTheSession()
 
 void TstCliIgtl::floodOfMalformedClients()
 {
-    const int port = freePort();
+    const int port = ns::test::freeTcpPort();
     QProcess scenario;
     scenario.start(NEEDLESTEER_CLI,
                    {"scenario", "insertion", "--speed", "1", "--json", "--igtl", QString::number(port)});

@@ -12,21 +12,11 @@
 #include <fstream>
 
 using namespace ns;
+using test::lastJson;
+using test::mmVec;
 using test::runCli;
 
 namespace {
-
-Json lastJson(const std::string& out)
-{
-    const auto end = out.find_last_not_of('\n');
-    const auto start = out.rfind('\n', end);
-    return Json::parse(out.substr(start == std::string::npos ? 0 : start + 1));
-}
-
-Eigen::Vector3d mmVec(const Json& j)
-{
-    return Eigen::Vector3d(j[0].get<double>(), j[1].get<double>(), j[2].get<double>()) * 1e-3;
-}
 
 std::vector<std::string> mmArgs(const Eigen::Vector3d& m)
 {

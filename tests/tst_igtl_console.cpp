@@ -25,19 +25,6 @@ namespace nig = ns::igtl;
 
 namespace {
 
-int freePort()
-{
-    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in sa{};
-    sa.sin_family = AF_INET;
-    sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ::bind(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa);
-    socklen_t len = sizeof sa;
-    ::getsockname(fd, reinterpret_cast<sockaddr*>(&sa), &len);
-    ::close(fd);
-    return ntohs(sa.sin_port);
-}
-
 struct Client {
     int fd = -1;
     nig::StreamFramer framer;
@@ -115,7 +102,7 @@ void TstIgtlConsole::options()
 
 void TstIgtlConsole::liveStackServesAndHoldsPlans()
 {
-    const int port = freePort();
+    const int port = test::freeTcpPort();
     app::ConsoleStackOptions o;
     o.realTimeScheduling = false;
     o.igtl = std::to_string(port);
@@ -158,7 +145,7 @@ void TstIgtlConsole::liveStackServesAndHoldsPlans()
 
 void TstIgtlConsole::portInUseIsAWarning()
 {
-    const int port = freePort();
+    const int port = test::freeTcpPort();
     nig::ServerConfig taken;
     taken.port = static_cast<std::uint16_t>(port);
     nig::IgtlServer squatter(taken);

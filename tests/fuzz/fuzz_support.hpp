@@ -1,10 +1,9 @@
 #pragma once
-// Shared by the libFuzzer targets: the shipped configuration (read once), and a check that
-// aborts (a finding) when an invariant the code promises does not hold.
+// Shared by the libFuzzer targets: the shipped configuration (read once), and NS_FUZZ_CHECK
+// (fuzz_check.hpp).
 #include "core/config/config_file.hpp"
+#include "fuzz_check.hpp"
 
-#include <cstdio>
-#include <cstdlib>
 #include <string>
 
 namespace ns::fuzz {
@@ -17,13 +16,5 @@ inline const Json& shippedConfig()
     }();
     return config;
 }
-
-#define NS_FUZZ_CHECK(cond)                                                                                            \
-    do {                                                                                                               \
-        if (!(cond)) {                                                                                                 \
-            std::fprintf(stderr, "fuzz check failed: %s (%s:%d)\n", #cond, __FILE__, __LINE__);                        \
-            std::abort();                                                                                              \
-        }                                                                                                              \
-    } while (0)
 
 } // namespace ns::fuzz

@@ -2,9 +2,13 @@
 
 #include <QProcess>
 #include <QStringList>
+#include <arpa/inet.h>
 #include <fstream>
+#include <netinet/in.h>
 #include <sstream>
 #include <stdexcept>
+#include <sys/socket.h>
+#include <unistd.h>
 
 namespace ns::test {
 
@@ -46,6 +50,31 @@ ProcessResult runCli(const std::vector<std::string>& args, const std::string& st
     r.out = p.readAllStandardOutput().toStdString();
     r.err = p.readAllStandardError().toStdString();
     return r;
+}
+
+Json lastJson(const std::string& out)
+{
+    const auto end = out.find_last_not_of('\n');
+    const auto start = out.rfind('\n', end);
+    return Json::parse(out.substr(start == std::string::npos ? 0 : start + 1));
+}
+
+Eigen::Vector3d mmVec(const Json& j)
+{
+    return Eigen::Vector3d(j[0].get<double>(), j[1].get<double>(), j[2].get<double>()) * 1e-3;
+}
+
+int freeTcpPort()
+{
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in sa{};
+    sa.sin_family = AF_INET;
+    sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ::bind(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa);
+    socklen_t len = sizeof sa;
+    ::getsockname(fd, reinterpret_cast<sockaddr*>(&sa), &len);
+    ::close(fd);
+    return ntohs(sa.sin_port);
 }
 
 } // namespace ns::test

@@ -1,5 +1,8 @@
 #pragma once
 // Helpers shared by the test executables.
+#include "core/config/json_reader.hpp"
+
+#include <Eigen/Core>
 #include <string>
 #include <vector>
 
@@ -17,5 +20,12 @@ struct ProcessResult {
 };
 /// Runs the `needlesteer` CLI with arguments and standard input; waits at most timeoutMs.
 ProcessResult runCli(const std::vector<std::string>& args, const std::string& stdinText = {}, int timeoutMs = 60000);
+/// The last line of a command's output, parsed as JSON (the summary line of `--json` output).
+Json lastJson(const std::string& out);
+/// A JSON array [x, y, z] in millimetres as a vector in metres.
+Eigen::Vector3d mmVec(const Json& j);
+
+/// A TCP port on the loopback interface that was free a moment ago (bound to port 0, then closed).
+int freeTcpPort();
 
 } // namespace ns::test
