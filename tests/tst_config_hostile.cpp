@@ -152,6 +152,27 @@ private slots:
         QVERIFY(contains(errorOf([&] { (void)rig::RigLayout::fromJson(j); }), "saftey"));
     }
 
+    void emptyKeyIsNamed()
+    {
+        // 14/16 (fuzz_config): {"": 1} said "invalid configuration: : unknown key; ..." (a blank
+        // field). The empty key is named, at the root, nested, and in the parser's own path.
+        const auto fieldOf = [](const Json& j) -> std::string {
+            try {
+                (void)rig::validateRigConfig(j);
+            } catch (const ConfigError& e) {
+                return e.field();
+            }
+            return "(accepted)";
+        };
+        QCOMPARE(fieldOf(Json::parse(R"({"": 1})")), std::string("\"\" (an empty key)"));
+        QCOMPARE(fieldOf(Json::parse(R"({"sch~em": 1, "": {"x": 1}})")), std::string("\"\" (an empty key)"));
+        Json nested = shipped();
+        nested["safety"][""] = 1;
+        QCOMPARE(fieldOf(nested), std::string("safety.\"\" (an empty key)"));
+        const std::string msg = errorOf([&] { (void)parseJsonText(R"({"a": {"": 1, "": 2}})", "dup.json"); });
+        QVERIFY2(contains(msg, "a.\"\" (an empty key): duplicate key"), msg.c_str());
+    }
+
     void unknownKeyRefusedInEveryObject()
     {
         const Json base = shipped();

@@ -51,9 +51,14 @@ JsonReader::JsonReader(const Json& object, std::string path) : object_(object), 
     if (!object_.is_object()) throw ConfigError(path_.empty() ? "(root)" : path_, "expected a JSON object");
 }
 
+std::string keyName(std::string_view key)
+{
+    return key.empty() ? std::string("\"\" (an empty key)") : std::string(key);
+}
+
 std::string JsonReader::fieldPath(std::string_view key) const
 {
-    return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+    return path_.empty() ? keyName(key) : path_ + "." + keyName(key);
 }
 
 void JsonReader::fail(std::string_view key, const std::string& reason) const
@@ -242,7 +247,7 @@ std::string pathOf(const std::vector<JsonFrame>& frames)
         if (f.array)
             p += "[" + std::to_string(f.index) + "]";
         else if (!f.key.empty() || !f.keys.empty())
-            p += (p.empty() ? "" : ".") + f.key;
+            p += (p.empty() ? "" : ".") + keyName(f.key);
     }
     return p.empty() ? "(root)" : p;
 }

@@ -51,6 +51,9 @@ private:
     std::string path_;
 };
 
+/// A key as a field name: itself, or "\"\" (an empty key)" when empty (a field is never blank).
+std::string keyName(std::string_view key);
+
 /// Parses JSON text; syntax errors become a ConfigError naming the source and byte offset.
 Json parseJsonText(const std::string& text, const std::string& sourceName);
 
