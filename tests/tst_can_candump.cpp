@@ -9,6 +9,7 @@
 #include "hardware/can/tracing_transport.hpp"
 #include "support/can_frames.hpp"
 #include "support/status_text.hpp"
+#include "support/test_support.hpp"
 #include "support/verify_ok.hpp"
 
 #include <QTemporaryDir>
@@ -109,7 +110,10 @@ private slots:
         CandumpReader reader(log);
         TraceRecord r;
         std::size_t n = 0;
-        while (reader.next(r)) {
+        for (;;) {
+            const ns::Result<bool> more = reader.next(r);
+            NS_VERIFY_OK(more);
+            if (!*more) break;
             const CanFrame& expected = frames[n];
             QVERIFY2(r.frame == expected, ("line " + std::to_string(n + 1)).c_str());
             QCOMPARE(r.frame.timestampNs, expected.timestampNs);
@@ -128,14 +132,13 @@ private slots:
                               "(1699999999.000002) can0 12G#00\n");
         CandumpReader reader(log);
         TraceRecord r;
-        QVERIFY(reader.next(r));
-        try {
-            reader.next(r);
-            QFAIL("no error for a bad identifier");
-        } catch (const CandumpError& e) {
-            QCOMPARE(e.line(), std::size_t(4));
-            QCOMPARE(std::string(e.what()), std::string("line 4: identifier '12G' is not hexadecimal"));
-        }
+        const ns::Result<bool> first = reader.next(r);
+        QVERIFY(first.ok() && *first);
+        const ns::Result<bool> bad = reader.next(r);
+        QVERIFY(!bad.ok());
+        QCOMPARE(bad.error().what, std::string("line 4"));
+        QCOMPARE(reader.lineNumber(), std::size_t(4));
+        QCOMPARE(bad.error().message(), std::string("line 4: identifier '12G' is not hexadecimal"));
         QCOMPARE(parseError("1699999999.000001 can0 123#00"),
                  std::string("expected '(' and a timestamp at the start of the line"));
         QCOMPARE(parseError("(16999x.1) can0 123#00"), std::string("timestamp '16999x.1' is not seconds.microseconds"));
@@ -160,12 +163,12 @@ private slots:
 
         const std::string file = path("bad.log");
         std::ofstream(file) << "(1.000001) can0 123#00\n(1.000002) can0 123#0\n";
-        try {
-            readCandumpFile(file);
-            QFAIL("no error for an odd data length");
-        } catch (const CandumpError& e) {
-            QCOMPARE(std::string(e.what()), file + ": line 2: odd number of hex digits in the data '0'");
-        }
+        const auto read = readCandumpFile(file);
+        QVERIFY(!read.ok());
+        QCOMPARE(read.error().message(), file + ": line 2: odd number of hex digits in the data '0'");
+        const auto missing = readCandumpFile(path("no-such.log"));
+        QVERIFY(!missing.ok());
+        QCOMPARE(missing.error().message(), path("no-such.log") + ": cannot open the trace");
     }
 
     void tracingTransportWritesBothDirections()
@@ -191,8 +194,8 @@ private slots:
             QCOMPARE(ta.traceStats().overflow, 0u);
         } // destructors drain and close
         const std::int64_t wallAfter = realtimeNs();
-        const auto sent = readCandumpFile(fileA);
-        const auto received = readCandumpFile(fileB);
+        const auto sent = ns::test::readTrace(fileA);
+        const auto received = ns::test::readTrace(fileB);
         QCOMPARE(sent.size(), frames.size());
         QCOMPARE(received.size(), frames.size());
         for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -232,7 +235,7 @@ private slots:
         QCOMPARE(s.traced + s.overflow, 100u);
         QVERIFY2(s.overflow >= 100 - 2 * 16, std::to_string(s.overflow).c_str());
         QCOMPARE(s.written, s.traced);
-        QCOMPARE(readCandumpFile(file).size(), std::size_t(s.written));
+        QCOMPARE(ns::test::readTrace(file).size(), std::size_t(s.written));
     }
 
     void tracingIsArmedAndDisarmedAtRunTime()
@@ -259,15 +262,15 @@ private slots:
             QCOMPARE(t.send(CanFrame::make(0x400, {std::uint8_t(i)})), SendResult::Ok);
         NS_VERIFY_OK(t.arm(second + ".again")); // arming again finishes the trace first
         t.close();
-        const auto one = readCandumpFile(first);
-        const auto two = readCandumpFile(second);
+        const auto one = ns::test::readTrace(first);
+        const auto two = ns::test::readTrace(second);
         QCOMPARE(one.size(), std::size_t(20));
         QCOMPARE(two.size(), std::size_t(7));
         for (std::size_t i = 0; i < one.size(); ++i)
             QVERIFY(one[i].frame == CanFrame::make(0x200, {std::uint8_t(i)}));
         for (const auto& r : two)
             QCOMPARE(r.frame.id, 0x400u);
-        QCOMPARE(readCandumpFile(second + ".again").size(), std::size_t(0));
+        QCOMPARE(ns::test::readTrace(second + ".again").size(), std::size_t(0));
         QCOMPARE(t.traceStats().overflow, 0u);
         // A file that cannot be created is refused with its name; the transport stays unarmed.
         const std::string e = ns::test::statusText(t.arm("/nonexistent-dir/x.log"));
@@ -285,7 +288,7 @@ private slots:
         listener.setErrorMask(err::kAllClasses);
         const auto frames = sampleFrames(5, 90);
         const std::string file = writeTrace(path("replay.log"), frames, "can0"); // even: T, odd: R
-        const auto records = readCandumpFile(file);
+        const auto records = ns::test::readTrace(file);
 
         ReplayResult r = replayTrace(records, player);
         // Error frames are skipped unless asked for.

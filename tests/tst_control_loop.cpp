@@ -196,8 +196,8 @@ private slots:
 
         // The trace holds the armed stretch only (at least 1000 cycles of both buses, never the
         // boot nor the first 500 cycles) and reads back.
-        const auto master = can::readCandumpFile(tracePath);
-        const auto slave = can::readCandumpFile(sim::tracePathFor(tracePath, "slave", 1));
+        const auto master = ns::test::readTrace(tracePath);
+        const auto slave = ns::test::readTrace(sim::tracePathFor(tracePath, "slave", 1));
         QVERIFY2(master.size() > 1000 * 10, std::to_string(master.size()).c_str());
         QVERIFY(slave.size() > 1000 * 11);
         QVERIFY(master.size() < snap.rig.buses[0].framesIn + snap.rig.buses[0].framesOut - 500 * 11);

@@ -393,9 +393,8 @@ private slots:
         std::string what;
         try {
             rebuild({damaged, clean_.slaveTrace}, out);
-        } catch (const can::CandumpError& e) {
+        } catch (const rig::TraceUnreadable& e) {
             what = e.what();
-            QCOMPARE(e.line(), std::size_t{1234});
         }
         QVERIFY2(what.find(damaged + ": line 1234: ") == 0, what.c_str());
         QVERIFY2(what.find("7G1") != std::string::npos, what.c_str());

@@ -353,8 +353,8 @@ private slots:
         QCOMPARE(panel.histogram()->periodError().total(), snap.loop.cycles);
 
         // The trace: every line reads back, bus 0 under its interface name, and holds the run.
-        const auto lines = can::readCandumpFile(tracePath.toStdString());
-        const auto slaveLines = can::readCandumpFile(sim::tracePathFor(tracePath.toStdString(), "slave", 1));
+        const auto lines = ns::test::readTrace(tracePath.toStdString());
+        const auto slaveLines = ns::test::readTrace(sim::tracePathFor(tracePath.toStdString(), "slave", 1));
         QVERIFY(lines.size() > kCycles * 5);
         QCOMPARE(lines.front().interface, std::string("vcan-master"));
         QCOMPARE(slaveLines.front().interface, std::string("vcan-slave"));

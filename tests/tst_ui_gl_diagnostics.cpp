@@ -110,8 +110,8 @@ private slots:
         const rig::TraceStatus ts = runtime.rigStack()->traceStatus();
         QVERIFY(!ts.armed);
         QCOMPARE(ts.files.size(), std::size_t(2));
-        const auto master = can::readCandumpFile(ts.files[0]);
-        const auto slave = can::readCandumpFile(ts.files[1]);
+        const auto master = ns::test::readTrace(ts.files[0]);
+        const auto slave = ns::test::readTrace(ts.files[1]);
         QCOMPARE(std::uint64_t(master.size() + slave.size()), ts.written);
         QCOMPARE(master.front().interface, std::string("vcan-master"));
         bool rx = false, tx = false;

@@ -63,7 +63,7 @@ int runSessionFromTrace(CommandContext& ctx, const std::vector<std::string>& arg
     rig::TraceRebuildReport r;
     try {
         r = rig::rebuildSessionFromTraces(o.positional, config, so);
-    } catch (const can::CandumpError& e) {
+    } catch (const rig::TraceUnreadable& e) {
         ctx.err << "needlesteer session from-trace: unreadable trace: " << e.what() << "\n";
         return kExitUsage;
     } catch (const SessionError& e) {

@@ -305,7 +305,7 @@ Status parseCandumpLine(std::string_view line, TraceRecord& r)
     return {};
 }
 
-bool CandumpReader::next(TraceRecord& record)
+Result<bool> CandumpReader::next(TraceRecord& record)
 {
     while (std::getline(in_, buffer_)) {
         ++line_;
@@ -314,27 +314,25 @@ bool CandumpReader::next(TraceRecord& record)
             ++k;
         if (k == buffer_.size() || buffer_[k] == '#') continue;
         if (const Status parsed = parseCandumpLine(buffer_, record); !parsed.ok())
-            throw CandumpError(line_, parsed.error().message());
+            return Error{"line " + std::to_string(line_), parsed.error().message()};
         return true;
     }
     return false;
 }
 
-std::vector<TraceRecord> readCandumpFile(const std::string& path)
+Result<std::vector<TraceRecord>> readCandumpFile(const std::string& path)
 {
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw std::runtime_error(path + ": cannot open the trace");
+    if (!in) return Error{path, "cannot open the trace"};
     CandumpReader reader(in);
     std::vector<TraceRecord> out;
     TraceRecord r;
-    try {
-        while (reader.next(r))
-            out.push_back(r);
-    } catch (const CandumpError& e) {
-        const std::string what = e.what();
-        throw CandumpError(e.line(), what.substr(what.find(": ") + 2), path);
+    for (;;) {
+        const Result<bool> more = reader.next(r);
+        if (!more) return Error{path + ": " + more.error().what, more.error().why};
+        if (!*more) return out;
+        out.push_back(r);
     }
-    return out;
 }
 
 } // namespace ns::can

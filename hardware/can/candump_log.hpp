@@ -17,7 +17,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <iosfwd>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -54,27 +53,13 @@ Status parseCandumpFrame(std::string_view text, CanFrame& frame);
 /// Parses one log line, or an Error saying what is wrong.
 Status parseCandumpLine(std::string_view line, TraceRecord& record);
 
-/// A reader error: "[source: ]line 12: <what>". line() is 1-based.
-class CandumpError : public std::runtime_error {
-public:
-    CandumpError(std::size_t line, const std::string& what, const std::string& source = {})
-        : std::runtime_error((source.empty() ? std::string() : source + ": ") + "line " + std::to_string(line) + ": " +
-                             what),
-          line_(line)
-    {
-    }
-    std::size_t line() const { return line_; }
-
-private:
-    std::size_t line_;
-};
-
 /// Reads a trace line by line; empty lines and lines starting with '#' are skipped.
 class CandumpReader {
 public:
     explicit CandumpReader(std::istream& in) : in_(in) {}
-    /// Next record; false at the end. Throws CandumpError naming the line on malformed input.
-    bool next(TraceRecord& record);
+    /// true: the next record is in `record`; false: the end; an Error naming the line on
+    /// malformed input (what "line 12", why the reason). The reader can go on after an error.
+    Result<bool> next(TraceRecord& record);
     std::size_t lineNumber() const { return line_; }
 
 private:
@@ -83,8 +68,8 @@ private:
     std::string buffer_;
 };
 
-/// Whole file; throws CandumpError (bad line) or std::runtime_error (cannot open), both naming
-/// the file.
-std::vector<TraceRecord> readCandumpFile(const std::string& path);
+/// Whole file, or an Error naming the file (what "T.log: line 12" or "T.log") and why: a
+/// malformed line, cannot open.
+Result<std::vector<TraceRecord>> readCandumpFile(const std::string& path);
 
 } // namespace ns::can

@@ -576,12 +576,12 @@ std::uint64_t TraceRebuilder::feedCandump(std::istream& in)
     can::TraceRecord r;
     std::uint64_t refused = 0;
     for (;;) {
-        try {
-            if (!reader.next(r)) break;
-        } catch (const can::CandumpError&) {
+        const Result<bool> more = reader.next(r);
+        if (!more) {
             ++refused; // a refused line: the reader goes on with the next one
             continue;
         }
+        if (!*more) break;
         feed(r);
     }
     return refused;
@@ -599,8 +599,8 @@ const RigLayout& TraceRebuilder::layout() const
     return impl_->layout;
 }
 
-void mergeCandumpFiles(const std::vector<std::string>& paths, const std::function<void(const can::TraceRecord&)>& sink,
-                       std::uint64_t* nonMonotonic)
+Status mergeCandumpFiles(const std::vector<std::string>& paths,
+                         const std::function<void(const can::TraceRecord&)>& sink, std::uint64_t* nonMonotonic)
 {
     struct Input {
         std::string path;
@@ -611,27 +611,23 @@ void mergeCandumpFiles(const std::vector<std::string>& paths, const std::functio
         std::int64_t lastNs = std::numeric_limits<std::int64_t>::min();
     };
     std::vector<Input> in(paths.size());
-    const auto advance = [&](Input& f) {
-        try {
-            f.has = f.reader->next(f.record);
-        } catch (const can::CandumpError& e) {
-            // Re-thrown naming the file: "T.log: line 12: identifier '12G' is not hexadecimal".
-            std::string what = e.what();
-            const std::string prefix = "line " + std::to_string(e.line()) + ": ";
-            if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
-            throw can::CandumpError(e.line(), what, f.path);
-        }
+    const auto advance = [&](Input& f) -> Status {
+        const Result<bool> more = f.reader->next(f.record);
+        // Named with the file: "T.log: line 12: identifier '12G' is not hexadecimal".
+        if (!more) return Error{f.path + ": " + more.error().what, more.error().why};
+        f.has = *more;
         if (f.has) {
             if (f.record.frame.timestampNs < f.lastNs && nonMonotonic) ++*nonMonotonic;
             f.lastNs = f.record.frame.timestampNs;
         }
+        return {};
     };
     for (std::size_t i = 0; i < paths.size(); ++i) {
         in[i].path = paths[i];
         in[i].stream = std::make_unique<std::ifstream>(paths[i], std::ios::binary);
-        if (!*in[i].stream) throw std::runtime_error(paths[i] + ": cannot open the trace");
+        if (!*in[i].stream) return Error{paths[i], "cannot open the trace"};
         in[i].reader = std::make_unique<can::CandumpReader>(*in[i].stream);
-        advance(in[i]);
+        if (Status s = advance(in[i]); !s) return s;
     }
     for (;;) {
         Input* best = nullptr;
@@ -646,9 +642,9 @@ void mergeCandumpFiles(const std::vector<std::string>& paths, const std::functio
             const bool bTx = best->record.direction == can::TraceDirection::Tx;
             if (a < b || (a == b && !fTx && bTx)) best = &f;
         }
-        if (!best) return;
+        if (!best) return {};
         sink(best->record);
-        advance(*best);
+        if (Status s = advance(*best); !s) return s;
     }
 }
 
@@ -817,8 +813,9 @@ TraceRebuildReport rebuildSessionFromTraces(const std::vector<std::string>& trac
     const auto removeOutput = [&] { removeSessionFiles(building); };
     std::uint64_t nonMonotonic = 0;
     try {
-        mergeCandumpFiles(
+        const Status merged = mergeCandumpFiles(
             tracePaths, [&](const can::TraceRecord& r) { rebuilder.feed(r); }, &nonMonotonic);
+        if (!merged) throw TraceUnreadable(merged.error().message());
         rebuilder.finish();
         checkSyncPeriod(rebuilder.report(), rebuilder.layout());
     } catch (...) {

@@ -112,10 +112,18 @@ private:
 };
 
 /// Merges several candump files by time (ties: received frames first, then file order) and
-/// hands each record to `sink`. Throws can::CandumpError naming the file and line of an
-/// unreadable line, std::runtime_error for a file that cannot be opened.
-void mergeCandumpFiles(const std::vector<std::string>& paths, const std::function<void(const can::TraceRecord&)>& sink,
-                       std::uint64_t* nonMonotonic = nullptr);
+/// hands each record to `sink`; an Error naming the file and line of an unreadable line
+/// ("T.log: line 12: ...") or the file that cannot be opened ("T.log: cannot open the trace").
+Status mergeCandumpFiles(const std::vector<std::string>& paths,
+                         const std::function<void(const can::TraceRecord&)>& sink,
+                         std::uint64_t* nonMonotonic = nullptr);
+
+/// A trace the rebuild cannot read (a malformed line, a file that cannot be opened): the
+/// message of mergeCandumpFiles' Error.
+class TraceUnreadable : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
 
 /// A trace that contradicts the configuration (a CAN FD frame on a classic bus, SYNC at another
 /// period): refused, no session written.
@@ -134,7 +142,7 @@ struct TraceSessionOptions {
     std::vector<std::string> protectedInputs; ///< other inputs (the configuration) --out must not name
 };
 
-/// Reads the traces, rebuilds and writes the session with the Recorder. Throws CandumpError /
+/// Reads the traces, rebuilds and writes the session with the Recorder. Throws TraceUnreadable /
 /// std::runtime_error (trace: missing, not a regular file, the same file as --out),
 /// TraceContradiction, ConfigError (configuration), SessionError (output file). When no cycle
 /// had the drives enabled (report.started false) the output file is removed.

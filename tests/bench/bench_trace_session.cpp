@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 using namespace ns;
 
@@ -66,7 +67,9 @@ const Traces& traces()
                 r.paths.push_back(tr->path());
             }
         }
-        rig::mergeCandumpFiles(r.paths, [&](const can::TraceRecord& rec) { r.records.push_back(rec); });
+        const Status merged =
+            rig::mergeCandumpFiles(r.paths, [&](const can::TraceRecord& rec) { r.records.push_back(rec); });
+        if (!merged) throw std::runtime_error(merged.error().message());
         return r;
     }();
     return t;
@@ -78,7 +81,8 @@ void BM_ParseAndMerge(benchmark::State& state)
     std::uint64_t n = 0;
     for (auto _ : state) {
         n = 0;
-        rig::mergeCandumpFiles(t.paths, [&](const can::TraceRecord&) { ++n; });
+        if (!rig::mergeCandumpFiles(t.paths, [&](const can::TraceRecord&) { ++n; }))
+            state.SkipWithError("merge failed");
         benchmark::DoNotOptimize(n);
     }
     state.counters["records/s"] =

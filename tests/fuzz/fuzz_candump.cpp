@@ -14,11 +14,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     can::CandumpReader reader(in);
     can::TraceRecord r;
     for (;;) {
-        try {
-            if (!reader.next(r)) break;
-        } catch (const can::CandumpError&) {
+        const Result<bool> more = reader.next(r);
+        if (!more) {
+            NS_FUZZ_CHECK(!more.error().why.empty());
             continue; // a refused line: the reader goes on with the next one
         }
+        if (!*more) break;
         char buf[can::kMaxCandumpLine];
         const std::size_t n = can::formatCandumpFrame(r.frame, buf, sizeof buf);
         if (n == 0) continue;

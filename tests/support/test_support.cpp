@@ -64,6 +64,13 @@ Eigen::Vector3d mmVec(const Json& j)
     return Eigen::Vector3d(j[0].get<double>(), j[1].get<double>(), j[2].get<double>()) * 1e-3;
 }
 
+std::vector<can::TraceRecord> readTrace(const std::string& path)
+{
+    auto read = can::readCandumpFile(path);
+    if (!read) throw std::runtime_error(read.error().message());
+    return std::move(read).value();
+}
+
 int freeTcpPort()
 {
     const int fd = ::socket(AF_INET, SOCK_STREAM, 0);

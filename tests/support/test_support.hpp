@@ -1,6 +1,7 @@
 #pragma once
 // Helpers shared by the test executables.
 #include "core/config/json_reader.hpp"
+#include "hardware/can/candump_log.hpp"
 
 #include <Eigen/Core>
 #include <string>
@@ -24,6 +25,10 @@ ProcessResult runCli(const std::vector<std::string>& args, const std::string& st
 Json lastJson(const std::string& out);
 /// A JSON array [x, y, z] in millimetres as a vector in metres.
 Eigen::Vector3d mmVec(const Json& j);
+
+/// A candump file the test wrote (can::readCandumpFile); throws std::runtime_error with the
+/// reader's message when it cannot be read (the test fails with it).
+std::vector<can::TraceRecord> readTrace(const std::string& path);
 
 /// A TCP port on the loopback interface that was free a moment ago (bound to port 0, then closed).
 int freeTcpPort();

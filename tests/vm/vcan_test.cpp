@@ -357,17 +357,18 @@ void testLoopbackAndTracing()
         for (std::size_t i = 0; i < frames.size(); ++i)
             CHECK(receiveWithin(tb, f));
     }
-    try {
-        const auto sent = readCandumpFile("/tmp/a.log");
-        const auto received = readCandumpFile("/tmp/b.log");
-        CHECK(sent.size() == frames.size() && received.size() == frames.size());
-        for (std::size_t i = 0; i < frames.size() && i < sent.size() && i < received.size(); ++i) {
-            CHECK(sent[i].frame == frames[i] && received[i].frame == frames[i]);
-            CHECK(sent[i].interface == "vcan0" && sent[i].direction == TraceDirection::Tx);
-            CHECK(received[i].direction == TraceDirection::Rx);
-        }
-    } catch (const std::exception& e) {
-        CHECK_MSG(false, e.what());
+    const auto readSent = readCandumpFile("/tmp/a.log");
+    const auto readReceived = readCandumpFile("/tmp/b.log");
+    CHECK_MSG(readSent.ok(), readSent.ok() ? "" : readSent.error().message());
+    CHECK_MSG(readReceived.ok(), readReceived.ok() ? "" : readReceived.error().message());
+    if (!readSent.ok() || !readReceived.ok()) return;
+    const auto& sent = *readSent;
+    const auto& received = *readReceived;
+    CHECK(sent.size() == frames.size() && received.size() == frames.size());
+    for (std::size_t i = 0; i < frames.size() && i < sent.size() && i < received.size(); ++i) {
+        CHECK(sent[i].frame == frames[i] && received[i].frame == frames[i]);
+        CHECK(sent[i].interface == "vcan0" && sent[i].direction == TraceDirection::Tx);
+        CHECK(received[i].direction == TraceDirection::Rx);
     }
 }
 
