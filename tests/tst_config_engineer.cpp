@@ -6,6 +6,7 @@
 #include "core/config/engineer_config.hpp"
 #include "hardware/rig/rig_config.hpp"
 #include "support/test_support.hpp"
+#include "support/verify_ok.hpp"
 
 #include <QTemporaryDir>
 #include <QtTest>
@@ -38,6 +39,13 @@ std::string errorOf(const std::function<void()>& f)
         return e.what();
     }
     return {};
+}
+
+/// validateRigConfig's error message ("field: reason"), or empty when the configuration passes.
+std::string validationError(const Json& root)
+{
+    const auto check = rig::validateRigConfig(root);
+    return check.ok() ? std::string() : check.error().message();
 }
 
 } // namespace
@@ -164,20 +172,24 @@ private slots:
         QVERIFY2(msg.find("engineer.pin") != std::string::npos && msg.find("unknown key") != std::string::npos,
                  msg.c_str());
         // The whole-configuration validation runs the same section check.
-        msg = errorOf([&] { (void)rig::validateRigConfig(bad); });
+        msg = validationError(bad);
         QVERIFY2(msg.find("engineer.pin") != std::string::npos, msg.c_str());
         // No section: valid, and no engineer entry.
         root.erase("engineer");
         QVERIFY(!EngineerConfig::fromRoot(root).has_value());
-        QVERIFY(!rig::validateRigConfig(root).engineer.has_value());
+        const auto noEngineer = rig::validateRigConfig(root);
+        NS_VERIFY_OK(noEngineer);
+        QVERIFY(!noEngineer->engineer.has_value());
     }
 
     void wholeConfigValidation()
     {
         // Both shipped configurations pass; a field of every loader is checked by it.
-        QVERIFY(rig::validateRigConfig(defaultConfig()).engineer.has_value());
-        (void)rig::validateRigConfig(
-            parseJsonText(test::readFile(test::resourcePath("config/classic-can-rig.json")), "classic"));
+        const auto shipped = rig::validateRigConfig(defaultConfig());
+        NS_VERIFY_OK(shipped);
+        QVERIFY(shipped->engineer.has_value());
+        NS_VERIFY_OK(rig::validateRigConfig(
+            parseJsonText(test::readFile(test::resourcePath("config/classic-can-rig.json")), "classic")));
         const std::pair<const char*, Json> cases[] = {
             {"/master/chains/1/encoder_direction", 0},
             {"/slave/tilt_limit_deg", 500},
@@ -190,7 +202,7 @@ private slots:
             Json bad = defaultConfig();
             bad[Json::json_pointer(pointer)] = value;
             std::string field = std::string(pointer).substr(1);
-            const std::string msg = errorOf([&] { (void)rig::validateRigConfig(bad); });
+            const std::string msg = validationError(bad);
             QVERIFY2(!msg.empty(), pointer);
             // The error names the section of the edited field.
             const std::string section = field.substr(0, field.find('/'));

@@ -69,6 +69,13 @@ void forEachNumber(const Json& j, const std::string& path, std::vector<std::stri
             forEachNumber(j[i], path + "[" + std::to_string(i) + "]", out);
 }
 
+/// validateRigConfig's error message ("field: reason"), or empty when the configuration passes.
+std::string validationError(const Json& root)
+{
+    const auto check = rig::validateRigConfig(root);
+    return check.ok() ? std::string() : check.error().message();
+}
+
 } // namespace
 
 class TestConfigHostile : public QObject {
@@ -79,7 +86,7 @@ private slots:
     void shippedProfilesLoad()
     {
         for (const char* name : {"default-rig.json", "classic-can-rig.json"}) {
-            const std::string msg = errorOf([&] { (void)rig::validateRigConfig(shipped(name)); });
+            const std::string msg = validationError(shipped(name));
             QVERIFY2(msg.empty(), msg.c_str());
         }
     }
@@ -145,7 +152,7 @@ private slots:
         Json j = shipped();
         j["saftey"] = j["safety"];
         j.erase("safety");
-        const std::string msg = errorOf([&] { (void)rig::validateRigConfig(j); });
+        const std::string msg = validationError(j);
         QVERIFY2(contains(msg, "saftey") && contains(msg, "unknown key") && contains(msg, "did you mean \"safety\""),
                  msg.c_str());
         // The stack's own loader refuses it too (not only check-config).
@@ -157,12 +164,8 @@ private slots:
         // 14/16 (fuzz_config): {"": 1} said "invalid configuration: : unknown key; ..." (a blank
         // field). The empty key is named, at the root, nested, and in the parser's own path.
         const auto fieldOf = [](const Json& j) -> std::string {
-            try {
-                (void)rig::validateRigConfig(j);
-            } catch (const ConfigError& e) {
-                return e.field();
-            }
-            return "(accepted)";
+            const auto check = rig::validateRigConfig(j);
+            return check.ok() ? "(accepted)" : check.error().what;
         };
         QCOMPARE(fieldOf(Json::parse(R"({"": 1})")), std::string("\"\" (an empty key)"));
         QCOMPARE(fieldOf(Json::parse(R"({"sch~em": 1, "": {"x": 1}})")), std::string("\"\" (an empty key)"));
@@ -185,7 +188,7 @@ private slots:
             forEachObject(j, "", [&](Json& o, const std::string& p) {
                 if (p == target) o["bogus_setting"] = 1;
             });
-            const std::string msg = errorOf([&] { (void)rig::validateRigConfig(j); });
+            const std::string msg = validationError(j);
             const std::string field = target.empty() ? "bogus_setting" : target + ".bogus_setting";
             QVERIFY2(contains(msg, field) && (contains(msg, "unknown key") || contains(msg, "unknown field")),
                      (target + " -> " + msg).c_str());
@@ -204,12 +207,12 @@ private slots:
         for (const Json& bad : {Json(2), Json("1"), Json(1.0), Json(nullptr)}) {
             Json j = shipped();
             j["schema_version"] = bad;
-            const std::string msg = errorOf([&] { (void)rig::validateRigConfig(j); });
+            const std::string msg = validationError(j);
             QVERIFY2(contains(msg, "schema_version"), (bad.dump() + " -> " + msg).c_str());
         }
         Json j = shipped();
         j.erase("schema_version");
-        const std::string msg = errorOf([&] { (void)rig::validateRigConfig(j); });
+        const std::string msg = validationError(j);
         QVERIFY2(contains(msg, "schema_version") && contains(msg, "missing"), msg.c_str());
     }
 
@@ -217,17 +220,17 @@ private slots:
     {
         Json j = shipped();
         j["can"]["nodes"][0]["id"] = "010";
-        std::string msg = errorOf([&] { (void)rig::validateRigConfig(j); });
+        std::string msg = validationError(j);
         QVERIFY2(contains(msg, "can.nodes[0].id") && contains(msg, "leading zero"), msg.c_str());
         j["can"]["nodes"][0]["id"] = std::numeric_limits<std::uint64_t>::max();
-        msg = errorOf([&] { (void)rig::validateRigConfig(j); });
+        msg = validationError(j);
         QVERIFY2(contains(msg, "can.nodes[0].id") && contains(msg, "18446744073709551615") && !contains(msg, "-1 "),
                  msg.c_str());
         j["can"]["nodes"][0]["id"] = "0x99999999999999999999";
-        msg = errorOf([&] { (void)rig::validateRigConfig(j); });
+        msg = validationError(j);
         QVERIFY2(contains(msg, "does not fit"), msg.c_str());
         j["can"]["nodes"][0]["id"] = "0x01";
-        QVERIFY(errorOf([&] { (void)rig::validateRigConfig(j); }).empty());
+        QVERIFY(validationError(j).empty());
     }
 
     void everyNumberReplacedByTextIsNamed()
@@ -240,7 +243,7 @@ private slots:
         for (const std::string& p : paths) {
             Json j = base;
             j[Json::json_pointer(jsonPointerOf(p))] = "abc";
-            const std::string msg = errorOf([&] { (void)rig::validateRigConfig(j); });
+            const std::string msg = validationError(j);
             QVERIFY2(!msg.empty() && !contains(msg, "ESCAPED") && !contains(msg, "json.exception"),
                      (p + " -> " + msg).c_str());
             QVERIFY2(contains(msg, p), (p + " -> " + msg).c_str());

@@ -120,18 +120,29 @@ int run(CommandContext& ctx)
 
     rig::RigConfigCheck check;
     std::string rigName;
+    Error problem;
     try {
         const Json root = loadConfigJson(o);
-        check = rig::validateRigConfig(root); // the same checks the stack runs
+        auto checked = rig::validateRigConfig(root); // the same checks the stack runs
+        if (checked)
+            check = std::move(checked).value();
+        else
+            problem = checked.error();
         if (root.contains("rig_name") && root["rig_name"].is_string()) rigName = root["rig_name"].get<std::string>();
-    } catch (const ConfigError& e) {
+    } catch (const ConfigError& e) { // reading and parsing the file (loadConfigJson)
+        problem = Error{e.field(), e.reason()};
+    }
+    if (!problem.what.empty() || !problem.why.empty()) {
         if (json) {
-            ctx.out << Json{{"config", path}, {"ok", false}, {"error", {{"field", e.field()}, {"reason", e.reason()}}}}
+            ctx.out << Json{{"config", path},
+                            {"ok", false},
+                            {"error", {{"field", problem.what}, {"reason", problem.why}}}}
                            .dump()
                     << "\n";
         }
-        ctx.err << "needlesteer check-config: invalid configuration: " << e.what();
-        if (std::string(e.what()).find(path) == std::string::npos) ctx.err << " (in " << path << ")";
+        const std::string message = problem.message();
+        ctx.err << "needlesteer check-config: invalid configuration: " << message;
+        if (message.find(path) == std::string::npos) ctx.err << " (in " << path << ")";
         ctx.err << "\n";
         return kExitRefused;
     }

@@ -54,8 +54,12 @@ int run(CommandContext& ctx)
         const std::vector<ConfigChange> changes{{"engineer", oldEntry, entry.toJson()}};
         const std::string updated = applyChangesToText(text, changes, *path);
         // The file written is one the loaders accept.
-        const rig::RigConfigCheck check = rig::validateRigConfig(parseJsonText(updated, *path));
-        if (!check.engineer || !check.engineer->verifyPin(pin))
+        const auto check = rig::validateRigConfig(parseJsonText(updated, *path));
+        if (!check) {
+            ctx.err << "needlesteer set-engineer-pin: " << check.error().message() << "\n";
+            return kExitRefused;
+        }
+        if (!check->engineer || !check->engineer->verifyPin(pin))
             throw ConfigError("engineer", "the stored PIN does not verify");
         // The audit log names the change, never the PIN: old and new hash entries. It is written
         // before the new file is put in force: a change that cannot be audited is not made.

@@ -481,11 +481,8 @@ void CalibrationModel::revalidate()
 {
     problem_.reset();
     if (staged_.empty()) return;
-    try {
-        (void)rig::validateRigConfig(candidate());
-    } catch (const ConfigError& e) {
-        problem_ = CalibrationProblem{e.field(), e.reason()};
-    }
+    if (const auto check = rig::validateRigConfig(candidate()); !check)
+        problem_ = CalibrationProblem{check.error().what, check.error().why};
 }
 
 std::vector<ConfigChange> CalibrationModel::changes() const
@@ -505,11 +502,9 @@ std::vector<ConfigChange> CalibrationModel::save(const std::string& who, std::ch
     const std::vector<ConfigChange> list = changes();
     if (list.empty()) return list;
     const Json next = candidate();
-    try {
-        (void)rig::validateRigConfig(next); // the same checks the loaders run
-    } catch (const ConfigError& e) {
-        problem_ = CalibrationProblem{e.field(), e.reason()};
-        throw;
+    if (const auto check = rig::validateRigConfig(next); !check) { // the same checks the loaders run
+        problem_ = CalibrationProblem{check.error().what, check.error().why};
+        throw ConfigError(check.error().what, check.error().why);
     }
     // The file as it is now (its key order and any section the console does not edit).
     const std::string text = applyChangesToText(readConfigText(path_), list, path_);

@@ -5,7 +5,9 @@
 
 namespace ns::rig {
 
-RigConfigCheck validateRigConfig(const Json& root)
+namespace {
+
+RigConfigCheck validate(const Json& root)
 {
     checkConfigRoot(root);
     const JsonReader top(root, "");
@@ -16,6 +18,17 @@ RigConfigCheck validateRigConfig(const Json& root)
     if (top.has("phantom")) (void)sim::PhantomParams::fromJson(top.object("phantom"));
     check.engineer = EngineerConfig::fromRoot(root);
     return check;
+}
+
+} // namespace
+
+Result<RigConfigCheck> validateRigConfig(const Json& root)
+{
+    try {
+        return validate(root); // the section readers throw ConfigError; it ends here
+    } catch (const ConfigError& e) {
+        return Error{e.field(), e.reason()};
+    }
 }
 
 } // namespace ns::rig

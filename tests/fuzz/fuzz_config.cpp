@@ -14,11 +14,8 @@ namespace {
 
 void validate(const Json& root)
 {
-    try {
-        (void)rig::validateRigConfig(root);
-    } catch (const ConfigError& e) {
-        NS_FUZZ_CHECK(!e.field().empty() && !e.reason().empty());
-    }
+    if (const auto check = rig::validateRigConfig(root); !check)
+        NS_FUZZ_CHECK(!check.error().what.empty() && !check.error().why.empty());
     try {
         (void)ControlConfig::fromJson(root); // the stack reads the control sections on its own
     } catch (const ConfigError& e) {
