@@ -66,7 +66,10 @@ void ControlLoop::runCycle(const CycleInfo& info)
     while (commands_.pop(c))
         cycle_.handle(c, t);
     snap_.loop = thread_->statsSnapshot();
-    cycle_.setOverrunStreak(std::max(snap_.loop.overrunStreak, stallPeriods_));
+    // In simulated time a cycle that took longer than a period of wall-clock time (a slow or
+    // loaded machine, a sanitizer build) overran nothing: the world waited for it. Only the
+    // injected stall's periods count there; the stats still show the compute time it took.
+    cycle_.setOverrunStreak(simulated_ ? stallPeriods_ : std::max(snap_.loop.overrunStreak, stallPeriods_));
     // The watchdog's measure: how much later than one period after the previous cycle this one
     // woke (a whole stall shows here even when the thread then skips the lost periods).
     double late = stallPeriods_ * info.period;
