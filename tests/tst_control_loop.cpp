@@ -10,6 +10,7 @@
 #include <QTemporaryDir>
 #include <QtTest>
 #include <atomic>
+#include <chrono>
 #include <thread>
 
 using namespace ns;
@@ -284,6 +285,32 @@ private slots:
         reason = firstFaultReason(loop);
         QVERIFY2(reason.find("rig-io-error, write failed") != std::string::npos, reason.c_str());
         QCOMPARE(loop.rigErrors(), std::uint64_t{3});
+    }
+
+    void slowCyclesInSimulatedTimeAreNoOverrunFault()
+    {
+        // A loaded machine or a sanitizer build: every cycle takes longer than a period of wall
+        // clock. In simulated time the world waits for the controller, so that is no overrun;
+        // before the fix this run latched loop-overrun-streak after five such cycles.
+        sim::SimStack stack(config());
+        NS_VERIFY_OK(stack.boot());
+        PeriodicThreadOptions options;
+        options.timeMode = LoopTimeMode::Simulated;
+        options.maxCycles = 40;
+        options.statsPublishEvery = 1;
+        ControlLoop loop(stack.rig(), stack.cycle(), options);
+        const auto slow = std::chrono::duration<double>(2.5 * stack.period());
+        loop.setBeforeCycle([&](const CycleInfo&) {
+            stack.advanceWorld();
+            std::this_thread::sleep_for(slow);
+        });
+        loop.start();
+        loop.join();
+        const ControlSnapshot s = loop.snapshot();
+        QVERIFY2(s.loop.deadlineMisses >= 30, std::to_string(s.loop.deadlineMisses).c_str()); // measured...
+        QVERIFY(!hasFault(s, FaultKind::LoopOverrun));                                        // ...not a fault
+        QCOMPARE(static_cast<int>(s.state), static_cast<int>(SafetyState::Ready));
+        QCOMPARE(firstFaultReason(loop), std::string());
     }
 
     void refusesToEngageWhenMisaligned()
