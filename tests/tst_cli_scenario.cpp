@@ -1,20 +1,12 @@
 // needlesteer scenario: the paper's three experiments through the whole stack, their summaries'
 // keys and figures, and every injectable fault reaching its documented safe state.
+#include "support/sanitizer.hpp"
 #include "support/test_support.hpp"
 
 #include <QTemporaryDir>
 #include <QtTest>
 #include <fstream>
 #include <nlohmann/json.hpp>
-
-// Under ThreadSanitizer (scripts/sanitize.sh tsan-cli) the CLI runs 5-15x slower: the long slow
-// insertions outlast the test's time limit and the real-time-paced run misses its pace, so those
-// cases skip there (races are what that run checks; the normal and ASan builds run them).
-#if defined(__SANITIZE_THREAD__)
-constexpr bool kThreadSanitizer = true;
-#else
-constexpr bool kThreadSanitizer = false;
-#endif
 
 using Json = nlohmann::json;
 
@@ -182,7 +174,7 @@ private slots:
     }
     void slowInsertionIntoTheAlmondHasNoSpuriousPunctures()
     {
-        if (kThreadSanitizer) QSKIP("a long run: beyond the time limit under ThreadSanitizer's slowdown");
+        if (ns::test::kThreadSanitizer) QSKIP("a long run: beyond the time limit under ThreadSanitizer's slowdown");
         QFETCH(QString, handleSpeed);
         QFETCH(QString, handRate);
         QFETCH(QString, depth);
@@ -364,7 +356,7 @@ private slots:
 
     void realTimePacedRunReportsPeriodError()
     {
-        if (kThreadSanitizer) QSKIP("real-time paced: not under ThreadSanitizer's slowdown");
+        if (ns::test::kThreadSanitizer) QSKIP("real-time paced: not under ThreadSanitizer's slowdown");
         // --speed 4: 4 kHz real-time pacing of the 1 kHz simulated rig; the period error is measured.
         const Json s = run({"insertion", "--speed", "4"});
         QVERIFY(!s.is_null());

@@ -1,5 +1,7 @@
 #include "support/test_support.hpp"
 
+#include "support/sanitizer.hpp"
+
 #include <QProcess>
 #include <QStringList>
 #include <fstream>
@@ -36,10 +38,12 @@ ProcessResult runCli(const std::vector<std::string>& args, const std::string& st
     }
     p.write(stdinText.data(), static_cast<qint64>(stdinText.size()));
     p.closeWriteChannel();
-    if (!p.waitForFinished(timeoutMs)) {
+    // The CLI of a sanitizer build runs several times slower: the same run gets more time.
+    const int limitMs = timeoutMs * kSlowdown;
+    if (!p.waitForFinished(limitMs)) {
         p.kill();
         p.waitForFinished();
-        r.err = "timed out";
+        r.err = "timed out after " + std::to_string(limitMs) + " ms";
         return r;
     }
     r.exitCode = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;

@@ -15,7 +15,8 @@ struct ProcessResult {
     std::string out;
     std::string err;
 };
-/// Runs the `needlesteer` CLI with arguments and standard input; waits at most timeoutMs.
+/// Runs the `needlesteer` CLI with arguments and standard input; waits at most timeoutMs (times
+/// kSlowdown in a sanitizer build, support/sanitizer.hpp).
 ProcessResult runCli(const std::vector<std::string>& args, const std::string& stdinText = {}, int timeoutMs = 60000);
 
 } // namespace ns::test
