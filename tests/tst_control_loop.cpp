@@ -287,6 +287,59 @@ private slots:
         QCOMPARE(loop.rigErrors(), std::uint64_t{3});
     }
 
+    void retractingOutReturnsToAlignWithoutARefusal()
+    {
+        // Engage, insert 4 mm, Retract, the hand back until the needle is out: the supervisor goes
+        // Retract -> Align by itself, and nothing on the way is refused (before the fix its
+        // automatic retract-complete was refused once, and the operator read "Refused").
+        sim::SimStack stack(config());
+        NS_VERIFY_OK(stack.boot());
+        const double handle0 = stack.simRig().groundTruth().handlePosition;
+        double handle = handle0;
+        int phase = 0;
+        double maxDepth = 0;
+        const double period = stack.period();
+        stack.setWorldHook([&](double t) {
+            ControlLoop& loop = stack.loop();
+            const ControlSnapshot snap = loop.snapshot();
+            maxDepth = std::max(maxDepth, snap.sample.needleDepth);
+            if (phase == 0 && t > 0.05) {
+                loop.sendCommand({OperatorAction::Engage});
+                phase = 1;
+            } else if (phase == 1 && t > 0.3) {
+                loop.sendCommand({OperatorAction::SelectInsert});
+                phase = 2;
+            } else if (phase == 2) {
+                handle += 0.010 * period; // needle 5 mm/s
+                stack.simRig().virtualOperator().setTargetPose(Vec3::Zero(), handle);
+                if (snap.sample.needleDepth > 0.004) {
+                    loop.sendCommand({OperatorAction::SelectRetract});
+                    phase = 3;
+                }
+            } else if (phase == 3) {
+                handle = std::max(handle0 - 0.002, handle - 0.010 * period);
+                stack.simRig().virtualOperator().setTargetPose(Vec3::Zero(), handle);
+                if (snap.state == SafetyState::Align || t > 6) phase = 4;
+            } else if (phase == 4) {
+                loop.requestStop();
+            }
+        });
+        stack.start();
+        stack.loop().join();
+        QVERIFY2(maxDepth > 0.004, std::to_string(maxDepth).c_str());
+        QCOMPARE(static_cast<int>(stack.loop().snapshot().state), static_cast<int>(SafetyState::Align));
+        SessionEvent e;
+        bool retractToAlign = false;
+        while (stack.loop().events().pop(e)) {
+            const std::string reason = e.reason;
+            QVERIFY2(reason.find("refused") == std::string::npos, reason.c_str());
+            if (e.kind == SessionEventKind::StateTransition && e.from == static_cast<int>(SafetyState::Retract) &&
+                e.to == static_cast<int>(SafetyState::Align))
+                retractToAlign = true;
+        }
+        QVERIFY(retractToAlign);
+    }
+
     void slowCyclesInSimulatedTimeAreNoOverrunFault()
     {
         // A loaded machine or a sanitizer build: every cycle takes longer than a period of wall

@@ -392,7 +392,10 @@ void ControlCycle::syncTeleopWithSupervisor(double time)
         teleop_.disengage();
         forceControl_.stop();
     }
-    if (s == SafetyState::Retract && needleDepth_ <= config_.control.safety.retractedDepth) {
+    // Asked once the supervisor has seen the needle out (its depth is the last update's): asked on
+    // this cycle's fresh depth it was refused "not allowed in this state" one cycle before it was
+    // accepted, and that refusal reached the operator's Notice at every retraction.
+    if (s == SafetyState::Retract && supervisor_.needleRetracted()) {
         if (supervisor_.request(SafetyTrigger::RetractComplete, time).accepted) {
             teleop_.setMode(TeleopMode::Align, teleopInput());
         }

@@ -241,6 +241,9 @@ public:
     const SafetyOutputs& update(const SafetyInputs& in);
 
     SafetyState state() const { return state_; }
+    /// The needle counts as out of the body (depth at most safety.retracted_depth_mm) in the
+    /// depth of the last update(): the fact the NeedleRetracted guards of the table check.
+    bool needleRetracted() const { return needleDepth_ <= config_.retractedDepth; }
     const SafetyOutputs& outputs() const { return out_; }
     const SafetyConfig& config() const { return config_; }
 
