@@ -19,7 +19,8 @@ struct ProcessResult {
     std::string out;
     std::string err;
 };
-/// Runs the `needlesteer` CLI with arguments and standard input; waits at most timeoutMs.
+/// Runs the `needlesteer` CLI with arguments and standard input; waits at most timeoutMs (times
+/// kSlowdown in a sanitizer build, support/sanitizer.hpp).
 ProcessResult runCli(const std::vector<std::string>& args, const std::string& stdinText = {}, int timeoutMs = 60000);
 /// The last line of a command's output, parsed as JSON (the summary line of `--json` output).
 Json lastJson(const std::string& out);
