@@ -16,7 +16,7 @@ set(TEST_AREAS
   ui_gl_diagnostics ui_gl_main_window ui_gl_recording ui_gl_replay ui_gl_report_snapshot
   ui_gl_views ui_gl_watchdog ui_panels ui_replay ui_report ui_targeting_view virtual_bus
   cli_image cli_plan imaging_registration imaging_volume phantom_image planning ui_slice_view
-  igtl_codec igtl_console igtl_feed igtl_server cli_igtl)
+  igtl_codec igtl_console igtl_feed igtl_plan_review igtl_server cli_igtl)
 # libopenigtlink 1.11 (Debian's libopenigtlink-dev): the reference the igtl_* tests check the
 # project's own codec against. Its config file defines variables only; one interface target here.
 find_package(OpenIGTLink REQUIRED NO_MODULE)
@@ -33,7 +33,7 @@ target_compile_definitions(needlesteer_test_support PUBLIC
   NEEDLESTEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 foreach(area IN LISTS TEST_AREAS)
   set(src ${CMAKE_CURRENT_SOURCE_DIR}/tst_${area}.cpp)
-  if(area MATCHES "^ui_" AND NOT NEEDLESTEER_BUILD_UI)
+  if((area MATCHES "^ui_" OR area STREQUAL "igtl_plan_review") AND NOT NEEDLESTEER_BUILD_UI)
     continue()
   endif()
   add_executable(test_${area} ${src})
@@ -69,6 +69,10 @@ foreach(area IN LISTS TEST_AREAS)
   endif()
   if(area STREQUAL "igtl_console")
     target_link_libraries(test_${area} PRIVATE needlesteer_app) # the console's options and stack, no widgets
+  endif()
+  if(area STREQUAL "igtl_plan_review")
+    # The plan review panel (plain widgets, offscreen) wired as the console wires it; no 3D view.
+    target_link_libraries(test_${area} PRIVATE needlesteer_console_window)
   endif()
   if(area STREQUAL "guidance")
     target_link_libraries(test_${area} PRIVATE needlesteer_app) # app/console/guidance: plain maths, label unit

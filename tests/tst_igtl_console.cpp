@@ -1,12 +1,14 @@
 // The console's OpenIGTLink link without widgets: needlesteer-console's --igtl / --igtl-rate
 // options (app/console/console_options) and ConsoleStack with options.igtl (app/console/igtl_link):
 // a client gets the live needle pose from the simulated rig's loop at the send rate; a target
-// sent in the planning step waits for the clinician ("awaiting-confirm"), never applied by
-// itself; a malformed one is refused with the reason; a port in use becomes a warning.
+// sent in the planning step waits for the clinician ("awaiting-confirm") in the stack's plan
+// review (app/console/plan_review), never applied by itself; a malformed one is refused with the reason; a port in use
+// becomes a warning.
 #include "app/console/console_controller.hpp"
 #include "app/console/console_options.hpp"
 #include "app/console/console_stack.hpp"
 #include "app/console/igtl_link.hpp"
+#include "app/console/plan_review.hpp"
 #include "core/config/config_paths.hpp"
 #include "hardware/igtl/igtl_codec.hpp"
 #include "hardware/igtl/igtl_framer.hpp"
@@ -146,10 +148,16 @@ void TstIgtlConsole::liveStackServesAndHoldsPlans()
     const auto refused = c.statusFor("ImageToRobot");
     QVERIFY(refused.has_value());
     QCOMPARE(refused->errorName, std::string("malformed"));
-    const auto plans = stack.igtl()->pendingPlans();
+    stack.controller()->poll(); // the review takes the link's plans at the controller's poll
+    const auto& plans = stack.planReview()->held();
     QCOMPARE(plans.size(), std::size_t{1});
-    QCOMPARE(plans[0].message.header.device, std::string("TargetToRobot"));
+    QCOMPARE(plans[0].device, std::string("TargetToRobot"));
+    QCOMPARE(plans[0].kind, app::PlanKind::TargetToRobot);
+    QVERIFY2(plans[0].peer.rfind("127.0.0.1:", 0) == 0, plans[0].peer.c_str());
+    QVERIFY((plans[0].target - Vec3(0.006, -0.004, -0.04)).norm() < 1e-6);
+    QVERIFY2(plans[0].check.rfind("reachable", 0) == 0, plans[0].check.c_str());
     QCOMPARE(stack.igtl()->stats().plansRefused, std::uint64_t{1});
+    QCOMPARE(stack.igtl()->stats().plansReceived, std::uint64_t{2});
     c.read(200);
     QVERIFY(!stack.controller()->snapshot().targetSet); // held for the clinician, not applied
     stack.stop();

@@ -18,7 +18,7 @@ find_package(VTK REQUIRED COMPONENTS
 find_package(X11 REQUIRED)
 set(CMAKE_AUTOMOC ON)
 # Explicit source list (a new file is added here); ui/report/ is its own target. The headers
-# with no .cpp (guidance_view.hpp, view_state.hpp, slice_view_state.hpp) are plain structs.
+# with no .cpp (guidance_view.hpp, view_state.hpp, slice_view_state.hpp, plan_review_state.hpp) are plain structs.
 add_library(needlesteer_ui STATIC
   accessible_label.cpp
   demo_scenario.cpp
@@ -31,6 +31,7 @@ add_library(needlesteer_ui STATIC
   master_scene.cpp
   min_max_series.cpp
   phantom_geometry.cpp
+  plan_review_panel.cpp
   procedure_panel.cpp
   replay_events.cpp
   report_snapshot.cpp

@@ -11,6 +11,7 @@ add_library(needlesteer_app STATIC
   guidance.cpp guidance.hpp
   igtl_link.cpp igtl_link.hpp
   operator_text.cpp operator_text.hpp
+  plan_review.cpp plan_review.hpp
   session_recording.cpp session_recording.hpp
   view_state_builder.cpp view_state_builder.hpp)
 target_link_libraries(needlesteer_app PUBLIC needlesteer_hardware needlesteer_igtl_feed Qt6::Core PRIVATE needlesteer_warnings)

@@ -3,6 +3,7 @@
 #include "app/console/console_controller.hpp"
 #include "app/console/guidance.hpp"
 #include "app/console/igtl_link.hpp"
+#include "app/console/plan_review.hpp"
 #include "hardware/can/loopback_transport.hpp"
 #include "hardware/can/socketcan_transport.hpp"
 #include "hardware/rig/rig_stack.hpp"
@@ -109,6 +110,12 @@ template <class Stack> void ConsoleStack::startLoop(Stack& stack, const Json& co
     controller_->setGuidanceParams(guidanceParamsFrom(stack.cycle().config()));
     controller_->setRecording(recording_.get());
     startIgtl(stack.loop(), stack.cycle().config());
+    if (igtl_) {
+        planReview_ = std::make_unique<PlanReview>(*igtl_, *controller_, recording_.get());
+        ConsoleController* c = controller_.get();
+        PlanReview* review = planReview_.get();
+        QObject::connect(c, &ConsoleController::polled, review, [c, review] { review->poll(c->snapshot()); });
+    }
 }
 
 void ConsoleStack::startIgtl(const ControlLoop& loop, const ControlCycleConfig& cycle)
@@ -192,6 +199,7 @@ Status ConsoleStack::startHardware(const Json& config)
 void ConsoleStack::stop()
 {
     if (!active()) return;
+    planReview_.reset();
     igtl_.reset(); // its thread reads the loop's snapshot
     if (controller_) controller_->stop();
     if (sim_) sim_->stop();

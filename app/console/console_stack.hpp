@@ -29,6 +29,7 @@ namespace ns::app {
 
 class ConsoleController;
 class IgtlLink;
+class PlanReview;
 
 struct ConsoleStackOptions {
     LoopTimeMode timeMode = LoopTimeMode::RealTime;
@@ -81,6 +82,9 @@ public:
     SessionRecording* recording() const { return recording_.get(); }
     /// The OpenIGTLink link (options.igtl), null when off or when it could not listen (warnings()).
     IgtlLink* igtl() const { return igtl_.get(); }
+    /// The clinician's review of the plans the link received (app/console/plan_review), polled
+    /// with the controller; null when the link is off.
+    PlanReview* planReview() const { return planReview_.get(); }
     /// The simulated hand's handle position before the loop ran (m; 0 on the real rig).
     double initialHandlePosition() const { return handle0_; }
     /// Operator notes: stored in the running session and carried to the session of the next start.
@@ -100,7 +104,8 @@ private:
     std::unique_ptr<Hardware> hw_;
     std::unique_ptr<SessionRecording> recording_;
     std::unique_ptr<ConsoleController> controller_;
-    std::unique_ptr<IgtlLink> igtl_; // reads the loop's snapshot: reset before the stack
+    std::unique_ptr<IgtlLink> igtl_;         // reads the loop's snapshot: reset before the stack
+    std::unique_ptr<PlanReview> planReview_; // uses igtl_, controller_ and recording_: reset first
     std::vector<std::string> warnings_;
     double handle0_ = 0;
 };

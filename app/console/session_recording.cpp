@@ -157,6 +157,16 @@ void SessionRecording::setOperatorNotes(const std::string& notes)
     if (recorder_) recorder_->setOperatorNotes(notes);
 }
 
+void SessionRecording::recordNavigation(double time, const std::string& text)
+{
+    if (!recorder_) return;
+    SessionEvent e;
+    e.time = time;
+    e.kind = SessionEventKind::Note;
+    e.setReason(text.c_str());
+    recorder_->addEvent(e);
+}
+
 SampleSource& SessionRecording::displaySamples()
 {
     if (recorder_) return *displaySamples_;

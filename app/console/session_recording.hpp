@@ -63,6 +63,9 @@ public:
     /// GUI thread: every event the display drains (target reached is an event).
     void observeEvent(const SessionEvent& event);
     void setOperatorNotes(const std::string& notes);
+    /// The navigation link's log (app/console/plan_review): a Note event at `time` (s), its text
+    /// starting "navigation link " (at most 119 bytes are kept). Any non-real-time thread.
+    void recordNavigation(double time, const std::string& text);
     const std::string& operatorNotes() const { return notes_; }
 
     /// What the display drains: the copies (recording) or the loop's rings (not recording).

@@ -1,6 +1,7 @@
 #include "app/window/console_application.hpp"
 
 #include "app/console/console_controller.hpp"
+#include "app/console/plan_review.hpp"
 #include "app/window/console_geometry.hpp"
 #include "app/window/console_runtime.hpp"
 #include "app/window/engineer_access.hpp"
@@ -329,6 +330,15 @@ void ConsoleApplication::attachImages()
     ImageGuidance* images = images_.get();
     QObject::connect(controller, &ConsoleController::polled, images,
                      [images, controller] { images->setSlaveState(controller->viewState().slave); });
+    if (PlanReview* review = runtime_->planReview()) {
+        // Targets sent in the image frame go through the console's registration (unless one was received).
+        QObject::connect(controller, &ConsoleController::polled, review, [images, review] {
+            const ui::ImageViewState& s = images->state();
+            review->setConsoleRegistration(
+                s.registered ? std::optional(rasToRobotFromLps(s.imageToRobot.rotation, s.imageToRobot.translation))
+                             : std::nullopt);
+        });
+    }
     if (sim::SimStack* sim = runtime_->simStack()) {
         const sim::PhantomParams phantom =
             sim::PhantomParams::fromJson(JsonReader(sim->config(), "").object("phantom"));

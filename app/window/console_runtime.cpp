@@ -1,11 +1,13 @@
 #include "app/window/console_runtime.hpp"
 
 #include "app/console/console_controller.hpp"
+#include "app/console/plan_review.hpp"
 #include "app/window/console_window.hpp"
 #include "hardware/rig/rig_stack.hpp"
 #include "hardware/sim/sim_stack.hpp"
 #include "ui/diagnostics_panel.hpp"
 #include "ui/main_window.hpp"
+#include "ui/plan_review_panel.hpp"
 #include "ui/virtual_master_dock.hpp"
 
 #include <QDockWidget>
@@ -40,6 +42,7 @@ bool ConsoleRuntime::start(const Json& config)
     else if (hand_)
         hand_->hide(); // the operator's hand is the real master here
     connectDiagnostics();
+    attachPlanReview();
     controller->poll();
     controller->start();
     config_ = config;
@@ -83,6 +86,28 @@ void ConsoleRuntime::connectDiagnostics()
     ConsoleController* controller = stack_.controller();
     connect(controller, &ConsoleController::polled, panel,
             [panel, controller] { panel->update(controller->snapshot()); });
+}
+
+void ConsoleRuntime::attachPlanReview()
+{
+    PlanReview* review = stack_.planReview();
+    if (!review) {
+        if (planDock_) planDock_->hide();
+        return;
+    }
+    if (!planDock_) {
+        planDock_ = new QDockWidget(tr("Navigation plans"), &window_);
+        planDock_->setObjectName(QStringLiteral("navigationPlansDock"));
+        planPanel_ = new ui::PlanReviewPanel(planDock_);
+        planDock_->setWidget(planPanel_);
+        window_.addWindowDock(planDock_, QSize(720, 320));
+    }
+    connectPlanReview(*review, *planPanel_);
+    QDockWidget* dock = planDock_;
+    connect(review, &PlanReview::planArrived, dock, [dock] {
+        dock->show();
+        dock->raise();
+    });
 }
 
 void ConsoleRuntime::stop()

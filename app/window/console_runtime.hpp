@@ -16,9 +16,12 @@
 #include <string>
 #include <vector>
 
+class QDockWidget;
+
 namespace ns::ui {
 class DiagnosticsPanel;
 class MainWindow;
+class PlanReviewPanel;
 class VirtualMasterDock;
 } // namespace ns::ui
 
@@ -56,6 +59,12 @@ public:
     ui::VirtualMasterDock* virtualMaster() const { return hand_; }
     /// The engineer dock's panel (created at the first start; owned by the window).
     ui::DiagnosticsPanel* diagnostics() const { return diagnostics_; }
+    /// The review of plans received over OpenIGTLink (null when the link is off or stopped), and
+    /// its panel: the "Navigation plans" window dock, made at the first start with the link,
+    /// shown when a plan arrives (and from the View menu).
+    PlanReview* planReview() const { return stack_.planReview(); }
+    ui::PlanReviewPanel* planReviewPanel() const { return planPanel_; }
+    QDockWidget* planReviewDock() const { return planDock_; }
     /// The running session's recording (null when not recording or stopped).
     SessionRecording* recording() const { return stack_.recording(); }
     /// Operator notes (File > Session notes...): stored in the running session and carried to the
@@ -74,12 +83,15 @@ signals:
 private:
     void connectHand();
     void connectDiagnostics();
+    void attachPlanReview();
 
     ui::MainWindow& window_;
     ConsoleStack stack_;
     Json config_;
     ui::VirtualMasterDock* hand_ = nullptr;       ///< owned by the window
     ui::DiagnosticsPanel* diagnostics_ = nullptr; ///< owned by the window (in an engineer dock)
+    QDockWidget* planDock_ = nullptr;             ///< owned by the window
+    ui::PlanReviewPanel* planPanel_ = nullptr;    ///< in planDock_
     QMetaObject::Connection handConnection_;
     std::string error_;
 };

@@ -36,9 +36,9 @@ std::string number(double v)
 
 } // namespace
 
-void SnapshotFeed::setRegistration(const Transform& imageToRobot)
+void SnapshotFeed::setRegistration(std::optional<Transform> imageToRobot)
 {
-    registration_ = imageToRobot;
+    registration_ = std::move(imageToRobot);
 }
 
 void SnapshotFeed::encode(const ControlSnapshot& s, std::vector<std::uint8_t>& out)

@@ -35,8 +35,8 @@ class SnapshotFeed {
 public:
     /// Appends the messages for `s` (see above) to `out`.
     void encode(const ControlSnapshot& s, std::vector<std::uint8_t>& out);
-    /// The image-to-robot registration to stream as ImageToRobot (from the image guidance).
-    void setRegistration(const Transform& imageToRobot);
+    /// The image-to-robot registration to stream as ImageToRobot (none: not sent).
+    void setRegistration(std::optional<Transform> imageToRobot);
 
 private:
     void encodeChanges(const ControlSnapshot& s, std::vector<std::uint8_t>& out);

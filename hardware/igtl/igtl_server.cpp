@@ -45,6 +45,7 @@ std::uint64_t bodySizeAt(std::span<const std::uint8_t> header)
 struct IgtlServer::Client {
     std::uint64_t id = 0;
     int fd = -1;
+    std::string peer; // "ADDRESS:PORT"
     StreamFramer framer;
     std::deque<std::vector<std::uint8_t>> queue;
     std::size_t queuedBytes = 0;
@@ -273,7 +274,9 @@ void IgtlServer::enqueue(Client& c, std::span<const std::uint8_t> messages)
 void IgtlServer::acceptClients()
 {
     for (;;) {
-        const int fd = ::accept4(listenFd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+        sockaddr_in from{};
+        socklen_t fromLen = sizeof from;
+        const int fd = ::accept4(listenFd_, reinterpret_cast<sockaddr*>(&from), &fromLen, SOCK_NONBLOCK | SOCK_CLOEXEC);
         if (fd < 0) return;
         if (clients_.size() >= config_.maxClients) {
             ++refused_; // before the close the client sees
@@ -287,6 +290,9 @@ void IgtlServer::acceptClients()
         auto c = std::make_unique<Client>(config_.limits);
         c->id = nextClientId_++;
         c->fd = fd;
+        char address[INET_ADDRSTRLEN] = "?";
+        ::inet_ntop(AF_INET, &from.sin_addr, address, sizeof address);
+        c->peer = std::string(address) + ":" + std::to_string(ntohs(from.sin_port));
         clients_.push_back(std::move(c));
         ++accepted_;
         clientCount_ = clients_.size();
@@ -317,7 +323,7 @@ void IgtlServer::readClient(Client& c)
             } else if (received_.size() >= config_.receivedCapacity) {
                 ++receivedDropped_;
             } else {
-                received_.push_back({c.id, std::move(m)});
+                received_.push_back({c.id, c.peer, std::move(m)});
                 ++receivedCount_;
             }
         }

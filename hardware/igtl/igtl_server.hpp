@@ -40,6 +40,7 @@ struct ServerConfig {
 /// One message from a client, for the application.
 struct ReceivedMessage {
     std::uint64_t clientId = 0;
+    std::string peer; ///< the client's address, "127.0.0.1:40512"
     Message message;
 };
 

@@ -1,0 +1,344 @@
+// The clinician's side of the OpenIGTLink link (issue 13): libopenigtlink's own ClientSocket and
+// TransformMessage / StatusMessage (not the project's code) send plans to a running console stack
+// (simulated rig, real-time loop); the plan review (app/console/plan_review) holds them and the
+// real PlanReviewPanel's buttons, clicked with QTest, apply or reject them. Nothing received moves
+// the robot: the slave's commanded pose stays as it was until the clinician applies, and applying
+// only sets the target (the rig stays Ready: the operator still engages). Reject and stale answers,
+// TargetToImage through the registration (none: "no-registration"), and the session's record.
+#include "app/console/console_controller.hpp"
+#include "app/console/console_stack.hpp"
+#include "app/console/igtl_link.hpp"
+#include "app/console/plan_review.hpp"
+#include "app/window/console_window.hpp"
+#include "core/config/config_paths.hpp"
+#include "core/session/session_reader.hpp"
+#include "support/test_support.hpp"
+#include "support/verify_ok.hpp"
+#include "ui/plan_review_panel.hpp"
+
+#include <QLabel>
+#include <QPushButton>
+#include <QTemporaryDir>
+#include <QTreeWidget>
+#include <QtTest>
+#include <arpa/inet.h>
+#include <atomic>
+#include <igtlClientSocket.h>
+#include <igtlMessageHeader.h>
+#include <igtlStatusMessage.h>
+#include <igtlTransformMessage.h>
+#include <mutex>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <thread>
+#include <unistd.h>
+
+using namespace ns;
+
+namespace {
+
+int freePort()
+{
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in sa{};
+    sa.sin_family = AF_INET;
+    sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ::bind(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa);
+    socklen_t len = sizeof sa;
+    ::getsockname(fd, reinterpret_cast<sockaddr*>(&sa), &len);
+    ::close(fd);
+    return ntohs(sa.sin_port);
+}
+
+struct Reply {
+    std::string device;
+    int code = 0;
+    std::string name, message;
+};
+
+/// A navigation client on libopenigtlink alone: sends TRANSFORMs, and on its own thread reads
+/// what the console sends, keeping every STATUS it could unpack (CRC checked by the library).
+class LibraryClient {
+public:
+    explicit LibraryClient(int port) : socket_(::igtl::ClientSocket::New())
+    {
+        connected_ = socket_->ConnectToServer("127.0.0.1", port) == 0;
+        socket_->SetReceiveTimeout(200);
+        if (connected_) reader_ = std::thread([this] { read(); });
+    }
+    ~LibraryClient()
+    {
+        stop_ = true;
+        if (reader_.joinable()) reader_.join();
+        socket_->CloseSocket();
+    }
+    bool connected() const { return connected_; }
+    /// A TRANSFORM with the identity rotation at `mm` (the wire's unit).
+    void sendTransform(const std::string& device, double x, double y, double z, bool rotateZ90 = false)
+    {
+        auto m = ::igtl::TransformMessage::New();
+        m->SetDeviceName(device.c_str());
+        ::igtl::Matrix4x4 t;
+        ::igtl::IdentityMatrix(t);
+        if (rotateZ90) {
+            t[0][0] = 0, t[0][1] = -1, t[1][0] = 1, t[1][1] = 0;
+        }
+        t[0][3] = static_cast<float>(x), t[1][3] = static_cast<float>(y), t[2][3] = static_cast<float>(z);
+        m->SetMatrix(t);
+        m->Pack();
+        socket_->Send(m->GetPackPointer(), m->GetPackSize());
+    }
+    /// The latest STATUS for `device` whose error name is `name` ("" = any).
+    std::optional<Reply> reply(const std::string& device, const std::string& name = "") const
+    {
+        std::lock_guard lock(mutex_);
+        for (auto it = replies_.rbegin(); it != replies_.rend(); ++it)
+            if (it->device == device && (name.empty() || it->name == name)) return *it;
+        return std::nullopt;
+    }
+    int count(const std::string& device, const std::string& name) const
+    {
+        std::lock_guard lock(mutex_);
+        return static_cast<int>(std::count_if(replies_.begin(), replies_.end(),
+                                              [&](const Reply& r) { return r.device == device && r.name == name; }));
+    }
+
+private:
+    void read()
+    {
+        while (!stop_) {
+            auto header = ::igtl::MessageHeader::New();
+            header->InitPack();
+            if (socket_->Receive(header->GetPackPointer(), header->GetPackSize()) != header->GetPackSize()) continue;
+            header->Unpack();
+            if (std::string(header->GetDeviceType()) != "STATUS") {
+                socket_->Skip(header->GetBodySizeToRead(), 0);
+                continue;
+            }
+            auto status = ::igtl::StatusMessage::New();
+            status->SetMessageHeader(header);
+            status->AllocatePack();
+            socket_->Receive(status->GetPackBodyPointer(), status->GetPackBodySize());
+            if (!(status->Unpack(1) & ::igtl::MessageHeader::UNPACK_BODY)) continue;
+            std::lock_guard lock(mutex_);
+            replies_.push_back(
+                {header->GetDeviceName(), status->GetCode(), status->GetErrorName(), status->GetStatusString()});
+        }
+    }
+
+    ::igtl::ClientSocket::Pointer socket_;
+    bool connected_ = false;
+    std::atomic<bool> stop_{false};
+    std::thread reader_;
+    mutable std::mutex mutex_;
+    std::vector<Reply> replies_;
+};
+
+QString rowText(const ui::PlanReviewPanel& panel, int row)
+{
+    const QTreeWidgetItem* item = panel.planList()->topLevelItem(row);
+    if (!item) return {};
+    QStringList cells;
+    for (int c = 0; c < panel.planList()->columnCount(); ++c)
+        cells << item->text(c);
+    return cells.join(" | ");
+}
+
+bool sameCommand(const ControlSample& a, const ControlSample& b)
+{
+    for (std::size_t i = 0; i < 4; ++i)
+        if (std::abs(a.legTarget[i] - b.legTarget[i]) > 1e-9) return false;
+    return std::abs(a.needleDepthTarget - b.needleDepthTarget) <= 1e-9;
+}
+
+std::vector<std::string> navigationNotes(const std::string& session)
+{
+    std::vector<std::string> out;
+    const SessionReader reader(session);
+    for (const SessionEvent& e : reader.events())
+        if (e.kind == SessionEventKind::Note && std::string(e.reason).rfind("navigation link ", 0) == 0)
+            out.emplace_back(e.reason);
+    return out;
+}
+
+bool anyContains(const std::vector<std::string>& lines, const std::string& part)
+{
+    return std::any_of(lines.begin(), lines.end(),
+                       [&](const std::string& l) { return l.find(part) != std::string::npos; });
+}
+
+} // namespace
+
+class TstIgtlPlanReview : public QObject {
+    Q_OBJECT
+    Json config_;
+    QTemporaryDir dir_;
+
+    app::ConsoleStackOptions options(int port, const QString& session)
+    {
+        app::ConsoleStackOptions o;
+        o.realTimeScheduling = false;
+        o.igtl = std::to_string(port);
+        o.record = true;
+        o.session.path = dir_.filePath(session).toStdString();
+        return o;
+    }
+
+private slots:
+    void initTestCase() { config_ = parseJsonText(test::readFile(defaultRigConfigPath()), "default"); }
+    void appliedOnlyByThePanelsButton();
+    void rejectedThenStale();
+    void imageTargetsNeedARegistration();
+};
+
+void TstIgtlPlanReview::appliedOnlyByThePanelsButton()
+{
+    const int port = freePort();
+    app::ConsoleStack stack(options(port, "apply.nss"));
+    NS_VERIFY_OK(stack.start(config_));
+    QVERIFY(stack.planReview());
+    stack.controller()->start();
+    ui::PlanReviewPanel panel;
+    app::connectPlanReview(*stack.planReview(), panel);
+    QVERIFY(!panel.applyButton()->isEnabled()); // nothing held
+    QTRY_VERIFY(stack.controller()->snapshot().state == SafetyState::Ready);
+    const ControlSample before = stack.controller()->snapshot().sample;
+
+    LibraryClient client(port);
+    QVERIFY(client.connected());
+    client.sendTransform("TargetToRobot", 6, -4, -40);
+    QTRY_VERIFY(client.reply("TargetToRobot").has_value());
+    const Reply held = *client.reply("TargetToRobot");
+    QVERIFY2(held.name == "awaiting-confirm", (held.name + ": " + held.message).c_str());
+    QCOMPARE(held.code, 1);
+    QTRY_COMPARE(stack.planReview()->held().size(), std::size_t{1});
+    const QString row = rowText(panel, 0);
+    QVERIFY2(row.startsWith("127.0.0.1:") && row.contains("| TargetToRobot | (6.0, -4.0, -40.0) mm | reachable"),
+             qPrintable(row));
+    QVERIFY(panel.applyButton()->isEnabled());
+    QCOMPARE(panel.applyButton()->accessibleName(), QString("Apply plan"));
+    QCOMPARE(panel.rejectButton()->accessibleName(), QString("Reject plan"));
+
+    // Held for a while: nothing set, nothing commanded.
+    QTest::qWait(300);
+    ControlSnapshot now = stack.controller()->snapshot();
+    QVERIFY(!now.targetSet);
+    QVERIFY(now.step == ProcedureStep::SetTargetAndEntry);
+    QVERIFY(sameCommand(before, now.sample));
+
+    QTest::mouseClick(panel.applyButton(), Qt::LeftButton);
+    QTRY_VERIFY(client.reply("TargetToRobot", "applied").has_value());
+    const Reply applied = *client.reply("TargetToRobot", "applied");
+    QCOMPARE(applied.code, 1);
+    QVERIFY2(applied.message.find("(6.0, -4.0, -40.0) mm") != std::string::npos, applied.message.c_str());
+    QTRY_VERIFY(stack.controller()->snapshot().targetSet);
+    now = stack.controller()->snapshot();
+    QVERIFY((Vec3(now.target[0], now.target[1], now.target[2]) - Vec3(0.006, -0.004, -0.04)).norm() < 1e-6);
+    QVERIFY(stack.planReview()->held().empty());
+    QVERIFY(panel.noteLabel()->text().contains("Applied #1 TargetToRobot"));
+    // Only the target: the rig is not engaged and the slave holds where it was.
+    QTest::qWait(300);
+    now = stack.controller()->snapshot();
+    QVERIFY2(now.state == SafetyState::Ready, toString(now.state));
+    QVERIFY(sameCommand(before, now.sample));
+    const std::string session = stack.recording()->path();
+    stack.stop();
+    const auto notes = navigationNotes(session);
+    QVERIFY(anyContains(notes, "navigation link #1 TargetToRobot from 127.0.0.1:"));
+    QVERIFY(anyContains(notes, "(6.0, -4.0, -40.0) mm, reachable"));
+    QVERIFY(anyContains(notes, "navigation link #1 TargetToRobot applied: applied by the clinician"));
+}
+
+void TstIgtlPlanReview::rejectedThenStale()
+{
+    const int port = freePort();
+    app::ConsoleStack stack(options(port, "reject.nss"));
+    NS_VERIFY_OK(stack.start(config_));
+    stack.controller()->start();
+    ui::PlanReviewPanel panel;
+    app::connectPlanReview(*stack.planReview(), panel);
+    QTRY_VERIFY(stack.controller()->snapshot().state == SafetyState::Ready);
+    LibraryClient client(port);
+    QVERIFY(client.connected());
+    client.sendTransform("TargetToRobot", 0, 0, -30);
+    client.sendTransform("TargetToRobot", 2, 0, -35);
+    client.sendTransform("TargetToRobot", 60, 0, -40); // beyond the tilt cone: refused on arrival
+    QTRY_COMPARE(stack.planReview()->held().size(), std::size_t{2});
+    QTRY_VERIFY(client.reply("TargetToRobot", "out-of-workspace").has_value());
+    QVERIFY(client.reply("TargetToRobot", "out-of-workspace")->message.find("tilt") != std::string::npos);
+
+    // The second row selected, rejected.
+    panel.planList()->setCurrentItem(panel.planList()->topLevelItem(1));
+    QCOMPARE(panel.currentPlan(), stack.planReview()->held()[1].id);
+    QTest::mouseClick(panel.rejectButton(), Qt::LeftButton);
+    QTRY_VERIFY(client.reply("TargetToRobot", "rejected").has_value());
+    QVERIFY(client.reply("TargetToRobot", "rejected")->message.find("rejected by clinician") != std::string::npos);
+    QCOMPARE(stack.planReview()->held().size(), std::size_t{1});
+    QVERIFY(!stack.planReview()->reject(999).ok());
+
+    // The operator types a target: the step leaves planning and the held plan goes stale.
+    stack.controller()->setTarget(0.0, 0.0, -0.05);
+    QTRY_VERIFY(client.reply("TargetToRobot", "stale").has_value());
+    QVERIFY(client.reply("TargetToRobot", "stale")->message.find("left step SetTargetAndEntry") != std::string::npos);
+    QVERIFY(stack.planReview()->held().empty());
+    QVERIFY(!panel.applyButton()->isEnabled());
+    QCOMPARE(client.count("TargetToRobot", "applied"), 0);
+    // A plan sent now is refused for the step.
+    client.sendTransform("TargetToRobot", 0, 0, -30);
+    QTRY_VERIFY(client.reply("TargetToRobot", "wrong-step").has_value());
+    QTRY_COMPARE(stack.igtl()->stats().plansRefused, std::uint64_t{2});
+    const std::string session = stack.recording()->path();
+    QTest::qWait(100); // the last plan's record is taken at the next poll
+    stack.stop();
+    const auto notes = navigationNotes(session);
+    QVERIFY(anyContains(notes, "#2 TargetToRobot rejected: rejected by clinician"));
+    QVERIFY(anyContains(notes, "#1 TargetToRobot stale: the procedure left step SetTargetAndEntry"));
+    QVERIFY(anyContains(notes, "#3 TargetToRobot from 127.0.0.1:"));
+    QVERIFY(anyContains(notes, "refused: out-of-workspace"));
+    QVERIFY(anyContains(notes, "refused: wrong-step"));
+}
+
+void TstIgtlPlanReview::imageTargetsNeedARegistration()
+{
+    const int port = freePort();
+    app::ConsoleStack stack(options(port, "image.nss"));
+    NS_VERIFY_OK(stack.start(config_));
+    stack.controller()->start();
+    ui::PlanReviewPanel panel;
+    app::connectPlanReview(*stack.planReview(), panel);
+    LibraryClient client(port);
+    QVERIFY(client.connected());
+    client.sendTransform("TargetToImage", 10, 20, 30);
+    QTRY_VERIFY(client.reply("TargetToImage").has_value());
+    QCOMPARE(client.reply("TargetToImage")->name, std::string("no-registration"));
+
+    // The console's registration (LPS -> robot: a translation): RAS (10, 20, 30) is LPS (-10, -20, 30).
+    stack.planReview()->setConsoleRegistration(
+        app::rasToRobotFromLps(Eigen::Matrix3d::Identity(), Vec3(0.012, 0.016, -0.07)));
+    client.sendTransform("TargetToImage", 10, 20, 30);
+    QTRY_COMPARE(stack.planReview()->held().size(), std::size_t{1});
+    QVERIFY((stack.planReview()->held()[0].target - Vec3(0.002, -0.004, -0.04)).norm() < 1e-6);
+    QVERIFY2(rowText(panel, 0).contains("TargetToImage | (2.0, -4.0, -40.0) mm | reachable"),
+             qPrintable(rowText(panel, 0)));
+    QTest::mouseClick(panel.rejectButton(), Qt::LeftButton);
+    QTRY_VERIFY(client.reply("TargetToImage", "rejected").has_value());
+
+    // A received ImageToRobot, applied by the clinician, takes precedence: RAS rotated 90 deg about z.
+    client.sendTransform("ImageToRobot", 0, 0, -40, true);
+    QTRY_COMPARE(stack.planReview()->held().size(), std::size_t{1});
+    QVERIFY(rowText(panel, 0).contains("ImageToRobot | image-to-robot registration"));
+    QTest::mouseClick(panel.applyButton(), Qt::LeftButton);
+    QTRY_VERIFY(client.reply("ImageToRobot", "applied").has_value());
+    QVERIFY(stack.igtl()->registration().has_value());
+    client.sendTransform("TargetToImage", 5, 0, 0); // -> robot (0, 5, -40) mm
+    QTRY_COMPARE(stack.planReview()->held().size(), std::size_t{1});
+    QVERIFY((stack.planReview()->held()[0].target - Vec3(0, 0.005, -0.04)).norm() < 1e-6);
+    QTest::mouseClick(panel.applyButton(), Qt::LeftButton);
+    QTRY_VERIFY(client.reply("TargetToImage", "applied").has_value());
+    QTRY_VERIFY(stack.controller()->snapshot().targetSet);
+    const auto t = stack.controller()->snapshot().target;
+    QVERIFY((Vec3(t[0], t[1], t[2]) - Vec3(0, 0.005, -0.04)).norm() < 1e-6);
+}
+
+QTEST_MAIN(TstIgtlPlanReview)
+#include "tst_igtl_plan_review.moc"
