@@ -73,6 +73,7 @@ foreach(area IN LISTS TEST_AREAS)
   if(area STREQUAL "igtl_plan_review")
     # The plan review panel (plain widgets, offscreen) wired as the console wires it; no 3D view.
     target_link_libraries(test_${area} PRIVATE needlesteer_console_window)
+    add_dependencies(test_${area} needlesteer) # `needlesteer session info` on the recorded session
   endif()
   if(area STREQUAL "guidance")
     target_link_libraries(test_${area} PRIVATE needlesteer_app) # app/console/guidance: plain maths, label unit

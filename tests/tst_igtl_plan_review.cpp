@@ -4,7 +4,8 @@
 // real PlanReviewPanel's buttons, clicked with QTest, apply or reject them. Nothing received moves
 // the robot: the slave's commanded pose stays as it was until the clinician applies, and applying
 // only sets the target (the rig stays Ready: the operator still engages). Reject and stale answers,
-// TargetToImage through the registration (none: "no-registration"), and the session's record.
+// TargetToImage through the registration (none: "no-registration"), the session's record, and the
+// link's counters in the status panel.
 #include "app/console/console_controller.hpp"
 #include "app/console/console_stack.hpp"
 #include "app/console/igtl_link.hpp"
@@ -15,9 +16,14 @@
 #include "support/test_support.hpp"
 #include "support/verify_ok.hpp"
 #include "ui/plan_review_panel.hpp"
+#include "ui/report/writer.hpp"
+#include "ui/status_panel.hpp"
 
+#include <QGroupBox>
 #include <QLabel>
+#include <QProcess>
 #include <QPushButton>
+#include <QRegularExpression>
 #include <QTemporaryDir>
 #include <QTreeWidget>
 #include <QtTest>
@@ -189,6 +195,7 @@ private slots:
     void appliedOnlyByThePanelsButton();
     void rejectedThenStale();
     void imageTargetsNeedARegistration();
+    void linkCountersInTheStatusPanel();
 };
 
 void TstIgtlPlanReview::appliedOnlyByThePanelsButton()
@@ -296,6 +303,33 @@ void TstIgtlPlanReview::rejectedThenStale()
     QVERIFY(anyContains(notes, "#3 TargetToRobot from 127.0.0.1:"));
     QVERIFY(anyContains(notes, "refused: out-of-workspace"));
     QVERIFY(anyContains(notes, "refused: wrong-step"));
+    QCOMPARE(notes.size(), std::size_t{6}); // #1, #2 held; #3 refused; #2 rejected; #1 stale; #4 refused
+
+    // The report's Navigation link section and `needlesteer session info`'s navigation_link list.
+    ui::ReportOptions ro;
+    ro.pdfPath = dir_.filePath("reject.pdf");
+    {
+        const SessionReader reader(session);
+        QVERIFY(ui::writeSessionReport(reader, ro) >= 3);
+    }
+    QProcess pdf;
+    pdf.start("pdftotext", {ro.pdfPath, "-"});
+    QVERIFY(pdf.waitForFinished(60000) && pdf.exitCode() == 0);
+    const QString text = QString::fromUtf8(pdf.readAllStandardOutput()).simplified();
+    QVERIFY(text.contains("Navigation link Plans received over OpenIGTLink"));
+    QVERIFY2(text.contains("#2 TargetToRobot rejected: rejected by clinician"), qPrintable(text.right(1500)));
+    QVERIFY(text.contains("#1 TargetToRobot stale: the procedure left step SetTargetAndEntry"));
+    const test::ProcessResult info = test::runCli({"session", "info", session});
+    QCOMPARE(info.exitCode, 0);
+    const Json j = parseJsonText(info.out, "session info");
+    QVERIFY(j["navigation_link"].is_array());
+    QCOMPARE(j["navigation_link"].size(), std::size_t{6});
+    bool rejected = false;
+    for (const Json& e : j["navigation_link"]) {
+        QVERIFY(e["time_s"].is_number() && e["time_s"].get<double>() > 0);
+        rejected = rejected || e["text"].get<std::string>() == "#2 TargetToRobot rejected: rejected by clinician";
+    }
+    QVERIFY(rejected);
 }
 
 void TstIgtlPlanReview::imageTargetsNeedARegistration()
@@ -338,6 +372,53 @@ void TstIgtlPlanReview::imageTargetsNeedARegistration()
     QTRY_VERIFY(stack.controller()->snapshot().targetSet);
     const auto t = stack.controller()->snapshot().target;
     QVERIFY((Vec3(t[0], t[1], t[2]) - Vec3(0, 0.005, -0.04)).norm() < 1e-6);
+}
+
+void TstIgtlPlanReview::linkCountersInTheStatusPanel()
+{
+    const int port = freePort();
+    app::ConsoleStack stack(options(port, "status.nss"));
+    NS_VERIFY_OK(stack.start(config_));
+    ui::StatusPanel panel;
+    panel.show();
+    QVERIFY(!panel.linkBox()->isVisible()); // the link is not drawn before the first poll
+    app::ConsoleController* c = stack.controller();
+    QObject::connect(c, &app::ConsoleController::polled, &panel, [&] { panel.setState(c->viewState().status); });
+    c->start();
+    QTRY_VERIFY(panel.linkBox()->isVisible());
+    QCOMPARE(panel.linkClientsLabel()->accessibleName(), QString("Navigation link clients"));
+    QCOMPARE(panel.linkSentLabel()->accessibleName(), QString("Navigation link messages sent"));
+    QCOMPARE(panel.linkDroppedLabel()->accessibleName(), QString("Navigation link messages dropped"));
+    QCOMPARE(panel.linkErrorsLabel()->accessibleName(), QString("Navigation link protocol errors"));
+    const QString where = "127.0.0.1:" + QString::number(port);
+    QTRY_COMPARE(panel.linkClientsLabel()->text(), where + ": 0 client(s) connected");
+    {
+        LibraryClient client(port);
+        QVERIFY(client.connected());
+        QTRY_COMPARE(panel.linkClientsLabel()->text(), where + ": 1 client(s) connected");
+        const QRegularExpression sent("^Messages sent: (\\d+); plans received: 0, 0 refused$");
+        QTRY_VERIFY(sent.match(panel.linkSentLabel()->text()).hasMatch() &&
+                    sent.match(panel.linkSentLabel()->text()).captured(1).toInt() >= 50); // ~9 messages a tick
+        QCOMPARE(panel.linkDroppedLabel()->text(), QString("Messages dropped (a client's queue full): 0"));
+
+        // A client that sends garbage is closed for it; the good one stays.
+        const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+        sockaddr_in sa{};
+        sa.sin_family = AF_INET;
+        sa.sin_port = htons(static_cast<std::uint16_t>(port));
+        sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+        QCOMPARE(::connect(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa), 0);
+        const std::vector<std::uint8_t> garbage(600, 0xA5);
+        QCOMPARE(::send(fd, garbage.data(), garbage.size(), MSG_NOSIGNAL), ssize_t(garbage.size()));
+        QTRY_COMPARE(panel.linkErrorsLabel()->text(),
+                     QString("Protocol errors: 1 connection(s) closed (malformed stream), 0 message(s) skipped"));
+        ::close(fd);
+        QTRY_COMPARE(panel.linkClientsLabel()->text(), where + ": 1 client(s) connected");
+        client.sendTransform("TargetToRobot", 60, 0, -40); // refused: out of the workspace
+        QTRY_VERIFY(panel.linkSentLabel()->text().endsWith("plans received: 1, 1 refused"));
+        QVERIFY(panel.visibleText().contains("Protocol errors: 1 connection(s) closed"));
+    }
+    QTRY_COMPARE(panel.linkClientsLabel()->text(), where + ": 0 client(s) connected");
 }
 
 QTEST_MAIN(TstIgtlPlanReview)

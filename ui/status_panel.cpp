@@ -147,6 +147,7 @@ StatusPanel::StatusPanel(QWidget* parent) : QWidget(parent)
     layout->addWidget(buildFaultBox(), 1);
     layout->addWidget(buildLoopBox());
     layout->addWidget(buildNodeBox(), 2);
+    layout->addWidget(buildLinkBox());
 
     setState(StatusViewState{});
 }
@@ -229,6 +230,38 @@ QGroupBox* StatusPanel::buildNodeBox()
     nodes_ = makeNodeTable(nodeBox);
     nodeLayout->addWidget(nodes_);
     return nodeBox;
+}
+
+QGroupBox* StatusPanel::buildLinkBox()
+{
+    linkBox_ = new QGroupBox(tr("Navigation link (OpenIGTLink)"), this);
+    auto* linkLayout = new QVBoxLayout(linkBox_);
+    const auto line = [this, linkLayout](const QString& name) {
+        auto* label = new QLabel(linkBox_);
+        label->setAccessibleName(name);
+        label->setWordWrap(true);
+        linkLayout->addWidget(label);
+        return label;
+    };
+    linkClients_ = line(tr("Navigation link clients"));
+    linkSent_ = line(tr("Navigation link messages sent"));
+    linkDropped_ = line(tr("Navigation link messages dropped"));
+    linkErrors_ = line(tr("Navigation link protocol errors"));
+    return linkBox_;
+}
+
+void StatusPanel::showLink(const LinkView& l)
+{
+    linkBox_->setVisible(l.enabled);
+    if (!l.enabled) return;
+    linkClients_->setText(tr("%1: %2 client(s) connected").arg(QString::fromStdString(l.address)).arg(l.clients));
+    linkSent_->setText(
+        tr("Messages sent: %1; plans received: %2, %3 refused").arg(l.sent).arg(l.plansReceived).arg(l.plansRefused));
+    linkDropped_->setText(tr("Messages dropped (a client's queue full): %1").arg(l.dropped));
+    setSheet(linkDropped_, l.dropped > 0 ? QStringLiteral("color: #b05a00;") : QString());
+    linkErrors_->setText(tr("Protocol errors: %1 connection(s) closed (malformed stream), %2 message(s) skipped")
+                             .arg(l.protocolClosed)
+                             .arg(l.skipped));
 }
 
 void StatusPanel::setBuses(const std::vector<BusView>& buses)
@@ -319,6 +352,7 @@ void StatusPanel::setState(const StatusViewState& state)
     loopLabel_->setText(loop);
     setSheet(loopLabel_, l.samplesDropped > 0 || l.deadlineMisses > 0 ? QStringLiteral("color: #b05a00;") : QString());
     setBuses(state.buses);
+    showLink(state.link);
 
     for (int r = 0; r < static_cast<int>(kRigNodeCount); ++r) {
         if (!state.nodesKnown) { // a replay: sessions do not record node health
@@ -352,6 +386,8 @@ QString StatusPanel::visibleText() const
 {
     QStringList parts{estop_->text(),     backendLabel_->text(), sessionLabel_->text(), stateLabel_->text(),
                       modeLabel_->text(), reasonLabel_->text(),  rearmHint_->text(),    loopLabel_->text()};
+    if (linkBox_->isVisibleTo(this))
+        parts << linkClients_->text() << linkSent_->text() << linkDropped_->text() << linkErrors_->text();
     for (int i = 0; i < faults_->topLevelItemCount(); ++i) {
         for (int c = 0; c < faults_->columnCount(); ++c)
             parts << faults_->topLevelItem(i)->text(c);

@@ -1,7 +1,8 @@
 #pragma once
 // The status panel: the always-visible EMERGENCY STOP button, the rig state and mode with the
 // reason of the last transition, the faults with their reasons and what to do to re-arm, the
-// loop's rate and period error, the bus loads and a node health table. Presents a
+// loop's rate and period error, the bus loads, a node health table and, while the OpenIGTLink
+// link is on, its counters (clients, messages sent and dropped, protocol errors). Presents a
 // StatusViewState; the buttons only emit requests.
 #include "ui/view_state.hpp"
 
@@ -41,6 +42,12 @@ public:
     QLabel* sessionLabel() const { return sessionLabel_; }
     QTreeWidget* faultList() const { return faults_; }
     QTableWidget* nodeTable() const { return nodes_; }
+    /// The navigation link's lines (hidden while the link is off): clients, sent, dropped, protocol errors.
+    QGroupBox* linkBox() const { return linkBox_; }
+    QLabel* linkClientsLabel() const { return linkClients_; }
+    QLabel* linkSentLabel() const { return linkSent_; }
+    QLabel* linkDroppedLabel() const { return linkDropped_; }
+    QLabel* linkErrorsLabel() const { return linkErrors_; }
     /// All visible text of the panel in one string (labels, fault rows, table cells).
     QString visibleText() const;
 
@@ -56,6 +63,8 @@ private:
     QGroupBox* buildFaultBox();
     QGroupBox* buildLoopBox();
     QGroupBox* buildNodeBox();
+    QGroupBox* buildLinkBox();
+    void showLink(const LinkView& link);
     void setBuses(const std::vector<BusView>& buses);
     void showFaults(const std::vector<FaultView>& faults);
 
@@ -75,6 +84,11 @@ private:
     std::vector<std::pair<QLabel*, QProgressBar*>> busRows_;
     QTableWidget* nodes_ = nullptr;
     bool faultsShown_ = false;
+    QGroupBox* linkBox_ = nullptr;
+    QLabel* linkClients_ = nullptr;
+    QLabel* linkSent_ = nullptr;
+    QLabel* linkDropped_ = nullptr;
+    QLabel* linkErrors_ = nullptr;
 };
 
 } // namespace ns::ui

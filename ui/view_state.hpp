@@ -129,6 +129,19 @@ struct LoopView {
     std::uint64_t samplesDropped = 0; ///< recorder ring overflow
 };
 
+/// The OpenIGTLink link's counters (app/console/igtl_link), shown while the link is on.
+struct LinkView {
+    bool enabled = false;
+    std::string address; ///< where it listens, "127.0.0.1:18944"
+    std::size_t clients = 0;
+    std::uint64_t sent = 0;           ///< messages written to clients
+    std::uint64_t dropped = 0;        ///< messages a full client queue could not take
+    std::uint64_t protocolClosed = 0; ///< connections closed: the stream could not be framed (malformed)
+    std::uint64_t skipped = 0;        ///< whole messages skipped (bad CRC, unknown type, ...)
+    std::uint64_t plansReceived = 0;
+    std::uint64_t plansRefused = 0;
+};
+
 struct StatusViewState {
     std::string backend; ///< e.g. "simulated rig", "SocketCAN can0"
     std::string session; ///< the session file: "Recording to FILE (...)", "Replay of FILE" ("" = none)
@@ -145,6 +158,7 @@ struct StatusViewState {
     std::vector<BusView> buses;
     std::array<NodeHealth, kRigNodeCount> nodes{};
     bool nodesKnown = true; ///< false in a replay: node health is not recorded, the table says so
+    LinkView link;          ///< the navigation link (OpenIGTLink), when on
 };
 
 /// Everything the main window shows at display rate.

@@ -71,6 +71,17 @@ std::string eventValueName(SessionEventKind kind, std::uint8_t v)
     return std::to_string(v);
 }
 
+/// The navigation link's notes (app/console's SessionRecording::recordNavigation): each plan
+/// received over OpenIGTLink and the clinician's decision, "navigation link #N KIND ...".
+Json navigationLinkJson(const SessionReader& reader)
+{
+    Json out = Json::array();
+    for (const SessionEvent& e : reader.events())
+        if (e.kind == SessionEventKind::Note && std::string_view(e.reason).starts_with("navigation link "))
+            out.push_back({{"time_s", tidy(e.time)}, {"text", std::string(e.reason + 16)}});
+    return out;
+}
+
 Json sessionInfoJson(const SessionReader& reader, bool verify)
 {
     const SessionInfo& info = reader.info();
@@ -126,6 +137,7 @@ Json sessionInfoJson(const SessionReader& reader, bool verify)
                  {"gaps", sum.loop.gaps}};
     j["max_force_n"] = tidy(sum.maxForce);
     j["max_depth_mm"] = tidy(1e3 * sum.maxDepth);
+    j["navigation_link"] = navigationLinkJson(reader);
     if (verify) {
         const std::string problems = reader.verify();
         j["verified"] = problems.empty();
@@ -309,7 +321,8 @@ const CommandRegistration kRegistration(Command{
     "       needlesteer session from-trace TRACE [TRACE2 ...] --config FILE --out FILE [--overwrite]\n"
     "                                     [--notes TEXT] [--ignore-direction]\n\n"
     "info    prints one JSON object: duration, samples, events, software version, rig, notes,\n"
-    "        result (target reached, tip-to-target distance), steps, loop timing. --verify also\n"
+    "        result (target reached, tip-to-target distance), steps, loop timing, navigation_link\n"
+    "        (each plan received over OpenIGTLink and the clinician's decision). --verify also\n"
     "        runs SQLite's integrity check and decodes every block (exit 1 if damaged).\n"
     "export  writes samples.csv, events.csv, config.json and meta.csv into DIR; column names carry\n"
     "        their units (time_s, master_joint1_deg, needle_depth_mm, force_raw_n, period_error_us).\n"

@@ -93,6 +93,7 @@ void ConsoleController::poll()
     view_.status.stateReason = lastReason_;
     view_.status.loop.rateHz = rateHz_;
     if (recording_) recording_->fillStatus(view_.status);
+    if (statusSource_) statusSource_(view_.status);
     emit polled();
 }
 

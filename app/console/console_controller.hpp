@@ -17,6 +17,7 @@
 #include <QObject>
 #include <QTimer>
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,9 @@ public:
     /// and events (plan, result) and show its state (session line, recording fault). Null: the
     /// loop's rings. Set before start(); the recording must outlive the controller's polling.
     void setRecording(SessionRecording* recording) { recording_ = recording; }
+    /// Fills more of the status view state every poll, after the recording's lines (the
+    /// OpenIGTLink link's counters); empty: none.
+    void setStatusSource(std::function<void(ui::StatusViewState&)> fill) { statusSource_ = std::move(fill); }
     /// Polls at display rate (kDisplayIntervalMs by default).
     void start(int intervalMs = kDisplayIntervalMs);
     void stop();
@@ -92,6 +96,7 @@ private:
 
     ControlLoop& loop_;
     SessionRecording* recording_ = nullptr;
+    std::function<void(ui::StatusViewState&)> statusSource_;
     QTimer timer_;
     ControlSnapshot snapshot_{};
     OperatorLimits limits_{};

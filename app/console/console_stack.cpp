@@ -115,6 +115,8 @@ template <class Stack> void ConsoleStack::startLoop(Stack& stack, const Json& co
         ConsoleController* c = controller_.get();
         PlanReview* review = planReview_.get();
         QObject::connect(c, &ConsoleController::polled, review, [c, review] { review->poll(c->snapshot()); });
+        IgtlLink* link = igtl_.get();
+        c->setStatusSource([link](ui::StatusViewState& st) { link->fillStatus(st); });
     }
 }
 
@@ -199,6 +201,7 @@ Status ConsoleStack::startHardware(const Json& config)
 void ConsoleStack::stop()
 {
     if (!active()) return;
+    if (controller_) controller_->setStatusSource({});
     planReview_.reset();
     igtl_.reset(); // its thread reads the loop's snapshot
     if (controller_) controller_->stop();

@@ -85,7 +85,7 @@ igtl::Transform rasToRobotFromLps(const Eigen::Matrix3d& rotation, const Vec3& t
 }
 
 IgtlLink::IgtlLink(const ControlLoop& loop, igtl::ServerConfig config, igtl::PlanWorkspace workspace)
-    : loop_(loop), workspace_(std::move(workspace)),
+    : loop_(loop), workspace_(std::move(workspace)), address_(config.host),
       server_(std::move(config), [this](std::vector<std::uint8_t>& out) { produce(out); })
 {
 }
@@ -97,7 +97,24 @@ IgtlLink::~IgtlLink()
 
 Status IgtlLink::start()
 {
-    return server_.start();
+    Status s = server_.start();
+    if (s.ok()) address_ += ":" + std::to_string(server_.port());
+    return s;
+}
+
+void IgtlLink::fillStatus(ui::StatusViewState& status) const
+{
+    const IgtlLinkStats s = stats();
+    ui::LinkView& l = status.link;
+    l.enabled = true;
+    l.address = address_;
+    l.clients = s.server.clients;
+    l.sent = s.server.sent;
+    l.dropped = s.server.dropped + s.server.postDropped;
+    l.protocolClosed = s.server.protocolClosed;
+    l.skipped = s.server.skipped;
+    l.plansReceived = s.plansReceived;
+    l.plansRefused = s.plansRefused;
 }
 
 void IgtlLink::produce(std::vector<std::uint8_t>& out)

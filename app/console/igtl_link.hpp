@@ -17,6 +17,7 @@
 #include "core/text/result.hpp"
 #include "hardware/igtl/igtl_feed.hpp"
 #include "hardware/igtl/igtl_server.hpp"
+#include "ui/view_state.hpp"
 
 #include <deque>
 #include <memory>
@@ -68,6 +69,8 @@ public:
     std::uint16_t port() const { return server_.port(); }
     const std::vector<std::string>& warnings() const { return server_.warnings(); }
     IgtlLinkStats stats() const;
+    /// The status panel's link lines (status.link) from stats().
+    void fillStatus(ui::StatusViewState& status) const;
     /// The plans reviewed since the last call (refused and held), oldest first; at most 64 wait
     /// (older ones are dropped). Any thread.
     std::vector<ReceivedPlan> takePlans();
@@ -87,6 +90,7 @@ private:
     const ControlLoop& loop_;
     igtl::SnapshotFeed feed_;
     igtl::PlanWorkspace workspace_;
+    std::string address_; // "HOST:PORT" as listened on (before server_: read from the config it takes)
     igtl::IgtlServer server_;
     mutable std::mutex mutex_; // guards plans_, registration_ and the counters
     std::deque<ReceivedPlan> plans_;

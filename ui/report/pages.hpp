@@ -34,6 +34,8 @@ void passSection(Doc& doc, const InsertionPass& pass, int passCount, const PassT
                  const ReportSnapshot& snapshot);
 /// Events and faults, then the loop statistics with their warnings.
 void eventsAndLoopPages(Doc& doc, const SessionReader& reader, const SessionSummary& sum);
+/// The plans received over OpenIGTLink and the clinician's decisions (nothing when there were none).
+void navigationLinkSection(Doc& doc, const SessionReader& reader);
 /// The configuration text used.
 void configPages(Doc& doc, const SessionReader& reader);
 

@@ -5,6 +5,7 @@
 
 #include <QFontMetricsF>
 #include <algorithm>
+#include <string_view>
 
 namespace ns::ui::report {
 
@@ -95,6 +96,24 @@ void eventsAndLoopPages(Doc& doc, const SessionReader& reader, const SessionSumm
         },
         62, 8.5);
     loopWarningBlock(doc, sum);
+}
+
+void navigationLinkSection(Doc& doc, const SessionReader& reader)
+{
+    // The notes app/console's SessionRecording::recordNavigation wrote: each plan received over
+    // OpenIGTLink (held, or refused with the reason) and the clinician's decision on it.
+    std::vector<const SessionEvent*> notes;
+    for (const SessionEvent& e : reader.events())
+        if (e.kind == SessionEventKind::Note && std::string_view(e.reason).starts_with("navigation link "))
+            notes.push_back(&e);
+    if (notes.empty()) return;
+    doc.y += 4;
+    doc.heading("Navigation link");
+    doc.paragraph("Plans received over OpenIGTLink and what the clinician did with them (a plan is applied only by "
+                  "the clinician, in step Set the target; nothing received moves the robot).",
+                  8);
+    for (const SessionEvent* e : notes)
+        doc.paragraph(QString("%1 s   %2").arg(num(e->time, 3), QString::fromUtf8(e->reason + 16)), 8);
 }
 
 void configPages(Doc& doc, const SessionReader& reader)
