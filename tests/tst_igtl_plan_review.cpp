@@ -303,7 +303,20 @@ void TstIgtlPlanReview::rejectedThenStale()
     QVERIFY(anyContains(notes, "#3 TargetToRobot from 127.0.0.1:"));
     QVERIFY(anyContains(notes, "refused: out-of-workspace"));
     QVERIFY(anyContains(notes, "refused: wrong-step"));
-    QCOMPARE(notes.size(), std::size_t{6}); // #1, #2 held; #3 refused; #2 rejected; #1 stale; #4 refused
+    // #1, #2 held; #3 refused; #2 rejected; #1 stale; #4 refused; the long ones go on in "... " notes.
+    QCOMPARE(std::count_if(notes.begin(), notes.end(),
+                           [](const std::string& n) { return n.rfind("navigation link #", 0) == 0; }),
+             6);
+    QVERIFY(anyContains(notes, "navigation link ... "));
+    for (const std::string& n : notes)
+        QVERIFY2(n.size() <= 119, n.c_str());
+    std::string joined; // the notes with their continuations put back together
+    for (const std::string& n : notes)
+        joined += n.rfind("navigation link ... ", 0) == 0 ? " " + n.substr(20) : "\n" + n;
+    QVERIFY2(joined.find("#3 TargetToRobot from 127.0.0.1:") != std::string::npos &&
+                 joined.find("refused: out-of-workspace: tilt-limit: the direction entry -> target is 56.31 deg from "
+                             "the slave's axis, beyond the tilt limit 25.00 deg by 31.31 deg") != std::string::npos,
+             joined.c_str());
 
     // The report's Navigation link section and `needlesteer session info`'s navigation_link list.
     ui::ReportOptions ro;
@@ -323,7 +336,7 @@ void TstIgtlPlanReview::rejectedThenStale()
     QCOMPARE(info.exitCode, 0);
     const Json j = parseJsonText(info.out, "session info");
     QVERIFY(j["navigation_link"].is_array());
-    QCOMPARE(j["navigation_link"].size(), std::size_t{6});
+    QCOMPARE(j["navigation_link"].size(), notes.size());
     bool rejected = false;
     for (const Json& e : j["navigation_link"]) {
         QVERIFY(e["time_s"].is_number() && e["time_s"].get<double>() > 0);

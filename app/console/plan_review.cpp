@@ -52,7 +52,10 @@ void PlanReview::poll(const ControlSnapshot& s)
     for (ReceivedPlan& p : link_.takePlans()) {
         const std::string what = label(p) + " from " + p.peer;
         if (p.refused) {
-            record("navigation link " + what + " refused: " + p.reply.errorName + ": " + p.reply.message);
+            // The reply's "TRANSFORM 'X' refused: " is said already.
+            std::string why = p.reply.message;
+            if (const auto at = why.find(" refused: "); at != std::string::npos) why.erase(0, at + 10);
+            record("navigation link " + what + " refused: " + p.reply.errorName + ": " + why);
             continue;
         }
         record("navigation link " + what + ": " +

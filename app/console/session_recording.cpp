@@ -160,11 +160,26 @@ void SessionRecording::setOperatorNotes(const std::string& notes)
 void SessionRecording::recordNavigation(double time, const std::string& text)
 {
     if (!recorder_) return;
-    SessionEvent e;
-    e.time = time;
-    e.kind = SessionEventKind::Note;
-    e.setReason(text.c_str());
-    recorder_->addEvent(e);
+    // An event's reason holds 119 bytes: a longer text goes on in notes "navigation link ... REST",
+    // cut at a space.
+    constexpr std::size_t kRoom = sizeof(SessionEvent::reason) - 1;
+    std::string rest = text;
+    for (bool first = true; !rest.empty(); first = false) {
+        std::string piece = first ? std::string() : std::string("navigation link ... ");
+        const std::size_t room = kRoom - piece.size();
+        std::size_t cut = rest.size();
+        if (cut > room) {
+            cut = rest.rfind(' ', room);
+            if (cut == std::string::npos || cut == 0) cut = room;
+        }
+        piece += rest.substr(0, cut);
+        rest.erase(0, cut < rest.size() && rest[cut] == ' ' ? cut + 1 : cut);
+        SessionEvent e;
+        e.time = time;
+        e.kind = SessionEventKind::Note;
+        e.setReason(piece.c_str());
+        recorder_->addEvent(e);
+    }
 }
 
 SampleSource& SessionRecording::displaySamples()

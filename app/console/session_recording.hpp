@@ -64,7 +64,8 @@ public:
     void observeEvent(const SessionEvent& event);
     void setOperatorNotes(const std::string& notes);
     /// The navigation link's log (app/console/plan_review): a Note event at `time` (s), its text
-    /// starting "navigation link " (at most 119 bytes are kept). Any non-real-time thread.
+    /// starting "navigation link "; a text over an event's 119 bytes goes on in further notes
+    /// "navigation link ... REST". GUI thread.
     void recordNavigation(double time, const std::string& text);
     const std::string& operatorNotes() const { return notes_; }
 
