@@ -63,6 +63,10 @@ public:
     /// GUI thread: every event the display drains (target reached is an event).
     void observeEvent(const SessionEvent& event);
     void setOperatorNotes(const std::string& notes);
+    /// The navigation link's log (app/console/plan_review): a Note event at `time` (s), its text
+    /// starting "navigation link "; a text over an event's 119 bytes goes on in further notes
+    /// "navigation link ... REST". GUI thread.
+    void recordNavigation(double time, const std::string& text);
     const std::string& operatorNotes() const { return notes_; }
 
     /// What the display drains: the copies (recording) or the loop's rings (not recording).
