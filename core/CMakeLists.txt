@@ -2,7 +2,8 @@
 #   needlesteer_text        locale-independent number text (standard library only)
 #   needlesteer_kinematics  master and slave kinematics and geometry (links Eigen only)
 #   needlesteer_control     control cycle, real-time loop, safety supervisor, procedure, rig
-#                           interface types, the loop's sample/event types (links no SQLite,
+#                           interface types, the loop's sample/event types, the breach monitor
+#                           and its segment geometry (core/planning; links no SQLite,
 #                           zlib or JSON library; its objects contain no JSON code)
 #   needlesteer_config      the rig configuration read from JSON (nlohmann_json)
 #   needlesteer_session     recording, reading and replaying sessions (SQLite, zlib)
@@ -29,6 +30,8 @@ add_library(needlesteer_control STATIC
   control/force_path.cpp
   control/master_haptics.cpp
   control/teleoperation.cpp
+  planning/breach_monitor.cpp
+  planning/segment_geometry.cpp
   procedure/force_controlled_insertion.cpp
   procedure/procedure.cpp
   procedure/puncture_detector.cpp
@@ -94,11 +97,10 @@ needlesteer_layer(needlesteer_imaging LAYER core.imaging)
 
 # The plan on the image: the plan check against the slave's workspace and a critical structure,
 # the vessel and the target found in the image (kinematics, the procedure's reach, imaging).
+# (The segment geometry and the breach monitor are the control cycle's: they are in needlesteer_control.)
 add_library(needlesteer_planning STATIC
-  planning/breach_monitor.cpp
   planning/image_structures.cpp
-  planning/plan_check.cpp
-  planning/segment_geometry.cpp)
+  planning/plan_check.cpp)
 target_link_libraries(needlesteer_planning PUBLIC needlesteer_control needlesteer_imaging needlesteer_text)
 needlesteer_layer(needlesteer_planning LAYER core.planning)
 

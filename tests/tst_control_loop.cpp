@@ -2,6 +2,7 @@
 // proof that the loop's own part of every cycle (rig read -> commands -> ControlCycle::step ->
 // rig write -> snapshot and rings) allocates nothing on the loop thread. The simulated world
 // (nodes and physics, stepped in the before-cycle hook) is the hardware stand-in and is not counted.
+#include "core/planning/segment_geometry.hpp"
 #include "hardware/sim/sim_stack.hpp"
 #include "support/counting_new.hpp"
 #include "support/test_support.hpp"
@@ -59,6 +60,62 @@ std::string firstFaultReason(ControlLoop& loop)
     while (loop.events().pop(e))
         if (e.kind == SessionEventKind::Fault && reason.empty()) reason = e.reason;
     return reason;
+}
+
+/// The console's loop run cycle by cycle by hand on the simulated rig (no thread, deterministic);
+/// the loop's own part of each cycle (rig read -> commands -> step -> write -> snapshot) counted by
+/// the allocation counter, the simulated world's step not.
+struct HandLoop {
+    sim::SimStack& stack;
+    ControlLoop loop;
+    CycleInfo info{};
+    std::uint64_t allocations = 0;
+    double handle = 0;
+
+    static PeriodicThreadOptions options()
+    {
+        PeriodicThreadOptions o;
+        o.timeMode = LoopTimeMode::Simulated;
+        return o;
+    }
+    explicit HandLoop(sim::SimStack& s) : stack(s), loop(s.rig(), s.cycle(), options())
+    {
+        info.period = s.period();
+        handle = s.simRig().groundTruth().handlePosition;
+    }
+    void cycle()
+    {
+        stack.advanceWorld();
+        const std::uint64_t mark = tAllocations;
+        loop.runCycle(info);
+        allocations += tAllocations - mark;
+        ++info.index;
+        info.time += info.period;
+    }
+    /// n cycles with the handle moving at `speed` (m/s; the needle follows at half of it).
+    void run(int n, double speed = 0)
+    {
+        for (int i = 0; i < n; ++i) {
+            handle += speed * info.period;
+            stack.simRig().virtualOperator().setTargetPose(Vec3::Zero(), handle);
+            cycle();
+        }
+    }
+    /// Boot done: engage (the needle out: align), then lock the orientation (insert).
+    void engageAndInsert()
+    {
+        run(50);
+        loop.sendCommand({OperatorAction::Engage});
+        run(250);
+        loop.sendCommand({OperatorAction::SelectInsert});
+        run(10);
+    }
+    ControlSnapshot snapshot() const { return loop.snapshot(); }
+};
+
+Vec3 tipOf(const ControlSnapshot& s)
+{
+    return Vec3(s.sample.tipPosition[0], s.sample.tipPosition[1], s.sample.tipPosition[2]);
 }
 
 } // namespace
@@ -284,6 +341,49 @@ private slots:
         reason = firstFaultReason(loop);
         QVERIFY2(reason.find("rig-io-error, write failed") != std::string::npos, reason.c_str());
         QCOMPARE(loop.rigErrors(), std::uint64_t{3});
+    }
+
+    void shaftDistanceToTheStructureIsInTheSnapshot()
+    {
+        sim::SimStack stack(config());
+        NS_VERIFY_OK(stack.boot());
+        HandLoop h(stack);
+        h.run(3);
+        QVERIFY(std::isnan(h.snapshot().breachDistance)); // no structure: NaN
+        // A vessel across the needle's path, 6 mm deep, its axis 8 mm beside the needle's axis.
+        const Vec3 from(-0.02, 0.008, -0.006), to(0.02, 0.008, -0.006);
+        const double radius = 0.0015;
+        QVERIFY(h.loop.sendCommand(setStructureCommand(from, to, radius)));
+        h.engageAndInsert();
+        const double before = h.snapshot().breachDistance;
+        // The needle out: its shaft is the RCM, 10 mm from the vessel's axis.
+        QVERIFY2(std::abs(before - 0.0085) < 2e-4, std::to_string(before).c_str());
+        double tipOnly = 0;
+        for (int i = 0; i < 2600; ++i) {
+            h.run(1, 0.010);
+            const ControlSnapshot s = h.snapshot();
+            const Vec3 tip = tipOf(s);
+            const double expected = planning::segmentDistance(Vec3::Zero(), tip, from, to) - radius;
+            QVERIFY2(std::abs(s.breachDistance - expected) < 1e-12, std::to_string(s.breachDistance).c_str());
+            tipOnly = planning::distanceToSegment(tip, from, to) - radius;
+        }
+        const ControlSnapshot s = h.snapshot();
+        QVERIFY2(s.sample.needleDepth > 0.010, std::to_string(s.sample.needleDepth).c_str());
+        // The tip went 4+ mm past the vessel's depth: the tip alone is farther, the shaft is not.
+        QVERIFY2(std::abs(s.breachDistance - 0.0065) < 2e-4, std::to_string(s.breachDistance).c_str());
+        QVERIFY2(tipOnly > s.breachDistance + 5e-4, std::to_string(tipOnly).c_str());
+        QVERIFY(std::abs(s.breachMinDistance - s.breachDistance) < 2e-4);
+        QCOMPARE(static_cast<int>(s.breachLevel), static_cast<int>(planning::BreachLevel::Clear));
+        QCOMPARE(h.allocations, std::uint64_t{0}); // the command, the distance, the snapshot: nothing allocated
+        h.loop.sendCommand({OperatorAction::ClearStructure});
+        h.run(2);
+        QVERIFY(std::isnan(h.snapshot().breachDistance));
+        bool noted = false;
+        SessionEvent e;
+        while (h.loop.events().pop(e))
+            noted |= std::string(e.reason).find("critical structure set: (-20.0, 8.0, -6.0) -> (20.0, 8.0, -6.0) mm, "
+                                                "radius 1.50 mm") != std::string::npos;
+        QVERIFY(noted);
     }
 
     void refusesToEngageWhenMisaligned()

@@ -27,9 +27,19 @@ const char* toString(OperatorAction a)
     case OperatorAction::Procedure: return "procedure";
     case OperatorAction::ForceControlOn: return "force-control-on";
     case OperatorAction::ForceControlOff: return "force-control-off";
+    case OperatorAction::SetStructure: return "set-structure";
+    case OperatorAction::ClearStructure: return "clear-structure";
     case OperatorAction::Count: break;
     }
     return "unknown";
+}
+
+OperatorCommand setStructureCommand(const Vec3& from, const Vec3& to, double radius)
+{
+    OperatorCommand c;
+    c.action = OperatorAction::SetStructure;
+    c.value = {from.x(), from.y(), from.z(), to.x(), to.y(), to.z(), radius};
+    return c;
 }
 
 namespace {
@@ -289,6 +299,7 @@ ControlCycle::ControlCycle(const ControlCycleConfig& config)
       supervisor_(config.control.safety), procedure_(config.control.procedure.steps),
       puncture_(config.control.procedure.puncture, period_, config.phantom),
       forceControl_(config.control.procedure.insertion, period_),
+      breach_(planning::breachConfigOf(config.control.procedure.steps)),
       masterConstants_(MasterConstants::from(config.master)), frozenEncoder_(config.control.safety.frozenEncoderLimit)
 {
     tracker_.masterOptions.residualFaultThreshold = config.control.safety.residualLimit;
@@ -380,9 +391,49 @@ void ControlCycle::handle(const OperatorCommand& command, double time)
         forceControl_.stop();
         note = {"force-controlled insertion off", 1, 0};
         break;
+    case OperatorAction::SetStructure: setStructure(command, time); break;
+    case OperatorAction::ClearStructure:
+        breach_.clearStructure();
+        note = {"critical structure cleared"};
+        break;
     case OperatorAction::Count: break;
     }
     if (note.text) pushEvent(time, SessionEventKind::OperatorAction, note.from, note.to, note.text, note.value);
+}
+
+void ControlCycle::setStructure(const OperatorCommand& command, double time)
+{
+    const auto& v = command.value;
+    const Vec3 from(v[0], v[1], v[2]), to(v[3], v[4], v[5]);
+    const double radius = v[6];
+    char text[120];
+    if (!from.allFinite() || !to.allFinite() || !std::isfinite(radius) || radius <= 0) {
+        pushEvent(time, SessionEventKind::OperatorAction, 0, 0,
+                  "critical structure refused: not finite or radius <= 0");
+        return;
+    }
+    breach_.setStructure(from, to, radius);
+    std::snprintf(text, sizeof text,
+                  "critical structure set: (%.1f, %.1f, %.1f) -> (%.1f, %.1f, %.1f) mm, radius %.2f mm", from.x() * 1e3,
+                  from.y() * 1e3, from.z() * 1e3, to.x() * 1e3, to.y() * 1e3, to.z() * 1e3, radius * 1e3);
+    pushEvent(time, SessionEventKind::OperatorAction, 0, 1, text, radius);
+}
+
+/// The needle's shaft (the RCM, where it enters, to the measured tip) against the critical
+/// structure: the distance to its wall (m; NaN without a structure), and a note when a warning begins.
+double ControlCycle::updateBreach(double time)
+{
+    if (!breach_.hasStructure()) return std::numeric_limits<double>::quiet_NaN();
+    const std::uint32_t warnings = breach_.warnings();
+    breach_.updateShaft(Vec3::Zero(), pose_.tip);
+    if (breach_.warnings() != warnings) {
+        char text[120];
+        std::snprintf(text, sizeof text,
+                      "breach warning: needle %.2f mm from the critical structure (warning at %.2f mm)",
+                      breach_.distance() * 1e3, breach_.config().warning * 1e3);
+        pushEvent(time, SessionEventKind::Note, 0, 1, text, breach_.distance(), breach_.config().warning);
+    }
+    return breach_.distance();
 }
 
 void ControlCycle::syncTeleopWithSupervisor(double time)
@@ -421,6 +472,7 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     handle_ = state.handlePosition;
     needleDepth_ = state.needleDepth;
     checkFrozenEncoders(state);
+    updateBreach(time);
     if (!haveState_) {
         // Until the first engage the slave holds where it is.
         lastLegTargets_ = state.legLength;
@@ -558,6 +610,12 @@ void ControlCycle::fillSnapshot(ControlSnapshot& snap) const
     snap.forceLimit = config_.control.safety.forceLimit;
     snap.handleSaturation = config_.control.force.path.handleSaturation;
     snap.forceControlActive = forceControl_.active();
+    constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+    snap.breachDistance = breach_.hasStructure() ? breach_.distance() : kNaN;
+    snap.breachMinDistance = breach_.hasStructure() && breach_.minDistance() < 1e9 ? breach_.minDistance() : kNaN;
+    snap.breachLevel = breach_.hasStructure() ? breach_.level() : planning::BreachLevel::Clear;
+    snap.breachWarning = breach_.config().warning;
+    snap.breachHold = breach_.config().hold;
 }
 
 } // namespace ns

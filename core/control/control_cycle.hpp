@@ -14,6 +14,7 @@
 #include "core/control/teleoperation.hpp"
 #include "core/kinematics/master_kinematics.hpp"
 #include "core/kinematics/slave_kinematics.hpp"
+#include "core/planning/breach_monitor.hpp"
 #include "core/procedure/force_controlled_insertion.hpp"
 #include "core/procedure/procedure.hpp"
 #include "core/procedure/puncture_detector.hpp"
@@ -25,6 +26,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 
 namespace ns {
 
@@ -46,6 +48,11 @@ enum class OperatorAction : std::uint8_t {
     Procedure,      ///< arg = ProcedureTrigger
     ForceControlOn, ///< value[0] = insertion speed m/s (force-controlled insertion)
     ForceControlOff,
+    /// The critical structure the needle must keep clear of, a capsule in the slave's base frame
+    /// (the RCM at the origin), m: value[0..2] one end of its axis, value[3..5] the other,
+    /// value[6] its radius (the breach monitor, core/planning/breach_monitor.hpp)
+    SetStructure,
+    ClearStructure, ///< no critical structure: the breach distance is NaN, no warning, no hold
     Count
 };
 const char* toString(OperatorAction a);
@@ -53,8 +60,11 @@ const char* toString(OperatorAction a);
 struct OperatorCommand {
     OperatorAction action = OperatorAction::Engage;
     std::uint8_t arg = 0;
-    std::array<double, 3> value{};
+    std::array<double, 7> value{}; ///< SetTarget: [0..2]; SetStructure: all seven; others: [0]
 };
+
+/// The SetStructure command for a capsule (m, the slave's base frame).
+OperatorCommand setStructureCommand(const Vec3& from, const Vec3& to, double radius);
 
 /// What the GUI draws and the CLI reports: the latest cycle, trivially copyable.
 struct ControlSnapshot {
@@ -81,6 +91,13 @@ struct ControlSnapshot {
     double forceLimit = 0;       ///< N
     double handleSaturation = 0; ///< N
     bool forceControlActive = false;
+    /// m, the needle's shaft (RCM -> tip) to the critical structure's wall, this cycle (NaN: no
+    /// structure; negative: inside)
+    double breachDistance = std::numeric_limits<double>::quiet_NaN();
+    double breachMinDistance = std::numeric_limits<double>::quiet_NaN(); ///< m, least since it was set
+    planning::BreachLevel breachLevel = planning::BreachLevel::Clear;
+    double breachWarning = 0;         ///< m, the configured warning distance (procedure.breach_warning_mm)
+    double breachHold = 0;            ///< m, the configured hold distance (procedure.breach_hold_mm)
     LoopStatsSummary loop{};          ///< filled by the loop
     std::uint64_t samplesDropped = 0; ///< recorder ring overflow (filled by the loop)
     std::uint64_t eventsDropped = 0;
@@ -123,6 +140,7 @@ public:
     const Teleoperation& teleoperation() const { return teleop_; }
     const ControlCycleConfig& config() const { return config_; }
     const MasterForwardResult& masterFk() const { return pose_.master; }
+    const planning::BreachMonitor& breach() const { return breach_; }
     const SlavePose& slaveMeasured() const { return pose_.slave; }
     double period() const { return period_; }
     /// The loop reports its deadline-miss streak before each step.
@@ -139,6 +157,8 @@ private:
     void takeSupervisorEvents(const SafetyOutputs& out);
     void checkFrozenEncoders(const RigState& state);
     void takeProcedureEvents();
+    void setStructure(const OperatorCommand& command, double time);
+    double updateBreach(double time);
     void syncTeleopWithSupervisor(double time);
     TeleopInput teleopInput() const;
 
@@ -153,6 +173,7 @@ private:
     Procedure procedure_;
     PunctureDetector puncture_;
     ForceControlledInsertion forceControl_;
+    planning::BreachMonitor breach_;
 
     double handle_ = 0;
     double needleDepth_ = 0;

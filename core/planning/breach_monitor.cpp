@@ -1,6 +1,7 @@
 #include "core/planning/breach_monitor.hpp"
 
 #include <algorithm>
+#include <limits>
 
 namespace ns::planning {
 
@@ -16,17 +17,43 @@ const char* toString(BreachLevel l)
 
 void BreachMonitor::setStructure(const Capsule& c)
 {
-    from_ = c.from;
-    to_ = c.to;
-    radius_ = c.radius;
+    setStructure(c.from, c.to, c.radius);
+}
+
+void BreachMonitor::setStructure(const Vec3& from, const Vec3& to, double radius)
+{
+    from_ = from;
+    to_ = to;
+    radius_ = radius;
     hasStructure_ = true;
+    level_ = BreachLevel::Clear;
+    distance_ = std::numeric_limits<double>::quiet_NaN(); // until the first update
+    minDistance_ = 1e9;
+}
+
+void BreachMonitor::clearStructure()
+{
+    hasStructure_ = false;
+    level_ = BreachLevel::Clear;
 }
 
 BreachLevel BreachMonitor::update(const Vec3& tip)
 {
     if (!hasStructure_) return level_;
     // A non-finite tip is treated as at the wall: the conservative answer.
-    distance_ = tip.allFinite() ? distanceToSegment(tip, from_, to_) - radius_ : 0.0;
+    return classify(tip.allFinite() ? distanceToSegment(tip, from_, to_) - radius_ : 0.0);
+}
+
+BreachLevel BreachMonitor::updateShaft(const Vec3& base, const Vec3& tip)
+{
+    if (!hasStructure_) return level_;
+    const bool finite = base.allFinite() && tip.allFinite();
+    return classify(finite ? segmentDistance(base, tip, from_, to_) - radius_ : 0.0);
+}
+
+BreachLevel BreachMonitor::classify(double distance)
+{
+    distance_ = distance;
     minDistance_ = std::min(minDistance_, distance_);
     if (level_ == BreachLevel::Hold) return level_; // latched
     if (distance_ <= config_.hold) {

@@ -34,22 +34,34 @@ inline BreachConfig breachConfigOf(const ProcedureConfig& p)
 class BreachMonitor {
 public:
     explicit BreachMonitor(const BreachConfig& config = {}) : config_(config) {}
-    /// The structure (robot frame); not on the real-time path.
+    /// The structure (robot frame); the level and the least distance start again.
     void setStructure(const Capsule& c);
-    void clearStructure() { hasStructure_ = false; }
+    /// The same without the name (real-time safe: the control cycle's SetStructure command).
+    void setStructure(const Vec3& from, const Vec3& to, double radius);
+    void clearStructure();
     /// One cycle: the tip (m, robot frame) -> the level. No allocation.
     BreachLevel update(const Vec3& tip);
-    /// Re-arms a latched hold (the needle retracted, the operator acknowledged).
+    /// One cycle: the needle's shaft, the segment base..tip (m, robot frame; the control cycle's
+    /// base is the RCM, where the needle enters), against the structure -> the level. No allocation.
+    BreachLevel updateShaft(const Vec3& base, const Vec3& tip);
+    /// Re-arms a latched hold (the needle retracted, the operator acknowledged); the least
+    /// distance starts again.
     void reset();
+    /// Re-arms a latched hold, keeping the least distance and the counts (the supervisor released
+    /// its needle hold).
+    void rearm() { level_ = BreachLevel::Clear; }
 
     BreachLevel level() const { return level_; }
-    double distance() const { return distance_; }        ///< m, the last update's (negative: inside)
+    double distance() const { return distance_; }        ///< m, the last update's (negative: inside; NaN: none yet)
     double minDistance() const { return minDistance_; }  ///< m, the least since construction / reset
     std::uint32_t warnings() const { return warnings_; } ///< times a warning began
     std::uint32_t holds() const { return holds_; }       ///< times a hold latched
     bool hasStructure() const { return hasStructure_; }
+    const BreachConfig& config() const { return config_; }
 
 private:
+    BreachLevel classify(double distance);
+
     BreachConfig config_;
     Vec3 from_ = Vec3::Zero(), to_ = Vec3::Zero();
     double radius_ = 0;
