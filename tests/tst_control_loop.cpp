@@ -386,6 +386,86 @@ private slots:
         QVERIFY(noted);
     }
 
+    void insertionTowardAVesselWarnsThenHoldsAndRetractsThenRearms()
+    {
+        sim::SimStack stack(config());
+        NS_VERIFY_OK(stack.boot());
+        HandLoop h(stack);
+        h.run(3);
+        // A vessel across the path 10 mm deep, its axis 2.5 mm beside the needle's: the shaft's
+        // distance to its wall falls to 3 mm (the warning) at about 6.2 mm depth, to 1.5 mm (the
+        // hold) at about 8.3 mm, and would reach 1.0 mm at 10 mm.
+        const Vec3 from(-0.02, 0.0025, -0.010), to(0.02, 0.0025, -0.010);
+        h.loop.sendCommand(setStructureCommand(from, to, 0.0015));
+        h.engageAndInsert();
+        double warnedAt = -1, heldAt = -1, heldDepth = -1, previous = 1;
+        for (int i = 0; i < 3000 && heldAt < 0; ++i) {
+            h.run(1, 0.010); // needle 5 mm/s: 5 um per cycle
+            const ControlSnapshot s = h.snapshot();
+            if (warnedAt < 0 && s.breachLevel == planning::BreachLevel::Warning) {
+                warnedAt = s.breachDistance;
+                QVERIFY2(previous > 0.003, std::to_string(previous).c_str()); // the cycle before: not yet
+            }
+            if (s.needleHold.latched) {
+                heldAt = s.breachDistance;
+                heldDepth = s.needleHold.depth;
+                QVERIFY2(previous > 0.0015, std::to_string(previous).c_str());
+            }
+            previous = s.breachDistance;
+        }
+        QVERIFY2(warnedAt <= 0.003 && warnedAt > 0.00299, std::to_string(warnedAt).c_str());
+        QVERIFY2(heldAt <= 0.0015 && heldAt > 0.00149, std::to_string(heldAt).c_str());
+        QVERIFY2(std::abs(heldDepth - 0.0083) < 3e-4, std::to_string(heldDepth).c_str());
+        // The hand keeps pushing for 0.5 s: the needle goes no deeper, the state is still insert.
+        h.loop.sendCommand({OperatorAction::Rearm}); // refused: the shaft is still within 1.5 mm
+        double deepest = 0;
+        for (int i = 0; i < 500; ++i) {
+            h.run(1, 0.010);
+            deepest = std::max(deepest, h.snapshot().sample.needleDepth);
+        }
+        qInfo("needle hold at %.4f mm depth; deepest after it %.4f mm; at the end %.4f mm", heldDepth * 1e3,
+              deepest * 1e3, h.snapshot().sample.needleDepth * 1e3);
+        // The drive's lag behind its target at 5 mm/s carries it ~0.13 mm on before it comes back
+        // to the depth held (measured at detection); then it stays there.
+        QVERIFY2(deepest <= heldDepth + 2e-4, std::to_string(deepest).c_str());
+        QVERIFY(std::abs(h.snapshot().sample.needleDepth - heldDepth) < 2e-5);
+        ControlSnapshot s = h.snapshot();
+        QCOMPARE(static_cast<int>(s.state), static_cast<int>(SafetyState::Insert));
+        QCOMPARE(int(s.faultCount), 0);
+        QVERIFY(s.needleHold.latched);
+        QVERIFY(s.breachDistance > 0.0013);
+        // Pulling the handle back takes the needle out; clear of the structure, the re-arm is accepted.
+        h.run(1500, -0.010);
+        s = h.snapshot();
+        QVERIFY2(s.sample.needleDepth < heldDepth - 0.002, std::to_string(s.sample.needleDepth).c_str());
+        QVERIFY(s.needleHold.latched);
+        h.loop.sendCommand({OperatorAction::Rearm});
+        h.run(2);
+        s = h.snapshot();
+        QVERIFY(!s.needleHold.latched);
+        QCOMPARE(static_cast<int>(s.breachLevel), static_cast<int>(planning::BreachLevel::Clear));
+        // The least distance, in the overshoot after the hold (1.43 mm): still 1.4 mm from the wall.
+        QVERIFY2(s.breachMinDistance <= heldAt && s.breachMinDistance > 0.0013,
+                 std::to_string(s.breachMinDistance).c_str());
+        QCOMPARE(h.allocations, std::uint64_t{0});
+        // The session's words: the warning, the hold with its reason, the refused re-arm, the re-arm.
+        bool warning = false, hold = false, refused = false, rearmed = false;
+        SessionEvent e;
+        while (h.loop.events().pop(e)) {
+            const std::string r = e.reason;
+            warning |= e.kind == SessionEventKind::Note &&
+                       r.find("breach warning: needle 2.99 mm from the critical structure (warning at 3.00 mm)") == 0;
+            hold |= e.kind == SessionEventKind::Fault &&
+                    r == "needle-hold, needle 1.50 mm from the critical structure, hold at 1.50 mm";
+            refused |= r == "re-arm refused in insert: the cause is still present, needle-hold";
+            rearmed |= r == "insert -> insert: re-arm";
+        }
+        QVERIFY(warning);
+        QVERIFY(hold);
+        QVERIFY(refused);
+        QVERIFY(rearmed);
+    }
+
     void refusesToEngageWhenMisaligned()
     {
         sim::SimStack stack(config());

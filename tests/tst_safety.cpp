@@ -159,7 +159,9 @@ private slots:
                 for (int ti = 0; ti < static_cast<int>(T::Count); ++ti) {
                     const auto from = static_cast<S>(si);
                     const auto trig = static_cast<T>(ti);
-                    if (trig == T::ResetDriveFaults || trig == T::FaultDetected || trig == T::EmergencyStop) continue;
+                    if (trig == T::ResetDriveFaults || trig == T::FaultDetected || trig == T::EmergencyStop ||
+                        trig == T::NeedleHold)
+                        continue; // detections only
                     Bench b;
                     if (!driveTo(b, from, depthCase == 1)) continue;
                     TransitionFacts facts;
@@ -186,6 +188,83 @@ private slots:
         // Lock orientation from Align is a table row (the action the GUI once left disabled).
         QVERIFY(isAllowed(S::Align, T::SelectInsert, {}));
         QVERIFY(isAllowed(S::EmergencyStop, T::Rearm, {}));
+    }
+
+    void needleHoldLatchesLetsTheNeedleOnlyComeOutAndRearmsOnceClear()
+    {
+        using S = SafetyState;
+        using T = SafetyTrigger;
+        Bench b;
+        b.toInsert(); // needle at 20 mm
+        // No structure (NaN): never a hold.
+        for (int i = 0; i < 20; ++i)
+            QVERIFY(!b.step().needleHold.latched);
+        b.in.breachDistance = 0.004;
+        QVERIFY(!b.step().needleHold.latched);
+        b.in.breachDistance = 0.0016;
+        QVERIFY(!b.step().needleHold.latched);
+        QCOMPARE(b.sup.outputs().reactions, std::uint16_t{0});
+        b.in.breachDistance = 0.0015; // at the hold distance (SafetyConfig::breachHold 1.5 mm)
+        const SafetyOutputs& o = b.step();
+        QVERIFY(o.needleHold.latched);
+        QCOMPARE(o.needleHold.depth, 0.020);
+        QCOMPARE_E(o.state, S::Insert); // not a Fault: the rig keeps working, the needle only comes out
+        QCOMPARE(o.faultCount, std::uint8_t{0});
+        QCOMPARE(o.reactions, std::uint16_t{kReactNeedleNoAdvance});
+        QCOMPARE(o.eventCount, std::uint8_t{1});
+        QCOMPARE_E(o.events[0].fault, FaultKind::NeedleHold);
+        char text[160];
+        formatEvent(o.events[0], text, sizeof text);
+        QCOMPARE(std::string(text),
+                 std::string("needle-hold, needle 1.50 mm from the critical structure, hold at 1.50 mm"));
+        // Deeper is clamped to the depth at the hold, shallower passes.
+        RigCommand c;
+        c.needleDepthTarget = 0.025;
+        applySafetyReactions(o, c);
+        QCOMPARE(c.needleDepthTarget, 0.020);
+        c.needleDepthTarget = 0.015;
+        applySafetyReactions(o, c);
+        QCOMPARE(c.needleDepthTarget, 0.015);
+        // No steering while held (the table's guard and the request's reason).
+        QVERIFY(!isAllowed(S::Insert, T::SelectSteer, {false, true, true}));
+        QVERIFY(isAllowed(S::Insert, T::SelectSteer, {false, true, false}));
+        RequestResult r = b.req(T::SelectSteer);
+        QVERIFY(!r.accepted);
+        QCOMPARE_E(r.refusal, Refusal::NeedleHeld);
+        // Re-arm refused while the shaft is still within the hold distance; latched once it is not.
+        b.in.breachDistance = 0.001;
+        b.step();
+        QVERIFY(isAllowed(S::Insert, T::Rearm, {false, true, true}));
+        r = b.req(T::Rearm);
+        QVERIFY(!r.accepted);
+        QCOMPARE_E(r.refusal, Refusal::CauseStillPresent);
+        QCOMPARE_E(r.blockingFault, FaultKind::NeedleHold);
+        b.in.breachDistance = 0.0025;
+        QVERIFY(b.step().needleHold.latched);
+        QCOMPARE(b.sup.outputs().reactions, std::uint16_t{kReactNeedleNoAdvance});
+        // Retracting is allowed while held.
+        QVERIFY(b.req(T::SelectRetract).accepted);
+        QCOMPARE_E(b.step().state, S::Retract);
+        QVERIFY(b.sup.outputs().needleHold.latched);
+        QVERIFY(b.req(T::Rearm).accepted); // the shaft is clear: the operator re-arms, the state stays
+        QCOMPARE_E(b.step().state, S::Retract);
+        QVERIFY(!b.sup.outputs().needleHold.latched);
+        QCOMPARE(b.sup.outputs().reactions, std::uint16_t{0});
+        QVERIFY(!b.req(T::Rearm).accepted); // nothing latched: no re-arm row in retract
+        // Steering into it: the hold locks the orientation (steer -> insert).
+        QVERIFY(b.req(T::SelectInsert).accepted);
+        b.step();
+        QVERIFY(b.req(T::SelectSteer).accepted);
+        QCOMPARE_E(b.step().state, S::Steer);
+        b.events.clear();
+        b.in.breachDistance = 0.0012;
+        QCOMPARE_E(b.step().state, S::Insert);
+        QCOMPARE(b.events.size(), std::size_t{1});
+        formatEvent(b.events[0], text, sizeof text);
+        QCOMPARE(
+            std::string(text),
+            std::string("steer -> insert: needle-hold, needle 1.20 mm from the critical structure, hold at 1.50 mm"));
+        QCOMPARE_E(b.events[0].trigger, T::NeedleHold);
     }
 
     void allowedTriggersIsTheTableAsAMask()

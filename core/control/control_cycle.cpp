@@ -55,6 +55,14 @@ SafetyTrigger triggerFor(OperatorAction a)
     }
 }
 
+/// The supervisor's configuration with the needle hold's distance from the procedure's keys.
+SafetyConfig supervisorConfig(const ControlConfig& c)
+{
+    SafetyConfig s = c.safety;
+    s.breachHold = c.procedure.steps.breachHold;
+    return s;
+}
+
 TeleopMode teleopModeFor(SafetyState s)
 {
     switch (s) {
@@ -296,7 +304,7 @@ void writeSample(ControlSample& s, double time, const MeasuredPose& pose, const 
 ControlCycle::ControlCycle(const ControlCycleConfig& config)
     : config_(config), period_(config.control.loop.period()), teleop_(config.control.teleop, config.slave, period_),
       forcePath_(config.control.force.path, period_), haptics_(config.control.haptics, config.master, period_),
-      supervisor_(config.control.safety), procedure_(config.control.procedure.steps),
+      supervisor_(supervisorConfig(config.control)), procedure_(config.control.procedure.steps),
       puncture_(config.control.procedure.puncture, period_, config.phantom),
       forceControl_(config.control.procedure.insertion, period_),
       breach_(planning::breachConfigOf(config.control.procedure.steps)),
@@ -436,6 +444,19 @@ double ControlCycle::updateBreach(double time)
     return breach_.distance();
 }
 
+/// The supervisor's needle hold: force-controlled insertion stops; once re-armed the monitor's
+/// latched level is released too.
+void ControlCycle::followNeedleHold(const NeedleHoldStatus& hold)
+{
+    if (hold.latched && forceControl_.active()) forceControl_.stop();
+    if (!hold.latched && breach_.level() == planning::BreachLevel::Hold) breach_.rearm();
+    // A hold while steering locked the orientation (the supervisor went to insert): teleoperation follows.
+    if (hold.latched && supervisor_.state() == SafetyState::Insert && teleop_.mode() == TeleopMode::Steer) {
+        teleop_.setMode(TeleopMode::Insert, teleopInput());
+        haptics_.captureHold(pose_.phi);
+    }
+}
+
 void ControlCycle::syncTeleopWithSupervisor(double time)
 {
     const SafetyState s = supervisor_.state();
@@ -472,7 +493,7 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     handle_ = state.handlePosition;
     needleDepth_ = state.needleDepth;
     checkFrozenEncoders(state);
-    updateBreach(time);
+    const double breachDistance = updateBreach(time);
     if (!haveState_) {
         // Until the first engage the slave holds where it is.
         lastLegTargets_ = state.legLength;
@@ -506,8 +527,10 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     sin.frozenEncoder = frozen_;
     sin.emergencyStopPressed = emergencyPressed_;
     sin.lastHandleForce = lastHandleForce_;
+    sin.breachDistance = breachDistance;
     safetyOut_ = supervisor_.update(sin);
     takeSupervisorEvents(safetyOut_);
+    followNeedleHold(safetyOut_.needleHold);
 
     // Master haptics: hold in Insert (or as a safety reaction), a wall at the slave's limits.
     const bool reactionHold = (safetyOut_.reactions & kReactMasterHold) != 0;
@@ -616,6 +639,7 @@ void ControlCycle::fillSnapshot(ControlSnapshot& snap) const
     snap.breachLevel = breach_.hasStructure() ? breach_.level() : planning::BreachLevel::Clear;
     snap.breachWarning = breach_.config().warning;
     snap.breachHold = breach_.config().hold;
+    snap.needleHold = safetyOut_.needleHold;
 }
 
 } // namespace ns

@@ -98,6 +98,7 @@ struct ControlSnapshot {
     planning::BreachLevel breachLevel = planning::BreachLevel::Clear;
     double breachWarning = 0;         ///< m, the configured warning distance (procedure.breach_warning_mm)
     double breachHold = 0;            ///< m, the configured hold distance (procedure.breach_hold_mm)
+    NeedleHoldStatus needleHold{};    ///< the supervisor's needle hold (latched: the needle only comes out)
     LoopStatsSummary loop{};          ///< filled by the loop
     std::uint64_t samplesDropped = 0; ///< recorder ring overflow (filled by the loop)
     std::uint64_t eventsDropped = 0;
@@ -159,6 +160,7 @@ private:
     void takeProcedureEvents();
     void setStructure(const OperatorCommand& command, double time);
     double updateBreach(double time);
+    void followNeedleHold(const NeedleHoldStatus& hold);
     void syncTeleopWithSupervisor(double time);
     TeleopInput teleopInput() const;
 

@@ -12,7 +12,7 @@ namespace {
 using S = SafetyState;
 using T = SafetyTrigger;
 
-enum class Guard : std::uint8_t { None, NeedleRetracted, NeedleInserted, Booted, NotBooted };
+enum class Guard : std::uint8_t { None, NeedleRetracted, NeedleInserted, Booted, NotBooted, NeedleHeld, NotNeedleHeld };
 
 struct Transition {
     S from;
@@ -31,7 +31,10 @@ constexpr std::array kTable = {
     Transition{S::Ready, T::Engage, S::Insert, Guard::NeedleInserted},
     Transition{S::Align, T::SelectInsert, S::Insert, Guard::None},
     Transition{S::Align, T::SelectRetract, S::Retract, Guard::None},
-    Transition{S::Insert, T::SelectSteer, S::Steer, Guard::None},
+    // The needle hold: no steering while it is latched (the shaft would sweep toward the structure);
+    // a hold while steering locks the orientation (insert), the depth then only comes out.
+    Transition{S::Insert, T::SelectSteer, S::Steer, Guard::NotNeedleHeld},
+    Transition{S::Steer, T::NeedleHold, S::Insert, Guard::None},
     Transition{S::Insert, T::SelectRetract, S::Retract, Guard::None},
     Transition{S::Insert, T::SelectAlign, S::Align, Guard::NeedleRetracted},
     Transition{S::Steer, T::SelectInsert, S::Insert, Guard::None},
@@ -59,6 +62,12 @@ constexpr std::array kTable = {
     Transition{S::Fault, T::Rearm, S::Off, Guard::NotBooted},
     Transition{S::EmergencyStop, T::Rearm, S::Ready, Guard::Booted},
     Transition{S::EmergencyStop, T::Rearm, S::Off, Guard::NotBooted},
+    // Re-arming a latched needle hold keeps the state (refused in request() while the shaft is
+    // still within the hold distance).
+    Transition{S::Ready, T::Rearm, S::Ready, Guard::NeedleHeld},
+    Transition{S::Align, T::Rearm, S::Align, Guard::NeedleHeld},
+    Transition{S::Insert, T::Rearm, S::Insert, Guard::NeedleHeld},
+    Transition{S::Retract, T::Rearm, S::Retract, Guard::NeedleHeld},
     Transition{S::Booting, T::PowerOff, S::Off, Guard::None},
     Transition{S::Ready, T::PowerOff, S::Off, Guard::None},
     Transition{S::Fault, T::PowerOff, S::Off, Guard::None},
@@ -73,6 +82,8 @@ bool guardHolds(Guard g, const TransitionFacts& f)
     case Guard::NeedleInserted: return !f.needleRetracted;
     case Guard::Booted: return f.booted;
     case Guard::NotBooted: return !f.booted;
+    case Guard::NeedleHeld: return f.needleHeld;
+    case Guard::NotNeedleHeld: return !f.needleHeld;
     }
     return false;
 }
@@ -298,6 +309,7 @@ const char* toString(SafetyTrigger t)
     case T::Rearm: return "re-arm";
     case T::PowerOff: return "power-off";
     case T::ResetDriveFaults: return "reset-drive-faults";
+    case T::NeedleHold: return "needle-hold";
     case T::Count: break;
     }
     return "unknown";
@@ -325,6 +337,7 @@ const char* toString(FaultKind k)
     case FaultKind::EmergencyStop: return "emergency-stop";
     case FaultKind::LoopWatchdog: return "loop-watchdog";
     case FaultKind::RigIo: return "rig-io-error";
+    case FaultKind::NeedleHold: return "needle-hold";
     case FaultKind::Count: break;
     }
     return "unknown";
@@ -337,6 +350,7 @@ const char* toString(Refusal r)
     case Refusal::NotAllowedInState: return "not allowed in this state";
     case Refusal::CauseStillPresent: return "the cause is still present";
     case Refusal::EmergencyStopPressed: return "the emergency stop is still pressed";
+    case Refusal::NeedleHeld: return "the needle is held near the critical structure";
     }
     return "unknown";
 }
@@ -375,6 +389,8 @@ void appendFault(TextBuffer& t, const SupervisorEvent& e)
         t.append(", code 0x%04X", static_cast<unsigned>(e.value));
     } else if (e.fault == FaultKind::EncoderInconsistency) {
         t.append(", residual %.3f deg > %.3f deg", e.value * kDegPerRad, e.threshold * kDegPerRad);
+    } else if (e.fault == FaultKind::NeedleHold) {
+        t.append(", needle %.2f mm from the critical structure, hold at %.2f mm", e.value * 1e3, e.threshold * 1e3);
     } else if (e.fault == FaultKind::SlaveTrackingError) {
         t.append(", %.2f mm > %.2f mm", e.value * 1e3, e.threshold * 1e3);
     } else if (e.threshold != 0) {
@@ -440,6 +456,7 @@ bool Supervisor::transition(SafetyTrigger trigger, double time, FaultKind fault,
     TransitionFacts facts;
     facts.needleRetracted = needleDepth_ <= config_.retractedDepth;
     facts.booted = booted_;
+    facts.needleHeld = out_.needleHold.latched;
     const SafetyState to = transitionTarget(state_, trigger, facts);
     if (to == S::Count) return false;
     SupervisorEvent e;
@@ -486,7 +503,13 @@ RequestResult Supervisor::request(SafetyTrigger trigger, double time)
         faultResetRemaining_ = config_.faultResetCycles;
         return accept();
     }
-    if (trigger == T::FaultDetected) return refuse(Refusal::NotAllowedInState, FaultKind::None, RigNode::Count);
+    if (trigger == T::FaultDetected || trigger == T::NeedleHold)
+        return refuse(Refusal::NotAllowedInState, FaultKind::None, RigNode::Count);
+    const NeedleHoldStatus& hold = out_.needleHold;
+    if (trigger == T::SelectSteer && hold.latched)
+        return refuse(Refusal::NeedleHeld, FaultKind::NeedleHold, RigNode::Count);
+    if (trigger == T::Rearm && state_ != S::Fault && state_ != S::EmergencyStop && hold.latched && hold.causePresent)
+        return refuse(Refusal::CauseStillPresent, FaultKind::NeedleHold, RigNode::Count);
     if (trigger == T::Rearm && (state_ == S::Fault || state_ == S::EmergencyStop)) {
         if (emergencyPressed_) return refuse(Refusal::EmergencyStopPressed, FaultKind::EmergencyStop, RigNode::Count);
         for (std::size_t i = 0; i < out_.faultCount; ++i) {
@@ -515,7 +538,10 @@ RequestResult Supervisor::request(SafetyTrigger trigger, double time)
         booted_ = false;
         clearFaults();
         break;
-    case T::Rearm: clearFaults(); break;
+    case T::Rearm:
+        clearFaults();
+        if (!out_.needleHold.causePresent) out_.needleHold = {}; // from Fault: only once the shaft is clear
+        break;
     default: break;
     }
     return accept();
@@ -637,6 +663,7 @@ void Supervisor::computeReactions(const SafetyInputs& in)
     } else {
         out_.handleForceCeiling = 0;
     }
+    if (out_.needleHold.latched) r |= kReactNeedleNoAdvance;
     out_.reactions = r;
 
     // Drive requests.
@@ -661,6 +688,27 @@ void Supervisor::computeReactions(const SafetyInputs& in)
         out_.driveRequests[i] = q;
     }
     if (faultResetRemaining_ > 0) --faultResetRemaining_;
+}
+
+void Supervisor::detectNeedleHold(const SafetyInputs& in, double now)
+{
+    NeedleHoldStatus& h = out_.needleHold;
+    h.causePresent = std::isfinite(in.breachDistance) && in.breachDistance <= config_.breachHold;
+    if (!h.causePresent || h.latched || !(state_ == S::Ready || isEngaged(state_))) return;
+    h.latched = true;
+    h.detectedAt = now;
+    h.distance = in.breachDistance;
+    h.threshold = config_.breachHold;
+    h.depth = std::isfinite(in.rig.needleDepth) ? in.rig.needleDepth : finiteNeedleDepth_;
+    if (transition(T::NeedleHold, now, FaultKind::NeedleHold, RigNode::Count, h.distance, h.threshold)) return;
+    SupervisorEvent e; // no transition from this state: the hold is still told
+    e.time = now;
+    e.from = e.to = state_;
+    e.trigger = T::NeedleHold;
+    e.fault = FaultKind::NeedleHold;
+    e.value = h.distance;
+    e.threshold = h.threshold;
+    pushEvent(e);
 }
 
 const SafetyOutputs& Supervisor::update(const SafetyInputs& in)
@@ -704,6 +752,7 @@ const SafetyOutputs& Supervisor::update(const SafetyInputs& in)
     }
     if (!detectedNow && out_.faultCount > 0 && (state_ == S::Fault || state_ == S::EmergencyStop))
         ++out_.cyclesSinceDetection;
+    detectNeedleHold(in, now);
 
     computeReactions(in);
     out_.state = state_;
@@ -724,6 +773,8 @@ void applySafetyReactions(const SafetyOutputs& out, RigCommand& command)
 {
     command.driveRequest = out.driveRequests;
     const std::uint16_t r = out.reactions;
+    if (r & kReactNeedleNoAdvance)
+        command.needleDepthTarget = std::min(command.needleDepthTarget, out.needleHold.depth);
     if (r & kReactNeedleHold) command.needleDepthTarget = out.holdNeedleDepth;
     if (r & kReactSlaveHold) command.legTarget = out.holdLegs;
     if (r & kReactHandleRampToZero)

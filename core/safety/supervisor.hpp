@@ -66,6 +66,7 @@ enum class SafetyTrigger : std::uint8_t {
     Rearm,
     PowerOff,
     ResetDriveFaults, ///< not a transition: pulses CiA 402 fault reset on faulted drives (in Fault only)
+    NeedleHold,       ///< the needle's shaft within breachHold of the critical structure (steer -> insert)
     Count
 };
 const char* toString(SafetyTrigger t);
@@ -91,6 +92,9 @@ enum class FaultKind : std::uint8_t {
     LoopWatchdog, ///< one cycle came later than the watchdog limit after the previous one (appended: kinds are stored
                   ///< by number)
     RigIo,        ///< the rig's read or write failed (value: kRigReadFailed | kRigWriteFailed); appended
+    /// the needle's shaft within SafetyConfig::breachHold of the critical structure's wall (value:
+    /// the distance, m): not a Fault state, the needle may only come out (SafetyOutputs::needleHold); appended
+    NeedleHold,
     Count
 };
 const char* toString(FaultKind k);
@@ -99,8 +103,9 @@ const char* toString(FaultKind k);
 enum class Refusal : std::uint8_t {
     None,
     NotAllowedInState,
-    CauseStillPresent,   ///< re-arm while a latched fault's cause persists
-    EmergencyStopPressed ///< re-arm while the stop button is still pressed
+    CauseStillPresent,    ///< re-arm while a latched fault's cause persists
+    EmergencyStopPressed, ///< re-arm while the stop button is still pressed
+    NeedleHeld            ///< steering while the needle hold is latched (retract, then re-arm)
 };
 const char* toString(Refusal r);
 
@@ -112,6 +117,7 @@ enum ReactionFlag : std::uint16_t {
     kReactHandleRampToZero = 1u << 4, ///< |handle force| <= a ceiling ramping to zero
     kReactMasterHold = 1u << 5,       ///< master joints hold (PD) at the angles measured at detection
     kReactMasterTorqueOff = 1u << 6,  ///< master joint torques zero (measurement untrustworthy)
+    kReactNeedleNoAdvance = 1u << 7,  ///< needle depth target <= the depth at the needle hold (retract only)
 };
 
 /// SafetyInputs::rigIoFailed bits, and the value of a RigIo fault.
@@ -152,6 +158,9 @@ struct ActiveFault {
 
 struct SafetyConfig {
     double forceLimit = 8; ///< N, |needle force|
+    /// m: the needle's shaft this close to the critical structure's wall is a NeedleHold
+    /// (procedure.breach_hold_mm; the control cycle copies it from ProcedureConfig::breachHold)
+    double breachHold = 0.0015;
     /// rad, redundant-chain residual. With the master FK's normalisation a 3 deg encoder fault gives
     /// 0.34-0.95 deg RMS at tilts 0-40 deg about x, but as little as 0.11 deg elsewhere in the
     /// workspace (master_kinematics.hpp), where 0.5 deg only catches faults above ~14 deg.
@@ -194,6 +203,20 @@ struct SafetyInputs {
     bool emergencyStopPressed = false;   ///< the operator's stop (level, not edge)
     std::uint8_t rigIoFailed = 0;        ///< RigIoFlag bits: the rig's read/write failed (a RigIo fault)
     double lastHandleForce = 0;          ///< N, the previous cycle's handle command
+    /// m, the needle's shaft to the critical structure's wall (the breach monitor; NaN: no structure)
+    double breachDistance = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// The needle hold (FaultKind::NeedleHold): latched while engaged or ready when the shaft comes
+/// within SafetyConfig::breachHold of the structure; the needle may then only come out (depth
+/// target <= depth, steering refused) until a re-arm, accepted once the shaft is beyond it.
+struct NeedleHoldStatus {
+    bool latched = false;
+    bool causePresent = false; ///< the latest cycle's distance is within the hold distance
+    double detectedAt = 0;     ///< s
+    double distance = 0;       ///< m, at detection
+    double threshold = 0;      ///< m, the hold distance
+    double depth = 0;          ///< m, the needle depth at detection: the deepest allowed while latched
 };
 
 struct SafetyOutputs {
@@ -219,6 +242,7 @@ struct SafetyOutputs {
     std::array<SupervisorEvent, kMaxEvents> events{}; ///< produced since the previous update
     std::uint8_t eventCount = 0;
     std::uint32_t eventsDropped = 0; ///< beyond kMaxEvents in one cycle (counted)
+    NeedleHoldStatus needleHold{};   ///< kept apart from faults: no Fault state, the rig keeps working
 
     bool hasFault(FaultKind k) const;
 };
@@ -252,6 +276,7 @@ private:
         double threshold;
     };
     void detect(const SafetyInputs& in);
+    void detectNeedleHold(const SafetyInputs& in, double now);
     void addDetection(FaultKind kind, RigNode node, double value, double threshold);
     bool latched(FaultKind kind, RigNode node) const;
     /// Adds (or refreshes) a latched fault; true when it is new.

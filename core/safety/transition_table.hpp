@@ -12,6 +12,7 @@ namespace ns {
 struct TransitionFacts {
     bool needleRetracted = true; ///< needle depth <= SafetyConfig::retractedDepth
     bool booted = true;          ///< the boot completed (re-arm then leads to Ready, else to Off)
+    bool needleHeld = false;     ///< the needle hold is latched (NeedleHoldStatus): no steering; re-arm releases it
 };
 
 /// The state the table leads to from `from` on `trigger` (its first row whose guard holds), or
