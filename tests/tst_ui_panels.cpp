@@ -324,6 +324,57 @@ private slots:
         QVERIFY(operatorActions(snap) & kActionLockOrientation);
     }
 
+    void vesselClearanceWarningAndNeedleHoldAreShown()
+    {
+        // The loop's breach monitor and the supervisor's needle hold, from the snapshot to the Now panel.
+        ControlSnapshot raw;
+        raw.state = SafetyState::Insert;
+        raw.step = ProcedureStep::Insert;
+        raw.sample.needleDepth = 0.008;
+        raw.breachWarning = 0.003;
+        raw.breachHold = 0.0015;
+        ConsoleViewState view;
+        fillViewState(raw, view); // no structure: NaN, nothing shown
+        QVERIFY(view.procedure.clearance.empty());
+        QVERIFY(view.procedure.clearanceAlert.empty());
+        raw.breachDistance = 0.0025;
+        raw.breachLevel = planning::BreachLevel::Warning;
+        fillViewState(raw, view);
+        QCOMPARE(view.procedure.clearance, std::string("Distance to vessel: 2.5 mm"));
+        QCOMPARE(view.procedure.clearanceAlert,
+                 std::string("Warning: the needle is 2.5 mm from the vessel (warning at 3.0 mm, hold at 1.5 mm)."));
+        ProcedurePanel panel;
+        panel.setState(view.procedure);
+        QCOMPARE(panel.clearanceLabel()->accessibleName(), QStringLiteral("Vessel clearance"));
+        QCOMPARE(panel.clearanceLabel()->text(), QStringLiteral("Distance to vessel: 2.5 mm"));
+        QVERIFY(!panel.clearanceAlertLabel()->isHidden());
+        // The hold, the shaft still within: no re-arm, the way out told.
+        raw.breachDistance = 0.0014;
+        raw.breachLevel = planning::BreachLevel::Hold;
+        raw.needleHold.latched = true;
+        raw.needleHold.causePresent = true;
+        raw.needleHold.distance = 0.0015;
+        raw.needleHold.threshold = 0.0015;
+        fillViewState(raw, view);
+        QCOMPARE(view.procedure.clearanceAlert,
+                 std::string("Needle hold: the needle came within 1.5 mm of the vessel (hold at 1.5 mm) and goes no "
+                             "deeper. Pull the handle back to take it out; then Re-arm."));
+        QVERIFY(!(view.procedure.enabledActions & kActionRearm));
+        QVERIFY(!(view.procedure.enabledActions & kActionLockOrientation)); // no unlocking to steer while held
+        // Clear again: re-arm offered where the operator is (the Now panel and the status panel).
+        raw.breachDistance = 0.004;
+        raw.needleHold.causePresent = false;
+        fillViewState(raw, view);
+        QVERIFY(view.procedure.clearanceAlert.find("It is clear again: Re-arm") != std::string::npos);
+        QVERIFY(view.procedure.enabledActions & kActionRearm);
+        QVERIFY(view.status.rearmAllowed);
+        panel.setState(view.procedure);
+        QVERIFY(panel.rearmButton()->isEnabled());
+        QVERIFY(!panel.rearmButton()->isHidden());
+        QCOMPARE(faultRemedyText(FaultKind::NeedleHold),
+                 std::string("pull the handle back to take the needle away from the critical structure, then re-arm"));
+    }
+
     void emergencyStopIsReleasedThenRearmed()
     {
         OperatorState snap;

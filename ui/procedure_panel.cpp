@@ -117,6 +117,8 @@ QWidget* ProcedurePanel::buildNowBox()
     measurement_ = wrappedLabel(nowBox, tr("Measurement"));
     tolerances_ = wrappedLabel(nowBox, tr("Tolerances"));
     tolerances_->setStyleSheet(QStringLiteral("color: #50565f;"));
+    clearance_ = wrappedLabel(nowBox, tr("Vessel clearance"));
+    clearanceAlert_ = wrappedLabel(nowBox, tr("Vessel clearance warning"));
     notice_ = wrappedLabel(nowBox, tr("Notice"));
     notice_->setStyleSheet(QStringLiteral("QLabel { background-color: #fff1c2; color: #3a2c00; border: 1px solid "
                                           "#d9a400; border-radius: 3px; padding: 3px; }"));
@@ -135,7 +137,8 @@ QWidget* ProcedurePanel::buildNowBox()
     connect(release_, &QPushButton::clicked, this, [this] { triggerReleaseStop(); });
     connect(rearm_, &QPushButton::clicked, this, [this] { triggerRearm(); });
     for (QWidget* w : {static_cast<QWidget*>(instruction_), static_cast<QWidget*>(measurement_),
-                       static_cast<QWidget*>(tolerances_), static_cast<QWidget*>(notice_), stopRow_})
+                       static_cast<QWidget*>(tolerances_), static_cast<QWidget*>(clearance_),
+                       static_cast<QWidget*>(clearanceAlert_), static_cast<QWidget*>(notice_), stopRow_})
         nowLayout->addWidget(w);
     return nowBox;
 }
@@ -224,7 +227,16 @@ void ProcedurePanel::setState(const ProcedureViewState& state)
     setText(measurement_, state.measurement);
     setText(tolerances_, state.tolerances);
     setText(notice_, state.notice);
-    stopRow_->setVisible(state.stopped);
+    setText(clearance_, state.clearance);
+    setText(clearanceAlert_, state.clearanceAlert);
+    const QString alertStyle = state.needleHeld ? QStringLiteral("QLabel { background-color: #f8d7da; color: #58151c; "
+                                                                 "border: 1px solid #b02a37; padding: 3px; }")
+                                                : QStringLiteral("QLabel { background-color: #fff1c2; color: #3a2c00; "
+                                                                 "border: 1px solid #d9a400; padding: 3px; }");
+    if (clearanceAlert_->styleSheet() != alertStyle) clearanceAlert_->setStyleSheet(alertStyle);
+    // The way back: from a stop, or from a needle hold once the shaft is clear (re-arm offered).
+    stopRow_->setVisible(state.stopped || (state.needleHeld && enabled(kActionRearm)));
+    release_->setVisible(state.stopped);
     release_->setEnabled(enabled(kActionReleaseStop));
     rearm_->setEnabled(enabled(kActionRearm));
 

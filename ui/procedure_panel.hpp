@@ -48,6 +48,8 @@ public:
     QLabel* measurementLabel() const { return measurement_; }
     QLabel* toleranceLabel() const { return tolerances_; }
     QLabel* noticeLabel() const { return notice_; }
+    QLabel* clearanceLabel() const { return clearance_; }
+    QLabel* clearanceAlertLabel() const { return clearanceAlert_; }
     QPushButton* releaseStopButton() const { return release_; }
     QPushButton* rearmButton() const { return rearm_; }
     std::array<QDoubleSpinBox*, 3> targetEditors() const { return target_; }
@@ -78,6 +80,8 @@ private:
     QLabel* measurement_ = nullptr;
     QLabel* tolerances_ = nullptr;
     QLabel* notice_ = nullptr;
+    QLabel* clearance_ = nullptr;
+    QLabel* clearanceAlert_ = nullptr;
     QWidget* stopRow_ = nullptr;
     QPushButton* release_ = nullptr;
     QPushButton* rearm_ = nullptr;

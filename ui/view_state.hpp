@@ -92,6 +92,9 @@ struct ProcedureViewState {
     std::string measurement;          ///< e.g. the last check's tip-to-target numbers
     std::string tolerances;           ///< the alignment tolerance and the target's acceptance radius
     std::string notice;               ///< the latest refusal or announcement, with reason and remedy
+    std::string clearance;            ///< "Distance to vessel: 4.2 mm" (the loop's breach monitor; "" = no structure)
+    std::string clearanceAlert;       ///< the breach warning or the needle hold in words ("" = clear)
+    bool needleHeld = false;          ///< the supervisor's needle hold is latched (the alert is the hold's)
     bool stopped = false;             ///< Fault / EmergencyStop: the Now panel offers the way back
     std::uint32_t enabledActions = 0; ///< ProcedureAction bits accepted in this state
     bool engaged = false;

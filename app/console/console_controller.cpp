@@ -123,7 +123,7 @@ void ConsoleController::send(const OperatorCommand& command)
 
 void ConsoleController::send(OperatorAction action, std::uint8_t arg, std::array<double, 3> value)
 {
-    send(OperatorCommand{action, arg, value});
+    send(operatorCommand(action, arg, value));
 }
 
 void ConsoleController::engage(bool on)

@@ -2,6 +2,7 @@
 
 #include "core/kinematics/rotations.hpp"
 
+#include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
@@ -64,6 +65,8 @@ std::string faultRemedy(FaultKind k)
     case FaultKind::LoopOverrun:
     case FaultKind::LoopWatchdog:
         return "the control loop ran late (machine overloaded?): close other programs, then re-arm";
+    case FaultKind::NeedleHold:
+        return "pull the handle back to take the needle away from the critical structure, then re-arm";
     case FaultKind::RigIo:
         return "check the CAN interfaces (ip -details link show) and the rig's cables; the event log has the "
                "rig's message; then re-arm";
@@ -233,6 +236,7 @@ OperatorState operatorStateOf(const ControlSnapshot& snapshot, const OperatorLim
     OperatorState st;
     static_cast<ControlSnapshot&>(st) = snapshot;
     st.transitionFacts.needleRetracted = snapshot.sample.needleDepth <= limits.retractedDepth;
+    st.transitionFacts.needleHeld = snapshot.needleHold.latched;
     st.procedureLimits = limits.procedure;
     for (std::size_t i = 0; i < snapshot.faultCount && i < snapshot.faults.size(); ++i)
         if (snapshot.faults[i].kind == FaultKind::EmergencyStop && snapshot.faults[i].causePresent)
@@ -268,6 +272,9 @@ std::uint32_t operatorActions(const OperatorState& snap)
         if (allowed(SafetyTrigger::Rearm) && !firstPresentCause(snap)) a |= ui::kActionRearm;
         return a;
     }
+    // A latched needle hold is re-armed where the operator is (the table's rows; once the shaft is clear).
+    if (allowed(SafetyTrigger::Rearm) && snap.needleHold.latched && !snap.needleHold.causePresent)
+        a |= ui::kActionRearm;
     if (allowed(isEngaged(s) ? SafetyTrigger::Disengage : SafetyTrigger::Engage)) a |= ui::kActionEngage;
     if (isEngaged(s)) a |= ui::kActionClutch;
     // Locked (Insert): unlock to steer. Otherwise lock to insert, once the step is past aligning.
@@ -363,8 +370,32 @@ std::string faultReason(const ActiveFault& f)
         return std::string("the rig failed ") + which + " its CAN frames" + now;
     }
     case FaultKind::EmergencyStop: return f.causePresent ? "the stop is latched: release it" : "the stop is released";
+    case FaultKind::NeedleHold:
+        return format("needle %.2f mm from the critical structure (hold at %.2f mm)", mm(f.value), mm(f.threshold)) +
+               now;
     default: return {};
     }
+}
+
+std::string clearanceText(const OperatorState& snap)
+{
+    if (!std::isfinite(snap.breachDistance)) return {};
+    return format("Distance to vessel: %.1f mm", mm(snap.breachDistance));
+}
+
+std::string clearanceAlertText(const OperatorState& snap)
+{
+    const NeedleHoldStatus& h = snap.needleHold;
+    if (h.latched)
+        return format("Needle hold: the needle came within %.1f mm of the vessel (hold at %.1f mm) and goes no "
+                      "deeper. %s",
+                      mm(h.distance), mm(h.threshold),
+                      h.causePresent ? "Pull the handle back to take it out; then Re-arm."
+                                     : "It is clear again: Re-arm to insert again.");
+    if (snap.breachLevel == planning::BreachLevel::Warning && std::isfinite(snap.breachDistance))
+        return format("Warning: the needle is %.1f mm from the vessel (warning at %.1f mm, hold at %.1f mm).",
+                      mm(snap.breachDistance), mm(snap.breachWarning), mm(snap.breachHold));
+    return {};
 }
 
 std::string faultRemedyText(FaultKind k)

@@ -49,6 +49,10 @@ std::string toleranceText(const ProcedureConfig& limits);
 /// The notice an event gives the operator (a refusal with its reason and what to do, "Target
 /// reached ..."); empty when the event has nothing the operator must read.
 std::string noticeFor(const SessionEvent& event, const OperatorState& snapshot);
+/// "Distance to vessel: 4.2 mm" from the loop's breach monitor ("" without a critical structure).
+std::string clearanceText(const OperatorState& snapshot);
+/// The breach warning or the needle hold with what to do ("" when clear).
+std::string clearanceAlertText(const OperatorState& snapshot);
 /// What was measured for a latched fault, per kind ("" when the kind carries no value).
 std::string faultReason(const ActiveFault& fault);
 /// What to do about a fault of this kind before re-arming.

@@ -37,6 +37,9 @@ void fillProcedure(const OperatorState& snap, ui::ProcedureViewState& p)
     p.instruction = operatorInstruction(snap);
     p.measurement = operatorMeasurement(snap);
     p.tolerances = toleranceText(snap.procedureLimits);
+    p.clearance = clearanceText(snap);
+    p.clearanceAlert = clearanceAlertText(snap);
+    p.needleHeld = snap.needleHold.latched;
     p.engaged = isEngaged(snap.state);
     p.clutchActive = snap.teleopMode == TeleopMode::Clutch;
     p.orientationLocked = snap.state == SafetyState::Insert;

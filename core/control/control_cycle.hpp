@@ -63,6 +63,11 @@ struct OperatorCommand {
     std::array<double, 7> value{}; ///< SetTarget: [0..2]; SetStructure: all seven; others: [0]
 };
 
+/// A command with three numbers (SetTarget, ForceControlOn, ...): value[0..2], the rest zero.
+inline OperatorCommand operatorCommand(OperatorAction action, std::uint8_t arg, const std::array<double, 3>& v)
+{
+    return OperatorCommand{action, arg, {v[0], v[1], v[2]}};
+}
 /// The SetStructure command for a capsule (m, the slave's base frame).
 OperatorCommand setStructureCommand(const Vec3& from, const Vec3& to, double radius);
 
