@@ -110,6 +110,36 @@ private slots:
         QCOMPARE(s["breach"]["holds"].get<int>(), 0);
         QCOMPARE(s["breach"]["level"].get<std::string>(), std::string("clear"));
         QVERIFY(s["faults"].empty());
+        // The loop's own measure (the shaft against the vessel found in the image): close to the
+        // planned path's clearance, never a hold.
+        const double loop = s["loop_min_clearance_mm"].get<double>();
+        qInfo("loop min clearance %.3f mm, planned path %.3f mm, true tip %.3f mm", loop,
+              s["path_clearance_mm"].get<double>(), s["min_clearance_mm"].get<double>());
+        QVERIFY2(loop >= margin && std::abs(loop - s["path_clearance_mm"].get<double>()) < 1.0, s.dump().c_str());
+        QCOMPARE(s["loop_needle_holds"].get<int>(), 0);
+    }
+
+    void imageGuidedWithAWideHoldDistanceIsHeldByTheLoop()
+    {
+        // The same run with the hold at 10 mm (warning 12): the path passes closer than that, so the
+        // loop's supervisor holds the needle before the almond; the reason is the hold's.
+        Json config = Json::parse(ns::test::readFile(ns::test::resourcePath("config/default-rig.json")));
+        config["procedure"]["breach_warning_mm"] = 12;
+        config["procedure"]["breach_hold_mm"] = 10;
+        QTemporaryDir dir;
+        const std::string path = dir.path().toStdString() + "/rig.json";
+        std::ofstream(path) << config.dump();
+        const Json s = run({"image-guided", "--config", path});
+        QVERIFY(!s.is_null());
+        QCOMPARE(s["loop_needle_holds"].get<int>(), 1);
+        QVERIFY2(!s["target_reached"].get<bool>(), s.dump().c_str());
+        const std::string reason = s["loop_needle_hold"]["reason"].get<std::string>();
+        QVERIFY2(reason.find("needle-hold, needle ") == 0 &&
+                     reason.find(" mm from the critical structure, hold at 10.00 mm") != std::string::npos,
+                 reason.c_str());
+        const double least = s["loop_min_clearance_mm"].get<double>();
+        QVERIFY2(least <= 10.0 && least > 8.0, s.dump().c_str()); // held near there: no deeper
+        QVERIFY(s["faults"].empty());                             // not a Fault: the rig kept working
     }
 
     void imageGuidedRefusesAPlanInsideTheMargin()

@@ -7,6 +7,7 @@
 #include "core/planning/plan_check.hpp"
 #include "hardware/sim/phantom_image.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace ns::scenario {
@@ -63,6 +64,12 @@ void ImageGuided::configure(const ScenarioOptions& options, Json& config)
     const ProcedureConfig procedure = ControlConfig::fromJson(config).procedure.steps;
     breach_ = planning::BreachMonitor(planning::breachConfigOf(procedure));
     if (phantom.features.hasVessel) breach_.setStructure(phantom.features.vessel.capsule());
+    if (vessel) { // what the console knows of the vessel, from the image, for the loop: the RCM frame
+        loopStructure_ = structure;
+        loopStructure_.from -= plan.entryRobot;
+        loopStructure_.to -= plan.entryRobot;
+        hasLoopStructure_ = true;
+    }
     const planning::PlanCheck check = planning::checkPlan(plan, slave, procedure, vessel ? &structure : nullptr);
 
     const double n = static_cast<double>(robotBeads.size());
@@ -82,9 +89,19 @@ void ImageGuided::configure(const ScenarioOptions& options, Json& config)
     target_ = plan.targetFromRcm(); // the procedure's plan: relative to the RCM on the entry point
 }
 
+void ImageGuided::onTare(ScriptedHand& hand)
+{
+    if (hasLoopStructure_)
+        hand.send(setStructureCommand(loopStructure_.from, loopStructure_.to, loopStructure_.radius));
+    TargetTracking::onTare(hand);
+}
+
 void ImageGuided::stepOwn(const Observation& o, ScriptedHand& hand)
 {
     if (o.truth) breach_.update(o.truth->tip);
+    if (std::isfinite(o.breachDistance)) loopMinClearance_ = std::min(loopMinClearance_, o.breachDistance);
+    if (o.needleHold.latched && !held_ && ++loopHolds_ == 1) firstHold_ = o.needleHold;
+    held_ = o.needleHold.latched;
     TargetTracking::stepOwn(o, hand);
     if (!finalTipKnown_ && state() == State::Hold && o.truth) {
         finalTip_ = o.truth->tip;
@@ -99,6 +116,19 @@ Json ImageGuided::summarize(const RunRecord& record) const
     s["planned_target_tip_error_mm"] = s["final_tip_error_mm"];
     s["final_tip_error_mm"] = finalTipKnown_ ? tidy((finalTip_ - trueTarget_).norm() * 1e3) : -1;
     s["min_clearance_mm"] = breach_.hasStructure() ? Json(tidy(breach_.minDistance() * 1e3)) : Json();
+    // The loop's own measurement: the shaft (RCM -> tip) against the vessel found in the image.
+    s["loop_min_clearance_mm"] = loopMinClearance_ < 1e9 ? Json(tidy(loopMinClearance_ * 1e3)) : Json();
+    s["loop_needle_holds"] = loopHolds_;
+    if (loopHolds_ > 0) { // the supervisor's words for it, as the session records them
+        SupervisorEvent e;
+        e.from = e.to = SafetyState::Insert;
+        e.fault = FaultKind::NeedleHold;
+        e.value = firstHold_.distance;
+        e.threshold = firstHold_.threshold;
+        char text[160];
+        formatEvent(e, text, sizeof text);
+        s["loop_needle_hold"] = {{"reason", text}, {"depth_mm", tidy(firstHold_.depth * 1e3)}};
+    }
     s["breach"] = {
         {"warnings", breach_.warnings()}, {"holds", breach_.holds()}, {"level", planning::toString(breach_.level())}};
     for (auto it = imaging_.begin(); it != imaging_.end(); ++it)

@@ -118,12 +118,20 @@ public:
 
 protected:
     void stepOwn(const Observation& o, ScriptedHand& hand) override;
+    /// The vessel found in the CT goes to the loop (SetStructure) before the target.
+    void onTare(ScriptedHand& hand) override;
 
 private:
-    Vec3 trueTarget_ = Vec3::Zero();   ///< m, the phantom's almond centre
-    planning::BreachMonitor breach_{}; ///< the true tip against the phantom's vessel (robot frame)
-    Json imaging_;                     ///< the chain's figures (registration, plan), for the summary
-    Vec3 finalTip_ = Vec3::Zero();     ///< m, the true tip when the insertion ended
+    Vec3 trueTarget_ = Vec3::Zero();    ///< m, the phantom's almond centre
+    planning::BreachMonitor breach_{};  ///< the true tip against the phantom's vessel (robot frame)
+    planning::Capsule loopStructure_{}; ///< the vessel found in the CT, registered, in the RCM frame: the loop's
+    bool hasLoopStructure_ = false;
+    double loopMinClearance_ = 1e9; ///< m, the least of the loop's breachDistance
+    int loopHolds_ = 0;             ///< needle holds the loop's supervisor latched
+    bool held_ = false;
+    NeedleHoldStatus firstHold_{}; ///< the first needle hold latched (its distance, threshold, depth)
+    Json imaging_;                 ///< the chain's figures (registration, plan), for the summary
+    Vec3 finalTip_ = Vec3::Zero(); ///< m, the true tip when the insertion ended
     bool finalTipKnown_ = false;
 };
 

@@ -3,7 +3,6 @@
 #include "app/scenario/paper_scenarios.hpp"
 #include "core/text/number_text.hpp"
 
-#include <algorithm>
 #include <charconv>
 #include <cmath>
 
@@ -27,7 +26,12 @@ ScriptedHand::ScriptedHand(OperatorPort& port, const Teleoperation& teleop, doub
 
 void ScriptedHand::press(OperatorAction a, std::uint8_t arg, std::array<double, 3> v)
 {
-    port_.send(OperatorCommand{a, arg, v});
+    port_.send(operatorCommand(a, arg, v));
+}
+
+void ScriptedHand::send(const OperatorCommand& command)
+{
+    port_.send(command);
 }
 
 Vec3 ScriptedHand::aimPose(const Vec3& intoBody) const

@@ -10,6 +10,7 @@
 #include "core/text/number_text.hpp"
 #include "hardware/sim/sim_rig.hpp"
 
+#include <limits>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -42,6 +43,9 @@ struct Observation {
     ProcedureStep step = ProcedureStep::SetTargetAndEntry;
     ProcedureMeasurements measurements{};
     ControlSample sample{};
+    /// m, the loop's breach monitor: the shaft to the critical structure's wall (NaN: none set)
+    double breachDistance = std::numeric_limits<double>::quiet_NaN();
+    NeedleHoldStatus needleHold{};              ///< the supervisor's needle hold
     const sim::SimGroundTruth* truth = nullptr; ///< the simulated rig's ground truth, when the script runs beside it
     bool faulted() const { return state == SafetyState::Fault || state == SafetyState::EmergencyStop; }
 };
@@ -61,6 +65,8 @@ public:
     /// the hand holds the handle at the start.
     ScriptedHand(OperatorPort& port, const Teleoperation& teleop, double handle = 0);
     void press(OperatorAction a, std::uint8_t arg = 0, std::array<double, 3> v = {});
+    /// A whole command (e.g. setStructureCommand: seven numbers).
+    void send(const OperatorCommand& command);
     void procedure(ProcedureTrigger t) { press(OperatorAction::Procedure, static_cast<std::uint8_t>(t)); }
     /// The master pose that points the needle (slave) along `intoBody` (into the body).
     Vec3 aimPose(const Vec3& intoBody) const;

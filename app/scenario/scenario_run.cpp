@@ -75,6 +75,8 @@ Observation ScenarioRun::observe(double t) const
     o.step = cy.procedure().step();
     o.measurements = cy.procedure().measurements();
     o.sample = cy.sample();
+    if (cy.breach().hasStructure()) o.breachDistance = cy.breach().distance();
+    o.needleHold = cy.supervisor().outputs().needleHold;
     return o;
 }
 
