@@ -27,9 +27,19 @@ const char* toString(OperatorAction a)
     case OperatorAction::Procedure: return "procedure";
     case OperatorAction::ForceControlOn: return "force-control-on";
     case OperatorAction::ForceControlOff: return "force-control-off";
+    case OperatorAction::SetStructure: return "set-structure";
+    case OperatorAction::ClearStructure: return "clear-structure";
     case OperatorAction::Count: break;
     }
     return "unknown";
+}
+
+OperatorCommand setStructureCommand(const Vec3& from, const Vec3& to, double radius)
+{
+    OperatorCommand c;
+    c.action = OperatorAction::SetStructure;
+    c.value = {from.x(), from.y(), from.z(), to.x(), to.y(), to.z(), radius};
+    return c;
 }
 
 namespace {
@@ -43,6 +53,14 @@ SafetyTrigger triggerFor(OperatorAction a)
     case OperatorAction::SelectRetract: return SafetyTrigger::SelectRetract;
     default: return SafetyTrigger::Count;
     }
+}
+
+/// The supervisor's configuration with the needle hold's distance from the procedure's keys.
+SafetyConfig supervisorConfig(const ControlConfig& c)
+{
+    SafetyConfig s = c.safety;
+    s.breachHold = c.procedure.steps.breachHold;
+    return s;
 }
 
 TeleopMode teleopModeFor(SafetyState s)
@@ -286,9 +304,10 @@ void writeSample(ControlSample& s, double time, const MeasuredPose& pose, const 
 ControlCycle::ControlCycle(const ControlCycleConfig& config)
     : config_(config), period_(config.control.loop.period()), teleop_(config.control.teleop, config.slave, period_),
       forcePath_(config.control.force.path, period_), haptics_(config.control.haptics, config.master, period_),
-      supervisor_(config.control.safety), procedure_(config.control.procedure.steps),
+      supervisor_(supervisorConfig(config.control)), procedure_(config.control.procedure.steps),
       puncture_(config.control.procedure.puncture, period_, config.phantom),
       forceControl_(config.control.procedure.insertion, period_),
+      breach_(planning::breachConfigOf(config.control.procedure.steps)),
       masterConstants_(MasterConstants::from(config.master)), frozenEncoder_(config.control.safety.frozenEncoderLimit)
 {
     tracker_.masterOptions.residualFaultThreshold = config.control.safety.residualLimit;
@@ -380,9 +399,62 @@ void ControlCycle::handle(const OperatorCommand& command, double time)
         forceControl_.stop();
         note = {"force-controlled insertion off", 1, 0};
         break;
+    case OperatorAction::SetStructure: setStructure(command, time); break;
+    case OperatorAction::ClearStructure:
+        breach_.clearStructure();
+        note = {"critical structure cleared"};
+        break;
     case OperatorAction::Count: break;
     }
     if (note.text) pushEvent(time, SessionEventKind::OperatorAction, note.from, note.to, note.text, note.value);
+}
+
+void ControlCycle::setStructure(const OperatorCommand& command, double time)
+{
+    const auto& v = command.value;
+    const Vec3 from(v[0], v[1], v[2]), to(v[3], v[4], v[5]);
+    const double radius = v[6];
+    char text[120];
+    if (!from.allFinite() || !to.allFinite() || !std::isfinite(radius) || radius <= 0) {
+        pushEvent(time, SessionEventKind::OperatorAction, 0, 0,
+                  "critical structure refused: not finite or radius <= 0");
+        return;
+    }
+    breach_.setStructure(from, to, radius);
+    std::snprintf(text, sizeof text,
+                  "critical structure set: (%.1f, %.1f, %.1f) -> (%.1f, %.1f, %.1f) mm, radius %.2f mm", from.x() * 1e3,
+                  from.y() * 1e3, from.z() * 1e3, to.x() * 1e3, to.y() * 1e3, to.z() * 1e3, radius * 1e3);
+    pushEvent(time, SessionEventKind::OperatorAction, 0, 1, text, radius);
+}
+
+/// The needle's shaft (the RCM, where it enters, to the measured tip) against the critical
+/// structure: the distance to its wall (m; NaN without a structure), and a note when a warning begins.
+double ControlCycle::updateBreach(double time)
+{
+    if (!breach_.hasStructure()) return std::numeric_limits<double>::quiet_NaN();
+    const std::uint32_t warnings = breach_.warnings();
+    breach_.updateShaft(Vec3::Zero(), pose_.tip);
+    if (breach_.warnings() != warnings) {
+        char text[120];
+        std::snprintf(text, sizeof text,
+                      "breach warning: needle %.2f mm from the critical structure (warning at %.2f mm)",
+                      breach_.distance() * 1e3, breach_.config().warning * 1e3);
+        pushEvent(time, SessionEventKind::Note, 0, 1, text, breach_.distance(), breach_.config().warning);
+    }
+    return breach_.distance();
+}
+
+/// The supervisor's needle hold: force-controlled insertion stops; once re-armed the monitor's
+/// latched level is released too.
+void ControlCycle::followNeedleHold(const NeedleHoldStatus& hold)
+{
+    if (hold.latched && forceControl_.active()) forceControl_.stop();
+    if (!hold.latched && breach_.level() == planning::BreachLevel::Hold) breach_.rearm();
+    // A hold while steering locked the orientation (the supervisor went to insert): teleoperation follows.
+    if (hold.latched && supervisor_.state() == SafetyState::Insert && teleop_.mode() == TeleopMode::Steer) {
+        teleop_.setMode(TeleopMode::Insert, teleopInput());
+        haptics_.captureHold(pose_.phi);
+    }
 }
 
 void ControlCycle::syncTeleopWithSupervisor(double time)
@@ -424,6 +496,7 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     handle_ = state.handlePosition;
     needleDepth_ = state.needleDepth;
     checkFrozenEncoders(state);
+    const double breachDistance = updateBreach(time);
     if (!haveState_) {
         // Until the first engage the slave holds where it is.
         lastLegTargets_ = state.legLength;
@@ -457,8 +530,10 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     sin.frozenEncoder = frozen_;
     sin.emergencyStopPressed = emergencyPressed_;
     sin.lastHandleForce = lastHandleForce_;
+    sin.breachDistance = breachDistance;
     safetyOut_ = supervisor_.update(sin);
     takeSupervisorEvents(safetyOut_);
+    followNeedleHold(safetyOut_.needleHold);
 
     // Master haptics: hold in Insert (or as a safety reaction), a wall at the slave's limits.
     const bool reactionHold = (safetyOut_.reactions & kReactMasterHold) != 0;
@@ -561,6 +636,13 @@ void ControlCycle::fillSnapshot(ControlSnapshot& snap) const
     snap.forceLimit = config_.control.safety.forceLimit;
     snap.handleSaturation = config_.control.force.path.handleSaturation;
     snap.forceControlActive = forceControl_.active();
+    constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+    snap.breachDistance = breach_.hasStructure() ? breach_.distance() : kNaN;
+    snap.breachMinDistance = breach_.hasStructure() && breach_.minDistance() < 1e9 ? breach_.minDistance() : kNaN;
+    snap.breachLevel = breach_.hasStructure() ? breach_.level() : planning::BreachLevel::Clear;
+    snap.breachWarning = breach_.config().warning;
+    snap.breachHold = breach_.config().hold;
+    snap.needleHold = safetyOut_.needleHold;
 }
 
 } // namespace ns
