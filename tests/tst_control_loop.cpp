@@ -351,43 +351,19 @@ private slots:
         // automatic retract-complete was refused once, and the operator read "Refused").
         sim::SimStack stack(config());
         NS_VERIFY_OK(stack.boot());
-        const double handle0 = stack.simRig().groundTruth().handlePosition;
-        double handle = handle0;
-        int phase = 0;
-        double maxDepth = 0;
-        const double period = stack.period();
-        stack.setWorldHook([&](double t) {
-            ControlLoop& loop = stack.loop();
-            const ControlSnapshot snap = loop.snapshot();
-            maxDepth = std::max(maxDepth, snap.sample.needleDepth);
-            if (phase == 0 && t > 0.05) {
-                loop.sendCommand({OperatorAction::Engage});
-                phase = 1;
-            } else if (phase == 1 && t > 0.3) {
-                loop.sendCommand({OperatorAction::SelectInsert});
-                phase = 2;
-            } else if (phase == 2) {
-                handle += 0.010 * period; // needle 5 mm/s
-                stack.simRig().virtualOperator().setTargetPose(Vec3::Zero(), handle);
-                if (snap.sample.needleDepth > 0.004) {
-                    loop.sendCommand({OperatorAction::SelectRetract});
-                    phase = 3;
-                }
-            } else if (phase == 3) {
-                handle = std::max(handle0 - 0.002, handle - 0.010 * period);
-                stack.simRig().virtualOperator().setTargetPose(Vec3::Zero(), handle);
-                if (snap.state == SafetyState::Align || t > 6) phase = 4;
-            } else if (phase == 4) {
-                loop.requestStop();
-            }
-        });
-        stack.start();
-        stack.loop().join();
-        QVERIFY2(maxDepth > 0.004, std::to_string(maxDepth).c_str());
-        QCOMPARE(static_cast<int>(stack.loop().snapshot().state), static_cast<int>(SafetyState::Align));
+        HandLoop h(stack);
+        const double handle0 = h.handle;
+        h.engageAndInsert();
+        for (int i = 0; i < 4000 && h.snapshot().sample.needleDepth < 0.004; ++i)
+            h.run(1, 0.010); // needle 5 mm/s
+        QVERIFY2(h.snapshot().sample.needleDepth >= 0.004, std::to_string(h.snapshot().sample.needleDepth).c_str());
+        h.loop.sendCommand({OperatorAction::SelectRetract});
+        for (int i = 0; i < 6000 && h.snapshot().state != SafetyState::Align; ++i)
+            h.run(1, h.handle > handle0 - 0.002 ? -0.010 : 0);
+        QCOMPARE(static_cast<int>(h.snapshot().state), static_cast<int>(SafetyState::Align));
         SessionEvent e;
         bool retractToAlign = false;
-        while (stack.loop().events().pop(e)) {
+        while (h.loop.events().pop(e)) {
             const std::string reason = e.reason;
             QVERIFY2(reason.find("refused") == std::string::npos, reason.c_str());
             if (e.kind == SessionEventKind::StateTransition && e.from == static_cast<int>(SafetyState::Retract) &&

@@ -43,19 +43,6 @@ using namespace ns;
 
 namespace {
 
-int freePort()
-{
-    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in sa{};
-    sa.sin_family = AF_INET;
-    sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ::bind(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa);
-    socklen_t len = sizeof sa;
-    ::getsockname(fd, reinterpret_cast<sockaddr*>(&sa), &len);
-    ::close(fd);
-    return ntohs(sa.sin_port);
-}
-
 struct Reply {
     std::string device;
     int code = 0;
@@ -200,7 +187,7 @@ private slots:
 
 void TstIgtlPlanReview::appliedOnlyByThePanelsButton()
 {
-    const int port = freePort();
+    const int port = test::freeTcpPort();
     app::ConsoleStack stack(options(port, "apply.nss"));
     NS_VERIFY_OK(stack.start(config_));
     QVERIFY(stack.planReview());
@@ -258,7 +245,7 @@ void TstIgtlPlanReview::appliedOnlyByThePanelsButton()
 
 void TstIgtlPlanReview::rejectedThenStale()
 {
-    const int port = freePort();
+    const int port = test::freeTcpPort();
     app::ConsoleStack stack(options(port, "reject.nss"));
     NS_VERIFY_OK(stack.start(config_));
     stack.controller()->start();
@@ -347,7 +334,7 @@ void TstIgtlPlanReview::rejectedThenStale()
 
 void TstIgtlPlanReview::imageTargetsNeedARegistration()
 {
-    const int port = freePort();
+    const int port = test::freeTcpPort();
     app::ConsoleStack stack(options(port, "image.nss"));
     NS_VERIFY_OK(stack.start(config_));
     stack.controller()->start();
@@ -389,7 +376,7 @@ void TstIgtlPlanReview::imageTargetsNeedARegistration()
 
 void TstIgtlPlanReview::linkCountersInTheStatusPanel()
 {
-    const int port = freePort();
+    const int port = test::freeTcpPort();
     app::ConsoleStack stack(options(port, "status.nss"));
     NS_VERIFY_OK(stack.start(config_));
     ui::StatusPanel panel;
