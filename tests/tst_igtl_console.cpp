@@ -17,6 +17,7 @@
 
 #include <QtTest>
 #include <arpa/inet.h>
+#include <chrono>
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
@@ -41,10 +42,13 @@ struct Client {
         QVERIFY(::connect(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa) == 0);
     }
     ~Client() { ::close(fd); }
+    /// Reads for ms of wall-clock time. (It counted 10 ms per poll, also for the polls that found
+    /// data at once, so under load it stopped early: 19 ticks where 1 s holds 30, a CI failure.)
     void read(int ms)
     {
         std::uint8_t buf[65536];
-        for (int waited = 0; waited < ms; waited += 10) {
+        const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(ms);
+        while (std::chrono::steady_clock::now() < end) {
             pollfd p{fd, POLLIN, 0};
             if (::poll(&p, 1, 10) <= 0) continue;
             const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
