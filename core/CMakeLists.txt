@@ -43,6 +43,7 @@ add_library(needlesteer_control STATIC
   rt/periodic_thread.cpp
   rt/rt_thread_setup.cpp
   safety/frozen_encoder.cpp
+  safety/encoder_probe.cpp
   safety/supervisor.cpp
   session/session_types.cpp)
 target_link_libraries(needlesteer_control PUBLIC needlesteer_kinematics Threads::Threads)

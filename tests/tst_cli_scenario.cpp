@@ -322,16 +322,16 @@ private slots:
         QVERIFY2(found, s["faults"].dump().c_str());
     }
 
-    void encoderStuckAtRestIsFoundWhenTheMasterMoves()
+    void encoderStuckAtRestIsFoundAtEngage()
     {
         // Issue 14.13: stuck at 0.2 s, before the operator engages (the master at rest), it was
-        // never found in a whole target-tracking run. The frozen-reading check names the chain.
+        // never found in a whole target-tracking run. The engage probe's torque pulse names the
+        // chain within its 30 ms window (chain 2: the second window).
         const Json s = run({"target-tracking", "--inject", "encoder-stuck:2@0.2"});
         QVERIFY(!s.is_null());
         bool found = false;
         for (const auto& f : s["faults"]) {
-            // The residual may fire in the same cycle (node ""): the frozen check names the chain.
-            if (f["kind"].get<std::string>() != "encoder-inconsistency" || f["node"] != "master-joint-2") continue;
+            if (f["kind"].get<std::string>() != "encoder-stuck" || f["node"] != "master-joint-2") continue;
             found = true;
             QVERIFY2(f["reaction"].get<std::string>().find("master torque off") != std::string::npos, f.dump().c_str());
             qInfo("stuck at 0.2 s, found at %.3f s", f["detected_at_s"].get<double>());

@@ -522,6 +522,84 @@ private slots:
         QVERIFY(rearmed);
     }
 
+    void stuckEncoderAtRestIsFoundByTheEngageProbe_data()
+    {
+        QTest::addColumn<int>("chain");
+        for (int c = 0; c < 4; ++c)
+            QTest::addRow("chain %d", c + 1) << c;
+    }
+    void stuckEncoderAtRestIsFoundByTheEngageProbe()
+    {
+        // Issue 14.13: stuck with the master at rest, before the operator engages. The frozen-reading
+        // check needs the hand to turn that joint; the engage probe's torque pulse finds it at once.
+        QFETCH(int, chain);
+        sim::SimStack stack(config());
+        NS_VERIFY_OK(stack.boot());
+        HandLoop h(stack);
+        h.run(50);
+        stack.simRig().master().setEncoderStuck(chain, true);
+        h.run(50);
+        const double engagedAt = h.info.time;
+        h.loop.sendCommand({OperatorAction::Engage});
+        double foundAt = -1;
+        for (int i = 0; i < 300 && foundAt < 0; ++i) {
+            h.run(1);
+            SessionEvent e;
+            while (h.loop.events().pop(e)) {
+                if (e.kind == SessionEventKind::Fault &&
+                    std::string(e.reason).find("encoder-stuck") != std::string::npos) {
+                    foundAt = e.time;
+                    const std::string node = "master-joint-" + std::to_string(chain + 1);
+                    QVERIFY2(std::string(e.reason).find(node) != std::string::npos, e.reason);
+                }
+            }
+        }
+        QVERIFY2(foundAt >= 0, "the stuck encoder was not found within 300 ms of engaging");
+        QCOMPARE(static_cast<int>(h.snapshot().state), static_cast<int>(SafetyState::Fault));
+        QVERIFY(hasFault(h.snapshot(), FaultKind::EncoderStuck));
+        // Four windows of 30 ms at most: chain N is judged at the end of the N-th.
+        const double latency = foundAt - engagedAt;
+        QVERIFY2(latency <= 0.030 * (chain + 1) + 0.005, std::to_string(latency).c_str());
+        qInfo("chain %d stuck at rest: found %.0f ms after engage", chain + 1, latency * 1e3);
+    }
+
+    void healthyEncodersPassTheEngageProbeEvenUnderAFirmGrip_data()
+    {
+        QTest::addColumn<double>("gripScale");
+        QTest::newRow("default hand") << 1.0;
+        QTest::newRow("grip 20x stiffer") << 20.0;
+    }
+    void healthyEncodersPassTheEngageProbeEvenUnderAFirmGrip()
+    {
+        QFETCH(double, gripScale);
+        sim::SimStack stack(config());
+        NS_VERIFY_OK(stack.boot());
+        sim::HandModel hand;
+        hand.rotStiffness *= gripScale;
+        hand.rotDamping *= gripScale;
+        stack.simRig().virtualOperator().setHand(hand);
+        HandLoop h(stack);
+        h.run(50);
+        const ControlSnapshot before = h.snapshot();
+        h.loop.sendCommand({OperatorAction::Engage});
+        double excursion = 0; // rad, the largest joint motion the probe caused (the hand holds still)
+        for (int i = 0; i < 300; ++i) {
+            h.run(1);
+            for (std::size_t m = 0; m < 4; ++m)
+                excursion =
+                    std::max(excursion, std::abs(h.snapshot().sample.masterJoint[m] - before.sample.masterJoint[m]));
+        }
+        QCOMPARE(static_cast<int>(h.snapshot().state), static_cast<int>(SafetyState::Align));
+        // Felt as a tick at most: well under a degree (measured: see the qInfo).
+        QVERIFY2(excursion < deg2rad(0.5), std::to_string(rad2deg(excursion)).c_str());
+        qInfo("grip x%g: the probe moved the master joints by %.3f deg at most", gripScale, rad2deg(excursion));
+        QCOMPARE(h.snapshot().faultCount, std::uint8_t{0});
+        const EncoderProbe& probe = stack.cycle().encoderProbe();
+        QCOMPARE(probe.completed(), 1u);
+        // Judged, not skipped: every chain's pulse moved the platform (else it would be inconclusive).
+        QCOMPARE(probe.inconclusive(), 0u);
+    }
+
     void refusesToEngageWhenMisaligned()
     {
         sim::SimStack stack(config());

@@ -3,6 +3,7 @@
 // redundant chain's residual needs), and healthy quantised encoders - at rest, moving slowly
 // (readings constant for hundreds of cycles), or with a static calibration error - never trip it.
 #include "core/kinematics/master_kinematics.hpp"
+#include "core/safety/encoder_probe.hpp"
 #include "core/safety/frozen_encoder.hpp"
 
 #include <QtTest>
@@ -128,6 +129,79 @@ private slots:
                 r.detectedAtCycle < 0,
                 qPrintable(QString("false positive on chain %1 at cycle %2").arg(r.chain + 1).arg(r.detectedAtCycle)));
         }
+    }
+    // The engage probe (encoder_probe.hpp) on synthetic readings, 1 kHz, the default doublet.
+    void engageProbeDrivesEachChainInTurnWithADoublet()
+    {
+        EncoderProbe probe(EncoderProbeConfig{}, 1e-3);
+        probe.start();
+        std::array<double, 4> torque{};
+        std::array<double, 4> raw{};
+        for (int chain = 0; chain < 4; ++chain)
+            for (int i = 0; i < 30; ++i) {
+                QVERIFY(probe.active());
+                for (auto& r : raw)
+                    r += 1e-4; // everything moves: healthy
+                QCOMPARE(probe.update(raw, torque).chain, -1);
+                const double expected = i < 10 ? 0.05 : i < 20 ? -0.05 : 0.0;
+                for (int m = 0; m < 4; ++m)
+                    QCOMPARE(torque[static_cast<std::size_t>(m)], m == chain ? expected : 0.0);
+            }
+        QVERIFY(!probe.active());
+        QCOMPARE(probe.completed(), 1u);
+        QCOMPARE(probe.inconclusive(), 0u);
+        QCOMPARE(probe.update(raw, torque).chain, -1);
+        QCOMPARE(torque, (std::array<double, 4>{}));
+    }
+
+    void engageProbeNamesTheChainThatStoodStillWhileTheOthersMoved()
+    {
+        for (int stuck = 0; stuck < 4; ++stuck) {
+            EncoderProbe probe(EncoderProbeConfig{}, 1e-3);
+            probe.start();
+            std::array<double, 4> torque{}, raw{};
+            int foundAt = -1;
+            EncoderProbeResult found;
+            for (int i = 0; i < 120 && probe.active(); ++i) {
+                for (int m = 0; m < 4; ++m)
+                    if (m != stuck) raw[static_cast<std::size_t>(m)] += 2e-5; // 0.07 deg in a window
+                const EncoderProbeResult r = probe.update(raw, torque);
+                if (r.chain >= 0 && foundAt < 0) {
+                    foundAt = i;
+                    found = r;
+                }
+            }
+            QCOMPARE(found.chain, stuck);
+            QCOMPARE(foundAt, 30 * stuck + 29); // at the end of its own window
+            QVERIFY(std::abs(found.othersMotion - 29 * 2e-5) < 1e-9);
+        }
+    }
+
+    void engageProbeWithNothingMovingIsInconclusiveNotAFault()
+    {
+        // A hand that clamps the handle (or a blocked mechanism): no chain moves, nothing is told.
+        EncoderProbe probe(EncoderProbeConfig{}, 1e-3);
+        probe.start();
+        std::array<double, 4> torque{}, raw{0.1, 0.2, 0.3, 0.4};
+        for (int i = 0; i < 120; ++i)
+            QCOMPARE(probe.update(raw, torque).chain, -1);
+        QCOMPARE(probe.inconclusive(), 4u);
+        // Motion below minMotion (0.01 deg) in the other chains is no proof either.
+        probe.start();
+        for (int i = 0; i < 120; ++i) {
+            raw[1] += 1e-6; // 0.0017 deg over a window
+            QCOMPARE(probe.update(raw, torque).chain, -1);
+        }
+        QCOMPARE(probe.inconclusive(), 8u);
+    }
+
+    void engageProbeOffWithZeroTorque()
+    {
+        EncoderProbeConfig c;
+        c.torque = 0;
+        EncoderProbe probe(c, 1e-3);
+        probe.start();
+        QVERIFY(!probe.active());
     }
 };
 

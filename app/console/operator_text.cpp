@@ -55,6 +55,7 @@ std::string faultRemedy(FaultKind k)
     case FaultKind::Emcy: return "read the drive's error code, reset the drive faults, then re-arm";
     case FaultKind::BusOff: return "check the bus termination and wiring, then re-arm";
     case FaultKind::EncoderInconsistency:
+    case FaultKind::EncoderStuck:
     case FaultKind::FkNotConverged:
     case FaultKind::FkBranchMismatch: return "check the master's encoders; home the master, then re-arm";
     case FaultKind::ForceLimit: return "reduce the needle force (retract a little), then re-arm";
@@ -350,6 +351,11 @@ std::string faultReason(const ActiveFault& f)
     case FaultKind::BusOff: return std::string("the CAN controller went bus-off") + now;
     case FaultKind::EncoderInconsistency:
         return format("redundant-chain residual %.2f deg > %.2f deg", rad2deg(f.value), rad2deg(f.threshold)) + now;
+    case FaultKind::EncoderStuck:
+        return format(
+                   "its encoder did not move under the engage check's torque pulse (the other chains moved %.2f deg)",
+                   rad2deg(f.value)) +
+               now;
     case FaultKind::SlaveTrackingError:
         return format("%.2f mm from its command > %.2f mm", mm(f.value), mm(f.threshold)) + now;
     case FaultKind::ForceLimit: return format("needle force %.2f N > limit %.2f N", f.value, f.threshold) + now;

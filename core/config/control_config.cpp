@@ -141,7 +141,8 @@ SafetyConfig parseSafetyConfig(const JsonReader& r)
 {
     allowOnlyKeys(r, {"force_limit_n", "residual_limit_deg", "tracking_error_mm", "overrun_streak",
                       "force_stale_cycles", "handle_ramp_n_per_s", "retracted_depth_mm", "fault_reset_cycles",
-                      "unmonitored_nodes", "loop_watchdog_ms", "frozen_encoder_deg"});
+                      "unmonitored_nodes", "loop_watchdog_ms", "frozen_encoder_deg", "encoder_probe_torque_nm",
+                      "encoder_probe_pulse_ms", "encoder_probe_settle_ms", "encoder_probe_min_motion_deg"});
     SafetyConfig c;
     c.forceLimit = num(r, "force_limit_n", c.forceLimit, 0.1, 100);
     c.residualLimit = num(r, "residual_limit_deg", c.residualLimit / kDeg, 0.001, 10) * kDeg;
@@ -153,6 +154,11 @@ SafetyConfig parseSafetyConfig(const JsonReader& r)
     c.handleRampRate = num(r, "handle_ramp_n_per_s", c.handleRampRate, 0.1, 1e5);
     c.watchdogLimit = num(r, "loop_watchdog_ms", c.watchdogLimit * 1e3, 1, 1000) * 1e-3;
     c.frozenEncoderLimit = num(r, "frozen_encoder_deg", c.frozenEncoderLimit / kDeg, 0.01, 10) * kDeg;
+    EncoderProbeConfig& probe = c.encoderProbe;
+    probe.torque = num(r, "encoder_probe_torque_nm", probe.torque, 0, 0.5);
+    probe.pulse = num(r, "encoder_probe_pulse_ms", probe.pulse * 1e3, 1, 100) * 1e-3;
+    probe.settle = num(r, "encoder_probe_settle_ms", probe.settle * 1e3, 1, 100) * 1e-3;
+    probe.minMotion = num(r, "encoder_probe_min_motion_deg", probe.minMotion / kDeg, 0.001, 1) * kDeg;
     c.retractedDepth = num(r, "retracted_depth_mm", c.retractedDepth * 1e3, 0, 10) * 1e-3;
     c.faultResetCycles = static_cast<std::uint32_t>(
         r.has("fault_reset_cycles") ? r.integer("fault_reset_cycles", 1, 1000) : c.faultResetCycles);

@@ -84,6 +84,7 @@ struct ActionTarget {
     Teleoperation& teleop;
     MasterHaptics& haptics;
     ForceControlledInsertion& forceControl;
+    EncoderProbe& probe;
     const MeasuredPose& pose;
     TeleopInput input;
     double needleDepth;
@@ -131,6 +132,8 @@ ActionNote engage(ActionTarget& cx)
         return refusedBySupervisor(cx, OperatorAction::Engage, s);
     }
     if (s.state == SafetyState::Insert) cx.haptics.captureHold(cx.pose.phi);
+    // The needle out: the encoders' torque-against-motion check runs in the first cycles of align.
+    if (s.state == SafetyState::Align) cx.probe.start();
     return {"engaged", 0, 0, r.alignmentError};
 }
 
@@ -308,7 +311,8 @@ ControlCycle::ControlCycle(const ControlCycleConfig& config)
       puncture_(config.control.procedure.puncture, period_, config.phantom),
       forceControl_(config.control.procedure.insertion, period_),
       breach_(planning::breachConfigOf(config.control.procedure.steps)),
-      masterConstants_(MasterConstants::from(config.master)), frozenEncoder_(config.control.safety.frozenEncoderLimit)
+      masterConstants_(MasterConstants::from(config.master)), frozenEncoder_(config.control.safety.frozenEncoderLimit),
+      encoderProbe_(config.control.safety.encoderProbe, period_)
 {
     tracker_.masterOptions.residualFaultThreshold = config.control.safety.residualLimit;
     sample_.mode = SafetyState::Off;
@@ -356,7 +360,7 @@ TeleopInput ControlCycle::teleopInput() const
 void ControlCycle::handle(const OperatorCommand& command, double time)
 {
     char text[120];
-    ActionTarget cx{supervisor_,   teleop_,      haptics_, forceControl_, pose_,
+    ActionTarget cx{supervisor_,   teleop_,      haptics_, forceControl_, encoderProbe_, pose_,
                     teleopInput(), needleDepth_, config_,  time,          text};
     ActionNote note;
     switch (command.action) {
@@ -489,6 +493,13 @@ void ControlCycle::checkFrozenEncoders(const RigState& state)
     frozen_ = frozenEncoder_.update(state.masterJoint, pose_.phi, ik.phi);
 }
 
+void ControlCycle::probeEncoders(const RigState& state, bool engaged)
+{
+    // The engage probe of the master encoders (a torque doublet per chain) lives only in align.
+    if (!engaged || supervisor_.state() != SafetyState::Align) encoderProbe_.stop();
+    probed_ = encoderProbe_.update(state.masterJoint, probeTorque_);
+}
+
 void ControlCycle::step(double time, const RigState& state, RigCommand& command)
 {
     // Measurements in SI and in the kinematic conventions.
@@ -506,6 +517,7 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
 
     syncTeleopWithSupervisor(time);
     const bool engaged = isEngaged(supervisor_.state()) && teleop_.mode() != TeleopMode::Disengaged;
+    probeEncoders(state, engaged);
 
     // Teleoperation: the slave target, clamped and flagged.
     teleopOut_ = engaged ? teleop_.update(teleopInput()) : TeleopOutput{};
@@ -528,6 +540,7 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     sin.cycleLateness = cycleLateness_;
     sin.rigIoFailed = rigIoFailed_;
     sin.frozenEncoder = frozen_;
+    sin.encoderProbe = probed_;
     sin.emergencyStopPressed = emergencyPressed_;
     sin.lastHandleForce = lastHandleForce_;
     sin.breachDistance = breachDistance;
@@ -538,8 +551,9 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     // Master haptics: hold in Insert (or as a safety reaction), a wall at the slave's limits.
     const bool reactionHold = (safetyOut_.reactions & kReactMasterHold) != 0;
     if (reactionHold) haptics_.captureHold(heldMasterJoints(safetyOut_));
-    const MasterHapticsOutput hout = haptics_.update(hapticsInput(
-        pose_, config_.control.teleop.orientationScale, reactionHold, engaged, supervisor_.state(), teleopOut_));
+    MasterHapticsOutput hout = haptics_.update(hapticsInput(pose_, config_.control.teleop.orientationScale,
+                                                            reactionHold, engaged, supervisor_.state(), teleopOut_));
+    hout.torque += Vec4(probeTorque_[0], probeTorque_[1], probeTorque_[2], probeTorque_[3]);
 
     // The command, then the supervisor's reactions on top.
     composeCommand(command, config_, hout, forceOut_, legTargets, depthTarget);
@@ -561,6 +575,11 @@ void ControlCycle::step(double time, const RigState& state, RigCommand& command)
     }
 
     // The sample of this cycle.
+    recordSample(time, state, command);
+}
+
+void ControlCycle::recordSample(double time, const RigState& state, const RigCommand& command)
+{
     writeSample(sample_, time, pose_, state, command, forceOut_);
     sample_.mode = supervisor_.state();
     sample_.teleopMode = static_cast<std::uint8_t>(teleop_.mode());

@@ -149,6 +149,8 @@ public:
     const planning::BreachMonitor& breach() const { return breach_; }
     const SlavePose& slaveMeasured() const { return pose_.slave; }
     double period() const { return period_; }
+    /// The engage probe of the master encoders (its counters; the loop's thread only).
+    const EncoderProbe& encoderProbe() const { return encoderProbe_; }
     /// The loop reports its deadline-miss streak before each step.
     void setOverrunStreak(std::uint32_t streak) { overrunStreak_ = streak; }
     /// ...and how much later than one period after the previous cycle this one started (s).
@@ -162,6 +164,10 @@ private:
                    double v0 = 0, double v1 = 0);
     void takeSupervisorEvents(const SafetyOutputs& out);
     void checkFrozenEncoders(const RigState& state);
+    /// The engage probe's cycle: its torque (probeTorque_, added to the haptics) and verdict (probed_).
+    void probeEncoders(const RigState& state, bool engaged);
+    /// The cycle's sample: measured and commanded values, then the modes and flags.
+    void recordSample(double time, const RigState& state, const RigCommand& command);
     void takeProcedureEvents();
     void setStructure(const OperatorCommand& command, double time);
     double updateBreach(double time);
@@ -201,6 +207,9 @@ private:
     MasterConstants masterConstants_;
     FrozenEncoderCheck frozenEncoder_;
     FrozenEncoderResult frozen_{};
+    EncoderProbe encoderProbe_;
+    EncoderProbeResult probed_{};
+    std::array<double, 4> probeTorque_{};
 
     ControlSample sample_{};
     std::array<SessionEvent, kMaxEvents> events_{};

@@ -116,7 +116,8 @@ std::uint16_t reactionFor(FaultKind kind, RigNode node)
         break;
     case FaultKind::FkNotConverged:
     case FaultKind::FkBranchMismatch:
-    case FaultKind::EncoderInconsistency: r |= kReactMasterTorqueOff; break;
+    case FaultKind::EncoderInconsistency:
+    case FaultKind::EncoderStuck: r |= kReactMasterTorqueOff; break;
     case FaultKind::BusOff:
     case FaultKind::RigIo: // what the rig reads and sends can no longer be trusted
     case FaultKind::NonFinite:
@@ -199,6 +200,10 @@ template <class Add> void detectKinematics(const SafetyInputs& in, const SafetyC
     if (in.frozenEncoder.chain >= 0 && in.frozenEncoder.chain < 4)
         add(FaultKind::EncoderInconsistency, nodeAfter(RigNode::MasterJoint1, in.frozenEncoder.chain),
             in.frozenEncoder.mismatchChange, config.frozenEncoderLimit);
+    // The engage probe: a chain that did not move under its own torque pulse.
+    if (in.encoderProbe.chain >= 0 && in.encoderProbe.chain < 4)
+        add(FaultKind::EncoderStuck, nodeAfter(RigNode::MasterJoint1, in.encoderProbe.chain),
+            in.encoderProbe.othersMotion, config.encoderProbe.minMotion);
 }
 
 /// The slave's legs and needle drive against their last targets.
@@ -255,7 +260,8 @@ const char* unitOf(FaultKind k)
     switch (k) {
     case FaultKind::HeartbeatLost:
     case FaultKind::PdoStale: return "s";
-    case FaultKind::EncoderInconsistency: return "rad";
+    case FaultKind::EncoderInconsistency:
+    case FaultKind::EncoderStuck: return "rad";
     case FaultKind::SlaveTrackingError: return "m";
     case FaultKind::ForceLimit: return "N";
     case FaultKind::ForceSensorStale:
@@ -327,6 +333,7 @@ const char* toString(FaultKind k)
     case FaultKind::FkNotConverged: return "fk-not-converged";
     case FaultKind::FkBranchMismatch: return "fk-branch-mismatch";
     case FaultKind::EncoderInconsistency: return "encoder-inconsistency";
+    case FaultKind::EncoderStuck: return "encoder-stuck";
     case FaultKind::SlaveTrackingError: return "slave-tracking-error";
     case FaultKind::ForceLimit: return "force-limit";
     case FaultKind::ForceSensorOverload: return "force-sensor-overload";
@@ -389,6 +396,10 @@ void appendFault(TextBuffer& t, const SupervisorEvent& e)
         t.append(", code 0x%04X", static_cast<unsigned>(e.value));
     } else if (e.fault == FaultKind::EncoderInconsistency) {
         t.append(", residual %.3f deg > %.3f deg", e.value * kDegPerRad, e.threshold * kDegPerRad);
+    } else if (e.fault == FaultKind::EncoderStuck) {
+        t.append(", its reading did not change under the engage probe's torque pulse while the other chains moved "
+                 "%.3f deg",
+                 e.value * kDegPerRad);
     } else if (e.fault == FaultKind::NeedleHold) {
         t.append(", needle %.2f mm from the critical structure, hold at %.2f mm", e.value * 1e3, e.threshold * 1e3);
     } else if (e.fault == FaultKind::SlaveTrackingError) {

@@ -22,6 +22,7 @@
 // holding; non-finite data, bus-off and the emergency stop quick-stop everything.
 #include "core/kinematics/master_kinematics.hpp"
 #include "core/rig/rig_types.hpp"
+#include "core/safety/encoder_probe.hpp"
 #include "core/safety/frozen_encoder.hpp"
 
 #include <array>
@@ -95,6 +96,9 @@ enum class FaultKind : std::uint8_t {
     /// the needle's shaft within SafetyConfig::breachHold of the critical structure's wall (value:
     /// the distance, m): not a Fault state, the needle may only come out (SafetyOutputs::needleHold); appended
     NeedleHold,
+    /// a master chain's reading did not change under the engage probe's torque pulse while the other
+    /// chains moved (encoder_probe.hpp; node: the chain, value: the others' motion, rad); appended
+    EncoderStuck,
     Count
 };
 const char* toString(FaultKind k);
@@ -173,6 +177,9 @@ struct SafetyConfig {
     /// rad: a master reading frozen bit-for-bit while the pose moves its joint by more than this is
     /// an EncoderInconsistency of that chain's node (frozen_encoder.hpp). Config safety.frozen_encoder_deg.
     double frozenEncoderLimit = 0.1 * 3.14159265358979323846 / 180;
+    /// The engage probe of the master encoders (encoder_probe.hpp): config safety.encoder_probe_*
+    /// (torque 0 turns it off).
+    EncoderProbeConfig encoderProbe{};
     /// Cycles without a new sensor counter value; keep it above loop rate / sensor rate.
     std::uint32_t forceStaleCycles = 5;
     double handleRampRate = 100;        ///< N/s, ramp of the handle force to zero
@@ -200,6 +207,7 @@ struct SafetyInputs {
     double cycleLateness =
         0; ///< s this cycle started later than one period after the previous one (the loop measures it)
     FrozenEncoderResult frozenEncoder{}; ///< the frozen-reading check of the master encoders (chain -1: none)
+    EncoderProbeResult encoderProbe{};   ///< the engage probe's verdict this cycle (chain -1: none)
     bool emergencyStopPressed = false;   ///< the operator's stop (level, not edge)
     std::uint8_t rigIoFailed = 0;        ///< RigIoFlag bits: the rig's read/write failed (a RigIo fault)
     double lastHandleForce = 0;          ///< N, the previous cycle's handle command
