@@ -23,10 +23,10 @@ if(NEEDLESTEER_SANITIZE)
   add_compile_options(-fsanitize=${NEEDLESTEER_SANITIZE} -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${NEEDLESTEER_SANITIZE})
 endif()
-if(NEEDLESTEER_FUZZ)
-  # Coverage instrumentation for libFuzzer in every library; the targets link -fsanitize=fuzzer.
-  add_compile_options(-fsanitize=fuzzer-no-link)
-endif()
+# NEEDLESTEER_FUZZ: libFuzzer's coverage instrumentation (-fsanitize=fuzzer-no-link) goes on what
+# the fuzz targets run, core/, hardware/ and tests/fuzz/ (their CMakeLists.txt); the targets link
+# -fsanitize=fuzzer. The CLI and the test executables of the same build (CI's asan step) are not
+# instrumented: coverage feedback is of no use to them and costs build time.
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)

@@ -1,5 +1,11 @@
 # The headless command-line tool, the GUI entry point, the application layer (console/) and the
 # window composed with it (window/).
+# The sanitizer builds (CI's asan and tsan steps) compile the application layer at -O0: the
+# sanitizers see every access, and it compiles in about half the CPU time (tests/CMakeLists.txt:
+# the same for the test files). The libraries below keep their preset's optimisation.
+if(NEEDLESTEER_SANITIZE)
+  add_compile_options(-O0)
+endif()
 add_subdirectory(console)
 if(NEEDLESTEER_BUILD_UI)
   add_subdirectory(window)

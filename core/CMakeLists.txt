@@ -12,6 +12,9 @@
 #   needlesteer_planning    the plan check, the vessel and target found in the image (control, imaging)
 #   needlesteer_core        INTERFACE: all of the above, for hardware/, app/, ui/ and tests/
 # Each is tagged with its layer (cmake/Layering.cmake): a lower one cannot link a higher one.
+if(NEEDLESTEER_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link) # coverage for libFuzzer (top-level CMakeLists.txt)
+endif()
 
 add_library(needlesteer_text STATIC
   text/number_text.cpp)

@@ -1,5 +1,8 @@
 # needlesteer_hardware: CAN transports, the CANopen subset, the rig over CANopen, the simulated rig.
 # Explicit source lists: a new file is added here (hardware/README.md).
+if(NEEDLESTEER_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link) # coverage for libFuzzer (top-level CMakeLists.txt)
+endif()
 set(NEEDLESTEER_SIM_SOURCES
   sim/cia402_device.cpp
   sim/object_dictionary.cpp

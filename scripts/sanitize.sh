@@ -1,45 +1,64 @@
 #!/usr/bin/env bash
-# The sanitizer suites of CI (issue 14): scripts/sanitize.sh asan|tsan [CTEST_ARGS...]
-#   asan  AddressSanitizer + UndefinedBehaviorSanitizer (errors are fatal): the unit and CLI suites
-#         (CTest labels unit and cli), the UI not built (the CLI's `report` needs it: its PDF path is
-#         exercised by the ui tests of the normal build).
-#   tsan  ThreadSanitizer: the threaded suites - the loop and its rings (rt, control_loop), the
-#         recorder (session_recording, session_crash, session_hostile, session_replay) and the whole
-#         stack on its threads (sim_rig, cli_scenario, cli_rig), and the console's stack without
-#         widgets (app_console_stack: app/console's ConsoleStack and ConsoleController polled on
-#         the test's thread). The window's runtime (app/window/console_runtime) is not among them:
-#         Debian's Qt is not built with TSan, and every cross-thread signal/slot or QThread
-#         hand-over is then reported as a race.
+# The sanitizer suites of CI (issues 14, 16): scripts/sanitize.sh asan|asan-gcc|tsan [CTEST_ARGS...]
+#   asan      AddressSanitizer + UndefinedBehaviorSanitizer (errors are fatal) on the unit and CLI
+#             suites (CTest labels unit and cli), in the fuzz build (build/fuzz: clang-14, -O1,
+#             ASan+UBSan, the libraries scripts/fuzz.sh has built already): only the test
+#             executables and the CLI are compiled on top. The UI is not built (the CLI's `report`
+#             links ui/report, Qt Gui only, and runs here; the widgets are exercised by the ui tests
+#             of the normal build).
+#   asan-gcc  the same suites with GCC (the asan preset: Debug, build/asan), for a second compiler's
+#             checks; not in CI (its own build of every library: ~15 min more on 2 cores).
+#   tsan      ThreadSanitizer: the threaded suites - the loop and its rings (rt, control_loop), the
+#             recorder (session_recording, session_crash, session_hostile, session_replay), the
+#             simulated rig on its threads (sim_rig) and the console's stack without widgets
+#             (app_console_stack: app/console's ConsoleStack and ConsoleController polled on the
+#             test's thread). The CLI suites (cli_scenario, cli_rig) run the same stack in a child
+#             process; they are left out to keep the CLI's own TSan build out of CI's 45 minutes
+#             (scripts/sanitize.sh tsan-cli runs them; their real-time-paced cases skip under TSan).
+#             The window's runtime (app/window/console_runtime) is not among them: Debian's Qt is
+#             not built with TSan, and every cross-thread signal/slot or QThread hand-over is then
+#             reported as a race.
 # Only the targets the suites need are built (no UI, no benchmarks): the build-time budget of
 # .ci/run (45 min from a fresh clone on 2 cores). Prints the time of each step.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-kind="${1:?usage: scripts/sanitize.sh asan|tsan [CTEST_ARGS...]}"
+kind="${1:?usage: scripts/sanitize.sh asan|asan-gcc|tsan|tsan-cli [CTEST_ARGS...]}"
 shift
 jobs="$(nproc)"
 targets=()
+tsan_suites=(rt control_loop session_recording session_crash session_hostile session_replay sim_rig
+  app_console_stack)
 case "$kind" in
   asan)
-    preset=asan
-    select=(-L '^(unit|cli)$') # ASAN_OPTIONS/UBSAN_OPTIONS (fatal errors): the asan test preset
+    preset=fuzz # the test preset of the same name sets ASAN_OPTIONS/UBSAN_OPTIONS (fatal errors)
+    select=(-L '^(unit|cli)$')
     ;;
-  tsan)
+  asan-gcc)
+    preset=asan
+    select=(-L '^(unit|cli)$')
+    ;;
+  tsan|tsan-cli)
     preset=tsan
-    suites=(rt control_loop session_recording session_crash session_hostile session_replay sim_rig
-            cli_scenario cli_rig app_console_stack)
+    suites=("${tsan_suites[@]}")
+    [[ "$kind" == tsan-cli ]] && suites=(cli_scenario cli_rig)
     select=(-R "^($(IFS='|'; echo "${suites[*]}"))\$")
-    # Only what these suites run: their executables and the CLI they start.
-    targets=(needlesteer)
+    targets=()
+    [[ "$kind" == tsan-cli ]] && targets=(needlesteer) # what the CLI suites start
     for s in "${suites[@]}"; do targets+=("test_$s"); done
     ;;
   *)
-    echo "scripts/sanitize.sh: unknown sanitizer '$kind' (asan or tsan)" >&2
+    echo "scripts/sanitize.sh: unknown sanitizer '$kind' (asan, asan-gcc, tsan or tsan-cli)" >&2
     exit 2
     ;;
 esac
-bash scripts/install-deps.sh --test
+bash scripts/install-deps.sh --test # with clang-14 and libFuzzer (the asan suite)
 t0=$(date +%s)
 cmake --preset "$preset" -DNEEDLESTEER_BUILD_UI=OFF -DNEEDLESTEER_BUILD_BENCH=OFF >/dev/null
+if [[ "$kind" == asan ]]; then
+  # Every test executable (the UI's are not configured here) and the CLI the cli suites start.
+  mapfile -t targets < <(ninja -C build/fuzz -t targets all | grep -Eo '^test_[a-z0-9_]+:' | tr -d ':' | sort -u)
+  targets+=(needlesteer)
+fi
 cmake --build --preset "$preset" -j"$jobs" ${targets:+--target "${targets[@]}"}
 t1=$(date +%s)
 echo "sanitize $kind: build ${preset} in $((t1 - t0)) s"

@@ -44,6 +44,13 @@ foreach(area IN LISTS TEST_AREAS)
   # the tests only; the libraries keep it, and the ASan suite checks bounds at run time.
   target_compile_options(test_${area} PRIVATE
     $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-array-bounds>)
+  # The sanitizer builds (CI's asan and tsan steps) compile the test files themselves at -O0: the
+  # libraries under test keep their preset's optimisation (what runs is the product's code), and
+  # the test files, most of the build, take about half the CPU time (tst_config_hostile.cpp with
+  # clang 14, ASan+UBSan: 25 s at -O1 -g, 13 s at -O0).
+  if(NEEDLESTEER_SANITIZE)
+    target_compile_options(test_${area} PRIVATE -O0)
+  endif()
   target_compile_definitions(test_${area} PRIVATE
     NEEDLESTEER_CLI="$<TARGET_FILE:needlesteer>"
     NEEDLESTEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,5 +1,8 @@
 # libFuzzer targets (the `fuzz` preset: clang-14, ASan + UBSan, -fsanitize=fuzzer-no-link on
-# every library). scripts/fuzz.sh builds and runs them from tests/fuzz/corpus/<target>/.
+# core/, hardware/ and these files). scripts/fuzz.sh builds and runs them from tests/fuzz/corpus/<target>/.
+if(NEEDLESTEER_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link) # coverage for libFuzzer (top-level CMakeLists.txt)
+endif()
 set(FUZZ_TARGETS fuzz_candump fuzz_canopen fuzz_config fuzz_sample_codec fuzz_session_file fuzz_trace_session
   fuzz_image_header fuzz_igtl)
 foreach(name IN LISTS FUZZ_TARGETS)
