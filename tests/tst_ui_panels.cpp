@@ -13,6 +13,7 @@
 #include <QTreeWidget>
 #include <QWheelEvent>
 #include <QtTest>
+#include <limits>
 
 using namespace ns;
 using namespace ns::ui;
@@ -375,6 +376,47 @@ private slots:
                  std::string("pull the handle back to take the needle away from the critical structure, then re-arm"));
     }
 
+    void statusPanelShowsTheDistanceToTheVessel()
+    {
+        // The Now panel's "Distance to vessel" repeated in the Status panel's Rig group.
+        ControlSnapshot raw;
+        raw.state = SafetyState::Insert;
+        raw.step = ProcedureStep::Insert;
+        raw.breachWarning = 0.003;
+        raw.breachHold = 0.0015;
+        ConsoleViewState view;
+        fillViewState(raw, view); // no structure: hidden
+        StatusPanel status;
+        status.show();
+        status.setState(view.status);
+        QVERIFY(view.status.clearance.empty());
+        QVERIFY(status.clearanceLabel()->isHidden());
+        QVERIFY(!status.visibleText().contains(QStringLiteral("vessel")));
+        raw.breachDistance = 0.0074;
+        fillViewState(raw, view);
+        status.setState(view.status);
+        QCOMPARE(status.clearanceLabel()->accessibleName(), QStringLiteral("Status vessel clearance"));
+        QCOMPARE(status.clearanceLabel()->text(), QStringLiteral("Distance to vessel: 7.4 mm"));
+        QCOMPARE(view.status.clearance, view.procedure.clearance);
+        QVERIFY(!status.clearanceLabel()->isHidden());
+        QVERIFY(!view.status.clearanceAlert);
+        QVERIFY(status.clearanceLabel()->styleSheet().isEmpty());
+        QVERIFY(status.visibleText().contains(QStringLiteral("Distance to vessel: 7.4 mm")));
+        // Warned: amber.
+        raw.breachDistance = 0.0021;
+        raw.breachLevel = planning::BreachLevel::Warning;
+        fillViewState(raw, view);
+        status.setState(view.status);
+        QCOMPARE(status.clearanceLabel()->text(), QStringLiteral("Distance to vessel: 2.1 mm"));
+        QVERIFY(view.status.clearanceAlert);
+        QVERIFY(status.clearanceLabel()->styleSheet().contains(QStringLiteral("#b05a00")));
+        // The structure cleared: hidden again.
+        raw.breachDistance = std::numeric_limits<double>::quiet_NaN();
+        raw.breachLevel = planning::BreachLevel::Clear;
+        fillViewState(raw, view);
+        status.setState(view.status);
+        QVERIFY(status.clearanceLabel()->isHidden());
+    }
     void emergencyStopIsReleasedThenRearmed()
     {
         OperatorState snap;

@@ -173,11 +173,14 @@ QGroupBox* StatusPanel::buildRigBox()
     sessionLabel_->setObjectName(QStringLiteral("sessionLabel"));
     sessionLabel_->setWordWrap(true);
     sessionLabel_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+    clearanceLabel_ = new QLabel(rigBox);
+    clearanceLabel_->setAccessibleName(tr("Status vessel clearance"));
     rigLayout->addWidget(backendLabel_);
     rigLayout->addWidget(sessionLabel_);
     rigLayout->addWidget(stateLabel_);
     rigLayout->addWidget(modeLabel_);
     rigLayout->addWidget(reasonLabel_);
+    rigLayout->addWidget(clearanceLabel_);
     return rigBox;
 }
 
@@ -333,6 +336,10 @@ void StatusPanel::setState(const StatusViewState& state)
     reasonLabel_->setText(state.stateReason.empty() ? QString()
                                                     : tr("Reason: %1").arg(QString::fromStdString(state.stateReason)));
     reasonLabel_->setVisible(!state.stateReason.empty());
+    // The breach monitor's distance, as in the Now panel (orange while warned or held).
+    clearanceLabel_->setText(QString::fromStdString(state.clearance));
+    clearanceLabel_->setVisible(!state.clearance.empty());
+    setSheet(clearanceLabel_, state.clearanceAlert ? QStringLiteral("color: #b05a00; font-weight: bold;") : QString());
 
     if (faultsChanged) showFaults(state.faults);
     rearmHint_->setText(QString::fromStdString(state.rearmHint));
@@ -386,6 +393,7 @@ QString StatusPanel::visibleText() const
 {
     QStringList parts{estop_->text(),     backendLabel_->text(), sessionLabel_->text(), stateLabel_->text(),
                       modeLabel_->text(), reasonLabel_->text(),  rearmHint_->text(),    loopLabel_->text()};
+    if (clearanceLabel_->isVisibleTo(this)) parts << clearanceLabel_->text();
     if (linkBox_->isVisibleTo(this))
         parts << linkClients_->text() << linkSent_->text() << linkDropped_->text() << linkErrors_->text();
     for (int i = 0; i < faults_->topLevelItemCount(); ++i) {

@@ -1,8 +1,8 @@
 #pragma once
 // The status panel: the always-visible EMERGENCY STOP button, the rig state and mode with the
-// reason of the last transition, the faults with their reasons and what to do to re-arm, the
-// loop's rate and period error, the bus loads, a node health table and, while the OpenIGTLink
-// link is on, its counters (clients, messages sent and dropped, protocol errors). Presents a
+// reason of the last transition (and "Distance to vessel" while the loop has a critical structure), the faults with
+// their reasons and what to do to re-arm, the loop's rate and period error, the bus loads, a node health table and,
+// while the OpenIGTLink link is on, its counters (clients, messages sent and dropped, protocol errors). Presents a
 // StatusViewState; the buttons only emit requests.
 #include "ui/view_state.hpp"
 
@@ -40,6 +40,8 @@ public:
     QLabel* reasonLabel() const { return reasonLabel_; }
     QLabel* loopLabel() const { return loopLabel_; }
     QLabel* sessionLabel() const { return sessionLabel_; }
+    /// "Distance to vessel: 4.2 mm" while the loop has a critical structure (hidden without).
+    QLabel* clearanceLabel() const { return clearanceLabel_; }
     QTreeWidget* faultList() const { return faults_; }
     QTableWidget* nodeTable() const { return nodes_; }
     /// The navigation link's lines (hidden while the link is off): clients, sent, dropped, protocol errors.
@@ -75,6 +77,7 @@ private:
     QLabel* stateLabel_ = nullptr;
     QLabel* modeLabel_ = nullptr;
     QLabel* reasonLabel_ = nullptr;
+    QLabel* clearanceLabel_ = nullptr;
     QTreeWidget* faults_ = nullptr;
     QLabel* rearmHint_ = nullptr;
     QPushButton* rearm_ = nullptr;

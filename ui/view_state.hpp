@@ -162,6 +162,9 @@ struct StatusViewState {
     std::array<NodeHealth, kRigNodeCount> nodes{};
     bool nodesKnown = true; ///< false in a replay: node health is not recorded, the table says so
     LinkView link;          ///< the navigation link (OpenIGTLink), when on
+    /// "Distance to vessel: 4.2 mm" (the loop's breach monitor, as in the Now panel; "" = no structure)
+    std::string clearance;
+    bool clearanceAlert = false; ///< the breach warning or the needle hold is on
 };
 
 /// Everything the main window shows at display rate.

@@ -111,6 +111,8 @@ void fillViewState(const OperatorState& snap, ui::ConsoleViewState& st)
         if (snap.faults[i].kind == FaultKind::EncoderInconsistency) m.encoderInconsistent = true;
 
     fillProcedure(snap, st.procedure);
+    st.status.clearance = st.procedure.clearance;
+    st.status.clearanceAlert = !st.procedure.clearanceAlert.empty();
 
     ui::StatusViewState& ss = st.status;
     ss.state = displayStateOf(snap.state, clutchHeld);
