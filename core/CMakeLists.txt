@@ -70,6 +70,7 @@ add_library(needlesteer_session STATIC
   session/replay_cursor.cpp
   session/sample_codec.cpp
   session/session_reader.cpp
+  session/session_notes.cpp
   session/session_schema.cpp
   session/session_summary.cpp
   session/sqlite_db.cpp

@@ -4,6 +4,7 @@
 // each pass's tip trajectory is in the frame of its own plan (along the line, lateral x', y') and
 // holds only that pass's inserted samples; the line frame is orthonormal; which 3D view each pass
 // shows (ui/report/writer snapshotForPass).
+#include "core/config/json_reader.hpp"
 #include "core/session/session_reader.hpp"
 #include "core/session/session_summary.hpp"
 #include "support/scripted_session.hpp"
@@ -126,6 +127,71 @@ private slots:
             QCOMPARE(tip.size(), want);
         }
         QVERIFY(s.passes[1].tip.size() != s.passes[0].tip.size()); // 38 mm and 30 mm deep
+    }
+
+    void imagePlanSectionShowsThePlanAndTheRegistrationsQuality()
+    {
+        using ns::ui::report::imagePlanRows;
+        ImageGuidanceRecord none;
+        QVERIFY(imagePlanRows(none).empty());
+
+        ImageGuidanceRecord r;
+        r.plans = 1;
+        r.planTime = 12.5;
+        const char* plan =
+            "{\"target_lps_mm\":[-12.26,30.5,-101.04],\"target_robot_mm\":[5,-3.5,-42.06],"
+            "\"entry_lps_mm\":[-20,20,-60],\"entry_robot_mm\":[0,0,0],\"reachable\":true,\"limit\":\"none\","
+            "\"check\":\"reachable, 8.3 mm clear of vessel (segmented from the image)\","
+            "\"structure\":\"vessel (segmented from the image)\",\"min_clearance_mm\":8.314,\"margin_mm\":3,"
+            "\"tre_estimate_mm\":0.1234}";
+        const char* registration =
+            "{\"source\":\"fiducials\",\"image\":\"ct.nrrd\","
+            "\"rotation\":[[0,-1,0],[1,0,0],[0,0,1]],\"translation_mm\":[10,20,30],\"fre_mm\":0.2468,"
+            "\"fiducials\":[{\"image_lps_mm\":[1,2,3],\"robot_mm\":[4,5,6],\"used\":true,\"error_mm\":0.2},"
+            "{\"image_lps_mm\":[1,2,3],\"robot_mm\":[4,5,6],\"used\":false,\"error_mm\":8.01},"
+            "{\"image_lps_mm\":[1,2,3],\"robot_mm\":[4,5,6],\"used\":true,\"error_mm\":0.3}],"
+            "\"excluded\":[1],\"warnings\":[\"only 3 fiducials\"]}";
+        r.plan = parseJsonText(plan, "plan");
+        r.registration = parseJsonText(registration, "registration");
+        std::vector<std::pair<QString, QString>> rows = imagePlanRows(r);
+        const auto row = [&rows](const char* key) {
+            for (const auto& [k, v] : rows)
+                if (k == QLatin1String(key)) return v;
+            return QStringLiteral("(no row)");
+        };
+        QCOMPARE(row("Target (image, LPS)"), QStringLiteral("(-12.3, 30.5, -101.0) mm"));
+        QCOMPARE(row("Target (robot)"), QStringLiteral("(5.0, -3.5, -42.1) mm"));
+        QCOMPARE(row("Entry (robot)"), QStringLiteral("(0.0, 0.0, 0.0) mm"));
+        QCOMPARE(row("Plan check"),
+                 QStringLiteral("accepted: reachable, 8.3 mm clear of vessel (segmented from the image)"));
+        QCOMPARE(row("Least clearance"),
+                 QStringLiteral("8.31 mm from the vessel (segmented from the image) (margin 3.0 mm)"));
+        QCOMPARE(row("TRE estimate at the target"), QStringLiteral("0.123 mm"));
+        QCOMPARE(row("Registration"), QStringLiteral("2 of 3 fiducials (image ct.nrrd)"));
+        QCOMPARE(row("FRE"), QStringLiteral("0.247 mm"));
+        QCOMPARE(row("Fiducial errors"), QStringLiteral("#1 0.200 mm, #2 8.010 mm, #3 0.300 mm"));
+        QCOMPARE(row("Excluded fiducials"), QStringLiteral("#2 (error 8.010 mm)"));
+        QCOMPARE(row("Registration warnings"), QStringLiteral("only 3 fiducials"));
+        QCOMPARE(row("Image to robot"), QStringLiteral("rotation [0.0000 -1.0000 0.0000] [1.0000 0.0000 0.0000] "
+                                                       "[0.0000 0.0000 1.0000], translation (10.0, 20.0, 30.0) mm"));
+
+        // Refused, no structure, the phantom's known placement (no FRE, no fiducials).
+        const char* refused =
+            "{\"reachable\":false,\"structure\":null,\"min_clearance_mm\":null,\"margin_mm\":3,"
+            "\"check\":\"tilt 31.0 deg is beyond the tilt limit 25.0 deg by 6.0 deg\",\"tre_estimate_mm\":null}";
+        const char* known = "{\"source\":\"the phantom's known placement\",\"image\":\"Phantom CT\","
+                            "\"rotation\":[[1,0,0],[0,1,0],[0,0,1]],\"translation_mm\":[0,0,0],\"fre_mm\":null}";
+        r.plan = parseJsonText(refused, "plan");
+        r.registration = parseJsonText(known, "registration");
+        rows = imagePlanRows(r);
+        QCOMPARE(row("Plan check"),
+                 QStringLiteral("refused: tilt 31.0 deg is beyond the tilt limit 25.0 deg by 6.0 deg"));
+        QCOMPARE(row("Least clearance"), QStringLiteral("no critical structure checked (margin 3.0 mm)"));
+        QCOMPARE(row("TRE estimate at the target"), QStringLiteral("not estimated (no fiducial registration)"));
+        QCOMPARE(row("Registration"), QStringLiteral("the phantom's known placement (image Phantom CT)"));
+        QCOMPARE(row("FRE"), QStringLiteral("not measured"));
+        QCOMPARE(row("Fiducial errors"), QStringLiteral("(no row)"));
+        QCOMPARE(row("Target (robot)"), QStringLiteral("not recorded"));
     }
 
     void eachPassGetsItsSnapshotOrTheReason()

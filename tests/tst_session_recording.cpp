@@ -4,6 +4,7 @@
 #include "core/session/recorder.hpp"
 #include "core/session/sample_codec.hpp"
 #include "core/session/session_error.hpp"
+#include "core/session/session_notes.hpp"
 #include "core/session/session_reader.hpp"
 #include "core/session/session_schema.hpp"
 #include "core/session/sqlite_db.hpp"
@@ -193,6 +194,68 @@ private slots:
         }
         QVERIFY(r.verify().empty());
         QCOMPARE(info.result.tipToTargetDistance, again.result().tipToTargetDistance);
+    }
+
+    void longNotesAndTheImageGuidanceRecords()
+    {
+        // A text longer than an event's reason: pieces of at most 119 bytes, joined back exactly
+        // (a space inside a string kept; a long run without spaces cut where it fills the room).
+        const std::string words = "reachable, 8.5 mm clear of vessel (segmented from the image); ";
+        std::string text = "{\"check\":\"";
+        for (int n = 0; n < 6; ++n)
+            text += words;
+        text += "\",\"run\":\"" + std::string(300, 'x') + "\",\"n\":1}";
+        const std::vector<std::string> pieces = notePieces(kImagePlanNote, text);
+        QVERIFY(pieces.size() >= 6);
+        std::vector<SessionEvent> events;
+        const auto add = [&events](double time, const std::vector<std::string>& ps) {
+            for (const std::string& piece : ps) {
+                QVERIFY(piece.size() <= sizeof(SessionEvent::reason) - 1);
+                SessionEvent e;
+                e.time = time;
+                e.kind = SessionEventKind::Note;
+                e.setReason(piece.c_str());
+                events.push_back(e);
+            }
+        };
+        add(1.0, pieces);
+        QCOMPARE(pieces[0].rfind(kImagePlanNote, 0), std::size_t(0));
+        QCOMPARE(pieces[1].rfind(std::string(kImagePlanNote) + "... ", 0), std::size_t(0));
+        const std::vector<JoinedNote> joined = joinedNotes(events, kImagePlanNote);
+        QCOMPARE(joined.size(), std::size_t(1));
+        QCOMPARE(joined[0].text, text);
+        QCOMPARE(joined[0].time, 1.0);
+        QCOMPARE(notePieces("p ", ""), std::vector<std::string>{"p "});
+
+        // The plan and the registration it was made under (the latest before it), not a later one.
+        events.clear();
+        add(2.0, notePieces(kImageRegistrationNote, "{\"source\":\"fiducials\",\"fre_mm\":0.25}"));
+        add(3.0, notePieces(kImageRegistrationNote, "{\"source\":\"fiducials\",\"fre_mm\":0.12}"));
+        SessionEvent other;
+        other.time = 3.5;
+        other.kind = SessionEventKind::Note;
+        other.setReason("navigation link #1 POINT held");
+        events.push_back(other);
+        add(4.0, notePieces(kImagePlanNote, "{\"reachable\":false,\"check\":\"tilt\"}"));
+        add(5.0, notePieces(kImagePlanNote, "{\"reachable\":true,\"min_clearance_mm\":8.5}"));
+        add(6.0, notePieces(kImageRegistrationNote, "{\"source\":\"the phantom's known placement\"}"));
+        ImageGuidanceRecord r = imageGuidanceOf(events);
+        QCOMPARE(r.plans, 2);
+        QVERIFY(r.plan && r.registration);
+        QCOMPARE(r.planTime, 5.0);
+        QCOMPARE((*r.plan)["min_clearance_mm"].get<double>(), 8.5);
+        QCOMPARE(r.registrationTime, 3.0);
+        QCOMPARE((*r.registration)["fre_mm"].get<double>(), 0.12);
+        QVERIFY(r.problems.empty());
+        // No plan: the latest registration; a record that does not parse is named, not used.
+        events.erase(events.begin() + 3, events.begin() + 5);
+        add(7.0, notePieces(kImageRegistrationNote, "{\"cut"));
+        r = imageGuidanceOf(events);
+        QVERIFY(!r.plan);
+        QCOMPARE(r.plans, 0);
+        QCOMPARE(r.registrationTime, 6.0);
+        QCOMPARE(r.problems.size(), std::size_t(1));
+        QVERIFY2(r.problems[0].find("image registration at 7 s") != std::string::npos, r.problems[0].c_str());
     }
 
     void samplesByTimeRange()

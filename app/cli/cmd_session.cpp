@@ -6,6 +6,7 @@
 #include "core/session/recorder.hpp"
 #include "core/session/sample_codec.hpp"
 #include "core/session/session_error.hpp"
+#include "core/session/session_notes.hpp"
 #include "core/session/session_reader.hpp"
 #include "core/session/session_summary.hpp"
 #include "core/session/synthetic_session.hpp"
@@ -138,6 +139,14 @@ Json sessionInfoJson(const SessionReader& reader, bool verify)
     j["max_force_n"] = tidy(sum.maxForce);
     j["max_depth_mm"] = tidy(1e3 * sum.maxDepth);
     j["navigation_link"] = navigationLinkJson(reader);
+    // The plan made on the image and the registration it used (the console's "image ..." notes).
+    const ImageGuidanceRecord images = imageGuidanceOf(reader.events());
+    j["image_plan"] = images.plan ? *images.plan : Json();
+    if (images.plan) j["image_plan"]["time_s"] = tidy(images.planTime);
+    j["image_plans"] = images.plans;
+    j["registration"] = images.registration ? *images.registration : Json();
+    if (images.registration) j["registration"]["time_s"] = tidy(images.registrationTime);
+    if (!images.problems.empty()) j["image_guidance_problems"] = images.problems;
     if (verify) {
         const std::string problems = reader.verify();
         j["verified"] = problems.empty();
@@ -322,7 +331,8 @@ const CommandRegistration kRegistration(Command{
     "                                     [--notes TEXT] [--ignore-direction]\n\n"
     "info    prints one JSON object: duration, samples, events, software version, rig, notes,\n"
     "        result (target reached, tip-to-target distance), steps, loop timing, navigation_link\n"
-    "        (each plan received over OpenIGTLink and the clinician's decision). --verify also\n"
+    "        (each plan received over OpenIGTLink and the clinician's decision), image_plan and\n"
+    "        registration (the plan made on the image and the registration it used). --verify also\n"
     "        runs SQLite's integrity check and decodes every block (exit 1 if damaged).\n"
     "export  writes samples.csv, events.csv, config.json and meta.csv into DIR; column names carry\n"
     "        their units (time_s, master_joint1_deg, needle_depth_mm, force_raw_n, period_error_us).\n"

@@ -2,6 +2,7 @@
 
 #include "core/config/control_config.hpp"
 #include "core/session/session_error.hpp"
+#include "core/session/session_notes.hpp"
 
 #include <cstdio>
 #include <cstdlib>
@@ -174,6 +175,18 @@ void SessionRecording::recordNavigation(double time, const std::string& text)
         }
         piece += rest.substr(0, cut);
         rest.erase(0, cut < rest.size() && rest[cut] == ' ' ? cut + 1 : cut);
+        SessionEvent e;
+        e.time = time;
+        e.kind = SessionEventKind::Note;
+        e.setReason(piece.c_str());
+        recorder_->addEvent(e);
+    }
+}
+
+void SessionRecording::recordImageGuidance(double time, const char* prefix, const std::string& json)
+{
+    if (!recorder_) return;
+    for (const std::string& piece : notePieces(prefix, json)) {
         SessionEvent e;
         e.time = time;
         e.kind = SessionEventKind::Note;

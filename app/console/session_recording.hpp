@@ -67,6 +67,10 @@ public:
     /// starting "navigation link "; a text over an event's 119 bytes goes on in further notes
     /// "navigation link ... REST". GUI thread.
     void recordNavigation(double time, const std::string& text);
+    /// The image guidance's records (issue 12): a JSON text at `time` (s) in Note events under
+    /// `prefix` (core/session/session_notes: kImagePlanNote, kImageRegistrationNote), read back
+    /// whole by imageGuidanceOf(). GUI thread; nothing without a recording.
+    void recordImageGuidance(double time, const char* prefix, const std::string& json);
     const std::string& operatorNotes() const { return notes_; }
 
     /// What the display drains: the copies (recording) or the loop's rings (not recording).

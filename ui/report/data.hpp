@@ -2,11 +2,14 @@
 // The report's data (internal to ui/report/): one read of the samples into what the pages plot,
 // the force per time column, force against depth, depth against time, and each insertion pass's
 // tip trajectory in the frame of its own planned line. Millimetres and seconds, as plotted.
+#include "core/session/session_notes.hpp"
 #include "core/session/session_summary.hpp"
 
 #include <QPointF>
+#include <QString>
 #include <array>
 #include <limits>
+#include <utility>
 #include <vector>
 
 namespace ns {
@@ -45,5 +48,12 @@ struct Series {
 
 /// Reads every block once (decimated to about 4000 points per curve).
 Series collect(const SessionReader& reader, const std::vector<InsertionPass>& passes);
+
+/// The "Image plan" section's rows (key, value), from the console's records (imageGuidanceOf): the
+/// plan's target and entry in image (LPS) and robot coordinates, its check (reachable or the
+/// refusal), the least clearance and the margin, the TRE estimate at the target; the registration
+/// it used (how it was made, FRE, each fiducial's error, the excluded ones, warnings, the
+/// transform). Empty without a plan and a registration.
+std::vector<std::pair<QString, QString>> imagePlanRows(const ImageGuidanceRecord& record);
 
 } // namespace ns::ui::report

@@ -36,6 +36,8 @@ void passSection(Doc& doc, const InsertionPass& pass, int passCount, const PassT
 void eventsAndLoopPages(Doc& doc, const SessionReader& reader, const SessionSummary& sum);
 /// The plans received over OpenIGTLink and the clinician's decisions (nothing when there were none).
 void navigationLinkSection(Doc& doc, const SessionReader& reader);
+/// The plan made on the image and the registration's quality (nothing when neither was recorded).
+void imagePlanSection(Doc& doc, const SessionReader& reader);
 /// The configuration text used.
 void configPages(Doc& doc, const SessionReader& reader);
 

@@ -116,6 +116,23 @@ void navigationLinkSection(Doc& doc, const SessionReader& reader)
         doc.paragraph(QString("%1 s   %2").arg(num(e->time, 3), QString::fromUtf8(e->reason + 16)), 8);
 }
 
+void imagePlanSection(Doc& doc, const SessionReader& reader)
+{
+    // The console's records (app/window/image_guidance through SessionRecording): JSON notes.
+    const ImageGuidanceRecord record = imageGuidanceOf(reader.events());
+    const std::vector<std::pair<QString, QString>> rows = imagePlanRows(record);
+    if (rows.empty()) return;
+    doc.y += 4;
+    doc.heading("Image plan");
+    doc.paragraph(record.plan ? QString("The plan made on the image at %1 s (%2 made in all) and the registration "
+                                        "it used, image to robot.")
+                                    .arg(num(record.planTime, 3))
+                                    .arg(record.plans)
+                              : QStringLiteral("The image was registered; no plan was made on it."),
+                  8);
+    doc.keyValues(rows, 48, 8.5);
+}
+
 void configPages(Doc& doc, const SessionReader& reader)
 {
     doc.newPage();

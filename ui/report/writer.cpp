@@ -49,6 +49,7 @@ int writeSessionReport(const SessionReader& reader, const ReportOptions& options
     }
     eventsAndLoopPages(doc, reader, sum);
     navigationLinkSection(doc, reader);
+    imagePlanSection(doc, reader);
     configPages(doc, reader);
     const int pages = doc.pages();
     if (!painter.end()) throw std::runtime_error(options.pdfPath.toStdString() + ": writing the PDF failed");
