@@ -81,6 +81,9 @@ foreach(area IN LISTS TEST_AREAS)
   if(area STREQUAL "ui_gl_diagnostics")
     add_dependencies(test_${area} needlesteer) # starts `needlesteer rig-sim` as the rig
   endif()
+  if(area STREQUAL "ui_slice_view")
+    add_dependencies(test_${area} needlesteer) # `needlesteer session info` on the image plan's session
+  endif()
   if(area MATCHES "^ui_gl_" OR area STREQUAL "ui_slice_view")
     # QOpenGLWidget and Debian's GLX-only VTK need a real X display: run under Xvfb with xcb
     # (design/QT_VTK.md). ui_slice_view's image views are VTK views too.

@@ -3,10 +3,18 @@
 // plane, the needle's planes containing a tilted needle (and the bead its tip sits in), window and
 // level mapping grey values as computed, a click giving the LPS point under it, scrolling by one
 // voxel. Expected values come from the volume itself (trilinear sampling here), not from VTK.
+#include "app/console/console_controller.hpp"
+#include "app/console/console_stack.hpp"
 #include "app/window/fiducial_registration.hpp"
 #include "app/window/image_guidance.hpp"
+#include "core/config/config_paths.hpp"
+#include "core/config/control_config.hpp"
 #include "core/imaging/nrrd_io.hpp"
+#include "core/planning/plan_check.hpp"
+#include "core/planning/segment_geometry.hpp"
 #include "hardware/sim/phantom_image.hpp"
+#include "support/test_support.hpp"
+#include "support/verify_ok.hpp"
 #include "ui/image_views_panel.hpp"
 #include "ui/main_window.hpp"
 #include "ui/slice_geometry.hpp"
@@ -17,19 +25,29 @@
 #include <QApplication>
 #include <QComboBox>
 #include <QDockWidget>
+#include <QElapsedTimer>
 #include <QLabel>
 #include <QPushButton>
 #include <QTableWidget>
 #include <QTemporaryDir>
 #include <QtTest>
+#include <chrono>
 #include <cmath>
+#include <functional>
 #include <memory>
+#include <thread>
 #include <vtkActor.h>
 
 using namespace ns;
 using namespace ns::ui;
 
 namespace {
+
+/// m, the configured clearance margin (procedure.clearance_margin_mm).
+double phantomMargin(const Json& config)
+{
+    return ControlConfig::fromJson(config).procedure.steps.clearanceMargin;
+}
 
 const imaging::Volume& phantomCt()
 {
@@ -600,10 +618,21 @@ private slots:
         QVERIFY(guidance.state().needleKnown && guidance.state().needleDepth == 0.02);
         axial->showPoint(lps);
         axial->grabImage();
+        // A bead, beside the phantom's block, is beyond the slave's workspace: refused, not sent.
         QTest::mouseClick(axial, Qt::LeftButton, {}, axial->positionOf(lps).toPoint());
-        QVERIFY(sent);
-        const Vec3 bead = geometry.phantom.features.beads[2].centre;
-        QVERIFY2((*sent - bead).norm() < 0.5e-3, qPrintable(QString::number((*sent - bead).norm() * 1e3) + " mm"));
+        QVERIFY(!sent);
+        QVERIFY(guidance.plan() && !guidance.planCheck().ok());
+        QVERIFY2(guidance.panel()->pickLabel()->text().contains(QStringLiteral("plan refused: ")),
+                 qPrintable(guidance.panel()->pickLabel()->text()));
+        // The almond's centre: planned, checked, sent (robot, m).
+        const Vec3 almond = geometry.phantom.target.centre;
+        const Vec3 almondLps = sim::phantomRobotToImage().apply(almond);
+        axial->showPoint(almondLps);
+        axial->grabImage();
+        QTest::mouseClick(axial, Qt::LeftButton, {}, axial->positionOf(almondLps).toPoint());
+        QVERIFY2(sent, planning::describe(guidance.planCheck()).c_str());
+        QVERIFY2((*sent - almond).norm() < 0.5e-3, qPrintable(QString::number((*sent - almond).norm() * 1e3) + " mm"));
+        QVERIFY(guidance.panel()->pickLabel()->text().contains(QStringLiteral("sent as the target (reachable")));
         // A new plan's target: the patient's planes go through it.
         slave.targetSet = true;
         slave.target = geometry.phantom.features.beads[4].centre;
@@ -676,12 +705,13 @@ private slots:
         // A pick on the registered image: the target in robot coordinates, its predicted TRE.
         SliceView* axial = guidance.panel()->view(SliceOrientation::Axial);
         QVERIFY(QTest::qWaitForWindowExposed(guidance.dock()));
-        axial->showPoint(beadLps(3));
+        const Vec3 almond = geometry.phantom.target.centre;
+        const Vec3 almondLps = guidance.state().imageToRobot.inverse().apply(almond);
+        axial->showPoint(almondLps);
         axial->grabImage();
-        QTest::mouseClick(axial, Qt::LeftButton, {}, axial->positionOf(beadLps(3)).toPoint());
-        QVERIFY(sent);
-        QVERIFY2((*sent - f.beads[3].centre).norm() < 0.5e-3,
-                 qPrintable(QString::number((*sent - f.beads[3].centre).norm() * 1e3)));
+        QTest::mouseClick(axial, Qt::LeftButton, {}, axial->positionOf(almondLps).toPoint());
+        QVERIFY2(sent, planning::describe(guidance.planCheck()).c_str());
+        QVERIFY2((*sent - almond).norm() < 0.5e-3, qPrintable(QString::number((*sent - almond).norm() * 1e3)));
         QVERIFY(reg.predictedTre() && *reg.predictedTre() > 0 && *reg.predictedTre() < 0.5e-3);
         QVERIFY2(reg.resultLabel()->text().contains(QStringLiteral("predicted TRE at the target")),
                  qPrintable(reg.resultLabel()->text()));
@@ -719,6 +749,146 @@ private slots:
         QVERIFY(!reg.registerFiducials());
         QVERIFY2(reg.resultLabel()->text().contains(QStringLiteral("collinear")),
                  qPrintable(reg.resultLabel()->text()));
+    }
+    void registrationSendsTheStructureToTheLoop()
+    {
+        // The console's stack on the simulated rig and its Images window (connected as the console
+        // connects them): registering sends the image's vessel to the loop, which measures the shaft.
+        const Json config = parseJsonText(test::readFile(defaultRigConfigPath()), "default");
+        QTemporaryDir dir;
+        app::ConsoleStackOptions o;
+        o.realTimeScheduling = false;
+        o.record = true;
+        o.session.path = dir.filePath(QStringLiteral("images.nss")).toStdString();
+        const ConsoleGeometry geometry;
+        MainWindow window(geometry, nullptr, false);
+        app::ImageGuidance guidance(window);
+        app::ConsoleStack stack(o); // stopped (by its destructor too) before the window goes
+        NS_VERIFY_OK(stack.start(config));
+        app::ConsoleController& c = *stack.controller();
+        const sim::PhantomParams phantom = sim::PhantomParams::fromJson(JsonReader(config, "").object("phantom"));
+        guidance.setPhantom(&phantom);
+        std::optional<Vec3> sent;
+        connect(&window, &MainWindow::setTargetRequested, this, [&](double x, double y, double z) {
+            sent = Vec3(x, y, z);
+            c.setTarget(x, y, z); // as the console's window connects it
+        });
+        app::connectImagesToLoop(guidance, c, stack.planReview(), stack.recording());
+        const auto pollUntil = [&c](const std::function<bool(const ControlSnapshot&)>& done) {
+            QElapsedTimer t;
+            t.start();
+            while (t.elapsed() < 10000) {
+                c.poll();
+                if (done(c.snapshot())) return true;
+                std::this_thread::sleep_for(std::chrono::milliseconds(app::ConsoleController::kDisplayIntervalMs));
+            }
+            return false;
+        };
+        const auto finite = [](const ControlSnapshot& s) { return std::isfinite(s.breachDistance); };
+        QVERIFY(pollUntil([](const ControlSnapshot& s) { return s.state == SafetyState::Ready; }));
+        QVERIFY(!finite(c.snapshot()));
+
+        // A loaded file is not registered: no structure for the loop.
+        const QString file = dir.filePath(QStringLiteral("ct.nrrd"));
+        QVERIFY(imaging::writeNrrd(sim::makePhantomCt(phantom), file.toStdString(), false).ok());
+        QVERIFY(guidance.loadFile(file));
+        QVERIFY(!guidance.structure());
+        QCOMPARE(guidance.structureCommand().action, OperatorAction::ClearStructure);
+        for (int n = 0; n < 5; ++n) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(app::ConsoleController::kDisplayIntervalMs));
+            c.poll();
+            QVERIFY(!finite(c.snapshot()));
+        }
+
+        // Registered on the rig's beads: the vessel found in the image, in the robot frame, goes
+        // to the loop, whose snapshot measures the shaft (RCM -> tip) against it.
+        app::FiducialRegistration& reg = *guidance.registration();
+        QVERIFY(reg.useSimulatedBeads());
+        QVERIFY2(reg.registerFiducials(), qPrintable(reg.resultLabel()->text()));
+        QVERIFY(guidance.structure());
+        const planning::Capsule& vessel = *guidance.structure();
+        const sim::PhantomVessel& truth = phantom.features.vessel;
+        // The axis' ends as found (either way round) within 1 mm of the configured vessel's.
+        const double ends = std::min(std::max((vessel.from - truth.from).norm(), (vessel.to - truth.to).norm()),
+                                     std::max((vessel.from - truth.to).norm(), (vessel.to - truth.from).norm()));
+        QVERIFY2(ends < 1e-3, qPrintable(QString::number(ends * 1e3) + " mm"));
+        QVERIFY(std::abs(vessel.radius - truth.radius) < 0.2e-3);
+        QVERIFY(pollUntil(finite));
+        const ControlSnapshot& s = c.snapshot();
+        const Vec3 tip(s.sample.tipPosition[0], s.sample.tipPosition[1], s.sample.tipPosition[2]);
+        const double expected = planning::segmentDistance(Vec3::Zero(), tip, vessel.from, vessel.to) - vessel.radius;
+        QVERIFY2(
+            std::abs(s.breachDistance - expected) < 1e-4,
+            qPrintable(QString::number(s.breachDistance * 1e3) + " mm, expected " + QString::number(expected * 1e3)));
+        QVERIFY(s.breachDistance > 0);
+        QVERIFY2(QString::fromStdString(c.viewState().procedure.clearance)
+                     .startsWith(QStringLiteral("Distance to vessel: ")),
+                 c.viewState().procedure.clearance.c_str());
+
+        // Picks on the registered image are planned and checked: beyond the tilt cone refused
+        // (nothing sent), the almond's centre accepted and sent; both go into the session.
+        const imaging::RigidTransform toImage = guidance.state().imageToRobot.inverse();
+        const Vec3 wide = toImage.apply(Vec3(0.04, 0, -0.02));
+        emit guidance.panel()->targetPicked(ui::ImagePick{wide, Vec3::Zero()});
+        QVERIFY(guidance.plan() && !guidance.planCheck().ok());
+        QCOMPARE(guidance.planCheck().limit, planning::PlanLimit::Tilt);
+        QVERIFY(!sent);
+        QVERIFY2(guidance.panel()->pickLabel()->text().contains(QStringLiteral("plan refused: ")),
+                 qPrintable(guidance.panel()->pickLabel()->text()));
+        const Vec3 almond = phantom.target.centre;
+        emit guidance.panel()->targetPicked(ui::ImagePick{toImage.apply(almond), Vec3::Zero()});
+        QVERIFY2(guidance.planCheck().ok(), planning::describe(guidance.planCheck()).c_str());
+        QVERIFY(sent && (*sent - almond).norm() < 1e-9);
+        const planning::Plan plan = *guidance.plan();
+        const planning::PlanCheck check = guidance.planCheck();
+        QVERIFY(check.clearance.checked && check.clearance.distance > 0);
+        const imaging::Registration used = *reg.registration();
+        const double tre = *reg.predictedTre();
+        std::vector<double> errors; // m, each fiducial's (a new image clears them)
+        for (int n = 0; n < reg.count(); ++n)
+            errors.push_back(*reg.fiducial(n).error);
+        QVERIFY(pollUntil([](const ControlSnapshot& x) { return x.targetSet; }));
+
+        // A new, unregistered image clears it.
+        QVERIFY(guidance.loadFile(file));
+        QVERIFY(pollUntil([](const ControlSnapshot& x) { return !std::isfinite(x.breachDistance); }));
+        stack.stop();
+
+        // `session info --json`: the plan and the registration it used, as planned.
+        const auto info = test::runCli({"session", "info", o.session.path});
+        QVERIFY2(info.exitCode == 0, info.err.c_str());
+        const Json j = Json::parse(info.out);
+        const Json& ip = j["image_plan"];
+        QCOMPARE(j["image_plans"].get<int>(), 2);
+        const auto near = [](const Json& mm, const Vec3& m) {
+            return mm.is_array() && mm.size() == 3 &&
+                   (Vec3(mm[0].get<double>(), mm[1].get<double>(), mm[2].get<double>()) * 1e-3 - m).norm() < 1e-9;
+        };
+        QVERIFY2(near(ip["target_robot_mm"], plan.targetRobot), ip.dump().c_str());
+        QVERIFY(near(ip["target_lps_mm"], plan.targetLps));
+        QVERIFY(near(ip["entry_robot_mm"], Vec3::Zero()));
+        QVERIFY(near(ip["entry_lps_mm"], plan.entryLps));
+        QVERIFY(ip["reachable"].get<bool>());
+        QCOMPARE(ip["check"].get<std::string>(), planning::describe(check));
+        QVERIFY(std::abs(ip["min_clearance_mm"].get<double>() - check.clearance.distance * 1e3) < 1e-9);
+        QVERIFY(std::abs(ip["margin_mm"].get<double>() - phantomMargin(config) * 1e3) < 1e-9);
+        QVERIFY(std::abs(ip["tre_estimate_mm"].get<double>() - tre * 1e3) < 1e-9);
+        const Json& rj = j["registration"];
+        QCOMPARE(rj["source"].get<std::string>(), std::string("fiducials"));
+        QVERIFY(std::abs(rj["fre_mm"].get<double>() - used.fre * 1e3) < 1e-9);
+        QVERIFY(near(rj["translation_mm"], used.imageToRobot.translation));
+        for (int r = 0; r < 3; ++r)
+            for (int k = 0; k < 3; ++k)
+                QVERIFY(std::abs(rj["rotation"][r][k].get<double>() - used.imageToRobot.rotation(r, k)) < 1e-9);
+        QCOMPARE(rj["fiducials"].size(), errors.size());
+        for (std::size_t n = 0; n < errors.size(); ++n) {
+            const Json& f = rj["fiducials"][n];
+            QVERIFY(f["used"].get<bool>());
+            QVERIFY(std::abs(f["error_mm"].get<double>() - errors[n] * 1e3) < 1e-9);
+            QVERIFY(std::abs(errors[n] - used.pointErrors[n]) < 1e-12);
+        }
+        QVERIFY(rj["excluded"].empty());
+        QVERIFY(j["registration"]["time_s"].get<double>() <= ip["time_s"].get<double>());
     }
     void volumeOutlineInTheRobotFrame()
     {

@@ -142,12 +142,8 @@ int runPlan(CommandContext& ctx)
 
     const auto vessel = planning::segmentVessel(*volume);
     planning::Capsule structure;
-    if (vessel) {
-        structure = vessel->capsule;
-        structure.name = "vessel (segmented from the image)";
-        structure.from = reg->imageToRobot.apply(structure.from);
-        structure.to = reg->imageToRobot.apply(structure.to);
-    }
+    if (vessel)
+        structure = planning::capsuleInRobot(vessel->capsule, reg->imageToRobot, "vessel (segmented from the image)");
     const PlanCheck check = planning::checkPlan(plan, slave, procedure, vessel ? &structure : nullptr);
 
     Json j = checkJson(check);

@@ -51,11 +51,7 @@ void ImageGuided::configure(const ScenarioOptions& options, Json& config)
     if (!found) throw ScenarioError("image-guided: " + found.error().message());
     const auto vessel = planning::segmentVessel(ct);
     planning::Capsule structure;
-    if (vessel) {
-        structure = vessel->capsule;
-        structure.from = reg.imageToRobot.apply(structure.from);
-        structure.to = reg.imageToRobot.apply(structure.to);
-    }
+    if (vessel) structure = planning::capsuleInRobot(vessel->capsule, reg.imageToRobot, vessel->capsule.name);
     const Vec3 entryLps = reg.imageToRobot.inverse().apply(phantom.entryPoint);
     const planning::Plan plan = planning::planFromImage(reg.imageToRobot, entryLps, found->centroidLps);
     const SlaveGeometry slave = config.contains("slave")
@@ -64,12 +60,8 @@ void ImageGuided::configure(const ScenarioOptions& options, Json& config)
     const ProcedureConfig procedure = ControlConfig::fromJson(config).procedure.steps;
     breach_ = planning::BreachMonitor(planning::breachConfigOf(procedure));
     if (phantom.features.hasVessel) breach_.setStructure(phantom.features.vessel.capsule());
-    if (vessel) { // what the console knows of the vessel, from the image, for the loop: the RCM frame
-        loopStructure_ = structure;
-        loopStructure_.from -= plan.entryRobot;
-        loopStructure_.to -= plan.entryRobot;
-        hasLoopStructure_ = true;
-    }
+    // What the console knows of the vessel, from the image, for the loop (its RCM frame).
+    if (vessel) loopStructure_ = planning::loopStructureCommand(structure, plan.entryRobot);
     const planning::PlanCheck check = planning::checkPlan(plan, slave, procedure, vessel ? &structure : nullptr);
 
     const double n = static_cast<double>(robotBeads.size());
@@ -91,8 +83,7 @@ void ImageGuided::configure(const ScenarioOptions& options, Json& config)
 
 void ImageGuided::onTare(ScriptedHand& hand)
 {
-    if (hasLoopStructure_)
-        hand.send(setStructureCommand(loopStructure_.from, loopStructure_.to, loopStructure_.radius));
+    if (loopStructure_) hand.send(*loopStructure_);
     TargetTracking::onTare(hand);
 }
 

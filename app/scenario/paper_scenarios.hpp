@@ -122,10 +122,10 @@ protected:
     void onTare(ScriptedHand& hand) override;
 
 private:
-    Vec3 trueTarget_ = Vec3::Zero();    ///< m, the phantom's almond centre
-    planning::BreachMonitor breach_{};  ///< the true tip against the phantom's vessel (robot frame)
-    planning::Capsule loopStructure_{}; ///< the vessel found in the CT, registered, in the RCM frame: the loop's
-    bool hasLoopStructure_ = false;
+    Vec3 trueTarget_ = Vec3::Zero();   ///< m, the phantom's almond centre
+    planning::BreachMonitor breach_{}; ///< the true tip against the phantom's vessel (robot frame)
+    /// The vessel found in the CT, registered, for the loop (planning::loopStructureCommand); none: not found.
+    std::optional<OperatorCommand> loopStructure_;
     double loopMinClearance_ = 1e9; ///< m, the least of the loop's breachDistance
     int loopHolds_ = 0;             ///< needle holds the loop's supervisor latched
     bool held_ = false;

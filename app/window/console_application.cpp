@@ -13,6 +13,7 @@
 #include "app/window/scripted_operator.hpp"
 #include "core/config/config_file.hpp"
 #include "core/config/config_paths.hpp"
+#include "core/config/control_config.hpp"
 #include "core/config/engineer_config.hpp"
 #include "hardware/sim/sim_stack.hpp"
 #include "hardware/sim/tissue_model.hpp"
@@ -330,15 +331,12 @@ void ConsoleApplication::attachImages()
     ImageGuidance* images = images_.get();
     QObject::connect(controller, &ConsoleController::polled, images,
                      [images, controller] { images->setSlaveState(controller->viewState().slave); });
-    if (PlanReview* review = runtime_->planReview()) {
-        // Targets sent in the image frame go through the console's registration (unless one was received).
-        QObject::connect(controller, &ConsoleController::polled, review, [images, review] {
-            const ui::ImageViewState& s = images->state();
-            review->setConsoleRegistration(
-                s.registered ? std::optional(rasToRobotFromLps(s.imageToRobot.rotation, s.imageToRobot.translation))
-                             : std::nullopt);
-        });
-    }
+    // Picks on the image are checked against the configured slave and procedure; the registration's
+    // structure goes to the loop, its transform to the navigation link's review, both to the session.
+    images->setPlanCheck(config_.contains("slave") ? SlaveGeometry::fromJson(JsonReader(config_, "").object("slave"))
+                                                   : SlaveGeometry::defaults(),
+                         ControlConfig::fromJson(config_).procedure.steps);
+    connectImagesToLoop(*images, *controller, runtime_->planReview(), runtime_->recording());
     if (sim::SimStack* sim = runtime_->simStack()) {
         const sim::PhantomParams phantom =
             sim::PhantomParams::fromJson(JsonReader(sim->config(), "").object("phantom"));

@@ -32,6 +32,13 @@ public:
     static constexpr double kMaxFre = 2e-3;
     enum Column { kUseColumn, kImageColumn, kRobotColumn, kErrorColumn, kColumnCount };
 
+    struct Fiducial {
+        Vec3 image = Vec3::Zero(); ///< m, LPS
+        std::optional<Vec3> robot; ///< m, the slave's base frame (none: not touched)
+        bool included = true;
+        std::optional<double> error; ///< m, under the last registration
+    };
+
     explicit FiducialRegistration(QWidget* parent = nullptr);
 
     /// A new image's fiducials (LPS, m): every row included, no robot position, nothing registered.
@@ -57,6 +64,7 @@ public:
 
     int count() const { return static_cast<int>(fiducials_.size()); }
     std::optional<Vec3> robotPosition(int row) const { return fiducials_.at(static_cast<std::size_t>(row)).robot; }
+    const Fiducial& fiducial(int row) const { return fiducials_.at(static_cast<std::size_t>(row)); }
     /// The last accepted registration (none before the first, or after a new image).
     const std::optional<imaging::Registration>& registration() const { return registration_; }
     /// The predicted TRE (m) at the target, when registered and a target is picked.
@@ -74,13 +82,6 @@ signals:
     void registered(const ns::imaging::RigidTransform& imageToRobot, const QString& summary);
 
 private:
-    struct Fiducial {
-        Vec3 image = Vec3::Zero();
-        std::optional<Vec3> robot;
-        bool included = true;
-        std::optional<double> error; ///< m, under the last registration
-    };
-
     void fillTable();
     void showRow(int row);
     void showResult(const QString& text, bool error);

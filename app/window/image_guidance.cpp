@@ -1,9 +1,15 @@
 #include "app/window/image_guidance.hpp"
 
+#include "app/console/console_controller.hpp"
+#include "app/console/plan_review.hpp"
+#include "app/console/session_recording.hpp"
 #include "app/console/view_state_builder.hpp"
 #include "app/window/fiducial_registration.hpp"
 #include "core/imaging/bead_detector.hpp"
 #include "core/imaging/volume_io.hpp"
+#include "core/planning/image_structures.hpp"
+#include "core/session/session_notes.hpp"
+#include "core/text/number_text.hpp"
 #include "hardware/sim/phantom_image.hpp"
 #include "ui/image_views_panel.hpp"
 #include "ui/main_window.hpp"
@@ -38,6 +44,16 @@ QString describe(const QString& source, const imaging::Volume& v, bool registere
         .arg(QString::fromStdString(v.modality), QString::fromStdString(v.patientOrientation()),
              registered ? ImageGuidance::tr("registered to the robot")
                         : ImageGuidance::tr("not registered: the needle planes and planning need a registration"));
+}
+
+Json mm3(const Vec3& m)
+{
+    return Json::array({tidy(m.x() * 1e3), tidy(m.y() * 1e3), tidy(m.z() * 1e3)});
+}
+
+Json optionalMm(const std::optional<double>& m)
+{
+    return m ? Json(tidy(*m * 1e3)) : Json();
 }
 
 QString mm(const Vec3& m)
@@ -90,6 +106,7 @@ void ImageGuidance::connectPanel()
     connect(panel_, &ui::ImageViewsPanel::entryPicked, this, &ImageGuidance::entryPicked);
     connect(registration_, &FiducialRegistration::registered, this,
             [this](const imaging::RigidTransform& imageToRobot, const QString& summary) {
+                registrationSource_ = QStringLiteral("fiducials");
                 if (state_.volume)
                     setImages(state_.volume, imageToRobot, true,
                               describe(source_, *state_.volume, true) + QStringLiteral(" (") + summary +
@@ -150,6 +167,7 @@ bool ImageGuidance::loadPhantom()
     auto volume = std::make_shared<const imaging::Volume>(sim::makePhantomCt(*phantom_));
     // The phantom's placement on the "scanner" is known: its registration, until one is measured.
     source_ = tr("Phantom CT");
+    registrationSource_ = QStringLiteral("the phantom's known placement");
     setImages(volume, sim::phantomRobotToImage().inverse(), true,
               describe(source_, *volume, true) + tr(" (by the phantom's known placement)"));
     showFiducials(); // registering them replaces the known placement by a measured one
@@ -159,15 +177,22 @@ bool ImageGuidance::loadPhantom()
 void ImageGuidance::setImages(std::shared_ptr<const imaging::Volume> volume,
                               const imaging::RigidTransform& imageToRobot, bool registered, const QString& description)
 {
+    plan_.reset(); // a plan belongs to its image and registration
     state_.volume = std::move(volume);
     state_.imageToRobot = imageToRobot;
     state_.registered = registered && state_.volume;
-    state_.hasCriticalStructure = false;
-    if (phantom_ && state_.registered && phantom_->features.hasVessel) {
-        const sim::PhantomVessel& v = phantom_->features.vessel;
-        state_.hasCriticalStructure = true;
-        state_.criticalStructure = {v.from, v.to, v.radius};
+    if (state_.volume.get() != segmented_) { // a new image: its vessel, once
+        segmented_ = state_.volume.get();
+        vesselLps_.reset();
+        if (state_.volume) {
+            if (auto vessel = planning::segmentVessel(*state_.volume)) vesselLps_ = vessel->capsule;
+        }
     }
+    structure_.reset();
+    if (state_.registered && vesselLps_)
+        structure_ = planning::capsuleInRobot(*vesselLps_, imageToRobot, "vessel (segmented from the image)");
+    state_.hasCriticalStructure = structure_.has_value();
+    if (structure_) state_.criticalStructure = {structure_->from, structure_->to, structure_->radius};
     panel_->setVolumeText(description, false);
     if (haveSlave_ && slave_.targetSet && state_.registered) {
         state_.target = slave_.target;
@@ -178,6 +203,13 @@ void ImageGuidance::setImages(std::shared_ptr<const imaging::Volume> volume,
     dock_->show();
     dock_->raise();
     showState();
+    emit registrationChanged();
+}
+
+OperatorCommand ImageGuidance::structureCommand() const
+{
+    if (!structure_) return {OperatorAction::ClearStructure};
+    return planning::loopStructureCommand(*structure_, Vec3::Zero());
 }
 
 void ImageGuidance::setSlaveState(const ui::SlaveViewState& slave)
@@ -225,10 +257,80 @@ void ImageGuidance::targetPicked(const ui::ImagePick& pick)
                               true);
         return;
     }
-    const Vec3 robot = state_.imageToRobot.apply(pick.lps);
+    // The entry is the RCM (the base frame's origin) on this robot: the plan from it, checked.
+    plan_ = planning::planFromImage(state_.imageToRobot, state_.imageToRobot.inverse().apply(Vec3::Zero()), pick.lps);
+    check_ = planning::checkPlan(*plan_, slaveGeometry_, procedure_, structure_ ? &*structure_ : nullptr);
+    const bool byFiducials = registrationSource_ == QStringLiteral("fiducials");
+    planTre_ = byFiducials ? registration_->predictedTre() : std::nullopt;
+    emit planMade();
+    const Vec3 robot = plan_->targetRobot;
+    const QString said = QString::fromStdString(planning::describe(check_));
+    if (!check_.ok()) {
+        panel_->pickLabel()->setText(panel_->pickLabel()->text() +
+                                     tr("; robot %1: plan refused: %2").arg(mm(robot), said));
+        return;
+    }
     // The same path as the typed millimetres: the procedure checks and announces the plan.
     emit window_.setTargetRequested(robot.x(), robot.y(), robot.z());
-    panel_->pickLabel()->setText(panel_->pickLabel()->text() + tr("; robot %1: sent as the target").arg(mm(robot)));
+    panel_->pickLabel()->setText(panel_->pickLabel()->text() +
+                                 tr("; robot %1: sent as the target (%2)").arg(mm(robot), said));
+}
+
+void ImageGuidance::setPlanCheck(const SlaveGeometry& slave, const ProcedureConfig& procedure)
+{
+    slaveGeometry_ = slave;
+    procedure_ = procedure;
+}
+
+std::string ImageGuidance::planRecord() const
+{
+    if (!plan_) return {};
+    const planning::PlanClearance& c = check_.clearance;
+    const Json j = {{"target_lps_mm", mm3(plan_->targetLps)},
+                    {"target_robot_mm", mm3(plan_->targetRobot)},
+                    {"entry_lps_mm", mm3(plan_->entryLps)},
+                    {"entry_robot_mm", mm3(plan_->entryRobot)},
+                    {"reachable", check_.ok()},
+                    {"limit", planning::toString(check_.limit)},
+                    {"check", planning::describe(check_)},
+                    {"depth_mm", tidy(check_.depth * 1e3)},
+                    {"structure", c.checked ? Json(c.structure) : Json()},
+                    {"min_clearance_mm", c.checked ? Json(tidy(c.distance * 1e3)) : Json()},
+                    {"margin_mm", tidy(procedure_.clearanceMargin * 1e3)},
+                    {"tre_estimate_mm", optionalMm(planTre_)}};
+    return j.dump();
+}
+
+std::string ImageGuidance::registrationRecord() const
+{
+    if (!state_.registered) return {};
+    const imaging::RigidTransform& t = state_.imageToRobot;
+    Json rotation = Json::array();
+    for (int r = 0; r < 3; ++r)
+        rotation.push_back({tidy(t.rotation(r, 0)), tidy(t.rotation(r, 1)), tidy(t.rotation(r, 2))});
+    Json j = {{"source", registrationSource_.toStdString()},
+              {"image", source_.toStdString()},
+              {"rotation", rotation},
+              {"translation_mm", mm3(t.translation)}};
+    const std::optional<imaging::Registration>& reg = registration_->registration();
+    if (registrationSource_ == QStringLiteral("fiducials") && reg) {
+        Json fiducials = Json::array(), excluded = Json::array();
+        for (int n = 0; n < registration_->count(); ++n) {
+            const FiducialRegistration::Fiducial& f = registration_->fiducial(n);
+            fiducials.push_back({{"image_lps_mm", mm3(f.image)},
+                                 {"robot_mm", f.robot ? mm3(*f.robot) : Json()},
+                                 {"used", f.included && f.robot},
+                                 {"error_mm", optionalMm(f.error)}});
+            if (!f.included) excluded.push_back(n);
+        }
+        j["fre_mm"] = tidy(reg->fre * 1e3);
+        j["fiducials"] = fiducials;
+        j["excluded"] = excluded;
+        j["warnings"] = reg->warnings;
+    } else {
+        j["fre_mm"] = nullptr; // not measured
+    }
+    return j.dump();
 }
 
 void ImageGuidance::entryPicked(const ui::ImagePick& pick)
@@ -240,6 +342,30 @@ void ImageGuidance::entryPicked(const ui::ImagePick& pick)
     panel_->pickLabel()->setText(
         panel_->pickLabel()->text() +
         tr("; robot %1, %2 mm from the RCM (the entry)").arg(mm(robot)).arg(robot.norm() * 1e3, 0, 'f', 1));
+}
+
+void connectImagesToLoop(ImageGuidance& images, ConsoleController& controller, PlanReview* review,
+                         SessionRecording* recording)
+{
+    const auto send = [&images, &controller, review, recording](bool clear) {
+        if (clear || images.structure()) controller.send(images.structureCommand());
+        const std::string record = images.registrationRecord();
+        if (recording && !record.empty())
+            recording->recordImageGuidance(controller.snapshot().sample.time, kImageRegistrationNote, record);
+        if (!review) return;
+        // Targets sent in the image frame go through the console's registration (unless one was received).
+        const ui::ImageViewState& s = images.state();
+        review->setConsoleRegistration(
+            s.registered ? std::optional(rasToRobotFromLps(s.imageToRobot.rotation, s.imageToRobot.translation))
+                         : std::nullopt);
+    };
+    QObject::connect(&images, &ImageGuidance::registrationChanged, &controller, [send] { send(true); });
+    if (recording) {
+        QObject::connect(&images, &ImageGuidance::planMade, &controller, [&images, &controller, recording] {
+            recording->recordImageGuidance(controller.snapshot().sample.time, kImagePlanNote, images.planRecord());
+        });
+    }
+    send(false); // a new loop has no structure to clear
 }
 
 } // namespace ns::app

@@ -5,6 +5,8 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace ns::planning {
@@ -189,6 +191,16 @@ Result<FoundTarget> findTarget(const Volume& v, const TargetSearch& s)
     t.centroidLps = v.ijkToLps(t.centroidIjk);
     t.voxels = static_cast<int>(best->size());
     return t;
+}
+
+Capsule capsuleInRobot(const Capsule& lps, const imaging::RigidTransform& imageToRobot, std::string name)
+{
+    return {std::move(name), imageToRobot.apply(lps.from), imageToRobot.apply(lps.to), lps.radius};
+}
+
+OperatorCommand loopStructureCommand(const Capsule& robot, const Vec3& entryRobot)
+{
+    return setStructureCommand(robot.from - entryRobot, robot.to - entryRobot, robot.radius);
 }
 
 } // namespace ns::planning

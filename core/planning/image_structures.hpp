@@ -2,6 +2,8 @@
 // What the plan needs from the image (issue 12): the contrast-filled vessel (the critical
 // structure, as a capsule) and the target (the almond's centroid), found in a CT by a threshold
 // band and 26-connected components. LPS metres out.
+#include "core/control/control_cycle.hpp"
+#include "core/imaging/registration.hpp"
 #include "core/imaging/volume.hpp"
 #include "core/planning/segment_geometry.hpp"
 #include "core/text/result.hpp"
@@ -48,5 +50,13 @@ struct FoundTarget {
 /// The component of the band at the seed (else the one whose centroid is nearest the seed or, with
 /// no seed, the image centre) and its centroid. Refused when no component has minVoxels.
 Result<FoundTarget> findTarget(const imaging::Volume& volume, const TargetSearch& search = {});
+
+/// The critical structure as the plan check takes it: a capsule found in the image (LPS, m) in the
+/// robot's base frame through the registration (a rigid map: the radius kept), named `name`.
+Capsule capsuleInRobot(const Capsule& lps, const imaging::RigidTransform& imageToRobot, std::string name);
+/// The same structure for the loop's breach monitor (ControlCycle measures the shaft from the RCM:
+/// the base frame moved to the entry point, where the RCM sits): the SetStructure command. One
+/// frame change for `scenario image-guided` and the console's Images window.
+OperatorCommand loopStructureCommand(const Capsule& robot, const Vec3& entryRobot);
 
 } // namespace ns::planning

@@ -523,6 +523,17 @@ def case_images(p, desk, console):
     if fre > 0.5:
         raise PersonError(f"FRE {fre} mm: the phantom's beads should register within 0.5 mm")
     p.step("registered")
+    # The registration gave the loop the image's vessel: the Now panel (and the Status panel) show
+    # the needle's distance to it, a number (the lines were hidden until now: look again).
+    time.sleep(1.0)
+    p.index()
+    now = p.wait_text("Vessel clearance", r"^Distance to vessel: -?[0-9]+\.[0-9] mm$", timeout=15)
+    status = p.wait_text("Status vessel clearance", r"^Distance to vessel: -?[0-9]+\.[0-9] mm$", timeout=15)
+    away = float(re.search(r"(-?[0-9.]+) mm", now).group(1))
+    p.log(f"after registering, the Now panel says '{now}', the Status panel '{status}'")
+    if away <= 0:
+        raise PersonError(f"the needle at home is reported {away} mm from the vessel: it should be clear of it")
+    p.step("distance to vessel shown")
 
     target = almond_mm()
     desk.xdotool("windowfocus", "--sync", wid)
@@ -560,7 +571,8 @@ def case_images(p, desk, console):
     p.wait_for("'Robot state' to say insert", lambda: "insert" in robot_state(p).lower(), timeout=10)
     depth_wanted = sum(v * v for v in planned) ** 0.5
     depth = insert_to(p, depth_wanted - 0.2)
-    p.log(f"inserted to {depth} mm (the picked target {depth_wanted:.1f} mm from the RCM)")
+    p.log(f"inserted to {depth} mm (the picked target {depth_wanted:.1f} mm from the RCM); "
+          f"'{p.read_or_empty('Vessel clearance')}'")
     reached = re.search(r"(?i)target reached", p.read_or_empty("Notice") + p.read_or_empty("Status message"))
     p.step("at the picked target")
     shoot_views(p, desk, "at-target")
