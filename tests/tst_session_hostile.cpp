@@ -14,7 +14,9 @@
 #include <QElapsedTimer>
 #include <QTemporaryDir>
 #include <QtTest>
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <clocale>
 #include <filesystem>
 #include <fstream>
@@ -75,6 +77,28 @@ public:
 private:
     std::string old_;
     bool ok_ = false;
+};
+
+/// Hands on the procedure's samples at the loop's pace in wall-clock time (rateHz), so the
+/// recorder writes partial blocks and replaces their rows as a live recording does.
+class PacedSource : public SampleSource {
+public:
+    PacedSource(SyntheticSource& inner, double rateHz) : inner_(inner), rateHz_(rateHz) {}
+    std::size_t pop(std::span<ControlSample> out) override
+    {
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+        const auto due = static_cast<std::uint64_t>(elapsed * rateHz_);
+        const std::size_t n = due > handed_ ? std::min<std::size_t>(out.size(), due - handed_) : 0;
+        const std::size_t got = n > 0 ? inner_.pop(out.first(n)) : 0;
+        handed_ += got;
+        return got;
+    }
+
+private:
+    SyntheticSource& inner_;
+    double rateHz_;
+    std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+    std::uint64_t handed_ = 0;
 };
 
 } // namespace
@@ -312,6 +336,50 @@ private slots:
             QVERIFY2(readerProblem.empty(), readerProblem.c_str());
         }
         qInfo("reader refused %d times (file being created), never as damaged", readerRefusals);
+    }
+
+    void readerReadsEveryBlockWhileTheRecorderWrites()
+    {
+        // Issue 14.9b: the reader read the block index and later each block; in between the
+        // recorder replaced a partial block's row with the full block, and `session info` said
+        // "damaged: sample block N holds a different number of samples than its row says". The
+        // reader waits longer than the commit interval between the two, so a partial row it
+        // indexed has been replaced when it reads the block.
+        const std::string path = file("live.nss");
+        SyntheticProcedure proc(SyntheticOptions{1.2, 1000, 11});
+        SyntheticSource source(proc);
+        PacedSource paced(source, 1000);
+        RecorderOptions o;
+        o.path = path;
+        o.configJson = configWithSecrets();
+        Recorder rec(o, paced, &source);
+        QCOMPARE(errorOf([&] { rec.start(); }), std::string());
+        int reads = 0;
+        int partialBlocksRead = 0;
+        std::string problem;
+        while (rec.samplesWritten() < proc.totalSamples() && rec.state() == RecorderState::Recording) {
+            try {
+                SessionReader r(path);
+                std::this_thread::sleep_for(std::chrono::milliseconds(70));
+                std::uint64_t samples = 0;
+                r.forEachBlock([&](std::span<const ControlSample> b) {
+                    samples += b.size();
+                    if (b.size() < o.blockSamples) ++partialBlocksRead;
+                });
+                QCOMPARE(samples, r.info().sampleCount);
+                ++reads;
+            } catch (const SessionError& e) {
+                const std::string m = e.what();
+                if (m.find("being created") == std::string::npos) problem = m;
+            }
+            if (!problem.empty()) break;
+        }
+        rec.stop();
+        QVERIFY2(problem.empty(), problem.c_str());
+        QVERIFY2(rec.state() == RecorderState::Stopped, rec.status().message.c_str());
+        QVERIFY2(reads >= 5, std::to_string(reads).c_str());
+        QVERIFY2(partialBlocksRead >= 1, "no partial block was read: the race was not exercised");
+        qInfo("%d reads of the live file, %d partial blocks read, none damaged", reads, partialBlocksRead);
     }
 };
 

@@ -248,6 +248,11 @@ SessionReader::SessionReader(const std::string& path) : path_(path), impl_(std::
     if (db.open(path, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX) != SQLITE_OK) {
         refuse(path, "cannot open (" + db.errorMessage() + ")");
     }
+    // One read transaction for the reader's life: in WAL mode it is a snapshot of the file as it
+    // was at the first read, so the block index and every block read later agree even while the
+    // recorder replaces a partial block's row (issue 14.9b). It never blocks the writer; the cost
+    // is that the WAL cannot restart while a reader is open (it grows by what is recorded meanwhile).
+    if (db.exec("BEGIN") != SQLITE_OK) refuse(path, "cannot start a read transaction (" + db.errorMessage() + ")");
     const std::int64_t version = checkedSchemaVersion(db, path);
     info_.meta = readMetaTable(db, path);
     infoFromMeta(info_, version, path);
