@@ -3,14 +3,17 @@
 // 0600 file, a configuration that is a symlink, a FIFO; and the calibration panel's save path
 // (saveConfigWithAudit) keeping the same guarantees.
 #include "core/config/config_file.hpp"
+#include "core/config/config_secrets.hpp"
 #include "core/config/engineer_config.hpp"
 #include "support/test_support.hpp"
 
 #include <QElapsedTimer>
 #include <QTemporaryDir>
 #include <QtTest>
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -96,6 +99,51 @@ private slots:
         QVERIFY(pinVerifies(path, "2468"));
         QVERIFY(!pinVerifies(path, "97531"));
         ::rmdir(audit.c_str());
+    }
+
+    void auditNamesTheChangeNeverTheSecret()
+    {
+        // 14.11c: every PIN change wrote the old and new PBKDF2 hash and salt into
+        // FILE.audit.jsonl, created 0644 beside a 0600 configuration.
+        const std::string path = freshCopy("secret.json");
+        QVERIFY(::chmod(path.c_str(), 0600) == 0);
+        std::vector<std::string> secrets;
+        const auto collect = [&] {
+            const auto e = nlohmann::json::parse(test::readFile(path)).at("engineer");
+            secrets.push_back(e.at("pin_pbkdf2_sha256").get<std::string>());
+            secrets.push_back(e.at("salt_hex").get<std::string>());
+        };
+        collect();
+        QVERIFY(setPin(path, "2468\n").exitCode == 0);
+        collect();
+        const std::string audit = auditLogPathFor(path);
+        QCOMPARE(modeOf(audit), mode_t{0600});
+        // An audit log left 0644 by an older version is narrowed to the configuration's mode.
+        QVERIFY(::chmod(audit.c_str(), 0644) == 0);
+        QVERIFY(setPin(path, "97531\n").exitCode == 0);
+        collect();
+        QCOMPARE(modeOf(audit), mode_t{0600});
+        QCOMPARE(modeOf(path), mode_t{0600});
+        const std::string log = test::readFile(audit);
+        for (const std::string& secret : secrets)
+            QVERIFY2(!contains(log, secret), ("the audit holds " + secret).c_str());
+        std::istringstream lines(log);
+        std::string line;
+        int audited = 0;
+        while (std::getline(lines, line)) {
+            const auto j = nlohmann::json::parse(line);
+            QCOMPARE(j.at("who").get<std::string>(), std::string("t"));
+            QVERIFY(!j.at("when").get<std::string>().empty());
+            QCOMPARE(j.at("field").get<std::string>(), std::string("engineer"));
+            QVERIFY(j.at("secret").get<bool>());
+            QVERIFY(!j.contains("old") && !j.contains("new"));
+            const auto keys = j.at("changed_keys").get<std::vector<std::string>>();
+            QVERIFY(std::find(keys.begin(), keys.end(), "salt_hex") != keys.end());
+            ++audited;
+        }
+        QCOMPARE(audited, 2);
+        QVERIFY(isSecretField("engineer.salt_hex") && isSecretField("engineer") && !isSecretField("engineering"));
+        QVERIFY(!isSecretField("safety.force_limit_n"));
     }
 
     void symlinkAtTemporaryNameIsNotFollowed()

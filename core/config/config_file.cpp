@@ -1,7 +1,9 @@
 #include "core/config/config_file.hpp"
 
+#include "core/config/config_secrets.hpp"
 #include "core/config/json_checks.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -10,6 +12,7 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <utility>
 
 namespace ns {
 namespace {
@@ -34,11 +37,18 @@ void writeAll(const std::string& path, int fd, const std::string& text)
     }
 }
 
-void writeAndSync(const std::string& path, const std::string& text, int flags)
+/// Writes `text` to `path` (created with `mode`) and flushes it. An existing file whose
+/// permissions grant more than `mode` is narrowed to it (an audit log made 0644 by an older
+/// version beside a 0600 configuration).
+void writeAndSync(const std::string& path, const std::string& text, int flags, mode_t mode)
 {
-    const int fd = ::open(path.c_str(), flags, 0644);
+    const int fd = ::open(path.c_str(), flags, mode);
     if (fd < 0) fileError(path, "cannot open for writing");
     try {
+        struct stat st {};
+        if (::fstat(fd, &st) != 0) fileError(path, "cannot examine");
+        if ((st.st_mode & 07777 & ~mode) != 0 && ::fchmod(fd, st.st_mode & mode & 07777) != 0)
+            fileError(path, "cannot narrow the permissions to those of the configuration");
         writeAll(path, fd, text);
         if (::fsync(fd) != 0) fileError(path, "cannot flush to disk");
     } catch (...) {
@@ -235,11 +245,14 @@ void writeFileAtomically(const std::string& path, const std::string& text, const
 void saveConfigWithAudit(const std::string& path, const std::string& text, const std::vector<std::string>& auditLines)
 {
     const std::string audit = auditLogPathFor(path);
+    // The audit log gets the configuration's own permissions (0600 stays 0600).
+    struct stat st {};
+    const mode_t mode = ::stat(path.c_str(), &st) == 0 ? (st.st_mode & 0666) : mode_t{0644};
     writeFileAtomically(
-        path, text, [&] { appendAuditLines(audit, auditLines); },
+        path, text, [&] { appendAuditLines(audit, auditLines, mode); },
         [&](const std::string& why) {
             try {
-                appendAuditLines(audit, {auditNotAppliedLine(path, auditLines.size(), why)});
+                appendAuditLines(audit, {auditNotAppliedLine(path, auditLines.size(), why)}, mode);
             } catch (const ConfigError&) {
                 // The rename's error is what the caller is told; the audit log was writable a
                 // moment ago, so this is a second failure on top of the first.
@@ -271,6 +284,30 @@ std::string isoUtc(std::chrono::system_clock::time_point t)
     return buf;
 }
 
+namespace {
+
+/// The keys whose values differ between two objects (both objects' keys, sorted); [] otherwise.
+std::vector<std::string> changedKeys(const Json& before, const Json& after)
+{
+    std::vector<std::string> keys;
+    if (!before.is_object() && !after.is_object()) return keys;
+    const auto differs = [&](const std::string& k) {
+        const bool inBefore = before.is_object() && before.contains(k);
+        const bool inAfter = after.is_object() && after.contains(k);
+        return inBefore != inAfter || (inBefore && before.at(k) != after.at(k));
+    };
+    for (const Json* side : {&before, &after}) {
+        if (!side->is_object()) continue;
+        for (const auto& item : side->items())
+            if (differs(item.key()) && std::find(keys.begin(), keys.end(), item.key()) == keys.end())
+                keys.push_back(item.key());
+    }
+    std::sort(keys.begin(), keys.end());
+    return keys;
+}
+
+} // namespace
+
 std::vector<std::string> auditLines(const std::string& who, const std::string& when, const std::string& configPath,
                                     const std::vector<ConfigChange>& changes)
 {
@@ -281,19 +318,25 @@ std::vector<std::string> auditLines(const std::string& who, const std::string& w
         j["when"] = when;
         j["config"] = configPath;
         j["field"] = c.field;
-        j["old"] = OrderedJson::parse(c.oldValue.dump());
-        j["new"] = OrderedJson::parse(c.newValue.dump());
+        if (isSecretField(c.field)) {
+            // That it changed, and which of its keys: never the value (issue 14.11c).
+            j["secret"] = true;
+            j["changed_keys"] = changedKeys(c.oldValue, c.newValue);
+        } else {
+            j["old"] = OrderedJson::parse(c.oldValue.dump());
+            j["new"] = OrderedJson::parse(c.newValue.dump());
+        }
         lines.push_back(j.dump());
     }
     return lines;
 }
 
-void appendAuditLines(const std::string& auditPath, const std::vector<std::string>& lines)
+void appendAuditLines(const std::string& auditPath, const std::vector<std::string>& lines, unsigned mode)
 {
     std::string text;
     for (const auto& l : lines)
         text += l + "\n";
-    writeAndSync(auditPath, text, O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | O_NOFOLLOW);
+    writeAndSync(auditPath, text, O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | O_NOFOLLOW, static_cast<mode_t>(mode));
 }
 
 } // namespace ns

@@ -2,7 +2,7 @@
 // Writing the rig configuration back: edits applied to the file's own JSON (key order kept),
 // the file replaced atomically (temporary file + rename, the previous content kept as
 // FILE.bak), and the audit log of configuration changes next to it (FILE.audit.jsonl, one JSON
-// object a line: who, when (UTC ISO 8601), field, old, new). Edge code; failures throw
+// object a line: who, when (UTC ISO 8601), field, old, new; a secret's values never). Edge code; failures throw
 // ConfigError naming the file and the reason.
 #include "core/config/json_reader.hpp"
 
@@ -63,10 +63,14 @@ std::string auditLogPathFor(const std::string& configPath); ///< configPath + ".
 /// UTC, ISO 8601 with seconds: 2026-12-13T00:41:07Z.
 std::string isoUtc(std::chrono::system_clock::time_point t);
 
-/// The audit lines of one save: {"who","when","config","field","old","new"} per change.
+/// The audit lines of one save: {"who","when","config","field","old","new"} per change; for a
+/// field of a secret section (isSecretField: the engineer PIN's hash and salt) no value, only
+/// {"secret": true, "changed_keys": [...]}.
 std::vector<std::string> auditLines(const std::string& who, const std::string& when, const std::string& configPath,
                                     const std::vector<ConfigChange>& changes);
-/// Appends the lines (each followed by '\n') and flushes them to disk.
-void appendAuditLines(const std::string& auditPath, const std::vector<std::string>& lines);
+/// Appends the lines (each followed by '\n') and flushes them to disk. A new log is created with
+/// `mode` (saveConfigWithAudit passes the configuration's own); an existing one that grants more
+/// is narrowed to it.
+void appendAuditLines(const std::string& auditPath, const std::vector<std::string>& lines, unsigned mode = 0644);
 
 } // namespace ns

@@ -1,9 +1,20 @@
 #include "core/config/config_secrets.hpp"
 
+#include <string_view>
 #include <utility>
 #include <vector>
 
 namespace ns {
+
+bool isSecretField(const std::string& fieldPath)
+{
+    for (const std::string_view section : kSecretConfigSections) {
+        if (fieldPath.compare(0, section.size(), section) != 0) continue;
+        if (fieldPath.size() == section.size() || fieldPath[section.size()] == '.' || fieldPath[section.size()] == '[')
+            return true;
+    }
+    return false;
+}
 
 Json withoutSecrets(Json config)
 {

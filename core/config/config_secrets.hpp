@@ -15,6 +15,9 @@ inline constexpr const char* kSecretConfigSections[] = {"engineer"};
 /// Deepest nesting a configuration text may have to be stored or shown (the real one has 4).
 inline constexpr int kMaxStoredConfigDepth = 64;
 
+/// True for a field path (loader style: "engineer", "engineer.salt_hex") inside a secret section:
+/// its values are never recorded, not even in the audit log.
+bool isSecretField(const std::string& fieldPath);
 /// `config` without the secret sections.
 Json withoutSecrets(Json config);
 /// The configuration text as it may be recorded: parsed, the secret sections removed, printed
