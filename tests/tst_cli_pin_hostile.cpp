@@ -7,6 +7,7 @@
 #include "core/config/engineer_config.hpp"
 #include "support/test_support.hpp"
 
+#include <QDir>
 #include <QElapsedTimer>
 #include <QTemporaryDir>
 #include <QtTest>
@@ -99,6 +100,30 @@ private slots:
         QVERIFY(pinVerifies(path, "2468"));
         QVERIFY(!pinVerifies(path, "97531"));
         ::rmdir(audit.c_str());
+    }
+
+    void refusedChangeKeepsTheBackup()
+    {
+        // 14.7 residual: a change refused because the audit could not be written still replaced
+        // FILE.bak by the current file, so the previous backup was lost.
+        const std::string path = freshCopy("keepbak.json");
+        QVERIFY(setPin(path, "2468\n").exitCode == 0);
+        QVERIFY(setPin(path, "1357\n").exitCode == 0);
+        const std::string bak = test::readFile(path + ".bak");
+        const std::string before = test::readFile(path);
+        QVERIFY(bak != before);
+        const std::string audit = auditLogPathFor(path);
+        QVERIFY(::unlink(audit.c_str()) == 0);
+        QVERIFY(::mkdir(audit.c_str(), 0700) == 0);
+        const auto r = setPin(path, "97531\n");
+        QCOMPARE(r.exitCode, 1);
+        QCOMPARE(test::readFile(path), before);
+        QCOMPARE(test::readFile(path + ".bak"), bak);
+        ::rmdir(audit.c_str());
+        // Nothing else was left beside it (the prepared backup and the new text are removed).
+        const QStringList left =
+            QDir(tmp_.path()).entryList({QStringLiteral(".keepbak.json*")}, QDir::Files | QDir::Hidden | QDir::System);
+        QVERIFY2(left.isEmpty(), qPrintable(left.join(QStringLiteral(", "))));
     }
 
     void auditNamesTheChangeNeverTheSecret()

@@ -226,16 +226,23 @@ void writeFileAtomically(const std::string& path, const std::string& text, const
         throw ConfigError(path, std::string("is not a regular file but ") + fileKind(st.st_mode) + "; nothing written");
     const mode_t mode = exists ? (st.st_mode & 07777) : mode_t{0644};
     const std::string tmp = writeTemporary(target, text, mode);
+    // The backup is prepared beside the file but put in place only after `beforeReplace` (the
+    // audit) returned: a refused change leaves FILE.bak as it was (issue 14.7).
+    std::string bakTmp;
     try {
-        if (exists) replaceWith(writeTemporary(target + ".bak", readConfigText(target), mode), target + ".bak");
+        if (exists) bakTmp = writeTemporary(target + ".bak", readConfigText(target), mode);
         if (beforeReplace) beforeReplace();
     } catch (...) {
         ::unlink(tmp.c_str());
+        if (!bakTmp.empty()) ::unlink(bakTmp.c_str());
         throw;
     }
     try {
+        if (!bakTmp.empty()) replaceWith(std::exchange(bakTmp, std::string()), target + ".bak");
         replaceWith(tmp, target);
     } catch (const ConfigError& e) {
+        ::unlink(tmp.c_str());
+        if (!bakTmp.empty()) ::unlink(bakTmp.c_str());
         if (replaceFailed) replaceFailed(e.what());
         throw;
     }

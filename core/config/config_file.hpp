@@ -40,8 +40,9 @@ std::string applyChangesToText(const std::string& text, const std::vector<Config
 /// Replaces the file `path` names by `text`, atomically: `text` goes to a new temporary file
 /// beside it (created with O_EXCL under a random name: an existing file or a symlink there is
 /// never written through), with the permissions the file had (0600 stays 0600), flushed to
-/// disk; the current content is kept as path.bak the same way; then `beforeReplace` runs (the
-/// audit); only when it returns does the rename put the new text in force. A symlink at
+/// disk; the current content is prepared as path.bak the same way; then `beforeReplace` runs (the
+/// audit); only when it returns are path.bak and then the new text put in force (renames), so a
+/// refused change leaves path.bak as it was. A symlink at
 /// `path` is kept: its target is replaced. Anything but a regular file is refused. Throws
 /// ConfigError naming the file; on any failure the file is unchanged. When the rename itself
 /// fails after `beforeReplace` has run, `replaceFailed` is called with the reason before the
