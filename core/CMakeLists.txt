@@ -14,7 +14,8 @@
 # Each is tagged with its layer (cmake/Layering.cmake): a lower one cannot link a higher one.
 
 add_library(needlesteer_text STATIC
-  text/number_text.cpp)
+  text/number_text.cpp
+  text/output_path.cpp)
 needlesteer_layer(needlesteer_text LAYER core.text)
 
 add_library(needlesteer_kinematics STATIC

@@ -7,6 +7,8 @@
 #include <QtTest>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sys/stat.h>
+#include <unistd.h>
 
 using Json = nlohmann::json;
 
@@ -320,6 +322,52 @@ private slots:
         for (const auto& f : s["faults"])
             found = found || f["kind"].get<std::string>() == kind.toStdString();
         QVERIFY2(found, s["faults"].dump().c_str());
+    }
+
+    void outputsNeverDestroyInputs()
+    {
+        // Audit A1/A2 (issues 14, 16): --session replaced any existing file without a word (its
+        // own --config, a FIFO: now a 114 KB regular file), --trace replaced its own --config.
+        QTemporaryDir dir;
+        const auto path = [&](const char* name) { return dir.filePath(QString::fromLatin1(name)).toStdString(); };
+        const std::string cfg = path("cfg.json");
+        const std::string text = ns::test::readFile(ns::test::resourcePath("config/default-rig.json"));
+        std::ofstream(cfg) << text;
+        QVERIFY(::symlink(cfg.c_str(), path("link.json").c_str()) == 0);
+        QVERIFY(::link(cfg.c_str(), path("hard.json").c_str()) == 0);
+        const auto scenario = [&](std::vector<std::string> extra) {
+            std::vector<std::string> a{
+                "scenario", "insertion", "--json", "--config", cfg, "--inject", "drive-fault:needle-drive@0"};
+            a.insert(a.end(), extra.begin(), extra.end());
+            return ns::test::runCli(a, {}, 30000);
+        };
+        const auto refused = [&](const std::vector<std::string>& extra, const char* why) {
+            const auto r = scenario(extra);
+            QVERIFY2(r.exitCode == 1 && r.err.find(why) != std::string::npos, (r.err + " / " + why).c_str());
+            QCOMPARE(ns::test::readFile(cfg), text);
+        };
+        for (const char* o : {"--session", "--trace"}) {
+            refused({o, cfg}, "names the input");
+            refused({o, cfg, "--overwrite"}, "names the input");
+            refused({o, path("link.json"), "--overwrite"}, "names the input");
+            refused({o, path("hard.json"), "--overwrite"}, "names the input");
+        }
+        refused({"--session", path("s.nss"), "--trace", path("s.nss")}, "name the same file");
+        const std::string old = path("old.nss");
+        std::ofstream(old) << "an older recording";
+        refused({"--session", old}, "give --overwrite");
+        refused({"--trace", old}, "give --overwrite");
+        QCOMPARE(ns::test::readFile(old), std::string("an older recording"));
+        const std::string fifo = path("f.fifo");
+        QCOMPARE(::mkfifo(fifo.c_str(), 0600), 0);
+        refused({"--session", fifo, "--overwrite"}, "named pipe");
+        refused({"--session", dir.path().toStdString(), "--overwrite"}, "a directory");
+        struct stat st {};
+        QVERIFY(::stat(fifo.c_str(), &st) == 0 && S_ISFIFO(st.st_mode));
+        // With --overwrite an existing recording is replaced.
+        const auto r = scenario({"--session", old, "--overwrite"});
+        QVERIFY2(r.exitCode == 0, r.err.c_str());
+        QCOMPARE(ns::test::readFile(old).substr(0, 15), std::string("SQLite format 3"));
     }
 
     void encoderStuckAtRestIsFoundWhenTheMasterMoves()

@@ -1,12 +1,16 @@
 // `needlesteer session synth|info|export` and `needlesteer report` end to end through the CLI.
+#include "core/session/sqlite_db.hpp"
 #include "support/test_support.hpp"
 
 #include <QProcess>
 #include <QTemporaryDir>
 #include <QtTest>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sqlite3.h>
 #include <sstream>
+#include <unistd.h>
 
 using namespace ns;
 using Json = nlohmann::json;
@@ -150,6 +154,33 @@ private slots:
         const QString shotText = QString::fromUtf8(p.readAllStandardOutput()).simplified();
         QVERIFY(shotText.contains("3D snapshot: the 3D view given with --snapshot."));
         QVERIFY(!shotText.contains("not drawn by the command-line tool"));
+    }
+
+    void outputsNeverDestroyInputs()
+    {
+        // Audit A3 (issues 14, 16): `report S --pdf S` replaced the session with its PDF.
+        const std::string before = test::readFile(session_);
+        const std::string link = dir_.filePath("link.nss").toStdString();
+        QVERIFY(::symlink(session_.c_str(), link.c_str()) == 0);
+        const std::string hard = dir_.filePath("hard.nss").toStdString();
+        QVERIFY(::link(session_.c_str(), hard.c_str()) == 0);
+        for (const std::string& pdf : {session_, link, hard}) {
+            const auto r = test::runCli({"report", session_, "--pdf", pdf, "--no-snapshot"});
+            QCOMPARE(r.exitCode, 1);
+            QVERIFY2(r.err.find("--pdf names the session") != std::string::npos, r.err.c_str());
+            QCOMPARE(test::readFile(session_), before);
+        }
+        auto r = test::runCli({"report", session_, "--pdf", dir_.path().toStdString(), "--no-snapshot"});
+        QCOMPARE(r.exitCode, 1);
+        QVERIFY2(r.err.find("a directory") != std::string::npos, r.err.c_str());
+        // session synth onto its own --config.
+        const std::string cfg = dir_.filePath("synth-cfg.json").toStdString();
+        const std::string text = test::readFile(test::resourcePath("config/default-rig.json"));
+        std::ofstream(cfg) << text;
+        r = test::runCli({"session", "synth", cfg, "--config", cfg, "--seconds", "1", "--overwrite"});
+        QCOMPARE(r.exitCode, 1);
+        QVERIFY2(r.err.find("names the input") != std::string::npos, r.err.c_str());
+        QCOMPARE(test::readFile(cfg), text);
     }
 
     void refusalsAndUsage()

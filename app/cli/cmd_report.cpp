@@ -4,6 +4,7 @@
 #include "app/cli/cli_common.hpp"
 #include "core/session/session_error.hpp"
 #include "core/session/session_reader.hpp"
+#include "core/text/output_path.hpp"
 #include "ui/report/writer.hpp"
 
 #include <QGuiApplication>
@@ -35,6 +36,16 @@ int runReport(CommandContext& ctx)
 {
     const Options o = parseOptions(ctx.args, {"--pdf", "--snapshot", "--title"}, {"--no-snapshot"});
     if (o.positional.size() != 1 || !o.value("--pdf")) throw UsageError("usage: report FILE --pdf OUT.pdf");
+    // The PDF never replaces the session or the snapshot it is made of (an existing PDF is replaced).
+    const OutputPathRules rules{
+        "--pdf",
+        {{"the session", o.positional[0]}, {"the snapshot", o.value("--snapshot").value_or("")}},
+        false,
+        false};
+    if (const Status s = checkOutputPath(*o.value("--pdf"), rules); !s.ok()) {
+        ctx.err << "needlesteer report: " << s.error().message() << "\n";
+        return kExitRefused;
+    }
     // A batch tool: no display needed for a PDF.
     if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) qputenv("QT_QPA_PLATFORM", "offscreen");
     static int argc = 1;

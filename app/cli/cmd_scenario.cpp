@@ -6,6 +6,7 @@
 #include "app/scenario/scenario_run.hpp"
 #include "core/session/recorder.hpp"
 #include "core/session/ring_source.hpp"
+#include "core/text/output_path.hpp"
 #include "hardware/igtl/igtl_feed.hpp"
 #include "hardware/igtl/igtl_server.hpp"
 #include "hardware/sim/sim_stack.hpp"
@@ -179,12 +180,36 @@ Json traceSummary(sim::SimStack& stack)
     return tj;
 }
 
+/// --session and --trace (core/text/output_path): neither the configuration, nor each other, nor
+/// anything but a regular file; an existing file only with --overwrite.
+Status checkScenarioOutputs(const Options& o)
+{
+    const std::vector<OutputInput> config{{"the input", o.value("--config").value_or(defaultConfigPath())}};
+    const auto session = o.value("--session");
+    const auto trace = o.value("--trace");
+    if (session && trace && *session == *trace)
+        return Error{*session, "--session and --trace name the same file; nothing written"};
+    OutputPathRules rules{"--session", config, true, o.has("--overwrite")};
+    if (trace) rules.inputs.push_back({"the --trace output", *trace});
+    if (session)
+        if (Status s = checkOutputPath(*session, rules); !s.ok()) return s;
+    rules.option = "--trace";
+    rules.inputs = config;
+    if (session) rules.inputs.push_back({"the --session output", *session});
+    if (trace) return checkOutputPath(*trace, rules);
+    return {};
+}
+
 int runScenario(CommandContext& ctx)
 {
     const Options o = parseOptions(ctx.args,
                                    {"--config", "--speed", "--inject", "--session", "--trace", "--seed",
                                     "--handle-speed", "--hand-rate", "--depth", "--hold", "--igtl", "--igtl-rate"},
-                                   {"--json"});
+                                   {"--json", "--overwrite"});
+    if (const Status s = checkScenarioOutputs(o); !s.ok()) {
+        ctx.err << "needlesteer scenario: " << s.error().message() << "\n";
+        return kExitRefused;
+    }
     const std::unique_ptr<scenario::Scenario> sc = scenarioNamed(o);
     Json config = loadConfigJson(o);
     const sim::SimStackOptions so = stackOptions(o);
@@ -226,7 +251,7 @@ int runScenario(CommandContext& ctx)
 const CommandRegistration kScenario{Command{
     "scenario", "run a headless scenario on the simulated rig (insertion, rcm-steering, target-tracking, image-guided)",
     "usage: needlesteer scenario NAME [--json] [--speed N] [--inject KIND[:ARG]@SECONDS]... [--session FILE]\n"
-    "                            [--trace FILE] [--config FILE] [--seed N] [--handle-speed MM_PER_S]\n"
+    "                            [--trace FILE] [--overwrite] [--config FILE] [--seed N] [--handle-speed MM_PER_S]\n"
     "                            [--hand-rate HZ] [--depth MM] [--hold S] [--igtl [HOST:]PORT] [--igtl-rate HZ]\n\n"
     "Runs the whole stack - the control loop, CANopen, the simulated rig and the phantom - with a\n"
     "scripted operator, and prints a JSON summary (one line with --json).\n\n"

@@ -10,6 +10,7 @@
 #include "core/session/session_summary.hpp"
 #include "core/session/synthetic_session.hpp"
 #include "core/text/number_text.hpp"
+#include "core/text/output_path.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -260,6 +261,12 @@ int runSynth(CommandContext& ctx, const std::vector<std::string>& args)
     const std::string configPath = o.value("--config").value_or(defaultConfigPath());
     const std::string configText = readText(configPath);
     const Json config = parseJsonText(configText, configPath);
+    // An existing FILE is the recorder's to refuse (without --overwrite); never the input or a FIFO.
+    const OutputPathRules rules{"FILE", {{"the input", configPath}}, false, false};
+    if (const Status s = checkOutputPath(o.positional[0], rules); !s.ok()) {
+        ctx.err << "needlesteer session synth: " << s.error().message() << "\n";
+        return kExitRefused;
+    }
 
     SyntheticProcedure proc(so);
     SyntheticSource source(proc, 2000);

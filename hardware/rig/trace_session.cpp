@@ -3,6 +3,7 @@
 #include "core/control/pose_measurement.hpp"
 #include "core/session/recorder.hpp"
 #include "core/session/session_error.hpp"
+#include "core/text/output_path.hpp"
 #include "hardware/rig/canopen_rig.hpp"
 
 #include <algorithm>
@@ -701,14 +702,11 @@ private:
 
 /// Every trace a regular file (a FIFO would be opened twice: its writer killed by SIGPIPE, the
 /// second open blocking forever), and the output none of the inputs (with --overwrite it would
-/// be destroyed before it is read).
+/// be destroyed before it is read) and a regular file (core/text/output_path: the check every
+/// command that writes a file makes).
 void checkTraceInputs(const std::vector<std::string>& tracePaths, const TraceSessionOptions& options)
 {
-    struct stat out {};
-    const bool outExists = ::stat(options.outPath.c_str(), &out) == 0;
-    const auto sameFile = [&](const struct stat& st) {
-        return outExists && st.st_dev == out.st_dev && st.st_ino == out.st_ino;
-    };
+    OutputPathRules rules{"--out", {}, false, options.overwrite};
     for (const auto& p : tracePaths) {
         struct stat st {};
         if (::stat(p.c_str(), &st) != 0)
@@ -716,16 +714,14 @@ void checkTraceInputs(const std::vector<std::string>& tracePaths, const TraceSes
         if (!S_ISREG(st.st_mode))
             throw std::runtime_error(p +
                                      ": not a regular file (a trace is read from a file: save a pipe to one first)");
-        if (sameFile(st))
-            throw std::runtime_error(options.outPath + ": --out names the trace " + p + "; nothing written");
         std::ifstream probe(p, std::ios::binary);
         if (!probe) throw std::runtime_error(p + ": cannot open the trace");
+        rules.inputs.push_back({"the trace", p});
     }
-    for (const auto& p : options.protectedInputs) {
-        struct stat st {};
-        if (::stat(p.c_str(), &st) == 0 && sameFile(st))
-            throw std::runtime_error(options.outPath + ": --out names the input " + p + "; nothing written");
-    }
+    for (const auto& p : options.protectedInputs)
+        rules.inputs.push_back({"the input", p});
+    if (const Status s = checkOutputPath(options.outPath, rules); !s.ok())
+        throw std::runtime_error(s.error().message());
 }
 
 /// The session file and what SQLite keeps beside it.
