@@ -370,6 +370,23 @@ private slots:
         QCOMPARE(ns::test::readFile(old).substr(0, 15), std::string("SQLite format 3"));
     }
 
+    void injectionAfterTheEndSaysItNeverFired()
+    {
+        // Issue 16: `--inject force-nan@59` on a run that ends earlier: exit 0, no fault, no word.
+        const auto r = ns::test::runCli(
+            {"scenario", "insertion", "--json", "--inject", "force-nan@59", "--inject", "drive-fault:needle-drive@0"},
+            {}, 30000);
+        QVERIFY2(r.exitCode == 0, r.err.c_str());
+        QVERIFY2(r.err.find("--inject 'force-nan@59' never fired") != std::string::npos, r.err.c_str());
+        QVERIFY2(r.err.find("drive-fault:needle-drive@0") == std::string::npos, r.err.c_str());
+        const Json s = Json::parse(r.out);
+        QCOMPARE(s["injections"].size(), std::size_t{2});
+        QCOMPARE(s["injections"][0]["spec"].get<std::string>(), std::string("force-nan@59"));
+        QCOMPARE(s["injections"][0]["at_s"].get<double>(), 59.0);
+        QCOMPARE(s["injections"][0]["fired"].get<bool>(), false);
+        QCOMPARE(s["injections"][1]["fired"].get<bool>(), true);
+    }
+
     void encoderStuckAtRestIsFoundWhenTheMasterMoves()
     {
         // Issue 14.13: stuck at 0.2 s, before the operator engages (the master at rest), it was

@@ -1,6 +1,7 @@
 // needlesteer scenario NAME: the whole stack (loop, CANopen, simulated rig and phantom) with a
 // scripted operator, reproducing the paper's experiments; prints a JSON summary.
 #include "app/cli/cli_common.hpp"
+#include "app/cli/cli_numbers.hpp"
 #include "app/cli/cli_options.hpp"
 #include "app/scenario/paper_scenarios.hpp"
 #include "app/scenario/scenario_run.hpp"
@@ -236,6 +237,11 @@ int runScenario(CommandContext& ctx)
     stack.loop().join();
 
     Json summary = run.summarize(so.timeMode == LoopTimeMode::RealTime, so.speed);
+    for (const Json& inj : summary["injections"])
+        if (!inj["fired"].get<bool>())
+            ctx.err << "needlesteer scenario: warning: --inject '" << inj["spec"].get<std::string>()
+                    << "' never fired: the run ended at " << numberText(summary["sim_time_s"].get<double>())
+                    << " s, before its time (" << numberText(inj["at_s"].get<double>()) << " s)\n";
     if (!so.tracePath.empty()) summary["trace"] = traceSummary(stack);
     if (igtlLink.server) summary["igtl"] = igtlLink.finish();
     const bool recorded = session.finish(summary, *sc, run.finish());
@@ -276,9 +282,13 @@ const CommandRegistration kScenario{Command{
     "bus-off:BUS,\n"
     "                  encoder-stuck:CHAIN, encoder-jump:CHAIN:DEG, force-overload, force-nan,\n"
     "                  drive-fault:NODE, loop-stall:MS (0 < MS <= 5000; and the rig-sim fault names)\n"
-    "                  a fault before the operator engaged ends the run half a second after it is latched\n"
+    "                  a fault before the operator engaged ends the run half a second after it is latched;\n"
+    "                  one timed after the run's end never fires: a warning on stderr and \"fired\": false\n"
+    "                  in the summary's injections: [{spec, at_s, fired}]\n"
     "  --trace FILE    candump log of every console frame (further buses: FILE.<bus>.log)\n"
     "  --session FILE  record the session (SQLite: every sample, event and the configuration)\n"
+    "  --overwrite     replace an existing --session or --trace file (without it an existing one is refused;\n"
+    "                  the configuration, a directory or a FIFO are refused always)\n"
     "  --handle-speed V  insertion: the hand pushes the handle at V mm/s (default 10; the needle follows at V/2)\n"
     "  --depth MM      insertion: stop at this needle depth and hold (default 30; the almond is 35.5-44.5)\n"
     "  --hand-rate HZ  insertion: the hand's target is moved in steps HZ times a second (the GUI script's\n"

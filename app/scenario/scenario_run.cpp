@@ -175,6 +175,10 @@ Json ScenarioRun::summarize(bool realTime, double speed)
     s["loop"] = loopJson(stack_.loop().stats().summary(), 1.0 / period * (realTime ? speed : 1.0),
                          stack_.loop().samples().overflowCount());
     s["faults"] = faultsJson(faults_);
+    // Every --inject and whether it fired: one timed after the run's end never does (issue 16).
+    s["injections"] = Json::array();
+    for (const Injection& inj : injections_)
+        s["injections"].push_back({{"spec", inj.text}, {"at_s", tidy(inj.at)}, {"fired", inj.done}});
     s["final_state"] = toString(stack_.cycle().supervisor().state());
     // Punctures from the force record (the detector's events) and what the phantom really did.
     ControlSnapshot snap;

@@ -55,7 +55,8 @@ public:
     void onWorld(double t);
     /// After the loop joined: what the run recorded (end depth and corrections filled in).
     const RunRecord& finish();
-    /// The summary: scenario, loop, faults, final state, punctures, forces, the scenario's own
+    /// The summary: scenario, loop, faults, injections ([{spec, at_s, fired}]: an injection timed
+    /// after the run's end has "fired": false), final state, punctures, forces, the scenario's own
     /// figures and the hold; `realTime` / `speed`: the loop's time mode (SimStackOptions).
     Json summarize(bool realTime, double speed);
     const std::vector<FaultSeen>& faults() const { return faults_; }
