@@ -26,6 +26,14 @@ std::vector<std::string> lines(const std::string& text)
     return out;
 }
 
+QString pdfText(const std::string& pdf)
+{
+    QProcess p;
+    p.start("pdftotext", {QString::fromStdString(pdf), "-"});
+    if (!p.waitForFinished(60000) || p.exitCode() != 0) return {};
+    return QString::fromUtf8(p.readAllStandardOutput());
+}
+
 } // namespace
 
 class TestCliSession : public QObject {
@@ -181,6 +189,34 @@ private slots:
         QCOMPARE(r.exitCode, 1);
         QVERIFY2(r.err.find("names the input") != std::string::npos, r.err.c_str());
         QCOMPARE(test::readFile(cfg), text);
+    }
+
+    void refusedStoredConfigurationIsSaid()
+    {
+        // Issue 16 residual: a stored configuration the reader refused showed in the PDF as "(no
+        // configuration stored)", and `session export` wrote an empty config.json without a word.
+        const std::string path = dir_.filePath("refused.nss").toStdString();
+        QCOMPARE(test::runCli({"session", "synth", path, "--seconds", "1"}).exitCode, 0);
+        {
+            sql::Db db;
+            QCOMPARE(db.open(path, SQLITE_OPEN_READWRITE), SQLITE_OK);
+            QVERIFY2(db.exec("UPDATE config SET json='{\"safety\": [not json' WHERE name='rig'") == SQLITE_OK,
+                     db.errorMessage().c_str());
+        }
+        const std::string out = dir_.filePath("refused-export").toStdString();
+        auto r = test::runCli({"session", "export", path, "--csv", out});
+        QVERIFY2(r.exitCode == 0, r.err.c_str());
+        QVERIFY2(r.err.find("stores a configuration, refused") != std::string::npos, r.err.c_str());
+        QVERIFY(!std::filesystem::exists(out + "/config.json"));
+        const Json j = Json::parse(r.out);
+        QVERIFY(!j["config_problem"].get<std::string>().empty());
+        QCOMPARE(j["files"].size(), std::size_t{3});
+        const std::string pdf = dir_.filePath("refused.pdf").toStdString();
+        r = test::runCli({"report", path, "--pdf", pdf, "--no-snapshot"});
+        QVERIFY2(r.exitCode == 0, r.err.c_str());
+        const QString text = pdfText(pdf);
+        QVERIFY2(text.contains("stores a configuration, but it was refused"), qPrintable(text.right(600)));
+        QVERIFY(!text.contains("no configuration stored"));
     }
 
     void refusalsAndUsage()

@@ -163,6 +163,25 @@ int runInfo(CommandContext& ctx, const std::vector<std::string>& args)
     }
 }
 
+/// config.json: the stored configuration (without its secrets). One the reader refused (not
+/// JSON, nested too deep) is not written as an empty file: stderr says it was stored and why it
+/// was refused. False when nothing was written.
+bool exportConfig(const SessionReader& reader, const std::filesystem::path& path, std::ostream& err)
+{
+    if (!reader.configProblem().empty()) {
+        err << "needlesteer session export: warning: the session stores a configuration, refused: "
+            << reader.configProblem() << "; config.json not written\n";
+        std::error_code ec;
+        std::filesystem::remove(path, ec); // an older export's file would pass for this session's
+        return false;
+    }
+    std::ofstream f(path, std::ios::binary);
+    if (!f) throw SessionError(path.string() + ": cannot write");
+    f << reader.configJson();
+    if (!reader.configJson().empty() && reader.configJson().back() != '\n') f << '\n';
+    return true;
+}
+
 int runExport(CommandContext& ctx, const std::vector<std::string>& args)
 {
     const Options o = parseOptions(args, {"--csv"}, {});
@@ -217,11 +236,7 @@ int runExport(CommandContext& ctx, const std::vector<std::string>& args)
                 f << ',' << csvQuote(e.reason) << '\n';
             }
         }
-        {
-            std::ofstream f = openOut("config.json");
-            f << reader.configJson();
-            if (!reader.configJson().empty() && reader.configJson().back() != '\n') f << '\n';
-        }
+        const bool configWritten = exportConfig(reader, dir / "config.json", ctx.err);
         {
             std::ofstream f = openOut("meta.csv");
             f << "key,value\n";
@@ -232,7 +247,9 @@ int runExport(CommandContext& ctx, const std::vector<std::string>& args)
                   {"dir", dir.string()},
                   {"samples", reader.info().sampleCount},
                   {"events", reader.info().eventCount},
-                  {"files", {"samples.csv", "events.csv", "config.json", "meta.csv"}}};
+                  {"files", configWritten ? Json{"samples.csv", "events.csv", "config.json", "meta.csv"}
+                                          : Json{"samples.csv", "events.csv", "meta.csv"}}};
+        if (!reader.configProblem().empty()) j["config_problem"] = reader.configProblem();
         ctx.out << j.dump() << "\n";
         return kExitOk;
     } catch (const SessionError& e) {

@@ -120,6 +120,14 @@ void configPages(Doc& doc, const SessionReader& reader)
 {
     doc.newPage();
     doc.heading("Configuration used");
+    if (!reader.configProblem().empty()) {
+        // Stored, but the reader refused it (issue 16): say so, and why, instead of "none stored".
+        doc.paragraph(
+            QString::fromStdString("The session stores a configuration, but it was refused and is not shown: " +
+                                   reader.configProblem()),
+            8.5);
+        return;
+    }
     std::string text = reader.configJson();
     // The text as stored keeps its author's order and layout; a one-line (minified) text is re-indented.
     if (text.find('\n') == std::string::npos ||
