@@ -219,6 +219,22 @@ private slots:
         QVERIFY(!text.contains("no configuration stored"));
     }
 
+    void configurationPageIsATableWithUnits()
+    {
+        // Issue 14.11b: the "Configuration used" page printed the raw JSON.
+        const std::string pdf = dir_.filePath("tables.pdf").toStdString();
+        const auto r = test::runCli({"report", session_, "--pdf", pdf, "--no-snapshot"});
+        QVERIFY2(r.exitCode == 0, r.err.c_str());
+        const QString text = pdfText(pdf);
+        const qsizetype at = text.indexOf("Configuration used");
+        QVERIFY(at >= 0);
+        const QString page = text.mid(at).simplified();
+        QVERIFY2(page.contains("force_limit") && page.contains("safety"), qPrintable(page.left(800)));
+        QVERIFY2(!page.contains("\"safety\": {") && !page.contains("\"can\": {"), qPrintable(page.left(800)));
+        QVERIFY2(!page.contains("force_limit_n"), qPrintable(page.left(800))); // the unit is its own column
+        QVERIFY(!page.contains("pin_pbkdf2") && !page.contains("salt_hex"));
+    }
+
     void refusalsAndUsage()
     {
         const std::string garbage = dir_.filePath("garbage.nss").toStdString();

@@ -7,6 +7,8 @@
 #include "core/session/session_reader.hpp"
 #include "core/session/session_summary.hpp"
 #include "support/scripted_session.hpp"
+#include "support/test_support.hpp"
+#include "ui/report/config_table.hpp"
 #include "ui/report/data.hpp"
 #include "ui/report/writer.hpp"
 
@@ -126,6 +128,35 @@ private slots:
             QCOMPARE(tip.size(), want);
         }
         QVERIFY(s.passes[1].tip.size() != s.passes[0].tip.size()); // 38 mm and 30 mm deep
+    }
+
+    void configurationRowsCarryTheirUnits()
+    {
+        // Issue 14.11b: the report's configuration page is tables (section, key, value, unit).
+        using ui::report::splitUnit;
+        QCOMPARE(splitUnit("force_limit_n"), std::make_pair(std::string("force_limit"), std::string("N")));
+        QCOMPARE(splitUnit("k2_n_per_mm2"), std::make_pair(std::string("k2"), std::string("N/mm²")));
+        QCOMPARE(splitUnit("damping_n_s_per_m"), std::make_pair(std::string("damping"), std::string("N s/m")));
+        QCOMPARE(splitUnit("max_acceleration_mm_per_s2"),
+                 std::make_pair(std::string("max_acceleration"), std::string("mm/s²")));
+        QCOMPARE(splitUnit("counts_per_mm"), std::make_pair(std::string("counts_per_mm"), std::string()));
+        QCOMPARE(splitUnit("id"), std::make_pair(std::string("id"), std::string()));
+        QCOMPARE(splitUnit("n"), std::make_pair(std::string("n"), std::string()));
+        const std::string text =
+            test::readFile(test::resourcePath("config/default-rig.json")); // holds an engineer section
+        const auto rows = ui::report::configRows(text);
+        QVERIFY(rows.size() > 50);
+        bool forceLimit = false, node = false, general = false;
+        for (const auto& r : rows) {
+            QVERIFY2(r.section != "engineer", r.key.c_str());
+            QVERIFY2(r.value.find('{') == std::string::npos, r.value.c_str());
+            forceLimit = forceLimit || (r.section == "safety" && r.key == "force_limit" && r.unit == "N");
+            node = node || (r.section == "can" && r.key.rfind("nodes[0].", 0) == 0);
+            general = general || (r.section == "general" && r.key == "rig_name");
+        }
+        QVERIFY(forceLimit && node && general);
+        QVERIFY(ui::report::configRows("{not json").empty());
+        QVERIFY(ui::report::configRows("[1, 2]").empty());
     }
 
     void eachPassGetsItsSnapshotOrTheReason()

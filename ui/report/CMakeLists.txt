@@ -5,6 +5,7 @@ find_package(Qt6 6.4 REQUIRED COMPONENTS Gui)
 add_library(needlesteer_report STATIC
   layout.hpp layout.cpp
   data.hpp data.cpp
+  config_table.hpp config_table.cpp
   pages.hpp cover_pages.cpp pass_pages.cpp tables.cpp
   writer.hpp writer.cpp)
 target_link_libraries(needlesteer_report

@@ -1,6 +1,7 @@
 // The report's tables: events and faults, loop statistics and their warnings, the configuration.
 #include "core/config/json_reader.hpp"
 #include "core/session/session_reader.hpp"
+#include "ui/report/config_table.hpp"
 #include "ui/report/pages.hpp"
 
 #include <QFontMetricsF>
@@ -128,40 +129,34 @@ void configPages(Doc& doc, const SessionReader& reader)
             8.5);
         return;
     }
-    std::string text = reader.configJson();
-    // The text as stored keeps its author's order and layout; a one-line (minified) text is re-indented.
-    if (text.find('\n') == std::string::npos ||
-        text.size() / std::max<std::size_t>(1, std::count(text.begin(), text.end(), '\n')) > 400) {
-        try {
-            text = parseJsonText(text, "configuration").dump(2);
-        } catch (const std::exception&) {
-            // Shown as stored when it does not parse.
-        }
+    const std::vector<ConfigRow> rows = configRows(reader.configJson());
+    if (rows.empty()) {
+        doc.paragraph(reader.configJson().empty() ? QStringLiteral("(no configuration stored)")
+                                                  : QStringLiteral("(the stored configuration is not a JSON object)"),
+                      8.5);
+        return;
     }
-    if (text.empty()) text = "(no configuration stored)";
-    QPainter& p = doc.painter();
-    const QStringList lines = QString::fromStdString(text).split('\n');
-    doc.font(6.3, false, true);
-    p.setPen(QColor(0x22, 0x22, 0x22));
-    const QFontMetricsF fm(p.font(), p.device());
-    const int perLine = std::max(20, static_cast<int>(doc.mm(kContentW) / fm.horizontalAdvance('M')));
-    const auto put = [&](const QString& piece) {
-        if (doc.y + 2.9 > kPageH - kBottom) {
-            doc.newPage();
-            doc.font(6.3, false, true);
-            p.setPen(QColor(0x22, 0x22, 0x22));
-        }
-        p.drawText(doc.rect(kLeft, doc.y, kContentW, 2.9), Qt::AlignLeft | Qt::AlignVCenter, piece);
-        doc.y += 2.9;
+    doc.paragraph("The configuration the session was recorded with, by section (key, value and unit; the "
+                  "engineer PIN's section is never recorded).",
+                  8);
+    std::string section;
+    std::vector<std::pair<QString, QString>> block;
+    const auto flush = [&] {
+        if (block.empty()) return;
+        doc.ensure(12);
+        doc.heading(QString::fromStdString(section), 10);
+        doc.keyValues(block, 70, 7.5);
+        block.clear();
     };
-    for (QString line : lines) {
-        line.replace('\t', "    ");
-        if (line.endsWith('\r')) line.chop(1);
-        // Long lines wrap with a continuation mark rather than being cut.
-        put(line.left(perLine));
-        for (int at = perLine; at < line.size(); at += perLine - 4)
-            put(QStringLiteral("  > ") + line.mid(at, perLine - 4));
+    for (const ConfigRow& r : rows) {
+        if (r.section != section) {
+            flush();
+            section = r.section;
+        }
+        block.emplace_back(QString::fromStdString(r.key),
+                           QString::fromStdString(r.unit.empty() ? r.value : r.value + " " + r.unit));
     }
+    flush();
 }
 
 } // namespace ns::ui::report
