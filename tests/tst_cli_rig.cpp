@@ -10,6 +10,7 @@
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <sys/stat.h>
 
 using ns::test::RigSimProcess;
 using ns::test::runCli;
@@ -160,6 +161,20 @@ private slots:
         QVERIFY(sawFault);
         const auto ok = runCli({"rig-sim", "--in-process", "--duration", "0.2"}, {}, 20000);
         QVERIFY2(ok.exitCode == 0, ok.err.c_str());
+    }
+
+    void operatorScriptMustBeARegularFile()
+    {
+        // Audit A4: a FIFO as --operator hung the run (the open waited for a writer); a directory
+        // was accepted as an empty script.
+        QTemporaryDir dir;
+        const std::string fifo = dir.filePath("op.fifo").toStdString();
+        QCOMPARE(::mkfifo(fifo.c_str(), 0600), 0);
+        auto r = runCli({"rig-sim", "--in-process", "--duration", "0.1", "--operator", fifo}, {}, 20000);
+        QVERIFY2(r.exitCode != 0 && r.err.find("named pipe (FIFO)") != std::string::npos, r.err.c_str());
+        r = runCli({"rig-sim", "--in-process", "--duration", "0.1", "--operator", dir.path().toStdString()}, {}, 20000);
+        QVERIFY2(r.exitCode != 0 && r.err.find("a directory") != std::string::npos, r.err.c_str());
+        QVERIFY2(r.out.find("stopped") == std::string::npos, r.out.c_str());
     }
 
     void usageErrors()

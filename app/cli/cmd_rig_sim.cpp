@@ -18,6 +18,7 @@
 #include <csignal>
 #include <cstdio>
 #include <ctime>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -69,6 +70,17 @@ sim::OperatorScript loadScript(const Options& o)
 {
     const auto path = o.value("--operator");
     if (!path) return {};
+    // A FIFO would block the open until a writer comes (the run hung); a directory read as empty.
+    std::error_code ec;
+    const auto kind = std::filesystem::status(*path, ec).type();
+    if (kind == std::filesystem::file_type::not_found) throw ConfigError(*path, "no such operator script");
+    if (kind != std::filesystem::file_type::regular) {
+        const char* what = kind == std::filesystem::file_type::directory ? "a directory"
+                           : kind == std::filesystem::file_type::fifo    ? "a named pipe (FIFO)"
+                                                                         : "not a regular file";
+        throw ConfigError(*path, std::string("is not a regular file but ") + what +
+                                     " (an operator script is a text file: save a pipe to one first)");
+    }
     std::ifstream in(*path);
     if (!in) throw ConfigError(*path, "cannot open the operator script");
     std::ostringstream ss;
