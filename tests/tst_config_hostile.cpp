@@ -146,6 +146,18 @@ private slots:
         QVERIFY2(contains(msg, "b"), msg.c_str());
     }
 
+    void rawBytesOfASyntaxErrorAreEscaped()
+    {
+        // Audit A5: the parser's "last read: '...'" put a raw 0xFC (and any control byte) on the terminal.
+        const std::string msg =
+            errorOf([] { (void)parseJsonText("{\"rig_name\": \"NeedleSteer M\xFC\x1B[2J\"}", "latin.json"); });
+        QVERIFY2(contains(msg, "latin.json") && contains(msg, "\\xFC"), msg.c_str());
+        for (const char ch : msg) {
+            const auto c = static_cast<unsigned char>(ch);
+            QVERIFY2(c >= 0x20 && c < 0x7F, msg.c_str());
+        }
+    }
+
     void typoInASectionNameIsRefused()
     {
         // 14.5: "saftey" dropped the whole section (force limit 1 N became the default 8 N).

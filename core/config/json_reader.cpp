@@ -300,8 +300,8 @@ public:
     }
     bool parse_error(std::size_t position, const std::string& token, const nlohmann::detail::exception& e)
     {
-        std::string what = e.what();
-        if (e.id == 406) // out_of_range: number overflow
+        std::string what = escapedBytes(e.what()); // it quotes the input: "last read: '...'"
+        if (e.id == 406)                           // out_of_range: number overflow
             what = "the number " + shortText(token) + " does not fit a double (its magnitude exceeds 1.8e308)";
         fail("not valid JSON in " + source_ + " (" + lineColumn(text_, position) + "): " + what);
         return false; // not reached

@@ -10,5 +10,8 @@ namespace ns {
 /// At most `max` characters of s ("..." appended when cut), '\\' and '"' escaped, bytes below
 /// 0x20 or from 0x7F as \xNN.
 std::string shortText(std::string_view s, std::size_t max = 40);
+/// s whole, with only the bytes below 0x20 or from 0x7F written as \xNN (a message that quotes
+/// input, like the JSON parser's "last read: '...'", never puts a raw byte on the terminal).
+std::string escapedBytes(std::string_view s);
 
 } // namespace ns
