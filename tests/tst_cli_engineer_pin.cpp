@@ -47,7 +47,9 @@ private slots:
         const Json line = Json::parse(test::readFile(auditLogPathFor(path)));
         QCOMPARE(line["who"].get<std::string>(), std::string("alice"));
         QCOMPARE(line["field"].get<std::string>(), std::string("engineer"));
-        QCOMPARE(line["new"]["pin_pbkdf2_sha256"].get<std::string>(), toHex(e->pinHash));
+        // That the section changed, never the hash (issue 14.11c).
+        QVERIFY(line["secret"].get<bool>() && !line.contains("new") && !line.contains("old"));
+        QVERIFY(test::readFile(auditLogPathFor(path)).find(toHex(e->pinHash)) == std::string::npos);
         QVERIFY(test::readFile(auditLogPathFor(path)).find("97531") == std::string::npos);
         // The written file passes check-config.
         QCOMPARE(runCli({"check-config", "--config", path}).exitCode, 0);
