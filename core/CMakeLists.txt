@@ -17,7 +17,8 @@ if(NEEDLESTEER_FUZZ)
 endif()
 
 add_library(needlesteer_text STATIC
-  text/number_text.cpp)
+  text/number_text.cpp
+  text/output_path.cpp)
 needlesteer_layer(needlesteer_text LAYER core.text)
 
 add_library(needlesteer_kinematics STATIC

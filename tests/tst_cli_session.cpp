@@ -1,12 +1,16 @@
 // `needlesteer session synth|info|export` and `needlesteer report` end to end through the CLI.
+#include "core/session/sqlite_db.hpp"
 #include "support/test_support.hpp"
 
 #include <QProcess>
 #include <QTemporaryDir>
 #include <QtTest>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sqlite3.h>
 #include <sstream>
+#include <unistd.h>
 
 using namespace ns;
 using Json = nlohmann::json;
@@ -20,6 +24,14 @@ std::vector<std::string> lines(const std::string& text)
     for (std::string l; std::getline(in, l);)
         out.push_back(l);
     return out;
+}
+
+QString pdfText(const std::string& pdf)
+{
+    QProcess p;
+    p.start("pdftotext", {QString::fromStdString(pdf), "-"});
+    if (!p.waitForFinished(60000) || p.exitCode() != 0) return {};
+    return QString::fromUtf8(p.readAllStandardOutput());
 }
 
 } // namespace
@@ -150,6 +162,77 @@ private slots:
         const QString shotText = QString::fromUtf8(p.readAllStandardOutput()).simplified();
         QVERIFY(shotText.contains("3D snapshot: the 3D view given with --snapshot."));
         QVERIFY(!shotText.contains("not drawn by the command-line tool"));
+    }
+
+    void outputsNeverDestroyInputs()
+    {
+        // Audit A3 (issues 14, 16): `report S --pdf S` replaced the session with its PDF.
+        const std::string before = test::readFile(session_);
+        const std::string link = dir_.filePath("link.nss").toStdString();
+        QVERIFY(::symlink(session_.c_str(), link.c_str()) == 0);
+        const std::string hard = dir_.filePath("hard.nss").toStdString();
+        QVERIFY(::link(session_.c_str(), hard.c_str()) == 0);
+        for (const std::string& pdf : {session_, link, hard}) {
+            const auto r = test::runCli({"report", session_, "--pdf", pdf, "--no-snapshot"});
+            QCOMPARE(r.exitCode, 1);
+            QVERIFY2(r.err.find("--pdf names the session") != std::string::npos, r.err.c_str());
+            QCOMPARE(test::readFile(session_), before);
+        }
+        auto r = test::runCli({"report", session_, "--pdf", dir_.path().toStdString(), "--no-snapshot"});
+        QCOMPARE(r.exitCode, 1);
+        QVERIFY2(r.err.find("a directory") != std::string::npos, r.err.c_str());
+        // session synth onto its own --config.
+        const std::string cfg = dir_.filePath("synth-cfg.json").toStdString();
+        const std::string text = test::readFile(test::resourcePath("config/default-rig.json"));
+        std::ofstream(cfg) << text;
+        r = test::runCli({"session", "synth", cfg, "--config", cfg, "--seconds", "1", "--overwrite"});
+        QCOMPARE(r.exitCode, 1);
+        QVERIFY2(r.err.find("names the input") != std::string::npos, r.err.c_str());
+        QCOMPARE(test::readFile(cfg), text);
+    }
+
+    void refusedStoredConfigurationIsSaid()
+    {
+        // Issue 16 residual: a stored configuration the reader refused showed in the PDF as "(no
+        // configuration stored)", and `session export` wrote an empty config.json without a word.
+        const std::string path = dir_.filePath("refused.nss").toStdString();
+        QCOMPARE(test::runCli({"session", "synth", path, "--seconds", "1"}).exitCode, 0);
+        {
+            sql::Db db;
+            QCOMPARE(db.open(path, SQLITE_OPEN_READWRITE), SQLITE_OK);
+            QVERIFY2(db.exec("UPDATE config SET json='{\"safety\": [not json' WHERE name='rig'") == SQLITE_OK,
+                     db.errorMessage().c_str());
+        }
+        const std::string out = dir_.filePath("refused-export").toStdString();
+        auto r = test::runCli({"session", "export", path, "--csv", out});
+        QVERIFY2(r.exitCode == 0, r.err.c_str());
+        QVERIFY2(r.err.find("stores a configuration, refused") != std::string::npos, r.err.c_str());
+        QVERIFY(!std::filesystem::exists(out + "/config.json"));
+        const Json j = Json::parse(r.out);
+        QVERIFY(!j["config_problem"].get<std::string>().empty());
+        QCOMPARE(j["files"].size(), std::size_t{3});
+        const std::string pdf = dir_.filePath("refused.pdf").toStdString();
+        r = test::runCli({"report", path, "--pdf", pdf, "--no-snapshot"});
+        QVERIFY2(r.exitCode == 0, r.err.c_str());
+        const QString text = pdfText(pdf);
+        QVERIFY2(text.contains("stores a configuration, but it was refused"), qPrintable(text.right(600)));
+        QVERIFY(!text.contains("no configuration stored"));
+    }
+
+    void configurationPageIsATableWithUnits()
+    {
+        // Issue 14.11b: the "Configuration used" page printed the raw JSON.
+        const std::string pdf = dir_.filePath("tables.pdf").toStdString();
+        const auto r = test::runCli({"report", session_, "--pdf", pdf, "--no-snapshot"});
+        QVERIFY2(r.exitCode == 0, r.err.c_str());
+        const QString text = pdfText(pdf);
+        const qsizetype at = text.indexOf("Configuration used");
+        QVERIFY(at >= 0);
+        const QString page = text.mid(at).simplified();
+        QVERIFY2(page.contains("force_limit") && page.contains("safety"), qPrintable(page.left(800)));
+        QVERIFY2(!page.contains("\"safety\": {") && !page.contains("\"can\": {"), qPrintable(page.left(800)));
+        QVERIFY2(!page.contains("force_limit_n"), qPrintable(page.left(800))); // the unit is its own column
+        QVERIFY(!page.contains("pin_pbkdf2") && !page.contains("salt_hex"));
     }
 
     void refusalsAndUsage()

@@ -1,11 +1,13 @@
 // needlesteer scenario NAME: the whole stack (loop, CANopen, simulated rig and phantom) with a
 // scripted operator, reproducing the paper's experiments; prints a JSON summary.
 #include "app/cli/cli_common.hpp"
+#include "app/cli/cli_numbers.hpp"
 #include "app/cli/cli_options.hpp"
 #include "app/scenario/paper_scenarios.hpp"
 #include "app/scenario/scenario_run.hpp"
 #include "core/session/recorder.hpp"
 #include "core/session/ring_source.hpp"
+#include "core/text/output_path.hpp"
 #include "hardware/igtl/igtl_feed.hpp"
 #include "hardware/igtl/igtl_server.hpp"
 #include "hardware/sim/sim_stack.hpp"
@@ -179,12 +181,36 @@ Json traceSummary(sim::SimStack& stack)
     return tj;
 }
 
+/// --session and --trace (core/text/output_path): neither the configuration, nor each other, nor
+/// anything but a regular file; an existing file only with --overwrite.
+Status checkScenarioOutputs(const Options& o)
+{
+    const std::vector<OutputInput> config{{"the input", o.value("--config").value_or(defaultConfigPath())}};
+    const auto session = o.value("--session");
+    const auto trace = o.value("--trace");
+    if (session && trace && *session == *trace)
+        return Error{*session, "--session and --trace name the same file; nothing written"};
+    OutputPathRules rules{"--session", config, true, o.has("--overwrite")};
+    if (trace) rules.inputs.push_back({"the --trace output", *trace});
+    if (session)
+        if (Status s = checkOutputPath(*session, rules); !s.ok()) return s;
+    rules.option = "--trace";
+    rules.inputs = config;
+    if (session) rules.inputs.push_back({"the --session output", *session});
+    if (trace) return checkOutputPath(*trace, rules);
+    return {};
+}
+
 int runScenario(CommandContext& ctx)
 {
     const Options o = parseOptions(ctx.args,
                                    {"--config", "--speed", "--inject", "--session", "--trace", "--seed",
                                     "--handle-speed", "--hand-rate", "--depth", "--hold", "--igtl", "--igtl-rate"},
-                                   {"--json"});
+                                   {"--json", "--overwrite"});
+    if (const Status s = checkScenarioOutputs(o); !s.ok()) {
+        ctx.err << "needlesteer scenario: " << s.error().message() << "\n";
+        return kExitRefused;
+    }
     const std::unique_ptr<scenario::Scenario> sc = scenarioNamed(o);
     Json config = loadConfigJson(o);
     const sim::SimStackOptions so = stackOptions(o);
@@ -211,6 +237,11 @@ int runScenario(CommandContext& ctx)
     stack.loop().join();
 
     Json summary = run.summarize(so.timeMode == LoopTimeMode::RealTime, so.speed);
+    for (const Json& inj : summary["injections"])
+        if (!inj["fired"].get<bool>())
+            ctx.err << "needlesteer scenario: warning: --inject '" << inj["spec"].get<std::string>()
+                    << "' never fired: the run ended at " << numberText(summary["sim_time_s"].get<double>())
+                    << " s, before its time (" << numberText(inj["at_s"].get<double>()) << " s)\n";
     if (!so.tracePath.empty()) summary["trace"] = traceSummary(stack);
     if (igtlLink.server) summary["igtl"] = igtlLink.finish();
     const bool recorded = session.finish(summary, *sc, run.finish());
@@ -226,7 +257,7 @@ int runScenario(CommandContext& ctx)
 const CommandRegistration kScenario{Command{
     "scenario", "run a headless scenario on the simulated rig (insertion, rcm-steering, target-tracking, image-guided)",
     "usage: needlesteer scenario NAME [--json] [--speed N] [--inject KIND[:ARG]@SECONDS]... [--session FILE]\n"
-    "                            [--trace FILE] [--config FILE] [--seed N] [--handle-speed MM_PER_S]\n"
+    "                            [--trace FILE] [--overwrite] [--config FILE] [--seed N] [--handle-speed MM_PER_S]\n"
     "                            [--hand-rate HZ] [--depth MM] [--hold S] [--igtl [HOST:]PORT] [--igtl-rate HZ]\n\n"
     "Runs the whole stack - the control loop, CANopen, the simulated rig and the phantom - with a\n"
     "scripted operator, and prints a JSON summary (one line with --json).\n\n"
@@ -251,9 +282,13 @@ const CommandRegistration kScenario{Command{
     "bus-off:BUS,\n"
     "                  encoder-stuck:CHAIN, encoder-jump:CHAIN:DEG, force-overload, force-nan,\n"
     "                  drive-fault:NODE, loop-stall:MS (0 < MS <= 5000; and the rig-sim fault names)\n"
-    "                  a fault before the operator engaged ends the run half a second after it is latched\n"
+    "                  a fault before the operator engaged ends the run half a second after it is latched;\n"
+    "                  one timed after the run's end never fires: a warning on stderr and \"fired\": false\n"
+    "                  in the summary's injections: [{spec, at_s, fired}]\n"
     "  --trace FILE    candump log of every console frame (further buses: FILE.<bus>.log)\n"
     "  --session FILE  record the session (SQLite: every sample, event and the configuration)\n"
+    "  --overwrite     replace an existing --session or --trace file (without it an existing one is refused;\n"
+    "                  the configuration, a directory or a FIFO are refused always)\n"
     "  --handle-speed V  insertion: the hand pushes the handle at V mm/s (default 10; the needle follows at V/2)\n"
     "  --depth MM      insertion: stop at this needle depth and hold (default 30; the almond is 35.5-44.5)\n"
     "  --hand-rate HZ  insertion: the hand's target is moved in steps HZ times a second (the GUI script's\n"

@@ -11,6 +11,7 @@
 #include "core/session/session_summary.hpp"
 #include "core/session/synthetic_session.hpp"
 #include "core/text/number_text.hpp"
+#include "core/text/output_path.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -171,6 +172,25 @@ int runInfo(CommandContext& ctx, const std::vector<std::string>& args)
     }
 }
 
+/// config.json: the stored configuration (without its secrets). One the reader refused (not
+/// JSON, nested too deep) is not written as an empty file: stderr says it was stored and why it
+/// was refused. False when nothing was written.
+bool exportConfig(const SessionReader& reader, const std::filesystem::path& path, std::ostream& err)
+{
+    if (!reader.configProblem().empty()) {
+        err << "needlesteer session export: warning: the session stores a configuration, refused: "
+            << reader.configProblem() << "; config.json not written\n";
+        std::error_code ec;
+        std::filesystem::remove(path, ec); // an older export's file would pass for this session's
+        return false;
+    }
+    std::ofstream f(path, std::ios::binary);
+    if (!f) throw SessionError(path.string() + ": cannot write");
+    f << reader.configJson();
+    if (!reader.configJson().empty() && reader.configJson().back() != '\n') f << '\n';
+    return true;
+}
+
 int runExport(CommandContext& ctx, const std::vector<std::string>& args)
 {
     const Options o = parseOptions(args, {"--csv"}, {});
@@ -225,11 +245,7 @@ int runExport(CommandContext& ctx, const std::vector<std::string>& args)
                 f << ',' << csvQuote(e.reason) << '\n';
             }
         }
-        {
-            std::ofstream f = openOut("config.json");
-            f << reader.configJson();
-            if (!reader.configJson().empty() && reader.configJson().back() != '\n') f << '\n';
-        }
+        const bool configWritten = exportConfig(reader, dir / "config.json", ctx.err);
         {
             std::ofstream f = openOut("meta.csv");
             f << "key,value\n";
@@ -240,7 +256,9 @@ int runExport(CommandContext& ctx, const std::vector<std::string>& args)
                   {"dir", dir.string()},
                   {"samples", reader.info().sampleCount},
                   {"events", reader.info().eventCount},
-                  {"files", {"samples.csv", "events.csv", "config.json", "meta.csv"}}};
+                  {"files", configWritten ? Json{"samples.csv", "events.csv", "config.json", "meta.csv"}
+                                          : Json{"samples.csv", "events.csv", "meta.csv"}}};
+        if (!reader.configProblem().empty()) j["config_problem"] = reader.configProblem();
         ctx.out << j.dump() << "\n";
         return kExitOk;
     } catch (const SessionError& e) {
@@ -269,6 +287,12 @@ int runSynth(CommandContext& ctx, const std::vector<std::string>& args)
     const std::string configPath = o.value("--config").value_or(defaultConfigPath());
     const std::string configText = readText(configPath);
     const Json config = parseJsonText(configText, configPath);
+    // An existing FILE is the recorder's to refuse (without --overwrite); never the input or a FIFO.
+    const OutputPathRules rules{"FILE", {{"the input", configPath}}, false, false};
+    if (const Status s = checkOutputPath(o.positional[0], rules); !s.ok()) {
+        ctx.err << "needlesteer session synth: " << s.error().message() << "\n";
+        return kExitRefused;
+    }
 
     SyntheticProcedure proc(so);
     SyntheticSource source(proc, 2000);
