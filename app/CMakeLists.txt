@@ -19,6 +19,10 @@ add_library(needlesteer_cli_io STATIC
   cli/master_fk_line.cpp)
 target_link_libraries(needlesteer_cli_io PUBLIC needlesteer_scenario needlesteer_hardware PRIVATE needlesteer_warnings)
 needlesteer_layer(needlesteer_cli_io LAYER app)
+if(NEEDLESTEER_FUZZ)
+  # tests/fuzz/fuzz_batch_lines reads lines through it: libFuzzer's coverage instrumentation.
+  target_compile_options(needlesteer_cli_io PRIVATE -fsanitize=fuzzer-no-link)
+endif()
 add_executable(needlesteer
   cli/main.cpp
   cli/cmd_bench.cpp

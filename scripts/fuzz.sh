@@ -17,11 +17,11 @@ if [[ "$budget" == "ci" ]]; then ci_mode=1; budget=60; fi
 # targets validate a whole rig configuration or open an SQLite file per input: slow ones).
 declare -A ci_runs=([fuzz_candump]=3000 [fuzz_canopen]=100000 [fuzz_config]=300 [fuzz_sample_codec]=10000
   [fuzz_session_file]=300 [fuzz_trace_session]=1500 [fuzz_image_header]=20000
-  [fuzz_igtl]=100000)
+  [fuzz_igtl]=100000 [fuzz_batch_lines]=20000)
 targets=("$@")
 if [[ ${#targets[@]} -eq 0 ]]; then
   targets=(fuzz_candump fuzz_canopen fuzz_config fuzz_sample_codec fuzz_session_file fuzz_trace_session
-    fuzz_image_header fuzz_igtl)
+    fuzz_image_header fuzz_igtl fuzz_batch_lines)
 fi
 bash scripts/install-deps.sh --fuzz
 start=$(date +%s)
