@@ -141,6 +141,18 @@ std::vector<LibraryPose> receiveWithLibrary(int port, double seconds, std::map<s
     return poses;
 }
 
+/// How many poses the server sent per second while the client was connected, by the poses' own
+/// time stamps (the sample's time: the loop's scheduled monotonic time since it started, seconds of
+/// wall clock whatever --speed is): counted against the span from the first to the last pose
+/// received, not against the client's reading time. A loaded machine that boots the scenario late,
+/// connects the client late or ends the run early changes how long the client was connected, not
+/// the rate the server sent at; a server that sends slower or loses ticks still fails.
+double stampRate(const std::vector<LibraryPose>& poses, double& spanSeconds)
+{
+    spanSeconds = poses.size() < 2 ? 0 : poses.back().time - poses.front().time;
+    return spanSeconds > 0 ? static_cast<double>(poses.size() - 1) / spanSeconds : 0;
+}
+
 /// Connects, sends one kind of bad input (0 garbage, 1 a 2^63 body, 2 bad CRCs and unknown types),
 /// reads until the server closes or 200 ms pass, and does it again until `stop`.
 void flood(int port, int kind, const std::atomic<bool>& stop, std::atomic<int>& rounds)
@@ -264,8 +276,12 @@ void TstCliIgtl::libraryClientPosesMatchTheSession()
     const std::vector<LibraryPose> poses = receiveWithLibrary(port, 20.0, types); // until the run ends
     QVERIFY(scenario.waitForFinished(60000));
     QCOMPARE(scenario.exitCode(), 0);
-    QVERIFY2(poses.size() >= 120, std::to_string(poses.size()).c_str()); // ~30 Hz for ~6.7 s
-    QVERIFY(types["STATUS"] >= 90);
+    double span = 0;
+    const double rate = stampRate(poses, span);
+    qInfo("%zu poses over %.2f s of time stamps: %.1f Hz", poses.size(), span, rate);
+    QVERIFY2(span > 3, std::to_string(span).c_str());  // the run lasts ~6.7 s
+    QVERIFY2(rate > 24, std::to_string(rate).c_str()); // the configured 30 Hz, less what load costs
+    QVERIFY(types["STATUS"] + 1 >= static_cast<int>(poses.size())); // RigState with each pose (the last tick cut)
 
     const ns::SessionReader reader(session.toStdString());
     double worstMm = 0, worstDeg = 0, largestTilt = 0;
@@ -322,7 +338,11 @@ void TstCliIgtl::floodOfMalformedClients()
     QVERIFY(rounds > 30);
     QVERIFY(igtl["protocol_closed"].toInt() >= 10);
     QVERIFY(igtl["skipped"].toInt() >= 100);
-    QVERIFY2(poses.size() >= 150, std::to_string(poses.size()).c_str()); // ~30 Hz over ~6 s: unaffected
+    double span = 0;
+    const double rate = stampRate(poses, span);
+    qInfo("good client: %.1f Hz over %.2f s of time stamps", rate, span);
+    QVERIFY2(span > 3, std::to_string(span).c_str());  // the insertion run lasts ~7 s
+    QVERIFY2(rate > 24, std::to_string(rate).c_str()); // 30 Hz: the flood costs the good client nothing
     QCOMPARE(summary["final_state"].toString(), QString("insert"));
 }
 
