@@ -33,6 +33,12 @@ add_executable(needlesteer
 # (test cli_links_no_vtk).
 target_link_libraries(needlesteer PRIVATE needlesteer_cli_io needlesteer_scenario needlesteer_hardware
   needlesteer_igtl_feed needlesteer_report needlesteer_warnings)
+# `needlesteer bench-igtl` measures the server against clients on libopenigtlink's own classes
+# (Debian's libopenigtlink-dev 1.11; its config file defines variables only).
+find_package(OpenIGTLink REQUIRED NO_MODULE)
+find_library(NEEDLESTEER_OPENIGTLINK_LIBRARY OpenIGTLink HINTS ${OpenIGTLink_LIBRARY_DIRS} REQUIRED)
+target_include_directories(needlesteer SYSTEM PRIVATE ${OpenIGTLink_INCLUDE_DIRS})
+target_link_libraries(needlesteer PRIVATE ${NEEDLESTEER_OPENIGTLINK_LIBRARY})
 needlesteer_layer(needlesteer LAYER app)
 install(TARGETS needlesteer RUNTIME DESTINATION bin)
 

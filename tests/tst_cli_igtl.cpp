@@ -3,7 +3,8 @@
 // sent to the headless scenario is answered with a refusal STATUS and counted; the options'
 // refusals; libopenigtlink's own ClientSocket and message classes receive the poses of a session
 // being recorded and each matches the recorded sample of the same time stamp within 0.01 mm and
-// 0.01 deg.
+// 0.01 deg; `needlesteer bench-igtl` measures both phases with every field, the clients receiving
+// one pose per tick.
 #include "core/kinematics/rotations.hpp"
 #include "core/session/session_reader.hpp"
 #include "hardware/igtl/igtl_codec.hpp"
@@ -200,6 +201,7 @@ private slots:
     void optionsRefused();
     void libraryClientPosesMatchTheSession();
     void floodOfMalformedClients();
+    void benchIgtlMeasuresBothPhases();
 };
 
 void TstCliIgtl::scenarioServesAndProbeSees()
@@ -279,8 +281,8 @@ void TstCliIgtl::libraryClientPosesMatchTheSession()
     double span = 0;
     const double rate = stampRate(poses, span);
     qInfo("%zu poses over %.2f s of time stamps: %.1f Hz", poses.size(), span, rate);
-    QVERIFY2(span > 3, std::to_string(span).c_str());  // the run lasts ~6.7 s
-    QVERIFY2(rate > 24, std::to_string(rate).c_str()); // the configured 30 Hz, less what load costs
+    QVERIFY2(span > 3, std::to_string(span).c_str());               // the run lasts ~6.7 s
+    QVERIFY2(rate > 24, std::to_string(rate).c_str());              // the configured 30 Hz, less what load costs
     QVERIFY(types["STATUS"] + 1 >= static_cast<int>(poses.size())); // RigState with each pose (the last tick cut)
 
     const ns::SessionReader reader(session.toStdString());
@@ -344,6 +346,65 @@ void TstCliIgtl::floodOfMalformedClients()
     QVERIFY2(span > 3, std::to_string(span).c_str());  // the insertion run lasts ~7 s
     QVERIFY2(rate > 24, std::to_string(rate).c_str()); // 30 Hz: the flood costs the good client nothing
     QCOMPARE(summary["final_state"].toString(), QString("insert"));
+}
+
+void TstCliIgtl::benchIgtlMeasuresBothPhases()
+{
+    const double seconds = 2, rate = 30;
+    const auto r = ns::test::runCli({"bench-igtl", "--clients", "3", "--rate", "30", "--seconds", "2", "--json"});
+    QCOMPARE(r.exitCode, 0);
+    const QJsonObject b = json(r.out);
+    QVERIFY2(b["server_cpu_clock"].toString().contains("CLOCK_THREAD_CPUTIME_ID"), r.out.c_str());
+    QCOMPARE(b["clients"].toInt(), 3);
+    QVERIFY(b["sched_fifo"].isBool());
+    for (const char* name : {"without_clients", "with_clients"}) {
+        const QJsonObject p = b[name].toObject();
+        for (const char* key : {"cycles", "deadline_misses", "skipped_periods", "seconds", "server_cpu_ms",
+                                "server_cpu_ms_per_s", "server_ticks", "messages_sent", "messages_dropped"})
+            QVERIFY2(p[key].isDouble(), (std::string(name) + "." + key + ": " + r.out).c_str());
+        const QJsonObject e = p["period_error_us"].toObject();
+        for (const char* key : {"p50", "p99", "p999", "max", "mean"})
+            QVERIFY2(e[key].isDouble(), (std::string(name) + ".period_error_us." + key).c_str());
+        QVERIFY(e["p50"].toDouble() <= e["p99"].toDouble() && e["p99"].toDouble() <= e["max"].toDouble());
+        QVERIFY(p["cycles"].toInt() > 1000); // 1 kHz for 2 s and more
+        QVERIFY(p["seconds"].toDouble() >= seconds);
+        QVERIFY2(p["server_cpu_ms"].toDouble() > 0, r.out.c_str()); // it polls and ticks in both phases
+        QVERIFY(p["server_ticks"].toInt() > 0.8 * rate * seconds);
+    }
+    const QJsonObject without = b["without_clients"].toObject(), with = b["with_clients"].toObject();
+    QCOMPARE(without["messages_sent"].toInt(), 0);
+    QVERIFY(without["server_cpu_us_per_message"].isNull());
+    QVERIFY(without["clients"].toArray().isEmpty());
+    QVERIFY(with["server_cpu_us_per_message"].toDouble() > 0);
+    QCOMPARE(with["messages_dropped"].toInt(), 0);
+    const QJsonArray clients = with["clients"].toArray();
+    QCOMPARE(clients.size(), 3);
+    qint64 received = 0;
+    for (const auto& v : clients) {
+        const QJsonObject c = v.toObject();
+        QVERIFY2(c["error"].isNull(), r.out.c_str());
+        QCOMPARE(c["unpack_failures"].toInt(), 0);
+        // One NeedleTipToRobot per server tick over the client's own connected span (so a slow
+        // start under load does not count against it); about rate x seconds, never more.
+        const double poses = c["poses"].toDouble(), connected = c["seconds"].toDouble();
+        qInfo("client: %.0f poses in %.2f s (%.1f Hz), %d messages", poses, connected, c["pose_rate_hz"].toDouble(),
+              c["messages"].toInt());
+        QVERIFY2(connected >= seconds, r.out.c_str());
+        QVERIFY2(poses > 0.8 * rate * connected && poses < 1.1 * rate * connected + 2, r.out.c_str());
+        QVERIFY(c["messages"].toDouble() >= 6 * poses); // each tick: tip, base, plan, rig state, force, depth
+        received += c["messages"].toInt();
+    }
+    // The server's count for the window is within what the clients read in their longer span.
+    QVERIFY2(with["messages_sent"].toInt() <= received && with["messages_sent"].toInt() > 0.8 * received,
+             r.out.c_str());
+    qInfo("server: %.2f ms CPU per s without clients, %.2f with 3 (%.2f us per message); loop p99 %.0f / %.0f us",
+          without["server_cpu_ms_per_s"].toDouble(), with["server_cpu_ms_per_s"].toDouble(),
+          with["server_cpu_us_per_message"].toDouble(), without["period_error_us"].toObject()["p99"].toDouble(),
+          with["period_error_us"].toObject()["p99"].toDouble());
+
+    const auto refused = ns::test::runCli({"bench-igtl", "--clients", "9"});
+    QCOMPARE(refused.exitCode, 2);
+    QVERIFY2(refused.err.find("--clients") != std::string::npos, refused.err.c_str());
 }
 
 QTEST_GUILESS_MAIN(TstCliIgtl)

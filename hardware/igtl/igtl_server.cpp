@@ -12,6 +12,7 @@
 #include <pthread.h>
 #include <sys/eventfd.h>
 #include <sys/socket.h>
+#include <time.h>
 #include <unistd.h>
 
 namespace ns::igtl {
@@ -128,6 +129,7 @@ Status IgtlServer::start()
     wakeFd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
     stopping_ = false;
     thread_ = std::thread([this] { run(); });
+    nativeThread_ = thread_.native_handle();
     return {};
 }
 
@@ -200,6 +202,15 @@ ServerStats IgtlServer::stats() const
     std::lock_guard lock(mutex_);
     s.lastError = lastError_;
     return s;
+}
+
+double IgtlServer::threadCpuSeconds() const
+{
+    if (!thread_.joinable()) return -1;
+    clockid_t clock{};
+    timespec t{};
+    if (::pthread_getcpuclockid(nativeThread_, &clock) != 0 || ::clock_gettime(clock, &t) != 0) return -1;
+    return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_nsec) * 1e-9;
 }
 
 void IgtlServer::run()

@@ -16,6 +16,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <pthread.h>
 #include <span>
 #include <string>
 #include <thread>
@@ -85,6 +86,10 @@ public:
     /// What clients sent since the last call, oldest first.
     std::vector<ReceivedMessage> takeReceived();
     ServerStats stats() const;
+    /// The CPU time the server's thread has used so far (its CLOCK_THREAD_CPUTIME_ID, read with
+    /// pthread_getcpuclockid from any thread), s; -1 when the thread is not running. For the
+    /// benchmark (`needlesteer bench-igtl`): the server's own cost, not the process's.
+    double threadCpuSeconds() const;
 
 private:
     struct Client;
@@ -110,6 +115,7 @@ private:
     std::uint16_t boundPort_ = 0;
     std::vector<std::string> warnings_;
     std::thread thread_;
+    pthread_t nativeThread_{}; // thread_'s, for threadCpuSeconds() (a const read)
     std::atomic<bool> stopping_{false};
     std::vector<std::unique_ptr<Client>> clients_; // the server thread's own
     std::uint64_t nextClientId_ = 1;
