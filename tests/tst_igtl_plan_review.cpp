@@ -20,6 +20,7 @@
 #include "ui/status_panel.hpp"
 
 #include <QGroupBox>
+#include <QHeaderView>
 #include <QLabel>
 #include <QProcess>
 #include <QPushButton>
@@ -210,6 +211,9 @@ void TstIgtlPlanReview::appliedOnlyByThePanelsButton()
     QVERIFY2(row.startsWith("127.0.0.1:") && row.contains("| TargetToRobot | (6.0, -4.0, -40.0) mm | reachable"),
              qPrintable(row));
     QVERIFY(panel.applyButton()->isEnabled());
+    // The whole target is readable: its column fits its text at any window size (with the
+    // header's default width the person case saw "(6.0, -4.0, ..." in the console).
+    QCOMPARE(panel.planList()->header()->sectionResizeMode(2), QHeaderView::ResizeToContents);
     QCOMPARE(panel.applyButton()->accessibleName(), QString("Apply plan"));
     QCOMPARE(panel.rejectButton()->accessibleName(), QString("Reject plan"));
 
@@ -260,6 +264,14 @@ void TstIgtlPlanReview::rejectedThenStale()
     QTRY_COMPARE(stack.planReview()->held().size(), std::size_t{2});
     QTRY_VERIFY(client.reply("TargetToRobot", "out-of-workspace").has_value());
     QVERIFY(client.reply("TargetToRobot", "out-of-workspace")->message.find("tilt") != std::string::npos);
+    // The refused one is shown below the held ones with its reason, and cannot be selected.
+    QTRY_COMPARE(panel.planList()->topLevelItemCount(), 3);
+    const QString refusedRow = rowText(panel, 2);
+    QVERIFY2(refusedRow.contains("| TargetToRobot | (60.0, 0.0, -40.0) mm | Refused: out-of-workspace: tilt-limit: "
+                                 "the direction entry -> target is 56.31 deg"),
+             qPrintable(refusedRow));
+    QVERIFY(!(panel.planList()->topLevelItem(2)->flags() & Qt::ItemIsSelectable));
+    QVERIFY(panel.planList()->topLevelItem(0)->flags() & Qt::ItemIsSelectable);
 
     // The second row selected, rejected.
     panel.planList()->setCurrentItem(panel.planList()->topLevelItem(1));
@@ -277,9 +289,16 @@ void TstIgtlPlanReview::rejectedThenStale()
     QVERIFY(stack.planReview()->held().empty());
     QVERIFY(!panel.applyButton()->isEnabled());
     QCOMPARE(client.count("TargetToRobot", "applied"), 0);
+    // Nothing held: "No plan waiting", the refusal still shown under it; nothing to apply.
+    QTRY_COMPARE(panel.planList()->topLevelItemCount(), 2);
+    QVERIFY2(rowText(panel, 0).contains("No plan waiting"), qPrintable(rowText(panel, 0)));
+    QVERIFY2(rowText(panel, 1).contains("Refused: out-of-workspace"), qPrintable(rowText(panel, 1)));
+    QCOMPARE(panel.currentPlan(), std::uint64_t{0});
+    QVERIFY(!panel.rejectButton()->isEnabled());
     // A plan sent now is refused for the step.
     client.sendTransform("TargetToRobot", 0, 0, -30);
     QTRY_VERIFY(client.reply("TargetToRobot", "wrong-step").has_value());
+    QTRY_VERIFY2(rowText(panel, 2).contains("Refused: wrong-step: "), qPrintable(rowText(panel, 2)));
     QTRY_COMPARE(stack.igtl()->stats().plansRefused, std::uint64_t{2});
     const std::string session = stack.recording()->path();
     QTest::qWait(100); // the last plan's record is taken at the next poll

@@ -6,6 +6,7 @@
 #include <QPushButton>
 #include <QTreeWidget>
 #include <QVBoxLayout>
+#include <algorithm>
 
 namespace ns::ui {
 
@@ -25,6 +26,8 @@ PlanReviewPanel::PlanReviewPanel(QWidget* parent) : QWidget(parent)
     list_->setWordWrap(true);
     list_->header()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
     list_->header()->setSectionResizeMode(1, QHeaderView::ResizeToContents);
+    // The whole target, "(6.0, -4.0, -40.0) mm": the header's default width cut it to "(6.0, -4.0, ...".
+    list_->header()->setSectionResizeMode(2, QHeaderView::ResizeToContents);
     layout->addWidget(list_, 1);
     note_ = new QLabel(this);
     note_->setAccessibleName(tr("Plan review note"));
@@ -49,24 +52,35 @@ PlanReviewPanel::PlanReviewPanel(QWidget* parent) : QWidget(parent)
 
 std::uint64_t PlanReviewPanel::currentPlan() const
 {
-    const QTreeWidgetItem* item = list_->currentItem();
-    if (!item && list_->topLevelItemCount() > 0) item = list_->topLevelItem(0);
-    return item ? item->data(0, Qt::UserRole).toULongLong() : 0;
+    // A held row's id; refused rows (and "No plan waiting") carry 0 and cannot be selected (the keys
+    // may still make one current: then it counts as no selection, the oldest held plan is meant).
+    if (const QTreeWidgetItem* item = list_->currentItem())
+        if (const std::uint64_t id = item->data(0, Qt::UserRole).toULongLong()) return id;
+    for (int i = 0; i < list_->topLevelItemCount(); ++i)
+        if (const std::uint64_t id = list_->topLevelItem(i)->data(0, Qt::UserRole).toULongLong()) return id;
+    return 0;
 }
 
 void PlanReviewPanel::setState(const PlanReviewViewState& state)
 {
-    const std::uint64_t selected = list_->currentItem() ? currentPlan() : 0;
+    const std::uint64_t selected = list_->currentItem() ? list_->currentItem()->data(0, Qt::UserRole).toULongLong() : 0;
     state_ = state;
     list_->clear();
+    const auto held =
+        std::count_if(state.plans.begin(), state.plans.end(), [](const PlanRow& r) { return !r.refused; });
+    if (held == 0) // across the row: in the Type column, sized to "TargetToRobot" below it, it was cut
+        (new QTreeWidgetItem(list_, {tr("No plan waiting")}))->setFirstColumnSpanned(true);
     for (const PlanRow& r : state.plans) {
         auto* item = new QTreeWidgetItem(list_, {QString::fromStdString(r.sender), QString::fromStdString(r.type),
                                                  QString::fromStdString(r.target), QString::fromStdString(r.check)});
+        if (r.refused) {
+            item->setFlags(Qt::ItemIsEnabled); // shown with its reason, not selectable: it cannot be applied
+            continue;
+        }
         item->setData(0, Qt::UserRole, QVariant::fromValue<qulonglong>(r.id));
         if (r.id == selected) list_->setCurrentItem(item);
     }
-    if (state.plans.empty()) new QTreeWidgetItem(list_, {QString(), tr("No plan waiting"), QString(), QString()});
-    const bool any = !state.plans.empty();
+    const bool any = held > 0;
     apply_->setEnabled(any && state.applyAllowed);
     reject_->setEnabled(any);
     note_->setText(QString::fromStdString(state.note));

@@ -169,6 +169,11 @@ void IgtlLink::review(const ControlSnapshot& snap)
         p.device = r.message.header.device;
         if (kind) p.kind = *kind;
         if (kind && verdict.acceptable) locate(r.message, p, verdict);
+        if (kind == PlanKind::TargetToRobot && !verdict.acceptable && !p.hasTarget)
+            if (const Result<igtl::Transform> t = igtl::decodeTransform(r.message); t.ok()) {
+                p.hasTarget = true; // refused as it came (out of the workspace, wrong step): shown with the reason
+                p.target = Vec3(t->translationM[0], t->translationM[1], t->translationM[2]);
+            }
         std::vector<std::uint8_t> bytes;
         igtl::encodeStatus(bytes, r.message.header.device, snap.sample.time, verdict.reply);
         server_.sendTo(r.clientId, std::move(bytes));

@@ -41,7 +41,7 @@ struct ReceivedPlan {
     double time = 0;  ///< s, the session time it arrived at
     PlanKind kind = PlanKind::TargetToRobot;
     std::string device;             ///< the message's device name
-    bool hasTarget = false;         ///< TargetToRobot, TargetToImage, POINT
+    bool hasTarget = false;         ///< TargetToRobot, TargetToImage, POINT (a refused TargetToRobot: as received)
     Vec3 target = Vec3::Zero();     ///< m, robot frame (mapped through the registration)
     igtl::Transform imageToRobot{}; ///< ImageToRobot: the registration received (RAS -> robot, m)
     std::string check;              ///< the workspace check: "reachable, ..." or the limit; "" when none

@@ -56,6 +56,9 @@ void PlanReview::poll(const ControlSnapshot& s)
             std::string why = p.reply.message;
             if (const auto at = why.find(" refused: "); at != std::string::npos) why.erase(0, at + 10);
             record("navigation link " + what + " refused: " + p.reply.errorName + ": " + why);
+            refused_.push_back({p.id, p.peer, toString(p.kind), p.hasTarget ? millimetres(p.target) : std::string("-"),
+                                "Refused: " + p.reply.errorName + ": " + why, true});
+            if (refused_.size() > kShownRefusals) refused_.pop_front();
             continue;
         }
         record("navigation link " + what + ": " +
@@ -147,6 +150,7 @@ void PlanReview::updateView()
         r.check = p.hasTarget ? p.check : "applies to targets sent in the image frame";
         v.plans.push_back(std::move(r));
     }
+    v.plans.insert(v.plans.end(), refused_.begin(), refused_.end());
     if (v == view_) return;
     view_ = std::move(v);
     emit changed();

@@ -7,6 +7,8 @@
 // the registration image targets are mapped through. Nothing else happens: the operator still
 // engages, aligns and inserts. The sender is answered with a STATUS: "applied", "rejected"
 // ("rejected by clinician") or "stale" (the procedure left the planning step before a decision).
+// A plan refused on arrival (out of the workspace, wrong step, malformed) is shown too, with the
+// reason, below the held ones (the last 8): the clinician sees what was sent and why it was not held.
 // Every received plan and its fate (held, applied, rejected, stale, refused on arrival with the
 // reason) goes into the session (SessionRecording::recordNavigation).
 #include "app/console/igtl_link.hpp"
@@ -14,6 +16,7 @@
 #include "ui/plan_review_state.hpp"
 
 #include <QObject>
+#include <deque>
 #include <optional>
 #include <vector>
 
@@ -57,6 +60,8 @@ private:
     ConsoleController& controller_;
     SessionRecording* recording_;
     std::vector<ReceivedPlan> held_;
+    std::deque<ui::PlanRow> refused_; // the last kShownRefusals refused on arrival, oldest first
+    static constexpr std::size_t kShownRefusals = 8;
     ControlSnapshot snapshot_{};
     std::optional<igtl::Transform> received_, console_; // registrations
     std::string note_;
