@@ -162,7 +162,7 @@ endif()
 # accessibility tree and driven with X input events (xdotool). See tests/person/README.md.
 if(NEEDLESTEER_BUILD_UI AND EXISTS /usr/bin/python3)
   # The layout case once per screen size, each with a desktop (and AT-SPI bus) of its own.
-  foreach(case procedure estop clutch unreachable images layout:1024x640 layout:1920x1080)
+  foreach(case procedure estop clutch unreachable images navigation layout:1024x640 layout:1920x1080)
     string(REPLACE ":" ";" parts ${case})
     list(GET parts 0 name)
     set(size_args)

@@ -578,3 +578,136 @@ def case_images(p, desk, console):
     p.step("done")
     if not reached:
         raise PersonError("reaching the picked target was never announced in 'Notice' / 'Status message'")
+
+
+# -- the Navigation plans window (issue 13) ------------------------------------------------------
+GOOD_PLAN_MM = (6.0, -4.0, -40.0)  # inside the slave's workspace
+BAD_PLAN_MM = (60.0, 0.0, -40.0)   # 56 deg off the slave's axis: beyond the tilt cone
+
+
+def free_port():
+    import socket
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def plan_rows(p):
+    """The rows of the 'Received plans' list as a person reads them: [sender, type, target, check]."""
+    tree = p.find("Received plans", showing=True)
+    try:
+        table = tree.queryTable()
+        return [[table.getAccessibleAt(r, c).name for c in range(table.nColumns)] for r in range(table.nRows)]
+    except NotImplementedError:
+        cells = [tree.getChildAtIndex(i) for i in range(tree.childCount)]
+        names = [c.name for c in cells if c is not None and c.getRoleName() != "column header"]
+        return [names[i:i + 4] for i in range(0, len(names), 4)]
+
+
+def wait_rows(p, what, predicate, timeout=20):
+    return p.wait_for(what, lambda: (lambda rows: rows if predicate(rows) else None)(plan_rows(p)), timeout=timeout)
+
+
+def row_of(rows, target_mm):
+    text = "({:.1f}, {:.1f}, {:.1f}) mm".format(*target_mm)
+    return next((r for r in rows if len(r) == 4 and r[2] == text), None)
+
+
+def click_row(p, target_mm):
+    """A click on the row of the plan for `target_mm` (its Target cell); whether the row is selected after it."""
+    import pyatspi
+    text = "({:.1f}, {:.1f}, {:.1f}) mm".format(*target_mm)
+    table = p.find("Received plans", showing=True).queryTable()
+    row = next((r for r in range(table.nRows) if table.getAccessibleAt(r, 2).name == text), None)
+    if row is None:
+        raise PersonError(f"no row for the plan {text} in 'Received plans'")
+    cell = table.getAccessibleAt(row, 2)
+    cx, cy = p.centre(cell, f"the plan {text}")
+    p.log(f"click on the plan {text} at ({cx}, {cy})")
+    p.desktop.xdotool("mousemove", "--sync", str(cx), str(cy), "click", "1")
+    time.sleep(0.5)
+    return table.getAccessibleAt(row, 2).getState().contains(pyatspi.STATE_SELECTED)
+
+
+def case_navigation(p, desk, console):
+    """g. Plans from the navigation software: the console started with --igtl PORT; View >
+    Navigation plans (real clicks); a peer sends a TargetToRobot inside the workspace and one
+    outside (raw OpenIGTLink bytes); both are listed, the bad one with its refusal reason; Apply
+    plan (a real click) sets the good target in the console (the target boxes, the step list), the
+    peer is answered 'applied', and the robot is not engaged by it."""
+    from igtl_peer import NavigationPeer, transform
+    half = desk.width // 2 if desk.width >= 2000 else desk.width
+    port = free_port()
+    start_console(p, desk, console, extra=("--igtl", str(port)), width=half)
+    choose_menu(p, "View", "Navigation plans")
+    wid = p.wait_for("the Navigation plans window (View > Navigation plans)",
+                     lambda: x_window(desk, "^Navigation plans$"), timeout=20)[0]
+    if half < desk.width:  # the second screen
+        desk.xdotool("windowmove", "--sync", wid, str(half), "0")
+        desk.xdotool("windowsize", "--sync", wid, str(desk.width - half), "480")
+    time.sleep(1.0)
+    p.index()  # the window's controls
+    rearm_after_fault(p)  # the loop's watchdog trips under load while the windows first render
+    rows = wait_rows(p, "'No plan waiting' in the empty list",
+                     lambda rs: any("No plan waiting" in c for r in rs for c in r))
+    p.log(f"the list before any plan: {rows}")
+    p.step("Navigation plans window open (View menu)")
+
+    peer = NavigationPeer(port, p.log)
+    try:
+        peer.send(transform("TargetToRobot", GOOD_PLAN_MM))
+        good_reply = p.wait_for("the console's 'awaiting-confirm' reply to the good plan",
+                                lambda: peer.reply("TargetToRobot", "awaiting-confirm"), timeout=20)
+        peer.send(transform("TargetToRobot", BAD_PLAN_MM))
+        bad_reply = p.wait_for("the console's 'out-of-workspace' reply to the bad plan",
+                               lambda: peer.reply("TargetToRobot", "out-of-workspace"), timeout=20)
+        p.log(f"replies: {good_reply[1:]}; {bad_reply[1:]}")
+        rows = wait_rows(p, "both plans in 'Received plans'",
+                         lambda rs: row_of(rs, GOOD_PLAN_MM) and row_of(rs, BAD_PLAN_MM))
+        p.log(f"the list: {rows}")
+        good, bad = row_of(rows, GOOD_PLAN_MM), row_of(rows, BAD_PLAN_MM)
+        if good[1] != "TargetToRobot" or not good[3].startswith("reachable"):
+            raise PersonError(f"the good plan's row is {good}: expected TargetToRobot, 'reachable ...'")
+        if not re.match(r"Refused: out-of-workspace: tilt-limit: .*beyond the tilt limit", bad[3]):
+            raise PersonError(f"the bad plan's row is {bad}: expected its refusal reason "
+                              "('Refused: out-of-workspace: tilt-limit: ... beyond the tilt limit ...')")
+        if not good[0].startswith("127.0.0.1:"):
+            raise PersonError(f"the good plan's sender is '{good[0]}', not the peer's address")
+        if not p.is_enabled(p.find("Apply plan", "push button")):
+            raise PersonError("'Apply plan' is not enabled with a plan waiting in step Set the target")
+        if not p.current_step().startswith("Set the target"):
+            raise PersonError(f"a received plan moved the procedure to '{p.current_step()}' before it was applied")
+        rearm_after_fault(p)
+        p.step("both plans listed, the refusal with its reason")
+
+        if click_row(p, BAD_PLAN_MM):
+            raise PersonError("the refused plan's row could be selected (it cannot be applied)")
+        if not click_row(p, GOOD_PLAN_MM):
+            raise PersonError("a click on the good plan's row did not select it")
+        p.step("the good plan selected")
+        p.click("Apply plan")
+        applied = p.wait_for("the console's 'applied' reply", lambda: peer.reply("TargetToRobot", "applied"),
+                             timeout=20)
+        p.log(f"reply: {applied[1:]}")
+        p.index()  # the note under the list shows now (hidden while empty)
+        note = p.wait_text("Plan review note", r"^Applied #1 TargetToRobot", timeout=10)
+        p.log(f"note: {note}")
+        p.wait_for("the procedure to leave 'Set the target'",
+                   lambda: not p.current_step().startswith("Set the target"), timeout=15)
+        for axis, v in zip("xyz", GOOD_PLAN_MM):
+            shown = p.read(f"Target {axis} in millimetres", "spin button")
+            number = re.search(r"-?[0-9]+(\.[0-9]+)?", shown)
+            if not number or abs(float(number.group(0)) - v) > 0.05:
+                raise PersonError(f"after Apply plan the console's '{axis}' box shows '{shown}', not {v:g} mm")
+        no_refusal(p, "after Apply plan")
+        state = robot_state(p)
+        if re.search(r"(?i)\bengaged\b", state):
+            raise PersonError(f"Apply plan engaged the robot: 'Robot state' says '{state}'")
+        rows = plan_rows(p)
+        if row_of(rows, GOOD_PLAN_MM) or not row_of(rows, BAD_PLAN_MM):
+            raise PersonError(f"after Apply plan the list is {rows}: the applied plan should be gone, "
+                              "the refused one still shown")
+        p.log(f"target set: step '{p.current_step()}', notice '{p.read_or_empty('Notice')}', state '{state}'")
+        p.step("the good plan applied: the target set in the console")
+    finally:
+        peer.close()

@@ -19,12 +19,13 @@ sys.path.insert(0, HERE)
 
 from desktop import Desktop, DesktopError  # noqa: E402
 
-CASES = ("procedure", "estop", "clutch", "unreachable", "layout", "images", "tree")
+CASES = ("procedure", "estop", "clutch", "unreachable", "layout", "images", "navigation", "tree")
 
 
 # The layout case at two sizes; the images case on two 1280x800 screens side by side (the console
-# on the left, the Images window on the right, as on a console with a second screen).
-DEFAULT_SIZES = {"layout": [(1024, 640), (1920, 1080)], "images": [(2560, 800)]}
+# on the left, the Images window on the right, as on a console with a second screen), and the
+# navigation case so (the Navigation plans window on the right).
+DEFAULT_SIZES = {"layout": [(1024, 640), (1920, 1080)], "images": [(2560, 800)], "navigation": [(2560, 800)]}
 
 
 def parse_size(text):
