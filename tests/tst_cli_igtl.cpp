@@ -345,7 +345,11 @@ void TstCliIgtl::floodOfMalformedClients()
     qInfo("good client: %.1f Hz over %.2f s of time stamps", rate, span);
     QVERIFY2(span > 3, std::to_string(span).c_str());  // the insertion run lasts ~7 s
     QVERIFY2(rate > 24, std::to_string(rate).c_str()); // 30 Hz: the flood costs the good client nothing
-    QCOMPARE(summary["final_state"].toString(), QString("insert"));
+    // A run that ends early says why (once, on this loaded machine, it ended after 3 s not in
+    // insert; the state alone did not say why): the state and the faults of the summary.
+    const QByteArray faults = QJsonDocument(summary["faults"].toArray()).toJson(QJsonDocument::Compact);
+    QVERIFY2(summary["final_state"].toString() == "insert",
+             qPrintable(summary["final_state"].toString() + ", faults " + QString::fromUtf8(faults)));
 }
 
 void TstCliIgtl::benchIgtlMeasuresBothPhases()
