@@ -281,7 +281,11 @@ void TstCliIgtl::libraryClientPosesMatchTheSession()
     double span = 0;
     const double rate = stampRate(poses, span);
     qInfo("%zu poses over %.2f s of time stamps: %.1f Hz", poses.size(), span, rate);
-    QVERIFY2(span > 3, std::to_string(span).c_str());               // the run lasts ~6.7 s
+    // Served to the run's end, however late the client connected (the pose-by-pose check needs only some);
+    // sim_time_s counts cycles of the configured period, twice the wall clock's at --speed 2.
+    const double end = json(scenario.readAllStandardOutput().toStdString())["sim_time_s"].toDouble() / 2;
+    QVERIFY2(span > 1, std::to_string(span).c_str());
+    QVERIFY2(!poses.empty() && end - poses.back().time < 0.5, std::to_string(end).c_str());
     QVERIFY2(rate > 24, std::to_string(rate).c_str());              // the configured 30 Hz, less what load costs
     QVERIFY(types["STATUS"] + 1 >= static_cast<int>(poses.size())); // RigState with each pose (the last tick cut)
 
@@ -337,19 +341,25 @@ void TstCliIgtl::floodOfMalformedClients()
           "loop p99 %.0f us, %d deadline misses",
           rounds.load(), igtl["protocol_closed"].toInt(), igtl["skipped"].toInt(), poses.size(),
           loop["period_error_us"].toObject()["p99"].toDouble(), loop["deadline_misses"].toInt());
-    QVERIFY(rounds > 30);
-    QVERIFY(igtl["protocol_closed"].toInt() >= 10);
-    QVERIFY(igtl["skipped"].toInt() >= 100);
-    double span = 0;
-    const double rate = stampRate(poses, span);
-    qInfo("good client: %.1f Hz over %.2f s of time stamps", rate, span);
-    QVERIFY2(span > 3, std::to_string(span).c_str());  // the insertion run lasts ~7 s
-    QVERIFY2(rate > 24, std::to_string(rate).c_str()); // 30 Hz: the flood costs the good client nothing
     // A run that ends early says why (once, on this loaded machine, it ended after 3 s not in
     // insert; the state alone did not say why): the state and the faults of the summary.
     const QByteArray faults = QJsonDocument(summary["faults"].toArray()).toJson(QJsonDocument::Compact);
     QVERIFY2(summary["final_state"].toString() == "insert",
              qPrintable(summary["final_state"].toString() + ", faults " + QString::fromUtf8(faults)));
+    QVERIFY(rounds > 30);
+    QVERIFY(igtl["protocol_closed"].toInt() >= 10);
+    QVERIFY(igtl["skipped"].toInt() >= 100);
+    double span = 0;
+    const double rate = stampRate(poses, span);
+    const double end = summary["sim_time_s"].toDouble(), last = poses.empty() ? 0 : poses.back().time;
+    qInfo("good client: %.1f Hz over %.2f s of time stamps, the last at %.3f s of the run's %.3f s", rate, span, last,
+          end);
+    // Served to the run's end, at the rate, however late the loaded machine let it connect (once,
+    // loaded, it saw only 1.6 s of the ~7 s run and the old "span > 3" failed; whether it connected
+    // late or the run ended early was not printed then: the state check above and these say which).
+    QVERIFY2(span > 1, std::to_string(span).c_str());
+    QVERIFY2(end - last < 0.5, (std::to_string(last) + " of " + std::to_string(end)).c_str());
+    QVERIFY2(rate > 24, std::to_string(rate).c_str()); // 30 Hz: the flood costs the good client nothing
 }
 
 void TstCliIgtl::benchIgtlMeasuresBothPhases()
