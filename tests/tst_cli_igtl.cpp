@@ -3,7 +3,8 @@
 // sent to the headless scenario is answered with a refusal STATUS and counted; the options'
 // refusals; libopenigtlink's own ClientSocket and message classes receive the poses of a session
 // being recorded and each matches the recorded sample of the same time stamp within 0.01 mm and
-// 0.01 deg.
+// 0.01 deg; `needlesteer bench-igtl` measures both phases with every field, the clients receiving
+// one pose per tick.
 #include "core/kinematics/rotations.hpp"
 #include "core/session/session_reader.hpp"
 #include "hardware/igtl/igtl_codec.hpp"
@@ -141,6 +142,18 @@ std::vector<LibraryPose> receiveWithLibrary(int port, double seconds, std::map<s
     return poses;
 }
 
+/// How many poses the server sent per second while the client was connected, by the poses' own
+/// time stamps (the sample's time: the loop's scheduled monotonic time since it started, seconds of
+/// wall clock whatever --speed is): counted against the span from the first to the last pose
+/// received, not against the client's reading time. A loaded machine that boots the scenario late,
+/// connects the client late or ends the run early changes how long the client was connected, not
+/// the rate the server sent at; a server that sends slower or loses ticks still fails.
+double stampRate(const std::vector<LibraryPose>& poses, double& spanSeconds)
+{
+    spanSeconds = poses.size() < 2 ? 0 : poses.back().time - poses.front().time;
+    return spanSeconds > 0 ? static_cast<double>(poses.size() - 1) / spanSeconds : 0;
+}
+
 /// Connects, sends one kind of bad input (0 garbage, 1 a 2^63 body, 2 bad CRCs and unknown types),
 /// reads until the server closes or 200 ms pass, and does it again until `stop`.
 void flood(int port, int kind, const std::atomic<bool>& stop, std::atomic<int>& rounds)
@@ -188,6 +201,7 @@ private slots:
     void optionsRefused();
     void libraryClientPosesMatchTheSession();
     void floodOfMalformedClients();
+    void benchIgtlMeasuresBothPhases();
 };
 
 void TstCliIgtl::scenarioServesAndProbeSees()
@@ -264,8 +278,16 @@ void TstCliIgtl::libraryClientPosesMatchTheSession()
     const std::vector<LibraryPose> poses = receiveWithLibrary(port, 20.0, types); // until the run ends
     QVERIFY(scenario.waitForFinished(60000));
     QCOMPARE(scenario.exitCode(), 0);
-    QVERIFY2(poses.size() >= 120, std::to_string(poses.size()).c_str()); // ~30 Hz for ~6.7 s
-    QVERIFY(types["STATUS"] >= 90);
+    double span = 0;
+    const double rate = stampRate(poses, span);
+    qInfo("%zu poses over %.2f s of time stamps: %.1f Hz", poses.size(), span, rate);
+    // Served to the run's end, however late the client connected (the pose-by-pose check needs only some);
+    // sim_time_s counts cycles of the configured period, twice the wall clock's at --speed 2.
+    const double end = json(scenario.readAllStandardOutput().toStdString())["sim_time_s"].toDouble() / 2;
+    QVERIFY2(span > 1, std::to_string(span).c_str());
+    QVERIFY2(!poses.empty() && end - poses.back().time < 0.5, std::to_string(end).c_str());
+    QVERIFY2(rate > 24, std::to_string(rate).c_str());              // the configured 30 Hz, less what load costs
+    QVERIFY(types["STATUS"] + 1 >= static_cast<int>(poses.size())); // RigState with each pose (the last tick cut)
 
     const ns::SessionReader reader(session.toStdString());
     double worstMm = 0, worstDeg = 0, largestTilt = 0;
@@ -319,11 +341,84 @@ void TstCliIgtl::floodOfMalformedClients()
           "loop p99 %.0f us, %d deadline misses",
           rounds.load(), igtl["protocol_closed"].toInt(), igtl["skipped"].toInt(), poses.size(),
           loop["period_error_us"].toObject()["p99"].toDouble(), loop["deadline_misses"].toInt());
+    // A run that ends early says why (once, on this loaded machine, it ended after 3 s not in
+    // insert; the state alone did not say why): the state and the faults of the summary.
+    const QByteArray faults = QJsonDocument(summary["faults"].toArray()).toJson(QJsonDocument::Compact);
+    QVERIFY2(summary["final_state"].toString() == "insert",
+             qPrintable(summary["final_state"].toString() + ", faults " + QString::fromUtf8(faults)));
     QVERIFY(rounds > 30);
     QVERIFY(igtl["protocol_closed"].toInt() >= 10);
     QVERIFY(igtl["skipped"].toInt() >= 100);
-    QVERIFY2(poses.size() >= 150, std::to_string(poses.size()).c_str()); // ~30 Hz over ~6 s: unaffected
-    QCOMPARE(summary["final_state"].toString(), QString("insert"));
+    double span = 0;
+    const double rate = stampRate(poses, span);
+    const double end = summary["sim_time_s"].toDouble(), last = poses.empty() ? 0 : poses.back().time;
+    qInfo("good client: %.1f Hz over %.2f s of time stamps, the last at %.3f s of the run's %.3f s", rate, span, last,
+          end);
+    // Served to the run's end, at the rate, however late the loaded machine let it connect (once,
+    // loaded, it saw only 1.6 s of the ~7 s run and the old "span > 3" failed; whether it connected
+    // late or the run ended early was not printed then: the state check above and these say which).
+    QVERIFY2(span > 1, std::to_string(span).c_str());
+    QVERIFY2(end - last < 0.5, (std::to_string(last) + " of " + std::to_string(end)).c_str());
+    QVERIFY2(rate > 24, std::to_string(rate).c_str()); // 30 Hz: the flood costs the good client nothing
+}
+
+void TstCliIgtl::benchIgtlMeasuresBothPhases()
+{
+    const double seconds = 2, rate = 30;
+    const auto r = ns::test::runCli({"bench-igtl", "--clients", "3", "--rate", "30", "--seconds", "2", "--json"});
+    QCOMPARE(r.exitCode, 0);
+    const QJsonObject b = json(r.out);
+    QVERIFY2(b["server_cpu_clock"].toString().contains("CLOCK_THREAD_CPUTIME_ID"), r.out.c_str());
+    QCOMPARE(b["clients"].toInt(), 3);
+    QVERIFY(b["sched_fifo"].isBool());
+    for (const char* name : {"without_clients", "with_clients"}) {
+        const QJsonObject p = b[name].toObject();
+        for (const char* key : {"cycles", "deadline_misses", "skipped_periods", "seconds", "server_cpu_ms",
+                                "server_cpu_ms_per_s", "server_ticks", "messages_sent", "messages_dropped"})
+            QVERIFY2(p[key].isDouble(), (std::string(name) + "." + key + ": " + r.out).c_str());
+        const QJsonObject e = p["period_error_us"].toObject();
+        for (const char* key : {"p50", "p99", "p999", "max", "mean"})
+            QVERIFY2(e[key].isDouble(), (std::string(name) + ".period_error_us." + key).c_str());
+        QVERIFY(e["p50"].toDouble() <= e["p99"].toDouble() && e["p99"].toDouble() <= e["max"].toDouble());
+        QVERIFY(p["cycles"].toInt() > 1000); // 1 kHz for 2 s and more
+        QVERIFY(p["seconds"].toDouble() >= seconds);
+        QVERIFY2(p["server_cpu_ms"].toDouble() > 0, r.out.c_str()); // it polls and ticks in both phases
+        QVERIFY(p["server_ticks"].toInt() > 0.8 * rate * seconds);
+    }
+    const QJsonObject without = b["without_clients"].toObject(), with = b["with_clients"].toObject();
+    QCOMPARE(without["messages_sent"].toInt(), 0);
+    QVERIFY(without["server_cpu_us_per_message"].isNull());
+    QVERIFY(without["clients"].toArray().isEmpty());
+    QVERIFY(with["server_cpu_us_per_message"].toDouble() > 0);
+    QCOMPARE(with["messages_dropped"].toInt(), 0);
+    const QJsonArray clients = with["clients"].toArray();
+    QCOMPARE(clients.size(), 3);
+    qint64 received = 0;
+    for (const auto& v : clients) {
+        const QJsonObject c = v.toObject();
+        QVERIFY2(c["error"].isNull(), r.out.c_str());
+        QCOMPARE(c["unpack_failures"].toInt(), 0);
+        // One NeedleTipToRobot per server tick over the client's own connected span (so a slow
+        // start under load does not count against it); about rate x seconds, never more.
+        const double poses = c["poses"].toDouble(), connected = c["seconds"].toDouble();
+        qInfo("client: %.0f poses in %.2f s (%.1f Hz), %d messages", poses, connected, c["pose_rate_hz"].toDouble(),
+              c["messages"].toInt());
+        QVERIFY2(connected >= seconds, r.out.c_str());
+        QVERIFY2(poses > 0.8 * rate * connected && poses < 1.1 * rate * connected + 2, r.out.c_str());
+        QVERIFY(c["messages"].toDouble() >= 6 * poses); // each tick: tip, base, plan, rig state, force, depth
+        received += c["messages"].toInt();
+    }
+    // The server's count for the window is within what the clients read in their longer span.
+    QVERIFY2(with["messages_sent"].toInt() <= received && with["messages_sent"].toInt() > 0.8 * received,
+             r.out.c_str());
+    qInfo("server: %.2f ms CPU per s without clients, %.2f with 3 (%.2f us per message); loop p99 %.0f / %.0f us",
+          without["server_cpu_ms_per_s"].toDouble(), with["server_cpu_ms_per_s"].toDouble(),
+          with["server_cpu_us_per_message"].toDouble(), without["period_error_us"].toObject()["p99"].toDouble(),
+          with["period_error_us"].toObject()["p99"].toDouble());
+
+    const auto refused = ns::test::runCli({"bench-igtl", "--clients", "9"});
+    QCOMPARE(refused.exitCode, 2);
+    QVERIFY2(refused.err.find("--clients") != std::string::npos, refused.err.c_str());
 }
 
 QTEST_GUILESS_MAIN(TstCliIgtl)
