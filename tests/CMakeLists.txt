@@ -4,7 +4,7 @@ set(CMAKE_AUTOMOC ON)
 # ui_* link the UI (with the app layer composed into the window), app_* the app layer alone (built
 # without the UI too); labels come from the name (ui, gl, cli) and default to "unit".
 set(TEST_AREAS
-  app_console_options app_console_stack
+  app_console_options app_console_stack app_measurement
   can_bus_load can_candump can_canutils can_error can_loopback can_socketcan canopen_boot
   canopen_cia402 canopen_codec canopen_manager canopen_rig canopen_sdo cli_check_config
   cli_engineer_pin cli_io cli_master cli_numbers cli_pin_hostile cli_rig cli_scenario cli_session

@@ -61,6 +61,8 @@ public:
     SlaveScene& slaveScene() const { return *slaveScene_; }
     MasterScene& masterScene() const { return *masterScene_; }
     ForcePlot* forcePlot() const { return forcePlot_; }
+    /// The master state the master view was last asked to draw (the measurement's latency probe).
+    const MasterViewState& shownMasterState() const { return shownMaster_; }
     ProcedurePanel* procedurePanel() const { return procedure_; }
     StatusPanel* statusPanel() const { return status_; }
     QDockWidget* masterDock() const { return masterDock_; }

@@ -177,7 +177,13 @@ bool VtkView::renderFrame()
     }
     ++frames_;
     paintSeconds_ += static_cast<double>(timer.nsecsElapsed()) * 1e-9;
+    emit frameRendered();
     return true;
+}
+
+void VtkView::requestRender()
+{
+    update();
 }
 
 void VtkView::paintEvent(QPaintEvent* event)

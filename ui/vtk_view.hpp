@@ -44,7 +44,14 @@ public:
     double paintSeconds() const { return paintSeconds_; }
     /// True once a GL context was initialised and VTK accepted it.
     bool isReady() const { return ready_; }
+    /// The scene changed: render it at the next paint.
+    void requestRender();
 
+signals:
+    /// A frame was rendered and read back (after the render, before it is painted on screen).
+    void frameRendered();
+
+public:
     QSize sizeHint() const override { return {640, 480}; }
 
 protected:

@@ -6,6 +6,7 @@ set(CMAKE_AUTOMOC ON)
 add_library(needlesteer_app STATIC
   calibration_model.cpp calibration_model.hpp
   console_controller.cpp console_controller.hpp
+  console_measurement.cpp console_measurement.hpp
   console_options.cpp console_options.hpp
   console_stack.cpp console_stack.hpp
   guidance.cpp guidance.hpp

@@ -49,8 +49,10 @@ void addOptions(QCommandLineParser& p)
             "simulated phantom's CT)."),
          QStringLiteral("PATH")},
         {QStringLiteral("quit-after"), tr("Quit after this many seconds."), seconds},
-        {QStringLiteral("measure-fps"), tr("Render both views and the plot as fast as possible and print the rate."),
+        {QStringLiteral("measure-fps"),
+         tr("Measure idle CPU, key-to-view latency, fps and CPU per frame while moving, memory, loop timing."),
          seconds},
+        {QStringLiteral("json"), tr("With --measure-fps: also print the figures as one JSON line.")},
         {QStringLiteral("default-layout"), tr("Ignore the saved window layout.")},
         {QStringLiteral("smooth"), tr("Antialias the 3D views (FXAA).")},
         {QStringLiteral("session"), tr("Record the run into this session file."), file},
@@ -136,6 +138,7 @@ ConsoleOptions read(const QCommandLineParser& p)
     o.images = text(p, "images");
     o.quitAfter = seconds(p, "quit-after");
     o.measureFps = seconds(p, "measure-fps");
+    o.measureJson = p.isSet(QStringLiteral("json"));
     o.defaultLayout = p.isSet(QStringLiteral("default-layout"));
     o.smooth = p.isSet(QStringLiteral("smooth"));
     o.record = !p.isSet(QStringLiteral("no-record"));

@@ -13,7 +13,9 @@
 //   --demo-time SECONDS   start the demo at this point of its script
 //   --screenshot FILE     save a picture of the whole window (GL views included) ...
 //   --quit-after SECONDS  ... and quit after this long
-//   --measure-fps SECONDS render as fast as possible for this long and print frames per second
+//   --measure-fps SECONDS measure: SECONDS idle in Ready, SECONDS of key presses, SECONDS moving (the
+//                         script started then; drawn flat out); print CPU, latency, fps, memory, loop
+//   --json                with --measure-fps: the figures also as one JSON line
 //   --smooth              antialias the 3D views (FXAA; costly with software OpenGL)
 //   --default-layout      ignore the window layout saved by the last session
 //   --role ROLE           clinician (default) or engineer (asks the engineer PIN)
@@ -45,6 +47,7 @@ struct ConsoleOptions {
     std::string images;               ///< --images: a volume file, a DICOM folder or "phantom" ("" = none)
     std::optional<double> quitAfter;  ///< s
     std::optional<double> measureFps; ///< s
+    bool measureJson = false;         ///< --json
     bool defaultLayout = false;
     bool smooth = false;
     bool engineer = false;                  ///< --role engineer

@@ -94,7 +94,8 @@ int ConsoleApplication::start()
         if (const int rc = startLive()) return rc;
     connectSessionMenu();
     if (const int rc = startRoles()) return rc;
-    if (options_.mode == ConsoleMode::Live && !options_.script.empty())
+    // Measuring: the script starts at the measurement's moving phase (after idle and the key presses).
+    if (options_.mode == ConsoleMode::Live && !options_.script.empty() && !options_.measureFps)
         startScriptedOperator(*runtime_, script_, scriptTimer_, window_.get());
     if (demo_ && !options_.measureFps) {
         QObject::connect(&frameTimer_, &QTimer::timeout, window_.get(), [this] { advanceDemo(); });
@@ -312,8 +313,13 @@ void ConsoleApplication::startMeasuring()
     std::function<void()> advance;
     if (demo_) advance = [this] { advanceDemo(); };
     ConsoleRuntime* runtime = runtime_.get();
-    auto* m = new FpsMeasurement(*window_, *options_.measureFps, std::move(advance),
-                                 [runtime] { return runtime->controller(); });
+    std::function<void()> startMoving;
+    if (options_.mode == ConsoleMode::Live && !options_.script.empty())
+        startMoving = [this] { startScriptedOperator(*runtime_, script_, scriptTimer_, window_.get()); };
+    auto* m = new FpsMeasurement(
+        *window_, *options_.measureFps, std::move(advance), [runtime] { return runtime->controller(); },
+        std::move(startMoving));
+    m->setJson(options_.measureJson);
     if (images_->dock()->isVisible()) {
         std::vector<ui::VtkView*> views;
         for (ui::SliceOrientation o : ui::kSliceOrientations)
