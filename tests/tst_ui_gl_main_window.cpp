@@ -6,6 +6,7 @@
 #include "ui/procedure_panel.hpp"
 #include "ui/status_panel.hpp"
 #include "ui/surface_format.hpp"
+#include "ui/view_change.hpp"
 #include "ui/virtual_master_dock.hpp"
 #include "ui/vtk_view.hpp"
 
@@ -227,6 +228,78 @@ private slots:
         QVERIFY(hand->isVisible());
     }
 
+    void visibleChangeThresholds()
+    {
+        SlaveViewState a;
+        SlaveViewState b = a;
+        b.mu.x() += kVisibleAngle * 0.5;
+        b.needleDepth += kVisibleLength * 0.5;
+        b.legLength[2] += kVisibleLength * 0.5;
+        QVERIFY(!visiblyDifferent(a, b)); // sub-pixel everywhere
+        b.mu.x() += kVisibleAngle;
+        QVERIFY(visiblyDifferent(a, b));
+        b = a;
+        b.legLength[3] += kVisibleLength * 2;
+        QVERIFY(visiblyDifferent(a, b));
+        b = a;
+        b.legLimitMask = 1; // discrete: at once
+        QVERIFY(visiblyDifferent(a, b));
+        MasterViewState m;
+        MasterViewState n = m;
+        n.phi[1] += kVisibleAngle * 0.5;
+        n.handlePosition += kVisibleLength * 0.5;
+        QVERIFY(!visiblyDifferent(m, n));
+        n.handlePosition += kVisibleLength;
+        QVERIFY(visiblyDifferent(m, n));
+        n = m;
+        n.state = MasterHandleState::Held;
+        QVERIFY(visiblyDifferent(m, n));
+    }
+
+    void viewsRenderOnlyOnChange()
+    {
+        MainWindow w(ConsoleGeometry{}, nullptr, false);
+        w.resize(1280, 800);
+        w.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w));
+        const ConsoleViewState s = demoStateAt(5.0, w);
+        w.setViewState(s);
+        QTRY_VERIFY_WITH_TIMEOUT(w.slaveView()->frameCount() > 0 && w.masterView()->frameCount() > 0, 10000);
+        // Pending texts (shown at most every 100 ms) settle; then the state stays put.
+        for (int i = 0; i < 8; ++i) {
+            QTest::qWait(40);
+            w.setViewState(s);
+        }
+        QApplication::processEvents();
+        const std::uint64_t slave0 = w.slaveView()->frameCount();
+        const std::uint64_t master0 = w.masterView()->frameCount();
+        // Polled at display rate with the same state, and with jitter far below a pixel; the whole
+        // window repaints as well (the views show their last frame).
+        for (int i = 0; i < 20; ++i) {
+            ConsoleViewState j = s;
+            const double sign = i % 2 ? 1.0 : -1.0;
+            j.master.mu.x() += sign * kVisibleAngle * 0.3;
+            j.slave.mu.y() += sign * kVisibleAngle * 0.3;
+            w.setViewState(i % 3 ? j : s);
+            w.update();
+            QTest::qWait(33);
+        }
+        QCOMPARE(w.slaveView()->frameCount(), slave0);
+        QCOMPARE(w.masterView()->frameCount(), master0);
+        QVERIFY(distinctColours(w.grab().toImage()) > 300); // still drawn in the window
+        // A pose moved by more than a pixel renders again: the master alone first.
+        ConsoleViewState moved = s;
+        moved.master.mu.y() += 0.5 * 3.14159265358979323846 / 180.0;
+        w.setViewState(moved);
+        QTRY_VERIFY_WITH_TIMEOUT(w.masterView()->frameCount() > master0, 5000);
+        QApplication::processEvents();
+        QCOMPARE(w.slaveView()->frameCount(), slave0);
+        moved.slave.legLength[0] += 0.2e-3;
+        moved.slave.mu.x() += 0.5 * 3.14159265358979323846 / 180.0;
+        w.setViewState(moved);
+        QTRY_VERIFY_WITH_TIMEOUT(w.slaveView()->frameCount() > slave0, 5000);
+    }
+
     void floatedViewKeepsRendering()
     {
         MainWindow w(ConsoleGeometry{}, nullptr, false);
@@ -239,12 +312,12 @@ private slots:
         w.masterDock()->resize(420, 360);
         QVERIFY(QTest::qWaitForWindowExposed(w.masterDock()));
         const std::uint64_t frames = w.masterView()->frameCount();
-        w.masterView()->update();
+        w.masterView()->requestRender();
         QTRY_VERIFY_WITH_TIMEOUT(w.masterView()->frameCount() > frames, 10000);
         const int after = distinctColours(w.masterView()->grabImage());
         QVERIFY2(before > 100 && after > 100, qPrintable(QStringLiteral("%1 -> %2").arg(before).arg(after)));
         w.masterDock()->setFloating(false);
-        w.masterView()->update();
+        w.masterView()->requestRender();
         QVERIFY(distinctColours(w.masterView()->grabImage()) > 100);
     }
 };

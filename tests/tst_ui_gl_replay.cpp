@@ -112,7 +112,7 @@ private slots:
         const auto showAt = [&](double rel) {
             replay.seek(start + rel);
             const std::uint64_t frames = window.slaveView()->frameCount();
-            window.slaveView()->update();
+            window.slaveView()->requestRender();
             QTRY_VERIFY_WITH_TIMEOUT(window.slaveView()->frameCount() > frames, 5000);
             QApplication::processEvents();
         };

@@ -18,7 +18,8 @@ find_package(VTK REQUIRED COMPONENTS
 find_package(X11 REQUIRED)
 set(CMAKE_AUTOMOC ON)
 # Explicit source list (a new file is added here); ui/report/ is its own target. The headers
-# with no .cpp (guidance_view.hpp, view_state.hpp, slice_view_state.hpp, plan_review_state.hpp) are plain structs.
+# with no .cpp (guidance_view.hpp, view_state.hpp, slice_view_state.hpp, plan_review_state.hpp) are plain structs;
+# view_change.hpp is inline comparisons of them.
 add_library(needlesteer_ui STATIC
   accessible_label.cpp
   demo_scenario.cpp

@@ -6,6 +6,7 @@
 #include "ui/slave_scene.hpp"
 #include "ui/status_panel.hpp"
 #include "ui/targeting_view.hpp"
+#include "ui/view_change.hpp"
 #include "ui/vtk_view.hpp"
 
 #include <QApplication>
@@ -98,12 +99,14 @@ void MainWindow::buildViews(const ConsoleGeometry& geometry)
     slaveView_->setAccessibleName(tr("Slave robot and phantom"));
     slaveView_->addRenderer(slaveScene_->renderer());
     slaveView_->addRenderer(slaveScene_->closeUpRenderer());
+    slaveView_->setRenderOnRequest(true); // draw on change: setViewState asks (ui/view_change.hpp)
     setCentralWidget(slaveView_);
 
     masterView_ = new VtkView;
     masterView_->setObjectName(QStringLiteral("masterView"));
     masterView_->setAccessibleName(tr("Master device"));
     masterView_->addRenderer(masterScene_->renderer());
+    masterView_->setRenderOnRequest(true);
     masterView_->setMinimumSize(280, 220);
 }
 
@@ -192,8 +195,8 @@ void MainWindow::buildMenus()
     view->addAction(tr("Reset &cameras"), this, [this] {
         slaveScene_->resetCamera();
         masterScene_->resetCamera();
-        slaveView_->update();
-        masterView_->update();
+        slaveView_->requestRender();
+        masterView_->requestRender();
     });
 }
 
@@ -313,8 +316,8 @@ void MainWindow::setSmoothEdges(bool on)
     if (smooth_->isChecked() != on) smooth_->setChecked(on); // comes back here through toggled
     slaveScene_->setSmoothEdges(on);
     masterScene_->setSmoothEdges(on);
-    slaveView_->update();
-    masterView_->update();
+    slaveView_->requestRender();
+    masterView_->requestRender();
 }
 
 bool MainWindow::smoothEdges() const
@@ -425,7 +428,7 @@ void MainWindow::clearTraces()
 {
     forcePlot_->clear();
     slaveScene_->clearTrajectory();
-    slaveView_->update();
+    slaveView_->requestRender();
 }
 
 void MainWindow::setReplayMode(const QString& file)
@@ -451,17 +454,28 @@ void MainWindow::addEvent(const SessionEvent& event)
 
 void MainWindow::setViewState(const ConsoleViewState& state)
 {
-    // Software GL renders a 3D view in tens of ms: skip views whose state did not change.
-    if (!shownOnce_ || !(state.slave == shownSlave_) || slaveScene_->trajectoryPending() ||
+    // Software GL renders a 3D view in tens of ms: draw on change. A scene takes every new state
+    // (its actors' matrices, its texts), and its view renders only when the state moved beyond a
+    // pixel from the one last rendered (ui/view_change.hpp), a text changed or the trajectory grew.
+    if (!shownOnce_ || !(state.slave == givenSlave_) || slaveScene_->trajectoryPending() ||
         slaveScene_->textPending()) {
+        const std::uint64_t texts = slaveScene_->textsShown();
+        const bool trail = slaveScene_->trajectoryPending();
         slaveScene_->update(state.slave);
-        slaveView_->update();
-        shownSlave_ = state.slave;
+        givenSlave_ = state.slave;
+        if (!shownOnce_ || trail || slaveScene_->textsShown() != texts || visiblyDifferent(state.slave, shownSlave_)) {
+            slaveView_->requestRender();
+            shownSlave_ = state.slave;
+        }
     }
-    if (!shownOnce_ || !(state.master == shownMaster_) || masterScene_->textPending()) {
+    if (!shownOnce_ || !(state.master == givenMaster_) || masterScene_->textPending()) {
+        const std::uint64_t texts = masterScene_->textsShown();
         masterScene_->update(state.master);
-        masterView_->update();
-        shownMaster_ = state.master;
+        givenMaster_ = state.master;
+        if (!shownOnce_ || masterScene_->textsShown() != texts || visiblyDifferent(state.master, shownMaster_)) {
+            masterView_->requestRender();
+            shownMaster_ = state.master;
+        }
     }
     shownOnce_ = true;
     procedure_->setState(state.procedure);

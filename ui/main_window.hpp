@@ -61,7 +61,7 @@ public:
     SlaveScene& slaveScene() const { return *slaveScene_; }
     MasterScene& masterScene() const { return *masterScene_; }
     ForcePlot* forcePlot() const { return forcePlot_; }
-    /// The master state the master view was last asked to draw (the measurement's latency probe).
+    /// The master state the master view last rendered for (the measurement's latency probe).
     const MasterViewState& shownMasterState() const { return shownMaster_; }
     ProcedurePanel* procedurePanel() const { return procedure_; }
     StatusPanel* statusPanel() const { return status_; }
@@ -194,9 +194,9 @@ private:
     void placeSimulatorDock(QDockWidget* dock, Qt::DockWidgetArea area);
     ConsoleRole role_ = ConsoleRole::Clinician;
     QByteArray defaultState_;
-    // Last states drawn: a 3D view renders again only when its state changed.
-    SlaveViewState shownSlave_;
-    MasterViewState shownMaster_;
+    // Draw on change: the states last given to the scenes, and last rendered by their views.
+    SlaveViewState givenSlave_, shownSlave_;
+    MasterViewState givenMaster_, shownMaster_;
     bool shownOnce_ = false;
 };
 

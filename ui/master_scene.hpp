@@ -43,6 +43,8 @@ public:
     std::string overlayText() const;
     /// A changed overlay text waits for the text refresh interval: update() again.
     bool textPending() const { return textRefresh_.pending(); }
+    /// Overlay texts shown so far (grows when update() changed the drawn text).
+    std::uint64_t textsShown() const { return textRefresh_.shownCount(); }
     /// Colour of the platform and handle for a state (RGB 0..1), for tests.
     static Vec3 stateColour(MasterHandleState state);
 

@@ -5,6 +5,7 @@
 #include "core/kinematics/rotations.hpp"
 
 #include <chrono>
+#include <cstdint>
 #include <vector>
 #include <vtkSmartPointer.h>
 
@@ -33,8 +34,11 @@ public:
         shownOnce_ = true;
         shownAt_ = now;
         pending_ = false;
+        ++shown_;
         return true;
     }
+    /// Texts shown so far (allow() said yes): a change the view must render.
+    std::uint64_t shownCount() const { return shown_; }
     /// Nothing waits to be shown any more.
     void settle() { pending_ = false; }
     bool pending() const { return pending_; }
@@ -43,6 +47,7 @@ private:
     std::chrono::steady_clock::time_point shownAt_{};
     bool shownOnce_ = false;
     bool pending_ = false;
+    std::uint64_t shown_ = 0;
 };
 
 /// A closed flat ring (annulus) of the given radii and thickness, centred on the origin in the

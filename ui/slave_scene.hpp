@@ -64,6 +64,8 @@ public:
     bool trajectoryPending() const { return trailDirty_; }
     /// A changed text (overlay, leg lengths) waits for the text refresh interval: update() again.
     bool textPending() const { return textRefresh_.pending(); }
+    /// Overlay texts shown so far (grows when update() changed a drawn text).
+    std::uint64_t textsShown() const { return textRefresh_.shownCount(); }
     std::string overlayText() const;
     /// The overlay text the view shows now (overlayText() up to TextRefresh::kInterval late).
     std::string shownOverlayText() const;

@@ -287,10 +287,13 @@ void StatusPanel::setBuses(const std::vector<BusView>& buses)
         label->setText(b.busOff ? tr("%1: BUS OFF").arg(QString::fromStdString(b.name))
                                 : tr("%1 bus").arg(QString::fromStdString(b.name)));
         setSheet(label, b.busOff ? QStringLiteral("color: #c81e1e; font-weight: bold;") : QString());
-        bar->setValue(static_cast<int>(std::clamp(b.load, 0.0, 1.0) * 1000));
-        bar->setFormat(b.errorFrames > 0
-                           ? tr("%1 % load, %2 error frames").arg(b.load * 100, 0, 'f', 1).arg(b.errorFrames)
-                           : tr("%1 % load").arg(b.load * 100, 0, 'f', 1));
+        // Only a change the bar can show: QProgressBar::setValue repaints at once (synchronously).
+        const int value = static_cast<int>(std::clamp(b.load, 0.0, 1.0) * 1000);
+        const QString format = b.errorFrames > 0
+                                   ? tr("%1 % load, %2 error frames").arg(b.load * 100, 0, 'f', 1).arg(b.errorFrames)
+                                   : tr("%1 % load").arg(b.load * 100, 0, 'f', 1);
+        if (bar->value() != value) bar->setValue(value);
+        if (bar->format() != format) bar->setFormat(format);
     }
 }
 

@@ -79,7 +79,7 @@ vtkGenericRenderWindowInteractor* VtkView::interactor() const
 void VtkView::addRenderer(vtkRenderer* renderer)
 {
     window_->AddRenderer(renderer);
-    update();
+    requestRender();
 }
 
 bool VtkView::ensureContext()
@@ -125,6 +125,7 @@ void VtkView::resizeEvent(QResizeEvent* event)
     window_->SetSize(s.width(), s.height());
     interactor_->UpdateSize(s.width(), s.height());
     window_->SetDPI(qRound(72 * devicePixelRatioF())); // text sizes in points follow the screen's scale
+    dirty_ = true;
     QWidget::resizeEvent(event);
 }
 
@@ -140,6 +141,7 @@ bool VtkView::renderFrame()
         interactor_->UpdateSize(s.width(), s.height());
     }
     inRender_ = true;
+    dirty_ = false;
     window_->Render(); // into VTK's own framebuffers (context made current by our observer)
     inRender_ = false;
 
@@ -183,12 +185,21 @@ bool VtkView::renderFrame()
 
 void VtkView::requestRender()
 {
+    dirty_ = true;
     update();
 }
 
 void VtkView::paintEvent(QPaintEvent* event)
 {
     QPainter painter(this);
+    // Draw on change: an exposure, a sibling's repaint or the window's poll shows the last frame.
+    const bool current = renderOnRequest_ && !dirty_ && ready_ && image_.size() == deviceSize() &&
+                         image_.devicePixelRatio() == devicePixelRatioF();
+    if (current) {
+        painter.setCompositionMode(QPainter::CompositionMode_Source);
+        painter.drawImage(QPointF(0, 0), image_);
+        return;
+    }
     if (!renderFrame()) {
         painter.fillRect(event->rect(), QColor::fromRgb(kBlank));
         return;
@@ -219,7 +230,7 @@ void VtkView::onWindowEvent(vtkObject*, unsigned long eventId, void* callData)
         break;
     }
     case vtkCommand::WindowFrameEvent:
-        if (!inRender_) update();
+        if (!inRender_) requestRender();
         break;
     default: break;
     }
@@ -227,7 +238,7 @@ void VtkView::onWindowEvent(vtkObject*, unsigned long eventId, void* callData)
 
 void VtkView::onInteractorRender(vtkObject*, unsigned long, void*)
 {
-    update();
+    requestRender();
 }
 
 void VtkView::setEventPosition(const QPointF& pos, Qt::KeyboardModifiers modifiers)

@@ -46,6 +46,10 @@ public:
     bool isReady() const { return ready_; }
     /// The scene changed: render it at the next paint.
     void requestRender();
+    /// Draw on change: paints show the last rendered frame unless requestRender() (or a resize, a
+    /// camera move, a new renderer) asked for a new one. Off (the default): every paint renders.
+    void setRenderOnRequest(bool on) { renderOnRequest_ = on; }
+    bool renderOnRequest() const { return renderOnRequest_; }
 
 signals:
     /// A frame was rendered and read back (after the render, before it is painted on screen).
@@ -85,6 +89,8 @@ private:
     bool contextFailed_ = false;
     bool ready_ = false;
     bool inRender_ = false;
+    bool renderOnRequest_ = false;
+    bool dirty_ = true; ///< the scene changed since the last render
     std::uint64_t frames_ = 0;
     double paintSeconds_ = 0;
 };

@@ -453,6 +453,11 @@ void CalibrationPanel::refresh()
     }
     review_->setEnabled(n > 0 && !problem);
     discard_->setEnabled(n > 0 || problem);
+    refreshActions();
+}
+
+void CalibrationPanel::refreshActions()
+{
     apply_->setVisible(applyPending_);
     const bool running = runtime_ && runtime_->controller();
     const bool engaged = running && isEngaged(runtime_->controller()->snapshot().state);
@@ -503,7 +508,10 @@ void CalibrationPanel::onPolled()
         });
         return;
     }
-    refresh();
+    // Only the rig actions follow the loop's state; the editors' marks change with the model
+    // (stage, discard, save: refresh()). Restyling every editor at display rate cost a third of the
+    // idle console's GUI thread (each tooltip's name walks the configuration).
+    refreshActions();
 }
 
 void CalibrationPanel::stageFromEditor(const QString& field)

@@ -104,6 +104,7 @@ private:
     /// The problem line, review / discard / apply and the status line under the tabs.
     void addFooter(QVBoxLayout* layout);
     void refresh();
+    void refreshActions(); ///< the rig actions' enabled state (from the loop's state)
     void onPolled();
     void connectController();
     void setStatus(const QString& text, bool error = false);

@@ -212,7 +212,7 @@ void ImageGuidance::showState()
         fields[i] = v->field();
     }
     outline_->setSlices(planes, fields);
-    window_.slaveView()->update();
+    window_.slaveView()->requestRender();
 }
 
 void ImageGuidance::targetPicked(const ui::ImagePick& pick)
