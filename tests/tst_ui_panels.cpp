@@ -257,6 +257,41 @@ private slots:
         QCOMPARE(t->item(0, 1)->text(), QStringLiteral("operational"));
     }
 
+    void liveFiguresAtAQuarterSecond()
+    {
+        // Ages and bus loads change every poll: shown every StatusPanel::kAgeIntervalMs, a
+        // changed flag (heartbeat lost, bus off) at once.
+        StatusPanel panel;
+        StatusViewState s;
+        for (auto& n : s.nodes) {
+            n.heartbeatOk = true;
+            n.heartbeatAge = 0.005;
+        }
+        s.buses = {{"master", 0.215, false, 0}};
+        QElapsedTimer clock;
+        clock.start();
+        panel.setState(s);
+        QTableWidget* t = panel.nodeTable();
+        QVERIFY(t->item(0, 3)->text().contains(QStringLiteral("ok (5 ms)")));
+        s.nodes[0].heartbeatAge = 0.017;
+        s.buses[0].load = 0.301;
+        panel.setState(s);
+        if (clock.elapsed() < StatusPanel::kAgeIntervalMs / 2) {
+            QVERIFY(t->item(0, 3)->text().contains(QStringLiteral("ok (5 ms)"))); // held
+            QVERIFY(panel.visibleText().contains(QStringLiteral("21.5 % load")));
+        }
+        s.nodes[1].heartbeatOk = false; // a flag: at once
+        s.nodes[1].heartbeatAge = 0.070;
+        s.buses[0].busOff = true;
+        panel.setState(s);
+        QVERIFY(t->item(1, 3)->text().contains(QStringLiteral("LOST (70 ms)")));
+        QVERIFY(panel.visibleText().contains(QStringLiteral("master: BUS OFF")));
+        QTest::qWait(StatusPanel::kAgeIntervalMs + 20);
+        panel.setState(s);
+        QVERIFY(t->item(0, 3)->text().contains(QStringLiteral("ok (17 ms)")));
+        QVERIFY(panel.visibleText().contains(QStringLiteral("30.1 % load")));
+    }
+
     void emergencyStopAndRearmEmit()
     {
         StatusPanel panel;

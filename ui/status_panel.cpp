@@ -287,7 +287,10 @@ void StatusPanel::setBuses(const std::vector<BusView>& buses)
         label->setText(b.busOff ? tr("%1: BUS OFF").arg(QString::fromStdString(b.name))
                                 : tr("%1 bus").arg(QString::fromStdString(b.name)));
         setSheet(label, b.busOff ? QStringLiteral("color: #c81e1e; font-weight: bold;") : QString());
-        // Only a change the bar can show: QProgressBar::setValue repaints at once (synchronously).
+        // QProgressBar::setValue repaints at once (synchronously, a tenth of a moving frame): the
+        // measured loads are shown every kAgeIntervalMs like the node table's ages (bus-off, in
+        // the label, at once; a new bar, still empty at -1, at once).
+        if (!liveFiguresDue_ && bar->value() >= 0) continue;
         const int value = static_cast<int>(std::clamp(b.load, 0.0, 1.0) * 1000);
         const QString format = b.errorFrames > 0
                                    ? tr("%1 % load, %2 error frames").arg(b.load * 100, 0, 'f', 1).arg(b.errorFrames)
@@ -354,9 +357,12 @@ void StatusPanel::setState(const StatusViewState& state)
                 .arg(l.samplesDropped);
     loopLabel_->setText(loop);
     setSheet(loopLabel_, l.samplesDropped > 0 || l.deadlineMisses > 0 ? QStringLiteral("color: #b05a00;") : QString());
+    liveFiguresDue_ = !agesShown_.isValid() || agesShown_.elapsed() >= kAgeIntervalMs;
+    if (liveFiguresDue_) agesShown_.start();
     setBuses(state.buses);
     showLink(state.link);
 
+    const bool agesDue = liveFiguresDue_;
     for (int r = 0; r < static_cast<int>(kRigNodeCount); ++r) {
         if (!state.nodesKnown) { // a replay: sessions do not record node health
             for (int c = 1; c < 6; ++c) {
@@ -370,10 +376,16 @@ void StatusPanel::setState(const StatusViewState& state)
         nodes_->item(r, 1)->setText(nmtName(n.nmt));
         nodes_->item(r, 2)->setText(isSensor && n.drive == DriveState::Unknown ? QStringLiteral("\u2014")
                                                                                : driveName(n.drive));
-        nodes_->item(r, 3)->setText(n.heartbeatOk ? tr("ok (%1 ms)").arg(n.heartbeatAge * 1e3, 0, 'f', 0)
-                                                  : tr("LOST (%1 ms)").arg(n.heartbeatAge * 1e3, 0, 'f', 0));
-        nodes_->item(r, 4)->setText(n.pdoStale ? tr("%1 STALE").arg(n.pdoAge * 1e3, 0, 'f', 1)
-                                               : QString::number(n.pdoAge * 1e3, 'f', 1));
+        const std::uint32_t flags = 1u | (n.heartbeatOk ? 2u : 0u) | (n.pdoStale ? 4u : 0u) |
+                                    (static_cast<std::uint32_t>(n.nmt) << 8) |
+                                    (static_cast<std::uint32_t>(n.drive) << 16);
+        if (agesDue || flags != shownNodeFlags_[static_cast<std::size_t>(r)]) {
+            shownNodeFlags_[static_cast<std::size_t>(r)] = flags;
+            nodes_->item(r, 3)->setText(n.heartbeatOk ? tr("ok (%1 ms)").arg(n.heartbeatAge * 1e3, 0, 'f', 0)
+                                                      : tr("LOST (%1 ms)").arg(n.heartbeatAge * 1e3, 0, 'f', 0));
+            nodes_->item(r, 4)->setText(n.pdoStale ? tr("%1 STALE").arg(n.pdoAge * 1e3, 0, 'f', 1)
+                                                   : QString::number(n.pdoAge * 1e3, 'f', 1));
+        }
         nodes_->item(r, 5)->setText(
             n.emcyCount == 0 ? QStringLiteral("\u2014")
                              : tr("0x%1 (%2)").arg(n.lastEmcyCode, 4, 16, QLatin1Char('0')).arg(n.emcyCount));

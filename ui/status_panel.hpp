@@ -6,7 +6,9 @@
 // StatusViewState; the buttons only emit requests.
 #include "ui/view_state.hpp"
 
+#include <QElapsedTimer>
 #include <QWidget>
+#include <array>
 
 class QGroupBox;
 class QLabel;
@@ -21,6 +23,8 @@ namespace ns::ui {
 class StatusPanel : public QWidget {
     Q_OBJECT
 public:
+    /// The node table's ages and the bus loads are shown at most this often (ms; a flag change at once).
+    static constexpr int kAgeIntervalMs = 250;
     explicit StatusPanel(QWidget* parent = nullptr);
 
     void setState(const StatusViewState& state);
@@ -84,6 +88,12 @@ private:
     std::vector<std::pair<QLabel*, QProgressBar*>> busRows_;
     QTableWidget* nodes_ = nullptr;
     bool faultsShown_ = false;
+    // The node table's ages (heartbeat, PDO) change every poll and each change re-measures the
+    // table's columns, and a bus bar's new value repaints it at once: those live figures are shown
+    // every kAgeIntervalMs, or at once when a node's flags or state or a bus's bus-off change.
+    QElapsedTimer agesShown_;
+    bool liveFiguresDue_ = true;                                ///< this setState shows the ages and the bus loads
+    std::array<std::uint32_t, kRigNodeCount> shownNodeFlags_{}; ///< heartbeat ok, PDO stale, NMT, drive
     QGroupBox* linkBox_ = nullptr;
     QLabel* linkClients_ = nullptr;
     QLabel* linkSent_ = nullptr;
