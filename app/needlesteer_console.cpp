@@ -8,9 +8,29 @@
 
 #include <QApplication>
 #include <cstdio>
+#include <pthread.h>
+
+namespace {
+
+/// The loop locks the process's memory (mlockall, MCL_CURRENT | MCL_FUTURE): every thread's stack
+/// is then resident whole, 8 MB each by default (Qt's X and D-Bus threads, its pool, llvmpipe's
+/// rasterisers, the loop's, the recorder's, ...). 1 MB is ample for all of them (the loop's thread
+/// prefaults 128 kB); the main thread keeps its own.
+void smallerThreadStacks()
+{
+    constexpr std::size_t kThreadStack = 1024 * 1024;
+    pthread_attr_t attr;
+    if (pthread_attr_init(&attr) != 0) return;
+    if (pthread_attr_setstacksize(&attr, kThreadStack) == 0 && pthread_setattr_default_np(&attr) != 0)
+        std::fprintf(stderr, "needlesteer-console: the default thread stack size was not changed\n");
+    pthread_attr_destroy(&attr);
+}
+
+} // namespace
 
 int main(int argc, char** argv)
 {
+    smallerThreadStacks(); // before any thread starts
     ns::ui::setDefaultSurfaceFormat();
     // Qt's X11 session management takes "-session ID": ours is read before QApplication sees it.
     std::string sessionFile;
