@@ -287,7 +287,7 @@ void StatusPanel::setBuses(const std::vector<BusView>& buses)
         label->setText(b.busOff ? tr("%1: BUS OFF").arg(QString::fromStdString(b.name))
                                 : tr("%1 bus").arg(QString::fromStdString(b.name)));
         setSheet(label, b.busOff ? QStringLiteral("color: #c81e1e; font-weight: bold;") : QString());
-        // QProgressBar::setValue repaints at once (synchronously, a tenth of a moving frame): the
+        // QProgressBar::setValue repaints at once (synchronously, flushing the window's pending paints): the
         // measured loads are shown every kAgeIntervalMs like the node table's ages (bus-off, in
         // the label, at once; a new bar, still empty at -1, at once).
         if (!liveFiguresDue_ && bar->value() >= 0) continue;
