@@ -65,7 +65,7 @@ add_library(needlesteer_config STATIC
   config/json_reader.cpp
   config/pin_hash.cpp
   config/short_text.cpp)
-target_link_libraries(needlesteer_config PUBLIC needlesteer_control nlohmann_json::nlohmann_json)
+target_link_libraries(needlesteer_config PUBLIC needlesteer_control needlesteer_text nlohmann_json::nlohmann_json)
 target_compile_definitions(needlesteer_config PUBLIC
   NEEDLESTEER_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")
 needlesteer_layer(needlesteer_config LAYER core.config)

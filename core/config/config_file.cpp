@@ -2,6 +2,7 @@
 
 #include "core/config/config_secrets.hpp"
 #include "core/config/json_checks.hpp"
+#include "core/text/output_path.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -58,16 +59,6 @@ void writeAndSync(const std::string& path, const std::string& text, int flags, m
     if (::close(fd) != 0) fileError(path, "cannot close");
 }
 
-const char* fileKind(mode_t mode)
-{
-    if (S_ISDIR(mode)) return "a directory";
-    if (S_ISFIFO(mode)) return "a named pipe (FIFO)";
-    if (S_ISCHR(mode)) return "a character device";
-    if (S_ISBLK(mode)) return "a block device";
-    if (S_ISSOCK(mode)) return "a socket";
-    return "not a regular file";
-}
-
 } // namespace
 
 std::string readConfigText(const std::string& path)
@@ -82,7 +73,7 @@ std::string readConfigText(const std::string& path)
     }
     if (!S_ISREG(st.st_mode)) {
         ::close(fd);
-        throw ConfigError(path, std::string("is not a regular file but ") + fileKind(st.st_mode) +
+        throw ConfigError(path, std::string("is not a regular file but ") + fileKindOf(st.st_mode) +
                                     " (a configuration is a JSON file)");
     }
     if (st.st_size > static_cast<off_t>(kMaxConfigBytes)) {
@@ -223,7 +214,8 @@ void writeFileAtomically(const std::string& path, const std::string& text, const
     struct stat st {};
     const bool exists = ::stat(target.c_str(), &st) == 0;
     if (exists && !S_ISREG(st.st_mode))
-        throw ConfigError(path, std::string("is not a regular file but ") + fileKind(st.st_mode) + "; nothing written");
+        throw ConfigError(path,
+                          std::string("is not a regular file but ") + fileKindOf(st.st_mode) + "; nothing written");
     const mode_t mode = exists ? (st.st_mode & 07777) : mode_t{0644};
     const std::string tmp = writeTemporary(target, text, mode);
     // The backup is prepared beside the file but put in place only after `beforeReplace` (the

@@ -3,9 +3,8 @@
 #include <sys/stat.h>
 
 namespace ns {
-namespace {
 
-const char* kindOf(mode_t mode)
+const char* fileKindOf(mode_t mode)
 {
     if (S_ISDIR(mode)) return "a directory";
     if (S_ISFIFO(mode)) return "a named pipe (FIFO)";
@@ -14,8 +13,6 @@ const char* kindOf(mode_t mode)
     if (S_ISSOCK(mode)) return "a socket";
     return "not a regular file";
 }
-
-} // namespace
 
 Status checkOutputPath(const std::string& path, const OutputPathRules& rules)
 {
@@ -33,7 +30,7 @@ Status checkOutputPath(const std::string& path, const OutputPathRules& rules)
             return Error{what, option + " names " + in.what + " " + in.path + "; nothing written"};
     }
     if (!S_ISREG(out.st_mode))
-        return Error{what, option + " names " + kindOf(out.st_mode) + ", not a regular file; nothing written"};
+        return Error{what, option + " names " + fileKindOf(out.st_mode) + ", not a regular file; nothing written"};
     if (rules.hasOverwriteOption && !rules.overwrite)
         return Error{what, "a file of that name exists (give --overwrite to replace it); nothing written"};
     return {};

@@ -5,6 +5,7 @@
 #include "core/text/result.hpp"
 
 #include <string>
+#include <sys/types.h>
 #include <vector>
 
 namespace ns {
@@ -27,5 +28,10 @@ struct OutputPathRules {
 /// regular file (a directory, a FIFO, a device, a dangling symlink), and an existing file without
 /// --overwrite where the command has that option. A path that does not exist yet is fine.
 Status checkOutputPath(const std::string& path, const OutputPathRules& rules);
+
+/// What a stat() mode that is not a regular file is, for a refusal: "a directory", "a named pipe
+/// (FIFO)", "a character device", "a block device", "a socket", else "not a regular file". Shared
+/// by every reader and writer of files that refuses by kind (core/config's too).
+const char* fileKindOf(mode_t mode);
 
 } // namespace ns
