@@ -103,7 +103,9 @@ private slots:
         QVERIFY(text.contains("30.0 s"));
         QVERIFY(text.contains("force-sensor heartbeat late: 34 ms > 30 ms"));
         QVERIFY(text.contains("skin punctured"));
-        QVERIFY(text.contains("\"tilt_limit_deg\": 25"));
+        // The configuration used, as tables (issue 14.11b): section, key, value, unit; no raw JSON.
+        QVERIFY(text.contains("slave roll_limit 30 deg tilt_limit 25 deg"));
+        QVERIFY(!text.contains("\"tilt_limit_deg\""));
         for (const char* step : {"set-target", "align", "insert", "check", "steer", "done"})
             QVERIFY2(text.contains(step), step);
         QVERIFY(text.contains("p99.9"));
