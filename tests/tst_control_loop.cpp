@@ -551,6 +551,10 @@ private slots:
                     foundAt = e.time;
                     const std::string node = "master-joint-" + std::to_string(chain + 1);
                     QVERIFY2(std::string(e.reason).find(node) != std::string::npos, e.reason);
+                    // The whole reason fits the event's 120 bytes: the others' motion is not cut off.
+                    QVERIFY2(std::string(e.reason).find("others moved") != std::string::npos &&
+                                 std::string(e.reason).find(" deg") != std::string::npos,
+                             e.reason);
                 }
             }
         }

@@ -397,9 +397,7 @@ void appendFault(TextBuffer& t, const SupervisorEvent& e)
     } else if (e.fault == FaultKind::EncoderInconsistency) {
         t.append(", residual %.3f deg > %.3f deg", e.value * kDegPerRad, e.threshold * kDegPerRad);
     } else if (e.fault == FaultKind::EncoderStuck) {
-        t.append(", its reading did not change under the engage probe's torque pulse while the other chains moved "
-                 "%.3f deg",
-                 e.value * kDegPerRad);
+        t.append(", no change under the engage probe's pulse; others moved %.3f deg", e.value * kDegPerRad);
     } else if (e.fault == FaultKind::NeedleHold) {
         t.append(", needle %.2f mm from the critical structure, hold at %.2f mm", e.value * 1e3, e.threshold * 1e3);
     } else if (e.fault == FaultKind::SlaveTrackingError) {
