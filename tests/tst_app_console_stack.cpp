@@ -89,7 +89,7 @@ private slots:
         QVERIFY(!stack.active());
         QVERIFY(!stack.controller() && !stack.recording());
         stack.stop(); // idempotent
-        SessionReader r(o.session.path);
+        SessionReader r = test::valueOf(SessionReader::open(o.session.path));
         QCOMPARE(r.info().endState, std::string("closed"));
         QVERIFY(r.info().sampleCount >= drained || r.info().sampleCount > 100);
         // A second start records into a new file beside the first.

@@ -10,6 +10,7 @@
 #include "hardware/igtl/igtl_codec.hpp"
 #include "hardware/igtl/igtl_framer.hpp"
 #include "support/test_support.hpp"
+#include "support/verify_ok.hpp"
 
 #include <QElapsedTimer>
 #include <QJsonArray>
@@ -289,11 +290,11 @@ void TstCliIgtl::libraryClientPosesMatchTheSession()
     QVERIFY2(rate > 24, std::to_string(rate).c_str());              // the configured 30 Hz, less what load costs
     QVERIFY(types["STATUS"] + 1 >= static_cast<int>(poses.size())); // RigState with each pose (the last tick cut)
 
-    const ns::SessionReader reader(session.toStdString());
+    const ns::SessionReader reader = ns::test::valueOf(ns::SessionReader::open(session.toStdString()));
     double worstMm = 0, worstDeg = 0, largestTilt = 0;
     int matched = 0;
     for (const LibraryPose& p : poses) {
-        const auto samples = reader.samples(p.time - 0.002, p.time + 0.002);
+        const auto samples = ns::test::valueOf(reader.samples(p.time - 0.002, p.time + 0.002));
         const auto it = std::find_if(samples.begin(), samples.end(),
                                      [&](const ns::ControlSample& x) { return std::abs(x.time - p.time) < 1e-6; });
         if (it == samples.end()) continue;

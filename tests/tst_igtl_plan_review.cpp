@@ -148,7 +148,7 @@ bool sameCommand(const ControlSample& a, const ControlSample& b)
 std::vector<std::string> navigationNotes(const std::string& session)
 {
     std::vector<std::string> out;
-    const SessionReader reader(session);
+    const SessionReader reader = test::valueOf(SessionReader::open(session));
     for (const SessionEvent& e : reader.events())
         if (e.kind == SessionEventKind::Note && std::string(e.reason).rfind("navigation link ", 0) == 0)
             out.emplace_back(e.reason);
@@ -328,8 +328,8 @@ void TstIgtlPlanReview::rejectedThenStale()
     ui::ReportOptions ro;
     ro.pdfPath = dir_.filePath("reject.pdf");
     {
-        const SessionReader reader(session);
-        QVERIFY(ui::writeSessionReport(reader, ro) >= 3);
+        const SessionReader reader = test::valueOf(SessionReader::open(session));
+        QVERIFY(test::valueOf(ui::writeSessionReport(reader, ro)) >= 3);
     }
     QProcess pdf;
     pdf.start("pdftotext", {ro.pdfPath, "-"});

@@ -9,6 +9,7 @@
 #include "core/session/session_summary.hpp"
 #include "support/scripted_session.hpp"
 #include "support/test_support.hpp"
+#include "support/verify_ok.hpp"
 #include "ui/report/config_table.hpp"
 #include "ui/report/data.hpp"
 #include "ui/report/writer.hpp"
@@ -81,10 +82,10 @@ private slots:
 
     void reductionOfARecordedSession()
     {
-        SessionReader reader(path_);
-        const SessionSummary sum = summarizeSession(reader);
+        SessionReader reader = test::valueOf(SessionReader::open(path_));
+        const SessionSummary sum = test::valueOf(summarizeSession(reader));
         QCOMPARE(sum.passes.size(), std::size_t(2));
-        const ui::report::Series s = ui::report::collect(reader, sum.passes);
+        const ui::report::Series s = test::valueOf(ui::report::collect(reader, sum.passes));
         // Every sample in exactly one force column; the envelope holds the recorded extremes.
         std::size_t n = 0;
         double rawMax = 0;

@@ -7,6 +7,7 @@
 #include "core/session/session_reader.hpp"
 #include "core/session/synthetic_session.hpp"
 #include "support/test_rings.hpp"
+#include "support/verify_ok.hpp"
 
 #include <QTemporaryDir>
 #include <QtTest>
@@ -74,7 +75,7 @@ constexpr const char* kSharedEnv = "NS_SESSION_CRASH_SHARED"; // the progress fi
     o.path = path;
     o.configJson = "{}";
     Recorder rec(o, sampleSource, &eventSource);
-    rec.start();
+    test::require(rec.start());
     shared->recording.store(1);
     SyntheticProcedure proc(SyntheticOptions{30, 1000, 9});
     const std::int64_t start = monoNs();
@@ -151,9 +152,9 @@ private slots:
         const double killTime = 1e-9 * static_cast<double>(killNs - shared->startNs.load());
         munmap(shared, sizeof(Shared));
 
-        SessionReader r(path);
+        SessionReader r = test::valueOf(SessionReader::open(path));
         QCOMPARE(r.info().endState, std::string("recording")); // the writer never closed it
-        const auto samples = r.samples(-1, 1e9);
+        const auto samples = test::valueOf(r.samples(-1, 1e9));
         QVERIFY(!samples.empty());
         QCOMPARE(samples.front().time, 0.0);
         for (std::size_t i = 1; i < samples.size(); ++i) {

@@ -5,11 +5,11 @@
 #include "core/config/config_secrets.hpp"
 #include "core/session/recorder.hpp"
 #include "core/session/sample_codec.hpp"
-#include "core/session/session_error.hpp"
 #include "core/session/session_reader.hpp"
 #include "core/session/sqlite_db.hpp"
 #include "core/session/synthetic_session.hpp"
 #include "core/text/number_text.hpp"
+#include "support/verify_ok.hpp"
 
 #include <QElapsedTimer>
 #include <QTemporaryDir>
@@ -27,16 +27,6 @@
 using namespace ns;
 
 namespace {
-
-std::string errorOf(const std::function<void()>& f)
-{
-    try {
-        f();
-    } catch (const SessionError& e) {
-        return e.what();
-    }
-    return {};
-}
 
 std::string slurp(const std::string& path)
 {
@@ -122,7 +112,7 @@ private:
         o.nominalRateHz = 1000;
         o.plan = proc.plan();
         Recorder rec(o, source, &source);
-        rec.start();
+        test::require(rec.start());
         while (rec.samplesWritten() < proc.totalSamples() && rec.state() == RecorderState::Recording)
             std::this_thread::sleep_for(std::chrono::milliseconds(2));
         rec.setResult(proc.result());
@@ -143,7 +133,7 @@ private slots:
         // LC_NUMERIC from the environment): strtod stopped at the '.', the plan and result vanished.
         const std::string path = file("locale.nss");
         QCOMPARE(record(path, 2, "{}").state, RecorderState::Stopped);
-        const SessionInfo c = SessionReader(path).info();
+        const SessionInfo c = test::valueOf(SessionReader::open(path)).info();
         QVERIFY(c.plan.valid && c.result.valid);
         {
             NumericLocale de("de_DE.UTF-8");
@@ -151,7 +141,7 @@ private slots:
             char probe[16];
             std::snprintf(probe, sizeof probe, "%.1f", 0.5);
             QCOMPARE(std::string(probe), std::string("0,5")); // the locale is really in force
-            const SessionInfo d = SessionReader(path).info();
+            const SessionInfo d = test::valueOf(SessionReader::open(path)).info();
             QVERIFY(d.plan.valid);
             QVERIFY(d.result.valid);
             QCOMPARE(d.plan.target, c.plan.target);
@@ -161,7 +151,7 @@ private slots:
             // ...and a file written under de_DE reads back in the C locale.
             QCOMPARE(record(file("locale-de.nss"), 1, "{}").state, RecorderState::Stopped);
         }
-        const SessionInfo back = SessionReader(file("locale-de.nss")).info();
+        const SessionInfo back = test::valueOf(SessionReader::open(file("locale-de.nss"))).info();
         QVERIFY(back.plan.valid && back.result.valid);
         QVERIFY(back.plan.targetRadius > 0);
         QCOMPARE(parseDecimal("2,5", -10, 10).has_value(), false);
@@ -177,12 +167,12 @@ private slots:
         const std::string bytes = slurp(path) + slurp(path + "-wal");
         QVERIFY(bytes.find(kPinHash) == std::string::npos);
         QVERIFY(bytes.find(kSalt) == std::string::npos);
-        SessionReader r(path);
+        SessionReader r = test::valueOf(SessionReader::open(path));
         QVERIFY(r.configJson().find("tilt_limit_deg") != std::string::npos); // the rest is kept
         QVERIFY(r.configJson().find("engineer") == std::string::npos);
         // A file of an older recorder that stored them: the reader does not hand them on.
         sqlExec(path, "UPDATE config SET json='" + configWithSecrets() + "' WHERE name='rig'");
-        SessionReader old(path);
+        SessionReader old = test::valueOf(SessionReader::open(path));
         QVERIFY(old.configJson().find(kPinHash) == std::string::npos);
         QVERIFY(old.configJson().find(kSalt) == std::string::npos);
         QVERIFY(old.configJson().find("tilt_limit_deg") != std::string::npos);
@@ -199,14 +189,14 @@ private slots:
         SyntheticProcedure proc;
         SyntheticSource source(proc);
         Recorder rec(o, source, &source);
-        const std::string msg = errorOf([&] { rec.start(); });
+        const std::string msg = test::errorText(rec.start());
         // (The words may come from the JSON reader's own depth limit, issue 14.1: "deep" either way.)
         QVERIFY2(msg.find("deep") != std::string::npos && msg.find("cannot create") != std::string::npos, msg.c_str());
 
         const std::string path = file("deep.nss");
         QCOMPARE(record(path, 1, "{}").state, RecorderState::Stopped);
         sqlExec(path, "UPDATE config SET json='" + deep + "' WHERE name='rig'");
-        SessionReader r(path);
+        SessionReader r = test::valueOf(SessionReader::open(path));
         QVERIFY(r.configJson().empty());
         QVERIFY2(r.configProblem().find("deep") != std::string::npos, r.configProblem().c_str());
         QCOMPARE(r.info().sampleCount, std::uint64_t(1000)); // the recording itself stays readable
@@ -222,7 +212,7 @@ private slots:
             QCOMPARE(record(path, 1, "{}").state, RecorderState::Stopped);
             sqlExec(path, std::string("UPDATE sample_blocks SET t_start=") + value +
                               " WHERE id=(SELECT min(id) FROM sample_blocks)");
-            const std::string msg = errorOf([&] { SessionReader r(path); });
+            const std::string msg = test::errorText(SessionReader::open(path));
             QVERIFY2(msg.find("has the time range") != std::string::npos, msg.c_str());
             QVERIFY2(msg.find("not finite, or beyond 1e+07 s") != std::string::npos, msg.c_str());
         }
@@ -241,7 +231,7 @@ private slots:
                       "DROP TABLE sample_blocks; ALTER TABLE b2 RENAME TO sample_blocks");
         QElapsedTimer t;
         t.start();
-        const std::string msg = errorOf([&] { SessionReader r(path); });
+        const std::string msg = test::errorText(SessionReader::open(path));
         QVERIFY2(msg.find("sample_blocks has no 'id INTEGER PRIMARY KEY'") != std::string::npos, msg.c_str());
         QVERIFY2(t.elapsed() < 5000, std::to_string(t.elapsed()).c_str());
     }
@@ -256,7 +246,7 @@ private slots:
         SyntheticProcedure proc;
         SyntheticSource source(proc);
         Recorder rec(o, source, &source);
-        const std::string msg = errorOf([&] { rec.start(); });
+        const std::string msg = test::errorText(rec.start());
         QVERIFY2(msg.find("not valid UTF-8 in the operator notes (byte 11: '\\xfc')") != std::string::npos,
                  msg.c_str());
         QVERIFY(!std::filesystem::exists(o.path));
@@ -309,11 +299,8 @@ private slots:
             std::thread reader([&] {
                 while (!stop.load()) {
                     if (!std::filesystem::exists(path)) continue;
-                    try {
-                        SessionReader r(path);
-                    } catch (const SessionError& e) {
+                    if (const std::string m = test::errorText(SessionReader::open(path)); !m.empty()) {
                         ++readerRefusals;
-                        const std::string m = e.what();
                         if (m.find("damaged") != std::string::npos) readerProblem = m;
                     }
                 }
@@ -324,7 +311,7 @@ private slots:
             o.path = path;
             o.configJson = configWithSecrets();
             Recorder rec(o, source, &source);
-            const std::string msg = errorOf([&] { rec.start(); });
+            const std::string msg = test::errorText(rec.start());
             while (msg.empty() && rec.samplesWritten() < proc.totalSamples() && rec.state() == RecorderState::Recording)
                 std::this_thread::sleep_for(std::chrono::milliseconds(1));
             std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -353,24 +340,28 @@ private slots:
         o.path = path;
         o.configJson = configWithSecrets();
         Recorder rec(o, paced, &source);
-        QCOMPARE(errorOf([&] { rec.start(); }), std::string());
+        QCOMPARE(test::errorText(rec.start()), std::string());
         int reads = 0;
         int partialBlocksRead = 0;
         std::string problem;
         while (rec.samplesWritten() < proc.totalSamples() && rec.state() == RecorderState::Recording) {
-            try {
-                SessionReader r(path);
+            Result<SessionReader> r = SessionReader::open(path);
+            if (!r) {
+                const std::string m = r.error().message();
+                if (m.find("being created") == std::string::npos) problem = m;
+            } else {
                 std::this_thread::sleep_for(std::chrono::milliseconds(70));
                 std::uint64_t samples = 0;
-                r.forEachBlock([&](std::span<const ControlSample> b) {
+                const Status read = r->forEachBlock([&](std::span<const ControlSample> b) {
                     samples += b.size();
                     if (b.size() < o.blockSamples) ++partialBlocksRead;
                 });
-                QCOMPARE(samples, r.info().sampleCount);
-                ++reads;
-            } catch (const SessionError& e) {
-                const std::string m = e.what();
-                if (m.find("being created") == std::string::npos) problem = m;
+                if (!read) {
+                    problem = read.error().message();
+                } else {
+                    QCOMPARE(samples, r->info().sampleCount);
+                    ++reads;
+                }
             }
             if (!problem.empty()) break;
         }

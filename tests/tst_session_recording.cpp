@@ -2,15 +2,17 @@
 // turning into a visible fault, and the refusal of newer schemas, foreign and damaged files.
 #include "core/rt/spsc_ring.hpp"
 #include "core/session/recorder.hpp"
+#include "core/session/replay_cursor.hpp"
 #include "core/session/sample_codec.hpp"
-#include "core/session/session_error.hpp"
 #include "core/session/session_notes.hpp"
 #include "core/session/session_reader.hpp"
 #include "core/session/session_schema.hpp"
+#include "core/session/session_summary.hpp"
 #include "core/session/sqlite_db.hpp"
 #include "core/session/synthetic_session.hpp"
 #include "core/session/tee_source.hpp"
 #include "support/test_rings.hpp"
+#include "support/verify_ok.hpp"
 
 #include <QTemporaryDir>
 #include <QtTest>
@@ -24,16 +26,6 @@
 using namespace ns;
 
 namespace {
-
-std::string errorOf(const std::function<void()>& f)
-{
-    try {
-        f();
-    } catch (const SessionError& e) {
-        return e.what();
-    }
-    return {};
-}
 
 bool sameWithinQuantum(const ControlSample& a, const ControlSample& b, std::string& why)
 {
@@ -68,7 +60,7 @@ private:
         o.operatorNotes = notes;
         o.plan = proc.plan();
         Recorder rec(o, source, &source);
-        rec.start();
+        test::require(rec.start());
         // The generator belongs to the recorder thread now: watch the recorder's atomic count.
         while (rec.samplesWritten() < proc.totalSamples() && rec.state() == RecorderState::Recording)
             std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -156,7 +148,7 @@ private slots:
         QCOMPARE(st.samplesWritten, std::uint64_t(5000));
         QCOMPARE(st.samplesDiscarded, std::uint64_t(0));
 
-        SessionReader r(path);
+        SessionReader r = test::valueOf(SessionReader::open(path));
         const SessionInfo& info = r.info();
         QCOMPARE(info.sampleCount, std::uint64_t(5000));
         QCOMPARE(info.blockCount, std::uint64_t(50));
@@ -176,7 +168,7 @@ private slots:
         std::vector<ControlSample> expected;
         for (int i = 0; i < 5000; ++i)
             expected.push_back(again.next());
-        const auto all = r.samples(-1, 1e9);
+        const auto all = test::valueOf(r.samples(-1, 1e9));
         QCOMPARE(all.size(), expected.size());
         for (std::size_t i = 0; i < all.size(); ++i) {
             std::string why;
@@ -262,13 +254,13 @@ private slots:
     {
         const std::string path = file("range.nss");
         recordSynthetic(path, 3);
-        SessionReader r(path);
-        const auto part = r.samples(1.2345, 1.5);
+        SessionReader r = test::valueOf(SessionReader::open(path));
+        const auto part = test::valueOf(r.samples(1.2345, 1.5));
         QVERIFY(part.size() >= 260 && part.size() <= 266);
         QVERIFY(part.front().time >= 1.2345 && part.back().time <= 1.5);
         for (std::size_t i = 1; i < part.size(); ++i)
             QVERIFY(part[i].time > part[i - 1].time);
-        QVERIFY(r.samples(5, 6).empty());
+        QVERIFY(test::valueOf(r.samples(5, 6)).empty());
         QCOMPARE(r.blockAt(0.5), std::size_t(4));
         QCOMPARE(r.blockAt(-1), std::size_t(0));
     }
@@ -281,7 +273,7 @@ private slots:
         o.path = path;
         o.configJson = "{}";
         Recorder rec(o, *rings, rings.get());
-        rec.start();
+        test::require(rec.start());
         SyntheticProcedure proc(SyntheticOptions{1, 1000, 1});
         for (int i = 0; i < 300; ++i)
             QVERIFY(rings->samples.push(proc.next()));
@@ -294,7 +286,7 @@ private slots:
         rec.setResult(SessionResult{true, true, 0.0012, 0.039});
         rec.stop();
         QCOMPARE(rec.status().samplesWritten, std::uint64_t(300));
-        SessionReader r(path);
+        SessionReader r = test::valueOf(SessionReader::open(path));
         QCOMPARE(r.info().operatorNotes, std::string("changed later"));
         QVERIFY(r.info().result.targetReached);
         QCOMPARE(r.info().result.tipToTargetDistance, 0.0012);
@@ -318,7 +310,7 @@ private slots:
         o.path = path;
         o.configJson = "{}";
         Recorder rec(o, tee, &teeEvents);
-        rec.start();
+        test::require(rec.start());
         SyntheticProcedure proc(SyntheticOptions{6, 1000, 2});
         std::vector<ControlSample> pushed;
         std::array<SessionEvent, 16> ev;
@@ -342,7 +334,7 @@ private slots:
         QCOMPARE(display->popBatch(copies.data(), copies.size()), std::size_t(256));
         for (std::size_t i = 0; i < 256; ++i)
             QCOMPARE(copies[i].time, pushed[i].time);
-        SessionReader r(path);
+        SessionReader r = test::valueOf(SessionReader::open(path));
         QCOMPARE(r.info().sampleCount, std::uint64_t(pushed.size()));
     }
 
@@ -356,7 +348,7 @@ private slots:
         o.maxPageCount = 24; // ~96 kB: a few dozen blocks, then SQLITE_FULL
         o.zlibLevel = 1;
         Recorder rec(o, *rings, rings.get());
-        rec.start();
+        test::require(rec.start());
         QCOMPARE(rec.state(), RecorderState::Recording);
         SyntheticProcedure proc(SyntheticOptions{30, 1000, 5});
         constexpr int kTotal = 20000;
@@ -378,10 +370,10 @@ private slots:
         QVERIFY(st.samplesDiscarded > 0);
         QCOMPARE(st.samplesWritten + st.samplesDiscarded, std::uint64_t(kTotal));
         // What was committed before the fault is readable and continuous.
-        SessionReader r(path);
+        SessionReader r = test::valueOf(SessionReader::open(path));
         QCOMPARE(r.info().sampleCount, st.samplesWritten);
         QCOMPARE(r.info().endState, std::string("recording"));
-        const auto all = r.samples(-1, 1e9);
+        const auto all = test::valueOf(r.samples(-1, 1e9));
         for (std::size_t i = 1; i < all.size(); ++i)
             QVERIFY(all[i].time - all[i - 1].time < 0.0011 + 0.005);
     }
@@ -395,10 +387,74 @@ private slots:
             QCOMPARE(db.open(path, SQLITE_OPEN_READWRITE), SQLITE_OK);
             QCOMPARE(db.exec("PRAGMA user_version=2; UPDATE meta SET value='2' WHERE key='schema_version'"), SQLITE_OK);
         }
-        const std::string msg = errorOf([&] { SessionReader r(path); });
+        const std::string msg = test::errorText(SessionReader::open(path));
         QVERIFY2(msg.find("schema version 2") != std::string::npos && msg.find("newer") != std::string::npos,
                  msg.c_str());
         QVERIFY2(msg.find(path) != std::string::npos, msg.c_str());
+    }
+
+    void damagedBlockIsTheErrorOfEveryReadThatMeetsIt()
+    {
+        // A file that opens (its index is sound) with one block whose data does not inflate: each
+        // read that reaches the block returns the reader's Error naming the file and the block;
+        // the cursor shows nothing there and says why, and reads the sound blocks around it.
+        const std::string path = file("damaged-block.nss");
+        recordSynthetic(path, 1);
+        std::int64_t damagedId = 0;
+        {
+            sql::Db db;
+            QCOMPARE(db.open(path, SQLITE_OPEN_READWRITE), SQLITE_OK);
+            damagedId = db.queryInt("SELECT id FROM sample_blocks ORDER BY id LIMIT 1 OFFSET 4");
+            QCOMPARE(db.exec("UPDATE sample_blocks SET data = x'4e5342010400000000000000' WHERE id = " +
+                             std::to_string(damagedId)),
+                     SQLITE_OK);
+        }
+        const SessionReader r = test::valueOf(SessionReader::open(path));
+        const std::string block = path + ": damaged session file: sample block " + std::to_string(damagedId) + ": ";
+        QVERIFY(r.blocks().size() > 6);
+        std::vector<ControlSample> out(3);
+        const Status read = r.readBlock(4, out);
+        QVERIFY(!read);
+        QVERIFY2(read.error().message().rfind(block, 0) == 0, read.error().message().c_str());
+        QCOMPARE(read.error().what, path);
+        QCOMPARE(out.size(), std::size_t(3)); // nothing appended
+        NS_VERIFY_OK(r.readBlock(5, out));
+        QCOMPARE(out.size(), std::size_t(3) + r.blocks()[5].count);
+        QCOMPARE(test::errorText(r.readBlock(r.blocks().size(), out)),
+                 path + ": sample block index " + std::to_string(r.blocks().size()) + " out of range");
+
+        std::size_t blocksSeen = 0;
+        const Status all = r.forEachBlock([&](std::span<const ControlSample>) { ++blocksSeen; });
+        QCOMPARE(all.error().message(), read.error().message());
+        QCOMPARE(blocksSeen, std::size_t(4)); // stopped at the damaged block
+        const double inDamaged = 0.5 * (r.blocks()[4].tStart + r.blocks()[4].tEnd);
+        QCOMPARE(test::errorText(r.samples(r.blocks()[3].tStart, inDamaged)), read.error().message());
+        NS_VERIFY_OK(r.samples(r.blocks()[0].tStart, r.blocks()[3].tEnd));
+        QVERIFY(test::errorText(summarizeSession(r)) == read.error().message());
+        QVERIFY(r.verify().find(read.error().message()) != std::string::npos);
+
+        ReplayCursor cursor(r);
+        NS_VERIFY_OK(cursor.blockStatus());
+        cursor.seek(inDamaged);
+        QCOMPARE(cursor.blockStatus().error().message(), read.error().message());
+        QCOMPARE(cursor.current().time, 0.0); // the neutral sample: nothing from the damaged block
+        cursor.seek(r.blocks()[6].tStart);
+        NS_VERIFY_OK(cursor.blockStatus());
+        QVERIFY(std::abs(cursor.current().time - r.blocks()[6].tStart) < 1e-6);
+    }
+
+    void recorderStartedTwiceSaysSo()
+    {
+        const std::string path = file("twice.nss");
+        SyntheticProcedure proc(SyntheticOptions{0.05, 1000, 7});
+        SyntheticSource source(proc, 250);
+        RecorderOptions o;
+        o.path = path;
+        Recorder rec(o, source, &source);
+        NS_VERIFY_OK(rec.start());
+        QCOMPARE(test::errorText(rec.start()), std::string("recorder already started"));
+        rec.stop();
+        QCOMPARE(rec.state(), RecorderState::Stopped);
     }
 
     void garbageAndForeignFilesAreRefused()
@@ -412,7 +468,7 @@ private slots:
                 out.put(static_cast<char>(x >> 24));
             }
         }
-        std::string msg = errorOf([&] { SessionReader r(garbage); });
+        std::string msg = test::errorText(SessionReader::open(garbage));
         QVERIFY2(msg.find("not a NeedleSteer session file") != std::string::npos, msg.c_str());
 
         const std::string foreign = file("foreign.db");
@@ -421,10 +477,10 @@ private slots:
             QCOMPARE(db.open(foreign, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE), SQLITE_OK);
             QCOMPARE(db.exec("CREATE TABLE t(x); INSERT INTO t VALUES(1)"), SQLITE_OK);
         }
-        msg = errorOf([&] { SessionReader r(foreign); });
+        msg = test::errorText(SessionReader::open(foreign));
         QVERIFY2(msg.find("application id") != std::string::npos, msg.c_str());
 
-        msg = errorOf([&] { SessionReader r(file("absent.nss")); });
+        msg = test::errorText(SessionReader::open(file("absent.nss")));
         QVERIFY2(msg.find("no such session file") != std::string::npos, msg.c_str());
 
         // A session cut in half: refused at open, or its damage reported by verify().
@@ -433,13 +489,11 @@ private slots:
         const auto size = std::filesystem::file_size(cut);
         std::filesystem::resize_file(cut, size / 2);
         bool refused = false;
-        try {
-            SessionReader r(cut);
-            const std::string problems = r.verify();
-            refused = !problems.empty();
-        } catch (const SessionError& e) {
-            refused = std::string(e.what()).find("damaged") != std::string::npos;
-            QVERIFY2(refused, e.what());
+        if (const Result<SessionReader> r = SessionReader::open(cut); r) {
+            refused = !r->verify().empty();
+        } else {
+            refused = r.error().message().find("damaged") != std::string::npos;
+            QVERIFY2(refused, r.error().message().c_str());
         }
         QVERIFY(refused);
     }
@@ -453,10 +507,10 @@ private slots:
         RecorderOptions o;
         o.path = path;
         Recorder rec(o, source, &source);
-        const std::string msg = errorOf([&] { rec.start(); });
+        const std::string msg = test::errorText(rec.start());
         QVERIFY2(msg.find("refusing to overwrite") != std::string::npos, msg.c_str());
         QCOMPARE(rec.state(), RecorderState::Idle);
-        QCOMPARE(SessionReader(path).info().sampleCount, std::uint64_t(1000));
+        QCOMPARE(test::valueOf(SessionReader::open(path)).info().sampleCount, std::uint64_t(1000));
     }
 };
 

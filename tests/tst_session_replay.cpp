@@ -4,6 +4,7 @@
 #include "core/session/replay_cursor.hpp"
 #include "core/session/session_reader.hpp"
 #include "core/session/synthetic_session.hpp"
+#include "support/verify_ok.hpp"
 
 #include <QTemporaryDir>
 #include <QtTest>
@@ -28,7 +29,7 @@ private slots:
         o.path = path_;
         o.configJson = "{}";
         Recorder rec(o, source, &source);
-        rec.start();
+        test::require(rec.start());
         // The generator belongs to the recorder thread now: watch the recorder's atomic count.
         while (rec.samplesWritten() < proc.totalSamples() && rec.state() == RecorderState::Recording)
             std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -41,7 +42,7 @@ private slots:
 
     void startsPausedAtTheFirstSample()
     {
-        SessionReader r(path_);
+        SessionReader r = test::valueOf(SessionReader::open(path_));
         ReplayCursor c(r);
         QVERIFY(!c.playing());
         QCOMPARE(c.time(), r.info().firstSampleTime);
@@ -54,7 +55,7 @@ private slots:
 
     void seekGivesTheSampleInForce()
     {
-        SessionReader r(path_);
+        SessionReader r = test::valueOf(SessionReader::open(path_));
         ReplayCursor c(r);
         for (double t : {4.2, 0.05, 9.5, 3.0001, 7.77}) {
             c.seek(t);
@@ -81,7 +82,7 @@ private slots:
 
     void playAdvancesBySpeedAndStopsAtTheEnd()
     {
-        SessionReader r(path_);
+        SessionReader r = test::valueOf(SessionReader::open(path_));
         ReplayCursor c(r);
         c.seek(2.0);
         c.tick(0.5); // paused: no motion

@@ -5,11 +5,11 @@
 // faults, malformed frames counted and ignored, and a damaged trace refused naming file and line.
 #include "core/session/recorder.hpp"
 #include "core/session/ring_source.hpp"
-#include "core/session/session_error.hpp"
 #include "core/session/session_reader.hpp"
 #include "hardware/rig/trace_session.hpp"
 #include "hardware/sim/sim_stack.hpp"
 #include "support/test_support.hpp"
+#include "support/verify_ok.hpp"
 
 #include <QTemporaryDir>
 #include <QtTest>
@@ -88,7 +88,7 @@ Run runStack(const std::string& dir, double seconds, std::vector<std::pair<std::
     ro.configJson = config.dump(2);
     ro.nominalRateHz = 1.0 / stack.period();
     Recorder recorder(ro, samples, &events);
-    recorder.start();
+    test::require(recorder.start());
     stack.start();
     stack.loop().join();
     recorder.stop();
@@ -101,11 +101,12 @@ Run runStack(const std::string& dir, double seconds, std::vector<std::pair<std::
 
 std::vector<ControlSample> allSamples(const std::string& path)
 {
-    SessionReader reader(path);
-    return reader.samples(-1e9, 1e9);
+    SessionReader reader = test::valueOf(SessionReader::open(path));
+    return test::valueOf(reader.samples(-1e9, 1e9));
 }
 
-rig::TraceRebuildReport rebuild(const std::vector<std::string>& traces, const std::string& out, bool marks = true)
+Result<rig::TraceRebuildReport> tryRebuild(const std::vector<std::string>& traces, const std::string& out,
+                                           bool marks = true)
 {
     rig::TraceSessionOptions o;
     o.useDirectionMarks = marks;
@@ -113,6 +114,12 @@ rig::TraceRebuildReport rebuild(const std::vector<std::string>& traces, const st
     o.overwrite = true;
     o.configText = defaultConfig().dump(2);
     return rig::rebuildSessionFromTraces(traces, defaultConfig(), o);
+}
+
+/// A rebuild the test needs to go on (fails the test with the error otherwise).
+rig::TraceRebuildReport rebuild(const std::vector<std::string>& traces, const std::string& out, bool marks = true)
+{
+    return test::valueOf(tryRebuild(traces, out, marks));
 }
 
 bool hasEvent(const std::vector<SessionEvent>& events, SessionEventKind kind, const std::string& text,
@@ -228,7 +235,7 @@ private slots:
 
     void bootEventsAndCountsAreReported()
     {
-        SessionReader reader(rebuilt_);
+        SessionReader reader = test::valueOf(SessionReader::open(rebuilt_));
         const auto& ev = reader.events();
         QVERIFY(hasEvent(ev, SessionEventKind::Note, "boot-up of node 0x11 (slave-leg-1)"));
         QVERIFY(hasEvent(ev, SessionEventKind::Note, "(slave-leg-1): NMT pre-operational -> operational"));
@@ -257,7 +264,7 @@ private slots:
         const auto rep = rebuild({r.trace, r.slaveTrace}, out);
         QVERIFY(rep.emcyFrames >= 1);
         QVERIFY(rep.heartbeatLosses >= 1);
-        SessionReader reb(out);
+        SessionReader reb = test::valueOf(SessionReader::open(out));
         double tEmcy = -1, tHb = -1, tState = -1;
         QVERIFY(hasEvent(reb.events(), SessionEventKind::Fault, "EMCY from node 0x12 (slave-leg-2): 0x", &tEmcy));
         QVERIFY(hasEvent(reb.events(), SessionEventKind::Note, "(slave-leg-2): CiA 402 operation-enabled -> fault",
@@ -285,7 +292,7 @@ private slots:
         }
         QVERIFY2(std::abs(tRecFault - tEmcy) <= 0.003,
                  (std::to_string(tRecFault) + " vs " + std::to_string(tEmcy)).c_str());
-        SessionReader recReader(r.session);
+        SessionReader recReader = test::valueOf(SessionReader::open(r.session));
         double tRecHb = -1;
         for (const auto& e : recReader.events()) {
             const std::string s = e.reason;
@@ -325,7 +332,7 @@ private slots:
         QCOMPARE(a.size(), b.size());
         for (std::size_t i = 0; i < a.size(); ++i)
             QVERIFY(a[i].legLength == b[i].legLength && a[i].legLength[1] == b[i].legLength[1]);
-        SessionReader reader(out);
+        SessionReader reader = test::valueOf(SessionReader::open(out));
         QVERIFY(hasEvent(reader.events(), SessionEventKind::Note,
                          std::to_string(inserted) + " malformed frames (wrong-dlc"));
     }
@@ -390,23 +397,16 @@ private slots:
             if (n == 1234) line = "(1797109296.645040) vcan-master 7G1#00 R";
         });
         const std::string out = dir_.path().toStdString() + "/R.damaged.db";
-        std::string what;
-        try {
-            rebuild({damaged, clean_.slaveTrace}, out);
-        } catch (const rig::TraceUnreadable& e) {
-            what = e.what();
-        }
+        const Result<rig::TraceRebuildReport> unreadable = tryRebuild({damaged, clean_.slaveTrace}, out);
+        QVERIFY(!unreadable);
+        QCOMPARE(unreadable.error().what, std::string(rig::kUnreadableTrace));
+        const std::string& what = unreadable.error().why;
         QVERIFY2(what.find(damaged + ": line 1234: ") == 0, what.c_str());
         QVERIFY2(what.find("7G1") != std::string::npos, what.c_str());
         QVERIFY(!std::filesystem::exists(out)); // no half-written session left behind
         // A missing file is refused before anything is created.
-        bool refused = false;
-        try {
-            rebuild({dir_.path().toStdString() + "/nothing.log"}, out);
-        } catch (const std::runtime_error& e) {
-            refused = std::string(e.what()).find("nothing.log: cannot open the trace") != std::string::npos;
-        }
-        QVERIFY(refused);
+        const std::string missing = test::errorText(tryRebuild({dir_.path().toStdString() + "/nothing.log"}, out));
+        QVERIFY2(missing.find("nothing.log: cannot open the trace") != std::string::npos, missing.c_str());
         QVERIFY(!std::filesystem::exists(out));
     }
 

@@ -14,6 +14,7 @@
 #include "core/config/json_reader.hpp"
 #include "core/session/session_reader.hpp"
 #include "support/test_support.hpp"
+#include "support/verify_ok.hpp"
 #include "ui/force_plot.hpp"
 #include "ui/main_window.hpp"
 #include "ui/status_panel.hpp"
@@ -93,7 +94,7 @@ private slots:
         runtime.stop();
         QVERIFY(!runtime.recording());
 
-        SessionReader r(o.session.path);
+        SessionReader r = test::valueOf(SessionReader::open(o.session.path));
         const SessionInfo& info = r.info();
         QCOMPARE(info.endState, std::string("closed"));
         QVERIFY(info.sampleCount >= drained);
@@ -113,7 +114,7 @@ private slots:
         QVERIFY(!info.result.targetReached);
         QVERIFY(std::abs(info.result.tipToTargetDistance - target.norm()) < 0.002); // the needle never went in
         // Every cycle is there once, in order: consecutive times one period apart.
-        const auto samples = r.samples(info.firstSampleTime, info.lastSampleTime);
+        const auto samples = test::valueOf(r.samples(info.firstSampleTime, info.lastSampleTime));
         QCOMPARE(samples.size(), static_cast<std::size_t>(info.sampleCount));
         for (std::size_t i = 1; i < samples.size(); ++i)
             QVERIFY(samples[i].time > samples[i - 1].time);
@@ -126,7 +127,7 @@ private slots:
             return e.kind == SessionEventKind::StateTransition && static_cast<SafetyState>(e.to) == SafetyState::Ready;
         }));
         // And the console replays it: the end of the recording is the state the run ended in.
-        ReplayController replay(o.session.path);
+        ReplayController replay(test::valueOf(SessionReader::open(o.session.path)));
         replay.seek(replay.endTime());
         QCOMPARE(int(replay.viewState().procedure.current), int(last.step));
         QCOMPARE(int(replay.viewState().status.state),
@@ -152,7 +153,7 @@ private slots:
         QTRY_VERIFY_WITH_TIMEOUT(runtime.controller()->samplesDrained() > 200, 15000);
         runtime.stop();
         for (const std::string& p : {o.session.path, second}) {
-            SessionReader r(p);
+            SessionReader r = test::valueOf(SessionReader::open(p));
             QCOMPARE(r.info().endState, std::string("closed"));
             QVERIFY(r.info().sampleCount > 100);
         }
@@ -188,7 +189,7 @@ private slots:
         QCOMPARE(c->snapshot().samplesDropped, std::uint64_t(0));
         runtime.stop();
         // What was committed before the fault is readable.
-        SessionReader r(o.session.path);
+        SessionReader r = test::valueOf(SessionReader::open(o.session.path));
         QVERIFY(r.info().sampleCount > 0);
         QVERIFY(!r.configJson().empty());
     }

@@ -10,6 +10,7 @@
 #include "core/session/recorder.hpp"
 #include "core/session/synthetic_session.hpp"
 #include "support/test_support.hpp"
+#include "support/verify_ok.hpp"
 #include "ui/force_plot.hpp"
 #include "ui/main_window.hpp"
 #include "ui/procedure_panel.hpp"
@@ -70,12 +71,12 @@ private slots:
         o.configJson = text;
         o.plan = proc.plan();
         Recorder rec(o, source, &source);
-        rec.start();
+        test::require(rec.start());
         while (rec.samplesWritten() < proc.totalSamples() && rec.state() == RecorderState::Recording)
             std::this_thread::sleep_for(std::chrono::milliseconds(2));
         rec.stop();
         QCOMPARE(int(rec.state()), int(RecorderState::Stopped));
-        SessionReader r(path_);
+        SessionReader r = test::valueOf(SessionReader::open(path_));
         events_ = r.events();
     }
 
@@ -89,7 +90,7 @@ private slots:
         MainWindow window(g, nullptr, false);
         window.resize(1280, 800);
         double wall = 0;
-        ReplayController replay(path_);
+        ReplayController replay(test::valueOf(SessionReader::open(path_)));
         replay.setClock([&wall] { return wall; });
         replay.attach(&window);
         auto* bar = new QToolBar(&window);

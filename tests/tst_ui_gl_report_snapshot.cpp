@@ -8,6 +8,7 @@
 #include "core/session/synthetic_session.hpp"
 #include "support/scripted_session.hpp"
 #include "support/test_support.hpp"
+#include "support/verify_ok.hpp"
 #include "ui/report/writer.hpp"
 #include "ui/report_snapshot.hpp"
 #include "ui/slave_scene.hpp"
@@ -76,7 +77,7 @@ private slots:
         o.configJson = test::readFile(test::resourcePath("config/default-rig.json"));
         o.plan = proc.plan();
         Recorder rec(o, source, &source);
-        rec.start();
+        test::require(rec.start());
         while (rec.samplesWritten() < proc.totalSamples() && rec.state() == RecorderState::Recording)
             std::this_thread::sleep_for(std::chrono::milliseconds(2));
         rec.setResult(proc.result());
@@ -88,8 +89,8 @@ private slots:
     {
         const QString why = ui::offscreenGlUnavailableReason();
         QVERIFY2(why.isEmpty(), qPrintable(why)); // this test runs under xvfb-run
-        SessionReader reader(session_);
-        const std::vector<ui::SnapshotResult> shots = ui::renderPassSnapshots(reader, 900, 600);
+        SessionReader reader = test::valueOf(SessionReader::open(session_));
+        const std::vector<ui::SnapshotResult> shots = test::valueOf(ui::renderPassSnapshots(reader, 900, 600));
         QCOMPARE(shots.size(), std::size_t(1));
         const ui::SnapshotResult& shot = shots[0];
         QVERIFY2(shot.unavailable.isEmpty(), qPrintable(shot.unavailable));
@@ -118,13 +119,13 @@ private slots:
 
     void reportCarriesTheSnapshotAndItsCaption()
     {
-        SessionReader reader(session_);
-        const ui::SnapshotResult shot = ui::renderPassSnapshots(reader).at(0);
+        SessionReader reader = test::valueOf(SessionReader::open(session_));
+        const ui::SnapshotResult shot = test::valueOf(ui::renderPassSnapshots(reader)).at(0);
         QVERIFY2(!shot.image.isNull(), qPrintable(shot.unavailable));
         ui::ReportOptions ro;
         ro.pdfPath = dir_.filePath("with-snapshot.pdf");
         ro.passSnapshots.push_back({shot.image, shot.caption, {}});
-        QVERIFY(ui::writeSessionReport(reader, ro) >= 3);
+        QVERIFY(test::valueOf(ui::writeSessionReport(reader, ro)) >= 3);
         bool ok = false;
         const QString text = run("pdftotext", {ro.pdfPath, "-"}, &ok).simplified();
         QVERIFY2(ok, "pdftotext failed");
@@ -155,8 +156,8 @@ private slots:
         const QByteArray display = qgetenv("DISPLAY");
         qunsetenv("DISPLAY");
         const QString why = ui::offscreenGlUnavailableReason();
-        SessionReader reader(session_);
-        const ui::SnapshotResult shot = ui::renderPassSnapshots(reader).at(0);
+        SessionReader reader = test::valueOf(SessionReader::open(session_));
+        const ui::SnapshotResult shot = test::valueOf(ui::renderPassSnapshots(reader)).at(0);
         qputenv("DISPLAY", display);
         QVERIFY(why.contains("DISPLAY is not set"));
         QVERIFY(shot.image.isNull());
@@ -164,7 +165,7 @@ private slots:
         ui::ReportOptions ro;
         ro.pdfPath = dir_.filePath("without-snapshot.pdf");
         ro.snapshotUnavailable = shot.unavailable;
-        QVERIFY(ui::writeSessionReport(reader, ro) >= 3);
+        QVERIFY(test::valueOf(ui::writeSessionReport(reader, ro)) >= 3);
         bool ok = false;
         const QString text = run("pdftotext", {ro.pdfPath, "-"}, &ok).simplified();
         QVERIFY(ok);
@@ -187,9 +188,9 @@ private slots:
                     {{-0.006, 0.004, -0.035}, {0.002, 0.002, 0}, 0.030, true}};
         const std::string path = dir_.filePath("passes.nss").toStdString();
         QVERIFY(test::writeScriptedSession(s, path, test::readFile(test::resourcePath("config/default-rig.json"))));
-        SessionReader reader(path);
-        const SessionSummary sum = summarizeSession(reader);
-        const std::vector<ui::SnapshotResult> shots = ui::renderPassSnapshots(reader, 600, 400);
+        SessionReader reader = test::valueOf(SessionReader::open(path));
+        const SessionSummary sum = test::valueOf(summarizeSession(reader));
+        const std::vector<ui::SnapshotResult> shots = test::valueOf(ui::renderPassSnapshots(reader, 600, 400));
         QCOMPARE(shots.size(), std::size_t(2));
         for (std::size_t i = 0; i < 2; ++i) {
             QVERIFY2(!shots[i].image.isNull(), qPrintable(shots[i].unavailable));
@@ -209,7 +210,7 @@ private slots:
             InsertionPass after = p;
             after.deepest.sample = s.samples.back();
             after.deepest.sample.needleDepth = 1e-9;
-            const ui::SnapshotResult out = ui::renderPassSnapshot(reader, after, 600, 400);
+            const ui::SnapshotResult out = test::valueOf(ui::renderPassSnapshot(reader, after, 600, 400));
             QVERIFY2(!out.image.isNull(), qPrintable(out.unavailable));
             int differing = 0;
             for (int y = 0; y < 400; y += 2)

@@ -13,6 +13,7 @@
 #include "core/session/recorder.hpp"
 #include "core/session/synthetic_session.hpp"
 #include "support/scripted_session.hpp"
+#include "support/verify_ok.hpp"
 #include "ui/replay_events.hpp"
 
 #include <QLabel>
@@ -52,7 +53,7 @@ private:
     }
     std::unique_ptr<ReplayController> open()
     {
-        auto c = std::make_unique<ReplayController>(path_);
+        auto c = std::make_unique<ReplayController>(test::valueOf(SessionReader::open(path_)));
         c->setClock([this] { return wall_; });
         return c;
     }
@@ -81,7 +82,7 @@ private slots:
         o.configJson = text.str();
         o.plan = proc.plan();
         Recorder rec(o, source, &source);
-        rec.start();
+        test::require(rec.start());
         while (rec.samplesWritten() < proc.totalSamples() && rec.state() == RecorderState::Recording)
             std::this_thread::sleep_for(std::chrono::milliseconds(2));
         rec.stop();
@@ -295,7 +296,7 @@ private slots:
     // The plan is drawn from the time it was set, and the second plan replaces the first then.
     void planAppearsWhenItWasSet()
     {
-        ReplayController c(scripted_);
+        ReplayController c(test::valueOf(SessionReader::open(scripted_)));
         c.setClock([this] { return wall_; });
         const double set1 = script_.planTimes[0], set2 = script_.planTimes[1];
         c.seek(set1 - 0.05);
@@ -314,7 +315,7 @@ private slots:
     // Previous / next event say which event they went to, on the bar and in the list.
     void stepsSayWhichEvent()
     {
-        ReplayController c(scripted_);
+        ReplayController c(test::valueOf(SessionReader::open(scripted_)));
         c.setClock([this] { return wall_; });
         ReplayBar bar(c);
         ReplayPanel panel(c);
@@ -338,7 +339,7 @@ private slots:
     // A click on a row of the event list seeks to that event; the notes are shown.
     void eventListSeeksAndNotesAreShown()
     {
-        ReplayController c(scripted_);
+        ReplayController c(test::valueOf(SessionReader::open(scripted_)));
         c.setClock([this] { return wall_; });
         ReplayPanel panel(c);
         panel.resize(500, 300);
@@ -361,7 +362,7 @@ private slots:
     // The seek bar marks faults, punctures and steps at their times, in their colours.
     void seekBarCarriesTheMarkers()
     {
-        ReplayController c(path_);
+        ReplayController c(test::valueOf(SessionReader::open(path_)));
         c.setClock([this] { return wall_; });
         ReplayBar bar(c);
         bar.resize(900, 60);

@@ -7,6 +7,7 @@
 #include "core/session/session_summary.hpp"
 #include "core/session/synthetic_session.hpp"
 #include "support/scripted_session.hpp"
+#include "support/verify_ok.hpp"
 #include "ui/report/writer.hpp"
 
 #include <QImage>
@@ -58,7 +59,7 @@ private slots:
         o.operatorNotes = "Phantom trial 3, operator A.";
         o.plan = proc.plan();
         Recorder rec(o, source, &source);
-        rec.start();
+        test::require(rec.start());
         // The generator belongs to the recorder thread now: watch the recorder's atomic count.
         while (rec.samplesWritten() < proc.totalSamples() && rec.state() == RecorderState::Recording)
             std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -70,10 +71,10 @@ private slots:
 
     void reportHasPagesHeadingsAndNumbers()
     {
-        SessionReader reader(session_);
+        SessionReader reader = test::valueOf(SessionReader::open(session_));
         ui::ReportOptions ro;
         ro.pdfPath = dir_.filePath("report.pdf");
-        const int pages = ui::writeSessionReport(reader, ro);
+        const int pages = test::valueOf(ui::writeSessionReport(reader, ro));
         QVERIFY2(pages >= 3, qPrintable(QString::number(pages)));
         bool ok = false;
         const QString info = run("pdfinfo", {ro.pdfPath}, &ok);
@@ -82,7 +83,7 @@ private slots:
         QVERIFY(info.contains("A4"));
         const QString text = collapse(run("pdftotext", {"-layout", ro.pdfPath, "-"}, &ok));
         QVERIFY2(ok, "pdftotext failed");
-        const SessionSummary sum = summarizeSession(reader);
+        const SessionSummary sum = test::valueOf(summarizeSession(reader));
         QCOMPARE(sum.passes.size(), std::size_t(1));
         const InsertionPass& pass = sum.passes[0];
         for (const char* heading :
@@ -130,7 +131,7 @@ private slots:
 
     void snapshotReplacesTheNote()
     {
-        SessionReader reader(session_);
+        SessionReader reader = test::valueOf(SessionReader::open(session_));
         ui::ReportOptions ro;
         ro.pdfPath = dir_.filePath("snap.pdf");
         ro.snapshot = QImage(640, 400, QImage::Format_RGB32);
@@ -140,7 +141,7 @@ private slots:
             p.setPen(QPen(Qt::white, 6));
             p.drawLine(320, 40, 360, 360);
         }
-        QVERIFY(ui::writeSessionReport(reader, ro) >= 3);
+        QVERIFY(test::valueOf(ui::writeSessionReport(reader, ro)) >= 3);
         bool ok = false;
         const QString text = collapse(run("pdftotext", {ro.pdfPath, "-"}, &ok));
         QVERIFY(ok);
@@ -167,8 +168,8 @@ private slots:
                     {t4, {0.003 * 45 / 45.1, 0, 0.003 * 2 / 45.1}, along(t4, 0), true}};
         const std::string path = dir_.filePath("passes.nss").toStdString();
         QVERIFY(test::writeScriptedSession(s, path));
-        SessionReader reader(path);
-        const SessionSummary sum = summarizeSession(reader);
+        SessionReader reader = test::valueOf(SessionReader::open(path));
+        const SessionSummary sum = test::valueOf(summarizeSession(reader));
         QCOMPARE(sum.passes.size(), std::size_t(4));
         const PassVerdict want[] = {PassVerdict::Reached, PassVerdict::ReachedThenPassed, PassVerdict::NotReached,
                                     PassVerdict::NotReached};
@@ -192,7 +193,7 @@ private slots:
 
         ui::ReportOptions ro;
         ro.pdfPath = dir_.filePath("passes.pdf");
-        QVERIFY(ui::writeSessionReport(reader, ro) >= 8);
+        QVERIFY(test::valueOf(ui::writeSessionReport(reader, ro)) >= 8);
         bool ok = false;
         const QString text = collapse(run("pdftotext", {ro.pdfPath, "-"}, &ok));
         QVERIFY(ok);
@@ -220,13 +221,13 @@ private slots:
             s.passes = {{{0, 0, -0.04}, {0, 0, 0}, 0.04, true}, {{0.004, 0, -0.04}, {0, 0, 0}, 0.03, false}};
             const std::string path = dir_.filePath(trouble ? "late.nss" : "ontime.nss").toStdString();
             QVERIFY(test::writeScriptedSession(s, path));
-            SessionReader reader(path);
-            const SessionSummary sum = summarizeSession(reader);
+            SessionReader reader = test::valueOf(SessionReader::open(path));
+            const SessionSummary sum = test::valueOf(summarizeSession(reader));
             QCOMPARE(sum.loopWarnings.size(), std::size_t(trouble ? 2 : 0));
             QCOMPARE(sum.loop.gaps, std::uint64_t(trouble ? 20 : 0));
             ui::ReportOptions ro;
             ro.pdfPath = dir_.filePath(trouble ? "late.pdf" : "ontime.pdf");
-            QVERIFY(ui::writeSessionReport(reader, ro) >= 3);
+            QVERIFY(test::valueOf(ui::writeSessionReport(reader, ro)) >= 3);
             bool ok = false;
             const QString text = collapse(run("pdftotext", {ro.pdfPath, "-"}, &ok));
             QVERIFY(ok);

@@ -114,7 +114,7 @@ QString passCaption(const InsertionPass& pass, std::size_t trajectoryPoints)
 
 } // namespace
 
-SnapshotResult renderPassSnapshot(const SessionReader& reader, const InsertionPass& pass, int width, int height)
+Result<SnapshotResult> renderPassSnapshot(const SessionReader& reader, const InsertionPass& pass, int width, int height)
 {
     SnapshotResult r;
     if (reader.info().sampleCount == 0 || pass.samples == 0) {
@@ -144,7 +144,9 @@ SnapshotResult renderPassSnapshot(const SessionReader& reader, const InsertionPa
     st.needleDepth = at.needleDepth;
     st.targetSet = pass.plan.valid;
     st.target = pass.plan.valid ? Vec3(pass.plan.target[0], pass.plan.target[1], pass.plan.target[2]) : pg.targetCentre;
-    for (const ControlSample& s : reader.samples(pass.start, at.time))
+    const Result<std::vector<ControlSample>> samples = reader.samples(pass.start, at.time);
+    if (!samples) return samples.error();
+    for (const ControlSample& s : *samples)
         if (finite3(s.tipPosition)) scene.appendTrajectory(Vec3(s.tipPosition[0], s.tipPosition[1], s.tipPosition[2]));
     scene.update(st);
     r.image = renderOffscreen(scene, width, height, r.unavailable);
@@ -152,12 +154,16 @@ SnapshotResult renderPassSnapshot(const SessionReader& reader, const InsertionPa
     return r;
 }
 
-std::vector<SnapshotResult> renderPassSnapshots(const SessionReader& reader, int width, int height)
+Result<std::vector<SnapshotResult>> renderPassSnapshots(const SessionReader& reader, int width, int height)
 {
-    const SessionSummary sum = summarizeSession(reader);
+    const Result<SessionSummary> sum = summarizeSession(reader);
+    if (!sum) return sum.error();
     std::vector<SnapshotResult> out;
-    for (const InsertionPass& p : sum.passes)
-        out.push_back(renderPassSnapshot(reader, p, width, height));
+    for (const InsertionPass& p : sum->passes) {
+        Result<SnapshotResult> shot = renderPassSnapshot(reader, p, width, height);
+        if (!shot) return shot.error();
+        out.push_back(std::move(*shot));
+    }
     return out;
 }
 

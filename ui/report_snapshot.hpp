@@ -5,6 +5,8 @@
 // (vtkRenderWindow with offscreen rendering, vtkWindowToImageFilter) into a QImage.
 // Debian's VTK renders through GLX only: without an X display with GLX (e.g. Xvfb) it would
 // abort, so the display is checked first and the result then says why there is no image.
+#include "core/text/result.hpp"
+
 #include <QImage>
 #include <QString>
 #include <vector>
@@ -28,13 +30,15 @@ QString offscreenGlUnavailableReason();
 
 /// Renders the pose at a pass's deepest point (that sample's slave pose and needle depth, the
 /// pass's target and planned line, the tip trajectory of the pass up to that sample) at width x
-/// height pixels. Never throws for a missing GL context: the result says so. Throws SessionError
-/// for a damaged session and ConfigError for a session whose configuration cannot be read.
-SnapshotResult renderPassSnapshot(const SessionReader& reader, const InsertionPass& pass, int width = 1200,
-                                  int height = 800);
+/// height pixels. A missing GL context is no error: the result says so (`unavailable`). The
+/// Error of a damaged session (the reader's message); throws ConfigError for a session whose
+/// configuration cannot be read.
+Result<SnapshotResult> renderPassSnapshot(const SessionReader& reader, const InsertionPass& pass, int width = 1200,
+                                          int height = 800);
 
 /// One snapshot per insertion pass of the session (core/session/session_summary), in order; a
-/// session without a plan gets one snapshot of its deepest point.
-std::vector<SnapshotResult> renderPassSnapshots(const SessionReader& reader, int width = 1200, int height = 800);
+/// session without a plan gets one snapshot of its deepest point. The Error of a damaged session.
+Result<std::vector<SnapshotResult>> renderPassSnapshots(const SessionReader& reader, int width = 1200,
+                                                        int height = 800);
 
 } // namespace ns::ui

@@ -2,7 +2,6 @@
 // The command-line tool links no VTK: the 3D view is an image given with --snapshot, or the pass
 // says that the command-line tool does not draw it.
 #include "app/cli/cli_common.hpp"
-#include "core/session/session_error.hpp"
 #include "core/session/session_reader.hpp"
 #include "core/text/output_path.hpp"
 #include "ui/report/writer.hpp"
@@ -52,20 +51,21 @@ int runReport(CommandContext& ctx)
     static char name[] = "needlesteer";
     static char* argv[] = {name, nullptr};
     QGuiApplication app(argc, argv);
-    try {
-        SessionReader reader(o.positional[0]);
-        ui::ReportOptions ro;
-        ro.pdfPath = QString::fromStdString(*o.value("--pdf"));
-        if (auto t = o.value("--title")) ro.title = QString::fromStdString(*t);
-        const Json snapshot = snapshotOptions(o, ro);
-        const int pages = ui::writeSessionReport(reader, ro);
-        Json j = {{"report", *o.value("--pdf")}, {"session", reader.path()}, {"pages", pages}, {"snapshot", snapshot}};
-        ctx.out << j.dump() << "\n";
-        return kExitOk;
-    } catch (const SessionError& e) {
-        ctx.err << "needlesteer report: " << e.what() << "\n";
+    const auto refused = [&](const Error& e) {
+        ctx.err << "needlesteer report: " << e.message() << "\n";
         return kExitRefused;
-    }
+    };
+    const Result<SessionReader> reader = SessionReader::open(o.positional[0]);
+    if (!reader) return refused(reader.error());
+    ui::ReportOptions ro;
+    ro.pdfPath = QString::fromStdString(*o.value("--pdf"));
+    if (auto t = o.value("--title")) ro.title = QString::fromStdString(*t);
+    const Json snapshot = snapshotOptions(o, ro);
+    const Result<int> pages = ui::writeSessionReport(*reader, ro);
+    if (!pages) return refused(pages.error());
+    Json j = {{"report", *o.value("--pdf")}, {"session", reader->path()}, {"pages", *pages}, {"snapshot", snapshot}};
+    ctx.out << j.dump() << "\n";
+    return kExitOk;
 }
 
 const CommandRegistration kRegistration(Command{

@@ -89,7 +89,7 @@ struct SessionRecording {
     std::unique_ptr<RingEventSource<ControlLoop::EventRing>> events;
     std::unique_ptr<Recorder> recorder;
 
-    void start(const std::string& path, const Json& config, sim::SimStack& stack, const scenario::Scenario& sc)
+    Status start(const std::string& path, const Json& config, sim::SimStack& stack, const scenario::Scenario& sc)
     {
         RecorderOptions ro;
         ro.path = path;
@@ -106,7 +106,7 @@ struct SessionRecording {
         samples = std::make_unique<RingSampleSource<ControlLoop::SampleRing>>(stack.loop().samples());
         events = std::make_unique<RingEventSource<ControlLoop::EventRing>>(stack.loop().events());
         recorder = std::make_unique<Recorder>(ro, *samples, events.get());
-        recorder->start();
+        return recorder->start();
     }
     /// Stops the recorder and adds "session" to the summary; false when the recording failed.
     bool finish(Json& summary, const scenario::Scenario& sc, const scenario::RunRecord& record)
@@ -229,7 +229,12 @@ int runScenario(CommandContext& ctx)
     }
     scenario::ScenarioRun run(stack, *sc, std::move(injections));
     SessionRecording session;
-    if (auto path = o.value("--session")) session.start(*path, config, stack, *sc);
+    if (auto path = o.value("--session")) {
+        if (const Status s = session.start(*path, config, stack, *sc); !s) {
+            ctx.err << "needlesteer scenario: " << s.error().message() << "\n";
+            return kExitUsage; // as when the recorder threw to main
+        }
+    }
     IgtlLink igtlLink;
     igtlLink.start(o, stack, ctx.err);
     const RtSetupStatus rt = stack.start();

@@ -5,7 +5,6 @@
 #include "app/cli/cmd_session_trace.hpp"
 #include "core/session/recorder.hpp"
 #include "core/session/sample_codec.hpp"
-#include "core/session/session_error.hpp"
 #include "core/session/session_notes.hpp"
 #include "core/session/session_reader.hpp"
 #include "core/session/session_summary.hpp"
@@ -84,10 +83,12 @@ Json navigationLinkJson(const SessionReader& reader)
     return out;
 }
 
-Json sessionInfoJson(const SessionReader& reader, bool verify)
+Result<Json> sessionInfoJson(const SessionReader& reader, bool verify)
 {
     const SessionInfo& info = reader.info();
-    const SessionSummary sum = summarizeSession(reader);
+    const Result<SessionSummary> summary = summarizeSession(reader);
+    if (!summary) return summary.error();
+    const SessionSummary& sum = *summary;
     Json j;
     j["file"] = reader.path();
     j["schema_version"] = info.schemaVersion;
@@ -160,22 +161,23 @@ int runInfo(CommandContext& ctx, const std::vector<std::string>& args)
 {
     const Options o = parseOptions(args, {}, {"--verify"});
     if (o.positional.size() != 1) throw UsageError("session info needs one FILE");
-    try {
-        SessionReader reader(o.positional[0]);
-        const Json j = sessionInfoJson(reader, o.has("--verify"));
-        // Text from the file that is not UTF-8 (written by an older recorder) is shown with U+FFFD.
-        ctx.out << j.dump(-1, ' ', false, Json::error_handler_t::replace) << "\n";
-        return o.has("--verify") && !j["verified"].get<bool>() ? kExitRefused : kExitOk;
-    } catch (const SessionError& e) {
-        ctx.err << "needlesteer session info: " << e.what() << "\n";
+    const auto refused = [&](const Error& e) {
+        ctx.err << "needlesteer session info: " << e.message() << "\n";
         return kExitRefused;
-    }
+    };
+    const Result<SessionReader> reader = SessionReader::open(o.positional[0]);
+    if (!reader) return refused(reader.error());
+    const Result<Json> j = sessionInfoJson(*reader, o.has("--verify"));
+    if (!j) return refused(j.error());
+    // Text from the file that is not UTF-8 (written by an older recorder) is shown with U+FFFD.
+    ctx.out << j->dump(-1, ' ', false, Json::error_handler_t::replace) << "\n";
+    return o.has("--verify") && !(*j)["verified"].get<bool>() ? kExitRefused : kExitOk;
 }
 
 /// config.json: the stored configuration (without its secrets). One the reader refused (not
 /// JSON, nested too deep) is not written as an empty file: stderr says it was stored and why it
 /// was refused. False when nothing was written.
-bool exportConfig(const SessionReader& reader, const std::filesystem::path& path, std::ostream& err)
+Result<bool> exportConfig(const SessionReader& reader, const std::filesystem::path& path, std::ostream& err)
 {
     if (!reader.configProblem().empty()) {
         err << "needlesteer session export: warning: the session stores a configuration, refused: "
@@ -185,86 +187,109 @@ bool exportConfig(const SessionReader& reader, const std::filesystem::path& path
         return false;
     }
     std::ofstream f(path, std::ios::binary);
-    if (!f) throw SessionError(path.string() + ": cannot write");
+    if (!f) return Error{path.string(), "cannot write"};
     f << reader.configJson();
     if (!reader.configJson().empty() && reader.configJson().back() != '\n') f << '\n';
     return true;
+}
+
+/// samples.csv: every sample, one row each, in edge units.
+Status exportSamples(const SessionReader& reader, const std::filesystem::path& path)
+{
+    std::ofstream f(path, std::ios::binary);
+    if (!f) return Error{path.string(), "cannot write"};
+    const auto channels = sampleChannels();
+    for (std::size_t i = 0; i < channels.size(); ++i)
+        f << (i ? "," : "") << channels[i].name << edgeUnit(channels[i].kind).suffix;
+    f << ",mode_name,step_name\n";
+    const Status read = reader.forEachBlock([&](std::span<const ControlSample> block) {
+        for (const ControlSample& s : block) {
+            for (std::size_t i = 0; i < channels.size(); ++i) {
+                if (i) f << ',';
+                putNumber(f, channels[i].get(s) * edgeUnit(channels[i].kind).scale);
+            }
+            f << ',' << toString(s.mode) << ',' << toString(s.step) << '\n';
+        }
+    });
+    if (!read) return read;
+    if (!f) return Error{"samples.csv", "write error"};
+    return {};
+}
+
+/// events.csv: every event, puncture figures in their own columns.
+Status exportEvents(const SessionReader& reader, const std::filesystem::path& path)
+{
+    std::ofstream f(path, std::ios::binary);
+    if (!f) return Error{path.string(), "cannot write"};
+    f << "time_s,kind,from,to,peak_force_n,depth_mm,value0_si,value1_si,reason\n";
+    for (const SessionEvent& e : reader.events()) {
+        putNumber(f, e.time);
+        f << ',' << toString(e.kind) << ',' << eventValueName(e.kind, e.from) << ',' << eventValueName(e.kind, e.to)
+          << ',';
+        if (e.kind == SessionEventKind::Puncture) {
+            putNumber(f, e.value[0]);
+            f << ',';
+            putNumber(f, 1e3 * e.value[1]);
+        } else {
+            f << ',';
+        }
+        f << ',';
+        putNumber(f, e.value[0]);
+        f << ',';
+        putNumber(f, e.value[1]);
+        f << ',' << csvQuote(e.reason) << '\n';
+    }
+    return {};
+}
+
+/// meta.csv: the meta table's keys and values.
+Status exportMeta(const SessionReader& reader, const std::filesystem::path& path)
+{
+    std::ofstream f(path, std::ios::binary);
+    if (!f) return Error{path.string(), "cannot write"};
+    f << "key,value\n";
+    for (const auto& [k, v] : reader.info().meta)
+        f << k << ',' << csvQuote(v) << '\n';
+    return {};
+}
+
+/// The four files of `session export` in DIR; whether config.json was written.
+Result<bool> exportSession(const SessionReader& reader, const std::filesystem::path& dir, std::ostream& err)
+{
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (!fs::is_directory(dir)) return Error{dir.string(), "cannot create the export directory"};
+    if (Status s = exportSamples(reader, dir / "samples.csv"); !s) return s.error();
+    if (Status s = exportEvents(reader, dir / "events.csv"); !s) return s.error();
+    const Result<bool> configWritten = exportConfig(reader, dir / "config.json", err);
+    if (!configWritten) return configWritten;
+    if (Status s = exportMeta(reader, dir / "meta.csv"); !s) return s.error();
+    return configWritten;
 }
 
 int runExport(CommandContext& ctx, const std::vector<std::string>& args)
 {
     const Options o = parseOptions(args, {"--csv"}, {});
     if (o.positional.size() != 1 || !o.value("--csv")) throw UsageError("usage: session export FILE --csv DIR");
-    namespace fs = std::filesystem;
-    try {
-        SessionReader reader(o.positional[0]);
-        const fs::path dir = *o.value("--csv");
-        std::error_code ec;
-        fs::create_directories(dir, ec);
-        if (!fs::is_directory(dir)) throw SessionError(dir.string() + ": cannot create the export directory");
-        const auto openOut = [&](const char* name) {
-            std::ofstream f(dir / name, std::ios::binary);
-            if (!f) throw SessionError((dir / name).string() + ": cannot write");
-            return f;
-        };
-        {
-            std::ofstream f = openOut("samples.csv");
-            const auto channels = sampleChannels();
-            for (std::size_t i = 0; i < channels.size(); ++i)
-                f << (i ? "," : "") << channels[i].name << edgeUnit(channels[i].kind).suffix;
-            f << ",mode_name,step_name\n";
-            reader.forEachBlock([&](std::span<const ControlSample> block) {
-                for (const ControlSample& s : block) {
-                    for (std::size_t i = 0; i < channels.size(); ++i) {
-                        if (i) f << ',';
-                        putNumber(f, channels[i].get(s) * edgeUnit(channels[i].kind).scale);
-                    }
-                    f << ',' << toString(s.mode) << ',' << toString(s.step) << '\n';
-                }
-            });
-            if (!f) throw SessionError("samples.csv: write error");
-        }
-        {
-            std::ofstream f = openOut("events.csv");
-            f << "time_s,kind,from,to,peak_force_n,depth_mm,value0_si,value1_si,reason\n";
-            for (const SessionEvent& e : reader.events()) {
-                putNumber(f, e.time);
-                f << ',' << toString(e.kind) << ',' << eventValueName(e.kind, e.from) << ','
-                  << eventValueName(e.kind, e.to) << ',';
-                if (e.kind == SessionEventKind::Puncture) {
-                    putNumber(f, e.value[0]);
-                    f << ',';
-                    putNumber(f, 1e3 * e.value[1]);
-                } else {
-                    f << ',';
-                }
-                f << ',';
-                putNumber(f, e.value[0]);
-                f << ',';
-                putNumber(f, e.value[1]);
-                f << ',' << csvQuote(e.reason) << '\n';
-            }
-        }
-        const bool configWritten = exportConfig(reader, dir / "config.json", ctx.err);
-        {
-            std::ofstream f = openOut("meta.csv");
-            f << "key,value\n";
-            for (const auto& [k, v] : reader.info().meta)
-                f << k << ',' << csvQuote(v) << '\n';
-        }
-        Json j = {{"exported", reader.path()},
-                  {"dir", dir.string()},
-                  {"samples", reader.info().sampleCount},
-                  {"events", reader.info().eventCount},
-                  {"files", configWritten ? Json{"samples.csv", "events.csv", "config.json", "meta.csv"}
-                                          : Json{"samples.csv", "events.csv", "meta.csv"}}};
-        if (!reader.configProblem().empty()) j["config_problem"] = reader.configProblem();
-        ctx.out << j.dump() << "\n";
-        return kExitOk;
-    } catch (const SessionError& e) {
-        ctx.err << "needlesteer session export: " << e.what() << "\n";
+    const auto refused = [&](const Error& e) {
+        ctx.err << "needlesteer session export: " << e.message() << "\n";
         return kExitRefused;
-    }
+    };
+    const Result<SessionReader> reader = SessionReader::open(o.positional[0]);
+    if (!reader) return refused(reader.error());
+    const std::filesystem::path dir = *o.value("--csv");
+    const Result<bool> configWritten = exportSession(*reader, dir, ctx.err);
+    if (!configWritten) return refused(configWritten.error());
+    Json j = {{"exported", reader->path()},
+              {"dir", dir.string()},
+              {"samples", reader->info().sampleCount},
+              {"events", reader->info().eventCount},
+              {"files", *configWritten ? Json{"samples.csv", "events.csv", "config.json", "meta.csv"}
+                                       : Json{"samples.csv", "events.csv", "meta.csv"}}};
+    if (!reader->configProblem().empty()) j["config_problem"] = reader->configProblem();
+    ctx.out << j.dump() << "\n";
+    return kExitOk;
 }
 
 std::string readText(const std::string& path)
@@ -305,10 +330,8 @@ int runSynth(CommandContext& ctx, const std::vector<std::string>& args)
     ro.plan = proc.plan();
     ro.overwrite = o.has("--overwrite");
     Recorder rec(ro, source, &source);
-    try {
-        rec.start();
-    } catch (const SessionError& e) {
-        ctx.err << "needlesteer session synth: " << e.what() << "\n";
+    if (const Status s = rec.start(); !s) {
+        ctx.err << "needlesteer session synth: " << s.error().message() << "\n";
         return kExitRefused;
     }
     // The generator belongs to the recorder thread now: watch the recorder's atomic count.

@@ -4,7 +4,6 @@
 
 #include "app/cli/cli_common.hpp"
 #include "core/config/config_file.hpp"
-#include "core/session/session_error.hpp"
 #include "hardware/can/candump_log.hpp"
 #include "hardware/rig/trace_session.hpp"
 
@@ -60,21 +59,12 @@ int runSessionFromTrace(CommandContext& ctx, const std::vector<std::string>& arg
     so.operatorNotes = o.value("--notes").value_or("");
     so.protectedInputs = {configPath};
     const auto t0 = std::chrono::steady_clock::now();
-    rig::TraceRebuildReport r;
-    try {
-        r = rig::rebuildSessionFromTraces(o.positional, config, so);
-    } catch (const rig::TraceUnreadable& e) {
-        ctx.err << "needlesteer session from-trace: unreadable trace: " << e.what() << "\n";
-        return kExitUsage;
-    } catch (const SessionError& e) {
-        ctx.err << "needlesteer session from-trace: " << e.what() << "\n";
-        return kExitRefused;
-    } catch (const ConfigError&) {
-        throw;
-    } catch (const std::runtime_error& e) {
-        ctx.err << "needlesteer session from-trace: " << e.what() << "\n";
-        return kExitRefused;
+    const Result<rig::TraceRebuildReport> rebuilt = rig::rebuildSessionFromTraces(o.positional, config, so);
+    if (!rebuilt) {
+        ctx.err << "needlesteer session from-trace: " << rebuilt.error().message() << "\n";
+        return rebuilt.error().what == rig::kUnreadableTrace ? kExitUsage : kExitRefused;
     }
+    const rig::TraceRebuildReport& r = *rebuilt;
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     Json malformed = Json::object();
     for (std::size_t k = 0; k < canopen::kMalformedKindCount; ++k)

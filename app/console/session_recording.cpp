@@ -1,7 +1,6 @@
 #include "app/console/session_recording.hpp"
 
 #include "core/config/control_config.hpp"
-#include "core/session/session_error.hpp"
 #include "core/session/session_notes.hpp"
 
 #include <cstdio>
@@ -91,10 +90,8 @@ bool SessionRecording::start()
     teeSamples_ = std::make_unique<TeeSampleSource<DisplaySampleRing>>(loopSamples_, *displaySampleRing_);
     teeEvents_ = std::make_unique<TeeEventSource<DisplayEventRing>>(loopEvents_, *displayEventRing_);
     auto recorder = std::make_unique<Recorder>(ro, *teeSamples_, teeEvents_.get());
-    try {
-        recorder->start();
-    } catch (const std::exception& e) {
-        error_ = e.what();
+    if (const Status s = recorder->start(); !s) {
+        error_ = s.error().message();
         return false;
     }
     recorder_ = std::move(recorder);

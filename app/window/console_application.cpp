@@ -145,12 +145,12 @@ int ConsoleApplication::openReplay()
 {
     // The recorded session: its own configuration draws the rig, no stack.
     const std::string& file = options_.replayFile;
-    try {
-        replay_ = std::make_unique<ReplayController>(file);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "needlesteer-console: %s\n", e.what());
+    Result<SessionReader> reader = SessionReader::open(file);
+    if (!reader) {
+        std::fprintf(stderr, "needlesteer-console: %s\n", reader.error().message().c_str());
         return 2;
     }
+    replay_ = std::make_unique<ReplayController>(std::move(*reader));
     try {
         geometry_ = consoleGeometryFromJson(parseJsonText(replay_->reader().configJson(), file));
     } catch (const std::exception& e) {
@@ -278,13 +278,12 @@ void ConsoleApplication::openSession()
                                                       QString::fromStdString(SessionRecording::defaultDirectory()),
                                                       tr("NeedleSteer sessions (*.nss);;All files (*)"));
     if (file.isEmpty()) return;
-    std::unique_ptr<ReplayController> next;
-    try {
-        next = std::make_unique<ReplayController>(file.toStdString());
-    } catch (const std::exception& e) {
-        QMessageBox::critical(w, tr("Open session"), QString::fromStdString(e.what()));
+    Result<SessionReader> reader = SessionReader::open(file.toStdString());
+    if (!reader) {
+        QMessageBox::critical(w, tr("Open session"), QString::fromStdString(reader.error().message()));
         return;
     }
+    auto next = std::make_unique<ReplayController>(std::move(*reader));
     scriptTimer_.stop();
     frameTimer_.stop();
     runtime_->stop();

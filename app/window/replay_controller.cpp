@@ -43,9 +43,22 @@ ControlSnapshot snapshotFromSample(const ControlSample& s, const SessionPlan& pl
     return snap;
 }
 
-ReplayController::ReplayController(const std::string& path, QObject* parent)
-    : QObject(parent), reader_(std::make_unique<SessionReader>(path)), cursor_(std::make_unique<ReplayCursor>(*reader_))
+namespace {
+
+/// The samples to draw; none from a damaged stretch of the file (the cursor's blockStatus() says why).
+std::vector<ControlSample> samplesOrNone(const SessionReader& reader, double t0, double t1)
 {
+    Result<std::vector<ControlSample>> samples = reader.samples(t0, t1);
+    return samples ? std::move(*samples) : std::vector<ControlSample>();
+}
+
+} // namespace
+
+ReplayController::ReplayController(SessionReader reader, QObject* parent)
+    : QObject(parent), reader_(std::make_unique<SessionReader>(std::move(reader))),
+      cursor_(std::make_unique<ReplayCursor>(*reader_))
+{
+    const std::string& path = reader_->path();
     auto wall = std::make_shared<QElapsedTimer>();
     wall->start();
     clock_ = [wall] { return static_cast<double>(wall->nsecsElapsed()) * 1e-9; };
@@ -271,7 +284,7 @@ void ReplayController::updateViewState()
 void ReplayController::refillWindow(double t)
 {
     const double t0 = std::max(startTime(), t - kRefillSeconds);
-    buffer_ = reader_->samples(t0, t);
+    buffer_ = samplesOrNone(*reader_, t0, t);
     double epochStart = -1e300;
     for (const SessionEvent& e : cursor_->eventsUpToNow())
         if (e.kind == SessionEventKind::ProcedureStep && e.from != e.to &&
@@ -297,7 +310,7 @@ void ReplayController::refillWindow(double t)
 void ReplayController::feedWindow(double t)
 {
     if (t <= shownUpTo_) return;
-    buffer_ = reader_->samples(shownUpTo_, t);
+    buffer_ = samplesOrNone(*reader_, shownUpTo_, t);
     const auto first = std::upper_bound(buffer_.begin(), buffer_.end(), shownUpTo_,
                                         [](double v, const ControlSample& s) { return v < s.time; });
     const auto skip = static_cast<std::size_t>(first - buffer_.begin());

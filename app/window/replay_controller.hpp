@@ -45,8 +45,8 @@ public:
     /// Monotonic wall-clock seconds.
     using Clock = std::function<double()>;
 
-    /// Opens the session file; throws SessionError (naming the file and what is wrong).
-    explicit ReplayController(const std::string& path, QObject* parent = nullptr);
+    /// Replays the session `reader` opened (SessionReader::open says why a file cannot be).
+    explicit ReplayController(SessionReader reader, QObject* parent = nullptr);
     ~ReplayController() override;
 
     /// Replaces the wall clock (tests drive time by hand).

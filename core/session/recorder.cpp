@@ -2,7 +2,6 @@
 
 #include "core/config/config_secrets.hpp"
 #include "core/session/sample_codec.hpp"
-#include "core/session/session_error.hpp"
 #include "core/session/session_schema.hpp"
 #include "core/session/sqlite_db.hpp"
 #include "core/text/number_text.hpp"
@@ -49,6 +48,12 @@ struct PassTally {
     std::uint64_t completedBlocks = 0;
 };
 
+/// The refusals while the file is created: thrown inside this file only, turned into the Error
+/// that Recorder::start returns at its one catch (the creation steps stay linear).
+struct CreateRefusal {
+    Error error;
+};
+
 /// What the reader cannot read is not written: text metadata must be UTF-8 (the reader's JSON
 /// output refuses anything else).
 void refuseInvalidUtf8(const RecorderOptions& o)
@@ -57,8 +62,9 @@ void refuseInvalidUtf8(const RecorderOptions& o)
                                      {"rig name", o.rigName},
                                      {"software version", o.softwareVersion}}) {
         if (const std::size_t at = invalidUtf8At(text); at != std::string::npos)
-            throw SessionError(o.path + ": not valid UTF-8 in the " + what + " (byte " + std::to_string(at) + ": " +
-                               quoteToken(text.substr(at, 1)) + "); nothing was written");
+            throw CreateRefusal{{o.path, std::string("not valid UTF-8 in the ") + what + " (byte " +
+                                             std::to_string(at) + ": " + quoteToken(text.substr(at, 1)) +
+                                             "); nothing was written"}};
     }
 }
 
@@ -68,7 +74,7 @@ void removeExisting(const std::string& path, bool overwrite)
     namespace fs = std::filesystem;
     std::error_code ec;
     if (!fs::exists(path, ec)) return;
-    if (!overwrite) throw SessionError(path + ": a file of that name exists (refusing to overwrite)");
+    if (!overwrite) throw CreateRefusal{{path, "a file of that name exists (refusing to overwrite)"}};
     fs::remove(path, ec);
     fs::remove(path + "-wal", ec);
     fs::remove(path + "-shm", ec);
@@ -170,9 +176,9 @@ struct Recorder::Impl {
 
     [[noreturn]] void failCreate(const std::string& path, const std::string& what)
     {
-        const std::string msg = path + ": cannot create the session file (" + what + ": " + db.errorMessage() + ")";
+        Error error{path, "cannot create the session file (" + what + ": " + db.errorMessage() + ")"};
         db.close();
-        throw SessionError(msg);
+        throw CreateRefusal{std::move(error)};
     }
 
     // Opens a new file in WAL mode and, in the transaction it leaves open, creates the schema and
@@ -247,7 +253,7 @@ struct Recorder::Impl {
             config = configJson.empty() ? std::string() : redactedConfigText(configJson, "configuration");
         } catch (const ConfigError& e) {
             db.close();
-            throw SessionError(path + ": cannot create the session file (" + e.what() + ")");
+            throw CreateRefusal{{path, std::string("cannot create the session file (") + e.what() + ")"}};
         }
         sql::Stmt st;
         if (st.prepare(db, "INSERT INTO config(name, json) VALUES('rig', ?1)") != SQLITE_OK ||
@@ -358,17 +364,21 @@ Recorder::~Recorder()
     stop();
 }
 
-void Recorder::start()
+Status Recorder::start()
 {
-    if (thread_.joinable() || state() != RecorderState::Idle) throw SessionError("recorder already started");
+    if (thread_.joinable() || state() != RecorderState::Idle) return Error{"", "recorder already started"};
     const std::string& path = options_.path;
-    refuseInvalidUtf8(options_);
-    removeExisting(path, options_.overwrite);
     Impl& m = *impl_;
-    m.create(path, options_.maxPageCount);
-    m.writeStartMeta(options_);
-    m.writeConfig(path, options_.configJson);
-    if (m.db.exec("COMMIT") != SQLITE_OK) m.failCreate(path, "commit");
+    try {
+        refuseInvalidUtf8(options_);
+        removeExisting(path, options_.overwrite);
+        m.create(path, options_.maxPageCount);
+        m.writeStartMeta(options_);
+        m.writeConfig(path, options_.configJson);
+        if (m.db.exec("COMMIT") != SQLITE_OK) m.failCreate(path, "commit");
+    } catch (const CreateRefusal& r) {
+        return r.error;
+    }
     m.block.reserve(options_.blockSamples);
     m.popBuffer.resize(std::max<std::size_t>(512, options_.blockSamples));
     m.eventBuffer.resize(64);
@@ -379,6 +389,7 @@ void Recorder::start()
     state_.store(RecorderState::Recording, std::memory_order_release);
     stopRequested_.store(false);
     thread_ = std::thread([this] { run(); });
+    return {};
 }
 
 void Recorder::stop()

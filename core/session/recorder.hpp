@@ -8,6 +8,7 @@
 // so the producer never notices and control goes on.
 #include "core/session/sample_source.hpp"
 #include "core/session/session_types.hpp"
+#include "core/text/result.hpp"
 
 #include <atomic>
 #include <chrono>
@@ -62,8 +63,9 @@ public:
     Recorder(const Recorder&) = delete;
     Recorder& operator=(const Recorder&) = delete;
 
-    /// Creates the file and starts the thread; throws SessionError if the file cannot be created.
-    void start();
+    /// Creates the file and starts the thread, or says why not (Error::what the path, unless the
+    /// recorder was started already).
+    Status start();
     /// Drains what the sources hold now, writes the end of the session and closes the file.
     void stop();
 

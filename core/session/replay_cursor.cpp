@@ -52,7 +52,7 @@ void ReplayCursor::locate()
     }
     if (want != blockIndex_) {
         block_.clear();
-        reader_.readBlock(want, block_);
+        blockStatus_ = reader_.readBlock(want, block_); // damaged: block_ stays empty, not read again
         blockIndex_ = want;
         sampleIndex_ = 0;
     }

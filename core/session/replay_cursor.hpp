@@ -40,6 +40,9 @@ public:
     std::span<const SessionEvent> eventsUpToNow() const;
     /// Events with t0 < event.time <= time() (e.g. those since the previous frame).
     std::span<const SessionEvent> eventsSince(double t0) const;
+    /// The error of the last block the cursor read, if it was damaged (current() is then the
+    /// first sample's neutral value until the cursor moves into a sound block); ok otherwise.
+    const Status& blockStatus() const { return blockStatus_; }
 
 private:
     void locate();
@@ -53,6 +56,7 @@ private:
     std::size_t sampleIndex_ = 0;
     std::size_t eventCount_ = 0;
     ControlSample none_{};
+    Status blockStatus_;
 };
 
 } // namespace ns

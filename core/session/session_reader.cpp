@@ -2,7 +2,6 @@
 
 #include "core/config/config_secrets.hpp"
 #include "core/session/sample_codec.hpp"
-#include "core/session/session_error.hpp"
 #include "core/session/session_schema.hpp"
 #include "core/session/sqlite_db.hpp"
 #include "core/text/number_text.hpp"
@@ -61,9 +60,15 @@ std::string sampleBlocksKeyProblem(sql::Db& db)
     return "sample_blocks has no 'id INTEGER PRIMARY KEY' (reading it would scan the table once per block)";
 }
 
+/// The refusals of the checks below while the file is opened: thrown inside this file only, turned
+/// into the Error that SessionReader::open returns at its one catch (the checks stay linear).
+struct OpenRefusal {
+    Error error;
+};
+
 [[noreturn]] void refuse(const std::string& path, const std::string& why)
 {
-    throw SessionError(path + ": " + why);
+    throw OpenRefusal{Error{path, why}};
 }
 
 /// The file's schema version, once its header says it is a session file this software reads
@@ -238,12 +243,29 @@ void SessionReader::readStoredConfig(const std::string& text)
     }
 }
 
-SessionReader::SessionReader(const std::string& path) : path_(path), impl_(std::make_unique<Impl>())
+SessionReader::SessionReader(const std::string& path) : path_(path), impl_(std::make_unique<Impl>()) {}
+
+SessionReader::SessionReader(SessionReader&&) noexcept = default;
+SessionReader& SessionReader::operator=(SessionReader&&) noexcept = default;
+
+Result<SessionReader> SessionReader::open(const std::string& path)
 {
     namespace fs = std::filesystem;
     std::error_code ec;
-    if (!fs::exists(path, ec)) throw SessionError(path + ": no such session file");
-    if (!fs::is_regular_file(path, ec)) throw SessionError(path + ": not a regular file");
+    if (!fs::exists(path, ec)) return Error{path, "no such session file"};
+    if (!fs::is_regular_file(path, ec)) return Error{path, "not a regular file"};
+    SessionReader reader(path);
+    try {
+        reader.load();
+    } catch (const OpenRefusal& r) {
+        return r.error;
+    }
+    return reader;
+}
+
+void SessionReader::load()
+{
+    const std::string& path = path_;
     sql::Db& db = impl_->db;
     if (db.open(path, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX) != SQLITE_OK) {
         refuse(path, "cannot open (" + db.errorMessage() + ")");
@@ -274,31 +296,29 @@ SessionReader::SessionReader(const std::string& path) : path_(path), impl_(std::
 
 SessionReader::~SessionReader() = default;
 
-void SessionReader::readBlock(std::size_t i, std::vector<ControlSample>& out) const
+Status SessionReader::readBlock(std::size_t i, std::vector<ControlSample>& out) const
 {
-    if (i >= blocks_.size()) throw SessionError(path_ + ": sample block index " + std::to_string(i) + " out of range");
+    if (i >= blocks_.size()) return Error{path_, "sample block index " + std::to_string(i) + " out of range"};
+    const std::string block = "damaged session file: sample block " + std::to_string(blocks_[i].id);
     sql::Stmt& st = impl_->blockData;
     st.reset();
     st.bind(1, blocks_[i].id);
     const int rc = st.step();
-    if (rc != SQLITE_ROW) {
-        throw SessionError(path_ + ": damaged session file: sample block " + std::to_string(blocks_[i].id) +
-                           " unreadable (" + impl_->db.errorMessage() + ")");
-    }
+    if (rc != SQLITE_ROW) return Error{path_, block + " unreadable (" + impl_->db.errorMessage() + ")"};
     const std::size_t before = out.size();
     std::string error;
     if (st.columnInt(0) != kSampleCodecVersion || !decodeSampleBlock(st.columnBlob(2), out, error)) {
         if (error.empty()) error = "codec " + std::to_string(st.columnInt(0)) + " is not supported";
         st.reset();
-        throw SessionError(path_ + ": damaged session file: sample block " + std::to_string(blocks_[i].id) + ": " +
-                           error);
+        out.resize(before);
+        return Error{path_, block + ": " + error};
     }
     st.reset();
     if (out.size() - before != blocks_[i].count) {
         out.resize(before);
-        throw SessionError(path_ + ": damaged session file: sample block " + std::to_string(blocks_[i].id) +
-                           " holds a different number of samples than its row says");
+        return Error{path_, block + " holds a different number of samples than its row says"};
     }
+    return {};
 }
 
 std::size_t SessionReader::blockAt(double t) const
@@ -308,7 +328,7 @@ std::size_t SessionReader::blockAt(double t) const
     return it == blocks_.begin() ? 0 : static_cast<std::size_t>(it - blocks_.begin()) - 1;
 }
 
-std::vector<ControlSample> SessionReader::samples(double t0, double t1) const
+Result<std::vector<ControlSample>> SessionReader::samples(double t0, double t1) const
 {
     std::vector<ControlSample> out;
     if (blocks_.empty() || t1 < t0) return out;
@@ -316,21 +336,22 @@ std::vector<ControlSample> SessionReader::samples(double t0, double t1) const
     for (std::size_t i = blockAt(t0); i < blocks_.size() && blocks_[i].tStart <= t1; ++i) {
         if (blocks_[i].tEnd < t0) continue;
         block.clear();
-        readBlock(i, block);
+        if (Status read = readBlock(i, block); !read) return read.error();
         for (const ControlSample& s : block)
             if (s.time >= t0 && s.time <= t1) out.push_back(s);
     }
     return out;
 }
 
-void SessionReader::forEachBlock(const std::function<void(std::span<const ControlSample>)>& fn) const
+Status SessionReader::forEachBlock(const std::function<void(std::span<const ControlSample>)>& fn) const
 {
     std::vector<ControlSample> block;
     for (std::size_t i = 0; i < blocks_.size(); ++i) {
         block.clear();
-        readBlock(i, block);
+        if (Status read = readBlock(i, block); !read) return read;
         fn(block);
     }
+    return {};
 }
 
 std::string SessionReader::verify() const
@@ -348,11 +369,7 @@ std::string SessionReader::verify() const
     std::vector<ControlSample> block;
     for (std::size_t i = 0; i < blocks_.size(); ++i) {
         block.clear();
-        try {
-            readBlock(i, block);
-        } catch (const SessionError& e) {
-            problems += std::string(e.what()) + "\n";
-        }
+        if (Status read = readBlock(i, block); !read) problems += read.error().message() + "\n";
     }
     return problems;
 }

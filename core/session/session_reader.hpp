@@ -1,8 +1,9 @@
 #pragma once
 // Opens a session file read-only, checks that it is a NeedleSteer session of a schema this
 // software reads, and gives its metadata, configuration, events and samples (by time range).
-// Every refusal is a SessionError that names the file and says what is wrong.
+// Every refusal is an ns::Error whose message names the file and says what is wrong.
 #include "core/session/session_types.hpp"
+#include "core/text/result.hpp"
 
 #include <cstdint>
 #include <functional>
@@ -44,9 +45,12 @@ struct SampleBlockIndex {
 
 class SessionReader {
 public:
-    /// Throws SessionError: missing file, not a session, newer schema, damaged header or tables.
-    explicit SessionReader(const std::string& path);
+    /// The reader of the file, or the refusal (Error::what the path, Error::why the reason: missing
+    /// file, not a session, newer schema, damaged header or tables).
+    static Result<SessionReader> open(const std::string& path);
     ~SessionReader();
+    SessionReader(SessionReader&&) noexcept;
+    SessionReader& operator=(SessionReader&&) noexcept;
     SessionReader(const SessionReader&) = delete;
     SessionReader& operator=(const SessionReader&) = delete;
 
@@ -61,12 +65,13 @@ public:
     const std::vector<SessionEvent>& events() const { return events_; }
     const std::vector<SampleBlockIndex>& blocks() const { return blocks_; }
 
-    /// Samples with t0 <= time <= t1, in time order. Throws SessionError on a damaged block.
-    std::vector<ControlSample> samples(double t0, double t1) const;
-    /// Decodes block i (index into blocks()) appended to out; throws SessionError if damaged.
-    void readBlock(std::size_t i, std::vector<ControlSample>& out) const;
-    /// Calls fn for every block's samples in order (export, statistics) without holding them all.
-    void forEachBlock(const std::function<void(std::span<const ControlSample>)>& fn) const;
+    /// Samples with t0 <= time <= t1, in time order, or the first damaged block's error.
+    Result<std::vector<ControlSample>> samples(double t0, double t1) const;
+    /// Decodes block i (index into blocks()) appended to out, or says why not (out unchanged).
+    Status readBlock(std::size_t i, std::vector<ControlSample>& out) const;
+    /// Calls fn for every block's samples in order (export, statistics) without holding them all;
+    /// stops at the first damaged block and returns its error.
+    Status forEachBlock(const std::function<void(std::span<const ControlSample>)>& fn) const;
     /// Index into blocks() of the block holding time t (the last starting at or before t), or 0.
     std::size_t blockAt(double t) const;
 
@@ -74,6 +79,8 @@ public:
     std::string verify() const;
 
 private:
+    explicit SessionReader(const std::string& path);
+    void load();
     void readStoredConfig(const std::string& text);
     struct Impl;
     std::string path_;

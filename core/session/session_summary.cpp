@@ -217,7 +217,7 @@ void projectOnLine(const std::array<double, 3>& a, const std::array<double, 3>& 
     distance = std::sqrt(perp[0] * perp[0] + perp[1] * perp[1] + perp[2] * perp[2]);
 }
 
-SessionSummary summarizeSession(const SessionReader& reader)
+Result<SessionSummary> summarizeSession(const SessionReader& reader)
 {
     SessionSummary s;
     const double nominal = reader.info().nominalRateHz > 0 ? 1.0 / reader.info().nominalRateHz : 1e-3;
@@ -229,7 +229,7 @@ SessionSummary summarizeSession(const SessionReader& reader)
     s.nominalPeriod = nominal;
     s.passes = passesFromPlans(reader.info(), reader.events());
     std::size_t passCursor = 0;
-    reader.forEachBlock([&](std::span<const ControlSample> block) {
+    const Status read = reader.forEachBlock([&](std::span<const ControlSample> block) {
         for (const ControlSample& c : block) {
             if (InsertionPass* p = passAt(s.passes, passCursor, c.time)) addToPass(*p, c);
             if (first) {
@@ -254,6 +254,7 @@ SessionSummary summarizeSession(const SessionReader& reader)
             s.finalSample = c;
         }
     });
+    if (!read) return read.error();
     s.loop.samples = periodErrors.size();
     if (s.loop.samples > 1) s.loop.meanPeriod = (prevTime - firstTime) / static_cast<double>(s.loop.samples - 1);
     s.loop.periodErrorMax = periodErrors.empty() ? 0 : *std::max_element(periodErrors.begin(), periodErrors.end());

@@ -119,8 +119,8 @@ struct SessionSummary {
     std::vector<LoopWarning> loopWarnings;
 };
 
-/// Reads every block once. Throws SessionError if a block is damaged.
-SessionSummary summarizeSession(const SessionReader& reader);
+/// Reads every block once; the first damaged block's error instead of a summary.
+Result<SessionSummary> summarizeSession(const SessionReader& reader);
 
 /// Distance of point p from the line through a and b, and the position along it (m).
 void projectOnLine(const std::array<double, 3>& a, const std::array<double, 3>& b, const std::array<double, 3>& p,

@@ -2,7 +2,6 @@
 
 #include "core/control/pose_measurement.hpp"
 #include "core/session/recorder.hpp"
-#include "core/session/session_error.hpp"
 #include "core/text/output_path.hpp"
 #include "hardware/rig/canopen_rig.hpp"
 
@@ -704,24 +703,21 @@ private:
 /// second open blocking forever), and the output none of the inputs (with --overwrite it would
 /// be destroyed before it is read) and a regular file (core/text/output_path: the check every
 /// command that writes a file makes).
-void checkTraceInputs(const std::vector<std::string>& tracePaths, const TraceSessionOptions& options)
+Status checkTraceInputs(const std::vector<std::string>& tracePaths, const TraceSessionOptions& options)
 {
     OutputPathRules rules{"--out", {}, false, options.overwrite};
     for (const auto& p : tracePaths) {
         struct stat st {};
-        if (::stat(p.c_str(), &st) != 0)
-            throw std::runtime_error(p + ": cannot open the trace: " + std::strerror(errno));
+        if (::stat(p.c_str(), &st) != 0) return Error{p, std::string("cannot open the trace: ") + std::strerror(errno)};
         if (!S_ISREG(st.st_mode))
-            throw std::runtime_error(p +
-                                     ": not a regular file (a trace is read from a file: save a pipe to one first)");
+            return Error{p, "not a regular file (a trace is read from a file: save a pipe to one first)"};
         std::ifstream probe(p, std::ios::binary);
-        if (!probe) throw std::runtime_error(p + ": cannot open the trace");
+        if (!probe) return Error{p, "cannot open the trace"};
         rules.inputs.push_back({"the trace", p});
     }
     for (const auto& p : options.protectedInputs)
         rules.inputs.push_back({"the input", p});
-    if (const Status s = checkOutputPath(options.outPath, rules); !s.ok())
-        throw std::runtime_error(s.error().message());
+    return checkOutputPath(options.outPath, rules);
 }
 
 /// The session file and what SQLite keeps beside it.
@@ -743,21 +739,22 @@ std::string buildingPathFor(const std::string& out)
 
 /// The complete session at `building` replaces `out`: the old file's WAL and shared-memory
 /// files go first (SQLite would otherwise read a stale -wal beside the new file).
-void putSessionInPlace(const std::string& building, const std::string& out)
+Status putSessionInPlace(const std::string& building, const std::string& out)
 {
     for (const char* suffix : {"-wal", "-shm", "-journal"})
         std::remove((out + suffix).c_str());
     if (::rename(building.c_str(), out.c_str()) != 0) {
         const std::string why = std::strerror(errno);
         removeSessionFiles(building);
-        throw SessionError(out + ": cannot put the rebuilt session in place (" + why + "); nothing changed there");
+        return Error{out, "cannot put the rebuilt session in place (" + why + "); nothing changed there"};
     }
+    return {};
 }
 
 /// A trace whose SYNC runs clearly faster than can.period_us was taken with another profile.
-void checkSyncPeriod(const TraceRebuildReport& r, const RigLayout& layout)
+Status checkSyncPeriod(const TraceRebuildReport& r, const RigLayout& layout)
 {
-    if (r.samples < 10 || r.fastSyncs * 2 <= r.samples) return;
+    if (r.samples < 10 || r.fastSyncs * 2 <= r.samples) return {};
     const double mean = r.duration / static_cast<double>(r.samples - 1);
     char text[256];
     std::snprintf(text, sizeof text,
@@ -765,7 +762,22 @@ void checkSyncPeriod(const TraceRebuildReport& r, const RigLayout& layout)
                   "period), the configuration's can.period_us is %.0f: the trace was taken with another profile",
                   mean * 1e3, static_cast<unsigned long long>(r.fastSyncs),
                   static_cast<unsigned long long>(r.samples - 1), layout.period * 1e6);
-    throw TraceContradiction(text);
+    return Error{"", text};
+}
+
+/// Every record of the merged traces fed to the rebuilder, then the SYNC period checked. The
+/// rebuilder's TraceContradiction (thrown from inside the merge's callback) becomes the Error here.
+Status feedTraces(const std::vector<std::string>& tracePaths, TraceRebuilder& rebuilder, std::uint64_t& nonMonotonic)
+{
+    try {
+        const Status merged = mergeCandumpFiles(
+            tracePaths, [&](const can::TraceRecord& r) { rebuilder.feed(r); }, &nonMonotonic);
+        if (!merged) return Error{kUnreadableTrace, merged.error().message()};
+        rebuilder.finish();
+        return checkSyncPeriod(rebuilder.report(), rebuilder.layout());
+    } catch (const TraceContradiction& e) {
+        return Error{"", e.what()};
+    }
 }
 
 std::string joined(const std::vector<std::string>& v, const char* sep)
@@ -778,11 +790,11 @@ std::string joined(const std::vector<std::string>& v, const char* sep)
 
 } // namespace
 
-TraceRebuildReport rebuildSessionFromTraces(const std::vector<std::string>& tracePaths, const Json& config,
-                                            const TraceSessionOptions& options)
+Result<TraceRebuildReport> rebuildSessionFromTraces(const std::vector<std::string>& tracePaths, const Json& config,
+                                                    const TraceSessionOptions& options)
 {
-    if (tracePaths.empty()) throw std::runtime_error("no trace file given");
-    checkTraceInputs(tracePaths, options);
+    if (tracePaths.empty()) return Error{"", "no trace file given"};
+    if (Status inputs = checkTraceInputs(tracePaths, options); !inputs) return inputs.error();
     HandOver hand(8192);
     TraceRebuilder rebuilder(
         config, [&](const ControlSample& s) { hand.push(s); }, [&](const SessionEvent& e) { hand.push(e); });
@@ -791,7 +803,7 @@ TraceRebuildReport rebuildSessionFromTraces(const std::vector<std::string>& trac
     // The session is built beside --out under a name of its own and put in place by a rename
     // only when it is complete: a failed rebuild with --overwrite leaves the old session intact.
     if (!options.overwrite && std::filesystem::exists(options.outPath))
-        throw SessionError(options.outPath + ": a file of that name exists (refusing to overwrite)");
+        return Error{options.outPath, "a file of that name exists (refusing to overwrite)"};
     const std::string building = buildingPathFor(options.outPath);
     RecorderOptions ro;
     ro.path = building;
@@ -805,33 +817,36 @@ TraceRebuildReport rebuildSessionFromTraces(const std::vector<std::string>& trac
     ro.pollInterval = std::chrono::milliseconds(2);
     ro.commitInterval = std::chrono::milliseconds(500);
     Recorder recorder(ro, hand, &hand);
-    recorder.start();
-    const auto removeOutput = [&] { removeSessionFiles(building); };
-    std::uint64_t nonMonotonic = 0;
-    try {
-        const Status merged = mergeCandumpFiles(
-            tracePaths, [&](const can::TraceRecord& r) { rebuilder.feed(r); }, &nonMonotonic);
-        if (!merged) throw TraceUnreadable(merged.error().message());
-        rebuilder.finish();
-        checkSyncPeriod(rebuilder.report(), rebuilder.layout());
-    } catch (...) {
+    if (Status started = recorder.start(); !started) return started.error();
+    const auto abandon = [&] {
         hand.close();
         recorder.stop();
-        removeOutput();
+        removeSessionFiles(building);
+    };
+    std::uint64_t nonMonotonic = 0;
+    Status fed;
+    try {
+        fed = feedTraces(tracePaths, rebuilder, nonMonotonic);
+    } catch (...) { // anything else (a configuration the rebuilder refuses late, no memory): no file left
+        abandon();
         throw;
+    }
+    if (!fed) {
+        abandon();
+        return fed.error();
     }
     recorder.stop();
     const RecorderStatus st = recorder.status();
-    if (st.state != RecorderState::Stopped) throw SessionError(options.outPath + ": " + st.message);
+    if (st.state != RecorderState::Stopped) return Error{options.outPath, st.message};
     TraceRebuildReport report = rebuilder.report();
     report.nonMonotonic = nonMonotonic;
     // No cycle with the drives enabled: no session (an empty file would only mislead), and an
     // old one at --out stays.
     if (!report.started) {
-        removeOutput();
+        removeSessionFiles(building);
         return report;
     }
-    putSessionInPlace(building, options.outPath);
+    if (Status placed = putSessionInPlace(building, options.outPath); !placed) return placed.error();
     return report;
 }
 

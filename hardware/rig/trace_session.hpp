@@ -26,6 +26,7 @@
 #include "core/config/json_reader.hpp"
 #include "core/control/control_cycle.hpp"
 #include "core/session/session_types.hpp"
+#include "core/text/result.hpp"
 #include "hardware/can/candump_log.hpp"
 #include "hardware/canopen/canopen_manager.hpp"
 #include "hardware/rig/rig_layout.hpp"
@@ -35,6 +36,7 @@
 #include <functional>
 #include <iosfwd>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -118,15 +120,13 @@ Status mergeCandumpFiles(const std::vector<std::string>& paths,
                          const std::function<void(const can::TraceRecord&)>& sink,
                          std::uint64_t* nonMonotonic = nullptr);
 
-/// A trace the rebuild cannot read (a malformed line, a file that cannot be opened): the
-/// message of mergeCandumpFiles' Error.
-class TraceUnreadable : public std::runtime_error {
-public:
-    using std::runtime_error::runtime_error;
-};
+/// Error::what of rebuildSessionFromTraces' Error for a trace it cannot read (a malformed line, a
+/// file that cannot be opened); Error::why is mergeCandumpFiles' message (file, line, reason).
+inline constexpr const char* kUnreadableTrace = "unreadable trace";
 
-/// A trace that contradicts the configuration (a CAN FD frame on a classic bus, SYNC at another
-/// period): refused, no session written.
+/// TraceRebuilder::feed's refusal of a trace that contradicts the configuration (a CAN FD frame
+/// on a classic bus); rebuildSessionFromTraces returns it (and a SYNC at another period) as its
+/// Error: refused, no session written.
 class TraceContradiction : public std::runtime_error {
 public:
     using std::runtime_error::runtime_error;
@@ -142,12 +142,13 @@ struct TraceSessionOptions {
     std::vector<std::string> protectedInputs; ///< other inputs (the configuration) --out must not name
 };
 
-/// Reads the traces, rebuilds and writes the session with the Recorder. Throws TraceUnreadable /
-/// std::runtime_error (trace: missing, not a regular file, the same file as --out),
-/// TraceContradiction, ConfigError (configuration), SessionError (output file). When no cycle
-/// had the drives enabled (report.started false) the output file is removed.
-TraceRebuildReport rebuildSessionFromTraces(const std::vector<std::string>& tracePaths, const Json& config,
-                                            const TraceSessionOptions& options);
+/// Reads the traces, rebuilds and writes the session with the Recorder; or the Error, nothing
+/// written at --out: a trace unreadable (what: kUnreadableTrace), missing, not a regular file or
+/// the same file as --out; a trace contradicting the configuration; the output file (what: its
+/// path). Throws ConfigError for a configuration the rebuilder cannot read. When no cycle had the
+/// drives enabled (report.started false) the output file is removed.
+Result<TraceRebuildReport> rebuildSessionFromTraces(const std::vector<std::string>& tracePaths, const Json& config,
+                                                    const TraceSessionOptions& options);
 
 /// The channels the bus does not carry and what the rebuild stores there (for reports, README).
 std::vector<std::string> channelsNotRebuilt();

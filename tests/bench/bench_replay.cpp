@@ -2,6 +2,7 @@
 // 10-minute session (600 k samples at 1 kHz): a frame at 8x (the 264 samples since the previous
 // frame plus the cursor), and a seek's refill (the 60 s of samples before the new time, decoded).
 //   ./build/dev/tests/bench_replay   (NS_BENCH_SECONDS=600 default: the session's length)
+#include "bench_result.hpp"
 #include "core/session/recorder.hpp"
 #include "core/session/replay_cursor.hpp"
 #include "core/session/session_reader.hpp"
@@ -31,7 +32,7 @@ const std::string& sessionFile()
         o.path = p;
         o.configJson = "{}";
         Recorder rec(o, source, &source);
-        rec.start();
+        bench::require(rec.start());
         while (rec.samplesWritten() < proc.totalSamples() && rec.state() == RecorderState::Recording)
             std::this_thread::sleep_for(std::chrono::milliseconds(5));
         rec.stop();
@@ -43,14 +44,14 @@ const std::string& sessionFile()
 // A seek: the refill window (60 s) before a time spread over the session.
 void BM_SeekRefill60s(benchmark::State& state)
 {
-    SessionReader reader(sessionFile());
+    SessionReader reader = bench::valueOf(SessionReader::open(sessionFile()));
     const double end = reader.info().lastSampleTime;
     double t = 60;
     std::size_t n = 0;
     for (auto _ : state) {
         ReplayCursor cursor(reader);
         cursor.seek(t);
-        const auto samples = reader.samples(std::max(0.0, cursor.time() - 60), cursor.time());
+        const auto samples = bench::valueOf(reader.samples(std::max(0.0, cursor.time() - 60), cursor.time()));
         n = samples.size();
         benchmark::DoNotOptimize(samples.data());
         t += 97.3;
@@ -62,13 +63,13 @@ void BM_SeekRefill60s(benchmark::State& state)
 // Playing at 8x at 30 Hz: each frame advances 0.264 s and decodes what it passed.
 void BM_PlayFrame8x(benchmark::State& state)
 {
-    SessionReader reader(sessionFile());
+    SessionReader reader = bench::valueOf(SessionReader::open(sessionFile()));
     ReplayCursor cursor(reader);
     double shown = cursor.time();
     for (auto _ : state) {
         cursor.advance(8 * 0.033);
         if (cursor.atEnd()) cursor.seek(cursor.startTime());
-        const auto samples = reader.samples(shown, cursor.time());
+        const auto samples = bench::valueOf(reader.samples(shown, cursor.time()));
         benchmark::DoNotOptimize(samples.data());
         benchmark::DoNotOptimize(cursor.current());
         shown = cursor.time();

@@ -3,6 +3,7 @@
 // CPU time per recorded hour as % of one core at 1 kHz real time, the drain rate relative to the
 // 1000 samples/s of the loop, and the ring overflows of a producer at real-time pace.
 //   ./build/dev/tests/bench_session [--benchmark_filter=...]   (NS_BENCH_SECONDS=3600 default)
+#include "bench_result.hpp"
 #include "core/session/recorder.hpp"
 #include "core/session/sample_codec.hpp"
 #include "core/session/session_reader.hpp"
@@ -53,7 +54,7 @@ void BM_RecordAcceleratedHour(benchmark::State& state)
         o.zlibLevel = static_cast<int>(state.range(0));
         Recorder rec(o, *rings, rings.get());
         const auto wall0 = std::chrono::steady_clock::now();
-        rec.start();
+        bench::require(rec.start());
         std::vector<SessionEvent> ev(16);
         while (!proc.done()) {
             test::pushWaiting(rings->samples, proc.next());
@@ -93,7 +94,7 @@ void BM_RealTimeProducerOverflows(benchmark::State& state)
         o.path = path;
         o.configJson = "{}";
         Recorder rec(o, *rings, rings.get());
-        rec.start();
+        bench::require(rec.start());
         timespec next{};
         clock_gettime(CLOCK_MONOTONIC, &next);
         std::vector<SessionEvent> ev(16);
@@ -130,16 +131,16 @@ void BM_ReadBack(benchmark::State& state)
         RecorderOptions o;
         o.path = path;
         Recorder rec(o, src, &src);
-        rec.start();
+        bench::require(rec.start());
         // The generator belongs to the recorder thread now: watch the recorder's atomic count.
         while (rec.samplesWritten() < proc.totalSamples() && rec.state() == RecorderState::Recording)
             std::this_thread::sleep_for(std::chrono::milliseconds(5));
         rec.stop();
     }
-    SessionReader reader(path);
+    SessionReader reader = bench::valueOf(SessionReader::open(path));
     std::size_t n = 0;
     for (auto _ : state) {
-        reader.forEachBlock([&](std::span<const ControlSample> s) { n += s.size(); });
+        bench::require(reader.forEachBlock([&](std::span<const ControlSample> s) { n += s.size(); }));
     }
     state.SetItemsProcessed(static_cast<std::int64_t>(n));
     removeSession(path);

@@ -7,6 +7,7 @@
 //   BM_RebuildSession    the whole `session from-trace`: files in, session database out.
 // Counters: records/s, samples/s and the simulated seconds rebuilt per wall second.
 //   ./build/dev/tests/bench_trace_session [--benchmark_filter=...]
+#include "bench_result.hpp"
 #include "core/config/json_reader.hpp"
 #include "hardware/rig/trace_session.hpp"
 #include "hardware/sim/sim_stack.hpp"
@@ -119,7 +120,7 @@ void BM_RebuildSession(benchmark::State& state)
         o.outPath = out;
         o.overwrite = true;
         o.configText = t.config.dump();
-        rep = rig::rebuildSessionFromTraces(t.paths, t.config, o);
+        rep = bench::valueOf(rig::rebuildSessionFromTraces(t.paths, t.config, o));
     }
     state.counters["records"] = static_cast<double>(rep.records);
     state.counters["samples"] = static_cast<double>(rep.samples);

@@ -1,9 +1,8 @@
 // The session reader on any file: the bytes written to a file and opened with SessionReader
 // (SQLite's own parser, the meta/config/events/sample_blocks tables, every block through the
-// sample codec, verify(), the stored configuration through the checked JSON parser). The
-// only exceptions a damaged file may raise are SessionError (and ConfigError for the stored
-// configuration).
-#include "core/session/session_error.hpp"
+// sample codec, verify(), the stored configuration through the checked JSON parser). A damaged
+// file is an Error of open() or of a block read that names the file; the only exception that may
+// escape is ConfigError for the stored configuration.
 #include "core/session/session_reader.hpp"
 #include "fuzz_support.hpp"
 
@@ -40,10 +39,8 @@ void readEverything(const SessionReader& reader)
     std::vector<ControlSample> out;
     for (std::size_t i = 0; i < reader.blocks().size() && i < 64; ++i) {
         out.clear();
-        try {
-            reader.readBlock(i, out);
-        } catch (const SessionError&) {
-        }
+        const Status read = reader.readBlock(i, out);
+        NS_FUZZ_CHECK(read.ok() || (read.error().what == reader.path() && !read.error().why.empty() && out.empty()));
     }
     (void)reader.verify();
     if (!reader.configJson().empty()) {
@@ -60,12 +57,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 {
     const std::string& path = scratchPath();
     writeFile(path, data, size);
-    try {
-        const SessionReader reader(path);
-        readEverything(reader);
-    } catch (const SessionError& e) {
-        NS_FUZZ_CHECK(std::string(e.what()).size() > path.size());
-    }
+    const Result<SessionReader> reader = SessionReader::open(path);
+    if (reader)
+        readEverything(*reader);
+    else
+        NS_FUZZ_CHECK(reader.error().what == path && !reader.error().why.empty());
     ::unlink(path.c_str());
     return 0;
 }

@@ -156,7 +156,7 @@ inline bool writeScriptedSession(ScriptedSession& s, const std::string& path, co
     o.nominalRateHz = s.rateHz;
     o.plan = s.lastPlan();
     Recorder rec(o, source, &source);
-    rec.start();
+    if (!rec.start()) return false; // the caller says the recording failed
     while (rec.samplesWritten() < s.samples.size() && rec.state() == RecorderState::Recording)
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
     rec.stop();

@@ -47,7 +47,7 @@ std::array<double, 3> LineFrame::project(const std::array<double, 3>& p) const
     return {1e3 * dot(d, u), 1e3 * dot(d, e1), 1e3 * dot(d, e2)};
 }
 
-Series collect(const SessionReader& reader, const std::vector<InsertionPass>& passes)
+Result<Series> collect(const SessionReader& reader, const std::vector<InsertionPass>& passes)
 {
     Series s;
     const SessionInfo& info = reader.info();
@@ -60,7 +60,7 @@ Series collect(const SessionReader& reader, const std::vector<InsertionPass>& pa
         s.passes.push_back({LineFrame::of(p.plan), {}});
     std::uint64_t i = 0;
     std::size_t pass = 0;
-    reader.forEachBlock([&](std::span<const ControlSample> block) {
+    const Status read = reader.forEachBlock([&](std::span<const ControlSample> block) {
         for (const ControlSample& c : block) {
             const auto b = static_cast<std::size_t>(
                 std::clamp((c.time - s.t0) / (s.t1 - s.t0) * static_cast<double>(s.force.size()), 0.0,
@@ -80,6 +80,7 @@ Series collect(const SessionReader& reader, const std::vector<InsertionPass>& pa
                 s.passes[pass].tip.push_back(s.passes[pass].frame.project(c.tipPosition));
         }
     });
+    if (!read) return read.error();
     return s;
 }
 

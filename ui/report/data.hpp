@@ -46,8 +46,9 @@ struct Series {
     std::vector<PassTrajectory> passes; // one per SessionSummary::passes entry
 };
 
-/// Reads every block once (decimated to about 4000 points per curve).
-Series collect(const SessionReader& reader, const std::vector<InsertionPass>& passes);
+/// Reads every block once (decimated to about 4000 points per curve); the first damaged block's
+/// error instead.
+Result<Series> collect(const SessionReader& reader, const std::vector<InsertionPass>& passes);
 
 /// The "Image plan" section's rows (key, value), from the console's records (imageGuidanceOf): the
 /// plan's target and entry in image (LPS) and robot coordinates, its check (reachable or the

@@ -11,7 +11,6 @@
 #include <QPageSize>
 #include <QPainter>
 #include <QPdfWriter>
-#include <stdexcept>
 
 namespace ns::ui {
 
@@ -22,12 +21,16 @@ ReportSnapshot snapshotForPass(const ReportOptions& options, std::size_t index, 
     return {QImage(), QString(), options.snapshotUnavailable};
 }
 
-int writeSessionReport(const SessionReader& reader, const ReportOptions& options)
+Result<int> writeSessionReport(const SessionReader& reader, const ReportOptions& options)
 {
     using namespace report;
-    const SessionSummary sum = summarizeSession(reader);
+    const Result<SessionSummary> summary = summarizeSession(reader);
+    if (!summary) return summary.error();
+    const SessionSummary& sum = *summary;
     const std::vector<InsertionPass>& passes = sum.passes;
-    const Series series = collect(reader, passes);
+    const Result<Series> collected = collect(reader, passes);
+    if (!collected) return collected.error();
+    const Series& series = *collected;
     QPdfWriter writer(options.pdfPath);
     writer.setPageSize(QPageSize(QPageSize::A4));
     writer.setPageMargins(QMarginsF(0, 0, 0, 0), QPageLayout::Millimeter);
@@ -35,7 +38,7 @@ int writeSessionReport(const SessionReader& reader, const ReportOptions& options
     writer.setTitle(options.title);
     writer.setCreator(QString("NeedleSteer %1").arg(NEEDLESTEER_VERSION));
     QPainter painter;
-    if (!painter.begin(&writer)) throw std::runtime_error(options.pdfPath.toStdString() + ": cannot write the PDF");
+    if (!painter.begin(&writer)) return Error{options.pdfPath.toStdString(), "cannot write the PDF"};
     painter.setRenderHint(QPainter::Antialiasing);
     Doc doc(
         writer, painter,
@@ -52,7 +55,7 @@ int writeSessionReport(const SessionReader& reader, const ReportOptions& options
     imagePlanSection(doc, reader);
     configPages(doc, reader);
     const int pages = doc.pages();
-    if (!painter.end()) throw std::runtime_error(options.pdfPath.toStdString() + ": writing the PDF failed");
+    if (!painter.end()) return Error{options.pdfPath.toStdString(), "writing the PDF failed"};
     return pages;
 }
 

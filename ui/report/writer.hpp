@@ -11,6 +11,8 @@
 // force), pass_pages.cpp (one section per pass), tables.cpp (events, loop, configuration).
 // The 3D view is not drawn here: it is passed in as an image (ui/report_snapshot renders it with
 // VTK in the widget library); without one the pass says why.
+#include "core/text/result.hpp"
+
 #include <QImage>
 #include <QString>
 #include <vector>
@@ -48,8 +50,8 @@ struct ReportOptions {
 /// `snapshot` for the last pass, else none with `snapshotUnavailable` as the reason.
 ReportSnapshot snapshotForPass(const ReportOptions& options, std::size_t index, std::size_t passCount);
 
-/// Writes the report; returns the number of pages. Throws SessionError when the session is
-/// damaged and std::runtime_error when the PDF cannot be written.
-int writeSessionReport(const SessionReader& reader, const ReportOptions& options);
+/// Writes the report; returns the number of pages, or the Error: the session is damaged (the
+/// reader's message), the PDF cannot be written (what: the PDF's path).
+Result<int> writeSessionReport(const SessionReader& reader, const ReportOptions& options);
 
 } // namespace ns::ui
