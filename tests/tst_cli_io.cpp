@@ -140,6 +140,40 @@ private slots:
         QVERIFY(std::isnan(tidy(std::nan(""))));
     }
 
+    void tidyNearTwelveDigitTiesIsTheExactRounding()
+    {
+        // tidy's fast path scales v to 12 integer digits in double arithmetic and gives up near a
+        // tie: doubles a few ulp either side of 12-digit halves (d1..d12 5 x 10^k), over the
+        // scaled range's edges too, must round as the exact conversion (to_chars with precision).
+        std::mt19937_64 rng(17);
+        std::uniform_int_distribution<long long> digits(100000000000LL, 999999999999LL);
+        std::uniform_int_distribution<int> exponent(-45, 45);
+        const auto exact = [](double v) {
+            char buf[48];
+            const auto end = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific, 11).ptr;
+            double back = 0;
+            std::from_chars(buf, end, back);
+            return back;
+        };
+        for (int i = 0; i < 200000; ++i) {
+            const std::string text = std::to_string(digits(rng)) + "5e" + std::to_string(exponent(rng));
+            double v = 0;
+            std::from_chars(text.data(), text.data() + text.size(), v);
+            if (i & 1) v = -v;
+            for (int step = -3; step <= 3; ++step) {
+                double w = v;
+                for (int k = 0; k < std::abs(step); ++k)
+                    w = std::nextafter(w, step > 0 ? HUGE_VAL : -HUGE_VAL);
+                if (tidy(w) != exact(w)) QFAIL(qPrintable(QString::fromStdString(text + " " + formatDecimal(w))));
+                char buf[40];
+                const std::string s(buf, writeTidyJson(buf, w));
+                QCOMPARE(Json::parse(s).get<double>(), exact(w));
+            }
+        }
+        for (double v : {1e-32, 9.99999999999949e-33, 1e33, 9.999999999995e32, 999999999999.5, 99999999999.95})
+            QCOMPARE(tidy(v), exact(v));
+    }
+
     void tidyJsonIsTheDumpOfTheTidyValue()
     {
         // writeTidyJson formats tidy's decimal digits itself: it must be what nlohmann's dump()

@@ -2,50 +2,48 @@
 
 #include "app/cli/cli_common.hpp"
 #include "app/cli/cli_numbers.hpp"
+#include "core/text/number_text.hpp"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <string_view>
 
 namespace ns::cli {
 namespace {
 
-void appendDegrees(std::string& out, double rad)
+/// Writes `text` (a literal) at p; returns the end.
+template <std::size_t N> char* put(char* p, const char (&text)[N])
 {
-    appendTidyJsonNumber(out, rad2deg(rad));
+    return std::copy(text, text + N - 1, p);
 }
 
-void appendInteger(std::string& out, long long v)
-{
-    char buf[24];
-    const auto r = std::to_chars(buf, buf + sizeof buf, v);
-    out.append(buf, r.ptr);
-}
-
-/// The answer in nlohmann's dump() order (its object keys sorted) and number form.
+/// The answer in nlohmann's dump() order (its object keys sorted) and number form, written into
+/// one buffer and appended at once (each number at most 24 characters, the status name short).
 void appendAnswer(std::string& out, const MasterForwardResult& r)
 {
-    out += "{\"condition\":";
-    if (std::isfinite(r.conditionNumber))
-        appendTidyJsonNumber(out, r.conditionNumber);
-    else
-        out += "null";
-    out += r.encoderInconsistent ? ",\"encoder_inconsistent\":true" : ",\"encoder_inconsistent\":false";
-    out += ",\"iterations\":";
-    appendInteger(out, r.iterations);
-    out += ",\"mu_deg\":[";
-    appendDegrees(out, r.mu[0]);
-    out += ',';
-    appendDegrees(out, r.mu[1]);
-    out += ',';
-    appendDegrees(out, r.mu[2]);
-    out += "],\"residual\":";
-    appendTidyJsonNumber(out, r.residual);
-    out += ",\"status\":\"";
-    out += toString(r.status); // plain ASCII names, nothing to escape
-    out += "\",\"tilt_deg\":";
-    appendDegrees(out, tiltOf(r.mu));
-    out += "}\n";
+    char line[384];
+    char* p = put(line, "{\"condition\":");
+    p = std::isfinite(r.conditionNumber) ? writeTidyJson(p, r.conditionNumber) : put(p, "null");
+    p = r.encoderInconsistent ? put(p, ",\"encoder_inconsistent\":true") : put(p, ",\"encoder_inconsistent\":false");
+    p = put(p, ",\"iterations\":");
+    p = std::to_chars(p, p + 24, static_cast<long long>(r.iterations)).ptr;
+    p = put(p, ",\"mu_deg\":[");
+    p = writeTidyJson(p, rad2deg(r.mu[0]));
+    *p++ = ',';
+    p = writeTidyJson(p, rad2deg(r.mu[1]));
+    *p++ = ',';
+    p = writeTidyJson(p, rad2deg(r.mu[2]));
+    p = put(p, "],\"residual\":");
+    p = writeTidyJson(p, r.residual);
+    p = put(p, ",\"status\":\"");
+    const std::string_view status = toString(r.status); // plain ASCII names, nothing to escape
+    p = std::copy_n(status.data(), std::min<std::size_t>(status.size(), 40), p);
+    p = put(p, "\",\"tilt_deg\":");
+    p = writeTidyJson(p, rad2deg(tiltOf(r.mu)));
+    p = put(p, "}\n");
+    out.append(line, p);
 }
 
 } // namespace

@@ -1,9 +1,11 @@
 #include "core/text/number_text.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <system_error>
 
 namespace ns {
@@ -193,12 +195,69 @@ struct TidyDecimal {
     char digits[24] = {};
 };
 
-/// The 12 significant digits of v (finite, non-zero), from its shortest digits S (n of them):
-/// n <= 12: S itself; n >= 14: S rounded half up on digit 13 is v rounded (a 13-digit tie
-/// between S and v would be a shorter form of v); n == 13: the fixed-precision conversion.
+/// 10^k for k in [0, 22]: exact doubles.
+constexpr double kExactPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                  1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+/// a x 10^k by exact powers of ten (at most two roundings), for k in [-22, 44].
+double scaledByPow10(double a, int k)
+{
+    if (k < 0) return a / kExactPow10[-k];
+    if (k <= 22) return a * kExactPow10[k];
+    return a * kExactPow10[22] * kExactPow10[k - 22];
+}
+
+/// x < 10^6 as six digits, with leading zeros.
+void writeSixDigits(char* out, std::uint32_t x)
+{
+    for (int i = 5; i >= 0; --i) {
+        out[i] = static_cast<char>('0' + x % 10);
+        x /= 10;
+    }
+}
+
+/// The fast path of tidyDecimal: |v| in [1e-32, 1e33) scaled by 10^(11 - e) (10^e <= |v| <
+/// 10^(e+1)) to y in [1e11, 1e12) and rounded to the nearest integer: the 12 digits. y carries at
+/// most two roundings (relative 2.3e-16, under 3e-4 absolute), so where y is further than 1e-3
+/// from a tie (x.5) its rounding is the rounding of the exact value; near a tie, or outside the
+/// range, false (the caller takes the exact conversion).
+bool scaledTidyDecimal(double v, TidyDecimal& d)
+{
+    const double a = std::fabs(v);
+    if (!(a >= 1e-32 && a < 1e33)) return false;
+    const int b = static_cast<int>(std::bit_cast<std::uint64_t>(a) >> 52) - 1023; // 2^b <= a: a is normal
+    int e = (b * 1233) >> 12; // about log10(2^b) <= log10(a): the exponent or one off
+    double y = scaledByPow10(a, 11 - e);
+    if (y >= 1e12) y = scaledByPow10(a, 11 - ++e);
+    if (y < 1e11) y = scaledByPow10(a, 11 - --e);
+    auto m = static_cast<std::uint64_t>(y);             // floor: 0 < y < 1e13
+    const double fraction = y - static_cast<double>(m); // exact: y < 2^52
+    if (std::fabs(fraction - 0.5) < 1e-3) return false;
+    m += fraction > 0.5 ? 1 : 0;
+    if (m == 1'000'000'000'000) { // 999999999999.5 and above: 1 followed by zeros, one place more
+        m /= 10;
+        ++e;
+    }
+    if (m < 100'000'000'000 || m >= 1'000'000'000'000) return false;
+    writeSixDigits(d.digits, static_cast<std::uint32_t>(m / 1'000'000)); // m is in [1e11, 1e12)
+    writeSixDigits(d.digits + 6, static_cast<std::uint32_t>(m % 1'000'000));
+    int n = 12;
+    while (n > 1 && d.digits[n - 1] == '0')
+        --n;
+    d.negative = std::signbit(v);
+    d.count = n;
+    d.point = e + 1;
+    return true;
+}
+
+/// The 12 significant digits of v (finite, non-zero), v rounded to 12 digits: scaledTidyDecimal
+/// where it is sure, else from v's shortest digits S (n of them): n <= 12: S itself; n >= 14: S
+/// rounded half up on digit 13 is v rounded (a 13-digit tie between S and v would be a shorter
+/// form of v); n == 13: the fixed-precision conversion.
 TidyDecimal tidyDecimal(double v)
 {
     TidyDecimal d;
+    if (scaledTidyDecimal(v, d)) return d;
     char buf[48];
     auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific);
     const char* end = r.ptr;
