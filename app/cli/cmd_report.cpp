@@ -79,7 +79,7 @@ const CommandRegistration kRegistration(Command{
     "no VTK: the pass says so, --snapshot IMAGE puts a given image in the last pass), events and\n"
     "faults, loop statistics against their limits and the configuration used. Prints {\"report\",\n"
     "\"session\", \"pages\", \"snapshot\": {\"source\": IMAGE | null, \"unavailable\": why}}.\n"
-    "Exit: 0 written, 1 the session was refused, 2 usage.\n",
+    "Exit: 0 written, 1 the session was refused or the PDF could not be written, 2 usage.\n",
     runReport});
 
 } // namespace
