@@ -31,6 +31,14 @@ target_link_libraries(needlesteer_test_support PUBLIC needlesteer_hardware Qt6::
 target_compile_definitions(needlesteer_test_support PUBLIC
   NEEDLESTEER_CLI="$<TARGET_FILE:needlesteer>"
   NEEDLESTEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The headers every test file parses (QtTest's umbrella header alone is about 60 % of a test
+# file's compile time with GCC 12), precompiled once per set of linked libraries: the test targets
+# that link the same libraries have the same compile definitions, so they share one precompiled
+# header (REUSE_FROM its first target; a mismatch is an error, -Winvalid-pch with -Werror, or
+# clang's own check, never a silent slow build). System headers only: a test file still has to
+# include what it uses.
+set(NEEDLESTEER_TEST_PCH <QtTest> <Eigen/Core> <nlohmann/json.hpp> <filesystem> <fstream> <sstream>
+  <string> <vector>)
 foreach(area IN LISTS TEST_AREAS)
   set(src ${CMAKE_CURRENT_SOURCE_DIR}/tst_${area}.cpp)
   if((area MATCHES "^ui_" OR area STREQUAL "igtl_plan_review") AND NOT NEEDLESTEER_BUILD_UI)
@@ -115,6 +123,14 @@ foreach(area IN LISTS TEST_AREAS)
     add_test(NAME ${area} COMMAND test_${area})
     set_tests_properties(${area} PROPERTIES LABELS ${label} TIMEOUT 300
       ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+  endif()
+  get_target_property(pch_libs test_${area} LINK_LIBRARIES)
+  string(MD5 pch_key "${pch_libs}")
+  if(DEFINED NEEDLESTEER_PCH_OWNER_${pch_key})
+    target_precompile_headers(test_${area} REUSE_FROM ${NEEDLESTEER_PCH_OWNER_${pch_key}})
+  else()
+    target_precompile_headers(test_${area} PRIVATE ${NEEDLESTEER_TEST_PCH})
+    set(NEEDLESTEER_PCH_OWNER_${pch_key} test_${area})
   endif()
 endforeach()
 
