@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The sanitizer suites of CI (issues 14, 16): scripts/sanitize.sh asan|asan-gcc|tsan [CTEST_ARGS...]
+# The sanitizer suites of CI (issues 14, 16): scripts/sanitize.sh asan|asan-all|asan-gcc|tsan [CTEST_ARGS...]
 #   asan      AddressSanitizer + UndefinedBehaviorSanitizer (errors are fatal) on the unit and CLI
 #             suites (CTest labels unit and cli), in the fuzz build (build/fuzz: clang-14, -O1,
 #             ASan+UBSan, the libraries scripts/fuzz.sh has built already): only the test
@@ -22,7 +22,7 @@
 # .ci/run (45 min from a fresh clone on 2 cores). Prints the time of each step.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-kind="${1:?usage: scripts/sanitize.sh asan|asan-gcc|tsan|tsan-cli [CTEST_ARGS...]}"
+kind="${1:?usage: scripts/sanitize.sh asan|asan-all|asan-gcc|tsan|tsan-cli [CTEST_ARGS...]}"
 shift
 jobs="$(nproc)"
 targets=()
@@ -31,6 +31,22 @@ tsan_suites=(rt control_loop session_recording session_crash session_hostile ses
 case "$kind" in
   asan)
     preset=fuzz # the test preset of the same name sets ASAN_OPTIONS/UBSAN_OPTIONS (fatal errors)
+    # Left out of CI's asan step, for time: the suites that synthesise the phantom CT (planning,
+    # phantom_image, cli_image, cli_plan, guidance, and the image-guided runs of scenario and
+    # cli_scenario), cli_igtl's real-time server runs and cli_rig's two real-time processes (under
+    # ASan at load 8 rig-check's SDOs went unanswered within 50 ms, and with 400 ms the drives were
+    # not all enabled in time). UBSan's checks keep clang from inlining
+    # Eigen's small functions (a 3-vector's squaredNorm: 76 calls at -O1 with -fsanitize=undefined,
+    # 0 without), so a voxel loop runs ~100x slower than in the gcc build: test_planning used 195 s
+    # of CPU before its 300 s limit. They run in the gcc suite, and every decoder of outside data
+    # they use has its fuzz target (image_header, igtl) run under ASan+UBSan by scripts/fuzz.sh.
+    # `scripts/sanitize.sh asan-all` runs them too.
+    left_out='planning|phantom_image|cli_image|cli_plan|guidance|scenario|cli_scenario|cli_igtl|cli_rig'
+    select=(-L '^(unit|cli)$' -E "^(${left_out})\$")
+    ;;
+  asan-all)
+    preset=fuzz
+    left_out='-' # no test is named -
     select=(-L '^(unit|cli)$')
     ;;
   asan-gcc)
@@ -47,16 +63,17 @@ case "$kind" in
     for s in "${suites[@]}"; do targets+=("test_$s"); done
     ;;
   *)
-    echo "scripts/sanitize.sh: unknown sanitizer '$kind' (asan, asan-gcc, tsan or tsan-cli)" >&2
+    echo "scripts/sanitize.sh: unknown sanitizer '$kind' (asan, asan-all, asan-gcc, tsan or tsan-cli)" >&2
     exit 2
     ;;
 esac
 bash scripts/install-deps.sh --test # with clang-14 and libFuzzer (the asan suite)
 t0=$(date +%s)
 cmake --preset "$preset" -DNEEDLESTEER_BUILD_UI=OFF -DNEEDLESTEER_BUILD_BENCH=OFF >/dev/null
-if [[ "$kind" == asan ]]; then
+if [[ "$kind" == asan || "$kind" == asan-all ]]; then
   # Every test executable (the UI's are not configured here) and the CLI the cli suites start.
-  mapfile -t targets < <(ninja -C build/fuzz -t targets all | grep -Eo '^test_[a-z0-9_]+:' | tr -d ':' | sort -u)
+  mapfile -t targets < <(ninja -C build/fuzz -t targets all | grep -Eo '^test_[a-z0-9_]+:' | tr -d ':' | sort -u |
+    grep -Ev "^test_(${left_out})\$")
   targets+=(needlesteer)
 fi
 cmake --build --preset "$preset" -j"$jobs" ${targets:+--target "${targets[@]}"}

@@ -142,7 +142,8 @@ void copyWithEdit(const std::string& from, const std::string& to,
 #ifdef NDEBUG
 constexpr double kSeconds = 2.5;
 #else
-constexpr double kSeconds = 1.6; // sanitizer builds: shorter, still through engage and insert
+// Sanitizer builds: shorter, still through engage (with its encoder probe, ~0.12 s) and insert.
+constexpr double kSeconds = 2.0;
 #endif
 
 } // namespace
