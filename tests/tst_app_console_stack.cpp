@@ -48,7 +48,7 @@ class TestConsoleStack : public QObject {
     QTemporaryDir dir_;
 
 private slots:
-    void initTestCase() { config_ = parseJsonText(test::readFile(defaultRigConfigPath()), "default"); }
+    void initTestCase() { config_ = parseJsonText(test::readFile(defaultRigConfigPath()), "default").value(); }
 
     void theSimulatedStackRunsRecordsAndRefusesARestartWhileEngaged()
     {

@@ -13,7 +13,7 @@ namespace {
 
 Json loadJson(const std::string& name)
 {
-    return parseJsonText(test::readFile(test::resourcePath("config/" + name)), name);
+    return parseJsonText(test::readFile(test::resourcePath("config/" + name)), name).value();
 }
 
 CanConfig parse(const Json& root)

@@ -164,8 +164,10 @@ private slots:
     {
         RigHarness fast(ns::test::defaultRigConfig(), false);
         QCOMPARE(fast.bootAndActivate(), std::string());
-        const Json classic = ns::parseJsonText(
-            ns::test::readFile(ns::test::resourcePath("config/classic-can-rig.json")), "classic-can-rig.json");
+        const Json classic =
+            ns::parseJsonText(ns::test::readFile(ns::test::resourcePath("config/classic-can-rig.json")),
+                              "classic-can-rig.json")
+                .value();
         RigHarness slow(classic, true);
         QCOMPARE(slow.bootAndActivate(), std::string());
         QCOMPARE(slow.sim->layout().period, 0.002);

@@ -91,7 +91,7 @@ private slots:
     }
     void invalidConfigurationNamesTheField()
     {
-        Json root = parseJsonText(test::readFile(cfg("default-rig.json")), "default");
+        Json root = parseJsonText(test::readFile(cfg("default-rig.json")), "default").value();
         root["can"]["nodes"][7]["id"] = "0x11";
         const std::string path = tmp_.filePath("dup.json").toStdString();
         std::ofstream(path) << root.dump(2);

@@ -33,14 +33,14 @@ private slots:
         QVERIFY2(r.exitCode == 0, r.err.c_str());
         const std::string text = test::readFile(path);
         QVERIFY(text.find("97531") == std::string::npos);
-        const auto e = EngineerConfig::fromRoot(parseJsonText(text, path));
+        const auto e = EngineerConfig::fromRoot(parseJsonText(text, path).value()).value();
         QVERIFY(e.has_value());
         QCOMPARE(e->iterations, 2000u);
         QVERIFY(e->verifyPin("97531"));
         QVERIFY(!e->verifyPin("2468"));
         QCOMPARE(test::readFile(path + ".bak"), original);
         // Everything else unchanged.
-        Json a = parseJsonText(text, path), b = parseJsonText(original, path);
+        Json a = parseJsonText(text, path).value(), b = parseJsonText(original, path).value();
         a.erase("engineer");
         b.erase("engineer");
         QVERIFY(a == b);
@@ -73,7 +73,7 @@ private slots:
 
     void checkConfigValidatesEverySection()
     {
-        Json root = parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default");
+        Json root = parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default").value();
         root["engineer"]["iterations"] = 5;
         const std::string a = tmp_.filePath("bad-engineer.json").toStdString();
         std::ofstream(a) << root.dump(2);
@@ -81,7 +81,7 @@ private slots:
         QCOMPARE(r.exitCode, 1);
         QCOMPARE(Json::parse(r.out)["error"]["field"].get<std::string>(), std::string("engineer.iterations"));
 
-        root = parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default");
+        root = parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default").value();
         root["master"]["chains"][3]["encoder_direction"] = 0;
         const std::string b = tmp_.filePath("bad-master.json").toStdString();
         std::ofstream(b) << root.dump(2);

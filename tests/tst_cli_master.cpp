@@ -182,7 +182,7 @@ private slots:
 
     void configThatCannotReachHomeIsRefused()
     {
-        Json config = parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "rig");
+        Json config = parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "rig").value();
         config["master"]["chains"][1]["alpha23_deg"] = 3;
         QTemporaryDir dir;
         QVERIFY(dir.isValid());

@@ -47,7 +47,7 @@ test::ProcessResult setPin(const std::string& config, const char* pin = "97531\n
 
 bool pinVerifies(const std::string& path, const char* pin)
 {
-    const auto e = EngineerConfig::fromRoot(parseJsonText(test::readFile(path), path));
+    const auto e = EngineerConfig::fromRoot(parseJsonText(test::readFile(path), path).value()).value();
     return e && e->verifyPin(pin);
 }
 
@@ -226,18 +226,14 @@ private slots:
     void saveWithAuditLeavesNoTemporaryFiles()
     {
         const std::string path = freshCopy("clean.json");
-        saveConfigWithAudit(path, test::readFile(path), {"{\"who\":\"t\"}"});
+        QVERIFY(saveConfigWithAudit(path, test::readFile(path), {"{\"who\":\"t\"}"}).ok());
         const QStringList left = QDir(tmp_.path()).entryList({".clean.json.tmp*"}, QDir::Hidden | QDir::Files);
         QVERIFY2(left.isEmpty(), qPrintable(left.join(",")));
         // The callback failing leaves the file as it was and no temporary behind.
         const std::string before = test::readFile(path);
-        bool threw = false;
-        try {
-            writeFileAtomically(path, "{}", [] { throw ConfigError("audit", "refused"); });
-        } catch (const ConfigError&) {
-            threw = true;
-        }
-        QVERIFY(threw);
+        const Status refused = writeFileAtomically(path, "{}", [] { return Status(Error{"audit", "refused"}); });
+        QVERIFY(!refused.ok());
+        QCOMPARE(refused.error().message(), std::string("audit: refused"));
         QCOMPARE(test::readFile(path), before);
         QVERIFY(QDir(tmp_.path()).entryList({".clean.json.tmp*"}, QDir::Hidden | QDir::Files).isEmpty());
     }
@@ -249,21 +245,18 @@ private slots:
     {
         const std::string path = freshCopy("renamed.json");
         std::string why;
-        bool threw = false;
-        try {
-            writeFileAtomically(
-                path, "{}",
-                [&] {
-                    QVERIFY(::unlink(path.c_str()) == 0);
-                    QVERIFY(::mkdir(path.c_str(), 0700) == 0);
-                    std::ofstream(path + "/inside") << "x";
-                },
-                [&](const std::string& reason) { why = reason; });
-        } catch (const ConfigError& e) {
-            threw = true;
-            QVERIFY2(contains(e.what(), "cannot replace"), e.what());
-        }
-        QVERIFY(threw);
+        bool prepared = false;
+        const Status s = writeFileAtomically(
+            path, "{}",
+            [&] {
+                prepared = ::unlink(path.c_str()) == 0 && ::mkdir(path.c_str(), 0700) == 0;
+                std::ofstream(path + "/inside") << "x";
+                return Status();
+            },
+            [&](const std::string& reason) { why = reason; });
+        QVERIFY(prepared);
+        QVERIFY(!s.ok());
+        QVERIFY2(contains(s.error().message(), "cannot replace"), s.error().message().c_str());
         QVERIFY2(contains(why, "cannot replace") && contains(why, path), why.c_str());
         QVERIFY(QDir(tmp_.path()).entryList({".renamed.json.tmp*"}, QDir::Hidden | QDir::Files).isEmpty());
         // What saveConfigWithAudit appends then: names the file, how many audited lines it

@@ -38,7 +38,7 @@ private:
     // The shipped configuration with the "slave" section edited, written to a temporary file.
     std::string configWith(const std::string& name, const std::function<void(Json&)>& edit)
     {
-        Json root = parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "rig");
+        Json root = parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "rig").value();
         edit(root["slave"]);
         const std::string path = dir_.filePath(QString::fromStdString(name)).toStdString();
         std::ofstream(path) << root.dump(2);

@@ -28,17 +28,13 @@ std::string hexOf(const Sha256Digest& d)
 
 Json defaultConfig()
 {
-    return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default-rig.json");
+    return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default-rig.json").value();
 }
 
-std::string errorOf(const std::function<void()>& f)
+/// The message of a refused Result or Status ("" when it succeeded).
+template <class R> std::string problemOf(const R& r)
 {
-    try {
-        f();
-    } catch (const ConfigError& e) {
-        return e.what();
-    }
-    return {};
+    return r.ok() ? std::string() : r.error().message();
 }
 
 /// validateRigConfig's error message ("field: reason"), or empty when the configuration passes.
@@ -111,7 +107,7 @@ private slots:
 
     void shippedPinVerifies()
     {
-        const auto e = EngineerConfig::fromRoot(defaultConfig());
+        const auto e = EngineerConfig::fromRoot(defaultConfig()).value();
         QVERIFY(e.has_value());
         QVERIFY(e->verifyPin("2468"));
         QVERIFY(!e->verifyPin("2469"));
@@ -120,8 +116,8 @@ private slots:
 
     void saltAndIterationsMatter()
     {
-        const EngineerConfig a = EngineerConfig::forPin("8642", *fromHex("0011223344556677"), 1000);
-        const EngineerConfig b = EngineerConfig::forPin("8642", *fromHex("0011223344556678"), 1000);
+        const EngineerConfig a = EngineerConfig::forPin("8642", *fromHex("0011223344556677"), 1000).value();
+        const EngineerConfig b = EngineerConfig::forPin("8642", *fromHex("0011223344556678"), 1000).value();
         QVERIFY(a.pinHash != b.pinHash);
         QVERIFY(a.verifyPin("8642") && b.verifyPin("8642"));
         EngineerConfig c = a;
@@ -142,9 +138,8 @@ private slots:
         QVERIFY(pinProblem("123").find("at least 4") != std::string::npos);
         QVERIFY(pinProblem("12a4").find("digits only") != std::string::npos);
         QVERIFY(pinProblem("1234567890123").find("at most 12") != std::string::npos);
-        QVERIFY(errorOf([] {
-                    (void)EngineerConfig::forPin("12", *fromHex("0011223344556677"), 1000);
-                }).find("at least 4") != std::string::npos);
+        QVERIFY(problemOf(EngineerConfig::forPin("12", *fromHex("0011223344556677"), 1000)).find("at least 4") !=
+                std::string::npos);
         QVERIFY(randomSalt(16) != randomSalt(16));
     }
 
@@ -153,22 +148,22 @@ private slots:
         Json root = defaultConfig();
         Json bad = root;
         bad["engineer"]["pin_pbkdf2_sha256"] = "abcd";
-        std::string msg = errorOf([&] { (void)EngineerConfig::fromRoot(bad); });
+        std::string msg = problemOf(EngineerConfig::fromRoot(bad));
         QVERIFY2(msg.find("engineer.pin_pbkdf2_sha256") != std::string::npos &&
                      msg.find("expected 32") != std::string::npos,
                  msg.c_str());
         bad = root;
         bad["engineer"]["salt_hex"] = "xyz1";
-        msg = errorOf([&] { (void)EngineerConfig::fromRoot(bad); });
+        msg = problemOf(EngineerConfig::fromRoot(bad));
         QVERIFY2(msg.find("engineer.salt_hex") != std::string::npos && msg.find("hexadecimal") != std::string::npos,
                  msg.c_str());
         bad = root;
         bad["engineer"]["iterations"] = 10;
-        msg = errorOf([&] { (void)EngineerConfig::fromRoot(bad); });
+        msg = problemOf(EngineerConfig::fromRoot(bad));
         QVERIFY2(msg.find("engineer.iterations") != std::string::npos, msg.c_str());
         bad = root;
         bad["engineer"]["pin"] = "2468";
-        msg = errorOf([&] { (void)EngineerConfig::fromRoot(bad); });
+        msg = problemOf(EngineerConfig::fromRoot(bad));
         QVERIFY2(msg.find("engineer.pin") != std::string::npos && msg.find("unknown key") != std::string::npos,
                  msg.c_str());
         // The whole-configuration validation runs the same section check.
@@ -176,7 +171,7 @@ private slots:
         QVERIFY2(msg.find("engineer.pin") != std::string::npos, msg.c_str());
         // No section: valid, and no engineer entry.
         root.erase("engineer");
-        QVERIFY(!EngineerConfig::fromRoot(root).has_value());
+        QVERIFY(!EngineerConfig::fromRoot(root).value().has_value());
         const auto noEngineer = rig::validateRigConfig(root);
         NS_VERIFY_OK(noEngineer);
         QVERIFY(!noEngineer->engineer.has_value());
@@ -189,7 +184,7 @@ private slots:
         NS_VERIFY_OK(shipped);
         QVERIFY(shipped->engineer.has_value());
         NS_VERIFY_OK(rig::validateRigConfig(
-            parseJsonText(test::readFile(test::resourcePath("config/classic-can-rig.json")), "classic")));
+            parseJsonText(test::readFile(test::resourcePath("config/classic-can-rig.json")), "classic").value()));
         const std::pair<const char*, Json> cases[] = {
             {"/master/chains/1/encoder_direction", 0},
             {"/slave/tilt_limit_deg", 500},
@@ -222,24 +217,24 @@ private slots:
         QTemporaryDir dir;
         const std::string path = dir.filePath("rig.json").toStdString();
         const std::string original = "{\n  \"zeta\": 1,\n  \"alpha\": {\"b\": [1, 2], \"a\": 2}\n}\n";
-        writeFileAtomically(path, original);
+        QVERIFY(writeFileAtomically(path, original).ok());
         QVERIFY(!QFile::exists(QString::fromStdString(path + ".bak"))); // nothing to keep the first time
         const std::string updated =
-            applyChangesToText(original, {{"alpha.b[1]", 2, 5}, {"alpha.c_mm", Json(), 3}}, path);
+            applyChangesToText(original, {{"alpha.b[1]", 2, 5}, {"alpha.c_mm", Json(), 3}}, path).value();
         QVERIFY(updated.find("\"zeta\"") < updated.find("\"alpha\"")); // key order of the file kept
         const Json back = Json::parse(updated);
         QCOMPARE(back["alpha"]["b"][1].get<int>(), 5);
         QCOMPARE(back["alpha"]["c_mm"].get<int>(), 3);
-        writeFileAtomically(path, updated);
+        QVERIFY(writeFileAtomically(path, updated).ok());
         QCOMPARE(test::readFile(path), updated);
         QCOMPARE(test::readFile(path + ".bak"), original);
         QVERIFY(!QFile::exists(QString::fromStdString(path + ".tmp")));
         // A path that does not exist is refused, naming the field.
-        const std::string msg = errorOf([&] { (void)applyChangesToText(original, {{"nope.x", Json(), 1}}, path); });
+        const std::string msg = problemOf(applyChangesToText(original, {{"nope.x", Json(), 1}}, path));
         QVERIFY2(msg.rfind("nope.x", 0) == 0, msg.c_str());
         // An unwritable place: refused with the file named, the old file untouched.
         const std::string bad = dir.filePath("missing-dir/rig.json").toStdString();
-        QVERIFY(errorOf([&] { writeFileAtomically(bad, "{}"); }).rfind(bad, 0) == 0);
+        QVERIFY(problemOf(writeFileAtomically(bad, "{}")).rfind(bad, 0) == 0);
     }
 
     void auditLinesCarryWhoWhenFieldOldNew()
@@ -258,8 +253,8 @@ private slots:
         QCOMPARE(Json::parse(lines[1])["new"].get<std::string>(), std::string("0x21"));
         QTemporaryDir dir;
         const std::string log = dir.filePath("rig.json.audit.jsonl").toStdString();
-        appendAuditLines(log, lines);
-        appendAuditLines(log, {lines[0]});
+        QVERIFY(appendAuditLines(log, lines).ok());
+        QVERIFY(appendAuditLines(log, {lines[0]}).ok());
         QCOMPARE(test::readFile(log), lines[0] + "\n" + lines[1] + "\n" + lines[0] + "\n");
         QCOMPARE(auditLogPathFor("/x/rig.json"), std::string("/x/rig.json.audit.jsonl"));
     }

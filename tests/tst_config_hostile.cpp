@@ -14,6 +14,8 @@
 #include <QElapsedTimer>
 #include <QTemporaryDir>
 #include <QtTest>
+#include <cmath>
+#include <fstream>
 #include <functional>
 #include <sys/stat.h>
 
@@ -33,10 +35,16 @@ std::string errorOf(const std::function<void()>& f)
     return {};
 }
 
+/// The message of a refused Result or Status ("" when it succeeded).
+template <class R> std::string problemOf(const R& r)
+{
+    return r.ok() ? std::string() : r.error().message();
+}
+
 Json shipped(const char* name = "default-rig.json")
 {
     const std::string path = test::resourcePath(std::string("config/") + name);
-    return parseJsonText(readConfigText(path), path);
+    return parseJsonText(readConfigText(path).value(), path).value();
 }
 
 bool contains(const std::string& s, const std::string& part)
@@ -103,7 +111,7 @@ private slots:
         text += "}";
         QElapsedTimer t;
         t.start();
-        const std::string msg = errorOf([&] { (void)parseJsonText(text, "deep.json"); });
+        const std::string msg = problemOf(parseJsonText(text, "deep.json"));
         QVERIFY2(contains(msg, "nested more than 64 levels") && contains(msg, "deep.json"), msg.c_str());
         QVERIFY2(contains(msg, "x.a.a.a"), msg.c_str()); // where it happened
         QVERIFY(t.elapsed() < 2000);
@@ -111,29 +119,28 @@ private slots:
         QVERIFY(contains(errorOf([&] { (void)parseOrderedJsonText(text, "deep.json"); }), "nested more than"));
         // Arrays count too.
         const std::string arrays = std::string(100, '[') + std::string(100, ']');
-        QVERIFY(contains(errorOf([&] { (void)parseJsonText(arrays, "a.json"); }), "nested more than"));
+        QVERIFY(contains(problemOf(parseJsonText(arrays, "a.json")), "nested more than"));
         // 64 deep is fine.
         const std::string ok = std::string(64, '[') + std::string(64, ']');
-        QVERIFY(errorOf([&] { (void)parseJsonText(ok, "ok.json"); }).empty());
+        QVERIFY(problemOf(parseJsonText(ok, "ok.json")).empty());
     }
 
     void duplicateKeyRefused()
     {
         const std::string text = R"({"schema_version": 1, "safety": {"force_limit_n": 1, "force_limit_n": 8}})";
-        const std::string msg = errorOf([&] { (void)parseJsonText(text, "dup.json"); });
+        const std::string msg = problemOf(parseJsonText(text, "dup.json"));
         QVERIFY2(contains(msg, "safety.force_limit_n") && contains(msg, "duplicate key") && contains(msg, "dup.json"),
                  msg.c_str());
         QVERIFY(contains(errorOf([&] { (void)parseOrderedJsonText(text, "dup.json"); }), "duplicate key"));
         // The same key in two different objects is fine.
-        QVERIFY(errorOf([] {
-                    (void)parseJsonText(R"({"a": {"k": 1}, "b": {"k": 1}, "c": [{"k": 1}, {"k": 2}]})", "ok.json");
-                }).empty());
+        QVERIFY(problemOf(parseJsonText(R"({"a": {"k": 1}, "b": {"k": 1}, "c": [{"k": 1}, {"k": 2}]})", "ok.json"))
+                    .empty());
     }
 
     void overflowingNumberNamesTheField()
     {
         const std::string text = R"({"phantom": {"target": {"semi_axes_mm": [1, 1e400, 2]}}})";
-        const std::string msg = errorOf([&] { (void)parseJsonText(text, "big.json"); });
+        const std::string msg = problemOf(parseJsonText(text, "big.json"));
         QVERIFY2(contains(msg, "phantom.target.semi_axes_mm[1]") && contains(msg, "does not fit a double") &&
                      contains(msg, "big.json") && contains(msg, "line 1"),
                  msg.c_str());
@@ -141,7 +148,7 @@ private slots:
 
     void syntaxErrorGivesLineAndColumn()
     {
-        const std::string msg = errorOf([] { (void)parseJsonText("{\n  \"a\": 1,\n  \"b\" 2\n}", "syn.json"); });
+        const std::string msg = problemOf(parseJsonText("{\n  \"a\": 1,\n  \"b\" 2\n}", "syn.json"));
         QVERIFY2(contains(msg, "syn.json") && contains(msg, "line 3") && contains(msg, "(root)") == false, msg.c_str());
         QVERIFY2(contains(msg, "b"), msg.c_str());
     }
@@ -149,8 +156,7 @@ private slots:
     void rawBytesOfASyntaxErrorAreEscaped()
     {
         // Audit A5: the parser's "last read: '...'" put a raw 0xFC (and any control byte) on the terminal.
-        const std::string msg =
-            errorOf([] { (void)parseJsonText("{\"rig_name\": \"NeedleSteer M\xFC\x1B[2J\"}", "latin.json"); });
+        const std::string msg = problemOf(parseJsonText("{\"rig_name\": \"NeedleSteer M\xFC\x1B[2J\"}", "latin.json"));
         QVERIFY2(contains(msg, "latin.json") && contains(msg, "\\xFC"), msg.c_str());
         for (const char ch : msg) {
             const auto c = static_cast<unsigned char>(ch);
@@ -184,7 +190,7 @@ private slots:
         Json nested = shipped();
         nested["safety"][""] = 1;
         QCOMPARE(fieldOf(nested), std::string("safety.\"\" (an empty key)"));
-        const std::string msg = errorOf([&] { (void)parseJsonText(R"({"a": {"": 1, "": 2}})", "dup.json"); });
+        const std::string msg = problemOf(parseJsonText(R"({"a": {"": 1, "": 2}})", "dup.json"));
         QVERIFY2(contains(msg, "a.\"\" (an empty key): duplicate key"), msg.c_str());
     }
 
@@ -265,19 +271,63 @@ private slots:
     void directoryAndFifoRefusedByKind()
     {
         const std::string dir = tmp_.path().toStdString();
-        std::string msg = errorOf([&] { (void)readConfigText(dir); });
+        std::string msg = problemOf(readConfigText(dir));
         QVERIFY2(contains(msg, "a directory") && contains(msg, dir), msg.c_str());
         const std::string fifo = tmp_.filePath("fifo.json").toStdString();
         QCOMPARE(::mkfifo(fifo.c_str(), 0600), 0);
         QElapsedTimer t;
         t.start();
-        msg = errorOf([&] { (void)readConfigText(fifo); });
+        msg = problemOf(readConfigText(fifo));
         QVERIFY2(contains(msg, "FIFO"), msg.c_str());
         QVERIFY(t.elapsed() < 2000);
         // The CLI says the same (no hang, no "unexpected end of input").
         const auto r = test::runCli({"check-config", "--config", dir}, {}, 20000);
         QCOMPARE(r.exitCode, 1);
         QVERIFY2(contains(r.err, "a directory") && !contains(r.err, "end of input"), r.err.c_str());
+    }
+
+    // The one edge of a configuration file: read, parsed, validated whole; a broken file comes
+    // back as an Error with the field and the reason, a missing one with the path.
+    void loadRigConfigNamesTheFieldAndTheReason()
+    {
+        const std::string good = tmp_.filePath("good.json").toStdString();
+        const std::string goodText = shipped().dump(2);
+        std::ofstream(good) << goodText;
+        const Result<rig::RigConfig> loaded = rig::loadRigConfig(good);
+        QVERIFY2(loaded.ok(), loaded.ok() ? "" : loaded.error().message().c_str());
+        QCOMPARE(loaded->path, good);
+        QCOMPARE(loaded->text, goodText);
+        QVERIFY(loaded->root == shipped());
+        QVERIFY(std::abs(loaded->checked.cycle.slave.tiltLimit - 25.0 * M_PI / 180.0) < 1e-12);
+        QVERIFY(loaded->checked.phantom.has_value());
+
+        Json broken = shipped();
+        broken["slave"]["tilt_limit_deg"] = -5;
+        const std::string bad = tmp_.filePath("negative-tilt.json").toStdString();
+        std::ofstream(bad) << broken.dump(2);
+        const Result<rig::RigConfig> refused = rig::loadRigConfig(bad);
+        QVERIFY(!refused.ok());
+        QCOMPARE(refused.error().what, std::string("slave.tilt_limit_deg"));
+        QVERIFY2(contains(refused.error().why, "-5") && contains(refused.error().why, "out of range"),
+                 refused.error().why.c_str());
+        // The same text as check-config prints for that file.
+        const auto cli = test::runCli({"check-config", "--config", bad}, {}, 20000);
+        QCOMPARE(cli.exitCode, 1);
+        QVERIFY2(contains(cli.err, refused.error().message()), cli.err.c_str());
+
+        const std::string missing = tmp_.filePath("no-such-rig.json").toStdString();
+        const Result<rig::RigConfig> absent = rig::loadRigConfig(missing);
+        QVERIFY(!absent.ok());
+        QCOMPARE(absent.error().what, missing);
+        QVERIFY2(contains(absent.error().why, "cannot open the configuration file") &&
+                     contains(absent.error().why, "No such file"),
+                 absent.error().why.c_str());
+
+        std::ofstream(bad) << "{\"schema_version\": 1,";
+        const Result<rig::RigConfig> cut = rig::loadRigConfig(bad);
+        QVERIFY(!cut.ok());
+        QVERIFY2(contains(cut.error().message(), bad) && contains(cut.error().message(), "not valid JSON"),
+                 cut.error().message().c_str());
     }
 };
 

@@ -59,7 +59,9 @@ private slots:
     }
     void syntaxErrorNamesSource()
     {
-        const auto msg = errorOf([] { parseJsonText("{ \"a\": ", "rig.json"); });
+        const Result<Json> bad = parseJsonText("{ \"a\": ", "rig.json");
+        QVERIFY(!bad.ok());
+        const std::string msg = bad.error().message();
         QVERIFY2(msg.find("rig.json") != std::string::npos, msg.c_str());
     }
 };

@@ -21,7 +21,7 @@ private:
     }
     static Json shipped()
     {
-        return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "rig");
+        return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "rig").value();
     }
     static void expectError(const Json& root, const std::string& field, const std::string& words)
     {

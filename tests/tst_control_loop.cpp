@@ -126,7 +126,7 @@ class TestControlLoop : public QObject {
 private:
     static Json config()
     {
-        return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default");
+        return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default").value();
     }
 
 private slots:

@@ -79,7 +79,7 @@ class TstIgtlConsole : public QObject {
     Json config_;
 
 private slots:
-    void initTestCase() { config_ = parseJsonText(test::readFile(defaultRigConfigPath()), "default"); }
+    void initTestCase() { config_ = parseJsonText(test::readFile(defaultRigConfigPath()), "default").value(); }
     void options();
     void liveStackServesAndHoldsPlans();
     void portInUseIsAWarning();

@@ -179,7 +179,7 @@ class TstIgtlPlanReview : public QObject {
     }
 
 private slots:
-    void initTestCase() { config_ = parseJsonText(test::readFile(defaultRigConfigPath()), "default"); }
+    void initTestCase() { config_ = parseJsonText(test::readFile(defaultRigConfigPath()), "default").value(); }
     void appliedOnlyByThePanelsButton();
     void rejectedThenStale();
     void imageTargetsNeedARegistration();
@@ -340,7 +340,7 @@ void TstIgtlPlanReview::rejectedThenStale()
     QVERIFY(text.contains("#1 TargetToRobot stale: the procedure left step SetTargetAndEntry"));
     const test::ProcessResult info = test::runCli({"session", "info", session});
     QCOMPARE(info.exitCode, 0);
-    const Json j = parseJsonText(info.out, "session info");
+    const Json j = parseJsonText(info.out, "session info").value();
     QVERIFY(j["navigation_link"].is_array());
     QCOMPARE(j["navigation_link"].size(), notes.size());
     bool rejected = false;

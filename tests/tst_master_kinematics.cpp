@@ -92,7 +92,8 @@ Vec4 otherBranchPhi(const MasterGeometry& g, const Vec3& mu, int m)
 
 Json defaultMasterJson()
 {
-    const Json root = parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default-rig.json");
+    const Json root =
+        parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default-rig.json").value();
     return root.at("master");
 }
 

@@ -17,7 +17,7 @@ namespace {
 
 Json shippedConfig(const char* name)
 {
-    return parseJsonText(test::readFile(test::resourcePath(std::string("config/") + name)), name);
+    return parseJsonText(test::readFile(test::resourcePath(std::string("config/") + name)), name).value();
 }
 
 PhantomParams phantomOf(const Json& config)

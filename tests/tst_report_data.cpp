@@ -153,8 +153,8 @@ private slots:
             "{\"image_lps_mm\":[1,2,3],\"robot_mm\":[4,5,6],\"used\":false,\"error_mm\":8.01},"
             "{\"image_lps_mm\":[1,2,3],\"robot_mm\":[4,5,6],\"used\":true,\"error_mm\":0.3}],"
             "\"excluded\":[1],\"warnings\":[\"only 3 fiducials\"]}";
-        r.plan = parseJsonText(plan, "plan");
-        r.registration = parseJsonText(registration, "registration");
+        r.plan = parseJsonText(plan, "plan").value();
+        r.registration = parseJsonText(registration, "registration").value();
         std::vector<std::pair<QString, QString>> rows = imagePlanRows(r);
         const auto row = [&rows](const char* key) {
             for (const auto& [k, v] : rows)
@@ -183,8 +183,8 @@ private slots:
             "\"check\":\"tilt 31.0 deg is beyond the tilt limit 25.0 deg by 6.0 deg\",\"tre_estimate_mm\":null}";
         const char* known = "{\"source\":\"the phantom's known placement\",\"image\":\"Phantom CT\","
                             "\"rotation\":[[1,0,0],[0,1,0],[0,0,1]],\"translation_mm\":[0,0,0],\"fre_mm\":null}";
-        r.plan = parseJsonText(refused, "plan");
-        r.registration = parseJsonText(known, "registration");
+        r.plan = parseJsonText(refused, "plan").value();
+        r.registration = parseJsonText(known, "registration").value();
         rows = imagePlanRows(r);
         QCOMPARE(row("Plan check"),
                  QStringLiteral("refused: tilt 31.0 deg is beyond the tilt limit 25.0 deg by 6.0 deg"));

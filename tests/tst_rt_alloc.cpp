@@ -280,7 +280,7 @@ private slots:
     void poseMeasurementIsTheCyclesAndAllocatesNothing()
     {
         const ControlCycleConfig cc = controlCycleConfigFromJson(
-            parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default"));
+            parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default").value());
         const Vec3 mu(0.05, -0.08, 0.1);
         const MasterInverseResult mik = solveMasterInverse(cc.master, mu);
         QCOMPARE(mik.status, MasterIkStatus::Ok);

@@ -17,7 +17,7 @@ namespace {
 
 Json defaultConfig()
 {
-    return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default");
+    return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default").value();
 }
 
 /// Records what the script pressed and where it moved the hand.

@@ -32,7 +32,7 @@ struct Run {
 Json defaultConfig()
 {
     const std::string path = test::resourcePath("config/default-rig.json");
-    return parseJsonText(test::readFile(path), path);
+    return parseJsonText(test::readFile(path), path).value();
 }
 
 /// A short teleoperated run: tare, engage (align), the master tilts, then insert with the

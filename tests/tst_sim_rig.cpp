@@ -577,8 +577,10 @@ private slots:
 
     void operatorScriptsInterpolate()
     {
-        const auto s = sim::OperatorScript::parse(
+        const auto parsed = sim::OperatorScript::parse(
             "# t mu1 mu2 mu3 handle\n0 0 0 0 0\n1, 10, -10, 20, 50\n\n2 10 -10 20 50\n", "script.txt");
+        QVERIFY2(parsed.ok(), parsed.ok() ? "" : parsed.error().message().c_str());
+        const sim::OperatorScript& s = *parsed;
         QCOMPARE(s.size(), std::size_t{3});
         const auto p = s.sample(0.5);
         QVERIFY(std::abs(p.mu[0] - deg2rad(5)) < 1e-12);
@@ -586,12 +588,9 @@ private slots:
         QCOMPARE(s.sample(5).handle, 0.050);
         QCOMPARE(s.sample(-1).handle, 0.0);
         for (const char* bad : {"0 0 0 0\n", "0 0 0 0 0\n0 1 1 1 1\n", "0 0 x 0 0\n"}) {
-            try {
-                sim::OperatorScript::parse(bad, "s.txt");
-                QFAIL(bad);
-            } catch (const ConfigError& e) {
-                QVERIFY2(std::string(e.what()).find("s.txt:") == 0, e.what());
-            }
+            const auto r = sim::OperatorScript::parse(bad, "s.txt");
+            QVERIFY2(!r.ok(), bad);
+            QVERIFY2(r.error().message().find("s.txt:") == 0, r.error().message().c_str());
         }
     }
 

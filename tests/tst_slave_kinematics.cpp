@@ -64,7 +64,7 @@ double poseError(const SlavePose& a, const SlavePose& b)
 
 Json shippedConfig()
 {
-    return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "rig");
+    return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "rig").value();
 }
 
 std::string errorOf(const std::function<void()>& f)

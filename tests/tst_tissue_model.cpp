@@ -54,7 +54,7 @@ const Sample& at(const std::vector<Sample>& s, double depth)
 
 Json shippedConfig()
 {
-    return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "rig");
+    return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "rig").value();
 }
 
 std::string refusal(const std::function<void(Json&)>& edit)

@@ -35,7 +35,7 @@ namespace {
 
 Json defaultConfig()
 {
-    return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default-rig.json");
+    return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default-rig.json").value();
 }
 
 /// A copy of the shipped configuration in `dir`; returns its path.
@@ -94,7 +94,7 @@ private slots:
     void pinHashVectorAndRefusals()
     {
         // Fixed vector (computed independently with Python's hashlib.pbkdf2_hmac).
-        const EngineerConfig e = EngineerConfig::forPin("1234", *fromHex("0011223344556677"), 1000);
+        const EngineerConfig e = EngineerConfig::forPin("1234", *fromHex("0011223344556677"), 1000).value();
         QCOMPARE(toHex(e.pinHash), std::string("0fca423ead8b570e6b34dcd222f4b91d7fdd35fa2587ee6a08fd21b6f969ab2a"));
         EngineerLogin login{std::optional<EngineerConfig>(e)};
         QVERIFY(login.available());
@@ -106,13 +106,13 @@ private slots:
         EngineerConfig otherSalt = e;
         otherSalt.salt = *fromHex("0011223344556678");
         QVERIFY(!otherSalt.verifyPin("1234"));
-        QVERIFY(EngineerConfig::forPin("1234", otherSalt.salt, 1000).pinHash != e.pinHash);
+        QVERIFY(EngineerConfig::forPin("1234", otherSalt.salt, 1000).value().pinHash != e.pinHash);
     }
 
     void threeWrongPinsLock()
     {
         EngineerLogin login{
-            std::optional<EngineerConfig>(EngineerConfig::forPin("1234", *fromHex("0011223344556677"), 1000))};
+            std::optional<EngineerConfig>(EngineerConfig::forPin("1234", *fromHex("0011223344556677"), 1000).value())};
         QVERIFY(login.tryPin("0000") == EngineerLogin::Result::Refused);
         QVERIFY(login.tryPin("1111") == EngineerLogin::Result::Refused);
         QVERIFY(login.tryPin("2222") == EngineerLogin::Result::Locked);
@@ -124,11 +124,11 @@ private slots:
 
     void shippedConfigHasThePin()
     {
-        EngineerLogin login(defaultConfig());
+        EngineerLogin login(EngineerConfig::fromRoot(defaultConfig()).value());
         QVERIFY(login.tryPin("2468") == EngineerLogin::Result::Accepted);
         Json none = defaultConfig();
         none.erase("engineer");
-        EngineerLogin noEntry(none);
+        EngineerLogin noEntry(EngineerConfig::fromRoot(none).value());
         QVERIFY(!noEntry.available());
         QVERIFY(noEntry.tryPin("2468") == EngineerLogin::Result::NoEngineerEntry);
         QVERIFY(noEntry.message(EngineerLogin::Result::NoEngineerEntry).find("cannot be entered") != std::string::npos);
@@ -140,7 +140,7 @@ private slots:
     void pinDialogThreeAttempts()
     {
         EngineerLogin login{
-            std::optional<EngineerConfig>(EngineerConfig::forPin("1234", *fromHex("0011223344556677"), 1000))};
+            std::optional<EngineerConfig>(EngineerConfig::forPin("1234", *fromHex("0011223344556677"), 1000).value())};
         int shown = 0;
         QString lastMessage;
         // Types a wrong PIN into each dialog that opens.
@@ -167,7 +167,7 @@ private slots:
 
         // The right PIN at the second try.
         EngineerLogin again{
-            std::optional<EngineerConfig>(EngineerConfig::forPin("1234", *fromHex("0011223344556677"), 1000))};
+            std::optional<EngineerConfig>(EngineerConfig::forPin("1234", *fromHex("0011223344556677"), 1000).value())};
         int n = 0;
         std::function<void()> answer2 = [&] {
             auto* d = qobject_cast<PinDialog*>(QApplication::activeModalWidget());
@@ -347,7 +347,7 @@ private slots:
         fd->setChecked(true);
         QVERIFY2(!panel.model().problem(), panel.model().problem() ? panel.model().problem()->text().c_str() : "");
         QVERIFY(panel.reviewAndSave());
-        const Json written = parseJsonText(test::readFile(path), path);
+        const Json written = parseJsonText(test::readFile(path), path).value();
         QCOMPARE(written["can"]["buses"][1]["fd"], Json(true));
         QCOMPARE(written["master"]["chains"][2]["encoder_direction"], Json(-1));
         // Discard/saved values shown back in the widgets without staging anything.
@@ -403,7 +403,7 @@ private slots:
         QCOMPARE(reviewed[2].newValue.get<std::string>(), std::string("0x21"));
 
         // The file: the new values, everything else as it was; the previous file as .bak.
-        const Json written = parseJsonText(test::readFile(path), path);
+        const Json written = parseJsonText(test::readFile(path), path).value();
         QCOMPARE(written["master"]["chains"][1]["encoder_offset_deg"].get<double>(), 2.5);
         QCOMPARE(written["force"]["scale"].get<double>(), 0.8);
         QCOMPARE(written["can"]["nodes"][0]["id"].get<std::string>(), std::string("0x21"));
@@ -480,13 +480,9 @@ private slots:
         other["safety"]["force_limit_n"] = 7;
         std::ofstream(path) << other.dump(2);
         const std::string before = test::readFile(path);
-        bool refused = false;
-        try {
-            m.save("eve");
-        } catch (const ConfigError& e) {
-            refused = std::string(e.what()).find("changed on disk") != std::string::npos;
-        }
-        QVERIFY(refused);
+        const auto saved = m.save("eve");
+        QVERIFY(!saved.ok());
+        QVERIFY2(saved.error().message().find("changed on disk") != std::string::npos, saved.error().message().c_str());
         QCOMPARE(test::readFile(path), before);
         QVERIFY(!exists(auditLogPathFor(path)));
     }
@@ -506,7 +502,7 @@ private slots:
             for (auto& c : config.chains)
                 c.encoderOffset = wrapAngle(c.encoderOffset + error(rng)); // mis-calibrated
             const auto phi = measuredAtHome(truth, config);
-            const EncoderZeroing z = zeroEncodersAtHome(config, phi);
+            const EncoderZeroing z = zeroEncodersAtHome(config, phi).value();
             for (std::size_t m = 0; m < 4; ++m) {
                 QVERIFY(std::abs(wrapAngle(z.newOffset[m] - truth.chains[m].encoderOffset)) < 1e-12);
                 QVERIFY(std::abs(wrapAngle(z.correction[m] -
@@ -522,7 +518,7 @@ private slots:
         MasterGeometry truth = MasterGeometry::defaults();
         MasterGeometry config = truth;
         config.chains[1].encoderOffset = deg2rad(2);
-        const EncoderZeroing z = zeroEncodersAtHome(config, measuredAtHome(truth, config));
+        const EncoderZeroing z = zeroEncodersAtHome(config, measuredAtHome(truth, config)).value();
         QVERIFY(std::abs(rad2deg(z.correction[1]) + 2) < 1e-9);
         QVERIFY(std::abs(z.correction[0]) < 1e-12);
         QVERIFY(std::abs(rad2deg(z.largestCorrection) - 2) < 1e-9);
@@ -553,7 +549,7 @@ private slots:
         QVERIFY2(residualBefore > 1e-4, std::to_string(residualBefore).c_str());
 
         const MasterGeometry consoleGeometry = MasterGeometry::fromJson(JsonReader(console, "").object("master"));
-        const EncoderZeroing z = zeroEncodersAtHome(consoleGeometry, before.sample.masterJoint);
+        const EncoderZeroing z = zeroEncodersAtHome(consoleGeometry, before.sample.masterJoint).value();
         QVERIFY2(std::abs(rad2deg(z.correction[2]) + 2) < 0.01, std::to_string(rad2deg(z.correction[2])).c_str());
         QVERIFY(std::abs(rad2deg(z.correction[1])) < 0.01);
         QVERIFY(std::abs(rad2deg(z.newOffset[1]) - 30) < 0.01);

@@ -36,7 +36,7 @@ namespace {
 
 Json config()
 {
-    return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default");
+    return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default").value();
 }
 
 can::MonitorRecord record(std::uint8_t bus, const can::CanFrame& f, bool tx, std::int64_t t)

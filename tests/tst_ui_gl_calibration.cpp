@@ -37,7 +37,7 @@ namespace {
 
 Json defaultConfig()
 {
-    return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default-rig.json");
+    return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default-rig.json").value();
 }
 
 std::string writeConfig(const QTemporaryDir& dir, const Json& config)
@@ -215,7 +215,7 @@ private slots:
         QCOMPARE(runtime.config()["force"]["scale"].get<double>(), 0.8);
         QVERIFY(!panel.applyPending());
         QVERIFY(panel.statusLabel()->text().contains(QStringLiteral("applied")));
-        QCOMPARE(parseJsonText(test::readFile(path), path)["force"]["scale"].get<double>(), 0.8);
+        QCOMPARE(parseJsonText(test::readFile(path), path).value()["force"]["scale"].get<double>(), 0.8);
 
         // Engaged: the restart is refused, the file stays saved, nothing is lost.
         ConsoleController* c = runtime.controller();
@@ -234,7 +234,7 @@ private slots:
         QVERIFY(panel.statusLabel()->text().contains(QStringLiteral("not applied")));
         QCOMPARE(runtime.config()["teleop"]["orientation_scale"].get<double>(), 2.0); // the stack runs on
         QCOMPARE(runtime.controller(), c);
-        QCOMPARE(parseJsonText(test::readFile(path), path)["teleop"]["orientation_scale"].get<double>(), 2.5);
+        QCOMPARE(parseJsonText(test::readFile(path), path).value()["teleop"]["orientation_scale"].get<double>(), 2.5);
         QVERIFY(test::readFile(auditLogPathFor(path)).find("teleop.orientation_scale") != std::string::npos);
 
         // Disengaged (Ready again): the panel applies the saved configuration.

@@ -42,7 +42,7 @@ Json loadDefaultConfig()
     std::ifstream in(path);
     std::stringstream text;
     text << in.rdbuf();
-    return parseJsonText(text.str(), path);
+    return parseJsonText(text.str(), path).value();
 }
 
 } // namespace
@@ -104,7 +104,7 @@ void TestUiGlConsole::procedureThroughTheController()
     const double baselineMissRate = static_cast<double>(base1.deadlineMisses - base0.deadlineMisses) /
                                     static_cast<double>(std::max<std::uint64_t>(1, base1.cycles - base0.cycles));
 
-    MainWindow window(consoleGeometryFromJson(config), nullptr, false);
+    MainWindow window(consoleGeometryFromJson(config).value(), nullptr, false);
     window.resize(1280, 800);
     ConsoleController controller(stack.loop());
     connectWindow(controller, window);
@@ -263,7 +263,7 @@ struct RealConsole {
         if (const ns::Status booted = stack->boot(); !booted.ok()) qFatal("boot: %s", booted.error().message().c_str());
         handle0 = stack->simRig().groundTruth().handlePosition;
         stack->start();
-        window = std::make_unique<MainWindow>(consoleGeometryFromJson(config), nullptr, false);
+        window = std::make_unique<MainWindow>(consoleGeometryFromJson(config).value(), nullptr, false);
         window->resize(1280, 800);
         controller = std::make_unique<ConsoleController>(stack->loop());
         controller->setLimits(stack->cycle().config());

@@ -32,7 +32,7 @@ namespace {
 
 Json loadDefaultConfig()
 {
-    return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default");
+    return parseJsonText(test::readFile(test::resourcePath("config/default-rig.json")), "default").value();
 }
 
 } // namespace

@@ -37,7 +37,7 @@ private:
     Json config_;
 
 private slots:
-    void initTestCase() { config_ = parseJsonText(test::readFile(defaultRigConfigPath()), "default"); }
+    void initTestCase() { config_ = parseJsonText(test::readFile(defaultRigConfigPath()), "default").value(); }
 
     void namesAndFolders()
     {
@@ -56,7 +56,7 @@ private slots:
 
     void theConsoleRecordsItsRun()
     {
-        MainWindow window(consoleGeometryFromJson(config_), nullptr, false);
+        MainWindow window(consoleGeometryFromJson(config_).value(), nullptr, false);
         ConsoleRuntimeOptions o;
         o.record = true;
         o.session.path = dir_.filePath("run.nss").toStdString();
@@ -106,7 +106,7 @@ private slots:
         QCOMPARE(info.operatorNotes, std::string("phantom 3, almond left; aligned at the second try"));
         // The whole configuration but its secrets (the engineer PIN's hash and salt, issue 14.11).
         QVERIFY(config_.contains("engineer"));
-        QVERIFY(parseJsonText(r.configJson(), "stored") == withoutSecrets(config_));
+        QVERIFY(parseJsonText(r.configJson(), "stored").value() == withoutSecrets(config_));
         QVERIFY(info.plan.valid);
         QVERIFY(std::abs(info.plan.target[2] - target.z()) < 1e-12);
         QVERIFY(info.result.valid);
@@ -139,7 +139,7 @@ private slots:
 
     void aRestartStartsANewSession()
     {
-        MainWindow window(consoleGeometryFromJson(config_), nullptr, false);
+        MainWindow window(consoleGeometryFromJson(config_).value(), nullptr, false);
         ConsoleRuntimeOptions o;
         o.record = true;
         o.session.path = dir_.filePath("restart.nss").toStdString();
@@ -160,7 +160,7 @@ private slots:
 
     void aRecordingFaultShowsAndControlGoesOn()
     {
-        MainWindow window(consoleGeometryFromJson(config_), nullptr, false);
+        MainWindow window(consoleGeometryFromJson(config_).value(), nullptr, false);
         ConsoleRuntimeOptions o;
         o.record = true;
         o.session.path = dir_.filePath("full.nss").toStdString();

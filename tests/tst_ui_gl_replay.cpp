@@ -61,7 +61,7 @@ private slots:
     void initTestCase()
     {
         const std::string text = test::readFile(defaultRigConfigPath());
-        config_ = parseJsonText(text, "default");
+        config_ = parseJsonText(text, "default").value();
         path_ = dir_.filePath("gl-replay.nss").toStdString();
         SyntheticProcedure proc(SyntheticOptions{20, 1000, 7});
         SyntheticSource source(proc, 250);

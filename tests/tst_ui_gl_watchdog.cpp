@@ -33,7 +33,7 @@ Json loadDefaultConfig()
     std::ifstream in(path);
     std::stringstream text;
     text << in.rdbuf();
-    return parseJsonText(text.str(), path);
+    return parseJsonText(text.str(), path).value();
 }
 
 const ActiveFault* findFault(const ControlSnapshot& s, FaultKind k)
@@ -85,7 +85,7 @@ void TestUiGlWatchdog::lateCycleBeyondTheLimitFaultsBelowItDoesNot()
     });
     stack.start();
 
-    MainWindow window(consoleGeometryFromJson(config), nullptr, false);
+    MainWindow window(consoleGeometryFromJson(config).value(), nullptr, false);
     window.resize(1280, 800);
     ConsoleController controller(stack.loop());
     connectWindow(controller, window);

@@ -70,7 +70,7 @@ private slots:
         std::ifstream in(defaultRigConfigPath());
         std::stringstream text;
         text << in.rdbuf();
-        configForceLimit_ = ControlConfig::fromJson(parseJsonText(text.str(), "default")).safety.forceLimit;
+        configForceLimit_ = ControlConfig::fromJson(parseJsonText(text.str(), "default").value()).safety.forceLimit;
         QVERIFY(configForceLimit_ > 0);
 
         path_ = dir_.filePath("replay.nss").toStdString();

@@ -754,7 +754,7 @@ private slots:
     {
         // The console's stack on the simulated rig and its Images window (connected as the console
         // connects them): registering sends the image's vessel to the loop, which measures the shaft.
-        const Json config = parseJsonText(test::readFile(defaultRigConfigPath()), "default");
+        const Json config = parseJsonText(test::readFile(defaultRigConfigPath()), "default").value();
         QTemporaryDir dir;
         app::ConsoleStackOptions o;
         o.realTimeScheduling = false;

@@ -7,8 +7,6 @@
 
 namespace ns::ui {
 
-EngineerLogin::EngineerLogin(const Json& config) : entry_(EngineerConfig::fromRoot(config)) {}
-
 EngineerLogin::Result EngineerLogin::tryPin(const std::string& pin)
 {
     if (!entry_) return Result::NoEngineerEntry;

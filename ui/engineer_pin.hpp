@@ -20,9 +20,8 @@ public:
 
     enum class Result { Accepted, Refused, Locked, NoEngineerEntry };
 
-    /// `config` is the rig configuration the console runs (its "engineer" section, if any,
-    /// is read here; an invalid one throws ConfigError naming the field).
-    explicit EngineerLogin(const Json& config);
+    /// `entry`: the configuration's "engineer" entry (EngineerConfig::fromRoot); none: the role
+    /// cannot be entered.
     explicit EngineerLogin(std::optional<EngineerConfig> entry) : entry_(std::move(entry)) {}
 
     bool available() const { return entry_.has_value(); }

@@ -50,16 +50,20 @@ struct SceneGeometry {
     sim::PhantomParams phantom = sim::PhantomParams::defaults();
 };
 
-// The geometry the session was recorded with; its defaults where a section is missing.
-SceneGeometry sessionGeometry(const SessionReader& reader)
+// The geometry the session was recorded with; its defaults where a section is missing; an Error
+// naming the field when the stored configuration cannot be read.
+Result<SceneGeometry> sessionGeometry(const SessionReader& reader)
 {
-    SceneGeometry g;
-    if (reader.configJson().empty()) return g;
-    const Json json = parseJsonText(reader.configJson(), reader.path() + " (configuration)");
-    const JsonReader root(json, "");
-    if (json.contains("slave")) g.slave = SlaveGeometry::fromJson(root.object("slave"));
-    if (json.contains("phantom")) g.phantom = sim::PhantomParams::fromJson(root.object("phantom"));
-    return g;
+    if (reader.configJson().empty()) return SceneGeometry{};
+    const Result<Json> json = parseJsonText(reader.configJson(), reader.path() + " (configuration)");
+    if (!json) return json.error();
+    return configResult([&] { // the section readers' errors end here
+        SceneGeometry g;
+        const JsonReader root(*json, "");
+        if (json->contains("slave")) g.slave = SlaveGeometry::fromJson(root.object("slave"));
+        if (json->contains("phantom")) g.phantom = sim::PhantomParams::fromJson(root.object("phantom"));
+        return g;
+    });
 }
 
 // Renders the scene's renderers offscreen into an image; empty image + reason on failure.
@@ -121,7 +125,13 @@ SnapshotResult renderPassSnapshot(const SessionReader& reader, const InsertionPa
         r.unavailable = QStringLiteral("the session has no samples in this pass");
         return r;
     }
-    const SceneGeometry geo = sessionGeometry(reader);
+    const Result<SceneGeometry> stored = sessionGeometry(reader);
+    if (!stored) {
+        r.unavailable = QStringLiteral("the session's configuration cannot be read: ") +
+                        QString::fromStdString(stored.error().message());
+        return r;
+    }
+    const SceneGeometry& geo = *stored;
     const ControlSample& at = pass.deepest.sample;
     if (!pass.inserted) {
         r.unavailable = QStringLiteral("the needle did not enter the tissue in this pass");

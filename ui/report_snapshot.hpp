@@ -28,8 +28,8 @@ QString offscreenGlUnavailableReason();
 
 /// Renders the pose at a pass's deepest point (that sample's slave pose and needle depth, the
 /// pass's target and planned line, the tip trajectory of the pass up to that sample) at width x
-/// height pixels. Never throws for a missing GL context: the result says so. Throws SessionError
-/// for a damaged session and ConfigError for a session whose configuration cannot be read.
+/// height pixels. Never throws for a missing GL context or a stored configuration that cannot be
+/// read: the result says so (unavailable). Throws SessionError for a damaged session.
 SnapshotResult renderPassSnapshot(const SessionReader& reader, const InsertionPass& pass, int width = 1200,
                                   int height = 800);
 

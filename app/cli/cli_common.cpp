@@ -71,10 +71,12 @@ std::string defaultConfigPath()
     return defaultRigConfigPath();
 }
 
-Json loadConfigJson(const Options& options)
+Result<Json> loadConfigJson(const Options& options)
 {
     const std::string path = options.value("--config").value_or(defaultConfigPath());
-    return parseJsonText(readConfigText(path), path);
+    Result<std::string> text = readConfigText(path);
+    if (!text) return text.error();
+    return parseJsonText(*text, path);
 }
 
 std::string numberText(double v)

@@ -3,6 +3,7 @@
 #include "app/cli/command.hpp"
 #include "core/config/json_reader.hpp"
 #include "core/text/number_text.hpp"
+#include "core/text/result.hpp"
 
 #include <functional>
 #include <map>
@@ -11,6 +12,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace ns::cli {
@@ -37,8 +39,23 @@ Options parseOptions(const std::vector<std::string>& args, const std::set<std::s
 
 /// The shipped default configuration (installed share dir, else the source tree's resources/).
 std::string defaultConfigPath();
-/// Reads and parses the configuration file (`--config` or the default); ConfigError on failure.
-Json loadConfigJson(const Options& options);
+/// Reads and parses the configuration file (`--config` or the default); an Error naming the
+/// file and the reason when it cannot be read or is not JSON.
+Result<Json> loadConfigJson(const Options& options);
+
+/// A configuration (or an input file) the command cannot use: main prints "needlesteer CMD:
+/// WHAT: WHY" and exits with kExitUsage, as for any other refused input.
+class InputRefused : public std::runtime_error {
+public:
+    explicit InputRefused(const Error& e) : std::runtime_error(e.message()) {}
+};
+
+/// The value, or InputRefused with the Error (the commands' own way out to main).
+template <class T> T valueOrRefuse(Result<T> r)
+{
+    if (!r) throw InputRefused(r.error());
+    return std::move(r).value();
+}
 
 /// A numeric input line: blank/comma-separated, "10,5" (a comma between digits) refused. Empty lines and lines starting
 /// with '#' yield std::nullopt. A malformed token throws UsageError naming the field (1-based).

@@ -58,7 +58,7 @@ int runBenchLoop(CommandContext& ctx)
 {
     const Options o = parseOptions(ctx.args, {"--config", "--seconds", "--speed", "--spin-margin-us"}, {"--json"});
     if (!o.positional.empty()) throw UsageError("unexpected argument '" + o.positional.front() + "'");
-    const Json config = loadConfigJson(o);
+    const Json config = valueOrRefuse(loadConfigJson(o));
     const double seconds = number(o, "--seconds", 10, 0.5, 3600);
     sim::SimStackOptions so;
     so.timeMode = LoopTimeMode::RealTime;
@@ -275,7 +275,7 @@ int runBenchIgtl(CommandContext& ctx)
 {
     const Options o = parseOptions(ctx.args, {"--config", "--seconds", "--rate", "--clients"}, {"--json"});
     if (!o.positional.empty()) throw UsageError("unexpected argument '" + o.positional.front() + "'");
-    const Json config = loadConfigJson(o);
+    const Json config = valueOrRefuse(loadConfigJson(o));
     BenchIgtlOptions b;
     b.seconds = number(o, "--seconds", 10, 0.5, 3600);
     b.rateHz = number(o, "--rate", 30, 1, 1000);

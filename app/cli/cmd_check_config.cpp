@@ -121,16 +121,16 @@ int run(CommandContext& ctx)
     rig::RigConfigCheck check;
     std::string rigName;
     Error problem;
-    try {
-        const Json root = loadConfigJson(o);
-        auto checked = rig::validateRigConfig(root); // the same checks the stack runs
+    if (Result<Json> root = loadConfigJson(o); !root) { // reading and parsing the file
+        problem = root.error();
+    } else {
+        auto checked = rig::validateRigConfig(*root); // the same checks the stack runs
         if (checked)
             check = std::move(checked).value();
         else
             problem = checked.error();
-        if (root.contains("rig_name") && root["rig_name"].is_string()) rigName = root["rig_name"].get<std::string>();
-    } catch (const ConfigError& e) { // reading and parsing the file (loadConfigJson)
-        problem = Error{e.field(), e.reason()};
+        if (root->contains("rig_name") && (*root)["rig_name"].is_string())
+            rigName = (*root)["rig_name"].get<std::string>();
     }
     if (!problem.what.empty() || !problem.why.empty()) {
         if (json) {

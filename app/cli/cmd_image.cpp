@@ -188,7 +188,7 @@ int runPhantomImage(CommandContext& ctx)
         throw UsageError("usage: phantom-image --out DIR [--format nrrd|dicom] [--config FILE] [--seed N]");
     const std::string format = o.value("--format").value_or("nrrd");
     if (format != "nrrd" && format != "dicom") throw UsageError("--format: '" + format + "' is neither nrrd nor dicom");
-    const Json config = loadConfigJson(o);
+    const Json config = valueOrRefuse(loadConfigJson(o));
     const sim::PhantomParams phantom = sim::PhantomParams::fromJson(JsonReader(config, "").object("phantom"));
     if (phantom.features.beadCount == 0) {
         ctx.err << "needlesteer phantom-image: the configuration's phantom has no fiducial beads "

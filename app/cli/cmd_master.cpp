@@ -11,7 +11,7 @@ namespace {
 
 MasterGeometry loadMasterGeometry(const Options& options)
 {
-    const Json config = loadConfigJson(options);
+    const Json config = valueOrRefuse(loadConfigJson(options));
     const JsonReader root(config, "");
     return MasterGeometry::fromJson(root.object("master"));
 }

@@ -130,7 +130,7 @@ int runPlan(CommandContext& ctx)
         ctx.err << "needlesteer plan: " << volume.error().message() << "\n";
         return kExitRefused;
     }
-    const Json config = loadConfigJson(o);
+    const Json config = valueOrRefuse(loadConfigJson(o));
     const SlaveGeometry slave = SlaveGeometry::fromJson(JsonReader(config, "").object("slave"));
     const ProcedureConfig procedure = ControlConfig::fromJson(config).procedure.steps;
 

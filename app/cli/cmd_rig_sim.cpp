@@ -73,19 +73,19 @@ sim::OperatorScript loadScript(const Options& o)
     // A FIFO would block the open until a writer comes (the run hung); a directory read as empty.
     std::error_code ec;
     const auto kind = std::filesystem::status(*path, ec).type();
-    if (kind == std::filesystem::file_type::not_found) throw ConfigError(*path, "no such operator script");
+    if (kind == std::filesystem::file_type::not_found) throw InputRefused(Error{*path, "no such operator script"});
     if (kind != std::filesystem::file_type::regular) {
         const char* what = kind == std::filesystem::file_type::directory ? "a directory"
                            : kind == std::filesystem::file_type::fifo    ? "a named pipe (FIFO)"
                                                                          : "not a regular file";
-        throw ConfigError(*path, std::string("is not a regular file but ") + what +
-                                     " (an operator script is a text file: save a pipe to one first)");
+        throw InputRefused(Error{*path, std::string("is not a regular file but ") + what +
+                                            " (an operator script is a text file: save a pipe to one first)"});
     }
     std::ifstream in(*path);
-    if (!in) throw ConfigError(*path, "cannot open the operator script");
+    if (!in) throw InputRefused(Error{*path, "cannot open the operator script"});
     std::ostringstream ss;
     ss << in.rdbuf();
-    return sim::OperatorScript::parse(ss.str(), *path);
+    return valueOrRefuse(sim::OperatorScript::parse(ss.str(), *path));
 }
 
 /// Every --fault parsed against the rig's configuration before anything runs: a bad spec is a
@@ -327,7 +327,7 @@ int runRigSim(CommandContext& ctx)
         parseOptions(ctx.args, {"--config", "--duration", "--bus-dir", "--fault", "--operator", "--seed", "--trace"},
                      {"--in-process"});
     if (!o.positional.empty()) throw UsageError("unexpected argument '" + o.positional.front() + "'");
-    const Json config = loadConfigJson(o);
+    const Json config = valueOrRefuse(loadConfigJson(o));
     const double duration = parseSeconds(o, "--duration", 0.0);
     auto faults = parseFaults(o);
     const auto script = loadScript(o);
@@ -374,7 +374,7 @@ int runRigCheck(CommandContext& ctx)
 {
     const Options o = parseOptions(ctx.args, {"--config", "--bus-dir", "--hold"}, {});
     if (!o.positional.empty()) throw UsageError("unexpected argument '" + o.positional.front() + "'");
-    const Json config = loadConfigJson(o);
+    const Json config = valueOrRefuse(loadConfigJson(o));
     const double hold = parseSeconds(o, "--hold", 0.2);
     const rig::RigLayout layout = rig::RigLayout::fromJson(config);
     can::LoopbackOptions lo;

@@ -212,7 +212,7 @@ int runScenario(CommandContext& ctx)
         return kExitRefused;
     }
     const std::unique_ptr<scenario::Scenario> sc = scenarioNamed(o);
-    Json config = loadConfigJson(o);
+    Json config = valueOrRefuse(loadConfigJson(o));
     const sim::SimStackOptions so = stackOptions(o);
     try {
         sc->configure(handOptions(o), config);

@@ -3,6 +3,7 @@
 #include "app/cli/cli_common.hpp"
 #include "app/cli/cli_options.hpp"
 #include "app/cli/cmd_session_trace.hpp"
+#include "core/config/config_file.hpp"
 #include "core/session/recorder.hpp"
 #include "core/session/sample_codec.hpp"
 #include "core/session/session_error.hpp"
@@ -267,15 +268,6 @@ int runExport(CommandContext& ctx, const std::vector<std::string>& args)
     }
 }
 
-std::string readText(const std::string& path)
-{
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw ConfigError(path, "cannot open the configuration file");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
-
 int runSynth(CommandContext& ctx, const std::vector<std::string>& args)
 {
     const Options o = parseOptions(args, {"--seconds", "--seed", "--rate", "--notes", "--config"}, {"--overwrite"});
@@ -285,8 +277,8 @@ int runSynth(CommandContext& ctx, const std::vector<std::string>& args)
     so.rateHz = numberOption(o, "--rate", 10, 10000).value_or(1000);
     so.seed = unsignedOption(o, "--seed", 0, 1'000'000'000'000'000).value_or(1);
     const std::string configPath = o.value("--config").value_or(defaultConfigPath());
-    const std::string configText = readText(configPath);
-    const Json config = parseJsonText(configText, configPath);
+    const std::string configText = valueOrRefuse(readConfigText(configPath));
+    const Json config = valueOrRefuse(parseJsonText(configText, configPath));
     // An existing FILE is the recorder's to refuse (without --overwrite); never the input or a FIFO.
     const OutputPathRules rules{"FILE", {{"the input", configPath}}, false, false};
     if (const Status s = checkOutputPath(o.positional[0], rules); !s.ok()) {

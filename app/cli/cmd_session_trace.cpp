@@ -6,6 +6,7 @@
 #include "core/config/config_file.hpp"
 #include "core/session/session_error.hpp"
 #include "hardware/can/candump_log.hpp"
+#include "hardware/rig/rig_config.hpp"
 #include "hardware/rig/trace_session.hpp"
 
 #include <chrono>
@@ -49,13 +50,14 @@ int runSessionFromTrace(CommandContext& ctx, const std::vector<std::string>& arg
     const auto out = o.value("--out");
     if (!out) throw UsageError("session from-trace: --out SESSION.db is required");
     const std::string configPath = o.value("--config").value_or(defaultConfigPath());
-    const std::string configText = readConfigText(configPath);
-    const Json config = parseJsonText(configText, configPath);
+    // Read, parsed and validated whole (the rebuild's checks, first): refused with the field and reason.
+    const rig::RigConfig rigConfig = valueOrRefuse(rig::loadRigConfig(configPath));
+    const Json& config = rigConfig.root;
     rig::TraceSessionOptions so;
     so.outPath = *out;
     so.overwrite = o.has("--overwrite");
     so.useDirectionMarks = !o.has("--ignore-direction");
-    so.configText = configText;
+    so.configText = rigConfig.text;
     so.rigName = config.value("rig_name", std::string("unnamed rig"));
     so.operatorNotes = o.value("--notes").value_or("");
     so.protectedInputs = {configPath};
@@ -69,8 +71,6 @@ int runSessionFromTrace(CommandContext& ctx, const std::vector<std::string>& arg
     } catch (const SessionError& e) {
         ctx.err << "needlesteer session from-trace: " << e.what() << "\n";
         return kExitRefused;
-    } catch (const ConfigError&) {
-        throw;
     } catch (const std::runtime_error& e) {
         ctx.err << "needlesteer session from-trace: " << e.what() << "\n";
         return kExitRefused;

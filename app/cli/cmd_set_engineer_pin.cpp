@@ -18,6 +18,33 @@ std::string whoAmI(const Options& o)
     return user && *user ? user : "unknown";
 }
 
+/// The new entry for `pin` written into the file at `path`, audited; the file written is one the
+/// loaders accept, and its stored PIN verifies.
+Status storePin(const std::string& path, const std::string& pin, std::uint32_t iterations, const std::string& who)
+{
+    const Result<std::string> text = readConfigText(path);
+    if (!text) return text.error();
+    const Result<Json> before = parseJsonText(*text, path);
+    if (!before) return before.error();
+    if (!before->is_object()) return Error{"(root)", "expected a JSON object"};
+    const Result<EngineerConfig> entry = EngineerConfig::forPin(pin, randomSalt(), iterations);
+    if (!entry) return entry.error();
+    const Json oldEntry = before->contains("engineer") ? (*before)["engineer"] : Json();
+    const std::vector<ConfigChange> changes{{"engineer", oldEntry, entry->toJson()}};
+    const Result<std::string> updated = applyChangesToText(*text, changes, path);
+    if (!updated) return updated.error();
+    const Result<Json> after = parseJsonText(*updated, path);
+    if (!after) return after.error();
+    const auto check = rig::validateRigConfig(*after); // the file written is one the loaders accept
+    if (!check) return check.error();
+    if (!check->engineer || !check->engineer->verifyPin(pin))
+        return Error{"engineer", "the stored PIN does not verify"};
+    // The audit log names the change, never the PIN: old and new hash entries. It is written
+    // before the new file is put in force: a change that cannot be audited is not made.
+    return saveConfigWithAudit(path, *updated,
+                               auditLines(who, isoUtc(std::chrono::system_clock::now()), path, changes));
+}
+
 int run(CommandContext& ctx)
 {
     const Options o = parseOptions(ctx.args, {"--config", "--operator", "--iterations"}, {});
@@ -45,32 +72,12 @@ int run(CommandContext& ctx)
         return kExitRefused;
     }
 
-    try {
-        const std::string text = readConfigText(*path);
-        const Json before = parseJsonText(text, *path);
-        (void)JsonReader(before, "");
-        const EngineerConfig entry = EngineerConfig::forPin(pin, randomSalt(), iterations);
-        const Json oldEntry = before.contains("engineer") ? before["engineer"] : Json();
-        const std::vector<ConfigChange> changes{{"engineer", oldEntry, entry.toJson()}};
-        const std::string updated = applyChangesToText(text, changes, *path);
-        // The file written is one the loaders accept.
-        const auto check = rig::validateRigConfig(parseJsonText(updated, *path));
-        if (!check) {
-            ctx.err << "needlesteer set-engineer-pin: " << check.error().message() << "\n";
-            return kExitRefused;
-        }
-        if (!check->engineer || !check->engineer->verifyPin(pin))
-            throw ConfigError("engineer", "the stored PIN does not verify");
-        // The audit log names the change, never the PIN: old and new hash entries. It is written
-        // before the new file is put in force: a change that cannot be audited is not made.
-        saveConfigWithAudit(*path, updated,
-                            auditLines(whoAmI(o), isoUtc(std::chrono::system_clock::now()), *path, changes));
-        ctx.out << "engineer PIN set in " << *path << " (PBKDF2-HMAC-SHA256, " << iterations
-                << " iterations; previous file kept as " << *path << ".bak)\n";
-    } catch (const ConfigError& e) {
-        ctx.err << "needlesteer set-engineer-pin: " << e.what() << "\n";
+    if (const Status stored = storePin(*path, pin, iterations, whoAmI(o)); !stored) {
+        ctx.err << "needlesteer set-engineer-pin: " << stored.error().message() << "\n";
         return kExitRefused;
     }
+    ctx.out << "engineer PIN set in " << *path << " (PBKDF2-HMAC-SHA256, " << iterations
+            << " iterations; previous file kept as " << *path << ".bak)\n";
     return kExitOk;
 }
 

@@ -13,7 +13,7 @@ constexpr double kMaxLengthMm = 1000.0;
 
 SlaveGeometry loadSlaveGeometry(const Options& options)
 {
-    const Json root = loadConfigJson(options);
+    const Json root = valueOrRefuse(loadConfigJson(options));
     const JsonReader reader(root, "");
     return SlaveGeometry::fromJson(reader.object("slave"));
 }

@@ -22,7 +22,7 @@ Eigen::Vector3d readVec(const JsonReader& r, std::string_view key, double scale)
     Eigen::Vector3d v;
     for (std::size_t i = 0; i < 3; ++i) {
         if (!a[i].is_number() || !std::isfinite(a[i].get<double>()))
-            throw ConfigError(r.fieldPath(key) + "[" + std::to_string(i) + "]", "expected a finite number");
+            r.fail(std::string(key) + "[" + std::to_string(i) + "]", "expected a finite number");
         v[static_cast<Eigen::Index>(i)] = a[i].get<double>() * scale;
     }
     return v;
@@ -34,20 +34,18 @@ Eigen::Matrix3d readRotation(const JsonReader& t)
     Eigen::Matrix3d r;
     for (std::size_t i = 0; i < 3; ++i) {
         if (!rows[i].is_array() || rows[i].size() != 3)
-            throw ConfigError(t.fieldPath("rotation") + "[" + std::to_string(i) + "]", "expected a row of 3 numbers");
+            t.fail("rotation[" + std::to_string(i) + "]", "expected a row of 3 numbers");
         for (std::size_t j = 0; j < 3; ++j) {
             const Json& x = rows[i][j];
             if (!x.is_number() || !std::isfinite(x.get<double>()))
-                throw ConfigError(t.fieldPath("rotation") + "[" + std::to_string(i) + "][" + std::to_string(j) + "]",
-                                  "expected a finite number");
+                t.fail("rotation[" + std::to_string(i) + "][" + std::to_string(j) + "]", "expected a finite number");
             r(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = x.get<double>();
         }
     }
     const double off = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
     if (off > 1e-6 || r.determinant() < 0)
-        throw ConfigError(t.fieldPath("rotation"),
-                          "not a rotation (orthonormal within 1e-6, determinant +1): |R^T R - I| " +
-                              formatDecimal(off, 3) + ", det " + formatDecimal(r.determinant(), 6));
+        t.fail("rotation", "not a rotation (orthonormal within 1e-6, determinant +1): |R^T R - I| " +
+                               formatDecimal(off, 3) + ", det " + formatDecimal(r.determinant(), 6));
     return r;
 }
 
@@ -109,15 +107,14 @@ Result<RegistrationFile> readRegistrationFile(const std::string& path)
     if (!in) return Error{path, "cannot be read"};
     std::ostringstream text;
     text << in.rdbuf();
-    try {
-        RegistrationFile f = parse(parseJsonText(text.str(), path));
-        // tidy's 12 digits leave the rotation orthonormal to ~1e-12: re-orthonormalise it.
-        const Eigen::JacobiSVD<Eigen::Matrix3d> svd(f.imageToRobot.rotation, Eigen::ComputeFullU | Eigen::ComputeFullV);
-        f.imageToRobot.rotation = svd.matrixU() * svd.matrixV().transpose();
-        return f;
-    } catch (const ConfigError& e) {
-        return Error{path, e.what()};
-    }
+    const Result<Json> root = parseJsonText(text.str(), path);
+    if (!root) return Error{path, root.error().message()};
+    Result<RegistrationFile> f = configResult([&] { return parse(*root); }); // JsonReader's errors end here
+    if (!f) return Error{path, f.error().message()};
+    // tidy's 12 digits leave the rotation orthonormal to ~1e-12: re-orthonormalise it.
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(f->imageToRobot.rotation, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    f->imageToRobot.rotation = svd.matrixU() * svd.matrixV().transpose();
+    return f;
 }
 
 double registrationTre(const RegistrationFile& r, const Eigen::Vector3d& targetRobot)

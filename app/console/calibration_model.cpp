@@ -309,11 +309,11 @@ std::string displayPathsIn(const Json& config, const std::string& text)
     return out;
 }
 
-EncoderZeroing zeroEncodersAtHome(const MasterGeometry& geometry, const std::array<double, 4>& measuredJoint)
+Result<EncoderZeroing> zeroEncodersAtHome(const MasterGeometry& geometry, const std::array<double, 4>& measuredJoint)
 {
     const MasterInverseResult ik = solveMasterInverse(geometry, Vec3::Zero());
     if (ik.status != MasterIkStatus::Ok)
-        throw ConfigError("master", "the home pose has no inverse kinematics solution for this geometry");
+        return Error{"master", "the home pose has no inverse kinematics solution for this geometry"};
     EncoderZeroing z;
     for (int m = 0; m < 4; ++m) {
         const auto i = static_cast<std::size_t>(m);
@@ -493,26 +493,30 @@ std::vector<ConfigChange> CalibrationModel::changes() const
     return out;
 }
 
-std::vector<ConfigChange> CalibrationModel::save(const std::string& who, std::chrono::system_clock::time_point when)
+Result<std::vector<ConfigChange>> CalibrationModel::save(const std::string& who,
+                                                         std::chrono::system_clock::time_point when)
 {
     if (!inputProblems_.empty()) {
         const CalibrationProblem& p = inputProblems_.front();
-        throw ConfigError(p.field, p.reason);
+        return Error{p.field, p.reason};
     }
     const std::vector<ConfigChange> list = changes();
     if (list.empty()) return list;
     const Json next = candidate();
     if (const auto check = rig::validateRigConfig(next); !check) { // the same checks the loaders run
         problem_ = CalibrationProblem{check.error().what, check.error().why};
-        throw ConfigError(check.error().what, check.error().why);
+        return check.error();
     }
     // The file as it is now (its key order and any section the console does not edit).
-    const std::string text = applyChangesToText(readConfigText(path_), list, path_);
+    const Result<std::string> onDisk = readConfigText(path_);
+    if (!onDisk) return onDisk.error();
+    const Result<std::string> text = applyChangesToText(*onDisk, list, path_);
+    if (!text) return text.error();
     // What is written must load to the configuration validated above.
-    if (parseJsonText(text, path_) != next) {
-        throw ConfigError(path_, "the file changed on disk since it was loaded; nothing written (reload the panel)");
-    }
-    saveConfigWithAudit(path_, text, auditLines(who, isoUtc(when), path_, list)); // audited first
+    if (const Result<Json> written = parseJsonText(*text, path_); !written || *written != next)
+        return Error{path_, "the file changed on disk since it was loaded; nothing written (reload the panel)"};
+    const Status saved = saveConfigWithAudit(path_, *text, auditLines(who, isoUtc(when), path_, list)); // audited first
+    if (!saved) return saved.error();
     current_ = next;
     staged_.clear();
     problem_.reset();

@@ -4,9 +4,9 @@
 // (rig::validateRigConfig), the review list (field, old, new), the save on confirmation (the
 // file replaced atomically with a .bak, the audit log appended) and the encoder zeroing at the
 // master's home pose. Plain C++ (the widget in calibration_panel only presents it). Edge code.
-#include "core/config/config_error.hpp"
 #include "core/config/config_file.hpp"
 #include "core/kinematics/master_geometry.hpp"
+#include "core/text/result.hpp"
 
 #include <array>
 #include <chrono>
@@ -49,8 +49,8 @@ struct EncoderZeroing {
 
 /// `geometry` is the one the measurement was taken with (the running configuration's: the
 /// measured phi1 = jointFromEncoder(encoder) under its offsets and directions).
-/// Throws ConfigError when the geometry has no home pose solution.
-EncoderZeroing zeroEncodersAtHome(const MasterGeometry& geometry, const std::array<double, 4>& measuredJoint);
+/// An Error ("master", ...) when the geometry has no home pose solution.
+Result<EncoderZeroing> zeroEncodersAtHome(const MasterGeometry& geometry, const std::array<double, 4>& measuredJoint);
 
 class CalibrationModel {
 public:
@@ -89,10 +89,10 @@ public:
     /// Confirmation: validates the candidate again, writes it into the configuration file
     /// (atomically, FILE.bak kept), appends one audit line per change to FILE.audit.jsonl
     /// (who, when, field, old, new), and makes the candidate the saved configuration. Nothing is
-    /// written when the candidate is refused or the file cannot be written (ConfigError).
-    /// Returns the changes saved.
-    std::vector<ConfigChange> save(const std::string& who,
-                                   std::chrono::system_clock::time_point when = std::chrono::system_clock::now());
+    /// written when the candidate is refused or the file cannot be written: the Error names the
+    /// field (or the file) and the reason. Returns the changes saved.
+    Result<std::vector<ConfigChange>>
+    save(const std::string& who, std::chrono::system_clock::time_point when = std::chrono::system_clock::now());
 
     /// Stages the four chains' encoder_offset_deg from a zeroing (rounded to 1e-6 deg).
     void stageZeroing(const EncoderZeroing& zeroing);

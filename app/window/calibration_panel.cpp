@@ -550,10 +550,8 @@ bool CalibrationPanel::reviewAndSave()
         setStatus(tr("Review cancelled: nothing saved (the edits stay staged)."));
         return false;
     }
-    try {
-        model_->save(who_);
-    } catch (const ConfigError& e) {
-        setStatus(tr("Not saved: %1").arg(problemText({e.field(), e.reason()})), true);
+    if (const auto saved = model_->save(who_); !saved) {
+        setStatus(tr("Not saved: %1").arg(problemText({saved.error().what, saved.error().why})), true);
         refresh();
         return false;
     }
@@ -619,10 +617,18 @@ bool CalibrationPanel::zeroEncodersAtHome()
         setStatus(tr("Zeroing refused: the robot is engaged."), true);
         return false;
     }
-    try {
-        const MasterGeometry running = MasterGeometry::fromJson(JsonReader(runtime_->config(), "").object("master"));
-        const ControlSample& s = c->snapshot().sample;
-        const EncoderZeroing z = ns::app::zeroEncodersAtHome(running, s.masterJoint);
+    // The running configuration's master section (the section reader's error ends here).
+    const Result<MasterGeometry> running =
+        configResult([&] { return MasterGeometry::fromJson(JsonReader(runtime_->config(), "").object("master")); });
+    const Result<EncoderZeroing> zeroing = running
+                                               ? ns::app::zeroEncodersAtHome(*running, c->snapshot().sample.masterJoint)
+                                               : Result<EncoderZeroing>(running.error());
+    if (!zeroing) {
+        setStatus(tr("Zeroing refused: %1").arg(QString::fromStdString(zeroing.error().message())), true);
+        return false;
+    }
+    {
+        const EncoderZeroing& z = *zeroing;
         model_->stageZeroing(z);
         QStringList parts;
         for (std::size_t m = 0; m < 4; ++m) {
@@ -637,9 +643,6 @@ bool CalibrationPanel::zeroEncodersAtHome()
         if (z.largestCorrection > deg2rad(10))
             text += tr(" Large correction: is the master really at its mechanical home?");
         setStatus(text, z.largestCorrection > deg2rad(10));
-    } catch (const ConfigError& e) {
-        setStatus(tr("Zeroing refused: %1").arg(QString::fromUtf8(e.what())), true);
-        return false;
     }
     refresh();
     return true;

@@ -119,10 +119,18 @@ int ConsoleApplication::exec()
 int ConsoleApplication::loadConfiguration()
 {
     configPath_ = options_.configPath.empty() ? defaultRigConfigPath() : options_.configPath;
+    const Result<std::string> text = readConfigText(configPath_);
+    const Result<Json> parsed = text ? parseJsonText(*text, configPath_) : Result<Json>(text.error());
+    const auto engineer = parsed ? EngineerConfig::fromRoot(*parsed) // an invalid engineer entry is refused at start
+                                 : Result<std::optional<EngineerConfig>>(parsed.error());
+    if (!engineer) {
+        std::fprintf(stderr, "needlesteer-console: %s\n", engineer.error().message().c_str());
+        return 2;
+    }
+    config_ = *parsed;
+    fileConfig_ = config_;
+    engineerEntry_ = *engineer;
     try {
-        config_ = parseJsonText(readConfigText(configPath_), configPath_);
-        fileConfig_ = config_;
-        (void)EngineerConfig::fromRoot(config_); // an invalid engineer entry is refused at start
         if (!options_.script.empty()) {
             // The script aims at its own target: said, not done silently (the file is not changed).
             const Json was = config_["phantom"]["target"]["centre_mm"];
@@ -133,11 +141,16 @@ int ConsoleApplication::loadConfiguration()
                          options_.script.c_str(), config_["phantom"]["target"]["centre_mm"].dump().c_str(),
                          was.dump().c_str());
         }
-        geometry_ = consoleGeometryFromJson(config_);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "needlesteer-console: %s\n", e.what());
         return 2;
     }
+    Result<ui::ConsoleGeometry> geometry = consoleGeometryFromJson(config_);
+    if (!geometry) {
+        std::fprintf(stderr, "needlesteer-console: %s\n", geometry.error().message().c_str());
+        return 2;
+    }
+    geometry_ = std::move(*geometry);
     return 0;
 }
 
@@ -151,11 +164,18 @@ int ConsoleApplication::openReplay()
         std::fprintf(stderr, "needlesteer-console: %s\n", e.what());
         return 2;
     }
-    try {
-        geometry_ = consoleGeometryFromJson(parseJsonText(replay_->reader().configJson(), file));
-    } catch (const std::exception& e) {
+    std::string problem;
+    if (const Result<Json> stored = parseJsonText(replay_->reader().configJson(), file); !stored) {
+        problem = stored.error().message();
+    } else {
+        if (Result<ui::ConsoleGeometry> g = consoleGeometryFromJson(*stored); g)
+            geometry_ = std::move(*g);
+        else
+            problem = g.error().message();
+    }
+    if (!problem.empty()) {
         std::fprintf(stderr, "needlesteer-console: %s: the stored configuration is not usable (%s); drawing %s\n",
-                     file.c_str(), e.what(), configPath_.c_str());
+                     file.c_str(), problem.c_str(), configPath_.c_str());
     }
     return 0;
 }
@@ -219,12 +239,13 @@ void ConsoleApplication::enterReplay(std::unique_ptr<ReplayController> next)
     ImageGuidance* images = images_.get();
     QObject::connect(replay, &ReplayController::timeChanged, images,
                      [images, replay] { images->setSlaveState(replay->viewState().slave); });
-    try {
-        const Json stored = parseJsonText(replay->reader().configJson(), options_.replayFile);
-        const sim::PhantomParams phantom = sim::PhantomParams::fromJson(JsonReader(stored, "").object("phantom"));
-        images->setPhantom(&phantom);
-    } catch (const std::exception&) {
-        images->setPhantom(nullptr); // a stored configuration without a usable phantom: no Phantom CT
+    images->setPhantom(nullptr); // a stored configuration without a usable phantom: no Phantom CT
+    if (const Result<Json> stored = parseJsonText(replay->reader().configJson(), options_.replayFile); stored) {
+        try {
+            const sim::PhantomParams phantom = sim::PhantomParams::fromJson(JsonReader(*stored, "").object("phantom"));
+            images->setPhantom(&phantom);
+        } catch (const std::exception&) {
+        }
     }
     replay_->start();
 }
@@ -297,7 +318,7 @@ int ConsoleApplication::startRoles()
     // Roles: the Engineer menu's login / back to clinician, the calibration dock (engineer only).
     std::string who = options_.operatorName;
     if (who.empty()) who = std::getenv("USER") ? std::getenv("USER") : "unknown";
-    engineer_ = std::make_unique<EngineerAccess>(*window_, fileConfig_, configPath_, who);
+    engineer_ = std::make_unique<EngineerAccess>(*window_, fileConfig_, engineerEntry_, configPath_, who);
     engineer_->setRuntime(runtime_.get());
     if (!options_.engineer) return 0;
     std::optional<std::string> pin;

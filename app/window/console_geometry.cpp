@@ -4,14 +4,16 @@
 
 namespace ns::app {
 
-ui::ConsoleGeometry consoleGeometryFromJson(const Json& config)
+Result<ui::ConsoleGeometry> consoleGeometryFromJson(const Json& config)
 {
-    const JsonReader root(config, "");
-    ui::ConsoleGeometry g;
-    g.master = MasterGeometry::fromJson(root.object("master"));
-    g.slave = SlaveGeometry::fromJson(root.object("slave"));
-    g.phantom = sim::PhantomParams::fromJson(root.object("phantom"));
-    return g;
+    return configResult([&] { // the section readers' errors end here
+        const JsonReader root(config, "");
+        ui::ConsoleGeometry g;
+        g.master = MasterGeometry::fromJson(root.object("master"));
+        g.slave = SlaveGeometry::fromJson(root.object("slave"));
+        g.phantom = sim::PhantomParams::fromJson(root.object("phantom"));
+        return g;
+    });
 }
 
 } // namespace ns::app

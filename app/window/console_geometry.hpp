@@ -6,7 +6,7 @@
 
 namespace ns::app {
 
-/// Throws ConfigError naming the field when a section is invalid.
-ui::ConsoleGeometry consoleGeometryFromJson(const Json& config);
+/// An Error naming the field and the reason when a section is missing or invalid.
+Result<ui::ConsoleGeometry> consoleGeometryFromJson(const Json& config);
 
 } // namespace ns::app

@@ -11,9 +11,9 @@
 
 namespace ns::app {
 
-EngineerAccess::EngineerAccess(ui::MainWindow& window, const Json& fileConfig, std::string configPath, std::string who,
-                               QObject* parent)
-    : QObject(parent), window_(window), login_(fileConfig)
+EngineerAccess::EngineerAccess(ui::MainWindow& window, const Json& fileConfig, std::optional<EngineerConfig> entry,
+                               std::string configPath, std::string who, QObject* parent)
+    : QObject(parent), window_(window), login_(std::move(entry))
 {
     QMenu* menu = window_.engineerMenu();
     loginAction_ = new QAction(tr("Log in as &engineer…"), this);

@@ -51,10 +51,12 @@ ReplayController::ReplayController(const std::string& path, QObject* parent)
     clock_ = [wall] { return static_cast<double>(wall->nsecsElapsed()) * 1e-9; };
     lastWall_ = clock_();
     if (!reader_->configJson().empty()) {
-        try {
-            forceLimit_ = ControlConfig::fromJson(parseJsonText(reader_->configJson(), path)).safety.forceLimit;
-        } catch (const std::exception&) {
-            // A configuration this version does not read: keep the default limit line.
+        // A configuration this version does not read: keep the default limit line.
+        if (const Result<Json> stored = parseJsonText(reader_->configJson(), path); stored) {
+            try {
+                forceLimit_ = ControlConfig::fromJson(*stored).safety.forceLimit;
+            } catch (const std::exception&) {
+            }
         }
     }
     const SessionInfo& info = reader_->info();

@@ -61,7 +61,9 @@ void writeAndSync(const std::string& path, const std::string& text, int flags, m
 
 } // namespace
 
-std::string readConfigText(const std::string& path)
+namespace {
+
+std::string readTextOrThrow(const std::string& path)
 {
     // O_NONBLOCK: opening a FIFO must not wait for a writer; it is refused below.
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);
@@ -103,6 +105,13 @@ std::string readConfigText(const std::string& path)
     return text;
 }
 
+} // namespace
+
+Result<std::string> readConfigText(const std::string& path)
+{
+    return configResult([&] { return readTextOrThrow(path); });
+}
+
 std::string jsonPointerOf(const std::string& fieldPath)
 {
     std::string out;
@@ -130,17 +139,19 @@ std::string jsonPointerOf(const std::string& fieldPath)
     return out;
 }
 
-std::string applyChangesToText(const std::string& text, const std::vector<ConfigChange>& changes,
-                               const std::string& sourceName)
+Result<std::string> applyChangesToText(const std::string& text, const std::vector<ConfigChange>& changes,
+                                       const std::string& sourceName)
 {
-    OrderedJson doc = parseOrderedJsonText(text, sourceName); // depth-limited: dump(2) below recurses
-    for (const ConfigChange& c : changes) {
-        const OrderedJson::json_pointer ptr(jsonPointerOf(c.field));
-        if (!doc.contains(ptr) && !doc.contains(ptr.parent_pointer()))
-            throw ConfigError(c.field, "no such field in " + sourceName);
-        doc[ptr] = OrderedJson::parse(c.newValue.dump());
-    }
-    return doc.dump(2) + "\n";
+    return configResult([&] {
+        OrderedJson doc = parseOrderedJsonText(text, sourceName); // depth-limited: dump(2) below recurses
+        for (const ConfigChange& c : changes) {
+            const OrderedJson::json_pointer ptr(jsonPointerOf(c.field));
+            if (!doc.contains(ptr) && !doc.contains(ptr.parent_pointer()))
+                throw ConfigError(c.field, "no such field in " + sourceName);
+            doc[ptr] = OrderedJson::parse(c.newValue.dump());
+        }
+        return doc.dump(2) + "\n";
+    });
 }
 
 namespace {
@@ -205,10 +216,9 @@ void syncDirectory(const std::string& dir)
     ::close(fd);
 }
 
-} // namespace
-
-void writeFileAtomically(const std::string& path, const std::string& text, const std::function<void()>& beforeReplace,
-                         const std::function<void(const std::string& why)>& replaceFailed)
+void writeAtomicallyOrThrow(const std::string& path, const std::string& text,
+                            const std::function<Status()>& beforeReplace,
+                            const std::function<void(const std::string& why)>& replaceFailed)
 {
     const std::string target = resolveTarget(path);
     struct stat st {};
@@ -222,8 +232,9 @@ void writeFileAtomically(const std::string& path, const std::string& text, const
     // audit) returned: a refused change leaves FILE.bak as it was (issue 14.7).
     std::string bakTmp;
     try {
-        if (exists) bakTmp = writeTemporary(target + ".bak", readConfigText(target), mode);
-        if (beforeReplace) beforeReplace();
+        if (exists) bakTmp = writeTemporary(target + ".bak", readTextOrThrow(target), mode);
+        if (beforeReplace)
+            if (const Status s = beforeReplace(); !s) throwConfigError(s.error());
     } catch (...) {
         ::unlink(tmp.c_str());
         if (!bakTmp.empty()) ::unlink(bakTmp.c_str());
@@ -241,21 +252,27 @@ void writeFileAtomically(const std::string& path, const std::string& text, const
     syncDirectory(directoryOf(target));
 }
 
-void saveConfigWithAudit(const std::string& path, const std::string& text, const std::vector<std::string>& auditLines)
+} // namespace
+
+Status writeFileAtomically(const std::string& path, const std::string& text,
+                           const std::function<Status()>& beforeReplace,
+                           const std::function<void(const std::string& why)>& replaceFailed)
+{
+    return configResult([&] { writeAtomicallyOrThrow(path, text, beforeReplace, replaceFailed); });
+}
+
+Status saveConfigWithAudit(const std::string& path, const std::string& text, const std::vector<std::string>& auditLines)
 {
     const std::string audit = auditLogPathFor(path);
     // The audit log gets the configuration's own permissions (0600 stays 0600).
     struct stat st {};
     const mode_t mode = ::stat(path.c_str(), &st) == 0 ? (st.st_mode & 0666) : mode_t{0644};
-    writeFileAtomically(
-        path, text, [&] { appendAuditLines(audit, auditLines, mode); },
+    return writeFileAtomically(
+        path, text, [&] { return appendAuditLines(audit, auditLines, mode); },
         [&](const std::string& why) {
-            try {
-                appendAuditLines(audit, {auditNotAppliedLine(path, auditLines.size(), why)}, mode);
-            } catch (const ConfigError&) {
-                // The rename's error is what the caller is told; the audit log was writable a
-                // moment ago, so this is a second failure on top of the first.
-            }
+            // The rename's error is what the caller is told; the audit log was writable a moment
+            // ago, so a failure here is a second one on top of the first.
+            (void)appendAuditLines(audit, {auditNotAppliedLine(path, auditLines.size(), why)}, mode);
         });
 }
 
@@ -330,12 +347,15 @@ std::vector<std::string> auditLines(const std::string& who, const std::string& w
     return lines;
 }
 
-void appendAuditLines(const std::string& auditPath, const std::vector<std::string>& lines, unsigned mode)
+Status appendAuditLines(const std::string& auditPath, const std::vector<std::string>& lines, unsigned mode)
 {
     std::string text;
     for (const auto& l : lines)
         text += l + "\n";
-    writeAndSync(auditPath, text, O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | O_NOFOLLOW, static_cast<mode_t>(mode));
+    return configResult([&] {
+        writeAndSync(auditPath, text, O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | O_NOFOLLOW,
+                     static_cast<mode_t>(mode));
+    });
 }
 
 } // namespace ns

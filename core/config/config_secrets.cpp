@@ -39,13 +39,15 @@ int jsonDepth(const Json& value)
     return deepest;
 }
 
-std::string redactedConfigText(const std::string& text, const std::string& sourceName)
+Result<std::string> redactedConfigText(const std::string& text, const std::string& sourceName)
 {
-    const Json config = parseJsonText(text, sourceName);
-    if (!config.is_object()) throw ConfigError(sourceName, "the configuration is not a JSON object");
+    Result<Json> parsed = parseJsonText(text, sourceName);
+    if (!parsed) return parsed.error();
+    const Json& config = *parsed;
+    if (!config.is_object()) return Error{sourceName, "the configuration is not a JSON object"};
     if (const int d = jsonDepth(config); d > kMaxStoredConfigDepth) {
-        throw ConfigError(sourceName, "the configuration nests " + std::to_string(d) + " levels deep (at most " +
-                                          std::to_string(kMaxStoredConfigDepth) + ")");
+        return Error{sourceName, "the configuration nests " + std::to_string(d) + " levels deep (at most " +
+                                     std::to_string(kMaxStoredConfigDepth) + ")"};
     }
     return withoutSecrets(config).dump(2);
 }

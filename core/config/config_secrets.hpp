@@ -21,9 +21,9 @@ bool isSecretField(const std::string& fieldPath);
 /// `config` without the secret sections.
 Json withoutSecrets(Json config);
 /// The configuration text as it may be recorded: parsed, the secret sections removed, printed
-/// with 2-space indentation. ConfigError naming `sourceName` for text that is not a JSON object
+/// with 2-space indentation. An Error naming `sourceName` for text that is not a JSON object
 /// or nests deeper than kMaxStoredConfigDepth (printing it would recurse that deep).
-std::string redactedConfigText(const std::string& text, const std::string& sourceName);
+Result<std::string> redactedConfigText(const std::string& text, const std::string& sourceName);
 /// Nesting depth of a JSON value (0 for a scalar), without recursion.
 int jsonDepth(const Json& value);
 

@@ -30,20 +30,22 @@ EngineerConfig EngineerConfig::fromJson(const JsonReader& section)
     return c;
 }
 
-std::optional<EngineerConfig> EngineerConfig::fromRoot(const Json& root)
+Result<std::optional<EngineerConfig>> EngineerConfig::fromRoot(const Json& root)
 {
-    const JsonReader r(root, "");
-    if (!r.has("engineer")) return std::nullopt;
-    return fromJson(r.object("engineer"));
+    return configResult([&]() -> std::optional<EngineerConfig> {
+        const JsonReader r(root, "");
+        if (!r.has("engineer")) return std::nullopt;
+        return fromJson(r.object("engineer"));
+    });
 }
 
-EngineerConfig EngineerConfig::forPin(std::string_view pin, Bytes salt, std::uint32_t iterations)
+Result<EngineerConfig> EngineerConfig::forPin(std::string_view pin, Bytes salt, std::uint32_t iterations)
 {
-    if (const std::string p = pinProblem(pin); !p.empty()) throw ConfigError("engineer.pin", p);
+    if (const std::string p = pinProblem(pin); !p.empty()) return Error{"engineer.pin", p};
     if (salt.size() < kMinSaltBytes || salt.size() > kMaxSaltBytes)
-        throw ConfigError("engineer.salt_hex", "the salt must have 8..64 bytes");
+        return Error{"engineer.salt_hex", "the salt must have 8..64 bytes"};
     if (iterations < kMinIterations || iterations > kMaxIterations)
-        throw ConfigError("engineer.iterations", "iterations out of range [1000, 10000000]");
+        return Error{"engineer.iterations", "iterations out of range [1000, 10000000]"};
     EngineerConfig c;
     c.salt = std::move(salt);
     c.iterations = iterations;

@@ -2,8 +2,9 @@
 // The "engineer" section of the rig configuration: the engineer PIN, stored only as its
 // PBKDF2-HMAC-SHA256 hash with its salt and iteration count:
 //   "engineer": {"pin_pbkdf2_sha256": "<64 hex>", "salt_hex": "<hex, 8..64 bytes>", "iterations": N}
-// Without the section the engineer role cannot be entered. Edge code (allocates, throws
-// ConfigError naming the field and the reason).
+// Without the section the engineer role cannot be entered. Edge code (allocates); fromRoot and
+// forPin return an Error naming the field and the reason, fromJson (the section reader) throws
+// ConfigError inside the configuration implementation (rig::validateRigConfig, fromRoot).
 #include "core/config/json_reader.hpp"
 #include "core/config/pin_hash.hpp"
 
@@ -27,10 +28,12 @@ struct EngineerConfig {
 
     /// Reads and checks the section (unknown keys refused).
     static EngineerConfig fromJson(const JsonReader& section);
-    /// The root's "engineer" section; nullopt when the configuration has none.
-    static std::optional<EngineerConfig> fromRoot(const Json& root);
-    /// A new entry for `pin` (which must pass pinProblem()) with the given salt.
-    static EngineerConfig forPin(std::string_view pin, Bytes salt, std::uint32_t iterations = kDefaultIterations);
+    /// The root's "engineer" section; nullopt when the configuration has none; an Error when it is invalid.
+    static Result<std::optional<EngineerConfig>> fromRoot(const Json& root);
+    /// A new entry for `pin` with the given salt; an Error when the PIN fails pinProblem(), the
+    /// salt or the iteration count is out of range.
+    static Result<EngineerConfig> forPin(std::string_view pin, Bytes salt,
+                                         std::uint32_t iterations = kDefaultIterations);
 
     /// Hashes `pin` and compares with the stored hash in constant time.
     bool verifyPin(std::string_view pin) const;

@@ -344,9 +344,9 @@ template <class J> J parseChecked(const std::string& text, const std::string& so
 
 } // namespace
 
-Json parseJsonText(const std::string& text, const std::string& sourceName)
+Result<Json> parseJsonText(const std::string& text, const std::string& sourceName)
 {
-    return parseChecked<Json>(text, sourceName);
+    return configResult([&] { return parseChecked<Json>(text, sourceName); });
 }
 
 nlohmann::ordered_json parseOrderedJsonText(const std::string& text, const std::string& sourceName)

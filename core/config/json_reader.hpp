@@ -2,6 +2,8 @@
 // Reads one JSON object of the rig configuration with checks that name the field:
 // missing keys, a value given in another unit (key suffix), non-numbers, NaN and ranges.
 // Values come back in SI (angles in rad, lengths in m); the file holds deg / mm as its keys say.
+// The reader throws ConfigError: it serves the section readers (the fromJson of each section),
+// whose one caller at the edge (rig::validateRigConfig, configResult) turns it into an Error.
 #include "core/config/config_error.hpp"
 
 #include <nlohmann/json.hpp>
@@ -40,7 +42,7 @@ public:
     std::string string(std::string_view key) const;
     std::string stringOr(std::string_view key, std::string fallback) const;
 
-    /// Throws ConfigError for "path.key".
+    /// Throws ConfigError for "path.key" (inside the section readers; see config_error.hpp).
     [[noreturn]] void fail(std::string_view key, const std::string& reason) const;
     std::string fieldPath(std::string_view key) const;
 
@@ -54,7 +56,8 @@ private:
 /// A key as a field name: itself, or "\"\" (an empty key)" when empty (a field is never blank).
 std::string keyName(std::string_view key);
 
-/// Parses JSON text; syntax errors become a ConfigError naming the source and byte offset.
-Json parseJsonText(const std::string& text, const std::string& sourceName);
+/// Parses JSON text; a syntax error, a duplicate key or nesting deeper than kMaxJsonDepth comes
+/// back as an Error naming the source (or the field) and the place (line, column).
+Result<Json> parseJsonText(const std::string& text, const std::string& sourceName);
 
 } // namespace ns

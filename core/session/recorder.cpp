@@ -243,11 +243,13 @@ struct Recorder::Impl {
     void writeConfig(const std::string& path, const std::string& configJson)
     {
         std::string config;
-        try {
-            config = configJson.empty() ? std::string() : redactedConfigText(configJson, "configuration");
-        } catch (const ConfigError& e) {
-            db.close();
-            throw SessionError(path + ": cannot create the session file (" + e.what() + ")");
+        if (!configJson.empty()) {
+            Result<std::string> redacted = redactedConfigText(configJson, "configuration");
+            if (!redacted) {
+                db.close();
+                throw SessionError(path + ": cannot create the session file (" + redacted.error().message() + ")");
+            }
+            config = std::move(*redacted);
         }
         sql::Stmt st;
         if (st.prepare(db, "INSERT INTO config(name, json) VALUES('rig', ?1)") != SQLITE_OK ||

@@ -47,11 +47,7 @@ ImageGuidanceRecord imageGuidanceOf(const std::vector<SessionEvent>& events)
 {
     ImageGuidanceRecord r;
     const auto parse = [&r](const JoinedNote& n, const char* what) -> std::optional<Json> {
-        try {
-            Json j = parseJsonText(n.text, what);
-            if (j.is_object()) return j;
-        } catch (const std::exception&) {
-        }
+        if (Result<Json> j = parseJsonText(n.text, what); j && j->is_object()) return std::move(*j);
         r.problems.push_back(std::string(what) + " at " + formatDecimal(n.time) + " s does not parse");
         return std::nullopt;
     };

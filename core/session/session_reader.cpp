@@ -230,11 +230,11 @@ void SessionReader::readStoredConfig(const std::string& text)
 {
     // What the file holds may come from an older recorder (secrets included) or be crafted (nested
     // too deep to print): the reader hands on the redacted text or, with the reason, nothing.
-    try {
-        configJson_ = redactedConfigText(text, path_ + " (stored configuration)");
-    } catch (const ConfigError& e) {
+    if (Result<std::string> redacted = redactedConfigText(text, path_ + " (stored configuration)"); redacted) {
+        configJson_ = std::move(*redacted);
+    } else {
         configJson_.clear();
-        configProblem_ = e.what();
+        configProblem_ = redacted.error().message();
     }
 }
 

@@ -1,7 +1,9 @@
 #include "hardware/rig/rig_config.hpp"
 
+#include "core/config/config_file.hpp"
 #include "core/config/config_schema.hpp"
-#include "hardware/sim/tissue_model.hpp"
+
+#include <utility>
 
 namespace ns::rig {
 
@@ -15,8 +17,8 @@ RigConfigCheck validate(const Json& root)
     check.can = can::CanConfig::fromJson(top.object("can"));
     check.layout = RigLayout::fromCanConfig(check.can, top);
     check.cycle = controlCycleConfigFromJson(root);
-    if (top.has("phantom")) (void)sim::PhantomParams::fromJson(top.object("phantom"));
-    check.engineer = EngineerConfig::fromRoot(root);
+    if (top.has("phantom")) check.phantom = sim::PhantomParams::fromJson(top.object("phantom"));
+    if (top.has("engineer")) check.engineer = EngineerConfig::fromJson(top.object("engineer"));
     return check;
 }
 
@@ -24,11 +26,23 @@ RigConfigCheck validate(const Json& root)
 
 Result<RigConfigCheck> validateRigConfig(const Json& root)
 {
-    try {
-        return validate(root); // the section readers throw ConfigError; it ends here
-    } catch (const ConfigError& e) {
-        return Error{e.field(), e.reason()};
-    }
+    return configResult([&] { return validate(root); }); // the section readers' ConfigError ends here
+}
+
+Result<RigConfig> rigConfigFromText(std::string text, const std::string& sourceName)
+{
+    Result<Json> root = parseJsonText(text, sourceName);
+    if (!root) return root.error();
+    Result<RigConfigCheck> checked = validateRigConfig(*root);
+    if (!checked) return checked.error();
+    return RigConfig{sourceName, std::move(text), std::move(*root), std::move(*checked)};
+}
+
+Result<RigConfig> loadRigConfig(const std::string& path)
+{
+    Result<std::string> text = readConfigText(path);
+    if (!text) return text.error();
+    return rigConfigFromText(std::move(*text), path);
 }
 
 } // namespace ns::rig

@@ -1,7 +1,7 @@
 #include "hardware/sim/operator_script.hpp"
 
-#include "core/config/config_error.hpp"
 #include "core/text/number_text.hpp"
+#include "core/text/result.hpp"
 
 #include <cmath>
 #include <cstdlib>
@@ -9,16 +9,17 @@
 
 namespace ns::sim {
 
-void OperatorScript::add(const OperatorPoint& p)
+Status OperatorScript::add(const OperatorPoint& p)
 {
     if (!points_.empty() && !(p.time > points_.back().time)) {
-        throw ConfigError("operator script", "times must increase (" + std::to_string(p.time) + " s after " +
-                                                 std::to_string(points_.back().time) + " s)");
+        return Error{"operator script", "times must increase (" + std::to_string(p.time) + " s after " +
+                                            std::to_string(points_.back().time) + " s)"};
     }
     points_.push_back(p);
+    return {};
 }
 
-OperatorScript OperatorScript::parse(const std::string& text, const std::string& source)
+Result<OperatorScript> OperatorScript::parse(const std::string& text, const std::string& source)
 {
     OperatorScript s;
     std::istringstream in(text);
@@ -37,23 +38,19 @@ OperatorScript OperatorScript::parse(const std::string& text, const std::string&
         while (ls >> tok) {
             std::string why;
             const auto d = parseDecimal(tok, -HUGE_VAL, HUGE_VAL, &why);
-            if (!d) throw ConfigError(where, quoteToken(tok) + " " + why);
+            if (!d) return Error{where, quoteToken(tok) + " " + why};
             v.push_back(*d);
         }
         if (v.empty()) continue;
         if (v.size() != 5) {
-            throw ConfigError(where, "expected 5 numbers (time_s mu1_deg mu2_deg mu3_deg handle_mm), found " +
-                                         std::to_string(v.size()));
+            return Error{where, "expected 5 numbers (time_s mu1_deg mu2_deg mu3_deg handle_mm), found " +
+                                    std::to_string(v.size())};
         }
         OperatorPoint p;
         p.time = v[0];
         p.mu = Vec3(deg2rad(v[1]), deg2rad(v[2]), deg2rad(v[3]));
         p.handle = v[4] * 1e-3;
-        try {
-            s.add(p);
-        } catch (const ConfigError& e) {
-            throw ConfigError(where, e.reason());
-        }
+        if (const Status added = s.add(p); !added) return Error{where, added.error().why};
     }
     return s;
 }

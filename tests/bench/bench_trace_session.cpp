@@ -40,7 +40,7 @@ const Traces& traces()
         std::ifstream in(cfg);
         std::stringstream ss;
         ss << in.rdbuf();
-        r.config = parseJsonText(ss.str(), cfg);
+        r.config = parseJsonText(ss.str(), cfg).value();
         const auto dir = std::filesystem::temp_directory_path() / "ns_bench_trace";
         std::filesystem::create_directories(dir);
         sim::SimStackOptions so;

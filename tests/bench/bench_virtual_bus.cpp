@@ -21,7 +21,7 @@ Json defaultConfig()
     std::ifstream in(std::string(NEEDLESTEER_RESOURCE_DIR) + "/config/default-rig.json");
     std::ostringstream ss;
     ss << in.rdbuf();
-    return parseJsonText(ss.str(), "default-rig.json");
+    return parseJsonText(ss.str(), "default-rig.json").value();
 }
 
 /// Send a batch, receive it on the other endpoint: frames per second end to end.

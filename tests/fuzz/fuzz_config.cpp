@@ -1,8 +1,8 @@
-// The configuration loader: any bytes as the configuration file, through the checked JSON
-// parser and every section's validation (check-config's validateRigConfig: root, can and the
-// rig layout, master, slave, the control sections, phantom, engineer). The only exception a
-// bad file may raise is ConfigError, and it must name a field and a reason.
-#include "core/config/control_config.hpp"
+// The configuration loader: any bytes as the configuration file's text, through the edge the
+// loaders use (rig::rigConfigFromText: loadRigConfig after the file is read): the checked JSON
+// parser and every section's validation (root, can and the rig layout, master, slave, the
+// control sections, phantom, engineer). A bad file comes back as an Error, never an exception,
+// and the Error names a field (or the source) and a reason.
 #include "fuzz_support.hpp"
 #include "hardware/rig/rig_config.hpp"
 
@@ -12,15 +12,9 @@ using namespace ns;
 
 namespace {
 
-void validate(const Json& root)
+void check(const Result<rig::RigConfig>& r)
 {
-    if (const auto check = rig::validateRigConfig(root); !check)
-        NS_FUZZ_CHECK(!check.error().what.empty() && !check.error().why.empty());
-    try {
-        (void)ControlConfig::fromJson(root); // the stack reads the control sections on its own
-    } catch (const ConfigError& e) {
-        NS_FUZZ_CHECK(!e.field().empty() && !e.reason().empty());
-    }
+    if (!r) NS_FUZZ_CHECK(!r.error().what.empty() && !r.error().why.empty());
 }
 
 } // namespace
@@ -28,22 +22,17 @@ void validate(const Json& root)
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
 {
     const std::string text(reinterpret_cast<const char*>(data), size);
-    Json root;
-    try {
-        root = parseJsonText(text, "fuzz.json");
-    } catch (const ConfigError& e) {
-        NS_FUZZ_CHECK(!e.reason().empty());
-        return 0;
-    }
-    validate(root);
+    const Result<Json> root = parseJsonText(text, "fuzz.json");
+    if (!root) NS_FUZZ_CHECK(!root.error().why.empty());
+    check(rig::rigConfigFromText(text, "fuzz.json"));
     // The same bytes spliced into the shipped file as one section's value (reaches the deep
     // checks that a random document never gets to).
-    if (size > 0) {
+    if (root && size > 0) {
         static const char* kSections[] = {"can",   "master", "slave",     "phantom",  "loop",           "teleop",
                                           "force", "safety", "procedure", "engineer", "schema_version", "rig_name"};
         Json spliced = fuzz::shippedConfig();
-        spliced[kSections[data[0] % (sizeof kSections / sizeof *kSections)]] = root;
-        validate(spliced);
+        spliced[kSections[data[0] % (sizeof kSections / sizeof *kSections)]] = *root;
+        check(rig::rigConfigFromText(spliced.dump(), "fuzz.json"));
     }
     return 0;
 }

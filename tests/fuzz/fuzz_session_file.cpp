@@ -1,8 +1,8 @@
 // The session reader on any file: the bytes written to a file and opened with SessionReader
 // (SQLite's own parser, the meta/config/events/sample_blocks tables, every block through the
 // sample codec, verify(), the stored configuration through the checked JSON parser). The
-// only exceptions a damaged file may raise are SessionError (and ConfigError for the stored
-// configuration).
+// only exception a damaged file may raise is SessionError (the stored configuration's parse
+// comes back as an Error).
 #include "core/session/session_error.hpp"
 #include "core/session/session_reader.hpp"
 #include "fuzz_support.hpp"
@@ -47,10 +47,8 @@ void readEverything(const SessionReader& reader)
     }
     (void)reader.verify();
     if (!reader.configJson().empty()) {
-        try {
-            (void)parseJsonText(reader.configJson(), reader.path() + " (configuration)");
-        } catch (const ConfigError&) {
-        }
+        const Result<Json> stored = parseJsonText(reader.configJson(), reader.path() + " (configuration)");
+        if (!stored) NS_FUZZ_CHECK(!stored.error().why.empty());
     }
 }
 

@@ -12,7 +12,7 @@ inline const Json& shippedConfig()
 {
     static const Json config = [] {
         const std::string path = std::string(NEEDLESTEER_SOURCE_DIR) + "/resources/config/default-rig.json";
-        return parseJsonText(readConfigText(path), path);
+        return parseJsonText(readConfigText(path).value(), path).value();
     }();
     return config;
 }

@@ -14,7 +14,7 @@ namespace ns::test {
 
 inline Json defaultRigConfig()
 {
-    return parseJsonText(readFile(resourcePath("config/default-rig.json")), "default-rig.json");
+    return parseJsonText(readFile(resourcePath("config/default-rig.json")), "default-rig.json").value();
 }
 
 struct RigHarness {

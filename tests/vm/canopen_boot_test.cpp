@@ -45,7 +45,7 @@ const char* kInterfaces[2] = {"vcan0", "vcan3"};
 
 int main()
 {
-    const Json config = parseJsonText(kDefaultRigConfig, "embedded default-rig.json");
+    const Json config = parseJsonText(kDefaultRigConfig, "embedded default-rig.json").value();
     const pid_t child = fork();
     if (child == 0) runRig(config);
     check(child > 0, "rig process started");
