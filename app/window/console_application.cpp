@@ -129,7 +129,6 @@ int ConsoleApplication::loadConfiguration()
     }
     config_ = *parsed;
     fileConfig_ = config_;
-    engineerEntry_ = *engineer;
     try {
         if (!options_.script.empty()) {
             // The script aims at its own target: said, not done silently (the file is not changed).
@@ -318,7 +317,7 @@ int ConsoleApplication::startRoles()
     // Roles: the Engineer menu's login / back to clinician, the calibration dock (engineer only).
     std::string who = options_.operatorName;
     if (who.empty()) who = std::getenv("USER") ? std::getenv("USER") : "unknown";
-    engineer_ = std::make_unique<EngineerAccess>(*window_, fileConfig_, engineerEntry_, configPath_, who);
+    engineer_ = std::make_unique<EngineerAccess>(*window_, fileConfig_, configPath_, who);
     engineer_->setRuntime(runtime_.get());
     if (!options_.engineer) return 0;
     std::optional<std::string> pin;

@@ -4,7 +4,6 @@
 // (a recorded session, no rig) or Demo (a synthetic procedure, no rig); the screenshot / quit
 // timer and the --measure-fps harness for any mode. File > Open session switches Live to Replay.
 #include "app/console/console_options.hpp"
-#include "core/config/engineer_config.hpp"
 #include "core/config/json_reader.hpp"
 #include "core/rt/control_loop.hpp"
 #include "core/session/session_types.hpp"
@@ -13,7 +12,6 @@
 #include <QElapsedTimer>
 #include <QTimer>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -65,9 +63,8 @@ private:
 
     ConsoleOptions options_;
     std::string configPath_;
-    Json config_;                                 ///< what runs (with the script's target)
-    Json fileConfig_;                             ///< as read from the file: what the calibration panel edits and saves
-    std::optional<EngineerConfig> engineerEntry_; ///< the file's "engineer" entry (none: no engineer role)
+    Json config_;     ///< what runs (with the script's target)
+    Json fileConfig_; ///< as read from the file: what the calibration panel edits and saves
     ui::ConsoleGeometry geometry_;
     std::unique_ptr<ui::MainWindow> window_;
     std::unique_ptr<ImageGuidance> images_; ///< the Images dock (app/window/image_guidance)

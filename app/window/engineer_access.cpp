@@ -10,10 +10,21 @@
 #include <QStatusBar>
 
 namespace ns::app {
+namespace {
 
-EngineerAccess::EngineerAccess(ui::MainWindow& window, const Json& fileConfig, std::optional<EngineerConfig> entry,
-                               std::string configPath, std::string who, QObject* parent)
-    : QObject(parent), window_(window), login_(std::move(entry))
+/// The configuration's engineer entry; none when it has none or an invalid one (the console
+/// refuses that one at start, ConsoleApplication::loadConfiguration, with the field and reason).
+std::optional<EngineerConfig> engineerEntryOf(const Json& config)
+{
+    Result<std::optional<EngineerConfig>> entry = EngineerConfig::fromRoot(config);
+    return entry ? std::move(*entry) : std::nullopt;
+}
+
+} // namespace
+
+EngineerAccess::EngineerAccess(ui::MainWindow& window, const Json& fileConfig, std::string configPath, std::string who,
+                               QObject* parent)
+    : QObject(parent), window_(window), login_(engineerEntryOf(fileConfig))
 {
     QMenu* menu = window_.engineerMenu();
     loginAction_ = new QAction(tr("Log in as &engineer…"), this);

@@ -27,10 +27,10 @@ class EngineerAccess : public QObject {
     Q_OBJECT
 public:
     /// `fileConfig`: the configuration as read from `configPath` (the file the calibration
-    /// saves into); `entry`: its "engineer" entry (the PIN hash, EngineerConfig::fromRoot), none:
-    /// the role cannot be entered. `who` names the engineer in the audit log.
-    EngineerAccess(ui::MainWindow& window, const Json& fileConfig, std::optional<EngineerConfig> entry,
-                   std::string configPath, std::string who, QObject* parent = nullptr);
+    /// saves into); its "engineer" entry holds the PIN hash (an invalid one, which the console
+    /// refuses at start, cannot be entered here). `who` names the engineer in the audit log.
+    EngineerAccess(ui::MainWindow& window, const Json& fileConfig, std::string configPath, std::string who,
+                   QObject* parent = nullptr);
 
     /// Asks for the PIN (the dialog, or `presetPin` once when given) and on success gives the
     /// window the engineer role and shows the calibration dock. False with the reason in note().
