@@ -30,9 +30,8 @@ QString offscreenGlUnavailableReason();
 
 /// Renders the pose at a pass's deepest point (that sample's slave pose and needle depth, the
 /// pass's target and planned line, the tip trajectory of the pass up to that sample) at width x
-/// height pixels. A missing GL context is no error: the result says so (`unavailable`). The
-/// Error of a damaged session (the reader's message); throws ConfigError for a session whose
-/// configuration cannot be read.
+/// height pixels. A missing GL context or a stored configuration that cannot be read is no error:
+/// the result says so (`unavailable`). The Error of a damaged session (the reader's message).
 Result<SnapshotResult> renderPassSnapshot(const SessionReader& reader, const InsertionPass& pass, int width = 1200,
                                           int height = 800);
 

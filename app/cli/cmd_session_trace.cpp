@@ -5,6 +5,7 @@
 #include "app/cli/cli_common.hpp"
 #include "core/config/config_file.hpp"
 #include "hardware/can/candump_log.hpp"
+#include "hardware/rig/rig_config.hpp"
 #include "hardware/rig/trace_session.hpp"
 
 #include <chrono>
@@ -48,13 +49,14 @@ int runSessionFromTrace(CommandContext& ctx, const std::vector<std::string>& arg
     const auto out = o.value("--out");
     if (!out) throw UsageError("session from-trace: --out SESSION.db is required");
     const std::string configPath = o.value("--config").value_or(defaultConfigPath());
-    const std::string configText = readConfigText(configPath);
-    const Json config = parseJsonText(configText, configPath);
+    // Read, parsed and validated whole (the rebuild's checks, first): refused with the field and reason.
+    const rig::RigConfig rigConfig = valueOrRefuse(rig::loadRigConfig(configPath));
+    const Json& config = rigConfig.root;
     rig::TraceSessionOptions so;
     so.outPath = *out;
     so.overwrite = o.has("--overwrite");
     so.useDirectionMarks = !o.has("--ignore-direction");
-    so.configText = configText;
+    so.configText = rigConfig.text;
     so.rigName = config.value("rig_name", std::string("unnamed rig"));
     so.operatorNotes = o.value("--notes").value_or("");
     so.protectedInputs = {configPath};

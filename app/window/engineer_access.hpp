@@ -27,8 +27,8 @@ class EngineerAccess : public QObject {
     Q_OBJECT
 public:
     /// `fileConfig`: the configuration as read from `configPath` (the file the calibration
-    /// saves into); its "engineer" entry holds the PIN hash (ConfigError if invalid). `who`
-    /// names the engineer in the audit log.
+    /// saves into); its "engineer" entry holds the PIN hash (an invalid one, which the console
+    /// refuses at start, cannot be entered here). `who` names the engineer in the audit log.
     EngineerAccess(ui::MainWindow& window, const Json& fileConfig, std::string configPath, std::string who,
                    QObject* parent = nullptr);
 

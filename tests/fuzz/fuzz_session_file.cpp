@@ -1,8 +1,8 @@
 // The session reader on any file: the bytes written to a file and opened with SessionReader
 // (SQLite's own parser, the meta/config/events/sample_blocks tables, every block through the
 // sample codec, verify(), the stored configuration through the checked JSON parser). A damaged
-// file is an Error of open() or of a block read that names the file; the only exception that may
-// escape is ConfigError for the stored configuration.
+// file is an Error of open() or of a block read that names the file, and the stored
+// configuration's parse an Error with a reason: no exception may escape.
 #include "core/session/session_reader.hpp"
 #include "fuzz_support.hpp"
 
@@ -44,10 +44,8 @@ void readEverything(const SessionReader& reader)
     }
     (void)reader.verify();
     if (!reader.configJson().empty()) {
-        try {
-            (void)parseJsonText(reader.configJson(), reader.path() + " (configuration)");
-        } catch (const ConfigError&) {
-        }
+        const Result<Json> stored = parseJsonText(reader.configJson(), reader.path() + " (configuration)");
+        if (!stored) NS_FUZZ_CHECK(!stored.error().why.empty());
     }
 }
 
