@@ -16,6 +16,7 @@
 #include <QTemporaryDir>
 #include <QToolButton>
 #include <QtTest>
+#include <functional>
 #include <random>
 
 using namespace ns;
@@ -220,6 +221,53 @@ private slots:
         const QRect elsewhere(int(area.left() + area.width() * 0.8), int(area.top() + area.height() * 0.3), 3,
                               int(area.height() * 0.6));
         QCOMPARE(countPixels(image, elsewhere, isPunctureMagenta), 0);
+    }
+
+    // Draw on change: samples whose curves stay within half a pixel of the last picture (idle in
+    // Ready) repaint the scrolling time axis at the quiet rate only; a change repaints at once.
+    void flatSamplesRepaintAtTheQuietRate()
+    {
+        ForcePlot plot;
+        plot.resize(600, 240);
+        plot.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&plot));
+        std::vector<ControlSample> chunk(33);
+        double t = 0;
+        const auto feed = [&](const std::function<double(double)>& force, int polls) {
+            for (int k = 0; k < polls; ++k) {
+                for (auto& s : chunk) {
+                    s.time = t;
+                    s.forceFiltered = force(t);
+                    s.needleDepth = 0.01;
+                    t += 0.001;
+                }
+                plot.appendSamples(chunk.data(), chunk.size());
+                QTest::qWait(33); // a display poll
+            }
+        };
+        feed([](double) { return 0.2; }, 3);
+        QTest::qWait(2 * ForcePlot::kQuietRepaintMs);
+        const std::uint64_t before = plot.paintCount();
+        QElapsedTimer clock;
+        clock.start();
+        feed([](double) { return 0.2; }, 45); // 1.5 s of a flat force: about 6 quiet repaints, not 45
+        const double quietRepaints = static_cast<double>(clock.elapsed()) / ForcePlot::kQuietRepaintMs;
+        const std::uint64_t flat = plot.paintCount() - before;
+        QVERIFY2(flat >= 2 && static_cast<double>(flat) <= quietRepaints + 2,
+                 qPrintable(QStringLiteral("%1 paints, quiet rate %2").arg(flat).arg(quietRepaints)));
+        // The last flat samples are shown, if late: a repaint follows the last of them.
+        for (auto& s : chunk) {
+            s.time = t;
+            t += 0.001;
+        }
+        plot.appendSamples(chunk.data(), chunk.size());
+        const std::uint64_t afterLast = plot.paintCount();
+        QTRY_VERIFY_WITH_TIMEOUT(plot.paintCount() > afterLast, 4 * ForcePlot::kQuietRepaintMs);
+        // A force that moves beyond a pixel repaints every poll.
+        const std::uint64_t beforeMoving = plot.paintCount();
+        feed([](double time) { return 0.2 + 2.0 * std::sin(time * 6.0); }, 15);
+        const std::uint64_t moving = plot.paintCount() - beforeMoving;
+        QVERIFY2(moving >= 12, qPrintable(QString::number(moving)));
     }
 
     void windowIsAdjustable()

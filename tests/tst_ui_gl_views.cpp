@@ -391,6 +391,78 @@ private slots:
         }
     }
 
+    // Draw on change: the close-up inset is drawn when the scene moved, and a frame for the main
+    // view alone (a text) keeps its pixels, the very pixels a full render would draw.
+    void closeUpIsDrawnOnlyWhenTheSceneMoved()
+    {
+        SlaveFixture f;
+        f.view.setInset(f.scene.closeUpRenderer());
+        QVERIFY(QTest::qWaitForWindowExposed(&f.view));
+        SlaveViewState a;
+        a.needleDepth = 0.020;
+        f.scene.update(a);
+        f.view.requestInsetRender();
+        const QImage first = f.view.grabImage();
+        const std::uint64_t insets = f.view.insetFrameCount();
+        const std::uint64_t frames = f.view.frameCount();
+        QVERIFY(insets >= 1);
+        const auto& v = SlaveScene::kCloseUpViewport;
+        const QRect inset(
+            QPoint(int(std::ceil(v[0] * first.width())) + 1, int(std::ceil((1 - v[3]) * first.height())) + 1),
+            QPoint(int(v[2] * first.width()) - 2, int((1 - v[1]) * first.height()) - 2));
+        // A text-only change: the main view renders, the inset is kept.
+        f.view.requestRender();
+        const QImage textOnly = f.view.grabImage();
+        QCOMPARE(f.view.frameCount(), frames + 1);
+        QCOMPARE(f.view.insetFrameCount(), insets);
+        QCOMPARE(differingPixels(first.copy(inset), textOnly.copy(inset)), 0);
+        // The scene moved: the inset is drawn, and it shows the move.
+        SlaveViewState b = a;
+        b.needleDepth = 0.045;
+        b.mu = Vec3(deg2rad(6.0), deg2rad(-4.0), 0.0);
+        f.scene.update(b);
+        f.view.requestInsetRender();
+        const QImage moved = f.view.grabImage();
+        QCOMPARE(f.view.insetFrameCount(), insets + 1);
+        const int changed = differingPixels(textOnly.copy(inset), moved.copy(inset));
+        QVERIFY2(changed > 50, qPrintable(QString::number(changed)));
+        // A kept inset equals a drawn one, to its edges: the frame after a text-only render and a
+        // full render of the same state are the same picture.
+        f.view.requestRender();
+        const QImage kept = f.view.grabImage();
+        f.view.requestInsetRender();
+        const QImage drawn = f.view.grabImage();
+        QCOMPARE(f.view.insetFrameCount(), insets + 2);
+        QCOMPARE(differingPixels(kept, drawn), 0);
+    }
+
+    // Level of detail: a round part's polygon stays within half a pixel of the true outline and
+    // has no more segments than that needs; the scenes draw a few thousand triangles (4476 and
+    // 5048 now), not tens of thousands (36 x 18 per sphere before: about 18 thousand in the slave's
+    // scene by the old resolutions' arithmetic, drawn twice with the close-up).
+    void roundPartsHaveTheSegmentsAPixelNeeds()
+    {
+        for (double r : {1.0, 1.4, 3.6, 4.5, 10.0, 85.0}) {
+            for (double scale :
+                 {scene::kCloseUpMmPerPixel, scene::kSlaveViewMmPerPixel, scene::kMasterViewMmPerPixel}) {
+                const int n = scene::segmentsFor(r, scale);
+                const double sag = r * (1 - std::cos(kPi / n));
+                QVERIFY(n % 2 == 0 && n >= 8 && n <= 64);
+                if (n < 64) QVERIFY2(sag <= 0.5 * scale + 1e-12, qPrintable(QStringLiteral("r %1: %2").arg(r).arg(n)));
+                if (n > 8) QVERIFY2(r * (1 - std::cos(kPi / (n - 2))) > 0.5 * scale, qPrintable(QString::number(n)));
+            }
+        }
+        SlaveGeometry g = SlaveGeometry::defaults();
+        SlaveScene slave(g, PhantomGeometry::defaults());
+        MasterScene master(MasterGeometry::defaults());
+        const std::size_t slaveTriangles = scene::triangleCount(slave.renderer());
+        const std::size_t masterTriangles = scene::triangleCount(master.renderer());
+        qInfo("triangles: slave %zu (close-up %zu), master %zu", slaveTriangles,
+              scene::triangleCount(slave.closeUpRenderer()), masterTriangles);
+        QVERIFY2(slaveTriangles < 6000, qPrintable(QString::number(slaveTriangles)));
+        QVERIFY2(masterTriangles < 6500, qPrintable(QString::number(masterTriangles)));
+    }
+
     void closeUpLeavesThePhantomInSight()
     {
         SlaveFixture f;

@@ -293,6 +293,36 @@ private slots:
         QVERIFY(panel.visibleText().contains(QStringLiteral("30.1 % load")));
     }
 
+    void loopLineAtAQuarterSecondAMissAtOnce()
+    {
+        // The loop's figures change every poll: the line follows with the live figures; a new
+        // deadline miss is shown at once.
+        StatusPanel panel;
+        StatusViewState s;
+        s.loop.rateHz = 1000;
+        s.loop.periodErrorP99 = 0.050e-3;
+        QTest::qWait(StatusPanel::kAgeIntervalMs + 20); // past the constructor's empty state
+        QElapsedTimer clock;
+        clock.start();
+        panel.setState(s);
+        QVERIFY2(panel.loopLabel()->text().contains(QStringLiteral("p99 0.050 ms")),
+                 qPrintable(panel.loopLabel()->text()));
+        s.loop.periodErrorP99 = 0.070e-3;
+        panel.setState(s);
+        if (clock.elapsed() < StatusPanel::kAgeIntervalMs / 2)
+            QVERIFY2(panel.loopLabel()->text().contains(QStringLiteral("p99 0.050 ms")), // held
+                     qPrintable(panel.loopLabel()->text()));
+        s.loop.deadlineMisses = 1;
+        panel.setState(s);
+        QVERIFY2(panel.loopLabel()->text().contains(QStringLiteral("deadline misses 1")),
+                 qPrintable(panel.loopLabel()->text()));
+        QVERIFY(panel.loopLabel()->text().contains(QStringLiteral("p99 0.070 ms")));
+        s.loop.periodErrorP99 = 0.090e-3;
+        QTest::qWait(StatusPanel::kAgeIntervalMs + 20);
+        panel.setState(s);
+        QVERIFY(panel.loopLabel()->text().contains(QStringLiteral("p99 0.090 ms")));
+    }
+
     void emergencyStopAndRearmEmit()
     {
         StatusPanel panel;

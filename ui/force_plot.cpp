@@ -98,24 +98,52 @@ ForcePlot::ForcePlot(QWidget* parent, std::size_t capacity, std::size_t history)
     liveButton_->setChecked(true);
     connect(liveButton_, &QToolButton::clicked, this, [this] { goLive(); });
     connect(scroll_, &QScrollBar::valueChanged, this, &ForcePlot::onScrolled);
+    quietRepaint_.setSingleShot(true);
+    quietRepaint_.setInterval(kQuietRepaintMs);
+    connect(&quietRepaint_, &QTimer::timeout, this, qOverload<>(&QWidget::update));
     syncScrollBar();
 }
 
 void ForcePlot::appendSample(double time, double force, double depth)
 {
     series_.append(time, {static_cast<float>(force), static_cast<float>(depth)});
-    syncScrollBar();
-    update();
+    samplesAppended(drawsDifferently(force, depth), force, depth);
 }
 
 void ForcePlot::appendSamples(const ControlSample* samples, std::size_t count)
 {
+    bool different = false;
     for (std::size_t i = 0; i < count; ++i) {
         series_.append(samples[i].time,
                        {static_cast<float>(samples[i].forceFiltered), static_cast<float>(samples[i].needleDepth)});
+        different = different || drawsDifferently(samples[i].forceFiltered, samples[i].needleDepth);
     }
     if (count == 0) return;
-    syncScrollBar();
+    samplesAppended(different, samples[count - 1].forceFiltered, samples[count - 1].needleDepth);
+}
+
+bool ForcePlot::drawsDifferently(double force, double depth) const
+{
+    if (!haveShown_) return true;
+    // Before the first render the axes are unknown: any change counts.
+    const double h = plotArea_.height() >= 4 ? plotArea_.height() : 0.0;
+    const double forceTolerance = h > 0 ? 0.5 * (forceMax_ - forceMin_) / h : 0.0;
+    const double depthTolerance = h > 0 ? 0.5 * depthMax_ / h : 0.0;
+    return std::abs(force - shownForce_) > forceTolerance || std::abs(depth - shownDepth_) > depthTolerance;
+}
+
+void ForcePlot::samplesAppended(bool different, double newestForce, double newestDepth)
+{
+    syncScrollBar(); // its range is the data's, whatever is drawn
+    if (!different) {
+        // The curves are flat where they were: only the time axis scrolls, at the quiet rate.
+        if (!quietRepaint_.isActive()) quietRepaint_.start();
+        return;
+    }
+    shownForce_ = newestForce;
+    shownDepth_ = newestDepth;
+    haveShown_ = true;
+    quietRepaint_.stop();
     update();
 }
 
@@ -145,6 +173,7 @@ void ForcePlot::addEvent(const SessionEvent& event)
 
 void ForcePlot::clear()
 {
+    haveShown_ = false;
     series_.clear();
     markers_.clear();
     syncScrollBar();

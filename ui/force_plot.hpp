@@ -11,6 +11,7 @@
 #include "ui/min_max_series.hpp"
 
 #include <QPolygonF>
+#include <QTimer>
 #include <QWidget>
 #include <array>
 #include <vector>
@@ -26,6 +27,9 @@ public:
     static constexpr std::size_t kDefaultCapacity = 600000;  ///< raw samples: 10 min at 1 kHz
     static constexpr std::size_t kDefaultHistory = 14400000; ///< summarised: 4 h at 1 kHz
     static constexpr double kMaxWindowSeconds = 4 * 3600.0;
+    /// Samples that draw no differently (the curves within half a pixel of the last requested
+    /// picture) repaint the scrolling time axis at most this often (ms).
+    static constexpr int kQuietRepaintMs = 250;
 
     /// What a marker stands for.
     enum class MarkerKind : std::uint8_t { Puncture, Fault, EmergencyStop, Step };
@@ -113,6 +117,10 @@ private:
     void renderAxes(QPainter& p, const QRectF& rect, const Frame& f);
     void renderCurves(QPainter& p, const Frame& f, std::span<const MinMaxSeries::Column> cols);
     void renderMarkers(QPainter& p, const Frame& f);
+    /// A sample's curves lie beyond half a pixel (of the last render's axes) from the last shown.
+    bool drawsDifferently(double force, double depth) const;
+    /// After samples were appended: repaint now if they draw differently, else at the quiet rate.
+    void samplesAppended(bool different, double newestForce, double newestDepth);
 
     MinMaxSeries series_;
     std::vector<MinMaxSeries::Column> columns_;
@@ -134,6 +142,9 @@ private:
     std::size_t markersDrawn_ = 0;
     std::uint64_t paints_ = 0;
     double paintSeconds_ = 0;
+    QTimer quietRepaint_;                    ///< single shot: the time axis of samples that draw no differently
+    double shownForce_ = 0, shownDepth_ = 0; ///< the newest sample's values when a repaint was last asked
+    bool haveShown_ = false;
 };
 
 } // namespace ns::ui

@@ -99,7 +99,8 @@ void MainWindow::buildViews(const ConsoleGeometry& geometry)
     slaveView_->setAccessibleName(tr("Slave robot and phantom"));
     slaveView_->addRenderer(slaveScene_->renderer());
     slaveView_->addRenderer(slaveScene_->closeUpRenderer());
-    slaveView_->setRenderOnRequest(true); // draw on change: setViewState asks (ui/view_change.hpp)
+    slaveView_->setRenderOnRequest(true);                 // draw on change: setViewState asks (ui/view_change.hpp)
+    slaveView_->setInset(slaveScene_->closeUpRenderer()); // drawn when the scene moved, not for a text
     setCentralWidget(slaveView_);
 
     masterView_ = new VtkView;
@@ -195,7 +196,7 @@ void MainWindow::buildMenus()
     view->addAction(tr("Reset &cameras"), this, [this] {
         slaveScene_->resetCamera();
         masterScene_->resetCamera();
-        slaveView_->requestRender();
+        slaveView_->requestInsetRender();
         masterView_->requestRender();
     });
 }
@@ -316,7 +317,7 @@ void MainWindow::setSmoothEdges(bool on)
     if (smooth_->isChecked() != on) smooth_->setChecked(on); // comes back here through toggled
     slaveScene_->setSmoothEdges(on);
     masterScene_->setSmoothEdges(on);
-    slaveView_->requestRender();
+    slaveView_->requestInsetRender();
     masterView_->requestRender();
 }
 
@@ -428,7 +429,7 @@ void MainWindow::clearTraces()
 {
     forcePlot_->clear();
     slaveScene_->clearTrajectory();
-    slaveView_->requestRender();
+    slaveView_->requestInsetRender();
 }
 
 void MainWindow::setReplayMode(const QString& file)
@@ -463,9 +464,11 @@ void MainWindow::setViewState(const ConsoleViewState& state)
         const bool trail = slaveScene_->trajectoryPending();
         slaveScene_->update(state.slave);
         givenSlave_ = state.slave;
-        if (!shownOnce_ || trail || slaveScene_->textsShown() != texts || visiblyDifferent(state.slave, shownSlave_)) {
-            slaveView_->requestRender();
+        if (!shownOnce_ || trail || visiblyDifferent(state.slave, shownSlave_)) {
+            slaveView_->requestInsetRender(); // the close-up shows the needle, the robot and the trail
             shownSlave_ = state.slave;
+        } else if (slaveScene_->textsShown() != texts) {
+            slaveView_->requestRender(); // the main view's texts only
         }
     }
     if (!shownOnce_ || !(state.master == givenMaster_) || masterScene_->textPending()) {

@@ -39,6 +39,12 @@ Vec3 s3Local(const MasterChainGeometry& c)
     return rotX(c.alpha23) * Vec3::UnitZ();
 }
 
+/// Segments around a round part of the master's radius r mm (level of detail: scene_geometry.hpp).
+int around(double r)
+{
+    return scene::segmentsFor(r, scene::kMasterViewMmPerPixel);
+}
+
 /// Base: the four motors along S1, a ring joining them, a pedestal below the centre.
 void addBaseActors(vtkRenderer* renderer, const MasterGeometry& geometry)
 {
@@ -48,23 +54,26 @@ void addBaseActors(vtkRenderer* renderer, const MasterGeometry& geometry)
     for (int m = 0; m < 4; ++m) {
         const auto& c = geometry.chains[m];
         const Vec3 s1 = (rotZ(c.gamma01) * rotX(c.alpha01)).col(2);
-        auto motor = merge({cylinderBetween(motorIn * s1, motorOut * s1, 10.0),
-                            cylinderBetween(motorOut * s1, (MasterScene::kProximalRadius - 4.0) * s1, 3.0)});
+        auto motor =
+            merge({cylinderBetween(motorIn * s1, motorOut * s1, 10.0, around(10.0)),
+                   cylinderBetween(motorOut * s1, (MasterScene::kProximalRadius - 4.0) * s1, 3.0, around(3.0))});
         renderer->AddActor(makeActor(motor, kBaseColour));
         ringHeight += motorIn * s1.z() / 4;
         ringRadius += motorIn * std::hypot(s1.x(), s1.y()) / 4;
     }
-    auto footActor = makeActor(annulus(0.0, 85.0, 6.0), kBaseColour);
+    auto footActor = makeActor(annulus(0.0, 85.0, 6.0, around(85.0)), kBaseColour);
     setPose(footActor->GetUserMatrix(), Mat3::Identity(), Vec3(0, 0, -123.0));
     renderer->AddActor(footActor);
-    renderer->AddActor(makeActor(merge({circleTube(Vec3(0, 0, ringHeight), Vec3::UnitZ(), ringRadius, 4.0),
-                                        cylinderZ(9.0, -120.0, ringHeight - 4.0), sphere(Vec3::Zero(), 3.5)}),
-                                 kBaseColour));
+    renderer->AddActor(makeActor(
+        merge({circleTube(Vec3(0, 0, ringHeight), Vec3::UnitZ(), ringRadius, 4.0, around(ringRadius), around(4.0)),
+               cylinderZ(9.0, -120.0, ringHeight - 4.0, around(9.0)),
+               sphere(Vec3::Zero(), 3.5, sphereResolutionFor(3.5, kMasterViewMmPerPixel))}),
+        kBaseColour));
     for (int m = 0; m < 4; ++m) {
         const Vec3 s1 = (rotZ(geometry.chains[m].gamma01) * rotX(geometry.chains[m].alpha01)).col(2);
         const Vec3 p = motorIn * s1;
-        renderer->AddActor(
-            makeActor(cylinderBetween(Vec3(0, 0, ringHeight), Vec3(p.x(), p.y(), ringHeight), 3.0), kBaseColour));
+        renderer->AddActor(makeActor(
+            cylinderBetween(Vec3(0, 0, ringHeight), Vec3(p.x(), p.y(), ringHeight), 3.0, around(3.0)), kBaseColour));
     }
 }
 
@@ -77,8 +86,9 @@ vtkSmartPointer<vtkActor> proximalLinkActor(const MasterChainGeometry& c, const 
     const double rp = MasterScene::kProximalRadius, rd = MasterScene::kDistalRadius;
     const Vec3 z = Vec3::UnitZ();
     const Vec3 s2 = s2Local(c);
-    return makeActor(merge({arcTube(z, s2, c.alpha12, rp, 4.5), cylinderBetween((rp - 6.0) * z, (rp + 5.0) * z, 6.0),
-                            cylinderBetween((rp - 6.0) * s2, (rd + 6.0) * s2, 5.5)}),
+    return makeActor(merge({arcTube(z, s2, c.alpha12, rp, 4.5, around(4.5), kMasterViewMmPerPixel),
+                            cylinderBetween((rp - 6.0) * z, (rp + 5.0) * z, 6.0, around(6.0)),
+                            cylinderBetween((rp - 6.0) * s2, (rd + 6.0) * s2, 5.5, around(5.5))}),
                      colour);
 }
 
@@ -87,9 +97,9 @@ vtkSmartPointer<vtkActor> distalLinkActor(const MasterChainGeometry& c, const Ve
     using namespace scene;
     const double rd = MasterScene::kDistalRadius, rs = MasterScene::kPlatformRadius;
     const Vec3 s3 = s3Local(c);
-    return makeActor(
-        merge({arcTube(Vec3::UnitZ(), s3, c.alpha23, rd, 4.5), cylinderBetween((rd - 5.0) * s3, (rs + 4.0) * s3, 5.5)}),
-        colour);
+    return makeActor(merge({arcTube(Vec3::UnitZ(), s3, c.alpha23, rd, 4.5, around(4.5), kMasterViewMmPerPixel),
+                            cylinderBetween((rd - 5.0) * s3, (rs + 4.0) * s3, 5.5, around(5.5))}),
+                     colour);
 }
 
 vtkSmartPointer<vtkTextActor> infoTextActor()
@@ -203,7 +213,7 @@ void MasterScene::addPlatformActors()
         plateRadius += kPlatformRadius * std::sin(c.alpha34) / 4;
     }
     auto placed = vtkSmartPointer<vtkPolyData>::New();
-    placed->DeepCopy(annulus(6.0, plateRadius + 8.0, 6.0));
+    placed->DeepCopy(annulus(6.0, plateRadius + 8.0, 6.0, around(plateRadius + 8.0)));
     for (vtkIdType i = 0; i < placed->GetNumberOfPoints(); ++i) {
         double p[3];
         placed->GetPoint(i, p);
@@ -213,16 +223,18 @@ void MasterScene::addPlatformActors()
     auto platform = merge({placed});
     for (const auto& c : geometry_.chains) {
         const Vec3 s3 = rotZ(c.gamma34) * rotX(c.alpha34) * Vec3::UnitZ();
-        platform = merge({platform, sphere(kPlatformRadius * s3, 7.0)});
+        platform =
+            merge({platform, sphere(kPlatformRadius * s3, 7.0, sphereResolutionFor(7.0, kMasterViewMmPerPixel))});
     }
     platform_ = makeActor(platform, stateColour(MasterHandleState::Free));
     renderer_->AddActor(platform_);
     rackBase_ = plateHeight + 8.0;
     const double stroke = geometry_.handleStroke * 1e3;
     rackTop_ = rackBase_ + stroke + 40.0;
-    rack_ = makeActor(cylinderZ(3.5, plateHeight, rackTop_), kRackColour);
+    rack_ = makeActor(cylinderZ(3.5, plateHeight, rackTop_, around(3.5)), kRackColour);
     renderer_->AddActor(rack_);
-    handle_ = makeActor(merge({cylinderZ(10.0, 0.0, 34.0), sphere(Vec3(0, 0, 34.0), 10.0)}),
+    handle_ = makeActor(merge({cylinderZ(10.0, 0.0, 34.0, around(10.0)),
+                               sphere(Vec3(0, 0, 34.0), 10.0, sphereResolutionFor(10.0, kMasterViewMmPerPixel))}),
                         stateColour(MasterHandleState::Free));
     renderer_->AddActor(handle_);
 }

@@ -1,10 +1,14 @@
 #include "ui/scene_geometry.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <vtkActor.h>
+#include <vtkActorCollection.h>
 #include <vtkAppendPolyData.h>
 #include <vtkCellArray.h>
 #include <vtkCubeSource.h>
 #include <vtkLight.h>
+#include <vtkMapper.h>
 #include <vtkMatrix4x4.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
@@ -78,6 +82,36 @@ vtkSmartPointer<vtkPolyData> tubeAlong(const std::vector<Vec3>& line, double rad
 
 } // namespace
 
+int segmentsFor(double radiusMm, double mmPerPixel)
+{
+    constexpr int kFewest = 8, kMost = 64;
+    const double sag = 0.5 * mmPerPixel;
+    if (!(radiusMm > sag) || !(mmPerPixel > 0)) return kFewest;
+    // r (1 - cos(pi / N)) <= sag  <=>  N >= pi / acos(1 - sag / r)
+    const double n = kPi / std::acos(1.0 - sag / radiusMm);
+    const int even = 2 * static_cast<int>(std::ceil(n / 2.0 - 1e-9));
+    return std::clamp(even, kFewest, kMost);
+}
+
+std::size_t triangleCount(vtkRenderer* renderer)
+{
+    std::size_t n = 0;
+    vtkActorCollection* actors = renderer->GetActors();
+    actors->InitTraversal();
+    while (vtkActor* a = actors->GetNextActor()) {
+        if (!a->GetVisibility()) continue;
+        auto* data = vtkPolyData::SafeDownCast(a->GetMapper() ? a->GetMapper()->GetInput() : nullptr);
+        if (!data) continue;
+        vtkCellArray* polys = data->GetPolys();
+        for (vtkIdType c = 0; c < polys->GetNumberOfCells(); ++c)
+            n += static_cast<std::size_t>(std::max<vtkIdType>(0, polys->GetCellSize(c) - 2));
+        vtkCellArray* strips = data->GetStrips();
+        for (vtkIdType c = 0; c < strips->GetNumberOfCells(); ++c)
+            n += static_cast<std::size_t>(std::max<vtkIdType>(0, strips->GetCellSize(c) - 2));
+    }
+    return n;
+}
+
 Mat3 frameWithZ(const Vec3& zIn)
 {
     const Vec3 z = zIn.normalized();
@@ -149,13 +183,15 @@ vtkSmartPointer<vtkPolyData> sphere(const Vec3& centre, double radius, int resol
 }
 
 vtkSmartPointer<vtkPolyData> arcTube(const Vec3& from, const Vec3& to, double angle, double sphereRadius,
-                                     double tubeRadius, int segments)
+                                     double tubeRadius, int segments, double mmPerPixel)
 {
     const Vec3 u = from.normalized();
     Vec3 v = to - to.dot(u) * u; // the great circle's second direction
     v = v.norm() > 1e-9 ? v.normalized() : frameWithZ(u).col(0);
     std::vector<Vec3> line;
-    const int n = std::max(2, static_cast<int>(std::ceil(std::abs(angle) / deg2rad(3.0))) + 1);
+    // A chord of angle a sags R (1 - cos(a / 2)): the same rule as around a round part.
+    const double step = mmPerPixel > 0 ? 2.0 * kPi / segmentsFor(sphereRadius, mmPerPixel) : deg2rad(3.0);
+    const int n = std::max(2, static_cast<int>(std::ceil(std::abs(angle) / step)) + 1);
     line.reserve(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) {
         const double a = angle * i / (n - 1);
@@ -170,7 +206,7 @@ vtkSmartPointer<vtkPolyData> tube(const std::vector<Vec3>& line, double radius, 
 }
 
 vtkSmartPointer<vtkPolyData> circleTube(const Vec3& centre, const Vec3& normal, double radius, double tubeRadius,
-                                        int segments)
+                                        int segments, int tubeSegments)
 {
     const Mat3 f = frameWithZ(normal);
     std::vector<Vec3> line;
@@ -178,7 +214,7 @@ vtkSmartPointer<vtkPolyData> circleTube(const Vec3& centre, const Vec3& normal, 
         const double a = 2.0 * kPi * i / segments;
         line.push_back(centre + radius * (std::cos(a) * f.col(0) + std::sin(a) * f.col(1)));
     }
-    return tubeAlong(line, tubeRadius, 12);
+    return tubeAlong(line, tubeRadius, tubeSegments);
 }
 
 vtkSmartPointer<vtkPolyData> box(const Vec3& lo, const Vec3& hi)

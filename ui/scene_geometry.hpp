@@ -5,6 +5,7 @@
 #include "core/kinematics/rotations.hpp"
 
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 #include <vtkSmartPointer.h>
@@ -50,6 +51,24 @@ private:
     std::uint64_t shown_ = 0;
 };
 
+/// Level of detail: the segments around a round part of radius `radiusMm` such that its polygon's
+/// sag, r (1 - cos(pi / N)), stays within half a pixel at the finest scale it is seen at
+/// (`mmPerPixel`); even, 8 to 64. With software OpenGL the scenes' cost was mostly vertices: the
+/// defaults below (36 x 18 per sphere) drew joints 10-20 pixels wide with a thousand triangles.
+int segmentsFor(double radiusMm, double mmPerPixel);
+/// The same for a sphere (vtkSphereSource's phi resolution; theta is twice it).
+inline int sphereResolutionFor(double radiusMm, double mmPerPixel)
+{
+    return segmentsFor(radiusMm, mmPerPixel) / 2;
+}
+/// The finest scales the console shows its scenes at (mm of scene per pixel, view_change.hpp):
+/// the slave's main view, its close-up inset, the master's view.
+inline constexpr double kSlaveViewMmPerPixel = 0.3;
+inline constexpr double kCloseUpMmPerPixel = 0.1;
+inline constexpr double kMasterViewMmPerPixel = 0.5;
+/// Triangles the visible actors of a renderer draw (polygons and strips as triangles), for tests.
+std::size_t triangleCount(vtkRenderer* renderer);
+
 /// A closed flat ring (annulus) of the given radii and thickness, centred on the origin in the
 /// x-y plane, spanning z in [-thickness/2, thickness/2].
 vtkSmartPointer<vtkPolyData> annulus(double innerRadius, double outerRadius, double thickness, int segments = 72);
@@ -63,13 +82,15 @@ vtkSmartPointer<vtkPolyData> sphere(const Vec3& centre, double radius, int resol
 vtkSmartPointer<vtkPolyData> cylinderBetween(const Vec3& a, const Vec3& b, double radius, int segments = 20);
 /// A tube of radius tubeRadius along the arc on the sphere |p| = sphereRadius from the unit
 /// direction `from` towards `to` (great circle), `angle` rad long (need not reach `to`).
+/// The arc's rings are spaced so that its centre line's sag stays within half a pixel at
+/// `mmPerPixel` (0: every 3 degrees).
 vtkSmartPointer<vtkPolyData> arcTube(const Vec3& from, const Vec3& to, double angle, double sphereRadius,
-                                     double tubeRadius, int segments = 16);
+                                     double tubeRadius, int segments = 16, double mmPerPixel = 0);
 /// A closed tube along a polyline.
 vtkSmartPointer<vtkPolyData> tube(const std::vector<Vec3>& line, double radius, int segments = 16);
 /// A ring-shaped tube: circle of the given radius about `centre` in the plane normal to `normal`.
 vtkSmartPointer<vtkPolyData> circleTube(const Vec3& centre, const Vec3& normal, double radius, double tubeRadius,
-                                        int segments = 72);
+                                        int segments = 72, int tubeSegments = 12);
 /// A box with the given bounds (mm).
 vtkSmartPointer<vtkPolyData> box(const Vec3& lo, const Vec3& hi);
 /// Appends several polydata into one.

@@ -110,16 +110,18 @@ vtkSmartPointer<vtkActor> basePlateActor(const SlaveGeometry& geometry)
 {
     using namespace scene;
     auto placed = vtkSmartPointer<vtkPolyData>::New();
-    placed->DeepCopy(annulus(9.0, geometry.baseRadius * kMm + 10.0, 4.0));
+    const double outer = geometry.baseRadius * kMm + 10.0;
+    placed->DeepCopy(annulus(9.0, outer, 4.0, segmentsFor(outer, kSlaveViewMmPerPixel)));
     for (vtkIdType i = 0; i < placed->GetNumberOfPoints(); ++i) {
         double p[3];
         placed->GetPoint(i, p);
         p[2] += 2.0;
         placed->GetPoints()->SetPoint(i, p);
     }
-    auto assembly = merge({placed, sphere(Vec3::Zero(), 5.5)});
+    // The RCM's ball is in the close-up; the U joints are seen in the main view only.
+    auto assembly = merge({placed, sphere(Vec3::Zero(), 5.5, sphereResolutionFor(5.5, kCloseUpMmPerPixel))});
     for (const Vec3& b : geometry.baseJoints)
-        assembly = merge({assembly, sphere(b * kMm, 4.5)});
+        assembly = merge({assembly, sphere(b * kMm, 4.5, sphereResolutionFor(4.5, kSlaveViewMmPerPixel))});
     return makeActor(assembly, kBaseColour);
 }
 
@@ -128,9 +130,11 @@ vtkSmartPointer<vtkActor> basePlateActor(const SlaveGeometry& geometry)
 vtkSmartPointer<vtkActor> topPlateActor(const SlaveGeometry& geometry)
 {
     using namespace scene;
-    auto assembly = merge({annulus(3.5, geometry.topRadius * kMm + 8.0, 4.0), cylinderZ(3.4, -34.0, 14.0)});
+    const double outer = geometry.topRadius * kMm + 8.0;
+    auto assembly = merge({annulus(3.5, outer, 4.0, segmentsFor(outer, kSlaveViewMmPerPixel)),
+                           cylinderZ(3.4, -34.0, 14.0, segmentsFor(3.4, kSlaveViewMmPerPixel))});
     for (const Vec3& t : geometry.topJoints)
-        assembly = merge({assembly, sphere(t * kMm, 3.6)});
+        assembly = merge({assembly, sphere(t * kMm, 3.6, sphereResolutionFor(3.6, kSlaveViewMmPerPixel))});
     return makeActor(assembly, kTopColour);
 }
 
@@ -166,7 +170,11 @@ std::vector<vtkSmartPointer<vtkActor>> phantomGlass(const PhantomGeometry& phant
 /// The target structure: the phantom's ellipsoid (hidden when the phantom has none).
 vtkSmartPointer<vtkActor> targetActor(const PhantomGeometry& phantom)
 {
-    auto target = scene::makeActor(scene::sphere(Vec3::Zero(), 1.0, 24), kAlmondColour);
+    // A unit sphere scaled to the semi-axes: its facets are as fine as the largest axis needs.
+    const double largest = std::max(1.0, phantom.targetSemiAxes.maxCoeff() * kMm);
+    auto target = scene::makeActor(
+        scene::sphere(Vec3::Zero(), 1.0, scene::sphereResolutionFor(largest, scene::kCloseUpMmPerPixel)),
+        kAlmondColour);
     target->GetProperty()->SetSpecular(0.05);
     scene::setEllipsoid(target->GetUserMatrix(), phantom.targetCentre * kMm, phantom.targetSemiAxes * kMm);
     target->SetVisibility(phantom.hasTarget);
@@ -176,7 +184,8 @@ vtkSmartPointer<vtkActor> targetActor(const PhantomGeometry& phantom)
 /// Entry point: a ring on the skin around the RCM.
 vtkSmartPointer<vtkActor> entryRingActor(const PhantomGeometry& phantom)
 {
-    auto ring = scene::makeActor(scene::annulus(5.8, 7.6, 0.4), kPlanColour);
+    auto ring = scene::makeActor(scene::annulus(5.8, 7.6, 0.4, scene::segmentsFor(7.6, scene::kCloseUpMmPerPixel)),
+                                 kPlanColour);
     scene::setPose(ring->GetUserMatrix(), Mat3::Identity(), phantom.entryPoint * kMm + Vec3(0, 0, 0.25));
     ring->GetProperty()->LightingOff();
     return ring;
@@ -335,7 +344,8 @@ void SlaveScene::addRobotActors()
     renderer_->AddActor(basePlateActor(geometry_));
     topPlate_ = topPlateActor(geometry_);
     renderer_->AddActor(topPlate_);
-    lowerGuide_ = makeActor(cylinderZ(2.5, 4.0, 42.0), kBarrelColour); // needle frame, from the ball up
+    lowerGuide_ = makeActor(cylinderZ(2.5, 4.0, 42.0, segmentsFor(2.5, kCloseUpMmPerPixel)),
+                            kBarrelColour); // needle frame, from the ball up
     renderer_->AddActor(lowerGuide_);
     auto unit = unitCylinderZ(20);
     for (int i = 0; i < 4; ++i) {
@@ -347,7 +357,7 @@ void SlaveScene::addRobotActors()
     needle_ = makeActor(unit, kNeedleColour);
     needle_->GetProperty()->SetSpecular(0.8);
     renderer_->AddActor(needle_);
-    tip_ = makeActor(sphere(Vec3::Zero(), 1.4), kTipColour);
+    tip_ = makeActor(sphere(Vec3::Zero(), 1.4, sphereResolutionFor(1.4, kCloseUpMmPerPixel)), kTipColour);
     renderer_->AddActor(tip_);
     carriage_ = makeActor(box(Vec3(-7, -7, 0), Vec3(7, 7, 12)), Vec3(0.25, 0.27, 0.31));
     renderer_->AddActor(carriage_);
@@ -361,7 +371,8 @@ void SlaveScene::addPlanActors()
     plannedLine_->GetProperty()->SetLineWidth(2.5);
     plannedLine_->GetProperty()->LightingOff();
     renderer_->AddActor(plannedLine_);
-    plannedTarget_ = scene::makeActor(scene::sphere(Vec3::Zero(), 1.6), kPlanColour);
+    plannedTarget_ = scene::makeActor(
+        scene::sphere(Vec3::Zero(), 1.6, scene::sphereResolutionFor(1.6, scene::kCloseUpMmPerPixel)), kPlanColour);
     renderer_->AddActor(plannedTarget_);
 }
 

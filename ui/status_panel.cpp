@@ -324,6 +324,25 @@ void StatusPanel::showFaults(const std::vector<FaultView>& faults)
     }
 }
 
+void StatusPanel::showLoop(const LoopView& l)
+{
+    // The figures change every poll and each new text lays the label out again: shown with the
+    // live figures (kAgeIntervalMs), a new deadline miss or dropped sample at once.
+    const bool news = l.deadlineMisses != shownLoop_.deadlineMisses || l.samplesDropped != shownLoop_.samplesDropped;
+    if (!liveFiguresDue_ && !news && !loopLabel_->text().isEmpty()) return;
+    shownLoop_ = l;
+    QString loop = tr("Loop %1 Hz; period error median %2 ms, p99 %3 ms, max %4 ms")
+                       .arg(l.rateHz, 0, 'f', 1)
+                       .arg(ms(l.periodErrorMedian), ms(l.periodErrorP99), ms(l.periodErrorMax));
+    if (l.timerBaselineP99 > 0) loop += tr(" (bare timer p99 %1 ms)").arg(ms(l.timerBaselineP99));
+    loop += tr("; compute p99 %1 ms; deadline misses %2; dropped samples %3")
+                .arg(ms(l.computeTimeP99))
+                .arg(l.deadlineMisses)
+                .arg(l.samplesDropped);
+    loopLabel_->setText(loop);
+    setSheet(loopLabel_, l.samplesDropped > 0 || l.deadlineMisses > 0 ? QStringLiteral("color: #b05a00;") : QString());
+}
+
 void StatusPanel::setState(const StatusViewState& state)
 {
     // The fault list is rebuilt only when it changed (this runs at display rate).
@@ -353,19 +372,9 @@ void StatusPanel::setState(const StatusViewState& state)
     rearm_->setEnabled(state.rearmAllowed);
     release_->setEnabled(state.releaseAllowed);
 
-    const LoopView& l = state.loop;
-    QString loop = tr("Loop %1 Hz; period error median %2 ms, p99 %3 ms, max %4 ms")
-                       .arg(l.rateHz, 0, 'f', 1)
-                       .arg(ms(l.periodErrorMedian), ms(l.periodErrorP99), ms(l.periodErrorMax));
-    if (l.timerBaselineP99 > 0) loop += tr(" (bare timer p99 %1 ms)").arg(ms(l.timerBaselineP99));
-    loop += tr("; compute p99 %1 ms; deadline misses %2; dropped samples %3")
-                .arg(ms(l.computeTimeP99))
-                .arg(l.deadlineMisses)
-                .arg(l.samplesDropped);
-    loopLabel_->setText(loop);
-    setSheet(loopLabel_, l.samplesDropped > 0 || l.deadlineMisses > 0 ? QStringLiteral("color: #b05a00;") : QString());
     liveFiguresDue_ = !agesShown_.isValid() || agesShown_.elapsed() >= kAgeIntervalMs;
     if (liveFiguresDue_) agesShown_.start();
+    showLoop(state.loop);
     setBuses(state.buses);
     showLink(state.link);
 

@@ -71,6 +71,8 @@ private:
     QGroupBox* buildNodeBox();
     QGroupBox* buildLinkBox();
     void showLink(const LinkView& link);
+    /// The loop line: with the live figures, a new deadline miss or dropped sample at once.
+    void showLoop(const LoopView& loop);
     void setBuses(const std::vector<BusView>& buses);
     void showFaults(const std::vector<FaultView>& faults);
 
@@ -95,6 +97,7 @@ private:
     // table's columns, and a bus bar's new value repaints it at once: those live figures are shown
     // every kAgeIntervalMs, or at once when a node's flags or state or a bus's bus-off change.
     QElapsedTimer agesShown_;
+    LoopView shownLoop_{};                                      ///< the loop figures in the loop line
     bool liveFiguresDue_ = true;                                ///< this setState shows the ages and the bus loads
     std::array<std::uint32_t, kRigNodeCount> shownNodeFlags_{}; ///< heartbeat ok, PDO stale, NMT, drive
     QGroupBox* linkBox_ = nullptr;

@@ -7,7 +7,9 @@
 #include <QOpenGLFunctions>
 #include <QPainter>
 #include <QWheelEvent>
+#include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <vtkCommand.h>
 #include <vtkGenericOpenGLRenderWindow.h>
@@ -126,6 +128,7 @@ void VtkView::resizeEvent(QResizeEvent* event)
     interactor_->UpdateSize(s.width(), s.height());
     window_->SetDPI(qRound(72 * devicePixelRatioF())); // text sizes in points follow the screen's scale
     dirty_ = true;
+    insetDirty_ = true;
     QWidget::resizeEvent(event);
 }
 
@@ -140,10 +143,16 @@ bool VtkView::renderFrame()
         window_->SetSize(s.width(), s.height());
         interactor_->UpdateSize(s.width(), s.height());
     }
+    // The inset is drawn when it changed, else its pixels stay those of the image's last frame.
+    const bool keepInset = inset_ && !insetDirty_ && image_.size() == s;
+    if (inset_) inset_->SetDraw(keepInset ? 0 : 1);
     inRender_ = true;
     dirty_ = false;
+    insetDirty_ = false;
     window_->Render(); // into VTK's own framebuffers (context made current by our observer)
     inRender_ = false;
+    if (inset_ && !keepInset) ++insetFrames_;
+    const QRect kept = keepInset ? insetRect(s) : QRect();
 
     // Read VTK's display framebuffer back (bottom row first), through VTK's state cache.
     vtkOpenGLFramebufferObject* display = window_->GetDisplayFramebuffer();
@@ -169,7 +178,13 @@ bool VtkView::renderFrame()
         for (int y = 0; y < h; ++y) {
             const std::uint32_t* src = rows_.data() + static_cast<std::size_t>(h - 1 - y) * w;
             auto* dst = reinterpret_cast<std::uint32_t*>(image_.scanLine(y));
+            // A kept inset's row part is skipped: the last frame's pixels are still there.
+            const bool inKept = y >= kept.top() && y <= kept.bottom();
+            const int skipFrom = inKept ? std::clamp(kept.left(), 0, w) : w;
+            const int skipTo = inKept ? std::clamp(kept.right() + 1, 0, w) : w;
             for (int x = 0; x < w; ++x) {
+                if (x == skipFrom) x = skipTo;
+                if (x >= w) break;
                 // bytes R G B A (a little-endian word 0xAABBGGRR) -> QImage's 0xffRRGGBB, opaque
                 // whatever VTK left in alpha
                 const std::uint32_t p = src[x];
@@ -187,6 +202,29 @@ void VtkView::requestRender()
 {
     dirty_ = true;
     update();
+}
+
+void VtkView::setInset(vtkRenderer* inset)
+{
+    if (inset_ && inset_ != inset) inset_->SetDraw(1);
+    inset_ = inset;
+    requestInsetRender();
+}
+
+void VtkView::requestInsetRender()
+{
+    insetDirty_ = true;
+    requestRender();
+}
+
+QRect VtkView::insetRect(const QSize& size) const
+{
+    // The pixels VTK gives the inset's viewport in this window (lower left origin, y up), as
+    // image rows (top row first).
+    int w = 0, h = 0, x0 = 0, y0 = 0;
+    inset_->GetTiledSizeAndOrigin(&w, &h, &x0, &y0);
+    if (w <= 0 || h <= 0) return {};
+    return QRect(x0, size.height() - (y0 + h), w, h);
 }
 
 void VtkView::paintEvent(QPaintEvent* event)
@@ -230,7 +268,7 @@ void VtkView::onWindowEvent(vtkObject*, unsigned long eventId, void* callData)
         break;
     }
     case vtkCommand::WindowFrameEvent:
-        if (!inRender_) requestRender();
+        if (!inRender_) requestInsetRender();
         break;
     default: break;
     }
@@ -238,7 +276,7 @@ void VtkView::onWindowEvent(vtkObject*, unsigned long eventId, void* callData)
 
 void VtkView::onInteractorRender(vtkObject*, unsigned long, void*)
 {
-    requestRender();
+    requestInsetRender(); // a camera moved: perhaps the inset's
 }
 
 void VtkView::setEventPosition(const QPointF& pos, Qt::KeyboardModifiers modifiers)

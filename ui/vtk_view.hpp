@@ -44,8 +44,17 @@ public:
     double paintSeconds() const { return paintSeconds_; }
     /// True once a GL context was initialised and VTK accepted it.
     bool isReady() const { return ready_; }
-    /// The scene changed: render it at the next paint.
+    /// The scene changed: render it at the next paint (an inset renderer only if it changed too).
     void requestRender();
+    /// An inset (a renderer on a part of the view, drawn over the others; e.g. the slave's
+    /// close-up) drawn only when it changed: requestInsetRender() (or a resize, a camera move, the
+    /// first frame); the other frames keep its pixels from the last frame it was drawn in. Null:
+    /// none. The renderer must be one of the view's and its viewport fixed.
+    void setInset(vtkRenderer* inset);
+    /// The inset changed too: draw it in the next frame (and render that frame).
+    void requestInsetRender();
+    /// Frames the inset was drawn in (a frame without it costs no inset).
+    std::uint64_t insetFrameCount() const { return insetFrames_; }
     /// Draw on change: paints show the last rendered frame unless requestRender() (or a resize, a
     /// camera move, a new renderer) asked for a new one. Off (the default): every paint renders.
     void setRenderOnRequest(bool on) { renderOnRequest_ = on; }
@@ -90,7 +99,12 @@ private:
     bool ready_ = false;
     bool inRender_ = false;
     bool renderOnRequest_ = false;
-    bool dirty_ = true; ///< the scene changed since the last render
+    bool dirty_ = true;            ///< the scene changed since the last render
+    vtkRenderer* inset_ = nullptr; ///< drawn on change only (the window keeps a reference)
+    bool insetDirty_ = true;
+    std::uint64_t insetFrames_ = 0;
+    /// The inset's rectangle in the image (device pixels, top row first), for the kept pixels.
+    QRect insetRect(const QSize& size) const;
     std::uint64_t frames_ = 0;
     double paintSeconds_ = 0;
 };

@@ -244,7 +244,7 @@ void ImageGuidance::showState()
         fields[i] = v->field();
     }
     outline_->setSlices(planes, fields);
-    window_.slaveView()->requestRender();
+    window_.slaveView()->requestInsetRender();
 }
 
 void ImageGuidance::targetPicked(const ui::ImagePick& pick)
