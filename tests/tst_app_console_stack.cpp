@@ -10,6 +10,7 @@
 #include "support/verify_ok.hpp"
 
 #include <QElapsedTimer>
+#include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QtTest>
 #include <chrono>
@@ -95,6 +96,35 @@ private slots:
         // A second start records into a new file beside the first.
         NS_VERIFY_OK(stack.start(config_));
         QCOMPARE(stack.recording()->path(), dir_.filePath("stack-2.nss").toStdString());
+        stack.stop();
+    }
+
+    // Latency (issue 15): an operator input makes the controller poll at the input rate for a
+    // burst, each input extending it; then the display rate again. Stopped, an input starts nothing.
+    void anInputPollsFasterForABurst()
+    {
+        ConsoleStackOptions o;
+        o.realTimeScheduling = false;
+        o.record = false;
+        ConsoleStack stack(o);
+        NS_VERIFY_OK(stack.start(config_));
+        ConsoleController& c = *stack.controller();
+        c.start();
+        QCOMPARE(c.pollIntervalMs(), ConsoleController::kDisplayIntervalMs);
+        c.inputArrived();
+        QCOMPARE(c.pollIntervalMs(), ConsoleController::kInputPollIntervalMs);
+        QSignalSpy polled(&c, &ConsoleController::polled);
+        QTest::qWait(ConsoleController::kInputBurstMs / 2);
+        c.clutch(false); // a command is an input too: the burst goes on from now
+        QTest::qWait(ConsoleController::kInputBurstMs * 3 / 4);
+        QCOMPARE(c.pollIntervalMs(), ConsoleController::kInputPollIntervalMs);
+        const auto burstPolls = polled.count();
+        QVERIFY2(burstPolls >= 20, qPrintable(QString::number(burstPolls))); // ~47 at 8 ms in 375 ms; 11 at 33
+        QTRY_COMPARE_WITH_TIMEOUT(c.pollIntervalMs(), ConsoleController::kDisplayIntervalMs,
+                                  2 * ConsoleController::kInputBurstMs);
+        c.stop();
+        c.inputArrived();
+        QCOMPARE(c.pollIntervalMs(), 0);
         stack.stop();
     }
 

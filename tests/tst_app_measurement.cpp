@@ -72,6 +72,41 @@ private slots:
         QCOMPARE(empty.meanPeriodError, 0.0);
     }
 
+    // A phase's figures from the loop's own window: exact percentiles (to the histogram's 1.6 %),
+    // printed and in the JSON without the coarse bins' "<".
+    void loopWindowOfTheLoopsOwnWindow()
+    {
+        LoopStats stats;
+        const std::int64_t T = 1'000'000;
+        std::int64_t deadline = 0;
+        for (int i = 0; i < 500; ++i, deadline += T) // before the phase: 400 us late
+            stats.recordCycle({deadline, deadline + 400'000, deadline + 450'000, T, -1});
+        stats.restartWindow(3);
+        for (int i = 0; i < 1000; ++i, deadline += T) // the phase: 30 us late, one 250 us
+            stats.recordCycle({deadline, deadline + (i == 500 ? 250'000 : 30'000), deadline + 300'000, T, -1});
+        const LoopWindow w = loopWindowOf(stats.summary().window);
+        QVERIFY(w.exact);
+        QCOMPARE(w.cycles, std::uint64_t{1000});
+        QVERIFY(std::abs(w.p50PeriodError - 30e-6) <= 30e-6 / 64);
+        QVERIFY(std::abs(w.p99PeriodError - 30e-6) <= 30e-6 / 64);
+        QVERIFY(std::abs(w.maxPeriodError - 250e-6) < 1e-12);
+        QVERIFY(std::abs(w.meanPeriodError - (999 * 30e-6 + 250e-6) / 1000) < 1e-9);
+        QVERIFY(std::abs(w.p99ComputeTime - 270e-6) <= 270e-6 / 64);
+        MeasurementFigures f;
+        f.loopBusy = w;
+        const std::string text = measurementText(f);
+        QVERIFY2(
+            text.find("loop with the GUI drawing flat out: 1000 cycles, 0 deadline misses, period error mean 30 us, "
+                      "p50 30 us, p99 30 us, max 250 us; compute p99 270 us") != std::string::npos,
+            text.c_str());
+        const QJsonObject busy = QJsonDocument::fromJson(QByteArray::fromStdString(measurementJson(f)))
+                                     .object()
+                                     .value("loop_busy")
+                                     .toObject();
+        QVERIFY(std::abs(busy.value("period_error_max_s").toDouble() - 250e-6) < 1e-12);
+        QVERIFY(std::abs(busy.value("period_error_p99_s").toDouble() - 30e-6) <= 30e-6 / 64);
+    }
+
     void procStatusFields()
     {
         const std::string status = "Name:\tneedlesteer-con\nVmPeak:\t 1200000 kB\nVmHWM:\t  612340 kB\n"

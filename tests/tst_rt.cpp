@@ -114,6 +114,70 @@ private slots:
         QCOMPARE(s.overrunStreak(), 1u);
         QCOMPARE(s.summary().fkIterations.count, std::uint64_t{16}); // -1: not reported
     }
+    // A window of the statistics (a phase of a run): restarted, it counts only the cycles after it,
+    // with its own percentiles; the totals go on.
+    void loopStatsWindowRestartsAndTotalsGoOn()
+    {
+        LoopStats s;
+        const std::int64_t T = 1'000'000;
+        std::int64_t deadline = 0;
+        const auto run = [&](int cycles, std::int64_t late, std::int64_t work) {
+            for (int i = 0; i < cycles; ++i) {
+                s.recordCycle({deadline, deadline + late, deadline + late + work, T, -1});
+                deadline += T;
+            }
+        };
+        run(100, 300'000, 100'000);                              // a bad phase: 300 us late
+        QCOMPARE(s.summary().window.cycles, std::uint64_t{100}); // the first window: since the start
+        s.restartWindow(7);
+        run(50, 20'000, 1'200'000); // a good phase's wake-ups, all overruns
+        const LoopStatsSummary sum = s.summary();
+        QCOMPARE(sum.cycles, std::uint64_t{150});
+        QCOMPARE(sum.window.epoch, std::uint64_t{7});
+        QCOMPARE(sum.window.cycles, std::uint64_t{50});
+        QCOMPARE(sum.window.deadlineMisses, std::uint64_t{50});
+        QCOMPARE(sum.deadlineMisses, std::uint64_t{50});
+        QVERIFY2(std::abs(sum.window.periodError.p99 - 20e-6) < 20e-6 / 64 + 1e-9,
+                 qPrintable(QString::number(sum.window.periodError.p99)));
+        QVERIFY(std::abs(sum.window.periodError.max - 20e-6) < 1e-12); // the bad phase is not in it
+        QVERIFY(std::abs(sum.periodError.max - 300e-6) < 1e-12);       // but in the totals
+        QVERIFY(std::abs(sum.window.computeTime.p50 - 1.2e-3) < 1.2e-3 / 64);
+        s.recordSkipped(3);
+        QCOMPARE(s.summary().window.skippedPeriods, std::uint64_t{3});
+        s.restartWindow(8);
+        QCOMPARE(s.summary().window.cycles, std::uint64_t{0});
+        QCOMPARE(s.summary().window.periodError.count, std::uint64_t{0});
+    }
+
+    // Asked from another thread, the runner restarts the window before its next cycle and
+    // publishes the epoch with it.
+    void runnerRestartsTheWindowWhenAsked()
+    {
+        PeriodicThreadOptions o;
+        o.realTime.schedFifo = false;
+        o.realTime.lockMemory = false;
+        o.statsPublishEvery = 10;
+        std::atomic<std::uint64_t> seen{0};
+        PeriodicThread t([&](const CycleInfo&, CycleResult&) { ++seen; }, o);
+        t.start();
+        while (seen.load() < 50)
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        const std::uint64_t epoch = t.restartStatsWindow();
+        QCOMPARE(epoch, std::uint64_t{1});
+        const std::uint64_t atRestart = seen.load();
+        QTRY_VERIFY_WITH_TIMEOUT(t.statsSnapshot().window.epoch == epoch && t.statsSnapshot().window.cycles >= 20,
+                                 5000);
+        const LoopStatsSummary sum = t.statsSnapshot();
+        t.requestStop();
+        t.join();
+        QVERIFY2(sum.window.cycles + atRestart <= sum.cycles + 1,
+                 qPrintable(QStringLiteral("window %1, total %2, at restart %3")
+                                .arg(sum.window.cycles)
+                                .arg(sum.cycles)
+                                .arg(atRestart)));
+        QVERIFY(sum.window.periodError.count == sum.window.cycles);
+    }
+
     void snapshotRoundTripAndVersion()
     {
         SnapshotBuffer<Payload> buf;

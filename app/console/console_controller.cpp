@@ -13,12 +13,22 @@ void ConsoleController::start(int intervalMs)
 {
     rateClock_.start();
     rateCycles_ = loop_.snapshot().loop.cycles;
+    intervalMs_ = intervalMs;
+    burstClock_.invalidate();
     timer_.start(intervalMs);
 }
 
 void ConsoleController::stop()
 {
     timer_.stop();
+    burstClock_.invalidate();
+}
+
+void ConsoleController::inputArrived()
+{
+    if (!timer_.isActive() || intervalMs_ <= kInputPollIntervalMs) return;
+    burstClock_.start();
+    if (timer_.interval() != kInputPollIntervalMs) timer_.start(kInputPollIntervalMs);
 }
 
 void ConsoleController::takeEvent(const SessionEvent& e)
@@ -59,6 +69,10 @@ void ConsoleController::readEvent(const SessionEvent& e)
 
 void ConsoleController::poll()
 {
+    if (burstClock_.isValid() && burstClock_.elapsed() >= kInputBurstMs) {
+        burstClock_.invalidate();
+        if (timer_.isActive()) timer_.start(intervalMs_); // the burst is over: the display rate
+    }
     // Samples first (the plot), then events (marks on it), then the snapshot: it is then at least
     // as new as every event drained, so a notice reads the state its event left behind (the
     // target just set, the step just entered).
@@ -120,6 +134,7 @@ void ConsoleController::drainEvents()
 void ConsoleController::send(const OperatorCommand& command)
 {
     if (!loop_.sendCommand(command)) ++refused_;
+    inputArrived(); // its effect is shown at the input poll rate
 }
 
 void ConsoleController::send(OperatorAction action, std::uint8_t arg, std::array<double, 3> value)

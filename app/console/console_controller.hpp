@@ -29,6 +29,11 @@ class ConsoleController : public QObject {
     Q_OBJECT
 public:
     static constexpr int kDisplayIntervalMs = 33; ///< ~30 Hz
+    /// After an operator input (inputArrived) the snapshot is polled this often (ms) for
+    /// kInputBurstMs, so that the first frame showing the input's effect is not held back by up
+    /// to a whole display interval; then the display rate again.
+    static constexpr int kInputPollIntervalMs = 8;
+    static constexpr int kInputBurstMs = 300;
 
     explicit ConsoleController(ControlLoop& loop, QObject* parent = nullptr);
 
@@ -53,8 +58,14 @@ public:
     /// Polls at display rate (kDisplayIntervalMs by default).
     void start(int intervalMs = kDisplayIntervalMs);
     void stop();
+    /// The interval the poll timer runs at now (ms): the display rate, or kInputPollIntervalMs
+    /// during an input burst; 0 when stopped.
+    int pollIntervalMs() const { return timer_.isActive() ? timer_.interval() : 0; }
 
     const ControlSnapshot& snapshot() const { return snapshot_; }
+    /// Restarts the loop statistics' window (e.g. at a measurement phase); the snapshots published
+    /// after it carry the returned epoch in `loop.window.epoch`.
+    std::uint64_t restartLoopStatsWindow() { return loop_.restartStatsWindow(); }
     const ui::ConsoleViewState& viewState() const { return view_; }
     std::uint64_t commandsRefused() const { return refused_; } ///< queue full
     std::uint64_t samplesDrained() const { return samplesDrained_; }
@@ -65,6 +76,9 @@ public:
 public slots:
     /// Reads the snapshot, drains the rings, builds the view state; emits samplesTaken, eventTaken, polled.
     void poll();
+    /// The operator moved the master or pressed a control (the virtual master's keys, a button):
+    /// poll at kInputPollIntervalMs for the next kInputBurstMs (each input extends it).
+    void inputArrived();
 
     void engage(bool on);
     void clutch(bool held);
@@ -98,6 +112,8 @@ private:
     SessionRecording* recording_ = nullptr;
     std::function<void(ui::StatusViewState&)> statusSource_;
     QTimer timer_;
+    int intervalMs_ = kDisplayIntervalMs; ///< the display rate given to start()
+    QElapsedTimer burstClock_;            ///< since the last input of a burst (invalid: no burst)
     ControlSnapshot snapshot_{};
     OperatorLimits limits_{};
     OperatorState op_{}; ///< snapshot_ with the limits and guard facts

@@ -68,6 +68,20 @@ LoopWindow loopWindow(const LoopStatsSummary& before, const LoopStatsSummary& af
     return w;
 }
 
+LoopWindow loopWindowOf(const LoopWindowSummary& window)
+{
+    LoopWindow w;
+    w.exact = true;
+    w.cycles = window.cycles;
+    w.deadlineMisses = window.deadlineMisses;
+    w.meanPeriodError = window.periodError.mean;
+    w.p50PeriodError = w.p50PeriodErrorBelow = window.periodError.p50;
+    w.p99PeriodError = w.p99PeriodErrorBelow = window.periodError.p99;
+    w.maxPeriodError = window.periodError.max;
+    w.p99ComputeTime = window.computeTime.p99;
+    return w;
+}
+
 std::optional<std::uint64_t> procStatusBytes(std::string_view text, std::string_view field)
 {
     std::size_t at = 0;
@@ -113,9 +127,13 @@ std::string mib(const std::optional<std::uint64_t>& bytes)
 
 std::string loopLine(const char* what, const LoopWindow& w)
 {
-    return std::string("measure-fps: loop ") + what + ": " + std::to_string(w.cycles) + " cycles, " +
-           std::to_string(w.deadlineMisses) + " deadline misses, period error mean " + us(w.meanPeriodError) +
-           " us, p50 < " + us(w.p50PeriodErrorBelow) + " us, p99 < " + us(w.p99PeriodErrorBelow) + " us\n";
+    std::string line = std::string("measure-fps: loop ") + what + ": " + std::to_string(w.cycles) + " cycles, " +
+                       std::to_string(w.deadlineMisses) + " deadline misses, period error mean " +
+                       us(w.meanPeriodError);
+    if (w.exact)
+        return line + " us, p50 " + us(w.p50PeriodError) + " us, p99 " + us(w.p99PeriodError) + " us, max " +
+               us(w.maxPeriodError) + " us; compute p99 " + us(w.p99ComputeTime) + " us\n";
+    return line + " us, p50 < " + us(w.p50PeriodErrorBelow) + " us, p99 < " + us(w.p99PeriodErrorBelow) + " us\n";
 }
 
 std::string jsonNumber(double v)
@@ -129,7 +147,12 @@ std::string loopJson(const std::optional<LoopWindow>& w)
     return "{\"cycles\":" + std::to_string(w->cycles) + ",\"deadline_misses\":" + std::to_string(w->deadlineMisses) +
            ",\"period_error_mean_s\":" + jsonNumber(w->meanPeriodError) +
            ",\"period_error_p50_below_s\":" + jsonNumber(w->p50PeriodErrorBelow) +
-           ",\"period_error_p99_below_s\":" + jsonNumber(w->p99PeriodErrorBelow) + "}";
+           ",\"period_error_p99_below_s\":" + jsonNumber(w->p99PeriodErrorBelow) +
+           (w->exact ? ",\"period_error_p50_s\":" + jsonNumber(w->p50PeriodError) + ",\"period_error_p99_s\":" +
+                           jsonNumber(w->p99PeriodError) + ",\"period_error_max_s\":" + jsonNumber(w->maxPeriodError) +
+                           ",\"compute_time_p99_s\":" + jsonNumber(w->p99ComputeTime)
+                     : std::string()) +
+           "}";
 }
 
 std::string optionalJson(const std::optional<std::uint64_t>& v)
@@ -157,7 +180,9 @@ std::string measurementText(const MeasurementFigures& f)
          formatFixed(f.slaveFps, 1) + " fps, master view " + formatFixed(f.masterFps, 1) + " fps, force plot " +
          formatFixed(f.plotFps, 1) + " fps; per frame: slave " + ms(f.slavePaint) + " ms, master " + ms(f.masterPaint) +
          " ms, plot " + ms(f.plotPaint) + " ms in paint; " + ms(f.cpuPerFrame) +
-         " ms CPU per window frame (all threads); " + std::to_string(f.stateUpdates) + " passes\n";
+         " ms CPU per window frame (all threads); " + std::to_string(f.stateUpdates) +
+         " passes; the slave's close-up drawn in " + std::to_string(f.slaveInsetFrames) + " of " +
+         std::to_string(f.slaveFrames) + " frames\n";
     t += "measure-fps: resident memory " + mib(f.rssBytes) + " MiB (VmRSS), peak " + mib(f.peakRssBytes) +
          " MiB (VmHWM)\n";
     if (f.loopIdle) t += loopLine("with the GUI idle", *f.loopIdle);
@@ -177,9 +202,10 @@ std::string measurementJson(const MeasurementFigures& f)
            ",\"fps\":{\"slave\":" + jsonNumber(f.slaveFps) + ",\"master\":" + jsonNumber(f.masterFps) +
            ",\"plot\":" + jsonNumber(f.plotFps) + "},\"cpu_per_frame_s\":" + jsonNumber(f.cpuPerFrame) +
            ",\"paint_s\":{\"slave\":" + jsonNumber(f.slavePaint) + ",\"master\":" + jsonNumber(f.masterPaint) +
-           ",\"plot\":" + jsonNumber(f.plotPaint) + "},\"rss_bytes\":" + optionalJson(f.rssBytes) +
-           ",\"peak_rss_bytes\":" + optionalJson(f.peakRssBytes) + ",\"loop_idle\":" + loopJson(f.loopIdle) +
-           ",\"loop_busy\":" + loopJson(f.loopBusy) + "}";
+           ",\"plot\":" + jsonNumber(f.plotPaint) + "},\"slave_frames\":" + std::to_string(f.slaveFrames) +
+           ",\"slave_inset_frames\":" + std::to_string(f.slaveInsetFrames) +
+           ",\"rss_bytes\":" + optionalJson(f.rssBytes) + ",\"peak_rss_bytes\":" + optionalJson(f.peakRssBytes) +
+           ",\"loop_idle\":" + loopJson(f.loopIdle) + ",\"loop_busy\":" + loopJson(f.loopBusy) + "}";
 }
 
 double LatencyProbe::posted()

@@ -36,8 +36,14 @@ struct LoopWindow {
     double meanPeriodError = 0;     ///< s
     double p50PeriodErrorBelow = 0; ///< s: the window's median is below this
     double p99PeriodErrorBelow = 0; ///< s
+    /// From the loop's own window (loopWindowOf): the percentiles to the histogram's 1.6 %, not bins.
+    bool exact = false;
+    double p50PeriodError = 0, p99PeriodError = 0, maxPeriodError = 0; ///< s (exact only)
+    double p99ComputeTime = 0;                                         ///< s (exact only)
 };
 LoopWindow loopWindow(const LoopStatsSummary& before, const LoopStatsSummary& after);
+/// The loop's statistics over its window (restarted at a phase's start: ControlLoop::restartStatsWindow).
+LoopWindow loopWindowOf(const LoopWindowSummary& window);
 /// The upper edge (s) of the bin holding quantile q (0..1] of the counts in after - before.
 double binQuantileUpperEdge(const TimingBins& before, const TimingBins& after, double q);
 
@@ -55,6 +61,7 @@ struct MeasurementFigures {
     double slaveFps = 0, masterFps = 0, plotFps = 0;
     double cpuPerFrame = 0; ///< s of process CPU per slave-view frame while moving (flat out)
     double slavePaint = 0, masterPaint = 0, plotPaint = 0; ///< s per frame in paint
+    std::uint64_t slaveFrames = 0, slaveInsetFrames = 0;   ///< moving: slave frames, of them with the close-up drawn
     std::uint64_t stateUpdates = 0;
     SampleSummary latency; ///< key press to the master view's first frame that shows it, s
     std::size_t latencyMissed = 0;

@@ -62,8 +62,12 @@ void ConsoleRuntime::connectHand()
     hand_->setPose(Vec3::Zero(), stack_.initialHandlePosition());
     sim::VirtualOperator* op = &sim.simRig().virtualOperator(); // locked: any thread
     QObject::disconnect(handConnection_);
-    handConnection_ = connect(hand_, &ui::VirtualMasterDock::poseRequested, this,
-                              [op](const Vec3& mu, double h) { op->setTargetPose(mu, h); });
+    ConsoleController* controller = stack_.controller();
+    handConnection_ =
+        connect(hand_, &ui::VirtualMasterDock::poseRequested, this, [op, controller](const Vec3& mu, double h) {
+            op->setTargetPose(mu, h);
+            controller->inputArrived(); // the master's move is shown at the input poll rate
+        });
 }
 
 void ConsoleRuntime::connectDiagnostics()

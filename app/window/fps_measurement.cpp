@@ -94,7 +94,7 @@ void FpsMeasurement::beginIdle()
     slave_ = window_.slaveView()->frameCount();
     master_ = window_.masterView()->frameCount();
     plot_ = window_.forcePlot()->paintCount();
-    if (ConsoleController* c = controller_()) loopStart_ = c->snapshot().loop;
+    if (ConsoleController* c = controller_()) loopEpoch_ = c->restartLoopStatsWindow();
     QTimer::singleShot(static_cast<int>(duration_ * 1e3), this, &FpsMeasurement::endIdle);
 }
 
@@ -105,7 +105,7 @@ void FpsMeasurement::endIdle()
     figures_.idleSlaveFrames = window_.slaveView()->frameCount() - slave_;
     figures_.idleMasterFrames = window_.masterView()->frameCount() - master_;
     figures_.idlePlotPaints = window_.forcePlot()->paintCount() - plot_;
-    if (ConsoleController* c = controller_()) figures_.loopIdle = loopWindow(loopStart_, c->snapshot().loop);
+    if (ConsoleController* c = controller_()) figures_.loopIdle = phaseLoopWindow(*c);
     if (controller_() && !advanceDemo_)
         beginLatency();
     else
@@ -162,6 +162,7 @@ void FpsMeasurement::beginMoving()
     phaseStart_ = probe_.now();
     cpuStart_ = cpuNow();
     slave_ = window_.slaveView()->frameCount();
+    slaveInset_ = window_.slaveView()->insetFrameCount();
     master_ = window_.masterView()->frameCount();
     plot_ = window_.forcePlot()->paintCount();
     slaveSeconds_ = window_.slaveView()->paintSeconds();
@@ -173,7 +174,7 @@ void FpsMeasurement::beginMoving()
         imageFrames_ += v->frameCount();
         imageSeconds_ += v->paintSeconds();
     }
-    if (ConsoleController* c = controller_()) loopStart_ = c->snapshot().loop;
+    if (ConsoleController* c = controller_()) loopEpoch_ = c->restartLoopStatsWindow();
     driver_.start();
 }
 
@@ -208,6 +209,8 @@ void FpsMeasurement::finish()
     const std::uint64_t masterFrames = masterView->frameCount() - master_;
     const std::uint64_t plotFrames = plot->paintCount() - plot_;
     f.slaveFps = static_cast<double>(slaveFrames) / elapsed;
+    f.slaveFrames = slaveFrames;
+    f.slaveInsetFrames = slaveView->insetFrameCount() - slaveInset_;
     f.masterFps = static_cast<double>(masterFrames) / elapsed;
     f.plotFps = static_cast<double>(plotFrames) / elapsed;
     f.slavePaint = perFrame(slaveView->paintSeconds() - slaveSeconds_, slaveFrames);
@@ -217,7 +220,7 @@ void FpsMeasurement::finish()
     f.stateUpdates = updates_;
     if (ConsoleController* c = controller_()) {
         c->poll();
-        f.loopBusy = loopWindow(loopStart_, c->snapshot().loop);
+        f.loopBusy = phaseLoopWindow(*c);
     }
     const std::string status = procSelfStatus();
     f.rssBytes = procStatusBytes(status, "VmRSS");
@@ -227,6 +230,15 @@ void FpsMeasurement::finish()
     if (json_) std::printf("measure-fps-json: %s\n", measurementJson(f).c_str());
     std::fflush(stdout);
     QApplication::quit();
+}
+
+std::optional<LoopWindow> FpsMeasurement::phaseLoopWindow(ConsoleController& c) const
+{
+    // The loop publishes its statistics every 100 cycles: the window seen ends up to 0.1 s (and a
+    // display poll) before the phase; a window of another epoch is not this phase's.
+    const LoopWindowSummary& window = c.snapshot().loop.window;
+    if (window.epoch != loopEpoch_) return std::nullopt;
+    return loopWindowOf(window);
 }
 
 void FpsMeasurement::reportImageViews(double elapsed)

@@ -11,6 +11,8 @@
 //      the event loop asks both views, the plot (and the image views, when shown) to render (flat
 //      out): frame rates, paint time per frame, process CPU per window frame, the loop's period
 //      error with the GUI busy.
+// The loop's figures of a phase are its own statistics window, restarted at the phase's start
+// (core/rt: LoopStats::restartWindow), so idle and busy are compared in the same run.
 // Then the resident memory (VmRSS, VmHWM). The figures' arithmetic: app/console/console_measurement.
 #include "app/console/console_measurement.hpp"
 #include "core/rt/control_loop.hpp"
@@ -21,6 +23,7 @@
 #include <QTimer>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <vector>
 
 namespace ns::ui {
@@ -59,6 +62,8 @@ private:
     void finish();
     void reportImageViews(double elapsed);
     double cpuNow() const;
+    /// The loop's statistics over the running phase (its own window); nullopt if not yet published.
+    std::optional<LoopWindow> phaseLoopWindow(ConsoleController& c) const;
 
     ui::MainWindow& window_;
     double duration_;
@@ -71,14 +76,14 @@ private:
     QElapsedTimer clock_;
     QElapsedTimer sinceStart_;
     double phaseStart_ = 0, cpuStart_ = 0;
-    std::uint64_t slave_ = 0, master_ = 0, plot_ = 0, updates_ = 0;
+    std::uint64_t slave_ = 0, slaveInset_ = 0, master_ = 0, plot_ = 0, updates_ = 0;
     double slaveSeconds_ = 0, masterSeconds_ = 0, plotSeconds_ = 0;
     MeasurementFigures figures_;
     LatencyProbe probe_;
     ui::MasterViewState baseline_;
     int presses_ = 0;
     std::uint64_t pressSerial_ = 0;
-    LoopStatsSummary loopStart_{};
+    std::uint64_t loopEpoch_ = 0; ///< the loop statistics' window restarted at the phase's start
     std::vector<ui::VtkView*> imageViews_;
     std::uint64_t imageFrames_ = 0;
     double imageSeconds_ = 0;

@@ -52,6 +52,11 @@ LoopStatsSummary ControlLoop::statsSummary() const
     return thread_->statsSnapshot();
 }
 
+std::uint64_t ControlLoop::restartStatsWindow()
+{
+    return thread_->restartStatsWindow();
+}
+
 void ControlLoop::runCycle(const CycleInfo& info)
 {
     if (before_) before_(info);

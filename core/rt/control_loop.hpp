@@ -48,6 +48,8 @@ public:
     std::uint64_t commandsDropped() const { return commands_.overflowCount(); }
     const LoopStats& stats() const; ///< after join()
     LoopStatsSummary statsSummary() const;
+    /// Restarts the loop statistics' window (any thread): see PeriodicThread::restartStatsWindow.
+    std::uint64_t restartStatsWindow();
     /// Rig reads and writes that returned Error; each is also a RigIo fault of the supervisor
     /// (a read's in that cycle, a write's in the next) with the rig's message in its event.
     std::uint64_t rigErrors() const { return rigErrors_.load(std::memory_order_relaxed); }

@@ -40,6 +40,12 @@ LoopStatsSummary LoopStats::summary() const
         iterationCount_ ? static_cast<double>(iterationSum_) / static_cast<double>(iterationCount_) : 0.0;
     s.periodErrorBins = periodErrorBins_;
     s.computeTimeBins = computeTimeBins_;
+    s.window.epoch = windowEpoch_;
+    s.window.cycles = windowCycles_;
+    s.window.deadlineMisses = windowMisses_;
+    s.window.skippedPeriods = windowSkipped_;
+    s.window.periodError = windowPeriodError_.percentiles();
+    s.window.computeTime = windowComputeTime_.percentiles();
     return s;
 }
 

@@ -53,6 +53,19 @@ struct IterationStats {
     double mean = 0;
 };
 
+/// The statistics since the window was last restarted (LoopStats::restartWindow; the runner does it
+/// when asked from another thread, PeriodicThread::restartStatsWindow): the same period error and
+/// compute time histograms as the totals, so a phase of a run (the GUI idle, the GUI busy) has its
+/// own percentiles, not a difference of coarse bins.
+struct LoopWindowSummary {
+    std::uint64_t epoch = 0; ///< which restart this window began with (0: the loop's start)
+    std::uint64_t cycles = 0;
+    std::uint64_t deadlineMisses = 0;
+    std::uint64_t skippedPeriods = 0;
+    Percentiles periodError; ///< wake - deadline, s
+    Percentiles computeTime; ///< end - wake, s
+};
+
 /// A copyable snapshot of the statistics (trivially copyable: it can go through a SnapshotBuffer).
 struct LoopStatsSummary {
     std::uint64_t cycles = 0;
@@ -66,6 +79,7 @@ struct LoopStatsSummary {
     IterationStats fkIterations;
     TimingBins periodErrorBins; ///< wake - deadline (negative counts as 0)
     TimingBins computeTimeBins; ///< end - wake
+    LoopWindowSummary window;   ///< since the last restart of the window
 };
 
 class LoopStats {
@@ -75,6 +89,8 @@ public:
     void recordCycle(const CycleTiming& t)
     {
         periodError_.record(t.wakeNs - t.deadlineNs);
+        windowPeriodError_.record(t.wakeNs - t.deadlineNs);
+        windowComputeTime_.record(t.endNs - t.wakeNs);
         periodErrorBins_.record(t.wakeNs - t.deadlineNs);
         computeTimeBins_.record(t.endNs - t.wakeNs);
         if (havePreviousWake_) {
@@ -86,6 +102,7 @@ public:
         computeTime_.record(t.endNs - t.wakeNs);
         if (t.endNs > t.deadlineNs + t.periodNs) {
             ++deadlineMisses_;
+            ++windowMisses_;
             ++overrunStreak_;
             if (overrunStreak_ > maxOverrunStreak_) maxOverrunStreak_ = overrunStreak_;
         } else {
@@ -98,9 +115,26 @@ public:
             if (t.fkIterations > iterationMax_) iterationMax_ = t.fkIterations;
         }
         ++cycles_;
+        ++windowCycles_;
     }
     /// The runner skipped n whole periods (it woke more than a period late and kept its phase).
-    void recordSkipped(std::uint64_t n) { skippedPeriods_ += n; }
+    void recordSkipped(std::uint64_t n)
+    {
+        skippedPeriods_ += n;
+        windowSkipped_ += n;
+    }
+    /// Starts a new window (the totals go on): clears the window's histograms in place (no
+    /// allocation; about 18 kB zeroed, on the loop thread between cycles).
+    void restartWindow(std::uint64_t epoch)
+    {
+        windowPeriodError_.reset();
+        windowComputeTime_.reset();
+        windowCycles_ = 0;
+        windowMisses_ = 0;
+        windowSkipped_ = 0;
+        windowEpoch_ = epoch;
+    }
+    std::uint64_t windowEpoch() const { return windowEpoch_; }
 
     std::uint64_t cycles() const { return cycles_; }
     std::uint64_t deadlineMisses() const { return deadlineMisses_; }
@@ -131,6 +165,12 @@ private:
     std::uint32_t maxOverrunStreak_ = 0;
     std::int64_t previousWakeNs_ = 0;
     bool havePreviousWake_ = false;
+    LatencyHistogram windowPeriodError_;
+    LatencyHistogram windowComputeTime_;
+    std::uint64_t windowCycles_ = 0;
+    std::uint64_t windowMisses_ = 0;
+    std::uint64_t windowSkipped_ = 0;
+    std::uint64_t windowEpoch_ = 0;
 };
 
 } // namespace ns

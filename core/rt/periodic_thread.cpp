@@ -68,6 +68,8 @@ void PeriodicThread::run()
     for (std::uint64_t index = 0;; ++index) {
         if (stopRequested_.load(std::memory_order_relaxed)) break;
         if (options_.maxCycles && index >= options_.maxCycles) break;
+        if (const std::uint64_t w = windowRequest_.load(std::memory_order_relaxed); w != stats_.windowEpoch())
+            stats_.restartWindow(w);
 
         if (!simulated) sleepUntil(deadline, spinNs_);
         const std::int64_t wake = monotonicNowNs();

@@ -70,6 +70,9 @@ public:
     void join();
     bool running() const { return running_.load(std::memory_order_acquire); }
 
+    /// Restarts the statistics' window (any thread, lock-free): the loop clears it before its next
+    /// cycle, and the summaries published after carry the returned epoch in `window.epoch`.
+    std::uint64_t restartStatsWindow() { return windowRequest_.fetch_add(1, std::memory_order_relaxed) + 1; }
     /// The latest published summary (any thread, lock-free).
     LoopStatsSummary statsSnapshot() const { return published_.read(); }
     /// Full statistics; read them only after join().
@@ -89,6 +92,7 @@ private:
     std::atomic<bool> stopRequested_{false};
     std::atomic<bool> running_{false};
     std::atomic<int> ready_{0};
+    std::atomic<std::uint64_t> windowRequest_{0}; ///< the window epoch asked for
     RtSetupStatus setup_{};
     LoopStats stats_;
     SnapshotBuffer<LoopStatsSummary> published_;
