@@ -86,6 +86,8 @@ ForcePlot::ForcePlot(QWidget* parent, std::size_t capacity, std::size_t history)
     setToolTip(tr("Wheel: change the time window; drag or the scroll bar: scroll through the session; "
                   "Live: back to the newest data; right click: window presets"));
     scroll_ = new QScrollBar(Qt::Horizontal, this);
+    // Opaque: its repaint at every sample's range change does not repaint the plot beneath it.
+    scroll_->setAutoFillBackground(true);
     scroll_->setObjectName(QStringLiteral("forcePlotTime"));
     scroll_->setAccessibleName(tr("Force plot time"));
     scroll_->setToolTip(tr("Scroll through the whole session (time at the window's right edge)"));
