@@ -49,9 +49,12 @@ foreach(area IN LISTS TEST_AREAS)
   # GCC 12's -Warray-bounds false positive in std::string's inlined copy (literal + string
   # chains; googletest and google/benchmark hit it too: google/googletest#4108,
   # google/benchmark#1398) came and went in the test files with unrelated header changes. Off for
-  # the tests only; the libraries keep it, and the ASan suite checks bounds at run time.
+  # the tests only; the libraries keep it, and the ASan suite checks bounds at run time. Its twin,
+  # -Wstringop-overflow ("writing 25 bytes into a region of size 16" in char_traits.h's memcpy of
+  # a string literal, GCC bug 105329), appeared in tst_canopen_boot.cpp with the precompiled
+  # headers' include order: off for the tests too.
   target_compile_options(test_${area} PRIVATE
-    $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-array-bounds>)
+    "$<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-array-bounds;-Wno-stringop-overflow>")
   # The sanitizer builds (CI's asan and tsan steps) compile the test files themselves at -O0: the
   # libraries under test keep their preset's optimisation (what runs is the product's code), and
   # the test files, most of the build, take about half the CPU time (tst_config_hostile.cpp with
