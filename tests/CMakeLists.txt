@@ -52,9 +52,10 @@ foreach(area IN LISTS TEST_AREAS)
   # the tests only; the libraries keep it, and the ASan suite checks bounds at run time. Its twin,
   # -Wstringop-overflow ("writing 25 bytes into a region of size 16" in char_traits.h's memcpy of
   # a string literal, GCC bug 105329), appeared in tst_canopen_boot.cpp with the precompiled
-  # headers' include order: off for the tests too.
+  # headers' include order, and -Wstringop-overread ("reading 230 bytes from a region of size 16",
+  # literal + string in tst_session_hostile.cpp): off for the tests too.
   target_compile_options(test_${area} PRIVATE
-    "$<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-array-bounds;-Wno-stringop-overflow>")
+    "$<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-array-bounds;-Wno-stringop-overflow;-Wno-stringop-overread>")
   # The sanitizer builds (CI's asan and tsan steps) compile the test files themselves at -O0: the
   # libraries under test keep their preset's optimisation (what runs is the product's code), and
   # the test files, most of the build, take about half the CPU time (tst_config_hostile.cpp with
