@@ -19,6 +19,7 @@
 #include <igtl_unit.h>
 #include <igtl_util.h>
 #include <random>
+#include <string_view>
 
 namespace nig = ns::igtl;
 using Bytes = std::vector<std::uint8_t>;
@@ -527,11 +528,15 @@ void TstIgtlCodec::unknownTypeSkippedAndCounted()
 
 void TstIgtlCodec::garbageCloses()
 {
-    const char* texts[] = {"GET / HTTP/1.1\r\nHost: localhost\r\n\r\n"
-                           "........................................",
-                           "\x00\x01\x01\x02\x03 binary garbage that is long enough to be a header..........."};
-    for (const char* t : texts) {
-        Bytes b(t, t + 70);
+    // string_view literals: the binary one starts with a NUL and is shorter than the HTTP one.
+    using namespace std::string_view_literals;
+    const std::string_view texts[] = {
+        "GET / HTTP/1.1\r\nHost: localhost\r\n\r\n"
+        "........................................"sv,
+        "\x00\x01\x01\x02\x03 binary garbage that is long enough to be a header..........."sv};
+    for (const std::string_view t : texts) {
+        QVERIFY(t.size() >= 58); // at least one header's worth of bytes
+        Bytes b(t.begin(), t.end());
         nig::StreamFramer f;
         f.feed(b);
         nig::Message m;
