@@ -38,7 +38,9 @@ case "$kind" in
     # not all enabled in time). UBSan's checks keep clang from inlining
     # Eigen's small functions (a 3-vector's squaredNorm: 76 calls at -O1 with -fsanitize=undefined,
     # 0 without), so a voxel loop runs ~100x slower than in the gcc build: test_planning used 195 s
-    # of CPU before its 300 s limit. They run in the gcc suite, and every decoder of outside data
+    # of CPU before its 300 s limit. Most of that is the object-size check (33 calls -> 5 in a
+    # squaredNorm + cross product without it), which the fuzz preset now turns off (ASan checks the
+    # same bounds); guidance and cli_scenario still ran past 300 s with it off, at load 5. They run in the gcc suite, and every decoder of outside data
     # they use has its fuzz target (image_header, igtl) run under ASan+UBSan by scripts/fuzz.sh.
     # `scripts/sanitize.sh asan-all` runs them too.
     left_out='planning|phantom_image|cli_image|cli_plan|guidance|scenario|cli_scenario|cli_igtl|cli_rig'
