@@ -4,6 +4,7 @@
 // cross-thread signals: poll() is called here).
 #include "app/console/console_controller.hpp"
 #include "app/console/console_stack.hpp"
+#include "app/console/operator_text.hpp"
 #include "core/config/config_paths.hpp"
 #include "core/session/session_reader.hpp"
 #include "support/test_support.hpp"
@@ -36,6 +37,16 @@ bool pollUntil(ConsoleController& c, const std::function<bool(const ControlSnaps
     return false;
 }
 
+/// The state and every latched fault with its measured value, for a failed wait's message.
+std::string stateOf(const ConsoleController& c)
+{
+    const ControlSnapshot& s = c.snapshot();
+    std::string text = std::string("state ") + toString(s.state);
+    for (std::uint8_t i = 0; i < s.faultCount; ++i)
+        text += std::string("; fault ") + toString(s.faults[i].kind) + ": " + faultReason(s.faults[i]);
+    return text + "; last message: " + c.lastOperatorMessage();
+}
+
 bool contains(const std::string& text, const char* part)
 {
     return text.find(part) != std::string::npos;
@@ -66,20 +77,23 @@ private slots:
         QVERIFY(stack.initialHandlePosition() >= 0);
         ConsoleController& c = *stack.controller();
         QCOMPARE(c.viewState().status.backend, std::string("simulated rig (real-time loop, 1 kHz)"));
-        QVERIFY(pollUntil(
-            c, [](const ControlSnapshot& s) { return s.state == SafetyState::Ready; }, 15000));
+        QVERIFY2(pollUntil(
+                     c, [](const ControlSnapshot& s) { return s.state == SafetyState::Ready; }, 15000),
+                 stateOf(c).c_str());
         QVERIFY(stack.restartRefusal().empty());
         c.setTarget(0.006, -0.004, -0.040);
         QVERIFY2(pollUntil(
                      c, [](const ControlSnapshot& s) { return s.step == ProcedureStep::Align; }, 10000),
                  c.lastOperatorMessage().c_str());
         c.engage(true);
-        QVERIFY(pollUntil(
-            c, [](const ControlSnapshot& s) { return s.state == SafetyState::Align; }, 10000));
+        QVERIFY2(pollUntil(
+                     c, [](const ControlSnapshot& s) { return s.state == SafetyState::Align; }, 10000),
+                 stateOf(c).c_str());
         QVERIFY2(contains(stack.restartRefusal(), "the robot is engaged (align)"), stack.restartRefusal().c_str());
         c.engage(false);
-        QVERIFY(pollUntil(
-            c, [](const ControlSnapshot& s) { return s.state == SafetyState::Ready; }, 10000));
+        QVERIFY2(pollUntil(
+                     c, [](const ControlSnapshot& s) { return s.state == SafetyState::Ready; }, 10000),
+                 stateOf(c).c_str());
         // The samples arrive at the loop's rate: wait for them rather than assume how long the
         // steps above took (under TSan they took 0.5 s with fewer than 100 drained).
         QVERIFY(pollUntil(

@@ -168,8 +168,16 @@ private slots:
               static_cast<unsigned long long>(produced), lastProduced, samples.size(), last, killTime);
         QVERIFY(last <= lastProduced + 0.01);
         losses_.push_back(lastProduced - last);
-        // At most the last 100 ms of what the loop had produced are missing.
-        QVERIFY2(lastProduced - last <= 0.100, qPrintable(QString("%1 s missing").arg(lastProduced - last)));
+        // At most the last 100 ms of what the loop had produced are missing (commitInterval 50 ms +
+        // pollInterval + one commit, core/session/README.md). Under ThreadSanitizer one SQLite commit
+        // takes several times longer (0.113 s was lost once in 16 kills, at load 4): the bound is
+        // then 150 ms; this build is here for its race reports.
+#if defined(__SANITIZE_THREAD__)
+        constexpr double kLossBound = 0.150;
+#else
+        constexpr double kLossBound = 0.100;
+#endif
+        QVERIFY2(lastProduced - last <= kLossBound, qPrintable(QString("%1 s missing").arg(lastProduced - last)));
         // And against the wall clock at the kill (the producer may itself lag on a loaded machine;
         // sanitizer builds get extra room for it).
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
