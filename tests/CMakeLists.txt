@@ -136,6 +136,10 @@ foreach(area IN LISTS TEST_AREAS)
     target_precompile_headers(test_${area} PRIVATE ${NEEDLESTEER_TEST_PCH})
     set(NEEDLESTEER_PCH_OWNER_${pch_key} test_${area})
   endif()
+  # AUTOMOC's mocs_compilation.cpp holds nothing here (each test includes its own .moc), yet with
+  # the precompiled header GCC spent ~3 s loading it per test: ~135 s of a 2-core build.
+  set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/test_${area}_autogen/mocs_compilation.cpp
+    TARGET_DIRECTORY test_${area} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 endforeach()
 
 # The command-line tool links no VTK (and no widgets or X11 of its own); the check itself fails on
