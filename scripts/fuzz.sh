@@ -28,26 +28,45 @@ start=$(date +%s)
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j"$(nproc)"
 echo "fuzz: built in $(( $(date +%s) - start )) s"
-status=0
-for t in "${targets[@]}"; do
-  corpus="tests/fuzz/corpus/$t"
-  work="build/fuzz/corpus/$t"        # new inputs found in CI stay out of the source tree
-  findings="build/fuzz/findings/$t"
+# One target per core at a time (each libFuzzer run is single-threaded); the result lines are
+# printed in the targets' order once all have run.
+runOne() {
+  local t="$1"
+  local corpus="tests/fuzz/corpus/$t"
+  local work="build/fuzz/corpus/$t" # new inputs found in CI stay out of the source tree
+  local findings="build/fuzz/findings/$t"
   mkdir -p "$work" "$findings"
-  limit=(-max_total_time="$budget")
+  local limit=(-max_total_time="$budget")
   if [[ -n "${NS_FUZZ_RUNS:-}" ]]; then limit=(-runs="$NS_FUZZ_RUNS"); fi
   if [[ $ci_mode == 1 ]]; then limit=(-runs="${ci_runs[$t]:-1000}" -seed=1 -max_total_time="$budget"); fi
-  log="build/fuzz/$t.log"
+  local log="build/fuzz/$t.log"
   if ! "build/fuzz/tests/fuzz/$t" "${limit[@]}" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
       -artifact_prefix="$findings/" -print_final_stats=1 "$work" "$corpus" >"$log" 2>&1; then
-    echo "fuzz: $t FAILED (reproducer in $findings/):" >&2
-    grep -E "ERROR|SUMMARY|fuzz check failed|runtime error|Test unit written" "$log" | head -20 >&2 || true
-    status=1
-    continue
+    {
+      echo "fuzz: $t FAILED (reproducer in $findings/):"
+      grep -E "ERROR|SUMMARY|fuzz check failed|runtime error|Test unit written" "$log" | head -20 || true
+    } >"build/fuzz/$t.result"
+    return 1
   fi
+  local runs speed
   runs=$(grep -Eo "stat::number_of_executed_units: *[0-9]+" "$log" | grep -Eo "[0-9]+$" || echo "?")
   speed=$(grep -Eo "stat::average_exec_per_sec: *[0-9]+" "$log" | grep -Eo "[0-9]+$" || echo "?")
-  echo "fuzz: $t clean: $runs executions, $speed exec/s"
+  echo "fuzz: $t clean: $runs executions, $speed exec/s" >"build/fuzz/$t.result"
+}
+status=0
+for t in "${targets[@]}"; do
+  rm -f "build/fuzz/$t.result"
+  while (( $(jobs -rp | wc -l) >= $(nproc) )); do wait -n || true; done
+  runOne "$t" &
+done
+wait
+for t in "${targets[@]}"; do # the status from each result file (a run that left none failed)
+  if [[ -f "build/fuzz/$t.result" ]] && grep -q ' clean: ' "build/fuzz/$t.result"; then
+    cat "build/fuzz/$t.result"
+  else
+    cat "build/fuzz/$t.result" >&2 2>/dev/null || echo "fuzz: $t FAILED (no result; see build/fuzz/$t.log)" >&2
+    status=1
+  fi
 done
 echo "fuzz: done in $(( $(date +%s) - start )) s"
 exit $status
