@@ -130,9 +130,62 @@ private:
     }
 
 private slots:
+    void createReturnsErrorsWithoutThrowing()
+    {
+        const auto made = [](const Json& config, const sim::SimStackOptions& so) {
+            try {
+                return sim::SimStack::create(config, so);
+            } catch (...) {
+                return Result<std::unique_ptr<sim::SimStack>>(Error{"SimStack::create", "threw"});
+            }
+        };
+        sim::SimStackOptions so;
+        so.realTimeScheduling = false;
+        // The simulated rig's Error (its own section), then the console stack's (the loop's).
+        Json shortLegs = config();
+        shortLegs["slave"]["leg_max_mm"] = 81;
+        auto home = made(shortLegs, so);
+        QVERIFY(!home.ok());
+        QVERIFY2(home.error().what == "slave.leg_max_mm", home.error().message().c_str());
+        QVERIFY2(home.error().why.find("at the nominal home pose") != std::string::npos &&
+                     home.error().why.find("home is unreachable") != std::string::npos,
+                 home.error().message().c_str());
+        Json badLoop = config();
+        badLoop["loop"]["rate_hz"] = 0;
+        auto loop = made(badLoop, so);
+        QVERIFY(!loop.ok());
+        QCOMPARE(loop.error().what, std::string("loop.rate_hz"));
+        QVERIFY2(!loop.error().why.empty(), loop.error().message().c_str());
+        // Options outside what the loop's thread runs: named, not thrown by PeriodicThread.
+        sim::SimStackOptions margin = so;
+        margin.spinMargin = 1.5e-3;
+        auto spin = made(config(), margin);
+        QVERIFY(!spin.ok());
+        QCOMPARE(spin.error().what, std::string("spin margin"));
+        QCOMPARE(spin.error().why, std::string("1500 us is out of range [0, 1000) us (the loop's period)"));
+        sim::SimStackOptions speed = so;
+        speed.timeMode = LoopTimeMode::RealTime;
+        speed.speed = 0;
+        auto stopped = made(config(), speed);
+        QVERIFY(!stopped.ok());
+        QCOMPARE(stopped.error().what, std::string("speed"));
+        // A trace file that cannot be created: the trace's Error names the file.
+        sim::SimStackOptions trace = so;
+        trace.tracePath = "/nonexistent-dir-ns/trace.log";
+        auto traced = made(config(), trace);
+        QVERIFY(!traced.ok());
+        QVERIFY2(traced.error().message().find("/nonexistent-dir-ns/trace.log") != std::string::npos,
+                 traced.error().message().c_str());
+        // And a good configuration builds and boots.
+        auto good = made(config(), so);
+        NS_VERIFY_OK(good);
+        NS_VERIFY_OK((*good)->boot());
+    }
+
     void bootsEngagesInsertsWithoutAllocating()
     {
-        sim::SimStack stack(config());
+        const auto stackOwner = ns::test::valueOf(sim::SimStack::create(config()));
+        sim::SimStack& stack = *stackOwner;
         NS_VERIFY_OK(stack.boot());
         std::uint64_t counted = 0, mark = 0, cycles = 0;
         double handle0 = stack.simRig().groundTruth().handlePosition;
@@ -190,7 +243,8 @@ private slots:
         // time, a record into the frame monitor ring) and the armable trace, the bus counters
         // copied into the snapshot each cycle; meanwhile the "GUI" (this thread) drains the ring
         // and arms, then disarms, a trace. Nothing of that may allocate on the loop thread.
-        sim::SimStack stack(config());
+        const auto stackOwner = ns::test::valueOf(sim::SimStack::create(config()));
+        sim::SimStack& stack = *stackOwner;
         NS_VERIFY_OK(stack.boot());
         QTemporaryDir dir;
         const std::string tracePath = dir.filePath("run.log").toStdString();
@@ -266,7 +320,8 @@ private slots:
 
     void positiveControlCountsAnAllocation()
     {
-        sim::SimStack stack(config());
+        const auto stackOwner = ns::test::valueOf(sim::SimStack::create(config()));
+        sim::SimStack& stack = *stackOwner;
         NS_VERIFY_OK(stack.boot());
         std::uint64_t counted = 0, mark = 0;
         int n = 0;
@@ -289,7 +344,8 @@ private slots:
 
     void rigReadOrWriteErrorIsASupervisorFault()
     {
-        sim::SimStack stack(config());
+        const auto stackOwner = ns::test::valueOf(sim::SimStack::create(config()));
+        sim::SimStack& stack = *stackOwner;
         NS_VERIFY_OK(stack.boot());
         FailingRig rig(stack.rig());
         PeriodicThreadOptions options;
@@ -349,7 +405,8 @@ private slots:
         // Engage, insert 4 mm, Retract, the hand back until the needle is out: the supervisor goes
         // Retract -> Align by itself, and nothing on the way is refused (before the fix its
         // automatic retract-complete was refused once, and the operator read "Refused").
-        sim::SimStack stack(config());
+        const auto stackOwner = ns::test::valueOf(sim::SimStack::create(config()));
+        sim::SimStack& stack = *stackOwner;
         NS_VERIFY_OK(stack.boot());
         HandLoop h(stack);
         const double handle0 = h.handle;
@@ -378,7 +435,8 @@ private slots:
         // A loaded machine or a sanitizer build: every cycle takes longer than a period of wall
         // clock. In simulated time the world waits for the controller, so that is no overrun;
         // before the fix this run latched loop-overrun-streak after five such cycles.
-        sim::SimStack stack(config());
+        const auto stackOwner = ns::test::valueOf(sim::SimStack::create(config()));
+        sim::SimStack& stack = *stackOwner;
         NS_VERIFY_OK(stack.boot());
         PeriodicThreadOptions options;
         options.timeMode = LoopTimeMode::Simulated;
@@ -401,7 +459,8 @@ private slots:
 
     void shaftDistanceToTheStructureIsInTheSnapshot()
     {
-        sim::SimStack stack(config());
+        const auto stackOwner = ns::test::valueOf(sim::SimStack::create(config()));
+        sim::SimStack& stack = *stackOwner;
         NS_VERIFY_OK(stack.boot());
         HandLoop h(stack);
         h.run(3);
@@ -444,7 +503,8 @@ private slots:
 
     void insertionTowardAVesselWarnsThenHoldsAndRetractsThenRearms()
     {
-        sim::SimStack stack(config());
+        const auto stackOwner = ns::test::valueOf(sim::SimStack::create(config()));
+        sim::SimStack& stack = *stackOwner;
         NS_VERIFY_OK(stack.boot());
         HandLoop h(stack);
         h.run(3);
@@ -533,7 +593,8 @@ private slots:
         // Issue 14.13: stuck with the master at rest, before the operator engages. The frozen-reading
         // check needs the hand to turn that joint; the engage probe's torque pulse finds it at once.
         QFETCH(int, chain);
-        sim::SimStack stack(config());
+        const auto stackOwner = ns::test::valueOf(sim::SimStack::create(config()));
+        sim::SimStack& stack = *stackOwner;
         NS_VERIFY_OK(stack.boot());
         HandLoop h(stack);
         h.run(50);
@@ -576,7 +637,8 @@ private slots:
     void healthyEncodersPassTheEngageProbeEvenUnderAFirmGrip()
     {
         QFETCH(double, gripScale);
-        sim::SimStack stack(config());
+        const auto stackOwner = ns::test::valueOf(sim::SimStack::create(config()));
+        sim::SimStack& stack = *stackOwner;
         NS_VERIFY_OK(stack.boot());
         sim::HandModel hand;
         hand.rotStiffness *= gripScale;
@@ -606,7 +668,8 @@ private slots:
 
     void refusesToEngageWhenMisaligned()
     {
-        sim::SimStack stack(config());
+        const auto stackOwner = ns::test::valueOf(sim::SimStack::create(config()));
+        sim::SimStack& stack = *stackOwner;
         NS_VERIFY_OK(stack.boot());
         bool sent = false;
         stack.simRig().virtualOperator().setTargetPose(Vec3(deg2rad(15), 0, 0),

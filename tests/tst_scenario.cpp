@@ -6,6 +6,7 @@
 #include "app/scenario/scenario_run.hpp"
 #include "core/config/json_reader.hpp"
 #include "support/test_support.hpp"
+#include "support/verify_ok.hpp"
 
 #include <QtTest>
 #include <cmath>
@@ -74,7 +75,8 @@ Json runOnStack(Scenario& sc, const ScenarioOptions& options = {})
     sc.configure(options, config);
     sim::SimStackOptions so;
     so.realTimeScheduling = false;
-    sim::SimStack stack(config, so);
+    const auto stackOwner = ns::test::valueOf(sim::SimStack::create(config, so));
+    sim::SimStack& stack = *stackOwner;
     if (const ns::Status booted = stack.boot(); !booted.ok())
         qFatal("boot failed: %s", booted.error().message().c_str());
     ScenarioRun run(stack, sc);

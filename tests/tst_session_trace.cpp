@@ -46,7 +46,8 @@ Run runStack(const std::string& dir, double seconds, std::vector<std::pair<std::
     sim::SimStackOptions so;
     so.tracePath = r.trace;
     so.realTimeScheduling = false;
-    sim::SimStack stack(config, so);
+    const auto stackOwner = ns::test::valueOf(sim::SimStack::create(config, so));
+    sim::SimStack& stack = *stackOwner;
     r.slaveTrace = sim::tracePathFor(r.trace, stack.simRig().layout().buses[1].name, 1);
     if (const ns::Status booted = stack.boot(); !booted.ok())
         qFatal("boot failed: %s", booted.error().message().c_str());

@@ -6,6 +6,7 @@
 #include "hardware/sim/operator_script.hpp"
 #include "support/rig_harness.hpp"
 #include "support/state_compare.hpp"
+#include "support/verify_ok.hpp"
 
 #include <QtTest>
 
@@ -445,7 +446,8 @@ private slots:
         auto clock = std::make_shared<can::ManualClock>();
         sim::SimRigOptions o;
         o.clock = clock;
-        sim::SimRig rig(ns::test::defaultRigConfig(), o);
+        const auto rigOwner = ns::test::valueOf(sim::SimRig::create(ns::test::defaultRigConfig(), o));
+        sim::SimRig& rig = *rigOwner;
         auto truth = rig.groundTruth();
         NS_COMPARE_STATE(truth.slaveFkStatus, SlaveStatus::Ok);
         QVERIFY(truth.slavePose.mu.norm() < 1e-9);
@@ -475,7 +477,8 @@ private slots:
         auto clock = std::make_shared<can::ManualClock>();
         sim::SimRigOptions o;
         o.clock = clock;
-        const sim::SimRig rig(ns::test::defaultRigConfig(), o);
+        const auto rigOwner = ns::test::valueOf(sim::SimRig::create(ns::test::defaultRigConfig(), o));
+        const sim::SimRig& rig = *rigOwner;
         using T = sim::SimFaultType;
         struct Want {
             const char* spec;
@@ -538,7 +541,8 @@ private slots:
         auto clock = std::make_shared<can::ManualClock>();
         sim::SimRigOptions o;
         o.clock = clock;
-        sim::SimRig rig(ns::test::defaultRigConfig(), o);
+        const auto rigOwner = ns::test::valueOf(sim::SimRig::create(ns::test::defaultRigConfig(), o));
+        sim::SimRig& rig = *rigOwner;
         for (const char* good : {"heartbeat-loss:slave-leg-3", "heartbeat-loss:0x13", "drive-fault:master-handle",
                                  "bus-off:slave", "bus-recover:slave", "frame-loss:10", "frame-delay:2.5",
                                  "encoder-stuck:4", "encoder-jump:1:-5", "force-overload", "force-nan", "force-stale",
@@ -567,12 +571,67 @@ private slots:
         // Bus faults need the virtual bus: on external transports they are refused.
         auto bus = can::VirtualBus::create("x", {}, clock);
         auto m = bus->connect("m"), s = bus->connect("s");
-        sim::SimRig external(ns::test::defaultRigConfig(), {m.get(), s.get()}, o);
+        const auto externalOwner =
+            ns::test::valueOf(sim::SimRig::create(ns::test::defaultRigConfig(), {m.get(), s.get()}, o));
+        sim::SimRig& external = *externalOwner;
         const Status offline = external.inject("bus-off:master");
         QVERIFY(!offline.ok());
         QVERIFY2(offline.error().message().find("need the in-process virtual bus") != std::string::npos,
                  offline.error().message().c_str());
         QVERIFY(external.virtualBus(0) == nullptr);
+    }
+
+    void createReturnsTheConfigurationsErrorWithoutThrowing()
+    {
+        auto clock = std::make_shared<can::ManualClock>();
+        sim::SimRigOptions o;
+        o.clock = clock;
+        // Three transports for the configuration's two buses: named by the field, nothing thrown.
+        auto bus = can::VirtualBus::create("x", {}, clock);
+        auto a = bus->connect("a"), b = bus->connect("b"), c = bus->connect("c");
+        Result<std::unique_ptr<sim::SimRig>> wrongCount = Error{"not", "run"};
+        try {
+            wrongCount = sim::SimRig::create(ns::test::defaultRigConfig(), {a.get(), b.get(), c.get()}, o);
+        } catch (...) {
+            QFAIL("SimRig::create threw");
+        }
+        QVERIFY(!wrongCount.ok());
+        QCOMPARE(wrongCount.error().what, std::string("can.buses"));
+        QCOMPARE(wrongCount.error().why, std::string("the simulated rig got 3 transports for 2 buses"));
+        // The right number of transports builds the rig.
+        NS_VERIFY_OK(sim::SimRig::create(ns::test::defaultRigConfig(), {a.get(), b.get()}, o));
+
+        // Legs too short for the home pose (d = plate_distance_nominal_mm, no tilt): the slave section's
+        // reader refuses it before the rig's own home check ("slave", defensive) is reached.
+        Json shortLegs = ns::test::defaultRigConfig();
+        shortLegs["slave"]["leg_max_mm"] = 81;
+        for (bool external : {false, true}) {
+            Result<std::unique_ptr<sim::SimRig>> home = Error{"not", "run"};
+            try {
+                home = external ? sim::SimRig::create(shortLegs, {a.get(), b.get()}, o)
+                                : sim::SimRig::create(shortLegs, o);
+            } catch (...) {
+                QFAIL("SimRig::create threw");
+            }
+            QVERIFY(!home.ok());
+            QVERIFY2(home.error().what == "slave.leg_max_mm", home.error().message().c_str());
+            QVERIFY2(home.error().why.find("at the nominal home pose") != std::string::npos &&
+                         home.error().why.find("home is unreachable") != std::string::npos,
+                     home.error().message().c_str());
+        }
+
+        // A section reader's ConfigError (an unknown node kind) ends as the Error, field and reason.
+        Json badNode = ns::test::defaultRigConfig();
+        badNode["can"]["nodes"][3]["kind"] = "stepper";
+        Result<std::unique_ptr<sim::SimRig>> node = Error{"not", "run"};
+        try {
+            node = sim::SimRig::create(badNode, o);
+        } catch (...) {
+            QFAIL("SimRig::create threw");
+        }
+        QVERIFY(!node.ok());
+        QVERIFY2(node.error().what.rfind("can.nodes[3]", 0) == 0, node.error().message().c_str());
+        QVERIFY2(!node.error().why.empty(), node.error().message().c_str());
     }
 
     void operatorScriptsInterpolate()

@@ -10,6 +10,7 @@
 #include "core/kinematics/rotations.hpp"
 #include "hardware/sim/sim_stack.hpp"
 #include "support/test_support.hpp"
+#include "support/verify_ok.hpp"
 #include "ui/engineer_pin.hpp"
 
 #include <QApplication>
@@ -75,7 +76,8 @@ ControlSnapshot runAtHome(const Json& consoleConfig, const Json& rigConfig, doub
     sim::SimStackOptions so;
     so.rigConfig = rigConfig;
     so.realTimeScheduling = false;
-    sim::SimStack stack(consoleConfig, so);
+    const auto stackOwner = ns::test::valueOf(sim::SimStack::create(consoleConfig, so));
+    sim::SimStack& stack = *stackOwner;
     if (const Status booted = stack.boot(); !booted.ok()) throw std::runtime_error(booted.error().message());
     stack.simRig().virtualOperator().setTargetPose(Vec3::Zero(), stack.simRig().groundTruth().handlePosition);
     stack.setWorldHook([&](double t) {

@@ -272,7 +272,9 @@ private slots:
     void panelOnTheSimulatedRig()
     {
         const Json cfg = config();
-        sim::SimStack stack(cfg); // simulated time: as fast as possible, deterministic
+        const auto stackOwner =
+            ns::test::valueOf(sim::SimStack::create(cfg)); // simulated time: as fast as possible, deterministic
+        sim::SimStack& stack = *stackOwner;
         NS_VERIFY_OK(stack.boot());
         QTemporaryDir dir;
         const QString tracePath = dir.filePath(QStringLiteral("panel.log"));
@@ -400,7 +402,9 @@ private slots:
                  QStringLiteral("/tmp/x.log"));
         QCOMPARE(absoluteTracePath(QStringLiteral("  "), QStringLiteral("/data/s")), QString());
 
-        sim::SimStack stack(config());
+        const auto stackOwner = ns::test::valueOf(sim::SimStack::create(config()));
+
+        sim::SimStack& stack = *stackOwner;
         NS_VERIFY_OK(stack.boot());
         DiagnosticsPanel panel;
         panel.resize(420, 500);
@@ -463,7 +467,8 @@ private slots:
 
     void traceRefusesAFileItCannotCreate()
     {
-        sim::SimStack stack(config());
+        const auto stackOwner = ns::test::valueOf(sim::SimStack::create(config()));
+        sim::SimStack& stack = *stackOwner;
         DiagnosticsPanel panel;
         QVERIFY(!panel.startTrace(QStringLiteral("x.log"))); // no stack attached
         panel.attach(&stack.consoleStack());

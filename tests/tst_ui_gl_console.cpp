@@ -92,7 +92,8 @@ void TestUiGlConsole::procedureThroughTheController()
     const Vec3 target(0.006, -0.004, -0.040);
     sim::SimStackOptions so;
     so.timeMode = LoopTimeMode::RealTime;
-    sim::SimStack stack(config, so);
+    const auto stackOwner = ns::test::valueOf(sim::SimStack::create(config, so));
+    sim::SimStack& stack = *stackOwner;
     NS_VERIFY_OK(stack.boot());
     const double handle0 = stack.simRig().groundTruth().handlePosition;
     stack.start();
@@ -259,7 +260,7 @@ struct RealConsole {
                                                     phantomTarget.z() * 1e3};
         sim::SimStackOptions so;
         so.timeMode = LoopTimeMode::RealTime;
-        stack = std::make_unique<sim::SimStack>(config, so);
+        stack = ns::test::valueOf(sim::SimStack::create(config, so));
         if (const ns::Status booted = stack->boot(); !booted.ok()) qFatal("boot: %s", booted.error().message().c_str());
         handle0 = stack->simRig().groundTruth().handlePosition;
         stack->start();

@@ -65,7 +65,8 @@ void TestUiGlWatchdog::lateCycleBeyondTheLimitFaultsBelowItDoesNot()
     config["safety"]["loop_watchdog_ms"] = 30;
     sim::SimStackOptions so;
     so.timeMode = LoopTimeMode::RealTime;
-    sim::SimStack stack(config, so);
+    const auto stackOwner = ns::test::valueOf(sim::SimStack::create(config, so));
+    sim::SimStack& stack = *stackOwner;
     NS_VERIFY_OK(stack.boot());
     // The stalls, on the loop thread: sleep in the world hook (the cycle's work takes that long,
     // the next cycle comes that late). Session times of the stalled cycles are kept for the checks.

@@ -1,6 +1,7 @@
 #pragma once
 // Shared plumbing of the batch subcommands: options, the rig configuration, numeric input lines.
 #include "app/cli/command.hpp"
+#include "core/config/config_error.hpp"
 #include "core/config/json_reader.hpp"
 #include "core/text/number_text.hpp"
 #include "core/text/result.hpp"
@@ -55,6 +56,13 @@ template <class T> T valueOrRefuse(Result<T> r)
 {
     if (!r) throw InputRefused(r.error());
     return std::move(r).value();
+}
+
+/// A configuration section read by its reader (SlaveGeometry::fromJson, ...): the value, or
+/// InputRefused with the field and the reason (configResult, core/config/config_error.hpp).
+template <class F> auto sectionOrRefuse(F&& read)
+{
+    return valueOrRefuse(configResult(std::forward<F>(read)));
 }
 
 /// A numeric input line: blank/comma-separated, "10,5" (a comma between digits) refused. Empty lines and lines starting

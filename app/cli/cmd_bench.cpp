@@ -64,7 +64,8 @@ int runBenchLoop(CommandContext& ctx)
     so.timeMode = LoopTimeMode::RealTime;
     so.speed = number(o, "--speed", 1, 0.1, 4);
     so.spinMargin = o.has("--spin-margin-us") ? number(o, "--spin-margin-us", 0, 0, 2000) * 1e-6 : -1;
-    sim::SimStack stack(config, so);
+    const std::unique_ptr<sim::SimStack> made = valueOrRefuse(sim::SimStack::create(config, so));
+    sim::SimStack& stack = *made;
     if (const Status booted = stack.boot(); !booted.ok()) {
         ctx.err << "needlesteer bench-loop: " << booted.error().message() << "\n";
         return kExitRefused;
@@ -200,7 +201,9 @@ Result<IgtlPhase> runIgtlPhase(const Json& config, const BenchIgtlOptions& b, in
 {
     sim::SimStackOptions so;
     so.timeMode = LoopTimeMode::RealTime;
-    sim::SimStack stack(config, so);
+    Result<std::unique_ptr<sim::SimStack>> made = sim::SimStack::create(config, so);
+    if (!made) return made.error();
+    sim::SimStack& stack = **made;
     if (const Status booted = stack.boot(); !booted.ok()) return booted.error();
     engagedOperator(stack);
     igtl::SnapshotFeed feed;

@@ -169,7 +169,8 @@ int runInProcess(CommandContext& ctx, const Json& config, double duration, std::
     sim::SimRigOptions so;
     so.clock = clock;
     so.seed = seed;
-    sim::SimRig simRig(config, so);
+    const std::unique_ptr<sim::SimRig> made = valueOrRefuse(sim::SimRig::create(config, so));
+    sim::SimRig& simRig = *made;
     resolveFaults(simRig, faults);
     auto endpoints = simRig.connectConsole();
     std::vector<can::CanTransport*> transports;
@@ -250,8 +251,10 @@ struct LoopbackBuses {
             for (std::size_t i = 0; i < transports.size(); ++i) {
                 can::TracingOptions to;
                 to.interface = layout.buses[i].interface;
-                traces.push_back(std::make_unique<can::TracingTransport>(
-                    *transports[i], sim::tracePathFor(*path, layout.buses[i].name, i), to));
+                auto trace = std::make_unique<can::TracingTransport>(*transports[i], to);
+                if (Status armed = trace->arm(sim::tracePathFor(*path, layout.buses[i].name, i)); !armed.ok())
+                    return armed;
+                traces.push_back(std::move(trace));
                 transports[i] = traces.back().get();
             }
         }
@@ -343,7 +346,7 @@ int runRigSim(CommandContext& ctx)
     }
 
     // Separate process: the nodes on loopback buses named after the configured interfaces.
-    const rig::RigLayout layout = rig::RigLayout::fromJson(config);
+    const rig::RigLayout layout = sectionOrRefuse([&] { return rig::RigLayout::fromJson(config); });
     LoopbackBuses buses;
     if (const Status opened = buses.open(layout, o); !opened.ok()) {
         ctx.err << "needlesteer rig-sim: " << opened.error().message() << "\n";
@@ -352,7 +355,8 @@ int runRigSim(CommandContext& ctx)
     sim::SimRigOptions so;
     so.seed = seed;
     so.clock = std::make_shared<can::MonotonicClock>();
-    sim::SimRig simRig(config, buses.transports, so);
+    const std::unique_ptr<sim::SimRig> made = valueOrRefuse(sim::SimRig::create(config, buses.transports, so));
+    sim::SimRig& simRig = *made;
     resolveFaults(simRig, faults);
     ctx.out << Json{{"event", "ready"},
                     {"buses", buses.names},
@@ -376,7 +380,7 @@ int runRigCheck(CommandContext& ctx)
     if (!o.positional.empty()) throw UsageError("unexpected argument '" + o.positional.front() + "'");
     const Json config = valueOrRefuse(loadConfigJson(o));
     const double hold = parseSeconds(o, "--hold", 0.2);
-    const rig::RigLayout layout = rig::RigLayout::fromJson(config);
+    const rig::RigLayout layout = sectionOrRefuse([&] { return rig::RigLayout::fromJson(config); });
     can::LoopbackOptions lo;
     if (const auto dir = o.value("--bus-dir")) lo.directory = *dir;
     std::vector<std::unique_ptr<can::LoopbackTransport>> buses;

@@ -35,7 +35,7 @@ std::vector<Injection> parseInjections(const Options& o, const Json& config)
             inj.stallMs = numberIn("--inject", value, "the stall (ms)", ts.spec.substr(11), 0, 5000);
             if (inj.stallMs <= 0) throw UsageError("--inject " + value + ": the stall must be longer than 0 ms");
         } else {
-            if (!probe) probe = std::make_unique<sim::SimRig>(config);
+            if (!probe) probe = valueOrRefuse(sim::SimRig::create(config));
             Result<sim::SimFault> f = probe->parseFault(ts.spec);
             if (!f.ok()) throw UsageError("--inject: " + f.error().message());
             inj.fault = std::move(*f);
@@ -52,7 +52,7 @@ std::unique_ptr<scenario::Scenario> scenarioNamed(const Options& o)
         throw UsageError("expected one scenario name: insertion, rcm-steering, target-tracking, image-guided");
     try {
         return scenario::makeScenario(o.positional[0]);
-    } catch (const scenario::ScenarioError& e) {
+    } catch (const scenario::ScenarioError& e) { // the scenario library's unknown name: a usage error here
         throw UsageError(e.what());
     }
 }
@@ -216,13 +216,14 @@ int runScenario(CommandContext& ctx)
     const sim::SimStackOptions so = stackOptions(o);
     try {
         sc->configure(handOptions(o), config);
-    } catch (const scenario::PlanRefused& e) {
+    } catch (const scenario::PlanRefused& e) { // the image-guided plan refused by the plan check: exit 1
         ctx.err << "needlesteer scenario: " << e.what() << "\n";
         return kExitRefused;
     }
     // Parsed once, before the run: the world hook applies the values at their time.
     std::vector<Injection> injections = parseInjections(o, config);
-    sim::SimStack stack(config, so);
+    const std::unique_ptr<sim::SimStack> made = valueOrRefuse(sim::SimStack::create(config, so));
+    sim::SimStack& stack = *made;
     if (const Status booted = stack.boot(); !booted.ok()) {
         ctx.err << "needlesteer scenario: " << booted.error().message() << "\n";
         return kExitRefused;

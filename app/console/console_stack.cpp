@@ -4,6 +4,7 @@
 #include "app/console/guidance.hpp"
 #include "app/console/igtl_link.hpp"
 #include "app/console/plan_review.hpp"
+#include "core/config/config_error.hpp"
 #include "hardware/can/loopback_transport.hpp"
 #include "hardware/can/socketcan_transport.hpp"
 #include "hardware/rig/rig_stack.hpp"
@@ -142,15 +143,13 @@ void ConsoleStack::startIgtl(const ControlLoop& loop, const ControlCycleConfig& 
 
 Status ConsoleStack::startSimulated(const Json& config)
 {
-    try {
-        sim::SimStackOptions so;
-        so.timeMode = options_.timeMode;
-        so.realTimeScheduling = options_.realTimeScheduling;
-        so.tracePath = options_.tracePath;
-        sim_ = std::make_unique<sim::SimStack>(config, so);
-    } catch (const std::exception& e) {
-        return Error{{}, e.what()};
-    }
+    sim::SimStackOptions so;
+    so.timeMode = options_.timeMode;
+    so.realTimeScheduling = options_.realTimeScheduling;
+    so.tracePath = options_.tracePath;
+    Result<std::unique_ptr<sim::SimStack>> made = sim::SimStack::create(config, so);
+    if (!made) return made.error();
+    sim_ = std::move(*made);
     if (Status booted = sim_->boot(); !booted.ok()) {
         sim_.reset();
         return booted;
@@ -163,12 +162,9 @@ Status ConsoleStack::startSimulated(const Json& config)
 Status ConsoleStack::startHardware(const Json& config)
 {
     auto hw = std::make_unique<Hardware>();
-    rig::RigLayout layout;
-    try {
-        layout = rig::RigLayout::fromJson(config);
-    } catch (const std::exception& e) {
-        return Error{{}, e.what()};
-    }
+    Result<rig::RigLayout> parsed = configResult([&] { return rig::RigLayout::fromJson(config); });
+    if (!parsed) return parsed.error();
+    const rig::RigLayout& layout = *parsed;
     const bool loopback = options_.canInterfaces.size() == 1 && options_.canInterfaces.front() == "loopback";
     if (!loopback && options_.canInterfaces.size() != layout.buses.size()) {
         return Error{{}, busCountMismatch(options_.canInterfaces.size(), layout)};
@@ -183,15 +179,13 @@ Status ConsoleStack::startHardware(const Json& config)
         transports.push_back(hw->transports.back().get());
         backend += (i ? ", " : "") + b.name + " on " + hw->transports.back()->name();
     }
-    try {
-        rig::RigStackOptions ro;
-        ro.timeMode = options_.timeMode;
-        ro.realTimeScheduling = options_.realTimeScheduling;
-        ro.tracePath = options_.tracePath;
-        hw->stack = std::make_unique<rig::RigStack>(config, layout, transports, hw->clock, ro);
-    } catch (const std::exception& e) {
-        return Error{{}, e.what()};
-    }
+    rig::RigStackOptions ro;
+    ro.timeMode = options_.timeMode;
+    ro.realTimeScheduling = options_.realTimeScheduling;
+    ro.tracePath = options_.tracePath;
+    Result<std::unique_ptr<rig::RigStack>> stack = rig::RigStack::create(config, layout, transports, hw->clock, ro);
+    if (!stack) return stack.error();
+    hw->stack = std::move(*stack);
     if (Status booted = hw->stack->boot(); !booted.ok()) return booted;
     hw_ = std::move(hw);
     startLoop(*hw_->stack, config, backend + ")");

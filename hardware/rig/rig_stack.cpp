@@ -1,6 +1,10 @@
 #include "hardware/rig/rig_stack.hpp"
 
+#include "core/config/config_error.hpp"
+#include "core/text/number_text.hpp"
+
 #include <algorithm>
+#include <cmath>
 
 namespace ns::rig {
 
@@ -14,7 +18,52 @@ std::string tracePathFor(const std::string& path, const std::string& bus, std::s
     return path.substr(0, dot) + "." + bus + path.substr(dot);
 }
 
-RigStack::RigStack(const Json& config, RigLayout layout, std::vector<can::CanTransport*> transports,
+namespace {
+
+/// The loop's thread options: the configured loop, the options' time mode, speed, spin margin
+/// and scheduling; an Error when they are outside what PeriodicThread runs.
+Result<PeriodicThreadOptions> loopOptions(const ControlCycleConfig& cycle, const RigStackOptions& options)
+{
+    PeriodicThreadOptions po = cycle.control.loop.threadOptions();
+    po.timeMode = options.timeMode;
+    if (options.timeMode == LoopTimeMode::RealTime)
+        po.rateHz = std::min(PeriodicThreadOptions::kMaxRateHz, po.rateHz * options.speed);
+    if (options.spinMargin >= 0) po.spinMargin = options.spinMargin;
+    if (!options.realTimeScheduling) {
+        po.realTime.schedFifo = false;
+        po.realTime.lockMemory = false;
+    }
+    if (!(std::isfinite(po.rateHz) && po.rateHz > 0)) {
+        return Error{"speed", "the loop rate " + formatDecimal(po.rateHz) + " Hz (speed " +
+                                  formatDecimal(options.speed) + ") is out of range (0, 4000] Hz"};
+    }
+    if (!(std::isfinite(po.spinMargin) && po.spinMargin >= 0 && po.spinMargin < po.period())) {
+        return Error{"spin margin", formatDecimal(po.spinMargin * 1e6) + " us is out of range [0, " +
+                                        formatDecimal(po.period() * 1e6) + ") us (the loop's period)"};
+    }
+    return po;
+}
+
+} // namespace
+
+Result<std::unique_ptr<RigStack>> RigStack::create(const Json& config, RigLayout layout,
+                                                   std::vector<can::CanTransport*> transports,
+                                                   const can::BusClock& clock, RigStackOptions options)
+{
+    const Result<ControlCycleConfig> cycle = configResult([&] { return controlCycleConfigFromJson(config); });
+    if (!cycle) return cycle.error();
+    const Result<PeriodicThreadOptions> loop = loopOptions(*cycle, options);
+    if (!loop) return loop.error();
+    const std::string tracePath = options.tracePath;
+    std::unique_ptr<RigStack> stack(
+        new RigStack(*cycle, std::move(layout), std::move(transports), clock, std::move(options)));
+    if (!tracePath.empty())
+        if (Status armed = stack->startTrace(tracePath); !armed.ok()) return armed.error();
+    stack->makeLoop(*loop);
+    return stack;
+}
+
+RigStack::RigStack(const ControlCycleConfig& cycle, RigLayout layout, std::vector<can::CanTransport*> transports,
                    const can::BusClock& clock, RigStackOptions options)
     : options_(std::move(options)), monitorRing_(std::make_unique<can::FrameMonitorRing>())
 {
@@ -39,20 +88,11 @@ RigStack::RigStack(const Json& config, RigLayout layout, std::vector<can::CanTra
     }
     rig_ = std::make_unique<CanopenRig>(std::move(layout), chain, clock, options_.rig);
     rig_->setMonitors(monitors);
-    if (!options_.tracePath.empty())
-        if (const Status armed = startTrace(options_.tracePath); !armed.ok())
-            throw std::runtime_error(armed.error().message());
-    cycle_ = std::make_unique<ControlCycle>(controlCycleConfigFromJson(config));
+    cycle_ = std::make_unique<ControlCycle>(cycle);
+}
 
-    PeriodicThreadOptions po = cycle_->config().control.loop.threadOptions();
-    po.timeMode = options_.timeMode;
-    if (options_.timeMode == LoopTimeMode::RealTime)
-        po.rateHz = std::min(PeriodicThreadOptions::kMaxRateHz, po.rateHz * options_.speed);
-    if (options_.spinMargin >= 0) po.spinMargin = options_.spinMargin;
-    if (!options_.realTimeScheduling) {
-        po.realTime.schedFifo = false;
-        po.realTime.lockMemory = false;
-    }
+void RigStack::makeLoop(PeriodicThreadOptions po)
+{
     // On real buses the drives quick-stop when the console's heartbeat pauses for 3 of its
     // periods (30 ms by default); locking a GUI process's memory takes longer than that, so it is
     // done here, before the boot, rather than by the loop's thread between the boot and its first

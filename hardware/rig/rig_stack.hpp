@@ -6,6 +6,7 @@
 // endpoints; the console's hardware backend over SocketCAN or loopback transports.
 #include "core/control/control_cycle.hpp"
 #include "core/rt/control_loop.hpp"
+#include "core/text/result.hpp"
 #include "hardware/can/monitor_transport.hpp"
 #include "hardware/can/tracing_transport.hpp"
 #include "hardware/rig/canopen_rig.hpp"
@@ -46,10 +47,13 @@ struct TraceStatus {
 class RigStack {
 public:
     /// transports[i] is the bus of layout.buses[i] (not owned; must outlive the stack); clock is
-    /// their time base. Throws ConfigError for a bad configuration, std::runtime_error when the
-    /// trace file cannot be created.
-    RigStack(const Json& config, RigLayout layout, std::vector<can::CanTransport*> transports,
-             const can::BusClock& clock, RigStackOptions options = {});
+    /// their time base. An Error{field, reason} for a bad configuration (the control cycle's
+    /// sections), the trace's Error naming the file when it cannot be created, an Error "speed" /
+    /// "spin margin" when the options make a loop rate outside (0, 4000] Hz or a spin margin
+    /// outside [0, period).
+    static Result<std::unique_ptr<RigStack>> create(const Json& config, RigLayout layout,
+                                                    std::vector<can::CanTransport*> transports,
+                                                    const can::BusClock& clock, RigStackOptions options = {});
     ~RigStack();
     RigStack(const RigStack&) = delete;
     RigStack& operator=(const RigStack&) = delete;
@@ -77,6 +81,12 @@ public:
     std::vector<can::MonitorTransport*> monitors() const;
 
 private:
+    /// From validated parts (create): the chains, the rig and the cycle; makeLoop() after the
+    /// trace is armed (memory locked, the loop made with checked options).
+    RigStack(const ControlCycleConfig& cycle, RigLayout layout, std::vector<can::CanTransport*> transports,
+             const can::BusClock& clock, RigStackOptions options);
+    void makeLoop(PeriodicThreadOptions po);
+
     RigStackOptions options_;
     std::unique_ptr<can::FrameMonitorRing> monitorRing_;
     std::vector<std::unique_ptr<can::MonitorTransport>> monitors_;

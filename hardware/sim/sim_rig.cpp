@@ -1,5 +1,6 @@
 #include "hardware/sim/sim_rig.hpp"
 
+#include "core/config/config_error.hpp"
 #include "core/text/number_text.hpp"
 
 #include <algorithm>
@@ -44,17 +45,31 @@ SimRig::SimRig(const Json& config, SimRigOptions options) : options_(std::move(o
     build(config);
 }
 
-SimRig::SimRig(const Json& config, std::vector<can::CanTransport*> buses, SimRigOptions options)
-    : options_(std::move(options))
+SimRig::SimRig(const Json& config, rig::RigLayout layout, std::vector<can::CanTransport*> buses, SimRigOptions options)
+    : layout_(std::move(layout)), options_(std::move(options))
 {
     clock_ = options_.clock ? options_.clock : std::make_shared<can::MonotonicClock>();
-    layout_ = rig::RigLayout::fromJson(config);
-    if (buses.size() != layout_.buses.size()) {
-        throw ConfigError("can.buses", "the simulated rig got " + std::to_string(buses.size()) + " transports for " +
-                                           std::to_string(layout_.buses.size()) + " buses");
-    }
     transports_ = std::move(buses);
     build(config);
+}
+
+Result<std::unique_ptr<SimRig>> SimRig::create(const Json& config, SimRigOptions options)
+{
+    return configResult([&] { return std::unique_ptr<SimRig>(new SimRig(config, std::move(options))); });
+}
+
+Result<std::unique_ptr<SimRig>> SimRig::create(const Json& config, std::vector<can::CanTransport*> buses,
+                                               SimRigOptions options)
+{
+    Result<rig::RigLayout> layout = configResult([&] { return rig::RigLayout::fromJson(config); });
+    if (!layout) return layout.error();
+    if (buses.size() != layout->buses.size()) {
+        return Error{"can.buses", "the simulated rig got " + std::to_string(buses.size()) + " transports for " +
+                                      std::to_string(layout->buses.size()) + " buses"};
+    }
+    return configResult([&] {
+        return std::unique_ptr<SimRig>(new SimRig(config, std::move(*layout), std::move(buses), std::move(options)));
+    });
 }
 
 SimRig::~SimRig() = default;

@@ -81,11 +81,16 @@ struct SimGroundTruth {
 
 class SimRig {
 public:
-    /// In-process rig on new virtual buses. Throws ConfigError for a bad configuration.
-    explicit SimRig(const Json& config, SimRigOptions options = {});
-    /// Rig on external transports, one per configured bus in order (not owned).
-    SimRig(const Json& config, std::vector<can::CanTransport*> buses, SimRigOptions options = {});
+    /// In-process rig on new virtual buses, or an Error{field, reason} for a bad configuration
+    /// (e.g. {"slave", "the home pose is not reachable: ..."}).
+    static Result<std::unique_ptr<SimRig>> create(const Json& config, SimRigOptions options = {});
+    /// Rig on external transports, one per configured bus in order (not owned); an Error
+    /// {"can.buses", "the simulated rig got N transports for M buses"} when they do not match.
+    static Result<std::unique_ptr<SimRig>> create(const Json& config, std::vector<can::CanTransport*> buses,
+                                                  SimRigOptions options = {});
     ~SimRig();
+    SimRig(const SimRig&) = delete;
+    SimRig& operator=(const SimRig&) = delete;
 
     /// Console endpoints, one per bus in configuration order (in-process rig only).
     std::vector<std::unique_ptr<can::VirtualEndpoint>> connectConsole(const std::string& name = "console");
@@ -128,6 +133,9 @@ public:
     void clearFaults();
 
 private:
+    // Throw ConfigError for a bad configuration (the section readers'); create() converts it.
+    SimRig(const Json& config, SimRigOptions options);
+    SimRig(const Json& config, rig::RigLayout layout, std::vector<can::CanTransport*> buses, SimRigOptions options);
     void build(const Json& config);
     void updatePhysics(double dt);
     int findNode(const std::string& token) const;

@@ -36,9 +36,12 @@ using rig::tracePathFor;
 
 class SimStack {
 public:
-    /// Builds everything from the configuration; throws ConfigError for a bad one.
-    SimStack(const Json& config, SimStackOptions options = {});
+    /// Builds everything from the configuration, or the Error of SimRig::create /
+    /// rig::RigStack::create (a bad configuration's field and reason, a trace file, the options).
+    static Result<std::unique_ptr<SimStack>> create(const Json& config, SimStackOptions options = {});
     ~SimStack();
+    SimStack(const SimStack&) = delete;
+    SimStack& operator=(const SimStack&) = delete;
 
     /// Boots the rig over CANopen (NMT, SDO, start, SYNC) and enables the drives, or an Error
     /// "boot failed" with the reason.
@@ -65,6 +68,8 @@ public:
     void advanceWorld();
 
 private:
+    SimStack(const Json& config, SimStackOptions options); ///< empty: create() builds the parts
+
     Json config_;
     SimStackOptions options_;
     double period_ = 1e-3;

@@ -48,7 +48,9 @@ const Traces& traces()
         so.tracePath = (dir / "T.log").string();
         so.realTimeScheduling = false;
         {
-            sim::SimStack stack(r.config, so);
+            auto made = sim::SimStack::create(r.config, so);
+            if (!made) std::abort();
+            sim::SimStack& stack = **made;
             if (!stack.boot()) std::abort();
             const double h0 = stack.simRig().groundTruth().handlePosition;
             int phase = 0;

@@ -7,6 +7,7 @@
 #include "hardware/sim/sim_rig.hpp"
 
 #include <benchmark/benchmark.h>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -121,7 +122,9 @@ struct Bench {
     {
         sim::SimRigOptions o;
         o.clock = clock;
-        sim = std::make_unique<sim::SimRig>(defaultConfig(), o);
+        auto made = sim::SimRig::create(defaultConfig(), o);
+        if (!made) std::abort();
+        sim = std::move(*made);
         eps = sim->connectConsole();
         rig::CanopenRigOptions ro;
         ro.idle = [this] { advance(); };

@@ -5,6 +5,7 @@
 #include "hardware/rig/canopen_rig.hpp"
 #include "hardware/sim/sim_rig.hpp"
 #include "support/test_support.hpp"
+#include "support/verify_ok.hpp"
 
 #include <cmath>
 #include <functional>
@@ -35,7 +36,7 @@ struct RigHarness {
         so.clock = clock;
         so.modelBitTiming = bitTiming;
         so.seed = seed;
-        sim = std::make_unique<sim::SimRig>(config, so);
+        sim = ns::test::valueOf(sim::SimRig::create(config, so));
         endpoints = sim->connectConsole();
         std::vector<can::CanTransport*> t;
         for (auto& e : endpoints)

@@ -31,7 +31,12 @@ const char* kInterfaces[2] = {"vcan0", "vcan3"};
 {
     can::SocketCanTransport master, slave;
     if (!master.open(kInterfaces[0], {true}).ok() || !slave.open(kInterfaces[1], {true}).ok()) _exit(3);
-    sim::SimRig rig(config, {&master, &slave});
+    auto made = sim::SimRig::create(config, {&master, &slave});
+    if (!made) {
+        std::printf("FAIL simulated rig: %s\n", made.error().message().c_str());
+        _exit(4);
+    }
+    sim::SimRig& rig = **made;
     const auto period = std::chrono::duration<double>(rig.layout().period);
     auto next = std::chrono::steady_clock::now();
     for (;;) {
