@@ -207,7 +207,7 @@ int forEachLine(CommandContext& ctx, const std::string& command,
         ++lineNo;
         try {
             handler(line, lineNo, out);
-        } catch (const UsageError& e) {
+        } catch (const UsageError& e) { // a malformed input line: named with its number, the batch stops
             ctx.out.flush();
             ctx.err << "needlesteer " << command << ": line " << lineNo << ": " << e.what() << "\n";
             return kExitUsage;

@@ -47,7 +47,7 @@ long long parsePeriodUs(const std::string& text)
     long long v = 0;
     try {
         v = std::stoll(text, &pos, 10);
-    } catch (...) {
+    } catch (...) { // std::stoll's invalid_argument / out_of_range: refused below as any bad period
         pos = 0;
     }
     if (pos == 0 || pos != text.size() || v < 100 || v > 100000) {

@@ -189,7 +189,8 @@ int runPhantomImage(CommandContext& ctx)
     const std::string format = o.value("--format").value_or("nrrd");
     if (format != "nrrd" && format != "dicom") throw UsageError("--format: '" + format + "' is neither nrrd nor dicom");
     const Json config = valueOrRefuse(loadConfigJson(o));
-    const sim::PhantomParams phantom = sim::PhantomParams::fromJson(JsonReader(config, "").object("phantom"));
+    const sim::PhantomParams phantom =
+        sectionOrRefuse([&] { return sim::PhantomParams::fromJson(JsonReader(config, "").object("phantom")); });
     if (phantom.features.beadCount == 0) {
         ctx.err << "needlesteer phantom-image: the configuration's phantom has no fiducial beads "
                    "(phantom.beads)\n";

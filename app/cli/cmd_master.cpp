@@ -13,7 +13,7 @@ MasterGeometry loadMasterGeometry(const Options& options)
 {
     const Json config = valueOrRefuse(loadConfigJson(options));
     const JsonReader root(config, "");
-    return MasterGeometry::fromJson(root.object("master"));
+    return sectionOrRefuse([&] { return MasterGeometry::fromJson(root.object("master")); });
 }
 
 void refusePositional(const Options& options)

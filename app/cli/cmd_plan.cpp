@@ -49,7 +49,7 @@ std::optional<Eigen::Vector3d> pointOption(const Options& o, const std::string& 
         const auto v = parseNumberLine(*text, {"X", "Y", "Z"});
         if (!v || v->size() != 3) throw UsageError("expected three numbers (X Y Z)");
         return Eigen::Vector3d((*v)[0], (*v)[1], (*v)[2]) * scale;
-    } catch (const UsageError& e) {
+    } catch (const UsageError& e) { // the number line's error, prefixed with the option's name
         throw UsageError(name + ": " + e.what());
     }
 }
@@ -131,8 +131,9 @@ int runPlan(CommandContext& ctx)
         return kExitRefused;
     }
     const Json config = valueOrRefuse(loadConfigJson(o));
-    const SlaveGeometry slave = SlaveGeometry::fromJson(JsonReader(config, "").object("slave"));
-    const ProcedureConfig procedure = ControlConfig::fromJson(config).procedure.steps;
+    const SlaveGeometry slave =
+        sectionOrRefuse([&] { return SlaveGeometry::fromJson(JsonReader(config, "").object("slave")); });
+    const ProcedureConfig procedure = sectionOrRefuse([&] { return ControlConfig::fromJson(config).procedure.steps; });
 
     const auto ijk = pointOption(o, "--target-ijk", 1);
     const Eigen::Vector3d targetLps = ijk ? volume->ijkToLps(*ijk) : *pointOption(o, "--target-lps", 1e-3);

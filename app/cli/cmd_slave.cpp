@@ -15,7 +15,7 @@ SlaveGeometry loadSlaveGeometry(const Options& options)
 {
     const Json root = valueOrRefuse(loadConfigJson(options));
     const JsonReader reader(root, "");
-    return SlaveGeometry::fromJson(reader.object("slave"));
+    return sectionOrRefuse([&] { return SlaveGeometry::fromJson(reader.object("slave")); });
 }
 
 void checkAngle(const std::vector<double>& v, std::size_t i, const std::string& name)

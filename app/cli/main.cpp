@@ -59,6 +59,8 @@ int main(int argc, char** argv)
     try {
         return it->run(ctx);
     } catch (const std::exception& e) {
+        // The commands' way out (UsageError; InputRefused: an ns::Error, cli_common.hpp) and the
+        // rest (the scenario library's refusals, no memory): named with the command, not a crash.
         std::cerr << "needlesteer " << it->name << ": " << e.what() << "\n";
         return ns::cli::kExitUsage;
     }

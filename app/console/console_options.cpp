@@ -165,7 +165,7 @@ ConsoleOptionsResult parseConsoleOptions(const QStringList& arguments)
     }
     try {
         r.options = read(parser);
-    } catch (const BadValue& e) {
+    } catch (const BadValue& e) { // an option's value refused by read(): the message and exit code 2
         r.error = e.what();
         r.exitCode = 2;
     }

@@ -1,5 +1,6 @@
 #include "app/console/session_recording.hpp"
 
+#include "core/config/config_error.hpp"
 #include "core/config/control_config.hpp"
 #include "core/session/session_notes.hpp"
 
@@ -49,11 +50,9 @@ SessionRecording::SessionRecording(ControlLoop& loop, const Json& config, Sessio
     : loop_(loop), config_(config), options_(std::move(options)), notes_(options_.operatorNotes),
       loopSamples_(loop.samples()), loopEvents_(loop.events())
 {
-    try {
-        targetTolerance_ = ControlConfig::fromJson(config_).procedure.steps.targetTolerance;
-    } catch (const std::exception&) {
-        // The stack validated the configuration already; keep the procedure's default.
-    }
+    // The stack validated the configuration already; else the procedure's default stays.
+    if (const Result<ControlConfig> control = configResult([&] { return ControlConfig::fromJson(config_); }); control)
+        targetTolerance_ = control->procedure.steps.targetTolerance;
 }
 
 SessionRecording::~SessionRecording()
@@ -79,10 +78,8 @@ bool SessionRecording::start()
     ro.configJson = config_.dump(2);
     ro.operatorNotes = notes_;
     ro.maxPageCount = options_.maxPageCount;
-    try {
-        ro.nominalRateHz = ControlConfig::fromJson(config_).loop.rateHz;
-    } catch (const std::exception&) {
-    }
+    if (const Result<ControlConfig> control = configResult([&] { return ControlConfig::fromJson(config_); }); control)
+        ro.nominalRateHz = control->loop.rateHz;
     displaySampleRing_ = std::make_unique<DisplaySampleRing>();
     displayEventRing_ = std::make_unique<DisplayEventRing>();
     displaySamples_ = std::make_unique<RingSampleSource<DisplaySampleRing>>(*displaySampleRing_);

@@ -11,6 +11,7 @@
 #include "app/window/replay_controller.hpp"
 #include "app/window/replay_panel.hpp"
 #include "app/window/scripted_operator.hpp"
+#include "core/config/config_error.hpp"
 #include "core/config/config_file.hpp"
 #include "core/config/config_paths.hpp"
 #include "core/config/control_config.hpp"
@@ -140,7 +141,7 @@ int ConsoleApplication::loadConfiguration()
                          options_.script.c_str(), config_["phantom"]["target"]["centre_mm"].dump().c_str(),
                          was.dump().c_str());
         }
-    } catch (const std::exception& e) {
+    } catch (const std::exception& e) { // the scenario library's refusals (ScenarioError, PlanRefused, ConfigError)
         std::fprintf(stderr, "needlesteer-console: %s\n", e.what());
         return 2;
     }
@@ -240,11 +241,9 @@ void ConsoleApplication::enterReplay(std::unique_ptr<ReplayController> next)
                      [images, replay] { images->setSlaveState(replay->viewState().slave); });
     images->setPhantom(nullptr); // a stored configuration without a usable phantom: no Phantom CT
     if (const Result<Json> stored = parseJsonText(replay->reader().configJson(), options_.replayFile); stored) {
-        try {
-            const sim::PhantomParams phantom = sim::PhantomParams::fromJson(JsonReader(*stored, "").object("phantom"));
-            images->setPhantom(&phantom);
-        } catch (const std::exception&) {
-        }
+        const Result<sim::PhantomParams> phantom =
+            configResult([&] { return sim::PhantomParams::fromJson(JsonReader(*stored, "").object("phantom")); });
+        if (phantom) images->setPhantom(&*phantom);
     }
     replay_->start();
 }

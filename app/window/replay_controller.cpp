@@ -1,6 +1,7 @@
 #include "app/window/replay_controller.hpp"
 
 #include "app/console/console_controller.hpp"
+#include "core/config/config_error.hpp"
 #include "core/config/control_config.hpp"
 #include "core/config/json_reader.hpp"
 #include "core/kinematics/slave_kinematics.hpp"
@@ -66,10 +67,8 @@ ReplayController::ReplayController(SessionReader reader, QObject* parent)
     if (!reader_->configJson().empty()) {
         // A configuration this version does not read: keep the default limit line.
         if (const Result<Json> stored = parseJsonText(reader_->configJson(), path); stored) {
-            try {
-                forceLimit_ = ControlConfig::fromJson(*stored).safety.forceLimit;
-            } catch (const std::exception&) {
-            }
+            const auto control = configResult([&] { return ControlConfig::fromJson(*stored); });
+            if (control) forceLimit_ = control->safety.forceLimit;
         }
     }
     const SessionInfo& info = reader_->info();

@@ -775,7 +775,7 @@ Status feedTraces(const std::vector<std::string>& tracePaths, TraceRebuilder& re
         if (!merged) return Error{kUnreadableTrace, merged.error().message()};
         rebuilder.finish();
         return checkSyncPeriod(rebuilder.report(), rebuilder.layout());
-    } catch (const TraceContradiction& e) {
+    } catch (const TraceContradiction& e) { // thrown by the rebuilder inside the merge's callback
         return Error{"", e.what()};
     }
 }

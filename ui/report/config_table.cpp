@@ -129,13 +129,9 @@ std::pair<std::string, std::string> splitUnit(const std::string& key)
 std::vector<ConfigRow> configRows(const std::string& configJson)
 {
     std::vector<ConfigRow> rows;
-    OrderedJson doc;
-    try {
-        doc = OrderedJson::parse(configJson);
-    } catch (const std::exception&) {
-        return rows;
-    }
-    if (!doc.is_object()) return rows;
+    // Not JSON: no rows (the non-throwing parse, a discarded value on a syntax error).
+    const OrderedJson doc = OrderedJson::parse(configJson, nullptr, /*allow_exceptions=*/false);
+    if (doc.is_discarded() || !doc.is_object()) return rows;
     for (const auto& item : doc.items()) {
         if (isSecretField(item.key())) continue;
         const OrderedJson& v = item.value();
