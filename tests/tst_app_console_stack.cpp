@@ -60,7 +60,16 @@ class TestConsoleStack : public QObject {
     QTemporaryDir dir_;
 
 private slots:
-    void initTestCase() { config_ = parseJsonText(test::readFile(defaultRigConfigPath()), "default").value(); }
+    void initTestCase()
+    {
+        config_ = parseJsonText(test::readFile(defaultRigConfigPath()), "default").value();
+#if defined(__SANITIZE_THREAD__)
+        // Under ThreadSanitizer an engaged cycle takes longer than 1 ms: at 1 kHz the loop latched
+        // loop-overrun-streak (100 deadline misses in a row, limit 5) once engaged, in CI's tsan
+        // step. This suite is about the stack's composition and its threads, not the rate.
+        config_["loop"]["rate_hz"] = 200;
+#endif
+    }
 
     void theSimulatedStackRunsRecordsAndRefusesARestartWhileEngaged()
     {
