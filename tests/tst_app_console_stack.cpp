@@ -67,7 +67,9 @@ private slots:
         // Under ThreadSanitizer an engaged cycle takes longer than 1 ms: at 1 kHz the loop latched
         // loop-overrun-streak (100 deadline misses in a row, limit 5) once engaged, in CI's tsan
         // step. This suite is about the stack's composition and its threads, not the rate.
-        config_["loop"]["rate_hz"] = 200;
+        // 500 Hz: force.reflection_cutoff_hz (200) stays below half the rate; SYNC at the period.
+        config_["loop"]["rate_hz"] = 500;
+        config_["can"]["period_us"] = 2000;
 #endif
     }
 
