@@ -28,6 +28,11 @@ add_library(needlesteer_kinematics STATIC
   kinematics/slave_kinematics.cpp)
 target_link_libraries(needlesteer_kinematics PUBLIC Eigen3::Eigen)
 needlesteer_layer(needlesteer_kinematics LAYER core.kinematics)
+if(NEEDLESTEER_FUZZ)
+  # The Newton solves are numerics, not a decoder: coverage counters stay, but no comparison
+  # tracing (libFuzzer's trace-cmp callbacks in the solver loop took 35 % of fuzz_batch_lines).
+  target_compile_options(needlesteer_kinematics PRIVATE -fno-sanitize-coverage=trace-cmp)
+endif()
 
 add_library(needlesteer_control STATIC
   control/control_cycle.cpp
