@@ -641,9 +641,15 @@ private slots:
         f.value = kRigReadFailed | kRigWriteFailed;
         QVERIFY(faultReason(f).find("reading and writing") != std::string::npos);
         QVERIFY(faultRemedyText(FaultKind::RigIo).find("CAN interfaces") != std::string::npos);
+        f.kind = FaultKind::LoopWatchdog; // the faults table showed an empty Reason for it
+        f.value = 0.1007;
+        f.threshold = 0.030;
+        QCOMPARE(QString::fromStdString(faultReason(f)),
+                 QStringLiteral("one cycle came 100.7 ms late (watchdog 30.0 ms) (still present)"));
         for (int k = 1; k < static_cast<int>(FaultKind::Count); ++k) {
             f.kind = static_cast<FaultKind>(k);
             const std::string r = faultReason(f);
+            QVERIFY2(!r.empty(), toString(f.kind)); // every kind says what was measured
             QVERIFY2(r.find("value 0") == std::string::npos && r.find("threshold") == std::string::npos, r.c_str());
             QVERIFY2(r.find("seen in") == std::string::npos, r.c_str());
         }

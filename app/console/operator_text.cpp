@@ -363,6 +363,8 @@ std::string faultReason(const ActiveFault& f)
         return format("the sensor's counter stood still for %.0f cycles (limit %.0f)", f.value, f.threshold) + now;
     case FaultKind::LoopOverrun:
         return format("%.0f deadline misses in a row (limit %.0f)", f.value, f.threshold) + now;
+    case FaultKind::LoopWatchdog:
+        return format("one cycle came %.1f ms late (watchdog %.1f ms)", f.value * 1e3, f.threshold * 1e3) + now;
     case FaultKind::FkNotConverged: return std::string("the master's forward kinematics did not converge") + now;
     case FaultKind::FkBranchMismatch: return std::string("the master's kinematics is on the wrong branch") + now;
     case FaultKind::ForceSensorOverload: return std::string("the force sensor reports an overload") + now;
@@ -379,8 +381,10 @@ std::string faultReason(const ActiveFault& f)
     case FaultKind::NeedleHold:
         return format("needle %.2f mm from the critical structure (hold at %.2f mm)", mm(f.value), mm(f.threshold)) +
                now;
-    default: return {};
+    case FaultKind::None:
+    case FaultKind::Count: break; // no enum default: -Wswitch names a kind added without its reason
     }
+    return {};
 }
 
 std::string clearanceText(const OperatorState& snap)
