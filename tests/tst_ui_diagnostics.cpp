@@ -299,7 +299,11 @@ private slots:
         stack.start();
         stack.loop().join();
         const ControlSnapshot snap = stack.loop().snapshot();
-        panel.update(snap);
+        panel.update(snap); // hidden: the ring is drained and the EMCYs kept; the tables wait
+        QCOMPARE(panel.busTable()->rowCount(), 0);
+        QVERIFY(panel.emcyList()->topLevelItemCount() >= 1);
+        panel.show(); // shown: up to date with the latest snapshot at once
+        QCOMPARE(panel.busTable()->rowCount(), 2);
         panel.stopTrace();
 
         // The frame table: SYNC out on both buses at the control rate, heartbeats at 50 Hz.

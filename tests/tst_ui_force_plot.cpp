@@ -270,6 +270,47 @@ private slots:
         QVERIFY2(moving >= 12, qPrintable(QString::number(moving)));
     }
 
+    // Live, the scroll bar follows the data without a repaint at every poll: its range is moved
+    // when the handle would move by half a pixel, and is exact again whenever the view changes.
+    void liveScrollBarMovesOnlyWhenItsHandleWould()
+    {
+        ForcePlot plot;
+        plot.resize(800, 240);
+        plot.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&plot));
+        QScrollBar* bar = plot.timeScrollBar();
+        QSignalSpy ranges(bar, &QScrollBar::rangeChanged);
+        std::vector<ControlSample> chunk(16); // 16 ms of samples per display poll
+        double t = 0;
+        constexpr int kPolls = 60 * 1000 / 16; // a minute
+        for (int k = 0; k < kPolls; ++k) {
+            for (auto& s : chunk) {
+                s.time = t;
+                s.forceFiltered = 0.2;
+                s.needleDepth = 0.01;
+                t += 0.001;
+            }
+            plot.appendSamples(chunk.data(), chunk.size());
+        }
+        QVERIFY(plot.isLive());
+        // Every poll moved the range before (3750 times); the handle's length changes by a pixel
+        // ever more rarely as the session grows (~930 times in this first minute, at 800 px).
+        QVERIFY2(ranges.count() > 5 && ranges.count() < 1200, qPrintable(QString::number(ranges.count())));
+        // Where the handle is drawn is where the exact range would put it, within half a pixel.
+        const double hi = std::round((t - 0.001) * 1e3), lo = bar->minimum(), page = bar->pageStep();
+        const double exactLength = page / (hi - lo + page) * bar->width();
+        const double shownLength = page / (bar->maximum() - lo + page) * bar->width();
+        QVERIFY2(std::abs(exactLength - shownLength) <= 0.5 + 1e-9,
+                 qPrintable(QStringLiteral("handle %1 px, exact %2 px").arg(shownLength).arg(exactLength)));
+        QCOMPARE(bar->value(), bar->maximum());
+        // Scrolling back makes it exact at once.
+        bar->setValue(bar->maximum() - 20000);
+        QVERIFY(!plot.isLive());
+        plot.liveButton()->click();
+        QCOMPARE(bar->maximum(), static_cast<int>(hi));
+        QCOMPARE(bar->value(), bar->maximum());
+    }
+
     void windowIsAdjustable()
     {
         ForcePlot plot;

@@ -42,6 +42,7 @@ add_library(needlesteer_ui STATIC
   slice_view.cpp
   status_panel.cpp
   surface_format.cpp
+  table_columns.cpp
   targeting_view.cpp
   virtual_master_dock.cpp
   volume_outline.cpp

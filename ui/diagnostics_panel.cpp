@@ -458,6 +458,26 @@ void DiagnosticsPanel::update(const ControlSnapshot& s)
             model_->addRecords(drainBuffer_.data(), n);
             if (n < drainBuffer_.size()) break;
         }
+    }
+    updateEmcy(s); // the history keeps every EMCY, shown or not
+    // Hidden (the engineer's dock closed, or behind another tab): the ring is drained and the
+    // EMCYs kept, the tables and texts wait for the panel to be shown (showEvent).
+    latest_ = s;
+    figuresPending_ = !isVisible();
+    if (!figuresPending_) showFigures(s);
+}
+
+void DiagnosticsPanel::showEvent(QShowEvent* event)
+{
+    QWidget::showEvent(event);
+    if (figuresPending_) showFigures(latest_);
+    figuresPending_ = false;
+}
+
+void DiagnosticsPanel::showFigures(const ControlSnapshot& s)
+{
+    if (stack_) {
+        can::FrameMonitorRing& ring = stack_->frameMonitor();
         model_->refresh();
         monitorLabel_->setText(tr("%1 identifiers, %2 frames seen; %3 monitor records lost (ring full)")
                                    .arg(model_->rowCount())
@@ -468,7 +488,6 @@ void DiagnosticsPanel::update(const ControlSnapshot& s)
     }
     updateBuses(s);
     updateNodes(s);
-    updateEmcy(s);
     histogram_->setBins(s.loop.periodErrorBins, s.loop.computeTimeBins);
     const LoopStatsSummary& l = s.loop;
     loopLabel_->setText(tr("%1 cycles; period error p50 %2 us, p99 %3 us, max %4 us; compute time p99 %5 us; "

@@ -109,8 +109,9 @@ public:
     /// only what the snapshot carries). Clears the frame table.
     void attach(rig::RigStack* stack);
     rig::RigStack* stack() const { return stack_; }
-    /// At display rate: drains the frame monitor, refreshes the frame table and the snapshot's
-    /// counters, nodes, EMCYs and histogram.
+    /// At display rate: drains the frame monitor and adds the new EMCYs to the history; while the
+    /// panel is visible also refreshes the frame table, the counters, nodes and histogram (hidden,
+    /// they are brought up to date with the latest snapshot when it is shown).
     void update(const ControlSnapshot& snapshot);
 
     /// Arms the trace on every bus (bus 0 writes path, the others path.BUS.ext); false with the
@@ -143,7 +144,11 @@ public:
     TimingHistogramView* histogram() const { return histogram_; }
     std::uint64_t emcyShown() const { return emcySeen_; }
 
+protected:
+    void showEvent(QShowEvent* event) override;
+
 private:
+    void showFigures(const ControlSnapshot& s);
     /// The tabs' pages (frames, buses and nodes, loop timing) and the trace box under them.
     QWidget* buildFramePage(QWidget* tabs);
     QWidget* buildBusPage(QWidget* tabs);
@@ -177,6 +182,8 @@ private:
     QString traceError_;
     std::uint64_t emcySeen_ = 0;
     std::vector<std::string> nodeNames_;
+    ControlSnapshot latest_{};    ///< the last update's, shown when a hidden panel is shown
+    bool figuresPending_ = false; ///< latest_ not shown yet
 };
 
 } // namespace ns::ui

@@ -136,7 +136,7 @@ bool ForcePlot::drawsDifferently(double force, double depth) const
 
 void ForcePlot::samplesAppended(bool different, double newestForce, double newestDepth)
 {
-    syncScrollBar(); // its range is the data's, whatever is drawn
+    syncScrollBar(true); // its range is the data's, whatever is drawn
     if (!different) {
         // The curves are flat where they were: only the time axis scrolls, at the quiet rate.
         if (!quietRepaint_.isActive()) quietRepaint_.start();
@@ -244,13 +244,21 @@ std::pair<double, double> ForcePlot::visibleRange() const
 }
 
 // The scroll bar in milliseconds: its value is the window's right edge.
-void ForcePlot::syncScrollBar()
+void ForcePlot::syncScrollBar(bool onlyIfVisible)
 {
-    syncing_ = true;
     const double first = series_.empty() ? 0 : series_.firstTime();
     const double last = series_.empty() ? 0 : series_.lastTime();
     const auto ms = [](double t) { return static_cast<int>(std::llround(std::clamp(t * 1e3, -2e9, 2e9))); };
     const int lo = ms(first + window_), hi = std::max(lo, ms(last));
+    if (onlyIfVisible && live_ && lo == scroll_->minimum() && hi >= scroll_->maximum() && scroll_->isEnabled()) {
+        // Live, the handle sits at the right end; its length, page / (range + page) of the bar,
+        // shrinks by page * width / (range + page)^2 px per ms of range.
+        const double page = std::max(1, ms(window_));
+        const double total = static_cast<double>(hi - lo) + page;
+        const double pxPerMs = page * std::max(1, scroll_->width()) / (total * total);
+        if (static_cast<double>(hi - scroll_->maximum()) * pxPerMs < 0.5) return;
+    }
+    syncing_ = true;
     scroll_->setRange(lo, hi);
     scroll_->setPageStep(std::max(1, ms(window_)));
     scroll_->setSingleStep(std::max(1, ms(window_ / 10)));

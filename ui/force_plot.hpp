@@ -110,7 +110,10 @@ protected:
 private:
     struct Frame; // the mappings of one render
     void setLive(bool live);
-    void syncScrollBar();
+    /// The scroll bar's range, page and value from the data and the view. `onlyIfVisible`
+    /// (new samples, live): skipped while the growth since the last sync moves the handle by
+    /// less than half a pixel (a repaint of the bar at every poll was most of the idle plot's cost).
+    void syncScrollBar(bool onlyIfVisible = false);
     void onScrolled(int value);
     QRectF plotRect() const;
     double layoutLegend(QPainter& p, const QRectF& rect, bool draw);

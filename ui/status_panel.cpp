@@ -1,5 +1,7 @@
 #include "ui/status_panel.hpp"
 
+#include "ui/table_columns.hpp"
+
 #include <QGroupBox>
 #include <QHBoxLayout>
 #include <QHeaderView>
@@ -96,13 +98,23 @@ QTableWidget* makeNodeTable(QWidget* parent)
     nodes->verticalHeader()->setVisible(false);
     nodes->setEditTriggers(QAbstractItemView::NoEditTriggers);
     nodes->setSelectionMode(QAbstractItemView::NoSelection);
-    nodes->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
-    nodes->horizontalHeader()->setStretchLastSection(true);
+    std::vector<QStringList> widest(6);
     for (int r = 0; r < static_cast<int>(kRigNodeCount); ++r) {
         for (int c = 0; c < 6; ++c)
             nodes->setItem(r, c, new QTableWidgetItem);
         nodes->item(r, 0)->setText(QString::fromLatin1(toString(static_cast<RigNode>(r))));
+        widest[0] << nodes->item(r, 0)->text();
     }
+    // What the columns can show (StatusPanel::setState): every state name, ages up to ~3 h.
+    for (int s = 0; s <= static_cast<int>(NmtState::Stopped); ++s)
+        widest[1] << nmtName(static_cast<NmtState>(s));
+    widest[1] << P::tr("not recorded");
+    for (int s = 0; s <= static_cast<int>(DriveState::Fault); ++s)
+        widest[2] << driveName(static_cast<DriveState>(s));
+    widest[3] << P::tr("ok (%1 ms)").arg(9999999) << P::tr("LOST (%1 ms)").arg(9999999);
+    widest[4] << P::tr("%1 STALE").arg(9999999.9, 0, 'f', 1);
+    widest[5] << P::tr("0x%1 (%2)").arg(0xffff, 4, 16).arg(99999);
+    fitColumnsTo(nodes, widest);
     return nodes;
 }
 
