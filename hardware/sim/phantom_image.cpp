@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace ns::sim {
 
@@ -60,17 +61,30 @@ imaging::Volume makePhantomCt(const PhantomParams& p, const PhantomImageOptions&
     v.voxels.assign(v.voxelCount(), 0);
     GaussianNoise noise(o.noiseHu, o.seed);
     const int ss = std::max(1, o.supersample);
-    for (int k = 0; k < v.dims[2]; ++k)
+    // Each voxel corner (lo + step * (index - 0.5)) is classified once, shared by the 8 voxels
+    // that meet there: two planes of them, below and above the slice (9 classifications per voxel
+    // became ~2; under the sanitizers' uninlined Eigen this was the CT's whole cost).
+    const int cx = v.dims[0] + 1, cy = v.dims[1] + 1;
+    std::vector<double> below(static_cast<std::size_t>(cx) * static_cast<std::size_t>(cy));
+    std::vector<double> above(below.size());
+    const auto cornerPlane = [&](int k, std::vector<double>& plane) {
+        for (int j = 0; j < cy; ++j)
+            for (int i = 0; i < cx; ++i)
+                plane[static_cast<std::size_t>(j) * cx + i] =
+                    huAt(p, o.hu, lo + step.cwiseProduct(Vec3(i - 0.5, j - 0.5, k - 0.5)));
+    };
+    cornerPlane(0, below);
+    for (int k = 0; k < v.dims[2]; ++k) {
+        cornerPlane(k + 1, above);
         for (int j = 0; j < v.dims[1]; ++j)
             for (int i = 0; i < v.dims[0]; ++i) {
                 const Vec3 centre = lo + step.cwiseProduct(Vec3(i, j, k));
-                // Corners first: a voxel whose 8 corners agree is taken as uniform.
+                // A voxel whose 8 corners agree with its centre is taken as uniform.
                 const double c0 = huAt(p, o.hu, centre);
                 bool uniform = true;
                 for (int c = 0; c < 8 && uniform; ++c) {
-                    const Vec3 corner =
-                        centre + 0.5 * step.cwiseProduct(Vec3(c & 1 ? 1 : -1, c & 2 ? 1 : -1, c & 4 ? 1 : -1));
-                    uniform = huAt(p, o.hu, corner) == c0;
+                    const std::vector<double>& plane = (c & 4) ? above : below;
+                    uniform = plane[static_cast<std::size_t>(j + (c & 2 ? 1 : 0)) * cx + i + (c & 1 ? 1 : 0)] == c0;
                 }
                 double value = c0;
                 if (!uniform) {
@@ -86,6 +100,8 @@ imaging::Volume makePhantomCt(const PhantomParams& p, const PhantomImageOptions&
                 value = std::clamp(std::round(value + noise.next()), -2048.0, 30000.0);
                 v.voxels[v.index(i, j, k)] = static_cast<std::int16_t>(value);
             }
+        below.swap(above);
+    }
     return v;
 }
 
