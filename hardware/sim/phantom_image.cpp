@@ -11,22 +11,54 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-/// The material's HU at a point (m, robot frame); the densest material wins.
-double huAt(const PhantomParams& p, const PhantomHu& hu, const Vec3& x)
-{
-    const PhantomFeatures& f = p.features;
-    for (int n = 0; n < f.beadCount; ++n) {
-        const PhantomBead& b = f.beads[static_cast<std::size_t>(n)];
-        if ((x - b.centre).squaredNorm() <= b.radius * b.radius) return hu.bead;
+/// The phantom's materials, classified point by point (m, robot frame; the densest material
+/// wins). Scalars, not Eigen expressions: this runs ~10^7 times per CT, and the sanitizer builds
+/// do not inline Eigen's small functions (a 3-vector difference's squaredNorm was ~20 calls).
+class Materials {
+public:
+    Materials(const PhantomParams& p, const PhantomHu& hu) : p_(p), hu_(hu)
+    {
+        const PhantomFeatures& f = p.features;
+        // insidePhantom(p, x, 0): within the lateral size, between the surface and the bottom.
+        halfX_ = f.sizeX / 2;
+        halfY_ = f.sizeY / 2;
+        thickness_ = p.totalThickness();
+        skin_ = p.layerCount > 1 && p.layers[0].name == "skin";
+        for (int a = 0; a < 3; ++a) { // the vessel's bounding box: no distance computed outside it
+            vesselLo_[a] = std::min(f.vessel.from[a], f.vessel.to[a]) - f.vessel.radius;
+            vesselHi_[a] = std::max(f.vessel.from[a], f.vessel.to[a]) + f.vessel.radius;
+        }
     }
-    if (!insidePhantom(p, x, 0)) return hu.air;
-    if (f.hasVessel && distanceToSegment(x, f.vessel.from, f.vessel.to) <= f.vessel.radius) return hu.vessel;
-    if (p.hasTarget && ((x - p.target.centre).array() / p.target.semiAxes.array()).matrix().squaredNorm() <= 1)
-        return hu.almond;
-    const double depth = p.entryPoint.z() - x.z();
-    const bool skin = p.layerCount > 1 && p.layers[0].name == "skin";
-    return skin && depth < p.layers[0].thickness ? hu.skin : hu.gelatin;
-}
+
+    double at(double x, double y, double z) const
+    {
+        const PhantomFeatures& f = p_.features;
+        const auto sq = [](double v) { return v * v; };
+        for (int n = 0; n < f.beadCount; ++n) {
+            const PhantomBead& b = f.beads[static_cast<std::size_t>(n)];
+            if (sq(x - b.centre[0]) + sq(y - b.centre[1]) + sq(z - b.centre[2]) <= b.radius * b.radius) return hu_.bead;
+        }
+        const double dx = x - p_.entryPoint[0], dy = y - p_.entryPoint[1], dz = z - p_.entryPoint[2];
+        if (!(std::abs(dx) <= halfX_ && std::abs(dy) <= halfY_ && dz <= 0 && dz >= -thickness_)) return hu_.air;
+        if (f.hasVessel && x >= vesselLo_[0] && x <= vesselHi_[0] && y >= vesselLo_[1] && y <= vesselHi_[1] &&
+            z >= vesselLo_[2] && z <= vesselHi_[2] &&
+            distanceToSegment(Vec3(x, y, z), f.vessel.from, f.vessel.to) <= f.vessel.radius)
+            return hu_.vessel;
+        if (p_.hasTarget) {
+            const Vec3& c = p_.target.centre;
+            const Vec3& a = p_.target.semiAxes;
+            if (sq((x - c[0]) / a[0]) + sq((y - c[1]) / a[1]) + sq((z - c[2]) / a[2]) <= 1) return hu_.almond;
+        }
+        return skin_ && -dz < p_.layers[0].thickness ? hu_.skin : hu_.gelatin;
+    }
+
+private:
+    const PhantomParams& p_;
+    const PhantomHu& hu_;
+    double halfX_ = 0, halfY_ = 0, thickness_ = 0;
+    bool skin_ = false;
+    double vesselLo_[3] = {}, vesselHi_[3] = {};
+};
 
 } // namespace
 
@@ -67,20 +99,25 @@ imaging::Volume makePhantomCt(const PhantomParams& p, const PhantomImageOptions&
     const int cx = v.dims[0] + 1, cy = v.dims[1] + 1;
     std::vector<double> below(static_cast<std::size_t>(cx) * static_cast<std::size_t>(cy));
     std::vector<double> above(below.size());
+    const Materials m(p, o.hu);
+    const double lx = lo[0], ly = lo[1], lz = lo[2], sx = step[0], sy = step[1], sz = step[2];
     const auto cornerPlane = [&](int k, std::vector<double>& plane) {
         for (int j = 0; j < cy; ++j)
             for (int i = 0; i < cx; ++i)
                 plane[static_cast<std::size_t>(j) * cx + i] =
-                    huAt(p, o.hu, lo + step.cwiseProduct(Vec3(i - 0.5, j - 0.5, k - 0.5)));
+                    m.at(lx + sx * (i - 0.5), ly + sy * (j - 0.5), lz + sz * (k - 0.5));
     };
+    std::vector<double> sub(static_cast<std::size_t>(ss)); // the sub-samples' offsets, in voxels
+    for (int a = 0; a < ss; ++a)
+        sub[static_cast<std::size_t>(a)] = (a + 0.5) / ss - 0.5;
     cornerPlane(0, below);
     for (int k = 0; k < v.dims[2]; ++k) {
         cornerPlane(k + 1, above);
         for (int j = 0; j < v.dims[1]; ++j)
             for (int i = 0; i < v.dims[0]; ++i) {
-                const Vec3 centre = lo + step.cwiseProduct(Vec3(i, j, k));
+                const double x = lx + sx * i, y = ly + sy * j, z = lz + sz * k;
                 // A voxel whose 8 corners agree with its centre is taken as uniform.
-                const double c0 = huAt(p, o.hu, centre);
+                const double c0 = m.at(x, y, z);
                 bool uniform = true;
                 for (int c = 0; c < 8 && uniform; ++c) {
                     const std::vector<double>& plane = (c & 4) ? above : below;
@@ -89,12 +126,10 @@ imaging::Volume makePhantomCt(const PhantomParams& p, const PhantomImageOptions&
                 double value = c0;
                 if (!uniform) {
                     double sum = 0;
-                    for (int a = 0; a < ss; ++a)
-                        for (int b = 0; b < ss; ++b)
-                            for (int c = 0; c < ss; ++c) {
-                                const Vec3 sub = (Vec3(a, b, c) + Vec3::Constant(0.5)) / ss - Vec3::Constant(0.5);
-                                sum += huAt(p, o.hu, centre + step.cwiseProduct(sub));
-                            }
+                    for (const double a : sub)
+                        for (const double b : sub)
+                            for (const double c : sub)
+                                sum += m.at(x + sx * a, y + sy * b, z + sz * c);
                     value = sum / (ss * ss * ss);
                 }
                 value = std::clamp(std::round(value + noise.next()), -2048.0, 30000.0);
