@@ -10,6 +10,7 @@
 
 #include <QtTest>
 #include <cmath>
+#include <optional>
 
 using namespace ns;
 using namespace ns::scenario;
@@ -42,7 +43,7 @@ std::vector<std::unique_ptr<Scenario>> everyScenario()
 {
     std::vector<std::unique_ptr<Scenario>> all;
     for (const auto& n : paperScenarioNames())
-        all.push_back(makeScenario(n));
+        all.push_back(ns::test::valueOf(makeScenario(n)));
     all.push_back(std::make_unique<AlignInsert>());
     return all;
 }
@@ -57,7 +58,7 @@ template <typename S> struct OnPort {
     Observation o;
     OnPort()
     {
-        sc.configure({}, config);
+        if (ns::test::valueOf(sc.configure({}, config)).planRefused) qFatal("the plan was refused");
         o.dt = 1e-3;
         o.state = SafetyState::Ready;
     }
@@ -72,7 +73,7 @@ template <typename S> struct OnPort {
 Json runOnStack(Scenario& sc, const ScenarioOptions& options = {})
 {
     Json config = defaultConfig();
-    sc.configure(options, config);
+    if (ns::test::valueOf(sc.configure(options, config)).planRefused) qFatal("the plan was refused");
     sim::SimStackOptions so;
     so.realTimeScheduling = false;
     const auto stackOwner = ns::test::valueOf(sim::SimStack::create(config, so));
@@ -107,34 +108,115 @@ private slots:
               Bad{"depth: 2 mm is out of range [5, 75]", depth}, Bad{"hold: 61 s is out of range [0, 60]", hold}}) {
             for (auto& sc : everyScenario()) {
                 Json config = defaultConfig();
-                try {
-                    sc->configure(b.options, config);
-                    QFAIL(qPrintable(QString::fromStdString(std::string(sc->name())) + " accepted " + b.name));
-                } catch (const ScenarioError& e) {
-                    QCOMPARE(std::string(e.what()), std::string(b.name));
-                }
+                std::optional<Result<Configured>> r;
+                QVERIFY_THROWS_NO_EXCEPTION(r.emplace(sc->configure(b.options, config)));
+                QVERIFY2(!*r, qPrintable(QString::fromStdString(std::string(sc->name())) + " accepted " + b.name));
+                QCOMPARE(r->error().message(), std::string(b.name));
+                const std::string option(b.name, std::string_view(b.name).find(':')); // the option: what
+                QCOMPARE(r->error().what, option);
             }
         }
-        try {
-            makeScenario("insertoin");
-            QFAIL("an unknown name was accepted");
-        } catch (const ScenarioError& e) {
-            QCOMPARE(
-                std::string(e.what()),
-                std::string("unknown scenario 'insertoin' (insertion, rcm-steering, target-tracking, image-guided)"));
-        }
+        std::optional<Result<std::unique_ptr<Scenario>>> made;
+        QVERIFY_THROWS_NO_EXCEPTION(made.emplace(makeScenario("insertoin")));
+        QVERIFY2(!*made, "an unknown name was accepted");
+        QCOMPARE(made->error().message(),
+                 std::string("unknown scenario 'insertoin' (insertion, rcm-steering, target-tracking, image-guided)"));
+    }
+
+    void configureRefusesAnUnusableConfigurationByField_data()
+    {
+        QTest::addColumn<QString>("scenario");
+        QTest::addColumn<QString>("pointer"); // the JSON pointer set to `value`
+        QTest::addColumn<QString>("value");   // JSON text
+        QTest::addColumn<QString>("what");
+        QTest::addColumn<QString>("why");
+        QTest::newRow("centre-not-array") << "insertion"
+                                          << "/phantom/target/centre_mm"
+                                          << "\"x\""
+                                          << "phantom.target.centre_mm"
+                                          << "expected an array";
+        QTest::newRow("centre-not-number") << "insertion"
+                                           << "/phantom/target/centre_mm"
+                                           << "[0, \"a\", -40]"
+                                           << "phantom.target.centre_mm[1]"
+                                           << "expected a finite number (mm)";
+        QTest::newRow("no-target") << "rcm-steering"
+                                   << "/phantom"
+                                   << "{}"
+                                   << "phantom.target"
+                                   << "missing (required field)";
+        QTest::newRow("phantom-not-object") << "target-tracking"
+                                            << "/phantom"
+                                            << "5"
+                                            << "phantom"
+                                            << "expected an object";
+        QTest::newRow("target-not-object") << "align-insert"
+                                           << "/phantom/target"
+                                           << "[]"
+                                           << "phantom.target"
+                                           << "expected an object";
+        QTest::newRow("image-guided-beads") << "image-guided"
+                                            << "/phantom/beads"
+                                            << "[]"
+                                            << "phantom.beads"
+                                            << "expected 4 to 6 fiducial beads, found 0";
+        QTest::newRow("image-guided-slave") << "image-guided"
+                                            << "/slave"
+                                            << "7"
+                                            << "slave"
+                                            << "expected an object";
+    }
+
+    void configureRefusesAnUnusableConfigurationByField()
+    {
+        QFETCH(QString, scenario);
+        QFETCH(QString, pointer);
+        QFETCH(QString, value);
+        QFETCH(QString, what);
+        QFETCH(QString, why);
+        Json config = defaultConfig();
+        config[Json::json_pointer(pointer.toStdString())] = Json::parse(value.toStdString());
+        std::unique_ptr<Scenario> sc = scenario == "align-insert"
+                                           ? std::make_unique<AlignInsert>()
+                                           : ns::test::valueOf(makeScenario(scenario.toStdString()));
+        std::optional<Result<Configured>> r;
+        QVERIFY_THROWS_NO_EXCEPTION(r.emplace(sc->configure({}, config)));
+        QVERIFY2(!*r, "an unusable configuration was accepted");
+        QCOMPARE(QString::fromStdString(r->error().what), what);
+        QCOMPARE(QString::fromStdString(r->error().why), why);
+    }
+
+    void imageGuidedTellsARefusedPlanFromAnError()
+    {
+        // A margin wider than the path's clearance from the vessel (about 8.9 mm): the plan refused,
+        // an outcome (the CLI exits 1), not an Error (exit 2).
+        Json config = defaultConfig();
+        config["procedure"]["clearance_margin_mm"] = 12;
+        const std::unique_ptr<Scenario> refused = ns::test::valueOf(makeScenario("image-guided"));
+        std::optional<Result<Configured>> r;
+        QVERIFY_THROWS_NO_EXCEPTION(r.emplace(refused->configure({}, config)));
+        NS_VERIFY_OK(*r);
+        QVERIFY((*r)->planRefused.has_value());
+        QCOMPARE((*r)->planRefused->what, std::string("image-guided"));
+        QVERIFY2((*r)->planRefused->why.rfind("the plan is refused: clearance", 0) == 0,
+                 (*r)->planRefused->why.c_str());
+        config = defaultConfig();
+        const std::unique_ptr<Scenario> accepted = ns::test::valueOf(makeScenario("image-guided"));
+        const Result<Configured> ok = accepted->configure({}, config);
+        NS_VERIFY_OK(ok);
+        QVERIFY(!ok->planRefused);
     }
 
     void configureReadsAndMovesTheTarget()
     {
         Json config = defaultConfig();
         Insertion insertion;
-        insertion.configure({}, config);
+        NS_VERIFY_OK(insertion.configure({}, config));
         const auto& c = config["phantom"]["target"]["centre_mm"];
         QCOMPARE(insertion.target().z(), c[2].get<double>() * 1e-3);
         QVERIFY(!insertion.plannedTarget());
         TargetTracking tracking;
-        tracking.configure({}, config);
+        NS_VERIFY_OK(tracking.configure({}, config));
         QCOMPARE(config["phantom"]["target"]["centre_mm"], Json({6.0, -4.0, -40.0}));
         QVERIFY((tracking.target() - Vec3(0.006, -0.004, -0.040)).norm() < 1e-15);
         QVERIFY(tracking.plannedTarget().has_value());

@@ -50,11 +50,9 @@ std::unique_ptr<scenario::Scenario> scenarioNamed(const Options& o)
 {
     if (o.positional.size() != 1)
         throw UsageError("expected one scenario name: insertion, rcm-steering, target-tracking, image-guided");
-    try {
-        return scenario::makeScenario(o.positional[0]);
-    } catch (const scenario::ScenarioError& e) { // the scenario library's unknown name: a usage error here
-        throw UsageError(e.what());
-    }
+    Result<std::unique_ptr<scenario::Scenario>> made = scenario::makeScenario(o.positional[0]);
+    if (!made) throw UsageError(made.error().message()); // an unknown name: a usage error here
+    return std::move(made).value();
 }
 
 sim::SimStackOptions stackOptions(const Options& o)
@@ -214,10 +212,9 @@ int runScenario(CommandContext& ctx)
     const std::unique_ptr<scenario::Scenario> sc = scenarioNamed(o);
     Json config = valueOrRefuse(loadConfigJson(o));
     const sim::SimStackOptions so = stackOptions(o);
-    try {
-        sc->configure(handOptions(o), config);
-    } catch (const scenario::PlanRefused& e) { // the image-guided plan refused by the plan check: exit 1
-        ctx.err << "needlesteer scenario: " << e.what() << "\n";
+    const scenario::Configured configured = valueOrRefuse(sc->configure(handOptions(o), config)); // a bad option: 2
+    if (configured.planRefused) { // the image-guided plan refused by the plan check: exit 1
+        ctx.err << "needlesteer scenario: " << configured.planRefused->message() << "\n";
         return kExitRefused;
     }
     // Parsed once, before the run: the world hook applies the values at their time.

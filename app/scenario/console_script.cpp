@@ -4,10 +4,10 @@
 
 namespace ns::scenario {
 
-void AlignInsert::configure(const ScenarioOptions& options, Json& config)
+Result<Configured> AlignInsert::configure(const ScenarioOptions& options, Json& config)
 {
-    config["phantom"]["target"]["centre_mm"] = {6.0, -4.0, -40.0};
-    Scenario::configure(options, config);
+    if (const Status placed = placeTarget(config, {6.0, -4.0, -40.0}); !placed) return placed.error();
+    return Scenario::configure(options, config);
 }
 
 void AlignInsert::step(const Observation& o, ScriptedHand& hand)

@@ -12,7 +12,7 @@ public:
     enum class State { WaitReady, Engage, Aim, Insert, Stopped };
     std::string_view name() const override { return "align-insert"; }
     /// Also moves the almond off the home axis (as target-tracking): centre (6, -4, -40) mm.
-    void configure(const ScenarioOptions& options, Json& config) override;
+    Result<Configured> configure(const ScenarioOptions& options, Json& config) override;
     void step(const Observation& o, ScriptedHand& hand) override;
     /// {"script", "state", "target_reached"}.
     Json summarize(const RunRecord& record) const override;

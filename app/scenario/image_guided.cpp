@@ -1,5 +1,6 @@
 // The image-guided target-tracking scenario (paper_scenarios.hpp): the imaging chain headless.
 #include "app/scenario/paper_scenarios.hpp"
+#include "core/config/config_error.hpp"
 #include "core/config/control_config.hpp"
 #include "core/imaging/bead_detector.hpp"
 #include "core/imaging/registration.hpp"
@@ -20,8 +21,8 @@ Json mm3(const Vec3& v)
 
 /// The beads found in the CT registered to the beads' robot positions (the detector's order is
 /// not the configuration's: the pairing with the least FRE).
-imaging::Registration registerBeads(const imaging::Volume& ct, const sim::PhantomFeatures& f,
-                                    std::vector<Vec3>& robotBeads)
+Result<imaging::Registration> registerBeads(const imaging::Volume& ct, const sim::PhantomFeatures& f,
+                                            std::vector<Vec3>& robotBeads)
 {
     std::vector<Vec3> image;
     for (const auto& b : imaging::detectBeads(ct))
@@ -29,40 +30,58 @@ imaging::Registration registerBeads(const imaging::Volume& ct, const sim::Phanto
     for (int n = 0; n < f.beadCount; ++n)
         robotBeads.push_back(f.beads[static_cast<std::size_t>(n)].centre);
     if (image.size() != robotBeads.size())
-        throw ScenarioError("image-guided: " + std::to_string(image.size()) + " beads found in the phantom's CT, " +
-                            std::to_string(robotBeads.size()) + " configured");
+        return Error{"image-guided", std::to_string(image.size()) + " beads found in the phantom's CT, " +
+                                         std::to_string(robotBeads.size()) + " configured"};
     auto r = imaging::registerUnordered(image, robotBeads);
-    if (!r) throw ScenarioError("image-guided: registration refused: " + r.error().message());
+    if (!r) return Error{"image-guided", "registration refused: " + r.error().message()};
     return r->registration;
+}
+
+/// The configuration's sections the chain reads (section readers: ConfigError naming the field).
+struct ChainSections {
+    sim::PhantomParams phantom;
+    SlaveGeometry slave;
+    ProcedureConfig procedure;
+};
+
+ChainSections readSections(const Json& config)
+{
+    return {sim::PhantomParams::fromJson(JsonReader(config, "").object("phantom")),
+            config.contains("slave") ? SlaveGeometry::fromJson(JsonReader(config, "").object("slave"))
+                                     : SlaveGeometry::defaults(),
+            ControlConfig::fromJson(config).procedure.steps};
 }
 
 } // namespace
 
-void ImageGuided::configure(const ScenarioOptions& options, Json& config)
+Result<Configured> ImageGuided::configure(const ScenarioOptions& options, Json& config)
 {
-    TargetTracking::configure(options, config); // the almond off the home axis; target_ = its centre
+    // The almond off the home axis; target_ = its centre
+    if (Result<Configured> tracked = TargetTracking::configure(options, config); !tracked) return tracked;
     trueTarget_ = target_;
-    const sim::PhantomParams phantom = sim::PhantomParams::fromJson(JsonReader(config, "").object("phantom"));
+    Result<ChainSections> sections = configResult([&] { return readSections(config); });
+    if (!sections) return sections.error();
+    const sim::PhantomParams& phantom = sections->phantom;
+    const ProcedureConfig& procedure = sections->procedure;
     const imaging::Volume ct = sim::makePhantomCt(phantom);
 
     std::vector<Vec3> robotBeads;
-    const imaging::Registration reg = registerBeads(ct, phantom.features, robotBeads);
+    const Result<imaging::Registration> registered = registerBeads(ct, phantom.features, robotBeads);
+    if (!registered) return registered.error();
+    const imaging::Registration& reg = *registered;
     const auto found = planning::findTarget(ct);
-    if (!found) throw ScenarioError("image-guided: " + found.error().message());
+    if (!found) return Error{"image-guided", found.error().message()};
     const auto vessel = planning::segmentVessel(ct);
     planning::Capsule structure;
     if (vessel) structure = planning::capsuleInRobot(vessel->capsule, reg.imageToRobot, vessel->capsule.name);
     const Vec3 entryLps = reg.imageToRobot.inverse().apply(phantom.entryPoint);
     const planning::Plan plan = planning::planFromImage(reg.imageToRobot, entryLps, found->centroidLps);
-    const SlaveGeometry slave = config.contains("slave")
-                                    ? SlaveGeometry::fromJson(JsonReader(config, "").object("slave"))
-                                    : SlaveGeometry::defaults();
-    const ProcedureConfig procedure = ControlConfig::fromJson(config).procedure.steps;
     breach_ = planning::BreachMonitor(planning::breachConfigOf(procedure));
     if (phantom.features.hasVessel) breach_.setStructure(phantom.features.vessel.capsule());
     // What the console knows of the vessel, from the image, for the loop (its RCM frame).
     if (vessel) loopStructure_ = planning::loopStructureCommand(structure, plan.entryRobot);
-    const planning::PlanCheck check = planning::checkPlan(plan, slave, procedure, vessel ? &structure : nullptr);
+    const planning::PlanCheck check =
+        planning::checkPlan(plan, sections->slave, procedure, vessel ? &structure : nullptr);
 
     const double n = static_cast<double>(robotBeads.size());
     const double tre = imaging::expectedTre(robotBeads, plan.targetRobot, reg.fre / std::sqrt(1 - 2 / n));
@@ -77,8 +96,9 @@ void ImageGuided::configure(const ScenarioOptions& options, Json& config)
                 {"margin_mm", tidy(procedure.clearanceMargin * 1e3)},
                 {"breach_warning_mm", tidy(procedure.breachWarning * 1e3)},
                 {"breach_hold_mm", tidy(procedure.breachHold * 1e3)}};
-    if (!check.ok()) throw PlanRefused("image-guided: the plan is refused: " + planning::describe(check));
+    if (!check.ok()) return Configured{Error{"image-guided", "the plan is refused: " + planning::describe(check)}};
     target_ = plan.targetFromRcm(); // the procedure's plan: relative to the RCM on the entry point
+    return Configured{};
 }
 
 void ImageGuided::onTare(ScriptedHand& hand)

@@ -146,11 +146,11 @@ Json RcmSteering::summarize(const RunRecord& record) const
 
 // --- target-tracking ---------------------------------------------------------------------------
 
-void TargetTracking::configure(const ScenarioOptions& options, Json& config)
+Result<Configured> TargetTracking::configure(const ScenarioOptions& options, Json& config)
 {
     // The almond sits off the home axis: the operator must aim (paper Fig. 17).
-    config["phantom"]["target"]["centre_mm"] = {6.0, -4.0, -40.0};
-    Scenario::configure(options, config);
+    if (const Status placed = placeTarget(config, {6.0, -4.0, -40.0}); !placed) return placed.error();
+    return Scenario::configure(options, config);
 }
 
 void TargetTracking::onTare(ScriptedHand& hand)

@@ -4,8 +4,6 @@
 #include "app/scenario/scenario.hpp"
 #include "core/planning/breach_monitor.hpp"
 
-#include <stdexcept>
-
 namespace ns::scenario {
 
 /// The common start: tare, engage 0.3 s later, and 0.1 s after that the robot must be in Align
@@ -74,7 +72,7 @@ public:
     enum class State { FirstAim, CorrectAim, WaitInsert, InsertHalf, Check, WaitReinsert, InsertToTarget, Hold };
     std::string_view name() const override { return "target-tracking"; }
     /// Also moves the almond off the home axis: centre (6, -4, -40) mm.
-    void configure(const ScenarioOptions& options, Json& config) override;
+    Result<Configured> configure(const ScenarioOptions& options, Json& config) override;
     Json summarize(const RunRecord& record) const override;
     std::optional<Vec3> plannedTarget() const override { return target_; }
     std::optional<SessionResult> result(const RunRecord& record) const override;
@@ -92,13 +90,6 @@ private:
     bool targetReached_ = false;
 };
 
-/// The image-guided scenario's plan was refused (the message: the limit and by how much); not a
-/// usage error.
-class PlanRefused : public std::runtime_error {
-public:
-    using std::runtime_error::runtime_error;
-};
-
 /// Target tracking with its target from the whole imaging chain, headless (issue 12): the
 /// phantom's CT in memory, the beads found in it registered to their robot positions (on the
 /// simulated rig they are where the configuration puts them), the target = the almond's centroid
@@ -109,9 +100,10 @@ public:
 class ImageGuided : public TargetTracking {
 public:
     std::string_view name() const override { return "image-guided"; }
-    /// TargetTracking's almond, then the imaging chain; PlanRefused when the plan is refused,
-    /// ScenarioError when the image yields no beads, target or registration.
-    void configure(const ScenarioOptions& options, Json& config) override;
+    /// TargetTracking's almond, then the imaging chain: Configured::planRefused when the plan check
+    /// refuses the plan; an Error "image-guided: ..." when the image yields no beads, target or
+    /// registration, or naming the field of a configuration section it cannot read.
+    Result<Configured> configure(const ScenarioOptions& options, Json& config) override;
     Json summarize(const RunRecord& record) const override;
     /// The breach warning on the true tip against the true vessel (warnings, holds, least distance).
     const planning::BreachMonitor& breach() const { return breach_; }

@@ -1,6 +1,7 @@
 #include "app/scenario/scenario.hpp"
 
 #include "app/scenario/paper_scenarios.hpp"
+#include "core/config/config_error.hpp"
 #include "core/text/number_text.hpp"
 
 #include <charconv>
@@ -9,12 +10,28 @@
 namespace ns::scenario {
 namespace {
 
-/// ScenarioError "NAME: VALUE UNIT is out of range [LO, HI]" unless lo <= value <= hi (shown in `scale` units).
-void checkRange(const char* name, double value, double lo, double hi, double scale, const char* unit)
+/// Error{NAME, "VALUE UNIT is out of range [LO, HI]"} unless lo <= value <= hi (shown in `scale` units).
+Status checkRange(const char* name, double value, double lo, double hi, double scale, const char* unit)
 {
-    if (value >= lo && value <= hi) return;
-    throw ScenarioError(std::string(name) + ": " + formatDecimal(value * scale) + " " + unit + " is out of range [" +
-                        formatDecimal(lo * scale) + ", " + formatDecimal(hi * scale) + "]");
+    if (value >= lo && value <= hi) return {};
+    return Error{name, formatDecimal(value * scale) + " " + unit + " is out of range [" + formatDecimal(lo * scale) +
+                           ", " + formatDecimal(hi * scale) + "]"};
+}
+
+/// m, the almond's centre: phantom.target.centre_mm (a section reader: ConfigError naming the field).
+Vec3 configuredTarget(const Json& config)
+{
+    const JsonReader target = JsonReader(config, "").object("phantom").object("target");
+    const Json& c = target.array("centre_mm", 3);
+    Vec3 v = Vec3::Zero();
+    for (int i = 0; i < 3; ++i) {
+        const Json& x = c.at(static_cast<std::size_t>(i));
+        if (!x.is_number() || !std::isfinite(x.get<double>()))
+            throw ConfigError(target.fieldPath("centre_mm") + "[" + std::to_string(i) + "]",
+                              "expected a finite number (mm)");
+        v[i] = x.get<double>() * 1e-3;
+    }
+    return v;
 }
 
 } // namespace
@@ -55,15 +72,31 @@ void ScriptedHand::setPose(const Vec3& mu, double handle)
     port_.moveHand(mu_, handle_);
 }
 
-void Scenario::configure(const ScenarioOptions& options, Json& config)
+Result<Configured> Scenario::configure(const ScenarioOptions& options, Json& config)
 {
-    checkRange("handle-speed", options.handleSpeed, 0.5e-3, 40e-3, 1e3, "mm/s");
-    checkRange("hand-rate", options.handRate, 0, 1000, 1, "Hz");
-    checkRange("depth", options.insertDepth, 5e-3, 75e-3, 1e3, "mm");
-    checkRange("hold", options.holdTime, 0, 60, 1, "s");
+    for (const Status& s : {checkRange("handle-speed", options.handleSpeed, 0.5e-3, 40e-3, 1e3, "mm/s"),
+                            checkRange("hand-rate", options.handRate, 0, 1000, 1, "Hz"),
+                            checkRange("depth", options.insertDepth, 5e-3, 75e-3, 1e3, "mm"),
+                            checkRange("hold", options.holdTime, 0, 60, 1, "s")})
+        if (!s) return s.error();
+    Result<Vec3> target = configResult([&] { return configuredTarget(config); });
+    if (!target) return target.error();
     options_ = options;
-    const Json& c = config.at("phantom").at("target").at("centre_mm");
-    target_ = Vec3(c.at(0).get<double>() * 1e-3, c.at(1).get<double>() * 1e-3, c.at(2).get<double>() * 1e-3);
+    target_ = *target;
+    return Configured{};
+}
+
+Status placeTarget(Json& config, const std::array<double, 3>& centreMm)
+{
+    Json* at = &config;
+    std::string field = "the configuration";
+    for (const char* key : {"phantom", "target", "centre_mm"}) {
+        if (!at->is_object() && !at->is_null()) return Error{field, "expected an object"};
+        field = at == &config ? std::string(key) : field + "." + key;
+        at = &(*at)[key];
+    }
+    *at = centreMm;
+    return {};
 }
 
 const std::vector<std::string>& paperScenarioNames()
@@ -72,14 +105,16 @@ const std::vector<std::string>& paperScenarioNames()
     return names;
 }
 
-std::unique_ptr<Scenario> makeScenario(std::string_view name)
+Result<std::unique_ptr<Scenario>> makeScenario(std::string_view name)
 {
-    if (name == "insertion") return std::make_unique<Insertion>();
-    if (name == "rcm-steering") return std::make_unique<RcmSteering>();
-    if (name == "target-tracking") return std::make_unique<TargetTracking>();
-    if (name == "image-guided") return std::make_unique<ImageGuided>();
-    throw ScenarioError("unknown scenario '" + std::string(name) +
-                        "' (insertion, rcm-steering, target-tracking, image-guided)");
+    std::unique_ptr<Scenario> made;
+    if (name == "insertion") made = std::make_unique<Insertion>();
+    if (name == "rcm-steering") made = std::make_unique<RcmSteering>();
+    if (name == "target-tracking") made = std::make_unique<TargetTracking>();
+    if (name == "image-guided") made = std::make_unique<ImageGuided>();
+    if (made) return made;
+    return Error{"", "unknown scenario '" + std::string(name) +
+                         "' (insertion, rcm-steering, target-tracking, image-guided)"};
 }
 
 } // namespace ns::scenario

@@ -8,22 +8,25 @@
 #include "core/control/control_cycle.hpp"
 #include "core/session/session_types.hpp"
 #include "core/text/number_text.hpp"
+#include "core/text/result.hpp"
 #include "hardware/sim/sim_rig.hpp"
 
+#include <array>
 #include <limits>
 #include <memory>
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace ns::scenario {
 
-/// A refused option: the message names the option, its value and the reason.
-class ScenarioError : public std::invalid_argument {
-public:
-    using std::invalid_argument::invalid_argument;
+/// What configure decided about usable options and configuration: the scenario is ready to run,
+/// or (image-guided) the plan check refused its plan. A refused plan is the scenario's verdict,
+/// not a bad input: the CLI exits 1 for it, 2 for an Error.
+struct Configured {
+    /// "image-guided" / "the plan is refused: clearance ..." (the limit and by how much); none: ready.
+    std::optional<Error> planRefused;
 };
 
 /// The scripted hand's options (SI). Names in errors are the CLI's: handle-speed (mm/s),
@@ -99,9 +102,10 @@ class Scenario {
 public:
     virtual ~Scenario() = default;
     virtual std::string_view name() const = 0;
-    /// Checks the options (ScenarioError naming the option) and adapts the rig configuration
-    /// (e.g. where the almond sits), reading the target from it.
-    virtual void configure(const ScenarioOptions& options, Json& config);
+    /// Checks the options and adapts the rig configuration (e.g. where the almond sits), reading
+    /// the target from it. An Error names the option ("handle-speed") or the field and the
+    /// reason ("100 mm/s is out of range [0.5, 40]"); nothing is thrown.
+    virtual Result<Configured> configure(const ScenarioOptions& options, Json& config);
     /// One step of the script: what the operator sees, the hand that acts.
     virtual void step(const Observation& o, ScriptedHand& hand) = 0;
     /// The scenario's own figures (the runner adds the loop, the faults and the hold).
@@ -152,9 +156,13 @@ private:
 
 /// The names makeScenario knows, in the CLI's order.
 const std::vector<std::string>& paperScenarioNames();
-/// insertion, rcm-steering, target-tracking, image-guided (ScenarioError for another name, listing them);
-/// align-insert is the console's script (console_script.hpp).
-std::unique_ptr<Scenario> makeScenario(std::string_view name);
+/// insertion, rcm-steering, target-tracking, image-guided (an Error "unknown scenario 'NAME' (the
+/// names)" for another name); align-insert is the console's script (console_script.hpp).
+Result<std::unique_ptr<Scenario>> makeScenario(std::string_view name);
+
+/// Sets phantom.target.centre_mm to `centreMm` (the scripts that move the almond off the home
+/// axis); an Error naming "phantom" or "phantom.target" when it is there and not an object.
+Status placeTarget(Json& config, const std::array<double, 3>& centreMm);
 
 /// The summaries print values as ns::tidy rounds them (core/text/number_text.hpp).
 using ns::tidy;

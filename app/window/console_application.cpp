@@ -130,20 +130,20 @@ int ConsoleApplication::loadConfiguration()
     }
     config_ = *parsed;
     fileConfig_ = config_;
-    try {
-        if (!options_.script.empty()) {
-            // The script aims at its own target: said, not done silently (the file is not changed).
-            const Json was = config_["phantom"]["target"]["centre_mm"];
-            script_ = configureScript(options_.script, config_);
-            std::fprintf(stderr,
-                         "needlesteer-console: --script %s: phantom.target.centre_mm is %s for this run "
-                         "(the configuration says %s)\n",
-                         options_.script.c_str(), config_["phantom"]["target"]["centre_mm"].dump().c_str(),
-                         was.dump().c_str());
+    if (!options_.script.empty()) {
+        // The script aims at its own target: said, not done silently (the file is not changed).
+        const Json::json_pointer centre("/phantom/target/centre_mm");
+        const Json was = config_.contains(centre) ? config_.at(centre) : Json();
+        Result<std::shared_ptr<scenario::Scenario>> script = configureScript(options_.script, config_);
+        if (!script) {
+            std::fprintf(stderr, "needlesteer-console: %s\n", script.error().message().c_str());
+            return 2;
         }
-    } catch (const std::exception& e) { // the scenario library's refusals (ScenarioError, PlanRefused, ConfigError)
-        std::fprintf(stderr, "needlesteer-console: %s\n", e.what());
-        return 2;
+        script_ = std::move(*script);
+        std::fprintf(stderr,
+                     "needlesteer-console: --script %s: phantom.target.centre_mm is %s for this run "
+                     "(the configuration says %s)\n",
+                     options_.script.c_str(), config_.at(centre).dump().c_str(), was.dump().c_str());
     }
     Result<ui::ConsoleGeometry> geometry = consoleGeometryFromJson(config_);
     if (!geometry) {

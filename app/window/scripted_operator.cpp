@@ -36,12 +36,13 @@ struct ScriptState {
 
 } // namespace
 
-std::shared_ptr<scenario::Scenario> configureScript(const std::string& name, Json& config)
+Result<std::shared_ptr<scenario::Scenario>> configureScript(const std::string& name, Json& config)
 {
-    if (name != "align-insert") throw scenario::ScenarioError("unknown --script '" + name + "' (align-insert)");
+    if (name != "align-insert") return Error{"", "unknown --script '" + name + "' (align-insert)"};
     auto script = std::make_shared<scenario::AlignInsert>();
-    script->configure({}, config);
-    return script;
+    const Result<scenario::Configured> configured = script->configure({}, config);
+    if (!configured) return configured.error();
+    return std::shared_ptr<scenario::Scenario>(std::move(script)); // align-insert plans nothing: never refused
 }
 
 void startScriptedOperator(ConsoleRuntime& runtime, std::shared_ptr<scenario::Scenario> script, QTimer& timer,
