@@ -61,6 +61,26 @@ bool presetPin(const ConsoleOptions& o, std::optional<std::string>& pin)
     return true;
 }
 
+/// The sections the Images window's plan check reads: the slave (its defaults when absent) and
+/// the procedure (section readers: ConfigError naming the field).
+struct PlanCheckSections {
+    SlaveGeometry slave;
+    ProcedureConfig procedure;
+};
+
+PlanCheckSections readPlanCheckSections(const Json& config)
+{
+    return {config.contains("slave") ? SlaveGeometry::fromJson(JsonReader(config, "").object("slave"))
+                                     : SlaveGeometry::defaults(),
+            ControlConfig::fromJson(config).procedure.steps};
+}
+
+/// The configuration's phantom, or the Error naming its field.
+Result<sim::PhantomParams> phantomOf(const Json& config)
+{
+    return configResult([&] { return sim::PhantomParams::fromJson(JsonReader(config, "").object("phantom")); });
+}
+
 } // namespace
 
 ConsoleApplication::ConsoleApplication(ConsoleOptions options) : options_(std::move(options)) {}
@@ -357,26 +377,30 @@ void ConsoleApplication::attachImages()
                      [images, controller] { images->setSlaveState(controller->viewState().slave); });
     // Picks on the image are checked against the configured slave and procedure; the registration's
     // structure goes to the loop, its transform to the navigation link's review, both to the session.
-    images->setPlanCheck(config_.contains("slave") ? SlaveGeometry::fromJson(JsonReader(config_, "").object("slave"))
-                                                   : SlaveGeometry::defaults(),
-                         ControlConfig::fromJson(config_).procedure.steps);
+    // (The stack has validated these sections; an Error here is said, and the defaults stay.)
+    if (const Result<PlanCheckSections> c = configResult([&] { return readPlanCheckSections(config_); }); c)
+        images->setPlanCheck(c->slave, c->procedure);
+    else
+        std::fprintf(stderr, "needlesteer-console: the Images window checks plans against the defaults: %s\n",
+                     c.error().message().c_str());
     connectImagesToLoop(*images, *controller, runtime_->planReview(), runtime_->recording());
-    if (sim::SimStack* sim = runtime_->simStack()) {
-        const sim::PhantomParams phantom =
-            sim::PhantomParams::fromJson(JsonReader(sim->config(), "").object("phantom"));
-        images->setPhantom(&phantom);
-    } else {
+    if (sim::SimStack* sim = runtime_->simStack())
+        offerPhantom(sim->config());
+    else
         images->setPhantom(nullptr);
-    }
+}
+
+void ConsoleApplication::offerPhantom(const Json& config)
+{
+    const Result<sim::PhantomParams> phantom = phantomOf(config);
+    images_->setPhantom(phantom ? &*phantom : nullptr);
+    if (!phantom)
+        std::fprintf(stderr, "needlesteer-console: no phantom CT offered: %s\n", phantom.error().message().c_str());
 }
 
 void ConsoleApplication::loadStartImages()
 {
-    if (demo_) {
-        // The demo draws the configured phantom: its CT is offered too.
-        const sim::PhantomParams phantom = sim::PhantomParams::fromJson(JsonReader(config_, "").object("phantom"));
-        images_->setPhantom(&phantom);
-    }
+    if (demo_) offerPhantom(config_); // the demo draws the configured phantom: its CT is offered too
     if (options_.images.empty()) return;
     if (options_.images == "phantom") {
         if (!images_->loadPhantom())

@@ -60,6 +60,9 @@ private:
     /// The Images dock: the phantom on the simulated rig (and in the demo), the slave state fed.
     void attachImages();
     void loadStartImages();
+    /// The phantom of `config` to the Images window (its CT offered); an unreadable section is said
+    /// on stderr and none offered.
+    void offerPhantom(const Json& config);
 
     ConsoleOptions options_;
     std::string configPath_;

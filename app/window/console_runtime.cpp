@@ -3,6 +3,7 @@
 #include "app/console/console_controller.hpp"
 #include "app/console/plan_review.hpp"
 #include "app/window/console_window.hpp"
+#include "core/config/config_error.hpp"
 #include "hardware/rig/rig_stack.hpp"
 #include "hardware/sim/sim_stack.hpp"
 #include "ui/diagnostics_panel.hpp"
@@ -54,8 +55,12 @@ void ConsoleRuntime::connectHand()
 {
     sim::SimStack& sim = *stack_.simStack();
     if (!hand_) {
-        const JsonReader root(sim.config(), "");
-        const double stroke = MasterGeometry::fromJson(root.object("master")).handleStroke;
+        // The stack has validated the section; an Error here is a warning, and the default stroke.
+        const Result<MasterGeometry> master =
+            configResult([&] { return MasterGeometry::fromJson(JsonReader(sim.config(), "").object("master")); });
+        if (!master)
+            emit warning(QString::fromStdString("the virtual master's stroke is 130 mm: " + master.error().message()));
+        const double stroke = master ? master->handleStroke : 0.0;
         hand_ = new ui::VirtualMasterDock(stroke > 0 ? stroke : 0.130, &window_, &window_);
         window_.addSimulatorDock(hand_, Qt::LeftDockWidgetArea); // put back by View > Reset layout
     }
