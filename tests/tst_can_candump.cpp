@@ -15,6 +15,7 @@
 #include <QTemporaryDir>
 #include <QtTest>
 #include <fstream>
+#include <optional>
 #include <poll.h>
 #include <random>
 #include <sstream>
@@ -181,17 +182,17 @@ private slots:
         const std::int64_t wallBefore = realtimeNs();
         const auto frames = sampleFrames(3, 60);
         {
-            TracingTransport ta(a, fileA, {.interface = "can-a"});
-            TracingTransport tb(b, fileB);
-            tb.setErrorMask(err::kAllClasses);
+            const auto ta = ns::test::valueOf(TracingTransport::create(a, fileA, {.interface = "can-a"}));
+            const auto tb = ns::test::valueOf(TracingTransport::create(b, fileB));
+            tb->setErrorMask(err::kAllClasses);
             for (auto f : frames)
-                QCOMPARE(ta.send(f), SendResult::Ok);
+                QCOMPARE(ta->send(f), SendResult::Ok);
             CanFrame got;
             for (std::size_t i = 0; i < frames.size(); ++i)
-                QVERIFY(receiveWithin(tb, got));
-            tb.flush();
-            QCOMPARE(tb.traceStats().written, std::uint64_t(frames.size()));
-            QCOMPARE(ta.traceStats().overflow, 0u);
+                QVERIFY(receiveWithin(*tb, got));
+            tb->flush();
+            QCOMPARE(tb->traceStats().written, std::uint64_t(frames.size()));
+            QCOMPARE(ta->traceStats().overflow, 0u);
         } // destructors drain and close
         const std::int64_t wallAfter = realtimeNs();
         const auto sent = ns::test::readTrace(fileA);
@@ -225,17 +226,30 @@ private slots:
             TracingOptions o;
             o.ringCapacity = 16;
             o.flushInterval = std::chrono::milliseconds(10000);
-            TracingTransport t(a, file, o);
+            const auto t = ns::test::valueOf(TracingTransport::create(a, file, o));
             for (int i = 0; i < 100; ++i)
-                QCOMPARE(t.send(CanFrame::make(0x181, {std::uint8_t(i)})), SendResult::Ok);
+                QCOMPARE(t->send(CanFrame::make(0x181, {std::uint8_t(i)})), SendResult::Ok);
             QCOMPARE(a.stats().txFrames, 100u); // the frames themselves all went out
-            t.close();
-            s = t.traceStats();
+            t->close();
+            s = t->traceStats();
         }
         QCOMPARE(s.traced + s.overflow, 100u);
         QVERIFY2(s.overflow >= 100 - 2 * 16, std::to_string(s.overflow).c_str());
         QCOMPARE(s.written, s.traced);
         QCOMPARE(ns::test::readTrace(file).size(), std::size_t(s.written));
+    }
+
+    void tracingToAFileThatCannotBeCreatedIsAnError()
+    {
+        LoopbackTransport a;
+        NS_VERIFY_OK(a.open("uncreatable", {.directory = tmp_.path().toStdString()}));
+        const std::string file = path("no-such-folder/trace.log");
+        std::optional<ns::Result<std::unique_ptr<TracingTransport>>> t;
+        QVERIFY_THROWS_NO_EXCEPTION(t.emplace(TracingTransport::create(a, file)));
+        QVERIFY(!*t);
+        QCOMPARE(t->error().what, "CAN trace " + file);
+        QCOMPARE(t->error().why, std::string("cannot create it: No such file or directory"));
+        QCOMPARE(a.send(CanFrame::make(0x100, {1})), SendResult::Ok); // the inner transport is untouched
     }
 
     void tracingIsArmedAndDisarmedAtRunTime()

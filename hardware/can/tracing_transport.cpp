@@ -4,7 +4,6 @@
 
 #include <cerrno>
 #include <cstring>
-#include <stdexcept>
 
 namespace ns::can {
 
@@ -21,10 +20,12 @@ TracingTransport::TracingTransport(CanTransport& inner, TracingOptions options)
     fixedWallOffsetNs_ = wallMinusMonotonicNs();
 }
 
-TracingTransport::TracingTransport(CanTransport& inner, const std::string& logPath, TracingOptions options)
-    : TracingTransport(inner, std::move(options))
+Result<std::unique_ptr<TracingTransport>> TracingTransport::create(CanTransport& inner, const std::string& logPath,
+                                                                   TracingOptions options)
 {
-    if (const Status armed = arm(logPath); !armed.ok()) throw std::runtime_error(armed.error().message());
+    auto t = std::make_unique<TracingTransport>(inner, std::move(options));
+    if (const Status armed = t->arm(logPath); !armed.ok()) return armed.error();
+    return t;
 }
 
 void TracingTransport::startWriter()

@@ -16,6 +16,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -54,9 +55,10 @@ struct TraceStats {
 /// thread is still sending or receiving through this object.
 class TracingTransport final : public ForwardingTransport {
 public:
-    /// Opens (truncates) logPath and starts the writer thread; throws std::runtime_error naming
-    /// the path when the file cannot be created.
-    TracingTransport(CanTransport& inner, const std::string& logPath, TracingOptions options = {});
+    /// Armed: opens (truncates) logPath and starts the writer thread; the Error of arm() (naming
+    /// the file and why) when the file cannot be created.
+    static Result<std::unique_ptr<TracingTransport>> create(CanTransport& inner, const std::string& logPath,
+                                                            TracingOptions options = {});
     /// Unarmed: in the chain, tracing nothing until arm().
     explicit TracingTransport(CanTransport& inner, TracingOptions options = {});
     ~TracingTransport() override;

@@ -149,7 +149,12 @@ void BM_TracingSendOverhead(benchmark::State& state)
     const std::string path = benchDir() + "/trace.log";
     TracingOptions o;
     o.ringCapacity = 1 << 16;
-    TracingTransport t(inner, path, o);
+    auto made = TracingTransport::create(inner, path, o);
+    if (!made) {
+        state.SkipWithError(made.error().message().c_str());
+        return;
+    }
+    TracingTransport& t = **made;
     const CanFrame f = pdo();
     for (auto _ : state)
         benchmark::DoNotOptimize(t.send(f));

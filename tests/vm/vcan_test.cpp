@@ -351,11 +351,14 @@ void testLoopbackAndTracing()
     for (int i = 0; i < 20; ++i)
         frames.push_back(i % 2 ? fdFrame(0x400 + i, 16, true) : CanFrame::make(0x400 + i, {std::uint8_t(i)}));
     {
-        TracingTransport ta(a, "/tmp/a.log"), tb(b, "/tmp/b.log");
+        auto ta = TracingTransport::create(a, "/tmp/a.log"), tb = TracingTransport::create(b, "/tmp/b.log");
+        CHECK_MSG(ta.ok(), ta.ok() ? "" : ta.error().message());
+        CHECK_MSG(tb.ok(), tb.ok() ? "" : tb.error().message());
+        if (!ta.ok() || !tb.ok()) return;
         for (const auto& fr : frames)
-            CHECK(ta.send(fr) == SendResult::Ok);
+            CHECK((*ta)->send(fr) == SendResult::Ok);
         for (std::size_t i = 0; i < frames.size(); ++i)
-            CHECK(receiveWithin(tb, f));
+            CHECK(receiveWithin(**tb, f));
     }
     const auto readSent = readCandumpFile("/tmp/a.log");
     const auto readReceived = readCandumpFile("/tmp/b.log");
