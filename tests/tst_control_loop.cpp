@@ -169,6 +169,7 @@ private slots:
         auto stopped = made(config(), speed);
         QVERIFY(!stopped.ok());
         QCOMPARE(stopped.error().what, std::string("speed"));
+        QCOMPARE(stopped.error().why, std::string("the loop rate 0 Hz is out of range (0, 4000] Hz (speed 0)"));
         // A trace file that cannot be created: the trace's Error names the file.
         sim::SimStackOptions trace = so;
         trace.tracePath = "/nonexistent-dir-ns/trace.log";

@@ -6,10 +6,12 @@
 #include "core/rt/periodic_thread.hpp"
 #include "core/rt/snapshot_buffer.hpp"
 #include "core/rt/spsc_ring.hpp"
+#include "support/verify_ok.hpp"
 
 #include <QtTest>
 #include <atomic>
 #include <fstream>
+#include <limits>
 #include <pthread.h>
 #include <random>
 #include <sched.h>
@@ -275,20 +277,32 @@ private slots:
         QCOMPARE(received, accepted);
         QCOMPARE(accepted + ring.overflowCount(), attempts); // every refusal counted
     }
-    void runnerRefusesInvalidOptions()
+    void runnerOptionsAreValidatedByName()
     {
         auto noop = [](const CycleInfo&, CycleResult&) {};
+        // The message of validate's Error (called directly: a throw would fail the test).
+        const auto refused = [](const PeriodicThreadOptions& o) -> std::string {
+            const Status s = validate(o);
+            return s ? std::string("accepted") : s.error().message();
+        };
         PeriodicThreadOptions o;
         o.rateHz = 5000;
-        QVERIFY_THROWS_EXCEPTION(std::invalid_argument, PeriodicThread(noop, o));
+        QCOMPARE(refused(o), std::string("rate: 5000 Hz is out of range (0, 4000] Hz"));
+        o.rateHz = 0;
+        QCOMPARE(refused(o), std::string("rate: 0 Hz is out of range (0, 4000] Hz"));
+        o.rateHz = std::numeric_limits<double>::quiet_NaN();
+        QCOMPARE(refused(o), std::string("rate: nan Hz is out of range (0, 4000] Hz"));
         o.rateHz = 1000;
         o.spinMargin = 1e-3;
-        QVERIFY_THROWS_EXCEPTION(std::invalid_argument, PeriodicThread(noop, o));
+        QCOMPARE(refused(o), std::string("spin margin: 1000 us is out of range [0, 1000) us (the loop's period)"));
         o.spinMargin = -1e-6;
-        QVERIFY_THROWS_EXCEPTION(std::invalid_argument, PeriodicThread(noop, o));
+        QCOMPARE(refused(o), std::string("spin margin: -1 us is out of range [0, 1000) us (the loop's period)"));
         o.spinMargin = 0;
-        o.rateHz = 4000;
-        PeriodicThread ok(noop, o); // the maximum is allowed
+        o.rateHz = PeriodicThreadOptions::kMaxRateHz;
+        NS_VERIFY_OK(validate(o)); // the maximum is allowed
+        o.spinMargin = 200e-6;
+        NS_VERIFY_OK(validate(o));
+        PeriodicThread ok(noop, o);
         QCOMPARE(ok.options().period(), 250e-6);
     }
     void simulatedTimeAdvancesByThePeriod()

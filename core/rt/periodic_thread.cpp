@@ -1,25 +1,40 @@
 #include "core/rt/periodic_thread.hpp"
 
+#include <cassert>
+#include <charconv>
 #include <cmath>
-#include <stdexcept>
 #include <string>
 
 namespace ns {
+namespace {
+
+/// Shortest round-trip decimal, locale-independent (core/text's formatDecimal; core/rt does not link core/text).
+std::string decimal(double v)
+{
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, r.ptr);
+}
+
+} // namespace
+
+Status validate(const PeriodicThreadOptions& o)
+{
+    if (!(std::isfinite(o.rateHz) && o.rateHz > 0 && o.rateHz <= PeriodicThreadOptions::kMaxRateHz))
+        return Error{"rate", decimal(o.rateHz) + " Hz is out of range (0, " +
+                                 decimal(PeriodicThreadOptions::kMaxRateHz) + "] Hz"};
+    if (!(std::isfinite(o.spinMargin) && o.spinMargin >= 0 && o.spinMargin < o.period()))
+        return Error{"spin margin", decimal(o.spinMargin * 1e6) + " us is out of range [0, " +
+                                        decimal(o.period() * 1e6) + ") us (the loop's period)"};
+    return {};
+}
 
 PeriodicThread::PeriodicThread(CycleFunction cycle, PeriodicThreadOptions options)
     : cycle_(std::move(cycle)), options_(options)
 {
-    if (!cycle_) throw std::invalid_argument("PeriodicThread: no cycle function");
-    if (!(std::isfinite(options_.rateHz) && options_.rateHz > 0 &&
-          options_.rateHz <= PeriodicThreadOptions::kMaxRateHz)) {
-        throw std::invalid_argument("PeriodicThread: rate " + std::to_string(options_.rateHz) +
-                                    " Hz out of range (0, 4000]");
-    }
+    assert(cycle_ && "PeriodicThread: no cycle function");
+    assert(validate(options_).ok() && "PeriodicThread: options outside validate()");
     periodNs_ = secondsToNs(options_.period());
-    if (!(std::isfinite(options_.spinMargin) && options_.spinMargin >= 0 && options_.spinMargin < options_.period())) {
-        throw std::invalid_argument("PeriodicThread: spin margin " + std::to_string(options_.spinMargin * 1e6) +
-                                    " us out of range [0, period)");
-    }
     spinNs_ = secondsToNs(options_.spinMargin);
 }
 

@@ -10,6 +10,7 @@
 #include "core/rt/loop_stats.hpp"
 #include "core/rt/rt_thread_setup.hpp"
 #include "core/rt/snapshot_buffer.hpp"
+#include "core/text/result.hpp"
 
 #include <atomic>
 #include <cstdint>
@@ -25,7 +26,7 @@ enum class LoopTimeMode : std::uint8_t {
 
 struct PeriodicThreadOptions {
     static constexpr double kMaxRateHz = 4000;
-    double rateHz = 1000;  ///< (0, 4000]
+    double rateHz = 1000;  ///< (0, kMaxRateHz]
     double spinMargin = 0; ///< s; sleep until this long before each deadline, then poll (0 = off)
     RtRequest realTime{};  ///< SCHED_FIFO, priority, mlockall, CPU
     LoopTimeMode timeMode = LoopTimeMode::RealTime;
@@ -35,6 +36,12 @@ struct PeriodicThreadOptions {
 
     double period() const { return 1.0 / rateHz; }
 };
+
+/// The options a PeriodicThread runs: a rate in (0, kMaxRateHz] Hz (Error{"rate", "5000 Hz is out
+/// of range (0, 4000] Hz"}) and a spin margin in [0, period) (Error{"spin margin", "1500 us is out
+/// of range [0, 1000) us (the loop's period)"}). Edge code (an Error allocates): check before the
+/// loop is made (rig::RigStack does).
+Status validate(const PeriodicThreadOptions& options);
 
 struct CycleInfo {
     std::uint64_t index = 0;
@@ -53,8 +60,8 @@ using CycleFunction = std::function<void(const CycleInfo&, CycleResult&)>;
 
 class PeriodicThread {
 public:
-    /// Throws std::invalid_argument for a rate outside (0, 4000] Hz or a spin margin outside
-    /// [0, period) (edge code: called before the loop starts).
+    /// Precondition (asserted; not checked again in release builds): `cycle` is set and
+    /// validate(options) is ok. Whoever takes the options from outside checks them first.
     PeriodicThread(CycleFunction cycle, PeriodicThreadOptions options = {});
     ~PeriodicThread();
     PeriodicThread(const PeriodicThread&) = delete;

@@ -33,13 +33,12 @@ Result<PeriodicThreadOptions> loopOptions(const ControlCycleConfig& cycle, const
         po.realTime.schedFifo = false;
         po.realTime.lockMemory = false;
     }
-    if (!(std::isfinite(po.rateHz) && po.rateHz > 0)) {
-        return Error{"speed", "the loop rate " + formatDecimal(po.rateHz) + " Hz (speed " +
-                                  formatDecimal(options.speed) + ") is out of range (0, 4000] Hz"};
-    }
-    if (!(std::isfinite(po.spinMargin) && po.spinMargin >= 0 && po.spinMargin < po.period())) {
-        return Error{"spin margin", formatDecimal(po.spinMargin * 1e6) + " us is out of range [0, " +
-                                        formatDecimal(po.period() * 1e6) + ") us (the loop's period)"};
+    if (const Status valid = validate(po); !valid) {
+        // The configuration's rate is in range (its reader checks it): only --speed can push it out.
+        if (valid.error().what == "rate")
+            return Error{"speed",
+                         "the loop rate " + valid.error().why + " (speed " + formatDecimal(options.speed) + ")"};
+        return valid.error();
     }
     return po;
 }
