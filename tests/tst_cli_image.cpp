@@ -122,6 +122,11 @@ private slots:
         QCOMPARE(r.exitCode, 2);
         QVERIFY2(r.err.find("robot.txt: line 2: 4 numbers, expected [LABEL] X Y Z (mm)") != std::string::npos,
                  r.err.c_str());
+        writeFile(robot, "a 10 0 0\nb 10 20 0\nc -20 0 0\nd 5 5 40\n");
+        const std::string unwritable = dir.filePath("no-such-folder/r.json").toStdString();
+        r = runCli({"register", "--image-points", image, "--robot-points", robot, "--out", unwritable});
+        QCOMPARE(r.exitCode, 2); // refused as an input, named with the command
+        QCOMPARE(r.err, "needlesteer register: cannot write " + unwritable + "\n");
         writeFile(image, "0 0 0\n1 1 1\n2 2 2\n");
         writeFile(robot, "0 0 0\n1 1 1\n2 2 2\n");
         r = runCli({"register", "--image-points", image, "--robot-points", robot});

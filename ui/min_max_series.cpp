@@ -1,14 +1,15 @@
 #include "ui/min_max_series.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
-#include <stdexcept>
 
 namespace ns::ui {
 
 MinMaxSeries::MinMaxSeries(std::size_t capacity, std::size_t historyCapacity)
 {
-    if (capacity < 2) throw std::invalid_argument("MinMaxSeries: capacity must be at least 2");
+    // Precondition: the sizes are the program's own (ForcePlot's constants), not an input.
+    assert(capacity >= 2 && "MinMaxSeries: capacity must be at least 2");
     raw_.resize(capacity);
     history_ = std::max(capacity, historyCapacity);
     // Two spare slots per level: a retained block never shares its slot with the block being written.

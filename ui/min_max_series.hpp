@@ -33,6 +33,7 @@ public:
         std::uint32_t count = 0; ///< 0: no sample in this column
     };
 
+    /// Precondition (asserted): capacity >= 2.
     explicit MinMaxSeries(std::size_t capacity, std::size_t historyCapacity = 0);
 
     void append(double time, const Values& values);

@@ -155,7 +155,7 @@ void writeText(const std::filesystem::path& path, const std::string& text)
 {
     std::ofstream f(path, std::ios::binary | std::ios::trunc);
     f << text;
-    if (!f) throw std::runtime_error("cannot write " + path.string());
+    if (!f) throw InputRefused(Error{"", "cannot write " + path.string()}); // main: "needlesteer CMD: ...", exit 2
 }
 
 Json truthJson(const sim::PhantomParams& p, const imaging::RigidTransform& robotToImage)
@@ -240,12 +240,12 @@ const CommandRegistration kPhantomImage(Command{
 
 // ---------------------------------------------------------------------------------------------
 
-std::vector<Eigen::Vector3d> pointsOrThrow(const std::string& option, const Options& o,
-                                           std::vector<imaging::LabelledPoint>& labelled)
+std::vector<Eigen::Vector3d> pointsOrRefuse(const std::string& option, const Options& o,
+                                            std::vector<imaging::LabelledPoint>& labelled)
 {
     auto points = imaging::readPointFile(*o.value(option));
-    if (!points) throw std::runtime_error(option + ": " + points.error().message());
-    labelled = *points;
+    if (!points) throw InputRefused(Error{option, points.error().message()}); // "OPTION: FILE: line N: ...", exit 2
+    labelled = std::move(*points);
     std::vector<Eigen::Vector3d> out;
     for (const auto& p : labelled)
         out.push_back(p.position);
@@ -271,8 +271,8 @@ int runRegister(CommandContext& ctx)
     if (!o.positional.empty() || !o.value("--image-points") || !o.value("--robot-points"))
         throw UsageError("usage: register --image-points FILE --robot-points FILE [--match] [--out FILE] [--json]");
     std::vector<imaging::LabelledPoint> imageLabelled, robotLabelled;
-    const auto image = pointsOrThrow("--image-points", o, imageLabelled);
-    const auto robot = pointsOrThrow("--robot-points", o, robotLabelled);
+    const auto image = pointsOrRefuse("--image-points", o, imageLabelled);
+    const auto robot = pointsOrRefuse("--robot-points", o, robotLabelled);
     std::vector<std::size_t> pairing(robot.size());
     for (std::size_t n = 0; n < pairing.size(); ++n)
         pairing[n] = n;

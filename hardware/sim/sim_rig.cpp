@@ -4,9 +4,9 @@
 #include "core/text/number_text.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdlib>
-#include <stdexcept>
 
 namespace ns::sim {
 
@@ -182,17 +182,20 @@ std::shared_ptr<can::VirtualBus> SimRig::virtualBus(int i) const
     return vbuses_[static_cast<std::size_t>(i)];
 }
 
+// Contract of cspDrive / cstDrive: `n` is a node of that kind. The layout gives every role its
+// kind (rig_layout refuses a configuration that does not), so another node is a programming
+// error in the caller, not an input: asserted, not an error path.
 SimCspDrive& SimRig::cspDrive(RigNode n)
 {
     auto* d = dynamic_cast<SimCspDrive*>(nodes_[static_cast<std::size_t>(n)].get());
-    if (!d) throw std::logic_error(std::string(toString(n)) + " is not a CSP drive");
+    assert(d && "SimRig::cspDrive: a slave leg or the needle drive only");
     return *d;
 }
 
 SimCstDrive& SimRig::cstDrive(RigNode n)
 {
     auto* d = dynamic_cast<SimCstDrive*>(nodes_[static_cast<std::size_t>(n)].get());
-    if (!d) throw std::logic_error(std::string(toString(n)) + " is not a CST drive");
+    assert(d && "SimRig::cstDrive: a master joint or the handle only");
     return *d;
 }
 

@@ -103,8 +103,10 @@ public:
     VirtualOperator& virtualOperator() { return master_->op(); }
     SimMaster& master() { return *master_; }
     SimNode& node(RigNode n) { return *nodes_[static_cast<std::size_t>(n)]; }
-    SimCspDrive& cspDrive(RigNode n); ///< a leg or the needle drive
-    SimCstDrive& cstDrive(RigNode n); ///< a master joint or the handle
+    /// A leg or the needle drive; precondition (asserted): `n` is one of them.
+    SimCspDrive& cspDrive(RigNode n);
+    /// A master joint or the handle; precondition (asserted): `n` is one of them.
+    SimCstDrive& cstDrive(RigNode n);
     SimForceSensor& forceSensor() { return *sensor_; }
     TissueModel& tissue() { return tissue_; }
     const rig::RigLayout& layout() const { return layout_; }
