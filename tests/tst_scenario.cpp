@@ -123,67 +123,37 @@ private slots:
                  std::string("unknown scenario 'insertoin' (insertion, rcm-steering, target-tracking, image-guided)"));
     }
 
-    void configureRefusesAnUnusableConfigurationByField_data()
-    {
-        QTest::addColumn<QString>("scenario");
-        QTest::addColumn<QString>("pointer"); // the JSON pointer set to `value`
-        QTest::addColumn<QString>("value");   // JSON text
-        QTest::addColumn<QString>("what");
-        QTest::addColumn<QString>("why");
-        QTest::newRow("centre-not-array") << "insertion"
-                                          << "/phantom/target/centre_mm"
-                                          << "\"x\""
-                                          << "phantom.target.centre_mm"
-                                          << "expected an array";
-        QTest::newRow("centre-not-number") << "insertion"
-                                           << "/phantom/target/centre_mm"
-                                           << "[0, \"a\", -40]"
-                                           << "phantom.target.centre_mm[1]"
-                                           << "expected a finite number (mm)";
-        QTest::newRow("no-target") << "rcm-steering"
-                                   << "/phantom"
-                                   << "{}"
-                                   << "phantom.target"
-                                   << "missing (required field)";
-        QTest::newRow("phantom-not-object") << "target-tracking"
-                                            << "/phantom"
-                                            << "5"
-                                            << "phantom"
-                                            << "expected an object";
-        QTest::newRow("target-not-object") << "align-insert"
-                                           << "/phantom/target"
-                                           << "[]"
-                                           << "phantom.target"
-                                           << "expected an object";
-        QTest::newRow("image-guided-beads") << "image-guided"
-                                            << "/phantom/beads"
-                                            << "[]"
-                                            << "phantom.beads"
-                                            << "expected 4 to 6 fiducial beads, found 0";
-        QTest::newRow("image-guided-slave") << "image-guided"
-                                            << "/slave"
-                                            << "7"
-                                            << "slave"
-                                            << "expected an object";
-    }
-
     void configureRefusesAnUnusableConfigurationByField()
     {
-        QFETCH(QString, scenario);
-        QFETCH(QString, pointer);
-        QFETCH(QString, value);
-        QFETCH(QString, what);
-        QFETCH(QString, why);
-        Json config = defaultConfig();
-        config[Json::json_pointer(pointer.toStdString())] = Json::parse(value.toStdString());
-        std::unique_ptr<Scenario> sc = scenario == "align-insert"
-                                           ? std::make_unique<AlignInsert>()
-                                           : ns::test::valueOf(makeScenario(scenario.toStdString()));
-        std::optional<Result<Configured>> r;
-        QVERIFY_THROWS_NO_EXCEPTION(r.emplace(sc->configure({}, config)));
-        QVERIFY2(!*r, "an unusable configuration was accepted");
-        QCOMPARE(QString::fromStdString(r->error().what), what);
-        QCOMPARE(QString::fromStdString(r->error().why), why);
+        struct Bad {
+            const char* scenario;
+            const char* pointer; ///< the JSON pointer set to `value`
+            const char* value;   ///< JSON text
+            const char* what;
+            const char* why;
+        };
+        const Bad cases[] = {
+            {"insertion", "/phantom/target/centre_mm", R"("x")", "phantom.target.centre_mm", "expected an array"},
+            {"insertion", "/phantom/target/centre_mm", R"([0, "a", -40])", "phantom.target.centre_mm[1]",
+             "expected a finite number (mm)"},
+            {"rcm-steering", "/phantom", "{}", "phantom.target", "missing (required field)"},
+            {"target-tracking", "/phantom", "5", "phantom", "expected an object"},
+            {"align-insert", "/phantom/target", "[]", "phantom.target", "expected an object"},
+            {"image-guided", "/phantom/beads", "[]", "phantom.beads", "expected 4 to 6 fiducial beads, found 0"},
+            {"image-guided", "/slave", "7", "slave", "expected an object"},
+        };
+        for (const Bad& b : cases) {
+            Json config = defaultConfig();
+            config[Json::json_pointer(b.pointer)] = Json::parse(b.value);
+            const std::string name = b.scenario;
+            std::unique_ptr<Scenario> sc =
+                name == "align-insert" ? std::make_unique<AlignInsert>() : ns::test::valueOf(makeScenario(name));
+            std::optional<Result<Configured>> r;
+            QVERIFY_THROWS_NO_EXCEPTION(r.emplace(sc->configure({}, config)));
+            QVERIFY2(!*r, (name + " accepted " + b.pointer + " = " + b.value).c_str());
+            QCOMPARE(r->error().what, std::string(b.what));
+            QCOMPARE(r->error().why, std::string(b.why));
+        }
     }
 
     void imageGuidedTellsARefusedPlanFromAnError()
