@@ -412,6 +412,25 @@ private slots:
         QVERIFY(!std::filesystem::exists(out));
     }
 
+    // A configuration the rebuilder cannot read is an Error naming the field (it was a
+    // ConfigError thrown through rebuildSessionFromTraces), and nothing is written.
+    void unreadableConfigurationIsAnErrorNamingTheField()
+    {
+        Json config = defaultConfig();
+        config["can"]["period_us"] = -5;
+        const auto made = rig::TraceRebuilder::create(
+            config, [](const ControlSample&) {}, [](const SessionEvent&) {});
+        QVERIFY(!made);
+        QCOMPARE(made.error().what, std::string("can.period_us"));
+        QVERIFY2(!made.error().why.empty(), made.error().message().c_str());
+        rig::TraceSessionOptions o;
+        o.outPath = dir_.path().toStdString() + "/R.badconfig.db";
+        const Result<rig::TraceRebuildReport> r = rig::rebuildSessionFromTraces({clean_.trace}, config, o);
+        QVERIFY(!r);
+        QCOMPARE(r.error().message(), made.error().message());
+        QVERIFY(!std::filesystem::exists(o.outPath));
+    }
+
     // Found by fuzz_trace_session: a trace whose SYNC times go back (fed in file order, as the
     // fuzzer does) gave samples out of time order. Such a cycle is now dropped and counted.
     void cyclesBackInTimeAreNotStored()
@@ -423,7 +442,7 @@ private slots:
         std::uint64_t samples = 0;
         double last = -1;
         bool ordered = true;
-        rig::TraceRebuilder rebuilder(
+        auto made = rig::TraceRebuilder::create(
             defaultConfig(),
             [&](const ControlSample& s) {
                 ++samples;
@@ -431,6 +450,8 @@ private slots:
                 last = s.time;
             },
             [](const SessionEvent&) {});
+        QVERIFY(made.ok());
+        rig::TraceRebuilder& rebuilder = **made;
         rebuilder.setUseDirectionMarks(bytes[0] & 1);
         std::istringstream in(bytes.substr(1));
         rebuilder.feedCandump(in);

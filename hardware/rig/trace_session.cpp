@@ -1,5 +1,6 @@
 #include "hardware/rig/trace_session.hpp"
 
+#include "core/config/config_error.hpp"
 #include "core/control/pose_measurement.hpp"
 #include "core/session/recorder.hpp"
 #include "core/text/output_path.hpp"
@@ -561,6 +562,12 @@ TraceRebuilder::TraceRebuilder(const Json& config, SampleSink samples, EventSink
     : impl_(std::make_unique<Impl>(config, std::move(samples), std::move(events)))
 {
 }
+Result<std::unique_ptr<TraceRebuilder>> TraceRebuilder::create(const Json& config, SampleSink samples, EventSink events)
+{
+    return configResult([&] {
+        return std::unique_ptr<TraceRebuilder>(new TraceRebuilder(config, std::move(samples), std::move(events)));
+    });
+}
 TraceRebuilder::~TraceRebuilder() = default;
 void TraceRebuilder::setUseDirectionMarks(bool use)
 {
@@ -796,8 +803,10 @@ Result<TraceRebuildReport> rebuildSessionFromTraces(const std::vector<std::strin
     if (tracePaths.empty()) return Error{"", "no trace file given"};
     if (Status inputs = checkTraceInputs(tracePaths, options); !inputs) return inputs.error();
     HandOver hand(8192);
-    TraceRebuilder rebuilder(
+    Result<std::unique_ptr<TraceRebuilder>> made = TraceRebuilder::create(
         config, [&](const ControlSample& s) { hand.push(s); }, [&](const SessionEvent& e) { hand.push(e); });
+    if (!made) return made.error();
+    TraceRebuilder& rebuilder = **made;
 
     rebuilder.setUseDirectionMarks(options.useDirectionMarks);
     // The session is built beside --out under a name of its own and put in place by a rename
@@ -827,7 +836,7 @@ Result<TraceRebuildReport> rebuildSessionFromTraces(const std::vector<std::strin
     Status fed;
     try {
         fed = feedTraces(tracePaths, rebuilder, nonMonotonic);
-    } catch (...) { // anything else (a configuration the rebuilder refuses late, no memory): no file left
+    } catch (...) { // out of memory (the configuration was read by create()): no file left behind
         abandon();
         throw;
     }

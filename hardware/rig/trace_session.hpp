@@ -89,8 +89,9 @@ public:
     using SampleSink = std::function<void(const ControlSample&)>;
     using EventSink = std::function<void(const SessionEvent&)>;
 
-    /// Throws ConfigError for a bad configuration (the "can", "master", "slave" sections...).
-    TraceRebuilder(const Json& config, SampleSink samples, EventSink events);
+    /// The rebuilder for `config`, or the Error naming the field of a section it cannot read
+    /// (the "can", "master", "slave" sections...) and why.
+    static Result<std::unique_ptr<TraceRebuilder>> create(const Json& config, SampleSink samples, EventSink events);
     ~TraceRebuilder();
     TraceRebuilder(const TraceRebuilder&) = delete;
     TraceRebuilder& operator=(const TraceRebuilder&) = delete;
@@ -109,6 +110,7 @@ public:
     const RigLayout& layout() const;
 
 private:
+    TraceRebuilder(const Json& config, SampleSink samples, EventSink events); // may throw ConfigError
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };
@@ -145,7 +147,7 @@ struct TraceSessionOptions {
 /// Reads the traces, rebuilds and writes the session with the Recorder; or the Error, nothing
 /// written at --out: a trace unreadable (what: kUnreadableTrace), missing, not a regular file or
 /// the same file as --out; a trace contradicting the configuration; the output file (what: its
-/// path). Throws ConfigError for a configuration the rebuilder cannot read. When no cycle had the
+/// path); a configuration the rebuilder cannot read (what: the field). When no cycle had the
 /// drives enabled (report.started false) the output file is removed.
 Result<TraceRebuildReport> rebuildSessionFromTraces(const std::vector<std::string>& tracePaths, const Json& config,
                                                     const TraceSessionOptions& options);

@@ -99,11 +99,11 @@ void BM_DecodeAndRebuild(benchmark::State& state)
     std::uint64_t samples = 0;
     for (auto _ : state) {
         samples = 0;
-        rig::TraceRebuilder rb(
-            t.config, [&](const ControlSample&) { ++samples; }, [](const SessionEvent&) {});
+        const auto rb = bench::valueOf(rig::TraceRebuilder::create(
+            t.config, [&](const ControlSample&) { ++samples; }, [](const SessionEvent&) {}));
         for (const auto& r : t.records)
-            rb.feed(r);
-        rb.finish();
+            rb->feed(r);
+        rb->finish();
     }
     state.counters["records/s"] =
         benchmark::Counter(static_cast<double>(t.records.size()), benchmark::Counter::kIsIterationInvariantRate);

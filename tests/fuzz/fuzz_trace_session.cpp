@@ -17,7 +17,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::uint64_t samples = 0;
     double lastTime = -1;
     bool ordered = true;
-    rig::TraceRebuilder rebuilder(
+    auto made = rig::TraceRebuilder::create(
         fuzz::shippedConfig(),
         [&](const ControlSample& s) {
             ++samples;
@@ -25,6 +25,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             lastTime = s.time;
         },
         [](const SessionEvent&) {});
+    NS_FUZZ_CHECK(made.ok()); // the shipped configuration
+    rig::TraceRebuilder& rebuilder = **made;
     rebuilder.setUseDirectionMarks(data[0] & 1);
     std::istringstream in(std::string(reinterpret_cast<const char*>(data) + 1, size - 1));
     rebuilder.feedCandump(in);
