@@ -31,19 +31,18 @@ tsan_suites=(rt control_loop session_recording session_crash session_hostile ses
 case "$kind" in
   asan)
     preset=fuzz # the test preset of the same name sets ASAN_OPTIONS/UBSAN_OPTIONS (fatal errors)
-    # Left out of CI's asan step, for time: the suites that synthesise the phantom CT (planning,
-    # phantom_image, cli_image, cli_plan, guidance, and the image-guided runs of scenario and
-    # cli_scenario), cli_igtl's real-time server runs and cli_rig's two real-time processes (under
-    # ASan at load 8 rig-check's SDOs went unanswered within 50 ms, and with 400 ms the drives were
-    # not all enabled in time). UBSan's checks keep clang from inlining
-    # Eigen's small functions (a 3-vector's squaredNorm: 76 calls at -O1 with -fsanitize=undefined,
-    # 0 without), so a voxel loop runs ~100x slower than in the gcc build: test_planning used 195 s
-    # of CPU before its 300 s limit. Most of that is the object-size check (33 calls -> 5 in a
-    # squaredNorm + cross product without it), which the fuzz preset now turns off (ASan checks the
-    # same bounds); guidance and cli_scenario still ran past 300 s with it off, at load 5. They run in the gcc suite, and every decoder of outside data
-    # they use has its fuzz target (image_header, igtl) run under ASan+UBSan by scripts/fuzz.sh.
-    # `scripts/sanitize.sh asan-all` runs them too.
-    left_out='planning|phantom_image|cli_image|cli_plan|guidance|scenario|cli_scenario|cli_igtl|cli_rig'
+    # Left out of CI's asan step: cli_scenario (each case runs whole scenarios in a child process:
+    # past its 300 s limit under ASan at load 4), cli_igtl's real-time server runs and cli_rig's two
+    # real-time processes (under ASan at load 8 rig-check's SDOs went unanswered within 50 ms, and
+    # with 400 ms the drives were not all enabled in time). UBSan's checks keep clang from inlining
+    # Eigen's small functions, so code that runs them ~10^7 times is ~50x slower than the gcc build:
+    # the phantom CT's voxel loop is written in scalars for that (test_phantom_image 230 -> 45 s,
+    # test_planning 127 -> 28 s of CPU), and tst_guidance takes a quarter of its random targets under
+    # a sanitizer. The three left out run in the gcc suite, the scenario library under ASan in
+    # test_scenario, and every decoder of outside data they use has its fuzz target (igtl,
+    # candump, canopen) run under ASan+UBSan by scripts/fuzz.sh. `scripts/sanitize.sh asan-all`
+    # runs them too.
+    left_out='cli_scenario|cli_igtl|cli_rig'
     select=(-L '^(unit|cli)$' -E "^(${left_out})\$")
     ;;
   asan-all)

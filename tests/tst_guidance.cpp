@@ -7,6 +7,7 @@
 #include "core/control/teleoperation.hpp"
 #include "core/kinematics/slave_kinematics.hpp"
 #include "core/procedure/procedure.hpp"
+#include "support/sanitizer.hpp"
 
 #include <QRegularExpression>
 #include <QtTest>
@@ -20,6 +21,13 @@ using namespace ns::app;
 namespace {
 
 constexpr double kT = 1e-3;
+/// Random targets per case: every one runs seconds of 1 kHz teleoperation. A quarter of them under
+/// the sanitizers (their checks of memory and undefined behaviour, not the statistics: the normal
+/// build runs them all), where each cycle's uninlined Eigen is ~50x slower.
+constexpr int targetsOf(int n)
+{
+    return test::kSanitized ? n / 4 : n;
+}
 
 /// The console's teleoperation with a person at the virtual master's arrow keys.
 struct Operator {
@@ -197,7 +205,7 @@ private slots:
         std::mt19937 rng(10);
         Operator ref;
         int n = 0;
-        for (int i = 0; i < 100; ++i) {
+        for (int i = 0; i < targetsOf(100); ++i) {
             const Vec3 target = randomTarget(rng, 18);
             if (!slaveCanPointAt(ref.geometry, target)) continue;
             Operator op;
@@ -209,7 +217,7 @@ private slots:
             QVERIFY2(op.error(target) < 1e-6, qPrintable(QString::number(rad2deg(op.error(target)))));
             ++n;
         }
-        QVERIFY(n > 80);
+        QVERIFY(n > targetsOf(100) * 8 / 10);
     }
 
     void followingTheLineAlignsInOneRead()
@@ -217,7 +225,7 @@ private slots:
         // A person reads the line, presses the keys it names, looks again.
         std::mt19937 rng(11);
         int targets = 0, maxReads = 0, presses = 0;
-        for (int i = 0; i < 200; ++i) {
+        for (int i = 0; i < targetsOf(200); ++i) {
             const Vec3 target = randomTarget(rng, 18);
             if (!slaveCanPointAt(SlaveGeometry::defaults(), target)) continue;
             Operator op;
@@ -231,7 +239,7 @@ private slots:
         }
         qInfo("%d targets: at most %d read(s) of the guidance, %.1f key presses on average", targets, maxReads,
               static_cast<double>(presses) / targets);
-        QVERIFY(targets > 150);
+        QVERIFY(targets > targetsOf(200) * 3 / 4);
         QCOMPARE(maxReads, 1);
     }
 
@@ -241,7 +249,7 @@ private slots:
         // is first order there, a second (or third) read finishes.
         std::mt19937 rng(12);
         int targets = 0, maxReads = 0, total = 0, limited = 0;
-        for (int i = 0; i < 150; ++i) {
+        for (int i = 0; i < targetsOf(150); ++i) {
             const Vec3 target = randomTarget(rng, 15);
             if (!slaveCanPointAt(SlaveGeometry::defaults(), target)) continue;
             Operator op;
@@ -269,7 +277,7 @@ private slots:
               maxReads, static_cast<double>(total) / targets, limited);
         // KNOWN LIMITATION (report): about half of these targets stall at an error of 1.2-2.3 deg with
         // a suggested tilt under a key step; the others align in at most 4 reads.
-        QVERIFY(targets > 50);
+        QVERIFY(targets > targetsOf(150) / 3);
         QVERIFY(maxReads <= 4);
     }
 

@@ -47,7 +47,7 @@ std::string SessionRecording::unusedPath(const std::string& wanted)
 }
 
 SessionRecording::SessionRecording(ControlLoop& loop, const Json& config, SessionRecordingOptions options)
-    : loop_(loop), config_(config), options_(std::move(options)), notes_(options_.operatorNotes),
+    : config_(config), options_(std::move(options)), notes_(options_.operatorNotes),
       loopSamples_(loop.samples()), loopEvents_(loop.events())
 {
     // The stack validated the configuration already; else the procedure's default stays.

@@ -88,7 +88,6 @@ public:
     void fillStatus(ui::StatusViewState& status) const;
 
 private:
-    ControlLoop& loop_;
     Json config_;
     SessionRecordingOptions options_;
     std::string path_, error_, notes_;
