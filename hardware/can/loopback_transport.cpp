@@ -2,6 +2,7 @@
 
 #include "hardware/can/can_clock.hpp"
 #include "hardware/can/can_error.hpp"
+#include "hardware/can/socket_receive.hpp"
 
 #include <arpa/inet.h>
 #include <atomic>
@@ -337,20 +338,11 @@ bool LoopbackTransport::receive(CanFrame& frame)
 {
     if (socket_ < 0) return false;
     std::uint8_t buf[kHeaderBytes + 64 + 1];
-    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timeval))];
     for (int attempt = 0; attempt < 256; ++attempt) {
         sockaddr_in from{};
-        iovec iov{buf, sizeof buf};
-        msghdr msg{};
-        msg.msg_name = &from;
-        msg.msg_namelen = sizeof from;
-        msg.msg_iov = &iov;
-        msg.msg_iovlen = 1;
-        msg.msg_control = control;
-        msg.msg_controllen = sizeof control;
-        const ssize_t n = ::recvmsg(socket_, &msg, MSG_DONTWAIT);
-        if (n < 0) return false;
-        const std::size_t size = static_cast<std::size_t>(n);
+        const ReceivedDatagram got = receiveDatagram(socket_, buf, sizeof buf, &from);
+        if (got.size < 0) return false;
+        const std::size_t size = static_cast<std::size_t>(got.size);
         if (size < kHeaderBytes || get16(buf) != kMagic || buf[2] != kVersion || get32(buf + 4) != busHash_ ||
             from.sin_addr.s_addr != htonl(INADDR_LOOPBACK) || buf[20] > 64 || size != kHeaderBytes + buf[20]) {
             ++counters_.malformed;
@@ -374,15 +366,7 @@ bool LoopbackTransport::receive(CanFrame& frame)
             continue;
         }
         std::memcpy(f.data.data(), buf + kHeaderBytes, f.len);
-        std::int64_t stampNs = 0;
-        for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c)) {
-            if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMP) {
-                timeval tv;
-                std::memcpy(&tv, CMSG_DATA(c), sizeof tv);
-                stampNs = static_cast<std::int64_t>(tv.tv_sec) * 1000000000LL + tv.tv_usec * 1000LL;
-            }
-        }
-        f.timestampNs = stamps_.toMonotonic(stampNs);
+        f.timestampNs = stamps_.toMonotonic(got.wallStampNs);
         if (f.error) {
             applyErrorFrame(stats_, decodeErrorFrame(f));
             if ((f.id & errorMask_) == 0) continue;

@@ -2,6 +2,7 @@
 
 #include "hardware/can/can_clock.hpp"
 #include "hardware/can/can_error.hpp"
+#include "hardware/can/socket_receive.hpp"
 
 #include <cerrno>
 #include <cstring>
@@ -181,33 +182,14 @@ bool SocketCanTransport::receive(CanFrame& frame)
 {
     if (fd_ < 0) return false;
     canfd_frame cf;
-    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timeval)) + CMSG_SPACE(sizeof(std::uint32_t))];
     // Bounded: error frames consumed only for the bus state are skipped, up to this many per call.
     for (int attempt = 0; attempt < 64; ++attempt) {
-        iovec iov{&cf, sizeof cf};
-        msghdr msg{};
-        msg.msg_iov = &iov;
-        msg.msg_iovlen = 1;
-        msg.msg_control = control;
-        msg.msg_controllen = sizeof control;
-        const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
+        const ReceivedDatagram got = receiveDatagram(fd_, &cf, sizeof cf);
+        const ssize_t n = got.size;
         if (n < 0) return false;
+        if (got.dropsKnown) stats_.rxDropped = got.drops;
         if (n != static_cast<ssize_t>(CAN_MTU) && n != static_cast<ssize_t>(CANFD_MTU)) continue;
-
-        std::int64_t stampNs = 0;
-        for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c)) {
-            if (c->cmsg_level != SOL_SOCKET) continue;
-            if (c->cmsg_type == SCM_TIMESTAMP) {
-                timeval tv;
-                std::memcpy(&tv, CMSG_DATA(c), sizeof tv);
-                stampNs = static_cast<std::int64_t>(tv.tv_sec) * 1000000000LL + tv.tv_usec * 1000LL;
-            } else if (c->cmsg_type == SO_RXQ_OVFL) {
-                std::uint32_t drops;
-                std::memcpy(&drops, CMSG_DATA(c), sizeof drops);
-                stats_.rxDropped = drops;
-            }
-        }
-        frame.timestampNs = stamps_.toMonotonic(stampNs);
+        frame.timestampNs = stamps_.toMonotonic(got.wallStampNs);
 
         const bool isFd = n == static_cast<ssize_t>(CANFD_MTU);
         frame.fd = isFd;
