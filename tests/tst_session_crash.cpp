@@ -187,9 +187,15 @@ private slots:
 #endif
         QVERIFY2(killTime - last <= kWallSlack, qPrintable(QString("%1 s before the kill").arg(killTime - last)));
 
-        // Every event up to the last stored sample is there, in order, none twice.
-        std::size_t expected = static_cast<std::size_t>(std::floor(last / (kEventEvery * kPeriod) + 1e-9)) + 1;
-        QVERIFY(r.events().size() >= expected);
+        // Every event of the cycles before the last stored sample's is there, in order, none twice
+        // (the producer, like the loop, pushes a cycle's events after its sample: the last cycle's
+        // may come with the next pass). The recorder popped events before samples once and lost one
+        // from an earlier cycle (CI, ThreadSanitizer: stored to 1.501 s, the event at 1.500 s gone).
+        const double eventPeriod = kEventEvery * kPeriod;
+        const std::size_t expected = static_cast<std::size_t>(std::ceil(last / eventPeriod - 1e-9));
+        QVERIFY2(
+            r.events().size() >= expected,
+            qPrintable(QString("%1 events stored, %2 before t = %3 s").arg(r.events().size()).arg(expected).arg(last)));
         for (std::size_t k = 0; k < r.events().size(); ++k) {
             QCOMPARE(r.events()[k].value[0], static_cast<double>(k));
             QCOMPARE(r.events()[k].time, static_cast<double>(k * kEventEvery) * kPeriod);

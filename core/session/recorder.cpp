@@ -518,8 +518,12 @@ bool Recorder::pass(bool final)
     PassTally t;
     t.mustCommit = !m.localEvents.empty() || !m.localMeta.empty();
     bool ok = m.writeQueued(t);
-    if (ok && events_ != nullptr) ok = m.writeSourceEvents(*events_, t);
+    // Samples before events: the loop pushes a cycle's events before the next cycle's sample, so
+    // every event of the cycles before the last sample popped is in the event ring by now and
+    // goes into the same commit (events first, a SIGKILL could leave samples newer than an event
+    // still in the ring: seen once in CI's ThreadSanitizer run of session_crash).
     ok = ok && m.appendSamples(samples_, options_.blockSamples, options_.zlibLevel, t);
+    if (ok && events_ != nullptr) ok = m.writeSourceEvents(*events_, t);
     ok = ok && m.commitPass(final, options_.commitInterval, options_.zlibLevel, t);
     if (!ok) {
         // What was in the failed transaction is lost: count it with the discarded ones.
