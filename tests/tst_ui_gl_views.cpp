@@ -8,8 +8,10 @@
 #include "ui/vtk_view.hpp"
 
 #include <QApplication>
+#include <QHBoxLayout>
 #include <QtTest>
 #include <set>
+#include <vtkCommand.h>
 #include <vtkCoordinate.h>
 #include <vtkRenderer.h>
 #include <vtkTextActor.h>
@@ -434,6 +436,65 @@ private slots:
         const QImage drawn = f.view.grabImage();
         QCOMPARE(f.view.insetFrameCount(), insets + 2);
         QCOMPARE(differingPixels(kept, drawn), 0);
+    }
+
+    // A window pass with several changed views renders all of them before it reads any back (the
+    // driver rasterises one while the GUI thread draws the next), and each view still shows its
+    // own picture, rendered once.
+    void changedViewsAreAllRenderedBeforeAnyIsReadBack()
+    {
+        QWidget window;
+        auto* layout = new QHBoxLayout(&window);
+        std::array<VtkView*, 3> views{};
+        std::array<vtkSmartPointer<vtkRenderer>, 3> renderers{};
+        const std::array<QColor, 3> colours{QColor(200, 40, 40), QColor(40, 200, 40), QColor(40, 40, 200)};
+        std::vector<std::string> order;
+        struct RenderStart {
+            std::vector<std::string>* order = nullptr;
+            std::string name;
+            void onStart(vtkObject*, unsigned long, void*) { order->push_back("render " + name); }
+        };
+        std::array<RenderStart, 3> starts{};
+        for (std::size_t i = 0; i < views.size(); ++i) {
+            views[i] = new VtkView(&window);
+            views[i]->setRenderOnRequest(i != 2); // both kinds: drawn on change, and on every paint
+            renderers[i] = vtkSmartPointer<vtkRenderer>::New();
+            renderers[i]->SetBackground(colours[i].redF(), colours[i].greenF(), colours[i].blueF());
+            const std::string name(1, static_cast<char>('A' + i));
+            starts[i] = RenderStart{&order, name};
+            renderers[i]->AddObserver(vtkCommand::StartEvent, &starts[i], &RenderStart::onStart);
+            connect(views[i], &VtkView::frameRendered, &window, [&order, name] { order.push_back("read " + name); });
+            views[i]->addRenderer(renderers[i]);
+            layout->addWidget(views[i]);
+        }
+        window.resize(960, 240);
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        QTRY_VERIFY(views[0]->frameCount() >= 1 && views[1]->frameCount() >= 1 && views[2]->frameCount() >= 1);
+        QTest::qWait(50);
+        std::array<std::uint64_t, 3> frames{};
+        for (std::size_t i = 0; i < views.size(); ++i)
+            frames[i] = views[i]->frameCount();
+        order.clear();
+        for (VtkView* v : views)
+            v->requestRender();
+        window.repaint(); // one window pass
+        QCOMPARE(order.size(), std::size_t{6});
+        for (std::size_t i = 0; i < 3; ++i)
+            QVERIFY2(order[i].starts_with("render "), qPrintable(QString::fromStdString(order[i])));
+        for (std::size_t i = 3; i < 6; ++i)
+            QVERIFY2(order[i].starts_with("read "), qPrintable(QString::fromStdString(order[i])));
+        for (std::size_t i = 0; i < views.size(); ++i) {
+            QCOMPARE(views[i]->frameCount(), frames[i] + 1);
+            // The picture on screen is this view's: its own background, nowhere another's.
+            const QImage shown = views[i]->grab().toImage();
+            const QRgb own = colours[i].rgb();
+            const QColor centre = shown.pixelColor(shown.width() / 2, shown.height() / 2);
+            QVERIFY2(std::abs(centre.red() - qRed(own)) + std::abs(centre.green() - qGreen(own)) +
+                             std::abs(centre.blue() - qBlue(own)) <=
+                         6,
+                     qPrintable(QStringLiteral("view %1 shows %2").arg(i).arg(centre.name())));
+        }
     }
 
     // Level of detail: a round part's polygon stays within half a pixel of the true outline and

@@ -153,8 +153,14 @@ void SliceView::buildPipeline()
     reslice_->SetInterpolationModeToLinear();
     reslice_->SetBackgroundLevel(kBackgroundHu);
     reslice_->AutoCropOutputOff();
+    // One slice of at most a few hundred pixels a side: on the GUI thread, not handed to a pool
+    // (waking and joining worker threads cost more than the slice, and on a 2-core machine they
+    // took the real-time loop's neighbour core). The same for the texture's window/level.
+    reslice_->SetEnableSMP(false);
+    reslice_->SetNumberOfThreads(1);
     image_ = vtkSmartPointer<vtkImageActor>::New();
     image_->GetMapper()->SetInputConnection(reslice_->GetOutputPort());
+    image_->GetMapper()->SetNumberOfThreads(1);
     image_->GetProperty()->SetInterpolationTypeToNearest(); // a screen pixel shows one resliced pixel
     image_->SetVisibility(false);
     renderer_->AddActor(image_);

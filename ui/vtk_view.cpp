@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstring>
 #include <vtkCommand.h>
+#include <vtkCullerCollection.h>
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkGenericRenderWindowInteractor.h>
 #include <vtkInteractorStyleTrackballCamera.h>
@@ -24,15 +25,28 @@ namespace ns::ui {
 namespace {
 constexpr QRgb kBlank = 0xff1a1a1f; // painted where no GL context is available
 static_assert(std::endian::native == std::endian::little, "the read-back swizzle assumes little-endian words");
+
+/// Pixels [from, to) of a read-back row: bytes R G B A (a little-endian word 0xAABBGGRR) to
+/// QImage's 0xffRRGGBB, opaque whatever VTK left in alpha. A plain loop the compiler vectorises.
+void swizzleRow(const std::uint32_t* __restrict src, std::uint32_t* __restrict dst, int from, int to)
+{
+    for (int x = from; x < to; ++x) {
+        const std::uint32_t p = src[x];
+        dst[x] = 0xff000000u | ((p & 0xffu) << 16) | (p & 0xff00u) | ((p >> 16) & 0xffu);
+    }
+}
 } // namespace
 
 VtkView::VtkView(QWidget* parent) : QWidget(parent)
 {
+    allViews().push_back(this);
     window_ = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
     // Nothing may render before a context is made for VTK.
     window_->SetReadyForRendering(false);
-    // VTK stops at its display framebuffer; we read the picture back from there.
+    // VTK stops at its render framebuffer (no swap: no copy into its display framebuffer, which
+    // was 7 % of the GUI thread's time with everything moving); we read the picture back from there.
     window_->SetFrameBlitModeToNoBlit();
+    window_->SwapBuffersOff();
     window_->SetForceMaximumHardwareLineWidth(1);
     window_->SetMultiSamples(0);
     window_->AddObserver(vtkCommand::WindowMakeCurrentEvent, this, &VtkView::onWindowEvent);
@@ -59,6 +73,7 @@ VtkView::VtkView(QWidget* parent) : QWidget(parent)
 
 VtkView::~VtkView()
 {
+    std::erase(allViews(), this);
     // Release VTK's GL objects with our context current, while it still exists.
     if (ready_ && makeCurrent()) {
         window_->Finalize(); // releases the graphics resources of every renderer and actor
@@ -80,6 +95,10 @@ vtkGenericRenderWindowInteractor* VtkView::interactor() const
 
 void VtkView::addRenderer(vtkRenderer* renderer)
 {
+    // No frustum culling: our scenes are a few dozen props, nearly all in view, and the culler
+    // asked every prop for its bounds at every frame (through its mapper's pipeline update): 8 %
+    // of the GUI thread with everything moving, to skip nearly nothing.
+    renderer->GetCullers()->RemoveAllItems();
     window_->AddRenderer(renderer);
     requestRender();
 }
@@ -132,7 +151,21 @@ void VtkView::resizeEvent(QResizeEvent* event)
     QWidget::resizeEvent(event);
 }
 
+std::vector<VtkView*>& VtkView::allViews()
+{
+    static std::vector<VtkView*> views; // GUI thread only
+    return views;
+}
+
 bool VtkView::renderFrame()
+{
+    if (dirty_ || !rendered_) {
+        if (!renderScene()) return false;
+    }
+    return readBack();
+}
+
+bool VtkView::renderScene()
 {
     if (!ensureContext() || !makeCurrent()) return false;
     QElapsedTimer timer;
@@ -151,12 +184,40 @@ bool VtkView::renderFrame()
     insetDirty_ = false;
     window_->Render(); // into VTK's own framebuffers (context made current by our observer)
     inRender_ = false;
+    context_->functions()->glFlush(); // the driver's threads rasterise while we go on
     if (inset_ && !keepInset) ++insetFrames_;
-    const QRect kept = keepInset ? insetRect(s) : QRect();
+    keptInset_ = keepInset ? insetRect(s) : QRect();
+    rendered_ = true;
+    paintSeconds_ += static_cast<double>(timer.nsecsElapsed()) * 1e-9;
+    return true;
+}
 
-    // Read VTK's display framebuffer back (bottom row first), through VTK's state cache.
-    vtkOpenGLFramebufferObject* display = window_->GetDisplayFramebuffer();
-    int* last = window_->GetRenderFramebuffer()->GetLastSize();
+void VtkView::renderOtherDirtyViews()
+{
+    // A window pass paints its views one after the other. Each view's read-back waits for the
+    // driver to rasterise its frame, and with software OpenGL that left a core idle while the
+    // GUI thread waited, then the rasteriser idle while the GUI thread worked on the next view.
+    // Rendering every changed view first (a changed view's update() is pending: it is painted in
+    // this pass of the event loop, in this window or another) lets the rasteriser work on one view's
+    // pixels while the GUI thread draws the next; each view then only reads its frame back.
+    for (VtkView* v : allViews()) {
+        if (v == this || !v->dirty_ || !v->ready_ || !v->isVisible() || v->visibleRegion().isEmpty()) continue;
+        v->renderScene();
+    }
+}
+
+bool VtkView::readBack()
+{
+    if (!rendered_ || !makeCurrent()) return false;
+    QElapsedTimer timer;
+    timer.start();
+    rendered_ = false;
+    const QSize s = deviceSize();
+    const QRect kept = keptInset_;
+
+    // Read VTK's render framebuffer back (bottom row first), through VTK's state cache.
+    vtkOpenGLFramebufferObject* display = window_->GetRenderFramebuffer();
+    int* last = display->GetLastSize();
     const int w = std::min(last[0], s.width());
     const int h = std::min(last[1], s.height());
     if (image_.size() != s || image_.format() != QImage::Format_RGB32) {
@@ -164,7 +225,7 @@ bool VtkView::renderFrame()
         image_.fill(kBlank);
     }
     image_.setDevicePixelRatio(devicePixelRatioF());
-    if (display && w > 0 && h > 0) {
+    if (w > 0 && h > 0) {
         vtkOpenGLState* state = window_->GetState();
         state->PushReadFramebufferBinding();
         display->Bind(GL_READ_FRAMEBUFFER);
@@ -182,14 +243,8 @@ bool VtkView::renderFrame()
             const bool inKept = y >= kept.top() && y <= kept.bottom();
             const int skipFrom = inKept ? std::clamp(kept.left(), 0, w) : w;
             const int skipTo = inKept ? std::clamp(kept.right() + 1, 0, w) : w;
-            for (int x = 0; x < w; ++x) {
-                if (x == skipFrom) x = skipTo;
-                if (x >= w) break;
-                // bytes R G B A (a little-endian word 0xAABBGGRR) -> QImage's 0xffRRGGBB, opaque
-                // whatever VTK left in alpha
-                const std::uint32_t p = src[x];
-                dst[x] = 0xff000000u | ((p & 0xffu) << 16) | (p & 0xff00u) | ((p >> 16) & 0xffu);
-            }
+            swizzleRow(src, dst, 0, skipFrom);
+            swizzleRow(src, dst, skipTo, w);
         }
     }
     ++frames_;
@@ -231,14 +286,21 @@ void VtkView::paintEvent(QPaintEvent* event)
 {
     QPainter painter(this);
     // Draw on change: an exposure, a sibling's repaint or the window's poll shows the last frame.
-    const bool current = renderOnRequest_ && !dirty_ && ready_ && image_.size() == deviceSize() &&
+    const bool current = renderOnRequest_ && !dirty_ && !rendered_ && ready_ && image_.size() == deviceSize() &&
                          image_.devicePixelRatio() == devicePixelRatioF();
     if (current) {
         painter.setCompositionMode(QPainter::CompositionMode_Source);
         painter.drawImage(QPointF(0, 0), image_);
         return;
     }
-    if (!renderFrame()) {
+    if (dirty_ || !rendered_) {
+        if (!renderScene()) {
+            painter.fillRect(event->rect(), QColor::fromRgb(kBlank));
+            return;
+        }
+    }
+    renderOtherDirtyViews();
+    if (!readBack()) {
         painter.fillRect(event->rect(), QColor::fromRgb(kBlank));
         return;
     }

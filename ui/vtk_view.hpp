@@ -84,6 +84,14 @@ private:
     bool makeCurrent();
     /// VTK renders into its framebuffer; the result lands in image_. False without a context.
     bool renderFrame();
+    /// renderFrame's halves: the render (queued to the driver, flushed), and reading its pixels
+    /// into image_ (waits for the driver). False without a context (or nothing rendered).
+    bool renderScene();
+    bool readBack();
+    /// Renders the other changed views of this window that this window pass will paint, so that
+    /// the driver rasterises them while the GUI thread works (their paints only read back).
+    void renderOtherDirtyViews();
+    static std::vector<VtkView*>& allViews();
     QSize deviceSize() const;
     void onWindowEvent(vtkObject* caller, unsigned long eventId, void* callData);
     void onInteractorRender(vtkObject* caller, unsigned long eventId, void* callData);
@@ -100,6 +108,8 @@ private:
     bool inRender_ = false;
     bool renderOnRequest_ = false;
     bool dirty_ = true;            ///< the scene changed since the last render
+    bool rendered_ = false;        ///< rendered, not read back yet
+    QRect keptInset_;              ///< the inset's rectangle that the pending render kept
     vtkRenderer* inset_ = nullptr; ///< drawn on change only (the window keeps a reference)
     bool insetDirty_ = true;
     std::uint64_t insetFrames_ = 0;
