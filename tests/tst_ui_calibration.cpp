@@ -84,6 +84,10 @@ ControlSnapshot runAtHome(const Json& consoleConfig, const Json& rigConfig, doub
         if (t > seconds) stack.loop().requestStop();
     });
     stack.start();
+    // The world hook stops the loop at `seconds`: wait for that (stop() would request a stop at
+    // once, and the loop, as fast as it can, had then run however many cycles fit before it: in
+    // CI once too few to have read the master, a residual of 0).
+    stack.loop().join();
     stack.stop();
     return stack.loop().snapshot();
 }
