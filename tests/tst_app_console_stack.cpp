@@ -7,6 +7,7 @@
 #include "app/console/operator_text.hpp"
 #include "core/config/config_paths.hpp"
 #include "core/session/session_reader.hpp"
+#include "support/sanitizer.hpp"
 #include "support/test_support.hpp"
 #include "support/verify_ok.hpp"
 
@@ -63,14 +64,15 @@ private slots:
     void initTestCase()
     {
         config_ = parseJsonText(test::readFile(defaultRigConfigPath()), "default").value();
-#if defined(__SANITIZE_THREAD__)
-        // Under ThreadSanitizer an engaged cycle takes longer than 1 ms: at 1 kHz the loop latched
-        // loop-overrun-streak (100 deadline misses in a row, limit 5) once engaged, in CI's tsan
-        // step. This suite is about the stack's composition and its threads, not the rate.
-        // 500 Hz: force.reflection_cutoff_hz (200) stays below half the rate; SYNC at the period.
-        config_["loop"]["rate_hz"] = 500;
-        config_["can"]["period_us"] = 2000;
-#endif
+        if (test::kSanitized) {
+            // Under a sanitizer an engaged cycle can take longer than 1 ms: at 1 kHz the loop
+            // latched loop-overrun-streak (100 deadline misses in a row, limit 5) once engaged, in
+            // CI's tsan step, and once in its asan step (two suites at a time on 2 cores). This
+            // suite is about the stack's composition and its threads, not the rate. 500 Hz:
+            // force.reflection_cutoff_hz (200) stays below half the rate; SYNC at the period.
+            config_["loop"]["rate_hz"] = 500;
+            config_["can"]["period_us"] = 2000;
+        }
     }
 
     void theSimulatedStackRunsRecordsAndRefusesARestartWhileEngaged()
