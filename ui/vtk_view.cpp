@@ -157,11 +157,12 @@ std::vector<VtkView*>& VtkView::allViews()
     return views;
 }
 
-bool VtkView::renderFrame()
+bool VtkView::renderFrame(bool renderOthers)
 {
     if (dirty_ || !rendered_) {
         if (!renderScene()) return false;
     }
+    if (renderOthers) renderOtherDirtyViews();
     return readBack();
 }
 
@@ -216,8 +217,8 @@ bool VtkView::readBack()
     const QRect kept = keptInset_;
 
     // Read VTK's render framebuffer back (bottom row first), through VTK's state cache.
-    vtkOpenGLFramebufferObject* display = window_->GetRenderFramebuffer();
-    int* last = display->GetLastSize();
+    vtkOpenGLFramebufferObject* fbo = window_->GetRenderFramebuffer();
+    int* last = fbo->GetLastSize();
     const int w = std::min(last[0], s.width());
     const int h = std::min(last[1], s.height());
     if (image_.size() != s || image_.format() != QImage::Format_RGB32) {
@@ -228,8 +229,8 @@ bool VtkView::readBack()
     if (w > 0 && h > 0) {
         vtkOpenGLState* state = window_->GetState();
         state->PushReadFramebufferBinding();
-        display->Bind(GL_READ_FRAMEBUFFER);
-        display->ActivateReadBuffer(0);
+        fbo->Bind(GL_READ_FRAMEBUFFER);
+        fbo->ActivateReadBuffer(0);
         state->vtkglPixelStorei(GL_PACK_ALIGNMENT, 4);
         // RGBA bytes, the framebuffer's own layout: Mesa copies them as they are (asking for BGRA
         // made it convert through a staging texture allocated on every read).
@@ -293,14 +294,7 @@ void VtkView::paintEvent(QPaintEvent* event)
         painter.drawImage(QPointF(0, 0), image_);
         return;
     }
-    if (dirty_ || !rendered_) {
-        if (!renderScene()) {
-            painter.fillRect(event->rect(), QColor::fromRgb(kBlank));
-            return;
-        }
-    }
-    renderOtherDirtyViews();
-    if (!readBack()) {
+    if (!renderFrame(true)) {
         painter.fillRect(event->rect(), QColor::fromRgb(kBlank));
         return;
     }

@@ -82,14 +82,17 @@ protected:
 private:
     bool ensureContext();
     bool makeCurrent();
-    /// VTK renders into its framebuffer; the result lands in image_. False without a context.
-    bool renderFrame();
+    /// VTK renders into its framebuffer (unless a render is pending and nothing changed since);
+    /// the result lands in image_. renderOthers: the other changed views are rendered before this
+    /// view's read-back (a paint; a grab reads its own frame only). False without a context.
+    bool renderFrame(bool renderOthers = false);
     /// renderFrame's halves: the render (queued to the driver, flushed), and reading its pixels
     /// into image_ (waits for the driver). False without a context (or nothing rendered).
     bool renderScene();
     bool readBack();
-    /// Renders the other changed views of this window that this window pass will paint, so that
-    /// the driver rasterises them while the GUI thread works (their paints only read back).
+    /// Renders the other changed, visible views (of any window: their paints are pending in this
+    /// pass of the event loop), so that the driver rasterises them while the GUI thread works
+    /// (their paints only read back).
     void renderOtherDirtyViews();
     static std::vector<VtkView*>& allViews();
     QSize deviceSize() const;
