@@ -8,6 +8,7 @@
 
 #include <QApplication>
 #include <cstdio>
+#include <malloc.h>
 #include <pthread.h>
 
 namespace {
@@ -26,11 +27,27 @@ void smallerThreadStacks()
     pthread_attr_destroy(&attr);
 }
 
+/// With the memory locked (MCL_FUTURE), every page the heap grows by is faulted in at once, and
+/// glibc gave the top of the heap back (trim) and big blocks (mmap'd above 128 kB, a threshold it
+/// raises as they are freed) after each use. The OpenGL driver allocates and frees its frame's
+/// buffers in every render: with everything moving, growing and shrinking the heap (brk, munmap,
+/// the faults of the locked pages) took about 7 % of the GUI thread. Freed memory is kept and
+/// reused instead (the usual setting of a real-time process): resident memory stays at its peak,
+/// which it reached anyway. Allocations of 32 MB and more (image volumes) are still mapped apart
+/// and given back.
+void keepFreedMemory()
+{
+    constexpr int kLarge = 32 * 1024 * 1024;
+    if (mallopt(M_TRIM_THRESHOLD, kLarge) != 1 || mallopt(M_MMAP_THRESHOLD, kLarge) != 1)
+        std::fprintf(stderr, "needlesteer-console: the allocator's trim and mmap thresholds were not changed\n");
+}
+
 } // namespace
 
 int main(int argc, char** argv)
 {
     smallerThreadStacks(); // before any thread starts
+    keepFreedMemory();
     ns::ui::setDefaultSurfaceFormat();
     // Qt's X11 session management takes "-session ID": ours is read before QApplication sees it.
     std::string sessionFile;

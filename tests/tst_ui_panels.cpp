@@ -1,5 +1,6 @@
 // Procedure and status panels (offscreen): they show the state they are given and emit requests.
 #include "app/console/console_controller.hpp"
+#include "ui/live_text.hpp"
 #include "ui/procedure_panel.hpp"
 #include "ui/status_panel.hpp"
 
@@ -70,6 +71,57 @@ private slots:
         s.measurement.clear();
         panel.setState(s);
         QVERIFY(panel.measurementLabel()->isHidden());
+    }
+
+    void measurementIsALiveFigureAtMostTenTimesASecond()
+    {
+        // ui/live_text.hpp: each new text of the wrapped label laid the panel out again, at every
+        // poll. A new figure within LiveText::kIntervalMs of the last one waits (the latest), and
+        // is shown when the interval is up.
+        ProcedurePanel panel;
+        ProcedureViewState s = allEnabled();
+        s.measurement = "Depth 10.0 mm";
+        panel.setState(s);
+        QCOMPARE(panel.measurementLabel()->text(), QStringLiteral("Depth 10.0 mm")); // the first at once
+        QElapsedTimer clock;
+        clock.start();
+        s.measurement = "Depth 10.1 mm";
+        panel.setState(s);
+        s.measurement = "Depth 10.2 mm";
+        panel.setState(s);
+        if (clock.elapsed() < LiveText::kIntervalMs) // (unless this machine was slower than that)
+            QCOMPARE(panel.measurementLabel()->text(), QStringLiteral("Depth 10.0 mm"));
+        QTRY_COMPARE_WITH_TIMEOUT(panel.measurementLabel()->text(), QStringLiteral("Depth 10.2 mm"), 1000);
+
+        // Polled at about 1 kHz for 0.3 s, a new figure each time: shown a handful of times.
+        QLabel label;
+        LiveText live(&label);
+        int shown = 0;
+        int i = 0;
+        QString last;
+        clock.restart();
+        for (; clock.elapsed() < 300; ++i) {
+            live.set(QString::number(i));
+            QTest::qWait(1);
+            if (label.text() != last) {
+                ++shown;
+                last = label.text();
+            }
+        }
+        QVERIFY2(i > 50 && shown >= 2 && shown <= 5, qPrintable(QStringLiteral("%1 of %2").arg(shown).arg(i)));
+        // The last figure is shown within the interval; set again, nothing waits.
+        QTRY_COMPARE_WITH_TIMEOUT(label.text(), QString::number(i - 1), 1000);
+        QVERIFY(!live.pending());
+        // Back to the shown text before the interval is up: what waited is dropped.
+        QLabel other;
+        LiveText again(&other);
+        again.set(QStringLiteral("a")); // the first: at once
+        again.set(QStringLiteral("b"));
+        QVERIFY(again.pending());
+        again.set(QStringLiteral("a"));
+        QVERIFY(!again.pending());
+        QTest::qWait(2 * LiveText::kIntervalMs);
+        QCOMPARE(other.text(), QStringLiteral("a"));
     }
 
     void buttonsEmitTheOppositeOfTheShownState()

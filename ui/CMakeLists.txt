@@ -28,6 +28,7 @@ add_library(needlesteer_ui STATIC
   force_plot.cpp
   frame_monitor_model.cpp
   image_views_panel.cpp
+  live_text.cpp
   main_window.cpp
   master_scene.cpp
   min_max_series.cpp

@@ -161,6 +161,7 @@ void MainWindow::buildStatusBar()
     estop_->ensurePolished();
     estop_->setMinimumWidth(estop_->sizeHint().width());
     summary_ = new QLabel(this);
+    liveSummary_ = std::make_unique<LiveText>(summary_);
     statusBar()->addWidget(summary_);
     session_ = new QLabel(this);
     session_->setObjectName(QStringLiteral("sessionStatus"));
@@ -493,7 +494,7 @@ void MainWindow::setViewState(const ConsoleViewState& state)
     quitWarning_ = QString::fromStdString(state.status.quitWarning);
     const QString session = QString::fromStdString(state.status.session);
     if (session_->text() != session) session_->setText(session);
-    summary_->setText(
+    liveSummary_->set(
         tr("%1  |  step: %2  |  depth %3 mm")
             .arg(StatusPanel::stateName(state.status.state), ProcedurePanel::stepName(state.procedure.current))
             .arg(state.slave.needleDepth * 1e3, 0, 'f', 1));

@@ -8,6 +8,7 @@
 // ConsoleViewState and re-emits the panels' requests; it decides nothing.
 #include "core/kinematics/master_geometry.hpp"
 #include "core/kinematics/slave_geometry.hpp"
+#include "ui/live_text.hpp"
 #include "ui/phantom_geometry.hpp"
 #include "ui/view_state.hpp"
 
@@ -175,6 +176,7 @@ private:
     QDockWidget* targetingDock_ = nullptr;
     QPushButton* estop_ = nullptr;
     QLabel* summary_ = nullptr;
+    std::unique_ptr<LiveText> liveSummary_; ///< with the needle's depth
     QLabel* message_ = nullptr;
     QString quitWarning_;
     std::function<bool(const QString&)> confirmQuit_;

@@ -161,9 +161,7 @@ Vec3 MasterScene::stateColour(MasterHandleState state)
 MasterScene::MasterScene(const MasterGeometry& geometry) : geometry_(geometry)
 {
     renderer_ = vtkSmartPointer<vtkRenderer>::New();
-    renderer_->GradientBackgroundOn();
-    renderer_->SetBackground(0.10, 0.11, 0.14);
-    renderer_->SetBackground2(0.30, 0.33, 0.39);
+    scene::setBackground(renderer_);
     scene::addLights(renderer_);
 
     fmtInfo_ = translated("Tilt %.1f\xc2\xb0  roll %.1f\xc2\xb0\nhandle %.1f mm  \xe2\x80\x94  %s");

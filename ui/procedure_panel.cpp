@@ -115,6 +115,7 @@ QWidget* ProcedurePanel::buildNowBox()
     big.setBold(true);
     instruction_->setFont(big);
     measurement_ = wrappedLabel(nowBox, tr("Measurement"));
+    liveMeasurement_ = std::make_unique<LiveText>(measurement_);
     tolerances_ = wrappedLabel(nowBox, tr("Tolerances"));
     tolerances_->setStyleSheet(QStringLiteral("color: #50565f;"));
     clearance_ = wrappedLabel(nowBox, tr("Vessel clearance"));
@@ -224,7 +225,8 @@ void ProcedurePanel::setState(const ProcedureViewState& state)
         label->setVisible(!text.empty());
     };
     setText(instruction_, state.instruction);
-    setText(measurement_, state.measurement);
+    liveMeasurement_->set(QString::fromStdString(state.measurement));
+    measurement_->setVisible(!state.measurement.empty());
     setText(tolerances_, state.tolerances);
     setText(notice_, state.notice);
     setText(clearance_, state.clearance);

@@ -3,10 +3,12 @@
 // steer, retract, done) with the current one highlighted, the instruction and the last
 // measurement, a target editor and the operator's buttons. It presents a ProcedureViewState and
 // emits requests; whether a request is accepted is the core's decision (shown back as state).
+#include "ui/live_text.hpp"
 #include "ui/view_state.hpp"
 
 #include <QWidget>
 #include <array>
+#include <memory>
 
 class QDoubleSpinBox;
 class QLabel;
@@ -78,6 +80,7 @@ private:
     QLabel* pass_ = nullptr;
     QLabel* instruction_ = nullptr;
     QLabel* measurement_ = nullptr;
+    std::unique_ptr<LiveText> liveMeasurement_; ///< the depth and errors: live figures
     QLabel* tolerances_ = nullptr;
     QLabel* notice_ = nullptr;
     QLabel* clearance_ = nullptr;

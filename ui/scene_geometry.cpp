@@ -265,6 +265,12 @@ void addLights(vtkRenderer* renderer)
     renderer->AddLight(head);
 }
 
+void setBackground(vtkRenderer* renderer)
+{
+    renderer->GradientBackgroundOff();
+    renderer->SetBackground(0.17, 0.19, 0.23); // the middle of the former gradient, a little darker
+}
+
 void setPose(vtkMatrix4x4* m, const Mat3& r, const Vec3& t)
 {
     for (int i = 0; i < 3; ++i) {

@@ -102,6 +102,11 @@ vtkSmartPointer<vtkActor> makeActor(vtkPolyData* data, const Vec3& rgb, double o
 /// One headlight: VTK's cheapest lighting shader (a second, directional light from above cost
 /// about a fifth of the frame with software OpenGL), and enough to read shapes.
 void addLights(vtkRenderer* renderer);
+/// The 3D views' background: one flat slate colour. VTK 9.1 draws a gradient background by
+/// building a new textured quad (actor, mapper, texture, vertex buffers) in every renderer's
+/// every clear: with everything moving that was about a tenth of the GUI thread's time, with its
+/// heap growing and shrinking each frame, and a full-view pass more for the rasteriser.
+void setBackground(vtkRenderer* renderer);
 
 /// Writes a rigid pose (rotation r, translation t) into m and marks it modified.
 void setPose(vtkMatrix4x4* m, const Mat3& r, const Vec3& t);

@@ -265,9 +265,7 @@ SlaveScene::SlaveScene(const SlaveGeometry& geometry, const PhantomGeometry& pha
 {
     geometry_.finalize();
     renderer_ = vtkSmartPointer<vtkRenderer>::New();
-    renderer_->GradientBackgroundOn();
-    renderer_->SetBackground(0.10, 0.11, 0.14);
-    renderer_->SetBackground2(0.30, 0.33, 0.39);
+    scene::setBackground(renderer_);
     scene::addLights(renderer_);
 
     fmtDistance_ = translated("Tip to target %.1f mm\noff-axis %.1f mm, %.1f mm to go");

@@ -218,12 +218,12 @@ TargetingPanel::TargetingPanel(QWidget* parent) : QWidget(parent)
     line_->setFont(f);
     layout->addWidget(view_, 1);
     layout->addWidget(line_);
+    liveLine_ = std::make_unique<LiveText>(line_);
 }
 
 void TargetingPanel::setState(const GuidanceViewState& state)
 {
-    const QString text = QString::fromStdString(state.line);
-    if (line_->text() != text) line_->setText(text);
+    liveLine_->set(QString::fromStdString(state.line));
     view_->setState(state);
 }
 

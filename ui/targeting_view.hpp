@@ -6,11 +6,13 @@
 // bar on the right the depth against the target's depth. Colour and text both say the state.
 // Painted with QPainter from a GuidanceViewState (app/console/guidance fills it); decides nothing.
 #include "ui/guidance_view.hpp"
+#include "ui/live_text.hpp"
 
 #include <QPointF>
 #include <QRectF>
 #include <QSize>
 #include <QWidget>
+#include <memory>
 
 class QLabel;
 class QPainter;
@@ -74,6 +76,7 @@ public:
 private:
     TargetingView* view_;
     QLabel* line_;
+    std::unique_ptr<LiveText> liveLine_; ///< the errors change at every poll
 };
 
 } // namespace ns::ui
