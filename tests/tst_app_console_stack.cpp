@@ -89,7 +89,9 @@ private slots:
         QVERIFY(stack.recording() && stack.recording()->recording());
         QVERIFY(stack.initialHandlePosition() >= 0);
         ConsoleController& c = *stack.controller();
-        QCOMPARE(c.viewState().status.backend, std::string("simulated rig (real-time loop, 1 kHz)"));
+        // The rate configured (loop.rate_hz: 500 Hz under a sanitizer), not a literal "1 kHz".
+        QCOMPARE(c.viewState().status.backend, std::string(test::kSanitized ? "simulated rig (real-time loop, 500 Hz)"
+                                                                            : "simulated rig (real-time loop, 1 kHz)"));
         QVERIFY2(pollUntil(
                      c, [](const ControlSnapshot& s) { return s.state == SafetyState::Ready; }, 15000),
                  stateOf(c).c_str());

@@ -5,6 +5,7 @@
 #include "app/console/igtl_link.hpp"
 #include "app/console/plan_review.hpp"
 #include "core/config/config_error.hpp"
+#include "core/text/number_text.hpp"
 #include "hardware/can/loopback_transport.hpp"
 #include "hardware/can/socketcan_transport.hpp"
 #include "hardware/rig/rig_stack.hpp"
@@ -20,6 +21,13 @@ struct ConsoleStack::Hardware {
 };
 
 namespace {
+
+/// The loop's rate as the status panel names it: "1 kHz", "500 Hz" (loop.rate_hz, not a literal).
+std::string loopRateText(double period)
+{
+    const double hz = 1.0 / period;
+    return hz >= 1000 ? formatDecimal(hz / 1000, 4) + " kHz" : formatDecimal(hz, 4) + " Hz";
+}
 
 /// Opens bus `b`'s transport: its loopback bus, or else the SocketCAN interface `iface`; an Error
 /// "bus NAME" with the transport's reason when it cannot.
@@ -155,7 +163,7 @@ Status ConsoleStack::startSimulated(const Json& config)
         return booted;
     }
     handle0_ = sim_->simRig().groundTruth().handlePosition; // before the loop runs
-    startLoop(*sim_, config, "simulated rig (real-time loop, 1 kHz)");
+    startLoop(*sim_, config, "simulated rig (real-time loop, " + loopRateText(sim_->period()) + ")");
     return {};
 }
 
