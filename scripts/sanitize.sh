@@ -42,17 +42,18 @@ case "$kind" in
     # test_scenario, and every decoder of outside data they use has its fuzz target (igtl,
     # candump, canopen) run under ASan+UBSan by scripts/fuzz.sh. `scripts/sanitize.sh asan-all`
     # runs them too.
+    # Their cases that are neither slow nor paced by the clock run all the same, as
+    # <suite>_sanitized (tests/CMakeLists.txt, NEEDLESTEER_SANITIZED_CASES_<suite>).
     left_out='cli_scenario|cli_igtl|cli_rig'
     select=(-L '^(unit|cli)$' -E "^(${left_out})\$")
     ;;
   asan-all)
     preset=fuzz
-    left_out='-' # no test is named -
-    select=(-L '^(unit|cli)$')
+    select=(-L '^(unit|cli)$' -E '_sanitized$') # the whole suites, not their sanitized cases again
     ;;
   asan-gcc)
     preset=asan
-    select=(-L '^(unit|cli)$')
+    select=(-L '^(unit|cli)$' -E '_sanitized$')
     ;;
   tsan|tsan-cli)
     preset=tsan
@@ -73,8 +74,8 @@ t0=$(date +%s)
 cmake --preset "$preset" -DNEEDLESTEER_BUILD_UI=OFF -DNEEDLESTEER_BUILD_BENCH=OFF >/dev/null
 if [[ "$kind" == asan || "$kind" == asan-all ]]; then
   # Every test executable (the UI's are not configured here) and the CLI the cli suites start.
-  mapfile -t targets < <(ninja -C build/fuzz -t targets all | grep -Eo '^test_[a-z0-9_]+:' | tr -d ':' | sort -u |
-    grep -Ev "^test_(${left_out})\$")
+  # (The left-out suites' executables too: their _sanitized cases.)
+  mapfile -t targets < <(ninja -C build/fuzz -t targets all | grep -Eo '^test_[a-z0-9_]+:' | tr -d ':' | sort -u)
   targets+=(needlesteer)
 fi
 cmake --build --preset "$preset" -j"$jobs" ${targets:+--target "${targets[@]}"}

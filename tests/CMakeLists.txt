@@ -39,6 +39,15 @@ target_compile_definitions(needlesteer_test_support PUBLIC
 # include what it uses.
 set(NEEDLESTEER_TEST_PCH <QtTest> <Eigen/Core> <nlohmann/json.hpp> <filesystem> <fstream> <sstream>
   <string> <vector>)
+# The cases of the suites left out of CI's asan step that run there all the same (<area>_sanitized,
+# below): option and input refusals, a whole insertion scenario (simulated time), faults before the
+# operator engages, the outputs-never-destroy-inputs checks, the rig commands without a second
+# process. Left out: whole scenarios paced by the clock or served over OpenIGTLink, two-process rigs.
+set(NEEDLESTEER_SANITIZED_CASES_cli_scenario insertionReproducesFig14 badOptionsAreRefused
+  faultBeforeEngageEndsTheRun outputsNeverDestroyInputs malformedOptionsAreRefusedByName)
+set(NEEDLESTEER_SANITIZED_CASES_cli_igtl optionsRefused)
+set(NEEDLESTEER_SANITIZED_CASES_cli_rig rigCheckWithoutARig inProcessRigSim operatorScriptMustBeARegularFile
+  usageErrors)
 foreach(area IN LISTS TEST_AREAS)
   set(src ${CMAKE_CURRENT_SOURCE_DIR}/tst_${area}.cpp)
   if((area MATCHES "^ui_" OR area STREQUAL "igtl_plan_review") AND NOT NEEDLESTEER_BUILD_UI)
@@ -126,6 +135,14 @@ foreach(area IN LISTS TEST_AREAS)
   else()
     add_test(NAME ${area} COMMAND test_${area})
     set_tests_properties(${area} PROPERTIES LABELS ${label} TIMEOUT 300
+      ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+  endif()
+  # Under ASan+UBSan the whole of cli_scenario, cli_igtl and cli_rig is left out of CI's asan step
+  # (scripts/sanitize.sh: whole scenarios past the time limit, real-time processes late); their
+  # cases that are neither slow nor paced by the clock run there as <area>_sanitized.
+  if(NEEDLESTEER_SANITIZE MATCHES "address" AND DEFINED NEEDLESTEER_SANITIZED_CASES_${area})
+    add_test(NAME ${area}_sanitized COMMAND test_${area} ${NEEDLESTEER_SANITIZED_CASES_${area}})
+    set_tests_properties(${area}_sanitized PROPERTIES LABELS ${label} TIMEOUT 600
       ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
   endif()
   get_target_property(pch_libs test_${area} LINK_LIBRARIES)
