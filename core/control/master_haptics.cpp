@@ -15,7 +15,7 @@ const char* toString(HapticsMode m)
 }
 
 MasterHaptics::MasterHaptics(const MasterHapticsConfig& config, const MasterGeometry& geometry, double period)
-    : config_(config), geometry_(geometry), period_(period)
+    : config_(config), constants_(MasterConstants::from(geometry)), period_(period)
 {
     alpha_ = config_.velocityCutoffHz > 0 ? 1.0 - std::exp(-2.0 * kPi * config_.velocityCutoffHz * period_) : 1.0;
 }
@@ -65,7 +65,7 @@ MasterHapticsOutput MasterHaptics::update(const MasterHapticsInput& in)
         }
         if (out.wallActive && in.fkValid) {
             Mat43 j;
-            out.jacobianOk = masterJacobian(geometry_, in.mu, in.phi, j);
+            out.jacobianOk = masterJacobian(constants_, in.mu, in.phi, j);
             if (out.jacobianOk) {
                 tau = distributePlatformTorque(j, platform);
                 out.platformTorque = platform;

@@ -68,7 +68,7 @@ public:
 
 private:
     MasterHapticsConfig config_;
-    MasterGeometry geometry_;
+    MasterConstants constants_; ///< of the geometry, built once: the wall's Jacobian evaluates no sine of a constant
     double period_;
     double alpha_ = 1;
     Vec4 hold_ = Vec4::Zero();
