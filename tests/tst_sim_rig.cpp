@@ -9,6 +9,8 @@
 #include "support/verify_ok.hpp"
 
 #include <QtTest>
+#include <atomic>
+#include <thread>
 
 using namespace ns;
 using namespace ns::canopen;
@@ -320,6 +322,66 @@ private slots:
         for (int k = 0; k < 200; ++k)
             m.step(1e-3);
         QVERIFY((m.mu() - before).norm() > deg2rad(1));
+    }
+
+    void virtualOperatorIsReadWholeWithoutWaitingForItsWriter()
+    {
+        // The GUI thread writes the operator while the loop's cycle reads it: the reader only tries
+        // (no lock the GUI holds; tryRead never waits) and gets either a whole state or nothing.
+        sim::VirtualOperator op;
+        sim::HandModel zero;
+        zero.stiffness = zero.damping = zero.rotStiffness = zero.rotDamping = 0;
+        op.setHand(zero); // a whole state before the writer starts (the pose is all zero)
+        std::atomic<bool> stop{false};
+        std::thread writer([&] {
+            for (int k = 1; !stop.load(std::memory_order_relaxed); ++k) {
+                const double a = 1e-3 * (k % 997);
+                op.setTargetPose(Vec3(a, 2 * a, 3 * a), 4 * a);
+                sim::HandModel h;
+                h.stiffness = h.damping = h.rotStiffness = h.rotDamping = a;
+                h.holding = k % 2 == 0;
+                op.setHand(h);
+            }
+        });
+        int whole = 0, torn = 0, overlapped = 0, changes = 0;
+        double last = 0;
+        sim::VirtualOperator::State s;
+        QElapsedTimer clock;
+        clock.start();
+        while ((whole < 20000 || changes < 100) && clock.elapsed() < 20000) { // reads that span writes
+            if (!op.tryRead(s)) {
+                ++overlapped;
+                continue;
+            }
+            const double a = s.mu[0];
+            changes += a != last ? 1 : 0;
+            last = a;
+            const sim::HandModel& h = s.hand;
+            const bool poseWhole = s.mu[1] == 2 * a && s.mu[2] == 3 * a && s.handle == 4 * a;
+            const bool handWhole =
+                h.damping == h.stiffness && h.rotStiffness == h.stiffness && h.rotDamping == h.stiffness;
+            torn += poseWhole && handWhole ? 0 : 1;
+            ++whole;
+        }
+        stop = true;
+        writer.join();
+        QCOMPARE(torn, 0);
+        QVERIFY2(changes >= 100, std::to_string(changes).c_str()); // the reads did overlap the writes
+        qInfo("%d whole reads (%d new states), %d overlapped a write (kept the previous state)", whole, changes,
+              overlapped);
+        // The simulated master steps on what it last read; release() reaches it at the next step.
+        sim::SimMaster m(MasterGeometry::fromJson(JsonReader(ns::test::defaultRigConfig(), "").object("master")),
+                         sim::SimMasterParams{});
+        m.op().setTargetPose(Vec3(0.1, 0, 0), 0.05);
+        m.op().release();
+        QVERIFY(!m.op().read().hand.holding);
+        for (int k = 0; k < 200; ++k)
+            m.step(1e-3);
+        QVERIFY2(m.mu().norm() < 1e-9, "a released hand pulls nothing"); // no spring: the device stays
+        m.op().grasp();
+        for (int k = 0; k < 200; ++k)
+            m.step(1e-3);
+        QVERIFY(m.mu()[0] > 0.01);
     }
 
     void masterEncodersReadIkOfThePoseAndFaultHooks()

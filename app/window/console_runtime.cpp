@@ -65,7 +65,7 @@ void ConsoleRuntime::connectHand()
         window_.addSimulatorDock(hand_, Qt::LeftDockWidgetArea); // put back by View > Reset layout
     }
     hand_->setPose(Vec3::Zero(), stack_.initialHandlePosition());
-    sim::VirtualOperator* op = &sim.simRig().virtualOperator(); // locked: any thread
+    sim::VirtualOperator* op = &sim.simRig().virtualOperator(); // any thread; the loop never waits for it
     QObject::disconnect(handConnection_);
     ConsoleController* controller = stack_.controller();
     handConnection_ =

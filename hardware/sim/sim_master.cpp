@@ -6,19 +6,29 @@ namespace ns::sim {
 
 void VirtualOperator::setTargetPose(const Vec3& mu, double handlePosition)
 {
-    std::lock_guard l(mutex_);
-    mu_ = mu;
-    handle_ = handlePosition;
+    change([&](State& s) {
+        s.mu = {mu[0], mu[1], mu[2]};
+        s.handle = handlePosition;
+    });
 }
 
 void VirtualOperator::setHand(const HandModel& hand)
 {
-    std::lock_guard l(mutex_);
-    hand_ = hand;
+    change([&](State& s) { s.hand = hand; });
+}
+
+void VirtualOperator::release()
+{
+    change([](State& s) { s.hand.holding = false; });
+}
+
+void VirtualOperator::grasp()
+{
+    change([](State& s) { s.hand.holding = true; });
 }
 
 SimMaster::SimMaster(const MasterGeometry& geometry, const SimMasterParams& params)
-    : geometry_(geometry), params_(params)
+    : geometry_(geometry), constants_(MasterConstants::from(geometry)), params_(params)
 {
     updateEncoders();
 }
@@ -35,9 +45,10 @@ void SimMaster::setPose(const Vec3& mu, double handle)
 void SimMaster::step(double dt)
 {
     if (!(dt > 0)) return;
-    const Vec3 targetMu = operator_.targetMu();
-    const double targetX = operator_.targetHandle();
-    const HandModel hand = operator_.hand();
+    operator_.tryRead(op_); // on an overlapping write, the operator of the last step once more
+    const Vec3 targetMu(op_.mu[0], op_.mu[1], op_.mu[2]);
+    const double targetX = op_.handle;
+    const HandModel& hand = op_.hand;
     const double kr = hand.holding ? hand.rotStiffness : 0.0;
     const double br = (hand.holding ? hand.rotDamping : 0.0) + params_.rotDamping;
     const double kx = hand.holding ? hand.stiffness : 0.0;
@@ -50,7 +61,7 @@ void SimMaster::step(double dt)
         // Joint torques -> platform torque (base frame) -> generalised forces on the Euler angles.
         Vec3 q = Vec3::Zero();
         Mat43 j;
-        if (ikOk_ && masterJacobian(geometry_, mu_, phi_, j)) {
+        if (ikOk_ && masterJacobian(constants_, mu_, phi_, j)) {
             Vec4 tauJoint;
             for (int m = 0; m < 4; ++m)
                 tauJoint[m] = geometry_.chains[static_cast<std::size_t>(m)].encoderDirection *
@@ -77,7 +88,7 @@ void SimMaster::step(double dt)
 
 void SimMaster::updateEncoders()
 {
-    const MasterInverseResult ik = solveMasterInverse(geometry_, mu_);
+    const MasterInverseResult ik = solveMasterInverse(constants_, mu_);
     ikOk_ = ik.status == MasterIkStatus::Ok;
     if (!ikOk_) return; // outside the reachable set the encoders keep their last reading
     phi_ = ik.phi;

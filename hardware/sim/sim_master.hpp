@@ -12,6 +12,7 @@
 // the geometry undone), with fault hooks per chain (stuck, jump by an angle).
 #include "core/kinematics/master_geometry.hpp"
 #include "core/kinematics/master_kinematics.hpp"
+#include "core/rt/snapshot_buffer.hpp"
 
 #include <array>
 #include <cstdint>
@@ -27,43 +28,45 @@ struct HandModel {
     bool holding = true;       ///< false: hand off the device (no spring, no damping)
 };
 
-/// The operator: a target pose and a hand. Thread-safe (set from the GUI thread, read by the sim).
+/// What the virtual operator wants: a target pose and a hand.
+struct OperatorState {
+    std::array<double, 3> mu{}; ///< target orientation, rad (x-y-z Euler)
+    double handle = 0;          ///< target handle position, m
+    HandModel hand{};
+};
+
+/// The operator: a target pose and a hand. Set from any thread (the simulator dock in the GUI
+/// thread, a scenario script, a test); read by the simulated master inside the control loop's
+/// cycle, which takes no lock the GUI holds (ARCHITECTURE.md): the state is a seqlock that the
+/// reader only tries, keeping its previous state when a write overlaps. The writers are serialised
+/// among themselves by a mutex that the reader never takes.
 class VirtualOperator {
 public:
+    using State = OperatorState;
+
     /// Where the operator wants the device: orientation (rad, x-y-z Euler) and handle position (m).
     void setTargetPose(const Vec3& mu, double handlePosition);
     void setHand(const HandModel& hand);
-    void release()
-    {
-        std::lock_guard l(mutex_);
-        hand_.holding = false;
-    }
-    void grasp()
-    {
-        std::lock_guard l(mutex_);
-        hand_.holding = true;
-    }
-    Vec3 targetMu() const
-    {
-        std::lock_guard l(mutex_);
-        return mu_;
-    }
-    double targetHandle() const
-    {
-        std::lock_guard l(mutex_);
-        return handle_;
-    }
-    HandModel hand() const
-    {
-        std::lock_guard l(mutex_);
-        return hand_;
-    }
+    void release(); ///< hand off the device
+    void grasp();   ///< hand back on it
+
+    /// The reader's side (one thread, never blocks): true and `out` set to the latest state, or
+    /// false with `out` unchanged when a write overlapped this read.
+    bool tryRead(State& out) const { return state_.tryRead(out); }
+    /// Any thread but the loop's: the latest state (retries while a write overlaps).
+    State read() const { return state_.read(); }
 
 private:
-    mutable std::mutex mutex_;
-    Vec3 mu_ = Vec3::Zero();
-    double handle_ = 0;
-    HandModel hand_{};
+    template <typename Change> void change(Change&& f)
+    {
+        std::lock_guard l(writers_);
+        State s = state_.read(); // no write overlaps: the writers are serialised
+        f(s);
+        state_.write(s);
+    }
+
+    std::mutex writers_;
+    SnapshotBuffer<State> state_;
 };
 
 struct SimMasterParams {
@@ -110,8 +113,10 @@ private:
     void updateEncoders();
 
     MasterGeometry geometry_;
+    MasterConstants constants_; ///< of geometry_: the substeps evaluate no sine of a constant
     SimMasterParams params_;
     VirtualOperator operator_;
+    VirtualOperator::State op_{}; ///< the operator as last read (kept when a read overlaps a write)
     Vec3 mu_ = Vec3::Zero(), muDot_ = Vec3::Zero();
     double x_ = 0, xDot_ = 0;
     std::array<double, 4> motorTorque_{};
