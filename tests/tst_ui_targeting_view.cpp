@@ -180,6 +180,42 @@ private slots:
         QVERIFY(l.plot.contains(l.dot));
     }
 
+    void captionNeverCoversTheForwardLabel()
+    {
+        // The state's word (top left, bold) and "fwd" (top of the plot, right of its axis) met in a
+        // narrow view: "Orientation locked" ran over "fwd". Where they would meet, "fwd" moves under it.
+        GuidanceViewState s = aligning(Vec3(10, 5, -60));
+        const QFont font = QApplication::font();
+        int moved = 0;
+        for (const GuidanceMode mode : {GuidanceMode::NoTarget, GuidanceMode::NotEngaged, GuidanceMode::Aligning,
+                                        GuidanceMode::Locked, GuidanceMode::Clutch, GuidanceMode::Stopped})
+            for (int w = 120; w <= 520; w += 20)
+                for (int h : {100, 160, 240, 400}) {
+                    s.mode = mode;
+                    const TargetingLayout l = targetingLayout(s, QSize(w, h), font);
+                    const QString where = QStringLiteral("mode %1, %2x%3").arg(int(mode)).arg(w).arg(h);
+                    QVERIFY2(!l.caption.isEmpty() && !l.forwardLabel.isEmpty(), qPrintable(where));
+                    QVERIFY2(!l.caption.intersects(l.forwardLabel), qPrintable(where));
+                    QVERIFY2(l.forwardLabel.left() > l.centre.x(), qPrintable(where)); // still beside its axis
+                    moved += l.forwardLabel.top() > l.plot.top() ? 1 : 0;
+                }
+        QVERIFY(moved > 0); // the narrow sizes did meet: the check above is not vacuous
+        // What is painted is the layout: the caption's pixels and the label's are where it says.
+        s.mode = GuidanceMode::Locked;
+        const QSize size(200, 160);
+        const TargetingLayout l = targetingLayout(s, size, font);
+        QVERIFY(l.forwardLabel.top() > l.plot.top());
+        QImage img(size, QImage::Format_ARGB32);
+        img.fill(Qt::black);
+        {
+            QPainter p(&img);
+            p.setFont(font);
+            paintTargeting(p, s, size);
+        }
+        QVERIFY(centroid(img, 0xffebeef2, l.caption.toAlignedRect()).second > 20);     // the caption's white
+        QVERIFY(centroid(img, 0xffc8ccd2, l.forwardLabel.toAlignedRect()).second > 5); // the label's grey
+    }
+
     void panelNamesAndLine()
     {
         TargetingPanel panel;

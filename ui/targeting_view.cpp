@@ -75,7 +75,7 @@ void drawPlot(QPainter& p, const GuidanceViewState& s, const TargetingLayout& l)
     p.drawLine(l.centre - QPointF(0, l.radius), l.centre + QPointF(0, l.radius));
     p.setPen(QColor(200, 204, 210));
     const QFontMetricsF fm(p.font());
-    p.drawText(QPointF(l.centre.x() + 3, l.plot.top() + fm.ascent()), QStringLiteral("fwd"));
+    p.drawText(QPointF(l.forwardLabel.left(), l.forwardLabel.top() + fm.ascent()), QStringLiteral("fwd"));
     p.drawText(QPointF(l.plot.right() - fm.horizontalAdvance(QStringLiteral("right")), l.centre.y() - 3),
                QStringLiteral("right"));
     if (!l.showTarget) return;
@@ -123,7 +123,7 @@ void drawDepth(QPainter& p, const GuidanceViewState& s, const TargetingLayout& l
 
 } // namespace
 
-TargetingLayout targetingLayout(const GuidanceViewState& s, const QSize& size)
+TargetingLayout targetingLayout(const GuidanceViewState& s, const QSize& size, const QFont& font)
 {
     TargetingLayout l;
     const double w = size.width(), h = size.height();
@@ -147,6 +147,12 @@ TargetingLayout targetingLayout(const GuidanceViewState& s, const QSize& size)
     l.dot = l.centre + QPointF(dx, -dy) * (r * l.radius);
     l.showArrow = l.showTarget && s.mode == GuidanceMode::Aligning && g.solved && !g.aligned;
     l.depthFraction = l.showTarget && g.axialDistance > 0 ? std::clamp(s.depth / g.axialDistance, 0.0, 1.0) : 0.0;
+    QFont bold = font;
+    bold.setBold(true);
+    const QFontMetricsF fm(font), fmBold(bold);
+    l.caption = QRectF(6, 4, fmBold.horizontalAdvance(modeWord(s)), fmBold.height());
+    l.forwardLabel = QRectF(l.centre.x() + 3, l.plot.top(), fm.horizontalAdvance(QStringLiteral("fwd")), fm.height());
+    if (l.forwardLabel.intersects(l.caption)) l.forwardLabel.moveTop(l.caption.bottom() + 1);
     return l;
 }
 
@@ -155,17 +161,16 @@ void paintTargeting(QPainter& p, const GuidanceViewState& s, const QSize& size)
     p.save();
     p.setRenderHint(QPainter::Antialiasing);
     p.fillRect(QRect(QPoint(0, 0), size), color(targeting_colors::kBackground));
-    const TargetingLayout l = targetingLayout(s, size);
+    const TargetingLayout l = targetingLayout(s, size, p.font());
     drawPlot(p, s, l);
     drawDepth(p, s, l);
-    const QFontMetricsF fm(p.font());
     const bool good = s.mode == GuidanceMode::Aligning && s.guidance.aligned;
     p.setPen(good ? color(targeting_colors::kTargetAligned) : QColor(235, 238, 242));
     const QFont normal = p.font();
     QFont bold = normal;
     bold.setBold(true);
     p.setFont(bold);
-    p.drawText(QPointF(6, 4 + fm.ascent()), modeWord(s));
+    p.drawText(QPointF(l.caption.left(), l.caption.top() + QFontMetricsF(bold).ascent()), modeWord(s));
     p.setFont(normal);
     p.setPen(QColor(200, 204, 210));
     if (l.showTarget) {

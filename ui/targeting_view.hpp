@@ -8,6 +8,7 @@
 #include "ui/guidance_view.hpp"
 #include "ui/live_text.hpp"
 
+#include <QFont>
 #include <QPointF>
 #include <QRectF>
 #include <QSize>
@@ -32,8 +33,11 @@ struct TargetingLayout {
     bool showArrow = false;     ///< tilt advice (Aligning and not aligned)
     QRectF depthBar;            ///< the depth gauge
     double depthFraction = 0;   ///< depth / target depth, 0..1
+    QRectF caption;             ///< the state's word, top left (bold)
+    QRectF forwardLabel;        ///< "fwd" beside the forward axis; below the caption where they would meet
 };
-TargetingLayout targetingLayout(const GuidanceViewState& state, const QSize& size);
+/// `font`: the view's (the caption is its bold).
+TargetingLayout targetingLayout(const GuidanceViewState& state, const QSize& size, const QFont& font = QFont());
 
 /// The colours (exposed for the tests' pixel checks).
 namespace targeting_colors {
