@@ -301,6 +301,31 @@ private slots:
         QVERIFY(s["target_reached"].get<bool>());
     }
 
+    void consoleScriptHoldsTheNeedleStillAtTheTarget()
+    {
+        // The GUI's align-insert script stops its hand where the handle is when the target is
+        // reached (just after the almond's capsule gave way). The needle must then stay still. It
+        // does not yet (a known defect, left open; see the session 12 note): with the default
+        // 12 N s/m on the handle, the light virtual hand (300 N/m, 4 N s/m), the handle and the
+        // needle settle into a 5 Hz limit cycle (needle 1.3 mm p-p, force 1.6 N p-p): the shaft's
+        // friction, stuck over its 0.1 mm pre-sliding travel, is a contact of ~12.6 N/mm at the
+        // needle, far stiffer than the 1.42 N/mm the damping bound of force_path.hpp was sized
+        // for; 30 N s/m stops it (16: 0.85 mm, 20: 0.49 mm, 25: 0.36 mm p-p). When it is fixed
+        // this test passes unexpectedly (XPASS fails it): remove the QEXPECT_FAIL.
+        AlignInsert sc;
+        ScenarioOptions options;
+        options.holdTime = 3;
+        const Json s = runOnStack(sc, options);
+        QVERIFY(s["target_reached"].get<bool>());
+        const Json& hold = s["hold"];
+        QVERIFY2(std::abs(hold["seconds"].get<double>() - 3.0) < 0.01, s.dump().c_str());
+        QVERIFY2(hold["depth_pp_mm"].get<double>() > 0.5, hold.dump().c_str()); // the defect, as measured
+        QEXPECT_FAIL("", "the needle oscillates at the hold after target reached (handle damping 12 N s/m)", Abort);
+        QVERIFY2(hold["depth_pp_mm"].get<double>() < 0.05, hold.dump().c_str());
+        QVERIFY2(hold["force_pp_n"].get<double>() < 0.1, hold.dump().c_str());
+        QVERIFY2(hold["handle_force_pp_n"].get<double>() < 0.2, hold.dump().c_str());
+    }
+
     void signalFigures()
     {
         std::vector<double> v;

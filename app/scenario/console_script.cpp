@@ -38,7 +38,9 @@ void AlignInsert::step(const Observation& o, ScriptedHand& hand)
         }
         break;
     case State::Insert: insert(o, hand); break;
-    case State::Stopped: break;
+    case State::Stopped: // the hand holds still where it stopped, for --hold (then the script ends)
+        if (u > options_.holdTime + 0.5) finish();
+        break;
     }
 }
 
@@ -51,8 +53,9 @@ void AlignInsert::insert(const Observation& o, ScriptedHand& hand)
     if (o.step == ProcedureStep::Retract || o.step == ProcedureStep::Done) {
         // "Target reached": the hand stops where the handle is.
         hand.setPose(hand.mu(), o.sample.handlePosition);
+        startHold(o.t);
         enter(state_, State::Stopped, o.t);
-        finish();
+        if (options_.holdTime <= 0) finish();
         return;
     }
     // Slower over the last 5 mm, as an operator would.
